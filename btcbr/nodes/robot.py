@@ -180,6 +180,11 @@ class Robot(Protocol):
 
     def capabilities(self) -> Capabilities: ...
 
+    def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
+        """The world's knowledge base: every known name -> {kind, type, room, shape, state,
+        container, ...}. "All objects are already known to the robot" (paper, III.A); where they
+        are *now* is for perception to find."""
+
     def advance(self) -> None:
         """Move the world on by one tick (TICK_SECONDS)."""
 

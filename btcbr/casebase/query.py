@@ -1,0 +1,24 @@
+"""A parsed command: the problem features retrieval compares against each case."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Query:
+    """What the user asked for, in canonical words (see `cases/synonyms.toml`).
+
+    Empty strings mean "not said". `unknown` holds the command words that could not be placed,
+    so they can be reported instead of silently dropped.
+    """
+
+    text: str
+    category: str = ""  # bring, throw, vacuum, guide, open, close, push, pull, wait, ...
+    object: str = ""  # coke, book, can, guest, bedroom_door, ...
+    object_state: str = ""  # liquid, hot, empty, ...
+    container: str = ""  # glass, can, cup, wastebasket, ...
+    location: str = ""  # the place named: kitchen, living_room, ...
+    user: str = ""
+    time: str = ""  # "HH:MM"
+    unknown: tuple[str, ...] = ()

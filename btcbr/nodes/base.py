@@ -1,0 +1,137 @@
+"""The base of every atomic-action leaf: non-blocking, parameterised by RTDL, observable.
+
+A leaf is built from its RTDL step and sub-task: `Leaf(step, subtask)`; its name is
+"3.2 Navigation" so traces and pictures match the case. The runtime reaches it through
+`tree.setup(robot=..., dialogue=..., emit=...)`:
+
+- `robot`: a `btcbr.nodes.robot.Robot`;
+- `dialogue`: a `btcbr.dialogue.Dialogue`;
+- `emit`: a callable that receives an `ActionResult` each time the leaf finishes (SUCCESS or
+  FAILURE); the manager turns these into trace records and run-time adaptation facts.
+
+Parameters: `self.value` is the run-time override on the blackboard (`param_key(step.id)`), if
+any, else the RTDL VALUE; so the cognitive models change parameters without tree surgery, and the
+next `initialise` sees the change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import py_trees
+from py_trees.common import Access, Status
+
+from btcbr import taxonomy
+from btcbr.dialogue import Dialogue
+from btcbr.nodes import blackboard as keys
+from btcbr.nodes.robot import Robot
+from btcbr.rtdl.model import AtomicAction, SubTask
+
+
+@dataclass(frozen=True)
+class ActionResult:
+    """One finished execution of a leaf."""
+
+    step_id: str
+    action: str
+    value: str
+    subtask_id: str
+    subtask_name: str
+    status: str  # "SUCCESS" | "FAILURE"
+    reason: str = ""
+    detail: str = ""
+    result: Mapping[str, Any] = field(default_factory=dict)
+
+
+def _no_emit(result: ActionResult) -> None:
+    return None
+
+
+class ActionNode(py_trees.behaviour.Behaviour):
+    """Common machinery; subclasses implement `start()` and `poll()` (both non-blocking)."""
+
+    #: taxonomy name(s) this class implements; set by subclasses
+    actions: tuple[str, ...] = ()
+
+    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
+        super().__init__(name=f"{step.id} {step.name}")
+        self.step = step
+        self.subtask = subtask
+        self.spec = taxonomy.action(step.name)
+        self.robot: Robot | None = None
+        self.dialogue: Dialogue | None = None
+        self.emit: Callable[[ActionResult], None] = _no_emit
+        self.bb = self.attach_blackboard_client(name=self.name)
+        self.bb.register_key(keys.param_key(step.id), access=Access.READ)
+        self.reason = ""
+        self.detail = ""
+        self.result: Mapping[str, Any] = {}
+
+    # -- wiring ---------------------------------------------------------------------------
+    def setup(self, **kwargs: Any) -> None:
+        self.robot = kwargs.get("robot", self.robot)
+        self.dialogue = kwargs.get("dialogue", self.dialogue)
+        self.emit = kwargs.get("emit", self.emit)
+
+    def use_key(self, key: str, write: bool = False) -> None:
+        """Register a blackboard key this leaf reads (or writes)."""
+        self.bb.register_key(key, access=Access.WRITE if write else Access.READ)
+
+    def read(self, key: str, default: Any = None) -> Any:
+        try:
+            return self.bb.get(key)
+        except KeyError:
+            return default
+
+    def write(self, key: str, value: Any) -> None:
+        self.bb.set(key, value, overwrite=True)
+
+    # -- parameters -----------------------------------------------------------------------
+    @property
+    def value(self) -> str:
+        """The parameter now: run-time override, else RTDL VALUE, else the sub-task's default."""
+        override = self.read(keys.param_key(self.step.id))
+        value = str(override) if override is not None else self.step.value
+        if not value and self.spec.param is taxonomy.ParamType.PLACE:
+            value = self.subtask.target
+        if not value and self.spec.param is taxonomy.ParamType.OBJECT:
+            value = self.subtask.object
+        return value
+
+    # -- py_trees life cycle ----------------------------------------------------------------
+    def initialise(self) -> None:
+        self.reason, self.detail, self.result = "", "", {}
+        self.start()
+
+    def update(self) -> Status:
+        status = self.poll()
+        if status is Status.FAILURE and not self.reason:
+            self.reason = "failed"
+        return status
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID:
+            self.cancel()
+            return
+        self.feedback_message = self.detail or ""
+        self.emit(ActionResult(
+            self.step.id, self.step.name, self.value, self.subtask.id, self.subtask.name,
+            new_status.value, self.reason, self.detail, dict(self.result)))
+
+    # -- for subclasses ---------------------------------------------------------------------
+    def start(self) -> None:
+        """Begin the work (start a skill, post a question). Must not block."""
+        raise NotImplementedError
+
+    def poll(self) -> Status:
+        """RUNNING while the work goes on; on FAILURE set `self.reason` and `self.detail`."""
+        raise NotImplementedError
+
+    def cancel(self) -> None:
+        """Preempted: stop the work."""
+
+    def fail(self, reason: str, detail: str = "") -> Status:
+        self.reason, self.detail = reason, detail
+        return Status.FAILURE
