@@ -17,6 +17,7 @@ HELD = f"{NAMESPACE}/held"  # name of the held object, or None
 CAPABILITIES = f"{NAMESPACE}/capabilities"  # dict of the robot's capabilities, once introspected
 USER_PROFILE = f"{NAMESPACE}/user_profile"  # dict, put there by the manager before the run
 MANNER = f"{NAMESPACE}/manner"  # handover manner decided for this user (normally | politely)
+SPEED_LIMIT = f"{NAMESPACE}/speed_limit"  # m/s cap on base motion set by the needs model, or None
 ANSWER = f"{NAMESPACE}/answer"  # last answer from the user: {question, text}
 COMMAND = f"{NAMESPACE}/command"  # the command text being served
 FAILURE = f"{NAMESPACE}/failure"  # last leaf failure: {step, action, reason, detail}
