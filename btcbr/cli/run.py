@@ -1,0 +1,89 @@
+"""`btcbr run COMMAND`: serve one command headless in the PyBullet house, print the log."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from btcbr.dialogue import Channel, Question
+from btcbr.trace import Record, Trace, describe
+
+
+def add_session_options(parser: argparse.ArgumentParser) -> None:
+    """Options shared by `run` and `tui`: who the user is, which house, which case base."""
+    parser.add_argument("--user", default="young-adult", help="user profile id (cases/users.toml)")
+    parser.add_argument("--users", type=Path, help="another user profile file (TOML)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (same seed, same trace)")
+    parser.add_argument("--faults", default="",
+                        help="fault injection, e.g. 'vision_near=1x,grasp=0.3' (see btcbr.sim)")
+    parser.add_argument("--world", type=Path, help="another house file (TOML)")
+    parser.add_argument("--db", type=Path, help="case base file (default $BTCBR_DB or user data)")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("run", help="serve one command in the simulated house",
+                            description="Parse, retrieve, adapt, compile and execute a command; "
+                                        "exit 0 on success, 1 on failure, 2 on bad input.")
+    parser.add_argument("command", help='what the user says, e.g. "Bring me a coke"')
+    add_session_options(parser)
+    parser.add_argument("--answer", action="append", default=[], metavar="TEXT",
+                        help="scripted answer to the robot's next question (repeatable)")
+    parser.add_argument("--interactive", action="store_true",
+                        help="ask the robot's questions on this terminal")
+    parser.add_argument("--trace", type=Path, help="write the trace as JSON lines here")
+    parser.add_argument("--quiet", action="store_true", help="print only the outcome")
+    parser.set_defaults(func=run)
+
+
+def open_session(args: argparse.Namespace):
+    """Case base, robot, profiles and manager for `run` and `tui` (bad input → BtcbrError)."""
+    from btcbr.casebase import CaseBase
+    from btcbr.cognition import load_profiles
+    from btcbr.errors import CommandError
+    from btcbr.manager import Manager
+    from btcbr.sim import PyBulletRobot
+
+    profiles = load_profiles(args.users)
+    if args.user not in profiles:
+        raise CommandError(f"unknown user '{args.user}'",
+                           f"use one of {', '.join(sorted(profiles))} or give --users FILE")
+    casebase = CaseBase.open(args.db)
+    robot = PyBulletRobot(args.world, seed=args.seed, faults=args.faults)
+    return Manager(casebase, robot, profiles)
+
+
+def _ask_on_terminal(question: Question) -> str:
+    choices = f" [{'/'.join(question.choices)}]" if question.choices else ""
+    print(f"robot: {question.text}{choices}")
+    if question.kind == "demonstration":
+        print("(one sub-task per line; an empty line ends)")
+        lines = []
+        while (line := input("> ")).strip():
+            lines.append(line)
+        return "\n".join(lines)
+    return input("you: ")
+
+
+def run(args: argparse.Namespace) -> int:
+    manager = open_session(args)
+    trace = Trace(args.trace)
+    counter = iter(range(1, 10_000))
+
+    def show(record: Record) -> None:
+        print(f"{next(counter):>2}) [{record['t']:7.1f}s] {describe(record)}", flush=True)
+
+    if not args.quiet:
+        trace.listeners.append(show)
+    dialogue = Channel(args.answer, responder=_ask_on_terminal if args.interactive else None)
+    try:
+        outcome = manager.run(args.command, user=args.user, dialogue=dialogue, trace=trace)
+    finally:
+        trace.close()
+        manager.robot.close()
+        manager.casebase.close()
+    if outcome.status == "SUCCESS":
+        print(f"btcbr: done — {args.command!r} succeeded with case {outcome.case_id}")
+        return 0
+    print(f"btcbr: failed — {outcome.reason}", file=sys.stderr)
+    return 1

@@ -1,0 +1,393 @@
+"""The Robot Task Manager (paper Fig. 3): the one place where the pipeline's stages meet.
+
+command → parse → retrieve → plan-time adapt → compile → tick against the robot and dialogue →
+run-time adapt → finish → retain if novel. When no case is similar enough, the robot asks the
+user to demonstrate the task as text, stores it (the case base's teach) and runs it.
+
+A `Run` is a small state machine advanced one tick at a time by `step()`, so `btcbr run` (a
+plain loop) and the dashboard (a timer) drive exactly the same code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from btcbr.casebase import CaseBase, Duplicate, Match, parse
+from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
+from btcbr.compile import compile_case
+from btcbr.dialogue import Channel, Question, Utterance
+from btcbr.errors import BtcbrError
+from btcbr.nodes import blackboard as keys
+from btcbr.nodes.base import ActionResult
+from btcbr.nodes.robot import Robot
+from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
+from btcbr.trace import Trace
+
+MAX_TICKS = 6000  # 600 s of simulated time: a household task that takes longer has failed
+DEMONSTRATION_ATTEMPTS = 3
+
+
+@dataclass(frozen=True)
+class Outcome:
+    status: str  # SUCCESS | FAILURE
+    reason: str
+    case_id: str | None
+    retained: str | None
+
+
+class Manager:
+    """Owns the long-lived parts (case base, robot, rule engine, profiles); starts runs."""
+
+    def __init__(self, casebase: CaseBase, robot: Robot, profiles: Mapping[str, Mapping[str, Any]],
+                 engine: CognitiveEngine | None = None, max_ticks: int = MAX_TICKS) -> None:
+        self.casebase = casebase
+        self.robot = robot
+        self.profiles = profiles
+        self.engine = engine or CognitiveEngine()
+        self.max_ticks = max_ticks
+
+    def start(self, command: str, *, user: str, dialogue: Channel,
+              trace: Trace | None = None) -> Run:
+        return Run(self, command, user, dialogue, trace or Trace())
+
+    def run(self, command: str, *, user: str, dialogue: Channel,
+            trace: Trace | None = None) -> Outcome:
+        run = self.start(command, user=user, dialogue=dialogue, trace=trace)
+        while run.step():
+            pass
+        assert run.outcome is not None
+        return run.outcome
+
+
+@dataclass
+class _Asked:
+    """A question the engine asked, waiting in an inserted Ask_user sub-task."""
+
+    op: ops.Ask
+    question: Question | None = None
+
+
+@dataclass
+class _Progress:
+    """What happened so far, for the rules."""
+
+    done: list[str] = field(default_factory=list)
+    perceived: list[Mapping[str, Any]] = field(default_factory=list)
+    questions: dict[str, int] = field(default_factory=dict)  # topic -> times asked
+
+
+class Run:
+    """One command served from start to finish. `step()` → False once done."""
+
+    def __init__(self, manager: Manager, command: str, user: str, dialogue: Channel,
+                 trace: Trace) -> None:
+        self.manager, self.command, self.user, self.dialogue, self.trace = (
+            manager, command, user, dialogue, trace)
+        self.robot = manager.robot
+        self.profile = dict(manager.profiles[user])
+        self.state = "planning"
+        self.task = None
+        self.case: Case | None = None
+        self.retrieved: Case | None = None
+        self.matches: list[Match] = []
+        self.outcome: Outcome | None = None
+        self.ticks = 0
+        self.progress = _Progress()
+        self._asked: dict[str, _Asked] = {}  # step id of the AskUser leaf -> what it asks
+        self._teach_question: Question | None = None
+        self._teach_attempts = 0
+        self._stop_reason: str | None = None
+        self._ask_serial = 0
+        dialogue.listeners.append(self._on_utterance)
+        self._begin()
+
+    # -- helpers ----------------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        return self.robot.time
+
+    def facts(self) -> Facts:
+        return Facts(profile=self.profile, capabilities=self.robot.capabilities(),
+                     knowledge=self.robot.knowledge(), query=self.query,
+                     perceived=tuple(self.progress.perceived),
+                     questions=dict(self.progress.questions),
+                     done=tuple(self.progress.done))
+
+    def _on_utterance(self, utterance: Utterance) -> None:
+        if utterance.speaker == "user":
+            self.trace.add(self.t, "answer", text=utterance.text,
+                           question_id=utterance.question_id)
+        elif utterance.question_id is not None:
+            self.trace.add(self.t, "ask", question=utterance.text,
+                           question_id=utterance.question_id)
+        else:
+            self.trace.add(self.t, "say", text=utterance.text)
+
+    # -- planning ---------------------------------------------------------------------------
+    def _begin(self) -> None:
+        self.trace.add(self.t, "command", text=self.command, user=self.user)
+        self.query = parse(self.command)
+        self.matches = self.manager.casebase.retrieve(self.query, k=5)
+        best = self.matches[0] if self.matches else None
+        similar = best is not None and self.manager.casebase.similar_enough(best)
+        self.trace.add(
+            self.t, "retrieve", case=best.case.id if best else None,
+            distance=round(best.distance, 4) if best else None, similar=similar,
+            query={k: v for k, v in vars(self.query).items() if v and k != "text"},
+            top=[{"case": m.case.id, "distance": round(m.distance, 4),
+                  "contributions": {f: round(c, 4) for f, c in m.contributions.items()}}
+                 for m in self.matches])
+        if not similar:
+            self._ask_for_demonstration()
+            return
+        self._plan(best.case)
+
+    def _ask_for_demonstration(self) -> None:
+        from btcbr.casebase.teach import FORMAT_HELP
+
+        self._teach_attempts += 1
+        self.state = "teaching"
+        self._teach_question = self.dialogue.ask(
+            f'I do not know how to "{self.command}". Please show me, {FORMAT_HELP}',
+            kind="demonstration")
+
+    def _take_demonstration(self) -> None:
+        assert self._teach_question is not None
+        text = self.dialogue.answer(self._teach_question)
+        if text is None:
+            if self.dialogue.exhausted:
+                self._finish("FAILURE", "no similar case and no demonstration was given")
+            return
+        try:
+            case = self.manager.casebase.teach(self.command, text)
+        except BtcbrError as error:
+            self.dialogue.say(f"I could not follow that: {error.what}")
+            if self._teach_attempts >= DEMONSTRATION_ATTEMPTS:
+                self._finish("FAILURE", "the demonstration could not be understood")
+            else:
+                self._ask_for_demonstration()
+            return
+        self.trace.add(self.t, "teach", case=case.id, subtasks=case.num_subtasks)
+        self._plan(case, taught=True)
+
+    def _plan(self, case: Case, taught: bool = False) -> None:
+        self.retrieved = case
+        adapted, records = self.manager.engine.plan(case, self.query, self.facts())
+        for record in records:
+            self._trace_adaptation(record)
+        stop = next((r.change for r in records if isinstance(r.change, ops.Stop)), None)
+        self.trace.add(self.t, "plan", case=adapted.id, subtasks=adapted.num_subtasks,
+                       actions=len(adapted.steps()), taught=taught)
+        if stop is not None:
+            self.dialogue.say(stop.reason)
+            self._finish("FAILURE", stop.reason)
+            return
+        self.case = adapted
+        self.task = compile_case(adapted, resolve=self.manager.casebase.get)
+        self.task.listeners.append(self._on_recovery)
+        self._reset_blackboard()
+        self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result)
+        self.trace.add(self.t, "compile", case=adapted.id,
+                       nodes=sum(1 for _ in self.task.tree.root.iterate()))
+        self.state = "running"
+
+    def _reset_blackboard(self) -> None:
+        storage = py_trees.blackboard.Blackboard.storage
+        for key in [k for k in storage if k.startswith(keys.NAMESPACE + "/")]:
+            del storage[key]
+        py_trees.blackboard.Blackboard.set(keys.COMMAND, self.command)
+        py_trees.blackboard.Blackboard.set(keys.USER_PROFILE, {"id": self.user, **self.profile})
+
+    # -- running ----------------------------------------------------------------------------
+    def step(self) -> bool:
+        """Advance by one tick. False once the run is over."""
+        if self.state == "teaching":
+            self._take_demonstration()
+        elif self.state == "running":
+            self.task.tick()
+            self.robot.advance()
+            self.ticks += 1
+            status = self.task.status
+            if self._stop_reason is not None:
+                self.task.tree.interrupt()
+                self._finish("FAILURE", self._stop_reason)
+            elif status is Status.SUCCESS:
+                self._finish("SUCCESS", "")
+            elif status is Status.FAILURE:
+                failure = self.task.failure
+                reason = f"{failure[0]} failed: {failure[1]}" if failure else "the task failed"
+                self._finish("FAILURE", reason)
+            elif self.ticks >= self.manager.max_ticks:
+                self.task.tree.interrupt()
+                self._finish("FAILURE", f"not done after {self.ticks} ticks")
+        return self.state != "done"
+
+    def _on_recovery(self, event: Any) -> None:
+        fields = {k: v for k, v in vars(event).items()}
+        if "from_step" in fields:
+            self.trace.add(self.t, "recover", **fields)
+
+    def _on_result(self, result: ActionResult) -> None:
+        """A leaf finished: trace it, then let the cognitive models react at once (the next
+        leaf may start in this same tick, so its parameters must be set now)."""
+        self.trace.add(self.t, "action", step=result.step_id, name=result.action,
+                       value=result.value, subtask=result.subtask_id, status=result.status,
+                       reason=result.reason, detail=result.detail,
+                       summary=_summary(result.result), result=_plain(result.result))
+        if result.status == "SUCCESS":
+            self.progress.done.append(result.step_id)
+            if result.action in ("FindLocationFromVision", "FindLocationFromKB", "FindPerson",
+                                 "RecognizeObject"):
+                self.progress.perceived.append(dict(result.result))
+        engine = self.manager.engine
+        asked = self._asked.pop(result.step_id, None)
+        if asked is not None and result.status == "SUCCESS":
+            question = Question(int(result.result.get("question_id", 0)), asked.op.text,
+                                asked.op.kind, tuple(asked.op.choices))
+            records = engine.on_answer(self.case_now, question, str(result.result.get("answer")),
+                                       self.facts(), asked.op)
+        else:
+            records = engine.on_result(self.case_now, result, self.facts())
+        for record in records:
+            self._apply(record)
+
+    @property
+    def case_now(self) -> Case:
+        return self.task.case if self.task is not None else self.case
+
+    def _trace_adaptation(self, record: Adaptation) -> None:
+        self.trace.add(self.t, "adapt", model=record.model, rule=record.rule,
+                       change=str(record.change), reason=record.reason)
+
+    def _apply(self, record: Adaptation) -> None:
+        """Turn one adaptation into a change of the running tree (through the compiler's API)."""
+        self._trace_adaptation(record)
+        change = record.change
+        if isinstance(change, ops.SetParameter):
+            self.task.set_parameter(change.step_id, change.value)
+        elif isinstance(change, ops.SetLimit):
+            if change.name == "speed":
+                py_trees.blackboard.Blackboard.set(keys.SPEED_LIMIT, float(change.value))
+        elif isinstance(change, ops.Ask):
+            self._insert_question(change)
+        elif isinstance(change, ops.Say):
+            self.dialogue.say(change.text)
+        elif isinstance(change, ops.Stop):
+            self.dialogue.say(change.reason)
+            self._stop_reason = change.reason
+        elif isinstance(change, ops.Note):
+            pass
+        else:
+            self._apply_structural(change)
+
+    def _apply_structural(self, change: ops.Op) -> None:
+        """Apply a case-changing operator: compute the new case, then move the tree to it
+        sub-task by sub-task (only sub-tasks not started yet change; case features are kept
+        for the executed case)."""
+        before = self.task.case
+        after = ops.apply(before, change)
+        old = {st.id: st for st in before.subtasks}
+        new = {st.id: st for st in after.subtasks}
+        started = self.task.started_subtasks()
+        for sid in old:
+            if sid not in new and sid not in started:
+                self.task.remove_subtask(sid)
+        previous = None
+        for st in after.subtasks:
+            if st.id not in old:
+                self.task.insert_subtask(st, after=previous)
+            elif st != old[st.id] and st.id not in started:
+                self.task.substitute_subtask(st.id, st)
+            previous = st.id
+        self.task.set_features(after)
+
+    def _insert_question(self, op: ops.Ask) -> None:
+        self._ask_serial += 1
+        self.progress.questions[op.topic] = self.progress.questions.get(op.topic, 0) + 1
+        sid = f"q{self._ask_serial}"
+        value = op.text + (f" [{'|'.join(op.choices)}]" if op.choices else "")
+        action = "GetConfirmationFromUser" if op.kind == "yesno" else "AskUser"
+        subtask = SubTask(sid, "Ask_user", target=self.user, object=self.case_now.object,
+                          actions=(AtomicAction(f"{sid}.1", action, value),))
+        self._asked[f"{sid}.1"] = _Asked(op)
+        self.task.insert_subtask(subtask, after=self.task.current_subtask())
+
+    # -- finishing --------------------------------------------------------------------------
+    def _finish(self, status: str, reason: str) -> None:
+        retained = None
+        if status == "SUCCESS" and self.task is not None:
+            retained = self._retain()
+        self.trace.add(self.t, "done", status=status, reason=reason, ticks=self.ticks)
+        self.state = "done"
+        self.outcome = Outcome(status, reason, self.case.id if self.case else None, retained)
+        if self in getattr(self.dialogue, "listeners", ()):  # pragma: no cover - defensive
+            pass
+        self.dialogue.listeners.remove(self._on_utterance)
+
+    def _retain(self) -> str | None:
+        executed = self.task.executed_case()
+        if self.retrieved is not None and _same_solution(executed, self.retrieved):
+            executed = self.retrieved
+        else:
+            executed = replace(executed, id=_new_id(executed, self.manager.casebase),
+                               metadata=Metadata(Source.ADAPTED, 0, "",
+                                                 f'adapted from {self.retrieved.id} for '
+                                                 f'"{self.command}"'))
+        result = self.manager.casebase.retain(executed)
+        if isinstance(result, Duplicate):
+            self.trace.add(self.t, "retain", result="duplicate", case=result.nearest_id,
+                           distance=round(result.distance, 4))
+            return None
+        self.trace.add(self.t, "retain", result="stored", case=result.case_id)
+        return result.case_id
+
+
+def _same_solution(a: Case, b: Case) -> bool:
+    return (a.category, a.object, a.object_state, a.container, a.context, a.subtasks,
+            a.recoveries) == (b.category, b.object, b.object_state, b.container, b.context,
+                              b.subtasks, b.recoveries)
+
+
+def _new_id(case: Case, casebase: CaseBase) -> str:
+    """A readable, deterministic id for an adapted case: bring-can-of-coke, then -2, -3 …"""
+    parts = [case.category]
+    if case.container and case.object:
+        parts += [case.container, "of", case.object]
+    elif case.object:
+        parts.append(case.object)
+    base = "-".join(p.replace("_", "-") for p in parts if p)
+    existing = set(casebase.ids())
+    candidate, n = base, 2
+    while candidate in existing:
+        candidate, n = f"{base}-{n}", n + 1
+    return candidate
+
+
+def _plain(value: Any) -> Any:
+    """Result dicts as JSON-friendly data (tuples → lists, numbers rounded)."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items() if k != "path"}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value][:20]
+    if isinstance(value, float):
+        return round(value, 3)
+    if isinstance(value, str | int | bool) or value is None:
+        return value
+    return str(value)
+
+
+def _summary(result: Mapping[str, Any]) -> str:
+    """A few words for the readable log."""
+    parts = []
+    for key in ("found", "container", "grasp", "held", "manner", "length", "coverage", "answer"):
+        if key in result and result[key] not in (None, ""):
+            value = result[key]
+            if isinstance(value, float):
+                value = f"{value:.2f}"
+            parts.append(f"{key} {value}")
+    return ", ".join(parts)
