@@ -1,0 +1,300 @@
+"""Reading and writing RTDL files: hardened parsing, schema validation, deterministic output.
+
+RTDL files come from users and from other robots, so parsing assumes hostile input: no DTDs
+(hence no entities, no XXE, no billion laughs), no network, a size limit, UTF-8 only. The schema
+(`rtdl.xsd`) is checked on the lxml tree so every error carries its line; the semantic checks
+(`btcbr.rtdl.checks`) run after the model is built. Nothing here echoes file content beyond the
+names and values the schema complains about.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import cache
+from pathlib import Path
+
+import xmlschema
+from lxml import etree
+
+from btcbr.errors import RtdlError
+from btcbr.rtdl.model import (
+    RTDL_NAMESPACE,
+    AtomicAction,
+    Case,
+    Context,
+    Metadata,
+    Recovery,
+    Source,
+    SubTask,
+)
+from btcbr.rtdl.multierror import RtdlErrors
+from btcbr.rtdl.source import Key, SourceMap
+
+SCHEMA_FILE = Path(__file__).with_name("rtdl.xsd")
+MAX_BYTES = 1 << 20  # 1 MiB: the largest hand-made case is ~5 KiB
+MAX_SCHEMA_ERRORS = 20  # per file; more would only repeat themselves
+
+_NS = f"{{{RTDL_NAMESPACE}}}"
+_DOCTYPE = re.compile(rb"<!DOCTYPE|<!ENTITY", re.IGNORECASE)
+_DECLARED_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*["']([A-Za-z0-9._-]+)["']""")
+
+
+@cache
+def schema() -> xmlschema.XMLSchema:
+    """The RTDL schema, built once per process (building it takes ~0.1 s)."""
+    return xmlschema.XMLSchema(str(SCHEMA_FILE))
+
+
+def _parser() -> etree.XMLParser:
+    return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
+                           huge_tree=False, dtd_validation=False, remove_comments=True,
+                           remove_pis=True)
+
+
+# ------------------------------------------------------------------ reading
+
+def load(source: str | Path | bytes, *, source_name: str | None = None,
+         check: bool = True) -> Case:
+    """Parse, validate and (with `check`) semantically check one RTDL document.
+
+    `source` is a path or the document's bytes. Raises `RtdlError` (an `RtdlErrors` when there
+    are several problems, one line each) on anything wrong.
+    """
+    case, where = load_with_source(source, source_name=source_name)
+    if check:
+        from btcbr.rtdl.checks import check_case  # checks import this module's siblings only
+
+        errors = check_case(case, where)
+        if errors:
+            raise RtdlErrors(errors)
+    return case
+
+
+def load_with_source(source: str | Path | bytes, *,
+                     source_name: str | None = None) -> tuple[Case, SourceMap]:
+    """Like `load(check=False)`, also returning where each part sat (for the checks)."""
+    data, name = _read(source, source_name)
+    root = _parse(data, name)
+    _validate(root, name)
+    where = SourceMap(path=name)
+    return _case(root, where), where
+
+
+def _read(source: str | Path | bytes, source_name: str | None) -> tuple[bytes, str]:
+    if isinstance(source, bytes | bytearray):
+        return bytes(source), source_name or "<bytes>"
+    path = Path(source)
+    name = source_name or str(source)
+    try:
+        with path.open("rb") as f:
+            data = f.read(MAX_BYTES + 1)
+    except IsADirectoryError:
+        raise RtdlError("is a folder, not an RTDL file",
+                        "give a .xml file (validate accepts folders)", path=name) from None
+    except FileNotFoundError:
+        raise RtdlError("no such file", "check the path", path=name) from None
+    except OSError as error:
+        raise RtdlError(f"cannot read the file ({error.strerror})", "check its permissions",
+                        path=name) from None
+    return data, name
+
+
+def _line_at(data: bytes, offset: int) -> int:
+    return data.count(b"\n", 0, offset) + 1
+
+
+def _parse(data: bytes, name: str) -> etree._Element:
+    if len(data) > MAX_BYTES:
+        raise RtdlError(f"file is larger than {MAX_BYTES // 1024} KiB",
+                        "split it into sub-cases (SUBTASK CASEREF)", path=name)
+    if not data.strip():
+        raise RtdlError("file is empty", "write a <CASE> document (see cases/)", path=name, line=1)
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise RtdlError("file is not UTF-8 text", "save it as UTF-8", path=name,
+                        line=_line_at(data, error.start)) from None
+    declared = _DECLARED_ENCODING.match(data)
+    if declared and declared.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8"):
+        raise RtdlError("the XML declaration names an encoding other than UTF-8",
+                        'declare encoding="UTF-8" and save the file as UTF-8',
+                        path=name, line=_line_at(data, declared.start(1)))
+    doctype = _DOCTYPE.search(data)
+    if doctype:
+        raise RtdlError("a DOCTYPE or ENTITY declaration is not allowed in RTDL",
+                        "remove the DOCTYPE (RTDL uses no DTDs or entities)",
+                        path=name, line=_line_at(data, doctype.start()))
+    try:
+        root = etree.fromstring(data, _parser())
+    except etree.XMLSyntaxError as error:
+        line = error.position[0] if error.position else error.lineno
+        raise RtdlError(f"not well-formed XML ({_short(error.msg)})",
+                        "fix the XML syntax", path=name, line=line or None) from None
+    if root.getroottree().docinfo.doctype:  # belt and braces: the byte scan should catch it
+        raise RtdlError("a DOCTYPE is not allowed in RTDL", "remove the DOCTYPE",
+                        path=name, line=1)
+    if root.tag != f"{_NS}CASE":
+        qname = etree.QName(root)
+        if qname.localname == "CASE":
+            ns = qname.namespace or "no namespace"
+            raise RtdlError(f"CASE is in the wrong namespace ({_short(ns)})",
+                            f'add xmlns="{RTDL_NAMESPACE}" to CASE',
+                            path=name, line=root.sourceline)
+        raise RtdlError(f"the root element is {_short(qname.localname)}, not CASE",
+                        f'make <CASE xmlns="{RTDL_NAMESPACE}" ...> the root',
+                        path=name, line=root.sourceline)
+    return root
+
+
+def _short(text: str, limit: int = 80) -> str:
+    text = " ".join(str(text).split())
+    text = text.replace(_NS, "").replace("'r:", "'")
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _validate(root: etree._Element, name: str) -> None:
+    errors: list[RtdlError] = []
+    for error in schema().iter_errors(root):
+        line = error.sourceline
+        child = getattr(error, "invalid_child", None)
+        if child is not None and getattr(child, "sourceline", None):
+            line = child.sourceline
+        where = _short(error.path or "", 60)
+        reason = _short(error.reason or "does not match the schema", 120)
+        errors.append(RtdlError(f"{where}: {reason}",
+                                "fix it to match btcbr/rtdl/rtdl.xsd", path=name, line=line))
+        if len(errors) >= MAX_SCHEMA_ERRORS:
+            break
+    if errors:
+        raise RtdlErrors(errors)
+
+
+def _text(parent: etree._Element, tag: str) -> str:
+    child = parent.find(f"{_NS}{tag}")
+    return (child.text or "").strip() if child is not None else ""
+
+
+def _case(root: etree._Element, where: SourceMap) -> Case:
+    where.lines[()] = root.sourceline
+    numst = root.find(f"{_NS}NUMST")
+    where.declared[("st",)] = (int(numst.text), numst.sourceline)
+    ctx = root.find(f"{_NS}CONTEXTINFORMATION")
+    context = Context()
+    if ctx is not None:
+        context = Context(
+            location=_text(ctx, "LOCATION"), user=_text(ctx, "USER"), time=_text(ctx, "TIME"),
+            constraints=tuple((c.get("NAME"), (c.text or "").strip())
+                              for c in ctx.iterfind(f"{_NS}CONSTRAINT")))
+    meta = root.find(f"{_NS}METADATA")
+    metadata = Metadata()
+    if meta is not None:
+        where.lines[("meta",)] = meta.sourceline
+        metadata = Metadata(source=Source(meta.get("SOURCE", "hand-made")),
+                            usage=int(meta.get("USAGE", "0")), created=meta.get("CREATED", ""),
+                            description=_text(meta, "DESCRIPTION"))
+    subtasks = tuple(_subtask(el, ("st", i), where)
+                     for i, el in enumerate(root.iterfind(f"{_NS}SUBTASK")))
+    recoveries = tuple(_recovery(el, ("r", i), where)
+                       for i, el in enumerate(root.iterfind(f"{_NS}RECOVERY")))
+    return Case(id=root.get("ID"), category=_text(root, "CTASKCATEGORY"),
+                object=_text(root, "CHANDLINGOBJECT"), object_state=_text(root, "OBJECTSTATE"),
+                container=_text(root, "CONTAINER"), context=context, subtasks=subtasks,
+                recoveries=recoveries, metadata=metadata, version=root.get("VERSION"))
+
+
+def _subtask(el: etree._Element, key: Key, where: SourceMap) -> SubTask:
+    where.lines[key] = el.sourceline
+    numat = el.find(f"{_NS}NUMAT")
+    where.declared[(*key, "a")] = (int(numat.text), numat.sourceline)
+    actions = []
+    for i, a in enumerate(el.iterfind(f"{_NS}ATOMICACTION")):
+        where.lines[(*key, "a", i)] = a.sourceline
+        actions.append(AtomicAction(id=a.get("ID"), name=a.get("NAME"), value=a.get("VALUE", "")))
+    recoveries = tuple(_recovery(r, (*key, "r", i), where)
+                       for i, r in enumerate(el.iterfind(f"{_NS}RECOVERY")))
+    return SubTask(id=el.get("ID"), name=el.get("NAME"), target=_text(el, "TARGET"),
+                   object=_text(el, "SHOBJECT"), actions=tuple(actions), recoveries=recoveries,
+                   case_ref=el.get("CASEREF"))
+
+
+def _recovery(el: etree._Element, key: Key, where: SourceMap) -> Recovery:
+    where.lines[key] = el.sourceline
+    alt = el.find(f"{_NS}ALTERNATIVE")
+    max_attempts = el.get("MAXATTEMPTS")
+    return Recovery(step=el.get("STEP"), trigger=el.get("TRIGGER"), reason=el.get("REASON"),
+                    retry_from=el.get("RETRYFROM"),
+                    max_attempts=int(max_attempts) if max_attempts is not None else 1,
+                    alternative=_subtask(alt, (*key, "alt"), where) if alt is not None else None)
+
+
+# ------------------------------------------------------------------ writing
+
+def dump(case: Case) -> bytes:
+    """The case as a pretty, deterministic RTDL document (UTF-8, 2-space indent)."""
+    root = etree.Element(f"{_NS}CASE", nsmap={None: RTDL_NAMESPACE})
+    root.set("VERSION", case.version)
+    root.set("ID", case.id)
+    _sub(root, "CTASKCATEGORY", case.category)
+    _sub(root, "CHANDLINGOBJECT", case.object)
+    _sub(root, "OBJECTSTATE", case.object_state)
+    _sub(root, "CONTAINER", case.container)
+    ctx = _sub(root, "CONTEXTINFORMATION")
+    _sub(ctx, "LOCATION", case.context.location)
+    _sub(ctx, "USER", case.context.user)
+    _sub(ctx, "TIME", case.context.time)
+    for name, value in case.context.constraints:
+        _sub(ctx, "CONSTRAINT", value).set("NAME", name)
+    meta = _sub(root, "METADATA")
+    meta.set("SOURCE", Source(case.metadata.source).value)
+    meta.set("USAGE", str(case.metadata.usage))
+    if case.metadata.created:
+        meta.set("CREATED", case.metadata.created)
+    if case.metadata.description:
+        _sub(meta, "DESCRIPTION", case.metadata.description)
+    _sub(root, "NUMST", str(case.num_subtasks))
+    for st in case.subtasks:
+        _dump_subtask(root, "SUBTASK", st)
+    for rec in case.recoveries:
+        _dump_recovery(root, rec)
+    etree.indent(root, space="  ")
+    body = etree.tostring(root, encoding="UTF-8", xml_declaration=False)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + body + b"\n"
+
+
+def _sub(parent: etree._Element, tag: str, text: str | None = None) -> etree._Element:
+    child = etree.SubElement(parent, f"{_NS}{tag}")
+    if text is not None:
+        child.text = text
+    return child
+
+
+def _dump_subtask(parent: etree._Element, tag: str, st: SubTask) -> None:
+    el = _sub(parent, tag)
+    el.set("ID", st.id)
+    el.set("NAME", st.name)
+    if st.case_ref is not None:
+        el.set("CASEREF", st.case_ref)
+    _sub(el, "TARGET", st.target)
+    _sub(el, "SHOBJECT", st.object)
+    _sub(el, "NUMAT", str(st.num_actions))
+    for a in st.actions:
+        action = _sub(el, "ATOMICACTION")
+        action.set("ID", a.id)
+        action.set("NAME", a.name)
+        action.set("VALUE", a.value)
+    for rec in st.recoveries:
+        _dump_recovery(el, rec)
+
+
+def _dump_recovery(parent: etree._Element, rec: Recovery) -> None:
+    el = _sub(parent, "RECOVERY")
+    el.set("STEP", rec.step)
+    el.set("TRIGGER", rec.trigger)
+    if rec.reason is not None:
+        el.set("REASON", rec.reason)
+    if rec.retry_from is not None:
+        el.set("RETRYFROM", rec.retry_from)
+    if rec.retry_from is not None or rec.max_attempts != 1:
+        el.set("MAXATTEMPTS", str(rec.max_attempts))
+    if rec.alternative is not None:
+        _dump_subtask(el, "ALTERNATIVE", rec.alternative)
