@@ -1,5 +1,7 @@
 """RTDL, the Robot Task Description Language: the model, hardened load/dump, semantic checks."""
 
+from btcbr.rtdl.checks import check_case, check_references
+from btcbr.rtdl.expand import expand
 from btcbr.rtdl.io import dump, load, load_with_source, schema
 from btcbr.rtdl.model import (
     RTDL_NAMESPACE,
@@ -13,8 +15,11 @@ from btcbr.rtdl.model import (
     SubTask,
 )
 from btcbr.rtdl.multierror import RtdlErrors
+from btcbr.rtdl.source import SourceMap
+from btcbr.rtdl.validate import load_library, validate_paths
 
 __all__ = [
     "RTDL_NAMESPACE", "RTDL_VERSION", "AtomicAction", "Case", "Context", "Metadata", "Recovery",
-    "RtdlErrors", "Source", "SubTask", "dump", "load", "load_with_source", "schema",
+    "RtdlErrors", "Source", "SourceMap", "SubTask", "check_case", "check_references", "dump",
+    "expand", "load", "load_library", "load_with_source", "schema", "validate_paths",
 ]

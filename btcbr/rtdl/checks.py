@@ -55,6 +55,12 @@ def check_case(case: Case, where: SourceMap | None = None) -> list[RtdlError]:
         _check_subtask(report, st, ("st", i), seen)
     _check_recoveries(report, case.recoveries, [st.id for st in case.subtasks], ("r",),
                       "the case", "sub-tasks", seen)
+    refs = {st.id for st in case.subtasks if st.case_ref is not None}
+    for i, rec in enumerate(case.recoveries):
+        if rec.alternative is not None and rec.step in refs:
+            report.add(("r", i), f"an ALTERNATIVE cannot replace sub-task {rec.step}, which "
+                       "refers to another case (CASEREF)",
+                       "retry it (RETRYFROM) or give its sub-case the alternative")
     return report.errors
 
 
@@ -141,6 +147,9 @@ def _check_recoveries(report: _Reporter, recoveries: tuple[Recovery, ...], sibli
                 else:
                     spans.append((start, end, rkey))
         if rec.alternative is not None:
+            if rec.alternative.case_ref is not None:
+                report.add((*rkey, "alt"), f"ALTERNATIVE {rec.alternative.id} has a CASEREF",
+                           "give the alternative its own atomic actions")
             _check_subtask(report, rec.alternative, (*rkey, "alt"), seen)
     for x, (a, b, _) in enumerate(spans):
         for c, d, other in spans[x + 1:]:
@@ -151,9 +160,15 @@ def _check_recoveries(report: _Reporter, recoveries: tuple[Recovery, ...], sibli
 
 
 def check_references(cases: Mapping[str, Case],
-                     sources: Mapping[str, SourceMap] | None = None) -> list[RtdlError]:
-    """Referenced sub-cases (CASEREF) exist among `cases` and no case reaches itself."""
+                     sources: Mapping[str, SourceMap] | None = None,
+                     roots: Iterable[str] | None = None) -> list[RtdlError]:
+    """Referenced sub-cases (CASEREF) exist among `cases` and no case reaches itself.
+
+    Only the cases in `roots` (default: all) and what they reach are looked at, so a library
+    can serve as the universe of references without its every case being reported on.
+    """
     sources = sources or {}
+    roots = sorted(cases) if roots is None else list(roots)
     errors: list[RtdlError] = []
 
     def err(case_id: str, key: Key, what: str, todo: str) -> RtdlError:
@@ -162,8 +177,8 @@ def check_references(cases: Mapping[str, Case],
             return RtdlError(f"case {case_id}: {what}", todo)
         return RtdlError(what, todo, path=where.path, line=where.line(key))
 
-    for case_id, case in cases.items():
-        for key, st in _refs(case):
+    for case_id in roots:
+        for key, st in _refs(cases[case_id]):
             if st.case_ref not in cases:
                 hint = did_you_mean(st.case_ref, cases)
                 errors.append(err(case_id, key, f"sub-task {st.id} refers to case "
@@ -193,7 +208,7 @@ def check_references(cases: Mapping[str, Case],
                 visit(ref, [*stack, (case_id, key)])
         state[case_id] = 2
 
-    for case_id in sorted(cases):
+    for case_id in roots:
         if case_id not in state:
             visit(case_id, [])
     return errors

@@ -17,6 +17,7 @@ import xmlschema
 from lxml import etree
 
 from btcbr.errors import RtdlError
+from btcbr.rtdl.checks import check_case
 from btcbr.rtdl.model import (
     RTDL_NAMESPACE,
     AtomicAction,
@@ -62,8 +63,6 @@ def load(source: str | Path | bytes, *, source_name: str | None = None,
     """
     case, where = load_with_source(source, source_name=source_name)
     if check:
-        from btcbr.rtdl.checks import check_case  # checks import this module's siblings only
-
         errors = check_case(case, where)
         if errors:
             raise RtdlErrors(errors)

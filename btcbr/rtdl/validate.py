@@ -1,0 +1,95 @@
+"""Validating many RTDL files at once: every problem in every file, then the references between.
+
+This is what `btcbr cases validate` and the case-library test use. A folder means its `*.xml`
+files in name order. A CASEREF that none of the given files defines is looked up among the other
+`*.xml` files of the referring file's folder, so one file of a library validates on its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+from btcbr.errors import RtdlError
+from btcbr.rtdl.checks import check_case, check_references
+from btcbr.rtdl.io import load_with_source
+from btcbr.rtdl.model import Case
+from btcbr.rtdl.multierror import RtdlErrors, flatten
+from btcbr.rtdl.source import SourceMap
+
+
+def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]]:
+    """The files `paths` name (folders expanded to their sorted `*.xml`), and the missing ones."""
+    files: list[Path] = []
+    errors: list[RtdlError] = []
+    for p in paths:
+        path = Path(p)
+        if path.is_dir():
+            found = sorted(path.glob("*.xml"))
+            if not found:
+                errors.append(RtdlError("folder has no .xml files", "give RTDL files or folders",
+                                        path=str(p)))
+            files.extend(found)
+        elif path.exists():
+            files.append(path)
+        else:
+            errors.append(RtdlError("no such file or folder", "check the path", path=str(p)))
+    return files, errors
+
+
+def validate_paths(paths: Iterable[str | Path]) -> list[Case]:
+    """Load and check every RTDL file under `paths`; the cases, or `RtdlErrors` listing all."""
+    files, errors = rtdl_files(paths)
+    cases: dict[str, Case] = {}
+    sources: dict[str, SourceMap] = {}
+    loaded: list[Case] = []
+    for path in files:
+        try:
+            case, where = load_with_source(path)
+        except RtdlError as error:
+            errors.extend(flatten(error))
+            continue
+        errors.extend(check_case(case, where))
+        if case.id in cases:
+            errors.append(RtdlError(f"case id '{case.id}' is also used by {sources[case.id].path}",
+                                    "give every case its own ID", path=where.path,
+                                    line=where.line(())))
+            continue
+        cases[case.id], sources[case.id] = case, where
+        loaded.append(case)
+    known = dict(cases)
+    scanned: set[Path] = set()
+    for case_id in list(cases):
+        folder = Path(sources[case_id].path).parent
+        if folder not in scanned and _missing_refs(cases[case_id], known):
+            scanned.add(folder)
+            known.update(_siblings(folder, known))
+    errors.extend(check_references(known, sources, roots=list(cases)))
+    if errors:
+        raise RtdlErrors(errors)
+    return loaded
+
+
+def load_library(folder: str | Path) -> dict[str, Case]:
+    """Every case of a library folder by id (all valid, or `RtdlErrors`)."""
+    return {case.id: case for case in validate_paths([folder])}
+
+
+def _missing_refs(case: Case, known: dict[str, Case]) -> list[str]:
+    refs = [st.case_ref for st in case.subtasks if st.case_ref is not None]
+    refs += [r.alternative.case_ref for st in case.subtasks for r in st.recoveries
+             if r.alternative is not None and r.alternative.case_ref is not None]
+    return [ref for ref in refs if ref not in known]
+
+
+def _siblings(folder: Path, known: dict[str, Case]) -> dict[str, Case]:
+    """Cases of `folder` not yet known; files that do not load are skipped (not asked about)."""
+    found: dict[str, Case] = {}
+    for path in sorted(folder.glob("*.xml")):
+        try:
+            case, _ = load_with_source(path)
+        except RtdlError:
+            continue
+        if case.id not in known and case.id not in found:
+            found[case.id] = case
+    return found
