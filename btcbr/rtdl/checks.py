@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
-from rapidfuzz import fuzz, process
+from rapidfuzz import fuzz, process, utils
 
 from btcbr import taxonomy
 from btcbr.errors import RtdlError
@@ -39,7 +39,8 @@ class _Reporter:
 
 def did_you_mean(name: str, choices: Iterable[str]) -> str:
     """' (did you mean X?)' for the closest choice, or '' when none is close."""
-    best = process.extractOne(name, list(choices), scorer=fuzz.WRatio, score_cutoff=70)
+    best = process.extractOne(name, list(choices), scorer=fuzz.ratio,
+                              processor=utils.default_process, score_cutoff=70)
     return f"did you mean '{best[0]}'?" if best else ""
 
 
