@@ -132,7 +132,7 @@ class FakeRobot:
     def __init__(self, world: Mapping[str, Mapping[str, Any]] | None = None, *,
                  failures: Mapping[str, Iterable[str | None]] | None = None,
                  capabilities: Capabilities | None = None,
-                 sounds: Mapping[str, str] | None = None, start: str = START,
+                 sounds: Mapping[str, str] | None = None, start: str | Pos = START,
                  located: Iterable[str] = ()) -> None:
         self.world: dict[str, dict[str, Any]] = {k: dict(v) for k, v in HOUSE.items()}
         for name, info in (world or {}).items():
@@ -141,7 +141,9 @@ class FakeRobot:
         self.caps = capabilities or Capabilities()
         self.sounds = dict(sounds or {})
         self.calls: list[tuple[str, dict[str, Any]]] = []
-        self.pose: tuple[float, float, float] = (*self.world[start]["pos"], 0.0)
+        self.cancelled: list[tuple[int, str]] = []  # (handle, skill) of every cancelled skill
+        x, y = self.world[start]["pos"] if isinstance(start, str) else start
+        self.pose: tuple[float, float, float] = (float(x), float(y), 0.0)
         self.held: str | None = None
         self.located: set[str] = set(located)
         self.battery = self.caps.battery
@@ -182,6 +184,7 @@ class FakeRobot:
     def cancel(self, handle: int) -> None:
         job = self._jobs.get(handle)
         if job is not None and job.status.state is State.RUNNING:
+            self.cancelled.append((handle, job.skill))
             job.status = SkillStatus.failure("timeout", "cancelled")
             job.waypoints.clear()
 
