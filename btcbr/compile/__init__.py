@@ -1,0 +1,31 @@
+"""RTDL case → running py_trees behaviour tree, plus exporters (dot/SVG/PNG, BT.CPP XML, outline).
+
+    task = compile_case(case, resolve=casebase.get)   # CompileError before anything runs
+    task.setup(robot=robot, dialogue=dialogue, emit=on_result)
+    while task.status in (Status.INVALID, Status.RUNNING): task.tick(); robot.advance()
+
+See `btcbr.compile.task.TaskTree` for recovery events and run-time changes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from btcbr.compile.builder import Registry, Resolve, Where, default_registry, expand
+from btcbr.compile.events import Alternative, Recover
+from btcbr.compile.task import Failure, TaskTree
+from btcbr.errors import CompileError
+from btcbr.rtdl.model import Case
+
+__all__ = ["Alternative", "CompileError", "Failure", "Recover", "TaskTree", "compile_case"]
+
+
+def compile_case(case: Case, registry: Registry | None = None, resolve: Resolve | None = None,
+                 *, source: Any = None) -> TaskTree:
+    """Compile `case` (CASEREF sub-tasks expanded through `resolve(case_id) -> Case`).
+
+    `source` is the `SourceMap` from `btcbr.rtdl.load_with_source`, so errors name file:line.
+    """
+    registry = registry if registry is not None else default_registry()
+    expanded = expand(case, resolve, Where(source, case.id))
+    return TaskTree(expanded, registry, source if expanded is case else None)

@@ -1,0 +1,287 @@
+"""RTDL case → py_trees nodes: validation first (nothing is built from a bad case), then shape.
+
+Shape (Fig. 2): the case root is a memory Sequence named after the case; each sub-task is a
+memory Sequence "3 Move_to_location" of its leaves "3.2 Navigation". A recovery edge wraps its
+span: RETRYFROM..STEP becomes one `RecoveryRetry` over those siblings, an ALTERNATIVE becomes a
+`Fallback(step, alternative)`. Spans are applied innermost first, so nested spans nest; spans
+that cross cannot be a tree and are a compile error.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from py_trees import behaviour, composites
+
+from btcbr import taxonomy
+from btcbr.compile.structure import (
+    Fallback,
+    Gate,
+    Notify,
+    ProgressSequence,
+    RecoveryRetry,
+    SubTaskSequence,
+)
+from btcbr.errors import CompileError
+from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
+
+Key = tuple[object, ...]
+Resolve = Callable[[str], Case]
+
+
+class Registry(Protocol):
+    """What the compiler needs of the action registry (`btcbr.nodes.registry`)."""
+
+    def create(self, step: AtomicAction, subtask: SubTask) -> behaviour.Behaviour: ...
+
+    def names(self) -> Iterable[str]: ...
+
+
+def default_registry() -> Registry:
+    try:
+        from btcbr.nodes import registry
+    except ModuleNotFoundError as missing:  # pragma: no cover - only before the leaves land
+        raise CompileError("the atomic-action registry (btcbr.nodes.registry) is not installed",
+                           "pass registry= to compile_case") from missing
+    return registry  # type: ignore[return-value]
+
+
+@dataclass
+class Where:
+    """Turns a model position into `path:line` for errors (a `btcbr.rtdl.source.SourceMap`)."""
+
+    source: Any = None  # SourceMap | None
+    case_id: str = ""
+
+    def error(self, what: str, todo: str, key: Key = ()) -> CompileError:
+        path = getattr(self.source, "path", None) or f"case {self.case_id}"
+        line = self.source.line(key) if self.source is not None else None
+        return CompileError(what, todo, path=path, line=line)
+
+
+# ------------------------------------------------------------------ sub-case expansion
+
+def expand(case: Case, resolve: Resolve | None, where: Where,
+           _stack: tuple[str, ...] = ()) -> Case:
+    """Inline CASEREF sub-tasks: the referenced case's sub-tasks take the sub-task's place,
+    ids prefixed with its id ("4" + "1.2" → "4.1.2"); edges naming "4" name the first
+    (RETRYFROM) or last (STEP) inlined sub-task."""
+    if not any(st.case_ref for st in case.subtasks):
+        return case
+    stack = (*_stack, case.id)
+    subtasks: list[SubTask] = []
+    first: dict[str, str] = {}
+    last: dict[str, str] = {}
+    recoveries = list(case.recoveries)
+    for i, st in enumerate(case.subtasks):
+        if not st.case_ref:
+            subtasks.append(st)
+            continue
+        if resolve is None:
+            raise where.error(f"sub-task {st.id} refers to case '{st.case_ref}' but no case "
+                              "base was given to look it up", "compile with resolve=", ("st", i))
+        if st.case_ref in stack:
+            raise where.error(f"sub-task {st.id} refers to case '{st.case_ref}', which refers "
+                              "back to itself", "break the cycle of CASEREFs", ("st", i))
+        try:
+            sub = resolve(st.case_ref)
+        except KeyError:
+            sub = None
+        if sub is None:
+            raise where.error(f"sub-task {st.id} refers to unknown case '{st.case_ref}'",
+                              "add that case or fix CASEREF", ("st", i))
+        sub = expand(sub, resolve, Where(None, sub.id), stack)
+        inlined = [_prefixed(x, st.id) for x in sub.subtasks]
+        if not inlined:
+            continue
+        first[st.id], last[st.id] = inlined[0].id, inlined[-1].id
+        subtasks.extend(inlined)
+        recoveries.extend(_prefixed_recovery(r, st.id) for r in sub.recoveries)
+    edges = []
+    for r in recoveries:
+        retry_from = first.get(r.retry_from, r.retry_from) if r.retry_from else None
+        edges.append(Recovery(last.get(r.step, r.step), r.trigger, r.reason, retry_from,
+                              r.max_attempts, r.alternative))
+    return case.with_changes(subtasks=tuple(subtasks), recoveries=tuple(edges))
+
+
+def _pid(prefix: str, step_id: str) -> str:
+    return f"{prefix}.{step_id}"
+
+
+def _prefixed(st: SubTask, prefix: str) -> SubTask:
+    return SubTask(_pid(prefix, st.id), st.name, st.target, st.object,
+                   tuple(AtomicAction(_pid(prefix, a.id), a.name, a.value) for a in st.actions),
+                   tuple(_prefixed_recovery(r, prefix) for r in st.recoveries), None)
+
+
+def _prefixed_recovery(r: Recovery, prefix: str) -> Recovery:
+    return Recovery(_pid(prefix, r.step), r.trigger, r.reason,
+                    _pid(prefix, r.retry_from) if r.retry_from else None, r.max_attempts,
+                    _prefixed(r.alternative, prefix) if r.alternative else None)
+
+
+# ------------------------------------------------------------------ validation
+
+def validate(case: Case, registry: Registry, where: Where) -> None:
+    """Every problem that would surface while running, raised now (first one wins)."""
+    names = set(registry.names())
+    seen: set[str] = set()
+
+    def check_id(step_id: str, key: Key) -> None:
+        if step_id in seen:
+            raise where.error(f"step id {step_id} is used twice", "give each step its own id", key)
+        seen.add(step_id)
+
+    def check_subtask(st: SubTask, key: Key) -> None:
+        check_id(st.id, key)
+        for j, a in enumerate(st.actions):
+            akey = (*key, "a", j)
+            check_id(a.id, akey)
+            if a.name not in names:
+                raise where.error(f"step {a.id}: unknown atomic action '{a.name}'",
+                                  "use a name from `btcbr actions`", akey)
+            try:
+                problem = taxonomy.action(a.name).param.check(a.value)
+            except KeyError:
+                problem = None  # registered outside the taxonomy: the leaf checks its value
+            if problem:
+                raise where.error(f"step {a.id} ({a.name}): {problem}", "fix the VALUE", akey)
+        check_edges([a.id for a in st.actions], st.recoveries, (*key, "r"))
+
+    def check_edges(siblings: Sequence[str], edges: Sequence[Recovery], key: Key) -> None:
+        for k, r in enumerate(edges):
+            rkey = (*key, k)
+            if r.trigger != "FAILURE":
+                raise where.error(f"recovery of {r.step}: unknown TRIGGER '{r.trigger}'",
+                                  "use TRIGGER=\"FAILURE\"", rkey)
+            if r.step not in siblings:
+                raise where.error(f"recovery names step {r.step}, which is not here",
+                                  "name a step of the same sub-task (or a sub-task at case "
+                                  "level)", rkey)
+            if (r.retry_from is None) == (r.alternative is None):
+                raise where.error(f"recovery of {r.step} needs exactly one of RETRYFROM and "
+                                  "ALTERNATIVE", "keep one of them", rkey)
+            if r.retry_from is not None:
+                if r.retry_from not in siblings:
+                    raise where.error(f"recovery of {r.step}: RETRYFROM {r.retry_from} is not a "
+                                      "sibling step", "name an earlier step of the same parent",
+                                      rkey)
+                if siblings.index(r.retry_from) > siblings.index(r.step):
+                    raise where.error(f"recovery of {r.step}: RETRYFROM {r.retry_from} comes "
+                                      "after it", "go back to an earlier step", rkey)
+                if r.max_attempts < 0:
+                    raise where.error(f"recovery of {r.step}: MAXATTEMPTS {r.max_attempts} is "
+                                      "negative", "use 0 or more", rkey)
+            else:
+                check_subtask(r.alternative, (*rkey, "alt"))
+        spans = sorted(_spans(siblings, edges), key=lambda s: (s[1] - s[0], s[2]))
+        for a, b in ((x, y) for x in spans for y in spans if x[2] < y[2]):
+            crossing = a[0] < b[0] <= a[1] < b[1] or b[0] < a[0] <= b[1] < a[1]
+            if crossing:
+                raise where.error(f"retry spans {siblings[a[0]]}..{siblings[a[1]]} and "
+                                  f"{siblings[b[0]]}..{siblings[b[1]]} cross",
+                                  "make retry spans nest or keep them apart", (*key, b[2]))
+
+    for i, st in enumerate(case.subtasks):
+        check_subtask(st, ("st", i))
+    check_edges([st.id for st in case.subtasks], case.recoveries, ("r",))
+
+
+def _spans(siblings: Sequence[str], edges: Sequence[Recovery]) -> list[tuple[int, int, int]]:
+    return [(siblings.index(r.retry_from), siblings.index(r.step), k)
+            for k, r in enumerate(edges) if r.retry_from is not None]
+
+
+# ------------------------------------------------------------------ building
+
+@dataclass
+class Built:
+    """The nodes of a compiled case and the indexes the TaskTree keeps."""
+
+    root: ProgressSequence
+    steps: dict[str, behaviour.Behaviour] = field(default_factory=dict)  # step id -> node
+    retries: list[RecoveryRetry] = field(default_factory=list)
+
+
+class Builder:
+    """Builds nodes for a validated case; reused by the TaskTree for runtime changes."""
+
+    def __init__(self, registry: Registry, notify: Notify, gate: Gate) -> None:
+        self.registry, self.notify, self.gate = registry, notify, gate
+        self.steps: dict[str, behaviour.Behaviour] = {}
+        self.retries: list[RecoveryRetry] = []
+
+    def case(self, case: Case) -> Built:
+        root = ProgressSequence(case.id, self.slots(
+            [self.subtask(st) for st in case.subtasks], [st.id for st in case.subtasks],
+            case.recoveries, case_level=True))
+        return Built(root, self.steps, self.retries)
+
+    def subtask(self, st: SubTask) -> SubTaskSequence:
+        leaves = [self.leaf(a, st) for a in st.actions]
+        node = SubTaskSequence(st, self.slots(leaves, [a.id for a in st.actions], st.recoveries,
+                                              case_level=False), gate=self.gate)
+        self.steps[st.id] = node
+        return node
+
+    def leaf(self, action: AtomicAction, st: SubTask) -> behaviour.Behaviour:
+        try:
+            node = self.registry.create(action, st)
+        except KeyError:
+            raise CompileError(f"step {action.id}: unknown atomic action '{action.name}'",
+                               "use a name from `btcbr actions`",
+                               path=f"sub-task {st.id}") from None
+        self.steps[action.id] = node
+        return node
+
+    def alternative(self, alt: SubTask, case_level: bool) -> behaviour.Behaviour:
+        if case_level:
+            return self.subtask(alt)
+        seq = composites.Sequence(f"{alt.id} {alt.name}", memory=True, children=self.slots(
+            [self.leaf(a, alt) for a in alt.actions], [a.id for a in alt.actions],
+            alt.recoveries, case_level=False))
+        seq.subtask = alt  # type: ignore[attr-defined] - read by Fallback for its event
+        self.steps[alt.id] = seq
+        return seq
+
+    def slots(self, nodes: list[behaviour.Behaviour], ids: list[str], edges: Sequence[Recovery],
+              case_level: bool) -> list[behaviour.Behaviour]:
+        """Wrap sibling nodes with their recovery edges (alternatives first, then retries)."""
+        slot = list(nodes)
+        for r in edges:
+            if r.alternative is not None:
+                i = ids.index(r.step)
+                slot[i] = Fallback(f"Fallback {r.step} | {r.alternative.id}", slot[i],
+                                   self.alternative(r.alternative, case_level), r, self.notify)
+        triggers = list(slot)
+        entries: list[tuple[int, int, behaviour.Behaviour]] = [(i, i, n)
+                                                               for i, n in enumerate(slot)]
+        for lo, hi, k in sorted(_spans(ids, edges), key=lambda s: (s[1] - s[0], s[2])):
+            r = edges[k]
+            first = next(i for i, e in enumerate(entries) if e[0] == lo)
+            last = next(i for i, e in enumerate(entries) if e[1] == hi)
+            inner = [e[2] for e in entries[first:last + 1]]
+            if len(inner) == 1:
+                child = inner[0]
+            elif case_level:
+                child = ProgressSequence(f"{ids[lo]}..{ids[hi]}", inner)
+            else:
+                child = composites.Sequence(f"{ids[lo]}..{ids[hi]}", memory=True, children=inner)
+            retry = RecoveryRetry(retry_name(r), child, r, triggers[hi], self.notify)
+            self.retries.append(retry)
+            entries[first:last + 1] = [(lo, hi, retry)]
+        return [e[2] for e in entries]
+
+
+def retry_name(r: Recovery) -> str:
+    return f"Retry {r.retry_from}..{r.step} (max {r.max_attempts})"
+
+
+def build(case: Case, registry: Registry, notify: Notify, gate: Gate,
+          source: Any = None) -> Built:
+    """Validate, then build. `case` must already be expanded."""
+    validate(case, registry, Where(source, case.id))
+    return Builder(registry, notify, gate).case(case)

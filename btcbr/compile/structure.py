@@ -1,0 +1,229 @@
+"""The composite and decorator nodes a compiled case is made of (py_trees 2.6 subclasses).
+
+Why subclasses and not plain py_trees nodes:
+
+- `SubTaskSequence` remembers that its sub-task is *done*: ticked again it returns SUCCESS at once
+  without touching its leaves, so a parent that restarts (py_trees restarts a memory Sequence at
+  child 0 after `replace_subtree`/`prune_subtree` on its running child) never re-runs finished
+  work. It also *holds* (RUNNING, nothing started) while structural changes are queued, so a
+  change decided in the middle of a tick lands before the next sub-task begins.
+- `ProgressSequence` (the case root and case-level retry spans) resumes its running child and
+  otherwise runs the first child that is not done, instead of py_trees' positional memory; a
+  sub-task inserted before the running one is therefore not skipped.
+- `RecoveryRetry` is `decorators.Retry` that fires only for failures of the edge's step (and
+  reason), records attempts and notifies listeners. py_trees' `num_failures` counts *all*
+  failures including the first, so `num_failures = MAXATTEMPTS + 1`: MAXATTEMPTS is the number
+  of re-runs after the first failure (RTDL: "at most MAXATTEMPTS more times").
+- `Fallback` is a memory Selector of exactly (primary, alternative) that falls back only when
+  the primary's failure matches the edge's reason, and says so to the listeners.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from py_trees import behaviour, composites, decorators
+from py_trees.common import Status
+
+from btcbr.compile.events import Alternative, Recover
+from btcbr.rtdl.model import Recovery, SubTask
+
+Notify = Callable[[Any], None]
+Gate = Callable[[], bool]
+
+
+def _never() -> bool:
+    return False
+
+
+def _drop(event: Any) -> None:
+    return None
+
+
+def describe(leaf: behaviour.Behaviour | None) -> tuple[str, str, str]:
+    """(step id, reason, detail) of a failed leaf (`node.tip()` after a FAILURE)."""
+    step = getattr(getattr(leaf, "step", None), "id", None) or (leaf.name if leaf else "")
+    reason = getattr(leaf, "reason", "") or "failed"
+    detail = getattr(leaf, "detail", "") or (leaf.feedback_message if leaf else "")
+    return step, reason, detail
+
+
+def reason_matches(wanted: str | None, reason: str) -> bool:
+    """An edge without REASON fires on any failure; with one, on those reasons ("a|b")."""
+    return not wanted or reason in wanted.split("|")
+
+
+def is_done(node: behaviour.Behaviour) -> bool:
+    """Whether every sub-task under `node` has finished (a Fallback: either branch)."""
+    if isinstance(node, SubTaskSequence):
+        return node.done
+    if isinstance(node, composites.Selector):
+        return any(is_done(c) for c in node.children)
+    if isinstance(node, ProgressSequence | decorators.Decorator):
+        return bool(node.children) and all(is_done(c) for c in node.children)
+    return False
+
+
+def reset_progress(node: behaviour.Behaviour) -> None:
+    """Forget that the sub-tasks under `node` are done (a case-level retry runs them again)."""
+    for n in node.iterate():
+        if isinstance(n, SubTaskSequence):
+            n.done = False
+            n.held = False
+
+
+def descends_from(node: behaviour.Behaviour | None, ancestor: behaviour.Behaviour) -> bool:
+    while node is not None:
+        if node is ancestor:
+            return True
+        node = node.parent
+    return False
+
+
+class SubTaskSequence(composites.Sequence):
+    """One RTDL sub-task: a memory Sequence of its action slots that stays done once done."""
+
+    def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour],
+                 gate: Gate = _never) -> None:
+        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True, children=children)
+        self.subtask = subtask
+        self.done = False
+        self.held = False
+        self.gate = gate
+
+    @property
+    def started(self) -> bool:
+        """Done, running or failed: anything but not-yet-begun (a held sub-task has not)."""
+        return self.done or (self.status is not Status.INVALID and not self.held)
+
+    def tick(self):  # noqa: ANN201 - py_trees generator protocol
+        if self.done:
+            self.status = Status.SUCCESS
+            yield self
+            return
+        if self.status is not Status.RUNNING or self.held:
+            if self.gate():
+                self.held = True
+                self.status = Status.RUNNING
+                yield self
+                return
+            if self.held:
+                self.held = False
+                self.status = Status.INVALID
+        yield from super().tick()
+        if self.status is Status.SUCCESS:
+            self.done = True
+
+
+class ProgressSequence(composites.Sequence):
+    """A memory Sequence over sub-task slots driven by their done flags, not by position."""
+
+    def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
+        super().__init__(name=name, memory=True, children=children)
+
+    def _next(self, ticked: list[behaviour.Behaviour]) -> behaviour.Behaviour | None:
+        current = self.current_child
+        if (current is not None and current.status is Status.RUNNING and current not in ticked
+                and any(c is current for c in self.children)):
+            return current
+        for child in self.children:
+            if not is_done(child) and not any(c is child for c in ticked):
+                return child
+        return None
+
+    def tick(self):  # noqa: ANN201 - py_trees generator protocol
+        if self.status is not Status.RUNNING:
+            self.initialise()
+        ticked: list[behaviour.Behaviour] = []
+        while (child := self._next(ticked)) is not None:
+            ticked.append(child)
+            self.current_child = child
+            yield from child.tick()
+            if child.status is Status.SUCCESS:
+                continue
+            if child.status is Status.RUNNING:
+                self.status = Status.RUNNING
+            else:
+                self.stop(child.status)
+            yield self
+            return
+        self.stop(Status.SUCCESS)
+        yield self
+
+
+class RecoveryRetry(decorators.Retry):
+    """A retry edge: re-run the span RETRYFROM..STEP when STEP fails, at most MAXATTEMPTS times."""
+
+    def __init__(self, name: str, child: behaviour.Behaviour, recovery: Recovery,
+                 trigger: behaviour.Behaviour, notify: Notify = _drop) -> None:
+        super().__init__(name=name, child=child, num_failures=recovery.max_attempts + 1)
+        self.recovery = recovery
+        self.trigger = trigger  # the slot node of STEP; failures below it fire the edge
+        self.notify = notify
+        self.last_failure: tuple[str, str, str] | None = None
+
+    @property
+    def attempts(self) -> int:
+        """Re-runs done so far in this activation."""
+        return min(self.failures, self.recovery.max_attempts)
+
+    def update(self) -> Status:
+        if self.decorated.status is not Status.FAILURE:
+            return super().update()
+        leaf = self.decorated.tip()
+        step, reason, detail = describe(leaf)
+        self.last_failure = (step, reason, detail)
+        if not (descends_from(leaf, self.trigger)
+                and reason_matches(self.recovery.reason, reason)):
+            self.feedback_message = f"{step} failed ({reason}): not this edge's step or reason"
+            return Status.FAILURE
+        self.failures += 1
+        if self.failures < self.num_failures:
+            reset_progress(self.decorated)
+            self.feedback_message = (f"{step} failed ({reason}): back to {self.recovery.retry_from}"
+                                     f", retry {self.failures} of {self.recovery.max_attempts}")
+            self.notify(Recover(self.recovery.step, self.recovery.retry_from or step,
+                                self.failures, self.recovery.max_attempts, reason, detail))
+            return Status.RUNNING
+        self.feedback_message = (f"{step} failed ({reason}) after "
+                                 f"{self.recovery.max_attempts} retries: giving up")
+        return Status.FAILURE
+
+
+class Fallback(composites.Selector):
+    """An alternative edge: run `alternative` when `primary` fails with a matching reason."""
+
+    def __init__(self, name: str, primary: behaviour.Behaviour, alternative: behaviour.Behaviour,
+                 recovery: Recovery, notify: Notify = _drop) -> None:
+        super().__init__(name=name, memory=True, children=[primary, alternative])
+        self.recovery = recovery
+        self.notify = notify
+        self.fell_back = False
+
+    def tick(self):  # noqa: ANN201 - py_trees generator protocol
+        if self.status is not Status.RUNNING:
+            self.current_child = self.children[0]
+            self.fell_back = False
+            self.initialise()
+        child = self.current_child
+        yield from child.tick()
+        if child is self.children[0] and child.status is Status.FAILURE:
+            step, reason, detail = describe(child.tip())
+            if reason_matches(self.recovery.reason, reason):
+                alternative = self.children[1]
+                self.current_child, self.fell_back = alternative, True
+                self.notify(Alternative(self.recovery.step, _alt_id(alternative), reason, detail))
+                child = alternative
+                yield from child.tick()
+        if child.status is Status.RUNNING:
+            self.status = Status.RUNNING
+        else:
+            self.stop(child.status)
+            self.current_child = child
+        yield self
+
+
+def _alt_id(node: behaviour.Behaviour) -> str:
+    subtask = getattr(node, "subtask", None)
+    return subtask.id if subtask is not None else node.name.split(" ", 1)[0]

@@ -1,0 +1,474 @@
+"""`TaskTree`: a compiled case that runs, reports recoveries and changes safely while it runs.
+
+What the Robot Task Manager and the dashboard hold. It owns the py_trees tree and a *case view*
+(the RTDL case the tree now represents), and keeps the two in step under run-time adaptation:
+
+- parameters change through the blackboard (`param_key(step)`), never by tree surgery; the next
+  `initialise` of that leaf sees the value;
+- structural changes (substitute / insert / remove a sub-task, substitute an action) are checked
+  and built at once (a bad change raises `CompileError` before anything runs), and applied
+  between ticks. A change requested *during* a tick (from an `emit` callback or a listener) is
+  queued; while it is queued no sub-task starts (it *holds*), and it is applied right after
+  the tick, so it lands at a sub-task boundary.
+- progress is kept: finished sub-tasks are never run again (their nodes stay done); a
+  substituted or removed *running* sub-task (or action) is preempted — its leaf cancelled — and
+  the replacement starts from its first action; a sub-task inserted before the running one runs
+  after it (every sub-task that is not done runs, in case order); changing a finished sub-task
+  or action is refused.
+- after a structural change to a finished tree that leaves work undone (e.g. the failed sub-task
+  replaced), `status` reads RUNNING and ticking goes on from the first sub-task not done.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any, NamedTuple
+
+import py_trees
+from py_trees import behaviour, composites, decorators
+from py_trees.common import Status
+
+from btcbr import taxonomy
+from btcbr.compile.builder import Builder, Registry, Where, validate
+from btcbr.compile.structure import (
+    Fallback,
+    ProgressSequence,
+    RecoveryRetry,
+    SubTaskSequence,
+    describe,
+    is_done,
+)
+from btcbr.errors import CompileError
+from btcbr.nodes.blackboard import param_key
+from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
+
+
+class Failure(NamedTuple):
+    """Why the tree failed: the last failed step, its reason and the detail for people."""
+
+    step: str
+    reason: str
+    detail: str
+
+
+class TaskTree:
+    """A compiled case: `tree`, `tick()`, `status`, recovery `listeners` and run-time changes."""
+
+    def __init__(self, case: Case, registry: Registry, source: Any = None) -> None:
+        self.listeners: list[Callable[[Any], None]] = []
+        self._case = case
+        self._pending: list[Callable[[], None]] = []
+        self._ticking = False
+        self._resume = False
+        self._changed = False
+        self._setup: dict[str, Any] = {}
+        self._params: dict[str, str] = {}
+        self._registry = registry
+        validate(case, registry, Where(source, case.id))
+        self._builder = Builder(registry, self._notify, self._gate)
+        built = self._builder.case(case)
+        self._steps = built.steps
+        self._retries = built.retries
+        self._builder.steps = {}
+        self.tree = py_trees.trees.BehaviourTree(built.root)
+
+    # -- running ----------------------------------------------------------------------------
+    def setup(self, **kwargs: Any) -> None:
+        """Wire the leaves (`robot=`, `dialogue=`, `emit=`); nodes added later get the same."""
+        self._setup.update(kwargs)
+        self.tree.setup(**kwargs)
+        for step_id, value in self._params.items():  # survive a blackboard reset before setup
+            py_trees.blackboard.Blackboard.set(param_key(step_id), value)
+
+    def tick(self) -> None:
+        self._resume = False
+        self._apply_pending()
+        self._ticking = True
+        try:
+            self.tree.tick()
+        finally:
+            self._ticking = False
+        self._apply_pending()
+
+    @property
+    def root(self) -> ProgressSequence:
+        return self.tree.root
+
+    @property
+    def status(self) -> Status:
+        status = self.root.status
+        if self._resume and status in (Status.SUCCESS, Status.FAILURE):
+            return Status.RUNNING
+        return status
+
+    @property
+    def failure(self) -> Failure | None:
+        """The last failure when the tree failed (after retries ran out: the last attempt's)."""
+        if self.root.status is not Status.FAILURE:
+            return None
+        return Failure(*describe(self.root.tip()))
+
+    def _notify(self, event: Any) -> None:
+        for listener in list(self.listeners):
+            listener(event)
+
+    def _gate(self) -> bool:
+        return bool(self._pending)
+
+    # -- the case it represents ---------------------------------------------------------------
+    @property
+    def case(self) -> Case:
+        """The RTDL case the tree now represents (changes and parameters included)."""
+        return self._case
+
+    def executed_case(self) -> Case:
+        """The case to retain: the case view with every run-time parameter baked into VALUE."""
+        storage = py_trees.blackboard.Blackboard.storage
+
+        def bake(a: AtomicAction) -> AtomicAction:
+            value = storage.get(param_key(a.id))
+            return a if value is None or str(value) == a.value else replace(a, value=str(value))
+
+        def bake_st(st: SubTask) -> SubTask:
+            return replace(st, actions=tuple(bake(a) for a in st.actions),
+                           recoveries=tuple(bake_rec(r) for r in st.recoveries))
+
+        def bake_rec(r: Recovery) -> Recovery:
+            return replace(r, alternative=bake_st(r.alternative)) if r.alternative else r
+
+        case = self._case.with_changes(subtasks=tuple(bake_st(st) for st in self._case.subtasks),
+                                       recoveries=tuple(bake_rec(r)
+                                                        for r in self._case.recoveries))
+        if case != self._case or self._changed:
+            case = case.with_changes(metadata=replace(case.metadata, source=Source.ADAPTED))
+        return case
+
+    def set_features(self, features: Case) -> None:
+        """Take the problem features (category, object, state, container, context) of
+        `features`; the solution (sub-tasks, edges) stays what the tree runs."""
+        self._case = self._case.with_changes(
+            category=features.category, object=features.object,
+            object_state=features.object_state, container=features.container,
+            context=features.context)
+
+    # -- for the dashboard ----------------------------------------------------------------------
+    def node_for(self, step_id: str) -> behaviour.Behaviour:
+        """The node of a step: a leaf ("3.2"), a sub-task Sequence ("3") or an alternative."""
+        return self._steps[step_id]
+
+    @property
+    def subtask_nodes(self) -> list[SubTaskSequence]:
+        """The case's sub-task nodes in case order (`.subtask`, `.done`, `.started`, `.status`)."""
+        return [self._steps[st.id] for st in self._case.subtasks]  # type: ignore[misc]
+
+    def started_subtasks(self) -> set[str]:
+        return {n.subtask.id for n in self.subtask_nodes if n.started}
+
+    def current_subtask(self) -> str | None:
+        """The running sub-task, else the last one that started, else None."""
+        last = None
+        for node in self.subtask_nodes:
+            if node.status is Status.RUNNING and not node.held:
+                return node.subtask.id
+            if node.started:
+                last = node.subtask.id
+        return last
+
+    # -- parameters -----------------------------------------------------------------------------
+    def set_parameter(self, step_id: str, value: str) -> None:
+        """Change a step's VALUE through the blackboard; its next `initialise` sees it."""
+        action = self._find_action(step_id)
+        value = str(value)
+        problem = _value_problem(action.name, value)
+        if problem:
+            raise CompileError(f"step {step_id} ({action.name}): {problem}", "give a fitting value",
+                               path=f"case {self._case.id}")
+        self._params[step_id] = value
+        py_trees.blackboard.Blackboard.set(param_key(step_id), value)
+        self._case = _map_actions(self._case, lambda a: replace(a, value=value)
+                                  if a.id == step_id else a)
+
+    # -- structure ------------------------------------------------------------------------------
+    def substitute_subtask(self, subtask_id: str, new: SubTask) -> None:
+        """Replace a sub-task that has not finished; a running one is preempted."""
+        old = self._subtask_node(subtask_id)
+        self._refuse_done(old, f"sub-task {subtask_id}")
+        node, steps = self._build_subtask(new, replacing=subtask_id)
+
+        def apply() -> None:
+            self._swap(self._steps[subtask_id], node, steps, drop=True)
+            subtasks = tuple(new if st.id == subtask_id else st for st in self._case.subtasks)
+            edges = tuple(_rename_edge(r, subtask_id, new.id) for r in self._case.recoveries)
+            self._case = self._case.with_changes(subtasks=subtasks, recoveries=edges)
+        self._request(apply)
+
+    def insert_subtask(self, new: SubTask, before: str | None = None,
+                       after: str | None = None) -> None:
+        """Insert a sub-task before or after another (neither: at the front, so it runs next)."""
+        if before is not None and after is not None:
+            raise CompileError("insert_subtask takes before= or after=, not both", "give one")
+        for ref in (before, after):
+            if ref is not None:
+                self._subtask_node(ref)
+        node, steps = self._build_subtask(new)
+
+        def apply() -> None:
+            ids = [st.id for st in self._case.subtasks]
+            if before is not None:
+                pos = ids.index(before)
+            elif after is not None:
+                pos = ids.index(after) + 1
+            else:
+                pos = 0
+            self._insert_node(node, steps, before=before, after=after)
+            subtasks = list(self._case.subtasks)
+            subtasks.insert(pos, new)
+            self._case = self._case.with_changes(subtasks=tuple(subtasks))
+        self._request(apply)
+
+    def remove_subtask(self, subtask_id: str) -> None:
+        """Remove a sub-task that has not finished; a running one is preempted."""
+        old = self._subtask_node(subtask_id)
+        self._refuse_done(old, f"sub-task {subtask_id}")
+
+        def apply() -> None:
+            self._remove_node(self._steps[subtask_id])
+            ids = [st.id for st in self._case.subtasks]
+            self._case = self._case.with_changes(
+                subtasks=tuple(st for st in self._case.subtasks if st.id != subtask_id),
+                recoveries=_edges_without(self._case.recoveries, ids, subtask_id))
+        self._request(apply)
+
+    def substitute_action(self, step_id: str, new_action: AtomicAction) -> None:
+        """Replace an atomic action that has not finished; a running one is preempted."""
+        action = self._find_action(step_id)
+        old = self._steps[step_id]
+        subtask = self._owner(step_id)
+        owner = self._steps.get(subtask.id)
+        if isinstance(owner, SubTaskSequence) and owner.done:
+            raise CompileError(f"step {step_id} has already run", "change a step still to come",
+                               path=f"case {self._case.id}")
+        if old.status is Status.SUCCESS or old.status is Status.FAILURE:
+            raise CompileError(f"step {step_id} has already run", "change a step still to come",
+                               path=f"case {self._case.id}")
+        st = replace(subtask, actions=tuple(new_action if a.id == step_id else a
+                                            for a in subtask.actions))
+        if new_action.id != step_id and new_action.id in self._steps:
+            raise CompileError(f"step id {new_action.id} is already in the case",
+                               "give the new action its own id", path=f"case {self._case.id}")
+        self._check(self._case.with_changes(subtasks=(st,), recoveries=()))
+        leaf, steps = self._build(lambda: self._builder.leaf(new_action, subtask))
+        del action
+
+        def apply() -> None:
+            self._steps.pop(step_id, None)
+            self._swap(old, leaf, steps, drop=False)
+            self._case = _map_actions(self._case, lambda a: new_action if a.id == step_id else a)
+            if new_action.id != step_id:
+                self._case = _map_subtasks(self._case, lambda s: replace(
+                    s, recoveries=tuple(_rename_edge(r, step_id, new_action.id)
+                                        for r in s.recoveries)))
+        self._request(apply)
+
+    @property
+    def pending(self) -> int:
+        """Structural changes waiting for the end of the current tick."""
+        return len(self._pending)
+
+    # -- internals ------------------------------------------------------------------------------
+    def _request(self, apply: Callable[[], None]) -> None:
+        self._changed = True
+        self._pending.append(apply)
+        if not self._ticking:
+            self._apply_pending()
+
+    def _apply_pending(self) -> None:
+        if not self._pending:
+            return
+        pending, self._pending = self._pending, []
+        for apply in pending:
+            apply()
+        self._retries = [n for n in self.root.iterate() if isinstance(n, RecoveryRetry)]
+        if self.root.status in (Status.SUCCESS, Status.FAILURE) and not is_done(self.root):
+            self._resume = True
+
+    def _check(self, case: Case) -> None:
+        validate(case, self._registry, Where(None, self._case.id))
+
+    def _build(self, make: Callable[[], behaviour.Behaviour]
+               ) -> tuple[behaviour.Behaviour, dict[str, behaviour.Behaviour]]:
+        """Build nodes now (errors before anything runs); their step index goes with them."""
+        self._builder.steps = {}
+        node = make()
+        steps, self._builder.steps = self._builder.steps, {}
+        return node, steps
+
+    def _build_subtask(self, new: SubTask, replacing: str | None = None
+                       ) -> tuple[behaviour.Behaviour, dict[str, behaviour.Behaviour]]:
+        if new.case_ref:
+            raise CompileError(f"sub-task {new.id} is a CASEREF", "give its actions inline",
+                               path=f"case {self._case.id}")
+        taken = set(self._steps) - set(self._ids_under(replacing))
+        clash = [i for i in [new.id, *(a.id for a in new.actions)] if i in taken]
+        if clash:
+            raise CompileError(f"step id {clash[0]} is already in the case",
+                               "give the new sub-task its own ids", path=f"case {self._case.id}")
+        self._check(self._case.with_changes(subtasks=(new,), recoveries=()))
+        return self._build(lambda: self._builder.subtask(new))
+
+    def _ids_under(self, subtask_id: str | None) -> list[str]:
+        if subtask_id is None or subtask_id not in self._steps:
+            return []
+        node = self._steps[subtask_id]
+        return [k for k, v in self._steps.items() if any(v is n for n in node.iterate())]
+
+    def _index(self, node: behaviour.Behaviour, steps: dict[str, behaviour.Behaviour]) -> None:
+        self._steps.update(steps)
+        for n in node.iterate():
+            n.setup(**self._setup)
+
+    def _subtask_node(self, subtask_id: str) -> SubTaskSequence:
+        if subtask_id not in {st.id for st in self._case.subtasks}:
+            raise CompileError(f"no sub-task {subtask_id} in case {self._case.id}",
+                               "name one of its sub-tasks", path=f"case {self._case.id}")
+        return self._steps[subtask_id]  # type: ignore[return-value]
+
+    def _refuse_done(self, node: SubTaskSequence, what: str) -> None:
+        if node.done:
+            raise CompileError(f"{what} has already run", "change a sub-task still to come",
+                               path=f"case {self._case.id}")
+
+    def _find_action(self, step_id: str) -> AtomicAction:
+        for st in _all_subtasks(self._case):
+            for a in st.actions:
+                if a.id == step_id:
+                    return a
+        raise CompileError(f"no step {step_id} in case {self._case.id}", "name one of its steps",
+                           path=f"case {self._case.id}")
+
+    def _owner(self, step_id: str) -> SubTask:
+        for st in _all_subtasks(self._case):
+            if any(a.id == step_id for a in st.actions):
+                return st
+        raise KeyError(step_id)
+
+    def _swap(self, old: behaviour.Behaviour, new: behaviour.Behaviour,
+              steps: dict[str, behaviour.Behaviour], drop: bool) -> None:
+        """Put `new` where `old` is; a running `old` is stopped (its leaf cancels)."""
+        parent = old.parent
+        if old.status is Status.RUNNING:
+            old.stop(Status.INVALID)
+        if isinstance(parent, decorators.Decorator):
+            parent.children[0] = new
+            parent.decorated = new
+        else:
+            assert isinstance(parent, composites.Composite)
+            index = next(i for i, c in enumerate(parent.children) if c is old)
+            parent.children[index] = new
+            if parent.current_child is old:
+                parent.current_child = new
+        new.parent, old.parent = parent, None
+        for retry in self._retries:
+            if retry.trigger is old:
+                retry.trigger = new
+        if drop:
+            for key in [k for k, v in self._steps.items() if any(v is n for n in old.iterate())]:
+                del self._steps[key]
+        self._index(new, steps)
+
+    def _slot(self, node: behaviour.Behaviour) -> behaviour.Behaviour:
+        """The outermost wrapper that belongs to `node` alone (its Fallback, a one-step Retry)."""
+        while isinstance(node.parent, Fallback | decorators.Decorator):
+            node = node.parent
+        return node
+
+    def _insert_node(self, node: behaviour.Behaviour, steps: dict[str, behaviour.Behaviour],
+                     before: str | None, after: str | None) -> None:
+        if before is None and after is None:
+            self.root.insert_child(node, 0)
+            self._index(node, steps)
+            return
+        ref = self._slot(self._steps[before or after])  # type: ignore[index]
+        container = ref.parent
+        # leave a retry span when inserting at its edge: the new sub-task is not in the span
+        while container is not self.root and isinstance(container, ProgressSequence):
+            kids = container.children
+            at_edge = (kids[0] is ref) if before is not None else (kids[-1] is ref)
+            if not at_edge:
+                break
+            ref = self._slot(container)
+            container = ref.parent
+        index = next(i for i, c in enumerate(container.children) if c is ref)
+        container.insert_child(node, index if before is not None else index + 1)
+        self._index(node, steps)
+
+    def _remove_node(self, node: behaviour.Behaviour) -> None:
+        slot = self._slot(node)
+        container = slot.parent
+        while container is not self.root and len(container.children) == 1:
+            slot = self._slot(container)
+            container = slot.parent
+        if slot.status is Status.RUNNING:
+            slot.stop(Status.INVALID)
+        container.remove_child(slot)
+        for key in [k for k, v in self._steps.items() if any(v is n for n in slot.iterate())]:
+            del self._steps[key]
+
+
+def _value_problem(name: str, value: str) -> str | None:
+    try:
+        return taxonomy.action(name).param.check(value)
+    except KeyError:
+        return None
+
+
+def _all_subtasks(case: Case) -> list[SubTask]:
+    out: list[SubTask] = []
+
+    def walk(st: SubTask) -> None:
+        out.append(st)
+        for r in st.recoveries:
+            if r.alternative is not None:
+                walk(r.alternative)
+
+    for st in case.subtasks:
+        walk(st)
+    for r in case.recoveries:
+        if r.alternative is not None:
+            walk(r.alternative)
+    return out
+
+
+def _map_subtasks(case: Case, fn: Callable[[SubTask], SubTask]) -> Case:
+    def walk(st: SubTask) -> SubTask:
+        st = fn(st)
+        edges = tuple(replace(r, alternative=walk(r.alternative)) if r.alternative else r
+                      for r in st.recoveries)
+        return replace(st, recoveries=edges)
+
+    edges = tuple(replace(r, alternative=walk(r.alternative)) if r.alternative else r
+                  for r in case.recoveries)
+    return case.with_changes(subtasks=tuple(walk(st) for st in case.subtasks), recoveries=edges)
+
+
+def _map_actions(case: Case, fn: Callable[[AtomicAction], AtomicAction]) -> Case:
+    return _map_subtasks(case, lambda st: replace(st, actions=tuple(fn(a) for a in st.actions)))
+
+
+def _rename_edge(r: Recovery, old: str, new: str) -> Recovery:
+    return replace(r, step=new if r.step == old else r.step,
+                   retry_from=new if r.retry_from == old else r.retry_from)
+
+
+def _edges_without(edges: tuple[Recovery, ...], ids: list[str], gone: str) -> tuple[Recovery, ...]:
+    """Edges after removing sibling `gone`: edges of `gone` go; a span starting at it starts at
+    the next sibling (the tree's span simply lost its first child)."""
+    out = []
+    for r in edges:
+        if r.step == gone:
+            continue
+        if r.retry_from == gone:
+            r = replace(r, retry_from=ids[ids.index(gone) + 1])
+        out.append(r)
+    return tuple(out)

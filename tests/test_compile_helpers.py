@@ -1,0 +1,76 @@
+"""Tiny scripted leaves for the compiler's unit tests (the real leaves have their own tests)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import py_trees
+from py_trees.common import Status
+
+from btcbr import taxonomy
+from btcbr.nodes.base import ActionNode, ActionResult
+from btcbr.rtdl.model import AtomicAction, SubTask
+
+
+class ScriptedLeaf(ActionNode):
+    """Succeeds after `ticks` ticks, or fails with the next scripted reason for its step."""
+
+    def __init__(self, step: AtomicAction, subtask: SubTask, registry: ScriptedRegistry) -> None:
+        super().__init__(step, subtask)
+        self.registry = registry
+        self.left = 0
+        self.outcome = ""
+
+    def start(self) -> None:
+        self.registry.started.append((self.step.id, self.value))
+        script = self.registry.failures.get(self.step.id, [])
+        self.outcome = script.pop(0) if script else ""
+        self.left = self.registry.ticks
+
+    def poll(self) -> Status:
+        self.left -= 1
+        if self.left > 0:
+            return Status.RUNNING
+        if self.outcome:
+            return self.fail(self.outcome, f"scripted {self.outcome}")
+        return Status.SUCCESS
+
+    def cancel(self) -> None:
+        self.registry.cancelled.append(self.step.id)
+
+
+@dataclass
+class ScriptedRegistry:
+    """`create`/`names` like btcbr.nodes.registry; `failures[step] = [reason, ...]` per run."""
+
+    ticks: int = 1
+    failures: dict[str, list[str]] = field(default_factory=dict)
+    started: list[tuple[str, str]] = field(default_factory=list)
+    cancelled: list[str] = field(default_factory=list)
+
+    def create(self, step: AtomicAction, subtask: SubTask) -> ActionNode:
+        if step.name not in taxonomy.actions():
+            raise KeyError(step.name)
+        return ScriptedLeaf(step, subtask, self)
+
+    def names(self) -> list[str]:
+        return list(taxonomy.actions())
+
+    @property
+    def order(self) -> list[str]:
+        return [s for s, _ in self.started]
+
+
+def run(task, limit: int = 500, **setup) -> list[ActionResult]:
+    """Tick to the end; the leaf results in order."""
+    results: list[ActionResult] = []
+    task.setup(emit=results.append, **setup)
+    for _ in range(limit):
+        task.tick()
+        if task.status in (Status.SUCCESS, Status.FAILURE):
+            break
+    return results
+
+
+def clear_blackboard() -> None:
+    py_trees.blackboard.Blackboard.storage.clear()
