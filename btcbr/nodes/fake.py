@@ -21,7 +21,7 @@ Semantics (what makes a skill fail without scripting):
 
 Scripted outcomes: `failures={"look": ["not_visible", None]}` — each start of that skill takes
 the next entry (a reason fails that call, None lets it run normally); when the queue is empty the
-skill behaves normally. Precondition failures show after one tick, scripted ones after the
+skill behaves normally. Every skill takes at least MIN_TICKS ticks. Precondition failures show after one tick, scripted ones after the
 skill's usual duration (and change nothing). `calls` logs every start as (skill, params).
 """
 
@@ -40,6 +40,7 @@ STAND_OFF = 0.6  # m: where the robot stands in front of a target
 DEFAULT_SPEED = 0.5  # m/s
 TURN_RATE = 90.0  # deg/s
 SKILL_TICKS = 3  # ticks a non-motion skill takes
+MIN_TICKS = 2  # the quickest skill still spans a tick boundary (so it can be preempted)
 FAR_FIELD = 8.0  # m
 NEAR_FIELD = 1.5  # m
 HAND_OFF = 1.5  # m: people, surfaces, doors and things to push within this distance
@@ -334,7 +335,7 @@ class FakeRobot:
             waypoints.popleft()
         effect = kwargs.pop("effect", None) or (lambda: {"pose": self.pose})
         if not waypoints:
-            return _Job(skill, ticks=1, effect=effect, **kwargs)
+            return _Job(skill, ticks=MIN_TICKS, effect=effect, **kwargs)
         return _Job(skill, waypoints=waypoints, speed=speed, doors=doors, effect=effect,
                     **kwargs)
 
@@ -390,7 +391,7 @@ class FakeRobot:
         return effect
 
     def _turn(self, degrees: float) -> _Job:
-        ticks = max(1, math.ceil(abs(degrees) / (TURN_RATE * TICK_SECONDS)))
+        ticks = max(MIN_TICKS, math.ceil(abs(degrees) / (TURN_RATE * TICK_SECONDS)))
 
         def effect() -> dict[str, Any]:
             heading = (self.pose[2] + degrees + 180.0) % 360.0 - 180.0
@@ -411,12 +412,12 @@ class FakeRobot:
             if job.waypoints and job.status.state is State.RUNNING:
                 job.waypoints.clear()
                 job.failure = ("timeout", "stopped")
-        return _Job("stop", ticks=1, effect=lambda: {"pose": self.pose})
+        return _Job("stop", ticks=MIN_TICKS, effect=lambda: {"pose": self.pose})
 
     def _wait(self, seconds: float) -> _Job:
         if seconds < 0:
             raise _Refused("bad_parameter", f"cannot wait {seconds} s")
-        return _Job("wait", ticks=max(1, math.ceil(seconds / TICK_SECONDS - 1e-9)))
+        return _Job("wait", ticks=max(MIN_TICKS, math.ceil(seconds / TICK_SECONDS - 1e-9)))
 
     def _go_along(self, target: str) -> _Job:
         info = self._known(target, "furniture", "room", "door")
@@ -488,7 +489,7 @@ class FakeRobot:
         info = self.world[self._object(object)]
         grasp = {"cylinder": "cylinder", "box": "box", "sphere": "sphere"}.get(
             info.get("shape", ""), "pinch")
-        return _Job("grasp_type", ticks=1, effect=lambda: {"grasp": grasp})
+        return _Job("grasp_type", ticks=MIN_TICKS, effect=lambda: {"grasp": grasp})
 
     def _grasp_check(self, object: str, grasp: str, missing: str) -> str:
         if grasp not in ("cylinder", "box", "sphere", "pinch"):
@@ -518,7 +519,7 @@ class FakeRobot:
         if self.held is None:
             raise _Refused("not_holding")
         held = self.held
-        return _Job("verify_grasp", ticks=1, effect=lambda: {"held": held})
+        return _Job("verify_grasp", ticks=MIN_TICKS, effect=lambda: {"held": held})
 
     def _holding(self) -> str:
         if self.held is None:
@@ -557,7 +558,7 @@ class FakeRobot:
 
     def _release(self) -> _Job:
         obj = self._holding()
-        return _Job("release", ticks=1, effect=lambda: self._put(obj, self.position, "floor")
+        return _Job("release", ticks=MIN_TICKS, effect=lambda: self._put(obj, self.position, "floor")
                     or {})
 
     def _throw(self, target: str) -> _Job:
@@ -660,7 +661,7 @@ class FakeRobot:
             self.located.add(found)
             return {"found": found, "pose": self.pos(found),
                     "room": self._room_of_name(found)}
-        return _Job("locate_kb", ticks=1, effect=effect)
+        return _Job("locate_kb", ticks=MIN_TICKS, effect=effect)
 
     def _inspect(self, kind: str, target: str = "") -> _Job:
         if kind == "obstacle":
