@@ -1,0 +1,23 @@
+"""The Robot Task Case Database (paper Sec. IV.B): storage, command parsing, k-NN retrieval.
+
+    cb = CaseBase.open(path)              # None: $BTCBR_DB, else the user data dir
+    matches = cb.retrieve(parse("Bring me a coke"), k=5)
+    cb.similar_enough(matches[0])         # else ask for a demonstration: cb.teach(text, steps)
+    cb.retain(executed_case)              # Stored(case_id) or Duplicate(nearest_id, distance)
+"""
+
+from btcbr.casebase.casebase import (
+    CaseBase,
+    CaseInfo,
+    Duplicate,
+    ImportReport,
+    Match,
+    Stored,
+    default_path,
+)
+from btcbr.casebase.parse import parse
+from btcbr.casebase.query import Query
+from btcbr.errors import CaseBaseError
+
+__all__ = ["CaseBase", "CaseBaseError", "CaseInfo", "Duplicate", "ImportReport", "Match", "Query",
+           "Stored", "default_path", "parse"]

@@ -1,0 +1,441 @@
+"""The Robot Task Case Database: retrieve similar cases, retain novel ones, learn taught ones.
+
+`CaseBase` ties a `Store` (persistence, one transaction per write) to a `FeatureIndex`
+(the in-memory arrays retrieval scans). The store is the truth; the index is rebuilt from it
+when another process wrote (its revision moved) and updated in place on this process's writes.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import os
+import re
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from rapidfuzz.distance import Levenshtein
+
+from btcbr.casebase.features import Schema, case_values, load_schema, query_values
+from btcbr.casebase.index import FeatureIndex
+from btcbr.casebase.parse import parse
+from btcbr.casebase.query import Query
+from btcbr.casebase.store import Record, SqliteStore, Store
+from btcbr.casebase.teach import parse_steps
+from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
+from btcbr.errors import CaseBaseError
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl.model import Case, Context, Metadata, Source
+
+DB_ENV = "BTCBR_DB"
+DB_NAME = "cases.db"
+
+Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
+
+
+@dataclass(frozen=True)
+class Match:
+    """A retrieved case, its distance in [0, 1], and each feature's share (they sum to it)."""
+
+    case: Case
+    distance: float
+    contributions: dict[str, float]
+
+
+@dataclass(frozen=True)
+class Stored:
+    case_id: str
+
+
+@dataclass(frozen=True)
+class Duplicate:
+    nearest_id: str
+    distance: float
+
+
+@dataclass(frozen=True)
+class ImportReport:
+    imported: int
+    skipped: int
+
+
+@dataclass(frozen=True)
+class CaseInfo:
+    """Bookkeeping of a stored case (for `cases list`)."""
+
+    id: str
+    category: str
+    object: str
+    source: str
+    usage: int
+    created: str
+    num_subtasks: int
+
+
+def default_path() -> Path:
+    """$BTCBR_DB, else `cases.db` in the user's data directory (created when missing)."""
+    env = os.environ.get(DB_ENV)
+    if env:
+        return Path(env)
+    import platformdirs
+
+    folder = Path(platformdirs.user_data_dir("btcbr", appauthor=False))
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / DB_NAME
+
+
+def signature(case: Case) -> str:
+    """The action sequence as text, one 'SubTask/Action=VALUE' token a line (sub-case refs too)."""
+    tokens = []
+    for st in case.subtasks:
+        if st.case_ref is not None:
+            tokens.append(f"{st.name}->{st.case_ref}")
+        tokens.extend(f"{st.name}/{a.name}={a.value}" for a in st.actions)
+    return "\n".join(tokens)
+
+
+class CaseBase:
+    """See the module docstring. Open with `CaseBase.open(path)`; close when done."""
+
+    def __init__(self, store: Store, schema: Schema | None = None,
+                 vocabulary: Vocabulary | None = None) -> None:
+        self.store = store
+        self.schema = schema or load_schema()
+        self.vocabulary = vocabulary or load_vocabulary()
+        self._index = FeatureIndex(self.schema, self.vocabulary)
+        self._signatures: dict[str, str] = {}
+        self._cases: dict[str, Case] = {}  # parsed documents, by id
+        self._revision = -1
+        self._refresh()
+
+    @classmethod
+    def open(cls, path: str | Path | None = None, *, seed_dir: Path | None = CASES_DIR,
+             schema: Schema | None = None) -> CaseBase:
+        """Open the case base at `path` (None: `default_path()`), creating and seeding it from
+        `seed_dir`'s RTDL files on first use."""
+        target = Path(path) if path is not None else default_path()
+
+        def seed() -> list[Record]:
+            if seed_dir is None:
+                return []
+            from btcbr.rtdl.validate import validate_paths
+
+            return [_record(c, c.metadata.usage) for c in validate_paths([seed_dir])]
+
+        return cls(SqliteStore.open(target, seed), schema)
+
+    @property
+    def location(self) -> str:
+        return self.store.location
+
+    def close(self) -> None:
+        self.store.close()
+
+    def __enter__(self) -> CaseBase:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ reading
+    def _refresh(self) -> None:
+        """Rebuild the index when the store changed behind our back (another process wrote)."""
+        revision = self.store.revision()
+        if revision != self._revision:
+            self._load(self.store.records(), revision)
+
+    def _load(self, records: Iterable[Record], revision: int) -> None:
+        index = FeatureIndex(self.schema, self.vocabulary)
+        signatures = {}
+        for r in records:
+            index.add(r.id, self._canonical(r.values), r.usage)
+            signatures[r.id] = r.signature
+        self._index, self._signatures, self._revision = index, signatures, revision
+        self._cases = {cid: c for cid, c in self._cases.items() if cid in signatures}
+
+    def _canonical(self, values: dict[str, str | int]) -> dict[str, str | int]:
+        return {k: canonical_value(v, self.vocabulary) if isinstance(v, str) else v
+                for k, v in values.items()}
+
+    def ids(self) -> list[str]:
+        self._refresh()
+        return sorted(self._index.ids)
+
+    def __len__(self) -> int:
+        self._refresh()
+        return len(self._index)
+
+    def __contains__(self, case_id: object) -> bool:
+        self._refresh()
+        return case_id in self._index
+
+    def get(self, case_id: str) -> Case:
+        """The stored case (its usage count as now), or `CaseBaseError` naming close ids."""
+        self._refresh()
+        record = self.store.record(case_id)
+        if record is None:
+            from btcbr.rtdl.checks import did_you_mean
+
+            hint = did_you_mean(case_id, self._index.ids)
+            raise CaseBaseError(f"no case '{case_id}' in the case base",
+                                hint or "see `btcbr cases list`", path=self.location)
+        case = self._cases.get(case_id)
+        if case is None:
+            from btcbr.rtdl.io import load
+
+            case = load(record.document, source_name=f"{self.location}#{case_id}", check=False)
+            self._cases[case_id] = case
+        if case.metadata.usage != record.usage:
+            case = replace(case, metadata=replace(case.metadata, usage=record.usage))
+            self._cases[case_id] = case
+        return case
+
+    def info(self) -> list[CaseInfo]:
+        return [CaseInfo(r.id, str(r.values["category"]), str(r.values["object"]), r.source,
+                         r.usage, r.created, int(r.values["num_subtasks"]))
+                for r in self.store.records()]
+
+    # ------------------------------------------------------------------ retrieval
+    def retrieve(self, query: Query, k: int = 5) -> list[Match]:
+        """The k nearest cases, best first (ties: more used, then smaller id)."""
+        self._refresh()
+        query = self._with_learned_words(query)
+        probe = self._canonical_probe(query_values(query))
+        return [Match(self.get(self._index.ids[s.row]), s.distance, s.contributions)
+                for s in self._index.rank(probe, k)]
+
+    def similar_enough(self, match: Match | None) -> bool:
+        """Is this match close enough to reuse (features.toml `max_distance`)?"""
+        return match is not None and match.distance <= self.schema.max_distance
+
+    def _canonical_probe(self, values: dict) -> dict:
+        return {k: canonical_value(v, self.vocabulary) if isinstance(v, str) else v
+                for k, v in values.items()}
+
+    def _with_learned_words(self, query: Query) -> Query:
+        """Re-read the command with the words the case base has learned (taught categories,
+        objects): 'water the plants' finds the taught watering case on the second run."""
+        if not query.text or not (query.unknown or not query.category):
+            return query
+        learned = {"categories": self._terms("category"), "objects": self._terms("object")}
+        again = parse(query.text, self.vocabulary.extended(learned), self.schema)
+        if len(again.unknown) >= len(query.unknown) and again.category == query.category:
+            return query
+        fields = ("category", "object", "object_state", "container", "location", "user", "time")
+        merged = {f: getattr(query, f) or getattr(again, f) for f in fields}
+        if again.category and again.category != query.category and not query.category:
+            merged["category"] = again.category
+            if query.object == again.category:  # the word was read as an object before
+                merged["object"] = again.object
+        return replace(query, **merged, unknown=again.unknown)
+
+    def _terms(self, feature: str) -> list[str]:
+        i = [f.name for f in self._index.strings].index(feature)
+        known = self.vocabulary.known
+        return [t for t in self._index.terms[i] if t and t not in known]
+
+    # ------------------------------------------------------------------ writing
+    def retain(self, case: Case) -> Stored | Duplicate:
+        """Store `case` if it is novel; else count one more use of its nearest duplicate.
+
+        Novel means: farther than `novelty` from every stored case, or as near but with an
+        action sequence more than `sequence_novelty` apart (features.toml [thresholds]).
+        """
+        from btcbr.rtdl.io import dump, load
+
+        load(dump(case), source_name=f"case {case.id}")  # the RTDL checks, before any write
+        self._check_refs(case)
+        with self.store.write() as tx:
+            self._sync(tx)
+            duplicate = self._duplicate_of(case)
+            if duplicate is not None:
+                usage = tx.add_usage(duplicate.nearest_id)
+                self._index.set_usage(duplicate.nearest_id, usage)
+                result: Stored | Duplicate = duplicate
+            else:
+                case = self._fresh(case)
+                record = _record(case, 0)
+                tx.insert(record)
+                self._index.add(case.id, self._canonical(record.values), 0)
+                self._signatures[case.id] = record.signature
+                result = Stored(case.id)
+            self._revision = tx.revision() + 1
+        return result
+
+    def _sync(self, tx) -> None:
+        if tx.revision() != self._revision:
+            self._load(tx.records(), tx.revision())
+
+    def _duplicate_of(self, case: Case) -> Duplicate | None:
+        probe = self._canonical(case_values(case))
+        sig = signature(case).split("\n")
+        for s in self._index.within(probe, self.schema.novelty):
+            other = self._index.ids[s.row]
+            apart = Levenshtein.normalized_distance(sig, self._signatures[other].split("\n"))
+            if apart <= self.schema.sequence_novelty:
+                return Duplicate(other, s.distance)
+        return None
+
+    def _fresh(self, case: Case) -> Case:
+        """The case as stored: a free id, a creation time."""
+        existing = set(self._index.ids)
+        base, case_id, n = case.id, case.id, 2
+        while case_id in existing:
+            case_id, n = f"{base}-{n}", n + 1
+        created = case.metadata.created or _now()
+        return replace(case, id=case_id, metadata=replace(case.metadata, created=created))
+
+    def _check_refs(self, case: Case) -> None:
+        known = set(self._index.ids)
+        for st in case.subtasks:
+            if st.case_ref is not None and st.case_ref not in known and st.case_ref != case.id:
+                raise CaseBaseError(f"case {case.id}: sub-task {st.id} refers to case "
+                                    f"'{st.case_ref}', which is not in the case base",
+                                    "import that case first", path=self.location)
+
+    def teach(self, command_text: str, steps_text: str, *, case_id: str | None = None) -> Case:
+        """Build a case (source taught) from the command and the demonstrated steps; retain it.
+
+        Returns the case as stored, or the stored case it duplicates.
+        """
+        self._refresh()
+        query = self._with_learned_words(parse(command_text, self.vocabulary, self.schema))
+        subtasks = parse_steps(steps_text)
+        category, obj = query.category, query.object
+        if not category:  # a task the vocabulary has no verb for: its first word is the verb
+            words = [w for w in re.findall(r"[a-z_]+", command_text.lower())
+                     if w not in self.vocabulary.drop]
+            if not words:
+                raise CaseBaseError("the command names no task", "say what to do, e.g. "
+                                    "'water the plants'")
+            category = _slug(words[0])
+            if obj == category or not obj:
+                rest = [canonical_value(_singular(w), self.vocabulary) for w in query.unknown
+                        if _slug(w) != category]
+                obj = _slug(rest[0]) if rest else ""
+        case = Case(
+            id=case_id or self._free_id("-".join(p for p in (category, obj) if p) + "-taught"),
+            category=category, object=obj, object_state=query.object_state,
+            container=query.container,
+            context=Context(location=query.location, user=query.user or "user",
+                            time=query.time),
+            subtasks=subtasks,
+            metadata=Metadata(Source.TAUGHT, 0, _now(),
+                              f'taught by demonstration for "{command_text.strip()}"'))
+        result = self.retain(case)
+        return self.get(result.case_id if isinstance(result, Stored) else result.nearest_id)
+
+    def _free_id(self, base: str) -> str:
+        base = _slug(base) or "taught"
+        existing = set(self._index.ids)
+        case_id, n = base, 2
+        while case_id in existing:
+            case_id, n = f"{base}-{n}", n + 1
+        return case_id
+
+    def remove(self, case_id: str) -> None:
+        self.get(case_id)  # unknown ids: the error with a did-you-mean
+        users = [cid for cid, sig in self._signatures.items()
+                 if cid != case_id and f"->{case_id}\n" in sig + "\n"]
+        if users:
+            raise CaseBaseError(f"case '{case_id}' is a sub-case of {', '.join(sorted(users))}",
+                                "remove those first", path=self.location)
+        with self.store.write() as tx:
+            self._sync(tx)
+            tx.delete(case_id)
+            self._revision = tx.revision() + 1
+        self._index.remove(case_id)
+        self._signatures.pop(case_id, None)
+        self._cases.pop(case_id, None)
+
+    def import_paths(self, paths: Sequence[str | Path],
+                     progress: Progress | None = None) -> ImportReport:
+        """Import RTDL files/folders: all validated first, then one transaction (all or none).
+
+        A case already stored (same id, same features and actions, or another id with exactly
+        the same features and actions) is skipped; the same id with other content is an error.
+        """
+        from btcbr.rtdl.validate import rtdl_files, validate_paths
+
+        files, _ = rtdl_files(paths)
+        if progress:
+            progress("validate", 0, len(files))
+        cases = validate_paths(paths)  # raises RtdlErrors listing every problem
+        if progress:
+            progress("validate", len(files), len(files))
+        records = [_record(c, c.metadata.usage) for c in cases]
+        imported = skipped = 0
+        with self.store.write() as tx:
+            self._sync(tx)
+            by_content = {self._content_key(r.values, r.signature): cid
+                          for cid, r in self._stored_keys()}
+            for n, record in enumerate(records, start=1):
+                key = self._content_key(record.values, record.signature)
+                if record.id in self._signatures:
+                    if by_content.get(key) != record.id:
+                        raise CaseBaseError(
+                            f"case '{record.id}' is already stored with other content",
+                            "remove it first (`btcbr cases remove`) or give the file another "
+                            "ID", path=self.location)
+                    skipped += 1
+                elif key in by_content:
+                    skipped += 1
+                else:
+                    tx.insert(record)
+                    by_content[key] = record.id
+                    imported += 1
+                if progress:
+                    progress("store", n, len(records))
+            revision = tx.revision() + 1
+        self._load(self.store.records(), revision)
+        return ImportReport(imported, skipped)
+
+    def _stored_keys(self) -> Iterable[tuple[str, Record]]:
+        for record in self.store.records():
+            yield record.id, record
+
+    @staticmethod
+    def _content_key(values: dict, sig: str) -> tuple:
+        return (*sorted(values.items()), sig)
+
+    def export(self, directory: str | Path) -> int:
+        """Write every case as `<id>.xml` into `directory` (created if missing); the count."""
+        from btcbr.rtdl.io import dump
+
+        folder = Path(directory)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise CaseBaseError(f"cannot create the folder ({error.strerror})",
+                                "give another folder", path=str(folder)) from None
+        ids = self.ids()
+        for case_id in ids:
+            (folder / f"{case_id}.xml").write_bytes(dump(self.get(case_id)))
+        return len(ids)
+
+
+def _record(case: Case, usage: int) -> Record:
+    from btcbr.rtdl.io import dump
+
+    created = case.metadata.created or _now()
+    if created != case.metadata.created:
+        case = replace(case, metadata=replace(case.metadata, created=created))
+    return Record(case.id, dump(case), case_values(case), signature(case),
+                  Source(case.metadata.source).value, usage, created)
+
+
+def _now() -> str:
+    return dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+
+
+def _singular(word: str) -> str:
+    if word.endswith("ies") and len(word) > 4:
+        return word[:-3] + "y"
+    if word.endswith("s") and not word.endswith("ss") and len(word) > 3:
+        return word[:-1]
+    return word
+

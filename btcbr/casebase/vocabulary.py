@@ -1,0 +1,88 @@
+"""The command vocabulary (`cases/synonyms.toml`): canonical words, aliases, phrases, relations.
+
+Loaded once per file; both the parser (text → canonical words) and retrieval (how close two
+different canonical words are) read it, so the two always agree on what a word means.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass, replace
+from functools import cache
+from pathlib import Path
+
+from btcbr.errors import CaseBaseError
+from btcbr.paths import CASES_DIR
+
+SYNONYMS_FILE = CASES_DIR / "synonyms.toml"
+
+SLOTS = ("categories", "objects", "containers", "states", "rooms", "furniture", "people")
+
+_WORD = re.compile(r"[a-z0-9_:']+")
+
+
+def words_of(text: str) -> list[str]:
+    """Lower-case word tokens; punctuation goes, underscores and HH:MM times stay."""
+    return _WORD.findall(text.lower().replace("'", " "))
+
+
+@dataclass(frozen=True)
+class Vocabulary:
+    drop: frozenset[str]
+    phrases: tuple[tuple[tuple[str, ...], tuple[str, ...]], ...]  # longest first
+    plurals: dict[str, str]
+    aliases: dict[str, str]
+    slots: dict[str, tuple[str, ...]]  # slot -> canonical words
+    related: tuple[frozenset[str], ...]
+    times: dict[str, str]  # named time of day -> "HH:MM"
+    known: frozenset[str]  # every canonical word
+    choices: dict[str, str]  # every spelling fuzzy matching may pick -> canonical ('' = filler)
+
+    def slot_of(self, word: str) -> list[str]:
+        """The slots a canonical word belongs to (usually one; `dock` is a category and a place)."""
+        return [slot for slot, words in self.slots.items() if word in words]
+
+    def is_related(self, a: str, b: str) -> bool:
+        return any(a in group and b in group for group in self.related)
+
+    def extended(self, learned: dict[str, list[str]]) -> Vocabulary:
+        """This vocabulary plus words learned from the case base (slot -> words)."""
+        slots = {slot: words + tuple(w for w in learned.get(slot, ()) if w not in words)
+                 for slot, words in self.slots.items()}
+        known = frozenset(w for ws in slots.values() for w in ws)
+        choices = dict(self.choices)
+        choices.update({w: w for w in known})
+        return replace(self, slots=slots, known=known, choices=choices)
+
+
+@cache
+def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
+    try:
+        raw = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise CaseBaseError("no synonyms file", "restore cases/synonyms.toml",
+                            path=str(path)) from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
+        raise CaseBaseError(f"not valid TOML ({error})", "fix the file", path=str(path)) from None
+    drop = frozenset(raw.get("drop", ()))
+    phrases = [(tuple(words_of(key)), tuple(words_of(value)))
+               for key, value in raw.get("phrases", {}).items() if words_of(key)]
+    phrases.sort(key=lambda p: -len(p[0]))
+    words = raw.get("words", {})
+    slots = {slot: tuple(words.get(slot, ())) for slot in SLOTS}
+    related = tuple(frozenset(group) for group in raw.get("related", {}).values())
+    aliases = dict(raw.get("aliases", {}))
+    known = frozenset(w for ws in slots.values() for w in ws)
+    choices = {word: "" for word in drop if len(word) >= 4}
+    choices.update(aliases)
+    choices.update({word: word for word in known})
+    return Vocabulary(drop, tuple(phrases), dict(raw.get("plurals", {})), aliases, slots,
+                      related, dict(raw.get("times", {})), known, choices)
+
+
+def canonical_value(word: str, vocab: Vocabulary) -> str:
+    """A stored case's word in canonical form ('fetch' → 'bring'); unknown words unchanged."""
+    if not word or word in vocab.known:
+        return word
+    return vocab.aliases.get(word, word)
