@@ -202,8 +202,11 @@ def check_references(cases: Mapping[str, Case],
                 if members not in reported:
                     reported.add(members)
                     chain = " → ".join([*loop, ref])
-                    errors.append(err(case_id, key, f"sub-task {st.id} makes a cycle of case "
-                                      f"references ({chain})",
+                    # report where the loop starts: the sub-task of `ref` that leads into it
+                    at_id, at_key = next(((c, k) for c, k in stack if c == ref), (case_id, key))
+                    at_st = _subtask_at(cases[at_id], at_key)
+                    errors.append(err(at_id, at_key, f"sub-task {at_st.id} makes a cycle of "
+                                      f"case references ({chain})",
                                       "a case must not contain itself: break the loop"))
             elif ref not in state:
                 visit(ref, [*stack, (case_id, key)])
@@ -232,3 +235,18 @@ def _refs(case: Case) -> list[tuple[Key, SubTask]]:
         if rec.alternative is not None:
             walk(rec.alternative, ("r", i, "alt"))
     return found
+
+
+def _subtask_at(case: Case, key: Key) -> SubTask:
+    """The sub-task (or alternative) a `_refs` key names."""
+    node: object = case
+    i = 0
+    while i < len(key):
+        part = key[i]
+        if part == "st":
+            node, i = node.subtasks[key[i + 1]], i + 2
+        elif part == "r":
+            node, i = node.recoveries[key[i + 1]], i + 2
+        else:  # "alt"
+            node, i = node.alternative, i + 1
+    return node

@@ -159,13 +159,29 @@ def _validate(root: etree._Element, name: str) -> None:
         if child is not None and getattr(child, "sourceline", None):
             line = child.sourceline
         where = _short(error.path or "", 60)
-        reason = _short(error.reason or "does not match the schema", 120)
-        errors.append(RtdlError(f"{where}: {reason}",
-                                "fix it to match btcbr/rtdl/rtdl.xsd", path=name, line=line))
+        reason = _INT.sub(r"\1 is not a whole number",
+                          _short(error.reason or "does not match the schema", 120))
+        errors.append(RtdlError(f"{where}: {reason}", _todo(reason), path=name, line=line))
         if len(errors) >= MAX_SCHEMA_ERRORS:
             break
     if errors:
         raise RtdlErrors(errors)
+
+
+_INT = re.compile(r"invalid literal for int\(\) with base 10: ('.*')")
+
+
+def _todo(reason: str) -> str:
+    """What to do about a schema complaint, by its kind."""
+    if "Unexpected child" in reason:
+        return "remove that element or put it where the schema expects (btcbr/rtdl/rtdl.xsd)"
+    if "missing required attribute" in reason:
+        return "add the attribute (see btcbr/rtdl/rtdl.xsd)"
+    if "attribute not allowed" in reason:
+        return "remove the attribute (see btcbr/rtdl/rtdl.xsd)"
+    if "not complete" in reason:
+        return "add the missing element (see btcbr/rtdl/rtdl.xsd)"
+    return "fix the value to match btcbr/rtdl/rtdl.xsd"
 
 
 def _text(parent: etree._Element, tag: str) -> str:
@@ -230,6 +246,14 @@ def _recovery(el: etree._Element, key: Key, where: SourceMap) -> Recovery:
 
 def dump(case: Case) -> bytes:
     """The case as a pretty, deterministic RTDL document (UTF-8, 2-space indent)."""
+    try:
+        return _dump(case)
+    except ValueError:  # lxml: "All strings must be XML compatible"
+        raise RtdlError(f"case {case.id} has text XML cannot hold (control characters)",
+                        "remove control characters from its names and values") from None
+
+
+def _dump(case: Case) -> bytes:
     root = etree.Element(f"{_NS}CASE", nsmap={None: RTDL_NAMESPACE})
     root.set("VERSION", case.version)
     root.set("ID", case.id)

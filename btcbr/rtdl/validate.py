@@ -63,7 +63,9 @@ def validate_paths(paths: Iterable[str | Path]) -> list[Case]:
         folder = Path(sources[case_id].path).parent
         if folder not in scanned and _missing_refs(cases[case_id], known):
             scanned.add(folder)
-            known.update(_siblings(folder, known))
+            for case, where in _siblings(folder, known).values():
+                known[case.id] = case
+                sources.setdefault(case.id, where)
     errors.extend(check_references(known, sources, roots=list(cases)))
     if errors:
         raise RtdlErrors(errors)
@@ -82,14 +84,14 @@ def _missing_refs(case: Case, known: dict[str, Case]) -> list[str]:
     return [ref for ref in refs if ref not in known]
 
 
-def _siblings(folder: Path, known: dict[str, Case]) -> dict[str, Case]:
+def _siblings(folder: Path, known: dict[str, Case]) -> dict[str, tuple[Case, SourceMap]]:
     """Cases of `folder` not yet known; files that do not load are skipped (not asked about)."""
-    found: dict[str, Case] = {}
+    found: dict[str, tuple[Case, SourceMap]] = {}
     for path in sorted(folder.glob("*.xml")):
         try:
-            case, _ = load_with_source(path)
+            case, where = load_with_source(path)
         except RtdlError:
             continue
         if case.id not in known and case.id not in found:
-            found[case.id] = case
+            found[case.id] = (case, where)
     return found

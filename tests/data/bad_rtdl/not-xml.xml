@@ -1,0 +1,1 @@
+{"case": "bring me a coke", "subtasks": 6}
