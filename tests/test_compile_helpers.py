@@ -74,3 +74,13 @@ def run(task, limit: int = 500, **setup) -> list[ActionResult]:
 
 def clear_blackboard() -> None:
     py_trees.blackboard.Blackboard.storage.clear()
+
+
+def subtask(sid: str, name: str, *actions: str, target: str = "kitchen", obj: str = "coke",
+            recoveries: tuple = ()) -> SubTask:
+    """A sub-task with actions "sid.1", "sid.2" … named `actions` (optionally "Name=value")."""
+    steps = []
+    for i, spec in enumerate(actions, 1):
+        action, _, value = spec.partition("=")
+        steps.append(AtomicAction(f"{sid}.{i}", action, value))
+    return SubTask(sid, name, target, obj, tuple(steps), tuple(recoveries))

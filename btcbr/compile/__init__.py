@@ -11,10 +11,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from btcbr.compile.builder import Registry, Resolve, Where, default_registry, expand
+from btcbr.compile.builder import Registry, Resolve, default_registry
 from btcbr.compile.events import Alternative, Recover
 from btcbr.compile.task import Failure, TaskTree
 from btcbr.errors import CompileError
+from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import Case
 
 __all__ = ["Alternative", "CompileError", "Failure", "Recover", "TaskTree", "compile_case"]
@@ -27,5 +28,12 @@ def compile_case(case: Case, registry: Registry | None = None, resolve: Resolve 
     `source` is the `SourceMap` from `btcbr.rtdl.load_with_source`, so errors name file:line.
     """
     registry = registry if registry is not None else default_registry()
-    expanded = expand(case, resolve, Where(source, case.id))
+    refs = [(i, st) for i, st in enumerate(case.subtasks) if st.case_ref]
+    if refs and resolve is None:
+        i, st = refs[0]
+        path = getattr(source, "path", None) or f"case {case.id}"
+        raise CompileError(f"sub-task {st.id} refers to case '{st.case_ref}' but no case base "
+                           "was given to look it up", "compile with resolve=", path=path,
+                           line=source.line(("st", i)) if source is not None else None)
+    expanded = expand(case, resolve) if refs else case  # RtdlError on a missing case or a cycle
     return TaskTree(expanded, registry, source if expanded is case else None)

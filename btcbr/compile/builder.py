@@ -61,68 +61,6 @@ class Where:
         return CompileError(what, todo, path=path, line=line)
 
 
-# ------------------------------------------------------------------ sub-case expansion
-
-def expand(case: Case, resolve: Resolve | None, where: Where,
-           _stack: tuple[str, ...] = ()) -> Case:
-    """Inline CASEREF sub-tasks: the referenced case's sub-tasks take the sub-task's place,
-    ids prefixed with its id ("4" + "1.2" → "4.1.2"); edges naming "4" name the first
-    (RETRYFROM) or last (STEP) inlined sub-task."""
-    if not any(st.case_ref for st in case.subtasks):
-        return case
-    stack = (*_stack, case.id)
-    subtasks: list[SubTask] = []
-    first: dict[str, str] = {}
-    last: dict[str, str] = {}
-    recoveries = list(case.recoveries)
-    for i, st in enumerate(case.subtasks):
-        if not st.case_ref:
-            subtasks.append(st)
-            continue
-        if resolve is None:
-            raise where.error(f"sub-task {st.id} refers to case '{st.case_ref}' but no case "
-                              "base was given to look it up", "compile with resolve=", ("st", i))
-        if st.case_ref in stack:
-            raise where.error(f"sub-task {st.id} refers to case '{st.case_ref}', which refers "
-                              "back to itself", "break the cycle of CASEREFs", ("st", i))
-        try:
-            sub = resolve(st.case_ref)
-        except KeyError:
-            sub = None
-        if sub is None:
-            raise where.error(f"sub-task {st.id} refers to unknown case '{st.case_ref}'",
-                              "add that case or fix CASEREF", ("st", i))
-        sub = expand(sub, resolve, Where(None, sub.id), stack)
-        inlined = [_prefixed(x, st.id) for x in sub.subtasks]
-        if not inlined:
-            continue
-        first[st.id], last[st.id] = inlined[0].id, inlined[-1].id
-        subtasks.extend(inlined)
-        recoveries.extend(_prefixed_recovery(r, st.id) for r in sub.recoveries)
-    edges = []
-    for r in recoveries:
-        retry_from = first.get(r.retry_from, r.retry_from) if r.retry_from else None
-        edges.append(Recovery(last.get(r.step, r.step), r.trigger, r.reason, retry_from,
-                              r.max_attempts, r.alternative))
-    return case.with_changes(subtasks=tuple(subtasks), recoveries=tuple(edges))
-
-
-def _pid(prefix: str, step_id: str) -> str:
-    return f"{prefix}.{step_id}"
-
-
-def _prefixed(st: SubTask, prefix: str) -> SubTask:
-    return SubTask(_pid(prefix, st.id), st.name, st.target, st.object,
-                   tuple(AtomicAction(_pid(prefix, a.id), a.name, a.value) for a in st.actions),
-                   tuple(_prefixed_recovery(r, prefix) for r in st.recoveries), None)
-
-
-def _prefixed_recovery(r: Recovery, prefix: str) -> Recovery:
-    return Recovery(_pid(prefix, r.step), r.trigger, r.reason,
-                    _pid(prefix, r.retry_from) if r.retry_from else None, r.max_attempts,
-                    _prefixed(r.alternative, prefix) if r.alternative else None)
-
-
 # ------------------------------------------------------------------ validation
 
 def validate(case: Case, registry: Registry, where: Where) -> None:
