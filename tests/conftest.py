@@ -10,3 +10,15 @@ def clean_blackboard():
     py_trees.blackboard.Blackboard.clear()
     yield
     py_trees.blackboard.Blackboard.clear()
+
+
+@pytest.fixture(autouse=True)
+def _case_base_in_tmp(tmp_path_factory, monkeypatch):
+    """No test touches the real user data dir: BTCBR_DB points at a fresh file per test."""
+    monkeypatch.setenv("BTCBR_DB", str(tmp_path_factory.mktemp("db") / "cases.db"))
+
+
+@pytest.fixture
+def case_db(tmp_path):
+    """A path for a case base of this test's own (created and seeded on first open)."""
+    return tmp_path / "cases.db"
