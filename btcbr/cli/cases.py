@@ -1,4 +1,5 @@
-"""`btcbr cases ...`: work with RTDL case files (validate, show).
+"""`btcbr cases ...`: RTDL case files (validate, show) and the case base (import, export, list,
+remove, search; show also takes an ID stored in the case base).
 
 One function per sub-command; each returns the exit code. `validate` prints every problem of
 every file, one line each, so a whole library is fixed in one pass.
@@ -36,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                         "outline: features, context, sub-tasks, recovery edges.")
     show.add_argument("case", metavar="FILE_OR_ID", help="an RTDL file or a case ID")
     show.set_defaults(func=cases_show)
+    _register_casebase(cases, show)
 
 
 def _help(parser: argparse.ArgumentParser) -> int:
@@ -82,3 +84,195 @@ def find_case(ref: str, folder: Path = CASES_DIR) -> tuple[Case, str]:
     hint = did_you_mean(ref, ids)
     raise CommandError(f"no case file or case ID '{ref}' (looked in {folder})",
                        hint or "give an RTDL file or run `btcbr cases validate cases/`")
+
+
+# ---------------------------------------------------------------------- the case base
+# import / export / list / remove / search; `show ID` looks in the case base first. Every one
+# takes --db PATH (default: $BTCBR_DB, else the user data dir).
+
+def _db_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--db", metavar="PATH", default=None,
+                        help="the case base file (default: $BTCBR_DB, else the user data dir)")
+
+
+def _register_casebase(cases: argparse._SubParsersAction,
+                       show: argparse.ArgumentParser) -> None:
+    _db_option(show)
+    show.set_defaults(func=cases_show_stored)
+
+    imp = cases.add_parser("import", help="add RTDL files or folders to the case base",
+                           description="Validate every file first, then store them all in one "
+                                       "transaction (all or nothing); already stored cases are "
+                                       "skipped.")
+    imp.add_argument("paths", nargs="+", metavar="PATH", help="an RTDL file or folder")
+    _db_option(imp)
+    imp.set_defaults(func=cases_import)
+
+    exp = cases.add_parser("export", help="write every stored case to a folder as RTDL",
+                           description="Write each stored case to DIR/<id>.xml.")
+    exp.add_argument("directory", metavar="DIR")
+    _db_option(exp)
+    exp.set_defaults(func=cases_export)
+
+    lst = cases.add_parser("list", help="list the stored cases",
+                           description="One line per stored case: id, task, object, source, "
+                                       "usage, sub-tasks, created.")
+    lst.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    _db_option(lst)
+    lst.set_defaults(func=cases_list)
+
+    rm = cases.add_parser("remove", help="delete a case from the case base")
+    rm.add_argument("case_id", metavar="ID")
+    _db_option(rm)
+    rm.set_defaults(func=cases_remove)
+
+    search = cases.add_parser("search", help="rank the stored cases for a command",
+                              description="Parse TEXT as a command and print the k nearest "
+                                          "cases with their distances (and, with --explain, "
+                                          "each feature's term; the terms add up to the "
+                                          "distance).")
+    search.add_argument("text", metavar="TEXT", help='a command, e.g. "Bring me a coke"')
+    search.add_argument("--k", type=int, default=5, help="how many cases (default 5)")
+    search.add_argument("--explain", action="store_true", help="show per-feature terms")
+    search.add_argument("--json", action="store_true", help="print JSON")
+    _db_option(search)
+    search.set_defaults(func=cases_search)
+
+
+def _open(args: argparse.Namespace):
+    from btcbr.casebase import CaseBase
+
+    return CaseBase.open(args.db)
+
+
+def cases_show_stored(args: argparse.Namespace) -> int:
+    """A file as before; an ID from the case base, else from the shipped cases/ folder."""
+    from btcbr.errors import CaseBaseError
+
+    if Path(args.case).is_file() or args.case.endswith(".xml"):
+        return cases_show(args)
+    with _open(args) as cb:
+        if args.case in cb:
+            print(outline(cb.get(args.case), origin=f"{cb.location}"))
+            return 0
+        try:
+            return cases_show(args)
+        except CommandError:
+            cb.get(args.case)  # the case base's error, with its did-you-mean
+            raise CaseBaseError(f"no case '{args.case}'", path=cb.location) from None
+
+
+def cases_import(args: argparse.Namespace) -> int:
+    progress, done = _progress_bar()
+    try:
+        with _open(args) as cb:
+            try:
+                report = cb.import_paths(args.paths, progress=progress)
+            except RtdlError as error:
+                done()
+                for one in flatten(error):
+                    print(f"btcbr: {one}", file=sys.stderr)
+                print("btcbr: nothing imported", file=sys.stderr)
+                return error.exit_code
+    finally:
+        done()
+    print(f"imported {report.imported}, skipped {report.skipped} "
+          f"duplicate{'s' * (report.skipped != 1)}")
+    return 0
+
+
+def _progress_bar():
+    """A rich progress bar on a terminal (stderr); nothing when piped."""
+    if not sys.stderr.isatty():
+        return None, lambda: None
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   transient=True, console=__import__("rich.console").console.Console(
+                       stderr=True))
+    tasks: dict[str, int] = {}
+    bar.start()
+
+    def progress(stage: str, n: int, total: int) -> None:
+        if stage not in tasks:
+            tasks[stage] = bar.add_task(stage, total=total)
+        bar.update(tasks[stage], completed=n, total=total)
+
+    return progress, bar.stop
+
+
+def cases_export(args: argparse.Namespace) -> int:
+    with _open(args) as cb:
+        n = cb.export(args.directory)
+    print(f"exported {n} case{'s' * (n != 1)} to {args.directory}")
+    return 0
+
+
+def cases_list(args: argparse.Namespace) -> int:
+    import json
+
+    with _open(args) as cb:
+        rows = cb.info()
+    if args.json:
+        print(json.dumps([vars(r) for r in rows], indent=2))
+        return 0
+    table = [("ID", "TASK", "OBJECT", "SOURCE", "USAGE", "SUBTASKS", "CREATED")]
+    table += [(r.id, r.category, r.object or "-", r.source, str(r.usage), str(r.num_subtasks),
+               r.created) for r in rows]
+    _print_table(table)
+    return 0
+
+
+def cases_remove(args: argparse.Namespace) -> int:
+    with _open(args) as cb:
+        cb.remove(args.case_id)
+    print(f"removed {args.case_id}")
+    return 0
+
+
+def cases_search(args: argparse.Namespace) -> int:
+    import json
+
+    from btcbr.casebase import parse
+
+    if args.k < 1:
+        raise CommandError(f"--k {args.k} is not a positive number", "give --k 1 or more")
+    with _open(args) as cb:
+        query = parse(args.text)
+        matches = cb.retrieve(query, k=args.k)
+        threshold = cb.schema.max_distance
+        names = cb.schema.names
+        similar = cb.similar_enough(matches[0]) if matches else False
+    stated = {k: v for k, v in vars(query).items() if v and k != "text"}
+    if args.json:
+        print(json.dumps({"query": stated, "max_distance": threshold, "similar": similar,
+                          "matches": [{"case": m.case.id, "distance": round(m.distance, 6),
+                                       "contributions": {f: round(c, 6) for f, c in
+                                                         m.contributions.items()}}
+                                      for m in matches]}, indent=2))
+        return 0
+    print("query: " + (", ".join(f"{k} {v if isinstance(v, str) else ' '.join(v)}"
+                                 for k, v in stated.items()) or "(nothing understood)"))
+    header = ["#", "CASE", "DISTANCE"]
+    shown = [n for n in names if any(n in m.contributions for m in matches)]
+    if args.explain:
+        header += [n.upper() for n in shown]
+    table = [tuple(header)]
+    for rank, m in enumerate(matches, start=1):
+        row = [str(rank), m.case.id, f"{m.distance:.3f}"]
+        if args.explain:
+            row += [f"{m.contributions[n]:.3f}" if n in m.contributions else "-" for n in shown]
+        table.append(tuple(row))
+    _print_table(table)
+    verdict = "similar enough" if similar else "not similar enough: a demonstration is needed"
+    print(f"best {matches[0].distance:.3f} vs max_distance {threshold:g}: {verdict}"
+          if matches else "the case base is empty")
+    if args.explain:
+        print("each feature's term is w·d²/Σw/distance; the terms add up to the distance")
+    return 0
+
+
+def _print_table(rows: list[tuple[str, ...]]) -> None:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
