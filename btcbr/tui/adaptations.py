@@ -1,0 +1,35 @@
+"""The adaptations panel: each record of the cognitive models (model, rule, change, reason) as
+it fires, at plan time and at run time, so the operator sees what changed in the case and why."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.widgets import RichLog
+
+from btcbr.trace import Record
+
+MODEL_STYLE = {"task": "magenta", "interaction": "cyan", "needs": "yellow", "user": "green"}
+
+
+class AdaptationsPanel(RichLog):
+    def __init__(self, **kwargs) -> None:
+        super().__init__(wrap=True, markup=False, highlight=False, min_width=20, **kwargs)
+        self.border_title = "Adaptations"
+        self.records: list[Record] = []
+
+    def add(self, record: Record) -> None:
+        if record["kind"] != "adapt":
+            return
+        self.records.append(record)
+        model = str(record.get("model", ""))
+        style = MODEL_STYLE.get(model.lower().split()[0] if model else "", "bold")
+        self.write(Text.assemble(
+            (f"{record['t']:6.1f}s ", "dim"), (f"{model:<11} ", style),
+            (str(record.get("rule", "")), "bold"), ": ", str(record.get("change", "")),
+            (f" — {record.get('reason', '')}", "italic")))
+        self.border_subtitle = f"{len(self.records)}"
+
+    def reset(self) -> None:
+        self.records.clear()
+        self.border_subtitle = ""
+        self.clear()

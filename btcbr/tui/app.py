@@ -1,0 +1,352 @@
+"""The dashboard app: lays the panels out, advances the simulation from a timer, routes trace
+records to the panels and the user's answers to the dialogue channel.
+
+Pacing: a timer fires every `interval` seconds; each firing runs the ticks the pace allows (as
+many as fit in `budget` wall seconds at "max"), then redraws the live panels once. While the
+robot waits for an answer the simulation holds, so the run is the one `btcbr run --answer`
+gives. Nothing here decides anything about the task: that is the manager's job.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from rich.text import Text
+from textual.app import App, ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.timer import Timer
+from textual.widgets import Footer, Input
+
+from btcbr.errors import BtcbrError
+from btcbr.manager import Manager
+from btcbr.trace import Record
+from btcbr.tui.adaptations import AdaptationsPanel
+from btcbr.tui.blackboard_panel import BlackboardPanel, blackboard_items
+from btcbr.tui.dialogue_panel import DialoguePanel
+from btcbr.tui.event_log import EventLog
+from btcbr.tui.map_view import MapView, robot_line, scene_from_snapshot
+from btcbr.tui.open_trace import OpenTrace
+from btcbr.tui.pace import Pace
+from btcbr.tui.replay import Replay
+from btcbr.tui.retrieval import RetrievalPanel
+from btcbr.tui.session import Session
+from btcbr.tui.status_bar import StatusBar
+from btcbr.tui.tree_export import export_tree
+from btcbr.tui.tree_view import BehaviourTreeView
+
+RATE_WINDOW = 0.5  # seconds of wall time between ticks/s updates
+
+
+class DashboardApp(App[int]):
+    CSS_PATH = "app.tcss"
+    TITLE = "btcbr"
+    ENABLE_COMMAND_PALETTE = False
+    BINDINGS = [
+        Binding("f2", "toggle_pause", "Pause/Resume"),
+        Binding("f3", "step", "Step"),
+        Binding("f4", "slower", "Slower"),
+        Binding("f5", "faster", "Faster"),
+        Binding("f6", "export", "Export tree"),
+        Binding("f7", "open_trace", "Replay trace"),
+        Binding("ctrl+q", "quit", "Quit", priority=True),
+        Binding("escape", "leave_replay", "Live", show=False),
+    ]
+
+    def __init__(self, manager: Manager, user: str, *, paused: bool = False,
+                 clock: Callable[[], float] = time.perf_counter, interval: float = 0.05,
+                 budget: float = 0.04, trace_path: Path | None = None,
+                 export_dir: Path | None = None, replay: Replay | None = None,
+                 answers: tuple[str, ...] = ()) -> None:
+        super().__init__()
+        self.manager = manager
+        self.session = Session(manager, user, self._on_record, trace_path, answers=answers)
+        self.paused = paused
+        self.pace = Pace()
+        self.clock = clock
+        self.interval = interval
+        self.budget = budget
+        self.export_dir = export_dir or Path.cwd()
+        self.replay: Replay | None = None
+        self._initial_replay = replay
+        self.case_id: str | None = None
+        self.last_status = "IDLE"
+        self._timer: Timer | None = None
+        self._closing = False
+        self._last = clock()
+        self._rate: float | None = None
+        self._rate_mark = (self._last, 0)
+        # panels, kept as references: no query_one from timers (shutdown-safe)
+        self.command_box = Input(placeholder='Type a command, e.g. "Bring me a coke", and '
+                                             'press Enter', id="command")
+        self.tree_view = BehaviourTreeView(id="tree")
+        self.map_view = MapView(id="map")
+        self.blackboard = BlackboardPanel(id="blackboard")
+        self.retrieval = RetrievalPanel(id="retrieval")
+        self.dialogue = DialoguePanel(id="dialogue")
+        self.event_log = EventLog(id="log")
+        self.adaptations = AdaptationsPanel(id="adaptations")
+        self.status_bar = StatusBar(id="status")
+        self._record_panels = (self.event_log, self.adaptations, self.retrieval, self.dialogue)
+
+    def compose(self) -> ComposeResult:
+        yield self.command_box
+        with Horizontal(id="main"):
+            yield self.tree_view
+            with Vertical(id="middle"):
+                yield self.map_view
+                yield self.blackboard
+            with Vertical(id="right"):
+                yield self.retrieval
+                yield self.dialogue
+        with Horizontal(id="bottom"):
+            yield self.event_log
+            yield self.adaptations
+        yield self.status_bar
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.command_box.focus()
+        self._timer = self.set_interval(self.interval, self._on_timer)
+        if self._initial_replay is not None:
+            self.start_replay(self._initial_replay)
+        self.refresh_panels()
+
+    def on_unmount(self) -> None:
+        self._stop()
+
+    def _stop(self) -> None:
+        self._closing = True
+        if self._timer is not None:
+            self._timer.stop()
+            self._timer = None
+
+    async def action_quit(self) -> None:
+        self._stop()
+        self.exit(0)
+
+    # -- the clock ---------------------------------------------------------------------------
+    def _on_timer(self) -> None:
+        if self._closing or not self.is_running:
+            return
+        now = self.clock()
+        elapsed, self._last = now - self._last, now
+        if self.paused:
+            return
+        if self.replay is not None:
+            self._play(elapsed)
+            return
+        if not self.session.active or self.session.pending is not None:
+            return
+        due = self.pace.due(elapsed)
+        if due:
+            self.session.advance(due, budget=self.budget, clock=self.clock)
+            self.refresh_panels()
+
+    def advance(self, ticks: int) -> int:
+        """Run `ticks` ticks now (tests, the Step key); returns how many ran."""
+        ran = self.session.advance(ticks)
+        self.refresh_panels()
+        return ran
+
+    # -- trace records -----------------------------------------------------------------------
+    def _on_record(self, record: Record) -> None:
+        if self._closing:
+            return
+        for panel in self._record_panels:
+            panel.add(record)
+        kind = record["kind"]
+        if kind in ("retrieve", "plan", "teach") and record.get("case"):
+            self.case_id = record["case"]
+        if kind in ("ask", "answer"):
+            self.dialogue.show_question(self.session.pending if self.replay is None else None)
+        if kind == "done":
+            self.last_status = record["status"]
+            self.notify(f"task {record['status']}" + (f": {record['reason']}"
+                                                      if record.get("reason") else ""),
+                        severity="information" if record["status"] == "SUCCESS" else "error")
+
+    def task_status(self) -> str:
+        run = self.session.run
+        if self.replay is not None:
+            return self.last_status if self.replay.finished else "REPLAY"
+        if run is None:
+            return "IDLE"
+        if run.state == "done":
+            return run.outcome.status if run.outcome else "DONE"
+        if self.session.pending is not None:
+            return "WAITING"
+        if run.state == "teaching":
+            return "TEACHING"
+        return "RUNNING"
+
+    # -- redraw ------------------------------------------------------------------------------
+    def refresh_panels(self) -> None:
+        """Bring the live panels up to date (once per timer firing, not per tick)."""
+        if self._closing:
+            return
+        run = self.session.run
+        if self.replay is None:
+            if run is not None and run.task is not None:
+                self.tree_view.show_tree(run.task.tree.root, run.retrieved)
+            self._show_world()
+            self.dialogue.show_question(self.session.pending)
+        self._show_status()
+
+    def _show_world(self) -> None:
+        robot: Any = self.manager.robot
+        snapshot = robot.snapshot() if hasattr(robot, "snapshot") else None
+        world = {}
+        if snapshot is not None:
+            self.map_view.show(scene_from_snapshot(snapshot), robot_line(snapshot))
+            world = {"robot": f"{snapshot.robot_room} ({snapshot.robot.x:.1f}, "
+                              f"{snapshot.robot.y:.1f})",
+                     "held": snapshot.held or "—",
+                     "doors": ", ".join(f"{d.name.removesuffix('_door')} "
+                                        f"{'open' if d.open else 'closed'}"
+                                        for d in snapshot.doors)}
+        self.blackboard.show(world, blackboard_items())
+
+    def _show_status(self) -> None:
+        now = self.clock()
+        mark_time, mark_ticks = self._rate_mark
+        if now - mark_time >= RATE_WINDOW:
+            self._rate = (self.session.total_ticks - mark_ticks) / (now - mark_time)
+            self._rate_mark = (now, self.session.total_ticks)
+        sim_time = self.replay.clock if self.replay is not None else self.manager.robot.time
+        mode = "live" if self.replay is None else (
+            f"replay {self.replay.position}/{len(self.replay.records)} of "
+            f"{Path(self.replay.source).name} (Esc: live)")
+        self.status_bar.show(sim_time=sim_time, rate=self._rate, pace=self.pace.label(),
+                             case=self.case_id, status=self.task_status(), mode=mode,
+                             paused=self.paused)
+
+    # -- user input --------------------------------------------------------------------------
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input is not self.command_box:
+            return
+        event.stop()
+        self.submit(event.value)
+
+    def submit(self, command: str) -> bool:
+        """Serve `command` (what Enter in the command box does)."""
+        if self.replay is not None:
+            self.action_leave_replay()
+        if not self.session.active:
+            self._reset_panels()
+        try:
+            self.session.submit(command)
+        except BtcbrError as error:
+            self.notify(str(error), severity="error", title="command")
+            return False
+        self.command_box.value = ""
+        self.refresh_panels()
+        return True
+
+    def on_dialogue_panel_answered(self, event: DialoguePanel.Answered) -> None:
+        if not self.session.answer(event.text):
+            self.notify("the robot is not asking anything now", severity="warning")
+        self.refresh_panels()
+        if self.session.pending is None:
+            self.command_box.focus()
+
+    def _reset_panels(self) -> None:
+        for panel in (self.event_log, self.adaptations, self.retrieval, self.dialogue,
+                      self.tree_view):
+            panel.reset()
+        self.case_id = None
+        self.last_status = "IDLE"
+
+    # -- key bindings ------------------------------------------------------------------------
+    def action_toggle_pause(self) -> None:
+        self.paused = not self.paused
+        self._last = self.clock()
+        self._show_status()
+
+    def action_step(self) -> None:
+        """One tick (live) or one record (replay)."""
+        if self.replay is not None:
+            record = self.replay.next()
+            if record is not None:
+                self._replay_show([record])
+            return
+        if not self.session.active:
+            self.notify("nothing to step: type a command first", severity="warning")
+            return
+        self.advance(1)
+
+    def action_faster(self) -> None:
+        self.pace.faster()
+        self._show_status()
+
+    def action_slower(self) -> None:
+        self.pace.slower()
+        self._show_status()
+
+    def action_export(self) -> None:
+        run = self.session.run
+        if run is None or run.task is None:
+            self.notify("no tree to export yet: type a command first", severity="warning")
+            return
+        try:
+            paths = export_tree(run.task, self.export_dir, self.case_id or "tree")
+        except BtcbrError as error:
+            self.notify(str(error), severity="error", title="export")
+            return
+        self.notify("exported " + ", ".join(str(p) for p in paths), title="export")
+
+    def action_open_trace(self) -> None:
+        if self.session.active:
+            self.notify("a task is running: replay once it is done", severity="warning")
+            return
+        default = str(self.session.trace_path) if self.session.trace_path else ""
+        self.push_screen(OpenTrace(default), self._opened)
+
+    def _opened(self, replay: Replay | None) -> None:
+        if replay is not None:
+            self.start_replay(replay)
+
+    # -- replay ------------------------------------------------------------------------------
+    def start_replay(self, replay: Replay) -> None:
+        self._reset_panels()
+        self.replay = replay
+        self.paused = True
+        self.tree_view.show_steps([])
+        self.notify(f"replaying {replay.source}: F3 steps one record, F2 plays, Esc goes live",
+                    title="replay")
+        self._show_status()
+
+    def _play(self, elapsed: float) -> None:
+        assert self.replay is not None
+        records = (self.replay.rest() if self.pace.unlimited
+                   else self.replay.until(elapsed * self.pace.factor))
+        if records:
+            self._replay_show(records)
+        if self.replay.finished:
+            self.paused = True
+            self._show_status()
+
+    def _replay_show(self, records: list[Record]) -> None:
+        assert self.replay is not None
+        for record in records:
+            self._on_record(record)
+        self.tree_view.show_steps(self.replay.shown, f"replay of {Path(self.replay.source).name}")
+        self._show_status()
+
+    def action_leave_replay(self) -> None:
+        if self.replay is None:
+            return
+        self.replay = None
+        self.paused = False
+        self._reset_panels()
+        self.refresh_panels()
+
+    def log_lines(self) -> list[str]:
+        """The event log as plain text (tests, copy-out)."""
+        return list(self.event_log.lines_text)
+
+    def screen_text(self) -> Text:  # pragma: no cover - debugging aid
+        return Text("\n".join(self.log_lines()))

@@ -1,0 +1,62 @@
+"""The blackboard / world-state panel: what the leaves share (`/btcbr/*` keys: perception,
+grasp type, held object, speed limit, run-time parameters …) and the robot's world facts
+(pose, room, held object, doors) from the simulator's snapshot."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import py_trees
+from rich.table import Table
+from rich.text import Text
+from textual.widgets import Static
+
+from btcbr.nodes import blackboard as keys
+
+SKIP = {keys.EVENTS, keys.USER_PROFILE, keys.COMMAND}
+MAX_VALUE = 60
+
+
+def short(value: Any, limit: int = MAX_VALUE) -> str:
+    """A value in a few characters (dicts as k=v, long lists cut)."""
+    if isinstance(value, Mapping):
+        text = ", ".join(f"{k}={short(v, 16)}" for k, v in value.items() if k != "path")
+    elif isinstance(value, list | tuple):
+        if value and all(isinstance(v, list | tuple) for v in value):
+            text = f"{len(value)} points"
+        else:
+            text = ", ".join(short(v, 12) for v in value)
+    elif isinstance(value, float):
+        text = f"{value:.2f}"
+    else:
+        text = str(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def blackboard_items() -> list[tuple[str, Any]]:
+    """The `/btcbr` entries of the py_trees blackboard, in key order."""
+    storage = py_trees.blackboard.Blackboard.storage
+    prefix = keys.NAMESPACE + "/"
+    return sorted((k[len(prefix):], v) for k, v in storage.items()
+                  if k.startswith(prefix) and k not in SKIP)
+
+
+class BlackboardPanel(Static):
+    def __init__(self, **kwargs) -> None:
+        super().__init__(Text("empty", style="dim"), **kwargs)
+        self.border_title = "Blackboard / world"
+        self._shown = ""
+
+    def show(self, world: Mapping[str, Any], items: list[tuple[str, Any]]) -> None:
+        table = Table(box=None, show_header=False, pad_edge=False, expand=True)
+        table.add_column("key", style="bold", no_wrap=True, max_width=16)
+        table.add_column("value", overflow="fold", ratio=1)
+        for key, value in world.items():
+            table.add_row(Text(key, style="bold cyan"), short(value))
+        for key, value in items:
+            table.add_row(key, short(value))
+        signature = repr((list(world.items()), [(k, short(v)) for k, v in items]))
+        if signature != self._shown:
+            self._shown = signature
+            self.update(table)

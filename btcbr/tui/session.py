@@ -1,0 +1,92 @@
+"""The dashboard's handle on the Robot Task Manager: start a command, advance it tick by tick,
+post the user's answers. A thin driver (the same `Run.step()` loop `btcbr run` uses), so the UI
+adds nothing to the pipeline and a headless caller (tests, the bench) can use it without Textual.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from btcbr.dialogue import Channel, Question
+from btcbr.errors import CommandError
+from btcbr.manager import Manager, Run
+from btcbr.trace import Record, Trace
+
+
+class Session:
+    """One manager, one user, a run at a time; every trace record goes to `on_record`."""
+
+    def __init__(self, manager: Manager, user: str, on_record: Callable[[Record], None],
+                 trace_path: Path | None = None, answers: tuple[str, ...] = ()) -> None:
+        self.manager = manager
+        self.user = user
+        self.on_record = on_record
+        self.trace_path = trace_path
+        self.run: Run | None = None
+        self.dialogue = Channel(live=True)
+        self.total_ticks = 0
+        self._script = tuple(answers)  # answers given in advance (the bench), used by run one
+
+    @property
+    def active(self) -> bool:
+        return self.run is not None and self.run.state != "done"
+
+    @property
+    def pending(self) -> Question | None:
+        return self.dialogue.pending if self.active else None
+
+    def submit(self, command: str) -> Run:
+        """Start serving `command` (planning happens now; ticking is up to the caller)."""
+        command = command.strip()
+        if not command:
+            raise CommandError("empty command", 'type what the user says, e.g. "Bring me a coke"')
+        if self.active:
+            raise CommandError("a task is still running",
+                               "wait for it to finish (or answer the robot's question)")
+        if self.run is not None:
+            self.run.trace.close()
+        self.dialogue = Channel(self._script, live=True)
+        self._script = ()
+        trace = Trace(self.trace_path)
+        trace.listeners.append(self.on_record)
+        self.run = self.manager.start(command, user=self.user, dialogue=self.dialogue,
+                                      trace=trace)
+        if not self.active:
+            trace.close()
+        return self.run
+
+    def answer(self, text: str) -> bool:
+        """The user answers the open question; False when there is none."""
+        if self.pending is None or not text.strip():
+            return False
+        self.dialogue.post(text.strip())
+        return True
+
+    def step(self) -> bool:
+        """One tick; False once the run is over (or when there is none)."""
+        if not self.active:
+            return False
+        assert self.run is not None
+        more = self.run.step()
+        self.total_ticks += 1
+        if not more:
+            self.run.trace.close()
+        return more
+
+    def advance(self, ticks: int, budget: float = float("inf"),
+                clock: Callable[[], float] = time.perf_counter) -> int:
+        """Up to `ticks` ticks, stopping early after `budget` wall seconds; returns how many."""
+        start = clock()
+        done = 0
+        while done < ticks and self.active:
+            self.step()
+            done += 1
+            if clock() - start >= budget:
+                break
+        return done
+
+    def close(self) -> None:
+        if self.run is not None:
+            self.run.trace.close()

@@ -1,0 +1,218 @@
+"""The behaviour-tree panel: the compiled tree, live.
+
+Each node shows its status (symbol and colour); the running path is bold and the running leaf
+reversed; sub-tasks fold (Enter / click); recovery edges (retry spans and alternatives) are
+marked ↺ / ⤳ with their attempts; a sub-task the cognitive models substituted or inserted is
+marked ★ / +, and a parameter changed at run time shows "old → new". There is no node limit:
+the panel scrolls and follows the running leaf.
+
+Structure changes (substitutions, inserted questions) rebuild the view, keeping what the
+operator folded; otherwise only labels whose text changed are redrawn.
+
+A replayed trace has no live tree: `show_steps` draws the executed steps from the records.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+from py_trees.behaviour import Behaviour
+from rich.style import Style
+from rich.text import Text
+from textual.widgets import Tree
+from textual.widgets.tree import TreeNode
+
+from btcbr.rtdl.model import Case
+from btcbr.trace import Record
+from btcbr.tui import symbols
+
+
+def _status(node: Behaviour) -> str:
+    return node.status.value
+
+
+def _kind(node: Behaviour) -> str:
+    names = {cls.__name__ for cls in type(node).__mro__}
+    if "RecoveryRetry" in names:
+        return "retry"
+    if "Fallback" in names:
+        return "fallback"
+    if "SubTaskSequence" in names:
+        return "subtask"
+    if hasattr(node, "step"):
+        return "leaf"
+    return "composite"
+
+
+def label_for(node: Behaviour, original: Case | None = None, on_path: bool = False) -> Text:
+    """The one-line label of a behaviour (pure: tests check it without a screen)."""
+    status = _status(node)
+    kind = _kind(node)
+    style = symbols.style(status)
+    text = Text()
+    text.append(f"{symbols.symbol(status)} ", style)
+    name_style = style + Style(bold=True) if on_path else style
+    if kind == "leaf" and status == "RUNNING":
+        name_style = "bold reverse yellow"
+    if kind == "retry":
+        recovery = node.recovery  # type: ignore[attr-defined]
+        used = node.attempts  # type: ignore[attr-defined]
+        text.append("↺ ", "bold yellow")
+        text.append(f"{recovery.step} fails → retry from {recovery.retry_from}", name_style)
+        text.append(f"  {used}/{recovery.max_attempts}", "bold yellow" if used else "yellow")
+    elif kind == "fallback":
+        text.append("⤳ ", "bold yellow")
+        text.append(node.name, name_style)
+        if getattr(node, "fell_back", False):
+            text.append("  fell back to the alternative", "yellow")
+    elif kind == "subtask":
+        subtask = node.subtask  # type: ignore[attr-defined]
+        text.append(node.name, name_style)
+        where = ", ".join(dict.fromkeys(v for v in (subtask.target, subtask.object) if v))
+        if where:
+            text.append(f"  {where}", "dim")
+        mark = _substitution_mark(subtask, original)
+        if mark:
+            text.append(f"  {mark}", "bold magenta")
+        if getattr(node, "held", False):
+            text.append("  held", "cyan")
+    elif kind == "leaf":
+        text.append(node.name, name_style)
+        value = _value(node)
+        rtdl = node.step.value  # type: ignore[attr-defined]
+        if value and rtdl and value != rtdl:
+            text.append("  ", "")
+            text.append(rtdl, "dim strike")
+            text.append(f" → {value}", "bold magenta")
+        elif value:
+            text.append(f"  {value}", "dim" if status == "INVALID" else "")
+        if status == "FAILURE" and getattr(node, "reason", ""):
+            text.append(f"  {node.reason}", "red")  # type: ignore[attr-defined]
+    else:
+        text.append(node.name, name_style)
+    return text
+
+
+def _value(node: Behaviour) -> str:
+    try:
+        return str(node.value)  # type: ignore[attr-defined]
+    except Exception:  # noqa: BLE001 - a leaf not wired yet has no blackboard value
+        return str(getattr(node.step, "value", ""))  # type: ignore[attr-defined]
+
+
+def _substitution_mark(subtask: Any, original: Case | None) -> str:
+    if original is None:
+        return ""
+    before = {st.id: st for st in original.subtasks}
+    old = before.get(subtask.id)
+    if old is None:
+        return "+ inserted"
+    if old != subtask:
+        return f"★ substituted (was {old.name})" if old.name != subtask.name else "★ adapted"
+    return ""
+
+
+def running_path(root: Behaviour) -> set[int]:
+    """ids of the nodes from the root down to the running leaf."""
+    path: set[int] = set()
+    node: Behaviour | None = root
+    while node is not None and node.status.value == "RUNNING":
+        path.add(id(node))
+        node = next((c for c in getattr(node, "children", ()) if c.status.value == "RUNNING"),
+                    None)
+    return path
+
+
+class BehaviourTreeView(Tree[Any]):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("no task yet", **kwargs)
+        self.border_title = "Behaviour tree"
+        self.guide_depth = 2
+        self.show_root = True
+        self._bt_shape: tuple[int, ...] = ()
+        self._bt_nodes: dict[int, tuple[Behaviour, TreeNode[Any]]] = {}
+        self._bt_labels: dict[int, str] = {}
+        self._bt_folded: set[str] = set()
+        self._bt_running: int | None = None
+        self.follow = True
+
+    # -- live tree -----------------------------------------------------------------------------
+    def show_tree(self, root: Behaviour | None, original: Case | None = None) -> None:
+        """Draw (or update) the live py_trees tree under `root`."""
+        if root is None:
+            return
+        shape = tuple(id(n) for n in root.iterate())
+        if shape != self._bt_shape:
+            self._rebuild(root, original)
+            self._bt_shape = shape
+        path = running_path(root)
+        for key, (behaviour, tree_node) in self._bt_nodes.items():
+            label = label_for(behaviour, original, key in path)
+            plain = label.markup
+            if self._bt_labels.get(key) != plain:
+                self._bt_labels[key] = plain
+                tree_node.set_label(label)
+        leaf = next((k for k in path if not getattr(self._bt_nodes[k][0], "children", None)), None)
+        if self.follow and leaf is not None and leaf != self._bt_running:
+            self.scroll_to_node(self._bt_nodes[leaf][1], animate=False)
+        self._bt_running = leaf
+
+    def _rebuild(self, root: Behaviour, original: Case | None) -> None:
+        for behaviour, tree_node in self._bt_nodes.values():
+            if tree_node.allow_expand and not tree_node.is_expanded:
+                self._bt_folded.add(behaviour.name)
+        self.clear()
+        self._bt_nodes.clear()
+        self._bt_labels.clear()
+        self.root.set_label(label_for(root, original))
+        self.root.data = root
+        self._bt_nodes[id(root)] = (root, self.root)
+        self._add_children(self.root, root, original)
+        self.root.expand()
+
+    def _add_children(self, parent: TreeNode[Any], behaviour: Behaviour,
+                      original: Case | None) -> None:
+        for child in getattr(behaviour, "children", ()):
+            grandchildren = getattr(child, "children", None)
+            label = label_for(child, original)
+            if grandchildren:
+                node = parent.add(label, data=child, expand=child.name not in self._bt_folded)
+                self._add_children(node, child, original)
+            else:
+                node = parent.add_leaf(label, data=child)
+            self._bt_nodes[id(child)] = (child, node)
+
+    def reset(self) -> None:
+        self._bt_shape = ()
+        self._bt_nodes.clear()
+        self._bt_labels.clear()
+        self._bt_running = None
+        self.clear()
+        self.root.set_label("no task yet")
+
+    # -- replay ----------------------------------------------------------------------------------
+    def show_steps(self, records: Iterable[Record], title: str = "replayed steps") -> None:
+        """The executed steps of a replayed trace, grouped by sub-task, last status each."""
+        groups: dict[str, dict[str, tuple[str, str]]] = {}
+        for record in records:
+            if record["kind"] == "action":
+                steps = groups.setdefault(str(record.get("subtask", "")), {})
+                line = f'{record["step"]} {record["name"]}'
+                if record.get("value"):
+                    line += f'  {record["value"]}'
+                if record["status"] != "SUCCESS" and record.get("reason"):
+                    line += f'  {record["reason"]}'
+                steps[str(record["step"])] = (line, str(record["status"]))
+        self.reset()
+        self.root.set_label(Text(title, style="bold"))
+        for sid, steps in groups.items():
+            statuses = [status for _, status in steps.values()]
+            status = "FAILURE" if statuses and statuses[-1] == "FAILURE" else "SUCCESS"
+            node = self.root.add(Text.assemble((f"{symbols.symbol(status)} ", symbols.style(
+                status)), f"sub-task {sid}"), expand=True)
+            for line, leaf_status in steps.values():
+                node.add_leaf(Text.assemble((f"{symbols.symbol(leaf_status)} ",
+                                             symbols.style(leaf_status)),
+                                            (line, symbols.style(leaf_status))))
+        self.root.expand()
