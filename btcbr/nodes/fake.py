@@ -21,8 +21,9 @@ Semantics (what makes a skill fail without scripting):
 
 Scripted outcomes: `failures={"look": ["not_visible", None]}` — each start of that skill takes
 the next entry (a reason fails that call, None lets it run normally); when the queue is empty the
-skill behaves normally. Every skill takes at least MIN_TICKS ticks. Precondition failures show after one tick, scripted ones after the
-skill's usual duration (and change nothing). `calls` logs every start as (skill, params).
+skill behaves normally. Every skill takes at least MIN_TICKS ticks; precondition failures show
+after one tick, scripted ones after the skill's usual duration (and change nothing). `calls`
+logs every start as (skill, params), `cancelled` every cancel as (handle, skill).
 """
 
 from __future__ import annotations
@@ -558,8 +559,11 @@ class FakeRobot:
 
     def _release(self) -> _Job:
         obj = self._holding()
-        return _Job("release", ticks=MIN_TICKS, effect=lambda: self._put(obj, self.position, "floor")
-                    or {})
+
+        def effect() -> dict[str, Any]:
+            self._put(obj, self.position, "floor")
+            return {}
+        return _Job("release", ticks=MIN_TICKS, effect=effect)
 
     def _throw(self, target: str) -> _Job:
         obj = self._holding()
