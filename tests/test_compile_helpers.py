@@ -36,7 +36,8 @@ class ScriptedLeaf(ActionNode):
         return Status.SUCCESS
 
     def cancel(self) -> None:
-        self.registry.cancelled.append(self.step.id)
+        if self.status is Status.RUNNING:  # py_trees also "stops" finished leaves
+            self.registry.cancelled.append(self.step.id)
 
 
 @dataclass

@@ -65,6 +65,19 @@ def is_done(node: behaviour.Behaviour) -> bool:
     return False
 
 
+def is_held(node: behaviour.Behaviour | None) -> bool:
+    """Whether `node` is RUNNING only because a sub-task under it holds (has not started)."""
+    if node is None:
+        return False
+    if isinstance(node, SubTaskSequence):
+        return node.held
+    if isinstance(node, decorators.Decorator):
+        return is_held(node.decorated)
+    if isinstance(node, ProgressSequence | Fallback):
+        return is_held(node.current_child)
+    return False
+
+
 def reset_progress(node: behaviour.Behaviour) -> None:
     """Forget that the sub-tasks under `node` are done (a case-level retry runs them again)."""
     for n in node.iterate():
@@ -125,7 +138,7 @@ class ProgressSequence(composites.Sequence):
     def _next(self, ticked: list[behaviour.Behaviour]) -> behaviour.Behaviour | None:
         current = self.current_child
         if (current is not None and current.status is Status.RUNNING and current not in ticked
-                and any(c is current for c in self.children)):
+                and not is_held(current) and any(c is current for c in self.children)):
             return current
         for child in self.children:
             if not is_done(child) and not any(c is child for c in ticked):

@@ -57,11 +57,10 @@ class TaskTree:
 
     def __init__(self, case: Case, registry: Registry, source: Any = None) -> None:
         self.listeners: list[Callable[[Any], None]] = []
-        self._case = case
+        self._case = self._original = case
         self._pending: list[Callable[[], None]] = []
         self._ticking = False
         self._resume = False
-        self._changed = False
         self._setup: dict[str, Any] = {}
         self._params: dict[str, str] = {}
         self._registry = registry
@@ -140,7 +139,8 @@ class TaskTree:
         case = self._case.with_changes(subtasks=tuple(bake_st(st) for st in self._case.subtasks),
                                        recoveries=tuple(bake_rec(r)
                                                         for r in self._case.recoveries))
-        if case != self._case or self._changed:
+        if (case.subtasks, case.recoveries) != (self._original.subtasks,
+                                                 self._original.recoveries):
             case = case.with_changes(metadata=replace(case.metadata, source=Source.ADAPTED))
         return case
 
@@ -278,7 +278,6 @@ class TaskTree:
 
     # -- internals ------------------------------------------------------------------------------
     def _request(self, apply: Callable[[], None]) -> None:
-        self._changed = True
         self._pending.append(apply)
         if not self._ticking:
             self._apply_pending()
