@@ -114,18 +114,21 @@ def _check_recoveries(report: _Reporter, recoveries: tuple[Recovery, ...], sibli
                       key: Key, parent: str, kind: str, seen: dict[str, Key]) -> None:
     order = {step: i for i, step in enumerate(siblings)}
     spans: list[tuple[int, int, Key]] = []
-    edges: set[tuple[str, str | None]] = set()
+    edges: dict[tuple[str, str | None], bool] = {}  # -> has an alternative
     choices = ", ".join(siblings) or "none"
     for i, rec in enumerate(recoveries):
         rkey = (*key, i)
         if rec.step not in order:
             report.add(rkey, f"RECOVERY STEP '{rec.step}' is not one of the {kind} of {parent}",
                        f"name one of {choices} (an edge lives beside the steps it names)")
-        if (rec.step, rec.reason) in edges:
+        # retries of one step nest (inner first); an alternative leaves no order to choose
+        edge = (rec.step, rec.reason)
+        if edge in edges and (rec.alternative is not None or edges[edge]):
             report.add(rkey, f"a second RECOVERY for step {rec.step}"
-                       + (f" and REASON {rec.reason}" if rec.reason else ""),
-                       "keep one edge per step and reason")
-        edges.add((rec.step, rec.reason))
+                       + (f" and REASON {rec.reason}" if rec.reason else "")
+                       + " next to an ALTERNATIVE",
+                       "an ALTERNATIVE must be the only edge for its step and reason")
+        edges[edge] = edges.get(edge, False) or rec.alternative is not None
         if rec.max_attempts < 1:
             report.add(rkey, f"RECOVERY of step {rec.step}: MAXATTEMPTS is {rec.max_attempts}",
                        "give MAXATTEMPTS 1 or more")

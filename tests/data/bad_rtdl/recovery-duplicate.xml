@@ -17,6 +17,11 @@
     <ATOMICACTION ID="2.2" NAME="Navigation" VALUE=""/>
     <ATOMICACTION ID="2.3" NAME="FindLocationFromVision" VALUE="near"/>
     <RECOVERY STEP="2.3" TRIGGER="FAILURE" RETRYFROM="2.1" MAXATTEMPTS="3"/>
-    <RECOVERY STEP="2.3" TRIGGER="FAILURE" RETRYFROM="2.2" MAXATTEMPTS="1"/>
+    <RECOVERY STEP="2.3" TRIGGER="FAILURE">
+      <ALTERNATIVE ID="2a" NAME="Ask_user">
+        <NUMAT>1</NUMAT>
+        <ATOMICACTION ID="2a.1" NAME="AskUser" VALUE="Where is the coke?"/>
+      </ALTERNATIVE>
+    </RECOVERY>
   </SUBTASK>
 </CASE>
