@@ -1,0 +1,68 @@
+"""Command text → Query: the issue's commands, typos, times, and words that could not be placed."""
+
+import pytest
+
+from btcbr.casebase import Query, parse
+
+
+def features(q: Query) -> tuple:
+    return (q.category, q.object, q.object_state, q.container, q.location, q.user, q.time)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("Bring me a coke", ("bring", "coke", "", "", "", "", "")),
+    ("could you fetch me a cola?", ("bring", "coke", "", "", "", "", "")),
+    ("get me a can of coke from the kitchen", ("bring", "coke", "", "can", "kitchen", "", "")),
+    ("please throw this can into the wastebasket", ("throw", "can", "", "", "", "", "")),
+    ("vacuum the living room", ("vacuum", "", "", "", "living_room", "", "")),
+    ("take the guest to the kitchen", ("guide", "guest", "", "", "kitchen", "", "")),
+    ("Hoover the bedroom, please.", ("vacuum", "", "", "", "bedroom", "", "")),
+    ("Can you bring me hot tea in a cup at 6 pm?", ("bring", "tea", "hot", "cup", "", "", "18:00")),
+    ("open the bedroom door", ("open", "door", "", "", "bedroom", "", "")),
+    ("bring the books from the shelf to the guest", ("bring", "book", "", "", "shelf", "guest",
+                                                    "")),
+    ("push the box in the evening", ("push", "box", "", "", "", "", "18:00")),
+    ("Bring me a glass of coke at 18:30", ("bring", "coke", "", "glass", "", "", "18:30")),
+])
+def test_issue_commands_parse_sensibly(text, expected):
+    q = parse(text)
+    assert features(q) == expected
+    assert q.unknown == ()
+    assert q.text == text
+
+
+def test_typos_are_forgiven_when_one_word_clearly_fits():
+    q = parse("vacum the kitchn")
+    assert (q.category, q.location) == ("vacuum", "kitchen")
+    q = parse("bring me a cokee from the livingroom")
+    assert (q.category, q.object, q.location) == ("bring", "coke", "living_room")
+
+
+def test_a_typo_close_to_two_words_is_not_guessed():
+    # WRatio: "bedrom" ~ bedroom 92, ~ bed 90: closer than the gap, so it is reported instead
+    q = parse("vacuum the bedrom")
+    assert q.location == "" and q.unknown == ("bedrom",)
+
+
+def test_unknown_words_are_reported_not_dropped():
+    q = parse("water the plants")
+    assert q.category == ""
+    assert "plants" in q.unknown
+    q = parse("bring me the stapler")
+    assert q.category == "bring" and q.object == "" and q.unknown == ("stapler",)
+
+
+def test_a_second_object_is_reported():
+    q = parse("bring the coke and the book")
+    assert q.object == "coke"
+    assert q.unknown == ("book",)
+
+
+def test_words_too_short_or_ambiguous_are_not_guessed():
+    assert parse("bring me a cok").object == ""  # 3 letters: below min_length
+    assert "zzzz" in parse("bring zzzz").unknown
+
+
+def test_odd_text_never_raises():
+    for text in ["", "   ", "!!!", "the the the", "12:99", "bring 7 am pm", "ünïcödé ☕"]:
+        assert isinstance(parse(text), Query)

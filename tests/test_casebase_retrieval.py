@@ -1,0 +1,161 @@
+"""Weighted k-NN over the shipped library: ranking, explanations, thresholds, ties, and agreement
+of the vectorised index with a plain per-case computation of the paper's formula."""
+
+import math
+import random
+from dataclasses import replace
+
+import pytest
+from rapidfuzz import fuzz
+
+from btcbr.casebase import CaseBase, Stored, parse
+from btcbr.casebase.features import load_schema, minutes
+from btcbr.casebase.index import FeatureIndex
+from btcbr.casebase.vocabulary import load_vocabulary
+
+
+@pytest.fixture(scope="module")
+def cb(tmp_path_factory):
+    base = CaseBase.open(tmp_path_factory.mktemp("retrieval") / "cases.db")
+    yield base
+    base.close()
+
+
+def test_bring_me_a_coke_retrieves_the_glass_of_coke_case_first(cb):
+    for text in ("Bring me a coke", "could you fetch me a cola?",
+                 "get me a can of coke from the kitchen"):
+        best = cb.retrieve(parse(text), k=5)[0]
+        assert best.case.id == "bring-glass-of-coke", text
+        assert cb.similar_enough(best)
+
+
+@pytest.mark.parametrize("text, case_id", [
+    ("please throw this can into the wastebasket", "throw-can"),
+    ("vacuum the living room", "vacuum-living-room"),
+    ("hoover the bedroom", "vacuum-bedroom"),
+    ("take the guest to the kitchen", "guide-guest-to-kitchen"),
+    ("open the bedroom door", "open-bedroom-door"),
+    ("push the box", "push-box"),
+])
+def test_other_tasks_find_their_case(cb, text, case_id):
+    assert cb.retrieve(parse(text), k=1)[0].case.id == case_id
+
+
+def test_explanations_sum_to_the_distance(cb):
+    for text in ("Bring me a coke at 7 pm in the living room", "bring me hot tea",
+                 "throw the book", "water the plants", "guide the user to the bedroom"):
+        matches = cb.retrieve(parse(text), k=15)
+        assert [m.distance for m in matches] == sorted(m.distance for m in matches)
+        for m in matches:
+            assert 0.0 <= m.distance <= 1.0
+            assert sum(m.contributions.values()) == pytest.approx(m.distance, abs=1e-9)
+
+
+def test_a_task_no_case_resembles_exceeds_max_distance(cb):
+    for text in ("water the plants", "sing me a song"):
+        best = cb.retrieve(parse(text), k=1)[0]
+        assert best.distance > cb.schema.max_distance, text
+        assert not cb.similar_enough(best)
+
+
+def test_unstated_features_spread_their_weight_category_counts_as_far():
+    schema = load_schema()
+    index = FeatureIndex(schema, load_vocabulary())
+    index.add("a", {"category": "bring", "object": "coke", "location": "kitchen",
+                    "time": "18:00", "num_subtasks": 6})
+    (hit,) = index.rank({"category": "bring", "object": "coke"}, 1)
+    assert hit.distance == 0.0  # nothing stated differs
+    (hit,) = index.rank({"object": "coke"}, 1)  # no verb: category at distance 1
+    w = {f.name: f.weight for f in schema.features}
+    assert hit.distance == pytest.approx(math.sqrt(w["category"] / (w["category"] + w["object"])))
+    (hit,) = index.rank({"category": "bring", "object": "coke", "time": "06:00"}, 1)
+    # 12 h apart: d_time = 1
+    assert hit.distance == pytest.approx(math.sqrt(w["time"] / (w["time"] + w["category"]
+                                                                + w["object"])))
+
+
+def test_time_is_cyclic():
+    index = FeatureIndex(load_schema(), load_vocabulary())
+    index.add("late", {"category": "wait", "time": "23:30"})
+    index.add("noon", {"category": "wait", "time": "12:00"})
+    assert index.rank({"category": "wait", "time": "00:30"}, 1)[0].row == 0
+
+
+def test_ties_break_by_usage_then_id(tmp_path):
+    with CaseBase.open(tmp_path / "cases.db") as cb:
+        glass = cb.get("bring-glass-of-coke")
+        can = replace(glass, id="bring-can-of-coke", container="can")
+        assert isinstance(cb.retain(can), Stored)
+        ranked = [m.case.id for m in cb.retrieve(parse("Bring me a coke"), k=2)]
+        assert ranked == ["bring-can-of-coke", "bring-glass-of-coke"]  # equal: by id
+        cb.retain(glass)  # a duplicate: the glass case is used once more
+        ranked = [m.case.id for m in cb.retrieve(parse("Bring me a coke"), k=2)]
+        assert ranked == ["bring-glass-of-coke", "bring-can-of-coke"]  # equal: by usage
+        # a stated container decides
+        assert cb.retrieve(parse("bring me a can of coke"), k=1)[0].case.id == "bring-can-of-coke"
+
+
+def _reference_distance(query, values, schema, vocab):
+    """The paper's formula for one case, computed directly (no arrays, no caches)."""
+    num = den = 0.0
+    for f in schema.features:
+        q = query.get(f.name)
+        if q in (None, ""):
+            if f.if_missing is not None:
+                num += f.weight * f.if_missing ** 2
+                den += f.weight
+            continue
+        c = values.get(f.name, "")
+        if f.kind == "string":
+            if c == q:
+                d = 0.0
+            elif not c:
+                d = 1.0
+            else:
+                d = 1 - schema.fuzzy * fuzz.WRatio(q, c) / 100
+                if vocab.is_related(q, c):
+                    d = min(d, schema.related)
+        elif f.kind == "time":
+            cm = minutes(str(c)) if c else None
+            if cm is None:
+                d = 0.5
+            else:
+                d = abs(math.sin(math.pi * (minutes(q) - cm) / 1440))
+        else:
+            span = f.high - f.low
+            d = abs(min(max((q - f.low) / span, 0), 1) - min(max((c - f.low) / span, 0), 1))
+        num += f.weight * d * d
+        den += f.weight
+    return math.sqrt(num / den) if den else 1.0
+
+
+def test_vectorised_index_agrees_with_a_per_case_loop():
+    schema, vocab = load_schema(), load_vocabulary()
+    rng = random.Random(7)
+    words = {"category": ["bring", "throw", "vacuum", "guide", "open", "push", "water"],
+             "object": ["coke", "tea", "juice", "book", "box", "can", "guest", "", "lamp"],
+             "object_state": ["liquid", "hot", "empty", ""],
+             "container": ["glass", "cup", "can", ""],
+             "location": ["kitchen", "living_room", "bedroom", "hallway", "sofa", ""],
+             "user": ["user", "guest", "elder", ""]}
+    index = FeatureIndex(schema, vocab)
+    cases = {}
+    for i in range(400):
+        values = {k: rng.choice(v) for k, v in words.items()}
+        values["time"] = rng.choice(["", f"{rng.randrange(24):02d}:{rng.randrange(60):02d}"])
+        values["num_subtasks"] = rng.randrange(1, 15)
+        cases[f"c{i:03d}"] = values
+        index.add(f"c{i:03d}", values)
+    for _ in range(30):
+        query = {k: rng.choice(v + [""]) or None for k, v in words.items()}
+        query["time"] = rng.choice([None, f"{rng.randrange(24):02d}:00"])
+        query["num_subtasks"] = rng.choice([None, rng.randrange(0, 13)])
+        ranked = index.rank(query, 5)
+        expected = sorted(cases, key=lambda c: (
+            round(_reference_distance(query, cases[c], schema, vocab), 5), c))[:5]
+        got = [index.ids[s.row] for s in ranked]
+        for s, cid in zip(ranked, expected, strict=True):
+            want = _reference_distance(query, cases[cid], schema, vocab)
+            assert s.distance == pytest.approx(want, abs=2e-4)
+        assert [round(_reference_distance(query, cases[c], schema, vocab), 4) for c in got] == \
+            [round(_reference_distance(query, cases[c], schema, vocab), 4) for c in expected]
