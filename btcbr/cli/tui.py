@@ -1,0 +1,42 @@
+"""`btcbr tui`: the operator dashboard in this terminal (see btcbr.tui)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from btcbr.cli.run import add_session_options, open_session
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "tui", help="the operator dashboard: run commands and watch them live",
+        description="Type a command and watch the pipeline live: behaviour tree, dialogue, "
+                    "retrieval, adaptations, map, blackboard and event log. Keys are in the "
+                    "footer (F2 pause, F3 step, F4/F5 slower/faster, F6 export the tree, "
+                    "F7 replay a trace, Ctrl+Q quit).")
+    add_session_options(parser)
+    parser.add_argument("--trace", type=Path, help="write each run's trace as JSON lines here")
+    parser.add_argument("--replay", type=Path, metavar="TRACE",
+                        help="open a saved trace (btcbr run --trace) for replay")
+    parser.add_argument("--paused", action="store_true", help="start with the clock paused")
+    parser.add_argument("--export-dir", type=Path, default=Path("."),
+                        help="where F6 writes the tree (.dot and .svg); default: here")
+    parser.set_defaults(func=tui)
+
+
+def tui(args: argparse.Namespace) -> int:
+    from btcbr.trace import load
+    from btcbr.tui.app import DashboardApp
+    from btcbr.tui.replay import Replay
+
+    replay = Replay(load(args.replay), str(args.replay)) if args.replay else None
+    manager = open_session(args)
+    try:
+        app = DashboardApp(manager, args.user, paused=args.paused, trace_path=args.trace,
+                           export_dir=args.export_dir, replay=replay)
+        app.run()
+    finally:
+        manager.robot.close()
+        manager.casebase.close()
+    return 0

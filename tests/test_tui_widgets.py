@@ -1,0 +1,245 @@
+"""Dashboard widgets on their own: the map drawing, tree labels, pacing, replay, and the record
+panels fed with records built here (no simulator, no manager)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from py_trees.common import Status
+from textual.app import App, ComposeResult
+
+from btcbr.compile import compile_case
+from btcbr.dialogue import Question
+from btcbr.rtdl import load
+from btcbr.tui.adaptations import AdaptationsPanel
+from btcbr.tui.dialogue_panel import DialoguePanel
+from btcbr.tui.event_log import EventLog
+from btcbr.tui.map_draw import (
+    ARROWS,
+    CLOSED_DOOR,
+    OBJECT,
+    OPEN_DOOR,
+    PATH,
+    Door,
+    Scene,
+    Thing,
+    draw,
+)
+from btcbr.tui.pace import LEVELS, REAL_TIME, Pace
+from btcbr.tui.replay import Replay
+from btcbr.tui.retrieval import RetrievalPanel, explain
+from btcbr.tui.tree_view import BehaviourTreeView, label_for, running_path
+
+CASE = "cases/bring-glass-of-coke.xml"
+
+
+def _scene(**extra) -> Scene:
+    """A 10 m × 5 m house: two rooms split at x = 5 by a wall with a door."""
+    base = dict(bounds=(0.0, 0.0, 10.0, 5.0),
+                rooms=[("kitchen", (0.0, 0.0, 5.0, 5.0)), ("hall", (5.0, 0.0, 10.0, 5.0))],
+                walls=[(4.95, 0.0, 5.05, 2.0), (4.95, 3.0, 5.05, 5.0)],
+                doors=[Door("d", 5.0, 2.5, 1.0, "y", False)])
+    base.update(extra)
+    return Scene(**base)
+
+
+def test_map_draws_walls_doors_objects_and_the_robot_heading():
+    scene = _scene(objects=[Thing("coke_can", 1.0, 1.0)], robot=(8.0, 2.5, math.pi / 2),
+                   path=[(8.0, 2.5), (2.0, 2.5)])
+    text = draw(scene, 40, 10).plain.splitlines()
+    assert len(text) == 10 and all(len(line) == 40 for line in text)
+    joined = "\n".join(text)
+    assert CLOSED_DOOR in joined and OPEN_DOOR not in joined
+    assert OBJECT in joined and PATH in joined
+    assert ARROWS[1] in joined  # heading north (+y) draws ▲
+    assert "kitchen" in joined
+    # north is up: the robot at y = 2.5 sits on the middle row, the object at y = 1 below it
+    robot_row = next(i for i, line in enumerate(text) if ARROWS[1] in line)
+    object_row = next(i for i, line in enumerate(text) if OBJECT in line)
+    assert object_row > robot_row
+
+
+def test_map_shows_an_open_door_and_fits_any_size():
+    scene = _scene(doors=[Door("d", 5.0, 2.5, 1.0, "y", True)])
+    for cols, rows in ((8, 4), (20, 6), (100, 30)):
+        lines = draw(scene, cols, rows).plain.splitlines()
+        assert len(lines) == rows and all(len(line) == cols for line in lines)
+    assert OPEN_DOOR in draw(scene, 40, 10).plain
+
+
+def test_tree_labels_show_status_recovery_and_parameter_changes(clean_blackboard):
+    case = load(CASE)
+    task = compile_case(case)
+    nodes = {n.name: n for n in task.tree.root.iterate()}
+    leaf = nodes["3.2 Navigation"]
+    assert label_for(leaf).plain.startswith("· 3.2 Navigation")
+    leaf.status = Status.RUNNING
+    assert label_for(leaf).plain.startswith("▶ ")
+    leaf.status = Status.FAILURE
+    leaf.reason = "blocked"
+    assert "✘" in label_for(leaf).plain and "blocked" in label_for(leaf).plain
+    retry = next(n for n in task.tree.root.iterate() if type(n).__name__ == "RecoveryRetry")
+    assert label_for(retry).plain.startswith("· ↺ ")
+    task.set_parameter("2.2", "near")
+    assert "far → near" in label_for(nodes["2.2 FindLocationFromVision"]).plain
+
+
+def test_tree_labels_mark_substituted_and_inserted_subtasks(clean_blackboard):
+    from dataclasses import replace
+
+    case = load(CASE)
+    changed = replace(case.subtasks[1], object="can")
+    task = compile_case(case)
+    nodes = {n.name: n for n in task.tree.root.iterate()}
+    original = replace(case, subtasks=(case.subtasks[0], changed) + case.subtasks[2:])
+    assert "★" in label_for(nodes["2 Find_object"], original).plain
+    without = replace(case, subtasks=case.subtasks[1:])
+    assert "+ inserted" in label_for(nodes["1 Get_command"], without).plain
+    assert "★" not in label_for(nodes["2 Find_object"], case).plain
+
+
+def test_running_path_follows_running_children(clean_blackboard):
+    task = compile_case(load(CASE))
+    nodes = {n.name: n for n in task.tree.root.iterate()}
+    for name in ("bring-glass-of-coke", "2 Find_object", "2.2 FindLocationFromVision"):
+        nodes.get(name, task.tree.root).status = Status.RUNNING
+    path = running_path(task.tree.root)
+    assert id(nodes["2.2 FindLocationFromVision"]) in path
+    assert id(nodes["3 Move_to_location"]) not in path
+
+
+def test_pace_levels_and_due_ticks():
+    pace = Pace()
+    assert pace.level == REAL_TIME and pace.label() == "×1 real time"
+    assert pace.due(1.0) == 10  # real time: 10 ticks of 0.1 s per wall second
+    assert pace.due(0.05) == 0 and pace.due(0.05) == 1  # fractions carry over
+    assert pace.due(60.0) == 10  # a stall never turns into a burst
+    for _ in LEVELS:
+        pace.faster()
+    assert pace.unlimited and pace.label() == "max"
+    pace.slower()
+    assert not pace.unlimited
+    for _ in LEVELS:
+        pace.slower()
+    assert pace.factor == LEVELS[0]
+
+
+def test_replay_steps_and_paces_by_sim_time():
+    records = [{"t": 0.0, "kind": "command", "text": "x"}, {"t": 1.0, "kind": "say", "text": "a"},
+               {"t": 5.0, "kind": "done", "status": "SUCCESS", "reason": ""}]
+    replay = Replay(records, "t.jsonl")
+    assert replay.next()["kind"] == "command"
+    assert [r["kind"] for r in replay.until(2.0)] == ["say"]
+    assert replay.until(1.0) == []
+    assert [r["kind"] for r in replay.rest()] == ["done"]
+    assert replay.finished and replay.next() is None
+
+
+def test_explain_ranks_features_by_weight():
+    assert explain({"object": 0.05, "container": 0.3, "category": 0.0}) == \
+        "container 0.300, object 0.050"
+    assert explain({"object": 0.0}) == "every feature matches"
+
+
+RETRIEVE = {"t": 0.0, "kind": "retrieve", "case": "bring-glass-of-coke", "distance": 0.12,
+            "similar": True, "query": {"category": "bring", "object": "coke"},
+            "top": [{"case": "bring-glass-of-coke", "distance": 0.12,
+                     "contributions": {"container": 0.1, "object": 0.02}},
+                    {"case": "bring-book", "distance": 0.6,
+                     "contributions": {"object": 0.5, "category": 0.1}}]}
+ADAPT = {"t": 2.5, "kind": "adapt", "model": "task", "rule": "substitute-container",
+         "change": "container glass → can", "reason": "the user accepts a can"}
+
+
+class Panels(App):
+    def compose(self) -> ComposeResult:
+        self.log_panel = EventLog()
+        self.adapt = AdaptationsPanel()
+        self.retrieval = RetrievalPanel()
+        self.dialogue = DialoguePanel()
+        self.tree_view = BehaviourTreeView()
+        self.answers: list[str] = []
+        yield self.log_panel
+        yield self.adapt
+        yield self.retrieval
+        yield self.dialogue
+        yield self.tree_view
+
+    def on_dialogue_panel_answered(self, event: DialoguePanel.Answered) -> None:
+        self.answers.append(event.text)
+
+
+@pytest.mark.asyncio
+async def test_record_panels_show_what_the_records_say():
+    app = Panels()
+    async with app.run_test(size=(120, 60)) as pilot:
+        for record in (RETRIEVE, ADAPT, {"t": 3.0, "kind": "say", "text": "hello"}):
+            for panel in (app.log_panel, app.adapt, app.retrieval, app.dialogue):
+                panel.add(record)
+        await pilot.pause()
+        assert app.log_panel.lines_text[0].startswith("retrieved bring-glass-of-coke")
+        assert app.log_panel.lines_text[-1] == 'robot says: "hello"'
+        assert app.adapt.records == [ADAPT]  # only adapt records
+        rendered = app.retrieval.render_record(RETRIEVE)
+        from rich.console import Console
+
+        console = Console(width=40, record=True, color_system=None)
+        console.print(rendered)
+        text = console.export_text()
+        assert "bring-book" in text and "container 0.100" in text and "similar enough" in text
+
+
+@pytest.mark.asyncio
+async def test_dialogue_offers_buttons_for_yes_no_and_a_teach_box_for_demonstrations():
+    app = Panels()
+    async with app.run_test(size=(120, 60)) as pilot:
+        app.dialogue.show_question(Question(1, "Is a can OK?", "yesno"))
+        await pilot.pause()
+        buttons = [b.name for b in app.dialogue.choices.children]
+        assert buttons == ["yes", "no"]
+        await pilot.click("#choices Button.choice")  # the first: yes
+        await pilot.pause()
+        assert app.answers == ["yes"]
+        app.dialogue.show_question(Question(2, "Which one?", "choice", ("can", "cup", "none")))
+        await pilot.pause()
+        assert [b.name for b in app.dialogue.choices.children] == ["can", "cup", "none"]
+        app.dialogue.answer_box.value = "a can of coke is also OK"
+        app.dialogue.answer_box.focus()
+        await pilot.press("enter")
+        assert app.answers[-1] == "a can of coke is also OK"
+        app.dialogue.show_question(Question(3, "Show me", "demonstration"))
+        await pilot.pause()
+        assert app.dialogue.teach_row.display and not app.dialogue.answer_box.display
+        app.dialogue.teach_box.text = "Find_object coke\nMove_to_location user"
+        await pilot.click("#teach-send")
+        assert app.answers[-1] == "Find_object coke\nMove_to_location user"
+        app.dialogue.show_question(None)
+        await pilot.pause()
+        assert app.dialogue.answer_box.disabled and not app.dialogue.choices.display
+
+
+@pytest.mark.asyncio
+async def test_tree_view_draws_every_node_and_keeps_folds_across_rebuilds(clean_blackboard):
+    task = compile_case(load(CASE))
+    app = Panels()
+    async with app.run_test(size=(120, 60)) as pilot:
+        app.tree_view.show_tree(task.tree.root)
+        await pilot.pause()
+        count = sum(1 for _ in task.tree.root.iterate())
+        assert len(app.tree_view._bt_nodes) == count
+        subtask = next(node for b, node in app.tree_view._bt_nodes.values() if b.name == "3 "
+                       "Move_to_location")
+        subtask.collapse()
+        task.tree.root.children[0].status = Status.SUCCESS
+        app.tree_view.show_tree(task.tree.root)
+        assert str(app.tree_view.root.children[0].label).startswith("✔")
+        app.tree_view._bt_shape = ()  # force a rebuild, as a substitution does
+        app.tree_view.show_tree(task.tree.root)
+        again = next(node for b, node in app.tree_view._bt_nodes.values() if b.name == "3 "
+                     "Move_to_location")
+        assert not again.is_expanded
+        app.tree_view.show_steps([{"t": 1, "kind": "action", "step": "2.1",
+                                   "name": "FindLocationFromKB", "value": "coke",
+                                   "subtask": "2", "status": "SUCCESS"}])
+        assert "2.1 FindLocationFromKB" in str(app.tree_view.root.children[0].children[0].label)
