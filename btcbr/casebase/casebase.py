@@ -217,7 +217,8 @@ class CaseBase:
         objects): 'water the plants' finds the taught watering case on the second run."""
         if not query.text or not (query.unknown or not query.category):
             return query
-        learned = {"categories": self._terms("category"), "objects": self._terms("object")}
+        learned = {"categories": self._terms("category", "categories"),
+                   "objects": self._terms("object", "objects")}
         again = parse(query.text, self.vocabulary.extended(learned), self.schema)
         if len(again.unknown) >= len(query.unknown) and again.category == query.category:
             return query
@@ -229,10 +230,11 @@ class CaseBase:
                 merged["object"] = again.object
         return replace(query, **merged, unknown=again.unknown)
 
-    def _terms(self, feature: str) -> list[str]:
+    def _terms(self, feature: str, slot: str) -> list[str]:
+        """Words the cases use for `feature` that the vocabulary's `slot` list lacks."""
         i = [f.name for f in self._index.strings].index(feature)
-        known = self.vocabulary.known
-        return [t for t in self._index.terms[i] if t and t not in known]
+        listed = self.vocabulary.slots[slot]
+        return [t for t in self._index.terms[i] if t and t not in listed]
 
     # ------------------------------------------------------------------ writing
     def retain(self, case: Case) -> Stored | Duplicate:

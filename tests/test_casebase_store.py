@@ -1,0 +1,331 @@
+"""Storage: seeding, retain with novelty, teach, import/export/remove, bad files, and the
+fault tests (SIGKILL mid-import and mid-retain, two processes retaining at once)."""
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import textwrap
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase import CaseBase, CaseBaseError, Duplicate, Stored, parse
+from btcbr.cli import main
+from btcbr.errors import CommandError, RtdlError
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl import dump
+from btcbr.rtdl.model import AtomicAction, Source, SubTask
+
+SHIPPED = len(list(CASES_DIR.glob("*.xml")))
+
+
+def count(path: Path) -> int:
+    with sqlite3.connect(path) as conn:
+        return conn.execute("SELECT count(*) FROM cases").fetchone()[0]
+
+
+def integrity(path: Path) -> str:
+    with sqlite3.connect(path) as conn:
+        return conn.execute("PRAGMA integrity_check").fetchone()[0]
+
+
+def variant(case, i: int, prefix: str = "v"):
+    """A case novel by its action sequence (a Wait with its own duration at the end)."""
+    wait = SubTask(str(case.num_subtasks + 1), "Wait",
+                   actions=(AtomicAction(f"{case.num_subtasks + 1}.1", "Wait", str(i + 1)),))
+    return replace(case, id=f"{prefix}-{i}", subtasks=case.subtasks + (wait,))
+
+
+def test_first_open_creates_and_seeds_from_the_shipped_cases(case_db):
+    with CaseBase.open(case_db) as cb:
+        assert len(cb) == SHIPPED
+        assert "bring-glass-of-coke" in cb.ids()
+    with sqlite3.connect(case_db) as conn:
+        assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+        assert conn.execute("SELECT version FROM btcbr_schema").fetchone()[0] == 1
+    with CaseBase.open(case_db) as cb:  # reopening does not seed again
+        assert len(cb) == SHIPPED
+
+
+def test_default_path_is_btcbr_db(monkeypatch, tmp_path):
+    monkeypatch.setenv("BTCBR_DB", str(tmp_path / "env.db"))
+    with CaseBase.open() as cb:
+        assert cb.location == str(tmp_path / "env.db")
+    assert (tmp_path / "env.db").exists()
+
+
+def test_the_stored_document_round_trips(case_db):
+    from btcbr.rtdl import load
+
+    with CaseBase.open(case_db) as cb:
+        shipped = load(CASES_DIR / "bring-glass-of-coke.xml")
+        assert cb.get("bring-glass-of-coke") == shipped
+
+
+def test_retain_stores_novel_cases_and_counts_duplicates(case_db):
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        result = cb.retain(glass)
+        assert result == Duplicate("bring-glass-of-coke", 0.0)
+        assert cb.get("bring-glass-of-coke").metadata.usage == 1
+        later = replace(glass, id="coke-later", context=replace(glass.context, time="19:00"))
+        assert isinstance(cb.retain(later), Duplicate)  # 1 h later: within the novelty threshold
+        elsewhere = replace(glass, id="coke-bedroom",
+                            context=replace(glass.context, location="bedroom"))
+        assert cb.retain(elsewhere) == Stored("coke-bedroom")
+        assert cb.get("coke-bedroom").metadata.created  # filled in on the way in
+        assert len(cb) == SHIPPED + 1
+
+
+def test_retain_is_sequence_aware(case_db):
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        # the same features and sub-task count, another action in the last sub-task: novel
+        last = glass.subtasks[-1]
+        changed = replace(last, actions=last.actions[:1] + (AtomicAction("6.2", "PlaceObject",
+                                                                         "kitchen_table"),))
+        same_features = replace(glass, id="coke-placed", subtasks=glass.subtasks[:-1] + (changed,))
+        assert cb.retain(same_features) == Stored("coke-placed")
+
+
+def test_retain_keeps_an_id_free_and_validates(case_db):
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        moved = replace(glass, context=replace(glass.context, location="bedroom"))
+        assert cb.retain(moved) == Stored("bring-glass-of-coke-2")
+        broken = replace(glass, id="broken", subtasks=(SubTask("1", "Not_a_subtask", actions=(
+            AtomicAction("1.1", "Navigation"),)),))
+        with pytest.raises(RtdlError):
+            cb.retain(broken)
+        assert "broken" not in cb
+
+
+def test_teach_round_trip(case_db):
+    steps = textwrap.dedent("""\
+        Find_object kitchen coke: FindLocationFromKB, FindLocationFromVision=far
+        Move_to_location coke: invokepathplanner, Navigation
+        Grasp_object coke coke: CalculateGraspType, GraspCylinder
+        # a comment
+        Handover_object user coke: HandOver""")
+    with CaseBase.open(case_db) as cb:
+        case = cb.teach("bring me a coke in the bedroom", steps)
+        assert case.metadata.source is Source.TAUGHT
+        assert (case.category, case.object, case.context.location) == ("bring", "coke",
+                                                                     "bedroom")
+        assert [st.name for st in case.subtasks] == ["Find_object", "Move_to_location",
+                                                    "Grasp_object", "Handover_object"]
+        assert case.subtasks[1].actions[0].name == "InvokePathPlanner"
+        assert case.subtasks[0].actions[1].value == "far"
+        assert cb.get(case.id) == case
+    with CaseBase.open(case_db) as cb:  # persisted
+        assert cb.get(case.id).subtasks == case.subtasks
+
+
+def test_a_taught_new_task_is_found_the_second_time(case_db):
+    with CaseBase.open(case_db) as cb:
+        assert not cb.similar_enough(cb.retrieve(parse("water the plants"), k=1)[0])
+        case = cb.teach("water the plants",
+                        "Move_to_location living_room: InvokePathPlanner, Navigation; "
+                        "Wait: Wait=5")
+        assert (case.category, case.object) == ("water", "plant")
+    with CaseBase.open(case_db) as cb:
+        best = cb.retrieve(parse("water the plants"), k=1)[0]
+        assert best.case.id == case.id and cb.similar_enough(best)
+
+
+@pytest.mark.parametrize("steps, message", [
+    ("", "no sub-tasks"),
+    ("Move_to_location kitchen InvokePathPlanner", "has no ':'"),
+    ("Move_to_location kitchen: Teleport", "'Teleport' is not an atomic action"),
+    ("Move_to_location kitchen:", "has no actions"),
+])
+def test_teach_rejects_bad_demonstrations(case_db, steps, message):
+    with CaseBase.open(case_db) as cb, pytest.raises(CommandError, match=message):
+        cb.teach("water the plants", steps)
+
+
+def test_import_export_remove(case_db, tmp_path):
+    out = tmp_path / "out"
+    with CaseBase.open(case_db) as cb:
+        assert cb.export(out) == SHIPPED
+        report = cb.import_paths([out])
+        assert (report.imported, report.skipped) == (0, SHIPPED)
+        cb.remove("push-box")
+        assert "push-box" not in cb
+        with pytest.raises(CaseBaseError, match="sub-case of bring-book"):
+            cb.remove("fetch-book")
+        with pytest.raises(CaseBaseError, match="no case 'pull-bx'.*did you mean 'pull-box'"):
+            cb.get("pull-bx")
+        assert cb.import_paths([out / "push-box.xml"]).imported == 1
+        assert cb.get("push-box") == cb.get("push-box")
+
+
+def test_import_is_all_or_nothing_on_a_bad_file(case_db, tmp_path):
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        (tmp_path / "good.xml").write_bytes(dump(variant(glass, 1)))
+        (tmp_path / "bad.xml").write_text("<CASE>not rtdl</CASE>")
+        with pytest.raises(RtdlError):
+            cb.import_paths([tmp_path])
+        assert len(cb) == SHIPPED
+        clash = replace(glass, context=replace(glass.context, location="hallway"))
+        (tmp_path / "bad.xml").write_bytes(dump(clash))  # the same id, other content
+        with pytest.raises(CaseBaseError, match="already stored with other content"):
+            cb.import_paths([tmp_path])
+        assert len(cb) == SHIPPED
+
+
+def test_bad_database_files_give_one_line_errors(tmp_path):
+    with pytest.raises(CaseBaseError, match="folder does not exist"):
+        CaseBase.open(tmp_path / "nowhere" / "cases.db")
+    with pytest.raises(CaseBaseError, match="is a folder"):
+        CaseBase.open(tmp_path)
+    junk = tmp_path / "junk.db"
+    junk.write_bytes(b"this is not a database at all" * 100)
+    with pytest.raises(CaseBaseError, match="not a btcbr case base"):
+        CaseBase.open(junk)
+    other = tmp_path / "other.db"
+    with sqlite3.connect(other) as conn:
+        conn.execute("CREATE TABLE songs (title TEXT)")
+    with pytest.raises(CaseBaseError, match="not a btcbr case base"):
+        CaseBase.open(other)
+    newer = tmp_path / "newer.db"
+    CaseBase.open(newer).close()
+    with sqlite3.connect(newer) as conn:
+        conn.execute("UPDATE btcbr_schema SET version = 99")
+    with pytest.raises(CaseBaseError, match="newer btcbr") as error:
+        CaseBase.open(newer)
+    assert "\n" not in str(error.value)
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    assert main(["cases", "list", "--db", str(tmp_path / "no" / "x.db")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "folder does not exist" in err
+
+
+def test_cli_search_explain_shows_the_ranked_terms(case_db, capsys):
+    assert main(["cases", "search", "Bring me a coke", "--explain", "--db", str(case_db)]) == 0
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    assert lines[0] == "query: category bring, object coke"
+    assert lines[1].split() == ["#", "CASE", "DISTANCE", "CATEGORY", "OBJECT"]
+    assert lines[2].split()[:3] == ["1", "bring-glass-of-coke", "0.000"]
+    assert "similar enough" in out
+    assert main(["cases", "search", "water the plants", "--json", "--db", str(case_db)]) == 0
+    import json
+
+    data = json.loads(capsys.readouterr().out)
+    assert data["similar"] is False
+    first = data["matches"][0]
+    assert sum(first["contributions"].values()) == pytest.approx(first["distance"], abs=1e-5)
+
+
+def test_cli_import_list_show_remove(case_db, tmp_path, capsys):
+    db = ["--db", str(case_db)]
+    assert main(["cases", "export", str(tmp_path / "out"), *db]) == 0
+    assert main(["cases", "remove", "push-box", *db]) == 0
+    assert main(["cases", "import", str(tmp_path / "out"), *db]) == 0
+    assert f"imported 1, skipped {SHIPPED - 1} duplicates" in capsys.readouterr().out
+    assert main(["cases", "list", *db]) == 0
+    assert "push-box" in capsys.readouterr().out
+    with CaseBase.open(case_db) as cb:
+        cb.retain(replace(cb.get("push-box"), id="push-box-taught", object="crate"))
+    assert main(["cases", "show", "push-box-taught", *db]) == 0
+    assert "crate" in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------------- faults
+_IMPORT_AND_STALL = """
+import sys, time
+from btcbr.casebase import CaseBase
+def progress(stage, n, total):
+    if stage == "store" and n == total // 2:
+        print("halfway", flush=True)
+        time.sleep(60)  # the test kills us here, inside the import's transaction
+with CaseBase.open(sys.argv[1]) as cb:
+    cb.import_paths([sys.argv[2]], progress=progress)
+    print("done", flush=True)
+"""
+
+_RETAIN_LOOP = """
+import sys
+from dataclasses import replace
+from btcbr.casebase import CaseBase
+from btcbr.rtdl.model import AtomicAction, SubTask
+prefix, n, barrier = sys.argv[2], int(sys.argv[3]), sys.argv[4]
+import os, time
+while barrier != "-" and not os.path.exists(barrier):
+    time.sleep(0.01)
+with CaseBase.open(sys.argv[1]) as cb:
+    glass = cb.get("bring-glass-of-coke")
+    for i in range(n):
+        wait = SubTask("7", "Wait", actions=(AtomicAction("7.1", "Wait", str(i + 1)),))
+        case = replace(glass, id=f"{prefix}-{i}", object=f"{prefix}_thing_{i}",
+                       subtasks=glass.subtasks + (wait,))
+        print(cb.retain(case).case_id, flush=True)
+"""
+
+
+def _python(code: str, *args: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+
+
+def test_sigkill_during_import_leaves_all_or_nothing(case_db, tmp_path):
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+    folder = tmp_path / "many"
+    folder.mkdir()
+    for i in range(200):
+        (folder / f"v-{i:03d}.xml").write_bytes(dump(variant(glass, i)))
+    proc = _python(_IMPORT_AND_STALL, str(case_db), str(folder))
+    try:
+        assert proc.stdout.readline().strip() == "halfway", proc.stderr.read()
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        proc.kill()
+    assert integrity(case_db) == "ok"
+    assert count(case_db) == SHIPPED  # none of it
+    with CaseBase.open(case_db) as cb:
+        assert cb.import_paths([folder]).imported == 200  # and the whole of it after
+    assert integrity(case_db) == "ok" and count(case_db) == SHIPPED + 200
+
+
+def test_sigkill_during_retains_loses_no_committed_case(case_db):
+    CaseBase.open(case_db).close()
+    proc = _python(_RETAIN_LOOP, str(case_db), "k", "500", "-")
+    stored = []
+    try:
+        for _ in range(5):
+            stored.append(proc.stdout.readline().strip())
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        proc.kill()
+    assert integrity(case_db) == "ok"
+    with CaseBase.open(case_db) as cb:
+        assert set(stored) <= set(cb.ids())
+        assert SHIPPED + 5 <= len(cb) < SHIPPED + 500
+
+
+def test_two_processes_retaining_at_once_lose_no_case(case_db, tmp_path):
+    CaseBase.open(case_db).close()
+    barrier = tmp_path / "go"
+    procs = [_python(_RETAIN_LOOP, str(case_db), p, "25", str(barrier)) for p in ("a", "b")]
+    barrier.touch()
+    outs = []
+    for proc in procs:
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, err
+        outs += out.split()
+    assert len(outs) == 50
+    assert integrity(case_db) == "ok"
+    with CaseBase.open(case_db) as cb:
+        assert set(outs) <= set(cb.ids())
+        assert len(cb) == SHIPPED + 50
