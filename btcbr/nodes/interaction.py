@@ -189,13 +189,13 @@ class GetTextCommandFromUser(_GetCommand):
 
 
 class GreetPerson(_Talking):
-    """Say hello to the person (VALUE, default the sub-task's TARGET) by name."""
+    """Say hello to the person (VALUE, else a person SHOBJECT, else the TARGET) by name."""
 
     actions = ("GreetPerson",)
 
     def start(self) -> None:
         self._greeting = ""
-        person = self.value
+        person = self.person()
         kb = self.robot.knowledge() if self.robot is not None else {}
         if self.dialogue is None or not person:
             return
@@ -207,11 +207,12 @@ class GreetPerson(_Talking):
     def poll(self) -> Status:
         if self.dialogue is None:
             return self.fail("no_dialogue")
-        if not self.value:
+        person = self.person()
+        if not person:
             return self.fail("bad_parameter", "whom to greet: give a VALUE or the TARGET")
         if not self._greeting:
-            return self.fail("unknown_target", f"{self.value} is not a person in this world")
-        self.result = {"person": self.value, "said": self._greeting}
+            return self.fail("unknown_target", f"{person} is not a person in this world")
+        self.result = {"person": person, "said": self._greeting}
         return Status.SUCCESS
 
 

@@ -65,6 +65,21 @@ class Leaf(ActionNode):
         return super().fail(reason, detail or LEAF_REASONS.get(reason, reason))
 
     # -- helpers for subclasses ---------------------------------------------------------------
+    @property
+    def given(self) -> str:
+        """The VALUE as given (override, else RTDL), without the sub-task defaults of `value`."""
+        override = self.read(keys.param_key(self.step.id))
+        return str(override) if override is not None else self.step.value
+
+    def person(self) -> str:
+        """Whom a people leaf means: its VALUE, else SHOBJECT if that is a person, else TARGET."""
+        if self.given:
+            return self.given
+        kb = self.knowledge()
+        if self.subtask.object and kb.get(self.subtask.object, {}).get("kind") == "person":
+            return self.subtask.object
+        return self.subtask.target
+
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         return self.robot.knowledge() if self.robot is not None else {}
 

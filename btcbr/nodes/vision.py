@@ -62,7 +62,8 @@ class FindPerson(_Look):
     actions = ("FindPerson",)
 
     def params(self) -> dict[str, Any]:
-        return {"target": required(self.value, "person to find"), "field": "far"}
+        """VALUE, else the sub-task's person (SHOBJECT in Find_person, else TARGET)."""
+        return {"target": required(self.person(), "person to find"), "field": "far"}
 
 
 class RecognizeObject(_Look):
