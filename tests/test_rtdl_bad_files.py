@@ -75,6 +75,9 @@ EXPECTED: dict[str, tuple[str, int]] = {
     "caseref-with-actions": ("refers to case bad-caseref-target (CASEREF) but also has its own "
                              "actions", 5),
     "missing-caseref": ("sub-task 1 refers to case 'no-such-case', which does not exist", 5),
+    "alternative-caseref": ("ALTERNATIVE 2a has a CASEREF", 20),
+    "alternative-replaces-caseref": ("an ALTERNATIVE cannot replace sub-task 1, which refers to "
+                                     "another case", 19),
     "cycle-a": ("makes a cycle of case references (cycle-a → cycle-b → cycle-a)", 5),
     "cycle-b": ("makes a cycle of case references (cycle-b → cycle-a → cycle-b)", 5),
 }

@@ -5,11 +5,19 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from btcbr import taxonomy
 from btcbr.cli import main
 from btcbr.paths import CASES_DIR
 
 BAD = Path(__file__).parent / "data" / "bad_rtdl"
+
+
+@pytest.fixture(autouse=True)
+def _private_case_base(tmp_path, monkeypatch):
+    """`cases show ID` looks in the case base first: keep it out of the user's data dir."""
+    monkeypatch.setenv("BTCBR_DB", str(tmp_path / "cases.db"))
 
 
 def test_validate_the_library_prints_ok(capsys):

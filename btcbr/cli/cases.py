@@ -58,8 +58,16 @@ def cases_validate(args: argparse.Namespace) -> int:
 
 def cases_show(args: argparse.Namespace) -> int:
     case, origin = find_case(args.case)
-    print(outline(case, origin=origin))
+    print(outline(case, origin=_relative(origin)))
     return 0
+
+
+def _relative(path: str) -> str:
+    """`path` relative to the working folder when it is inside it (shorter to read)."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return path
 
 
 def find_case(ref: str, folder: Path = CASES_DIR) -> tuple[Case, str]:
