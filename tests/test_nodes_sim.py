@@ -1,0 +1,105 @@
+"""Smoke tests of the real leaves on the real `btcbr.sim.PyBulletRobot`, one per category.
+
+One fetch episode (the exemplar case, compiled by the real compiler) is run once per module and
+each category's test checks its own leaves in it; a few extra leaves run on a fresh reset.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+import btcbr.sim
+from btcbr.compile import compile_case
+from btcbr.dialogue import Channel
+from btcbr.nodes import blackboard as keys
+from btcbr.nodes.rig import Rig
+from btcbr.rtdl.io import load
+
+PyBulletRobot = getattr(btcbr.sim, "PyBulletRobot", None)
+
+pytestmark = [
+    pytest.mark.skipif(PyBulletRobot is None, reason="btcbr.sim.PyBulletRobot is not there yet"),
+    pytest.mark.usefixtures("clean_blackboard"),
+]
+
+EXEMPLAR = Path(__file__).parent.parent / "cases" / "bring-glass-of-coke.xml"
+BB = py_trees.blackboard.Blackboard
+
+
+@pytest.fixture(scope="module")
+def robot():
+    sim = PyBulletRobot(seed=0)
+    yield sim
+    sim.close()
+
+
+@pytest.fixture(scope="module")
+def episode(robot):
+    """The exemplar fetch on PyBullet: every leaf's ActionResult, the final blackboard."""
+    robot.reset(seed=0)
+    BB.clear()
+    results = []
+    task = compile_case(load(EXEMPLAR))
+    BB.set(keys.COMMAND, "bring me a coke")
+    BB.set(keys.USER_PROFILE, {"id": "user", "manner": "politely"})
+    task.setup(robot=robot, dialogue=Channel(), emit=results.append)
+    for _ in range(6000):
+        task.tick()
+        robot.advance()
+        if task.status not in (Status.INVALID, Status.RUNNING):
+            break
+    board = {k: v for k, v in BB.storage.items() if k.startswith(keys.NAMESPACE)}
+    BB.clear()
+    return task.status, results, board
+
+
+def succeeded(results, action):
+    return [r for r in results if r.action == action and r.status == "SUCCESS"]
+
+
+def test_movement_on_pybullet(episode):
+    status, results, board = episode
+    assert succeeded(results, "InvokePathPlanner") and succeeded(results, "Navigation")
+    plan = succeeded(results, "InvokePathPlanner")[0]
+    assert plan.result["target"] == "coke_can" and plan.result["length"] > 0
+
+
+def test_vision_on_pybullet(episode):
+    status, results, board = episode
+    near = [r for r in succeeded(results, "FindLocationFromVision") if r.value == "near"]
+    assert near and near[-1].result["found"] == "coke_can"
+    assert board[keys.OBJECTS]["coke_can"]["type"] == "coke"
+
+
+def test_grasping_on_pybullet(episode):
+    status, results, board = episode
+    failed = [(r.step_id, r.action, r.reason, r.detail) for r in results if r.status == "FAILURE"]
+    assert status is Status.SUCCESS, failed
+    assert succeeded(results, "GraspCylinder")[-1].result["held"] == "coke_can"
+    handover = succeeded(results, "HandOver")[-1]
+    assert handover.result["manner"] == "politely"
+    assert board[keys.HELD] is None
+
+
+def test_interaction_on_pybullet(robot):
+    robot.reset(seed=0)
+    rig = Rig(robot, Channel())
+    assert rig.run(rig.leaf("GreetPerson", "user")) is Status.SUCCESS
+    assert rig.dialogue.log[-1].text == "Hello, user!"
+    assert rig.run(rig.leaf("DetectSound", "doorbell"), max_ticks=1000) is Status.SUCCESS
+    assert rig.last().result["event"] == "doorbell"
+
+
+def test_closed_door_stops_navigation_on_pybullet(robot):
+    robot.reset(seed=0)
+    rig = Rig(robot, Channel())
+    root = py_trees.composites.Sequence("go", memory=True, children=[
+        rig.leaf("InvokePathPlanner", "bed", step_id="1.1"),
+        rig.leaf("Navigation", "bed", step_id="1.2")])
+    rig.setup(root)
+    assert rig.run(root, max_ticks=3000) is Status.FAILURE
+    assert rig.last().reason in ("door_closed", "no_path")
