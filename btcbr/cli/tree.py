@@ -1,0 +1,114 @@
+"""`btcbr dot`, `btcbr export`, `btcbr tree`: the behaviour tree a case compiles to.
+
+    btcbr dot bring-glass-of-coke -o coke.svg      # Fig. 2 style picture (.dot, .svg, .png)
+    btcbr export cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
+    btcbr tree bring-book                          # unicode outline
+
+CASE_OR_FILE is an RTDL file or a case ID in the case library (`cases/`); CASEREF sub-cases
+are looked up the same way. Without -o the text goes to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from btcbr.compile import TaskTree, compile_case
+from btcbr.errors import CommandError
+from btcbr.rtdl import Case
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    dot = sub.add_parser("dot", help="draw the compiled tree (Graphviz dot, SVG, PNG)",
+                         description="Draw the behaviour tree a case compiles to, like the "
+                                     "paper's Fig. 2: sub-tasks as clusters, recovery edges as "
+                                     "dashed arrows. The -o suffix picks the format.")
+    dot.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
+    dot.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
+                     help="out.dot, out.svg or out.png (default: dot text on stdout)")
+    dot.set_defaults(func=cmd_dot)
+
+    export = sub.add_parser("export", help="export the compiled tree (BehaviorTree.CPP XML)",
+                            description="Write the compiled tree as a BehaviorTree.CPP v4 XML "
+                                        "file (loads in BT.CPP and Groot2).")
+    export.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
+    export.add_argument("--format", choices=("btcpp",), default="btcpp",
+                        help="the output format (btcpp: BehaviorTree.CPP v4 XML)")
+    export.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
+                        help="the file to write (default: stdout)")
+    export.set_defaults(func=cmd_export)
+
+    tree = sub.add_parser("tree", help="print the compiled tree as a unicode outline",
+                          description="Print the behaviour tree a case compiles to, one node a "
+                                      "line, with status marks and recovery edges.")
+    tree.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
+    tree.set_defaults(func=cmd_tree)
+
+
+def find(ref: str) -> Case:
+    """The case CASE_OR_FILE names (file, else an ID in the case library)."""
+    from btcbr.cli.cases import find_case
+
+    return find_case(ref)[0]
+
+
+def _resolve(case_id: str) -> Case:
+    try:
+        return find(case_id)
+    except CommandError:
+        raise KeyError(case_id) from None
+
+
+def compiled(ref: str) -> TaskTree:
+    return compile_case(find(ref), resolve=_resolve)
+
+
+def _emit(text: str | bytes, out: Path | None) -> None:
+    if out is None:
+        if isinstance(text, bytes):
+            sys.stdout.buffer.write(text)
+            sys.stdout.flush()
+        else:
+            print(text)
+        return
+    try:
+        if isinstance(text, bytes):
+            out.write_bytes(text)
+        else:
+            out.write_text(text + "\n", encoding="utf-8")
+    except OSError as error:
+        raise CommandError(f"cannot write the file ({error.strerror})",
+                           "check the folder exists and is writable", path=str(out)) from None
+    print(f"wrote {out}")
+
+
+def cmd_dot(args: argparse.Namespace) -> int:
+    from btcbr.compile import dot
+
+    task = compiled(args.case)
+    if args.output is None:
+        print(dot.dot_graph(task.tree.root).to_string(), end="")
+        return 0
+    try:
+        written = dot.write(task.tree.root, args.output)
+    except OSError as error:
+        raise CommandError(f"cannot write the file ({error.strerror})",
+                           "check the folder exists and is writable",
+                           path=str(args.output)) from None
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from btcbr.compile import btcpp
+
+    _emit(btcpp.to_xml(compiled(args.case).tree.root), args.output)
+    return 0
+
+
+def cmd_tree(args: argparse.Namespace) -> int:
+    from btcbr.compile.outline import outline
+
+    _emit(outline(compiled(args.case).tree.root), None)
+    return 0
