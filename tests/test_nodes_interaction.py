@@ -136,6 +136,22 @@ def test_consult_user_profile_reports_it_and_passes_on_the_manner():
     assert BB.get(keys.MANNER) == "politely"
 
 
+def test_greeting_the_user_uses_the_profile_name():
+    rig = rig_with()
+    BB.set(keys.USER_PROFILE, {"id": "elder", "name": "Margaret"})
+    assert rig.run(rig.leaf("GreetPerson", "user")) is Status.SUCCESS
+    assert rig.dialogue.log[-1].text == "Hello, Margaret!"
+    assert rig.run(rig.leaf("GreetPerson", "guest")) is Status.SUCCESS
+    assert rig.dialogue.log[-1].text == "Hello, guest!"
+
+
+def test_consult_user_profile_takes_the_handover_preference():
+    rig = rig_with()
+    BB.set(keys.USER_PROFILE, {"id": "elder", "age": 78, "handover": "politely"})
+    assert rig.run(rig.leaf("ConsultUserProfile", "user")) is Status.SUCCESS
+    assert BB.get(keys.MANNER) == "politely"
+
+
 def test_consult_user_profile_keeps_a_manner_already_decided():
     rig = rig_with()
     BB.set(keys.USER_PROFILE, {"id": "user", "manner": "politely"})

@@ -189,9 +189,20 @@ class GetTextCommandFromUser(_GetCommand):
 
 
 class GreetPerson(_Talking):
-    """Say hello to the person (VALUE, else a person SHOBJECT, else the TARGET) by name."""
+    """Say hello to the person (VALUE, else a person SHOBJECT, else the TARGET) by name; the
+    world's `user` is called by the USER_PROFILE's `name` when there is one."""
 
     actions = ("GreetPerson",)
+
+    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
+        super().__init__(step, subtask)
+        self.use_key(keys.USER_PROFILE)
+
+    def called(self, person: str) -> str:
+        profile = self.read(keys.USER_PROFILE) or {}
+        if person == "user" and profile.get("name"):
+            return str(profile["name"])
+        return person.replace("_", " ")
 
     def start(self) -> None:
         self._greeting = ""
@@ -201,7 +212,7 @@ class GreetPerson(_Talking):
             return
         if kb and kb.get(person, {}).get("kind") != "person":
             return
-        self._greeting = f"Hello, {person.replace('_', ' ')}!"
+        self._greeting = f"Hello, {self.called(person)}!"
         self.dialogue.say(self._greeting)
 
     def poll(self) -> Status:
@@ -218,7 +229,7 @@ class GreetPerson(_Talking):
 
 class ConsultUserProfile(Leaf):
     """Read the USER_PROFILE the manager put on the blackboard and report it. A profile's
-    `manner` becomes MANNER unless a cognitive model already decided one."""
+    `handover` (or `manner`) becomes MANNER unless a cognitive model already decided one."""
 
     actions = ("ConsultUserProfile",)
 
@@ -237,7 +248,7 @@ class ConsultUserProfile(Leaf):
                                            "blackboard")
         profile = dict(profile)
         self.result = {"user": self.value or str(profile.get("id", "")), "profile": profile}
-        manner = profile.get("manner")
+        manner = profile.get("manner") or profile.get("handover")
         if manner and not self.read(keys.MANNER):
             self.write(keys.MANNER, manner)
         if self.read(keys.MANNER):
