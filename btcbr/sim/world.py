@@ -1,0 +1,512 @@
+"""A house as data: load and check a world TOML file into plain frozen dataclasses.
+
+Nothing about a particular house lives in Python; `btcbr/sim/worlds/home.toml` is the default.
+Units are metres, degrees and seconds; every box is axis-aligned. Keys:
+
+- top level: `name`, `description`, `wall_height` (default 2.0), `wall_thickness` (0.1).
+- `[robot]`: `start` (a place name or `[x, y, yaw_deg]`), `yaw` (heading when `start` is a
+  name), `battery` (0..1).
+- `[[room]]`: `name`, `rect = [x0, y0, x1, y1]`. Walls are the rooms' outlines (shared edges
+  merged), cut where a door or an opening is.
+- `[[door]]`: `name`, `at = [x, y]` on a room edge, `width`, `open` (bool), `swing_into` (the room
+  the panel swings into when open; default: the room on the +x/+y side).
+- `[[opening]]`: `at`, `width` - a doorway without a door.
+- `[[furniture]]`: `name`, `kind`, `center = [x, y]`, `size = [sx, sy, sz]`, `open_top` (a
+  container such as a wastebasket: walls and a bottom only), `floor` (flat, drivable, e.g. a
+  dock), `color`.
+- `[[object]]`: `name`, `type`, `container`, `state`, `shape` (cylinder | box | sphere), `size`
+  (`[diameter, diameter, height]` for a cylinder), `on` (a furniture name; omit for the floor),
+  `at = [x, y]`, `mass`, `fill` (0..1 liquid level), `trash`, `pushable`, `color`.
+- `[[person]]`: `name`, `at`, `height`, `radius`, `present` (default true), `color`.
+- `[[sound]]`: `kind` (doorbell | knock | call), `time` (first at t seconds), `every` (repeat
+  period, 0 = once), `source` (a place name or `[x, y]`).
+- `[[forbidden]]`: `name`, `rect` - floor the planner must not use.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from btcbr.errors import WorldError
+
+WORLDS_DIR = Path(__file__).parent / "worlds"
+DEFAULT_WORLD = WORLDS_DIR / "home.toml"
+
+_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+SHAPES = ("cylinder", "box", "sphere")
+SOUNDS = ("doorbell", "knock", "call")
+
+Rect = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Room:
+    name: str
+    rect: Rect
+
+    def contains(self, x: float, y: float) -> bool:
+        x0, y0, x1, y1 = self.rect
+        return x0 <= x <= x1 and y0 <= y <= y1
+
+    @property
+    def center(self) -> tuple[float, float]:
+        x0, y0, x1, y1 = self.rect
+        return ((x0 + x1) / 2, (y0 + y1) / 2)
+
+
+@dataclass(frozen=True)
+class Door:
+    """A door in a wall. `axis` is the wall's direction: "x" (wall along x) or "y"."""
+
+    name: str
+    at: tuple[float, float]
+    width: float
+    open: bool
+    axis: str
+    swing_sign: int  # +1: the panel swings to the +normal side when open, -1: the other side
+    rooms: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Opening:
+    at: tuple[float, float]
+    width: float
+    axis: str
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A wall segment as an axis-aligned box footprint."""
+
+    rect: Rect
+
+
+@dataclass(frozen=True)
+class Furniture:
+    name: str
+    kind: str
+    center: tuple[float, float]
+    size: tuple[float, float, float]
+    room: str
+    open_top: bool = False
+    floor: bool = False
+    color: tuple[float, float, float] = (0.6, 0.5, 0.4)
+
+    @property
+    def rect(self) -> Rect:
+        (x, y), (sx, sy, _) = self.center, self.size
+        return (x - sx / 2, y - sy / 2, x + sx / 2, y + sy / 2)
+
+    @property
+    def top(self) -> float:
+        return self.size[2]
+
+
+@dataclass(frozen=True)
+class Obj:
+    name: str
+    type: str
+    container: str
+    state: str
+    shape: str
+    size: tuple[float, float, float]
+    on: str
+    at: tuple[float, float]
+    z: float  # centre height at the start
+    room: str
+    mass: float
+    fill: float
+    trash: bool
+    pushable: bool
+    color: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Person:
+    name: str
+    at: tuple[float, float]
+    height: float
+    radius: float
+    room: str
+    present: bool
+    color: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Sound:
+    kind: str
+    time: float
+    every: float
+    source: tuple[float, float]
+    source_name: str
+
+
+@dataclass(frozen=True)
+class Forbidden:
+    name: str
+    rect: Rect
+
+
+@dataclass(frozen=True)
+class World:
+    """A loaded, checked house."""
+
+    name: str
+    description: str
+    path: str
+    wall_height: float
+    wall_thickness: float
+    start: tuple[float, float, float]  # x, y, yaw (radians)
+    battery: float
+    rooms: tuple[Room, ...]
+    doors: tuple[Door, ...]
+    openings: tuple[Opening, ...]
+    walls: tuple[Wall, ...]
+    furniture: tuple[Furniture, ...]
+    objects: tuple[Obj, ...]
+    people: tuple[Person, ...]
+    sounds: tuple[Sound, ...]
+    forbidden: tuple[Forbidden, ...]
+
+    @property
+    def bounds(self) -> Rect:
+        xs = [r.rect[0] for r in self.rooms] + [r.rect[2] for r in self.rooms]
+        ys = [r.rect[1] for r in self.rooms] + [r.rect[3] for r in self.rooms]
+        return (min(xs), min(ys), max(xs), max(ys))
+
+    def room_at(self, x: float, y: float) -> str:
+        """The room containing (x, y); the smallest one if on a shared edge; "" if outside."""
+        inside = [r for r in self.rooms if r.contains(x, y)]
+        if not inside:
+            return ""
+        return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
+
+    def names(self) -> dict[str, str]:
+        """Every world name -> its kind (room, door, furniture, object, person)."""
+        out: dict[str, str] = {}
+        for kind, items in (("room", self.rooms), ("door", self.doors),
+                            ("furniture", self.furniture), ("object", self.objects),
+                            ("person", self.people)):
+            for item in items:
+                out[item.name] = kind
+        return out
+
+
+# -- loading ------------------------------------------------------------------------------------
+
+class _Ctx:
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def fail(self, what: str, todo: str) -> WorldError:
+        return WorldError(what, todo, path=self.path)
+
+    def num(self, table: dict[str, Any], key: str, where: str, default: float | None = None,
+            lo: float | None = None) -> float:
+        value = table.get(key, default)
+        if value is None:
+            raise self.fail(f"{where}: missing '{key}'", f"add {key} = <number>")
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(f"{where}: '{key}' is {value!r}, not a number", f"write {key} = 1.0")
+        if lo is not None and value < lo:
+            raise self.fail(f"{where}: '{key}' = {value} is below {lo}", f"use {key} >= {lo}")
+        return float(value)
+
+    def vec(self, table: dict[str, Any], key: str, where: str, n: int,
+            default: Any = None) -> tuple[float, ...]:
+        value = table.get(key, default)
+        if value is None:
+            raise self.fail(f"{where}: missing '{key}'", f"add {key} = [{', '.join(['0.0'] * n)}]")
+        if (not isinstance(value, list) or len(value) != n
+                or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)):
+            raise self.fail(f"{where}: '{key}' is {value!r}, not {n} numbers",
+                            f"write {key} = [{', '.join(['0.0'] * n)}]")
+        return tuple(float(v) for v in value)
+
+    def text(self, table: dict[str, Any], key: str, where: str, default: str | None = None) -> str:
+        value = table.get(key, default)
+        if value is None:
+            raise self.fail(f"{where}: missing '{key}'", f'add {key} = "..."')
+        if not isinstance(value, str):
+            raise self.fail(f"{where}: '{key}' is {value!r}, not text", f'write {key} = "..."')
+        return value
+
+    def name(self, table: dict[str, Any], where: str, seen: set[str]) -> str:
+        value = self.text(table, "name", where)
+        if not _NAME.match(value):
+            raise self.fail(f"{where}: name '{value}' is not lower_snake_case",
+                            "use lower-case letters, digits and '_' (e.g. kitchen_table)")
+        if value in seen:
+            raise self.fail(f"{where}: the name '{value}' is used twice", "give each thing its "
+                            "own name")
+        seen.add(value)
+        return value
+
+    def flag(self, table: dict[str, Any], key: str, where: str, default: bool) -> bool:
+        value = table.get(key, default)
+        if not isinstance(value, bool):
+            raise self.fail(f"{where}: '{key}' is {value!r}, not true/false",
+                            f"write {key} = true")
+        return value
+
+    def items(self, data: dict[str, Any], key: str) -> list[dict[str, Any]]:
+        value = data.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise self.fail(f"'{key}' must be an array of tables", f"write [[{key}]] sections")
+        return value
+
+
+def _wall_axis(rooms: tuple[Room, ...], at: tuple[float, float], ctx: _Ctx,
+               where: str) -> tuple[str, tuple[str, ...]]:
+    """Which room edge a door/opening sits on: its direction and the rooms on either side."""
+    x, y = at
+    eps = 1e-6
+    for axis in ("x", "y"):
+        touching = []
+        for r in rooms:
+            x0, y0, x1, y1 = r.rect
+            if axis == "x" and (abs(y - y0) < eps or abs(y - y1) < eps) and x0 < x < x1:
+                touching.append(r.name)
+            if axis == "y" and (abs(x - x0) < eps or abs(x - x1) < eps) and y0 < y < y1:
+                touching.append(r.name)
+        if touching:
+            return axis, tuple(touching)
+    raise ctx.fail(f"{where}: at = [{x}, {y}] is not on any room's edge",
+                   "put it exactly on a wall line shared by two rooms")
+
+
+def _walls(rooms: tuple[Room, ...], gaps: list[tuple[str, float, float, float]],
+           thickness: float) -> tuple[Wall, ...]:
+    """Union the rooms' edges per line, subtract door gaps, and thicken into boxes."""
+    lines: dict[tuple[str, float], list[tuple[float, float]]] = {}
+    for r in rooms:
+        x0, y0, x1, y1 = r.rect
+        for key, span in ((("x", y0), (x0, x1)), (("x", y1), (x0, x1)),
+                          (("y", x0), (y0, y1)), (("y", x1), (y0, y1))):
+            lines.setdefault((key[0], round(key[1], 6)), []).append(span)
+    walls: list[Wall] = []
+    h = thickness / 2
+    for (axis, c), spans in sorted(lines.items()):
+        spans.sort()
+        merged: list[list[float]] = []
+        for a, b in spans:
+            if merged and a <= merged[-1][1] + 1e-9:
+                merged[-1][1] = max(merged[-1][1], b)
+            else:
+                merged.append([a, b])
+        cuts = sorted((m - w / 2, m + w / 2) for ax, line, m, w in gaps
+                      if ax == axis and abs(line - c) < 1e-6)
+        for a, b in merged:
+            pieces = [(a - h, b + h)]
+            for ca, cb in cuts:
+                nxt = []
+                for pa, pb in pieces:
+                    if cb <= pa or ca >= pb:
+                        nxt.append((pa, pb))
+                        continue
+                    if ca > pa:
+                        nxt.append((pa, ca))
+                    if cb < pb:
+                        nxt.append((cb, pb))
+                pieces = nxt
+            for pa, pb in pieces:
+                if pb - pa < 1e-3:
+                    continue
+                if axis == "x":
+                    walls.append(Wall((pa, c - h, pb, c + h)))
+                else:
+                    walls.append(Wall((c - h, pa, c + h, pb)))
+    return tuple(walls)
+
+
+def load_world(path: str | Path | None = None) -> World:
+    """Read and check a world file (None: the default house). Raises WorldError with what to fix."""
+    p = Path(path) if path is not None else DEFAULT_WORLD
+    ctx = _Ctx(str(p))
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ctx.fail("no such world file", "give the path of a .toml house file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ctx.fail(f"cannot read the world file ({exc})", "check the file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ctx.fail(f"not valid TOML ({exc})", "fix the TOML syntax") from None
+    seen: set[str] = set()
+
+    rooms = tuple(_room(t, i, ctx, seen) for i, t in enumerate(ctx.items(data, "room")))
+    if not rooms:
+        raise ctx.fail("the world has no rooms", "add at least one [[room]] with name and rect")
+    wall_height = ctx.num(data, "wall_height", "world", 2.0, lo=0.3)
+    thickness = ctx.num(data, "wall_thickness", "world", 0.1, lo=0.01)
+
+    doors = []
+    gaps: list[tuple[str, float, float, float]] = []
+    for i, t in enumerate(ctx.items(data, "door")):
+        where = f"door #{i + 1}"
+        name = ctx.name(t, where, seen)
+        where = f"door '{name}'"
+        at = ctx.vec(t, "at", where, 2)
+        width = ctx.num(t, "width", where, 0.9, lo=0.3)
+        axis, touching = _wall_axis(rooms, at, ctx, where)
+        swing = t.get("swing_into", "")
+        sign = 1
+        if swing:
+            if swing not in touching:
+                raise ctx.fail(f"{where}: swing_into '{swing}' is not a room beside the door",
+                               f"use one of {', '.join(touching)}")
+            room = next(r for r in rooms if r.name == swing)
+            cx, cy = room.center
+            sign = 1 if ((cy > at[1]) if axis == "x" else (cx > at[0])) else -1
+        doors.append(Door(name, (at[0], at[1]), width, ctx.flag(t, "open", where, True), axis,
+                          sign, touching))
+        gaps.append((axis, at[1] if axis == "x" else at[0], at[0] if axis == "x" else at[1],
+                     width))
+    openings = []
+    for i, t in enumerate(ctx.items(data, "opening")):
+        where = f"opening #{i + 1}"
+        at = ctx.vec(t, "at", where, 2)
+        width = ctx.num(t, "width", where, 1.0, lo=0.3)
+        axis, _ = _wall_axis(rooms, at, ctx, where)
+        openings.append(Opening((at[0], at[1]), width, axis))
+        gaps.append((axis, at[1] if axis == "x" else at[0], at[0] if axis == "x" else at[1],
+                     width))
+    walls = _walls(rooms, gaps, thickness)
+
+    def room_of(x: float, y: float, where: str) -> str:
+        inside = [r for r in rooms if r.contains(x, y)]
+        if not inside:
+            raise ctx.fail(f"{where}: [{x}, {y}] is outside every room",
+                           "move it inside a room's rect")
+        return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
+
+    furniture = []
+    for i, t in enumerate(ctx.items(data, "furniture")):
+        name = ctx.name(t, f"furniture #{i + 1}", seen)
+        where = f"furniture '{name}'"
+        c = ctx.vec(t, "center", where, 2)
+        size = ctx.vec(t, "size", where, 3)
+        if min(size) <= 0:
+            raise ctx.fail(f"{where}: size {list(size)} has a non-positive side",
+                           "give positive sizes")
+        furniture.append(Furniture(
+            name, ctx.text(t, "kind", where, "furniture"), (c[0], c[1]), (size[0], size[1],
+                                                                            size[2]),
+            room_of(c[0], c[1], where), ctx.flag(t, "open_top", where, False),
+            ctx.flag(t, "floor", where, False),
+            tuple(ctx.vec(t, "color", where, 3, [0.6, 0.5, 0.4]))))  # type: ignore[arg-type]
+    by_furniture = {f.name: f for f in furniture}
+
+    objects = []
+    for i, t in enumerate(ctx.items(data, "object")):
+        name = ctx.name(t, f"object #{i + 1}", seen)
+        where = f"object '{name}'"
+        shape = ctx.text(t, "shape", where, "box")
+        if shape not in SHAPES:
+            raise ctx.fail(f"{where}: shape '{shape}' is unknown",
+                           f"use one of {', '.join(SHAPES)}")
+        size = ctx.vec(t, "size", where, 3)
+        if min(size) <= 0:
+            raise ctx.fail(f"{where}: size {list(size)} has a non-positive side",
+                           "give positive sizes")
+        at = ctx.vec(t, "at", where, 2)
+        on = ctx.text(t, "on", where, "")
+        base = 0.0
+        if on:
+            if on not in by_furniture:
+                raise ctx.fail(f"{where}: on = '{on}' is not a piece of furniture",
+                               f"use one of {', '.join(sorted(by_furniture))}")
+            f = by_furniture[on]
+            x0, y0, x1, y1 = f.rect
+            if not (x0 <= at[0] <= x1 and y0 <= at[1] <= y1):
+                raise ctx.fail(f"{where}: at = {list(at)} is not over '{on}' {list(f.rect)}",
+                               "put the object inside the furniture's footprint")
+            base = 0.03 if f.open_top else f.top
+        fill = ctx.num(t, "fill", where, 0.0, lo=0.0)
+        if fill > 1:
+            raise ctx.fail(f"{where}: fill = {fill} is above 1", "use a fraction 0..1")
+        objects.append(Obj(
+            name, ctx.text(t, "type", where, name), ctx.text(t, "container", where, ""),
+            ctx.text(t, "state", where, ""), shape, (size[0], size[1], size[2]), on,
+            (at[0], at[1]), base + size[2] / 2, room_of(at[0], at[1], where),
+            ctx.num(t, "mass", where, 0.3, lo=0.001), fill, ctx.flag(t, "trash", where, False),
+            ctx.flag(t, "pushable", where, False),
+            tuple(ctx.vec(t, "color", where, 3, [0.7, 0.7, 0.7]))))  # type: ignore[arg-type]
+
+    people = []
+    for i, t in enumerate(ctx.items(data, "person")):
+        name = ctx.name(t, f"person #{i + 1}", seen)
+        where = f"person '{name}'"
+        at = ctx.vec(t, "at", where, 2)
+        people.append(Person(
+            name, (at[0], at[1]), ctx.num(t, "height", where, 1.7, lo=0.5),
+            ctx.num(t, "radius", where, 0.2, lo=0.05), room_of(at[0], at[1], where),
+            ctx.flag(t, "present", where, True),
+            tuple(ctx.vec(t, "color", where, 3, [0.9, 0.7, 0.5]))))  # type: ignore[arg-type]
+
+    places: dict[str, tuple[float, float]] = {r.name: r.center for r in rooms}
+    places.update({d.name: d.at for d in doors})
+    places.update({f.name: f.center for f in furniture})
+    places.update({o.name: o.at for o in objects})
+    places.update({p_.name: p_.at for p_ in people})
+
+    def place(value: Any, where: str, key: str) -> tuple[tuple[float, float], str]:
+        if isinstance(value, str):
+            if value not in places:
+                raise ctx.fail(f"{where}: {key} = '{value}' is not a name in this world",
+                               "use a room, door, furniture, object or person name, or [x, y]")
+            return places[value], value
+        xy = ctx.vec({key: value}, key, where, 2)
+        return (xy[0], xy[1]), ""
+
+    sounds = []
+    for i, t in enumerate(ctx.items(data, "sound")):
+        where = f"sound #{i + 1}"
+        kind = ctx.text(t, "kind", where)
+        if kind not in SOUNDS:
+            raise ctx.fail(f"{where}: kind '{kind}' is unknown", f"use one of {', '.join(SOUNDS)}")
+        src, src_name = place(t.get("source", [0.0, 0.0]), where, "source")
+        sounds.append(Sound(kind, ctx.num(t, "time", where, lo=0.0),
+                            ctx.num(t, "every", where, 0.0, lo=0.0), src, src_name))
+
+    forbidden = []
+    for i, t in enumerate(ctx.items(data, "forbidden")):
+        name = ctx.name(t, f"forbidden #{i + 1}", seen)
+        r = ctx.vec(t, "rect", f"forbidden '{name}'", 4)
+        forbidden.append(Forbidden(name, (r[0], r[1], r[2], r[3])))
+
+    robot = data.get("robot", {})
+    if not isinstance(robot, dict):
+        raise ctx.fail("'robot' must be a table", "write a [robot] section")
+    start_value = robot.get("start")
+    if start_value is None:
+        raise ctx.fail("[robot] has no 'start'", 'add start = "dock" or start = [x, y, yaw]')
+    if isinstance(start_value, str):
+        xy, _ = place(start_value, "[robot]", "start")
+        start = (xy[0], xy[1], math.radians(ctx.num(robot, "yaw", "[robot]", 0.0)))
+    else:
+        v = ctx.vec(robot, "start", "[robot]", 3)
+        start = (v[0], v[1], math.radians(v[2]))
+    room_of(start[0], start[1], "[robot] start")
+    battery = ctx.num(robot, "battery", "[robot]", 1.0, lo=0.0)
+
+    return World(
+        name=ctx.text(data, "name", "world", p.stem), description=ctx.text(
+            data, "description", "world", ""), path=str(p), wall_height=wall_height,
+        wall_thickness=thickness, start=start, battery=min(battery, 1.0), rooms=rooms,
+        doors=tuple(doors), openings=tuple(openings), walls=walls, furniture=tuple(furniture),
+        objects=tuple(objects), people=tuple(people), sounds=tuple(sounds),
+        forbidden=tuple(forbidden))
+
+
+def _room(t: dict[str, Any], i: int, ctx: _Ctx, seen: set[str]) -> Room:
+    name = ctx.name(t, f"room #{i + 1}", seen)
+    r = ctx.vec(t, "rect", f"room '{name}'", 4)
+    if r[2] <= r[0] or r[3] <= r[1]:
+        raise ctx.fail(f"room '{name}': rect {list(r)} is empty",
+                       "write rect = [x0, y0, x1, y1] with x1 > x0 and y1 > y0")
+    return Room(name, (r[0], r[1], r[2], r[3]))
