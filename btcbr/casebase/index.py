@@ -1,9 +1,10 @@
 """The in-memory retrieval index: every case's features as numpy arrays, k-NN without a case loop.
 
 Layout (one row per feature, one column per case, so each feature is one contiguous array):
-- `codes[f]` (int32): the case's word for string feature f, as an index into `terms[f]`
-  (index 0 is "", no value). Per query, the distance from the query's word to every *term* is
-  computed once (a few dozen rapidfuzz calls), then gathered by code: `dvec[codes[f]]`.
+- `codes[f]` (intp, so numpy gathers with it without converting): the case's word for string
+  feature f, as an index into `terms[f]` (index 0 is "", no value). Per query, the distance
+  from the query's word to every *term* is computed once (a few dozen rapidfuzz calls), then
+  gathered by code: `dvec[codes[f]]`.
 - `numbers` (float32): numeric features pre-scaled so that a squared difference is already
   `w · d²`: time of day as (cos, sin) · √w / 2 (chord / 2 = sin(Δangle / 2)), counts as
   clip((v - min) / (max - min)) · √w.
@@ -49,10 +50,11 @@ class FeatureIndex:
         self.ids: list[str] = []
         self._row_of: dict[str, int] = {}
         self._cap = 0
-        self.codes = np.zeros((len(self.strings), 0), dtype=np.int32)
+        self.codes = np.zeros((len(self.strings), 0), dtype=np.intp)
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
         self._rank: np.ndarray | None = None  # id order, for deterministic ties
+        self._scratch = (np.zeros(0, np.float32), np.zeros(0, np.float32))  # reused per query
 
     # ---------------------------------------------------------------- building
     def __len__(self) -> int:
@@ -106,7 +108,7 @@ class FeatureIndex:
         self._dvec_cache = [{} for _ in self.strings]
         self.ids = list(ids)
         self._row_of = {cid: i for i, cid in enumerate(self.ids)}
-        self.codes = np.ascontiguousarray(codes, dtype=np.int32)
+        self.codes = np.ascontiguousarray(codes, dtype=np.intp)
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
@@ -114,7 +116,7 @@ class FeatureIndex:
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
-        codes = np.zeros((len(self.strings), cap), dtype=np.int32)
+        codes = np.zeros((len(self.strings), cap), dtype=np.intp)
         numbers = np.zeros((len(self._cols), cap), dtype=np.float32)
         usage = np.zeros(cap, dtype=np.int64)
         codes[:, :n], numbers[:, :n], usage[:n] = (self.codes[:, :n], self.numbers[:, :n],
@@ -175,10 +177,14 @@ class FeatureIndex:
         """(Σ w_i d_i² over stated features for every case, Σ w_i of the formula's denominator).
 
         Unstated features with a fixed `if_missing` distance add their constant `w · d²` here.
+        The array is a reused buffer: valid until the next call.
         """
         codes, numbers = self.view()
         n = codes.shape[1]
-        total = np.zeros(n, dtype=np.float32)
+        if self._scratch[0].shape[0] != n:  # reused buffers: no page faults per query
+            self._scratch = (np.empty(n, np.float32), np.empty(n, np.float32))
+        total, buf = self._scratch
+        total.fill(0.0)
         const, wsum = 0.0, 0.0
         for i, f in enumerate(self.strings):
             word = probe.get(f.name)
@@ -188,7 +194,8 @@ class FeatureIndex:
                     wsum += f.weight
                 continue
             table = (f.weight * self.string_distances(i, str(word)) ** 2).astype(np.float32)
-            total += table[codes[i]]
+            table.take(codes[i], out=buf, mode="wrap")  # codes are always in range
+            np.add(total, buf, out=total)
             wsum += f.weight
         qrow = self._numeric_row(probe, case=False)
         col = 0
@@ -200,8 +207,9 @@ class FeatureIndex:
                     wsum += f.weight
             else:
                 for c in range(col, col + width):
-                    diff = numbers[c] - np.float32(qrow[c])
-                    total += diff * diff
+                    np.subtract(numbers[c], np.float32(qrow[c]), out=buf)
+                    np.multiply(buf, buf, out=buf)
+                    np.add(total, buf, out=total)
                 wsum += f.weight
             col += width
         if const:
