@@ -12,19 +12,14 @@ import py_trees
 import pytest
 from py_trees.common import Status
 
-import btcbr.sim
 from btcbr.compile import compile_case
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.rig import Rig
 from btcbr.rtdl.io import load
+from btcbr.sim import PyBulletRobot
 
-PyBulletRobot = getattr(btcbr.sim, "PyBulletRobot", None)
-
-pytestmark = [
-    pytest.mark.skipif(PyBulletRobot is None, reason="btcbr.sim.PyBulletRobot is not there yet"),
-    pytest.mark.usefixtures("clean_blackboard"),
-]
+pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
 EXEMPLAR = Path(__file__).parent.parent / "cases" / "bring-glass-of-coke.xml"
 BB = py_trees.blackboard.Blackboard
@@ -37,10 +32,8 @@ def robot():
     sim.close()
 
 
-@pytest.fixture(scope="module")
-def episode(robot):
-    """The exemplar fetch on PyBullet: every leaf's ActionResult, the final blackboard."""
-    robot.reset(seed=0)
+def fetch(robot):
+    """Run the exemplar fetch on `robot`: (status, every leaf's ActionResult, blackboard)."""
     BB.clear()
     results = []
     task = compile_case(load(EXEMPLAR))
@@ -55,6 +48,12 @@ def episode(robot):
     board = {k: v for k, v in BB.storage.items() if k.startswith(keys.NAMESPACE)}
     BB.clear()
     return task.status, results, board
+
+
+@pytest.fixture(scope="module")
+def episode(robot):
+    robot.reset(seed=0)
+    return fetch(robot)
 
 
 def succeeded(results, action):
@@ -103,3 +102,20 @@ def test_closed_door_stops_navigation_on_pybullet(robot):
     rig.setup(root)
     assert rig.run(root, max_ticks=3000) is Status.FAILURE
     assert rig.last().reason in ("door_closed", "no_path")
+
+
+def test_injected_near_miss_is_recovered_and_runs_are_repeatable():
+    outcomes = []
+    for _ in range(2):
+        sim = PyBulletRobot(seed=3, faults="vision_near=1x")
+        try:
+            status, results, board = fetch(sim)
+        finally:
+            sim.close()
+        assert status is Status.SUCCESS
+        near = [r for r in results if r.step_id == "3.3"]
+        assert [r.status for r in near] == ["FAILURE", "SUCCESS"]
+        assert near[0].reason == "not_visible"
+        outcomes.append([(r.step_id, r.status, r.reason, repr(r.result.get("pose")))
+                         for r in results])
+    assert outcomes[0] == outcomes[1]
