@@ -33,6 +33,13 @@ DB_NAME = "cases.db"
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
 
 
+class UnknownCase(CaseBaseError, KeyError):
+    """No case with that id. Also a KeyError, so `rtdl.expand(case, resolve=cb.get)` works."""
+
+    def __str__(self) -> str:
+        return self.message
+
+
 @dataclass(frozen=True)
 class Match:
     """A retrieved case, its distance in [0, 1], and each feature's share (they sum to it)."""
@@ -177,7 +184,7 @@ class CaseBase:
             from btcbr.rtdl.checks import did_you_mean
 
             hint = did_you_mean(case_id, self._index.ids)
-            raise CaseBaseError(f"no case '{case_id}' in the case base",
+            raise UnknownCase(f"no case '{case_id}' in the case base",
                                 hint or "see `btcbr cases list`", path=self.location)
         case = self._cases.get(case_id)
         if case is None:
