@@ -266,11 +266,10 @@ class FakeRobot:
             self.world[job.companion]["pos"] = self.position
 
     def _set_position(self, pos: Pos, facing: Pos) -> None:
-        heading = self.pose[2]
-        if _dist(pos, facing) > 1e-9 or _dist(self.position, facing) > 1e-9:
-            here = self.position
-            if _dist(here, facing) > 1e-9:
-                heading = math.degrees(math.atan2(facing[1] - here[1], facing[0] - here[0]))
+        """Move to `pos`, heading toward `facing` (the heading stays if already there)."""
+        here, heading = self.position, self.pose[2]
+        if _dist(here, facing) > 1e-9:
+            heading = math.degrees(math.atan2(facing[1] - here[1], facing[0] - here[0]))
         self.pose = (round(pos[0], 6), round(pos[1], 6), round(heading, 3))
 
     def _door_at(self, pos: Pos) -> str | None:

@@ -58,9 +58,6 @@ class _Talking(Leaf):
         return raw.replace("{object}", self.subtask.object).replace("{target}",
                                                                      self.subtask.target)
 
-    def channel_missing(self) -> bool:
-        return self.dialogue is None
-
 
 class _Say(_Talking):
     """Say (or show) VALUE; done once it is out."""
