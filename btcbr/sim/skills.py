@@ -191,8 +191,11 @@ class Skills:
         if kind == "object":
             o = self.obj(name)
             d = np.hypot(xs - xy[0], ys - xy[1])
-            lo, hi = (0.45, 0.6) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
-            return free & (d >= lo) & (d <= hi), xy, hi
+            lo, hi = (0.42, 0.62) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
+            ring = free & (d >= lo) & (d <= hi)
+            if o.on and ring.any():  # as close as the furniture lets the base come
+                ring &= d <= d[ring].min() + 0.06
+            return ring, xy, hi
         if kind == "person":
             d = np.hypot(xs - xy[0], ys - xy[1])
             return free & (d >= 0.75) & (d <= 1.25), xy, 1.25
@@ -608,17 +611,15 @@ class Skills:
                 n = max(2, int(length / 0.05))
                 pts = [(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
                        for k in range(n + 1)]
-                run = [q for q in pts if g.free(*q)]
-                if len(run) < 4:
+                best_run: list[tuple[float, float]] = []
+                cur: list[tuple[float, float]] = []
+                for q in pts:  # the longest stretch of free points along this side
+                    cur = [*cur, q] if g.free(*q) else []
+                    if len(cur) > len(best_run):
+                        best_run = cur
+                if len(best_run) < 4:
                     continue
-                # the longest stretch of free points along this side
-                start, stop, cur = 0, 0, 0
-                for k in range(1, len(pts) + 1):
-                    if k == len(pts) or not g.free(*pts[k]):
-                        if g.free(*pts[cur]) and k - cur > stop - start:
-                            start, stop = cur, k
-                        cur = k + 1 if k < len(pts) else k
-                seg = (pts[start], pts[stop - 1])
+                seg = (best_run[0], best_run[-1])
                 score = math.dist(*seg) * 10 - math.dist(here, seg[0])
                 if best is None or score > best[0]:
                     best = (score, seg)
@@ -861,6 +862,7 @@ class Skills:
         if err > 0.01 or errp > 0.02:
             return None, f"no arm solution for {name} (IK error {max(err, errp) * 100:.1f} cm)"
         return {"object": name, "grasp": grasp, "joints": q, "pregrasp": qp,
+                "base": tuple(self.pose), "belief": self.belief[name]["pose"],
                 "grasp_pose": tuple(round(v, 4) for v in pos), "yaw": yaw,
                 "error": err}, ""
 
@@ -881,6 +883,17 @@ class Skills:
                                    pregrasp_joints=[round(v, 5) for v in plan["pregrasp"]],
                                    ik_error=round(plan["error"], 5))
         yield
+
+    def valid_plan(self, name: str, grasp: str) -> dict[str, Any] | None:
+        """The last arm plan for `name`, if made from here for the same grasp and belief."""
+        plan = self.arm_plans.get(name)  # type: ignore[attr-defined]
+        if plan is None or plan["grasp"] != grasp or name not in self.belief:
+            return None
+        if plan["belief"] != self.belief[name]["pose"] or math.dist(plan["base"][:2],
+                                                                   self.pose[:2]) > 1e-4 \
+                or abs(_wrap(plan["base"][2] - self.pose[2])) > 1e-4:
+            return None
+        return plan
 
     def _default_grasp(self, name: str) -> str:
         o = self.obj(name)
@@ -908,8 +921,8 @@ class Skills:
             return SkillStatus.failure("not_visible", f"'{object}' has not been seen")
         name = r[1]
         grasp = grasp or self._default_grasp(name)
-        plan = self.arm_plans.get(name)  # type: ignore[attr-defined]
-        if plan is None or plan["grasp"] != grasp:
+        plan = self.valid_plan(name, grasp)
+        if plan is None:
             plan, why = self._arm_plan(name, grasp)
             if plan is None:
                 return SkillStatus.failure("out_of_reach", why)
@@ -941,8 +954,8 @@ class Skills:
         if name not in self.belief:
             return SkillStatus.failure("nothing_in_reach", f"{name} has not been located")
         grasp = grasp or self._default_grasp(name)
-        plan = self.arm_plans.get(name)  # type: ignore[attr-defined]
-        if plan is None or plan["grasp"] != grasp:
+        plan = self.valid_plan(name, grasp)
+        if plan is None:
             plan, why = self._arm_plan(name, grasp)
             if plan is None:
                 return SkillStatus.failure("out_of_reach", why)
@@ -1016,6 +1029,11 @@ class Skills:
         self.held = None
         self.disturb(15)  # type: ignore[attr-defined]
         return name
+
+    def hand_collides(self, body: int, enable: bool) -> None:
+        for link in range(-1, p.getNumJoints(self.scene.arm, physicsClientId=self.client)):
+            p.setCollisionFilterPair(self.scene.arm, body, link, -1, int(enable),
+                                     physicsClientId=self.client)
 
     def settle(self, max_ticks: int = 30) -> Generator[None, None, None]:
         for _ in range(max_ticks):
@@ -1177,6 +1195,9 @@ class Skills:
         name = self.held
         body = self.scene.objects[name]
         yield
+        yield from self.turn_to(math.atan2(f.center[1] - self.pose[1], f.center[0] - self.pose[0]))
+        ax, ay, _ = self.arm_base
+        dist = math.dist((ax, ay), f.center)
         if dist <= 0.7 and not injected:
             # over the bin: hold the object above its mouth and let go
             over = (f.center[0], f.center[1], f.top + 0.2)
@@ -1189,6 +1210,8 @@ class Skills:
         else:
             yield from self.move_joints(panda.POSES["ready"])
             self.detach()
+            panda.set_fingers(self.client, self.scene.arm, panda.FINGER_OPEN)  # let go at once
+            self.hand_collides(body, False)  # a clean release: the hand does not swat it
             start, _ = self.body_pose(body)  # type: ignore[attr-defined]
             aim_x, aim_y = f.center
             if injected:
@@ -1197,12 +1220,13 @@ class Skills:
             sigma = 0.03 * dist
             aim_x += self.rng.gauss(0.0, sigma)
             aim_y += self.rng.gauss(0.0, sigma)
-            flight = 0.45 + 0.15 * dist
+            flight = 0.7 + 0.25 * dist  # a lob: it drops in steeply
             vz = ((f.top + 0.05 - start[2]) + 0.5 * 9.81 * flight * flight) / flight
             p.resetBaseVelocity(body, ((aim_x - start[0]) / flight, (aim_y - start[1]) / flight,
                                        vz), (0, 0, 0), physicsClientId=self.client)
         yield from self.move_fingers(panda.FINGER_OPEN)
         yield from self.settle(40)
+        self.hand_collides(body, True)
         yield from self.move_joints(panda.POSES["stow"])
         self.arm_pose = "stow"  # type: ignore[attr-defined]
         pos, _ = self.body_pose(body)  # type: ignore[attr-defined]
@@ -1496,7 +1520,7 @@ class Skills:
         sound = sound or "any"
         if sound not in ("doorbell", "knock", "call", "any"):
             raise BadParam(f"sound '{sound}' is not doorbell|knock|call|any")
-        limit = _num(timeout, "timeout", 20.0)
+        limit = _num(timeout, "timeout", 30.0)
         start = self.time  # type: ignore[attr-defined]
         injected = self.faults.fires("listen")
         while True:
