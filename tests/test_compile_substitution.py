@@ -119,6 +119,26 @@ def test_a_change_asked_for_during_a_tick_holds_the_next_subtask_until_applied(r
     assert task.pending == 0
 
 
+def test_changes_in_one_tick_build_on_each_other(reg):
+    """Two insertions from one callback: the second names the first, the case view shows both
+    at once, the tree runs both before sub-task 3."""
+    task = compile_case(four(), reg)
+    seen = []
+
+    def on_result(result):
+        if result.step_id == "2.2":
+            task.insert_subtask(subtask("q1", "Ask_user", "AskUser=Which cup?"), after="2")
+            task.insert_subtask(subtask("q2", "Wait", "Wait=1"), after="q1")
+            seen.append([st.id for st in task.case.subtasks])
+            task.remove_subtask("q2")
+
+    task.setup(emit=on_result)
+    assert finish(task) is Status.SUCCESS
+    assert seen == [["1", "2", "q1", "q2", "3", "4"]]
+    assert reg.order == ["1.1", "1.2", "2.1", "2.2", "q1.1", "3.1", "3.2", "4.1"]
+    assert task.started_subtasks() == {"1", "2", "q1", "3", "4"}
+
+
 def test_a_parameter_change_is_seen_by_the_next_initialise(reg):
     task = compile_case(four(), reg)
     task.setup()

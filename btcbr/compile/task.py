@@ -190,86 +190,73 @@ class TaskTree:
                                   if a.id == step_id else a)
 
     # -- structure ------------------------------------------------------------------------------
+    # Each change is checked and built at once, the case view and the step index change at once
+    # (so a second change in the same tick builds on the first); the tree surgery is queued.
+
     def substitute_subtask(self, subtask_id: str, new: SubTask) -> None:
         """Replace a sub-task that has not finished; a running one is preempted."""
         old = self._subtask_node(subtask_id)
         self._refuse_done(old, f"sub-task {subtask_id}")
         node, steps = self._build_subtask(new, replacing=subtask_id)
-
-        def apply() -> None:
-            self._swap(self._steps[subtask_id], node, steps, drop=True)
-            subtasks = tuple(new if st.id == subtask_id else st for st in self._case.subtasks)
-            edges = tuple(_rename_edge(r, subtask_id, new.id) for r in self._case.recoveries)
-            self._case = self._case.with_changes(subtasks=subtasks, recoveries=edges)
-        self._request(apply)
+        self._unindex(old)
+        self._steps.update(steps)
+        subtasks = tuple(new if st.id == subtask_id else st for st in self._case.subtasks)
+        edges = tuple(_rename_edge(r, subtask_id, new.id) for r in self._case.recoveries)
+        self._case = self._case.with_changes(subtasks=subtasks, recoveries=edges)
+        self._request(lambda: self._swap(old, node))
 
     def insert_subtask(self, new: SubTask, before: str | None = None,
                        after: str | None = None) -> None:
         """Insert a sub-task before or after another (neither: at the front, so it runs next)."""
         if before is not None and after is not None:
             raise CompileError("insert_subtask takes before= or after=, not both", "give one")
-        for ref in (before, after):
-            if ref is not None:
-                self._subtask_node(ref)
+        ref = before if before is not None else after
+        ref_node = self._subtask_node(ref) if ref is not None else None
         node, steps = self._build_subtask(new)
-
-        def apply() -> None:
-            ids = [st.id for st in self._case.subtasks]
-            if before is not None:
-                pos = ids.index(before)
-            elif after is not None:
-                pos = ids.index(after) + 1
-            else:
-                pos = 0
-            self._insert_node(node, steps, before=before, after=after)
-            subtasks = list(self._case.subtasks)
-            subtasks.insert(pos, new)
-            self._case = self._case.with_changes(subtasks=tuple(subtasks))
-        self._request(apply)
+        self._steps.update(steps)
+        ids = [st.id for st in self._case.subtasks]
+        pos = 0 if ref is None else ids.index(ref) + (after is not None)
+        subtasks = list(self._case.subtasks)
+        subtasks.insert(pos, new)
+        self._case = self._case.with_changes(subtasks=tuple(subtasks))
+        self._request(lambda: self._insert_node(node, ref_node, after=after is not None))
 
     def remove_subtask(self, subtask_id: str) -> None:
         """Remove a sub-task that has not finished; a running one is preempted."""
         old = self._subtask_node(subtask_id)
         self._refuse_done(old, f"sub-task {subtask_id}")
-
-        def apply() -> None:
-            self._remove_node(self._steps[subtask_id])
-            ids = [st.id for st in self._case.subtasks]
-            self._case = self._case.with_changes(
-                subtasks=tuple(st for st in self._case.subtasks if st.id != subtask_id),
-                recoveries=_edges_without(self._case.recoveries, ids, subtask_id))
-        self._request(apply)
+        self._unindex(old)
+        ids = [st.id for st in self._case.subtasks]
+        self._case = self._case.with_changes(
+            subtasks=tuple(st for st in self._case.subtasks if st.id != subtask_id),
+            recoveries=_edges_without(self._case.recoveries, ids, subtask_id))
+        self._request(lambda: self._remove_node(old))
 
     def substitute_action(self, step_id: str, new_action: AtomicAction) -> None:
         """Replace an atomic action that has not finished; a running one is preempted."""
-        action = self._find_action(step_id)
+        self._find_action(step_id)
         old = self._steps[step_id]
         subtask = self._owner(step_id)
         owner = self._steps.get(subtask.id)
-        if isinstance(owner, SubTaskSequence) and owner.done:
+        if (isinstance(owner, SubTaskSequence) and owner.done) or old.status in (
+                Status.SUCCESS, Status.FAILURE):
             raise CompileError(f"step {step_id} has already run", "change a step still to come",
                                path=f"case {self._case.id}")
-        if old.status is Status.SUCCESS or old.status is Status.FAILURE:
-            raise CompileError(f"step {step_id} has already run", "change a step still to come",
-                               path=f"case {self._case.id}")
-        st = replace(subtask, actions=tuple(new_action if a.id == step_id else a
-                                            for a in subtask.actions))
         if new_action.id != step_id and new_action.id in self._steps:
             raise CompileError(f"step id {new_action.id} is already in the case",
                                "give the new action its own id", path=f"case {self._case.id}")
+        st = replace(subtask, actions=tuple(new_action if a.id == step_id else a
+                                            for a in subtask.actions))
         self._check(self._case.with_changes(subtasks=(st,), recoveries=()))
         leaf, steps = self._build(lambda: self._builder.leaf(new_action, subtask))
-        del action
-
-        def apply() -> None:
-            self._steps.pop(step_id, None)
-            self._swap(old, leaf, steps, drop=False)
-            self._case = _map_actions(self._case, lambda a: new_action if a.id == step_id else a)
-            if new_action.id != step_id:
-                self._case = _map_subtasks(self._case, lambda s: replace(
-                    s, recoveries=tuple(_rename_edge(r, step_id, new_action.id)
-                                        for r in s.recoveries)))
-        self._request(apply)
+        del self._steps[step_id]
+        self._steps.update(steps)
+        self._case = _map_actions(self._case, lambda a: new_action if a.id == step_id else a)
+        if new_action.id != step_id:
+            self._case = _map_subtasks(self._case, lambda s: replace(
+                s, recoveries=tuple(_rename_edge(r, step_id, new_action.id)
+                                    for r in s.recoveries)))
+        self._request(lambda: self._swap(old, leaf))
 
     @property
     def pending(self) -> int:
@@ -322,8 +309,12 @@ class TaskTree:
         node = self._steps[subtask_id]
         return [k for k, v in self._steps.items() if any(v is n for n in node.iterate())]
 
-    def _index(self, node: behaviour.Behaviour, steps: dict[str, behaviour.Behaviour]) -> None:
-        self._steps.update(steps)
+    def _unindex(self, node: behaviour.Behaviour) -> None:
+        under = {id(n) for n in node.iterate()}
+        for key in [k for k, v in self._steps.items() if id(v) in under]:
+            del self._steps[key]
+
+    def _wire(self, node: behaviour.Behaviour) -> None:
         for n in node.iterate():
             n.setup(**self._setup)
 
@@ -352,8 +343,7 @@ class TaskTree:
                 return st
         raise KeyError(step_id)
 
-    def _swap(self, old: behaviour.Behaviour, new: behaviour.Behaviour,
-              steps: dict[str, behaviour.Behaviour], drop: bool) -> None:
+    def _swap(self, old: behaviour.Behaviour, new: behaviour.Behaviour) -> None:
         """Put `new` where `old` is; a running `old` is stopped (its leaf cancels)."""
         parent = old.parent
         if old.status is Status.RUNNING:
@@ -371,10 +361,7 @@ class TaskTree:
         for retry in self._retries:
             if retry.trigger is old:
                 retry.trigger = new
-        if drop:
-            for key in [k for k, v in self._steps.items() if any(v is n for n in old.iterate())]:
-                del self._steps[key]
-        self._index(new, steps)
+        self._wire(new)
 
     def _slot(self, node: behaviour.Behaviour) -> behaviour.Behaviour:
         """The outermost wrapper that belongs to `node` alone (its Fallback, a one-step Retry)."""
@@ -382,25 +369,24 @@ class TaskTree:
             node = node.parent
         return node
 
-    def _insert_node(self, node: behaviour.Behaviour, steps: dict[str, behaviour.Behaviour],
-                     before: str | None, after: str | None) -> None:
-        if before is None and after is None:
+    def _insert_node(self, node: behaviour.Behaviour, ref: behaviour.Behaviour | None,
+                     after: bool) -> None:
+        if ref is None:
             self.root.insert_child(node, 0)
-            self._index(node, steps)
+            self._wire(node)
             return
-        ref = self._slot(self._steps[before or after])  # type: ignore[index]
+        ref = self._slot(ref)
         container = ref.parent
         # leave a retry span when inserting at its edge: the new sub-task is not in the span
         while container is not self.root and isinstance(container, ProgressSequence):
             kids = container.children
-            at_edge = (kids[0] is ref) if before is not None else (kids[-1] is ref)
-            if not at_edge:
+            if (kids[-1] is not ref) if after else (kids[0] is not ref):
                 break
             ref = self._slot(container)
             container = ref.parent
         index = next(i for i, c in enumerate(container.children) if c is ref)
-        container.insert_child(node, index if before is not None else index + 1)
-        self._index(node, steps)
+        container.insert_child(node, index + 1 if after else index)
+        self._wire(node)
 
     def _remove_node(self, node: behaviour.Behaviour) -> None:
         slot = self._slot(node)
@@ -411,8 +397,7 @@ class TaskTree:
         if slot.status is Status.RUNNING:
             slot.stop(Status.INVALID)
         container.remove_child(slot)
-        for key in [k for k, v in self._steps.items() if any(v is n for n in slot.iterate())]:
-            del self._steps[key]
+        self._unindex(slot)  # a Fallback's alternative goes with its step
 
 
 def _value_problem(name: str, value: str) -> str | None:
