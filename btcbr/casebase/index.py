@@ -42,10 +42,12 @@ class FeatureIndex:
     def __init__(self, schema: Schema, vocabulary: Vocabulary) -> None:
         self.schema, self.vocabulary = schema, vocabulary
         self.strings = schema.of_kind("string")
+        self._string_pos = {f.name: i for i, f in enumerate(self.strings)}
         self.numerics = tuple(f for f in schema.features if f.kind in ("time", "number"))
         self.terms: list[list[str]] = [[""] for _ in self.strings]
         self._term_ix: list[dict[str, int]] = [{"": 0} for _ in self.strings]
         self._dvec_cache: list[dict[str, np.ndarray]] = [{} for _ in self.strings]
+        self._groups: list[list[int]] = [[0] for _ in self.strings]  # per term: related-group bits
         self._cols = [(f, c) for f in self.numerics for c in range(2 if f.kind == "time" else 1)]
         self.ids: list[str] = []
         self._row_of: dict[str, int] = {}
@@ -105,6 +107,7 @@ class FeatureIndex:
         self.terms = [list(t) for t in terms]
         assert all(t[0] == "" for t in self.terms)
         self._term_ix = [{w: j for j, w in enumerate(t)} for t in self.terms]
+        self._groups = [[self._group_bits(w) for w in t] for t in self.terms]
         self._dvec_cache = [{} for _ in self.strings]
         self.ids = list(ids)
         self._row_of = {cid: i for i, cid in enumerate(self.ids)}
@@ -128,6 +131,7 @@ class FeatureIndex:
         if word not in ix:
             ix[word] = len(self.terms[i])
             self.terms[i].append(word)
+            self._groups[i].append(self._group_bits(word))
             self._dvec_cache[i].clear()  # cached distance vectors are one term short now
         return ix[word]
 
@@ -156,6 +160,10 @@ class FeatureIndex:
         n = len(self.ids)
         return self.codes[:, :n], self.numbers[:, :n]
 
+    def _group_bits(self, word: str) -> int:
+        """Bit g set when synonyms.toml [related] group g holds `word`."""
+        return sum(1 << g for g, group in enumerate(self.vocabulary.related) if word in group)
+
     def string_distances(self, i: int, word: str) -> np.ndarray:
         """Distance of `word` to every term of string feature i (features.toml [similarity])."""
         cache = self._dvec_cache[i]
@@ -164,10 +172,15 @@ class FeatureIndex:
         terms = self.terms[i]
         score = process.cdist([word], terms, scorer=fuzz.WRatio, dtype=np.float32)[0]
         d = 1.0 - self.schema.fuzzy * score / 100.0
-        related = np.fromiter((self.vocabulary.is_related(word, t) for t in terms), bool,
-                              len(terms))
-        d = np.where(related, np.minimum(d, self.schema.related), d)
-        d[np.asarray([t == word for t in terms])] = 0.0
+        bits = self._group_bits(word)
+        if bits:
+            wide = len(self.vocabulary.related) > 62  # beyond int64 bits: Python ints
+            related = (np.asarray(self._groups[i], dtype=object if wide else np.int64)
+                       & bits) != 0
+            d = np.where(related, np.minimum(d, self.schema.related), d)
+        same = self._term_ix[i].get(word)
+        if same is not None:
+            d[same] = 0.0
         d[0] = 1.0 if word else 0.0  # a case without a value is far from any stated value
         d = d.astype(np.float32)
         cache[word] = d
@@ -263,7 +276,7 @@ class FeatureIndex:
             value = probe.get(f.name)
             stated = value not in (None, "")
             if f.kind == "string":
-                i = self.strings.index(f)
+                i = self._string_pos[f.name]
                 if stated:
                     d = float(self.string_distances(i, str(value))[codes[i, row]])
                     terms[f.name] = f.weight * d * d
