@@ -18,6 +18,7 @@ from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.fake import FakeRobot
 from btcbr.nodes.rig import Rig
+from btcbr.nodes.robot import SKILLS, Capabilities
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
@@ -38,6 +39,7 @@ class Scene:
     # (VALUE to put on the blackboard for the second run, result key, what it must then be)
     override: tuple[str, str, Any] | None = None
     prep: Callable[[FakeRobot], None] | None = None
+    wired: bool = True  # set up with a robot and a dialogue
 
 
 COKE = {"start": NEAR_COKE, "located": {"coke_can"}}
@@ -148,8 +150,8 @@ SCENES: dict[str, Scene] = {
 }
 
 
-def build(action: str, live: bool = False):
-    scene = SCENES[action]
+def build(action: str, live: bool = False, scene: Scene | None = None):
+    scene = scene or SCENES[action]
     robot = FakeRobot(**scene.robot)
     robot.held = scene.held
     if scene.prep:
@@ -159,11 +161,91 @@ def build(action: str, live: bool = False):
     dialogue = Channel(live=True) if live else Channel(scene.answers)
     rig = Rig(robot, dialogue)
     leaf = rig.leaf(action, scene.value, target=scene.target, object=scene.object, step_id="2.1")
+    if not scene.wired:
+        leaf.setup(robot=None, dialogue=None)
     return rig, robot, leaf, scene
 
 
 def test_every_taxonomy_action_has_a_scene():
-    assert set(SCENES) == set(taxonomy.actions())
+    assert set(SCENES) == set(taxonomy.actions()) == set(FAILS)
+
+
+def _failing(**kwargs: Any) -> dict[str, Any]:
+    return {"failures": kwargs}
+
+
+FAR = {"start": (2.0, 1.0), "located": {"coke_can"}}
+#: a scene each leaf cannot succeed in, and the reason it must give
+FAILS: dict[str, tuple[Scene, str]] = {
+    "GoToward": (Scene("garage"), "unknown_target"),
+    "InvokePathPlanner": (Scene(target="coke", object="coke"), "unknown_location"),
+    "Navigation": (Scene(target="kitchen"), "no_path"),
+    "GoBetween": (Scene("kitchen_table"), "bad_parameter"),
+    "GoRight": (Scene("0.5", robot=_failing(drive=["path_blocked"])), "path_blocked"),
+    "GoLeft": (Scene("0.5", robot=_failing(drive=["path_blocked"])), "path_blocked"),
+    "GoForward": (Scene("0.5", robot=_failing(drive=["path_blocked"])), "path_blocked"),
+    "GoBackward": (Scene("a bit"), "bad_parameter"),
+    "Turn": (Scene("left"), "bad_parameter"),
+    "FaceToward": (Scene("unicorn"), "unknown_target"),
+    "Stop": (Scene(wired=False), "no_robot"),
+    "Wait": (Scene("-1"), "bad_parameter"),
+    "GoAlong": (Scene("unicorn"), "unknown_target"),
+    "Dock": (Scene(robot=_failing(dock=["no_path"])), "no_path"),
+    "GuidePerson": (Scene(target="kitchen", object="guest"), "person_absent"),
+    "VacuumArea": (Scene("garage"), "unknown_target"),
+    "InvokeArmMotionPlanner": (Scene(object="coke", robot={"start": NEAR_COKE}),
+                               "unknown_location"),
+    "MoveArm": (Scene("dance"), "bad_parameter"),
+    "CalculateGraspType": (Scene(object="unicorn"), "unknown_target"),
+    "PreshapeGripper": (Scene(object="coke", robot={"start": NEAR_COKE}), "not_visible"),
+    "Grasp": (Scene(object="coke", robot=COKE, held="cup"), "holding"),
+    "GraspCylinder": (Scene(object="coke", robot=FAR), "out_of_reach"),
+    "GraspBox": (Scene(object="book", robot={"start": (5.9, -1.0)}), "nothing_in_reach"),
+    "VerifyGrasp": (Scene(), "not_holding"),
+    "HandOver": (Scene(target="user", robot={"start": NEAR_USER}), "not_holding"),
+    "PlaceObject": (Scene("kitchen_table", robot={"start": NEAR_COKE}), "not_holding"),
+    "ReleaseObject": (Scene(), "not_holding"),
+    "ThrowObject": (Scene("wastebasket", robot={"start": (2.0, 3.0)}), "not_holding"),
+    "OpenDoor": (Scene("bedroom_door"), "out_of_reach"),
+    "CloseDoor": (Scene("sofa"), "unknown_target"),
+    "PushObject": (Scene("0.5", object="book", robot={"start": (5.9, -1.0)}), "blocked"),
+    "PullObject": (Scene("0.5", object="box"), "out_of_reach"),
+    "GetVoiceCommandFromUser": (Scene(), "no_answer"),
+    "GetTextCommandFromUser": (Scene(), "no_answer"),
+    "PromptToUserVoice": (Scene(""), "bad_parameter"),
+    "PromptToUserText": (Scene("Hello", wired=False), "no_dialogue"),
+    "AskUser": (Scene("Which drink? [coke|tea]"), "no_answer"),
+    "GetConfirmationFromUser": (Scene("Is a can OK?"), "no_answer"),
+    "GetDemonstrationFromUser": (Scene("Show me how"), "no_answer"),
+    "GreetPerson": (Scene("sofa"), "unknown_target"),
+    "ConsultUserProfile": (Scene("user"), "no_profile"),
+    "DetectSound": (Scene("doorbell"), "not_heard"),
+    "FindLocationFromVision": (Scene("near", object="coke"), "not_visible"),
+    "FindLocationFromKB": (Scene("unicorn"), "unknown_target"),
+    "FindPerson": (Scene("user", robot={"start": (-4.0, 0.0)}), "not_visible"),
+    "RecognizeObject": (Scene("coke"), "not_visible"),
+    "CheckQuantityWater": (Scene(object="coke"), "not_visible"),
+    "CheckStability": (Scene(object="unicorn"), "unknown_target"),
+    "CheckDoorState": (Scene("sofa"), "unknown_target"),
+    "DetectObstacle": (Scene(target="kitchen", robot=_failing(inspect=["path_blocked"])),
+                       "path_blocked"),
+    "CheckFloorClean": (Scene("garage"), "unknown_target"),
+    "IntrospectCapabilities": (Scene("grippers", robot={"capabilities": Capabilities(grippers=1)}),
+                               "incapable"),
+}
+
+
+@pytest.mark.parametrize("action", sorted(FAILS))
+def test_leaf_fails_with_a_clear_reason(action):
+    scene, reason = FAILS[action]
+    rig, robot, leaf, _ = build(action, scene=scene)
+    assert rig.run(leaf) is Status.FAILURE
+    result = rig.last()
+    assert (result.status, result.reason) == ("FAILURE", reason), result.detail
+    assert result.detail and result.detail != reason  # said for people, too
+    assert len(rig.results) == 1
+    assert py_trees.blackboard.Blackboard.get(keys.FAILURE) == {
+        "step": "2.1", "action": action, "reason": reason, "detail": result.detail}
 
 
 @pytest.mark.parametrize("action", sorted(SCENES))
@@ -180,6 +262,8 @@ def test_leaf_succeeds_and_emits_one_result(action):
         assert robot.calls == []
     else:
         assert [c[0] for c in robot.calls] == [skill]
+        done = robot.poll(1)  # the skill's own result carries every key SKILLS promises
+        assert set(SKILLS[skill].result) <= set(done.result)
 
 
 @pytest.mark.parametrize("action", sorted(a for a, s in SCENES.items() if not s.instant))
