@@ -39,7 +39,7 @@ def _scene(**extra) -> Scene:
     base = dict(bounds=(0.0, 0.0, 10.0, 5.0),
                 rooms=[("kitchen", (0.0, 0.0, 5.0, 5.0)), ("hall", (5.0, 0.0, 10.0, 5.0))],
                 walls=[(4.95, 0.0, 5.05, 2.0), (4.95, 3.0, 5.05, 5.0)],
-                doors=[Door("d", 5.0, 2.5, 1.0, "y", False)])
+                doors=[Door("d", (5.0, 2.0), (5.0, 3.0), False)])
     base.update(extra)
     return Scene(**base)
 
@@ -61,7 +61,7 @@ def test_map_draws_walls_doors_objects_and_the_robot_heading():
 
 
 def test_map_shows_an_open_door_and_fits_any_size():
-    scene = _scene(doors=[Door("d", 5.0, 2.5, 1.0, "y", True)])
+    scene = _scene(doors=[Door("d", (5.0, 2.0), (5.0, 3.0), True)])
     for cols, rows in ((8, 4), (20, 6), (100, 30)):
         lines = draw(scene, cols, rows).plain.splitlines()
         assert len(lines) == rows and all(len(line) == cols for line in lines)
@@ -243,3 +243,13 @@ async def test_tree_view_draws_every_node_and_keeps_folds_across_rebuilds(clean_
                                    "name": "FindLocationFromKB", "value": "coke",
                                    "subtask": "2", "status": "SUCCESS"}])
         assert "2.1 FindLocationFromKB" in str(app.tree_view.root.children[0].children[0].label)
+
+
+def test_export_writes_the_tree_as_dot_and_svg(tmp_path, clean_blackboard):
+    from btcbr.tui.tree_export import export_tree
+
+    task = compile_case(load(CASE))
+    written = export_tree(task, tmp_path / "out", "bring-glass-of-coke")
+    assert [p.name for p in written] == ["bring-glass-of-coke.dot", "bring-glass-of-coke.svg"]
+    assert "3.2 Navigation" in written[0].read_text()
+    assert written[1].read_text().lstrip().startswith("<?xml")

@@ -28,7 +28,7 @@ from btcbr.tui.adaptations import AdaptationsPanel
 from btcbr.tui.blackboard_panel import BlackboardPanel, blackboard_items
 from btcbr.tui.dialogue_panel import DialoguePanel
 from btcbr.tui.event_log import EventLog
-from btcbr.tui.map_view import MapView, robot_line, scene_from_snapshot
+from btcbr.tui.map_view import MapView, robot_line, scene_from_snapshot, world_facts
 from btcbr.tui.open_trace import OpenTrace
 from btcbr.tui.pace import Pace
 from btcbr.tui.replay import Replay
@@ -146,9 +146,9 @@ class DashboardApp(App[int]):
             self.session.advance(due, budget=self.budget, clock=self.clock)
             self.refresh_panels()
 
-    def advance(self, ticks: int) -> int:
-        """Run `ticks` ticks now (tests, the Step key); returns how many ran."""
-        ran = self.session.advance(ticks)
+    def advance(self, ticks: int, hold: bool = False) -> int:
+        """Run `ticks` ticks now (the Step key, tests); returns how many ran."""
+        ran = self.session.advance(ticks, hold=hold)
         self.refresh_panels()
         return ran
 
@@ -199,15 +199,10 @@ class DashboardApp(App[int]):
     def _show_world(self) -> None:
         robot: Any = self.manager.robot
         snapshot = robot.snapshot() if hasattr(robot, "snapshot") else None
-        world = {}
+        world: dict[str, str] = {}
         if snapshot is not None:
             self.map_view.show(scene_from_snapshot(snapshot), robot_line(snapshot))
-            world = {"robot": f"{snapshot.robot_room} ({snapshot.robot.x:.1f}, "
-                              f"{snapshot.robot.y:.1f})",
-                     "held": snapshot.held or "—",
-                     "doors": ", ".join(f"{d.name.removesuffix('_door')} "
-                                        f"{'open' if d.open else 'closed'}"
-                                        for d in snapshot.doors)}
+            world = world_facts(snapshot)
         self.blackboard.show(world, blackboard_items())
 
     def _show_status(self) -> None:

@@ -40,10 +40,8 @@ class Thing:
 @dataclass(frozen=True)
 class Door:
     name: str
-    x: float
-    y: float
-    width: float
-    axis: str  # "x": the wall runs along x
+    a: tuple[float, float]  # the doorway: the gap in the wall, end to end
+    b: tuple[float, float]
     open: bool
 
 
@@ -136,12 +134,7 @@ def draw(scene: Scene, cols: int, rows: int) -> Text:
     for rect in scene.walls:
         canvas.fill(rect, WALL)
     for door in scene.doors:
-        half = door.width / 2
-        char = OPEN_DOOR if door.open else CLOSED_DOOR
-        if door.axis == "x":
-            canvas.line((door.x - half, door.y), (door.x + half - 1e-6, door.y), char)
-        else:
-            canvas.line((door.x, door.y - half), (door.x, door.y + half - 1e-6), char)
+        canvas.line(door.a, door.b, OPEN_DOOR if door.open else CLOSED_DOOR)
     for name, rect in scene.rooms:
         c, r = canvas.cell(rect[0] + canvas.sx, rect[3] - canvas.sy)
         c1, _ = canvas.cell(rect[2], rect[3])

@@ -6,6 +6,7 @@ drawing itself is `map_draw.draw` (pure, tested alone).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from rich.console import Group
@@ -16,26 +17,53 @@ from btcbr.tui.map_draw import LEGEND, Door, Scene, Thing, draw
 
 
 def scene_from_snapshot(snapshot: Any) -> Scene:
-    """The sim's snapshot as a drawable scene (see btcbr.sim for the snapshot's fields)."""
+    """The simulator's `WorldSnapshot` (btcbr.sim.snapshot) as a drawable scene."""
+    robot = snapshot.robot
     return Scene(
         bounds=tuple(snapshot.bounds),
         rooms=[(room.name, tuple(room.rect)) for room in snapshot.rooms],
         walls=[tuple(rect) for rect in snapshot.walls],
-        doors=[Door(d.name, d.at[0], d.at[1], d.width, d.axis, d.open) for d in snapshot.doors],
+        doors=[Door(d.name, tuple(d.doorway[0]), tuple(d.doorway[1]), d.open)
+               for d in snapshot.doors],
         furniture=[(f.name, tuple(f.rect)) for f in snapshot.furniture],
-        objects=[Thing(o.name, o.x, o.y) for o in snapshot.objects if not o.held],
+        objects=[Thing(o.name, o.x, o.y) for o in snapshot.objects if o.name != robot.held],
         people=[Thing(p.name, p.x, p.y) for p in snapshot.people],
-        robot=(snapshot.robot.x, snapshot.robot.y, snapshot.robot.yaw),
-        path=[tuple(p) for p in snapshot.path or ()],
+        robot=(robot.x, robot.y, math.radians(robot.yaw_deg)),
+        path=[tuple(point) for point in snapshot.path],
     )
+
+
+def room_of(snapshot: Any, x: float, y: float) -> str:
+    inside = [r for r in snapshot.rooms if r.rect[0] <= x <= r.rect[2]
+              and r.rect[1] <= y <= r.rect[3]]
+    if not inside:
+        return ""
+    return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
+
+
+def world_facts(snapshot: Any) -> dict[str, str]:
+    """The robot's and the house's state in a few short lines (the blackboard panel)."""
+    robot = snapshot.robot
+    facts = {
+        "robot": f"{room_of(snapshot, robot.x, robot.y) or '?'} ({robot.x:.1f}, {robot.y:.1f})"
+                 f" {robot.yaw_deg:.0f}°",
+        "holding": robot.held or "—",
+        "arm": robot.arm_pose,
+        "battery": f"{robot.battery:.0%}",
+        "doors": ", ".join(f"{d.name.removesuffix('_door')} {'open' if d.open else 'closed'}"
+                           for d in snapshot.doors),
+    }
+    if robot.skills:
+        facts["skills"] = ", ".join(robot.skills)
+    return facts
 
 
 def robot_line(snapshot: Any) -> Text:
     robot = snapshot.robot
-    held = snapshot.held or "nothing"
-    return Text.assemble(("robot ", "bold"), f"{snapshot.robot_room or '?'} ",
+    return Text.assemble(("robot ", "bold"), f"{room_of(snapshot, robot.x, robot.y) or '?'} ",
                          (f"({robot.x:.1f}, {robot.y:.1f})", "dim"), "  holding ",
-                         (held, "bold magenta" if snapshot.held else "dim"))
+                         (robot.held or "nothing", "bold magenta" if robot.held else "dim"),
+                         no_wrap=True, overflow="ellipsis")
 
 
 class MapView(Static):

@@ -76,11 +76,12 @@ class Session:
         return more
 
     def advance(self, ticks: int, budget: float = float("inf"),
-                clock: Callable[[], float] = time.perf_counter) -> int:
-        """Up to `ticks` ticks, stopping early after `budget` wall seconds; returns how many."""
+                clock: Callable[[], float] = time.perf_counter, hold: bool = True) -> int:
+        """Up to `ticks` ticks, stopping early after `budget` wall seconds or, with `hold`,
+        when the robot asks (the world waits for the answer, as with scripted answers)."""
         start = clock()
         done = 0
-        while done < ticks and self.active:
+        while done < ticks and self.active and not (hold and self.pending is not None):
             self.step()
             done += 1
             if clock() - start >= budget:
