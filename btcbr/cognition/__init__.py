@@ -9,3 +9,13 @@ if not hasattr(collections, "Mapping"):
     collections.Mapping = collections.abc.Mapping  # type: ignore[attr-defined]
 
 import experta  # noqa: E402,F401  (imported here so the shim above always runs first)
+
+from btcbr.cognition import ops  # noqa: E402
+from btcbr.cognition.engine import CognitiveEngine  # noqa: E402
+from btcbr.cognition.facts import AskedQuestion, Facts  # noqa: E402
+from btcbr.cognition.profiles import Profiles, load_profiles  # noqa: E402
+from btcbr.cognition.rulebase import Adaptation  # noqa: E402
+from btcbr.cognition.understand import Understood, understand  # noqa: E402
+
+__all__ = ["Adaptation", "AskedQuestion", "CognitiveEngine", "Facts", "Profiles", "Understood",
+           "load_profiles", "ops", "understand"]

@@ -1,0 +1,144 @@
+"""The cognitive engine: the four rule sets in one experta engine, facts in, records out.
+
+Building the Rete network costs milliseconds, so the engine is built once; each call resets it,
+declares the facts of the moment (case, user, robot, world, and the query, result or answer at
+hand) and runs the rules. No state survives a call: what the run has learnt so far comes in with
+`Facts`, so the same inputs always give the same records.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from btcbr.casebase.query import Query
+from btcbr.cognition import ops
+from btcbr.cognition.facts import (
+    Answer,
+    CaseFeatures,
+    Constraint,
+    Facts,
+    Phase,
+    Profile,
+    Result,
+    Robot,
+    StepFact,
+    SubTaskFact,
+    Wanted,
+)
+from btcbr.cognition.interaction_model import InteractionModel
+from btcbr.cognition.needs_model import NeedsModel
+from btcbr.cognition.rulebase import Adaptation
+from btcbr.cognition.task_model import TaskModel
+from btcbr.cognition.user_model import UserModel
+from btcbr.dialogue import Question
+from btcbr.nodes.base import ActionResult
+from btcbr.rtdl.model import Case
+
+MAX_FIRINGS = 500
+
+
+class _Models(TaskModel, InteractionModel, NeedsModel, UserModel):
+    """All four models' rules in one Rete network, so they react to each other's facts."""
+
+
+class CognitiveEngine:
+    """Plan-time and run-time adaptation (see the module docstring)."""
+
+    def __init__(self) -> None:
+        self._engine = _Models()
+
+    def plan(self, case: Case, query: Query | None, facts: Facts) -> tuple[Case, list[Adaptation]]:
+        """Adapt the retrieved case to the query, user, robot and world before it is compiled.
+        Returns the adapted case (every case-changing operator applied in order) and the records;
+        a `Stop` among them means the task should not start."""
+        if query is not None:
+            facts = replace(facts, query=query)
+        records = self._run(case, facts, "plan", self._wanted(facts))
+        adapted = case
+        for record in records:
+            adapted = ops.apply(adapted, record.change)
+        return adapted, records
+
+    def on_result(self, case: Case, result: ActionResult, facts: Facts) -> list[Adaptation]:
+        """A leaf finished: what the models make of it."""
+        order = next((i for i, (_, a) in enumerate(case.steps()) if a.id == result.step_id), -1)
+        data = result.result
+        grippers = data.get("grippers", -1)
+        visible = data.get("visible", ())
+        visible = tuple(str(v) for v in visible) if isinstance(visible, (list, tuple)) else ()
+        fact = Result(step=result.step_id, action=result.action, value=result.value,
+                      subtask=result.subtask_id, status=result.status, reason=result.reason,
+                      order=order, found=bool(data.get("found", False)),
+                      type=str(data.get("type", "") or ""),
+                      container=str(data.get("container", "") or ""),
+                      state=str(data.get("state", "") or ""),
+                      grasp=str(data.get("grasp", "") or ""),
+                      grippers=grippers if isinstance(grippers, int) else -1, visible=visible)
+        return self._run(case, facts, "result", [fact])
+
+    def on_answer(self, case: Case, question: Question, answer_text: str,
+                  facts: Facts) -> list[Adaptation]:
+        """The user answered `question` (one the engine asked, found in `facts.questions`)."""
+        asked = facts.asked(question)
+        if asked is None:
+            return []
+        ask = asked.ask
+        fact = Answer(topic=ask.topic, text=answer_text, question=question.text or ask.text,
+                      original=asked.original, attempts=asked.attempts, kind=ask.kind,
+                      choices=tuple(ask.choices), values=tuple(ask.values),
+                      fallback=ask.fallback)
+        return self._run(case, facts, "answer", [fact])
+
+    # -- internals ------------------------------------------------------------------------------
+    def _run(self, case: Case, facts: Facts, phase: str, extra: list) -> list[Adaptation]:
+        engine = self._engine
+        engine.reset()
+        engine.begin(case, facts)
+        engine.declare(Phase(name=phase), *self._case_facts(case, facts), *extra)
+        engine.run(MAX_FIRINGS)
+        if engine.agenda.activations:  # a rule that keeps re-activating itself is a bug
+            raise RuntimeError(f"cognitive rules still firing after {MAX_FIRINGS} steps: "
+                               f"{engine.agenda.activations[0].rule.__name__}")
+        return list(engine.records)
+
+    def _case_facts(self, case: Case, facts: Facts) -> list:
+        shape = ""
+        if case.object:
+            shape = self._engine.shape_of(case.object, case.container)
+        out = [CaseFeatures(id=case.id, category=case.category, object=case.object,
+                            object_state=case.object_state, container=case.container,
+                            location=case.context.location, user=case.context.user,
+                            shape=shape)]
+        order = 0
+        for k, st in enumerate(case.subtasks):
+            out.append(SubTaskFact(id=st.id, name=st.name, target=st.target, object=st.object,
+                                   order=k))
+            for a in st.actions:
+                out.append(StepFact(id=a.id, name=a.name, value=a.value, subtask=st.id,
+                                    order=order))
+                order += 1
+        out += [Constraint(name=n, value=v) for n, v in case.context.constraints]
+        p = facts.profile
+        out.append(Profile(id=str(p.get("id", "")), name=str(p.get("name", "")),
+                           age=p.get("age") if isinstance(p.get("age"), int) else -1,
+                           preferred_drink=str(p.get("preferred_drink", "")),
+                           preferred_container=str(p.get("preferred_container", "")),
+                           handover=str(p.get("handover", "")),
+                           language=str(p.get("language", "en")),
+                           forbidden=tuple(p.get("forbidden", ()))))
+        c = facts.capabilities
+        out.append(Robot(grippers=c.grippers, arms=c.arms, battery=c.battery,
+                         payload_kg=c.payload_kg))
+        return out
+
+    @staticmethod
+    def _wanted(facts: Facts) -> list:
+        q = facts.query
+        if q is None:
+            return []
+        known: bool | None = None
+        if facts.knowledge and q.object:
+            known = facts.thing(q.object) is not None
+        room = facts.room_of(q.object) if q.object else ""
+        return [Wanted(category=q.category, object=q.object, object_state=q.object_state,
+                       container=q.container, location=q.location, known=known, room=room)]

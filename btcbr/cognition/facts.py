@@ -1,0 +1,165 @@
+"""What the cognitive models know: `Facts` (filled by the manager) and the experta facts.
+
+`Facts` is the manager's side: a frozen snapshot of the user, the robot, the world's knowledge,
+the query and what happened so far. The engine turns it (plus the case and the event at hand)
+into experta `Fact`s, one class per kind of knowledge, so the rules of the four models can
+match on them and talk to each other by declaring new ones (e.g. `Understood`, `Changed`).
+Fact values are plain scalars or tuples: experta freezes values and compares facts by value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from experta import Fact
+
+from btcbr.casebase.query import Query
+from btcbr.cognition import ops
+from btcbr.dialogue import Question
+from btcbr.nodes.base import ActionResult
+from btcbr.nodes.robot import Capabilities
+
+
+@dataclass(frozen=True)
+class AskedQuestion:
+    """A question the engine asked (its latest `Ask`), the Dialogue's id for it, how often it
+    was put, and the first wording (re-asks rephrase that one)."""
+
+    ask: ops.Ask
+    question_id: int | None = None
+    attempts: int = 1
+    first_text: str = ""
+
+    @property
+    def original(self) -> str:
+        return self.first_text or self.ask.text
+
+
+@dataclass(frozen=True)
+class Facts:
+    """Everything the manager knows that the rules may use. Build it once per run; update it
+    with `after_result` and `after_ask` as the run goes on (it is frozen: they return copies)."""
+
+    profile: Mapping[str, Any] = field(default_factory=dict)
+    capabilities: Capabilities = field(default_factory=Capabilities)
+    knowledge: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    query: Query | None = None
+    perceived: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # name → look result
+    questions: tuple[AskedQuestion, ...] = ()
+    done: tuple[str, ...] = ()  # step ids that finished with SUCCESS, in order
+    results: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # step id → result
+
+    # -- updates (the manager calls these) --------------------------------------------------
+    def after_result(self, result: ActionResult) -> Facts:
+        """Facts after a leaf finished: successes are `done`, look results are `perceived`."""
+        if result.status != "SUCCESS":
+            return self
+        perceived = dict(self.perceived)
+        seen = result.result.get("name") or result.result.get("type")
+        if result.action == "FindLocationFromVision" and result.result.get("found") and seen:
+            perceived[str(seen)] = dict(result.result)
+        results = dict(self.results)
+        results[result.step_id] = dict(result.result)
+        return replace(self, done=self.done + (result.step_id,), perceived=perceived,
+                       results=results)
+
+    def after_ask(self, ask: ops.Ask, question: Question | None = None) -> Facts:
+        """Facts after the manager posted `ask`: a re-ask of the same topic counts an attempt."""
+        qid = question.id if question is not None else None
+        asked = list(self.questions)
+        for i, old in enumerate(asked):
+            if old.ask.topic == ask.topic:
+                asked[i] = AskedQuestion(ask, qid, old.attempts + 1, old.original)
+                return replace(self, questions=tuple(asked))
+        return replace(self, questions=self.questions + (AskedQuestion(ask, qid),))
+
+    # -- look-ups (the rules use these) -----------------------------------------------------
+    def asked(self, question: Question) -> AskedQuestion | None:
+        """The engine's question behind a Dialogue question: by id, else by text, else the last."""
+        for a in self.questions:
+            if a.question_id is not None and a.question_id == question.id:
+                return a
+        for a in reversed(self.questions):
+            if a.ask.text == question.text:
+                return a
+        return self.questions[-1] if self.questions else None
+
+    def attempts(self, topic: str) -> int:
+        return next((a.attempts for a in self.questions if a.ask.topic == topic), 0)
+
+    def thing(self, word: str) -> tuple[str, Mapping[str, Any]] | None:
+        """The world thing a word names: by name, else the first (by name) of that type."""
+        if not word:
+            return None
+        if word in self.knowledge:
+            return word, self.knowledge[word]
+        for name in sorted(self.knowledge):
+            if self.knowledge[name].get("type") == word:
+                return name, self.knowledge[name]
+        return None
+
+    def room_of(self, word: str) -> str:
+        """The room a world name or type is in ("" when not known); a room is its own room."""
+        found = self.thing(word)
+        if found is None:
+            return ""
+        name, info = found
+        return name if info.get("kind") == "room" else str(info.get("room", ""))
+
+
+# -- experta facts -------------------------------------------------------------------------
+
+
+class Phase(Fact):
+    """When the engine runs: name = plan | result | answer."""
+
+
+class CaseFeatures(Fact):
+    """The case's problem features: category, object, object_state, container, location, user,
+    and `shape` (of the object, from world knowledge)."""
+
+
+class SubTaskFact(Fact):
+    """A sub-task: id, name, target, object, order."""
+
+
+class StepFact(Fact):
+    """An atomic action: id, name, value, subtask, order (global execution order)."""
+
+
+class Constraint(Fact):
+    """A context constraint of the case: name, value."""
+
+
+class Profile(Fact):
+    """The user: id, name, age, preferred_drink, preferred_container, handover, language,
+    forbidden (tuple of rooms)."""
+
+
+class Robot(Fact):
+    """The robot's capabilities: grippers, arms, battery, payload_kg."""
+
+
+class Wanted(Fact):
+    """The query's features: category, object, object_state, container, location (empty = not
+    said), `known` (the world knows the object), `room` (where the world says it is)."""
+
+
+class Result(Fact):
+    """A finished leaf: step, action, value, subtask, status, reason, plus flattened result
+    keys (found, type, container, state, grasp, grippers)."""
+
+
+class Answer(Fact):
+    """The user's answer to a question: topic, text, attempts, kind, choices, values, fallback."""
+
+
+class Understood(Fact):
+    """What the interaction model made of an answer: topic, kind (yes|no|choice|unknown),
+    value (the choice, or the meaning paired with it)."""
+
+
+class Changed(Fact):
+    """A case feature a rule changed during this run: name, old, new."""

@@ -1,0 +1,160 @@
+"""Needs Model (Table 3): the boundaries the task model does not state.
+
+Commonsense (an open glass of liquid is carried slowly), safety (no hot drink handed to a
+child, no entering a forbidden zone) and the robot's own limits (grippers, battery).
+"""
+
+from __future__ import annotations
+
+from experta import AS, MATCH, NOT, TEST, P, Rule
+
+from btcbr.cognition import ops
+from btcbr.cognition.facts import (
+    CaseFeatures,
+    Changed,
+    Constraint,
+    Fact,
+    Phase,
+    Profile,
+    Result,
+    Robot,
+    StepFact,
+    SubTaskFact,
+)
+from btcbr.cognition.rulebase import (
+    CHILD_AGE,
+    CRITICAL_BATTERY,
+    GRASP_ACTIONS,
+    GRIPPERS_NEEDED,
+    LOW_BATTERY,
+    NUMBERS,
+    OPEN_CONTAINERS,
+    SLOW_SPEED,
+    SPILLABLE,
+    RuleBase,
+    served,
+)
+from btcbr.rtdl.model import AtomicAction, SubTask
+
+M = "needs"
+FORBIDDEN_CONSTRAINTS = ("forbidden", "forbidden_zone", "forbidden_zones", "avoid")
+
+
+class Forbidden(Fact):
+    """A room the plan enters that the user or the case forbids: room, why."""
+
+
+def _spills(container: str, state: str) -> bool:
+    return container in OPEN_CONTAINERS and state in SPILLABLE
+
+
+def _count(n: int) -> str:
+    return NUMBERS.get(n, str(n))
+
+
+class NeedsModel(RuleBase):
+    # -- carrying -------------------------------------------------------------------------------
+    @Rule(Phase(name="plan"),
+          CaseFeatures(category="bring", container=MATCH.c, object_state=MATCH.s,
+                       object=MATCH.obj),
+          TEST(lambda c, s: _spills(c, s)), salience=-10)
+    def slow_for_open_liquid(self, c, s, obj):
+        self.adapt(M, "SlowForOpenLiquid", ops.SetLimit("speed", SLOW_SPEED),
+                   f"{served(obj, c)} is open and {s}: carry it slowly so it does not spill")
+
+    @Rule(Phase(name="answer"), Changed(name="container", old=MATCH.old, new=MATCH.new),
+          CaseFeatures(category="bring", object_state=MATCH.s, object=MATCH.obj),
+          TEST(lambda old, new, s: _spills(old, s) != _spills(new, s)), salience=-10)
+    def speed_for_new_container(self, old, new, s, obj):
+        if _spills(new, s):
+            self.adapt(M, "SlowForOpenLiquid", ops.SetLimit("speed", SLOW_SPEED),
+                       f"{served(obj, new)} is open and {s}: carry it slowly")
+        else:
+            self.adapt(M, "NormalSpeedClosed", ops.SetLimit("speed", None),
+                       f"{served(obj, new)} is closed: no need to carry it slowly")
+
+    # -- children and hot drinks -------------------------------------------------------------
+    @Rule(Phase(name="plan"), Profile(age=MATCH.age), CaseFeatures(object=MATCH.obj,
+                                                                   object_state=MATCH.s),
+          TEST(lambda age: 0 <= age < CHILD_AGE), salience=-5)
+    def no_hot_drink_for_child_plan(self, age, obj, s):
+        hot = s == "hot" or any(i.get("state") == "hot" for _, i in self.things_of(obj))
+        if hot:
+            self._refuse_hot(age, obj)
+
+    @Rule(Phase(name="result"), Profile(age=MATCH.age),
+          Result(action="FindLocationFromVision", status="SUCCESS", state="hot", type=MATCH.t),
+          TEST(lambda age: 0 <= age < CHILD_AGE))
+    def no_hot_drink_for_child_seen(self, age, t):
+        self._refuse_hot(age, t)
+
+    def _refuse_hot(self, age: int, obj: str) -> None:
+        reason = f"the user is {age} years old: no hot drink is handed to a child"
+        self.adapt(M, "NoHotDrinkForChild", ops.Say(
+            f"The {obj.replace('_', ' ')} is hot, so I will not bring it to you. "
+            f"Please ask a grown-up, or ask me for a cold drink."), reason)
+        self.adapt(M, "NoHotDrinkForChild", ops.Stop(reason), reason)
+
+    # -- the robot's own limits --------------------------------------------------------------
+    @Rule(Phase(name="result"),
+          AS.r << Result(action="IntrospectCapabilities", status="SUCCESS"))
+    def grippers_for_grasp(self, r):
+        grippers = r["grippers"] if r["grippers"] >= 0 else self.facts_in.capabilities.grippers
+        grasp = self.computed_grasp() or "cylinder"
+        need = GRIPPERS_NEEDED.get(grasp, 2)
+        if grippers >= need:
+            self.adapt(M, "GrippersSuffice", ops.Note(
+                f"{_count(grippers)} grippers available: {_count(need)}-finger {grasp} grasp"),
+                f"a {grasp} grasp needs {need} grippers and the robot has {grippers}")
+        else:
+            reason = f"a {grasp} grasp needs {need} grippers but the robot has {grippers}"
+            self.adapt(M, "TooFewGrippers", ops.Say(
+                "Sorry, I cannot grasp this with my hand, so I will stop here."), reason)
+            self.adapt(M, "TooFewGrippers", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="plan"), Robot(grippers=MATCH.g), StepFact(name=MATCH.name),
+          TEST(lambda g, name: name in GRASP_ACTIONS and g < 2), salience=-5)
+    def cannot_grasp_at_all(self, g, name):
+        reason = f"the plan grasps ({name}) but the robot has {g} gripper(s)"
+        self.adapt(M, "TooFewGrippers", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="plan"), Robot(battery=MATCH.b),
+          TEST(lambda b: b < CRITICAL_BATTERY), salience=-5)
+    def battery_critical(self, b):
+        reason = f"the battery is at {b:.0%}: too low to start a task"
+        self.adapt(M, "BatteryCritical", ops.Say(
+            "My battery is almost empty; I have to charge before I can do this."), reason)
+        self.adapt(M, "BatteryCritical", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="plan"), Robot(battery=MATCH.b),
+          TEST(lambda b: CRITICAL_BATTERY <= b < LOW_BATTERY),
+          NOT(SubTaskFact(name="Dock")), salience=-5)
+    def battery_low_dock_after(self, b):
+        assert self.case is not None
+        dock = SubTask("0", "Dock", target="dock", actions=(AtomicAction("0.1", "Dock", ""),))
+        after = self.case.subtasks[-1].id if self.case.subtasks else None
+        self.adapt(M, "DockWhenLow", ops.InsertSubTask(dock, after=after),
+                   f"the battery is at {b:.0%}: the robot docks to charge after the task")
+
+    # -- forbidden zones --------------------------------------------------------------------
+    @Rule(Phase(name="plan"), SubTaskFact(target=MATCH.t), Profile(forbidden=MATCH.zones),
+          salience=-5)
+    def enters_zone_forbidden_by_user(self, t, zones):
+        room = self.facts_in.room_of(t) or t
+        if room in zones:
+            self.declare(Forbidden(room=room, why="the user's profile forbids it"))
+
+    @Rule(Phase(name="plan"), SubTaskFact(target=MATCH.t),
+          Constraint(name=P(lambda n: n in FORBIDDEN_CONSTRAINTS), value=MATCH.v), salience=-5)
+    def enters_zone_forbidden_by_case(self, t, v):
+        room = self.facts_in.room_of(t) or t
+        if room in [z.strip() for z in v.split(",")]:
+            self.declare(Forbidden(room=room, why="the case's context forbids it"))
+
+    @Rule(Phase(name="plan"), Forbidden(room=MATCH.room, why=MATCH.why), salience=-6)
+    def stop_before_forbidden_zone(self, room, why):
+        reason = f"the plan enters the {room.replace('_', ' ')}, a forbidden zone: {why}"
+        self.adapt(M, "ForbiddenZone", ops.Say(
+            f"I am not allowed to go into the {room.replace('_', ' ')}, so I will not do this."),
+            reason)
+        self.adapt(M, "ForbiddenZone", ops.Stop(reason), reason)

@@ -1,0 +1,312 @@
+"""The adaptation operators: what a cognitive rule may change, as small frozen values.
+
+A rule never edits a case in place; it emits an operator inside an `Adaptation` record. The
+operators that change the plan are applied with `apply(case, op)`, which returns a new `Case`
+whose step ids stay unique and consistent (recovery edges keep pointing at real steps) and whose
+sub-task/action counts follow from the tuples (NUMST/NUMAT are derived when dumped). The others
+(`SetLimit`, `Ask`, `Say`, `Stop`, `Note`) are instructions to the manager and leave a case alone.
+
+Step ids of existing steps never change, so an operator can be applied while the tree runs:
+an inserted sub-task gets the next free id, and a sub-task put in its place keeps the old id.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from btcbr import taxonomy
+from btcbr.errors import BtcbrError
+from btcbr.rtdl.model import Case, Recovery, SubTask
+
+
+class AdaptationError(BtcbrError):
+    """An operator that does not fit the case it is applied to (no such step, bad value)."""
+
+
+@dataclass(frozen=True)
+class SetParameter:
+    """Give a step a new VALUE (e.g. the HandOver manner, the PreshapeGripper grasp type)."""
+
+    step_id: str
+    value: str
+
+    def __str__(self) -> str:
+        return f"step {self.step_id} VALUE = {self.value or '(empty)'}"
+
+
+FEATURES = ("object", "object_state", "container", "location", "user", "time")
+
+
+@dataclass(frozen=True)
+class SetFeature:
+    """Change a case-level problem feature (object, object_state, container, location, user)."""
+
+    name: str
+    value: str
+
+    def __str__(self) -> str:
+        return f"case {self.name} = {self.value or '(none)'}"
+
+
+@dataclass(frozen=True)
+class RetargetObject:
+    """Every sub-task whose SHOBJECT or TARGET is `old` now names `new`."""
+
+    old: str
+    new: str
+
+    def __str__(self) -> str:
+        return f"retarget {self.old} → {self.new}"
+
+
+@dataclass(frozen=True)
+class SubstituteAction:
+    """Put another taxonomy action (with its VALUE) in a step's place; the step id stays."""
+
+    step_id: str
+    new_name: str
+    value: str = ""
+
+    def __str__(self) -> str:
+        value = f" {self.value}" if self.value else ""
+        return f"step {self.step_id} action → {self.new_name}{value}"
+
+
+@dataclass(frozen=True)
+class SubstituteSubTask:
+    """Put another sub-task in a sub-task's place; it takes over the old id."""
+
+    subtask_id: str
+    new: SubTask
+
+    def __str__(self) -> str:
+        return f"sub-task {self.subtask_id} → {self.new.name} ({self.new.num_actions} actions)"
+
+
+@dataclass(frozen=True)
+class InsertSubTask:
+    """Add a sub-task before or after another one (at the end when neither is given)."""
+
+    new: SubTask
+    before: str | None = None
+    after: str | None = None
+
+    def __str__(self) -> str:
+        where = (f"before {self.before}" if self.before else
+                 f"after {self.after}" if self.after else "at the end")
+        return f"insert sub-task {self.new.name} {where}"
+
+
+@dataclass(frozen=True)
+class RemoveSubTask:
+    """Drop a sub-task (and the case-level recovery edges that name it)."""
+
+    subtask_id: str
+
+    def __str__(self) -> str:
+        return f"remove sub-task {self.subtask_id}"
+
+
+@dataclass(frozen=True)
+class SetLimit:
+    """A run-time limit for the manager (e.g. "speed" in m/s → blackboard SPEED_LIMIT); None
+    lifts it."""
+
+    name: str
+    value: float | None
+
+    def __str__(self) -> str:
+        if self.value is None:
+            return f"{self.name} limit lifted"
+        unit = " m/s" if self.name == "speed" else ""
+        return f"{self.name} limit = {self.value:g}{unit}"
+
+
+@dataclass(frozen=True)
+class Ask:
+    """Ask the user. `topic` says what the answer decides; `values` pairs each choice with what
+    choosing it means (e.g. the container); `fallback` is the safe course when the answer is not
+    understood after the re-asks: "stop" (stop politely) or "keep" (keep the original plan)."""
+
+    text: str
+    kind: str = "free"  # free | yesno | choice
+    choices: tuple[str, ...] = ()
+    topic: str = ""
+    values: tuple[str, ...] = ()
+    fallback: str = "stop"
+
+    def __str__(self) -> str:
+        return f'ask "{self.text}"'
+
+
+@dataclass(frozen=True)
+class Say:
+    """Tell the user something that needs no answer."""
+
+    text: str
+
+    def __str__(self) -> str:
+        return f'say "{self.text}"'
+
+
+@dataclass(frozen=True)
+class Stop:
+    """The safe course: stop the task politely, for `reason`."""
+
+    reason: str
+
+    def __str__(self) -> str:
+        return f"stop the task: {self.reason}"
+
+
+@dataclass(frozen=True)
+class Note:
+    """A decision that changes nothing (e.g. "two grippers available: two-finger grasp")."""
+
+    text: str
+
+    def __str__(self) -> str:
+        return f"note: {self.text}"
+
+
+Op = (SetParameter | SetFeature | RetargetObject | SubstituteAction | SubstituteSubTask
+      | InsertSubTask | RemoveSubTask | SetLimit | Ask | Say | Stop | Note)
+
+#: the operators that change a case (the others are for the manager and the dialogue)
+CASE_OPS = (SetParameter, SetFeature, RetargetObject, SubstituteAction, SubstituteSubTask,
+            InsertSubTask, RemoveSubTask)
+
+
+def changes_case(op: Op) -> bool:
+    return isinstance(op, CASE_OPS)
+
+
+# -- apply ----------------------------------------------------------------------------------
+
+
+def apply(case: Case, op: Op) -> Case:
+    """The case with `op` applied (the same case for operators that do not change cases)."""
+    if isinstance(op, SetParameter):
+        return _map_action(case, op.step_id, lambda a: replace(a, value=_checked(a.name,
+                                                                                  op.value)))
+    if isinstance(op, SubstituteAction):
+        if op.new_name not in taxonomy.actions():
+            raise AdaptationError(f"unknown atomic action '{op.new_name}'",
+                                  "use a name from `btcbr actions`")
+        return _map_action(case, op.step_id,
+                           lambda a: replace(a, name=op.new_name,
+                                             value=_checked(op.new_name, op.value)))
+    if isinstance(op, SetFeature):
+        return _set_feature(case, op)
+    if isinstance(op, RetargetObject):
+        return case.with_changes(
+            subtasks=tuple(_retarget(st, op.old, op.new) for st in case.subtasks),
+            recoveries=tuple(_retarget_recovery(r, op.old, op.new) for r in case.recoveries))
+    if isinstance(op, SubstituteSubTask):
+        _require_subtask(case, op.subtask_id)
+        new = renumber(op.new, op.subtask_id)
+        return case.with_changes(subtasks=tuple(
+            new if st.id == op.subtask_id else st for st in case.subtasks))
+    if isinstance(op, InsertSubTask):
+        return _insert(case, op)
+    if isinstance(op, RemoveSubTask):
+        _require_subtask(case, op.subtask_id)
+        return case.with_changes(
+            subtasks=tuple(st for st in case.subtasks if st.id != op.subtask_id),
+            recoveries=tuple(r for r in case.recoveries
+                             if op.subtask_id not in (r.step, r.retry_from)))
+    return case
+
+
+def apply_all(case: Case, changes: list[Op] | tuple[Op, ...]) -> Case:
+    for op in changes:
+        case = apply(case, op)
+    return case
+
+
+def renumber(subtask: SubTask, subtask_id: str) -> SubTask:
+    """`subtask` with id `subtask_id`, its actions numbered `id.1`, `id.2`, … and its own
+    recovery edges following the renumbering."""
+    mapping = {a.id: f"{subtask_id}.{k}" for k, a in enumerate(subtask.actions, 1)}
+    actions = tuple(replace(a, id=mapping[a.id]) for a in subtask.actions)
+    recoveries = tuple(
+        replace(r, step=mapping.get(r.step, r.step),
+                retry_from=mapping.get(r.retry_from, r.retry_from) if r.retry_from else None)
+        for r in subtask.recoveries)
+    return replace(subtask, id=subtask_id, actions=actions, recoveries=recoveries)
+
+
+def next_subtask_id(case: Case) -> str:
+    """The next free sub-task id (one more than the largest numeric id)."""
+    numbers = [int(st.id) for st in case.subtasks if st.id.isdigit()]
+    return str(max(numbers, default=0) + 1)
+
+
+def _checked(action: str, value: str) -> str:
+    spec = taxonomy.actions().get(action)
+    if spec is None:
+        raise AdaptationError(f"unknown atomic action '{action}'",
+                              "use a name from `btcbr actions`")
+    problem = spec.param.check(value)
+    if problem:
+        raise AdaptationError(f"{action}: {problem}", "give a VALUE of the action's type")
+    return value
+
+
+def _require_subtask(case: Case, subtask_id: str) -> None:
+    if not any(st.id == subtask_id for st in case.subtasks):
+        raise AdaptationError(f"case '{case.id}' has no sub-task {subtask_id}",
+                              "name an existing sub-task id")
+
+
+def _map_action(case: Case, step_id: str, change) -> Case:
+    found = False
+    subtasks = []
+    for st in case.subtasks:
+        actions = []
+        for a in st.actions:
+            if a.id == step_id:
+                a, found = change(a), True
+            actions.append(a)
+        subtasks.append(replace(st, actions=tuple(actions)))
+    if not found:
+        raise AdaptationError(f"case '{case.id}' has no step {step_id}",
+                              "name an existing atomic-action id")
+    return case.with_changes(subtasks=tuple(subtasks))
+
+
+def _set_feature(case: Case, op: SetFeature) -> Case:
+    if op.name in ("object", "object_state", "container"):
+        return case.with_changes(**{op.name: op.value})
+    if op.name in ("location", "user", "time"):
+        return case.with_changes(context=replace(case.context, **{op.name: op.value}))
+    raise AdaptationError(f"unknown case feature '{op.name}'", f"use one of {', '.join(FEATURES)}")
+
+
+def _retarget(st: SubTask, old: str, new: str) -> SubTask:
+    return replace(st, target=new if st.target == old else st.target,
+                   object=new if st.object == old else st.object,
+                   recoveries=tuple(_retarget_recovery(r, old, new) for r in st.recoveries))
+
+
+def _retarget_recovery(r: Recovery, old: str, new: str) -> Recovery:
+    if r.alternative is None:
+        return r
+    return replace(r, alternative=_retarget(r.alternative, old, new))
+
+
+def _insert(case: Case, op: InsertSubTask) -> Case:
+    anchor = op.before or op.after
+    if anchor is not None:
+        _require_subtask(case, anchor)
+    new = renumber(op.new, next_subtask_id(case))
+    subtasks: list[SubTask] = []
+    for st in case.subtasks:
+        if st.id == op.before:
+            subtasks.append(new)
+        subtasks.append(st)
+        if st.id == op.after:
+            subtasks.append(new)
+    if anchor is None:
+        subtasks.append(new)
+    return case.with_changes(subtasks=tuple(subtasks))

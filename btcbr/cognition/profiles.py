@@ -1,0 +1,97 @@
+"""User profiles (the user model's data): `cases/users.toml`, or another file via `--users`.
+
+Profiles are data, not code, so a household adds a person without touching the rules. Each is a
+plain dict (id, name, age, language, and optional preferred_drink, preferred_container,
+handover, forbidden); `load_profiles` checks the types so a rule never meets a bad value.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+from btcbr import paths
+from btcbr.errors import BtcbrError
+
+USERS_FILE = paths.CASES_DIR / "users.toml"
+MANNERS = ("normally", "politely")
+_TEXT_KEYS = ("name", "language", "preferred_drink", "preferred_container", "handover")
+
+
+class ProfileError(BtcbrError):
+    """A profile file that cannot be used, or a user id it does not hold."""
+
+
+class Profiles(Mapping[str, Mapping[str, Any]]):
+    """The profiles of one file, by user id, in file order."""
+
+    def __init__(self, users: dict[str, dict[str, Any]], path: Path) -> None:
+        self._users, self.path = users, path
+
+    def __getitem__(self, uid: str) -> Mapping[str, Any]:
+        return self._users[uid]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._users)
+
+    def __len__(self) -> int:
+        return len(self._users)
+
+    def user(self, uid: str) -> dict[str, Any]:
+        """The profile of `uid` (a copy), or a one-line error that lists the known ids."""
+        if uid not in self._users:
+            raise ProfileError(f"no user profile '{uid}'",
+                               f"use one of: {', '.join(self._users)}", path=str(self.path))
+        return dict(self._users[uid])
+
+
+def load_profiles(path: str | Path | None = None) -> Profiles:
+    """Read and check a profile file (default `cases/users.toml`)."""
+    file = Path(path) if path is not None else USERS_FILE
+    try:
+        raw = tomllib.loads(file.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ProfileError("user profile file not found",
+                           "give an existing file with --users", path=str(file)) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ProfileError(f"cannot read the user profile file ({e.__class__.__name__})",
+                           "give a readable UTF-8 TOML file", path=str(file)) from None
+    except tomllib.TOMLDecodeError as e:
+        raise ProfileError(f"not valid TOML ({e})", "fix the syntax", path=str(file)) from None
+    users = raw.get("users")
+    if not isinstance(users, dict) or not users:
+        raise ProfileError("no [users.ID] tables", "add at least one [users.ID] table",
+                           path=str(file))
+    checked = {uid: _check(uid, row, file) for uid, row in users.items()}
+    return Profiles(checked, file)
+
+
+def _check(uid: str, row: Any, file: Path) -> dict[str, Any]:
+    def bad(what: str, todo: str) -> ProfileError:
+        return ProfileError(f"user '{uid}': {what}", todo, path=str(file))
+
+    if not isinstance(row, dict):
+        raise bad("is not a table", f"write it as [users.{uid}]")
+    age = row.get("age")
+    if isinstance(age, bool) or not isinstance(age, int) or not 0 <= age <= 130:
+        raise bad("age missing or not a whole number of years", "set age = 0..130")
+    for key in _TEXT_KEYS:
+        if key in row and not isinstance(row[key], str):
+            raise bad(f"{key} is not text", f'write {key} = "..."')
+    if row.get("handover", "normally") not in MANNERS:
+        raise bad(f"handover '{row['handover']}' is not a manner", "use normally or politely")
+    forbidden = row.get("forbidden", [])
+    if not isinstance(forbidden, list) or not all(isinstance(f, str) for f in forbidden):
+        raise bad("forbidden is not a list of room names", 'write forbidden = ["bedroom"]')
+    profile = {"id": uid, "name": row.get("name", uid), "age": age,
+               "language": row.get("language", "en")}
+    profile.update({k: row[k] for k in _TEXT_KEYS[2:] if k in row})
+    profile["forbidden"] = tuple(forbidden)
+    unknown = set(row) - set(profile) - {"forbidden"}
+    if unknown:
+        raise bad(f"unknown key(s) {', '.join(sorted(unknown))}",
+                  "use name, age, language, preferred_drink, preferred_container, handover, "
+                  "forbidden")
+    return profile

@@ -1,0 +1,114 @@
+"""What every rule set shares: the record it emits, and helpers over the case and the world.
+
+Each model is a `KnowledgeEngine` mixin; the engine combines all four, so rules of one model can
+react to facts another declared. A rule's body calls `self.adapt(model, rule, change, reason)`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from experta import KnowledgeEngine
+
+from btcbr.cognition import ops
+from btcbr.cognition.facts import Facts
+from btcbr.rtdl.model import Case
+
+MODELS = ("task", "interaction", "needs", "user")
+
+# Commonsense vocabulary the rules share.
+OPEN_CONTAINERS = frozenset({"glass", "cup", "mug", "bowl", "plate", "jug"})
+SPILLABLE = frozenset({"liquid", "hot"})
+GRASP_ACTIONS = ("GraspCylinder", "GraspBox", "Grasp")
+GRASP_FOR_SHAPE = {"cylinder": "GraspCylinder", "box": "GraspBox"}  # else the generic Grasp
+GRIPPERS_NEEDED = {"cylinder": 2, "box": 2, "pinch": 2, "sphere": 2}
+SLOW_SPEED = 0.25  # m/s: carrying an open container of liquid
+POLITE_AGE = 65  # from this age the handover is polite
+CHILD_AGE = 12  # under this age no hot drink is handed over
+LOW_BATTERY = 0.3  # below this, dock after the task
+CRITICAL_BATTERY = 0.1  # below this, do not start
+MAX_ASKS = 3  # a question is put at most three times (asked, then re-asked twice)
+NUMBERS = {0: "no", 1: "one", 2: "two", 3: "three", 4: "four"}
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """One decision of a cognitive model: which model and rule, what changes, and why."""
+
+    model: str  # task | interaction | needs | user
+    rule: str
+    change: ops.Op
+    reason: str
+
+    def __str__(self) -> str:
+        return f"[{self.model}] {self.rule}: {self.change} — {self.reason}"
+
+    def as_dict(self) -> dict[str, str]:
+        """The trace's `adapt` fields."""
+        return {"model": self.model, "rule": self.rule, "change": str(self.change),
+                "reason": self.reason}
+
+
+def article(word: str) -> str:
+    return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
+
+
+def served(obj: str, container: str) -> str:
+    """ "a can of coke", "a book" """
+    obj = obj.replace("_", " ")
+    return f"{article(container)} of {obj}" if container else article(obj)
+
+
+def grasp_action(shape: str) -> str:
+    return GRASP_FOR_SHAPE.get(shape, "Grasp")
+
+
+class RuleBase(KnowledgeEngine):
+    """The state one run of the engine works on, and the record sink."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.records: list[Adaptation] = []
+        self.case: Case | None = None
+        self.facts_in: Facts = Facts()
+
+    def begin(self, case: Case, facts: Facts) -> None:
+        self.records, self.case, self.facts_in = [], case, facts
+
+    def adapt(self, model: str, rule: str, change: ops.Op, reason: str) -> None:
+        assert model in MODELS, model
+        self.records.append(Adaptation(model, rule, change, reason))
+
+    # -- helpers the rules use ----------------------------------------------------------------
+    def shape_of(self, obj: str, container: str = "") -> str:
+        """The shape of the world thing `obj` names (preferring one in `container`)."""
+        for _, info in self.things_of(obj):
+            if not container or info.get("container") == container:
+                return str(info.get("shape", ""))
+        found = self.facts_in.thing(obj)
+        return str(found[1].get("shape", "")) if found else ""
+
+    def things_of(self, word: str) -> list[tuple[str, Mapping[str, Any]]]:
+        """World things called `word` or of type `word`, by name."""
+        knowledge = self.facts_in.knowledge
+        return [(n, knowledge[n]) for n in sorted(knowledge)
+                if n == word or knowledge[n].get("type") == word]
+
+    def step_name(self, step_id: str) -> str:
+        assert self.case is not None
+        return next((a.name for _, a in self.case.steps() if a.id == step_id), "")
+
+    def computed_grasp(self) -> str:
+        """The grasp type CalculateGraspType found in this run, else the one the case implies."""
+        for step_id, result in reversed(list(self.facts_in.results.items())):
+            if self.step_name(step_id) == "CalculateGraspType" and result.get("grasp"):
+                return str(result["grasp"])
+        assert self.case is not None
+        for _, a in self.case.steps():
+            if a.name == "PreshapeGripper" and a.value:
+                return a.value
+            if a.name in ("GraspCylinder", "GraspBox"):
+                return "cylinder" if a.name == "GraspCylinder" else "box"
+        return ""

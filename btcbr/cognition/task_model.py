@@ -1,0 +1,171 @@
+"""Task Model (Table 3): generates and modifies the task procedure.
+
+At plan time it fits the retrieved case to the query (other object, other place, the grasp
+action the object's shape needs); at run time it sets parameters from what the robot found
+(the grasp type) and applies what the user decided (a can instead of a glass: ambiguity
+resolved; a refusal: stop).
+"""
+
+from __future__ import annotations
+
+from experta import AS, MATCH, NOT, TEST, P, Rule
+
+from btcbr.cognition import ops
+from btcbr.cognition.facts import CaseFeatures, Changed, Phase, Result, StepFact, Understood, Wanted
+from btcbr.cognition.rulebase import GRASP_ACTIONS, RuleBase, article, grasp_action, served
+
+M = "task"
+
+
+class TaskModel(RuleBase):
+    # -- plan time: fit the case to the query -------------------------------------------------
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(object=MATCH.old),
+          Wanted(object=MATCH.new, known=True),
+          TEST(lambda old, new: bool(old) and bool(new) and old != new), salience=30)
+    def retarget_to_query_object(self, case, old, new):
+        reason = (f"the user asked for {new.replace('_', ' ')}, the closest case handles "
+                  f"{old.replace('_', ' ')}: the case is retargeted")
+        self.adapt(M, "RetargetToQueryObject", ops.RetargetObject(old, new), reason)
+        self.adapt(M, "RetargetToQueryObject", ops.SetFeature("object", new), reason)
+        things = self.things_of(new)
+        info = things[0][1] if things else {}
+        query = self.facts_in.query
+        state = str(info.get("state", ""))
+        container = (query.container if query and query.container else
+                     str(info.get("container", "")))
+        changes = {"object": new}
+        if state != case["object_state"]:
+            self.adapt(M, "RetargetToQueryObject", ops.SetFeature("object_state", state),
+                       f"the world knows {new.replace('_', ' ')} as "
+                       f"{state or 'having no particular state'}")
+            changes["object_state"] = state
+        if container != case["container"]:
+            how = f"in {article(container)}" if container else "as it is, in no container"
+            self.adapt(M, "RetargetToQueryObject", ops.SetFeature("container", container),
+                       f"{new.replace('_', ' ')} comes {how}")
+            self.declare(Changed(name="container", old=case["container"], new=container))
+            changes["container"] = container
+        self.declare(Changed(name="object", old=old, new=new))
+        self.modify(case, shape=self.shape_of(new, container), **changes)
+
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(location=MATCH.old),
+          Wanted(location=MATCH.new), TEST(lambda old, new: bool(new) and old != new),
+          salience=25)
+    def retarget_to_query_location(self, case, old, new):
+        reason = f"the user named the {new.replace('_', ' ')}: the case's {old or 'place'} " \
+                 f"is replaced"
+        if old:
+            self.adapt(M, "RetargetToQueryLocation", ops.RetargetObject(old, new), reason)
+        self.adapt(M, "RetargetToQueryLocation", ops.SetFeature("location", new), reason)
+        self.modify(case, location=new)
+
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category="bring", object=MATCH.obj,
+                                                      location=MATCH.loc),
+          Wanted(location=""), salience=20)
+    def relocate_to_object_room(self, case, obj, loc):
+        things = [t for t in self.things_of(obj) if t[1].get("kind", "object") == "object"]
+        room = str(things[0][1].get("room", "")) if things else ""
+        if not room or room == loc:
+            return
+        reason = (f"the world knows the {obj.replace('_', ' ')} in the "
+                  f"{room.replace('_', ' ')}, not the {loc.replace('_', ' ') or 'case place'}")
+        if loc:
+            self.adapt(M, "RelocateToObjectRoom", ops.RetargetObject(loc, room), reason)
+        self.adapt(M, "RelocateToObjectRoom", ops.SetFeature("location", room), reason)
+        self.modify(case, location=room)
+
+    @Rule(Phase(name="plan"), Wanted(object=MATCH.obj, known=False), salience=40)
+    def unknown_object(self, obj):
+        reason = f"the house has no {obj.replace('_', ' ')} that I know of"
+        self.adapt(M, "UnknownObject", ops.Say(f"Sorry, I do not know any "
+                                                f"{obj.replace('_', ' ')} in this house."), reason)
+        self.adapt(M, "UnknownObject", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="plan"), CaseFeatures(shape=MATCH.shape, object=MATCH.obj),
+          StepFact(name=MATCH.name, id=MATCH.step, value=MATCH.value),
+          TEST(lambda name, shape: name in GRASP_ACTIONS and bool(shape)
+               and grasp_action(shape) != name), salience=10)
+    def grasp_action_for_shape(self, shape, obj, name, step, value):
+        new = grasp_action(shape)
+        self.adapt(M, "GraspActionForShape", ops.SubstituteAction(step, new, value),
+                   f"the {obj.replace('_', ' ')} is {shape}-shaped: {new} instead of {name}")
+
+    @Rule(Phase(name="plan"), CaseFeatures(shape=MATCH.shape, object=MATCH.obj),
+          StepFact(name="PreshapeGripper", id=MATCH.step, value=MATCH.value),
+          TEST(lambda shape, value: bool(value) and bool(shape) and value != shape
+               and shape in ("cylinder", "box", "sphere", "pinch")), salience=10)
+    def preshape_for_shape(self, shape, obj, step, value):
+        self.adapt(M, "PreshapeForShape", ops.SetParameter(step, shape),
+                   f"the {obj.replace('_', ' ')} is {shape}-shaped: preshape for a {shape} grasp")
+
+    # -- run time: parameters from perception --------------------------------------------------
+    @Rule(Phase(name="result"),
+          Result(action="CalculateGraspType", status="SUCCESS", grasp=MATCH.grasp,
+                 subtask=MATCH.sub),
+          StepFact(name="PreshapeGripper", subtask=MATCH.sub, id=MATCH.step),
+          CaseFeatures(object=MATCH.obj), TEST(lambda grasp: bool(grasp)))
+    def set_grasp_type(self, grasp, step, obj):
+        self.adapt(M, "SetGraspType", ops.SetParameter(step, grasp),
+                   f"the {obj.replace('_', ' ')} needs a {grasp} grasp: "
+                   f"the gripper is preshaped for it")
+
+    @Rule(Phase(name="result"),
+          Result(action="CalculateGraspType", status="SUCCESS", grasp=MATCH.grasp,
+                 subtask=MATCH.sub),
+          StepFact(name=MATCH.name, subtask=MATCH.sub, id=MATCH.step, value=MATCH.value),
+          TEST(lambda name, grasp: name in GRASP_ACTIONS and bool(grasp)
+               and grasp_action(grasp) != name))
+    def grasp_action_for_type(self, grasp, name, step, value):
+        new = grasp_action(grasp)
+        self.adapt(M, "GraspActionForType", ops.SubstituteAction(step, new, value),
+                   f"a {grasp} grasp is done by {new}, not {name}")
+
+    # -- run time: what the user decided -------------------------------------------------------
+    @Rule(Phase(name="answer"),
+          Understood(topic="container", kind=P(lambda k: k in ("yes", "choice")),
+                     value=MATCH.new),
+          AS.case << CaseFeatures(container=MATCH.old, object=MATCH.obj),
+          TEST(lambda new, old: bool(new) and new != old), salience=20)
+    def accept_alternative_container(self, case, new, old, obj):
+        self.adapt(M, "AcceptAlternative", ops.SetFeature("container", new),
+                   f"the user accepts {served(obj, new)}: ambiguity resolved")
+        self.declare(Changed(name="container", old=old, new=new))
+        self.modify(case, container=new, shape=self.shape_of(obj, new) or case["shape"])
+
+    @Rule(Phase(name="answer"), Changed(name="container", new=MATCH.new),
+          CaseFeatures(object=MATCH.obj, shape=MATCH.shape),
+          StepFact(name=MATCH.name, id=MATCH.step, value=MATCH.value),
+          TEST(lambda name: name in GRASP_ACTIONS), salience=10)
+    def grasp_for_new_container(self, new, obj, shape, name, step, value):
+        wanted = grasp_action(shape) if shape else name
+        if wanted == name:
+            self.adapt(M, "GraspForContainer", ops.Note(f"{name} stays"),
+                       f"{served(obj, new)} is {shape or 'graspable'}-shaped: "
+                       f"{name} still fits")
+        else:
+            self.adapt(M, "GraspForContainer", ops.SubstituteAction(step, wanted, value),
+                       f"{served(obj, new)} is {shape}-shaped: {wanted} instead of {name}")
+
+    @Rule(Phase(name="answer"), Understood(topic="container", kind="no"),
+          CaseFeatures(object=MATCH.obj, container=MATCH.old), salience=20)
+    def refuse_alternative_container(self, obj, old):
+        self.adapt(M, "RefuseAlternative", ops.Stop(
+            f"the user wants {served(obj, old)} only, and there is none"),
+            f"the user refused the alternative, and there is no {old} of {obj} to bring")
+
+    @Rule(Phase(name="answer"), Understood(topic="where", kind="choice", value=MATCH.place),
+          AS.case << CaseFeatures(location=MATCH.old, object=MATCH.obj),
+          TEST(lambda place, old: bool(place) and place != old), salience=20)
+    def look_where_told(self, case, place, old, obj):
+        reason = f"the user says the {obj.replace('_', ' ')} is in the {place.replace('_', ' ')}"
+        if old:
+            self.adapt(M, "LookWhereTold", ops.RetargetObject(old, place), reason)
+        self.adapt(M, "LookWhereTold", ops.SetFeature("location", place), reason)
+        self.modify(case, location=place)
+
+    @Rule(Phase(name="answer"), Understood(topic="where", kind="no"),
+          CaseFeatures(object=MATCH.obj), NOT(Understood(kind="choice")), salience=20)
+    def nowhere_known(self, obj):
+        reason = f"nobody knows where the {obj.replace('_', ' ')} is"
+        self.adapt(M, "NowhereKnown", ops.Stop(reason), reason)
+

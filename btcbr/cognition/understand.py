@@ -1,0 +1,111 @@
+"""Lenient, deterministic understanding of a user's answer (the interaction model's ear).
+
+People do not answer "yes": they say "A can of coke is also OK", "sure, a can is fine", "nope".
+`understand` maps such text to yes / no / a choice, and anything else to unknown, so the
+interaction model can ask again instead of guessing. Choices are matched word by word and with
+rapidfuzz, so small typos still count; nothing here is random.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from rapidfuzz import fuzz
+
+from btcbr.dialogue import Question
+
+YES_PHRASES = ("no problem", "no worries", "why not", "not a problem", "of course", "go ahead",
+               "that works", "all right", "sounds good", "i don't mind", "i do not mind",
+               "don't mind", "that is fine", "that's fine", "will do")
+NO_PHRASES = ("no thanks", "no thank you", "rather not", "don't want", "do not want",
+              "not ok", "not okay", "not fine", "not good", "i don't", "i do not", "no way")
+YES_WORDS = {"yes", "yeah", "yep", "yup", "ya", "yea", "sure", "ok", "okay", "k", "fine", "good",
+             "great", "alright", "certainly", "absolutely", "definitely", "correct", "right",
+             "affirmative", "perfect", "accept", "accepted", "agree", "indeed", "aye",
+             "acceptable", "also", "too", "works", "cool", "excellent", "gladly", "whatever"}
+NO_WORDS = {"no", "nope", "nah", "not", "never", "negative", "refuse", "cancel", "stop",
+            "wrong", "none", "neither", "nothing", "dont", "don't", "nay"}
+_FILLER = {"a", "an", "the", "of", "is", "it", "that", "this", "one", "some", "me", "i", "to",
+           "be", "would", "will", "like", "want", "please", "and", "with", "for", "in"}
+_WORD = re.compile(r"[a-z0-9']+")
+FUZZY = 85  # rapidfuzz score (0..100) from which a word counts as the same word
+
+
+@dataclass(frozen=True)
+class Understood:
+    """kind: yes | no | choice | unknown; value: the choice text (choice), else ""."""
+
+    kind: str
+    value: str = ""
+
+
+def _words(text: str) -> list[str]:
+    return _WORD.findall(text.lower().replace("’", "'"))
+
+
+def _has_phrase(text: str, phrases: tuple[str, ...]) -> bool:
+    padded = f" {' '.join(_words(text))} "
+    return any(f" {p} " in padded for p in phrases)
+
+
+def _polarity(text: str) -> tuple[bool, bool]:
+    """(says yes, says no), phrases first ("no problem" is a yes)."""
+    yes_phrase = _has_phrase(text, YES_PHRASES)
+    no_phrase = _has_phrase(text, NO_PHRASES)
+    if yes_phrase and not no_phrase:
+        return True, False
+    words = set(_words(text))
+    return bool(words & YES_WORDS) or yes_phrase, bool(words & NO_WORDS) or no_phrase
+
+
+def _key_words(choice: str) -> list[str]:
+    return [w for w in _words(choice) if w not in _FILLER and w not in YES_WORDS | NO_WORDS]
+
+
+def _choice_score(text: str, choice: str) -> float:
+    """How well the answer names the choice: the share of the choice's key words it contains
+    (fuzzily), or the whole-string similarity, whichever is higher (0..1)."""
+    keys = _key_words(choice)
+    words = _words(text)
+    if not keys or not words:
+        return 0.0
+    hits = sum(1 for k in keys if any(fuzz.ratio(k, w) >= FUZZY for w in words))
+    whole = fuzz.ratio(" ".join(_words(choice)), " ".join(words)) / 100
+    return max(hits / len(keys), whole if whole >= FUZZY / 100 else 0.0)
+
+
+def _is_refusal(choice: str) -> bool:
+    yes, no = _polarity(choice)
+    return no and not yes
+
+
+def understand(answer_text: str, question: Question) -> Understood:
+    """What the answer means for `question` (see the module docstring)."""
+    text = answer_text or ""
+    if not _words(text):
+        return Understood("unknown")
+    yes, no = _polarity(text)
+    options = [c for c in question.choices if c.lower() not in ("yes", "no")]
+    scores = [(_choice_score(text, c), i) for i, c in enumerate(options)]
+    best = max(scores, default=(0.0, -1))
+    named = [i for s, i in scores if s > 0 and s == best[0]]
+    if len(named) == 1 and best[0] >= 0.5:
+        choice = options[named[0]]
+        if _is_refusal(choice):
+            return Understood("no")
+        if no and not yes:
+            return Understood("no")  # "not a can" names the choice to refuse it
+        return Understood("choice", choice) if question.kind == "choice" else Understood("yes")
+    if yes and not no:
+        if question.kind == "choice":
+            accepting = [c for c in options if not _is_refusal(c)]
+            if len(accepting) == 1:  # "yes" to "Is a can of coke OK?" picks the can
+                return Understood("choice", accepting[0])
+            return Understood("unknown") if accepting else Understood("yes")
+        return Understood("yes")
+    if no and not yes:
+        return Understood("no")
+    if question.kind == "free" and not options:
+        return Understood("choice", " ".join(_words(text)))
+    return Understood("unknown")

@@ -1,0 +1,81 @@
+"""User Model (Table 3): adaptive behaviour for the individual user, from the profile.
+
+The handover manner (Fig. 7 steps 18–19: polite for the elderly or on request, else normal),
+and the preferred drink and container when the command leaves them open. A preference only fills
+a gap: it never overrides what the user said, and the young adult's profile states no container,
+so Fig. 7's can-or-glass question still comes up.
+"""
+
+from __future__ import annotations
+
+from experta import AS, MATCH, NOT, TEST, P, Rule
+
+from btcbr.cognition import ops
+from btcbr.cognition.facts import CaseFeatures, Changed, Phase, Profile, Result, StepFact, Wanted
+from btcbr.cognition.rulebase import POLITE_AGE, SPILLABLE, RuleBase, served
+
+M = "user"
+OPEN_DRINK_WORDS = ("", "drink", "something", "beverage")
+
+
+def manner_for(profile: dict) -> tuple[str, str]:
+    """(manner, reason) for a profile: the stated preference, else by age."""
+    age = profile.get("age")
+    if not isinstance(age, int) or age < 0:
+        age = None
+    stated = profile.get("handover", "")
+    if stated == "politely":
+        if isinstance(age, int) and age >= POLITE_AGE:
+            return "politely", f"the user is {age} years old: polite manner"
+        return "politely", "the user's profile asks for a polite handover"
+    if stated == "normally":
+        return "normally", "the user's profile asks for a normal handover"
+    if isinstance(age, int) and age >= POLITE_AGE:
+        return "politely", f"the user is {age} years old: polite manner"
+    if isinstance(age, int):
+        return "normally", f"the user is {age} years old: polite manner not required"
+    return "normally", "the user's age is not known: normal manner"
+
+
+class UserModel(RuleBase):
+    @Rule(Phase(name="result"),
+          Result(action="ConsultUserProfile", status="SUCCESS", order=MATCH.at),
+          AS.p << Profile())
+    def handover_manner(self, at, p):
+        assert self.case is not None
+        steps = [(i, a) for i, (_, a) in enumerate(self.case.steps())
+                 if a.name == "HandOver" and i > at and a.id not in self.facts_in.done]
+        if not steps:
+            return
+        manner, reason = manner_for(dict(p))
+        self.adapt(M, "HandoverManner", ops.SetParameter(steps[0][1].id, manner), reason)
+
+    @Rule(Phase(name="plan"), StepFact(name="HandOver", value="", id=MATCH.step),
+          NOT(StepFact(name="ConsultUserProfile")), AS.p << Profile())
+    def handover_manner_unconsulted(self, step, p):
+        manner, reason = manner_for(dict(p))
+        self.adapt(M, "HandoverManner", ops.SetParameter(step, manner), reason)
+
+    @Rule(Phase(name="plan"), AS.w << Wanted(category="bring",
+                                             object=P(lambda o: o in OPEN_DRINK_WORDS)),
+          Profile(preferred_drink=MATCH.drink), TEST(lambda drink: bool(drink)), salience=50)
+    def preferred_drink(self, w, drink):
+        known = any(n == drink or i.get("type") == drink
+                    for n, i in self.facts_in.knowledge.items())
+        self.adapt(M, "PreferredDrink", ops.Note(f"the drink is {drink}"),
+                   f"the command names no drink: the user's favourite is {drink}")
+        self.modify(w, object=drink, known=known if self.facts_in.knowledge else None)
+
+    @Rule(Phase(name="plan"), Wanted(container=""),
+          AS.case << CaseFeatures(container=MATCH.c, object=MATCH.obj, object_state=MATCH.s),
+          Profile(preferred_container=MATCH.pref), NOT(Changed(name="container")),
+          TEST(lambda c, s, pref: bool(c) and bool(pref) and s in SPILLABLE), salience=15)
+    def preferred_container(self, case, c, obj, s, pref):
+        if pref == c:
+            self.adapt(M, "PreferredContainer", ops.Note(f"{c} kept"),
+                       f"the user prefers {served(obj, pref)}, as the case does")
+            return
+        self.adapt(M, "PreferredContainer", ops.SetFeature("container", pref),
+                   f"the command names no container: the user prefers {served(obj, pref)}")
+        self.declare(Changed(name="container", old=c, new=pref))
+        self.modify(case, container=pref, shape=self.shape_of(obj, pref) or case["shape"])
