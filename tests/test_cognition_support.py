@@ -9,6 +9,7 @@ from __future__ import annotations
 from btcbr.casebase.query import Query
 from btcbr.cognition import Facts, load_profiles
 from btcbr.nodes.base import ActionResult
+from btcbr.nodes.fake import FakeRobot
 from btcbr.nodes.robot import Capabilities
 from btcbr.rtdl.model import AtomicAction, Case, Context, Recovery, SubTask
 
@@ -43,29 +44,7 @@ def fig2_case() -> Case:
         ))
 
 
-def _room(name: str) -> dict:
-    return {"kind": "room", "type": "room", "room": name}
-
-
-KNOWLEDGE: dict[str, dict] = {
-    "kitchen": _room("kitchen"), "living_room": _room("living_room"),
-    "bedroom": _room("bedroom"), "hallway": _room("hallway"),
-    "kitchen_table": {"kind": "furniture", "type": "table", "room": "kitchen"},
-    "counter": {"kind": "furniture", "type": "counter", "room": "kitchen"},
-    "shelf": {"kind": "furniture", "type": "shelf", "room": "living_room"},
-    "dock": {"kind": "furniture", "type": "dock", "room": "hallway"},
-    "coke_can": {"kind": "object", "type": "coke", "container": "can", "state": "liquid",
-                 "shape": "cylinder", "room": "kitchen", "on": "kitchen_table"},
-    "cup": {"kind": "object", "type": "cup", "state": "empty", "shape": "cylinder",
-            "room": "kitchen"},
-    "tea": {"kind": "object", "type": "tea", "container": "cup", "state": "hot",
-            "shape": "cylinder", "room": "kitchen"},
-    "book": {"kind": "object", "type": "book", "shape": "box", "room": "living_room"},
-    "empty_can": {"kind": "object", "type": "can", "state": "empty", "shape": "cylinder",
-                  "room": "living_room"},
-    "user": {"kind": "person", "type": "person", "room": "living_room"},
-    "guest": {"kind": "person", "type": "person", "room": "hallway"},
-}
+KNOWLEDGE = FakeRobot().knowledge()  # the house of the brief, as the robot's knowledge base
 
 
 def facts(user: str = "young-adult", command: str = "Bring me a coke", **changes) -> Facts:
@@ -81,5 +60,6 @@ def result(case: Case, step_id: str, status: str = "SUCCESS", reason: str = "",
     return ActionResult(step_id, a.name, a.value, st.id, st.name, status, reason, "", data)
 
 
-SEEN_CAN = {"found": True, "name": "coke_can", "type": "coke", "container": "can",
-            "state": "liquid", "pose": (1.0, 2.0, 0.8), "visible": ["coke_can", "kitchen_table"]}
+SEEN_CAN = {"found": "coke_can", "kind": "object", "field": "far", "type": "coke",
+            "container": "can", "state": "liquid", "pose": (1.0, 2.0, 0.8),
+            "visible": ["coke_can", "kitchen_table"]}

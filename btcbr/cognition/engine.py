@@ -68,6 +68,7 @@ class CognitiveEngine:
         visible = tuple(str(v) for v in visible) if isinstance(visible, (list, tuple)) else ()
         fact = Result(step=result.step_id, action=result.action, value=result.value,
                       subtask=result.subtask_id, status=result.status, reason=result.reason,
+                      detail=result.detail,
                       order=order, found=bool(data.get("found", False)),
                       type=str(data.get("type", "") or ""),
                       container=str(data.get("container", "") or ""),

@@ -57,8 +57,9 @@ class Facts:
         if result.status != "SUCCESS":
             return self
         perceived = dict(self.perceived)
-        seen = result.result.get("name") or result.result.get("type")
-        if result.action == "FindLocationFromVision" and result.result.get("found") and seen:
+        found = result.result.get("found")
+        seen = found if isinstance(found, str) else result.result.get("type")
+        if result.action == "FindLocationFromVision" and found and seen:
             perceived[str(seen)] = dict(result.result)
         results = dict(self.results)
         results[result.step_id] = dict(result.result)

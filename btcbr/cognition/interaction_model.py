@@ -23,7 +23,7 @@ DONT_KNOW = "I don't know"
 class InteractionModel(RuleBase):
     # -- asking -----------------------------------------------------------------------------
     @Rule(Phase(name="result"),
-          Result(action="FindLocationFromVision", value="far", status="SUCCESS", found=True,
+          Result(action="FindLocationFromVision", status="SUCCESS", found=True,
                  container=MATCH.seen, visible=MATCH.visible),
           CaseFeatures(object=MATCH.obj, container=MATCH.wanted),
           TEST(lambda seen, wanted: bool(seen) and bool(wanted) and seen != wanted))

@@ -112,6 +112,15 @@ class NeedsModel(RuleBase):
                 "Sorry, I cannot grasp this with my hand, so I will stop here."), reason)
             self.adapt(M, "TooFewGrippers", ops.Stop(reason), reason)
 
+    @Rule(Phase(name="result"),
+          Result(action="IntrospectCapabilities", status="FAILURE", reason="incapable",
+                 detail=MATCH.detail))
+    def incapable(self, detail):
+        reason = f"the robot is not fit for this task: {detail or 'a capability is missing'}"
+        self.adapt(M, "Incapable", ops.Say(
+            "Sorry, I am not able to do this task, so I will stop here."), reason)
+        self.adapt(M, "Incapable", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), Robot(grippers=MATCH.g), StepFact(name=MATCH.name),
           TEST(lambda g, name: name in GRASP_ACTIONS and g < 2), salience=-5)
     def cannot_grasp_at_all(self, g, name):

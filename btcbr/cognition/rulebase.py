@@ -29,6 +29,7 @@ POLITE_AGE = 65  # from this age the handover is polite
 CHILD_AGE = 12  # under this age no hot drink is handed over
 LOW_BATTERY = 0.3  # below this, dock after the task
 CRITICAL_BATTERY = 0.1  # below this, do not start
+HANDLING = frozenset({"bring", "fetch", "throw", "push", "pull", "place", "give", "carry"})
 MAX_ASKS = 3  # a question is put at most three times (asked, then re-asked twice)
 NUMBERS = {0: "no", 1: "one", 2: "two", 3: "three", 4: "four"}
 
@@ -80,6 +81,8 @@ class RuleBase(KnowledgeEngine):
     def adapt(self, model: str, rule: str, change: ops.Op, reason: str) -> None:
         assert model in MODELS, model
         self.records.append(Adaptation(model, rule, change, reason))
+        if isinstance(change, ops.Stop):
+            self.halt()  # the safe course ends the reasoning: nothing to adapt for a stopped task
 
     # -- helpers the rules use ----------------------------------------------------------------
     def shape_of(self, obj: str, container: str = "") -> str:

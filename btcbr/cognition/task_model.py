@@ -12,7 +12,14 @@ from experta import AS, MATCH, NOT, TEST, P, Rule
 
 from btcbr.cognition import ops
 from btcbr.cognition.facts import CaseFeatures, Changed, Phase, Result, StepFact, Understood, Wanted
-from btcbr.cognition.rulebase import GRASP_ACTIONS, RuleBase, article, grasp_action, served
+from btcbr.cognition.rulebase import (
+    GRASP_ACTIONS,
+    HANDLING,
+    RuleBase,
+    article,
+    grasp_action,
+    served,
+)
 
 M = "task"
 
@@ -23,8 +30,8 @@ class TaskModel(RuleBase):
           Wanted(object=MATCH.new, known=True),
           TEST(lambda old, new: bool(old) and bool(new) and old != new), salience=30)
     def retarget_to_query_object(self, case, old, new):
-        reason = (f"the user asked for {new.replace('_', ' ')}, the closest case handles "
-                  f"{old.replace('_', ' ')}: the case is retargeted")
+        reason = (f"the user asked for {article(new.replace('_', ' '))}, the closest case "
+                  f"handles {article(old.replace('_', ' '))}: the case is retargeted")
         self.adapt(M, "RetargetToQueryObject", ops.RetargetObject(old, new), reason)
         self.adapt(M, "RetargetToQueryObject", ops.SetFeature("object", new), reason)
         things = self.things_of(new)
@@ -74,7 +81,8 @@ class TaskModel(RuleBase):
         self.adapt(M, "RelocateToObjectRoom", ops.SetFeature("location", room), reason)
         self.modify(case, location=room)
 
-    @Rule(Phase(name="plan"), Wanted(object=MATCH.obj, known=False), salience=40)
+    @Rule(Phase(name="plan"), Wanted(object=MATCH.obj, known=False,
+                                     category=P(lambda c: c in HANDLING)), salience=40)
     def unknown_object(self, obj):
         reason = f"the house has no {obj.replace('_', ' ')} that I know of"
         self.adapt(M, "UnknownObject", ops.Say(f"Sorry, I do not know any "
