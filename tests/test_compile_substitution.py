@@ -248,3 +248,12 @@ def test_insert_at_a_span_edge_stays_outside_the_span(reg):
     # the retry re-runs 2..3, not the inserted "w" before it
     assert reg.order == ["1.1", "1.2", "w.1", "2.1", "2.2", "3.1", "3.2",
                          "2.1", "2.2", "3.1", "3.2", "4.1"]
+
+
+def test_interrupt_halts_the_running_leaf(reg):
+    task = compile_case(four(), reg)
+    task.setup()
+    tick_until(task, reg, "2.1")
+    task.tree.interrupt()
+    assert reg.cancelled == ["2.1"] and task.status is Status.INVALID
+    assert task.started_subtasks() == {"1"}  # finished work stays finished

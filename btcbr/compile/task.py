@@ -44,6 +44,16 @@ from btcbr.nodes.blackboard import param_key
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 
+class _Tree(py_trees.trees.BehaviourTree):
+    """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
+    (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving)."""
+
+    def interrupt(self) -> None:
+        super().interrupt()
+        if self.root.status is Status.RUNNING:
+            self.root.stop(Status.INVALID)
+
+
 class Failure(NamedTuple):
     """Why the tree failed: the last failed step, its reason and the detail for people."""
 
@@ -70,7 +80,7 @@ class TaskTree:
         self._steps = built.steps
         self._retries = built.retries
         self._builder.steps = {}
-        self.tree = py_trees.trees.BehaviourTree(built.root)
+        self.tree: py_trees.trees.BehaviourTree = _Tree(built.root)
 
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
