@@ -97,7 +97,8 @@ class CognitiveEngine:
         engine.begin(case, facts)
         engine.declare(Phase(name=phase), *self._case_facts(case, facts), *extra)
         engine.run(MAX_FIRINGS)
-        if engine.agenda.activations:  # a rule that keeps re-activating itself is a bug
+        # still firing (and not stopped on purpose): a rule re-activates itself, which is a bug
+        if engine.agenda.activations and not engine.stopped:
             raise RuntimeError(f"cognitive rules still firing after {MAX_FIRINGS} steps: "
                                f"{engine.agenda.activations[0].rule.__name__}")
         return list(engine.records)

@@ -74,14 +74,17 @@ class RuleBase(KnowledgeEngine):
         self.records: list[Adaptation] = []
         self.case: Case | None = None
         self.facts_in: Facts = Facts()
+        self.stopped = False
 
     def begin(self, case: Case, facts: Facts) -> None:
         self.records, self.case, self.facts_in = [], case, facts
+        self.stopped = False
 
     def adapt(self, model: str, rule: str, change: ops.Op, reason: str) -> None:
         assert model in MODELS, model
         self.records.append(Adaptation(model, rule, change, reason))
         if isinstance(change, ops.Stop):
+            self.stopped = True
             self.halt()  # the safe course ends the reasoning: nothing to adapt for a stopped task
 
     # -- helpers the rules use ----------------------------------------------------------------

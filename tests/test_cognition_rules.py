@@ -1,0 +1,314 @@
+"""Each rule fires on the facts it is for, and stays quiet on the others."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+from test_cognition_support import KNOWLEDGE, SEEN_CAN, facts, fig2_case, result
+
+from btcbr.casebase.query import Query
+from btcbr.cognition import CognitiveEngine, ops
+from btcbr.cognition.facts import AskedQuestion
+from btcbr.dialogue import Question
+from btcbr.nodes.robot import Capabilities
+from btcbr.rtdl.model import AtomicAction, Case, SubTask
+
+ENGINE = CognitiveEngine()
+
+
+def rules(records) -> list[str]:
+    return [r.rule for r in records]
+
+
+def plan(query: Query | None = None, case: Case | None = None, **changes):
+    f = facts(**changes)
+    if query is not None:
+        f = replace(f, query=query)
+    return ENGINE.plan(case or fig2_case(), f.query, f)
+
+
+def bring(obj: str = "coke", container: str = "", location: str = "", text: str = "") -> Query:
+    return Query(text or f"bring me {obj}", category="bring", object=obj, container=container,
+                 location=location)
+
+
+# -- task model, plan time ------------------------------------------------------------------
+
+
+def test_query_for_another_object_retargets_the_case_and_picks_the_grasp_by_shape():
+    case, records = plan(bring("book"))
+    assert ("RetargetToQueryObject", "retarget coke → book") in [
+        (r.rule, str(r.change)) for r in records]
+    assert case.object == "book" and case.container == "" and case.object_state == ""
+    assert all(st.object in ("", "book") for st in case.subtasks)
+    assert [st.target for st in case.subtasks] == ["user", "living_room", "book", "book",
+                                                   "user", "user"]
+    assert case.context.location == "living_room"
+    steps = {a.id: a for _, a in case.steps()}
+    assert steps["4.5"].name == "GraspBox"
+    assert "SlowForOpenLiquid" not in rules(records)  # a book does not spill
+
+
+def test_query_for_the_case_object_changes_nothing():
+    case, records = plan(bring("coke"))
+    assert case == fig2_case()
+    assert rules(records) == ["SlowForOpenLiquid"]
+
+
+def test_query_naming_a_place_retargets_the_place():
+    case, records = plan(bring("coke", location="living_room"))
+    assert "RetargetToQueryLocation" in rules(records)
+    assert "RelocateToObjectRoom" not in rules(records)
+    assert case.context.location == "living_room"
+    assert case.subtask("2").target == "living_room"
+
+
+def test_query_naming_a_container_sets_it():
+    case, records = plan(bring("tea", container="cup"))
+    assert case.container == "cup" and case.object_state == "hot"
+    assert "SlowForOpenLiquid" in rules(records)
+
+
+def test_unknown_object_stops_before_anything_runs():
+    case, records = plan(bring("pizza"))
+    assert rules(records) == ["UnknownObject", "UnknownObject"]
+    assert isinstance(records[-1].change, ops.Stop)
+    assert "no pizza" in records[-1].reason
+    assert case == fig2_case()
+
+
+def test_unknown_word_for_a_task_without_an_object_is_no_reason_to_stop():
+    q = Query("vacuum the floor", category="vacuum", object="floor")
+    _, records = plan(q, case=replace(fig2_case(), category="vacuum", object="floor"))
+    assert "UnknownObject" not in rules(records)
+
+
+def test_without_world_knowledge_nothing_is_unknown():
+    _, records = plan(bring("pizza"), knowledge={})
+    assert "UnknownObject" not in rules(records)
+
+
+def test_explicit_preshape_value_follows_the_shape():
+    base = fig2_case()
+    st = base.subtask("4")
+    actions = tuple(replace(a, value="box") if a.name == "PreshapeGripper" else a
+                    for a in st.actions)
+    case = base.with_changes(subtasks=tuple(replace(s, actions=actions) if s.id == "4" else s
+                                            for s in base.subtasks))
+    adapted, records = plan(bring("coke"), case=case)
+    assert "PreshapeForShape" in rules(records)
+    assert {a.id: a for _, a in adapted.steps()}["4.4"].value == "cylinder"
+
+
+# -- task model, run time --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("grasp, preshape, action", [
+    ("cylinder", "cylinder", "GraspCylinder"), ("box", "box", "GraspBox"),
+    ("sphere", "sphere", "Grasp")])
+def test_grasp_type_sets_preshape_and_grasp_action(grasp, preshape, action):
+    case = fig2_case()
+    records = ENGINE.on_result(case, result(case, "4.1", grasp=grasp), facts())
+    adapted = ops.apply_all(case, [r.change for r in records])
+    steps = {a.id: a for _, a in adapted.steps()}
+    assert steps["4.4"].value == preshape and steps["4.5"].name == action
+    assert ("SetGraspType" in rules(records))
+    assert ("GraspActionForType" in rules(records)) == (action != "GraspCylinder")
+
+
+def test_failed_grasp_type_changes_nothing():
+    case = fig2_case()
+    assert ENGINE.on_result(case, result(case, "4.1", "FAILURE", "unknown_target"),
+                            facts()) == []
+
+
+# -- interaction model --------------------------------------------------------------------
+
+
+def test_seen_container_equal_to_the_case_asks_nothing():
+    case = fig2_case().with_changes(container="can")
+    assert ENGINE.on_result(case, result(case, "2.2", **SEEN_CAN), facts()) == []
+
+
+def test_no_question_when_the_case_names_no_container():
+    case = fig2_case().with_changes(container="")
+    assert ENGINE.on_result(case, result(case, "2.2", **SEEN_CAN), facts()) == []
+
+
+def test_several_alternatives_seen_gives_a_choice():
+    knowledge = {**KNOWLEDGE, "coke_cup": {**KNOWLEDGE["coke_can"], "container": "cup"}}
+    seen = {**SEEN_CAN, "visible": ["coke_can", "coke_cup"]}
+    case = fig2_case()
+    records = ENGINE.on_result(case, result(case, "2.2", **seen), facts(knowledge=knowledge))
+    ask = records[0].change
+    assert isinstance(ask, ops.Ask) and ask.kind == "choice"
+    assert ask.choices == ("a can of coke", "a cup of coke", "no, thanks")
+    assert ask.values == ("can", "cup", "")
+    q = Question(1, ask.text, ask.kind, ask.choices)
+    f = facts(knowledge=knowledge).after_ask(ask, q)
+    answered = ENGINE.on_answer(case, q, "the cup please", f)
+    assert str(answered[0].change) == "case container = cup"
+    assert "NormalSpeedClosed" not in rules(answered)  # a cup is open: stays slow
+
+
+def test_no_second_question_once_the_container_was_asked():
+    case = fig2_case()
+    f = facts().after_ask(ops.Ask("?", "yesno", (), "container"))
+    assert ENGINE.on_result(case, result(case, "2.2", **SEEN_CAN), f) == []
+
+
+def test_nothing_seen_asks_where_then_stops():
+    case = fig2_case()
+    r = result(case, "2.2", "FAILURE", "not_visible")
+    records = ENGINE.on_result(case, r, facts())
+    ask = records[0].change
+    assert rules(records) == ["AskWhereNotSeen"] and ask.topic == "where"
+    assert ask.text == "I cannot see the coke in the kitchen. Where is it?"
+    assert "living room" in ask.choices and "living_room" in ask.values
+    q = Question(7, ask.text, ask.kind, ask.choices)
+    f = facts().after_ask(ask, q)
+    answered = ENGINE.on_answer(case, q, "in the living room", f)
+    adapted = ops.apply_all(case, [a.change for a in answered])
+    assert adapted.context.location == "living_room"
+    assert adapted.subtask("2").target == "living_room"
+    again = ENGINE.on_result(adapted, r, f)
+    assert rules(again) == ["NotFoundAgain", "NotFoundAgain"]
+    assert isinstance(again[-1].change, ops.Stop)
+    dunno = ENGINE.on_answer(case, q, "I don't know", f)
+    assert rules(dunno) == ["NowhereKnown"] and isinstance(dunno[0].change, ops.Stop)
+
+
+def test_near_field_failure_is_left_to_the_recovery_edge():
+    case = fig2_case()
+    r = result(case, "3.3", "FAILURE", "not_visible")
+    assert ENGINE.on_result(case, r, facts()) == []
+
+
+def test_answer_to_an_unknown_question_is_ignored():
+    assert ENGINE.on_answer(fig2_case(), Question(9, "?"), "yes", facts()) == []
+
+
+def test_answer_found_by_text_when_the_id_is_not_known():
+    ask = ops.Ask("Is a can of coke OK?", "yesno", ("yes, a can of coke", "no, thanks"),
+                  "container", ("can", ""))
+    f = replace(facts(), questions=(AskedQuestion(ask),))
+    records = ENGINE.on_answer(fig2_case(), Question(3, ask.text), "yes", f)
+    assert rules(records)[0] == "AcceptAlternative"
+
+
+# -- needs model --------------------------------------------------------------------------
+
+
+def test_open_liquid_is_carried_slowly_but_not_a_closed_can():
+    _, records = plan()
+    assert [str(r.change) for r in records] == ["speed limit = 0.25 m/s"]
+    _, records = plan(case=fig2_case().with_changes(container="can"))
+    assert records == []
+    _, records = plan(case=fig2_case().with_changes(object_state="empty"))
+    assert records == []
+
+
+def test_no_hot_drink_for_a_child():
+    _, records = plan(bring("tea", container="cup"), user="child")
+    assert isinstance(records[-1].change, ops.Stop)
+    assert records[-1].reason == "the user is 8 years old: no hot drink is handed to a child"
+    _, records = plan(bring("tea", container="cup"), user="young-adult")
+    assert not any(isinstance(r.change, ops.Stop) for r in records)
+    case = fig2_case()
+    seen_tea = {**SEEN_CAN, "found": "tea", "type": "tea", "container": "cup", "state": "hot"}
+    child = ENGINE.on_result(case.with_changes(container="cup"),
+                             result(case, "2.2", **seen_tea), facts("child"))
+    assert rules(child) == ["NoHotDrinkForChild", "NoHotDrinkForChild"]
+
+
+def test_two_grippers_noted_one_gripper_stops():
+    case = fig2_case()
+    r = result(case, "4.2", capability="grippers", grippers=2)
+    assert rules(ENGINE.on_result(case, r, facts())) == ["GrippersSuffice"]
+    r1 = result(case, "4.2", capability="grippers", grippers=1)
+    records = ENGINE.on_result(case, r1, facts())
+    assert rules(records) == ["TooFewGrippers", "TooFewGrippers"]
+    assert "needs 2 grippers but the robot has 1" in records[-1].reason
+    failed = result(case, "4.2", "FAILURE", "incapable")
+    assert rules(ENGINE.on_result(case, failed, facts()))[-1] == "Incapable"
+
+
+def test_a_robot_without_a_hand_does_not_start_a_grasping_task():
+    _, records = plan(capabilities=Capabilities(grippers=0))
+    assert rules(records) == ["TooFewGrippers"]
+
+
+@pytest.mark.parametrize("battery, expected", [
+    (1.0, []), (0.25, ["DockWhenLow"]), (0.05, ["BatteryCritical", "BatteryCritical"])])
+def test_battery(battery, expected):
+    can = fig2_case().with_changes(container="can")  # closed: no speed limit in the way
+    case, records = plan(case=can, capabilities=Capabilities(battery=battery))
+    assert rules(records) == expected
+    if "DockWhenLow" in expected:
+        assert case.subtasks[-1].name == "Dock" and case.subtasks[-1].id == "7"
+        assert case.subtasks[-1].actions == (AtomicAction("7.1", "Dock", ""),)
+        assert "25%" in records[0].reason
+
+
+def test_battery_low_with_a_dock_already_planned_inserts_nothing():
+    base = fig2_case()
+    dock = SubTask("7", "Dock", target="dock", actions=(AtomicAction("7.1", "Dock"),))
+    _, records = plan(case=base.with_changes(subtasks=base.subtasks + (dock,)),
+                      capabilities=Capabilities(battery=0.25))
+    assert "DockWhenLow" not in rules(records)
+
+
+def test_forbidden_zone_from_the_profile_or_the_case():
+    profile = {**facts().profile, "forbidden": ("living_room",)}
+    _, records = plan(profile=profile)
+    assert rules(records)[-2:] == ["ForbiddenZone", "ForbiddenZone"]
+    assert "living room" in records[-1].reason
+    case = fig2_case()
+    ctx = replace(case.context, constraints=(("forbidden", "bedroom, kitchen"),))
+    _, records = plan(case=case.with_changes(context=ctx))
+    assert isinstance(records[-1].change, ops.Stop) and "kitchen" in records[-1].reason
+    ctx = replace(case.context, constraints=(("forbidden", "bedroom"),))
+    _, records = plan(case=case.with_changes(context=ctx))
+    assert "ForbiddenZone" not in rules(records)
+
+
+# -- user model ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("profile, manner, reason", [
+    ({"age": 20}, "normally", "the user is 20 years old: polite manner not required"),
+    ({"age": 78}, "politely", "the user is 78 years old: polite manner"),
+    ({"age": 30, "handover": "politely"}, "politely",
+     "the user's profile asks for a polite handover"),
+    ({"age": 70, "handover": "normally"}, "normally",
+     "the user's profile asks for a normal handover"),
+    ({}, "normally", "the user's age is not known: normal manner"),
+])
+def test_handover_manner_from_the_profile(profile, manner, reason):
+    case = fig2_case()
+    records = ENGINE.on_result(case, result(case, "6.1"), facts(profile=profile))
+    assert [(str(r.change), r.reason) for r in records] == [
+        (f"step 6.2 VALUE = {manner}", reason)]
+
+
+def test_handover_without_consulting_is_decided_at_plan_time():
+    base = fig2_case()
+    st = base.subtask("6")
+    case = base.with_changes(subtasks=base.subtasks[:-1] + (
+        replace(st, actions=st.actions[1:]),))
+    adapted, records = plan(case=case, user="elder")
+    assert "HandoverManner" in rules(records)
+    assert adapted.steps()[-1][1].value == "politely"
+
+
+def test_preferred_drink_and_container_fill_gaps_only():
+    case, records = plan(bring("", text="bring me a drink"), user="elder")
+    assert rules(records)[0] == "PreferredDrink" and case.object == "tea"
+    case, records = plan(bring("", text="bring me a drink"), user="child")
+    assert case.object == "coke" and case.container == "can"
+    assert "SlowForOpenLiquid" not in rules(records)
+    case, _ = plan(bring("coke", container="glass"), user="child")  # said: not overridden
+    assert case.container == "glass"
+    _, records = plan(user="young-adult")
+    assert "PreferredContainer" not in rules(records)  # Fig. 7's question must still come
