@@ -22,3 +22,14 @@ def _case_base_in_tmp(tmp_path_factory, monkeypatch):
 def case_db(tmp_path):
     """A path for a case base of this test's own (created and seeded on first open)."""
     return tmp_path / "cases.db"
+
+
+@pytest.fixture(scope="session")
+def pybullet_robot():
+    """One PyBullet house (btcbr/sim/worlds/home.toml) for the whole session: build once, reset
+    per use with `pybullet_robot.reset(seed=..., faults=...)`."""
+    from btcbr.sim import PyBulletRobot
+
+    robot = PyBulletRobot(seed=0)
+    yield robot
+    robot.close()

@@ -1,7 +1,7 @@
 """The Franka Panda, driven kinematically: named poses, forward and inverse kinematics.
 
-Joints are set with `resetJointState` along an interpolated joint-space motion (and held with
-position motors whenever physics steps), so arm motion is exactly repeatable. IK is
+Joints are set with `resetJointState` along an interpolated joint-space motion (and re-imposed
+before every physics step; the motors are off), so arm motion is exactly repeatable. IK is
 `calculateInverseKinematics` seeded from the rest pose with 100 iterations (the default 20 misses
 by centimetres), then checked by forward kinematics.
 """
@@ -48,12 +48,22 @@ def set_fingers(client: int, arm: int, w: float) -> None:
         p.resetJointState(arm, j, w, 0.0, physicsClientId=client)
 
 
-def hold(client: int, arm: int) -> None:
-    """Position motors at the current joint values, so a physics step keeps the arm still."""
-    q = [s[0] for s in p.getJointStates(arm, (*ARM_JOINTS, *FINGERS), physicsClientId=client)]
-    p.setJointMotorControlArray(arm, (*ARM_JOINTS, *FINGERS), p.POSITION_CONTROL,
-                                targetPositions=q, forces=[200.0] * 7 + [40.0, 40.0],
+def motors_off(client: int, arm: int) -> None:
+    """No joint motors at all: the arm is posed kinematically (motor impulses would carry over
+    a `restoreState` and break bit-identical resets)."""
+    p.setJointMotorControlArray(arm, (*ARM_JOINTS, *FINGERS), p.VELOCITY_CONTROL,
+                                targetVelocities=[0.0] * 9, forces=[0.0] * 9,
                                 physicsClientId=client)
+
+
+def freeze(client: int, arm: int) -> list[float]:
+    """The arm's joint values now, to re-impose before every physics step."""
+    return [s[0] for s in p.getJointStates(arm, (*ARM_JOINTS, *FINGERS), physicsClientId=client)]
+
+
+def impose(client: int, arm: int, q: list[float]) -> None:
+    for j, v in zip((*ARM_JOINTS, *FINGERS), q, strict=True):
+        p.resetJointState(arm, j, v, 0.0, physicsClientId=client)
 
 
 def ee_pose(client: int, arm: int) -> tuple[tuple[float, float, float], tuple[float, ...]]:

@@ -7,8 +7,9 @@ once, then steps physics. Physics is stepped only while something dynamic can mo
 motion, the arm or base near an object, a push, a release); a resting house is skipped, which
 changes nothing because resting bodies stay where they are.
 
-The scene is built once per robot; `reset()` restores the saved initial state, so tests and the
-dashboard reuse one robot. Faults are injected per `btcbr.sim.faults` (spec `faults=`).
+The scene is built once per robot; `reset()` re-poses the robot, doors and people and puts fresh
+copies of the loose objects where they rested (same body ids), so tests and the dashboard reuse
+one robot and a run after a reset is bit-identical to one on a new robot. See btcbr.sim.faults.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from btcbr.sim import arm as panda
 from btcbr.sim.faults import FaultInjector
 from btcbr.sim.pb import p
 from btcbr.sim.quiet import quiet
-from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE, CAMERA_MOUNT, build, door_pose
+from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE, CAMERA_MOUNT, build, door_pose, make_object
 from btcbr.sim.skills import BadParam, Skills
 from btcbr.sim.snapshot import DoorView, Footprint, RobotView, RoomView, WorldSnapshot
 from btcbr.sim.world import World, load_world
@@ -55,13 +56,13 @@ class PyBulletRobot(Skills):
         self.scene = build(self.world, self.client)
         self.stats = {"physics_steps": 0, "camera_images": 0, "camera_seconds": 0.0,
                       "ticks": 0}
-        self._mass = {o.name: o.mass for o in self.world.objects}
         self._init_state(seed)
         self._place_robot()
         for _ in range(int(SETTLE_SECONDS * 240)):
             p.stepSimulation(physicsClientId=self.client)
-        self._saved = p.saveState(physicsClientId=self.client)
+        self._initial = {name: self.body_pose(body) for name, body in self.scene.objects.items()}
         self._closed = False
+        self.reset(seed)  # a fresh robot starts exactly as a reset one does
 
     # -- state --------------------------------------------------------------------------------
     def _init_state(self, seed: int) -> None:
@@ -94,25 +95,45 @@ class PyBulletRobot(Skills):
         panda.set_joints(self.client, self.scene.arm, panda.POSES["stow"])
         panda.set_fingers(self.client, self.scene.arm, 0.02)
         self.set_base(*self.pose)
-        panda.hold(self.client, self.scene.arm)
+        panda.motors_off(self.client, self.scene.arm)
 
-    def reset(self, seed: int | None = None) -> None:
-        """Back to the initial state (same scene, same body ids); a new seed if given."""
+    def reset(self, seed: int | None = None, faults: str | None = None) -> None:
+        """Back to the initial state (same scene, same body ids); a new seed / fault spec if
+        given (else the current ones)."""
+        if faults is not None:
+            self.faults = FaultInjector(faults, self.seed if seed is None else seed)
         if self._held_cid is not None:
             p.removeConstraint(self._held_cid, physicsClientId=self.client)
-        for name, body in self.scene.objects.items():
-            p.changeDynamics(body, -1, mass=self._mass[name], physicsClientId=self.client)
         for task in self._tasks.values():
             if task.gen is not None:
                 task.gen.close()
         self.forget_push()
-        p.restoreState(self._saved, physicsClientId=self.client)
+        self._respawn()
         self._init_state(self.seed if seed is None else seed)
         for door in self.world.doors:
             self.pose_door(door.name, self.door_open[door.name])
         for person in self.world.people:
             self.move_person(person.name, *person.at)
         self._place_robot()
+
+    def _respawn(self) -> None:
+        """Put the loose objects back where they rested after the build settle.
+
+        Only they are recreated (static bodies and the robot are re-posed): Bullet keeps contact
+        caches, pair filters and mass changes across `restoreState`, which made runs after a
+        reset differ in the last bits from runs on a fresh robot. New bodies have no history.
+        Removing in reverse order gives the same body ids back."""
+        c = self.client
+        for body in sorted(self.scene.objects.values(), reverse=True):
+            self.hand_collides(body, True)  # pair filters outlive the body: undo ours first
+            self.scene.names.pop(body, None)
+            p.removeBody(body, physicsClientId=c)
+        for o in self.world.objects:
+            body = make_object(c, o)
+            pos, orn = self._initial[o.name]
+            p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
+            self.scene.objects[o.name] = body
+            self.scene.names[body] = o.name
 
     def close(self) -> None:
         if not self._closed:
@@ -247,10 +268,13 @@ class PyBulletRobot(Skills):
         if self._settle <= 0 and not self._moving():
             return
         self._settle = max(0, self._settle - 1)
-        panda.hold(self.client, self.scene.arm)
+        q = panda.freeze(self.client, self.scene.arm)
         for _ in range(PHYSICS_STEPS_PER_TICK):
+            panda.impose(self.client, self.scene.arm, q)
+            self.sync_held()
             self.before_step()
             p.stepSimulation(physicsClientId=self.client)
+        panda.impose(self.client, self.scene.arm, q)
         self.stats["physics_steps"] += PHYSICS_STEPS_PER_TICK
         self.sync_held()
 
@@ -284,7 +308,11 @@ class PyBulletRobot(Skills):
         return (ax, ay, ARM_MOUNT[2])
 
     def sync_held(self) -> None:
-        """Re-pose the held object rigidly with the hand (the fixed constraint agrees)."""
+        """Re-pose the held object rigidly with the hand (the fixed constraint agrees), and the
+        objects people hold in their hands. Masses never change: a mass toggled to 0 and back
+        leaves Bullet in a different state and would break bit-identical resets."""
+        for obj, person in self.given.items():
+            self.put_in_hand(obj, person)
         if self.held is None or self._held_rel is None:
             return
         pos, orn = panda.ee_pose(self.client, self.scene.arm)
@@ -318,8 +346,10 @@ class PyBulletRobot(Skills):
         x, y, _ = self.pose
         d = math.hypot(x - px, y - py) or 1.0
         hx, hy = px + (x - px) / d * (pe.radius + 0.05), py + (y - py) / d * (pe.radius + 0.05)
-        p.resetBasePositionAndOrientation(self.scene.objects[obj], (hx, hy, 1.0), (0, 0, 0, 1),
+        body = self.scene.objects[obj]
+        p.resetBasePositionAndOrientation(body, (hx, hy, 1.0), (0, 0, 0, 1),
                                           physicsClientId=self.client)
+        p.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
     def body_pose(self, body: int) -> tuple[tuple[float, float, float], tuple[float, ...]]:
         pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.client)

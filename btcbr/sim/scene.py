@@ -82,6 +82,8 @@ def build(world: World, client: int) -> Scene:
         p.setAdditionalSearchPath(DATA_PATH, physicsClientId=client)
         p.setGravity(0, 0, -9.81, physicsClientId=client)
         p.setTimeStep(1.0 / 240.0, physicsClientId=client)
+        # sorted contact pairs: the solver order must not depend on how bodies moved before
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=client)
         x0, y0, x1, y1 = world.bounds
         s.floor = _box(client, ((x1 - x0) / 2 + 0.5, (y1 - y0) / 2 + 0.5, 0.01),
                        ((x0 + x1) / 2, (y0 + y1) / 2, -0.01), (0.75, 0.75, 0.72))
@@ -99,7 +101,7 @@ def build(world: World, client: int) -> Scene:
         for f in world.furniture:
             s.furniture[f.name] = _furniture(client, f)
         for o in world.objects:
-            s.objects[o.name] = _object(client, o)
+            s.objects[o.name] = make_object(client, o)
         for person in world.people:
             s.people[person.name] = _person(client, person)
         s.base, s.arm = _robot(client)
@@ -128,7 +130,8 @@ def _furniture(client: int, f) -> int:
     return p.createMultiBody(0, col, vis, (x, y, sz / 2), physicsClientId=client)
 
 
-def _object(client: int, o) -> int:
+def make_object(client: int, o) -> int:
+    """A loose object as a dynamic body at its world-file pose."""
     sx, sy, sz = o.size
     color = [*o.color, 1.0]
     if o.shape == "cylinder":
@@ -147,7 +150,8 @@ def _object(client: int, o) -> int:
                                   rgbaColor=color, physicsClientId=client)
     body = p.createMultiBody(o.mass, col, vis, (o.at[0], o.at[1], o.z), physicsClientId=client)
     p.changeDynamics(body, -1, lateralFriction=0.9, rollingFriction=0.001,
-                     spinningFriction=0.001, physicsClientId=client)
+                     spinningFriction=0.001, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING,
+                     physicsClientId=client)
     return body
 
 

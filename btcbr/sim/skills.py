@@ -1007,7 +1007,7 @@ class Skills:
         inv_p, inv_o = p.invertTransform(pos, orn)
         rp, ro = p.multiplyTransforms(inv_p, inv_o, op, oo)
         self._held_rel = (tuple(rp), tuple(ro))  # type: ignore[attr-defined]
-        p.changeDynamics(body, -1, mass=0.0, physicsClientId=c)
+        self.hand_collides(body, False)  # held: it rides with the hand, re-posed every step
         self._held_cid = p.createConstraint(  # type: ignore[attr-defined]
             a, EE_LINK, body, -1, p.JOINT_FIXED, (0, 0, 0), rp, (0, 0, 0), ro, (0, 0, 0, 1),
             physicsClientId=c)
@@ -1024,8 +1024,8 @@ class Skills:
         self._held_cid = None  # type: ignore[attr-defined]
         self._held_rel = None  # type: ignore[attr-defined]
         body = self.scene.objects[name]
-        p.changeDynamics(body, -1, mass=self._mass[name], physicsClientId=c)  # type: ignore
         p.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        self.hand_collides(body, True)
         self.held = None
         self.disturb(15)  # type: ignore[attr-defined]
         return name
@@ -1076,10 +1076,21 @@ class Skills:
         yield
         yield from self.turn_to(math.atan2(py - self.pose[1], px - self.pose[0]),
                                 TURN_RATE * speed / 0.3)
-        x, y, _ = self.pose
-        if dist > stand:
-            k = (dist - stand) / dist
-            yield from self.drive_to(x + (px - x) * k, y + (py - y) * k, speed)
+        if dist > stand + 0.05:
+            # approach to the manner's distance along a planned path, at the manner's speed
+            g = self.grid(ignore=(who,))
+            xs, ys = g.centres()
+            d = np.hypot(xs - px, ys - py)
+            ring = ~g.blocked & (d >= stand - 0.05) & (d <= stand + 0.08)
+            raw = g.astar((self.pose[0], self.pose[1]), ring, (px, py), stand + 0.08) \
+                if ring.any() else None
+            if raw is not None:
+                yield from self.follow(g.smooth(raw), speed)
+            else:
+                x, y, _ = self.pose
+                k = (dist - stand) / dist
+                yield from self.drive_to(x + (px - x) * k, y + (py - y) * k, speed)
+            yield from self.turn_to(math.atan2(py - self.pose[1], px - self.pose[0]))
         # present: the hand a little in front of the person, at chest height
         ax, ay, _ = self.arm_base
         d = math.dist((px, py), (ax, ay))
@@ -1100,7 +1111,6 @@ class Skills:
             yield
         name = self.detach()
         self.given[name] = who  # type: ignore[attr-defined]
-        p.changeDynamics(self.scene.objects[name], -1, mass=0.0, physicsClientId=self.client)
         self.put_in_hand(name, who)  # type: ignore[attr-defined]
         yield from self.move_fingers(panda.FINGER_OPEN)
         yield from self.move_joints(panda.POSES["stow"], arm_speed)
@@ -1350,8 +1360,8 @@ class Skills:
         (bx, by, _), _ = self.body_pose(body)  # type: ignore[attr-defined]
         moved = math.hypot(bx - start_xy[0], by - start_xy[1])
         self.remember(name, self.true_xyz(name), "pushed")
-        if moved < 0.5 * dist:
-            return SkillStatus.failure("blocked", f"{name} moved only {moved:.2f} m"
+        if blocked_by or moved < 0.5 * dist:
+            return SkillStatus.failure("blocked", f"{name} moved only {moved:.2f} m of {dist:g}"
                                        + (f" ({blocked_by} is in the way)" if blocked_by else ""))
         return SkillStatus.success(moved=round(moved, 4), pose=self.pose_result())
 
