@@ -14,7 +14,8 @@ What the Robot Task Manager and the dashboard hold. It owns the py_trees tree an
   substituted or removed *running* sub-task (or action) is preempted — its leaf cancelled — and
   the replacement starts from its first action; a sub-task inserted before the running one runs
   after it (every sub-task that is not done runs, in case order); changing a finished sub-task
-  or action is refused.
+  or a succeeded action — also one completing in this very tick — is refused (a failed action
+  may be replaced: a retry or a resume runs the new one).
 - after a structural change to a finished tree that leaves work undone (e.g. the failed sub-task
   replaced), `status` reads RUNNING and ticking goes on from the first sub-task not done.
 """
@@ -73,6 +74,8 @@ class TaskTree:
         self._resume = False
         self._setup: dict[str, Any] = {}
         self._params: dict[str, str] = {}
+        self._emit: Callable[[Any], None] = _ignore
+        self._finishing: set[int] = set()  # id() of nodes completing in this tick
         self._registry = registry
         validate(case, registry, Where(source, case.id))
         self._builder = Builder(registry, self._notify, self._gate)
@@ -85,13 +88,34 @@ class TaskTree:
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
         """Wire the leaves (`robot=`, `dialogue=`, `emit=`); nodes added later get the same."""
+        if "emit" in kwargs:
+            self._emit = kwargs["emit"]
+            kwargs = {**kwargs, "emit": self._on_result}
         self._setup.update(kwargs)
         self.tree.setup(**kwargs)
         for step_id, value in self._params.items():  # survive a blackboard reset before setup
             py_trees.blackboard.Blackboard.set(param_key(step_id), value)
 
+    def _on_result(self, result: Any) -> None:
+        """Note what finishes in this tick before the manager hears of it: a change it asks
+        for now must not touch a sub-task (or action) that is completing."""
+        if getattr(result, "status", "") == "SUCCESS":
+            node = self._steps.get(result.step_id)
+            while node is not None:
+                self._finishing.add(id(node))
+                parent = node.parent
+                if isinstance(parent, Fallback | decorators.Decorator) or (
+                        isinstance(parent, composites.Sequence)
+                        and not isinstance(parent, ProgressSequence)
+                        and parent.children and parent.children[-1] is node):
+                    node = parent
+                else:
+                    break
+        self._emit(result)
+
     def tick(self) -> None:
         self._resume = False
+        self._finishing.clear()
         self._apply_pending()
         self._ticking = True
         try:
@@ -248,8 +272,8 @@ class TaskTree:
         old = self._steps[step_id]
         subtask = self._owner(step_id)
         owner = self._steps.get(subtask.id)
-        if (isinstance(owner, SubTaskSequence) and owner.done) or old.status in (
-                Status.SUCCESS, Status.FAILURE):
+        if (isinstance(owner, SubTaskSequence) and owner.done) or old.status is Status.SUCCESS \
+                or id(old) in self._finishing:
             raise CompileError(f"step {step_id} has already run", "change a step still to come",
                                path=f"case {self._case.id}")
         if new_action.id != step_id and new_action.id in self._steps:
@@ -335,7 +359,7 @@ class TaskTree:
         return self._steps[subtask_id]  # type: ignore[return-value]
 
     def _refuse_done(self, node: SubTaskSequence, what: str) -> None:
-        if node.done:
+        if node.done or id(node) in self._finishing:
             raise CompileError(f"{what} has already run", "change a sub-task still to come",
                                path=f"case {self._case.id}")
 
@@ -408,6 +432,10 @@ class TaskTree:
             slot.stop(Status.INVALID)
         container.remove_child(slot)
         self._unindex(slot)  # a Fallback's alternative goes with its step
+
+
+def _ignore(result: Any) -> None:
+    return None
 
 
 def _value_problem(name: str, value: str) -> str | None:
