@@ -257,3 +257,19 @@ def test_interrupt_halts_the_running_leaf(reg):
     task.tree.interrupt()
     assert reg.cancelled == ["2.1"] and task.status is Status.INVALID
     assert task.started_subtasks() == {"1"}  # finished work stays finished
+
+
+def test_a_change_inside_a_case_level_span_holds_and_joins_the_span(reg):
+    case = four().with_changes(recoveries=(Recovery("3", retry_from="2", max_attempts=1),))
+    reg.failures = {"3.2": ["slipped"]}
+    task = compile_case(case, reg)
+
+    def on_result(result):
+        if result.step_id == "2.2" and "q" not in task.case.subtasks[2].id:
+            task.insert_subtask(subtask("q", "Ask_user", "AskUser=Which cup?"), after="2")
+
+    task.setup(emit=on_result)
+    assert finish(task) is Status.SUCCESS
+    # q sits between 2 and 3, inside the span 2..3, so the retry runs it again too
+    assert reg.order == ["1.1", "1.2", "2.1", "2.2", "q.1", "3.1", "3.2",
+                         "2.1", "2.2", "q.1", "3.1", "3.2", "4.1"]
