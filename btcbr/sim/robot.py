@@ -264,8 +264,11 @@ class PyBulletRobot(Skills):
                 return True
         return False
 
+    #: step physics every tick even when nothing can move (a baseline for bench/sim.py)
+    always_step = False
+
     def _physics(self) -> None:
-        if self._settle <= 0 and not self._moving():
+        if not self.always_step and self._settle <= 0 and not self._moving():
             return
         self._settle = max(0, self._settle - 1)
         q = panda.freeze(self.client, self.scene.arm)

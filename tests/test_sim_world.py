@@ -1,0 +1,101 @@
+"""World files: the default house, a second house, and bad files that say what to fix."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from btcbr.errors import WorldError
+from btcbr.nodes.robot import State
+from btcbr.sim import WORLDS_DIR, PyBulletRobot, load_world
+
+HOME_NAMES = {
+    "room": {"kitchen", "living_room", "bedroom", "hallway"},
+    "door": {"kitchen_door", "bedroom_door", "living_room_door"},
+    "furniture": {"kitchen_table", "counter", "fridge", "sofa", "shelf", "coffee_table", "bed",
+                  "desk", "wastebasket", "dock"},
+    "object": {"coke_can", "cup", "tea", "book", "empty_can", "box"},
+    "person": {"user", "guest"},
+}
+
+
+def test_home_has_the_brief_names():
+    w = load_world()
+    names = w.names()
+    for kind, expected in HOME_NAMES.items():
+        assert {n for n, k in names.items() if k == kind} == expected
+    doors = {d.name: d.open for d in w.doors}
+    assert doors == {"kitchen_door": True, "bedroom_door": False, "living_room_door": True}
+    coke = next(o for o in w.objects if o.name == "coke_can")
+    assert (coke.type, coke.container, coke.state, coke.shape, coke.on) == (
+        "coke", "can", "liquid", "cylinder", "kitchen_table")
+    assert not any(o.type == "coke" and o.container == "glass" for o in w.objects)
+    assert math.dist(w.start[:2], next(f for f in w.furniture if f.name == "dock").center) < 1e-9
+    assert {r.name: r.name for r in w.rooms}["hallway"]
+    assert w.sounds and w.sounds[0].kind == "doorbell"
+
+
+def test_walls_are_cut_at_doors():
+    w = load_world()
+    for d in w.doors:
+        x, y = d.at
+        for wall in w.walls:
+            x0, y0, x1, y1 = wall.rect
+            assert not (x0 < x < x1 and y0 < y < y1), (d.name, wall)
+
+
+def test_second_house_fetch(tmp_path):
+    flat = WORLDS_DIR / "flat.toml"
+    w = load_world(flat)
+    assert w.name == "flat" and {r.name for r in w.rooms} == {"living_room", "kitchen",
+                                                              "hallway"}
+    with PyBulletRobot(world_path=flat, seed=0) as robot:
+        def ok(skill, **kw):
+            st = robot.run(skill, **kw)
+            assert st.state is State.SUCCESS, (skill, st.reason, st.detail)
+            return st.result
+        assert ok("look", target="coke", field="far")["found"] == "coke_can"
+        ok("follow_path", path=ok("plan_path", target="coke")["path"])
+        ok("look", target="coke", field="near")
+        ok("grasp", object="coke")
+        ok("follow_path", path=ok("plan_path", target="user")["path"])
+        assert ok("handover", person="user")["given"] == "coke_can"
+        st = robot.run("plan_path", target="hallway")
+        assert st.reason == "no_path" and st.result["door"] == "hall_door"
+        assert robot.snapshot().world == "flat"
+
+
+@pytest.mark.parametrize("text, says", [
+    ("name = 'x'", "no rooms"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 1]", "not 4 numbers"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 0, 1]", "is empty"),
+    ("[[room]]\nname = 'A Room'\nrect = [0, 0, 1, 1]", "lower_snake_case"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[[room]]\nname = 'a'\nrect = [4, 0, 8, 4]",
+     "used twice"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[robot]\nstart = [9, 9, 0]",
+     "outside every room"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[robot]\nstart = 'b'", "not a name"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[[door]]\nname = 'd'\nat = [2, 2]",
+     "not on any room's edge"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[robot]\nstart = [1, 1, 0]\n"
+     "[[object]]\nname = 'o'\nshape = 'cone'\nsize = [1, 1, 1]\nat = [1, 1]", "shape 'cone'"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[robot]\nstart = [1, 1, 0]\n"
+     "[[object]]\nname = 'o'\nsize = [1, 1, 1]\nat = [1, 1]\non = 'table'", "not a piece"),
+    ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[robot]\nstart = [1, 1, 0]\n"
+     "[[sound]]\nkind = 'siren'\ntime = 1", "kind 'siren'"),
+    ("[[room]\nname = 'a'", "not valid TOML"),
+])
+def test_bad_world_files_say_what_to_fix(tmp_path, text, says):
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(WorldError) as err:
+        load_world(path)
+    message = str(err.value)
+    assert says in message and str(path) in message and "\n" not in message
+    assert " — " in message  # says what to do
+
+
+def test_missing_world_file(tmp_path):
+    with pytest.raises(WorldError, match="no such world file"):
+        PyBulletRobot(world_path=tmp_path / "nope.toml")
