@@ -8,7 +8,10 @@ hand) and runs the rules. No state survives a call: what the run has learnt so f
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import replace
+
+from experta import Rule
 
 from btcbr.casebase.query import Query
 from btcbr.cognition import ops
@@ -37,15 +40,35 @@ from btcbr.rtdl.model import Case
 MAX_FIRINGS = 500
 
 
+PHASES = ("plan", "result", "answer")
+
+
 class _Models(TaskModel, InteractionModel, NeedsModel, UserModel):
     """All four models' rules in one Rete network, so they react to each other's facts."""
 
 
+def _phase_of(rule: Rule) -> str:
+    first = rule[0]
+    if not isinstance(first, Phase) or first.get("name") not in PHASES:
+        raise TypeError(f"rule {rule._wrapped.__name__} must start with Phase(name=<literal>)")
+    return str(first["name"])
+
+
+def _phase_class(phase: str) -> type[_Models]:
+    """`_Models` with only the rules of one phase: every fact then meets only the patterns that
+    can matter now, which makes a run several times cheaper than one network of all rules."""
+    others = {name: None for name, member in inspect.getmembers(_Models)
+              if isinstance(member, Rule) and _phase_of(member) != phase}
+    return type(f"_{phase.capitalize()}Models", (_Models,), others)
+
+
 class CognitiveEngine:
-    """Plan-time and run-time adaptation (see the module docstring)."""
+    """Plan-time and run-time adaptation (see the module docstring). Builds its Rete networks
+    (one per phase: plan, result, answer) once; every call resets one and runs it."""
 
     def __init__(self) -> None:
-        self._engine = _Models()
+        self._engines = {phase: _phase_class(phase)() for phase in PHASES}
+        self._engine = self._engines["plan"]  # helpers (shape look-ups) before a run
 
     def plan(self, case: Case, query: Query | None, facts: Facts) -> tuple[Case, list[Adaptation]]:
         """Adapt the retrieved case to the query, user, robot and world before it is compiled.
@@ -92,7 +115,7 @@ class CognitiveEngine:
 
     # -- internals ------------------------------------------------------------------------------
     def _run(self, case: Case, facts: Facts, phase: str, extra: list) -> list[Adaptation]:
-        engine = self._engine
+        engine = self._engines[phase]
         engine.reset()
         engine.begin(case, facts)
         engine.declare(Phase(name=phase), *self._case_facts(case, facts), *extra)
@@ -106,7 +129,9 @@ class CognitiveEngine:
     def _case_facts(self, case: Case, facts: Facts) -> list:
         shape = ""
         if case.object:
-            shape = self._engine.shape_of(case.object, case.container)
+            engine = self._engine
+            engine.begin(case, facts)
+            shape = engine.shape_of(case.object, case.container)
         out = [CaseFeatures(id=case.id, category=case.category, object=case.object,
                             object_state=case.object_state, container=case.container,
                             location=case.context.location, user=case.context.user,

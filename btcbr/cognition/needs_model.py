@@ -121,8 +121,8 @@ class NeedsModel(RuleBase):
             "Sorry, I am not able to do this task, so I will stop here."), reason)
         self.adapt(M, "Incapable", ops.Stop(reason), reason)
 
-    @Rule(Phase(name="plan"), Robot(grippers=MATCH.g), StepFact(name=MATCH.name),
-          TEST(lambda g, name: name in GRASP_ACTIONS and g < 2), salience=-5)
+    @Rule(Phase(name="plan"), Robot(grippers=MATCH.g & P(lambda g: g < 2)),
+          StepFact(name=MATCH.name & P(lambda n: n in GRASP_ACTIONS)), salience=-5)
     def cannot_grasp_at_all(self, g, name):
         reason = f"the plan grasps ({name}) but the robot has {g} gripper(s)"
         self.adapt(M, "TooFewGrippers", ops.Stop(reason), reason)

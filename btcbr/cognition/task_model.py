@@ -24,6 +24,10 @@ from btcbr.cognition.rulebase import (
 M = "task"
 
 
+def _is_grasp(name: str) -> bool:
+    return name in GRASP_ACTIONS
+
+
 class TaskModel(RuleBase):
     # -- plan time: fit the case to the query -------------------------------------------------
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(object=MATCH.old),
@@ -90,17 +94,16 @@ class TaskModel(RuleBase):
         self.adapt(M, "UnknownObject", ops.Stop(reason), reason)
 
     @Rule(Phase(name="plan"), CaseFeatures(shape=MATCH.shape, object=MATCH.obj),
-          StepFact(name=MATCH.name, id=MATCH.step, value=MATCH.value),
-          TEST(lambda name, shape: name in GRASP_ACTIONS and bool(shape)
-               and grasp_action(shape) != name), salience=10)
+          StepFact(name=MATCH.name & P(_is_grasp), id=MATCH.step, value=MATCH.value),
+          TEST(lambda name, shape: bool(shape) and grasp_action(shape) != name), salience=10)
     def grasp_action_for_shape(self, shape, obj, name, step, value):
         new = grasp_action(shape)
         self.adapt(M, "GraspActionForShape", ops.SubstituteAction(step, new, value),
                    f"the {obj.replace('_', ' ')} is {shape}-shaped: {new} instead of {name}")
 
     @Rule(Phase(name="plan"), CaseFeatures(shape=MATCH.shape, object=MATCH.obj),
-          StepFact(name="PreshapeGripper", id=MATCH.step, value=MATCH.value),
-          TEST(lambda shape, value: bool(value) and bool(shape) and value != shape
+          StepFact(name="PreshapeGripper", id=MATCH.step, value=MATCH.value & P(bool)),
+          TEST(lambda shape, value: value != shape
                and shape in ("cylinder", "box", "sphere", "pinch")), salience=10)
     def preshape_for_shape(self, shape, obj, step, value):
         self.adapt(M, "PreshapeForShape", ops.SetParameter(step, shape),
@@ -120,9 +123,9 @@ class TaskModel(RuleBase):
     @Rule(Phase(name="result"),
           Result(action="CalculateGraspType", status="SUCCESS", grasp=MATCH.grasp,
                  subtask=MATCH.sub),
-          StepFact(name=MATCH.name, subtask=MATCH.sub, id=MATCH.step, value=MATCH.value),
-          TEST(lambda name, grasp: name in GRASP_ACTIONS and bool(grasp)
-               and grasp_action(grasp) != name))
+          StepFact(name=MATCH.name & P(_is_grasp), subtask=MATCH.sub, id=MATCH.step,
+                   value=MATCH.value),
+          TEST(lambda name, grasp: bool(grasp) and grasp_action(grasp) != name))
     def grasp_action_for_type(self, grasp, name, step, value):
         new = grasp_action(grasp)
         self.adapt(M, "GraspActionForType", ops.SubstituteAction(step, new, value),
@@ -142,8 +145,8 @@ class TaskModel(RuleBase):
 
     @Rule(Phase(name="answer"), Changed(name="container", new=MATCH.new),
           CaseFeatures(object=MATCH.obj, shape=MATCH.shape),
-          StepFact(name=MATCH.name, id=MATCH.step, value=MATCH.value),
-          TEST(lambda name: name in GRASP_ACTIONS), salience=10)
+          StepFact(name=MATCH.name & P(_is_grasp), id=MATCH.step, value=MATCH.value),
+          salience=10)
     def grasp_for_new_container(self, new, obj, shape, name, step, value):
         wanted = grasp_action(shape) if shape else name
         if wanted == name:
