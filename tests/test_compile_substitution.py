@@ -273,3 +273,12 @@ def test_a_change_inside_a_case_level_span_holds_and_joins_the_span(reg):
     # q sits between 2 and 3, inside the span 2..3, so the retry runs it again too
     assert reg.order == ["1.1", "1.2", "2.1", "2.2", "q.1", "3.1", "3.2",
                          "2.1", "2.2", "q.1", "3.1", "3.2", "4.1"]
+
+
+def test_removing_an_edges_step_removes_its_retry(reg):
+    case = four().with_changes(recoveries=(Recovery("3", retry_from="2", max_attempts=1),))
+    task = compile_case(case, reg)
+    task.remove_subtask("3")
+    assert task.case.recoveries == ()
+    assert not [n for n in task.tree.root.iterate() if type(n).__name__ == "RecoveryRetry"]
+    assert finish(task) is Status.SUCCESS and reg.order == ["1.1", "1.2", "2.1", "2.2", "4.1"]

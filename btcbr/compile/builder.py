@@ -217,9 +217,3 @@ class Builder:
 def retry_name(r: Recovery) -> str:
     return f"Retry {r.retry_from}..{r.step} (max {r.max_attempts})"
 
-
-def build(case: Case, registry: Registry, notify: Notify, gate: Gate,
-          source: Any = None) -> Built:
-    """Validate, then build. `case` must already be expanded."""
-    validate(case, registry, Where(source, case.id))
-    return Builder(registry, notify, gate).case(case)

@@ -237,7 +237,7 @@ class TaskTree:
         subtasks = tuple(new if st.id == subtask_id else st for st in self._case.subtasks)
         edges = tuple(_rename_edge(r, subtask_id, new.id) for r in self._case.recoveries)
         self._case = self._case.with_changes(subtasks=subtasks, recoveries=edges)
-        self._request(lambda: self._swap(old, node))
+        self._request(lambda: (self._swap(old, node), self._rename_edges(subtask_id, new.id)))
 
     def insert_subtask(self, new: SubTask, before: str | None = None,
                        after: str | None = None) -> None:
@@ -264,7 +264,9 @@ class TaskTree:
         self._case = self._case.with_changes(
             subtasks=tuple(st for st in self._case.subtasks if st.id != subtask_id),
             recoveries=_edges_without(self._case.recoveries, ids, subtask_id))
-        self._request(lambda: self._remove_node(old))
+        following = ids[ids.index(subtask_id) + 1] if ids[-1] != subtask_id else subtask_id
+        self._request(lambda: (self._remove_node(old),
+                               self._rename_edges(subtask_id, following, step=False)))
 
     def substitute_action(self, step_id: str, new_action: AtomicAction) -> None:
         """Replace an atomic action that has not finished; a running one is preempted."""
@@ -290,7 +292,7 @@ class TaskTree:
             self._case = _map_subtasks(self._case, lambda s: replace(
                 s, recoveries=tuple(_rename_edge(r, step_id, new_action.id)
                                     for r in s.recoveries)))
-        self._request(lambda: self._swap(old, leaf))
+        self._request(lambda: (self._swap(old, leaf), self._rename_edges(step_id, new_action.id)))
 
     @property
     def pending(self) -> int:
@@ -397,6 +399,14 @@ class TaskTree:
                 retry.trigger = new
         self._wire(new)
 
+    def _rename_edges(self, old: str, new: str, step: bool = True) -> None:
+        """Keep the edges the recovery nodes report in step with the case view."""
+        for node in self.root.iterate():
+            if isinstance(node, RecoveryRetry | Fallback):
+                r = node.recovery
+                node.recovery = replace(r, step=new if step and r.step == old else r.step,
+                                        retry_from=new if r.retry_from == old else r.retry_from)
+
     def _slot(self, node: behaviour.Behaviour) -> behaviour.Behaviour:
         """The outermost wrapper that belongs to `node` alone (its Fallback, a one-step Retry)."""
         while isinstance(node.parent, Fallback | decorators.Decorator):
@@ -432,6 +442,22 @@ class TaskTree:
             slot.stop(Status.INVALID)
         container.remove_child(slot)
         self._unindex(slot)  # a Fallback's alternative goes with its step
+        in_tree = {id(n) for n in self.root.iterate()}
+        for retry in [n for n in self.root.iterate() if isinstance(n, RecoveryRetry)]:
+            if id(retry.trigger) not in in_tree:  # its STEP is gone, so is the edge
+                self._unwrap(retry)
+
+    def _unwrap(self, retry: RecoveryRetry) -> None:
+        """Put a retry's child where the retry is (nothing is stopped: work goes on)."""
+        parent, child = retry.parent, retry.decorated
+        if isinstance(parent, decorators.Decorator):
+            parent.children[0] = parent.decorated = child
+        else:
+            index = next(i for i, c in enumerate(parent.children) if c is retry)
+            parent.children[index] = child
+            if parent.current_child is retry:
+                parent.current_child = child
+        child.parent, retry.parent = parent, None
 
 
 def _ignore(result: Any) -> None:
