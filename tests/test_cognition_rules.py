@@ -185,6 +185,14 @@ def test_near_field_failure_is_left_to_the_recovery_edge():
     assert ENGINE.on_result(case, r, facts()) == []
 
 
+def test_far_failure_covered_by_a_case_level_retry_asks_nothing():
+    case = fig2_case().with_changes(recoveries=(ops.Recovery("3", retry_from="2"),))
+    r = result(case, "2.2", "FAILURE", "not_visible")
+    assert ENGINE.on_result(case, r, facts()) == []
+    case = fig2_case().with_changes(recoveries=(ops.Recovery("4", retry_from="3"),))
+    assert rules(ENGINE.on_result(case, r, facts())) == ["AskWhereNotSeen"]
+
+
 def test_answer_to_an_unknown_question_is_ignored():
     assert ENGINE.on_answer(fig2_case(), Question(9, "?"), "yes", facts()) == []
 

@@ -55,7 +55,9 @@ class InteractionModel(RuleBase):
           AS.r << Result(action="FindLocationFromVision", value="far"),
           TEST(lambda r: r["status"] == "FAILURE" or not r["found"]),
           CaseFeatures(object=MATCH.obj, location=MATCH.loc))
-    def ask_where_not_seen(self, obj, loc):
+    def ask_where_not_seen(self, r, obj, loc):
+        if self.retried(r["step"]):
+            return  # the case's own recovery edge tries again first
         thing = obj.replace("_", " ")
         if self.facts_in.attempts("where"):
             reason = f"the {thing} is not where I looked, even after asking"

@@ -106,6 +106,25 @@ class RuleBase(KnowledgeEngine):
         assert self.case is not None
         return next((a.name for _, a in self.case.steps() if a.id == step_id), "")
 
+    def retried(self, step_id: str) -> bool:
+        """Whether a recovery edge of the case covers this step, so the tree itself tries again
+        (a step-level edge on it, or a case-level retry span over its sub-task)."""
+        assert self.case is not None
+        order = [st.id for st in self.case.subtasks]
+        for st in self.case.subtasks:
+            if any(a.id == step_id for a in st.actions):
+                if any(r.step == step_id for r in st.recoveries):
+                    return True
+                here = order.index(st.id)
+                for r in self.case.recoveries:
+                    if r.step not in order:
+                        continue
+                    start = order.index(r.retry_from) if r.retry_from in order else \
+                        order.index(r.step)
+                    if start <= here <= order.index(r.step):
+                        return True
+        return False
+
     def computed_grasp(self) -> str:
         """The grasp type CalculateGraspType found in this run, else the one the case implies."""
         for step_id, result in reversed(list(self.facts_in.results.items())):
