@@ -70,6 +70,19 @@ def test_query_naming_a_container_sets_it():
     assert "SlowForOpenLiquid" in rules(records)
 
 
+def test_query_naming_another_container_for_the_same_object():
+    case, records = plan(bring("coke", container="can"))
+    assert rules(records) == ["ContainerFromQuery"]  # and a can needs no slow carry
+    assert case.container == "can"
+    f = facts()
+    assert ENGINE.on_result(case, result(case, "2.2", **SEEN_CAN), f) == []  # nothing to ask
+    q = Query("throw the can into the wastebasket", category="throw", object="can",
+              container="wastebasket")
+    throw = fig2_case().with_changes(category="throw", object="can", container="",
+                                     object_state="empty")
+    assert "ContainerFromQuery" not in rules(plan(q, case=throw)[1])
+
+
 def test_unknown_object_stops_before_anything_runs():
     case, records = plan(bring("pizza"))
     assert rules(records) == ["UnknownObject", "UnknownObject"]

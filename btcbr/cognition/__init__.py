@@ -1,4 +1,16 @@
-"""The four cognitive models (Task, Interaction, Needs, User) as experta rule sets."""
+"""The four cognitive models (Task, Interaction, Needs, User) as experta rule sets.
+
+    engine = CognitiveEngine()                                  # build once
+    case, records = engine.plan(case, query, facts)             # before compile
+    records = engine.on_result(case, action_result, facts)      # a leaf finished
+    records = engine.on_answer(case, question, text, facts)     # the user answered
+    facts = facts.after_result(action_result) / facts.after_ask(ask_op, question)
+
+Each record is an `Adaptation(model, rule, change, reason)`; `change` is an operator of `ops`
+(case changes go through `ops.apply`; SetLimit/Ask/Say/Stop/Note are for the manager; a
+`SetLimit` value of None lifts the limit). `load_profiles()` reads `cases/users.toml`;
+`understand(text, question)` is the lenient answer reader the interaction model uses.
+"""
 
 import collections
 import collections.abc

@@ -22,6 +22,7 @@ from btcbr.cognition.rulebase import (
 )
 
 M = "task"
+SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
 
 
 def _is_grasp(name: str) -> bool:
@@ -58,6 +59,18 @@ class TaskModel(RuleBase):
             changes["container"] = container
         self.declare(Changed(name="object", old=old, new=new))
         self.modify(case, shape=self.shape_of(new, container), **changes)
+
+    @Rule(Phase(name="plan"),
+          AS.case << CaseFeatures(category=P(lambda c: c in SERVED_IN), container=MATCH.old,
+                                  object=MATCH.obj),
+          Wanted(container=MATCH.new), TEST(lambda old, new: bool(new) and old != new),
+          salience=28)
+    def container_from_query(self, case, old, new, obj):
+        self.adapt(M, "ContainerFromQuery", ops.SetFeature("container", new),
+                   f"the user asked for {served(obj, new)}, the case serves "
+                   f"{served(obj, old) if old else 'it as it is'}")
+        self.declare(Changed(name="container", old=old, new=new))
+        self.modify(case, container=new, shape=self.shape_of(obj, new) or case["shape"])
 
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(location=MATCH.old),
           Wanted(location=MATCH.new), TEST(lambda old, new: bool(new) and old != new),
