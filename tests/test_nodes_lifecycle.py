@@ -272,6 +272,7 @@ def test_leaf_stays_running_across_ticks(action):
     py_trees.blackboard.Blackboard.unset(keys.COMMAND)
     assert rig.tick(leaf) is Status.RUNNING
     assert rig.results == []
+    assert leaf.feedback_message  # the dashboard shows what it waits for
     if robot.calls:
         assert len(robot.calls) == 1  # started once, polled since, not restarted
     status = rig.run(leaf, max_ticks=5)

@@ -117,6 +117,7 @@ class _Ask(_Talking):
         if answer is None:
             if getattr(self.dialogue, "exhausted", False):
                 return self.fail("no_answer", f"nobody answered '{self.question.text}'")
+            self.feedback_message = f"waiting for an answer to '{self.question.text}'"
             return Status.RUNNING
         self.answered(answer)
         return Status.SUCCESS

@@ -151,6 +151,7 @@ class SkillNode(Leaf):
         assert self.robot is not None and self.handle is not None
         status = self.robot.poll(self.handle)
         if status.state is State.RUNNING:
+            self.feedback_message = f"{self.skill_name} running"
             return Status.RUNNING
         self.handle = None
         self.result = {**self.params_used, **status.result}
