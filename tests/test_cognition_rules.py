@@ -294,6 +294,18 @@ def test_forbidden_zone_from_the_profile_or_the_case():
     assert "ForbiddenZone" not in rules(records)
 
 
+def test_told_to_look_in_a_forbidden_zone_stops():
+    profile = {**facts().profile, "forbidden": ("bedroom",)}
+    case = fig2_case()
+    ask = ENGINE.on_result(case, result(case, "2.2", "FAILURE", "not_visible"),
+                           facts(profile=profile))[0].change
+    q = Question(1, ask.text, ask.kind, ask.choices)
+    f = facts(profile=profile).after_ask(ask, q)
+    records = ENGINE.on_answer(case, q, "the bedroom", f)
+    assert rules(records) == ["ForbiddenZone", "ForbiddenZone"]
+    assert rules(ENGINE.on_answer(case, q, "the hallway", f)) == ["LookWhereTold"] * 2
+
+
 # -- user model ---------------------------------------------------------------------------
 
 

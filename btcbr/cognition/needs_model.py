@@ -20,6 +20,7 @@ from btcbr.cognition.facts import (
     Robot,
     StepFact,
     SubTaskFact,
+    Understood,
 )
 from btcbr.cognition.rulebase import (
     CHILD_AGE,
@@ -160,8 +161,20 @@ class NeedsModel(RuleBase):
         if room in [z.strip() for z in v.split(",")]:
             self.declare(Forbidden(room=room, why="the case's context forbids it"))
 
-    @Rule(Phase(name="plan"), Forbidden(room=MATCH.room, why=MATCH.why), salience=-6)
+    @Rule(Phase(name="answer"), Understood(topic="where", kind="choice", value=MATCH.room),
+          Profile(forbidden=MATCH.zones), TEST(lambda room, zones: room in zones), salience=40)
+    def told_to_enter_forbidden_zone(self, room, zones):
+        self.declare(Forbidden(room=room, why="the user's profile forbids it"))
+
+    @Rule(Phase(name="answer"), Forbidden(room=MATCH.room, why=MATCH.why), salience=45)
+    def stop_before_told_forbidden_zone(self, room, why):
+        self._stop_forbidden(room, why)
+
+    @Rule(Phase(name="plan"), Forbidden(room=MATCH.room, why=MATCH.why), salience=45)
     def stop_before_forbidden_zone(self, room, why):
+        self._stop_forbidden(room, why)
+
+    def _stop_forbidden(self, room: str, why: str) -> None:
         reason = f"the plan enters the {room.replace('_', ' ')}, a forbidden zone: {why}"
         self.adapt(M, "ForbiddenZone", ops.Say(
             f"I am not allowed to go into the {room.replace('_', ' ')}, so I will not do this."),

@@ -1,0 +1,45 @@
+"""Facts: what the manager tells the engine, and how it grows during a run."""
+
+from __future__ import annotations
+
+from test_cognition_support import KNOWLEDGE, SEEN_CAN, facts, fig2_case, result
+
+from btcbr.cognition import Facts, ops
+from btcbr.dialogue import Question
+
+
+def test_after_result_records_successes_and_what_was_seen():
+    case = fig2_case()
+    f = facts()
+    failed = f.after_result(result(case, "2.2", "FAILURE", "not_visible"))
+    assert failed == f  # a failure teaches nothing
+    seen = f.after_result(result(case, "2.2", **SEEN_CAN))
+    assert seen.done == ("2.2",)
+    assert seen.perceived["coke_can"]["container"] == "can"
+    assert seen.results["2.2"]["type"] == "coke"
+    grasp = seen.after_result(result(case, "4.1", grasp="cylinder"))
+    assert grasp.done == ("2.2", "4.1") and grasp.results["4.1"] == {"grasp": "cylinder"}
+    assert set(grasp.perceived) == {"coke_can"}
+
+
+def test_after_ask_counts_attempts_per_topic_and_keeps_the_first_wording():
+    first = ops.Ask("Is a can OK?", "yesno", topic="container")
+    again = ops.Ask("Sorry? Is a can OK?", "yesno", topic="container")
+    where = ops.Ask("Where is it?", "choice", topic="where")
+    f = Facts().after_ask(first, Question(1, first.text))
+    f = f.after_ask(where).after_ask(again, Question(3, again.text))
+    assert f.attempts("container") == 2 and f.attempts("where") == 1
+    assert f.attempts("other") == 0
+    asked = f.asked(Question(3, again.text))
+    assert asked.ask == again and asked.original == "Is a can OK?"
+    assert f.asked(Question(99, "Where is it?")).ask == where  # by text when the id is unknown
+    assert Facts().asked(Question(1, "?")) is None
+
+
+def test_world_look_ups():
+    f = Facts(knowledge=KNOWLEDGE)
+    assert f.thing("coke") == ("coke_can", KNOWLEDGE["coke_can"])  # by type
+    assert f.thing("book")[0] == "book"  # by name
+    assert f.thing("pizza") is None and f.thing("") is None
+    assert f.room_of("coke") == "kitchen" and f.room_of("kitchen") == "kitchen"
+    assert f.room_of("user") == "living_room" and f.room_of("nowhere") == ""
