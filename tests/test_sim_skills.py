@@ -93,6 +93,15 @@ def test_fetch_episode_by_camera_and_handover(robot):
     assert near["pose"] != (2.3, 6.8, 0.81)  # a camera estimate, not the world file
 
 
+def test_far_look_goes_to_the_doorway_of_the_room_it_should_be_in(robot):
+    fails(robot, "look", "not_visible", target="book", field="near")
+    ok(robot, "locate_kb", target="book")
+    out = ok(robot, "look", target="book", field="far")
+    assert out["viewpoint"] == "living_room" and out["found"] == "book"
+    assert robot.world.room_at(*robot.pose[:2]) == "living_room"
+    assert math.dist(out["pose"][:2], true_pos(robot, "book")[:2]) < 0.05
+
+
 def test_camera_estimates_are_close_but_not_the_truth(robot):
     far = ok(robot, "look", target="coke_can", field="far")
     true = true_pos(robot, "coke_can")
@@ -131,7 +140,7 @@ def test_plan_path_needs_a_known_location_and_a_real_name(robot):
 
 
 def test_look_fails_for_what_is_not_in_view(robot):
-    fails(robot, "look", "not_visible", target="book", field="far")  # in the living room
+    fails(robot, "look", "not_visible", target="bed", field="far")  # behind a closed door
     fails(robot, "look", "not_visible", target="glass", field="far")  # no such thing
     fails(robot, "look", "not_visible", target="coke", field="near")  # 3.4 m away
 

@@ -245,6 +245,21 @@ class Skills:
                 return g.smooth(raw), ""
         return None, ""
 
+    def open_heading(self, at: tuple[float, float], prefer: float) -> float:
+        """The heading with the most free floor ahead (up to 2.5 m), nearest `prefer` on ties."""
+        g = self.grid()
+        best = (-1.0, 0.0, prefer)
+        for k in range(16):
+            yaw = prefer + k * math.pi / 8
+            free = 0.0
+            while free < 2.5 and g.free(at[0] + math.cos(yaw) * (free + 0.1),
+                                        at[1] + math.sin(yaw) * (free + 0.1)):
+                free += 0.1
+            score = (round(free, 1), -abs(_wrap(yaw - prefer)), yaw)
+            if score > best:
+                best = score
+        return _wrap(best[2])
+
     def doors_crossed(self, path: list[tuple[float, float]]) -> list[str]:
         """Closed doors whose panels a path crosses (the panel grown by the robot's radius)."""
         out = []
@@ -481,9 +496,13 @@ class Skills:
                                    {"door": door})
             return SkillStatus.failure("no_path", f"no collision-free path to {name}")
         end = path[-1]
-        yaw = math.atan2(xy[1] - end[1], xy[0] - end[0]) if math.dist(end, xy) > 0.1 else (
-            math.atan2(end[1] - path[-2][1], end[0] - path[-2][0]) if len(path) > 1
-            else self.pose[2])
+        travel = math.atan2(end[1] - path[-2][1], end[0] - path[-2][0]) if len(path) > 1 \
+            else self.pose[2]
+        if kind == "room":
+            yaw = self.open_heading(end, travel)  # arrive looking into the room, not at a wall
+        else:
+            yaw = math.atan2(xy[1] - end[1], xy[0] - end[0]) if math.dist(end, xy) > 0.1 \
+                else travel
         path = [(round(a, 4), round(b, 4)) for a, b in path]
         self.path = path  # type: ignore[attr-defined]
         self.plan_goal = (path[-1][0], path[-1][1], yaw)  # type: ignore[attr-defined]
@@ -1378,30 +1397,27 @@ class Skills:
             return [(names[target], target)]
         return [("object", o.name) for o in self.world.objects if o.type == target]
 
-    def skill_look(self, target: str = "", field: str = "far") -> Gen:
-        field = field or "far"
-        if field not in camera.FIELDS:
-            raise BadParam(f"field '{field}' is not far|near")
-        cands = self._candidates(target) if isinstance(target, str) else []
-        fault = "vision_far" if field == "far" else "vision_near"
-        injected = self.faults.fires(fault)
-        fld = camera.FIELDS[field]
+    def _hints(self, cands: list[tuple[str, str]]) -> list[tuple[float, float]]:
+        """Where to point the camera first: the belief, else where the knowledge base says."""
+        out = []
+        for kind, name in cands:
+            if kind == "room":
+                continue
+            if kind == "object" and name in self.belief:
+                out.append(tuple(self.belief[name]["pose"][:2]))
+            else:
+                out.append(tuple(self.kb_pose(kind, name)[:2]))
+        return out  # type: ignore[return-value]
+
+    def _scan(self, cands: list[tuple[str, str]], fld: camera.Field, steps: tuple[int, ...],
+              injected: bool, seen: set[str]) -> Generator[None, None, dict[str, Any] | None]:
+        """Turn through headings (the hints first), one image each; the first detection."""
         base_yaw = self.pose[2]
         headings = [base_yaw]
-        for kind, name in cands:
-            xy = None
-            if kind == "object" and name in self.belief:
-                xy = self.belief[name]["pose"][:2]
-            elif kind == "object":
-                xy = self.kb_pose(kind, name)[:2]
-            elif kind != "room":
-                xy = self.kb_pose(kind, name)[:2]
-            if xy is not None and math.dist(xy, self.pose[:2]) > 0.05:
+        for xy in self._hints(cands):
+            if math.dist(xy, self.pose[:2]) > 0.05:
                 headings.append(math.atan2(xy[1] - self.pose[1], xy[0] - self.pose[0]))
-        steps = (45, -45, 90, -90, 135, -135, 180) if field == "far" else (30, -30, 60, -60)
-        headings += [base_yaw + math.radians(s) for s in steps]
-        seen: list[str] = []
-        yield
+        headings += [base_yaw + math.radians(d) for d in steps]
         tried: list[float] = []
         for yaw in headings:
             if any(abs(_wrap(yaw - t)) < math.radians(10) for t in tried):
@@ -1410,7 +1426,7 @@ class Skills:
             yield from self.turn_to(yaw)
             frame = self.capture(fld)
             yield
-            seen = sorted(set(seen) | set(self.visible_names(frame)))
+            seen |= set(self.visible_names(frame))
             if injected:
                 continue
             for kind, name in cands:
@@ -1420,28 +1436,90 @@ class Skills:
                 if det is None or det.distance > fld.far:
                     continue
                 pose = self.belief_from(det, name, kind)
-                info: dict[str, Any] = {"found": name, "kind": kind, "field": field,
+                info: dict[str, Any] = {"found": name, "kind": kind, "field": fld.name,
                                         "pose": tuple(round(v, 4) for v in pose),
-                                        "pixels": det.pixels, "distance": round(det.distance, 3),
-                                        "visible": seen}
+                                        "pixels": det.pixels, "distance": round(det.distance, 3)}
                 if kind == "object":
                     o = self.obj(name)
                     yaw_obj = self.box_yaw(frame, name) if o.shape == "box" else 0.0
-                    self.remember(name, pose, f"vision_{field}", yaw_obj)
+                    self.remember(name, pose, f"vision_{fld.name}", yaw_obj)
                     info.update(type=o.type, container=o.container, state=o.state,
                                 shape=o.shape)
                 else:
                     info.update(type=kind if kind != "furniture" else self.furniture(name).kind,
                                 container="", state="")
-                return SkillStatus.success(**info)
+                return info
+        return None
+
+    def viewpoint(self, room: str) -> Generator[None, None, str | None]:
+        """Drive to the nearest open doorway of `room`, just inside, facing in; None if none."""
+        r = self.room(room)
+        g = self.grid()
+        start = (self.pose[0], self.pose[1])
+        best: tuple[float, list[tuple[float, float]]] | None = None
+        gaps = [(d.at, d.axis, self.door_open[d.name] >= 0.5)  # type: ignore[attr-defined]
+                for d in self.world.doors] + [(o.at, o.axis, True) for o in self.world.openings]
+        xs, ys = g.centres()
+        for at, axis, is_open in gaps:
+            if not is_open:
+                continue
+            inward = (0.0, 0.45 if r.center[1] > at[1] else -0.45) if axis == "x" else (
+                0.45 if r.center[0] > at[0] else -0.45, 0.0)
+            vx, vy = at[0] + inward[0], at[1] + inward[1]
+            if self.world.room_at(vx, vy) != room:
+                continue
+            goals = ~g.blocked & (np.hypot(xs - vx, ys - vy) <= 0.2)
+            if not goals.any():
+                continue
+            raw = g.astar(start, goals, (vx, vy), 0.2)
+            if raw is not None and (best is None or path_length(raw) < best[0]):
+                best = (path_length(raw), g.smooth(raw))
+        if best is None:
+            return None
+        self.path = best[1]  # type: ignore[attr-defined]
+        failed = yield from self.follow(best[1], DEFAULT_SPEED)
+        if failed is not None:
+            return None
+        yield from self.turn_to(math.atan2(r.center[1] - self.pose[1], r.center[0] - self.pose[0]))
+        return room
+
+    def skill_look(self, target: str = "", field: str = "far") -> Gen:
+        field = field or "far"
+        if field not in camera.FIELDS:
+            raise BadParam(f"field '{field}' is not far|near")
+        cands = self._candidates(target) if isinstance(target, str) else []
+        fault = "vision_far" if field == "far" else "vision_near"
+        injected = self.faults.fires(fault)
+        fld = camera.FIELDS[field]
+        steps = (45, -45, 90, -90, 135, -135, 180) if field == "far" else (30, -30, 60, -60)
+        seen: set[str] = set()
+        yield
+        info = yield from self._scan(cands, fld, steps, injected, seen)
+        if info is None and field == "far" and cands and not injected:
+            # not from here: look into the room where it should be, from its doorway
+            here = self.world.room_at(self.pose[0], self.pose[1])
+            rooms = []
+            for xy in self._hints(cands):
+                room = self.world.room_at(*xy)
+                if room and room != here and room not in rooms:
+                    rooms.append(room)
+            for room in rooms:
+                if (yield from self.viewpoint(room)) is not None:
+                    info = yield from self._scan(cands, fld, (30, -30, 60, -60), False, seen)
+                    if info is not None:
+                        info["viewpoint"] = room
+                        break
+        if info is not None:
+            info["visible"] = sorted(seen)
+            return SkillStatus.success(**info)
         if injected:
             return SkillStatus.failure("not_visible", self.faults.detail(fault))
         if self.held is not None and any(n == self.held for _, n in cands):
             o = self.obj(self.held)
             return SkillStatus.success(found=o.name, kind="object", field=field,
                                        pose=self.true_xyz(o.name), type=o.type,
-                                       container=o.container, state=o.state, visible=seen,
-                                       in_hand=True)
+                                       container=o.container, state=o.state,
+                                       visible=sorted(seen), in_hand=True)
         what = target if cands else f"'{target}' (nothing of that name or type here)"
         return SkillStatus.failure("not_visible", f"{what} is not in the {field} field of view")
 
