@@ -1,4 +1,5 @@
-"""Smoke tests of the real leaves on the real `btcbr.sim.PyBulletRobot`, one per category.
+"""Smoke tests of the real leaves on the real `btcbr.sim.PyBulletRobot`, one per category
+(the session's `pybullet_robot` fixture from conftest).
 
 One fetch episode (the exemplar case, compiled by the real compiler) is run once per module and
 each category's test checks its own leaves in it; a few extra leaves run on a fresh reset.
@@ -17,7 +18,6 @@ from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.rig import Rig
 from btcbr.rtdl.io import load
-from btcbr.sim import PyBulletRobot
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
@@ -25,11 +25,11 @@ EXEMPLAR = Path(__file__).parent.parent / "cases" / "bring-glass-of-coke.xml"
 BB = py_trees.blackboard.Blackboard
 
 
-@pytest.fixture(scope="module")
-def robot():
-    sim = PyBulletRobot(seed=0)
-    yield sim
-    sim.close()
+@pytest.fixture
+def robot(pybullet_robot):
+    """The session's PyBullet house, back at its start with no faults."""
+    pybullet_robot.reset(seed=0, faults="")
+    return pybullet_robot
 
 
 def fetch(robot):
@@ -51,9 +51,9 @@ def fetch(robot):
 
 
 @pytest.fixture(scope="module")
-def episode(robot):
-    robot.reset(seed=0)
-    return fetch(robot)
+def episode(pybullet_robot):
+    pybullet_robot.reset(seed=0, faults="")
+    return fetch(pybullet_robot)
 
 
 def succeeded(results, action):
@@ -85,7 +85,6 @@ def test_grasping_on_pybullet(episode):
 
 
 def test_interaction_on_pybullet(robot):
-    robot.reset(seed=0)
     rig = Rig(robot, Channel())
     assert rig.run(rig.leaf("GreetPerson", "user")) is Status.SUCCESS
     assert rig.dialogue.log[-1].text == "Hello, user!"
@@ -94,7 +93,6 @@ def test_interaction_on_pybullet(robot):
 
 
 def test_closed_door_stops_navigation_on_pybullet(robot):
-    robot.reset(seed=0)
     rig = Rig(robot, Channel())
     root = py_trees.composites.Sequence("go", memory=True, children=[
         rig.leaf("InvokePathPlanner", "bed", step_id="1.1"),
@@ -104,18 +102,16 @@ def test_closed_door_stops_navigation_on_pybullet(robot):
     assert rig.last().reason in ("door_closed", "no_path")
 
 
-def test_injected_near_miss_is_recovered_and_runs_are_repeatable():
+def test_injected_near_miss_is_recovered_and_runs_are_repeatable(pybullet_robot):
     outcomes = []
     for _ in range(2):
-        sim = PyBulletRobot(seed=3, faults="vision_near=1x")
-        try:
-            status, results, board = fetch(sim)
-        finally:
-            sim.close()
+        pybullet_robot.reset(seed=3, faults="vision_near=1x")
+        status, results, board = fetch(pybullet_robot)
         assert status is Status.SUCCESS
         near = [r for r in results if r.step_id == "3.3"]
         assert [r.status for r in near] == ["FAILURE", "SUCCESS"]
         assert near[0].reason == "not_visible"
         outcomes.append([(r.step_id, r.status, r.reason, repr(r.result.get("pose")))
                          for r in results])
+    pybullet_robot.reset(seed=0, faults="")
     assert outcomes[0] == outcomes[1]
