@@ -67,10 +67,10 @@ def test_fig7_young_adult_records_step_by_step():
     ]
     assert "ambiguity resolved" in log["answer"][0].reason
     assert log["3.3"] == []  # near field sees the can the case now expects: nothing to ask
-    assert brief(log["4.1"]) == [("task", "SetGraspType", "step 4.4 VALUE = cylinder")]
+    assert brief(log["4.1"]) == [("task", "SetGraspType", "PreshapeGripper 4.4 grasp = cylinder")]
     assert brief(log["4.2"]) == [
         ("needs", "GrippersSuffice", "note: two grippers available: two-finger cylinder grasp")]
-    assert brief(log["6.1"]) == [("user", "HandoverManner", "step 6.2 VALUE = normally")]
+    assert brief(log["6.1"]) == [("user", "HandoverManner", "HandOver 6.2 manner = normally")]
     assert log["6.1"][0].reason == "the user is 20 years old: polite manner not required"
     assert case.container == "can"
     steps = {a.id: a for _, a in case.steps()}
@@ -82,7 +82,7 @@ def test_fig7_elder_hands_over_politely():
     case, log = run_fig7("elder")
     assert ("user", "PreferredContainer", "note: glass kept") in brief(log["plan"])
     assert ask_of(log["2.2"]).text.startswith("I found a can of coke, not a glass of coke.")
-    assert brief(log["6.1"]) == [("user", "HandoverManner", "step 6.2 VALUE = politely")]
+    assert brief(log["6.1"]) == [("user", "HandoverManner", "HandOver 6.2 manner = politely")]
     assert log["6.1"][0].reason == "the user is 78 years old: polite manner"
     assert {a.id: a for _, a in case.steps()}["6.2"].value == "politely"
 

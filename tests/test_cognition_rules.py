@@ -322,7 +322,7 @@ def test_handover_manner_from_the_profile(profile, manner, reason):
     case = fig2_case()
     records = ENGINE.on_result(case, result(case, "6.1"), facts(profile=profile))
     assert [(str(r.change), r.reason) for r in records] == [
-        (f"step 6.2 VALUE = {manner}", reason)]
+        (f"HandOver 6.2 manner = {manner}", reason)]
 
 
 def test_handover_without_consulting_is_decided_at_plan_time():

@@ -29,9 +29,14 @@ class SetParameter:
 
     step_id: str
     value: str
+    action: str = ""  # the step's action, for reading ("HandOver 6.2 manner = normally")
 
     def __str__(self) -> str:
-        return f"step {self.step_id} VALUE = {self.value or '(empty)'}"
+        value = self.value or "(empty)"
+        spec = taxonomy.actions().get(self.action)
+        if spec is None:
+            return f"step {self.step_id} VALUE = {value}"
+        return f"{self.action} {self.step_id} {spec.param.value.replace('_', ' ')} = {value}"
 
 
 FEATURES = ("object", "object_state", "container", "location", "user", "time")
@@ -66,10 +71,12 @@ class SubstituteAction:
     step_id: str
     new_name: str
     value: str = ""
+    old_name: str = ""  # the action it replaces, for reading
 
     def __str__(self) -> str:
         value = f" {self.value}" if self.value else ""
-        return f"step {self.step_id} action → {self.new_name}{value}"
+        step = f"{self.old_name} {self.step_id}" if self.old_name else f"step {self.step_id}"
+        return f"{step} → {self.new_name}{value}"
 
 
 @dataclass(frozen=True)

@@ -111,7 +111,7 @@ class TaskModel(RuleBase):
           TEST(lambda name, shape: bool(shape) and grasp_action(shape) != name), salience=10)
     def grasp_action_for_shape(self, shape, obj, name, step, value):
         new = grasp_action(shape)
-        self.adapt(M, "GraspActionForShape", ops.SubstituteAction(step, new, value),
+        self.adapt(M, "GraspActionForShape", ops.SubstituteAction(step, new, value, name),
                    f"the {obj.replace('_', ' ')} is {shape}-shaped: {new} instead of {name}")
 
     @Rule(Phase(name="plan"), CaseFeatures(shape=MATCH.shape, object=MATCH.obj),
@@ -119,7 +119,7 @@ class TaskModel(RuleBase):
           TEST(lambda shape, value: value != shape
                and shape in ("cylinder", "box", "sphere", "pinch")), salience=10)
     def preshape_for_shape(self, shape, obj, step, value):
-        self.adapt(M, "PreshapeForShape", ops.SetParameter(step, shape),
+        self.adapt(M, "PreshapeForShape", ops.SetParameter(step, shape, "PreshapeGripper"),
                    f"the {obj.replace('_', ' ')} is {shape}-shaped: preshape for a {shape} grasp")
 
     # -- run time: parameters from perception --------------------------------------------------
@@ -129,7 +129,7 @@ class TaskModel(RuleBase):
           StepFact(name="PreshapeGripper", subtask=MATCH.sub, id=MATCH.step),
           CaseFeatures(object=MATCH.obj), TEST(lambda grasp: bool(grasp)))
     def set_grasp_type(self, grasp, step, obj):
-        self.adapt(M, "SetGraspType", ops.SetParameter(step, grasp),
+        self.adapt(M, "SetGraspType", ops.SetParameter(step, grasp, "PreshapeGripper"),
                    f"the {obj.replace('_', ' ')} needs a {grasp} grasp: "
                    f"the gripper is preshaped for it")
 
@@ -141,7 +141,7 @@ class TaskModel(RuleBase):
           TEST(lambda name, grasp: bool(grasp) and grasp_action(grasp) != name))
     def grasp_action_for_type(self, grasp, name, step, value):
         new = grasp_action(grasp)
-        self.adapt(M, "GraspActionForType", ops.SubstituteAction(step, new, value),
+        self.adapt(M, "GraspActionForType", ops.SubstituteAction(step, new, value, name),
                    f"a {grasp} grasp is done by {new}, not {name}")
 
     # -- run time: what the user decided -------------------------------------------------------
@@ -167,7 +167,7 @@ class TaskModel(RuleBase):
                        f"{served(obj, new)} is {shape or 'graspable'}-shaped: "
                        f"{name} still fits")
         else:
-            self.adapt(M, "GraspForContainer", ops.SubstituteAction(step, wanted, value),
+            self.adapt(M, "GraspForContainer", ops.SubstituteAction(step, wanted, value, name),
                        f"{served(obj, new)} is {shape}-shaped: {wanted} instead of {name}")
 
     @Rule(Phase(name="answer"), Understood(topic="container", kind="no"),

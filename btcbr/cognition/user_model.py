@@ -48,13 +48,14 @@ class UserModel(RuleBase):
         if not steps:
             return
         manner, reason = manner_for(dict(p))
-        self.adapt(M, "HandoverManner", ops.SetParameter(steps[0][1].id, manner), reason)
+        change = ops.SetParameter(steps[0][1].id, manner, "HandOver")
+        self.adapt(M, "HandoverManner", change, reason)
 
     @Rule(Phase(name="plan"), StepFact(name="HandOver", value="", id=MATCH.step),
           NOT(StepFact(name="ConsultUserProfile")), AS.p << Profile())
     def handover_manner_unconsulted(self, step, p):
         manner, reason = manner_for(dict(p))
-        self.adapt(M, "HandoverManner", ops.SetParameter(step, manner), reason)
+        self.adapt(M, "HandoverManner", ops.SetParameter(step, manner, "HandOver"), reason)
 
     @Rule(Phase(name="plan"), AS.w << Wanted(category="bring",
                                              object=P(lambda o: o in OPEN_DRINK_WORDS)),
