@@ -72,15 +72,6 @@ class _Asked:
     question: Question | None = None
 
 
-@dataclass
-class _Progress:
-    """What happened so far, for the rules."""
-
-    done: list[str] = field(default_factory=list)
-    perceived: list[Mapping[str, Any]] = field(default_factory=list)
-    questions: dict[str, int] = field(default_factory=dict)  # topic -> times asked
-
-
 class Run:
     """One command served from start to finish. `step()` → False once done."""
 
@@ -97,7 +88,6 @@ class Run:
         self.matches: list[Match] = []
         self.outcome: Outcome | None = None
         self.ticks = 0
-        self.progress = _Progress()
         self._asked: dict[str, _Asked] = {}  # step id of the AskUser leaf -> what it asks
         self._teach_question: Question | None = None
         self._teach_attempts = 0
@@ -110,13 +100,6 @@ class Run:
     @property
     def t(self) -> float:
         return self.robot.time
-
-    def facts(self) -> Facts:
-        return Facts(profile=self.profile, capabilities=self.robot.capabilities(),
-                     knowledge=self.robot.knowledge(), query=self.query,
-                     perceived=tuple(self.progress.perceived),
-                     questions=dict(self.progress.questions),
-                     done=tuple(self.progress.done))
 
     def _on_utterance(self, utterance: Utterance) -> None:
         if utterance.speaker == "user":
@@ -132,6 +115,9 @@ class Run:
     def _begin(self) -> None:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
         self.query = parse(self.command)
+        self.facts = Facts(profile={"id": self.user, **self.profile},
+                           capabilities=self.robot.capabilities(),
+                           knowledge=self.robot.knowledge(), query=self.query)
         self.matches = self.manager.casebase.retrieve(self.query, k=5)
         best = self.matches[0] if self.matches else None
         similar = best is not None and self.manager.casebase.similar_enough(best)
@@ -177,7 +163,7 @@ class Run:
 
     def _plan(self, case: Case, taught: bool = False) -> None:
         self.retrieved = case
-        adapted, records = self.manager.engine.plan(case, self.query, self.facts())
+        adapted, records = self.manager.engine.plan(case, self.query, self.facts)
         for record in records:
             self._trace_adaptation(record)
         stop = next((r.change for r in records if isinstance(r.change, ops.Stop)), None)
@@ -239,20 +225,16 @@ class Run:
                        value=result.value, subtask=result.subtask_id, status=result.status,
                        reason=result.reason, detail=result.detail,
                        summary=_summary(result.result), result=_plain(result.result))
-        if result.status == "SUCCESS":
-            self.progress.done.append(result.step_id)
-            if result.action in ("FindLocationFromVision", "FindLocationFromKB", "FindPerson",
-                                 "RecognizeObject"):
-                self.progress.perceived.append(dict(result.result))
+        self.facts = self.facts.after_result(result)
         engine = self.manager.engine
         asked = self._asked.pop(result.step_id, None)
         if asked is not None and result.status == "SUCCESS":
-            question = Question(int(result.result.get("question_id", 0)), asked.op.text,
+            question = Question(int(result.result.get("question_id", 0) or 0), asked.op.text,
                                 asked.op.kind, tuple(asked.op.choices))
             records = engine.on_answer(self.case_now, question, str(result.result.get("answer")),
-                                       self.facts(), asked.op)
+                                       self.facts)
         else:
-            records = engine.on_result(self.case_now, result, self.facts())
+            records = engine.on_result(self.case_now, result, self.facts)
         for record in records:
             self._apply(record)
 
@@ -271,8 +253,8 @@ class Run:
         if isinstance(change, ops.SetParameter):
             self.task.set_parameter(change.step_id, change.value)
         elif isinstance(change, ops.SetLimit):
-            if change.name == "speed":
-                py_trees.blackboard.Blackboard.set(keys.SPEED_LIMIT, float(change.value))
+            if change.name == "speed":  # None lifts the limit
+                py_trees.blackboard.Blackboard.set(keys.SPEED_LIMIT, change.value)
         elif isinstance(change, ops.Ask):
             self._insert_question(change)
         elif isinstance(change, ops.Say):
@@ -308,7 +290,7 @@ class Run:
 
     def _insert_question(self, op: ops.Ask) -> None:
         self._ask_serial += 1
-        self.progress.questions[op.topic] = self.progress.questions.get(op.topic, 0) + 1
+        self.facts = self.facts.after_ask(op)
         sid = f"q{self._ask_serial}"
         value = op.text + (f" [{'|'.join(op.choices)}]" if op.choices else "")
         action = "GetConfirmationFromUser" if op.kind == "yesno" else "AskUser"

@@ -1,0 +1,167 @@
+"""End to end in PyBullet: command → retrieve → adapt → compile → tick → recover → retain.
+
+One PyBullet house is built for the whole module and reset between runs; every run gets a case
+base of its own, seeded from the shipped cases.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cli import main
+from btcbr.cognition import load_profiles
+from btcbr.dialogue import Channel
+from btcbr.manager import Manager
+from btcbr.sim import PyBulletRobot
+from btcbr.sim.faults import FaultInjector
+from btcbr.trace import Trace
+
+FIG7_ANSWER = "A can of coke is also OK"
+
+
+@pytest.fixture(scope="module")
+def house():
+    robot = PyBulletRobot(seed=1)
+    yield robot
+    robot.close()
+
+
+@pytest.fixture(scope="module")
+def profiles():
+    return load_profiles()
+
+
+@pytest.fixture
+def serve(house, profiles, tmp_path):
+    """Run one command in a freshly reset house; returns (outcome, trace records)."""
+    casebase = CaseBase.open(tmp_path / "cases.db")
+
+    def run(command, *answers, user="young-adult", seed=1, faults=""):
+        house.faults = FaultInjector(faults, seed)
+        house.reset(seed=seed)
+        trace = Trace()
+        outcome = Manager(casebase, house, profiles).run(
+            command, user=user, dialogue=Channel(answers), trace=trace)
+        return outcome, trace.records
+
+    yield run
+    casebase.close()
+
+
+def kinds(records, kind):
+    return [r for r in records if r["kind"] == kind]
+
+
+def action(records, name, status="SUCCESS"):
+    return [r for r in kinds(records, "action") if r["name"] == name and r["status"] == status]
+
+
+def index_of(records, predicate):
+    return next(i for i, r in enumerate(records) if predicate(r))
+
+
+def test_fig7_bring_me_a_coke_young_adult(serve):
+    outcome, records = serve("Bring me a coke", FIG7_ANSWER)
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert kinds(records, "retrieve")[0]["case"] == "bring-glass-of-coke"
+    far = action(records, "FindLocationFromVision")[0]
+    assert far["value"] == "far" and far["result"]["container"] == "can"
+    ask = index_of(records, lambda r: r["kind"] == "ask")
+    assert ask > records.index(far)
+    answer = index_of(records, lambda r: r["kind"] == "answer")
+    assert records[answer]["text"] == FIG7_ANSWER
+    resolved = index_of(records, lambda r: r["kind"] == "adapt" and r["model"] == "task"
+                        and "can" in r["change"])
+    planner = index_of(records, lambda r: r["kind"] == "action" and r["step"] == "3.1")
+    assert ask < answer < resolved < planner
+    assert action(records, "CalculateGraspType")[0]["result"]["grasp"] == "cylinder"
+    assert action(records, "IntrospectCapabilities")
+    assert action(records, "GraspCylinder")
+    user_rule = [r for r in kinds(records, "adapt") if r["model"] == "user"]
+    assert user_rule and "normally" in user_rule[-1]["change"]
+    assert action(records, "HandOver")[0]["value"] == "normally"
+    retain = kinds(records, "retain")[0]
+    assert retain["result"] == "stored"
+    assert records[-1] == {**records[-1], "kind": "done", "status": "SUCCESS"}
+
+
+def test_fig7_elder_gets_a_polite_handover(serve):
+    outcome, records = serve("Bring me a coke", FIG7_ANSWER, user="elder")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert action(records, "HandOver")[0]["value"] == "politely"
+    assert any(r["model"] == "user" and "politely" in r["change"] for r in kinds(records, "adapt"))
+
+
+def test_near_field_vision_failure_recovers_back_to_step_7(serve):
+    outcome, records = serve("Bring me a coke", FIG7_ANSWER, faults="vision_near=1x")
+    assert outcome.status == "SUCCESS", outcome.reason
+    near = [r for r in kinds(records, "action") if r["step"] == "3.3"]
+    assert [r["status"] for r in near] == ["FAILURE", "SUCCESS"]
+    recover = kinds(records, "recover")
+    assert recover and recover[0]["from_step"] == "3.3" and recover[0]["back_to"] == "3.1"
+    assert recover[0]["attempt"] == 1
+    assert len([r for r in kinds(records, "action") if r["step"] == "3.1"]) == 2
+
+
+@pytest.mark.parametrize("command, case_id", [
+    ("please throw this can into the wastebasket", "throw-can-into-wastebasket"),
+    ("take the guest to the kitchen", "guide-guest-to-kitchen"),
+    ("open the bedroom door", "open-bedroom-door"),
+    ("vacuum the living room", "vacuum-living-room"),
+    ("bring me a book", "bring-book"),
+])
+def test_other_commands_run_to_success(serve, command, case_id):
+    outcome, records = serve(command)
+    assert kinds(records, "retrieve")[0]["case"] == case_id
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert all(r["status"] == "SUCCESS" for r in kinds(records, "action")
+               if r["step"] not in {x["from_step"] for x in kinds(records, "recover")})
+
+
+def test_unknown_task_is_taught_then_retrieved(serve):
+    demonstration = ("Move_to_location kitchen_table: InvokePathPlanner, Navigation\n"
+                     "Move_to_location user: InvokePathPlanner, Navigation")
+    outcome, records = serve("patrol the kitchen table", demonstration)
+    assert not kinds(records, "retrieve")[0]["similar"]
+    taught = kinds(records, "teach")[0]["case"]
+    assert outcome.status == "SUCCESS", outcome.reason
+    outcome, records = serve("patrol the kitchen table")
+    assert kinds(records, "retrieve")[0]["case"] == taught
+    assert not kinds(records, "teach")
+    assert outcome.status == "SUCCESS", outcome.reason
+
+
+def test_nonsense_answers_are_asked_again_then_the_robot_stops_politely(serve):
+    outcome, records = serve("Bring me a coke", "banana", "purple monkey", "xyzzy")
+    asks = kinds(records, "ask")
+    assert len(asks) == 3  # the question and two re-asks
+    assert outcome.status == "FAILURE"
+    assert kinds(records, "say"), "the robot says why it stops"
+    assert not action(records, "HandOver")
+
+
+def test_same_seed_and_answers_give_the_same_trace(serve):
+    _, first = serve("Bring me a coke", FIG7_ANSWER, seed=3)
+    _, second = serve("Bring me a coke", FIG7_ANSWER, seed=3)
+    strip = [r for r in first if r["kind"] != "retain"]
+    assert strip == [r for r in second if r["kind"] != "retain"]
+
+
+def test_btcbr_run_prints_the_steps_and_writes_the_trace(tmp_path, capsys):
+    trace = tmp_path / "trace.jsonl"
+    code = main(["run", "Bring me a coke", "--user", "young-adult", "--answer", FIG7_ANSWER,
+                 "--seed", "1", "--db", str(tmp_path / "c.db"), "--trace", str(trace)])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "retrieved bring-glass-of-coke" in out and "HandOver (normally): done" in out
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert records[0]["kind"] == "command" and records[-1]["kind"] == "done"
+
+
+def test_btcbr_run_bad_user_is_one_line_and_exit_2(tmp_path, capsys):
+    code = main(["run", "Bring me a coke", "--user", "nobody", "--db", str(tmp_path / "c.db")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "young-adult" in err
