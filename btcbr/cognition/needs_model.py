@@ -147,15 +147,16 @@ class NeedsModel(RuleBase):
                    f"the battery is at {b:.0%}: the robot docks to charge after the task")
 
     # -- forbidden zones --------------------------------------------------------------------
-    @Rule(Phase(name="plan"), SubTaskFact(target=MATCH.t), Profile(forbidden=MATCH.zones),
-          salience=-5)
+    @Rule(Phase(name="plan"), Profile(forbidden=MATCH.zones & P(bool)),
+          SubTaskFact(target=MATCH.t), salience=-5)
     def enters_zone_forbidden_by_user(self, t, zones):
         room = self.facts_in.room_of(t) or t
         if room in zones:
             self.declare(Forbidden(room=room, why="the user's profile forbids it"))
 
-    @Rule(Phase(name="plan"), SubTaskFact(target=MATCH.t),
-          Constraint(name=P(lambda n: n in FORBIDDEN_CONSTRAINTS), value=MATCH.v), salience=-5)
+    @Rule(Phase(name="plan"),
+          Constraint(name=P(lambda n: n in FORBIDDEN_CONSTRAINTS), value=MATCH.v),
+          SubTaskFact(target=MATCH.t), salience=-5)
     def enters_zone_forbidden_by_case(self, t, v):
         room = self.facts_in.room_of(t) or t
         if room in [z.strip() for z in v.split(",")]:
