@@ -37,18 +37,21 @@ def profiles():
 @pytest.fixture
 def serve(house, profiles, tmp_path):
     """Run one command in a freshly reset house; returns (outcome, trace records)."""
-    casebase = CaseBase.open(tmp_path / "cases.db")
+    casebases = {}
 
-    def run(command, *answers, user="young-adult", seed=1, faults=""):
+    def run(command, *answers, user="young-adult", seed=1, faults="", db="cases"):
+        if db not in casebases:
+            casebases[db] = CaseBase.open(tmp_path / f"{db}.db")
         house.faults = FaultInjector(faults, seed)
         house.reset(seed=seed)
         trace = Trace()
-        outcome = Manager(casebase, house, profiles).run(
+        outcome = Manager(casebases[db], house, profiles).run(
             command, user=user, dialogue=Channel(answers), trace=trace)
         return outcome, trace.records
 
     yield run
-    casebase.close()
+    for casebase in casebases.values():
+        casebase.close()
 
 
 def kinds(records, kind):
@@ -107,7 +110,7 @@ def test_near_field_vision_failure_recovers_back_to_step_7(serve):
 
 
 @pytest.mark.parametrize("command, case_id", [
-    ("please throw this can into the wastebasket", "throw-can-into-wastebasket"),
+    ("please throw this can into the wastebasket", "throw-can"),
     ("take the guest to the kitchen", "guide-guest-to-kitchen"),
     ("open the bedroom door", "open-bedroom-door"),
     ("vacuum the living room", "vacuum-living-room"),
@@ -144,10 +147,11 @@ def test_nonsense_answers_are_asked_again_then_the_robot_stops_politely(serve):
 
 
 def test_same_seed_and_answers_give_the_same_trace(serve):
-    _, first = serve("Bring me a coke", FIG7_ANSWER, seed=3)
-    _, second = serve("Bring me a coke", FIG7_ANSWER, seed=3)
-    strip = [r for r in first if r["kind"] != "retain"]
-    assert strip == [r for r in second if r["kind"] != "retain"]
+    _, first = serve("Bring me a coke", FIG7_ANSWER, seed=3, db="first")
+    _, second = serve("Bring me a coke", FIG7_ANSWER, seed=3, db="second")
+    assert first == second
+    _, other = serve("Bring me a coke", FIG7_ANSWER, seed=3, faults="vision_near=0.5", db="third")
+    assert other != first  # the trace does depend on what happened
 
 
 def test_btcbr_run_prints_the_steps_and_writes_the_trace(tmp_path, capsys):
