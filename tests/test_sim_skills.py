@@ -429,3 +429,11 @@ def test_snapshot_is_plain_map_data(robot):
     snap = robot.snapshot()
     assert len(snap.path) >= 2 and snap.robot.held is None
     assert snap.robot.x == pytest.approx(2.5) and snap.robot.yaw_deg == pytest.approx(90.0)
+
+
+def test_detection_is_by_camera_an_occluded_can_is_not_seen(robot):
+    ok(robot, "locate_kb", target="coke")
+    # the guest stands in front of the table: the can is hidden from the dock and the doorway
+    robot.move_person("guest", 2.36, 6.2)
+    fails(robot, "look", "not_visible", target="coke", field="far")
+    assert robot.belief["coke_can"]["how"] == "kb"  # the camera did not overwrite it

@@ -111,3 +111,10 @@ class FaultInjector:
         f = self.faults[name]
         how = f"first {f.count} attempts" if f.count else f"rate {f.rate:g}"
         return f"injected fault '{name}' ({how}, attempt {self.attempts.get(name, 0)})"
+
+
+def describe() -> str:
+    """One line for `--help`: every fault name and what it breaks."""
+    parts = [f"{name} ({skill}: {reason})" for name, (skill, reason) in FAULTS.items()]
+    return ("comma-separated name=rate (0..1) or name=Nx (fail the first N times); names: "
+            + ", ".join(parts))
