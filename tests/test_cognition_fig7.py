@@ -159,3 +159,25 @@ def test_every_record_reads_well():
             assert r.reason and "\n" not in r.reason and not r.reason.endswith(".")
             assert str(r.change) and "(" not in str(r.change).split(" ")[0]
             assert set(r.as_dict()) == {"model", "rule", "change", "reason"}
+
+
+def test_records_do_not_depend_on_the_hash_seed():
+    """experta keeps facts and activations in dicts and sets: the order rules fire in (and so
+    the records) must not change with Python's string hashing."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys; sys.path.insert(0, 'tests')\n"
+            "from test_cognition_fig7 import run_fig7\n"
+            "for u in ('young-adult', 'elder'):\n"
+            "    case, log = run_fig7(u)\n"
+            "    print(case)\n"
+            "    print({k: [str(r) for r in v] for k, v in log.items()})\n")
+    root = Path(__file__).resolve().parent.parent
+    outs = {subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True,
+                           text=True, check=True,
+                           env={**os.environ, "PYTHONHASHSEED": seed}).stdout
+            for seed in ("1", "2", "77")}
+    assert len(outs) == 1 and "HandOver 6.2 manner = politely" in outs.pop()
