@@ -69,7 +69,7 @@ class InteractionModel(RuleBase):
                  if self.facts_in.knowledge[n].get("kind") == "room" and n != loc]
         where = f" in the {loc.replace('_', ' ')}" if loc else ""
         ask = ops.Ask(f"I cannot see the {thing}{where}. Where is it?", "choice",
-                      (*[r.replace("_", " ") for r in rooms], DONT_KNOW), "where",
+                      (*[room.replace("_", " ") for room in rooms], DONT_KNOW), "where",
                       (*rooms, ""))
         self.adapt(M, "AskWhereNotSeen", ask,
                    f"the robot saw no {thing}{where}: only the user can say where it is")
