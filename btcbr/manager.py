@@ -89,6 +89,7 @@ class Run:
         self.outcome: Outcome | None = None
         self.ticks = 0
         self._asked: dict[str, _Asked] = {}  # step id of the AskUser leaf -> what it asks
+        self._questions: set[str] = set()  # ids of the Ask_user sub-tasks this run inserted
         self._teach_question: Question | None = None
         self._teach_attempts = 0
         self._stop_reason: str | None = None
@@ -297,6 +298,7 @@ class Run:
         subtask = SubTask(sid, "Ask_user", target=self.user, object=self.case_now.object,
                           actions=(AtomicAction(f"{sid}.1", action, value),))
         self._asked[f"{sid}.1"] = _Asked(op)
+        self._questions.add(sid)
         self.task.insert_subtask(subtask, after=self.task.current_subtask())
 
     # -- finishing --------------------------------------------------------------------------
@@ -312,7 +314,11 @@ class Run:
         self.dialogue.listeners.remove(self._on_utterance)
 
     def _retain(self) -> str | None:
+        # The questions were how this run adapted, not part of the solution: a later run that
+        # starts from this case must not ask them again.
         executed = self.task.executed_case()
+        executed = replace(executed, subtasks=tuple(
+            st for st in executed.subtasks if st.id not in self._questions))
         if self.retrieved is not None and _same_solution(executed, self.retrieved):
             executed = self.retrieved
         else:

@@ -169,3 +169,12 @@ def test_btcbr_run_bad_user_is_one_line_and_exit_2(tmp_path, capsys):
     code = main(["run", "Bring me a coke", "--user", "nobody", "--db", str(tmp_path / "c.db")])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "young-adult" in err
+
+
+def test_the_retained_case_serves_the_next_run_without_the_question(serve):
+    serve("Bring me a coke", FIG7_ANSWER, db="learn")
+    outcome, records = serve("Bring me a coke", db="learn")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert kinds(records, "retrieve")[0]["case"] == "bring-can-of-coke"
+    assert not kinds(records, "ask")
+    assert kinds(records, "retain")[0]["result"] == "duplicate"
