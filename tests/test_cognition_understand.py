@@ -30,6 +30,16 @@ WHERE = Question(5, "Where is it?", "choice", ("bedroom", "hallway", "living roo
     ("No thanks.", CAN, "no", ""),
     ("I'd rather not", CAN, "no", ""),
     ("not a can, no", CAN, "no", ""),
+    ("of course", CAN, "yes", ""),
+    ("of course not", CAN, "no", ""),
+    ("absolutely not!", CAN, "no", ""),
+    ("I don't mind", CAN, "yes", ""),
+    ("I can't accept that", CAN, "no", ""),
+    ("go for it", CAN, "yes", ""),
+    ("Yes please", CAN, "yes", ""),
+    ("yes, but not a can", CAN, "unknown", ""),  # both at once: ask again
+    ("not a can", CAN, "no", ""),  # names the can to refuse it
+    ("that is not fine", CAN, "no", ""),
     ("purple elephants", CAN, "unknown", ""),
     ("", CAN, "unknown", ""),
     ("?!", CAN, "unknown", ""),

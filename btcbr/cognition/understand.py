@@ -17,15 +17,21 @@ from btcbr.dialogue import Question
 
 YES_PHRASES = ("no problem", "no worries", "why not", "not a problem", "of course", "go ahead",
                "that works", "all right", "sounds good", "i don't mind", "i do not mind",
-               "don't mind", "that is fine", "that's fine", "will do")
+               "don't mind", "that is fine", "that's fine", "will do", "go for it", "i guess",
+               "guess so", "i'd love", "love to", "not bad", "not at all bad")
 NO_PHRASES = ("no thanks", "no thank you", "rather not", "don't want", "do not want",
-              "not ok", "not okay", "not fine", "not good", "i don't", "i do not", "no way")
+              "not ok", "not okay", "not fine", "not good", "i don't", "i do not", "no way",
+              "absolutely not", "of course not", "certainly not", "definitely not",
+              "not really", "not at all", "better not")
 YES_WORDS = {"yes", "yeah", "yep", "yup", "ya", "yea", "sure", "ok", "okay", "k", "fine", "good",
              "great", "alright", "certainly", "absolutely", "definitely", "correct", "right",
              "affirmative", "perfect", "accept", "accepted", "agree", "indeed", "aye",
              "acceptable", "also", "too", "works", "cool", "excellent", "gladly", "whatever"}
 NO_WORDS = {"no", "nope", "nah", "not", "never", "negative", "refuse", "cancel", "stop",
-            "wrong", "none", "neither", "nothing", "dont", "don't", "nay"}
+            "wrong", "none", "neither", "nothing", "dont", "don't", "nay", "can't", "cannot",
+            "won't", "wouldn't", "isn't", "doesn't", "didn't", "shouldn't", "mustn't"}
+NEGATORS = {"not", "never", "dont", "don't", "can't", "cannot", "won't", "wouldn't", "isn't",
+            "doesn't", "didn't", "shouldn't", "mustn't"}
 _FILLER = {"a", "an", "the", "of", "is", "it", "that", "this", "one", "some", "me", "i", "to",
            "be", "would", "will", "like", "want", "please", "and", "with", "for", "in"}
 _WORD = re.compile(r"[a-z0-9']+")
@@ -44,19 +50,28 @@ def _words(text: str) -> list[str]:
     return _WORD.findall(text.lower().replace("’", "'"))
 
 
-def _has_phrase(text: str, phrases: tuple[str, ...]) -> bool:
+def _longest(text: str, phrases: tuple[str, ...]) -> int:
+    """Length of the longest phrase the text contains (0: none)."""
     padded = f" {' '.join(_words(text))} "
-    return any(f" {p} " in padded for p in phrases)
+    return max((len(p) for p in phrases if f" {p} " in padded), default=0)
 
 
 def _polarity(text: str) -> tuple[bool, bool]:
-    """(says yes, says no), phrases first ("no problem" is a yes)."""
-    yes_phrase = _has_phrase(text, YES_PHRASES)
-    no_phrase = _has_phrase(text, NO_PHRASES)
-    if yes_phrase and not no_phrase:
-        return True, False
-    words = set(_words(text))
-    return bool(words & YES_WORDS) or yes_phrase, bool(words & NO_WORDS) or no_phrase
+    """(says yes, says no). The longest phrase decides first ("no problem" is a yes, "of course
+    not" a no); else single words, and both at once is no answer at all."""
+    yes_len, no_len = _longest(text, YES_PHRASES), _longest(text, NO_PHRASES)
+    if yes_len != no_len:
+        return yes_len > no_len, no_len > yes_len
+    words = _words(text)
+    yes = no = False
+    for before, word in zip(["", *words], words, strict=False):
+        if word in YES_WORDS and before in NEGATORS:  # "can't accept", "not fine"
+            no = True
+        elif word in YES_WORDS:
+            yes = True
+        elif word in NO_WORDS:
+            no = True
+    return yes, no
 
 
 def _key_words(choice: str) -> list[str]:
@@ -94,7 +109,9 @@ def understand(answer_text: str, question: Question) -> Understood:
         choice = options[named[0]]
         if _is_refusal(choice):
             return Understood("no")
-        if no and not yes:
+        if no and yes:
+            return Understood("unknown")  # "yes, but not a can": ask again
+        if no:
             return Understood("no")  # "not a can" names the choice to refuse it
         return Understood("choice", choice) if question.kind == "choice" else Understood("yes")
     if yes and not no:
