@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from btcbr.cognition import understand
 from btcbr.dialogue import Question
@@ -72,3 +74,13 @@ def test_understand_is_deterministic():
     answers = ["A can of coke is also OK", "nope", "the cup", "zzz"]
     first = [understand(a, WHICH) for a in answers]
     assert all([understand(a, WHICH) for a in answers] == first for _ in range(20))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(max_size=60))
+def test_any_text_gets_an_answer_kind_and_never_raises(text):
+    for question in (CAN, WHICH, PLAIN, WHERE):
+        got = understand(text, question)
+        assert got.kind in ("yes", "no", "choice", "unknown")
+        assert (got.kind == "choice") == bool(got.value)
+        assert got == understand(text, question)
