@@ -74,8 +74,8 @@ class DashboardApp(App[int]):
         self._initial_replay = replay
         self.case_id: str | None = None
         self.last_status = "IDLE"
-        self._timer: Timer | None = None
-        self._closing = False
+        self._tick_timer: Timer | None = None
+        self._shutting_down = False
         self._last = clock()
         self._rate: float | None = None
         self._rate_mark = (self._last, 0)
@@ -110,7 +110,7 @@ class DashboardApp(App[int]):
 
     def on_mount(self) -> None:
         self.command_box.focus()
-        self._timer = self.set_interval(self.interval, self._on_timer)
+        self._tick_timer = self.set_interval(self.interval, self._on_timer)
         if self._initial_replay is not None:
             self.start_replay(self._initial_replay)
         self.refresh_panels()
@@ -119,10 +119,10 @@ class DashboardApp(App[int]):
         self._stop()
 
     def _stop(self) -> None:
-        self._closing = True
-        if self._timer is not None:
-            self._timer.stop()
-            self._timer = None
+        self._shutting_down = True
+        if self._tick_timer is not None:
+            self._tick_timer.stop()
+            self._tick_timer = None
 
     async def action_quit(self) -> None:
         self._stop()
@@ -130,7 +130,7 @@ class DashboardApp(App[int]):
 
     # -- the clock ---------------------------------------------------------------------------
     def _on_timer(self) -> None:
-        if self._closing or not self.is_running:
+        if self._shutting_down or not self.is_running:
             return
         now = self.clock()
         elapsed, self._last = now - self._last, now
@@ -154,7 +154,7 @@ class DashboardApp(App[int]):
 
     # -- trace records -----------------------------------------------------------------------
     def _on_record(self, record: Record) -> None:
-        if self._closing:
+        if self._shutting_down:
             return
         for panel in self._record_panels:
             panel.add(record)
@@ -186,7 +186,7 @@ class DashboardApp(App[int]):
     # -- redraw ------------------------------------------------------------------------------
     def refresh_panels(self) -> None:
         """Bring the live panels up to date (once per timer firing, not per tick)."""
-        if self._closing:
+        if self._shutting_down:
             return
         run = self.session.run
         if self.replay is None:
@@ -215,9 +215,10 @@ class DashboardApp(App[int]):
         mode = "live" if self.replay is None else (
             f"replay {self.replay.position}/{len(self.replay.records)} of "
             f"{Path(self.replay.source).name} (Esc: live)")
-        self.status_bar.show(sim_time=sim_time, rate=self._rate, pace=self.pace.label(),
-                             case=self.case_id, status=self.task_status(), mode=mode,
-                             paused=self.paused)
+        live = self.session.active and not self.paused and self.replay is None
+        self.status_bar.show(sim_time=sim_time, rate=self._rate if live else None,
+                             pace=self.pace.label(), case=self.case_id,
+                             status=self.task_status(), mode=mode, paused=self.paused)
 
     # -- user input --------------------------------------------------------------------------
     def on_input_submitted(self, event: Input.Submitted) -> None:

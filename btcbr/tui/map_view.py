@@ -11,7 +11,7 @@ from typing import Any
 
 from rich.console import Group
 from rich.text import Text
-from textual.widgets import Static
+from textual.widget import Widget
 
 from btcbr.tui.map_draw import LEGEND, Door, Scene, Thing, draw
 
@@ -66,10 +66,12 @@ def robot_line(snapshot: Any) -> Text:
                          no_wrap=True, overflow="ellipsis")
 
 
-class MapView(Static):
+class MapView(Widget):
+    """Draws at whatever size the layout gives it (render is lazy, so the first frame and
+    every resize are right)."""
+
     def __init__(self, **kwargs) -> None:
-        super().__init__(Text("the house appears when the simulator starts", style="dim"),
-                         **kwargs)
+        super().__init__(**kwargs)
         self.border_title = "Map"
         self.scene: Scene | None = None
         self.caption: Text = Text("")
@@ -82,15 +84,10 @@ class MapView(Static):
             return
         self._key = key
         self.scene, self.caption = scene, caption
-        self._redraw()
+        self.refresh()
 
-    def on_resize(self) -> None:
-        self._redraw()
-
-    def _redraw(self) -> None:
-        if self.scene is None:
-            return
+    def render(self) -> Group | Text:
         width, height = self.content_size
-        if width < 8 or height < 4:
-            return
-        self.update(Group(draw(self.scene, width, height - 2), self.caption, LEGEND))
+        if self.scene is None or width < 8 or height < 4:
+            return Text("the house appears when the simulator starts", style="dim")
+        return Group(draw(self.scene, width, height - 2), self.caption, LEGEND)

@@ -25,8 +25,8 @@ class OpenTrace(ModalScreen[Replay | None]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="open-dialog"):
-            yield Label("Replay a trace (JSON lines from btcbr run --trace). Path, Enter; "
-                        "Esc cancels.")
+            yield Label("Replay a trace: the JSON-lines file written by --trace.\n"
+                        "Type its path and press Enter (Esc cancels).")
             yield Input(value=self.default, placeholder="path/to/trace.jsonl", id="open-path")
             yield self.error
 

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 from rich.style import Style
 
-SYMBOL = {"SUCCESS": "✔", "FAILURE": "✘", "RUNNING": "▶", "INVALID": "·"}
+SYMBOL = {"SUCCESS": "✔", "FAILURE": "✘", "RUNNING": "●", "INVALID": "·",
+          "WAITING": "?", "TEACHING": "?", "REPLAY": "↻"}
 STYLE = {
     "SUCCESS": Style(color="green"),
     "FAILURE": Style(color="red", bold=True),
     "RUNNING": Style(color="yellow", bold=True),
     "INVALID": Style(dim=True),
+    "WAITING": Style(color="cyan", bold=True),
+    "TEACHING": Style(color="cyan", bold=True),
+    "REPLAY": Style(color="magenta", bold=True),
 }
 
 

@@ -125,6 +125,9 @@ def running_path(root: Behaviour) -> set[int]:
 
 
 class BehaviourTreeView(Tree[Any]):
+    ICON_NODE = "▸ "
+    ICON_NODE_EXPANDED = "▾ "
+
     def __init__(self, **kwargs) -> None:
         super().__init__("no task yet", **kwargs)
         self.border_title = "Behaviour tree"
