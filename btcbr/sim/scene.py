@@ -18,8 +18,8 @@ from btcbr.sim.pb import DATA_PATH, p
 from btcbr.sim.quiet import quiet
 from btcbr.sim.world import Door, World
 
-BASE_SIZE = (0.46, 0.46, 0.40)  # the robot's base box (x forward, y left, z up)
-ARM_MOUNT = (0.10, 0.0, 0.40)  # Panda base relative to the robot base origin (floor centre)
+BASE_SIZE = (0.46, 0.46, 0.50)  # the robot's base box (x forward, y left, z up)
+ARM_MOUNT = (0.10, 0.0, 0.50)  # Panda base relative to the robot base origin (floor centre)
 CAMERA_MOUNT = (-0.18, 0.0, 1.45)  # head camera on the mast, at the back of the base
 EE_LINK = 11  # panda_grasptarget
 FINGERS = (9, 10)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Generator
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -1397,34 +1398,39 @@ class Skills:
             return [(names[target], target)]
         return [("object", o.name) for o in self.world.objects if o.type == target]
 
-    def _hints(self, cands: list[tuple[str, str]]) -> list[tuple[float, float]]:
+    def _hints(self, cands: list[tuple[str, str]]) -> list[tuple[float, float, float]]:
         """Where to point the camera first: the belief, else where the knowledge base says."""
         out = []
         for kind, name in cands:
             if kind == "room":
                 continue
             if kind == "object" and name in self.belief:
-                out.append(tuple(self.belief[name]["pose"][:2]))
+                out.append(tuple(self.belief[name]["pose"]))
             else:
-                out.append(tuple(self.kb_pose(kind, name)[:2]))
+                out.append(tuple(self.kb_pose(kind, name)))
         return out  # type: ignore[return-value]
 
     def _scan(self, cands: list[tuple[str, str]], fld: camera.Field, steps: tuple[int, ...],
               injected: bool, seen: set[str]) -> Generator[None, None, dict[str, Any] | None]:
         """Turn through headings (the hints first), one image each; the first detection."""
         base_yaw = self.pose[2]
-        headings = [base_yaw]
-        for xy in self._hints(cands):
-            if math.dist(xy, self.pose[:2]) > 0.05:
-                headings.append(math.atan2(xy[1] - self.pose[1], xy[0] - self.pose[0]))
-        headings += [base_yaw + math.radians(d) for d in steps]
-        tried: list[float] = []
-        for yaw in headings:
-            if any(abs(_wrap(yaw - t)) < math.radians(10) for t in tried):
+        headings = [(base_yaw, fld.tilt)]
+        for hx, hy, hz in self._hints(cands):
+            d = math.dist((hx, hy), self.pose[:2])
+            if d > 0.05:
+                # tilt down far enough to have the hinted spot in the middle of the image
+                tilt = math.degrees(math.atan2(self.eye[2] - hz, d))  # type: ignore[attr-defined]
+                headings.append((math.atan2(hy - self.pose[1], hx - self.pose[0]),
+                                 min(60.0, max(fld.tilt, tilt))))
+        headings += [(base_yaw + math.radians(d), fld.tilt) for d in steps]
+        tried: list[tuple[float, float]] = []
+        for yaw, tilt in headings:
+            if any(abs(_wrap(yaw - ty)) < math.radians(10) and abs(tilt - tt) < 8
+                   for ty, tt in tried):
                 continue
-            tried.append(yaw)
+            tried.append((yaw, tilt))
             yield from self.turn_to(yaw)
-            frame = self.capture(fld)
+            frame = self.capture(replace(fld, tilt=tilt) if tilt != fld.tilt else fld)
             yield
             seen |= set(self.visible_names(frame))
             if injected:
@@ -1451,37 +1457,68 @@ class Skills:
                 return info
         return None
 
-    def viewpoint(self, room: str) -> Generator[None, None, str | None]:
-        """Drive to the nearest open doorway of `room`, just inside, facing in; None if none."""
+    def viewpoint(self, room: str, hints: list[tuple[float, float, float]]
+                  ) -> Generator[None, None, str | None]:
+        """Drive to a spot just inside an open doorway of `room`, facing in; None if none.
+
+        Spots 0.45-1.3 m in from each doorway are tried; one with a clear line of sight (a ray
+        test) to where the target should be wins, then the shortest drive."""
         r = self.room(room)
         g = self.grid()
         start = (self.pose[0], self.pose[1])
-        best: tuple[float, list[tuple[float, float]]] | None = None
         gaps = [(d.at, d.axis, self.door_open[d.name] >= 0.5)  # type: ignore[attr-defined]
                 for d in self.world.doors] + [(o.at, o.axis, True) for o in self.world.openings]
         xs, ys = g.centres()
+        own = {self.scene.base, self.scene.arm}
+        options: list[tuple[bool, float, list[tuple[float, float]], tuple[float, float]]] = []
         for at, axis, is_open in gaps:
             if not is_open:
                 continue
-            inward = (0.0, 0.45 if r.center[1] > at[1] else -0.45) if axis == "x" else (
-                0.45 if r.center[0] > at[0] else -0.45, 0.0)
-            vx, vy = at[0] + inward[0], at[1] + inward[1]
-            if self.world.room_at(vx, vy) != room:
-                continue
-            goals = ~g.blocked & (np.hypot(xs - vx, ys - vy) <= 0.2)
-            if not goals.any():
-                continue
-            raw = g.astar(start, goals, (vx, vy), 0.2)
-            if raw is not None and (best is None or path_length(raw) < best[0]):
-                best = (path_length(raw), g.smooth(raw))
-        if best is None:
+            for depth in (0.45, 0.9, 1.3):
+                inward = (0.0, depth if r.center[1] > at[1] else -depth) if axis == "x" else (
+                    depth if r.center[0] > at[0] else -depth, 0.0)
+                vx, vy = at[0] + inward[0], at[1] + inward[1]
+                if self.world.room_at(vx, vy) != room:
+                    continue
+                goals = ~g.blocked & (np.hypot(xs - vx, ys - vy) <= 0.2)
+                if not goals.any():
+                    continue
+                raw = g.astar(start, goals, (vx, vy), 0.2)
+                if raw is None:
+                    continue
+                end = raw[-1]
+                clear = False
+                for hx, hy, hz in hints:
+                    hit = p.rayTest((end[0], end[1], self.eye[2]), (hx, hy, hz),  # type: ignore
+                                    physicsClientId=self.client)[0]
+                    if hit[0] < 0 or hit[0] in own or hit[2] > 0.97 or self.scene.names.get(
+                            hit[0]) in {n for _, n in self._candidates_at(hx, hy)}:
+                        clear = True
+                options.append((clear, path_length(raw), g.smooth(raw), end))
+        if not options:
             return None
-        self.path = best[1]  # type: ignore[attr-defined]
-        failed = yield from self.follow(best[1], DEFAULT_SPEED)
+        options.sort(key=lambda o: (not o[0], o[1]))
+        path = options[0][2]
+        self.path = path  # type: ignore[attr-defined]
+        failed = yield from self.follow(path, DEFAULT_SPEED)
         if failed is not None:
             return None
         yield from self.turn_to(math.atan2(r.center[1] - self.pose[1], r.center[0] - self.pose[0]))
         return room
+
+    def _candidates_at(self, x: float, y: float) -> list[tuple[str, str]]:
+        """Things the knowledge base places within 0.3 m of (x, y)."""
+        out = []
+        for o in self.world.objects:
+            if math.dist(o.at, (x, y)) < 0.3:
+                out.append(("object", o.name))
+        for pe in self.world.people:
+            if math.dist(pe.at, (x, y)) < 0.3:
+                out.append(("person", pe.name))
+        for f in self.world.furniture:
+            if math.dist(f.center, (x, y)) < 0.3:
+                out.append(("furniture", f.name))
+        return out
 
     def skill_look(self, target: str = "", field: str = "far") -> Gen:
         field = field or "far"
@@ -1499,12 +1536,12 @@ class Skills:
             # not from here: look into the room where it should be, from its doorway
             here = self.world.room_at(self.pose[0], self.pose[1])
             rooms = []
-            for xy in self._hints(cands):
-                room = self.world.room_at(*xy)
+            for hx, hy, _ in self._hints(cands):
+                room = self.world.room_at(hx, hy)
                 if room and room != here and room not in rooms:
                     rooms.append(room)
             for room in rooms:
-                if (yield from self.viewpoint(room)) is not None:
+                if (yield from self.viewpoint(room, self._hints(cands))) is not None:
                     info = yield from self._scan(cands, fld, (30, -30, 60, -60), False, seen)
                     if info is not None:
                         info["viewpoint"] = room
