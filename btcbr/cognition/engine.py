@@ -1,9 +1,10 @@
 """The cognitive engine: the four rule sets in one experta engine, facts in, records out.
 
-Building the Rete network costs milliseconds, so the engine is built once; each call resets it,
-declares the facts of the moment (case, user, robot, world, and the query, result or answer at
-hand) and runs the rules. No state survives a call: what the run has learnt so far comes in with
-`Facts`, so the same inputs always give the same records.
+Building a Rete network costs milliseconds, so the engine builds its networks once (one per
+phase: plan, result, answer, each holding that phase's rules of all four models); each call
+resets one, declares the facts of the moment (case, user, robot, world, and the query, result
+or answer at hand) and runs the rules. No state survives a call: what the run has learnt so far
+comes in with `Facts`, so the same inputs always give the same records.
 """
 
 from __future__ import annotations
@@ -166,6 +167,5 @@ class CognitiveEngine:
         known: bool | None = None
         if facts.knowledge and q.object:
             known = facts.thing(q.object) is not None
-        room = facts.room_of(q.object) if q.object else ""
         return [Wanted(category=q.category, object=q.object, object_state=q.object_state,
-                       container=q.container, location=q.location, known=known, room=room)]
+                       container=q.container, location=q.location, known=known)]

@@ -145,7 +145,7 @@ class Robot(Fact):
 
 class Wanted(Fact):
     """The query's features: category, object, object_state, container, location (empty = not
-    said), `known` (the world knows the object), `room` (where the world says it is)."""
+    said), `known` (whether the world knows the object; None when there is no world knowledge)."""
 
 
 class Result(Fact):
