@@ -437,3 +437,11 @@ def test_detection_is_by_camera_an_occluded_can_is_not_seen(robot):
     robot.move_person("guest", 2.36, 6.2)
     fails(robot, "look", "not_visible", target="coke", field="far")
     assert robot.belief["coke_can"]["how"] == "kb"  # the camera did not overwrite it
+
+
+def test_stowed_arm_keeps_the_far_view_clear(robot):
+    from btcbr.sim import camera
+
+    frame = robot.capture(camera.FIELDS["far"])
+    assert not (frame.seg == robot.scene.arm).any()
+    assert "kitchen_table" in robot.visible_names(frame)
