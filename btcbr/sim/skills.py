@@ -487,7 +487,7 @@ class Skills:
         if self.faults.fires("navigation"):
             return SkillStatus.failure("no_path", self.faults.detail("navigation"))
         t = time.perf_counter()
-        path, door = self.plan(kind, name, xy, ignore=(name,) if kind == "object" else ())
+        path, door = self.plan(kind, name, xy)
         self.stats.setdefault("plan_seconds", 0.0)
         self.stats["plan_seconds"] += time.perf_counter() - t
         if path is None:
