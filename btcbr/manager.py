@@ -93,6 +93,7 @@ class Run:
         self._teach_question: Question | None = None
         self._teach_attempts = 0
         self._stop_reason: str | None = None
+        self._explained = False  # a Say was enacted in this tick (so a Stop needs no words)
         self._ask_serial = 0
         dialogue.listeners.append(self._on_utterance)
         self._begin()
@@ -171,7 +172,10 @@ class Run:
         self.trace.add(self.t, "plan", case=adapted.id, subtasks=adapted.num_subtasks,
                        actions=len(adapted.steps()), taught=taught)
         if stop is not None:
-            self.dialogue.say(stop.reason)
+            for record in records:
+                if isinstance(record.change, ops.Say):
+                    self._enact(record.change)
+            self._enact(stop)
             self._finish("FAILURE", stop.reason)
             return
         self.case = adapted
@@ -182,6 +186,9 @@ class Run:
         self.trace.add(self.t, "compile", case=adapted.id,
                        nodes=sum(1 for _ in self.task.tree.root.iterate()))
         self.state = "running"
+        for record in records:  # what plan time decided that is not part of the case
+            if isinstance(record.change, ops.SetLimit | ops.Say | ops.Ask):
+                self._enact(record.change)
 
     def _reset_blackboard(self) -> None:
         storage = py_trees.blackboard.Blackboard.storage
@@ -196,6 +203,7 @@ class Run:
         if self.state == "teaching":
             self._take_demonstration()
         elif self.state == "running":
+            self._explained = False
             self.task.tick()
             self.robot.advance()
             self.ticks += 1
@@ -250,7 +258,9 @@ class Run:
     def _apply(self, record: Adaptation) -> None:
         """Turn one adaptation into a change of the running tree (through the compiler's API)."""
         self._trace_adaptation(record)
-        change = record.change
+        self._enact(record.change)
+
+    def _enact(self, change: ops.Op) -> None:
         if isinstance(change, ops.SetParameter):
             self.task.set_parameter(change.step_id, change.value)
         elif isinstance(change, ops.SetLimit):
@@ -260,8 +270,10 @@ class Run:
             self._insert_question(change)
         elif isinstance(change, ops.Say):
             self.dialogue.say(change.text)
+            self._explained = True
         elif isinstance(change, ops.Stop):
-            self.dialogue.say(change.reason)
+            if not self._explained:  # the rules usually say why first; if not, say it here
+                self.dialogue.say(f"Sorry, I have to stop: {change.reason}.")
             self._stop_reason = change.reason
         elif isinstance(change, ops.Note):
             pass
@@ -299,7 +311,11 @@ class Run:
                           actions=(AtomicAction(f"{sid}.1", action, value),))
         self._asked[f"{sid}.1"] = _Asked(op)
         self._questions.add(sid)
-        self.task.insert_subtask(subtask, after=self.task.current_subtask())
+        current = self.task.current_subtask()
+        if current is None and not self.task.started_subtasks():  # asked at plan time
+            self.task.insert_subtask(subtask, before=self.task.case.subtasks[0].id)
+        else:
+            self.task.insert_subtask(subtask, after=current)
 
     # -- finishing --------------------------------------------------------------------------
     def _finish(self, status: str, reason: str) -> None:

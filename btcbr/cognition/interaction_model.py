@@ -74,6 +74,13 @@ class InteractionModel(RuleBase):
         self.adapt(M, "AskWhereNotSeen", ask,
                    f"the robot saw no {thing}{where}: only the user can say where it is")
 
+    @Rule(Phase(name="result"), Result(status="FAILURE", reason="no_answer"))
+    def nobody_answers(self):
+        reason = "nobody answered the robot's question: stopping is the safe course"
+        self.adapt(M, "NobodyAnswers", ops.Say(
+            "I got no answer, so I will stop here to be safe."), reason)
+        self.adapt(M, "NobodyAnswers", ops.Stop(reason), reason)
+
     # -- understanding -----------------------------------------------------------------------
     @Rule(Phase(name="answer"), AS.answer << Answer(), salience=50)
     def understand_answer(self, answer):
