@@ -445,3 +445,11 @@ def test_stowed_arm_keeps_the_far_view_clear(robot):
     frame = robot.capture(camera.FIELDS["far"])
     assert not (frame.seg == robot.scene.arm).any()
     assert "kitchen_table" in robot.visible_names(frame)
+
+
+@pytest.mark.parametrize("junk", ["", "nonsense", "-1", None, 3])
+def test_junk_parameters_never_raise(robot, junk):
+    """Whatever a leaf passes, a skill ends in SUCCESS or a FAILURE with a known reason."""
+    for name, spec in SKILLS.items():
+        status = run(robot, name, max_ticks=400, **{k: junk for k in spec.params})
+        assert status.state in (State.SUCCESS, State.FAILURE), name
