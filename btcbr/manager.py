@@ -11,7 +11,7 @@ plain loop) and the dashboard (a timer) drive exactly the same code.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import py_trees

@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 import tomllib
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from functools import cache
 from pathlib import Path
 
@@ -22,7 +22,7 @@ _NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
 _NUMBER = re.compile(r"^-?(\d+(\.\d*)?|\.\d+)$")
 
 
-class ParamType(str, Enum):
+class ParamType(StrEnum):
     """The type of an atomic action's VALUE. `check` says what is wrong, or None when it fits."""
 
     NONE = "none"  # VALUE must be empty

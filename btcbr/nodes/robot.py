@@ -13,13 +13,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any, Protocol, runtime_checkable
 
 TICK_SECONDS = 0.1  # one tree tick = 0.1 s of simulated time (PyBullet: 24 steps of 1/240 s)
 
 
-class State(str, Enum):
+class State(StrEnum):
     RUNNING = "RUNNING"
     SUCCESS = "SUCCESS"
     FAILURE = "FAILURE"

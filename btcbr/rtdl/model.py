@@ -12,13 +12,13 @@ span is always a contiguous run of siblings and compiles to one `Retry` over the
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from enum import Enum
+from enum import StrEnum
 
 RTDL_NAMESPACE = "urn:btcbr:rtdl:1"
 RTDL_VERSION = "1.0"
 
 
-class Source(str, Enum):
+class Source(StrEnum):
     """How a case came to be in the case base."""
 
     HAND_MADE = "hand-made"
