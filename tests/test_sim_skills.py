@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from btcbr.nodes.robot import REASONS, SKILLS, State
+from btcbr.nodes.robot import REASONS, SKILLS, Robot, State
 from btcbr.sim.pb import p
 
 
@@ -378,6 +378,7 @@ def test_bad_parameters_and_unknown_skills(robot):
 # -- time, reset, determinism, the map ----------------------------------------------------------
 
 def test_tick_is_a_tenth_of_a_second(robot):
+    assert isinstance(robot, Robot)
     assert robot.time == 0.0
     for _ in range(10):
         robot.advance()
@@ -428,6 +429,7 @@ def test_snapshot_is_plain_map_data(robot):
     ok(robot, "plan_path", target="coke")
     snap = robot.snapshot()
     assert len(snap.path) >= 2 and snap.robot.held is None
+    assert snap.believed == (("coke_can", 2.3, 6.8, "kb"),)
     assert snap.robot.x == pytest.approx(2.5) and snap.robot.yaw_deg == pytest.approx(90.0)
 
 

@@ -99,3 +99,31 @@ def test_bad_world_files_say_what_to_fix(tmp_path, text, says):
 def test_missing_world_file(tmp_path):
     with pytest.raises(WorldError, match="no such world file"):
         PyBulletRobot(world_path=tmp_path / "nope.toml")
+
+
+def test_forbidden_floor_is_kept_off(tmp_path):
+    world = tmp_path / "hall.toml"
+    world.write_text("""
+name = "hall"
+[robot]
+start = [0.5, 1.5, 0.0]
+[[room]]
+name = "hall"
+rect = [0.0, 0.0, 6.0, 3.0]
+[[furniture]]
+name = "table"
+center = [5.5, 1.5]
+size = [0.6, 0.6, 0.75]
+[[forbidden]]
+name = "rug"
+rect = [2.5, 0.9, 3.5, 2.0]
+""", encoding="utf-8")
+    with PyBulletRobot(world_path=world) as robot:
+        st = robot.run("plan_path", target="table")
+        assert st.state is State.SUCCESS
+        path = st.result["path"]
+        for (ax, ay), (bx, by) in zip(path, path[1:], strict=False):
+            for k in range(21):
+                x, y = ax + (bx - ax) * k / 20, ay + (by - ay) * k / 20
+                assert not (2.5 - 0.3 < x < 3.5 + 0.3 and 0.9 - 0.3 < y < 2.0 + 0.3), (x, y)
+        assert robot.run("follow_path", path=path).state is State.SUCCESS

@@ -398,7 +398,8 @@ class PyBulletRobot(Skills):
         return WorldSnapshot(
             w.name, self._time, w.bounds, tuple(RoomView(r.name, r.rect) for r in w.rooms),
             tuple(wall.rect for wall in w.walls), tuple(doors), furniture, tuple(objects),
-            tuple(people), robot, tuple(self.path), tuple(self.said))
+            tuple(people), robot, tuple(self.path), tuple(self.said),
+            tuple((n, b["pose"][0], b["pose"][1], b["how"]) for n, b in self.belief.items()))
 
 
 def _wrap(a: float) -> float:

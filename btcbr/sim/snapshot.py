@@ -61,3 +61,4 @@ class WorldSnapshot:
     robot: RobotView
     path: tuple[tuple[float, float], ...]  # the current planned path, empty if none
     said: tuple[str, ...]  # what the robot announced, oldest first
+    believed: tuple[tuple[str, float, float, str], ...] = ()  # (object, x, y, how it knows)
