@@ -1,15 +1,22 @@
 """The in-memory retrieval index: every case's features as numpy arrays, k-NN without a case loop.
 
-Layout (one row per feature, one column per case, so each feature is one contiguous array):
-- `codes[f]` (intp, so numpy gathers with it without converting): the case's word for string
-  feature f, as an index into `terms[f]` (index 0 is "", no value). Per query, the distance
-  from the query's word to every *term* is computed once (a few dozen rapidfuzz calls), then
-  gathered by code: `dvec[codes[f]]`.
+Layout (one row per array, one column per case, so each row is one contiguous scan):
+- `packed` (intp, so numpy gathers with it without converting): the case's words for the
+  string features, several features per row. Feature i's word is an index ("code") into
+  `terms[i]` (index 0 is "", no value) and takes `bits[i]` bits of its row; a row holds at most
+  `GROUP_BITS` bits. Per query the distance from the query's word to every *term* is computed
+  once (a few dozen rapidfuzz calls); a row's table is the outer sum of its features' `w · d²`
+  tables (a few thousand entries, in L1 cache), so one gather serves two or three features.
 - `numbers` (float32): numeric features pre-scaled so that a squared difference is already
   `w · d²`: time of day as (cos, sin) · √w / 2 (chord / 2 = sin(Δangle / 2)), counts as
   clip((v - min) / (max - min)) · √w.
-Per query the squared distance of every case is `Σ_f table_f[codes[f]] + Σ_c (numbers[c] - q_c)²`
+Per query the squared distance of every case is `Σ_g table_g[packed[g]] + Σ_c (numbers[c] - q_c)²`
 plus the constant part of features the query does not state (features.toml `if_missing`).
+
+The scan runs in float32 over blocks of `BLOCK` cases (its buffers stay in cache) and keeps only
+the cases within a small margin of the best k so far. Those few candidates are then scored
+exactly in float64 (the same arithmetic as `explain`), so the order is the order of the
+distances reported, and float32 rounding can never swap or drop a case.
 """
 
 from __future__ import annotations
@@ -26,6 +33,11 @@ from btcbr.casebase.vocabulary import Vocabulary
 
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
 
+GROUP_BITS = 12  # one packed row: at most 4096 code combinations, a 16 KiB table (L1 cache)
+BLOCK = 65_536  # cases per scan step: the float32 buffers (256 KiB each) stay in L2 cache
+MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
+TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
+
 
 @dataclass(frozen=True)
 class Scored:
@@ -34,6 +46,26 @@ class Scored:
     row: int
     distance: float
     contributions: dict[str, float]
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """One query compiled once: everything its scan and its explanations need but the cases.
+
+    String-feature arrays are indexed by `offset[i] + code` (each feature's terms padded to
+    2**bits[i]; unstated features and padding are 0)."""
+
+    stated: frozenset[str]
+    d: list[float]  # each term's distance d (float32 values), for the explanation
+    key32: np.ndarray  # float32 w·d² per term: the ranking key's string terms
+    tables: tuple[np.ndarray, ...]  # float32 per packed row: its features' w·d² outer sum
+    cols: tuple[int, ...]  # the stated numeric columns
+    qrow: list[float]  # query columns (scaled), for the explanation
+    q32: np.ndarray  # float32 query columns, for the scan and the key
+    fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
+    const: float  # Σ of the fixed terms (strings first, then numerics)
+    wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
+    scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
 
 
 class FeatureIndex:
@@ -48,11 +80,21 @@ class FeatureIndex:
         self._term_ix: list[dict[str, int]] = [{"": 0} for _ in self.strings]
         self._dvec_cache: list[dict[str, np.ndarray]] = [{} for _ in self.strings]
         self._groups: list[list[int]] = [[0] for _ in self.strings]  # per term: related-group bits
+        self._group_arr: list[np.ndarray | None] = [None for _ in self.strings]  # the same, arrays
+        self._bits_of: dict[str, int] = {}  # word -> its related-group bits
+        for g, group in enumerate(vocabulary.related):
+            for word in group:
+                self._bits_of[word] = self._bits_of.get(word, 0) | 1 << g
         self._cols = [(f, c) for f in self.numerics for c in range(2 if f.kind == "time" else 1)]
+        self._col_of: dict[str, tuple[int, ...]] = {}
+        for c, (f, _) in enumerate(self._cols):
+            self._col_of[f.name] = (*self._col_of.get(f.name, ()), c)
         self.ids: list[str] = []
         self._row_of: dict[str, int] = {}
         self._cap = 0
-        self.codes = np.zeros((len(self.strings), 0), dtype=np.intp)
+        self.bits = [1] * len(self.strings)
+        self._layout(self.bits)
+        self.packed = np.zeros((len(self.layout), 0), dtype=np.intp)
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
         self._rank: np.ndarray | None = None  # id order, for deterministic ties
@@ -72,9 +114,10 @@ class FeatureIndex:
         n = len(self.ids)
         if n == self._cap:
             self._grow(max(16, 2 * self._cap))
-        for i, f in enumerate(self.strings):
-            self.codes[i, n] = self._code(i, str(values.get(f.name, "") or ""))
-        self.numbers[:, n] = self._numeric_row(values, case=True)
+        codes = [self._code(i, str(values.get(f.name, "") or ""))
+                 for i, f in enumerate(self.strings)]
+        self.packed[:, n] = self._pack(np.asarray(codes, dtype=np.intp)[:, None])[:, 0]
+        self.numbers[:, n] = self._numeric_row(values)
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
@@ -86,7 +129,7 @@ class FeatureIndex:
         last = len(self.ids) - 1
         if row != last:
             moved = self.ids[last]
-            self.codes[:, row] = self.codes[:, last]
+            self.packed[:, row] = self.packed[:, last]
             self.numbers[:, row] = self.numbers[:, last]
             self.usage[row] = self.usage[last]
             self.ids[row] = moved
@@ -108,10 +151,12 @@ class FeatureIndex:
         assert all(t[0] == "" for t in self.terms)
         self._term_ix = [{w: j for j, w in enumerate(t)} for t in self.terms]
         self._groups = [[self._group_bits(w) for w in t] for t in self.terms]
+        self._group_arr = [None for _ in self.strings]
         self._dvec_cache = [{} for _ in self.strings]
         self.ids = list(ids)
         self._row_of = {cid: i for i, cid in enumerate(self.ids)}
-        self.codes = np.ascontiguousarray(codes, dtype=np.intp)
+        self._layout([_bits_for(len(t)) for t in self.terms])
+        self.packed = self._pack(np.asarray(codes, dtype=np.intp))
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
@@ -119,12 +164,12 @@ class FeatureIndex:
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
-        codes = np.zeros((len(self.strings), cap), dtype=np.intp)
+        packed = np.zeros((len(self.layout), cap), dtype=np.intp)
         numbers = np.zeros((len(self._cols), cap), dtype=np.float32)
         usage = np.zeros(cap, dtype=np.int64)
-        codes[:, :n], numbers[:, :n], usage[:n] = (self.codes[:, :n], self.numbers[:, :n],
-                                                   self.usage[:n])
-        self.codes, self.numbers, self.usage, self._cap = codes, numbers, usage, cap
+        packed[:, :n], numbers[:, :n], usage[:n] = (self.packed[:, :n], self.numbers[:, :n],
+                                                    self.usage[:n])
+        self.packed, self.numbers, self.usage, self._cap = packed, numbers, usage, cap
 
     def _code(self, i: int, word: str) -> int:
         ix = self._term_ix[i]
@@ -133,10 +178,78 @@ class FeatureIndex:
             self.terms[i].append(word)
             self._groups[i].append(self._group_bits(word))
             self._dvec_cache[i].clear()  # cached distance vectors are one term short now
+            if len(self.terms[i]) > 1 << self.bits[i]:  # the code no longer fits: repack
+                codes = self.codes()
+                self._layout([*self.bits[:i], self.bits[i] + 1, *self.bits[i + 1:]])
+                self.packed = self._pack(codes, self._cap)
         return ix[word]
 
-    def _numeric_row(self, values: Mapping[str, object], *, case: bool) -> np.ndarray:
-        """Scaled numeric columns of one case (or query); a query's unstated columns are 0."""
+    # ---------------------------------------------------------------- packing
+    def _layout(self, bits: Sequence[int]) -> None:
+        """Group the string features into as few packed rows of ≤ GROUP_BITS bits as we can.
+
+        Widest feature first into the emptiest row that fits, trying 1, 2, ... rows (a feature
+        wider than GROUP_BITS gets a row of its own). Fewer rows: fewer gathers per case.
+        `layout[g]` lists row g's features from the highest bits down, narrowest first: the
+        widest is the last axis of the per-query outer sum, which numpy adds fastest.
+        """
+        self.bits = list(bits)
+        order = sorted(range(len(bits)), key=lambda i: (-bits[i], i))
+        rows: list[list[int]] = []
+        for count in range(1, len(bits) + 1):
+            rows, used = [[] for _ in range(count)], [0] * count
+            for i in order:
+                g = min(range(count), key=lambda g: used[g])
+                if used[g] and used[g] + bits[i] > GROUP_BITS:
+                    break
+                rows[g].append(i)
+                used[g] += bits[i]
+            else:
+                break
+        self.layout = [tuple(sorted(r, key=lambda i: (bits[i], i))) for r in rows if r]
+        self._shift = [0] * len(bits)
+        self._row = [0] * len(bits)
+        for g, row in enumerate(self.layout):
+            shift = 0
+            for i in reversed(row):
+                self._shift[i], self._row[i] = shift, g
+                shift += bits[i]
+        self._offset = [sum(1 << b for b in bits[:i]) for i in range(len(bits) + 1)]
+        self._weights32 = np.zeros(self._offset[-1], np.float32)  # each slot's feature weight
+        for i, f in enumerate(self.strings):
+            self._weights32[self._offset[i]: self._offset[i + 1]] = f.weight
+        # per string feature, as column vectors: its packed row, shift, mask, slot offset
+        self._unpack = (np.asarray(self._row, np.intp),
+                        np.asarray(self._shift, np.intp)[:, None],
+                        np.asarray([(1 << b) - 1 for b in bits], np.intp)[:, None],
+                        np.asarray(self._offset[:-1], np.intp)[:, None])
+
+    def _pack(self, codes: np.ndarray, cap: int | None = None) -> np.ndarray:
+        """Per-feature codes (features × cases) → packed rows (rows × cap)."""
+        n = codes.shape[1]
+        packed = np.zeros((len(self.layout), max(n, cap or 0)), dtype=np.intp)
+        for i in range(len(self.strings)):
+            packed[self._row[i], :n] |= codes[i] << self._shift[i]
+        return packed
+
+    def code_of(self, i: int, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """String feature i's codes of `rows` (unpacked)."""
+        n = len(self.ids)
+        return (self.packed[self._row[i], :n][rows] >> self._shift[i]) & ((1 << self.bits[i]) - 1)
+
+    def codes(self) -> np.ndarray:
+        """Every string feature's codes (features × cases), unpacked."""
+        return np.stack([self.code_of(i) for i in range(len(self.strings))]) if self.strings \
+            else np.zeros((0, len(self.ids)), dtype=np.intp)
+
+    def view(self) -> tuple[np.ndarray, np.ndarray]:
+        """The arrays a query scans, without spare capacity: (packed codes, numbers)."""
+        n = len(self.ids)
+        return self.packed[:, :n], self.numbers[:, :n]
+
+    # ---------------------------------------------------------------- query side
+    def _numeric_row(self, values: Mapping[str, object]) -> np.ndarray:
+        """Scaled numeric columns of one case (or query); unstated columns are 0."""
         out = np.zeros(len(self._cols), dtype=np.float64)
         col = 0
         for f in self.numerics:
@@ -154,152 +267,247 @@ class FeatureIndex:
                 col += 1
         return out
 
-    # ---------------------------------------------------------------- querying
-    def view(self) -> tuple[np.ndarray, np.ndarray]:
-        """The live (codes, numbers) arrays, without spare capacity."""
-        n = len(self.ids)
-        return self.codes[:, :n], self.numbers[:, :n]
-
     def _group_bits(self, word: str) -> int:
         """Bit g set when synonyms.toml [related] group g holds `word`."""
-        return sum(1 << g for g, group in enumerate(self.vocabulary.related) if word in group)
+        return self._bits_of.get(word, 0)
 
     def string_distances(self, i: int, word: str) -> np.ndarray:
-        """Distance of `word` to every term of string feature i (features.toml [similarity])."""
+        """Distance of `word` to every term of string feature i (features.toml [similarity]).
+
+        Cached per word, for callers outside the query path (baselines, tools); a query
+        computes its distances afresh (`_distances`), so its cost is always counted.
+        """
         cache = self._dvec_cache[i]
-        if word in cache:
-            return cache[word]
-        terms = self.terms[i]
-        score = process.cdist([word], terms, scorer=fuzz.WRatio, dtype=np.float32)[0]
-        d = 1.0 - self.schema.fuzzy * score / 100.0
-        bits = self._group_bits(word)
-        if bits:
+        if word not in cache:
+            cache[word] = self._distances([(i, word)])
+        return cache[word]
+
+    def _distances(self, words: Sequence[tuple[int, str]]) -> np.ndarray:
+        """Each (string feature i, word)'s distance to every term of i, one after the other.
+
+        One rapidfuzz call for all of them (WRatio pair by pair), then: related words (one
+        synonyms.toml [related] group) at most `related`, the same word 0, no value 1.
+        """
+        queries: list[str] = []
+        choices: list[str] = []
+        bits: list[int] = []
+        for i, word in words:
+            terms = self.terms[i]
+            queries += [word] * len(terms)
+            choices += terms
+            bits += [self._group_bits(word)] * len(terms)
+        score = process.cpdist(queries, choices, scorer=fuzz.WRatio, dtype=np.float32)
+        d = 1.0 - self.schema.fuzzy * score / 100.0  # float32
+        if any(bits):
             wide = len(self.vocabulary.related) > 62  # beyond int64 bits: Python ints
-            related = (np.asarray(self._groups[i], dtype=object if wide else np.int64)
-                       & bits) != 0
-            d = np.where(related, np.minimum(d, self.schema.related), d)
-        same = self._term_ix[i].get(word)
-        if same is not None:
-            d[same] = 0.0
-        d[0] = 1.0 if word else 0.0  # a case without a value is far from any stated value
-        d = d.astype(np.float32)
-        cache[word] = d
+            kind = object if wide else np.int64
+            groups = np.concatenate([self._group_array(i, kind) for i, _ in words])
+            np.minimum(d, self.schema.related, out=d,
+                       where=(groups & np.asarray(bits, dtype=kind)) != 0)
+        start = 0
+        for i, word in words:
+            same = self._term_ix[i].get(word)
+            if same is not None:
+                d[start + same] = 0.0
+            d[start] = 1.0 if word else 0.0  # a case without a value is far from any value
+            start += len(self.terms[i])
         return d
 
-    def squared(self, probe: Probe) -> tuple[np.ndarray, float]:
-        """(Σ w_i d_i² over stated features for every case, Σ w_i of the formula's denominator).
+    def _group_array(self, i: int, kind: type) -> np.ndarray:
+        """String feature i's per-term related-group bits as an array (rebuilt when it grew)."""
+        groups = self._group_arr[i]
+        if groups is None or len(groups) != len(self._groups[i]):
+            groups = np.asarray(self._groups[i], dtype=kind)
+            self._group_arr[i] = groups
+        return groups
 
-        Unstated features with a fixed `if_missing` distance add their constant `w · d²` here.
-        The array is a reused buffer: valid until the next call.
+    def _plan(self, probe: Probe) -> _Plan:
+        """Compile a query: term distances, packed-row tables, query columns, constants.
+
+        A handful of numpy calls over all string features' terms at once (~100 entries).
         """
-        codes, numbers = self.view()
-        n = codes.shape[1]
-        if self._scratch[0].shape[0] != n:  # reused buffers: no page faults per query
-            self._scratch = (np.empty(n, np.float32), np.empty(n, np.float32))
-        total, buf = self._scratch
-        total.fill(0.0)
-        const, wsum = 0.0, 0.0
-        for i, f in enumerate(self.strings):
-            word = probe.get(f.name)
-            if word in (None, ""):
-                if f.if_missing is not None:
-                    const += f.weight * f.if_missing ** 2
-                    wsum += f.weight
-                continue
-            table = (f.weight * self.string_distances(i, str(word)) ** 2).astype(np.float32)
-            table.take(codes[i], out=buf, mode="wrap")  # codes are always in range
-            np.add(total, buf, out=total)
-            wsum += f.weight
-        qrow = self._numeric_row(probe, case=False)
-        col = 0
-        for f in self.numerics:
-            width = 2 if f.kind == "time" else 1
-            if probe.get(f.name) in (None, ""):
-                if f.if_missing is not None:
-                    const += f.weight * f.if_missing ** 2
-                    wsum += f.weight
-            else:
-                for c in range(col, col + width):
-                    np.subtract(numbers[c], np.float32(qrow[c]), out=buf)
-                    np.multiply(buf, buf, out=buf)
-                    np.add(total, buf, out=total)
+        stated = frozenset(f.name for f in self.schema.features
+                           if probe.get(f.name) not in (None, ""))
+        off = self._offset
+        words = [(i, str(probe[f.name])) for i, f in enumerate(self.strings) if f.name in stated]
+        d = np.zeros(off[-1], np.float32)
+        if words:  # each feature's terms into its padded slots
+            d[np.concatenate([np.arange(off[i], off[i] + len(self.terms[i])) for i, _ in words])] \
+                = self._distances(words)
+        key32 = self._weights32 * d ** 2  # w·d² as the float32 key has always summed it
+        tables = []
+        for row in self.layout:  # the outer sum of the row's features' w·d² tables
+            table = key32[off[row[0]]: off[row[0] + 1]]
+            for i in row[1:]:
+                table = (table[:, None] + key32[off[i]: off[i + 1]]).ravel()
+            tables.append(table if len(row) > 1 else table.copy())
+        fixed = {f.name: f.weight * f.if_missing ** 2 for f in self.schema.features
+                 if f.name not in stated and f.if_missing is not None}
+        wsum = 0.0
+        for f in self.schema.features:
+            if f.name in stated or f.name in fixed:
                 wsum += f.weight
-            col += width
-        if const:
-            total += np.float32(const)
-        return total, wsum
+        const = scan_wsum = 0.0
+        for f in (*self.strings, *self.numerics):
+            if f.name in stated:
+                scan_wsum += f.weight
+            elif f.name in fixed:
+                const, scan_wsum = const + fixed[f.name], scan_wsum + f.weight
+        cols = tuple(c for f in self.numerics if f.name in stated for c in self._col_of[f.name])
+        qrow = self._numeric_row(probe)
+        return _Plan(stated, d.tolist(), key32, tuple(tables), cols, qrow.tolist(),
+                     qrow.astype(np.float32), fixed, const, wsum, scan_wsum)
+
+    # ---------------------------------------------------------------- querying
+    def _scan(self, plan: _Plan, k: int | None, bound: float = math.inf) -> np.ndarray:
+        """Rows whose float32 Σ w d² is within MARGIN of the k-th smallest (k None: of `bound`).
+
+        One pass over the packed rows, block by block. The string part alone is a lower bound
+        (numeric terms are ≥ 0), so once a bound is known (from the first block's k-th best)
+        only the rows under it get their numeric columns read; most blocks hand back nothing.
+        """
+        packed, numbers = self.view()
+        n = packed.shape[1]
+        size = min(n, BLOCK)
+        if self._scratch[0].shape[0] != size:  # reused buffers: no page faults per query
+            self._scratch = (np.empty(size, np.float32), np.empty(size, np.float32))
+        out_, buf_ = self._scratch
+        limit = np.float32(bound - plan.const + MARGIN)
+        found, vals, check = [], [], 4 * (k or 0) + 64
+        for start in range(0, n, size):
+            stop = min(n, start + size)
+            out, buf = out_[: stop - start], buf_[: stop - start]
+            if plan.tables:
+                plan.tables[0].take(packed[0, start:stop], out=out, mode="wrap")
+            else:
+                out.fill(0.0)
+            for g in range(1, len(plan.tables)):
+                plan.tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
+                np.add(out, buf, out=out)
+            hit = np.flatnonzero(out <= limit) if math.isfinite(limit) else None
+            if plan.cols and (hit is None or hit.size > out.size // 8):  # every row's columns
+                for c in plan.cols:
+                    np.subtract(numbers[c, start:stop], plan.q32[c], out=buf)
+                    np.multiply(buf, buf, out=buf)
+                    np.add(out, buf, out=out)
+                hit = None
+            if k is not None and not math.isfinite(limit) and out.size > k:
+                limit = np.float32(np.partition(out, k - 1)[k - 1] + MARGIN)
+            if hit is None:
+                hit = np.flatnonzero(out <= limit)
+                part = out[hit]
+            else:  # the few rows under the bound: add their numeric terms now
+                part = out[hit]
+                for c in plan.cols:
+                    diff = numbers[c, start + hit] - plan.q32[c]
+                    part += diff * diff
+                keep = part <= limit
+                hit, part = hit[keep], part[keep]
+            if hit.size:
+                found.append(hit + start)
+                vals.append(part)
+                if k is not None and sum(v.size for v in vals) > check:  # tighten the bound
+                    v, r = np.concatenate(vals), np.concatenate(found)
+                    limit = np.float32(np.partition(v, k - 1)[k - 1] + MARGIN)
+                    keep = v <= limit
+                    found, vals = [r[keep]], [v[keep]]
+                    check = max(check, 2 * found[0].size)  # many ties: do not redo each block
+        return np.concatenate(found) if found else np.zeros(0, dtype=np.intp)
+
+    def _key(self, plan: _Plan, rows: np.ndarray) -> np.ndarray:
+        """The float32 ranking key of `rows`: Σ w d², summed feature by feature.
+
+        Summed in one fixed order (strings, then numeric columns, then the constant), so
+        equal keys mean a tie (broken by usage, then id) whatever the scan's fusion did.
+        """
+        row, shift, mask, offset = self._unpack
+        terms = plan.key32[((self.packed[:, rows][row] >> shift) & mask) + offset]
+        key = np.zeros(rows.shape, np.float32)
+        for i, f in enumerate(self.strings):
+            if f.name in plan.stated:
+                key += terms[i]
+        if plan.cols:
+            cols = list(plan.cols)
+            diff = self.numbers[np.asarray(cols)[:, None], rows] - plan.q32[cols][:, None]
+            diff *= diff
+            for part in diff:
+                key += part
+        if plan.const:
+            key += np.float32(plan.const)
+        return key
+
+    def _explain(self, plan: _Plan, rows: Sequence[int]) -> list[Scored]:
+        """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
+
+        Plain Python per explained row (k of them, not per case): cheaper than numpy calls on
+        arrays of five, and the same arithmetic as the formula in features.toml.
+        """
+        if plan.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
+            return [Scored(int(r), 1.0, {}) for r in rows]
+        rows = [int(r) for r in rows]
+        packed = self.packed[:, rows].T.tolist()
+        numbers = self.numbers[:, rows].T.tolist()
+        out = []
+        for row, words, values in zip(rows, packed, numbers, strict=True):
+            terms: dict[str, float] = {}
+            for f in self.schema.features:
+                if f.name in plan.fixed:
+                    t = plan.fixed[f.name]
+                elif f.name not in plan.stated:
+                    continue
+                elif f.kind == "string":
+                    i = self._string_pos[f.name]
+                    code = (words[self._row[i]] >> self._shift[i]) & ((1 << self.bits[i]) - 1)
+                    d = plan.d[self._offset[i] + code]
+                    t = f.weight * d * d
+                else:
+                    t = sum((values[c] - plan.qrow[c]) ** 2 for c in self._col_of[f.name])
+                terms[f.name] = t if t > TINY else 0.0  # float32 noise
+            distance = math.sqrt(max(sum(terms.values()) / plan.wsum, 0.0))
+            out.append(Scored(row, distance, {
+                name: (t / plan.wsum / distance if distance > 0 else 0.0)
+                for name, t in terms.items()}))
+        return out
 
     def rank(self, probe: Probe, k: int) -> list[Scored]:
         """The k nearest cases, best first; ties by higher usage, then smaller id."""
         if not self.ids or k <= 0:
             return []
-        total, wsum = self.squared(probe)
-        rows = self._top(total, k)
-        return [self.explain(probe, int(r)) for r in rows]
+        plan = self._plan(probe)
+        rows = self._scan(plan, k) if k < len(self.ids) else np.arange(len(self.ids))
+        key = self._key(plan, rows)
+        return self._explain(plan, rows[self._order(key, rows)][:k])
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
         """Every case at most `distance` away, nearest first (retain's novelty check)."""
         if not self.ids:
             return []
-        total, wsum = self.squared(probe)
-        if wsum <= 0:
+        plan = self._plan(probe)
+        if plan.scan_wsum <= 0:
             return []
-        limit = np.float32(distance * distance * wsum * (1 + 1e-5) + 1e-7)
-        rows = np.flatnonzero(total <= limit)
-        rows = rows[self._order(total, rows)]
-        return [self.explain(probe, int(r)) for r in rows]
+        limit = np.float32(distance * distance * plan.scan_wsum * (1 + 1e-5) + 1e-7)
+        rows = self._scan(plan, None, float(limit))
+        key = self._key(plan, rows)
+        rows, key = rows[key <= limit], key[key <= limit]
+        return self._explain(plan, rows[self._order(key, rows)])
 
-    def _top(self, total: np.ndarray, k: int) -> np.ndarray:
-        n = total.shape[0]
-        if k >= n:
-            rows = np.arange(n)
-        else:
-            kth = np.partition(total, k - 1)[k - 1]
-            rows = np.flatnonzero(total <= kth)  # every tie of the k-th, ordered below
-        return rows[self._order(total, rows)][:k]
-
-    def _order(self, total: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    def _order(self, key: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Positions of `rows` by key, then higher usage, then smaller id."""
         if self._rank is None or len(self._rank) != len(self.ids):
             order = np.argsort(np.asarray(self.ids, dtype=object), kind="stable")
             self._rank = np.empty(len(self.ids), dtype=np.int64)
             self._rank[order] = np.arange(len(self.ids))
         usage = self.usage[: len(self.ids)]
-        return np.lexsort((self._rank[rows], -usage[rows], total[rows]))
+        return np.lexsort((self._rank[rows], -usage[rows], key))
 
     def explain(self, probe: Probe, row: int) -> Scored:
         """One case's distance and per-feature terms, in float64; the terms sum to the distance."""
-        codes, numbers = self.view()
-        qrow = self._numeric_row(probe, case=False)
-        terms: dict[str, float] = {}
-        col = 0
-        for f in self.schema.features:
-            value = probe.get(f.name)
-            stated = value not in (None, "")
-            if f.kind == "string":
-                i = self._string_pos[f.name]
-                if stated:
-                    d = float(self.string_distances(i, str(value))[codes[i, row]])
-                    terms[f.name] = f.weight * d * d
-                elif f.if_missing is not None:
-                    terms[f.name] = f.weight * f.if_missing ** 2
-                continue
-            width = 2 if f.kind == "time" else 1
-            if stated:
-                terms[f.name] = float(sum((float(numbers[c, row]) - qrow[c]) ** 2
-                                          for c in range(col, col + width)))
-            elif f.if_missing is not None:
-                terms[f.name] = f.weight * f.if_missing ** 2
-            col += width
-        wsum = sum(f.weight for f in self.schema.features
-                   if probe.get(f.name) not in (None, "") or f.if_missing is not None)
-        if wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
-            return Scored(row, 1.0, {})
-        terms = {name: (t if t > 1e-9 else 0.0) for name, t in terms.items()}  # float32 noise
-        squared = sum(terms.values()) / wsum
-        distance = math.sqrt(max(squared, 0.0))
-        shares = {name: (t / wsum / distance if distance > 0 else 0.0)
-                  for name, t in terms.items()}
-        return Scored(row, distance, shares)
+        return self._explain(self._plan(probe), [row])[0]
+
+
+def _bits_for(terms: int) -> int:
+    """Bits a code of a vocabulary of `terms` words needs (at least 1)."""
+    return max(1, (terms - 1).bit_length())
 
 
 def _unit(value: float, f: Feature) -> float:
