@@ -358,12 +358,15 @@ def _same_solution(a: Case, b: Case) -> bool:
 
 
 def _new_id(case: Case, casebase: CaseBase) -> str:
-    """A readable, deterministic id for an adapted case: bring-can-of-coke, then -2, -3 …"""
+    """A readable, deterministic id for an adapted case: bring-can-of-coke,
+    guide-guest-to-bedroom, vacuum-floor-kitchen, then -2, -3 …"""
     parts = [case.category]
-    if case.container and case.object:
+    if case.container and case.object and case.category in ("bring", "fetch"):
         parts += [case.container, "of", case.object]
     elif case.object:
         parts.append(case.object)
+    if case.context.location and case.category not in ("bring", "fetch"):
+        parts += (["to"] if case.category == "guide" else []) + [case.context.location]
     base = "-".join(p.replace("_", "-") for p in parts if p)
     existing = set(casebase.ids())
     candidate, n = base, 2

@@ -41,9 +41,9 @@
     <SHOBJECT>guest</SHOBJECT>
     <NUMAT>4</NUMAT>
     <ATOMICACTION ID="4.1" NAME="GreetPerson" VALUE="guest"/>
-    <ATOMICACTION ID="4.2" NAME="PromptToUserVoice" VALUE="Please follow me to the kitchen"/>
+    <ATOMICACTION ID="4.2" NAME="PromptToUserVoice" VALUE="Please follow me to the {target}"/>
     <ATOMICACTION ID="4.3" NAME="GuidePerson" VALUE=""/>
-    <ATOMICACTION ID="4.4" NAME="PromptToUserVoice" VALUE="Here is the kitchen"/>
+    <ATOMICACTION ID="4.4" NAME="PromptToUserVoice" VALUE="Here is the {target}"/>
     <RECOVERY STEP="4.3" TRIGGER="FAILURE" REASON="path_blocked" RETRYFROM="4.3" MAXATTEMPTS="2"/>
   </SUBTASK>
   <RECOVERY STEP="4" TRIGGER="FAILURE" REASON="person_absent" RETRYFROM="2" MAXATTEMPTS="2"/>

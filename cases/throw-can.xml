@@ -23,14 +23,14 @@
   </SUBTASK>
   <SUBTASK ID="2" NAME="Find_object">
     <TARGET>living_room</TARGET>
-    <SHOBJECT>empty_can</SHOBJECT>
+    <SHOBJECT>can</SHOBJECT>
     <NUMAT>2</NUMAT>
     <ATOMICACTION ID="2.1" NAME="FindLocationFromKB" VALUE=""/>
     <ATOMICACTION ID="2.2" NAME="FindLocationFromVision" VALUE="far"/>
   </SUBTASK>
   <SUBTASK ID="3" NAME="Move_to_location">
-    <TARGET>empty_can</TARGET>
-    <SHOBJECT>empty_can</SHOBJECT>
+    <TARGET>can</TARGET>
+    <SHOBJECT>can</SHOBJECT>
     <NUMAT>3</NUMAT>
     <ATOMICACTION ID="3.1" NAME="InvokePathPlanner" VALUE=""/>
     <ATOMICACTION ID="3.2" NAME="Navigation" VALUE=""/>
@@ -38,8 +38,8 @@
     <RECOVERY STEP="3.3" TRIGGER="FAILURE" RETRYFROM="3.1" MAXATTEMPTS="3"/>
   </SUBTASK>
   <SUBTASK ID="4" NAME="Grasp_object">
-    <TARGET>empty_can</TARGET>
-    <SHOBJECT>empty_can</SHOBJECT>
+    <TARGET>can</TARGET>
+    <SHOBJECT>can</SHOBJECT>
     <NUMAT>4</NUMAT>
     <ATOMICACTION ID="4.1" NAME="CalculateGraspType" VALUE=""/>
     <ATOMICACTION ID="4.2" NAME="InvokeArmMotionPlanner" VALUE=""/>
@@ -49,7 +49,7 @@
   </SUBTASK>
   <SUBTASK ID="5" NAME="Move_to_location">
     <TARGET>wastebasket</TARGET>
-    <SHOBJECT>empty_can</SHOBJECT>
+    <SHOBJECT>can</SHOBJECT>
     <NUMAT>2</NUMAT>
     <ATOMICACTION ID="5.1" NAME="InvokePathPlanner" VALUE=""/>
     <ATOMICACTION ID="5.2" NAME="Navigation" VALUE=""/>
@@ -57,7 +57,7 @@
   </SUBTASK>
   <SUBTASK ID="6" NAME="Throw_object">
     <TARGET>wastebasket</TARGET>
-    <SHOBJECT>empty_can</SHOBJECT>
+    <SHOBJECT>can</SHOBJECT>
     <NUMAT>4</NUMAT>
     <ATOMICACTION ID="6.1" NAME="FaceToward" VALUE=""/>
     <ATOMICACTION ID="6.2" NAME="MoveArm" VALUE="ready"/>

@@ -178,3 +178,16 @@ def test_the_retained_case_serves_the_next_run_without_the_question(serve):
     assert kinds(records, "retrieve")[0]["case"] == "bring-can-of-coke"
     assert not kinds(records, "ask")
     assert kinds(records, "retain")[0]["result"] == "duplicate"
+
+
+def test_a_closed_door_in_the_way_is_opened_and_the_guide_tries_again(serve):
+    outcome, records = serve("take the guest to the bedroom")
+    assert outcome.status == "SUCCESS", outcome.reason
+    failed = [r for r in kinds(records, "action") if r["reason"] == "door_closed"]
+    assert failed and failed[0]["name"] == "GuidePerson"
+    rule = [r for r in kinds(records, "adapt") if r["rule"] == "OpenTheDoorFirst"]
+    assert rule and "bedroom_door" in rule[0]["reason"].replace(" ", "_")
+    opened = action(records, "OpenDoor")
+    assert opened and records.index(opened[0]) > records.index(failed[0])
+    assert action(records, "GuidePerson")
+    assert kinds(records, "retain")[0]["case"] == "guide-guest-to-bedroom"

@@ -55,8 +55,9 @@ class _Talking(Leaf):
     """Shared: the dialogue channel and the sub-task placeholders in spoken text."""
 
     def text(self, raw: str) -> str:
-        return raw.replace("{object}", self.subtask.object).replace("{target}",
-                                                                     self.subtask.target)
+        """`{object}` and `{target}` in a text become the sub-task's, read aloud ("living room")."""
+        return (raw.replace("{object}", self.subtask.object.replace("_", " "))
+                .replace("{target}", self.subtask.target.replace("_", " ")))
 
 
 class _Say(_Talking):
