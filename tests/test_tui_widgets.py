@@ -75,7 +75,7 @@ def test_tree_labels_show_status_recovery_and_parameter_changes(clean_blackboard
     leaf = nodes["3.2 Navigation"]
     assert label_for(leaf).plain.startswith("· 3.2 Navigation")
     leaf.status = Status.RUNNING
-    assert label_for(leaf).plain.startswith("▶ ")
+    assert label_for(leaf).plain.startswith("● ")
     leaf.status = Status.FAILURE
     leaf.reason = "blocked"
     assert "✘" in label_for(leaf).plain and "blocked" in label_for(leaf).plain
@@ -253,3 +253,14 @@ def test_export_writes_the_tree_as_dot_and_svg(tmp_path, clean_blackboard):
     assert [p.name for p in written] == ["bring-glass-of-coke.dot", "bring-glass-of-coke.svg"]
     assert "3.2 Navigation" in written[0].read_text()
     assert written[1].read_text().lstrip().startswith("<?xml")
+
+
+def test_feature_changes_name_what_the_models_changed():
+    from dataclasses import replace
+
+    from btcbr.tui.tree_view import feature_changes
+
+    case = load(CASE)
+    assert feature_changes(case, case) == ""
+    assert feature_changes(case, replace(case, container="can")) == "container glass → can"
+    assert feature_changes(None, case) == ""

@@ -82,6 +82,7 @@ class DashboardApp(App[int]):
         # panels, kept as references: no query_one from timers (shutdown-safe)
         self.command_box = Input(placeholder='Type a command, e.g. "Bring me a coke", and '
                                              'press Enter', id="command")
+        self.command_box.cursor_blink = False  # a steady cursor: no redraws over SSH, stable shots
         self.tree_view = BehaviourTreeView(id="tree")
         self.map_view = MapView(id="map")
         self.blackboard = BlackboardPanel(id="blackboard")
@@ -191,7 +192,7 @@ class DashboardApp(App[int]):
         run = self.session.run
         if self.replay is None:
             if run is not None and run.task is not None:
-                self.tree_view.show_tree(run.task.tree.root, run.retrieved)
+                self.tree_view.show_tree(run.task.tree.root, run.retrieved, run.task.case)
             self._show_world()
             self.dialogue.show_question(self.session.pending)
         self._show_status()

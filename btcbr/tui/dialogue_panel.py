@@ -33,7 +33,9 @@ class DialoguePanel(Vertical):
         self.choices = Horizontal(id="choices")
         self.answer_box = Input(placeholder="your answer, then Enter",
                                 id="answer", disabled=True)
+        self.answer_box.cursor_blink = False
         self.teach_box = TextArea(id="teach", soft_wrap=True, show_line_numbers=False)
+        self.teach_box.cursor_blink = False
         self.teach_button = Button("Teach (send demonstration)", id="teach-send", compact=True,
                                    variant="primary")
         self.teach_row = Vertical(self.teach_box, self.teach_button, id="teach-row")

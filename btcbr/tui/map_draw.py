@@ -23,7 +23,7 @@ STYLE = {
     WALL: "grey50", OPEN_DOOR: "green", CLOSED_DOOR: "bold red", FURNITURE: "dark_goldenrod",
     PATH: "bold yellow", OBJECT: "bold magenta", PERSON: "bold green",
 }
-LEGEND = Text.assemble(("▶", "bold white on blue"), " robot ", (PATH, STYLE[PATH]), " path ",
+LEGEND = Text.assemble((PATH, STYLE[PATH]), " path ",
                        (OBJECT, STYLE[OBJECT]), " object ", (PERSON, STYLE[PERSON]), " person ",
                        (FURNITURE, STYLE[FURNITURE]), " furniture ", (CLOSED_DOOR,
                                                                       STYLE[CLOSED_DOOR]),

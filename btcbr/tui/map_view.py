@@ -45,11 +45,9 @@ def world_facts(snapshot: Any) -> dict[str, str]:
     """The robot's and the house's state in a few short lines (the blackboard panel)."""
     robot = snapshot.robot
     facts = {
-        "robot": f"{room_of(snapshot, robot.x, robot.y) or '?'} ({robot.x:.1f}, {robot.y:.1f})"
-                 f" {robot.yaw_deg:.0f}°",
-        "holding": robot.held or "—",
-        "arm": robot.arm_pose,
-        "battery": f"{robot.battery:.0%}",
+        "robot": f"{room_of(snapshot, robot.x, robot.y) or '?'} ({robot.x:.1f}, {robot.y:.1f}) "
+                 f"{robot.yaw_deg:.0f}°, battery {robot.battery:.0%}",
+        "hand": f"{robot.held or 'empty'}, arm {robot.arm_pose}",
         "doors": ", ".join(f"{d.name.removesuffix('_door')} {'open' if d.open else 'closed'}"
                            for d in snapshot.doors),
     }
@@ -59,11 +57,12 @@ def world_facts(snapshot: Any) -> dict[str, str]:
 
 
 def robot_line(snapshot: Any) -> Text:
+    """The caption under the map: where the robot is and what it carries."""
     robot = snapshot.robot
-    return Text.assemble(("robot ", "bold"), f"{room_of(snapshot, robot.x, robot.y) or '?'} ",
-                         (f"({robot.x:.1f}, {robot.y:.1f})", "dim"), "  holding ",
-                         (robot.held or "nothing", "bold magenta" if robot.held else "dim"),
-                         no_wrap=True, overflow="ellipsis")
+    return Text.assemble(("▶ ", "bold white on blue"), " ",
+                         (room_of(snapshot, robot.x, robot.y) or "?", "bold"), " · ",
+                         (f"carrying {robot.held}", "bold magenta") if robot.held
+                         else ("hands empty", "dim"), no_wrap=True, overflow="ellipsis")
 
 
 class MapView(Widget):

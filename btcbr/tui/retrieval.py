@@ -53,7 +53,7 @@ class RetrievalPanel(Static):
                    if record.get("similar", True) and best
                    else Text("no similar case: the robot asks for a demonstration",
                              style="yellow"))
-        return Group(head, table, verdict)
+        return Group(head, verdict, table)
 
     def reset(self) -> None:
         self.record = None

@@ -113,6 +113,18 @@ def _substitution_mark(subtask: Any, original: Case | None) -> str:
     return ""
 
 
+FEATURES = ("category", "object", "object_state", "container")
+
+
+def feature_changes(original: Case | None, current: Case | None) -> str:
+    """The case features the models changed ("container glass → can"), for the root's label."""
+    if original is None or current is None:
+        return ""
+    changes = [f"{name} {getattr(original, name) or '—'} → {getattr(current, name) or '—'}"
+               for name in FEATURES if getattr(original, name) != getattr(current, name)]
+    return ", ".join(changes)
+
+
 def running_path(root: Behaviour) -> set[int]:
     """ids of the nodes from the root down to the running leaf."""
     path: set[int] = set()
@@ -141,10 +153,13 @@ class BehaviourTreeView(Tree[Any]):
         self.follow = True
 
     # -- live tree -----------------------------------------------------------------------------
-    def show_tree(self, root: Behaviour | None, original: Case | None = None) -> None:
-        """Draw (or update) the live py_trees tree under `root`."""
+    def show_tree(self, root: Behaviour | None, original: Case | None = None,
+                  current: Case | None = None) -> None:
+        """Draw (or update) the live py_trees tree under `root`; `original` is the case as
+        retrieved, `current` the case the tree now represents (its changes are marked)."""
         if root is None:
             return
+        changed = feature_changes(original, current)
         shape = tuple(id(n) for n in root.iterate())
         if shape != self._bt_shape:
             self._rebuild(root, original)
@@ -152,6 +167,8 @@ class BehaviourTreeView(Tree[Any]):
         path = running_path(root)
         for key, (behaviour, tree_node) in self._bt_nodes.items():
             label = label_for(behaviour, original, key in path)
+            if behaviour is root and changed:
+                label.append(f"  ★ {changed}", "bold magenta")
             plain = label.markup
             if self._bt_labels.get(key) != plain:
                 self._bt_labels[key] = plain

@@ -1,0 +1,258 @@
+"""The dashboard end to end: pilots type commands, answer in the dialogue panel, teach by
+demonstration, replay a trace and press every footer key, against the real PyBullet house and
+the real manager; snapshot tests of the main screen before, during and after a run.
+
+One PyBullet robot serves the whole module (reset to seed 1 before each test); every test has
+its own fresh case base (conftest points BTCBR_DB at a new file). The app's clock is frozen, so
+at pace "max" a timer firing runs until the robot asks or the task ends, and the status bar
+shows no wall-clock figures: screens are the same on every machine.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cognition import load_profiles
+from btcbr.dialogue import Channel
+from btcbr.manager import Manager
+from btcbr.sim import PyBulletRobot
+from btcbr.trace import Trace
+from btcbr.tui.app import DashboardApp
+from btcbr.tui.replay import Replay
+
+SIZE = (120, 40)
+COMMAND = "Bring me a coke"
+ANSWER = "A can of coke is also OK"
+SEED = 1
+
+
+def frozen() -> float:
+    return 0.0
+
+
+@pytest.fixture(scope="module")
+def robot():
+    robot = PyBulletRobot(seed=SEED)
+    yield robot
+    robot.close()
+
+
+@pytest.fixture
+def manager(robot, case_db, clean_blackboard):
+    robot.reset(SEED)
+    casebase = CaseBase.open(case_db)
+    yield Manager(casebase, robot, load_profiles(None))
+    casebase.close()
+
+
+def robot_start(manager: Manager) -> tuple[float, float]:
+    return tuple(round(v, 1) for v in manager.robot.world.start[:2])
+
+
+def make_app(manager: Manager, user: str = "young-adult", **options) -> DashboardApp:
+    options.setdefault("clock", frozen)
+    app = DashboardApp(manager, user, **options)
+    app.pace.set_max()
+    return app
+
+
+async def wait_until(pilot, condition, polls: int = 400) -> None:
+    """Let the app's timer run until `condition()` (a poll bound, not a time limit)."""
+    for _ in range(polls):
+        if condition():
+            return
+        await pilot.pause(0.02)
+    raise AssertionError("the dashboard never got there")
+
+
+async def type_into(pilot, selector: str, text: str) -> None:
+    await pilot.click(selector)
+    await pilot.press(*text)
+    await pilot.press("enter")
+
+
+async def test_fig7_through_the_ui_reaches_success(manager):
+    app = make_app(manager)
+    async with app.run_test(size=SIZE) as pilot:
+        await type_into(pilot, "#command", COMMAND)
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        assert app.task_status() == "WAITING"
+        assert app.dialogue.question is not None and not app.dialogue.answer_box.disabled
+        assert app.retrieval.record["case"] == "bring-glass-of-coke"
+        await type_into(pilot, "#answer", ANSWER)
+        await wait_until(pilot, lambda: not app.session.active)
+        run = app.session.run
+        assert run.outcome.status == "SUCCESS", run.outcome.reason
+        assert app.task_status() == "SUCCESS"
+        # the tree: the root succeeded, the container change and the inserted question are marked
+        root = str(app.tree_view.root.label)
+        assert root.startswith("✔ bring-glass-of-coke") and "container glass → can" in root
+        labels = [str(node.label) for _, node in app.tree_view._bt_nodes.values()]
+        assert any("Ask_user" in label and "+ inserted" in label for label in labels)
+        assert all(label.startswith(("✔", "·")) for label in labels)  # nothing left running
+        # the adaptations panel shows the task model adapting the case to the can
+        models = {r["model"] for r in app.adaptations.records}
+        assert "task" in {m.lower() for m in models}
+        assert any("can" in str(r["change"]) for r in app.adaptations.records)
+        # the log has the question, the answer and the outcome
+        log = app.log_lines()
+        assert log[0] == f'command "{COMMAND}" from young-adult'
+        assert any(line.startswith("robot asks:") for line in log)
+        assert f'user answers: "{ANSWER}"' in log
+        assert log[-1] == "task SUCCESS"
+        conversation = ["".join(seg.text for seg in strip)
+                        for strip in app.dialogue.conversation.lines]
+        assert any(ANSWER in line for line in conversation)
+        # the map followed the robot from the dock to the user in the living room
+        start = robot_start(manager)
+        x, y, _ = app.map_view.scene.robot
+        assert (round(x, 1), round(y, 1)) != start and 4.0 < x < 10.0 and 4.6 < y < 9.0
+
+
+async def test_the_tui_run_is_the_headless_run(manager, robot, tmp_path):
+    """Same command, seed and answer: the dashboard's trace equals `btcbr run`'s."""
+    headless = Trace()
+    outcome = manager.run(COMMAND, user="young-adult", dialogue=Channel([ANSWER]),
+                          trace=headless)
+    assert outcome.status == "SUCCESS"
+    robot.reset(SEED)
+    fresh = Manager(CaseBase.open(tmp_path / "other.db"), robot, load_profiles(None))
+    app = make_app(fresh, answers=(ANSWER,))
+    async with app.run_test(size=SIZE) as pilot:
+        app.submit(COMMAND)
+        await wait_until(pilot, lambda: not app.session.active)
+        assert app.session.run.trace.records == headless.records
+    fresh.casebase.close()
+
+
+async def test_teach_by_demonstration_through_the_ui(manager):
+    app = make_app(manager)
+    async with app.run_test(size=SIZE) as pilot:
+        await type_into(pilot, "#command", "Water the plants in the kitchen")
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        assert app.session.pending.kind == "demonstration"
+        assert app.dialogue.teach_row.display and not app.dialogue.answer_box.display
+        app.dialogue.teach_box.text = ("Move_to_location kitchen: InvokePathPlanner, "
+                                       "Navigation")
+        await pilot.click("#teach-send")
+        await wait_until(pilot, lambda: not app.session.active)
+        assert app.session.run.outcome.status == "SUCCESS", app.session.run.outcome.reason
+        log = app.log_lines()
+        assert any(line.startswith("taught case") for line in log)
+        assert any("Navigation" in line and "done" in line for line in log)
+
+
+async def test_replay_of_a_saved_trace_steps_record_by_record(manager, tmp_path):
+    path = tmp_path / "fig7.jsonl"
+    trace = Trace(path)
+    manager.run(COMMAND, user="young-adult", dialogue=Channel([ANSWER]), trace=trace)
+    trace.close()
+    records = [json.loads(line) for line in path.read_text().splitlines()]
+    app = make_app(manager, replay=Replay(records, str(path)))
+    async with app.run_test(size=SIZE) as pilot:
+        assert app.replay is not None and app.paused
+        await pilot.press("f3", "f3", "f3")
+        assert len(app.log_lines()) == 3 and app.replay.position == 3
+        assert app.log_lines()[0] == f'command "{COMMAND}" from young-adult'
+        await pilot.press("f2")  # play the rest (pace max)
+        await wait_until(pilot, lambda: app.replay.finished)
+        assert len(app.log_lines()) == len(records)
+        assert app.log_lines()[-1] == "task SUCCESS" and app.task_status() == "SUCCESS"
+        assert app.tree_view.root.children  # the executed steps, grouped by sub-task
+        await pilot.press("escape")
+        assert app.replay is None and app.log_lines() == []
+
+
+async def test_open_trace_dialog_loads_a_file_and_reports_a_bad_one(manager, tmp_path):
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text("not json\n")
+    app = make_app(manager)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("f7")
+        assert type(app.screen).__name__ == "OpenTrace"
+        app.screen.query_one("#open-path").value = str(bad)
+        await pilot.press("enter")
+        assert "not a JSON record" in str(app.screen.error.render())
+        await pilot.press("escape")
+        assert app.replay is None and type(app.screen).__name__ != "OpenTrace"
+
+
+async def test_footer_keys_pause_step_pace_export_and_quit(manager, tmp_path):
+    app = make_app(manager, paused=True, export_dir=tmp_path / "export")
+    async with app.run_test(size=SIZE) as pilot:
+        app.submit(COMMAND)
+        await pilot.pause()
+        assert app.session.run.ticks == 0  # paused: the timer does not tick
+        await pilot.press("f3")
+        assert app.session.run.ticks == 1
+        await pilot.press("f3", "f3")
+        assert app.session.run.ticks == 3
+        await pilot.press("f4")
+        assert app.pace.label() != "max"
+        await pilot.press("f5")
+        assert app.pace.label() == "max"
+        await pilot.press("f6")
+        exported = sorted(p.name for p in (tmp_path / "export").iterdir())
+        assert exported == ["bring-glass-of-coke.dot", "bring-glass-of-coke.svg"]
+        await pilot.press("f2")  # resume
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        # typing in the command box still works while a task is in progress
+        await pilot.click("#command")
+        await pilot.press(*"hello")
+        assert app.command_box.value == "hello"
+        await pilot.press("ctrl+q")
+    assert app.return_code == 0
+
+
+async def test_a_bad_command_is_a_notification_not_a_crash(manager):
+    app = make_app(manager)
+    async with app.run_test(size=SIZE) as pilot:
+        await type_into(pilot, "#command", "   ")
+        assert app.session.run is None and app.task_status() == "IDLE"
+        await pilot.press("f3")  # nothing to step: a warning, no crash
+        await pilot.press("f6")
+        assert app.is_running
+
+
+# -- snapshots ---------------------------------------------------------------------------------
+
+def test_snapshot_before_a_run(manager, snap_compare):
+    assert snap_compare(make_app(manager), terminal_size=SIZE)
+
+
+def test_snapshot_during_a_run_at_the_question(manager, snap_compare):
+    app = make_app(manager, paused=True)
+
+    async def until_the_question(pilot) -> None:
+        await type_into(pilot, "#command", COMMAND)
+        app.advance(10_000, hold=True)
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=SIZE, run_before=until_the_question)
+
+
+def test_snapshot_after_a_run(manager, snap_compare):
+    app = make_app(manager)
+
+    async def to_the_end(pilot) -> None:
+        await type_into(pilot, "#command", COMMAND)
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        await type_into(pilot, "#answer", ANSWER)
+        await wait_until(pilot, lambda: not app.session.active)
+        app.clear_notifications()
+
+    assert snap_compare(app, terminal_size=SIZE, run_before=to_the_end)
+
+
+def test_cli_registers_tui_with_the_session_options():
+    from btcbr.cli import build_parser
+
+    args = build_parser().parse_args(["tui", "--user", "elder", "--seed", "3", "--faults",
+                                      "vision_near=1x", "--db", "x.db"])
+    assert (args.user, args.seed, args.faults, args.db) == ("elder", 3, "vision_near=1x",
+                                                           Path("x.db"))
+    assert args.func.__module__ == "btcbr.cli.tui"
