@@ -16,7 +16,6 @@ from btcbr.cognition import load_profiles
 from btcbr.dialogue import Channel
 from btcbr.manager import Manager
 from btcbr.sim import PyBulletRobot
-from btcbr.sim.faults import FaultInjector
 from btcbr.trace import Trace
 
 FIG7_ANSWER = "A can of coke is also OK"
@@ -42,8 +41,7 @@ def serve(house, profiles, tmp_path):
     def run(command, *answers, user="young-adult", seed=1, faults="", db="cases"):
         if db not in casebases:
             casebases[db] = CaseBase.open(tmp_path / f"{db}.db")
-        house.faults = FaultInjector(faults, seed)
-        house.reset(seed=seed)
+        house.reset(seed=seed, faults=faults)
         trace = Trace()
         outcome = Manager(casebases[db], house, profiles).run(
             command, user=user, dialogue=Channel(answers), trace=trace)

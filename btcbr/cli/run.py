@@ -15,8 +15,11 @@ def add_session_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--user", default="young-adult", help="user profile id (cases/users.toml)")
     parser.add_argument("--users", type=Path, help="another user profile file (TOML)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (same seed, same trace)")
-    parser.add_argument("--faults", default="",
-                        help="fault injection, e.g. 'vision_near=1x,grasp=0.3' (see btcbr.sim)")
+    from btcbr.sim.faults import describe as describe_faults
+
+    parser.add_argument("--faults", default="", metavar="SPEC",
+                        help=f"fault injection, e.g. 'vision_near=1x,grasp=0.3': "
+                             f"{describe_faults()}")
     parser.add_argument("--world", type=Path, help="another house file (TOML)")
     parser.add_argument("--db", type=Path, help="case base file (default $BTCBR_DB or user data)")
 
