@@ -1,12 +1,18 @@
-"""Retrieval benchmark: btcbr's vectorised k-NN against a memory floor, a Python loop and cbrkit.
+"""Retrieval benchmark: btcbr's vectorised k-NN against a memory floor, plain numpy, a Python loop
+and cbrkit.
 
 Synthetic case bases of 1k, 10k, 100k and 1M cases with the real feature schema
 (`cases/features.toml`: six string features drawn from `cases/synonyms.toml`'s word lists, time of
 day, number of sub-tasks). For each size it prints the median single-query top-5 latency of
-`FeatureIndex.rank` (distance-vector caches cleared before every query), and, measured in the
-same run:
-- floor: one numpy pass over the same feature arrays (`codes.max()` + `numbers.sum()`), the
-  least any scan of them can cost;
+`FeatureIndex.rank` (every query computes its string distances afresh: no cache is warm), and,
+measured in the same run:
+- floor: one numpy pass (`.max()`, the fastest reduction) over every array the index scans: the
+  packed string codes (intp) and the float32 numeric columns, i.e. the bytes a query reads when
+  it cannot prune. The scan prunes by a lower bound, so most queries read the packed codes and
+  only a few numeric values: `codes_floor` is the pass over the packed codes alone (a stricter
+  reference, also printed);
+- numpy: the plain vectorised formula (one gather per feature from its own code array, numeric
+  columns, `np.argpartition`), all sizes;
 - loop: a plain per-case Python loop computing the same formula (up to 100k cases);
 - cbrkit 0.14: `cbrkit.retrieval` with `sim.attribute_value` over the same attributes and a
   weighted Euclidean aggregator, the same per-attribute distances (while a query is predicted
@@ -69,7 +75,7 @@ def random_query(words: dict[str, list[str]], rng: np.random.Generator) -> dict:
 
 # ---------------------------------------------------------------------- ours and the floor
 def ours(index: FeatureIndex, query: dict) -> tuple[float, list[tuple[str, float]]]:
-    for cache in index._dvec_cache:
+    for cache in index._dvec_cache:  # the query path does not use them; cleared to be sure
         cache.clear()
     t = time.perf_counter()
     ranked = index.rank(query, 5)
@@ -77,13 +83,13 @@ def ours(index: FeatureIndex, query: dict) -> tuple[float, list[tuple[str, float
     return elapsed, [(index.ids[s.row], s.distance) for s in ranked]
 
 
-def floor(index: FeatureIndex, repeats: int = 7) -> float:
-    codes, numbers = index.view()
+def floor(arrays: list[np.ndarray], repeats: int = 7) -> float:
+    """Best time of one `.max()` pass over each array: every byte read once, nothing else."""
     best = math.inf
     for _ in range(repeats):
         t = time.perf_counter()
-        codes.max()
-        numbers.sum()
+        for a in arrays:
+            a.max()
         best = min(best, time.perf_counter() - t)
     return best
 
@@ -93,6 +99,23 @@ def distance_tables(index: FeatureIndex, query: dict) -> list[list[float]]:
     """Per string feature: the query word's distance to every term (shared by all methods)."""
     return [index.string_distances(i, query[f.name]).astype(float).tolist()
             for i, f in enumerate(index.strings)]
+
+
+def plain_numpy(index: FeatureIndex, data: dict, query: dict) -> tuple[float, list]:
+    """The formula vectorised the plain way: float64, one gather per feature, argpartition."""
+    t = time.perf_counter()
+    tables = distance_tables(index, query)
+    total = np.zeros(len(data["ids"]))
+    for (i, f), codes in zip(enumerate(index.strings), data["codes"], strict=True):
+        total += f.weight * np.asarray(tables[i])[codes] ** 2
+    numbers = index.view()[1]
+    qrow = index._numeric_row(query)
+    for c in range(numbers.shape[0]):
+        total += (numbers[c].astype(np.float64) - qrow[c]) ** 2
+    top = np.argpartition(total, 5)[:5]
+    top = top[np.lexsort((top, total[top]))]
+    elapsed = time.perf_counter() - t
+    return elapsed, [(data["ids"][j], math.sqrt(total[j])) for j in top]
 
 
 def python_loop(index: FeatureIndex, data: dict, query: dict) -> tuple[float, list]:
@@ -216,8 +239,18 @@ def main(argv: list[str] | None = None) -> int:
             latencies.append(elapsed)
             results.append(top)
         median = statistics.median(latencies)
-        fl = floor(index)
-        row = {"n": n, "ours_ms": median * 1e3, "floor_ms": fl * 1e3, "floor_ratio": median / fl}
+        packed, numbers = index.view()
+        fl, codes_fl = floor([packed, numbers]), floor([packed])
+        row = {"n": n, "ours_ms": median * 1e3, "floor_ms": fl * 1e3, "floor_ratio": median / fl,
+               "codes_floor_ms": codes_fl * 1e3, "codes_floor_ratio": median / codes_fl}
+        times = []
+        for q, top in zip(queries[:BASELINE_QUERIES], results, strict=False):
+            elapsed, theirs = plain_numpy(index, data, q)
+            if not agree(top, theirs):
+                raise SystemExit(f"plain numpy disagrees at n={n}: {top} vs {theirs}")
+            times.append(elapsed)
+        row["numpy_ms"] = statistics.median(times) * 1e3
+        row["numpy_speedup"] = row["numpy_ms"] / row["ours_ms"]
         if n <= LOOP_MAX:
             data["lists"] = [c.tolist() for c in data["codes"]]
             data["minutes_list"], data["subtasks_list"] = (data["minutes"].tolist(),
@@ -252,8 +285,10 @@ def main(argv: list[str] | None = None) -> int:
             cbrkit_ok = statistics.median(times) * 10 < CBRKIT_BUDGET_S
             del data["cbrkit"]
         rows.append(row)
-        line = (f"n={n:>9,}  ours {row['ours_ms']:9.3f} ms  floor {row['floor_ms']:8.3f} ms "
-                f"(x{row['floor_ratio']:.2f})")
+        line = (f"n={n:>9,}  ours {row['ours_ms']:8.3f} ms  floor {row['floor_ms']:7.3f} ms "
+                f"(x{row['floor_ratio']:.2f}; codes {row['codes_floor_ms']:.3f} ms, "
+                f"x{row['codes_floor_ratio']:.2f})  numpy {row['numpy_ms']:8.2f} ms "
+                f"(x{row['numpy_speedup']:.1f})")
         if "loop_ms" in row:
             line += f"  loop {row['loop_ms']:10.1f} ms (ours {row['loop_speedup']:.0f}x faster)"
         if "cbrkit_ms" in row:
@@ -266,6 +301,7 @@ def main(argv: list[str] | None = None) -> int:
                        for r in rows]
     big = next((r for r in rows if r["n"] == 1_000_000), None)
     figures["floor_ratio_1m"] = round(big["floor_ratio"], 3) if big else None
+    figures["codes_floor_ratio_1m"] = round(big["codes_floor_ratio"], 3) if big else None
     figures["cbrkit_speedup_min"] = round(min(speedups), 1) if speedups else None
     figures["cbrkit_max_n"] = max((r["n"] for r in rows if "cbrkit_ms" in r), default=None)
     figures["agreement"] = "top-5 equal (distances and ids up to exact ties) for every baseline"

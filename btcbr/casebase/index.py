@@ -35,6 +35,7 @@ Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None =
 
 GROUP_BITS = 12  # one packed row: at most 4096 code combinations, a 16 KiB table (L1 cache)
 BLOCK = 65_536  # cases per scan step: the float32 buffers (256 KiB each) stay in L2 cache
+DIRECT = 4096  # up to this many cases: key every case directly (no scan tables to build)
 MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
 
@@ -49,23 +50,32 @@ class Scored:
 
 
 @dataclass(frozen=True)
+class _Stated:
+    """What follows from which features a query states (a few per schema, so kept per index)."""
+
+    strings: tuple[int, ...]  # the stated string features
+    unpack: tuple[np.ndarray, ...]  # theirs, as column vectors: packed row, shift, mask, offset
+    cols: tuple[int, ...]  # the stated numeric columns
+    fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
+    const: float  # Σ of the fixed terms (strings first, then numerics)
+    wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
+    scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
+    steps: tuple[tuple[str, int, object], ...]  # the explanation's terms, schema order
+
+
+@dataclass
 class _Plan:
     """One query compiled once: everything its scan and its explanations need but the cases.
 
     String-feature arrays are indexed by `offset[i] + code` (each feature's terms padded to
     2**bits[i]; unstated features and padding are 0)."""
 
-    stated: frozenset[str]
-    d: list[float]  # each term's distance d (float32 values), for the explanation
-    key32: np.ndarray  # float32 w·d² per term: the ranking key's string terms
-    tables: tuple[np.ndarray, ...]  # float32 per packed row: its features' w·d² outer sum
-    cols: tuple[int, ...]  # the stated numeric columns
+    stated: _Stated
+    d: list[float]  # each slot's distance d (float32 values), for the explanation
+    key32: np.ndarray  # float32 w·d² per slot: the ranking key's string terms
     qrow: list[float]  # query columns (scaled), for the explanation
-    q32: np.ndarray  # float32 query columns, for the scan and the key
-    fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
-    const: float  # Σ of the fixed terms (strings first, then numerics)
-    wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
-    scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
+    q32: np.ndarray  # float32 stated query columns, as a column vector
+    tables: tuple[np.ndarray, ...] = ()  # float32 per packed row (built for a blocked scan)
 
 
 class FeatureIndex:
@@ -215,6 +225,7 @@ class FeatureIndex:
                 self._shift[i], self._row[i] = shift, g
                 shift += bits[i]
         self._offset = [sum(1 << b for b in bits[:i]) for i in range(len(bits) + 1)]
+        self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
         self._weights32 = np.zeros(self._offset[-1], np.float32)  # each slot's feature weight
         for i, f in enumerate(self.strings):
             self._weights32[self._offset[i]: self._offset[i + 1]] = f.weight
@@ -322,41 +333,64 @@ class FeatureIndex:
         return groups
 
     def _plan(self, probe: Probe) -> _Plan:
-        """Compile a query: term distances, packed-row tables, query columns, constants.
-
-        A handful of numpy calls over all string features' terms at once (~100 entries).
-        """
-        stated = frozenset(f.name for f in self.schema.features
-                           if probe.get(f.name) not in (None, ""))
+        """Compile a query: its term distances and w·d² per slot, its numeric columns."""
+        names = frozenset(f.name for f in self.schema.features
+                          if probe.get(f.name) not in (None, ""))
+        stated = self._stated.get(names) or self._state(names)
         off = self._offset
-        words = [(i, str(probe[f.name])) for i, f in enumerate(self.strings) if f.name in stated]
+        words = [(i, str(probe[self.strings[i].name])) for i in stated.strings]
         d = np.zeros(off[-1], np.float32)
         if words:  # each feature's terms into its padded slots
             d[np.concatenate([np.arange(off[i], off[i] + len(self.terms[i])) for i, _ in words])] \
                 = self._distances(words)
-        key32 = self._weights32 * d ** 2  # w·d² as the float32 key has always summed it
-        tables = []
-        for row in self.layout:  # the outer sum of the row's features' w·d² tables
-            table = key32[off[row[0]]: off[row[0] + 1]]
-            for i in row[1:]:
-                table = (table[:, None] + key32[off[i]: off[i + 1]]).ravel()
-            tables.append(table if len(row) > 1 else table.copy())
+        qrow = self._numeric_row(probe)
+        return _Plan(stated, d.tolist(), self._weights32 * d ** 2,  # w·d² as the key sums it
+                     qrow.tolist(), qrow[list(stated.cols)].astype(np.float32)[:, None])
+
+    def _state(self, names: frozenset[str]) -> _Stated:
+        """The `_Stated` of a set of stated features (memoised in `_stated`)."""
+        strings = tuple(i for i, f in enumerate(self.strings) if f.name in names)
+        row, shift, mask, offset = self._unpack
         fixed = {f.name: f.weight * f.if_missing ** 2 for f in self.schema.features
-                 if f.name not in stated and f.if_missing is not None}
+                 if f.name not in names and f.if_missing is not None}
         wsum = 0.0
         for f in self.schema.features:
-            if f.name in stated or f.name in fixed:
+            if f.name in names or f.name in fixed:
                 wsum += f.weight
         const = scan_wsum = 0.0
         for f in (*self.strings, *self.numerics):
-            if f.name in stated:
+            if f.name in names:
                 scan_wsum += f.weight
             elif f.name in fixed:
                 const, scan_wsum = const + fixed[f.name], scan_wsum + f.weight
-        cols = tuple(c for f in self.numerics if f.name in stated for c in self._col_of[f.name])
-        qrow = self._numeric_row(probe)
-        return _Plan(stated, d.tolist(), key32, tuple(tables), cols, qrow.tolist(),
-                     qrow.astype(np.float32), fixed, const, wsum, scan_wsum)
+        steps: list[tuple[str, int, object]] = []
+        for f in self.schema.features:
+            if f.name in fixed:
+                steps.append((f.name, 0, fixed[f.name]))
+            elif f.name in names and f.kind == "string":
+                i = self._string_pos[f.name]
+                steps.append((f.name, 1, (f.weight, self._row[i], self._shift[i],
+                                          (1 << self.bits[i]) - 1, self._offset[i])))
+            elif f.name in names:
+                steps.append((f.name, 2, self._col_of[f.name]))
+        stated = _Stated(strings, tuple(a[list(strings)] for a in (row, shift, mask, offset)),
+                         tuple(c for f in self.numerics if f.name in names
+                               for c in self._col_of[f.name]),
+                         fixed, const, wsum, scan_wsum, tuple(steps))
+        self._stated[names] = stated
+        return stated
+
+    def _tables(self, plan: _Plan) -> tuple[np.ndarray, ...]:
+        """Per packed row, the outer sum of its features' w·d² (float32; the scan's tables)."""
+        if not plan.tables:
+            off, tables = self._offset, []
+            for row in self.layout:
+                table = plan.key32[off[row[0]]: off[row[0] + 1]]
+                for i in row[1:]:
+                    table = (table[:, None] + plan.key32[off[i]: off[i + 1]]).ravel()
+                tables.append(table if len(row) > 1 else table.copy())
+            plan.tables = tuple(tables)
+        return plan.tables
 
     # ---------------------------------------------------------------- querying
     def _scan(self, plan: _Plan, k: int | None, bound: float = math.inf) -> np.ndarray:
@@ -367,27 +401,25 @@ class FeatureIndex:
         only the rows under it get their numeric columns read; most blocks hand back nothing.
         """
         packed, numbers = self.view()
+        tables, cols, q32 = self._tables(plan), plan.stated.cols, plan.q32[:, 0]
         n = packed.shape[1]
         size = min(n, BLOCK)
         if self._scratch[0].shape[0] != size:  # reused buffers: no page faults per query
             self._scratch = (np.empty(size, np.float32), np.empty(size, np.float32))
         out_, buf_ = self._scratch
-        limit = np.float32(bound - plan.const + MARGIN)
+        limit = np.float32(bound - plan.stated.const + MARGIN)
         found, vals, check = [], [], 4 * (k or 0) + 64
         for start in range(0, n, size):
             stop = min(n, start + size)
             out, buf = out_[: stop - start], buf_[: stop - start]
-            if plan.tables:
-                plan.tables[0].take(packed[0, start:stop], out=out, mode="wrap")
-            else:
-                out.fill(0.0)
-            for g in range(1, len(plan.tables)):
-                plan.tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
+            tables[0].take(packed[0, start:stop], out=out, mode="wrap")
+            for g in range(1, len(tables)):
+                tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
                 np.add(out, buf, out=out)
             hit = np.flatnonzero(out <= limit) if math.isfinite(limit) else None
-            if plan.cols and (hit is None or hit.size > out.size // 8):  # every row's columns
-                for c in plan.cols:
-                    np.subtract(numbers[c, start:stop], plan.q32[c], out=buf)
+            if cols and (hit is None or hit.size > out.size // 8):  # every row's columns
+                for j, c in enumerate(cols):
+                    np.subtract(numbers[c, start:stop], q32[j], out=buf)
                     np.multiply(buf, buf, out=buf)
                     np.add(out, buf, out=out)
                 hit = None
@@ -398,8 +430,8 @@ class FeatureIndex:
                 part = out[hit]
             else:  # the few rows under the bound: add their numeric terms now
                 part = out[hit]
-                for c in plan.cols:
-                    diff = numbers[c, start + hit] - plan.q32[c]
+                for j, c in enumerate(cols):
+                    diff = numbers[c, start + hit] - q32[j]
                     part += diff * diff
                 keep = part <= limit
                 hit, part = hit[keep], part[keep]
@@ -414,26 +446,28 @@ class FeatureIndex:
                     check = max(check, 2 * found[0].size)  # many ties: do not redo each block
         return np.concatenate(found) if found else np.zeros(0, dtype=np.intp)
 
-    def _key(self, plan: _Plan, rows: np.ndarray) -> np.ndarray:
-        """The float32 ranking key of `rows`: Σ w d², summed feature by feature.
+    def _key(self, plan: _Plan, rows: np.ndarray | None = None) -> np.ndarray:
+        """The float32 ranking key of `rows` (None: all): Σ w d², feature by feature.
 
-        Summed in one fixed order (strings, then numeric columns, then the constant), so
-        equal keys mean a tie (broken by usage, then id) whatever the scan's fusion did.
+        Summed in one fixed order (strings, then numeric columns, then the constant; a sum
+        along axis 0 adds row after row), so equal keys mean a tie (broken by usage, then id)
+        whatever the scan's fusion did.
         """
-        row, shift, mask, offset = self._unpack
-        terms = plan.key32[((self.packed[:, rows][row] >> shift) & mask) + offset]
-        key = np.zeros(rows.shape, np.float32)
-        for i, f in enumerate(self.strings):
-            if f.name in plan.stated:
-                key += terms[i]
-        if plan.cols:
-            cols = list(plan.cols)
-            diff = self.numbers[np.asarray(cols)[:, None], rows] - plan.q32[cols][:, None]
+        stated, n = plan.stated, len(self.ids)
+        packed = self.packed[:, :n] if rows is None else self.packed[:, rows]
+        parts = []
+        if stated.strings:
+            row, shift, mask, offset = stated.unpack
+            parts.append(plan.key32[((packed[row] >> shift) & mask) + offset])
+        if stated.cols:
+            numbers = self.numbers[:, :n] if rows is None else self.numbers[:, rows]
+            diff = numbers[list(stated.cols)] - plan.q32
             diff *= diff
-            for part in diff:
-                key += part
-        if plan.const:
-            key += np.float32(plan.const)
+            parts.append(diff)
+        key = (np.concatenate(parts).sum(axis=0) if parts
+               else np.zeros(packed.shape[1], np.float32))
+        if stated.const:
+            key += np.float32(stated.const)
         return key
 
     def _explain(self, plan: _Plan, rows: Sequence[int]) -> list[Scored]:
@@ -442,40 +476,47 @@ class FeatureIndex:
         Plain Python per explained row (k of them, not per case): cheaper than numpy calls on
         arrays of five, and the same arithmetic as the formula in features.toml.
         """
-        if plan.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
+        stated = plan.stated
+        wsum = stated.wsum
+        if wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
             return [Scored(int(r), 1.0, {}) for r in rows]
         rows = [int(r) for r in rows]
-        packed = self.packed[:, rows].T.tolist()
-        numbers = self.numbers[:, rows].T.tolist()
+        d, qrow = plan.d, plan.qrow
         out = []
-        for row, words, values in zip(rows, packed, numbers, strict=True):
+        for row, words, values in zip(rows, self.packed[:, rows].T.tolist(),
+                                      self.numbers[:, rows].T.tolist(), strict=True):
             terms: dict[str, float] = {}
-            for f in self.schema.features:
-                if f.name in plan.fixed:
-                    t = plan.fixed[f.name]
-                elif f.name not in plan.stated:
-                    continue
-                elif f.kind == "string":
-                    i = self._string_pos[f.name]
-                    code = (words[self._row[i]] >> self._shift[i]) & ((1 << self.bits[i]) - 1)
-                    d = plan.d[self._offset[i] + code]
-                    t = f.weight * d * d
-                else:
-                    t = sum((values[c] - plan.qrow[c]) ** 2 for c in self._col_of[f.name])
-                terms[f.name] = t if t > TINY else 0.0  # float32 noise
-            distance = math.sqrt(max(sum(terms.values()) / plan.wsum, 0.0))
+            for name, kind, how in stated.steps:
+                if kind == 0:  # unstated, fixed
+                    t = how
+                elif kind == 1:  # string: its code's distance
+                    weight, g, shift, mask, offset = how
+                    x = d[offset + ((words[g] >> shift) & mask)]
+                    t = weight * x * x
+                else:  # numeric: the squared difference of its scaled columns
+                    t = sum([(values[c] - qrow[c]) ** 2 for c in how])
+                terms[name] = t if t > TINY else 0.0  # float32 noise
+            distance = math.sqrt(max(sum(terms.values()) / wsum, 0.0))
             out.append(Scored(row, distance, {
-                name: (t / plan.wsum / distance if distance > 0 else 0.0)
+                name: (t / wsum / distance if distance > 0 else 0.0)
                 for name, t in terms.items()}))
         return out
 
     def rank(self, probe: Probe, k: int) -> list[Scored]:
         """The k nearest cases, best first; ties by higher usage, then smaller id."""
-        if not self.ids or k <= 0:
+        n = len(self.ids)
+        if not n or k <= 0:
             return []
         plan = self._plan(probe)
-        rows = self._scan(plan, k) if k < len(self.ids) else np.arange(len(self.ids))
-        key = self._key(plan, rows)
+        if n <= DIRECT:  # small: the key of every case, no scan tables to build
+            key = self._key(plan)
+            rows = np.arange(n)
+            if k < n:
+                rows = np.flatnonzero(key <= np.partition(key, k - 1)[k - 1])
+                key = key[rows]
+        else:
+            rows = self._scan(plan, k)
+            key = self._key(plan, rows)
         return self._explain(plan, rows[self._order(key, rows)][:k])
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
@@ -483,12 +524,17 @@ class FeatureIndex:
         if not self.ids:
             return []
         plan = self._plan(probe)
-        if plan.scan_wsum <= 0:
+        if plan.stated.scan_wsum <= 0:
             return []
-        limit = np.float32(distance * distance * plan.scan_wsum * (1 + 1e-5) + 1e-7)
-        rows = self._scan(plan, None, float(limit))
-        key = self._key(plan, rows)
-        rows, key = rows[key <= limit], key[key <= limit]
+        limit = np.float32(distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7)
+        if len(self.ids) <= DIRECT:
+            key = self._key(plan)
+            rows = np.flatnonzero(key <= limit)
+            key = key[rows]
+        else:
+            rows = self._scan(plan, None, float(limit))
+            key = self._key(plan, rows)
+            rows, key = rows[key <= limit], key[key <= limit]
         return self._explain(plan, rows[self._order(key, rows)])
 
     def _order(self, key: np.ndarray, rows: np.ndarray) -> np.ndarray:
