@@ -71,3 +71,20 @@ def test_no_hot_drink_for_a_child_stops_before_moving(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 1
     assert "needs model" in out and "hot" in out and "Navigation" not in out
+
+
+def test_cases_teach_then_run_retrieves_the_taught_case(tmp_path, capsys):
+    db = str(tmp_path / "c.db")
+    steps = tmp_path / "steps.txt"
+    steps.write_text("Move_to_location kitchen_table: InvokePathPlanner, Navigation\n"
+                     "Wait: Wait=2\n")
+    assert main(["cases", "teach", "patrol the kitchen", f"@{steps}", "--db", db]) == 0
+    taught = capsys.readouterr().out.split()[1].rstrip(":")
+    assert main(["run", "patrol the kitchen", "--db", db]) == 0
+    assert f"retrieved {taught}" in capsys.readouterr().out
+
+
+def test_cases_teach_rejects_an_unknown_action_in_one_line(tmp_path, capsys):
+    code = main(["cases", "teach", "dance", "Wait: Boogie", "--db", str(tmp_path / "c.db")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "Boogie" in err

@@ -1,5 +1,5 @@
 """`btcbr cases ...`: RTDL case files (validate, show) and the case base (import, export, list,
-remove, search; show also takes an ID stored in the case base).
+remove, search, teach; show also takes an ID stored in the case base).
 
 One function per sub-command; each returns the exit code. `validate` prints every problem of
 every file, one line each, so a whole library is fixed in one pass.
@@ -11,6 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.errors import CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import Case, load, validate_paths
@@ -134,6 +135,16 @@ def _register_casebase(cases: argparse._SubParsersAction,
     _db_option(rm)
     rm.set_defaults(func=cases_remove)
 
+    teach = cases.add_parser(
+        "teach", help="store a case demonstrated as text",
+        description="Build a validated case (source: taught) from a command and the demonstrated "
+                    "steps, and retain it. STEPS is the text, @FILE, or - for stdin.")
+    teach.add_argument("command", help='the command it serves, e.g. "patrol the kitchen"')
+    teach.add_argument("steps", help=f"the demonstration: {FORMAT_HELP}")
+    teach.add_argument("--id", dest="case_id", help="the new case's id (default: from the command)")
+    _db_option(teach)
+    teach.set_defaults(func=cases_teach)
+
     search = cases.add_parser("search", help="rank the stored cases for a command",
                               description="Parse TEXT as a command and print the k nearest "
                                           "cases with their distances (and, with --explain, "
@@ -235,6 +246,22 @@ def cases_remove(args: argparse.Namespace) -> int:
     with _open(args) as cb:
         cb.remove(args.case_id)
     print(f"removed {args.case_id}")
+    return 0
+
+
+def cases_teach(args: argparse.Namespace) -> int:
+    steps = args.steps
+    if steps == "-":
+        steps = sys.stdin.read()
+    elif steps.startswith("@"):
+        try:
+            steps = Path(steps[1:]).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            raise CommandError(f"cannot read the demonstration: {error}",
+                               "give @FILE with the steps as UTF-8 text", path=steps[1:]) from None
+    with _open(args) as cb:
+        case = cb.teach(args.command, steps, case_id=args.case_id)
+    print(f"taught {case.id}: {case.num_subtasks} sub-tasks, {len(case.steps())} atomic actions")
     return 0
 
 
