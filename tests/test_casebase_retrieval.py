@@ -159,3 +159,99 @@ def test_vectorised_index_agrees_with_a_per_case_loop():
             assert s.distance == pytest.approx(want, abs=2e-4)
         assert [round(_reference_distance(query, cases[c], schema, vocab), 4) for c in got] == \
             [round(_reference_distance(query, cases[c], schema, vocab), 4) for c in expected]
+
+
+def _random_index(n, seed, words=None):
+    """An index of n random cases (some values missing, some usage) and their values."""
+    schema, vocab = load_schema(), load_vocabulary()
+    rng = random.Random(seed)
+    words = words or {
+        "category": ["bring", "throw", "vacuum", "guide", "open", "push", "water"],
+        "object": ["coke", "tea", "juice", "book", "box", "can", "guest", "", "lamp"],
+        "object_state": ["liquid", "hot", "empty", ""],
+        "container": ["glass", "cup", "can", ""],
+        "location": ["kitchen", "living_room", "bedroom", "hallway", "sofa", ""],
+        "user": ["user", "guest", "elder", ""]}
+    index = FeatureIndex(schema, vocab)
+    cases = {}
+    for i in range(n):
+        values = {k: rng.choice(v) for k, v in words.items()}
+        values["time"] = rng.choice(["", f"{rng.randrange(24):02d}:{rng.randrange(60):02d}"])
+        values["num_subtasks"] = rng.randrange(1, 15)
+        cases[f"c{i:05d}"] = values
+        index.add(f"c{i:05d}", values, usage=rng.randrange(3))
+    queries = []
+    for _ in range(25):
+        query = {k: rng.choice(v + [""]) or None for k, v in words.items()}
+        query["time"] = rng.choice([None, f"{rng.randrange(24):02d}:{rng.randrange(60):02d}"])
+        query["num_subtasks"] = rng.choice([None, rng.randrange(0, 13)])
+        queries.append(query)
+    queries.append({})  # nothing stated: the category's fixed distance only
+    return index, cases, queries
+
+
+def _results(index, queries):
+    return [([(s.row, s.distance, s.contributions) for s in index.rank(q, k)], k)
+            for q in queries for k in (1, 5, 40)] + \
+        [([(s.row, s.distance, s.contributions) for s in index.within(q, d)], d)
+         for q in queries for d in (0.1, 0.35)]
+
+
+def test_blocked_scan_returns_what_the_direct_key_returns(monkeypatch):
+    """The blocked float32 scan (lower-bound pruning, bound tightening) only picks candidates:
+    ranking, ties, distances and explanations are those of keying every case directly."""
+    import btcbr.casebase.index as index_module
+
+    index, _, queries = _random_index(3000, seed=11)
+    monkeypatch.setattr(index_module, "DIRECT", 10**9)
+    direct = _results(index, queries)
+    monkeypatch.setattr(index_module, "DIRECT", 0)
+    monkeypatch.setattr(index_module, "BLOCK", 256)  # 12 blocks
+    blocked = _results(index, queries)
+    assert blocked == direct
+    assert any(len(r) > 5 for r, _ in direct)  # within() found groups, not only singles
+
+
+def test_scan_agrees_with_the_formula_across_blocks_and_ties(monkeypatch):
+    import btcbr.casebase.index as index_module
+
+    monkeypatch.setattr(index_module, "DIRECT", 0)
+    monkeypatch.setattr(index_module, "BLOCK", 128)
+    schema, vocab = load_schema(), load_vocabulary()
+    index, cases, queries = _random_index(1500, seed=5)
+    for query in queries:
+        ranked = index.rank(query, 5)
+        want = sorted(_reference_distance(query, v, schema, vocab) for v in cases.values())[:5]
+        assert [s.distance for s in ranked] == pytest.approx(want, abs=2e-4)
+        for s in ranked:
+            assert sum(s.contributions.values()) == pytest.approx(s.distance, abs=1e-9)
+    # exact duplicates (same features) tie: more used first, then the smaller id
+    for case_id, usage in (("z-dup", 0), ("a-dup", 0), ("m-dup", 5)):
+        index.add(case_id, {"category": "bring", "object": "plant", "location": "desk",
+                            "time": "03:07", "num_subtasks": 7}, usage)
+    top = index.rank({"category": "bring", "object": "plant", "location": "desk",
+                      "time": "03:07", "num_subtasks": 7}, 3)
+    assert [index.ids[s.row] for s in top] == ["m-dup", "a-dup", "z-dup"]
+    assert [s.distance for s in top] == [0.0, 0.0, 0.0]
+
+
+def test_codes_stay_right_when_a_vocabulary_outgrows_its_bits():
+    """New words widen a feature's code (the packed rows are re-laid out); nothing is lost."""
+    schema, vocab = load_schema(), load_vocabulary()
+    index = FeatureIndex(schema, vocab)
+    cases = {}
+    for i in range(300):
+        values = {"category": f"task{i % 40}", "object": f"thing{i}", "location": "kitchen",
+                  "user": ["user", "guest"][i % 2], "num_subtasks": i % 12}
+        cases[f"c{i:03d}"] = values
+        index.add(f"c{i:03d}", values)
+        if i % 50 == 49:
+            index.remove(f"c{i - 7:03d}")
+            del cases[f"c{i - 7:03d}"]
+    assert index.bits[index._string_pos["object"]] >= 8  # grew from 1 bit, several repacks
+    codes = index.codes()
+    for i, f in enumerate(index.strings):
+        got = [index.terms[i][c] for c in codes[i]]
+        assert got == [str(cases[cid].get(f.name, "")) for cid in index.ids]
+    (hit,) = index.rank({"category": "task7", "object": "thing247", "user": "guest"}, 1)
+    assert index.ids[hit.row] == "c247" and hit.distance == 0.0
