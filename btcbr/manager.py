@@ -18,8 +18,9 @@ import py_trees
 from py_trees.common import Status
 
 from btcbr.casebase import CaseBase, Duplicate, Match, parse
+from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
-from btcbr.compile import compile_case
+from btcbr.compile import Alternative, Recover, compile_case
 from btcbr.dialogue import Channel, Question, Utterance
 from btcbr.errors import BtcbrError
 from btcbr.nodes import blackboard as keys
@@ -64,14 +65,6 @@ class Manager:
         return run.outcome
 
 
-@dataclass
-class _Asked:
-    """A question the engine asked, waiting in an inserted Ask_user sub-task."""
-
-    op: ops.Ask
-    question: Question | None = None
-
-
 class Run:
     """One command served from start to finish. `step()` → False once done."""
 
@@ -88,7 +81,7 @@ class Run:
         self.matches: list[Match] = []
         self.outcome: Outcome | None = None
         self.ticks = 0
-        self._asked: dict[str, _Asked] = {}  # step id of the AskUser leaf -> what it asks
+        self._asked: dict[str, ops.Ask] = {}  # step id of an inserted ask leaf -> its question
         self._questions: set[str] = set()  # ids of the Ask_user sub-tasks this run inserted
         self._teach_question: Question | None = None
         self._teach_attempts = 0
@@ -136,8 +129,6 @@ class Run:
         self._plan(best.case)
 
     def _ask_for_demonstration(self) -> None:
-        from btcbr.casebase.teach import FORMAT_HELP
-
         self._teach_attempts += 1
         self.state = "teaching"
         self._teach_question = self.dialogue.ask(
@@ -222,10 +213,9 @@ class Run:
                 self._finish("FAILURE", f"not done after {self.ticks} ticks")
         return self.state != "done"
 
-    def _on_recovery(self, event: Any) -> None:
-        fields = {k: v for k, v in vars(event).items()}
-        if "from_step" in fields:
-            self.trace.add(self.t, "recover", **fields)
+    def _on_recovery(self, event: Recover | Alternative) -> None:
+        """A recovery edge fired: a retry (back to an earlier step) or an alternative."""
+        self.trace.add(self.t, "recover", **vars(event))
 
     def _on_result(self, result: ActionResult) -> None:
         """A leaf finished: trace it, then let the cognitive models react at once (the next
@@ -238,8 +228,8 @@ class Run:
         engine = self.manager.engine
         asked = self._asked.pop(result.step_id, None)
         if asked is not None and result.status == "SUCCESS":
-            question = Question(int(result.result.get("question_id", 0) or 0), asked.op.text,
-                                asked.op.kind, tuple(asked.op.choices))
+            question = Question(int(result.result.get("question_id", 0) or 0), asked.text,
+                                asked.kind, tuple(asked.choices))
             records = engine.on_answer(self.case_now, question, str(result.result.get("answer")),
                                        self.facts)
         else:
@@ -309,7 +299,7 @@ class Run:
         action = "GetConfirmationFromUser" if op.kind == "yesno" else "AskUser"
         subtask = SubTask(sid, "Ask_user", target=self.user, object=self.case_now.object,
                           actions=(AtomicAction(f"{sid}.1", action, value),))
-        self._asked[f"{sid}.1"] = _Asked(op)
+        self._asked[f"{sid}.1"] = op
         self._questions.add(sid)
         current = self.task.current_subtask()
         if current is None and not self.task.started_subtasks():  # asked at plan time
@@ -325,8 +315,6 @@ class Run:
         self.trace.add(self.t, "done", status=status, reason=reason, ticks=self.ticks)
         self.state = "done"
         self.outcome = Outcome(status, reason, self.case.id if self.case else None, retained)
-        if self in getattr(self.dialogue, "listeners", ()):  # pragma: no cover - defensive
-            pass
         self.dialogue.listeners.remove(self._on_utterance)
 
     def _retain(self) -> str | None:

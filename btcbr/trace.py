@@ -111,6 +111,9 @@ def describe(record: Record) -> str:
             summary = record.get("summary")
             return f"{head}: done" + (f" — {summary}" if summary else "")
         return f'{head}: FAILED, {record.get("reason", "")} — {record.get("detail", "")}'
+    if kind == "recover" and "alternative_id" in record:
+        return (f'recovery: {record["step"]} failed ({record.get("reason", "")}), running the '
+                f'alternative {record["alternative_id"]} instead')
     if kind == "recover":
         return (f'recovery: {record["from_step"]} failed ({record.get("reason", "")}), back to '
                 f'{record["back_to"]}, attempt {record["attempt"]} of {record["max_attempts"]}')

@@ -62,6 +62,7 @@
     <ATOMICACTION ID="6.1" NAME="ConsultUserProfile" VALUE="user"/>
     <ATOMICACTION ID="6.2" NAME="HandOver" VALUE=""/>
   </SUBTASK>
+  <RECOVERY STEP="4" TRIGGER="FAILURE" REASON="slipped" RETRYFROM="3" MAXATTEMPTS="2"/>
   <RECOVERY STEP="2" TRIGGER="FAILURE" REASON="not_visible">
     <ALTERNATIVE ID="2a" NAME="Find_object">
       <TARGET>counter</TARGET>

@@ -189,3 +189,18 @@ def test_a_closed_door_in_the_way_is_opened_and_the_guide_tries_again(serve):
     assert opened and records.index(opened[0]) > records.index(failed[0])
     assert action(records, "GuidePerson")
     assert kinds(records, "retain")[0]["case"] == "guide-guest-to-bedroom"
+
+
+def test_a_slipped_book_runs_the_alternative_grasp(serve):
+    outcome, records = serve("bring me a book", faults="grasp=1x")
+    assert outcome.status == "SUCCESS", outcome.reason
+    alternative = [r for r in kinds(records, "recover") if "alternative_id" in r]
+    assert alternative and alternative[0]["reason"] == "slipped"
+
+
+def test_a_slipped_cup_is_found_again_before_the_next_grasp(serve):
+    outcome, records = serve("bring me a cup", faults="grasp=1x")
+    assert outcome.status == "SUCCESS", outcome.reason
+    recover = kinds(records, "recover")[0]
+    assert (recover["from_step"], recover["back_to"], recover["reason"]) == ("4", "3", "slipped")
+    assert len([r for r in kinds(records, "action") if r["step"] == "3.3"]) == 2
