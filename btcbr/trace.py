@@ -99,8 +99,8 @@ def describe(record: Record) -> str:
         return f'compiled {record["case"]} into {record["nodes"]} behaviour-tree nodes'
     if kind == "ask":
         return f'robot asks: "{record["question"]}"'
-    if kind == "answer":
-        return f'user answers: "{record["text"]}"'
+    if kind == "answer":  # a demonstration spans lines: keep the log one line per step
+        return f'user answers: "{"; ".join(record["text"].splitlines())}"'
     if kind == "say":
         return f'robot says: "{record["text"]}"'
     if kind == "action":
