@@ -54,6 +54,10 @@ class _Stated:
     """What follows from which features a query states (a few per schema, so kept per index)."""
 
     strings: tuple[int, ...]  # the stated string features
+    choices: list[str]  # their terms after "" (what a query's words are scored against)
+    counts: list[int]  # how many of those per feature
+    slots: np.ndarray  # where each of those goes in the padded slot array
+    groups: np.ndarray  # each of those terms' related-group bits
     unpack: tuple[np.ndarray, ...]  # theirs, as column vectors: packed row, shift, mask, offset
     cols: tuple[int, ...]  # the stated numeric columns
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
@@ -90,7 +94,6 @@ class FeatureIndex:
         self._term_ix: list[dict[str, int]] = [{"": 0} for _ in self.strings]
         self._dvec_cache: list[dict[str, np.ndarray]] = [{} for _ in self.strings]
         self._groups: list[list[int]] = [[0] for _ in self.strings]  # per term: related-group bits
-        self._group_arr: list[np.ndarray | None] = [None for _ in self.strings]  # the same, arrays
         self._bits_of: dict[str, int] = {}  # word -> its related-group bits
         for g, group in enumerate(vocabulary.related):
             for word in group:
@@ -108,6 +111,7 @@ class FeatureIndex:
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
         self._rank: np.ndarray | None = None  # id order, for deterministic ties
+        self._slots: np.ndarray | None = None  # every case's slot per string feature (small n)
         self._scratch = (np.zeros(0, np.float32), np.zeros(0, np.float32))  # reused per query
 
     # ---------------------------------------------------------------- building
@@ -131,7 +135,7 @@ class FeatureIndex:
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
-        self._rank = None
+        self._rank = self._slots = None
 
     def remove(self, case_id: str) -> None:
         """Drop one case (the last row moves into its place)."""
@@ -145,7 +149,7 @@ class FeatureIndex:
             self.ids[row] = moved
             self._row_of[moved] = row
         self.ids.pop()
-        self._rank = None
+        self._rank = self._slots = None
 
     def set_usage(self, case_id: str, usage: int) -> None:
         self.usage[self._row_of[case_id]] = usage
@@ -161,7 +165,6 @@ class FeatureIndex:
         assert all(t[0] == "" for t in self.terms)
         self._term_ix = [{w: j for j, w in enumerate(t)} for t in self.terms]
         self._groups = [[self._group_bits(w) for w in t] for t in self.terms]
-        self._group_arr = [None for _ in self.strings]
         self._dvec_cache = [{} for _ in self.strings]
         self.ids = list(ids)
         self._row_of = {cid: i for i, cid in enumerate(self.ids)}
@@ -170,7 +173,7 @@ class FeatureIndex:
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
-        self._rank = None
+        self._rank = self._slots = None
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
@@ -188,6 +191,7 @@ class FeatureIndex:
             self.terms[i].append(word)
             self._groups[i].append(self._group_bits(word))
             self._dvec_cache[i].clear()  # cached distance vectors are one term short now
+            self._stated.clear()  # so are the per-stated-set term lists
             if len(self.terms[i]) > 1 << self.bits[i]:  # the code no longer fits: repack
                 codes = self.codes()
                 self._layout([*self.bits[:i], self.bits[i] + 1, *self.bits[i + 1:]])
@@ -290,59 +294,44 @@ class FeatureIndex:
         """
         cache = self._dvec_cache[i]
         if word not in cache:
-            cache[word] = self._distances([(i, word)])
+            stated = self._state(frozenset({self.strings[i].name}))
+            slots = self._distances(stated, [word])
+            cache[word] = slots[self._offset[i]: self._offset[i] + len(self.terms[i])].copy()
         return cache[word]
 
-    def _distances(self, words: Sequence[tuple[int, str]]) -> np.ndarray:
-        """Each (string feature i, word)'s distance to every term of i, one after the other.
+    def _distances(self, stated: _Stated, words: Sequence[str]) -> np.ndarray:
+        """The stated string features' words' distances to their terms, in padded slots.
 
         One rapidfuzz call for all of them (WRatio pair by pair), then: related words (one
-        synonyms.toml [related] group) at most `related`, the same word 0, no value 1.
+        synonyms.toml [related] group) at most `related`, the same word 0, no value ("") 1.
         """
+        d = np.zeros(self._offset[-1], np.float32)
+        if not words:
+            return d
         queries: list[str] = []
-        choices: list[str] = []
-        bits: list[int] = []
-        for i, word in words:
-            terms = self.terms[i]
-            queries += [word] * len(terms)
-            choices += terms
-            bits += [self._group_bits(word)] * len(terms)
-        score = process.cpdist(queries, choices, scorer=fuzz.WRatio, dtype=np.float32)
-        d = 1.0 - self.schema.fuzzy * score / 100.0  # float32
+        for word, count in zip(words, stated.counts, strict=True):
+            queries += [word] * count
+        score = process.cpdist(queries, stated.choices, scorer=fuzz.WRatio, dtype=np.float32)
+        np.multiply(score, self.schema.fuzzy, out=score)  # 1 - fuzzy · WRatio / 100, float32
+        np.divide(score, 100.0, out=score)
+        np.subtract(1.0, score, out=score)
+        bits = [self._bits_of.get(word, 0) for word in words]
         if any(bits):
-            wide = len(self.vocabulary.related) > 62  # beyond int64 bits: Python ints
-            kind = object if wide else np.int64
-            groups = np.concatenate([self._group_array(i, kind) for i, _ in words])
-            np.minimum(d, self.schema.related, out=d,
-                       where=(groups & np.asarray(bits, dtype=kind)) != 0)
-        start = 0
-        for i, word in words:
-            same = self._term_ix[i].get(word)
-            if same is not None:
-                d[start + same] = 0.0
-            d[start] = 1.0 if word else 0.0  # a case without a value is far from any value
-            start += len(self.terms[i])
+            mine = np.repeat(np.asarray(bits, dtype=stated.groups.dtype), stated.counts)
+            np.minimum(score, self.schema.related, out=score, where=(stated.groups & mine) != 0)
+        d[stated.slots] = score
+        d[stated.unpack[3][:, 0]] = [1.0 if word else 0.0 for word in words]  # no value: far
+        same = [self._offset[i] + j for i, word in zip(stated.strings, words, strict=True)
+                if (j := self._term_ix[i].get(word))]
+        d[same] = 0.0
         return d
-
-    def _group_array(self, i: int, kind: type) -> np.ndarray:
-        """String feature i's per-term related-group bits as an array (rebuilt when it grew)."""
-        groups = self._group_arr[i]
-        if groups is None or len(groups) != len(self._groups[i]):
-            groups = np.asarray(self._groups[i], dtype=kind)
-            self._group_arr[i] = groups
-        return groups
 
     def _plan(self, probe: Probe) -> _Plan:
         """Compile a query: its term distances and w·d² per slot, its numeric columns."""
         names = frozenset(f.name for f in self.schema.features
                           if probe.get(f.name) not in (None, ""))
         stated = self._stated.get(names) or self._state(names)
-        off = self._offset
-        words = [(i, str(probe[self.strings[i].name])) for i in stated.strings]
-        d = np.zeros(off[-1], np.float32)
-        if words:  # each feature's terms into its padded slots
-            d[np.concatenate([np.arange(off[i], off[i] + len(self.terms[i])) for i, _ in words])] \
-                = self._distances(words)
+        d = self._distances(stated, [str(probe[self.strings[i].name]) for i in stated.strings])
         qrow = self._numeric_row(probe)
         return _Plan(stated, d.tolist(), self._weights32 * d ** 2,  # w·d² as the key sums it
                      qrow.tolist(), qrow[list(stated.cols)].astype(np.float32)[:, None])
@@ -373,7 +362,14 @@ class FeatureIndex:
                                           (1 << self.bits[i]) - 1, self._offset[i])))
             elif f.name in names:
                 steps.append((f.name, 2, self._col_of[f.name]))
-        stated = _Stated(strings, tuple(a[list(strings)] for a in (row, shift, mask, offset)),
+        wide = len(self.vocabulary.related) > 62  # beyond int64 bits: Python ints
+        kind = object if wide else np.int64
+        choices = [t for i in strings for t in self.terms[i][1:]]
+        slots = [self._offset[i] + j for i in strings for j in range(1, len(self.terms[i]))]
+        groups = np.asarray([g for i in strings for g in self._groups[i][1:]], dtype=kind)
+        stated = _Stated(strings, choices, [len(self.terms[i]) - 1 for i in strings],
+                         np.asarray(slots, dtype=np.intp), groups,
+                         tuple(a[list(strings)] for a in (row, shift, mask, offset)),
                          tuple(c for f in self.numerics if f.name in names
                                for c in self._col_of[f.name]),
                          fixed, const, wsum, scan_wsum, tuple(steps))
@@ -454,18 +450,22 @@ class FeatureIndex:
         whatever the scan's fusion did.
         """
         stated, n = plan.stated, len(self.ids)
-        packed = self.packed[:, :n] if rows is None else self.packed[:, rows]
         parts = []
-        if stated.strings:
+        if stated.strings and rows is None:  # every case: their slots, unpacked once
+            if self._slots is None:
+                row, shift, mask, offset = self._unpack
+                self._slots = ((self.packed[:, :n][row] >> shift) & mask) + offset
+            parts.append(plan.key32.take(self._slots[list(stated.strings)]))
+        elif stated.strings:
             row, shift, mask, offset = stated.unpack
-            parts.append(plan.key32[((packed[row] >> shift) & mask) + offset])
+            parts.append(plan.key32.take(((self.packed[:, rows][row] >> shift) & mask) + offset))
         if stated.cols:
             numbers = self.numbers[:, :n] if rows is None else self.numbers[:, rows]
             diff = numbers[list(stated.cols)] - plan.q32
             diff *= diff
             parts.append(diff)
         key = (np.concatenate(parts).sum(axis=0) if parts
-               else np.zeros(packed.shape[1], np.float32))
+               else np.zeros(n if rows is None else len(rows), np.float32))
         if stated.const:
             key += np.float32(stated.const)
         return key
@@ -494,7 +494,9 @@ class FeatureIndex:
                     x = d[offset + ((words[g] >> shift) & mask)]
                     t = weight * x * x
                 else:  # numeric: the squared difference of its scaled columns
-                    t = sum([(values[c] - qrow[c]) ** 2 for c in how])
+                    t = 0.0
+                    for c in how:
+                        t += (values[c] - qrow[c]) ** 2
                 terms[name] = t if t > TINY else 0.0  # float32 noise
             distance = math.sqrt(max(sum(terms.values()) / wsum, 0.0))
             out.append(Scored(row, distance, {
