@@ -1,10 +1,15 @@
 """Bench: the same episode headless (`Manager.run`, what `btcbr run` does) and in the dashboard
 (headless Textual `run_test`, pace "max", the real wall clock), same seed, same answer.
 
-Prints each side's median wall time over a few repeats, checks that both produced the same trace
-(the same run), and ends with one JSON line: {"tui_over_headless": …, …}. Goal: ≤ 1.5×.
+Prints each side's median wall time over a few repeats (the order alternates, so neither side
+always runs on a warm cache), checks that both produced the same trace (the same run), and ends
+with one JSON line: {"tui_over_headless": …, …}. Goal: ≤ 1.5×.
 
-    python bench/tui.py [--repeats 3] [--command "Bring me a coke"] [--answer "..."]
+At pace "max" the dashboard redraws once per `max_budget` wall seconds of ticking (0.25 s: four
+frames a second); the same episode is also timed at 20 frames a second (0.05 s) to show what
+the redraws themselves cost.
+
+    python bench/tui.py [--repeats 5] [--command "Bring me a coke"] [--answer "..."]
 """
 
 from __future__ import annotations
@@ -28,6 +33,9 @@ from btcbr.sim import PyBulletRobot
 from btcbr.trace import Trace
 from btcbr.tui.app import DashboardApp
 
+DEFAULT_BUDGET = DashboardApp.__init__.__kwdefaults__["max_budget"]
+FAST_FRAMES = 0.05
+
 
 def fresh_manager(robot: PyBulletRobot, seed: int, db: Path) -> Manager:
     """Same start every time: the robot reset to the seed, a new case base, a clean board."""
@@ -47,8 +55,9 @@ def headless(manager: Manager, command: str, answer: str) -> tuple[float, list[d
     return elapsed, trace.records
 
 
-async def _in_tui(manager: Manager, command: str, answer: str) -> tuple[float, list[dict]]:
-    app = DashboardApp(manager, "young-adult", answers=(answer,))
+async def _in_tui(manager: Manager, command: str, answer: str,
+                  max_budget: float) -> tuple[float, list[dict]]:
+    app = DashboardApp(manager, "young-adult", answers=(answer,), max_budget=max_budget)
     app.pace.set_max()
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.pause()
@@ -65,40 +74,56 @@ async def _in_tui(manager: Manager, command: str, answer: str) -> tuple[float, l
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--command", default="Bring me a coke")
     parser.add_argument("--answer", default="A can of coke is also OK")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
 
     robot = PyBulletRobot(seed=args.seed)
-    heads, tuis, same = [], [], True
+    budgets = (DEFAULT_BUDGET, FAST_FRAMES)
+    times: dict[str, list[float]] = {"headless": [], **{str(b): [] for b in budgets}}
+    same = True
     with tempfile.TemporaryDirectory() as tmp:
         db = Path(tmp) / "cases.db"
-        for _ in range(args.repeats):
+
+        def measure(side: str) -> list[dict]:
             manager = fresh_manager(robot, args.seed, db)
-            h_time, h_records = headless(manager, args.command, args.answer)
-            manager.casebase.close()
-            manager = fresh_manager(robot, args.seed, db)
-            t_time, t_records = asyncio.run(_in_tui(manager, args.command, args.answer))
-            manager.casebase.close()
-            heads.append(h_time)
-            tuis.append(t_time)
-            same = same and h_records == t_records
-    actions = sum(1 for r in h_records if r["kind"] == "action")
+            try:
+                if side == "headless":
+                    elapsed, records = headless(manager, args.command, args.answer)
+                else:
+                    elapsed, records = asyncio.run(
+                        _in_tui(manager, args.command, args.answer, float(side)))
+            finally:
+                manager.casebase.close()
+            times[side].append(elapsed)
+            return records
+
+        for n in range(args.repeats):
+            sides = list(times) if n % 2 == 0 else list(reversed(times))
+            traces = {side: measure(side) for side in sides}
+            reference = traces["headless"]
+            same = same and all(records == reference for records in traces.values())
     robot.close()
-    head, tui = statistics.median(heads), statistics.median(tuis)
-    sim = h_records[-1]["t"]
+    actions = sum(1 for r in reference if r["kind"] == "action")
+    head = statistics.median(times["headless"])
+    tui = statistics.median(times[str(DEFAULT_BUDGET)])
+    fast = statistics.median(times[str(FAST_FRAMES)])
     print(f"episode: {args.command!r}, answer {args.answer!r}, seed {args.seed}: "
-          f"{sim:.1f} s simulated, {actions} actions, {h_records[-1]['ticks']} ticks")
-    print(f"headless (Manager.run):          median {head * 1000:8.1f} ms over {args.repeats}")
-    print(f"dashboard (run_test, pace max):  median {tui * 1000:8.1f} ms over {args.repeats}")
-    print(f"same trace in both: {same}")
+          f"{reference[-1]['t']:.1f} s simulated, {actions} actions, "
+          f"{reference[-1]['ticks']} ticks")
+    print(f"headless (Manager.run):                   median {head * 1000:8.1f} ms")
+    print(f"dashboard, pace max, 4 frames/s (default): median {tui * 1000:8.1f} ms")
+    print(f"dashboard, pace max, 20 frames/s:          median {fast * 1000:8.1f} ms")
+    print(f"({args.repeats} repeats each; same trace on every run: {same})")
     ratio = tui / head
-    print(f"tui / headless = {ratio:.2f}x (goal <= 1.5x)")
-    print(json.dumps({"tui_over_headless": round(ratio, 3), "headless_ms": round(head * 1000, 1),
-                      "tui_ms": round(tui * 1000, 1), "same_trace": same,
-                      "sim_seconds": sim, "repeats": args.repeats}))
+    print(f"tui / headless = {ratio:.2f}x (goal <= 1.5x); at 20 frames/s {fast / head:.2f}x")
+    print(json.dumps({"tui_over_headless": round(ratio, 3),
+                      "tui_over_headless_20fps": round(fast / head, 3),
+                      "headless_ms": round(head * 1000, 1), "tui_ms": round(tui * 1000, 1),
+                      "tui_20fps_ms": round(fast * 1000, 1), "same_trace": same,
+                      "sim_seconds": reference[-1]["t"], "repeats": args.repeats}))
     return 0 if same else 1
 
 

@@ -1,10 +1,12 @@
 """The dashboard app: lays the panels out, advances the simulation from a timer, routes trace
 records to the panels and the user's answers to the dialogue channel.
 
-Pacing: a timer fires every `interval` seconds; each firing runs the ticks the pace allows (as
-many as fit in `budget` wall seconds at "max"), then redraws the live panels once. While the
-robot waits for an answer the simulation holds, so the run is the one `btcbr run --answer`
-gives. Nothing here decides anything about the task: that is the manager's job.
+Pacing: a timer fires every `interval` seconds (50 ms) and runs the ticks the pace allows (at
+most `budget` wall seconds of them), then redraws the live panels once. At pace "max" the ticks
+run in batches of `max_budget` wall seconds, each started right after the screen has refreshed,
+so the UI costs a few frames per second, not a frame per tick. While the robot waits for an
+answer the simulation holds, so the run is the one `btcbr run --answer` gives. Nothing here
+decides anything about the task: that is the manager's job.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from btcbr.tui.tree_export import export_tree
 from btcbr.tui.tree_view import BehaviourTreeView
 
 RATE_WINDOW = 0.5  # seconds of wall time between ticks/s updates
+FRAME_GAP = 0.02  # pace "max": wall seconds left between batches for the screen to repaint
 
 
 class DashboardApp(App[int]):
@@ -58,7 +61,7 @@ class DashboardApp(App[int]):
 
     def __init__(self, manager: Manager, user: str, *, paused: bool = False,
                  clock: Callable[[], float] = time.perf_counter, interval: float = 0.05,
-                 budget: float = 0.04, trace_path: Path | None = None,
+                 budget: float = 0.04, max_budget: float = 0.25, trace_path: Path | None = None,
                  export_dir: Path | None = None, replay: Replay | None = None,
                  answers: tuple[str, ...] = ()) -> None:
         super().__init__()
@@ -69,6 +72,8 @@ class DashboardApp(App[int]):
         self.clock = clock
         self.interval = interval
         self.budget = budget
+        self.max_budget = max_budget
+        self._batch_queued = False
         self.export_dir = export_dir or Path.cwd()
         self.replay: Replay | None = None
         self._initial_replay = replay
@@ -142,10 +147,27 @@ class DashboardApp(App[int]):
             return
         if not self.session.active or self.session.pending is not None:
             return
+        if self.pace.unlimited:
+            if not self._batch_queued:
+                self._batch()
+            return
         due = self.pace.due(elapsed)
         if due:
             self.session.advance(due, budget=self.budget, clock=self.clock)
             self.refresh_panels()
+
+    def _batch(self) -> None:
+        """Pace "max": tick for `max_budget` wall seconds, redraw, and go again right after the
+        screen has refreshed (no waiting for the timer; keys are handled between batches)."""
+        self._batch_queued = False
+        if (self._shutting_down or self.paused or self.replay is not None
+                or not self.pace.unlimited or not self.session.active):
+            return
+        self.session.advance(1_000_000, budget=self.max_budget, clock=self.clock)
+        self.refresh_panels()
+        if self.session.active and self.session.pending is None:
+            self._batch_queued = True
+            self.set_timer(FRAME_GAP, self._batch)
 
     def advance(self, ticks: int, hold: bool = False) -> int:
         """Run `ticks` ticks now (the Step key, tests); returns how many ran."""
@@ -241,12 +263,17 @@ class DashboardApp(App[int]):
             return False
         self.command_box.value = ""
         self.refresh_panels()
+        if self.pace.unlimited and not self.paused:
+            self._batch()
         return True
 
     def on_dialogue_panel_answered(self, event: DialoguePanel.Answered) -> None:
         if not self.session.answer(event.text):
             self.notify("the robot is not asking anything now", severity="warning")
         self.refresh_panels()
+        if self.pace.unlimited and not self.paused and not self._batch_queued:
+            self._batch_queued = True
+            self.set_timer(FRAME_GAP, self._batch)
         if self.session.pending is None:
             self.command_box.focus()
 
