@@ -34,7 +34,8 @@ from btcbr.casebase.vocabulary import Vocabulary
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
 
 GROUP_BITS = 12  # one packed row: at most 4096 code combinations, a 16 KiB table (L1 cache)
-BLOCK = 65_536  # cases per scan step: the float32 buffers (256 KiB each) stay in L2 cache
+BLOCK = 262_144  # cases per scan step: its float32 buffers (1 MiB each) stay in L2 cache
+FIRST = 16_384  # the first block of a top-k scan (read in full): it sets the first bound
 DIRECT = 4096  # up to this many cases: key every case directly (no scan tables to build)
 MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
@@ -203,7 +204,8 @@ class FeatureIndex:
         """Group the string features into as few packed rows of ≤ GROUP_BITS bits as we can.
 
         Widest feature first into the emptiest row that fits, trying 1, 2, ... rows (a feature
-        wider than GROUP_BITS gets a row of its own). Fewer rows: fewer gathers per case.
+        wider than GROUP_BITS gets a row of its own). Fewer rows: fewer gathers per case. The
+        row of the most weight comes first: the scan's lower bound after it prunes the most.
         `layout[g]` lists row g's features from the highest bits down, narrowest first: the
         widest is the last axis of the per-query outer sum, which numpy adds fastest.
         """
@@ -220,6 +222,8 @@ class FeatureIndex:
                 used[g] += bits[i]
             else:
                 break
+        weight = [f.weight for f in self.strings]
+        rows.sort(key=lambda r: -sum(weight[i] for i in r))  # heaviest first: prunes most
         self.layout = [tuple(sorted(r, key=lambda i: (bits[i], i))) for r in rows if r]
         self._shift = [0] * len(bits)
         self._row = [0] * len(bits)
@@ -392,12 +396,14 @@ class FeatureIndex:
     def _scan(self, plan: _Plan, k: int | None, bound: float = math.inf) -> np.ndarray:
         """Rows whose float32 Σ w d² is within MARGIN of the k-th smallest (k None: of `bound`).
 
-        One pass over the packed rows, block by block. The string part alone is a lower bound
-        (numeric terms are ≥ 0), so once a bound is known (from the first block's k-th best)
-        only the rows under it get their numeric columns read; most blocks hand back nothing.
+        One pass over the packed rows, block by block, heaviest row first. Every term is ≥ 0,
+        so a partial sum is a lower bound: once a bound is known (the k-th best of a small
+        first block, then of the candidates so far) the rows above it are dropped, and the
+        later rows and the numeric columns are read only for the few left (unless too many
+        are: then for the whole block).
         """
         packed, numbers = self.view()
-        tables, cols, q32 = self._tables(plan), plan.stated.cols, plan.q32[:, 0]
+        tables, cols, q32 = self._tables(plan), list(plan.stated.cols), plan.q32
         n = packed.shape[1]
         size = min(n, BLOCK)
         if self._scratch[0].shape[0] != size:  # reused buffers: no page faults per query
@@ -405,34 +411,37 @@ class FeatureIndex:
         out_, buf_ = self._scratch
         limit = np.float32(bound - plan.stated.const + MARGIN)
         found, vals, check = [], [], 4 * (k or 0) + 64
-        for start in range(0, n, size):
-            stop = min(n, start + size)
+        start = 0
+        while start < n:
+            stop = min(n, start + (size if math.isfinite(limit) else min(size, FIRST)))
             out, buf = out_[: stop - start], buf_[: stop - start]
             tables[0].take(packed[0, start:stop], out=out, mode="wrap")
-            for g in range(1, len(tables)):
-                tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
-                np.add(out, buf, out=out)
             hit = np.flatnonzero(out <= limit) if math.isfinite(limit) else None
-            if cols and (hit is None or hit.size > out.size // 8):  # every row's columns
+            if hit is None or hit.size > out.size // 8:  # every row of the block
+                for g in range(1, len(tables)):
+                    tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
+                    np.add(out, buf, out=out)
                 for j, c in enumerate(cols):
-                    np.subtract(numbers[c, start:stop], q32[j], out=buf)
+                    np.subtract(numbers[c, start:stop], q32[j, 0], out=buf)
                     np.multiply(buf, buf, out=buf)
                     np.add(out, buf, out=out)
-                hit = None
-            if k is not None and not math.isfinite(limit) and out.size > k:
-                limit = np.float32(np.partition(out, k - 1)[k - 1] + MARGIN)
-            if hit is None:
+                if not math.isfinite(limit) and k is not None and out.size > k:
+                    limit = np.float32(np.partition(out, k - 1)[k - 1] + MARGIN)
                 hit = np.flatnonzero(out <= limit)
-                part = out[hit]
-            else:  # the few rows under the bound: add their numeric terms now
-                part = out[hit]
-                for j, c in enumerate(cols):
-                    diff = numbers[c, start + hit] - q32[j]
-                    part += diff * diff
-                keep = part <= limit
-                hit, part = hit[keep], part[keep]
-            if hit.size:
-                found.append(hit + start)
+                rows, part = hit + start, out[hit]
+            else:  # only the rows still under the bound, dropping more after each row
+                rows, part = hit + start, out[hit]
+                for g in range(1, len(tables)):
+                    part += tables[g].take(packed[g].take(rows))
+                    keep = part <= limit
+                    rows, part = rows[keep], part[keep]
+                if cols and rows.size:
+                    diff = numbers.take(rows, axis=1)[cols] - q32
+                    part += (diff * diff).sum(axis=0)
+                    keep = part <= limit
+                    rows, part = rows[keep], part[keep]
+            if rows.size:
+                found.append(rows)
                 vals.append(part)
                 if k is not None and sum(v.size for v in vals) > check:  # tighten the bound
                     v, r = np.concatenate(vals), np.concatenate(found)
@@ -440,6 +449,7 @@ class FeatureIndex:
                     keep = v <= limit
                     found, vals = [r[keep]], [v[keep]]
                     check = max(check, 2 * found[0].size)  # many ties: do not redo each block
+            start = stop
         return np.concatenate(found) if found else np.zeros(0, dtype=np.intp)
 
     def _key(self, plan: _Plan, rows: np.ndarray | None = None) -> np.ndarray:
