@@ -255,3 +255,20 @@ def test_codes_stay_right_when_a_vocabulary_outgrows_its_bits():
         assert got == [str(cases[cid].get(f.name, "")) for cid in index.ids]
     (hit,) = index.rank({"category": "task7", "object": "thing247", "user": "guest"}, 1)
     assert index.ids[hit.row] == "c247" and hit.distance == 0.0
+
+
+def test_a_schema_without_string_features_still_ranks(monkeypatch):
+    import btcbr.casebase.index as index_module
+    from btcbr.casebase.features import Feature
+
+    monkeypatch.setattr(index_module, "DIRECT", 0)  # even where a scan would run
+    schema = replace(load_schema(), features=(Feature("time", "time", 0.5, None),
+                                              Feature("num_subtasks", "number", 0.5, None,
+                                                      0.0, 12.0)))
+    index = FeatureIndex(schema, load_vocabulary())
+    for i, (time, count) in enumerate([("08:00", 3), ("20:00", 3), ("08:10", 9)]):
+        index.add(f"c{i}", {"time": time, "num_subtasks": count})
+    ranked = index.rank({"time": "08:05", "num_subtasks": 3}, 3)
+    assert [index.ids[s.row] for s in ranked] == ["c0", "c2", "c1"]
+    assert ranked[-1].distance == pytest.approx(math.sqrt(0.5 * math.sin(math.pi * 715 / 1440)
+                                                          ** 2), abs=1e-6)

@@ -4,19 +4,22 @@ Layout (one row per array, one column per case, so each row is one contiguous sc
 - `packed` (intp, so numpy gathers with it without converting): the case's words for the
   string features, several features per row. Feature i's word is an index ("code") into
   `terms[i]` (index 0 is "", no value) and takes `bits[i]` bits of its row; a row holds at most
-  `GROUP_BITS` bits. Per query the distance from the query's word to every *term* is computed
-  once (a few dozen rapidfuzz calls); a row's table is the outer sum of its features' `w · d²`
-  tables (a few thousand entries, in L1 cache), so one gather serves two or three features.
+  `GROUP_BITS` bits, so the six string features fit in two rows.
 - `numbers` (float32): numeric features pre-scaled so that a squared difference is already
   `w · d²`: time of day as (cos, sin) · √w / 2 (chord / 2 = sin(Δangle / 2)), counts as
   clip((v - min) / (max - min)) · √w.
-Per query the squared distance of every case is `Σ_g table_g[packed[g]] + Σ_c (numbers[c] - q_c)²`
-plus the constant part of features the query does not state (features.toml `if_missing`).
 
-The scan runs in float32 over blocks of `BLOCK` cases (its buffers stay in cache) and keeps only
-the cases within a small margin of the best k so far. Those few candidates are then scored
-exactly in float64 (the same arithmetic as `explain`), so the order is the order of the
-distances reported, and float32 rounding can never swap or drop a case.
+A query first scores its words against every term (one rapidfuzz call, ~70 WRatio pairs, no
+cache: each query pays for its own), giving `w · d²` per term. Then:
+- key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
+  by feature in one fixed order. It orders the cases; equal keys are ties (more used first,
+  then the smaller id).
+- scan (more than `DIRECT` cases): a row's table is the outer sum of its features' `w · d²`
+  (a few thousand entries, in L1 cache), so one gather serves three features. Blocks of cases
+  are summed heaviest row first; a partial sum is a lower bound, so rows above the k-th best
+  so far (plus `MARGIN`) are dropped early and the rest of their features never read. Only the
+  few candidates left get the key, so fusing the sums can never reorder or lose a case.
+- explanation: the k best, in float64, term by term; the terms sum to the distance.
 """
 
 from __future__ import annotations
@@ -520,7 +523,7 @@ class FeatureIndex:
         if not n or k <= 0:
             return []
         plan = self._plan(probe)
-        if n <= DIRECT:  # small: the key of every case, no scan tables to build
+        if n <= DIRECT or not self.layout:  # small: key every case, no scan tables to build
             key = self._key(plan)
             rows = np.arange(n)
             if k < n:
@@ -539,7 +542,7 @@ class FeatureIndex:
         if plan.stated.scan_wsum <= 0:
             return []
         limit = np.float32(distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7)
-        if len(self.ids) <= DIRECT:
+        if len(self.ids) <= DIRECT or not self.layout:
             key = self._key(plan)
             rows = np.flatnonzero(key <= limit)
             key = key[rows]
