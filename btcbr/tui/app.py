@@ -238,7 +238,8 @@ class DashboardApp(App[int]):
         mode = "live" if self.replay is None else (
             f"replay {self.replay.position}/{len(self.replay.records)} of "
             f"{Path(self.replay.source).name} (Esc: live)")
-        live = self.session.active and not self.paused and self.replay is None
+        live = (self.session.active and not self.paused and self.replay is None
+                and self.session.pending is None)
         self.status_bar.show(sim_time=sim_time, rate=self._rate if live else None,
                              pace=self.pace.label(), case=self.case_id,
                              status=self.task_status(), mode=mode, paused=self.paused)
@@ -339,6 +340,7 @@ class DashboardApp(App[int]):
         self.replay = replay
         self.paused = True
         self.tree_view.show_steps([])
+        self.map_view.note("live house, not the trace")
         self.notify(f"replaying {replay.source}: F3 steps one record, F2 plays, Esc goes live",
                     title="replay")
         self._show_status()
@@ -366,6 +368,7 @@ class DashboardApp(App[int]):
         self.replay = None
         self.paused = False
         self._reset_panels()
+        self.map_view.note("")
         self.refresh_panels()
 
     def log_lines(self) -> list[str]:

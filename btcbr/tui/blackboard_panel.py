@@ -50,7 +50,7 @@ class BlackboardPanel(Static):
 
     def show(self, world: Mapping[str, Any], items: list[tuple[str, Any]]) -> None:
         table = Table(box=None, show_header=False, pad_edge=False, expand=True)
-        table.add_column("key", style="bold", no_wrap=True, max_width=16)
+        table.add_column("key", style="bold", no_wrap=True, max_width=12)
         table.add_column("value", overflow="fold", ratio=1)
         for key, value in world.items():
             table.add_row(Text(key, style="bold cyan"), short(value))

@@ -23,11 +23,7 @@ STYLE = {
     WALL: "grey50", OPEN_DOOR: "green", CLOSED_DOOR: "bold red", FURNITURE: "dark_goldenrod",
     PATH: "bold yellow", OBJECT: "bold magenta", PERSON: "bold green",
 }
-LEGEND = Text.assemble((PATH, STYLE[PATH]), " path ",
-                       (OBJECT, STYLE[OBJECT]), " object ", (PERSON, STYLE[PERSON]), " person ",
-                       (FURNITURE, STYLE[FURNITURE]), " furniture ", (CLOSED_DOOR,
-                                                                      STYLE[CLOSED_DOOR]),
-                       " closed door", no_wrap=True, overflow="ellipsis")
+LEGEND = Text(f"▶ robot {PATH} path {OBJECT} object {PERSON} person {CLOSED_DOOR} closed")
 
 
 @dataclass(frozen=True)

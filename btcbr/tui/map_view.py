@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from rich.console import Group
 from rich.text import Text
 from textual.widget import Widget
 
@@ -57,36 +56,40 @@ def world_facts(snapshot: Any) -> dict[str, str]:
 
 
 def robot_line(snapshot: Any) -> Text:
-    """The caption under the map: where the robot is and what it carries."""
+    """The map's caption: where the robot is (what it holds is on the blackboard panel)."""
     robot = snapshot.robot
-    return Text.assemble(("▶ ", "bold white on blue"), " ",
-                         (room_of(snapshot, robot.x, robot.y) or "?", "bold"), " · ",
-                         (f"carrying {robot.held}", "bold magenta") if robot.held
-                         else ("hands empty", "dim"), no_wrap=True, overflow="ellipsis")
+    return Text(f"robot in {room_of(snapshot, robot.x, robot.y) or '?'}")
 
 
 class MapView(Widget):
     """Draws at whatever size the layout gives it (render is lazy, so the first frame and
-    every resize are right)."""
+    every resize are right). Where the robot is goes in the title, the legend in the subtitle."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.border_title = "Map"
+        self.border_subtitle = LEGEND.plain
         self.scene: Scene | None = None
         self.caption: Text = Text("")
-        self._key: Any = None
+        self._map_key: Any = None
 
     def show(self, scene: Scene, caption: Text | None = None) -> None:
         caption = caption or Text("")
         key = (repr(scene), caption.plain)
-        if key == self._key:
+        if key == self._map_key:
             return
-        self._key = key
+        self._map_key = key
         self.scene, self.caption = scene, caption
+        self.border_title = f"Map: {caption.plain}" if caption.plain else "Map"
         self.refresh()
 
-    def render(self) -> Group | Text:
+    def note(self, text: str) -> None:
+        """A remark in the title (e.g. during a replay, which has no poses)."""
+        self.border_title = f"Map: {text}" if text else "Map"
+        self._map_key = None
+
+    def render(self) -> Text:
         width, height = self.content_size
         if self.scene is None or width < 8 or height < 4:
             return Text("the house appears when the simulator starts", style="dim")
-        return Group(draw(self.scene, width, height - 2), self.caption, LEGEND)
+        return draw(self.scene, width, height)

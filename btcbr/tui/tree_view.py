@@ -59,8 +59,8 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
         recovery = node.recovery  # type: ignore[attr-defined]
         used = node.attempts  # type: ignore[attr-defined]
         text.append("↺ ", "bold yellow")
-        text.append(f"{recovery.step} fails → retry from {recovery.retry_from}", name_style)
-        text.append(f"  {used}/{recovery.max_attempts}", "bold yellow" if used else "yellow")
+        text.append(f"{recovery.step} fails → redo from {recovery.retry_from}", name_style)
+        text.append(f" {used}/{recovery.max_attempts}", "bold yellow" if used else "yellow")
     elif kind == "fallback":
         text.append("⤳ ", "bold yellow")
         text.append(node.name, name_style)
@@ -160,6 +160,7 @@ class BehaviourTreeView(Tree[Any]):
         if root is None:
             return
         changed = feature_changes(original, current)
+        self.border_subtitle = f"★ {changed}" if changed else ""
         shape = tuple(id(n) for n in root.iterate())
         if shape != self._bt_shape:
             self._rebuild(root, original)
@@ -204,6 +205,7 @@ class BehaviourTreeView(Tree[Any]):
             self._bt_nodes[id(child)] = (child, node)
 
     def reset(self) -> None:
+        self.border_subtitle = ""
         self._bt_shape = ()
         self._bt_nodes.clear()
         self._bt_labels.clear()
