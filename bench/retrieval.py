@@ -16,7 +16,8 @@ measured in the same run:
 - loop: a plain per-case Python loop computing the same formula (up to 100k cases);
 - cbrkit 0.14: `cbrkit.retrieval` with `sim.attribute_value` over the same attributes and a
   weighted Euclidean aggregator, the same per-attribute distances (while a query is predicted
-  to take under 10 s: 100k cases take ~3 s, so 1M is left out).
+  to take under 10 s from the size before: 100k cases take 1-4 s, so 1M runs only on a quiet
+  machine, and then for a single query).
 Timings count only when the top-5 agree (same distances; ids equal except among exact ties).
 Last line: one JSON object with every figure. `--quick`: sizes up to 100k only.
 """
