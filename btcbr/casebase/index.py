@@ -116,7 +116,7 @@ class FeatureIndex:
         self.usage = np.zeros(0, dtype=np.int64)
         self._rank: np.ndarray | None = None  # id order, for deterministic ties
         self._slots: np.ndarray | None = None  # every case's slot per string feature (small n)
-        self._scratch = (np.zeros(0, np.float32), np.zeros(0, np.float32))  # reused per query
+        self._scratch = (np.zeros(0, np.float32),) * 3  # the scan's buffers, reused per query
 
     # ---------------------------------------------------------------- building
     def __len__(self) -> int:
@@ -410,16 +410,18 @@ class FeatureIndex:
         n = packed.shape[1]
         size = min(n, BLOCK)
         if self._scratch[0].shape[0] != size:  # reused buffers: no page faults per query
-            self._scratch = (np.empty(size, np.float32), np.empty(size, np.float32))
-        out_, buf_ = self._scratch
+            self._scratch = (np.empty(size, np.float32), np.empty(size, np.float32),
+                             np.empty(size, np.bool_))
+        out_, buf_, under_ = self._scratch
         limit = np.float32(bound - plan.stated.const + MARGIN)
         found, vals, check = [], [], 4 * (k or 0) + 64
         start = 0
         while start < n:
             stop = min(n, start + (size if math.isfinite(limit) else min(size, FIRST)))
-            out, buf = out_[: stop - start], buf_[: stop - start]
+            out, buf, under = out_[: stop - start], buf_[: stop - start], under_[: stop - start]
             tables[0].take(packed[0, start:stop], out=out, mode="wrap")
-            hit = np.flatnonzero(out <= limit) if math.isfinite(limit) else None
+            hit = (np.flatnonzero(np.less_equal(out, limit, out=under))
+                   if math.isfinite(limit) else None)
             if hit is None or hit.size > out.size // 8:  # every row of the block
                 for g in range(1, len(tables)):
                     tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
@@ -430,7 +432,7 @@ class FeatureIndex:
                     np.add(out, buf, out=out)
                 if not math.isfinite(limit) and k is not None and out.size > k:
                     limit = np.float32(np.partition(out, k - 1)[k - 1] + MARGIN)
-                hit = np.flatnonzero(out <= limit)
+                hit = np.flatnonzero(np.less_equal(out, limit, out=under))
                 rows, part = hit + start, out[hit]
             else:  # only the rows still under the bound, dropping more after each row
                 rows, part = hit + start, out[hit]
