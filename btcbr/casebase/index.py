@@ -38,7 +38,7 @@ Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None =
 
 GROUP_BITS = 12  # one packed row: at most 4096 code combinations, a 16 KiB table (L1 cache)
 BLOCK = 262_144  # cases per scan step: its float32 buffers (1 MiB each) stay in L2 cache
-FIRST = 16_384  # the first block of a top-k scan (read in full): it sets the first bound
+FIRST = 16_384  # the first scan block (read in full): its k-th best is the first bound
 DIRECT = 4096  # up to this many cases: key every case directly (no scan tables to build)
 MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
@@ -414,10 +414,11 @@ class FeatureIndex:
                              np.empty(size, np.bool_))
         out_, buf_, under_ = self._scratch
         limit = np.float32(bound - plan.stated.const + MARGIN)
-        found, vals, check = [], [], 4 * (k or 0) + 64
-        start = 0
-        while start < n:
-            stop = min(n, start + (size if math.isfinite(limit) else min(size, FIRST)))
+        found, vals = [], []
+        start, step = 0, min(size, FIRST)
+        while start < n:  # blocks grow 4x up to BLOCK: the bound tightens on the small ones
+            stop = min(n, start + step)
+            step = min(size, 4 * step)
             out, buf, under = out_[: stop - start], buf_[: stop - start], under_[: stop - start]
             tables[0].take(packed[0, start:stop], out=out, mode="wrap")
             hit = (np.flatnonzero(np.less_equal(out, limit, out=under))
@@ -448,12 +449,11 @@ class FeatureIndex:
             if rows.size:
                 found.append(rows)
                 vals.append(part)
-                if k is not None and sum(v.size for v in vals) > check:  # tighten the bound
+                if k is not None and sum(v.size for v in vals) >= k:  # tighten the bound
                     v, r = np.concatenate(vals), np.concatenate(found)
                     limit = np.float32(np.partition(v, k - 1)[k - 1] + MARGIN)
                     keep = v <= limit
                     found, vals = [r[keep]], [v[keep]]
-                    check = max(check, 2 * found[0].size)  # many ties: do not redo each block
             start = stop
         return np.concatenate(found) if found else np.zeros(0, dtype=np.intp)
 
