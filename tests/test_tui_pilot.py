@@ -70,8 +70,16 @@ async def wait_until(pilot, condition, polls: int = 400) -> None:
 
 
 async def type_into(pilot, selector: str, text: str) -> None:
+    """Click the input and type `text` key by key, then Enter (what a user does)."""
     await pilot.click(selector)
     await pilot.press(*text)
+    await pilot.press("enter")
+
+
+async def paste_into(pilot, selector: str, text: str) -> None:
+    """Click the input, paste `text` at once, then Enter (faster than typing it)."""
+    await pilot.click(selector)
+    pilot.app.query_one(selector).value = text
     await pilot.press("enter")
 
 
@@ -129,10 +137,31 @@ async def test_the_tui_run_is_the_headless_run(manager, robot, tmp_path):
     fresh.casebase.close()
 
 
+async def test_a_recovery_shows_on_its_edge_and_in_the_log(case_db, clean_blackboard):
+    """Near-field vision fails once (--faults vision_near=1x): the retry edge counts it."""
+    robot = PyBulletRobot(seed=SEED, faults="vision_near=1x")
+    casebase = CaseBase.open(case_db)
+    try:
+        app = make_app(Manager(casebase, robot, load_profiles(None)), answers=(ANSWER,))
+        async with app.run_test(size=SIZE) as pilot:
+            app.submit(COMMAND)
+            await wait_until(pilot, lambda: not app.session.active)
+            assert app.session.run.outcome.status == "SUCCESS"
+            labels = [str(node.label) for _, node in app.tree_view._bt_nodes.values()]
+            assert any("↺ 3.3 fails → redo from 3.1 1/3" in label for label in labels)
+            log = app.log_lines()
+            assert any(line.startswith("recovery: 3.3 failed (not_visible), back to 3.1")
+                       for line in log)
+            assert any("3.3 FindLocationFromVision (near): FAILED" in line for line in log)
+    finally:
+        casebase.close()
+        robot.close()
+
+
 async def test_teach_by_demonstration_through_the_ui(manager):
     app = make_app(manager)
     async with app.run_test(size=SIZE) as pilot:
-        await type_into(pilot, "#command", "Water the plants in the kitchen")
+        await paste_into(pilot, "#command", "Water the plants in the kitchen")
         await wait_until(pilot, lambda: app.session.pending is not None)
         assert app.session.pending.kind == "demonstration"
         assert app.dialogue.teach_row.display and not app.dialogue.answer_box.display
@@ -208,6 +237,19 @@ async def test_footer_keys_pause_step_pace_export_and_quit(manager, tmp_path):
     assert app.return_code == 0
 
 
+async def test_the_timer_ticks_at_real_time_and_quitting_mid_run_is_clean(manager):
+    """A clock that moves 0.1 s per reading: at ×1 the timer runs about a tick per reading."""
+    readings = iter(range(1_000_000))
+    app = DashboardApp(manager, "young-adult", clock=lambda: next(readings) * 0.1)
+    assert app.pace.label() == "×1 real time"
+    async with app.run_test(size=SIZE) as pilot:
+        app.submit(COMMAND)
+        await wait_until(pilot, lambda: app.session.run.ticks >= 3)
+        assert app.session.active and app.task_status() in ("RUNNING", "WAITING")
+        await pilot.press("ctrl+q")
+    assert app.return_code == 0 and app.session.active  # stopped mid-run, no error
+
+
 async def test_a_bad_command_is_a_notification_not_a_crash(manager):
     app = make_app(manager)
     async with app.run_test(size=SIZE) as pilot:
@@ -228,7 +270,7 @@ def test_snapshot_during_a_run_at_the_question(manager, snap_compare):
     app = make_app(manager, paused=True)
 
     async def until_the_question(pilot) -> None:
-        await type_into(pilot, "#command", COMMAND)
+        await paste_into(pilot, "#command", COMMAND)
         app.advance(10_000, hold=True)
         await pilot.pause()
 
@@ -239,9 +281,9 @@ def test_snapshot_after_a_run(manager, snap_compare):
     app = make_app(manager)
 
     async def to_the_end(pilot) -> None:
-        await type_into(pilot, "#command", COMMAND)
+        await paste_into(pilot, "#command", COMMAND)
         await wait_until(pilot, lambda: app.session.pending is not None)
-        await type_into(pilot, "#answer", ANSWER)
+        await paste_into(pilot, "#answer", ANSWER)
         await wait_until(pilot, lambda: not app.session.active)
         app.clear_notifications()
 
