@@ -264,3 +264,19 @@ def test_feature_changes_name_what_the_models_changed():
     assert feature_changes(case, case) == ""
     assert feature_changes(case, replace(case, container="can")) == "container glass → can"
     assert feature_changes(None, case) == ""
+
+
+@pytest.mark.asyncio
+async def test_tree_view_has_no_node_limit():
+    from py_trees.behaviours import Success
+    from py_trees.composites import Sequence
+
+    root = Sequence("big", memory=True, children=[
+        Sequence(f"{i} part", memory=True, children=[Success(f"{i}.{j} leaf") for j in range(20)])
+        for i in range(50)])
+    app = Panels()
+    async with app.run_test(size=(120, 60)) as pilot:
+        app.tree_view.show_tree(root)
+        await pilot.pause()
+        assert len(app.tree_view._bt_nodes) == 1 + 50 + 50 * 20
+        assert app.tree_view.last_line == 50 + 50 * 20  # every line is there to scroll to
