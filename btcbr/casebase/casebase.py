@@ -10,7 +10,8 @@ from __future__ import annotations
 import datetime as dt
 import os
 import re
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from btcbr.casebase.features import Schema, case_values, load_schema, query_valu
 from btcbr.casebase.index import FeatureIndex
 from btcbr.casebase.parse import parse
 from btcbr.casebase.query import Query
-from btcbr.casebase.store import Record, SqliteStore, Store
+from btcbr.casebase.store import Record, SqliteStore, Store, Transaction
 from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
 from btcbr.errors import CaseBaseError
@@ -254,7 +255,7 @@ class CaseBase:
 
         load(dump(case), source_name=f"case {case.id}")  # the RTDL checks, before any write
         self._check_refs(case)
-        with self.store.write() as tx:
+        with self._write() as tx:
             self._sync(tx)
             duplicate = self._duplicate_of(case)
             if duplicate is not None:
@@ -270,6 +271,17 @@ class CaseBase:
                 result = Stored(case.id)
             self._revision = tx.revision() + 1
         return result
+
+    @contextmanager
+    def _write(self) -> Iterator[Transaction]:
+        """A store transaction; if it fails, the index is rebuilt from the store next time (it
+        may hold this write's changes, which the store rolled back)."""
+        try:
+            with self.store.write() as tx:
+                yield tx
+        except BaseException:
+            self._revision = -1
+            raise
 
     def _sync(self, tx) -> None:
         if tx.revision() != self._revision:
@@ -349,7 +361,7 @@ class CaseBase:
         if users:
             raise CaseBaseError(f"case '{case_id}' is a sub-case of {', '.join(sorted(users))}",
                                 "remove those first", path=self.location)
-        with self.store.write() as tx:
+        with self._write() as tx:
             self._sync(tx)
             tx.delete(case_id)
             self._revision = tx.revision() + 1
@@ -369,12 +381,12 @@ class CaseBase:
         files, _ = rtdl_files(paths)
         if progress:
             progress("validate", 0, len(files))
-        cases = validate_paths(paths)  # raises RtdlErrors listing every problem
+        cases = validate_paths(paths, stored=_StoredCases(self))  # RtdlErrors lists all
         if progress:
             progress("validate", len(files), len(files))
         records = [_record(c, c.metadata.usage) for c in cases]
         imported = skipped = 0
-        with self.store.write() as tx:
+        with self._write() as tx:
             self._sync(tx)
             by_content = {self._content_key(r.values, r.signature): cid
                           for cid, r in self._stored_keys()}
@@ -419,8 +431,35 @@ class CaseBase:
                                 "give another folder", path=str(folder)) from None
         ids = self.ids()
         for case_id in ids:
-            (folder / f"{case_id}.xml").write_bytes(dump(self.get(case_id)))
+            target = folder / f"{case_id}.xml"
+            try:
+                target.write_bytes(dump(self.get(case_id)))
+            except OSError as error:
+                raise CaseBaseError(f"cannot write {target.name} ({error.strerror})",
+                                    "give a folder you can write to", path=str(folder)) from None
         return len(ids)
+
+
+class _StoredCases(Mapping[str, Case]):
+    """The stored cases as a read-only mapping that parses a case only when asked for it
+    (import checks a file's CASEREFs against the case base without loading every case)."""
+
+    def __init__(self, casebase: CaseBase) -> None:
+        self._cb = casebase
+
+    def __getitem__(self, case_id: str) -> Case:
+        if case_id not in self._cb:
+            raise KeyError(case_id)
+        return self._cb.get(case_id)
+
+    def __contains__(self, case_id: object) -> bool:
+        return case_id in self._cb
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._cb.ids())
+
+    def __len__(self) -> int:
+        return len(self._cb)
 
 
 def _record(case: Case, usage: int) -> Record:

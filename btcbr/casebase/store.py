@@ -105,7 +105,10 @@ class SqliteStore:
         try:
             conn.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")
             store._check_or_create(seed)
-            conn.execute("PRAGMA journal_mode = WAL")
+            try:
+                conn.execute("PRAGMA journal_mode = WAL")
+            except sqlite3.OperationalError:
+                pass  # a read-only file still reads; its writes say so (`_write_error`)
             conn.execute("PRAGMA synchronous = NORMAL")
         except sqlite3.DatabaseError as error:
             conn.close()
@@ -163,14 +166,27 @@ class SqliteStore:
 
     # ------------------------------------------------------------------ reading
     def revision(self) -> int:
-        row = self._conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
-        return int(row[0]) if row else 0
+        with self._reading():
+            row = self._conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
+            return int(row[0]) if row else 0
 
     def records(self) -> Iterator[Record]:
-        return _records(self._conn)
+        with self._reading():
+            return iter(list(_records(self._conn)))
 
     def record(self, case_id: str) -> Record | None:
-        return next(_records(self._conn, case_id), None)
+        with self._reading():
+            return next(_records(self._conn, case_id), None)
+
+    @contextmanager
+    def _reading(self) -> Iterator[None]:
+        """A read SQLite refuses (a damaged file) becomes one line, not a traceback."""
+        try:
+            yield
+        except sqlite3.DatabaseError as error:
+            raise CaseBaseError(f"the case base is damaged ({error})",
+                                "restore it from a backup, or give another --db path (a new "
+                                "file is seeded from cases/)", path=self.location) from None
 
     def integrity(self) -> str:
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]
@@ -193,16 +209,37 @@ class SqliteStore:
                 break
             except sqlite3.OperationalError as error:
                 if "locked" not in str(error) and "busy" not in str(error) or attempt == 4:
-                    raise CaseBaseError(f"the case base is busy ({error})",
-                                        "try again when the other btcbr is done",
-                                        path=self.location) from None
+                    raise self._write_error(error) from None
                 time.sleep(0.05 * (attempt + 1))
         try:
             yield
+            self._conn.execute("COMMIT")
+        except sqlite3.DatabaseError as error:
+            self._rollback()
+            raise self._write_error(error) from None
         except BaseException:
-            self._conn.execute("ROLLBACK")
+            self._rollback()
             raise
-        self._conn.execute("COMMIT")
+
+    def _rollback(self) -> None:
+        try:
+            self._conn.execute("ROLLBACK")
+        except sqlite3.Error:
+            pass  # SQLite already rolled back (e.g. after a full disk)
+
+    def _write_error(self, error: sqlite3.Error) -> CaseBaseError:
+        """The one-line error for a write SQLite refused (read-only, busy, full, corrupt)."""
+        text = str(error)
+        if "readonly" in text or "read-only" in text:
+            return CaseBaseError("the case base is read-only, nothing was changed",
+                                 "make the file (and its folder) writable or give another "
+                                 "--db path", path=self.location)
+        if "locked" in text or "busy" in text:
+            return CaseBaseError(f"the case base is busy ({text})",
+                                 "try again when the other btcbr is done", path=self.location)
+        return CaseBaseError(f"cannot write the case base ({text}), nothing was changed",
+                             "check the disk and the file, or give another --db path",
+                             path=self.location)
 
     def close(self) -> None:
         self._conn.close()
@@ -242,8 +279,10 @@ def _insert(conn: sqlite3.Connection, r: Record) -> None:
 def _records(conn: sqlite3.Connection, case_id: str | None = None) -> Iterator[Record]:
     sql = (f"SELECT id, document, {', '.join(FEATURE_COLUMNS)}, signature, source, usage, "
            "created FROM cases")
-    rows = conn.execute(sql + " WHERE id = ?", (case_id,)) if case_id else conn.execute(
-        sql + " ORDER BY id")
+    if case_id is not None:  # "" is an id like any other (it matches nothing)
+        rows = conn.execute(sql + " WHERE id = ?", (case_id,))
+    else:
+        rows = conn.execute(sql + " ORDER BY id")
     for row in rows.fetchall():
         n = len(FEATURE_COLUMNS)
         yield Record(row[0], bytes(row[1]), dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True)),

@@ -7,7 +7,8 @@ files in name order. A CASEREF that none of the given files defines is looked up
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections import ChainMap
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from btcbr.errors import RtdlError
@@ -37,8 +38,13 @@ def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]
     return files, errors
 
 
-def validate_paths(paths: Iterable[str | Path]) -> list[Case]:
-    """Load and check every RTDL file under `paths`; the cases, or `RtdlErrors` listing all."""
+def validate_paths(paths: Iterable[str | Path],
+                   stored: Mapping[str, Case] | None = None) -> list[Case]:
+    """Load and check every RTDL file under `paths`; the cases, or `RtdlErrors` listing all.
+
+    `stored` (the case base being imported into) resolves CASEREFs instead of the folders'
+    other files: a stored case may only refer to cases stored with it or before it.
+    """
     files, errors = rtdl_files(paths)
     cases: dict[str, Case] = {}
     sources: dict[str, SourceMap] = {}
@@ -57,9 +63,9 @@ def validate_paths(paths: Iterable[str | Path]) -> list[Case]:
             continue
         cases[case.id], sources[case.id] = case, where
         loaded.append(case)
-    known = dict(cases)
+    known = ChainMap(dict(cases), stored if stored is not None else {})
     scanned: set[Path] = set()
-    for case_id in list(cases):
+    for case_id in list(cases) if stored is None else ():  # siblings count unless importing
         folder = Path(sources[case_id].path).parent
         if folder not in scanned and _missing_refs(cases[case_id], known):
             scanned.add(folder)

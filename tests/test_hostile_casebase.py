@@ -1,0 +1,220 @@
+"""Hostile input to the case base: odd --db files, odd ids, failed writes, imports that must be
+all or nothing. Each error is one line (path: what — what to do), exit 2, never a traceback."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cli import main
+from btcbr.errors import CaseBaseError
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = ROOT / "cases"
+
+
+def btcbr(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
+    """`btcbr ARGS` in a fresh interpreter, as a user runs it."""
+    return subprocess.run([sys.executable, "-m", "btcbr.cli", *args], capture_output=True,
+                          text=True, timeout=120, cwd=cwd)
+
+
+def one_line_error(done: subprocess.CompletedProcess[str] | tuple[int, str], *says: str) -> str:
+    code, err = (done.returncode, done.stderr) if not isinstance(done, tuple) else done
+    assert "Traceback" not in err, err
+    assert code == 2, (code, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert " — " in lines[0], lines[0]  # says what to do
+    for fragment in says:
+        assert fragment in lines[0], lines[0]
+    return lines[0]
+
+
+def run_main(capsys, *args: str) -> tuple[int, str]:
+    """`btcbr ARGS` in this process (no exception may escape main)."""
+    code = main(list(args))
+    return code, capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def seeded(tmp_path_factory) -> Path:
+    """One seeded case base for the module; tests that write take a copy (`fresh`)."""
+    path = tmp_path_factory.mktemp("hostile") / "seeded.db"
+    CaseBase.open(path).close()
+    return path
+
+
+@pytest.fixture
+def fresh(seeded, tmp_path) -> Path:
+    path = tmp_path / "cases.db"
+    shutil.copy(seeded, path)
+    return path
+
+
+def _make_read_only(path: Path) -> bool:
+    """Read-only even for root (chattr +i); False when this machine cannot."""
+    if os.geteuid() != 0:
+        path.chmod(0o444)
+        return True
+    if shutil.which("chattr") is None:
+        return False
+    return subprocess.run(["chattr", "+i", str(path)], capture_output=True).returncode == 0
+
+
+@pytest.fixture
+def read_only(fresh):
+    if not _make_read_only(fresh):
+        pytest.skip("cannot make a read-only file here")
+    yield fresh
+    if os.geteuid() == 0:
+        subprocess.run(["chattr", "-i", str(fresh)], capture_output=True)
+    fresh.chmod(0o644)
+
+
+# ------------------------------------------------------------------ --db files
+
+def test_db_pointing_at_odd_files(tmp_path, seeded):
+    folder = tmp_path / "folder.db"
+    folder.mkdir()
+    text = tmp_path / "text.db"
+    text.write_text("hello, not a database\n")
+    other = tmp_path / "other.db"
+    with sqlite3.connect(other) as conn:
+        conn.execute("CREATE TABLE invoices (n INTEGER)")
+    truncated = tmp_path / "truncated.db"
+    truncated.write_bytes(seeded.read_bytes()[:3000])
+    newer = tmp_path / "newer.db"
+    shutil.copy(seeded, newer)
+    with sqlite3.connect(newer) as conn:
+        conn.execute("UPDATE btcbr_schema SET version = 99")
+    for path, says in ((folder, "is a folder"), (text, "not an SQLite database"),
+                       (other, "other tables"), (truncated, "not a btcbr case base"),
+                       (newer, "newer btcbr"), (tmp_path / "no" / "x.db", "folder does not")):
+        one_line_error(btcbr("cases", "list", "--db", str(path)), str(path), says)
+
+
+def test_damaged_case_base_is_one_line_on_read(fresh):
+    """A page in the middle overwritten: the header opens, the reads fail."""
+    data = bytearray(fresh.read_bytes())
+    for offset in range(8192, len(data) - 4096, 4096):
+        data[offset:offset + 1024] = b"\xde\xad\xbe\xef" * 256
+    fresh.write_bytes(bytes(data))
+    one_line_error(btcbr("cases", "list", "--db", str(fresh)), str(fresh), "damaged")
+
+
+def test_read_only_case_base_reads_and_refuses_writes(read_only, capsys):
+    before = read_only.read_bytes()
+    code, err = run_main(capsys, "cases", "list", "--db", str(read_only))
+    assert code == 0, err
+    for args in (("cases", "remove", "throw-can"),
+                 ("cases", "teach", "patrol the kitchen",
+                  "Move_to_location kitchen: InvokePathPlanner, Navigation"),
+                 ("cases", "import", str(CASES / "bring-book.xml"))):
+        one_line_error(run_main(capsys, *args, "--db", str(read_only)), "read-only",
+                       str(read_only))
+    assert read_only.read_bytes() == before
+
+
+def test_read_only_write_leaves_the_index_as_stored(read_only):
+    cb = CaseBase.open(read_only)
+    try:
+        with pytest.raises(CaseBaseError, match="read-only"):
+            cb.remove("throw-can")
+        assert "throw-can" in cb and cb.get("throw-can").id == "throw-can"
+    finally:
+        cb.close()
+
+
+# ------------------------------------------------------------------ ids
+
+@pytest.mark.parametrize("case_id", ["", " ", "nope", "é\x01", "../etc/passwd"])
+def test_remove_and_show_of_odd_ids(fresh, capsys, case_id):
+    for sub in ("remove", "show"):
+        one_line_error(run_main(capsys, "cases", sub, case_id, "--db", str(fresh)), "no case")
+    assert len(CaseBase.open(fresh)) == len(CaseBase.open(fresh).ids()) == 15
+
+
+def test_empty_id_is_unknown_not_the_first_case(seeded):
+    with CaseBase.open(seeded) as cb, pytest.raises(CaseBaseError, match="no case ''"):
+        cb.get("")
+
+
+def test_remove_a_case_another_refers_to(fresh, capsys):
+    one_line_error(run_main(capsys, "cases", "remove", "fetch-book", "--db", str(fresh)),
+                   "sub-case of bring-book", "remove those first")
+    with CaseBase.open(fresh) as cb:
+        assert "fetch-book" in cb
+
+
+# ------------------------------------------------------------------ import / export
+
+def test_import_folder_with_bad_files_imports_none_and_lists_every_error(fresh, tmp_path):
+    folder = tmp_path / "library"
+    folder.mkdir()
+    good = (CASES / "push-box.xml").read_text(encoding="utf-8")
+    (folder / "a-good.xml").write_text(good.replace('ID="push-box"', 'ID="push-box-2"')
+                                       .replace("push the box", "shove the box"))
+    (folder / "b-truncated.xml").write_text(good[: len(good) // 2])
+    (folder / "c-text.xml").write_text("not xml at all")
+    (folder / "d-latin1.xml").write_bytes("<CASE>é</CASE>".encode("latin-1"))
+    done = btcbr("cases", "import", str(folder), "--db", str(fresh))
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    lines = done.stderr.strip().splitlines()
+    for name in ("b-truncated.xml", "c-text.xml", "d-latin1.xml"):
+        assert any(name in line for line in lines), done.stderr
+    assert lines[-1] == "btcbr: nothing imported"
+    with CaseBase.open(fresh) as cb:
+        assert "push-box-2" not in cb and len(cb) == 15
+
+
+def test_import_resolves_caserefs_in_the_case_base(fresh, capsys):
+    """bring-book refers to fetch-book: stored already, so bring-book alone imports."""
+    with CaseBase.open(fresh) as cb:
+        cb.remove("bring-book")
+    code, err = run_main(capsys, "cases", "import", str(CASES / "bring-book.xml"),
+                         "--db", str(fresh))
+    assert code == 0, err
+    with CaseBase.open(fresh) as cb:
+        cb.remove("bring-book")
+        cb.remove("fetch-book")
+    # ...but not to a file beside it that is not imported: the stored case would dangle
+    one_line_error(_import_err(capsys, fresh), "fetch-book", "CASEREF")
+    code, err = run_main(capsys, "cases", "import", str(CASES / "bring-book.xml"),
+                         str(CASES / "fetch-book.xml"), "--db", str(fresh))
+    assert code == 0, err
+
+
+def _import_err(capsys, db: Path) -> tuple[int, str]:
+    code, err = run_main(capsys, "cases", "import", str(CASES / "bring-book.xml"),
+                         "--db", str(db))
+    lines = err.strip().splitlines()
+    assert lines[-1] == "btcbr: nothing imported"
+    return code, "\n".join(lines[:-1])
+
+
+def test_export_to_unwritable_places(seeded, tmp_path, capsys):
+    a_file = tmp_path / "a-file"
+    a_file.write_text("x")
+    for target, says in ((a_file, "cannot create the folder"),
+                         (a_file / "sub", "cannot create the folder")):
+        one_line_error(run_main(capsys, "cases", "export", str(target), "--db", str(seeded)),
+                       says)
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    if not _make_read_only(locked):
+        pytest.skip("cannot make a read-only folder here")
+    try:
+        one_line_error(run_main(capsys, "cases", "export", str(locked), "--db", str(seeded)),
+                       "cannot write", str(locked))
+    finally:
+        if os.geteuid() == 0:
+            subprocess.run(["chattr", "-i", str(locked)], capture_output=True)
+        locked.chmod(0o755)
