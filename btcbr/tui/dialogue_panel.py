@@ -17,6 +17,8 @@ from btcbr.dialogue import Question
 from btcbr.trace import Record
 
 YES_NO = ("yes", "no")
+TEACH_HINT = ("One sub-task a line, e.g.\nMove_to_location kitchen: InvokePathPlanner, "
+              "Navigation\nThen Tab and Enter (or click Teach).")
 
 
 class DialoguePanel(Vertical):
@@ -34,7 +36,8 @@ class DialoguePanel(Vertical):
         self.answer_box = Input(placeholder="your answer, then Enter",
                                 id="answer", disabled=True)
         self.answer_box.cursor_blink = False
-        self.teach_box = TextArea(id="teach", soft_wrap=True, show_line_numbers=False)
+        self.teach_box = TextArea(id="teach", soft_wrap=True, show_line_numbers=False,
+                                  placeholder=TEACH_HINT)
         self.teach_box.cursor_blink = False
         self.teach_button = Button("Teach (send demonstration)", id="teach-send", compact=True,
                                    variant="primary")

@@ -40,7 +40,7 @@ class RetrievalPanel(Static):
         table = Table(box=None, show_header=True, pad_edge=False, expand=True,
                       header_style="bold")
         table.add_column("#", width=2, justify="right")
-        table.add_column("case", ratio=1, no_wrap=True, overflow="ellipsis")
+        table.add_column("case", ratio=1, overflow="fold")
         table.add_column("dist", width=6, justify="right")
         best = record.get("case")
         for rank, match in enumerate(record.get("top") or [], 1):
