@@ -5,6 +5,8 @@ The CLI prints `str(error)` and exits 2, never a traceback.
 
 from __future__ import annotations
 
+import re
+
 
 class BtcbrError(Exception):
     """Base of every error caused by user input (files, commands, answers, options)."""
@@ -24,7 +26,16 @@ class BtcbrError(Exception):
         text = f"{where}{self.what}"
         if self.todo:
             text += f" — {self.todo}"
-        return " ".join(text.split())  # always one line
+        return printable(" ".join(text.split()))  # always one line, safe on a terminal
+
+
+def printable(text: str) -> str:
+    """`text` with control characters (ESC, NUL, BEL …) shown as `\\x1b` escapes, so a hostile
+    name or answer cannot clear, recolour or garble the user's terminal."""
+    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+
+
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")  # C0/C1 controls but tab, newline
 
 
 class RtdlError(BtcbrError):

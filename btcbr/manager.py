@@ -18,6 +18,7 @@ import py_trees
 from py_trees.common import Status
 
 from btcbr.casebase import CaseBase, Duplicate, Match, parse
+from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.compile import Alternative, Recover, compile_case
@@ -54,6 +55,7 @@ class Manager:
 
     def start(self, command: str, *, user: str, dialogue: Channel,
               trace: Trace | None = None) -> Run:
+        check_command(command)  # empty, overlong or control characters: CommandError
         return Run(self, command, user, dialogue, trace or Trace())
 
     def run(self, command: str, *, user: str, dialogue: Channel,

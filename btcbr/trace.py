@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, Any
 
-from btcbr.errors import BtcbrError
+from btcbr.errors import BtcbrError, printable
 
 Record = dict[str, Any]
 
@@ -81,7 +81,12 @@ def load(path: Path) -> list[Record]:
 
 
 def describe(record: Record) -> str:
-    """One readable line for a record (no step number, no time)."""
+    """One readable line for a record (no step number, no time); control characters a user
+    typed (in a command or an answer) are shown escaped, never sent to the terminal."""
+    return printable(_describe(record))
+
+
+def _describe(record: Record) -> str:
     kind = record["kind"]
     if kind == "command":
         return f'command "{record["text"]}" from {record.get("user") or "the user"}'

@@ -10,6 +10,7 @@ from __future__ import annotations
 import datetime as dt
 import os
 import re
+import unicodedata
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -19,15 +20,17 @@ from rapidfuzz.distance import Levenshtein
 
 from btcbr.casebase.features import Schema, case_values, load_schema, query_values
 from btcbr.casebase.index import FeatureIndex
-from btcbr.casebase.parse import parse
+from btcbr.casebase.parse import check_command, parse
 from btcbr.casebase.query import Query
 from btcbr.casebase.store import Record, SqliteStore, Store, Transaction
 from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
-from btcbr.errors import CaseBaseError
+from btcbr.errors import CaseBaseError, CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.model import Case, Context, Metadata, Source
+from btcbr.rtdl.multierror import flatten
 
+_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
 DB_ENV = "BTCBR_DB"
 DB_NAME = "cases.db"
 
@@ -319,16 +322,21 @@ class CaseBase:
 
         Returns the case as stored, or the stored case it duplicates.
         """
+        check_command(command_text)
+        if case_id is not None and not _ID.match(case_id):
+            raise CommandError(f"'{case_id}' is not a case id",
+                               "use up to 100 letters, digits, '.', '_' and '-', starting with a "
+                               "letter or digit (e.g. patrol-kitchen)")
         self._refresh()
         query = self._with_learned_words(parse(command_text, self.vocabulary, self.schema))
         subtasks = parse_steps(steps_text)
         category, obj = query.category, query.object
         if not category:  # a task the vocabulary has no verb for: its first word is the verb
-            words = [w for w in re.findall(r"[a-z_]+", command_text.lower())
+            words = [w for w in re.findall(r"[^\W\d]+", command_text.lower())
                      if w not in self.vocabulary.drop]
             if not words:
-                raise CaseBaseError("the command names no task", "say what to do, e.g. "
-                                    "'water the plants'")
+                raise CommandError("the command names no task", "say what to do, e.g. "
+                                   "'water the plants'")
             category = _slug(words[0])
             if obj == category or not obj:
                 rest = [canonical_value(_singular(w), self.vocabulary) for w in query.unknown
@@ -343,11 +351,18 @@ class CaseBase:
             subtasks=subtasks,
             metadata=Metadata(Source.TAUGHT, 0, _now(),
                               f'taught by demonstration for "{command_text.strip()}"'))
-        result = self.retain(case)
+        try:
+            result = self.retain(case)
+        except RtdlError as error:  # its path:line would point into a document nobody wrote
+            first = flatten(error)[0]
+            raise CommandError(f"the demonstration does not make a valid case: {first.what}",
+                               first.todo) from None
         return self.get(result.case_id if isinstance(result, Stored) else result.nearest_id)
 
     def _free_id(self, base: str) -> str:
-        base = _slug(base) or "taught"
+        """An unused id from `base`, folded to the ASCII an RTDL id allows ('gieß' → 'giess')."""
+        folded = unicodedata.normalize("NFKD", base.replace("ß", "ss"))
+        base = _slug(folded.encode("ascii", "ignore").decode())[:80].strip("-") or "taught"
         existing = set(self._index.ids)
         case_id, n = base, 2
         while case_id in existing:
@@ -477,7 +492,8 @@ def _now() -> str:
 
 
 def _slug(text: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+    """Lower-case words joined by '-' (letters of any script kept: a category is text)."""
+    return re.sub(r"[\W_]+", "-", text.lower()).strip("-")
 
 
 def _singular(word: str) -> str:

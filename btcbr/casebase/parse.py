@@ -14,10 +14,28 @@ from rapidfuzz import fuzz, process
 from btcbr.casebase.features import Schema, load_schema
 from btcbr.casebase.query import Query
 from btcbr.casebase.vocabulary import Vocabulary, load_vocabulary, words_of
+from btcbr.errors import CommandError
 
 _CLOCK = re.compile(r"^([01]?\d|2[0-3]):([0-5]\d)$")
 _HOUR = re.compile(r"^(1[0-2]|0?\d)(am|pm)?$")
 _DROPPED = ""  # the canonical form of a filler word found by fuzzy matching
+_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")  # not tab, CR, LF
+MAX_COMMAND = 500  # characters: a spoken household command is a sentence or two
+
+
+def check_command(text: str) -> str:
+    """The command as given, or `CommandError` when it cannot be a spoken command: empty, longer
+    than `MAX_COMMAND` characters, or holding control characters (ESC, NUL …)."""
+    if not text.strip():
+        raise CommandError("the command is empty", 'say what to do, e.g. "Bring me a coke"')
+    if len(text) > MAX_COMMAND:
+        raise CommandError(f"the command is {len(text)} characters long (at most {MAX_COMMAND})",
+                           'say one task in a sentence, e.g. "Bring me a coke"')
+    bad = _CONTROL.search(text)
+    if bad is not None:
+        raise CommandError(f"the command holds a control character (U+{ord(bad.group()):04X})",
+                           "type the command as plain text")
+    return text
 
 
 def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None = None) -> Query:

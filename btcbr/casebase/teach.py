@@ -9,7 +9,8 @@ One sub-task per line (or separated by ";"), its actions after a colon:
 The words before the colon are the sub-task name, then its TARGET, then its SHOBJECT (both
 optional); each action is a taxonomy name with an optional `=VALUE`. Names are matched without
 regard to case, so `navigation` works. Blank lines and lines starting with "#" are skipped.
-The RTDL checks (sub-task catalogue, parameter types) then run on the built case.
+Sub-task names, action names and VALUEs are checked here, so an error names the demonstration
+line; the RTDL checks then run on the built case.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ FORMAT_HELP = ('one sub-task per line (or separated by ";") as "Sub_task [target
                'Navigation; Grasp_object coke coke: CalculateGraspType, GraspCylinder"')
 
 _NUMBERING = re.compile(r"^\s*(\d+[.)]|[-*])\s+")
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
 
 
 def parse_steps(text: str) -> tuple[SubTask, ...]:
@@ -35,6 +37,10 @@ def parse_steps(text: str) -> tuple[SubTask, ...]:
         line = _NUMBERING.sub("", raw).strip()
         if not line or line.startswith("#"):
             continue
+        bad = _CONTROL.search(line)
+        if bad is not None:
+            raise CommandError(f"demonstration line {n} holds a control character "
+                               f"(U+{ord(bad.group()):04X})", "type the steps as plain text")
         head, colon, tail = line.partition(":")
         if not colon:
             raise CommandError(f"demonstration line {n} has no ':' before its actions",
@@ -50,8 +56,13 @@ def parse_steps(text: str) -> tuple[SubTask, ...]:
             if not item:
                 continue
             action, _, value = item.partition("=")
-            actions.append(AtomicAction(f"{sid}.{len(actions) + 1}", _action_name(action, n),
-                                        value.strip()))
+            spec = taxonomy.action(_action_name(action, n))
+            problem = spec.param.check(value.strip())
+            if problem is not None:
+                raise CommandError(f"demonstration line {n}: {spec.name}: {problem}",
+                                   f"give a {spec.param.value} VALUE (see `btcbr actions`) or "
+                                   "leave it out")
+            actions.append(AtomicAction(f"{sid}.{len(actions) + 1}", spec.name, value.strip()))
         if not actions:
             raise CommandError(f"demonstration line {n} ({name}) has no actions",
                                "list its atomic actions after the ':'")
@@ -67,7 +78,11 @@ def _subtask_name(word: str, line: int) -> str:
     names = {name.lower(): name for name in taxonomy.subtasks()}
     if word.lower() in names:
         return names[word.lower()]
-    return word  # the RTDL checks say what is wrong (with a did-you-mean)
+    from btcbr.rtdl.checks import did_you_mean
+
+    hint = did_you_mean(word, taxonomy.subtasks())
+    raise CommandError(f"demonstration line {line}: '{word}' is not a sub-task",
+                       hint or "use a name from the sub-task catalogue (e.g. Move_to_location)")
 
 
 def _action_name(word: str, line: int) -> str:

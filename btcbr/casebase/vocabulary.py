@@ -19,7 +19,7 @@ SYNONYMS_FILE = CASES_DIR / "synonyms.toml"
 
 SLOTS = ("categories", "objects", "containers", "states", "rooms", "furniture", "people")
 
-_WORD = re.compile(r"[a-z0-9_:']+")
+_WORD = re.compile(r"[\w:']+")  # letters of any script: "cöke" is one (unknown) word
 
 
 def words_of(text: str) -> list[str]:

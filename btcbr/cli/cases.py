@@ -269,7 +269,9 @@ def cases_search(args: argparse.Namespace) -> int:
     import json
 
     from btcbr.casebase import parse
+    from btcbr.casebase.parse import check_command
 
+    check_command(args.text)
     if args.k < 1:
         raise CommandError(f"--k {args.k} is not a positive number", "give --k 1 or more")
     with _open(args) as cb:

@@ -69,6 +69,9 @@ def _ask_on_terminal(question: Question) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from btcbr.casebase.parse import check_command
+
+    check_command(args.command)  # before the house is built: bad text fails at once
     manager = open_session(args)
     trace = Trace(args.trace)
     counter = iter(range(1, 10_000))
