@@ -46,35 +46,35 @@ def fresh_manager(robot: PyBulletRobot, seed: int, db: Path) -> Manager:
     return Manager(CaseBase.open(db), robot, load_profiles(None))
 
 
-def headless(manager: Manager, command: str, answer: str) -> tuple[float, list[dict]]:
+def headless(manager: Manager, command: str, answer: str) -> tuple[float, float, list[dict]]:
     trace = Trace()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     outcome = manager.run(command, user="young-adult", dialogue=Channel([answer]), trace=trace)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
     assert outcome.status == "SUCCESS", outcome.reason
-    return elapsed, trace.records
+    return elapsed, cpu, trace.records
 
 
 async def _in_tui(manager: Manager, command: str, answer: str,
-                  max_budget: float) -> tuple[float, list[dict]]:
+                  max_budget: float) -> tuple[float, float, list[dict]]:
     app = DashboardApp(manager, "young-adult", answers=(answer,), max_budget=max_budget)
     app.pace.set_max()
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.pause()
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         app.submit(command)
         while app.session.active:
             await asyncio.sleep(0.001)
-        elapsed = time.perf_counter() - start
+        elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
         await pilot.pause()
         run = app.session.run
     assert run.outcome.status == "SUCCESS", run.outcome.reason
-    return elapsed, run.trace.records
+    return elapsed, cpu, run.trace.records
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--command", default="Bring me a coke")
     parser.add_argument("--answer", default="A can of coke is also OK")
     parser.add_argument("--seed", type=int, default=1)
@@ -83,6 +83,7 @@ def main() -> int:
     robot = PyBulletRobot(seed=args.seed)
     budgets = (DEFAULT_BUDGET, FAST_FRAMES)
     times: dict[str, list[float]] = {"headless": [], **{str(b): [] for b in budgets}}
+    cpus: dict[str, list[float]] = {side: [] for side in times}
     same = True
     with tempfile.TemporaryDirectory() as tmp:
         db = Path(tmp) / "cases.db"
@@ -91,13 +92,14 @@ def main() -> int:
             manager = fresh_manager(robot, args.seed, db)
             try:
                 if side == "headless":
-                    elapsed, records = headless(manager, args.command, args.answer)
+                    elapsed, cpu, records = headless(manager, args.command, args.answer)
                 else:
-                    elapsed, records = asyncio.run(
+                    elapsed, cpu, records = asyncio.run(
                         _in_tui(manager, args.command, args.answer, float(side)))
             finally:
                 manager.casebase.close()
             times[side].append(elapsed)
+            cpus[side].append(cpu)
             return records
 
         for n in range(args.repeats):
@@ -118,8 +120,13 @@ def main() -> int:
     print(f"dashboard, pace max, 20 frames/s:          median {fast * 1000:8.1f} ms")
     print(f"({args.repeats} repeats each; same trace on every run: {same})")
     ratio = tui / head
+    cpu_ratio = (statistics.median(cpus[str(DEFAULT_BUDGET)])
+                 / statistics.median(cpus["headless"]))
+    print(f"CPU time of this process, dashboard / headless: {cpu_ratio:.2f}x "
+          "(less sensitive to other load on the machine)")
     print(f"tui / headless = {ratio:.2f}x (goal <= 1.5x); at 20 frames/s {fast / head:.2f}x")
     print(json.dumps({"tui_over_headless": round(ratio, 3),
+                      "tui_over_headless_cpu": round(cpu_ratio, 3),
                       "tui_over_headless_20fps": round(fast / head, 3),
                       "headless_ms": round(head * 1000, 1), "tui_ms": round(tui * 1000, 1),
                       "tui_20fps_ms": round(fast * 1000, 1), "same_trace": same,

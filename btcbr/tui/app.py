@@ -41,7 +41,6 @@ from btcbr.tui.tree_export import export_tree
 from btcbr.tui.tree_view import BehaviourTreeView
 
 RATE_WINDOW = 0.5  # seconds of wall time between ticks/s updates
-FRAME_GAP = 0.02  # pace "max": wall seconds left between batches for the screen to repaint
 
 
 class DashboardApp(App[int]):
@@ -74,6 +73,7 @@ class DashboardApp(App[int]):
         self.budget = budget
         self.max_budget = max_budget
         self._batch_queued = False
+        self._inbox: list[Record] = []  # trace records not drawn yet
         self.export_dir = export_dir or Path.cwd()
         self.replay: Replay | None = None
         self._initial_replay = replay
@@ -167,7 +167,7 @@ class DashboardApp(App[int]):
         self.refresh_panels()
         if self.session.active and self.session.pending is None:
             self._batch_queued = True
-            self.set_timer(FRAME_GAP, self._batch)
+            self.call_after_refresh(self._batch)
 
     def advance(self, ticks: int, hold: bool = False) -> int:
         """Run `ticks` ticks now (the Step key, tests); returns how many ran."""
@@ -177,8 +177,16 @@ class DashboardApp(App[int]):
 
     # -- trace records -----------------------------------------------------------------------
     def _on_record(self, record: Record) -> None:
-        if self._shutting_down:
-            return
+        """Called inside a tick: only queue the record (the panels draw once per redraw)."""
+        if not self._shutting_down:
+            self._inbox.append(record)
+
+    def _drain(self) -> None:
+        inbox, self._inbox = self._inbox, []
+        for record in inbox:
+            self._show_record(record)
+
+    def _show_record(self, record: Record) -> None:
         for panel in self._record_panels:
             panel.add(record)
         kind = record["kind"]
@@ -211,6 +219,7 @@ class DashboardApp(App[int]):
         """Bring the live panels up to date (once per timer firing, not per tick)."""
         if self._shutting_down:
             return
+        self._drain()
         run = self.session.run
         if self.replay is None:
             if run is not None and run.task is not None:
@@ -274,7 +283,7 @@ class DashboardApp(App[int]):
         self.refresh_panels()
         if self.pace.unlimited and not self.paused and not self._batch_queued:
             self._batch_queued = True
-            self.set_timer(FRAME_GAP, self._batch)
+            self.call_after_refresh(self._batch)
         if self.session.pending is None:
             self.command_box.focus()
 
@@ -358,7 +367,7 @@ class DashboardApp(App[int]):
     def _replay_show(self, records: list[Record]) -> None:
         assert self.replay is not None
         for record in records:
-            self._on_record(record)
+            self._show_record(record)
         self.tree_view.show_steps(self.replay.shown, f"replay of {Path(self.replay.source).name}")
         self._show_status()
 

@@ -51,8 +51,12 @@ class Session:
         self._script = ()
         trace = Trace(self.trace_path)
         trace.listeners.append(self.on_record)
-        self.run = self.manager.start(command, user=self.user, dialogue=self.dialogue,
-                                      trace=trace)
+        try:
+            self.run = self.manager.start(command, user=self.user, dialogue=self.dialogue,
+                                          trace=trace)
+        except BaseException:
+            trace.close()
+            raise
         if not self.active:
             trace.close()
         return self.run
