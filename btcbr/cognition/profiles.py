@@ -7,6 +7,7 @@ handover, forbidden); `load_profiles` checks the types so a rule never meets a b
 
 from __future__ import annotations
 
+import re
 import tomllib
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -17,6 +18,7 @@ from btcbr.errors import BtcbrError
 
 USERS_FILE = paths.CASES_DIR / "users.toml"
 MANNERS = ("normally", "politely")
+_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]*$")
 _TEXT_KEYS = ("name", "language", "preferred_drink", "preferred_container", "handover")
 
 
@@ -51,7 +53,8 @@ def load_profiles(path: str | Path | None = None) -> Profiles:
     """Read and check a profile file (default `cases/users.toml`)."""
     file = Path(path) if path is not None else USERS_FILE
     try:
-        raw = tomllib.loads(file.read_text(encoding="utf-8"))
+        text = file.read_text(encoding="utf-8")
+        raw = tomllib.loads(text)
     except FileNotFoundError:
         raise ProfileError("user profile file not found",
                            "give an existing file with --users", path=str(file)) from None
@@ -59,24 +62,43 @@ def load_profiles(path: str | Path | None = None) -> Profiles:
         raise ProfileError(f"cannot read the user profile file ({e.__class__.__name__})",
                            "give a readable UTF-8 TOML file", path=str(file)) from None
     except tomllib.TOMLDecodeError as e:
-        raise ProfileError(f"not valid TOML ({e})", "fix the syntax", path=str(file)) from None
+        line = re.search(r"at line (\d+)", str(e))
+        raise ProfileError(f"not valid TOML ({e})", "fix the syntax", path=str(file),
+                           line=int(line.group(1)) if line else None) from None
     users = raw.get("users")
     if not isinstance(users, dict) or not users:
         raise ProfileError("no [users.ID] tables", "add at least one [users.ID] table",
                            path=str(file))
-    checked = {uid: _check(uid, row, file) for uid, row in users.items()}
+    checked = {uid: _check(uid, row, file, _header_line(text, uid))
+               for uid, row in users.items()}
     return Profiles(checked, file)
 
 
-def _check(uid: str, row: Any, file: Path) -> dict[str, Any]:
-    def bad(what: str, todo: str) -> ProfileError:
-        return ProfileError(f"user '{uid}': {what}", todo, path=str(file))
+def _header_line(text: str, uid: str) -> int | None:
+    """The line of `[users.UID]` (tomllib gives no line numbers); None if written otherwise."""
+    quoted = f"(?:{re.escape(uid)}|\"{re.escape(uid)}\"|'{re.escape(uid)}')"
+    found = re.search(rf"^[ \t]*\[\s*users\s*\.\s*{quoted}\s*\]", text, re.MULTILINE)
+    return text.count("\n", 0, found.start()) + 1 if found else None
 
+
+def _check(uid: str, row: Any, file: Path, line: int | None = None) -> dict[str, Any]:
+    def bad(what: str, todo: str) -> ProfileError:
+        return ProfileError(f"user '{uid}': {what}", todo, path=str(file), line=line)
+
+    if not _ID.match(uid):
+        raise bad("is not a usable user id", "use letters, digits, '-' and '_' (e.g. "
+                  "[users.young-adult])")
     if not isinstance(row, dict):
         raise bad("is not a table", f"write it as [users.{uid}]")
     age = row.get("age")
+    wrong = "age missing or not a whole number of years"
+    if age is None:
+        raise bad(f"{wrong} (there is no age)", "add age = <years> (0..130)")
+    if isinstance(age, str):
+        raise bad(f"{wrong} (it is the text '{age}')", "write the years without quotes, "
+                  "e.g. age = 20")
     if isinstance(age, bool) or not isinstance(age, int) or not 0 <= age <= 130:
-        raise bad("age missing or not a whole number of years", "set age = 0..130")
+        raise bad(f"{wrong} (it is {age!r})", "set age = 0..130")
     for key in _TEXT_KEYS:
         if key in row and not isinstance(row[key], str):
             raise bad(f"{key} is not text", f'write {key} = "..."')

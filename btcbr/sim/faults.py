@@ -59,10 +59,18 @@ def parse_faults(spec: str) -> dict[str, Fault]:
             continue
         name, sep, value = part.partition("=")
         name, value = name.strip(), value.strip()
-        if not sep or name not in FAULTS:
-            raise CommandError(f"fault '{part}' is not name=rate",
-                               f"use names from: {', '.join(FAULTS)} (e.g. grasp=0.3 or "
-                               "vision_near=1x)")
+        names = f"use names from: {', '.join(FAULTS)} (e.g. grasp=0.3 or vision_near=1x)"
+        if not sep:
+            raise CommandError(f"fault '{part}' is not name=rate", names)
+        if name not in FAULTS:
+            from btcbr.rtdl.checks import did_you_mean
+
+            hint = did_you_mean(name, FAULTS)
+            raise CommandError(f"fault '{part}': no fault is called '{name}'"
+                               + (f" ({hint})" if hint else ""), names)
+        if name in out:
+            raise CommandError(f"fault '{name}' is given twice ('{spec}')",
+                               "give each fault once, e.g. grasp=2x")
         try:
             if value.endswith("x"):
                 count = int(value[:-1])

@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from btcbr.errors import WorldError
+from btcbr.rtdl.checks import did_you_mean
 
 WORLDS_DIR = Path(__file__).parent / "worlds"
 DEFAULT_WORLD = WORLDS_DIR / "home.toml"
@@ -199,51 +200,126 @@ class World:
 
 # -- loading ------------------------------------------------------------------------------------
 
-class _Ctx:
-    def __init__(self, path: str) -> None:
-        self.path = path
+KEYS: dict[str, tuple[str, ...]] = {  # the keys each table may hold (a typo is an error)
+    "": ("name", "description", "wall_height", "wall_thickness", "robot", "room", "door",
+         "opening", "furniture", "object", "person", "sound", "forbidden"),
+    "robot": ("start", "yaw", "battery"),
+    "room": ("name", "rect"),
+    "door": ("name", "at", "width", "open", "swing_into"),
+    "opening": ("at", "width"),
+    "furniture": ("name", "kind", "center", "size", "open_top", "floor", "color"),
+    "object": ("name", "type", "container", "state", "shape", "size", "on", "at", "mass", "fill",
+               "trash", "pushable", "color"),
+    "person": ("name", "at", "height", "radius", "present", "color"),
+    "sound": ("kind", "time", "every", "source"),
+    "forbidden": ("name", "rect"),
+}
+MAX_EXTENT = 200.0  # metres: a house larger than this is a typo (and a huge planning grid)
 
-    def fail(self, what: str, todo: str) -> WorldError:
-        return WorldError(what, todo, path=self.path)
+_HEADER = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_-]+)\s*\]\]?")
+_KEY = re.compile(r"^\s*([A-Za-z0-9_-]+)\s*=")
+
+
+class _Lines:
+    """Where tables and keys are in the file text (tomllib gives no line numbers)."""
+
+    def __init__(self, text: str) -> None:
+        self.tables: dict[tuple[str, int], int] = {}  # (section, index) -> header line
+        self.keys: dict[tuple[str, int, str], int] = {}  # (section, index, key) -> line
+        counts: dict[str, int] = {}
+        section, index = "", 0
+        for number, line in enumerate(text.splitlines(), 1):
+            if m := _HEADER.match(line):
+                section = m.group(2)
+                index = counts.get(section, 0) if m.group(1) == "[[" else 0
+                counts[section] = index + 1
+                self.tables.setdefault((section, index), number)
+            elif m := _KEY.match(line):
+                self.keys.setdefault((section, index, m.group(1)), number)
+
+
+class _Ctx:
+    def __init__(self, path: str, text: str = "") -> None:
+        self.path = path
+        self._lines = _Lines(text)
+        self._tables: dict[int, tuple[str, int]] = {}  # id(table) -> (section, index)
+
+    def line(self, table: dict[str, Any] | None = None, key: str | None = None) -> int | None:
+        """The line of `key` in `table` (else the table's header), when the text shows it."""
+        if table is None or id(table) not in self._tables:
+            return None
+        section, index = self._tables[id(table)]
+        if key is not None and (section, index, key) in self._lines.keys:
+            return self._lines.keys[(section, index, key)]
+        if key is not None and not section and (key, 0) in self._lines.tables:
+            return self._lines.tables[(key, 0)]  # a top-level [[key]] or [key] section
+        return self._lines.tables.get((section, index))
+
+    def fail(self, what: str, todo: str, table: dict[str, Any] | None = None,
+             key: str | None = None) -> WorldError:
+        return WorldError(what, todo, path=self.path, line=self.line(table, key))
+
+    def table(self, table: dict[str, Any], section: str, index: int = 0,
+              where: str = "") -> dict[str, Any]:
+        """Remember where `table` is, and refuse keys its section does not know."""
+        self._tables[id(table)] = (section, index)
+        allowed = KEYS[section]
+        for key in table:
+            if key not in allowed:
+                hint = did_you_mean(key, allowed)
+                label = where or (f"[{section}]" if section else "the world file")
+                raise self.fail(f"{label}: unknown key '{key}'",
+                                hint or f"use one of {', '.join(allowed)}", table, key)
+        return table
 
     def num(self, table: dict[str, Any], key: str, where: str, default: float | None = None,
-            lo: float | None = None) -> float:
+            lo: float | None = None, hi: float | None = None) -> float:
         value = table.get(key, default)
         if value is None:
-            raise self.fail(f"{where}: missing '{key}'", f"add {key} = <number>")
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(f"{where}: '{key}' is {value!r}, not a number", f"write {key} = 1.0")
+            raise self.fail(f"{where}: missing '{key}'", f"add {key} = <number>", table)
+        if (isinstance(value, bool) or not isinstance(value, int | float)
+                or not math.isfinite(value)):
+            raise self.fail(f"{where}: '{key}' is {value!r}, not a number", f"write {key} = 1.0",
+                            table, key)
         if lo is not None and value < lo:
-            raise self.fail(f"{where}: '{key}' = {value} is below {lo}", f"use {key} >= {lo}")
+            raise self.fail(f"{where}: '{key}' = {value} is below {lo}", f"use {key} >= {lo}",
+                            table, key)
+        if hi is not None and value > hi:
+            raise self.fail(f"{where}: '{key}' = {value} is above {hi}", f"use {key} <= {hi}",
+                            table, key)
         return float(value)
 
     def vec(self, table: dict[str, Any], key: str, where: str, n: int,
             default: Any = None) -> tuple[float, ...]:
         value = table.get(key, default)
         if value is None:
-            raise self.fail(f"{where}: missing '{key}'", f"add {key} = [{', '.join(['0.0'] * n)}]")
+            raise self.fail(f"{where}: missing '{key}'", f"add {key} = [{', '.join(['0.0'] * n)}]",
+                            table)
         if (not isinstance(value, list) or len(value) != n
-                or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)):
+                or not all(isinstance(v, int | float) and not isinstance(v, bool)
+                           and math.isfinite(v) for v in value)):
             raise self.fail(f"{where}: '{key}' is {value!r}, not {n} numbers",
-                            f"write {key} = [{', '.join(['0.0'] * n)}]")
+                            f"write {key} = [{', '.join(['0.0'] * n)}]", table, key)
         return tuple(float(v) for v in value)
 
     def text(self, table: dict[str, Any], key: str, where: str, default: str | None = None) -> str:
         value = table.get(key, default)
         if value is None:
-            raise self.fail(f"{where}: missing '{key}'", f'add {key} = "..."')
+            raise self.fail(f"{where}: missing '{key}'", f'add {key} = "..."', table)
         if not isinstance(value, str):
-            raise self.fail(f"{where}: '{key}' is {value!r}, not text", f'write {key} = "..."')
+            raise self.fail(f"{where}: '{key}' is {value!r}, not text", f'write {key} = "..."',
+                            table, key)
         return value
 
     def name(self, table: dict[str, Any], where: str, seen: set[str]) -> str:
         value = self.text(table, "name", where)
         if not _NAME.match(value):
             raise self.fail(f"{where}: name '{value}' is not lower_snake_case",
-                            "use lower-case letters, digits and '_' (e.g. kitchen_table)")
+                            "use lower-case letters, digits and '_' (e.g. kitchen_table)",
+                            table, "name")
         if value in seen:
             raise self.fail(f"{where}: the name '{value}' is used twice", "give each thing its "
-                            "own name")
+                            "own name", table, "name")
         seen.add(value)
         return value
 
@@ -251,33 +327,50 @@ class _Ctx:
         value = table.get(key, default)
         if not isinstance(value, bool):
             raise self.fail(f"{where}: '{key}' is {value!r}, not true/false",
-                            f"write {key} = true")
+                            f"write {key} = true", table, key)
         return value
 
     def items(self, data: dict[str, Any], key: str) -> list[dict[str, Any]]:
         value = data.get(key, [])
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            raise self.fail(f"'{key}' must be an array of tables", f"write [[{key}]] sections")
+            raise self.fail(f"'{key}' must be an array of tables", f"write [[{key}]] sections",
+                            data, key)
+        for i, t in enumerate(value):
+            self.table(t, key, i, f"{key} #{i + 1}")
         return value
 
 
-def _wall_axis(rooms: tuple[Room, ...], at: tuple[float, float], ctx: _Ctx,
-               where: str) -> tuple[str, tuple[str, ...]]:
-    """Which room edge a door/opening sits on: its direction and the rooms on either side."""
+def _wall_axis(rooms: tuple[Room, ...], at: tuple[float, float], width: float, ctx: _Ctx,
+               where: str, table: dict[str, Any]) -> tuple[str, tuple[str, ...]]:
+    """Which wall a door/opening sits in: its direction and the two rooms it joins. It must be
+    on an edge two rooms share, and fit in the part of the edge they share."""
     x, y = at
     eps = 1e-6
     for axis in ("x", "y"):
-        touching = []
+        touching: list[Room] = []
         for r in rooms:
             x0, y0, x1, y1 = r.rect
             if axis == "x" and (abs(y - y0) < eps or abs(y - y1) < eps) and x0 < x < x1:
-                touching.append(r.name)
+                touching.append(r)
             if axis == "y" and (abs(x - x0) < eps or abs(x - x1) < eps) and y0 < y < y1:
-                touching.append(r.name)
-        if touching:
-            return axis, tuple(touching)
+                touching.append(r)
+        if not touching:
+            continue
+        names = tuple(r.name for r in touching)
+        if len(touching) < 2:
+            raise ctx.fail(f"{where}: at = [{x}, {y}] is on an outer wall of '{names[0]}', so "
+                           "it joins no other room", "put it on a wall line shared by two rooms",
+                           table, "at")
+        lo = max(r.rect[0] if axis == "x" else r.rect[1] for r in touching)
+        hi = min(r.rect[2] if axis == "x" else r.rect[3] for r in touching)
+        middle = x if axis == "x" else y
+        if middle - width / 2 < lo - eps or middle + width / 2 > hi + eps:
+            raise ctx.fail(f"{where}: width {width:g} does not fit in the wall "
+                           f"'{names[0]}' and '{names[1]}' share ({lo:g}..{hi:g})",
+                           "make it narrower or move it along the wall", table, "width")
+        return axis, names
     raise ctx.fail(f"{where}: at = [{x}, {y}] is not on any room's edge",
-                   "put it exactly on a wall line shared by two rooms")
+                   "put it exactly on a wall line shared by two rooms", table, "at")
 
 
 def _walls(rooms: tuple[Room, ...], gaps: list[tuple[str, float, float, float]],
@@ -329,18 +422,29 @@ def load_world(path: str | Path | None = None) -> World:
     p = Path(path) if path is not None else DEFAULT_WORLD
     ctx = _Ctx(str(p))
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        text = p.read_text(encoding="utf-8")
+        data = tomllib.loads(text)
     except FileNotFoundError:
         raise ctx.fail("no such world file", "give the path of a .toml house file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ctx.fail(f"cannot read the world file ({exc})", "check the file") from None
+    except IsADirectoryError:
+        raise ctx.fail("is a folder, not a world file", "give the path of a .toml house "
+                       "file") from None
+    except UnicodeDecodeError:
+        raise ctx.fail("the world file is not UTF-8 text", "save it as UTF-8") from None
+    except OSError as exc:
+        raise ctx.fail(f"cannot read the world file ({exc.strerror})", "check the file") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ctx.fail(f"not valid TOML ({exc})", "fix the TOML syntax") from None
+        line = re.search(r"at line (\d+)", str(exc))
+        raise WorldError(f"not valid TOML ({exc})", "fix the TOML syntax", path=str(p),
+                         line=int(line.group(1)) if line else None) from None
+    ctx = _Ctx(str(p), text)
+    ctx.table(data, "")
     seen: set[str] = set()
 
     rooms = tuple(_room(t, i, ctx, seen) for i, t in enumerate(ctx.items(data, "room")))
     if not rooms:
         raise ctx.fail("the world has no rooms", "add at least one [[room]] with name and rect")
+    _check_rooms(rooms, ctx, data["room"])
     wall_height = ctx.num(data, "wall_height", "world", 2.0, lo=0.3)
     thickness = ctx.num(data, "wall_thickness", "world", 0.1, lo=0.01)
 
@@ -352,13 +456,13 @@ def load_world(path: str | Path | None = None) -> World:
         where = f"door '{name}'"
         at = ctx.vec(t, "at", where, 2)
         width = ctx.num(t, "width", where, 0.9, lo=0.3)
-        axis, touching = _wall_axis(rooms, at, ctx, where)
-        swing = t.get("swing_into", "")
+        axis, touching = _wall_axis(rooms, at, width, ctx, where, t)
+        swing = ctx.text(t, "swing_into", where, "")
         sign = 1
         if swing:
             if swing not in touching:
                 raise ctx.fail(f"{where}: swing_into '{swing}' is not a room beside the door",
-                               f"use one of {', '.join(touching)}")
+                               f"use one of {', '.join(touching)}", t, "swing_into")
             room = next(r for r in rooms if r.name == swing)
             cx, cy = room.center
             sign = 1 if ((cy > at[1]) if axis == "x" else (cx > at[0])) else -1
@@ -371,17 +475,18 @@ def load_world(path: str | Path | None = None) -> World:
         where = f"opening #{i + 1}"
         at = ctx.vec(t, "at", where, 2)
         width = ctx.num(t, "width", where, 1.0, lo=0.3)
-        axis, _ = _wall_axis(rooms, at, ctx, where)
+        axis, _ = _wall_axis(rooms, at, width, ctx, where, t)
         openings.append(Opening((at[0], at[1]), width, axis))
         gaps.append((axis, at[1] if axis == "x" else at[0], at[0] if axis == "x" else at[1],
                      width))
     walls = _walls(rooms, gaps, thickness)
 
-    def room_of(x: float, y: float, where: str) -> str:
+    def room_of(x: float, y: float, where: str, table: dict[str, Any] | None = None,
+                key: str | None = None) -> str:
         inside = [r for r in rooms if r.contains(x, y)]
         if not inside:
             raise ctx.fail(f"{where}: [{x}, {y}] is outside every room",
-                           "move it inside a room's rect")
+                           "move it inside a room's rect", table, key)
         return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
 
     furniture = []
@@ -392,11 +497,11 @@ def load_world(path: str | Path | None = None) -> World:
         size = ctx.vec(t, "size", where, 3)
         if min(size) <= 0:
             raise ctx.fail(f"{where}: size {list(size)} has a non-positive side",
-                           "give positive sizes")
+                           "give positive sizes", t, "size")
         furniture.append(Furniture(
             name, ctx.text(t, "kind", where, "furniture"), (c[0], c[1]), (size[0], size[1],
                                                                             size[2]),
-            room_of(c[0], c[1], where), ctx.flag(t, "open_top", where, False),
+            room_of(c[0], c[1], where, t, "center"), ctx.flag(t, "open_top", where, False),
             ctx.flag(t, "floor", where, False),
             tuple(ctx.vec(t, "color", where, 3, [0.6, 0.5, 0.4]))))  # type: ignore[arg-type]
     by_furniture = {f.name: f for f in furniture}
@@ -408,31 +513,32 @@ def load_world(path: str | Path | None = None) -> World:
         shape = ctx.text(t, "shape", where, "box")
         if shape not in SHAPES:
             raise ctx.fail(f"{where}: shape '{shape}' is unknown",
-                           f"use one of {', '.join(SHAPES)}")
+                           f"use one of {', '.join(SHAPES)}", t, "shape")
         size = ctx.vec(t, "size", where, 3)
         if min(size) <= 0:
             raise ctx.fail(f"{where}: size {list(size)} has a non-positive side",
-                           "give positive sizes")
+                           "give positive sizes", t, "size")
         at = ctx.vec(t, "at", where, 2)
         on = ctx.text(t, "on", where, "")
         base = 0.0
         if on:
             if on not in by_furniture:
+                hint = did_you_mean(on, by_furniture)
                 raise ctx.fail(f"{where}: on = '{on}' is not a piece of furniture",
-                               f"use one of {', '.join(sorted(by_furniture))}")
+                               hint or (f"use one of {', '.join(sorted(by_furniture))}"
+                                        if by_furniture else "add that [[furniture]] or drop "
+                                        "'on' (the floor)"), t, "on")
             f = by_furniture[on]
             x0, y0, x1, y1 = f.rect
             if not (x0 <= at[0] <= x1 and y0 <= at[1] <= y1):
                 raise ctx.fail(f"{where}: at = {list(at)} is not over '{on}' {list(f.rect)}",
-                               "put the object inside the furniture's footprint")
+                               "put the object inside the furniture's footprint", t, "at")
             base = 0.03 if f.open_top else f.top
-        fill = ctx.num(t, "fill", where, 0.0, lo=0.0)
-        if fill > 1:
-            raise ctx.fail(f"{where}: fill = {fill} is above 1", "use a fraction 0..1")
+        fill = ctx.num(t, "fill", where, 0.0, lo=0.0, hi=1.0)
         objects.append(Obj(
             name, ctx.text(t, "type", where, name), ctx.text(t, "container", where, ""),
             ctx.text(t, "state", where, ""), shape, (size[0], size[1], size[2]), on,
-            (at[0], at[1]), base + size[2] / 2, room_of(at[0], at[1], where),
+            (at[0], at[1]), base + size[2] / 2, room_of(at[0], at[1], where, t, "at"),
             ctx.num(t, "mass", where, 0.3, lo=0.001), fill, ctx.flag(t, "trash", where, False),
             ctx.flag(t, "pushable", where, False),
             tuple(ctx.vec(t, "color", where, 3, [0.7, 0.7, 0.7]))))  # type: ignore[arg-type]
@@ -444,7 +550,7 @@ def load_world(path: str | Path | None = None) -> World:
         at = ctx.vec(t, "at", where, 2)
         people.append(Person(
             name, (at[0], at[1]), ctx.num(t, "height", where, 1.7, lo=0.5),
-            ctx.num(t, "radius", where, 0.2, lo=0.05), room_of(at[0], at[1], where),
+            ctx.num(t, "radius", where, 0.2, lo=0.05), room_of(at[0], at[1], where, t, "at"),
             ctx.flag(t, "present", where, True),
             tuple(ctx.vec(t, "color", where, 3, [0.9, 0.7, 0.5]))))  # type: ignore[arg-type]
 
@@ -454,13 +560,16 @@ def load_world(path: str | Path | None = None) -> World:
     places.update({o.name: o.at for o in objects})
     places.update({p_.name: p_.at for p_ in people})
 
-    def place(value: Any, where: str, key: str) -> tuple[tuple[float, float], str]:
+    def place(table: dict[str, Any], key: str, where: str,
+              default: Any = None) -> tuple[tuple[float, float], str]:
+        value = table.get(key, default)
         if isinstance(value, str):
             if value not in places:
                 raise ctx.fail(f"{where}: {key} = '{value}' is not a name in this world",
-                               "use a room, door, furniture, object or person name, or [x, y]")
+                               did_you_mean(value, places) or "use a room, door, furniture, "
+                               "object or person name, or [x, y]", table, key)
             return places[value], value
-        xy = ctx.vec({key: value}, key, where, 2)
+        xy = ctx.vec(table, key, where, 2, default)
         return (xy[0], xy[1]), ""
 
     sounds = []
@@ -468,8 +577,9 @@ def load_world(path: str | Path | None = None) -> World:
         where = f"sound #{i + 1}"
         kind = ctx.text(t, "kind", where)
         if kind not in SOUNDS:
-            raise ctx.fail(f"{where}: kind '{kind}' is unknown", f"use one of {', '.join(SOUNDS)}")
-        src, src_name = place(t.get("source", [0.0, 0.0]), where, "source")
+            raise ctx.fail(f"{where}: kind '{kind}' is unknown", f"use one of {', '.join(SOUNDS)}",
+                           t, "kind")
+        src, src_name = place(t, "source", where, [0.0, 0.0])
         sounds.append(Sound(kind, ctx.num(t, "time", where, lo=0.0),
                             ctx.num(t, "every", where, 0.0, lo=0.0), src, src_name))
 
@@ -477,27 +587,38 @@ def load_world(path: str | Path | None = None) -> World:
     for i, t in enumerate(ctx.items(data, "forbidden")):
         name = ctx.name(t, f"forbidden #{i + 1}", seen)
         r = ctx.vec(t, "rect", f"forbidden '{name}'", 4)
+        if r[2] <= r[0] or r[3] <= r[1]:
+            raise ctx.fail(f"forbidden '{name}': rect {list(r)} is empty",
+                           "write rect = [x0, y0, x1, y1] with x1 > x0 and y1 > y0", t, "rect")
         forbidden.append(Forbidden(name, (r[0], r[1], r[2], r[3])))
 
     robot = data.get("robot", {})
     if not isinstance(robot, dict):
-        raise ctx.fail("'robot' must be a table", "write a [robot] section")
+        raise ctx.fail("'robot' must be a table", "write a [robot] section", data, "robot")
+    ctx.table(robot, "robot")
     start_value = robot.get("start")
     if start_value is None:
-        raise ctx.fail("[robot] has no 'start'", 'add start = "dock" or start = [x, y, yaw]')
+        raise ctx.fail("[robot] has no 'start'", 'add start = "dock" or start = [x, y, yaw]',
+                       robot)
     if isinstance(start_value, str):
-        xy, _ = place(start_value, "[robot]", "start")
+        xy, _ = place(robot, "start", "[robot]")
         start = (xy[0], xy[1], math.radians(ctx.num(robot, "yaw", "[robot]", 0.0)))
     else:
         v = ctx.vec(robot, "start", "[robot]", 3)
         start = (v[0], v[1], math.radians(v[2]))
-    room_of(start[0], start[1], "[robot] start")
-    battery = ctx.num(robot, "battery", "[robot]", 1.0, lo=0.0)
+    room_of(start[0], start[1], "[robot] start", robot, "start")
+    for f in furniture:
+        x0, y0, x1, y1 = f.rect
+        if not f.floor and x0 < start[0] < x1 and y0 < start[1] < y1:
+            raise ctx.fail(f"[robot] start: [{start[0]:g}, {start[1]:g}] is inside '{f.name}'",
+                           "start the robot on free floor (or on a floor = true dock)", robot,
+                           "start")
+    battery = ctx.num(robot, "battery", "[robot]", 1.0, lo=0.0, hi=1.0)
 
     return World(
         name=ctx.text(data, "name", "world", p.stem), description=ctx.text(
             data, "description", "world", ""), path=str(p), wall_height=wall_height,
-        wall_thickness=thickness, start=start, battery=min(battery, 1.0), rooms=rooms,
+        wall_thickness=thickness, start=start, battery=battery, rooms=rooms,
         doors=tuple(doors), openings=tuple(openings), walls=walls, furniture=tuple(furniture),
         objects=tuple(objects), people=tuple(people), sounds=tuple(sounds),
         forbidden=tuple(forbidden))
@@ -508,5 +629,25 @@ def _room(t: dict[str, Any], i: int, ctx: _Ctx, seen: set[str]) -> Room:
     r = ctx.vec(t, "rect", f"room '{name}'", 4)
     if r[2] <= r[0] or r[3] <= r[1]:
         raise ctx.fail(f"room '{name}': rect {list(r)} is empty",
-                       "write rect = [x0, y0, x1, y1] with x1 > x0 and y1 > y0")
+                       "write rect = [x0, y0, x1, y1] with x1 > x0 and y1 > y0", t, "rect")
     return Room(name, (r[0], r[1], r[2], r[3]))
+
+
+def _check_rooms(rooms: tuple[Room, ...], ctx: _Ctx, tables: list[dict[str, Any]]) -> None:
+    """Rooms may share edges but not floor, and the house must be of a house's size."""
+    eps = 1e-6
+    for j, b in enumerate(rooms):
+        for a in rooms[:j]:
+            w = min(a.rect[2], b.rect[2]) - max(a.rect[0], b.rect[0])
+            h = min(a.rect[3], b.rect[3]) - max(a.rect[1], b.rect[1])
+            if w > eps and h > eps:
+                raise ctx.fail(f"room '{b.name}' overlaps room '{a.name}' ({w:g} x {h:g} m)",
+                               "rooms may share an edge, not floor: fix one rect", tables[j],
+                               "rect")
+    xs = [v for r in rooms for v in (r.rect[0], r.rect[2])]
+    ys = [v for r in rooms for v in (r.rect[1], r.rect[3])]
+    if max(xs) - min(xs) > MAX_EXTENT or max(ys) - min(ys) > MAX_EXTENT:
+        far = max(range(len(rooms)), key=lambda k: max(abs(v) for v in rooms[k].rect))
+        raise ctx.fail(f"the house is {max(xs) - min(xs):g} x {max(ys) - min(ys):g} m, larger "
+                       f"than {MAX_EXTENT:g} m", "rect values are metres: check for a typo",
+                       tables[far], "rect")
