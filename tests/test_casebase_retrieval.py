@@ -272,3 +272,86 @@ def test_a_schema_without_string_features_still_ranks(monkeypatch):
     assert [index.ids[s.row] for s in ranked] == ["c0", "c2", "c1"]
     assert ranked[-1].distance == pytest.approx(math.sqrt(0.5 * math.sin(math.pi * 715 / 1440)
                                                           ** 2), abs=1e-6)
+
+
+def _reference_term_distance(word, term, schema, vocab):
+    """One word's distance to one term by features.toml [similarity], computed directly."""
+    if not term:
+        return 1.0
+    if word == term:
+        return 0.0
+    d = 1 - schema.fuzzy * fuzz.WRatio(word, term) / 100
+    return min(d, schema.related) if vocab.is_related(word, term) else d
+
+
+def _check_tables(index):
+    """Every table row is the term's on-the-fly distance row, padded; nothing else in it."""
+    schema, vocab = index.schema, index.vocabulary
+    for i, terms in enumerate(index.terms):
+        table = index._dist[i]
+        assert table.shape == (1 << index.bits[i],) * 2
+        for j, term in enumerate(terms[1:], start=1):
+            fresh = index.fuzzy_distances(i, term)
+            assert table[j, : len(terms)].tolist() == fresh.tolist(), (i, term)
+            assert not table[j, len(terms):].any()  # padding
+            assert fresh.tolist() == pytest.approx(
+                [_reference_term_distance(term, t, schema, vocab) for t in terms], abs=1e-6)
+
+
+def test_term_tables_equal_the_on_the_fly_distances_as_the_vocabulary_grows():
+    index, _, _ = _random_index(200, seed=3)
+    _check_tables(index)
+    before = list(index.bits)
+    extra = ["cola", "coke_can", "soda", "juice", "milk"] + [f"thing{j}" for j in range(40)]
+    for j, word in enumerate(extra):  # new objects (several code widenings), related words
+        index.add(f"new{j:02d}", {"category": ["bring", "fetch", "tidy"][j % 3], "object": word,
+                                  "location": ["kitchen", "pantry"][j % 2], "num_subtasks": 4})
+    assert index.bits[index._string_pos["object"]] > before[index._string_pos["object"]]
+    _check_tables(index)
+    rebuilt = FeatureIndex(index.schema, index.vocabulary)  # the same vocabulary in one go
+    rebuilt.bulk(index.ids, index.terms, index.codes(), index.view()[1], index.usage[:len(index)])
+    for mine, theirs in zip(index._dist, rebuilt._dist, strict=True):
+        assert mine.tolist() == theirs.tolist()
+
+
+def test_an_unknown_query_word_is_scored_by_fuzzy_similarity():
+    schema, vocab = load_schema(), load_vocabulary()
+    index, cases, _ = _random_index(300, seed=4)
+    terms = [list(t) for t in index.terms]
+    obj = index._string_pos["object"]
+    for word in ("kokee", "juise", "lampshade", "cola"):  # typos, a longer word, an alias
+        assert word not in index.terms[obj]
+        got = index.string_distances(obj, word)
+        assert got.tolist() == pytest.approx(
+            [_reference_term_distance(word, t, schema, vocab) for t in index.terms[obj]],
+            abs=1e-6)
+        query = {"category": "bring", "object": word, "container": "can", "time": "18:00"}
+        ranked = index.rank(query, 5)
+        want = sorted(_reference_distance(query, v, schema, vocab) for v in cases.values())[:5]
+        assert [s.distance for s in ranked] == pytest.approx(want, abs=2e-4)
+        (hit,) = index.rank(query, 1)
+        values = cases[index.ids[hit.row]]
+        d = _reference_term_distance(word, values.get("object", ""), schema, vocab)
+        wsum = sum(f.weight for f in schema.features if f.name in query)
+        weight = next(f.weight for f in schema.features if f.name == "object")
+        assert hit.contributions["object"] == pytest.approx(
+            weight * d * d / wsum / hit.distance, abs=1e-6)
+    assert index.terms == terms  # a query never adds to the vocabulary
+
+
+def test_precomputed_rows_rank_exactly_as_scoring_every_word(monkeypatch):
+    """Tables are a shortcut, never a different answer: with no tables at all (every word
+    scored per query, TABLE_TERMS = 0) ids, distances, explanations and ties are identical."""
+    import btcbr.casebase.index as index_module
+
+    for direct in (10**9, 0):
+        monkeypatch.setattr(index_module, "DIRECT", direct)
+        with_tables, _, queries = _random_index(1200, seed=8)
+        queries += [{"category": "brng", "object": "kokee", "location": "kitchn"},
+                    {"category": "bring", "object": "coke", "user": "elderly"}]
+        monkeypatch.setattr(index_module, "TABLE_TERMS", 0)
+        without, _, _ = _random_index(1200, seed=8)
+        assert all(t is None for t in without._dist)
+        assert all(t is not None for t in with_tables._dist)
+        assert _results(with_tables, queries) == _results(without, queries)
+        monkeypatch.undo()

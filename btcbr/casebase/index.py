@@ -8,9 +8,14 @@ Layout (one row per array, one column per case, so each row is one contiguous sc
 - `numbers` (float32): numeric features pre-scaled so that a squared difference is already
   `w · d²`: time of day as (cos, sin) · √w / 2 (chord / 2 = sin(Δangle / 2)), counts as
   clip((v - min) / (max - min)) · √w.
+- `_dist[i]` (float32, 2**bits[i] square): string feature i's term-to-term distances, the
+  similarity table of a known vocabulary (features.toml [similarity]: WRatio, related groups).
+  Computed when a term enters the vocabulary (its row and its column: 2·terms WRatio pairs),
+  so a query pays no fuzzy matching for a word that is a term, which `parse` makes the usual
+  case. A word no case uses is scored against the feature's terms by that query (rapidfuzz),
+  as is every word of a feature with more than `TABLE_TERMS` terms (no table: its square).
 
-A query first scores its words against every term (one rapidfuzz call, ~70 WRatio pairs, no
-cache: each query pays for its own), giving `w · d²` per term. Then:
+A query selects its words' rows (or scores the unknown ones), giving `w · d²` per term. Then:
 - key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
   by feature in one fixed order. It orders the cases; equal keys are ties (more used first,
   then the smaller id).
@@ -19,7 +24,8 @@ cache: each query pays for its own), giving `w · d²` per term. Then:
   are summed heaviest row first; a partial sum is a lower bound, so rows above the k-th best
   so far (plus `MARGIN`) are dropped early and the rest of their features never read. Only the
   few candidates left get the key, so fusing the sums can never reorder or lose a case.
-- explanation: the k best, in float64, term by term; the terms sum to the distance.
+- explanation: the k best, in float64, one (features × k) array of terms; they sum to the
+  distance.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from rapidfuzz import fuzz, process
@@ -35,6 +42,7 @@ from btcbr.casebase.features import Feature, Schema, minutes
 from btcbr.casebase.vocabulary import Vocabulary
 
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
+Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, no copies)
 
 GROUP_BITS = 12  # one packed row: at most 4096 code combinations, a 16 KiB table (L1 cache)
 BLOCK = 262_144  # cases per scan step: its float32 buffers (1 MiB each) stay in L2 cache
@@ -42,11 +50,12 @@ FIRST = 16_384  # the first scan block (read in full): its k-th best is the firs
 DIRECT = 4096  # up to this many cases: key every case directly (no scan tables to build)
 MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
+TABLE_TERMS = 1024  # up to this many terms a feature keeps a term-to-term table (4 MiB)
 
 
-@dataclass(frozen=True)
-class Scored:
-    """One ranked row: where it is, its distance and each feature's share of it."""
+class Scored(NamedTuple):
+    """One ranked row: where it is, its distance and each feature's share of it (immutable;
+    a tuple because a query makes k of them and a frozen dataclass costs 3x to build)."""
 
     row: int
     distance: float
@@ -58,17 +67,20 @@ class _Stated:
     """What follows from which features a query states (a few per schema, so kept per index)."""
 
     strings: tuple[int, ...]  # the stated string features
-    choices: list[str]  # their terms after "" (what a query's words are scored against)
-    counts: list[int]  # how many of those per feature
-    slots: np.ndarray  # where each of those goes in the padded slot array
-    groups: np.ndarray  # each of those terms' related-group bits
+    stringsel: Index  # the same, as an index
     unpack: tuple[np.ndarray, ...]  # theirs, as column vectors: packed row, shift, mask, offset
     cols: tuple[int, ...]  # the stated numeric columns
+    colsel: Index  # the same, as an index
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
     const: float  # Σ of the fixed terms (strings first, then numerics)
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
     scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
-    steps: tuple[tuple[str, int, object], ...]  # the explanation's terms, schema order
+    names: tuple[str, ...]  # the explanation's terms, schema order
+    at_strings: Index  # where the stated string features' terms go among them
+    at_numbers: Index  # where the stated numeric features' terms go
+    starts: np.ndarray  # each stated numeric feature's first column in `cols`
+    at_fixed: Index  # where the fixed terms go
+    fixed_terms: np.ndarray  # their values (float64 column vector)
 
 
 @dataclass
@@ -79,10 +91,10 @@ class _Plan:
     2**bits[i]; unstated features and padding are 0)."""
 
     stated: _Stated
-    d: list[float]  # each slot's distance d (float32 values), for the explanation
     key32: np.ndarray  # float32 w·d² per slot: the ranking key's string terms
-    qrow: list[float]  # query columns (scaled), for the explanation
-    q32: np.ndarray  # float32 stated query columns, as a column vector
+    terms64: np.ndarray  # float64 w·d² per slot (of the float32 d): the explanation's terms
+    q64: np.ndarray  # the stated query columns (scaled, float64 column vector), explanation
+    q32: np.ndarray  # the same in float32, for the key
     tables: tuple[np.ndarray, ...] = ()  # float32 per packed row (built for a blocked scan)
 
 
@@ -96,12 +108,11 @@ class FeatureIndex:
         self.numerics = tuple(f for f in schema.features if f.kind in ("time", "number"))
         self.terms: list[list[str]] = [[""] for _ in self.strings]
         self._term_ix: list[dict[str, int]] = [{"": 0} for _ in self.strings]
-        self._dvec_cache: list[dict[str, np.ndarray]] = [{} for _ in self.strings]
-        self._groups: list[list[int]] = [[0] for _ in self.strings]  # per term: related-group bits
         self._bits_of: dict[str, int] = {}  # word -> its related-group bits
         for g, group in enumerate(vocabulary.related):
             for word in group:
                 self._bits_of[word] = self._bits_of.get(word, 0) | 1 << g
+        self._wide = len(vocabulary.related) > 62  # group bits beyond int64: Python ints
         self._cols = [(f, c) for f in self.numerics for c in range(2 if f.kind == "time" else 1)]
         self._col_of: dict[str, tuple[int, ...]] = {}
         for c, (f, _) in enumerate(self._cols):
@@ -111,6 +122,8 @@ class FeatureIndex:
         self._cap = 0
         self.bits = [1] * len(self.strings)
         self._layout(self.bits)
+        # per string feature: term-to-term distances (None: more than TABLE_TERMS terms)
+        self._dist: list[np.ndarray | None] = [self._table(i) for i in range(len(self.strings))]
         self.packed = np.zeros((len(self.layout), 0), dtype=np.intp)
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
@@ -168,11 +181,10 @@ class FeatureIndex:
         self.terms = [list(t) for t in terms]
         assert all(t[0] == "" for t in self.terms)
         self._term_ix = [{w: j for j, w in enumerate(t)} for t in self.terms]
-        self._groups = [[self._group_bits(w) for w in t] for t in self.terms]
-        self._dvec_cache = [{} for _ in self.strings]
         self.ids = list(ids)
         self._row_of = {cid: i for i, cid in enumerate(self.ids)}
         self._layout([_bits_for(len(t)) for t in self.terms])
+        self._dist = [self._table(i) for i in range(len(self.strings))]
         self.packed = self._pack(np.asarray(codes, dtype=np.intp))
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
@@ -193,14 +205,67 @@ class FeatureIndex:
         if word not in ix:
             ix[word] = len(self.terms[i])
             self.terms[i].append(word)
-            self._groups[i].append(self._group_bits(word))
-            self._dvec_cache[i].clear()  # cached distance vectors are one term short now
-            self._stated.clear()  # so are the per-stated-set term lists
             if len(self.terms[i]) > 1 << self.bits[i]:  # the code no longer fits: repack
                 codes = self.codes()
                 self._layout([*self.bits[:i], self.bits[i] + 1, *self.bits[i + 1:]])
                 self.packed = self._pack(codes, self._cap)
+            self._add_term(i)
         return ix[word]
+
+    # ---------------------------------------------------------------- term distances
+    def _fuzzy(self, words: Sequence[str], terms: Sequence[str]) -> np.ndarray:
+        """d of each word (rows) to each term (columns) by features.toml [similarity], float32:
+        1 - fuzzy · WRatio / 100 (one rapidfuzz call), at most `related` for related words (one
+        synonyms.toml [related] group). The same word (0) and no value (1) are the caller's."""
+        score = process.cdist(words, terms, scorer=fuzz.WRatio, dtype=np.float32)
+        np.multiply(score, self.schema.fuzzy, out=score)
+        np.divide(score, 100.0, out=score)
+        np.subtract(1.0, score, out=score)
+        mine = [self._bits_of.get(w, 0) for w in words]
+        theirs = [self._bits_of.get(t, 0) for t in terms]
+        if any(mine) and any(theirs):
+            kind = object if self._wide else np.int64
+            both = np.asarray(mine, dtype=kind)[:, None] & np.asarray(theirs, dtype=kind)
+            np.minimum(score, self.schema.related, out=score, where=both != 0)
+        return score
+
+    def _table(self, i: int) -> np.ndarray | None:
+        """String feature i's term-to-term distances, padded to its slots (2**bits square).
+
+        Row a is term a as a query word: column 0 (no value) 1, its own column 0, padding 0.
+        Computed once per vocabulary, not per query: a query word that is a term (what
+        `parse` gives) just selects its row. None above TABLE_TERMS terms (the table would
+        grow as their square): then every word of the feature is scored per query."""
+        terms = self.terms[i]
+        if len(terms) - 1 > TABLE_TERMS:
+            return None
+        size = 1 << self.bits[i]
+        table = np.zeros((size, size), np.float32)
+        table[:, 0] = 1.0
+        if len(terms) > 1:
+            table[1:len(terms), 1:len(terms)] = self._fuzzy(terms[1:], terms[1:])
+            diagonal = np.arange(1, len(terms))
+            table[diagonal, diagonal] = 0.0
+        return table
+
+    def _add_term(self, i: int) -> None:
+        """Extend feature i's table by its newest term: its row, and its column in every
+        other term's row (WRatio need not be symmetric), 2·terms pairs."""
+        table, terms = self._dist[i], self.terms[i]
+        j = len(terms) - 1
+        if table is None or j > TABLE_TERMS:
+            self._dist[i] = None
+            return
+        size = 1 << self.bits[i]
+        if table.shape[0] < size:  # the feature's code widened: twice the slots
+            wider = np.zeros((size, size), np.float32)
+            wider[:, 0] = 1.0
+            wider[:j, :j] = table[:j, :j]
+            self._dist[i] = table = wider
+        table[j, 1:j + 1] = self._fuzzy(terms[j:], terms[1:])[0]
+        table[j, j] = 0.0
+        if j > 1:
+            table[1:j, j] = self._fuzzy(terms[1:j], terms[j:])[:, 0]
 
     # ---------------------------------------------------------------- packing
     def _layout(self, bits: Sequence[int]) -> None:
@@ -237,9 +302,10 @@ class FeatureIndex:
                 shift += bits[i]
         self._offset = [sum(1 << b for b in bits[:i]) for i in range(len(bits) + 1)]
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
-        self._weights32 = np.zeros(self._offset[-1], np.float32)  # each slot's feature weight
+        self._weights64 = np.zeros(self._offset[-1])  # each slot's feature weight
         for i, f in enumerate(self.strings):
-            self._weights32[self._offset[i]: self._offset[i + 1]] = f.weight
+            self._weights64[self._offset[i]: self._offset[i + 1]] = f.weight
+        self._weights32 = self._weights64.astype(np.float32)
         # per string feature, as column vectors: its packed row, shift, mask, slot offset
         self._unpack = (np.asarray(self._row, np.intp),
                         np.asarray(self._shift, np.intp)[:, None],
@@ -289,64 +355,47 @@ class FeatureIndex:
                 col += 1
         return out
 
-    def _group_bits(self, word: str) -> int:
-        """Bit g set when synonyms.toml [related] group g holds `word`."""
-        return self._bits_of.get(word, 0)
-
     def string_distances(self, i: int, word: str) -> np.ndarray:
-        """Distance of `word` to every term of string feature i (features.toml [similarity]).
-
-        Cached per word, for callers outside the query path (baselines, tools); a query
-        computes its distances afresh (`_distances`), so its cost is always counted.
-        """
-        cache = self._dvec_cache[i]
-        if word not in cache:
-            stated = self._state(frozenset({self.strings[i].name}))
-            slots = self._distances(stated, [word])
-            cache[word] = slots[self._offset[i]: self._offset[i] + len(self.terms[i])].copy()
-        return cache[word]
-
-    def _distances(self, stated: _Stated, words: Sequence[str]) -> np.ndarray:
-        """The stated string features' words' distances to their terms, in padded slots.
-
-        One rapidfuzz call for all of them (WRatio pair by pair), then: related words (one
-        synonyms.toml [related] group) at most `related`, the same word 0, no value ("") 1.
-        """
+        """Distance of `word` to every term of string feature i (features.toml [similarity]):
+        its table row when it is a term, else scored now (for baselines and tools)."""
         d = np.zeros(self._offset[-1], np.float32)
-        if not words:
-            return d
-        queries: list[str] = []
-        for word, count in zip(words, stated.counts, strict=True):
-            queries += [word] * count
-        score = process.cpdist(queries, stated.choices, scorer=fuzz.WRatio, dtype=np.float32)
-        np.multiply(score, self.schema.fuzzy, out=score)  # 1 - fuzzy · WRatio / 100, float32
-        np.divide(score, 100.0, out=score)
-        np.subtract(1.0, score, out=score)
-        bits = [self._bits_of.get(word, 0) for word in words]
-        if any(bits):
-            mine = np.repeat(np.asarray(bits, dtype=stated.groups.dtype), stated.counts)
-            np.minimum(score, self.schema.related, out=score, where=(stated.groups & mine) != 0)
-        d[stated.slots] = score
-        d[stated.unpack[3][:, 0]] = [1.0 if word else 0.0 for word in words]  # no value: far
-        same = [self._offset[i] + j for i, word in zip(stated.strings, words, strict=True)
-                if (j := self._term_ix[i].get(word))]
-        d[same] = 0.0
+        self._fill(d, i, word)
+        return d[self._offset[i]: self._offset[i] + len(self.terms[i])]
+
+    def fuzzy_distances(self, i: int, word: str) -> np.ndarray:
+        """The same computed afresh, never from the table (what the table must equal)."""
+        terms = self.terms[i]
+        d = np.ones(len(terms), np.float32)
+        if len(terms) > 1:
+            d[1:] = self._fuzzy([word], terms[1:])[0]
+        if j := self._term_ix[i].get(word):
+            d[j] = 0.0
         return d
+
+    def _fill(self, d: np.ndarray, i: int, word: str) -> None:
+        """Write `word`'s distances to string feature i's terms into its slots of `d`."""
+        j, table, start = self._term_ix[i].get(word), self._dist[i], self._offset[i]
+        if j is not None and table is not None:  # a vocabulary term: its precomputed row
+            d[start: self._offset[i + 1]] = table[j]
+        else:  # a word no case uses (or a feature too wide for a table): score it now
+            d[start: start + len(self.terms[i])] = self.fuzzy_distances(i, word)
 
     def _plan(self, probe: Probe) -> _Plan:
         """Compile a query: its term distances and w·d² per slot, its numeric columns."""
         names = frozenset(f.name for f in self.schema.features
                           if probe.get(f.name) not in (None, ""))
         stated = self._stated.get(names) or self._state(names)
-        d = self._distances(stated, [str(probe[self.strings[i].name]) for i in stated.strings])
-        qrow = self._numeric_row(probe)
-        return _Plan(stated, d.tolist(), self._weights32 * d ** 2,  # w·d² as the key sums it
-                     qrow.tolist(), qrow[list(stated.cols)].astype(np.float32)[:, None])
+        d = np.zeros(self._offset[-1], np.float32)
+        for i in stated.strings:
+            self._fill(d, i, str(probe[self.strings[i].name]))
+        q64 = self._numeric_row(probe)[stated.colsel][:, None]
+        d64 = d.astype(np.float64)
+        return _Plan(stated, self._weights32 * d ** 2,  # w·d² as the key sums it
+                     self._weights64 * d64 * d64, q64, q64.astype(np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
         """The `_Stated` of a set of stated features (memoised in `_stated`)."""
         strings = tuple(i for i, f in enumerate(self.strings) if f.name in names)
-        row, shift, mask, offset = self._unpack
         fixed = {f.name: f.weight * f.if_missing ** 2 for f in self.schema.features
                  if f.name not in names and f.if_missing is not None}
         wsum = 0.0
@@ -359,27 +408,21 @@ class FeatureIndex:
                 scan_wsum += f.weight
             elif f.name in fixed:
                 const, scan_wsum = const + fixed[f.name], scan_wsum + f.weight
-        steps: list[tuple[str, int, object]] = []
-        for f in self.schema.features:
-            if f.name in fixed:
-                steps.append((f.name, 0, fixed[f.name]))
-            elif f.name in names and f.kind == "string":
-                i = self._string_pos[f.name]
-                steps.append((f.name, 1, (f.weight, self._row[i], self._shift[i],
-                                          (1 << self.bits[i]) - 1, self._offset[i])))
-            elif f.name in names:
-                steps.append((f.name, 2, self._col_of[f.name]))
-        wide = len(self.vocabulary.related) > 62  # beyond int64 bits: Python ints
-        kind = object if wide else np.int64
-        choices = [t for i in strings for t in self.terms[i][1:]]
-        slots = [self._offset[i] + j for i in strings for j in range(1, len(self.terms[i]))]
-        groups = np.asarray([g for i in strings for g in self._groups[i][1:]], dtype=kind)
-        stated = _Stated(strings, choices, [len(self.terms[i]) - 1 for i in strings],
-                         np.asarray(slots, dtype=np.intp), groups,
-                         tuple(a[list(strings)] for a in (row, shift, mask, offset)),
-                         tuple(c for f in self.numerics if f.name in names
-                               for c in self._col_of[f.name]),
-                         fixed, const, wsum, scan_wsum, tuple(steps))
+        cols = tuple(c for f in self.numerics if f.name in names for c in self._col_of[f.name])
+        steps = [f for f in self.schema.features if f.name in names or f.name in fixed]
+        at = {kind: [j for j, f in enumerate(steps) if f.name in names and f.kind in kinds]
+              for kind, kinds in (("s", ("string",)), ("n", ("time", "number")))}
+        starts, start = [], 0
+        for f in self.numerics:
+            if f.name in names:
+                starts.append(start)
+                start += len(self._col_of[f.name])
+        stated = _Stated(
+            strings, _select(strings), tuple(a[list(strings)] for a in self._unpack), cols,
+            _select(cols), fixed, const, wsum, scan_wsum, tuple(f.name for f in steps),
+            _select(at["s"]), _select(at["n"]), np.asarray(starts, np.intp),
+            _select([j for j, f in enumerate(steps) if f.name in fixed]),
+            np.asarray([fixed[f.name] for f in steps if f.name in fixed], np.float64)[:, None])
         self._stated[names] = stated
         return stated
 
@@ -470,13 +513,14 @@ class FeatureIndex:
             if self._slots is None:
                 row, shift, mask, offset = self._unpack
                 self._slots = ((self.packed[:, :n][row] >> shift) & mask) + offset
-            parts.append(plan.key32.take(self._slots[list(stated.strings)]))
+            parts.append(plan.key32.take(self._slots[stated.stringsel]))
         elif stated.strings:
             row, shift, mask, offset = stated.unpack
             parts.append(plan.key32.take(((self.packed[:, rows][row] >> shift) & mask) + offset))
         if stated.cols:
-            numbers = self.numbers[:, :n] if rows is None else self.numbers[:, rows]
-            diff = numbers[list(stated.cols)] - plan.q32
+            numbers = (self.numbers[stated.colsel, :n] if rows is None
+                       else self.numbers[:, rows][stated.colsel])
+            diff = numbers - plan.q32
             diff *= diff
             parts.append(diff)
         key = (np.concatenate(parts).sum(axis=0) if parts
@@ -485,39 +529,39 @@ class FeatureIndex:
             key += np.float32(stated.const)
         return key
 
-    def _explain(self, plan: _Plan, rows: Sequence[int]) -> list[Scored]:
+    def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
         """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
 
-        Plain Python per explained row (k of them, not per case): cheaper than numpy calls on
-        arrays of five, and the same arithmetic as the formula in features.toml.
+        One array of terms (features × rows) built feature kind by kind, the same arithmetic
+        as the formula in features.toml: w·d² per string, Σ of squared scaled differences per
+        numeric feature, the fixed terms; then the distance and the shares, column by column.
         """
         stated = plan.stated
-        wsum = stated.wsum
-        if wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
+        if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
             return [Scored(int(r), 1.0, {}) for r in rows]
-        rows = [int(r) for r in rows]
-        d, qrow = plan.d, plan.qrow
-        out = []
-        for row, words, values in zip(rows, self.packed[:, rows].T.tolist(),
-                                      self.numbers[:, rows].T.tolist(), strict=True):
-            terms: dict[str, float] = {}
-            for name, kind, how in stated.steps:
-                if kind == 0:  # unstated, fixed
-                    t = how
-                elif kind == 1:  # string: its code's distance
-                    weight, g, shift, mask, offset = how
-                    x = d[offset + ((words[g] >> shift) & mask)]
-                    t = weight * x * x
-                else:  # numeric: the squared difference of its scaled columns
-                    t = 0.0
-                    for c in how:
-                        t += (values[c] - qrow[c]) ** 2
-                terms[name] = t if t > TINY else 0.0  # float32 noise
-            distance = math.sqrt(max(sum(terms.values()) / wsum, 0.0))
-            out.append(Scored(row, distance, {
-                name: (t / wsum / distance if distance > 0 else 0.0)
-                for name, t in terms.items()}))
-        return out
+        rows = np.asarray(rows, dtype=np.intp)
+        terms = np.empty((len(stated.names), rows.size))
+        if stated.strings:
+            if self._slots is not None:  # unpacked already (small case bases)
+                slots = self._slots.take(rows, axis=1)[stated.stringsel]
+            else:
+                row, shift, mask, offset = stated.unpack
+                slots = ((self.packed.take(rows, axis=1)[row] >> shift) & mask) + offset
+            terms[stated.at_strings] = plan.terms64.take(slots)
+        if stated.cols:
+            diff = self.numbers.take(rows, axis=1)[stated.colsel] - plan.q64
+            diff *= diff
+            terms[stated.at_numbers] = np.add.reduceat(diff, stated.starts, axis=0)
+        if stated.fixed:
+            terms[stated.at_fixed] = stated.fixed_terms
+        terms[terms <= TINY] = 0.0  # float32 noise
+        distance = np.sqrt(terms.sum(axis=0) / stated.wsum)  # every term is ≥ 0
+        terms /= stated.wsum
+        terms /= np.maximum(distance, 1e-300)  # distance 0: every term is 0, and stays 0
+        names = stated.names
+        return [Scored(r, dist, dict(zip(names, share, strict=True)))
+                for r, dist, share in zip(rows.tolist(), distance.tolist(), terms.T.tolist(),
+                                          strict=True)]
 
     def rank(self, probe: Probe, k: int) -> list[Scored]:
         """The k nearest cases, best first; ties by higher usage, then smaller id."""
@@ -566,6 +610,13 @@ class FeatureIndex:
     def explain(self, probe: Probe, row: int) -> Scored:
         """One case's distance and per-feature terms, in float64; the terms sum to the distance."""
         return self._explain(self._plan(probe), [row])[0]
+
+
+def _select(positions: Sequence[int]) -> Index:
+    """`positions` as an index: a slice when they are consecutive, else an array."""
+    if positions and list(positions) == list(range(positions[0], positions[0] + len(positions))):
+        return slice(positions[0], positions[0] + len(positions))
+    return np.asarray(positions, dtype=np.intp)
 
 
 def _bits_for(terms: int) -> int:
