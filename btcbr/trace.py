@@ -29,6 +29,7 @@ class Trace:
         self.records: list[Record] = []
         self.listeners: list[Callable[[Record], None]] = []
         self._file: IO[str] | None = None
+        self.path = path
         if path is not None:
             try:
                 self._file = Path(path).open("w", encoding="utf-8")
@@ -41,8 +42,12 @@ class Trace:
         record: Record = {"t": round(t, 3), "kind": kind, **fields}
         self.records.append(record)
         if self._file is not None:
-            self._file.write(json.dumps(record, sort_keys=False, default=str) + "\n")
-            self._file.flush()
+            try:
+                self._file.write(json.dumps(record, sort_keys=False, default=str) + "\n")
+                self._file.flush()
+            except OSError as error:
+                self._drop()
+                raise self._write_error(error) from None
         for listener in self.listeners:
             listener(record)
         return record
@@ -52,32 +57,63 @@ class Trace:
 
     def close(self) -> None:
         if self._file is not None:
-            self._file.close()
-            self._file = None
+            try:
+                self._file.close()
+            except OSError as error:
+                raise self._write_error(error) from None
+            finally:
+                self._file = None
+
+    def _drop(self) -> None:
+        """Stop writing after a failed write (closing may fail the same way)."""
+        file, self._file = self._file, None
+        try:
+            file.close()  # type: ignore[union-attr]
+        except OSError:
+            pass
+
+    def _write_error(self, error: OSError) -> BtcbrError:
+        return BtcbrError(f"cannot write the trace ({error.strerror})",
+                          "free some space or give --trace another file", path=str(self.path))
 
 
 def load(path: Path) -> list[Record]:
-    """Read a JSON-lines trace (for replay), with a one-line error for a bad file."""
-    records: list[Record] = []
+    """Read a JSON-lines trace (for replay), with a one-line error for a bad file: every record
+    must be one a replay can show (a known kind with its fields), so a replay never fails late."""
+    records: list[tuple[int, Record]] = []
+    todo = "give a trace written by btcbr run --trace"
     try:
         lines = Path(path).read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as error:
-        raise BtcbrError(f"cannot read the trace: {error}", "give a trace written by --trace",
+    except UnicodeDecodeError:
+        raise BtcbrError("cannot read the trace: it is not UTF-8 text", todo,
+                         path=str(path)) from None
+    except OSError as error:
+        raise BtcbrError(f"cannot read the trace ({error.strerror})", todo,
                          path=str(path)) from None
     for number, line in enumerate(lines, 1):
         if not line.strip():
             continue
         try:
             record = json.loads(line)
-        except json.JSONDecodeError:
-            raise BtcbrError("not a JSON record", "give a trace written by btcbr run --trace",
-                             path=str(path), line=number) from None
+        except (json.JSONDecodeError, RecursionError):
+            raise BtcbrError("not a JSON record", todo, path=str(path), line=number) from None
         if not isinstance(record, dict) or "kind" not in record or "t" not in record:
-            raise BtcbrError("a record without `t` and `kind`",
-                             "give a trace written by btcbr run --trace",
-                             path=str(path), line=number)
-        records.append(record)
-    return records
+            raise BtcbrError("a record without `t` and `kind`", todo, path=str(path), line=number)
+        records.append((number, record))
+    if not records:
+        raise BtcbrError("the trace has no records", todo, path=str(path))
+    for number, record in records:  # the whole file is JSON records: now their contents
+        t = record["t"]
+        if isinstance(t, bool) or not isinstance(t, int | float) or record["kind"] not in KINDS:
+            raise BtcbrError(f"a record with a bad `t` ({t!r}) or an unknown kind "
+                             f"({str(record['kind'])[:40]!r})", todo, path=str(path), line=number)
+        try:
+            _describe(record)
+        except (KeyError, TypeError, ValueError, AttributeError) as error:
+            raise BtcbrError(f"a '{record['kind']}' record that lacks or garbles a field "
+                             f"({error.__class__.__name__}: {str(error)[:40]})", todo,
+                             path=str(path), line=number) from None
+    return [record for _, record in records]
 
 
 def describe(record: Record) -> str:

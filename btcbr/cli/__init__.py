@@ -7,7 +7,9 @@ is caught, so a real bug still shows its traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
+import os
 import sys
 
 from btcbr import __version__
@@ -33,22 +35,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Writing the output failed for a reason outside btcbr (a full disk, a dead terminal).
+_OUTPUT_ERRNOS = {errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.EROFS}
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
     try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
         return int(args.func(args) or 0)
     except BtcbrError as error:
         print(f"btcbr: {error}", file=sys.stderr)
         return error.exit_code
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # Ctrl-C, also while the modules load: no traceback
         print("btcbr: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
+    except BrokenPipeError:  # `btcbr actions | head`: the reader has what it wanted
+        _quiet_stdout()
         return 0
+    except OSError as error:
+        if error.errno not in _OUTPUT_ERRNOS or error.filename is not None:
+            raise  # a real bug keeps its traceback
+        _quiet_stdout()
+        print(f"btcbr: cannot write the output ({error.strerror}) — free some space or send "
+              "it elsewhere", file=sys.stderr)
+        return 2
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail again."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

@@ -2,6 +2,10 @@
 
 import sys
 
-from btcbr.cli import main
+try:
+    from btcbr.cli import main
+except KeyboardInterrupt:  # Ctrl-C before btcbr has even loaded
+    print("btcbr: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

@@ -125,6 +125,9 @@ def write(root: behaviour.Behaviour, out: str | Path) -> list[Path]:
     """
     out = Path(out)
     fmt = out.suffix.lstrip(".").lower()
+    if not fmt:
+        raise CompileError("the file name has no suffix, so the picture format is unknown",
+                           "end it in .dot, .svg or .png", path=str(out))
     if fmt not in FORMATS:
         raise CompileError(f"cannot draw a '.{fmt}' file", "use .dot, .svg or .png",
                            path=str(out))

@@ -1,0 +1,199 @@
+"""Hostile use of every sub-command: missing and odd arguments, unwritable outputs, bad trace
+files, a full disk, a closed pipe, and Ctrl-C in the middle of a run."""
+
+from __future__ import annotations
+
+import json
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cli import main
+from btcbr.errors import BtcbrError
+from btcbr.trace import load
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = str(ROOT / "cases" / "bring-book.xml")
+
+
+def btcbr(*args: str, stdout=subprocess.PIPE) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "btcbr.cli", *args], stdout=stdout,
+                          stderr=subprocess.PIPE, text=True, timeout=120, cwd=ROOT)
+
+
+def one_line(code: int, err: str, *says: str) -> str:
+    assert "Traceback" not in err, err
+    assert code == 2, (code, err)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and " — " in lines[0], err
+    for fragment in says:
+        assert fragment in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize("args", [
+    ["cases", "validate"], ["cases", "show"], ["cases", "import"],
+    ["cases", "export"], ["cases", "remove"], ["cases", "search"], ["cases", "teach"],
+    ["cases", "teach", "patrol"], ["cases", "frobnicate"], ["actions", "extra"], ["dot"],
+    ["export"], ["tree"], ["run"], ["export", CASE, "--format", "groot"],
+    ["cases", "search", "coke", "--k", "many"], ["run", "coke", "--seed", "1.5"], ["nonsense"],
+])
+def test_missing_or_odd_arguments_give_usage_and_exit_2(capsys, args):
+    with pytest.raises(SystemExit) as done:
+        main(args)
+    assert done.value.code == 2
+
+
+def test_no_command_and_no_subcommand_print_help_exit_2(capsys):
+    assert main([]) == 2 and "usage: btcbr" in capsys.readouterr().out
+    assert main(["cases"]) == 2 and "usage: btcbr cases" in capsys.readouterr().out
+
+
+def test_the_same_through_a_subprocess():
+    done = btcbr("cases", "show")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "the following arguments are required: FILE_OR_ID" in done.stderr
+
+
+def test_search_k_must_be_positive(capsys):
+    one_line(main(["cases", "search", "coke", "--k", "0"]), capsys.readouterr().err, "--k 0")
+
+
+@pytest.mark.parametrize("name, says", [
+    ("out", "has no suffix"), ("out.gif", "cannot draw a '.gif' file"),
+    ("missing/out.svg", "cannot write the file"),
+])
+def test_dot_output_names(tmp_path, capsys, name, says):
+    one_line(main(["dot", CASE, "-o", str(tmp_path / name)]), capsys.readouterr().err, says)
+
+
+def test_export_and_dot_into_a_folder(tmp_path, capsys):
+    folder = tmp_path / "pictures.svg"
+    folder.mkdir()
+    one_line(main(["dot", CASE, "-o", str(folder)]), capsys.readouterr().err, "Is a directory")
+    one_line(main(["export", CASE, "-o", str(tmp_path)]), capsys.readouterr().err,
+             "cannot write the file")
+
+
+@pytest.mark.parametrize("command", ["tree", "dot", "export"])
+def test_tree_commands_with_missing_or_broken_cases(tmp_path, capsys, command):
+    broken = tmp_path / "broken.xml"
+    broken.write_text("<CASE>")
+    one_line(main([command, "no-such-case"]), capsys.readouterr().err, "no case file or case ID")
+    one_line(main([command, ""]), capsys.readouterr().err, "no case file or case ID")
+    one_line(main([command, str(broken)]), capsys.readouterr().err, "broken.xml:")
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_full_disk_is_one_line():
+    with open("/dev/full", "w") as full:
+        for args in (["tree", CASE], ["actions", "--json"]):
+            done = btcbr(*args, stdout=full)
+            one_line(done.returncode, done.stderr, "No space left on device")
+    done = btcbr("run", "Bring me a book", "--quiet", "--trace", "/dev/full")
+    one_line(done.returncode, done.stderr, "cannot write the trace", "/dev/full")
+
+
+def test_a_closed_pipe_is_not_an_error():
+    head = subprocess.Popen([sys.executable, "-m", "btcbr.cli", "actions"], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    head.stdout.readline()
+    head.stdout.close()
+    err = head.stderr.read().decode()
+    assert head.wait(timeout=60) == 0 and err == ""
+
+
+# ------------------------------------------------------------------ trace files (replay)
+
+@pytest.mark.parametrize("content, says", [
+    (b"", "has no records"),
+    (b"\n \n", "has no records"),
+    (b"\xff\xfe\x00junk", "not UTF-8"),
+    (b"not json\n", ":1: not a JSON record"),
+    (b"[" * 100_000 + b"\n", ":1: not a JSON record"),
+    (b"[1, 2]\n", ":1: a record without `t` and `kind`"),
+    (b'{"t": 0, "kind": "command", "text": "x"}\n{"t": "soon", "kind": "say", "text": "x"}\n',
+     ":2: a record with a bad `t`"),
+    (b'{"t": 0, "kind": "dance"}\n', ":1: a record with a bad `t` (0) or an unknown kind"),
+    (b'{"t": 0, "kind": "action", "name": "Navigation"}\n', ":1: a 'action' record that lacks"),
+    (b'{"t": 0, "kind": "retrieve", "case": "x", "distance": "near"}\n', "garbles a field"),
+])
+def test_bad_trace_files(tmp_path, content, says):
+    path = tmp_path / "trace.jsonl"
+    path.write_bytes(content)
+    with pytest.raises(BtcbrError) as error:
+        load(path)
+    assert says in str(error.value) and str(path) in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def test_trace_that_is_a_folder_or_missing(tmp_path):
+    for path, says in ((tmp_path, "Is a directory"), (tmp_path / "nope", "No such file")):
+        with pytest.raises(BtcbrError, match=says):
+            load(path)
+
+
+def test_replay_of_a_bad_trace_fails_before_the_dashboard_starts(tmp_path):
+    path = tmp_path / "trace.jsonl"
+    path.write_text('{"t": 0, "kind": "command"}\n')
+    done = btcbr("tui", "--replay", str(path), "--db", str(tmp_path / "c.db"))
+    one_line(done.returncode, done.stderr, f"{path}:1:", "lacks or garbles")
+
+
+def test_a_trace_written_by_run_loads_back(tmp_path):
+    path = tmp_path / "t.jsonl"
+    code = main(["run", "Bring me a book", "--quiet", "--trace", str(path),
+                 "--db", str(tmp_path / "c.db")])
+    assert code == 0
+    records = load(path)
+    assert records[0]["kind"] == "command" and records[-1]["kind"] == "done"
+    assert records == [json.loads(line) for line in path.read_text().splitlines()]
+
+
+# ------------------------------------------------------------------ Ctrl-C
+
+def test_ctrl_c_during_run_exits_130_and_leaves_the_case_base_whole(tmp_path):
+    """SIGINT while loading, while planning and while the robot drives: exit 130 with one
+    line, never a traceback; the case base passes SQLite's integrity check and every stored
+    case still loads (nothing half-written)."""
+    db = tmp_path / "c.db"
+    CaseBase.open(db).close()
+    started = time.monotonic()
+    seen = set()
+    for delay in (0.05, 0.4, 0.8, 1.2):
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "btcbr.cli", "run", "Bring me a coke", "--answer", "yes",
+             "--faults", "vision_near=3x", "--seed", "3", "--db", str(db)],
+            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+        assert "Traceback" not in err, err
+        if proc.returncode == 0:  # done before the signal came: fine, and nothing to check
+            continue
+        assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
+        if proc.returncode == 130:
+            assert err.strip().splitlines()[-1] == "btcbr: interrupted"
+        seen.add(proc.returncode)
+    assert 130 in seen, "no run was interrupted: the machine is too fast for these delays"
+    with sqlite3.connect(db) as conn:
+        assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    with CaseBase.open(db) as cb:
+        assert all(cb.get(case_id).id == case_id for case_id in cb.ids())
+    assert time.monotonic() - started < 600  # (a hang would be the bug, not slowness)
+
+
+def test_ctrl_c_while_the_command_modules_load(monkeypatch, capsys):
+    """The heavy imports (py_trees, PyBullet, lxml) happen while the parser is built."""
+    def interrupted(name: str):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("btcbr.cli.importlib.import_module", interrupted)
+    assert main(["actions"]) == 130
+    assert capsys.readouterr().err == "btcbr: interrupted\n"
