@@ -4,8 +4,13 @@ and cbrkit.
 Synthetic case bases of 1k, 10k, 100k and 1M cases with the real feature schema
 (`cases/features.toml`: six string features drawn from `cases/synonyms.toml`'s word lists, time of
 day, number of sub-tasks). For each size it prints the median single-query top-5 latency of
-`FeatureIndex.rank` (every query computes its string distances afresh: no cache is warm), and,
-measured in the same run:
+`FeatureIndex.rank`: all a query costs (its words' distance rows, the ranking, the explanation of
+the 5); the queries' words are vocabulary terms, as `parse` gives them, so they select rows of the
+term-to-term tables the index built with its vocabulary. That index-time work is reported apart:
+`build_us_per_case` (`bulk`: packing plus the tables) and `add_us_per_case` (`add`, case by case as
+the case base loads, the tables growing term by term). `typo_ms`: the median of the same queries
+with the object misspelt (a word no case uses: scored by rapidfuzz in the query). Measured in the
+same run:
 - floor: one numpy pass (`.max()`, the fastest reduction) over every array the index scans: the
   packed string codes (intp) and the float32 numeric columns, i.e. the bytes a query reads when
   it cannot prune. The scan prunes by a lower bound, so most queries read the packed codes and
@@ -54,7 +59,8 @@ def word_lists(vocab) -> dict[str, list[str]]:
 
 def synthetic(n: int, index: FeatureIndex, words: dict[str, list[str]],
               rng: np.random.Generator) -> dict:
-    """n random cases straight into the index's arrays; raw values kept for the baselines."""
+    """n random cases straight into the index's arrays; raw values kept for the baselines.
+    `build_s`: the time of `bulk` (packing the codes, the term-to-term tables)."""
     terms = [[""] + words[f.name] for f in index.strings]
     codes = np.stack([rng.integers(0 if f.name != "category" else 1, len(t), n, dtype=np.intp)
                       for f, t in zip(index.strings, terms, strict=True)])
@@ -63,8 +69,41 @@ def synthetic(n: int, index: FeatureIndex, words: dict[str, list[str]],
     subtasks = rng.integers(1, 13, n)
     numbers = scale_numbers(index, {"time": minutes, "num_subtasks": subtasks})
     ids = [f"case-{i:07d}" for i in range(n)]
+    t = time.perf_counter()
     index.bulk(ids, terms, codes, numbers, np.zeros(n, dtype=np.int64))
-    return {"terms": terms, "codes": codes, "minutes": minutes, "subtasks": subtasks, "ids": ids}
+    build = time.perf_counter() - t
+    return {"terms": terms, "codes": codes, "minutes": minutes, "subtasks": subtasks, "ids": ids,
+            "build_s": build}
+
+
+def add_time(index: FeatureIndex, data: dict, count: int) -> float:
+    """Seconds per case to `add` the first `count` cases to an empty index, one by one (what
+    loading a case base does: each new term extends its feature's table)."""
+    fresh = FeatureIndex(index.schema, index.vocabulary)
+    rows = []
+    for j in range(count):
+        values = {f.name: data["terms"][i][data["codes"][i][j]]
+                  for i, f in enumerate(index.strings)}
+        m = int(data["minutes"][j])
+        values["time"] = f"{m // 60:02d}:{m % 60:02d}" if m >= 0 else ""
+        values["num_subtasks"] = int(data["subtasks"][j])
+        rows.append((data["ids"][j], values))
+    t = time.perf_counter()
+    for cid, values in rows:
+        fresh.add(cid, values)
+    return (time.perf_counter() - t) / count
+
+
+def misspelt(query: dict, index: FeatureIndex, rng: np.random.Generator) -> dict:
+    """The query with its object misspelt (one letter dropped or doubled): not a term."""
+    word = query["object"]
+    at = int(rng.integers(len(word)))
+    typo = word[:at] + word[at + 1:] if len(word) > 4 else word[:at] + word[at] + word[at:]
+    terms = set(index.terms[index.strings.index(next(f for f in index.strings
+                                                     if f.name == "object"))])
+    while typo in terms:
+        typo += "x"
+    return {**query, "object": typo}
 
 
 def random_query(words: dict[str, list[str]], rng: np.random.Generator) -> dict:
@@ -76,8 +115,6 @@ def random_query(words: dict[str, list[str]], rng: np.random.Generator) -> dict:
 
 # ---------------------------------------------------------------------- ours and the floor
 def ours(index: FeatureIndex, query: dict) -> tuple[float, list[tuple[str, float]]]:
-    for cache in index._dvec_cache:  # the query path does not use them; cleared to be sure
-        cache.clear()
     t = time.perf_counter()
     ranked = index.rank(query, 5)
     elapsed = time.perf_counter() - t
@@ -240,16 +277,30 @@ def main(argv: list[str] | None = None) -> int:
             latencies.append(elapsed)
             results.append(top)
         median = statistics.median(latencies)
+        typos = [misspelt(q, index, rng) for q in queries]
+        typo_latencies, typo_results = [], []
+        for q in typos:
+            elapsed, top = ours(index, q)
+            typo_latencies.append(elapsed)
+            typo_results.append(top)
         packed, numbers = index.view()
         fl, codes_fl = floor([packed, numbers]), floor([packed])
         row = {"n": n, "ours_ms": median * 1e3, "floor_ms": fl * 1e3, "floor_ratio": median / fl,
-               "codes_floor_ms": codes_fl * 1e3, "codes_floor_ratio": median / codes_fl}
+               "codes_floor_ms": codes_fl * 1e3, "codes_floor_ratio": median / codes_fl,
+               "typo_ms": statistics.median(typo_latencies) * 1e3,
+               "build_us_per_case": data["build_s"] / n * 1e6}
+        if n == sizes[0]:
+            figures["add_us_per_case"] = round(add_time(index, data, n) * 1e6, 2)
         times = []
         for q, top in zip(queries[:BASELINE_QUERIES], results, strict=False):
             elapsed, theirs = plain_numpy(index, data, q)
             if not agree(top, theirs):
                 raise SystemExit(f"plain numpy disagrees at n={n}: {top} vs {theirs}")
             times.append(elapsed)
+        for q, top in zip(typos[:BASELINE_QUERIES], typo_results, strict=False):
+            _, theirs = plain_numpy(index, data, q)
+            if not agree(top, theirs):
+                raise SystemExit(f"plain numpy disagrees (typo) at n={n}: {top} vs {theirs}")
         row["numpy_ms"] = statistics.median(times) * 1e3
         row["numpy_speedup"] = row["numpy_ms"] / row["ours_ms"]
         if n <= LOOP_MAX:
@@ -289,7 +340,8 @@ def main(argv: list[str] | None = None) -> int:
         line = (f"n={n:>9,}  ours {row['ours_ms']:8.3f} ms  floor {row['floor_ms']:7.3f} ms "
                 f"(x{row['floor_ratio']:.2f}; codes {row['codes_floor_ms']:.3f} ms, "
                 f"x{row['codes_floor_ratio']:.2f})  numpy {row['numpy_ms']:8.2f} ms "
-                f"(x{row['numpy_speedup']:.1f})")
+                f"(x{row['numpy_speedup']:.1f})  typo {row['typo_ms']:.3f} ms  "
+                f"build {row['build_us_per_case']:.3f} us/case")
         if "loop_ms" in row:
             line += f"  loop {row['loop_ms']:10.1f} ms (ours {row['loop_speedup']:.0f}x faster)"
         if "cbrkit_ms" in row:
@@ -305,7 +357,8 @@ def main(argv: list[str] | None = None) -> int:
     figures["codes_floor_ratio_1m"] = round(big["codes_floor_ratio"], 3) if big else None
     figures["cbrkit_speedup_min"] = round(min(speedups), 1) if speedups else None
     figures["cbrkit_max_n"] = max((r["n"] for r in rows if "cbrkit_ms" in r), default=None)
-    figures["agreement"] = "top-5 equal (distances and ids up to exact ties) for every baseline"
+    figures["agreement"] = ("top-5 equal (distances and ids up to exact ties) for every baseline;"
+                            " typo queries checked against plain numpy")
     print(json.dumps(figures))
     return 0
 
