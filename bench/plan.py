@@ -2,8 +2,9 @@
 
 Ours: parse → retrieve → adapt (the experta engine built once, reset per plan) → compile →
 first tick, each stage's median shown, with the shipped cases and with 10k extra synthetic
-cases. Baseline: pyperplan (A* + hFF) on the fetch task written in PDDL at the granularity of the
-case's atomic actions (`bench/fetch_pddl.py`), over the real house and the house grown 2× and 4×
+cases. Baseline: pyperplan on the fetch task written in PDDL at the granularity of the
+case's atomic actions (`bench/fetch_pddl.py`; the faster of A* and greedy best-first search
+with hFF), over the real house and the house grown 2× and 4×
 (more rooms, furniture, objects and people). Both sides get the same world knowledge.
 
     python bench/plan.py [--quick]
@@ -26,8 +27,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from fetch_pddl import DOMAIN, grow, problem  # noqa: E402
 from pyperplan.heuristics.relaxation import hFFHeuristic  # noqa: E402
-from pyperplan.planner import search_plan  # noqa: E402
-from pyperplan.search import astar_search  # noqa: E402
+from pyperplan.planner import _ground, _parse  # noqa: E402
+from pyperplan.search import astar_search, greedy_best_first_search  # noqa: E402
 
 from btcbr.casebase import CaseBase, parse  # noqa: E402
 from btcbr.cognition import CognitiveEngine, Facts, load_profiles  # noqa: E402
@@ -88,20 +89,32 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
 
 
 def time_planner(knowledge: dict, open_doors: set[str], folder: Path, repeats: int
-                 ) -> tuple[float, int]:
+                 ) -> tuple[float, float, int]:
+    """pyperplan's whole cost (parse + ground + search) and the search part alone, with the
+    faster of its two informed searches (A* and greedy best-first, both with hFF), so the
+    baseline gets its best showing; both must find a plan."""
     domain = folder / "domain.pddl"
     domain.write_text(DOMAIN)
     prob = folder / f"problem-{len(knowledge)}.pddl"
     prob.write_text(problem(knowledge, "dock", "coke_can", "user", open_doors))
-    times, length = [], 0
+    totals, searches, length = [], [], 0
     for _ in range(repeats):
         t0 = time.perf_counter()
-        plan = search_plan(str(domain), str(prob), astar_search, hFFHeuristic)
-        times.append(time.perf_counter() - t0)
-        if plan is None:
-            raise SystemExit(f"pyperplan found no plan for {prob}")
-        length = len(plan)
-    return statistics.median(times), length
+        task = _ground(_parse(str(domain), str(prob)))
+        t1_ground = time.perf_counter()
+        best = None
+        for search in (greedy_best_first_search, astar_search):
+            t1 = time.perf_counter()
+            plan = search(task, hFFHeuristic(task))
+            t2 = time.perf_counter()
+            if plan is None:
+                raise SystemExit(f"pyperplan ({search.__name__}) found no plan for {prob}")
+            if best is None or t2 - t1 < best[0]:
+                best = (t2 - t1, len(plan))
+        totals.append(t1_ground - t0 + best[0])
+        searches.append(best[0])
+        length = best[1]
+    return statistics.median(totals), statistics.median(searches), length
 
 
 def main() -> None:
@@ -138,10 +151,13 @@ def main() -> None:
             doors = open_doors | {n for n, i in grown.items() if i.get("open")}
             doors |= {f"{d}_{k}" for d in open_doors for k in range(2, copies + 1)}
             ours_k = time_ours(shipped, robot, engine, profile, grown, repeats)
-            planner_s, length = time_planner(grown, doors, tmp_path, max(3, repeats // 3))
+            planner_s, search_s, length = time_planner(grown, doors, tmp_path,
+                                                       max(3, repeats // 3))
             ratio = planner_s * 1e3 / ours_k["total_ms"]
             print(f"house x{copies} ({len(grown)} things): pyperplan {planner_s * 1e3:.1f} ms "
-                  f"({length} actions), ours {ours_k['total_ms']:.2f} ms → {ratio:.1f}×")
+                  f"(search alone {search_s * 1e3:.1f} ms; plan of {length} actions), "
+                  f"ours {ours_k['total_ms']:.2f} ms → {ratio:.1f}×")
+            figures[f"planner_search_ms_x{copies}"] = round(search_s * 1e3, 3)
             figures[f"planner_ms_x{copies}"] = round(planner_s * 1e3, 3)
             figures[f"ours_ms_x{copies}"] = round(ours_k["total_ms"], 3)
             figures[f"ratio_x{copies}"] = round(ratio, 2)
