@@ -50,14 +50,16 @@ class Channel:
 
     - scripted: `Channel(["A can of coke is also OK"])` answers each question with the next line;
       when the script runs out, questions stay unanswered (`exhausted` tells).
-    - live: `Channel(responder=fn)` calls `fn(question)` on each ask (stdin prompt);
+    - live: `Channel(responder=fn)` calls `fn(question)` on each ask (stdin prompt; None
+      from `fn` means nobody can answer, as with a used-up script);
       or `live=True` and someone calls `post(answer)` later (the TUI).
     Not live, with the script used up and no responder, a question can never be answered:
     `exhausted` turns True so the caller can take the safe course instead of waiting forever.
     """
 
     def __init__(self, script: Iterable[str] = (),
-                 responder: Callable[[Question], str] | None = None, live: bool = False) -> None:
+                 responder: Callable[[Question], str | None] | None = None,
+                 live: bool = False) -> None:
         self._script = deque(script)
         self._responder = responder
         self._ids = itertools.count(1)
@@ -83,7 +85,11 @@ class Channel:
         if self._script:
             self.post(self._script.popleft())
         elif self._responder is not None:
-            self.post(self._responder(question))
+            reply = self._responder(question)
+            if reply is None:  # the responder has nobody to ask (stdin at its end)
+                self.exhausted = True
+            else:
+                self.post(reply)
         elif not self.live:
             self.exhausted = True
         return question

@@ -197,3 +197,21 @@ def test_ctrl_c_while_the_command_modules_load(monkeypatch, capsys):
     monkeypatch.setattr("btcbr.cli.importlib.import_module", interrupted)
     assert main(["actions"]) == 130
     assert capsys.readouterr().err == "btcbr: interrupted\n"
+
+
+def test_interactive_run_with_stdin_at_its_end_stops_politely(tmp_path):
+    """Ctrl-D (or an empty pipe) at a question: nobody can answer, so the robot stops (exit 1)
+    instead of an EOFError traceback; a demonstration cut short by EOF still counts."""
+    db = str(tmp_path / "c.db")
+    for command, says in (("Bring me a coke", "nobody answered"),
+                          ("water the plants", "no demonstration was given")):
+        done = subprocess.run([sys.executable, "-m", "btcbr.cli", "run", command, "--interactive",
+                               "--quiet", "--db", db], input="", capture_output=True, text=True,
+                              timeout=120, cwd=ROOT)
+        assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr
+        assert says in done.stderr
+    done = subprocess.run([sys.executable, "-m", "btcbr.cli", "run", "water the plants",
+                           "--interactive", "--quiet", "--db", db],
+                          input="Move_to_location kitchen_table: InvokePathPlanner, Navigation",
+                          capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert done.returncode == 0, done.stderr

@@ -154,3 +154,19 @@ def test_control_characters_never_reach_the_terminal():
     assert printable("tab\tok") == "tab\tok"
     line = describe({"t": 0, "kind": "answer", "text": "yes\x1b[31m red\nsecond"})
     assert "\x1b" not in line and "\\x1b[31m" in line and "\n" not in line
+
+
+def test_teaching_the_same_task_twice_says_it_was_not_stored(fresh, capsys):
+    args = ["cases", "teach", "patrol the kitchen", GOOD_STEPS, "--db", str(fresh)]
+    assert main(args) == 0
+    assert capsys.readouterr().out.startswith("taught patrol-taught:")
+    assert main(args) == 0
+    assert capsys.readouterr().out.startswith("not stored: the case base already has this task "
+                                              "as patrol-taught (its usage count is now 1)")
+
+
+def test_teach_with_an_id_already_taken(fresh, capsys):
+    one_line(main(["cases", "teach", "water the plants", GOOD_STEPS, "--id", "bring-book",
+                   "--db", str(fresh)]), capsys.readouterr().err, "already in the case base")
+    with CaseBase.open(fresh) as cb:
+        assert len(cb) == 15 and cb.get("bring-book").metadata.source == "hand-made"

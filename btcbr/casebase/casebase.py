@@ -328,6 +328,9 @@ class CaseBase:
                                "use up to 100 letters, digits, '.', '_' and '-', starting with a "
                                "letter or digit (e.g. patrol-kitchen)")
         self._refresh()
+        if case_id is not None and case_id in self._index:
+            raise CommandError(f"case '{case_id}' is already in the case base",
+                               "give another --id, or `btcbr cases remove` it first")
         query = self._with_learned_words(parse(command_text, self.vocabulary, self.schema))
         subtasks = parse_steps(steps_text)
         category, obj = query.category, query.object

@@ -260,7 +260,12 @@ def cases_teach(args: argparse.Namespace) -> int:
             raise CommandError(f"cannot read the demonstration: {error}",
                                "give @FILE with the steps as UTF-8 text", path=steps[1:]) from None
     with _open(args) as cb:
+        before = set(cb.ids())
         case = cb.teach(args.command, steps, case_id=args.case_id)
+    if case.id in before:  # retain found the same task already stored: nothing new
+        print(f"not stored: the case base already has this task as {case.id} "
+              f"(its usage count is now {case.metadata.usage})")
+        return 0
     print(f"taught {case.id}: {case.num_subtasks} sub-tasks, {len(case.steps())} atomic actions")
     return 0
 

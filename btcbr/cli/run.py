@@ -56,16 +56,25 @@ def open_session(args: argparse.Namespace):
     return Manager(casebase, robot, profiles)
 
 
-def _ask_on_terminal(question: Question) -> str:
+def _ask_on_terminal(question: Question) -> str | None:
+    """Ask on stdin; None once stdin has ended (Ctrl-D, a used-up pipe): nobody can answer."""
     choices = f" [{'/'.join(question.choices)}]" if question.choices else ""
     print(f"robot: {question.text}{choices}")
-    if question.kind == "demonstration":
-        print("(one sub-task per line; an empty line ends)")
-        lines = []
-        while (line := input("> ")).strip():
-            lines.append(line)
-        return "\n".join(lines)
-    return input("you: ")
+    try:
+        if question.kind == "demonstration":
+            print("(one sub-task per line; an empty line ends)")
+            lines: list[str] = []
+            try:
+                while (line := input("> ")).strip():
+                    lines.append(line)
+            except EOFError:
+                if not lines:
+                    raise
+            return "\n".join(lines)
+        return input("you: ")
+    except EOFError:
+        print()
+        return None
 
 
 def run(args: argparse.Namespace) -> int:
