@@ -218,3 +218,14 @@ def test_export_to_unwritable_places(seeded, tmp_path, capsys):
         if os.geteuid() == 0:
             subprocess.run(["chattr", "-i", str(locked)], capture_output=True)
         locked.chmod(0o755)
+
+
+def test_default_case_base_folder_that_cannot_be_made(tmp_path):
+    """No --db and no $BTCBR_DB: the user data dir; if it cannot be created, say so."""
+    blocker = tmp_path / "data"
+    blocker.write_text("a file where the data folder should go")
+    env = {k: v for k, v in os.environ.items() if k != "BTCBR_DB"}
+    env["XDG_DATA_HOME"] = str(blocker)
+    done = subprocess.run([sys.executable, "-m", "btcbr.cli", "cases", "list"], env=env,
+                          capture_output=True, text=True, timeout=60, cwd=ROOT)
+    one_line_error(done, str(blocker / "btcbr"), "BTCBR_DB")

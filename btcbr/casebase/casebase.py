@@ -91,7 +91,11 @@ def default_path() -> Path:
     import platformdirs
 
     folder = Path(platformdirs.user_data_dir("btcbr", appauthor=False))
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise CaseBaseError(f"cannot create the case base folder ({error.strerror})",
+                            f"set {DB_ENV} or give --db PATH", path=str(folder)) from None
     return folder / DB_NAME
 
 
