@@ -23,7 +23,7 @@ from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.compile import Alternative, Recover, compile_case
 from btcbr.dialogue import Channel, Question, Utterance
-from btcbr.errors import BtcbrError
+from btcbr.errors import BtcbrError, CaseBaseError
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.base import ActionResult
 from btcbr.nodes.robot import Robot
@@ -146,6 +146,9 @@ class Run:
             return
         try:
             case = self.manager.casebase.teach(self.command, text)
+        except CaseBaseError as error:  # the steps were fine; the case base cannot take them
+            self._finish("FAILURE", f"the demonstration cannot be stored: {error.what}")
+            return
         except BtcbrError as error:
             self.dialogue.say(f"I could not follow that: {error.what}")
             if self._teach_attempts >= DEMONSTRATION_ATTEMPTS:
@@ -332,7 +335,11 @@ class Run:
                                metadata=Metadata(Source.ADAPTED, 0, "",
                                                  f'adapted from {self.retrieved.id} for '
                                                  f'"{self.command}"'))
-        result = self.manager.casebase.retain(executed)
+        try:
+            result = self.manager.casebase.retain(executed)
+        except CaseBaseError as error:  # e.g. a read-only case base: the task itself was done
+            self.trace.add(self.t, "retain", result="failed", why=error.what)
+            return None
         if isinstance(result, Duplicate):
             self.trace.add(self.t, "retain", result="duplicate", case=result.nearest_id,
                            distance=round(result.distance, 4))

@@ -229,3 +229,20 @@ def test_default_case_base_folder_that_cannot_be_made(tmp_path):
     done = subprocess.run([sys.executable, "-m", "btcbr.cli", "cases", "list"], env=env,
                           capture_output=True, text=True, timeout=60, cwd=ROOT)
     one_line_error(done, str(blocker / "btcbr"), "BTCBR_DB")
+
+
+def test_run_against_a_read_only_case_base(read_only, capsys):
+    """The robot still serves the command; only the learning is lost, and the log says so. A
+    demonstration that cannot be stored ends the run with that reason (not "I could not
+    follow that", three times)."""
+    before = read_only.read_bytes()
+    code = main(["run", "bring me a book", "--db", str(read_only)])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "executed case not retained: the case base is read-only" in out
+    code = main(["run", "water the plants", "--answer", "Wait: Wait=1", "--db", str(read_only)])
+    out, err = capsys.readouterr()
+    assert code == 1 and "Traceback" not in err
+    assert "the demonstration cannot be stored: the case base is read-only" in err
+    assert "could not follow" not in out
+    assert read_only.read_bytes() == before
