@@ -456,6 +456,7 @@ class FeatureIndex:
             self._scratch = (np.empty(size, np.float32), np.empty(size, np.float32),
                              np.empty(size, np.bool_))
         out_, buf_, under_ = self._scratch
+        ok_ = np.empty(max(t.size for t in tables), np.bool_)  # per table entry: under the bound
         limit = np.float32(bound - plan.stated.const + MARGIN)
         found, vals = [], []
         start, step = 0, min(size, FIRST)
@@ -463,10 +464,13 @@ class FeatureIndex:
             stop = min(n, start + step)
             step = min(size, 4 * step)
             out, buf, under = out_[: stop - start], buf_[: stop - start], under_[: stop - start]
-            tables[0].take(packed[0, start:stop], out=out, mode="wrap")
-            hit = (np.flatnonzero(np.less_equal(out, limit, out=under))
-                   if math.isfinite(limit) else None)
+            hit = None
+            if math.isfinite(limit):  # which rows' first partial sum is under the bound
+                np.less_equal(tables[0], limit, out=ok_[: tables[0].size])
+                ok_[: tables[0].size].take(packed[0, start:stop], out=under, mode="wrap")
+                hit = np.flatnonzero(under)
             if hit is None or hit.size > out.size // 8:  # every row of the block
+                tables[0].take(packed[0, start:stop], out=out, mode="wrap")
                 for g in range(1, len(tables)):
                     tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
                     np.add(out, buf, out=out)
@@ -479,7 +483,8 @@ class FeatureIndex:
                 hit = np.flatnonzero(np.less_equal(out, limit, out=under))
                 rows, part = hit + start, out[hit]
             else:  # only the rows still under the bound, dropping more after each row
-                rows, part = hit + start, out[hit]
+                rows = hit + start
+                part = tables[0].take(packed[0].take(rows))
                 for g in range(1, len(tables)):
                     part += tables[g].take(packed[g].take(rows))
                     keep = part <= limit
