@@ -246,3 +246,25 @@ def test_run_against_a_read_only_case_base(read_only, capsys):
     assert "the demonstration cannot be stored: the case base is read-only" in err
     assert "could not follow" not in out
     assert read_only.read_bytes() == before
+
+
+@pytest.mark.parametrize("edit, says", [
+    ("UPDATE cases SET num_subtasks = 'abc' WHERE id = 'push-box'", "num_subtasks is 'abc'"),
+    ("UPDATE cases SET usage = 'lots' WHERE id = 'push-box'", "wrong type"),
+    ("UPDATE cases SET document = '<CASE/>' WHERE id = 'push-box'", "wrong type"),
+    ("UPDATE meta SET value = 'x' WHERE key = 'revision'", "revision is 'x'"),
+    ("DROP TABLE cases", "no such table: cases"),
+])
+def test_case_base_edited_by_hand(fresh, capsys, edit, says):
+    with sqlite3.connect(fresh) as conn:
+        conn.execute(edit)
+    for args in (("cases", "list"), ("cases", "search", "push the box"),
+                 ("cases", "teach", "patrol the kitchen", "Wait: Wait=1")):
+        one_line_error(run_main(capsys, *args, "--db", str(fresh)), "damaged", says)
+
+
+def test_a_stored_document_that_is_not_rtdl(fresh, capsys):
+    with sqlite3.connect(fresh) as conn:
+        conn.execute("UPDATE cases SET document = X'00FF' WHERE id = 'push-box'")
+    one_line_error(run_main(capsys, "cases", "show", "push-box", "--db", str(fresh)),
+                   f"{fresh}#push-box:1:", "not UTF-8")

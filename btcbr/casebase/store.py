@@ -167,8 +167,7 @@ class SqliteStore:
     # ------------------------------------------------------------------ reading
     def revision(self) -> int:
         with self._reading():
-            row = self._conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
-            return int(row[0]) if row else 0
+            return _revision(self._conn)
 
     def records(self) -> Iterator[Record]:
         with self._reading():
@@ -264,8 +263,7 @@ class _SqliteTransaction:
         return _records(self._conn)
 
     def revision(self) -> int:
-        row = self._conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
-        return int(row[0]) if row else 0
+        return _revision(self._conn)
 
 
 def _insert(conn: sqlite3.Connection, r: Record) -> None:
@@ -276,6 +274,14 @@ def _insert(conn: sqlite3.Connection, r: Record) -> None:
         (r.id, r.document, *values, r.signature, r.source, r.usage, r.created))
 
 
+def _revision(conn: sqlite3.Connection) -> int:
+    row = conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
+    try:
+        return int(row[0]) if row else 0
+    except (TypeError, ValueError):
+        raise sqlite3.DatabaseError(f"its revision is {row[0]!r}, not a number") from None
+
+
 def _records(conn: sqlite3.Connection, case_id: str | None = None) -> Iterator[Record]:
     sql = (f"SELECT id, document, {', '.join(FEATURE_COLUMNS)}, signature, source, usage, "
            "created FROM cases")
@@ -284,6 +290,21 @@ def _records(conn: sqlite3.Connection, case_id: str | None = None) -> Iterator[R
     else:
         rows = conn.execute(sql + " ORDER BY id")
     for row in rows.fetchall():
-        n = len(FEATURE_COLUMNS)
-        yield Record(row[0], bytes(row[1]), dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True)),
-                     row[2 + n], row[3 + n], int(row[4 + n]), row[5 + n])
+        yield _record_of(row)
+
+
+def _record_of(row: tuple) -> Record:
+    """A row as a `Record`, or `sqlite3.DatabaseError` for a row edited by hand into nonsense
+    (a number column holding text, text where the document belongs …)."""
+    n = len(FEATURE_COLUMNS)
+    values = dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True))
+    for column, value in values.items():
+        wanted = int if column == "num_subtasks" else str
+        if not isinstance(value, wanted) or isinstance(value, bool):
+            raise sqlite3.DatabaseError(f"case {row[0]!r}: {column} is {value!r}")
+    document, usage = row[1], row[4 + n]
+    if not isinstance(document, bytes) or not isinstance(usage, int):
+        raise sqlite3.DatabaseError(f"case {row[0]!r}: its document or usage has the wrong type")
+    if not all(isinstance(v, str) for v in (row[0], row[2 + n], row[3 + n], row[5 + n])):
+        raise sqlite3.DatabaseError(f"case {row[0]!r}: a text column holds something else")
+    return Record(row[0], document, values, row[2 + n], row[3 + n], usage, row[5 + n])
