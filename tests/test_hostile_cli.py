@@ -215,3 +215,21 @@ def test_interactive_run_with_stdin_at_its_end_stops_politely(tmp_path):
                           input="Move_to_location kitchen_table: InvokePathPlanner, Navigation",
                           capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert done.returncode == 0, done.stderr
+
+
+def test_hostile_rtdl_files_are_one_line_each(tmp_path, capsys):
+    files = {
+        "deep.xml": "<a>" * 1000 + "</a>" * 1000,
+        "bomb.xml": '<?xml version="1.0"?>\n<!DOCTYPE l [<!ENTITY a "aaaa">]>\n<CASE>&a;</CASE>',
+        "empty.xml": "",
+        "text.xml": "just words",
+    }
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    code = main(["cases", "validate", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 4 and all(" — " in line for line in lines)
+    deep = next(line for line in lines if "deep.xml" in line)
+    assert "Excessive depth" in deep and "XML_PARSE_HUGE" not in deep

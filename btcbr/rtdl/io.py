@@ -147,6 +147,7 @@ def _parse(data: bytes, name: str) -> etree._Element:
 
 def _short(text: str, limit: int = 80) -> str:
     text = " ".join(str(text).split())
+    text = text.replace(", use XML_PARSE_HUGE option", "")  # libxml2's advice is not the user's
     text = text.replace(_NS, "").replace("'r:", "'")
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
