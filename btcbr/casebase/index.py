@@ -50,7 +50,7 @@ FIRST = 16_384  # the first scan block (read in full): its k-th best is the firs
 DIRECT = 4096  # up to this many cases: key every case directly (no scan tables to build)
 MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
-TABLE_TERMS = 1024  # up to this many terms a feature keeps a term-to-term table (4 MiB)
+TABLE_TERMS = 1023  # up to this many terms (1024 slots with "") a feature keeps a 4 MiB table
 
 
 class Scored(NamedTuple):
@@ -444,9 +444,10 @@ class FeatureIndex:
 
         One pass over the packed rows, block by block, heaviest row first. Every term is ≥ 0,
         so a partial sum is a lower bound: once a bound is known (the k-th best of a small
-        first block, then of the candidates so far) the rows above it are dropped, and the
-        later rows and the numeric columns are read only for the few left (unless too many
-        are: then for the whole block).
+        first block, then of the candidates so far) the rows above it are dropped (a gather
+        from the first table's "under the bound" bits: no sums for them), and the later rows
+        and the numeric columns are read only for the few left (unless too many are: then for
+        the whole block).
         """
         packed, numbers = self.view()
         tables, cols, q32 = self._tables(plan), list(plan.stated.cols), plan.q32
