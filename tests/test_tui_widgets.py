@@ -7,6 +7,8 @@ import math
 
 import pytest
 from py_trees.common import Status
+from rich.style import Style
+from rich.text import Text
 from textual.app import App, ComposeResult
 
 from btcbr.compile import compile_case
@@ -17,14 +19,16 @@ from btcbr.tui.dialogue_panel import DialoguePanel
 from btcbr.tui.event_log import EventLog
 from btcbr.tui.map_draw import (
     ARROWS,
-    CLOSED_DOOR,
+    COLOUR,
+    DOOR_OPEN,
+    DOOR_SHUT,
     OBJECT,
-    OPEN_DOOR,
     PATH,
     Door,
     Scene,
     Thing,
     draw,
+    legend,
 )
 from btcbr.tui.pace import LEVELS, REAL_TIME, Pace
 from btcbr.tui.replay import Replay
@@ -44,16 +48,22 @@ def _scene(**extra) -> Scene:
     return Scene(**base)
 
 
+def _coloured(text, colour: str) -> str:
+    """The characters of a drawn map whose style uses `colour`."""
+    return "".join(text.plain[s.start:s.end] for s in text.spans if colour in str(s.style))
+
+
 def test_map_draws_walls_doors_objects_and_the_robot_heading():
     scene = _scene(objects=[Thing("coke_can", 1.0, 1.0)], robot=(8.0, 2.5, math.pi / 2),
-                   path=[(8.0, 2.5), (2.0, 2.5)])
-    text = draw(scene, 40, 10).plain.splitlines()
+                   path=[(8.0, 2.5), (6.0, 2.5)])
+    drawn = draw(scene, 40, 10)
+    text = drawn.plain.splitlines()
     assert len(text) == 10 and all(len(line) == 40 for line in text)
     joined = "\n".join(text)
-    assert CLOSED_DOOR in joined and OPEN_DOOR not in joined
+    assert _coloured(drawn, COLOUR[DOOR_SHUT]) and not _coloured(drawn, COLOUR[DOOR_OPEN])
     assert OBJECT in joined and PATH in joined
     assert ARROWS[1] in joined  # heading north (+y) draws ▲
-    assert "kitchen" in joined
+    assert "kitchen" in joined and "coke_can" in joined  # room name; the object's, beside it
     # north is up: the robot at y = 2.5 sits on the middle row, the object at y = 1 below it
     robot_row = next(i for i, line in enumerate(text) if ARROWS[1] in line)
     object_row = next(i for i, line in enumerate(text) if OBJECT in line)
@@ -61,11 +71,43 @@ def test_map_draws_walls_doors_objects_and_the_robot_heading():
 
 
 def test_map_shows_an_open_door_and_fits_any_size():
-    scene = _scene(doors=[Door("d", (5.0, 2.0), (5.0, 3.0), True)])
-    for cols, rows in ((8, 4), (20, 6), (100, 30)):
+    scene = _scene(doors=[Door("d", (5.0, 2.0), (5.0, 3.0), True)],
+                   objects=[Thing(f"thing_{i}", 1.0 + i * 0.3, 1.0) for i in range(8)])
+    for cols, rows in ((8, 4), (20, 6), (33, 13), (100, 30)):
         lines = draw(scene, cols, rows).plain.splitlines()
         assert len(lines) == rows and all(len(line) == cols for line in lines)
-    assert OPEN_DOOR in draw(scene, 40, 10).plain
+    assert _coloured(draw(scene, 40, 10), COLOUR[DOOR_OPEN])
+
+
+def test_map_walls_use_half_blocks_and_labels_never_cover_things():
+    """A 0.1 m wall is half a cell thick (▀/▄), and a name goes on the plan only where it fits
+    whole on free cells: else it is in the key under the plan."""
+    table = ("kitchen_table", (1.0, 1.0, 2.2, 1.8))
+    scene = _scene(walls=[(0.0, 2.45, 4.95, 2.55)], furniture=[table],
+                   objects=[Thing("coke_can", 1.3, 1.4), Thing("cup", 1.9, 1.4)])
+    small = draw(scene, 24, 10)
+    plain = small.plain
+    assert "▀" in plain or "▄" in plain
+    plan, key = plain.splitlines()[:-2], " ".join(plain.splitlines()[-2:])
+    assert "coke_can (table)" in key.replace("cup, ", "").replace(", cup", "") or \
+        "coke_can, cup (table)" in key
+    assert "table" not in "".join(plan)  # no room for it beside the two objects
+    big = draw(scene, 100, 40).plain.splitlines()
+    assert "table" in "".join(big[:-1]) and "".join(big[:-1]).count(OBJECT) == 2  # now it fits
+    assert big[-1].startswith("* coke_can, cup (table)")  # no floor beside them: in the key
+    assert "".join(plan).count(OBJECT) == 2  # both objects are drawn, nothing wrote over them
+
+
+def test_map_key_ends_in_an_ellipsis_when_it_is_full():
+    scene = _scene(furniture=[("shelf", (0.5, 0.5, 4.5, 4.5))],
+                   objects=[Thing(f"book_{i}", 0.6 + i * 0.12, 2.5) for i in range(30)])
+    lines = draw(scene, 30, 10).plain.splitlines()
+    assert lines[-1].rstrip().endswith("…")
+
+
+def test_map_legend_fits_the_width_it_is_given():
+    assert legend(80).plain.startswith("▶ robot • path * object P person")
+    assert legend(24).cell_len <= 24 and "robot" in legend(24).plain
 
 
 def test_tree_labels_show_status_recovery_and_parameter_changes(clean_blackboard):
@@ -280,3 +322,75 @@ async def test_tree_view_has_no_node_limit():
         await pilot.pause()
         assert len(app.tree_view._bt_nodes) == 1 + 50 + 50 * 20
         assert app.tree_view.last_line == 50 + 50 * 20  # every line is there to scroll to
+
+
+def test_tree_labels_fit_with_an_ellipsis_and_drop_stubs_of_words():
+    from rich.text import Text
+
+    from btcbr.tui.tree_view import fit
+
+    label = Text("· 3.3 FindLocationFromVision  near")
+    assert fit(label, 80) is label
+    assert fit(label, 31).plain == "· 3.3 FindLocationFromVision …"  # not "…Vision  n…"
+    assert fit(label, 33).plain == "· 3.3 FindLocationFromVision …"
+    assert fit(Text("· 1.1 Ask  I found a can"), 18).plain == "· 1.1 Ask  I foun…"
+    assert all(fit(label, w).cell_len <= w for w in range(1, 40))
+
+
+@pytest.mark.asyncio
+async def test_tree_detail_line_shows_the_highlighted_node_in_full(clean_blackboard):
+    from btcbr.tui.tree_view import TreePanel
+
+    task = compile_case(load(CASE))
+    nodes = {n.name: n for n in task.tree.root.iterate()}
+
+    class One(App):
+        def compose(self) -> ComposeResult:
+            self.tree_view = BehaviourTreeView()
+            self.panel = TreePanel(self.tree_view)
+            self.panel.styles.width = 30
+            yield self.panel
+
+    app = One()
+    async with app.run_test(size=(60, 30)) as pilot:
+        app.set_focus(None)  # unfocused, the detail follows the running leaf
+        await pilot.pause()
+        for name in ("bring-glass-of-coke", "2 Find_object", "2.2 FindLocationFromVision"):
+            nodes.get(name, task.tree.root).status = Status.RUNNING
+        app.tree_view.show_tree(task.tree.root)
+        await pilot.pause()
+        detail = str(app.panel.detail.render())
+        assert "2.2 FindLocationFromVision  far" in detail  # the running leaf, whole
+        line = app.tree_view.render_label(app.tree_view._bt_nodes[id(nodes[
+            "2.2 FindLocationFromVision"])][1], Style(), Style())
+        assert line.plain.endswith("…") and line.cell_len < len(detail)
+        app.tree_view.focus()
+        await pilot.pause()
+        app.tree_view.move_cursor(app.tree_view._bt_nodes[id(nodes["3.2 Navigation"])][1])
+        await pilot.pause()
+        assert "3.2 Navigation  coke" in str(app.panel.detail.render())
+
+
+def test_replay_robot_pose_comes_from_movement_records_only():
+    from btcbr.tui.replay import robot_pose
+
+    seen = {"t": 1.0, "kind": "action", "step": "2.2", "name": "FindLocationFromVision",
+            "status": "SUCCESS", "result": {"pose": [2.3, 6.8, 0.8]}}  # the can's, not the robot's
+    moved = {"t": 6.0, "kind": "action", "step": "3.2", "name": "Navigation",
+             "status": "SUCCESS", "result": {"speed": 0.25, "pose": [2.5, 6.2, 90.0]}}
+    assert robot_pose([seen]) is None
+    (x, y, yaw), step = robot_pose([moved, seen])
+    assert (x, y, step) == (2.5, 6.2, "3.2 Navigation") and yaw == pytest.approx(math.pi / 2)
+    garbled = dict(moved, result={"pose": ["a", None, 1]})
+    assert robot_pose([moved, garbled]) == robot_pose([moved])
+
+
+def test_log_records_wrap_under_their_text_not_under_the_number():
+    from rich.console import Console
+
+    from btcbr.tui.event_log import hanging
+
+    console = Console(width=30, record=True, color_system=None)
+    console.print(hanging(Text("  9   0.2s"), Text("interaction model asks about the can of coke")))
+    lines = console.export_text().splitlines()
+    assert len(lines) > 1 and all(line.startswith(" " * 11) for line in lines[1:])

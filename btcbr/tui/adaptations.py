@@ -7,6 +7,7 @@ from rich.text import Text
 from textual.widgets import RichLog
 
 from btcbr.trace import Record
+from btcbr.tui.event_log import hanging
 
 MODEL_STYLE = {"task": "magenta", "interaction": "cyan", "needs": "yellow", "user": "green"}
 
@@ -23,10 +24,9 @@ class AdaptationsPanel(RichLog):
         self.records.append(record)
         model = str(record.get("model", ""))
         style = MODEL_STYLE.get(model.lower().split()[0] if model else "", "bold")
-        self.write(Text.assemble(
-            (f"{record['t']:6.1f}s ", "dim"), (f"{model:<11} ", style),
-            (str(record.get("rule", "")), "bold"), ": ", str(record.get("change", "")),
-            (f" — {record.get('reason', '')}", "italic")))
+        self.write(hanging(Text(f"{record['t']:5.1f}s", "dim"), Text.assemble(
+            (model, style), " ", (str(record.get("rule", "")), "bold"), ": ",
+            str(record.get("change", "")), (f" — {record.get('reason', '')}", "italic"))))
         self.border_subtitle = f"{len(self.records)}"
 
     def reset(self) -> None:

@@ -33,12 +33,12 @@ from btcbr.tui.event_log import EventLog
 from btcbr.tui.map_view import MapView, robot_line, scene_from_snapshot, world_facts
 from btcbr.tui.open_trace import OpenTrace
 from btcbr.tui.pace import Pace
-from btcbr.tui.replay import Replay
+from btcbr.tui.replay import Replay, robot_pose
 from btcbr.tui.retrieval import RetrievalPanel
 from btcbr.tui.session import Session
 from btcbr.tui.status_bar import StatusBar
 from btcbr.tui.tree_export import export_tree
-from btcbr.tui.tree_view import BehaviourTreeView
+from btcbr.tui.tree_view import BehaviourTreeView, TreePanel
 
 RATE_WINDOW = 0.5  # seconds of wall time between ticks/s updates
 
@@ -89,6 +89,7 @@ class DashboardApp(App[int]):
                                              'press Enter', id="command")
         self.command_box.cursor_blink = False  # a steady cursor: no redraws over SSH, stable shots
         self.tree_view = BehaviourTreeView(id="tree")
+        self.tree_panel = TreePanel(self.tree_view, id="tree-panel")
         self.map_view = MapView(id="map")
         self.blackboard = BlackboardPanel(id="blackboard")
         self.retrieval = RetrievalPanel(id="retrieval")
@@ -101,7 +102,7 @@ class DashboardApp(App[int]):
     def compose(self) -> ComposeResult:
         yield self.command_box
         with Horizontal(id="main"):
-            yield self.tree_view
+            yield self.tree_panel
             with Vertical(id="middle"):
                 yield self.map_view
                 yield self.blackboard
@@ -349,7 +350,7 @@ class DashboardApp(App[int]):
         self.replay = replay
         self.paused = True
         self.tree_view.show_steps([])
-        self.map_view.note("live house, not the trace")
+        self._show_replay_world()
         self.notify(f"replaying {replay.source}: F3 steps one record, F2 plays, Esc goes live",
                     title="replay")
         self._show_status()
@@ -369,7 +370,24 @@ class DashboardApp(App[int]):
         for record in records:
             self._show_record(record)
         self.tree_view.show_steps(self.replay.shown, f"replay of {Path(self.replay.source).name}")
+        self._show_replay_world()
         self._show_status()
+
+    def _show_replay_world(self) -> None:
+        """The house with the robot where the trace's movement records put it (the trace has
+        no map: walls, furniture and things are the live house's; no planned path)."""
+        assert self.replay is not None
+        robot: Any = self.manager.robot
+        snapshot = robot.snapshot() if hasattr(robot, "snapshot") else None
+        if snapshot is None:
+            self.map_view.note("replay")
+            return
+        scene = scene_from_snapshot(snapshot)
+        scene.path = []
+        found = robot_pose(self.replay.shown)
+        scene.robot = found[0] if found else None
+        caption = f"replay · {found[1]}" if found else "replay · no pose yet"
+        self.map_view.show(scene, Text(caption))
 
     def action_leave_replay(self) -> None:
         if self.replay is None:
@@ -377,7 +395,6 @@ class DashboardApp(App[int]):
         self.replay = None
         self.paused = False
         self._reset_panels()
-        self.map_view.note("")
         self.refresh_panels()
 
     def log_lines(self) -> list[str]:

@@ -3,6 +3,8 @@ the paper's Fig. 7 and coloured by kind so failures, questions and adaptations s
 
 from __future__ import annotations
 
+from rich.console import RenderableType
+from rich.table import Table
 from rich.text import Text
 from textual.widgets import RichLog
 
@@ -19,6 +21,16 @@ KIND_STYLE = {
     "teach": "bold magenta",
     "retain": "blue",
 }
+
+
+def hanging(prefix: Text, body: Text) -> RenderableType:
+    """`prefix` then `body`, the body's continuation lines indented under its first (a record
+    that wraps still reads as one record)."""
+    grid = Table.grid(padding=(0, 1, 0, 0), expand=True)
+    grid.add_column(no_wrap=True, width=prefix.cell_len)
+    grid.add_column(ratio=1, overflow="fold")
+    grid.add_row(prefix, body)
+    return grid
 
 
 class EventLog(RichLog):
@@ -39,9 +51,8 @@ class EventLog(RichLog):
             style = "" if record.get("status") == "SUCCESS" else "bold red"
         elif record["kind"] == "done":
             style = "bold green" if record.get("status") == "SUCCESS" else "bold red"
-        text = Text.assemble((f"{self.count:>3} ", "dim"), (f"{record['t']:7.1f}s ", "dim"),
-                             (line, style))
-        self.write(text)
+        self.write(hanging(Text(f"{self.count:>3} {record['t']:6.1f}s", "dim"),
+                           Text(line, style)))
 
     def reset(self) -> None:
         self.count = 0

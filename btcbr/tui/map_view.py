@@ -12,7 +12,7 @@ from typing import Any
 from rich.text import Text
 from textual.widget import Widget
 
-from btcbr.tui.map_draw import LEGEND, Door, Scene, Thing, draw
+from btcbr.tui.map_draw import Door, Scene, Thing, draw, legend
 
 
 def scene_from_snapshot(snapshot: Any) -> Scene:
@@ -29,6 +29,7 @@ def scene_from_snapshot(snapshot: Any) -> Scene:
         people=[Thing(p.name, p.x, p.y) for p in snapshot.people],
         robot=(robot.x, robot.y, math.radians(robot.yaw_deg)),
         path=[tuple(point) for point in snapshot.path],
+        docks=tuple(f.name for f in snapshot.furniture if f.detail == "dock"),
     )
 
 
@@ -68,7 +69,7 @@ class MapView(Widget):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.border_title = "Map"
-        self.border_subtitle = LEGEND.plain
+        self.border_subtitle = legend(24)
         self.scene: Scene | None = None
         self.caption: Text = Text("")
         self._map_key: Any = None
@@ -87,6 +88,9 @@ class MapView(Widget):
         """A remark in the title (e.g. during a replay, which has no poses)."""
         self.border_title = f"Map: {text}" if text else "Map"
         self._map_key = None
+
+    def on_resize(self) -> None:
+        self.border_subtitle = legend(max(self.size.width - 6, 8))
 
     def render(self) -> Text:
         width, height = self.content_size

@@ -3,9 +3,40 @@ simulated time, and feed the same panels a live run feeds."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from btcbr.errors import BtcbrError
+from btcbr.taxonomy import action
 from btcbr.trace import Record
+
+# skills whose result `pose` is the robot's base (x, y, yaw in degrees); perception results
+# carry the seen object's pose and `place` the placed object's
+BASE_POSE_SKILLS = frozenset({"follow_path", "go_toward", "go_between", "go_along", "drive",
+                              "turn", "face", "stop", "guide", "handover", "push", "pull"})
+
+
+def robot_pose(records: Iterable[Record]) -> tuple[tuple[float, float, float], str] | None:
+    """The robot's last pose in `records` (x, y, yaw in radians) and the step that left it
+    there ("3.2 Navigation"), from the action records of base-moving skills; None if none."""
+    for record in reversed(list(records)):
+        if record.get("kind") != "action" or not isinstance(record.get("result"), dict):
+            continue
+        pose = record["result"].get("pose")
+        try:
+            skill = action(str(record.get("name", ""))).skill
+        except (BtcbrError, KeyError):
+            continue
+        if skill not in BASE_POSE_SKILLS or not isinstance(pose, list | tuple) or len(pose) != 3:
+            continue
+        try:
+            x, y, yaw = (float(v) for v in pose)
+        except (TypeError, ValueError):
+            continue
+        if all(math.isfinite(v) for v in (x, y, yaw)):
+            return (x, y, math.radians(yaw)), f"{record.get('step', '')} {record['name']}"
+    return None
 
 
 @dataclass

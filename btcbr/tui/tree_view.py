@@ -20,7 +20,9 @@ from typing import Any
 from py_trees.behaviour import Behaviour
 from rich.style import Style
 from rich.text import Text
-from textual.widgets import Tree
+from textual.app import ComposeResult
+from textual.containers import Vertical
+from textual.widgets import Static, Tree
 from textual.widgets.tree import TreeNode
 
 from btcbr.rtdl.model import Case
@@ -94,6 +96,36 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
     return text
 
 
+def fit(label: Text, width: int) -> Text:
+    """`label` in `width` cells: cut at the end with "…"; a word that would keep fewer than
+    three letters goes whole ("Vision  ne" → "Vision …"), so no value reads as another."""
+    if label.cell_len <= width:
+        return label
+    if width <= 1:
+        return Text("…", "dim")
+    keep = width - 1
+    cut = label[:keep]
+    plain, full = cut.plain, label.plain
+    dropped = False
+    if plain and plain[-1] != " " and full[keep:keep + 1] != " ":
+        word = plain.rfind(" ") + 1
+        if word > 0 and keep - word < 3:
+            cut, dropped = label[:word], True
+    spaced = dropped or plain.endswith(" ")
+    cut.rstrip()
+    cut.append(" …" if spaced and cut.cell_len + 2 <= width else "…", "dim")
+    return cut
+
+
+def detail_for(node: Behaviour, original: Case | None = None) -> Text:
+    """The full label of a node plus what it reported (the tree's detail line)."""
+    text = label_for(node, original)
+    feedback = getattr(node, "detail", "") or getattr(node, "feedback_message", "")
+    if feedback and feedback not in text.plain:
+        text.append(f" — {feedback}", "italic")
+    return text
+
+
 def _value(node: Behaviour) -> str:
     try:
         return str(node.value)  # type: ignore[attr-defined]
@@ -150,7 +182,50 @@ class BehaviourTreeView(Tree[Any]):
         self._bt_labels: dict[int, str] = {}
         self._bt_folded: set[str] = set()
         self._bt_running: int | None = None
+        self._bt_original: Case | None = None
         self.follow = True
+        self.panel: TreePanel | None = None  # the frame with the title and the detail line
+
+    # -- fitting labels to the panel -------------------------------------------------------------
+    def render_label(self, node: TreeNode[Any], base_style: Style, style: Style) -> Text:
+        """Labels end in "…" where the panel is too narrow (the detail line has them whole)."""
+        text = super().render_label(node, base_style, style)
+        depth, parent = 0, node.parent
+        while parent is not None:
+            depth, parent = depth + 1, parent.parent
+        width = self.scrollable_content_region.width - depth * self.guide_depth
+        return fit(text, width) if width > 4 else text
+
+    def _frame(self) -> Any:
+        return self.panel if self.panel is not None else self
+
+    def _set_subtitle(self, text: str) -> None:
+        self._frame().border_subtitle = text
+
+    def _show_detail(self) -> None:
+        """The detail line: the highlighted node (while the tree has the focus) or the running
+        leaf, in full, with what it reported."""
+        if self.panel is None:
+            return
+        node = self.get_node_at_line(self.cursor_line) if self.has_focus else None
+        if node is None and self._bt_running is not None and self._bt_running in self._bt_nodes:
+            node = self._bt_nodes[self._bt_running][1]
+        if node is None:
+            text = Text("")
+        elif isinstance(node.data, Behaviour):
+            text = detail_for(node.data, self._bt_original)
+        else:
+            text = node.label.copy()
+        self.panel.show_detail(text)
+
+    def on_tree_node_highlighted(self, event: Tree.NodeHighlighted) -> None:
+        self._show_detail()
+
+    def on_focus(self) -> None:
+        self._show_detail()
+
+    def on_blur(self) -> None:
+        self._show_detail()
 
     # -- live tree -----------------------------------------------------------------------------
     def show_tree(self, root: Behaviour | None, original: Case | None = None,
@@ -160,7 +235,8 @@ class BehaviourTreeView(Tree[Any]):
         if root is None:
             return
         changed = feature_changes(original, current)
-        self.border_subtitle = f"★ {changed}" if changed else ""
+        self._set_subtitle(f"★ {changed}" if changed else "")
+        self._bt_original = original
         shape = tuple(id(n) for n in root.iterate())
         if shape != self._bt_shape:
             self._rebuild(root, original)
@@ -177,7 +253,10 @@ class BehaviourTreeView(Tree[Any]):
         leaf = next((k for k in path if not getattr(self._bt_nodes[k][0], "children", None)), None)
         if self.follow and leaf is not None and leaf != self._bt_running:
             self.scroll_to_node(self._bt_nodes[leaf][1], animate=False)
+        moved = leaf != self._bt_running
         self._bt_running = leaf
+        if moved or not self.has_focus:
+            self._show_detail()
 
     def _rebuild(self, root: Behaviour, original: Case | None) -> None:
         for behaviour, tree_node in self._bt_nodes.values():
@@ -205,13 +284,15 @@ class BehaviourTreeView(Tree[Any]):
             self._bt_nodes[id(child)] = (child, node)
 
     def reset(self) -> None:
-        self.border_subtitle = ""
+        self._set_subtitle("")
+        self._bt_original = None
         self._bt_shape = ()
         self._bt_nodes.clear()
         self._bt_labels.clear()
         self._bt_running = None
         self.clear()
         self.root.set_label("no task yet")
+        self._show_detail()
 
     # -- replay ----------------------------------------------------------------------------------
     def show_steps(self, records: Iterable[Record], title: str = "replayed steps") -> None:
@@ -238,3 +319,24 @@ class BehaviourTreeView(Tree[Any]):
                                              symbols.style(leaf_status)),
                                             (line, symbols.style(leaf_status))))
         self.root.expand()
+
+
+class TreePanel(Vertical):
+    """The tree's frame: the tree, and under it one detail line (wrapped, at most three rows)
+    with the highlighted or running node's label in full."""
+
+    def __init__(self, tree: BehaviourTreeView, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.bt_tree = tree
+        tree.panel = self
+        self.border_title = "Behaviour tree"
+        self.detail = Static("", id="tree-detail")
+        self.detail.display = False
+
+    def compose(self) -> ComposeResult:
+        yield self.bt_tree
+        yield self.detail
+
+    def show_detail(self, text: Text) -> None:
+        self.detail.display = bool(text.plain.strip())
+        self.detail.update(text)
