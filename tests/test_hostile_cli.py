@@ -233,3 +233,11 @@ def test_hostile_rtdl_files_are_one_line_each(tmp_path, capsys):
     assert len(lines) == 4 and all(" — " in line for line in lines)
     deep = next(line for line in lines if "deep.xml" in line)
     assert "Excessive depth" in deep and "XML_PARSE_HUGE" not in deep
+
+
+def test_a_file_named_twice_is_one_file(capsys):
+    case = str(ROOT / "cases" / "push-box.xml")
+    assert main(["cases", "validate", str(ROOT / "cases"), case]) == 0
+    assert main(["cases", "validate", str(ROOT / "cases" / ".." / "cases" / "push-box.xml"),
+                 case]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "ok 1 case"

@@ -35,7 +35,10 @@ def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]
             files.append(path)
         else:
             errors.append(RtdlError("no such file or folder", "check the path", path=str(p)))
-    return files, errors
+    unique: dict[Path, Path] = {}  # a file named twice (a folder and one of its files) is one
+    for f in files:
+        unique.setdefault(f.resolve(), f)
+    return list(unique.values()), errors
 
 
 def validate_paths(paths: Iterable[str | Path],
