@@ -4,6 +4,7 @@ files, a full disk, a closed pipe, and Ctrl-C in the middle of a run."""
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sqlite3
 import subprocess
@@ -241,3 +242,15 @@ def test_a_file_named_twice_is_one_file(capsys):
     assert main(["cases", "validate", str(ROOT / "cases" / ".." / "cases" / "push-box.xml"),
                  case]) == 0
     assert capsys.readouterr().out.splitlines()[-1] == "ok 1 case"
+
+
+def test_an_ascii_terminal_gets_question_marks_not_a_traceback(tmp_path):
+    env = dict(os.environ, PYTHONIOENCODING="ascii", BTCBR_DB=str(tmp_path / "c.db"))
+    for args in (["tree", CASE], ["cases", "show", CASE], ["cases", "search", "bring me a cöke"]):
+        done = subprocess.run([sys.executable, "-m", "btcbr.cli", *args], env=env, cwd=ROOT,
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr
+    done = subprocess.run([sys.executable, "-m", "btcbr.cli", "tree", "nope"], env=env, cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and done.stderr.startswith("btcbr: no case file or case ID 'nope'")
+    assert len(done.stderr.splitlines()) == 1 and " ? give an RTDL file" in done.stderr

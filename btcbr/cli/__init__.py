@@ -40,6 +40,7 @@ _OUTPUT_ERRNOS = {errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.EROFS}
 
 
 def main(argv: list[str] | None = None) -> int:
+    _tolerant_stdout()
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -63,6 +64,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"btcbr: cannot write the output ({error.strerror}) — free some space or send "
               "it elsewhere", file=sys.stderr)
         return 2
+
+
+def _tolerant_stdout() -> None:
+    """On a terminal that cannot show '○', '—' or 'ö' (ASCII, cp1252), show '?' instead of
+    failing with UnicodeEncodeError half-way through the output."""
+    for stream in (sys.stdout, sys.stderr):
+        if hasattr(stream, "reconfigure") and (stream.encoding or "").lower() not in (
+                "utf-8", "utf8"):
+            try:
+                stream.reconfigure(errors="replace")
+            except (AttributeError, ValueError, OSError):
+                pass
 
 
 def _quiet_stdout() -> None:
