@@ -21,7 +21,7 @@ class BtcbrError(Exception):
     @property
     def message(self) -> str:
         where = ""
-        if self.path is not None:
+        if self.path:  # None or "": no place to name
             where = f"{self.path}:{self.line}: " if self.line is not None else f"{self.path}: "
         text = f"{where}{self.what}"
         if self.todo:

@@ -124,7 +124,13 @@ def test_bad_demonstration_on_the_command_line_stores_nothing(fresh, capsys, tmp
     one_line(main(["cases", "teach", "patrol the kitchen", f"@{steps}", "--db", str(fresh)]),
              capsys.readouterr().err, "line 2", "Wait")
     one_line(main(["cases", "teach", "patrol the kitchen", "@/nonexistent/steps.txt",
-                   "--db", str(fresh)]), capsys.readouterr().err, "cannot read")
+                   "--db", str(fresh)]), capsys.readouterr().err,
+             "/nonexistent/steps.txt: cannot read the demonstration (No such file")
+    one_line(main(["cases", "teach", "patrol the kitchen", "@", "--db", str(fresh)]),
+             capsys.readouterr().err, "'@' names no file")
+    steps.write_bytes(b"Wait: Wait=\xff")
+    one_line(main(["cases", "teach", "patrol the kitchen", f"@{steps}", "--db", str(fresh)]),
+             capsys.readouterr().err, "not UTF-8 text")
     with CaseBase.open(fresh) as cb:
         assert len(cb) == 15
 
@@ -170,3 +176,7 @@ def test_teach_with_an_id_already_taken(fresh, capsys):
                    "--db", str(fresh)]), capsys.readouterr().err, "already in the case base")
     with CaseBase.open(fresh) as cb:
         assert len(cb) == 15 and cb.get("bring-book").metadata.source == "hand-made"
+
+
+def test_an_empty_path_is_not_printed_as_a_place():
+    assert str(CommandError("what", "todo", path="")) == "what — todo"

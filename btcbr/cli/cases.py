@@ -254,11 +254,17 @@ def cases_teach(args: argparse.Namespace) -> int:
     if steps == "-":
         steps = sys.stdin.read()
     elif steps.startswith("@"):
+        name = steps[1:]
+        if not name:
+            raise CommandError("'@' names no file", "give @FILE with the steps, or - for stdin")
         try:
-            steps = Path(steps[1:]).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise CommandError(f"cannot read the demonstration: {error}",
-                               "give @FILE with the steps as UTF-8 text", path=steps[1:]) from None
+            steps = Path(name).read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise CommandError("cannot read the demonstration: it is not UTF-8 text",
+                               "save the steps as UTF-8", path=name) from None
+        except OSError as error:
+            raise CommandError(f"cannot read the demonstration ({error.strerror})",
+                               "give @FILE with the steps as UTF-8 text", path=name) from None
     with _open(args) as cb:
         before = set(cb.ids())
         case = cb.teach(args.command, steps, case_id=args.case_id)
