@@ -268,3 +268,26 @@ def test_a_stored_document_that_is_not_rtdl(fresh, capsys):
         conn.execute("UPDATE cases SET document = X'00FF' WHERE id = 'push-box'")
     one_line_error(run_main(capsys, "cases", "show", "push-box", "--db", str(fresh)),
                    f"{fresh}#push-box:1:", "not UTF-8")
+
+
+@pytest.mark.parametrize("text", ["drop = 'the'", "[phrases]\n'a b' = 5", "words = 'x'",
+                                  "[words]\ncategories = 5", "related = [1]", "aliases = [1]",
+                                  "[plurals]\nmice = 1", "[related]\ng = 'ab'"])
+def test_synonyms_file_of_the_wrong_shape(tmp_path, text):
+    from btcbr.casebase.vocabulary import load_vocabulary
+
+    path = tmp_path / "synonyms.toml"
+    path.write_text(text)
+    with pytest.raises(CaseBaseError, match="has the wrong shape — write it as"):
+        load_vocabulary(path)
+
+
+@pytest.mark.parametrize("text", ["features = 'x'",
+                                  "[features.category]\nkind = 'string'\nweight = 'heavy'"])
+def test_features_file_of_the_wrong_types(tmp_path, text):
+    from btcbr.casebase.features import load_schema
+
+    path = tmp_path / "features.toml"
+    path.write_text(text)
+    with pytest.raises(CaseBaseError, match="wrong type"):
+        load_schema(path)

@@ -121,3 +121,6 @@ def load_schema(path: Path = FEATURES_FILE) -> Schema:
     except KeyError as missing:
         raise CaseBaseError(f"missing key {missing}", "compare with the shipped file",
                             path=where) from None
+    except (AttributeError, TypeError, ValueError) as error:  # a table, a number, as text …
+        raise CaseBaseError(f"a value has the wrong type ({error})",
+                            "compare with the shipped file", path=where) from None

@@ -65,6 +65,7 @@ def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
                             path=str(path)) from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise CaseBaseError(f"not valid TOML ({error})", "fix the file", path=str(path)) from None
+    _check_shape(raw, str(path))
     drop = frozenset(raw.get("drop", ()))
     phrases = [(tuple(words_of(key)), tuple(words_of(value)))
                for key, value in raw.get("phrases", {}).items() if words_of(key)]
@@ -79,6 +80,29 @@ def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
     choices.update({word: word for word in known})
     return Vocabulary(drop, tuple(phrases), dict(raw.get("plurals", {})), aliases, slots,
                       related, dict(raw.get("times", {})), known, choices)
+
+
+# Each key of synonyms.toml: a list of words, or a table of word -> word / word -> list of words.
+_SHAPES = {"drop": "list", "phrases": "text", "plurals": "text", "aliases": "text",
+           "times": "text", "words": "lists", "related": "lists"}
+
+
+def _check_shape(raw: dict, where: str) -> None:
+    """A synonyms file edited into the wrong shape fails here, in one line, not deep inside."""
+    def words(value: object) -> bool:
+        return isinstance(value, list) and all(isinstance(w, str) for w in value)
+
+    for key, shape in _SHAPES.items():
+        if key not in raw:
+            continue
+        value = raw[key]
+        ok = (words(value) if shape == "list" else isinstance(value, dict) and all(
+            isinstance(v, str) if shape == "text" else words(v) for v in value.values()))
+        if not ok:
+            example = {"list": f'{key} = ["a", "the"]', "text": f'[{key}] word = "word"',
+                       "lists": f'[{key}] name = ["word", "word"]'}[shape]
+            raise CaseBaseError(f"'{key}' has the wrong shape", f"write it as {example}",
+                                path=where)
 
 
 def canonical_value(word: str, vocab: Vocabulary) -> str:
