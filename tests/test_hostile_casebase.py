@@ -81,7 +81,7 @@ def read_only(fresh):
 
 # ------------------------------------------------------------------ --db files
 
-def test_db_pointing_at_odd_files(tmp_path, seeded):
+def test_db_pointing_at_odd_files(tmp_path, seeded, capsys):
     folder = tmp_path / "folder.db"
     folder.mkdir()
     text = tmp_path / "text.db"
@@ -98,7 +98,8 @@ def test_db_pointing_at_odd_files(tmp_path, seeded):
     for path, says in ((folder, "is a folder"), (text, "not an SQLite database"),
                        (other, "other tables"), (truncated, "not a btcbr case base"),
                        (newer, "newer btcbr"), (tmp_path / "no" / "x.db", "folder does not")):
-        one_line_error(btcbr("cases", "list", "--db", str(path)), str(path), says)
+        one_line_error(run_main(capsys, "cases", "list", "--db", str(path)), str(path), says)
+    one_line_error(btcbr("cases", "list", "--db", str(text)), "not an SQLite database")
 
 
 def test_damaged_case_base_is_one_line_on_read(fresh):
