@@ -187,6 +187,15 @@ async def test_replay_of_a_saved_trace_steps_record_by_record(manager, tmp_path)
         await pilot.press("f3", "f3", "f3")
         assert len(app.log_lines()) == 3 and app.replay.position == 3
         assert app.log_lines()[0] == f'command "{COMMAND}" from young-adult'
+        assert "replay" in str(app.map_view.border_title) and app.map_view.scene.robot is None
+        # the map's robot follows the trace: after 3.2 Navigation it stands where that left it
+        navigation = next(i for i, r in enumerate(records)
+                          if r["kind"] == "action" and r["name"] == "Navigation")
+        await pilot.press(*["f3"] * (navigation + 1 - 3))
+        x, y, _ = app.map_view.scene.robot
+        assert (x, y) == tuple(records[navigation]["result"]["pose"][:2])
+        assert "3.2 Navigation" in str(app.map_view.border_title)
+        assert app.map_view.scene.path == []  # the trace has no planned path to show
         await pilot.press("f2")  # play the rest (pace max)
         await wait_until(pilot, lambda: app.replay.finished)
         assert len(app.log_lines()) == len(records)

@@ -27,7 +27,7 @@ def hanging(prefix: Text, body: Text) -> RenderableType:
     """`prefix` then `body`, the body's continuation lines indented under its first (a record
     that wraps still reads as one record)."""
     grid = Table.grid(padding=(0, 1, 0, 0), expand=True)
-    grid.add_column(no_wrap=True, width=prefix.cell_len)
+    grid.add_column(no_wrap=True, width=prefix.cell_len, style=prefix.style or "dim")
     grid.add_column(ratio=1, overflow="fold")
     grid.add_row(prefix, body)
     return grid

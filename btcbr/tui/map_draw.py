@@ -31,6 +31,7 @@ ARROWS = "▶▲◀▼"  # heading east, north, west, south
 OPEN_DOOR, CLOSED_DOOR = "open door", "closed door"  # what the legend calls them
 PIXEL_ASPECT = (0.7, 1.1)  # allowed height/width of a pixel in metres: stretch a little
 KEY_SHARE = 5  # at most one key line per this many rows
+HANDS_REACH = 0.6  # m: an object this close to a person off any furniture is in their hands
 
 STYLE = {PATH: "bold #ffd23f", OBJECT: "bold #ff5fd7", PERSON: "bold #5fff87",
          "robot": "bold white on #1e5bd6", "room": "italic dim",
@@ -258,12 +259,19 @@ def _place_in_row(fits, r: int, c0: int, c1: int, length: int, centred: bool,
 
 
 def _support(thing: Thing, scene: Scene) -> str:
-    """What an object stands on, for the key: the furniture under it, or the floor."""
+    """Where an object is, for the key: the furniture under it, the person holding it, or the
+    room whose floor it stands on."""
+    margin = 0.05
     for name, rect in scene.furniture:
-        margin = 0.05
         if (rect[0] - margin <= thing.x <= rect[2] + margin
                 and rect[1] - margin <= thing.y <= rect[3] + margin):
             return _short(name)
+    for person in scene.people:
+        if math.hypot(person.x - thing.x, person.y - thing.y) <= HANDS_REACH:
+            return f"with {person.name}"
+    for name, rect in scene.rooms:
+        if rect[0] <= thing.x <= rect[2] and rect[1] <= thing.y <= rect[3]:
+            return name.replace("_", " ")
     return "floor"
 
 
@@ -304,7 +312,8 @@ def _plan(scene: Scene, cols: int, rows: int) -> tuple[_Canvas, list[Thing], lis
         for label in _names(name):
             for r in rows_in:
                 start = _place_in_row(lambda c, r: canvas.solid(c, r, FURN), r, c0, c1,
-                                      len(label), centred=True)
+                                      len(label), centred=True,
+                                      beside=lambda c, r: (c, r) not in marks)
                 if start is not None:
                     canvas.write(start, r, label, f"{STYLE['label']} on {COLOUR[FURN]}")
                     placed = True
@@ -347,20 +356,21 @@ def _plan(scene: Scene, cols: int, rows: int) -> tuple[_Canvas, list[Thing], lis
 
 
 def key(scene: Scene, objects: list[Thing], people: list[Thing]) -> Text:
-    """The names the plan had no room for: "* coke_can (table) · cup, tea (counter) · P user"."""
+    """The names the plan had no room for, people first (they are few):
+    "P user · * coke_can (table) · cup, tea (counter)"."""
     groups: dict[str, list[str]] = {}
     for thing in objects:
         groups.setdefault(_support(thing, scene), []).append(thing.name)
     out = Text(no_wrap=True)
+    if people:
+        out.append(PERSON, STYLE[PERSON])
+        out.append(" " + ", ".join(p.name for p in people), STYLE["key"])
     if groups:
+        if out:
+            out.append(" · ", STYLE["key"])
         out.append(OBJECT, STYLE[OBJECT])
         out.append(" " + " · ".join(f"{', '.join(names)} ({where})"
                                     for where, names in groups.items()), STYLE["key"])
-    if people:
-        if out:
-            out.append(" · ", STYLE["key"])
-        out.append(PERSON, STYLE[PERSON])
-        out.append(" " + ", ".join(p.name for p in people), STYLE["key"])
     return out
 
 

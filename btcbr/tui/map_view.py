@@ -90,7 +90,7 @@ class MapView(Widget):
         self._map_key = None
 
     def on_resize(self) -> None:
-        self.border_subtitle = legend(max(self.size.width - 6, 8))
+        self.border_subtitle = legend(max(self.outer_size.width - 6, 8))
 
     def render(self) -> Text:
         width, height = self.content_size
