@@ -92,7 +92,8 @@ def find_case(ref: str, folder: Path = CASES_DIR) -> tuple[Case, str]:
             return case, str(candidate)
     hint = did_you_mean(ref, ids)
     raise CommandError(f"no case file or case ID '{ref}' (looked in {folder})",
-                       hint or "give an RTDL file or run `btcbr cases validate cases/`")
+                       hint or "give an RTDL file or a case ID of that folder (a case the robot "
+                               "learned: `btcbr cases export DIR`, then give DIR/ID.xml)")
 
 
 # ---------------------------------------------------------------------- the case base
