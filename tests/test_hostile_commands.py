@@ -111,6 +111,7 @@ def test_teach_a_non_ascii_command_and_find_it_again(fresh):
     ("Move_to_location kitchen: ,,,", "has no actions"),
     ("Move_to_location kitchen: =5", "'' is not an atomic action"),
     ("Move_to_location kitchen", "has no ':'"),
+    ("Wait: Wait=1\n" * 101, "has 101 sub-tasks (at most 100)"),
 ])
 def test_bad_demonstrations_name_their_line(steps, says):
     with pytest.raises(CommandError) as error:

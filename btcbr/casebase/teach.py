@@ -25,6 +25,7 @@ FORMAT_HELP = ('one sub-task per line (or separated by ";") as "Sub_task [target
                'Action, Action=value, ...", e.g. "Move_to_location kitchen: InvokePathPlanner, '
                'Navigation; Grasp_object coke coke: CalculateGraspType, GraspCylinder"')
 
+MAX_SUBTASKS = 100  # a household task shown by hand; the shipped cases have at most 6
 _NUMBERING = re.compile(r"^\s*(\d+[.)]|[-*])\s+")
 _CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
 
@@ -71,6 +72,9 @@ def parse_steps(text: str) -> tuple[SubTask, ...]:
                                 actions=tuple(actions)))
     if not subtasks:
         raise CommandError("the demonstration has no sub-tasks", f"give {FORMAT_HELP}")
+    if len(subtasks) > MAX_SUBTASKS:
+        raise CommandError(f"the demonstration has {len(subtasks)} sub-tasks (at most "
+                           f"{MAX_SUBTASKS})", "teach the parts as tasks of their own first")
     return tuple(subtasks)
 
 
