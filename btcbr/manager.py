@@ -210,13 +210,26 @@ class Run:
             elif status is Status.SUCCESS:
                 self._finish("SUCCESS", "")
             elif status is Status.FAILURE:
-                failure = self.task.failure
-                reason = f"{failure[0]} failed: {failure[1]}" if failure else "the task failed"
-                self._finish("FAILURE", reason)
+                self._finish("FAILURE", self._failure_reason())
             elif self.ticks >= self.manager.max_ticks:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", f"not done after {self.ticks} ticks")
         return self.state != "done"
+
+    def _failure_reason(self) -> str:
+        """'2.1 FindLocationFromKB failed: unknown_target (no 'bedroom' in this house)': the
+        step, its action and what the robot said, not just a reason code."""
+        failure = self.task.failure
+        if not failure:
+            return "the task failed"
+        step, reason = failure[0], failure[1]
+        last = next((r for r in reversed(self.trace.of_kind("action"))
+                     if r.get("step") == step and r.get("status") != "SUCCESS"), None)
+        if last is None:
+            return f"{step} failed: {reason}"
+        detail = str(last.get("detail") or "")
+        detail = f" ({detail[:117]}…)" if len(detail) > 120 else f" ({detail})" if detail else ""
+        return f"{step} {last.get('name', '')} failed: {reason}{detail}"
 
     def _on_recovery(self, event: Recover | Alternative) -> None:
         """A recovery edge fired: a retry (back to an earlier step) or an alternative."""

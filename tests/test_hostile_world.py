@@ -161,3 +161,19 @@ def test_negative_and_huge_seeds_run(tmp_path):
     for seed in ("-1", str(2**70)):
         done = _run("--seed", seed, "--answer", "yes", "--quiet", "--db", db)
         assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr
+
+
+def test_a_task_that_cannot_be_done_here_says_which_action_and_why(tmp_path, capsys):
+    """A valid house without the guest: exit 1 (a failed task, not bad input), and the reason
+    names the step, its action and the robot's detail, not only a reason code."""
+    from btcbr.cli import main
+
+    world = tmp_path / "closet.toml"
+    world.write_text("[robot]\nstart = [0.5, 0.5, 0]\n[[room]]\nname = 'closet'\n"
+                     "rect = [0, 0, 1, 1]\n")
+    code = main(["run", "take the guest to the bedroom", "--world", str(world), "--quiet",
+                 "--db", str(tmp_path / "c.db")])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert err.strip() == ("btcbr: failed — 2.1 FindLocationFromKB failed: unknown_target "
+                           "('guest' is not in the knowledge base)")
