@@ -48,6 +48,7 @@ def one_line(code: int, err: str, *says: str) -> str:
 
 BAD_COMMANDS = [("", "empty"), ("   \t ", "empty"), ("coke " * 200, "characters long"),
                 ("bring\x1b[2J me a coke", "control character (U+001B)"),
+                ("bring me\na coke", "spans several lines"),
                 ("bring me\x00 a coke", "control character (U+0000)")]
 
 
@@ -70,7 +71,7 @@ def test_bad_command_text_fails_run_before_the_house_is_built(fresh):
 
 def test_check_command_passes_fair_text():
     for text in ("Bring me a coke", "bring\u00a0me a cup", "gieß die Blumen ☕",
-                 "x" * MAX_COMMAND, "bring me\ta coke\n"):
+                 "x" * MAX_COMMAND, "bring me\ta coke\n", " bring me a coke\r\n"):
         assert check_command(text) == text
 
 

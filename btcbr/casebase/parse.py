@@ -25,12 +25,14 @@ MAX_COMMAND = 500  # characters: a spoken household command is a sentence or two
 
 def check_command(text: str) -> str:
     """The command as given, or `CommandError` when it cannot be a spoken command: empty, longer
-    than `MAX_COMMAND` characters, or holding control characters (ESC, NUL …)."""
+    than `MAX_COMMAND` characters, over several lines, or holding control characters (ESC …)."""
     if not text.strip():
         raise CommandError("the command is empty", 'say what to do, e.g. "Bring me a coke"')
     if len(text) > MAX_COMMAND:
         raise CommandError(f"the command is {len(text)} characters long (at most {MAX_COMMAND})",
                            'say one task in a sentence, e.g. "Bring me a coke"')
+    if "\n" in text.strip() or "\r" in text.strip():
+        raise CommandError("the command spans several lines", "give it as one line")
     bad = _CONTROL.search(text)
     if bad is not None:
         raise CommandError(f"the command holds a control character (U+{ord(bad.group()):04X})",
