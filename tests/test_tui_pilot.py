@@ -165,8 +165,14 @@ async def test_teach_by_demonstration_through_the_ui(manager):
         await wait_until(pilot, lambda: app.session.pending is not None)
         assert app.session.pending.kind == "demonstration"
         assert app.dialogue.teach_row.display and not app.dialogue.answer_box.display
+        assert "teach" in str(app.tree_view.root.label)  # the empty tree says what to do
+        assert app.case_id is None  # the rejected nearest case is not the run's case
         app.dialogue.teach_box.text = ("Move_to_location kitchen: InvokePathPlanner, "
                                        "Navigation")
+        await pilot.click("#teach")
+        await pilot.press("f4", "f6")  # the app's keys, not the teach box's select line (F6)
+        assert not app.pace.unlimited and app.dialogue.teach_box.selected_text == ""
+        await pilot.press("f5")
         await pilot.click("#teach-send")
         await wait_until(pilot, lambda: not app.session.active)
         assert app.session.run.outcome.status == "SUCCESS", app.session.run.outcome.reason

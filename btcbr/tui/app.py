@@ -48,12 +48,14 @@ class DashboardApp(App[int]):
     TITLE = "btcbr"
     ENABLE_COMMAND_PALETTE = False
     BINDINGS = [
-        Binding("f2", "toggle_pause", "Pause/Resume"),
-        Binding("f3", "step", "Step"),
-        Binding("f4", "slower", "Slower"),
-        Binding("f5", "faster", "Faster"),
-        Binding("f6", "export", "Export tree"),
-        Binding("f7", "open_trace", "Replay trace"),
+        # priority: the teach box (a TextArea) binds F6/F7 to select line/all, which would
+        # take those keys (and their footer entries) away while the user types a demonstration
+        Binding("f2", "toggle_pause", "Pause/Resume", priority=True),
+        Binding("f3", "step", "Step", priority=True),
+        Binding("f4", "slower", "Slower", priority=True),
+        Binding("f5", "faster", "Faster", priority=True),
+        Binding("f6", "export", "Export tree", priority=True),
+        Binding("f7", "open_trace", "Replay trace", priority=True),
         Binding("ctrl+q", "quit", "Quit", priority=True),
         Binding("escape", "leave_replay", "Live", show=False),
     ]
@@ -191,7 +193,8 @@ class DashboardApp(App[int]):
         for panel in self._record_panels:
             panel.add(record)
         kind = record["kind"]
-        if kind in ("retrieve", "plan", "teach") and record.get("case"):
+        if kind in ("retrieve", "plan", "teach") and record.get("case") and (
+                kind != "retrieve" or record.get("similar", True)):  # not a case it rejected
             self.case_id = record["case"]
         if kind in ("ask", "answer"):
             self.dialogue.show_question(self.session.pending if self.replay is None else None)
@@ -225,6 +228,8 @@ class DashboardApp(App[int]):
         if self.replay is None:
             if run is not None and run.task is not None:
                 self.tree_view.show_tree(run.task.tree.root, run.retrieved, run.task.case)
+            elif run is not None and run.state == "teaching":
+                self.tree_view.show_waiting("no similar case: teach it in Dialogue")
             self._show_world()
             self.dialogue.show_question(self.session.pending)
         self._show_status()

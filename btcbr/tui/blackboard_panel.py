@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import py_trees
+from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 from textual.widgets import Static
@@ -49,14 +50,21 @@ class BlackboardPanel(Static):
         self._shown = ""
 
     def show(self, world: Mapping[str, Any], items: list[tuple[str, Any]]) -> None:
-        table = Table(box=None, show_header=False, pad_edge=False, expand=True)
-        table.add_column("key", style="bold", no_wrap=True, max_width=12)
-        table.add_column("value", overflow="fold", ratio=1)
-        for key, value in world.items():
-            table.add_row(Text(key, style="bold cyan"), short(value))
-        for key, value in items:
-            table.add_row(key, short(value))
+        """Two tables, each with its own key column: the world's short keys (robot, hand,
+        doors) leave their values the width the long blackboard keys would take."""
         signature = repr((list(world.items()), [(k, short(v)) for k, v in items]))
-        if signature != self._shown:
-            self._shown = signature
-            self.update(table)
+        if signature == self._shown:
+            return
+        self._shown = signature
+        parts = [_table([(Text(k, style="bold cyan"), short(v)) for k, v in world.items()]),
+                 _table([(Text(k, style="bold"), short(v)) for k, v in items])]
+        self.update(Group(*[part for part in parts if part.row_count]))
+
+
+def _table(rows: list[tuple[Text, str]]) -> Table:
+    table = Table(box=None, show_header=False, pad_edge=False, expand=True)
+    table.add_column("key", style="bold", no_wrap=True, max_width=12)
+    table.add_column("value", overflow="fold", ratio=1)
+    for key, value in rows:
+        table.add_row(key, value)
+    return table

@@ -59,7 +59,8 @@ def world_facts(snapshot: Any) -> dict[str, str]:
 def robot_line(snapshot: Any) -> Text:
     """The map's caption: where the robot is (what it holds is on the blackboard panel)."""
     robot = snapshot.robot
-    return Text(f"robot in {room_of(snapshot, robot.x, robot.y) or '?'}")
+    room = room_of(snapshot, robot.x, robot.y).replace("_", " ")
+    return Text(f"robot in {room or '?'}")
 
 
 class MapView(Widget):

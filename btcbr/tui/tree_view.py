@@ -294,6 +294,12 @@ class BehaviourTreeView(Tree[Any]):
         self.root.set_label("no task yet")
         self._show_detail()
 
+    def show_waiting(self, text: str) -> None:
+        """No tree yet (the robot waits for a demonstration): say so where the tree will be."""
+        if self._bt_nodes or str(self.root.label) == text:
+            return
+        self.root.set_label(Text(text, style="italic cyan"))
+
     # -- replay ----------------------------------------------------------------------------------
     def show_steps(self, records: Iterable[Record], title: str = "replayed steps") -> None:
         """The executed steps of a replayed trace, grouped by sub-task, last status each."""
