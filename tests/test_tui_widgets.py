@@ -394,3 +394,13 @@ def test_log_records_wrap_under_their_text_not_under_the_number():
     console.print(hanging(Text("  9   0.2s"), Text("interaction model asks about the can of coke")))
     lines = console.export_text().splitlines()
     assert len(lines) > 1 and all(line.startswith(" " * 11) for line in lines[1:])
+
+
+def test_blackboard_values_name_the_known_objects_by_their_words():
+    from btcbr.tui.blackboard_panel import short
+
+    known = {"coke_can": {"type": "coke", "container": "can", "pose": [2.3, 6.8, 0.8],
+                          "room": "kitchen", "how": "vision"}}
+    assert short(known) == "coke_can (coke can kitchen vision)"
+    assert short({"grasp": "cylinder", "width": 0.066}) == "grasp=cylinder, width=0.07"
+    assert short("x" * 100).endswith("…") and len(short("x" * 100)) == 60

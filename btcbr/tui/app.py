@@ -11,6 +11,7 @@ decides anything about the task: that is the manager's job.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,7 +31,7 @@ from btcbr.tui.adaptations import AdaptationsPanel
 from btcbr.tui.blackboard_panel import BlackboardPanel, blackboard_items
 from btcbr.tui.dialogue_panel import DialoguePanel
 from btcbr.tui.event_log import EventLog
-from btcbr.tui.map_view import MapView, robot_line, scene_from_snapshot, world_facts
+from btcbr.tui.map_view import MapView, robot_line, room_of, scene_from_snapshot, world_facts
 from btcbr.tui.open_trace import OpenTrace
 from btcbr.tui.pace import Pace
 from btcbr.tui.replay import Replay, robot_pose
@@ -393,6 +394,12 @@ class DashboardApp(App[int]):
         scene.robot = found[0] if found else None
         caption = f"replay · {found[1]}" if found else "replay · no pose yet"
         self.map_view.show(scene, Text(caption))
+        facts = {"replay": "the robot as the trace left it; the rest is the live house"}
+        if found:
+            (x, y, yaw), step = found
+            facts["robot"] = (f"{room_of(snapshot, x, y) or '?'} ({x:.1f}, {y:.1f}) "
+                              f"{math.degrees(yaw):.0f}° after {step}")
+        self.blackboard.show(facts, [])
 
     def action_leave_replay(self) -> None:
         if self.replay is None:

@@ -21,7 +21,12 @@ MAX_VALUE = 60
 
 def short(value: Any, limit: int = MAX_VALUE) -> str:
     """A value in a few characters (dicts as k=v, long lists cut)."""
-    if isinstance(value, Mapping):
+    if isinstance(value, Mapping) and value and all(isinstance(v, Mapping)
+                                                    for v in value.values()):
+        # name → record (the objects the robot knows): the name and the record's words
+        text = ", ".join(f"{k} ({' '.join(str(w) for w in v.values() if isinstance(w, str))})"
+                         for k, v in value.items())
+    elif isinstance(value, Mapping):
         text = ", ".join(f"{k}={short(v, 16)}" for k, v in value.items() if k != "path")
     elif isinstance(value, list | tuple):
         if value and all(isinstance(v, list | tuple) for v in value):
