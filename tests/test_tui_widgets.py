@@ -404,3 +404,34 @@ def test_blackboard_values_name_the_known_objects_by_their_words():
     assert short(known) == "coke_can (coke can kitchen vision)"
     assert short({"grasp": "cylinder", "width": 0.066}) == "grasp=cylinder, width=0.07"
     assert short("x" * 100).endswith("…") and len(short("x" * 100)) == 60
+
+
+@pytest.mark.parametrize("world", ["home", "flat"])
+def test_map_draws_both_houses_at_any_size_with_every_room_named(world):
+    """Built from the world file itself (no simulator): every room's name, or its short form,
+    is on the plan; every object and person is named, beside its mark or in the key."""
+    from btcbr.sim.world import load_world
+
+    w = load_world(f"btcbr/sim/worlds/{world}.toml")
+    half = {d.name: d.width / 2 for d in w.doors}
+    scene = Scene(
+        bounds=w.bounds, rooms=[(r.name, r.rect) for r in w.rooms],
+        walls=[wall.rect for wall in w.walls],
+        doors=[Door(d.name, (d.at[0] - half[d.name], d.at[1]) if d.axis == "x"
+                    else (d.at[0], d.at[1] - half[d.name]),
+                    (d.at[0] + half[d.name], d.at[1]) if d.axis == "x"
+                    else (d.at[0], d.at[1] + half[d.name]), d.open) for d in w.doors],
+        furniture=[(f.name, (f.center[0] - f.size[0] / 2, f.center[1] - f.size[1] / 2,
+                             f.center[0] + f.size[0] / 2, f.center[1] + f.size[1] / 2))
+                   for f in w.furniture],
+        objects=[Thing(o.name, *o.at) for o in w.objects],
+        people=[Thing(p.name, *p.at) for p in w.people], robot=w.start)
+    for cols, rows in ((32, 13), (60, 24), (120, 45)):
+        lines = draw(scene, cols, rows).plain.splitlines()
+        assert len(lines) == rows and all(len(line) == cols for line in lines)
+        text = "\n".join(lines)
+        for room in w.rooms:
+            assert room.name.split("_")[0][:3] in text, (room.name, cols)
+        assert any(arrow in text for arrow in ARROWS)
+        for thing in scene.objects + scene.people:
+            assert thing.name in text  # beside its mark or in the key
