@@ -435,3 +435,21 @@ def test_map_draws_both_houses_at_any_size_with_every_room_named(world):
         assert any(arrow in text for arrow in ARROWS)
         for thing in scene.objects + scene.people:
             assert thing.name in text  # beside its mark or in the key
+
+
+def test_tree_detail_says_a_question_once_and_marks_come_before_targets(clean_blackboard):
+    from dataclasses import replace
+
+    from btcbr.tui.tree_view import detail_for
+
+    case = load(CASE)
+    task = compile_case(case)
+    nodes = {n.name: n for n in task.tree.root.iterate()}
+    leaf = nodes["2.2 FindLocationFromVision"]
+    leaf.detail = "waiting for an answer to 'FindLocationFromVision  far'"
+    assert detail_for(leaf).plain.endswith("— waiting for an answer to it")
+    leaf.detail = "not in view"
+    assert detail_for(leaf).plain.endswith("far — not in view")
+    without = replace(case, subtasks=case.subtasks[1:])
+    label = label_for(nodes["1 Get_command"], without).plain
+    assert label.index("+ inserted") < label.index("user")

@@ -14,6 +14,7 @@ A replayed trace has no live tree: `show_steps` draws the executed steps from th
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from typing import Any
 
@@ -71,12 +72,12 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
     elif kind == "subtask":
         subtask = node.subtask  # type: ignore[attr-defined]
         text.append(node.name, name_style)
+        mark = _substitution_mark(subtask, original)
+        if mark:  # before the target: what changed survives a narrow panel's "…"
+            text.append(f"  {mark}", "bold magenta")
         where = ", ".join(dict.fromkeys(v for v in (subtask.target, subtask.object) if v))
         if where:
             text.append(f"  {where}", "dim")
-        mark = _substitution_mark(subtask, original)
-        if mark:
-            text.append(f"  {mark}", "bold magenta")
         if getattr(node, "held", False):
             text.append("  held", "cyan")
     elif kind == "leaf":
@@ -121,6 +122,9 @@ def detail_for(node: Behaviour, original: Case | None = None) -> Text:
     """The full label of a node plus what it reported (the tree's detail line)."""
     text = label_for(node, original)
     feedback = getattr(node, "detail", "") or getattr(node, "feedback_message", "")
+    for quoted in re.findall(r"'([^']{12,})'", feedback):  # the question: once is enough
+        if quoted in text.plain:
+            feedback = feedback.replace(f"'{quoted}'", "it")
     if feedback and feedback not in text.plain:
         text.append(f" — {feedback}", "italic")
     return text
