@@ -254,3 +254,11 @@ def test_an_ascii_terminal_gets_question_marks_not_a_traceback(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and done.stderr.startswith("btcbr: no case file or case ID 'nope'")
     assert len(done.stderr.splitlines()) == 1 and " ? give an RTDL file" in done.stderr
+
+
+def test_an_empty_path_is_not_the_current_folder(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT / "cases")  # a folder full of valid cases: "" must not mean it
+    for args in (["cases", "validate", ""], ["cases", "import", " ", "--db",
+                                             str(tmp_path / "c.db")]):
+        assert main(args) == 2
+        assert "'': an empty path — give an RTDL file or folder" in capsys.readouterr().err

@@ -25,6 +25,9 @@ def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]
     errors: list[RtdlError] = []
     for p in paths:
         path = Path(p)
+        if not str(p).strip():  # Path("") is ".": an empty argument must not mean "here"
+            errors.append(RtdlError("an empty path", "give an RTDL file or folder", path="''"))
+            continue
         if path.is_dir():
             found = sorted(path.glob("*.xml"))
             if not found:
