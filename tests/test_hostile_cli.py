@@ -262,3 +262,15 @@ def test_an_empty_path_is_not_the_current_folder(tmp_path, capsys, monkeypatch):
                                              str(tmp_path / "c.db")]):
         assert main(args) == 2
         assert "'': an empty path — give an RTDL file or folder" in capsys.readouterr().err
+
+
+def test_a_name_too_long_for_the_file_system(tmp_path, capsys):
+    long = "a" * 300
+    for args, says in ((["tree", long], "no case file or case ID"),
+                       (["cases", "show", long, "--db", str(tmp_path / "c.db")], "no case"),
+                       (["cases", "show", long + ".xml"], "cannot read the file"),
+                       (["cases", "validate", long], "cannot use this path"),
+                       (["cases", "list", "--db", long], "cannot use this path")):
+        code = main(args)
+        err = capsys.readouterr().err
+        assert code == 2 and says in err and len(err.splitlines()) <= 2, (args, err)

@@ -89,6 +89,11 @@ class SqliteStore:
         """Open (or create and seed) the case base at `path`; bad files raise `CaseBaseError`."""
         path = Path(path).expanduser()
         where = str(path)
+        try:
+            path.is_dir()
+        except OSError as error:  # a name too long for the file system, …
+            raise CaseBaseError(f"cannot use this path ({error.strerror})",
+                                "give another --db path", path=where) from None
         if path.is_dir():
             raise CaseBaseError("is a folder, not a case base file",
                                 "give a file path (e.g. cases.db)", path=where)

@@ -71,13 +71,21 @@ def _relative(path: str) -> str:
         return path
 
 
+def _is_file(path: Path) -> bool:
+    """`path.is_file()`, False for a name the file system refuses (too long …)."""
+    try:
+        return path.is_file()
+    except OSError:
+        return False
+
+
 def find_case(ref: str, folder: Path = CASES_DIR) -> tuple[Case, str]:
     """The case a FILE_OR_ID names: an existing file, else a case ID in `folder`."""
     path = Path(ref)
-    if path.is_file() or ref.endswith(".xml"):
+    if _is_file(path) or ref.endswith(".xml"):
         return load(path), str(path)
     named = folder / f"{ref}.xml"
-    if named.is_file():
+    if _is_file(named):
         case = load(named)
         if case.id == ref:
             return case, str(named)
@@ -169,7 +177,7 @@ def cases_show_stored(args: argparse.Namespace) -> int:
     """A file as before; an ID from the case base, else from the shipped cases/ folder."""
     from btcbr.errors import CaseBaseError
 
-    if Path(args.case).is_file() or args.case.endswith(".xml"):
+    if _is_file(Path(args.case)) or args.case.endswith(".xml"):
         return cases_show(args)
     with _open(args) as cb:
         if args.case in cb:

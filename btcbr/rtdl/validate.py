@@ -28,13 +28,19 @@ def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]
         if not str(p).strip():  # Path("") is ".": an empty argument must not mean "here"
             errors.append(RtdlError("an empty path", "give an RTDL file or folder", path="''"))
             continue
-        if path.is_dir():
+        try:
+            is_dir, exists = path.is_dir(), path.exists()
+        except OSError as error:  # a name too long for the file system, …
+            errors.append(RtdlError(f"cannot use this path ({error.strerror})", "check the path",
+                                    path=str(p)))
+            continue
+        if is_dir:
             found = sorted(path.glob("*.xml"))
             if not found:
                 errors.append(RtdlError("folder has no .xml files", "give RTDL files or folders",
                                         path=str(p)))
             files.extend(found)
-        elif path.exists():
+        elif exists:
             files.append(path)
         else:
             errors.append(RtdlError("no such file or folder", "check the path", path=str(p)))
