@@ -27,6 +27,7 @@ from btcbr.errors import BtcbrError, CaseBaseError
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.base import ActionResult
 from btcbr.nodes.robot import Robot
+from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
 
@@ -85,6 +86,7 @@ class Run:
         self.ticks = 0
         self._asked: dict[str, ops.Ask] = {}  # step id of an inserted ask leaf -> its question
         self._questions: set[str] = set()  # ids of the Ask_user sub-tasks this run inserted
+        self._derived: dict[str, str] = {}  # step id -> its VALUE before a run-time parameter
         self._teach_question: Question | None = None
         self._teach_attempts = 0
         self._stop_reason: str | None = None
@@ -270,6 +272,7 @@ class Run:
 
     def _enact(self, change: ops.Op) -> None:
         if isinstance(change, ops.SetParameter):
+            self._derived.setdefault(change.step_id, _value_of(self.task.case, change.step_id))
             self.task.set_parameter(change.step_id, change.value)
         elif isinstance(change, ops.SetLimit):
             if change.name == "speed":  # None lifts the limit
@@ -336,13 +339,18 @@ class Run:
         self.dialogue.listeners.remove(self._on_utterance)
 
     def _retain(self) -> str | None:
-        # The questions were how this run adapted, not part of the solution: a later run that
-        # starts from this case must not ask them again.
+        """Keep what this run learned. Two things of a run are not the solution: the questions
+        (how it adapted; a later run from this case must not ask them again) and the parameters
+        the models set while it ran (grasp type, handover manner: derived again on every run
+        from the object and the user). A run that did what its case says counts a use of it."""
         executed = self.task.executed_case()
         executed = replace(executed, subtasks=tuple(
-            st for st in executed.subtasks if st.id not in self._questions))
-        if self.retrieved is not None and _same_solution(executed, self.retrieved):
-            executed = self.retrieved
+            _with_values(st, self._derived) for st in executed.subtasks
+            if st.id not in self._questions))
+        retrieved = self.retrieved
+        if retrieved is not None and _same_solution(
+                executed, expand(retrieved, self.manager.casebase.get)):
+            executed = retrieved
         else:
             executed = replace(executed, id=_new_id(executed, self.manager.casebase),
                                metadata=Metadata(Source.ADAPTED, 0, "",
@@ -359,6 +367,18 @@ class Run:
             return None
         self.trace.add(self.t, "retain", result="stored", case=result.case_id)
         return result.case_id
+
+
+def _value_of(case: Case, step_id: str) -> str:
+    return next((a.value for _, a in case.steps() if a.id == step_id), "")
+
+
+def _with_values(st: SubTask, values: Mapping[str, str]) -> SubTask:
+    """`st` with the VALUE of the steps named in `values` put back."""
+    if not any(a.id in values for a in st.actions):
+        return st
+    return replace(st, actions=tuple(replace(a, value=values.get(a.id, a.value))
+                                     for a in st.actions))
 
 
 def _same_solution(a: Case, b: Case) -> bool:

@@ -204,3 +204,13 @@ def test_a_slipped_cup_is_found_again_before_the_next_grasp(serve):
     recover = kinds(records, "recover")[0]
     assert (recover["from_step"], recover["back_to"], recover["reason"]) == ("4", "3", "slipped")
     assert len([r for r in kinds(records, "action") if r["step"] == "3.3"]) == 2
+
+
+def test_a_run_that_did_what_its_case_says_counts_a_use_of_it(serve):
+    """bring-book is multi-level and its grasp type and handover manner are set while it runs:
+    none of that is new knowledge, so nothing new is stored."""
+    outcome, records = serve("bring me a book", db="uses")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert action(records, "HandOver")[0]["value"] == "normally"
+    assert kinds(records, "retain")[0] == {**kinds(records, "retain")[0],
+                                           "result": "duplicate", "case": "bring-book"}
