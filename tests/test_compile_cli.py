@@ -59,3 +59,18 @@ def test_missing_graphviz_is_one_line_and_keeps_the_dot(tmp_path, capsys, monkey
 def test_unknown_picture_format(tmp_path, capsys):
     assert main(["dot", "bring-glass-of-coke", "-o", str(tmp_path / "x.gif")]) == 2
     assert "use .dot, .svg or .png" in capsys.readouterr().err
+
+
+def test_a_learned_case_is_drawn_from_the_case_base(tmp_path, capsys):
+    """tree/dot/export find the cases the robot learned (in the case base), not only cases/."""
+    from btcbr.casebase import CaseBase
+    from btcbr.rtdl import load
+
+    db = tmp_path / "c.db"
+    with CaseBase.open(db) as cb:
+        glass = load("cases/bring-glass-of-coke.xml")
+        cb.retain(glass.with_changes(id="bring-can-of-coke", container="can"))
+    assert main(["tree", "bring-can-of-coke", "--db", str(db)]) == 0
+    assert capsys.readouterr().out.startswith("○ bring-can-of-coke")
+    assert main(["tree", "bring-can-of-coke"]) == 2  # not in cases/, not in the default base
+    assert "did you mean 'bring-glass-of-coke'" in capsys.readouterr().err

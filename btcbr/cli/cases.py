@@ -79,17 +79,20 @@ def _is_file(path: Path) -> bool:
         return False
 
 
-def find_case(ref: str, folder: Path = CASES_DIR) -> tuple[Case, str]:
-    """The case a FILE_OR_ID names: an existing file, else a case ID in `folder`."""
+def find_case(ref: str, folder: Path = CASES_DIR, casebase=None) -> tuple[Case, str]:
+    """The case a FILE_OR_ID names: an existing file, else a case ID in the case base (when
+    one is given: the cases the robot learned), else a case ID in `folder`."""
     path = Path(ref)
     if _is_file(path) or ref.endswith(".xml"):
         return load(path), str(path)
+    if casebase is not None and ref in casebase:
+        return casebase.get(ref), casebase.location
     named = folder / f"{ref}.xml"
     if _is_file(named):
         case = load(named)
         if case.id == ref:
             return case, str(named)
-    ids: dict[str, Path] = {}
+    ids: dict[str, object] = dict.fromkeys(casebase.ids() if casebase is not None else ())
     for candidate in sorted(folder.glob("*.xml")):
         try:
             case = load(candidate)
@@ -98,10 +101,15 @@ def find_case(ref: str, folder: Path = CASES_DIR) -> tuple[Case, str]:
         ids[case.id] = candidate
         if case.id == ref:
             return case, str(candidate)
+    where = f"{casebase.location} or {folder}" if casebase is not None else str(folder)
     hint = did_you_mean(ref, ids)
-    raise CommandError(f"no case file or case ID '{ref}' (looked in {folder})",
-                       hint or "give an RTDL file or a case ID of that folder (a case the robot "
-                               "learned: `btcbr cases export DIR`, then give DIR/ID.xml)")
+    raise CommandError(f"no case file or case ID '{ref}' (looked in {where})",
+                       hint or "give an RTDL file or a case ID (`btcbr cases list`)")
+
+
+def is_file_ref(ref: str) -> bool:
+    """Whether FILE_OR_ID names a file (then no case base needs opening)."""
+    return _is_file(Path(ref)) or ref.endswith(".xml")
 
 
 # ---------------------------------------------------------------------- the case base
@@ -174,20 +182,13 @@ def _open(args: argparse.Namespace):
 
 
 def cases_show_stored(args: argparse.Namespace) -> int:
-    """A file as before; an ID from the case base, else from the shipped cases/ folder."""
-    from btcbr.errors import CaseBaseError
-
-    if _is_file(Path(args.case)) or args.case.endswith(".xml"):
+    """A file as it is; an ID from the case base, else from the shipped cases/ folder."""
+    if is_file_ref(args.case):
         return cases_show(args)
     with _open(args) as cb:
-        if args.case in cb:
-            print(outline(cb.get(args.case), origin=f"{cb.location}"))
-            return 0
-        try:
-            return cases_show(args)
-        except CommandError:
-            cb.get(args.case)  # the case base's error, with its did-you-mean
-            raise CaseBaseError(f"no case '{args.case}'", path=cb.location) from None
+        case, origin = find_case(args.case, casebase=cb)
+    print(outline(case, origin=_relative(origin)))
+    return 0
 
 
 def cases_import(args: argparse.Namespace) -> int:

@@ -19,12 +19,19 @@ from btcbr.errors import CommandError
 from btcbr.rtdl import Case
 
 
+def _db_option(parser: argparse.ArgumentParser) -> None:
+    from btcbr.cli.cases import _db_option as add
+
+    add(parser)
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     dot = sub.add_parser("dot", help="draw the compiled tree (Graphviz dot, SVG, PNG)",
                          description="Draw the behaviour tree a case compiles to, like the "
                                      "paper's Fig. 2: sub-tasks as clusters, recovery edges as "
                                      "dashed arrows. The -o suffix picks the format.")
     dot.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
+    _db_option(dot)
     dot.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
                      help="out.dot, out.svg or out.png (default: dot text on stdout)")
     dot.set_defaults(func=cmd_dot)
@@ -33,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                             description="Write the compiled tree as a BehaviorTree.CPP v4 XML "
                                         "file (loads in BT.CPP and Groot2).")
     export.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
+    _db_option(export)
     export.add_argument("--format", choices=("btcpp",), default="btcpp",
                         help="the output format (btcpp: BehaviorTree.CPP v4 XML)")
     export.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
@@ -43,25 +51,32 @@ def register(sub: argparse._SubParsersAction) -> None:
                           description="Print the behaviour tree a case compiles to, one node a "
                                       "line, with status marks and recovery edges.")
     tree.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
+    _db_option(tree)
     tree.set_defaults(func=cmd_tree)
 
 
-def find(ref: str) -> Case:
-    """The case CASE_OR_FILE names (file, else an ID in the case library)."""
+def compiled(args: argparse.Namespace) -> TaskTree:
+    """The tree CASE_OR_FILE compiles to. IDs (and a file's CASEREFs, given --db) are looked up
+    in the case base first, where the cases the robot learned are, then in cases/."""
+    from btcbr.casebase import CaseBase
+    from btcbr.cli.cases import is_file_ref
+
+    if is_file_ref(args.case) and args.db is None:
+        return _compile(args.case, None)
+    with CaseBase.open(args.db) as casebase:
+        return _compile(args.case, casebase)
+
+
+def _compile(ref: str, casebase) -> TaskTree:
     from btcbr.cli.cases import find_case
 
-    return find_case(ref)[0]
+    def resolve(case_id: str) -> Case:
+        try:
+            return find_case(case_id, casebase=casebase)[0]
+        except CommandError:
+            raise KeyError(case_id) from None
 
-
-def _resolve(case_id: str) -> Case:
-    try:
-        return find(case_id)
-    except CommandError:
-        raise KeyError(case_id) from None
-
-
-def compiled(ref: str) -> TaskTree:
-    return compile_case(find(ref), resolve=_resolve)
+    return compile_case(find_case(ref, casebase=casebase)[0], resolve=resolve)
 
 
 def _emit(text: str | bytes, out: Path | None) -> None:
@@ -86,7 +101,7 @@ def _emit(text: str | bytes, out: Path | None) -> None:
 def cmd_dot(args: argparse.Namespace) -> int:
     from btcbr.compile import dot
 
-    task = compiled(args.case)
+    task = compiled(args)
     if args.output is None:
         print(dot.dot_graph(task.tree.root).to_string(), end="")
         return 0
@@ -103,12 +118,12 @@ def cmd_dot(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from btcbr.compile import btcpp
 
-    _emit(btcpp.to_xml(compiled(args.case).tree.root), args.output)
+    _emit(btcpp.to_xml(compiled(args).tree.root), args.output)
     return 0
 
 
 def cmd_tree(args: argparse.Namespace) -> int:
     from btcbr.compile.outline import outline
 
-    _emit(outline(compiled(args.case).tree.root), None)
+    _emit(outline(compiled(args).tree.root), None)
     return 0
