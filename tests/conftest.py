@@ -33,3 +33,23 @@ def pybullet_robot():
     robot = PyBulletRobot(seed=0)
     yield robot
     robot.close()
+
+
+@pytest.fixture(scope="session")
+def seeded(tmp_path_factory):
+    """One case base seeded from cases/, shared; a test that writes takes a copy (`fresh`)."""
+    from btcbr.casebase import CaseBase
+
+    path = tmp_path_factory.mktemp("seeded") / "seeded.db"
+    CaseBase.open(path).close()
+    return path
+
+
+@pytest.fixture
+def fresh(seeded, tmp_path):
+    """A private copy of the seeded case base."""
+    import shutil
+
+    path = tmp_path / "cases.db"
+    shutil.copy(seeded, path)
+    return path

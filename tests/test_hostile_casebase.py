@@ -44,20 +44,6 @@ def run_main(capsys, *args: str) -> tuple[int, str]:
     return code, capsys.readouterr().err
 
 
-@pytest.fixture(scope="module")
-def seeded(tmp_path_factory) -> Path:
-    """One seeded case base for the module; tests that write take a copy (`fresh`)."""
-    path = tmp_path_factory.mktemp("hostile") / "seeded.db"
-    CaseBase.open(path).close()
-    return path
-
-
-@pytest.fixture
-def fresh(seeded, tmp_path) -> Path:
-    path = tmp_path / "cases.db"
-    shutil.copy(seeded, path)
-    return path
-
 
 def _make_read_only(path: Path) -> bool:
     """Read-only even for root (chattr +i); False when this machine cannot."""

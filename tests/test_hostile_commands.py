@@ -3,7 +3,6 @@ characters, non-ASCII. Bad text is one line and exit 2; odd but fair text (non-A
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -20,19 +19,6 @@ from btcbr.trace import describe
 ROOT = Path(__file__).resolve().parents[1]
 GOOD_STEPS = "Move_to_location kitchen_table: InvokePathPlanner, Navigation"
 
-
-@pytest.fixture(scope="module")
-def seeded(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("hostile-cmd") / "seeded.db"
-    CaseBase.open(path).close()
-    return path
-
-
-@pytest.fixture
-def fresh(seeded, tmp_path) -> Path:
-    path = tmp_path / "cases.db"
-    shutil.copy(seeded, path)
-    return path
 
 
 def one_line(code: int, err: str, *says: str) -> str:

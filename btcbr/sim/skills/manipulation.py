@@ -80,6 +80,17 @@ class ManipulationSkills(SkillBase):
                                    ik_error=round(plan["error"], 5))
         yield
 
+    def plan_for(self, name: str, grasp: str) -> tuple[dict[str, Any] | None, str]:
+        """The arm plan to reach `name`: the one made before if still valid, else a new one
+        (kept for the next skill); None and why when it cannot be reached."""
+        plan = self.valid_plan(name, grasp)
+        if plan is not None:
+            return plan, ""
+        plan, why = self._arm_plan(name, grasp)
+        if plan is not None:
+            self.arm_plans[name] = plan  # type: ignore[attr-defined]
+        return plan, why
+
     def valid_plan(self, name: str, grasp: str) -> dict[str, Any] | None:
         """The last arm plan for `name`, if made from here for the same grasp and belief."""
         plan = self.arm_plans.get(name)  # type: ignore[attr-defined]
@@ -117,12 +128,9 @@ class ManipulationSkills(SkillBase):
             return SkillStatus.failure("not_visible", f"'{object}' has not been seen")
         name = r[1]
         grasp = grasp or self._default_grasp(name)
-        plan = self.valid_plan(name, grasp)
+        plan, why = self.plan_for(name, grasp)
         if plan is None:
-            plan, why = self._arm_plan(name, grasp)
-            if plan is None:
-                return SkillStatus.failure("out_of_reach", why)
-            self.arm_plans[name] = plan  # type: ignore[attr-defined]
+            return SkillStatus.failure("out_of_reach", why)
         if self.faults.fires("preshape"):
             return SkillStatus.failure("not_visible", self.faults.detail("preshape"))
         # watch the object while the hand comes in: it must be in the head camera's view
@@ -146,12 +154,9 @@ class ManipulationSkills(SkillBase):
         if name not in self.belief:
             return SkillStatus.failure("nothing_in_reach", f"{name} has not been located")
         grasp = grasp or self._default_grasp(name)
-        plan = self.valid_plan(name, grasp)
+        plan, why = self.plan_for(name, grasp)
         if plan is None:
-            plan, why = self._arm_plan(name, grasp)
-            if plan is None:
-                return SkillStatus.failure("out_of_reach", why)
-            self.arm_plans[name] = plan  # type: ignore[attr-defined]
+            return SkillStatus.failure("out_of_reach", why)
         body = self.scene.objects[name]
         c, a = self.client, self.scene.arm
         yield
