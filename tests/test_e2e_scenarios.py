@@ -113,6 +113,15 @@ def test_near_field_vision_failure_recovers_back_to_step_7(serve):
     ("open the bedroom door", "open-bedroom-door"),
     ("vacuum the living room", "vacuum-living-room"),
     ("bring me a book", "bring-book"),
+    # and every other shipped case, in the same house
+    ("bring me a cup", "bring-cup"),
+    ("bring me a cup of tea", "bring-cup-of-tea"),
+    ("push the box", "push-box"),
+    ("pull the box", "pull-box"),
+    ("close the bedroom door", "close-bedroom-door"),
+    ("vacuum the bedroom", "vacuum-bedroom"),
+    ("take the guest to the living room", "guide-guest-to-living-room"),
+    ("wait for a command", "wait-for-command"),
 ])
 def test_other_commands_run_to_success(serve, command, case_id):
     outcome, records = serve(command)
