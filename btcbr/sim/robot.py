@@ -358,9 +358,6 @@ class PyBulletRobot(Skills):
         pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
         return tuple(pos), tuple(orn)  # type: ignore[return-value]
 
-    def fingers_width(self) -> float:
-        return 2 * panda.fingers(self.client, self.scene.arm)
-
     # -- the dashboard's map ------------------------------------------------------------------
     def snapshot(self) -> WorldSnapshot:
         w = self.world

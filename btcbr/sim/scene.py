@@ -43,12 +43,6 @@ class Scene:
     arm: int = -1
     names: dict[int, str] = field(default_factory=dict)  # body id -> world name
 
-    @property
-    def statics(self) -> list[int]:
-        """Bodies the base must keep clear of (objects on the floor are checked separately)."""
-        return [*self.walls, *self.doors.values(), *self.furniture.values(),
-                *self.people.values()]
-
 
 def _box(client: int, half: tuple[float, float, float], pos: tuple[float, float, float],
          color: tuple[float, ...], mass: float = 0.0) -> int:

@@ -412,6 +412,3 @@ class DashboardApp(App[int]):
     def log_lines(self) -> list[str]:
         """The event log as plain text (tests, copy-out)."""
         return list(self.event_log.lines_text)
-
-    def screen_text(self) -> Text:  # pragma: no cover - debugging aid
-        return Text("\n".join(self.log_lines()))
