@@ -15,6 +15,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TypeVar
 
 from rapidfuzz.distance import Levenshtein
 
@@ -35,6 +36,7 @@ DB_ENV = "BTCBR_DB"
 DB_NAME = "cases.db"
 
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
+V = TypeVar("V")  # a feature value: str, int, or None for what a query did not say
 
 
 class UnknownCase(CaseBaseError, KeyError):
@@ -168,7 +170,8 @@ class CaseBase:
         self._index, self._signatures, self._revision = index, signatures, revision
         self._cases = {cid: c for cid, c in self._cases.items() if cid in signatures}
 
-    def _canonical(self, values: dict[str, str | int]) -> dict[str, str | int]:
+    def _canonical(self, values: Mapping[str, V]) -> dict[str, V]:
+        """Strings in their canonical spelling (synonyms folded); a case's or a query's values."""
         return {k: canonical_value(v, self.vocabulary) if isinstance(v, str) else v
                 for k, v in values.items()}
 
@@ -215,17 +218,13 @@ class CaseBase:
         """The k nearest cases, best first (ties: more used, then smaller id)."""
         self._refresh()
         query = self._with_learned_words(query)
-        probe = self._canonical_probe(query_values(query))
+        probe = self._canonical(query_values(query))
         return [Match(self.get(self._index.ids[s.row]), s.distance, s.contributions)
                 for s in self._index.rank(probe, k)]
 
     def similar_enough(self, match: Match | None) -> bool:
         """Is this match close enough to reuse (features.toml `max_distance`)?"""
         return match is not None and match.distance <= self.schema.max_distance
-
-    def _canonical_probe(self, values: dict) -> dict:
-        return {k: canonical_value(v, self.vocabulary) if isinstance(v, str) else v
-                for k, v in values.items()}
 
     def _with_learned_words(self, query: Query) -> Query:
         """Re-read the command with the words the case base has learned (taught categories,
