@@ -389,7 +389,7 @@ def _same_solution(a: Case, b: Case) -> bool:
 
 def _new_id(case: Case, casebase: CaseBase) -> str:
     """A readable, deterministic id for an adapted case: bring-can-of-coke,
-    guide-guest-to-bedroom, vacuum-floor-kitchen, then -2, -3 …"""
+    guide-guest-to-bedroom, vacuum-floor-kitchen, then -2, -3 … (ASCII, as an RTDL id must be)."""
     parts = [case.category]
     if case.container and case.object and case.category in ("bring", "fetch"):
         parts += [case.container, "of", case.object]
@@ -397,12 +397,7 @@ def _new_id(case: Case, casebase: CaseBase) -> str:
         parts.append(case.object)
     if case.context.location and case.category not in ("bring", "fetch"):
         parts += (["to"] if case.category == "guide" else []) + [case.context.location]
-    base = "-".join(p.replace("_", "-") for p in parts if p)
-    existing = set(casebase.ids())
-    candidate, n = base, 2
-    while candidate in existing:
-        candidate, n = f"{base}-{n}", n + 1
-    return candidate
+    return casebase.free_id("-".join(p for p in parts if p), fallback="adapted")
 
 
 def _plain(value: Any) -> Any:

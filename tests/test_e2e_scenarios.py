@@ -144,6 +144,15 @@ def test_unknown_task_is_taught_then_retrieved(serve):
     assert outcome.status == "SUCCESS", outcome.reason
 
 
+def test_an_adapted_non_ascii_task_is_retained_under_an_ascii_id(serve, tmp_path):
+    with CaseBase.open(tmp_path / "cases.db") as cb:
+        cb.teach("gieße die blumen", "Move_to_location kitchen: InvokePathPlanner, Navigation")
+    outcome, records = serve("gieße die blumen in the bedroom")  # adapted: a new location
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert outcome.retained == "giesse-die-bedroom"
+    assert kinds(records, "retain")[0]["case"] == "giesse-die-bedroom"
+
+
 def test_nonsense_answers_are_asked_again_then_the_robot_stops_politely(serve):
     outcome, records = serve("Bring me a coke", "banana", "purple monkey", "xyzzy")
     asks = kinds(records, "ask")

@@ -305,10 +305,7 @@ class CaseBase:
 
     def _fresh(self, case: Case) -> Case:
         """The case as stored: a free id, a creation time."""
-        existing = set(self._index.ids)
-        base, case_id, n = case.id, case.id, 2
-        while case_id in existing:
-            case_id, n = f"{base}-{n}", n + 1
+        case_id = _unused(case.id, set(self._index.ids))
         created = case.metadata.created or _now()
         return replace(case, id=case_id, metadata=replace(case.metadata, created=created))
 
@@ -349,7 +346,7 @@ class CaseBase:
                         if _slug(w) != category]
                 obj = _slug(rest[0]) if rest else ""
         case = Case(
-            id=case_id or self._free_id("-".join(p for p in (category, obj) if p) + "-taught"),
+            id=case_id or self.free_id("-".join(p for p in (category, obj) if p) + "-taught"),
             category=category, object=obj, object_state=query.object_state,
             container=query.container,
             context=Context(location=query.location, user=query.user or "user",
@@ -365,15 +362,13 @@ class CaseBase:
                                first.todo) from None
         return self.get(result.case_id if isinstance(result, Stored) else result.nearest_id)
 
-    def _free_id(self, base: str) -> str:
-        """An unused id from `base`, folded to the ASCII an RTDL id allows ('gieß' → 'giess')."""
+    def free_id(self, base: str, fallback: str = "taught") -> str:
+        """An unused id from `base`, folded to the ASCII an RTDL id allows ('gieß' → 'giess'),
+        then -2, -3 … (taught cases; adapted cases the manager retains)."""
+        self._refresh()
         folded = unicodedata.normalize("NFKD", base.replace("ß", "ss"))
-        base = _slug(folded.encode("ascii", "ignore").decode())[:80].strip("-") or "taught"
-        existing = set(self._index.ids)
-        case_id, n = base, 2
-        while case_id in existing:
-            case_id, n = f"{base}-{n}", n + 1
-        return case_id
+        base = _slug(folded.encode("ascii", "ignore").decode())[:80].strip("-") or fallback
+        return _unused(base, set(self._index.ids))
 
     def remove(self, case_id: str) -> None:
         self.get(case_id)  # unknown ids: the error with a did-you-mean
@@ -491,6 +486,14 @@ def _record(case: Case, usage: int) -> Record:
         case = replace(case, metadata=replace(case.metadata, created=created))
     return Record(case.id, dump(case), case_values(case), signature(case),
                   Source(case.metadata.source).value, usage, created)
+
+
+def _unused(base: str, existing: set[str]) -> str:
+    """`base`, else the first of `base-2`, `base-3` … not in `existing`."""
+    case_id, n = base, 2
+    while case_id in existing:
+        case_id, n = f"{base}-{n}", n + 1
+    return case_id
 
 
 def _now() -> str:
