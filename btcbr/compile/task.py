@@ -381,19 +381,9 @@ class TaskTree:
 
     def _swap(self, old: behaviour.Behaviour, new: behaviour.Behaviour) -> None:
         """Put `new` where `old` is; a running `old` is stopped (its leaf cancels)."""
-        parent = old.parent
         if old.status is Status.RUNNING:
             old.stop(Status.INVALID)
-        if isinstance(parent, decorators.Decorator):
-            parent.children[0] = new
-            parent.decorated = new
-        else:
-            assert isinstance(parent, composites.Composite)
-            index = next(i for i, c in enumerate(parent.children) if c is old)
-            parent.children[index] = new
-            if parent.current_child is old:
-                parent.current_child = new
-        new.parent, old.parent = parent, None
+        _put_in_place(old, new)
         for retry in self._retries:
             if retry.trigger is old:
                 retry.trigger = new
@@ -449,15 +439,22 @@ class TaskTree:
 
     def _unwrap(self, retry: RecoveryRetry) -> None:
         """Put a retry's child where the retry is (nothing is stopped: work goes on)."""
-        parent, child = retry.parent, retry.decorated
-        if isinstance(parent, decorators.Decorator):
-            parent.children[0] = parent.decorated = child
-        else:
-            index = next(i for i, c in enumerate(parent.children) if c is retry)
-            parent.children[index] = child
-            if parent.current_child is retry:
-                parent.current_child = child
-        child.parent, retry.parent = parent, None
+        _put_in_place(retry, retry.decorated)
+
+
+def _put_in_place(old: behaviour.Behaviour, new: behaviour.Behaviour) -> None:
+    """Make `new` the child `old` is (a decorator's only child or a composite's, current child
+    included); `old` leaves the tree."""
+    parent = old.parent
+    if isinstance(parent, decorators.Decorator):
+        parent.children[0] = parent.decorated = new
+    else:
+        assert isinstance(parent, composites.Composite)
+        index = next(i for i, c in enumerate(parent.children) if c is old)
+        parent.children[index] = new
+        if parent.current_child is old:
+            parent.current_child = new
+    new.parent, old.parent = parent, None
 
 
 def _ignore(result: Any) -> None:
