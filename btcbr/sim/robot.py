@@ -28,6 +28,7 @@ from btcbr.sim.pb import p
 from btcbr.sim.quiet import quiet
 from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE, CAMERA_MOUNT, build, door_pose, make_object
 from btcbr.sim.skills import BadParam, Skills
+from btcbr.sim.skills.base import wrap_angle
 from btcbr.sim.snapshot import DoorView, Footprint, RobotView, RoomView, WorldSnapshot
 from btcbr.sim.world import World, load_world
 
@@ -284,7 +285,7 @@ class PyBulletRobot(Skills):
     # -- posing -------------------------------------------------------------------------------
     def set_base(self, x: float, y: float, yaw: float) -> None:
         """Teleport the base (and the arm on it), carry the held object along."""
-        self.pose = [x, y, _wrap(yaw)]
+        self.pose = [x, y, wrap_angle(yaw)]
         q = p.getQuaternionFromEuler((0, 0, yaw))
         c = self.client
         p.resetBasePositionAndOrientation(self.scene.base, (x, y, BASE_SIZE[2] / 2 + 0.005), q,
@@ -397,10 +398,6 @@ class PyBulletRobot(Skills):
             tuple(wall.rect for wall in w.walls), tuple(doors), furniture, tuple(objects),
             tuple(people), robot, tuple(self.path), tuple(self.said),
             tuple((n, b["pose"][0], b["pose"][1], b["how"]) for n, b in self.belief.items()))
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 __all__ = ["PyBulletRobot"]
