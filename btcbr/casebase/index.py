@@ -320,10 +320,10 @@ class FeatureIndex:
             packed[self._row[i], :n] |= codes[i] << self._shift[i]
         return packed
 
-    def code_of(self, i: int, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
-        """String feature i's codes of `rows` (unpacked)."""
+    def code_of(self, i: int) -> np.ndarray:
+        """String feature i's codes of every case (unpacked)."""
         n = len(self.ids)
-        return (self.packed[self._row[i], :n][rows] >> self._shift[i]) & ((1 << self.bits[i]) - 1)
+        return (self.packed[self._row[i], :n] >> self._shift[i]) & ((1 << self.bits[i]) - 1)
 
     def codes(self) -> np.ndarray:
         """Every string feature's codes (features × cases), unpacked."""
