@@ -306,8 +306,8 @@ class SkillBase:
             self.drain(0.0002)
             yield
 
-    def drive_to(self, x: float, y: float, speed: float, ignore: tuple[int, ...] = (),
-                 sideways: bool = False) -> Generator[None, None, str | None]:
+    def drive_to(self, x: float, y: float, speed: float, ignore: tuple[int, ...] = ()
+                 ) -> Generator[None, None, str | None]:
         """Straight to (x, y) keeping the heading; returns the name of what blocked, if any."""
         while True:
             cx, cy, yaw = self.pose

@@ -106,7 +106,7 @@ class ManipulationSkills(SkillBase):
         o = self.obj(name)
         return {"cylinder": "cylinder", "sphere": "sphere"}.get(o.shape, "box")
 
-    def _finger_width_for(self, name: str, grasp: str) -> float:
+    def _finger_width_for(self, name: str) -> float:
         o = self.obj(name)
         need = min(o.size[:2]) if o.shape == "box" else o.size[0]
         return min(panda.FINGER_OPEN, need / 2 + 0.012)
@@ -138,7 +138,7 @@ class ManipulationSkills(SkillBase):
         if self.detect(frame, name, "object") is None:
             return SkillStatus.failure("not_visible", f"{name} is not in view of the camera")
         yield
-        width = self._finger_width_for(name, grasp)
+        width = self._finger_width_for(name)
         yield from self.move_fingers(width)
         yield from self.move_joints(plan["pregrasp"])
         self.arm_pose = "pregrasp"  # type: ignore[attr-defined]
@@ -160,8 +160,8 @@ class ManipulationSkills(SkillBase):
         body = self.scene.objects[name]
         c, a = self.client, self.scene.arm
         yield
-        if panda.fingers(c, a) < self._finger_width_for(name, grasp) - 1e-3:
-            yield from self.move_fingers(self._finger_width_for(name, grasp))
+        if panda.fingers(c, a) < self._finger_width_for(name) - 1e-3:
+            yield from self.move_fingers(self._finger_width_for(name))
         yield from self.move_joints(plan["pregrasp"])
         yield from self.move_joints(plan["joints"], speed=0.6)
         self.disturb(5)  # type: ignore[attr-defined]

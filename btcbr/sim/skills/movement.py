@@ -94,7 +94,8 @@ class MovementSkills(SkillBase):
             yield from self.turn_to(goal[2])
         return SkillStatus.success(pose=self.pose_result())
 
-    def _standoff_point(self, kind: str, name: str, xy: tuple[float, float]) -> float:
+    def _standoff(self, kind: str, name: str) -> float:
+        """How far short of a `kind` target go_toward stops (m)."""
         if kind == "object":
             return 0.6
         if kind == "person":
@@ -115,7 +116,7 @@ class MovementSkills(SkillBase):
         v = max(0.05, min(1.0, number(speed, "speed", DEFAULT_SPEED)))
         x, y, _ = self.pose
         d = math.hypot(xy[0] - x, xy[1] - y)
-        stand = self._standoff_point(kind, name, xy)
+        stand = self._standoff(kind, name)
         yield
         yield from self.turn_to(math.atan2(xy[1] - y, xy[0] - x))
         if d > stand:
