@@ -404,8 +404,8 @@ class CaseBase:
         imported = skipped = 0
         with self._write() as tx:
             self._sync(tx)
-            by_content = {self._content_key(r.values, r.signature): cid
-                          for cid, r in self._stored_keys()}
+            by_content = {self._content_key(r.values, r.signature): r.id
+                          for r in self.store.records()}
             for n, record in enumerate(records, start=1):
                 key = self._content_key(record.values, record.signature)
                 if record.id in self._signatures:
@@ -426,10 +426,6 @@ class CaseBase:
             revision = tx.revision() + 1
         self._load(self.store.records(), revision)
         return ImportReport(imported, skipped)
-
-    def _stored_keys(self) -> Iterable[tuple[str, Record]]:
-        for record in self.store.records():
-            yield record.id, record
 
     @staticmethod
     def _content_key(values: dict, sig: str) -> tuple:
