@@ -116,14 +116,15 @@ def is_file_ref(ref: str) -> bool:
 # import / export / list / remove / search; `show ID` looks in the case base first. Every one
 # takes --db PATH (default: $BTCBR_DB, else the user data dir).
 
-def _db_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--db", metavar="PATH", default=None,
+def db_option(parser: argparse.ArgumentParser) -> None:
+    """`--db PATH`, the same on every command that opens the case base."""
+    parser.add_argument("--db", metavar="PATH", type=Path, default=None,
                         help="the case base file (default: $BTCBR_DB, else the user data dir)")
 
 
 def _register_casebase(cases: argparse._SubParsersAction,
                        show: argparse.ArgumentParser) -> None:
-    _db_option(show)
+    db_option(show)
     show.set_defaults(func=cases_show_stored)
 
     imp = cases.add_parser("import", help="add RTDL files or folders to the case base",
@@ -131,25 +132,25 @@ def _register_casebase(cases: argparse._SubParsersAction,
                                        "transaction (all or nothing); already stored cases are "
                                        "skipped.")
     imp.add_argument("paths", nargs="+", metavar="PATH", help="an RTDL file or folder")
-    _db_option(imp)
+    db_option(imp)
     imp.set_defaults(func=cases_import)
 
     exp = cases.add_parser("export", help="write every stored case to a folder as RTDL",
                            description="Write each stored case to DIR/<id>.xml.")
     exp.add_argument("directory", metavar="DIR")
-    _db_option(exp)
+    db_option(exp)
     exp.set_defaults(func=cases_export)
 
     lst = cases.add_parser("list", help="list the stored cases",
                            description="One line per stored case: id, task, object, source, "
                                        "usage, sub-tasks, created.")
     lst.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    _db_option(lst)
+    db_option(lst)
     lst.set_defaults(func=cases_list)
 
     rm = cases.add_parser("remove", help="delete a case from the case base")
     rm.add_argument("case_id", metavar="ID")
-    _db_option(rm)
+    db_option(rm)
     rm.set_defaults(func=cases_remove)
 
     teach = cases.add_parser(
@@ -159,7 +160,7 @@ def _register_casebase(cases: argparse._SubParsersAction,
     teach.add_argument("command", help='the command it serves, e.g. "patrol the kitchen"')
     teach.add_argument("steps", help=f"the demonstration: {FORMAT_HELP}")
     teach.add_argument("--id", dest="case_id", help="the new case's id (default: from the command)")
-    _db_option(teach)
+    db_option(teach)
     teach.set_defaults(func=cases_teach)
 
     search = cases.add_parser("search", help="rank the stored cases for a command",
@@ -171,7 +172,7 @@ def _register_casebase(cases: argparse._SubParsersAction,
     search.add_argument("--k", type=int, default=5, help="how many cases (default 5)")
     search.add_argument("--explain", action="store_true", help="show per-feature terms")
     search.add_argument("--json", action="store_true", help="print JSON")
-    _db_option(search)
+    db_option(search)
     search.set_defaults(func=cases_search)
 
 

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from btcbr.cli.cases import db_option
 from btcbr.dialogue import Channel, Question
 from btcbr.trace import Record, Trace, describe
 
@@ -21,7 +22,7 @@ def add_session_options(parser: argparse.ArgumentParser) -> None:
                         help=f"fault injection, e.g. 'vision_near=1x,grasp=0.3': "
                              f"{describe_faults()}")
     parser.add_argument("--world", type=Path, help="another house file (TOML)")
-    parser.add_argument("--db", type=Path, help="case base file (default $BTCBR_DB or user data)")
+    db_option(parser)
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -14,15 +14,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from btcbr.cli.cases import db_option
 from btcbr.compile import TaskTree, compile_case
 from btcbr.errors import CommandError
 from btcbr.rtdl import Case
-
-
-def _db_option(parser: argparse.ArgumentParser) -> None:
-    from btcbr.cli.cases import _db_option as add
-
-    add(parser)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                      "paper's Fig. 2: sub-tasks as clusters, recovery edges as "
                                      "dashed arrows. The -o suffix picks the format.")
     dot.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
-    _db_option(dot)
+    db_option(dot)
     dot.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
                      help="out.dot, out.svg or out.png (default: dot text on stdout)")
     dot.set_defaults(func=cmd_dot)
@@ -40,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                             description="Write the compiled tree as a BehaviorTree.CPP v4 XML "
                                         "file (loads in BT.CPP and Groot2).")
     export.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
-    _db_option(export)
+    db_option(export)
     export.add_argument("--format", choices=("btcpp",), default="btcpp",
                         help="the output format (btcpp: BehaviorTree.CPP v4 XML)")
     export.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
@@ -51,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                           description="Print the behaviour tree a case compiles to, one node a "
                                       "line, with status marks and recovery edges.")
     tree.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
-    _db_option(tree)
+    db_option(tree)
     tree.set_defaults(func=cmd_tree)
 
 
