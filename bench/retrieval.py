@@ -1,30 +1,43 @@
-"""Retrieval benchmark: btcbr's vectorised k-NN against a memory floor, plain numpy, a Python loop
-and cbrkit.
+"""Retrieval benchmark: btcbr's `FeatureIndex.rank` against a tuned numpy brute force, with cbrkit
+as context and a floor from this machine's measured main-memory bandwidth.
 
-Synthetic case bases of 1k, 10k, 100k and 1M cases with the real feature schema
-(`cases/features.toml`: six string features drawn from `cases/synonyms.toml`'s word lists, time of
-day, number of sub-tasks). For each size it prints the median single-query top-5 latency of
-`FeatureIndex.rank`: all a query costs (its words' distance rows, the ranking, the explanation of
-the 5); the queries' words are vocabulary terms, as `parse` gives them, so they select rows of the
-term-to-term tables the index built with its vocabulary. That index-time work is reported apart:
-`build_us_per_case` (`bulk`: packing plus the tables) and `add_us_per_case` (`add`, case by case as
-the case base loads, the tables growing term by term). `typo_ms`: the median of the same queries
-with the object misspelt (a word no case uses: scored by rapidfuzz in the query). Measured in the
-same run:
-- floor: one numpy pass (`.max()`, the fastest reduction) over every array the index scans: the
-  packed string codes (intp) and the float32 numeric columns, i.e. the bytes a query reads when
-  it cannot prune. The scan prunes by a lower bound, so most queries read the packed codes and
-  only a few numeric values: `codes_floor` is the pass over the packed codes alone (a stricter
-  reference, also printed);
-- numpy: the plain vectorised formula (one gather per feature from its own code array, numeric
-  columns, `np.argpartition`), all sizes;
-- loop: a plain per-case Python loop computing the same formula (up to 100k cases);
-- cbrkit 0.14: `cbrkit.retrieval` with `sim.attribute_value` over the same attributes and a
-  weighted Euclidean aggregator, the same per-attribute distances (while a query is predicted
-  to take under 10 s from the size before: 100k cases take 1-4 s, so 1M runs only on a quiet
-  machine, and then for a single query).
-Timings count only when the top-5 agree (same distances; ids equal except among exact ties).
-Last line: one JSON object with every figure. `--quick`: sizes up to 100k only.
+Case bases of 1k, 10k, 100k and 1M cases with the real feature schema (`cases/features.toml`),
+in two kinds:
+- uniform: every feature drawn at random from `cases/synonyms.toml`'s word lists;
+- clustered: each case is one of the shipped cases (the prototypes) with each string feature kept
+  with probability 0.85 (else a random word), its time jittered, its sub-task count ±1, and a
+  usage count (geometric): how a case base grows from retained variants. Many exact ties.
+Two query mixes:
+- full: every feature stated (random words, time, sub-task count);
+- parse: what real commands parse to: the shipped cases' DESCRIPTION phrasings and the README's
+  commands, through the real parser (`parse` + `query_values`, synonyms folded as
+  `CaseBase.retrieve` does), e.g. "Bring me a coke" -> {category, object}.
+Methods, in the same run, top-5 each:
+- ours: `FeatureIndex.rank` (all a query costs: its distance rows, the ranking, the explanation);
+- tuned: numpy brute force, block by block (32k cases: temporaries in L2), compact codes (uint8,
+  uint16 above 256 terms, one array per
+  feature), float32 `w·d²` tables, float32 numeric columns, only the stated features summed (in
+  place, reused buffers), `np.partition` for the k-th key and ties by a precomputed tie rank.
+  Its top-5 must be IDENTICAL to ours (ids; distances to 1e-5): asserted for every query;
+- cbrkit 0.14 (`cbrkit.retrieval`, `sim.attribute_value`, weighted Euclidean): uniform/full at
+  1k and 10k only (pure Python, seconds beyond), checked to agree on the top-5 distances.
+Warm: the median of repeated queries. Cold: the same queries, each after writing a buffer of 4x
+the last-level cache (the arrays come from DRAM). The floor: the bytes a full scan reads (every
+string code and numeric column) over this machine's main-memory bandwidth, measured as a
+STREAM-like copy (numpy `copyto`, 256 MiB buffers, read + write bytes, best of 5).
+`CaseBase.retrieve` (parse excluded; fetching the case documents included) is timed end to end on
+the shipped case base, beside the index alone. Peak RSS: a child process builds the 1M index
+(`bulk`) and queries it; (peak RSS - RSS before the data) / cases.
+
+Last line, one JSON object; the keys the team and CI read:
+- tuned_numpy_ratio_min: tuned time / ours, the worst over sizes, data kinds and query mixes
+  (> 1: ours is faster everywhere), warm;
+- tuned_numpy_ratio_1m_clustered_parse: the same at 1M, clustered, parse mix;
+- dram_floor_ratio_1m: ours at 1M (cold, the worst data kind and mix) / the DRAM floor;
+- peak_rss_bytes_per_case_1m: as above;
+plus `rows` (every size × kind × mix: ours/tuned warm and cold, ratios), `dram_gbps`,
+`casebase_retrieve_ms`, `index_rank_ms` (shipped base), `cbrkit` rows. `--quick`: up to 100k, no
+child process. The machine is shared: run it several times and quote ranges.
 """
 
 from __future__ import annotations
@@ -33,21 +46,31 @@ import argparse
 import gc
 import json
 import math
+import re
+import resource
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
-from btcbr.casebase.features import load_schema
+from btcbr.casebase import CaseBase
+from btcbr.casebase.features import case_values, load_schema, query_values
 from btcbr.casebase.index import FeatureIndex, scale_numbers
-from btcbr.casebase.vocabulary import load_vocabulary
+from btcbr.casebase.parse import parse
+from btcbr.casebase.vocabulary import canonical_value, load_vocabulary
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl.validate import validate_paths
 
 SEED = 20261213
-QUERIES = 15
-BASELINE_QUERIES = 3
-LOOP_MAX = 100_000
-CBRKIT_BUDGET_S = 10.0  # cbrkit runs at the next size only if its predicted query time is below
+K = 5
+QUERIES = 24
+BLOCK = 1 << 15  # tuned brute force: cases per block (its float32 temporaries: 128 KiB)
+KEEP = 0.85  # clustered: chance a string feature keeps its prototype's word
+README = Path(__file__).resolve().parent.parent / "README.md"
 
 
 def word_lists(vocab) -> dict[str, list[str]]:
@@ -57,308 +80,368 @@ def word_lists(vocab) -> dict[str, list[str]]:
             "location": list(s["rooms"] + s["furniture"]), "user": list(s["people"])}
 
 
-def synthetic(n: int, index: FeatureIndex, words: dict[str, list[str]],
+def prototypes() -> list[dict]:
+    return [case_values(c) for c in validate_paths([CASES_DIR])]
+
+
+def synthetic(n: int, kind: str, index: FeatureIndex, words: dict[str, list[str]],
               rng: np.random.Generator) -> dict:
-    """n random cases straight into the index's arrays; raw values kept for the baselines.
-    `build_s`: the time of `bulk` (packing the codes, the term-to-term tables)."""
+    """n cases straight into the index's arrays (`bulk`); the raw columns kept for baselines."""
     terms = [[""] + words[f.name] for f in index.strings]
-    codes = np.stack([rng.integers(0 if f.name != "category" else 1, len(t), n, dtype=np.intp)
-                      for f, t in zip(index.strings, terms, strict=True)])
-    minutes = rng.integers(0, 1440, n)
-    minutes[rng.random(n) < 0.1] = -1  # some cases have no time
-    subtasks = rng.integers(1, 13, n)
+    for t, f in zip(terms, index.strings, strict=True):  # the prototypes' words are terms too
+        t += sorted({str(p[f.name]) for p in prototypes()} - set(t) - {""})
+    if kind == "uniform":
+        codes = np.stack([rng.integers(1 if f.name == "category" else 0, len(t), n)
+                          for f, t in zip(index.strings, terms, strict=True)])
+        minutes = rng.integers(0, 1440, n)
+        minutes[rng.random(n) < 0.1] = -1
+        subtasks = rng.integers(1, 13, n)
+        usage = np.zeros(n, np.int64)
+    else:
+        protos = prototypes()
+        which = rng.integers(0, len(protos), n)
+        codes = np.empty((len(index.strings), n), np.int64)
+        for i, (f, t) in enumerate(zip(index.strings, terms, strict=True)):
+            own = np.asarray([t.index(str(p[f.name])) for p in protos])[which]
+            other = rng.integers(1 if f.name == "category" else 0, len(t), n)
+            codes[i] = np.where(rng.random(n) < KEEP, own, other)
+        base = np.asarray([_minutes(p["time"]) for p in protos])[which]
+        minutes = np.where(base >= 0, (base + rng.normal(0, 45, n).astype(int)) % 1440, -1)
+        subtasks = np.asarray([p["num_subtasks"] for p in protos])[which] + \
+            rng.integers(-1, 2, n)
+        usage = rng.geometric(0.5, n) - 1
     numbers = scale_numbers(index, {"time": minutes, "num_subtasks": subtasks})
-    ids = [f"case-{i:07d}" for i in range(n)]
-    t = time.perf_counter()
-    index.bulk(ids, terms, codes, numbers, np.zeros(n, dtype=np.int64))
-    build = time.perf_counter() - t
-    return {"terms": terms, "codes": codes, "minutes": minutes, "subtasks": subtasks, "ids": ids,
-            "build_s": build}
+    ids = [f"case-{i:07d}" for i in rng.permutation(n)]  # id order is not row order
+    index.bulk(ids, terms, codes, numbers, usage)
+    return {"terms": terms, "codes": codes, "minutes": minutes, "subtasks": subtasks, "ids": ids}
 
 
-def add_time(index: FeatureIndex, data: dict, count: int) -> float:
-    """Seconds per case to `add` the first `count` cases to an empty index, one by one (what
-    loading a case base does: each new term extends its feature's table)."""
-    fresh = FeatureIndex(index.schema, index.vocabulary)
-    rows = []
-    for j in range(count):
-        values = {f.name: data["terms"][i][data["codes"][i][j]]
-                  for i, f in enumerate(index.strings)}
-        m = int(data["minutes"][j])
-        values["time"] = f"{m // 60:02d}:{m % 60:02d}" if m >= 0 else ""
-        values["num_subtasks"] = int(data["subtasks"][j])
-        rows.append((data["ids"][j], values))
-    t = time.perf_counter()
-    for cid, values in rows:
-        fresh.add(cid, values)
-    return (time.perf_counter() - t) / count
+def _minutes(text: str) -> int:
+    m = re.match(r"(\d+):(\d+)", str(text))
+    return int(m.group(1)) * 60 + int(m.group(2)) if m else -1
 
 
-def misspelt(query: dict, index: FeatureIndex, rng: np.random.Generator) -> dict:
-    """The query with its object misspelt (one letter dropped or doubled): not a term."""
-    word = query["object"]
-    at = int(rng.integers(len(word)))
-    typo = word[:at] + word[at + 1:] if len(word) > 4 else word[:at] + word[at] + word[at:]
-    terms = set(index.terms[index.strings.index(next(f for f in index.strings
-                                                     if f.name == "object"))])
-    while typo in terms:
-        typo += "x"
-    return {**query, "object": typo}
+def full_queries(words: dict[str, list[str]], rng: np.random.Generator) -> list[dict]:
+    out = []
+    for _ in range(QUERIES):
+        q = {name: str(rng.choice(ws)) for name, ws in words.items()}
+        q["time"] = f"{int(rng.integers(24)):02d}:{int(rng.integers(60)):02d}"
+        q["num_subtasks"] = int(rng.integers(1, 13))
+        out.append(q)
+    return out
 
 
-def random_query(words: dict[str, list[str]], rng: np.random.Generator) -> dict:
-    q = {name: str(rng.choice(ws)) for name, ws in words.items()}
-    q["time"] = f"{int(rng.integers(24)):02d}:{int(rng.integers(60)):02d}"
-    q["num_subtasks"] = int(rng.integers(1, 13))
-    return q
+def phrasings() -> list[str]:
+    """The shipped phrasings: every case's DESCRIPTION and every `btcbr run "..."` in the README."""
+    texts = [c.metadata.description for c in validate_paths([CASES_DIR])]
+    texts += re.findall(r'btcbr run "([^"]+)"', README.read_text(encoding="utf-8"))
+    return list(dict.fromkeys(texts))
 
 
-# ---------------------------------------------------------------------- ours and the floor
-def ours(index: FeatureIndex, query: dict) -> tuple[float, list[tuple[str, float]]]:
-    t = time.perf_counter()
-    ranked = index.rank(query, 5)
-    elapsed = time.perf_counter() - t
-    return elapsed, [(index.ids[s.row], s.distance) for s in ranked]
+def parse_queries(vocab) -> list[dict]:
+    """What the phrasings parse to, folded to canonical words as `CaseBase.retrieve` does."""
+    out = []
+    for text in phrasings():
+        values = query_values(parse(text))
+        out.append({k: canonical_value(v, vocab) if isinstance(v, str) else v
+                    for k, v in values.items() if v not in (None, "")})
+    return out
 
 
-def floor(arrays: list[np.ndarray], repeats: int = 7) -> float:
-    """Best time of one `.max()` pass over each array: every byte read once, nothing else."""
-    best = math.inf
+# ---------------------------------------------------------------------- the tuned brute force
+class Tuned:
+    """Plain numpy over compact arrays: what a careful engineer writes without an index."""
+
+    def __init__(self, index: FeatureIndex) -> None:
+        codes, numbers = index.view()
+        self.index, self.n = index, len(index)
+        self.codes = [np.ascontiguousarray(c, dtype=np.uint8 if len(t) <= 256 else np.uint16)
+                      for c, t in zip(codes, index.terms, strict=True)]
+        self.numbers = [np.ascontiguousarray(c) for c in numbers]
+        rank = np.empty(self.n, np.intp)
+        rank[np.argsort(np.asarray(index.ids, dtype=object), kind="stable")] = np.arange(self.n)
+        self.tie = np.empty(self.n, np.intp)
+        self.tie[np.lexsort((rank, -index.usage[: self.n]))] = np.arange(self.n)
+        self.key, self.buf = np.empty(BLOCK, np.float32), np.empty(BLOCK, np.float32)
+        self.cols = {f.name: c for f in index.numerics
+                     for c in [[j for j, (g, _) in enumerate(index._cols) if g is f]]}
+
+    def rank(self, query: dict, k: int) -> list[tuple[str, float]]:
+        index = self.index
+        stated = {name for name, v in query.items() if v not in (None, "")}
+        tables = []  # (codes, w·d² table) per stated string feature, schema order
+        for i, f in enumerate(index.strings):
+            if f.name in stated:
+                d = index.string_distances(i, str(query[f.name]))
+                tables.append((self.codes[i], np.float32(f.weight) * (d * d)))  # as ours rounds
+        qrow = index._numeric_row(query).astype(np.float32)
+        columns = [(self.numbers[c], qrow[c]) for f in index.numerics if f.name in stated
+                   for c in self.cols[f.name]]
+        const = wsum = 0.0
+        for f in (*index.strings, *index.numerics):
+            if f.name in stated:
+                wsum += f.weight
+            elif f.if_missing is not None:
+                const, wsum = const + f.weight * f.if_missing ** 2, wsum + f.weight
+        limit, found = np.float32(np.inf), []
+        for start in range(0, self.n, BLOCK):  # block by block: the temporaries stay in L2
+            stop = min(self.n, start + BLOCK)
+            key, buf = self.key[: stop - start], self.buf[: stop - start]
+            key[:] = 0
+            for codes, table in tables:
+                table.take(codes[start:stop], out=buf)
+                key += buf
+            for column, q in columns:
+                np.subtract(column[start:stop], q, out=buf)
+                buf *= buf
+                key += buf
+            if const:
+                key += np.float32(const)
+            if not found and key.size > k:  # the first block's k-th key: the first bound
+                limit = np.partition(key, k - 1)[k - 1]
+            hit = np.flatnonzero(key <= limit)
+            found.append((hit + start, key[hit]))
+        rows = np.concatenate([r for r, _ in found])
+        keys = np.concatenate([v for _, v in found])
+        kth = np.partition(keys, k - 1)[k - 1] if keys.size > k else np.inf
+        keep = keys <= kth
+        rows, keys = rows[keep], keys[keep]
+        below, equal = keys < kth, keys == kth
+        if equal.sum() > k - below.sum():  # ties at the k-th key: the first in tie order
+            need = k - int(below.sum())
+            tied = np.flatnonzero(equal)
+            tied = tied[np.argpartition(self.tie[rows[tied]], need - 1)[:need]]
+            pick = np.concatenate((np.flatnonzero(below), tied))
+            rows, keys = rows[pick], keys[pick]
+        top = np.lexsort((self.tie[rows], keys))[:k]
+        return [(index.ids[j], math.sqrt(float(v) / wsum)) for j, v in zip(rows[top], keys[top],
+                                                                         strict=True)]
+
+
+def ours(index: FeatureIndex, query: dict, k: int = K) -> list[tuple[str, float]]:
+    return [(index.ids[s.row], s.distance) for s in index.rank(query, k)]
+
+
+def identical(a: list, b: list, tol: float = 1e-5) -> bool:
+    return [x[0] for x in a] == [y[0] for y in b] and all(
+        abs(x[1] - y[1]) <= tol for x, y in zip(a, b, strict=True))
+
+
+# ---------------------------------------------------------------------- timing
+def l3_bytes() -> int:
+    try:
+        text = Path("/sys/devices/system/cpu/cpu0/cache/index3/size").read_text().strip()
+        return int(text[:-1]) * 1024 if text.endswith("K") else int(text)
+    except (OSError, ValueError):
+        return 32 << 20
+
+
+EVICT = np.ones(4 * l3_bytes() // 4, np.float32)
+
+
+def evict() -> None:
+    """Write a buffer of 4x the last-level cache: the next query's arrays come from DRAM."""
+    EVICT.__iadd__(1.0)
+
+
+def timed(fns: list, queries: list, cold: bool, repeats: int = 1, *args) -> list[float]:
+    """Median seconds of each fn(query, *args) over the queries (cold: each call after
+    `evict`); the functions alternate query by query, so load on the shared machine hits all."""
+    times: list[list[float]] = [[] for _ in fns]
     for _ in range(repeats):
+        for q in queries:
+            for fn, out in zip(fns, times, strict=True):
+                if cold:
+                    evict()
+                t = time.perf_counter()
+                fn(q, *args)
+                out.append(time.perf_counter() - t)
+    return [statistics.median(t) for t in times]
+
+
+def dram_bandwidth() -> float:
+    """Bytes per second of a STREAM-like copy (read + write) over 256 MiB buffers, best of 5."""
+    src = np.ones(64 << 20, np.float32)
+    dst = np.empty_like(src)
+    best = math.inf
+    for _ in range(5):
         t = time.perf_counter()
-        for a in arrays:
-            a.max()
+        np.copyto(dst, src)
         best = min(best, time.perf_counter() - t)
-    return best
+    return 2 * src.nbytes / best
 
 
-# ---------------------------------------------------------------------- baselines
-def distance_tables(index: FeatureIndex, query: dict) -> list[list[float]]:
-    """Per string feature: the query word's distance to every term (shared by all methods)."""
-    return [index.string_distances(i, query[f.name]).astype(float).tolist()
-            for i, f in enumerate(index.strings)]
+def rss_now() -> int:
+    return int(Path("/proc/self/statm").read_text().split()[1]) * resource.getpagesize()
 
 
-def plain_numpy(index: FeatureIndex, data: dict, query: dict) -> tuple[float, list]:
-    """The formula vectorised the plain way: float64, one gather per feature, argpartition."""
-    t = time.perf_counter()
-    tables = distance_tables(index, query)
-    total = np.zeros(len(data["ids"]))
-    for (i, f), codes in zip(enumerate(index.strings), data["codes"], strict=True):
-        total += f.weight * np.asarray(tables[i])[codes] ** 2
-    numbers = index.view()[1]
-    qrow = index._numeric_row(query)
-    for c in range(numbers.shape[0]):
-        total += (numbers[c].astype(np.float64) - qrow[c]) ** 2
-    top = np.argpartition(total, 5)[:5]
-    top = top[np.lexsort((top, total[top]))]
-    elapsed = time.perf_counter() - t
-    return elapsed, [(data["ids"][j], math.sqrt(total[j])) for j in top]
+def rss_child(n: int) -> dict:
+    """Build an n-case clustered index and query it; peak RSS over RSS before the data."""
+    schema, vocab = load_schema(), load_vocabulary()
+    words, rng = word_lists(vocab), np.random.default_rng(SEED)
+    queries = parse_queries(vocab) + full_queries(words, rng)
+    gc.collect()
+    before = rss_now()
+    index = FeatureIndex(schema, vocab)
+    synthetic(n, "clustered", index, words, rng)
+    gc.collect()
+    for q in queries:
+        index.rank(q, K)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    arrays = index.string_codes.nbytes + index.numbers.nbytes + index.usage.nbytes
+    return {"peak_rss_bytes_per_case": (peak - before) / n, "array_bytes_per_case": arrays / n}
 
 
-def python_loop(index: FeatureIndex, data: dict, query: dict) -> tuple[float, list]:
-    """The formula case by case in plain Python (lists, math), same per-term distances."""
-    schema = index.schema
-    w = {f.name: f.weight for f in schema.features}
-    nf = next(f for f in schema.features if f.name == "num_subtasks")
-    t = time.perf_counter()
-    tables = distance_tables(index, query)
-    weights = [w[f.name] for f in index.strings]
-    qh, qm = (int(x) for x in query["time"].split(":"))
-    qmin = qh * 60 + qm
-    qn = (query["num_subtasks"] - nf.low) / (nf.high - nf.low)
-    columns = data["lists"]
-    best: list[tuple[float, str]] = []
-    for j, cid in enumerate(data["ids"]):
-        total = 0.0
-        for i in range(len(tables)):
-            d = tables[i][columns[i][j]]
-            total += weights[i] * d * d
-        cm = data["minutes_list"][j]
-        d = 0.5 if cm < 0 else abs(math.sin(math.pi * (qmin - cm) / 1440))
-        total += w["time"] * d * d
-        d = qn - (min(max(data["subtasks_list"][j], nf.low), nf.high) - nf.low) / (
-            nf.high - nf.low)
-        total += w["num_subtasks"] * d * d
-        best.append((total, cid))
-    best.sort()
-    elapsed = time.perf_counter() - t
-    return elapsed, [(cid, math.sqrt(total)) for total, cid in best[:5]]
-
-
+# ---------------------------------------------------------------------- context
 def cbrkit_retriever(index: FeatureIndex, query: dict):
     """cbrkit attribute_value retrieval with the same local distances, weighted Euclidean."""
     import cbrkit
 
-    schema = index.schema
-    w = {f.name: f.weight for f in schema.features}
-    total_w = sum(w.values())
-    nf = next(f for f in schema.features if f.name == "num_subtasks")
+    w = {f.name: f.weight for f in index.schema.features}
+    nf = next(f for f in index.numerics if f.name == "num_subtasks")
     tables = {f.name: dict(zip(index.terms[i], index.string_distances(i, query[f.name])
                                .astype(float).tolist(), strict=True))
               for i, f in enumerate(index.strings)}
 
-    def string_sim(name):
-        table = tables[name]
+    def string_sim(table):
         return lambda x, y: 1.0 - table[x] ** 2  # local similarity 1 - d²
 
     def time_sim(x, y):
-        if x < 0:
-            return 0.75
-        d = math.sin(math.pi * (y - x) / 1440)
-        return 1.0 - d * d
+        return 0.75 if x < 0 else 1.0 - math.sin(math.pi * (y - x) / 1440) ** 2
 
     def count_sim(x, y):
         span = nf.high - nf.low
         d = (min(max(x, nf.low), nf.high) - min(max(y, nf.low), nf.high)) / span
         return 1.0 - d * d
 
-    attributes = {f.name: string_sim(f.name) for f in index.strings}
-    attributes["time"] = time_sim
-    attributes["num_subtasks"] = count_sim
+    def euclidean(sims):  # weighted Euclidean pooling: 1 - sqrt(Σ w (1 - s))
+        return 1.0 - math.sqrt(max(0.0, sum(w[k] * (1.0 - s) for k, s in sims.items())))
 
-    def euclidean(sims):  # weighted Euclidean pooling: 1 - sqrt(Σ w (1 - s) / Σ w)
-        return 1.0 - math.sqrt(max(0.0, sum(w[k] * (1.0 - s) for k, s in sims.items())
-                                   / total_w))
-
+    attributes = {f.name: string_sim(tables[f.name]) for f in index.strings}
+    attributes |= {"time": time_sim, "num_subtasks": count_sim}
     return cbrkit.retrieval.build(cbrkit.sim.attribute_value(attributes=attributes,
-                                                             aggregator=euclidean), limit=5)
+                                                             aggregator=euclidean), limit=K)
 
 
-def run_cbrkit(index: FeatureIndex, data: dict, query: dict) -> tuple[float, list]:
+def cbrkit_ms(index: FeatureIndex, data: dict, queries: list[dict]) -> float:
+    """Median cbrkit query time (3 full queries), its top-5 distances checked against ours."""
     import cbrkit
 
-    q = {f.name: query[f.name] for f in index.strings}
-    qh, qm = (int(x) for x in query["time"].split(":"))
-    q["time"], q["num_subtasks"] = qh * 60 + qm, query["num_subtasks"]
-    casebase = data["cbrkit"]
-    t = time.perf_counter()
-    retriever = cbrkit_retriever(index, query)
-    result = cbrkit.retrieval.apply(casebase, q, retriever)
-    elapsed = time.perf_counter() - t
-    ranking = [(cid, 1.0 - cbrkit.helpers.unpack_sim(result.similarities[cid]))
-               for cid in result.ranking[:5]]
-    return elapsed, ranking
+    casebase = {cid: {**{f.name: data["terms"][i][data["codes"][i][j]]
+                         for i, f in enumerate(index.strings)},
+                      "time": int(data["minutes"][j]), "num_subtasks": int(data["subtasks"][j])}
+                for j, cid in enumerate(data["ids"])}
+    times = []
+    for query in queries[:3]:
+        q = {f.name: query[f.name] for f in index.strings}
+        q |= {"time": _minutes(query["time"]), "num_subtasks": query["num_subtasks"]}
+        t = time.perf_counter()
+        result = cbrkit.retrieval.apply(casebase, q, cbrkit_retriever(index, query))
+        times.append(time.perf_counter() - t)
+        got = [1.0 - cbrkit.helpers.unpack_sim(result.similarities[c])
+               for c in result.ranking[:K]]
+        want = [d for _, d in ours(index, query)]
+        if any(abs(a - b) > 1e-4 for a, b in zip(got, want, strict=True)):
+            raise SystemExit(f"cbrkit disagrees: {got} vs {want}")
+    return statistics.median(times) * 1e3
 
 
-def agree(a: list[tuple[str, float]], b: list[tuple[str, float]], tol: float = 1e-4) -> bool:
-    """Same top-5: equal distances rank by rank; ids equal except within exact-tie groups."""
-    if len(a) != len(b):
-        return False
-    if any(abs(x[1] - y[1]) > tol for x, y in zip(a, b, strict=True)):
-        return False
-    last = a[-1][1]
-    strict_a = {cid for cid, d in a if d < last - tol}
-    strict_b = {cid for cid, d in b if d < last - tol}
-    return strict_a == strict_b
+def casebase_figures(vocab) -> dict:
+    """`CaseBase.retrieve` end to end on the shipped case base, and the index alone."""
+    texts = phrasings()
+    with tempfile.TemporaryDirectory() as tmp, CaseBase.open(Path(tmp) / "cases.db") as cb:
+        queries = [parse(t) for t in texts]
+        probes = parse_queries(vocab)
+        for q in queries:
+            cb.retrieve(q, K)
+        (retrieve,) = timed([cb.retrieve], queries, False, 20, K)
+        index = cb._index
+        (rank,) = timed([index.rank], probes, False, 20, K)
+        (parsing,) = timed([parse], texts, False, 5)
+        return {"cases": len(cb), "casebase_retrieve_ms": retrieve * 1e3,
+                "index_rank_ms": rank * 1e3, "parse_ms": parsing * 1e3}
 
 
 # ---------------------------------------------------------------------- main
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="sizes up to 100k only")
+    parser.add_argument("--sizes", type=int, nargs="+", help="these sizes instead")
+    parser.add_argument("--rss-child", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
-    sizes = [1_000, 10_000, 100_000] + ([] if args.quick else [1_000_000])
+    if args.rss_child:
+        print(json.dumps(rss_child(args.rss_child)))
+        return 0
+    sizes = args.sizes or [1_000, 10_000, 100_000] + ([] if args.quick else [1_000_000])
     schema, vocab = load_schema(), load_vocabulary()
     words = word_lists(vocab)
-    figures: dict[str, object] = {"sizes": sizes, "queries": QUERIES}
-    rows = []
-    cbrkit_ok = True
-    speedups = []
+    bandwidth = dram_bandwidth()
+    figures: dict[str, object] = {"sizes": sizes, "k": K, "dram_gbps": round(bandwidth / 1e9, 2)}
+    print(f"DRAM copy bandwidth {bandwidth / 1e9:.1f} GB/s; LLC {l3_bytes() >> 20} MiB", flush=True)
+    mixes = {"parse": parse_queries(vocab)}
+    rows, context = [], []
     for n in sizes:
-        rng = np.random.default_rng(SEED + n)
-        index = FeatureIndex(schema, vocab)
-        data = synthetic(n, index, words, rng)
-        queries = [random_query(words, rng) for _ in range(QUERIES)]
-        ours(index, queries[0])  # warm-up
-        latencies, results = [], []
-        for q in queries:
-            elapsed, top = ours(index, q)
-            latencies.append(elapsed)
-            results.append(top)
-        median = statistics.median(latencies)
-        typos = [misspelt(q, index, rng) for q in queries]
-        typo_latencies, typo_results = [], []
-        for q in typos:
-            elapsed, top = ours(index, q)
-            typo_latencies.append(elapsed)
-            typo_results.append(top)
-        packed, numbers = index.view()
-        fl, codes_fl = floor([packed, numbers]), floor([packed])
-        row = {"n": n, "ours_ms": median * 1e3, "floor_ms": fl * 1e3, "floor_ratio": median / fl,
-               "codes_floor_ms": codes_fl * 1e3, "codes_floor_ratio": median / codes_fl,
-               "typo_ms": statistics.median(typo_latencies) * 1e3,
-               "build_us_per_case": data["build_s"] / n * 1e6}
-        if n == sizes[0]:
-            figures["add_us_per_case"] = round(add_time(index, data, n) * 1e6, 2)
-        times = []
-        for q, top in zip(queries[:BASELINE_QUERIES], results, strict=False):
-            elapsed, theirs = plain_numpy(index, data, q)
-            if not agree(top, theirs):
-                raise SystemExit(f"plain numpy disagrees at n={n}: {top} vs {theirs}")
-            times.append(elapsed)
-        for q, top in zip(typos[:BASELINE_QUERIES], typo_results, strict=False):
-            _, theirs = plain_numpy(index, data, q)
-            if not agree(top, theirs):
-                raise SystemExit(f"plain numpy disagrees (typo) at n={n}: {top} vs {theirs}")
-        row["numpy_ms"] = statistics.median(times) * 1e3
-        row["numpy_speedup"] = row["numpy_ms"] / row["ours_ms"]
-        if n <= LOOP_MAX:
-            data["lists"] = [c.tolist() for c in data["codes"]]
-            data["minutes_list"], data["subtasks_list"] = (data["minutes"].tolist(),
-                                                           data["subtasks"].tolist())
-            times = []
-            for q, top in zip(queries[:BASELINE_QUERIES], results, strict=False):
-                elapsed, theirs = python_loop(index, data, q)
-                if not agree(top, theirs):
-                    raise SystemExit(f"loop disagrees at n={n}: {top} vs {theirs}")
-                times.append(elapsed)
-            row["loop_ms"] = statistics.median(times) * 1e3
-            row["loop_speedup"] = row["loop_ms"] / row["ours_ms"]
-            del data["lists"], data["minutes_list"], data["subtasks_list"]
-        if cbrkit_ok:
+        for kind in ("uniform", "clustered"):
+            rng = np.random.default_rng(SEED + n)
+            index = FeatureIndex(schema, vocab)
+            data = synthetic(n, kind, index, words, rng)
+            mixes["full"] = full_queries(words, rng)
+            tuned = Tuned(index)
+            codes, numbers = index.view()
+            floor = (codes.nbytes + numbers.nbytes) / bandwidth
+            for mix, queries in mixes.items():
+                for q in queries:  # warm-up, and the agreement every timing depends on
+                    mine, theirs = ours(index, q), tuned.rank(q, K)
+                    if not identical(mine, theirs):
+                        raise SystemExit(f"top-{K} differ at n={n} {kind}/{mix} {q}: "
+                                         f"{mine} vs {theirs}")
+                row = {"n": n, "data": kind, "mix": mix}
+                for temp in ("warm", "cold"):
+                    cold = temp == "cold"
+                    repeats = 1 if cold or n >= 1_000_000 else 3
+                    mine, theirs = timed([index.rank, tuned.rank], queries, cold, repeats, K)
+                    row[f"ours_{temp}_ms"], row[f"tuned_{temp}_ms"] = mine * 1e3, theirs * 1e3
+                    row[f"ratio_{temp}"] = row[f"tuned_{temp}_ms"] / row[f"ours_{temp}_ms"]
+                row["dram_floor_ms"] = floor * 1e3
+                row["dram_floor_ratio_cold"] = row["ours_cold_ms"] / row["dram_floor_ms"]
+                rows.append(row)
+                print(f"n={n:>9,} {kind:9} {mix:5}  ours {row['ours_warm_ms']:7.3f} ms "
+                      f"(cold {row['ours_cold_ms']:7.3f})  tuned numpy {row['tuned_warm_ms']:7.3f}"
+                      f" ms (cold {row['tuned_cold_ms']:7.3f})  x{row['ratio_warm']:.2f} warm, "
+                      f"x{row['ratio_cold']:.2f} cold  DRAM floor {row['dram_floor_ms']:.3f} ms",
+                      flush=True)
+            if kind == "uniform" and n <= 10_000 and not args.quick:
+                ms = cbrkit_ms(index, data, mixes["full"])
+                mine = next(r for r in rows if r["n"] == n and r["data"] == kind
+                            and r["mix"] == "full")["ours_warm_ms"]
+                context.append({"n": n, "cbrkit_ms": ms, "cbrkit_ratio": ms / mine})
+                print(f"n={n:>9,} cbrkit {ms:9.1f} ms (x{ms / mine:.0f} ours)", flush=True)
+            del index, data, tuned
             gc.collect()
-            data["cbrkit"] = {cid: {**{f.name: data["terms"][i][data["codes"][i][j]]
-                                       for i, f in enumerate(index.strings)},
-                                    "time": int(data["minutes"][j]),
-                                    "num_subtasks": int(data["subtasks"][j])}
-                              for j, cid in enumerate(data["ids"])}
-            times = []
-            for q, top in zip(queries[:BASELINE_QUERIES], results, strict=False):
-                elapsed, theirs = run_cbrkit(index, data, q)
-                if not agree(top, theirs):
-                    raise SystemExit(f"cbrkit disagrees at n={n}: {top} vs {theirs}")
-                times.append(elapsed)
-                if elapsed > CBRKIT_BUDGET_S:
-                    break
-            row["cbrkit_ms"] = statistics.median(times) * 1e3
-            row["cbrkit_speedup"] = row["cbrkit_ms"] / row["ours_ms"]
-            speedups.append(row["cbrkit_speedup"])
-            cbrkit_ok = statistics.median(times) * 10 < CBRKIT_BUDGET_S
-            del data["cbrkit"]
-        rows.append(row)
-        line = (f"n={n:>9,}  ours {row['ours_ms']:8.3f} ms  floor {row['floor_ms']:7.3f} ms "
-                f"(x{row['floor_ratio']:.2f}; codes {row['codes_floor_ms']:.3f} ms, "
-                f"x{row['codes_floor_ratio']:.2f})  numpy {row['numpy_ms']:8.2f} ms "
-                f"(x{row['numpy_speedup']:.1f})  typo {row['typo_ms']:.3f} ms  "
-                f"build {row['build_us_per_case']:.3f} us/case")
-        if "loop_ms" in row:
-            line += f"  loop {row['loop_ms']:10.1f} ms (ours {row['loop_speedup']:.0f}x faster)"
-        if "cbrkit_ms" in row:
-            line += (f"  cbrkit {row['cbrkit_ms']:10.1f} ms "
-                     f"(ours {row['cbrkit_speedup']:.0f}x faster)")
-        print(line, flush=True)
-        del index, data
-        gc.collect()
+    cb = casebase_figures(vocab)
+    print(f"shipped case base ({cb['cases']} cases): CaseBase.retrieve "
+          f"{cb['casebase_retrieve_ms']:.3f} ms, index.rank {cb['index_rank_ms']:.3f} ms, "
+          f"parse {cb['parse_ms']:.3f} ms", flush=True)
+    figures |= cb
+    figures["tuned_numpy_ratio_min"] = round(min(r["ratio_warm"] for r in rows), 3)
+    big = [r for r in rows if r["n"] == 1_000_000]
+    figures["tuned_numpy_ratio_1m_clustered_parse"] = next(
+        (round(r["ratio_warm"], 3) for r in big if r["data"] == "clustered"
+         and r["mix"] == "parse"), None)
+    figures["dram_floor_ratio_1m"] = (round(max(r["dram_floor_ratio_cold"] for r in big), 3)
+                                      if big else None)
+    figures["peak_rss_bytes_per_case_1m"] = None
+    if 1_000_000 in sizes:
+        out = subprocess.run([sys.executable, __file__, "--rss-child", "1000000"], check=True,
+                             capture_output=True, text=True).stdout
+        child = json.loads(out.strip().splitlines()[-1])
+        figures["peak_rss_bytes_per_case_1m"] = round(child["peak_rss_bytes_per_case"], 1)
+        figures["array_bytes_per_case_1m"] = round(child["array_bytes_per_case"], 1)
+        print(f"1M clustered: peak RSS {child['peak_rss_bytes_per_case']:.0f} B/case "
+              f"(index arrays {child['array_bytes_per_case']:.0f} B/case)", flush=True)
     figures["rows"] = [{k: (round(v, 4) if isinstance(v, float) else v) for k, v in r.items()}
                        for r in rows]
-    big = next((r for r in rows if r["n"] == 1_000_000), None)
-    figures["floor_ratio_1m"] = round(big["floor_ratio"], 3) if big else None
-    figures["codes_floor_ratio_1m"] = round(big["codes_floor_ratio"], 3) if big else None
-    figures["cbrkit_speedup_min"] = round(min(speedups), 1) if speedups else None
-    figures["cbrkit_max_n"] = max((r["n"] for r in rows if "cbrkit_ms" in r), default=None)
-    figures["agreement"] = ("top-5 equal (distances and ids up to exact ties) for every baseline;"
-                            " typo queries checked against plain numpy")
+    figures["cbrkit"] = [{k: round(v, 2) for k, v in r.items()} for r in context]
     print(json.dumps(figures))
     return 0
 

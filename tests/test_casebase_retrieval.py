@@ -197,26 +197,26 @@ def _results(index, queries):
          for q in queries for d in (0.1, 0.35)]
 
 
-def test_blocked_scan_returns_what_the_direct_key_returns(monkeypatch):
-    """The blocked float32 scan (lower-bound pruning, bound tightening) only picks candidates:
-    ranking, ties, distances and explanations are those of keying every case directly."""
+def test_grouped_reads_return_what_the_direct_key_returns(monkeypatch):
+    """Reading groups by their lower bound only picks candidates: ranking, ties, distances
+    and explanations are those of keying every case directly (and of the fallback)."""
     import btcbr.casebase.index as index_module
 
     index, _, queries = _random_index(3000, seed=11)
     monkeypatch.setattr(index_module, "DIRECT", 10**9)
     direct = _results(index, queries)
     monkeypatch.setattr(index_module, "DIRECT", 0)
-    monkeypatch.setattr(index_module, "BLOCK", 256)  # 12 blocks
-    blocked = _results(index, queries)
-    assert blocked == direct
+    monkeypatch.setattr(index_module, "GATHER_SHARE", 2.0)  # never fall back
+    grouped = _results(index, queries)
+    assert grouped == direct
     assert any(len(r) > 5 for r, _ in direct)  # within() found groups, not only singles
 
 
-def test_scan_agrees_with_the_formula_across_blocks_and_ties(monkeypatch):
+def test_grouped_reads_agree_with_the_formula_and_ties(monkeypatch):
     import btcbr.casebase.index as index_module
 
     monkeypatch.setattr(index_module, "DIRECT", 0)
-    monkeypatch.setattr(index_module, "BLOCK", 128)
+    monkeypatch.setattr(index_module, "GATHER_SHARE", 2.0)
     schema, vocab = load_schema(), load_vocabulary()
     index, cases, queries = _random_index(1500, seed=5)
     for query in queries:
@@ -236,7 +236,7 @@ def test_scan_agrees_with_the_formula_across_blocks_and_ties(monkeypatch):
 
 
 def test_codes_stay_right_when_a_vocabulary_outgrows_its_bits():
-    """New words widen a feature's code (the packed rows are re-laid out); nothing is lost."""
+    """New words widen a feature's code (its table, then the code type); nothing is lost."""
     schema, vocab = load_schema(), load_vocabulary()
     index = FeatureIndex(schema, vocab)
     cases = {}
@@ -261,7 +261,7 @@ def test_a_schema_without_string_features_still_ranks(monkeypatch):
     import btcbr.casebase.index as index_module
     from btcbr.casebase.features import Feature
 
-    monkeypatch.setattr(index_module, "DIRECT", 0)  # even where a scan would run
+    monkeypatch.setattr(index_module, "DIRECT", 0)  # even where groups would be read
     schema = replace(load_schema(), features=(Feature("time", "time", 0.5, None),
                                               Feature("num_subtasks", "number", 0.5, None,
                                                       0.0, 12.0)))

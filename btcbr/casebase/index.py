@@ -1,10 +1,8 @@
 """The in-memory retrieval index: every case's features as numpy arrays, k-NN without a case loop.
 
 Layout (one row per array, one column per case, so each row is one contiguous scan):
-- `packed` (intp, so numpy gathers with it without converting): the case's words for the
-  string features, several features per row. Feature i's word is an index ("code") into
-  `terms[i]` (index 0 is "", no value) and takes `bits[i]` bits of its row; a row holds at most
-  `GROUP_BITS` bits, so the six string features fit in two rows.
+- `string_codes` (uint8, uint16 once a feature has more than 256 slots): string feature i's
+  word as an index ("code") into `terms[i]` (index 0 is "", no value).
 - `numbers` (float32): numeric features pre-scaled so that a squared difference is already
   `w · d²`: time of day as (cos, sin) · √w / 2 (chord / 2 = sin(Δangle / 2)), counts as
   clip((v - min) / (max - min)) · √w.
@@ -17,13 +15,18 @@ Layout (one row per array, one column per case, so each row is one contiguous sc
 
 A query selects its words' rows (or scores the unknown ones), giving `w · d²` per term. Then:
 - key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
-  by feature in one fixed order. It orders the cases; equal keys are ties (more used first,
-  then the smaller id).
-- scan (more than `DIRECT` cases): a row's table is the outer sum of its features' `w · d²`
-  (a few thousand entries, in L1 cache), so one gather serves three features. Blocks of cases
-  are summed heaviest row first; a partial sum is a lower bound, so rows above the k-th best
-  so far (plus `MARGIN`) are dropped early and the rest of their features never read. Only the
-  few candidates left get the key, so fusing the sums can never reorder or lose a case.
+  by feature in schema order. It orders the cases; equal keys are ties (more used first, then
+  the smaller id: `_ties`).
+- small case bases (up to `DIRECT` cases): the key of every case, one gather per feature.
+- larger: the cases are grouped by their first two string features (the task category and the
+  object, the heaviest: what every command states), each group's rows in tie order. A group's
+  partial key over those two features is a lower bound of its cases' keys (every term is ≥ 0
+  and float32 rounding is monotone), a few hundred numbers per query. Groups are read best
+  bound first: the k-th best key of the first ones bounds which other groups can still hold a
+  top-k case; only their rows get the key. When the query states nothing beyond the two
+  features, a group's cases all share its key and only its first k rows (tie order) are read.
+  When the bound leaves more than `GATHER_SHARE` of the cases, the key of every case is
+  cheaper than gathering them (a command that states neither feature).
 - explanation: the k best, in float64, one (features × k) array of terms; they sum to the
   distance.
 """
@@ -44,13 +47,13 @@ from btcbr.casebase.vocabulary import Vocabulary
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
 Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, no copies)
 
-GROUP_BITS = 12  # one packed row: at most 4096 code combinations, a 16 KiB table (L1 cache)
-BLOCK = 262_144  # cases per scan step: its float32 buffers (1 MiB each) stay in L2 cache
-FIRST = 16_384  # the first scan block (read in full): its k-th best is the first bound
-DIRECT = 4096  # up to this many cases: key every case directly (no scan tables to build)
-MARGIN = 1e-5  # float32 scan slack on Σ w d² (its rounding error is below 1e-6)
+DIRECT = 2048  # up to this many cases: key every case (cheaper than grouping)
+GATHER_SHARE = 0.25  # a group read gathers its rows: past this share of cases key them all
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
 TABLE_TERMS = 1023  # up to this many terms (1024 slots with "") a feature keeps a 4 MiB table
+GROUPED = 2  # the first this many string features (schema order) group the cases
+_STRING, _NUMBER, _FIXED = range(3)  # the kinds of an explanation's terms
+_NONE = np.zeros(0)
 
 
 class Scored(NamedTuple):
@@ -66,9 +69,10 @@ class Scored(NamedTuple):
 class _Stated:
     """What follows from which features a query states (a few per schema, so kept per index)."""
 
-    strings: tuple[int, ...]  # the stated string features
+    strings: tuple[int, ...]  # the stated string features (schema order: the key's order)
     stringsel: Index  # the same, as an index
-    unpack: tuple[np.ndarray, ...]  # theirs, as column vectors: packed row, shift, mask, offset
+    grouped: tuple[int, ...]  # those among the grouping features: the group bound's terms
+    beyond: bool  # states anything the groups do not fix (other strings, numeric columns)
     cols: tuple[int, ...]  # the stated numeric columns
     colsel: Index  # the same, as an index
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
@@ -76,26 +80,34 @@ class _Stated:
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
     scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
     names: tuple[str, ...]  # the explanation's terms, schema order
-    at_strings: Index  # where the stated string features' terms go among them
-    at_numbers: Index  # where the stated numeric features' terms go
-    starts: np.ndarray  # each stated numeric feature's first column in `cols`
-    at_fixed: Index  # where the fixed terms go
-    fixed_terms: np.ndarray  # their values (float64 column vector)
+    steps: tuple[tuple[int, object, float], ...]  # per term: how `_explain` computes it
 
 
 @dataclass
 class _Plan:
-    """One query compiled once: everything its scan and its explanations need but the cases.
+    """One query compiled once: everything its key and its explanations need but the cases.
 
     String-feature arrays are indexed by `offset[i] + code` (each feature's terms padded to
     2**bits[i]; unstated features and padding are 0)."""
 
     stated: _Stated
+    d: np.ndarray  # float32 d per slot (the explanation's w·d² are taken in float64 from it)
     key32: np.ndarray  # float32 w·d² per slot: the ranking key's string terms
-    terms64: np.ndarray  # float64 w·d² per slot (of the float32 d): the explanation's terms
-    q64: np.ndarray  # the stated query columns (scaled, float64 column vector), explanation
-    q32: np.ndarray  # the same in float32, for the key
-    tables: tuple[np.ndarray, ...] = ()  # float32 per packed row (built for a blocked scan)
+    q: list[float]  # the stated query columns (scaled), for the explanation
+    q32: np.ndarray  # the same in float32 (column vector), for the key
+
+
+@dataclass(frozen=True)
+class _Groups:
+    """The cases grouped by their grouping features' codes, each group in tie order, with a
+    copy of the arrays in that order: a group's cases are one contiguous run of memory."""
+
+    order: np.ndarray  # rows, group by group
+    starts: np.ndarray  # each group's first position in `order`
+    sizes: np.ndarray  # its number of cases
+    codes: np.ndarray  # its grouping features' codes (GROUPED × groups)
+    string_codes: np.ndarray  # the index's arrays, columns in `order`
+    numbers: np.ndarray
 
 
 class FeatureIndex:
@@ -120,16 +132,17 @@ class FeatureIndex:
         self.ids: list[str] = []
         self._row_of: dict[str, int] = {}
         self._cap = 0
-        self.bits = [1] * len(self.strings)
-        self._layout(self.bits)
+        self._layout([1] * len(self.strings))
         # per string feature: term-to-term distances (None: more than TABLE_TERMS terms)
         self._dist: list[np.ndarray | None] = [self._table(i) for i in range(len(self.strings))]
-        self.packed = np.zeros((len(self.layout), 0), dtype=np.intp)
+        self.string_codes = np.zeros((len(self.strings), 0), dtype=np.uint8)
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
-        self._rank: np.ndarray | None = None  # id order, for deterministic ties
-        self._slots: np.ndarray | None = None  # every case's slot per string feature (small n)
-        self._scratch = (np.zeros(0, np.float32),) * 3  # the scan's buffers, reused per query
+        self._id_rank: np.ndarray | None = None  # each row's place in id order
+        self._tie: np.ndarray | None = None  # each row's place in tie order (usage, id)
+        self._groups: _Groups | None = None
+        self._scratch = np.zeros(0, np.float32)  # the every-case key's buffer, reused
+        self._slots: np.ndarray | None = None  # small bases: every case's slot per feature
 
     # ---------------------------------------------------------------- building
     def __len__(self) -> int:
@@ -137,6 +150,12 @@ class FeatureIndex:
 
     def __contains__(self, case_id: str) -> bool:
         return case_id in self._row_of
+
+    def _changed(self, ids: bool = True) -> None:
+        """Drop what depends on the rows (ids: also on which ids there are)."""
+        self._tie = self._groups = self._slots = None
+        if ids:
+            self._id_rank = None
 
     def add(self, case_id: str, values: Mapping[str, str | int], usage: int = 0) -> None:
         """Append one case (amortised O(1): the arrays grow by doubling)."""
@@ -147,12 +166,12 @@ class FeatureIndex:
             self._grow(max(16, 2 * self._cap))
         codes = [self._code(i, str(values.get(f.name, "") or ""))
                  for i, f in enumerate(self.strings)]
-        self.packed[:, n] = self._pack(np.asarray(codes, dtype=np.intp)[:, None])[:, 0]
+        self.string_codes[:, n] = codes
         self.numbers[:, n] = self._numeric_row(values)
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
-        self._rank = self._slots = None
+        self._changed()
 
     def remove(self, case_id: str) -> None:
         """Drop one case (the last row moves into its place)."""
@@ -160,23 +179,25 @@ class FeatureIndex:
         last = len(self.ids) - 1
         if row != last:
             moved = self.ids[last]
-            self.packed[:, row] = self.packed[:, last]
+            self.string_codes[:, row] = self.string_codes[:, last]
             self.numbers[:, row] = self.numbers[:, last]
             self.usage[row] = self.usage[last]
             self.ids[row] = moved
             self._row_of[moved] = row
         self.ids.pop()
-        self._rank = self._slots = None
+        self._changed()
 
     def set_usage(self, case_id: str, usage: int) -> None:
         self.usage[self._row_of[case_id]] = usage
+        self._changed(ids=False)
 
     def bulk(self, ids: Sequence[str], terms: Sequence[Sequence[str]], codes: np.ndarray,
              numbers: np.ndarray, usage: np.ndarray) -> None:
-        """Replace the whole index from ready arrays (benchmarks, fast loads).
+        """Replace the whole index from ready arrays (stored feature columns, benchmarks).
 
-        `terms[i]` is string feature i's vocabulary with "" first; `codes` (features × cases)
-        indexes it; `numbers` is already scaled (see `scale_numbers`).
+        `terms[i]` is string feature i's vocabulary with "" first; `codes` (features × cases,
+        any integer dtype) indexes it; `numbers` is already scaled (see `scale_numbers`);
+        `usage` is per case. The arrays are copied; the groups are built by the first query.
         """
         self.terms = [list(t) for t in terms]
         assert all(t[0] == "" for t in self.terms)
@@ -185,30 +206,31 @@ class FeatureIndex:
         self._row_of = {cid: i for i, cid in enumerate(self.ids)}
         self._layout([_bits_for(len(t)) for t in self.terms])
         self._dist = [self._table(i) for i in range(len(self.strings))]
-        self.packed = self._pack(np.asarray(codes, dtype=np.intp))
+        self.string_codes = np.asarray(codes).astype(_code_dtype(self.bits))
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
-        self._rank = self._slots = None
+        self._changed()
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
-        packed = np.zeros((len(self.layout), cap), dtype=np.intp)
+        codes = np.zeros((len(self.strings), cap), dtype=self.string_codes.dtype)
         numbers = np.zeros((len(self._cols), cap), dtype=np.float32)
         usage = np.zeros(cap, dtype=np.int64)
-        packed[:, :n], numbers[:, :n], usage[:n] = (self.packed[:, :n], self.numbers[:, :n],
-                                                    self.usage[:n])
-        self.packed, self.numbers, self.usage, self._cap = packed, numbers, usage, cap
+        codes[:, :n], numbers[:, :n], usage[:n] = (self.string_codes[:, :n], self.numbers[:, :n],
+                                                   self.usage[:n])
+        self.string_codes, self.numbers, self.usage, self._cap = codes, numbers, usage, cap
 
     def _code(self, i: int, word: str) -> int:
         ix = self._term_ix[i]
         if word not in ix:
             ix[word] = len(self.terms[i])
             self.terms[i].append(word)
-            if len(self.terms[i]) > 1 << self.bits[i]:  # the code no longer fits: repack
-                codes = self.codes()
+            if len(self.terms[i]) > 1 << self.bits[i]:  # one more bit: twice the table's slots
                 self._layout([*self.bits[:i], self.bits[i] + 1, *self.bits[i + 1:]])
-                self.packed = self._pack(codes, self._cap)
+                wider = _code_dtype(self.bits)
+                if wider != self.string_codes.dtype:
+                    self.string_codes = self.string_codes.astype(wider)
             self._add_term(i)
         return ix[word]
 
@@ -267,73 +289,31 @@ class FeatureIndex:
         if j > 1:
             table[1:j, j] = self._fuzzy(terms[1:j], terms[j:])[:, 0]
 
-    # ---------------------------------------------------------------- packing
+    # ---------------------------------------------------------------- slots
     def _layout(self, bits: Sequence[int]) -> None:
-        """Group the string features into as few packed rows of ≤ GROUP_BITS bits as we can.
-
-        Widest feature first into the emptiest row that fits, trying 1, 2, ... rows (a feature
-        wider than GROUP_BITS gets a row of its own). Fewer rows: fewer gathers per case. The
-        row of the most weight comes first: the scan's lower bound after it prunes the most.
-        `layout[g]` lists row g's features from the highest bits down, narrowest first: the
-        widest is the last axis of the per-query outer sum, which numpy adds fastest.
-        """
+        """Each string feature's slots (its terms padded to 2**bits) in one flat array, feature
+        after feature, and the per-slot weights a query's w·d² needs."""
         self.bits = list(bits)
-        order = sorted(range(len(bits)), key=lambda i: (-bits[i], i))
-        rows: list[list[int]] = []
-        for count in range(1, len(bits) + 1):
-            rows, used = [[] for _ in range(count)], [0] * count
-            for i in order:
-                g = min(range(count), key=lambda g: used[g])
-                if used[g] and used[g] + bits[i] > GROUP_BITS:
-                    break
-                rows[g].append(i)
-                used[g] += bits[i]
-            else:
-                break
-        weight = [f.weight for f in self.strings]
-        rows.sort(key=lambda r: -sum(weight[i] for i in r))  # heaviest first: prunes most
-        self.layout = [tuple(sorted(r, key=lambda i: (bits[i], i))) for r in rows if r]
-        self._shift = [0] * len(bits)
-        self._row = [0] * len(bits)
-        for g, row in enumerate(self.layout):
-            shift = 0
-            for i in reversed(row):
-                self._shift[i], self._row[i] = shift, g
-                shift += bits[i]
         self._offset = [sum(1 << b for b in bits[:i]) for i in range(len(bits) + 1)]
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
-        self._weights64 = np.zeros(self._offset[-1])  # each slot's feature weight
+        self._weights32 = np.zeros(self._offset[-1], np.float32)  # each slot's feature weight
         for i, f in enumerate(self.strings):
-            self._weights64[self._offset[i]: self._offset[i + 1]] = f.weight
-        self._weights32 = self._weights64.astype(np.float32)
-        # per string feature, as column vectors: its packed row, shift, mask, slot offset
-        self._unpack = (np.asarray(self._row, np.intp),
-                        np.asarray(self._shift, np.intp)[:, None],
-                        np.asarray([(1 << b) - 1 for b in bits], np.intp)[:, None],
-                        np.asarray(self._offset[:-1], np.intp)[:, None])
-
-    def _pack(self, codes: np.ndarray, cap: int | None = None) -> np.ndarray:
-        """Per-feature codes (features × cases) → packed rows (rows × cap)."""
-        n = codes.shape[1]
-        packed = np.zeros((len(self.layout), max(n, cap or 0)), dtype=np.intp)
-        for i in range(len(self.strings)):
-            packed[self._row[i], :n] |= codes[i] << self._shift[i]
-        return packed
+            self._weights32[self._offset[i]: self._offset[i + 1]] = f.weight
+        self._offsets = np.asarray(self._offset[:-1], np.intp)[:, None]
+        self._slots = None
 
     def code_of(self, i: int) -> np.ndarray:
-        """String feature i's codes of every case (unpacked)."""
-        n = len(self.ids)
-        return (self.packed[self._row[i], :n] >> self._shift[i]) & ((1 << self.bits[i]) - 1)
+        """String feature i's codes of every case."""
+        return self.string_codes[i, : len(self.ids)].astype(np.intp)
 
     def codes(self) -> np.ndarray:
-        """Every string feature's codes (features × cases), unpacked."""
-        return np.stack([self.code_of(i) for i in range(len(self.strings))]) if self.strings \
-            else np.zeros((0, len(self.ids)), dtype=np.intp)
+        """Every string feature's codes (features × cases)."""
+        return self.string_codes[:, : len(self.ids)].astype(np.intp)
 
     def view(self) -> tuple[np.ndarray, np.ndarray]:
-        """The arrays a query scans, without spare capacity: (packed codes, numbers)."""
+        """The arrays a query reads, without spare capacity: (string codes, numbers)."""
         n = len(self.ids)
-        return self.packed[:, :n], self.numbers[:, :n]
+        return self.string_codes[:, :n], self.numbers[:, :n]
 
     # ---------------------------------------------------------------- query side
     def _numeric_row(self, values: Mapping[str, object]) -> np.ndarray:
@@ -388,10 +368,9 @@ class FeatureIndex:
         d = np.zeros(self._offset[-1], np.float32)
         for i in stated.strings:
             self._fill(d, i, str(probe[self.strings[i].name]))
-        q64 = self._numeric_row(probe)[stated.colsel][:, None]
-        d64 = d.astype(np.float64)
-        return _Plan(stated, self._weights32 * d ** 2,  # w·d² as the key sums it
-                     self._weights64 * d64 * d64, q64, q64.astype(np.float32))
+        q = self._numeric_row(probe)[stated.colsel] if stated.cols else _NONE
+        return _Plan(stated, d, self._weights32 * d ** 2,  # w·d² as the key sums it
+                     q.tolist(), q.astype(np.float32)[:, None])
 
     def _state(self, names: frozenset[str]) -> _Stated:
         """The `_Stated` of a set of stated features (memoised in `_stated`)."""
@@ -409,209 +388,244 @@ class FeatureIndex:
             elif f.name in fixed:
                 const, scan_wsum = const + fixed[f.name], scan_wsum + f.weight
         cols = tuple(c for f in self.numerics if f.name in names for c in self._col_of[f.name])
-        steps = [f for f in self.schema.features if f.name in names or f.name in fixed]
-        at = {kind: [j for j, f in enumerate(steps) if f.name in names and f.kind in kinds]
-              for kind, kinds in (("s", ("string",)), ("n", ("time", "number")))}
-        starts, start = [], 0
-        for f in self.numerics:
-            if f.name in names:
-                starts.append(start)
-                start += len(self._col_of[f.name])
+        features = [f for f in self.schema.features if f.name in names or f.name in fixed]
+        steps = []  # (STRING, feature, weight) | (NUMBER, its query columns, 0) | (FIXED, w·d², 0)
+        for f in features:
+            if f.name in fixed:
+                steps.append((_FIXED, fixed[f.name], 0.0))
+            elif f.kind == "string":
+                steps.append((_STRING, self._string_pos[f.name], f.weight))
+            else:
+                steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name]), 0.0))
+        grouped = tuple(i for i in strings if i < GROUPED)
         stated = _Stated(
-            strings, _select(strings), tuple(a[list(strings)] for a in self._unpack), cols,
-            _select(cols), fixed, const, wsum, scan_wsum, tuple(f.name for f in steps),
-            _select(at["s"]), _select(at["n"]), np.asarray(starts, np.intp),
-            _select([j for j, f in enumerate(steps) if f.name in fixed]),
-            np.asarray([fixed[f.name] for f in steps if f.name in fixed], np.float64)[:, None])
+            strings, _select(strings), grouped, len(grouped) < len(strings) or bool(cols), cols,
+            _select(cols), fixed, const, wsum, scan_wsum, tuple(f.name for f in features),
+            tuple(steps))
         self._stated[names] = stated
         return stated
 
-    def _tables(self, plan: _Plan) -> tuple[np.ndarray, ...]:
-        """Per packed row, the outer sum of its features' w·d² (float32; the scan's tables)."""
-        if not plan.tables:
-            off, tables = self._offset, []
-            for row in self.layout:
-                table = plan.key32[off[row[0]]: off[row[0] + 1]]
-                for i in row[1:]:
-                    table = (table[:, None] + plan.key32[off[i]: off[i + 1]]).ravel()
-                tables.append(table if len(row) > 1 else table.copy())
-            plan.tables = tuple(tables)
-        return plan.tables
+    # ---------------------------------------------------------------- the key
+    def _key(self, plan: _Plan, rows: np.ndarray | None = None,
+             arrays: _Groups | None = None) -> np.ndarray:
+        """The float32 ranking key of `rows` (None: every case, in a reused buffer) of this
+        index's arrays or of the groups' copies (`arrays`: then `rows` are positions in it).
 
-    # ---------------------------------------------------------------- querying
-    def _scan(self, plan: _Plan, k: int | None, bound: float = math.inf) -> np.ndarray:
-        """Rows whose float32 Σ w d² is within MARGIN of the k-th smallest (k None: of `bound`).
-
-        One pass over the packed rows, block by block, heaviest row first. Every term is ≥ 0,
-        so a partial sum is a lower bound: once a bound is known (the k-th best of a small
-        first block, then of the candidates so far) the rows above it are dropped (a gather
-        from the first table's "under the bound" bits: no sums for them), and the later rows
-        and the numeric columns are read only for the few left (unless too many are: then for
-        the whole block).
+        Summed in one fixed order (string features in schema order, then the numeric columns,
+        then the constant), whichever rows are asked for: equal keys are ties (broken by usage,
+        then id) and the key of a row never depends on how it was reached.
         """
-        packed, numbers = self.view()
-        tables, cols, q32 = self._tables(plan), list(plan.stated.cols), plan.q32
-        n = packed.shape[1]
-        size = min(n, BLOCK)
-        if self._scratch[0].shape[0] != size:  # reused buffers: no page faults per query
-            self._scratch = (np.empty(size, np.float32), np.empty(size, np.float32),
-                             np.empty(size, np.bool_))
-        out_, buf_, under_ = self._scratch
-        ok_ = np.empty(max(t.size for t in tables), np.bool_)  # per table entry: under the bound
-        limit = np.float32(bound - plan.stated.const + MARGIN)
-        found, vals = [], []
-        start, step = 0, min(size, FIRST)
-        while start < n:  # blocks grow 4x up to BLOCK: the bound tightens on the small ones
-            stop = min(n, start + step)
-            step = min(size, 4 * step)
-            out, buf, under = out_[: stop - start], buf_[: stop - start], under_[: stop - start]
-            hit = None
-            if math.isfinite(limit):  # which rows' first partial sum is under the bound
-                np.less_equal(tables[0], limit, out=ok_[: tables[0].size])
-                ok_[: tables[0].size].take(packed[0, start:stop], out=under, mode="wrap")
-                hit = np.flatnonzero(under)
-            if hit is None or hit.size > out.size // 8:  # every row of the block
-                tables[0].take(packed[0, start:stop], out=out, mode="wrap")
-                for g in range(1, len(tables)):
-                    tables[g].take(packed[g, start:stop], out=buf, mode="wrap")
-                    np.add(out, buf, out=out)
-                for j, c in enumerate(cols):
-                    np.subtract(numbers[c, start:stop], q32[j, 0], out=buf)
-                    np.multiply(buf, buf, out=buf)
-                    np.add(out, buf, out=out)
-                if not math.isfinite(limit) and k is not None and out.size > k:
-                    limit = np.float32(np.partition(out, k - 1)[k - 1] + MARGIN)
-                hit = np.flatnonzero(np.less_equal(out, limit, out=under))
-                rows, part = hit + start, out[hit]
-            else:  # only the rows still under the bound, dropping more after each row
-                rows = hit + start
-                part = tables[0].take(packed[0].take(rows))
-                for g in range(1, len(tables)):
-                    part += tables[g].take(packed[g].take(rows))
-                    keep = part <= limit
-                    rows, part = rows[keep], part[keep]
-                if cols and rows.size:
-                    diff = numbers.take(rows, axis=1)[cols] - q32
-                    part += (diff * diff).sum(axis=0)
-                    keep = part <= limit
-                    rows, part = rows[keep], part[keep]
-            if rows.size:
-                found.append(rows)
-                vals.append(part)
-                if k is not None and sum(v.size for v in vals) >= k:  # tighten the bound
-                    v, r = np.concatenate(vals), np.concatenate(found)
-                    limit = np.float32(np.partition(v, k - 1)[k - 1] + MARGIN)
-                    keep = v <= limit
-                    found, vals = [r[keep]], [v[keep]]
-            start = stop
-        return np.concatenate(found) if found else np.zeros(0, dtype=np.intp)
-
-    def _key(self, plan: _Plan, rows: np.ndarray | None = None) -> np.ndarray:
-        """The float32 ranking key of `rows` (None: all): Σ w d², feature by feature.
-
-        Summed in one fixed order (strings, then numeric columns, then the constant; a sum
-        along axis 0 adds row after row), so equal keys mean a tie (broken by usage, then id)
-        whatever the scan's fusion did.
-        """
-        stated, n = plan.stated, len(self.ids)
-        parts = []
-        if stated.strings and rows is None:  # every case: their slots, unpacked once
+        stated, off = plan.stated, self._offset
+        codes_of, numbers_of = (arrays or self).string_codes, (arrays or self).numbers
+        n = len(self.ids) if rows is None else len(rows)
+        if rows is None and n <= DIRECT:  # small: one gather of every stated feature's slots
             if self._slots is None:
-                row, shift, mask, offset = self._unpack
-                self._slots = ((self.packed[:, :n][row] >> shift) & mask) + offset
-            parts.append(plan.key32.take(self._slots[stated.stringsel]))
-        elif stated.strings:
-            row, shift, mask, offset = stated.unpack
-            parts.append(plan.key32.take(((self.packed[:, rows][row] >> shift) & mask) + offset))
-        if stated.cols:
-            numbers = (self.numbers[stated.colsel, :n] if rows is None
-                       else self.numbers[:, rows][stated.colsel])
-            diff = numbers - plan.q32
-            diff *= diff
-            parts.append(diff)
-        key = (np.concatenate(parts).sum(axis=0) if parts
-               else np.zeros(n if rows is None else len(rows), np.float32))
+                self._slots = self.string_codes[:, :n] + self._offsets
+            key = plan.key32.take(self._slots[stated.stringsel]).sum(axis=0) \
+                if stated.strings else np.zeros(n, np.float32)
+            if stated.cols:
+                diff = self.numbers[stated.colsel, :n] - plan.q32
+                diff *= diff
+                for part in diff:
+                    key += part
+            if stated.const:
+                key += np.float32(stated.const)
+            return key
+        if rows is None:
+            if self._scratch.size < 2 * n:
+                self._scratch = np.empty(2 * n, np.float32)
+            key, buf = self._scratch[:n], self._scratch[n: 2 * n]
+        else:
+            key, buf = np.empty(n, np.float32), np.empty(n, np.float32)
+        first = True
+        for i in stated.strings:
+            codes = codes_of[i, :n] if rows is None else codes_of[i].take(rows)
+            plan.key32[off[i]: off[i + 1]].take(codes, out=key if first else buf)
+            if not first:
+                np.add(key, buf, out=key)
+            first = False
+        for j, c in enumerate(stated.cols):
+            column = numbers_of[c, :n] if rows is None else numbers_of[c].take(rows)
+            np.subtract(column, plan.q32[j, 0], out=key if first else buf)
+            if first:
+                np.multiply(key, key, out=key)
+            else:
+                np.multiply(buf, buf, out=buf)
+                np.add(key, buf, out=key)
+            first = False
+        if first:
+            key[:] = 0.0
         if stated.const:
             key += np.float32(stated.const)
         return key
 
-    def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
-        """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
+    def _ties(self) -> np.ndarray:
+        """Each row's place in tie order: higher usage first, then the smaller id."""
+        if self._tie is None:
+            n = len(self.ids)
+            if self._id_rank is None:
+                self._id_rank = np.empty(n, np.intp)
+                self._id_rank[np.argsort(np.asarray(self.ids, dtype=object), kind="stable")] = \
+                    np.arange(n)
+            self._tie = np.empty(n, np.intp)
+            self._tie[np.lexsort((self._id_rank, -self.usage[:n]))] = np.arange(n)
+        return self._tie
 
-        One array of terms (features × rows) built feature kind by kind, the same arithmetic
-        as the formula in features.toml: w·d² per string, Σ of squared scaled differences per
-        numeric feature, the fixed terms; then the distance and the shares, column by column.
-        """
-        stated = plan.stated
-        if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
-            return [Scored(int(r), 1.0, {}) for r in rows]
-        rows = np.asarray(rows, dtype=np.intp)
-        terms = np.empty((len(stated.names), rows.size))
-        if stated.strings:
-            if self._slots is not None:  # unpacked already (small case bases)
-                slots = self._slots.take(rows, axis=1)[stated.stringsel]
-            else:
-                row, shift, mask, offset = stated.unpack
-                slots = ((self.packed.take(rows, axis=1)[row] >> shift) & mask) + offset
-            terms[stated.at_strings] = plan.terms64.take(slots)
-        if stated.cols:
-            diff = self.numbers.take(rows, axis=1)[stated.colsel] - plan.q64
-            diff *= diff
-            terms[stated.at_numbers] = np.add.reduceat(diff, stated.starts, axis=0)
-        if stated.fixed:
-            terms[stated.at_fixed] = stated.fixed_terms
-        terms[terms <= TINY] = 0.0  # float32 noise
-        distance = np.sqrt(terms.sum(axis=0) / stated.wsum)  # every term is ≥ 0
-        terms /= stated.wsum
-        terms /= np.maximum(distance, 1e-300)  # distance 0: every term is 0, and stays 0
-        names = stated.names
-        return [Scored(r, dist, dict(zip(names, share, strict=True)))
-                for r, dist, share in zip(rows.tolist(), distance.tolist(), terms.T.tolist(),
-                                          strict=True)]
+    def _best(self, key: np.ndarray, rows: np.ndarray | None, k: int) -> np.ndarray:
+        """The rows of the k smallest keys, best first, ties in tie order (rows None: all).
 
+        O(len(key)) however many rows tie: the k-th key by partition; when many rows equal it,
+        only as many of them as are still needed, the first in tie order."""
+        tie = self._ties()
+        if key.size <= k:
+            picked = np.arange(key.size)
+        else:
+            kth = np.partition(key, k - 1)[k - 1]
+            picked = np.flatnonzero(key <= kth)
+            if picked.size > 4 * k:  # many ties at the k-th key: only the first of them
+                tied = key[picked] == kth
+                below, equal = picked[~tied], picked[tied]
+                need = k - below.size
+                ranks = tie[equal if rows is None else rows[equal]]
+                picked = np.concatenate((below, equal[np.argpartition(ranks, need - 1)[:need]]))
+        found = picked if rows is None else rows[picked]
+        return found[np.lexsort((tie[found], key[picked]))][:k]
+
+    def _order(self, key: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """`rows` by key, then tie order."""
+        return rows[np.lexsort((self._ties()[rows], key))]
+
+    # ---------------------------------------------------------------- the groups
+    def _grouping(self) -> _Groups:
+        """The groups (built after a change, on the next query: one sort of the cases)."""
+        if self._groups is None:
+            n, width = len(self.ids), min(GROUPED, len(self.strings))
+            group = np.zeros(n, np.int64)
+            for i in range(width):
+                group = group * (1 << self.bits[i]) + self.string_codes[i, :n]
+            order = np.lexsort((self._ties(), group))
+            sorted_groups = group[order]
+            starts = np.flatnonzero(np.r_[True, sorted_groups[1:] != sorted_groups[:-1]])
+            sizes = np.diff(np.r_[starts, n])
+            codes = np.zeros((width, starts.size), np.intp)
+            rest = sorted_groups[starts]
+            for i in reversed(range(width)):
+                codes[i], rest = rest & ((1 << self.bits[i]) - 1), rest >> self.bits[i]
+            copy = [np.ascontiguousarray(a[:, :n].take(order, axis=1))  # rows contiguous
+                    for a in (self.string_codes, self.numbers)]
+            self._groups = _Groups(order, starts, sizes, codes, *copy)
+        return self._groups
+
+    def _bounds(self, plan: _Plan, groups: _Groups) -> np.ndarray:
+        """Per group, its cases' partial key over the grouping features (a lower bound)."""
+        stated, off = plan.stated, self._offset
+        bound = np.zeros(groups.starts.size, np.float32)
+        for i in stated.grouped:
+            bound += plan.key32[off[i]: off[i + 1]].take(groups.codes[i])
+        if stated.const:
+            bound += np.float32(stated.const)
+        return bound
+
+    @staticmethod
+    def _positions(groups: _Groups, which: np.ndarray, take: np.ndarray) -> np.ndarray:
+        """Where the first `take[g]` cases of each group g in `which` are in group order,
+        ascending (groups are numbered in that order): reading them walks memory forward."""
+        which = np.sort(which)
+        lengths = take[which]
+        ends = np.cumsum(lengths)
+        return np.repeat(groups.starts[which] - (ends - lengths), lengths) + \
+            np.arange(int(ends[-1]) if ends.size else 0)
+
+    # ---------------------------------------------------------------- querying
     def rank(self, probe: Probe, k: int) -> list[Scored]:
         """The k nearest cases, best first; ties by higher usage, then smaller id."""
         n = len(self.ids)
         if not n or k <= 0:
             return []
         plan = self._plan(probe)
-        if n <= DIRECT or not self.layout:  # small: key every case, no scan tables to build
-            key = self._key(plan)
-            rows = np.arange(n)
-            if k < n:
-                rows = np.flatnonzero(key <= np.partition(key, k - 1)[k - 1])
-                key = key[rows]
-        else:
-            rows = self._scan(plan, k)
-            key = self._key(plan, rows)
-        return self._explain(plan, rows[self._order(key, rows)][:k])
+        if n <= DIRECT or not self.strings:
+            return self._explain(plan, self._best(self._key(plan), None, k))
+        groups = self._grouping()
+        bound = self._bounds(plan, groups)
+        beyond = plan.stated.beyond
+        # all of a group's cases share its key when the query states nothing beyond it
+        take = groups.sizes if beyond else np.minimum(groups.sizes, k)
+        by_bound = np.argsort(bound, kind="stable")
+        sorted_bound = bound[by_bound]
+        reach = np.cumsum(take[by_bound])
+        first = int(np.searchsorted(reach, k))  # the fewest best groups holding k cases
+        if first >= by_bound.size:
+            upto = by_bound.size
+        elif beyond:  # their k-th best key bounds the groups worth reading
+            head = self._positions(groups, by_bound[: first + 1], take)
+            kth = np.partition(self._key(plan, head, groups), k - 1)[k - 1]
+            upto = int(np.searchsorted(sorted_bound, kth, side="right"))
+        else:  # the k-th best key is that last group's
+            upto = int(np.searchsorted(sorted_bound, sorted_bound[first], side="right"))
+        if reach[upto - 1] > GATHER_SHARE * n:
+            return self._explain(plan, self._best(self._key(plan), None, k))
+        which = by_bound[:upto]
+        at = self._positions(groups, which, take)
+        key = self._key(plan, at, groups) if beyond else np.repeat(bound[np.sort(which)],
+                                                                    take[np.sort(which)])
+        return self._explain(plan, self._best(key, groups.order[at], k))
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
         """Every case at most `distance` away, nearest first (retain's novelty check)."""
-        if not self.ids:
+        n = len(self.ids)
+        if not n:
             return []
         plan = self._plan(probe)
         if plan.stated.scan_wsum <= 0:
             return []
         limit = np.float32(distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7)
-        if len(self.ids) <= DIRECT or not self.layout:
+        rows = None
+        if n > DIRECT and self.strings:
+            groups = self._grouping()
+            near = np.flatnonzero(self._bounds(plan, groups) <= limit)
+            if groups.sizes[near].sum() <= GATHER_SHARE * n:
+                at = self._positions(groups, near, groups.sizes)
+                rows, key = groups.order[at], self._key(plan, at, groups)
+        if rows is None:
             key = self._key(plan)
-            rows = np.flatnonzero(key <= limit)
-            key = key[rows]
-        else:
-            rows = self._scan(plan, None, float(limit))
-            key = self._key(plan, rows)
-            rows, key = rows[key <= limit], key[key <= limit]
-        return self._explain(plan, rows[self._order(key, rows)])
+        hit = np.flatnonzero(key <= limit)
+        return self._explain(plan, self._order(key[hit], hit if rows is None else rows[hit]))
 
-    def _order(self, key: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """Positions of `rows` by key, then higher usage, then smaller id."""
-        if self._rank is None or len(self._rank) != len(self.ids):
-            order = np.argsort(np.asarray(self.ids, dtype=object), kind="stable")
-            self._rank = np.empty(len(self.ids), dtype=np.int64)
-            self._rank[order] = np.arange(len(self.ids))
-        usage = self.usage[: len(self.ids)]
-        return np.lexsort((self._rank[rows], -usage[rows], key))
+    def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
+        """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
+
+        Case by case in plain Python (a query explains k rows: cheaper than numpy calls), the
+        same arithmetic as the formula in features.toml: w·d² per string, Σ of squared scaled
+        differences per numeric feature, the fixed terms; float32 noise below TINY is 0.
+        """
+        stated = plan.stated
+        rows = np.asarray(rows, dtype=np.intp)
+        if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
+            return [Scored(r, 1.0, {}) for r in rows.tolist()]
+        codes = self.string_codes.take(rows, axis=1).tolist()
+        numbers = self.numbers.take(rows, axis=1)[stated.colsel].tolist()
+        d, q, wsum, off = plan.d.tolist(), plan.q, stated.wsum, self._offset
+        out = []
+        for j, row in enumerate(rows.tolist()):
+            terms = []
+            for kind, what, weight in stated.steps:
+                if kind == _STRING:
+                    x = d[off[what] + codes[what][j]]
+                    term = weight * x * x
+                elif kind == _NUMBER:
+                    term = 0.0
+                    for c in what:
+                        diff = numbers[c][j] - q[c]
+                        term += diff * diff
+                else:
+                    term = what
+                terms.append(term if term > TINY else 0.0)
+            distance = math.sqrt(sum(terms) / wsum)
+            scale = max(distance, 1e-300)  # distance 0: every term is 0, and stays 0
+            out.append(Scored(row, distance, {name: t / wsum / scale
+                                              for name, t in zip(stated.names, terms,
+                                                                 strict=True)}))
+        return out
 
     def explain(self, probe: Probe, row: int) -> Scored:
         """One case's distance and per-feature terms, in float64; the terms sum to the distance."""
@@ -628,6 +642,12 @@ def _select(positions: Sequence[int]) -> Index:
 def _bits_for(terms: int) -> int:
     """Bits a code of a vocabulary of `terms` words needs (at least 1)."""
     return max(1, (terms - 1).bit_length())
+
+
+def _code_dtype(bits: Sequence[int]) -> type:
+    """The narrowest unsigned type every feature's codes fit."""
+    widest = max(bits, default=1)
+    return np.uint8 if widest <= 8 else np.uint16 if widest <= 16 else np.uint32
 
 
 def _unit(value: float, f: Feature) -> float:
