@@ -18,7 +18,7 @@ import json
 import statistics
 import time
 
-from btcbr.nodes.robot import State
+from btcbr.core.robot import State
 from btcbr.sim import PyBulletRobot
 from btcbr.sim.pb import p
 

@@ -22,11 +22,12 @@ from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.compile import Alternative, Recover, compile_case
+from btcbr.core.errors import BtcbrError, CaseBaseError
+from btcbr.core.results import ActionResult
+from btcbr.core.robot import Robot
+from btcbr.core.status import RunState
 from btcbr.dialogue import Channel, Question, Utterance
-from btcbr.errors import BtcbrError, CaseBaseError
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.base import ActionResult
-from btcbr.nodes.robot import Robot
 from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
@@ -77,7 +78,7 @@ class Run:
             manager, command, user, dialogue, trace)
         self.robot = manager.robot
         self.profile = dict(manager.profiles[user])
-        self.state = "planning"
+        self.state = RunState.PLANNING
         self.task = None
         self.case: Case | None = None
         self.retrieved: Case | None = None
@@ -134,7 +135,7 @@ class Run:
 
     def _ask_for_demonstration(self) -> None:
         self._teach_attempts += 1
-        self.state = "teaching"
+        self.state = RunState.TEACHING
         self._teach_question = self.dialogue.ask(
             f'I do not know how to "{self.command}". Please show me, {FORMAT_HELP}',
             kind="demonstration")
@@ -183,7 +184,7 @@ class Run:
         self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result)
         self.trace.add(self.t, "compile", case=adapted.id,
                        nodes=sum(1 for _ in self.task.tree.root.iterate()))
-        self.state = "running"
+        self.state = RunState.RUNNING
         for record in records:  # what plan time decided that is not part of the case
             if isinstance(record.change, ops.SetLimit | ops.Say | ops.Ask):
                 self._enact(record.change)
@@ -198,9 +199,9 @@ class Run:
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
         """Advance by one tick. False once the run is over."""
-        if self.state == "teaching":
+        if self.state is RunState.TEACHING:
             self._take_demonstration()
-        elif self.state == "running":
+        elif self.state is RunState.RUNNING:
             self._explained = False
             self.task.tick()
             self.robot.advance()
@@ -216,7 +217,7 @@ class Run:
             elif self.ticks >= self.manager.max_ticks:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", f"not done after {self.ticks} ticks")
-        return self.state != "done"
+        return self.state is not RunState.DONE
 
     def _failure_reason(self) -> str:
         """'2.1 FindLocationFromKB failed: unknown_target (no 'bedroom' in this house)': the
@@ -334,7 +335,7 @@ class Run:
         if status == "SUCCESS" and self.task is not None:
             retained = self._retain()
         self.trace.add(self.t, "done", status=status, reason=reason, ticks=self.ticks)
-        self.state = "done"
+        self.state = RunState.DONE
         self.outcome = Outcome(status, reason, self.case.id if self.case else None, retained)
         self.dialogue.listeners.remove(self._on_utterance)
 

@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, Any
 
-from btcbr.errors import BtcbrError, printable
+from btcbr.core.errors import BtcbrError, printable
 
 Record = dict[str, Any]
 

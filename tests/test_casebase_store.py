@@ -14,7 +14,7 @@ import pytest
 
 from btcbr.casebase import CaseBase, CaseBaseError, Duplicate, Stored, parse
 from btcbr.cli import main
-from btcbr.errors import CommandError, RtdlError
+from btcbr.core.errors import CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import dump
 from btcbr.rtdl.model import AtomicAction, Source, SubTask

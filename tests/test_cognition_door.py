@@ -5,7 +5,7 @@ from __future__ import annotations
 from test_cognition_support import facts
 
 from btcbr.cognition import CognitiveEngine
-from btcbr.nodes.base import ActionResult
+from btcbr.core.results import ActionResult
 from btcbr.rtdl.checks import check_case
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 

@@ -6,7 +6,7 @@ import pytest
 
 from btcbr.cognition import load_profiles
 from btcbr.cognition.profiles import USERS_FILE, ProfileError
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 
 
 def test_shipped_profiles():

@@ -10,8 +10,8 @@ from test_cognition_support import KNOWLEDGE, SEEN_CAN, facts, fig2_case, result
 from btcbr.casebase.query import Query
 from btcbr.cognition import CognitiveEngine, ops
 from btcbr.cognition.facts import AskedQuestion
+from btcbr.core.robot import Capabilities
 from btcbr.dialogue import Question
-from btcbr.nodes.robot import Capabilities
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
 ENGINE = CognitiveEngine()

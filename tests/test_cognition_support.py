@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from btcbr.casebase.query import Query
 from btcbr.cognition import Facts, load_profiles
-from btcbr.nodes.base import ActionResult
+from btcbr.core.results import ActionResult
+from btcbr.core.robot import Capabilities
 from btcbr.nodes.fake import FakeRobot
-from btcbr.nodes.robot import Capabilities
 from btcbr.rtdl.model import AtomicAction, Case, Context, Recovery, SubTask
 
 

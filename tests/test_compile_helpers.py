@@ -8,7 +8,8 @@ import py_trees
 from py_trees.common import Status
 
 from btcbr import taxonomy
-from btcbr.nodes.base import ActionNode, ActionResult
+from btcbr.core.results import ActionResult
+from btcbr.nodes.base import ActionNode
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 

@@ -14,7 +14,7 @@ import pytest
 
 from btcbr.casebase import CaseBase
 from btcbr.cli import main
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases"

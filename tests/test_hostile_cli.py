@@ -16,7 +16,7 @@ import pytest
 
 from btcbr.casebase import CaseBase
 from btcbr.cli import main
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 from btcbr.trace import load
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -13,7 +13,7 @@ from btcbr.casebase import CaseBase, parse
 from btcbr.casebase.parse import MAX_COMMAND, check_command
 from btcbr.casebase.teach import parse_steps
 from btcbr.cli import main
-from btcbr.errors import BtcbrError, CommandError, printable
+from btcbr.core.errors import BtcbrError, CommandError, printable
 from btcbr.trace import describe
 
 ROOT = Path(__file__).resolve().parents[1]

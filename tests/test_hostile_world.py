@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from btcbr.cognition import load_profiles
-from btcbr.errors import BtcbrError, CommandError, WorldError
+from btcbr.core.errors import BtcbrError, CommandError, WorldError
 from btcbr.sim import parse_faults
 from btcbr.sim.world import WORLDS_DIR, load_world
 

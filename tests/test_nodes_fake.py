@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from btcbr.core.robot import SKILLS, TICK_SECONDS, Robot, State
 from btcbr.nodes.fake import HOUSE, FakeRobot
-from btcbr.nodes.robot import SKILLS, TICK_SECONDS, Robot, State
 
 BRIEF_NAMES = {
     "room": {"kitchen", "living_room", "bedroom", "hallway"},

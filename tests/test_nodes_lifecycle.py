@@ -14,11 +14,11 @@ import pytest
 from py_trees.common import Status
 
 from btcbr import taxonomy
+from btcbr.core.robot import SKILLS, Capabilities
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.fake import FakeRobot
 from btcbr.nodes.rig import Rig
-from btcbr.nodes.robot import SKILLS, Capabilities
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 

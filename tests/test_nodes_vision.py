@@ -6,10 +6,10 @@ import py_trees
 import pytest
 from py_trees.common import Status
 
+from btcbr.core.robot import Capabilities
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.fake import FakeRobot
 from btcbr.nodes.rig import Rig
-from btcbr.nodes.robot import Capabilities
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 from btcbr.rtdl import load, validate_paths
 from btcbr.rtdl.multierror import flatten
 

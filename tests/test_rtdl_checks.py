@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 from btcbr.rtdl import (
     AtomicAction,
     Case,

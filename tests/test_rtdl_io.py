@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from btcbr import taxonomy
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import (
     AtomicAction,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from btcbr.errors import CommandError
-from btcbr.nodes.robot import State
+from btcbr.core.errors import CommandError
+from btcbr.core.robot import State
 from btcbr.sim import FAULTS, FaultInjector, parse_faults
 
 

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from btcbr.nodes.robot import REASONS, SKILLS, Robot, State
+from btcbr.core.robot import REASONS, SKILLS, Robot, State
 from btcbr.sim.pb import p
 
 

@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from btcbr.errors import WorldError
-from btcbr.nodes.robot import State
+from btcbr.core.errors import WorldError
+from btcbr.core.robot import State
 from btcbr.sim import WORLDS_DIR, PyBulletRobot, load_world
 
 HOME_NAMES = {

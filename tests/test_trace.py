@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 from btcbr.trace import KINDS, Trace, describe, load, readable
 
 RECORDS = [

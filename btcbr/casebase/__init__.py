@@ -17,7 +17,7 @@ from btcbr.casebase.casebase import (
 )
 from btcbr.casebase.parse import parse
 from btcbr.casebase.query import Query
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 
 __all__ = ["CaseBase", "CaseBaseError", "CaseInfo", "Duplicate", "ImportReport", "Match", "Query",
            "Stored", "default_path", "parse"]

@@ -26,7 +26,7 @@ from btcbr.casebase.query import Query
 from btcbr.casebase.store import Record, SqliteStore, Store, Transaction
 from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
-from btcbr.errors import CaseBaseError, CommandError, RtdlError
+from btcbr.core.errors import CaseBaseError, CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.model import Case, Context, Metadata, Source
 from btcbr.rtdl.multierror import flatten
@@ -192,7 +192,7 @@ class CaseBase:
         self._refresh()
         record = self.store.record(case_id)
         if record is None:
-            from btcbr.rtdl.checks import did_you_mean
+            from btcbr.core.names import did_you_mean
 
             hint = did_you_mean(case_id, self._index.ids)
             raise UnknownCase(f"no case '{case_id}' in the case base",

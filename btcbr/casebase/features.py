@@ -8,13 +8,13 @@ weight and rule; this module only reads and checks it.
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
 from btcbr.casebase.query import Query
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
+from btcbr.core.tomlfile import read_toml
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.model import Case
 
@@ -78,12 +78,7 @@ def query_values(query: Query) -> dict[str, str | int | None]:
 @cache
 def load_schema(path: Path = FEATURES_FILE) -> Schema:
     where = str(path)
-    try:
-        raw = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CaseBaseError("no features file", "restore cases/features.toml", path=where) from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
-        raise CaseBaseError(f"not valid TOML ({error})", "fix the file", path=where) from None
+    raw, _ = read_toml(path, CaseBaseError, "features file", "restore cases/features.toml")
     try:
         features = []
         for name, spec in raw["features"].items():

@@ -14,7 +14,7 @@ from rapidfuzz import fuzz, process
 from btcbr.casebase.features import Schema, load_schema
 from btcbr.casebase.query import Query
 from btcbr.casebase.vocabulary import Vocabulary, load_vocabulary, words_of
-from btcbr.errors import CommandError
+from btcbr.core.errors import CommandError
 
 _CLOCK = re.compile(r"^([01]?\d|2[0-3]):([0-5]\d)$")
 _HOUR = re.compile(r"^(1[0-2]|0?\d)(am|pm)?$")

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 
 SCHEMA_VERSION = 1
 APPLICATION_ID = 0x62744342  # "btCB": marks the file as a btcbr case base

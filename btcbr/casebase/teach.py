@@ -18,7 +18,7 @@ from __future__ import annotations
 import re
 
 from btcbr import taxonomy
-from btcbr.errors import CommandError
+from btcbr.core.errors import CommandError
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 FORMAT_HELP = ('one sub-task per line (or separated by ";") as "Sub_task [target] [object]: '
@@ -82,7 +82,7 @@ def _subtask_name(word: str, line: int) -> str:
     names = {name.lower(): name for name in taxonomy.subtasks()}
     if word.lower() in names:
         return names[word.lower()]
-    from btcbr.rtdl.checks import did_you_mean
+    from btcbr.core.names import did_you_mean
 
     hint = did_you_mean(word, taxonomy.subtasks())
     raise CommandError(f"demonstration line {line}: '{word}' is not a sub-task",
@@ -94,7 +94,7 @@ def _action_name(word: str, line: int) -> str:
     names = {name.lower(): name for name in taxonomy.actions()}
     if word.lower() in names:
         return names[word.lower()]
-    from btcbr.rtdl.checks import did_you_mean
+    from btcbr.core.names import did_you_mean
 
     hint = did_you_mean(word, taxonomy.actions())
     raise CommandError(f"demonstration line {line}: '{word}' is not an atomic action",

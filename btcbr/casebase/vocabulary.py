@@ -7,12 +7,12 @@ different canonical words are) read it, so the two always agree on what a word m
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
+from btcbr.core.tomlfile import read_toml
 from btcbr.paths import CASES_DIR
 
 SYNONYMS_FILE = CASES_DIR / "synonyms.toml"
@@ -58,13 +58,7 @@ class Vocabulary:
 
 @cache
 def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
-    try:
-        raw = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CaseBaseError("no synonyms file", "restore cases/synonyms.toml",
-                            path=str(path)) from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
-        raise CaseBaseError(f"not valid TOML ({error})", "fix the file", path=str(path)) from None
+    raw, _ = read_toml(path, CaseBaseError, "synonyms file", "restore cases/synonyms.toml")
     _check_shape(raw, str(path))
     drop = frozenset(raw.get("drop", ()))
     phrases = [(tuple(words_of(key)), tuple(words_of(value)))

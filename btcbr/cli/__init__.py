@@ -13,7 +13,7 @@ import os
 import sys
 
 from btcbr import __version__
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 
 # Modules with `register(subparsers)`; each sets `func` on its parsers.
 COMMAND_MODULES = ("cases", "actions", "tree", "run", "tui")

@@ -12,10 +12,10 @@ import sys
 from pathlib import Path
 
 from btcbr.casebase.teach import FORMAT_HELP
-from btcbr.errors import CommandError, RtdlError
+from btcbr.core.errors import CommandError, RtdlError
+from btcbr.core.names import did_you_mean
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import Case, load, validate_paths
-from btcbr.rtdl.checks import did_you_mean
 from btcbr.rtdl.multierror import flatten
 from btcbr.rtdl.outline import outline
 

@@ -44,7 +44,7 @@ def open_session(args: argparse.Namespace):
     """Case base, robot, profiles and manager for `run` and `tui` (bad input → BtcbrError)."""
     from btcbr.casebase import CaseBase
     from btcbr.cognition import load_profiles
-    from btcbr.errors import CommandError
+    from btcbr.core.errors import CommandError
     from btcbr.manager import Manager
     from btcbr.sim import PyBulletRobot
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from btcbr.cli.cases import db_option
 from btcbr.compile import TaskTree, compile_case
-from btcbr.errors import CommandError
+from btcbr.core.errors import CommandError
 from btcbr.rtdl import Case
 
 

@@ -34,8 +34,8 @@ from btcbr.cognition.needs_model import NeedsModel
 from btcbr.cognition.rulebase import Adaptation
 from btcbr.cognition.task_model import TaskModel
 from btcbr.cognition.user_model import UserModel
+from btcbr.core.results import ActionResult
 from btcbr.dialogue import Question
-from btcbr.nodes.base import ActionResult
 from btcbr.rtdl.model import Case
 
 MAX_FIRINGS = 500

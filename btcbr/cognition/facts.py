@@ -17,9 +17,9 @@ from experta import Fact
 
 from btcbr.casebase.query import Query
 from btcbr.cognition import ops
+from btcbr.core.results import ActionResult
+from btcbr.core.robot import Capabilities
 from btcbr.dialogue import Question
-from btcbr.nodes.base import ActionResult
-from btcbr.nodes.robot import Capabilities
 
 
 @dataclass(frozen=True)

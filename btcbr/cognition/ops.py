@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from btcbr import taxonomy
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 from btcbr.rtdl.model import Case, Recovery, SubTask
 
 

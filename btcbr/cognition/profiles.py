@@ -8,13 +8,13 @@ handover, forbidden); `load_profiles` checks the types so a rule never meets a b
 from __future__ import annotations
 
 import re
-import tomllib
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 from btcbr import paths
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
+from btcbr.core.tomlfile import read_toml
 
 USERS_FILE = paths.CASES_DIR / "users.toml"
 MANNERS = ("normally", "politely")
@@ -52,19 +52,8 @@ class Profiles(Mapping[str, Mapping[str, Any]]):
 def load_profiles(path: str | Path | None = None) -> Profiles:
     """Read and check a profile file (default `cases/users.toml`)."""
     file = Path(path) if path is not None else USERS_FILE
-    try:
-        text = file.read_text(encoding="utf-8")
-        raw = tomllib.loads(text)
-    except FileNotFoundError:
-        raise ProfileError("user profile file not found",
-                           "give an existing file with --users", path=str(file)) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ProfileError(f"cannot read the user profile file ({e.__class__.__name__})",
-                           "give a readable UTF-8 TOML file", path=str(file)) from None
-    except tomllib.TOMLDecodeError as e:
-        line = re.search(r"at line (\d+)", str(e))
-        raise ProfileError(f"not valid TOML ({e})", "fix the syntax", path=str(file),
-                           line=int(line.group(1)) if line else None) from None
+    raw, text = read_toml(file, ProfileError, "user profile file",
+                          "give an existing file with --users", "user profile file not found")
     users = raw.get("users")
     if not isinstance(users, dict) or not users:
         raise ProfileError("no [users.ID] tables", "add at least one [users.ID] table",

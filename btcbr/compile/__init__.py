@@ -14,7 +14,7 @@ from typing import Any
 from btcbr.compile.builder import Registry, Resolve, default_registry
 from btcbr.compile.events import Alternative, Recover
 from btcbr.compile.task import Failure, TaskTree
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import Case
 

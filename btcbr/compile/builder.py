@@ -24,7 +24,7 @@ from btcbr.compile.structure import (
     RecoveryRetry,
     SubTaskSequence,
 )
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 
 Key = tuple[object, ...]

@@ -16,7 +16,7 @@ import pydot
 from py_trees import behaviour, display
 
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 
 FORMATS = ("dot", "svg", "png")
 RECOVERY_COLOUR = "red3"

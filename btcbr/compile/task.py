@@ -40,7 +40,7 @@ from btcbr.compile.structure import (
     describe,
     is_done,
 )
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import param_key
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 

@@ -4,7 +4,7 @@ A leaf is built from its RTDL step and sub-task: `Leaf(step, subtask)`; its name
 "3.2 Navigation" so traces and pictures match the case. The runtime reaches it through
 `tree.setup(robot=..., dialogue=..., emit=...)`:
 
-- `robot`: a `btcbr.nodes.robot.Robot`;
+- `robot`: a `btcbr.core.robot.Robot`;
 - `dialogue`: a `btcbr.dialogue.Dialogue`;
 - `emit`: a callable that receives an `ActionResult` each time the leaf finishes (SUCCESS or
   FAILURE); the manager turns these into trace records and run-time adaptation facts.
@@ -17,32 +17,18 @@ next `initialise` sees the change.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
 from typing import Any
 
 import py_trees
 from py_trees.common import Access, Status
 
 from btcbr import taxonomy
+from btcbr.core.results import ActionResult
+from btcbr.core.robot import Robot
+from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.robot import Robot
 from btcbr.rtdl.model import AtomicAction, SubTask
-
-
-@dataclass(frozen=True)
-class ActionResult:
-    """One finished execution of a leaf."""
-
-    step_id: str
-    action: str
-    value: str
-    subtask_id: str
-    subtask_name: str
-    status: str  # "SUCCESS" | "FAILURE"
-    reason: str = ""
-    detail: str = ""
-    result: Mapping[str, Any] = field(default_factory=dict)
 
 
 def _no_emit(result: ActionResult) -> None:
@@ -118,7 +104,7 @@ class ActionNode(py_trees.behaviour.Behaviour):
         self.feedback_message = self.detail or ""
         self.emit(ActionResult(
             self.step.id, self.step.name, self.value, self.subtask.id, self.subtask.name,
-            new_status.value, self.reason, self.detail, dict(self.result)))
+            State(new_status.value), self.reason, self.detail, dict(self.result)))
 
     # -- for subclasses ---------------------------------------------------------------------
     def start(self) -> None:

@@ -35,7 +35,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from btcbr.nodes.robot import REASONS, SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
+from btcbr.core.robot import REASONS, SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
 
 STAND_OFF = 0.6  # m: where the robot stands in front of a target
 DEFAULT_SPEED = 0.5  # m/s

@@ -14,10 +14,11 @@ from __future__ import annotations
 from py_trees.behaviour import Behaviour
 from py_trees.common import Status
 
+from btcbr.core.results import ActionResult
+from btcbr.core.robot import Robot
 from btcbr.dialogue import Channel, Dialogue
 from btcbr.nodes import registry
-from btcbr.nodes.base import ActionNode, ActionResult
-from btcbr.nodes.robot import Robot
+from btcbr.nodes.base import ActionNode
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 

@@ -23,9 +23,9 @@ from typing import Any
 
 from py_trees.common import Status
 
+from btcbr.core.robot import REASONS, State
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.base import ActionNode
-from btcbr.nodes.robot import REASONS, State
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 #: Reasons a leaf may fail with on top of the robot's skill reasons.

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
-from rapidfuzz import fuzz, process, utils
-
 from btcbr import taxonomy
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
+from btcbr.core.names import did_you_mean
 from btcbr.rtdl.model import Case, Recovery, SubTask
 from btcbr.rtdl.source import Key, SourceMap
 
@@ -35,13 +34,6 @@ class _Reporter:
 
     def declared(self, key: Key) -> tuple[int, int] | None:
         return self.where.declared.get(key) if self.where is not None else None
-
-
-def did_you_mean(name: str, choices: Iterable[str]) -> str:
-    """' (did you mean X?)' for the closest choice, or '' when none is close."""
-    best = process.extractOne(name, list(choices), scorer=fuzz.ratio,
-                              processor=utils.default_process, score_cutoff=70)
-    return f"did you mean '{best[0]}'?" if best else ""
 
 
 def check_case(case: Case, where: SourceMap | None = None) -> list[RtdlError]:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 from btcbr.rtdl.model import Case, Recovery, SubTask
 
 MAX_DEPTH = 16

@@ -16,7 +16,7 @@ from pathlib import Path
 import xmlschema
 from lxml import etree
 
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 from btcbr.rtdl.checks import check_case
 from btcbr.rtdl.model import (
     RTDL_NAMESPACE,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 
 
 class RtdlErrors(RtdlError):

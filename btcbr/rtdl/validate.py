@@ -11,7 +11,7 @@ from collections import ChainMap
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-from btcbr.errors import RtdlError
+from btcbr.core.errors import RtdlError
 from btcbr.rtdl.checks import check_case, check_references
 from btcbr.rtdl.io import load_with_source
 from btcbr.rtdl.model import Case

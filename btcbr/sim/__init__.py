@@ -1,4 +1,4 @@
-"""The PyBullet house and the robot in it: `PyBulletRobot` implements `btcbr.nodes.robot.Robot`.
+"""The PyBullet house and the robot in it: `PyBulletRobot` implements `btcbr.core.robot.Robot`.
 
     from btcbr.sim import PyBulletRobot, load_world
     robot = PyBulletRobot(world_path=None, seed=0, faults="vision_near=1x")

@@ -27,7 +27,7 @@ import random
 import zlib
 from dataclasses import dataclass
 
-from btcbr.errors import CommandError
+from btcbr.core.errors import CommandError
 
 FAULTS: dict[str, tuple[str, str]] = {
     "vision_far": ("look", "not_visible"),
@@ -63,7 +63,7 @@ def parse_faults(spec: str) -> dict[str, Fault]:
         if not sep:
             raise CommandError(f"fault '{part}' is not name=rate", names)
         if name not in FAULTS:
-            from btcbr.rtdl.checks import did_you_mean
+            from btcbr.core.names import did_you_mean
 
             hint = did_you_mean(name, FAULTS)
             raise CommandError(f"fault '{part}': no fault is called '{name}'"

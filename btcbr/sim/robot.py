@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from btcbr.nodes.robot import SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
+from btcbr.core.robot import SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
 from btcbr.sim import arm as panda
 from btcbr.sim.faults import FaultInjector
 from btcbr.sim.pb import p

@@ -27,13 +27,13 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from btcbr.errors import WorldError
-from btcbr.rtdl.checks import did_you_mean
+from btcbr.core.errors import WorldError
+from btcbr.core.names import did_you_mean
+from btcbr.core.tomlfile import read_toml
 
 WORLDS_DIR = Path(__file__).parent / "worlds"
 DEFAULT_WORLD = WORLDS_DIR / "home.toml"
@@ -420,23 +420,7 @@ def _walls(rooms: tuple[Room, ...], gaps: list[tuple[str, float, float, float]],
 def load_world(path: str | Path | None = None) -> World:
     """Read and check a world file (None: the default house). Raises WorldError with what to fix."""
     p = Path(path) if path is not None else DEFAULT_WORLD
-    ctx = _Ctx(str(p))
-    try:
-        text = p.read_text(encoding="utf-8")
-        data = tomllib.loads(text)
-    except FileNotFoundError:
-        raise ctx.fail("no such world file", "give the path of a .toml house file") from None
-    except IsADirectoryError:
-        raise ctx.fail("is a folder, not a world file", "give the path of a .toml house "
-                       "file") from None
-    except UnicodeDecodeError:
-        raise ctx.fail("the world file is not UTF-8 text", "save it as UTF-8") from None
-    except OSError as exc:
-        raise ctx.fail(f"cannot read the world file ({exc.strerror})", "check the file") from None
-    except tomllib.TOMLDecodeError as exc:
-        line = re.search(r"at line (\d+)", str(exc))
-        raise WorldError(f"not valid TOML ({exc})", "fix the TOML syntax", path=str(p),
-                         line=int(line.group(1)) if line else None) from None
+    data, text = read_toml(p, WorldError, "world file", "give the path of a .toml house file")
     ctx = _Ctx(str(p), text)
     ctx.table(data, "")
     seen: set[str] = set()

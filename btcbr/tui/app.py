@@ -24,7 +24,8 @@ from textual.containers import Horizontal, Vertical
 from textual.timer import Timer
 from textual.widgets import Footer, Input
 
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
+from btcbr.core.status import RunState
 from btcbr.manager import Manager
 from btcbr.trace import Record
 from btcbr.tui.adaptations import AdaptationsPanel
@@ -211,11 +212,11 @@ class DashboardApp(App[int]):
             return self.last_status if self.replay.finished else "REPLAY"
         if run is None:
             return "IDLE"
-        if run.state == "done":
+        if run.state is RunState.DONE:
             return run.outcome.status if run.outcome else "DONE"
         if self.session.pending is not None:
             return "WAITING"
-        if run.state == "teaching":
+        if run.state is RunState.TEACHING:
             return "TEACHING"
         return "RUNNING"
 
@@ -229,7 +230,7 @@ class DashboardApp(App[int]):
         if self.replay is None:
             if run is not None and run.task is not None:
                 self.tree_view.show_tree(run.task.tree.root, run.retrieved, run.task.case)
-            elif run is not None and run.state == "teaching":
+            elif run is not None and run.state is RunState.TEACHING:
                 self.tree_view.show_waiting("no similar case: teach it in Dialogue")
             self._show_world()
             self.dialogue.show_question(self.session.pending)

@@ -10,7 +10,7 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Input, Label
 
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 from btcbr.trace import load
 from btcbr.tui.replay import Replay
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from btcbr.nodes.robot import TICK_SECONDS
+from btcbr.core.robot import TICK_SECONDS
 
 #: multiples of real time; `inf` = as fast as the CPU allows
 LEVELS: tuple[float, ...] = (0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, math.inf)

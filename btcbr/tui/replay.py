@@ -7,7 +7,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 from btcbr.taxonomy import action
 from btcbr.trace import Record
 

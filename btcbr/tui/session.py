@@ -9,8 +9,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from btcbr.core.errors import CommandError
+from btcbr.core.status import RunState
 from btcbr.dialogue import Channel, Question
-from btcbr.errors import CommandError
 from btcbr.manager import Manager, Run
 from btcbr.trace import Record, Trace
 
@@ -31,7 +32,7 @@ class Session:
 
     @property
     def active(self) -> bool:
-        return self.run is not None and self.run.state != "done"
+        return self.run is not None and self.run.state is not RunState.DONE
 
     @property
     def pending(self) -> Question | None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 
 
 def export_tree(task: Any, directory: Path, stem: str) -> list[Path]:

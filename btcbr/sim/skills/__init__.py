@@ -1,4 +1,4 @@
-"""Every skill of `btcbr.nodes.robot.SKILLS`, as generators mixed into `PyBulletRobot`."""
+"""Every skill of `btcbr.core.robot.SKILLS`, as generators mixed into `PyBulletRobot`."""
 
 from btcbr.sim.skills.base import BadParam, SkillBase
 from btcbr.sim.skills.manipulation import ManipulationSkills

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import TICK_SECONDS, SkillStatus
+from btcbr.core.robot import TICK_SECONDS, SkillStatus
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
 from btcbr.sim.grid import Grid, rect_distance

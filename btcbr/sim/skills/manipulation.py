@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import SkillStatus
+from btcbr.core.robot import SkillStatus
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
 from btcbr.sim.pb import p

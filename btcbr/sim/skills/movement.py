@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import SkillStatus, State
+from btcbr.core.robot import SkillStatus, State
 from btcbr.sim.grid import Grid, path_length
 from btcbr.sim.scene import BASE_SIZE
 from btcbr.sim.skills.base import (

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import SkillStatus
+from btcbr.core.robot import SkillStatus
 from btcbr.sim import camera
 from btcbr.sim.grid import path_length
 from btcbr.sim.pb import p

@@ -1,0 +1,14 @@
+"""Did-you-mean: the hint every "no such name" error gives."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """"did you mean 'X'?" for the closest choice, or '' when none is close."""
+    from rapidfuzz import fuzz, process, utils  # only when a name is wrong
+
+    best = process.extractOne(name, list(choices), scorer=fuzz.ratio,
+                              processor=utils.default_process, score_cutoff=70)
+    return f"did you mean '{best[0]}'?" if best else ""
