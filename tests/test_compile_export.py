@@ -84,36 +84,73 @@ def test_without_graphviz_the_dot_file_is_still_written(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("case_id", sorted(LIBRARY))
-def test_btcpp_xml_uses_only_builtins_and_declared_actions(case_id):
-    task = compile_case(LIBRARY[case_id], resolve=LIBRARY.__getitem__)
-    doc = etree.fromstring(to_xml(task.tree.root))
+def test_btcpp_xml_uses_only_builtins_and_declared_nodes(case_id):
+    case = LIBRARY[case_id]
+    doc = etree.fromstring(to_xml(case, LIBRARY.__getitem__))
     assert doc.tag == "root" and doc.get("BTCPP_format") == "4"
-    (tree,) = doc.findall("BehaviorTree")
-    assert doc.get("main_tree_to_execute") == tree.get("ID") == case_id
-    declared = {a.get("ID"): a for a in doc.find("TreeNodesModel").findall("Action")}
-    used = {el.tag for el in tree.iter() if isinstance(el.tag, str)} - {"BehaviorTree"}
-    assert used <= BUILTINS | set(declared)
+    trees = doc.findall("BehaviorTree")
+    refs = [st.case_ref for st in case.subtasks if st.case_ref]
+    assert [t.get("ID") for t in trees] == [case_id, *refs]
+    assert doc.get("main_tree_to_execute") == case_id
+    model = doc.find("TreeNodesModel")
+    declared = {el.get("ID"): el for el in model if el.tag in ("Action", "Condition")}
+    assert {el.get("ID") for el in model.iter("SubTree")} == set(refs)
+    used = {el.tag for t in trees for el in t.iter() if isinstance(el.tag, str)}
+    assert used - {"BehaviorTree"} <= BUILTINS | set(declared)
     assert not set(declared) & BTCPP_OWN
-    actions = [el for el in tree.iter() if el.tag in declared]
-    leaves = [n.name for n in task.tree.root.iterate() if hasattr(n, "step")]
-    assert [el.get("name") for el in actions] == leaves
-    assert {a.id for st in task.case.subtasks for a in st.actions} <= {
-        name.split()[0] for name in leaves}
-    for el in actions:
-        assert set(el.attrib) == {"name", "value"}
-        (port,) = declared[el.tag].findall("input_port")
-        assert port.get("name") == "value"
-    for retry in tree.iter("RetryUntilSuccessful"):
-        assert int(retry.get("num_attempts")) >= 1
+    for el in (el for t in trees for el in t.iter() if el.tag in declared):
+        ports = {p.get("name") for p in declared[el.tag]}
+        attributes = {k for k in el.attrib if not k.startswith("_")} - {"name"}
+        assert {"value", "target", "object", "reason"} <= attributes == ports
+        assert el.get("reason") == "{failure_reason}"
+        assert el.get("_onFailure").startswith(f"failed_step := '{el.get('name').split()[0]}'")
+    for kind, el in ((el.tag, el) for el in declared.values()):
+        checks = taxonomy.action(el.get("ID")).skill in ("verify_grasp", "inspect")
+        assert (kind == "Condition") == checks
+    expanded = compile_case(case, ScriptedRegistry(), resolve=LIBRARY.__getitem__)
+    assert len(list(doc.iter("RetryUntilSuccessful"))) == len(expanded._retries)
 
 
-def test_btcpp_retry_counts_attempts_not_retries():
-    doc = etree.fromstring(to_xml(coke().tree.root))
+def test_btcpp_retry_counts_attempts_and_checks_step_and_reason():
+    doc = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"]))
     retry = next(doc.iter("RetryUntilSuccessful"))
-    assert retry.get("num_attempts") == "4"  # MAXATTEMPTS 3 re-runs + the first run
+    assert retry.get("num_attempts") == "{retry_3_1_3_3}"
+    script = doc.find("BehaviorTree")[0][0]
+    assert script.tag == "Script" and "retry_3_1_3_3 := 4" in script.get("code")  # 3 + first
+    assert retry.get("_post") == "retry_3_1_3_3 := 4"
+    assert retry[0].get("_onFailure") == "retry_3_1_3_3 := (failed_step == '3.3') ? 4 : 0"
     assert doc.find("BehaviorTree")[0].tag == "SequenceWithMemory"
-    assert {el.tag for el in doc.iter("Sequence")} == {"Sequence"}
     assert doc.find(".//Navigation").get("value") == "coke"  # empty VALUE: the sub-task TARGET
+    fallback = next(etree.fromstring(to_xml(LIBRARY["fetch-book"])).iter("Fallback"))
+    assert fallback.get("_onFailure") == "failed_step := '3.4'"
+    assert fallback[1].get("_failureIf") == "!(failure_reason == 'slipped')"
+
+
+def test_btcpp_subtree_takes_the_referring_target_and_shares_the_blackboard_data():
+    doc = etree.fromstring(to_xml(LIBRARY["bring-book"], LIBRARY.__getitem__))
+    (call,) = doc.find("BehaviorTree").iter("SubTree")
+    assert (call.get("ID"), call.get("target"), call.get("object")) == ("fetch-book", "shelf",
+                                                                        "book")
+    assert call.get("failed_step") == "{failed_step}" and call.get("grasp_type") == "{grasp_type}"
+    assert call.get("_onFailure").startswith("failed_step := '2.' .. failed_step")
+    assert "(failed_step == '2.3')" in call.get("_onFailure")  # fetch-book's last sub-task
+    sub = doc.findall("BehaviorTree")[1]
+    assert sub[0].tag == "Sequence"  # a retried SubTree starts over
+
+
+def test_btcpp_declares_the_data_flowing_through_the_blackboard():
+    model = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"])).find("TreeNodesModel")
+
+    def port(action, name):
+        (el,) = [p for p in model.find(f"*[@ID='{action}']") if p.get("name") == name]
+        return el.tag
+
+    assert port("CalculateGraspType", "grasp_type") in ("output_port", "inout_port")
+    assert port("GraspCylinder", "grasp_type") == "input_port"
+    assert port("ConsultUserProfile", "manner") in ("output_port", "inout_port")
+    assert port("HandOver", "manner") == "input_port"
+    assert port("Navigation", "path") == "inout_port"  # read, then used up
+    assert port("InvokePathPlanner", "path") == "output_port"
 
 
 def test_outline_shows_statuses_and_recovery_edges():

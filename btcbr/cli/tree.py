@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from btcbr.cli.cases import db_option
-from btcbr.compile import TaskTree, compile_case
+from btcbr.compile import compile_case
 from btcbr.core.errors import CommandError
 from btcbr.rtdl import Case
 
@@ -50,19 +52,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     tree.set_defaults(func=cmd_tree)
 
 
-def compiled(args: argparse.Namespace) -> TaskTree:
-    """The tree CASE_OR_FILE compiles to. IDs (and a file's CASEREFs, given --db) are looked up
-    in the case base first, where the cases the robot learned are, then in cases/."""
+def compiled(args: argparse.Namespace, build: Callable[..., Any] = compile_case) -> Any:
+    """The tree CASE_OR_FILE compiles to (or what `build(case, resolve=)` makes of it). IDs (and
+    a file's CASEREFs, given --db) are looked up in the case base first, where the cases the
+    robot learned are, then in cases/."""
     from btcbr.casebase import CaseBase
     from btcbr.cli.cases import is_file_ref
 
     if is_file_ref(args.case) and args.db is None:
-        return _compile(args.case, None)
+        return _compile(args.case, None, build)
     with CaseBase.open(args.db) as casebase:
-        return _compile(args.case, casebase)
+        return _compile(args.case, casebase, build)
 
 
-def _compile(ref: str, casebase) -> TaskTree:
+def _compile(ref: str, casebase, build: Callable[..., Any]) -> Any:
     from btcbr.cli.cases import find_case
 
     def resolve(case_id: str) -> Case:
@@ -71,7 +74,7 @@ def _compile(ref: str, casebase) -> TaskTree:
         except CommandError:
             raise KeyError(case_id) from None
 
-    return compile_case(find_case(ref, casebase=casebase)[0], resolve=resolve)
+    return build(find_case(ref, casebase=casebase)[0], resolve=resolve)
 
 
 def _emit(text: str | bytes, out: Path | None) -> None:
@@ -113,7 +116,7 @@ def cmd_dot(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from btcbr.compile import btcpp
 
-    _emit(btcpp.to_xml(compiled(args).tree.root), args.output)
+    _emit(compiled(args, build=btcpp.to_xml), args.output)
     return 0
 
 

@@ -1,80 +1,383 @@
-"""BehaviorTree.CPP v4 XML of a compiled case, loadable in BT.CPP and Groot2.
+"""BehaviorTree.CPP v4 XML of a case that fails, retries and falls back in BT.CPP as in btcbr.
 
-Control nodes map to BT.CPP built-ins with the same run semantics:
+`to_xml(case, resolve)` writes one `<BehaviorTree>` per case: the case itself and every case its
+CASEREF sub-tasks refer to, each called as a `<SubTree>`. The control nodes are BT.CPP
+built-ins; what btcbr's recovery nodes decide at run time is spelled in BT.CPP v4 scripting:
 
-- the case root → `SequenceWithMemory` (a failed sub-task is ticked again, finished ones are
-  not — what the TaskTree's done-guarded root does when ticked after a change);
-- a sub-task, an action-level span and a case-level retry span → `Sequence` (BT.CPP v4's
-  Sequence resumes its RUNNING child and starts over after a FAILURE, like py_trees' memory
-  Sequence; `SequenceWithMemory` would re-tick only the failed child and skip RETRYFROM);
-- a retry edge → `RetryUntilSuccessful num_attempts=MAXATTEMPTS+1` (BT.CPP counts attempts,
-  RTDL counts re-runs). BT.CPP retries on any failure in the span; the edge's STEP and REASON
-  conditions are kept as the node's name only;
-- an alternative edge → `Fallback`.
+- every step that can fail writes *which step* into `failed_step` (`_onFailure`): a leaf its id,
+  a sub-task, a Fallback (its STEP) and a SubTree over it as the failure leaves them, so a retry
+  sees the step of its own level. A SubTree prefixes the id from inside (`'2.' .. failed_step`):
+  `2.3` is what btcbr calls the referenced case's sub-task `3` once inlined under `2`;
+- every leaf reports *why* through its output port `reason="{failure_reason}"`;
+- a retry edge is `RetryUntilSuccessful num_attempts="{retry_…}"` (MAXATTEMPTS re-runs + the
+  first run). Its child's `_onFailure` keeps the count only when the failure came through the
+  edge's STEP with a matching REASON, and sets it to 0 otherwise, so the retry gives up at once —
+  btcbr retries only from the failing step onwards, not on a failure anywhere in its span.
+  `_post` re-arms the count for the next time the retry runs; a `Script` at the start of each
+  tree arms them first;
+- an alternative edge is a `Fallback` whose alternative has `_failureIf` = "the reason does not
+  match", so a failure with another reason is not taken over;
+- the case root is a `SequenceWithMemory` (a failed sub-task is ticked again, finished ones are
+  not); a referenced case's root, sub-tasks and retry spans are `Sequence`s (resume the running
+  child, start over after a FAILURE or a halt, like py_trees' memory Sequence — BT.CPP's
+  SequenceWithMemory would resume a retried SubTree at its failed sub-task).
 
-Each atomic action is its own node ID (`<Navigation name="3.2 Navigation" value="coke"/>`) with
-its parameter as the input port `value` (the sub-task's TARGET/SHOBJECT when VALUE is empty), and
-`TreeNodesModel` declares every action used, with that port, so Groot2 and BT.CPP's XML checks
-accept the file.
+Each atomic action is its own node ID with the ports a BT.CPP implementation needs: `value` (the
+RTDL VALUE, or the sub-task's TARGET/SHOBJECT when empty), `target` and `object` (the sub-task's),
+`reason` (output) and one port per blackboard entry the leaf reads or writes (`grasp_type`,
+`manner`, `path`, …), remapped to the entry of the same name. Actions that only check the world
+(VerifyGrasp, Check…, DetectObstacle) are `<Condition>`s. `TreeNodesModel` declares every node
+and SubTree with its ports, so Groot2 and BT.CPP's XML checks accept the file.
+
+`live_xml(root, uid)` is the same mapping of a running py_trees tree, one element per py_trees
+node with its `_uid` (what the Groot2 publisher serves); it has no scripts: there, py_trees runs.
 """
 
 from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from lxml import etree
 from py_trees import behaviour, composites
 
 from btcbr import taxonomy
-from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry
+from btcbr.compile import compile_case
+from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
+from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry, SubTaskSequence
+from btcbr.errors import CompileError
+from btcbr.nodes import blackboard as keys
+from btcbr.rtdl.model import Case, Recovery
 
 #: The BT.CPP v4 built-in node IDs this exporter may emit.
-BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilSuccessful"})
+BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilSuccessful",
+                      "Script", "SubTree"})
+
+FAILED_STEP = "failed_step"  # which step failed, as seen from the level that looks at it
+REASON = "failure_reason"  # why the last leaf failed (its `reason` output port)
+
+#: Skills that only look at the world and change nothing: their actions are BT.CPP Conditions.
+CHECKS = frozenset({"verify_grasp", "inspect"})
+
+#: Blackboard entries every leaf shares that are not ports: the failure record (the `reason`
+#: port says it) and the robot's object knowledge (its world model, not data between steps).
+NOT_PORTS = frozenset({keys.FAILURE, keys.OBJECTS, keys.EVENTS})
 
 
-def _action(node: behaviour.Behaviour) -> tuple[str, str]:
-    step = node.step  # type: ignore[attr-defined]
-    value = getattr(node, "value", "") or step.value
-    return step.name, str(value)
+def to_xml(case: Case, resolve: Resolve | None = None,
+           registry: Registry | None = None) -> bytes:
+    """The BT.CPP v4 document of `case` and the cases it refers to (CompileError/RtdlError for
+    a case that would not compile)."""
+    registry = registry if registry is not None else default_registry()
+    compile_case(case, registry, resolve)  # every problem is raised before anything is written
+    cases = _referenced(case, resolve)
+    model = _Model()
+    writers = [_Writer(c, Builder(registry, _drop, _never).case(c).root, cases, model,
+                       main=c is case) for c in cases.values()]  # all leaves known to the model
+    doc = _document(case.id)
+    for writer in writers:
+        etree.SubElement(doc, "BehaviorTree", ID=writer.case.id).append(writer.tree())
+    doc.append(model.element(cases))
+    return _bytes(doc)
 
 
-def _element(node: behaviour.Behaviour, root: behaviour.Behaviour,
-             used: dict[str, None]) -> etree._Element:
+def live_xml(root: behaviour.Behaviour, uid: Callable[[behaviour.Behaviour], int]) -> bytes:
+    """The running py_trees tree under `root` as BT.CPP v4 XML, each element with `_uid`."""
+    doc = _document(root.name)
+    model = _Model()
+    tree = etree.SubElement(doc, "BehaviorTree", ID=root.name, _fullpath="")
+
+    def walk(node: behaviour.Behaviour) -> etree._Element:
+        tag, attrib = _shape(node, root, model, _Ports.of_live(node))
+        el = etree.Element(tag, name=node.name, _uid=str(uid(node)), **attrib)
+        for child in node.children:
+            el.append(walk(child))
+        return el
+
+    tree.append(walk(root))
+    doc.append(model.element({}))
+    return _bytes(doc)
+
+
+# ------------------------------------------------------------------ shared mapping
+
+def _shape(node: behaviour.Behaviour, root: behaviour.Behaviour, model: _Model,
+           ports: _Ports | None, main: bool = True) -> tuple[str, dict[str, str]]:
+    """(BT.CPP tag, port attributes) of one py_trees node."""
     if hasattr(node, "step"):
-        name, value = _action(node)
-        used[name] = None
-        return etree.Element(name, name=node.name, value=value)
+        assert ports is not None
+        name = node.step.name  # type: ignore[attr-defined]
+        model.leaf(name, ports)
+        return name, ports.attrib()
     if isinstance(node, RecoveryRetry):
-        el = etree.Element("RetryUntilSuccessful", name=node.name,
-                           num_attempts=str(node.recovery.max_attempts + 1))
-    elif isinstance(node, Fallback):
-        el = etree.Element("Fallback", name=node.name)
-    elif isinstance(node, ProgressSequence) and node is root:
-        el = etree.Element("SequenceWithMemory", name=node.name)
-    elif isinstance(node, composites.Sequence):
-        el = etree.Element("Sequence", name=node.name)
-    else:
-        raise TypeError(f"no BT.CPP counterpart for {type(node).__name__} '{node.name}'")
-    for child in node.children:
-        el.append(_element(child, root, used))
-    return el
+        return "RetryUntilSuccessful", {"num_attempts": str(node.recovery.max_attempts + 1)}
+    if isinstance(node, Fallback):
+        return "Fallback", {}
+    if isinstance(node, ProgressSequence) and node is root and main:
+        return "SequenceWithMemory", {}
+    if isinstance(node, composites.Sequence):
+        return "Sequence", {}
+    raise TypeError(f"no BT.CPP counterpart for {type(node).__name__} '{node.name}'")
 
 
-def to_xml(root: behaviour.Behaviour) -> bytes:
-    """The BT.CPP v4 document for the tree under `root` (a `TaskTree`'s `tree.root`)."""
-    doc = etree.Element("root", BTCPP_format="4", main_tree_to_execute=root.name)
-    doc.append(etree.Comment(" exported by btcbr from RTDL case " + root.name.replace("--", "-")
-                             + " "))
-    tree = etree.SubElement(doc, "BehaviorTree", ID=root.name)
-    used: dict[str, None] = {}
-    tree.append(_element(root, root, used))
-    model = etree.SubElement(doc, "TreeNodesModel")
-    for name in used:
-        action = etree.SubElement(model, "Action", ID=name)
-        port = etree.SubElement(action, "input_port", name="value", type="std::string",
-                                default="")
-        try:
-            spec = taxonomy.action(name)
-            port.text = f"{spec.param.value}: {spec.description}"
-        except KeyError:
-            port.text = "the RTDL VALUE"
+@dataclass
+class _Ports:
+    """The ports of one leaf: VALUE, the sub-task's TARGET/SHOBJECT and its blackboard data."""
+
+    value: str
+    target: str
+    object: str
+    inputs: tuple[str, ...] = ()
+    outputs: tuple[str, ...] = ()
+
+    @classmethod
+    def of(cls, node: behaviour.Behaviour, target: str, obj: str, value: str) -> _Ports:
+        client = getattr(node, "bb", None)
+        read = {k for k in getattr(client, "read", ()) if _is_port(k)}
+        write = {k for k in getattr(client, "write", ()) if _is_port(k)}
+        spec = _spec(node.step.name)  # type: ignore[attr-defined]
+        param = spec.param if spec is not None else None
+        if not value and param is taxonomy.ParamType.PLACE:
+            value = target
+        if not value and param is taxonomy.ParamType.OBJECT:
+            value = obj
+        return cls(value, target, obj, tuple(sorted(_port(k) for k in read)),
+                   tuple(sorted(_port(k) for k in write)))
+
+    @classmethod
+    def of_live(cls, node: behaviour.Behaviour) -> _Ports | None:
+        if not hasattr(node, "step"):
+            return None
+        st = node.subtask  # type: ignore[attr-defined]
+        return cls.of(node, st.target, st.object, str(getattr(node, "value", "")))
+
+    def attrib(self) -> dict[str, str]:
+        data = {name: "{" + name + "}" for name in (*self.inputs, *self.outputs)}
+        return {"value": self.value, "target": self.target, "object": self.object,
+                **data, "reason": "{" + REASON + "}"}
+
+
+def _is_port(key: str) -> bool:
+    return key.startswith(keys.NAMESPACE + "/") and key not in NOT_PORTS and not key.startswith(
+        keys.param_key(""))
+
+
+def _port(key: str) -> str:
+    return key.rsplit("/", 1)[1]
+
+
+class _Model:
+    """What `TreeNodesModel` declares: each action used, with the union of its ports."""
+
+    def __init__(self) -> None:
+        self.leaves: dict[str, tuple[set[str], set[str]]] = {}
+        self.data: dict[str, set[str]] = {}  # case id -> the blackboard ports its leaves use
+
+    def leaf(self, name: str, ports: _Ports, case_id: str = "") -> None:
+        inputs, outputs = self.leaves.setdefault(name, (set(), set()))
+        inputs.update(ports.inputs)
+        outputs.update(ports.outputs)
+        self.data.setdefault(case_id, set()).update(ports.inputs, ports.outputs)
+
+    def element(self, cases: dict[str, Case]) -> etree._Element:
+        model = etree.Element("TreeNodesModel")
+        for name, (inputs, outputs) in self.leaves.items():
+            spec = _spec(name)
+            kind = "Condition" if spec is not None and spec.skill in CHECKS else "Action"
+            el = etree.SubElement(model, kind, ID=name)
+            _port_element(el, "input_port", "value",
+                          f"{spec.param.value}: {spec.description}" if spec else "the RTDL VALUE")
+            _port_element(el, "input_port", "target", "the sub-task's TARGET")
+            _port_element(el, "input_port", "object", "the sub-task's SHOBJECT")
+            for port in sorted(inputs | outputs):
+                direction = ("inout_port" if port in inputs and port in outputs else
+                             "input_port" if port in inputs else "output_port")
+                _port_element(el, direction, port, "blackboard " + port)
+            _port_element(el, "output_port", "reason", "why it failed (written on FAILURE)")
+        for case_id, case in list(cases.items())[1:]:
+            el = etree.SubElement(model, "SubTree", ID=case_id)
+            _port_element(el, "input_port", "target", "TARGET for sub-tasks without one")
+            _port_element(el, "input_port", "object", "SHOBJECT for sub-tasks without one")
+            _port_element(el, "inout_port", FAILED_STEP, "the step that failed inside")
+            _port_element(el, "inout_port", REASON, "why it failed")
+            for port in sorted(_data_ports(case, cases, self)):
+                _port_element(el, "inout_port", port, "blackboard " + port)
+        return model
+
+
+def _spec(name: str) -> taxonomy.ActionSpec | None:
+    try:
+        return taxonomy.action(name)
+    except KeyError:
+        return None
+
+
+def _port_element(parent: etree._Element, direction: str, name: str, text: str) -> None:
+    el = etree.SubElement(parent, direction, name=name)
+    if direction == "input_port":
+        el.set("type", "std::string")
+    el.text = text
+
+
+# ------------------------------------------------------------------ the exact export
+
+class _Writer:
+    """Writes one case's tree: the shared mapping plus the scripts of btcbr's recovery."""
+
+    def __init__(self, case: Case, root: ProgressSequence, cases: dict[str, Case],
+                 model: _Model, main: bool) -> None:
+        self.case, self.root, self.cases, self.model, self.main = case, root, cases, model, main
+        self.counters: dict[str, int] = {}  # retry variable -> its armed value
+        self.counter_of: dict[int, str] = {}  # id(RecoveryRetry) -> its variable
+        self.scripts: dict[int, dict[str, list[str]]] = {}  # id(node) -> attribute -> parts
+        self._plan(root)
+
+    def tree(self) -> etree._Element:
+        el = self.element(self.root)
+        arm = [f"{FAILED_STEP} := ''", f"{REASON} := ''"] if self.main else []
+        arm += [f"{var} := {n}" for var, n in self.counters.items()]
+        if arm:
+            el.insert(0, etree.Element("Script", name="arm the recovery edges",
+                                       code="; ".join(arm)))
+        return el
+
+    def _script(self, node: behaviour.Behaviour, attribute: str, code: str) -> None:
+        self.scripts.setdefault(id(node), {}).setdefault(attribute, []).append(code)
+
+    def _plan(self, node: behaviour.Behaviour) -> None:
+        """Decide every node's scripts (children first, so a leaf names itself before the
+        retry around it checks the name)."""
+        for child in node.children:
+            self._plan(child)
+        if hasattr(node, "step"):
+            self.model.leaf(node.step.name, self._ports(node), self.case.id)
+            self._script(node, "_onFailure", f"{FAILED_STEP} := '{node.step.id}'")
+        elif isinstance(node, SubTaskSequence):
+            if node.subtask.case_ref:
+                self._script(node, "_onFailure",
+                             f"{FAILED_STEP} := '{node.subtask.id}.' .. {FAILED_STEP}")
+            else:
+                self._script(node, "_onFailure", f"{FAILED_STEP} := '{node.subtask.id}'")
+        elif isinstance(node, Fallback):
+            self._script(node, "_onFailure", f"{FAILED_STEP} := '{node.recovery.step}'")
+            if node.recovery.reason:
+                self._script(node.children[1], "_failureIf",
+                             f"!({_matches(node.recovery.reason)})")
+        elif isinstance(node, RecoveryRetry):
+            var = self._counter(node.recovery)
+            armed = node.recovery.max_attempts + 1
+            self.counters[var] = armed
+            self.counter_of[id(node)] = var
+            self._script(node.decorated, "_onFailure",
+                         f"{var} := ({FAILED_STEP} == '{self._seen_as(node.recovery.step)}'"
+                         + (f" && ({_matches(node.recovery.reason)})"
+                            if node.recovery.reason else "") + f") ? {armed} : 0")
+            self._script(node, "_post", f"{var} := {armed}")
+
+    def _counter(self, r: Recovery) -> str:
+        base = "retry_" + re.sub(r"\W", "_", f"{r.retry_from}_{r.step}")
+        var, n = base, 1
+        while var in self.counters:
+            n += 1
+            var = f"{base}_{n}"
+        return var
+
+    def _seen_as(self, step: str) -> str:
+        """What `failed_step` reads after a failure of `step` reached its level: a CASEREF
+        sub-task's failure is its referenced case's last sub-task's (what btcbr inlines)."""
+        st = next((s for s in self.case.subtasks if s.id == step), None)
+        seen = step
+        while st is not None and st.case_ref:
+            sub = self.cases[st.case_ref]
+            st = sub.subtasks[-1]
+            seen = f"{seen}.{st.id}"
+        return seen
+
+    def element(self, node: behaviour.Behaviour) -> etree._Element:
+        if isinstance(node, SubTaskSequence) and node.subtask.case_ref:
+            el = self._subtree(node)
+        else:
+            tag, attrib = _shape(node, self.root, self.model, self._ports(node), self.main)
+            if isinstance(node, RecoveryRetry):
+                attrib["num_attempts"] = "{" + self.counter_of[id(node)] + "}"
+            el = etree.Element(tag, name=node.name, **attrib)
+            for child in node.children:
+                el.append(self.element(child))
+        for attribute, parts in self.scripts.get(id(node), {}).items():
+            el.set(attribute, "; ".join(parts))
+        return el
+
+    def _ports(self, node: behaviour.Behaviour) -> _Ports | None:
+        if not hasattr(node, "step"):
+            return None
+        st = node.subtask  # type: ignore[attr-defined]
+        return _Ports.of(node, _or_port(st.target, "target", self.main),
+                         _or_port(st.object, "object", self.main), node.step.value)
+
+    def _subtree(self, node: SubTaskSequence) -> etree._Element:
+        st = node.subtask
+        sub = self.cases[st.case_ref]
+        attrib = {"target": _or_port(st.target, "target", self.main),
+                  "object": _or_port(st.object, "object", self.main),
+                  FAILED_STEP: "{" + FAILED_STEP + "}", REASON: "{" + REASON + "}"}
+        for port in sorted(_data_ports(sub, self.cases, self.model)):
+            attrib[port] = "{" + port + "}"
+        return etree.Element("SubTree", ID=sub.id, name=node.name, **attrib)
+
+
+def _or_port(text: str, port: str, main: bool) -> str:
+    """A sub-task's TARGET/SHOBJECT; empty in a referenced case: the SubTree's (btcbr inlines
+    the referring sub-task's)."""
+    return text if text or main else "{" + port + "}"
+
+
+def _matches(reason: str) -> str:
+    """BT.CPP script: the last failure's reason is one of REASON ("a|b")."""
+    return " || ".join(f"{REASON} == '{r}'" for r in reason.split("|"))
+
+
+def _data_ports(case: Case, cases: dict[str, Case], model: _Model) -> set[str]:
+    """The blackboard ports used by the leaves of `case` and the cases it refers to."""
+    out = set(model.data.get(case.id, ()))
+    for st in case.subtasks:
+        if st.case_ref:
+            out |= _data_ports(cases[st.case_ref], cases, model)
+    return out
+
+
+def _referenced(case: Case, resolve: Resolve | None) -> dict[str, Case]:
+    """`case` first, then every case it refers to (directly or not), each once."""
+    out: dict[str, Case] = {}
+    todo = [case]
+    while todo:
+        c = todo.pop(0)
+        if c.id in out:
+            continue
+        out[c.id] = c
+        for st in c.subtasks:
+            if st.case_ref:
+                if resolve is None:
+                    raise CompileError(f"sub-task {st.id} refers to case '{st.case_ref}'",
+                                       "export with resolve=")
+                todo.append(resolve(st.case_ref))
+    return out
+
+
+def _document(main: str) -> etree._Element:
+    doc = etree.Element("root", BTCPP_format="4", main_tree_to_execute=main)
+    doc.append(etree.Comment(" exported by btcbr from RTDL case " + main.replace("--", "-") + " "))
+    return doc
+
+
+def _bytes(doc: etree._Element) -> bytes:
     etree.indent(doc, space="  ")
     return etree.tostring(doc, encoding="UTF-8", xml_declaration=True) + b"\n"
+
+
+def _drop(event: object) -> None:
+    return None
+
+
+def _never() -> bool:
+    return False

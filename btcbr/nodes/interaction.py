@@ -235,6 +235,7 @@ class ConsultUserProfile(Leaf):
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
         self.use_key(keys.USER_PROFILE)
+        self.use_key(keys.MANNER)  # a manner a model already decided is kept
         self.use_key(keys.MANNER, write=True)
 
     def start(self) -> None:

@@ -55,8 +55,9 @@ class Navigation(SkillNode):
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
-        self.use_key(keys.PATH, write=True)
-        self.use_key(keys.PATH_TARGET, write=True)
+        for key in (keys.PATH, keys.PATH_TARGET):  # read, then used up
+            self.use_key(key)
+            self.use_key(key, write=True)
         self.use_key(keys.SPEED_LIMIT)
 
     def params(self) -> dict[str, Any]:
