@@ -24,3 +24,23 @@ def test_the_import_contracts_hold():
 def test_every_top_level_module_has_a_layer():
     names = {m.name for m in pkgutil.iter_modules(btcbr.__path__)}
     assert names - SHIMS == LAYERED, "add the new module to a layer in pyproject.toml"
+
+
+HEAVY = ("pybullet", "xmlschema", "lxml", "py_trees", "numpy", "textual", "experta")
+
+
+def test_light_commands_import_only_what_they_use():
+    """`btcbr --help` and `btcbr actions` build the parser and read the taxonomy: none of the
+    heavy packages load (bench/startup.py measures the time this saves)."""
+    probe = ("import sys, contextlib, io\n"
+             "from btcbr.cli import main\n"
+             "for argv in (['--help'], ['actions']):\n"
+             "    with contextlib.redirect_stdout(io.StringIO()):\n"
+             "        try:\n"
+             "            main(argv)\n"
+             "        except SystemExit:\n"
+             "            pass\n"
+             f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))\n")
+    done = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

@@ -175,6 +175,8 @@ def test_ctrl_c_during_run_exits_130_and_leaves_the_case_base_whole(tmp_path):
         time.sleep(delay)
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=120)
+        if "init_import_site" in err:  # the signal came before the interpreter ran any btcbr
+            continue                   # code (a loaded machine): nothing of ours to check
         assert "Traceback" not in err, err
         if proc.returncode == 0:  # done before the signal came: fine, and nothing to check
             continue

@@ -6,18 +6,29 @@
     cb.retain(executed_case)              # Stored(case_id) or Duplicate(nearest_id, distance)
 """
 
-from btcbr.casebase.casebase import (
-    CaseBase,
-    CaseInfo,
-    Duplicate,
-    ImportReport,
-    Match,
-    Stored,
-    default_path,
-)
+from typing import TYPE_CHECKING
+
 from btcbr.casebase.parse import parse
 from btcbr.casebase.query import Query
+from btcbr.core import lazy
 from btcbr.core.errors import CaseBaseError
+
+if TYPE_CHECKING:
+    from btcbr.casebase.casebase import (
+        CaseBase,
+        CaseInfo,
+        Duplicate,
+        ImportReport,
+        Match,
+        Stored,
+        default_path,
+    )
+
+# The case base itself (numpy, the RTDL schema) loads on first use: `btcbr --help` needs none.
+__getattr__, __dir__ = lazy.exports(__name__, {
+    "casebase": ("CaseBase", "CaseInfo", "Duplicate", "ImportReport", "Match", "Stored",
+                 "default_path"),
+})
 
 __all__ = ["CaseBase", "CaseBaseError", "CaseInfo", "Duplicate", "ImportReport", "Match", "Query",
            "Stored", "default_path", "parse"]

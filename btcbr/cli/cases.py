@@ -15,7 +15,7 @@ from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.core.errors import CommandError, RtdlError
 from btcbr.core.names import did_you_mean
 from btcbr.paths import CASES_DIR
-from btcbr.rtdl import Case, load, validate_paths
+from btcbr.rtdl.model import Case
 from btcbr.rtdl.multierror import flatten
 from btcbr.rtdl.outline import outline
 
@@ -47,6 +47,8 @@ def _help(parser: argparse.ArgumentParser) -> int:
 
 
 def cases_validate(args: argparse.Namespace) -> int:
+    from btcbr.rtdl.validate import validate_paths
+
     try:
         found = validate_paths(args.paths)
     except RtdlError as error:
@@ -82,6 +84,8 @@ def _is_file(path: Path) -> bool:
 def find_case(ref: str, folder: Path = CASES_DIR, casebase=None) -> tuple[Case, str]:
     """The case a FILE_OR_ID names: an existing file, else a case ID in the case base (when
     one is given: the cases the robot learned), else a case ID in `folder`."""
+    from btcbr.rtdl.io import load
+
     path = Path(ref)
     if _is_file(path) or ref.endswith(".xml"):
         return load(path), str(path)

@@ -13,11 +13,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from btcbr.cli.cases import db_option
-from btcbr.compile import TaskTree, compile_case
 from btcbr.core.errors import CommandError
-from btcbr.rtdl import Case
+from btcbr.rtdl.model import Case
+
+if TYPE_CHECKING:
+    from btcbr.compile import TaskTree
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -64,6 +67,7 @@ def compiled(args: argparse.Namespace) -> TaskTree:
 
 def _compile(ref: str, casebase) -> TaskTree:
     from btcbr.cli.cases import find_case
+    from btcbr.compile import compile_case
 
     def resolve(case_id: str) -> Case:
         try:
