@@ -66,29 +66,35 @@ class BtcppRun:
     def run(self, xml: bytes, failures: dict[str, list[str]]) -> tuple[list, str]:
         self.failures = {k: list(v) for k, v in failures.items()}
         self.started = []
-        self.ports = {}
-        doc = etree.fromstring(xml)
-        leaves = {el.get("ID") for el in doc.find("TreeNodesModel")
-                  if el.tag in ("Action", "Condition")}
-        trees = {t.get("ID"): t for t in doc.findall("BehaviorTree")}
-
-        def strip(el: etree._Element, path: str) -> None:
-            for child in el:
-                if not isinstance(child.tag, str):
-                    continue
-                if child.tag in leaves:
-                    self.ports[path + child.get("name")] = {
-                        k: v for k, v in child.attrib.items() if k != "name" and k[0] != "_"}
-                    for k in self.ports[path + child.get("name")]:
-                        del child.attrib[k]
-                elif child.tag == "SubTree":
-                    strip(trees[child.get("ID")], path + child.get("name") + "/")
-                strip(child, path)
-
-        strip(trees[doc.get("main_tree_to_execute")], "")
-        tree = self.factory.create_tree_from_text(etree.tostring(doc).decode())
+        text, self.ports = without_leaf_ports(xml)
+        tree = self.factory.create_tree_from_text(text)
         status = tree.tick_while_running(0)
         return self.started, status.name
+
+
+def without_leaf_ports(xml: bytes) -> tuple[str, dict[str, dict[str, str]]]:
+    """The document with its leaves' ports taken off, and those ports by leaf full path."""
+    doc = etree.fromstring(xml)
+    leaves = {el.get("ID") for el in doc.find("TreeNodesModel")
+              if el.tag in ("Action", "Condition")}
+    trees = {t.get("ID"): t for t in doc.findall("BehaviorTree")}
+    ports: dict[str, dict[str, str]] = {}
+
+    def strip(el: etree._Element, path: str) -> None:
+        for child in el:
+            if not isinstance(child.tag, str):
+                continue
+            if child.tag in leaves:
+                own = {k: v for k, v in child.attrib.items() if k != "name" and k[0] != "_"}
+                ports[path + child.get("name")] = own
+                for k in own:
+                    del child.attrib[k]
+            elif child.tag == "SubTree":
+                strip(trees[child.get("ID")], path + child.get("name") + "/")
+            strip(child, path)
+
+    strip(trees[doc.get("main_tree_to_execute")], "")
+    return etree.tostring(doc).decode(), ports
 
 
 @pytest.fixture(scope="module")

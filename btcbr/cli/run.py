@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -22,6 +23,9 @@ def add_session_options(parser: argparse.ArgumentParser) -> None:
                         help=f"fault injection, e.g. 'vision_near=1x,grasp=0.3': "
                              f"{describe_faults()}")
     parser.add_argument("--world", type=Path, help="another house file (TOML)")
+    parser.add_argument("--groot2", nargs="?", const="1667", metavar="[HOST:]PORT",
+                        help="publish the running tree to Groot2 (or btview) on this port "
+                             "(default 1667, and PORT+1; host 127.0.0.1)")
     db_option(parser)
 
 
@@ -78,10 +82,28 @@ def _ask_on_terminal(question: Question) -> str | None:
         return None
 
 
+def groot2_observers(args: argparse.Namespace, stack: contextlib.ExitStack) -> tuple:
+    """The Groot2 publisher's observer, if --groot2 asks for one (closed with `stack`)."""
+    if args.groot2 is None:
+        return ()
+    from btcbr.groot2 import Groot2Publisher, parse_address
+
+    host, port = parse_address(args.groot2)
+    publisher = stack.enter_context(Groot2Publisher(port, host))
+    print(f"btcbr: Groot2 can watch the tree at {publisher.address}", flush=True)
+    return (publisher.after_step,)
+
+
 def run(args: argparse.Namespace) -> int:
     from btcbr.casebase.parse import check_command
 
     check_command(args.command)  # before the house is built: bad text fails at once
+    with contextlib.ExitStack() as stack:
+        observers = groot2_observers(args, stack)
+        return _serve(args, observers)
+
+
+def _serve(args: argparse.Namespace, observers: tuple) -> int:
     manager = open_session(args)
     trace = Trace(args.trace)
     counter = iter(range(1, 10_000))
@@ -93,7 +115,13 @@ def run(args: argparse.Namespace) -> int:
         trace.listeners.append(show)
     dialogue = Channel(args.answer, responder=_ask_on_terminal if args.interactive else None)
     try:
-        outcome = manager.run(args.command, user=args.user, dialogue=dialogue, trace=trace)
+        current = manager.start(args.command, user=args.user, dialogue=dialogue, trace=trace)
+        more = True
+        while more:  # Manager.run's loop, with the observers after each tick
+            more = current.step()
+            for observe in observers:
+                observe(current)
+        outcome = current.outcome
     finally:
         trace.close()
         manager.robot.close()

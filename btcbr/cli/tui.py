@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
-from btcbr.cli.run import add_session_options, open_session
+from btcbr.cli.run import add_session_options, groot2_observers, open_session
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,12 +32,14 @@ def tui(args: argparse.Namespace) -> int:
     from btcbr.tui.replay import Replay
 
     replay = Replay(load(args.replay), str(args.replay)) if args.replay else None
-    manager = open_session(args)
-    try:
-        app = DashboardApp(manager, args.user, paused=args.paused, trace_path=args.trace,
-                           export_dir=args.export_dir, replay=replay)
-        app.run()
-    finally:
-        manager.robot.close()
-        manager.casebase.close()
+    with contextlib.ExitStack() as stack:
+        observers = groot2_observers(args, stack)
+        manager = open_session(args)
+        try:
+            app = DashboardApp(manager, args.user, paused=args.paused, trace_path=args.trace,
+                               export_dir=args.export_dir, replay=replay, observers=observers)
+            app.run()
+        finally:
+            manager.robot.close()
+            manager.casebase.close()
     return 0

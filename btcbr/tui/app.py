@@ -26,7 +26,7 @@ from textual.widgets import Footer, Input
 
 from btcbr.core.errors import BtcbrError
 from btcbr.core.status import RunState
-from btcbr.manager import Manager
+from btcbr.manager import Manager, Run
 from btcbr.trace import Record
 from btcbr.tui.adaptations import AdaptationsPanel
 from btcbr.tui.blackboard_panel import BlackboardPanel, blackboard_items
@@ -66,10 +66,12 @@ class DashboardApp(App[int]):
                  clock: Callable[[], float] = time.perf_counter, interval: float = 0.05,
                  budget: float = 0.04, max_budget: float = 0.25, trace_path: Path | None = None,
                  export_dir: Path | None = None, replay: Replay | None = None,
-                 answers: tuple[str, ...] = ()) -> None:
+                 answers: tuple[str, ...] = (),
+                 observers: tuple[Callable[[Run], None], ...] = ()) -> None:
         super().__init__()
         self.manager = manager
-        self.session = Session(manager, user, self._on_record, trace_path, answers=answers)
+        self.session = Session(manager, user, self._on_record, trace_path, answers=answers,
+                               observers=observers)
         self.paused = paused
         self.pace = Pace()
         self.clock = clock

@@ -20,8 +20,10 @@ class Session:
     """One manager, one user, a run at a time; every trace record goes to `on_record`."""
 
     def __init__(self, manager: Manager, user: str, on_record: Callable[[Record], None],
-                 trace_path: Path | None = None, answers: tuple[str, ...] = ()) -> None:
+                 trace_path: Path | None = None, answers: tuple[str, ...] = (),
+                 observers: tuple[Callable[[Run], None], ...] = ()) -> None:
         self.manager = manager
+        self.observers = observers  # called after every tick (the Groot2 publisher)
         self.user = user
         self.on_record = on_record
         self.trace_path = trace_path
@@ -75,6 +77,8 @@ class Session:
             return False
         assert self.run is not None
         more = self.run.step()
+        for observe in self.observers:
+            observe(self.run)
         self.total_ticks += 1
         if not more:
             self.run.trace.close()
