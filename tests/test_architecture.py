@@ -10,8 +10,8 @@ from pathlib import Path
 import btcbr
 
 ROOT = Path(__file__).resolve().parent.parent
-LAYERED = {"cli", "tui", "manager", "cognition", "compile", "sim", "casebase", "nodes", "trace",
-           "dialogue", "rtdl", "taxonomy", "paths", "core"}
+LAYERED = {"cli", "tui", "manager", "groot2", "cognition", "compile", "sim", "casebase", "nodes",
+           "trace", "dialogue", "rtdl", "taxonomy", "paths", "core"}
 SHIMS = {"errors"}  # moved to btcbr.core; kept while in-flight branches still import them
 
 
