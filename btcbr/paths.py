@@ -1,8 +1,7 @@
-"""Where the shipped data lives (the repository's `cases/` folder)."""
+"""Where the shipped data lives: `btcbr/cases/`, package data, so a wheel install finds it too."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-CASES_DIR = ROOT / "cases"
+CASES_DIR = Path(__file__).resolve().parent / "cases"

@@ -1,7 +1,26 @@
 """Shared pytest fixtures (each area adds its own, additively)."""
 
+import shutil
+
 import py_trees
 import pytest
+
+HAVE_DOT = shutil.which("dot") is not None
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "needs_dot: draws SVG/PNG with Graphviz `dot`")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Without Graphviz the picture tests skip and say why (.ci/run installs it, so CI runs
+    them)."""
+    if HAVE_DOT:
+        return
+    skip = pytest.mark.skip(reason="Graphviz `dot` is not installed (apt-get install graphviz)")
+    for item in items:
+        if "needs_dot" in item.keywords:
+            item.add_marker(skip)
 
 
 @pytest.fixture

@@ -13,11 +13,11 @@ from pathlib import Path
 import pytest
 
 from btcbr import taxonomy
-from btcbr.paths import CASES_DIR, ROOT
+from btcbr.paths import CASES_DIR
 from btcbr.rtdl import check_case, dump, expand, load, load_library, validate_paths
 
 FILES = sorted(CASES_DIR.glob("*.xml"))
-HOME = ROOT / "btcbr" / "sim" / "worlds" / "home.toml"
+HOME = CASES_DIR.parent / "sim" / "worlds" / "home.toml"
 
 REQUIRED = {
     "bring-glass-of-coke", "bring-cup-of-tea", "bring-book", "fetch-book", "bring-cup",

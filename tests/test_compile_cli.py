@@ -25,9 +25,13 @@ def test_tree_expands_caserefs_from_the_library(capsys):
     assert "2.1.1 FindLocationFromKB" in capsys.readouterr().out
 
 
-def test_dot_to_stdout_and_to_svg(tmp_path, capsys):
+def test_dot_to_stdout(capsys):
     assert main(["dot", str(CASES_DIR / "push-box.xml")]) == 0
     assert capsys.readouterr().out.startswith("digraph")
+
+
+@pytest.mark.needs_dot
+def test_dot_to_svg(tmp_path, capsys):
     out = tmp_path / "push.svg"
     assert main(["dot", "push-box", "-o", str(out)]) == 0
     assert out.exists() and (tmp_path / "push.dot").exists()
@@ -68,7 +72,7 @@ def test_a_learned_case_is_drawn_from_the_case_base(tmp_path, capsys):
 
     db = tmp_path / "c.db"
     with CaseBase.open(db) as cb:
-        glass = load("cases/bring-glass-of-coke.xml")
+        glass = load(CASES_DIR / "bring-glass-of-coke.xml")
         cb.retain(glass.with_changes(id="bring-can-of-coke", container="can"))
     assert main(["tree", "bring-can-of-coke", "--db", str(db)]) == 0
     assert capsys.readouterr().out.startswith("○ bring-can-of-coke")

@@ -63,6 +63,7 @@ def test_dot_draws_case_level_alternatives_and_spans():
     assert ("2.3.4 GraspBox", "2.3a Grasp_object") in dashed  # alternative
 
 
+@pytest.mark.needs_dot
 def test_svg_and_png_render(tmp_path):
     root = coke().tree.root
     svg, png = tmp_path / "coke.svg", tmp_path / "coke.png"

@@ -15,9 +15,10 @@ import pytest
 from btcbr.casebase import CaseBase
 from btcbr.cli import main
 from btcbr.errors import CaseBaseError
+from btcbr.paths import CASES_DIR
 
 ROOT = Path(__file__).resolve().parents[1]
-CASES = ROOT / "cases"
+CASES = CASES_DIR
 
 
 def btcbr(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:

@@ -9,7 +9,6 @@ import signal
 import sqlite3
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -17,10 +16,11 @@ import pytest
 from btcbr.casebase import CaseBase
 from btcbr.cli import main
 from btcbr.errors import BtcbrError
+from btcbr.paths import CASES_DIR
 from btcbr.trace import load
 
 ROOT = Path(__file__).resolve().parents[1]
-CASE = str(ROOT / "cases" / "bring-book.xml")
+CASE = str(CASES_DIR / "bring-book.xml")
 
 
 def btcbr(*args: str, stdout=subprocess.PIPE) -> subprocess.CompletedProcess[str]:
@@ -160,34 +160,36 @@ def test_a_trace_written_by_run_loads_back(tmp_path):
 # ------------------------------------------------------------------ Ctrl-C
 
 def test_ctrl_c_during_run_exits_130_and_leaves_the_case_base_whole(tmp_path):
-    """SIGINT while loading, while planning and while the robot drives: exit 130 with one
+    """SIGINT while planning, while the robot drives and while it grasps: exit 130 with one
     line, never a traceback; the case base passes SQLite's integrity check and every stored
-    case still loads (nothing half-written)."""
+    case still loads (nothing half-written). The signal waits for the run's own progress line
+    (a readiness signal), not for a delay that a loaded machine can outrun; Ctrl-C while the
+    modules load is the next test."""
     db = tmp_path / "c.db"
     CaseBase.open(db).close()
-    started = time.monotonic()
-    seen = set()
-    for delay in (0.05, 0.4, 0.8, 1.2):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    interrupted = 0
+    for ready in ("retrieved ", "3.2 Navigation", "GraspCylinder (coke)"):
         proc = subprocess.Popen(
             [sys.executable, "-m", "btcbr.cli", "run", "Bring me a coke", "--answer", "yes",
              "--faults", "vision_near=3x", "--seed", "3", "--db", str(db)],
-            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(delay)
-        proc.send_signal(signal.SIGINT)
+            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for line in proc.stdout:
+            if ready in line:
+                proc.send_signal(signal.SIGINT)
+                break
         out, err = proc.communicate(timeout=120)
         assert "Traceback" not in err, err
         if proc.returncode == 0:  # done before the signal came: fine, and nothing to check
             continue
-        assert proc.returncode in (130, -signal.SIGINT), (proc.returncode, err)
-        if proc.returncode == 130:
-            assert err.strip().splitlines()[-1] == "btcbr: interrupted"
-        seen.add(proc.returncode)
-    assert 130 in seen, "no run was interrupted: the machine is too fast for these delays"
+        assert proc.returncode == 130, (proc.returncode, err)
+        assert err.strip().splitlines()[-1] == "btcbr: interrupted"
+        interrupted += 1
+    assert interrupted, "no run was interrupted: each finished before its signal arrived"
     with sqlite3.connect(db) as conn:
         assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     with CaseBase.open(db) as cb:
         assert all(cb.get(case_id).id == case_id for case_id in cb.ids())
-    assert time.monotonic() - started < 600  # (a hang would be the bug, not slowness)
 
 
 def test_ctrl_c_while_the_command_modules_load(monkeypatch, capsys):
@@ -237,9 +239,9 @@ def test_hostile_rtdl_files_are_one_line_each(tmp_path, capsys):
 
 
 def test_a_file_named_twice_is_one_file(capsys):
-    case = str(ROOT / "cases" / "push-box.xml")
-    assert main(["cases", "validate", str(ROOT / "cases"), case]) == 0
-    assert main(["cases", "validate", str(ROOT / "cases" / ".." / "cases" / "push-box.xml"),
+    case = str(CASES_DIR / "push-box.xml")
+    assert main(["cases", "validate", str(CASES_DIR), case]) == 0
+    assert main(["cases", "validate", str(CASES_DIR / ".." / "cases" / "push-box.xml"),
                  case]) == 0
     assert capsys.readouterr().out.splitlines()[-1] == "ok 1 case"
 
@@ -257,7 +259,7 @@ def test_an_ascii_terminal_gets_question_marks_not_a_traceback(tmp_path):
 
 
 def test_an_empty_path_is_not_the_current_folder(tmp_path, capsys, monkeypatch):
-    monkeypatch.chdir(ROOT / "cases")  # a folder full of valid cases: "" must not mean it
+    monkeypatch.chdir(CASES_DIR)  # a folder full of valid cases: "" must not mean it
     for args in (["cases", "validate", ""], ["cases", "import", " ", "--db",
                                              str(tmp_path / "c.db")]):
         assert main(args) == 2

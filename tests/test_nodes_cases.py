@@ -17,7 +17,7 @@ from btcbr.rtdl.io import load
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
-CASES_DIR = Path(__file__).parent.parent / "cases"
+CASES_DIR = Path(__file__).parent.parent / "btcbr" / "cases"
 CASES = {case.id: case for case in (load(p) for p in sorted(CASES_DIR.glob("*.xml")))}
 SOUNDS = {"doorbell": "hallway", "knock": "kitchen_door", "call": "living_room"}
 

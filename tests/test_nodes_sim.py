@@ -21,7 +21,7 @@ from btcbr.rtdl.io import load
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
-EXEMPLAR = Path(__file__).parent.parent / "cases" / "bring-glass-of-coke.xml"
+EXEMPLAR = Path(__file__).parent.parent / "btcbr" / "cases" / "bring-glass-of-coke.xml"
 BB = py_trees.blackboard.Blackboard
 
 

@@ -121,7 +121,7 @@ def test_load_alone_raises_the_same_first_error():
 def test_an_xxe_never_reads_the_file_it_points_at(tmp_path: Path):
     secret = tmp_path / "secret.txt"
     secret.write_text("TOP-SECRET-4711\n")
-    good = (BAD.parent.parent.parent / "cases" / "bring-glass-of-coke.xml").read_text()
+    good = (BAD.parent.parent.parent / "btcbr" / "cases" / "bring-glass-of-coke.xml").read_text()
     for doctype in (f'<!DOCTYPE CASE [<!ENTITY xxe SYSTEM "file://{secret}">]>',
                     f'<!DOCTYPE CASE [<!ENTITY % p SYSTEM "file://{secret}"> %p;]>',
                     f'<!DOCTYPE CASE SYSTEM "file://{secret}">'):
@@ -148,7 +148,7 @@ def test_validating_the_whole_folder_reports_every_file():
 
 
 def test_two_files_with_one_case_id_clash(tmp_path: Path):
-    good = (BAD.parent.parent.parent / "cases" / "bring-cup.xml").read_bytes()
+    good = (BAD.parent.parent.parent / "btcbr" / "cases" / "bring-cup.xml").read_bytes()
     (tmp_path / "a.xml").write_bytes(good)
     (tmp_path / "b.xml").write_bytes(good)
     (error,) = _errors(tmp_path)

@@ -11,6 +11,7 @@ shows no wall-clock figures: screens are the same on every machine.
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -241,7 +242,8 @@ async def test_footer_keys_pause_step_pace_export_and_quit(manager, tmp_path):
         assert app.pace.label() == "max"
         await pilot.press("f6")
         exported = sorted(p.name for p in (tmp_path / "export").iterdir())
-        assert exported == ["bring-glass-of-coke.dot", "bring-glass-of-coke.svg"]
+        drawn = ["bring-glass-of-coke.svg"] if shutil.which("dot") else []  # else: it says why
+        assert exported == ["bring-glass-of-coke.dot", *drawn]
         await pilot.press("f2")  # resume
         await wait_until(pilot, lambda: app.session.pending is not None)
         # typing in the command box still works while a task is in progress

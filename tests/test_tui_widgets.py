@@ -13,6 +13,7 @@ from textual.app import App, ComposeResult
 
 from btcbr.compile import compile_case
 from btcbr.dialogue import Question
+from btcbr.paths import CASES_DIR
 from btcbr.rtdl import load
 from btcbr.tui.adaptations import AdaptationsPanel
 from btcbr.tui.dialogue_panel import DialoguePanel
@@ -35,7 +36,7 @@ from btcbr.tui.replay import Replay
 from btcbr.tui.retrieval import RetrievalPanel, explain
 from btcbr.tui.tree_view import BehaviourTreeView, label_for, running_path
 
-CASE = "cases/bring-glass-of-coke.xml"
+CASE = CASES_DIR / "bring-glass-of-coke.xml"
 
 
 def _scene(**extra) -> Scene:
@@ -287,6 +288,7 @@ async def test_tree_view_draws_every_node_and_keeps_folds_across_rebuilds(clean_
         assert "2.1 FindLocationFromKB" in str(app.tree_view.root.children[0].children[0].label)
 
 
+@pytest.mark.needs_dot
 def test_export_writes_the_tree_as_dot_and_svg(tmp_path, clean_blackboard):
     from btcbr.tui.tree_export import export_tree
 

@@ -183,7 +183,7 @@ def _open(args: argparse.Namespace):
 
 
 def cases_show_stored(args: argparse.Namespace) -> int:
-    """A file as it is; an ID from the case base, else from the shipped cases/ folder."""
+    """A file as it is; an ID from the case base, else from the shipped btcbr/cases/ folder."""
     if is_file_ref(args.case):
         return cases_show(args)
     with _open(args) as cb:

@@ -13,7 +13,8 @@ from btcbr.trace import Record, Trace, describe
 
 def add_session_options(parser: argparse.ArgumentParser) -> None:
     """Options shared by `run` and `tui`: who the user is, which house, which case base."""
-    parser.add_argument("--user", default="young-adult", help="user profile id (cases/users.toml)")
+    parser.add_argument("--user", default="young-adult",
+                        help="user profile id (btcbr/cases/users.toml)")
     parser.add_argument("--users", type=Path, help="another user profile file (TOML)")
     parser.add_argument("--seed", type=int, default=0, help="random seed (same seed, same trace)")
     from btcbr.sim.faults import describe as describe_faults

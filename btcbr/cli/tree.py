@@ -1,10 +1,10 @@
 """`btcbr dot`, `btcbr export`, `btcbr tree`: the behaviour tree a case compiles to.
 
     btcbr dot bring-glass-of-coke -o coke.svg      # Fig. 2 style picture (.dot, .svg, .png)
-    btcbr export cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
+    btcbr export btcbr/cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
     btcbr tree bring-book                          # unicode outline
 
-CASE_OR_FILE is an RTDL file or a case ID in the case library (`cases/`); CASEREF sub-cases
+CASE_OR_FILE is an RTDL file or a case ID in the case library (`btcbr/cases/`); CASEREF sub-cases
 are looked up the same way. Without -o the text goes to stdout.
 """
 
@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def compiled(args: argparse.Namespace) -> TaskTree:
     """The tree CASE_OR_FILE compiles to. IDs (and a file's CASEREFs, given --db) are looked up
-    in the case base first, where the cases the robot learned are, then in cases/."""
+    in the case base first, where the cases the robot learned are, then in btcbr/cases/."""
     from btcbr.casebase import CaseBase
     from btcbr.cli.cases import is_file_ref
 

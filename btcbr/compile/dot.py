@@ -131,6 +131,9 @@ def write(root: behaviour.Behaviour, out: str | Path) -> list[Path]:
     if fmt not in FORMATS:
         raise CompileError(f"cannot draw a '.{fmt}' file", "use .dot, .svg or .png",
                            path=str(out))
+    if out.is_dir():
+        raise CompileError("Is a directory, not a file name", "give a file name such as "
+                           f"{out / 'tree'}.{fmt}", path=str(out))
     source = out if fmt == "dot" else out.with_suffix(".dot")
     source.write_text(dot_graph(root).to_string(), encoding="utf-8")
     if fmt == "dot":
