@@ -14,7 +14,7 @@ import pytest
 
 from btcbr.casebase import CaseBase
 from btcbr.cli import main
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 from btcbr.paths import CASES_DIR
 
 ROOT = Path(__file__).resolve().parents[1]

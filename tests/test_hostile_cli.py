@@ -15,7 +15,7 @@ import pytest
 
 from btcbr.casebase import CaseBase
 from btcbr.cli import main
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 from btcbr.paths import CASES_DIR
 from btcbr.trace import load
 
