@@ -24,8 +24,9 @@ from textual.containers import Horizontal, Vertical
 from textual.timer import Timer
 from textual.widgets import Footer, Input
 
-from btcbr.errors import BtcbrError
-from btcbr.manager import Manager
+from btcbr.core.errors import BtcbrError
+from btcbr.core.status import RunState
+from btcbr.manager import Manager, Run
 from btcbr.trace import Record
 from btcbr.tui.adaptations import AdaptationsPanel
 from btcbr.tui.blackboard_panel import BlackboardPanel, blackboard_items
@@ -65,10 +66,12 @@ class DashboardApp(App[int]):
                  clock: Callable[[], float] = time.perf_counter, interval: float = 0.05,
                  budget: float = 0.04, max_budget: float = 0.25, trace_path: Path | None = None,
                  export_dir: Path | None = None, replay: Replay | None = None,
-                 answers: tuple[str, ...] = ()) -> None:
+                 answers: tuple[str, ...] = (),
+                 observers: tuple[Callable[[Run], None], ...] = ()) -> None:
         super().__init__()
         self.manager = manager
-        self.session = Session(manager, user, self._on_record, trace_path, answers=answers)
+        self.session = Session(manager, user, self._on_record, trace_path, answers=answers,
+                               observers=observers)
         self.paused = paused
         self.pace = Pace()
         self.clock = clock
@@ -211,11 +214,11 @@ class DashboardApp(App[int]):
             return self.last_status if self.replay.finished else "REPLAY"
         if run is None:
             return "IDLE"
-        if run.state == "done":
+        if run.state is RunState.DONE:
             return run.outcome.status if run.outcome else "DONE"
         if self.session.pending is not None:
             return "WAITING"
-        if run.state == "teaching":
+        if run.state is RunState.TEACHING:
             return "TEACHING"
         return "RUNNING"
 
@@ -229,7 +232,7 @@ class DashboardApp(App[int]):
         if self.replay is None:
             if run is not None and run.task is not None:
                 self.tree_view.show_tree(run.task.tree.root, run.retrieved, run.task.case)
-            elif run is not None and run.state == "teaching":
+            elif run is not None and run.state is RunState.TEACHING:
                 self.tree_view.show_waiting("no similar case: teach it in Dialogue")
             self._show_world()
             self.dialogue.show_question(self.session.pending)

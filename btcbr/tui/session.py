@@ -9,8 +9,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from btcbr.core.errors import CommandError
+from btcbr.core.status import RunState
 from btcbr.dialogue import Channel, Question
-from btcbr.errors import CommandError
 from btcbr.manager import Manager, Run
 from btcbr.trace import Record, Trace
 
@@ -19,8 +20,10 @@ class Session:
     """One manager, one user, a run at a time; every trace record goes to `on_record`."""
 
     def __init__(self, manager: Manager, user: str, on_record: Callable[[Record], None],
-                 trace_path: Path | None = None, answers: tuple[str, ...] = ()) -> None:
+                 trace_path: Path | None = None, answers: tuple[str, ...] = (),
+                 observers: tuple[Callable[[Run], None], ...] = ()) -> None:
         self.manager = manager
+        self.observers = observers  # called after every tick (the Groot2 publisher)
         self.user = user
         self.on_record = on_record
         self.trace_path = trace_path
@@ -31,7 +34,7 @@ class Session:
 
     @property
     def active(self) -> bool:
-        return self.run is not None and self.run.state != "done"
+        return self.run is not None and self.run.state is not RunState.DONE
 
     @property
     def pending(self) -> Question | None:
@@ -74,6 +77,8 @@ class Session:
             return False
         assert self.run is not None
         more = self.run.step()
+        for observe in self.observers:
+            observe(self.run)
         self.total_ticks += 1
         if not more:
             self.run.trace.close()
