@@ -17,7 +17,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from btcbr.casebase import CaseBase, Duplicate, Match, parse
+from btcbr.casebase import CaseBase, Duplicate, Match, Queued, parse
 from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
@@ -365,6 +365,9 @@ class Run:
             self.trace.add(self.t, "retain", result="duplicate", case=result.nearest_id,
                            distance=round(result.distance, 4))
             return None
+        if isinstance(result, Queued):  # the fleet's server is away: sent when it is back
+            self.trace.add(self.t, "retain", result="queued", case=result.case_id)
+            return result.case_id
         self.trace.add(self.t, "retain", result="stored", case=result.case_id)
         return result.case_id
 

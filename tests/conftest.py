@@ -15,7 +15,9 @@ def clean_blackboard():
 @pytest.fixture(autouse=True)
 def _case_base_in_tmp(tmp_path_factory, monkeypatch):
     """No test touches the real user data dir: BTCBR_DB points at a fresh file per test."""
-    monkeypatch.setenv("BTCBR_DB", str(tmp_path_factory.mktemp("db") / "cases.db"))
+    folder = tmp_path_factory.mktemp("db")
+    monkeypatch.setenv("BTCBR_DB", str(folder / "cases.db"))
+    monkeypatch.setenv("BTCBR_OUTBOX", str(folder / "outbox.db"))
 
 
 @pytest.fixture
@@ -53,3 +55,27 @@ def fresh(seeded, tmp_path):
     path = tmp_path / "cases.db"
     shutil.copy(seeded, path)
     return path
+
+
+@pytest.fixture(scope="session")
+def pg_cluster():
+    """One throwaway PostgreSQL server for the session (btcbr/casebase/pgcluster.py). Without
+    the server binaries the tests that need it skip, saying how to get them; under CI (the CI
+    environment variable set) they fail instead: there they must run."""
+    import os
+
+    from btcbr.casebase import pgcluster
+
+    reason = pgcluster.unavailable()
+    if reason:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI: PostgreSQL is required: {reason}")
+        pytest.skip(reason)
+    with pgcluster.Cluster() as cluster:
+        yield cluster
+
+
+@pytest.fixture
+def pg_url(pg_cluster):
+    """A fresh, empty PostgreSQL database of this test's own (its URL)."""
+    return pg_cluster.create()

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from btcbr.casebase import CaseBase, CaseBaseError, Duplicate, Stored, parse
+from btcbr.casebase.store import SCHEMA_VERSION
 from btcbr.cli import main
 from btcbr.errors import CommandError, RtdlError
 from btcbr.paths import CASES_DIR
@@ -22,13 +23,22 @@ from btcbr.rtdl.model import AtomicAction, Source, SubTask
 SHIPPED = len(list(CASES_DIR.glob("*.xml")))
 
 
-def count(path: Path) -> int:
-    with sqlite3.connect(path) as conn:
-        return conn.execute("SELECT count(*) FROM cases").fetchone()[0]
+@pytest.fixture(params=["sqlite", "postgresql"])
+def db(request, case_db):
+    """The same test on each backend: an SQLite file, a fresh PostgreSQL database."""
+    return case_db if request.param == "sqlite" else request.getfixturevalue("pg_url")
 
 
-def integrity(path: Path) -> str:
-    with sqlite3.connect(path) as conn:
+def count(db) -> int:
+    with CaseBase.open(db, seed_dir=None) as cb:
+        return len(cb)
+
+
+def integrity(db) -> str:
+    """SQLite's own check of the file ("ok"); a PostgreSQL server checks itself."""
+    if isinstance(db, str):
+        return "ok"
+    with sqlite3.connect(db) as conn:
         return conn.execute("PRAGMA integrity_check").fetchone()[0]
 
 
@@ -45,7 +55,7 @@ def test_first_open_creates_and_seeds_from_the_shipped_cases(case_db):
         assert "bring-glass-of-coke" in cb.ids()
     with sqlite3.connect(case_db) as conn:
         assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
-        assert conn.execute("SELECT version FROM btcbr_schema").fetchone()[0] == 1
+        assert conn.execute("SELECT version FROM btcbr_schema").fetchone()[0] == SCHEMA_VERSION
     with CaseBase.open(case_db) as cb:  # reopening does not seed again
         assert len(cb) == SHIPPED
 
@@ -57,16 +67,16 @@ def test_default_path_is_btcbr_db(monkeypatch, tmp_path):
     assert (tmp_path / "env.db").exists()
 
 
-def test_the_stored_document_round_trips(case_db):
+def test_the_stored_document_round_trips(db):
     from btcbr.rtdl import load
 
-    with CaseBase.open(case_db) as cb:
+    with CaseBase.open(db) as cb:
         shipped = load(CASES_DIR / "bring-glass-of-coke.xml")
         assert cb.get("bring-glass-of-coke") == shipped
 
 
-def test_retain_stores_novel_cases_and_counts_duplicates(case_db):
-    with CaseBase.open(case_db) as cb:
+def test_retain_stores_novel_cases_and_counts_duplicates(db):
+    with CaseBase.open(db) as cb:
         glass = cb.get("bring-glass-of-coke")
         result = cb.retain(glass)
         assert result == Duplicate("bring-glass-of-coke", 0.0)
@@ -80,8 +90,8 @@ def test_retain_stores_novel_cases_and_counts_duplicates(case_db):
         assert len(cb) == SHIPPED + 1
 
 
-def test_retain_is_sequence_aware(case_db):
-    with CaseBase.open(case_db) as cb:
+def test_retain_is_sequence_aware(db):
+    with CaseBase.open(db) as cb:
         glass = cb.get("bring-glass-of-coke")
         # the same features and sub-task count, another action in the last sub-task: novel
         last = glass.subtasks[-1]
@@ -91,8 +101,8 @@ def test_retain_is_sequence_aware(case_db):
         assert cb.retain(same_features) == Stored("coke-placed")
 
 
-def test_retain_keeps_an_id_free_and_validates(case_db):
-    with CaseBase.open(case_db) as cb:
+def test_retain_keeps_an_id_free_and_validates(db):
+    with CaseBase.open(db) as cb:
         glass = cb.get("bring-glass-of-coke")
         moved = replace(glass, context=replace(glass.context, location="bedroom"))
         assert cb.retain(moved) == Stored("bring-glass-of-coke-2")
@@ -103,14 +113,14 @@ def test_retain_keeps_an_id_free_and_validates(case_db):
         assert "broken" not in cb
 
 
-def test_teach_round_trip(case_db):
+def test_teach_round_trip(db):
     steps = textwrap.dedent("""\
         Find_object kitchen coke: FindLocationFromKB, FindLocationFromVision=far
         Move_to_location coke: invokepathplanner, Navigation
         Grasp_object coke coke: CalculateGraspType, GraspCylinder
         # a comment
         Handover_object user coke: HandOver""")
-    with CaseBase.open(case_db) as cb:
+    with CaseBase.open(db) as cb:
         case = cb.teach("bring me a coke in the bedroom", steps)
         assert case.metadata.source is Source.TAUGHT
         assert (case.category, case.object, case.context.location) == ("bring", "coke",
@@ -120,18 +130,18 @@ def test_teach_round_trip(case_db):
         assert case.subtasks[1].actions[0].name == "InvokePathPlanner"
         assert case.subtasks[0].actions[1].value == "far"
         assert cb.get(case.id) == case
-    with CaseBase.open(case_db) as cb:  # persisted
+    with CaseBase.open(db) as cb:  # persisted
         assert cb.get(case.id).subtasks == case.subtasks
 
 
-def test_a_taught_new_task_is_found_the_second_time(case_db):
-    with CaseBase.open(case_db) as cb:
+def test_a_taught_new_task_is_found_the_second_time(db):
+    with CaseBase.open(db) as cb:
         assert not cb.similar_enough(cb.retrieve(parse("water the plants"), k=1)[0])
         case = cb.teach("water the plants",
                         "Move_to_location living_room: InvokePathPlanner, Navigation; "
                         "Wait: Wait=5")
         assert (case.category, case.object) == ("water", "plant")
-    with CaseBase.open(case_db) as cb:
+    with CaseBase.open(db) as cb:
         best = cb.retrieve(parse("water the plants"), k=1)[0]
         assert best.case.id == case.id and cb.similar_enough(best)
 
@@ -147,9 +157,9 @@ def test_teach_rejects_bad_demonstrations(case_db, steps, message):
         cb.teach("water the plants", steps)
 
 
-def test_import_export_remove(case_db, tmp_path):
+def test_import_export_remove(db, tmp_path):
     out = tmp_path / "out"
-    with CaseBase.open(case_db) as cb:
+    with CaseBase.open(db) as cb:
         assert cb.export(out) == SHIPPED
         report = cb.import_paths([out])
         assert (report.imported, report.skipped) == (0, SHIPPED)
@@ -163,8 +173,8 @@ def test_import_export_remove(case_db, tmp_path):
         assert cb.get("push-box") == cb.get("push-box")
 
 
-def test_import_is_all_or_nothing_on_a_bad_file(case_db, tmp_path):
-    with CaseBase.open(case_db) as cb:
+def test_import_is_all_or_nothing_on_a_bad_file(db, tmp_path):
+    with CaseBase.open(db) as cb:
         glass = cb.get("bring-glass-of-coke")
         (tmp_path / "good.xml").write_bytes(dump(variant(glass, 1)))
         (tmp_path / "bad.xml").write_text("<CASE>not rtdl</CASE>")
@@ -207,15 +217,15 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     assert err.count("\n") == 1 and "folder does not exist" in err
 
 
-def test_cli_search_explain_shows_the_ranked_terms(case_db, capsys):
-    assert main(["cases", "search", "Bring me a coke", "--explain", "--db", str(case_db)]) == 0
+def test_cli_search_explain_shows_the_ranked_terms(db, capsys):
+    assert main(["cases", "search", "Bring me a coke", "--explain", "--db", str(db)]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
     assert lines[0] == "query: category bring, object coke"
     assert lines[1].split() == ["#", "CASE", "DISTANCE", "CATEGORY", "OBJECT"]
     assert lines[2].split()[:3] == ["1", "bring-glass-of-coke", "0.000"]
     assert "similar enough" in out
-    assert main(["cases", "search", "water the plants", "--json", "--db", str(case_db)]) == 0
+    assert main(["cases", "search", "water the plants", "--json", "--db", str(db)]) == 0
     import json
 
     data = json.loads(capsys.readouterr().out)
@@ -224,17 +234,17 @@ def test_cli_search_explain_shows_the_ranked_terms(case_db, capsys):
     assert sum(first["contributions"].values()) == pytest.approx(first["distance"], abs=1e-5)
 
 
-def test_cli_import_list_show_remove(case_db, tmp_path, capsys):
-    db = ["--db", str(case_db)]
-    assert main(["cases", "export", str(tmp_path / "out"), *db]) == 0
-    assert main(["cases", "remove", "push-box", *db]) == 0
-    assert main(["cases", "import", str(tmp_path / "out"), *db]) == 0
+def test_cli_import_list_show_remove(db, tmp_path, capsys):
+    on = ["--db", str(db)]
+    assert main(["cases", "export", str(tmp_path / "out"), *on]) == 0
+    assert main(["cases", "remove", "push-box", *on]) == 0
+    assert main(["cases", "import", str(tmp_path / "out"), *on]) == 0
     assert f"imported 1, skipped {SHIPPED - 1} duplicates" in capsys.readouterr().out
-    assert main(["cases", "list", *db]) == 0
+    assert main(["cases", "list", *on]) == 0
     assert "push-box" in capsys.readouterr().out
-    with CaseBase.open(case_db) as cb:
+    with CaseBase.open(db) as cb:
         cb.retain(replace(cb.get("push-box"), id="push-box-taught", object="crate"))
-    assert main(["cases", "show", "push-box-taught", *db]) == 0
+    assert main(["cases", "show", "push-box-taught", *on]) == 0
     assert "crate" in capsys.readouterr().out
 
 
@@ -243,7 +253,7 @@ _IMPORT_AND_STALL = """
 import sys, time
 from btcbr.casebase import CaseBase
 def progress(stage, n, total):
-    if stage == "store" and n == total // 2:
+    if stage == "store" and n >= total // 2:  # a batch of rows written, not committed
         print("halfway", flush=True)
         time.sleep(60)  # the test kills us here, inside the import's transaction
 with CaseBase.open(sys.argv[1]) as cb:
@@ -276,30 +286,30 @@ def _python(code: str, *args: str) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, env=env)
 
 
-def test_sigkill_during_import_leaves_all_or_nothing(case_db, tmp_path):
-    with CaseBase.open(case_db) as cb:
+def test_sigkill_during_import_leaves_all_or_nothing(db, tmp_path):
+    with CaseBase.open(db) as cb:
         glass = cb.get("bring-glass-of-coke")
     folder = tmp_path / "many"
     folder.mkdir()
     for i in range(200):
         (folder / f"v-{i:03d}.xml").write_bytes(dump(variant(glass, i)))
-    proc = _python(_IMPORT_AND_STALL, str(case_db), str(folder))
+    proc = _python(_IMPORT_AND_STALL, str(db), str(folder))
     try:
         assert proc.stdout.readline().strip() == "halfway", proc.stderr.read()
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
     finally:
         proc.kill()
-    assert integrity(case_db) == "ok"
-    assert count(case_db) == SHIPPED  # none of it
-    with CaseBase.open(case_db) as cb:
+    assert integrity(db) == "ok"
+    assert count(db) == SHIPPED  # none of it
+    with CaseBase.open(db) as cb:
         assert cb.import_paths([folder]).imported == 200  # and the whole of it after
-    assert integrity(case_db) == "ok" and count(case_db) == SHIPPED + 200
+    assert integrity(db) == "ok" and count(db) == SHIPPED + 200
 
 
-def test_sigkill_during_retains_loses_no_committed_case(case_db):
-    CaseBase.open(case_db).close()
-    proc = _python(_RETAIN_LOOP, str(case_db), "k", "500", "-")
+def test_sigkill_during_retains_loses_no_committed_case(db):
+    CaseBase.open(db).close()
+    proc = _python(_RETAIN_LOOP, str(db), "k", "500", "-")
     stored = []
     try:
         for _ in range(5):
@@ -308,16 +318,16 @@ def test_sigkill_during_retains_loses_no_committed_case(case_db):
         proc.wait(timeout=30)
     finally:
         proc.kill()
-    assert integrity(case_db) == "ok"
-    with CaseBase.open(case_db) as cb:
+    assert integrity(db) == "ok"
+    with CaseBase.open(db) as cb:
         assert set(stored) <= set(cb.ids())
         assert SHIPPED + 5 <= len(cb) < SHIPPED + 500
 
 
-def test_two_processes_retaining_at_once_lose_no_case(case_db, tmp_path):
-    CaseBase.open(case_db).close()
+def test_two_processes_retaining_at_once_lose_no_case(db, tmp_path):
+    CaseBase.open(db).close()
     barrier = tmp_path / "go"
-    procs = [_python(_RETAIN_LOOP, str(case_db), p, "25", str(barrier)) for p in ("a", "b")]
+    procs = [_python(_RETAIN_LOOP, str(db), p, "25", str(barrier)) for p in ("a", "b")]
     barrier.touch()
     outs = []
     for proc in procs:
@@ -325,7 +335,7 @@ def test_two_processes_retaining_at_once_lose_no_case(case_db, tmp_path):
         assert proc.returncode == 0, err
         outs += out.split()
     assert len(outs) == 50
-    assert integrity(case_db) == "ok"
-    with CaseBase.open(case_db) as cb:
+    assert integrity(db) == "ok"
+    with CaseBase.open(db) as cb:
         assert set(outs) <= set(cb.ids())
         assert len(cb) == SHIPPED + 50

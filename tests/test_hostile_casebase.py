@@ -243,11 +243,24 @@ def test_run_against_a_read_only_case_base(read_only, capsys):
     ("DROP TABLE cases", "no such table: cases"),
 ])
 def test_case_base_edited_by_hand(fresh, capsys, edit, says):
+    """A damaged row is found when it is read (opening reads the packed features, not every
+    row): the commands that read it fail in one line; a damaged table or revision fails all."""
     with sqlite3.connect(fresh) as conn:
         conn.execute(edit)
+    row_only = edit.startswith("UPDATE cases")
     for args in (("cases", "list"), ("cases", "search", "push the box"),
                  ("cases", "teach", "patrol the kitchen", "Wait: Wait=1")):
-        one_line_error(run_main(capsys, *args, "--db", str(fresh)), "damaged", says)
+        done = run_main(capsys, *args, "--db", str(fresh))
+        if row_only and args[1] == "teach":
+            assert done[0] == 0 and "Traceback" not in done[1], done
+        else:
+            one_line_error(done, "damaged", says)
+    if "document" in edit or not row_only:
+        return
+    with sqlite3.connect(fresh) as conn:  # a fresh pack of the features reads every row
+        conn.execute("DELETE FROM snapshot")
+    one_line_error(run_main(capsys, "cases", "search", "bring a book", "--db", str(fresh)),
+                   "damaged")
 
 
 def test_a_stored_document_that_is_not_rtdl(fresh, capsys):

@@ -1,9 +1,10 @@
 """The Robot Task Case Database (paper Sec. IV.B): storage, command parsing, k-NN retrieval.
 
-    cb = CaseBase.open(path)              # None: $BTCBR_DB, else the user data dir
+    cb = CaseBase.open(path)              # a file or postgresql:// URL; None: $BTCBR_DB
     matches = cb.retrieve(parse("Bring me a coke"), k=5)
     cb.similar_enough(matches[0])         # else ask for a demonstration: cb.teach(text, steps)
     cb.retain(executed_case)              # Stored(case_id) or Duplicate(nearest_id, distance)
+                                          # (a fleet's server away: Queued(case_id), sent later)
 """
 
 from btcbr.casebase.casebase import (
@@ -12,6 +13,7 @@ from btcbr.casebase.casebase import (
     Duplicate,
     ImportReport,
     Match,
+    Queued,
     Stored,
     default_path,
 )
@@ -20,4 +22,4 @@ from btcbr.casebase.query import Query
 from btcbr.errors import CaseBaseError
 
 __all__ = ["CaseBase", "CaseBaseError", "CaseInfo", "Duplicate", "ImportReport", "Match", "Query",
-           "Stored", "default_path", "parse"]
+           "Queued", "Stored", "default_path", "parse"]

@@ -1,8 +1,13 @@
 """The Robot Task Case Database: retrieve similar cases, retain novel ones, learn taught ones.
 
 `CaseBase` ties a `Store` (persistence, one transaction per write) to a `FeatureIndex`
-(the in-memory arrays retrieval scans). The store is the truth; the index is rebuilt from it
-when another process wrote (its revision moved) and updated in place on this process's writes.
+(the in-memory arrays retrieval scans). The store is the truth. The index opens from the
+store's packed features in one read and follows it: every call that reads checks the store's
+revision (one small query) and applies the rows other processes changed since; this process's
+own writes update it in place. Documents are parsed only when a case is retrieved.
+
+On a shared server (PostgreSQL) that goes away, the robot keeps retrieving from what it has,
+and a retain waits in a local outbox (`outbox.py`) until the server is back.
 """
 
 from __future__ import annotations
@@ -11,19 +16,30 @@ import datetime as dt
 import os
 import re
 import unicodedata
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TypeVar
 
+import numpy as np
 from rapidfuzz.distance import Levenshtein
 
 from btcbr.casebase.features import Schema, case_values, load_schema, query_values
-from btcbr.casebase.index import FeatureIndex
+from btcbr.casebase.index import FeatureIndex, scale_numbers
+from btcbr.casebase.outbox import Outbox, default_outbox
+from btcbr.casebase.packed import STRINGS, Features
 from btcbr.casebase.parse import check_command, parse
 from btcbr.casebase.query import Query
-from btcbr.casebase.store import Record, SqliteStore, Store, Transaction
+from btcbr.casebase.store import (
+    BATCH,
+    Changes,
+    Record,
+    Store,
+    Transaction,
+    Unavailable,
+    is_url,
+    open_store,
+)
 from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
 from btcbr.errors import CaseBaseError, CommandError, RtdlError
@@ -34,6 +50,7 @@ from btcbr.rtdl.multierror import flatten
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
 DB_ENV = "BTCBR_DB"
 DB_NAME = "cases.db"
+BULK = 10_000  # an import of more cases than this re-packs the features and reloads
 
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
 V = TypeVar("V")  # a feature value: str, int, or None for what a query did not say
@@ -57,6 +74,13 @@ class Match:
 
 @dataclass(frozen=True)
 class Stored:
+    case_id: str
+
+
+@dataclass(frozen=True)
+class Queued:
+    """The server was unreachable: the case waits in the outbox (sent when it is back)."""
+
     case_id: str
 
 
@@ -85,11 +109,12 @@ class CaseInfo:
     num_subtasks: int
 
 
-def default_path() -> Path:
-    """$BTCBR_DB, else `cases.db` in the user's data directory (created when missing)."""
+def default_path() -> Path | str:
+    """$BTCBR_DB (a file, or a postgresql:// URL), else `cases.db` in the user's data
+    directory (created when missing)."""
     env = os.environ.get(DB_ENV)
     if env:
-        return Path(env)
+        return env if is_url(env) else Path(env)
     import platformdirs
 
     folder = Path(platformdirs.user_data_dir("btcbr", appauthor=False))
@@ -115,22 +140,25 @@ class CaseBase:
     """See the module docstring. Open with `CaseBase.open(path)`; close when done."""
 
     def __init__(self, store: Store, schema: Schema | None = None,
-                 vocabulary: Vocabulary | None = None) -> None:
+                 vocabulary: Vocabulary | None = None, outbox: Outbox | None = None) -> None:
         self.store = store
         self.schema = schema or load_schema()
         self.vocabulary = vocabulary or load_vocabulary()
+        self.outbox = outbox
         self._index = FeatureIndex(self.schema, self.vocabulary)
-        self._signatures: dict[str, str] = {}
         self._cases: dict[str, Case] = {}  # parsed documents, by id
         self._revision = -1
-        self._refresh()
+        self._queued = outbox is not None and len(outbox) > 0
+        self._reload()
 
     @classmethod
     def open(cls, path: str | Path | None = None, *, seed_dir: Path | None = CASES_DIR,
-             schema: Schema | None = None) -> CaseBase:
-        """Open the case base at `path` (None: `default_path()`), creating and seeding it from
-        `seed_dir`'s RTDL files on first use."""
-        target = Path(path) if path is not None else default_path()
+             schema: Schema | None = None, outbox: str | Path | None = None) -> CaseBase:
+        """Open the case base at `path` (a file or a postgresql:// URL; None: `default_path()`),
+        creating and seeding it from `seed_dir`'s RTDL files on first use. A server's case
+        base gets an outbox (`outbox`, else `default_outbox()`) for retains made while it is
+        unreachable."""
+        target = path if path is not None else default_path()
 
         def seed() -> list[Record]:
             if seed_dir is None:
@@ -139,7 +167,13 @@ class CaseBase:
 
             return [_record(c, c.metadata.usage) for c in validate_paths([seed_dir])]
 
-        return cls(SqliteStore.open(target, seed), schema)
+        store = open_store(target, seed)
+        try:
+            box = Outbox(outbox or default_outbox()) if is_url(target) else None
+            return cls(store, schema, outbox=box)
+        except BaseException:
+            store.close()
+            raise
 
     @property
     def location(self) -> str:
@@ -147,6 +181,8 @@ class CaseBase:
 
     def close(self) -> None:
         self.store.close()
+        if self.outbox is not None:
+            self.outbox.close()
 
     def __enter__(self) -> CaseBase:
         return self
@@ -156,19 +192,58 @@ class CaseBase:
 
     # ------------------------------------------------------------------ reading
     def _refresh(self) -> None:
-        """Rebuild the index when the store changed behind our back (another process wrote)."""
-        revision = self.store.revision()
-        if revision != self._revision:
-            self._load(self.store.records(), revision)
+        """Follow the store: apply what other processes wrote since our revision. A server
+        that cannot be reached leaves the index as it is (the robot goes on with it)."""
+        try:
+            if self._revision < 0:
+                self._reload()
+            elif self.store.revision() != self._revision:
+                self._apply(self.store.changes(self._revision))
+        except Unavailable:
+            return
+        if self._queued:
+            self._send_queued()
 
-    def _load(self, records: Iterable[Record], revision: int) -> None:
+    def _reload(self) -> None:
+        """The whole index from the store's packed features, then the rows changed since."""
+        features = self.store.features()
+        self._bulk(features)
+        self._apply(self.store.changes(features.revision))
+
+    def _bulk(self, features: Features) -> None:
+        """Load `features` into a fresh index (words folded to their canonical spelling)."""
         index = FeatureIndex(self.schema, self.vocabulary)
-        signatures = {}
-        for r in records:
-            index.add(r.id, self._canonical(r.values), r.usage)
-            signatures[r.id] = r.signature
-        self._index, self._signatures, self._revision = index, signatures, revision
-        self._cases = {cid: c for cid, c in self._cases.items() if cid in signatures}
+        terms, codes = [], []
+        for f in index.strings:
+            raw = features.terms[STRINGS.index(f.name)]
+            folded = [canonical_value(t, self.vocabulary) for t in raw]
+            words = list(dict.fromkeys(folded))  # "" stays first: canonical("") is ""
+            at = {w: i for i, w in enumerate(words)}
+            remap = np.asarray([at[w] for w in folded], dtype=np.intp)
+            terms.append(words)
+            codes.append(remap[features.codes[STRINGS.index(f.name)]])
+        numbers = scale_numbers(index, {"time": features.minutes,
+                                        "num_subtasks": features.num_subtasks})
+        index.bulk(features.ids, terms,
+                   np.stack(codes) if codes else np.zeros((0, len(features)), np.intp),
+                   numbers, features.usage)
+        self._index, self._revision = index, features.revision
+        self._cases = {cid: c for cid, c in self._cases.items() if cid in index}
+
+    def _apply(self, changes: Changes) -> None:
+        """Tombstones first (a removed id may be stored again later), then the written rows:
+        a known id only changed its usage (features never change in place)."""
+        removed = set(changes.removed)
+        for case_id in changes.removed:
+            if case_id in self._index:
+                self._index.remove(case_id)
+            self._cases.pop(case_id, None)
+        for e in changes.entries:
+            if e.id in self._index and e.id not in removed:
+                self._index.set_usage(e.id, e.usage)
+            elif e.id not in self._index:
+                self._index.add(e.id, self._canonical(e.values), e.usage)
+        self._revision = changes.revision
 
     def _canonical(self, values: Mapping[str, V]) -> dict[str, V]:
         """Strings in their canonical spelling (synonyms folded); a case's or a query's values."""
@@ -190,7 +265,12 @@ class CaseBase:
     def get(self, case_id: str) -> Case:
         """The stored case (its usage count as now), or `CaseBaseError` naming close ids."""
         self._refresh()
-        record = self.store.record(case_id)
+        try:
+            record = self.store.record(case_id)
+        except Unavailable:
+            if case_id in self._cases:  # the server is away: what we read is still the case
+                return self._cases[case_id]
+            raise
         if record is None:
             from btcbr.rtdl.checks import did_you_mean
 
@@ -207,6 +287,11 @@ class CaseBase:
             case = replace(case, metadata=replace(case.metadata, usage=record.usage))
             self._cases[case_id] = case
         return case
+
+    def copy_to(self, other: CaseBase) -> ImportReport:
+        """Every case of this base into `other` (another --db): one transaction there, all or
+        nothing, cases it already has skipped. Sub-cases go before the cases using them."""
+        return other.store_records(_referenced_first(list(self.store.records())))
 
     def info(self) -> list[CaseInfo]:
         return [CaseInfo(r.id, str(r.values["category"]), str(r.values["object"]), r.source,
@@ -251,56 +336,81 @@ class CaseBase:
         return [t for t in self._index.terms[i] if t and t not in listed]
 
     # ------------------------------------------------------------------ writing
-    def retain(self, case: Case) -> Stored | Duplicate:
+    def retain(self, case: Case) -> Stored | Duplicate | Queued:
         """Store `case` if it is novel; else count one more use of its nearest duplicate.
 
         Novel means: farther than `novelty` from every stored case, or as near but with an
         action sequence more than `sequence_novelty` apart (features.toml [thresholds]).
+        A server that cannot be reached: the case waits in the outbox (`Queued`).
         """
         from btcbr.rtdl.io import dump, load
 
-        load(dump(case), source_name=f"case {case.id}")  # the RTDL checks, before any write
+        document = dump(case)
+        load(document, source_name=f"case {case.id}")  # the RTDL checks, before any write
         self._check_refs(case)
-        with self._write() as tx:
+        self._refresh()
+        try:
+            return self._retain(case)
+        except Unavailable:
+            if self.outbox is None:
+                raise
+            self.outbox.put(case.id, document)
+            self._queued = True
+            return Queued(case.id)
+
+    def _retain(self, case: Case) -> Stored | Duplicate:
+        with self.store.write() as tx:
             self._sync(tx)
-            duplicate = self._duplicate_of(case)
+            duplicate = self._duplicate_of(case, tx)
             if duplicate is not None:
                 usage = tx.add_usage(duplicate.nearest_id)
-                self._index.set_usage(duplicate.nearest_id, usage)
-                result: Stored | Duplicate = duplicate
             else:
-                case = self._fresh(case)
-                record = _record(case, 0)
+                record = _record(self._fresh(case), 0)
                 tx.insert(record)
-                self._index.add(case.id, self._canonical(record.values), 0)
-                self._signatures[case.id] = record.signature
-                result = Stored(case.id)
-            self._revision = tx.revision() + 1
-        return result
+        # committed: now the index may show it
+        if duplicate is not None:
+            self._index.set_usage(duplicate.nearest_id, usage)
+        else:
+            self._index.add(record.id, self._canonical(record.values), 0)
+        self._revision = tx.revision
+        return duplicate or Stored(record.id)
 
-    @contextmanager
-    def _write(self) -> Iterator[Transaction]:
-        """A store transaction; if it fails, the index is rebuilt from the store next time (it
-        may hold this write's changes, which the store rolled back)."""
-        try:
-            with self.store.write() as tx:
-                yield tx
-        except BaseException:
-            self._revision = -1
-            raise
+    def _send_queued(self) -> None:
+        """Retain what waited in the outbox, oldest first; stop at the first that cannot go."""
+        from btcbr.rtdl.io import load
 
-    def _sync(self, tx) -> None:
-        if tx.revision() != self._revision:
-            self._load(tx.records(), tx.revision())
+        for seq, case_id, document in self.outbox.pending():
+            try:
+                case = load(document, source_name=f"{self.outbox.path}#{case_id}")
+                self._check_refs(case)
+                self._retain(case)
+            except Unavailable:
+                return
+            except (CaseBaseError, RtdlError):
+                pass  # it can no longer be stored (its sub-case was removed meanwhile)
+            self.outbox.done(seq)
+        self._queued = False
 
-    def _duplicate_of(self, case: Case) -> Duplicate | None:
+    def _sync(self, tx: Transaction) -> None:
+        """Inside a write: catch up with every write committed before it (writers are
+        serialised, so the index is then the whole truth until this one commits)."""
+        if self._revision < 0:  # a failed write left the index unknown: from scratch
+            self._index = FeatureIndex(self.schema, self.vocabulary)
+            self._revision = 0
+        if self._revision != tx.revision - 1:
+            self._apply(tx.changes(self._revision))
+            self._revision = tx.revision - 1  # if this write rolls back, that is where we are
+
+    def _duplicate_of(self, case: Case, tx: Transaction) -> Duplicate | None:
         probe = self._canonical(case_values(case))
         sig = signature(case).split("\n")
-        for s in self._index.within(probe, self.schema.novelty):
-            other = self._index.ids[s.row]
-            apart = Levenshtein.normalized_distance(sig, self._signatures[other].split("\n"))
+        near = [(self._index.ids[s.row], s.distance)
+                for s in self._index.within(probe, self.schema.novelty)]
+        signatures = tx.signatures(cid for cid, _ in near)
+        for other, distance in near:
+            apart = Levenshtein.normalized_distance(sig, signatures[other].split("\n"))
             if apart <= self.schema.sequence_novelty:
-                return Duplicate(other, s.distance)
+                return Duplicate(other, distance)
         return None
 
     def _fresh(self, case: Case) -> Case:
@@ -360,6 +470,8 @@ class CaseBase:
             first = flatten(error)[0]
             raise CommandError(f"the demonstration does not make a valid case: {first.what}",
                                first.todo) from None
+        if isinstance(result, Queued):
+            return case
         return self.get(result.case_id if isinstance(result, Stored) else result.nearest_id)
 
     def free_id(self, base: str, fallback: str = "taught") -> str:
@@ -372,18 +484,17 @@ class CaseBase:
 
     def remove(self, case_id: str) -> None:
         self.get(case_id)  # unknown ids: the error with a did-you-mean
-        users = [cid for cid, sig in self._signatures.items()
-                 if cid != case_id and f"->{case_id}\n" in sig + "\n"]
-        if users:
-            raise CaseBaseError(f"case '{case_id}' is a sub-case of {', '.join(sorted(users))}",
-                                "remove those first", path=self.location)
-        with self._write() as tx:
+        with self.store.write() as tx:
             self._sync(tx)
-            tx.delete(case_id)
-            self._revision = tx.revision() + 1
-        self._index.remove(case_id)
-        self._signatures.pop(case_id, None)
-        self._cases.pop(case_id, None)
+            users = tx.referrers(case_id)
+            gone = not users and tx.delete(case_id)
+        if gone:
+            self._index.remove(case_id)
+            self._cases.pop(case_id, None)
+        self._revision = tx.revision
+        if users:
+            raise CaseBaseError(f"case '{case_id}' is a sub-case of {', '.join(users)}",
+                                "remove those first", path=self.location)
 
     def import_paths(self, paths: Sequence[str | Path],
                      progress: Progress | None = None) -> ImportReport:
@@ -400,36 +511,39 @@ class CaseBase:
         cases = validate_paths(paths, stored=_StoredCases(self))  # RtdlErrors lists all
         if progress:
             progress("validate", len(files), len(files))
-        records = [_record(c, c.metadata.usage) for c in cases]
-        imported = skipped = 0
-        with self._write() as tx:
-            self._sync(tx)
-            by_content = {self._content_key(r.values, r.signature): r.id
-                          for r in self.store.records()}
-            for n, record in enumerate(records, start=1):
-                key = self._content_key(record.values, record.signature)
-                if record.id in self._signatures:
-                    if by_content.get(key) != record.id:
-                        raise CaseBaseError(
-                            f"case '{record.id}' is already stored with other content",
-                            "remove it first (`btcbr cases remove`) or give the file another "
-                            "ID", path=self.location)
-                    skipped += 1
-                elif key in by_content:
-                    skipped += 1
-                else:
-                    tx.insert(record)
-                    by_content[key] = record.id
-                    imported += 1
-                if progress:
-                    progress("store", n, len(records))
-            revision = tx.revision() + 1
-        self._load(self.store.records(), revision)
-        return ImportReport(imported, skipped)
+        return self.store_records([_record(c, c.metadata.usage) for c in cases], progress)
 
-    @staticmethod
-    def _content_key(values: dict, sig: str) -> tuple:
-        return (*sorted(values.items()), sig)
+    def store_records(self, records: Sequence[Record],
+                      progress: Progress | None = None) -> ImportReport:
+        """Store validated records in one transaction (all or none), in batches; those already
+        stored (same id and content, or another id with the same content) are skipped, the
+        same id with other content is an error."""
+        self._refresh()
+        new: list[Record] = []
+        with self.store.write() as tx:
+            self._sync(tx)
+            stored = tx.contents(r.id for r in records)
+            holders = tx.holders(r.content for r in records)
+            for r in records:
+                if r.id in stored and stored[r.id] != r.content:
+                    raise CaseBaseError(f"case '{r.id}' is already stored with other content",
+                                        "remove it first (`btcbr cases remove`) or give the "
+                                        "file another ID", path=self.location)
+                if r.id not in stored and r.content not in holders:
+                    new.append(r)
+                    holders[r.content] = stored[r.id] = r.id
+            for start in range(0, len(new), BATCH):
+                tx.insert_many(new[start:start + BATCH])
+                if progress:
+                    progress("store", min(start + BATCH, len(new)), len(new))
+        if len(new) > BULK:  # pack the features now, so the next open is one read
+            self.store.snapshot()
+            self._reload()
+        else:
+            for r in new:
+                self._index.add(r.id, self._canonical(r.values), r.usage)
+            self._revision = tx.revision
+        return ImportReport(len(new), len(records) - len(new))
 
     def export(self, directory: str | Path) -> int:
         """Write every case as `<id>.xml` into `directory` (created if missing); the count."""
@@ -482,6 +596,25 @@ def _record(case: Case, usage: int) -> Record:
         case = replace(case, metadata=replace(case.metadata, created=created))
     return Record(case.id, dump(case), case_values(case), signature(case),
                   Source(case.metadata.source).value, usage, created)
+
+
+def _referenced_first(records: list[Record]) -> list[Record]:
+    """`records` ordered so that a case comes after the cases its sub-tasks refer to."""
+    by_id = {r.id: r for r in records}
+    done: dict[str, Record] = {}
+
+    def visit(r: Record, path: frozenset[str]) -> None:
+        if r.id in done or r.id in path:
+            return
+        for line in r.signature.split("\n"):
+            ref = line.split("->", 1)[1] if "->" in line and "/" not in line else None
+            if ref in by_id:
+                visit(by_id[ref], path | {r.id})
+        done[r.id] = r
+
+    for r in records:
+        visit(r, frozenset())
+    return list(done.values())
 
 
 def _unused(base: str, existing: set[str]) -> str:

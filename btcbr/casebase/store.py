@@ -1,43 +1,69 @@
-"""Where cases persist: the `Store` interface and its embedded default, `SqliteStore`.
+"""Where cases persist: the `Store` protocol, its SQL shared by both backends, and `SqliteStore`.
 
-Retrieval never sees SQL: it asks a store for records and writes through one transaction at a
-time (`with store.write() as tx: ...`). A PostgreSQL store for a fleet of robots implements the
-same few methods. Every write transaction bumps a revision number, so a process notices that
-another one wrote (and reloads its in-memory index) without watching files.
+Retrieval never sees SQL: it asks a store for the packed features (`features()`, one read at
+open), the rows changed since a revision (`changes()`, to follow other processes' writes), one
+full record when a case is retrieved, and writes through one transaction at a time
+(`with store.write() as tx: ...`). SQLite (one file, the embedded default) and PostgreSQL
+(`pgstore.PostgresStore`, a fleet's shared base) implement the same methods with the same SQL.
+
+Writers are serialised: a write transaction starts by bumping the revision (SQLite: `BEGIN
+IMMEDIATE`; PostgreSQL: the revision row's lock), so the index it syncs inside the transaction is
+the whole truth, and a free id it picks cannot be taken meanwhile (the id is also the primary
+key). Each row carries the revision that last wrote it and each removal leaves a tombstone, so a
+reader catches up with `changes(since)` instead of re-reading everything.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import sqlite3
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
+from btcbr.casebase.packed import FEATURE_COLUMNS, Features, build, pack, unpack
 from btcbr.errors import CaseBaseError
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 APPLICATION_ID = 0x62744342  # "btCB": marks the file as a btcbr case base
 BUSY_TIMEOUT_MS = 15000
-FEATURE_COLUMNS = ("category", "object", "object_state", "container", "location", "user", "time",
-                   "num_subtasks")
+BATCH = 2000  # rows per executemany / IN (...) list
+STALE = 0.1  # a snapshot older than this share of changed rows is rebuilt at open
 
-_SCHEMA = """
+_COLUMNS = ", ".join(f'"{c}"' if c == "user" else c for c in FEATURE_COLUMNS)
+_RECORD = f"id, document, {_COLUMNS}, signature, source, usage, created"
+_ENTRY = f"id, {_COLUMNS}, usage"
+
+# Version 1 (SQLite only) is the base table; each later version is what the migration adds.
+SCHEMA_V1 = """
 CREATE TABLE btcbr_schema (version INTEGER NOT NULL);
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE cases (
     id TEXT PRIMARY KEY,
-    document BLOB NOT NULL,            -- the RTDL document: the source of truth
+    document {blob} NOT NULL,          -- the RTDL document: the source of truth
     category TEXT NOT NULL, object TEXT NOT NULL, object_state TEXT NOT NULL,
-    container TEXT NOT NULL, location TEXT NOT NULL, user TEXT NOT NULL, time TEXT NOT NULL,
+    container TEXT NOT NULL, location TEXT NOT NULL, "user" TEXT NOT NULL, time TEXT NOT NULL,
     num_subtasks INTEGER NOT NULL,     -- the feature row (derived from the document)
     signature TEXT NOT NULL,           -- the action sequence, one token a line (retain)
     source TEXT NOT NULL,              -- hand-made | adapted | taught
-    usage INTEGER NOT NULL DEFAULT 0,  -- times retain found this case again
+    usage BIGINT NOT NULL DEFAULT 0,   -- times retain found this case again
     created TEXT NOT NULL              -- ISO 8601 UTC
-);
+)
+"""
+SCHEMA_V2 = """
+ALTER TABLE cases ADD COLUMN rev BIGINT NOT NULL DEFAULT 0;       -- revision of its last write
+ALTER TABLE cases ADD COLUMN content TEXT NOT NULL DEFAULT '';    -- features + actions, hashed
+CREATE INDEX cases_rev ON cases (rev);
+CREATE INDEX cases_content ON cases (content);
+CREATE TABLE removed (id TEXT NOT NULL, rev BIGINT NOT NULL);      -- tombstones, for changes()
+CREATE INDEX removed_rev ON removed (rev);
+CREATE TABLE snapshot (one INTEGER PRIMARY KEY CHECK (one = 1), revision BIGINT NOT NULL,
+                       data {blob} NOT NULL)                       -- packed.Features
 """
 
 
@@ -53,39 +79,306 @@ class Record:
     usage: int
     created: str
 
+    @cached_property
+    def content(self) -> str:
+        """What makes two cases the same case whatever their ids (import skips those)."""
+        return content_key(self.values, self.signature)
+
+
+def content_key(values: dict[str, str | int], signature: str) -> str:
+    text = json.dumps([sorted(values.items()), signature], ensure_ascii=False)
+    return hashlib.sha1(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A case as the index sees it: id, feature values, usage."""
+
+    id: str
+    values: dict[str, str | int]
+    usage: int
+
+
+@dataclass(frozen=True)
+class Changes:
+    """What was written after revision `since`, up to `revision`: tombstones first."""
+
+    revision: int
+    removed: tuple[str, ...]
+    entries: tuple[Entry, ...]
+
+
+class Unavailable(CaseBaseError):
+    """The store cannot be reached now (a server went away); what was read stays usable."""
+
 
 class Transaction(Protocol):
     """The writes allowed inside `Store.write()`; all commit together or not at all."""
 
+    revision: int  # the revision this transaction commits as
+
     def insert(self, record: Record) -> None: ...
+    def insert_many(self, records: Sequence[Record]) -> None: ...
     def add_usage(self, case_id: str, delta: int = 1) -> int: ...
     def delete(self, case_id: str) -> bool: ...
-    def records(self) -> Iterator[Record]: ...
-    def revision(self) -> int: ...
+    def changes(self, since: int) -> Changes: ...
+    def signatures(self, ids: Iterable[str]) -> dict[str, str]: ...
+    def referrers(self, case_id: str) -> list[str]: ...
+    def contents(self, ids: Iterable[str]) -> dict[str, str]: ...
+    def holders(self, contents: Iterable[str]) -> dict[str, str]: ...
 
 
 class Store(Protocol):
-    """The storage interface the case base needs (SQLite here; PostgreSQL could follow)."""
+    """The storage interface the case base needs (SQLite and PostgreSQL)."""
 
-    location: str
+    location: str  # for messages: a path, or a URL without its password
 
     def revision(self) -> int: ...
+    def features(self) -> Features: ...
+    def changes(self, since: int) -> Changes: ...
     def records(self) -> Iterator[Record]: ...
     def record(self, case_id: str) -> Record | None: ...
     def write(self) -> AbstractContextManager[Transaction]: ...
+    def snapshot(self) -> Features: ...
     def close(self) -> None: ...
 
 
-class SqliteStore:
-    """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
+Seed = Callable[[], Sequence[Record]]
 
-    def __init__(self, conn: sqlite3.Connection, location: str) -> None:
+
+class SqlStore:
+    """What SQLite and PostgreSQL share: the queries (written with `?`), the snapshot policy.
+
+    A backend gives a connection (`execute`-able), its placeholder, its transactions and its
+    error mapping (`_reading`, `_write_error`)."""
+
+    placeholder = "?"
+    _bump = ("UPDATE meta SET value = CAST(CAST(value AS BIGINT) + 1 AS TEXT) "
+             "WHERE key = 'revision' RETURNING value")
+
+    def __init__(self, conn: Any, location: str) -> None:
         self._conn, self.location = conn, location
 
-    # ------------------------------------------------------------------ opening
+    def _sql(self, sql: str) -> str:
+        return sql if self.placeholder == "?" else sql.replace("?", self.placeholder)
+
+    def _execute(self, sql: str, params: Sequence = ()) -> Any:
+        return self._conn.execute(self._sql(sql), params)
+
+    def _executemany(self, sql: str, rows: Sequence[Sequence]) -> None:
+        self._conn.executemany(sql, rows)
+
+    def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
+        return iter(self._execute(sql, params).fetchone, None)
+
+    # ------------------------------------------------------------------ schema
+    def _create(self, seeds: Sequence[Record]) -> None:
+        """Inside a write lock on an empty database: every version's tables, then the seeds."""
+        blob = self._blob
+        for statement in (SCHEMA_V1 + ";" + SCHEMA_V2).format(blob=blob).split(";"):
+            statement = "\n".join(line.split("--")[0] for line in statement.splitlines())
+            if statement.strip():
+                self._execute(statement)
+        self._execute("INSERT INTO btcbr_schema VALUES (?)", (SCHEMA_VERSION,))
+        self._execute("INSERT INTO meta VALUES ('revision', '1')")
+        _SqlTransaction(self, 1).insert_many(seeds)
+
+    def _migrate(self, version: int) -> None:
+        """Bring a version-`version` schema to `SCHEMA_VERSION` (inside a write lock)."""
+        if version < 2:
+            for statement in SCHEMA_V2.format(blob=self._blob).split(";"):
+                statement = "\n".join(line.split("--")[0] for line in statement.splitlines())
+                if statement.strip():
+                    self._execute(statement)
+            rows = self._execute(f"SELECT id, {_COLUMNS}, signature FROM cases").fetchall()
+            keyed = [(content_key(dict(zip(FEATURE_COLUMNS, r[1:-1], strict=True)), r[-1]),
+                      r[0]) for r in rows]
+            self._executemany(self._sql("UPDATE cases SET content = ? WHERE id = ?"), keyed)
+        self._execute("UPDATE btcbr_schema SET version = ?", (SCHEMA_VERSION,))
+
+    def _check_version(self, version: int | None) -> None:
+        if version is None or version < 1:
+            raise CaseBaseError("not a btcbr case base (no schema version)",
+                                "give another --db", path=self.location)
+        if version > SCHEMA_VERSION:
+            raise CaseBaseError(f"written by a newer btcbr (schema {version}, this btcbr "
+                                f"reads {SCHEMA_VERSION})", "upgrade btcbr",
+                                path=self.location)
+
+    # ------------------------------------------------------------------ reading
+    def revision(self) -> int:
+        with self._reading():
+            return _revision(self)
+
+    def records(self) -> Iterator[Record]:
+        with self._reading():
+            rows = self._execute(f"SELECT {_RECORD} FROM cases ORDER BY id").fetchall()
+            return iter([self._record_of(row) for row in rows])
+
+    def record(self, case_id: str) -> Record | None:
+        with self._reading():
+            row = self._execute(f"SELECT {_RECORD} FROM cases WHERE id = ?",
+                                (case_id,)).fetchone()
+            return self._record_of(row) if row else None
+
+    def changes(self, since: int) -> Changes:
+        with self._reading():
+            return _changes(self, since)
+
+    def features(self) -> Features:
+        """The packed features, taken at some revision ≤ now (apply `changes` from there).
+
+        A missing snapshot, or one older than `STALE` of the rows, is rebuilt and kept."""
+        with self._reading():
+            row = self._execute("SELECT data FROM snapshot").fetchone()
+            packed = unpack(bytes(row[0])) if row else None
+            if packed is not None:
+                behind = self._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
+                                       "(SELECT count(*) FROM removed WHERE rev > ?)",
+                                       (packed.revision, packed.revision)).fetchone()[0]
+                if behind <= max(1000, STALE * len(packed)):
+                    return packed
+        return self.snapshot()
+
+    def snapshot(self) -> Features:
+        """Read every feature row at one revision, pack it and keep it (best effort: a
+        read-only base still opens, from its rows)."""
+        with self._reading(), self._consistent():
+            revision = _revision(self)
+            try:
+                features = build(revision, self._stream(f"SELECT {_ENTRY} FROM cases"))
+            except (TypeError, ValueError, OverflowError) as error:  # a row edited by hand
+                raise CaseBaseError(f"the case base is damaged (a feature row: {error})",
+                                    "restore it from a backup, or give another --db",
+                                    path=self.location) from None
+        try:
+            with self._transaction():
+                self._execute("INSERT INTO snapshot (one, revision, data) VALUES (1, ?, ?) "
+                              "ON CONFLICT (one) DO UPDATE SET revision = excluded.revision, "
+                              "data = excluded.data WHERE excluded.revision > "
+                              "snapshot.revision", (revision, pack(features)))
+        except CaseBaseError:
+            pass
+        return features
+
+    # ------------------------------------------------------------------ writing
+    @contextmanager
+    def write(self) -> Iterator[_SqlTransaction]:
+        """One write transaction, committed as the next revision."""
+        with self._transaction():
+            row = self._execute(self._bump).fetchone()
+            yield _SqlTransaction(self, int(row[0]))
+
+    # backend hooks -------------------------------------------------------------
+    _blob = "BLOB"
+
+    def _transaction(self) -> AbstractContextManager[None]:
+        raise NotImplementedError
+
+    def _consistent(self) -> AbstractContextManager[None]:
+        raise NotImplementedError
+
+    def _reading(self) -> AbstractContextManager[None]:
+        raise NotImplementedError
+
+    def _record_of(self, row: Sequence) -> Record:
+        n = len(FEATURE_COLUMNS)
+        values = dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True))
+        return Record(row[0], bytes(row[1]), values, row[2 + n], row[3 + n], row[4 + n],
+                      row[5 + n])
+
+    def close(self) -> None:
+        self._conn.close()
+
+
+class _SqlTransaction:
+    def __init__(self, store: SqlStore, revision: int) -> None:
+        self._store, self.revision = store, revision
+        self._execute = store._execute
+
+    def insert(self, record: Record) -> None:
+        self.insert_many([record])
+
+    def insert_many(self, records: Sequence[Record]) -> None:
+        sql = self._store._sql(
+            f"INSERT INTO cases ({_RECORD}, rev, content) VALUES "
+            f"({', '.join('?' * (len(FEATURE_COLUMNS) + 8))})")
+        for start in range(0, len(records), BATCH):
+            self._store._executemany(sql, [
+                (r.id, r.document, *(r.values.get(c, "") for c in FEATURE_COLUMNS), r.signature,
+                 r.source, r.usage, r.created, self.revision, r.content)
+                for r in records[start:start + BATCH]])
+
+    def add_usage(self, case_id: str, delta: int = 1) -> int:
+        row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
+                            "RETURNING usage", (delta, self.revision, case_id)).fetchone()
+        return int(row[0]) if row else 0
+
+    def delete(self, case_id: str) -> bool:
+        gone = self._execute("DELETE FROM cases WHERE id = ? RETURNING id",
+                             (case_id,)).fetchone() is not None
+        if gone:
+            self._execute("INSERT INTO removed VALUES (?, ?)", (case_id, self.revision))
+        return gone
+
+    def changes(self, since: int) -> Changes:
+        return _changes(self._store, since)
+
+    def signatures(self, ids: Iterable[str]) -> dict[str, str]:
+        return dict(self._where_in("SELECT id, signature FROM cases", "id", ids))
+
+    def contents(self, ids: Iterable[str]) -> dict[str, str]:
+        return dict(self._where_in("SELECT id, content FROM cases", "id", ids))
+
+    def holders(self, contents: Iterable[str]) -> dict[str, str]:
+        return {c: i for i, c in self._where_in("SELECT id, content FROM cases", "content",
+                                                 contents)}
+
+    def referrers(self, case_id: str) -> list[str]:
+        """The cases whose sub-tasks refer to `case_id` (a 'name->id' token in the signature)."""
+        rows = self._execute("SELECT id, signature FROM cases WHERE id <> ? AND signature LIKE ? "
+                             "ESCAPE '\\'", (case_id, f"%->{_like(case_id)}%")).fetchall()
+        return sorted(cid for cid, sig in rows if f"->{case_id}\n" in sig + "\n")
+
+    def _where_in(self, select: str, column: str, keys: Iterable[str]) -> list[tuple]:
+        keys, out = list(dict.fromkeys(keys)), []
+        for start in range(0, len(keys), BATCH):
+            chunk = keys[start:start + BATCH]
+            out += self._execute(f"{select} WHERE {column} IN ({', '.join('?' * len(chunk))})",
+                                 chunk).fetchall()
+        return out
+
+
+def _like(text: str) -> str:
+    return text.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+
+
+def _revision(store: SqlStore) -> int:
+    row = store._execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
+    try:
+        return int(row[0]) if row else 0
+    except (TypeError, ValueError):
+        raise sqlite3.DatabaseError(f"its revision is {row[0]!r}, not a number") from None
+
+
+def _changes(store: SqlStore, since: int) -> Changes:
+    revision = _revision(store)
+    removed = store._execute("SELECT id FROM removed WHERE rev > ? ORDER BY rev",
+                             (since,)).fetchall()
+    rows = store._execute(f"SELECT {_ENTRY} FROM cases WHERE rev > ? ORDER BY rev, id",
+                          (since,)).fetchall()
+    n = len(FEATURE_COLUMNS)
+    return Changes(revision, tuple(r[0] for r in removed),
+                   tuple(Entry(r[0], dict(zip(FEATURE_COLUMNS, r[1:1 + n], strict=True)),
+                               int(r[1 + n])) for r in rows))
+
+
+# ---------------------------------------------------------------------- SQLite
+class SqliteStore(SqlStore):
+    """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
+
     @classmethod
-    def open(cls, path: str | Path,
-             seed: Callable[[], Sequence[Record]] | None = None) -> SqliteStore:
+    def open(cls, path: str | Path, seed: Seed | None = None) -> SqliteStore:
         """Open (or create and seed) the case base at `path`; bad files raise `CaseBaseError`."""
         path = Path(path).expanduser()
         where = str(path)
@@ -127,9 +420,14 @@ class SqliteStore:
             raise
         return store
 
-    def _check_or_create(self, seed: Callable[[], Sequence[Record]] | None) -> None:
-        if self._version() is not None:
-            self._check_version()
+    def _check_or_create(self, seed: Seed | None) -> None:
+        version = self._version()
+        if version is not None:
+            self._check_version(version)
+            if version < SCHEMA_VERSION:
+                with self._transaction():
+                    if (self._version() or 0) < SCHEMA_VERSION:  # not migrated meanwhile
+                        self._migrate(self._version() or 0)
             return
         seeds = list(seed()) if seed else []  # read the files before taking the write lock
         with self._transaction():
@@ -140,15 +438,8 @@ class SqliteStore:
             if tables:
                 raise CaseBaseError("not a btcbr case base (an SQLite file with other tables)",
                                     "give another --db path", path=self.location)
-            for statement in _SCHEMA.split(";"):
-                if statement.strip():
-                    self._conn.execute(statement)
-            self._conn.execute("INSERT INTO btcbr_schema VALUES (?)", (SCHEMA_VERSION,))
-            self._conn.execute("INSERT INTO meta VALUES ('revision', '0')")
+            self._create(seeds)
             self._conn.execute(f"PRAGMA application_id = {APPLICATION_ID}")
-            for record in seeds:
-                _insert(self._conn, record)
-        self._check_version()
 
     def _version(self) -> int | None:
         row = self._conn.execute(
@@ -158,29 +449,6 @@ class SqliteStore:
             return None
         got = self._conn.execute("SELECT max(version) FROM btcbr_schema").fetchone()[0]
         return int(got) if got is not None else 0
-
-    def _check_version(self) -> None:
-        version = self._version()
-        if version is None or version < 1:
-            raise CaseBaseError("not a btcbr case base (no schema version)",
-                                "give another --db path", path=self.location)
-        if version > SCHEMA_VERSION:
-            raise CaseBaseError(f"written by a newer btcbr (schema {version}, this btcbr "
-                                f"reads {SCHEMA_VERSION})", "upgrade btcbr",
-                                path=self.location)
-
-    # ------------------------------------------------------------------ reading
-    def revision(self) -> int:
-        with self._reading():
-            return _revision(self._conn)
-
-    def records(self) -> Iterator[Record]:
-        with self._reading():
-            return iter(list(_records(self._conn)))
-
-    def record(self, case_id: str) -> Record | None:
-        with self._reading():
-            return next(_records(self._conn, case_id), None)
 
     @contextmanager
     def _reading(self) -> Iterator[None]:
@@ -192,18 +460,16 @@ class SqliteStore:
                                 "restore it from a backup, or give another --db path (a new "
                                 "file is seeded from cases/)", path=self.location) from None
 
+    @contextmanager
+    def _consistent(self) -> Iterator[None]:
+        self._conn.execute("BEGIN")
+        try:
+            yield
+        finally:
+            self._conn.execute("COMMIT")
+
     def integrity(self) -> str:
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]
-
-    # ------------------------------------------------------------------ writing
-    @contextmanager
-    def write(self) -> Iterator[_SqliteTransaction]:
-        """One write transaction; the revision goes up by one when it commits."""
-        with self._transaction():
-            tx = _SqliteTransaction(self._conn)
-            yield tx
-            self._conn.execute(
-                "UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = 'revision'")
 
     @contextmanager
     def _transaction(self) -> Iterator[None]:
@@ -245,71 +511,32 @@ class SqliteStore:
                              "check the disk and the file, or give another --db path",
                              path=self.location)
 
-    def close(self) -> None:
-        self._conn.close()
+    def _record_of(self, row: Sequence) -> Record:
+        """A row as a `Record`, or `sqlite3.DatabaseError` for a row edited by hand into
+        nonsense (a number column holding text, text where the document belongs …)."""
+        n = len(FEATURE_COLUMNS)
+        for column, value in zip(FEATURE_COLUMNS, row[2:2 + n], strict=True):
+            wanted = int if column == "num_subtasks" else str
+            if not isinstance(value, wanted) or isinstance(value, bool):
+                raise sqlite3.DatabaseError(f"case {row[0]!r}: {column} is {value!r}")
+        if not isinstance(row[1], bytes) or not isinstance(row[4 + n], int):
+            raise sqlite3.DatabaseError(f"case {row[0]!r}: its document or usage has the "
+                                        "wrong type")
+        if not all(isinstance(v, str) for v in (row[0], row[2 + n], row[3 + n], row[5 + n])):
+            raise sqlite3.DatabaseError(f"case {row[0]!r}: a text column holds something else")
+        return super()._record_of(row)
 
 
-class _SqliteTransaction:
-    def __init__(self, conn: sqlite3.Connection) -> None:
-        self._conn = conn
-
-    def insert(self, record: Record) -> None:
-        _insert(self._conn, record)
-
-    def add_usage(self, case_id: str, delta: int = 1) -> int:
-        self._conn.execute("UPDATE cases SET usage = usage + ? WHERE id = ?", (delta, case_id))
-        row = self._conn.execute("SELECT usage FROM cases WHERE id = ?", (case_id,)).fetchone()
-        return int(row[0]) if row else 0
-
-    def delete(self, case_id: str) -> bool:
-        return self._conn.execute("DELETE FROM cases WHERE id = ?", (case_id,)).rowcount > 0
-
-    def records(self) -> Iterator[Record]:
-        return _records(self._conn)
-
-    def revision(self) -> int:
-        return _revision(self._conn)
+def is_url(location: str | Path) -> bool:
+    """Whether `--db` names a PostgreSQL server rather than a file."""
+    return isinstance(location, str) and location.split("://", 1)[0] in ("postgresql",
+                                                                          "postgres")
 
 
-def _insert(conn: sqlite3.Connection, r: Record) -> None:
-    values = [r.values.get(c, "") for c in FEATURE_COLUMNS]
-    conn.execute(
-        f"INSERT INTO cases (id, document, {', '.join(FEATURE_COLUMNS)}, signature, source, "
-        f"usage, created) VALUES ({', '.join('?' * (len(FEATURE_COLUMNS) + 6))})",
-        (r.id, r.document, *values, r.signature, r.source, r.usage, r.created))
+def open_store(location: str | Path, seed: Seed | None = None) -> Store:
+    """The store `location` names: a PostgreSQL URL, else an SQLite file."""
+    if is_url(location):
+        from btcbr.casebase.pgstore import PostgresStore
 
-
-def _revision(conn: sqlite3.Connection) -> int:
-    row = conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
-    try:
-        return int(row[0]) if row else 0
-    except (TypeError, ValueError):
-        raise sqlite3.DatabaseError(f"its revision is {row[0]!r}, not a number") from None
-
-
-def _records(conn: sqlite3.Connection, case_id: str | None = None) -> Iterator[Record]:
-    sql = (f"SELECT id, document, {', '.join(FEATURE_COLUMNS)}, signature, source, usage, "
-           "created FROM cases")
-    if case_id is not None:  # "" is an id like any other (it matches nothing)
-        rows = conn.execute(sql + " WHERE id = ?", (case_id,))
-    else:
-        rows = conn.execute(sql + " ORDER BY id")
-    for row in rows.fetchall():
-        yield _record_of(row)
-
-
-def _record_of(row: tuple) -> Record:
-    """A row as a `Record`, or `sqlite3.DatabaseError` for a row edited by hand into nonsense
-    (a number column holding text, text where the document belongs …)."""
-    n = len(FEATURE_COLUMNS)
-    values = dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True))
-    for column, value in values.items():
-        wanted = int if column == "num_subtasks" else str
-        if not isinstance(value, wanted) or isinstance(value, bool):
-            raise sqlite3.DatabaseError(f"case {row[0]!r}: {column} is {value!r}")
-    document, usage = row[1], row[4 + n]
-    if not isinstance(document, bytes) or not isinstance(usage, int):
-        raise sqlite3.DatabaseError(f"case {row[0]!r}: its document or usage has the wrong type")
-    if not all(isinstance(v, str) for v in (row[0], row[2 + n], row[3 + n], row[5 + n])):
-        raise sqlite3.DatabaseError(f"case {row[0]!r}: a text column holds something else")
-    return Record(row[0], document, values, row[2 + n], row[3 + n], usage, row[5 + n])
+        return PostgresStore.open(str(location), seed)
+    return SqliteStore.open(location, seed)

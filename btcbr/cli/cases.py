@@ -113,13 +113,21 @@ def is_file_ref(ref: str) -> bool:
 
 
 # ---------------------------------------------------------------------- the case base
-# import / export / list / remove / search; `show ID` looks in the case base first. Every one
-# takes --db PATH (default: $BTCBR_DB, else the user data dir).
+# import / export / list / remove / search / sync; `show ID` looks in the case base first.
+# Every one takes --db PATH_OR_URL (default: $BTCBR_DB, else the user data dir).
+
+def db_location(text: str) -> Path | str:
+    """A --db value: a postgresql:// URL as it is, else a file path."""
+    from btcbr.casebase.store import is_url
+
+    return text if is_url(text) else Path(text)
+
 
 def db_option(parser: argparse.ArgumentParser) -> None:
-    """`--db PATH`, the same on every command that opens the case base."""
-    parser.add_argument("--db", metavar="PATH", type=Path, default=None,
-                        help="the case base file (default: $BTCBR_DB, else the user data dir)")
+    """`--db PATH_OR_URL`, the same on every command that opens the case base."""
+    parser.add_argument("--db", metavar="PATH_OR_URL", type=db_location, default=None,
+                        help="the case base: a file, or postgresql://user@host/db for a "
+                             "fleet's shared base (default: $BTCBR_DB, else the user data dir)")
 
 
 def _register_casebase(cases: argparse._SubParsersAction,
@@ -162,6 +170,15 @@ def _register_casebase(cases: argparse._SubParsersAction,
     teach.add_argument("--id", dest="case_id", help="the new case's id (default: from the command)")
     db_option(teach)
     teach.set_defaults(func=cases_teach)
+
+    sync = cases.add_parser(
+        "sync", help="copy every case of one case base into another",
+        description="Copy the cases of --db (a robot's file, say) into TO (the fleet's "
+                    "postgresql:// base, or back): one transaction, all or nothing; cases TO "
+                    "already has are skipped.")
+    sync.add_argument("to", metavar="TO", type=db_location, help="the case base to copy into")
+    db_option(sync)
+    sync.set_defaults(func=cases_sync)
 
     search = cases.add_parser("search", help="rank the stored cases for a command",
                               description="Parse TEXT as a command and print the k nearest "
@@ -235,6 +252,16 @@ def cases_export(args: argparse.Namespace) -> int:
     with _open(args) as cb:
         n = cb.export(args.directory)
     print(f"exported {n} case{'s' * (n != 1)} to {args.directory}")
+    return 0
+
+
+def cases_sync(args: argparse.Namespace) -> int:
+    from btcbr.casebase import CaseBase
+
+    with _open(args) as source, CaseBase.open(args.to) as target:
+        report = source.copy_to(target)
+    print(f"copied {report.imported}, skipped {report.skipped} "
+          f"duplicate{'s' * (report.skipped != 1)}")
     return 0
 
 
