@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import pytest
 
-from btcbr.casebase import CaseBase, CaseBaseError, Duplicate, Queued, Stored, parse
+from btcbr.casebase import CaseBase, CaseBaseError, Queued, Stored, parse
 from btcbr.casebase.store import SCHEMA_VERSION
 from btcbr.cli import main
 from btcbr.paths import CASES_DIR

@@ -8,14 +8,13 @@ import subprocess
 import sys
 import textwrap
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 
 from btcbr.casebase import CaseBase, CaseBaseError, Duplicate, Stored, parse
 from btcbr.casebase.store import SCHEMA_VERSION
 from btcbr.cli import main
-from btcbr.errors import CommandError, RtdlError
+from btcbr.core.errors import CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import dump
 from btcbr.rtdl.model import AtomicAction, Source, SubTask

@@ -42,7 +42,7 @@ from btcbr.casebase.store import (
 )
 from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
-from btcbr.errors import CaseBaseError, CommandError, RtdlError
+from btcbr.core.errors import CaseBaseError, CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.model import Case, Context, Metadata, Source
 from btcbr.rtdl.multierror import flatten
@@ -272,7 +272,7 @@ class CaseBase:
                 return self._cases[case_id]
             raise
         if record is None:
-            from btcbr.rtdl.checks import did_you_mean
+            from btcbr.core.names import did_you_mean
 
             hint = did_you_mean(case_id, self._index.ids)
             raise UnknownCase(f"no case '{case_id}' in the case base",

@@ -14,7 +14,7 @@ import sqlite3
 from collections.abc import Iterator
 from pathlib import Path
 
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 
 OUTBOX_ENV = "BTCBR_OUTBOX"
 OUTBOX_NAME = "outbox.db"

@@ -19,7 +19,7 @@ from urllib.parse import unquote, urlsplit
 import psycopg
 
 from btcbr.casebase.store import SCHEMA_VERSION, Seed, SqlStore, Unavailable
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 
 CONNECT_TIMEOUT_S = 5
 _LOCK = 0x62744342  # the advisory lock taken while creating or migrating the schema

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from btcbr.casebase.packed import FEATURE_COLUMNS, Features, build, pack, unpack
-from btcbr.errors import CaseBaseError
+from btcbr.core.errors import CaseBaseError
 
 SCHEMA_VERSION = 2
 APPLICATION_ID = 0x62744342  # "btCB": marks the file as a btcbr case base
