@@ -16,6 +16,7 @@ import numpy as np
 
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
+_BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
 
 @dataclass
@@ -25,10 +26,27 @@ class Grid:
     origin: tuple[float, float]
     res: float
     blocked: np.ndarray
+    _centres: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
               inflation: float, res: float = 0.05) -> Grid:
+        """The grid of these footprints; the same footprints give the same (read-only) grid
+        back without rebuilding it (a plan asks for it several times while nothing moves)."""
+        key = (tuple(bounds), tuple(map(tuple, free_areas)), tuple(map(tuple, obstacles)),
+               inflation, res)
+        grid = _BUILT.get(key)
+        if grid is None:
+            grid = cls._build(*key)
+            grid.blocked.flags.writeable = False
+            if len(_BUILT) >= 32:  # a few states of doors and people at a time
+                _BUILT.pop(next(iter(_BUILT)))
+            _BUILT[key] = grid
+        return grid
+
+    @classmethod
+    def _build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
+               inflation: float, res: float) -> Grid:
         x0, y0, x1, y1 = bounds
         margin = 2 * res
         origin = (x0 - margin, y0 - margin)
@@ -67,20 +85,37 @@ class Grid:
         return self.inside(i, j) and not self.blocked[i, j]
 
     def centres(self) -> tuple[np.ndarray, np.ndarray]:
-        nx, ny = self.blocked.shape
-        xs = self.origin[0] + (np.arange(nx) + 0.5) * self.res
-        ys = self.origin[1] + (np.arange(ny) + 0.5) * self.res
-        return np.meshgrid(xs, ys, indexing="ij")
+        """Every cell's centre (x and y arrays, read-only: computed once per grid)."""
+        if self._centres is None:
+            nx, ny = self.blocked.shape
+            xs = self.origin[0] + (np.arange(nx) + 0.5) * self.res
+            ys = self.origin[1] + (np.arange(ny) + 0.5) * self.res
+            self._centres = np.meshgrid(xs, ys, indexing="ij")
+            for a in self._centres:
+                a.flags.writeable = False
+        return self._centres
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Every point of the segment a-b (sampled at half a cell) is in a free cell."""
-        dist = math.dist(a, b)
-        n = max(1, int(dist / (self.res * 0.5)))
-        for k in range(n + 1):
-            t = k / n
-            if not self.free(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t):
-                return False
-        return True
+        return bool(self.lines_free(a, [b])[0])
+
+    def lines_free(self, a: tuple[float, float], ends: list[tuple[float, float]]) -> np.ndarray:
+        """`line_free(a, b)` for every b in `ends`, in one vectorised pass over their samples
+        (the same points, cells and arithmetic as sampling one by one)."""
+        counts = [max(1, int(math.dist(a, b) / (self.res * 0.5))) for b in ends]
+        sizes = np.asarray(counts) + 1
+        line = np.repeat(np.arange(len(ends)), sizes)
+        k = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        t = k / np.asarray(counts, dtype=np.int64)[line]
+        bx = np.asarray([b[0] for b in ends])[line]
+        by = np.asarray([b[1] for b in ends])[line]
+        i = np.floor((a[0] + (bx - a[0]) * t - self.origin[0]) / self.res).astype(np.int64)
+        j = np.floor((a[1] + (by - a[1]) * t - self.origin[1]) / self.res).astype(np.int64)
+        nx, ny = self.blocked.shape
+        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        ok = inside.copy()
+        ok[inside] = ~self.blocked[i[inside], j[inside]]
+        return np.logical_and.reduceat(ok, np.cumsum(sizes) - sizes)
 
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
@@ -110,54 +145,64 @@ class Grid:
             if near is None:
                 return None
             si, sj = near
-        blocked = self.blocked
-        nx, ny = blocked.shape
-        goal_flat = goals.ravel()
-        blocked_flat = blocked.ravel()
+        nx, ny = self.blocked.shape
+        width = ny + 2  # cells are numbered in a grid padded by one blocked cell each side:
+        pad = np.ones((nx + 2, width), dtype=bool)  # no bounds checks, the same order of ids
+        pad[1:-1, 1:-1] = self.blocked
+        blocked = pad.tobytes()
+        pad[1:-1, 1:-1] = goals
+        pad[0], pad[-1], pad[:, 0], pad[:, -1] = False, False, False, False
+        goal = pad.tobytes()
         res, (ox, oy) = self.res, self.origin
         hx, hy = heuristic_to
+        h_of: dict[int, float] = {}
 
-        def h(i: int, j: int) -> float:
-            d = math.hypot(ox + (i + 0.5) * res - hx, oy + (j + 0.5) * res - hy) - heuristic_slack
-            return d / res if d > 0 else 0.0
+        def h(cid: int) -> float:
+            i, j = divmod(cid, width)
+            d = math.hypot(ox + (i - 0.5) * res - hx, oy + (j - 0.5) * res - hy) \
+                - heuristic_slack
+            value = h_of[cid] = d / res if d > 0 else 0.0
+            return value
 
-        start_id = si * ny + sj
-        g = {start_id: 0.0}
+        # (id step, cost, the two cells a diagonal step must not cut: 0 = not diagonal)
+        steps = [(width, 1.0, 0, 0), (-width, 1.0, 0, 0), (1, 1.0, 0, 0), (-1, 1.0, 0, 0)]
+        steps += [(di * width + dj, SQRT2, dj, di * width)
+                  for di, dj in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
+        start_id = (si + 1) * width + sj + 1
+        inf = math.inf
+        g = [inf] * len(blocked)
+        g[start_id] = 0.0
         parent = {start_id: -1}
-        heap = [(h(si, sj), 0.0, start_id)]
-        steps = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
-                 (1, 1, SQRT2), (1, -1, SQRT2), (-1, 1, SQRT2), (-1, -1, SQRT2))
+        heap = [(h(start_id), 0.0, start_id)]
+        done = bytearray(blocked)  # blocked or closed: never entered again
         found = -1
-        closed: set[int] = set()
+        pop, push = heapq.heappop, heapq.heappush
         while heap:
-            _, gc, cid = heapq.heappop(heap)
-            if cid in closed:
+            _, gc, cid = pop(heap)
+            if done[cid]:
                 continue
-            closed.add(cid)
-            if goal_flat[cid]:
+            done[cid] = 1
+            if goal[cid]:
                 found = cid
                 break
-            ci, cj = divmod(cid, ny)
-            for di, dj, cost in steps:
-                ni, nj = ci + di, cj + dj
-                if ni < 0 or nj < 0 or ni >= nx or nj >= ny:
+            for step, cost, side, other in steps:
+                nid = cid + step
+                if done[nid]:
                     continue
-                nid = ni * ny + nj
-                if blocked_flat[nid] or nid in closed:
-                    continue
-                if di and dj and (blocked_flat[ci * ny + nj] or blocked_flat[ni * ny + cj]):
+                if side and (blocked[cid + side] or blocked[cid + other]):
                     continue  # no corner cutting
                 ng = gc + cost
-                if ng < g.get(nid, math.inf):
+                if ng < g[nid]:
                     g[nid] = ng
                     parent[nid] = cid
-                    heapq.heappush(heap, (ng + h(ni, nj), ng, nid))
+                    push(heap, (ng + (h_of[nid] if nid in h_of else h(nid)), ng, nid))
         if found < 0:
             return None
         cells = []
         cid = found
         while cid >= 0:
-            cells.append(self.center(*divmod(cid, ny)))
+            i, j = divmod(cid, width)
+            cells.append(self.center(i - 1, j - 1))
             cid = parent[cid]
         cells.reverse()
         return [start, *cells[1:]] if len(cells) > 1 else [start, cells[0]]
@@ -168,12 +213,9 @@ class Grid:
             return list(path)
         out = [path[0]]
         k = 0
-        while k < len(path) - 1:
-            nxt = k + 1
-            for m in range(len(path) - 1, k, -1):
-                if self.line_free(path[k], path[m]):
-                    nxt = m
-                    break
+        while k < len(path) - 1:  # the farthest waypoint in sight of this one
+            free = np.flatnonzero(self.lines_free(path[k], path[k + 1:]))
+            nxt = k + 1 + int(free[-1]) if free.size else k + 1
             out.append(path[nxt])
             k = nxt
         return out
