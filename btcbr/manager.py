@@ -1,8 +1,10 @@
 """The Robot Task Manager (paper Fig. 3): the one place where the pipeline's stages meet.
 
 command → parse → retrieve → plan-time adapt → compile → tick against the robot and dialogue →
-run-time adapt → finish → retain if novel. When no case is similar enough, the robot asks the
-user to demonstrate the task as text, stores it (the case base's teach) and runs it.
+run-time adapt → verify the goal (btcbr/goals.py) → finish → retain if novel. A tree that
+succeeds while its goal does not hold is a FAILURE, and only a run whose goal holds is retained.
+When no case is similar enough, the robot asks the user to demonstrate the task as text, stores
+it (the case base's teach) and runs it.
 
 A `Run` is a small state machine advanced one tick at a time by `step()`, so `btcbr run` (a
 plain loop) and the dashboard (a timer) drive exactly the same code.
@@ -17,6 +19,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
+from btcbr import goals
 from btcbr.casebase import CaseBase, Duplicate, Match, parse
 from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
@@ -92,6 +95,7 @@ class Run:
         self._stop_reason: str | None = None
         self._explained = False  # a Say was enacted in this tick (so a Stop needs no words)
         self._ask_serial = 0
+        self._before = self.robot.world_state()  # goal checks compare the end with this
         dialogue.listeners.append(self._on_utterance)
         self._begin()
 
@@ -194,6 +198,9 @@ class Run:
             del storage[key]
         py_trees.blackboard.Blackboard.set(keys.COMMAND, self.command)
         py_trees.blackboard.Blackboard.set(keys.USER_PROFILE, {"id": self.user, **self.profile})
+        if any(name == goals.COVERAGE for name, _ in self.case.context.constraints):
+            py_trees.blackboard.Blackboard.set(
+                keys.COVERAGE_GOAL, goals.coverage_threshold(self.case.context.constraints))
 
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
@@ -210,13 +217,26 @@ class Run:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", self._stop_reason)
             elif status is Status.SUCCESS:
-                self._finish("SUCCESS", "")
+                self._verify()
             elif status is Status.FAILURE:
                 self._finish("FAILURE", self._failure_reason())
             elif self.ticks >= self.manager.max_ticks:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", f"not done after {self.ticks} ticks")
         return self.state != "done"
+
+    def _verify(self) -> None:
+        """The tree succeeded: does the goal hold in the world? Only then is the run a success."""
+        req = goals.request(self.query, self.retrieved, self.task.case, self.robot.knowledge())
+        verdict = goals.verify(req, self.robot.knowledge(), self._before,
+                               self.robot.world_state())
+        self.trace.add(self.t, "verify", category=req.category, holds=verdict.holds,
+                       check=verdict.check, sense=verdict.sense, done=verdict.done,
+                       asked=verdict.asked)
+        if verdict.holds is False:
+            self._finish("FAILURE", verdict.reason)
+        else:
+            self._finish("SUCCESS", "")
 
     def _failure_reason(self) -> str:
         """'2.1 FindLocationFromKB failed: unknown_target (no 'bedroom' in this house)': the

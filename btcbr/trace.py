@@ -1,8 +1,8 @@
 """The run trace: every step of a run as a JSON record, and the one way to say it in words.
 
 Records are plain dicts with `t` (simulated seconds), `kind` and the kind's fields:
-command, retrieve, adapt, ask, answer, action, recover, retain, done (plus say, teach, plan,
-compile). The same record list feeds the JSON-lines file (`--trace`), the readable log that
+command, retrieve, adapt, ask, answer, action, recover, verify, retain, done (plus say, teach,
+plan, compile). The same record list feeds the JSON-lines file (`--trace`), the readable log that
 `btcbr run` prints (one numbered line per step, like the paper's Fig. 7), the dashboard's event
 log, tests and replays.
 """
@@ -19,7 +19,7 @@ from btcbr.errors import BtcbrError, printable
 Record = dict[str, Any]
 
 KINDS = ("command", "retrieve", "plan", "adapt", "compile", "ask", "answer", "say", "action",
-         "recover", "teach", "retain", "done")
+         "recover", "teach", "verify", "retain", "done")
 
 
 class Trace:
@@ -158,6 +158,12 @@ def _describe(record: Record) -> str:
     if kind == "recover":
         return (f'recovery: {record["from_step"]} failed ({record.get("reason", "")}), back to '
                 f'{record["back_to"]}, attempt {record["attempt"]} of {record["max_attempts"]}')
+    if kind == "verify":
+        if record["holds"] is None:
+            return f'goal not checked: {record["asked"]}'
+        verdict = "holds" if record["holds"] else "does NOT hold"
+        return (f'goal {verdict} ({record["sense"]}): {record["done"]}; '
+                f'asked for {record["asked"]}')
     if kind == "teach":
         return f'taught case {record["case"]} from the demonstration'
     if kind == "retain":

@@ -143,7 +143,8 @@ SCENES: dict[str, Scene] = {
     "CheckStability": Scene(object="coke", robot={"start": NEAR_COKE}),
     "CheckDoorState": Scene("bedroom_door", override=("kitchen_door", "value", "open")),
     "DetectObstacle": Scene(target="kitchen"),
-    "CheckFloorClean": Scene("kitchen", override=("bedroom", "target", "bedroom")),
+    "CheckFloorClean": Scene("kitchen", override=("bedroom", "target", "bedroom"),
+                             prep=lambda robot: robot.vacuumed.update({"kitchen", "bedroom"})),
     "IntrospectCapabilities": Scene(
         "grippers", instant=True, override=("battery", "capability", "battery")
     ),

@@ -120,7 +120,8 @@ def test_detect_obstacle_looks_toward_the_planned_target():
 def test_floor_clean_after_vacuuming():
     robot = FakeRobot(start=(2.0, 2.0))
     rig = Rig(robot)
-    assert rig.run(rig.leaf("CheckFloorClean", "kitchen")) is Status.SUCCESS
+    leaf = rig.leaf("CheckFloorClean", "kitchen")
+    assert rig.run(leaf) is Status.FAILURE and leaf.reason == "not_clean"  # not vacuumed yet
     assert rig.last().result["value"] == 0.0
     assert rig.run(rig.leaf("VacuumArea", "kitchen")) is Status.SUCCESS
     assert rig.run(rig.leaf("CheckFloorClean", "kitchen")) is Status.SUCCESS

@@ -23,6 +23,8 @@ RECORDS = [
                  "reason": "not_visible"}),
     ("recover", {"step": "3.4", "alternative_id": "3a", "reason": "slipped"}),
     ("teach", {"case": "patrol-taught"}),
+    ("verify", {"holds": False, "sense": "force_tactile", "done": "handed over book to user",
+                "asked": "coke in a can for user"}),
     ("retain", {"result": "stored", "case": "bring-can-of-coke"}),
     ("done", {"status": "SUCCESS", "reason": ""}),
 ]

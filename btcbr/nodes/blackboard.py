@@ -19,6 +19,7 @@ USER_PROFILE = f"{NAMESPACE}/user_profile"  # dict, put there by the manager bef
 MANNER = f"{NAMESPACE}/manner"  # handover manner decided for this user (normally | politely)
 SPEED_LIMIT = f"{NAMESPACE}/speed_limit"  # m/s cap on base motion set by the needs model, or None
 ANSWER = f"{NAMESPACE}/answer"  # last answer from the user: {question, text}
+COVERAGE_GOAL = f"{NAMESPACE}/coverage_goal"  # share of a room's floor to vacuum (the case's goal)
 COMMAND = f"{NAMESPACE}/command"  # the command text being served
 FAILURE = f"{NAMESPACE}/failure"  # last leaf failure: {step, action, reason, detail}
 EVENTS = f"{NAMESPACE}/events"  # list of leaf results the manager drains each tick

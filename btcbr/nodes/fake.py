@@ -35,7 +35,15 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from btcbr.nodes.robot import REASONS, SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
+from btcbr.nodes.robot import (
+    REASONS,
+    SKILLS,
+    TICK_SECONDS,
+    Capabilities,
+    SkillStatus,
+    State,
+    WorldState,
+)
 
 STAND_OFF = 0.6  # m: where the robot stands in front of a target
 DEFAULT_SPEED = 0.5  # m/s
@@ -150,6 +158,7 @@ class FakeRobot:
         self.located: set[str] = set(located)
         self.battery = self.caps.battery
         self.vacuumed: set[str] = set()
+        self.heard: list[str] = []
         self._time = 0.0
         self._ids = itertools.count(1)
         self._jobs: dict[int, _Job] = {}
@@ -195,6 +204,20 @@ class FakeRobot:
 
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         return {name: dict(info) for name, info in self.world.items()}
+
+    def world_state(self) -> WorldState:
+        things = {n: i for n, i in self.world.items() if i["kind"] in ("object", "person")}
+        kinds = {n: i["kind"] for n, i in self.world.items()}
+        return WorldState(
+            held=self.held,
+            in_hand={n: i["on"] for n, i in things.items() if kinds.get(i.get("on")) == "person"},
+            inside={n: i["on"] for n, i in things.items()
+                    if self.world.get(i.get("on", ""), {}).get("receptacle")},
+            doors={n: i["state"] for n, i in self.world.items() if i["kind"] == "door"},
+            coverage={room: 1.0 for room in sorted(self.vacuumed)},
+            rooms={n: self.room_of(tuple(i["pos"])) for n, i in things.items()},
+            positions={n: (*i["pos"], 0.0) for n, i in things.items()},
+            heard=tuple(self.heard))
 
     def advance(self) -> None:
         self._time = round(self._time + TICK_SECONDS, 9)
@@ -690,8 +713,11 @@ class FakeRobot:
         if not heard:
             return _Job("listen", ticks=10, failure=("not_heard", f"no {sound} was heard"))
         event = heard[0]
-        return _Job("listen", ticks=5, effect=lambda: {"event": event,
-                                                       "direction": self.sounds[event]})
+
+        def effect() -> dict[str, Any]:
+            self.heard.append(event)
+            return {"event": event, "direction": self.sounds[event]}
+        return _Job("listen", ticks=5, effect=effect)
 
 
 class _Refused(Exception):

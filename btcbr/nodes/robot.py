@@ -62,6 +62,25 @@ class Capabilities:
 
 
 @dataclass(frozen=True)
+class WorldState:
+    """What holds in the world now, as the robot can tell: the evidence goal conditions are
+    checked on (btcbr/goals.py). Each field says which sense gives it on a real robot."""
+
+    held: str | None = None  # the object in the gripper (finger contact)
+    in_hand: Mapping[str, str] = field(default_factory=dict)  # object -> person who took it
+    #   (force: the hand-over lets go only when the person pulls)
+    inside: Mapping[str, str] = field(default_factory=dict)  # object -> open-top container it
+    #   lies in (vision)
+    doors: Mapping[str, str] = field(default_factory=dict)  # door -> "open" | "closed" (vision)
+    coverage: Mapping[str, float] = field(default_factory=dict)  # room -> vacuumed fraction of
+    #   its free floor, 0..1 (vision: what CheckFloorClean reports)
+    rooms: Mapping[str, str] = field(default_factory=dict)  # object or person -> room it is in
+    positions: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
+    #   object or person -> where it is now, x, y, z in m (vision)
+    heard: tuple[str, ...] = ()  # the sounds heard so far, oldest first (sound)
+
+
+@dataclass(frozen=True)
 class SkillSpec:
     """A skill's parameters (name → meaning), its result keys and its failure reasons."""
 
@@ -184,6 +203,10 @@ class Robot(Protocol):
         """The world's knowledge base: every known name -> {kind, type, room, shape, state,
         container, ...}. "All objects are already known to the robot" (paper, III.A); where they
         are *now* is for perception to find."""
+
+    def world_state(self) -> WorldState:
+        """What holds now (held, handed over, doors, coverage, rooms, positions, sounds heard):
+        the state the goal conditions are checked on. Never blocks, changes nothing."""
 
     def advance(self) -> None:
         """Move the world on by one tick (TICK_SECONDS)."""

@@ -35,6 +35,7 @@ LEAF_REASONS: dict[str, str] = {
     "no_profile": "there is no user profile on the blackboard",
     "no_robot": "the leaf was not set up with a robot",
     "no_dialogue": "the leaf was not set up with a dialogue channel",
+    "not_clean": "less of the floor is vacuumed than the task's goal",
 }
 
 

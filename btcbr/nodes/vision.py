@@ -14,6 +14,7 @@ from typing import Any
 
 from py_trees.common import Status
 
+from btcbr import goals
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.skill import Leaf, NotReady, SkillNode, required
 from btcbr.rtdl.model import AtomicAction, SubTask
@@ -123,8 +124,26 @@ class CheckDoorState(_Inspect):
 
 
 class CheckFloorClean(_Inspect):
+    """Fail `not_clean` while the room's vacuumed share is below the run's goal (COVERAGE_GOAL,
+    put there by the manager from the case; else goals.toml's default), so a case's recovery
+    edge can vacuum again."""
+
     actions = ("CheckFloorClean",)
     kind = "floor"
+
+    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
+        super().__init__(step, subtask)
+        self.use_key(keys.COVERAGE_GOAL)
+
+    def succeeded(self, result: Mapping[str, Any]) -> Status:
+        super().succeeded(result)
+        need = self.read(keys.COVERAGE_GOAL)
+        need = goals.coverage_threshold() if need is None else float(need)
+        got = float(result.get("value") or 0.0)
+        if got < need:
+            return self.fail("not_clean", f"{got:.0%} of {self.params_used['target']} vacuumed, "
+                                          f"the goal is {need:.0%}")
+        return Status.SUCCESS
 
 
 class DetectObstacle(_Inspect):

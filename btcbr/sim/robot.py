@@ -88,6 +88,7 @@ class PyBulletRobot(Skills):
         self.covered: dict[str, set[tuple[int, int]]] = {}
         self.coverage: dict[str, float] = {}
         self.said: list[str] = []
+        self.heard: list[str] = []  # sounds the robot heard, oldest first
         self._settle = 0
         self._tasks: dict[int, _Task] = {}
         self._next_handle = 1

@@ -197,6 +197,8 @@ class DashboardApp(App[int]):
         if kind in ("retrieve", "plan", "teach") and record.get("case") and (
                 kind != "retrieve" or record.get("similar", True)):  # not a case it rejected
             self.case_id = record["case"]
+        if kind == "verify":
+            self.tree_view.show_verdict(record)
         if kind in ("ask", "answer"):
             self.dialogue.show_question(self.session.pending if self.replay is None else None)
         if kind == "done":

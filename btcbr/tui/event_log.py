@@ -51,6 +51,8 @@ class EventLog(RichLog):
             style = "" if record.get("status") == "SUCCESS" else "bold red"
         elif record["kind"] == "done":
             style = "bold green" if record.get("status") == "SUCCESS" else "bold red"
+        elif record["kind"] == "verify" and record.get("holds") is not None:
+            style = "green" if record["holds"] else "bold red"
         self.write(hanging(Text(f"{self.count:>3} {record['t']:6.1f}s", "dim"),
                            Text(line, style)))
 

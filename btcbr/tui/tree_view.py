@@ -187,6 +187,7 @@ class BehaviourTreeView(Tree[Any]):
         self._bt_folded: set[str] = set()
         self._bt_running: int | None = None
         self._bt_original: Case | None = None
+        self._bt_verdict: Text | None = None  # the goal check's outcome, on the root's label
         self.follow = True
         self.panel: TreePanel | None = None  # the frame with the title and the detail line
 
@@ -250,6 +251,8 @@ class BehaviourTreeView(Tree[Any]):
             label = label_for(behaviour, original, key in path)
             if behaviour is root and changed:
                 label.append(f"  ★ {changed}", "bold magenta")
+            if behaviour is root and self._bt_verdict is not None:
+                label.append_text(self._bt_verdict)
             plain = label.markup
             if self._bt_labels.get(key) != plain:
                 self._bt_labels[key] = plain
@@ -287,8 +290,21 @@ class BehaviourTreeView(Tree[Any]):
                 node = parent.add_leaf(label, data=child)
             self._bt_nodes[id(child)] = (child, node)
 
+    def show_verdict(self, record: Record) -> None:
+        """A `verify` record: the goal check's outcome goes on the root's label (the tree can
+        succeed while the goal does not hold)."""
+        if record.get("holds") is None:
+            self._bt_verdict = Text("  · goal not checked", "dim")
+        elif record["holds"]:
+            self._bt_verdict = Text(f"  {symbols.symbol('SUCCESS')} goal holds",
+                                    symbols.style("SUCCESS"))
+        else:
+            self._bt_verdict = Text(f"  {symbols.symbol('FAILURE')} goal not met: "
+                                    f"{record.get('done', '')}", symbols.style("FAILURE"))
+
     def reset(self) -> None:
         self._set_subtitle("")
+        self._bt_verdict = None
         self._bt_original = None
         self._bt_shape = ()
         self._bt_nodes.clear()

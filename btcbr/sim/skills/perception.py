@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import SkillStatus
+from btcbr.nodes.robot import SkillStatus, WorldState
 from btcbr.sim import camera
 from btcbr.sim.grid import path_length
 from btcbr.sim.pb import p
@@ -26,6 +26,37 @@ from btcbr.sim.skills.base import (
 
 class PerceptionSkills(SkillBase):
     """Skills that perceive: camera look (far/near), the knowledge base, inspections, listening."""
+
+    def door_state(self, name: str) -> str:
+        """"open" or "closed", as the camera sees the panel: open when swung over 30 degrees."""
+        _, orn = self.body_pose(self.scene.doors[name])  # type: ignore[attr-defined]
+        yaw = p.getEulerFromQuaternion(orn)[2]
+        shut_yaw = 0.0 if self.door(name).axis == "x" else math.pi / 2
+        return "open" if abs(wrap_angle(yaw - shut_yaw)) > math.radians(30) else "closed"
+
+    def world_state(self) -> WorldState:
+        """The Robot protocol's world query: what the robot's senses tell now."""
+        w = self.world
+        positions: dict[str, tuple[float, float, float]] = {}
+        for o in w.objects:
+            pos, _ = self.body_pose(self.scene.objects[o.name])  # type: ignore[attr-defined]
+            positions[o.name] = tuple(round(v, 4) for v in pos)  # type: ignore[assignment]
+        for pe in w.people:
+            x, y = self.people_at[pe.name]  # type: ignore[attr-defined]
+            positions[pe.name] = (round(x, 4), round(y, 4), round(pe.height / 2, 4))
+        bins = [f for f in w.furniture if f.open_top]
+        inside = {}
+        for name, (x, y, z) in positions.items():
+            for f in bins:
+                x0, y0, x1, y1 = f.rect
+                if x0 < x < x1 and y0 < y < y1 and z < f.top and name not in self.given:
+                    inside[name] = f.name
+        return WorldState(
+            held=self.held, in_hand=dict(self.given),  # type: ignore[attr-defined]
+            inside=inside, doors={d.name: self.door_state(d.name) for d in w.doors},
+            coverage=dict(self.coverage),  # type: ignore[attr-defined]
+            rooms={n: w.room_at(x, y) for n, (x, y, _) in positions.items()},
+            positions=positions, heard=tuple(self.heard))  # type: ignore[attr-defined]
 
     def _candidates(self, target: str) -> list[tuple[str, str]]:
         names = self.world.names()
@@ -243,12 +274,7 @@ class PerceptionSkills(SkillBase):
             r = self.resolve(target, ("door",))
             if r is None:
                 return SkillStatus.failure("unknown_target", f"'{target}' is not a door")
-            _, orn = self.body_pose(self.scene.doors[r[1]])  # type: ignore[attr-defined]
-            d = self.door(r[1])
-            yaw = p.getEulerFromQuaternion(orn)[2]
-            shut_yaw = 0.0 if d.axis == "x" else math.pi / 2
-            is_open = abs(wrap_angle(yaw - shut_yaw)) > math.radians(30)
-            return SkillStatus.success(value="open" if is_open else "closed", door=r[1])
+            return SkillStatus.success(value=self.door_state(r[1]), door=r[1])
             yield
         if kind == "obstacle":
             x, y, yaw = self.pose
@@ -299,6 +325,7 @@ class PerceptionSkills(SkillBase):
                         bearing = math.degrees(wrap_angle(math.atan2(src[1] - self.pose[1],
                                                                 src[0] - self.pose[0])
                                                      - self.pose[2]))
+                        self.heard.append(s.kind)  # type: ignore[attr-defined]
                         return SkillStatus.success(event=s.kind, direction=round(bearing, 1),
                                                    source=s.source_name or tuple(src),
                                                    at=round(last, 2))

@@ -1,0 +1,291 @@
+"""Goal conditions: what must hold in the world when a task is done, and the check of it.
+
+A tree that ends SUCCESS has only run its steps; whether the user got what they asked for is a
+question about the world. The conditions are data (`btcbr/data/goals.toml`, one per task
+category, beside the taxonomy); this module turns a run into a `Request` (what the command
+asked for, as the recorded adaptations amended it), and `verify` checks the request against the
+robot's world state before and after the run (`Robot.world_state()`), returning a `Verdict` that
+says what was done and what was asked. Nothing here runs the robot.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from btcbr import taxonomy
+
+if TYPE_CHECKING:
+    from btcbr.casebase.query import Query
+    from btcbr.nodes.robot import WorldState
+    from btcbr.rtdl.model import Case
+
+GOALS_FILE = Path(__file__).parent / "data" / "goals.toml"
+SOUNDS = ("doorbell", "knock", "call")
+COVERAGE = "coverage"  # the case constraint that states a vacuum task's threshold
+
+Knowledge = Mapping[str, Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One row of goals.toml: the check for a category and its parameters."""
+
+    category: str
+    check: str
+    verified_by: str = ""
+    state: str = ""
+    threshold: float = 0.0
+    distance: float = 0.0
+    sound: str = ""
+
+    @property
+    def sense(self) -> str:
+        """How the robot knows: the verification kind of `verified_by`, else "world"."""
+        return taxonomy.action(self.verified_by).verification if self.verified_by else "world"
+
+
+@dataclass(frozen=True)
+class Request:
+    """What the command asked for: its words, amended where an adaptation changed the case."""
+
+    category: str
+    object: str = ""
+    container: str = ""
+    place: str = ""
+    person: str = ""  # whose hand (bring), a world name; "" = anyone's
+    targets: tuple[str, ...] = ()  # the executed case's sub-task targets, in order (a hint)
+    constraints: tuple[tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The outcome of a goal check. `holds` is None when the category has no condition."""
+
+    holds: bool | None
+    done: str
+    asked: str
+    check: str = ""
+    sense: str = ""
+
+    @property
+    def reason(self) -> str:
+        """'handed over book to user, but the command asked for coke in a can for user'."""
+        return f"{self.done}, but the command asked for {self.asked}"
+
+
+@cache
+def conditions() -> dict[str, Condition]:
+    """The goal condition of every listed category (goals.toml, checked once)."""
+    with GOALS_FILE.open("rb") as f:
+        raw = tomllib.load(f)
+    known = set(Condition.__dataclass_fields__) - {"category"}
+    out = {}
+    for category, row in raw.items():
+        assert set(row) <= known, f"goals.toml [{category}]: unknown keys {set(row) - known}"
+        cond = Condition(category, **row)
+        assert cond.check in CHECKS, f"goals.toml [{category}]: no check '{cond.check}'"
+        assert not cond.verified_by or cond.verified_by in taxonomy.actions(), cond.verified_by
+        out[category] = cond
+    return out
+
+
+def coverage_threshold(constraints: tuple[tuple[str, str], ...] = ()) -> float:
+    """The fraction of a room's free floor a vacuum task must cover: the case's `coverage`
+    constraint, else goals.toml's default."""
+    for name, value in constraints:
+        if name == COVERAGE:
+            try:
+                return min(1.0, max(0.0, float(value)))
+            except ValueError:
+                break
+    return conditions()["vacuum"].threshold
+
+
+def request(query: Query, retrieved: Case, final: Case, knowledge: Knowledge) -> Request:
+    """What was asked. Per feature: the final case's value where an adaptation changed it from
+    the retrieved case (the models decided it, with a recorded reason), else the command's word,
+    else the case's. The task category is the command's verb when it has one."""
+
+    def feature(name: str, of: Callable[[Case], str]) -> str:
+        said = getattr(query, name)
+        if of(final) != of(retrieved):
+            return of(final)
+        return said or of(final)
+
+    person = next((p for p in (query.user, final.context.user)
+                   if knowledge.get(p, {}).get("kind") == "person"), "")
+    targets = tuple(n for st in final.subtasks for n in (st.target, st.object) if n)
+    return Request(
+        category=query.category or final.category,
+        object=feature("object", lambda c: c.object),
+        container=feature("container", lambda c: c.container),
+        place=feature("location", lambda c: c.context.location),
+        person=person, targets=targets, constraints=final.context.constraints)
+
+
+def verify(req: Request, knowledge: Knowledge, before: WorldState,
+           after: WorldState) -> Verdict:
+    """Does the request hold in `after` (the world at the end; `before` at the start)?"""
+    cond = conditions().get(req.category)
+    if cond is None:
+        return Verdict(None, "ran every step", f"a {req.category or 'task'} "
+                       "(no goal condition is known for it: only its steps were checked)")
+    holds, done, asked = CHECKS[cond.check](_Facts(req, cond, knowledge, before, after))
+    return Verdict(holds, done, asked, cond.check, cond.sense)
+
+
+# -- the checks ------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Facts:
+    req: Request
+    cond: Condition
+    kb: Knowledge
+    before: WorldState
+    after: WorldState
+
+    def matches(self, name: str) -> bool:
+        """Is `name` an object the request means (its name or type, and its container)?"""
+        info = self.kb.get(name, {})
+        if info.get("kind") != "object":
+            return False
+        obj, container = self.req.object, self.req.container
+        typed = any(i.get("type") == obj for i in self.kb.values() if i.get("kind") == "object")
+        if obj and obj not in (name, info.get("type")) and (typed or info.get("container") != obj):
+            return False
+        return not container or obj == container or info.get("container") == container
+
+    def wanted(self) -> str:
+        """The requested object in words: 'coke in a can', 'book', 'anything'."""
+        obj, container = self.req.object, self.req.container
+        if obj and container and obj != container:
+            return f"{obj} in a {container}"
+        return obj or container or "anything"
+
+    def room(self) -> str:
+        """The named place as a room (a furniture's room when the command named furniture)."""
+        info = self.kb.get(self.req.place, {})
+        return self.req.place if info.get("kind") == "room" else str(info.get("room", ""))
+
+    def moved(self, name: str) -> float:
+        a, b = self.before.positions.get(name), self.after.positions.get(name)
+        return math.dist(a[:2], b[:2]) if a and b else 0.0
+
+    def whereabouts(self, name: str) -> str:
+        after = self.after
+        if name in after.in_hand:
+            return f"in {after.in_hand[name]}'s hand"
+        if name == after.held:
+            return "in the robot's gripper"
+        if name in after.inside:
+            return f"in the {after.inside[name]}"
+        return f"in the {after.rooms.get(name) or 'house'}"
+
+
+def _in_hand(f: _Facts) -> tuple[bool, str, str]:
+    given = {o: p for o, p in f.after.in_hand.items() if f.before.in_hand.get(o) != p}
+    hits = [o for o, p in given.items() if f.matches(o) and (not f.req.person or p == f.req.person)]
+    if given:
+        done = "handed over " + ", ".join(f"{o} to {p}" for o, p in sorted(given.items()))
+    elif f.after.held:
+        done = f"kept {f.after.held} in the gripper"
+    else:
+        done = "handed nothing over"
+    return bool(hits), done, f"{f.wanted()} for {f.req.person or 'someone'}"
+
+
+def _inside(f: _Facts) -> tuple[bool, str, str]:
+    hits = [o for o, c in f.after.inside.items() if f.matches(o) and f.before.inside.get(o) != c]
+    asked = f"{f.wanted()} inside a container"
+    if hits:
+        return True, f"put {hits[0]} in the {f.after.inside[hits[0]]}", asked
+    candidates = sorted((o for o in f.after.positions if f.matches(o)),
+                        key=lambda o: (-f.moved(o), o))
+    if not candidates:
+        return False, f"found no {f.wanted()}", asked
+    return False, f"{candidates[0]} is {f.whereabouts(candidates[0])}", asked
+
+
+def _door(f: _Facts) -> tuple[bool, str, str]:
+    door = _named_door(f)
+    want = f.cond.state
+    if not door:
+        return False, "no door was named", f"a door {want}"
+    state = f.after.doors.get(door, "unknown")
+    return state == want, f"the {door} is {state}", f"the {door} {want}"
+
+
+def _named_door(f: _Facts) -> str:
+    """The command's door: a door it names, else the one door of the named room (the one named
+    after the room when several), else the last door the executed case worked on."""
+    doors = [n for n, i in f.kb.items() if i.get("kind") == "door"]
+    if f.req.object in doors:
+        return f.req.object
+    place = f.req.place
+    near = [d for d in doors if place and (place in f.kb[d].get("rooms", ()) or
+                                            f.kb[d].get("room") == place)]
+    if len(near) > 1:
+        near = [d for d in near if d.startswith(place)] or near
+    if len(near) == 1:
+        return near[0]
+    worked = [t for t in f.req.targets if t in doors]
+    return worked[-1] if worked else (doors[0] if len(doors) == 1 else "")
+
+
+def _coverage(f: _Facts) -> tuple[bool, str, str]:
+    room = f.room()
+    need = coverage_threshold(f.req.constraints)
+    asked = f"at least {need:.0%} of the {room or 'named room'} vacuumed"
+    got = f.after.coverage.get(room, 0.0) if room else 0.0
+    if got > 0 or not f.after.coverage:
+        return got >= need, f"vacuumed {got:.0%} of the {room or 'named room'}", asked
+    other, share = max(f.after.coverage.items(), key=lambda kv: kv[1])
+    return False, f"vacuumed {share:.0%} of the {other}, none of the {room}", asked
+
+
+def _in_room(f: _Facts) -> tuple[bool, str, str]:
+    people = [n for n in (f.req.object, f.req.person)
+              if f.kb.get(n, {}).get("kind") == "person"]
+    room = f.room()
+    if not people:
+        return False, "nobody was named", f"someone in the {room}"
+    person = people[0]
+    now = f.after.rooms.get(person, "")
+    return bool(room) and now == room, f"{person} is in the {now or 'house'}", (
+        f"{person} in the {room or 'named room'}")
+
+
+def _moved(f: _Facts) -> tuple[bool, str, str]:
+    need = f.cond.distance
+    asked = f"{f.wanted()} moved at least {need:g} m"
+    candidates = sorted((o for o in f.after.positions if f.matches(o)),
+                        key=lambda o: (-f.moved(o), o))
+    if not candidates:
+        return False, f"found no {f.wanted()}", asked
+    best = candidates[0]
+    return f.moved(best) >= need, f"moved {best} {f.moved(best):.2f} m", asked
+
+
+def _heard(f: _Facts) -> tuple[bool, str, str]:
+    sound = next((w for w in (f.req.object, *f.req.targets) if w in SOUNDS), f.cond.sound)
+    new = f.after.heard[len(f.before.heard):]
+    done = "heard " + ", ".join(new) if new else "heard nothing"
+    return sound in new, done, f"the {sound} heard"
+
+
+CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
+    "in_hand": _in_hand,
+    "inside": _inside,
+    "door": _door,
+    "coverage": _coverage,
+    "in_room": _in_room,
+    "moved": _moved,
+    "heard": _heard,
+}

@@ -1,0 +1,138 @@
+"""Goal conditions (btcbr/goals.py, btcbr/data/goals.toml) on hand-made world states.
+
+The end-to-end checks (PyBullet, the manager, the CLI) are in test_e2e_goals.py.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from btcbr import goals
+from btcbr.casebase import parse
+from btcbr.nodes.fake import HOUSE
+from btcbr.nodes.robot import WorldState
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl.io import load
+
+KB = HOUSE
+START = WorldState(
+    doors={"kitchen_door": "open", "living_room_door": "open", "bedroom_door": "closed"},
+    rooms={"guest": "hallway", "user": "living_room", "box": "living_room"},
+    positions={"box": (2.5, -1.0, 0.0), "coke_can": (4.0, 2.4, 0.8), "book": (6.4, -1.0, 0.8)})
+
+
+def check(category, after, before=START, **asked):
+    return goals.verify(goals.Request(category, **asked), KB, before, after)
+
+
+def test_every_task_category_of_the_issue_has_a_condition_and_a_known_sense():
+    conditions = goals.conditions()
+    for category in ("bring", "fetch", "throw", "open", "close", "vacuum", "guide", "push",
+                     "pull", "wait"):
+        assert category in conditions
+        assert conditions[category].sense in ("vision", "force_tactile", "sound", "world")
+    assert conditions["bring"].sense == "force_tactile"
+    assert conditions["open"].sense == "vision" and conditions["wait"].sense == "sound"
+
+
+def test_bring_holds_only_for_the_requested_object_in_the_users_hand():
+    coke = replace(START, in_hand={"coke_can": "user"})
+    book = replace(START, in_hand={"book": "user"})
+    assert check("bring", coke, object="coke", container="can", person="user").holds
+    verdict = check("bring", book, object="coke", container="can", person="user")
+    assert verdict.holds is False
+    assert verdict.reason == ("handed over book to user, but the command asked for coke in a "
+                              "can for user")
+    assert check("bring", coke, object="coke", container="glass").holds is False
+    assert check("bring", coke, object="coke", person="guest").holds is False
+    kept = check("bring", replace(START, held="coke_can"), object="coke")
+    assert kept.holds is False and kept.done == "kept coke_can in the gripper"
+
+
+def test_an_object_already_in_the_hand_at_the_start_was_not_brought():
+    both = replace(START, in_hand={"coke_can": "user"})
+    assert check("bring", both, before=both, object="coke").holds is False
+
+
+def test_throw_needs_the_object_inside_a_container():
+    thrown = replace(START, inside={"empty_can": "wastebasket"})
+    assert check("throw", thrown, object="can").holds
+    handed = check("throw", replace(START, in_hand={"coke_can": "user"}), object="coke",
+                   container="can")
+    assert handed.holds is False
+    assert handed.reason == ("coke_can is in user's hand, but the command asked for coke in a "
+                             "can inside a container")
+
+
+@pytest.mark.parametrize("category, state, holds", [
+    ("open", "open", True), ("open", "closed", False),
+    ("close", "closed", True), ("close", "open", False)])
+def test_the_named_doors_state(category, state, holds):
+    after = replace(START, doors={**START.doors, "bedroom_door": state})
+    verdict = check(category, after, object="door", place="bedroom")
+    assert verdict.holds is holds
+    assert "bedroom_door" in verdict.done and verdict.sense == "vision"
+
+
+def test_a_door_named_by_its_room_is_that_rooms_door_not_another():
+    after = replace(START, doors={**START.doors, "bedroom_door": "open"})
+    assert check("open", after, object="door", place="kitchen").done == "the kitchen_door is open"
+
+
+def test_vacuum_coverage_against_the_cases_threshold_or_the_default():
+    after = replace(START, coverage={"kitchen": 0.6})
+    assert check("vacuum", after, place="kitchen").holds  # default 0.5
+    strict = check("vacuum", after, place="kitchen", constraints=(("coverage", "0.8"),))
+    assert strict.holds is False and strict.done == "vacuumed 60% of the kitchen"
+    other = check("vacuum", replace(START, coverage={"living_room": 0.9}), place="kitchen")
+    assert other.holds is False and "none of the kitchen" in other.done
+
+
+def test_threshold_parsing():
+    assert goals.coverage_threshold((("coverage", "0.9"),)) == 0.9
+    assert goals.coverage_threshold((("coverage", "7"),)) == 1.0
+    assert goals.coverage_threshold() == goals.conditions()["vacuum"].threshold
+
+
+def test_guide_needs_the_person_in_the_named_room():
+    there = replace(START, rooms={**START.rooms, "guest": "kitchen"})
+    assert check("guide", there, object="guest", place="kitchen").holds
+    verdict = check("guide", START, object="guest", place="kitchen")
+    assert verdict.holds is False and verdict.done == "guest is in the hallway"
+
+
+@pytest.mark.parametrize("category", ["push", "pull"])
+def test_push_and_pull_need_the_object_moved(category):
+    moved = replace(START, positions={**START.positions, "box": (2.9, -1.0, 0.0)})
+    assert check(category, moved, object="box").holds
+    assert check(category, START, object="box").holds is False
+
+
+def test_wait_needs_the_sound_heard_during_the_run():
+    assert check("wait", replace(START, heard=("call",))).holds
+    assert check("wait", replace(START, heard=("doorbell",))).holds is False
+    assert check("wait", replace(START, heard=("doorbell",)), object="doorbell").holds
+    heard_before = replace(START, heard=("call",))
+    assert check("wait", heard_before, before=heard_before).holds is False
+
+
+def test_a_category_without_a_condition_is_not_checked_and_says_so():
+    verdict = check("patrol", START)
+    assert verdict.holds is None and "no goal condition" in verdict.asked
+
+
+def test_the_request_is_the_command_as_the_adaptations_amended_it():
+    bring_book = load(CASES_DIR / "bring-book.xml")
+    # the models retargeted the case to coke: the adapted value is what was asked
+    adapted = bring_book.with_changes(object="coke", container="can")
+    req = goals.request(parse("bring me a drink"), bring_book, adapted, KB)
+    assert (req.category, req.object, req.container, req.person) == ("bring", "coke", "can",
+                                                                      "user")
+    # nothing retargeted the case: the command's own word stands
+    req = goals.request(parse("bring me a coke"), bring_book, bring_book, KB)
+    assert req.object == "coke"
+    # the verb decides the category, whatever case was retrieved
+    assert goals.request(parse("throw the coke can in the trash"), bring_book, bring_book,
+                         KB).category == "throw"
