@@ -16,13 +16,12 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from btcbr import taxonomy
 
 if TYPE_CHECKING:
-    from btcbr.casebase.query import Query
-    from btcbr.nodes.robot import WorldState
+    from btcbr.core.robot import WorldState
     from btcbr.rtdl.model import Case
 
 GOALS_FILE = Path(__file__).parent / "data" / "goals.toml"
@@ -30,6 +29,16 @@ SOUNDS = ("doorbell", "knock", "call")
 COVERAGE = "coverage"  # the case constraint that states a vacuum task's threshold
 
 Knowledge = Mapping[str, Mapping[str, Any]]
+
+
+class Said(Protocol):
+    """The command's words by feature (a `btcbr.casebase.Query`; "" = not said)."""
+
+    category: str
+    object: str
+    container: str
+    location: str
+    user: str
 
 
 @dataclass(frozen=True)
@@ -107,7 +116,7 @@ def coverage_threshold(constraints: tuple[tuple[str, str], ...] = ()) -> float:
     return conditions()["vacuum"].threshold
 
 
-def request(query: Query, retrieved: Case, final: Case, knowledge: Knowledge) -> Request:
+def request(query: Said, retrieved: Case, final: Case, knowledge: Knowledge) -> Request:
     """What was asked. Per feature: the final case's value where an adaptation changed it from
     the retrieved case (the models decided it, with a recorded reason), else the command's word,
     else the case's. The task category is the command's verb when it has one."""

@@ -11,8 +11,8 @@ import pytest
 
 from btcbr import goals
 from btcbr.casebase import parse
+from btcbr.core.robot import WorldState
 from btcbr.nodes.fake import HOUSE
-from btcbr.nodes.robot import WorldState
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.io import load
 

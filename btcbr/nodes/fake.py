@@ -35,7 +35,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from btcbr.nodes.robot import (
+from btcbr.core.robot import (
     REASONS,
     SKILLS,
     TICK_SECONDS,
