@@ -10,11 +10,11 @@ plain loop) and the dashboard (a timer) drive exactly the same code.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
-import py_trees
 from py_trees.common import Status
 
 from btcbr.casebase import CaseBase, Duplicate, Match, parse
@@ -32,6 +32,7 @@ from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
 
+_RUN_NUMBERS = itertools.count(1)  # blackboard namespaces, unique in the process
 MAX_TICKS = 6000  # 600 s of simulated time: a household task that takes longer has failed
 DEMONSTRATION_ATTEMPTS = 3
 
@@ -54,11 +55,15 @@ class Manager:
         self.profiles = profiles
         self.engine = engine or CognitiveEngine()
         self.max_ticks = max_ticks
+        self._last: Run | None = None  # its blackboard namespace is dropped when the next starts
 
     def start(self, command: str, *, user: str, dialogue: Channel,
               trace: Trace | None = None) -> Run:
         check_command(command)  # empty, overlong or control characters: CommandError
-        return Run(self, command, user, dialogue, trace or Trace())
+        if self._last is not None:
+            self._last.blackboard.clear()
+        self._last = Run(self, command, user, dialogue, trace or Trace())
+        return self._last
 
     def run(self, command: str, *, user: str, dialogue: Channel,
             trace: Trace | None = None) -> Outcome:
@@ -79,6 +84,7 @@ class Run:
         self.robot = manager.robot
         self.profile = dict(manager.profiles[user])
         self.state = RunState.PLANNING
+        self.blackboard = keys.Scope(f"/run/{next(_RUN_NUMBERS)}")  # this run's own state
         self.task = None
         self.case: Case | None = None
         self.retrieved: Case | None = None
@@ -181,7 +187,8 @@ class Run:
         self.task = compile_case(adapted, resolve=self.manager.casebase.get)
         self.task.listeners.append(self._on_recovery)
         self._reset_blackboard()
-        self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result)
+        self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result,
+                        namespace=self.blackboard.namespace)
         self.trace.add(self.t, "compile", case=adapted.id,
                        nodes=sum(1 for _ in self.task.tree.root.iterate()))
         self.state = RunState.RUNNING
@@ -190,11 +197,9 @@ class Run:
                 self._enact(record.change)
 
     def _reset_blackboard(self) -> None:
-        storage = py_trees.blackboard.Blackboard.storage
-        for key in [k for k in storage if k.startswith(keys.NAMESPACE + "/")]:
-            del storage[key]
-        py_trees.blackboard.Blackboard.set(keys.COMMAND, self.command)
-        py_trees.blackboard.Blackboard.set(keys.USER_PROFILE, {"id": self.user, **self.profile})
+        self.blackboard.clear()
+        self.blackboard.set(keys.COMMAND, self.command)
+        self.blackboard.set(keys.USER_PROFILE, {"id": self.user, **self.profile})
 
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
@@ -277,7 +282,7 @@ class Run:
             self.task.set_parameter(change.step_id, change.value)
         elif isinstance(change, ops.SetLimit):
             if change.name == "speed":  # None lifts the limit
-                py_trees.blackboard.Blackboard.set(keys.SPEED_LIMIT, change.value)
+                self.blackboard.set(keys.SPEED_LIMIT, change.value)
         elif isinstance(change, ops.Ask):
             self._insert_question(change)
         elif isinstance(change, ops.Say):

@@ -14,9 +14,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Type a command and watch the pipeline live: behaviour tree, dialogue, "
                     "retrieval, adaptations, map, blackboard and event log. Keys are in the "
                     "footer (F2 pause, F3 step, F4/F5 slower/faster, F6 export the tree, "
-                    "F7 replay a trace, Ctrl+Q quit).")
+                    "F7 replay a trace, F8 fresh house / continue in this house, Ctrl+Q "
+                    "quit). Each command starts in the house as its world file describes it "
+                    "unless you choose to continue in the one the last command left.")
     add_session_options(parser)
-    parser.add_argument("--trace", type=Path, help="write each run's trace as JSON lines here")
+    parser.add_argument("--trace", type=Path,
+                        help="write each run's trace as JSON lines: the first here, the next "
+                             "ones as NAME-2.jsonl, NAME-3.jsonl …")
+    parser.add_argument("--keep-house", action="store_true",
+                        help="start each command in the house the last one left (F8 toggles)")
     parser.add_argument("--replay", type=Path, metavar="TRACE",
                         help="open a saved trace (btcbr run --trace) for replay")
     parser.add_argument("--paused", action="store_true", help="start with the clock paused")
@@ -34,7 +40,8 @@ def tui(args: argparse.Namespace) -> int:
     manager = open_session(args)
     try:
         app = DashboardApp(manager, args.user, paused=args.paused, trace_path=args.trace,
-                           export_dir=args.export_dir, replay=replay)
+                           export_dir=args.export_dir, replay=replay,
+                           keep_house=args.keep_house)
         app.run()
     finally:
         manager.robot.close()

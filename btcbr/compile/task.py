@@ -3,8 +3,9 @@
 What the Robot Task Manager and the dashboard hold. It owns the py_trees tree and a *case view*
 (the RTDL case the tree now represents), and keeps the two in step under run-time adaptation:
 
-- parameters change through the blackboard (`param_key(step)`), never by tree surgery; the next
-  `initialise` of that leaf sees the value;
+- parameters change through the blackboard (`param_key(step)` in the run's namespace, given as
+  `setup(namespace=...)`), never by tree surgery; the next `initialise` of that leaf sees the
+  value;
 - structural changes (substitute / insert / remove a sub-task, substitute an action) are checked
   and built at once (a bad change raises `CompileError` before anything runs), and applied
   between ticks. A change requested *during* a tick (from an `emit` callback or a listener) is
@@ -41,7 +42,7 @@ from btcbr.compile.structure import (
     is_done,
 )
 from btcbr.core.errors import CompileError
-from btcbr.nodes.blackboard import param_key
+from btcbr.nodes.blackboard import Scope, param_key
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 
@@ -74,6 +75,7 @@ class TaskTree:
         self._resume = False
         self._setup: dict[str, Any] = {}
         self._params: dict[str, str] = {}
+        self._board = Scope()  # the run's part of the blackboard, once setup names it
         self._emit: Callable[[Any], None] = _ignore
         self._finishing: set[int] = set()  # id() of nodes completing in this tick
         self._registry = registry
@@ -87,14 +89,17 @@ class TaskTree:
 
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
-        """Wire the leaves (`robot=`, `dialogue=`, `emit=`); nodes added later get the same."""
+        """Wire the leaves (`robot=`, `dialogue=`, `emit=`, `namespace=` of the run's blackboard);
+        nodes added later get the same."""
+        if "namespace" in kwargs:
+            self._board = Scope(kwargs["namespace"])
         if "emit" in kwargs:
             self._emit = kwargs["emit"]
             kwargs = {**kwargs, "emit": self._on_result}
         self._setup.update(kwargs)
         self.tree.setup(**kwargs)
-        for step_id, value in self._params.items():  # survive a blackboard reset before setup
-            py_trees.blackboard.Blackboard.set(param_key(step_id), value)
+        for step_id, value in self._params.items():  # set before setup named the namespace
+            self._board.set(param_key(step_id), value)
 
     def _on_result(self, result: Any) -> None:
         """Note what finishes in this tick before the manager hears of it: a change it asks
@@ -157,10 +162,8 @@ class TaskTree:
 
     def executed_case(self) -> Case:
         """The case to retain: the case view with every run-time parameter baked into VALUE."""
-        storage = py_trees.blackboard.Blackboard.storage
-
         def bake(a: AtomicAction) -> AtomicAction:
-            value = storage.get(param_key(a.id))
+            value = self._board.get(param_key(a.id))
             return a if value is None or str(value) == a.value else replace(a, value=str(value))
 
         def bake_st(st: SubTask) -> SubTask:
@@ -219,7 +222,7 @@ class TaskTree:
             raise CompileError(f"step {step_id} ({action.name}): {problem}", "give a fitting value",
                                path=f"case {self._case.id}")
         self._params[step_id] = value
-        py_trees.blackboard.Blackboard.set(param_key(step_id), value)
+        self._board.set(param_key(step_id), value)
         self._case = _map_actions(self._case, lambda a: replace(a, value=value)
                                   if a.id == step_id else a)
 

@@ -49,8 +49,10 @@ class ActionNode(py_trees.behaviour.Behaviour):
         self.robot: Robot | None = None
         self.dialogue: Dialogue | None = None
         self.emit: Callable[[ActionResult], None] = _no_emit
+        self.namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
+        self._keys: dict[str, bool] = {}  # default key name -> write access
         self.bb = self.attach_blackboard_client(name=self.name)
-        self.bb.register_key(keys.param_key(step.id), access=Access.READ)
+        self.use_key(keys.param_key(step.id))
         self.reason = ""
         self.detail = ""
         self.result: Mapping[str, Any] = {}
@@ -60,19 +62,32 @@ class ActionNode(py_trees.behaviour.Behaviour):
         self.robot = kwargs.get("robot", self.robot)
         self.dialogue = kwargs.get("dialogue", self.dialogue)
         self.emit = kwargs.get("emit", self.emit)
+        namespace = kwargs.get("namespace", self.namespace)
+        if namespace != self.namespace:  # the run's own part of the blackboard
+            for key in self._keys:
+                self.bb.unregister_key(keys.scoped(key, self.namespace))
+            self.namespace = namespace
+            for key, write in self._keys.items():
+                self._register(key, write)
 
     def use_key(self, key: str, write: bool = False) -> None:
-        """Register a blackboard key this leaf reads (or writes)."""
-        self.bb.register_key(key, access=Access.WRITE if write else Access.READ)
+        """Register a blackboard key (a name of `btcbr.nodes.blackboard`) this leaf reads (or
+        writes)."""
+        self._keys[key] = write or self._keys.get(key, False)
+        self._register(key, self._keys[key])
+
+    def _register(self, key: str, write: bool) -> None:
+        self.bb.register_key(keys.scoped(key, self.namespace),
+                             access=Access.WRITE if write else Access.READ)
 
     def read(self, key: str, default: Any = None) -> Any:
         try:
-            return self.bb.get(key)
+            return self.bb.get(keys.scoped(key, self.namespace))
         except KeyError:
             return default
 
     def write(self, key: str, value: Any) -> None:
-        self.bb.set(key, value, overwrite=True)
+        self.bb.set(keys.scoped(key, self.namespace), value, overwrite=True)
 
     # -- parameters -----------------------------------------------------------------------
     @property

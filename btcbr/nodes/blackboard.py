@@ -1,9 +1,18 @@
-"""Blackboard keys shared by the leaves, the manager and the dashboard (one place, no typos).
+"""Blackboard keys shared by the leaves, the manager and the dashboard (one place, no typos),
+and `Scope`: one run's own part of the py_trees blackboard.
 
-Everything lives under the `/btcbr` namespace of the py_trees blackboard.
+The keys below are written in the default namespace `/btcbr` (what a leaf uses when nobody gives
+it another, e.g. in a unit test). Each `Run` of the manager has its own namespace (`/run/3`):
+its tree's leaves, its parameters and its command live there (`scoped(key, namespace)`), so two
+runs in one process never see each other's state.
 """
 
 from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+from py_trees.common import Access
 
 NAMESPACE = "/btcbr"
 
@@ -27,3 +36,42 @@ EVENTS = f"{NAMESPACE}/events"  # list of leaf results the manager drains each t
 def param_key(step_id: str) -> str:
     """Where a run-time parameter override for a step lives ("3.2" -> /btcbr/params/s3_2)."""
     return f"{NAMESPACE}/params/s{step_id.replace('.', '_')}"
+
+
+def scoped(key: str, namespace: str) -> str:
+    """`key` (one of the names above, in `/btcbr`) in `namespace`: '/btcbr/held' → '/run/3/held'."""
+    return key if namespace == NAMESPACE else namespace + key[len(NAMESPACE):]
+
+
+class Scope:
+    """A namespace of the py_trees blackboard, read and written through its own client; keys are
+    given and listed by their default names (`HELD`, `param_key("3.2")`)."""
+
+    def __init__(self, namespace: str = NAMESPACE) -> None:
+        self.namespace = namespace
+        self._client = py_trees.blackboard.Client(name=namespace, namespace=namespace)
+
+    def key(self, key: str) -> str:
+        return scoped(key, self.namespace)
+
+    def set(self, key: str, value: Any) -> None:
+        name = self.key(key)
+        if not self._client.is_registered(name, Access.WRITE):
+            self._client.register_key(name, access=Access.WRITE)
+        self._client.set(name, value, overwrite=True)
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return py_trees.blackboard.Blackboard.storage.get(self.key(key), default)
+
+    def items(self) -> list[tuple[str, Any]]:
+        """Every entry of this namespace as (default name, value), in key order."""
+        prefix = self.namespace + "/"
+        return sorted((NAMESPACE + "/" + k[len(prefix):], v)
+                      for k, v in py_trees.blackboard.Blackboard.storage.items()
+                      if k.startswith(prefix))
+
+    def clear(self) -> None:
+        """Forget every entry of this namespace (a run ends, or starts afresh)."""
+        storage = py_trees.blackboard.Blackboard.storage
+        for name in [k for k in storage if k.startswith(self.namespace + "/")]:
+            del storage[name]

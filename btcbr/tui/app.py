@@ -58,6 +58,7 @@ class DashboardApp(App[int]):
         Binding("f5", "faster", "Faster", priority=True),
         Binding("f6", "export", "Export tree", priority=True),
         Binding("f7", "open_trace", "Replay trace", priority=True),
+        Binding("f8", "toggle_house", "Fresh/continue house", priority=True, show=False),
         Binding("ctrl+q", "quit", "Quit", priority=True),
         Binding("escape", "leave_replay", "Live", show=False),
     ]
@@ -66,10 +67,11 @@ class DashboardApp(App[int]):
                  clock: Callable[[], float] = time.perf_counter, interval: float = 0.05,
                  budget: float = 0.04, max_budget: float = 0.25, trace_path: Path | None = None,
                  export_dir: Path | None = None, replay: Replay | None = None,
-                 answers: tuple[str, ...] = ()) -> None:
+                 answers: tuple[str, ...] = (), keep_house: bool = False) -> None:
         super().__init__()
         self.manager = manager
-        self.session = Session(manager, user, self._on_record, trace_path, answers=answers)
+        self.session = Session(manager, user, self._on_record, trace_path, answers=answers,
+                               keep_house=keep_house)
         self.paused = paused
         self.pace = Pace()
         self.clock = clock
@@ -243,7 +245,8 @@ class DashboardApp(App[int]):
         if snapshot is not None:
             self.map_view.show(scene_from_snapshot(snapshot), robot_line(snapshot))
             world = world_facts(snapshot)
-        self.blackboard.show(world, blackboard_items())
+        run = self.session.run
+        self.blackboard.show(world, blackboard_items(run.blackboard if run is not None else None))
 
     def _show_status(self) -> None:
         now = self.clock()
@@ -307,6 +310,13 @@ class DashboardApp(App[int]):
         self.paused = not self.paused
         self._last = self.clock()
         self._show_status()
+
+    def action_toggle_house(self) -> None:
+        """The explicit choice: the next command starts in a fresh house (as the world file
+        describes it), or continues in the house the last command left."""
+        self.session.keep_house = not self.session.keep_house
+        self.notify("the next command continues in this house" if self.session.keep_house
+                    else "the next command starts in a fresh house", title="house")
 
     def action_step(self) -> None:
         """One tick (live) or one record (replay)."""

@@ -1,4 +1,4 @@
-"""The blackboard / world-state panel: what the leaves share (`/btcbr/*` keys: perception,
+"""The blackboard / world-state panel: what the run's leaves share (perception,
 grasp type, held object, speed limit, run-time parameters …) and the robot's world facts
 (pose, room, held object, doors) from the simulator's snapshot."""
 
@@ -7,7 +7,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-import py_trees
 from rich.console import Group
 from rich.table import Table
 from rich.text import Text
@@ -40,12 +39,13 @@ def short(value: Any, limit: int = MAX_VALUE) -> str:
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
-def blackboard_items() -> list[tuple[str, Any]]:
-    """The `/btcbr` entries of the py_trees blackboard, in key order."""
-    storage = py_trees.blackboard.Blackboard.storage
+def blackboard_items(scope: keys.Scope | None) -> list[tuple[str, Any]]:
+    """The entries of a run's part of the blackboard (`Run.blackboard`), by their names in
+    `/btcbr`, in key order; none before the first run."""
+    if scope is None:
+        return []
     prefix = keys.NAMESPACE + "/"
-    return sorted((k[len(prefix):], v) for k, v in storage.items()
-                  if k.startswith(prefix) and k not in SKIP)
+    return [(k[len(prefix):], v) for k, v in scope.items() if k not in SKIP]
 
 
 class BlackboardPanel(Static):

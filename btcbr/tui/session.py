@@ -1,6 +1,10 @@
 """The dashboard's handle on the Robot Task Manager: start a command, advance it tick by tick,
 post the user's answers. A thin driver (the same `Run.step()` loop `btcbr run` uses), so the UI
 adds nothing to the pipeline and a headless caller (tests, the bench) can use it without Textual.
+
+Each command starts in the house as its world file describes it (the robot is reset), unless the
+operator chose to continue in the house the last command left (`keep_house`); each run writes a
+trace of its own (`trace_path`, then `NAME-2.jsonl`, `NAME-3.jsonl` …).
 """
 
 from __future__ import annotations
@@ -20,8 +24,11 @@ class Session:
     """One manager, one user, a run at a time; every trace record goes to `on_record`."""
 
     def __init__(self, manager: Manager, user: str, on_record: Callable[[Record], None],
-                 trace_path: Path | None = None, answers: tuple[str, ...] = ()) -> None:
+                 trace_path: Path | None = None, answers: tuple[str, ...] = (),
+                 keep_house: bool = False) -> None:
         self.manager = manager
+        self.keep_house = keep_house
+        self.runs = 0
         self.user = user
         self.on_record = on_record
         self.trace_path = trace_path
@@ -48,9 +55,12 @@ class Session:
                                "wait for it to finish (or answer the robot's question)")
         if self.run is not None:
             self.run.trace.close()
+        reset = getattr(self.manager.robot, "reset", None)
+        if self.run is not None and not self.keep_house and reset is not None:
+            reset()  # the house as its world file describes it (same seed, same faults)
         self.dialogue = Channel(self._script, live=True)
         self._script = ()
-        trace = Trace(self.trace_path)
+        trace = Trace(run_trace_path(self.trace_path, self.runs + 1))
         trace.listeners.append(self.on_record)
         try:
             self.run = self.manager.start(command, user=self.user, dialogue=self.dialogue,
@@ -58,6 +68,7 @@ class Session:
         except BaseException:
             trace.close()
             raise
+        self.runs += 1
         if not self.active:
             trace.close()
         return self.run
@@ -96,3 +107,10 @@ class Session:
     def close(self) -> None:
         if self.run is not None:
             self.run.trace.close()
+
+
+def run_trace_path(path: Path | None, number: int) -> Path | None:
+    """Where run `number` (from 1) writes its trace: `path` itself, then `NAME-2.jsonl` …"""
+    if path is None or number == 1:
+        return path
+    return path.with_name(f"{path.stem}-{number}{path.suffix}")
