@@ -1,10 +1,10 @@
 """`btcbr dot`, `btcbr export`, `btcbr tree`: the behaviour tree a case compiles to.
 
     btcbr dot bring-glass-of-coke -o coke.svg      # Fig. 2 style picture (.dot, .svg, .png)
-    btcbr export cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
+    btcbr export btcbr/cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
     btcbr tree bring-book                          # unicode outline
 
-CASE_OR_FILE is an RTDL file or a case ID in the case library (`cases/`); CASEREF sub-cases
+CASE_OR_FILE is an RTDL file or a case ID in the case library (`btcbr/cases/`); CASEREF sub-cases
 are looked up the same way. Without -o the text goes to stdout.
 """
 
@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from btcbr.cli.cases import db_option
 from btcbr.core.errors import CommandError
@@ -55,27 +56,30 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def compiled(args: argparse.Namespace) -> TaskTree:
     """The tree CASE_OR_FILE compiles to. IDs (and a file's CASEREFs, given --db) are looked up
-    in the case base first, where the cases the robot learned are, then in cases/."""
-    from btcbr.casebase import CaseBase
-    from btcbr.cli.cases import is_file_ref
-
-    if is_file_ref(args.case) and args.db is None:
-        return _compile(args.case, None)
-    with CaseBase.open(args.db) as casebase:
-        return _compile(args.case, casebase)
-
-
-def _compile(ref: str, casebase) -> TaskTree:
-    from btcbr.cli.cases import find_case
+    in the case base first, where the cases the robot learned are, then in btcbr/cases/."""
     from btcbr.compile import compile_case
 
-    def resolve(case_id: str) -> Case:
-        try:
-            return find_case(case_id, casebase=casebase)[0]
-        except CommandError:
-            raise KeyError(case_id) from None
+    return with_case(args, compile_case)
 
-    return compile_case(find_case(ref, casebase=casebase)[0], resolve=resolve)
+
+def with_case(args: argparse.Namespace, build: Callable[..., Any]) -> Any:
+    """`build(case, resolve=)` for CASE_OR_FILE, while the case base that resolves is open."""
+    from btcbr.casebase import CaseBase
+    from btcbr.cli.cases import find_case, is_file_ref
+
+    def make(casebase) -> Any:
+        def resolve(case_id: str) -> Case:
+            try:
+                return find_case(case_id, casebase=casebase)[0]
+            except CommandError:
+                raise KeyError(case_id) from None
+
+        return build(find_case(args.case, casebase=casebase)[0], resolve=resolve)
+
+    if is_file_ref(args.case) and args.db is None:
+        return make(None)
+    with CaseBase.open(args.db) as casebase:
+        return make(casebase)
 
 
 def _emit(text: str | bytes, out: Path | None) -> None:
@@ -117,7 +121,7 @@ def cmd_dot(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from btcbr.compile import btcpp
 
-    _emit(btcpp.to_xml(compiled(args).tree.root), args.output)
+    _emit(with_case(args, btcpp.to_xml), args.output)
     return 0
 
 
