@@ -25,8 +25,10 @@ class Session:
 
     def __init__(self, manager: Manager, user: str, on_record: Callable[[Record], None],
                  trace_path: Path | None = None, answers: tuple[str, ...] = (),
+                 observers: tuple[Callable[[Run], None], ...] = (),
                  keep_house: bool = False) -> None:
         self.manager = manager
+        self.observers = observers  # called after every tick (the Groot2 publisher)
         self.keep_house = keep_house
         self.runs = 0
         self.user = user
@@ -86,6 +88,8 @@ class Session:
             return False
         assert self.run is not None
         more = self.run.step()
+        for observe in self.observers:
+            observe(self.run)
         self.total_ticks += 1
         if not more:
             self.run.trace.close()
