@@ -39,9 +39,10 @@ def test_typos_are_forgiven_when_one_word_clearly_fits():
 
 
 def test_a_typo_close_to_two_words_is_not_guessed():
-    # WRatio: "bedrom" ~ bedroom 92, ~ bed 90: closer than the gap, so it is reported instead
-    q = parse("vacuum the bedrom")
-    assert q.location == "" and q.unknown == ("bedrom",)
+    # "chuld" is one letter from "child" and from "could": reported, not guessed
+    q = parse("bring the chuld a coke")
+    assert q.user == "" and q.unknown == ("chuld",)
+    assert parse("vacuum the bedrom").location == "bedroom"  # one dropped letter: clear
 
 
 def test_unknown_words_are_reported_not_dropped():

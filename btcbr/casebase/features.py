@@ -41,9 +41,9 @@ class Schema:
     max_distance: float
     novelty: float
     sequence_novelty: float
-    cutoff: float  # parsing: fuzzy word matching
-    gap: float
-    min_length: int
+    min_length: int  # parsing: shorter words are never read as typos
+    long_word: int  # from this length a typo may hold two edits (else one)
+    category_distance: float  # a case of the category the command names: reused up to this
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -116,8 +116,8 @@ def load_schema(path: Path = FEATURES_FILE) -> Schema:
         sim, thr, prs = raw["similarity"], raw["thresholds"], raw["parse"]
         return Schema(tuple(features), float(sim["related"]), float(sim["fuzzy"]),
                       float(thr["max_distance"]), float(thr["novelty"]),
-                      float(thr.get("sequence_novelty", 0.0)), float(prs["cutoff"]),
-                      float(prs["gap"]), int(prs["min_length"]))
+                      float(thr.get("sequence_novelty", 0.0)), int(prs["min_length"]),
+                      int(prs["long_word"]), float(thr["category_distance"]))
     except KeyError as missing:
         raise CaseBaseError(f"missing key {missing}", "compare with the shipped file",
                             path=where) from None

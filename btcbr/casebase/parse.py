@@ -8,8 +8,10 @@ a command the robot half understood says so instead of silently losing words.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
-from rapidfuzz import fuzz, process
+from rapidfuzz import process
+from rapidfuzz.distance import OSA
 
 from btcbr.casebase.features import Schema, load_schema
 from btcbr.casebase.query import Query
@@ -41,24 +43,99 @@ def check_command(text: str) -> str:
 
 
 def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None = None) -> Query:
-    """Parse one command. Never raises on odd text: what it cannot place is in `unknown`."""
+    """Parse one command. Never raises on odd text: what it cannot place is in `unknown`, and
+    a place the house does not have (with a house vocabulary, `Vocabulary.for_house`) is in
+    `absent`."""
     vocab = vocabulary or load_vocabulary()
     schema = schema or load_schema()
     tokens, time = _take_time(words_of(text), vocab)
-    tokens = _rewrite_phrases(tokens, vocab)
+    tokens = _rewrite_phrases([_spelled(t, vocab, schema) for t in tokens], vocab)
     placed: list[tuple[str, str]] = []  # (canonical, as written)
     unknown: list[str] = []
-    for token in tokens:
+    absent: list[str] = []
+    for i, token in enumerate(tokens):
         if token in vocab.drop:
             continue
         word = _canonical(token, vocab)
-        if word is None:
-            word = _fuzzy(token, vocab, schema)
-        if word is None:
+        after = tokens[i + 1] if i + 1 < len(tokens) else ""
+        before = tokens[i - 1] if i else ""
+        if word is None and vocab.here and after in _PLACE_NOUNS and token.isalpha():
+            absent.append(f"{token}_{after}")  # "the music room", "the pantry door"
+        elif word is None and not (token in _PLACE_NOUNS and before and
+                                   f"{before}_{token}" in absent):
             unknown.append(token)
-        elif word != _DROPPED:
+        elif word is not None and word != _DROPPED:
             placed.append((word, token))
-    return _assign(text, placed, unknown, time, vocab)
+    query = _assign(text, placed, unknown, time, vocab)
+    absent.extend(w for w, _ in placed if vocab.absent(w) and w not in absent)
+    return replace(query, absent=tuple(absent)) if absent else query
+
+
+_PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a place
+
+
+def _spelled(token: str, vocab: Vocabulary, schema: Schema) -> str:
+    """The vocabulary spelling a written word stands for: itself when known, else an inflected
+    form's stem ('bringing', 'tossed', 'vacuumed'), else the one word a typo is clearly of."""
+    if token in vocab.choices or not token.isalpha() or _canonical(token, vocab) is not None:
+        return token
+    return _stem(token, vocab) or _typo(token, vocab, schema) or token
+
+
+def _stem(token: str, vocab: Vocabulary) -> str | None:
+    """'closed' → close, 'dropped' → drop, 'carried' → carry: the first stem the vocabulary
+    knows as a word or an alias."""
+    for suffix in ("ing", "ed", "es", "s", "d"):
+        base = token[: -len(suffix)]
+        if not token.endswith(suffix) or len(base) < 3:
+            continue
+        stems = [base, base + "e"]
+        if base[-1] == base[-2]:
+            stems.append(base[:-1])
+        if base.endswith("i"):
+            stems.append(base[:-1] + "y")
+        for stem in stems:
+            if stem in vocab.known or stem in vocab.aliases:
+                return stem
+    return None
+
+
+def _typo(token: str, vocab: Vocabulary, schema: Schema) -> str | None:
+    """The vocabulary spelling within the edits a typo makes (optimal string alignment: one
+    dropped, doubled, wrong or swapped letter; two from `long_word` letters), starting with
+    the same letter. None when the word is too short, an ordinary word (`plain`), or as close
+    to two different words. A four-letter word needs a dropped, added or swapped letter:
+    one wrong letter of four turns ordinary words ('pill', 'toes') into task words."""
+    if len(token) < schema.min_length or token in vocab.plain:
+        return None
+    limit = 2 if len(token) >= schema.long_word else 1
+    found = process.extract(token, list(vocab.choices), scorer=OSA.distance,
+                            score_cutoff=limit, limit=None)
+    swaps = [w for w in vocab.choices if _swapped(token, w)]
+    scored = [(1 if w in swaps else d, w) for w, d, _ in found] + [(1, w) for w in swaps]
+    scored = [(d, w) for d, w in scored if _plausible(token, w, d)]
+    if not scored:
+        return None
+    best = min(d for d, _ in scored)
+    meanings = {vocab.choices[w] for d, w in scored if d == best}
+    if len(meanings) != 1:
+        return None  # as close to two words: do not guess
+    return min(w for d, w in scored if d == best)
+
+
+def _swapped(a: str, b: str) -> bool:
+    """Two letters of `a` change places to give `b` ('bnirg' → 'bring')."""
+    if len(a) != len(b) or a == b:
+        return False
+    diff = [i for i in range(len(a)) if a[i] != b[i]]
+    return len(diff) == 2 and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]]
+
+
+def _plausible(token: str, word: str, distance: int) -> bool:
+    if token[0] != word[0] and token[:2] != word[1::-1]:
+        return False  # a typo keeps the first letter (or swaps the first two)
+    return not (len(token) <= 4 and distance == 1 and len(word) == len(token)
+                and not _swapped(token, word))
 
 
 def _take_time(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
@@ -141,24 +218,6 @@ def _canonical(token: str, vocab: Vocabulary) -> str | None:
         if word in vocab.drop:
             return _DROPPED
     return None
-
-
-def _fuzzy(token: str, vocab: Vocabulary, schema: Schema) -> str | None:
-    """The canonical word a typo most likely means: best WRatio ≥ cutoff, clear of the runner-up."""
-    if len(token) < schema.min_length or not token.isalpha():
-        return None
-    choices = vocab.choices
-    found = process.extract(token, list(choices), scorer=fuzz.WRatio, limit=8,
-                            score_cutoff=schema.cutoff - schema.gap)
-    if not found or found[0][1] < schema.cutoff:
-        return None
-    best_word = choices[found[0][0]]
-    for choice, score, _ in found[1:]:
-        if choices[choice] != best_word:
-            if found[0][1] - score < schema.gap:
-                return None  # two different words fit about as well: do not guess
-            break
-    return best_word
 
 
 def _assign(text: str, placed: list[tuple[str, str]], unknown: list[str], time: str,

@@ -10,7 +10,8 @@ class Query:
     """What the user asked for, in canonical words (see `cases/synonyms.toml`).
 
     Empty strings mean "not said". `unknown` holds the command words that could not be placed,
-    so they can be reported instead of silently dropped.
+    so they can be reported instead of silently dropped; `absent` the places and doors it names
+that the robot's house does not have (a question or a refusal, never a silent substitute).
     """
 
     text: str
@@ -22,3 +23,4 @@ class Query:
     user: str = ""
     time: str = ""  # "HH:MM"
     unknown: tuple[str, ...] = ()
+    absent: tuple[str, ...] = ()  # places/doors the command names that this house lacks

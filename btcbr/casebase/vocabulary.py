@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import re
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 from btcbr.errors import CaseBaseError
 from btcbr.paths import CASES_DIR
@@ -37,7 +39,9 @@ class Vocabulary:
     related: tuple[frozenset[str], ...]
     times: dict[str, str]  # named time of day -> "HH:MM"
     known: frozenset[str]  # every canonical word
-    choices: dict[str, str]  # every spelling fuzzy matching may pick -> canonical ('' = filler)
+    choices: dict[str, str]  # every spelling a typo may stand for -> canonical ('' = filler)
+    plain: frozenset[str] = frozenset()  # ordinary words that are never read as typos
+    here: frozenset[str] = frozenset()  # names and types of this house ("" house: no check)
 
     def slot_of(self, word: str) -> list[str]:
         """The slots a canonical word belongs to (usually one; `dock` is a category and a place)."""
@@ -54,6 +58,67 @@ class Vocabulary:
         choices = dict(self.choices)
         choices.update({w: w for w in known})
         return replace(self, slots=slots, known=known, choices=choices)
+
+    def for_house(self, knowledge: Mapping[str, Mapping[str, Any]]) -> Vocabulary:
+        """This vocabulary merged with the house the robot is in (its knowledge base: name ->
+        {kind, type, container, ...}). Every room, door, piece of furniture, object and person
+        becomes a word of its slot, a multi-word name a phrase ("laundry room" → laundry_room,
+        before the shipped phrases), and a shipped alias that would turn a house name into
+        something else (a room called "hall") gives way. `here` then lets the parser tell a
+        place this house has from one it does not."""
+        slots = {slot: list(words) for slot, words in self.slots.items()}
+        aliases = dict(self.aliases)
+        house_phrases: list[tuple[tuple[str, ...], tuple[str, ...]]] = []
+        here = {"floor"}  # every house has a floor
+        for raw, info in knowledge.items():
+            kind = str(info.get("kind", ""))
+            slot = _HOUSE_SLOTS.get(kind)
+            if slot is None:
+                continue
+            name = raw.lower()
+            kind_type = str(info.get("type", "") or "")
+            here.add(name)
+            if kind == "object":
+                here.update(w for w in (kind_type, str(info.get("container", "") or "")) if w)
+                if kind_type and kind_type not in self.known:
+                    slots["objects"].append(kind_type)
+            elif kind == "door":
+                here.add("door")
+            elif kind_type in self.known:  # a table, a shelf, a bed: the generic word fits
+                here.add(kind_type)
+            aliases.pop(name, None)
+            if not any(name in words for words in slots.values()):
+                slots[slot].append(name)
+            parts = tuple(name.split("_"))
+            spelled = all(p in self.known or p in self.aliases for p in parts)
+            if len(parts) > 1 and not (kind in ("object", "door") and spelled):
+                house_phrases.append((parts, (name,)))
+            if kind == "room" and len(parts) == 2 and parts[1] == "room" and \
+                    parts[0] not in self.known and parts[0] not in self.aliases:
+                aliases[parts[0]] = name  # "the laundry" is the laundry room
+        phrases = house_phrases + list(self.phrases)
+        phrases.sort(key=lambda ph: -len(ph[0]))  # stable: the house's phrases first
+        frozen = {slot: tuple(words) for slot, words in slots.items()}
+        known = frozenset(w for ws in frozen.values() for w in ws)
+        choices = dict(self.choices)
+        choices.update(aliases)
+        choices.update({w: w for key, _ in house_phrases for w in key
+                        if len(w) >= 4 and w not in choices})
+        choices.update({w: w for w in known})
+        return replace(self, phrases=tuple(phrases), aliases=aliases, slots=frozen, known=known,
+                       choices=choices, here=frozenset(here))
+
+    def absent(self, word: str) -> bool:
+        """A place or door the command names that this house does not have (False when the
+        vocabulary knows no house)."""
+        if not self.here or word in self.here:
+            return False
+        slots = self.slot_of(word)
+        return "rooms" in slots or "furniture" in slots or word.endswith("_door")
+
+
+_HOUSE_SLOTS = {"room": "rooms", "door": "objects", "furniture": "furniture",
+                "object": "objects", "person": "people"}
 
 
 @cache
@@ -76,14 +141,16 @@ def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
     aliases = dict(raw.get("aliases", {}))
     known = frozenset(w for ws in slots.values() for w in ws)
     choices = {word: "" for word in drop if len(word) >= 4}
+    choices.update({w: w for key, _ in phrases for w in key if len(w) >= 4})  # "livng room"
     choices.update(aliases)
     choices.update({word: word for word in known})
     return Vocabulary(drop, tuple(phrases), dict(raw.get("plurals", {})), aliases, slots,
-                      related, dict(raw.get("times", {})), known, choices)
+                      related, dict(raw.get("times", {})), known, choices,
+                      frozenset(raw.get("plain", ())))
 
 
 # Each key of synonyms.toml: a list of words, or a table of word -> word / word -> list of words.
-_SHAPES = {"drop": "list", "phrases": "text", "plurals": "text", "aliases": "text",
+_SHAPES = {"drop": "list", "plain": "list", "phrases": "text", "plurals": "text", "aliases": "text",
            "times": "text", "words": "lists", "related": "lists"}
 
 
