@@ -21,6 +21,7 @@ from btcbr.casebase import CaseBase, Duplicate, Match, parse
 from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
+from btcbr.cognition.request import Request
 from btcbr.compile import Alternative, Recover, compile_case
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
@@ -89,6 +90,7 @@ class Run:
         self._questions: set[str] = set()  # ids of the Ask_user sub-tasks this run inserted
         self._derived: dict[str, str] = {}  # step id -> its VALUE before a run-time parameter
         self._teach_question: Question | None = None
+        self._request_question: Question | None = None
         self._teach_attempts = 0
         self._stop_reason: str | None = None
         self._explained = False  # a Say was enacted in this tick (so a Stop needs no words)
@@ -114,21 +116,52 @@ class Run:
     # -- planning ---------------------------------------------------------------------------
     def _begin(self) -> None:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
-        self.query = parse(self.command)
+        knowledge = self.robot.knowledge()
+        self.query = parse(self.command, self.manager.casebase.vocabulary.for_house(knowledge))
         self.facts = Facts(profile={"id": self.user, **self.profile},
                            capabilities=self.robot.capabilities(),
-                           knowledge=self.robot.knowledge(), query=self.query)
-        self.matches = self.manager.casebase.retrieve(self.query, k=5)
-        best = self.matches[0] if self.matches else None
-        similar = best is not None and self.manager.casebase.similar_enough(best)
+                           knowledge=knowledge, query=self.query)
+        self.request = Request(self.manager.engine, self.query, self.facts,
+                               self.manager.casebase.choose)
+        self._settle(None)
+
+    def _settle(self, answer: str | None) -> None:
+        """Before retrieval, the models settle what the command leaves open (cognition.request):
+        trace their records, put their question, or stop; once settled, reuse the chosen case."""
+        step = self.request.advance(answer)
+        for record in step.records:
+            self._trace_adaptation(record)
+            if isinstance(record.change, ops.Say):
+                self._enact(record.change)
+        if step.stop is not None:
+            self._finish("FAILURE", step.stop.reason)
+        elif step.ask is not None:
+            self.state = RunState.ASKING
+            self._request_question = self.dialogue.ask(step.ask.text, kind=step.ask.kind,
+                                                       choices=tuple(step.ask.choices))
+        else:
+            self._retrieved()
+
+    def _take_request_answer(self) -> None:
+        text = self.dialogue.answer(self._request_question)
+        if text is not None:
+            self._settle(text)
+        elif self.dialogue.exhausted:
+            self._finish("FAILURE", "nobody answered the robot's question")
+
+    def _retrieved(self) -> None:
+        self.query, self.matches, best = self.request.query, self.request.matches, \
+            self.request.best
+        self.facts = replace(self.facts, query=self.query)
+        shown = best or (self.matches[0] if self.matches else None)
         self.trace.add(
-            self.t, "retrieve", case=best.case.id if best else None,
-            distance=round(best.distance, 4) if best else None, similar=similar,
+            self.t, "retrieve", case=shown.case.id if shown else None,
+            distance=round(shown.distance, 4) if shown else None, similar=best is not None,
             query={k: v for k, v in vars(self.query).items() if v and k != "text"},
             top=[{"case": m.case.id, "distance": round(m.distance, 4),
                   "contributions": {f: round(c, 4) for f, c in m.contributions.items()}}
                  for m in self.matches])
-        if not similar:
+        if best is None:
             self._ask_for_demonstration()
             return
         self._plan(best.case)
@@ -199,7 +232,9 @@ class Run:
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
         """Advance by one tick. False once the run is over."""
-        if self.state is RunState.TEACHING:
+        if self.state is RunState.ASKING:
+            self._take_request_answer()
+        elif self.state is RunState.TEACHING:
             self._take_demonstration()
         elif self.state is RunState.RUNNING:
             self._explained = False

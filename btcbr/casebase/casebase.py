@@ -33,6 +33,8 @@ from btcbr.rtdl.multierror import flatten
 
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
 DB_ENV = "BTCBR_DB"
+CATEGORY_POOL = 50  # cases ranked to find the nearest of the query's category
+TIE = 1e-9  # distances closer than this are equal
 DB_NAME = "cases.db"
 
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
@@ -222,9 +224,50 @@ class CaseBase:
         return [Match(self.get(self._index.ids[s.row]), s.distance, s.contributions)
                 for s in self._index.rank(probe, k)]
 
-    def similar_enough(self, match: Match | None) -> bool:
-        """Is this match close enough to reuse (features.toml `max_distance`)?"""
-        return match is not None and match.distance <= self.schema.max_distance
+    def similar_enough(self, match: Match | None, query: Query | None = None) -> bool:
+        """Is this match close enough to reuse? The task verb dominates: while the query names a
+        category, only a case of that category is, up to `category_distance`; else up to
+        `max_distance` (features.toml [thresholds])."""
+        if match is None:
+            return False
+        if query is not None and query.category:
+            return (self._category(match.case) == self._category_of(query)
+                    and match.distance <= self.schema.category_distance)
+        return match.distance <= self.schema.max_distance
+
+    def choose(self, query: Query, k: int = 5
+               ) -> tuple[list[Match], Match | None, tuple[str, tuple[str, ...]] | None]:
+        """(the k nearest cases, the one to reuse or None, a tie). The case to reuse is the
+        nearest of the query's category when it names one (the verb dominates); a tie is the
+        feature the command left open in which equally near cases differ, with their values,
+        so the profile or the user decides instead of the cases' ids."""
+        matches = self.retrieve(query, k)
+        pool = matches
+        if query.category:
+            wanted = self._category_of(query)
+            pool = [m for m in self.retrieve(query, max(k, CATEGORY_POOL))
+                    if self._category(m.case) == wanted]
+        best = pool[0] if pool and self.similar_enough(pool[0], query) else None
+        return matches, best, (self._tie(query, pool) if best is not None else None)
+
+    def _category(self, case: Case) -> str:
+        return canonical_value(case.category, self.vocabulary)
+
+    def _category_of(self, query: Query) -> str:
+        return canonical_value(self._with_learned_words(query).category, self.vocabulary)
+
+    @staticmethod
+    def _tie(query: Query, pool: list[Match]) -> tuple[str, tuple[str, ...]] | None:
+        tied = [m for m in pool if abs(m.distance - pool[0].distance) < TIE]
+        if len(tied) < 2:
+            return None
+        for feature in ("object", "container", "location"):
+            if getattr(query, feature):
+                continue
+            values = [_feature(m.case, feature) for m in tied]
+            if len(set(values)) > 1:
+                return feature, tuple(dict.fromkeys(v for v in values if v))
+        return None
 
     def _with_learned_words(self, query: Query) -> Query:
         """Re-read the command with the words the case base has learned (taught categories,
@@ -482,6 +525,10 @@ def _record(case: Case, usage: int) -> Record:
         case = replace(case, metadata=replace(case.metadata, created=created))
     return Record(case.id, dump(case), case_values(case), signature(case),
                   Source(case.metadata.source).value, usage, created)
+
+
+def _feature(case: Case, name: str) -> str:
+    return case.context.location if name == "location" else str(getattr(case, name))
 
 
 def _unused(base: str, existing: set[str]) -> str:

@@ -15,6 +15,7 @@ from dataclasses import replace
 from experta import Rule
 
 from btcbr.casebase.query import Query
+from btcbr.casebase.vocabulary import words_of
 from btcbr.cognition import ops
 from btcbr.cognition.facts import (
     Answer,
@@ -23,10 +24,12 @@ from btcbr.cognition.facts import (
     Facts,
     Phase,
     Profile,
+    Request,
     Result,
     Robot,
     StepFact,
     SubTaskFact,
+    Tie,
     Wanted,
 )
 from btcbr.cognition.interaction_model import InteractionModel
@@ -41,7 +44,7 @@ from btcbr.rtdl.model import Case
 MAX_FIRINGS = 500
 
 
-PHASES = ("plan", "result", "answer")
+PHASES = ("request", "plan", "result", "answer")
 
 
 class _Models(TaskModel, InteractionModel, NeedsModel, UserModel):
@@ -114,12 +117,28 @@ class CognitiveEngine:
                       fallback=ask.fallback)
         return self._run(case, facts, "answer", [fact])
 
+    def interpret(self, query: Query, facts: Facts) -> list[Adaptation]:
+        """Before retrieval: what the command asks for in this house, for this user (an indirect
+        request mapped to a task, the drink the profile names, a place the house lacks, equally
+        near cases, a guess to confirm). `facts.decided` holds the answers so far, `facts.tie`
+        the feature equally near cases differ in. `SetQuery` records change the query."""
+        words = tuple(words_of(query.text))
+        fact = Request(category=query.category, object=query.object,
+                       object_state=query.object_state, container=query.container,
+                       location=query.location, unknown=tuple(query.unknown),
+                       absent=tuple(query.absent), words=words)
+        tie = [Tie(feature=feature, values=tuple(values)) for feature, values in facts.ties]
+        return self._run(None, replace(facts, query=query), "request",
+                         [self._profile_fact(facts), fact, *tie])
+
     # -- internals ------------------------------------------------------------------------------
-    def _run(self, case: Case, facts: Facts, phase: str, extra: list) -> list[Adaptation]:
+    def _run(self, case: Case | None, facts: Facts, phase: str, extra: list
+             ) -> list[Adaptation]:
         engine = self._engines[phase]
         engine.reset()
         engine.begin(case, facts)
-        engine.declare(Phase(name=phase), *self._case_facts(case, facts), *extra)
+        case_facts = self._case_facts(case, facts) if case is not None else []
+        engine.declare(Phase(name=phase), *case_facts, *extra)
         engine.run(MAX_FIRINGS)
         # still firing (and not stopped on purpose): a rule re-activates itself, which is a bug
         if engine.agenda.activations and not engine.stopped:
@@ -146,18 +165,22 @@ class CognitiveEngine:
                                     order=order))
                 order += 1
         out += [Constraint(name=n, value=v) for n, v in case.context.constraints]
-        p = facts.profile
-        out.append(Profile(id=str(p.get("id", "")), name=str(p.get("name", "")),
-                           age=p.get("age") if isinstance(p.get("age"), int) else -1,
-                           preferred_drink=str(p.get("preferred_drink", "")),
-                           preferred_container=str(p.get("preferred_container", "")),
-                           handover=str(p.get("handover", "")),
-                           language=str(p.get("language", "en")),
-                           forbidden=tuple(p.get("forbidden", ()))))
+        out.append(self._profile_fact(facts))
         c = facts.capabilities
         out.append(Robot(grippers=c.grippers, arms=c.arms, battery=c.battery,
                          payload_kg=c.payload_kg))
         return out
+
+    @staticmethod
+    def _profile_fact(facts: Facts) -> Profile:
+        p = facts.profile
+        return Profile(id=str(p.get("id", "")), name=str(p.get("name", "")),
+                       age=p.get("age") if isinstance(p.get("age"), int) else -1,
+                       preferred_drink=str(p.get("preferred_drink", "")),
+                       preferred_container=str(p.get("preferred_container", "")),
+                       handover=str(p.get("handover", "")),
+                       language=str(p.get("language", "en")),
+                       forbidden=tuple(p.get("forbidden", ())))
 
     @staticmethod
     def _wanted(facts: Facts) -> list:

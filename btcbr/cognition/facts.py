@@ -50,6 +50,8 @@ class Facts:
     questions: tuple[AskedQuestion, ...] = ()
     done: tuple[str, ...] = ()  # step ids that finished with SUCCESS, in order
     results: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # step id → result
+    decided: Mapping[str, str] = field(default_factory=dict)  # before retrieval: topic → value
+    ties: tuple[tuple[str, tuple[str, ...]], ...] = ()  # equally near cases: (feature, values)
 
     # -- updates (the manager calls these) --------------------------------------------------
     def after_result(self, result: ActionResult) -> Facts:
@@ -146,6 +148,20 @@ class Robot(Fact):
 class Wanted(Fact):
     """The query's features: category, object, object_state, container, location (empty = not
     said), `known` (whether the world knows the object; None when there is no world knowledge)."""
+
+
+class Request(Fact):
+    """What the command asks for, before a case is retrieved: category, object, object_state,
+    container, location (empty = not said), unknown and absent (Query), words (the command's
+    words)."""
+
+
+class Tie(Fact):
+    """Equally near cases differ in a feature the command left open: feature, values."""
+
+
+class Guessed(Fact):
+    """A rule read the request as a task it did not name (need): to confirm with the user."""
 
 
 class Result(Fact):

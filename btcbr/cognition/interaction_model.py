@@ -8,19 +8,218 @@ leniently, asks again (rephrased) at most twice, and then takes the safe course 
 from __future__ import annotations
 
 from experta import AS, MATCH, TEST, P, Rule
+from rapidfuzz import fuzz
 
+from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
-from btcbr.cognition.facts import Answer, CaseFeatures, Phase, Result, Understood
-from btcbr.cognition.rulebase import MAX_ASKS, RuleBase, served
+from btcbr.cognition.facts import (
+    Answer,
+    CaseFeatures,
+    Guessed,
+    Phase,
+    Request,
+    Result,
+    Tie,
+    Understood,
+)
+from btcbr.cognition.rulebase import (
+    ABSENT,
+    DOOR_TASKS,
+    HANDLING,
+    MAX_ASKS,
+    RuleBase,
+    served,
+)
 from btcbr.cognition.understand import understand
 from btcbr.dialogue import Question
 
 M = "interaction"
 REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
+NONE_OF_THEM = "none of them"
+SPELLED_ALIKE = 75  # rapidfuzz ratio from which a house name may be what the user meant
+
+
+def spoken(word: str) -> str:
+    return word.replace("_", " ")
+
+
+def listed(words: list[str], last: str = "or") -> str:
+    """'the kitchen, the bedroom or the hallway'"""
+    names = [f"the {spoken(w)}" for w in words]
+    return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} {last} {names[-1]}"
+
+
+def task_phrase(r) -> str:
+    """What the robot would do for a request fact, in words: 'bring you a can of coke'."""
+    category, obj, where = r["category"], r["object"], r["location"]
+    if category == "bring":
+        return f"bring you {served(obj or 'something', r['container'])}"
+    if category == "vacuum":
+        return f"vacuum the {spoken(where)}" if where else "vacuum"
+    if category == "guide":
+        return f"take the {spoken(obj or 'guest')} to the {spoken(where or 'room')}"
+    if category in DOOR_TASKS and obj == "door" and where:
+        return f"{category} the {spoken(where)} door"
+    return f"{category} the {spoken(obj)}" if obj else category
 
 
 class InteractionModel(RuleBase):
+    # -- before retrieval: settle what the command leaves open ------------------------------
+    def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str) -> None:
+        """Ask `ask` unless its topic is decided; then set `feature` to the chosen value (none
+        for a confirmation), or stop politely when the user said no."""
+        decided = self.facts_in.decided
+        if ask.topic not in decided:
+            self.adapt(M, rule, ask, reason)
+            return
+        value = decided[ask.topic]
+        if not value:
+            self.adapt(M, rule, ops.Say("All right, I will not do it."), refusal)
+            self.adapt(M, rule, ops.Stop(refusal), refusal)
+            return
+        if feature:
+            self.adapt(M, rule, ops.SetQuery(feature, value),
+                       f"the user chose the {spoken(value)}")
+            if r[feature] != value:
+                self.modify(r, **{feature: value})
+
+    def like(self, word: str, names: list[str]) -> str:
+        """The house name the user may have meant: one that serves alike (synonyms.toml
+        [related]), else one spelled alike; '' when none is."""
+        vocabulary = load_vocabulary()
+        related = [n for n in names if vocabulary.is_related(word, n)]
+        if related:
+            return related[0]
+        scored = sorted((-fuzz.ratio(word, n), n) for n in names)
+        return scored[0][1] if scored and -scored[0][0] >= SPELLED_ALIKE else ""
+
+    @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
+    def absent_place(self, r, absent):
+        """'vacuum the pantry' in a house without one: did you mean the kitchen?"""
+        for word in absent:
+            topic = ABSENT + word
+            door = word.endswith("_door")
+            room = word.removesuffix("_door")
+            what = spoken(word)
+            if door:
+                doors = self.doors_into("")
+                near = self.like(room, self.rooms())
+                into = self.doors_into(near) if near else []
+                guess, options, feature = (into[0] if len(into) == 1 else ""), doors, "object"
+            elif "furniture" in load_vocabulary().slot_of(word):
+                names = sorted(n for n, i in self.facts_in.knowledge.items()
+                               if i.get("kind") == "furniture")
+                guess, options, feature = self.like(word, names), [], "location"
+            else:
+                guess, options, feature = self.like(word, self.rooms()), self.rooms(), "location"
+            refusal = f"there is no {what} in this house"
+            if guess:
+                ask = ops.Ask(f"There is no {what} here: did you mean the {spoken(guess)}?",
+                              "yesno", (f"yes, the {spoken(guess)}", "no"), topic, (guess, ""))
+            elif options:
+                ask = ops.Ask(f"There is no {what} here. Which do you mean: "
+                              f"{listed(options)}?", "choice",
+                              (*[spoken(o) for o in options], NONE_OF_THEM), topic,
+                              (*options, ""))
+            else:
+                self.adapt(M, "NoSuchPlace", ops.Say(f"Sorry, there is no {what} here."), refusal)
+                self.adapt(M, "NoSuchPlace", ops.Stop(refusal), refusal)
+                return
+            self.settle(r, "NoSuchPlace", ask, f"the command names the {what}, which this "
+                        f"house does not have: only the user can say what was meant", feature,
+                        refusal)
+            if topic not in self.facts_in.decided or not self.facts_in.decided[topic]:
+                return  # one question at a time
+
+    @Rule(Phase(name="request"),
+          AS.r << Request(category=MATCH.c, object="", unknown=MATCH.unknown & P(bool),
+                          absent=()), salience=65)
+    def unknown_thing(self, r, c, unknown):
+        """'bring me the stapler', 'open the window': a thing no list and no house knows."""
+        word = unknown[0]
+        if c in HANDLING or c in DOOR_TASKS:
+            reason = f"the command names '{word}', which is nothing I know in this house"
+            self.adapt(M, "UnknownThing", ops.Say(
+                f"Sorry, I do not know any {word} in this house."), reason)
+            self.adapt(M, "UnknownThing", ops.Stop(reason), reason)
+        elif c in ("vacuum", "guide") and not r["location"]:
+            rooms = self.rooms()
+            if not rooms:
+                return
+            ask = ops.Ask(f"I do not know the {word}. Which room do you mean: "
+                          f"{listed(rooms)}?", "choice", (*[spoken(o) for o in rooms],
+                                                           NONE_OF_THEM),
+                          ABSENT + word, (*rooms, ""))
+            self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house",
+                        "location", f"there is no {word} in this house")
+
+    @Rule(Phase(name="request"),
+          AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object="door",
+                          location=MATCH.where, absent=()), salience=45)
+    def which_door(self, r, where):
+        """'close the door' with three doors: which one?"""
+        if not self.facts_in.knowledge:
+            return
+        room = self.facts_in.room_of(where) if where else ""
+        doors = self.doors_into(room)
+        place = f"to the {spoken(room)}" if room else "in this house"
+        if not doors:
+            reason = f"there is no door {place}"
+            self.adapt(M, "WhichDoor", ops.Say(f"Sorry, there is no door {place}."), reason)
+            self.adapt(M, "WhichDoor", ops.Stop(reason), reason)
+        elif len(doors) == 1:
+            self.adapt(M, "WhichDoor", ops.SetQuery("object", doors[0]),
+                       f"the {spoken(doors[0])} is the only door {place}")
+            self.modify(r, object=doors[0])
+        else:
+            ask = ops.Ask(f"Which door shall I {r['category']}: {listed(doors)}?", "choice",
+                          tuple(spoken(d) for d in doors), "door", tuple(doors))
+            self.settle(r, "WhichDoor", ask, f"{len(doors)} doors lead {place}: the user "
+                        f"says which", "object", "the user named no door")
+
+    @Rule(Phase(name="request"), AS.r << Request(), Tie(feature=MATCH.f, values=MATCH.values),
+          salience=30)
+    def ask_about_tie(self, r, f, values):
+        """Equally near cases differ in what the command left open: the user says which."""
+        if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
+            return  # the profile settled it
+        options = [v for v in values if self.here(f, v, r["object"])] or list(values)
+        if len(options) == 1:
+            one = (served(r["object"], options[0]) if f == "container"
+                   else f"the {spoken(options[0])}")
+            self.adapt(M, "OnlyOneFits", ops.SetQuery(f, options[0]),
+                       f"equally near cases differ in the {f} ({', '.join(values)}): only "
+                       f"{one} is in this house")
+            return
+        noun = "room" if f == "location" else "one"
+        ask = ops.Ask(f"Which {noun} do you mean: {listed(options)}?", "choice",
+                      tuple(spoken(o) for o in options), "tie:" + f, tuple(options))
+        self.settle(r, "AskAboutTie", ask, f"equally near cases differ in the {f} "
+                    f"({', '.join(values)}): not broken by their names, the user says which",
+                    f, f"the user named no {noun}")
+
+    def here(self, feature: str, value: str, obj: str) -> bool:
+        """Whether the house has what a tied case's feature value names (no house: True)."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge:
+            return True
+        if feature == "location":
+            return value in knowledge
+        if feature == "container":
+            return any(i.get("container") == value for _, i in self.things_of(obj)) if obj \
+                else any(i.get("container") == value for i in knowledge.values())
+        return bool(self.things_of(value))
+
+    @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
+    def confirm_guess(self, r, word):
+        """An indirect request was read as a task: a guess, so the user confirms it."""
+        phrase = task_phrase(r)
+        ask = ops.Ask(f"Shall I {phrase}?", "yesno", ("yes", "no"), "confirm", ("yes", ""))
+        self.settle(r, "ConfirmGuess", ask, f"'{word}' was read as a request to {phrase}: a "
+                    f"guess, so the user confirms it", "", f"the user does not want me to "
+                    f"{phrase}")
+
     # -- asking -----------------------------------------------------------------------------
     @Rule(Phase(name="result"),
           Result(action="FindLocationFromVision", status="SUCCESS", found=True,

@@ -6,6 +6,10 @@ child, no entering a forbidden zone) and the robot's own limits (grippers, batte
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
 from btcbr.cognition import ops
@@ -14,8 +18,10 @@ from btcbr.cognition.facts import (
     Changed,
     Constraint,
     Fact,
+    Guessed,
     Phase,
     Profile,
+    Request,
     Result,
     Robot,
     StepFact,
@@ -35,10 +41,46 @@ from btcbr.cognition.rulebase import (
     RuleBase,
     served,
 )
+from btcbr.core.errors import BtcbrError
+from btcbr.core.tomlfile import read_toml
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "needs"
 FORBIDDEN_CONSTRAINTS = ("forbidden", "forbidden_zone", "forbidden_zones", "avoid")
+NEEDS_FILE = Path(__file__).resolve().parent.parent / "data" / "needs.toml"
+
+
+@dataclass(frozen=True)
+class Need:
+    """A need a command may state instead of a task (btcbr/data/needs.toml)."""
+
+    name: str
+    words: frozenset[str]
+    task: str
+    object: str
+    place: str
+    reason: str
+
+
+@cache
+def load_needs(path: Path = NEEDS_FILE) -> tuple[Need, ...]:
+    raw, _ = read_toml(path, BtcbrError, "needs file", "restore btcbr/data/needs.toml")
+    try:
+        return tuple(Need(str(n["name"]), frozenset(n["words"]), str(n["task"]),
+                          str(n.get("object", "")), str(n.get("place", "")), str(n["reason"]))
+                     for n in raw.get("need", ()))
+    except (KeyError, TypeError) as error:
+        raise BtcbrError(f"a [[need]] lacks a key or has the wrong type ({error})",
+                         "give each need name, words, task and reason", path=str(path)) from None
+
+
+def need_of(words: tuple[str, ...]) -> tuple[Need, str] | None:
+    """The first need one of the command's words (or its singular) states, and that word."""
+    for need in load_needs():
+        for word in words:
+            if word in need.words or (word.endswith("s") and word[:-1] in need.words):
+                return need, word
+    return None
 
 
 class Forbidden(Fact):
@@ -54,6 +96,41 @@ def _count(n: int) -> str:
 
 
 class NeedsModel(RuleBase):
+    # -- an indirect request: a need or a state of the house --------------------------------
+    @Rule(Phase(name="request"), AS.r << Request(category=""), salience=60)
+    def need_to_task(self, r):
+        found = need_of(tuple(r["words"]))
+        if found is None:
+            return
+        need, word = found
+        changes = {"category": need.task}
+        if need.object and r["object"] in ("", "drink"):
+            changes["object"] = need.object
+        if need.place == "named":
+            room = self.facts_in.room_of(r["location"]) or r["location"]
+            if not room:
+                room = self.facts_in.room_of("user")
+            if room:
+                changes["location"] = room
+        for name, value in changes.items():
+            self.adapt(M, "NeedToTask", ops.SetQuery(name, value),
+                       f"'{word}' states a need, not a task: {need.reason}")
+        self.declare(Guessed(need=need.name, word=word))
+        self.modify(r, **changes)
+
+    @Rule(Phase(name="request"), AS.r << Request(category="", object=MATCH.obj & P(bool)),
+          salience=55)
+    def wants_a_thing(self, r, obj):
+        """'I'd like a cup of tea', 'the book, please': a thing the house has, and no task."""
+        things = [t for t in self.things_of(obj) if t[1].get("kind") == "object"]
+        if not things:
+            return
+        self.adapt(M, "WantsAThing", ops.SetQuery("category", "bring"),
+                   f"the command names {obj.replace('_', ' ')} and no task: wanting a thing "
+                   f"means bringing it")
+        self.declare(Guessed(need="thing", word=obj))
+        self.modify(r, category="bring")
+
     # -- carrying -------------------------------------------------------------------------------
     @Rule(Phase(name="plan"),
           CaseFeatures(category="bring", container=MATCH.c, object_state=MATCH.s,

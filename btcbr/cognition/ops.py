@@ -53,6 +53,21 @@ class SetFeature:
         return f"case {self.name} = {self.value or '(none)'}"
 
 
+QUERY_FEATURES = ("category", "object", "object_state", "container", "location")
+
+
+@dataclass(frozen=True)
+class SetQuery:
+    """Read the command as asking for `value` in feature `name` (QUERY_FEATURES), before any
+    case is retrieved: what an indirect request, the user profile or an answer says."""
+
+    name: str
+    value: str
+
+    def __str__(self) -> str:
+        return f"request {self.name} = {self.value.replace('_', ' ') or '(none)'}"
+
+
 @dataclass(frozen=True)
 class RetargetObject:
     """Every sub-task whose SHOBJECT or TARGET is `old` now names `new`."""
@@ -176,7 +191,7 @@ class Note:
         return f"note: {self.text}"
 
 
-Op = (SetParameter | SetFeature | RetargetObject | SubstituteAction | SubstituteSubTask
+Op = (SetQuery | SetParameter | SetFeature | RetargetObject | SubstituteAction | SubstituteSubTask
       | InsertSubTask | RemoveSubTask | SetLimit | Ask | Say | Stop | Note)
 
 #: the operators that change a case (the others are for the manager and the dialogue)

@@ -32,6 +32,8 @@ CRITICAL_BATTERY = 0.1  # below this, do not start
 HANDLING = frozenset({"bring", "fetch", "throw", "push", "pull", "place", "give", "carry"})
 MAX_ASKS = 3  # a question is put at most three times (asked, then re-asked twice)
 NUMBERS = {0: "no", 1: "one", 2: "two", 3: "three", 4: "four"}
+ABSENT = "absent:"  # question topic prefix: a place the command names that the house lacks
+DOOR_TASKS = ("open", "close")
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,16 @@ class RuleBase(KnowledgeEngine):
         knowledge = self.facts_in.knowledge
         return [(n, knowledge[n]) for n in sorted(knowledge)
                 if n == word or knowledge[n].get("type") == word]
+
+    def rooms(self) -> list[str]:
+        knowledge = self.facts_in.knowledge
+        return sorted(n for n, i in knowledge.items() if i.get("kind") == "room")
+
+    def doors_into(self, room: str) -> list[str]:
+        """The house's doors that open into `room` (all doors when `room` is empty)."""
+        knowledge = self.facts_in.knowledge
+        return sorted(n for n, i in knowledge.items() if i.get("kind") == "door" and (
+            not room or room in i.get("rooms", ()) or i.get("room") == room))
 
     def step_name(self, step_id: str) -> str:
         assert self.case is not None

@@ -11,8 +11,18 @@ from __future__ import annotations
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
 from btcbr.cognition import ops
-from btcbr.cognition.facts import CaseFeatures, Changed, Phase, Profile, Result, StepFact, Wanted
-from btcbr.cognition.rulebase import POLITE_AGE, SPILLABLE, RuleBase, served
+from btcbr.cognition.facts import (
+    CaseFeatures,
+    Changed,
+    Phase,
+    Profile,
+    Request,
+    Result,
+    StepFact,
+    Tie,
+    Wanted,
+)
+from btcbr.cognition.rulebase import POLITE_AGE, SPILLABLE, RuleBase, article, served
 
 M = "user"
 OPEN_DRINK_WORDS = ("", "drink", "something", "beverage")
@@ -38,6 +48,32 @@ def manner_for(profile: dict) -> tuple[str, str]:
 
 
 class UserModel(RuleBase):
+    # -- before retrieval: what the command leaves open, from the profile -----------------------
+    @Rule(Phase(name="request"), AS.r << Request(category="bring", object="drink"),
+          Profile(preferred_drink=MATCH.drink), TEST(lambda drink: bool(drink)), salience=50)
+    def preferred_drink_request(self, r, drink):
+        if self.facts_in.knowledge and not self.things_of(drink):
+            return  # not in this house: the interaction model asks which drink
+        self.adapt(M, "PreferredDrink", ops.SetQuery("object", drink),
+                   f"the command names no drink: the user's favourite is {drink}")
+        self.modify(r, object=drink)
+
+    @Rule(Phase(name="request"), Tie(feature="object", values=MATCH.values),
+          Profile(preferred_drink=MATCH.drink), TEST(lambda drink, values: drink in values),
+          salience=40)
+    def preferred_drink_breaks_tie(self, values, drink):
+        self.adapt(M, "PreferredDrink", ops.SetQuery("object", drink),
+                   f"equally near cases serve {', '.join(values)}: the user's favourite is "
+                   f"{drink}")
+
+    @Rule(Phase(name="request"), Tie(feature="container", values=MATCH.values),
+          Profile(preferred_container=MATCH.pref), TEST(lambda pref, values: pref in values),
+          salience=40)
+    def preferred_container_breaks_tie(self, values, pref):
+        self.adapt(M, "PreferredContainer", ops.SetQuery("container", pref),
+                   f"equally near cases serve it in {' or '.join(values)}: the user prefers "
+                   f"{article(pref)}")
+
     @Rule(Phase(name="result"),
           Result(action="ConsultUserProfile", status="SUCCESS", order=MATCH.at),
           AS.p << Profile())

@@ -15,9 +15,11 @@ class State(StrEnum):
 
 
 class RunState(StrEnum):
-    """Where a `Run` of the manager is: planning, teaching an unknown task, running, done."""
+    """Where a `Run` of the manager is: planning, asking what the command leaves open (before
+    retrieval), teaching an unknown task, running, done."""
 
     PLANNING = "planning"
+    ASKING = "asking"
     TEACHING = "teaching"
     RUNNING = "running"
     DONE = "done"
