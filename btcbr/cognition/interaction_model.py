@@ -8,7 +8,6 @@ leniently, asks again (rephrased) at most twice, and then takes the safe course 
 from __future__ import annotations
 
 from experta import AS, MATCH, TEST, P, Rule
-from rapidfuzz import fuzz
 
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
@@ -37,7 +36,6 @@ M = "interaction"
 REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
 NONE_OF_THEM = "none of them"
-SPELLED_ALIKE = 75  # rapidfuzz ratio from which a house name may be what the user meant
 
 
 def spoken(word: str) -> str:
@@ -83,16 +81,6 @@ class InteractionModel(RuleBase):
                        f"the user chose the {spoken(value)}")
             if r[feature] != value:
                 self.modify(r, **{feature: value})
-
-    def like(self, word: str, names: list[str]) -> str:
-        """The house name the user may have meant: one that serves alike (synonyms.toml
-        [related]), else one spelled alike; '' when none is."""
-        vocabulary = load_vocabulary()
-        related = [n for n in names if vocabulary.is_related(word, n)]
-        if related:
-            return related[0]
-        scored = sorted((-fuzz.ratio(word, n), n) for n in names)
-        return scored[0][1] if scored and -scored[0][0] >= SPELLED_ALIKE else ""
 
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
@@ -155,11 +143,21 @@ class InteractionModel(RuleBase):
                         "location", f"there is no {word} in this house")
 
     @Rule(Phase(name="request"),
-          AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object="door",
+          AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
                           location=MATCH.where, absent=()), salience=45)
-    def which_door(self, r, where):
-        """'close the door' with three doors: which one?"""
-        if not self.facts_in.knowledge:
+    def which_door(self, r, obj, where):
+        """'close the door' with three doors: which one? A door named: the room it leads to."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge:
+            return
+        if knowledge.get(obj, {}).get("kind") == "door":
+            if not where:
+                room = self.door_room(obj)
+                self.adapt(M, "WhichDoor", ops.SetQuery("location", room),
+                           f"the {spoken(obj)} leads into the {spoken(room)}")
+                self.modify(r, location=room)
+            return
+        if obj != "door":
             return
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
@@ -177,6 +175,13 @@ class InteractionModel(RuleBase):
                           tuple(spoken(d) for d in doors), "door", tuple(doors))
             self.settle(r, "WhichDoor", ask, f"{len(doors)} doors lead {place}: the user "
                         f"says which", "object", "the user named no door")
+
+    def door_room(self, door: str) -> str:
+        """The room a door is named after ('hall_door' → hallway), else the last it joins."""
+        rooms = list(self.facts_in.knowledge.get(door, {}).get("rooms", ()))
+        prefix = door.removesuffix("_door")
+        named = [room for room in rooms if room.startswith(prefix)]
+        return named[0] if named else (rooms[-1] if rooms else "")
 
     @Rule(Phase(name="request"), AS.r << Request(), Tie(feature=MATCH.f, values=MATCH.values),
           salience=30)

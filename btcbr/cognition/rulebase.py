@@ -11,7 +11,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from experta import KnowledgeEngine
+from rapidfuzz import fuzz
 
+from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import Facts
 from btcbr.rtdl.model import Case
@@ -34,6 +36,7 @@ MAX_ASKS = 3  # a question is put at most three times (asked, then re-asked twic
 NUMBERS = {0: "no", 1: "one", 2: "two", 3: "three", 4: "four"}
 ABSENT = "absent:"  # question topic prefix: a place the command names that the house lacks
 DOOR_TASKS = ("open", "close")
+SPELLED_ALIKE = 75  # rapidfuzz ratio from which a house name may be what the user meant
 
 
 @dataclass(frozen=True)
@@ -113,6 +116,16 @@ class RuleBase(KnowledgeEngine):
         knowledge = self.facts_in.knowledge
         return sorted(n for n, i in knowledge.items() if i.get("kind") == "door" and (
             not room or room in i.get("rooms", ()) or i.get("room") == room))
+
+    def like(self, word: str, names: list[str]) -> str:
+        """The house name the user may have meant: one that serves alike (synonyms.toml
+        [related]), else one spelled alike; '' when none is."""
+        vocabulary = load_vocabulary()
+        related = [n for n in names if vocabulary.is_related(word, n)]
+        if related:
+            return related[0]
+        scored = sorted((-fuzz.ratio(word, n), n) for n in names)
+        return scored[0][1] if scored and -scored[0][0] >= SPELLED_ALIKE else ""
 
     def step_name(self, step_id: str) -> str:
         assert self.case is not None

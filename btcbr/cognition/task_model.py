@@ -12,9 +12,11 @@ from dataclasses import replace
 
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
+from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import CaseFeatures, Changed, Phase, Result, StepFact, Understood, Wanted
 from btcbr.cognition.rulebase import (
+    DOOR_TASKS,
     GRASP_ACTIONS,
     HANDLING,
     RuleBase,
@@ -36,7 +38,8 @@ class TaskModel(RuleBase):
     # -- plan time: fit the case to the query -------------------------------------------------
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(object=MATCH.old),
           Wanted(object=MATCH.new, known=True),
-          TEST(lambda old, new: bool(old) and bool(new) and old != new), salience=30)
+          TEST(lambda old, new: bool(old) and bool(new) and old != new and old != "door"),
+          salience=30)
     def retarget_to_query_object(self, case, old, new):
         reason = (f"the user asked for {article(new.replace('_', ' '))}, the closest case "
                   f"handles {article(old.replace('_', ' '))}: the case is retargeted")
@@ -85,6 +88,61 @@ class TaskModel(RuleBase):
             self.adapt(M, "RetargetToQueryLocation", ops.RetargetObject(old, new), reason)
         self.adapt(M, "RetargetToQueryLocation", ops.SetFeature("location", new), reason)
         self.modify(case, location=new)
+
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=MATCH.cat, location=MATCH.loc),
+          salience=24)
+    def fit_doors_to_house(self, case, cat, loc):
+        """The case's doors are the doors of the house it ran in: 'open the kitchen door' with
+        open-bedroom-door opens the kitchen door; vacuuming the laundry room goes through the
+        laundry room's door, or, when no door leads into it, skips the door steps."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or self.case is None:
+            return
+        query = self.facts_in.query
+        named = sorted({n for st in self.case.subtasks for n in (st.target, st.object)
+                        if n.endswith("_door") or knowledge.get(n, {}).get("kind") == "door"})
+        room = self.facts_in.room_of(loc) or loc
+        into = self.doors_into(room) if room else []
+        for door in named:
+            if cat in DOOR_TASKS and query and knowledge.get(query.object, {}).get(
+                    "kind") == "door":
+                wanted = query.object
+            elif door in into:
+                continue
+            else:
+                wanted = into[0] if len(into) == 1 else ""
+            if wanted and wanted != door:
+                self.adapt(M, "FitDoorsToHouse", ops.RetargetObject(door, wanted),
+                           f"the door to the {room.replace('_', ' ')} here is the "
+                           f"{wanted.replace('_', ' ')}, not the {door.replace('_', ' ')}")
+            elif not wanted and door not in knowledge and cat not in DOOR_TASKS:
+                for st in self.case.subtasks:
+                    if door in (st.target, st.object):
+                        self.adapt(M, "FitDoorsToHouse", ops.RemoveSubTask(st.id),
+                                   f"no single door leads into the {room.replace('_', ' ')} "
+                                   f"here: the steps for the {door.replace('_', ' ')} go")
+
+    @Rule(Phase(name="plan"), CaseFeatures(category=MATCH.cat), salience=24)
+    def fit_furniture_to_house(self, cat):
+        """A case names furniture this house lacks (throw-can's wastebasket in a house with a
+        'bin'): the house's furniture that serves alike, else, for the place a thing is thrown
+        into, the house's one open-top container."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or self.case is None:
+            return
+        furniture = sorted(n for n, i in knowledge.items() if i.get("kind") == "furniture")
+        bins = [n for n in furniture if knowledge[n].get("container") == "bin"]
+        vocabulary = load_vocabulary()
+        for name in sorted({st.target for st in self.case.subtasks if st.target}):
+            if name in knowledge or "furniture" not in vocabulary.slot_of(name):
+                continue
+            thrown = any(st.target == name and st.name == "Throw_object"
+                         for st in self.case.subtasks)
+            new = self.like(name, furniture) or (bins[0] if thrown and len(bins) == 1 else "")
+            if new:
+                self.adapt(M, "FitFurnitureToHouse", ops.RetargetObject(name, new),
+                           f"this house has no {name.replace('_', ' ')}: the "
+                           f"{new.replace('_', ' ')} serves alike")
 
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(category="bring", object=MATCH.obj,
                                                       location=MATCH.loc),
