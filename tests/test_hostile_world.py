@@ -171,7 +171,7 @@ def test_a_task_that_cannot_be_done_here_says_which_action_and_why(tmp_path, cap
     world = tmp_path / "closet.toml"
     world.write_text("[robot]\nstart = [0.5, 0.5, 0]\n[[room]]\nname = 'closet'\n"
                      "rect = [0, 0, 1, 1]\n")
-    code = main(["run", "take the guest to the bedroom", "--world", str(world), "--quiet",
+    code = main(["run", "take the guest to the closet", "--world", str(world), "--quiet",
                  "--db", str(tmp_path / "c.db")])
     err = capsys.readouterr().err
     assert code == 1
