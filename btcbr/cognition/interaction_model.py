@@ -35,7 +35,7 @@ from btcbr.dialogue import Question
 M = "interaction"
 REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
-NONE_OF_THEM = "none of them"
+NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
 
 
 def spoken(word: str) -> str:

@@ -1,0 +1,209 @@
+"""Command understanding end to end in PyBullet, judged by the world after the run.
+
+Each row is one phrasing (typos, inflections, indirect requests, places a house lacks, doors,
+ties) served by the real manager in one of three houses: the two shipped ones and
+tests/data/cottage.toml, whose rooms (snug, scullery, boot room, conservatory) no shipped word
+names. A row asserts the goal from the world state — what the user holds, a door's state, a
+room's vacuum coverage, where the guest is, whether the box moved — never the exit code; a
+command no case covers (or one the robot must refuse) asserts that nothing was executed.
+One scene per house for the module, reset before every row; a fresh seeded case base per row.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cognition import load_profiles
+from btcbr.dialogue import Channel
+from btcbr.manager import Manager
+from btcbr.sim import PyBulletRobot
+from btcbr.trace import Trace
+
+WORLDS = Path(__file__).resolve().parent.parent / "btcbr" / "sim" / "worlds"
+HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
+          "cottage": Path(__file__).parent / "data" / "cottage.toml"}
+COVERED = 0.5  # vacuum coverage from which a room counts as vacuumed (the bed covers half the bedroom)
+
+
+@pytest.fixture(scope="module")
+def houses():
+    built: dict[str, PyBulletRobot] = {}
+
+    def get(name: str) -> PyBulletRobot:
+        if name not in built:
+            built[name] = PyBulletRobot(HOUSES[name], seed=1)
+        return built[name]
+
+    yield get
+    for robot in built.values():
+        robot.close()
+
+
+@pytest.fixture(scope="module")
+def profiles():
+    return load_profiles()
+
+
+@pytest.fixture
+def serve(houses, profiles, seeded, tmp_path):
+    """serve(house, command, *answers, user=...) -> (robot, trace records, outcome)."""
+    shutil.copy(seeded, tmp_path / "cases.db")
+    casebase = CaseBase.open(tmp_path / "cases.db")
+
+    def run(house, command, *answers, user="young-adult"):
+        robot = houses(house)
+        robot.reset(seed=1)
+        trace = Trace()
+        outcome = Manager(casebase, robot, profiles).run(
+            command, user=user, dialogue=Channel(answers), trace=trace)
+        return robot, trace.records, outcome
+
+    yield run
+    casebase.close()
+
+
+# -- goals, read from the world -------------------------------------------------------------
+def thing(robot, name):
+    """The world's object or piece of furniture called `name`."""
+    return next(t for t in (*robot.world.objects, *robot.world.furniture) if t.name == name)
+
+
+def handed(kind: str, container: str = ""):
+    def check(robot, records):
+        held = {thing(robot, o).type: o for o, who in robot.given.items() if who == "user"}
+        assert kind in held, f"the user holds {sorted(held) or 'nothing'}, not {kind}"
+        if container:
+            assert thing(robot, held[kind]).container == container
+    return check
+
+
+def thrown(obj: str, into: str):
+    def check(robot, records):
+        (x, y, z), _ = robot.body_pose(robot.scene.objects[obj])
+        f = thing(robot, into)
+        x0, y0, x1, y1 = f.rect
+        assert x0 <= x <= x1 and y0 <= y <= y1 and z < f.top, f"{obj} is at {x, y, z}"
+    return check
+
+
+def door(name: str, is_open: bool):
+    def check(robot, records):
+        assert (robot.door_open[name] >= 0.5) is is_open, f"{name}: {robot.door_open[name]}"
+    return check
+
+
+def vacuumed(room: str):
+    def check(robot, records):
+        assert robot.coverage.get(room, 0.0) >= COVERED, robot.coverage
+    return check
+
+
+def guided(person: str, room: str):
+    def check(robot, records):
+        assert robot.world.room_at(*robot.people_at[person]) == room
+    return check
+
+
+def moved(obj: str):
+    def check(robot, records):
+        (x, y, _), _ = robot.body_pose(robot.scene.objects[obj])
+        (x0, y0, _), _ = robot._initial[obj]
+        assert math.dist((x, y), (x0, y0)) > 0.1, f"{obj} did not move"
+    return check
+
+
+def heard(sound: str):
+    def check(robot, records):
+        first = min(s.time for s in robot.world.sounds if s.kind == sound)
+        assert robot.time >= first
+        assert any(r["name"] == "DetectSound" and r["status"] == "SUCCESS"
+                   for r in records if r["kind"] == "action")
+    return check
+
+
+def nothing_done(robot, records):
+    """No atomic action ran: the robot is where it started and the house as it was."""
+    assert not [r for r in records if r["kind"] == "action"]
+    assert robot.given == {} and robot.held is None
+    assert robot.door_open == {d.name: 1.0 if d.open else 0.0 for d in robot.world.doors}
+
+
+ROWS = [
+    # home: typos and inflections
+    ("home", "could you bnirg me a can of coke", (), "young-adult", handed("coke", "can")),
+    ("home", "vaccuum the bedroom", (), "young-adult", vacuumed("bedroom")),
+    ("home", "opne the bedroom door", (), "young-adult", door("bedroom_door", True)),
+    ("home", "clsoe the kitchen door", (), "young-adult", door("kitchen_door", False)),
+    ("home", "guidde the guest to the living room", (), "young-adult",
+     guided("guest", "living_room")),
+    ("home", "pushing the box", (), "young-adult", moved("box")),
+    ("home", "tossed the empty can in the bin", (), "young-adult",
+     thrown("empty_can", "wastebasket")),
+    # home: the verb dominates, doors, other words
+    ("home", "throw the coke can in the trash", (), "young-adult",
+     thrown("coke_can", "wastebasket")),
+    ("home", "shut the living room door", (), "young-adult", door("living_room_door", False)),
+    ("home", "close the door", ("the kitchen door",), "young-adult", door("kitchen_door", False)),
+    ("home", "lead the guest into the kitchen", (), "young-adult", guided("guest", "kitchen")),
+    ("home", "drag the box", (), "young-adult", moved("box")),
+    ("home", "wait until i call you", (), "young-adult", heard("call")),
+    ("home", "fetch the book for me", (), "young-adult", handed("book")),
+    # home: indirect requests (a guess: confirmed), the profile fills the drink
+    ("home", "I'm thirsty", ("yes", "yes"), "young-adult", handed("coke", "can")),
+    ("home", "i could really do with something to drink", ("yes", "yes"), "elder",
+     handed("tea")),
+    ("home", "there are crumbs all over the kitchen floor", ("yes",), "young-adult",
+     vacuumed("kitchen")),
+    ("home", "I'd like the book, please", ("yes",), "young-adult", handed("book")),
+    ("home", "bring me a drink", ("yes",), "young-adult", handed("coke")),
+    # home: places it lacks, things nobody knows, tasks no case covers
+    ("home", "close the pantry door", ("yes",), "young-adult", door("kitchen_door", False)),
+    ("home", "vacuum the laundry room", ("none of them",), "young-adult", nothing_done),
+    ("home", "vacuum the pantry", ("no",), "young-adult", nothing_done),
+    ("home", "bring me the stapler", (), "young-adult", nothing_done),
+    ("home", "open the window", (), "young-adult", nothing_done),
+    ("home", "iron my shirts", (), "young-adult", nothing_done),
+    ("home", "I'm thirsty", ("no",), "young-adult", nothing_done),
+    # flat: another layout, fewer things
+    ("flat", "open the hall door", (), "young-adult", door("hall_door", True)),
+    ("flat", "throw the coke can away", (), "young-adult", thrown("coke_can", "wastebasket")),
+    ("flat", "fetch a coke for me", ("yes",), "young-adult", handed("coke")),
+    ("flat", "I am so thirsty", ("yes", "yes"), "young-adult", handed("coke")),
+    ("flat", "vacuum the bedroom", ("the living room",), "young-adult",
+     vacuumed("living_room")),
+    ("flat", "open the kitchen door", (), "young-adult", nothing_done),
+    ("flat", "push the box", (), "young-adult", nothing_done),
+    # cottage: rooms the shipped vocabulary has never seen
+    ("cottage", "vacuum the snug", (), "young-adult", vacuumed("snug")),
+    ("cottage", "vacuum the kitchen", ("the scullery",), "young-adult", vacuumed("scullery")),
+    ("cottage", "open the conservatory door", (), "young-adult",
+     door("conservatory_door", True)),
+    ("cottage", "close the snug door", (), "young-adult", door("snug_door", False)),
+    ("cottage", "escort the guest to the conservatory", (), "young-adult",
+     guided("guest", "conservatory")),
+    ("cottage", "toss the empty can in the bin", (), "young-adult", thrown("empty_can", "bin")),
+    ("cottage", "bring me the book", (), "young-adult", handed("book")),
+    ("cottage", "pull the box", (), "young-adult", moved("box")),
+    ("cottage", "I'm parched", ("yes", "yes"), "young-adult", handed("coke")),
+    ("cottage", "the boot room floor is muddy", ("no",), "young-adult", nothing_done),
+    ("cottage", "vacuum the laundry room", ("none of them",), "young-adult", nothing_done),
+]
+
+
+@pytest.mark.parametrize("house, command, answers, user, goal", ROWS,
+                         ids=[f"{r[0]}: {r[1]}" for r in ROWS])
+def test_the_goal_holds_in_the_world(serve, house, command, answers, user, goal):
+    robot, records, outcome = serve(house, command, *answers, user=user)
+    goal(robot, records)
+
+
+def test_the_table_covers_every_goal_kind_in_three_houses():
+    goals = {r[4].__qualname__.split(".")[0] for r in ROWS}
+    assert {"handed", "thrown", "door", "vacuumed", "guided", "moved", "heard",
+            "nothing_done"} <= goals
+    assert {r[0] for r in ROWS} == set(HOUSES) and len(ROWS) >= 40
