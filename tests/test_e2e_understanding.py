@@ -27,7 +27,7 @@ from btcbr.trace import Trace
 WORLDS = Path(__file__).resolve().parent.parent / "btcbr" / "sim" / "worlds"
 HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "cottage": Path(__file__).parent / "data" / "cottage.toml"}
-COVERED = 0.5  # vacuum coverage from which a room counts as vacuumed (the bed covers half the bedroom)
+COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
 @pytest.fixture(scope="module")

@@ -59,7 +59,8 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
         word = _canonical(token, vocab)
         after = tokens[i + 1] if i + 1 < len(tokens) else ""
         before = tokens[i - 1] if i else ""
-        if word is None and vocab.here and after in _PLACE_NOUNS and token.isalpha():
+        if (word is None and vocab.here and after in _PLACE_NOUNS and token.isalpha()
+                and token not in _PLACE_NOUNS):
             absent.append(f"{token}_{after}")  # "the music room", "the pantry door"
         elif word is None and not (token in _PLACE_NOUNS and before and
                                    f"{before}_{token}" in absent):

@@ -107,9 +107,7 @@ class NeedsModel(RuleBase):
         if need.object and r["object"] in ("", "drink"):
             changes["object"] = need.object
         if need.place == "named":
-            room = self.facts_in.room_of(r["location"]) or r["location"]
-            if not room:
-                room = self.facts_in.room_of("user")
+            room = self.facts_in.room_of(r["location"]) or self.facts_in.room_of("user")
             if room:
                 changes["location"] = room
         for name, value in changes.items():

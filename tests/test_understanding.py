@@ -1,0 +1,215 @@
+"""Understanding a command, without a simulator: the house's vocabulary, typos and inflections,
+the verb dominating retrieval, and the request rules that settle what a command leaves open."""
+
+from __future__ import annotations
+
+import pytest
+
+from btcbr.casebase import CaseBase, parse
+from btcbr.casebase.vocabulary import load_vocabulary
+from btcbr.cognition import CognitiveEngine, Facts, load_profiles, ops
+from btcbr.sim.world import load_world
+
+WORLDS = ("home", "flat")
+
+
+def knowledge_of(world) -> dict[str, dict]:
+    """The knowledge base a robot in `world` reports (the same keys PyBulletRobot gives)."""
+    kb: dict[str, dict] = {}
+    for r in world.rooms:
+        kb[r.name] = {"kind": "room", "type": "room", "room": r.name}
+    for d in world.doors:
+        kb[d.name] = {"kind": "door", "type": "door", "rooms": d.rooms, "room": d.rooms[0]}
+    for f in world.furniture:
+        kb[f.name] = {"kind": "furniture", "type": f.kind, "room": f.room,
+                      "container": "bin" if f.open_top else ""}
+    for o in world.objects:
+        kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
+                      "state": o.state, "container": o.container}
+    for pe in world.people:
+        kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
+    return kb
+
+
+@pytest.fixture(scope="module")
+def kb():
+    from pathlib import Path
+
+    here = Path(__file__).parent
+    return {"home": knowledge_of(load_world(None)),
+            "flat": knowledge_of(load_world(here.parent / "btcbr/sim/worlds/flat.toml")),
+            "cottage": knowledge_of(load_world(here / "data" / "cottage.toml"))}
+
+
+def in_house(kb, house):
+    return load_vocabulary().for_house(kb[house])
+
+
+# -- typos and inflections -------------------------------------------------------------------
+@pytest.mark.parametrize("text, category", [
+    ("bnirg me a coke", "bring"), ("brnig me a coke", "bring"), ("rbing the book", "bring"),
+    ("vaccuum the bedroom", "vacuum"), ("vacum the kitchen", "vacuum"),
+    ("thow the can away", "throw"), ("throow the can", "throw"), ("clsoe the door", "close"),
+    ("opne the door", "open"), ("guidde the guest to the kitchen", "guide"),
+    ("pussh the box", "push"), ("pulll the box", "pull"), ("wiat for a call", "wait"),
+    ("bringing me a coke", "bring"), ("tossed the can", "throw"), ("vacuumed the hall", "vacuum"),
+    ("closed the door", "close"), ("opening the door", "open"), ("pulled the box", "pull"),
+    ("pushes the box", "push"), ("guided the guest to the kitchen", "guide"),
+    ("waiting for a call", "wait"), ("carried the book", "bring"), ("threw the can", "throw"),
+])
+def test_typos_and_inflections_of_verbs_are_understood(text, category):
+    assert parse(text).category == category
+
+
+@pytest.mark.parametrize("text, obj", [
+    ("bring me a ckoe", "coke"), ("bring me the boook", "book"), ("bring me the bookk", "book"),
+    ("push the boxes", "box"), ("bring me a coffe", "coffee"),
+])
+def test_typos_of_objects_are_understood(text, obj):
+    assert parse(text).object == obj
+
+
+@pytest.mark.parametrize("text", ["I am being silly", "take a pill", "my toes hurt",
+                                  "I think so", "guess what", "ring the bell"])
+def test_ordinary_words_are_not_turned_into_verbs(text):
+    assert parse(text).category == ""
+
+
+# -- the house's vocabulary -------------------------------------------------------------------
+def test_rooms_nobody_shipped_are_words_of_the_house(kb):
+    vocab = in_house(kb, "cottage")
+    q = parse("vacuum the snug", vocab)
+    assert (q.category, q.location, q.unknown, q.absent) == ("vacuum", "snug", (), ())
+    q = parse("take the guest to the boot room", vocab)
+    assert (q.category, q.object, q.location) == ("guide", "guest", "boot_room")
+    q = parse("open the conservatory door", vocab)
+    assert (q.object, q.absent) == ("conservatory_door", ())
+    q = parse("put the mug on the worktop", vocab)
+    assert q.location == "worktop" and "worktop" not in q.unknown
+    assert parse("vacuum the snug").unknown == ("snug",)  # the shipped words alone do not know it
+
+
+def test_a_place_the_house_lacks_is_absent_not_dropped(kb):
+    q = parse("vacuum the kitchen", in_house(kb, "cottage"))
+    assert q.location == "kitchen" and q.absent == ("kitchen",)
+    q = parse("open the pantry door", in_house(kb, "home"))
+    assert q.absent == ("pantry",) and q.object == "door"
+    q = parse("open the music room door", in_house(kb, "home"))
+    assert q.absent == ("music_room",) and q.unknown == ()
+    assert parse("vacuum the bedroom", in_house(kb, "flat")).absent == ("bedroom",)
+    assert parse("vacuum the bedroom", in_house(kb, "home")).absent == ()
+    assert parse("vacuum the kitchen").absent == ()  # no house known: nothing to check
+
+
+def test_a_house_name_beats_a_shipped_alias():
+    vocab = load_vocabulary().for_house({"hall": {"kind": "room"}, "bin": {"kind": "furniture"}})
+    assert parse("vacuum the hall", vocab).location == "hall"  # not the hallway
+    assert parse("vacuum the hall").location == "hallway"
+
+
+def test_a_typo_of_a_house_word_is_understood(kb):
+    q = parse("vacuum the sculery", in_house(kb, "cottage"))
+    assert q.location == "scullery"
+
+
+# -- the verb dominates retrieval ------------------------------------------------------------
+@pytest.fixture(scope="module")
+def cb(tmp_path_factory):
+    base = CaseBase.open(tmp_path_factory.mktemp("understanding") / "cases.db")
+    yield base
+    base.close()
+
+
+@pytest.mark.parametrize("text, category", [
+    ("throw the coke can in the trash", "throw"), ("throw the book away", "throw"),
+    ("toss the cup", "throw"), ("close the kitchen door", "close"), ("push the book", "push"),
+])
+def test_a_case_of_another_category_is_never_reused(cb, text, category):
+    query = parse(text)
+    matches, best, _ = cb.choose(query)
+    assert best is not None and best.case.category == category, text
+    others = [m for m in matches if m.case.category != category]
+    assert not any(cb.similar_enough(m, query) for m in others)
+
+
+def test_the_coke_can_is_thrown_not_brought(cb):
+    query = parse("throw the coke can in the trash")
+    matches, best, _ = cb.choose(query)
+    assert matches[0].case.id == "bring-glass-of-coke"  # nearer by distance ...
+    assert best.case.id == "throw-can"  # ... but the verb decides
+
+
+def test_equally_near_cases_are_a_tie_not_an_alphabetical_pick(cb):
+    _, best, tie = cb.choose(parse("bring me something"))
+    assert best is not None and tie is not None and tie[0] == "object"
+    assert {"book", "coke", "cup", "tea"} <= set(tie[1])
+    _, _, tie = cb.choose(parse("vacuum"))
+    assert tie == ("location", ("bedroom", "living_room"))
+    assert cb.choose(parse("vacuum the bedroom"))[2] is None
+
+
+# -- the request rules -------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def engine():
+    return CognitiveEngine()
+
+
+def interpret(engine, kb, house, text, user="young-adult", **decided):
+    profile = load_profiles()[user]
+    query = parse(text, in_house(kb, house))
+    facts = Facts(profile={"id": user, **profile}, knowledge=kb[house], query=query,
+                  decided=decided)
+    records = engine.interpret(query, facts)
+    settled = {r.change.name: r.change.value for r in records
+               if isinstance(r.change, ops.SetQuery)}
+    asks = [r.change for r in records if isinstance(r.change, ops.Ask)]
+    stops = [r.change for r in records if isinstance(r.change, ops.Stop)]
+    return settled, asks, stops, records
+
+
+@pytest.mark.parametrize("text, user, settled", [
+    ("I'm thirsty", "young-adult", {"category": "bring", "object": "coke"}),
+    ("I could do with something to drink", "elder", {"category": "bring", "object": "tea"}),
+    ("there are crumbs all over the kitchen floor", "young-adult",
+     {"category": "vacuum", "object": "floor", "location": "kitchen"}),
+    ("the bedroom floor is dirty", "young-adult",
+     {"category": "vacuum", "object": "floor", "location": "bedroom"}),
+    ("the floor is filthy", "young-adult",  # no room named: the room the user is in
+     {"category": "vacuum", "object": "floor", "location": "living_room"}),
+    ("I'd like a cup of tea", "young-adult", {"category": "bring"}),
+])
+def test_an_indirect_request_is_a_task_to_confirm(engine, kb, text, user, settled):
+    got, asks, stops, records = interpret(engine, kb, "home", text, user)
+    assert got == settled and not stops
+    assert asks and asks[0].topic == "confirm" and asks[0].text.startswith("Shall I ")
+    assert all(r.reason and r.rule for r in records)
+    got, asks, stops, _ = interpret(engine, kb, "home", text, user, confirm="")
+    assert stops and not asks  # "no": the robot does nothing
+    _, asks, stops, _ = interpret(engine, kb, "home", text, user, confirm="yes")
+    assert not asks and not stops
+
+
+def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):
+    got, asks, _, _ = interpret(engine, kb, "home", "vacuum the pantry")
+    assert asks[0].text == "There is no pantry here: did you mean the kitchen?"
+    assert "location" not in got
+    got, asks, _, _ = interpret(engine, kb, "home", "vacuum the pantry", **{"absent:pantry":
+                                                                             "kitchen"})
+    assert got == {"location": "kitchen"} and not asks
+    _, _, stops, _ = interpret(engine, kb, "home", "vacuum the pantry", **{"absent:pantry": ""})
+    assert stops and "no pantry" in stops[0].reason
+    _, asks, _, _ = interpret(engine, kb, "cottage", "vacuum the kitchen")
+    assert asks[0].kind == "choice" and "scullery" in asks[0].values
+
+
+def test_unknown_things_are_refused_and_doors_resolved(engine, kb):
+    _, _, stops, _ = interpret(engine, kb, "home", "bring me the stapler")
+    assert stops and "stapler" in stops[0].reason
+    got, _, _, _ = interpret(engine, kb, "home", "open the kitchen door")
+    assert got["object"] == "kitchen_door"
+    _, asks, _, _ = interpret(engine, kb, "home", "close the door")
+    assert asks[0].topic == "door" and len(asks[0].values) == 3
+    got, _, _, _ = interpret(engine, kb, "flat", "close the door")
+    assert got["object"] == "hall_door"  # the only door
+    _, _, stops, _ = interpret(engine, kb, "flat", "open the kitchen door")
+    assert stops and "no door to the kitchen" in stops[0].reason
