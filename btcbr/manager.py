@@ -25,6 +25,7 @@ from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.cognition.request import Request
+from btcbr.cognition.understand import cancels
 from btcbr.compile import Alternative, Recover, compile_case
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
@@ -37,6 +38,7 @@ from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
 
 _RUN_NUMBERS = itertools.count(1)  # blackboard namespaces, unique in the process
+CANCELLED = "cancelled by the user"
 MAX_TICKS = 6000  # 600 s of simulated time: a household task that takes longer has failed
 DEMONSTRATION_ATTEMPTS = 3
 
@@ -104,6 +106,10 @@ class Run:
         self._stop_reason: str | None = None
         self._explained = False  # a Say was enacted in this tick (so a Stop needs no words)
         self._ask_serial = 0
+        self._cancelled = False  # the user called the task off ("never mind") in an answer
+        self._last_answer: str | None = None
+        self._unclear: str | None = None  # the last answer, when it was asked again
+        self._topic: str | None = None  # what the last question asked about
         self._before = self.robot.world_state()  # goal checks compare the end with this
         dialogue.listeners.append(self._on_utterance)
         self._begin()
@@ -117,6 +123,8 @@ class Run:
         if utterance.speaker == "user":
             self.trace.add(self.t, "answer", text=utterance.text,
                            question_id=utterance.question_id)
+            self._last_answer = utterance.text
+            self._cancelled = self._cancelled or cancels(utterance.text)
         elif utterance.question_id is not None:
             self.trace.add(self.t, "ask", question=utterance.text,
                            question_id=utterance.question_id)
@@ -147,6 +155,7 @@ class Run:
             self._finish("FAILURE", step.stop.reason)
         elif step.ask is not None:
             self.state = RunState.ASKING
+            self._note_question(step.ask)
             self._request_question = self.dialogue.ask(step.ask.text, kind=step.ask.kind,
                                                        choices=tuple(step.ask.choices))
         else:
@@ -157,7 +166,28 @@ class Run:
         if text is not None:
             self._settle(text)
         elif self.dialogue.exhausted:
-            self._finish("FAILURE", "nobody answered the robot's question")
+            self._no_answer("nobody answered the robot's question")
+
+    def _note_question(self, ask: ops.Ask) -> None:
+        """The same topic asked again means the answer before it was not understood."""
+        again = bool(ask.topic) and ask.topic == self._topic
+        self._unclear = self._last_answer if again else None
+        self._topic = ask.topic
+
+    def _no_answer(self, reason: str) -> None:
+        """No (further) answer comes. If the last one was not understood, say that instead of
+        "nobody answered": the user did answer."""
+        if self._unclear is not None:
+            reason = f"I did not understand '{self._unclear}'"
+            self.dialogue.say(f"Sorry, {reason}, so I will stop here.")
+        self._finish("FAILURE", reason)
+
+    def _cancel(self) -> None:
+        """The user called the task off in an answer: stop politely and learn nothing."""
+        if self.task is not None:
+            self.task.tree.interrupt()
+        self.dialogue.say("All right, I will stop here.")
+        self._finish("FAILURE", CANCELLED)
 
     def _retrieved(self) -> None:
         self.query, self.matches, best = self.request.query, self.request.matches, \
@@ -187,7 +217,9 @@ class Run:
         assert self._teach_question is not None
         text = self.dialogue.answer(self._teach_question)
         if text is None:
-            if self.dialogue.exhausted:
+            if self.dialogue.exhausted and self._teach_attempts > 1:
+                self._finish("FAILURE", "the demonstration could not be understood")
+            elif self.dialogue.exhausted:
                 self._finish("FAILURE", "no similar case and no demonstration was given")
             return
         try:
@@ -206,8 +238,11 @@ class Run:
         self._plan(case, taught=True)
 
     def _plan(self, case: Case, taught: bool = False) -> None:
+        """Adapt the case with its CASEREF sub-cases inlined, so whatever retargets the case
+        retargets their steps too (bring-book's fetch-book fetches the drink, not the book)."""
         self.retrieved = case
-        adapted, records = self.manager.engine.plan(case, self.query, self.facts)
+        flat = expand(case, self.manager.casebase.get)
+        adapted, records = self.manager.engine.plan(flat, self.query, self.facts)
         for record in records:
             self._trace_adaptation(record)
         stop = next((r.change for r in records if isinstance(r.change, ops.Stop)), None)
@@ -244,7 +279,9 @@ class Run:
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
         """Advance by one tick. False once the run is over."""
-        if self.state is RunState.ASKING:
+        if self._cancelled and self.state is not RunState.DONE:
+            self._cancel()
+        elif self.state is RunState.ASKING:
             self._take_request_answer()
         elif self.state is RunState.TEACHING:
             self._take_demonstration()
@@ -254,7 +291,9 @@ class Run:
             self.robot.advance()
             self.ticks += 1
             status = self.task.status
-            if self._stop_reason is not None:
+            if self._cancelled:
+                self._cancel()
+            elif self._stop_reason is not None:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", self._stop_reason)
             elif status is Status.SUCCESS:
@@ -306,6 +345,13 @@ class Run:
                        reason=result.reason, detail=result.detail,
                        summary=_summary(result.result), result=_plain(result.result))
         self.facts = self.facts.after_result(result)
+        if self._cancelled:  # the run ends after this tick: nothing to adapt
+            return
+        if result.reason == "no_answer" and self._unclear is not None:
+            self._stop_reason = f"I did not understand '{self._unclear}'"
+            self.dialogue.say(f"Sorry, {self._stop_reason}, so I will stop here.")
+            self._explained = True
+            return
         engine = self.manager.engine
         asked = self._asked.pop(result.step_id, None)
         if asked is not None and result.status == "SUCCESS":
@@ -374,6 +420,7 @@ class Run:
         self.task.set_features(after)
 
     def _insert_question(self, op: ops.Ask) -> None:
+        self._note_question(op)
         self._ask_serial += 1
         self.facts = self.facts.after_ask(op)
         sid = f"q{self._ask_serial}"

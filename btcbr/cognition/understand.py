@@ -12,6 +12,7 @@ import re
 from dataclasses import dataclass
 
 from rapidfuzz import fuzz
+from rapidfuzz.distance import OSA
 
 from btcbr.dialogue import Question
 
@@ -36,6 +37,29 @@ _FILLER = {"a", "an", "the", "of", "is", "it", "that", "this", "one", "some", "m
            "be", "would", "will", "like", "want", "please", "and", "with", "for", "in"}
 _WORD = re.compile(r"[a-z0-9']+")
 FUZZY = 85  # rapidfuzz score (0..100) from which a word counts as the same word
+
+
+# Calling the whole task off, as an answer to any question ("never mind", "oh, cancel that").
+CANCEL_PHRASES = ("never mind", "nevermind", "cancel", "stop", "forget it", "forget about it",
+                  "abort", "don't bother", "do not bother", "dont bother", "leave it",
+                  "no need", "quit", "halt", "drop it", "skip it", "scratch that",
+                  "changed my mind", "not anymore", "call it off", "stop it", "enough")
+_COURTESY = {"oh", "ah", "uh", "um", "hm", "hmm", "well", "ok", "okay", "actually", "please",
+             "just", "thanks", "thank", "you", "sorry", "robot", "then", "now", "it", "that",
+             "this", "all", "everything", "the", "task", "whole", "thing", "after", "anyway",
+             "i", "i've", "i'm", "we", "let's", "lets", "for", "no", "nope", "nah"}
+_CANCEL_CORES = {" ".join(w for w in _WORD.findall(p) if w not in _COURTESY) or p
+                 for p in CANCEL_PHRASES}
+_SPELLED = tuple(c for c in _CANCEL_CORES if len(c) >= 6)  # long enough to forgive a typo
+
+
+def cancels(answer_text: str) -> bool:
+    """Does the answer call the whole task off? Only when it says nothing but that (and
+    courtesy): "never mind the glass, a can is fine" answers the question instead."""
+    core = " ".join(w for w in _words(answer_text) if w not in _COURTESY)
+    if core in _CANCEL_CORES:
+        return True
+    return len(core) >= 6 and any(OSA.distance(core, c) <= 1 for c in _SPELLED)
 
 
 @dataclass(frozen=True)

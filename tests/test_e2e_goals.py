@@ -1,0 +1,155 @@
+"""Goal conditions end to end in PyBullet: a run is a success only when its goal holds in the
+world, and only such a run is retained (issue 10, "Knowing it is done", and CASEREF).
+
+Every test asserts the world after the run (what the user holds, where the guest is, what lies
+in the wastebasket), not only the outcome. One house for the session (conftest), reset per run.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cli import main
+from btcbr.cognition import load_profiles
+from btcbr.dialogue import Channel
+from btcbr.manager import Manager
+from btcbr.paths import CASES_DIR
+from btcbr.trace import Trace
+
+
+@pytest.fixture(scope="module")
+def profiles():
+    return load_profiles()
+
+
+def seeded_with(tmp_path: Path, **cases: str) -> Path:
+    """A case base holding only `cases` (file name -> RTDL text): retrieval has no other pick."""
+    seed = tmp_path / "seed"
+    seed.mkdir()
+    for name, text in cases.items():
+        (seed / f"{name}.xml").write_text(text, encoding="utf-8")
+    db = tmp_path / "only.db"
+    CaseBase.open(db, seed_dir=seed).close()
+    return db
+
+
+def shipped(name: str) -> str:
+    return (CASES_DIR / f"{name}.xml").read_text(encoding="utf-8")
+
+
+@pytest.fixture
+def serve(pybullet_robot, profiles, fresh):
+    """serve(command, *answers, db=...) -> (outcome, records, world state after, case base)."""
+    opened: list[CaseBase] = []
+
+    def run(command, *answers, db=fresh, user="young-adult"):
+        casebase = CaseBase.open(db)
+        opened.append(casebase)
+        pybullet_robot.reset(seed=1)
+        trace = Trace()
+        outcome = Manager(casebase, pybullet_robot, profiles).run(
+            command, user=user, dialogue=Channel(answers), trace=trace)
+        return outcome, trace.records, pybullet_robot.world_state(), casebase
+
+    yield run
+    for casebase in opened:
+        casebase.close()
+
+
+def kinds(records, kind):
+    return [r for r in records if r["kind"] == kind]
+
+
+def stored(records):
+    return [r for r in kinds(records, "retain") if r["result"] == "stored"]
+
+
+def test_a_drink_from_the_multi_level_book_case_is_the_drink(serve, tmp_path):
+    """Issue example: "bring me a drink" retrieved bring-book, whose fetch-book sub-case was
+    never retargeted, and the book was handed over as a success. The retarget now reaches the
+    sub-case's steps, and the case retained is the one that ran (the drink, no book)."""
+    db = seeded_with(tmp_path, **{"bring-book": shipped("bring-book"),
+                                  "fetch-book": shipped("fetch-book")})
+    outcome, records, world, casebase = serve("bring me a drink", "yes", db=db)
+    assert kinds(records, "retrieve")[0]["case"] == "bring-book"
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert world.in_hand == {"coke_can": "user"}  # the drink, and the book still on the shelf
+    assert world.rooms["book"] == "living_room" and "book" not in world.in_hand
+    assert kinds(records, "verify")[-1]["holds"] is True
+    retained = casebase.get(outcome.retained)
+    assert retained.object == "coke" and not any(st.case_ref for st in retained.subtasks)
+    assert all("book" not in (st.target, st.object) for st in retained.subtasks)
+    # the next "Bring me a coke" on this case base brings a coke too
+    outcome, records, world, _ = serve("Bring me a coke", "yes", db=db)
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert world.in_hand == {"coke_can": "user"}
+
+
+def test_bring_me_a_drink_never_succeeds_with_another_object(serve):
+    outcome, records, world, _ = serve("bring me a drink", "yes")
+    if outcome.status == "SUCCESS":
+        assert world.in_hand == {"coke_can": "user"}
+    else:
+        assert not stored(records)
+        assert all(r["status"] != "SUCCESS" for r in kinds(records, "done"))
+
+
+def test_throwing_the_coke_can_is_done_only_when_it_lies_in_the_wastebasket(serve):
+    """Issue example: the throw command retrieved a bring case and handed the can over."""
+    outcome, records, world, _ = serve("throw the coke can in the trash", "yes")
+    if outcome.status == "SUCCESS":
+        assert world.inside.get("coke_can") == "wastebasket"
+    else:
+        assert "coke_can" not in world.inside and not stored(records)
+        if kinds(records, "verify"):  # the tree ran to its end: the check said why not
+            assert kinds(records, "verify")[-1]["holds"] is False
+
+
+def misguided(tmp_path: Path) -> Path:
+    """A case base whose only case is guide-guest-to-kitchen with a Guide_person that leads to
+    the hallway: every step of it succeeds, and the guest never reaches the kitchen."""
+    text = shipped("guide-guest-to-kitchen")
+    assert text.count("<TARGET>kitchen</TARGET>") == 1
+    text = text.replace("<TARGET>kitchen</TARGET>", "<TARGET>hallway</TARGET>")
+    return seeded_with(tmp_path, **{"guide-guest-to-kitchen": text})
+
+
+def test_a_tree_that_succeeds_without_the_goal_is_a_failure_and_is_not_learnt(serve, tmp_path):
+    db = misguided(tmp_path)
+    outcome, records, world, casebase = serve("take the guest to the kitchen", db=db)
+    assert world.rooms["guest"] == "hallway"  # the steps ran, the guest is not in the kitchen
+    assert all(r["status"] == "SUCCESS" for r in kinds(records, "action"))
+    assert outcome.status == "FAILURE"
+    assert outcome.reason == ("guest is in the hallway, but the command asked for guest in the "
+                              "kitchen")
+    verify = kinds(records, "verify")[-1]
+    assert (verify["holds"], verify["check"], verify["category"]) == (False, "in_room", "guide")
+    assert not kinds(records, "retain") and outcome.retained is None
+    assert casebase.ids() == ["guide-guest-to-kitchen"]
+    assert records[-1]["kind"] == "done" and records[-1]["status"] == "FAILURE"
+
+
+def test_the_cli_exits_1_with_what_was_done_and_what_was_asked(tmp_path, capsys):
+    db = misguided(tmp_path)
+    code = main(["run", "take the guest to the kitchen", "--db", str(db), "--seed", "1"])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "goal does NOT hold" in captured.out
+    assert captured.err.strip() == ("btcbr: failed — guest is in the hallway, but the command "
+                                    "asked for guest in the kitchen")
+
+
+def test_check_floor_clean_fails_below_the_coverage_the_case_states(serve, tmp_path):
+    coverage = '<CONSTRAINT NAME="coverage">0.95</CONSTRAINT>'
+    strict = shipped("vacuum-bedroom").replace("<TIME>10:00</TIME>",
+                                               f"<TIME>10:00</TIME>\n    {coverage}")
+    db = seeded_with(tmp_path, **{"vacuum-bedroom": strict})
+    outcome, records, world, _ = serve("vacuum the bedroom", db=db)
+    checks = [r for r in kinds(records, "action") if r["name"] == "CheckFloorClean"]
+    assert checks and all(r["status"] == "FAILURE" and r["reason"] == "not_clean" for r in checks)
+    assert len(checks) >= 2  # the case's recovery edge vacuumed again, then gave up
+    assert 0 < world.coverage["bedroom"] < 0.95
+    assert outcome.status == "FAILURE" and not kinds(records, "retain")
