@@ -26,7 +26,8 @@ from btcbr.trace import Trace
 
 WORLDS = Path(__file__).resolve().parent.parent / "btcbr" / "sim" / "worlds"
 HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
-          "cottage": Path(__file__).parent / "data" / "cottage.toml"}
+          "cottage": Path(__file__).parent / "data" / "cottage.toml",
+          "bungalow": Path(__file__).parent / "data" / "bungalow.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -134,6 +135,10 @@ def nothing_done(robot, records):
 
 
 ROWS = [
+    # bungalow: the issue's pantry and laundry room, and a study
+    ("bungalow", "open the pantry door", (), "young-adult", door("pantry_door", True)),
+    ("bungalow", "vacuum the laundry room", (), "young-adult", vacuumed("laundry_room")),
+    ("bungalow", "show the guest to the study", (), "young-adult", guided("guest", "study")),
     # home: typos and inflections
     ("home", "could you bnirg me a can of coke", (), "young-adult", handed("coke", "can")),
     ("home", "vaccuum the bedroom", (), "young-adult", vacuumed("bedroom")),
@@ -178,6 +183,7 @@ ROWS = [
      vacuumed("living_room")),
     ("flat", "open the kitchen door", (), "young-adult", nothing_done),
     ("flat", "push the box", (), "young-adult", nothing_done),
+    ("flat", "wait till somebody knocks", (), "young-adult", heard("knock")),
     # cottage: rooms the shipped vocabulary has never seen
     ("cottage", "vacuum the snug", (), "young-adult", vacuumed("snug")),
     ("cottage", "vacuum the kitchen", ("the scullery",), "young-adult", vacuumed("scullery")),
@@ -207,3 +213,48 @@ def test_the_table_covers_every_goal_kind_in_three_houses():
     assert {"handed", "thrown", "door", "vacuumed", "guided", "moved", "heard",
             "nothing_done"} <= goals
     assert {r[0] for r in ROWS} == set(HOUSES) and len(ROWS) >= 40
+
+
+# -- the issue's examples ------------------------------------------------------------------
+def kinds(records, kind):
+    return [r for r in records if r["kind"] == kind]
+
+
+def test_issue_the_coke_can_is_thrown_with_the_throw_case(serve):
+    robot, records, _ = serve("home", "throw the coke can in the trash")
+    assert kinds(records, "retrieve")[0]["case"] == "throw-can"
+    thrown("coke_can", "wastebasket")(robot, records)
+    assert "coke_can" not in robot.given
+
+
+def test_issue_a_drink_is_the_users_drink_and_the_next_coke_too(serve):
+    robot, records, _ = serve("home", "bring me a drink", "yes")
+    handed("coke")(robot, records)
+    assert "book" not in robot.given
+    assert not kinds(records, "retrieve")[0]["case"].startswith("bring-book")
+    robot, records, _ = serve("home", "Bring me a coke", "yes")  # what the first run retained
+    handed("coke")(robot, records)
+
+
+def test_issue_a_room_this_house_lacks_is_asked_about_not_substituted(serve):
+    robot, records, _ = serve("home", "vacuum the laundry room")  # nobody answers
+    asks = kinds(records, "ask")
+    assert asks and asks[0]["question"].startswith("There is no laundry room here")
+    nothing_done(robot, records)
+    robot, records, _ = serve("home", "open the pantry door")
+    assert kinds(records, "ask")[0]["question"] == ("There is no pantry here: did you mean "
+                                                     "the kitchen?")
+    nothing_done(robot, records)
+
+
+@pytest.mark.parametrize("command, answers, goal", [
+    ("I could do with something to drink", ("yes", "yes"), handed("coke")),
+    ("there are crumbs all over the kitchen floor", ("yes",), vacuumed("kitchen")),
+    ("bnirg me a coke", ("yes",), handed("coke")),
+])
+def test_issue_needs_and_swapped_letters_are_understood(serve, command, answers, goal):
+    robot, records, _ = serve("home", command, *answers)
+    goal(robot, records)
+    if answers[0] == "yes" and command[0] in "It":  # a need read as a task: a recorded guess
+        assert kinds(records, "ask")[0]["question"].startswith("Shall I ")
+        assert any(r["rule"] == "NeedToTask" and r["reason"] for r in kinds(records, "adapt"))

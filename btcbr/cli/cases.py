@@ -332,7 +332,8 @@ def cases_search(args: argparse.Namespace) -> int:
         matches = cb.retrieve(query, k=args.k)
         threshold = cb.schema.max_distance
         names = cb.schema.names
-        similar = cb.similar_enough(matches[0]) if matches else False
+        _, best, _ = cb.choose(query, k=args.k)  # the task verb dominates (features.toml)
+        similar = best is not None
     stated = {k: v for k, v in vars(query).items() if v and k != "text"}
     if args.json:
         print(json.dumps({"query": stated, "max_distance": threshold, "similar": similar,
@@ -354,7 +355,8 @@ def cases_search(args: argparse.Namespace) -> int:
             row += [f"{m.contributions[n]:.3f}" if n in m.contributions else "-" for n in shown]
         table.append(tuple(row))
     _print_table(table)
-    verdict = "similar enough" if similar else "not similar enough: a demonstration is needed"
+    verdict = (f"similar enough ({best.case.id} is reused)" if similar
+               else "not similar enough: a demonstration is needed")
     print(f"best {matches[0].distance:.3f} vs max_distance {threshold:g}: {verdict}"
           if matches else "the case base is empty")
     if args.explain:

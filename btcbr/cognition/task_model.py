@@ -28,6 +28,7 @@ from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "task"
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
+SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
 
 
 def _is_grasp(name: str) -> bool:
@@ -121,6 +122,14 @@ class TaskModel(RuleBase):
                         self.adapt(M, "FitDoorsToHouse", ops.RemoveSubTask(st.id),
                                    f"no single door leads into the {room.replace('_', ' ')} "
                                    f"here: the steps for the {door.replace('_', ' ')} go")
+
+    @Rule(Phase(name="plan"), CaseFeatures(category="wait"),
+          Wanted(object=MATCH.sound & P(lambda s: s in SOUNDS)),
+          StepFact(name="DetectSound", id=MATCH.step, value=MATCH.value),
+          TEST(lambda sound, value: sound != value), salience=20)
+    def listen_for_named_sound(self, sound, step, value):
+        self.adapt(M, "ListenForNamedSound", ops.SetParameter(step, sound, "DetectSound"),
+                   f"the user waits for the {sound}, not for {value or 'any sound'}")
 
     @Rule(Phase(name="plan"), CaseFeatures(category=MATCH.cat), salience=24)
     def fit_furniture_to_house(self, cat):
