@@ -106,6 +106,9 @@ class Run:
         self._stop_reason: str | None = None
         self._explained = False  # a Say was enacted in this tick (so a Stop needs no words)
         self._ask_serial = 0
+        self._detours: dict[str, SubTask | None] = {}  # sub-task changed after a failure ->
+        #   what it was before (None: inserted); not the solution unless the world confirms it
+        self._after_failure = False  # the records being applied react to a failed step
         self._cancelled = False  # the user called the task off ("never mind") in an answer
         self._last_answer: str | None = None
         self._unclear: str | None = None  # the last answer, when it was asked again
@@ -361,8 +364,10 @@ class Run:
                                        self.facts)
         else:
             records = engine.on_result(self.case_now, result, self.facts)
+        self._after_failure = result.status == "FAILURE"
         for record in records:
             self._apply(record)
+        self._after_failure = False
 
     @property
     def case_now(self) -> Case:
@@ -416,6 +421,11 @@ class Run:
                 self.task.insert_subtask(st, after=previous)
             elif st != old[st.id] and st.id not in started:
                 self.task.substitute_subtask(st.id, st)
+            else:
+                previous = st.id
+                continue
+            if self._after_failure:
+                self._detours.setdefault(st.id, old.get(st.id))
             previous = st.id
         self.task.set_features(after)
 
@@ -446,6 +456,24 @@ class Run:
         self.outcome = Outcome(status, reason, self.case.id if self.case else None, retained)
         self.dialogue.listeners.remove(self._on_utterance)
 
+    def _solution(self, subtasks: tuple[SubTask, ...]) -> list[SubTask]:
+        """The executed sub-tasks without the detours failures caused: a sub-task changed or
+        inserted after a failed step goes back to what it was, unless the world at the start
+        confirms the diagnosis (a door it opens was closed then). A fault (a path planner that
+        failed once, a slip) or a wrong diagnosis is not knowledge for the next run."""
+        out = []
+        for st in subtasks:
+            if st.id not in self._detours:
+                out.append(st)
+                continue
+            was = self._detours[st.id]
+            opened = _doors_opened(st) - (_doors_opened(was) if was is not None else set())
+            if any(self._before.doors.get(d) == "closed" for d in opened):
+                out.append(st)  # the door really was closed: the next run needs it too
+            elif was is not None:
+                out.append(was)
+        return out
+
     def _retain(self) -> str | None:
         """Keep what this run learned. Two things of a run are not the solution: the questions
         (how it adapted; a later run from this case must not ask them again) and the parameters
@@ -453,7 +481,7 @@ class Run:
         from the object and the user). A run that did what its case says counts a use of it."""
         executed = self.task.executed_case()
         executed = replace(executed, subtasks=tuple(
-            _with_values(st, self._derived) for st in executed.subtasks
+            _with_values(st, self._derived) for st in self._solution(executed.subtasks)
             if st.id not in self._questions))
         retrieved = self.retrieved
         if retrieved is not None and _same_solution(
@@ -478,6 +506,10 @@ class Run:
             return result.case_id
         self.trace.add(self.t, "retain", result="stored", case=result.case_id)
         return result.case_id
+
+
+def _doors_opened(st: SubTask) -> set[str]:
+    return {a.value or st.target for a in st.actions if a.name == "OpenDoor"}
 
 
 def _value_of(case: Case, step_id: str) -> str:

@@ -7,6 +7,7 @@ in the wastebasket), not only the outcome. One house for the session (conftest),
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
@@ -45,10 +46,10 @@ def serve(pybullet_robot, profiles, fresh):
     """serve(command, *answers, db=...) -> (outcome, records, world state after, case base)."""
     opened: list[CaseBase] = []
 
-    def run(command, *answers, db=fresh, user="young-adult"):
+    def run(command, *answers, db=fresh, user="young-adult", faults=""):
         casebase = CaseBase.open(db)
         opened.append(casebase)
-        pybullet_robot.reset(seed=1)
+        pybullet_robot.reset(seed=1, faults=faults)
         trace = Trace()
         outcome = Manager(casebase, pybullet_robot, profiles).run(
             command, user=user, dialogue=Channel(answers), trace=trace)
@@ -153,3 +154,27 @@ def test_check_floor_clean_fails_below_the_coverage_the_case_states(serve, tmp_p
     assert len(checks) >= 2  # the case's recovery edge vacuumed again, then gave up
     assert 0 < world.coverage["bedroom"] < 0.95
     assert outcome.status == "FAILURE" and not kinds(records, "retain")
+
+
+def test_a_detour_a_fault_caused_is_not_part_of_the_retained_solution(serve, seeded, tmp_path):
+    """A path planner that fails once (an injected fault) is diagnosed as a closed door: the
+    robot opens the kitchen door, which was open all along, and the coke is brought. The
+    door opening is not learnt: the retained case is the one a fault-free run retains."""
+    outcome, records, world, casebase = serve("Bring me a coke", "yes", faults="navigation=1x")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert world.in_hand == {"coke_can": "user"}
+    assert any(r["rule"] == "OpenTheDoorFirst" for r in kinds(records, "adapt"))  # the detour
+    faulted = casebase.get(outcome.retained)
+    assert not any(a.name == "OpenDoor" for _, a in faulted.steps())
+    shutil.copy(seeded, tmp_path / "clean.db")
+    outcome, _, _, other = serve("Bring me a coke", "yes", db=tmp_path / "clean.db")
+    clean = other.get(outcome.retained)
+    assert (faulted.subtasks, faulted.recoveries) == (clean.subtasks, clean.recoveries)
+
+
+def test_a_door_that_really_was_closed_stays_in_the_retained_case(serve):
+    outcome, records, world, casebase = serve("take the guest to the bedroom")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert world.rooms["guest"] == "bedroom" and world.doors["bedroom_door"] == "open"
+    learnt = casebase.get(outcome.retained)
+    assert any(a.name == "OpenDoor" for _, a in learnt.steps())
