@@ -50,9 +50,7 @@ def test_dot_has_one_dashed_arrow_per_recovery_edge_from_the_step_back():
         ("5.2 Navigation", "5.1 InvokePathPlanner")]
     solid = edges(graph, dashed=False)
     assert ("bring-glass-of-coke", "1 Get_command") in solid  # py_trees' dot_tree underneath
-    clusters = [g.get("label") for g in graph.get_subgraphs()]
-    assert clusters == ["1 Get_command", "2 Find_object", "3 Move_to_location",
-                        "4 Grasp_object", "5 Move_to_location", "6 Handover_object"]
+    assert graph.to_string().isascii()  # plain labels: no glyph a bare machine's fonts lack
 
 
 def test_dot_draws_case_level_alternatives_and_spans():

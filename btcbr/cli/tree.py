@@ -1,6 +1,7 @@
 """`btcbr dot`, `btcbr export`, `btcbr tree`: the behaviour tree a case compiles to.
 
-    btcbr dot bring-glass-of-coke -o coke.svg      # Fig. 2 style picture (.dot, .svg, .png)
+    btcbr dot bring-glass-of-coke -o coke.svg      # the tree as a picture (.dot, .svg, .png)
+    btcbr dot bring-glass-of-coke --view flow -o coke.png   # the paper's Fig. 2 flow chart
     btcbr export btcbr/cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
     btcbr tree bring-book                          # unicode outline
 
@@ -26,13 +27,17 @@ if TYPE_CHECKING:
 
 def register(sub: argparse._SubParsersAction) -> None:
     dot = sub.add_parser("dot", help="draw the compiled tree (Graphviz dot, SVG, PNG)",
-                         description="Draw the behaviour tree a case compiles to, like the "
-                                     "paper's Fig. 2: sub-tasks as clusters, recovery edges as "
+                         description="Draw the behaviour tree a case compiles to (--view tree), "
+                                     "or the paper's Fig. 2 flow chart (--view flow: sub-tasks "
+                                     "left to right, their actions inside); recovery edges are "
                                      "dashed arrows. The -o suffix picks the format.")
     dot.add_argument("case", metavar="CASE_OR_FILE", help="an RTDL file or a case ID")
     db_option(dot)
     dot.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
                      help="out.dot, out.svg or out.png (default: dot text on stdout)")
+    dot.add_argument("--view", choices=("tree", "flow"), default="tree",
+                     help="tree: the behaviour tree (default); flow: the paper's Fig. 2 flow "
+                          "chart, sub-tasks left to right, actions inside")
     dot.set_defaults(func=cmd_dot)
 
     export = sub.add_parser("export", help="export the compiled tree (BehaviorTree.CPP XML)",
@@ -106,10 +111,10 @@ def cmd_dot(args: argparse.Namespace) -> int:
 
     task = compiled(args)
     if args.output is None:
-        print(dot.dot_graph(task.tree.root).to_string(), end="")
+        print(dot.graph_for(task.tree.root, args.view).to_string(), end="")
         return 0
     try:
-        written = dot.write(task.tree.root, args.output)
+        written = dot.write(task.tree.root, args.output, args.view)
     except OSError as error:
         raise CommandError(f"cannot write the file ({error.strerror})",
                            "check the folder exists and is writable",

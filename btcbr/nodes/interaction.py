@@ -56,8 +56,7 @@ class _Talking(Leaf):
 
     def text(self, raw: str) -> str:
         """`{object}` and `{target}` in a text become the sub-task's, read aloud ("living room")."""
-        return (raw.replace("{object}", self.subtask.object.replace("_", " "))
-                .replace("{target}", self.subtask.target.replace("_", " ")))
+        return self.subtask.spoken(raw)
 
 
 class _Say(_Talking):

@@ -69,6 +69,12 @@ class SubTask:
     def num_actions(self) -> int:
         return len(self.actions)
 
+    def spoken(self, text: str) -> str:
+        """`text` with `{object}` and `{target}` as this sub-task's, read aloud ("living room"):
+        what the robot says, and what a label of a step shows."""
+        return (text.replace("{object}", self.object.replace("_", " "))
+                .replace("{target}", self.target.replace("_", " ")))
+
 
 @dataclass(frozen=True)
 class Context:
