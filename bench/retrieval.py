@@ -15,9 +15,9 @@ Two query mixes:
 Methods, in the same run, top-5 each:
 - ours: `FeatureIndex.rank` (all a query costs: its distance rows, the ranking, the explanation);
 - tuned: numpy brute force, block by block (32k cases: temporaries in L2), compact codes (uint8,
-  uint16 above 256 terms, one array per
-  feature), float32 `w·d²` tables, float32 numeric columns, only the stated features summed (in
-  place, reused buffers), `np.partition` for the k-th key and ties by a precomputed tie rank.
+  uint16 above 256 terms, one array per feature), float32 `w·d²` tables, float32 numeric
+  columns, only the stated features summed (in place, reused buffers), the first block's k-th
+  key as a bound for the others, `np.partition` for the k-th key, ties by a precomputed rank.
   Its top-5 must be IDENTICAL to ours (ids; distances to 1e-5): asserted for every query;
 - cbrkit 0.14 (`cbrkit.retrieval`, `sim.attribute_value`, weighted Euclidean): uniform/full at
   1k and 10k only (pure Python, seconds beyond), checked to agree on the top-5 distances.
