@@ -16,7 +16,7 @@ from btcbr import __version__
 from btcbr.core.errors import BtcbrError
 
 # Modules with `register(subparsers)`; each sets `func` on its parsers.
-COMMAND_MODULES = ("cases", "actions", "tree", "run", "tui")
+COMMAND_MODULES = ("cases", "actions", "tree", "run", "tui", "camera")
 
 
 def build_parser() -> argparse.ArgumentParser:

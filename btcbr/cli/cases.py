@@ -34,8 +34,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     validate.set_defaults(func=cases_validate)
 
     show = cases.add_parser("show", help="print a case as a readable outline",
-                            description="Print a case (a file, or a case ID in cases/) as an "
-                                        "outline: features, context, sub-tasks, recovery edges.")
+                            description="Print a case as an outline: features, context, "
+                                        "sub-tasks, recovery edges. FILE_OR_ID is an RTDL file, "
+                                        "or the ID of a case in the case base (--db), else of a "
+                                        "shipped case (btcbr/cases/).")
     show.add_argument("case", metavar="FILE_OR_ID", help="an RTDL file or a case ID")
     show.set_defaults(func=cases_show)
     _register_casebase(cases, show)
@@ -160,8 +162,12 @@ def _register_casebase(cases: argparse._SubParsersAction,
     db_option(lst)
     lst.set_defaults(func=cases_list)
 
-    rm = cases.add_parser("remove", help="delete a case from the case base")
-    rm.add_argument("case_id", metavar="ID")
+    rm = cases.add_parser("remove", help="delete a case from the case base",
+                          description="Delete case ID from the case base (--db); the shipped "
+                                      "files in btcbr/cases/ stay as they are. A case "
+                                      "another one refers to (CASEREF) is refused: remove "
+                                      "those first.")
+    rm.add_argument("case_id", metavar="ID", help="the case to delete (see btcbr cases list)")
     db_option(rm)
     rm.set_defaults(func=cases_remove)
 

@@ -41,6 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--interactive", action="store_true",
                         help="ask the robot's questions on this terminal")
     parser.add_argument("--trace", type=Path, help="write the trace as JSON lines here")
+    parser.add_argument("--trace-frames", action="store_true",
+                        help="with --trace run.jsonl: keep every camera frame the looks used, as "
+                             "PNG (RGB, depth, segmentation) in run.frames/ beside it")
     parser.add_argument("--quiet", action="store_true", help="print only the outcome")
     parser.set_defaults(func=run)
 
@@ -105,8 +108,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace, observers: tuple) -> int:
+    from btcbr.core.errors import CommandError
+
+    if args.trace_frames and args.trace is None:
+        raise CommandError("--trace-frames keeps the frames beside the trace",
+                           "give --trace FILE too")
     manager = open_session(args)
     trace = Trace(args.trace)
+    if args.trace_frames:
+        from btcbr.sim.frames import FrameRecorder, frames_folder
+
+        robot = manager.robot
+        robot.frame_listeners.append(FrameRecorder(frames_folder(args.trace), lambda: robot.time))
     counter = iter(range(1, 10_000))
 
     def show(record: Record) -> None:

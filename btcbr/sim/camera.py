@@ -51,6 +51,12 @@ class Frame:
     points: np.ndarray  # (H, W, 3) world coordinates of each pixel
     eye: tuple[float, float, float]
     field: Field
+    rgb: np.ndarray  # (H, W, 3) uint8, what a person would see (btcbr.sim.frames saves it)
+
+    @property
+    def depth(self) -> np.ndarray:
+        """(H, W) distance of each pixel from the eye, in metres."""
+        return np.linalg.norm(self.points - np.asarray(self.eye), axis=-1)
 
 
 def capture(client: int, eye: tuple[float, float, float], yaw: float, field: Field) -> Frame:
@@ -61,7 +67,7 @@ def capture(client: int, eye: tuple[float, float, float], yaw: float, field: Fie
     view = p.computeViewMatrix(eye, target, (0, 0, 1), physicsClientId=client)
     proj = p.computeProjectionMatrixFOV(field.fov, WIDTH / HEIGHT, field.near, field.far,
                                         physicsClientId=client)
-    _, _, _, depth, seg = p.getCameraImage(
+    _, _, rgba, depth, seg = p.getCameraImage(
         WIDTH, HEIGHT, view, proj, renderer=p.ER_TINY_RENDERER,
         flags=p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX,
         physicsClientId=client)
@@ -77,7 +83,8 @@ def capture(client: int, eye: tuple[float, float, float], yaw: float, field: Fie
                                        np.ones_like(depth)), axis=-1)
     world = ndc @ inv.T
     points = world[..., :3] / world[..., 3:4]
-    return Frame(body, points, eye, field)
+    rgb = np.asarray(rgba, dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)[..., :3]
+    return Frame(body, points, eye, field, rgb)
 
 
 def detect(frame: Frame, body: int, radius: float = 0.0, cap: bool = True) -> Detection | None:

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Generator, Mapping
+from collections.abc import Callable, Generator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from btcbr.core.robot import SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
 from btcbr.sim import arm as panda
+from btcbr.sim import camera
 from btcbr.sim.faults import FaultInjector
 from btcbr.sim.pb import p
 from btcbr.sim.quiet import quiet
@@ -57,6 +58,7 @@ class PyBulletRobot(Skills):
         self.scene = build(self.world, self.client)
         self.stats = {"physics_steps": 0, "camera_images": 0, "camera_seconds": 0.0,
                       "ticks": 0}
+        self.frame_listeners: list[Callable[[camera.Frame], None]] = []  # see btcbr.sim.frames
         self._init_state(seed)
         self._place_robot()
         for _ in range(int(SETTLE_SECONDS * 240)):

@@ -425,6 +425,8 @@ class SkillBase:
         frame = camera.capture(self.client, self.eye, self.pose[2], field)  # type: ignore
         self.stats["camera_seconds"] += time.perf_counter() - t
         self.stats["camera_images"] += 1
+        for listener in self.frame_listeners:  # type: ignore[attr-defined]  # --trace-frames
+            listener(frame)
         return frame
 
     def visible_names(self, frame: camera.Frame) -> list[str]:
