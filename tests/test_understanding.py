@@ -213,3 +213,8 @@ def test_unknown_things_are_refused_and_doors_resolved(engine, kb):
     assert got["object"] == "hall_door"  # the only door
     _, _, stops, _ = interpret(engine, kb, "flat", "open the kitchen door")
     assert stops and "no door to the kitchen" in stops[0].reason
+    _, _, stops, _ = interpret(engine, kb, "home", "open the fridge")
+    assert stops and "fridge is not one" in stops[0].reason  # doors only, never a substitute
+    assert interpret(engine, kb, "home", "shut the bedroom")[0]["object"] == "bedroom_door"
+    _, asks, _, _ = interpret(engine, kb, "home", "take the guest to the sunroom")
+    assert asks[0].text.startswith("I do not know the sunroom. Which room")

@@ -124,23 +124,49 @@ class InteractionModel(RuleBase):
           AS.r << Request(category=MATCH.c, object="", unknown=MATCH.unknown & P(bool),
                           absent=()), salience=65)
     def unknown_thing(self, r, c, unknown):
-        """'bring me the stapler', 'open the window': a thing no list and no house knows."""
-        word = unknown[0]
-        if c in HANDLING or c in DOOR_TASKS:
+        """'bring me the stapler', 'open the window', 'take grandma to the kitchen': a thing or
+        person no list and no house knows."""
+        if c in HANDLING or c in DOOR_TASKS or c == "guide":
+            word = unknown[0]
             reason = f"the command names '{word}', which is nothing I know in this house"
             self.adapt(M, "UnknownThing", ops.Say(
                 f"Sorry, I do not know any {word} in this house."), reason)
             self.adapt(M, "UnknownThing", ops.Stop(reason), reason)
-        elif c in ("vacuum", "guide") and not r["location"]:
-            rooms = self.rooms()
-            if not rooms:
-                return
-            ask = ops.Ask(f"I do not know the {word}. Which room do you mean: "
-                          f"{listed(rooms)}?", "choice", (*[spoken(o) for o in rooms],
-                                                           NONE_OF_THEM),
-                          ABSENT + word, (*rooms, ""))
-            self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house",
-                        "location", f"there is no {word} in this house")
+
+    @Rule(Phase(name="request"),
+          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide")), location="",
+                          unknown=MATCH.unknown & P(bool), absent=()), salience=64)
+    def unknown_place(self, r, unknown):
+        """'vacuum the sunroom' in a house without one: which room is meant?"""
+        rooms = self.rooms()
+        if not rooms or (r["category"] == "guide" and not r["object"]):
+            return
+        word = unknown[0]
+        ask = ops.Ask(f"I do not know the {word}. Which room do you mean: {listed(rooms)}?",
+                      "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
+                      (*rooms, ""))
+        self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house", "location",
+                    f"there is no {word} in this house")
+
+    @Rule(Phase(name="request"),
+          AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
+                          location=MATCH.where, absent=()), salience=50)
+    def only_doors_open(self, r, obj, where):
+        """'open the fridge', 'close the book': the robot opens and closes doors only; 'open the
+        kitchen' means its door."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or obj == "door" or knowledge.get(obj, {}).get("kind") == "door":
+            return
+        if not obj and knowledge.get(where, {}).get("kind") == "room":
+            self.modify(r, object="door")  # which_door finds the room's door
+            return
+        thing = spoken(obj or where)
+        if not thing:
+            return
+        reason = f"the robot opens and closes doors, and the {thing} is not one"
+        self.adapt(M, "OnlyDoors", ops.Say(
+            f"Sorry, I can only {r['category']} doors, not the {thing}."), reason)
+        self.adapt(M, "OnlyDoors", ops.Stop(reason), reason)
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
