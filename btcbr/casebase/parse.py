@@ -112,7 +112,7 @@ def _typo(token: str, vocab: Vocabulary, schema: Schema) -> str | None:
     limit = 2 if len(token) >= schema.long_word else 1
     found = process.extract(token, list(vocab.choices), scorer=OSA.distance,
                             score_cutoff=limit, limit=None)
-    swaps = [w for w in vocab.choices if _swapped(token, w)]
+    swaps = [w for w in _swaps(token) if w in vocab.choices]
     scored = [(1 if w in swaps else d, w) for w, d, _ in found] + [(1, w) for w in swaps]
     scored = [(d, w) for d, w in scored if _plausible(token, w, d)]
     if not scored:
@@ -122,6 +122,16 @@ def _typo(token: str, vocab: Vocabulary, schema: Schema) -> str | None:
     if len(meanings) != 1:
         return None  # as close to two words: do not guess
     return min(w for d, w in scored if d == best)
+
+
+def _swaps(word: str) -> set[str]:
+    """Every spelling with two of the word's letters changed places ('bnirg' → 'bring', …)."""
+    out = set()
+    for i in range(len(word)):
+        for j in range(i + 1, len(word)):
+            if word[i] != word[j]:
+                out.add(word[:i] + word[j] + word[i + 1:j] + word[i] + word[j + 1:])
+    return out
 
 
 def _swapped(a: str, b: str) -> bool:
