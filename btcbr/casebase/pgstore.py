@@ -18,7 +18,7 @@ from urllib.parse import unquote, urlsplit
 
 import psycopg
 
-from btcbr.casebase.store import SCHEMA_VERSION, Seed, SqlStore, Unavailable
+from btcbr.casebase.store import INSERTED, SCHEMA_VERSION, Seed, SqlStore, Unavailable
 from btcbr.core.errors import CaseBaseError
 
 CONNECT_TIMEOUT_S = 5
@@ -72,6 +72,13 @@ class PostgresStore(SqlStore):
     def _executemany(self, sql: str, rows: Sequence[Sequence]) -> None:
         with self._live().cursor() as cursor:
             cursor.executemany(sql, rows)
+
+    def _insert(self, rows: Sequence[Sequence]) -> None:
+        """COPY: several times faster than INSERTs for an import's batches."""
+        with self._live().cursor() as cursor, cursor.copy(
+                f"COPY cases ({INSERTED}) FROM STDIN") as copy:
+            for row in rows:
+                copy.write_row(row)
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
         """Rows from a server-side cursor, a batch at a time (a million rows never sit in

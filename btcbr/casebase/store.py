@@ -37,6 +37,7 @@ STALE = 0.1  # a snapshot older than this share of changed rows is rebuilt at op
 
 _COLUMNS = ", ".join(f'"{c}"' if c == "user" else c for c in FEATURE_COLUMNS)
 _RECORD = f"id, document, {_COLUMNS}, signature, source, usage, created"
+INSERTED = f"{_RECORD}, rev, content"  # the columns an insert writes
 _ENTRY = f"id, {_COLUMNS}, usage"
 
 # Version 1 (SQLite only) is the base table; each later version is what the migration adds.
@@ -171,6 +172,11 @@ class SqlStore:
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
         return iter(self._execute(sql, params).fetchone, None)
 
+    def _insert(self, rows: Sequence[Sequence]) -> None:
+        """Rows of (`_RECORD` columns, rev, content) into `cases`, in one batch."""
+        self._executemany(self._sql(f"INSERT INTO cases ({INSERTED}) VALUES "
+                                    f"({', '.join('?' * (len(FEATURE_COLUMNS) + 8))})"), rows)
+
     # ------------------------------------------------------------------ schema
     def _create(self, seeds: Sequence[Record]) -> None:
         """Inside a write lock on an empty database: every version's tables, then the seeds."""
@@ -300,11 +306,8 @@ class _SqlTransaction:
         self.insert_many([record])
 
     def insert_many(self, records: Sequence[Record]) -> None:
-        sql = self._store._sql(
-            f"INSERT INTO cases ({_RECORD}, rev, content) VALUES "
-            f"({', '.join('?' * (len(FEATURE_COLUMNS) + 8))})")
         for start in range(0, len(records), BATCH):
-            self._store._executemany(sql, [
+            self._store._insert([
                 (r.id, r.document, *(r.values.get(c, "") for c in FEATURE_COLUMNS), r.signature,
                  r.source, r.usage, r.created, self.revision, r.content)
                 for r in records[start:start + BATCH]])
