@@ -31,13 +31,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import msgpack
-import py_trees
 import zmq
 from py_trees import behaviour
 from py_trees.common import Status
 
 from btcbr.compile.btcpp import live_xml
 from btcbr.core.errors import CommandError
+from btcbr.nodes.blackboard import Scope
 
 DEFAULT_PORT = 1667  # Groot2's own default
 PROTOCOL = 2
@@ -105,8 +105,9 @@ class Groot2Publisher:
         return f"tcp://{self.host}:{self.port}"
 
     # -- the run side ---------------------------------------------------------------------------
-    def show(self, task: Any) -> None:
-        """Take a snapshot of `task` (a TaskTree, a py_trees tree or its root; None: keep)."""
+    def show(self, task: Any, blackboard: Scope | None = None) -> None:
+        """Take a snapshot of `task` (a TaskTree, a py_trees tree or its root; None: keep) and
+        of `blackboard` (the run's part of it; None: the default `/btcbr` namespace)."""
         root = getattr(getattr(task, "tree", task), "root", task)
         if root is None:
             return
@@ -121,7 +122,7 @@ class Groot2Publisher:
         status = b"".join(struct.pack("<HB", uid, STATUS[n.status])
                           for uid, n in enumerate(self._nodes, 1))
         new = _Snapshot(snapshot.tree_id, snapshot.tree_name, snapshot.xml, status,
-                        _blackboard())
+                        _blackboard(blackboard or Scope()))
         with self._lock:
             if self._recording is not None:
                 self._record(status)
@@ -130,7 +131,7 @@ class Groot2Publisher:
 
     def after_step(self, run: Any) -> None:
         """An observer of a manager `Run` (the dashboard's session calls it every tick)."""
-        self.show(getattr(run, "task", None))
+        self.show(getattr(run, "task", None), getattr(run, "blackboard", None))
 
     def _record(self, status: bytes) -> None:
         t = int((time.monotonic() - (self._recording or 0.0)) * 1e6) & 0xFFFF_FFFF_FFFF
@@ -205,11 +206,9 @@ class Groot2Publisher:
         self.close()
 
 
-def _blackboard() -> dict[str, Any]:
-    """btcbr's blackboard entries as JSON-like values (BT.CPP's ExportBlackboardToJSON)."""
-    storage = py_trees.blackboard.Blackboard.storage
-    return {key[len(NAMESPACE):]: _json(value) for key, value in list(storage.items())
-            if key.startswith(NAMESPACE)}
+def _blackboard(scope: Scope) -> dict[str, Any]:
+    """A run's blackboard entries as JSON-like values (BT.CPP's ExportBlackboardToJSON)."""
+    return {key[len(NAMESPACE):]: _json(value) for key, value in scope.items()}
 
 
 def _json(value: Any) -> Any:
