@@ -22,8 +22,8 @@ fresh process (wall and CPU seconds; the packed features, no XML), with its peak
 (tracemalloc: the index's bytes per case, and the peak during the open); and
 `import_cases_per_s`: `cases import` of `--import-n` generated RTDL files through the full path
 (every file validated, one transaction, batched inserts) into a fresh base of each backend.
-The baseline measured in the same run is the old way of opening: parsing every stored document
-(`--baseline-n` of them, per case cost times the size).
+The baseline measured in the same run is the old way of opening: every row read and added to the
+index one by one (on `--baseline-n` cases; its per-case cost times the size).
 
 It starts its own throwaway PostgreSQL server (`btcbr.casebase.pgcluster`, as the tests do), or
 uses `--db postgresql://...`. On a shared machine, wall time includes waiting for the CPU: CPU
@@ -36,7 +36,6 @@ import argparse
 import json
 import os
 import random
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -274,18 +273,21 @@ def import_figures(db: str | Path, n: int, work: Path) -> dict:
     return {"imported": n, "cases_per_s": round(n / wall), "cases_per_cpu_s": round(n / cpu)}
 
 
-def baseline_open(db: str | Path, n: int) -> float:
-    """Seconds per case of the old open: every stored document parsed (no packed features)."""
-    from btcbr.casebase.store import open_store
-    from btcbr.rtdl.io import load
+def baseline_open(n: int, work: Path) -> float:
+    """Seconds per case of the old open, measured on n cases: every row read (`records()`)
+    and added to the index one by one (`FeatureIndex.add`), as before the packed features."""
+    from btcbr.casebase import CaseBase
+    from btcbr.casebase.index import FeatureIndex
 
-    store = open_store(db, None)
-    docs = [r.document for _, r in zip(range(n), store.records(), strict=False)]
-    store.close()
-    t = time.perf_counter()
-    for d in docs:
-        load(d, check=False)
-    return (time.perf_counter() - t) / max(1, len(docs))
+    db = work / "baseline.db"
+    if not db.exists():
+        build_base(db, n)
+    with CaseBase.open(db, seed_dir=None) as cb:
+        t = time.perf_counter()
+        index = FeatureIndex(cb.schema, cb.vocabulary)
+        for r in cb.store.records():
+            index.add(r.id, r.values, r.usage)
+        return (time.perf_counter() - t) / n
 
 
 # ---------------------------------------------------------------------- main
@@ -297,7 +299,8 @@ def main() -> None:
     parser.add_argument("--sim-runs", type=int, default=2, help="PyBullet runs per robot")
     parser.add_argument("--cases", type=int, default=1_000_000, help="the large base's size")
     parser.add_argument("--import-n", type=int, default=20_000, help="files imported (timed)")
-    parser.add_argument("--baseline-n", type=int, default=2000)
+    parser.add_argument("--baseline-n", type=int, default=20_000, help="cases the old open "
+                        "is timed on (its per-case cost times --cases is the baseline)")
     parser.add_argument("--quick", action="store_true",
                         help="a short fleet run (the million-case part runs in full)")
     parser.add_argument("--db", help="a postgresql:// URL to use instead of a throwaway server")
@@ -335,12 +338,12 @@ def main() -> None:
             build_base(db, args.cases)
             built = time.perf_counter() - t
             o = open_figures(db)
-            per_case = baseline_open(db, args.baseline_n)
+            per_case = baseline_open(args.baseline_n, work)
             o["baseline_open_s"] = round(per_case * args.cases, 1)
             o["speedup"] = round(o["baseline_open_s"] / o["open_s"], 1)
             large[backend] = o
             print(f"{backend:10s} open {o['cases']} cases: {o['open_s']} s wall, "
-                  f"{o['open_cpu_s']} s CPU (parsing every case: ~{o['baseline_open_s']} s, "
+                  f"{o['open_cpu_s']} s CPU (row by row as before: ~{o['baseline_open_s']} s, "
                   f"x{o['speedup']}); index {o['index_bytes_per_case']} B/case, peak "
                   f"{o['peak_bytes_per_case']} B/case; retrieve {o['retrieve_ms']} ms "
                   f"(built in {built:.0f} s, not timed)", flush=True)

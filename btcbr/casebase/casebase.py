@@ -51,6 +51,7 @@ _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
 DB_ENV = "BTCBR_DB"
 DB_NAME = "cases.db"
 BULK = 10_000  # an import of more cases than this re-packs the features and reloads
+CACHED = 10_000  # parsed cases kept in memory (a million-case base retrieves a few)
 
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
 V = TypeVar("V")  # a feature value: str, int, or None for what a query did not say
@@ -265,27 +266,32 @@ class CaseBase:
     def get(self, case_id: str) -> Case:
         """The stored case (its usage count as now), or `CaseBaseError` naming close ids."""
         self._refresh()
-        try:
-            record = self.store.record(case_id)
-        except Unavailable:
-            if case_id in self._cases:  # the server is away: what we read is still the case
-                return self._cases[case_id]
-            raise
-        if record is None:
+        return self._get(case_id)
+
+    def _get(self, case_id: str) -> Case:
+        """The case as the index knows it (refreshed by the caller): its document is read and
+        parsed once, its usage count is the index's (which follows the store's)."""
+        if case_id not in self._index:
             from btcbr.core.names import did_you_mean
 
             hint = did_you_mean(case_id, self._index.ids)
             raise UnknownCase(f"no case '{case_id}' in the case base",
-                                hint or "see `btcbr cases list`", path=self.location)
+                              hint or "see `btcbr cases list`", path=self.location)
         case = self._cases.get(case_id)
         if case is None:
             from btcbr.rtdl.io import load
 
+            record = self.store.record(case_id)
+            if record is None:  # removed after our last look: the next refresh drops it
+                raise UnknownCase(f"no case '{case_id}' in the case base", "see `btcbr cases "
+                                  "list`", path=self.location)
             case = load(record.document, source_name=f"{self.location}#{case_id}", check=False)
-            self._cases[case_id] = case
-        if case.metadata.usage != record.usage:
-            case = replace(case, metadata=replace(case.metadata, usage=record.usage))
-            self._cases[case_id] = case
+            if len(self._cases) >= CACHED:
+                del self._cases[next(iter(self._cases))]  # the oldest parsed case
+        usage = self._index.usage_of(case_id)
+        if case.metadata.usage != usage:
+            case = replace(case, metadata=replace(case.metadata, usage=usage))
+        self._cases[case_id] = case
         return case
 
     def copy_to(self, other: CaseBase) -> ImportReport:
@@ -304,7 +310,7 @@ class CaseBase:
         self._refresh()
         query = self._with_learned_words(query)
         probe = self._canonical(query_values(query))
-        return [Match(self.get(self._index.ids[s.row]), s.distance, s.contributions)
+        return [Match(self._get(self._index.ids[s.row]), s.distance, s.contributions)
                 for s in self._index.rank(probe, k)]
 
     def similar_enough(self, match: Match | None) -> bool:
@@ -505,8 +511,8 @@ class CaseBase:
         """
         from btcbr.rtdl.validate import rtdl_files, validate_paths
 
-        files, _ = rtdl_files(paths)
         if progress:
+            files, _ = rtdl_files(paths)
             progress("validate", 0, len(files))
         cases = validate_paths(paths, stored=_StoredCases(self))  # RtdlErrors lists all
         if progress:

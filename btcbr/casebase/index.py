@@ -187,6 +187,9 @@ class FeatureIndex:
         self.ids.pop()
         self._changed()
 
+    def usage_of(self, case_id: str) -> int:
+        return int(self.usage[self._row_of[case_id]])
+
     def set_usage(self, case_id: str, usage: int) -> None:
         self.usage[self._row_of[case_id]] = usage
         self._changed(ids=False)

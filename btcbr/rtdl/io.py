@@ -152,7 +152,18 @@ def _short(text: str, limit: int = 80) -> str:
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
+@cache
+def _libxml2_schema() -> etree.XMLSchema:
+    """The same schema compiled by libxml2: ~60x faster than xmlschema's check of a valid case
+    (what an import of many files spends its time on)."""
+    return etree.XMLSchema(etree.parse(str(SCHEMA_FILE), _parser()))
+
+
 def _validate(root: etree._Element, name: str) -> None:
+    """libxml2 passes most documents; one it rejects is checked again by xmlschema, whose
+    messages (with their lines) are the ones users read."""
+    if _libxml2_schema().validate(root):
+        return
     errors: list[RtdlError] = []
     for error in schema().iter_errors(root):
         line = error.sourceline
