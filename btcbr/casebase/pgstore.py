@@ -5,10 +5,6 @@ SQLite ones (`store.SqlStore`); what is PostgreSQL's own is here: connecting (an
 when the server comes back), one advisory lock while the schema is created or migrated, writers
 serialised on the revision row, streaming reads, and errors that never show the password.
 
-Following other robots costs no query while nothing changed: each connection LISTENs on
-`btcbr_revision`, every write NOTIFYs it (delivered when the write commits), and `revision()`
-reads the base's revision only when a notification arrived since it last did.
-
 A server that goes away raises `Unavailable` on the next call; the connection is made again on
 the call after that, so a robot picks up where it was once the server is back.
 """
@@ -27,7 +23,6 @@ from btcbr.core.errors import CaseBaseError
 
 CONNECT_TIMEOUT_S = 5
 _LOCK = 0x62744342  # the advisory lock taken while creating or migrating the schema
-CHANNEL = "btcbr_revision"  # NOTIFY'd by every write
 _USERINFO = re.compile(r"(://[^/@:]*:)[^/@]*@")
 _PASSWORD_PARAM = re.compile(r"(password=)[^&\s]*", re.IGNORECASE)
 
@@ -47,7 +42,6 @@ class PostgresStore(SqlStore):
         super().__init__(None, mask(url))
         self._url = url
         self._secrets = [s for s in _passwords(url) if s]
-        self._known: int | None = None  # the revision last read (None: read it again)
 
     @classmethod
     def open(cls, url: str, seed: Seed | None = None) -> PostgresStore:
@@ -59,11 +53,9 @@ class PostgresStore(SqlStore):
 
     # ------------------------------------------------------------------ connection
     def _connect(self) -> None:
-        self._known = None  # notifications sent while we were away are lost: read it
         try:
             self._conn = psycopg.connect(self._url, autocommit=True,
                                          connect_timeout=CONNECT_TIMEOUT_S)
-            self._conn.execute(f"LISTEN {CHANNEL}")
         except psycopg.Error as error:
             raise Unavailable(f"cannot connect to the case base server ({self._say(error)})",
                               "check that the server runs and the URL is right",
@@ -80,22 +72,6 @@ class PostgresStore(SqlStore):
     def _executemany(self, sql: str, rows: Sequence[Sequence]) -> None:
         with self._live().cursor() as cursor:
             cursor.executemany(sql, rows)
-
-    def revision(self) -> int:
-        """The base's revision: the one last read unless a write was notified since."""
-        with self._reading():
-            conn = self._live()
-            if self._known is not None:
-                notified = False
-                for _ in conn.notifies(timeout=0):
-                    notified = True
-                if not notified:
-                    return self._known
-            self._known = super().revision()
-            return self._known
-
-    def _notify(self, revision: int) -> None:
-        self._execute("SELECT pg_notify(?, ?)", (CHANNEL, str(revision)))
 
     def _insert(self, rows: Sequence[Sequence]) -> None:
         """COPY: several times faster than INSERTs for an import's batches."""

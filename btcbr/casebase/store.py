@@ -273,11 +273,7 @@ class SqlStore:
         """One write transaction, committed as the next revision."""
         with self._transaction():
             row = self._execute(self._bump).fetchone()
-            self._notify(int(row[0]))
             yield _SqlTransaction(self, int(row[0]))
-
-    def _notify(self, revision: int) -> None:
-        """Tell the other processes a write is coming (PostgreSQL: NOTIFY, sent at commit)."""
 
     # backend hooks -------------------------------------------------------------
     _blob = "BLOB"
