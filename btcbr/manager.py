@@ -1,8 +1,10 @@
 """The Robot Task Manager (paper Fig. 3): the one place where the pipeline's stages meet.
 
 command → parse → retrieve → plan-time adapt → compile → tick against the robot and dialogue →
-run-time adapt → finish → retain if novel. When no case is similar enough, the robot asks the
-user to demonstrate the task as text, stores it (the case base's teach) and runs it.
+run-time adapt → verify the goal (btcbr/goals.py) → finish → retain if novel. A tree that
+succeeds while its goal does not hold is a FAILURE, and only a run whose goal holds is retained.
+When no case is similar enough, the robot asks the user to demonstrate the task as text, stores
+it (the case base's teach) and runs it.
 
 A `Run` is a small state machine advanced one tick at a time by `step()`, so `btcbr run` (a
 plain loop) and the dashboard (a timer) drive exactly the same code.
@@ -17,11 +19,13 @@ from typing import Any
 
 from py_trees.common import Status
 
+from btcbr import goals
 from btcbr.casebase import CaseBase, Duplicate, Match, Queued, parse
 from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.cognition.request import Request
+from btcbr.cognition.understand import cancels
 from btcbr.compile import Alternative, Recover, compile_case
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
@@ -34,6 +38,7 @@ from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
 
 _RUN_NUMBERS = itertools.count(1)  # blackboard namespaces, unique in the process
+CANCELLED = "cancelled by the user"
 MAX_TICKS = 6000  # 600 s of simulated time: a household task that takes longer has failed
 DEMONSTRATION_ATTEMPTS = 3
 
@@ -101,6 +106,11 @@ class Run:
         self._stop_reason: str | None = None
         self._explained = False  # a Say was enacted in this tick (so a Stop needs no words)
         self._ask_serial = 0
+        self._cancelled = False  # the user called the task off ("never mind") in an answer
+        self._last_answer: str | None = None
+        self._unclear: str | None = None  # the last answer, when it was asked again
+        self._topic: str | None = None  # what the last question asked about
+        self._before = self.robot.world_state()  # goal checks compare the end with this
         dialogue.listeners.append(self._on_utterance)
         self._begin()
 
@@ -113,6 +123,8 @@ class Run:
         if utterance.speaker == "user":
             self.trace.add(self.t, "answer", text=utterance.text,
                            question_id=utterance.question_id)
+            self._last_answer = utterance.text
+            self._cancelled = self._cancelled or cancels(utterance.text)
         elif utterance.question_id is not None:
             self.trace.add(self.t, "ask", question=utterance.text,
                            question_id=utterance.question_id)
@@ -143,6 +155,7 @@ class Run:
             self._finish("FAILURE", step.stop.reason)
         elif step.ask is not None:
             self.state = RunState.ASKING
+            self._note_question(step.ask)
             self._request_question = self.dialogue.ask(step.ask.text, kind=step.ask.kind,
                                                        choices=tuple(step.ask.choices))
         else:
@@ -153,7 +166,28 @@ class Run:
         if text is not None:
             self._settle(text)
         elif self.dialogue.exhausted:
-            self._finish("FAILURE", "nobody answered the robot's question")
+            self._no_answer("nobody answered the robot's question")
+
+    def _note_question(self, ask: ops.Ask) -> None:
+        """The same topic asked again means the answer before it was not understood."""
+        again = bool(ask.topic) and ask.topic == self._topic
+        self._unclear = self._last_answer if again else None
+        self._topic = ask.topic
+
+    def _no_answer(self, reason: str) -> None:
+        """No (further) answer comes. If the last one was not understood, say that instead of
+        "nobody answered": the user did answer."""
+        if self._unclear is not None:
+            reason = f"I did not understand '{self._unclear}'"
+            self.dialogue.say(f"Sorry, {reason}, so I will stop here.")
+        self._finish("FAILURE", reason)
+
+    def _cancel(self) -> None:
+        """The user called the task off in an answer: stop politely and learn nothing."""
+        if self.task is not None:
+            self.task.tree.interrupt()
+        self.dialogue.say("All right, I will stop here.")
+        self._finish("FAILURE", CANCELLED)
 
     def _retrieved(self) -> None:
         self.query, self.matches, best = self.request.query, self.request.matches, \
@@ -183,7 +217,9 @@ class Run:
         assert self._teach_question is not None
         text = self.dialogue.answer(self._teach_question)
         if text is None:
-            if self.dialogue.exhausted:
+            if self.dialogue.exhausted and self._teach_attempts > 1:
+                self._finish("FAILURE", "the demonstration could not be understood")
+            elif self.dialogue.exhausted:
                 self._finish("FAILURE", "no similar case and no demonstration was given")
             return
         try:
@@ -202,8 +238,11 @@ class Run:
         self._plan(case, taught=True)
 
     def _plan(self, case: Case, taught: bool = False) -> None:
+        """Adapt the case with its CASEREF sub-cases inlined, so whatever retargets the case
+        retargets their steps too (bring-book's fetch-book fetches the drink, not the book)."""
         self.retrieved = case
-        adapted, records = self.manager.engine.plan(case, self.query, self.facts)
+        flat = expand(case, self.manager.casebase.get)
+        adapted, records = self.manager.engine.plan(flat, self.query, self.facts)
         for record in records:
             self._trace_adaptation(record)
         stop = next((r.change for r in records if isinstance(r.change, ops.Stop)), None)
@@ -233,11 +272,16 @@ class Run:
         self.blackboard.clear()
         self.blackboard.set(keys.COMMAND, self.command)
         self.blackboard.set(keys.USER_PROFILE, {"id": self.user, **self.profile})
+        if any(name == goals.COVERAGE for name, _ in self.case.context.constraints):
+            self.blackboard.set(keys.COVERAGE_GOAL,
+                                goals.coverage_threshold(self.case.context.constraints))
 
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
         """Advance by one tick. False once the run is over."""
-        if self.state is RunState.ASKING:
+        if self._cancelled and self.state is not RunState.DONE:
+            self._cancel()
+        elif self.state is RunState.ASKING:
             self._take_request_answer()
         elif self.state is RunState.TEACHING:
             self._take_demonstration()
@@ -247,17 +291,32 @@ class Run:
             self.robot.advance()
             self.ticks += 1
             status = self.task.status
-            if self._stop_reason is not None:
+            if self._cancelled:
+                self._cancel()
+            elif self._stop_reason is not None:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", self._stop_reason)
             elif status is Status.SUCCESS:
-                self._finish("SUCCESS", "")
+                self._verify()
             elif status is Status.FAILURE:
                 self._finish("FAILURE", self._failure_reason())
             elif self.ticks >= self.manager.max_ticks:
                 self.task.tree.interrupt()
                 self._finish("FAILURE", f"not done after {self.ticks} ticks")
         return self.state is not RunState.DONE
+
+    def _verify(self) -> None:
+        """The tree succeeded: does the goal hold in the world? Only then is the run a success."""
+        req = goals.request(self.query, self.retrieved, self.task.case, self.robot.knowledge())
+        verdict = goals.verify(req, self.robot.knowledge(), self._before,
+                               self.robot.world_state())
+        self.trace.add(self.t, "verify", category=req.category, holds=verdict.holds,
+                       check=verdict.check, sense=verdict.sense, done=verdict.done,
+                       asked=verdict.asked)
+        if verdict.holds is False:
+            self._finish("FAILURE", verdict.reason)
+        else:
+            self._finish("SUCCESS", "")
 
     def _failure_reason(self) -> str:
         """'2.1 FindLocationFromKB failed: unknown_target (no 'bedroom' in this house)': the
@@ -286,6 +345,13 @@ class Run:
                        reason=result.reason, detail=result.detail,
                        summary=_summary(result.result), result=_plain(result.result))
         self.facts = self.facts.after_result(result)
+        if self._cancelled:  # the run ends after this tick: nothing to adapt
+            return
+        if result.reason == "no_answer" and self._unclear is not None:
+            self._stop_reason = f"I did not understand '{self._unclear}'"
+            self.dialogue.say(f"Sorry, {self._stop_reason}, so I will stop here.")
+            self._explained = True
+            return
         engine = self.manager.engine
         asked = self._asked.pop(result.step_id, None)
         if asked is not None and result.status == "SUCCESS":
@@ -354,6 +420,7 @@ class Run:
         self.task.set_features(after)
 
     def _insert_question(self, op: ops.Ask) -> None:
+        self._note_question(op)
         self._ask_serial += 1
         self.facts = self.facts.after_ask(op)
         sid = f"q{self._ask_serial}"
