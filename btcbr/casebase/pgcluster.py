@@ -13,6 +13,7 @@ import os
 import pwd
 import shutil
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -83,6 +84,12 @@ class Cluster:
                    "-c synchronous_commit=off -c full_page_writes=off -c max_connections=60")
         self._run("pg_ctl", "-D", str(self.data), "-w", "-t", "60", "-o", options,
                   "-l", str(self.root / "server.log"), "start")
+        if getattr(self, "_watchdog", None) is None:
+            self._watchdog = subprocess.Popen(
+                [sys.executable, "-c", _WATCHDOG, str(os.getpid()), str(self.root),
+                 str(self.bin / "pg_ctl"), "1" if self._as_postgres else ""],
+                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                start_new_session=True)
 
     def stop(self, mode: str = "fast") -> None:
         self._run("pg_ctl", "-D", str(self.data), "-w", "-m", mode, "stop")
@@ -107,6 +114,10 @@ class Cluster:
         except RuntimeError:
             pass  # already stopped
         shutil.rmtree(self.root, ignore_errors=True)
+        if getattr(self, "_watchdog", None) is not None:
+            self._watchdog.kill()
+            self._watchdog.wait()
+            self._watchdog = None
 
     def __enter__(self) -> Cluster:
         self.start()
@@ -114,3 +125,21 @@ class Cluster:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+# Stops the server and deletes its folder when the process that started it dies without
+# closing it (a test run killed by a timeout or SIGKILL must not leave a server behind).
+_WATCHDOG = """
+import os, shutil, subprocess, sys, time
+owner, root, pg_ctl, as_postgres = int(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4]
+while True:
+    time.sleep(1)
+    try:
+        os.kill(owner, 0)
+    except ProcessLookupError:
+        break
+command = [pg_ctl, "-D", os.path.join(root, "data"), "-w", "-m", "immediate", "stop"]
+subprocess.run(["runuser", "-u", "postgres", "--", *command] if as_postgres else command,
+               capture_output=True, timeout=60)
+shutil.rmtree(root, ignore_errors=True)
+"""
