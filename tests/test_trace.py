@@ -60,3 +60,37 @@ def test_a_bad_trace_file_is_one_line_with_its_line(tmp_path, text, fragment):
     with pytest.raises(BtcbrError) as error:
         load(path)
     assert fragment in str(error.value) and "\n" not in str(error.value)
+
+
+def test_records_are_typed_and_the_first_carries_the_schema(tmp_path):
+    from btcbr.trace import SCHEMA, Action, Command
+
+    path = tmp_path / "trace.jsonl"
+    trace = Trace(path)
+    first = trace.add(0.0, "command", text="Bring me a coke", user="young-adult")
+    step = trace.add(0.1, "action", step="1.1", name="Navigation", status="SUCCESS")
+    trace.close()
+    assert isinstance(first, Command) and first.text == "Bring me a coke"
+    assert isinstance(step, Action) and step.reason == "" and "schema" not in step
+    assert first["schema"] == SCHEMA == load(path)[0].schema
+
+
+def test_an_old_trace_without_a_schema_loads(tmp_path):
+    path = tmp_path / "old.jsonl"
+    path.write_text('{"t": 0.0, "kind": "command", "text": "Bring me a coke", "user": "u"}\n'
+                    '{"t": 1.0, "kind": "recover", "from_step": "3.3", "back_to": "3.1", '
+                    '"attempt": 1, "max_attempts": 3, "reason": "not_visible", "detail": ""}\n')
+    records = load(path)
+    assert records[0].schema is None and records[1].back_to == "3.1"
+    assert "alternative_id" not in records[1]
+
+
+def test_unknown_kinds_are_refused_not_dropped(tmp_path):
+    from btcbr.trace import SCHEMA, UnknownKind
+
+    with pytest.raises(UnknownKind, match="no trace record kind 'dance'"):
+        Trace().add(0.0, "dance", steps=3)
+    path = tmp_path / "newer.jsonl"
+    path.write_text(f'{{"t": 0, "kind": "command", "text": "x", "schema": {SCHEMA + 1}}}\n')
+    with pytest.raises(BtcbrError, match="newer than this btcbr reads"):
+        load(path)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from btcbr.cli.cases import db_option
 from btcbr.dialogue import Channel, Question
-from btcbr.trace import Record, Trace, describe
+from btcbr.trace import Record, Trace, line
 
 
 def add_session_options(parser: argparse.ArgumentParser) -> None:
@@ -110,7 +110,7 @@ def _serve(args: argparse.Namespace, observers: tuple) -> int:
     counter = iter(range(1, 10_000))
 
     def show(record: Record) -> None:
-        print(f"{next(counter):>2}) [{record['t']:7.1f}s] {describe(record)}", flush=True)
+        print(line(next(counter), record), flush=True)
 
     if not args.quiet:
         trace.listeners.append(show)
