@@ -1,7 +1,7 @@
 """The run trace: every step of a run as a typed record, written as JSON lines, said in words.
 
 One frozen dataclass per kind (`Command`, `Retrieve`, `Plan`, `Adapt`, `Compile`, `Ask`,
-`Answer`, `Say`, `Action`, `Recover`, `Teach`, `Retain`, `Done`), each with `describe()`: the
+`Answer`, `Say`, `Action`, `Recover`, `Teach`, `Verify`, `Retain`, `Done`), each with `describe()`: the
 one readable line that `btcbr run`'s log and the dashboard's event log both show (`line`). A
 record is also a read-only mapping (`record["kind"]`, `record.get("reason")`, `dict(record)`),
 which is its JSON form: `t` (simulated seconds), `kind`, then its fields; a field whose default
@@ -224,6 +224,25 @@ class Teach(TraceRecord):
 
     def describe(self) -> str:
         return f"taught case {self.case} from the demonstration"
+
+
+@kind("verify")
+@record
+class Verify(TraceRecord):
+    """The goal check after a run that ended well: `holds` is None when nothing could check it."""
+
+    holds: bool | None
+    asked: str
+    done: str = ""
+    sense: str = ""
+    category: str = ""
+    check: str = ""
+
+    def describe(self) -> str:
+        if self.holds is None:
+            return f"goal not checked: {self.asked}"
+        verdict = "holds" if self.holds else "does NOT hold"
+        return f"goal {verdict} ({self.sense}): {self.done}; asked for {self.asked}"
 
 
 @kind("retain")
