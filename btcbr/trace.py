@@ -1,12 +1,13 @@
 """The run trace: every step of a run as a typed record, written as JSON lines, said in words.
 
 One frozen dataclass per kind (`Command`, `Retrieve`, `Plan`, `Adapt`, `Compile`, `Ask`,
-`Answer`, `Say`, `Action`, `Recover`, `Teach`, `Verify`, `Retain`, `Done`), each with `describe()`: the
-one readable line that `btcbr run`'s log and the dashboard's event log both show (`line`). A
-record is also a read-only mapping (`record["kind"]`, `record.get("reason")`, `dict(record)`),
-which is its JSON form: `t` (simulated seconds), `kind`, then its fields; a field whose default
-is None is left out while it is None. The first record of a trace carries `schema` (`SCHEMA`);
-a trace without one is schema 1 (the same records, written before the version was).
+`Answer`, `Say`, `Action`, `Recover`, `Teach`, `Verify`, `Retain`, `Done`), each with
+`describe()`: the one readable line that `btcbr run`'s log and the dashboard's event log both
+show (`line`). A record is also a read-only mapping (`record["kind"]`, `record.get("reason")`,
+`dict(record)`), which is its JSON form: `t` (simulated seconds), `kind`, then its fields; a
+field whose default is None is left out while it is None. The first record of a trace carries
+`schema` (`SCHEMA`); a trace without one is schema 1 (the same records, written before the
+version was).
 
 Build records with `Trace.add(t, kind, **fields)`. A new kind is a new dataclass declared with
 `@kind("name")`; `Trace.add` refuses a kind nobody declared (`UnknownKind`), and `load` refuses

@@ -89,10 +89,14 @@ def test_substitute_sub_task_takes_the_old_id_and_remaps_its_recoveries():
     assert check_case(case) == []
 
 
-def test_remove_drops_the_case_level_edges_that_name_it():
-    base = fig2_case().with_changes(recoveries=(ops.Recovery("5", retry_from="3"),))
+def test_remove_drops_the_edges_of_its_failure_and_a_span_from_it_starts_at_the_next():
+    """The one meaning (btcbr.rtdl.edit), the same as the running tree's: the retry span 3..5
+    without 3 is 4..5; an edge for the failure of 3 itself goes."""
+    base = fig2_case().with_changes(recoveries=(ops.Recovery("5", retry_from="3"),
+                                                ops.Recovery("3", retry_from="2")))
     case = ops.apply(base, ops.RemoveSubTask("3"))
-    assert "3" not in [s.id for s in case.subtasks] and case.recoveries == ()
+    assert "3" not in [s.id for s in case.subtasks]
+    assert case.recoveries == (ops.Recovery("5", retry_from="4"),)
     assert check_case(case) == []
 
 

@@ -131,11 +131,12 @@ def test_failing_past_the_limit_fails_with_the_last_reason():
     assert len(events) == 3
 
 
-def test_zero_attempts_means_no_retry():
-    reg = ScriptedRegistry(failures={"2.3": ["not_visible"]})
-    task = compile_case(move_case(Recovery("2.3", retry_from="2.1", max_attempts=0)), reg)
-    run(task)
-    assert task.status is Status.FAILURE and reg.order.count("2.1") == 1
+def test_zero_attempts_is_refused_as_the_file_checks_refuse_it():
+    """MAXATTEMPTS counts re-runs after the first failure: 0 is an edge that never fires, which
+    `btcbr cases validate` rejects; the compiler used to accept it (one rule now, in rtdl)."""
+    with pytest.raises(CompileError, match="MAXATTEMPTS is 0"):
+        compile_case(move_case(Recovery("2.3", retry_from="2.1", max_attempts=0)),
+                     ScriptedRegistry())
 
 
 def test_a_failure_of_another_step_in_the_span_does_not_fire_the_edge():

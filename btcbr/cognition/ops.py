@@ -16,7 +16,8 @@ from dataclasses import dataclass, replace
 
 from btcbr import taxonomy
 from btcbr.core.errors import BtcbrError
-from btcbr.rtdl.model import Case, Recovery, SubTask
+from btcbr.rtdl import edit
+from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask  # noqa: F401 (ops.Recovery)
 
 
 class AdaptationError(BtcbrError):
@@ -207,36 +208,31 @@ def changes_case(op: Op) -> bool:
 
 
 def apply(case: Case, op: Op) -> Case:
-    """The case with `op` applied (the same case for operators that do not change cases)."""
+    """The case with `op` applied (the same case for operators that do not change cases); what
+    each change does to steps and recovery edges is `btcbr.rtdl.edit`'s, as for the running
+    tree."""
     if isinstance(op, SetParameter):
-        return _map_action(case, op.step_id, lambda a: replace(a, value=_checked(a.name,
-                                                                                  op.value)))
+        action = _action(case, op.step_id)
+        return edit.set_value(case, op.step_id, _checked(action.name, op.value))
     if isinstance(op, SubstituteAction):
         if op.new_name not in taxonomy.actions():
             raise AdaptationError(f"unknown atomic action '{op.new_name}'",
                                   "use a name from `btcbr actions`")
-        return _map_action(case, op.step_id,
-                           lambda a: replace(a, name=op.new_name,
-                                             value=_checked(op.new_name, op.value)))
+        action = _action(case, op.step_id)
+        return edit.substitute_action(case, op.step_id, replace(
+            action, name=op.new_name, value=_checked(op.new_name, op.value)))
     if isinstance(op, SetFeature):
         return _set_feature(case, op)
     if isinstance(op, RetargetObject):
-        return case.with_changes(
-            subtasks=tuple(_retarget(st, op.old, op.new) for st in case.subtasks),
-            recoveries=tuple(_retarget_recovery(r, op.old, op.new) for r in case.recoveries))
+        return edit.retarget(case, op.old, op.new)
     if isinstance(op, SubstituteSubTask):
         _require_subtask(case, op.subtask_id)
-        new = renumber(op.new, op.subtask_id)
-        return case.with_changes(subtasks=tuple(
-            new if st.id == op.subtask_id else st for st in case.subtasks))
+        return edit.substitute_subtask(case, op.subtask_id, renumber(op.new, op.subtask_id))
     if isinstance(op, InsertSubTask):
         return _insert(case, op)
     if isinstance(op, RemoveSubTask):
         _require_subtask(case, op.subtask_id)
-        return case.with_changes(
-            subtasks=tuple(st for st in case.subtasks if st.id != op.subtask_id),
-            recoveries=tuple(r for r in case.recoveries
-                             if op.subtask_id not in (r.step, r.retry_from)))
+        return edit.remove_subtask(case, op.subtask_id)
     return case
 
 
@@ -281,20 +277,12 @@ def _require_subtask(case: Case, subtask_id: str) -> None:
                               "name an existing sub-task id")
 
 
-def _map_action(case: Case, step_id: str, change) -> Case:
-    found = False
-    subtasks = []
-    for st in case.subtasks:
-        actions = []
-        for a in st.actions:
-            if a.id == step_id:
-                a, found = change(a), True
-            actions.append(a)
-        subtasks.append(replace(st, actions=tuple(actions)))
-    if not found:
+def _action(case: Case, step_id: str) -> AtomicAction:
+    found = edit.find_action(case, step_id)
+    if found is None:
         raise AdaptationError(f"case '{case.id}' has no step {step_id}",
                               "name an existing atomic-action id")
-    return case.with_changes(subtasks=tuple(subtasks))
+    return found
 
 
 def _set_feature(case: Case, op: SetFeature) -> Case:
@@ -305,30 +293,15 @@ def _set_feature(case: Case, op: SetFeature) -> Case:
     raise AdaptationError(f"unknown case feature '{op.name}'", f"use one of {', '.join(FEATURES)}")
 
 
-def _retarget(st: SubTask, old: str, new: str) -> SubTask:
-    return replace(st, target=new if st.target == old else st.target,
-                   object=new if st.object == old else st.object,
-                   recoveries=tuple(_retarget_recovery(r, old, new) for r in st.recoveries))
-
-
-def _retarget_recovery(r: Recovery, old: str, new: str) -> Recovery:
-    if r.alternative is None:
-        return r
-    return replace(r, alternative=_retarget(r.alternative, old, new))
-
-
 def _insert(case: Case, op: InsertSubTask) -> Case:
+    """Before `op.before`, after `op.after`, else at the end."""
     anchor = op.before or op.after
     if anchor is not None:
         _require_subtask(case, anchor)
-    new = renumber(op.new, next_subtask_id(case))
-    subtasks: list[SubTask] = []
-    for st in case.subtasks:
-        if st.id == op.before:
-            subtasks.append(new)
-        subtasks.append(st)
-        if st.id == op.after:
-            subtasks.append(new)
-    if anchor is None:
-        subtasks.append(new)
-    return case.with_changes(subtasks=tuple(subtasks))
+    ids = [st.id for st in case.subtasks]
+    if op.before is not None:
+        i = ids.index(op.before)
+        after = ids[i - 1] if i else None
+    else:
+        after = op.after if op.after is not None else (ids[-1] if ids else None)
+    return edit.insert_subtask(case, renumber(op.new, next_subtask_id(case)), after)

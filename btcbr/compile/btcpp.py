@@ -46,7 +46,7 @@ from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
 from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry, SubTaskSequence
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.nodes import blackboard as keys
 from btcbr.rtdl.model import Case, Recovery
 

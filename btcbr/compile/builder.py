@@ -25,6 +25,7 @@ from btcbr.compile.structure import (
     SubTaskSequence,
 )
 from btcbr.core.errors import CompileError
+from btcbr.rtdl.checks import recovery_problems
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 
 Key = tuple[object, ...]
@@ -92,16 +93,13 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
     def check_edges(siblings: Sequence[str], edges: Sequence[Recovery], key: Key) -> None:
         for k, r in enumerate(edges):
             rkey = (*key, k)
-            if r.trigger != "FAILURE":
-                raise where.error(f"recovery of {r.step}: unknown TRIGGER '{r.trigger}'",
-                                  "use TRIGGER=\"FAILURE\"", rkey)
             if r.step not in siblings:
                 raise where.error(f"recovery names step {r.step}, which is not here",
                                   "name a step of the same sub-task (or a sub-task at case "
                                   "level)", rkey)
-            if (r.retry_from is None) == (r.alternative is None):
-                raise where.error(f"recovery of {r.step} needs exactly one of RETRYFROM and "
-                                  "ALTERNATIVE", "keep one of them", rkey)
+            problems = recovery_problems(r)  # TRIGGER, RETRYFROM xor ALTERNATIVE, MAXATTEMPTS
+            if problems:
+                raise where.error(*problems[0], rkey)
             if r.retry_from is not None:
                 if r.retry_from not in siblings:
                     raise where.error(f"recovery of {r.step}: RETRYFROM {r.retry_from} is not a "
@@ -110,9 +108,6 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
                 if siblings.index(r.retry_from) > siblings.index(r.step):
                     raise where.error(f"recovery of {r.step}: RETRYFROM {r.retry_from} comes "
                                       "after it", "go back to an earlier step", rkey)
-                if r.max_attempts < 0:
-                    raise where.error(f"recovery of {r.step}: MAXATTEMPTS {r.max_attempts} is "
-                                      "negative", "use 0 or more", rkey)
             else:
                 check_subtask(r.alternative, (*rkey, "alt"))
         spans = sorted(_spans(siblings, edges), key=lambda s: (s[1] - s[0], s[2]))

@@ -43,6 +43,7 @@ from btcbr.compile.structure import (
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
+from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 
@@ -223,8 +224,7 @@ class TaskTree:
                                path=f"case {self._case.id}")
         self._params[step_id] = value
         self._board.set(param_key(step_id), value)
-        self._case = _map_actions(self._case, lambda a: replace(a, value=value)
-                                  if a.id == step_id else a)
+        self._case = edit.set_value(self._case, step_id, value)
 
     # -- structure ------------------------------------------------------------------------------
     # Each change is checked and built at once, the case view and the step index change at once
@@ -237,9 +237,8 @@ class TaskTree:
         node, steps = self._build_subtask(new, replacing=subtask_id)
         self._unindex(old)
         self._steps.update(steps)
-        subtasks = tuple(new if st.id == subtask_id else st for st in self._case.subtasks)
-        edges = tuple(_rename_edge(r, subtask_id, new.id) for r in self._case.recoveries)
-        self._case = self._case.with_changes(subtasks=subtasks, recoveries=edges)
+        self._forget_parameters(old.subtask)
+        self._case = edit.substitute_subtask(self._case, subtask_id, new)
         self._request(lambda: (self._swap(old, node), self._rename_edges(subtask_id, new.id)))
 
     def insert_subtask(self, new: SubTask, before: str | None = None,
@@ -252,10 +251,11 @@ class TaskTree:
         node, steps = self._build_subtask(new)
         self._steps.update(steps)
         ids = [st.id for st in self._case.subtasks]
-        pos = 0 if ref is None else ids.index(ref) + (after is not None)
-        subtasks = list(self._case.subtasks)
-        subtasks.insert(pos, new)
-        self._case = self._case.with_changes(subtasks=tuple(subtasks))
+        if before is not None:
+            after_id = ids[ids.index(before) - 1] if ids.index(before) else None
+        else:
+            after_id = after
+        self._case = edit.insert_subtask(self._case, new, after_id)
         self._request(lambda: self._insert_node(node, ref_node, after=after is not None))
 
     def remove_subtask(self, subtask_id: str) -> None:
@@ -263,10 +263,9 @@ class TaskTree:
         old = self._subtask_node(subtask_id)
         self._refuse_done(old, f"sub-task {subtask_id}")
         self._unindex(old)
+        self._forget_parameters(old.subtask)
         ids = [st.id for st in self._case.subtasks]
-        self._case = self._case.with_changes(
-            subtasks=tuple(st for st in self._case.subtasks if st.id != subtask_id),
-            recoveries=_edges_without(self._case.recoveries, ids, subtask_id))
+        self._case = edit.remove_subtask(self._case, subtask_id)
         following = ids[ids.index(subtask_id) + 1] if ids[-1] != subtask_id else subtask_id
         self._request(lambda: (self._remove_node(old),
                                self._rename_edges(subtask_id, following, step=False)))
@@ -290,11 +289,8 @@ class TaskTree:
         leaf, steps = self._build(lambda: self._builder.leaf(new_action, subtask))
         del self._steps[step_id]
         self._steps.update(steps)
-        self._case = _map_actions(self._case, lambda a: new_action if a.id == step_id else a)
-        if new_action.id != step_id:
-            self._case = _map_subtasks(self._case, lambda s: replace(
-                s, recoveries=tuple(_rename_edge(r, step_id, new_action.id)
-                                    for r in s.recoveries)))
+        self._forget_parameters(step_id=step_id)
+        self._case = edit.substitute_action(self._case, step_id, new_action)
         self._request(lambda: (self._swap(old, leaf), self._rename_edges(step_id, new_action.id)))
 
     @property
@@ -356,6 +352,14 @@ class TaskTree:
     def _wire(self, node: behaviour.Behaviour) -> None:
         for n in node.iterate():
             n.setup(**self._setup)
+
+    def _forget_parameters(self, subtask: SubTask | None = None, step_id: str = "") -> None:
+        """A step that is replaced or removed takes its run-time VALUE with it (a new step of
+        the same id starts from its own VALUE, as the edited case says)."""
+        ids = [a.id for st in _all_in(subtask) for a in st.actions] if subtask else [step_id]
+        for sid in ids:
+            if self._params.pop(sid, None) is not None:
+                self._board.unset(param_key(sid))
 
     def _subtask_node(self, subtask_id: str) -> SubTaskSequence:
         if subtask_id not in {st.id for st in self._case.subtasks}:
@@ -471,6 +475,11 @@ def _value_problem(name: str, value: str) -> str | None:
         return None
 
 
+def _all_in(st: SubTask) -> list[SubTask]:
+    """`st` and its alternatives (and theirs)."""
+    return [st, *(s for r in st.recoveries if r.alternative for s in _all_in(r.alternative))]
+
+
 def _all_subtasks(case: Case) -> list[SubTask]:
     out: list[SubTask] = []
 
@@ -486,37 +495,3 @@ def _all_subtasks(case: Case) -> list[SubTask]:
         if r.alternative is not None:
             walk(r.alternative)
     return out
-
-
-def _map_subtasks(case: Case, fn: Callable[[SubTask], SubTask]) -> Case:
-    def walk(st: SubTask) -> SubTask:
-        st = fn(st)
-        edges = tuple(replace(r, alternative=walk(r.alternative)) if r.alternative else r
-                      for r in st.recoveries)
-        return replace(st, recoveries=edges)
-
-    edges = tuple(replace(r, alternative=walk(r.alternative)) if r.alternative else r
-                  for r in case.recoveries)
-    return case.with_changes(subtasks=tuple(walk(st) for st in case.subtasks), recoveries=edges)
-
-
-def _map_actions(case: Case, fn: Callable[[AtomicAction], AtomicAction]) -> Case:
-    return _map_subtasks(case, lambda st: replace(st, actions=tuple(fn(a) for a in st.actions)))
-
-
-def _rename_edge(r: Recovery, old: str, new: str) -> Recovery:
-    return replace(r, step=new if r.step == old else r.step,
-                   retry_from=new if r.retry_from == old else r.retry_from)
-
-
-def _edges_without(edges: tuple[Recovery, ...], ids: list[str], gone: str) -> tuple[Recovery, ...]:
-    """Edges after removing sibling `gone`: edges of `gone` go; a span starting at it starts at
-    the next sibling (the tree's span simply lost its first child)."""
-    out = []
-    for r in edges:
-        if r.step == gone:
-            continue
-        if r.retry_from == gone:
-            r = replace(r, retry_from=ids[ids.index(gone) + 1])
-        out.append(r)
-    return tuple(out)

@@ -64,6 +64,9 @@ class Scope:
     def get(self, key: str, default: Any = None) -> Any:
         return py_trees.blackboard.Blackboard.storage.get(self.key(key), default)
 
+    def unset(self, key: str) -> None:
+        py_trees.blackboard.Blackboard.storage.pop(self.key(key), None)
+
     def items(self) -> list[tuple[str, Any]]:
         """Every entry of this namespace as (default name, value), in key order."""
         prefix = self.namespace + "/"

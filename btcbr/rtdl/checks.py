@@ -36,6 +36,26 @@ class _Reporter:
         return self.where.declared.get(key) if self.where is not None else None
 
 
+def recovery_problems(rec: Recovery) -> list[tuple[str, str]]:
+    """What is wrong with one recovery edge's own attributes, as (what, what to do): TRIGGER,
+    exactly one of RETRYFROM and ALTERNATIVE, MAXATTEMPTS of 1 or more. The one place these
+    rules live: the file checks here and the compiler (`btcbr.compile.builder`) both ask it."""
+    problems = []
+    if rec.trigger != "FAILURE":
+        problems.append((f"RECOVERY of step {rec.step}: unknown TRIGGER '{rec.trigger}'",
+                         'use TRIGGER="FAILURE"'))
+    if rec.max_attempts < 1:
+        problems.append((f"RECOVERY of step {rec.step}: MAXATTEMPTS is {rec.max_attempts}",
+                         "give MAXATTEMPTS 1 or more"))
+    if rec.retry_from is not None and rec.alternative is not None:
+        problems.append((f"RECOVERY of step {rec.step} has both RETRYFROM and ALTERNATIVE",
+                         "keep one: retry earlier steps, or run an alternative sub-task"))
+    elif rec.retry_from is None and rec.alternative is None:
+        problems.append((f"RECOVERY of step {rec.step} has neither RETRYFROM nor ALTERNATIVE",
+                         'add RETRYFROM="step" or an ALTERNATIVE sub-task'))
+    return problems
+
+
 def check_case(case: Case, where: SourceMap | None = None) -> list[RtdlError]:
     """Every semantic problem of one case, in document order."""
     report = _Reporter(case, where)
@@ -121,15 +141,8 @@ def _check_recoveries(report: _Reporter, recoveries: tuple[Recovery, ...], sibli
                        + " next to an ALTERNATIVE",
                        "an ALTERNATIVE must be the only edge for its step and reason")
         edges[edge] = edges.get(edge, False) or rec.alternative is not None
-        if rec.max_attempts < 1:
-            report.add(rkey, f"RECOVERY of step {rec.step}: MAXATTEMPTS is {rec.max_attempts}",
-                       "give MAXATTEMPTS 1 or more")
-        if rec.retry_from is not None and rec.alternative is not None:
-            report.add(rkey, f"RECOVERY of step {rec.step} has both RETRYFROM and ALTERNATIVE",
-                       "keep one: retry earlier steps, or run an alternative sub-task")
-        elif rec.retry_from is None and rec.alternative is None:
-            report.add(rkey, f"RECOVERY of step {rec.step} has neither RETRYFROM nor ALTERNATIVE",
-                       "add RETRYFROM=\"step\" or an ALTERNATIVE sub-task")
+        for what, todo in recovery_problems(rec):
+            report.add(rkey, what, todo)
         if rec.retry_from is not None:
             if rec.retry_from not in order:
                 report.add(rkey, f"RECOVERY RETRYFROM '{rec.retry_from}' is not one of the "
