@@ -11,6 +11,7 @@ pre/post-condition scripts, Script nodes, the built-in controls — is BT.CPP's.
 
 from __future__ import annotations
 
+import random
 from dataclasses import replace
 
 import pytest
@@ -31,6 +32,7 @@ pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
 LIBRARY = {c.id: c for c in (load(p) for p in sorted(CASES_DIR.glob("*.xml")))}
 ALWAYS = 12  # "always fails": more failures than any shipped retry allows
+MIXED = 15  # seeded scripts per case where several steps fail with mixed reasons
 
 
 class BtcppRun:
@@ -102,9 +104,9 @@ def btcpp():
     return BtcppRun()
 
 
-def in_btcbr(case, failures: dict[str, list[str]]) -> tuple[list, str]:
+def in_btcbr(case, failures: dict[str, list[str]], library=LIBRARY) -> tuple[list, str]:
     reg = ScriptedRegistry(failures={k: list(v) for k, v in failures.items()})
-    task = compile_case(case, reg, resolve=LIBRARY.__getitem__)
+    task = compile_case(case, reg, resolve=library.__getitem__)
     run(task, limit=2000)
     assert task.status in (Status.SUCCESS, Status.FAILURE)
     return reg.started, task.status.name
@@ -124,7 +126,7 @@ def _edges(case):
 
 def scenarios(case_id: str) -> list[dict[str, list[str]]]:
     """Nothing fails; each step fails once, or always; a step under a REASON edge fails with
-    each of its reasons and with another one."""
+    each of its reasons and with another one; a few steps fail with mixed reasons (seeded)."""
     task = compile_case(LIBRARY[case_id], ScriptedRegistry(), resolve=LIBRARY.__getitem__)
     steps = [n.step.id for n in task.tree.root.iterate() if hasattr(n, "step")]
     out: list[dict[str, list[str]]] = [{}]
@@ -137,6 +139,12 @@ def scenarios(case_id: str) -> list[dict[str, list[str]]]:
         for s in leaves[-1:]:
             out += [{s: [reason] * ALWAYS} for reason in r.reason.split("|")]
             out += [{s: ["other_reason"] * ALWAYS}]
+    reasons = sorted({x for r in _edges(task.case) if r.reason for x in r.reason.split("|")}
+                     | {"blocked"})
+    rng = random.Random(case_id)
+    for _ in range(MIXED):
+        out.append({s: [rng.choice(reasons) for _ in range(rng.randint(1, 6))]
+                    for s in rng.sample(steps, rng.randint(1, min(4, len(steps))))})
     return out
 
 
@@ -159,6 +167,21 @@ def test_the_nested_retry_over_a_referenced_case_counts_as_btcbr(btcpp):
     started, status = btcpp.run(xml, last)
     assert (started, status) == in_btcbr(LIBRARY["bring-book"], last)
     assert [s for s, _ in started].count("2.3.5") == 3  # MAXATTEMPTS 2: three runs
+
+
+def test_a_referenced_case_recovers_on_its_own_before_the_referring_retry(btcpp):
+    """fetch-book retrying all of itself on `slipped` and bring-book retrying the whole
+    sub-case on `blocked`: same span, the sub-case's edge inside (as in its SubTree)."""
+    fetch = LIBRARY["fetch-book"]
+    library = {**LIBRARY, "fetch-book": replace(fetch, recoveries=(
+        Recovery("3", retry_from="1", max_attempts=1, reason="slipped"),))}
+    book = replace(LIBRARY["bring-book"], recoveries=(
+        Recovery("2", retry_from="2", max_attempts=1, reason="blocked"),))
+    xml = to_xml(book, library.__getitem__)
+    for script in (["blocked", "slipped", "blocked"], ["slipped", "blocked", "slipped"],
+                   ["slipped", "slipped", "blocked", "blocked"]):
+        failures = {"2.3.5": script}
+        assert btcpp.run(xml, failures) == in_btcbr(book, failures, library), script
 
 
 def test_a_reason_the_edge_does_not_name_is_not_recovered(btcpp):

@@ -161,3 +161,14 @@ def test_groot2_option_errors_are_one_line(capsys):
         assert main(["run", "Bring me a coke", "--groot2", str(taken.port)]) == 2
         err = capsys.readouterr().err
         assert "cannot serve Groot2" in err and err.count("\n") == 1
+
+
+def test_the_dashboard_session_tells_its_observers_after_every_tick(manager):
+    from btcbr.tui.session import Session
+
+    seen = []
+    session = Session(manager, "young-adult", lambda record: None, observers=(seen.append,))
+    run = session.submit("Bring me a coke")
+    session.advance(5, hold=False)
+    session.close()
+    assert seen == [run] * 5

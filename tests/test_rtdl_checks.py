@@ -139,9 +139,9 @@ def test_expand_inlines_a_sub_case_with_prefixed_ids():
     assert flat.subtask("2.2").recoveries == (Recovery("2.2.2", retry_from="2.2.1",
                                                        max_attempts=2),)
     assert flat.recoveries == (
+        Recovery("2.2", retry_from="2.1"),  # the sub-case's own edge, prefixed: it nests inside
         Recovery("2.2", retry_from="2.1", max_attempts=2),  # "retry 2" covers the inlined run
         Recovery("3", retry_from="2.1", reason="person_absent"),
-        Recovery("2.2", retry_from="2.1"),  # the sub-case's own edge, prefixed
     )
     assert check_case(flat) == []
     assert load(dump(flat)) == flat

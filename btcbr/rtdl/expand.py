@@ -4,7 +4,8 @@ A sub-task `2` with `CASEREF="fetch-book"` is replaced by the referenced case's 
 ids prefixed with `2.` (sub-task `1` becomes `2.1`, its action `1.3` becomes `2.1.3`), so ids stay
 unique and every action id still starts with its sub-task's id. An inlined sub-task with an empty
 TARGET or SHOBJECT takes the referring sub-task's. The referenced case's own case-level recovery
-edges come along (prefixed); the referring case's edges that name `2` now name the inlined run:
+edges come along (prefixed, and first: they nest inside the referring case's edges over the same
+run); the referring case's edges that name `2` now name the inlined run:
 `STEP="2"` becomes its last sub-task, `RETRYFROM="2"` its first, so a retry covers all of it.
 """
 
@@ -62,7 +63,9 @@ def _expand(case: Case, resolve: Callable[[str], Case], stack: tuple[str, ...]) 
         recoveries.append(replace(
             rec, step=last.get(rec.step, rec.step),
             retry_from=first.get(rec.retry_from, rec.retry_from) if rec.retry_from else None))
-    return replace(case, subtasks=tuple(subtasks), recoveries=(*recoveries, *extra))
+    # the referenced case's own edges first: over the same span they nest inside, so a sub-case
+    # recovers on its own before the referring case retries all of it (as a SubTree would)
+    return replace(case, subtasks=tuple(subtasks), recoveries=(*extra, *recoveries))
 
 
 def _prefixed(st: SubTask, prefix: str, *, target: str | None = None,
