@@ -11,7 +11,7 @@ import btcbr
 
 ROOT = Path(__file__).resolve().parent.parent
 LAYERED = {"cli", "tui", "manager", "groot2", "cognition", "compile", "sim", "casebase", "nodes",
-           "trace", "dialogue", "rtdl", "taxonomy", "paths", "core"}
+           "goals", "trace", "dialogue", "rtdl", "taxonomy", "paths", "core"}
 SHIMS = {"errors"}  # moved to btcbr.core; kept while in-flight branches still import them
 
 
