@@ -44,6 +44,10 @@ SOUNDS = ("doorbell", "knock", "call")
 
 Rect = tuple[float, float, float, float]
 
+# Every number in a house file is metres, degrees, seconds or a fraction: beyond this it is a
+# typo (wall_height = 1e308), and it would overflow the grid or the physics.
+MAX_MAGNITUDE = 1e7
+
 
 @dataclass(frozen=True)
 class Room:
@@ -281,6 +285,9 @@ class _Ctx:
                 or not math.isfinite(value)):
             raise self.fail(f"{where}: '{key}' is {value!r}, not a number", f"write {key} = 1.0",
                             table, key)
+        if abs(value) > MAX_MAGNITUDE:
+            raise self.fail(f"{where}: '{key}' = {value} is out of range",
+                            f"use a value within ±{MAX_MAGNITUDE:g}", table, key)
         if lo is not None and value < lo:
             raise self.fail(f"{where}: '{key}' = {value} is below {lo}", f"use {key} >= {lo}",
                             table, key)
@@ -300,6 +307,9 @@ class _Ctx:
                            and math.isfinite(v) for v in value)):
             raise self.fail(f"{where}: '{key}' is {value!r}, not {n} numbers",
                             f"write {key} = [{', '.join(['0.0'] * n)}]", table, key)
+        if any(abs(v) > MAX_MAGNITUDE for v in value):
+            raise self.fail(f"{where}: '{key}' = {value} is out of range",
+                            f"use values within ±{MAX_MAGNITUDE:g}", table, key)
         return tuple(float(v) for v in value)
 
     def text(self, table: dict[str, Any], key: str, where: str, default: str | None = None) -> str:
