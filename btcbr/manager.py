@@ -21,7 +21,7 @@ from btcbr.casebase import CaseBase, Duplicate, Match, parse
 from btcbr.casebase.parse import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
-from btcbr.compile import Alternative, Recover, compile_case
+from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, compile_case
 from btcbr.dialogue import Channel, Question, Utterance
 from btcbr.errors import BtcbrError, CaseBaseError
 from btcbr.nodes import blackboard as keys
@@ -231,10 +231,14 @@ class Run:
             return f"{step} failed: {reason}"
         detail = str(last.get("detail") or "")
         detail = f" ({detail[:117]}…)" if len(detail) > 120 else f" ({detail})" if detail else ""
-        return f"{step} {last.get('name', '')} failed: {reason}{detail}"
+        gave_up = next((r["why"] for r in reversed(self.trace.of_kind("recover"))
+                        if r.get("step") == step and "why" in r), "")
+        gave_up = f"; {gave_up}" if gave_up else ""
+        return f"{step} {last.get('name', '')} failed: {reason}{detail}{gave_up}"
 
-    def _on_recovery(self, event: Recover | Alternative) -> None:
-        """A recovery edge fired: a retry (back to an earlier step) or an alternative."""
+    def _on_recovery(self, event: Recover | Alternative | DefaultRecover | GaveUp) -> None:
+        """A recovery fired: a retry edge (back to an earlier step), an alternative, a default
+        recovery (with its diagnosed cause and policy), or default recovery gave up."""
         self.trace.add(self.t, "recover", **vars(event))
 
     def _on_result(self, result: ActionResult) -> None:

@@ -152,6 +152,13 @@ def _describe(record: Record) -> str:
             summary = record.get("summary")
             return f"{head}: done" + (f" — {summary}" if summary else "")
         return f'{head}: FAILED, {record.get("reason", "")} — {record.get("detail", "")}'
+    if kind == "recover" and "policy" in record:
+        cause = record["cause"] + (f' ({record["subject"]})' if record.get("subject") else "")
+        return (f'default recovery: {record["step"]} failed ({record.get("reason", "")}), cause '
+                f'{cause}: {record["policy"]}, attempt {record["attempt"]} of '
+                f'{record["max_attempts"]}')
+    if kind == "recover" and "why" in record:
+        return f'{record["step"]} failed ({record.get("reason", "")}): {record["why"]}'
     if kind == "recover" and "alternative_id" in record:
         return (f'recovery: {record["step"]} failed ({record.get("reason", "")}), running the '
                 f'alternative {record["alternative_id"]} instead')

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Bring a cup. ALTERNATIVE example: if the cup is not visible from afar, drive to the counter and look in the near field instead. -->
+<!-- Bring a cup. ALTERNATIVE example: if the cup is not visible from afar, plan a path to the counter, drive there and look in the near field instead (a straight drive toward the counter meets the kitchen wall). -->
 <CASE xmlns="urn:btcbr:rtdl:1" VERSION="1.0" ID="bring-cup">
   <CTASKCATEGORY>bring</CTASKCATEGORY>
   <CHANDLINGOBJECT>cup</CHANDLINGOBJECT>
@@ -67,9 +67,10 @@
     <ALTERNATIVE ID="2a" NAME="Find_object">
       <TARGET>counter</TARGET>
       <SHOBJECT>cup</SHOBJECT>
-      <NUMAT>2</NUMAT>
-      <ATOMICACTION ID="2a.1" NAME="GoToward" VALUE="counter"/>
-      <ATOMICACTION ID="2a.2" NAME="FindLocationFromVision" VALUE="near"/>
+      <NUMAT>3</NUMAT>
+      <ATOMICACTION ID="2a.1" NAME="InvokePathPlanner" VALUE="counter"/>
+      <ATOMICACTION ID="2a.2" NAME="Navigation" VALUE="counter"/>
+      <ATOMICACTION ID="2a.3" NAME="FindLocationFromVision" VALUE="near"/>
     </ALTERNATIVE>
   </RECOVERY>
 </CASE>

@@ -17,7 +17,8 @@ def test_tree_prints_the_outline_of_a_case_id(capsys):
     assert main(["tree", "bring-glass-of-coke"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "○ bring-glass-of-coke"
-    assert "│   └── ○ 1.1 GetVoiceCommandFromUser" in out
+    assert "│   └── ○ ⟲ 1.1 default recovery (0 used)" in out
+    assert "│       ├── ○ 1.1 GetVoiceCommandFromUser" in out
 
 
 def test_tree_expands_caserefs_from_the_library(capsys):

@@ -15,6 +15,7 @@ from btcbr.compile import compile_case, dot
 from btcbr.compile.btcpp import BUILTINS, to_xml
 from btcbr.compile.outline import outline
 from btcbr.paths import CASES_DIR
+from btcbr.recovery import NONE
 from btcbr.rtdl import load
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
@@ -34,7 +35,7 @@ BTCPP_OWN = {
 
 
 def coke():
-    return compile_case(LIBRARY["bring-glass-of-coke"], ScriptedRegistry())
+    return compile_case(LIBRARY["bring-glass-of-coke"], ScriptedRegistry(), recovery=NONE)
 
 
 def edges(graph, dashed: bool):
@@ -118,7 +119,7 @@ def test_btcpp_retry_counts_attempts_not_retries():
 
 def test_outline_shows_statuses_and_recovery_edges():
     reg = ScriptedRegistry(failures={"3.3": ["not_visible"], "4.5": ["slipped"]})
-    task = compile_case(LIBRARY["bring-glass-of-coke"], reg)
+    task = compile_case(LIBRARY["bring-glass-of-coke"], reg, recovery=NONE)
     task.setup()
     before = outline(task.tree.root)
     assert before.splitlines()[1] == "├── ○ 1 Get_command"

@@ -8,11 +8,18 @@ import pytest
 from py_trees.common import Status
 from test_compile_helpers import ScriptedRegistry, subtask
 
-from btcbr.compile import CompileError, compile_case
+from btcbr.compile import CompileError
+from btcbr.compile import compile_case as compile_with_defaults
 from btcbr.nodes.blackboard import param_key
+from btcbr.recovery import NONE
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
+
+
+def compile_case(*args, **kwargs):
+    """These tests are about the case's own edges: compile without default recovery."""
+    return compile_with_defaults(*args, recovery=NONE, **kwargs)
 
 
 def four() -> Case:

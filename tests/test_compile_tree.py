@@ -7,15 +7,22 @@ from py_trees import composites
 from py_trees.common import Status
 from test_compile_helpers import ScriptedRegistry, run, subtask
 
-from btcbr.compile import Alternative, CompileError, Recover, compile_case
+from btcbr.compile import Alternative, CompileError, Recover
+from btcbr.compile import compile_case as compile_with_defaults
 from btcbr.compile.structure import RecoveryRetry, SubTaskSequence
 from btcbr.paths import CASES_DIR
+from btcbr.recovery import NONE
 from btcbr.rtdl import load, load_with_source
 from btcbr.rtdl.model import Case, Recovery, SubTask
 
 COKE = CASES_DIR / "bring-glass-of-coke.xml"
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
+
+
+def compile_case(*args, **kwargs):
+    """These tests are about the case's own edges: compile without default recovery."""
+    return compile_with_defaults(*args, recovery=NONE, **kwargs)
 
 
 def move_case(*recoveries: Recovery, case_recoveries: tuple = ()) -> Case:

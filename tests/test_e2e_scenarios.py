@@ -196,17 +196,26 @@ def test_the_retained_case_serves_the_next_run_without_the_question(serve):
     assert kinds(records, "retain")[0]["result"] == "duplicate"
 
 
-def test_a_closed_door_in_the_way_is_opened_and_the_guide_tries_again(serve):
+def test_a_closed_door_in_the_way_is_opened_and_the_guide_tries_again(serve, house):
+    """The door's blame comes from the world (the guide's planner names the shut door); the
+    default recovery opens it, fetches the guest again and leads on; a shut door is a standing
+    state of the house, so the retained case opens it first next time."""
     outcome, records = serve("take the guest to the bedroom")
     assert outcome.status == "SUCCESS", outcome.reason
     failed = [r for r in kinds(records, "action") if r["reason"] == "door_closed"]
     assert failed and failed[0]["name"] == "GuidePerson"
-    rule = [r for r in kinds(records, "adapt") if r["rule"] == "OpenTheDoorFirst"]
-    assert rule and "bedroom_door" in rule[0]["reason"].replace(" ", "_")
+    fired = [(r["policy"], r["cause"], r["subject"]) for r in kinds(records, "recover")]
+    assert fired == [("open_door_for_guest", "door", "bedroom_door")]
     opened = action(records, "OpenDoor")
     assert opened and records.index(opened[0]) > records.index(failed[0])
     assert action(records, "GuidePerson")
+    assert house.door_open["bedroom_door"] == 1.0
+    assert house.world.room_at(*house.people_at["guest"]) == "bedroom"
     assert kinds(records, "retain")[0]["case"] == "guide-guest-to-bedroom"
+    again, records = serve("take the guest to the bedroom", db="cases")
+    assert again.status == "SUCCESS", again.reason
+    assert kinds(records, "retrieve")[0]["case"] == "guide-guest-to-bedroom"
+    assert not kinds(records, "recover")  # it opens the door first now
 
 
 def test_a_slipped_book_runs_the_alternative_grasp(serve):

@@ -144,7 +144,8 @@ def test_tree_labels_mark_substituted_and_inserted_subtasks(clean_blackboard):
 def test_running_path_follows_running_children(clean_blackboard):
     task = compile_case(load(CASE))
     nodes = {n.name: n for n in task.tree.root.iterate()}
-    for name in ("bring-glass-of-coke", "2 Find_object", "2.2 FindLocationFromVision"):
+    for name in ("bring-glass-of-coke", "2 Find_object", "Recover 2.2",
+                 "2.2 FindLocationFromVision"):
         nodes.get(name, task.tree.root).status = Status.RUNNING
     path = running_path(task.tree.root)
     assert id(nodes["2.2 FindLocationFromVision"]) in path
@@ -355,7 +356,8 @@ async def test_tree_detail_line_shows_the_highlighted_node_in_full(clean_blackbo
     async with app.run_test(size=(60, 30)) as pilot:
         app.set_focus(None)  # unfocused, the detail follows the running leaf
         await pilot.pause()
-        for name in ("bring-glass-of-coke", "2 Find_object", "2.2 FindLocationFromVision"):
+        for name in ("bring-glass-of-coke", "2 Find_object", "Recover 2.2",
+                     "2.2 FindLocationFromVision"):
             nodes.get(name, task.tree.root).status = Status.RUNNING
         app.tree_view.show_tree(task.tree.root)
         await pilot.pause()

@@ -8,8 +8,6 @@ resolved; a refusal: stop).
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
 from btcbr.cognition import ops
@@ -22,7 +20,6 @@ from btcbr.cognition.rulebase import (
     grasp_action,
     served,
 )
-from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "task"
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
@@ -195,53 +192,3 @@ class TaskModel(RuleBase):
     def nowhere_known(self, obj):
         reason = f"nobody knows where the {obj.replace('_', ' ')} is"
         self.adapt(M, "NowhereKnown", ops.Stop(reason), reason)
-
-
-    # -- a closed door in the way ---------------------------------------------------------------
-    @Rule(Phase(name="result"),
-          AS.r << Result(status="FAILURE", reason=P(lambda r: r in ("door_closed", "no_path"))))
-    def open_the_door_first(self, r):
-        """A closed door blocks the way: the failed sub-task starts again, now opening the door
-        first (paper, III.B: a sub-task's actions may change "for error-recovery")."""
-        failed = next((st for st in self.case.subtasks if st.id == r["subtask"]), None)
-        if failed is None or failed.name == "Open_door":
-            return
-        door = self.door_in_the_way(failed.target, r["detail"])
-        if door is None or any(a.name == "OpenDoor" and a.value == door
-                               for st in self.case.subtasks for a in st.actions):
-            return  # no door to blame, or opening it was already planned
-        opening = (AtomicAction("", "InvokePathPlanner", door),
-                   AtomicAction("", "Navigation", door), AtomicAction("", "OpenDoor", door))
-        who = failed.object
-        if self.facts_in.knowledge.get(who, {}).get("kind") == "person":  # fetch them again
-            opening += (AtomicAction("", "InvokePathPlanner", who),
-                        AtomicAction("", "Navigation", who))
-        reason = (f"{door.replace('_', ' ')} is closed and in the way to "
-                  f"{failed.target.replace('_', ' ')}: open it first, then try again")
-        self.adapt(M, "OpenTheDoorFirst",
-                   ops.SubstituteSubTask(failed.id, prepend(failed, opening)), reason)
-
-    def door_in_the_way(self, target: str, detail: str) -> str | None:
-        """The door the failure names, else the one door into the target's room."""
-        knowledge = self.facts_in.knowledge
-        doors = sorted(n for n, i in knowledge.items() if i.get("kind") == "door")
-        named = [d for d in doors if d in detail]
-        if named:
-            return named[0]
-        room = self.facts_in.room_of(target)
-        into = [d for d in doors if room and (room in knowledge[d].get("rooms", ())
-                                              or knowledge[d].get("room") == room)]
-        return into[0] if len(into) == 1 else None
-
-
-def prepend(st: SubTask, actions: tuple[AtomicAction, ...]) -> SubTask:
-    """`st` with `actions` first; every action renumbered st.1, st.2 … and its own recovery
-    edges moved along."""
-    n = len(actions)
-    renumber = {a.id: f"{st.id}.{k}" for k, a in enumerate(st.actions, n + 1)}
-    new = tuple(replace(a, id=f"{st.id}.{k}") for k, a in enumerate(actions, 1))
-    old = tuple(replace(a, id=renumber[a.id]) for a in st.actions)
-    edges = tuple(replace(e, step=renumber.get(e.step, e.step),
-                          retry_from=renumber.get(e.retry_from, e.retry_from))
-                  for e in st.recoveries)
-    return replace(st, actions=new + old, recoveries=edges)

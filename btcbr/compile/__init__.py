@@ -12,20 +12,24 @@ from __future__ import annotations
 from typing import Any
 
 from btcbr.compile.builder import Registry, Resolve, default_registry
-from btcbr.compile.events import Alternative, Recover
+from btcbr.compile.events import Alternative, DefaultRecover, GaveUp, Recover
 from btcbr.compile.task import Failure, TaskTree
 from btcbr.errors import CompileError
+from btcbr.recovery import Repertoire
 from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import Case
 
-__all__ = ["Alternative", "CompileError", "Failure", "Recover", "TaskTree", "compile_case"]
+__all__ = ["Alternative", "CompileError", "DefaultRecover", "Failure", "GaveUp", "Recover",
+           "TaskTree", "compile_case"]
 
 
 def compile_case(case: Case, registry: Registry | None = None, resolve: Resolve | None = None,
-                 *, source: Any = None) -> TaskTree:
+                 *, source: Any = None, recovery: Repertoire | None = None) -> TaskTree:
     """Compile `case` (CASEREF sub-tasks expanded through `resolve(case_id) -> Case`).
 
     `source` is the `SourceMap` from `btcbr.rtdl.load_with_source`, so errors name file:line.
+    `recovery` is the default-recovery repertoire (None: the shipped one; `btcbr.recovery.NONE`
+    compiles the case's own edges only).
     """
     registry = registry if registry is not None else default_registry()
     refs = [(i, st) for i, st in enumerate(case.subtasks) if st.case_ref]
@@ -36,4 +40,4 @@ def compile_case(case: Case, registry: Registry | None = None, resolve: Resolve 
                            "was given to look it up", "compile with resolve=", path=path,
                            line=source.line(("st", i)) if source is not None else None)
     expanded = expand(case, resolve) if refs else case  # RtdlError on a missing case or a cycle
-    return TaskTree(expanded, registry, source if expanded is case else None)
+    return TaskTree(expanded, registry, source if expanded is case else None, recovery)

@@ -10,7 +10,10 @@ Control nodes map to BT.CPP built-ins with the same run semantics:
 - a retry edge → `RetryUntilSuccessful num_attempts=MAXATTEMPTS+1` (BT.CPP counts attempts,
   RTDL counts re-runs). BT.CPP retries on any failure in the span; the edge's STEP and REASON
   conditions are kept as the node's name only;
-- an alternative edge → `Fallback`.
+- an alternative edge → `Fallback`;
+- a step's default recovery → `RetryUntilSuccessful` (the step's attempt limit) over a
+  `Fallback` of the step and each policy's steps under `ForceFailure` (after a policy ran, the
+  step runs again); which policy fits which cause is kept as the names only.
 
 Each atomic action is its own node ID (`<Navigation name="3.2 Navigation" value="coke"/>`) with
 its parameter as the input port `value` (the sub-task's TARGET/SHOBJECT when VALUE is empty), and
@@ -24,10 +27,12 @@ from lxml import etree
 from py_trees import behaviour, composites
 
 from btcbr import taxonomy
+from btcbr.compile.recovery import DefaultRecovery, RecoveryHandler
 from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry
 
 #: The BT.CPP v4 built-in node IDs this exporter may emit.
-BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilSuccessful"})
+BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilSuccessful",
+                      "ForceFailure"})
 
 
 def _action(node: behaviour.Behaviour) -> tuple[str, str]:
@@ -42,7 +47,18 @@ def _element(node: behaviour.Behaviour, root: behaviour.Behaviour,
         name, value = _action(node)
         used[name] = None
         return etree.Element(name, name=node.name, value=value)
-    if isinstance(node, RecoveryRetry):
+    if isinstance(node, DefaultRecovery):
+        el = etree.Element("RetryUntilSuccessful", name=node.name,
+                           num_attempts=str(node.budget.limits.step_attempts + 1))
+        fallback = etree.SubElement(el, "Fallback", name=f"{node.name} policies")
+        fallback.append(_element(node.step_node, root, used))
+        for handler in node.children[1:]:
+            forced = etree.SubElement(fallback, "ForceFailure", name=f"then {node.step_node.name}")
+            forced.append(_element(handler, root, used))
+        return el
+    if isinstance(node, RecoveryHandler):
+        el = etree.Element("Sequence", name=f"{node.name} ({node.policy.name})")
+    elif isinstance(node, RecoveryRetry):
         el = etree.Element("RetryUntilSuccessful", name=node.name,
                            num_attempts=str(node.recovery.max_attempts + 1))
     elif isinstance(node, Fallback):

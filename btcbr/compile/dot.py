@@ -2,7 +2,9 @@
 
 `py_trees.display.dot_tree` draws the tree (solid arrows: the normal flow); on top of it each
 sub-task becomes a cluster and each RTDL recovery edge a dashed arrow — from the failing step back
-to RETRYFROM (labelled with MAXATTEMPTS), or to its ALTERNATIVE. SVG and PNG come from the
+to RETRYFROM (labelled with MAXATTEMPTS), or to its ALTERNATIVE; a step's default recoveries
+(the repertoire's, not the case's) are dashed arrows in another colour to each policy's steps.
+SVG and PNG come from the
 Graphviz `dot` program; without it the .dot file is still written and the error says so.
 """
 
@@ -15,11 +17,13 @@ from pathlib import Path
 import pydot
 from py_trees import behaviour, display
 
+from btcbr.compile.recovery import DefaultRecovery
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
 from btcbr.errors import CompileError
 
 FORMATS = ("dot", "svg", "png")
 RECOVERY_COLOUR = "red3"
+DEFAULT_RECOVERY_COLOUR = "darkorange3"
 
 
 class GraphvizMissing(CompileError):
@@ -83,6 +87,14 @@ def dot_graph(root: behaviour.Behaviour) -> pydot.Dot:
                 _quote(names[id(node.children[1])]), style="dashed", color=RECOVERY_COLOUR,
                 fontcolor=RECOVERY_COLOUR, constraint="false", fontsize=8,
                 label=f"failure{when}: alternative"))
+        elif isinstance(node, DefaultRecovery):
+            for handler in node.children[1:]:
+                reasons = "|".join(sorted(handler.policy.reasons))
+                graph.add_edge(pydot.Edge(
+                    _quote(names[id(node.step_node)]), _quote(names[id(handler)]),
+                    style="dashed", color=DEFAULT_RECOVERY_COLOUR,
+                    fontcolor=DEFAULT_RECOVERY_COLOUR, fontsize=8,
+                    label=f"failure ({reasons}): {handler.policy.name}"))
     _clusters(graph, graph, root, names, [0])
     return graph
 

@@ -33,3 +33,30 @@ class Alternative:
     reason: str
     detail: str = ""
 
+
+
+@dataclass(frozen=True)
+class DefaultRecover:
+    """A default recovery fired (no edge of the case handles this failure of `step`): `policy`
+    runs its steps for the diagnosed `cause` (`subject`: the door, person or obstacle the robot
+    perceived), then `step` runs again. `attempt` of `max_attempts` counts this policy's uses."""
+
+    step: str
+    policy: str
+    cause: str
+    subject: str
+    attempt: int
+    max_attempts: int
+    reason: str
+    detail: str = ""
+    default: bool = True
+
+
+@dataclass(frozen=True)
+class GaveUp:
+    """Default recovery of `step` ran out (attempts, time or policies): `why` says which."""
+
+    step: str
+    reason: str
+    why: str
+    default: bool = True

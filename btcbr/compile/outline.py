@@ -9,7 +9,8 @@
     ...
 
 ✔ success, ✘ failure, ⋯ running, ○ not run (or waiting); ↺ marks a retry edge and ⤷ the
-alternative of a step. Sub-tasks that are done show ✔ even after a parent restarted.
+alternative of a step; ⟲ a step's default recovery and ⤷ ⟲ each policy it may run. Sub-tasks
+that are done show ✔ even after a parent restarted.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 from py_trees import behaviour
 from py_trees.common import Status
 
+from btcbr.compile.recovery import DefaultRecovery, RecoveryHandler
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
 
 SYMBOLS = {Status.SUCCESS: "✔", Status.FAILURE: "✘", Status.RUNNING: "⋯", Status.INVALID: "○"}
@@ -42,6 +44,11 @@ def label(node: behaviour.Behaviour, values: bool = True) -> str:
         when = f" ({r.reason})" if r.reason else ""
         alt = r.alternative.id if r.alternative is not None else "?"
         return f"{symbol(node)} {r.step}, or on its failure{when} {alt} instead"
+    if isinstance(node, DefaultRecovery):
+        step = node.step_node.name.split(" ", 1)[0]
+        return f"{symbol(node)} ⟲ {step} default recovery ({node.attempts} used)"
+    if isinstance(node, RecoveryHandler):
+        return f"{symbol(node)} ⟲ {node.policy.name}: {node.policy.doc}"
     text = f"{symbol(node)} {node.name}"
     step = getattr(node, "step", None)
     if values and step is not None:
@@ -62,7 +69,8 @@ def outline(root: behaviour.Behaviour, values: bool = True) -> str:
         kids = list(node.children)
         for i, child in enumerate(kids):
             last = i == len(kids) - 1
-            mark = "⤷ " if isinstance(node, Fallback) and i == 1 else ""
+            mark = "⤷ " if (isinstance(node, Fallback) and i == 1) or (
+                isinstance(node, DefaultRecovery) and i > 0) else ""
             lines.append(f"{prefix}{'└── ' if last else '├── '}{mark}{label(child, values)}")
             walk(child, prefix + ("    " if last else "│   "))
 

@@ -32,6 +32,7 @@ from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.compile.builder import Builder, Registry, Where, validate
+from btcbr.compile.recovery import with_learned
 from btcbr.compile.structure import (
     Fallback,
     ProgressSequence,
@@ -42,6 +43,7 @@ from btcbr.compile.structure import (
 )
 from btcbr.errors import CompileError
 from btcbr.nodes.blackboard import param_key
+from btcbr.recovery import Repertoire
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 
@@ -66,7 +68,8 @@ class Failure(NamedTuple):
 class TaskTree:
     """A compiled case: `tree`, `tick()`, `status`, recovery `listeners` and run-time changes."""
 
-    def __init__(self, case: Case, registry: Registry, source: Any = None) -> None:
+    def __init__(self, case: Case, registry: Registry, source: Any = None,
+                 recovery: Repertoire | None = None) -> None:
         self.listeners: list[Callable[[Any], None]] = []
         self._case = self._original = case
         self._pending: list[Callable[[], None]] = []
@@ -78,7 +81,7 @@ class TaskTree:
         self._finishing: set[int] = set()  # id() of nodes completing in this tick
         self._registry = registry
         validate(case, registry, Where(source, case.id))
-        self._builder = Builder(registry, self._notify, self._gate)
+        self._builder = Builder(registry, self._notify, self._gate, recovery)
         built = self._builder.case(case)
         self._steps = built.steps
         self._retries = built.retries
@@ -104,7 +107,7 @@ class TaskTree:
             while node is not None:
                 self._finishing.add(id(node))
                 parent = node.parent
-                if isinstance(parent, Fallback | decorators.Decorator) or (
+                if isinstance(parent, composites.Selector | decorators.Decorator) or (
                         isinstance(parent, composites.Sequence)
                         and not isinstance(parent, ProgressSequence)
                         and parent.children and parent.children[-1] is node):
@@ -173,6 +176,7 @@ class TaskTree:
         case = self._case.with_changes(subtasks=tuple(bake_st(st) for st in self._case.subtasks),
                                        recoveries=tuple(bake_rec(r)
                                                         for r in self._case.recoveries))
+        case = with_learned(case, self._builder.budget.learned)  # a shut door the house has
         if (case.subtasks, case.recoveries) != (self._original.subtasks,
                                                  self._original.recoveries):
             case = case.with_changes(metadata=replace(case.metadata, source=Source.ADAPTED))
@@ -322,6 +326,7 @@ class TaskTree:
                ) -> tuple[behaviour.Behaviour, dict[str, behaviour.Behaviour]]:
         """Build nodes now (errors before anything runs); their step index goes with them."""
         self._builder.steps = {}
+        self._builder.case_edges = self._case.recoveries
         node = make()
         steps, self._builder.steps = self._builder.steps, {}
         return node, steps

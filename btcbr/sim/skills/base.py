@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import TICK_SECONDS, SkillStatus
+from btcbr.nodes.robot import TICK_SECONDS, SkillStatus, State
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
 from btcbr.sim.grid import Grid, rect_distance
@@ -55,6 +55,14 @@ def number(value: Any, name: str, default: float | None = None) -> float:
         return float(value)
     except (TypeError, ValueError):
         raise BadParam(f"{name} = {value!r} is not a number") from None
+
+
+def blocked(failed: tuple[str, str, str], reason: str = "") -> SkillStatus:
+    """A failure from `follow`'s (reason, detail, what blocked): the result names the door or
+    the thing in the way, so recovery reads the cause from what the robot perceived."""
+    why, detail, what = failed
+    key = "door" if why == "door_closed" else "blocker"
+    return SkillStatus(State.FAILURE, reason or why, detail, {key: what} if what else {})
 
 
 def wrap_angle(a: float) -> float:
@@ -338,15 +346,16 @@ class SkillBase:
 
     def follow(self, path: list[tuple[float, float]], speed: float,
                ignore: tuple[int, ...] = (), on_step: Any = None
-               ) -> Generator[None, None, tuple[str, str] | None]:
-        """Drive a path (turn, then straight, per leg); returns (reason, detail) on failure."""
+               ) -> Generator[None, None, tuple[str, str, str] | None]:
+        """Drive a path (turn, then straight, per leg); returns (reason, detail, the door or
+        thing in the way) on failure."""
         for k, (wx, wy) in enumerate(path):
             x, y, _ = self.pose
             if math.hypot(wx - x, wy - y) < 0.02:
                 continue
             doors = self.doors_crossed([(x, y), *path[k:]])
             if doors:
-                return "door_closed", f"{doors[0]} is closed"
+                return "door_closed", f"{doors[0]} is closed", doors[0]
             yield from self.turn_to(math.atan2(wy - y, wx - x))
             blocker = None
             gen = self.drive_to(wx, wy, speed, ignore)
@@ -360,8 +369,8 @@ class SkillBase:
                     on_step()
                 yield
             if blocker is not None:
-                return "path_blocked", f"{blocker} is in the way at ({self.pose[0]:.2f}, " \
-                                       f"{self.pose[1]:.2f})"
+                return ("path_blocked", f"{blocker} is in the way at ({self.pose[0]:.2f}, "
+                                        f"{self.pose[1]:.2f})", blocker)
         return None
 
     def drain(self, amount: float) -> None:

@@ -19,6 +19,7 @@ from btcbr.sim.skills.base import (
     BadParam,
     Gen,
     SkillBase,
+    blocked,
     number,
 )
 
@@ -88,7 +89,7 @@ class MovementSkills(SkillBase):
                 return SkillStatus.failure("path_blocked", self.faults.detail("path_blocked"))
             yield
         if failed is not None:
-            return SkillStatus.failure(*failed)
+            return blocked(failed)
         goal = self.plan_goal  # type: ignore[attr-defined]
         if goal is not None and math.dist(goal[:2], pts[-1]) < 1e-3:
             yield from self.turn_to(goal[2])
@@ -123,7 +124,7 @@ class MovementSkills(SkillBase):
             k = (d - stand) / d
             blocker = yield from self.drive_to(x + (xy[0] - x) * k, y + (xy[1] - y) * k, v)
             if blocker is not None:
-                return SkillStatus.failure("path_blocked", f"{blocker} is in the way")
+                return blocked(("path_blocked", f"{blocker} is in the way", blocker))
         return SkillStatus.success(pose=self.pose_result())
 
     def skill_go_between(self, a: str = "", b: str = "") -> Gen:
@@ -152,7 +153,7 @@ class MovementSkills(SkillBase):
         yield
         failed = yield from self.follow(path, DEFAULT_SPEED)
         if failed is not None:
-            return SkillStatus.failure("path_blocked", failed[1])
+            return blocked(failed, "path_blocked")
         return SkillStatus.success(pose=self.pose_result())
 
     def skill_go_along(self, target: str = "") -> Gen:
@@ -209,7 +210,7 @@ class MovementSkills(SkillBase):
         yield
         failed = yield from self.follow(path, DEFAULT_SPEED * 0.6)
         if failed is not None:
-            return SkillStatus.failure("path_blocked", failed[1])
+            return blocked(failed, "path_blocked")
         return SkillStatus.success(pose=self.pose_result(), along=name,
                                    length=round(math.dist(a, b), 3))
 
@@ -226,7 +227,7 @@ class MovementSkills(SkillBase):
         yield
         blocker = yield from self.drive_to(tx, ty, DEFAULT_SPEED * 0.6)
         if blocker is not None:
-            return SkillStatus.failure("path_blocked", f"{blocker} is in the way")
+            return blocked(("path_blocked", f"{blocker} is in the way", blocker))
         return SkillStatus.success(pose=self.pose_result())
 
     def skill_turn(self, degrees: Any = None) -> Gen:
@@ -279,7 +280,7 @@ class MovementSkills(SkillBase):
         yield
         failed = yield from self.follow(path, DEFAULT_SPEED)
         if failed is not None:
-            return SkillStatus.failure("no_path", failed[1])
+            return blocked(failed, "no_path")
         yield from self.turn_to(self.world.start[2])
         for _ in range(20):  # two seconds of charging, then it keeps charging while docked
             yield
@@ -311,7 +312,7 @@ class MovementSkills(SkillBase):
         path, door = self.plan(rt[0], rt[1], xy, ignore=(who,))
         if path is None:
             if door:
-                return SkillStatus.failure("door_closed", f"{door} is closed")
+                return blocked(("door_closed", f"{door} is closed", door))
             return SkillStatus.failure("no_path", f"no way to {rt[1]}")
         self.path = path  # type: ignore[attr-defined]
         trail: list[tuple[float, float]] = [(px, py), (self.pose[0], self.pose[1])]
@@ -334,7 +335,7 @@ class MovementSkills(SkillBase):
         yield
         failed = yield from self.follow(path, 0.35, ignore=(body,), on_step=follow_me)
         if failed is not None:
-            return SkillStatus.failure(*failed)
+            return blocked(failed)
         return SkillStatus.success(pose=self.pose_result(),
                                    person=(round(self.people_at[who][0], 3),  # type: ignore
                                            round(self.people_at[who][1], 3)))  # type: ignore
@@ -398,10 +399,10 @@ class MovementSkills(SkillBase):
                 failed = yield from self.follow([*g.smooth(raw)[1:], a], DEFAULT_SPEED,
                                                 on_step=sweep)
                 if failed is not None:
-                    return SkillStatus.failure("path_blocked", failed[1])
+                    return blocked(failed, "path_blocked")
             failed = yield from self.follow([b], DEFAULT_SPEED, on_step=sweep)
             if failed is not None:
-                return SkillStatus.failure("path_blocked", failed[1])
+                return blocked(failed, "path_blocked")
         frac = len(covered) / total if total else 0.0
         self.coverage[name] = round(frac, 4)  # type: ignore[attr-defined]
         return SkillStatus.success(coverage=round(frac, 4), room=name)

@@ -1,0 +1,322 @@
+"""Default recovery in the tree: a step the case gives no edge for is wrapped in `DefaultRecovery`.
+
+`DefaultRecovery` is a Selector of (step, handler, handler, …): one `RecoveryHandler` per policy
+of the repertoire (`btcbr.recovery`) that can fire for the step's action. When the step fails
+with a reason no edge of the case handles, the node reads the cause from what the robot
+perceived (`diagnose`), picks the first policy that matches with attempts left, fills the
+handler's VALUEs in through the blackboard (the same channel run-time parameters use), runs it,
+then runs the step again. Budgets of attempts and simulated seconds, per step and per task
+(`Budget`, shared by one tree), bound it; when they run out the step fails with the reason
+why. The handlers are ordinary nodes, so pictures, exports and the dashboard show them without
+special cases; `RecoveryHandler.policy` and `DefaultRecovery.default = True` mark them.
+
+A cause a later step refutes is dropped: when the open-door handler finds the door was open
+after all, the step's next failure is not blamed on that door again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import py_trees
+from py_trees import behaviour, composites
+from py_trees.common import Status
+
+from btcbr import taxonomy
+from btcbr.compile.events import DefaultRecover, GaveUp
+from btcbr.compile.structure import describe
+from btcbr.nodes.blackboard import param_key
+from btcbr.recovery import Limits, Policy
+from btcbr.rtdl.model import AtomicAction, Case, SubTask
+
+Notify = Callable[[Any], None]
+
+#: Failure reasons whose cause is the thing in the way (named by the planner's map or the
+#: clearance sensor), and reasons that are their own cause.
+_IN_THE_WAY = ("no_path", "path_blocked", "door_closed", "blocked")
+_CAUSE_OF = {"out_of_reach": "reach", "slipped": "slip", "not_holding": "slip",
+             "nothing_in_reach": "slip", "person_absent": "absent", "not_visible": "unseen",
+             "not_heard": "unheard"}
+
+
+@dataclass(frozen=True)
+class Learned:
+    """Steps a `learn` policy ran before `step` that the house will need again."""
+
+    step: str
+    steps: tuple[tuple[str, str], ...]  # (atomic action, VALUE)
+
+
+@dataclass
+class Budget:
+    """What one task has spent on default recovery (shared by every wrapper of its tree), and
+    what it learned."""
+
+    limits: Limits
+    attempts: int = 0
+    seconds: float = 0.0
+    learned: list[Learned] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Cause:
+    kind: str  # see btcbr.recovery.CAUSES
+    subject: str = ""  # the door, person or obstacle the world names
+
+
+def diagnose(leaf: behaviour.Behaviour, knowledge: Mapping[str, Mapping[str, Any]]) -> Cause:
+    """The cause of `leaf`'s failure from what the robot perceived: the thing its planner or
+    clearance sensor named (a `door` or `blocker` in the skill's result), looked up in the
+    knowledge base; a failure that names nothing is `unknown`, never a guess."""
+    reason = getattr(leaf, "reason", "")
+    result = getattr(leaf, "result", None) or {}
+    if reason in _IN_THE_WAY:
+        named = str(result.get("blocker") or (result.get("door") if reason != "blocked"
+                                              else "") or "")
+        if not named:
+            return Cause("unknown")
+        kind = knowledge.get(named, {}).get("kind")
+        if kind == "door":
+            return Cause("door", named)
+        if kind == "person":
+            return Cause("person", named)
+        return Cause("obstacle", named)
+    return Cause(_CAUSE_OF.get(reason, "unknown"))
+
+
+def bindings(leaf: behaviour.Behaviour, cause: Cause,
+             knowledge: Mapping[str, Mapping[str, Any]]) -> dict[str, str]:
+    """The template names of a handler's VALUEs for a failure of `leaf`."""
+    step, st = getattr(leaf, "step", None), getattr(leaf, "subtask", None)
+    result = getattr(leaf, "result", None) or {}
+    value = str(getattr(leaf, "value", "") or "")
+    try:
+        param = taxonomy.action(step.name).param if step is not None else None
+    except KeyError:
+        param = None
+    target = str(result.get("target") or result.get("door") or "")
+    if not target:
+        target = value if param in (taxonomy.ParamType.PLACE, taxonomy.ParamType.OBJECT) else (
+            st.target if st is not None else "")
+    obj = st.object if st is not None else ""
+    world_obj = _world_name(obj, leaf, knowledge)
+    info = knowledge.get(world_obj, {})
+    place = str(info.get("on") or info.get("room") or "") if info.get("kind") == "object" \
+        else ""
+    person = str(result.get("person") or "")
+    if not person and st is not None:
+        person = next((n for n in (st.object, st.target)
+                       if knowledge.get(n, {}).get("kind") == "person"), "")
+    door = cause.subject if cause.kind == "door" else str(result.get("door") or "")
+    return {"target": target, "object": obj, "person": person, "door": door,
+            "blocker": cause.subject, "place": place or (st.target if st is not None else "")}
+
+
+def _world_name(name: str, leaf: behaviour.Behaviour,
+                knowledge: Mapping[str, Mapping[str, Any]]) -> str:
+    resolve = getattr(leaf, "resolve", None)
+    found = resolve(name) if callable(resolve) else name
+    if found in knowledge:
+        return found
+    return next((n for n, i in knowledge.items() if i.get("type") == name), name)
+
+
+class RecoveryHandler(composites.Sequence):
+    """The steps of one policy for one step (a memory Sequence); `policy` says which."""
+
+    def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour]) -> None:
+        super().__init__(name=name, memory=True, children=children)
+        self.policy = policy
+        self.default = True
+
+    def leaves(self) -> list[behaviour.Behaviour]:
+        """The handler's own action leaves, in order (not those of nested recoveries)."""
+        out = []
+        for child in self.children:
+            while isinstance(child, DefaultRecovery):
+                child = child.children[0]
+            out.append(child)
+        return out
+
+
+class DefaultRecovery(composites.Selector):
+    """A step with the default recoveries that can fire for it: (step, handler …)."""
+
+    default = True
+
+    def __init__(self, step: behaviour.Behaviour, handlers: list[RecoveryHandler],
+                 covered: frozenset[str] | None, budget: Budget, notify: Notify) -> None:
+        super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True,
+                         children=[step, *handlers])
+        self.covered = covered or frozenset()  # reasons an edge of the case handles first
+        self.budget = budget
+        self.notify = notify
+        self.robot: Any = None
+        self.policies = tuple(h.policy for h in handlers)
+        self._reset()
+
+    @property
+    def step_node(self) -> behaviour.Behaviour:
+        return self.children[0]
+
+    def setup(self, **kwargs: Any) -> None:
+        self.robot = kwargs.get("robot", self.robot)
+
+    def _reset(self) -> None:
+        self.used: dict[str, int] = {}
+        self.attempts = 0
+        self.spent = 0.0
+        self.refuted: set[Cause] = set()
+        self.running: RecoveryHandler | None = None
+        self.started_at = 0.0
+        self.failure: tuple[str, str, str] | None = None
+        self.cause = Cause("unknown")
+
+    def _now(self) -> float:
+        return float(getattr(self.robot, "time", 0.0) or 0.0)
+
+    def tick(self):  # noqa: ANN201 - py_trees generator protocol
+        if self.status is not Status.RUNNING:
+            self._reset()
+            self.current_child = self.step_node
+            self.initialise()
+        while True:  # bounded: every pass either returns or spends one attempt
+            node = self.running or self.step_node
+            self.current_child = node
+            yield from node.tick()
+            if node.status is Status.RUNNING:
+                self.status = Status.RUNNING
+                yield self
+                return
+            if node is self.running:  # a handler ended: the step again, or the next policy
+                self._spend()
+                self.running = None
+                if node.status is Status.SUCCESS:
+                    self._note_refuted(node)
+                    self._learn(node)
+                    self.step_node.stop(Status.INVALID)
+                    continue
+                started = self._recover("its recovery failed")
+            elif node.status is Status.SUCCESS:
+                self.stop(Status.SUCCESS)
+                yield self
+                return
+            else:
+                started = self._recover("")
+            if not started:
+                yield self
+                return
+
+    def _recover(self, why: str) -> bool:
+        """The step failed (or its recovery did): start the next fitting handler (True), or
+        fail with the step's failure and say why (False)."""
+        if not why or self.failure is None:
+            leaf = self.step_node.tip() or self.step_node
+            self.failure = describe(leaf)
+            knowledge = self.robot.knowledge() if self.robot is not None else {}
+            self.cause = diagnose(leaf, knowledge)
+            if self.cause in self.refuted:
+                self.cause = Cause("unknown")
+            self._bind = bindings(leaf, self.cause, knowledge)
+        step_id, reason, detail = self.failure
+        if reason in self.covered:
+            self._give_up(None)
+            return False
+        limits = self.budget.limits
+        out_of = ""
+        if self.attempts >= limits.step_attempts:
+            out_of = f"{self.attempts} recoveries of this step"
+        elif self.budget.attempts >= limits.task_attempts:
+            out_of = f"{self.budget.attempts} recoveries in this task"
+        elif self.spent >= limits.step_seconds:
+            out_of = f"{self.spent:.0f} s recovering this step"
+        elif self.budget.seconds >= limits.task_seconds:
+            out_of = f"{self.budget.seconds:.0f} s recovering in this task"
+        action = getattr(getattr(self.step_node, "step", None), "name", "")
+        handler = None if out_of else next(
+            (h for h in self.children[1:] if h.policy.matches(action, reason, self.cause.kind)
+             and self.used.get(h.policy.name, 0) < h.policy.attempts), None)
+        if handler is None:
+            tried = ", ".join(f"{n} x{k}" for n, k in self.used.items())
+            if out_of:
+                self._give_up(f"default recovery gave up after {out_of}"
+                              + (f" ({tried})" if tried else ""))
+            else:
+                self._give_up(f"default recovery gave up ({tried}; {why or 'no policy left'})"
+                              if tried else None)
+            return False
+        policy = handler.policy
+        self.used[policy.name] = self.used.get(policy.name, 0) + 1
+        self.attempts += 1
+        self.budget.attempts += 1
+        self._values = policy.values(self._bind)
+        for leaf, value in zip(handler.leaves(), self._values, strict=True):
+            py_trees.blackboard.Blackboard.set(param_key(leaf.step.id), value)
+        self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
+                                   self.used[policy.name], policy.attempts, reason, detail))
+        handler.stop(Status.INVALID)
+        self.running = handler
+        self.started_at = self._now()
+        return True
+
+    def _spend(self) -> None:
+        seconds = max(0.0, self._now() - self.started_at)
+        self.spent += seconds
+        self.budget.seconds += seconds
+
+    def _give_up(self, why: str | None) -> None:
+        """Fail with the step's own failure (its leaf stays the tip) and say why, if a
+        recovery was tried."""
+        self.running = None
+        self.current_child = self.step_node
+        self.stop(Status.FAILURE)
+        self.current_child = self.step_node
+        if why and self.failure is not None:
+            self.feedback_message = why
+            self.notify(GaveUp(self.failure[0], self.failure[1], why))
+
+    def _learn(self, handler: RecoveryHandler) -> None:
+        """A `learn` policy removed a standing cause (a shut door, not refuted): keep it."""
+        if handler.policy.learn and self.cause.kind == "door" and self.cause not in \
+                self.refuted and self.failure is not None:
+            steps = tuple(zip((n for n, _ in handler.policy.steps), self._values, strict=True))
+            item = Learned(self.failure[0], steps)
+            if item not in self.budget.learned:
+                self.budget.learned.append(item)
+
+    def _note_refuted(self, handler: RecoveryHandler) -> None:
+        """A door blamed and then found open: do not blame it again for this step."""
+        for leaf in handler.leaves():
+            result = getattr(leaf, "result", None) or {}
+            if result.get("was_open") and self.cause.kind == "door":
+                self.refuted.add(self.cause)
+
+
+
+def with_learned(case: Case, learned: list[Learned]) -> Case:
+    """`case` with each learned run of steps before the step that needed it (renumbered
+    st.1, st.2 …, the sub-task's edges moved along). Only the case's own sub-tasks learn."""
+    before: dict[str, list[Learned]] = {}
+    for item in learned:
+        before.setdefault(item.step, []).append(item)
+
+    def learn(st: SubTask) -> SubTask:
+        if not any(a.id in before for a in st.actions):
+            return st
+        actions: list[AtomicAction] = []
+        for a in st.actions:
+            for item in before.get(a.id, []):
+                actions += [AtomicAction("", name, value) for name, value in item.steps]
+            actions.append(a)
+        ids = {a.id: f"{st.id}.{k}" for k, a in enumerate(actions, 1) if a.id}
+        edges = tuple(replace(e, step=ids.get(e.step, e.step),
+                              retry_from=ids.get(e.retry_from or "", e.retry_from))
+                      for e in st.recoveries)
+        return replace(st, recoveries=edges, actions=tuple(
+            replace(a, id=f"{st.id}.{k}") for k, a in enumerate(actions, 1)))
+
+    if not learned:
+        return case
+    return case.with_changes(subtasks=tuple(learn(st) for st in case.subtasks))

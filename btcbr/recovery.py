@@ -1,0 +1,182 @@
+"""The default recovery repertoire (`btcbr/data/recovery.toml`) as data: policies and limits.
+
+Beside the taxonomy because it is about atomic actions: which failures of which actions the
+robot knows how to recover from, and with which steps. The compiler (`btcbr.compile.recovery`)
+turns it into tree nodes; nothing here executes. A file with a mistake is refused with a
+one-line error naming the file, the policy and what to do.
+"""
+
+from __future__ import annotations
+
+import re
+import string
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from btcbr import taxonomy
+from btcbr.errors import BtcbrError
+
+RECOVERY_FILE = Path(__file__).parent / "data" / "recovery.toml"
+
+#: What a diagnosis may name as a failure's cause (see the data file's header).
+CAUSES = ("door", "person", "obstacle", "unknown", "reach", "slip", "absent", "unseen",
+          "unheard")
+#: The names a step's VALUE template may use.
+TEMPLATE_NAMES = ("target", "object", "person", "door", "blocker", "place")
+
+_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+class RecoveryDataError(BtcbrError):
+    """A recovery file that cannot be used."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds on default recovery: attempts and simulated seconds, per step and per task."""
+
+    step_attempts: int = 3
+    task_attempts: int = 10
+    step_seconds: float = 150.0
+    task_seconds: float = 360.0
+    nest: int = 1
+
+
+@dataclass(frozen=True)
+class Policy:
+    """One default recovery: when (actions, reasons, causes), what (steps), how often."""
+
+    name: str
+    doc: str
+    actions: frozenset[str]
+    reasons: frozenset[str]
+    causes: frozenset[str]  # empty: any cause
+    steps: tuple[tuple[str, str], ...]  # (atomic action, VALUE template)
+    attempts: int
+    learn: bool = False  # keep its steps in the executed case (a standing state of the house)
+
+    def matches(self, action: str, reason: str, cause: str) -> bool:
+        return (action in self.actions and reason in self.reasons
+                and (not self.causes or cause in self.causes))
+
+    def values(self, bindings: Mapping[str, str]) -> tuple[str, ...]:
+        """The steps' VALUEs with the templates filled in (a missing name becomes '')."""
+        return tuple(string.Formatter().vformat(v, (), _Blank(bindings)) for _, v in self.steps)
+
+
+class _Blank(dict):
+    def __init__(self, values: Mapping[str, str]) -> None:
+        super().__init__(values)
+
+    def __missing__(self, key: str) -> str:
+        return ""
+
+
+@dataclass(frozen=True)
+class Repertoire:
+    """The policies in priority order and the limits."""
+
+    policies: tuple[Policy, ...]
+    limits: Limits
+
+    def for_action(self, action: str) -> tuple[Policy, ...]:
+        return tuple(p for p in self.policies if action in p.actions)
+
+
+NONE = Repertoire((), Limits())  # no default recovery: a case runs with its own edges only
+
+
+@cache
+def default() -> Repertoire:
+    """The shipped repertoire."""
+    return load(RECOVERY_FILE)
+
+
+def load(path: str | Path) -> Repertoire:
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as error:
+        raise RecoveryDataError(f"cannot read the recovery file: {error}",
+                                "give a readable TOML file", path=str(path)) from None
+    except tomllib.TOMLDecodeError as error:
+        raise RecoveryDataError(f"not TOML: {error}", "fix the syntax", path=str(path)) from None
+    return parse(raw, str(path))
+
+
+def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
+    def bad(what: str, todo: str) -> RecoveryDataError:
+        return RecoveryDataError(what, todo, path=where)
+
+    extra = set(raw) - {"limits", "policy"}
+    if extra:
+        raise bad(f"unknown table '{sorted(extra)[0]}'", "use [limits] and [[policy]]")
+    lim = dict(raw.get("limits", {}))
+    fields = Limits.__dataclass_fields__
+    for key, value in lim.items():
+        if key not in fields:
+            raise bad(f"[limits] has no '{key}'", f"use {', '.join(fields)}")
+        if not isinstance(value, int | float) or isinstance(value, bool) or value < 0:
+            raise bad(f"[limits] {key} = {value!r} is not a number >= 0", "give a number")
+    limits = Limits(**{k: type(getattr(Limits, k))(v) for k, v in lim.items()})
+    actions = taxonomy.actions()
+    policies: list[Policy] = []
+    seen: set[str] = set()
+    for i, row in enumerate(raw.get("policy", [])):
+        name = row.get("name", "")
+        label = f"policy #{i + 1} ({name or 'no name'})"
+        if not isinstance(name, str) or not _NAME.match(name) or name in seen:
+            raise bad(f"{label}: name must be a new lower_case word", "give it its own name")
+        seen.add(name)
+        unknown = set(row) - {"name", "doc", "actions", "reasons", "causes", "steps", "attempts",
+                              "learn"}
+        if unknown:
+            raise bad(f"{label}: unknown key '{sorted(unknown)[0]}'",
+                      "use name, doc, actions, reasons, causes, steps, attempts, learn")
+        if not isinstance(row.get("learn", False), bool):
+            raise bad(f"{label}: learn = {row['learn']!r}", "write learn = true or false")
+        for key in ("actions", "reasons", "causes"):
+            if not isinstance(row.get(key, []), list):
+                raise bad(f"{label}: {key} must be a list", f"write {key} = [\"...\"]")
+        for action in row.get("actions", []):
+            if action not in actions:
+                raise bad(f"{label}: unknown atomic action '{action}'",
+                          "use a name from `btcbr actions`")
+        for cause in row.get("causes", []):
+            if cause not in CAUSES:
+                raise bad(f"{label}: unknown cause '{cause}'", f"use {', '.join(CAUSES)}")
+        steps = []
+        for step in row.get("steps", []):
+            if (not isinstance(step, list) or len(step) != 2
+                    or not all(isinstance(s, str) for s in step)):
+                raise bad(f"{label}: a step must be [\"Action\", \"VALUE\"]", "fix the step")
+            action, value = step
+            if action not in actions:
+                raise bad(f"{label}: unknown atomic action '{action}' in steps",
+                          "use a name from `btcbr actions`")
+            try:
+                used = [f for _, f, _, _ in string.Formatter().parse(value) if f is not None]
+            except ValueError:
+                raise bad(f"{label}: VALUE '{value}' has an unpaired brace",
+                          "write {name} placeholders") from None
+            wrong = [f for f in used if f not in TEMPLATE_NAMES]
+            if wrong:
+                raise bad(f"{label}: VALUE '{value}' uses {{{wrong[0]}}}",
+                          f"use {', '.join('{' + n + '}' for n in TEMPLATE_NAMES)}")
+            if not used:
+                problem = actions[action].param.check(value)
+                if problem:
+                    raise bad(f"{label}: {action}: {problem}", "fix the VALUE")
+            steps.append((action, value))
+        attempts = row.get("attempts", 1)
+        if not isinstance(attempts, int) or isinstance(attempts, bool) or attempts < 1:
+            raise bad(f"{label}: attempts = {attempts!r}", "give a whole number >= 1")
+        policies.append(Policy(name, str(row.get("doc", "")), frozenset(row.get("actions", [])),
+                               frozenset(row.get("reasons", [])),
+                               frozenset(row.get("causes", [])), tuple(steps), attempts,
+                               row.get("learn", False)))
+    return Repertoire(tuple(policies), limits)
