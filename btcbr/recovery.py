@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from btcbr import taxonomy
-from btcbr.errors import BtcbrError
+from btcbr.core.errors import BtcbrError
 
 RECOVERY_FILE = Path(__file__).parent / "data" / "recovery.toml"
 

@@ -12,12 +12,16 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from btcbr.cli.cases import db_option
-from btcbr.compile import TaskTree, compile_case
-from btcbr.errors import CommandError
-from btcbr.rtdl import Case
+from btcbr.core.errors import CommandError
+from btcbr.rtdl.model import Case
+
+if TYPE_CHECKING:
+    from btcbr.compile import TaskTree
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -53,25 +57,29 @@ def register(sub: argparse._SubParsersAction) -> None:
 def compiled(args: argparse.Namespace) -> TaskTree:
     """The tree CASE_OR_FILE compiles to. IDs (and a file's CASEREFs, given --db) are looked up
     in the case base first, where the cases the robot learned are, then in cases/."""
+    from btcbr.compile import compile_case
+
+    return with_case(args, compile_case)
+
+
+def with_case(args: argparse.Namespace, build: Callable[..., Any]) -> Any:
+    """`build(case, resolve=)` for CASE_OR_FILE, while the case base that resolves is open."""
     from btcbr.casebase import CaseBase
-    from btcbr.cli.cases import is_file_ref
+    from btcbr.cli.cases import find_case, is_file_ref
+
+    def make(casebase) -> Any:
+        def resolve(case_id: str) -> Case:
+            try:
+                return find_case(case_id, casebase=casebase)[0]
+            except CommandError:
+                raise KeyError(case_id) from None
+
+        return build(find_case(args.case, casebase=casebase)[0], resolve=resolve)
 
     if is_file_ref(args.case) and args.db is None:
-        return _compile(args.case, None)
+        return make(None)
     with CaseBase.open(args.db) as casebase:
-        return _compile(args.case, casebase)
-
-
-def _compile(ref: str, casebase) -> TaskTree:
-    from btcbr.cli.cases import find_case
-
-    def resolve(case_id: str) -> Case:
-        try:
-            return find_case(case_id, casebase=casebase)[0]
-        except CommandError:
-            raise KeyError(case_id) from None
-
-    return compile_case(find_case(ref, casebase=casebase)[0], resolve=resolve)
+        return make(casebase)
 
 
 def _emit(text: str | bytes, out: Path | None) -> None:
@@ -113,7 +121,7 @@ def cmd_dot(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from btcbr.compile import btcpp
 
-    _emit(btcpp.to_xml(compiled(args).tree.root), args.output)
+    _emit(with_case(args, btcpp.to_xml), args.output)
     return 0
 
 

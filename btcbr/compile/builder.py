@@ -27,7 +27,7 @@ from btcbr.compile.structure import (
     RecoveryRetry,
     SubTaskSequence,
 )
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.recovery import Policy, Repertoire
 from btcbr.recovery import default as default_repertoire
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask

@@ -19,7 +19,7 @@ from py_trees import behaviour, display
 
 from btcbr.compile.recovery import DefaultRecovery
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 
 FORMATS = ("dot", "svg", "png")
 RECOVERY_COLOUR = "red3"

@@ -41,7 +41,7 @@ from btcbr.compile.structure import (
     describe,
     is_done,
 )
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import param_key
 from btcbr.recovery import Repertoire
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.nodes.robot import TICK_SECONDS, SkillStatus, State
+from btcbr.core.robot import TICK_SECONDS, SkillStatus
+from btcbr.core.status import State
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
 from btcbr.sim.grid import Grid, rect_distance
