@@ -28,6 +28,7 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import RunState
 from btcbr.dialogue import Channel, Question, Utterance
 from btcbr.nodes import blackboard as keys
+from btcbr.recovery import Repertoire
 from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
@@ -48,12 +49,14 @@ class Manager:
     """Owns the long-lived parts (case base, robot, rule engine, profiles); starts runs."""
 
     def __init__(self, casebase: CaseBase, robot: Robot, profiles: Mapping[str, Mapping[str, Any]],
-                 engine: CognitiveEngine | None = None, max_ticks: int = MAX_TICKS) -> None:
+                 engine: CognitiveEngine | None = None, max_ticks: int = MAX_TICKS,
+                 recovery: Repertoire | None = None) -> None:
         self.casebase = casebase
         self.robot = robot
         self.profiles = profiles
         self.engine = engine or CognitiveEngine()
         self.max_ticks = max_ticks
+        self.recovery = recovery  # the default-recovery repertoire (None: the shipped one)
 
     def start(self, command: str, *, user: str, dialogue: Channel,
               trace: Trace | None = None) -> Run:
@@ -178,7 +181,8 @@ class Run:
             self._finish("FAILURE", stop.reason)
             return
         self.case = adapted
-        self.task = compile_case(adapted, resolve=self.manager.casebase.get)
+        self.task = compile_case(adapted, resolve=self.manager.casebase.get,
+                                 recovery=self.manager.recovery)
         self.task.listeners.append(self._on_recovery)
         self._reset_blackboard()
         self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result)

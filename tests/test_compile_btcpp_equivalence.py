@@ -22,6 +22,7 @@ from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.btcpp import CHECKS, to_xml
 from btcbr.paths import CASES_DIR
+from btcbr.recovery import NONE
 from btcbr.rtdl import load
 from btcbr.rtdl.model import Recovery
 
@@ -98,7 +99,7 @@ def btcpp():
 
 def in_btcbr(case, failures: dict[str, list[str]]) -> tuple[list, str]:
     reg = ScriptedRegistry(failures={k: list(v) for k, v in failures.items()})
-    task = compile_case(case, reg, resolve=LIBRARY.__getitem__)
+    task = compile_case(case, reg, resolve=LIBRARY.__getitem__, recovery=NONE)  # as exported
     run(task, limit=2000)
     assert task.status in (Status.SUCCESS, Status.FAILURE)
     return reg.started, task.status.name
@@ -119,7 +120,8 @@ def _edges(case):
 def scenarios(case_id: str) -> list[dict[str, list[str]]]:
     """Nothing fails; each step fails once, or always; a step under a REASON edge fails with
     each of its reasons and with another one."""
-    task = compile_case(LIBRARY[case_id], ScriptedRegistry(), resolve=LIBRARY.__getitem__)
+    task = compile_case(LIBRARY[case_id], ScriptedRegistry(), resolve=LIBRARY.__getitem__,
+                        recovery=NONE)
     steps = [n.step.id for n in task.tree.root.iterate() if hasattr(n, "step")]
     out: list[dict[str, list[str]]] = [{}]
     for s in steps:

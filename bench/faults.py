@@ -1,0 +1,179 @@
+"""How often a task still reaches its goal when every fault can fire: a seeded fault campaign.
+
+Five task kinds (bring a coke, bring a cup, guide the guest, throw the can away, fetch the
+book), each over seeds 0..N-1, with *every* fault name of `btcbr.sim.faults` at one rate; rates
+0, 0.1, 0.2, 0.3 and 0.5. Every episode runs the full pipeline (retrieve, adapt, compile, tick
+in the PyBullet house) from a fresh case base seeded with the shipped cases. An episode succeeds
+only when the task's goal holds in the world afterwards (who holds what, where the guest is,
+whether the can lies in the wastebasket), whatever the run reported.
+
+The baseline, measured in the same run: the same episodes at 0.2 and 0.5 with the case's own
+recovery edges only (no default recovery), which is what btcbr did before the repertoire.
+
+    python bench/faults.py [--quick] [--seeds N]
+
+Prints, per rate: success rate, recoveries per episode (case edges and default), mean extra
+simulated time over the fault-free run of the same task and seed, crashes (an exception) and
+hangs (the run hit the manager's tick limit). Last line: one JSON object with success_at_0_2,
+success_at_0_5, crashes, hangs and the baseline's figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import tempfile
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+
+from btcbr.casebase import CaseBase
+from btcbr.cognition import load_profiles
+from btcbr.dialogue import Channel
+from btcbr.manager import Manager
+from btcbr.recovery import NONE
+from btcbr.sim import PyBulletRobot
+from btcbr.sim.faults import FAULTS
+from btcbr.trace import Trace
+
+RATES = (0.0, 0.1, 0.2, 0.3, 0.5)
+BASELINE_RATES = (0.2, 0.5)
+
+
+def _given(obj: str, person: str = "user") -> Callable[[PyBulletRobot], bool]:
+    return lambda robot: robot.given.get(obj) == person
+
+
+def _in_room(person: str, room: str) -> Callable[[PyBulletRobot], bool]:
+    return lambda robot: robot.world.room_at(*robot.people_at[person]) == room
+
+
+def _in_container(obj: str, container: str) -> Callable[[PyBulletRobot], bool]:
+    def holds(robot: PyBulletRobot) -> bool:
+        (x, y, z), _ = robot.body_pose(robot.scene.objects[obj])
+        f = robot.furniture(container)
+        x0, y0, x1, y1 = f.rect
+        return robot.held != obj and x0 < x < x1 and y0 < y < y1 and z < f.top
+    return holds
+
+
+#: (name, command, scripted answers, the goal in the world)
+TASKS = (
+    ("bring coke", "Bring me a coke", ("A can of coke is also OK",), _given("coke_can")),
+    ("bring cup", "bring me a cup", (), _given("cup")),
+    ("guide guest", "take the guest to the kitchen", (), _in_room("guest", "kitchen")),
+    ("throw can", "throw the can away", (), _in_container("empty_can", "wastebasket")),
+    ("fetch book", "fetch me my book", (), _given("book")),
+)
+
+
+def episode(robot: PyBulletRobot, profiles, folder: Path, task, seed: int, rate: float,
+            recovery=None) -> dict:
+    name, command, answers, goal = task
+    spec = ",".join(f"{fault}={rate:g}" for fault in FAULTS) if rate else ""
+    robot.reset(seed=seed, faults=spec)
+    db = folder / f"{name.replace(' ', '-')}-{seed}-{rate:g}-{recovery is None}.db"
+    trace = Trace()
+    crashed = ""
+    with CaseBase.open(db) as casebase:
+        manager = Manager(casebase, robot, profiles, recovery=recovery)
+        try:
+            outcome = manager.run(command, user="young-adult", dialogue=Channel(answers),
+                                  trace=trace)
+            reason = outcome.reason
+        except Exception:  # noqa: BLE001 - a crash is what this counts
+            crashed = traceback.format_exc(limit=3)
+            reason = "crash"
+    db.unlink(missing_ok=True)
+    recovers = trace.of_kind("recover")
+    return {"task": name, "seed": seed, "rate": rate, "ok": not crashed and goal(robot),
+            "crash": crashed, "hang": reason.startswith("not done after"), "reason": reason,
+            "time": robot.time, "edges": sum(1 for r in recovers if "policy" not in r
+                                             and "why" not in r),
+            "defaults": sum(1 for r in recovers if "policy" in r)}
+
+
+def campaign(seeds: int, rates: tuple[float, ...], recovery=None, label: str = "") -> list[dict]:
+    profiles = load_profiles()
+    out = []
+    with tempfile.TemporaryDirectory() as tmp, PyBulletRobot(seed=0) as robot:
+        for rate in rates:
+            t0 = time.perf_counter()
+            for task in TASKS:
+                for seed in range(seeds):
+                    out.append(episode(robot, profiles, Path(tmp), task, seed, rate, recovery))
+            done = [e for e in out if e["rate"] == rate]
+            print(f"  {label}rate {rate:<4g} {len(done)} episodes in "
+                  f"{time.perf_counter() - t0:5.1f} s wall", flush=True)
+    return out
+
+
+def summary(episodes: list[dict], base: dict[tuple[str, int], float]) -> dict:
+    n = len(episodes)
+    ok = [e for e in episodes if e["ok"]]
+    extra = [e["time"] - base[(e["task"], e["seed"])] for e in ok
+             if (e["task"], e["seed"]) in base]
+    return {"episodes": n, "success": len(ok) / n if n else math.nan,
+            "edges": sum(e["edges"] for e in episodes) / n,
+            "defaults": sum(e["defaults"] for e in episodes) / n,
+            "extra_s": statistics.fmean(extra) if extra else 0.0,
+            "crashes": sum(1 for e in episodes if e["crash"]),
+            "hangs": sum(1 for e in episodes if e["hang"])}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="8 seeds a task instead of 40")
+    parser.add_argument("--seeds", type=int, default=None, help="seeds per task and rate")
+    args = parser.parse_args()
+    seeds = args.seeds or (8 if args.quick else 40)
+    print(f"fault campaign: {len(TASKS)} tasks x {seeds} seeds = {len(TASKS) * seeds} episodes "
+          f"a rate, every fault ({', '.join(FAULTS)}) at the rate")
+    t0 = time.perf_counter()
+    ours = campaign(seeds, RATES)
+    baseline = campaign(seeds, BASELINE_RATES, recovery=NONE, label="baseline ")
+    base = {(e["task"], e["seed"]): e["time"] for e in ours if e["rate"] == 0.0 and e["ok"]}
+    print()
+    print("rate   success  recoveries/episode (edges + default)  extra sim s  crashes  hangs"
+          "   baseline (edges only)")
+    result: dict = {}
+    for rate in RATES:
+        s = summary([e for e in ours if e["rate"] == rate], base)
+        b = summary([e for e in baseline if e["rate"] == rate], base) if rate in \
+            BASELINE_RATES else None
+        print(f"{rate:<5g}  {s['success']:6.1%}   {s['edges'] + s['defaults']:5.2f} "
+              f"({s['edges']:.2f} + {s['defaults']:.2f}){'':19}{s['extra_s']:8.1f}   "
+              f"{s['crashes']:5d}  {s['hangs']:5d}"
+              + (f"   {b['success']:6.1%}" if b else ""))
+        key = f"{rate:g}".replace(".", "_")
+        result[f"success_at_{key}"] = round(s["success"], 4)
+        result[f"recoveries_at_{key}"] = round(s["edges"] + s["defaults"], 3)
+        result[f"extra_seconds_at_{key}"] = round(s["extra_s"], 2)
+        if b:
+            result[f"baseline_success_at_{key}"] = round(b["success"], 4)
+    print()
+    for task in TASKS:
+        rows = [[e for e in ours if e["task"] == task[0] and e["rate"] == r] for r in RATES]
+        row = [f"{summary(r, base)['success']:5.0%}" for r in rows]
+        print(f"  {task[0]:<12} " + "  ".join(row))
+    failures: dict[str, int] = {}
+    for e in ours:
+        if not e["ok"] and e["rate"] in (0.2, 0.5):
+            key = e["reason"][:90] if not e["crash"] else e["crash"].strip().splitlines()[-1]
+            failures[key] = failures.get(key, 0) + 1
+    if failures:
+        print("\nmost common failures at 0.2 and 0.5:")
+        for key, count in sorted(failures.items(), key=lambda kv: -kv[1])[:8]:
+            print(f"  {count:4d}  {key}")
+    crashes = sum(1 for e in ours + baseline if e["crash"])
+    hangs = sum(1 for e in ours + baseline if e["hang"])
+    result.update(crashes=crashes, hangs=hangs, episodes=len(ours) + len(baseline),
+                  seeds=seeds, wall_seconds=round(time.perf_counter() - t0, 1))
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
