@@ -3,7 +3,8 @@
 Five task kinds (bring a coke, bring a cup, guide the guest, throw the can away, fetch the
 book), each over seeds 0..N-1, with *every* fault name of `btcbr.sim.faults` at one rate; rates
 0, 0.1, 0.2, 0.3 and 0.5. Every episode runs the full pipeline (retrieve, adapt, compile, tick
-in the PyBullet house) from a fresh case base seeded with the shipped cases. An episode succeeds
+in the PyBullet house) from a fresh case base holding the shipped cases (a copy of one seeded
+at the start). An episode succeeds
 only when the task's goal holds in the world afterwards (who holds what, where the guest is,
 whether the can lies in the wastebasket), whatever the run reported.
 
@@ -23,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shutil
 import statistics
 import tempfile
 import time
@@ -75,7 +77,8 @@ def episode(robot: PyBulletRobot, profiles, folder: Path, task, seed: int, rate:
     name, command, answers, goal = task
     spec = ",".join(f"{fault}={rate:g}" for fault in FAULTS) if rate else ""
     robot.reset(seed=seed, faults=spec)
-    db = folder / f"{name.replace(' ', '-')}-{seed}-{rate:g}-{recovery is None}.db"
+    db = folder / "episode.db"
+    shutil.copyfile(folder / "shipped.db", db)  # a fresh case base: the shipped cases only
     trace = Trace()
     crashed = ""
     with CaseBase.open(db) as casebase:
@@ -100,6 +103,7 @@ def campaign(seeds: int, rates: tuple[float, ...], recovery=None, label: str = "
     profiles = load_profiles()
     out = []
     with tempfile.TemporaryDirectory() as tmp, PyBulletRobot(seed=0) as robot:
+        CaseBase.open(Path(tmp) / "shipped.db").close()  # seeded once, copied per episode
         for rate in rates:
             t0 = time.perf_counter()
             for task in TASKS:

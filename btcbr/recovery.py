@@ -43,7 +43,8 @@ class Limits:
     task_attempts: int = 10
     step_seconds: float = 150.0
     task_seconds: float = 360.0
-    nest: int = 1
+    nest: int = 0
+    recovery_step_retries: int = 2
 
 
 @dataclass(frozen=True)

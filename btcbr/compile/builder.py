@@ -252,7 +252,7 @@ class Builder:
         own = SubTask(sid, "Recover", target=st.target, object=st.object, actions=actions)
         leaves = [self.with_defaults(self.registry.create(a, own), frozenset(), depth + 1)
                   for a in actions]
-        return RecoveryHandler(sid, policy, leaves)
+        return RecoveryHandler(sid, policy, leaves, self.repertoire.limits.recovery_step_retries)
 
 
 def _covered(edges: Iterable[Recovery], *steps: str) -> frozenset[str] | None:

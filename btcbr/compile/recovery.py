@@ -124,12 +124,27 @@ def _world_name(name: str, leaf: behaviour.Behaviour,
 
 
 class RecoveryHandler(composites.Sequence):
-    """The steps of one policy for one step (a memory Sequence); `policy` says which."""
+    """The steps of one policy for one step (a memory Sequence); `policy` says which. A step of
+    it that fails is tried again in place, at most `retries` times in all (a recovery's own
+    steps meet the same transient faults), before the recovery counts as failed."""
 
-    def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour]) -> None:
+    def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour],
+                 retries: int = 0) -> None:
         super().__init__(name=name, memory=True, children=children)
         self.policy = policy
         self.default = True
+        self.retries = retries
+        self.retried = 0
+
+    def tick(self):  # noqa: ANN201 - py_trees generator protocol
+        if self.status is not Status.RUNNING:
+            self.retried = 0
+        yield from super().tick()
+        failed = self.current_child
+        if self.status is Status.FAILURE and failed is not None and self.retried < self.retries:
+            self.retried += 1
+            failed.stop(Status.INVALID)
+            self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
 
     def leaves(self) -> list[behaviour.Behaviour]:
         """The handler's own action leaves, in order (not those of nested recoveries)."""

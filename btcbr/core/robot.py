@@ -155,7 +155,7 @@ SKILLS: dict[str, SkillSpec] = {s.name: s for s in (
                           "target": "world name"}, ("value",),
               ("unknown_target", "not_visible", "path_blocked"),
               "a perception check that reports a value"),
-    SkillSpec("listen", {"sound": "doorbell|knock|call|any"}, ("event", "direction"),
+    SkillSpec("listen", {"sound": "doorbell|knock|call|voice|any"}, ("event", "direction"),
               ("not_heard",), "wait for a sound event"),
 )}
 

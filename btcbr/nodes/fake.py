@@ -686,6 +686,8 @@ class FakeRobot:
         raise _Refused("bad_parameter", f"no inspection '{kind}'")
 
     def _listen(self, sound: str = "any") -> _Job:
+        if sound == "voice":  # the user speaking the command, beside the robot
+            return _Job("listen", ticks=1, effect=lambda: {"event": "voice", "direction": 0.0})
         heard = [s for s in sorted(self.sounds) if sound in ("any", s)]
         if not heard:
             return _Job("listen", ticks=10, failure=("not_heard", f"no {sound} was heard"))

@@ -21,6 +21,7 @@ from typing import Any
 
 from py_trees.common import Status
 
+from btcbr.core.status import State
 from btcbr.dialogue import Question
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.skill import Leaf, SkillNode
@@ -180,7 +181,33 @@ class _GetCommand(_Ask):
 
 
 class GetVoiceCommandFromUser(_GetCommand):
+    """The spoken command: the robot's microphone must hear the user say it (`listen` for a
+    voice); unheard, the leaf fails with not_heard (default recovery asks again)."""
+
     actions = ("GetVoiceCommandFromUser",)
+
+    def start(self) -> None:
+        super().start()
+        self.handle = None
+        if self.command and self.robot is not None:
+            self.handle = self.robot.start("listen", sound="voice")
+
+    def poll(self) -> Status:
+        if self.handle is not None and self.robot is not None:
+            status = self.robot.poll(self.handle)
+            if status.state is State.RUNNING:
+                self.feedback_message = "listening"
+                return Status.RUNNING
+            self.handle = None
+            if status.state is State.FAILURE:
+                return self.fail(status.reason, status.detail)
+        return super().poll()
+
+    def cancel(self) -> None:
+        if self.handle is not None and self.robot is not None:
+            self.robot.cancel(self.handle)
+        self.handle = None
+        super().cancel()
 
 
 class GetTextCommandFromUser(_GetCommand):

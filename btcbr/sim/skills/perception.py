@@ -278,11 +278,21 @@ class PerceptionSkills(SkillBase):
 
     def skill_listen(self, sound: str = "any", timeout: Any = None) -> Gen:
         sound = sound or "any"
-        if sound not in ("doorbell", "knock", "call", "any"):
-            raise BadParam(f"sound '{sound}' is not doorbell|knock|call|any")
-        limit = number(timeout, "timeout", 30.0)
+        if sound not in ("doorbell", "knock", "call", "voice", "any"):
+            raise BadParam(f"sound '{sound}' is not doorbell|knock|call|voice|any")
         start = self.time  # type: ignore[attr-defined]
         injected = self.faults.fires("listen")
+        if sound == "voice":  # the user speaking to the robot: heard at once, or not at all
+            yield
+            if injected:
+                for _ in range(9):
+                    yield
+                return SkillStatus.failure("not_heard", self.faults.detail("listen"))
+            user = self.people_at.get("user")  # type: ignore[attr-defined]
+            bearing = 0.0 if user is None else math.degrees(wrap_angle(math.atan2(
+                user[1] - self.pose[1], user[0] - self.pose[0]) - self.pose[2]))
+            return SkillStatus.success(event="voice", direction=round(bearing, 1))
+        limit = number(timeout, "timeout", 30.0)
         while True:
             now = self.time  # type: ignore[attr-defined]
             if not injected:
