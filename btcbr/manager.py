@@ -261,6 +261,8 @@ class Run:
                                 asked.kind, tuple(asked.choices))
             records = engine.on_answer(self.case_now, question, str(result.result.get("answer")),
                                        self.facts)
+        elif result.status == "FAILURE" and self.task.recovering(result.step_id):
+            records = []  # default recovery takes it: the models see only failures that stand
         else:
             records = engine.on_result(self.case_now, result, self.facts)
         for record in records:

@@ -23,6 +23,7 @@ from btcbr.dialogue import Channel
 from btcbr.groot2 import Groot2Publisher
 from btcbr.manager import Manager
 from btcbr.paths import CASES_DIR
+from btcbr.recovery import NONE
 from btcbr.rtdl import load
 from btcbr.trace import Trace
 
@@ -81,7 +82,7 @@ def test_replies_are_framed_as_btcpp_own_publisher_frames_them():
     reference_tree = factory.create_tree_from_text(text)
     reference_tree.tick_while_running(0)
     reference, reference_port = btcpp_publisher(reference_tree)
-    task = compile_case(CASE, ScriptedRegistry())
+    task = compile_case(CASE, ScriptedRegistry(), recovery=NONE)  # as the static export
     task.setup()
     task.tick()
     with Groot2Publisher(0) as ours:

@@ -72,6 +72,9 @@ def diagnose(leaf: behaviour.Behaviour, knowledge: Mapping[str, Mapping[str, Any
     knowledge base; a failure that names nothing is `unknown`, never a guess."""
     reason = getattr(leaf, "reason", "")
     result = getattr(leaf, "result", None) or {}
+    door = str(result.get("door") or "")
+    if reason not in _IN_THE_WAY and knowledge.get(door, {}).get("kind") == "door":
+        return Cause("door", door)  # e.g. a look into a room that this shut door closes off
     if reason in _IN_THE_WAY:
         named = str(result.get("blocker") or (result.get("door") if reason != "blocked"
                                               else "") or "")
@@ -239,20 +242,7 @@ class DefaultRecovery(composites.Selector):
         if reason in self.covered:
             self._give_up(None)
             return False
-        limits = self.budget.limits
-        out_of = ""
-        if self.attempts >= limits.step_attempts:
-            out_of = f"{self.attempts} recoveries of this step"
-        elif self.budget.attempts >= limits.task_attempts:
-            out_of = f"{self.budget.attempts} recoveries in this task"
-        elif self.spent >= limits.step_seconds:
-            out_of = f"{self.spent:.0f} s recovering this step"
-        elif self.budget.seconds >= limits.task_seconds:
-            out_of = f"{self.budget.seconds:.0f} s recovering in this task"
-        action = getattr(getattr(self.step_node, "step", None), "name", "")
-        handler = None if out_of else next(
-            (h for h in self.children[1:] if h.policy.matches(action, reason, self.cause.kind)
-             and self.used.get(h.policy.name, 0) < h.policy.attempts), None)
+        handler, out_of = self._choose(reason, self.cause)
         if handler is None:
             tried = ", ".join(f"{n} x{k}" for n, k in self.used.items())
             if out_of:
@@ -275,6 +265,37 @@ class DefaultRecovery(composites.Selector):
         self.running = handler
         self.started_at = self._now()
         return True
+
+    def _choose(self, reason: str, cause: Cause) -> tuple[RecoveryHandler | None, str]:
+        """The handler to run for this failure, or None and which budget ran out ('')."""
+        limits = self.budget.limits
+        out_of = ""
+        if self.attempts >= limits.step_attempts:
+            out_of = f"{self.attempts} recoveries of this step"
+        elif self.budget.attempts >= limits.task_attempts:
+            out_of = f"{self.budget.attempts} recoveries in this task"
+        elif self.spent >= limits.step_seconds:
+            out_of = f"{self.spent:.0f} s recovering this step"
+        elif self.budget.seconds >= limits.task_seconds:
+            out_of = f"{self.budget.seconds:.0f} s recovering in this task"
+        if out_of:
+            return None, out_of
+        action = getattr(getattr(self.step_node, "step", None), "name", "")
+        return next((h for h in self.children[1:] if h.policy.matches(action, reason, cause.kind)
+                     and self.used.get(h.policy.name, 0) < h.policy.attempts), None), ""
+
+    def recovers(self, leaf: behaviour.Behaviour) -> bool:
+        """Whether the failure `leaf` (the step) just reported will be recovered here, so the
+        cognitive models need not react to it (asked while the leaf reports, before this node
+        ticks on)."""
+        reason = getattr(leaf, "reason", "")
+        if leaf is not self.step_node or reason in self.covered:
+            return False
+        knowledge = self.robot.knowledge() if self.robot is not None else {}
+        cause = diagnose(leaf, knowledge)
+        if cause in self.refuted:
+            cause = Cause("unknown")
+        return self._choose(reason, cause)[0] is not None
 
     def _spend(self) -> None:
         seconds = max(0.0, self._now() - self.started_at)

@@ -32,7 +32,7 @@ from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.compile.builder import Builder, Registry, Where, validate
-from btcbr.compile.recovery import with_learned
+from btcbr.compile.recovery import DefaultRecovery, with_learned
 from btcbr.compile.structure import (
     Fallback,
     ProgressSequence,
@@ -151,6 +151,16 @@ class TaskTree:
 
     def _gate(self) -> bool:
         return bool(self._pending)
+
+    def recovering(self, step_id: str) -> bool:
+        """Whether a failure of `step_id` that its leaf is reporting now will be recovered by
+        the tree's default recovery (a step of a recovery itself: always, its recovery goes on
+        or gives up for the step it serves), so the cognitive models need not react to it."""
+        node = self._steps.get(step_id)
+        if node is None:
+            return "/" in step_id  # a recovery's own step: not a step of the case
+        parent = node.parent
+        return isinstance(parent, DefaultRecovery) and parent.recovers(node)
 
     # -- the case it represents ---------------------------------------------------------------
     @property

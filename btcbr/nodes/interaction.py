@@ -185,12 +185,13 @@ class GetVoiceCommandFromUser(_GetCommand):
     voice); unheard, the leaf fails with not_heard (default recovery asks again)."""
 
     actions = ("GetVoiceCommandFromUser",)
+    skill_name = "listen"
 
     def start(self) -> None:
         super().start()
         self.handle = None
         if self.command and self.robot is not None:
-            self.handle = self.robot.start("listen", sound="voice")
+            self.handle = self.robot.start(self.skill_name, sound="voice")
 
     def poll(self) -> Status:
         if self.handle is not None and self.robot is not None:

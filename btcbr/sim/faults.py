@@ -1,7 +1,8 @@
 """Seeded fault injection: make chosen skills fail at a rate, or exactly the first N times.
 
-A spec is a comma-separated list of `name=rate` (0..1, e.g. `grasp=0.3`) or `name=Nx` (fail the
-first N attempts, e.g. `vision_near=1x`). Names and what they break:
+A spec is a comma-separated list of `name=rate` (0..1, e.g. `grasp=0.3`), `name=Nx` (fail the
+first N attempts, e.g. `vision_near=1x`) or `name=@N` (fail the N-th attempt only, e.g.
+`path_blocked=@2`: the second drive). Names and what they break:
 
 | name         | skill        | reason         |
 |--------------|--------------|----------------|
@@ -49,6 +50,7 @@ class Fault:
     name: str
     rate: float = 0.0  # probability per attempt
     count: int = 0  # or: fail exactly the first `count` attempts
+    nth: int = 0  # or: fail the `nth` attempt only (1 = the first)
 
 
 def parse_faults(spec: str) -> dict[str, Fault]:
@@ -72,7 +74,12 @@ def parse_faults(spec: str) -> dict[str, Fault]:
             raise CommandError(f"fault '{name}' is given twice ('{spec}')",
                                "give each fault once, e.g. grasp=2x")
         try:
-            if value.endswith("x"):
+            if value.startswith("@"):
+                nth = int(value[1:])
+                if nth < 1:
+                    raise ValueError
+                out[name] = Fault(name, nth=nth)
+            elif value.endswith("x"):
                 count = int(value[:-1])
                 if count < 0:
                     raise ValueError
@@ -84,7 +91,8 @@ def parse_faults(spec: str) -> dict[str, Fault]:
                 out[name] = Fault(name, rate=rate)
         except ValueError:
             raise CommandError(f"fault '{part}' has a bad value",
-                               "give a rate 0..1 (grasp=0.3) or a count (grasp=2x)") from None
+                               "give a rate 0..1 (grasp=0.3), a count (grasp=2x) or an attempt "
+                               "(grasp=@2)") from None
     return out
 
 
@@ -110,19 +118,24 @@ class FaultInjector:
             return False
         n = self.attempts.get(name, 0)
         self.attempts[name] = n + 1
-        hit = n < fault.count if fault.count else self._rng[name].random() < fault.rate
+        if fault.nth:
+            hit = n + 1 == fault.nth
+        else:
+            hit = n < fault.count if fault.count else self._rng[name].random() < fault.rate
         if hit:
             self.fired[name] = self.fired.get(name, 0) + 1
         return hit
 
     def detail(self, name: str) -> str:
         f = self.faults[name]
-        how = f"first {f.count} attempts" if f.count else f"rate {f.rate:g}"
+        how = (f"attempt {f.nth} only" if f.nth else f"first {f.count} attempts" if f.count
+               else f"rate {f.rate:g}")
         return f"injected fault '{name}' ({how}, attempt {self.attempts.get(name, 0)})"
 
 
 def describe() -> str:
     """One line for `--help`: every fault name and what it breaks."""
     parts = [f"{name} ({skill}: {reason})" for name, (skill, reason) in FAULTS.items()]
-    return ("comma-separated name=rate (0..1) or name=Nx (fail the first N times); names: "
+    return ("comma-separated name=rate (0..1), name=Nx (fail the first N times) or name=@N "
+            "(fail the N-th time); names: "
             + ", ".join(parts))

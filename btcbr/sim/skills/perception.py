@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from btcbr.core.robot import SkillStatus
+from btcbr.core.status import State
 from btcbr.sim import camera
 from btcbr.sim.grid import path_length
 from btcbr.sim.pb import p
@@ -53,10 +54,11 @@ class PerceptionSkills(SkillBase):
         for hx, hy, hz in self._hints(cands):
             d = math.dist((hx, hy), self.pose[:2])
             if d > 0.05:
-                # tilt down far enough to have the hinted spot in the middle of the image
+                # tilt down far enough to have the hinted spot in the middle of the image (down
+                # to 80 degrees: a can on the floor by the robot's feet)
                 tilt = math.degrees(math.atan2(self.eye[2] - hz, d))  # type: ignore[attr-defined]
                 headings.append((math.atan2(hy - self.pose[1], hx - self.pose[0]),
-                                 min(60.0, max(fld.tilt, tilt))))
+                                 min(80.0, max(fld.tilt, tilt))))
         headings += [(base_yaw + math.radians(d), fld.tilt) for d in steps]
         tried: list[tuple[float, float]] = []
         for yaw, tilt in headings:
@@ -193,7 +195,29 @@ class PerceptionSkills(SkillBase):
                                        container=o.container, state=o.state,
                                        visible=sorted(seen), in_hand=True)
         what = target if cands else f"'{target}' (nothing of that name or type here)"
+        shut = self._shut_doors_to(cands) if field == "far" else []
+        if shut:  # what the robot sees: the room it should be in is closed off by this door
+            return SkillStatus(State.FAILURE, "not_visible",
+                               f"{what} is not in view: {shut[0]} is shut", {"door": shut[0]})
         return SkillStatus.failure("not_visible", f"{what} is not in the {field} field of view")
+
+    def _shut_doors_to(self, cands: list[tuple[str, str]]) -> list[str]:
+        """Shut doors of the rooms where the targets should be, when none of those rooms has an
+        open doorway (so no viewpoint could see in); the robot's own room excluded."""
+        here = self.world.room_at(self.pose[0], self.pose[1])
+        out: list[str] = []
+        for hx, hy, _ in self._hints(cands):
+            room = self.world.room_at(hx, hy)
+            if not room or room == here:
+                continue
+            doors = [d for d in self.world.doors if room in d.rooms]
+            if any(self.door_open[d.name] >= 0.5 for d in doors) or any(  # type: ignore
+                    room == self.world.room_at(o.at[0] + 0.3, o.at[1] + 0.3)
+                    or room == self.world.room_at(o.at[0] - 0.3, o.at[1] - 0.3)
+                    for o in self.world.openings):
+                continue
+            out += [d.name for d in doors if d.name not in out]
+        return out
 
     def skill_locate_kb(self, target: str = "") -> Gen:
         r = self.resolve(target)

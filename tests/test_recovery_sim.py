@@ -1,0 +1,105 @@
+"""Default recovery in the PyBullet house: each policy fires once and the task still reaches its
+goal, asserted from the world (who holds what, where the guest is, which door is open).
+
+One house for the session (`pybullet_robot`), reset per run; a fresh copy of the seeded case
+base per test (`fresh`). A run can be driven step by step to change the world mid-run (shut a
+door after the robot has looked, step a person into the planned path).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import pytest
+
+from btcbr.casebase import CaseBase
+from btcbr.cognition import load_profiles
+from btcbr.dialogue import Channel
+from btcbr.manager import Manager
+from btcbr.trace import Trace
+
+COKE = ("Bring me a coke", "A can of coke is also OK")
+
+
+@pytest.fixture
+def serve(pybullet_robot, fresh):
+    """Run one command in a reset house; `meanwhile(run)` is called after every tick."""
+    profiles = load_profiles()
+    bases: list[CaseBase] = []
+
+    def run(command: str, *answers: str, faults: str = "", seed: int = 1,
+            meanwhile: Callable | None = None, setup: Callable | None = None):
+        pybullet_robot.reset(seed=seed, faults=faults)
+        if setup is not None:
+            setup(pybullet_robot)
+        casebase = CaseBase.open(fresh)
+        bases.append(casebase)
+        trace = Trace()
+        task = Manager(casebase, pybullet_robot, profiles).start(
+            command, user="young-adult", dialogue=Channel(answers), trace=trace)
+        while task.step():
+            if meanwhile is not None:
+                meanwhile(task)
+        return task.outcome, trace.records
+
+    yield run
+    for casebase in bases:
+        casebase.close()
+
+
+def fired(records) -> list[tuple[str, str, str]]:
+    """(step, policy, cause) of every default recovery in a trace."""
+    return [(r["step"], r["policy"], r["cause"]) for r in records
+            if r["kind"] == "recover" and "policy" in r]
+
+
+def handed_to_user(robot, obj: str) -> bool:
+    return robot.given.get(obj) == "user" and robot.held is None
+
+
+@pytest.mark.parametrize(("fault", "expected"), [
+    ("path_blocked=1x", ("3.2", "replan", "unknown")),  # issue 11's first reproduction
+    ("navigation=1x", ("3.1", "plan_again", "unknown")),
+    ("vision_far=1x", ("2.2", "relook", "unseen")),
+    ("arm_plan=1x", ("4.3", "reposition", "reach")),
+    ("grasp=1x", ("4.5", "regrasp", "slip")),
+    ("handover=1x", ("6.2", "find_person", "absent")),
+    ("listen=1x", ("1.1", "ask_again", "unheard")),
+], ids=lambda v: v if isinstance(v, str) else v[1])
+def test_one_fault_one_default_recovery_and_the_coke_is_in_the_users_hand(
+        serve, pybullet_robot, fault, expected):
+    outcome, records = serve(*COKE, faults=fault)
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert fired(records)[0] == expected
+    assert handed_to_user(pybullet_robot, "coke_can")
+    assert outcome.retained == "bring-can-of-coke"  # the answer changed the case, not the detour
+
+
+def test_a_path_fault_on_the_way_to_the_book_blames_no_door_and_teaches_no_detour(
+        serve, pybullet_robot):
+    """Issue 11: a seeded "fetch me my book" blamed the open living-room door and retained the
+    detour as bring-book-2. Now the cause is what the robot saw (nothing), no door is opened,
+    and nothing new is learned."""
+    outcome, records = serve("fetch me my book", faults="navigation=1x,path_blocked=1x")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert {cause for _, _, cause in fired(records)} == {"unknown"}
+    assert not [r for r in records if r["kind"] == "action" and r["name"] == "OpenDoor"]
+    assert outcome.retained is None  # a detour is not a new case
+    assert handed_to_user(pybullet_robot, "book")
+
+
+def test_a_shut_door_between_the_robot_and_the_coke_is_opened_to_look(serve, pybullet_robot,
+                                                                      fresh):
+    """The far look cannot see into a room shut off by a door: the camera's failure names the
+    door, the robot opens it and looks again; a shut door is learned for next time."""
+    outcome, records = serve(*COKE, setup=lambda robot: robot.pose_door("kitchen_door", 0.0))
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert fired(records)[0] == ("2.2", "open_door_to_look", "door")
+    assert pybullet_robot.door_open["kitchen_door"] == 1.0
+    assert handed_to_user(pybullet_robot, "coke_can")
+    with CaseBase.open(fresh) as casebase:
+        learned = casebase.get(outcome.retained)
+    (find,) = [st for st in learned.subtasks if st.name == "Find_object"]
+    assert [(a.name, a.value) for a in find.actions][:4] == [
+        ("FindLocationFromKB", ""), ("InvokePathPlanner", "kitchen_door"),
+        ("Navigation", "kitchen_door"), ("OpenDoor", "kitchen_door")]
