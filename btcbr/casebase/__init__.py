@@ -1,9 +1,10 @@
 """The Robot Task Case Database (paper Sec. IV.B): storage, command parsing, k-NN retrieval.
 
-    cb = CaseBase.open(path)              # None: $BTCBR_DB, else the user data dir
+    cb = CaseBase.open(path)              # a file or postgresql:// URL; None: $BTCBR_DB
     matches = cb.retrieve(parse("Bring me a coke"), k=5)
     cb.similar_enough(matches[0])         # else ask for a demonstration: cb.teach(text, steps)
     cb.retain(executed_case)              # Stored(case_id) or Duplicate(nearest_id, distance)
+                                          # (a fleet's server away: Queued(case_id), sent later)
 """
 
 from typing import TYPE_CHECKING
@@ -20,15 +21,16 @@ if TYPE_CHECKING:
         Duplicate,
         ImportReport,
         Match,
+        Queued,
         Stored,
         default_path,
     )
 
 # The case base itself (numpy, the RTDL schema) loads on first use: `btcbr --help` needs none.
 __getattr__, __dir__ = lazy.exports(__name__, {
-    "casebase": ("CaseBase", "CaseInfo", "Duplicate", "ImportReport", "Match", "Stored",
-                 "default_path"),
+    "casebase": ("CaseBase", "CaseInfo", "Duplicate", "ImportReport", "Match", "Queued",
+                 "Stored", "default_path"),
 })
 
 __all__ = ["CaseBase", "CaseBaseError", "CaseInfo", "Duplicate", "ImportReport", "Match", "Query",
-           "Stored", "default_path", "parse"]
+           "Queued", "Stored", "default_path", "parse"]

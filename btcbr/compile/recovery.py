@@ -20,14 +20,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-import py_trees
 from py_trees import behaviour, composites
 from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.compile.events import DefaultRecover, GaveUp
 from btcbr.compile.structure import describe
-from btcbr.nodes.blackboard import param_key
+from btcbr.nodes.blackboard import Scope, param_key
 from btcbr.recovery import Limits, Policy
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
@@ -172,6 +171,7 @@ class DefaultRecovery(composites.Selector):
         self.budget = budget
         self.notify = notify
         self.robot: Any = None
+        self.board = Scope()
         self.policies = tuple(h.policy for h in handlers)
         self._reset()
 
@@ -181,6 +181,8 @@ class DefaultRecovery(composites.Selector):
 
     def setup(self, **kwargs: Any) -> None:
         self.robot = kwargs.get("robot", self.robot)
+        if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
+            self.board = Scope(kwargs["namespace"])
 
     def _reset(self) -> None:
         self.used: dict[str, int] = {}
@@ -258,7 +260,7 @@ class DefaultRecovery(composites.Selector):
         self.budget.attempts += 1
         self._values = policy.values(self._bind)
         for leaf, value in zip(handler.leaves(), self._values, strict=True):
-            py_trees.blackboard.Blackboard.set(param_key(leaf.step.id), value)
+            self.board.set(param_key(leaf.step.id), value)
         self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
                                    self.used[policy.name], policy.attempts, reason, detail))
         handler.stop(Status.INVALID)
