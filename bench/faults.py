@@ -6,7 +6,8 @@ book), each over seeds 0..N-1, with *every* fault name of `btcbr.sim.faults` at 
 in the PyBullet house) from a fresh case base holding the shipped cases (a copy of one seeded
 at the start). An episode succeeds
 only when the task's goal holds in the world afterwards (who holds what, where the guest is,
-whether the can lies in the wastebasket), whatever the run reported.
+whether the can lies in the wastebasket: checked here, from the world) and btcbr's own goal check
+(`btcbr.goals`, its `verify` record) agrees, whatever the tree reported.
 
 The baseline, measured in the same run: the same episodes at 0.2 and 0.5 with the case's own
 recovery edges only (no default recovery), which is what btcbr did before the repertoire.
@@ -92,7 +93,9 @@ def episode(robot: PyBulletRobot, profiles, folder: Path, task, seed: int, rate:
             reason = "crash"
     db.unlink(missing_ok=True)
     recovers = trace.of_kind("recover")
-    return {"task": name, "seed": seed, "rate": rate, "ok": not crashed and goal(robot),
+    verified = all(r.get("holds") for r in trace.of_kind("verify"))  # btcbr's own goal check
+    return {"task": name, "seed": seed, "rate": rate,
+            "ok": not crashed and verified and goal(robot),
             "crash": crashed, "hang": reason.startswith("not done after"), "reason": reason,
             "time": robot.time, "edges": sum(1 for r in recovers if "policy" not in r
                                              and "why" not in r),
