@@ -47,7 +47,7 @@ from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
 from btcbr.compile.recovery import DefaultRecovery
 from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry, SubTaskSequence
-from btcbr.errors import CompileError
+from btcbr.core.errors import CompileError
 from btcbr.nodes import blackboard as keys
 from btcbr.recovery import NONE
 from btcbr.rtdl.model import Case, Recovery
