@@ -157,13 +157,15 @@ def test_check_floor_clean_fails_below_the_coverage_the_case_states(serve, tmp_p
 
 
 def test_a_detour_a_fault_caused_is_not_part_of_the_retained_solution(serve, seeded, tmp_path):
-    """A path planner that fails once (an injected fault) is diagnosed as a closed door: the
-    robot opens the kitchen door, which was open all along, and the coke is brought. The
-    door opening is not learnt: the retained case is the one a fault-free run retains."""
+    """A path planner that fails once (an injected fault): the cause is read from the world
+    (nothing is named, so no door is blamed), the default recovery plans again and the coke is
+    brought. The detour is not learnt: the retained case is the one a fault-free run retains."""
     outcome, records, world, casebase = serve("Bring me a coke", "yes", faults="navigation=1x")
     assert outcome.status == "SUCCESS", outcome.reason
     assert world.in_hand == {"coke_can": "user"}
-    assert any(r["rule"] == "OpenTheDoorFirst" for r in kinds(records, "adapt"))  # the detour
+    assert [(r["policy"], r["cause"]) for r in kinds(records, "recover") if r.get("policy")] \
+        == [("plan_again", "unknown")]  # the detour
+    assert not any(r["name"] == "OpenDoor" for r in kinds(records, "action"))
     faulted = casebase.get(outcome.retained)
     assert not any(a.name == "OpenDoor" for _, a in faulted.steps())
     shutil.copy(seeded, tmp_path / "clean.db")
