@@ -45,9 +45,11 @@ from py_trees import behaviour, composites
 from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
+from btcbr.compile.recovery import DefaultRecovery
 from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry, SubTaskSequence
 from btcbr.core.errors import CompileError
 from btcbr.nodes import blackboard as keys
+from btcbr.recovery import NONE
 from btcbr.rtdl.model import Case, Recovery
 
 #: The BT.CPP v4 built-in node IDs this exporter may emit.
@@ -73,7 +75,9 @@ def to_xml(case: Case, resolve: Resolve | None = None,
     compile_case(case, registry, resolve)  # every problem is raised before anything is written
     cases = _referenced(case, resolve)
     model = _Model()
-    writers = [_Writer(c, Builder(registry, _drop, _never).case(c).root, cases, model,
+    # the case's own semantics (default recovery is not exported yet: its nodes are in the
+    # compiled tree, `DefaultRecovery` / `RecoveryHandler`, for an exporter to map)
+    writers = [_Writer(c, Builder(registry, _drop, _never, NONE).case(c).root, cases, model,
                        main=c is case) for c in cases.values()]  # all leaves known to the model
     doc = _document(case.id)
     for writer in writers:
@@ -112,7 +116,7 @@ def _shape(node: behaviour.Behaviour, root: behaviour.Behaviour, model: _Model,
         return name, ports.attrib()
     if isinstance(node, RecoveryRetry):
         return "RetryUntilSuccessful", {"num_attempts": str(node.recovery.max_attempts + 1)}
-    if isinstance(node, Fallback):
+    if isinstance(node, Fallback | DefaultRecovery):  # a step, then its recoveries
         return "Fallback", {}
     if isinstance(node, ProgressSequence) and node is root and main:
         return "SequenceWithMemory", {}

@@ -33,6 +33,7 @@ from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.compile.builder import Builder, Registry, Where, validate
+from btcbr.compile.recovery import DefaultRecovery, with_learned
 from btcbr.compile.structure import (
     Fallback,
     ProgressSequence,
@@ -43,6 +44,7 @@ from btcbr.compile.structure import (
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
+from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
@@ -68,7 +70,8 @@ class Failure(NamedTuple):
 class TaskTree:
     """A compiled case: `tree`, `tick()`, `status`, recovery `listeners` and run-time changes."""
 
-    def __init__(self, case: Case, registry: Registry, source: Any = None) -> None:
+    def __init__(self, case: Case, registry: Registry, source: Any = None,
+                 recovery: Repertoire | None = None) -> None:
         self.listeners: list[Callable[[Any], None]] = []
         self._case = self._original = case
         self._pending: list[Callable[[], None]] = []
@@ -81,7 +84,7 @@ class TaskTree:
         self._finishing: set[int] = set()  # id() of nodes completing in this tick
         self._registry = registry
         validate(case, registry, Where(source, case.id))
-        self._builder = Builder(registry, self._notify, self._gate)
+        self._builder = Builder(registry, self._notify, self._gate, recovery)
         built = self._builder.case(case)
         self._steps = built.steps
         self._retries = built.retries
@@ -110,7 +113,7 @@ class TaskTree:
             while node is not None:
                 self._finishing.add(id(node))
                 parent = node.parent
-                if isinstance(parent, Fallback | decorators.Decorator) or (
+                if isinstance(parent, composites.Selector | decorators.Decorator) or (
                         isinstance(parent, composites.Sequence)
                         and not isinstance(parent, ProgressSequence)
                         and parent.children and parent.children[-1] is node):
@@ -155,6 +158,16 @@ class TaskTree:
     def _gate(self) -> bool:
         return bool(self._pending)
 
+    def recovering(self, step_id: str) -> bool:
+        """Whether a failure of `step_id` that its leaf is reporting now will be recovered by
+        the tree's default recovery (a step of a recovery itself: always, its recovery goes on
+        or gives up for the step it serves), so the cognitive models need not react to it."""
+        node = self._steps.get(step_id)
+        if node is None:
+            return "/" in step_id  # a recovery's own step: not a step of the case
+        parent = node.parent
+        return isinstance(parent, DefaultRecovery) and parent.recovers(node)
+
     # -- the case it represents ---------------------------------------------------------------
     @property
     def case(self) -> Case:
@@ -177,6 +190,7 @@ class TaskTree:
         case = self._case.with_changes(subtasks=tuple(bake_st(st) for st in self._case.subtasks),
                                        recoveries=tuple(bake_rec(r)
                                                         for r in self._case.recoveries))
+        case = with_learned(case, self._builder.budget.learned)  # a shut door the house has
         if (case.subtasks, case.recoveries) != (self._original.subtasks,
                                                  self._original.recoveries):
             case = case.with_changes(metadata=replace(case.metadata, source=Source.ADAPTED))
@@ -321,6 +335,7 @@ class TaskTree:
                ) -> tuple[behaviour.Behaviour, dict[str, behaviour.Behaviour]]:
         """Build nodes now (errors before anything runs); their step index goes with them."""
         self._builder.steps = {}
+        self._builder.case_edges = self._case.recoveries
         node = make()
         steps, self._builder.steps = self._builder.steps, {}
         return node, steps
