@@ -26,13 +26,14 @@ from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.cognition.request import Request
 from btcbr.cognition.understand import cancels
-from btcbr.compile import Alternative, Recover, compile_case
+from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, compile_case
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
 from btcbr.core.robot import Robot
 from btcbr.core.status import RunState
 from btcbr.dialogue import Channel, Question, Utterance
 from btcbr.nodes import blackboard as keys
+from btcbr.recovery import Repertoire
 from btcbr.rtdl.expand import expand
 from btcbr.rtdl.model import AtomicAction, Case, Metadata, Source, SubTask
 from btcbr.trace import Trace
@@ -55,12 +56,14 @@ class Manager:
     """Owns the long-lived parts (case base, robot, rule engine, profiles); starts runs."""
 
     def __init__(self, casebase: CaseBase, robot: Robot, profiles: Mapping[str, Mapping[str, Any]],
-                 engine: CognitiveEngine | None = None, max_ticks: int = MAX_TICKS) -> None:
+                 engine: CognitiveEngine | None = None, max_ticks: int = MAX_TICKS,
+                 recovery: Repertoire | None = None) -> None:
         self.casebase = casebase
         self.robot = robot
         self.profiles = profiles
         self.engine = engine or CognitiveEngine()
         self.max_ticks = max_ticks
+        self.recovery = recovery  # the default-recovery repertoire (None: the shipped one)
         self._last: Run | None = None  # its blackboard namespace is dropped when the next starts
 
     def start(self, command: str, *, user: str, dialogue: Channel,
@@ -259,7 +262,8 @@ class Run:
             self._finish("FAILURE", stop.reason)
             return
         self.case = adapted
-        self.task = compile_case(adapted, resolve=self.manager.casebase.get)
+        self.task = compile_case(adapted, resolve=self.manager.casebase.get,
+                                 recovery=self.manager.recovery)
         self.task.listeners.append(self._on_recovery)
         self._reset_blackboard()
         self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result,
@@ -334,10 +338,14 @@ class Run:
             return f"{step} failed: {reason}"
         detail = str(last.get("detail") or "")
         detail = f" ({detail[:117]}…)" if len(detail) > 120 else f" ({detail})" if detail else ""
-        return f"{step} {last.get('name', '')} failed: {reason}{detail}"
+        gave_up = next((r["why"] for r in reversed(self.trace.of_kind("recover"))
+                        if r.get("step") == step and "why" in r), "")
+        gave_up = f"; {gave_up}" if gave_up else ""
+        return f"{step} {last.get('name', '')} failed: {reason}{detail}{gave_up}"
 
-    def _on_recovery(self, event: Recover | Alternative) -> None:
-        """A recovery edge fired: a retry (back to an earlier step) or an alternative."""
+    def _on_recovery(self, event: Recover | Alternative | DefaultRecover | GaveUp) -> None:
+        """A recovery fired: a retry edge (back to an earlier step), an alternative, a default
+        recovery (with its diagnosed cause and policy), or default recovery gave up."""
         self.trace.add(self.t, "recover", **vars(event))
 
     def _on_result(self, result: ActionResult) -> None:
@@ -362,6 +370,8 @@ class Run:
                                 asked.kind, tuple(asked.choices))
             records = engine.on_answer(self.case_now, question, str(result.result.get("answer")),
                                        self.facts)
+        elif result.status == "FAILURE" and self.task.recovering(result.step_id):
+            records = []  # default recovery takes it: the models see only failures that stand
         else:
             records = engine.on_result(self.case_now, result, self.facts)
         self._after_failure = result.status == "FAILURE"

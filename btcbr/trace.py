@@ -195,8 +195,10 @@ class Action(TraceRecord):
 @kind("recover")
 @record
 class Recover(TraceRecord):
-    """A recovery edge fired: a retry (`from_step` … `max_attempts`) or an alternative (`step`,
-    `alternative_id`); the fields of the other shape are absent."""
+    """A recovery fired: a retry edge (`from_step` … `max_attempts`), an alternative (`step`,
+    `alternative_id`), a default recovery (`step`, `policy`, the diagnosed `cause` and its
+    `subject`, `attempt` of `max_attempts`, `default`), or default recovery gave up (`step`,
+    `why`); the fields of the other shapes are absent."""
 
     reason: str = ""
     detail: str = ""
@@ -206,8 +208,19 @@ class Recover(TraceRecord):
     max_attempts: int | None = None
     step: str | None = None
     alternative_id: str | None = None
+    policy: str | None = None
+    cause: str | None = None
+    subject: str | None = None
+    why: str | None = None
+    default: bool | None = None
 
     def describe(self) -> str:
+        if self.policy is not None:
+            cause = f"{self.cause}" + (f" ({self.subject})" if self.subject else "")
+            return (f"default recovery: {self.step} failed ({self.reason}), cause {cause}: "
+                    f"{self.policy}, attempt {self.attempt} of {self.max_attempts}")
+        if self.why is not None:
+            return f"{self.step} failed ({self.reason}): {self.why}"
         if self.alternative_id is not None:
             return (f"recovery: {self.step} failed ({self.reason}), running the alternative "
                     f"{self.alternative_id} instead")
