@@ -41,7 +41,8 @@ def flow_edges(graph, dashed: bool) -> list[tuple[str, str]]:
     name = labels(graph)
     return [(name[e.get_source()].split("\n")[0], name[e.get_destination()].split("\n")[0])
             for e in graph.get_edges()
-            if e.get("style") != "invis" and (e.get("style") == "dashed") == dashed]
+            if e.get("color") != dot.COLOURS["default"]  # the case's own edges and flow only
+            and (e.get("style") == "dashed") == dashed]
 
 
 def test_flow_view_is_fig_2_sub_tasks_in_order_actions_inside():
@@ -51,7 +52,8 @@ def test_flow_view_is_fig_2_sub_tasks_in_order_actions_inside():
                         "4 Grasp_object", "5 Move_to_location", "6 Handover_object"]
     third = next(g for g in graph.get_subgraphs() if g.get("label") == '"3 Move_to_location"')
     assert [labels(third)[n.get_name()].split("\n")[0] for n in third.get_nodes()
-            if n.get_name() not in ("node", "edge", "graph")] == [
+            if n.get_name() not in ("node", "edge", "graph")
+            and n.get("color") != dot.COLOURS["default"]] == [  # (default recoveries beside)
         "3.1 InvokePathPlanner", "3.2 Navigation", "3.3 FindLocationFromVision"]
     solid = flow_edges(graph, dashed=False)
     assert ("3.1 InvokePathPlanner", "3.2 Navigation") in solid
