@@ -72,6 +72,8 @@ def recovery_edges(root: behaviour.Behaviour) -> Iterator[Edge]:
             step = getattr(node, "step_node", node.children[0])
             for handler in node.children[1:]:
                 policy = getattr(handler, "policy", None)
+                if policy is None:  # not a handler (a handler's own steps are no edges)
+                    continue
                 reasons = "|".join(sorted(getattr(policy, "reasons", ()) or ()))
                 name = getattr(policy, "name", handler.name)
                 yield Edge(step, handler, f"failure{_when(reasons)}: {name}", "default")
