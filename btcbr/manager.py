@@ -348,11 +348,19 @@ class Run:
         recovery (with its diagnosed cause and policy), or default recovery gave up."""
         self.trace.add(self.t, "recover", **vars(event))
 
+    def _shown(self, result: ActionResult) -> str:
+        """The step's VALUE as the robot used it: `{target}`/`{object}` filled from its
+        sub-task ("Here is the kitchen"), so the log never shows a placeholder."""
+        try:
+            return self.case_now.subtask(result.subtask_id).spoken(result.value)
+        except KeyError:  # a step of an inlined sub-case or a recovery handler
+            return result.value
+
     def _on_result(self, result: ActionResult) -> None:
         """A leaf finished: trace it, then let the cognitive models react at once (the next
         leaf may start in this same tick, so its parameters must be set now)."""
         self.trace.add(self.t, "action", step=result.step_id, name=result.action,
-                       value=result.value, subtask=result.subtask_id, status=result.status,
+                       value=self._shown(result), subtask=result.subtask_id, status=result.status,
                        reason=result.reason, detail=result.detail,
                        summary=_summary(result.result), result=_plain(result.result))
         self.facts = self.facts.after_result(result)

@@ -129,6 +129,8 @@ def test_other_commands_run_to_success(serve, command, case_id):
     assert outcome.status == "SUCCESS", outcome.reason
     assert all(r["status"] == "SUCCESS" for r in kinds(records, "action")
                if r["step"] not in {x["from_step"] for x in kinds(records, "recover")})
+    shown = [str(r["value"]) for r in kinds(records, "action")]  # as the log prints them
+    assert not [v for v in shown if "{target}" in v or "{object}" in v]
 
 
 def test_unknown_task_is_taught_then_retrieved(serve):

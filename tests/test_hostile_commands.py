@@ -150,6 +150,15 @@ def test_control_characters_never_reach_the_terminal():
     assert "\x1b" not in line and "\\x1b[31m" in line and "\n" not in line
 
 
+@pytest.mark.parametrize("mark", ["\u202e", "\u202d", "\u2066", "\u2067", "\u2068", "\u2069",
+                                  "\u200f", "\u061c"])
+def test_bidirectional_overrides_are_escaped_in_the_log(mark):
+    """A 'Trojan Source' command would print visually reordered: its marks are shown escaped."""
+    line = describe({"t": 0, "kind": "command", "text": f"bring me a {mark}ekoc", "user": "u"})
+    assert mark not in line and f"\\u{ord(mark):04x}ekoc" in line
+    assert printable("café ☕ Ünï") == "café ☕ Ünï"  # ordinary non-ASCII text is left alone
+
+
 def test_teaching_the_same_task_twice_says_it_was_not_stored(fresh, capsys):
     args = ["cases", "teach", "patrol the kitchen", GOOD_STEPS, "--db", str(fresh)]
     assert main(args) == 0

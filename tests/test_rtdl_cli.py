@@ -109,6 +109,10 @@ def test_actions_table_is_grouped_by_category(capsys):
     assert [h.split()[0] for h in headers[:4]] == list(taxonomy.CATEGORIES)
     nav = next(line for line in out.splitlines() if line.strip().startswith("Navigation "))
     assert nav.split()[:4] == ["Navigation", "vision", "place", "follow_path"]
+    header = out.splitlines()[0]  # the columns are named, and each value sits under its name
+    assert header.split() == ["ACTION", "VERIFICATION", "VALUE", "SKILL", "DESCRIPTION"]
+    assert [header.index(h) for h in ("VERIFICATION", "VALUE", "SKILL")] == [
+        nav.index(v) for v in ("vision", "place", "follow_path")]
     assert f"{len(taxonomy.actions())} actions" in out
 
 

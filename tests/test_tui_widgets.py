@@ -128,6 +128,13 @@ def test_tree_labels_show_status_recovery_and_parameter_changes(clean_blackboard
     assert "far → near" in label_for(nodes["2.2 FindLocationFromVision"]).plain
 
 
+def test_tree_labels_fill_the_placeholders_of_spoken_steps(clean_blackboard):
+    task = compile_case(load(CASE.parent / "guide-guest-to-kitchen.xml"))
+    shown = [label_for(n).plain for n in task.tree.root.iterate() if "PromptToUserVoice" in n.name]
+    assert any("Here is the kitchen" in s for s in shown)
+    assert not [s for s in shown if "{target}" in s or "{object}" in s]
+
+
 def test_tree_labels_mark_substituted_and_inserted_subtasks(clean_blackboard):
     from dataclasses import replace
 

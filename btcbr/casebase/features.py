@@ -1,4 +1,4 @@
-"""The retrieval feature schema (`cases/features.toml`): which features, their weights, thresholds.
+"""The retrieval feature schema (`btcbr/cases/features.toml`): features, weights, thresholds.
 
 A case and a query are both reduced to the same named feature values here, so retrieval (query
 vs cases) and retain (case vs cases) compare like with like. The file's comments document every
@@ -78,7 +78,7 @@ def query_values(query: Query) -> dict[str, str | int | None]:
 @cache
 def load_schema(path: Path = FEATURES_FILE) -> Schema:
     where = str(path)
-    raw, _ = read_toml(path, CaseBaseError, "features file", "restore cases/features.toml")
+    raw, _ = read_toml(path, CaseBaseError, "features file", "restore btcbr/cases/features.toml")
     try:
         features = []
         for name, spec in raw["features"].items():

@@ -1,6 +1,6 @@
 """Command text → `Query`: canonical words placed into the case features, typos forgiven.
 
-The rules live in `cases/synonyms.toml` (its header lists the pipeline); this module is the
+The rules live in `btcbr/cases/synonyms.toml` (its header lists the pipeline); this module is the
 pipeline. Every word ends up either in a feature, dropped as filler, or in `Query.unknown`, so
 a command the robot half understood says so instead of silently losing words.
 """

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Query:
-    """What the user asked for, in canonical words (see `cases/synonyms.toml`).
+    """What the user asked for, in canonical words (see `btcbr/cases/synonyms.toml`).
 
     Empty strings mean "not said". `unknown` holds the command words that could not be placed,
     so they can be reported instead of silently dropped; `absent` the places and doors it names

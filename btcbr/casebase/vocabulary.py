@@ -1,4 +1,5 @@
-"""The command vocabulary (`cases/synonyms.toml`): canonical words, aliases, phrases, relations.
+"""The command vocabulary (`btcbr/cases/synonyms.toml`): canonical words, aliases, phrases,
+relations.
 
 Loaded once per file; both the parser (text → canonical words) and retrieval (how close two
 different canonical words are) read it, so the two always agree on what a word means.
@@ -123,7 +124,7 @@ _HOUSE_SLOTS = {"room": "rooms", "door": "objects", "furniture": "furniture",
 
 @cache
 def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
-    raw, _ = read_toml(path, CaseBaseError, "synonyms file", "restore cases/synonyms.toml")
+    raw, _ = read_toml(path, CaseBaseError, "synonyms file", "restore btcbr/cases/synonyms.toml")
     _check_shape(raw, str(path))
     drop = frozenset(raw.get("drop", ()))
     phrases = [(tuple(words_of(key)), tuple(words_of(value)))

@@ -29,12 +29,18 @@ def actions(args: argparse.Namespace) -> int:
         print(json.dumps(table, indent=2))
         return 0
     width = max(len(r["name"]) for r in table)
+    print(_row(width, "ACTION", "VERIFICATION", "VALUE", "SKILL", "DESCRIPTION"))
     for category in taxonomy.CATEGORIES:
         group = [r for r in table if r["category"] == category]
         print(f"{category} ({len(group)})")
         for r in group:
-            print(f"  {r['name']:<{width}}  {r['verification']:<13}  {r['param']:<10}  "
-                  f"{r['skill']:<12}  {r['description']}")
+            print(_row(width, r["name"], r["verification"], r["param"], r["skill"],
+                       r["description"]))
         print()
     print(f"{len(table)} actions; VALUE types are checked by `btcbr cases validate`")
     return 0
+
+
+def _row(width: int, name: str, verification: str, param: str, skill: str, text: str) -> str:
+    """One line of the table, the header included, so the columns stay under their names."""
+    return f"  {name:<{width}}  {verification:<13}  {param:<10}  {skill:<12}  {text}"

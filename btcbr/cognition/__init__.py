@@ -8,7 +8,7 @@
 
 Each record is an `Adaptation(model, rule, change, reason)`; `change` is an operator of `ops`
 (case changes go through `ops.apply`; SetLimit/Ask/Say/Stop/Note are for the manager; a
-`SetLimit` value of None lifts the limit). `load_profiles()` reads `cases/users.toml`;
+`SetLimit` value of None lifts the limit). `load_profiles()` reads `btcbr/cases/users.toml`;
 `understand(text, question)` is the lenient answer reader the interaction model uses.
 """
 

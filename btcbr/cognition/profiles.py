@@ -1,4 +1,4 @@
-"""User profiles (the user model's data): `cases/users.toml`, or another file via `--users`.
+"""User profiles (the user model's data): `btcbr/cases/users.toml`, or another file via `--users`.
 
 Profiles are data, not code, so a household adds a person without touching the rules. Each is a
 plain dict (id, name, age, language, and optional preferred_drink, preferred_container,
@@ -50,7 +50,7 @@ class Profiles(Mapping[str, Mapping[str, Any]]):
 
 
 def load_profiles(path: str | Path | None = None) -> Profiles:
-    """Read and check a profile file (default `cases/users.toml`)."""
+    """Read and check a profile file (default `btcbr/cases/users.toml`)."""
     file = Path(path) if path is not None else USERS_FILE
     raw, text = read_toml(file, ProfileError, "user profile file",
                           "give an existing file with --users", "user profile file not found")

@@ -30,12 +30,21 @@ class BtcbrError(Exception):
 
 
 def printable(text: str) -> str:
-    """`text` with control characters (ESC, NUL, BEL …) shown as `\\x1b` escapes, so a hostile
-    name or answer cannot clear, recolour or garble the user's terminal."""
-    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+    """`text` with control characters (ESC, NUL, BEL …) shown as `\\x1b` escapes and
+    bidirectional overrides as `\\u202e`, so a hostile name or answer cannot clear, recolour,
+    garble or visually reorder the user's terminal."""
+    return _CONTROL.sub(_escaped, text)
 
 
-_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")  # C0/C1 controls but tab, newline
+def _escaped(match: re.Match[str]) -> str:
+    code = ord(match.group())
+    return f"\\x{code:02x}" if code <= 0xFF else f"\\u{code:04x}"
+
+
+# C0/C1 controls but tab and newline; the Unicode bidirectional marks, embeddings, overrides and
+# isolates (a "Trojan Source" command would otherwise print reordered)
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e"
+                      r"\u2066-\u2069]")
 
 
 class RtdlError(BtcbrError):

@@ -84,6 +84,9 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
         text.append(node.name, name_style)
         value = _value(node)
         rtdl = node.step.value  # type: ignore[attr-defined]
+        subtask = getattr(node, "subtask", None)
+        if subtask is not None:  # "Here is the {target}" as the robot says it
+            value, rtdl = subtask.spoken(value), subtask.spoken(rtdl)
         if value and rtdl and value != rtdl:
             text.append("  ", "")
             text.append(rtdl, "dim strike")
