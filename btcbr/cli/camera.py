@@ -14,8 +14,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "camera", help="save the camera's far/near RGB, depth and segmentation frames as PNG",
         description="Build the house, put the robot at its start (or at --pose) and save the "
                     "far- and near-field frames: far-rgb.png, far-depth.png, far-seg.png and the "
-                    "same for near. The dashboard's camera key does this during a run; "
-                    "`btcbr run --trace T --trace-frames` keeps every frame a look used.")
+                    "same for near. `btcbr run --trace T --trace-frames` keeps every frame "
+                    "a look used.")
     parser.add_argument("-o", "--output", type=Path, default=Path("."), metavar="DIR",
                         help="folder for the PNG files (default: here)")
     parser.add_argument("--world", type=Path, help="another house file (TOML)")

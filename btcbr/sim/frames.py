@@ -3,8 +3,8 @@
 `save` writes one frame as `<stem>-rgb.png`, `<stem>-depth.png` (near is bright, nothing in
 range is black) and `<stem>-seg.png` (one colour per body, nothing black). `FrameRecorder`
 keeps every image a look renders (`btcbr run --trace T --trace-frames`: in `T.frames/`, named
-by order, simulated time and field so they line up with the trace). `btcbr camera` and the
-dashboard's camera key save the far and near view from where the robot is now.
+by order, simulated time and field so they line up with the trace). `btcbr camera` saves the
+far and near view from a pose (the dashboard has no camera key yet).
 
 PNG is written here (zlib, no imaging library): 8-bit grey or RGB, one IDAT chunk.
 """
