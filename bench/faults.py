@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import shutil
 import statistics
 import tempfile
@@ -97,6 +98,7 @@ def episode(robot: PyBulletRobot, profiles, folder: Path, task, seed: int, rate:
     return {"task": name, "seed": seed, "rate": rate,
             "ok": not crashed and verified and goal(robot),
             "crash": crashed, "hang": reason.startswith("not done after"), "reason": reason,
+            "fired": dict(robot.faults.fired),
             "time": robot.time, "edges": sum(1 for r in recovers if "policy" not in r
                                              and "why" not in r),
             "defaults": sum(1 for r in recovers if "policy" in r)}
@@ -131,26 +133,48 @@ def summary(episodes: list[dict], base: dict[tuple[str, int], float]) -> dict:
             "hangs": sum(1 for e in episodes if e["hang"])}
 
 
+_STEP = re.compile(r"^(\S+) (\w+) failed: (\w+)")
+
+
+def failure_kind(e: dict) -> str:
+    """'throw can: FindLocationFromVision not_visible, defaults gave up (relook x2, ...)': a
+    failed episode's task, the action and reason of the step that failed, and how recovery ended
+    (the case's edge, the default policies tried, or none)."""
+    if e["crash"]:
+        return f"{e['task']}: crash {e['crash'].strip().splitlines()[-1][:60]}"
+    m = _STEP.match(e["reason"])
+    if not m:
+        return f"{e['task']}: {e['reason'][:70]}"
+    step = f"{m[2]} {m[3]}"
+    _, gave_up, tail = e["reason"].partition("; default recovery ")
+    ended = f"defaults {tail[:60]}" if gave_up else "no default policy fired"
+    return f"{e['task']}: {step}, {ended}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="8 seeds a task instead of 40")
     parser.add_argument("--seeds", type=int, default=None, help="seeds per task and rate")
+    parser.add_argument("--rates", default="", help="comma-separated rates (default: all)")
+    parser.add_argument("--no-baseline", action="store_true", help="skip the edges-only runs")
     args = parser.parse_args()
+    rates = tuple(float(r) for r in args.rates.split(",")) if args.rates else RATES
     seeds = args.seeds or (8 if args.quick else 40)
     print(f"fault campaign: {len(TASKS)} tasks x {seeds} seeds = {len(TASKS) * seeds} episodes "
           f"a rate, every fault ({', '.join(FAULTS)}) at the rate")
     t0 = time.perf_counter()
-    ours = campaign(seeds, RATES)
-    baseline = campaign(seeds, BASELINE_RATES, recovery=NONE, label="baseline ")
+    ours = campaign(seeds, rates)
+    baseline = [] if args.no_baseline else campaign(
+        seeds, tuple(r for r in BASELINE_RATES if r in rates), recovery=NONE, label="baseline ")
     base = {(e["task"], e["seed"]): e["time"] for e in ours if e["rate"] == 0.0 and e["ok"]}
     print()
     print("rate   success  recoveries/episode (edges + default)  extra sim s  crashes  hangs"
           "   baseline (edges only)")
     result: dict = {}
-    for rate in RATES:
+    for rate in rates:
         s = summary([e for e in ours if e["rate"] == rate], base)
-        b = summary([e for e in baseline if e["rate"] == rate], base) if rate in \
-            BASELINE_RATES else None
+        b = summary([e for e in baseline if e["rate"] == rate], base) if baseline and \
+            rate in BASELINE_RATES else None
         print(f"{rate:<5g}  {s['success']:6.1%}   {s['edges'] + s['defaults']:5.2f} "
               f"({s['edges']:.2f} + {s['defaults']:.2f}){'':19}{s['extra_s']:8.1f}   "
               f"{s['crashes']:5d}  {s['hangs']:5d}"
@@ -163,18 +187,19 @@ def main() -> None:
             result[f"baseline_success_at_{key}"] = round(b["success"], 4)
     print()
     for task in TASKS:
-        rows = [[e for e in ours if e["task"] == task[0] and e["rate"] == r] for r in RATES]
+        rows = [[e for e in ours if e["task"] == task[0] and e["rate"] == r] for r in rates]
         row = [f"{summary(r, base)['success']:5.0%}" for r in rows]
         print(f"  {task[0]:<12} " + "  ".join(row))
-    failures: dict[str, int] = {}
-    for e in ours:
-        if not e["ok"] and e["rate"] in (0.2, 0.5):
-            key = e["reason"][:90] if not e["crash"] else e["crash"].strip().splitlines()[-1]
-            failures[key] = failures.get(key, 0) + 1
-    if failures:
-        print("\nmost common failures at 0.2 and 0.5:")
-        for key, count in sorted(failures.items(), key=lambda kv: -kv[1])[:8]:
-            print(f"  {count:4d}  {key}")
+    for rate in (r for r in rates if r in (0.2, 0.5)):
+        failures: dict[str, int] = {}
+        for e in ours:
+            if not e["ok"] and e["rate"] == rate:
+                key = failure_kind(e)
+                failures[key] = failures.get(key, 0) + 1
+        if failures:
+            print(f"\nfailures at {rate:g} by task, step and how recovery ended:")
+            for key, count in sorted(failures.items(), key=lambda kv: (-kv[1], kv[0]))[:12]:
+                print(f"  {count:4d}  {key}")
     crashes = sum(1 for e in ours + baseline if e["crash"])
     hangs = sum(1 for e in ours + baseline if e["hang"])
     result.update(crashes=crashes, hangs=hangs, episodes=len(ours) + len(baseline),

@@ -60,7 +60,7 @@ def handed_to_user(robot, obj: str) -> bool:
 @pytest.mark.parametrize(("fault", "expected"), [
     ("path_blocked=1x", ("3.2", "replan", "unknown")),  # issue 11's first reproduction
     ("navigation=1x", ("3.1", "plan_again", "unknown")),
-    ("vision_far=1x", ("2.2", "relook", "unseen")),
+    ("vision_far=2x", (("2.2", "back_off", "unseen"), ("2.2", "relook", "unseen"))),
     ("arm_plan=1x", ("4.3", "reposition", "reach")),
     ("grasp=1x", ("4.5", "regrasp", "slip")),
     ("handover=1x", ("6.2", "find_person", "absent")),
@@ -70,7 +70,8 @@ def test_one_fault_one_default_recovery_and_the_coke_is_in_the_users_hand(
         serve, pybullet_robot, fault, expected):
     outcome, records = serve(*COKE, faults=fault)
     assert outcome.status == "SUCCESS", outcome.reason
-    assert fired(records)[0] == expected
+    expected = expected if isinstance(expected[0], tuple) else (expected,)  # in order
+    assert fired(records)[:len(expected)] == list(expected)
     assert handed_to_user(pybullet_robot, "coke_can")
     assert outcome.retained == "bring-can-of-coke"  # the answer changed the case, not the detour
 

@@ -119,11 +119,17 @@ def test_the_cases_own_edge_comes_first():
     assert task.status is Status.SUCCESS
 
 
-def test_an_edge_for_every_reason_leaves_the_step_unwrapped():
+def test_the_defaults_apply_once_the_cases_own_edge_gives_up():
+    """An edge for every reason with one retry: the second failure is the defaults'."""
     edge = Recovery("1.2", retry_from="1.1", max_attempts=1)
-    task = compile_case(move(edge), ScriptedRegistry())
-    names = {n.name for n in task.tree.root.iterate()}
-    assert "Recover 1.2" not in names and "Recover 1.1" in names  # 1.1 has no edge of its own
+    reg = ScriptedRegistry(failures={"1.2": ["path_blocked", "path_blocked"]})
+    task = compile_case(move(edge), reg)
+    events = []
+    task.listeners.append(events.append)
+    run(task)
+    assert [type(e).__name__ for e in events] == ["Recover", "DefaultRecover"]
+    assert reg.order == ["1.1", "1.2", "1.1", "1.2", "1.2/replan.1", "1.2"]
+    assert task.status is Status.SUCCESS
 
 
 def test_learned_steps_go_before_the_step_that_needed_them():

@@ -4,9 +4,9 @@ Shape (Fig. 2): the case root is a memory Sequence named after the case; each su
 memory Sequence "3 Move_to_location" of its leaves "3.2 Navigation". A recovery edge wraps its
 span: RETRYFROM..STEP becomes one `RecoveryRetry` over those siblings, an ALTERNATIVE becomes a
 `Fallback(step, alternative)`. Spans are applied innermost first, so nested spans nest; spans
-that cross cannot be a tree and are a compile error. A leaf whose failures no edge handles (for
-every reason) is wrapped in a `DefaultRecovery` with the repertoire's policies for its action
-(`btcbr.compile.recovery`); the case's edges still fire first for the reasons they name.
+that cross cannot be a tree and are a compile error. Every leaf is wrapped in a `DefaultRecovery`
+with the repertoire's policies for its action (`btcbr.compile.recovery`); the case's edges still
+fire first for the reasons they name, and the defaults apply once those edges have given up.
 """
 
 from __future__ import annotations
@@ -152,12 +152,10 @@ class Builder:
         self.registry, self.notify, self.gate = registry, notify, gate
         self.repertoire = repertoire if repertoire is not None else default_repertoire()
         self.budget = Budget(self.repertoire.limits)  # one task's, shared by all its wrappers
-        self.case_edges: Sequence[Recovery] = ()  # the case-level edges (they cover sub-tasks)
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
 
     def case(self, case: Case) -> Built:
-        self.case_edges = case.recoveries
         root = ProgressSequence(case.id, self.slots(
             [self.subtask(st) for st in case.subtasks], [st.id for st in case.subtasks],
             case.recoveries, case_level=True))
@@ -166,7 +164,7 @@ class Builder:
     def subtask(self, st: SubTask) -> SubTaskSequence:
         leaves = [self.leaf(a, st) for a in st.actions]
         node = SubTaskSequence(st, self.slots(leaves, [a.id for a in st.actions], st.recoveries,
-                                              case_level=False, owner=st.id), gate=self.gate)
+                                              case_level=False), gate=self.gate)
         self.steps[st.id] = node
         return node
 
@@ -185,19 +183,18 @@ class Builder:
             return self.subtask(alt)
         seq = composites.Sequence(f"{alt.id} {alt.name}", memory=True, children=self.slots(
             [self.leaf(a, alt) for a in alt.actions], [a.id for a in alt.actions],
-            alt.recoveries, case_level=False, owner=alt.id))
+            alt.recoveries, case_level=False))
         seq.subtask = alt  # type: ignore[attr-defined] - read by Fallback for its event
         self.steps[alt.id] = seq
         return seq
 
     def slots(self, nodes: list[behaviour.Behaviour], ids: list[str], edges: Sequence[Recovery],
-              case_level: bool, owner: str = "") -> list[behaviour.Behaviour]:
+              case_level: bool) -> list[behaviour.Behaviour]:
         """Wrap sibling nodes with their recovery edges (alternatives first, then retries);
         leaves with the default recoveries for the failures no edge handles."""
         slot = list(nodes)
         if not case_level:
-            slot = [self.with_defaults(n, _covered([*edges, *self.case_edges], i, owner))
-                    for n, i in zip(nodes, ids, strict=True)]
+            slot = [self.with_defaults(n) for n in nodes]
         for r in edges:
             if r.alternative is not None:
                 i = ids.index(r.step)
@@ -223,19 +220,17 @@ class Builder:
         return [e[2] for e in entries]
 
 
-    def with_defaults(self, leaf: behaviour.Behaviour, covered: frozenset[str] | None,
-                      depth: int = 0) -> behaviour.Behaviour:
-        """`leaf` in a `DefaultRecovery` with a handler per policy for its action, unless an
-        edge handles all its failures (`covered` None) or no policy fits."""
+    def with_defaults(self, leaf: behaviour.Behaviour, depth: int = 0) -> behaviour.Behaviour:
+        """`leaf` in a `DefaultRecovery` with a handler per policy for its action (unless no
+        policy fits); the case's edges above it still take its failures first."""
         step, st = getattr(leaf, "step", None), getattr(leaf, "subtask", None)
-        if covered is None or step is None or st is None or depth > self.repertoire.limits.nest:
+        if step is None or st is None or depth > self.repertoire.limits.nest:
             return leaf
-        policies = [p for p in self.repertoire.for_action(step.name)
-                    if p.reasons - covered]
+        policies = self.repertoire.for_action(step.name)
         if not policies:
             return leaf
         handlers = [self.handler(p, step, st, depth) for p in policies]
-        return DefaultRecovery(leaf, handlers, covered, self.budget, self.notify)
+        return DefaultRecovery(leaf, handlers, self.budget, self.notify)
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,
                 depth: int) -> RecoveryHandler:
@@ -245,20 +240,8 @@ class Builder:
         actions = tuple(AtomicAction(f"{sid}.{k}", name, value)  # templates filled when it fires
                         for k, (name, value) in enumerate(policy.steps, 1))
         own = SubTask(sid, "Recover", target=st.target, object=st.object, actions=actions)
-        leaves = [self.with_defaults(self.registry.create(a, own), frozenset(), depth + 1)
-                  for a in actions]
+        leaves = [self.with_defaults(self.registry.create(a, own), depth + 1) for a in actions]
         return RecoveryHandler(sid, policy, leaves, self.repertoire.limits.recovery_step_retries)
-
-
-def _covered(edges: Iterable[Recovery], *steps: str) -> frozenset[str] | None:
-    """The failure reasons edges of `steps` handle; None when one handles every reason."""
-    reasons: set[str] = set()
-    for r in edges:
-        if r.step in steps:
-            if not r.reason:
-                return None
-            reasons |= set(r.reason.split("|"))
-    return frozenset(reasons)
 
 
 def retry_name(r: Recovery) -> str:

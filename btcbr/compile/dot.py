@@ -91,8 +91,9 @@ def _first_leaf(node: behaviour.Behaviour) -> behaviour.Behaviour:
 
 
 def _step_node(node: behaviour.Behaviour) -> behaviour.Behaviour:
-    """The node that stands for a step: a Fallback's primary, else the node itself."""
-    while isinstance(node, Fallback):
+    """The node that stands for a step: a Fallback's primary or a default recovery's step,
+    else the node itself."""
+    while isinstance(node, Fallback) or getattr(node, "step_node", None) is not None:
         node = node.children[0]
     return node
 

@@ -1,8 +1,10 @@
-"""Default recovery in the tree: a step the case gives no edge for is wrapped in `DefaultRecovery`.
+"""Default recovery in the tree: every step is wrapped in a `DefaultRecovery`.
 
 `DefaultRecovery` is a Selector of (step, handler, handler, …): one `RecoveryHandler` per policy
-of the repertoire (`btcbr.recovery`) that can fire for the step's action. When the step fails
-with a reason no edge of the case handles, the node reads the cause from what the robot
+of the repertoire (`btcbr.recovery`) that can fire for the step's action. The case's own edges
+come first: a failure that a retry edge with retries left or an alternative not yet taken will
+handle passes up to it (`edge_first`). Otherwise, and once those edges have given up, the node
+reads the cause from what the robot
 perceived (`diagnose`), picks the first policy that matches with attempts left, fills the
 handler's VALUEs in through the blackboard (the same channel run-time parameters use), runs it,
 then runs the step again. Budgets of attempts and simulated seconds, per step and per task
@@ -25,7 +27,13 @@ from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.compile.events import DefaultRecover, GaveUp
-from btcbr.compile.structure import describe
+from btcbr.compile.structure import (
+    Fallback,
+    RecoveryRetry,
+    descends_from,
+    describe,
+    reason_matches,
+)
 from btcbr.nodes.blackboard import Scope, param_key
 from btcbr.recovery import Limits, Policy
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
@@ -164,10 +172,9 @@ class DefaultRecovery(composites.Selector):
     default = True
 
     def __init__(self, step: behaviour.Behaviour, handlers: list[RecoveryHandler],
-                 covered: frozenset[str] | None, budget: Budget, notify: Notify) -> None:
+                 budget: Budget, notify: Notify) -> None:
         super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True,
                          children=[step, *handlers])
-        self.covered = covered or frozenset()  # reasons an edge of the case handles first
         self.budget = budget
         self.notify = notify
         self.robot: Any = None
@@ -241,7 +248,7 @@ class DefaultRecovery(composites.Selector):
                 self.cause = Cause("unknown")
             self._bind = bindings(leaf, self.cause, knowledge)
         step_id, reason, detail = self.failure
-        if reason in self.covered:
+        if not why and self.edge_first(reason):
             self._give_up(None)
             return False
         handler, out_of = self._choose(reason, self.cause)
@@ -291,13 +298,30 @@ class DefaultRecovery(composites.Selector):
         cognitive models need not react to it (asked while the leaf reports, before this node
         ticks on)."""
         reason = getattr(leaf, "reason", "")
-        if leaf is not self.step_node or reason in self.covered:
+        if leaf is not self.step_node or self.edge_first(reason):
             return False
         knowledge = self.robot.knowledge() if self.robot is not None else {}
         cause = diagnose(leaf, knowledge)
         if cause in self.refuted:
             cause = Cause("unknown")
         return self._choose(reason, cause)[0] is not None
+
+    def edge_first(self, reason: str) -> bool:
+        """Whether an edge of the case takes this failure first: a retry edge of this step (or
+        of its sub-task) with a retry left, or an alternative not taken yet. Once the case's
+        own edges have given up, the defaults still apply."""
+        child, node = self, self.parent
+        while node is not None:
+            if isinstance(node, RecoveryRetry):
+                if (descends_from(self, node.trigger) and reason_matches(node.recovery.reason,
+                                                                         reason)
+                        and node.failures + 1 < node.num_failures):
+                    return True
+            elif isinstance(node, Fallback):
+                if child is node.children[0] and reason_matches(node.recovery.reason, reason):
+                    return True
+            child, node = node, node.parent
+        return False
 
     def _spend(self) -> None:
         seconds = max(0.0, self._now() - self.started_at)
