@@ -59,6 +59,7 @@ class Policy:
     steps: tuple[tuple[str, str], ...]  # (atomic action, VALUE template)
     attempts: int
     learn: bool = False  # keep its steps in the executed case (a standing state of the house)
+    object: str = ""  # SHOBJECT of its steps (a template, e.g. "{blocker}"); "" the step's own
 
     def matches(self, action: str, reason: str, cause: str) -> bool:
         return (action in self.actions and reason in self.reasons
@@ -66,7 +67,12 @@ class Policy:
 
     def values(self, bindings: Mapping[str, str]) -> tuple[str, ...]:
         """The steps' VALUEs with the templates filled in (a missing name becomes '')."""
-        return tuple(string.Formatter().vformat(v, (), _Blank(bindings)) for _, v in self.steps)
+        return tuple(fill(v, bindings) for _, v in self.steps)
+
+
+def fill(template: str, bindings: Mapping[str, str]) -> str:
+    """`template` with its {names} filled in (a missing name becomes '')."""
+    return string.Formatter().vformat(template, (), _Blank(bindings))
 
 
 class _Blank(dict):
@@ -134,10 +140,10 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
             raise bad(f"{label}: name must be a new lower_case word", "give it its own name")
         seen.add(name)
         unknown = set(row) - {"name", "doc", "actions", "reasons", "causes", "steps", "attempts",
-                              "learn"}
+                              "learn", "object"}
         if unknown:
             raise bad(f"{label}: unknown key '{sorted(unknown)[0]}'",
-                      "use name, doc, actions, reasons, causes, steps, attempts, learn")
+                      "use name, doc, actions, reasons, causes, steps, attempts, learn, object")
         if not isinstance(row.get("learn", False), bool):
             raise bad(f"{label}: learn = {row['learn']!r}", "write learn = true or false")
         for key in ("actions", "reasons", "causes"):
@@ -150,6 +156,10 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
         for cause in row.get("causes", []):
             if cause not in CAUSES:
                 raise bad(f"{label}: unknown cause '{cause}'", f"use {', '.join(CAUSES)}")
+        obj = row.get("object", "")
+        if not isinstance(obj, str) or _template_problem(obj):
+            raise bad(f"{label}: object = {obj!r}: {_template_problem(str(obj)) or 'not text'}",
+                      f"write a name or {', '.join('{' + n + '}' for n in TEMPLATE_NAMES)}")
         steps = []
         for step in row.get("steps", []):
             if (not isinstance(step, list) or len(step) != 2
@@ -159,16 +169,11 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
             if action not in actions:
                 raise bad(f"{label}: unknown atomic action '{action}' in steps",
                           "use a name from `btcbr actions`")
-            try:
-                used = [f for _, f, _, _ in string.Formatter().parse(value) if f is not None]
-            except ValueError:
-                raise bad(f"{label}: VALUE '{value}' has an unpaired brace",
-                          "write {name} placeholders") from None
-            wrong = [f for f in used if f not in TEMPLATE_NAMES]
-            if wrong:
-                raise bad(f"{label}: VALUE '{value}' uses {{{wrong[0]}}}",
-                          f"use {', '.join('{' + n + '}' for n in TEMPLATE_NAMES)}")
-            if not used:
+            problem = _template_problem(value)
+            if problem:
+                raise bad(f"{label}: VALUE '{value}' {problem}",
+                          f"write {', '.join('{' + n + '}' for n in TEMPLATE_NAMES)} placeholders")
+            if "{" not in value:
                 problem = actions[action].param.check(value)
                 if problem:
                     raise bad(f"{label}: {action}: {problem}", "fix the VALUE")
@@ -179,5 +184,15 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
         policies.append(Policy(name, str(row.get("doc", "")), frozenset(row.get("actions", [])),
                                frozenset(row.get("reasons", [])),
                                frozenset(row.get("causes", [])), tuple(steps), attempts,
-                               row.get("learn", False)))
+                               row.get("learn", False), obj))
     return Repertoire(tuple(policies), limits)
+
+
+def _template_problem(text: str) -> str:
+    """What is wrong with a template's {names}, or ''."""
+    try:
+        used = [f for _, f, _, _ in string.Formatter().parse(text) if f is not None]
+    except ValueError:
+        return "has an unpaired brace"
+    wrong = [f for f in used if f not in TEMPLATE_NAMES]
+    return f"uses {{{wrong[0]}}}" if wrong else ""

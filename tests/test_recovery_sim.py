@@ -104,3 +104,29 @@ def test_a_shut_door_between_the_robot_and_the_coke_is_opened_to_look(serve, pyb
     assert [(a.name, a.value) for a in find.actions][:4] == [
         ("FindLocationFromKB", ""), ("InvokePathPlanner", "kitchen_door"),
         ("Navigation", "kitchen_door"), ("OpenDoor", "kitchen_door")]
+
+
+def test_a_box_on_the_only_side_of_the_table_is_pulled_aside(serve, pybullet_robot):
+    """The only side of the coffee table the can is reachable from is blocked by a box on the
+    floor: the planner's map names the box, the robot steps beside it, pulls it aside, plans
+    again and throws the can away."""
+    from btcbr.sim.pb import p
+
+    blocking = (7.4, 6.25)
+
+    def box_in_the_way(robot):
+        p.resetBasePositionAndOrientation(robot.scene.objects["box"], (*blocking, 0.2),
+                                          (0, 0, 0, 1), physicsClientId=robot.client)
+
+    outcome, records = serve("throw the can away", setup=box_in_the_way)
+    assert outcome.status == "SUCCESS", outcome.reason
+    moved = [r for r in records if r["kind"] == "recover" and r.get("policy", "").startswith(
+        "move_blocker")]
+    assert moved and (moved[0]["step"], moved[0]["cause"], moved[0]["subject"]) == (
+        "3.1", "obstacle", "box")
+    (x, y, _), _ = pybullet_robot.body_pose(pybullet_robot.scene.objects["box"])
+    assert abs(x - blocking[0]) + abs(y - blocking[1]) > 0.4  # it was moved out of the way
+    (cx, cy, cz), _ = pybullet_robot.body_pose(pybullet_robot.scene.objects["empty_can"])
+    x0, y0, x1, y1 = pybullet_robot.furniture("wastebasket").rect
+    assert x0 < cx < x1 and y0 < cy < y1
+    assert outcome.retained is None  # moving a box is a detour, not a new case

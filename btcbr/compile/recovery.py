@@ -35,7 +35,7 @@ from btcbr.compile.structure import (
     reason_matches,
 )
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.recovery import Limits, Policy
+from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
 Notify = Callable[[Any], None]
@@ -266,8 +266,11 @@ class DefaultRecovery(composites.Selector):
         self.attempts += 1
         self.budget.attempts += 1
         self._values = policy.values(self._bind)
+        shobject = fill(policy.object, self._bind) if policy.object else ""
         for leaf, value in zip(handler.leaves(), self._values, strict=True):
             self.board.set(param_key(leaf.step.id), value)
+            if shobject:  # the thing it deals with, known only now (the box in the way)
+                leaf.subtask = replace(leaf.subtask, object=shobject)
         self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
                                    self.used[policy.name], policy.attempts, reason, detail))
         handler.stop(Status.INVALID)

@@ -47,6 +47,11 @@ class MovementSkills(SkillBase):
                 return SkillStatus(State.FAILURE, "no_path",
                                    f"the way to {name} is shut by {door} (closed)",
                                    {"door": door})
+            blocker = self._movable_in_the_way(kind, name, xy)
+            if blocker:
+                return SkillStatus(State.FAILURE, "no_path",
+                                   f"the only way to {name} is blocked by {blocker}",
+                                   {"blocker": blocker})
             return SkillStatus.failure("no_path", f"no collision-free path to {name}")
         end = path[-1]
         travel = math.atan2(end[1] - path[-2][1], end[0] - path[-2][0]) if len(path) > 1 \
@@ -63,6 +68,21 @@ class MovementSkills(SkillBase):
                                    goal=(path[-1][0], path[-1][1], round(math.degrees(yaw), 2)),
                                    target=name)
         yield  # a generator, though it never moves
+
+    def _movable_in_the_way(self, kind: str, name: str, xy: tuple[float, float]) -> str:
+        """The pushable floor object nearest the path that exists without those objects (what
+        the planner's map shows blocking the only way), or ''."""
+        movable = {o.name: self.true_xyz(o.name) for o in self.world.objects
+                   if o.pushable and o.name not in (name, self.held) and o.name not in self.given}
+        movable = {n: xyz for n, xyz in movable.items() if xyz[2] < 0.5}
+        path, _ = self.plan(kind, name, xy, ignore=tuple(movable)) if movable else (None, "")
+        if path is None:
+            return ""
+        points = [(a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20)
+                  for a, b in zip(path, path[1:], strict=False) for k in range(21)] or path
+        blocker = min(movable, key=lambda n: min(math.dist(movable[n][:2], q) for q in points))
+        self.remember(blocker, movable[blocker], "map")  # the planner's map shows it there
+        return blocker
 
     def skill_follow_path(self, path: Any = None, speed: Any = None) -> Gen:
         if path is None or path == "":
