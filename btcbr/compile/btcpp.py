@@ -46,7 +46,13 @@ from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
 from btcbr.compile.recovery import DefaultRecovery
-from btcbr.compile.structure import Fallback, ProgressSequence, RecoveryRetry, SubTaskSequence
+from btcbr.compile.structure import (
+    Fallback,
+    Leaf,
+    ProgressSequence,
+    RecoveryRetry,
+    SubTaskSequence,
+)
 from btcbr.core.errors import CompileError
 from btcbr.nodes import blackboard as keys
 from btcbr.recovery import NONE
@@ -109,9 +115,9 @@ def live_xml(root: behaviour.Behaviour, uid: Callable[[behaviour.Behaviour], int
 def _shape(node: behaviour.Behaviour, root: behaviour.Behaviour, model: _Model,
            ports: _Ports | None, main: bool = True) -> tuple[str, dict[str, str]]:
     """(BT.CPP tag, port attributes) of one py_trees node."""
-    if hasattr(node, "step"):
+    if isinstance(node, Leaf):
         assert ports is not None
-        name = node.step.name  # type: ignore[attr-defined]
+        name = node.step.name
         model.leaf(name, ports)
         return name, ports.attrib()
     if isinstance(node, RecoveryRetry):
@@ -136,11 +142,11 @@ class _Ports:
     outputs: tuple[str, ...] = ()
 
     @classmethod
-    def of(cls, node: behaviour.Behaviour, target: str, obj: str, value: str) -> _Ports:
+    def of(cls, node: Leaf, target: str, obj: str, value: str) -> _Ports:
         client = getattr(node, "bb", None)
         read = {k for k in getattr(client, "read", ()) if _is_port(k)}
         write = {k for k in getattr(client, "write", ()) if _is_port(k)}
-        spec = _spec(node.step.name)  # type: ignore[attr-defined]
+        spec = _spec(node.step.name)
         param = spec.param if spec is not None else None
         if not value and param is taxonomy.ParamType.PLACE:
             value = target
@@ -151,9 +157,9 @@ class _Ports:
 
     @classmethod
     def of_live(cls, node: behaviour.Behaviour) -> _Ports | None:
-        if not hasattr(node, "step"):
+        if not isinstance(node, Leaf):
             return None
-        st = node.subtask  # type: ignore[attr-defined]
+        st = node.subtask
         return cls.of(node, st.target, st.object, str(getattr(node, "value", "")))
 
     def attrib(self) -> dict[str, str]:
@@ -254,7 +260,7 @@ class _Writer:
         retry around it checks the name)."""
         for child in node.children:
             self._plan(child)
-        if hasattr(node, "step"):
+        if isinstance(node, Leaf):
             self.model.leaf(node.step.name, self._ports(node), self.case.id)
             self._script(node, "_onFailure", f"{FAILED_STEP} := '{node.step.id}'")
         elif isinstance(node, SubTaskSequence):
@@ -313,9 +319,9 @@ class _Writer:
         return el
 
     def _ports(self, node: behaviour.Behaviour) -> _Ports | None:
-        if not hasattr(node, "step"):
+        if not isinstance(node, Leaf):
             return None
-        st = node.subtask  # type: ignore[attr-defined]
+        st = node.subtask
         return _Ports.of(node, _or_port(st.target, "target", self.main),
                          _or_port(st.object, "object", self.main), node.step.value)
 

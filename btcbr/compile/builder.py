@@ -20,6 +20,7 @@ from py_trees import behaviour, composites
 from btcbr import taxonomy
 from btcbr.compile.recovery import Budget, DefaultRecovery, RecoveryHandler
 from btcbr.compile.structure import (
+    AlternativeSequence,
     Fallback,
     Gate,
     Notify,
@@ -183,10 +184,9 @@ class Builder:
     def alternative(self, alt: SubTask, case_level: bool) -> behaviour.Behaviour:
         if case_level:
             return self.subtask(alt)
-        seq = composites.Sequence(f"{alt.id} {alt.name}", memory=True, children=self.slots(
+        seq = AlternativeSequence(alt, self.slots(
             [self.leaf(a, alt) for a in alt.actions], [a.id for a in alt.actions],
             alt.recoveries, case_level=False, owner=alt.id))
-        seq.subtask = alt  # type: ignore[attr-defined] - read by Fallback for its event
         self.steps[alt.id] = seq
         return seq
 

@@ -21,16 +21,25 @@ Why subclasses and not plain py_trees nodes:
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
 
 from btcbr.compile.events import Alternative, Recover
-from btcbr.rtdl.model import Recovery, SubTask
+from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
 Gate = Callable[[], bool]
+
+
+@runtime_checkable
+class Leaf(Protocol):
+    """A compiled step: what the action registry builds for one atomic action of a sub-task
+    (`btcbr.nodes.base.ActionNode`, or a test's stand-in)."""
+
+    step: AtomicAction
+    subtask: SubTask
 
 
 def _never() -> bool:
@@ -127,6 +136,14 @@ class SubTaskSequence(composites.Sequence):
         yield from super().tick()
         if self.status is Status.SUCCESS:
             self.done = True
+
+
+class AlternativeSequence(composites.Sequence):
+    """A step-level alternative's actions in order; `subtask` names it in Fallback's events."""
+
+    def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour]) -> None:
+        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True, children=children)
+        self.subtask = subtask
 
 
 class ProgressSequence(composites.Sequence):

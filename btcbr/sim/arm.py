@@ -68,7 +68,7 @@ def impose(client: int, arm: int, q: list[float]) -> None:
 
 def ee_pose(client: int, arm: int) -> tuple[tuple[float, float, float], tuple[float, ...]]:
     s = p.getLinkState(arm, EE_LINK, computeForwardKinematics=True, physicsClientId=client)
-    return tuple(s[4]), tuple(s[5])  # type: ignore[return-value]
+    return tuple(s[4]), tuple(s[5])
 
 
 def ik(client: int, arm: int, pos: Sequence[float], orn: Sequence[float]

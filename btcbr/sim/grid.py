@@ -45,8 +45,8 @@ class Grid:
         return grid
 
     @classmethod
-    def _build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
-               inflation: float, res: float) -> Grid:
+    def _build(cls, bounds: tuple[float, ...], free_areas: Iterable[tuple[float, ...]],
+               obstacles: Iterable[tuple[float, ...]], inflation: float, res: float) -> Grid:
         x0, y0, x1, y1 = bounds
         margin = 2 * res
         origin = (x0 - margin, y0 - margin)
@@ -60,7 +60,7 @@ class Grid:
             grid._fill((ox0 - inflation, oy0 - inflation, ox1 + inflation, oy1 + inflation), True)
         return grid
 
-    def _fill(self, r: Rect, value: bool) -> None:
+    def _fill(self, r: tuple[float, ...], value: bool) -> None:
         (ox, oy), res = self.origin, self.res
         # a cell is covered when its centre lies inside the rect
         i0 = max(0, int(math.ceil((r[0] - ox) / res - 0.5)))

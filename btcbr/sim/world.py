@@ -350,7 +350,7 @@ class _Ctx:
         return value
 
 
-def _wall_axis(rooms: tuple[Room, ...], at: tuple[float, float], width: float, ctx: _Ctx,
+def _wall_axis(rooms: tuple[Room, ...], at: tuple[float, ...], width: float, ctx: _Ctx,
                where: str, table: dict[str, Any]) -> tuple[str, tuple[str, ...]]:
     """Which wall a door/opening sits in: its direction and the two rooms it joins. It must be
     on an edge two rooms share, and fit in the part of the edge they share."""

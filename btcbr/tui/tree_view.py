@@ -26,6 +26,8 @@ from textual.containers import Vertical
 from textual.widgets import Static, Tree
 from textual.widgets.tree import TreeNode
 
+from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
+from btcbr.nodes.base import ActionNode
 from btcbr.rtdl.model import Case
 from btcbr.trace import Record
 from btcbr.tui import symbols
@@ -36,14 +38,13 @@ def _status(node: Behaviour) -> str:
 
 
 def _kind(node: Behaviour) -> str:
-    names = {cls.__name__ for cls in type(node).__mro__}
-    if "RecoveryRetry" in names:
+    if isinstance(node, RecoveryRetry):
         return "retry"
-    if "Fallback" in names:
+    if isinstance(node, Fallback):
         return "fallback"
-    if "SubTaskSequence" in names:
+    if isinstance(node, SubTaskSequence):
         return "subtask"
-    if hasattr(node, "step"):
+    if isinstance(node, ActionNode):
         return "leaf"
     return "composite"
 
@@ -58,19 +59,19 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
     name_style = style + Style(bold=True) if on_path else style
     if kind == "leaf" and status == "RUNNING":
         name_style = "bold reverse yellow"
-    if kind == "retry":
-        recovery = node.recovery  # type: ignore[attr-defined]
-        used = node.attempts  # type: ignore[attr-defined]
+    if isinstance(node, RecoveryRetry):
+        recovery = node.recovery
+        used = node.attempts
         text.append("↺ ", "bold yellow")
         text.append(f"{recovery.step} fails → redo from {recovery.retry_from}", name_style)
         text.append(f" {used}/{recovery.max_attempts}", "bold yellow" if used else "yellow")
-    elif kind == "fallback":
+    elif isinstance(node, Fallback):
         text.append("⤳ ", "bold yellow")
         text.append(node.name, name_style)
         if getattr(node, "fell_back", False):
             text.append("  fell back to the alternative", "yellow")
-    elif kind == "subtask":
-        subtask = node.subtask  # type: ignore[attr-defined]
+    elif isinstance(node, SubTaskSequence):
+        subtask = node.subtask
         text.append(node.name, name_style)
         mark = _substitution_mark(subtask, original)
         if mark:  # before the target: what changed survives a narrow panel's "…"
@@ -80,21 +81,20 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
             text.append(f"  {where}", "dim")
         if getattr(node, "held", False):
             text.append("  held", "cyan")
-    elif kind == "leaf":
+    elif isinstance(node, ActionNode):
         text.append(node.name, name_style)
         value = _value(node)
-        rtdl = node.step.value  # type: ignore[attr-defined]
-        subtask = getattr(node, "subtask", None)
-        if subtask is not None:  # "Here is the {target}" as the robot says it
-            value, rtdl = subtask.spoken(value), subtask.spoken(rtdl)
+        rtdl = node.step.value
+        if node.subtask is not None:  # "Here is the {target}" as the robot says it
+            value, rtdl = node.subtask.spoken(value), node.subtask.spoken(rtdl)
         if value and rtdl and value != rtdl:
             text.append("  ", "")
             text.append(rtdl, "dim strike")
             text.append(f" → {value}", "bold magenta")
         elif value:
             text.append(f"  {value}", "dim" if status == "INVALID" else "")
-        if status == "FAILURE" and getattr(node, "reason", ""):
-            text.append(f"  {node.reason}", "red")  # type: ignore[attr-defined]
+        if status == "FAILURE" and node.reason:
+            text.append(f"  {node.reason}", "red")
     else:
         text.append(node.name, name_style)
     return text
@@ -133,11 +133,11 @@ def detail_for(node: Behaviour, original: Case | None = None) -> Text:
     return text
 
 
-def _value(node: Behaviour) -> str:
+def _value(node: ActionNode) -> str:
     try:
-        return str(node.value)  # type: ignore[attr-defined]
+        return str(node.value)
     except Exception:  # noqa: BLE001 - a leaf not wired yet has no blackboard value
-        return str(getattr(node.step, "value", ""))  # type: ignore[attr-defined]
+        return str(getattr(node.step, "value", ""))
 
 
 def _substitution_mark(subtask: Any, original: Case | None) -> str:

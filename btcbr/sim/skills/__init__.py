@@ -1,13 +1,11 @@
-"""Every skill of `btcbr.core.robot.SKILLS`, as generators mixed into `PyBulletRobot`."""
+"""Every skill of `btcbr.core.robot.SKILLS`, as generator methods `skill_<name>` of three
+skill sets written against the robot's parts (`btcbr.sim.components`)."""
 
-from btcbr.sim.skills.base import BadParam, SkillBase
+from btcbr.sim.skills.common import BadParam, Parts, SkillSet
 from btcbr.sim.skills.manipulation import ManipulationSkills
 from btcbr.sim.skills.movement import MovementSkills
 from btcbr.sim.skills.perception import PerceptionSkills
 
+SKILL_SETS: tuple[type[SkillSet], ...] = (MovementSkills, ManipulationSkills, PerceptionSkills)
 
-class Skills(MovementSkills, ManipulationSkills, PerceptionSkills):
-    """All skills: `skill_<name>` for each name in SKILLS."""
-
-
-__all__ = ["BadParam", "SkillBase", "Skills"]
+__all__ = ["SKILL_SETS", "BadParam", "Parts", "SkillSet"]

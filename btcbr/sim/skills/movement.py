@@ -9,39 +9,31 @@ from typing import Any
 import numpy as np
 
 from btcbr.core.robot import SkillStatus, State
+from btcbr.sim.components.base import DEFAULT_SPEED, DT, TURN_RATE
+from btcbr.sim.components.planner import INFLATION
 from btcbr.sim.grid import Grid, path_length
 from btcbr.sim.scene import BASE_SIZE
-from btcbr.sim.skills.base import (
-    DEFAULT_SPEED,
-    DT,
-    INFLATION,
-    TURN_RATE,
-    BadParam,
-    Gen,
-    SkillBase,
-    blocked,
-    number,
-)
+from btcbr.sim.skills.common import BadParam, Gen, SkillSet, blocked, number
 
 
-class MovementSkills(SkillBase):
+class MovementSkills(SkillSet):
     """Skills that move the base: plan, drive, turn, dock, guide a person, vacuum a room."""
 
     def skill_plan_path(self, target: str = "") -> Gen:
-        r = self.resolve(target)
+        r = self.belief.resolve(target)
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{target}' is not in this world")
         kind, name = r
-        xy = self.believed_xy(kind, name)
+        xy = self.belief.believed_xy(kind, name)
         if xy is None:
             return SkillStatus.failure("unknown_location",
                                        f"where {name} is is not known: look for it first")
         if self.faults.fires("navigation"):
             return SkillStatus.failure("no_path", self.faults.detail("navigation"))
         t = time.perf_counter()
-        path, door = self.plan(kind, name, xy)
-        self.stats.setdefault("plan_seconds", 0.0)
-        self.stats["plan_seconds"] += time.perf_counter() - t
+        path, door = self.planner.plan(kind, name, xy)
+        self.house.stats.setdefault("plan_seconds", 0.0)
+        self.house.stats["plan_seconds"] += time.perf_counter() - t
         if path is None:
             if door:
                 return SkillStatus(State.FAILURE, "no_path",
@@ -50,15 +42,15 @@ class MovementSkills(SkillBase):
             return SkillStatus.failure("no_path", f"no collision-free path to {name}")
         end = path[-1]
         travel = math.atan2(end[1] - path[-2][1], end[0] - path[-2][0]) if len(path) > 1 \
-            else self.pose[2]
+            else self.body.pose[2]
         if kind == "room":
-            yaw = self.open_heading(end, travel)  # arrive looking into the room, not at a wall
+            yaw = self.planner.open_heading(end, travel)  # arrive looking into the room
         else:
             yaw = math.atan2(xy[1] - end[1], xy[0] - end[0]) if math.dist(end, xy) > 0.1 \
                 else travel
         path = [(round(a, 4), round(b, 4)) for a, b in path]
-        self.path = path  # type: ignore[attr-defined]
-        self.plan_goal = (path[-1][0], path[-1][1], yaw)  # type: ignore[attr-defined]
+        self.planner.path = path
+        self.planner.goal = (path[-1][0], path[-1][1], yaw)
         return SkillStatus.success(path=path, length=round(path_length(path), 3),
                                    goal=(path[-1][0], path[-1][1], round(math.degrees(yaw), 2)),
                                    target=name)
@@ -66,7 +58,7 @@ class MovementSkills(SkillBase):
 
     def skill_follow_path(self, path: Any = None, speed: Any = None) -> Gen:
         if path is None or path == "":
-            path = self.path  # type: ignore[attr-defined]
+            path = self.planner.path
         try:
             pts = [(float(a), float(b)) for a, b in path]
         except (TypeError, ValueError):
@@ -76,24 +68,24 @@ class MovementSkills(SkillBase):
         v = max(0.05, min(1.0, number(speed, "speed", DEFAULT_SPEED)))
         fault_at = None
         if self.faults.fires("path_blocked"):
-            fault_at = self.time + min(1.0, path_length(pts) / v / 2)  # type: ignore
+            fault_at = self.house.time + min(1.0, path_length(pts) / v / 2)
         yield
-        gen = self.follow(pts, v)
+        gen = self.base.follow(pts, v)
         while True:
             try:
                 next(gen)
             except StopIteration as stop:
                 failed = stop.value
                 break
-            if fault_at is not None and self.time >= fault_at:  # type: ignore[attr-defined]
+            if fault_at is not None and self.house.time >= fault_at:
                 return SkillStatus.failure("path_blocked", self.faults.detail("path_blocked"))
             yield
         if failed is not None:
             return blocked(failed)
-        goal = self.plan_goal  # type: ignore[attr-defined]
+        goal = self.planner.goal
         if goal is not None and math.dist(goal[:2], pts[-1]) < 1e-3:
-            yield from self.turn_to(goal[2])
-        return SkillStatus.success(pose=self.pose_result())
+            yield from self.base.turn_to(goal[2])
+        return SkillStatus.success(pose=self.body.pose_result())
 
     def _standoff(self, kind: str, name: str) -> float:
         """How far short of a `kind` target go_toward stops (m)."""
@@ -102,42 +94,42 @@ class MovementSkills(SkillBase):
         if kind == "person":
             return 0.9
         if kind == "furniture":
-            f = self.furniture(name)
+            f = self.belief.furniture(name)
             return 0.0 if f.floor else max(f.size[0], f.size[1]) / 2 + 0.45
         if kind == "door":
             return 0.7
         return 0.0
 
     def skill_go_toward(self, target: str = "", speed: Any = None) -> Gen:
-        r = self.resolve(target)
+        r = self.belief.resolve(target)
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{target}' is not in this world")
         kind, name = r
-        xy = self.believed_xy(kind, name) or self.kb_pose(kind, name)[:2]
+        xy = self.belief.believed_xy(kind, name) or self.belief.kb_pose(kind, name)[:2]
         v = max(0.05, min(1.0, number(speed, "speed", DEFAULT_SPEED)))
-        x, y, _ = self.pose
+        x, y, _ = self.body.pose
         d = math.hypot(xy[0] - x, xy[1] - y)
         stand = self._standoff(kind, name)
         yield
-        yield from self.turn_to(math.atan2(xy[1] - y, xy[0] - x))
+        yield from self.base.turn_to(math.atan2(xy[1] - y, xy[0] - x))
         if d > stand:
             k = (d - stand) / d
-            blocker = yield from self.drive_to(x + (xy[0] - x) * k, y + (xy[1] - y) * k, v)
+            blocker = yield from self.base.drive_to(x + (xy[0] - x) * k, y + (xy[1] - y) * k, v)
             if blocker is not None:
                 return blocked(("path_blocked", f"{blocker} is in the way", blocker))
-        return SkillStatus.success(pose=self.pose_result())
+        return SkillStatus.success(pose=self.body.pose_result())
 
     def skill_go_between(self, a: str = "", b: str = "") -> Gen:
         if b == "" and isinstance(a, str) and "|" in a:
             a, b = a.split("|", 1)
-        ra, rb = self.resolve(a), self.resolve(b)
+        ra, rb = self.belief.resolve(a), self.belief.resolve(b)
         if ra is None or rb is None:
             return SkillStatus.failure("unknown_target",
                                        f"'{a if ra is None else b}' is not in this world")
-        pa = self.believed_xy(*ra) or self.kb_pose(*ra)[:2]
-        pb = self.believed_xy(*rb) or self.kb_pose(*rb)[:2]
+        pa = self.belief.believed_xy(*ra) or self.belief.kb_pose(*ra)[:2]
+        pb = self.belief.believed_xy(*rb) or self.belief.kb_pose(*rb)[:2]
         mid = ((pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2)
-        g = self.grid()
+        g = self.planner.grid()
         xs, ys = g.centres()
         d = np.hypot(xs - mid[0], ys - mid[1])
         free = ~g.blocked
@@ -145,36 +137,36 @@ class MovementSkills(SkillBase):
             return SkillStatus.failure("path_blocked", f"the middle of {ra[1]} and {rb[1]} is "
                                        "taken")
         best = d[free].min()
-        raw = g.astar((self.pose[0], self.pose[1]), free & (d <= best + 0.05), mid, best + 0.05)
+        raw = g.astar(self.body.xy, free & (d <= best + 0.05), mid, best + 0.05)
         if raw is None:
             return SkillStatus.failure("path_blocked", "no way to the midpoint")
         path = g.smooth(raw)
-        self.path = path  # type: ignore[attr-defined]
+        self.planner.path = path
         yield
-        failed = yield from self.follow(path, DEFAULT_SPEED)
+        failed = yield from self.base.follow(path, DEFAULT_SPEED)
         if failed is not None:
             return blocked(failed, "path_blocked")
-        return SkillStatus.success(pose=self.pose_result())
+        return SkillStatus.success(pose=self.body.pose_result())
 
     def skill_go_along(self, target: str = "") -> Gen:
-        r = self.resolve(target, ("furniture", "room"))
+        r = self.belief.resolve(target, ("furniture", "room"))
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{target}' is not furniture or a room")
         kind, name = r
         if kind == "furniture":
-            x0, y0, x1, y1 = self.furniture(name).rect
+            x0, y0, x1, y1 = self.belief.furniture(name).rect
             off = 0.45
             sides = [((x0, y0 - off), (x1, y0 - off)), ((x0, y1 + off), (x1, y1 + off)),
                      ((x0 - off, y0), (x0 - off, y1)), ((x1 + off, y0), (x1 + off, y1))]
         else:
-            x0, y0, x1, y1 = self.room(name).rect
+            x0, y0, x1, y1 = self.belief.room(name).rect
             off = 0.5
             sides = [((x0 + off, y0 + off), (x1 - off, y0 + off)),
                      ((x0 + off, y1 - off), (x1 - off, y1 - off)),
                      ((x0 + off, y0 + off), (x0 + off, y1 - off)),
                      ((x1 - off, y0 + off), (x1 - off, y1 - off))]
-        g = self.grid()
-        here = (self.pose[0], self.pose[1])
+        g = self.planner.grid()
+        here = (self.body.pose[0], self.body.pose[1])
         best = None
         for s, e in sides:
             length = math.dist(s, e)
@@ -206,12 +198,12 @@ class MovementSkills(SkillBase):
         if raw is None:
             return SkillStatus.failure("path_blocked", f"no way to the side of {name}")
         path = [*g.smooth(raw), b]
-        self.path = path  # type: ignore[attr-defined]
+        self.planner.path = path
         yield
-        failed = yield from self.follow(path, DEFAULT_SPEED * 0.6)
+        failed = yield from self.base.follow(path, DEFAULT_SPEED * 0.6)
         if failed is not None:
             return blocked(failed, "path_blocked")
-        return SkillStatus.success(pose=self.pose_result(), along=name,
+        return SkillStatus.success(pose=self.body.pose_result(), along=name,
                                    length=round(math.dist(a, b), 3))
 
     def skill_drive(self, direction: str = "forward", distance: Any = None) -> Gen:
@@ -222,48 +214,48 @@ class MovementSkills(SkillBase):
                  "right": -math.pi / 2}.get(direction)
         if angle is None:
             raise BadParam(f"direction '{direction}' is not forward|backward|left|right")
-        x, y, yaw = self.pose
+        x, y, yaw = self.body.pose
         tx, ty = x + math.cos(yaw + angle) * dist, y + math.sin(yaw + angle) * dist
         yield
-        blocker = yield from self.drive_to(tx, ty, DEFAULT_SPEED * 0.6)
+        blocker = yield from self.base.drive_to(tx, ty, DEFAULT_SPEED * 0.6)
         if blocker is not None:
             return blocked(("path_blocked", f"{blocker} is in the way", blocker))
-        return SkillStatus.success(pose=self.pose_result())
+        return SkillStatus.success(pose=self.body.pose_result())
 
     def skill_turn(self, degrees: Any = None) -> Gen:
         deg = number(degrees, "degrees", 90.0)
-        goal = self.pose[2] + math.radians(deg)
+        goal = self.body.pose[2] + math.radians(deg)
         yield
         remaining = math.radians(deg)
         while abs(remaining) > 1e-3:
             step = max(-TURN_RATE * DT, min(TURN_RATE * DT, remaining))
-            self.set_base(self.pose[0], self.pose[1], self.pose[2] + step)  # type: ignore
+            self.body.set_base(self.body.pose[0], self.body.pose[1], self.body.pose[2] + step)
             remaining -= step
             yield
-        self.set_base(self.pose[0], self.pose[1], goal)  # type: ignore[attr-defined]
-        return SkillStatus.success(pose=self.pose_result())
+        self.body.set_base(self.body.pose[0], self.body.pose[1], goal)
+        return SkillStatus.success(pose=self.body.pose_result())
 
     def skill_face(self, target: str = "") -> Gen:
-        r = self.resolve(target)
+        r = self.belief.resolve(target)
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{target}' is not in this world")
-        xy = self.believed_xy(*r) or self.kb_pose(*r)[:2]
+        xy = self.belief.believed_xy(*r) or self.belief.kb_pose(*r)[:2]
         yield
-        yield from self.turn_to(math.atan2(xy[1] - self.pose[1], xy[0] - self.pose[0]))
-        return SkillStatus.success(pose=self.pose_result())
+        yield from self.base.turn_to(self.body.heading_to(xy))
+        return SkillStatus.success(pose=self.body.pose_result())
 
     def skill_stop(self) -> Gen:
-        self.cancel_all(("follow_path", "go_toward", "go_between", "go_along", "drive", "turn",
-                         "face", "dock", "guide", "vacuum"))  # type: ignore[attr-defined]
-        return SkillStatus.success(pose=self.pose_result())
+        self.jobs.cancel_all(("follow_path", "go_toward", "go_between", "go_along", "drive", "turn",
+                         "face", "dock", "guide", "vacuum"))
+        return SkillStatus.success(pose=self.body.pose_result())
         yield
 
     def skill_wait(self, seconds: Any = None) -> Gen:
         s = number(seconds, "seconds", 1.0)
         if s < 0:
             raise BadParam(f"seconds {s} is negative")
-        end = self.time + s  # type: ignore[attr-defined]
-        while self.time + 1e-9 < end:  # type: ignore[attr-defined]
+        end = self.house.time + s
+        while self.house.time + 1e-9 < end:
             yield
         return SkillStatus.success(waited=s)
 
@@ -272,54 +264,45 @@ class MovementSkills(SkillBase):
         if not docks:
             return SkillStatus.failure("no_path", "this house has no dock")
         dock = docks[0]
-        path, door = self.plan("furniture", dock.name, dock.center)
+        path, door = self.planner.plan("furniture", dock.name, dock.center)
         if path is None:
             why = f" ({door} is closed)" if door else ""
             return SkillStatus.failure("no_path", f"no way to the dock{why}")
-        self.path = path  # type: ignore[attr-defined]
+        self.planner.path = path
         yield
-        failed = yield from self.follow(path, DEFAULT_SPEED)
+        failed = yield from self.base.follow(path, DEFAULT_SPEED)
         if failed is not None:
             return blocked(failed, "no_path")
-        yield from self.turn_to(self.world.start[2])
+        yield from self.base.turn_to(self.world.start[2])
         for _ in range(20):  # two seconds of charging, then it keeps charging while docked
             yield
-        return SkillStatus.success(battery=round(self.battery, 3),  # type: ignore
-                                   pose=self.pose_result())
-
-    def on_tick(self) -> None:
-        """End of every tick: the dock charges the battery (10 % per second)."""
-        if self.battery < 1.0 and self.docked():  # type: ignore[has-type]
-            self.battery = min(1.0, self.battery + 0.01)  # type: ignore[has-type]
-
-    def docked(self) -> bool:
-        return any(f.kind == "dock" and math.dist(f.center, self.pose[:2]) < 0.15
-                   for f in self.world.furniture)
+        return SkillStatus.success(battery=round(self.body.battery, 3),
+                                   pose=self.body.pose_result())
 
     def skill_guide(self, person: str = "", target: str = "") -> Gen:
-        rp = self.resolve(person, ("person",))
-        rt = self.resolve(target)
+        rp = self.belief.resolve(person, ("person",))
+        rt = self.belief.resolve(target)
         if rp is None or rt is None:
             return SkillStatus.failure("unknown_target", f"'{person if rp is None else target}' "
                                        "is not in this world")
         who = rp[1]
-        pe = self.person(who)
-        px, py = self.people_at[who]  # type: ignore[attr-defined]
-        if not pe.present or math.dist((px, py), self.pose[:2]) > 2.0:
+        pe = self.belief.person(who)
+        px, py = self.house.people_at[who]
+        if not pe.present or math.dist((px, py), self.body.pose[:2]) > 2.0:
             return SkillStatus.failure("person_absent", f"{who} is not beside the robot "
-                                       f"({math.dist((px, py), self.pose[:2]):.1f} m away)")
-        xy = self.believed_xy(*rt) or self.kb_pose(*rt)[:2]
-        path, door = self.plan(rt[0], rt[1], xy, ignore=(who,))
+                                       f"({math.dist((px, py), self.body.pose[:2]):.1f} m away)")
+        xy = self.belief.believed_xy(*rt) or self.belief.kb_pose(*rt)[:2]
+        path, door = self.planner.plan(rt[0], rt[1], xy, ignore=(who,))
         if path is None:
             if door:
                 return blocked(("door_closed", f"{door} is closed", door))
             return SkillStatus.failure("no_path", f"no way to {rt[1]}")
-        self.path = path  # type: ignore[attr-defined]
-        trail: list[tuple[float, float]] = [(px, py), (self.pose[0], self.pose[1])]
+        self.planner.path = path
+        trail: list[tuple[float, float]] = [(px, py), (self.body.pose[0], self.body.pose[1])]
         body = self.scene.people[who]
 
         def follow_me() -> None:
-            trail.append((self.pose[0], self.pose[1]))
+            trail.append((self.body.pose[0], self.body.pose[1]))
             back, k = 0.9, len(trail) - 1
             while k > 0 and back > 0:
                 seg = math.dist(trail[k], trail[k - 1])
@@ -327,28 +310,28 @@ class MovementSkills(SkillBase):
                     t = back / seg
                     x = trail[k][0] + (trail[k - 1][0] - trail[k][0]) * t
                     y = trail[k][1] + (trail[k - 1][1] - trail[k][1]) * t
-                    self.move_person(who, x, y)  # type: ignore[attr-defined]
+                    self.house.move_person(who, x, y, self.body.xy)
                     return
                 back -= seg
                 k -= 1
 
         yield
-        failed = yield from self.follow(path, 0.35, ignore=(body,), on_step=follow_me)
+        failed = yield from self.base.follow(path, 0.35, ignore=(body,), on_step=follow_me)
         if failed is not None:
             return blocked(failed)
-        return SkillStatus.success(pose=self.pose_result(),
-                                   person=(round(self.people_at[who][0], 3),  # type: ignore
-                                           round(self.people_at[who][1], 3)))  # type: ignore
+        return SkillStatus.success(pose=self.body.pose_result(),
+                                   person=(round(self.house.people_at[who][0], 3),
+                                           round(self.house.people_at[who][1], 3)))
 
     def skill_vacuum(self, room: str = "") -> Gen:
-        r = self.resolve(room, ("room",))
+        r = self.belief.resolve(room, ("room",))
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{room}' is not a room")
         name = r[1]
-        rm = self.room(name)
-        g = self.grid()
+        rm = self.belief.room(name)
+        g = self.planner.grid()
         x0, y0, x1, y1 = rm.rect
-        floor = Grid.build(self.world.bounds, [rm.rect], self.obstacles(), 0.0)
+        floor = Grid.build(self.world.bounds, [rm.rect], self.planner.obstacles(), 0.0)
         xs, ys = floor.centres()
         in_room = (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1) & ~floor.blocked
         total = int(in_room.sum())
@@ -374,11 +357,11 @@ class MovementSkills(SkillBase):
             y += 0.4
         if not lanes:
             return SkillStatus.failure("path_blocked", f"no free floor in {name}")
-        covered = self.covered.setdefault(name, set())  # type: ignore[attr-defined]
+        covered = self.house.covered.setdefault(name, set())
         radius = BASE_SIZE[0] / 2
 
         def sweep() -> None:
-            cx, cy, _ = self.pose
+            cx, cy, _ = self.body.pose
             i0, j0 = floor.cell(cx - radius, cy - radius)
             i1, j1 = floor.cell(cx + radius, cy + radius)
             for i in range(max(0, i0), min(floor.blocked.shape[0], i1 + 1)):
@@ -388,7 +371,7 @@ class MovementSkills(SkillBase):
 
         yield
         for a, b in lanes:
-            here = (self.pose[0], self.pose[1])
+            here = (self.body.pose[0], self.body.pose[1])
             if math.dist(here, a) > 0.05:
                 gi = np.zeros_like(g.blocked)
                 ci = g.cell(*a)
@@ -396,13 +379,13 @@ class MovementSkills(SkillBase):
                 raw = g.astar(here, gi, a, 0.0)
                 if raw is None:
                     continue  # an unreachable lane: coverage will say so
-                failed = yield from self.follow([*g.smooth(raw)[1:], a], DEFAULT_SPEED,
+                failed = yield from self.base.follow([*g.smooth(raw)[1:], a], DEFAULT_SPEED,
                                                 on_step=sweep)
                 if failed is not None:
                     return blocked(failed, "path_blocked")
-            failed = yield from self.follow([b], DEFAULT_SPEED, on_step=sweep)
+            failed = yield from self.base.follow([b], DEFAULT_SPEED, on_step=sweep)
             if failed is not None:
                 return blocked(failed, "path_blocked")
         frac = len(covered) / total if total else 0.0
-        self.coverage[name] = round(frac, 4)  # type: ignore[attr-defined]
+        self.house.coverage[name] = round(frac, 4)
         return SkillStatus.success(coverage=round(frac, 4), room=name)

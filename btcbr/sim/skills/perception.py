@@ -9,55 +9,19 @@ from typing import Any
 
 import numpy as np
 
-from btcbr.core.robot import SkillStatus, WorldState
+from btcbr.core.robot import SkillStatus
 from btcbr.core.status import State
 from btcbr.sim import camera
+from btcbr.sim.components.base import DEFAULT_SPEED
+from btcbr.sim.components.body import wrap_angle
 from btcbr.sim.grid import path_length
 from btcbr.sim.pb import p
-from btcbr.sim.scene import BASE_SIZE, FINGERS
-from btcbr.sim.skills.base import (
-    DEFAULT_SPEED,
-    BadParam,
-    Gen,
-    SkillBase,
-    number,
-    wrap_angle,
-)
+from btcbr.sim.scene import BASE_SIZE
+from btcbr.sim.skills.common import BadParam, Gen, SkillSet, number
 
 
-class PerceptionSkills(SkillBase):
+class PerceptionSkills(SkillSet):
     """Skills that perceive: camera look (far/near), the knowledge base, inspections, listening."""
-
-    def door_state(self, name: str) -> str:
-        """"open" or "closed", as the camera sees the panel: open when swung over 30 degrees."""
-        _, orn = self.body_pose(self.scene.doors[name])  # type: ignore[attr-defined]
-        yaw = p.getEulerFromQuaternion(orn)[2]
-        shut_yaw = 0.0 if self.door(name).axis == "x" else math.pi / 2
-        return "open" if abs(wrap_angle(yaw - shut_yaw)) > math.radians(30) else "closed"
-
-    def world_state(self) -> WorldState:
-        """The Robot protocol's world query: what the robot's senses tell now."""
-        w = self.world
-        positions: dict[str, tuple[float, float, float]] = {}
-        for o in w.objects:
-            pos, _ = self.body_pose(self.scene.objects[o.name])  # type: ignore[attr-defined]
-            positions[o.name] = tuple(round(v, 4) for v in pos)  # type: ignore[assignment]
-        for pe in w.people:
-            x, y = self.people_at[pe.name]  # type: ignore[attr-defined]
-            positions[pe.name] = (round(x, 4), round(y, 4), round(pe.height / 2, 4))
-        bins = [f for f in w.furniture if f.open_top]
-        inside = {}
-        for name, (x, y, z) in positions.items():
-            for f in bins:
-                x0, y0, x1, y1 = f.rect
-                if x0 < x < x1 and y0 < y < y1 and z < f.top and name not in self.given:
-                    inside[name] = f.name
-        return WorldState(
-            held=self.held, in_hand=dict(self.given),  # type: ignore[attr-defined]
-            inside=inside, doors={d.name: self.door_state(d.name) for d in w.doors},
-            coverage=dict(self.coverage),  # type: ignore[attr-defined]
-            rooms={n: w.room_at(x, y) for n, (x, y, _) in positions.items()},
-            positions=positions, heard=tuple(self.heard))  # type: ignore[attr-defined]
 
     def _candidates(self, target: str) -> list[tuple[str, str]]:
         names = self.world.names()
@@ -71,24 +35,24 @@ class PerceptionSkills(SkillBase):
         for kind, name in cands:
             if kind == "room":
                 continue
-            if kind == "object" and name in self.belief:
-                out.append(tuple(self.belief[name]["pose"]))
+            if kind == "object" and name in self.belief.objects:
+                out.append(tuple(self.belief.objects[name]["pose"]))
             else:
-                out.append(tuple(self.kb_pose(kind, name)))
-        return out  # type: ignore[return-value]
+                out.append(tuple(self.belief.kb_pose(kind, name)))
+        return out
 
     def _scan(self, cands: list[tuple[str, str]], fld: camera.Field, steps: tuple[int, ...],
               injected: bool, seen: set[str]) -> Generator[None, None, dict[str, Any] | None]:
         """Turn through headings (the hints first), one image each; the first detection."""
-        base_yaw = self.pose[2]
+        base_yaw = self.body.pose[2]
         headings = [(base_yaw, fld.tilt)]
         for hx, hy, hz in self._hints(cands):
-            d = math.dist((hx, hy), self.pose[:2])
+            d = math.dist((hx, hy), self.body.pose[:2])
             if d > 0.05:
                 # tilt down far enough to have the hinted spot in the middle of the image (down
                 # to 80 degrees: a can on the floor by the robot's feet)
-                tilt = math.degrees(math.atan2(self.eye[2] - hz, d))  # type: ignore[attr-defined]
-                headings.append((math.atan2(hy - self.pose[1], hx - self.pose[0]),
+                tilt = math.degrees(math.atan2(self.body.eye[2] - hz, d))
+                headings.append((math.atan2(hy - self.body.pose[1], hx - self.body.pose[0]),
                                  min(80.0, max(fld.tilt, tilt))))
         headings += [(base_yaw + math.radians(d), fld.tilt) for d in steps]
         tried: list[tuple[float, float]] = []
@@ -97,31 +61,31 @@ class PerceptionSkills(SkillBase):
                    for ty, tt in tried):
                 continue
             tried.append((yaw, tilt))
-            yield from self.turn_to(yaw)
-            frame = self.capture(replace(fld, tilt=tilt) if tilt != fld.tilt else fld)
+            yield from self.base.turn_to(yaw)
+            frame = self.perception.capture(replace(fld, tilt=tilt) if tilt != fld.tilt else fld)
             yield
-            seen |= set(self.visible_names(frame))
+            seen |= set(self.perception.visible_names(frame))
             if injected:
                 continue
             for kind, name in cands:
-                if kind == "object" and name == self.held:
+                if kind == "object" and name == self.body.held:
                     continue
-                det = self.detect(frame, name, kind)
+                det = self.perception.detect(frame, name, kind)
                 if det is None or det.distance > fld.far:
                     continue
-                pose = self.belief_from(det, name, kind)
+                pose = self.perception.position(det, name, kind)
                 info: dict[str, Any] = {"found": name, "kind": kind, "field": fld.name,
                                         "pose": tuple(round(v, 4) for v in pose),
                                         "pixels": det.pixels, "distance": round(det.distance, 3)}
                 if kind == "object":
-                    o = self.obj(name)
-                    yaw_obj = self.box_yaw(frame, name) if o.shape == "box" else 0.0
-                    self.remember(name, pose, f"vision_{fld.name}", yaw_obj)
+                    o = self.belief.obj(name)
+                    yaw_obj = self.perception.box_yaw(frame, name) if o.shape == "box" else 0.0
+                    self.belief.remember(name, pose, f"vision_{fld.name}", yaw_obj)
                     info.update(type=o.type, container=o.container, state=o.state,
                                 shape=o.shape)
                 else:
-                    info.update(type=kind if kind != "furniture" else self.furniture(name).kind,
-                                container="", state="")
+                    kind_of = kind if kind != "furniture" else self.belief.furniture(name).kind
+                    info.update(type=kind_of, container="", state="")
                 return info
         return None
 
@@ -131,10 +95,10 @@ class PerceptionSkills(SkillBase):
 
         Spots 0.45-1.3 m in from each doorway are tried; one with a clear line of sight (a ray
         test) to where the target should be wins, then the shortest drive."""
-        r = self.room(room)
-        g = self.grid()
-        start = (self.pose[0], self.pose[1])
-        gaps = [(d.at, d.axis, self.door_open[d.name] >= 0.5)  # type: ignore[attr-defined]
+        r = self.belief.room(room)
+        g = self.planner.grid()
+        start = (self.body.pose[0], self.body.pose[1])
+        gaps = [(d.at, d.axis, self.house.door_open[d.name] >= 0.5)
                 for d in self.world.doors] + [(o.at, o.axis, True) for o in self.world.openings]
         xs, ys = g.centres()
         own = {self.scene.base, self.scene.arm}
@@ -157,8 +121,8 @@ class PerceptionSkills(SkillBase):
                 end = raw[-1]
                 clear = False
                 for hx, hy, hz in hints:
-                    hit = p.rayTest((end[0], end[1], self.eye[2]), (hx, hy, hz),  # type: ignore
-                                    physicsClientId=self.client)[0]
+                    hit = p.rayTest((end[0], end[1], self.body.eye[2]), (hx, hy, hz),
+                                    physicsClientId=self.house.client)[0]
                     if hit[0] < 0 or hit[0] in own or hit[2] > 0.97 or self.scene.names.get(
                             hit[0]) in {n for _, n in self._candidates_at(hx, hy)}:
                         clear = True
@@ -167,11 +131,11 @@ class PerceptionSkills(SkillBase):
             return None
         options.sort(key=lambda o: (not o[0], o[1]))
         path = options[0][2]
-        self.path = path  # type: ignore[attr-defined]
-        failed = yield from self.follow(path, DEFAULT_SPEED)
+        self.planner.path = path
+        failed = yield from self.base.follow(path, DEFAULT_SPEED)
         if failed is not None:
             return None
-        yield from self.turn_to(math.atan2(r.center[1] - self.pose[1], r.center[0] - self.pose[0]))
+        yield from self.base.turn_to(self.body.heading_to(r.center))
         return room
 
     def _candidates_at(self, x: float, y: float) -> list[tuple[str, str]]:
@@ -202,7 +166,7 @@ class PerceptionSkills(SkillBase):
         info = yield from self._scan(cands, fld, steps, injected, seen)
         if info is None and field == "far" and cands and not injected:
             # not from here: look into the room where it should be, from its doorway
-            here = self.world.room_at(self.pose[0], self.pose[1])
+            here = self.world.room_at(self.body.pose[0], self.body.pose[1])
             rooms = []
             for hx, hy, _ in self._hints(cands):
                 room = self.world.room_at(hx, hy)
@@ -219,10 +183,10 @@ class PerceptionSkills(SkillBase):
             return SkillStatus.success(**info)
         if injected:
             return SkillStatus.failure("not_visible", self.faults.detail(fault))
-        if self.held is not None and any(n == self.held for _, n in cands):
-            o = self.obj(self.held)
+        if self.body.held is not None and any(n == self.body.held for _, n in cands):
+            o = self.belief.obj(self.body.held)
             return SkillStatus.success(found=o.name, kind="object", field=field,
-                                       pose=self.true_xyz(o.name), type=o.type,
+                                       pose=self.belief.true_xyz(o.name), type=o.type,
                                        container=o.container, state=o.state,
                                        visible=sorted(seen), in_hand=True)
         what = target if cands else f"'{target}' (nothing of that name or type here)"
@@ -235,14 +199,14 @@ class PerceptionSkills(SkillBase):
     def _shut_doors_to(self, cands: list[tuple[str, str]]) -> list[str]:
         """Shut doors of the rooms where the targets should be, when none of those rooms has an
         open doorway (so no viewpoint could see in); the robot's own room excluded."""
-        here = self.world.room_at(self.pose[0], self.pose[1])
+        here = self.world.room_at(self.body.pose[0], self.body.pose[1])
         out: list[str] = []
         for hx, hy, _ in self._hints(cands):
             room = self.world.room_at(hx, hy)
             if not room or room == here:
                 continue
             doors = [d for d in self.world.doors if room in d.rooms]
-            if any(self.door_open[d.name] >= 0.5 for d in doors) or any(  # type: ignore
+            if any(self.house.door_open[d.name] >= 0.5 for d in doors) or any(
                     room == self.world.room_at(o.at[0] + 0.3, o.at[1] + 0.3)
                     or room == self.world.room_at(o.at[0] - 0.3, o.at[1] - 0.3)
                     for o in self.world.openings):
@@ -251,64 +215,63 @@ class PerceptionSkills(SkillBase):
         return out
 
     def skill_locate_kb(self, target: str = "") -> Gen:
-        r = self.resolve(target)
+        r = self.belief.resolve(target)
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{target}' is not in the knowledge "
                                        "base")
         kind, name = r
-        pose = self.kb_pose(kind, name)
+        pose = self.belief.kb_pose(kind, name)
         room = self.world.room_at(pose[0], pose[1])
         result: dict[str, Any] = {"found": name, "kind": kind, "pose": pose, "room": room}
         if kind == "object":
-            o = self.obj(name)
-            if name not in self.belief or self.belief[name]["how"] == "kb":
-                self.remember(name, pose, "kb")
+            o = self.belief.obj(name)
+            if name not in self.belief.objects or self.belief.objects[name]["how"] == "kb":
+                self.belief.remember(name, pose, "kb")
             result.update(on=o.on, type=o.type, container=o.container, state=o.state)
         return SkillStatus.success(**result)
         yield
 
     def skill_inspect(self, kind: str = "", target: str = "") -> Gen:
         if kind == "liquid" or kind == "stability":
-            r = self.resolve(target or self.held or "", ("object",))
+            r = self.belief.resolve(target or self.body.held or "", ("object",))
             if r is None:
                 return SkillStatus.failure("unknown_target", f"'{target}' is not an object here")
             name = r[1]
-            if name != self.held:
-                frame = self.capture(camera.FIELDS["near"])
-                if self.detect(frame, name, "object") is None:
-                    frame = self.capture(camera.FIELDS["far"])
-                    if self.detect(frame, name, "object") is None:
+            if name != self.body.held:
+                frame = self.perception.capture(camera.FIELDS["near"])
+                if self.perception.detect(frame, name, "object") is None:
+                    frame = self.perception.capture(camera.FIELDS["far"])
+                    if self.perception.detect(frame, name, "object") is None:
                         return SkillStatus.failure("not_visible", f"{name} is not in view")
             yield
-            o = self.obj(name)
+            o = self.belief.obj(name)
             if kind == "liquid":
                 return SkillStatus.success(value=o.fill, object=name,
                                            state=o.state, container=o.container)
             body = self.scene.objects[name]
-            _, orn = self.body_pose(body)  # type: ignore[attr-defined]
+            _, orn = self.house.body_pose(body)
             m = p.getMatrixFromQuaternion(orn)
             tilt = math.degrees(math.acos(max(-1.0, min(1.0, m[8]))))
-            v, _ = p.getBaseVelocity(body, physicsClientId=self.client)
+            v, _ = p.getBaseVelocity(body, physicsClientId=self.house.client)
             stable = tilt < 10.0 and math.hypot(*v) < 0.05
-            if name == self.held:
-                stable = stable and self.touching(FINGERS[0], body, 0.004) and self.touching(
-                    FINGERS[1], body, 0.004)
+            if name == self.body.held:
+                stable = stable and self.body.grips(body)
             return SkillStatus.success(value=stable, tilt_deg=round(tilt, 2), object=name)
         if kind == "door":
-            r = self.resolve(target, ("door",))
+            r = self.belief.resolve(target, ("door",))
             if r is None:
                 return SkillStatus.failure("unknown_target", f"'{target}' is not a door")
-            return SkillStatus.success(value=self.door_state(r[1]), door=r[1])
+            return SkillStatus.success(value=self.perception.door_state(r[1]), door=r[1])
             yield
         if kind == "obstacle":
-            x, y, yaw = self.pose
+            x, y, yaw = self.body.pose
             rays_from, rays_to = [], []
             for lateral in (-0.2, 0.0, 0.2):
                 for z in (0.1, 0.3):
-                    sx, sy = self.to_world(BASE_SIZE[0] / 2 + 0.01, lateral)  # type: ignore
+                    sx, sy = self.body.to_world(BASE_SIZE[0] / 2 + 0.01, lateral)
                     rays_from.append((sx, sy, z))
                     rays_to.append((sx + math.cos(yaw) * 1.5, sy + math.sin(yaw) * 1.5, z))
-            hits = p.rayTestBatch(rays_from, rays_to, physicsClientId=self.client)
+            hits = p.rayTestBatch(rays_from, rays_to, physicsClientId=self.house.client)
             near = min((h[2] * 1.5 for h in hits if h[0] >= 0), default=None)
             yield
             if near is not None and near < 0.5:
@@ -318,10 +281,10 @@ class PerceptionSkills(SkillBase):
             return SkillStatus.success(value=None if near is None else round(near, 3),
                                        clear=True)
         if kind == "floor":
-            r = self.resolve(target, ("room",))
+            r = self.belief.resolve(target, ("room",))
             if r is None:
                 return SkillStatus.failure("unknown_target", f"'{target}' is not a room")
-            return SkillStatus.success(value=self.coverage.get(r[1], 0.0),  # type: ignore
+            return SkillStatus.success(value=self.house.coverage.get(r[1], 0.0),
                                        room=r[1])
             yield
         raise BadParam(f"inspect kind '{kind}' is not liquid|stability|door|obstacle|floor")
@@ -330,7 +293,7 @@ class PerceptionSkills(SkillBase):
         sound = sound or "any"
         if sound not in ("doorbell", "knock", "call", "voice", "any"):
             raise BadParam(f"sound '{sound}' is not doorbell|knock|call|voice|any")
-        start = self.time  # type: ignore[attr-defined]
+        start = self.house.time
         injected = self.faults.fires("listen")
         if sound == "voice":  # the user speaking to the robot: heard at once, or not at all
             yield
@@ -338,13 +301,13 @@ class PerceptionSkills(SkillBase):
                 for _ in range(9):
                     yield
                 return SkillStatus.failure("not_heard", self.faults.detail("listen"))
-            user = self.people_at.get("user")  # type: ignore[attr-defined]
+            user = self.house.people_at.get("user")
             bearing = 0.0 if user is None else math.degrees(wrap_angle(math.atan2(
-                user[1] - self.pose[1], user[0] - self.pose[0]) - self.pose[2]))
+                user[1] - self.body.pose[1], user[0] - self.body.pose[0]) - self.body.pose[2]))
             return SkillStatus.success(event="voice", direction=round(bearing, 1))
         limit = number(timeout, "timeout", 30.0)
         while True:
-            now = self.time  # type: ignore[attr-defined]
+            now = self.house.time
             if not injected:
                 for s in self.world.sounds:
                     if sound != "any" and s.kind != sound:
@@ -355,11 +318,10 @@ class PerceptionSkills(SkillBase):
                         (now - s.time) / s.every) * s.every
                     if last >= start - 1.0:
                         src = s.source if not s.source_name or s.source_name not in \
-                            self.people_at else self.people_at[s.source_name]  # type: ignore
-                        bearing = math.degrees(wrap_angle(math.atan2(src[1] - self.pose[1],
-                                                                src[0] - self.pose[0])
-                                                     - self.pose[2]))
-                        self.heard.append(s.kind)  # type: ignore[attr-defined]
+                            self.house.people_at else self.house.people_at[s.source_name]
+                        bearing = math.degrees(wrap_angle(self.body.heading_to(src)
+                                                     - self.body.pose[2]))
+                        self.perception.heard.append(s.kind)
                         return SkillStatus.success(event=s.kind, direction=round(bearing, 1),
                                                    source=s.source_name or tuple(src),
                                                    at=round(last, 2))

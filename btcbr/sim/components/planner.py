@@ -1,0 +1,144 @@
+"""`Planner`: the occupancy grid of what the base must avoid now, and A* to the region where
+the robot may stand to act on a target (a ring around an object or person, the near side of a
+door, the inside of a room). Planning costs no simulated time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from btcbr.sim.components.belief import Belief
+from btcbr.sim.components.body import Body, wrap_angle
+from btcbr.sim.components.house import House, Rect
+from btcbr.sim.grid import Grid, rect_distance
+from btcbr.sim.pb import p
+
+INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
+
+Path = list[tuple[float, float]]
+
+
+class Planner:
+    """Plans paths; keeps the last one (`path`, drawn on the dashboard's map) and its goal."""
+
+    def __init__(self, house: House, body: Body, belief: Belief) -> None:
+        self.house = house
+        self.body = body
+        self.belief = belief
+        self.world = house.world
+        self.path: Path = []
+        self.goal: tuple[float, float, float] | None = None  # x, y, yaw at the path's end
+
+    def obstacles(self, ignore: tuple[str, ...] = ()) -> list[Rect]:
+        """Footprints the base must avoid now: walls, doors, furniture, people, floor objects."""
+        h = self.house
+        rects = [wall.rect for wall in self.world.walls]
+        for body in h.scene.doors.values():
+            rects.append(h.aabb_rect(body))
+        for f in self.world.furniture:
+            if not f.floor and f.name not in ignore:
+                rects.append(f.rect)
+        for pe in self.world.people:
+            if pe.present and pe.name not in ignore:
+                x, y = h.people_at[pe.name]
+                rects.append((x - pe.radius, y - pe.radius, x + pe.radius, y + pe.radius))
+        for name, body in h.scene.objects.items():
+            if name == self.body.held or name in h.given or name in ignore:
+                continue
+            lo, hi = p.getAABB(body, physicsClientId=h.client)
+            if lo[2] < 0.1:
+                rects.append((lo[0], lo[1], hi[0], hi[1]))
+        rects.extend(f.rect for f in self.world.forbidden)
+        return rects
+
+    def grid(self, ignore: tuple[str, ...] = (), open_doors: bool = False) -> Grid:
+        """The grid of free centres now; with `open_doors`, as if every closed door were open."""
+        obstacles = self.obstacles(ignore)
+        if open_doors:
+            h = self.house
+            closed = {h.scene.doors[n] for n, f in h.door_open.items() if f < 0.5}
+            keep = [h.aabb_rect(body) for body in closed]
+            obstacles = [r for r in obstacles if r not in keep]
+        return Grid.build(self.world.bounds, [r.rect for r in self.world.rooms], obstacles,
+                          INFLATION)
+
+    def goal_region(self, g: Grid, kind: str, name: str,
+                    xy: tuple[float, float]) -> tuple[np.ndarray, tuple[float, float], float]:
+        """Cells where the robot may stand to act on the target, the point to aim at, slack."""
+        xs, ys = g.centres()
+        free = ~g.blocked
+        b = self.belief
+        if kind == "object":
+            o = b.obj(name)
+            d = np.hypot(xs - xy[0], ys - xy[1])
+            lo, hi = (0.42, 0.62) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
+            ring = free & (d >= lo) & (d <= hi)
+            if o.on and ring.any():  # as close as the furniture lets the base come
+                ring &= d <= d[ring].min() + 0.06
+            return ring, xy, hi
+        if kind == "person":
+            d = np.hypot(xs - xy[0], ys - xy[1])
+            return free & (d >= 0.75) & (d <= 1.25), xy, 1.25
+        if kind == "furniture":
+            f = b.furniture(name)
+            if f.floor:
+                d = np.hypot(xs - xy[0], ys - xy[1])
+                return free & (d <= 0.08), xy, 0.08
+            gap = rect_distance(xs, ys, f.rect)
+            reach = max(f.size[0], f.size[1]) / 2
+            return free & (gap >= 0.3) & (gap <= 0.55), xy, 0.55 + reach
+        if kind == "door":
+            door = b.door(name)
+            d = np.hypot(xs - xy[0], ys - xy[1])
+            here = self.world.room_at(self.body.pose[0], self.body.pose[1])
+            side = np.ones_like(free)
+            if here in door.rooms:
+                normal = ys - xy[1] if door.axis == "x" else xs - xy[0]
+                r = b.room(here)
+                sign = 1 if (r.center[1] > xy[1] if door.axis == "x" else r.center[0] > xy[0]) \
+                    else -1
+                side = np.asarray(normal * sign > 0)
+            return free & side & (d >= 0.6) & (d <= 1.0), xy, 1.0
+        r = b.room(name)
+        x0, y0, x1, y1 = r.rect
+        inside = free & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
+        if not inside.any():
+            return inside, xy, 0.0
+        d = np.hypot(xs - xy[0], ys - xy[1])
+        best = d[inside].min()
+        return inside & (d <= best + 0.3), xy, best + 0.3
+
+    def plan(self, kind: str, name: str, xy: tuple[float, float],
+             ignore: tuple[str, ...] = ()) -> tuple[Path | None, str]:
+        """A* to the target's standing region: (path, blocking closed door or "")."""
+        start = (self.body.pose[0], self.body.pose[1])
+        for open_doors in (False, True):
+            g = self.grid(ignore, open_doors)
+            goals, aim, slack = self.goal_region(g, kind, name, xy)
+            if not goals.any():
+                continue
+            raw = g.astar(start, goals, aim, slack)
+            if raw is not None:
+                if open_doors:
+                    doors = self.house.doors_crossed(g.smooth(raw)) or \
+                        self.house.doors_crossed(raw)
+                    return None, doors[0] if doors else "a closed door"
+                return g.smooth(raw), ""
+        return None, ""
+
+    def open_heading(self, at: tuple[float, float], prefer: float) -> float:
+        """The heading with the most free floor ahead (up to 2.5 m), nearest `prefer` on ties."""
+        g = self.grid()
+        best = (-1.0, 0.0, prefer)
+        for k in range(16):
+            yaw = prefer + k * math.pi / 8
+            free = 0.0
+            while free < 2.5 and g.free(at[0] + math.cos(yaw) * (free + 0.1),
+                                        at[1] + math.sin(yaw) * (free + 0.1)):
+                free += 0.1
+            score = (round(free, 1), -abs(wrap_angle(yaw - prefer)), yaw)
+            if score > best:
+                best = score
+        return wrap_angle(best[2])
