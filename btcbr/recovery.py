@@ -174,9 +174,9 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
                 raise bad(f"{label}: VALUE '{value}' {problem}",
                           f"write {', '.join('{' + n + '}' for n in TEMPLATE_NAMES)} placeholders")
             if "{" not in value:
-                problem = actions[action].param.check(value)
-                if problem:
-                    raise bad(f"{label}: {action}: {problem}", "fix the VALUE")
+                wrong = actions[action].param.check(value)
+                if wrong:
+                    raise bad(f"{label}: {action}: {wrong}", "fix the VALUE")
             steps.append((action, value))
         attempts = row.get("attempts", 1)
         if not isinstance(attempts, int) or isinstance(attempts, bool) or attempts < 1:
