@@ -13,7 +13,6 @@ ROOT = Path(__file__).resolve().parent.parent
 LAYERED = {"cli", "tui", "manager", "groot2", "cognition", "compile", "sim", "casebase", "nodes",
            "goals", "trace", "dialogue", "rtdl", "recovery", "taxonomy", "paths",
            "core"}
-SHIMS = {"errors"}  # moved to btcbr.core; kept while in-flight branches still import them
 
 
 def test_the_import_contracts_hold():
@@ -24,7 +23,7 @@ def test_the_import_contracts_hold():
 
 def test_every_top_level_module_has_a_layer():
     names = {m.name for m in pkgutil.iter_modules(btcbr.__path__)}
-    assert names - SHIMS == LAYERED, "add the new module to a layer in pyproject.toml"
+    assert names == LAYERED, "add the new module to a layer in pyproject.toml"
 
 
 HEAVY = ("pybullet", "xmlschema", "lxml", "py_trees", "numpy", "textual", "experta")

@@ -11,7 +11,7 @@ from test_cognition_support import fig2_case
 from btcbr.cognition import ops
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import check_case, dump, load, load_library
-from btcbr.rtdl.model import AtomicAction, Case, SubTask
+from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 
 LIBRARY = load_library(CASES_DIR)
 DOCK = SubTask("x", "Dock", target="dock", actions=(AtomicAction("x.9", "Dock"),))
@@ -81,7 +81,7 @@ def test_insert_keeps_existing_ids_and_numbers_the_new_one():
 def test_substitute_sub_task_takes_the_old_id_and_remaps_its_recoveries():
     new = SubTask("z", "Find_object", target="living_room", object="coke", actions=(
         AtomicAction("z.1", "InvokePathPlanner"), AtomicAction("z.2", "Navigation")),
-        recoveries=(ops.Recovery("z.2", retry_from="z.1"),))
+        recoveries=(Recovery("z.2", retry_from="z.1"),))
     case = ops.apply(fig2_case(), ops.SubstituteSubTask("2", new))
     st2 = case.subtask("2")
     assert [a.id for a in st2.actions] == ["2.1", "2.2"]
@@ -92,11 +92,11 @@ def test_substitute_sub_task_takes_the_old_id_and_remaps_its_recoveries():
 def test_remove_drops_the_edges_of_its_failure_and_a_span_from_it_starts_at_the_next():
     """The one meaning (btcbr.rtdl.edit), the same as the running tree's: the retry span 3..5
     without 3 is 4..5; an edge for the failure of 3 itself goes."""
-    base = fig2_case().with_changes(recoveries=(ops.Recovery("5", retry_from="3"),
-                                                ops.Recovery("3", retry_from="2")))
+    base = fig2_case().with_changes(recoveries=(Recovery("5", retry_from="3"),
+                                                Recovery("3", retry_from="2")))
     case = ops.apply(base, ops.RemoveSubTask("3"))
     assert "3" not in [s.id for s in case.subtasks]
-    assert case.recoveries == (ops.Recovery("5", retry_from="4"),)
+    assert case.recoveries == (Recovery("5", retry_from="4"),)
     assert check_case(case) == []
 
 

@@ -12,7 +12,7 @@ from btcbr.cognition import CognitiveEngine, ops
 from btcbr.cognition.facts import AskedQuestion
 from btcbr.core.robot import Capabilities
 from btcbr.dialogue import Question
-from btcbr.rtdl.model import AtomicAction, Case, SubTask
+from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 
 ENGINE = CognitiveEngine()
 
@@ -199,10 +199,10 @@ def test_near_field_failure_is_left_to_the_recovery_edge():
 
 
 def test_far_failure_covered_by_a_case_level_retry_asks_nothing():
-    case = fig2_case().with_changes(recoveries=(ops.Recovery("3", retry_from="2"),))
+    case = fig2_case().with_changes(recoveries=(Recovery("3", retry_from="2"),))
     r = result(case, "2.2", "FAILURE", "not_visible")
     assert ENGINE.on_result(case, r, facts()) == []
-    case = fig2_case().with_changes(recoveries=(ops.Recovery("4", retry_from="3"),))
+    case = fig2_case().with_changes(recoveries=(Recovery("4", retry_from="3"),))
     assert rules(ENGINE.on_result(case, r, facts())) == ["AskWhereNotSeen"]
 
 

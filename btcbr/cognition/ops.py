@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 from btcbr import taxonomy
 from btcbr.core.errors import BtcbrError
 from btcbr.rtdl import edit
-from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask  # noqa: F401 (ops.Recovery)
+from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
 
 class AdaptationError(BtcbrError):
