@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import pkgutil
 import subprocess
 import sys
@@ -26,21 +27,28 @@ def test_every_top_level_module_has_a_layer():
     assert names == LAYERED, "add the new module to a layer in pyproject.toml"
 
 
-HEAVY = ("pybullet", "xmlschema", "lxml", "py_trees", "numpy", "textual", "experta")
+HEAVY = ("pybullet", "xmlschema", "lxml", "py_trees", "numpy", "textual", "experta", "rapidfuzz",
+         "psycopg", "rich", "pydot")
 
 
-def test_light_commands_import_only_what_they_use():
-    """`btcbr --help` and `btcbr actions` build the parser and read the taxonomy: none of the
-    heavy packages load (bench/startup.py measures the time this saves)."""
+def test_light_commands_import_only_what_they_use(tmp_path):
+    """`btcbr --help` and `btcbr actions` build the parser and read the taxonomy, `btcbr cases
+    list` reads the store's rows: none of the heavy packages load (bench/startup.py measures
+    the time this saves). The case base is seeded first, in its own process."""
+    env = {**os.environ, "BTCBR_DB": str(tmp_path / "cases.db")}
+    seed = subprocess.run([sys.executable, "-m", "btcbr.cli", "cases", "list"], cwd=ROOT,
+                          env=env, capture_output=True, text=True)
+    assert seed.returncode == 0, seed.stderr
     probe = ("import sys, contextlib, io\n"
              "from btcbr.cli import main\n"
-             "for argv in (['--help'], ['actions']):\n"
+             "for argv in (['--help'], ['actions'], ['cases', 'list']):\n"
              "    with contextlib.redirect_stdout(io.StringIO()):\n"
              "        try:\n"
              "            main(argv)\n"
              "        except SystemExit:\n"
              "            pass\n"
              f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))\n")
-    done = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True, text=True)
+    done = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, env=env, capture_output=True,
+                          text=True)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"

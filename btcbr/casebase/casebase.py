@@ -19,16 +19,11 @@ import unicodedata
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TypeVar
-
-import numpy as np
-from rapidfuzz.distance import Levenshtein
+from typing import TYPE_CHECKING, TypeVar
 
 from btcbr.casebase.features import Schema, case_values, load_schema, query_values
-from btcbr.casebase.index import FeatureIndex, scale_numbers
 from btcbr.casebase.outbox import Outbox, default_outbox
 from btcbr.casebase.packed import STRINGS, Features
-from btcbr.casebase.parse import check_command, parse
 from btcbr.casebase.query import Query
 from btcbr.casebase.store import (
     BATCH,
@@ -40,12 +35,14 @@ from btcbr.casebase.store import (
     is_url,
     open_store,
 )
-from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
 from btcbr.core.errors import CaseBaseError, CommandError, RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.model import Case, Context, Metadata, Source
 from btcbr.rtdl.multierror import flatten
+
+if TYPE_CHECKING:
+    from btcbr.casebase.index import FeatureIndex
 
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
 DB_ENV = "BTCBR_DB"
@@ -148,11 +145,10 @@ class CaseBase:
         self.schema = schema or load_schema()
         self.vocabulary = vocabulary or load_vocabulary()
         self.outbox = outbox
-        self._index = FeatureIndex(self.schema, self.vocabulary)
+        self._loaded: FeatureIndex | None = None  # built on first use: `cases list` needs none
         self._cases: dict[str, Case] = {}  # parsed documents, by id
         self._revision = -1
         self._queued = outbox is not None and len(outbox) > 0
-        self._reload()
 
     @classmethod
     def open(cls, path: str | Path | None = None, *, seed_dir: Path | None = CASES_DIR,
@@ -163,7 +159,10 @@ class CaseBase:
         unreachable."""
         target = path if path is not None else default_path()
 
+        seeded = []
+
         def seed() -> list[Record]:
+            seeded.append(True)
             if seed_dir is None:
                 return []
             from btcbr.rtdl.validate import validate_paths
@@ -172,6 +171,8 @@ class CaseBase:
 
         store = open_store(target, seed)
         try:
+            if seeded:  # pack the features once now: every later open reads them in one go
+                store.snapshot()
             box = Outbox(outbox or default_outbox()) if is_url(target) else None
             return cls(store, schema, outbox=box)
         except BaseException:
@@ -194,6 +195,15 @@ class CaseBase:
         self.close()
 
     # ------------------------------------------------------------------ reading
+    @property
+    def _index(self) -> FeatureIndex:
+        """The in-memory index, read from the store the first time a command needs it (listing
+        or exporting the cases reads the store alone, without numpy or the arrays)."""
+        if self._loaded is None:
+            self._reload()
+        assert self._loaded is not None
+        return self._loaded
+
     def _refresh(self) -> None:
         """Follow the store: apply what other processes wrote since our revision. A server
         that cannot be reached leaves the index as it is (the robot goes on with it)."""
@@ -215,6 +225,10 @@ class CaseBase:
 
     def _bulk(self, features: Features) -> None:
         """Load `features` into a fresh index (words folded to their canonical spelling)."""
+        import numpy as np
+
+        from btcbr.casebase.index import FeatureIndex, scale_numbers
+
         index = FeatureIndex(self.schema, self.vocabulary)
         terms, codes = [], []
         for f in index.strings:
@@ -230,7 +244,7 @@ class CaseBase:
         index.bulk(features.ids, terms,
                    np.stack(codes) if codes else np.zeros((0, len(features)), np.intp),
                    numbers, features.usage)
-        self._index, self._revision = index, features.revision
+        self._loaded, self._revision = index, features.revision
         self._cases = {cid: c for cid, c in self._cases.items() if cid in index}
 
     def _apply(self, changes: Changes) -> None:
@@ -302,6 +316,8 @@ class CaseBase:
         return other.store_records(_referenced_first(list(self.store.records())))
 
     def info(self) -> list[CaseInfo]:
+        """One line per stored case, read from the store's rows (the index is not needed)."""
+        self.store.revision()  # a damaged base fails here as it would for any other read
         return [CaseInfo(r.id, str(r.values["category"]), str(r.values["object"]), r.source,
                          r.usage, r.created, int(r.values["num_subtasks"]))
                 for r in self.store.records()]
@@ -367,6 +383,8 @@ class CaseBase:
             return query
         learned = {"categories": self._terms("category", "categories"),
                    "objects": self._terms("object", "objects")}
+        from btcbr.casebase.parse import parse
+
         again = parse(query.text, self.vocabulary.extended(learned), self.schema)
         if len(again.unknown) >= len(query.unknown) and again.category == query.category:
             return query
@@ -444,13 +462,17 @@ class CaseBase:
         """Inside a write: catch up with every write committed before it (writers are
         serialised, so the index is then the whole truth until this one commits)."""
         if self._revision < 0:  # a failed write left the index unknown: from scratch
-            self._index = FeatureIndex(self.schema, self.vocabulary)
+            from btcbr.casebase.index import FeatureIndex
+
+            self._loaded = FeatureIndex(self.schema, self.vocabulary)
             self._revision = 0
         if self._revision != tx.revision - 1:
             self._apply(tx.changes(self._revision))
             self._revision = tx.revision - 1  # if this write rolls back, that is where we are
 
     def _duplicate_of(self, case: Case, tx: Transaction) -> Duplicate | None:
+        from rapidfuzz.distance import Levenshtein
+
         probe = self._canonical(case_values(case))
         sig = signature(case).split("\n")
         near = [(self._index.ids[s.row], s.distance)
@@ -481,6 +503,9 @@ class CaseBase:
 
         Returns the case as stored, or the stored case it duplicates.
         """
+        from btcbr.casebase.parse import check_command, parse
+        from btcbr.casebase.teach import parse_steps
+
         check_command(command_text)
         if case_id is not None and not _ID.match(case_id):
             raise CommandError(f"'{case_id}' is not a case id",

@@ -15,10 +15,12 @@ import json
 import struct
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from btcbr.casebase.features import minutes
+
+if TYPE_CHECKING:  # numpy loads with the first packing: `btcbr cases list` reads rows alone
+    import numpy as np
 
 STRINGS = ("category", "object", "object_state", "container", "location", "user")
 FEATURE_COLUMNS = (*STRINGS, "time", "num_subtasks")
@@ -44,6 +46,8 @@ class Features:
 
 def build(revision: int, rows: Iterable[Sequence]) -> Features:
     """Features from rows of (id, *FEATURE_COLUMNS, usage), as a store's columns give them."""
+    import numpy as np
+
     ids: list[str] = []
     lookup: list[dict[str, int]] = [{"": 0} for _ in STRINGS]
     codes: list[list[int]] = [[] for _ in STRINGS]
@@ -70,6 +74,8 @@ def build(revision: int, rows: Iterable[Sequence]) -> Features:
 
 
 def pack(features: Features) -> bytes:
+    import numpy as np
+
     header = json.dumps({"revision": features.revision, "n": len(features.ids),
                          "terms": features.terms}).encode()
     parts = [np.ascontiguousarray(a).tobytes() for a in
@@ -81,6 +87,8 @@ def pack(features: Features) -> bytes:
 
 def unpack(blob: bytes) -> Features | None:
     """The features packed in `blob`, or None when it is not one (written by another btcbr)."""
+    import numpy as np
+
     view = memoryview(blob)
     if bytes(view[:len(_MAGIC)]) != _MAGIC:
         return None

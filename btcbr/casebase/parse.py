@@ -10,9 +10,6 @@ from __future__ import annotations
 import re
 from dataclasses import replace
 
-from rapidfuzz import process
-from rapidfuzz.distance import OSA
-
 from btcbr.casebase.features import Schema, load_schema
 from btcbr.casebase.query import Query
 from btcbr.casebase.vocabulary import Vocabulary, load_vocabulary, words_of
@@ -109,6 +106,9 @@ def _typo(token: str, vocab: Vocabulary, schema: Schema) -> str | None:
     one wrong letter of four turns ordinary words ('pill', 'toes') into task words."""
     if len(token) < schema.min_length or token in vocab.plain:
         return None
+    from rapidfuzz import process  # only a word the vocabulary lacks needs it
+    from rapidfuzz.distance import OSA
+
     limit = 2 if len(token) >= schema.long_word else 1
     found = process.extract(token, list(vocab.choices), scorer=OSA.distance,
                             score_cutoff=limit, limit=None)

@@ -10,14 +10,15 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.core.errors import CommandError, RtdlError
 from btcbr.core.names import did_you_mean
 from btcbr.paths import CASES_DIR
-from btcbr.rtdl.model import Case
-from btcbr.rtdl.multierror import flatten
-from btcbr.rtdl.outline import outline
+
+if TYPE_CHECKING:
+    from btcbr.rtdl.model import Case
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +50,7 @@ def _help(parser: argparse.ArgumentParser) -> int:
 
 
 def cases_validate(args: argparse.Namespace) -> int:
+    from btcbr.rtdl.multierror import flatten
     from btcbr.rtdl.validate import validate_paths
 
     try:
@@ -62,6 +64,8 @@ def cases_validate(args: argparse.Namespace) -> int:
 
 
 def cases_show(args: argparse.Namespace) -> int:
+    from btcbr.rtdl.outline import outline
+
     case, origin = find_case(args.case)
     print(outline(case, origin=_relative(origin)))
     return 0
@@ -213,6 +217,8 @@ def cases_show_stored(args: argparse.Namespace) -> int:
     """A file as it is; an ID from the case base, else from the shipped btcbr/cases/ folder."""
     if is_file_ref(args.case):
         return cases_show(args)
+    from btcbr.rtdl.outline import outline
+
     with _open(args) as cb:
         case, origin = find_case(args.case, casebase=cb)
     print(outline(case, origin=_relative(origin)))
@@ -220,6 +226,8 @@ def cases_show_stored(args: argparse.Namespace) -> int:
 
 
 def cases_import(args: argparse.Namespace) -> int:
+    from btcbr.rtdl.multierror import flatten
+
     progress, done = _progress_bar()
     try:
         with _open(args) as cb:

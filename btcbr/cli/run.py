@@ -6,10 +6,13 @@ import argparse
 import contextlib
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from btcbr.cli.cases import db_option
-from btcbr.dialogue import Channel, Question
-from btcbr.trace import Record, Trace, line
+
+if TYPE_CHECKING:
+    from btcbr.dialogue import Question
+    from btcbr.trace import Record
 
 
 def add_session_options(parser: argparse.ArgumentParser) -> None:
@@ -109,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _serve(args: argparse.Namespace, observers: tuple) -> int:
     from btcbr.core.errors import CommandError
+    from btcbr.dialogue import Channel
+    from btcbr.trace import Trace, line
 
     if args.trace_frames and args.trace is None:
         raise CommandError("--trace-frames keeps the frames beside the trace",
