@@ -40,7 +40,8 @@ def test_query_for_another_object_retargets_the_case_and_picks_the_grasp_by_shap
     case, records = plan(bring("book"))
     assert ("RetargetToQueryObject", "retarget coke → book") in [
         (r.rule, str(r.change)) for r in records]
-    assert case.object == "book" and case.container == "" and case.object_state == ""
+    assert case.object == "book" and case.container == ""
+    assert case.object_state == "closed"  # as home.toml describes the book
     assert all(st.object in ("", "book") for st in case.subtasks)
     assert [st.target for st in case.subtasks] == ["user", "living_room", "book", "book",
                                                    "user", "user"]

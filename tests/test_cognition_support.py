@@ -6,11 +6,12 @@ checks the XML exemplar says the same once the RTDL loader is there.
 
 from __future__ import annotations
 
+from fakes.robot import FakeRobot
+
 from btcbr.casebase.query import Query
 from btcbr.cognition import Facts, load_profiles
 from btcbr.core.results import ActionResult
 from btcbr.core.robot import Capabilities
-from btcbr.nodes.fake import FakeRobot
 from btcbr.rtdl.model import AtomicAction, Case, Context, Recovery, SubTask
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import py_trees
 import pytest
+from fakes.robot import FakeRobot
 from py_trees.common import Status
 
 from btcbr.compile import compile_case
@@ -13,7 +14,6 @@ from btcbr.compile.structure import SubTaskSequence
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.base import ActionNode
-from btcbr.nodes.fake import FakeRobot
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import load
 

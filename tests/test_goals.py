@@ -8,11 +8,11 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
+from fakes.robot import HOUSE
 
 from btcbr import goals
 from btcbr.casebase import parse
 from btcbr.core.robot import WorldState
-from btcbr.nodes.fake import HOUSE
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.io import load
 

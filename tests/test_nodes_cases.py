@@ -7,12 +7,12 @@ from pathlib import Path
 
 import py_trees
 import pytest
+from fakes.robot import FakeRobot
 from py_trees.common import Status
 
 from btcbr.compile import compile_case
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.fake import FakeRobot
 from btcbr.rtdl.io import load
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from fakes.robot import HOUSE, FakeRobot, near
 
 from btcbr.core.robot import SKILLS, TICK_SECONDS, Robot, State
-from btcbr.nodes.fake import HOUSE, FakeRobot
 
 BRIEF_NAMES = {
     "room": {"kitchen", "living_room", "bedroom", "hallway"},
@@ -50,7 +50,7 @@ def test_knowledge_has_the_house_of_the_brief():
 
 def test_world_dict_adds_and_overrides():
     robot = FakeRobot(world={"vase": {"kind": "object", "type": "vase", "room": "living_room",
-                                      "pos": (3.0, -1.0), "shape": "cylinder"},
+                                      "pos": near("coffee_table", dy=-1.0), "shape": "cylinder"},
                              "bedroom_door": {"state": "open"}})
     assert robot.knowledge()["vase"]["type"] == "vase"
     assert robot.knowledge()["bedroom_door"]["state"] == "open"
@@ -105,7 +105,7 @@ def test_plan_path_to_an_object_needs_it_located():
 
 
 def test_holding_semantics():
-    robot = FakeRobot(start=(3.4, 2.4), located={"coke_can", "tea"})
+    robot = FakeRobot(start=near("coke_can", dy=-0.6), located={"coke_can", "tea"})
     assert run(robot, "handover", person="user").reason == "not_holding"
     assert run(robot, "grasp", object="coke_can", grasp="cylinder").result == {"held": "coke_can"}
     assert run(robot, "grasp", object="coke_can", grasp="cylinder").reason == "holding"
@@ -116,7 +116,7 @@ def test_holding_semantics():
 
 
 def test_held_object_travels_with_the_robot():
-    robot = FakeRobot(start=(3.4, 2.4), located={"coke_can"})
+    robot = FakeRobot(start=near("coke_can", dy=-0.6), located={"coke_can"})
     run(robot, "grasp", object="coke_can", grasp="cylinder")
     run(robot, "go_toward", target="sofa")
     assert robot.pos("coke_can") == robot.position
@@ -124,13 +124,13 @@ def test_held_object_travels_with_the_robot():
 
 
 def test_doors_open_and_close():
-    robot = FakeRobot(start=(-0.4, 0.0))
+    robot = FakeRobot(start=near("bedroom_door", dy=0.6))  # the hallway side
     assert run(robot, "inspect", kind="door", target="bedroom_door").result["value"] == "closed"
     assert run(robot, "open_door", door="bedroom_door").state is State.SUCCESS
     assert run(robot, "inspect", kind="door", target="bedroom_door").result["value"] == "open"
     assert run(robot, "close_door", door="bedroom_door").state is State.SUCCESS
     assert robot.knowledge()["bedroom_door"]["state"] == "closed"
-    assert run(robot, "open_door", door="kitchen_door").reason == "out_of_reach"
+    assert run(robot, "open_door", door="living_room_door").reason == "out_of_reach"
 
 
 def test_cancel_stops_a_motion_where_it_is():

@@ -7,16 +7,18 @@ from collections import deque
 
 import py_trees
 import pytest
+from fakes.rig import Rig
+from fakes.robot import FakeRobot, near
 from py_trees.common import Status
 
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.fake import FakeRobot
-from btcbr.nodes.rig import Rig
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
 BB = py_trees.blackboard.Blackboard
-NEAR_COKE = (3.4, 2.4)
+NEAR_COKE = near("coke_can", dy=-0.6)
+NEAR_USER = near("user", dx=-0.6)
+FAR_FROM_COKE = near("coke_can", dx=1.5, dy=-1.5)  # same room, out of reach
 
 
 def at_coke(**kwargs) -> tuple[FakeRobot, Rig]:
@@ -54,7 +56,7 @@ def test_arm_planner_fails_when_not_located_or_out_of_reach():
     rig = Rig(robot)
     assert rig.run(rig.leaf("InvokeArmMotionPlanner", object="coke")) is Status.FAILURE
     assert rig.last().reason == "unknown_location"
-    robot = FakeRobot(start=(2.0, 1.0), located={"coke_can"})
+    robot = FakeRobot(start=FAR_FROM_COKE, located={"coke_can"})
     rig = Rig(robot)
     assert rig.run(rig.leaf("InvokeArmMotionPlanner", object="coke")) is Status.FAILURE
     assert rig.last().reason == "out_of_reach"
@@ -93,7 +95,7 @@ def test_grasp_fails_when_already_holding():
 
 
 def test_grasp_fails_out_of_reach_and_with_nothing_seen():
-    robot = FakeRobot(start=(2.0, 1.0), located={"coke_can"})
+    robot = FakeRobot(start=FAR_FROM_COKE, located={"coke_can"})
     rig = Rig(robot)
     assert rig.run(rig.leaf("GraspCylinder", object="coke")) is Status.FAILURE
     assert rig.last().reason == "out_of_reach"
@@ -128,7 +130,7 @@ def test_verify_grasp():
                                                   ("", "politely", "politely"),
                                                   ("normally", "politely", "normally")])
 def test_handover_manner_value_over_manner_key_over_default(value, board, manner):
-    robot = FakeRobot(start=(4.4, -2.8))
+    robot = FakeRobot(start=NEAR_USER)
     robot.held = "coke_can"
     rig = Rig(robot)
     if board:
@@ -142,7 +144,7 @@ def test_handover_manner_value_over_manner_key_over_default(value, board, manner
 def test_politely_takes_longer_than_normally():
     ticks = {}
     for manner in ("normally", "politely"):
-        robot = FakeRobot(start=(4.4, -2.8))
+        robot = FakeRobot(start=NEAR_USER)
         robot.held = "coke_can"
         rig = Rig(robot)
         assert rig.run(rig.leaf("HandOver", manner, target="user")) is Status.SUCCESS
@@ -151,7 +153,7 @@ def test_politely_takes_longer_than_normally():
 
 
 def test_handover_fails_without_object_or_person_in_reach():
-    robot = FakeRobot(start=(4.4, -2.8))
+    robot = FakeRobot(start=NEAR_USER)
     rig = Rig(robot)
     assert rig.run(rig.leaf("HandOver", target="user")) is Status.FAILURE
     assert rig.last().reason == "not_holding"
@@ -177,7 +179,7 @@ def test_place_release_throw_empty_the_gripper():
 
 
 def test_throw_needs_a_container_and_a_miss_empties_the_hand():
-    robot = FakeRobot(start=(2.0, 3.0), failures={"throw": [None, "missed"]})
+    robot = FakeRobot(start=near("wastebasket", dx=0.5), failures={"throw": [None, "missed"]})
     robot.held = "empty_can"
     rig = Rig(robot)
     BB.set(keys.HELD, "empty_can")
@@ -188,7 +190,7 @@ def test_throw_needs_a_container_and_a_miss_empties_the_hand():
 
 
 def test_open_door_then_the_bedroom_is_reachable():
-    robot = FakeRobot(start=(-0.4, 0.0))
+    robot = FakeRobot(start=near("bedroom_door", dy=0.6))  # the hallway side
     rig = Rig(robot)
     nav = py_trees.composites.Sequence("go", memory=True, children=[
         rig.leaf("InvokePathPlanner", "bed", step_id="1.1"),
@@ -212,7 +214,7 @@ def test_door_leaves_fail_for_non_doors():
 
 @pytest.mark.parametrize("action, sign", [("PushObject", 1), ("PullObject", -1)])
 def test_push_and_pull_move_the_box(action, sign):
-    robot = FakeRobot(start=(2.0, -1.0))
+    robot = FakeRobot(start=near("box", dx=-0.5))
     rig = Rig(robot)
     before = math.dist(robot.position, robot.pos("box"))
     assert rig.run(rig.leaf(action, "0.3", object="box")) is Status.SUCCESS
@@ -221,7 +223,7 @@ def test_push_and_pull_move_the_box(action, sign):
 
 
 def test_push_fails_for_things_that_do_not_slide_or_without_an_object():
-    robot = FakeRobot(start=(5.9, -1.0))
+    robot = FakeRobot(start=near("book", dx=-0.6))
     rig = Rig(robot)
     assert rig.run(rig.leaf("PushObject", "0.3", object="book")) is Status.FAILURE
     assert rig.last().reason == "blocked"

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import py_trees
 import pytest
+from fakes.rig import Rig
+from fakes.robot import FakeRobot
 from py_trees.common import Status
 
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.fake import FakeRobot
 from btcbr.nodes.interaction import COMMAND_QUESTION, parse_question, yes_no
-from btcbr.nodes.rig import Rig
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 

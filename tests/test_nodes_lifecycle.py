@@ -11,19 +11,19 @@ from typing import Any
 
 import py_trees
 import pytest
+from fakes.rig import Rig
+from fakes.robot import FakeRobot, near
 from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.core.robot import SKILLS, Capabilities
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.fake import FakeRobot
-from btcbr.nodes.rig import Rig
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
-NEAR_COKE = (3.4, 2.4)
-NEAR_USER = (4.4, -2.8)
+NEAR_COKE = near("coke_can", dy=-0.6)
+NEAR_USER = near("user", dx=-0.6)
 
 
 @dataclass
@@ -48,7 +48,8 @@ SCENES: dict[str, Scene] = {
     "GoToward": Scene("kitchen_table", override=("counter", "target", "counter")),
     "InvokePathPlanner": Scene("kitchen", override=("bedroom", "target", "bedroom")),
     "Navigation": Scene(
-        target="hallway", board={keys.PATH: [(0.0, -3.5), (0.0, -2.5)], keys.PATH_TARGET: "hallway"}
+        target="hallway",
+        board={keys.PATH: [near("dock"), near("dock", dx=1.0)], keys.PATH_TARGET: "hallway"},
     ),
     "GoBetween": Scene("kitchen_table|counter", override=("sofa|shelf", "b", "shelf")),
     "GoRight": Scene("0.5", override=("0.7", "distance", 0.7)),
@@ -64,10 +65,10 @@ SCENES: dict[str, Scene] = {
     "GuidePerson": Scene(
         target="kitchen",
         object="guest",
-        robot={"start": (0.0, 2.0)},
+        robot={"start": near("guest", dy=-0.5)},
         override=("hallway", "target", "hallway"),
     ),
-    "VacuumArea": Scene("kitchen", robot={"start": (2.0, 2.0)}),
+    "VacuumArea": Scene("kitchen", robot={"start": "kitchen"}),
     # grasping
     "InvokeArmMotionPlanner": Scene(
         target="coke",
@@ -81,7 +82,7 @@ SCENES: dict[str, Scene] = {
     "PreshapeGripper": Scene(object="coke", robot=COKE, override=("pinch", "grasp", "pinch")),
     "Grasp": Scene(object="coke", robot=COKE),
     "GraspCylinder": Scene(object="coke", robot=COKE),
-    "GraspBox": Scene(object="book", robot={"start": (5.9, -1.0), "located": {"book"}}),
+    "GraspBox": Scene(object="book", robot={"start": near("book", dx=-0.6), "located": {"book"}}),
     "VerifyGrasp": Scene(held="coke_can"),
     "HandOver": Scene(
         target="user",
@@ -92,14 +93,17 @@ SCENES: dict[str, Scene] = {
     ),
     "PlaceObject": Scene("kitchen_table", robot={"start": NEAR_COKE}, held="coke_can"),
     "ReleaseObject": Scene(held="coke_can"),
-    "ThrowObject": Scene("wastebasket", robot={"start": (2.0, 3.0)}, held="empty_can"),
-    "OpenDoor": Scene("bedroom_door", robot={"start": (-0.4, 0.0)}),
-    "CloseDoor": Scene("kitchen_door", robot={"start": (0.6, 2.0)}),
+    "ThrowObject": Scene("wastebasket", robot={"start": near("wastebasket", dx=0.5)},
+                         held="empty_can"),
+    "OpenDoor": Scene("bedroom_door", robot={"start": near("bedroom_door", dy=0.6)}),
+    "CloseDoor": Scene("kitchen_door", robot={"start": near("kitchen_door", dy=-0.4)}),
     "PushObject": Scene(
-        "0.5", object="box", robot={"start": (2.0, -1.0)}, override=("0.3", "distance", 0.3)
+        "0.5", object="box", robot={"start": near("box", dx=-0.5)},
+        override=("0.3", "distance", 0.3),
     ),
     "PullObject": Scene(
-        "0.5", object="box", robot={"start": (2.0, -1.0)}, override=("0.3", "distance", 0.3)
+        "0.5", object="box", robot={"start": near("box", dx=-0.5)},
+        override=("0.3", "distance", 0.3),
     ),
     # interaction
     "GetVoiceCommandFromUser": Scene(board={keys.COMMAND: "bring me a coke"}, instant=True),
@@ -175,7 +179,7 @@ def _failing(**kwargs: Any) -> dict[str, Any]:
     return {"failures": kwargs}
 
 
-FAR = {"start": (2.0, 1.0), "located": {"coke_can"}}
+FAR = {"start": near("coke_can", dx=1.5, dy=-1.5), "located": {"coke_can"}}
 #: a scene each leaf cannot succeed in, and the reason it must give
 FAILS: dict[str, tuple[Scene, str]] = {
     "GoToward": (Scene("garage"), "unknown_target"),
@@ -201,15 +205,16 @@ FAILS: dict[str, tuple[Scene, str]] = {
     "PreshapeGripper": (Scene(object="coke", robot={"start": NEAR_COKE}), "not_visible"),
     "Grasp": (Scene(object="coke", robot=COKE, held="cup"), "holding"),
     "GraspCylinder": (Scene(object="coke", robot=FAR), "out_of_reach"),
-    "GraspBox": (Scene(object="book", robot={"start": (5.9, -1.0)}), "nothing_in_reach"),
+    "GraspBox": (Scene(object="book", robot={"start": near("book", dx=-0.6)}), "nothing_in_reach"),
     "VerifyGrasp": (Scene(), "not_holding"),
     "HandOver": (Scene(target="user", robot={"start": NEAR_USER}), "not_holding"),
     "PlaceObject": (Scene("kitchen_table", robot={"start": NEAR_COKE}), "not_holding"),
     "ReleaseObject": (Scene(), "not_holding"),
-    "ThrowObject": (Scene("wastebasket", robot={"start": (2.0, 3.0)}), "not_holding"),
-    "OpenDoor": (Scene("bedroom_door"), "out_of_reach"),
+    "ThrowObject": (Scene("wastebasket", robot={"start": near("wastebasket", dx=0.5)}),
+                    "not_holding"),
+    "OpenDoor": (Scene("bedroom_door", robot={"start": "hallway"}), "out_of_reach"),
     "CloseDoor": (Scene("sofa"), "unknown_target"),
-    "PushObject": (Scene("0.5", object="book", robot={"start": (5.9, -1.0)}), "blocked"),
+    "PushObject": (Scene("0.5", object="book", robot={"start": near("book", dx=-0.6)}), "blocked"),
     "PullObject": (Scene("0.5", object="box"), "out_of_reach"),
     "GetVoiceCommandFromUser": (Scene(), "no_answer"),
     "GetTextCommandFromUser": (Scene(), "no_answer"),
@@ -223,7 +228,7 @@ FAILS: dict[str, tuple[Scene, str]] = {
     "DetectSound": (Scene("doorbell"), "not_heard"),
     "FindLocationFromVision": (Scene("near", object="coke"), "not_visible"),
     "FindLocationFromKB": (Scene("unicorn"), "unknown_target"),
-    "FindPerson": (Scene("user", robot={"start": (-4.0, 0.0)}), "not_visible"),
+    "FindPerson": (Scene("user", robot={"start": "bedroom"}), "not_visible"),
     "RecognizeObject": (Scene("coke"), "not_visible"),
     "CheckQuantityWater": (Scene(object="coke"), "not_visible"),
     "CheckStability": (Scene(object="unicorn"), "unknown_target"),

@@ -6,13 +6,13 @@ import math
 
 import py_trees
 import pytest
+from fakes.rig import Rig
+from fakes.robot import FakeRobot, near
 from py_trees.common import Status
 
 from btcbr.core.robot import Capabilities
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.fake import FakeRobot
 from btcbr.nodes.movement import DEFAULT_SPEED
-from btcbr.nodes.rig import Rig
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
@@ -97,7 +97,7 @@ def test_slower_navigation_takes_more_ticks():
 
 
 def test_navigation_stops_at_a_closed_door():
-    robot = FakeRobot()
+    robot = FakeRobot(start="hallway")
     rig = Rig(robot)
     root = sequence(rig, rig.leaf("InvokePathPlanner", "bed", step_id="1.1"),
                     rig.leaf("Navigation", "bed", step_id="1.2"))
@@ -136,7 +136,9 @@ def test_go_between_needs_two_names():
     assert rig.run(rig.leaf("GoBetween", "kitchen_table")) is Status.FAILURE
     assert rig.last().reason == "bad_parameter" and robot.calls == []
     assert rig.run(rig.leaf("GoBetween", "kitchen_table|counter")) is Status.SUCCESS
-    assert robot.position == pytest.approx((5.25, 1.75))
+    table, counter = near("kitchen_table"), near("counter")
+    midway = ((table[0] + counter[0]) / 2, (table[1] + counter[1]) / 2)
+    assert robot.position == pytest.approx(midway)
 
 
 @pytest.mark.parametrize("action, offset", [("GoForward", (0.5, 0.0)), ("GoBackward", (-0.5, 0.0)),
@@ -162,7 +164,8 @@ def test_turn_and_face():
     assert rig.run(rig.leaf("Turn", "90")) is Status.SUCCESS
     assert robot.pose[2] == pytest.approx(90.0)
     assert rig.run(rig.leaf("FaceToward", "kitchen_door")) is Status.SUCCESS
-    assert robot.pose[2] == pytest.approx(math.degrees(math.atan2(2.0, 1.0)))
+    door = near("kitchen_door")
+    assert robot.pose[2] == pytest.approx(math.degrees(math.atan2(door[1], door[0])), abs=1e-3)
     assert rig.run(rig.leaf("FaceToward", "unicorn")) is Status.FAILURE
     assert rig.last().reason == "unknown_target"
 
@@ -196,7 +199,7 @@ def test_dock_charges():
 
 
 def test_guide_person_brings_the_person_along():
-    robot = FakeRobot(start=(0.0, 2.0))
+    robot = FakeRobot(start=near("guest", dy=-0.5))
     rig = Rig(robot)
     leaf = rig.leaf("GuidePerson", target="kitchen", object="guest")
     assert rig.run(leaf) is Status.SUCCESS

@@ -11,12 +11,12 @@ from pathlib import Path
 
 import py_trees
 import pytest
+from fakes.rig import Rig
 from py_trees.common import Status
 
 from btcbr.compile import compile_case
 from btcbr.dialogue import Channel
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.rig import Rig
 from btcbr.rtdl.io import load
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")

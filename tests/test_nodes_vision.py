@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import py_trees
 import pytest
+from fakes.rig import Rig
+from fakes.robot import FakeRobot, near
 from py_trees.common import Status
 
 from btcbr.core.robot import Capabilities
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.fake import FakeRobot
-from btcbr.nodes.rig import Rig
 
 pytestmark = pytest.mark.usefixtures("clean_blackboard")
 
 BB = py_trees.blackboard.Blackboard
-NEAR_COKE = (3.4, 2.4)
+NEAR_COKE = near("coke_can", dy=-0.6)
 
 
 def test_far_look_from_the_hallway_finds_the_coke_and_records_it():
@@ -41,7 +41,7 @@ def test_near_look_needs_the_robot_close():
 
 
 def test_nothing_is_seen_through_a_closed_door():
-    rig = Rig(FakeRobot(start=(0.0, 0.0)))
+    rig = Rig(FakeRobot(start="hallway"))
     leaf = rig.leaf("FindLocationFromVision", "far", object="bed")
     assert rig.run(leaf) is Status.FAILURE and rig.last().reason == "not_visible"
 
@@ -118,7 +118,7 @@ def test_detect_obstacle_looks_toward_the_planned_target():
 
 
 def test_floor_clean_after_vacuuming():
-    robot = FakeRobot(start=(2.0, 2.0))
+    robot = FakeRobot(start="kitchen")
     rig = Rig(robot)
     leaf = rig.leaf("CheckFloorClean", "kitchen")
     assert rig.run(leaf) is Status.FAILURE and leaf.reason == "not_clean"  # not vacuumed yet

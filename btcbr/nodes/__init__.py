@@ -3,5 +3,5 @@
 - `base` / `skill`: `ActionNode` (every leaf) and `SkillNode` (start a skill, poll, record);
 - `movement`, `grasping`, `interaction`, `vision`: the leaves, by taxonomy category;
 - `registry`: action name -> leaf class (`create(step, subtask)`), what the compiler uses;
-- `blackboard`: the shared keys; `fake`: `FakeRobot` for unit tests; `rig`: a tiny driver.
+- `blackboard`: the shared keys (the tests' `FakeRobot` and `Rig` live in `tests/fakes/`).
 """

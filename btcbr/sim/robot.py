@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Callable, Generator, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from btcbr.core.jobs import Jobs
 from btcbr.core.robot import SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
@@ -28,22 +28,13 @@ from btcbr.sim.faults import FaultInjector
 from btcbr.sim.pb import p
 from btcbr.sim.quiet import quiet
 from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE, CAMERA_MOUNT, build, door_pose, make_object
-from btcbr.sim.skills import BadParam, Skills
+from btcbr.sim.skills import Skills
 from btcbr.sim.skills.base import wrap_angle
 from btcbr.sim.snapshot import DoorView, Footprint, RobotView, RoomView, WorldSnapshot
 from btcbr.sim.world import World, load_world
 
 PHYSICS_STEPS_PER_TICK = 24  # 24 x 1/240 s = TICK_SECONDS
 SETTLE_SECONDS = 0.5  # physics run at build time so every object rests before the state is saved
-
-SkillGen = Generator[None, None, SkillStatus]
-
-
-@dataclass
-class _Task:
-    skill: str
-    gen: SkillGen | None
-    status: SkillStatus
 
 
 class PyBulletRobot(Skills):
@@ -92,8 +83,7 @@ class PyBulletRobot(Skills):
         self.said: list[str] = []
         self.heard: list[str] = []  # sounds the robot heard, oldest first
         self._settle = 0
-        self._tasks: dict[int, _Task] = {}
-        self._next_handle = 1
+        self.jobs = Jobs()  # the running skills (btcbr.core.jobs, shared with the tests' fake)
 
     def _place_robot(self) -> None:
         panda.set_joints(self.client, self.scene.arm, panda.POSES["stow"])
@@ -108,9 +98,7 @@ class PyBulletRobot(Skills):
             self.faults = FaultInjector(faults, self.seed if seed is None else seed)
         if self._held_cid is not None:
             p.removeConstraint(self._held_cid, physicsClientId=self.client)
-        for task in self._tasks.values():
-            if task.gen is not None:
-                task.gen.close()
+        self.jobs.close()
         self.forget_push()
         self._respawn()
         self._init_state(self.seed if seed is None else seed)
@@ -160,87 +148,39 @@ class PyBulletRobot(Skills):
         return Capabilities(battery=round(self.battery, 3))
 
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
-        w = self.world
-        kb: dict[str, dict[str, Any]] = {}
-        for r in w.rooms:
-            kb[r.name] = {"kind": "room", "type": "room", "room": r.name, "rect": r.rect}
-        for d in w.doors:
-            kb[d.name] = {"kind": "door", "type": "door", "rooms": d.rooms, "room": d.rooms[0]}
-        for f in w.furniture:
-            kb[f.name] = {"kind": "furniture", "type": f.kind, "room": f.room,
-                          "size": f.size, "container": "bin" if f.open_top else ""}
-        for o in w.objects:
-            kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
-                          "state": o.state, "container": o.container, "on": o.on,
-                          "size": o.size, "trash": o.trash, "pushable": o.pushable,
-                          "mass": o.mass}
-        for pe in w.people:
-            kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
-        return kb
+        return self.world.knowledge()
 
     def start(self, skill: str, **params: Any) -> int:
-        handle = self._next_handle
-        self._next_handle += 1
         if skill not in SKILLS:
-            status = SkillStatus.failure("bad_parameter", f"no skill '{skill}'")
-            self._tasks[handle] = _Task(skill, None, status)
-            return handle
+            return self.jobs.failed(skill, SkillStatus.failure("bad_parameter",
+                                                               f"no skill '{skill}'"))
         try:
             gen = getattr(self, f"skill_{skill}")(**params)
         except TypeError as exc:
-            status = SkillStatus.failure("bad_parameter", f"{skill}: {exc}")
-            self._tasks[handle] = _Task(skill, None, status)
-            return handle
-        task = _Task(skill, gen, SkillStatus.running())
-        self._tasks[handle] = task
-        self._resume(task)
-        return handle
+            return self.jobs.failed(skill, SkillStatus.failure("bad_parameter",
+                                                               f"{skill}: {exc}"))
+        return self.jobs.start(skill, gen)
 
     def poll(self, handle: int) -> SkillStatus:
-        task = self._tasks.get(handle)
-        if task is None:
-            return SkillStatus.failure("bad_parameter", f"no skill with handle {handle}")
-        return task.status
+        return self.jobs.poll(handle)
 
     def cancel(self, handle: int) -> None:
-        task = self._tasks.get(handle)
-        if task is None or task.status.state is not State.RUNNING:
-            return
-        if task.gen is not None:
-            task.gen.close()
-            task.gen = None
-        task.status = SkillStatus.failure("timeout", f"{task.skill} was cancelled")
+        self.jobs.cancel(handle)
 
     def cancel_all(self, skills: tuple[str, ...] | None = None, keep: int | None = None) -> None:
-        for h, task in self._tasks.items():
-            if h != keep and (skills is None or task.skill in skills):
-                self.cancel(h)
+        self.jobs.cancel_all(skills, keep)
 
     def running(self) -> tuple[str, ...]:
-        return tuple(t.skill for t in self._tasks.values() if t.status.state is State.RUNNING)
+        return self.jobs.running()
 
     def advance(self) -> None:
         """One tick: every running skill makes one step, then physics runs if it must."""
-        for task in list(self._tasks.values()):
-            if task.status.state is State.RUNNING:
-                self._resume(task)
+        self.jobs.advance()
         self.sync_held()
         self._physics()
         self.on_tick()
         self._time = round(self._time + TICK_SECONDS, 9)
         self.stats["ticks"] += 1
-
-    def _resume(self, task: _Task) -> None:
-        assert task.gen is not None
-        try:
-            next(task.gen)
-        except StopIteration as stop:
-            task.status = stop.value if isinstance(stop.value, SkillStatus) else (
-                SkillStatus.success())
-            task.gen = None
-        except BadParam as exc:
-            task.status = SkillStatus.failure("bad_parameter", f"{task.skill}: {exc}")
-            task.gen = None
 
     def run(self, skill: str, max_seconds: float = 600.0, **params: Any) -> SkillStatus:
         """Start a skill and advance until it ends (for scripts and tests)."""

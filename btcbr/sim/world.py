@@ -191,6 +191,27 @@ class World:
             return ""
         return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
 
+    def knowledge(self) -> dict[str, dict[str, Any]]:
+        """The house as a robot's knowledge base (`Robot.knowledge()`): name -> kind, type, room
+        and what the cognitive models and the goal checks read. One definition, so every robot
+        built from a world file knows the same house."""
+        kb: dict[str, dict[str, Any]] = {}
+        for r in self.rooms:
+            kb[r.name] = {"kind": "room", "type": "room", "room": r.name, "rect": r.rect}
+        for d in self.doors:
+            kb[d.name] = {"kind": "door", "type": "door", "rooms": d.rooms, "room": d.rooms[0]}
+        for f in self.furniture:
+            kb[f.name] = {"kind": "furniture", "type": f.kind, "room": f.room,
+                          "size": f.size, "container": "bin" if f.open_top else ""}
+        for o in self.objects:
+            kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
+                          "state": o.state, "container": o.container, "on": o.on,
+                          "size": o.size, "trash": o.trash, "pushable": o.pushable,
+                          "mass": o.mass}
+        for pe in self.people:
+            kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
+        return kb
+
     def names(self) -> dict[str, str]:
         """Every world name -> its kind (room, door, furniture, object, person)."""
         out: dict[str, str] = {}

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from btcbr.core.jobs import Refused
 from btcbr.core.robot import TICK_SECONDS, SkillStatus
 from btcbr.core.status import State
 from btcbr.sim import arm as panda
@@ -43,8 +44,11 @@ PREGRASP_RISE = 0.1  # the pre-grasp pose is this far above the grasp pose
 GRASP_DEPTH = {"cylinder": 0.03, "box": 0.04, "sphere": 0.02, "pinch": 0.015}
 
 
-class BadParam(Exception):
-    """A skill parameter that cannot be used (becomes reason bad_parameter)."""
+class BadParam(Refused):
+    """A skill parameter that cannot be used: the skill fails `bad_parameter`."""
+
+    def __init__(self, detail: str) -> None:
+        super().__init__("bad_parameter", detail)
 
 
 def number(value: Any, name: str, default: float | None = None) -> float:

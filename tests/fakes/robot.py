@@ -1,29 +1,34 @@
-"""`FakeRobot`: a kinematic, deterministic stand-in for the Robot protocol, for unit tests only.
+"""`FakeRobot`: a kinematic, deterministic stand-in for the Robot protocol, for unit tests.
 
 It keeps just enough state for the leaves' semantics to matter — a 2-D pose, what the gripper
 holds, which objects have been located, door states, vacuumed rooms, the battery — and moves
-in straight lines between known positions. Products and end-to-end tests use
+in straight lines between known positions. The product and the end-to-end tests use
 `btcbr.sim.PyBulletRobot`; this is for fast tests of the leaves, the compiler and the manager.
 
-World: `HOUSE` below, a small table of the team's house names with 2-D positions (room
-rectangles, doors between a room and the hallway); pass `world={name: {...}}` to add or replace
-entries. `knowledge()` returns the table.
+World: the same TOML house as PyBullet (`btcbr.sim.world.load_world`, `home.toml` by default),
+flattened to 2-D: rooms are their rectangles, doors and openings the passages between them,
+furniture stands at its centre, objects and people where the file puts them. `knowledge()`
+returns what `World.knowledge()` says for PyBullet plus the live state (positions, door states);
+pass `world={name: {...}}` to add or replace entries.
 
 Semantics (what makes a skill fail without scripting):
 - `plan_path` to an object fails `unknown_location` until `look` or `locate_kb` found it; paths
-  run start -> (own room's door) -> (target room's door) -> a standing pose 0.6 m from the target;
+  run start -> the passages between the rooms on the way -> a standing pose 0.6 m from the
+  target (a room's centre for a room);
 - `follow_path` / `guide` stop `door_closed` in front of a closed door on the way; a path that
   does not start at the robot is `no_path`;
 - grasping needs the object within reach (`Capabilities.reach_m` + 0.15 m) and an empty gripper;
   `handover` / `place` / `release` / `throw` need something held;
-- `look` sees objects in the robot's room, or through an open door from the hallway (far field,
-  up to 8 m), or within 1.5 m (near field); `listen` hears only the `sounds` given.
+- `look` sees objects in the robot's room, or in a room joined to it by an open door or an
+  opening (far field, up to 8 m), or within 1.5 m (near field); `listen` hears only the
+  `sounds` given.
 
 Scripted outcomes: `failures={"look": ["not_visible", None]}` — each start of that skill takes
 the next entry (a reason fails that call, None lets it run normally); when the queue is empty the
 skill behaves normally. Every skill takes at least MIN_TICKS ticks; precondition failures show
 after one tick, scripted ones after the skill's usual duration (and change nothing). `calls`
-logs every start as (skill, params), `cancelled` every cancel as (handle, skill).
+logs every start as (skill, params), `cancelled` every cancel as (handle, skill). Running skills
+live in `btcbr.core.jobs.Jobs`, the runner PyBullet's robot uses too.
 """
 
 from __future__ import annotations
@@ -33,8 +38,11 @@ import math
 from collections import deque
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import cache
+from pathlib import Path
 from typing import Any
 
+from btcbr.core.jobs import Jobs, SkillGen
 from btcbr.core.robot import (
     REASONS,
     SKILLS,
@@ -44,6 +52,7 @@ from btcbr.core.robot import (
     State,
     WorldState,
 )
+from btcbr.sim.world import World, load_world
 
 STAND_OFF = 0.6  # m: where the robot stands in front of a target
 DEFAULT_SPEED = 0.5  # m/s
@@ -58,54 +67,47 @@ THROW_RANGE = 2.0  # m
 Pos = tuple[float, float]
 
 
-def _room(bounds: tuple[float, float, float, float], door: str | None = None) -> dict[str, Any]:
-    x0, y0, x1, y1 = bounds
-    return {"kind": "room", "type": "room", "bounds": bounds, "door": door,
-            "pos": ((x0 + x1) / 2, (y0 + y1) / 2)}
+def house(world: World) -> dict[str, dict[str, Any]]:
+    """The fake's table of a loaded house: `World.knowledge()` plus 2-D positions and state."""
+    table = {name: dict(info) for name, info in world.knowledge().items()}
+    for r in world.rooms:
+        table[r.name].update(bounds=r.rect, pos=r.center)
+    for d in world.doors:
+        table[d.name].update(pos=d.at, state="open" if d.open else "closed")
+    for f in world.furniture:
+        table[f.name].update(pos=f.center, height=f.top, receptacle=f.open_top)
+    for o in world.objects:
+        table[o.name].update(pos=o.at, on=o.on or "floor", fill=o.fill)
+    for pe in world.people:
+        table[pe.name].update(pos=pe.at)
+    return table
 
 
-def _thing(kind: str, room: str, pos: Pos, **info: Any) -> dict[str, Any]:
-    return {"kind": kind, "room": room, "pos": pos, **info}
+def passages(world: World) -> list[tuple[str, str, Pos, str | None]]:
+    """(room, room, point, door name or None for an opening) for every way between two rooms."""
+    out: list[tuple[str, str, Pos, str | None]] = []
+    for d in world.doors:
+        out.append((d.rooms[0], d.rooms[1], d.at, d.name))
+    for o in world.openings:
+        rooms = [r.name for r in world.rooms if r.contains(*o.at)]
+        if len(rooms) == 2:
+            out.append((rooms[0], rooms[1], o.at, None))
+    return out
 
 
-#: The house of the team brief, flattened to 2-D: the hallway in the middle joins the others.
-HOUSE: dict[str, dict[str, Any]] = {
-    "hallway": _room((-1.0, -4.0, 1.0, 4.0)),
-    "kitchen": _room((1.0, 0.0, 7.0, 4.0), "kitchen_door"),
-    "living_room": _room((1.0, -4.0, 7.0, 0.0), "living_room_door"),
-    "bedroom": _room((-7.0, -4.0, -1.0, 4.0), "bedroom_door"),
-    "kitchen_door": _thing("door", "kitchen", (1.0, 2.0), type="door", state="open"),
-    "living_room_door": _thing("door", "living_room", (1.0, -2.0), type="door", state="open"),
-    "bedroom_door": _thing("door", "bedroom", (-1.0, 0.0), type="door", state="closed"),
-    "kitchen_table": _thing("furniture", "kitchen", (4.0, 2.5), type="table", height=0.75),
-    "counter": _thing("furniture", "kitchen", (6.5, 1.0), type="counter", height=0.9),
-    "fridge": _thing("furniture", "kitchen", (6.5, 3.5), type="fridge", height=1.8),
-    "wastebasket": _thing("furniture", "kitchen", (2.0, 3.5), type="wastebasket", height=0.4,
-                          receptacle=True),
-    "sofa": _thing("furniture", "living_room", (5.0, -3.5), type="sofa", height=0.45),
-    "shelf": _thing("furniture", "living_room", (6.5, -1.0), type="shelf", height=1.2),
-    "coffee_table": _thing("furniture", "living_room", (3.5, -2.0), type="table", height=0.45),
-    "bed": _thing("furniture", "bedroom", (-4.5, 2.0), type="bed", height=0.5),
-    "desk": _thing("furniture", "bedroom", (-6.0, -3.0), type="desk", height=0.75),
-    "dock": _thing("furniture", "hallway", (0.0, -3.5), type="dock", height=0.1),
-    "coke_can": _thing("object", "kitchen", (4.0, 2.4), type="coke", container="can",
-                       state="liquid", shape="cylinder", on="kitchen_table", mass=0.35, fill=0.9),
-    "cup": _thing("object", "kitchen", (6.4, 0.8), type="cup", container="", state="empty",
-                  shape="cylinder", on="counter", mass=0.2, fill=0.0),
-    "tea": _thing("object", "kitchen", (6.4, 1.2), type="tea", container="cup", state="hot",
-                  shape="cylinder", on="counter", mass=0.3, fill=0.8),
-    "book": _thing("object", "living_room", (6.4, -1.0), type="book", container="",
-                   state="", shape="box", on="shelf", mass=0.5),
-    "empty_can": _thing("object", "living_room", (3.5, -1.9), type="can", container="",
-                        state="empty", shape="cylinder", on="coffee_table", trash=True,
-                        mass=0.02, fill=0.0),
-    "box": _thing("object", "living_room", (2.5, -1.0), type="box", container="", state="",
-                  shape="box", on="floor", pushable=True, mass=0.8),
-    "user": _thing("person", "living_room", (5.0, -2.8), type="person"),
-    "guest": _thing("person", "hallway", (0.0, 2.5), type="person"),
-}
+@cache
+def _loaded(path: str | None) -> World:
+    return load_world(path)
 
-START = "dock"
+
+#: The default house (home.toml) as the fake's table: what tests look positions up in.
+HOUSE: dict[str, dict[str, Any]] = house(_loaded(None))
+
+
+def near(name: str, dx: float = 0.0, dy: float = 0.0) -> Pos:
+    """A point of the default house: where `name` is, moved by (dx, dy) metres."""
+    x, y = HOUSE[name]["pos"]
+    return (round(x + dx, 6), round(y + dy, 6))
 
 
 @dataclass
@@ -140,32 +142,38 @@ class FakeRobot:
     """A kinematic Robot (see the module docstring). Deterministic: no randomness at all."""
 
     def __init__(self, world: Mapping[str, Mapping[str, Any]] | None = None, *,
+                 house_path: str | Path | None = None,
                  failures: Mapping[str, Iterable[str | None]] | None = None,
                  capabilities: Capabilities | None = None,
-                 sounds: Mapping[str, str] | None = None, start: str | Pos = START,
+                 sounds: Mapping[str, str] | None = None, start: str | Pos | None = None,
                  located: Iterable[str] = ()) -> None:
-        self.world: dict[str, dict[str, Any]] = {k: dict(v) for k, v in HOUSE.items()}
+        loaded = _loaded(None if house_path is None else str(house_path))
+        self.world: dict[str, dict[str, Any]] = house(loaded)
         for name, info in (world or {}).items():
             self.world[name] = {**self.world.get(name, {}), **info}
+        self.passages = passages(loaded)
         self.failures = {k: deque(v) for k, v in (failures or {}).items()}
         self.caps = capabilities or Capabilities()
         self.sounds = dict(sounds or {})
         self.calls: list[tuple[str, dict[str, Any]]] = []
         self.cancelled: list[tuple[int, str]] = []  # (handle, skill) of every cancelled skill
-        x, y = self.world[start]["pos"] if isinstance(start, str) else start
-        self.pose: tuple[float, float, float] = (float(x), float(y), 0.0)
+        if start is None:  # where the world file starts the robot, facing as it says
+            x, y, yaw = loaded.start
+            self.pose: tuple[float, float, float] = (x, y, round(math.degrees(yaw), 3))
+        else:
+            x, y = self.world[start]["pos"] if isinstance(start, str) else start
+            self.pose = (float(x), float(y), 0.0)
         self.held: str | None = None
         self.located: set[str] = set(located)
         self.battery = self.caps.battery
         self.vacuumed: set[str] = set()
         self.heard: list[str] = []
         self._time = 0.0
-        self._ids = itertools.count(1)
-        self._jobs: dict[int, _Job] = {}
+        self.jobs = Jobs()
+        self._live: dict[int, _Job] = {}  # handle -> the fake's own record of the skill
 
     # -- the Robot protocol -----------------------------------------------------------------
     def start(self, skill: str, **params: Any) -> int:
-        handle = next(self._ids)
         self.calls.append((skill, dict(params)))
         if skill not in SKILLS:
             job = _Job(skill, ticks=1, failure=("bad_parameter", f"no skill named {skill}"))
@@ -183,21 +191,25 @@ class FakeRobot:
                 ticks = max(job.ticks, 1) if not job.waypoints else SKILL_TICKS
                 job = _Job(skill, ticks=ticks, failure=(scripted, f"{REASONS[scripted]} "
                                                                   "(scripted)"))
-        self._jobs[handle] = job
+        handle = self.jobs.start(skill, self._life(job))
+        self._live[handle] = job
         return handle
 
+    def _life(self, job: _Job) -> SkillGen:
+        """A skill as the runner sees it: one step per tick until it has an outcome."""
+        while True:
+            yield
+            self._step(job)
+            if job.status.state is not State.RUNNING:
+                return job.status
+
     def poll(self, handle: int) -> SkillStatus:
-        job = self._jobs.get(handle)
-        if job is None:
-            return SkillStatus.failure("bad_parameter", f"no skill with handle {handle}")
-        return job.status
+        return self.jobs.poll(handle)
 
     def cancel(self, handle: int) -> None:
-        job = self._jobs.get(handle)
-        if job is not None and job.status.state is State.RUNNING:
-            self.cancelled.append((handle, job.skill))
-            job.status = SkillStatus.failure("timeout", "cancelled")
-            job.waypoints.clear()
+        if self.jobs.cancel(handle):
+            self.cancelled.append((handle, self._live[handle].skill))
+            self._live[handle].waypoints.clear()
 
     def capabilities(self) -> Capabilities:
         return replace(self.caps, battery=self.battery)
@@ -221,9 +233,7 @@ class FakeRobot:
 
     def advance(self) -> None:
         self._time = round(self._time + TICK_SECONDS, 9)
-        for job in self._jobs.values():
-            if job.status.state is State.RUNNING:
-                self._step(job)
+        self.jobs.advance()
 
     @property
     def time(self) -> float:
@@ -235,12 +245,14 @@ class FakeRobot:
         return (self.pose[0], self.pose[1])
 
     def room_of(self, pos: Pos) -> str:
+        """The room containing `pos`; the smallest one on a shared edge (as `World.room_at`)."""
+        inside = []
         for name, info in self.world.items():
             if info.get("kind") == "room":
                 x0, y0, x1, y1 = info["bounds"]
                 if x0 <= pos[0] <= x1 and y0 <= pos[1] <= y1:
-                    return name
-        return ""
+                    inside.append(((x1 - x0) * (y1 - y0), name))
+        return min(inside)[1] if inside else ""
 
     def pos(self, name: str) -> Pos:
         if name == self.held:
@@ -324,27 +336,45 @@ class FakeRobot:
             return tuple(info["pos"])  # type: ignore[return-value]
         return _toward(start, self.pos(target), STAND_OFF)
 
+    def _rooms_path(self, start: str) -> dict[str, list[tuple[Pos, str | None]]]:
+        """Breadth-first from `start`: room -> the passages (point, door) to walk through."""
+        ways: dict[str, list[tuple[Pos, str | None]]] = {start: []}
+        todo = deque([start])
+        while todo:
+            room = todo.popleft()
+            for a, b, point, door in self.passages:
+                for here, there in ((a, b), (b, a)):
+                    if here == room and there not in ways:
+                        ways[there] = [*ways[room], (point, door)]
+                        todo.append(there)
+        return ways
+
     def _route(self, target: str) -> list[Pos]:
-        """start -> own room's door -> target room's door -> standing pose."""
+        """start -> the passages between the rooms on the way -> standing pose."""
         here = self.position
         points = [here]
-        mine, theirs = self.room_of(here), self._room_of_name(target)
-        if mine != theirs:
-            for room in (mine, theirs):
-                door = self.world.get(room, {}).get("door")
-                if door and door != target:
-                    points.append(tuple(self.world[door]["pos"]))
+        ways = self._rooms_path(self.room_of(here))
+        for point, door in ways.get(self._room_of_name(target), []):
+            if door != target:
+                points.append(point)
         points.append(self._standing(target, points[-1]))
         return [(round(x, 6), round(y, 6)) for x, y in points]
 
     def _room_of_name(self, name: str) -> str:
+        """Where the robot goes to reach `name`: a door from the side nearer the robot."""
         info = self.world[name]
         if info["kind"] == "room":
             return name
         if info["kind"] == "door":
-            return self.room_of(self.position) if self.room_of(self.position) in (
-                info["room"], "hallway") else info["room"]
+            ways = self._rooms_path(self.room_of(self.position))
+            sides = [r for r in info["rooms"] if r in ways]
+            return min(sides, key=lambda r: len(ways[r])) if sides else info["room"]
         return self.room_of(self.pos(name))
+
+    def _joined(self, a: str, b: str) -> bool:
+        """Rooms a and b are one open door or opening apart."""
+        return any({a, b} == {x, y} and (door is None or self.world[door]["state"] == "open")
+                   for x, y, _, door in self.passages)
 
     def _within(self, name: str, limit: float, reason: str) -> None:
         d = _dist(self.position, self.pos(name))
@@ -431,7 +461,7 @@ class FakeRobot:
         return job
 
     def _stop(self) -> _Job:
-        for job in self._jobs.values():
+        for job in self._live.values():
             if job.waypoints and job.status.state is State.RUNNING:
                 job.waypoints.clear()
                 job.failure = ("timeout", "stopped")
@@ -651,10 +681,7 @@ class FakeRobot:
             if field == "near":
                 ok = d <= NEAR_FIELD
             else:
-                door = self.world.get(theirs, {}).get("door")
-                through = (mine == "hallway" and door is not None
-                           and self.world[door].get("state") == "open")
-                ok = d <= FAR_FIELD and (theirs == mine or through)
+                ok = d <= FAR_FIELD and (theirs == mine or self._joined(mine, theirs))
             if ok:
                 seen.append((round(d, 6), name))
         return [name for _, name in sorted(seen)]
