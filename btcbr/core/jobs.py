@@ -1,114 +1,104 @@
-"""`Jobs`: the skills a robot is running, each a generator resumed once per tick.
+"""`Jobs`: the skills running now, by handle. A skill is a generator: `start` runs it up to its
+first `yield` (checks and planning, no simulated time), `step` resumes each running one once
+per tick, and its return value is its final `SkillStatus`.
 
-Every robot keeps its running skills here, so that starting, polling, cancelling and advancing
-mean the same for the PyBullet robot as for the tests' kinematic one: `start` runs a skill up
-to its first `yield` (checks and planning cost no simulated time); each `advance` resumes every
-running skill once; a skill ends by returning its `SkillStatus` (returning nothing is success)
-or by raising `Refused`; `cancel` closes it and it fails `timeout`.
+Every robot keeps its running skills here (`PyBulletRobot`, and the tests' kinematic
+`FakeRobot`), so starting, polling, cancelling and advancing mean the same for both.
 """
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
+from typing import Any
 
-from btcbr.core.robot import REASONS, SkillStatus, State
+from btcbr.core.robot import SkillStatus
+from btcbr.core.status import State
 
-SkillGen = Generator[None, None, SkillStatus | None]
+SkillGen = Generator[None, None, SkillStatus]
+Skill = Callable[..., SkillGen]
 
 
-class Refused(Exception):
-    """A skill that cannot go on as asked: it fails with `reason` (one of `REASONS`)."""
-
-    def __init__(self, reason: str, detail: str = "") -> None:
-        assert reason in REASONS, reason
-        super().__init__(detail or REASONS[reason])
-        self.reason = reason
-        self.detail = detail or REASONS[reason]
+class BadParam(Exception):
+    """A skill parameter that cannot be used (becomes reason bad_parameter)."""
 
 
 @dataclass
-class Job:
+class _Task:
     skill: str
     gen: SkillGen | None
     status: SkillStatus
 
 
 class Jobs:
-    """Handle -> job, for one robot. Handles start at 1 and are never reused."""
+    """Handles are small ints, unique per robot run (they restart on reset)."""
 
     def __init__(self) -> None:
-        self._jobs: dict[int, Job] = {}
-        self._next = 1
+        self._tasks: dict[int, _Task] = {}
+        self._next_handle = 1
 
-    def start(self, skill: str, gen: SkillGen) -> int:
-        """Register a started skill and run it up to its first yield."""
-        job = Job(skill, gen, SkillStatus.running())
-        handle = self._add(job)
-        self._resume(job)
-        return handle
-
-    def failed(self, skill: str, status: SkillStatus) -> int:
-        """Register a skill that failed before it could start (unknown name, bad arguments)."""
-        return self._add(Job(skill, None, status))
-
-    def _add(self, job: Job) -> int:
-        handle = self._next
-        self._next += 1
-        self._jobs[handle] = job
+    def start(self, skill: str, run: Skill | None, params: dict[str, Any]) -> int:
+        """Begin `run(**params)` as `skill`; None: no such skill. Never blocks."""
+        handle = self._next_handle
+        self._next_handle += 1
+        if run is None:
+            status = SkillStatus.failure("bad_parameter", f"no skill '{skill}'")
+            self._tasks[handle] = _Task(skill, None, status)
+            return handle
+        try:
+            gen = run(**params)
+        except TypeError as exc:
+            status = SkillStatus.failure("bad_parameter", f"{skill}: {exc}")
+            self._tasks[handle] = _Task(skill, None, status)
+            return handle
+        task = _Task(skill, gen, SkillStatus.running())
+        self._tasks[handle] = task
+        self._resume(task)
         return handle
 
     def poll(self, handle: int) -> SkillStatus:
-        job = self._jobs.get(handle)
-        if job is None:
+        task = self._tasks.get(handle)
+        if task is None:
             return SkillStatus.failure("bad_parameter", f"no skill with handle {handle}")
-        return job.status
+        return task.status
 
-    def skill(self, handle: int) -> str | None:
-        job = self._jobs.get(handle)
-        return job.skill if job is not None else None
-
-    def cancel(self, handle: int) -> bool:
-        """Stop a running skill (it fails `timeout`); False if it was not running."""
-        job = self._jobs.get(handle)
-        if job is None or job.status.state is not State.RUNNING:
-            return False
-        if job.gen is not None:
-            job.gen.close()
-            job.gen = None
-        job.status = SkillStatus.failure("timeout", f"{job.skill} was cancelled")
-        return True
+    def cancel(self, handle: int) -> None:
+        task = self._tasks.get(handle)
+        if task is None or task.status.state is not State.RUNNING:
+            return
+        if task.gen is not None:
+            task.gen.close()
+            task.gen = None
+        task.status = SkillStatus.failure("timeout", f"{task.skill} was cancelled")
 
     def cancel_all(self, skills: tuple[str, ...] | None = None, keep: int | None = None) -> None:
-        """Cancel every running skill (of `skills`, when given) except `keep`."""
-        for handle, job in list(self._jobs.items()):
-            if handle != keep and (skills is None or job.skill in skills):
-                self.cancel(handle)
+        for h, task in self._tasks.items():
+            if h != keep and (skills is None or task.skill in skills):
+                self.cancel(h)
 
     def running(self) -> tuple[str, ...]:
-        return tuple(j.skill for j in self._jobs.values() if j.status.state is State.RUNNING)
+        return tuple(t.skill for t in self._tasks.values() if t.status.state is State.RUNNING)
 
-    def advance(self) -> None:
-        """One tick: every running skill makes one step."""
-        for job in list(self._jobs.values()):
-            if job.status.state is State.RUNNING:
-                self._resume(job)
+    def step(self) -> None:
+        """Every running skill makes one step."""
+        for task in list(self._tasks.values()):
+            if task.status.state is State.RUNNING:
+                self._resume(task)
 
     def close(self) -> None:
-        """Close every generator (a reset robot forgets its skills)."""
-        for job in self._jobs.values():
-            if job.gen is not None:
-                job.gen.close()
-                job.gen = None
+        """Drop every skill (on reset): their generators' cleanup runs now."""
+        for task in self._tasks.values():
+            if task.gen is not None:
+                task.gen.close()
 
-    def _resume(self, job: Job) -> None:
-        assert job.gen is not None
+    def _resume(self, task: _Task) -> None:
+        assert task.gen is not None
         try:
-            next(job.gen)
+            next(task.gen)
         except StopIteration as stop:
-            job.status = stop.value if isinstance(stop.value, SkillStatus) else (
+            task.status = stop.value if isinstance(stop.value, SkillStatus) else (
                 SkillStatus.success())
-            job.gen = None
-        except Refused as exc:
-            job.status = SkillStatus.failure(exc.reason, f"{job.skill}: {exc.detail}")
-            job.gen = None
+            task.gen = None
+        except BadParam as exc:
+            task.status = SkillStatus.failure("bad_parameter", f"{task.skill}: {exc}")
+            task.gen = None

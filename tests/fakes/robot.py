@@ -191,7 +191,7 @@ class FakeRobot:
                 ticks = max(job.ticks, 1) if not job.waypoints else SKILL_TICKS
                 job = _Job(skill, ticks=ticks, failure=(scripted, f"{REASONS[scripted]} "
                                                                   "(scripted)"))
-        handle = self.jobs.start(skill, self._life(job))
+        handle = self.jobs.start(skill, lambda: self._life(job), {})
         self._live[handle] = job
         return handle
 
@@ -207,7 +207,8 @@ class FakeRobot:
         return self.jobs.poll(handle)
 
     def cancel(self, handle: int) -> None:
-        if self.jobs.cancel(handle):
+        if self.jobs.poll(handle).state is State.RUNNING:
+            self.jobs.cancel(handle)
             self.cancelled.append((handle, self._live[handle].skill))
             self._live[handle].waypoints.clear()
 
@@ -233,7 +234,7 @@ class FakeRobot:
 
     def advance(self) -> None:
         self._time = round(self._time + TICK_SECONDS, 9)
-        self.jobs.advance()
+        self.jobs.step()
 
     @property
     def time(self) -> float:
