@@ -52,7 +52,7 @@ def parse_steps(text: str) -> tuple[SubTask, ...]:
                                "'Sub_task [target] [object]'", f"write it as {FORMAT_HELP}")
         sid = str(len(subtasks) + 1)
         name = _subtask_name(words[0], n)
-        actions = []
+        actions: list[AtomicAction] = []
         for item in (a.strip() for a in tail.split(",")):
             if not item:
                 continue

@@ -283,7 +283,8 @@ def cases_list(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps([vars(r) for r in rows], indent=2))
         return 0
-    table = [("ID", "TASK", "OBJECT", "SOURCE", "USAGE", "SUBTASKS", "CREATED")]
+    table: list[tuple[str, ...]] = [("ID", "TASK", "OBJECT", "SOURCE", "USAGE", "SUBTASKS",
+                                     "CREATED")]
     table += [(r.id, r.category, r.object or "-", r.source, str(r.usage), str(r.num_subtasks),
                r.created) for r in rows]
     _print_table(table)

@@ -13,6 +13,7 @@ an inserted sub-task gets the next free id, and a sub-task put in its place keep
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 from btcbr import taxonomy
 from btcbr.core.errors import BtcbrError
@@ -289,7 +290,8 @@ def _set_feature(case: Case, op: SetFeature) -> Case:
     if op.name in ("object", "object_state", "container"):
         return case.with_changes(**{op.name: op.value})
     if op.name in ("location", "user", "time"):
-        return case.with_changes(context=replace(case.context, **{op.name: op.value}))
+        field: dict[str, Any] = {op.name: op.value}
+        return case.with_changes(context=replace(case.context, **field))
     raise AdaptationError(f"unknown case feature '{op.name}'", f"use one of {', '.join(FEATURES)}")
 
 

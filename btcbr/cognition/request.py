@@ -79,8 +79,8 @@ class Request:
             self._ties.append(tie)
 
     def _settled(self, records: list[Adaptation]) -> Query:
-        changes = {r.change.name: r.change.value for r in records
-                   if isinstance(r.change, ops.SetQuery)}
+        changes: dict[str, Any] = {r.change.name: r.change.value for r in records
+                                   if isinstance(r.change, ops.SetQuery)}
         absent = tuple(a for a in self.parsed.absent if ABSENT + a not in self._decided)
         return replace(self.parsed, **changes, absent=absent)
 

@@ -81,7 +81,7 @@ class RuleBase(KnowledgeEngine):
         self.facts_in: Facts = Facts()
         self.stopped = False
 
-    def begin(self, case: Case, facts: Facts) -> None:
+    def begin(self, case: Case | None, facts: Facts) -> None:
         self.records, self.case, self.facts_in = [], case, facts
         self.stopped = False
 

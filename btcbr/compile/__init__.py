@@ -39,5 +39,6 @@ def compile_case(case: Case, registry: Registry | None = None, resolve: Resolve 
         raise CompileError(f"sub-task {st.id} refers to case '{st.case_ref}' but no case base "
                            "was given to look it up", "compile with resolve=", path=path,
                            line=source.line(("st", i)) if source is not None else None)
-    expanded = expand(case, resolve) if refs else case  # RtdlError on a missing case or a cycle
+    # RtdlError on a missing case or a cycle
+    expanded = expand(case, resolve) if refs and resolve is not None else case
     return TaskTree(expanded, registry, source if expanded is case else None, recovery)

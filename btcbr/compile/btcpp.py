@@ -261,7 +261,7 @@ class _Writer:
         for child in node.children:
             self._plan(child)
         if isinstance(node, Leaf):
-            self.model.leaf(node.step.name, self._ports(node), self.case.id)
+            self.model.leaf(node.step.name, self._leaf_ports(node), self.case.id)
             self._script(node, "_onFailure", f"{FAILED_STEP} := '{node.step.id}'")
         elif isinstance(node, SubTaskSequence):
             if node.subtask.case_ref:
@@ -319,14 +319,16 @@ class _Writer:
         return el
 
     def _ports(self, node: behaviour.Behaviour) -> _Ports | None:
-        if not isinstance(node, Leaf):
-            return None
+        return self._leaf_ports(node) if isinstance(node, Leaf) else None
+
+    def _leaf_ports(self, node: Leaf) -> _Ports:
         st = node.subtask
         return _Ports.of(node, _or_port(st.target, "target", self.main),
                          _or_port(st.object, "object", self.main), node.step.value)
 
     def _subtree(self, node: SubTaskSequence) -> etree._Element:
         st = node.subtask
+        assert st.case_ref is not None, st.id  # only a sub-task with a CASEREF has a subtree
         sub = self.cases[st.case_ref]
         attrib = {"target": _or_port(st.target, "target", self.main),
                   "object": _or_port(st.object, "object", self.main),

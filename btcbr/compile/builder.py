@@ -52,7 +52,7 @@ def default_registry() -> Registry:
     except ModuleNotFoundError as missing:  # pragma: no cover - only before the leaves land
         raise CompileError("the atomic-action registry (btcbr.nodes.registry) is not installed",
                            "pass registry= to compile_case") from missing
-    return registry  # type: ignore[return-value]
+    return registry
 
 
 @dataclass
@@ -114,7 +114,7 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
                 if siblings.index(r.retry_from) > siblings.index(r.step):
                     raise where.error(f"recovery of {r.step}: RETRYFROM {r.retry_from} comes "
                                       "after it", "go back to an earlier step", rkey)
-            else:
+            elif r.alternative is not None:
                 check_subtask(r.alternative, (*rkey, "alt"))
         spans = sorted(_spans(siblings, edges), key=lambda s: (s[1] - s[0], s[2]))
         for a, b in ((x, y) for x in spans for y in spans if x[2] < y[2]):

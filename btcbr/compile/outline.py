@@ -45,8 +45,8 @@ def label(node: behaviour.Behaviour, values: bool = True) -> str:
         alt = r.alternative.id if r.alternative is not None else "?"
         return f"{symbol(node)} {r.step}, or on its failure{when} {alt} instead"
     if isinstance(node, DefaultRecovery):
-        step = node.step_node.name.split(" ", 1)[0]
-        return f"{symbol(node)} ⟲ {step} default recovery ({node.attempts} used)"
+        step_id = node.step_node.name.split(" ", 1)[0]
+        return f"{symbol(node)} ⟲ {step_id} default recovery ({node.attempts} used)"
     if isinstance(node, RecoveryHandler):
         return f"{symbol(node)} ⟲ {node.policy.name}: {node.policy.doc}"
     text = f"{symbol(node)} {node.name}"

@@ -187,11 +187,11 @@ def check_references(cases: Mapping[str, Case],
         return RtdlError(what, todo, path=where.path, line=where.line(key))
 
     for case_id in roots:
-        for key, st in _refs(cases[case_id]):
-            if st.case_ref not in cases:
-                hint = did_you_mean(st.case_ref, cases)
+        for key, ref, st in _refs(cases[case_id]):
+            if ref not in cases:
+                hint = did_you_mean(ref, cases)
                 errors.append(err(case_id, key, f"sub-task {st.id} refers to case "
-                                  f"'{st.case_ref}', which does not exist",
+                                  f"'{ref}', which does not exist",
                                   hint or "add that case or fix the CASEREF"))
     # cycles: depth-first search, reporting each cycle once at its smallest member
     state: dict[str, int] = {}  # 1 = on the stack, 2 = done
@@ -199,8 +199,7 @@ def check_references(cases: Mapping[str, Case],
 
     def visit(case_id: str, stack: list[tuple[str, Key]]) -> None:
         state[case_id] = 1
-        for key, st in _refs(cases[case_id]):
-            ref = st.case_ref
+        for key, ref, _ in _refs(cases[case_id]):
             if ref not in cases:
                 continue
             if state.get(ref) == 1:
@@ -226,13 +225,13 @@ def check_references(cases: Mapping[str, Case],
     return errors
 
 
-def _refs(case: Case) -> list[tuple[Key, SubTask]]:
-    """Every sub-task of `case` with a CASEREF (alternatives included), with its key."""
-    found: list[tuple[Key, SubTask]] = []
+def _refs(case: Case) -> list[tuple[Key, str, SubTask]]:
+    """Every sub-task of `case` with a CASEREF (alternatives included): key, CASEREF, it."""
+    found: list[tuple[Key, str, SubTask]] = []
 
     def walk(st: SubTask, key: Key) -> None:
         if st.case_ref is not None:
-            found.append((key, st))
+            found.append((key, st.case_ref, st))
         for i, rec in enumerate(st.recoveries):
             if rec.alternative is not None:
                 walk(rec.alternative, (*key, "r", i, "alt"))
@@ -247,14 +246,4 @@ def _refs(case: Case) -> list[tuple[Key, SubTask]]:
 
 def _subtask_at(case: Case, key: Key) -> SubTask:
     """The sub-task (or alternative) a `_refs` key names."""
-    node: object = case
-    i = 0
-    while i < len(key):
-        part = key[i]
-        if part == "st":
-            node, i = node.subtasks[key[i + 1]], i + 2
-        elif part == "r":
-            node, i = node.recoveries[key[i + 1]], i + 2
-        else:  # "alt"
-            node, i = node.alternative, i + 1
-    return node
+    return next(st for k, _, st in _refs(case) if k == key)

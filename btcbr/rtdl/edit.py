@@ -89,7 +89,13 @@ def edges_without(edges: tuple[Recovery, ...], ids: list[str], gone: str) -> tup
 def find_action(case: Case, step_id: str) -> AtomicAction | None:
     """The action of the case (alternatives included) with id `step_id`, if any."""
     found: list[AtomicAction] = []
-    map_actions(case, lambda a: (found.append(a) if a.id == step_id else None) or a)
+
+    def visit(action: AtomicAction) -> AtomicAction:
+        if action.id == step_id:
+            found.append(action)
+        return action
+
+    map_actions(case, visit)
     return found[0] if found else None
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
+from typing import Any
 
 RTDL_NAMESPACE = "urn:btcbr:rtdl:1"
 RTDL_VERSION = "1.0"
@@ -125,6 +126,6 @@ class Case:
                 return st
         raise KeyError(subtask_id)
 
-    def with_changes(self, **changes: object) -> Case:
+    def with_changes(self, **changes: Any) -> Case:
         """A copy with some fields replaced (the dataclasses are frozen)."""
         return replace(self, **changes)

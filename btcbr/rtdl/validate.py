@@ -75,10 +75,11 @@ def validate_paths(paths: Iterable[str | Path],
             continue
         cases[case.id], sources[case.id] = case, where
         loaded.append(case)
-    known = ChainMap(dict(cases), stored if stored is not None else {})
+    # (typeshed wants every map of a ChainMap mutable; only the first one is written)
+    known = ChainMap(dict(cases), stored if stored is not None else {})  # type: ignore[arg-type]
     scanned: set[Path] = set()
     for case_id in list(cases) if stored is None else ():  # siblings count unless importing
-        folder = Path(sources[case_id].path).parent
+        folder = Path(sources[case_id].path or "").parent
         if folder not in scanned and _missing_refs(cases[case_id], known):
             scanned.add(folder)
             for case, where in _siblings(folder, known).values():
@@ -95,14 +96,14 @@ def load_library(folder: str | Path) -> dict[str, Case]:
     return {case.id: case for case in validate_paths([folder])}
 
 
-def _missing_refs(case: Case, known: dict[str, Case]) -> list[str]:
+def _missing_refs(case: Case, known: Mapping[str, Case]) -> list[str]:
     refs = [st.case_ref for st in case.subtasks if st.case_ref is not None]
     refs += [r.alternative.case_ref for st in case.subtasks for r in st.recoveries
              if r.alternative is not None and r.alternative.case_ref is not None]
     return [ref for ref in refs if ref not in known]
 
 
-def _siblings(folder: Path, known: dict[str, Case]) -> dict[str, tuple[Case, SourceMap]]:
+def _siblings(folder: Path, known: Mapping[str, Case]) -> dict[str, tuple[Case, SourceMap]]:
     """Cases of `folder` not yet known; files that do not load are skipped (not asked about)."""
     found: dict[str, tuple[Case, SourceMap]] = {}
     for path in sorted(folder.glob("*.xml")):

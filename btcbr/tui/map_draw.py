@@ -184,7 +184,7 @@ class _Canvas:
                       b: tuple[float, float]) -> list[tuple[int, int]]:
         dx, dy = (b[0] - a[0]) / self.sx, (b[1] - a[1]) / (2 * self.sy)
         steps = max(int(math.hypot(dx, dy) * 2), 1)
-        out = []
+        out: list[tuple[int, int]] = []
         for i in range(steps + 1):
             t = i / steps
             cell = self.cell(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t)
@@ -208,7 +208,8 @@ class _Canvas:
         for r in range(self.rows):
             if r:
                 out.append("\n")
-            run, run_style = [], None
+            run: list[str] = []
+            run_style: str | None = None
             for c in range(self.cols):
                 char = self.chars[r][c]
                 char, style = ((char, self.styles[r][c]) if char is not None
