@@ -416,14 +416,16 @@ def load(path: Path) -> list[TraceRecord]:
     return records
 
 
-def _typed(record: Mapping[str, Any]) -> TraceRecord:
+def as_record(record: Mapping[str, Any]) -> TraceRecord:
+    """The typed record: itself if it is one, else the record its JSON form describes (what a
+    reader of records, the dashboard, takes in, so it reads fields, never dict keys)."""
     return record if isinstance(record, TraceRecord) else from_json(record)
 
 
 def describe(record: Mapping[str, Any]) -> str:
     """One readable line for a record (a `TraceRecord`, or its JSON form); control characters a
     user typed (in a command or an answer) are shown escaped, never sent to the terminal."""
-    return printable(_typed(record).describe())
+    return printable(as_record(record).describe())
 
 
 def line(number: int, record: Mapping[str, Any]) -> str:

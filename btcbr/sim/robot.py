@@ -20,6 +20,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from btcbr.core.jobs import Jobs, Skill
 from btcbr.core.robot import SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State, WorldState
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
@@ -28,7 +29,6 @@ from btcbr.sim.components.base import Base
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body
 from btcbr.sim.components.house import House, Pose
-from btcbr.sim.components.jobs import Jobs, Skill
 from btcbr.sim.components.perception import Perception
 from btcbr.sim.components.planner import Path as PlannedPath
 from btcbr.sim.components.planner import Planner

@@ -4,12 +4,13 @@ simulated time, and feed the same panels a live run feeds."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from btcbr.core.errors import BtcbrError
 from btcbr.taxonomy import action
-from btcbr.trace import Record
+from btcbr.trace import Action, Record, as_record
 
 # skills whose result `pose` is the robot's base (x, y, yaw in degrees); perception results
 # carry the seen object's pose and `place` the placed object's
@@ -17,15 +18,16 @@ BASE_POSE_SKILLS = frozenset({"follow_path", "go_toward", "go_between", "go_alon
                               "turn", "face", "stop", "guide", "handover", "push", "pull"})
 
 
-def robot_pose(records: Iterable[Record]) -> tuple[tuple[float, float, float], str] | None:
+def robot_pose(records: Iterable[Mapping[str, Any]]
+               ) -> tuple[tuple[float, float, float], str] | None:
     """The robot's last pose in `records` (x, y, yaw in radians) and the step that left it
     there ("3.2 Navigation"), from the action records of base-moving skills; None if none."""
-    for record in reversed(list(records)):
-        if record.get("kind") != "action" or not isinstance(record.get("result"), dict):
+    for record in reversed([as_record(r) for r in records]):
+        if not isinstance(record, Action) or not isinstance(record.result, dict):
             continue
-        pose = record["result"].get("pose")
+        pose = record.result.get("pose")  # the skill's result: JSON, whatever the skill said
         try:
-            skill = action(str(record.get("name", ""))).skill
+            skill = action(record.name).skill
         except (BtcbrError, KeyError):
             continue
         if skill not in BASE_POSE_SKILLS or not isinstance(pose, list | tuple) or len(pose) != 3:
@@ -35,7 +37,7 @@ def robot_pose(records: Iterable[Record]) -> tuple[tuple[float, float, float], s
         except (TypeError, ValueError):
             continue
         if all(math.isfinite(v) for v in (x, y, yaw)):
-            return (x, y, math.radians(yaw)), f"{record.get('step', '')} {record['name']}"
+            return (x, y, math.radians(yaw)), f"{record.step} {record.name}"
     return None
 
 
@@ -47,6 +49,9 @@ class Replay:
     clock: float = 0.0  # simulated seconds reached by paced play
     shown: list[Record] = field(default_factory=list)
 
+    def __post_init__(self) -> None:
+        self.records = [as_record(r) for r in self.records]  # a trace's JSON reads as records
+
     @property
     def finished(self) -> bool:
         return self.position >= len(self.records)
@@ -57,7 +62,7 @@ class Replay:
             return None
         record = self.records[self.position]
         self.position += 1
-        self.clock = max(self.clock, float(record.get("t", 0.0)))
+        self.clock = max(self.clock, record.t)
         self.shown.append(record)
         return record
 
@@ -65,7 +70,7 @@ class Replay:
         """Every record up to `sim_seconds` of simulated time (paced play)."""
         self.clock += sim_seconds
         out = []
-        while not self.finished and float(self.records[self.position].get("t", 0.0)) <= self.clock:
+        while not self.finished and self.records[self.position].t <= self.clock:
             record = self.next()
             assert record is not None
             out.append(record)
