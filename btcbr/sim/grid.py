@@ -3,6 +3,12 @@
 The grid is rebuilt from footprints (axis-aligned rects from the scene's AABBs and the world
 data) whenever a plan is asked for, so an opened door or a pushed box changes the next plan. Cells
 are inflated by the robot's radius, so a free cell is a place the base centre may be.
+
+`Grid.route` is the planner's query: the shortest way from a point to a set of goal cells as a
+few straight legs. It searches a `Roadmap`, the visibility graph of the grid's convex obstacle
+corners (a few dozen cells in a house), built once per grid - i.e. once per layout of doors,
+people and objects, the house as loaded being the first - and falls back to the cell-by-cell
+A* (then smoothing) only when the roadmap misses a way the grid has.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ import numpy as np
 
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
+PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
 
@@ -27,6 +34,7 @@ class Grid:
     res: float
     blocked: np.ndarray
     _centres: tuple[np.ndarray, np.ndarray] | None = None
+    _roadmap: Roadmap | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -102,20 +110,44 @@ class Grid:
     def lines_free(self, a: tuple[float, float], ends: list[tuple[float, float]]) -> np.ndarray:
         """`line_free(a, b)` for every b in `ends`, in one vectorised pass over their samples
         (the same points, cells and arithmetic as sampling one by one)."""
-        counts = [max(1, int(math.dist(a, b) / (self.res * 0.5))) for b in ends]
-        sizes = np.asarray(counts) + 1
-        line = np.repeat(np.arange(len(ends)), sizes)
+        counts = np.asarray([max(1, int(math.dist(a, b) / (self.res * 0.5))) for b in ends])
+        ends_xy = np.asarray(ends, dtype=float).reshape(-1, 2)
+        return self._samples_free(np.broadcast_to(np.asarray(a, dtype=float), ends_xy.shape),
+                                  ends_xy, counts)
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """For every row k, whether the segment a[k]-b[k] is `line_free` (same sampling)."""
+        counts = np.maximum(1, (np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
+                                / (self.res * 0.5)).astype(np.int64))
+        # a few of each segment's samples first: most blocked segments fail there, cheaply
+        t = (counts[:, None] * np.arange(1, PROBES + 1) // (PROBES + 1)) / counts[:, None]
+        x = a[:, 0, None] + (b[:, 0, None] - a[:, 0, None]) * t
+        y = a[:, 1, None] + (b[:, 1, None] - a[:, 1, None]) * t
+        ok = self._points_free(x, y).all(axis=1)
+        if ok.any():
+            ok[ok] = self._samples_free(a[ok], b[ok], counts[ok])
+        return ok
+
+    def _samples_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray) -> np.ndarray:
+        if len(counts) == 0:
+            return np.zeros(0, dtype=bool)
+        sizes = counts + 1
+        line = np.repeat(np.arange(len(counts)), sizes)
         k = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-        t = k / np.asarray(counts, dtype=np.int64)[line]
-        bx = np.asarray([b[0] for b in ends])[line]
-        by = np.asarray([b[1] for b in ends])[line]
-        i = np.floor((a[0] + (bx - a[0]) * t - self.origin[0]) / self.res).astype(np.int64)
-        j = np.floor((a[1] + (by - a[1]) * t - self.origin[1]) / self.res).astype(np.int64)
+        t = k / counts.astype(np.int64)[line]
+        ax, ay = a[:, 0][line], a[:, 1][line]
+        ok = self._points_free(ax + (b[:, 0][line] - ax) * t, ay + (b[:, 1][line] - ay) * t)
+        return np.logical_and.reduceat(ok, np.cumsum(sizes) - sizes)
+
+    def _points_free(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """`free(x, y)` of every point."""
+        i = np.floor((x - self.origin[0]) / self.res).astype(np.int64)
+        j = np.floor((y - self.origin[1]) / self.res).astype(np.int64)
         nx, ny = self.blocked.shape
         inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
         ok = inside.copy()
         ok[inside] = ~self.blocked[i[inside], j[inside]]
-        return np.logical_and.reduceat(ok, np.cumsum(sizes) - sizes)
+        return ok
 
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
@@ -207,6 +239,37 @@ class Grid:
         cells.reverse()
         return [start, *cells[1:]] if len(cells) > 1 else [start, cells[0]]
 
+    def roadmap(self) -> Roadmap:
+        """This grid's roadmap, built on first use (the grid is read-only, so it stays valid)."""
+        if self._roadmap is None:
+            self._roadmap = Roadmap.build(self)
+        return self._roadmap
+
+    def route(self, start: tuple[float, float], goals: np.ndarray,
+              heuristic_to: tuple[float, float], heuristic_slack: float
+              ) -> list[tuple[float, float]] | None:
+        """The shortest way from `start` to any cell where `goals` is True, as straight legs
+        between free cells (start first, a goal cell's centre last); None if none is reachable.
+
+        The roadmap answers; where it has no way although the grid has one (or the start is
+        not on a free cell) this is `smooth(astar(...))`, whose arguments the last two are."""
+        si, sj = self.cell(*start)
+        if self.inside(si, sj) and not self.blocked[si, sj]:
+            if goals[si, sj]:
+                return [start, self.center(si, sj)]
+            roadmap = self.roadmap()
+            gi, gj = np.nonzero(goals)
+            if not gi.size:
+                return None
+            edge = entry_cells(goals, gi, gj) & (roadmap.labels[gi, gj] == roadmap.labels[si, sj])
+            if not edge.any():
+                return None  # no goal cell in the start's free area
+            path = roadmap.route(start, gi[edge], gj[edge])
+            if path is not None:
+                return path
+        raw = self.astar(start, goals, heuristic_to, heuristic_slack)
+        return None if raw is None else self.smooth(raw)
+
     def smooth(self, path: list[tuple[float, float]]) -> list[tuple[float, float]]:
         """Line-of-sight shortcutting: keep a waypoint only where the straight line is blocked."""
         if len(path) <= 2:
@@ -219,6 +282,156 @@ class Grid:
             out.append(path[nxt])
             k = nxt
         return out
+
+
+DIAGONALS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+@dataclass(frozen=True)
+class Roadmap:
+    """The visibility graph of a grid: shortest ways bend only at convex obstacle corners.
+
+    Its nodes are the free cells diagonal to a blocked cell at a convex corner (both cells
+    beside that diagonal free); two nodes are joined where the straight line between their
+    centres is `line_free`. `dist`/`hop` hold every pair's shortest way (Floyd-Warshall), so a
+    query only adds its start's and its goal's straight legs. `labels` numbers the grid's
+    connected free areas (4-neighbours: A* never cuts a corner, so its diagonal steps join
+    nothing more), which answers "no way" without a search."""
+
+    grid: Grid
+    nodes: np.ndarray  # (n, 2) node cell centres
+    dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
+    hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
+    labels: np.ndarray  # free area id of every cell, 0 where blocked
+
+    @classmethod
+    def build(cls, grid: Grid) -> Roadmap:
+        b = np.pad(grid.blocked, 1, constant_values=True)
+        nx, ny = grid.blocked.shape
+        corner = np.zeros((nx, ny), dtype=bool)
+        for di, dj in DIAGONALS:
+            corner |= (b[1 + di:nx + 1 + di, 1 + dj:ny + 1 + dj]
+                       & ~b[1 + di:nx + 1 + di, 1:-1] & ~b[1:-1, 1 + dj:ny + 1 + dj])
+        ci, cj = np.nonzero(corner & ~grid.blocked)
+        nodes = np.column_stack((grid.origin[0] + (ci + 0.5) * grid.res,
+                                 grid.origin[1] + (cj + 0.5) * grid.res))
+        n = len(nodes)
+        dist = np.full((n, n), math.inf)
+        ia, ib = np.triu_indices(n, 1)
+        seen = grid.segments_free(nodes[ia], nodes[ib])
+        ia, ib = ia[seen], ib[seen]
+        dist[ia, ib] = dist[ib, ia] = np.hypot(*(nodes[ia] - nodes[ib]).T)
+        np.fill_diagonal(dist, 0.0)
+        hop = np.where(np.isfinite(dist), np.arange(n)[None, :], -1)
+        for k in range(n):
+            through = dist[:, k:k + 1] + dist[k:k + 1, :]
+            better = through < dist
+            dist = np.where(better, through, dist)
+            hop = np.where(better, hop[:, k:k + 1], hop)
+        return cls(grid, nodes, dist, hop, free_areas(grid.blocked))
+
+    def route(self, start: tuple[float, float], gi: np.ndarray, gj: np.ndarray
+              ) -> list[tuple[float, float]] | None:
+        """Start -> nodes -> goal cell: the shortest way through the roadmap to one of the goal
+        cells (gi, gj) in sight of its last point. Each point (the start, the nodes) tries its
+        1st, 2nd, 3rd, 5th, 9th, ... nearest goal cells, the most promising point first, then
+        every point that may still do better (a point that sees none of those is passed over:
+        this keeps a query to a few vectorised line checks); the winner then takes its nearest
+        goal cell in sight. None if no point sees any goal cell tried."""
+        g, nodes, n = self.grid, self.nodes, len(self.nodes)
+        ends = np.column_stack((g.origin[0] + (gi + 0.5) * g.res,
+                                g.origin[1] + (gj + 0.5) * g.res))
+        here = np.asarray(start, dtype=float)
+        leg = np.hypot(*(nodes - here).T)
+        leg[~g.segments_free(np.broadcast_to(here, nodes.shape), nodes)] = math.inf
+        through = leg[:, None] + self.dist  # start -> u -> ... -> v, for every (u, v)
+        first = through.argmin(axis=0) if n else np.zeros(0, dtype=np.int64)
+        # the points a last leg may start from: the start (0), then node v (v + 1)
+        so_far = np.concatenate(([0.0], through[first, np.arange(n)]))
+        via = np.flatnonzero(np.isfinite(so_far))
+        points, so_far = np.vstack((here, nodes))[via], so_far[via]
+        last = np.hypot(points[:, 0, None] - ends[None, :, 0],
+                        points[:, 1, None] - ends[None, :, 1])
+        m = len(ends)
+        ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
+        order = np.argsort(last, axis=1, kind="stable")
+        tried = order[:, ranks]
+        total = so_far[:, None] + np.take_along_axis(last, tried, axis=1)
+        best, best_at, best_end = math.inf, -1, -1
+        for rows in (np.argmin(total[:, 0], keepdims=True), None):
+            pw, pk = np.nonzero(total < best) if rows is None else (
+                np.repeat(rows, len(ranks)), np.arange(len(ranks)))
+            if not pw.size:
+                break
+            seen = g.segments_free(points[pw], ends[tried[pw, pk]])
+            if seen.any():
+                k = int(np.flatnonzero(seen)[np.argmin(total[pw, pk][seen])])
+                best, best_at, best_end = float(total[pw[k], pk[k]]), int(pw[k]), int(pk[k])
+            total[pw, pk] = math.inf  # tried
+        if best_at < 0:
+            return None
+        end = int(tried[best_at, best_end])
+        if best_end > 0:  # goal cells between the last rank it missed and the one it saw
+            between = order[best_at, ranks[best_end - 1] + 1:ranks[best_end]]
+            seen = g.segments_free(np.broadcast_to(points[best_at], (len(between), 2)),
+                                   ends[between])
+            if seen.any():
+                end = int(between[int(seen.argmax())])
+        best_at = int(via[best_at])
+        path = [start]
+        if best_at > 0:
+            v = best_at - 1
+            u = int(first[v])
+            path.append((float(nodes[u, 0]), float(nodes[u, 1])))
+            while u != v:
+                u = int(self.hop[u, v])
+                path.append((float(nodes[u, 0]), float(nodes[u, 1])))
+        path.append((float(ends[end, 0]), float(ends[end, 1])))
+        return path
+
+
+def entry_cells(goals: np.ndarray, gi: np.ndarray, gj: np.ndarray) -> np.ndarray:
+    """Which goal cells (gi, gj) lie beside a non-goal cell (4-neighbours): a way from outside
+    reaches the goal set at one of them first."""
+    pad = np.pad(goals[max(0, gi.min() - 1):gi.max() + 2, max(0, gj.min() - 1):gj.max() + 2], 1)
+    i, j = gi - max(0, gi.min() - 1) + 1, gj - max(0, gj.min() - 1) + 1
+    return ~(pad[i - 1, j] & pad[i + 1, j] & pad[i, j - 1] & pad[i, j + 1])
+
+
+def free_areas(blocked: np.ndarray) -> np.ndarray:
+    """Connected free areas (4-neighbours) numbered 1, 2, ...; 0 where blocked. Runs of free
+    cells along each column are joined with the overlapping runs of the next column."""
+    nx, ny = blocked.shape
+    edges = np.diff(np.pad(~blocked, ((0, 0), (1, 1))).astype(np.int8), axis=1)
+    si, sj = np.nonzero(edges == 1)  # run starts, column by column, bottom up
+    _, ej = np.nonzero(edges == -1)  # their ends (exclusive), in the same order
+    parent = list(range(len(si)))
+
+    def root(r: int) -> int:
+        while parent[r] != r:
+            parent[r] = parent[parent[r]]
+            r = parent[r]
+        return r
+
+    cols = np.searchsorted(si, np.arange(nx + 1)).tolist()
+    starts, ends = sj.tolist(), ej.tolist()
+    for i in range(nx - 1):
+        a, a_end, b, b_end = cols[i], cols[i + 1], cols[i + 1], cols[i + 2]
+        while a < a_end and b < b_end:
+            if starts[a] < ends[b] and starts[b] < ends[a]:
+                ra, rb = root(a), root(b)
+                if ra != rb:
+                    parent[max(ra, rb)] = min(ra, rb)
+            if ends[a] < ends[b]:
+                a += 1
+            else:
+                b += 1
+    ids = np.asarray([root(r) for r in range(len(si))], dtype=np.int64)
+    _, ids = np.unique(ids, return_inverse=True)
+    labels = np.zeros(nx * ny + 1, dtype=np.int64)
+    np.add.at(labels, si * ny + sj, ids + 1)
+    np.add.at(labels, si * ny + ej, -(ids + 1))
+    return np.cumsum(labels[:-1]).reshape(nx, ny)
 
 
 def path_length(path: list[tuple[float, float]]) -> float:

@@ -239,19 +239,20 @@ class SkillBase:
 
     def plan(self, kind: str, name: str, xy: tuple[float, float],
              ignore: tuple[str, ...] = ()) -> tuple[list[tuple[float, float]] | None, str]:
-        """A* to the target's standing region: (path, blocking closed door or "")."""
+        """The shortest way to the target's standing region: (path, blocking closed door or
+        "")."""
         start = (self.pose[0], self.pose[1])
         for open_doors in (False, True):
             g = self.grid(ignore, open_doors)
             goals, aim, slack = self.goal_region(g, kind, name, xy)
             if not goals.any():
                 continue
-            raw = g.astar(start, goals, aim, slack)
-            if raw is not None:
+            path = g.route(start, goals, aim, slack)
+            if path is not None:
                 if open_doors:
-                    doors = self.doors_crossed(g.smooth(raw)) or self.doors_crossed(raw)
+                    doors = self.doors_crossed(path)
                     return None, doors[0] if doors else "a closed door"
-                return g.smooth(raw), ""
+                return path, ""
         return None, ""
 
     def open_heading(self, at: tuple[float, float], prefer: float) -> float:
