@@ -5,8 +5,13 @@ btcbr ("Bring me a coke", the shipped cases, the PyBullet house): parse -> retri
 reported two ways:
 - first_tick: the command to the tree's first tick (the robot is acting);
 - plan_complete: that plus the path plans the plan needs (every InvokePathPlanner sub-task's
-  A* over the occupancy grid, leg after leg from the robot's start: what the tree computes
-  while it runs), i.e. a plan as complete as a classical planner's.
+  path plan, leg after leg from the robot's start: what the tree computes while it runs), i.e.
+  a plan as complete as a classical planner's.
+Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
+visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
+`PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
+roadmap) on its own, outside plan_complete; `plan_complete_cold_ms` is the complete plan with no
+grid or roadmap kept, so its first path plan builds them.
 Baselines, on the same task in PDDL at the granularity of the case's atomic actions
 (`bench/fetch_pddl.py`), over the real house and the house grown 2x and 4x (more rooms,
 furniture, objects and people; both sides get the same world knowledge):
@@ -16,16 +21,24 @@ furniture, objects and people; both sides get the same world knowledge):
   translator and its search process together (process start, parsing, grounding included);
 - pyperplan (greedy best-first and A*, both with hFF; the faster counts), one child process per
   PYTHONHASHSEED (its search order depends on it), several seeds, each with a time limit.
-At 2x and 4x btcbr adapts over the grown world knowledge, but its path plans run in the real
-PyBullet house (the simulated house is not grown): its legs are the real house's.
+Clocks: FD's "Search time" is CPU time (its timer reads CLOCK_PROCESS_CPUTIME_ID), so btcbr's
+stages, `first_tick_ms`, `plan_complete_ms` and `house_load_ms` are CPU time of this process as
+well (`time.process_time`, the same clock): on a shared, loaded machine wall time mostly
+measures the wait for a core. btcbr's wall times are beside (`first_tick_wall_ms`,
+`plan_complete_wall_ms`); `fd_end_to_end_ms` is wall time (it includes process starts).
+At 2x and 4x btcbr adapts over the grown world knowledge and plans the same legs over the real
+house's footprints copied side by side (`tiled_grid`: the copies' hallways joined, as in the
+PDDL); the first tick still runs in the real PyBullet house.
 
     python bench/plan.py [--quick] [--seeds 0 1 2 3 4] [--limit 60]
 
 Last line, one JSON object; the keys the team and CI read (the real house; `_x2`, `_x4`: the
 grown houses): `fd_search_ms` (lama-first), `fd_end_to_end_ms` (lama-first), `plan_complete_ms`,
-`first_tick_ms`; plus `fd_opt_*`, `pyperplan_ms_by_seed*`, btcbr's stages (`stages`), the path
-plans alone (`path_plans_ms`), and `complete_vs_fd_search` (FD search ÷ btcbr complete: > 1
-means btcbr's complete plan is faster than FD's search alone).
+`first_tick_ms`; plus their wall times (`*_wall_ms`), `plan_complete_cold_ms`, `house_load_ms`,
+`roadmap_nodes`, `fd_opt_*`, `pyperplan_ms_by_seed*`, btcbr's stages (`stages`), the path
+plans alone (`path_plans_ms`), `complete_vs_fd_search` (FD search ÷ btcbr complete, both CPU
+time: > 1 means btcbr's complete plan is faster than FD's search alone) and the 1-minute load
+average at the start and end (`load_average`, `load_average_end`).
 """
 
 from __future__ import annotations
@@ -51,6 +64,8 @@ from btcbr.cognition import CognitiveEngine, Facts, load_profiles  # noqa: E402
 from btcbr.compile import compile_case  # noqa: E402
 from btcbr.dialogue import Channel  # noqa: E402
 from btcbr.sim import PyBulletRobot  # noqa: E402
+from btcbr.sim.grid import Grid, forget_grids  # noqa: E402
+from btcbr.sim.skills.base import INFLATION  # noqa: E402
 
 COMMAND = "Bring me a coke"
 PYPERPLAN_LIMIT_S = 60.0
@@ -85,53 +100,128 @@ def path_plan_legs(robot: PyBulletRobot, case) -> list[tuple[str, str, tuple[flo
     return legs
 
 
-def plan_paths(robot: PyBulletRobot, legs: list) -> int:
-    """The path plans, leg after leg from the robot's pose (each starts where the last ended)."""
+def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
+    """The occupancy grid of the real house's footprints (walls, doors, furniture, people,
+    floor objects as they are now) copied `copies` times side by side along x, each copy's
+    hallway opening into the next one's (its end walls cut there), as `fetch_pddl.grow` chains
+    the copies' hallways: the house `copies` times the size, for the path plans."""
+    world = robot.world
+    x0, y0, x1, y1 = world.bounds
+    width = x1 - x0
+    hall = max(world.rooms, key=lambda r: r.rect[2] - r.rect[0])  # the one spanning the house
+    walls = [w.rect for w in world.walls]
+    others = [r for r in robot.obstacles() if r not in walls]
+    joints = [x0 + k * width for k in range(1, copies)]
+    rects, areas = [], []
+    for k in range(copies):
+        dx = k * width
+        areas += [(r.rect[0] + dx, r.rect[1], r.rect[2] + dx, r.rect[3]) for r in world.rooms]
+        rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in others]
+        for r in walls:
+            r = (r[0] + dx, r[1], r[2] + dx, r[3])
+            if any(r[0] <= j <= r[2] for j in joints):  # keep what is beside the hallway
+                rects += [(r[0], r[1], r[2], min(r[3], hall.rect[1]))] if r[1] < hall.rect[1] \
+                    else []
+                rects += [(r[0], max(r[1], hall.rect[3]), r[2], r[3])] if r[3] > hall.rect[3] \
+                    else []
+            else:
+                rects.append(r)
+    return Grid.build((x0, y0, x0 + copies * width, y1), areas, rects, INFLATION)
+
+
+def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1) -> int:
+    """The path plans, leg after leg from the robot's pose (each starts where the last ended):
+    the robot's own (`robot.plan`) in the real house, the same legs over `tiled_grid` (the
+    same goal regions and `Grid.route`) in the grown ones."""
     cells = 0
+    start = (robot.pose[0], robot.pose[1])
     for kind, name, xy in legs:
-        path, _ = robot.plan(kind, name, xy)
+        if copies == 1:
+            path, _ = robot.plan(kind, name, xy)
+        else:
+            g = tiled_grid(robot, copies)
+            goals, aim, slack = robot.goal_region(g, kind, name, xy)
+            path = g.route(start, goals, aim, slack)
         if path is None:
             raise SystemExit(f"btcbr found no path to {name}")
-        robot.set_base(path[-1][0], path[-1][1], robot.pose[2])
+        start = path[-1]
+        robot.set_base(start[0], start[1], robot.pose[2])
         cells += len(path)
     return cells
 
 
+def house_load(robot: PyBulletRobot, copies: int = 1) -> tuple[float, int]:
+    """What loading a house builds for its path plans (`PyBulletRobot` does it on load and
+    reset), built anew: the occupancy grid and its roadmap. (CPU ms, roadmap nodes)"""
+    forget_grids()
+    t = time.process_time()
+    roadmap = (robot.grid() if copies == 1 else tiled_grid(robot, copies)).roadmap()
+    return (time.process_time() - t) * 1e3, len(roadmap.nodes)
+
+
+STAGES = ("parse", "retrieve", "adapt", "compile", "first_tick", "path_plans")
+
+
+def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
+              profile: dict, knowledge: dict, copies: int) -> tuple[list[float], float, float]:
+    """From the command to the complete plan: CPU seconds of each stage in STAGES, and the wall
+    seconds to the first tick and to the complete plan."""
+    cpu, wall = [time.process_time()], [time.perf_counter()]
+
+    def mark() -> None:
+        cpu.append(time.process_time())
+        wall.append(time.perf_counter())
+
+    query = parse(COMMAND)
+    mark()
+    match = casebase.retrieve(query, k=5)[0]
+    mark()
+    facts = Facts(profile=profile, capabilities=robot.capabilities(), knowledge=knowledge,
+                  query=query)
+    adapted, _ = engine.plan(match.case, query, facts)
+    mark()
+    task = compile_case(adapted, resolve=casebase.get)
+    mark()
+    task.setup(robot=robot, dialogue=Channel(["yes"]), emit=lambda result: None)
+    task.tick()
+    mark()
+    task.tree.interrupt()
+    robot.reset()  # untimed: the path plans start where the robot started
+    legs = path_plan_legs(robot, adapted)
+    cpu_paths, wall_paths = time.process_time(), time.perf_counter()
+    plan_paths(robot, legs, copies)
+    cpu.append(cpu[-1] + time.process_time() - cpu_paths)
+    wall.append(wall[-1] + time.perf_counter() - wall_paths)
+    return [b - a for a, b in zip(cpu, cpu[1:], strict=False)], wall[5] - wall[0], \
+        wall[6] - wall[0]
+
+
 def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
-              profile: dict, knowledge: dict, repeats: int) -> dict[str, float]:
-    stages: dict[str, list[float]] = {s: [] for s in ("parse", "retrieve", "adapt", "compile",
-                                                      "first_tick", "path_plans")}
-    first, complete = [], []
+              profile: dict, knowledge: dict, copies: int, repeats: int) -> dict[str, float]:
+    """Medians (CPU ms unless `_wall`): each stage, to the first tick, to the complete plan
+    with the house's roadmap built at load (`plan_complete`) and with none kept
+    (`plan_complete_cold`: the first path plan builds it), and the house load itself."""
+    stages: dict[str, list[float]] = {s: [] for s in STAGES}
+    runs: dict[str, list[float]] = {k: [] for k in (
+        "first_tick_total", "plan_complete", "plan_complete_cold", "house_load",
+        "first_tick_wall", "plan_complete_wall")}
     for _ in range(repeats):
         robot.reset()
-        t0 = time.perf_counter()
-        query = parse(COMMAND)
-        t1 = time.perf_counter()
-        match = casebase.retrieve(query, k=5)[0]
-        t2 = time.perf_counter()
-        facts = Facts(profile=profile, capabilities=robot.capabilities(), knowledge=knowledge,
-                      query=query)
-        adapted, _ = engine.plan(match.case, query, facts)
-        t3 = time.perf_counter()
-        task = compile_case(adapted, resolve=casebase.get)
-        t4 = time.perf_counter()
-        task.setup(robot=robot, dialogue=Channel(["yes"]), emit=lambda result: None)
-        task.tick()
-        t5 = time.perf_counter()
-        task.tree.interrupt()
-        robot.reset()
-        legs = path_plan_legs(robot, adapted)
-        t6 = time.perf_counter()
-        plan_paths(robot, legs)
-        t7 = time.perf_counter()
-        for stage, dt in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t7 - t6),
-                             strict=True):
+        runs["house_load"].append(house_load(robot, copies)[0] / 1e3)
+        times, first_wall, complete_wall = plan_once(casebase, robot, engine, profile,
+                                                     knowledge, copies)
+        for stage, dt in zip(stages, times, strict=True):
             stages[stage].append(dt)
-        first.append(t5 - t0)
-        complete.append(t5 - t0 + t7 - t6)
+        runs["first_tick_total"].append(sum(times[:5]))
+        runs["plan_complete"].append(sum(times))
+        runs["first_tick_wall"].append(first_wall)
+        runs["plan_complete_wall"].append(complete_wall)
+        robot.reset()
+        forget_grids()
+        runs["plan_complete_cold"].append(sum(plan_once(casebase, robot, engine, profile,
+                                                        knowledge, copies)[0]))
     result = {f"{s}_ms": statistics.median(v) * 1e3 for s, v in stages.items()}
-    result["first_tick_total_ms"] = statistics.median(first) * 1e3
-    result["plan_complete_ms"] = statistics.median(complete) * 1e3
+    result.update({f"{k}_ms": statistics.median(v) * 1e3 for k, v in runs.items()})
     return result
 
 
@@ -219,7 +309,8 @@ def main() -> None:
     profile = {"id": "young-adult", **load_profiles()["young-adult"]}
     engine = CognitiveEngine()
     figures: dict[str, object] = {"command": COMMAND, "seeds": seeds,
-                                  "pyperplan_limit_s": args.limit}
+                                  "pyperplan_limit_s": args.limit,
+                                  "load_average": os.getloadavg()[0]}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         domain = folder / "domain.pddl"
@@ -232,18 +323,24 @@ def main() -> None:
             doors |= {f"{d}_{k}" for d in open_doors for k in range(2, copies + 1)}
             prob = folder / f"problem{tag or '_x1'}.pddl"
             prob.write_text(problem(grown, "dock", "coke_can", "user", doors))
-            ours = time_ours(shipped, robot, engine, profile, grown, repeats)
+            ours = time_ours(shipped, robot, engine, profile, grown, copies, repeats)
+            nodes = house_load(robot, copies)[1]
             fd = {c: time_fd(domain, prob, c, max(3, repeats // 3)) for c in FD_CONFIGS}
             pyper = {s: time_pyperplan(domain, prob, s, args.limit) for s in seeds}
             lama, opt = fd["lama-first"], fd["opt-lmcut"]
             seeds_text = ", ".join(f"{s}: " + ("timeout" if r is None else f"{r['total_ms']:.0f}")
                                    for s, r in pyper.items())
             print(f"house x{copies} ({len(grown)} things):\n"
-                  f"  btcbr: first tick {ours['first_tick_total_ms']:.2f} ms ("
+                  f"  btcbr (CPU): first tick {ours['first_tick_total_ms']:.2f} ms ("
                   + ", ".join(f"{s} {ours[f'{s}_ms']:.2f}" for s in
                               ("parse", "retrieve", "adapt", "compile", "first_tick")) +
                   f"), complete plan {ours['plan_complete_ms']:.2f} ms (path plans "
-                  f"{ours['path_plans_ms']:.2f})\n"
+                  f"{ours['path_plans_ms']:.2f}; with no roadmap kept "
+                  f"{ours['plan_complete_cold_ms']:.2f}); wall time: first tick "
+                  f"{ours['first_tick_wall_ms']:.2f} ms, complete "
+                  f"{ours['plan_complete_wall_ms']:.2f} ms\n"
+                  f"  btcbr house load (grid + roadmap of {nodes} nodes, built once): "
+                  f"{ours['house_load_ms']:.2f} ms\n"
                   f"  Fast Downward lama-first: search {lama['search_ms']:.2f} ms, translate "
                   f"{lama['translate_ms']:.1f} ms, search process {lama['search_process_ms']:.1f}"
                   f" ms, end to end {lama['end_to_end_ms']:.1f} ms ({lama['length']} steps)\n"
@@ -259,7 +356,12 @@ def main() -> None:
             figures[f"fd_opt_end_to_end_ms{tag}"] = round(opt["end_to_end_ms"], 2)
             figures[f"plan_complete_ms{tag}"] = round(ours["plan_complete_ms"], 3)
             figures[f"first_tick_ms{tag}"] = round(ours["first_tick_total_ms"], 3)
+            figures[f"plan_complete_wall_ms{tag}"] = round(ours["plan_complete_wall_ms"], 3)
+            figures[f"first_tick_wall_ms{tag}"] = round(ours["first_tick_wall_ms"], 3)
             figures[f"path_plans_ms{tag}"] = round(ours["path_plans_ms"], 3)
+            figures[f"plan_complete_cold_ms{tag}"] = round(ours["plan_complete_cold_ms"], 3)
+            figures[f"house_load_ms{tag}"] = round(ours["house_load_ms"], 3)
+            figures[f"roadmap_nodes{tag}"] = nodes
             figures[f"complete_vs_fd_search{tag}"] = round(
                 lama["search_ms"] / ours["plan_complete_ms"], 3)
             figures[f"pyperplan_ms_by_seed{tag}"] = {
@@ -267,6 +369,7 @@ def main() -> None:
             figures[f"stages{tag}"] = {k: round(v, 3) for k, v in ours.items()}
         shipped.close()
     robot.close()
+    figures["load_average_end"] = os.getloadavg()[0]
     print(json.dumps(figures))
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from btcbr.sim.grid import SQRT2, Grid
+from btcbr.sim.grid import SQRT2, Grid, free_areas, path_length
 
 
 def reference_astar(grid, start, goals, heuristic_to, slack):
@@ -107,3 +107,47 @@ def test_the_same_footprints_give_the_same_read_only_grid():
     c = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], [(1, 1, 2, 2.5)], 0.1)
     assert a is b and c is not a and c.blocked.sum() > a.blocked.sum()
     assert not a.blocked.flags.writeable
+
+
+@settings(max_examples=60, deadline=None)
+@given(obstacles=st.lists(rects, max_size=8), start=points, aim=points,
+       radius=st.floats(0.05, 1.5))
+def test_a_roadmap_route_is_free_ends_in_a_goal_and_is_no_longer_than_smoothed_astar(
+        obstacles, start, aim, radius):
+    grid = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], obstacles, 0.1, res=0.1)
+    xs, ys = grid.centres()
+    goals = ~grid.blocked & (np.hypot(xs - aim[0], ys - aim[1]) <= radius)
+    raw = grid.astar(start, goals, aim, 0.0)
+    path = grid.route(start, goals, aim, 0.0)
+    assert (path is None) == (raw is None)
+    if path is None:
+        return
+    assert path[0] == start and goals[grid.cell(*path[-1])]
+    if grid.free(*start):  # (else A* from the nearest free cell, smoothed, is the answer)
+        assert all(grid.line_free(a, b) for a, b in zip(path, path[1:], strict=False))
+    assert path_length(path) <= path_length(grid.smooth(raw)) + 2 * grid.res
+
+
+@settings(max_examples=40, deadline=None)
+@given(obstacles=st.lists(rects, max_size=10))
+def test_free_areas_are_the_four_connected_components(obstacles):
+    grid = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], obstacles, 0.1, res=0.1)
+    labels = free_areas(grid.blocked)
+    assert ((labels == 0) == grid.blocked).all()
+    nx, ny = grid.blocked.shape
+    for i in range(nx):  # neighbours share a label, and one flood fill covers one label
+        for j in range(ny):
+            if labels[i, j] and i + 1 < nx and labels[i + 1, j]:
+                assert labels[i, j] == labels[i + 1, j]
+            if labels[i, j] and j + 1 < ny and labels[i, j + 1]:
+                assert labels[i, j] == labels[i, j + 1]
+    for label in np.unique(labels[labels > 0]):
+        seed = tuple(np.argwhere(labels == label)[0])
+        seen, todo = {seed}, [seed]
+        while todo:
+            i, j = todo.pop()
+            for c in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
+                if 0 <= c[0] < nx and 0 <= c[1] < ny and labels[c] and c not in seen:
+                    seen.add(c)
+                    todo.append(c)
+        assert len(seen) == (labels == label).sum()

@@ -26,6 +26,11 @@ PROBES = 7  # samples of a segment looked at before all of them (see Grid.segmen
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
 
+def forget_grids() -> None:
+    """Drop the kept grids (and their roadmaps): the next plan builds its own anew."""
+    _BUILT.clear()
+
+
 @dataclass
 class Grid:
     """`blocked[i, j]` is True where the base centre may not be; i = x index, j = y index."""
@@ -102,6 +107,20 @@ class Grid:
             for a in self._centres:
                 a.flags.writeable = False
         return self._centres
+
+    def window(self, r: Rect) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray]:
+        """The cells whose centres may lie in rect `r`: their index window (into `blocked`) and
+        their centres (x, y arrays of the window's shape) - so a goal region near a target is
+        computed over a few cells, not the whole house."""
+        (ox, oy), res = self.origin, self.res
+        nx, ny = self.blocked.shape
+        i0 = min(nx, max(0, int(math.floor((r[0] - ox) / res))))
+        j0 = min(ny, max(0, int(math.floor((r[1] - oy) / res))))
+        i1 = max(i0, min(nx, int(math.ceil((r[2] - ox) / res)) + 1))
+        j1 = max(j0, min(ny, int(math.ceil((r[3] - oy) / res)) + 1))
+        xs, ys = self.centres()
+        win = (slice(i0, i1), slice(j0, j1))
+        return win, xs[win], ys[win]
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Every point of the segment a-b (sampled at half a cell) is in a free cell."""

@@ -119,6 +119,7 @@ class PyBulletRobot(Skills):
         for person in self.world.people:
             self.move_person(person.name, *person.at)
         self._place_robot()
+        self.grid().roadmap()  # the loaded house's, for its path plans (once: grids are kept)
 
     def _respawn(self) -> None:
         """Put the loose objects back where they rested after the build settle.

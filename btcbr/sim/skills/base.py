@@ -194,30 +194,47 @@ class SkillBase:
 
     def goal_region(self, g: Grid, kind: str, name: str,
                     xy: tuple[float, float]) -> tuple[np.ndarray, tuple[float, float], float]:
-        """Cells where the robot may stand to act on the target, the point to aim at, slack."""
-        xs, ys = g.centres()
-        free = ~g.blocked
+        """Cells where the robot may stand to act on the target, the point to aim at, slack.
+        Only the cells near the target are looked at (`Grid.window`): the rest are no goal."""
+        goals = np.zeros_like(g.blocked)
+        region, aim, slack = self._goal_window(g, kind, name, xy)
+        win, region = region
+        goals[win] = region
+        return goals, aim, slack
+
+    def _goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
+                     ) -> tuple[tuple[tuple[slice, slice], np.ndarray], tuple[float, float], float]:
+        def near(reach: float, rect: tuple[float, float, float, float] | None = None):
+            r = rect or (xy[0], xy[1], xy[0], xy[1])
+            win, xs, ys = g.window((r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach))
+            return win, xs, ys, ~g.blocked[win]
+
         if kind == "object":
             o = self.obj(name)
-            d = np.hypot(xs - xy[0], ys - xy[1])
             lo, hi = (0.42, 0.62) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
+            win, xs, ys, free = near(hi)
+            d = np.hypot(xs - xy[0], ys - xy[1])
             ring = free & (d >= lo) & (d <= hi)
             if o.on and ring.any():  # as close as the furniture lets the base come
                 ring &= d <= d[ring].min() + 0.06
-            return ring, xy, hi
+            return (win, ring), xy, hi
         if kind == "person":
+            win, xs, ys, free = near(1.25)
             d = np.hypot(xs - xy[0], ys - xy[1])
-            return free & (d >= 0.75) & (d <= 1.25), xy, 1.25
+            return (win, free & (d >= 0.75) & (d <= 1.25)), xy, 1.25
         if kind == "furniture":
             f = self.furniture(name)
             if f.floor:
+                win, xs, ys, free = near(0.08)
                 d = np.hypot(xs - xy[0], ys - xy[1])
-                return free & (d <= 0.08), xy, 0.08
+                return (win, free & (d <= 0.08)), xy, 0.08
+            win, xs, ys, free = near(0.55, f.rect)
             d = rect_distance(xs, ys, f.rect)
             reach = max(f.size[0], f.size[1]) / 2
-            return free & (d >= 0.3) & (d <= 0.55), xy, 0.55 + reach
+            return (win, free & (d >= 0.3) & (d <= 0.55)), xy, 0.55 + reach
         if kind == "door":
             door = self.door(name)
+            win, xs, ys, free = near(1.0)
             d = np.hypot(xs - xy[0], ys - xy[1])
             here = self.world.room_at(self.pose[0], self.pose[1])
             side = np.ones_like(free)
@@ -227,15 +244,16 @@ class SkillBase:
                 sign = 1 if (r.center[1] > xy[1] if door.axis == "x" else r.center[0] > xy[0]) \
                     else -1
                 side = normal * sign > 0
-            return free & side & (d >= 0.6) & (d <= 1.0), xy, 1.0
+            return (win, free & side & (d >= 0.6) & (d <= 1.0)), xy, 1.0
         r = self.room(name)
         x0, y0, x1, y1 = r.rect
+        win, xs, ys, free = near(0.0, r.rect)
         inside = free & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
         if not inside.any():
-            return inside, xy, 0.0
+            return (win, inside), xy, 0.0
         d = np.hypot(xs - xy[0], ys - xy[1])
         best = d[inside].min()
-        return inside & (d <= best + 0.3), xy, best + 0.3
+        return (win, inside & (d <= best + 0.3)), xy, best + 0.3
 
     def plan(self, kind: str, name: str, xy: tuple[float, float],
              ignore: tuple[str, ...] = ()) -> tuple[list[tuple[float, float]] | None, str]:
