@@ -11,7 +11,7 @@ Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Road
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
 roadmap) on its own, outside plan_complete; `plan_complete_cold_ms` is the complete plan with no
-grid or roadmap kept, so its first path plan builds them.
+grid or roadmap kept, so its first path plan (in the first tick) builds them.
 Baselines, on the same task in PDDL at the granularity of the case's atomic actions
 (`bench/fetch_pddl.py`), over the real house and the house grown 2x and 4x (more rooms,
 furniture, objects and people; both sides get the same world knowledge):
@@ -36,9 +36,11 @@ Last line, one JSON object; the keys the team and CI read (the real house; `_x2`
 grown houses): `fd_search_ms` (lama-first), `fd_end_to_end_ms` (lama-first), `plan_complete_ms`,
 `first_tick_ms`; plus their wall times (`*_wall_ms`), `plan_complete_cold_ms`, `house_load_ms`,
 `roadmap_nodes`, `fd_opt_*`, `pyperplan_ms_by_seed*`, btcbr's stages (`stages`), the path
-plans alone (`path_plans_ms`), `complete_vs_fd_search` (FD search ÷ btcbr complete, both CPU
-time: > 1 means btcbr's complete plan is faster than FD's search alone) and the 1-minute load
-average at the start and end (`load_average`, `load_average_end`).
+plans alone (`path_plans_ms`) and by the planner before the roadmap (`path_plans_astar_ms`: A*
+over the grid's cells, then smoothing, on the same legs and grid), `complete_vs_fd_search` (FD
+search ÷ btcbr complete, both CPU time: > 1 means btcbr's complete plan is faster than FD's
+search alone) and the 1-minute load average at the start and end (`load_average`,
+`load_average_end`).
 """
 
 from __future__ import annotations
@@ -129,19 +131,24 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
     return Grid.build((x0, y0, x0 + copies * width, y1), areas, rects, INFLATION)
 
 
-def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1) -> int:
+def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = False) -> int:
     """The path plans, leg after leg from the robot's pose (each starts where the last ended):
     the robot's own (`robot.plan`) in the real house, the same legs over `tiled_grid` (the
-    same goal regions and `Grid.route`) in the grown ones."""
+    same goal regions and `Grid.route`) in the grown ones. `astar`: the planner btcbr had
+    before the roadmap instead (A* over the grid's cells, then smoothing), as the baseline."""
     cells = 0
     start = (robot.pose[0], robot.pose[1])
     for kind, name, xy in legs:
-        if copies == 1:
+        if copies == 1 and not astar:
             path, _ = robot.plan(kind, name, xy)
         else:
-            g = tiled_grid(robot, copies)
+            g = robot.grid() if copies == 1 else tiled_grid(robot, copies)
             goals, aim, slack = robot.goal_region(g, kind, name, xy)
-            path = g.route(start, goals, aim, slack)
+            if astar:
+                raw = g.astar(start, goals, aim, slack)
+                path = None if raw is None else g.smooth(raw)
+            else:
+                path = g.route(start, goals, aim, slack)
         if path is None:
             raise SystemExit(f"btcbr found no path to {name}")
         start = path[-1]
@@ -163,9 +170,10 @@ STAGES = ("parse", "retrieve", "adapt", "compile", "first_tick", "path_plans")
 
 
 def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
-              profile: dict, knowledge: dict, copies: int) -> tuple[list[float], float, float]:
-    """From the command to the complete plan: CPU seconds of each stage in STAGES, and the wall
-    seconds to the first tick and to the complete plan."""
+              profile: dict, knowledge: dict, copies: int
+              ) -> tuple[list[float], float, float, list]:
+    """From the command to the complete plan: CPU seconds of each stage in STAGES, the wall
+    seconds to the first tick and to the complete plan, and the legs planned."""
     cpu, wall = [time.process_time()], [time.perf_counter()]
 
     def mark() -> None:
@@ -185,15 +193,14 @@ def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
     task.setup(robot=robot, dialogue=Channel(["yes"]), emit=lambda result: None)
     task.tick()
     mark()
-    task.tree.interrupt()
-    robot.reset()  # untimed: the path plans start where the robot started
+    task.tree.interrupt()  # planning moved nothing: the path plans start where it started
     legs = path_plan_legs(robot, adapted)
     cpu_paths, wall_paths = time.process_time(), time.perf_counter()
     plan_paths(robot, legs, copies)
     cpu.append(cpu[-1] + time.process_time() - cpu_paths)
     wall.append(wall[-1] + time.perf_counter() - wall_paths)
     return [b - a for a, b in zip(cpu, cpu[1:], strict=False)], wall[5] - wall[0], \
-        wall[6] - wall[0]
+        wall[6] - wall[0], legs
 
 
 def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
@@ -204,12 +211,12 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
     stages: dict[str, list[float]] = {s: [] for s in STAGES}
     runs: dict[str, list[float]] = {k: [] for k in (
         "first_tick_total", "plan_complete", "plan_complete_cold", "house_load",
-        "first_tick_wall", "plan_complete_wall")}
+        "first_tick_wall", "plan_complete_wall", "path_plans_astar")}
     for _ in range(repeats):
         robot.reset()
         runs["house_load"].append(house_load(robot, copies)[0] / 1e3)
-        times, first_wall, complete_wall = plan_once(casebase, robot, engine, profile,
-                                                     knowledge, copies)
+        times, first_wall, complete_wall, legs = plan_once(casebase, robot, engine, profile,
+                                                           knowledge, copies)
         for stage, dt in zip(stages, times, strict=True):
             stages[stage].append(dt)
         runs["first_tick_total"].append(sum(times[:5]))
@@ -220,6 +227,10 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
         forget_grids()
         runs["plan_complete_cold"].append(sum(plan_once(casebase, robot, engine, profile,
                                                         knowledge, copies)[0]))
+        robot.reset()
+        t = time.process_time()
+        plan_paths(robot, legs, copies, astar=True)
+        runs["path_plans_astar"].append(time.process_time() - t)
     result = {f"{s}_ms": statistics.median(v) * 1e3 for s, v in stages.items()}
     result.update({f"{k}_ms": statistics.median(v) * 1e3 for k, v in runs.items()})
     return result
@@ -340,7 +351,9 @@ def main() -> None:
                   f"{ours['first_tick_wall_ms']:.2f} ms, complete "
                   f"{ours['plan_complete_wall_ms']:.2f} ms\n"
                   f"  btcbr house load (grid + roadmap of {nodes} nodes, built once): "
-                  f"{ours['house_load_ms']:.2f} ms\n"
+                  f"{ours['house_load_ms']:.2f} ms; the same path plans by A* over the grid "
+                  f"(the planner before the roadmap): {ours['path_plans_astar_ms']:.2f} ms "
+                  f"(x{ours['path_plans_astar_ms'] / ours['path_plans_ms']:.1f})\n"
                   f"  Fast Downward lama-first: search {lama['search_ms']:.2f} ms, translate "
                   f"{lama['translate_ms']:.1f} ms, search process {lama['search_process_ms']:.1f}"
                   f" ms, end to end {lama['end_to_end_ms']:.1f} ms ({lama['length']} steps)\n"
@@ -362,6 +375,7 @@ def main() -> None:
             figures[f"plan_complete_cold_ms{tag}"] = round(ours["plan_complete_cold_ms"], 3)
             figures[f"house_load_ms{tag}"] = round(ours["house_load_ms"], 3)
             figures[f"roadmap_nodes{tag}"] = nodes
+            figures[f"path_plans_astar_ms{tag}"] = round(ours["path_plans_astar_ms"], 3)
             figures[f"complete_vs_fd_search{tag}"] = round(
                 lama["search_ms"] / ours["plan_complete_ms"], 3)
             figures[f"pyperplan_ms_by_seed{tag}"] = {

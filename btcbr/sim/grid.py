@@ -142,7 +142,7 @@ class Grid:
         t = (counts[:, None] * np.arange(1, PROBES + 1) // (PROBES + 1)) / counts[:, None]
         x = a[:, 0, None] + (b[:, 0, None] - a[:, 0, None]) * t
         y = a[:, 1, None] + (b[:, 1, None] - a[:, 1, None]) * t
-        ok = self._points_free(x, y).all(axis=1)
+        ok = np.asarray(self._points_free(x, y).all(axis=1))
         if ok.any():
             ok[ok] = self._samples_free(a[ok], b[ok], counts[ok])
         return ok
@@ -277,7 +277,7 @@ class Grid:
             if goals[si, sj]:
                 return [start, self.center(si, sj)]
             roadmap = self.roadmap()
-            gi, gj = np.nonzero(goals)
+            gi, gj = np.divmod(np.flatnonzero(goals), goals.shape[1])
             if not gi.size:
                 return None
             edge = entry_cells(goals, gi, gj) & (roadmap.labels[gi, gj] == roadmap.labels[si, sj])
