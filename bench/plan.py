@@ -66,8 +66,8 @@ from btcbr.cognition import CognitiveEngine, Facts, load_profiles  # noqa: E402
 from btcbr.compile import compile_case  # noqa: E402
 from btcbr.dialogue import Channel  # noqa: E402
 from btcbr.sim import PyBulletRobot  # noqa: E402
+from btcbr.sim.components.planner import INFLATION  # noqa: E402
 from btcbr.sim.grid import Grid, forget_grids  # noqa: E402
-from btcbr.sim.skills.base import INFLATION  # noqa: E402
 
 COMMAND = "Bring me a coke"
 PYPERPLAN_LIMIT_S = 60.0
@@ -112,7 +112,7 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
     width = x1 - x0
     hall = max(world.rooms, key=lambda r: r.rect[2] - r.rect[0])  # the one spanning the house
     walls = [w.rect for w in world.walls]
-    others = [r for r in robot.obstacles() if r not in walls]
+    others = [r for r in robot.planner.obstacles() if r not in walls]
     joints = [x0 + k * width for k in range(1, copies)]
     rects, areas = [], []
     for k in range(copies):
@@ -142,8 +142,8 @@ def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = 
         if copies == 1 and not astar:
             path, _ = robot.plan(kind, name, xy)
         else:
-            g = robot.grid() if copies == 1 else tiled_grid(robot, copies)
-            goals, aim, slack = robot.goal_region(g, kind, name, xy)
+            g = robot.planner.grid() if copies == 1 else tiled_grid(robot, copies)
+            goals, aim, slack = robot.planner.goal_region(g, kind, name, xy)
             if astar:
                 raw = g.astar(start, goals, aim, slack)
                 path = None if raw is None else g.smooth(raw)
@@ -162,7 +162,7 @@ def house_load(robot: PyBulletRobot, copies: int = 1) -> tuple[float, int]:
     reset), built anew: the occupancy grid and its roadmap. (CPU ms, roadmap nodes)"""
     forget_grids()
     t = time.process_time()
-    roadmap = (robot.grid() if copies == 1 else tiled_grid(robot, copies)).roadmap()
+    roadmap = (robot.planner.grid() if copies == 1 else tiled_grid(robot, copies)).roadmap()
     return (time.process_time() - t) * 1e3, len(roadmap.nodes)
 
 
