@@ -3,12 +3,16 @@ the paper's Fig. 7 and coloured by kind so failures, questions and adaptations s
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from rich.console import RenderableType
 from rich.table import Table
 from rich.text import Text
 from textual.widgets import RichLog
 
-from btcbr.trace import Record, describe
+from btcbr.core.status import State
+from btcbr.trace import Action, Done, Verify, as_record, describe
 
 KIND_STYLE = {
     "command": "bold",
@@ -42,18 +46,19 @@ class EventLog(RichLog):
         self.count = 0
         self.lines_text: list[str] = []  # the plain lines, for tests and copy-out
 
-    def add(self, record: Record) -> None:
+    def add(self, record: Mapping[str, Any]) -> None:
+        record = as_record(record)
         self.count += 1
         line = describe(record)
         self.lines_text.append(line)
-        style = KIND_STYLE.get(record["kind"], "")
-        if record["kind"] == "action":
-            style = "" if record.get("status") == "SUCCESS" else "bold red"
-        elif record["kind"] == "done":
-            style = "bold green" if record.get("status") == "SUCCESS" else "bold red"
-        elif record["kind"] == "verify" and record.get("holds") is not None:
-            style = "green" if record["holds"] else "bold red"
-        self.write(hanging(Text(f"{self.count:>3} {record['t']:6.1f}s", "dim"),
+        style = KIND_STYLE.get(record.kind, "")
+        if isinstance(record, Action):
+            style = "" if record.status == State.SUCCESS else "bold red"
+        elif isinstance(record, Done):
+            style = "bold green" if record.status == State.SUCCESS else "bold red"
+        elif isinstance(record, Verify) and record.holds is not None:
+            style = "green" if record.holds else "bold red"
+        self.write(hanging(Text(f"{self.count:>3} {record.t:6.1f}s", "dim"),
                            Text(line, style)))
 
     def reset(self) -> None:
