@@ -57,10 +57,10 @@ def test_grouped_rank_is_brute_force_rank(n, seed, prototypes, stated, k, distan
     full = _case(rng, None)
     query = {name: full[name] or None for name in stated}
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(index_module, "DIRECT", 10**9)  # brute force: key every case
+        mp.setattr(index_module, "SMALL", 10**9)  # brute force: key every case
         want = _answers(index, query, k, distance)
-        mp.setattr(index_module, "DIRECT", 0)  # the groups, whatever the size
-        mp.setattr(index_module, "GATHER_SHARE", share)  # 0: always fall back
+        mp.setattr(index_module, "SMALL", 0)  # the groups, whatever the size
+        mp.setattr(index_module, "SCAN_SHARE", share)  # 0: always fall back
         assert _answers(index, query, k, distance) == want
     ranked = want[0]
     assert len(ranked) == min(k, n)

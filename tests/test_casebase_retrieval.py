@@ -203,10 +203,10 @@ def test_grouped_reads_return_what_the_direct_key_returns(monkeypatch):
     import btcbr.casebase.index as index_module
 
     index, _, queries = _random_index(3000, seed=11)
-    monkeypatch.setattr(index_module, "DIRECT", 10**9)
+    monkeypatch.setattr(index_module, "SMALL", 10**9)
     direct = _results(index, queries)
-    monkeypatch.setattr(index_module, "DIRECT", 0)
-    monkeypatch.setattr(index_module, "GATHER_SHARE", 2.0)  # never fall back
+    monkeypatch.setattr(index_module, "SMALL", 0)
+    monkeypatch.setattr(index_module, "SCAN_SHARE", 2.0)  # never fall back
     grouped = _results(index, queries)
     assert grouped == direct
     assert any(len(r) > 5 for r, _ in direct)  # within() found groups, not only singles
@@ -215,8 +215,8 @@ def test_grouped_reads_return_what_the_direct_key_returns(monkeypatch):
 def test_grouped_reads_agree_with_the_formula_and_ties(monkeypatch):
     import btcbr.casebase.index as index_module
 
-    monkeypatch.setattr(index_module, "DIRECT", 0)
-    monkeypatch.setattr(index_module, "GATHER_SHARE", 2.0)
+    monkeypatch.setattr(index_module, "SMALL", 0)
+    monkeypatch.setattr(index_module, "SCAN_SHARE", 2.0)
     schema, vocab = load_schema(), load_vocabulary()
     index, cases, queries = _random_index(1500, seed=5)
     for query in queries:
@@ -261,7 +261,7 @@ def test_a_schema_without_string_features_still_ranks(monkeypatch):
     import btcbr.casebase.index as index_module
     from btcbr.casebase.features import Feature
 
-    monkeypatch.setattr(index_module, "DIRECT", 0)  # even where groups would be read
+    monkeypatch.setattr(index_module, "SMALL", 0)  # even where groups would be read
     schema = replace(load_schema(), features=(Feature("time", "time", 0.5, None),
                                               Feature("num_subtasks", "number", 0.5, None,
                                                       0.0, 12.0)))
@@ -345,7 +345,7 @@ def test_precomputed_rows_rank_exactly_as_scoring_every_word(monkeypatch):
     import btcbr.casebase.index as index_module
 
     for direct in (10**9, 0):
-        monkeypatch.setattr(index_module, "DIRECT", direct)
+        monkeypatch.setattr(index_module, "SMALL", direct)
         with_tables, _, queries = _random_index(1200, seed=8)
         queries += [{"category": "brng", "object": "kokee", "location": "kitchn"},
                     {"category": "bring", "object": "coke", "user": "elderly"}]

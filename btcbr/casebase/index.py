@@ -47,8 +47,10 @@ from btcbr.casebase.vocabulary import Vocabulary
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
 Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, no copies)
 
-DIRECT = 2048  # up to this many cases: key every case (cheaper than grouping)
-GATHER_SHARE = 0.25  # a group read gathers its rows: past this share of cases key them all
+SMALL = 16384  # up to this many cases a scan of every case is cheaper than the runs
+SCAN_SHARE = 0.25  # runs (or cases) to key past this share of the cases: scan them all
+BLOCK = 1 << 15  # a scan's cases per block: its float32 temporaries stay in the L2 cache
+SAMPLE = 16  # a scan's limit: the k-th key of the first 1/SAMPLE of its cases
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
 TABLE_TERMS = 1023  # up to this many terms (1024 slots with "") a feature keeps a 4 MiB table
 GROUPED = 2  # the first this many string features (schema order) group the cases
@@ -70,9 +72,7 @@ class _Stated:
     """What follows from which features a query states (a few per schema, so kept per index)."""
 
     strings: tuple[int, ...]  # the stated string features (schema order: the key's order)
-    stringsel: Index  # the same, as an index
     grouped: tuple[int, ...]  # those among the grouping features: the group bound's terms
-    beyond: bool  # states anything the groups do not fix (other strings, numeric columns)
     cols: tuple[int, ...]  # the stated numeric columns
     colsel: Index  # the same, as an index
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
@@ -94,20 +94,24 @@ class _Plan:
     d: np.ndarray  # float32 d per slot (the explanation's w·d² are taken in float64 from it)
     key32: np.ndarray  # float32 w·d² per slot: the ranking key's string terms
     q: list[float]  # the stated query columns (scaled), for the explanation
-    q32: np.ndarray  # the same in float32 (column vector), for the key
+    q32: np.ndarray  # the same in float32, for the key
 
 
 @dataclass(frozen=True)
-class _Groups:
-    """The cases grouped by their grouping features' codes, each group in tie order, with a
-    copy of the arrays in that order: a group's cases are one contiguous run of memory."""
+class _Runs:
+    """The cases sorted by their string codes (schema order), then tie order: a run is the
+    cases of one distinct code tuple, a group the runs of one (category, object) pair."""
 
-    order: np.ndarray  # rows, group by group
-    starts: np.ndarray  # each group's first position in `order`
-    sizes: np.ndarray  # its number of cases
-    codes: np.ndarray  # its grouping features' codes (GROUPED × groups)
-    string_codes: np.ndarray  # the index's arrays, columns in `order`
-    numbers: np.ndarray
+    order: np.ndarray  # rows in run order
+    start: np.ndarray  # each run's first position in `order`
+    count: np.ndarray  # its number of cases
+    codes: np.ndarray  # its string codes (features × runs)
+    group_first: np.ndarray  # each group's first run
+    group_runs: np.ndarray  # its number of runs
+    group_cases: np.ndarray  # its number of cases
+    group_codes: np.ndarray  # its grouping features' codes (GROUPED × groups)
+    tie: np.ndarray  # each position's place in tie order
+    numbers: np.ndarray  # the numeric columns in run order
 
 
 class FeatureIndex:
@@ -140,9 +144,8 @@ class FeatureIndex:
         self.usage = np.zeros(0, dtype=np.int64)
         self._id_rank: np.ndarray | None = None  # each row's place in id order
         self._tie: np.ndarray | None = None  # each row's place in tie order (usage, id)
-        self._groups: _Groups | None = None
-        self._scratch = np.zeros(0, np.float32)  # the every-case key's buffer, reused
-        self._slots: np.ndarray | None = None  # small bases: every case's slot per feature
+        self._groups: _Runs | None = None
+        self._scratch = np.zeros(0, np.float32)  # a scan's key buffer, reused
 
     # ---------------------------------------------------------------- building
     def __len__(self) -> int:
@@ -153,7 +156,7 @@ class FeatureIndex:
 
     def _changed(self, ids: bool = True) -> None:
         """Drop what depends on the rows (ids: also on which ids there are)."""
-        self._tie = self._groups = self._slots = None
+        self._tie = self._groups = None
         if ids:
             self._id_rank = None
 
@@ -302,8 +305,6 @@ class FeatureIndex:
         self._weights32 = np.zeros(self._offset[-1], np.float32)  # each slot's feature weight
         for i, f in enumerate(self.strings):
             self._weights32[self._offset[i]: self._offset[i + 1]] = f.weight
-        self._offsets = np.asarray(self._offset[:-1], np.intp)[:, None]
-        self._slots = None
 
     def code_of(self, i: int) -> np.ndarray:
         """String feature i's codes of every case."""
@@ -373,7 +374,7 @@ class FeatureIndex:
             self._fill(d, i, str(probe[self.strings[i].name]))
         q = self._numeric_row(probe)[stated.colsel] if stated.cols else _NONE
         return _Plan(stated, d, self._weights32 * d ** 2,  # w·d² as the key sums it
-                     q.tolist(), q.astype(np.float32)[:, None])
+                     q.tolist(), q.astype(np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
         """The `_Stated` of a set of stated features (memoised in `_stated`)."""
@@ -400,67 +401,66 @@ class FeatureIndex:
                 steps.append((_STRING, self._string_pos[f.name], f.weight))
             else:
                 steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name]), 0.0))
-        grouped = tuple(i for i in strings if i < GROUPED)
         stated = _Stated(
-            strings, _select(strings), grouped, len(grouped) < len(strings) or bool(cols), cols,
-            _select(cols), fixed, const, wsum, scan_wsum, tuple(f.name for f in features),
-            tuple(steps))
+            strings, tuple(i for i in strings if i < GROUPED), cols, _select(cols), fixed, const,
+            wsum, scan_wsum, tuple(f.name for f in features), tuple(steps))
         self._stated[names] = stated
         return stated
 
     # ---------------------------------------------------------------- the key
-    def _key(self, plan: _Plan, rows: np.ndarray | None = None,
-             arrays: _Groups | None = None) -> np.ndarray:
-        """The float32 ranking key of `rows` (None: every case, in a reused buffer) of this
-        index's arrays or of the groups' copies (`arrays`: then `rows` are positions in it).
-
-        Summed in one fixed order (string features in schema order, then the numeric columns,
-        then the constant), whichever rows are asked for: equal keys are ties (broken by usage,
-        then id) and the key of a row never depends on how it was reached.
-        """
-        stated, off = plan.stated, self._offset
-        codes_of, numbers_of = (arrays or self).string_codes, (arrays or self).numbers
-        n = len(self.ids) if rows is None else len(rows)
-        if rows is None and n <= DIRECT:  # small: one gather of every stated feature's slots
-            if self._slots is None:
-                self._slots = self.string_codes[:, :n] + self._offsets
-            key = plan.key32.take(self._slots[stated.stringsel]).sum(axis=0) \
-                if stated.strings else np.zeros(n, np.float32)
-            if stated.cols:
-                diff = self.numbers[stated.colsel, :n] - plan.q32
-                diff *= diff
-                for part in diff:
-                    key += part
-            if stated.const:
-                key += np.float32(stated.const)
-            return key
-        if rows is None:
-            if self._scratch.size < 2 * n:
-                self._scratch = np.empty(2 * n, np.float32)
-            key, buf = self._scratch[:n], self._scratch[n: 2 * n]
-        else:
-            key, buf = np.empty(n, np.float32), np.empty(n, np.float32)
+    def _strings(self, plan: _Plan, codes: np.ndarray, at: Index, m: int,
+                 out: np.ndarray | None = None) -> np.ndarray:
+        """The string part of the float32 key of m cases (or runs), `codes[:, at]`: summed
+        feature by feature in schema order (0 when none is stated)."""
+        key = np.empty(m, np.float32) if out is None else out[:m]
         first = True
-        for i in stated.strings:
-            codes = codes_of[i, :n] if rows is None else codes_of[i].take(rows)
-            plan.key32[off[i]: off[i + 1]].take(codes, out=key if first else buf)
-            if not first:
-                np.add(key, buf, out=key)
-            first = False
-        for j, c in enumerate(stated.cols):
-            column = numbers_of[c, :n] if rows is None else numbers_of[c].take(rows)
-            np.subtract(column, plan.q32[j, 0], out=key if first else buf)
+        for i in plan.stated.strings:
+            table = plan.key32[self._offset[i]: self._offset[i + 1]]
             if first:
-                np.multiply(key, key, out=key)
+                table.take(codes[i][at], out=key)
+                first = False
             else:
-                np.multiply(buf, buf, out=buf)
-                np.add(key, buf, out=key)
-            first = False
+                key += table.take(codes[i][at])
         if first:
             key[:] = 0.0
+        return key
+
+    def _finish(self, plan: _Plan, key: np.ndarray, numbers: np.ndarray, at: Index
+                ) -> np.ndarray:
+        """Add the numeric terms of `numbers[:, at]` and the constant to `key`, in place:
+        after the string part, in one fixed order, so a row's key never depends on the path."""
+        stated = plan.stated
+        for j, c in enumerate(stated.cols):
+            diff = numbers[c][at] - plan.q32[j]
+            diff *= diff
+            key += diff
         if stated.const:
             key += np.float32(stated.const)
         return key
+
+    def _scan(self, plan: _Plan, k: int = 0, limit: float = math.inf
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """Rows (and keys) of every case whose key is at most `limit`, block by block (the
+        temporaries stay in the L2 cache). k > 0: the limit is the k-th key of the first
+        block's first sixteenth (any k cases bound the k-th best; a few times k pass it)."""
+        n, rows, keys = len(self.ids), [], []
+        if self._scratch.size < min(n, BLOCK):
+            self._scratch = np.empty(min(n, BLOCK), np.float32)
+        limit32 = np.float32(limit)
+        for start in range(0, n, BLOCK):
+            stop = min(n, start + BLOCK)
+            block = slice(start, stop)
+            key = self._strings(plan, self.string_codes, block, stop - start, self._scratch)
+            self._finish(plan, key, self.numbers, block)
+            if k and not rows and key.size > k:
+                sample = key[: max(k, key.size // SAMPLE)]
+                limit32 = min(limit32, np.partition(sample, k - 1)[k - 1])
+            hit = np.flatnonzero(key <= limit32)
+            rows.append(hit + start if start else hit)
+            keys.append(key[hit])
+        if len(rows) == 1:
+            return rows[0], keys[0]
+        return np.concatenate(rows), np.concatenate(keys)
 
     def _ties(self) -> np.ndarray:
         """Each row's place in tie order: higher usage first, then the smaller id."""
@@ -474,70 +474,62 @@ class FeatureIndex:
             self._tie[np.lexsort((self._id_rank, -self.usage[:n]))] = np.arange(n)
         return self._tie
 
-    def _best(self, key: np.ndarray, rows: np.ndarray | None, k: int) -> np.ndarray:
-        """The rows of the k smallest keys, best first, ties in tie order (rows None: all).
-
-        O(len(key)) however many rows tie: the k-th key by partition; when many rows equal it,
-        only as many of them as are still needed, the first in tie order."""
-        tie = self._ties()
-        if key.size <= k:
-            picked = np.arange(key.size)
-        else:
-            kth = np.partition(key, k - 1)[k - 1]
-            picked = np.flatnonzero(key <= kth)
-            if picked.size > 4 * k:  # many ties at the k-th key: only the first of them
-                tied = key[picked] == kth
-                below, equal = picked[~tied], picked[tied]
-                need = k - below.size
-                ranks = tie[equal if rows is None else rows[equal]]
-                picked = np.concatenate((below, equal[np.argpartition(ranks, need - 1)[:need]]))
-        found = picked if rows is None else rows[picked]
-        return found[np.lexsort((tie[found], key[picked]))][:k]
-
-    def _order(self, key: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """`rows` by key, then tie order."""
-        return rows[np.lexsort((self._ties()[rows], key))]
-
-    # ---------------------------------------------------------------- the groups
-    def _grouping(self) -> _Groups:
-        """The groups (built after a change, on the next query: one sort of the cases)."""
+    # ---------------------------------------------------------------- the runs
+    def _runs(self) -> _Runs:
+        """The runs and groups (built after a change, on the next query: one sort)."""
         if self._groups is None:
-            n, width = len(self.ids), min(GROUPED, len(self.strings))
-            group = np.zeros(n, np.int64)
-            for i in range(width):
-                group = group * (1 << self.bits[i]) + self.string_codes[i, :n]
-            order = np.lexsort((self._ties(), group))
-            sorted_groups = group[order]
-            starts = np.flatnonzero(np.r_[True, sorted_groups[1:] != sorted_groups[:-1]])
-            sizes = np.diff(np.r_[starts, n])
-            codes = np.zeros((width, starts.size), np.intp)
-            rest = sorted_groups[starts]
-            for i in reversed(range(width)):
-                codes[i], rest = rest & ((1 << self.bits[i]) - 1), rest >> self.bits[i]
-            copy = [np.ascontiguousarray(a[:, :n].take(order, axis=1))  # rows contiguous
-                    for a in (self.string_codes, self.numbers)]
-            self._groups = _Groups(order, starts, sizes, codes, *copy)
+            n, tie = len(self.ids), self._ties()
+            codes = self.string_codes[:, :n]
+            order = np.lexsort((tie, *codes[::-1]))
+            ordered = codes[:, order]
+            new = np.ones(n, bool)
+            np.any(ordered[:, 1:] != ordered[:, :-1], axis=0, out=new[1:])
+            start = np.flatnonzero(new)
+            run_codes = np.ascontiguousarray(ordered[:, start])
+            width = min(GROUPED, len(self.strings))
+            fresh = np.ones(start.size, bool)
+            np.any(run_codes[:width, 1:] != run_codes[:width, :-1], axis=0, out=fresh[1:])
+            group = np.r_[np.flatnonzero(fresh), start.size]
+            start = np.r_[start, n]
+            self._groups = _Runs(
+                order, start[:-1], np.diff(start), run_codes, group[:-1], np.diff(group),
+                np.diff(start[group]), np.ascontiguousarray(run_codes[:width, group[:-1]]),
+                tie[order], np.ascontiguousarray(self.numbers[:, :n][:, order]))
         return self._groups
 
-    def _bounds(self, plan: _Plan, groups: _Groups) -> np.ndarray:
-        """Per group, its cases' partial key over the grouping features (a lower bound)."""
-        stated, off = plan.stated, self._offset
-        bound = np.zeros(groups.starts.size, np.float32)
-        for i in stated.grouped:
-            bound += plan.key32[off[i]: off[i + 1]].take(groups.codes[i])
-        if stated.const:
-            bound += np.float32(stated.const)
+    def _bounds(self, plan: _Plan, runs: _Runs) -> np.ndarray:
+        """Per group, its cases' key over the grouping features plus the constant: a lower
+        bound (every other term is >= 0 and float32 rounding is monotone)."""
+        bound = np.zeros(runs.group_runs.size, np.float32)
+        for i in plan.stated.grouped:
+            bound += plan.key32[self._offset[i]: self._offset[i + 1]].take(runs.group_codes[i])
+        if plan.stated.const:
+            bound += np.float32(plan.stated.const)
         return bound
 
-    @staticmethod
-    def _positions(groups: _Groups, which: np.ndarray, take: np.ndarray) -> np.ndarray:
-        """Where the first `take[g]` cases of each group g in `which` are in group order,
-        ascending (groups are numbered in that order): reading them walks memory forward."""
-        which = np.sort(which)
-        lengths = take[which]
-        ends = np.cumsum(lengths)
-        return np.repeat(groups.starts[which] - (ends - lengths), lengths) + \
-            np.arange(int(ends[-1]) if ends.size else 0)
+    def _items(self, plan: _Plan, runs: _Runs, groups: np.ndarray | None,
+               limit: float = math.inf) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """The keys of `groups`' cases (None: every group) as items (key, first position in
+        run order, count): a query of strings only keys runs (their cases share the key),
+        else each case of the runs whose string key (a lower bound) is at most `limit`."""
+        if groups is None:
+            at: Index = slice(None)
+            m = runs.start.size
+        else:
+            groups = np.sort(groups)
+            at = _expand(runs.group_first[groups], runs.group_runs[groups])
+            m = at.size
+        key = self._strings(plan, runs.codes, at, m)
+        if not plan.stated.cols:
+            self._finish(plan, key, runs.numbers, at)  # the constant: the runs' exact keys
+            return key, runs.start[at], runs.count[at]
+        if limit < math.inf:
+            near = np.flatnonzero(key <= np.float32(limit))
+            at, key = near if groups is None else at[near], key[near]
+        count = runs.count[at]
+        pos = _expand(runs.start[at], count)
+        key = self._finish(plan, np.repeat(key, count), runs.numbers, pos)
+        return key, pos, None
 
     # ---------------------------------------------------------------- querying
     def rank(self, probe: Probe, k: int) -> list[Scored]:
@@ -546,32 +538,39 @@ class FeatureIndex:
         if not n or k <= 0:
             return []
         plan = self._plan(probe)
-        if n <= DIRECT or not self.strings:
-            return self._explain(plan, self._best(self._key(plan), None, k))
-        groups = self._grouping()
-        bound = self._bounds(plan, groups)
-        beyond = plan.stated.beyond
-        # all of a group's cases share its key when the query states nothing beyond it
-        take = groups.sizes if beyond else np.minimum(groups.sizes, k)
-        by_bound = np.argsort(bound, kind="stable")
-        sorted_bound = bound[by_bound]
-        reach = np.cumsum(take[by_bound])
-        first = int(np.searchsorted(reach, k))  # the fewest best groups holding k cases
-        if first >= by_bound.size:
-            upto = by_bound.size
-        elif beyond:  # their k-th best key bounds the groups worth reading
-            head = self._positions(groups, by_bound[: first + 1], take)
-            kth = np.partition(self._key(plan, head, groups), k - 1)[k - 1]
-            upto = int(np.searchsorted(sorted_bound, kth, side="right"))
-        else:  # the k-th best key is that last group's
-            upto = int(np.searchsorted(sorted_bound, sorted_bound[first], side="right"))
-        if reach[upto - 1] > GATHER_SHARE * n:
-            return self._explain(plan, self._best(self._key(plan), None, k))
-        which = by_bound[:upto]
-        at = self._positions(groups, which, take)
-        key = self._key(plan, at, groups) if beyond else np.repeat(bound[np.sort(which)],
-                                                                    take[np.sort(which)])
-        return self._explain(plan, self._best(key, groups.order[at], k))
+        if n > SMALL and self.strings:
+            found = self._rank_runs(plan, k)
+            if found is not None:
+                return self._explain(plan, found)
+        rows, key = self._scan(plan, k)
+        return self._explain(plan, _top(key, rows, None, self._ties(), k))
+
+    def _rank_runs(self, plan: _Plan, k: int) -> np.ndarray | None:
+        """The rows of the k best by groups and runs; None when they would key more than
+        SCAN_SHARE of the cases' worth of runs (or cases), where a scan is cheaper.
+
+        Groups are read best bound first: the k-th best key of the fewest best groups that
+        hold k cases bounds which other groups can still hold a top-k case."""
+        runs, stated, n = self._runs(), plan.stated, len(self.ids)
+        work = runs.group_cases if stated.cols else runs.group_runs
+        if not stated.grouped:  # every group's bound is the constant: all are read
+            if int(work.sum()) > SCAN_SHARE * n:
+                return None
+            key, pos, count = self._items(plan, runs, None)
+        else:
+            bound = self._bounds(plan, runs)
+            by = np.argsort(bound, kind="stable")
+            first = int(np.searchsorted(np.cumsum(runs.group_cases[by]), k)) + 1
+            key, pos, count = self._items(plan, runs, by[:first])
+            kth = _kth(key, count, k)
+            rest = by[first: int(np.searchsorted(bound[by], kth, side="right"))]
+            if int(work[rest].sum()) > SCAN_SHARE * n:
+                return None
+            if rest.size:
+                more = self._items(plan, runs, rest, kth)
+                key, pos = np.concatenate((key, more[0])), np.concatenate((pos, more[1]))
+                count = None if count is None else np.concatenate((count, more[2]))
+        return runs.order[_top(key, pos, count, runs.tie, k)]
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
         """Every case at most `distance` away, nearest first (retain's novelty check)."""
@@ -581,18 +580,22 @@ class FeatureIndex:
         plan = self._plan(probe)
         if plan.stated.scan_wsum <= 0:
             return []
-        limit = np.float32(distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7)
-        rows = None
-        if n > DIRECT and self.strings:
-            groups = self._grouping()
-            near = np.flatnonzero(self._bounds(plan, groups) <= limit)
-            if groups.sizes[near].sum() <= GATHER_SHARE * n:
-                at = self._positions(groups, near, groups.sizes)
-                rows, key = groups.order[at], self._key(plan, at, groups)
-        if rows is None:
-            key = self._key(plan)
-        hit = np.flatnonzero(key <= limit)
-        return self._explain(plan, self._order(key[hit], hit if rows is None else rows[hit]))
+        limit = distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7
+        limit32 = np.float32(limit)
+        if n > SMALL and self.strings:
+            runs = self._runs()
+            near = np.flatnonzero(self._bounds(plan, runs) <= limit32)
+            work = runs.group_runs[near] if not plan.stated.cols else runs.group_cases[near]
+            if int(work.sum()) <= SCAN_SHARE * n:
+                key, pos, count = self._items(plan, runs, near, limit)
+                hit = key <= limit32
+                if count is not None:
+                    pos, key = _expand(pos[hit], count[hit]), np.repeat(key[hit], count[hit])
+                else:
+                    pos, key = pos[hit], key[hit]
+                return self._explain(plan, runs.order[pos[np.lexsort((runs.tie[pos], key))]])
+        rows, key = self._scan(plan, limit=limit)
+        return self._explain(plan, rows[np.lexsort((self._ties()[rows], key))])
 
     def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
         """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
@@ -640,6 +643,50 @@ def _select(positions: Sequence[int]) -> Index:
     if positions and list(positions) == list(range(positions[0], positions[0] + len(positions))):
         return slice(positions[0], positions[0] + len(positions))
     return np.asarray(positions, dtype=np.intp)
+
+
+def _expand(first: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The positions first[j] .. first[j] + count[j] - 1 of every j, in that order."""
+    ends = np.cumsum(count)
+    if not ends.size:
+        return ends
+    return np.repeat(first - (ends - count), count) + np.arange(ends[-1])
+
+
+def _kth(key: np.ndarray, count: np.ndarray | None, k: int) -> float:
+    """The k-th smallest key of items of `count` cases each (None: one each); inf if fewer."""
+    if count is None:
+        return float(np.partition(key, k - 1)[k - 1]) if key.size >= k else math.inf
+    best = np.argpartition(key, k - 1)[:k] if key.size > k else np.arange(key.size)
+    best = best[np.argsort(key[best], kind="stable")]
+    at = int(np.searchsorted(np.cumsum(count[best]), k))
+    return float(key[best[at]]) if at < best.size else math.inf
+
+
+def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.ndarray,
+         k: int) -> np.ndarray:
+    """The positions of the k best cases, best first, ties in tie order (`tie[position]`).
+
+    Items are runs of positions first[j] .. first[j] + count[j] - 1 (count None: one) that
+    share key[j], in tie order. O(items) however many tie: of the items at the k-th key
+    only the `need` with the best first tie ranks can hold the `need` cases still wanted."""
+    if count is None and key.size <= 8 * k:  # a few candidates: just sort them
+        return first[np.lexsort((tie[first], key))][:k]
+    kth = np.float32(_kth(key, count, k))
+    picked = np.flatnonzero(key <= kth)
+    tied = key[picked] == kth
+    below, equal = picked[~tied], picked[tied]
+    need = k - (below.size if count is None else int(count[below].sum()))
+    if equal.size > need:
+        equal = equal[np.argpartition(tie[first[equal]], need - 1)[:need]]
+    if count is None:
+        chosen = np.concatenate((below, equal))
+        pos, keys = first[chosen], key[chosen]
+    else:
+        take = np.concatenate((count[below], np.minimum(count[equal], need)))
+        chosen = np.concatenate((below, equal))
+        pos, keys = _expand(first[chosen], take), np.repeat(key[chosen], take)
+    return pos[np.lexsort((tie[pos], keys))][:k]
 
 
 def _bits_for(terms: int) -> int:
