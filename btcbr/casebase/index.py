@@ -15,20 +15,22 @@ Layout (one row per array, one column per case, so each row is one contiguous sc
 
 A query selects its words' rows (or scores the unknown ones), giving `w · d²` per term. Then:
 - key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
-  by feature in schema order. It orders the cases; equal keys are ties (more used first, then
-  the smaller id: `_ties`).
-- small case bases (up to `DIRECT` cases): the key of every case, one gather per feature.
-- larger: the cases are grouped by their first two string features (the task category and the
-  object, the heaviest: what every command states), each group's rows in tie order. A group's
-  partial key over those two features is a lower bound of its cases' keys (every term is ≥ 0
-  and float32 rounding is monotone), a few hundred numbers per query. Groups are read best
-  bound first: the k-th best key of the first ones bounds which other groups can still hold a
-  top-k case; only their rows get the key. When the query states nothing beyond the two
-  features, a group's cases all share its key and only its first k rows (tie order) are read.
-  When the bound leaves more than `GATHER_SHARE` of the cases, the key of every case is
-  cheaper than gathering them (a command that states neither feature).
-- explanation: the k best, in float64, one (features × k) array of terms; they sum to the
-  distance.
+  by feature in schema order, the same on every path. It orders the cases; equal keys are ties
+  (more used first, then the smaller id: `_ties`).
+- up to `SMALL` cases (measured crossover): a scan, the key of every case block by block, a
+  limit from the first cases' k-th key. It is also the fallback when the runs below would key
+  more than `SCAN_SHARE` of the cases' worth (a query that states no grouping feature, on
+  cases that are all different).
+- larger: the cases sorted by their string codes, then tie order. A run is the cases of one
+  distinct code tuple (a cluster of copies of one prototype: how case bases grow by retain);
+  a group is the runs of one (category, object) pair, the two heaviest features, what every
+  command states. A group's key over those two features is a lower bound of its cases' keys
+  (every other term is >= 0 and float32 rounding is monotone); groups are read best bound
+  first and the k-th key of the first ones bounds which others can hold a top-k case. A query
+  that states only strings keys a group's runs, not its cases (its cases share their run's
+  key), and takes from the runs tied at the k-th key the first cases in tie order; one that
+  states a number keys the cases of the runs whose string key is within the bound.
+- explanation: only the k returned, in float64; the terms sum to the distance.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ from btcbr.casebase.vocabulary import Vocabulary
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
 Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, no copies)
 
-SMALL = 16384  # up to this many cases a scan of every case is cheaper than the runs
+SMALL = 32768  # up to this many cases a scan is cheaper than the runs (bench/retrieval.py)
 SCAN_SHARE = 0.25  # runs (or cases) to key past this share of the cases: scan them all
 BLOCK = 1 << 15  # a scan's cases per block: its float32 temporaries stay in the L2 cache
 SAMPLE = 16  # a scan's limit: the k-th key of the first 1/SAMPLE of its cases
@@ -80,19 +82,16 @@ class _Stated:
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
     scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
     names: tuple[str, ...]  # the explanation's terms, schema order
-    steps: tuple[tuple[int, object, float], ...]  # per term: how `_explain` computes it
+    steps: tuple[tuple[int, object], ...]  # per term: how `_explain` computes it
 
 
 @dataclass
 class _Plan:
-    """One query compiled once: everything its key and its explanations need but the cases.
-
-    String-feature arrays are indexed by `offset[i] + code` (each feature's terms padded to
-    2**bits[i]; unstated features and padding are 0)."""
+    """One query compiled once: everything its key and its explanations need but the cases."""
 
     stated: _Stated
-    d: np.ndarray  # float32 d per slot (the explanation's w·d² are taken in float64 from it)
-    key32: np.ndarray  # float32 w·d² per slot: the ranking key's string terms
+    terms: dict[int, list[float]]  # stated string feature -> w·d² by code, float64
+    key: dict[int, np.ndarray]  # the same -> float32 w·d² by code: the key's string terms
     q: list[float]  # the stated query columns (scaled), for the explanation
     q32: np.ndarray  # the same in float32, for the key
 
@@ -279,6 +278,7 @@ class FeatureIndex:
     def _add_term(self, i: int) -> None:
         """Extend feature i's table by its newest term: its row, and its column in every
         other term's row (WRatio need not be symmetric), 2·terms pairs."""
+        self._rows.clear()  # the rows handed to queries change
         table, terms = self._dist[i], self.terms[i]
         j = len(terms) - 1
         if table is None or j > TABLE_TERMS:
@@ -295,16 +295,12 @@ class FeatureIndex:
         if j > 1:
             table[1:j, j] = self._fuzzy(terms[1:j], terms[j:])[:, 0]
 
-    # ---------------------------------------------------------------- slots
+    # ---------------------------------------------------------------- codes
     def _layout(self, bits: Sequence[int]) -> None:
-        """Each string feature's slots (its terms padded to 2**bits) in one flat array, feature
-        after feature, and the per-slot weights a query's w·d² needs."""
+        """Each string feature's code width (its table has 2**bits slots)."""
         self.bits = list(bits)
-        self._offset = [sum(1 << b for b in bits[:i]) for i in range(len(bits) + 1)]
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
-        self._weights32 = np.zeros(self._offset[-1], np.float32)  # each slot's feature weight
-        for i, f in enumerate(self.strings):
-            self._weights32[self._offset[i]: self._offset[i + 1]] = f.weight
+        self._rows: dict[tuple[int, int], tuple[list[float], np.ndarray]] = {}
 
     def code_of(self, i: int) -> np.ndarray:
         """String feature i's codes of every case."""
@@ -342,9 +338,10 @@ class FeatureIndex:
     def string_distances(self, i: int, word: str) -> np.ndarray:
         """Distance of `word` to every term of string feature i (features.toml [similarity]):
         its table row when it is a term, else scored now (for baselines and tools)."""
-        d = np.zeros(self._offset[-1], np.float32)
-        self._fill(d, i, word)
-        return d[self._offset[i]: self._offset[i] + len(self.terms[i])]
+        j, table = self._term_ix[i].get(word), self._dist[i]
+        if j is None or table is None:
+            return self.fuzzy_distances(i, word)
+        return table[j, : len(self.terms[i])].copy()
 
     def fuzzy_distances(self, i: int, word: str) -> np.ndarray:
         """The same computed afresh, never from the table (what the table must equal)."""
@@ -356,25 +353,31 @@ class FeatureIndex:
             d[j] = 0.0
         return d
 
-    def _fill(self, d: np.ndarray, i: int, word: str) -> None:
-        """Write `word`'s distances to string feature i's terms into its slots of `d`."""
-        j, table, start = self._term_ix[i].get(word), self._dist[i], self._offset[i]
-        if j is not None and table is not None:  # a vocabulary term: its precomputed row
-            d[start: self._offset[i + 1]] = table[j]
-        else:  # a word no case uses (or a feature too wide for a table): score it now
-            d[start: start + len(self.terms[i])] = self.fuzzy_distances(i, word)
+    def _term_rows(self, i: int, word: str) -> tuple[list[float], np.ndarray]:
+        """`word`'s w·d² to each of string feature i's terms, in float64 (a list, for the
+        explanation) and in float32 (what the key sums): from a vocabulary term's table row
+        (kept until the vocabulary grows), or for a word no case uses (or of a feature too
+        wide for a table) scored now."""
+        j, table = self._term_ix[i].get(word), self._dist[i]
+        if j is not None and table is not None and (i, j) in self._rows:
+            return self._rows[i, j]
+        d = self.fuzzy_distances(i, word) if j is None or table is None else table[j]
+        weight = self.strings[i].weight
+        rows = [weight * x * x for x in d.tolist()], np.float32(weight) * (d * d)
+        if j is not None and table is not None:
+            self._rows[i, j] = rows
+        return rows
 
     def _plan(self, probe: Probe) -> _Plan:
-        """Compile a query: its term distances and w·d² per slot, its numeric columns."""
+        """Compile a query: its term distances and w·d² per stated feature, its columns."""
         names = frozenset(f.name for f in self.schema.features
                           if probe.get(f.name) not in (None, ""))
         stated = self._stated.get(names) or self._state(names)
-        d = np.zeros(self._offset[-1], np.float32)
+        terms, key = {}, {}
         for i in stated.strings:
-            self._fill(d, i, str(probe[self.strings[i].name]))
+            terms[i], key[i] = self._term_rows(i, str(probe[self.strings[i].name]))
         q = self._numeric_row(probe)[stated.colsel] if stated.cols else _NONE
-        return _Plan(stated, d, self._weights32 * d ** 2,  # w·d² as the key sums it
-                     q.tolist(), q.astype(np.float32))
+        return _Plan(stated, terms, key, q.tolist(), q.astype(np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
         """The `_Stated` of a set of stated features (memoised in `_stated`)."""
@@ -393,14 +396,14 @@ class FeatureIndex:
                 const, scan_wsum = const + fixed[f.name], scan_wsum + f.weight
         cols = tuple(c for f in self.numerics if f.name in names for c in self._col_of[f.name])
         features = [f for f in self.schema.features if f.name in names or f.name in fixed]
-        steps = []  # (STRING, feature, weight) | (NUMBER, its query columns, 0) | (FIXED, w·d², 0)
+        steps = []  # (STRING, feature) | (NUMBER, its query columns) | (FIXED, w·d²)
         for f in features:
             if f.name in fixed:
-                steps.append((_FIXED, fixed[f.name], 0.0))
+                steps.append((_FIXED, fixed[f.name]))
             elif f.kind == "string":
-                steps.append((_STRING, self._string_pos[f.name], f.weight))
+                steps.append((_STRING, self._string_pos[f.name]))
             else:
-                steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name]), 0.0))
+                steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name])))
         stated = _Stated(
             strings, tuple(i for i in strings if i < GROUPED), cols, _select(cols), fixed, const,
             wsum, scan_wsum, tuple(f.name for f in features), tuple(steps))
@@ -415,7 +418,7 @@ class FeatureIndex:
         key = np.empty(m, np.float32) if out is None else out[:m]
         first = True
         for i in plan.stated.strings:
-            table = plan.key32[self._offset[i]: self._offset[i + 1]]
+            table = plan.key[i]
             if first:
                 table.take(codes[i][at], out=key)
                 first = False
@@ -502,7 +505,7 @@ class FeatureIndex:
         bound (every other term is >= 0 and float32 rounding is monotone)."""
         bound = np.zeros(runs.group_runs.size, np.float32)
         for i in plan.stated.grouped:
-            bound += plan.key32[self._offset[i]: self._offset[i + 1]].take(runs.group_codes[i])
+            bound += plan.key[i].take(runs.group_codes[i])
         if plan.stated.const:
             bound += np.float32(plan.stated.const)
         return bound
@@ -600,37 +603,37 @@ class FeatureIndex:
     def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
         """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
 
-        Case by case in plain Python (a query explains k rows: cheaper than numpy calls), the
-        same arithmetic as the formula in features.toml: w·d² per string, Σ of squared scaled
-        differences per numeric feature, the fixed terms; float32 noise below TINY is 0.
+        A query explains k rows: each term's k values are gathered at once, the arithmetic
+        (the formula in features.toml: w·d² per string, Σ of squared scaled differences per
+        numeric feature, the fixed terms; float32 noise below TINY is 0) is plain Python.
         """
         stated = plan.stated
         rows = np.asarray(rows, dtype=np.intp)
         if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
             return [Scored(r, 1.0, {}) for r in rows.tolist()]
         codes = self.string_codes.take(rows, axis=1).tolist()
-        numbers = self.numbers.take(rows, axis=1)[stated.colsel].tolist()
-        d, q, wsum, off = plan.d.tolist(), plan.q, stated.wsum, self._offset
-        out = []
-        for j, row in enumerate(rows.tolist()):
-            terms = []
-            for kind, what, weight in stated.steps:
-                if kind == _STRING:
-                    x = d[off[what] + codes[what][j]]
-                    term = weight * x * x
-                elif kind == _NUMBER:
-                    term = 0.0
-                    for c in what:
-                        diff = numbers[c][j] - q[c]
-                        term += diff * diff
-                else:
-                    term = what
-                terms.append(term if term > TINY else 0.0)
+        numbers = self.numbers.take(rows, axis=1).tolist() if stated.cols else []
+        columns = []  # per term, its value for each row
+        for kind, what in stated.steps:
+            if kind == _STRING:
+                wd2 = plan.terms[what]
+                columns.append([wd2[c] for c in codes[what]])
+            elif kind == _NUMBER:
+                term = [0.0] * rows.size
+                for j in what:
+                    q = plan.q[j]
+                    term = [t + (x - q) * (x - q) for t, x in zip(term, numbers[stated.cols[j]],
+                                                                  strict=True)]
+                columns.append(term)
+            else:
+                columns.append([what] * rows.size)
+        out, wsum, names = [], stated.wsum, stated.names
+        for row, raw in zip(rows.tolist(), zip(*columns, strict=True), strict=True):
+            terms = [t if t > TINY else 0.0 for t in raw]
             distance = math.sqrt(sum(terms) / wsum)
             scale = max(distance, 1e-300)  # distance 0: every term is 0, and stays 0
-            out.append(Scored(row, distance, {name: t / wsum / scale
-                                              for name, t in zip(stated.names, terms,
-                                                                 strict=True)}))
+            out.append(Scored(row, distance, dict(zip(names, [t / wsum / scale for t in terms],
+                                                      strict=True))))
         return out
 
     def explain(self, probe: Probe, row: int) -> Scored:
