@@ -1,7 +1,8 @@
 """Retrieval benchmark: btcbr's `FeatureIndex.rank` against a tuned numpy brute force, with cbrkit
 as context and a floor from this machine's measured main-memory bandwidth.
 
-Case bases of 1k, 10k, 100k and 1M cases with the real feature schema (`cases/features.toml`),
+Case bases of 1k, 10k, 30k, 100k, 300k and 1M cases (either side of the index's scan/runs
+crossover, `SMALL`) with the real feature schema (`cases/features.toml`),
 in two kinds:
 - uniform: every feature drawn at random from `cases/synonyms.toml`'s word lists;
 - clustered: each case is one of the shipped cases (the prototypes) with each string feature kept
@@ -372,7 +373,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.rss_child:
         print(json.dumps(rss_child(args.rss_child)))
         return 0
-    sizes = args.sizes or [1_000, 10_000, 100_000] + ([] if args.quick else [1_000_000])
+    sizes = args.sizes or [1_000, 10_000, 30_000, 100_000] + \
+        ([] if args.quick else [300_000, 1_000_000])
     schema, vocab = load_schema(), load_vocabulary()
     words = word_lists(vocab)
     bandwidth = dram_bandwidth()

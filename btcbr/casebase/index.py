@@ -376,7 +376,9 @@ class FeatureIndex:
         terms, key = {}, {}
         for i in stated.strings:
             terms[i], key[i] = self._term_rows(i, str(probe[self.strings[i].name]))
-        q = self._numeric_row(probe)[stated.colsel] if stated.cols else _NONE
+        if not stated.cols:
+            return _Plan(stated, terms, key, [], _NONE)
+        q = self._numeric_row(probe)[stated.colsel]
         return _Plan(stated, terms, key, q.tolist(), q.astype(np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
@@ -624,15 +626,14 @@ class FeatureIndex:
                     q = plan.q[j]
                     term = [t + (x - q) * (x - q) for t, x in zip(term, numbers[stated.cols[j]],
                                                                   strict=True)]
-                columns.append(term)
+                columns.append([t if t > TINY else 0.0 for t in term])  # float32 noise
             else:
                 columns.append([what] * rows.size)
         out, wsum, names = [], stated.wsum, stated.names
-        for row, raw in zip(rows.tolist(), zip(*columns, strict=True), strict=True):
-            terms = [t if t > TINY else 0.0 for t in raw]
+        for row, terms in zip(rows.tolist(), zip(*columns, strict=True), strict=True):
             distance = math.sqrt(sum(terms) / wsum)
-            scale = max(distance, 1e-300)  # distance 0: every term is 0, and stays 0
-            out.append(Scored(row, distance, dict(zip(names, [t / wsum / scale for t in terms],
+            scale = wsum * distance or 1.0  # distance 0: every term is 0, and stays 0
+            out.append(Scored(row, distance, dict(zip(names, [t / scale for t in terms],
                                                       strict=True))))
         return out
 
@@ -673,7 +674,7 @@ def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.n
     Items are runs of positions first[j] .. first[j] + count[j] - 1 (count None: one) that
     share key[j], in tie order. O(items) however many tie: of the items at the k-th key
     only the `need` with the best first tie ranks can hold the `need` cases still wanted."""
-    if count is None and key.size <= 8 * k:  # a few candidates: just sort them
+    if count is None and key.size <= 64 * k:  # a few candidates: just sort them
         return first[np.lexsort((tie[first], key))][:k]
     kth = np.float32(_kth(key, count, k))
     picked = np.flatnonzero(key <= kth)
