@@ -7,6 +7,9 @@ similar and the robot asks for a demonstration — a multi-line teach box (one s
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
@@ -14,7 +17,7 @@ from textual.message import Message
 from textual.widgets import Button, Input, RichLog, TextArea
 
 from btcbr.dialogue import Question
-from btcbr.trace import Record
+from btcbr.trace import Answer, Ask, Say, as_record
 
 YES_NO = ("yes", "no")
 TEACH_HINT = ("One sub-task a line, e.g.\nMove_to_location kitchen: InvokePathPlanner, "
@@ -54,16 +57,14 @@ class DialoguePanel(Vertical):
         self.teach_row.display = False
 
     # -- records in ------------------------------------------------------------------------
-    def add(self, record: Record) -> None:
-        kind = record["kind"]
-        if kind == "ask":
-            self.conversation.write(Text.assemble(("robot ", "bold cyan"),
-                                                  str(record["question"])))
-        elif kind == "say":
-            self.conversation.write(Text.assemble(("robot ", "cyan"), str(record["text"])))
-        elif kind == "answer":
-            self.conversation.write(Text.assemble(("you   ", "bold green"),
-                                                  str(record["text"])))
+    def add(self, record: Mapping[str, Any]) -> None:
+        record = as_record(record)
+        if isinstance(record, Ask):
+            self.conversation.write(Text.assemble(("robot ", "bold cyan"), record.question))
+        elif isinstance(record, Say):
+            self.conversation.write(Text.assemble(("robot ", "cyan"), record.text))
+        elif isinstance(record, Answer):
+            self.conversation.write(Text.assemble(("you   ", "bold green"), record.text))
 
     def reset(self) -> None:
         self.conversation.clear()

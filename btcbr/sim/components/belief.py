@@ -107,21 +107,6 @@ class Belief:
         return (x, y)
 
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
-        """The Robot protocol's knowledge base: every name -> kind, type, room and more."""
-        w = self.world
-        kb: dict[str, dict[str, Any]] = {}
-        for r in w.rooms:
-            kb[r.name] = {"kind": "room", "type": "room", "room": r.name, "rect": r.rect}
-        for d in w.doors:
-            kb[d.name] = {"kind": "door", "type": "door", "rooms": d.rooms, "room": d.rooms[0]}
-        for f in w.furniture:
-            kb[f.name] = {"kind": "furniture", "type": f.kind, "room": f.room,
-                          "size": f.size, "container": "bin" if f.open_top else ""}
-        for o in w.objects:
-            kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
-                          "state": o.state, "container": o.container, "on": o.on,
-                          "size": o.size, "trash": o.trash, "pushable": o.pushable,
-                          "mass": o.mass}
-        for pe in w.people:
-            kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
-        return kb
+        """The Robot protocol's knowledge base: every name -> kind, type, room and more (the
+        world file's, `World.knowledge()`: what any robot in this house knows)."""
+        return self.world.knowledge()

@@ -1,6 +1,9 @@
 """`Jobs`: the skills running now, by handle. A skill is a generator: `start` runs it up to its
 first `yield` (checks and planning, no simulated time), `step` resumes each running one once
 per tick, and its return value is its final `SkillStatus`.
+
+Every robot keeps its running skills here (`PyBulletRobot`, and the tests' kinematic
+`FakeRobot`), so starting, polling, cancelling and advancing mean the same for both.
 """
 
 from __future__ import annotations
