@@ -430,6 +430,8 @@ class Run:
         old = {st.id: st for st in before.subtasks}
         new = {st.id: st for st in after.subtasks}
         started = self.task.started_subtasks()
+        started -= {n.subtask.id for n in self.task.subtask_nodes  # a failed one runs again:
+                    if n.status is Status.FAILURE and not n.done}  # it may change first
         for sid in old:
             if sid not in new and sid not in started:
                 self.task.remove_subtask(sid)
@@ -461,6 +463,8 @@ class Run:
         current = self.task.current_subtask()
         if current is None and not self.task.started_subtasks():  # asked at plan time
             self.task.insert_subtask(subtask, before=self.task.case.subtasks[0].id)
+        elif self._after_failure and current is not None:  # answered before it runs again
+            self.task.insert_subtask(subtask, before=current)
         else:
             self.task.insert_subtask(subtask, after=current)
 

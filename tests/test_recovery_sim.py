@@ -130,3 +130,23 @@ def test_a_box_on_the_only_side_of_the_table_is_pulled_aside(serve, pybullet_rob
     x0, y0, x1, y1 = pybullet_robot.furniture("wastebasket").rect
     assert x0 < cx < x1 and y0 < cy < y1
     assert outcome.retained is None  # moving a box is a detour, not a new case
+
+
+def test_not_where_the_knowledge_base_says_the_robot_asks_and_looks_where_told(
+        serve, pybullet_robot):
+    """The cup is not on the counter, where the knowledge base and the case put it, but on the
+    living-room coffee table: the robot searches the kitchen (the case's alternative, then its
+    default recoveries), asks where the cup is, and looks in the room the user names."""
+    from btcbr.sim.pb import p
+
+    def cup_elsewhere(robot):
+        p.resetBasePositionAndOrientation(robot.scene.objects["cup"], (7.3, 6.9, 0.5),
+                                          (0, 0, 0, 1), physicsClientId=robot.client)
+
+    outcome, records = serve("bring me a cup", "in the living room", setup=cup_elsewhere)
+    assert outcome.status == "SUCCESS", outcome.reason
+    asked = [r["change"] for r in records if r["kind"] == "adapt"
+             and str(r["change"]).startswith("ask") and "Where is it?" in str(r["change"])]
+    assert len(asked) == 1
+    assert {"relook", "step_back"} <= {policy for _, policy, _ in fired(records)}  # searched
+    assert handed_to_user(pybullet_robot, "cup")

@@ -282,7 +282,7 @@ class InteractionModel(RuleBase):
                    f"the user's preference decides")
 
     @Rule(Phase(name="result"),
-          AS.r << Result(action="FindLocationFromVision", value="far"),
+          AS.r << Result(action="FindLocationFromVision"),
           TEST(lambda r: r["status"] == "FAILURE" or not r["found"]),
           CaseFeatures(object=MATCH.obj, location=MATCH.loc))
     def ask_where_not_seen(self, r, obj, loc):

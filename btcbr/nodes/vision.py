@@ -56,7 +56,19 @@ class FindLocationFromVision(_Look):
             raise NotReady("bad_parameter", f"VALUE '{field}' is not far or near")
         target = required(self.subtask.object or self.subtask.target,
                           "object to look for (the sub-task's SHOBJECT)")
-        return {"target": target, "field": field}
+        return {"target": target, "field": field, **self.told(target)}
+
+    def told(self, target: str) -> dict[str, str]:
+        """`where`: the sub-task's TARGET room when it is not the room the knowledge base puts
+        the object in (the user said it is there), so the camera looks there too."""
+        kb = self.knowledge()
+        room = self.subtask.target
+        if kb.get(room, {}).get("kind") != "room" or not self.subtask.object:
+            return {}
+        name = self.resolve(target)
+        info = kb.get(name) or next((i for i in kb.values() if i.get("type") == target), {})
+        return {"where": room} if info.get("kind") == "object" and info.get("room") != room \
+            else {}
 
 
 class FindPerson(_Look):

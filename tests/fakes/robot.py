@@ -687,7 +687,7 @@ class FakeRobot:
                 seen.append((round(d, 6), name))
         return [name for _, name in sorted(seen)]
 
-    def _look(self, target: str, field: str = "far") -> _Job:
+    def _look(self, target: str, field: str = "far", where: str = "") -> _Job:
         if field not in ("far", "near"):
             raise _Refused("bad_parameter", f"no field '{field}'")
         visible = self.visible(field)

@@ -41,12 +41,27 @@ class PerceptionSkills(SkillSet):
                 out.append(tuple(self.belief.kb_pose(kind, name)))
         return out
 
+    def _surfaces(self, where: str) -> list[tuple[float, float, float]]:
+        """Where to look in a place someone named (a room: its furniture tops and its floor; a
+        piece of furniture: its top); none for a name that is not a room or furniture."""
+        names = self.world.names()
+        if names.get(where) == "furniture":
+            f = self.belief.furniture(where)
+            return [(f.center[0], f.center[1], f.top)]
+        if names.get(where) != "room":
+            return []
+        r = self.belief.room(where)
+        return [*((f.center[0], f.center[1], f.top) for f in self.world.furniture
+                  if f.room == where and not f.floor), (r.center[0], r.center[1], 0.0)]
+
     def _scan(self, cands: list[tuple[str, str]], fld: camera.Field, steps: tuple[int, ...],
-              injected: bool, seen: set[str]) -> Generator[None, None, dict[str, Any] | None]:
-        """Turn through headings (the hints first), one image each; the first detection."""
+              injected: bool, seen: set[str], told: list[tuple[float, float, float]]
+              ) -> Generator[None, None, dict[str, Any] | None]:
+        """Turn through headings (the hints first, then where it was said to be), one image
+        each; the first detection."""
         base_yaw = self.body.pose[2]
         headings = [(base_yaw, fld.tilt)]
-        for hx, hy, hz in self._hints(cands):
+        for hx, hy, hz in [*self._hints(cands), *told]:
             d = math.dist((hx, hy), self.body.pose[:2])
             if d > 0.05:
                 # tilt down far enough to have the hinted spot in the middle of the image (down
@@ -152,7 +167,7 @@ class PerceptionSkills(SkillSet):
                 out.append(("furniture", f.name))
         return out
 
-    def skill_look(self, target: str = "", field: str = "far") -> Gen:
+    def skill_look(self, target: str = "", field: str = "far", where: str = "") -> Gen:
         field = field or "far"
         if field not in camera.FIELDS:
             raise BadParam(f"field '{field}' is not far|near")
@@ -162,19 +177,22 @@ class PerceptionSkills(SkillSet):
         fld = camera.FIELDS[field]
         steps = (45, -45, 90, -90, 135, -135, 180) if field == "far" else (30, -30, 60, -60)
         seen: set[str] = set()
+        told = self._surfaces(where) if isinstance(where, str) else []  # "it is in the …"
         yield
-        info = yield from self._scan(cands, fld, steps, injected, seen)
+        info = yield from self._scan(cands, fld, steps, injected, seen, told)
         if info is None and field == "far" and cands and not injected:
-            # not from here: look into the room where it should be, from its doorway
+            # not from here: look into the room where it should be (or was said to be), from
+            # its doorway
             here = self.world.room_at(self.body.pose[0], self.body.pose[1])
             rooms = []
-            for hx, hy, _ in self._hints(cands):
+            for hx, hy, _ in [*told, *self._hints(cands)]:
                 room = self.world.room_at(hx, hy)
                 if room and room != here and room not in rooms:
                     rooms.append(room)
             for room in rooms:
-                if (yield from self.viewpoint(room, self._hints(cands))) is not None:
-                    info = yield from self._scan(cands, fld, (30, -30, 60, -60), False, seen)
+                if (yield from self.viewpoint(room, [*self._hints(cands), *told])) is not None:
+                    info = yield from self._scan(cands, fld, (30, -30, 60, -60), False, seen,
+                                                 told)
                     if info is not None:
                         info["viewpoint"] = room
                         break
