@@ -121,6 +121,75 @@ def test_read_only_write_leaves_the_index_as_stored(read_only):
         cb.close()
 
 
+READS = (("cases", "list"), ("cases", "show", "bring-book"),
+         ("cases", "search", "bring me a book"), ("dot", "bring-book"))
+
+
+def _unprivileged(argv: list[str], out: Path) -> int:
+    """`btcbr ARGV` with permissions that bite: as root (which ignores them) in a forked child
+    that has dropped to `nobody`; its stdout and stderr go to `out`."""
+    import pwd
+
+    nobody = pwd.getpwnam("nobody")
+    pid = os.fork()
+    if pid == 0:  # the child: never returns into pytest
+        code = 1
+        try:
+            with out.open("w") as sink:
+                os.setgid(nobody.pw_gid)
+                os.setuid(nobody.pw_uid)
+                sys.stdout = sys.stderr = sink
+                code = main(argv)
+        finally:
+            os._exit(code)
+    return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+
+
+def test_read_only_folder_lists_shows_and_searches(seeded, tmp_path, capsys):
+    """A case base in a folder nobody may write (file 444, folder 555): the commands that only
+    read open it read-only and work; a writing one says read-only in one line; not a byte, nor
+    a -wal/-shm file, is written."""
+    root = os.geteuid() == 0
+    if root:
+        try:
+            __import__("pwd").getpwnam("nobody")
+        except KeyError:
+            pytest.skip("running as root and there is no unprivileged user 'nobody' to drop to")
+    shared = Path(__import__("tempfile").mkdtemp(prefix="btcbr-ro-"))  # `nobody` may enter
+    folder = shared / "library"
+    folder.mkdir()
+    db = folder / "cases.db"
+    shutil.copy(seeded, db)
+    for argv in READS:  # imports happen now, as root (the interpreter's home may be private)
+        main([*argv, "--db", str(seeded)])
+    capsys.readouterr()
+    before = db.read_bytes()
+    shared.chmod(0o755)
+    db.chmod(0o444)
+    folder.chmod(0o555)
+    try:
+        for argv in (*READS, ("cases", "remove", "bring-book")):
+            if root:
+                out = shared / "out.txt"
+                shared.chmod(0o777)  # for nothing but the child's output file
+                code = _unprivileged([*argv, "--db", str(db)], out)
+                shared.chmod(0o755)
+                said = out.read_text()
+            else:
+                code = main([*argv, "--db", str(db)])
+                said = "".join(capsys.readouterr())
+            if argv[1:2] == ("remove",):
+                assert code == 2 and "read-only" in said and "Traceback" not in said, said
+            else:
+                assert code == 0, (argv, said)
+                assert "bring-book" in said, (argv, said)
+        assert db.read_bytes() == before
+        assert sorted(p.name for p in folder.iterdir()) == ["cases.db"]
+    finally:
+        folder.chmod(0o755)
+        shutil.rmtree(shared)
+
+
 # ------------------------------------------------------------------ ids
 
 @pytest.mark.parametrize("case_id", ["", " ", "nope", "é\x01", "../etc/passwd"])

@@ -156,11 +156,13 @@ class CaseBase:
 
     @classmethod
     def open(cls, path: str | Path | None = None, *, seed_dir: Path | None = CASES_DIR,
-             schema: Schema | None = None, outbox: str | Path | None = None) -> CaseBase:
+             schema: Schema | None = None, outbox: str | Path | None = None,
+             readonly: bool = False) -> CaseBase:
         """Open the case base at `path` (a file or a postgresql:// URL; None: `default_path()`),
         creating and seeding it from `seed_dir`'s RTDL files on first use. A server's case
         base gets an outbox (`outbox`, else `default_outbox()`) for retains made while it is
-        unreachable."""
+        unreachable. `readonly`: the caller only reads (list, show, search, export), so an
+        existing file opens read-only and may sit in a read-only folder."""
         target = path if path is not None else default_path()
 
         def seed() -> list[Record]:
@@ -170,7 +172,7 @@ class CaseBase:
 
             return [_record(c, c.metadata.usage) for c in validate_paths([seed_dir])]
 
-        store = open_store(target, seed)
+        store = open_store(target, seed, readonly=readonly)
         try:
             box = Outbox(outbox or default_outbox()) if is_url(target) else None
             return cls(store, schema, outbox=box)

@@ -381,8 +381,11 @@ class SqliteStore(SqlStore):
     """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
 
     @classmethod
-    def open(cls, path: str | Path, seed: Seed | None = None) -> SqliteStore:
-        """Open (or create and seed) the case base at `path`; bad files raise `CaseBaseError`."""
+    def open(cls, path: str | Path, seed: Seed | None = None, *,
+             readonly: bool = False) -> SqliteStore:
+        """Open (or create and seed) the case base at `path`; bad files raise `CaseBaseError`.
+        `readonly`: for a command that only reads, an existing file is opened read-only, so a
+        case base in a read-only file and folder still lists and shows."""
         path = Path(path).expanduser()
         where = str(path)
         try:
@@ -396,6 +399,10 @@ class SqliteStore(SqlStore):
         if not path.parent.is_dir():
             raise CaseBaseError("its folder does not exist",
                                 "create the folder or give another --db path", path=where)
+        if readonly and path.is_file():
+            found = cls._open_readonly(path)
+            if found is not None:
+                return found
         try:
             conn = sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_MS / 1000,
                                    isolation_level=None, check_same_thread=False)
@@ -416,12 +423,51 @@ class SqliteStore(SqlStore):
             if "not a database" in str(error) or "malformed" in str(error):
                 raise CaseBaseError("not a btcbr case base (not an SQLite database)",
                                     "give another --db path", path=where) from None
+            if "readonly" in str(error):
+                raise CaseBaseError("the case base is read-only (the file or its folder), "
+                                    "and this command writes", "make them writable or give "
+                                    "another --db path", path=where) from None
             raise CaseBaseError(f"cannot open the case base ({error})",
                                 "check the path and its permissions", path=where) from None
         except BaseException:
             conn.close()
             raise
         return store
+
+    @classmethod
+    def _open_readonly(cls, path: Path) -> SqliteStore | None:
+        """`mode=ro`: SQLite writes nothing. A WAL file in a read-only folder cannot get its
+        shared-memory index (-shm) there: then `immutable=1`, which reads the file as it is
+        (nothing can write in that folder meanwhile). None: no btcbr tables or an older schema
+        (the writable open creates, migrates or explains)."""
+        where, uri = str(path), path.resolve().as_uri()
+        for flags in ("mode=ro", "mode=ro&immutable=1"):
+            conn = sqlite3.connect(f"{uri}?{flags}", uri=True, isolation_level=None,
+                                   timeout=BUSY_TIMEOUT_MS / 1000, check_same_thread=False)
+            store = cls(conn, where)
+            try:
+                version = store._version()
+            except sqlite3.OperationalError as error:
+                conn.close()
+                if "readonly" in str(error) or "unable to open" in str(error):
+                    continue  # no -shm can be made here: read it immutable
+                raise CaseBaseError(f"cannot open the case base ({error})",
+                                    "check the path and its permissions", path=where) from None
+            except sqlite3.DatabaseError:
+                conn.close()
+                raise CaseBaseError("not a btcbr case base (not an SQLite database)",
+                                    "give another --db path", path=where) from None
+            if version is None or version < SCHEMA_VERSION:
+                conn.close()
+                return None
+            try:
+                store._check_version(version)
+            except BaseException:
+                conn.close()
+                raise
+            return store
+        raise CaseBaseError("cannot read the case base read-only",
+                            "check the file's permissions", path=where)
 
     def _check_or_create(self, seed: Seed | None) -> None:
         version = self._version()
@@ -536,10 +582,12 @@ def is_url(location: str | Path) -> bool:
                                                                           "postgres")
 
 
-def open_store(location: str | Path, seed: Seed | None = None) -> Store:
-    """The store `location` names: a PostgreSQL URL, else an SQLite file."""
+def open_store(location: str | Path, seed: Seed | None = None, *,
+               readonly: bool = False) -> Store:
+    """The store `location` names: a PostgreSQL URL, else an SQLite file (`readonly`: only
+    reads, see `SqliteStore.open`; a server's permissions are its own)."""
     if is_url(location):
         from btcbr.casebase.pgstore import PostgresStore
 
         return PostgresStore.open(str(location), seed)
-    return SqliteStore.open(location, seed)
+    return SqliteStore.open(location, seed, readonly=readonly)

@@ -203,17 +203,19 @@ def _register_casebase(cases: argparse._SubParsersAction,
     search.set_defaults(func=cases_search)
 
 
-def _open(args: argparse.Namespace):
+def _open(args: argparse.Namespace, readonly: bool = False):
+    """The case base --db names; `readonly` for a command that only reads (a read-only file
+    in a read-only folder still lists, shows, searches and exports)."""
     from btcbr.casebase import CaseBase
 
-    return CaseBase.open(args.db)
+    return CaseBase.open(args.db, readonly=readonly)
 
 
 def cases_show_stored(args: argparse.Namespace) -> int:
     """A file as it is; an ID from the case base, else from the shipped btcbr/cases/ folder."""
     if is_file_ref(args.case):
         return cases_show(args)
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         case, origin = find_case(args.case, casebase=cb)
     print(outline(case, origin=_relative(origin)))
     return 0
@@ -259,7 +261,7 @@ def _progress_bar():
 
 
 def cases_export(args: argparse.Namespace) -> int:
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         n = cb.export(args.directory)
     print(f"exported {n} case{'s' * (n != 1)} to {args.directory}")
     return 0
@@ -268,7 +270,7 @@ def cases_export(args: argparse.Namespace) -> int:
 def cases_sync(args: argparse.Namespace) -> int:
     from btcbr.casebase import CaseBase
 
-    with _open(args) as source, CaseBase.open(args.to) as target:
+    with _open(args, readonly=True) as source, CaseBase.open(args.to) as target:
         report = source.copy_to(target)
     print(f"copied {report.imported}, skipped {report.skipped} "
           f"duplicate{'s' * (report.skipped != 1)}")
@@ -278,7 +280,7 @@ def cases_sync(args: argparse.Namespace) -> int:
 def cases_list(args: argparse.Namespace) -> int:
     import json
 
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         rows = cb.info()
     if args.json:
         print(json.dumps([vars(r) for r in rows], indent=2))
@@ -333,7 +335,7 @@ def cases_search(args: argparse.Namespace) -> int:
     check_command(args.text)
     if args.k < 1:
         raise CommandError(f"--k {args.k} is not a positive number", "give --k 1 or more")
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         query = parse(args.text)
         matches = cb.retrieve(query, k=args.k)
         threshold = cb.schema.max_distance

@@ -83,7 +83,7 @@ def with_case(args: argparse.Namespace, build: Callable[..., Any]) -> Any:
 
     if is_file_ref(args.case) and args.db is None:
         return make(None)
-    with CaseBase.open(args.db) as casebase:
+    with CaseBase.open(args.db, readonly=True) as casebase:  # pictures and exports only read
         return make(casebase)
 
 
