@@ -22,7 +22,7 @@ from btcbr.dialogue import Channel
 from btcbr.manager import Manager
 from btcbr.sim import PyBulletRobot
 from btcbr.trace import Trace
-from btcbr.tui.app import DashboardApp
+from btcbr.tui.app import PANELS, DashboardApp
 from btcbr.tui.replay import Replay
 
 SIZE = (120, 40)
@@ -275,6 +275,115 @@ async def test_a_bad_command_is_a_notification_not_a_crash(manager):
         await pilot.press("f3")  # nothing to step: a warning, no crash
         await pilot.press("f6")
         assert app.is_running
+
+
+def shown(widget) -> bool:
+    """On screen with some room: displayed all the way up and not zero-size."""
+    return (all(node.display for node in widget.ancestors_with_self if hasattr(node, "display"))
+            and widget.region.width > 0 and widget.region.height > 0)
+
+
+def footer_keys(app) -> dict[str, str]:
+    return {key.key: key.description for key in app.query("FooterKey")}
+
+
+async def test_the_layout_adapts_from_120x40_to_80x24_and_says_what_it_needs_below(manager):
+    app = make_app(manager)
+    async with app.run_test(size=SIZE) as pilot:
+        panels = (app.tree_panel, app.map_view, app.blackboard, app.retrieval, app.dialogue,
+                  app.event_log, app.adaptations)
+        assert app.layout_mode == "full" and not shown(app.tabs)
+        assert all(shown(w) for w in (*panels, app.command_box, app.status_bar))
+        await pilot.resize_terminal(80, 24)
+        await pilot.pause()
+        assert app.layout_mode == "compact"
+        assert all(shown(w) for w in (app.command_box, app.tabs, app.status_bar))
+        assert footer_keys(app)["f1"] == "Command" and "f10" in footer_keys(app)
+        await paste_into(pilot, "#command", COMMAND)
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        await pilot.pause()
+        # the question brings the Dialogue forward, with room to answer
+        assert app.panel == "dialogue" and shown(app.dialogue) and shown(app.dialogue.answer_box)
+        assert not shown(app.tree_panel)
+        seen = {}
+        for _ in PANELS:
+            await pilot.press("f10")
+            await pilot.pause()
+            seen[app.panel] = [(w, w.region.height >= 5) for w in panels if shown(w)]
+        assert seen == {"tree": [(app.tree_panel, True)],
+                        "map": [(app.map_view, True), (app.blackboard, True)],
+                        "dialogue": [(app.dialogue, True)],
+                        "case": [(app.retrieval, True), (app.adaptations, True)],
+                        "log": [(app.event_log, True)]}
+        await pilot.resize_terminal(79, 24)
+        await pilot.pause()
+        assert app.layout_mode == "too-small" and shown(app.too_small)
+        assert "at least 80×24" in str(app.too_small.content) and "79×24" in str(
+            app.too_small.content)
+        assert not any(shown(w) for w in (*panels, app.command_box))
+        await pilot.resize_terminal(*SIZE)
+        await pilot.pause()
+        assert app.layout_mode == "full" and all(shown(w) for w in panels)
+
+
+async def test_f1_goes_back_to_the_command_box_after_a_run(manager):
+    app = make_app(manager)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        assert footer_keys(app)["f1"] == "Command"
+        await paste_into(pilot, "#command", COMMAND)
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        await paste_into(pilot, "#answer", ANSWER)
+        await wait_until(pilot, lambda: not app.session.active)
+        await pilot.click("#log")
+        assert app.focused is app.event_log
+        await pilot.press("f1")
+        assert app.focused is app.command_box
+        await pilot.press(*"hi")
+        assert app.command_box.value == "hi"
+
+
+async def test_the_status_bar_shows_one_state(manager):
+    """Paused, the bar says PAUSED and not RUNNING; resumed, RUNNING (or WAITING) alone."""
+    app = make_app(manager, paused=True)
+    async with app.run_test(size=SIZE) as pilot:
+        def bar() -> str:
+            return str(app.status_bar.content)
+
+        assert app.task_status() == "IDLE" and "IDLE" in bar()
+        app.submit(COMMAND)
+        await pilot.press("f3")
+        assert app.task_status() == "PAUSED"
+        assert "PAUSED" in bar() and "RUNNING" not in bar()
+        await pilot.press("f2")
+        await wait_until(pilot, lambda: app.session.pending is not None)
+        assert app.task_status() == "WAITING" and "PAUSED" not in bar()
+        await pilot.press("f2")
+        assert app.task_status() == "PAUSED" and "WAITING" not in bar()
+        states = [app.task_status()]
+        await pilot.press("f2")
+        await paste_into(pilot, "#answer", ANSWER)
+        while app.session.active:
+            states.append(app.task_status())
+            for word in ("RUNNING", "WAITING", "PAUSED", "SUCCESS", "FAILURE"):
+                assert bar().count(word) <= 1
+            assert sum(word in bar() for word in ("RUNNING", "PAUSED", "WAITING")) <= 1
+            await pilot.pause(0.02)
+        assert app.task_status() == "SUCCESS" and "SUCCESS" in bar()
+
+
+async def test_f9_saves_the_camera_frames(manager, tmp_path):
+    app = make_app(manager, export_dir=tmp_path / "export")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        assert footer_keys(app)["f9"] == "Camera"
+        await pilot.press("f9")
+        folders = list((tmp_path / "export").iterdir())
+        assert [f.name for f in folders] == ["camera-00000.0s"]
+        names = sorted(p.name for p in folders[0].iterdir())
+        assert names == sorted(f"{field}-{kind}.png" for field in ("far", "near")
+                               for kind in ("rgb", "depth", "seg"))
+        assert all((folders[0] / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
 
 
 # -- snapshots ---------------------------------------------------------------------------------

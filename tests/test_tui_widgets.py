@@ -464,3 +464,55 @@ def test_tree_detail_says_a_question_once_and_marks_come_before_targets(clean_bl
     without = replace(case, subtasks=case.subtasks[1:])
     label = label_for(nodes["1 Get_command"], without).plain
     assert label.index("+ inserted") < label.index("user")
+
+
+class LogOnly(App):
+    def compose(self) -> ComposeResult:
+        yield EventLog(max_records=30, id="log")
+
+
+@pytest.mark.asyncio
+async def test_the_event_log_shows_whole_records_when_it_follows_scrolls_and_trims():
+    """Records of mixed lengths in a 40-column log: whatever it shows starts and ends with
+    whole records — at the end, scrolled back, and after old records were trimmed."""
+    import re
+
+    from textual.geometry import Region
+
+    app = LogOnly()
+    async with app.run_test(size=(40, 12)) as pilot:
+        log = app.query_one(EventLog)
+
+        def screen() -> list[str]:
+            strips = log.render_lines(Region(0, 0, log.size.width, log.size.height))
+            return ["".join(seg.text for seg in strip).rstrip() for strip in strips]
+
+        def starts_whole() -> int:
+            lines = [line for line in screen() if line]
+            body = lines[1:] if lines[0].startswith("↑") else lines
+            first = re.match(r"^\s*(\d+)\s+\d+\.\ds ", body[0])
+            assert first, screen()
+            return int(first[1])
+
+        for n in range(1, 41):
+            log.add({"t": n * 0.5, "kind": "say", "text": f"record {n} " + "word " * (n % 9)})
+        await pilot.pause()
+        assert len(log.lines_text) == 30 and log.lines_text[0].startswith('robot says: "record 11')
+        text = "\n".join(screen())
+        assert "40   20.0s" in text and screen()[0].startswith("↑")  # the newest, whole
+        first = starts_whole()
+        log.focus()
+        top = first
+        for back in range(1, 4):
+            await pilot.press("up")
+            assert starts_whole() <= top and log.shown[-1] == len(log.lines_text) - 1 - back
+            top = starts_whole()
+            assert "40   20.0s" not in "\n".join(screen())
+        await pilot.press("home")
+        assert starts_whole() == 11  # the oldest kept record (1-10 were trimmed whole)
+        await pilot.press("end")
+        assert starts_whole() == first
+        await pilot.resize_terminal(27, 9)  # narrower: the records wrap again, still whole
+        await pilot.pause()
+        starts_whole()
+        assert "40   20.0s" in "\n".join(screen())

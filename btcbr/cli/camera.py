@@ -15,7 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Build the house, put the robot at its start (or at --pose) and save the "
                     "far- and near-field frames: far-rgb.png, far-depth.png, far-seg.png and the "
                     "same for near. `btcbr run --trace T --trace-frames` keeps every frame "
-                    "a look used.")
+                    "a look used; in the dashboard (`btcbr tui`) F9 saves the same frames "
+                    "from where the robot is, into camera-<sim time>s/ in its export folder.")
     parser.add_argument("-o", "--output", type=Path, default=Path("."), metavar="DIR",
                         help="folder for the PNG files (default: here)")
     parser.add_argument("--world", type=Path, help="another house file (TOML)")

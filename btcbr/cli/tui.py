@@ -14,10 +14,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "tui", help="the operator dashboard: run commands and watch them live",
         description="Type a command and watch the pipeline live: behaviour tree, dialogue, "
                     "retrieval, adaptations, map, blackboard and event log. Keys are in the "
-                    "footer (F2 pause, F3 step, F4/F5 slower/faster, F6 export the tree, "
-                    "F7 replay a trace, F8 fresh house / continue in this house, Ctrl+Q "
-                    "quit). Each command starts in the house as its world file describes it "
-                    "unless you choose to continue in the one the last command left.")
+                    "footer (F1 back to the command box, F2 pause, F3 step, F4/F5 "
+                    "slower/faster, F6 export the tree, F7 replay a trace, F8 fresh house / "
+                    "continue in this house, F9 save the camera frames, F10 next panel, Ctrl+Q "
+                    "quit). Every panel at 120x40 and up; from 80x24, one panel group at a "
+                    "time under tabs. Each command starts in the house as its world file "
+                    "describes it unless you choose to continue in the one the last command "
+                    "left.")
     add_session_options(parser)
     parser.add_argument("--trace", type=Path,
                         help="write each run's trace as JSON lines: the first here, the next "
@@ -28,7 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="open a saved trace (btcbr run --trace) for replay")
     parser.add_argument("--paused", action="store_true", help="start with the clock paused")
     parser.add_argument("--export-dir", type=Path, default=Path("."),
-                        help="where F6 writes the tree (.dot and .svg); default: here")
+                        help="where F6 writes the tree (.dot and .svg) and F9 the camera "
+                             "frames; default: here")
     parser.set_defaults(func=tui)
 
 

@@ -4,7 +4,7 @@
 range is black) and `<stem>-seg.png` (one colour per body, nothing black). `FrameRecorder`
 keeps every image a look renders (`btcbr run --trace T --trace-frames`: in `T.frames/`, named
 by order, simulated time and field so they line up with the trace). `btcbr camera` saves the
-far and near view from a pose (the dashboard has no camera key yet).
+far and near view from a pose, and so does the dashboard's F9 key.
 
 PNG is written here (zlib, no imaging library): 8-bit grey or RGB, one IDAT chunk.
 """

@@ -4,17 +4,18 @@ it fires, at plan time and at run time, so the operator sees what changed in the
 from __future__ import annotations
 
 from rich.text import Text
-from textual.widgets import RichLog
 
 from btcbr.trace import Record
-from btcbr.tui.event_log import hanging
+from btcbr.tui.event_log import RecordView
 
 MODEL_STYLE = {"task": "magenta", "interaction": "cyan", "needs": "yellow", "user": "green"}
 
 
-class AdaptationsPanel(RichLog):
+class AdaptationsPanel(RecordView):
+    """Whole records only, like the event log."""
+
     def __init__(self, **kwargs) -> None:
-        super().__init__(wrap=True, markup=False, highlight=False, min_width=20, **kwargs)
+        super().__init__(**kwargs)
         self.border_title = "Adaptations"
         self.records: list[Record] = []
 
@@ -24,12 +25,12 @@ class AdaptationsPanel(RichLog):
         self.records.append(record)
         model = str(record.get("model", ""))
         style = MODEL_STYLE.get(model.lower().split()[0] if model else "", "bold")
-        self.write(hanging(Text(f"{record['t']:5.1f}s", "dim"), Text.assemble(
+        self.append_entry(Text(f"{record['t']:5.1f}s", "dim"), Text.assemble(
             (model, style), " ", (str(record.get("rule", "")), "bold"), ": ",
-            str(record.get("change", "")), (f" — {record.get('reason', '')}", "italic"))))
+            str(record.get("change", "")), (f" — {record.get('reason', '')}", "italic")))
         self.border_subtitle = f"{len(self.records)}"
 
     def reset(self) -> None:
         self.records.clear()
         self.border_subtitle = ""
-        self.clear()
+        super().reset()

@@ -7,6 +7,10 @@ run in batches of `max_budget` wall seconds, each started right after the screen
 so the UI costs a few frames per second, not a frame per tick. While the robot waits for an
 answer the simulation holds, so the run is the one `btcbr run --answer` gives. Nothing here
 decides anything about the task: that is the manager's job.
+
+Layout: every panel at 120×40 and up; below that, down to 80×24, one panel group at a time
+under a row of tabs (F10 or a click switches; a question brings the Dialogue forward); below
+80×24 the screen says what size it needs. The status bar shows one state (`task_status`).
 """
 
 from __future__ import annotations
@@ -18,11 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from rich.text import Text
+from textual import events
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.timer import Timer
-from textual.widgets import Footer, Input
+from textual.widgets import Footer, Input, Static, Tab, Tabs
 
 from btcbr.core.errors import BtcbrError
 from btcbr.core.status import RunState
@@ -43,6 +48,13 @@ from btcbr.tui.tree_export import export_tree
 from btcbr.tui.tree_view import BehaviourTreeView, TreePanel
 
 RATE_WINDOW = 0.5  # seconds of wall time between ticks/s updates
+FULL = (120, 40)  # every panel at once from this size
+SMALLEST = (80, 24)  # one panel group at a time down to this size; below, a note
+#: The panel groups of the compact layout: (tab id, label).
+PANELS = (("tree", "Tree"), ("map", "Map"), ("dialogue", "Dialogue"), ("case", "Case"),
+          ("log", "Log"))
+#: Task states the clock can hold: while paused the status bar says PAUSED instead.
+HELD = frozenset({"RUNNING", "WAITING", "TEACHING", "REPLAY"})
 
 
 class DashboardApp(App[int]):
@@ -52,13 +64,16 @@ class DashboardApp(App[int]):
     BINDINGS = [
         # priority: the teach box (a TextArea) binds F6/F7 to select line/all, which would
         # take those keys (and their footer entries) away while the user types a demonstration
-        Binding("f2", "toggle_pause", "Pause/Resume", priority=True),
+        Binding("f1", "focus_command", "Command", priority=True),
+        Binding("f2", "toggle_pause", "Pause", priority=True),
         Binding("f3", "step", "Step", priority=True),
         Binding("f4", "slower", "Slower", priority=True),
         Binding("f5", "faster", "Faster", priority=True),
-        Binding("f6", "export", "Export tree", priority=True),
-        Binding("f7", "open_trace", "Replay trace", priority=True),
+        Binding("f6", "export", "Export", priority=True),
+        Binding("f7", "open_trace", "Replay", priority=True),
         Binding("f8", "toggle_house", "Fresh/continue house", priority=True, show=False),
+        Binding("f9", "camera", "Camera", priority=True),
+        Binding("f10", "next_panel", "Panel", priority=True),
         Binding("ctrl+q", "quit", "Quit", priority=True),
         Binding("escape", "leave_replay", "Live", show=False),
     ]
@@ -105,10 +120,18 @@ class DashboardApp(App[int]):
         self.event_log = EventLog(id="log")
         self.adaptations = AdaptationsPanel(id="adaptations")
         self.status_bar = StatusBar(id="status")
+        self.tabs = Tabs(*(Tab(label, id=f"tab-{key}") for key, label in PANELS), id="tabs")
+        self.too_small = Static(id="too-small")
+        self.panel = PANELS[0][0]  # the group the compact layout shows
+        self.layout_mode = ""  # full | compact | too-small, once mounted
+        self._main_screen: Any = None
+        self._brought_forward: Any = None  # the question the Dialogue was brought forward for
         self._record_panels = (self.event_log, self.adaptations, self.retrieval, self.dialogue)
 
     def compose(self) -> ComposeResult:
         yield self.command_box
+        yield self.tabs
+        yield self.too_small
         with Horizontal(id="main"):
             yield self.tree_panel
             with Vertical(id="middle"):
@@ -124,7 +147,9 @@ class DashboardApp(App[int]):
         yield Footer()
 
     def on_mount(self) -> None:
+        self._main_screen = self.screen  # the layout classes go here, not on a dialog
         self.command_box.focus()
+        self._fit(self.size.width, self.size.height)
         self._tick_timer = self.set_interval(self.interval, self._on_timer)
         if self._initial_replay is not None:
             self.start_replay(self._initial_replay)
@@ -213,6 +238,12 @@ class DashboardApp(App[int]):
                         severity="information" if record["status"] == "SUCCESS" else "error")
 
     def task_status(self) -> str:
+        """The one state the status bar shows: IDLE, RUNNING, WAITING, TEACHING, REPLAY, PAUSED
+        (any of those four while the clock is held), or how the task ended."""
+        state = self._task_state()
+        return "PAUSED" if self.paused and state in HELD else state
+
+    def _task_state(self) -> str:
         run = self.session.run
         if self.replay is not None:
             return self.last_status if self.replay.finished else "REPLAY"
@@ -239,7 +270,11 @@ class DashboardApp(App[int]):
             elif run is not None and run.state is RunState.TEACHING:
                 self.tree_view.show_waiting("no similar case: teach it in Dialogue")
             self._show_world()
-            self.dialogue.show_question(self.session.pending)
+            pending = self.session.pending
+            if pending is not None and pending != self._brought_forward:
+                self.show_panel("dialogue")  # in the compact layout: the question comes first
+            self._brought_forward = pending
+            self.dialogue.show_question(pending)
         self._show_status()
 
     def _show_world(self) -> None:
@@ -266,7 +301,7 @@ class DashboardApp(App[int]):
                 and self.session.pending is None)
         self.status_bar.show(sim_time=sim_time, rate=self._rate if live else None,
                              pace=self.pace.label(), case=self.case_id,
-                             status=self.task_status(), mode=mode, paused=self.paused)
+                             status=self.task_status(), mode=mode)
 
     # -- user input --------------------------------------------------------------------------
     def on_input_submitted(self, event: Input.Submitted) -> None:
@@ -309,7 +344,70 @@ class DashboardApp(App[int]):
         self.case_id = None
         self.last_status = "IDLE"
 
+    # -- layout ------------------------------------------------------------------------------
+    def on_resize(self, event: events.Resize) -> None:
+        if self._main_screen is not None:  # before on_mount: on_mount fits
+            self._fit(event.size.width, event.size.height)
+
+    def _fit(self, width: int, height: int) -> None:
+        """Every panel, one group under tabs, or the size it needs (see the module docstring)."""
+        mode = ("full" if width >= FULL[0] and height >= FULL[1] else
+                "compact" if width >= SMALLEST[0] and height >= SMALLEST[1] else "too-small")
+        self.too_small.update(
+            f"The dashboard needs a terminal of at least {SMALLEST[0]}×{SMALLEST[1]} (every "
+            f"panel at once from {FULL[0]}×{FULL[1]}); this one is {width}×{height}.\n"
+            "Make the window larger (Ctrl+Q quits).")
+        if mode == self.layout_mode:
+            return
+        self.layout_mode = mode
+        for name in ("full", "compact", "too-small"):
+            self._main_screen.set_class(name == mode, f"-{name}")
+        self.show_panel(self.panel)
+        self.refresh_bindings()
+
+    def show_panel(self, key: str) -> None:
+        """Bring panel group `key` (one of PANELS) forward in the compact layout."""
+        self.panel = key
+        for name, _ in PANELS:
+            self._main_screen.set_class(name == key, f"-show-{name}")
+        if self.tabs.active != f"tab-{key}":
+            self.tabs.active = f"tab-{key}"
+
+    def on_tabs_tab_activated(self, event: Tabs.TabActivated) -> None:
+        if event.tab is not None and event.tab.id:
+            self.show_panel(event.tab.id.removeprefix("tab-"))
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action == "next_panel":  # only the compact layout has panels to switch
+            return self.layout_mode == "compact"
+        return True
+
+    def action_next_panel(self) -> None:
+        keys = [key for key, _ in PANELS]
+        self.show_panel(keys[(keys.index(self.panel) + 1) % len(keys)])
+
     # -- key bindings ------------------------------------------------------------------------
+    def action_focus_command(self) -> None:
+        """Back to the command box (after a run, from the dialogue or the log)."""
+        self.command_box.focus()
+
+    def action_camera(self) -> None:
+        """Save what the camera sees now, far and near, as `btcbr camera` does."""
+        robot: Any = self.manager.robot
+        if not hasattr(robot, "eye"):
+            self.notify("this robot has no camera to save", severity="warning", title="camera")
+            return
+        from btcbr.sim.frames import save_view
+
+        folder = self.export_dir / f"camera-{robot.time:07.1f}s"
+        try:
+            paths = save_view(robot, folder)
+        except OSError as error:
+            self.notify(f"cannot write the frames in {folder} ({error.strerror})",
+                        severity="error", title="camera")
+            return
+        self.notify(f"saved {len(paths)} frames in {folder}", title="camera")
+
     def action_toggle_pause(self) -> None:
         self.paused = not self.paused
         self._last = self.clock()

@@ -1,4 +1,5 @@
-"""The status bar: simulated time, ticks per second, pace, case id and task status, one line."""
+"""The status bar: simulated time, ticks per second, pace, case id and the dashboard's one state
+(`DashboardApp.task_status`: PAUSED replaces RUNNING while the clock is held), one line."""
 
 from __future__ import annotations
 
@@ -10,17 +11,14 @@ from btcbr.tui import symbols
 
 class StatusBar(Static):
     def show(self, *, sim_time: float, rate: float | None, pace: str, case: str | None,
-             status: str, mode: str, paused: bool) -> None:
-        text = Text.assemble(
-            (" sim ", "dim"), f"{sim_time:7.1f} s",
+             status: str, mode: str) -> None:
+        text = Text.assemble(  # the state first: a narrow terminal cuts the end
+            " ", (f"{symbols.symbol(status)} {status}", symbols.style(status)),
+            ("  │  ", "dim"), ("case ", "dim"), case or "—",
+            ("  │  ", "dim"), ("sim ", "dim"), f"{sim_time:7.1f} s",
             ("  │  ", "dim"), ("ticks/s ", "dim"), "—" if rate is None else f"{rate:6.1f}",
             ("  │  ", "dim"), ("pace ", "dim"), pace,
-            ("  │  ", "dim"), ("case ", "dim"), case or "—",
-            ("  │  ", "dim"), ("task ", "dim"),
-            (f"{symbols.symbol(status)} {status}", symbols.style(status)),
         )
         if mode != "live":
             text.append(f"  │  {mode}", style="bold magenta")
-        if paused:
-            text.append("  │  PAUSED", style="bold reverse")
         self.update(text)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from rich.style import Style
 
 SYMBOL = {"SUCCESS": "✔", "FAILURE": "✘", "RUNNING": "●", "INVALID": "·",
-          "WAITING": "?", "TEACHING": "?", "REPLAY": "↻"}
+          "WAITING": "?", "TEACHING": "?", "REPLAY": "↻", "PAUSED": "‖"}
 STYLE = {
     "SUCCESS": Style(color="green"),
     "FAILURE": Style(color="red", bold=True),
@@ -14,6 +14,7 @@ STYLE = {
     "WAITING": Style(color="cyan", bold=True),
     "TEACHING": Style(color="cyan", bold=True),
     "REPLAY": Style(color="magenta", bold=True),
+    "PAUSED": Style(bold=True, reverse=True),
 }
 
 
