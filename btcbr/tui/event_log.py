@@ -99,7 +99,7 @@ class RecordView(Widget, can_focus=True):
                 hanging(*self._entries[position]), options, pad=False))
         return self._heights[key]
 
-    def visible(self, width: int, height: int) -> tuple[list[int], int]:
+    def fitting(self, width: int, height: int) -> tuple[list[int], int]:
         """The positions of the records that fit whole in `width`×`height` ending at the
         bottom one, oldest first, and how many older ones are not shown."""
         if not self._entries or width <= 0 or height <= 0:
@@ -122,7 +122,7 @@ class RecordView(Widget, can_focus=True):
 
     def render(self) -> RenderableType:
         width, height = self.content_size.width, self.content_size.height
-        self.shown, earlier = self.visible(width, height)
+        self.shown, earlier = self.fitting(width, height)
         parts: list[RenderableType] = []
         if earlier:
             later = len(self._entries) - 1 - self.shown[-1]
