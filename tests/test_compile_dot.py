@@ -92,9 +92,38 @@ def test_default_recovery_edges_have_their_own_kind_and_colour():
     [edge] = dot.recovery_edges(root)
     assert (edge.source, edge.target, edge.kind) == (step, handler, "default")
     assert edge.label == "failure (not_visible): relook"
-    drawn = [e for e in dot.dot_graph(root).get_edges() if e.get("style") == "dashed"]
+    drawn = [e for e in dot.dot_graph(root, defaults=True).get_edges()
+             if e.get("style") == "dashed"]
     assert [e.get("color") for e in drawn] == [dot.COLOURS["default"]]
     assert dot.COLOURS["default"] != dot.COLOURS["case"]
+    plain = dot.dot_graph(root)  # unless asked: the step alone, where its wrapper was
+    assert sorted(labels(plain).values()) == ["3.3 Look", "case"]
+    assert [(e.get_source(), e.get_destination()) for e in plain.get_edges()] == [
+        ("case", "3.3 with defaults")]
+
+
+def test_pictures_leave_the_default_recoveries_out_unless_asked(tmp_path, capsys):
+    """The shipped repertoire wraps most steps: without --defaults both views show the case's
+    own steps and edges only, each wrapped step drawn once as itself."""
+    task = compiled("bring-glass-of-coke")
+    root = task.tree.root
+    wrapped = [n.step_node.name for n in root.iterate() if getattr(n, "policies", None)]
+    assert "3.2 Navigation" in wrapped and len(wrapped) >= 5
+    for view in dot.VIEWS:
+        plain, full = (labels(dot.graph_for(root, view, defaults)) for defaults in (False, True))
+        shown = [label.split("\n")[0] for label in plain.values()]
+        assert all(shown.count(step) == 1 for step in wrapped), view
+        assert not any("/" in label or label.startswith("Recover") for label in shown), shown
+        assert any("/relook" in label for label in full.values()), view
+        edges = dot.graph_for(root, view).get_edges()
+        assert not any(e.get("color") == dot.COLOURS["default"] for e in edges), view
+    case_edges = [e for e in dot.recovery_edges(root) if e.kind == "case"]
+    drawn = [e for e in dot.dot_graph(root).get_edges() if e.get("style") == "dashed"]
+    assert len(drawn) == len(case_edges) == 3
+    assert main(["dot", "bring-glass-of-coke"]) == 0
+    assert "relook" not in capsys.readouterr().out
+    assert main(["dot", "bring-glass-of-coke", "--defaults"]) == 0
+    assert "relook" in capsys.readouterr().out
 
 
 def positions(path) -> dict[str, tuple[float, float]]:

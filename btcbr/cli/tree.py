@@ -38,6 +38,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     dot.add_argument("--view", choices=("tree", "flow"), default="tree",
                      help="tree: the behaviour tree (default); flow: the paper's Fig. 2 flow "
                           "chart, sub-tasks left to right, actions inside")
+    dot.add_argument("--defaults", action="store_true",
+                     help="also draw the default recoveries the compiler adds to each step "
+                          "(btcbr/data/recovery.toml; left out unless asked: they crowd the "
+                          "picture)")
     dot.set_defaults(func=cmd_dot)
 
     export = sub.add_parser("export", help="export the compiled tree (BehaviorTree.CPP XML)",
@@ -111,10 +115,10 @@ def cmd_dot(args: argparse.Namespace) -> int:
 
     task = compiled(args)
     if args.output is None:
-        print(dot.graph_for(task.tree.root, args.view).to_string(), end="")
+        print(dot.graph_for(task.tree.root, args.view, args.defaults).to_string(), end="")
         return 0
     try:
-        written = dot.write(task.tree.root, args.output, args.view)
+        written = dot.write(task.tree.root, args.output, args.view, args.defaults)
     except OSError as error:
         raise CommandError(f"cannot write the file ({error.strerror})",
                            "check the folder exists and is writable",

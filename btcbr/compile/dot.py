@@ -10,8 +10,11 @@
 
 In both, each recovery edge is a dashed arrow from the step whose failure fires it: back to
 RETRYFROM (labelled with MAXATTEMPTS), to its ALTERNATIVE, or — for the default recoveries the
-compiler adds — to the recovery it runs. `recovery_edges` finds them for both views; its
-`kind` picks the colour (`COLOURS`), so the case's own edges and the compiler's stand apart.
+compiler adds — to the recovery it runs. The default recoveries are drawn only when asked
+(`defaults=True`, `btcbr dot --defaults`): every step has a few, so they would crowd out the
+case; without them each wrapped step is drawn as the plain step it wraps. `recovery_edges`
+finds the edges for both views; its `kind` picks the colour (`COLOURS`), so the case's own
+edges and the compiler's stand apart.
 Labels are plain text (py_trees' Ⓜ-style prefixes dropped): the fonts Graphviz finds on a bare
 machine draw every glyph. SVG and PNG come from the Graphviz `dot` program; without it the .dot
 file is still written and the error says so.
@@ -67,7 +70,7 @@ def recovery_edges(root: behaviour.Behaviour) -> Iterator[Edge]:
         elif isinstance(node, Fallback):
             yield Edge(_step_node(node.children[0]), node.children[1],
                        f"failure{_when(node.recovery.reason)}: alternative")
-        elif getattr(node, "default", False) is True and len(node.children) > 1:
+        elif _is_default(node):
             # default recovery (the compiler's): a selector of (step, handler, handler, ...)
             step = getattr(node, "step_node", node.children[0])
             for handler in node.children[1:]:
@@ -77,6 +80,13 @@ def recovery_edges(root: behaviour.Behaviour) -> Iterator[Edge]:
                 reasons = "|".join(sorted(getattr(policy, "reasons", ()) or ()))
                 name = getattr(policy, "name", handler.name)
                 yield Edge(step, handler, f"failure{_when(reasons)}: {name}", "default")
+
+
+def _is_default(node: behaviour.Behaviour) -> bool:
+    """A default-recovery wrapper (the compiler's): (step, handler, handler, ...); a handler
+    (marked too, with its `policy`) is not one."""
+    return (getattr(node, "default", False) is True and not hasattr(node, "policy")
+            and len(node.children) > 1)
 
 
 def _when(reason: str | None) -> str:
@@ -152,8 +162,9 @@ def dot_names(root: behaviour.Behaviour) -> dict[int, str]:
     return names
 
 
-def dot_graph(root: behaviour.Behaviour) -> pydot.Dot:
-    """The tree under `root` (a `TaskTree`'s `tree.root`) as a pydot graph."""
+def dot_graph(root: behaviour.Behaviour, defaults: bool = False) -> pydot.Dot:
+    """The tree under `root` (a `TaskTree`'s `tree.root`) as a pydot graph; `defaults`: with
+    the compiler's default recoveries."""
     graph = display.dot_tree(root)
     _style(graph, root, rankdir="LR", nodesep="0.15", ranksep="0.4")
     names = dot_names(root)
@@ -164,10 +175,40 @@ def dot_graph(root: behaviour.Behaviour) -> pydot.Dot:
             node.set("label", _quote(behaviour_.name))
             for key in ("fontsize", "fontname"):
                 node.get_attributes().pop(key, None)
+    drawn_as = {} if defaults else _fold_defaults(graph, root, names)
     for edge in recovery_edges(root):
-        graph.add_edge(_dashed(edge, _quote(names[id(edge.source)]),
-                               _quote(names[id(edge.target)])))
+        if edge.kind == "default" and not defaults:
+            continue
+        graph.add_edge(_dashed(edge, _quote(drawn_as.get(id(edge.source), names[id(edge.source)])),
+                               _quote(drawn_as.get(id(edge.target), names[id(edge.target)]))))
     return graph
+
+
+def _fold_defaults(graph: pydot.Dot, root: behaviour.Behaviour,
+                   names: dict[int, str]) -> dict[int, str]:
+    """Draw each default-recovery wrapper as the step it wraps: the wrapper's node (where its
+    parent's arrow ends, in its place among the siblings) takes the step's label and look;
+    the step and the handlers go. Returns id(step) -> the node that now draws it."""
+    drawn_as: dict[int, str] = {}
+    gone: set[str] = set()
+    for node in root.iterate():  # children first: a handler's own wrappers go with it
+        if not _is_default(node):
+            continue
+        step = node.children[0]
+        found = graph.get_node(names[id(step)])
+        wrapper = graph.get_node(names[id(node)])
+        if found and wrapper:
+            for key, value in found[0].get_attributes().items():
+                wrapper[0].set(key, value)
+        drawn_as[id(step)] = names[id(node)]
+        for child in node.children:
+            gone.update(names[id(n)] for n in child.iterate())
+    for name in gone:
+        graph.del_node(name)
+    for edge in list(graph.get_edges()):
+        if edge.get_source() in gone or edge.get_destination() in gone:
+            graph.del_edge(edge.get_source(), edge.get_destination())
+    return drawn_as
 
 
 # ------------------------------------------------------------------ flow view (Fig. 2)
@@ -175,7 +216,8 @@ def dot_graph(root: behaviour.Behaviour) -> pydot.Dot:
 class _Flow:
     """Builds the flow chart: one pydot node per atomic action, one cluster per sub-task."""
 
-    def __init__(self, root: behaviour.Behaviour) -> None:
+    def __init__(self, root: behaviour.Behaviour, defaults: bool = False) -> None:
+        self.defaults = defaults
         self.graph = pydot.Dot(graph_type="digraph")
         _style(self.graph, root, compound="true", newrank="true", nodesep="0.35",
                ranksep="0.35")
@@ -195,7 +237,8 @@ class _Flow:
             if index < len(flow):
                 self.graph.add_edge(pydot.Edge(last, flow[index], constraint="false"))
         for edge in recovery_edges(root):
-            self._recovery(edge)
+            if edge.kind != "default" or self.defaults:
+                self._recovery(edge)
         if len(self.tops) > 1:  # sub-tasks side by side, in case order, tops aligned
             same = pydot.Subgraph(rank="same")
             for name in self.tops:
@@ -245,8 +288,10 @@ class _Flow:
             if alternative:
                 self.joins.append((alternative[-1], len(flow)))
             return
-        if getattr(node, "default", False) is True and len(node.children) > 1:
+        if _is_default(node):
             self._walk(node.children[0], container, flow, top)
+            if not self.defaults:
+                return
             for handler in node.children[1:]:  # one box per default recovery
                 self._node(handler, container, fillcolor="white", style="rounded,dashed",
                            color=COLOURS["default"])
@@ -294,21 +339,24 @@ def _action_label(node: behaviour.Behaviour) -> str:
     return f"{step.id} {step.name}" + (f"\n{value}" if value and len(value) <= 28 else "")
 
 
-def flow_graph(root: behaviour.Behaviour) -> pydot.Dot:
+def flow_graph(root: behaviour.Behaviour, defaults: bool = False) -> pydot.Dot:
     """The case under `root` as the paper's Fig. 2 flow chart."""
-    return _Flow(root).draw(root)
+    return _Flow(root, defaults).draw(root)
 
 
-def graph_for(root: behaviour.Behaviour, view: str = "tree") -> pydot.Dot:
+def graph_for(root: behaviour.Behaviour, view: str = "tree",
+              defaults: bool = False) -> pydot.Dot:
     if view not in VIEWS:
         raise CompileError(f"unknown view '{view}'", f"use one of {', '.join(VIEWS)}")
-    return flow_graph(root) if view == "flow" else dot_graph(root)
+    return flow_graph(root, defaults) if view == "flow" else dot_graph(root, defaults)
 
 
 # ------------------------------------------------------------------ files
 
-def write(root: behaviour.Behaviour, out: str | Path, view: str = "tree") -> list[Path]:
-    """Write `out` (.dot, .svg or .png) in `view`; SVG/PNG also leave the .dot beside them.
+def write(root: behaviour.Behaviour, out: str | Path, view: str = "tree",
+          defaults: bool = False) -> list[Path]:
+    """Write `out` (.dot, .svg or .png) in `view` (`defaults`: with the default recoveries);
+    SVG/PNG also leave the .dot beside them.
 
     Returns the files written. Raises `GraphvizMissing` (after writing the .dot) when `dot` is
     not installed, `CompileError` for an unknown suffix or a failed render.
@@ -325,7 +373,7 @@ def write(root: behaviour.Behaviour, out: str | Path, view: str = "tree") -> lis
         raise CompileError("Is a directory, not a file name", "give a file name such as "
                            f"{out / 'tree'}.{fmt}", path=str(out))
     source = out if fmt == "dot" else out.with_suffix(".dot")
-    source.write_text(graph_for(root, view).to_string(), encoding="utf-8")
+    source.write_text(graph_for(root, view, defaults).to_string(), encoding="utf-8")
     if fmt == "dot":
         return [source]
     program = shutil.which("dot")
