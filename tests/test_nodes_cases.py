@@ -68,3 +68,16 @@ def test_same_script_same_run():
     assert r1.calls == r2.calls and r1.pose == r2.pose and r1.time == r2.time
     assert [(e.step_id, e.status, e.reason) for e in e1] == \
            [(e.step_id, e.status, e.reason) for e in e2]
+
+
+def test_a_guide_that_starts_over_greets_the_guest_once():
+    """The guest stops following (person_absent at 4.3): the case's own edge (STEP 4, REASON
+    person_absent, RETRYFROM 2) starts over from finding the guest, so 4.1 GreetPerson runs
+    again — and says nothing the second and third time (the guest was greeted in this run)."""
+    task, robot, results = run_case("guide-guest-to-kitchen",
+                                    failures={"guide": ["person_absent"] * 2})
+    assert task.status is Status.SUCCESS
+    assert robot.room_of(robot.pos("guest")) == "kitchen"  # the goal holds
+    greets = [r for r in results if r.action == "GreetPerson"]
+    assert [r.step_id for r in greets] == ["4.1"] * 3  # the case's retry ran it again
+    assert [r.result["said"] for r in greets] == ["Hello, guest!", "", ""]

@@ -25,6 +25,7 @@ ARM_PLAN = f"{NAMESPACE}/arm_plan"  # last arm motion plan result
 HELD = f"{NAMESPACE}/held"  # name of the held object, or None
 CAPABILITIES = f"{NAMESPACE}/capabilities"  # dict of the robot's capabilities, once introspected
 USER_PROFILE = f"{NAMESPACE}/user_profile"  # dict, put there by the manager before the run
+GREETED = f"{NAMESPACE}/greeted"  # the people greeted in this run (a retry does not greet again)
 MANNER = f"{NAMESPACE}/manner"  # handover manner decided for this user (normally | politely)
 SPEED_LIMIT = f"{NAMESPACE}/speed_limit"  # m/s cap on base motion set by the needs model, or None
 ANSWER = f"{NAMESPACE}/answer"  # last answer from the user: {question, text}

@@ -216,13 +216,18 @@ class GetTextCommandFromUser(_GetCommand):
 
 class GreetPerson(_Talking):
     """Say hello to the person (VALUE, else a person SHOBJECT, else the TARGET) by name; the
-    world's `user` is called by the USER_PROFILE's `name` when there is one."""
+    world's `user` is called by the USER_PROFILE's `name` when there is one. Once a run: a
+    retry that runs the step again (a guide case starting over after the guest was lost) finds
+    them in GREETED and does not say hello a second time."""
 
     actions = ("GreetPerson",)
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
         self.use_key(keys.USER_PROFILE)
+        self.use_key(keys.GREETED)
+        self.use_key(keys.GREETED, write=True)
+        self._again = False
 
     def called(self, person: str) -> str:
         profile = self.read(keys.USER_PROFILE) or {}
@@ -232,6 +237,7 @@ class GreetPerson(_Talking):
 
     def start(self) -> None:
         self._greeting = ""
+        self._again = False
         person = self.person()
         kb = self.robot.knowledge() if self.robot is not None else {}
         if self.dialogue is None or not person:
@@ -239,7 +245,12 @@ class GreetPerson(_Talking):
         if kb and kb.get(person, {}).get("kind") != "person":
             return
         self._greeting = f"Hello, {self.called(person)}!"
+        greeted = list(self.read(keys.GREETED) or [])
+        if person in greeted:
+            self._again = True
+            return
         self.dialogue.say(self._greeting)
+        self.write(keys.GREETED, [*greeted, person])
 
     def poll(self) -> Status:
         if self.dialogue is None:
@@ -249,7 +260,8 @@ class GreetPerson(_Talking):
             return self.fail("bad_parameter", "whom to greet: give a VALUE or the TARGET")
         if not self._greeting:
             return self.fail("unknown_target", f"{person} is not a person in this world")
-        self.result = {"person": person, "said": self._greeting}
+        self.result = ({"person": person, "said": "", "greeted": "already in this run"}
+                       if self._again else {"person": person, "said": self._greeting})
         return Status.SUCCESS
 
 
