@@ -3,9 +3,12 @@ it fires, at plan time and at run time, so the operator sees what changed in the
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from rich.text import Text
 
-from btcbr.trace import Record
+from btcbr.trace import Adapt, as_record
 from btcbr.tui.event_log import RecordView
 
 MODEL_STYLE = {"task": "magenta", "interaction": "cyan", "needs": "yellow", "user": "green"}
@@ -17,17 +20,18 @@ class AdaptationsPanel(RecordView):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.border_title = "Adaptations"
-        self.records: list[Record] = []
+        self.records: list[Adapt] = []
 
-    def add(self, record: Record) -> None:
-        if record["kind"] != "adapt":
+    def add(self, record: Mapping[str, Any]) -> None:
+        record = as_record(record)
+        if not isinstance(record, Adapt):
             return
         self.records.append(record)
-        model = str(record.get("model", ""))
+        model = record.model
         style = MODEL_STYLE.get(model.lower().split()[0] if model else "", "bold")
-        self.append_entry(Text(f"{record['t']:5.1f}s", "dim"), Text.assemble(
-            (model, style), " ", (str(record.get("rule", "")), "bold"), ": ",
-            str(record.get("change", "")), (f" — {record.get('reason', '')}", "italic")))
+        self.append_entry(Text(f"{record.t:5.1f}s", "dim"), Text.assemble(
+            (model, style), " ", (record.rule, "bold"), ": ", record.change,
+            (f" — {record.reason}", "italic")))
         self.border_subtitle = f"{len(self.records)}"
 
     def reset(self) -> None:

@@ -10,6 +10,8 @@ a scroll or the trimming of old records (`MAX_RECORDS`, dropped whole, oldest fi
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Mapping
+from typing import Any
 
 from rich.console import Group, RenderableType
 from rich.table import Table
@@ -18,7 +20,8 @@ from textual import events
 from textual.binding import Binding
 from textual.widget import Widget
 
-from btcbr.trace import Record, describe
+from btcbr.core.status import State
+from btcbr.trace import Action, Done, Verify, as_record, describe
 
 MAX_RECORDS = 5000  # a long session keeps this many (whole) records
 
@@ -182,18 +185,19 @@ class EventLog(RecordView):
         self.count = 0
         self.lines_text: deque[str] = deque(maxlen=max_records)  # plain lines (tests, copy-out)
 
-    def add(self, record: Record) -> None:
+    def add(self, record: Mapping[str, Any]) -> None:
+        record = as_record(record)
         self.count += 1
         line = describe(record)
         self.lines_text.append(line)
-        style = KIND_STYLE.get(record["kind"], "")
-        if record["kind"] == "action":
-            style = "" if record.get("status") == "SUCCESS" else "bold red"
-        elif record["kind"] == "done":
-            style = "bold green" if record.get("status") == "SUCCESS" else "bold red"
-        elif record["kind"] == "verify" and record.get("holds") is not None:
-            style = "green" if record["holds"] else "bold red"
-        self.append_entry(Text(f"{self.count:>3} {record['t']:6.1f}s", "dim"), Text(line, style))
+        style = KIND_STYLE.get(record.kind, "")
+        if isinstance(record, Action):
+            style = "" if record.status == State.SUCCESS else "bold red"
+        elif isinstance(record, Done):
+            style = "bold green" if record.status == State.SUCCESS else "bold red"
+        elif isinstance(record, Verify) and record.holds is not None:
+            style = "green" if record.holds else "bold red"
+        self.append_entry(Text(f"{self.count:>3} {record.t:6.1f}s", "dim"), Text(line, style))
 
     def reset(self) -> None:
         self.count = 0

@@ -7,7 +7,7 @@
     Base         base motion: turn, drive, follow a path keeping clear; docking; pushing
     Arm          arm motion, grasp poses and the IK plans made for them
     Perception   the head camera and what it tells: detections, door states, the world state
-    Jobs         the running skills: start, resume once a tick, cancel
+    Jobs         the running skills (`btcbr.core.jobs`, shared with the tests' FakeRobot)
 
 They are built in this order (a part only knows the ones above it) and rebuilt on every reset,
 so a reset robot starts exactly like a new one. The skills (`btcbr.sim.skills`) are written
