@@ -22,7 +22,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import IO, Any, ClassVar, TypeVar
+from typing import IO, Any, ClassVar, TypeVar, dataclass_transform
 
 from btcbr.core.errors import BtcbrError, printable
 
@@ -45,7 +45,10 @@ def kind(name: str) -> Callable[[type[T]], type[T]]:
     return register
 
 
-record = dataclass(frozen=True, kw_only=True, eq=False)  # eq: the mapping's (equal to a dict)
+@dataclass_transform(frozen_default=True, kw_only_default=True, eq_default=False)
+def record(cls: type[T]) -> type[T]:
+    """A frozen, keyword-only dataclass; eq is the mapping's (a record equals its dict)."""
+    return dataclass(frozen=True, kw_only=True, eq=False)(cls)
 
 
 @record

@@ -53,9 +53,11 @@ class Cluster:
 
     def __init__(self) -> None:
         reason = unavailable()
-        if reason:
+        bin_dir = binaries()
+        if reason or bin_dir is None:
             raise RuntimeError(reason)
-        self.bin = binaries()
+        self.bin = bin_dir
+        self._watchdog: subprocess.Popen[bytes] | None = None
         self.root = Path(tempfile.mkdtemp(prefix="btcbr-pg-"))
         self.data = self.root / "data"
         self._as_postgres = os.geteuid() == 0
@@ -84,7 +86,7 @@ class Cluster:
                    "-c synchronous_commit=off -c full_page_writes=off -c max_connections=60")
         self._run("pg_ctl", "-D", str(self.data), "-w", "-t", "60", "-o", options,
                   "-l", str(self.root / "server.log"), "start")
-        if getattr(self, "_watchdog", None) is None:
+        if self._watchdog is None:
             self._watchdog = subprocess.Popen(
                 [sys.executable, "-c", _WATCHDOG, str(os.getpid()), str(self.root),
                  str(self.bin / "pg_ctl"), "1" if self._as_postgres else ""],
@@ -114,7 +116,7 @@ class Cluster:
         except RuntimeError:
             pass  # already stopped
         shutil.rmtree(self.root, ignore_errors=True)
-        if getattr(self, "_watchdog", None) is not None:
+        if self._watchdog is not None:
             self._watchdog.kill()
             self._watchdog.wait()
             self._watchdog = None

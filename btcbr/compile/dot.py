@@ -24,6 +24,7 @@ import subprocess
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pydot
 from py_trees import behaviour, display
@@ -113,7 +114,7 @@ def _style(graph: pydot.Dot, root: behaviour.Behaviour, **attrs: str) -> None:
     _defaults(graph, "edge", fontname=FONT, fontsize=str(EDGE_FONT_SIZE))
 
 
-def _defaults(graph: pydot.Dot, kind: str, **attrs: str) -> None:
+def _defaults(graph: pydot.Dot, kind: str, **attrs: Any) -> None:
     """Set `kind` ("graph", "node", "edge") defaults, updating the statement that is there
     (py_trees writes its own; pydot prints only one per kind)."""
     existing = graph.get_node(kind)
@@ -124,7 +125,7 @@ def _defaults(graph: pydot.Dot, kind: str, **attrs: str) -> None:
         graph.add_node(pydot.Node(kind, **attrs))
 
 
-def _dashed(edge: Edge, tail: str, head: str, **attrs: str) -> pydot.Edge:
+def _dashed(edge: Edge, tail: str, head: str, **attrs: Any) -> pydot.Edge:
     colour = COLOURS.get(edge.kind, RECOVERY_COLOUR)
     # xlabel: placed after the layout, beside the arrow (a label would move the arrow about)
     return pydot.Edge(tail, head, style="dashed", color=colour, fontcolor=colour,
@@ -203,7 +204,7 @@ class _Flow:
             self.graph.add_subgraph(same)
         return self.graph
 
-    def _node(self, node: behaviour.Behaviour, container: pydot.Graph, **attrs: str) -> str:
+    def _node(self, node: behaviour.Behaviour, container: pydot.Graph, **attrs: Any) -> str:
         name = f"n{len(self.ids)}"
         self.ids[id(node)] = name
         container.add_node(pydot.Node(name, label=_quote(_action_label(node)), **attrs))
@@ -218,15 +219,15 @@ class _Flow:
             self.serial += 1
             cluster = pydot.Cluster(f"st_{self.serial}", style="rounded", color="gray30",
                                     label=_quote(f"{node.subtask.id} {node.subtask.name}"))
-            container.add_subgraph(cluster)
+            container.add_subgraph(cluster)  # type: ignore[arg-type]  # pydot takes any graph
             start = len(flow)
             for child in node.children:
                 self._walk(child, cluster, flow)
             if len(flow) > start:
-                self.clusters[id(node)] = (cluster.get_name(), flow[start])
+                self.clusters[id(node)] = (cluster.get_name() or "", flow[start])
             if top and len(flow) > start:
                 self.tops.append(flow[start])
-                self.top_cluster[flow[start]] = cluster.get_name()
+                self.top_cluster[flow[start]] = cluster.get_name() or ""
             return
         if isinstance(node, Fallback):  # the alternative beside its step, then back in line
             self._walk(node.children[0], container, flow, top)
@@ -236,7 +237,7 @@ class _Flow:
                 self.serial += 1
                 box = pydot.Cluster(f"st_{self.serial}", style="rounded,dashed", color="gray30",
                                     label=_quote(other.name))
-                container.add_subgraph(box)
+                container.add_subgraph(box)  # type: ignore[arg-type]  # (see above)
                 for child in other.children:  # (its arrow ends at the first action: Graphviz
                     self._walk(child, box, alternative)  # misplaces labels of clipped ones)
             else:

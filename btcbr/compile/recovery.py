@@ -25,7 +25,7 @@ from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.compile.events import DefaultRecover, GaveUp
-from btcbr.compile.structure import describe
+from btcbr.compile.structure import Leaf, describe
 from btcbr.nodes.blackboard import Scope, param_key
 from btcbr.recovery import Limits, Policy
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
@@ -148,12 +148,13 @@ class RecoveryHandler(composites.Sequence):
             failed.stop(Status.INVALID)
             self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
 
-    def leaves(self) -> list[behaviour.Behaviour]:
+    def leaves(self) -> list[Leaf]:
         """The handler's own action leaves, in order (not those of nested recoveries)."""
-        out = []
+        out: list[Leaf] = []
         for child in self.children:
             while isinstance(child, DefaultRecovery):
                 child = child.children[0]
+            assert isinstance(child, Leaf), child.name  # a policy's steps are atomic actions
             out.append(child)
         return out
 
@@ -178,6 +179,10 @@ class DefaultRecovery(composites.Selector):
     @property
     def step_node(self) -> behaviour.Behaviour:
         return self.children[0]
+
+    @property
+    def handlers(self) -> list[RecoveryHandler]:
+        return [h for h in self.children[1:] if isinstance(h, RecoveryHandler)]
 
     def setup(self, **kwargs: Any) -> None:
         self.robot = kwargs.get("robot", self.robot)
@@ -259,8 +264,8 @@ class DefaultRecovery(composites.Selector):
         self.attempts += 1
         self.budget.attempts += 1
         self._values = policy.values(self._bind)
-        for leaf, value in zip(handler.leaves(), self._values, strict=True):
-            self.board.set(param_key(leaf.step.id), value)
+        for step_leaf, value in zip(handler.leaves(), self._values, strict=True):
+            self.board.set(param_key(step_leaf.step.id), value)
         self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
                                    self.used[policy.name], policy.attempts, reason, detail))
         handler.stop(Status.INVALID)
@@ -283,7 +288,7 @@ class DefaultRecovery(composites.Selector):
         if out_of:
             return None, out_of
         action = getattr(getattr(self.step_node, "step", None), "name", "")
-        return next((h for h in self.children[1:] if h.policy.matches(action, reason, cause.kind)
+        return next((h for h in self.handlers if h.policy.matches(action, reason, cause.kind)
                      and self.used.get(h.policy.name, 0) < h.policy.attempts), None), ""
 
     def recovers(self, leaf: behaviour.Behaviour) -> bool:

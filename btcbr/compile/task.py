@@ -135,7 +135,9 @@ class TaskTree:
 
     @property
     def root(self) -> ProgressSequence:
-        return self.tree.root
+        root = self.tree.root
+        assert isinstance(root, ProgressSequence)  # the compiler builds it so
+        return root
 
     @property
     def status(self) -> Status:
@@ -253,7 +255,12 @@ class TaskTree:
         self._steps.update(steps)
         self._forget_parameters(old.subtask)
         self._case = edit.substitute_subtask(self._case, subtask_id, new)
-        self._request(lambda: (self._swap(old, node), self._rename_edges(subtask_id, new.id)))
+
+        def swap() -> None:
+            self._swap(old, node)
+            self._rename_edges(subtask_id, new.id)
+
+        self._request(swap)
 
     def insert_subtask(self, new: SubTask, before: str | None = None,
                        after: str | None = None) -> None:
@@ -281,8 +288,12 @@ class TaskTree:
         ids = [st.id for st in self._case.subtasks]
         self._case = edit.remove_subtask(self._case, subtask_id)
         following = ids[ids.index(subtask_id) + 1] if ids[-1] != subtask_id else subtask_id
-        self._request(lambda: (self._remove_node(old),
-                               self._rename_edges(subtask_id, following, step=False)))
+
+        def remove() -> None:
+            self._remove_node(old)
+            self._rename_edges(subtask_id, following, step=False)
+
+        self._request(remove)
 
     def substitute_action(self, step_id: str, new_action: AtomicAction) -> None:
         """Replace an atomic action that has not finished; a running one is preempted."""
@@ -305,7 +316,12 @@ class TaskTree:
         self._steps.update(steps)
         self._forget_parameters(step_id=step_id)
         self._case = edit.substitute_action(self._case, step_id, new_action)
-        self._request(lambda: (self._swap(old, leaf), self._rename_edges(step_id, new_action.id)))
+
+        def swap() -> None:
+            self._swap(old, leaf)
+            self._rename_edges(step_id, new_action.id)
+
+        self._request(swap)
 
     @property
     def pending(self) -> int:
@@ -425,6 +441,13 @@ class TaskTree:
             node = node.parent
         return node
 
+    @staticmethod
+    def _container(node: behaviour.Behaviour) -> composites.Composite:
+        """The composite `node` is a child of (a slot always has one)."""
+        parent = node.parent
+        assert isinstance(parent, composites.Composite), node.name
+        return parent
+
     def _insert_node(self, node: behaviour.Behaviour, ref: behaviour.Behaviour | None,
                      after: bool) -> None:
         if ref is None:
@@ -432,24 +455,24 @@ class TaskTree:
             self._wire(node)
             return
         ref = self._slot(ref)
-        container = ref.parent
+        container = self._container(ref)
         # leave a retry span when inserting at its edge: the new sub-task is not in the span
         while container is not self.root and isinstance(container, ProgressSequence):
             kids = container.children
             if (kids[-1] is not ref) if after else (kids[0] is not ref):
                 break
             ref = self._slot(container)
-            container = ref.parent
+            container = self._container(ref)
         index = next(i for i, c in enumerate(container.children) if c is ref)
         container.insert_child(node, index + 1 if after else index)
         self._wire(node)
 
     def _remove_node(self, node: behaviour.Behaviour) -> None:
         slot = self._slot(node)
-        container = slot.parent
+        container = self._container(slot)
         while container is not self.root and len(container.children) == 1:
             slot = self._slot(container)
-            container = slot.parent
+            container = self._container(slot)
         if slot.status is Status.RUNNING:
             slot.stop(Status.INVALID)
         container.remove_child(slot)
