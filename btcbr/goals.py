@@ -34,11 +34,16 @@ Knowledge = Mapping[str, Mapping[str, Any]]
 class Said(Protocol):
     """The command's words by feature (a `btcbr.casebase.Query`; "" = not said)."""
 
-    category: str
-    object: str
-    container: str
-    location: str
-    user: str
+    @property
+    def category(self) -> str: ...
+    @property
+    def object(self) -> str: ...
+    @property
+    def container(self) -> str: ...
+    @property
+    def location(self) -> str: ...
+    @property
+    def user(self) -> str: ...
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.cognition.request import Request
 from btcbr.cognition.understand import cancels
-from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, compile_case
+from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, TaskTree, compile_case
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
 from btcbr.core.robot import Robot
@@ -94,7 +94,7 @@ class Run:
         self.profile = dict(manager.profiles[user])
         self.state = RunState.PLANNING
         self.blackboard = keys.Scope(f"/run/{next(_RUN_NUMBERS)}")  # this run's own state
-        self.task = None
+        self.task: TaskTree | None = None
         self.case: Case | None = None
         self.retrieved: Case | None = None
         self.matches: list[Match] = []
@@ -124,6 +124,12 @@ class Run:
     @property
     def t(self) -> float:
         return self.robot.time
+
+    @property
+    def compiled(self) -> TaskTree:
+        """The running tree (the run is past planning)."""
+        assert self.task is not None, "the case is not compiled yet"
+        return self.task
 
     def _on_utterance(self, utterance: Utterance) -> None:
         if utterance.speaker == "user":
@@ -168,6 +174,7 @@ class Run:
             self._retrieved()
 
     def _take_request_answer(self) -> None:
+        assert self._request_question is not None  # asked before this state
         text = self.dialogue.answer(self._request_question)
         if text is not None:
             self._settle(text)
@@ -191,7 +198,7 @@ class Run:
     def _cancel(self) -> None:
         """The user called the task off in an answer: stop politely and learn nothing."""
         if self.task is not None:
-            self.task.tree.interrupt()
+            self.compiled.tree.interrupt()
         self.dialogue.say("All right, I will stop here.")
         self._finish("FAILURE", CANCELLED)
 
@@ -262,26 +269,26 @@ class Run:
             self._finish("FAILURE", stop.reason)
             return
         self.case = adapted
-        self.task = compile_case(adapted, resolve=self.manager.casebase.get,
-                                 recovery=self.manager.recovery)
-        self.task.listeners.append(self._on_recovery)
-        self._reset_blackboard()
-        self.task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result,
-                        namespace=self.blackboard.namespace)
+        self.task = task = compile_case(adapted, resolve=self.manager.casebase.get,
+                                        recovery=self.manager.recovery)
+        task.listeners.append(self._on_recovery)
+        self._reset_blackboard(adapted)
+        task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result,
+                   namespace=self.blackboard.namespace)
         self.trace.add(self.t, "compile", case=adapted.id,
-                       nodes=sum(1 for _ in self.task.tree.root.iterate()))
+                       nodes=sum(1 for _ in task.tree.root.iterate()))
         self.state = RunState.RUNNING
         for record in records:  # what plan time decided that is not part of the case
             if isinstance(record.change, ops.SetLimit | ops.Say | ops.Ask):
                 self._enact(record.change)
 
-    def _reset_blackboard(self) -> None:
+    def _reset_blackboard(self, case: Case) -> None:
         self.blackboard.clear()
         self.blackboard.set(keys.COMMAND, self.command)
         self.blackboard.set(keys.USER_PROFILE, {"id": self.user, **self.profile})
-        if any(name == goals.COVERAGE for name, _ in self.case.context.constraints):
+        if any(name == goals.COVERAGE for name, _ in case.context.constraints):
             self.blackboard.set(keys.COVERAGE_GOAL,
-                                goals.coverage_threshold(self.case.context.constraints))
+                                goals.coverage_threshold(case.context.constraints))
 
     # -- running ----------------------------------------------------------------------------
     def step(self) -> bool:
@@ -294,27 +301,28 @@ class Run:
             self._take_demonstration()
         elif self.state is RunState.RUNNING:
             self._explained = False
-            self.task.tick()
+            self.compiled.tick()
             self.robot.advance()
             self.ticks += 1
-            status = self.task.status
+            status = self.compiled.status
             if self._cancelled:
                 self._cancel()
             elif self._stop_reason is not None:
-                self.task.tree.interrupt()
+                self.compiled.tree.interrupt()
                 self._finish("FAILURE", self._stop_reason)
             elif status is Status.SUCCESS:
                 self._verify()
             elif status is Status.FAILURE:
                 self._finish("FAILURE", self._failure_reason())
             elif self.ticks >= self.manager.max_ticks:
-                self.task.tree.interrupt()
+                self.compiled.tree.interrupt()
                 self._finish("FAILURE", f"not done after {self.ticks} ticks")
         return self.state is not RunState.DONE
 
     def _verify(self) -> None:
         """The tree succeeded: does the goal hold in the world? Only then is the run a success."""
-        req = goals.request(self.query, self.retrieved, self.task.case, self.robot.knowledge())
+        assert self.retrieved is not None  # a run that compiled a case retrieved one
+        req = goals.request(self.query, self.retrieved, self.compiled.case, self.robot.knowledge())
         verdict = goals.verify(req, self.robot.knowledge(), self._before,
                                self.robot.world_state())
         self.trace.add(self.t, "verify", category=req.category, holds=verdict.holds,
@@ -328,7 +336,7 @@ class Run:
     def _failure_reason(self) -> str:
         """'2.1 FindLocationFromKB failed: unknown_target (no 'bedroom' in this house)': the
         step, its action and what the robot said, not just a reason code."""
-        failure = self.task.failure
+        failure = self.compiled.failure
         if not failure:
             return "the task failed"
         step, reason = failure[0], failure[1]
@@ -378,7 +386,7 @@ class Run:
                                 asked.kind, tuple(asked.choices))
             records = engine.on_answer(self.case_now, question, str(result.result.get("answer")),
                                        self.facts)
-        elif result.status == "FAILURE" and self.task.recovering(result.step_id):
+        elif result.status == "FAILURE" and self.compiled.recovering(result.step_id):
             records = []  # default recovery takes it: the models see only failures that stand
         else:
             records = engine.on_result(self.case_now, result, self.facts)
@@ -389,7 +397,10 @@ class Run:
 
     @property
     def case_now(self) -> Case:
-        return self.task.case if self.task is not None else self.case
+        if self.task is not None:
+            return self.task.case
+        assert self.case is not None, "no case yet"
+        return self.case
 
     def _trace_adaptation(self, record: Adaptation) -> None:
         self.trace.add(self.t, "adapt", model=record.model, rule=record.rule,
@@ -402,8 +413,8 @@ class Run:
 
     def _enact(self, change: ops.Op) -> None:
         if isinstance(change, ops.SetParameter):
-            self._derived.setdefault(change.step_id, _value_of(self.task.case, change.step_id))
-            self.task.set_parameter(change.step_id, change.value)
+            self._derived.setdefault(change.step_id, _value_of(self.compiled.case, change.step_id))
+            self.compiled.set_parameter(change.step_id, change.value)
         elif isinstance(change, ops.SetLimit):
             if change.name == "speed":  # None lifts the limit
                 self.blackboard.set(keys.SPEED_LIMIT, change.value)
@@ -425,27 +436,27 @@ class Run:
         """Apply a case-changing operator: compute the new case, then move the tree to it
         sub-task by sub-task (only sub-tasks not started yet change; case features are kept
         for the executed case)."""
-        before = self.task.case
+        before = self.compiled.case
         after = ops.apply(before, change)
         old = {st.id: st for st in before.subtasks}
         new = {st.id: st for st in after.subtasks}
-        started = self.task.started_subtasks()
+        started = self.compiled.started_subtasks()
         for sid in old:
             if sid not in new and sid not in started:
-                self.task.remove_subtask(sid)
+                self.compiled.remove_subtask(sid)
         previous = None
         for st in after.subtasks:
             if st.id not in old:
-                self.task.insert_subtask(st, after=previous)
+                self.compiled.insert_subtask(st, after=previous)
             elif st != old[st.id] and st.id not in started:
-                self.task.substitute_subtask(st.id, st)
+                self.compiled.substitute_subtask(st.id, st)
             else:
                 previous = st.id
                 continue
             if self._after_failure:
                 self._detours.setdefault(st.id, old.get(st.id))
             previous = st.id
-        self.task.set_features(after)
+        self.compiled.set_features(after)
 
     def _insert_question(self, op: ops.Ask) -> None:
         self._note_question(op)
@@ -458,11 +469,11 @@ class Run:
                           actions=(AtomicAction(f"{sid}.1", action, value),))
         self._asked[f"{sid}.1"] = op
         self._questions.add(sid)
-        current = self.task.current_subtask()
-        if current is None and not self.task.started_subtasks():  # asked at plan time
-            self.task.insert_subtask(subtask, before=self.task.case.subtasks[0].id)
+        current = self.compiled.current_subtask()
+        if current is None and not self.compiled.started_subtasks():  # asked at plan time
+            self.compiled.insert_subtask(subtask, before=self.compiled.case.subtasks[0].id)
         else:
-            self.task.insert_subtask(subtask, after=current)
+            self.compiled.insert_subtask(subtask, after=current)
 
     # -- finishing --------------------------------------------------------------------------
     def _finish(self, status: str, reason: str) -> None:
@@ -497,7 +508,7 @@ class Run:
         (how it adapted; a later run from this case must not ask them again) and the parameters
         the models set while it ran (grasp type, handover manner: derived again on every run
         from the object and the user). A run that did what its case says counts a use of it."""
-        executed = self.task.executed_case()
+        executed = self.compiled.executed_case()
         executed = replace(executed, subtasks=tuple(
             _with_values(st, self._derived) for st in self._solution(executed.subtasks)
             if st.id not in self._questions))
@@ -506,10 +517,10 @@ class Run:
                 executed, expand(retrieved, self.manager.casebase.get)):
             executed = retrieved
         else:
+            origin = retrieved.id if retrieved is not None else "?"
             executed = replace(executed, id=_new_id(executed, self.manager.casebase),
                                metadata=Metadata(Source.ADAPTED, 0, "",
-                                                 f'adapted from {self.retrieved.id} for '
-                                                 f'"{self.command}"'))
+                                                 f'adapted from {origin} for "{self.command}"'))
         try:
             result = self.manager.casebase.retain(executed)
         except CaseBaseError as error:  # e.g. a read-only case base: the task itself was done

@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable
-from typing import Any
+from typing import Any, Self
 
 from py_trees.behaviour import Behaviour
 from rich.style import Style
-from rich.text import Text
+from rich.text import Text, TextType
 from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import Static, Tree
@@ -56,7 +56,7 @@ def label_for(node: Behaviour, original: Case | None = None, on_path: bool = Fal
     style = symbols.style(status)
     text = Text()
     text.append(f"{symbols.symbol(status)} ", style)
-    name_style = style + Style(bold=True) if on_path else style
+    name_style: str | Style = style + Style(bold=True) if on_path else style
     if kind == "leaf" and status == "RUNNING":
         name_style = "bold reverse yellow"
     if isinstance(node, RecoveryRetry):
@@ -223,7 +223,7 @@ class BehaviourTreeView(Tree[Any]):
         elif isinstance(node.data, Behaviour):
             text = detail_for(node.data, self._bt_original)
         else:
-            text = node.label.copy()
+            text = node.label.copy() if isinstance(node.label, Text) else Text(node.label)
         self.panel.show_detail(text)
 
     def on_tree_node_highlighted(self, event: Tree.NodeHighlighted) -> None:
@@ -278,17 +278,17 @@ class BehaviourTreeView(Tree[Any]):
         self.root.set_label(label_for(root, original))
         self.root.data = root
         self._bt_nodes[id(root)] = (root, self.root)
-        self._add_children(self.root, root, original)
+        self._add_tree_children(self.root, root, original)
         self.root.expand()
 
-    def _add_children(self, parent: TreeNode[Any], behaviour: Behaviour,
+    def _add_tree_children(self, parent: TreeNode[Any], behaviour: Behaviour,
                       original: Case | None) -> None:
         for child in getattr(behaviour, "children", ()):
             grandchildren = getattr(child, "children", None)
             label = label_for(child, original)
             if grandchildren:
                 node = parent.add(label, data=child, expand=child.name not in self._bt_folded)
-                self._add_children(node, child, original)
+                self._add_tree_children(node, child, original)
             else:
                 node = parent.add_leaf(label, data=child)
             self._bt_nodes[id(child)] = (child, node)
@@ -305,7 +305,8 @@ class BehaviourTreeView(Tree[Any]):
             self._bt_verdict = Text(f"  {symbols.symbol('FAILURE')} goal not met: "
                                     f"{record.get('done', '')}", symbols.style("FAILURE"))
 
-    def reset(self) -> None:
+    def reset(self, label: TextType = "no task yet", data: Any | None = None) -> Self:
+        """Back to the empty panel (Tree.reset's signature: the app resets every panel)."""
         self._set_subtitle("")
         self._bt_verdict = None
         self._bt_original = None
@@ -314,8 +315,11 @@ class BehaviourTreeView(Tree[Any]):
         self._bt_labels.clear()
         self._bt_running = None
         self.clear()
-        self.root.set_label("no task yet")
+        self.root.set_label(label)
+        if data is not None:
+            self.root.data = data
         self._show_detail()
+        return self
 
     def show_waiting(self, text: str) -> None:
         """No tree yet (the robot waits for a demonstration): say so where the tree will be."""
