@@ -25,9 +25,9 @@ from textual.timer import Timer
 from textual.widgets import Footer, Input
 
 from btcbr.core.errors import BtcbrError
-from btcbr.core.status import RunState
+from btcbr.core.status import RunState, State
 from btcbr.manager import Manager, Run
-from btcbr.trace import Record
+from btcbr.trace import Answer, Ask, Done, Plan, Record, Retrieve, Teach, Verify, as_record
 from btcbr.tui.adaptations import AdaptationsPanel
 from btcbr.tui.blackboard_panel import BlackboardPanel, blackboard_items
 from btcbr.tui.dialogue_panel import DialoguePanel
@@ -196,21 +196,20 @@ class DashboardApp(App[int]):
             self._show_record(record)
 
     def _show_record(self, record: Record) -> None:
+        record = as_record(record)
         for panel in self._record_panels:
             panel.add(record)
-        kind = record["kind"]
-        if kind in ("retrieve", "plan", "teach") and record.get("case") and (
-                kind != "retrieve" or record.get("similar", True)):  # not a case it rejected
-            self.case_id = record["case"]
-        if kind == "verify":
+        if isinstance(record, Retrieve | Plan | Teach) and record.case and (
+                not isinstance(record, Retrieve) or record.similar):  # not a case it rejected
+            self.case_id = record.case
+        if isinstance(record, Verify):
             self.tree_view.show_verdict(record)
-        if kind in ("ask", "answer"):
+        if isinstance(record, Ask | Answer):
             self.dialogue.show_question(self.session.pending if self.replay is None else None)
-        if kind == "done":
-            self.last_status = record["status"]
-            self.notify(f"task {record['status']}" + (f": {record['reason']}"
-                                                      if record.get("reason") else ""),
-                        severity="information" if record["status"] == "SUCCESS" else "error")
+        if isinstance(record, Done):
+            self.last_status = record.status
+            self.notify(f"task {record.status}" + (f": {record.reason}" if record.reason else ""),
+                        severity="information" if record.status == State.SUCCESS else "error")
 
     def task_status(self) -> str:
         run = self.session.run

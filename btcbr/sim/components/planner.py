@@ -1,6 +1,7 @@
-"""`Planner`: the occupancy grid of what the base must avoid now, and A* to the region where
-the robot may stand to act on a target (a ring around an object or person, the near side of a
-door, the inside of a room). Planning costs no simulated time.
+"""`Planner`: the occupancy grid of what the base must avoid now, and the shortest way to the
+region where the robot may stand to act on a target (a ring around an object or person, the
+near side of a door, the inside of a room), through the grid's roadmap (`Grid.route`).
+Planning costs no simulated time.
 """
 
 from __future__ import annotations
@@ -66,31 +67,48 @@ class Planner:
 
     def goal_region(self, g: Grid, kind: str, name: str,
                     xy: tuple[float, float]) -> tuple[np.ndarray, tuple[float, float], float]:
-        """Cells where the robot may stand to act on the target, the point to aim at, slack."""
-        xs, ys = g.centres()
-        free = ~g.blocked
+        """Cells where the robot may stand to act on the target, the point to aim at, slack.
+        Only the cells near the target are looked at (`Grid.window`): the rest are no goal."""
+        goals = np.zeros_like(g.blocked)
+        (win, region), aim, slack = self._goal_window(g, kind, name, xy)
+        goals[win] = region
+        return goals, aim, slack
+
+    def _goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
+                     ) -> tuple[tuple[tuple[slice, slice], np.ndarray], tuple[float, float], float]:
+        def near(reach: float, rect: Rect | None = None
+                 ) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray, np.ndarray]:
+            r = rect or (xy[0], xy[1], xy[0], xy[1])
+            win, xs, ys = g.window((r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach))
+            return win, xs, ys, ~g.blocked[win]
+
         b = self.belief
         if kind == "object":
             o = b.obj(name)
-            d = np.hypot(xs - xy[0], ys - xy[1])
             lo, hi = (0.42, 0.62) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
+            win, xs, ys, free = near(hi)
+            d = np.hypot(xs - xy[0], ys - xy[1])
             ring = free & (d >= lo) & (d <= hi)
             if o.on and ring.any():  # as close as the furniture lets the base come
                 ring &= d <= d[ring].min() + 0.06
-            return ring, xy, hi
+            return (win, ring), xy, hi
         if kind == "person":
+            win, xs, ys, free = near(1.25)
             d = np.hypot(xs - xy[0], ys - xy[1])
-            return free & (d >= 0.75) & (d <= 1.25), xy, 1.25
+            return (win, free & (d >= 0.75) & (d <= 1.25)), xy, 1.25
         if kind == "furniture":
             f = b.furniture(name)
             if f.floor:
+                win, xs, ys, free = near(0.08)
                 d = np.hypot(xs - xy[0], ys - xy[1])
-                return free & (d <= 0.08), xy, 0.08
+                return (win, free & (d <= 0.08)), xy, 0.08
+            win, xs, ys, free = near(0.55, f.rect)
             gap = rect_distance(xs, ys, f.rect)
             reach = max(f.size[0], f.size[1]) / 2
-            return free & (gap >= 0.3) & (gap <= 0.55), xy, 0.55 + reach
+            return (win, free & (gap >= 0.3) & (gap <= 0.55)), xy, 0.55 + reach
         if kind == "door":
             door = b.door(name)
+            win, xs, ys, free = near(1.0)
             d = np.hypot(xs - xy[0], ys - xy[1])
             here = self.world.room_at(self.body.pose[0], self.body.pose[1])
             side = np.ones_like(free)
@@ -100,32 +118,33 @@ class Planner:
                 sign = 1 if (r.center[1] > xy[1] if door.axis == "x" else r.center[0] > xy[0]) \
                     else -1
                 side = np.asarray(normal * sign > 0)
-            return free & side & (d >= 0.6) & (d <= 1.0), xy, 1.0
+            return (win, free & side & (d >= 0.6) & (d <= 1.0)), xy, 1.0
         r = b.room(name)
         x0, y0, x1, y1 = r.rect
+        win, xs, ys, free = near(0.0, r.rect)
         inside = free & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
         if not inside.any():
-            return inside, xy, 0.0
+            return (win, inside), xy, 0.0
         d = np.hypot(xs - xy[0], ys - xy[1])
         best = d[inside].min()
-        return inside & (d <= best + 0.3), xy, best + 0.3
+        return (win, inside & (d <= best + 0.3)), xy, best + 0.3
 
     def plan(self, kind: str, name: str, xy: tuple[float, float],
              ignore: tuple[str, ...] = ()) -> tuple[Path | None, str]:
-        """A* to the target's standing region: (path, blocking closed door or "")."""
+        """The shortest way to the target's standing region (`Grid.route`): (path, blocking
+        closed door or "")."""
         start = (self.body.pose[0], self.body.pose[1])
         for open_doors in (False, True):
             g = self.grid(ignore, open_doors)
             goals, aim, slack = self.goal_region(g, kind, name, xy)
             if not goals.any():
                 continue
-            raw = g.astar(start, goals, aim, slack)
-            if raw is not None:
+            path = g.route(start, goals, aim, slack)
+            if path is not None:
                 if open_doors:
-                    doors = self.house.doors_crossed(g.smooth(raw)) or \
-                        self.house.doors_crossed(raw)
+                    doors = self.house.doors_crossed(path)
                     return None, doors[0] if doors else "a closed door"
-                return g.smooth(raw), ""
+                return path, ""
         return None, ""
 
     def open_heading(self, at: tuple[float, float], prefer: float) -> float:
