@@ -351,7 +351,6 @@ class TaskTree:
                ) -> tuple[behaviour.Behaviour, dict[str, behaviour.Behaviour]]:
         """Build nodes now (errors before anything runs); their step index goes with them."""
         self._builder.steps = {}
-        self._builder.case_edges = self._case.recoveries
         node = make()
         steps, self._builder.steps = self._builder.steps, {}
         return node, steps
