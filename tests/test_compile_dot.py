@@ -99,7 +99,7 @@ def test_default_recovery_edges_have_their_own_kind_and_colour():
     plain = dot.dot_graph(root)  # unless asked: the step alone, where its wrapper was
     assert sorted(labels(plain).values()) == ["3.3 Look", "case"]
     assert [(e.get_source(), e.get_destination()) for e in plain.get_edges()] == [
-        ("case", "3.3 with defaults")]
+        ("case", "3.3 Look")]
 
 
 def test_pictures_leave_the_default_recoveries_out_unless_asked(tmp_path, capsys):

@@ -27,6 +27,7 @@ import subprocess
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pydot
 from py_trees import behaviour, display
@@ -101,8 +102,9 @@ def _first_leaf(node: behaviour.Behaviour) -> behaviour.Behaviour:
 
 
 def _step_node(node: behaviour.Behaviour) -> behaviour.Behaviour:
-    """The node that stands for a step: a Fallback's primary, else the node itself."""
-    while isinstance(node, Fallback):
+    """The node that stands for a step: a Fallback's primary or a default recovery's step,
+    else the node itself."""
+    while isinstance(node, Fallback) or getattr(node, "step_node", None) is not None:
         node = node.children[0]
     return node
 
@@ -123,7 +125,7 @@ def _style(graph: pydot.Dot, root: behaviour.Behaviour, **attrs: str) -> None:
     _defaults(graph, "edge", fontname=FONT, fontsize=str(EDGE_FONT_SIZE))
 
 
-def _defaults(graph: pydot.Dot, kind: str, **attrs: str) -> None:
+def _defaults(graph: pydot.Dot, kind: str, **attrs: Any) -> None:
     """Set `kind` ("graph", "node", "edge") defaults, updating the statement that is there
     (py_trees writes its own; pydot prints only one per kind)."""
     existing = graph.get_node(kind)
@@ -134,7 +136,7 @@ def _defaults(graph: pydot.Dot, kind: str, **attrs: str) -> None:
         graph.add_node(pydot.Node(kind, **attrs))
 
 
-def _dashed(edge: Edge, tail: str, head: str, **attrs: str) -> pydot.Edge:
+def _dashed(edge: Edge, tail: str, head: str, **attrs: Any) -> pydot.Edge:
     colour = COLOURS.get(edge.kind, RECOVERY_COLOUR)
     # xlabel: placed after the layout, beside the arrow (a label would move the arrow about)
     return pydot.Edge(tail, head, style="dashed", color=colour, fontcolor=colour,
@@ -175,40 +177,37 @@ def dot_graph(root: behaviour.Behaviour, defaults: bool = False) -> pydot.Dot:
             node.set("label", _quote(behaviour_.name))
             for key in ("fontsize", "fontname"):
                 node.get_attributes().pop(key, None)
-    drawn_as = {} if defaults else _fold_defaults(graph, root, names)
+    gone = set() if defaults else _fold_defaults(graph, root, names)
     for edge in recovery_edges(root):
-        if edge.kind == "default" and not defaults:
-            continue
-        graph.add_edge(_dashed(edge, _quote(drawn_as.get(id(edge.source), names[id(edge.source)])),
-                               _quote(drawn_as.get(id(edge.target), names[id(edge.target)]))))
+        tail, head = names[id(edge.source)], names[id(edge.target)]
+        if tail not in gone and head not in gone:
+            graph.add_edge(_dashed(edge, _quote(tail), _quote(head)))
     return graph
 
 
 def _fold_defaults(graph: pydot.Dot, root: behaviour.Behaviour,
-                   names: dict[int, str]) -> dict[int, str]:
-    """Draw each default-recovery wrapper as the step it wraps: the wrapper's node (where its
-    parent's arrow ends, in its place among the siblings) takes the step's label and look;
-    the step and the handlers go. Returns id(step) -> the node that now draws it."""
-    drawn_as: dict[int, str] = {}
+                   names: dict[int, str]) -> set[str]:
+    """Draw each default-recovery wrapper as the step it wraps: the parent's arrow to the
+    wrapper now ends at the step (in its place among the siblings: pydot writes edges in the
+    order they were made); the wrapper and its handlers go. Returns the names that went."""
+    edges = graph.obj_dict["edges"]
     gone: set[str] = set()
     for node in root.iterate():  # children first: a handler's own wrappers go with it
         if not _is_default(node):
             continue
-        step = node.children[0]
-        found = graph.get_node(names[id(step)])
-        wrapper = graph.get_node(names[id(node)])
-        if found and wrapper:
-            for key, value in found[0].get_attributes().items():
-                wrapper[0].set(key, value)
-        drawn_as[id(step)] = names[id(node)]
-        for child in node.children:
-            gone.update(names[id(n)] for n in child.iterate())
+        wrapper, step = names[id(node)], names[id(node.children[0])]
+        for key in [k for k in edges if k[1] == wrapper]:
+            for edge in edges[key]:
+                edge["points"] = (key[0], step)
+            edges.setdefault((key[0], step), []).extend(edges.pop(key))
+        gone.add(wrapper)
+        for handler in node.children[1:]:
+            gone.update(names[id(n)] for n in handler.iterate())
     for name in gone:
         graph.del_node(name)
-    for edge in list(graph.get_edges()):
-        if edge.get_source() in gone or edge.get_destination() in gone:
-            graph.del_edge(edge.get_source(), edge.get_destination())
-    return drawn_as
+    for key in [k for k in edges if k[0] in gone or k[1] in gone]:
+        del edges[key]
+    return gone
 
 
 # ------------------------------------------------------------------ flow view (Fig. 2)
@@ -246,7 +245,7 @@ class _Flow:
             self.graph.add_subgraph(same)
         return self.graph
 
-    def _node(self, node: behaviour.Behaviour, container: pydot.Graph, **attrs: str) -> str:
+    def _node(self, node: behaviour.Behaviour, container: pydot.Graph, **attrs: Any) -> str:
         name = f"n{len(self.ids)}"
         self.ids[id(node)] = name
         container.add_node(pydot.Node(name, label=_quote(_action_label(node)), **attrs))
@@ -261,15 +260,15 @@ class _Flow:
             self.serial += 1
             cluster = pydot.Cluster(f"st_{self.serial}", style="rounded", color="gray30",
                                     label=_quote(f"{node.subtask.id} {node.subtask.name}"))
-            container.add_subgraph(cluster)
+            container.add_subgraph(cluster)  # type: ignore[arg-type]  # pydot takes any graph
             start = len(flow)
             for child in node.children:
                 self._walk(child, cluster, flow)
             if len(flow) > start:
-                self.clusters[id(node)] = (cluster.get_name(), flow[start])
+                self.clusters[id(node)] = (cluster.get_name() or "", flow[start])
             if top and len(flow) > start:
                 self.tops.append(flow[start])
-                self.top_cluster[flow[start]] = cluster.get_name()
+                self.top_cluster[flow[start]] = cluster.get_name() or ""
             return
         if isinstance(node, Fallback):  # the alternative beside its step, then back in line
             self._walk(node.children[0], container, flow, top)
@@ -279,7 +278,7 @@ class _Flow:
                 self.serial += 1
                 box = pydot.Cluster(f"st_{self.serial}", style="rounded,dashed", color="gray30",
                                     label=_quote(other.name))
-                container.add_subgraph(box)
+                container.add_subgraph(box)  # type: ignore[arg-type]  # (see above)
                 for child in other.children:  # (its arrow ends at the first action: Graphviz
                     self._walk(child, box, alternative)  # misplaces labels of clipped ones)
             else:

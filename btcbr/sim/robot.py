@@ -112,6 +112,7 @@ class PyBulletRobot:
         for person in self.world.people:
             self.house.move_person(person.name, *person.at, facing=self.body.xy)
         self._place_robot()
+        self.planner.grid().roadmap()  # the loaded house's, for its path plans (grids are kept)
 
     def _respawn(self) -> None:
         """Put the loose objects back where they rested after the build settle.
