@@ -1,4 +1,4 @@
-"""The grouped index against brute force (hypothesis): for any case base (uniform or made from a
+"""The runs and groups against the scan (hypothesis): for any case base (uniform or made from a
 few prototypes, with ties), any query (full or only some features stated) and any k, `rank` and
 `within` return exactly what keying every case returns, and the distances are the formula's."""
 
@@ -24,21 +24,21 @@ WORDS = {"category": ["bring", "throw", "vacuum", "guide", "open"],
 SCHEMA, VOCAB = load_schema(), load_vocabulary()
 
 
-def _case(rng, prototype):
-    values = {k: (prototype[k] if prototype and rng.random() < 0.8 else rng.choice(v))
+def _case(rng, prototype, keep=0.8):
+    values = {k: (prototype[k] if prototype and rng.random() < keep else rng.choice(v))
               for k, v in WORDS.items()}
     values["time"] = rng.choice(["", f"{rng.randrange(24):02d}:{rng.randrange(0, 60, 30):02d}"])
     values["num_subtasks"] = rng.randrange(1, 8)
     return values
 
 
-def _build(n, seed, prototypes):
+def _build(n, seed, prototypes, keep=0.8):
     rng = random.Random(seed)
     protos = [{k: rng.choice(v) for k, v in WORDS.items()} for _ in range(prototypes)]
     index = FeatureIndex(SCHEMA, VOCAB)
     for i in range(n):
-        index.add(f"c{rng.randrange(10**6):06d}-{i}", _case(rng, rng.choice(protos or [None])),
-                  usage=rng.randrange(3))
+        index.add(f"c{rng.randrange(10**6):06d}-{i}",
+                  _case(rng, rng.choice(protos or [None]), keep), usage=rng.randrange(3))
     return index, rng
 
 
@@ -51,15 +51,16 @@ def _answers(index, query, k, distance):
 @given(n=st.integers(1, 400), seed=st.integers(0, 10**6), prototypes=st.sampled_from([0, 2, 5]),
        stated=st.sets(st.sampled_from([*WORDS, "time", "num_subtasks"]), max_size=8),
        k=st.sampled_from([1, 3, 5, 40]), distance=st.sampled_from([0.05, 0.2, 0.5]),
-       share=st.sampled_from([0.0, 0.3, 2.0]))
-def test_grouped_rank_is_brute_force_rank(n, seed, prototypes, stated, k, distance, share):
-    index, rng = _build(n, seed, prototypes)
+       share=st.sampled_from([0.0, 0.3, 2.0]), keep=st.sampled_from([0.8, 1.0]))
+def test_runs_rank_is_brute_force_rank(n, seed, prototypes, stated, k, distance, share, keep):
+    """keep 1.0: exact copies of the prototypes' words, so whole runs tie at the k-th key."""
+    index, rng = _build(n, seed, prototypes, keep)
     full = _case(rng, None)
     query = {name: full[name] or None for name in stated}
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(index_module, "SMALL", 10**9)  # brute force: key every case
+        mp.setattr(index_module, "SMALL", 10**9)  # brute force: the scan
         want = _answers(index, query, k, distance)
-        mp.setattr(index_module, "SMALL", 0)  # the groups, whatever the size
+        mp.setattr(index_module, "SMALL", 0)  # groups and runs, whatever the size
         mp.setattr(index_module, "SCAN_SHARE", share)  # 0: always fall back
         assert _answers(index, query, k, distance) == want
     ranked = want[0]

@@ -76,7 +76,6 @@ class _Stated:
     strings: tuple[int, ...]  # the stated string features (schema order: the key's order)
     grouped: tuple[int, ...]  # those among the grouping features: the group bound's terms
     cols: tuple[int, ...]  # the stated numeric columns
-    colsel: Index  # the same, as an index
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
     const: float  # Σ of the fixed terms (strings first, then numerics)
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
@@ -302,10 +301,6 @@ class FeatureIndex:
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
         self._rows: dict[tuple[int, int], tuple[list[float], np.ndarray]] = {}
 
-    def code_of(self, i: int) -> np.ndarray:
-        """String feature i's codes of every case."""
-        return self.string_codes[i, : len(self.ids)].astype(np.intp)
-
     def codes(self) -> np.ndarray:
         """Every string feature's codes (features × cases)."""
         return self.string_codes[:, : len(self.ids)].astype(np.intp)
@@ -378,7 +373,7 @@ class FeatureIndex:
             terms[i], key[i] = self._term_rows(i, str(probe[self.strings[i].name]))
         if not stated.cols:
             return _Plan(stated, terms, key, [], _NONE)
-        q = self._numeric_row(probe)[stated.colsel]
+        q = self._numeric_row(probe)[list(stated.cols)]
         return _Plan(stated, terms, key, q.tolist(), q.astype(np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
@@ -407,8 +402,8 @@ class FeatureIndex:
             else:
                 steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name])))
         stated = _Stated(
-            strings, tuple(i for i in strings if i < GROUPED), cols, _select(cols), fixed, const,
-            wsum, scan_wsum, tuple(f.name for f in features), tuple(steps))
+            strings, tuple(i for i in strings if i < GROUPED), cols, fixed, const, wsum, scan_wsum,
+            tuple(f.name for f in features), tuple(steps))
         self._stated[names] = stated
         return stated
 
@@ -473,8 +468,8 @@ class FeatureIndex:
             n = len(self.ids)
             if self._id_rank is None:
                 self._id_rank = np.empty(n, np.intp)
-                self._id_rank[np.argsort(np.asarray(self.ids, dtype=object), kind="stable")] = \
-                    np.arange(n)
+                ids = np.asarray(self.ids, dtype=str)  # fixed-width: sorted in C, 3x objects
+                self._id_rank[np.argsort(ids, kind="stable")] = np.arange(n)
             self._tie = np.empty(n, np.intp)
             self._tie[np.lexsort((self._id_rank, -self.usage[:n]))] = np.arange(n)
         return self._tie
@@ -640,13 +635,6 @@ class FeatureIndex:
     def explain(self, probe: Probe, row: int) -> Scored:
         """One case's distance and per-feature terms, in float64; the terms sum to the distance."""
         return self._explain(self._plan(probe), [row])[0]
-
-
-def _select(positions: Sequence[int]) -> Index:
-    """`positions` as an index: a slice when they are consecutive, else an array."""
-    if positions and list(positions) == list(range(positions[0], positions[0] + len(positions))):
-        return slice(positions[0], positions[0] + len(positions))
-    return np.asarray(positions, dtype=np.intp)
 
 
 def _expand(first: np.ndarray, count: np.ndarray) -> np.ndarray:
