@@ -175,7 +175,7 @@ class Tuned:
             if f.name in stated:
                 d = index.string_distances(i, str(query[f.name]))
                 tables.append((self.codes[i], np.float32(f.weight) * (d * d)))  # as ours rounds
-        qrow = index._numeric_row(query).astype(np.float32)
+        qrow = np.asarray(index._numeric_row(query), np.float32)
         columns = [(self.numbers[c], qrow[c]) for f in index.numerics if f.name in stated
                    for c in self.cols[f.name]]
         const = wsum = 0.0

@@ -311,23 +311,21 @@ class FeatureIndex:
         return self.string_codes[:, :n], self.numbers[:, :n]
 
     # ---------------------------------------------------------------- query side
-    def _numeric_row(self, values: Mapping[str, object]) -> np.ndarray:
+    def _numeric_row(self, values: Mapping[str, object]) -> list[float]:
         """Scaled numeric columns of one case (or query); unstated columns are 0."""
-        out = np.zeros(len(self._cols), dtype=np.float64)
-        col = 0
+        out = []
         for f in self.numerics:
             value = values.get(f.name)
             if f.kind == "time":
                 mins = minutes(str(value)) if value not in (None, "") else None
-                if mins is not None:  # no time: the circle's centre (d = 0.5 to any time)
-                    angle = 2 * math.pi * mins / 1440
-                    half = math.sqrt(f.weight) / 2
-                    out[col], out[col + 1] = half * math.cos(angle), half * math.sin(angle)
-                col += 2
+                if mins is None:  # no time: the circle's centre (d = 0.5 to any time)
+                    out += (0.0, 0.0)
+                else:
+                    angle, half = 2 * math.pi * mins / 1440, math.sqrt(f.weight) / 2
+                    out += (half * math.cos(angle), half * math.sin(angle))
             else:
-                if value not in (None, ""):
-                    out[col] = _unit(float(value), f) * math.sqrt(f.weight)
-                col += 1
+                out.append(_unit(float(value), f) * math.sqrt(f.weight)
+                           if value not in (None, "") else 0.0)
         return out
 
     def string_distances(self, i: int, word: str) -> np.ndarray:
@@ -373,8 +371,9 @@ class FeatureIndex:
             terms[i], key[i] = self._term_rows(i, str(probe[self.strings[i].name]))
         if not stated.cols:
             return _Plan(stated, terms, key, [], _NONE)
-        q = self._numeric_row(probe)[list(stated.cols)]
-        return _Plan(stated, terms, key, q.tolist(), q.astype(np.float32))
+        row = self._numeric_row(probe)
+        q = [row[c] for c in stated.cols]
+        return _Plan(stated, terms, key, q, np.asarray(q, np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
         """The `_Stated` of a set of stated features (memoised in `_stated`)."""
