@@ -187,6 +187,45 @@ def test_import_is_all_or_nothing_on_a_bad_file(db, tmp_path):
         assert len(cb) == SHIPPED
 
 
+def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypatch):
+    """Chunks of 5 files, checked by forked workers: an id used twice and a broken file in
+    different chunks are both reported (nothing written); once fixed, every case is stored as
+    its file says, a CASEREF to a case of another chunk resolves."""
+    from btcbr.casebase import importing
+    from btcbr.rtdl import load
+
+    monkeypatch.setattr(importing, "CHUNK", 5)
+    monkeypatch.setattr(importing, "PARALLEL", 10)
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        book = cb.get("bring-book")  # refers to fetch-book
+    folder = tmp_path / "many"
+    folder.mkdir()
+    for i in range(23):
+        (folder / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+    ref = replace(book, id="w-uses-sub", subtasks=tuple(  # its sub-case is in the first chunk
+        replace(st, case_ref="fetch-99") if st.case_ref else st for st in book.subtasks))
+    (folder / "a-sub.xml").write_bytes(dump(variant(glass, 99, "fetch")))
+    (folder / "w-uses-sub.xml").write_bytes(dump(ref))
+    (folder / "v-20.xml").write_bytes(dump(variant(glass, 3)))  # v-3 again, two chunks later
+    (folder / "v-07.xml").write_text("<CASE>not rtdl</CASE>")
+    with pytest.raises(RtdlError) as error:
+        with CaseBase.open(db) as cb:
+            cb.import_paths([folder])
+    found = [str(e) for e in error.value.errors]
+    assert any("v-07.xml" in e for e in found)
+    assert any("v-20.xml" in e and "'v-3' is also used by" in e and "v-03.xml" in e
+               for e in found)
+    assert count(db) == SHIPPED
+    (folder / "v-20.xml").write_bytes(dump(variant(glass, 20)))
+    (folder / "v-07.xml").write_bytes(dump(variant(glass, 7)))
+    with CaseBase.open(db) as cb:
+        assert cb.import_paths([folder]).imported == 25
+        assert cb.get("v-20") == load(folder / "v-20.xml")
+        assert cb.get("w-uses-sub").subtasks == ref.subtasks
+    assert count(db) == SHIPPED + 25
+
+
 def test_bad_database_files_give_one_line_errors(tmp_path):
     with pytest.raises(CaseBaseError, match="folder does not exist"):
         CaseBase.open(tmp_path / "nowhere" / "cases.db")

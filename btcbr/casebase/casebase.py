@@ -16,7 +16,7 @@ import datetime as dt
 import os
 import re
 import unicodedata
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TypeVar
@@ -34,11 +34,14 @@ from btcbr.casebase.store import (
     BATCH,
     Changes,
     Record,
+    Row,
     Store,
     Transaction,
     Unavailable,
+    entry_of,
     is_url,
     open_store,
+    row_of,
 )
 from btcbr.casebase.teach import parse_steps
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
@@ -52,7 +55,7 @@ DB_ENV = "BTCBR_DB"
 CATEGORY_POOL = 50  # cases ranked to find the nearest of the query's category
 TIE = 1e-9  # distances closer than this are equal
 DB_NAME = "cases.db"
-BULK = 10_000  # an import of more cases than this re-packs the features and reloads
+BULK = 2_000  # an import adding more (and an eighth of the base) re-packs and reloads
 CACHED = 10_000  # parsed cases kept in memory (a million-case base retrieves a few)
 
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
@@ -547,52 +550,65 @@ class CaseBase:
 
     def import_paths(self, paths: Sequence[str | Path],
                      progress: Progress | None = None) -> ImportReport:
-        """Import RTDL files/folders: all validated first, then one transaction (all or none).
+        """Import RTDL files/folders: every file checked first (`importing`), then one
+        transaction (all or none).
 
         A case already stored (same id, same features and actions, or another id with exactly
         the same features and actions) is skipped; the same id with other content is an error.
         """
-        from btcbr.rtdl.validate import rtdl_files, validate_paths
+        from btcbr.casebase.importing import checked_rows
 
-        if progress:
-            files, _ = rtdl_files(paths)
-            progress("validate", 0, len(files))
-        cases = validate_paths(paths, stored=_StoredCases(self))  # RtdlErrors lists all
-        if progress:
-            progress("validate", len(files), len(files))
-        return self.store_records([_record(c, c.metadata.usage) for c in cases], progress)
+        with checked_rows(paths, _StoredCases(self), progress) as (batches, total):
+            return self._store_rows(batches, total, progress)
 
     def store_records(self, records: Sequence[Record],
                       progress: Progress | None = None) -> ImportReport:
-        """Store validated records in one transaction (all or none), in batches; those already
-        stored (same id and content, or another id with the same content) are skipped, the
-        same id with other content is an error."""
+        """Store validated records in one transaction (all or none), as `import_paths` does."""
+        rows = [row_of(r) for r in records]
+        return self._store_rows((rows[i:i + BATCH] for i in range(0, len(rows), BATCH)),
+                                len(rows), progress)
+
+    def _store_rows(self, batches: Iterable[Sequence[Row]], total: int,
+                    progress: Progress | None = None) -> ImportReport:
+        """Rows in one transaction, batch by batch; those already stored (same id and content,
+        or another id with the same content: earlier batches included) are skipped, the same
+        id with other content is an error. Many new rows: the features are re-packed and the
+        index reloaded from them (cheaper than adding each)."""
         self._refresh()
-        new: list[Record] = []
+        added: list[Row] | None = []
+        few = max(BULK, len(self._index) // 8)
+        seen = imported = 0
         with self.store.write() as tx:
             self._sync(tx)
-            stored = tx.contents(r.id for r in records)
-            holders = tx.holders(r.content for r in records)
-            for r in records:
-                if r.id in stored and stored[r.id] != r.content:
-                    raise CaseBaseError(f"case '{r.id}' is already stored with other content",
-                                        "remove it first (`btcbr cases remove`) or give the "
-                                        "file another ID", path=self.location)
-                if r.id not in stored and r.content not in holders:
-                    new.append(r)
-                    holders[r.content] = stored[r.id] = r.id
-            for start in range(0, len(new), BATCH):
-                tx.insert_many(new[start:start + BATCH])
+            for batch in batches:
+                stored = tx.contents(r[0] for r in batch)
+                holders = tx.holders(r[-1] for r in batch)
+                new = []
+                for r in batch:
+                    case_id, content = r[0], r[-1]
+                    if case_id in stored and stored[case_id] != content:
+                        raise CaseBaseError(f"case '{case_id}' is already stored with other "
+                                            "content", "remove it first (`btcbr cases remove`) "
+                                            "or give the file another ID", path=self.location)
+                    if case_id not in stored and content not in holders:
+                        new.append(r)
+                        holders[content] = stored[case_id] = case_id
+                tx.insert_rows(new)
+                seen, imported = seen + len(batch), imported + len(new)
+                if added is not None:
+                    added += new
+                    if len(added) > few:
+                        added = None
                 if progress:
-                    progress("store", min(start + BATCH, len(new)), len(new))
-        if len(new) > BULK:  # pack the features now, so the next open is one read
+                    progress("store", seen, total)
+        if added is None:  # pack the features now, so the next open is one read
             self.store.snapshot()
             self._reload()
         else:
-            for r in new:
-                self._index.add(r.id, self._canonical(r.values), r.usage)
+            for e in map(entry_of, added):
+                self._index.add(e.id, self._canonical(e.values), e.usage)
             self._revision = tx.revision
-        return ImportReport(len(new), len(records) - len(new))
+        return ImportReport(imported, seen - imported)
 
     def export(self, directory: str | Path) -> int:
         """Write every case as `<id>.xml` into `directory` (created if missing); the count."""

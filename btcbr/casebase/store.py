@@ -86,6 +86,20 @@ class Record:
         return content_key(self.values, self.signature)
 
 
+Row = tuple  # a record as written: the `_RECORD` columns, then its content key
+
+
+def row_of(record: Record) -> Row:
+    return (record.id, record.document, *(record.values.get(c, "") for c in FEATURE_COLUMNS),
+            record.signature, record.source, record.usage, record.created, record.content)
+
+
+def entry_of(row: Row) -> Entry:
+    """What the index needs of a row."""
+    n = len(FEATURE_COLUMNS)
+    return Entry(row[0], dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True)), row[4 + n])
+
+
 def content_key(values: dict[str, str | int], signature: str) -> str:
     text = json.dumps([sorted(values.items()), signature], ensure_ascii=False)
     return hashlib.sha1(text.encode()).hexdigest()
@@ -120,6 +134,7 @@ class Transaction(Protocol):
 
     def insert(self, record: Record) -> None: ...
     def insert_many(self, records: Sequence[Record]) -> None: ...
+    def insert_rows(self, rows: Sequence[Row]) -> None: ...
     def add_usage(self, case_id: str, delta: int = 1) -> int: ...
     def delete(self, case_id: str) -> bool: ...
     def changes(self, since: int) -> Changes: ...
@@ -306,11 +321,12 @@ class _SqlTransaction:
         self.insert_many([record])
 
     def insert_many(self, records: Sequence[Record]) -> None:
-        for start in range(0, len(records), BATCH):
-            self._store._insert([
-                (r.id, r.document, *(r.values.get(c, "") for c in FEATURE_COLUMNS), r.signature,
-                 r.source, r.usage, r.created, self.revision, r.content)
-                for r in records[start:start + BATCH]])
+        self.insert_rows([row_of(r) for r in records])
+
+    def insert_rows(self, rows: Sequence[Row]) -> None:
+        for start in range(0, len(rows), BATCH):
+            self._store._insert([(*r[:-1], self.revision, r[-1])
+                                 for r in rows[start:start + BATCH]])
 
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "

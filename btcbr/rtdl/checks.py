@@ -124,6 +124,8 @@ def _check_subtask(report: _Reporter, st: SubTask, key: Key, seen: dict[str, Key
 
 def _check_recoveries(report: _Reporter, recoveries: tuple[Recovery, ...], siblings: list[str],
                       key: Key, parent: str, kind: str, seen: dict[str, Key]) -> None:
+    if not recoveries:  # most steps have none (an import checks thousands of them)
+        return
     order = {step: i for i, step in enumerate(siblings)}
     spans: list[tuple[int, int, Key]] = []
     edges: dict[tuple[str, str | None], bool] = {}  # -> has an alternative

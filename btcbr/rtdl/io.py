@@ -72,20 +72,21 @@ def load(source: str | Path | bytes, *, source_name: str | None = None,
 def load_with_source(source: str | Path | bytes, *,
                      source_name: str | None = None) -> tuple[Case, SourceMap]:
     """Like `load(check=False)`, also returning where each part sat (for the checks)."""
-    data, name = _read(source, source_name)
+    data, name = read_document(source, source_name)
     root = _parse(data, name)
     _validate(root, name)
     where = SourceMap(path=name)
     return _case(root, where), where
 
 
-def _read(source: str | Path | bytes, source_name: str | None) -> tuple[bytes, str]:
+def read_document(source: str | Path | bytes,
+                  source_name: str | None = None) -> tuple[bytes, str]:
+    """The bytes of a document (a path, or bytes already read) and the name its errors use."""
     if isinstance(source, bytes | bytearray):
         return bytes(source), source_name or "<bytes>"
-    path = Path(source)
     name = source_name or str(source)
     try:
-        with path.open("rb") as f:
+        with open(source, "rb") as f:  # noqa: PTH123 (a str path: no pathlib on the hot path)
             data = f.read(MAX_BYTES + 1)
     except IsADirectoryError:
         raise RtdlError("is a folder, not an RTDL file",
@@ -196,57 +197,94 @@ def _todo(reason: str) -> str:
     return "fix the value to match btcbr/rtdl/rtdl.xsd"
 
 
-def _text(parent: etree._Element, tag: str) -> str:
-    child = parent.find(f"{_NS}{tag}")
-    return (child.text or "").strip() if child is not None else ""
+def _tags(*names: str) -> dict[str, str]:
+    return {f"{_NS}{name}": name for name in names}
+
+
+# One pass over each element's children, dispatching on the tag (`find` costs ~4 µs a call:
+# the model of a case is built in a few µs per element, what an import of many files pays).
+_CASE_TAGS = _tags("CTASKCATEGORY", "CHANDLINGOBJECT", "OBJECTSTATE", "CONTAINER",
+                   "CONTEXTINFORMATION", "METADATA", "NUMST", "SUBTASK", "RECOVERY")
+_CONTEXT_TAGS = _tags("LOCATION", "USER", "TIME", "CONSTRAINT")
+_SUBTASK_TAGS = _tags("TARGET", "SHOBJECT", "NUMAT", "ATOMICACTION", "RECOVERY")
+_DESCRIPTION = f"{_NS}DESCRIPTION"
+_ALTERNATIVE = f"{_NS}ALTERNATIVE"
+_SOURCES = {s.value: s for s in Source}
+
+
+def _text(el: etree._Element) -> str:
+    return (el.text or "").strip()
 
 
 def _case(root: etree._Element, where: SourceMap) -> Case:
     where.lines[()] = root.sourceline
-    numst = root.find(f"{_NS}NUMST")
-    where.declared[("st",)] = (int(numst.text), numst.sourceline)
-    ctx = root.find(f"{_NS}CONTEXTINFORMATION")
-    context = Context()
-    if ctx is not None:
-        context = Context(
-            location=_text(ctx, "LOCATION"), user=_text(ctx, "USER"), time=_text(ctx, "TIME"),
-            constraints=tuple((c.get("NAME"), (c.text or "").strip())
-                              for c in ctx.iterfind(f"{_NS}CONSTRAINT")))
-    meta = root.find(f"{_NS}METADATA")
-    metadata = Metadata()
-    if meta is not None:
-        where.lines[("meta",)] = meta.sourceline
-        metadata = Metadata(source=Source(meta.get("SOURCE", "hand-made")),
-                            usage=int(meta.get("USAGE", "0")), created=meta.get("CREATED", ""),
-                            description=_text(meta, "DESCRIPTION"))
-    subtasks = tuple(_subtask(el, ("st", i), where)
-                     for i, el in enumerate(root.iterfind(f"{_NS}SUBTASK")))
-    recoveries = tuple(_recovery(el, ("r", i), where)
-                       for i, el in enumerate(root.iterfind(f"{_NS}RECOVERY")))
-    return Case(id=root.get("ID"), category=_text(root, "CTASKCATEGORY"),
-                object=_text(root, "CHANDLINGOBJECT"), object_state=_text(root, "OBJECTSTATE"),
-                container=_text(root, "CONTAINER"), context=context, subtasks=subtasks,
-                recoveries=recoveries, metadata=metadata, version=root.get("VERSION"))
+    texts: dict[str, str] = {}
+    context, metadata = Context(), Metadata()
+    subtasks: list[SubTask] = []
+    recoveries: list[Recovery] = []
+    for child in root:
+        name = _CASE_TAGS.get(child.tag)
+        if name == "SUBTASK":
+            subtasks.append(_subtask(child, ("st", len(subtasks)), where))
+        elif name == "RECOVERY":
+            recoveries.append(_recovery(child, ("r", len(recoveries)), where))
+        elif name == "NUMST":
+            where.declared[("st",)] = (int(child.text), child.sourceline)
+        elif name == "CONTEXTINFORMATION":
+            context = _context(child)
+        elif name == "METADATA":
+            where.lines[("meta",)] = child.sourceline
+            description = next((_text(d) for d in child if d.tag == _DESCRIPTION), "")
+            metadata = Metadata(source=_SOURCES[child.get("SOURCE", "hand-made")],
+                                usage=int(child.get("USAGE", "0")),
+                                created=child.get("CREATED", ""), description=description)
+        elif name is not None and name not in texts:
+            texts[name] = _text(child)
+    return Case(id=root.get("ID"), category=texts.get("CTASKCATEGORY", ""),
+                object=texts.get("CHANDLINGOBJECT", ""),
+                object_state=texts.get("OBJECTSTATE", ""), container=texts.get("CONTAINER", ""),
+                context=context, subtasks=tuple(subtasks), recoveries=tuple(recoveries),
+                metadata=metadata, version=root.get("VERSION"))
+
+
+def _context(el: etree._Element) -> Context:
+    texts: dict[str, str] = {}
+    constraints = []
+    for child in el:
+        name = _CONTEXT_TAGS.get(child.tag)
+        if name == "CONSTRAINT":
+            constraints.append((child.get("NAME"), _text(child)))
+        elif name is not None and name not in texts:
+            texts[name] = _text(child)
+    return Context(location=texts.get("LOCATION", ""), user=texts.get("USER", ""),
+                   time=texts.get("TIME", ""), constraints=tuple(constraints))
 
 
 def _subtask(el: etree._Element, key: Key, where: SourceMap) -> SubTask:
     where.lines[key] = el.sourceline
-    numat = el.find(f"{_NS}NUMAT")
-    where.declared[(*key, "a")] = (int(numat.text), numat.sourceline)
-    actions = []
-    for i, a in enumerate(el.iterfind(f"{_NS}ATOMICACTION")):
-        where.lines[(*key, "a", i)] = a.sourceline
-        actions.append(AtomicAction(id=a.get("ID"), name=a.get("NAME"), value=a.get("VALUE", "")))
-    recoveries = tuple(_recovery(r, (*key, "r", i), where)
-                       for i, r in enumerate(el.iterfind(f"{_NS}RECOVERY")))
-    return SubTask(id=el.get("ID"), name=el.get("NAME"), target=_text(el, "TARGET"),
-                   object=_text(el, "SHOBJECT"), actions=tuple(actions), recoveries=recoveries,
-                   case_ref=el.get("CASEREF"))
+    texts: dict[str, str] = {}
+    actions: list[AtomicAction] = []
+    recoveries: list[Recovery] = []
+    for child in el:
+        name = _SUBTASK_TAGS.get(child.tag)
+        if name == "ATOMICACTION":
+            where.lines[(*key, "a", len(actions))] = child.sourceline
+            actions.append(AtomicAction(id=child.get("ID"), name=child.get("NAME"),
+                                        value=child.get("VALUE", "")))
+        elif name == "RECOVERY":
+            recoveries.append(_recovery(child, (*key, "r", len(recoveries)), where))
+        elif name == "NUMAT":
+            where.declared[(*key, "a")] = (int(child.text), child.sourceline)
+        elif name is not None and name not in texts:
+            texts[name] = _text(child)
+    return SubTask(id=el.get("ID"), name=el.get("NAME"), target=texts.get("TARGET", ""),
+                   object=texts.get("SHOBJECT", ""), actions=tuple(actions),
+                   recoveries=tuple(recoveries), case_ref=el.get("CASEREF"))
 
 
 def _recovery(el: etree._Element, key: Key, where: SourceMap) -> Recovery:
     where.lines[key] = el.sourceline
-    alt = el.find(f"{_NS}ALTERNATIVE")
+    alt = next((child for child in el if child.tag == _ALTERNATIVE), None)
     max_attempts = el.get("MAXATTEMPTS")
     return Recovery(step=el.get("STEP"), trigger=el.get("TRIGGER"), reason=el.get("REASON"),
                     retry_from=el.get("RETRYFROM"),

@@ -7,6 +7,7 @@ files in name order. A CASEREF that none of the given files defines is looked up
 
 from __future__ import annotations
 
+import os
 from collections import ChainMap
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -21,7 +22,7 @@ from btcbr.rtdl.source import SourceMap
 
 def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]]:
     """The files `paths` name (folders expanded to their sorted `*.xml`), and the missing ones."""
-    files: list[Path] = []
+    files: list[tuple[Path, Path]] = []  # (as named, real path)
     errors: list[RtdlError] = []
     for p in paths:
         path = Path(p)
@@ -35,19 +36,36 @@ def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]
                                     path=str(p)))
             continue
         if is_dir:
-            found = sorted(path.glob("*.xml"))
+            try:
+                found = _xml_files(path)
+            except OSError as error:
+                errors.append(RtdlError(f"cannot read the folder ({error.strerror})",
+                                        "check its permissions", path=str(p)))
+                continue
             if not found:
                 errors.append(RtdlError("folder has no .xml files", "give RTDL files or folders",
                                         path=str(p)))
             files.extend(found)
         elif exists:
-            files.append(path)
+            files.append((path, path.resolve()))
         else:
             errors.append(RtdlError("no such file or folder", "check the path", path=str(p)))
     unique: dict[Path, Path] = {}  # a file named twice (a folder and one of its files) is one
-    for f in files:
-        unique.setdefault(f.resolve(), f)
+    for f, real in files:
+        unique.setdefault(real, f)
     return list(unique.values()), errors
+
+
+def _xml_files(folder: Path) -> list[tuple[Path, Path]]:
+    """The folder's `*.xml` files (as `glob` names them: not hidden), sorted, each with its
+    real path: the folder is resolved once, a symbolic link on its own (a million files
+    cost one `scandir`, not a million `resolve`s)."""
+    real = folder.resolve()
+    with os.scandir(folder) as entries:
+        found = sorted((e.name, e.is_symlink()) for e in entries
+                       if e.name.endswith(".xml") and not e.name.startswith("."))
+    return [(folder / name, (folder / name).resolve() if link else real / name)
+            for name, link in found]
 
 
 def validate_paths(paths: Iterable[str | Path],

@@ -1,0 +1,195 @@
+"""`cases import`: many RTDL files checked once each, then written in one transaction.
+
+Every file is read, parsed, validated (the schema compiled once per process) and checked exactly
+as `btcbr cases validate` checks it (`rtdl.io`, `rtdl.checks`): in worker processes when there
+are many files and more than one CPU. A file that passes becomes a row: its own bytes are the
+document (nothing is re-serialised; a file without a CREATED time is the exception), and its
+features and action signature are read from the case just built. Rows go to spool files on
+disk, so a million files never sit in memory; what stays is what the checks across files need:
+each id's file (an id given twice is an error) and the cases that refer to other cases.
+
+Only when every file passed are the rows read back, a batch at a time, for the caller's one
+write transaction: a bad file means nothing is written.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import pickle
+import tempfile
+from collections import ChainMap
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from btcbr.casebase.features import case_values
+from btcbr.casebase.packed import FEATURE_COLUMNS
+from btcbr.casebase.store import Row, content_key
+from btcbr.core.errors import RtdlError
+from btcbr.rtdl.checks import check_case, check_references
+from btcbr.rtdl.io import dump, load_with_source, read_document
+from btcbr.rtdl.model import Case, Source
+from btcbr.rtdl.multierror import RtdlErrors, flatten
+from btcbr.rtdl.source import SourceMap
+
+if TYPE_CHECKING:
+    from btcbr.casebase.casebase import Progress
+
+CHUNK = 1000  # files checked (and spooled) together, by one worker
+PARALLEL = 2 * CHUNK  # from this many files, worker processes check them (one per CPU)
+
+Problem = tuple[int, str, str, str | None, int | None]  # file number, what, todo, path, line
+
+
+@dataclass
+class _Checked:
+    """What checking one chunk of files tells the importer (the rows are in `spool`)."""
+
+    start: int  # the chunk's first file number
+    spool: str
+    ids: list[tuple[str, int | None] | None] = field(default_factory=list)  # (id, line) a file
+    problems: list[Problem] = field(default_factory=list)
+    referring: list[tuple[int, Case, SourceMap]] = field(default_factory=list)  # with CASEREFs
+    rows: int = 0
+
+
+def check_chunk(job: tuple[int, Sequence[str], str]) -> _Checked:
+    """Check the files of one chunk (in a worker process, or in this one) and spool their rows."""
+    start, paths, spool = job
+    done, rows = _Checked(start, spool), []
+    for number, path in enumerate(paths, start):
+        try:
+            data, name = read_document(path)
+            case, where = load_with_source(data, source_name=name)
+        except RtdlError as error:
+            done.ids.append(None)
+            done.problems += [(number, e.what, e.todo, e.path, e.line) for e in flatten(error)]
+            continue
+        done.ids.append((case.id, where.line(())))
+        problems = check_case(case, where)
+        if problems:
+            done.problems += [(number, e.what, e.todo, e.path, e.line) for e in problems]
+            continue
+        if _refers(case):
+            done.referring.append((number, case, where))
+        rows.append(row(case, data))
+    with open(spool, "wb") as out:
+        pickle.dump(rows, out, protocol=pickle.HIGHEST_PROTOCOL)
+    done.rows = len(rows)
+    return done
+
+
+def row(case: Case, document: bytes | None = None) -> Row:
+    """The case as a row to insert (`document`: its file's bytes; None: written out)."""
+    from btcbr.casebase.casebase import _now, signature
+
+    meta = case.metadata
+    if not meta.created:
+        case = replace(case, metadata=replace(meta, created=_now()))
+        document = None
+    values, sig = case_values(case), signature(case)
+    return (case.id, document if document is not None else dump(case),
+            *(values[c] for c in FEATURE_COLUMNS), sig, Source(meta.source).value, meta.usage,
+            case.metadata.created, content_key(values, sig))
+
+
+def _refers(case: Case) -> bool:
+    return any(st.case_ref is not None or any(r.alternative is not None and
+                                              r.alternative.case_ref is not None
+                                              for r in st.recoveries)
+               for st in case.subtasks) or any(
+        r.alternative is not None and r.alternative.case_ref is not None
+        for r in case.recoveries)
+
+
+@contextmanager
+def checked_rows(paths: Sequence[str | Path], stored: Mapping[str, Case],
+                 progress: Progress | None = None) -> Iterator[tuple[Iterator[list[Row]], int]]:
+    """Check every file under `paths` (CASEREFs resolve among them and `stored`, the case base
+    imported into); `RtdlErrors` lists every problem. Yields (the rows, batch by batch; their
+    number); the spool is deleted on exit."""
+    from btcbr.rtdl.validate import rtdl_files
+
+    files, errors = rtdl_files(paths)
+    with tempfile.TemporaryDirectory(prefix="btcbr-import-") as spool:
+        jobs = [(start, [str(f) for f in files[start:start + CHUNK]],
+                 os.path.join(spool, f"{start}.rows")) for start in range(0, len(files), CHUNK)]
+        first: dict[str, int] = {}  # id -> the file that defines it
+        referring: dict[str, Case] = {}
+        sources: dict[str, SourceMap] = {}
+        spools: list[str] = []
+        total = 0
+        if progress:
+            progress("validate", 0, len(files))
+        for checked in _map(check_chunk, jobs, len(files)):
+            by_file: dict[int, list[RtdlError]] = {}
+            for number, what, todo, path, line in checked.problems:
+                by_file.setdefault(number, []).append(RtdlError(what, todo, path=path,
+                                                                line=line))
+            for number, found in enumerate(checked.ids, checked.start):
+                errors += by_file.get(number, [])
+                if found is None:
+                    continue
+                case_id, line = found
+                if case_id in first:
+                    errors.append(RtdlError(f"case id '{case_id}' is also used by "
+                                            f"{files[first[case_id]]}", "give every case its "
+                                            "own ID", path=str(files[number]), line=line))
+                else:
+                    first[case_id] = number
+            for number, case, where in checked.referring:
+                if first.get(case.id) == number:  # not a second file with that id
+                    referring[case.id], sources[case.id] = case, where
+            spools.append(checked.spool)
+            total += checked.rows
+            if progress:
+                progress("validate", checked.start + len(checked.ids), len(files))
+        known = ChainMap(referring, _Stubs(first), stored)
+        errors += check_references(known, sources, roots=list(referring))
+        if errors:
+            raise RtdlErrors(errors)
+        yield _read(spools), total
+
+
+def _read(spools: list[str]) -> Iterator[list[Row]]:
+    for spool in spools:
+        with open(spool, "rb") as f:
+            yield pickle.load(f)
+
+
+class _Stubs(Mapping[str, Case]):
+    """The imported cases that refer to no other case, as empty stand-ins: a reference to one
+    resolves, and a walk for cycles stops there (their sub-tasks are not kept in memory)."""
+
+    def __init__(self, ids: Mapping[str, int]) -> None:
+        self._ids = ids
+
+    def __getitem__(self, case_id: str) -> Case:
+        if case_id not in self._ids:
+            raise KeyError(case_id)
+        return Case(id=case_id, category="")
+
+    def __contains__(self, case_id: object) -> bool:
+        return case_id in self._ids
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._ids)
+
+    def __len__(self) -> int:
+        return len(self._ids)
+
+
+def _map(check, jobs: list, files: int) -> Iterator[_Checked]:
+    """`map(check, jobs)` in order; over worker processes (one per CPU) for many files."""
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if (files < PARALLEL or (cpus or 1) < 2
+            or "fork" not in multiprocessing.get_all_start_methods()):
+        yield from map(check, jobs)
+        return
+    # fork: the workers start in milliseconds with btcbr already imported; they touch nothing
+    # of this process's (open database connections included) and leave by os._exit
+    with multiprocessing.get_context("fork").Pool(min(cpus, len(jobs))) as pool:
+        yield from pool.imap(check, jobs)
