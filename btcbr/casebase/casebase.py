@@ -27,7 +27,7 @@ from rapidfuzz.distance import Levenshtein
 from btcbr.casebase.features import Schema, case_values, load_schema, query_values
 from btcbr.casebase.index import FeatureIndex, scale_numbers
 from btcbr.casebase.outbox import Outbox, default_outbox
-from btcbr.casebase.packed import STRINGS, Features
+from btcbr.casebase.packed import STRINGS, Features, code_type
 from btcbr.casebase.parse import check_command, parse
 from btcbr.casebase.query import Query
 from btcbr.casebase.store import (
@@ -210,31 +210,45 @@ class CaseBase:
         if self._queued:
             self._send_queued()
 
-    def _reload(self) -> None:
-        """The whole index from the store's packed features, then the rows changed since."""
-        features = self.store.features()
-        self._bulk(features)
-        self._apply(self.store.changes(features.revision))
+    def _reload(self, features: Features | None = None) -> None:
+        """The whole index from the store's packed features (or `features`, just packed), then
+        the rows changed since."""
+        self._bulk(features or self.store.features())
+        self._apply(self.store.changes(self._revision))
 
     def _bulk(self, features: Features) -> None:
-        """Load `features` into a fresh index (words folded to their canonical spelling)."""
+        """Load `features` into a fresh index. The blob is let go (the caller passed it on)
+        before the index builds its id lookup: the peak of an open."""
         index = FeatureIndex(self.schema, self.vocabulary)
-        terms, codes = [], []
-        for f in index.strings:
+        ids, revision = features.ids, features.revision
+        terms, codes = self._folded(index, features)
+        numbers = scale_numbers(index, {"time": features.minutes,
+                                        "num_subtasks": features.num_subtasks})
+        usage = np.array(features.usage, dtype=np.int64)
+        del features
+        index.bulk(ids, terms, codes, numbers, usage)
+        self._index, self._revision = index, revision
+        self._cases = {cid: c for cid, c in self._cases.items() if cid in index}
+
+    def _folded(self, index: FeatureIndex, features: Features
+                ) -> tuple[list[list[str]], np.ndarray]:
+        """The index's string terms (words folded to their canonical spelling) and codes: the
+        blob's arrays as they are, remapped only where folding merged two words."""
+        terms = []
+        codes = np.empty((len(index.strings), len(features)), code_type(max(
+            (len(features.terms[STRINGS.index(f.name)]) for f in index.strings), default=1)))
+        for row, f in enumerate(index.strings):
             raw = features.terms[STRINGS.index(f.name)]
             folded = [canonical_value(t, self.vocabulary) for t in raw]
             words = list(dict.fromkeys(folded))  # "" stays first: canonical("") is ""
-            at = {w: i for i, w in enumerate(words)}
-            remap = np.asarray([at[w] for w in folded], dtype=np.intp)
+            if len(words) == len(raw):  # nothing merged: the codes are the words' already
+                codes[row] = features.codes[STRINGS.index(f.name)]
+            else:
+                at = {w: i for i, w in enumerate(words)}
+                np.take(np.asarray([at[w] for w in folded], dtype=codes.dtype),
+                        features.codes[STRINGS.index(f.name)], out=codes[row])
             terms.append(words)
-            codes.append(remap[features.codes[STRINGS.index(f.name)]])
-        numbers = scale_numbers(index, {"time": features.minutes,
-                                        "num_subtasks": features.num_subtasks})
-        index.bulk(features.ids, terms,
-                   np.stack(codes) if codes else np.zeros((0, len(features)), np.intp),
-                   numbers, features.usage)
-        self._index, self._revision = index, features.revision
-        self._cases = {cid: c for cid, c in self._cases.items() if cid in index}
+        return terms, codes
 
     def _apply(self, changes: Changes) -> None:
         """Tombstones first (a removed id may be stored again later), then the written rows:
@@ -602,8 +616,7 @@ class CaseBase:
                 if progress:
                     progress("store", seen, total)
         if added is None:  # pack the features now, so the next open is one read
-            self.store.snapshot()
-            self._reload()
+            self._reload(self.store.snapshot())
         else:
             for e in map(entry_of, added):
                 self._index.add(e.id, self._canonical(e.values), e.usage)

@@ -80,6 +80,16 @@ class PostgresStore(SqlStore):
             for row in rows:
                 copy.write_row(row)
 
+    def _fetch_blob(self, sql: str) -> tuple | None:
+        """In binary: as text a bytea travels as hex, twice its size, decoded on arrival."""
+        return self._live().execute(self._sql(sql), binary=True).fetchone()
+
+    def _create(self, seeds: Sequence) -> None:
+        super()._create(seeds)
+        # the packed features are read whole at every open: stored uncompressed, a read
+        # is a copy (pglz would cost a decompression of tens of MB per open at 1M cases)
+        self._execute("ALTER TABLE snapshot ALTER COLUMN data SET STORAGE EXTERNAL")
+
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
         """Rows from a server-side cursor, a batch at a time (a million rows never sit in
         memory as one result). Inside `_consistent()`, which holds the transaction."""

@@ -185,7 +185,11 @@ class SqlStore:
         self._conn.executemany(sql, rows)
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
-        return iter(self._execute(sql, params).fetchone, None)
+        return iter(self._execute(sql, params))
+
+    def _fetch_blob(self, sql: str) -> tuple | None:
+        """One row holding a large binary value (the packed features)."""
+        return self._execute(sql).fetchone()
 
     def _insert(self, rows: Sequence[Sequence]) -> None:
         """Rows of (`_RECORD` columns, rev, content) into `cases`, in one batch."""
@@ -251,8 +255,8 @@ class SqlStore:
 
         A missing snapshot, or one older than `STALE` of the rows, is rebuilt and kept."""
         with self._reading():
-            row = self._execute("SELECT data FROM snapshot").fetchone()
-            packed = unpack(bytes(row[0])) if row else None
+            row = self._fetch_blob("SELECT data FROM snapshot")
+            packed = unpack(row[0]) if row else None
             if packed is not None:
                 behind = self._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
                                        "(SELECT count(*) FROM removed WHERE rev > ?)",
@@ -276,7 +280,7 @@ class SqlStore:
             with self._transaction():
                 self._execute("INSERT INTO snapshot (one, revision, data) VALUES (1, ?, ?) "
                               "ON CONFLICT (one) DO UPDATE SET revision = excluded.revision, "
-                              "data = excluded.data WHERE excluded.revision > "
+                              "data = excluded.data WHERE excluded.revision >= "
                               "snapshot.revision", (revision, pack(features)))
         except CaseBaseError:
             pass
