@@ -194,3 +194,26 @@ def test_a_version_1_file_is_migrated_in_place(case_db):
         assert isinstance(cb.retain(replace(glass, subtasks=glass.subtasks + (wait,))), Stored)
     with sqlite3.connect(case_db) as conn:
         assert conn.execute("SELECT version FROM btcbr_schema").fetchone()[0] == SCHEMA_VERSION
+
+
+def test_packed_features_round_trip_and_refuse_damage():
+    """Codes as wide as their words need (1, 2 bytes here), views of the blob; a blob of the
+    old format or a cut one unpacks as None (the store rebuilds it from the rows)."""
+    import numpy as np
+
+    from btcbr.casebase.packed import build, pack, unpack
+
+    rows = [(f"c-{i}", "bring", f"thing{i % 300}", "", "", "kitchen", "user",
+             "" if i % 3 else "18:30", i % 7, i) for i in range(1000)]
+    features = build(5, iter(rows))
+    blob = pack(features)
+    back = unpack(blob)
+    assert back.revision == 5 and back.ids == features.ids and back.terms == features.terms
+    assert [c.dtype.itemsize for c in back.codes] == [1, 2, 1, 1, 1, 1]
+    for mine, theirs in zip(features.codes, back.codes, strict=True):
+        assert np.array_equal(mine, theirs)
+    assert back.minutes[0] == 18 * 60 + 30 and back.minutes[1] == -1
+    assert back.usage.tolist() == list(range(1000))
+    assert back.terms[1][back.codes[1][299]] == "thing299"
+    assert unpack(blob[:len(blob) // 2]) is None
+    assert unpack(b"btcbrF1\n" + blob[8:]) is None
