@@ -36,6 +36,7 @@ import argparse
 import json
 import os
 import random
+import resource
 import subprocess
 import sys
 import tempfile
@@ -220,21 +221,28 @@ def build_base(db: str | Path, n: int) -> None:
 
 
 _OPEN = """
-import json, sys, time, tracemalloc
+import json, os, resource, sys, time, tracemalloc
 from btcbr.casebase import CaseBase, parse
 import btcbr.casebase.casebase, btcbr.rtdl.io  # the modules, not the open: loaded first
+def rss():  # resident set size now, bytes
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+before = rss()
 tracemalloc.start() if sys.argv[2] == "mem" else None
 wall, cpu = time.perf_counter(), time.process_time()
 cb = CaseBase.open(sys.argv[1], seed_dir=None)
 wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 current, peak = tracemalloc.get_traced_memory() if sys.argv[2] == "mem" else (0, 0)
+peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 t = time.perf_counter()
 best = cb.retrieve(parse("bring me a book in the kitchen"), k=5)
 first = time.perf_counter() - t
 t = time.perf_counter()
 cb.retrieve(parse("vacuum the bedroom"), k=5)
 print(json.dumps({"cases": len(cb), "wall_s": wall, "cpu_s": cpu, "index_b": current / len(cb),
-                  "peak_b": peak / len(cb), "first_retrieve_ms": first * 1e3,
+                  "peak_b": peak / len(cb), "rss_before_mb": before / 2**20,
+                  "peak_rss_mb": peak_rss / 2**20, "rss_after_mb": rss() / 2**20,
+                  "first_retrieve_ms": first * 1e3,
                   "retrieve_ms": (time.perf_counter() - t) * 1e3, "best": best[0].case.id}))
 """
 
@@ -249,10 +257,17 @@ def open_figures(db: str | Path) -> dict:
         return json.loads(done.stdout.splitlines()[-1])
 
     timed, memory = run("time"), run("mem")
-    return {"cases": timed["cases"], "open_s": round(timed["wall_s"], 3),
+    n = timed["cases"]
+    return {"cases": n, "open_s": round(timed["wall_s"], 3),
             "open_cpu_s": round(timed["cpu_s"], 3),
             "index_bytes_per_case": round(memory["index_b"]),
             "peak_bytes_per_case": round(memory["peak_b"]),
+            # the whole process (no tracemalloc): before the open (Python, numpy, lxml …
+            # loaded), its peak, and per case what the open added to the peak
+            "rss_before_mb": round(timed["rss_before_mb"]),
+            "peak_rss_mb": round(timed["peak_rss_mb"]),
+            "peak_rss_bytes_per_case": round((timed["peak_rss_mb"] - timed["rss_before_mb"])
+                                             * 2**20 / n),
             "retrieve_ms": round(timed["retrieve_ms"], 2)}
 
 
@@ -265,12 +280,17 @@ def import_figures(db: str | Path, n: int, work: Path) -> dict:
             (folder / f"gen-{i:07d}.xml").write_bytes(document(i, rng))
     from btcbr.casebase import CaseBase
 
+    def cpu() -> float:  # this process and its (finished) workers
+        return sum(t for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
+                   for t in resource.getrusage(who)[:2])
+
     with CaseBase.open(db, seed_dir=None) as cb:
-        wall, cpu = time.perf_counter(), time.process_time()
+        wall, used = time.perf_counter(), cpu()
         report = cb.import_paths([folder])
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        wall, used = time.perf_counter() - wall, cpu() - used
     assert report.imported == n, report
-    return {"imported": n, "cases_per_s": round(n / wall), "cases_per_cpu_s": round(n / cpu)}
+    return {"imported": n, "cases_per_s": round(n / wall), "cases_per_cpu_s": round(n / used),
+            "load_average": os.getloadavg()[0]}
 
 
 def baseline_open(n: int, work: Path) -> float:

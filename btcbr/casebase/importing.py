@@ -23,8 +23,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from btcbr.casebase.casebase import Progress, _now, signature
 from btcbr.casebase.features import case_values
 from btcbr.casebase.packed import FEATURE_COLUMNS
 from btcbr.casebase.store import Row, content_key
@@ -34,9 +34,6 @@ from btcbr.rtdl.io import dump, load_with_source, read_document
 from btcbr.rtdl.model import Case, Source
 from btcbr.rtdl.multierror import RtdlErrors, flatten
 from btcbr.rtdl.source import SourceMap
-
-if TYPE_CHECKING:
-    from btcbr.casebase.casebase import Progress
 
 CHUNK = 1000  # files checked (and spooled) together, by one worker
 PARALLEL = 2 * CHUNK  # from this many files, worker processes check them (one per CPU)
@@ -84,8 +81,6 @@ def check_chunk(job: tuple[int, Sequence[str], str]) -> _Checked:
 
 def row(case: Case, document: bytes | None = None) -> Row:
     """The case as a row to insert (`document`: its file's bytes; None: written out)."""
-    from btcbr.casebase.casebase import _now, signature
-
     meta = case.metadata
     if not meta.created:
         case = replace(case, metadata=replace(meta, created=_now()))

@@ -9,6 +9,7 @@ names and values the schema complains about.
 
 from __future__ import annotations
 
+import os
 import re
 from functools import cache
 from pathlib import Path
@@ -86,8 +87,15 @@ def read_document(source: str | Path | bytes,
         return bytes(source), source_name or "<bytes>"
     name = source_name or str(source)
     try:
-        with open(source, "rb") as f:  # noqa: PTH123 (a str path: no pathlib on the hot path)
-            data = f.read(MAX_BYTES + 1)
+        # unbuffered reads of what the file holds (a buffered read(1 MiB) costs 4x as much:
+        # an import reads a million files), up to the limit and one byte more
+        with open(source, "rb", buffering=0) as f:  # noqa: PTH123 (no pathlib: hot path)
+            want = min(os.fstat(f.fileno()).st_size, MAX_BYTES) + 1
+            chunks = []
+            while want > 0 and (chunk := f.read(want)):
+                chunks.append(chunk)
+                want = MAX_BYTES + 1 - sum(map(len, chunks))
+            data = b"".join(chunks)
     except IsADirectoryError:
         raise RtdlError("is a folder, not an RTDL file",
                         "give a .xml file (validate accepts folders)", path=name) from None
