@@ -18,7 +18,6 @@ import multiprocessing
 import os
 import pickle
 import tempfile
-from collections import ChainMap
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
@@ -142,7 +141,7 @@ def checked_rows(paths: Sequence[str | Path], stored: Mapping[str, Case],
             total += checked.rows
             if progress:
                 progress("validate", checked.start + len(checked.ids), len(files))
-        known = ChainMap(referring, _Stubs(first), stored)
+        known = _Known(referring, first, stored)
         errors += check_references(known, sources, roots=list(referring))
         if errors:
             raise RtdlErrors(errors)
@@ -155,32 +154,38 @@ def _read(spools: list[str]) -> Iterator[list[Row]]:
             yield pickle.load(f)
 
 
-class _Stubs(Mapping[str, Case]):
-    """The imported cases that refer to no other case, as empty stand-ins: a reference to one
-    resolves, and a walk for cycles stops there (their sub-tasks are not kept in memory)."""
+class _Known(Mapping[str, Case]):
+    """The cases a CASEREF may name: the imported ones, then the stored ones. An imported case
+    that refers to no other is an empty stand-in (a reference to it resolves, a walk for
+    cycles stops there): its sub-tasks are not kept in memory."""
 
-    def __init__(self, ids: Mapping[str, int]) -> None:
-        self._ids = ids
+    def __init__(self, referring: Mapping[str, Case], ids: Mapping[str, int],
+                 stored: Mapping[str, Case]) -> None:
+        self._referring, self._ids, self._stored = referring, ids, stored
 
     def __getitem__(self, case_id: str) -> Case:
-        if case_id not in self._ids:
-            raise KeyError(case_id)
-        return Case(id=case_id, category="")
+        if case_id in self._referring:
+            return self._referring[case_id]
+        if case_id in self._ids:
+            return Case(id=case_id, category="")
+        return self._stored[case_id]
 
     def __contains__(self, case_id: object) -> bool:
-        return case_id in self._ids
+        return case_id in self._ids or case_id in self._stored
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._ids)
+        yield from self._ids
+        yield from (i for i in self._stored if i not in self._ids)
 
     def __len__(self) -> int:
-        return len(self._ids)
+        return sum(1 for _ in self)
 
 
 def _map(check, jobs: list, files: int) -> Iterator[_Checked]:
     """`map(check, jobs)` in order; over worker processes (one per CPU) for many files."""
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    if (files < PARALLEL or (cpus or 1) < 2
+    cpus = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+            else os.cpu_count() or 1)
+    if (files < PARALLEL or cpus < 2
             or "fork" not in multiprocessing.get_all_start_methods()):
         yield from map(check, jobs)
         return
