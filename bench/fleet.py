@@ -231,6 +231,7 @@ before = rss()
 tracemalloc.start() if sys.argv[2] == "mem" else None
 wall, cpu = time.perf_counter(), time.process_time()
 cb = CaseBase.open(sys.argv[1], seed_dir=None)
+n = len(cb)  # the index is read on first use: the open a robot waits for before a command
 wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 current, peak = tracemalloc.get_traced_memory() if sys.argv[2] == "mem" else (0, 0)
 peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024

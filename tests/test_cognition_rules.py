@@ -12,7 +12,7 @@ from btcbr.cognition import CognitiveEngine, ops
 from btcbr.cognition.facts import AskedQuestion
 from btcbr.core.robot import Capabilities
 from btcbr.dialogue import Question
-from btcbr.rtdl.model import AtomicAction, Case, SubTask
+from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 
 ENGINE = CognitiveEngine()
 
@@ -40,7 +40,8 @@ def test_query_for_another_object_retargets_the_case_and_picks_the_grasp_by_shap
     case, records = plan(bring("book"))
     assert ("RetargetToQueryObject", "retarget coke → book") in [
         (r.rule, str(r.change)) for r in records]
-    assert case.object == "book" and case.container == "" and case.object_state == ""
+    assert case.object == "book" and case.container == ""
+    assert case.object_state == "closed"  # as home.toml describes the book
     assert all(st.object in ("", "book") for st in case.subtasks)
     assert [st.target for st in case.subtasks] == ["user", "living_room", "book", "book",
                                                    "user", "user"]
@@ -199,10 +200,10 @@ def test_near_field_failure_is_left_to_the_recovery_edge():
 
 
 def test_far_failure_covered_by_a_case_level_retry_asks_nothing():
-    case = fig2_case().with_changes(recoveries=(ops.Recovery("3", retry_from="2"),))
+    case = fig2_case().with_changes(recoveries=(Recovery("3", retry_from="2"),))
     r = result(case, "2.2", "FAILURE", "not_visible")
     assert ENGINE.on_result(case, r, facts()) == []
-    case = fig2_case().with_changes(recoveries=(ops.Recovery("4", retry_from="3"),))
+    case = fig2_case().with_changes(recoveries=(Recovery("4", retry_from="3"),))
     assert rules(ENGINE.on_result(case, r, facts())) == ["AskWhereNotSeen"]
 
 

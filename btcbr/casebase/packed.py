@@ -19,10 +19,12 @@ import struct
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from itertools import islice
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from btcbr.casebase.features import minutes
+
+if TYPE_CHECKING:  # numpy loads with the first packing: `btcbr cases list` reads rows alone
+    import numpy as np
 
 STRINGS = ("category", "object", "object_state", "container", "location", "user")
 FEATURE_COLUMNS = (*STRINGS, "time", "num_subtasks")
@@ -50,12 +52,16 @@ class Features:
 
 def code_type(words: int) -> type:
     """The narrowest unsigned type that indexes `words` words."""
+    import numpy as np
+
     return np.uint8 if words <= 1 << 8 else np.uint16 if words <= 1 << 16 else np.uint32
 
 
 def build(revision: int, rows: Iterable[Sequence]) -> Features:
     """Features from rows of (id, *FEATURE_COLUMNS, usage), as a store's columns give them
     (taken a chunk at a time, column by column: a few list operations per value)."""
+    import numpy as np
+
     ids: list[str] = []
     lookup: list[dict[str, int]] = [{"": 0} for _ in STRINGS]
     codes: list[list[int]] = [[] for _ in STRINGS]
@@ -83,6 +89,8 @@ def build(revision: int, rows: Iterable[Sequence]) -> Features:
 
 
 def _arrays(features: Features) -> list[np.ndarray]:
+    import numpy as np
+
     return [*(np.asarray(c, dtype=code_type(len(t))) for c, t in
               zip(features.codes, features.terms, strict=True)),
             np.asarray(features.minutes, np.int16), np.asarray(features.num_subtasks, np.int32),
@@ -90,6 +98,8 @@ def _arrays(features: Features) -> list[np.ndarray]:
 
 
 def pack(features: Features) -> bytes:
+    import numpy as np
+
     arrays = _arrays(features)
     header = json.dumps({"revision": features.revision, "n": len(features.ids),
                          "terms": features.terms,
@@ -113,6 +123,8 @@ def unpack(blob: bytes | memoryview) -> Features | None:
 
 
 def _unpack(view: memoryview) -> Features | None:
+    import numpy as np
+
     if bytes(view[:len(_MAGIC)]) != _MAGIC:
         return None
     at = len(_MAGIC) + 8

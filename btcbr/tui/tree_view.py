@@ -15,7 +15,7 @@ A replayed trace has no live tree: `show_steps` draws the executed steps from th
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 from py_trees.behaviour import Behaviour
@@ -27,9 +27,10 @@ from textual.widgets import Static, Tree
 from textual.widgets.tree import TreeNode
 
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
+from btcbr.core.status import State
 from btcbr.nodes.base import ActionNode
 from btcbr.rtdl.model import Case
-from btcbr.trace import Record
+from btcbr.trace import Action, Verify, as_record
 from btcbr.tui import symbols
 
 
@@ -293,17 +294,19 @@ class BehaviourTreeView(Tree[Any]):
                 node = parent.add_leaf(label, data=child)
             self._bt_nodes[id(child)] = (child, node)
 
-    def show_verdict(self, record: Record) -> None:
+    def show_verdict(self, record: Mapping[str, Any]) -> None:
         """A `verify` record: the goal check's outcome goes on the root's label (the tree can
         succeed while the goal does not hold)."""
-        if record.get("holds") is None:
+        verdict = as_record(record)
+        assert isinstance(verdict, Verify), verdict
+        if verdict.holds is None:
             self._bt_verdict = Text("  · goal not checked", "dim")
-        elif record["holds"]:
+        elif verdict.holds:
             self._bt_verdict = Text(f"  {symbols.symbol('SUCCESS')} goal holds",
                                     symbols.style("SUCCESS"))
         else:
             self._bt_verdict = Text(f"  {symbols.symbol('FAILURE')} goal not met: "
-                                    f"{record.get('done', '')}", symbols.style("FAILURE"))
+                                    f"{verdict.done}", symbols.style("FAILURE"))
 
     def reset(self) -> None:
         self._set_subtitle("")
@@ -324,18 +327,19 @@ class BehaviourTreeView(Tree[Any]):
         self.root.set_label(Text(text, style="italic cyan"))
 
     # -- replay ----------------------------------------------------------------------------------
-    def show_steps(self, records: Iterable[Record], title: str = "replayed steps") -> None:
+    def show_steps(self, records: Iterable[Mapping[str, Any]],
+                   title: str = "replayed steps") -> None:
         """The executed steps of a replayed trace, grouped by sub-task, last status each."""
         groups: dict[str, dict[str, tuple[str, str]]] = {}
-        for record in records:
-            if record["kind"] == "action":
-                steps = groups.setdefault(str(record.get("subtask", "")), {})
-                line = f'{record["step"]} {record["name"]}'
-                if record.get("value"):
-                    line += f'  {record["value"]}'
-                if record["status"] != "SUCCESS" and record.get("reason"):
-                    line += f'  {record["reason"]}'
-                steps[str(record["step"])] = (line, str(record["status"]))
+        for record in map(as_record, records):
+            if isinstance(record, Action):
+                steps = groups.setdefault(record.subtask, {})
+                line = f"{record.step} {record.name}"
+                if record.value:
+                    line += f"  {record.value}"
+                if record.status != State.SUCCESS and record.reason:
+                    line += f"  {record.reason}"
+                steps[record.step] = (line, str(record.status))
         self.reset()
         self.root.set_label(Text(title, style="bold"))
         for sid, steps in groups.items():

@@ -1,7 +1,7 @@
 """What every skill set shares: the robot's parts, parameter parsing, blocked-path results.
 
 A skill is a generator method `skill_<name>` the robot resumes once per tick (see
-`btcbr.sim.components.jobs`); it acts through the parts it is given, never on PyBullet state
+`btcbr.core.jobs`); it acts through the parts it is given, never on PyBullet state
 of its own. Skills toward an object use the belief (what `look`/`locate_kb` recorded), never
 the true pose.
 """
@@ -12,6 +12,7 @@ import random
 from dataclasses import dataclass
 from typing import Any
 
+from btcbr.core.jobs import BadParam, Jobs, SkillGen
 from btcbr.core.robot import SkillStatus
 from btcbr.core.status import State
 from btcbr.sim.components.arm import Arm
@@ -19,7 +20,6 @@ from btcbr.sim.components.base import Base, Failed
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body
 from btcbr.sim.components.house import House
-from btcbr.sim.components.jobs import BadParam, Jobs, SkillGen
 from btcbr.sim.components.perception import Perception
 from btcbr.sim.components.planner import Planner
 from btcbr.sim.faults import FaultInjector
