@@ -226,6 +226,25 @@ def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypat
     assert count(db) == SHIPPED + 25
 
 
+def test_a_robot_follows_a_large_import_by_reloading(db, monkeypatch):
+    """Many rows written by another robot: the packed features it wrote are reloaded (one
+    read) instead of each row added; small changes are applied row by row."""
+    from btcbr.casebase import casebase
+
+    monkeypatch.setattr(casebase, "BULK", 4)
+    with CaseBase.open(db) as a, CaseBase.open(db) as b:
+        glass = a.get("bring-glass-of-coke")
+        assert len(b) == SHIPPED  # b's index is loaded (on first use)
+        reloads = []
+        original = b._reload
+        monkeypatch.setattr(b, "_reload", lambda *x: (reloads.append(1), original(*x)))
+        a.retain(variant(glass, 0))
+        assert "v-0" in b and not reloads  # one row: applied
+        a.store_records([casebase._record(variant(glass, i), 0) for i in range(1, 40)])
+        assert "v-39" in b and len(b) == SHIPPED + 40 and reloads == [1]
+        assert b.retrieve(parse("bring me a glass of coke"), k=1)[0].case.category == "bring"
+
+
 def test_bad_database_files_give_one_line_errors(tmp_path):
     with pytest.raises(CaseBaseError, match="folder does not exist"):
         CaseBase.open(tmp_path / "nowhere" / "cases.db")

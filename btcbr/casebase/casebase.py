@@ -210,17 +210,25 @@ class CaseBase:
         return self._loaded
 
     def _refresh(self) -> None:
-        """Follow the store: apply what other processes wrote since our revision. A server
-        that cannot be reached leaves the index as it is (the robot goes on with it)."""
+        """Follow the store: apply what other processes wrote since our revision (many rows,
+        say another robot's import: reload the features it packed, rather than add each). A
+        server that cannot be reached leaves the index as it is (the robot goes on with it)."""
         try:
             if self._revision < 0:
                 self._reload()
             elif self.store.revision() != self._revision:
-                self._apply(self.store.changes(self._revision))
+                if self.store.behind(self._revision) > self._few():
+                    self._reload()
+                else:
+                    self._apply(self.store.changes(self._revision))
         except Unavailable:
             return
         if self._queued:
             self._send_queued()
+
+    def _few(self) -> int:
+        """Up to this many changed rows are added to the index one by one; more: reloaded."""
+        return max(BULK, len(self._index) // 8)
 
     def _reload(self, features: Features | None = None) -> None:
         """The whole index from the store's packed features (or `features`, just packed), then
@@ -619,7 +627,7 @@ class CaseBase:
         index reloaded from them (cheaper than adding each)."""
         self._refresh()
         added: list[Row] | None = []
-        few = max(BULK, len(self._index) // 8)
+        few = self._few()
         seen = imported = 0
         with self.store.write() as tx:
             self._sync(tx)

@@ -152,6 +152,7 @@ class Store(Protocol):
     def revision(self) -> int: ...
     def features(self) -> Features: ...
     def changes(self, since: int) -> Changes: ...
+    def behind(self, since: int) -> int: ...
     def records(self) -> Iterator[Record]: ...
     def record(self, case_id: str) -> Record | None: ...
     def write(self) -> AbstractContextManager[Transaction]: ...
@@ -250,6 +251,11 @@ class SqlStore:
         with self._reading():
             return _changes(self, since)
 
+    def behind(self, since: int) -> int:
+        """How many rows were written or removed after revision `since` (index counts)."""
+        with self._reading():
+            return _behind(self, since)
+
     def features(self) -> Features:
         """The packed features, taken at some revision ≤ now (apply `changes` from there).
 
@@ -257,12 +263,9 @@ class SqlStore:
         with self._reading():
             row = self._fetch_blob("SELECT data FROM snapshot")
             packed = unpack(row[0]) if row else None
-            if packed is not None:
-                behind = self._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
-                                       "(SELECT count(*) FROM removed WHERE rev > ?)",
-                                       (packed.revision, packed.revision)).fetchone()[0]
-                if behind <= max(1000, STALE * len(packed)):
-                    return packed
+            if packed is not None and _behind(self, packed.revision) <= max(
+                    1000, STALE * len(packed)):
+                return packed
         return self.snapshot()
 
     def snapshot(self) -> Features:
@@ -382,6 +385,12 @@ def _revision(store: SqlStore) -> int:
         return int(row[0]) if row else 0
     except (TypeError, ValueError):
         raise sqlite3.DatabaseError(f"its revision is {row[0]!r}, not a number") from None
+
+
+def _behind(store: SqlStore, since: int) -> int:
+    return int(store._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
+                              "(SELECT count(*) FROM removed WHERE rev > ?)",
+                              (since, since)).fetchone()[0])
 
 
 def _changes(store: SqlStore, since: int) -> Changes:
