@@ -191,5 +191,10 @@ def _map(check, jobs: list, files: int) -> Iterator[_Checked]:
         return
     # fork: the workers start in milliseconds with btcbr already imported; they touch nothing
     # of this process's (open database connections included) and leave by os._exit
-    with multiprocessing.get_context("fork").Pool(min(cpus, len(jobs))) as pool:
+    try:
+        pool = multiprocessing.get_context("fork").Pool(min(cpus, len(jobs)))
+    except OSError:  # no semaphores here (a sandbox without /dev/shm): in this process
+        yield from map(check, jobs)
+        return
+    with pool:
         yield from pool.imap(check, jobs)
