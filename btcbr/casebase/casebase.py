@@ -16,24 +16,27 @@ import datetime as dt
 import os
 import re
 import unicodedata
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from btcbr.casebase.features import Schema, case_values, load_schema, query_values
 from btcbr.casebase.outbox import Outbox, default_outbox
-from btcbr.casebase.packed import STRINGS, Features
+from btcbr.casebase.packed import STRINGS, Features, code_type
 from btcbr.casebase.query import Query
 from btcbr.casebase.store import (
     BATCH,
     Changes,
     Record,
+    Row,
     Store,
     Transaction,
     Unavailable,
+    entry_of,
     is_url,
     open_store,
+    row_of,
 )
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
 from btcbr.core.errors import CaseBaseError, CommandError, RtdlError
@@ -42,6 +45,8 @@ from btcbr.rtdl.model import Case, Context, Metadata, Source
 from btcbr.rtdl.multierror import flatten
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from btcbr.casebase.index import FeatureIndex
 
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
@@ -49,7 +54,7 @@ DB_ENV = "BTCBR_DB"
 CATEGORY_POOL = 50  # cases ranked to find the nearest of the query's category
 TIE = 1e-9  # distances closer than this are equal
 DB_NAME = "cases.db"
-BULK = 10_000  # an import of more cases than this re-packs the features and reloads
+BULK = 2_000  # an import adding more (and an eighth of the base) re-packs and reloads
 CACHED = 10_000  # parsed cases kept in memory (a million-case base retrieves a few)
 
 Progress = Callable[[str, int, int], None]  # (stage "validate" | "store", done, total)
@@ -207,47 +212,71 @@ class CaseBase:
         return self._loaded
 
     def _refresh(self) -> None:
-        """Follow the store: apply what other processes wrote since our revision. A server
-        that cannot be reached leaves the index as it is (the robot goes on with it)."""
+        """Follow the store: apply what other processes wrote since our revision (many rows,
+        say another robot's import: reload the features it packed, rather than add each). A
+        server that cannot be reached leaves the index as it is (the robot goes on with it)."""
         try:
             if self._revision < 0:
                 self._reload()
             elif self.store.revision() != self._revision:
-                self._apply(self.store.changes(self._revision))
+                if self.store.behind(self._revision) > self._few():
+                    self._reload()
+                else:
+                    self._apply(self.store.changes(self._revision))
         except Unavailable:
             return
         if self._queued:
             self._send_queued()
 
-    def _reload(self) -> None:
-        """The whole index from the store's packed features, then the rows changed since."""
-        features = self.store.features()
-        self._bulk(features)
-        self._apply(self.store.changes(features.revision))
+    def _few(self) -> int:
+        """Up to this many changed rows are added to the index one by one; more: reloaded."""
+        return max(BULK, len(self._index) // 8)
+
+    def _reload(self, features: Features | None = None) -> None:
+        """The whole index from the store's packed features (or `features`, just packed), then
+        the rows changed since."""
+        self._bulk(features or self.store.features())
+        self._apply(self.store.changes(self._revision))
 
     def _bulk(self, features: Features) -> None:
-        """Load `features` into a fresh index (words folded to their canonical spelling)."""
+        """Load `features` into a fresh index. The blob is let go (the caller passed it on)
+        before the index builds its id lookup: the peak of an open."""
         import numpy as np
 
         from btcbr.casebase.index import FeatureIndex, scale_numbers
 
         index = FeatureIndex(self.schema, self.vocabulary)
-        terms, codes = [], []
-        for f in index.strings:
+        ids, revision = features.ids, features.revision
+        terms, codes = self._folded(index, features)
+        numbers = scale_numbers(index, {"time": features.minutes,
+                                        "num_subtasks": features.num_subtasks})
+        usage = np.array(features.usage, dtype=np.int64)
+        del features
+        index.bulk(ids, terms, codes, numbers, usage)
+        self._loaded, self._revision = index, revision
+        self._cases = {cid: c for cid, c in self._cases.items() if cid in index}
+
+    def _folded(self, index: FeatureIndex, features: Features
+                ) -> tuple[list[list[str]], np.ndarray]:
+        """The index's string terms (words folded to their canonical spelling) and codes: the
+        blob's arrays as they are, remapped only where folding merged two words."""
+        import numpy as np
+
+        terms = []
+        codes = np.empty((len(index.strings), len(features)), code_type(max(
+            (len(features.terms[STRINGS.index(f.name)]) for f in index.strings), default=1)))
+        for row, f in enumerate(index.strings):
             raw = features.terms[STRINGS.index(f.name)]
             folded = [canonical_value(t, self.vocabulary) for t in raw]
             words = list(dict.fromkeys(folded))  # "" stays first: canonical("") is ""
-            at = {w: i for i, w in enumerate(words)}
-            remap = np.asarray([at[w] for w in folded], dtype=np.intp)
+            if len(words) == len(raw):  # nothing merged: the codes are the words' already
+                codes[row] = features.codes[STRINGS.index(f.name)]
+            else:
+                at = {w: i for i, w in enumerate(words)}
+                np.take(np.asarray([at[w] for w in folded], dtype=codes.dtype),
+                        features.codes[STRINGS.index(f.name)], out=codes[row])
             terms.append(words)
-            codes.append(remap[features.codes[STRINGS.index(f.name)]])
-        numbers = scale_numbers(index, {"time": features.minutes,
-                                        "num_subtasks": features.num_subtasks})
-        index.bulk(features.ids, terms,
-                   np.stack(codes) if codes else np.zeros((0, len(features)), np.intp),
-                   numbers, features.usage)
-        self._loaded, self._revision = index, features.revision
-        self._cases = {cid: c for cid, c in self._cases.items() if cid in index}
+        return terms, codes
 
     def _apply(self, changes: Changes) -> None:
         """Tombstones first (a removed id may be stored again later), then the written rows:
@@ -574,52 +603,64 @@ class CaseBase:
 
     def import_paths(self, paths: Sequence[str | Path],
                      progress: Progress | None = None) -> ImportReport:
-        """Import RTDL files/folders: all validated first, then one transaction (all or none).
+        """Import RTDL files/folders: every file checked first (`importing`), then one
+        transaction (all or none).
 
         A case already stored (same id, same features and actions, or another id with exactly
         the same features and actions) is skipped; the same id with other content is an error.
         """
-        from btcbr.rtdl.validate import rtdl_files, validate_paths
+        from btcbr.casebase.importing import checked_rows
 
-        if progress:
-            files, _ = rtdl_files(paths)
-            progress("validate", 0, len(files))
-        cases = validate_paths(paths, stored=_StoredCases(self))  # RtdlErrors lists all
-        if progress:
-            progress("validate", len(files), len(files))
-        return self.store_records([_record(c, c.metadata.usage) for c in cases], progress)
+        with checked_rows(paths, _StoredCases(self), progress) as (batches, total):
+            return self._store_rows(batches, total, progress)
 
     def store_records(self, records: Sequence[Record],
                       progress: Progress | None = None) -> ImportReport:
-        """Store validated records in one transaction (all or none), in batches; those already
-        stored (same id and content, or another id with the same content) are skipped, the
-        same id with other content is an error."""
+        """Store validated records in one transaction (all or none), as `import_paths` does."""
+        rows = [row_of(r) for r in records]
+        return self._store_rows((rows[i:i + BATCH] for i in range(0, len(rows), BATCH)),
+                                len(rows), progress)
+
+    def _store_rows(self, batches: Iterable[Sequence[Row]], total: int,
+                    progress: Progress | None = None) -> ImportReport:
+        """Rows in one transaction, batch by batch; those already stored (same id and content,
+        or another id with the same content: earlier batches included) are skipped, the same
+        id with other content is an error. Many new rows: the features are re-packed and the
+        index reloaded from them (cheaper than adding each)."""
         self._refresh()
-        new: list[Record] = []
+        added: list[Row] | None = []
+        few = self._few()
+        seen = imported = 0
         with self.store.write() as tx:
             self._sync(tx)
-            stored = tx.contents(r.id for r in records)
-            holders = tx.holders(r.content for r in records)
-            for r in records:
-                if r.id in stored and stored[r.id] != r.content:
-                    raise CaseBaseError(f"case '{r.id}' is already stored with other content",
-                                        "remove it first (`btcbr cases remove`) or give the "
-                                        "file another ID", path=self.location)
-                if r.id not in stored and r.content not in holders:
-                    new.append(r)
-                    holders[r.content] = stored[r.id] = r.id
-            for start in range(0, len(new), BATCH):
-                tx.insert_many(new[start:start + BATCH])
+            for batch in batches:
+                stored = tx.contents(r[0] for r in batch)
+                holders = tx.holders(r[-1] for r in batch)
+                new = []
+                for r in batch:
+                    case_id, content = r[0], r[-1]
+                    if case_id in stored and stored[case_id] != content:
+                        raise CaseBaseError(f"case '{case_id}' is already stored with other "
+                                            "content", "remove it first (`btcbr cases remove`) "
+                                            "or give the file another ID", path=self.location)
+                    if case_id not in stored and content not in holders:
+                        new.append(r)
+                        holders[content] = stored[case_id] = case_id
+                tx.insert_rows(new)
+                seen, imported = seen + len(batch), imported + len(new)
+                if added is not None:
+                    added += new
+                    if len(added) > few:
+                        added = None
                 if progress:
-                    progress("store", min(start + BATCH, len(new)), len(new))
-        if len(new) > BULK:  # pack the features now, so the next open is one read
-            self.store.snapshot()
-            self._reload()
+                    progress("store", seen, total)
+        if added is None:  # pack the features now, so the next open is one read
+            self._reload(self.store.snapshot())
         else:
-            for r in new:
-                self._index.add(r.id, self._canonical(r.values), r.usage)
+            for e in map(entry_of, added):
+                self._index.add(e.id, self._canonical(e.values), e.usage)
             self._revision = tx.revision
-        return ImportReport(len(new), len(records) - len(new))
+        return ImportReport(imported, seen - imported)
 
     def export(self, directory: str | Path) -> int:
         """Write every case as `<id>.xml` into `directory` (created if missing); the count."""
