@@ -86,6 +86,20 @@ class Record:
         return content_key(self.values, self.signature)
 
 
+Row = tuple  # a record as written: the `_RECORD` columns, then its content key
+
+
+def row_of(record: Record) -> Row:
+    return (record.id, record.document, *(record.values.get(c, "") for c in FEATURE_COLUMNS),
+            record.signature, record.source, record.usage, record.created, record.content)
+
+
+def entry_of(row: Row) -> Entry:
+    """What the index needs of a row."""
+    n = len(FEATURE_COLUMNS)
+    return Entry(row[0], dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True)), row[4 + n])
+
+
 def content_key(values: dict[str, str | int], signature: str) -> str:
     text = json.dumps([sorted(values.items()), signature], ensure_ascii=False)
     return hashlib.sha1(text.encode()).hexdigest()
@@ -120,6 +134,7 @@ class Transaction(Protocol):
 
     def insert(self, record: Record) -> None: ...
     def insert_many(self, records: Sequence[Record]) -> None: ...
+    def insert_rows(self, rows: Sequence[Row]) -> None: ...
     def add_usage(self, case_id: str, delta: int = 1) -> int: ...
     def delete(self, case_id: str) -> bool: ...
     def changes(self, since: int) -> Changes: ...
@@ -137,6 +152,7 @@ class Store(Protocol):
     def revision(self) -> int: ...
     def features(self) -> Features: ...
     def changes(self, since: int) -> Changes: ...
+    def behind(self, since: int) -> int: ...
     def records(self) -> Iterator[Record]: ...
     def record(self, case_id: str) -> Record | None: ...
     def write(self) -> AbstractContextManager[Transaction]: ...
@@ -170,7 +186,11 @@ class SqlStore:
         self._conn.executemany(sql, rows)
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
-        return iter(self._execute(sql, params).fetchone, None)
+        return iter(self._execute(sql, params))
+
+    def _fetch_blob(self, sql: str) -> tuple | None:
+        """One row holding a large binary value (the packed features)."""
+        return self._execute(sql).fetchone()
 
     def _insert(self, rows: Sequence[Sequence]) -> None:
         """Rows of (`_RECORD` columns, rev, content) into `cases`, in one batch."""
@@ -231,19 +251,21 @@ class SqlStore:
         with self._reading():
             return _changes(self, since)
 
+    def behind(self, since: int) -> int:
+        """How many rows were written or removed after revision `since` (index counts)."""
+        with self._reading():
+            return _behind(self, since)
+
     def features(self) -> Features:
         """The packed features, taken at some revision ≤ now (apply `changes` from there).
 
         A missing snapshot, or one older than `STALE` of the rows, is rebuilt and kept."""
         with self._reading():
-            row = self._execute("SELECT data FROM snapshot").fetchone()
-            packed = unpack(bytes(row[0])) if row else None
-            if packed is not None:
-                behind = self._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
-                                       "(SELECT count(*) FROM removed WHERE rev > ?)",
-                                       (packed.revision, packed.revision)).fetchone()[0]
-                if behind <= max(1000, STALE * len(packed)):
-                    return packed
+            row = self._fetch_blob("SELECT data FROM snapshot")
+            packed = unpack(row[0]) if row else None
+            if packed is not None and _behind(self, packed.revision) <= max(
+                    1000, STALE * len(packed)):
+                return packed
         return self.snapshot()
 
     def snapshot(self) -> Features:
@@ -261,7 +283,7 @@ class SqlStore:
             with self._transaction():
                 self._execute("INSERT INTO snapshot (one, revision, data) VALUES (1, ?, ?) "
                               "ON CONFLICT (one) DO UPDATE SET revision = excluded.revision, "
-                              "data = excluded.data WHERE excluded.revision > "
+                              "data = excluded.data WHERE excluded.revision >= "
                               "snapshot.revision", (revision, pack(features)))
         except CaseBaseError:
             pass
@@ -306,11 +328,12 @@ class _SqlTransaction:
         self.insert_many([record])
 
     def insert_many(self, records: Sequence[Record]) -> None:
-        for start in range(0, len(records), BATCH):
-            self._store._insert([
-                (r.id, r.document, *(r.values.get(c, "") for c in FEATURE_COLUMNS), r.signature,
-                 r.source, r.usage, r.created, self.revision, r.content)
-                for r in records[start:start + BATCH]])
+        self.insert_rows([row_of(r) for r in records])
+
+    def insert_rows(self, rows: Sequence[Row]) -> None:
+        for start in range(0, len(rows), BATCH):
+            self._store._insert([(*r[:-1], self.revision, r[-1])
+                                 for r in rows[start:start + BATCH]])
 
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
@@ -364,6 +387,12 @@ def _revision(store: SqlStore) -> int:
         raise sqlite3.DatabaseError(f"its revision is {row[0]!r}, not a number") from None
 
 
+def _behind(store: SqlStore, since: int) -> int:
+    return int(store._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
+                              "(SELECT count(*) FROM removed WHERE rev > ?)",
+                              (since, since)).fetchone()[0])
+
+
 def _changes(store: SqlStore, since: int) -> Changes:
     revision = _revision(store)
     removed = store._execute("SELECT id FROM removed WHERE rev > ? ORDER BY rev",
@@ -381,8 +410,11 @@ class SqliteStore(SqlStore):
     """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
 
     @classmethod
-    def open(cls, path: str | Path, seed: Seed | None = None) -> SqliteStore:
-        """Open (or create and seed) the case base at `path`; bad files raise `CaseBaseError`."""
+    def open(cls, path: str | Path, seed: Seed | None = None, *,
+             readonly: bool = False) -> SqliteStore:
+        """Open (or create and seed) the case base at `path`; bad files raise `CaseBaseError`.
+        `readonly`: for a command that only reads, an existing file is opened read-only, so a
+        case base in a read-only file and folder still lists and shows."""
         path = Path(path).expanduser()
         where = str(path)
         try:
@@ -396,6 +428,10 @@ class SqliteStore(SqlStore):
         if not path.parent.is_dir():
             raise CaseBaseError("its folder does not exist",
                                 "create the folder or give another --db path", path=where)
+        if readonly and path.is_file():
+            found = cls._open_readonly(path)
+            if found is not None:
+                return found
         try:
             conn = sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_MS / 1000,
                                    isolation_level=None, check_same_thread=False)
@@ -416,12 +452,51 @@ class SqliteStore(SqlStore):
             if "not a database" in str(error) or "malformed" in str(error):
                 raise CaseBaseError("not a btcbr case base (not an SQLite database)",
                                     "give another --db path", path=where) from None
+            if "readonly" in str(error):
+                raise CaseBaseError("the case base is read-only (the file or its folder), "
+                                    "and this command writes", "make them writable or give "
+                                    "another --db path", path=where) from None
             raise CaseBaseError(f"cannot open the case base ({error})",
                                 "check the path and its permissions", path=where) from None
         except BaseException:
             conn.close()
             raise
         return store
+
+    @classmethod
+    def _open_readonly(cls, path: Path) -> SqliteStore | None:
+        """`mode=ro`: SQLite writes nothing. A WAL file in a read-only folder cannot get its
+        shared-memory index (-shm) there: then `immutable=1`, which reads the file as it is
+        (nothing can write in that folder meanwhile). None: no btcbr tables or an older schema
+        (the writable open creates, migrates or explains)."""
+        where, uri = str(path), path.resolve().as_uri()
+        for flags in ("mode=ro", "mode=ro&immutable=1"):
+            conn = sqlite3.connect(f"{uri}?{flags}", uri=True, isolation_level=None,
+                                   timeout=BUSY_TIMEOUT_MS / 1000, check_same_thread=False)
+            store = cls(conn, where)
+            try:
+                version = store._version()
+            except sqlite3.OperationalError as error:
+                conn.close()
+                if "readonly" in str(error) or "unable to open" in str(error):
+                    continue  # no -shm can be made here: read it immutable
+                raise CaseBaseError(f"cannot open the case base ({error})",
+                                    "check the path and its permissions", path=where) from None
+            except sqlite3.DatabaseError:
+                conn.close()
+                raise CaseBaseError("not a btcbr case base (not an SQLite database)",
+                                    "give another --db path", path=where) from None
+            if version is None or version < SCHEMA_VERSION:
+                conn.close()
+                return None
+            try:
+                store._check_version(version)
+            except BaseException:
+                conn.close()
+                raise
+            return store
+        raise CaseBaseError("cannot read the case base read-only",
+                            "check the file's permissions", path=where)
 
     def _check_or_create(self, seed: Seed | None) -> None:
         version = self._version()
@@ -536,10 +611,12 @@ def is_url(location: str | Path) -> bool:
                                                                           "postgres")
 
 
-def open_store(location: str | Path, seed: Seed | None = None) -> Store:
-    """The store `location` names: a PostgreSQL URL, else an SQLite file."""
+def open_store(location: str | Path, seed: Seed | None = None, *,
+               readonly: bool = False) -> Store:
+    """The store `location` names: a PostgreSQL URL, else an SQLite file (`readonly`: only
+    reads, see `SqliteStore.open`; a server's permissions are its own)."""
     if is_url(location):
         from btcbr.casebase.pgstore import PostgresStore
 
         return PostgresStore.open(str(location), seed)
-    return SqliteStore.open(location, seed)
+    return SqliteStore.open(location, seed, readonly=readonly)

@@ -29,6 +29,7 @@ from btcbr import taxonomy
 from btcbr.compile.events import DefaultRecover, GaveUp
 from btcbr.compile.structure import (
     Fallback,
+    Leaf,
     RecoveryRetry,
     descends_from,
     describe,
@@ -156,12 +157,13 @@ class RecoveryHandler(composites.Sequence):
             failed.stop(Status.INVALID)
             self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
 
-    def leaves(self) -> list[behaviour.Behaviour]:
+    def leaves(self) -> list[Leaf]:
         """The handler's own action leaves, in order (not those of nested recoveries)."""
-        out = []
+        out: list[Leaf] = []
         for child in self.children:
             while isinstance(child, DefaultRecovery):
                 child = child.children[0]
+            assert isinstance(child, Leaf), child.name  # a policy's steps are atomic actions
             out.append(child)
         return out
 
@@ -185,6 +187,10 @@ class DefaultRecovery(composites.Selector):
     @property
     def step_node(self) -> behaviour.Behaviour:
         return self.children[0]
+
+    @property
+    def handlers(self) -> list[RecoveryHandler]:
+        return [h for h in self.children[1:] if isinstance(h, RecoveryHandler)]
 
     def setup(self, **kwargs: Any) -> None:
         self.robot = kwargs.get("robot", self.robot)
@@ -267,10 +273,10 @@ class DefaultRecovery(composites.Selector):
         self.budget.attempts += 1
         self._values = policy.values(self._bind)
         shobject = fill(policy.object, self._bind) if policy.object else ""
-        for leaf, value in zip(handler.leaves(), self._values, strict=True):
-            self.board.set(param_key(leaf.step.id), value)
+        for step_leaf, value in zip(handler.leaves(), self._values, strict=True):
+            self.board.set(param_key(step_leaf.step.id), value)
             if shobject:  # the thing it deals with, known only now (the box in the way)
-                leaf.subtask = replace(leaf.subtask, object=shobject)
+                step_leaf.subtask = replace(step_leaf.subtask, object=shobject)
         self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
                                    self.used[policy.name], policy.attempts, reason, detail))
         handler.stop(Status.INVALID)
@@ -293,7 +299,7 @@ class DefaultRecovery(composites.Selector):
         if out_of:
             return None, out_of
         action = getattr(getattr(self.step_node, "step", None), "name", "")
-        return next((h for h in self.children[1:] if h.policy.matches(action, reason, cause.kind)
+        return next((h for h in self.handlers if h.policy.matches(action, reason, cause.kind)
                      and self.used.get(h.policy.name, 0) < h.policy.attempts), None), ""
 
     def recovers(self, leaf: behaviour.Behaviour) -> bool:
@@ -313,7 +319,8 @@ class DefaultRecovery(composites.Selector):
         """Whether an edge of the case takes this failure first: a retry edge of this step (or
         of its sub-task) with a retry left, or an alternative not taken yet. Once the case's
         own edges have given up, the defaults still apply."""
-        child, node = self, self.parent
+        child: behaviour.Behaviour = self
+        node = self.parent
         while node is not None:
             if isinstance(node, RecoveryRetry):
                 if (descends_from(self, node.trigger) and reason_matches(node.recovery.reason,
