@@ -262,7 +262,7 @@ class CaseBase:
                 self._index.add(e.id, self._canonical(e.values), e.usage)
         self._revision = changes.revision
 
-    def _canonical(self, values: Mapping[str, V]) -> dict[str, V]:
+    def _canonical(self, values: Mapping[str, V]) -> dict[str, V | str]:
         """Strings in their canonical spelling (synonyms folded); a case's or a query's values."""
         return {k: canonical_value(v, self.vocabulary) if isinstance(v, str) else v
                 for k, v in values.items()}
@@ -277,7 +277,7 @@ class CaseBase:
 
     def __contains__(self, case_id: object) -> bool:
         self._refresh()
-        return case_id in self._index
+        return isinstance(case_id, str) and case_id in self._index
 
     def get(self, case_id: str) -> Case:
         """The stored case (its usage count as now), or `CaseBaseError` naming close ids."""
@@ -446,16 +446,19 @@ class CaseBase:
         """Retain what waited in the outbox, oldest first; stop at the first that cannot go."""
         from btcbr.rtdl.io import load
 
-        for seq, case_id, document in self.outbox.pending():
+        outbox = self.outbox
+        if outbox is None:
+            return
+        for seq, case_id, document in outbox.pending():
             try:
-                case = load(document, source_name=f"{self.outbox.path}#{case_id}")
+                case = load(document, source_name=f"{outbox.path}#{case_id}")
                 self._check_refs(case)
                 self._retain(case)
             except Unavailable:
                 return
             except (CaseBaseError, RtdlError):
                 pass  # it can no longer be stored (its sub-case was removed meanwhile)
-            self.outbox.done(seq)
+            outbox.done(seq)
         self._queued = False
 
     def _sync(self, tx: Transaction) -> None:
