@@ -86,6 +86,20 @@ class Record:
         return content_key(self.values, self.signature)
 
 
+Row = tuple  # a record as written: the `_RECORD` columns, then its content key
+
+
+def row_of(record: Record) -> Row:
+    return (record.id, record.document, *(record.values.get(c, "") for c in FEATURE_COLUMNS),
+            record.signature, record.source, record.usage, record.created, record.content)
+
+
+def entry_of(row: Row) -> Entry:
+    """What the index needs of a row."""
+    n = len(FEATURE_COLUMNS)
+    return Entry(row[0], dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True)), row[4 + n])
+
+
 def content_key(values: dict[str, str | int], signature: str) -> str:
     text = json.dumps([sorted(values.items()), signature], ensure_ascii=False)
     return hashlib.sha1(text.encode()).hexdigest()
@@ -120,6 +134,7 @@ class Transaction(Protocol):
 
     def insert(self, record: Record) -> None: ...
     def insert_many(self, records: Sequence[Record]) -> None: ...
+    def insert_rows(self, rows: Sequence[Row]) -> None: ...
     def add_usage(self, case_id: str, delta: int = 1) -> int: ...
     def delete(self, case_id: str) -> bool: ...
     def changes(self, since: int) -> Changes: ...
@@ -137,6 +152,7 @@ class Store(Protocol):
     def revision(self) -> int: ...
     def features(self) -> Features: ...
     def changes(self, since: int) -> Changes: ...
+    def behind(self, since: int) -> int: ...
     def records(self) -> Iterator[Record]: ...
     def record(self, case_id: str) -> Record | None: ...
     def write(self) -> AbstractContextManager[Transaction]: ...
@@ -170,7 +186,11 @@ class SqlStore:
         self._conn.executemany(sql, rows)
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
-        return iter(self._execute(sql, params).fetchone, None)
+        return iter(self._execute(sql, params))
+
+    def _fetch_blob(self, sql: str) -> tuple | None:
+        """One row holding a large binary value (the packed features)."""
+        return self._execute(sql).fetchone()
 
     def _insert(self, rows: Sequence[Sequence]) -> None:
         """Rows of (`_RECORD` columns, rev, content) into `cases`, in one batch."""
@@ -231,19 +251,21 @@ class SqlStore:
         with self._reading():
             return _changes(self, since)
 
+    def behind(self, since: int) -> int:
+        """How many rows were written or removed after revision `since` (index counts)."""
+        with self._reading():
+            return _behind(self, since)
+
     def features(self) -> Features:
         """The packed features, taken at some revision ≤ now (apply `changes` from there).
 
         A missing snapshot, or one older than `STALE` of the rows, is rebuilt and kept."""
         with self._reading():
-            row = self._execute("SELECT data FROM snapshot").fetchone()
-            packed = unpack(bytes(row[0])) if row else None
-            if packed is not None:
-                behind = self._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
-                                       "(SELECT count(*) FROM removed WHERE rev > ?)",
-                                       (packed.revision, packed.revision)).fetchone()[0]
-                if behind <= max(1000, STALE * len(packed)):
-                    return packed
+            row = self._fetch_blob("SELECT data FROM snapshot")
+            packed = unpack(row[0]) if row else None
+            if packed is not None and _behind(self, packed.revision) <= max(
+                    1000, STALE * len(packed)):
+                return packed
         return self.snapshot()
 
     def snapshot(self) -> Features:
@@ -261,7 +283,7 @@ class SqlStore:
             with self._transaction():
                 self._execute("INSERT INTO snapshot (one, revision, data) VALUES (1, ?, ?) "
                               "ON CONFLICT (one) DO UPDATE SET revision = excluded.revision, "
-                              "data = excluded.data WHERE excluded.revision > "
+                              "data = excluded.data WHERE excluded.revision >= "
                               "snapshot.revision", (revision, pack(features)))
         except CaseBaseError:
             pass
@@ -306,11 +328,12 @@ class _SqlTransaction:
         self.insert_many([record])
 
     def insert_many(self, records: Sequence[Record]) -> None:
-        for start in range(0, len(records), BATCH):
-            self._store._insert([
-                (r.id, r.document, *(r.values.get(c, "") for c in FEATURE_COLUMNS), r.signature,
-                 r.source, r.usage, r.created, self.revision, r.content)
-                for r in records[start:start + BATCH]])
+        self.insert_rows([row_of(r) for r in records])
+
+    def insert_rows(self, rows: Sequence[Row]) -> None:
+        for start in range(0, len(rows), BATCH):
+            self._store._insert([(*r[:-1], self.revision, r[-1])
+                                 for r in rows[start:start + BATCH]])
 
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
@@ -362,6 +385,12 @@ def _revision(store: SqlStore) -> int:
         return int(row[0]) if row else 0
     except (TypeError, ValueError):
         raise sqlite3.DatabaseError(f"its revision is {row[0]!r}, not a number") from None
+
+
+def _behind(store: SqlStore, since: int) -> int:
+    return int(store._execute("SELECT (SELECT count(*) FROM cases WHERE rev > ?) + "
+                              "(SELECT count(*) FROM removed WHERE rev > ?)",
+                              (since, since)).fetchone()[0])
 
 
 def _changes(store: SqlStore, since: int) -> Changes:
