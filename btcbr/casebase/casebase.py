@@ -261,7 +261,7 @@ class CaseBase:
         import numpy as np
 
         terms = []
-        codes = np.empty((len(index.strings), len(features)), code_type(max(
+        codes: np.ndarray = np.empty((len(index.strings), len(features)), code_type(max(
             (len(features.terms[STRINGS.index(f.name)]) for f in index.strings), default=1)))
         for row, f in enumerate(index.strings):
             raw = features.terms[STRINGS.index(f.name)]
