@@ -207,10 +207,12 @@ def _register_casebase(cases: argparse._SubParsersAction,
     search.set_defaults(func=cases_search)
 
 
-def _open(args: argparse.Namespace):
+def _open(args: argparse.Namespace, readonly: bool = False):
+    """The case base --db names; `readonly` for a command that only reads (a read-only file
+    in a read-only folder still lists, shows, searches and exports)."""
     from btcbr.casebase import CaseBase
 
-    return CaseBase.open(args.db)
+    return CaseBase.open(args.db, readonly=readonly)
 
 
 def cases_show_stored(args: argparse.Namespace) -> int:
@@ -219,7 +221,7 @@ def cases_show_stored(args: argparse.Namespace) -> int:
         return cases_show(args)
     from btcbr.rtdl.outline import outline
 
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         case, origin = find_case(args.case, casebase=cb)
     print(outline(case, origin=_relative(origin)))
     return 0
@@ -267,7 +269,7 @@ def _progress_bar():
 
 
 def cases_export(args: argparse.Namespace) -> int:
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         n = cb.export(args.directory)
     print(f"exported {n} case{'s' * (n != 1)} to {args.directory}")
     return 0
@@ -276,7 +278,7 @@ def cases_export(args: argparse.Namespace) -> int:
 def cases_sync(args: argparse.Namespace) -> int:
     from btcbr.casebase import CaseBase
 
-    with _open(args) as source, CaseBase.open(args.to) as target:
+    with _open(args, readonly=True) as source, CaseBase.open(args.to) as target:
         report = source.copy_to(target)
     print(f"copied {report.imported}, skipped {report.skipped} "
           f"duplicate{'s' * (report.skipped != 1)}")
@@ -286,7 +288,7 @@ def cases_sync(args: argparse.Namespace) -> int:
 def cases_list(args: argparse.Namespace) -> int:
     import json
 
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         rows = cb.info()
     if args.json:
         print(json.dumps([vars(r) for r in rows], indent=2))
@@ -342,7 +344,7 @@ def cases_search(args: argparse.Namespace) -> int:
     check_command(args.text)
     if args.k < 1:
         raise CommandError(f"--k {args.k} is not a positive number", "give --k 1 or more")
-    with _open(args) as cb:
+    with _open(args, readonly=True) as cb:
         query = parse(args.text)
         matches = cb.retrieve(query, k=args.k)
         threshold = cb.schema.max_distance

@@ -7,17 +7,18 @@ from collections.abc import Mapping
 from typing import Any
 
 from rich.text import Text
-from textual.widgets import RichLog
 
 from btcbr.trace import Adapt, as_record
-from btcbr.tui.event_log import hanging
+from btcbr.tui.event_log import RecordView
 
 MODEL_STYLE = {"task": "magenta", "interaction": "cyan", "needs": "yellow", "user": "green"}
 
 
-class AdaptationsPanel(RichLog):
+class AdaptationsPanel(RecordView):
+    """Whole records only, like the event log."""
+
     def __init__(self, **kwargs) -> None:
-        super().__init__(wrap=True, markup=False, highlight=False, min_width=20, **kwargs)
+        super().__init__(**kwargs)
         self.border_title = "Adaptations"
         self.records: list[Adapt] = []
 
@@ -28,12 +29,12 @@ class AdaptationsPanel(RichLog):
         self.records.append(record)
         model = record.model
         style = MODEL_STYLE.get(model.lower().split()[0] if model else "", "bold")
-        self.write(hanging(Text(f"{record.t:5.1f}s", "dim"), Text.assemble(
+        self.append_entry(Text(f"{record.t:5.1f}s", "dim"), Text.assemble(
             (model, style), " ", (record.rule, "bold"), ": ", record.change,
-            (f" — {record.reason}", "italic"))))
+            (f" — {record.reason}", "italic")))
         self.border_subtitle = f"{len(self.records)}"
 
     def reset(self) -> None:
         self.records.clear()
         self.border_subtitle = ""
-        self.clear()
+        super().reset()
