@@ -23,7 +23,7 @@ from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.btcpp import CHECKS, to_xml
 from btcbr.paths import CASES_DIR
-from btcbr.recovery import NONE
+from btcbr.recovery import NONE, default
 from btcbr.rtdl import load
 from btcbr.rtdl.model import Recovery
 
@@ -62,7 +62,9 @@ class BtcppRun:
         self.started.append((step, port("value")))
         script = self.failures.get(step, [])
         if script:
-            bb.set_string(ports["reason"][1:-1], script.pop(0))
+            reason, _, cause = script.pop(0).partition(":")  # "reason" or "reason:cause"
+            bb.set_string(ports["reason"][1:-1], reason)
+            bb.set_string(ports["cause"][1:-1], cause or "unknown")
             return bt.NodeStatus.FAILURE
         return bt.NodeStatus.SUCCESS
 
@@ -152,7 +154,7 @@ def scenarios(case_id: str) -> list[dict[str, list[str]]]:
 
 @pytest.mark.parametrize("case_id", sorted(LIBRARY))
 def test_btcpp_fails_retries_and_falls_back_as_btcbr_does(btcpp, case_id):
-    xml = to_xml(LIBRARY[case_id], LIBRARY.__getitem__)
+    xml = to_xml(LIBRARY[case_id], LIBRARY.__getitem__, defaults=False)
     for failures in scenarios(case_id):
         assert btcpp.run(xml, failures) == in_btcbr(LIBRARY[case_id], failures), failures
 
@@ -160,7 +162,7 @@ def test_btcpp_fails_retries_and_falls_back_as_btcbr_does(btcpp, case_id):
 def test_the_nested_retry_over_a_referenced_case_counts_as_btcbr(btcpp):
     """bring-book retries its CASEREF sub-task 2 (fetch-book) when the sub-case's last
     sub-task fails; a failure deeper in the sub-case has its own retry and no more."""
-    xml = to_xml(LIBRARY["bring-book"], LIBRARY.__getitem__)
+    xml = to_xml(LIBRARY["bring-book"], LIBRARY.__getitem__, defaults=False)
     inner = {"2.2.3": ["not_visible"] * ALWAYS}  # fetch-book's 2.3, retried 3 times there
     started, status = btcpp.run(xml, inner)
     assert (started, status) == in_btcbr(LIBRARY["bring-book"], inner)
@@ -179,7 +181,7 @@ def test_a_referenced_case_recovers_on_its_own_before_the_referring_retry(btcpp)
         Recovery("3", retry_from="1", max_attempts=1, reason="slipped"),))}
     book = replace(LIBRARY["bring-book"], recoveries=(
         Recovery("2", retry_from="2", max_attempts=1, reason="blocked"),))
-    xml = to_xml(book, library.__getitem__)
+    xml = to_xml(book, library.__getitem__, defaults=False)
     for script in (["blocked", "slipped", "blocked"], ["slipped", "blocked", "slipped"],
                    ["slipped", "slipped", "blocked", "blocked"]):
         failures = {"2.3.5": script}
@@ -194,7 +196,7 @@ def test_a_reason_the_edge_does_not_name_is_not_recovered(btcpp):
     picky = replace(case, id="picky", subtasks=tuple(
         replace(st, recoveries=(replace(edge, reason="no_path"),)) if st is step else st
         for st in case.subtasks))
-    xml = to_xml(picky)
+    xml = to_xml(picky, defaults=False)
     for reason, runs in (("no_path", edge.max_attempts + 1), ("not_visible", 1)):
         failures = {edge.step: [reason] * ALWAYS}
         started, status = btcpp.run(xml, failures)
@@ -213,6 +215,38 @@ def test_only_a_failure_of_the_edge_step_retries_its_span(btcpp):
     ids = [a.id for a in st.actions]
     middle = ids[ids.index(edge.retry_from) + 1]
     failures = {middle: ["blocked"] * ALWAYS}
-    started, status = btcpp.run(to_xml(case), failures)
+    started, status = btcpp.run(to_xml(case, defaults=False), failures)
     assert (started, status) == in_btcbr(case, failures)
     assert [s for s, _ in started].count(middle) == 1 and status == "FAILURE"
+
+
+def test_default_recovery_runs_in_btcpp_as_in_btcbr(btcpp):
+    """With the shipped default recoveries (and no case edges over the steps): a recovered
+    step goes on, a policy whose attempts run out fails, a cause no policy handles fails at
+    once — in BT.CPP as in btcbr."""
+    coke = LIBRARY["bring-glass-of-coke"]
+    case = replace(coke, recoveries=(), subtasks=tuple(
+        replace(st, recoveries=()) for st in coke.subtasks))
+    grasp = next(a.id for st in case.subtasks for a in st.actions if a.name.startswith("Grasp"))
+    drive = next(a.id for st in case.subtasks for a in st.actions if a.name == "Navigation")
+    xml = to_xml(case)
+    runs = {"recovered": ({grasp: ["slipped"]}, "SUCCESS", 2),
+            "attempts spent": ({grasp: ["slipped"] * ALWAYS}, "FAILURE", 7),  # regrasp x6
+            "no policy": ({grasp: ["blocked"] * ALWAYS}, "FAILURE", 1),
+            "cause filter": ({drive: ["path_blocked"] * ALWAYS}, "FAILURE", 6)}  # replan x5
+    for name, (failures, status, step_runs) in runs.items():
+        started, got = btcpp.run(xml, failures)
+        started = [(s.replace(":", "/"), v) for s, v in started]
+        reg = ScriptedRegistry(failures={k: list(v) for k, v in failures.items()})
+        task = compile_case(case, reg, resolve=LIBRARY.__getitem__, recovery=default())
+        run(task, limit=4000)
+        assert (started, got) == (reg.started, task.status.name), name
+        step = next(iter(failures))
+        assert got == status and [s for s, _ in started].count(step) == step_runs, name
+
+
+@pytest.mark.parametrize("case_id", sorted(LIBRARY))
+def test_every_export_with_defaults_loads_and_runs_in_btcpp(btcpp, case_id):
+    """Each shipped case with its default recoveries is a tree BT.CPP accepts and runs."""
+    xml = to_xml(LIBRARY[case_id], LIBRARY.__getitem__)
+    assert btcpp.run(xml, {})[1] == "SUCCESS"

@@ -108,11 +108,29 @@ def test_btcpp_xml_uses_only_builtins_and_declared_nodes(case_id):
         checks = taxonomy.action(el.get("ID")).skill in ("verify_grasp", "inspect")
         assert (kind == "Condition") == checks
     expanded = compile_case(case, ScriptedRegistry(), resolve=LIBRARY.__getitem__)
-    assert len(list(doc.iter("RetryUntilSuccessful"))) == len(expanded._retries)
+    retries = [r.get("num_attempts") for r in doc.iter("RetryUntilSuccessful")]
+    assert len([r for r in retries if r.startswith("{retry_")]) == len(expanded._retries)
+    assert all(r.startswith(("{retry_", "{recover_")) for r in retries)  # edges, defaults
+
+
+def test_btcpp_default_recovery_is_a_retry_over_the_step_and_its_policies():
+    doc = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"]))
+    retry = next(r for r in doc.iter("RetryUntilSuccessful")
+                 if r.get("num_attempts") == "{recover_2_2}")  # FindLocationFromVision
+    step, *policies = retry.find("Fallback")
+    assert step.tag == "FindLocationFromVision" and "recover_2_2 := 0" in step.get("_onFailure")
+    assert [p.tag for p in policies] == ["ForceFailure"] * len(policies)
+    assert [p[0].get("name") for p in policies] == [
+        "2.2:open_door_to_look", "2.2:back_off", "2.2:relook", "2.2:step_back"]
+    assert "cause_2_2 == 'door'" in policies[0].get("_skipIf")
+    assert "used_2_2_back_off >= 1" in policies[1].get("_skipIf")
+    plain = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"], defaults=False))
+    assert not [r for r in plain.iter("RetryUntilSuccessful")
+                if r.get("num_attempts").startswith("{recover_")]
 
 
 def test_btcpp_retry_counts_attempts_and_checks_step_and_reason():
-    doc = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"]))
+    doc = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"], defaults=False))
     retry = next(doc.iter("RetryUntilSuccessful"))
     assert retry.get("num_attempts") == "{retry_3_1_3_3}"
     script = doc.find("BehaviorTree")[0][0]
@@ -121,7 +139,8 @@ def test_btcpp_retry_counts_attempts_and_checks_step_and_reason():
     assert retry[0].get("_onFailure") == "retry_3_1_3_3 := (failed_step == '3.3') ? 4 : 0"
     assert doc.find("BehaviorTree")[0].tag == "SequenceWithMemory"
     assert doc.find(".//Navigation").get("value") == "coke"  # empty VALUE: the sub-task TARGET
-    fallback = next(etree.fromstring(to_xml(LIBRARY["fetch-book"])).iter("Fallback"))
+    fallback = next(etree.fromstring(to_xml(LIBRARY["fetch-book"], defaults=False))
+                    .iter("Fallback"))
     assert fallback.get("_onFailure") == "failed_step := '3.4'"
     assert fallback[1].get("_failureIf") == "!(failure_reason == 'slipped')"
 

@@ -73,7 +73,7 @@ def statuses(buffer: bytes) -> dict[int, int]:
 
 def test_replies_are_framed_as_btcpp_own_publisher_frames_them():
     factory = bt.BehaviorTreeFactory()
-    xml = to_xml(CASE)
+    xml = to_xml(CASE, defaults=False)  # as the live tree compiled below
     for el in etree.fromstring(xml).find("TreeNodesModel"):
         register = (factory.register_simple_condition if el.tag == "Condition"
                     else factory.register_simple_action)

@@ -3,6 +3,7 @@
     btcbr dot bring-glass-of-coke -o coke.svg      # the tree as a picture (.dot, .svg, .png)
     btcbr dot bring-glass-of-coke --view flow -o coke.png   # the paper's Fig. 2 flow chart
     btcbr export btcbr/cases/push-box.xml --format btcpp -o push-box.xml   # BehaviorTree.CPP v4
+    btcbr export push-box --no-defaults            # without the default recoveries
     btcbr tree bring-book                          # unicode outline
 
 CASE_OR_FILE is an RTDL file or a case ID in the case library (`btcbr/cases/`); CASEREF sub-cases
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -51,6 +53,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     db_option(export)
     export.add_argument("--format", choices=("btcpp",), default="btcpp",
                         help="the output format (btcpp: BehaviorTree.CPP v4 XML)")
+    export.add_argument("--defaults", action=argparse.BooleanOptionalAction, default=True,
+                        help="include the default recoveries the compiler adds to each step "
+                             "(btcbr/data/recovery.toml), so the file behaves as `btcbr run` "
+                             "does (default: on; --no-defaults: the case's own edges only)")
     export.add_argument("-o", "--output", metavar="OUT", type=Path, default=None,
                         help="the file to write (default: stdout)")
     export.set_defaults(func=cmd_export)
@@ -130,7 +136,7 @@ def cmd_dot(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from btcbr.compile import btcpp
 
-    _emit(with_case(args, btcpp.to_xml), args.output)
+    _emit(with_case(args, partial(btcpp.to_xml, defaults=args.defaults)), args.output)
     return 0
 
 

@@ -29,6 +29,31 @@ RTDL VALUE, or the sub-task's TARGET/SHOBJECT when empty), `target` and `object`
 (VerifyGrasp, Check…, DetectObstacle) are `<Condition>`s. `TreeNodesModel` declares every node
 and SubTree with its ports, so Groot2 and BT.CPP's XML checks accept the file.
 
+Default recovery (`btcbr/data/recovery.toml`, on unless `defaults=False`): a step that the
+compiler wraps in a `DefaultRecovery` becomes
+
+    RetryUntilSuccessful num_attempts="{recover_<step>}"     step_attempts + 1 runs of the step
+      Fallback
+        the step               _onFailure: saves failure_reason/failure_cause, recover := 0
+        ForceFailure …         _skipIf: the saved reason/cause does not match, or its use
+                               counter is spent, or a policy before it already succeeded
+          Sequence <policy>    _onSuccess: recover := armed (so the retry runs the step again)
+
+A policy that fails lets the next one try; when none is left the Fallback fails with the
+count at 0 and the retry gives up at once, with the step's own failed_step/failure_reason.
+Each leaf says what it blames in its output port `cause="{failure_cause}"` (door, person,
+obstacle, unknown, … as `btcbr.compile.recovery.diagnose` does in btcbr). A policy's VALUEs
+`{target}`, `{object}` and `{place}` are filled in from the step's sub-task; `{door}`,
+`{blocker}` and `{person}` stay blackboard entries, named only at run time.
+
+What BT.CPP's built-ins cannot say, and the export leaves out: the time budgets and the
+per-task attempt budget (`[limits]`), a policy chosen again after it failed while it has
+attempts left (a Fallback only moves on; `step_attempts` counts re-runs of the step, not
+recoveries started), a failed step of a recovery tried again in place
+(`recovery_step_retries`), causes refuted by a later step, learned steps, and default recovery
+of a step that one of the case's own edges takes first (btcbr applies the defaults once those
+edges have given up; the export keeps only the edge there).
+
 `live_xml(root, uid)` is the same mapping of a running py_trees tree, one element per py_trees
 node with its `_uid` (what the Groot2 publisher serves); it has no scripts: there, py_trees runs.
 """
@@ -45,25 +70,29 @@ from py_trees import behaviour, composites
 from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
-from btcbr.compile.recovery import DefaultRecovery
+from btcbr.compile.recovery import Cause, DefaultRecovery, bindings
 from btcbr.compile.structure import (
     Fallback,
     Leaf,
     ProgressSequence,
     RecoveryRetry,
     SubTaskSequence,
+    descends_from,
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes import blackboard as keys
-from btcbr.recovery import NONE
+from btcbr.recovery import NONE, fill
 from btcbr.rtdl.model import Case, Recovery
 
 #: The BT.CPP v4 built-in node IDs this exporter may emit.
 BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilSuccessful",
-                      "Script", "SubTree"})
+                      "Script", "SubTree", "ForceFailure"})
 
 FAILED_STEP = "failed_step"  # which step failed, as seen from the level that looks at it
 REASON = "failure_reason"  # why the last leaf failed (its `reason` output port)
+CAUSE = "failure_cause"  # what it blames (its `cause` output port)
+#: Policy templates only the failing step can name at run time: left as blackboard entries.
+RUN_TIME = ("door", "blocker", "person")
 
 #: Skills that only look at the world and change nothing: their actions are BT.CPP Conditions.
 CHECKS = frozenset({"verify_grasp", "inspect"})
@@ -74,17 +103,17 @@ NOT_PORTS = frozenset({keys.FAILURE, keys.OBJECTS, keys.EVENTS})
 
 
 def to_xml(case: Case, resolve: Resolve | None = None,
-           registry: Registry | None = None) -> bytes:
-    """The BT.CPP v4 document of `case` and the cases it refers to (CompileError/RtdlError for
-    a case that would not compile)."""
+           registry: Registry | None = None, defaults: bool = True) -> bytes:
+    """The BT.CPP v4 document of `case` and the cases it refers to, with the default
+    recoveries unless `defaults` is False (CompileError/RtdlError for a case that would not
+    compile)."""
     registry = registry if registry is not None else default_registry()
     compile_case(case, registry, resolve)  # every problem is raised before anything is written
     cases = _referenced(case, resolve)
     model = _Model()
-    # the case's own semantics (default recovery is not exported yet: its nodes are in the
-    # compiled tree, `DefaultRecovery` / `RecoveryHandler`, for an exporter to map)
-    writers = [_Writer(c, Builder(registry, _drop, _never, NONE).case(c).root, cases, model,
-                       main=c is case) for c in cases.values()]  # all leaves known to the model
+    repertoire = None if defaults else NONE  # None: the shipped one, as `btcbr run` uses
+    writers = [_Writer(c, Builder(registry, _drop, _never, repertoire).case(c).root, cases,
+                       model, main=c is case) for c in cases.values()]  # all leaves known
     doc = _document(case.id)
     for writer in writers:
         etree.SubElement(doc, "BehaviorTree", ID=writer.case.id).append(writer.tree())
@@ -165,7 +194,7 @@ class _Ports:
     def attrib(self) -> dict[str, str]:
         data = {name: "{" + name + "}" for name in (*self.inputs, *self.outputs)}
         return {"value": self.value, "target": self.target, "object": self.object,
-                **data, "reason": "{" + REASON + "}"}
+                **data, "reason": "{" + REASON + "}", "cause": "{" + CAUSE + "}"}
 
 
 def _is_port(key: str) -> bool:
@@ -205,6 +234,8 @@ class _Model:
                              "input_port" if port in inputs else "output_port")
                 _port_element(el, direction, port, "blackboard " + port)
             _port_element(el, "output_port", "reason", "why it failed (written on FAILURE)")
+            _port_element(el, "output_port", "cause",
+                          "what it blames: door, person, obstacle, unknown… (on FAILURE)")
         for case_id, case in list(cases.items())[1:]:
             el = etree.SubElement(model, "SubTree", ID=case_id)
             _port_element(el, "input_port", "target", "TARGET for sub-tasks without one")
@@ -241,6 +272,8 @@ class _Writer:
         self.counters: dict[str, int] = {}  # retry variable -> its armed value
         self.counter_of: dict[int, str] = {}  # id(RecoveryRetry) -> its variable
         self.scripts: dict[int, dict[str, list[str]]] = {}  # id(node) -> attribute -> parts
+        self.recover_of: dict[int, str] = {}  # id(exported DefaultRecovery) -> its count
+        self.filled: dict[int, tuple[str, str]] = {}  # id(policy leaf) -> (VALUE, SHOBJECT)
         self._plan(root)
 
     def tree(self) -> etree._Element:
@@ -262,7 +295,7 @@ class _Writer:
             self._plan(child)
         if isinstance(node, Leaf):
             self.model.leaf(node.step.name, self._leaf_ports(node), self.case.id)
-            self._script(node, "_onFailure", f"{FAILED_STEP} := '{node.step.id}'")
+            self._script(node, "_onFailure", f"{FAILED_STEP} := '{_own(node.step.id)}'")
         elif isinstance(node, SubTaskSequence):
             if node.subtask.case_ref:
                 self._script(node, "_onFailure",
@@ -284,6 +317,39 @@ class _Writer:
                          + (f" && ({_matches(node.recovery.reason)})"
                             if node.recovery.reason else "") + f") ? {armed} : 0")
             self._script(node, "_post", f"{var} := {armed}")
+        elif isinstance(node, DefaultRecovery) and not _edge_first(node):
+            self._plan_defaults(node)
+
+    def _plan_defaults(self, node: DefaultRecovery) -> None:
+        """The scripts of one step's default recovery (see the module docstring)."""
+        step = node.step_node
+        assert isinstance(step, Leaf), node.name
+        base = re.sub(r"\W", "_", step.step.id)
+        count, reason, cause = f"recover_{base}", f"reason_{base}", f"cause_{base}"
+        armed = node.budget.limits.step_attempts + 1
+        self.counters[count] = armed
+        self.recover_of[id(node)] = count
+        self._script(step, "_onFailure",
+                     f"{reason} := {REASON}; {cause} := {CAUSE}; {count} := 0")
+        self._script(node, "_onFailure", f"{FAILED_STEP} := '{step.step.id}'; {REASON} := {reason}")
+        self._script(node, "_post", f"{count} := {armed}")
+        bind = {**bindings(step, Cause("unknown"), {}), **{k: "{" + k + "}" for k in RUN_TIME}}
+        for handler in node.handlers:
+            policy = handler.policy
+            used = f"used_{base}_{policy.name}"
+            self.counters[used] = 0
+            match = " || ".join(f"{reason} == '{r}'" for r in sorted(policy.reasons))
+            if policy.causes:
+                match = f"({match}) && (" + " || ".join(
+                    f"{cause} == '{c}'" for c in sorted(policy.causes)) + ")"
+            self._script(handler, "_skipIf",
+                         f"{count} > 0 || {used} >= {policy.attempts} || !({match})")
+            self._script(handler, "_onSuccess", f"{count} := {armed}")
+            self._script(handler, "_post", f"{used} += 1")
+            self._script(node, "_post", f"{used} := 0")
+            obj = fill(policy.object, bind) if policy.object else ""
+            for leaf, (_, value) in zip(handler.leaves(), policy.steps, strict=True):
+                self.filled[id(leaf)] = (fill(value, bind), obj or leaf.subtask.object)
 
     def _counter(self, r: Recovery) -> str:
         base = "retry_" + re.sub(r"\W", "_", f"{r.retry_from}_{r.step}")
@@ -305,13 +371,25 @@ class _Writer:
         return seen
 
     def element(self, node: behaviour.Behaviour) -> etree._Element:
+        if isinstance(node, DefaultRecovery) and id(node) not in self.recover_of:
+            return self.element(node.step_node)  # a case edge takes the failure first
         if isinstance(node, SubTaskSequence) and node.subtask.case_ref:
             el = self._subtree(node)
+        elif isinstance(node, DefaultRecovery):
+            el = etree.Element("RetryUntilSuccessful", name=node.name,
+                               num_attempts="{" + self.recover_of[id(node)] + "}")
+            fallback = etree.SubElement(el, "Fallback", name=node.name)
+            fallback.append(self.element(node.step_node))
+            for handler in node.handlers:  # a recovery that succeeds: run the step again
+                skip = self.scripts[id(handler)].pop("_skipIf")
+                forced = etree.SubElement(fallback, "ForceFailure", name="then the step again",
+                                          _skipIf="; ".join(skip))
+                forced.append(self.element(handler))
         else:
             tag, attrib = _shape(node, self.root, self.model, self._ports(node), self.main)
             if isinstance(node, RecoveryRetry):
                 attrib["num_attempts"] = "{" + self.counter_of[id(node)] + "}"
-            el = etree.Element(tag, name=node.name, **attrib)
+            el = etree.Element(tag, name=_own(node.name), **attrib)
             for child in node.children:
                 el.append(self.element(child))
         for attribute, parts in self.scripts.get(id(node), {}).items():
@@ -323,8 +401,9 @@ class _Writer:
 
     def _leaf_ports(self, node: Leaf) -> _Ports:
         st = node.subtask
+        value, obj = self.filled.get(id(node), (node.step.value, st.object))
         return _Ports.of(node, _or_port(st.target, "target", self.main),
-                         _or_port(st.object, "object", self.main), node.step.value)
+                         _or_port(obj, "object", self.main), value)
 
     def _subtree(self, node: SubTaskSequence) -> etree._Element:
         st = node.subtask
@@ -336,6 +415,25 @@ class _Writer:
         for port in sorted(_data_ports(sub, self.cases, self.model)):
             attrib[port] = "{" + port + "}"
         return etree.Element("SubTree", ID=sub.id, name=node.name, **attrib)
+
+
+def _own(name: str) -> str:
+    """A policy's step `4.5/regrasp.1` as `4.5:regrasp.1`: BT.CPP's paths are split at '/'."""
+    return name.replace("/", ":")
+
+
+def _edge_first(node: DefaultRecovery) -> bool:
+    """Whether one of the case's edges (a retry over the step, an alternative to it) would
+    take the step's failure before its default recovery (`DefaultRecovery.edge_first`)."""
+    child: behaviour.Behaviour = node
+    parent = node.parent
+    while parent is not None:
+        if isinstance(parent, RecoveryRetry) and descends_from(node, parent.trigger):
+            return True
+        if isinstance(parent, Fallback) and child is parent.children[0]:
+            return True
+        child, parent = parent, parent.parent
+    return False
 
 
 def _or_port(text: str, port: str, main: bool) -> str:
