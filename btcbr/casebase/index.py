@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 from rapidfuzz import fuzz, process
@@ -81,7 +81,7 @@ class _Stated:
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
     scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
     names: tuple[str, ...]  # the explanation's terms, schema order
-    steps: tuple[tuple[int, object], ...]  # per term: how `_explain` computes it
+    steps: tuple[tuple[int, Any], ...]  # per term: how `_explain` computes it
 
 
 @dataclass
@@ -313,7 +313,7 @@ class FeatureIndex:
     # ---------------------------------------------------------------- query side
     def _numeric_row(self, values: Mapping[str, object]) -> list[float]:
         """Scaled numeric columns of one case (or query); unstated columns are 0."""
-        out = []
+        out: list[float] = []
         for f in self.numerics:
             value = values.get(f.name)
             if f.kind == "time":
@@ -324,7 +324,7 @@ class FeatureIndex:
                     angle, half = 2 * math.pi * mins / 1440, math.sqrt(f.weight) / 2
                     out += (half * math.cos(angle), half * math.sin(angle))
             else:
-                out.append(_unit(float(value), f) * math.sqrt(f.weight)
+                out.append(_unit(float(cast(float, value)), f) * math.sqrt(f.weight)
                            if value not in (None, "") else 0.0)
         return out
 
@@ -392,7 +392,8 @@ class FeatureIndex:
                 const, scan_wsum = const + fixed[f.name], scan_wsum + f.weight
         cols = tuple(c for f in self.numerics if f.name in names for c in self._col_of[f.name])
         features = [f for f in self.schema.features if f.name in names or f.name in fixed]
-        steps = []  # (STRING, feature) | (NUMBER, its query columns) | (FIXED, w·d²)
+        # per term: (STRING, feature) | (NUMBER, its query columns) | (FIXED, w·d²)
+        steps: list[tuple[int, Any]] = []
         for f in features:
             if f.name in fixed:
                 steps.append((_FIXED, fixed[f.name]))
@@ -442,7 +443,9 @@ class FeatureIndex:
         """Rows (and keys) of every case whose key is at most `limit`, block by block (the
         temporaries stay in the L2 cache). k > 0: the limit is the k-th key of the first
         block's first sixteenth (any k cases bound the k-th best; a few times k pass it)."""
-        n, rows, keys = len(self.ids), [], []
+        n = len(self.ids)
+        rows: list[np.ndarray] = []
+        keys: list[np.ndarray] = []
         if self._scratch.size < min(n, BLOCK):
             self._scratch = np.empty(min(n, BLOCK), np.float32)
         limit32 = np.float32(limit)
@@ -524,7 +527,7 @@ class FeatureIndex:
             return key, runs.start[at], runs.count[at]
         if limit < math.inf:
             near = np.flatnonzero(key <= np.float32(limit))
-            at, key = near if groups is None else at[near], key[near]
+            at, key = near if groups is None else cast(np.ndarray, at)[near], key[near]
         count = runs.count[at]
         pos = _expand(runs.start[at], count)
         key = self._finish(plan, np.repeat(key, count), runs.numbers, pos)
@@ -568,7 +571,8 @@ class FeatureIndex:
             if rest.size:
                 more = self._items(plan, runs, rest, kth)
                 key, pos = np.concatenate((key, more[0])), np.concatenate((pos, more[1]))
-                count = None if count is None else np.concatenate((count, more[2]))
+                if count is not None:
+                    count = np.concatenate((count, cast(np.ndarray, more[2])))
         return runs.order[_top(key, pos, count, runs.tie, k)]
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
