@@ -43,6 +43,9 @@ def test_export_btcpp(tmp_path):
     out = tmp_path / "coke.xml"
     assert main(["export", "bring-glass-of-coke", "--format", "btcpp", "-o", str(out)]) == 0
     assert etree.parse(str(out)).getroot().get("BTCPP_format") == "4"
+    assert "{recover_" in out.read_text()  # default recovery, as `btcbr run` has it
+    assert main(["export", "bring-glass-of-coke", "--no-defaults", "-o", str(out)]) == 0
+    assert "{recover_" not in out.read_text()
 
 
 def test_unknown_case_is_one_line_and_exit_2(capsys):
