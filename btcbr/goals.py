@@ -110,7 +110,7 @@ def conditions() -> dict[str, Condition]:
 
 
 def coverage_threshold(constraints: tuple[tuple[str, str], ...] = ()) -> float:
-    """The fraction of a room's free floor a vacuum task must cover: the case's `coverage`
+    """The fraction of a room's reachable floor a vacuum task must cover: the case's `coverage`
     constraint, else goals.toml's default."""
     for name, value in constraints:
         if name == COVERAGE:

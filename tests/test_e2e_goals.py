@@ -144,7 +144,7 @@ def test_the_cli_exits_1_with_what_was_done_and_what_was_asked(tmp_path, capsys)
 
 
 def test_check_floor_clean_fails_below_the_coverage_the_case_states(serve, tmp_path):
-    coverage = '<CONSTRAINT NAME="coverage">0.95</CONSTRAINT>'
+    coverage = '<CONSTRAINT NAME="coverage">0.99</CONSTRAINT>'
     strict = shipped("vacuum-bedroom").replace("<TIME>10:00</TIME>",
                                                f"<TIME>10:00</TIME>\n    {coverage}")
     db = seeded_with(tmp_path, **{"vacuum-bedroom": strict})
@@ -152,7 +152,7 @@ def test_check_floor_clean_fails_below_the_coverage_the_case_states(serve, tmp_p
     checks = [r for r in kinds(records, "action") if r["name"] == "CheckFloorClean"]
     assert checks and all(r["status"] == "FAILURE" and r["reason"] == "not_clean" for r in checks)
     assert len(checks) >= 2  # the case's recovery edge vacuumed again, then gave up
-    assert 0 < world.coverage["bedroom"] < 0.95
+    assert 0 < world.coverage["bedroom"] < 0.99
     assert outcome.status == "FAILURE" and not kinds(records, "retain")
 
 

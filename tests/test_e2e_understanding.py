@@ -227,6 +227,19 @@ def test_issue_the_coke_can_is_thrown_with_the_throw_case(serve):
     assert "coke_can" not in robot.given
 
 
+def test_vacuuming_the_flats_kitchen_sweeps_the_floor_its_coverage_reports(serve):
+    """The coverage is the share of the floor the base can reach: met here, and the swept
+    area is real - more than half of the kitchen's floor not under furniture."""
+    robot, records, outcome = serve("flat", "vacuum the kitchen")
+    assert outcome.status == "SUCCESS"
+    vacuumed("kitchen")(robot, records)
+    x0, y0, x1, y1 = next(r.rect for r in robot.world.rooms if r.name == "kitchen")
+    under = sum((f.rect[2] - f.rect[0]) * (f.rect[3] - f.rect[1]) for f in robot.world.furniture
+                if not f.floor and robot.world.room_at(*f.center) == "kitchen")
+    swept = len(robot.covered["kitchen"]) * 0.05 ** 2
+    assert swept > COVERED * ((x1 - x0) * (y1 - y0) - under), (swept, robot.coverage)
+
+
 def test_issue_a_drink_is_the_users_drink_and_the_next_coke_too(serve):
     robot, records, _ = serve("home", "bring me a drink", "yes")
     handed("coke")(robot, records)

@@ -68,7 +68,7 @@ class WorldState:
     #   lies in (vision)
     doors: Mapping[str, str] = field(default_factory=dict)  # door -> "open" | "closed" (vision)
     coverage: Mapping[str, float] = field(default_factory=dict)  # room -> vacuumed fraction of
-    #   its free floor, 0..1 (vision: what CheckFloorClean reports)
+    #   the floor the base can reach in it, 0..1 (vision: what CheckFloorClean reports)
     rooms: Mapping[str, str] = field(default_factory=dict)  # object or person -> room it is in
     positions: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
     #   object or person -> where it is now, x, y, z in m (vision)
@@ -134,7 +134,8 @@ SKILLS: dict[str, SkillSpec] = {s.name: s for s in (
               ("unknown_target", "person_absent", "no_path", "path_blocked", "door_closed"),
               "lead a person to a place; the person follows"),
     SkillSpec("vacuum", {"room": "room name"}, ("coverage",),
-              ("unknown_target", "path_blocked"), "coverage path over the room's free floor"),
+              ("unknown_target", "no_path", "path_blocked"),
+              "coverage path over the room's reachable floor"),
     SkillSpec("arm_plan", {"object": "world name", "grasp": "grasp type"},
               ("joints", "grasp_pose"), ("unknown_location", "out_of_reach"),
               "IK to pre-grasp and grasp poses of the object"),

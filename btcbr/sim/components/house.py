@@ -30,7 +30,7 @@ class House:
         self.people_at = {pe.name: pe.at for pe in self.world.people}
         self.given: dict[str, str] = {}  # object -> person who took it
         self.covered: dict[str, set[tuple[int, int]]] = {}  # room -> vacuumed grid cells
-        self.coverage: dict[str, float] = {}  # room -> vacuumed fraction of its free floor
+        self.coverage: dict[str, float] = {}  # room -> vacuumed share of its reachable floor
         self._settle = 0
 
     def body_pose(self, body: int) -> Pose:

@@ -10,8 +10,7 @@ import numpy as np
 
 from btcbr.core.robot import SkillStatus, State
 from btcbr.sim.components.base import DEFAULT_SPEED, DT, TURN_RATE
-from btcbr.sim.components.planner import INFLATION
-from btcbr.sim.grid import Grid, path_length
+from btcbr.sim.grid import Grid, free_areas, path_length
 from btcbr.sim.scene import BASE_SIZE
 from btcbr.sim.skills.common import BadParam, Gen, SkillSet, blocked, number
 
@@ -346,6 +345,13 @@ class MovementSkills(SkillSet):
                                            round(self.house.people_at[who][1], 3)))
 
     def skill_vacuum(self, room: str = "") -> Gen:
+        """Sweep a room in lanes (boustrophedon) over the floor the base can reach.
+
+        The coverage reported is the share of the room's *reachable* floor swept by the base's
+        footprint - as real vacuum robots report it: the free floor cells under some position of
+        the footprint whose centre is a free planning-grid cell connected to the robot. The band
+        along walls and furniture that no footprint can touch is not counted (nor is floor
+        walled off); a goal of 0.5 means half of what could be vacuumed was."""
         r = self.belief.resolve(room, ("room",))
         if r is None:
             return SkillStatus.failure("unknown_target", f"'{room}' is not a room")
@@ -355,32 +361,18 @@ class MovementSkills(SkillSet):
         x0, y0, x1, y1 = rm.rect
         floor = Grid.build(self.world.bounds, [rm.rect], self.planner.obstacles(), 0.0)
         xs, ys = floor.centres()
-        in_room = (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1) & ~floor.blocked
-        total = int(in_room.sum())
-        lanes = []
-        y = y0 + INFLATION + 0.05
-        flip = False
-        while y < y1 - INFLATION:
-            pts = [(x, y) for x in np.arange(x0 + 0.1, x1 - 0.1, 0.05)]
-            runs, cur = [], []
-            for q in pts:
-                if g.free(*q):
-                    cur.append(q)
-                elif cur:
-                    runs.append(cur)
-                    cur = []
-            if cur:
-                runs.append(cur)
-            lane = [(run[0], run[-1]) for run in runs if len(run) >= 3]
-            if flip:
-                lane = [(b, a) for a, b in reversed(lane)]
-            lanes.extend(lane)
-            flip = not flip
-            y += 0.4
+        in_rect = (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
+        radius = BASE_SIZE[0] / 2
+        reach = in_rect & reachable(g, self.body.pose[0], self.body.pose[1])
+        target = dilate(reach, int(math.floor(radius / g.res + 0.5))) & in_rect & ~floor.blocked
+        total = int(target.sum())
+        lanes = coverage_lanes(g, reach, LANE_SPACING)
         if not lanes:
+            if (in_rect & ~g.blocked).any():
+                return SkillStatus.failure("no_path",
+                                           f"no free floor of {name} can be reached from here")
             return SkillStatus.failure("path_blocked", f"no free floor in {name}")
         covered = self.house.covered.setdefault(name, set())
-        radius = BASE_SIZE[0] / 2
 
         def sweep() -> None:
             cx, cy, _ = self.body.pose
@@ -388,26 +380,98 @@ class MovementSkills(SkillSet):
             i1, j1 = floor.cell(cx + radius, cy + radius)
             for i in range(max(0, i0), min(floor.blocked.shape[0], i1 + 1)):
                 for j in range(max(0, j0), min(floor.blocked.shape[1], j1 + 1)):
-                    if in_room[i, j]:
+                    if target[i, j]:
                         covered.add((i, j))
 
         yield
-        for a, b in lanes:
+        for lane in lanes:
+            a = lane[0]
             here = (self.body.pose[0], self.body.pose[1])
             if math.dist(here, a) > 0.05:
                 gi = np.zeros_like(g.blocked)
-                ci = g.cell(*a)
-                gi[ci] = True
+                gi[g.cell(*a)] = True
                 raw = g.astar(here, gi, a, 0.0)
                 if raw is None:
-                    continue  # an unreachable lane: coverage will say so
+                    continue  # cannot happen for a connected lane; coverage would say so
                 failed = yield from self.base.follow([*g.smooth(raw)[1:], a], DEFAULT_SPEED,
-                                                on_step=sweep)
+                                                     on_step=sweep)
                 if failed is not None:
                     return blocked(failed, "path_blocked")
-            failed = yield from self.base.follow([b], DEFAULT_SPEED, on_step=sweep)
+            failed = yield from self.base.follow(lane[1:], DEFAULT_SPEED, on_step=sweep)
             if failed is not None:
                 return blocked(failed, "path_blocked")
-        frac = len(covered) / total if total else 0.0
+        frac = sum(1 for c in covered if target[c]) / total if total else 0.0
         self.house.coverage[name] = round(frac, 4)
         return SkillStatus.success(coverage=round(frac, 4), room=name)
+
+
+LANE_SPACING = 0.4  # m between vacuum lanes: under the footprint's width, so lanes overlap
+
+
+def reachable(g: Grid, x: float, y: float) -> np.ndarray:
+    """The free cells of `g` connected to the one nearest (x, y): where the centre can go."""
+    i, j = g.cell(x, y)
+    if not g.inside(i, j) or g.blocked[i, j]:
+        near = g.nearest_free(x, y)
+        if near is None:
+            return np.zeros_like(g.blocked)
+        i, j = near
+    areas = free_areas(g.blocked)
+    return np.asarray(areas == areas[i, j])
+
+
+def dilate(mask: np.ndarray, k: int) -> np.ndarray:
+    """`mask` grown by k cells in x and y (a square): the cells a square footprint of half-width
+    k cells covers from some True centre."""
+    out = mask.copy()
+    for axis in (0, 1):
+        src, n = out.copy(), out.shape[axis]
+        for d in range(1, min(k, n - 1) + 1):
+            lo = [slice(None)] * 2
+            hi = [slice(None)] * 2
+            lo[axis], hi[axis] = slice(0, n - d), slice(d, n)
+            out[tuple(lo)] |= src[tuple(hi)]
+            out[tuple(hi)] |= src[tuple(lo)]
+    return out
+
+
+def coverage_lanes(g: Grid, reach: np.ndarray, spacing: float) -> list[list[tuple[float, float]]]:
+    """Boustrophedon lanes over the `reach` cells: the rows are cut into bands `spacing` high
+    and each band's lane takes, per column, the reachable row nearest the band's middle - so a
+    strip of floor narrower than a band (between a table and a counter, along a wall) still
+    gets a lane. A lane breaks where a column has no reachable cell in its band or the step to
+    the next column is not free; lanes alternate direction. Waypoints are kept only where the
+    lane changes row."""
+    rows = np.nonzero(reach.any(axis=0))[0]
+    if rows.size == 0:
+        return []
+    step = max(1, int(round(spacing / g.res)))
+    lanes: list[list[tuple[float, float]]] = []
+    flip = False
+    for b0 in range(int(rows[0]), int(rows[-1]) + 1, step):
+        band = reach[:, b0:b0 + step]
+        mid = (band.shape[1] - 1) / 2
+        order = np.argsort(np.abs(np.arange(band.shape[1]) - mid), kind="stable")
+        runs: list[list[tuple[int, int]]] = []
+        cur: list[tuple[int, int]] = []
+        for i in np.nonzero(band.any(axis=1))[0].tolist():
+            j = b0 + int(order[np.argmax(band[i, order])])
+            if cur and (cur[-1][0] != i - 1 or not g.line_free(g.center(*cur[-1]),
+                                                                g.center(i, j))):
+                runs.append(cur)
+                cur = []
+            cur.append((i, j))
+        if cur:
+            runs.append(cur)
+        band_lanes = []
+        for run in runs:
+            if len(run) < 3:
+                continue
+            keep = [c for k, c in enumerate(run)
+                    if k in (0, len(run) - 1) or run[k - 1][1] != c[1] or run[k + 1][1] != c[1]]
+            band_lanes.append([g.center(*c) for c in keep])
+        if flip:
+            band_lanes = [lane[::-1] for lane in reversed(band_lanes)]
+        lanes.extend(band_lanes)
+        flip = not flip
+    return lanes
