@@ -106,23 +106,16 @@ def test_attempts_run_out_with_a_clear_final_reason():
     assert "gave up" in events[-1].why and "replan" in events[-1].why
 
 
-def test_the_cases_own_edge_comes_first():
-    """An edge for a reason: that reason goes to the edge; other reasons to the defaults."""
-    edge = Recovery("1.2", reason="path_blocked", retry_from="1.1", max_attempts=1)
-    reg = ScriptedRegistry(failures={"1.2": ["path_blocked", "no_path"]})
-    task = compile_case(move(edge), reg)
-    events = []
-    task.listeners.append(events.append)
-    run(task)
-    assert [type(e).__name__ for e in events] == ["Recover", "DefaultRecover"]
-    assert reg.order == ["1.1", "1.2", "1.1", "1.2", "1.2/replan.1", "1.2"]
-    assert task.status is Status.SUCCESS
-
-
-def test_the_defaults_apply_once_the_cases_own_edge_gives_up():
-    """An edge for every reason with one retry: the second failure is the defaults'."""
-    edge = Recovery("1.2", retry_from="1.1", max_attempts=1)
-    reg = ScriptedRegistry(failures={"1.2": ["path_blocked", "path_blocked"]})
+@pytest.mark.parametrize("edge, failures", [
+    # an edge for a reason: that reason goes to the edge; other reasons to the defaults
+    (Recovery("1.2", reason="path_blocked", retry_from="1.1", max_attempts=1),
+     ["path_blocked", "no_path"]),
+    # an edge for every reason with one retry: the second failure is the defaults'
+    (Recovery("1.2", retry_from="1.1", max_attempts=1), ["path_blocked", "path_blocked"]),
+], ids=["edge-for-its-reason-first", "defaults-once-the-edge-gives-up"])
+def test_the_cases_own_edge_comes_first_then_the_defaults(edge, failures):
+    """The case's own edge takes the failure it is for first; the defaults take the rest."""
+    reg = ScriptedRegistry(failures={"1.2": failures})
     task = compile_case(move(edge), reg)
     events = []
     task.listeners.append(events.append)
