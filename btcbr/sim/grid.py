@@ -40,6 +40,7 @@ class Grid:
     blocked: np.ndarray
     _centres: tuple[np.ndarray, np.ndarray] | None = None
     _roadmap: Roadmap | None = None
+    _areas: np.ndarray | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -258,6 +259,13 @@ class Grid:
         cells.reverse()
         return [start, *cells[1:]] if len(cells) > 1 else [start, cells[0]]
 
+    def areas(self) -> np.ndarray:
+        """The connected free areas of this grid (`free_areas`), numbered on first use: the
+        roadmap's "no way" and the vacuum's reachable floor read the same labels."""
+        if self._areas is None:
+            self._areas = free_areas(self.blocked)
+        return self._areas
+
     def roadmap(self) -> Roadmap:
         """This grid's roadmap, built on first use (the grid is read-only, so it stays valid)."""
         if self._roadmap is None:
@@ -276,11 +284,11 @@ class Grid:
         if self.inside(si, sj) and not self.blocked[si, sj]:
             if goals[si, sj]:
                 return [start, self.center(si, sj)]
-            roadmap = self.roadmap()
+            roadmap, labels = self.roadmap(), self.areas()
             gi, gj = np.divmod(np.flatnonzero(goals), goals.shape[1])
             if not gi.size:
                 return None
-            edge = entry_cells(goals, gi, gj) & (roadmap.labels[gi, gj] == roadmap.labels[si, sj])
+            edge = entry_cells(goals, gi, gj) & (labels[gi, gj] == labels[si, sj])
             if not edge.any():
                 return None  # no goal cell in the start's free area
             path = roadmap.route(start, gi[edge], gj[edge])
@@ -313,15 +321,14 @@ class Roadmap:
     Its nodes are the free cells diagonal to a blocked cell at a convex corner (both cells
     beside that diagonal free); two nodes are joined where the straight line between their
     centres is `line_free`. `dist`/`hop` hold every pair's shortest way (Floyd-Warshall), so a
-    query only adds its start's and its goal's straight legs. `labels` numbers the grid's
-    connected free areas (4-neighbours: A* never cuts a corner, so its diagonal steps join
-    nothing more), which answers "no way" without a search."""
+    query only adds its start's and its goal's straight legs. The grid's `areas` (4-neighbours:
+    A* never cuts a corner, so its diagonal steps join nothing more) answer "no way" without a
+    search; the roadmap numbers them when it is built."""
 
     grid: Grid
     nodes: np.ndarray  # (n, 2) node cell centres
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
-    labels: np.ndarray  # free area id of every cell, 0 where blocked
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -347,7 +354,8 @@ class Roadmap:
             better = through < dist
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
-        return cls(grid, nodes, dist, hop, free_areas(grid.blocked))
+        grid.areas()  # numbered with the rest of the house-load work, not in the first plan
+        return cls(grid, nodes, dist, hop)
 
     def route(self, start: tuple[float, float], gi: np.ndarray, gj: np.ndarray
               ) -> list[tuple[float, float]] | None:

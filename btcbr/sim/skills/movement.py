@@ -10,7 +10,7 @@ import numpy as np
 
 from btcbr.core.robot import SkillStatus, State
 from btcbr.sim.components.base import DEFAULT_SPEED, DT, TURN_RATE
-from btcbr.sim.grid import Grid, free_areas, path_length
+from btcbr.sim.grid import Grid, path_length
 from btcbr.sim.scene import BASE_SIZE
 from btcbr.sim.skills.common import BadParam, Gen, SkillSet, blocked, number
 
@@ -416,7 +416,7 @@ def reachable(g: Grid, x: float, y: float) -> np.ndarray:
         if near is None:
             return np.zeros_like(g.blocked)
         i, j = near
-    areas = free_areas(g.blocked)
+    areas = g.areas()
     return np.asarray(areas == areas[i, j])
 
 
