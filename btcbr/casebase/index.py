@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple, cast
+from typing import Any, cast
 
 import numpy as np
 from rapidfuzz import fuzz, process
@@ -52,6 +52,8 @@ Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, 
 SMALL = 32768  # up to this many cases a scan is cheaper than the runs (bench/retrieval.py)
 SCAN_SHARE = 0.25  # runs (or cases) to key past this share of the cases: scan them all
 BLOCK = 1 << 15  # a scan's cases per block: its float32 temporaries stay in the L2 cache
+PRUNE = 16384  # from this many cases a scan prunes by the grouping features' partial key
+PAIR_BITS = 12  # the grouping features' pair table: at most this many bits (16 KiB)
 SAMPLE = 16  # a scan's limit: the k-th key of the first 1/SAMPLE of its cases
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
 TABLE_TERMS = 1023  # up to this many terms (1024 slots with "") a feature keeps a 4 MiB table
@@ -60,13 +62,33 @@ _STRING, _NUMBER, _FIXED = range(3)  # the kinds of an explanation's terms
 _NONE = np.zeros(0)
 
 
-class Scored(NamedTuple):
-    """One ranked row: where it is, its distance and each feature's share of it (immutable;
-    a tuple because a query makes k of them and a frozen dataclass costs 3x to build)."""
+class Scored:
+    """One ranked row: where it is and its distance, √(key / Σ w) from the float32 key that
+    ranked it. Each feature's float64 term and share are worked out when first read, for all
+    the rows of one answer at once (`_Why`): ranking needs none of them."""
 
-    row: int
-    distance: float
-    contributions: dict[str, float]
+    __slots__ = ("row", "distance", "_why", "_at")
+
+    def __init__(self, row: int, distance: float, why: _Why | None = None, at: int = 0) -> None:
+        self.row, self.distance, self._why, self._at = row, distance, why, at
+
+    def __repr__(self) -> str:
+        return f"Scored(row={self.row}, distance={self.distance})"
+
+    @property
+    def terms(self) -> tuple[float, ...]:
+        """Each explained feature's w·d², float64, schema order (Σ = Σ w · distance²)."""
+        return self._why.terms()[self._at] if self._why else ()
+
+    @property
+    def contributions(self) -> dict[str, float]:
+        """Each feature's share of the distance (term / Σ terms · distance): they sum to it."""
+        if self._why is None:
+            return {}
+        terms = self.terms
+        total = sum(terms)
+        scale = total / self.distance if self.distance and total else 1.0
+        return {name: t / scale for name, t in zip(self._why.names, terms, strict=True)}
 
 
 @dataclass(frozen=True)
@@ -74,6 +96,7 @@ class _Stated:
     """What follows from which features a query states (a few per schema, so kept per index)."""
 
     strings: tuple[int, ...]  # the stated string features (schema order: the key's order)
+    string_names: tuple[tuple[int, str], ...]  # the same with their names
     grouped: tuple[int, ...]  # those among the grouping features: the group bound's terms
     cols: tuple[int, ...]  # the stated numeric columns
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
@@ -143,6 +166,7 @@ class FeatureIndex:
         self._id_rank: np.ndarray | None = None  # each row's place in id order
         self._tie: np.ndarray | None = None  # each row's place in tie order (usage, id)
         self._groups: _Runs | None = None
+        self._pairs: np.ndarray | None = None  # the grouping features' codes as one (`_pair`)
         self._scratch = np.zeros(0, np.float32)  # a scan's key buffer, reused
 
     # ---------------------------------------------------------------- building
@@ -156,7 +180,7 @@ class FeatureIndex:
         """Drop what depends on the rows (ids: also on which ids there are)."""
         self._tie = self._groups = None
         if ids:
-            self._id_rank = None
+            self._id_rank = self._pairs = None
 
     def add(self, case_id: str, values: Mapping[str, str | int], usage: int = 0) -> None:
         """Append one case (amortised O(1): the arrays grow by doubling)."""
@@ -299,7 +323,7 @@ class FeatureIndex:
         """Each string feature's code width (its table has 2**bits slots)."""
         self.bits = list(bits)
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
-        self._rows: dict[tuple[int, int], tuple[list[float], np.ndarray]] = {}
+        self._rows: dict[tuple[int, str], tuple[list[float], np.ndarray]] = {}
 
     def codes(self) -> np.ndarray:
         """Every string feature's codes (features × cases)."""
@@ -351,24 +375,25 @@ class FeatureIndex:
         explanation) and in float32 (what the key sums): from a vocabulary term's table row
         (kept until the vocabulary grows), or for a word no case uses (or of a feature too
         wide for a table) scored now."""
+        known = self._rows.get((i, word))
+        if known is not None:
+            return known
         j, table = self._term_ix[i].get(word), self._dist[i]
-        if j is not None and table is not None and (i, j) in self._rows:
-            return self._rows[i, j]
         d = self.fuzzy_distances(i, word) if j is None or table is None else table[j]
         weight = self.strings[i].weight
         rows = [weight * x * x for x in d.tolist()], np.float32(weight) * (d * d)
         if j is not None and table is not None:
-            self._rows[i, j] = rows
+            self._rows[i, word] = rows
         return rows
 
     def _plan(self, probe: Probe) -> _Plan:
         """Compile a query: its term distances and w·d² per stated feature, its columns."""
-        names = frozenset(f.name for f in self.schema.features
-                          if probe.get(f.name) not in (None, ""))
+        names = frozenset([name for name, value in probe.items()
+                           if value is not None and value != ""])
         stated = self._stated.get(names) or self._state(names)
         terms, key = {}, {}
-        for i in stated.strings:
-            terms[i], key[i] = self._term_rows(i, str(probe[self.strings[i].name]))
+        for i, name in stated.string_names:
+            terms[i], key[i] = self._term_rows(i, str(probe[name]))
         if not stated.cols:
             return _Plan(stated, terms, key, [], _NONE)
         row = self._numeric_row(probe)
@@ -402,34 +427,34 @@ class FeatureIndex:
             else:
                 steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name])))
         stated = _Stated(
-            strings, tuple(i for i in strings if i < GROUPED), cols, fixed, const, wsum, scan_wsum,
+            strings, tuple((i, self.strings[i].name) for i in strings),
+            tuple(i for i in strings if i < GROUPED), cols, fixed, const, wsum, scan_wsum,
             tuple(f.name for f in features), tuple(steps))
         self._stated[names] = stated
         return stated
 
     # ---------------------------------------------------------------- the key
     def _strings(self, plan: _Plan, codes: np.ndarray, at: Index, m: int,
-                 out: np.ndarray | None = None) -> np.ndarray:
-        """The string part of the float32 key of m cases (or runs), `codes[:, at]`: summed
-        feature by feature in schema order (0 when none is stated)."""
+                 features: Sequence[int], out: np.ndarray | None = None) -> np.ndarray:
+        """The float32 sum of `features`' w·d² over m cases (or runs) `codes[:, at]`, feature by
+        feature in schema order (0 when there are none)."""
         key = np.empty(m, np.float32) if out is None else out[:m]
-        first = True
-        for i in plan.stated.strings:
-            table = plan.key[i]
-            if first:
-                table.take(codes[i][at], out=key)
-                first = False
-            else:
-                key += table.take(codes[i][at])
-        if first:
+        if not features:
             key[:] = 0.0
+            return key
+        plan.key[features[0]].take(codes[features[0]][at], out=key, mode="clip")
+        for i in features[1:]:
+            key += plan.key[i].take(codes[i][at], mode="clip")
         return key
 
-    def _finish(self, plan: _Plan, key: np.ndarray, numbers: np.ndarray, at: Index
-                ) -> np.ndarray:
-        """Add the numeric terms of `numbers[:, at]` and the constant to `key`, in place:
-        after the string part, in one fixed order, so a row's key never depends on the path."""
+    def _finish(self, plan: _Plan, key: np.ndarray, numbers: np.ndarray, at: Index,
+                codes: np.ndarray | None = None, strings: Sequence[int] = ()) -> np.ndarray:
+        """Add `strings`' terms of `codes[:, at]`, then the numeric terms of `numbers[:, at]` and
+        the constant to `key`, in place: in one fixed order, so a row's key never depends on the
+        path (float32 addition is not associative)."""
         stated = plan.stated
+        for i in strings:
+            key += plan.key[i].take(cast(np.ndarray, codes)[i][at], mode="clip")
         for j, c in enumerate(stated.cols):
             diff = numbers[c][at] - plan.q32[j]
             diff *= diff
@@ -442,27 +467,66 @@ class FeatureIndex:
               ) -> tuple[np.ndarray, np.ndarray]:
         """Rows (and keys) of every case whose key is at most `limit`, block by block (the
         temporaries stay in the L2 cache). k > 0: the limit is the k-th key of the first
-        block's first sixteenth (any k cases bound the k-th best; a few times k pass it)."""
-        n = len(self.ids)
+        block's first sixteenth (any k cases bound the k-th best; a few times k pass it).
+
+        From PRUNE cases on, a block is keyed over the grouping features first (one lookup
+        in their pair table): that partial key is a lower bound (the other terms are >= 0),
+        so only the cases within the limit (a few percent) get the other terms, the same
+        additions in the same order."""
+        n, stated = len(self.ids), plan.stated
+        big = n >= PRUNE
+        head = stated.grouped if big else stated.strings
+        rest = stated.strings[len(head):]
+        prune = big and bool(head) and bool(rest or stated.cols)
+        pair = self._pair(plan) if big and len(head) == 2 else None
         rows: list[np.ndarray] = []
         keys: list[np.ndarray] = []
         if self._scratch.size < min(n, BLOCK):
             self._scratch = np.empty(min(n, BLOCK), np.float32)
+        codes, numbers = self.string_codes, self.numbers
         limit32 = np.float32(limit)
         for start in range(0, n, BLOCK):
             stop = min(n, start + BLOCK)
             block = slice(start, stop)
-            key = self._strings(plan, self.string_codes, block, stop - start, self._scratch)
-            self._finish(plan, key, self.numbers, block)
+            if pair is None:
+                key = self._strings(plan, codes, block, stop - start, head, self._scratch)
+            else:
+                key = pair[0].take(pair[1][block], out=self._scratch[: stop - start], mode="clip")
+            if not prune:
+                self._finish(plan, key, numbers, block, codes, rest)
             if k and not rows and key.size > k:
-                sample = key[: max(k, key.size // SAMPLE)]
+                m = max(k, key.size // SAMPLE)
+                sample = key[:m] if not prune else self._finish(
+                    plan, key[:m].copy(), numbers, slice(start, start + m), codes, rest)
                 limit32 = min(limit32, np.partition(sample, k - 1)[k - 1])
-            hit = np.flatnonzero(key <= limit32)
-            rows.append(hit + start if start else hit)
+            if prune:
+                near = np.flatnonzero(key <= limit32)
+                at = near + start if start else near
+                key = self._finish(plan, key[near], numbers, at, codes, rest)
+                hit = np.flatnonzero(key <= limit32)
+                rows.append(at[hit])
+            else:
+                hit = np.flatnonzero(key <= limit32)
+                rows.append(hit + start if start else hit)
             keys.append(key[hit])
         if len(rows) == 1:
             return rows[0], keys[0]
         return np.concatenate(rows), np.concatenate(keys)
+
+    def _pair(self, plan: _Plan) -> tuple[np.ndarray, np.ndarray] | None:
+        """The two grouping features as one: (w·d² table by pair code, each row's pair code
+        c0 · 2**bits[1] + c1), None when their codes are too wide. The table's entries are
+        the float32 sums the key would make (t0 + t1), so the key is the same."""
+        if self.bits[0] + self.bits[1] > PAIR_BITS:
+            return None
+        if self._pairs is None:
+            n = len(self.ids)
+            self._pairs = self.string_codes[0, :n].astype(np.uint16) << self.bits[1]
+            self._pairs |= self.string_codes[1, :n]
+        t0, t1 = plan.key[0], plan.key[1]
+        table = np.zeros((t0.size, 1 << self.bits[1]), np.float32)
+        table[:, : t1.size] = t0[:, None] + t1
+        return table.ravel(), self._pairs
 
     def _ties(self) -> np.ndarray:
         """Each row's place in tie order: higher usage first, then the smaller id."""
@@ -521,7 +585,7 @@ class FeatureIndex:
             groups = np.sort(groups)
             at = _expand(runs.group_first[groups], runs.group_runs[groups])
             m = at.size
-        key = self._strings(plan, runs.codes, at, m)
+        key = self._strings(plan, runs.codes, at, m, plan.stated.strings)
         if not plan.stated.cols:
             self._finish(plan, key, runs.numbers, at)  # the constant: the runs' exact keys
             return key, runs.start[at], runs.count[at]
@@ -543,11 +607,11 @@ class FeatureIndex:
         if n > SMALL and self.strings:
             found = self._rank_runs(plan, k)
             if found is not None:
-                return self._explain(plan, found)
+                return self._answer(plan, *found)
         rows, key = self._scan(plan, k)
-        return self._explain(plan, _top(key, rows, None, self._ties(), k))
+        return self._answer(plan, *_top(key, rows, None, self._ties(), k))
 
-    def _rank_runs(self, plan: _Plan, k: int) -> np.ndarray | None:
+    def _rank_runs(self, plan: _Plan, k: int) -> tuple[np.ndarray, np.ndarray] | None:
         """The rows of the k best by groups and runs; None when they would key more than
         SCAN_SHARE of the cases' worth of runs (or cases), where a scan is cheaper.
 
@@ -573,7 +637,8 @@ class FeatureIndex:
                 key, pos = np.concatenate((key, more[0])), np.concatenate((pos, more[1]))
                 if count is not None:
                     count = np.concatenate((count, cast(np.ndarray, more[2])))
-        return runs.order[_top(key, pos, count, runs.tie, k)]
+        pos, key = _top(key, pos, count, runs.tie, k)
+        return runs.order[pos], key
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
         """Every case at most `distance` away, nearest first (retain's novelty check)."""
@@ -596,48 +661,65 @@ class FeatureIndex:
                     pos, key = _expand(pos[hit], count[hit]), np.repeat(key[hit], count[hit])
                 else:
                     pos, key = pos[hit], key[hit]
-                return self._explain(plan, runs.order[pos[np.lexsort((runs.tie[pos], key))]])
+                by = np.lexsort((runs.tie[pos], key))
+                return self._answer(plan, runs.order[pos[by]], key[by])
         rows, key = self._scan(plan, limit=limit)
-        return self._explain(plan, rows[np.lexsort((self._ties()[rows], key))])
+        by = np.lexsort((self._ties()[rows], key))
+        return self._answer(plan, rows[by], key[by])
 
-    def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
-        """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
-
-        A query explains k rows: each term's k values are gathered at once, the arithmetic
-        (the formula in features.toml: w·d² per string, Σ of squared scaled differences per
-        numeric feature, the fixed terms; float32 noise below TINY is 0) is plain Python.
-        """
+    def _answer(self, plan: _Plan, rows: np.ndarray, keys: np.ndarray) -> list[Scored]:
+        """The Scored rows of an answer: distances from their keys, the codes and numbers
+        their explanation will read taken now (the index may change before it is read)."""
         stated = plan.stated
-        rows = np.asarray(rows, dtype=np.intp)
         if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
-            return [Scored(r, 1.0, {}) for r in rows.tolist()]
-        codes = self.string_codes.take(rows, axis=1).tolist()
-        numbers = self.numbers.take(rows, axis=1).tolist() if stated.cols else []
-        columns = []  # per term, its value for each row
-        for kind, what in stated.steps:
-            if kind == _STRING:
-                wd2 = plan.terms[what]
-                columns.append([wd2[c] for c in codes[what]])
-            elif kind == _NUMBER:
-                term = [0.0] * rows.size
-                for j in what:
-                    q = plan.q[j]
-                    term = [t + (x - q) * (x - q) for t, x in zip(term, numbers[stated.cols[j]],
-                                                                  strict=True)]
-                columns.append([t if t > TINY else 0.0 for t in term])  # float32 noise
-            else:
-                columns.append([what] * rows.size)
-        out, wsum, names = [], stated.wsum, stated.names
-        for row, terms in zip(rows.tolist(), zip(*columns, strict=True), strict=True):
-            distance = math.sqrt(sum(terms) / wsum)
-            scale = wsum * distance or 1.0  # distance 0: every term is 0, and stays 0
-            out.append(Scored(row, distance, dict(zip(names, [t / scale for t in terms],
-                                                      strict=True))))
-        return out
+            return [Scored(r, 1.0) for r in rows.tolist()]
+        why = _Why(plan, self.string_codes.take(rows, axis=1),
+                   self.numbers.take(rows, axis=1) if stated.cols else _NONE)
+        wsum = stated.scan_wsum  # at most 1: float32 rounding can take a key past Σ w
+        return [Scored(r, min(1.0, math.sqrt(key / wsum)), why, at)
+                for at, (r, key) in enumerate(zip(rows.tolist(), keys.tolist(), strict=True))]
 
     def explain(self, probe: Probe, row: int) -> Scored:
-        """One case's distance and per-feature terms, in float64; the terms sum to the distance."""
-        return self._explain(self._plan(probe), [row])[0]
+        """One case's distance and per-feature terms, by the formula in float64 (not the key)."""
+        plan = self._plan(probe)
+        if plan.stated.wsum <= 0:
+            return Scored(row, 1.0)
+        why = _Why(plan, self.string_codes[:, [row]], self.numbers[:, [row]])
+        return Scored(row, math.sqrt(sum(why.terms()[0]) / plan.stated.wsum), why)
+
+
+class _Why:
+    """The float64 terms of one answer's rows (the formula in features.toml: w·d² per string,
+    Σ of squared scaled differences per numeric feature, the fixed terms; float32 noise below
+    TINY is 0), worked out on first use in plain Python: k rows, a few features."""
+
+    __slots__ = ("plan", "codes", "numbers", "names", "_terms")
+
+    def __init__(self, plan: _Plan, codes: np.ndarray, numbers: np.ndarray) -> None:
+        self.plan, self.codes, self.numbers, self.names = plan, codes, numbers, plan.stated.names
+        self._terms: list[tuple[float, ...]] | None = None
+
+    def terms(self) -> list[tuple[float, ...]]:
+        if self._terms is None:
+            plan, stated = self.plan, self.plan.stated
+            codes, numbers = self.codes.tolist(), self.numbers.tolist()
+            rows = self.codes.shape[1]
+            columns = []  # per term, its value for each row
+            for kind, what in stated.steps:
+                if kind == _STRING:
+                    wd2 = plan.terms[what]
+                    columns.append([wd2[c] for c in codes[what]])
+                elif kind == _NUMBER:
+                    term = [0.0] * rows
+                    for j in what:
+                        q = plan.q[j]
+                        term = [t + (x - q) * (x - q)
+                                for t, x in zip(term, numbers[stated.cols[j]], strict=True)]
+                    columns.append([t if t > TINY else 0.0 for t in term])  # float32 noise
+                else:
+                    columns.append([what] * rows)
+            self._terms = list(zip(*columns, strict=True))
+        return self._terms
 
 
 def _expand(first: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -659,14 +741,16 @@ def _kth(key: np.ndarray, count: np.ndarray | None, k: int) -> float:
 
 
 def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.ndarray,
-         k: int) -> np.ndarray:
-    """The positions of the k best cases, best first, ties in tie order (`tie[position]`).
+         k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The positions (and keys) of the k best cases, best first, ties in tie order
+    (`tie[position]`).
 
     Items are runs of positions first[j] .. first[j] + count[j] - 1 (count None: one) that
     share key[j], in tie order. O(items) however many tie: of the items at the k-th key
     only the `need` with the best first tie ranks can hold the `need` cases still wanted."""
     if count is None and key.size <= 64 * k:  # a few candidates: just sort them
-        return first[np.lexsort((tie[first], key))][:k]
+        by = np.lexsort((tie[first], key))[:k]
+        return first[by], key[by]
     kth = np.float32(_kth(key, count, k))
     picked = np.flatnonzero(key <= kth)
     tied = key[picked] == kth
@@ -681,7 +765,8 @@ def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.n
         take = np.concatenate((count[below], np.minimum(count[equal], need)))
         chosen = np.concatenate((below, equal))
         pos, keys = _expand(first[chosen], take), np.repeat(key[chosen], take)
-    return pos[np.lexsort((tie[pos], keys))][:k]
+    by = np.lexsort((tie[pos], keys))[:k]
+    return pos[by], keys[by]
 
 
 def _bits_for(terms: int) -> int:
