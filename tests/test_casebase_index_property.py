@@ -84,3 +84,37 @@ def test_bulk_loads_the_same_index_add_builds():
         query = {k: v or None for k, v in _case(rng, None).items() if rng.random() < 0.6}
         assert _answers(loaded, query, 5, 0.3) == _answers(index, query, 5, 0.3)
     assert np.array_equal(loaded.view()[0], index.view()[0])
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(1, 300), seed=st.integers(0, 10**6), prototypes=st.sampled_from([0, 3]),
+       changes=st.integers(1, 60), small=st.sampled_from([0, 10**9]),
+       stated=st.sets(st.sampled_from([*WORDS, "time", "num_subtasks"]), max_size=8),
+       k=st.sampled_from([1, 5, 40]))
+def test_changes_after_the_runs_are_built_answer_as_a_fresh_build(n, seed, prototypes, changes,
+                                                                   small, stated, k):
+    """Cases added, removed and used after the first query (kept in place: runs left, a tail)
+    give exactly what an index built afresh from the same cases gives, on both paths."""
+    index, rng = _build(n, seed, prototypes, keep=1.0)
+    full = _case(rng, None)
+    query = {name: full[name] or None for name in stated}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(index_module, "SMALL", small)
+        mp.setattr(index_module, "TAIL", 10**9)  # never rebuilt: the tail and freed slots
+        _answers(index, query, k, 0.2)  # builds the runs
+        for i in range(changes):
+            op = rng.random()
+            if op < 0.4 or not len(index):
+                index.add(f"new-{i}", _case(rng, None), usage=rng.randrange(3))
+            elif op < 0.7:
+                index.remove(rng.choice(index.ids))
+            else:
+                case_id = rng.choice(index.ids)
+                index.set_usage(case_id, index.usage_of(case_id) + 1)
+            if rng.random() < 0.3:
+                _answers(index, query, k, 0.2)  # queries between the changes
+        assert index._built is not None and (index._tail or index._freed)
+        fresh = FeatureIndex(SCHEMA, VOCAB)
+        fresh.bulk(index.ids, index.terms, index.codes(), index.view()[1],
+                   index.usage[:len(index)])
+        assert _answers(index, query, k, 0.2) == _answers(fresh, query, k, 0.2)

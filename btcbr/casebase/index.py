@@ -16,7 +16,7 @@ Layout (one row per array, one column per case, so each row is one contiguous sc
 A query selects its words' rows (or scores the unknown ones), giving `w · d²` per term. Then:
 - key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
   by feature in schema order, the same on every path. It orders the cases; equal keys are ties
-  (more used first, then the smaller id: `_ties`).
+  (more used first, then the smaller id).
 - up to `SMALL` cases (measured crossover): a scan, the key of every case block by block, a
   limit from the first cases' k-th key. It is also the fallback when the runs below would key
   more than `SCAN_SHARE` of the cases' worth (a query that states no grouping feature, on
@@ -35,6 +35,7 @@ A query selects its words' rows (or scores the unknown ones), giving `w · d²` 
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -58,6 +59,8 @@ SAMPLE = 16  # a scan's limit: the k-th key of the first 1/SAMPLE of its cases
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
 TABLE_TERMS = 1023  # up to this many terms (1024 slots with "") a feature keeps a 4 MiB table
 GROUPED = 2  # the first this many string features (schema order) group the cases
+TAIL = 64  # the runs are rebuilt once their tail and freed slots pass this many cases
+TAIL_SHARE = 16  # ... or this share of the cases, whichever is more
 _STRING, _NUMBER, _FIXED = range(3)  # the kinds of an explanation's terms
 _NONE = np.zeros(0)
 
@@ -121,7 +124,12 @@ class _Plan:
 @dataclass(frozen=True)
 class _Runs:
     """The cases sorted by their string codes (schema order), then tie order: a run is the
-    cases of one distinct code tuple, a group the runs of one (category, object) pair."""
+    cases of one distinct code tuple, a group the runs of one (category, object) pair.
+
+    Kept up to date in place, not rebuilt, as cases change (`_retire`): a case that goes or
+    changes leaves its run (the run's later cases move up one place, the slot freed at the
+    run's end belongs to no run; `count` and `group_cases` count the cases left); new and
+    changed cases are the tail (`FeatureIndex._tail`), keyed apart and merged per query."""
 
     order: np.ndarray  # rows in run order
     start: np.ndarray  # each run's first position in `order`
@@ -163,9 +171,12 @@ class FeatureIndex:
         self.string_codes = np.zeros((len(self.strings), 0), dtype=np.uint8)
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
-        self._id_rank: np.ndarray | None = None  # each row's place in id order
-        self._tie: np.ndarray | None = None  # each row's place in tie order (usage, id)
-        self._groups: _Runs | None = None
+        self._built: _Runs | None = None  # the runs (built by the first query)
+        self._where = np.zeros(0, np.intp)  # each row's position in the runs, -1: in the tail
+        self._tail: list[int] = []  # the rows added or changed since, in tie order
+        self._tail_array: np.ndarray | None = None  # the same as an array (`_tail_rows`)
+        self._tail_rank = np.zeros(0, np.intp)  # each tail row's place in the tail
+        self._freed = 0  # slots freed in the runs since they were built
         self._pairs: np.ndarray | None = None  # the grouping features' codes as one (`_pair`)
         self._scratch = np.zeros(0, np.float32)  # a scan's key buffer, reused
 
@@ -175,12 +186,6 @@ class FeatureIndex:
 
     def __contains__(self, case_id: str) -> bool:
         return case_id in self._row_of
-
-    def _changed(self, ids: bool = True) -> None:
-        """Drop what depends on the rows (ids: also on which ids there are)."""
-        self._tie = self._groups = None
-        if ids:
-            self._id_rank = self._pairs = None
 
     def add(self, case_id: str, values: Mapping[str, str | int], usage: int = 0) -> None:
         """Append one case (amortised O(1): the arrays grow by doubling)."""
@@ -196,11 +201,13 @@ class FeatureIndex:
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
-        self._changed()
+        self._pairs = None
+        self._enter(n)
 
     def remove(self, case_id: str) -> None:
         """Drop one case (the last row moves into its place)."""
         row = self._row_of.pop(case_id)
+        self._retire(row)
         last = len(self.ids) - 1
         if row != last:
             moved = self.ids[last]
@@ -209,15 +216,24 @@ class FeatureIndex:
             self.usage[row] = self.usage[last]
             self.ids[row] = moved
             self._row_of[moved] = row
+            if self._built is not None:  # the moved case keeps its place, under its new row
+                at = self._where[row] = self._where[last]
+                if at >= 0:
+                    self._built.order[at] = row
+                else:
+                    self._tail[self._tail.index(last)] = row
+                    self._tail_array = None
         self.ids.pop()
-        self._changed()
+        self._pairs = None
 
     def usage_of(self, case_id: str) -> int:
         return int(self.usage[self._row_of[case_id]])
 
     def set_usage(self, case_id: str, usage: int) -> None:
-        self.usage[self._row_of[case_id]] = usage
-        self._changed(ids=False)
+        row = self._row_of[case_id]
+        self._retire(row)  # its place in tie order changes
+        self.usage[row] = usage
+        self._enter(row)
 
     def bulk(self, ids: Sequence[str], terms: Sequence[Sequence[str]], codes: np.ndarray,
              numbers: np.ndarray, usage: np.ndarray) -> None:
@@ -238,16 +254,19 @@ class FeatureIndex:
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
-        self._changed()
+        self._built = self._pairs = None
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
         codes = np.zeros((len(self.strings), cap), dtype=self.string_codes.dtype)
         numbers = np.zeros((len(self._cols), cap), dtype=np.float32)
         usage = np.zeros(cap, dtype=np.int64)
+        where = np.full(cap, -1, np.intp)
         codes[:, :n], numbers[:, :n], usage[:n] = (self.string_codes[:, :n], self.numbers[:, :n],
                                                    self.usage[:n])
+        where[: min(n, self._where.size)] = self._where[:n]
         self.string_codes, self.numbers, self.usage, self._cap = codes, numbers, usage, cap
+        self._where = where
 
     def _code(self, i: int, word: str) -> int:
         ix = self._term_ix[i]
@@ -528,23 +547,17 @@ class FeatureIndex:
         table[:, : t1.size] = t0[:, None] + t1
         return table.ravel(), self._pairs
 
-    def _ties(self) -> np.ndarray:
-        """Each row's place in tie order: higher usage first, then the smaller id."""
-        if self._tie is None:
-            n = len(self.ids)
-            if self._id_rank is None:
-                self._id_rank = np.empty(n, np.intp)
-                ids = np.asarray(self.ids, dtype=str)  # fixed-width: sorted in C, 3x objects
-                self._id_rank[np.argsort(ids, kind="stable")] = np.arange(n)
-            self._tie = np.empty(n, np.intp)
-            self._tie[np.lexsort((self._id_rank, -self.usage[:n]))] = np.arange(n)
-        return self._tie
-
     # ---------------------------------------------------------------- the runs
     def _runs(self) -> _Runs:
-        """The runs and groups (built after a change, on the next query: one sort)."""
-        if self._groups is None:
-            n, tie = len(self.ids), self._ties()
+        """The runs and groups: built by the first query (one sort), rebuilt once the tail
+        and the freed slots pass max(TAIL, cases / TAIL_SHARE)."""
+        n = len(self.ids)
+        if self._built is None or len(self._tail) + self._freed > max(TAIL, n // TAIL_SHARE):
+            ids = np.asarray(self.ids, dtype=str)  # fixed-width: sorted in C, 3x objects
+            id_rank = np.empty(n, np.intp)
+            id_rank[np.argsort(ids, kind="stable")] = np.arange(n)
+            tie = np.empty(n, np.intp)  # each row's place in tie order: used more, smaller id
+            tie[np.lexsort((id_rank, -self.usage[:n]))] = np.arange(n)
             codes = self.string_codes[:, :n]
             order = np.lexsort((tie, *codes[::-1]))
             ordered = codes[:, order]
@@ -557,11 +570,85 @@ class FeatureIndex:
             np.any(run_codes[:width, 1:] != run_codes[:width, :-1], axis=0, out=fresh[1:])
             group = np.r_[np.flatnonzero(fresh), start.size]
             start = np.r_[start, n]
-            self._groups = _Runs(
+            self._built = _Runs(
                 order, start[:-1], np.diff(start), run_codes, group[:-1], np.diff(group),
                 np.diff(start[group]), np.ascontiguousarray(run_codes[:width, group[:-1]]),
                 tie[order], np.ascontiguousarray(self.numbers[:, :n][:, order]))
-        return self._groups
+            if self._where.size < self._cap:  # after `bulk`
+                self._where = np.full(self._cap, -1, np.intp)
+            self._where[order] = np.arange(n)
+            self._tail, self._tail_array, self._freed = [], None, 0
+        return self._built
+
+    def _retire(self, row: int) -> None:
+        """Take a row that changes or goes out of the runs (or the tail)."""
+        runs = self._built
+        if runs is None:
+            return
+        at = int(self._where[row])
+        if at < 0:
+            self._tail.remove(row)
+            self._tail_array = None
+            return
+        run = int(np.searchsorted(runs.start, at, side="right")) - 1
+        end = int(runs.start[run] + runs.count[run])
+        runs.order[at:end - 1] = runs.order[at + 1:end]
+        runs.tie[at:end - 1] = runs.tie[at + 1:end]
+        runs.numbers[:, at:end - 1] = runs.numbers[:, at + 1:end]
+        self._where[runs.order[at:end - 1]] = np.arange(at, end - 1)
+        runs.count[run] -= 1
+        runs.group_cases[int(np.searchsorted(runs.group_first, run, side="right")) - 1] -= 1
+        self._where[row] = -1
+        self._freed += 1
+
+    def _enter(self, row: int) -> None:
+        """Put a new or changed row in the tail, in tie order."""
+        if self._built is not None:
+            bisect.insort(self._tail, row, key=lambda r: (-int(self.usage[r]), self.ids[r]))
+            self._where[row] = -1
+            self._tail_array = None
+
+    def _tail_rows(self) -> np.ndarray:
+        """The tail's rows in tie order (`_tail_rank[row]`: a tail row's place in it)."""
+        if self._tail_array is None:
+            self._tail_array = np.asarray(self._tail, dtype=np.intp)
+            self._tail_rank = np.empty(len(self.ids), np.intp)
+            self._tail_rank[self._tail_array] = np.arange(self._tail_array.size)
+        return self._tail_array
+
+    def _tail_part(self, plan: _Plan, k: int | None, limit: float = math.inf
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """The tail's k best rows and keys (k None: all within `limit`), best first."""
+        rows = self._tail_rows()
+        key = self._finish(plan, self._strings(plan, self.string_codes, rows, rows.size,
+                                               plan.stated.strings), self.numbers, rows)
+        if limit < math.inf:
+            hit = key <= np.float32(limit)
+            rows, key = rows[hit], key[hit]
+        return _ordered(key, rows, self._tail_rank, k)
+
+    def _best(self, runs: _Runs, rows: np.ndarray, key: np.ndarray, k: int | None
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """The k best (None: all, in order) of scanned rows, the tail's apart and merged."""
+        where = self._where[rows]
+        if not self._tail:
+            pos, key = _ordered(key, where, runs.tie, k)
+            return runs.order[pos], key
+        main = where >= 0
+        pos, near = _ordered(key[main], where[main], runs.tie, k)
+        self._tail_rows()
+        tail = _ordered(key[~main], rows[~main], self._tail_rank, k)
+        return self._merge((runs.order[pos], near), tail, k)
+
+    def _merge(self, a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray],
+               k: int | None) -> tuple[np.ndarray, np.ndarray]:
+        """Two answers (rows, keys; each in order) as one: by key, then usage, then id."""
+        if not b[0].size:
+            return a
+        rows, keys = np.concatenate((a[0], b[0])), np.concatenate((a[1], b[1]))
+        r, v, usage, ids = rows.tolist(), keys.tolist(), self.usage, self.ids
+        by = sorted(range(len(r)), key=lambda j: (v[j], -int(usage[r[j]]), ids[r[j]]))[:k]
+        return rows[by], keys[by]
 
     def _bounds(self, plan: _Plan, runs: _Runs) -> np.ndarray:
         """Per group, its cases' key over the grouping features plus the constant: a lower
@@ -603,21 +690,23 @@ class FeatureIndex:
         n = len(self.ids)
         if not n or k <= 0:
             return []
-        plan = self._plan(probe)
-        if n > SMALL and self.strings:
-            found = self._rank_runs(plan, k)
-            if found is not None:
-                return self._answer(plan, *found)
-        rows, key = self._scan(plan, k)
-        return self._answer(plan, *_top(key, rows, None, self._ties(), k))
+        plan, runs = self._plan(probe), self._runs()
+        found = self._rank_runs(plan, k, runs) if n > SMALL and self.strings else None
+        if found is None:
+            rows, key = self._scan(plan, k)
+            return self._answer(plan, *self._best(runs, rows, key, k))
+        if self._tail:
+            found = self._merge(found, self._tail_part(plan, k), k)
+        return self._answer(plan, *found)
 
-    def _rank_runs(self, plan: _Plan, k: int) -> tuple[np.ndarray, np.ndarray] | None:
+    def _rank_runs(self, plan: _Plan, k: int, runs: _Runs
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
         """The rows of the k best by groups and runs; None when they would key more than
         SCAN_SHARE of the cases' worth of runs (or cases), where a scan is cheaper.
 
         Groups are read best bound first: the k-th best key of the fewest best groups that
         hold k cases bounds which other groups can still hold a top-k case."""
-        runs, stated, n = self._runs(), plan.stated, len(self.ids)
+        stated, n = plan.stated, len(self.ids)
         work = runs.group_cases if stated.cols else runs.group_runs
         if not stated.grouped:  # every group's bound is the constant: all are read
             if int(work.sum()) > SCAN_SHARE * n:
@@ -649,9 +738,8 @@ class FeatureIndex:
         if plan.stated.scan_wsum <= 0:
             return []
         limit = distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7
-        limit32 = np.float32(limit)
+        limit32, runs = np.float32(limit), self._runs()
         if n > SMALL and self.strings:
-            runs = self._runs()
             near = np.flatnonzero(self._bounds(plan, runs) <= limit32)
             work = runs.group_runs[near] if not plan.stated.cols else runs.group_cases[near]
             if int(work.sum()) <= SCAN_SHARE * n:
@@ -661,11 +749,13 @@ class FeatureIndex:
                     pos, key = _expand(pos[hit], count[hit]), np.repeat(key[hit], count[hit])
                 else:
                     pos, key = pos[hit], key[hit]
-                by = np.lexsort((runs.tie[pos], key))
-                return self._answer(plan, runs.order[pos[by]], key[by])
+                pos, key = _ordered(key, pos, runs.tie, None)
+                found = (runs.order[pos], key)
+                if self._tail:
+                    found = self._merge(found, self._tail_part(plan, None, limit), None)
+                return self._answer(plan, *found)
         rows, key = self._scan(plan, limit=limit)
-        by = np.lexsort((self._ties()[rows], key))
-        return self._answer(plan, rows[by], key[by])
+        return self._answer(plan, *self._best(runs, rows, key, None))
 
     def _answer(self, plan: _Plan, rows: np.ndarray, keys: np.ndarray) -> list[Scored]:
         """The Scored rows of an answer: distances from their keys, the codes and numbers
@@ -756,6 +846,8 @@ def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.n
     tied = key[picked] == kth
     below, equal = picked[~tied], picked[tied]
     need = k - (below.size if count is None else int(count[below].sum()))
+    if count is not None:  # runs whose cases have all left hold none
+        equal = equal[count[equal] > 0]
     if equal.size > need:
         equal = equal[np.argpartition(tie[first[equal]], need - 1)[:need]]
     if count is None:
@@ -767,6 +859,15 @@ def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.n
         pos, keys = _expand(first[chosen], take), np.repeat(key[chosen], take)
     by = np.lexsort((tie[pos], keys))[:k]
     return pos[by], keys[by]
+
+
+def _ordered(key: np.ndarray, first: np.ndarray, tie: np.ndarray, k: int | None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """The k best (None: all) of single cases at positions `first`, best first, with keys."""
+    if k is not None:
+        return _top(key, first, None, tie, k)
+    by = np.lexsort((tie[first], key))
+    return first[by], key[by]
 
 
 def _bits_for(terms: int) -> int:
