@@ -50,6 +50,9 @@ from btcbr.tui.tree_view import BehaviourTreeView, TreePanel
 RATE_WINDOW = 0.5  # seconds of wall time between ticks/s updates
 FULL = (120, 40)  # every panel at once from this size
 SMALLEST = (80, 24)  # one panel group at a time down to this size; below, a note
+#: F4 and F5 share one footer label, so that every key fits on an 80-column screen.
+SPEED = Binding.Group("Speed", compact=True)
+
 #: The panel groups of the compact layout: (tab id, label).
 PANELS = (("tree", "Tree"), ("map", "Map"), ("dialogue", "Dialogue"), ("case", "Case"),
           ("log", "Log"))
@@ -67,14 +70,14 @@ class DashboardApp(App[int]):
         Binding("f1", "focus_command", "Command", priority=True),
         Binding("f2", "toggle_pause", "Pause", priority=True),
         Binding("f3", "step", "Step", priority=True),
-        Binding("f4", "slower", "Slower", priority=True),
-        Binding("f5", "faster", "Faster", priority=True),
+        Binding("f4", "slower", "Slower", priority=True, group=SPEED),
+        Binding("f5", "faster", "Faster", priority=True, group=SPEED),
         Binding("f6", "export", "Export", priority=True),
         Binding("f7", "open_trace", "Replay", priority=True),
         Binding("f8", "toggle_house", "Fresh/continue house", priority=True, show=False),
         Binding("f9", "camera", "Camera", priority=True),
         Binding("f10", "next_panel", "Panel", priority=True),
-        Binding("ctrl+q", "quit", "Quit", priority=True),
+        Binding("ctrl+q", "quit", "Quit", priority=True, show=False),  # as in every Textual app
         Binding("escape", "leave_replay", "Live", show=False),
     ]
 
@@ -362,6 +365,7 @@ class DashboardApp(App[int]):
         for name in ("full", "compact", "too-small"):
             self._main_screen.set_class(name == mode, f"-{name}")
         self.show_panel(self.panel)
+        self.query_one(Footer).compact = mode != "full"  # every key fits on 80 columns
         self.refresh_bindings()
 
     def show_panel(self, key: str) -> None:
