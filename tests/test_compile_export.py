@@ -124,6 +124,7 @@ def test_btcpp_default_recovery_is_a_retry_over_the_step_and_its_policies():
         "2.2:open_door_to_look", "2.2:back_off", "2.2:relook", "2.2:step_back"]
     assert "cause_2_2 == 'door'" in policies[0].get("_skipIf")
     assert "used_2_2_back_off >= 1" in policies[1].get("_skipIf")
+    assert retry.find("Fallback").get("name") != retry.get("name")  # two nodes in Groot2
     plain = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"], defaults=False))
     assert not [r for r in plain.iter("RetryUntilSuccessful")
                 if r.get("num_attempts").startswith("{recover_")]

@@ -378,7 +378,7 @@ class _Writer:
         elif isinstance(node, DefaultRecovery):
             el = etree.Element("RetryUntilSuccessful", name=node.name,
                                num_attempts="{" + self.recover_of[id(node)] + "}")
-            fallback = etree.SubElement(el, "Fallback", name=node.name)
+            fallback = etree.SubElement(el, "Fallback", name=f"{node.name}: step, then policies")
             fallback.append(self.element(node.step_node))
             for handler in node.handlers:  # a recovery that succeeds: run the step again
                 skip = self.scripts[id(handler)].pop("_skipIf")
