@@ -62,9 +62,12 @@ class BtcppRun:
         self.started.append((step, port("value")))
         script = self.failures.get(step, [])
         if script:
-            reason, _, cause = script.pop(0).partition(":")  # "reason" or "reason:cause"
+            reason, _, named = script.pop(0).partition(":")  # "reason[:cause[:subject]]"
+            cause, _, subject = named.partition(":")
             bb.set_string(ports["reason"][1:-1], reason)
             bb.set_string(ports["cause"][1:-1], cause or "unknown")
+            bb.set_string(ports["subject"][1:-1], subject)
+            bb.set_string(ports["person"][1:-1], "")
             return bt.NodeStatus.FAILURE
         return bt.NodeStatus.SUCCESS
 
@@ -229,11 +232,14 @@ def test_default_recovery_runs_in_btcpp_as_in_btcbr(btcpp):
         replace(st, recoveries=()) for st in coke.subtasks))
     grasp = next(a.id for st in case.subtasks for a in st.actions if a.name.startswith("Grasp"))
     drive = next(a.id for st in case.subtasks for a in st.actions if a.name == "Navigation")
+    plan = next(a.id for st in case.subtasks for a in st.actions
+                if a.name == "InvokePathPlanner")
     xml = to_xml(case)
     runs = {"recovered": ({grasp: ["slipped"]}, "SUCCESS", 2),
             "attempts spent": ({grasp: ["slipped"] * ALWAYS}, "FAILURE", 7),  # regrasp x6
             "no policy": ({grasp: ["blocked"] * ALWAYS}, "FAILURE", 1),
-            "cause filter": ({drive: ["path_blocked"] * ALWAYS}, "FAILURE", 6)}  # replan x5
+            "cause filter": ({drive: ["path_blocked"] * ALWAYS}, "FAILURE", 6),  # replan x5
+            "the obstacle named": ({plan: ["no_path:obstacle:box"]}, "SUCCESS", 2)}
     for name, (failures, status, step_runs) in runs.items():
         started, got = btcpp.run(xml, failures)
         started = [(s.replace(":", "/"), v) for s, v in started]
@@ -243,6 +249,8 @@ def test_default_recovery_runs_in_btcpp_as_in_btcbr(btcpp):
         assert (started, got) == (reg.started, task.status.name), name
         step = next(iter(failures))
         assert got == status and [s for s, _ in started].count(step) == step_runs, name
+        if name == "the obstacle named":  # move_blocker goes to the box the planner named
+            assert (f"{plan}/move_blocker.1", "box") in started
 
 
 @pytest.mark.parametrize("case_id", sorted(LIBRARY))

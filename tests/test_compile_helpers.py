@@ -14,7 +14,8 @@ from btcbr.rtdl.model import AtomicAction, SubTask
 
 
 class ScriptedLeaf(ActionNode):
-    """Succeeds after `ticks` ticks, or fails with the next scripted reason for its step."""
+    """Succeeds after `ticks` ticks, or fails with the next scripted reason for its step (and
+    the obstacle its sensors name)."""
 
     def __init__(self, step: AtomicAction, subtask: SubTask, registry: ScriptedRegistry) -> None:
         super().__init__(step, subtask)
@@ -32,8 +33,10 @@ class ScriptedLeaf(ActionNode):
         self.left -= 1
         if self.left > 0:
             return Status.RUNNING
-        if self.outcome:
-            return self.fail(self.outcome, f"scripted {self.outcome}")
+        if self.outcome:  # "reason", or "reason:cause:blocker" (the cause is diagnosed)
+            reason, _, named = self.outcome.partition(":")
+            self.result = {"blocker": named.partition(":")[2]} if named else {}
+            return self.fail(reason, f"scripted {reason}")
         return Status.SUCCESS
 
     def cancel(self) -> None:

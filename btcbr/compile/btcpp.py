@@ -42,9 +42,11 @@ compiler wraps in a `DefaultRecovery` becomes
 A policy that fails lets the next one try; when none is left the Fallback fails with the
 count at 0 and the retry gives up at once, with the step's own failed_step/failure_reason.
 Each leaf says what it blames in its output port `cause="{failure_cause}"` (door, person,
-obstacle, unknown, … as `btcbr.compile.recovery.diagnose` does in btcbr). A policy's VALUEs
-`{target}`, `{object}` and `{place}` are filled in from the step's sub-task; `{door}`,
-`{blocker}` and `{person}` stay blackboard entries, named only at run time.
+obstacle, unknown, … as `btcbr.compile.recovery.diagnose` does in btcbr), in `subject` the
+door, obstacle or person it names, and in `person` the person it deals with; the step's
+`_onFailure` keeps both as `subject_<step>` / `person_<step>`. A policy's VALUEs `{target}`,
+`{object}` and `{place}` are filled in from the step's sub-task; `{door}` and `{blocker}` are
+`{subject_<step>}` and `{person}` is `{person_<step>}`, named only at run time.
 
 What BT.CPP's built-ins cannot say, and the export leaves out: the time budgets and the
 per-task attempt budget (`[limits]`), a policy chosen again after it failed while it has
@@ -91,8 +93,8 @@ BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilS
 FAILED_STEP = "failed_step"  # which step failed, as seen from the level that looks at it
 REASON = "failure_reason"  # why the last leaf failed (its `reason` output port)
 CAUSE = "failure_cause"  # what it blames (its `cause` output port)
-#: Policy templates only the failing step can name at run time: left as blackboard entries.
-RUN_TIME = ("door", "blocker", "person")
+SUBJECT = "failure_subject"  # the door, obstacle or person it names (its `subject` port)
+PERSON = "failure_person"  # the person it deals with (its `person` output port)
 
 #: Skills that only look at the world and change nothing: their actions are BT.CPP Conditions.
 CHECKS = frozenset({"verify_grasp", "inspect"})
@@ -194,7 +196,8 @@ class _Ports:
     def attrib(self) -> dict[str, str]:
         data = {name: "{" + name + "}" for name in (*self.inputs, *self.outputs)}
         return {"value": self.value, "target": self.target, "object": self.object,
-                **data, "reason": "{" + REASON + "}", "cause": "{" + CAUSE + "}"}
+                **data, "reason": "{" + REASON + "}", "cause": "{" + CAUSE + "}",
+                "subject": "{" + SUBJECT + "}", "person": "{" + PERSON + "}"}
 
 
 def _is_port(key: str) -> bool:
@@ -236,6 +239,10 @@ class _Model:
             _port_element(el, "output_port", "reason", "why it failed (written on FAILURE)")
             _port_element(el, "output_port", "cause",
                           "what it blames: door, person, obstacle, unknown… (on FAILURE)")
+            _port_element(el, "output_port", "subject",
+                          "the door, obstacle or person its failure names, or '' (on FAILURE)")
+            _port_element(el, "output_port", "person",
+                          "the person it deals with, or '' (on FAILURE)")
         for case_id, case in list(cases.items())[1:]:
             el = etree.SubElement(model, "SubTree", ID=case_id)
             _port_element(el, "input_port", "target", "TARGET for sub-tasks without one")
@@ -274,11 +281,13 @@ class _Writer:
         self.scripts: dict[int, dict[str, list[str]]] = {}  # id(node) -> attribute -> parts
         self.recover_of: dict[int, str] = {}  # id(exported DefaultRecovery) -> its count
         self.filled: dict[int, tuple[str, str]] = {}  # id(policy leaf) -> (VALUE, SHOBJECT)
+        self.named: list[str] = []  # the per-step copies of `subject` and `person`
         self._plan(root)
 
     def tree(self) -> etree._Element:
         el = self.element(self.root)
         arm = [f"{FAILED_STEP} := ''", f"{REASON} := ''"] if self.main else []
+        arm += [f"{var} := ''" for var in self.named]
         arm += [f"{var} := {n}" for var, n in self.counters.items()]
         if arm:
             el.insert(0, etree.Element("Script", name="arm the recovery edges",
@@ -326,14 +335,19 @@ class _Writer:
         assert isinstance(step, Leaf), node.name
         base = re.sub(r"\W", "_", step.step.id)
         count, reason, cause = f"recover_{base}", f"reason_{base}", f"cause_{base}"
+        subject, person = f"subject_{base}", f"person_{base}"
+        self.named += [subject, person]
         armed = node.budget.limits.step_attempts + 1
         self.counters[count] = armed
         self.recover_of[id(node)] = count
         self._script(step, "_onFailure",
-                     f"{reason} := {REASON}; {cause} := {CAUSE}; {count} := 0")
+                     f"{reason} := {REASON}; {cause} := {CAUSE}; {subject} := {SUBJECT}; "
+                     f"{person} := {PERSON}; {count} := 0")
         self._script(node, "_onFailure", f"{FAILED_STEP} := '{step.step.id}'; {REASON} := {reason}")
         self._script(node, "_post", f"{count} := {armed}")
-        bind = {**bindings(step, Cause("unknown"), {}), **{k: "{" + k + "}" for k in RUN_TIME}}
+        named = {"door": subject, "blocker": subject, "person": person}  # known at run time
+        bind = {**bindings(step, Cause("unknown"), {}), **{k: "{" + v + "}" for k, v in
+                                                           named.items()}}
         for handler in node.handlers:
             policy = handler.policy
             used = f"used_{base}_{policy.name}"
