@@ -1,12 +1,18 @@
 """`cases import`: many RTDL files checked once each, then written in one transaction.
 
-Every file is read, parsed, validated (the schema compiled once per process) and checked exactly
-as `btcbr cases validate` checks it (`rtdl.io`, `rtdl.checks`): in worker processes when there
-are many files and more than one CPU. A file that passes becomes a row: its own bytes are the
-document (nothing is re-serialised; a file without a CREATED time is the exception), and its
-features and action signature are read from the case just built. Rows go to spool files on
-disk, so a million files never sit in memory; what stays is what the checks across files need:
-each id's file (an id given twice is an error) and the cases that refer to other cases.
+Every file is read, parsed and validated (libxml2, the schema compiled once per process) and
+checked exactly as `btcbr cases validate` checks it, in worker processes when there are many
+files and more than one CPU. A file first takes the fast path (`rtdl.fast`: one walk over the
+tree applies `check_case`'s rules and reads the row, no model built); one it does not vouch for
+(a broken rule, a CASEREF, no CREATED time) takes the full path (`rtdl.io`, `rtdl.checks`),
+which gives the message, or the case when the rule was only the fast path's limit.
+tests/test_rtdl_fast.py shows both accept the same files and make the same rows.
+
+A file that passes becomes a row: its own bytes are the document (nothing is re-serialised; a
+file without a CREATED time is the exception), with its features and action signature. Rows go
+to spool files on disk, so a million files never sit in memory; what stays is what the checks
+across files need: each id's file (an id given twice is an error) and the cases that refer to
+other cases.
 
 Only when every file passed are the rows read back, a batch at a time, for the caller's one
 write transaction: a bad file means nothing is written.
@@ -29,6 +35,7 @@ from btcbr.casebase.packed import FEATURE_COLUMNS
 from btcbr.casebase.store import Row, content_key
 from btcbr.core.errors import RtdlError
 from btcbr.rtdl.checks import check_case, check_references
+from btcbr.rtdl.fast import vouch
 from btcbr.rtdl.io import dump, load_with_source, read_document
 from btcbr.rtdl.model import Case, Source
 from btcbr.rtdl.multierror import RtdlErrors, flatten
@@ -59,6 +66,16 @@ def check_chunk(job: tuple[int, Sequence[str], str]) -> _Checked:
     for number, path in enumerate(paths, start):
         try:
             data, name = read_document(path)
+        except RtdlError as error:
+            done.ids.append(None)
+            done.problems += [(number, e.what, e.todo, e.path, e.line) for e in flatten(error)]
+            continue
+        fast = fast_row(data, name)
+        if fast is not None:
+            done.ids.append(fast[:2])
+            rows.append(fast[2])
+            continue
+        try:
             case, where = load_with_source(data, source_name=name)
         except RtdlError as error:
             done.ids.append(None)
@@ -78,16 +95,31 @@ def check_chunk(job: tuple[int, Sequence[str], str]) -> _Checked:
     return done
 
 
+def fast_row(data: bytes, name: str) -> tuple[str, int, Row] | None:
+    """(id, line, row) of a document the full path would accept, without building its model
+    (`rtdl.fast`); None: take the full path (`load_with_source`, `check_case`, `row`)."""
+    good = vouch(data, name)
+    if good is None:
+        return None
+    sig = "\n".join(f"{st}/{action}={value}" for st, action, value in good.steps)  # signature()
+    return good.id, good.line, _row(good.id, data, good.values, sig, good.source, good.usage,
+                                    good.created)
+
+
 def row(case: Case, document: bytes | None = None) -> Row:
     """The case as a row to insert (`document`: its file's bytes; None: written out)."""
     meta = case.metadata
     if not meta.created:
         case = replace(case, metadata=replace(meta, created=_now()))
         document = None
-    values, sig = case_values(case), signature(case)
-    return (case.id, document if document is not None else dump(case),
-            *(values[c] for c in FEATURE_COLUMNS), sig, Source(meta.source).value, meta.usage,
-            case.metadata.created, content_key(values, sig))
+    return _row(case.id, document if document is not None else dump(case), case_values(case),
+                signature(case), Source(meta.source).value, meta.usage, case.metadata.created)
+
+
+def _row(case_id: str, document: bytes, values: dict[str, str | int], sig: str, source: str,
+         usage: int, created: str) -> Row:
+    return (case_id, document, *(values[c] for c in FEATURE_COLUMNS), sig, source, usage,
+            created, content_key(values, sig))
 
 
 def _refers(case: Case) -> bool:
@@ -109,7 +141,7 @@ def checked_rows(paths: Sequence[str | Path], stored: Mapping[str, Case],
 
     files, errors = rtdl_files(paths)
     with tempfile.TemporaryDirectory(prefix="btcbr-import-") as spool:
-        jobs = [(start, [str(f) for f in files[start:start + CHUNK]],
+        jobs = [(start, files[start:start + CHUNK],
                  os.path.join(spool, f"{start}.rows")) for start in range(0, len(files), CHUNK)]
         first: dict[str, int] = {}  # id -> the file that defines it
         referring: dict[str, Case] = {}

@@ -86,6 +86,7 @@ class Record:
         return content_key(self.values, self.signature)
 
 
+_JSON = json.JSONEncoder(ensure_ascii=False).encode  # as json.dumps(…, ensure_ascii=False)
 Row = tuple  # a record as written: the `_RECORD` columns, then its content key
 
 
@@ -101,7 +102,7 @@ def entry_of(row: Row) -> Entry:
 
 
 def content_key(values: dict[str, str | int], signature: str) -> str:
-    text = json.dumps([sorted(values.items()), signature], ensure_ascii=False)
+    text = _JSON([sorted(values.items()), signature])
     return hashlib.sha1(text.encode()).hexdigest()
 
 

@@ -77,6 +77,17 @@ def check_case(case: Case, where: SourceMap | None = None) -> list[RtdlError]:
     return report.errors
 
 
+def recoveries_pass(recoveries: list[Recovery], siblings: list[str], key: Key,
+                    seen: dict[str, Key], where: SourceMap) -> bool:
+    """Whether recovery edges pass every rule `check_case` applies to them (`siblings`: the
+    step ids they may name; `seen`: the case's step ids so far, theirs added; `where`: what
+    `io` recorded of them under `key`). The import's fast path (`rtdl.fast`) asks this; the
+    full path explains a no."""
+    report = _Reporter(Case("", ""), where)
+    _check_recoveries(report, tuple(recoveries), siblings, key, "", "", seen)
+    return not report.errors
+
+
 def _check_id(report: _Reporter, step_id: str, key: Key, seen: dict[str, Key]) -> None:
     if step_id in seen:
         report.add(key, f"step id '{step_id}' is used twice",

@@ -47,7 +47,10 @@ def schema() -> xmlschema.XMLSchema:
     return xmlschema.XMLSchema(str(SCHEMA_FILE))
 
 
+@cache
 def _parser() -> etree.XMLParser:
+    """One hardened parser per process (lxml serialises its use across threads; making one
+    costs as much as parsing a small case)."""
     return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
                            huge_tree=False, dtd_validation=False, remove_comments=True,
                            remove_pis=True)
@@ -74,7 +77,7 @@ def load_with_source(source: str | Path | bytes, *,
                      source_name: str | None = None) -> tuple[Case, SourceMap]:
     """Like `load(check=False)`, also returning where each part sat (for the checks)."""
     data, name = read_document(source, source_name)
-    root = _parse(data, name)
+    root = parse(data, name)
     _validate(root, name)
     where = SourceMap(path=name)
     return _case(root, where), where
@@ -87,15 +90,17 @@ def read_document(source: str | Path | bytes,
         return bytes(source), source_name or "<bytes>"
     name = source_name or str(source)
     try:
-        # unbuffered reads of what the file holds (a buffered read(1 MiB) costs 4x as much:
-        # an import reads a million files), up to the limit and one byte more
-        with open(source, "rb", buffering=0) as f:  # noqa: PTH123 (no pathlib: hot path)
-            want = min(os.fstat(f.fileno()).st_size, MAX_BYTES) + 1
-            chunks = []
-            while want > 0 and (chunk := f.read(want)):
-                chunks.append(chunk)
-                want = MAX_BYTES + 1 - sum(map(len, chunks))
-            data = b"".join(chunks)
+        # the file's own descriptor, a read of what it holds, then of what is left up to one
+        # byte over the limit, 64 KiB at a time (buffered reads, or reading the limit at once,
+        # cost several times as much: an import reads a million files)
+        fd = os.open(source, os.O_RDONLY | os.O_CLOEXEC)
+        try:
+            data = os.read(fd, min(os.fstat(fd).st_size, MAX_BYTES) + 1)
+            while len(data) <= MAX_BYTES and (more := os.read(
+                    fd, min(MAX_BYTES + 1 - len(data), 1 << 16))):
+                data += more
+        finally:
+            os.close(fd)
     except IsADirectoryError:
         raise RtdlError("is a folder, not an RTDL file",
                         "give a .xml file (validate accepts folders)", path=name) from None
@@ -111,7 +116,8 @@ def _line_at(data: bytes, offset: int) -> int:
     return data.count(b"\n", 0, offset) + 1
 
 
-def _parse(data: bytes, name: str) -> etree._Element:
+def parse(data: bytes, name: str) -> etree._Element:
+    """The hardened parse of a document's bytes (`name` for errors): its CASE element."""
     if len(data) > MAX_BYTES:
         raise RtdlError(f"file is larger than {MAX_BYTES // 1024} KiB",
                         "split it into sub-cases (SUBTASK CASEREF)", path=name)
@@ -168,10 +174,15 @@ def _libxml2_schema() -> etree.XMLSchema:
     return etree.XMLSchema(etree.parse(str(SCHEMA_FILE), _parser()))
 
 
+def schema_accepts(root: etree._Element) -> bool:
+    """Whether libxml2 finds the case valid against the schema (no messages: `_validate`)."""
+    return _libxml2_schema().validate(root)
+
+
 def _validate(root: etree._Element, name: str) -> None:
     """libxml2 passes most documents; one it rejects is checked again by xmlschema, whose
     messages (with their lines) are the ones users read."""
-    if _libxml2_schema().validate(root):
+    if schema_accepts(root):
         return
     errors: list[RtdlError] = []
     for error in schema().iter_errors(root):

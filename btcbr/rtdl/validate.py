@@ -20,9 +20,10 @@ from btcbr.rtdl.multierror import RtdlErrors, flatten
 from btcbr.rtdl.source import SourceMap
 
 
-def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]]:
-    """The files `paths` name (folders expanded to their sorted `*.xml`), and the missing ones."""
-    files: list[tuple[Path, Path]] = []  # (as named, real path)
+def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[str], list[RtdlError]]:
+    """The files `paths` name (folders expanded to their sorted `*.xml`), and the missing ones.
+    Names are strings, as `Path` would print them (a million `Path`s cost seconds)."""
+    files: list[tuple[str, str]] = []  # (as named, real path)
     errors: list[RtdlError] = []
     for p in paths:
         path = Path(p)
@@ -47,25 +48,26 @@ def rtdl_files(paths: Iterable[str | Path]) -> tuple[list[Path], list[RtdlError]
                                         path=str(p)))
             files.extend(found)
         elif exists:
-            files.append((path, path.resolve()))
+            files.append((str(path), str(path.resolve())))
         else:
             errors.append(RtdlError("no such file or folder", "check the path", path=str(p)))
-    unique: dict[Path, Path] = {}  # a file named twice (a folder and one of its files) is one
+    unique: dict[str, str] = {}  # a file named twice (a folder and one of its files) is one
     for f, real in files:
         unique.setdefault(real, f)
     return list(unique.values()), errors
 
 
-def _xml_files(folder: Path) -> list[tuple[Path, Path]]:
+def _xml_files(folder: Path) -> list[tuple[str, str]]:
     """The folder's `*.xml` files (as `glob` names them: not hidden), sorted, each with its
     real path: the folder is resolved once, a symbolic link on its own (a million files
     cost one `scandir`, not a million `resolve`s)."""
-    real = folder.resolve()
+    real, shown = str(folder.resolve()), str(folder)
     with os.scandir(folder) as entries:
         found = sorted((e.name, e.is_symlink()) for e in entries
                        if e.name.endswith(".xml") and not e.name.startswith("."))
-    return [(folder / name, (folder / name).resolve() if link else real / name)
-            for name, link in found]
+    named = [name if shown == "." else os.path.join(shown, name) for name, _ in found]
+    return [(path, str(Path(path).resolve()) if link else os.path.join(real, name))
+            for path, (name, link) in zip(named, found, strict=True)]
 
 
 def validate_paths(paths: Iterable[str | Path],

@@ -1,0 +1,264 @@
+"""The import's fast path (`rtdl.fast`, `importing.fast_row`) accepts exactly what the full path
+(`load_with_source` + `check_case` + `row`) accepts, and makes the same row of it.
+
+The corpus: every shipped case, every file of tests/data/bad_rtdl, the shipped cases as `dump`
+writes them, and files made here from one valid case: one per rule of `btcbr.rtdl.checks`
+broken (the table `BROKEN`: the full path must give that rule's message), and valid ones written
+unusually (entities, CDATA, comments, a prefix, signs in counts …). The only files the full path
+accepts that the fast path leaves to it are the ones it must: a CASEREF (references between
+files need the model) or no CREATED time (the row is written out with the time of the import).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from btcbr.casebase.importing import fast_row, row
+from btcbr.core.errors import RtdlError
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl import checks
+from btcbr.rtdl.checks import check_case
+from btcbr.rtdl.io import dump, load_with_source
+from btcbr.rtdl.multierror import flatten
+
+BAD = Path(__file__).parent / "data" / "bad_rtdl"
+
+BASE = """<?xml version="1.0" encoding="UTF-8"?>
+<CASE xmlns="urn:btcbr:rtdl:1" VERSION="1.0" ID="base">
+  <CTASKCATEGORY> bring </CTASKCATEGORY>
+  <CHANDLINGOBJECT>cup</CHANDLINGOBJECT>
+  <CONTEXTINFORMATION>
+    <LOCATION>kitchen</LOCATION>
+    <TIME>07:30</TIME>
+    <CONSTRAINT NAME="carry">upright</CONSTRAINT>
+  </CONTEXTINFORMATION>
+  <METADATA SOURCE="adapted" USAGE="3" CREATED="2026-12-13T00:00:00Z">
+    <DESCRIPTION>the base of the mutations</DESCRIPTION>
+  </METADATA>
+  <NUMST>4</NUMST>
+  <SUBTASK ID="1" NAME="Move_to_location">
+    <TARGET>kitchen</TARGET>
+    <NUMAT>3</NUMAT>
+    <ATOMICACTION ID="1.1" NAME="InvokePathPlanner" VALUE="kitchen"/>
+    <ATOMICACTION ID="1.2" NAME="Navigation"/>
+    <ATOMICACTION ID="1.3" NAME="FindLocationFromVision" VALUE="near"/>
+    <RECOVERY STEP="1.3" TRIGGER="FAILURE" RETRYFROM="1.1" MAXATTEMPTS="3"/>
+    <RECOVERY STEP="1.2" TRIGGER="FAILURE" REASON="no_path" RETRYFROM="1.2"/>
+  </SUBTASK>
+  <SUBTASK ID="2" NAME="Grasp_object">
+    <SHOBJECT>cup</SHOBJECT>
+    <NUMAT>2</NUMAT>
+    <ATOMICACTION ID="2.1" NAME="PreshapeGripper" VALUE="cylinder"/>
+    <ATOMICACTION ID="2.2" NAME="GraspCylinder" VALUE=""/>
+    <RECOVERY STEP="2.2" TRIGGER="FAILURE" REASON="slipped">
+      <ALTERNATIVE ID="2a" NAME="Grasp_object">
+        <NUMAT>2</NUMAT>
+        <ATOMICACTION ID="2a.1" NAME="MoveArm" VALUE="ready"/>
+        <ATOMICACTION ID="2a.2" NAME="GraspBox"/>
+        <RECOVERY STEP="2a.2" TRIGGER="FAILURE" RETRYFROM="2a.1"/>
+      </ALTERNATIVE>
+    </RECOVERY>
+  </SUBTASK>
+  <SUBTASK ID="3" NAME="Wait">
+    <NUMAT>2</NUMAT>
+    <ATOMICACTION ID="3.1" NAME="Wait" VALUE="2.5"/>
+    <ATOMICACTION ID="3.2" NAME="GoForward" VALUE="0.5"/>
+  </SUBTASK>
+  <SUBTASK ID="4" NAME="Handover_object">
+    <NUMAT>2</NUMAT>
+    <ATOMICACTION ID="4.1" NAME="HandOver" VALUE="politely"/>
+    <ATOMICACTION ID="4.2" NAME="Stop"/>
+  </SUBTASK>
+  <RECOVERY STEP="4" TRIGGER="FAILURE" RETRYFROM="3" MAXATTEMPTS="2"/>
+  <RECOVERY STEP="1" TRIGGER="FAILURE" REASON="not_visible">
+    <ALTERNATIVE ID="1b" NAME="Move_to_location">
+      <NUMAT>1</NUMAT>
+      <ATOMICACTION ID="1b.1" NAME="GoToward" VALUE="hallway"/>
+    </ALTERNATIVE>
+  </RECOVERY>
+</CASE>
+"""
+
+
+def _edit(old: str, new: str) -> str:
+    assert BASE.count(old) == 1, old
+    return BASE.replace(old, new)
+
+
+# (name, the mutation, a fragment of the message the full path gives): a rule broken each
+BROKEN = {
+    "numst": (_edit("<NUMST>4", "<NUMST>5"), "NUMST is 5 but the case has 4 sub-tasks"),
+    "subtask-id-twice": (_edit('ID="3" NAME="Wait"', 'ID="1" NAME="Wait"').replace(
+        'ID="3.1"', 'ID="1.4"').replace('ID="3.2"', 'ID="1.5"').replace(
+        'RETRYFROM="3"', 'RETRYFROM="2"'), "step id '1' is used twice"),
+    "action-id-twice": (_edit('ID="3.2"', 'ID="3.1"'), "step id '3.1' is used twice"),
+    "alternative-id-twice": (_edit('ID="1b" ', 'ID="3" ').replace('ID="1b.1"', 'ID="3.9"'),
+                             "step id '3' is used twice"),
+    "subtask-name": (_edit('NAME="Wait">', 'NAME="Waiting">'), "not in the sub-task catalogue"),
+    "alternative-name": (_edit('ID="1b" NAME="Move_to_location"', 'ID="1b" NAME="Fly"'),
+                         "not in the sub-task catalogue"),
+    "numat": (_edit("<NUMAT>3", "<NUMAT>2"), "NUMAT of sub-task 1 is 2 but it has 3"),
+    "alternative-numat": (_edit("<NUMAT>1", "<NUMAT>2"), "NUMAT of sub-task 1b is 2 but it has 1"),
+    "caseref-with-actions": (_edit('ID="3" NAME="Wait"', 'ID="3" NAME="Wait" CASEREF="base"'),
+                             "but also has its own actions"),
+    "action-prefix": (_edit('ID="3.2"', 'ID="4.9"'), "does not start with its sub-task id"),
+    "action-prefix-alone": (_edit('ID="3.2"', 'ID="3."'), "does not start with its sub-task id"),
+    "action-name": (_edit('NAME="Navigation"', 'NAME="Teleport"'), "is not in the taxonomy"),
+    "value-none": (_edit('NAME="Stop"', 'NAME="Stop" VALUE="now"'), "takes no VALUE"),
+    "value-choice": (_edit('VALUE="politely"', 'VALUE="rudely"'), "is not one of"),
+    "value-number": (_edit('VALUE="2.5"', 'VALUE="soon"'), "is not a number"),
+    "value-negative": (_edit('VALUE="2.5"', 'VALUE="-1"'), "is negative"),
+    "value-distance": (_edit('VALUE="0.5"', 'VALUE="0"'), "not a positive distance"),
+    "value-name": (_edit('VALUE="kitchen"', 'VALUE="Kitchen Sink"'), "is not a name"),
+    "value-pair": (_edit('NAME="GoToward" VALUE="hallway"', 'NAME="GoBetween" VALUE="hall"'),
+                   "two names separated by"),
+    "value-in-alternative": (_edit('VALUE="ready"', 'VALUE="up"'), "is not one of"),
+    "recovery-step": (_edit('STEP="1.3"', 'STEP="1.9"'), "is not one of the actions"),
+    "case-recovery-step": (_edit('STEP="4" ', 'STEP="9" '), "is not one of the sub-tasks"),
+    "second-next-to-alternative": (
+        _edit('REASON="not_visible">', 'REASON="not_visible">').replace(
+            '  <RECOVERY STEP="4"', '  <RECOVERY STEP="1" TRIGGER="FAILURE" REASON="not_visible"'
+            ' RETRYFROM="1"/>\n  <RECOVERY STEP="4"'), "next to an ALTERNATIVE"),
+    "maxattempts": (_edit('MAXATTEMPTS="2"', 'MAXATTEMPTS="0"'), "MAXATTEMPTS is 0"),
+    "both": (_edit('REASON="slipped">', 'REASON="slipped" RETRYFROM="2.1">'),
+             "has both RETRYFROM and ALTERNATIVE"),
+    "neither": (_edit(' REASON="no_path" RETRYFROM="1.2"/>', ' REASON="no_path"/>'),
+                "has neither RETRYFROM nor ALTERNATIVE"),
+    "retryfrom": (_edit('RETRYFROM="1.1"', 'RETRYFROM="7.1"'), "RETRYFROM '7.1' is not one of"),
+    "retry-later": (_edit('RETRYFROM="1.1"', 'RETRYFROM="1.3"').replace(
+        'STEP="1.3" TRIGGER', 'STEP="1.1" TRIGGER'), "retries from the later step"),
+    "alternative-caseref": (_edit('ID="1b" NAME', 'CASEREF="base" ID="1b" NAME'),
+                            "has a CASEREF"),
+    "crossing-spans": (_edit('REASON="no_path" RETRYFROM="1.2"', 'RETRYFROM="1.2"').replace(
+        'STEP="1.2" TRIGGER', 'STEP="1.2" TRIGGER').replace(
+        '<RECOVERY STEP="1.3" TRIGGER="FAILURE" RETRYFROM="1.1" MAXATTEMPTS="3"/>',
+        '<RECOVERY STEP="1.2" TRIGGER="FAILURE" RETRYFROM="1.1"/>').replace(
+        '<RECOVERY STEP="1.2" TRIGGER="FAILURE" RETRYFROM="1.2"/>',
+        '<RECOVERY STEP="1.3" TRIGGER="FAILURE" RETRYFROM="1.2"/>'), "crosses the span"),
+    "alternative-replaces-caseref": (
+        _edit('<SUBTASK ID="1" NAME="Move_to_location">', '<SUBTASK ID="1" '
+              'NAME="Move_to_location" CASEREF="base">').replace(
+            "<NUMAT>3</NUMAT>", "<NUMAT>0</NUMAT>").replace(
+            '    <ATOMICACTION ID="1.1" NAME="InvokePathPlanner" VALUE="kitchen"/>\n'
+            '    <ATOMICACTION ID="1.2" NAME="Navigation"/>\n'
+            '    <ATOMICACTION ID="1.3" NAME="FindLocationFromVision" VALUE="near"/>\n'
+            '    <RECOVERY STEP="1.3" TRIGGER="FAILURE" RETRYFROM="1.1" MAXATTEMPTS="3"/>\n'
+            '    <RECOVERY STEP="1.2" TRIGGER="FAILURE" REASON="no_path" RETRYFROM="1.2"/>\n',
+            ""), "cannot replace sub-task 1"),
+    "schema": (_edit("<NUMST>4", "<NUMST>four"), "is not a whole number"),
+    "parse": (_edit("</CASE>", "</CAS>"), "not well-formed"),
+}
+
+# valid, written unusually: both paths must accept them and make the same row
+VALID = {
+    "base": BASE,
+    "entities": _edit("<CHANDLINGOBJECT>cup", "<CHANDLINGOBJECT>c&#x75;p &amp; saucer").replace(
+        'VALUE="kitchen"', 'VALUE="kitch&#101;n"'),
+    "cdata-and-comment": _edit("<LOCATION>kitchen", "<LOCATION><![CDATA[kit]]><!-- c -->chen"),
+    "crlf": BASE.replace("\n", "\r\n"),
+    "spaced": _edit("<LOCATION>kitchen", "<LOCATION>\n  kitchen ").replace(
+        "<CHANDLINGOBJECT>cup", "<CHANDLINGOBJECT>  cup\t"),
+    "signed-counts": _edit("<NUMST>4", "<NUMST> +004 ").replace("<NUMAT>3", "<NUMAT>\n3\n"),
+    "prefixed": BASE.replace("<", "<r:").replace("<r:/", "</r:").replace("<r:?", "<?").replace(
+        "<r:!", "<!").replace('xmlns="', 'xmlns:r="'),
+    "attribute-order": _edit('ID="1.1" NAME="InvokePathPlanner" VALUE="kitchen"',
+                             "VALUE = 'kitchen'  NAME='InvokePathPlanner' ID='1.1'"),
+    "tabs-in-values": _edit('VALUE="2.5"', 'VALUE="&#9;2.5 "').replace(
+        "<TIME>07:30", "<TIME>07:30"),
+    "no-context": BASE.replace(BASE[BASE.index("  <CONTEXTINFORMATION>"):
+                                    BASE.index("  <METADATA")], ""),
+    "defaults": _edit('SOURCE="adapted" USAGE="3" ', ""),
+    "non-ascii": _edit("<DESCRIPTION>the base", "<DESCRIPTION>la base — für Öl").replace(
+        "<CONTAINER>", "<CONTAINER>").replace("<CHANDLINGOBJECT>cup", "<CHANDLINGOBJECT>tasse"),
+}
+# valid, but for the full path alone
+LEFT_TO_FULL = {
+    "no-created": _edit(' CREATED="2026-12-13T00:00:00Z"', ""),
+}
+
+def full(data: bytes, name: str) -> tuple[list[str], tuple | None]:
+    """The full path: the messages, and the row when there are none."""
+    try:
+        case, where = load_with_source(data, source_name=name)
+    except RtdlError as error:
+        return [e.what for e in flatten(error)], None
+    problems = [e.what for e in check_case(case, where)]
+    return problems, None if problems else row(case, data)
+
+
+def corpus() -> dict[str, bytes]:
+    files = {f"shipped/{p.name}": p.read_bytes() for p in sorted(CASES_DIR.glob("*.xml"))}
+    files |= {f"bad/{p.name}": p.read_bytes() for p in sorted(BAD.glob("*.xml"))}
+    for p in sorted(CASES_DIR.glob("*.xml")):
+        case, _ = load_with_source(p)
+        files[f"dumped/{p.name}"] = dump(case)
+    for kind, table in (("broken", {k: v for k, (v, _) in BROKEN.items()}), ("valid", VALID),
+                        ("full", LEFT_TO_FULL)):
+        files |= {f"{kind}/{k}": v.encode() for k, v in table.items()}
+    return files
+
+
+CORPUS = corpus()
+
+
+@pytest.mark.parametrize("name", sorted(CORPUS))
+def test_the_fast_path_accepts_what_the_full_path_accepts_with_the_same_row(name: str):
+    data = CORPUS[name]
+    problems, expected = full(data, name)
+    fast = fast_row(data, name)
+    if fast is not None:
+        assert not problems, (name, problems)
+        assert fast[2] == expected
+        assert fast[0] == expected[0]
+    elif not problems:  # accepted by the full path alone: only what it must take
+        assert b"CASEREF" in data or b"CREATED" not in data, name
+
+
+@pytest.mark.parametrize("name", sorted(BROKEN))
+def test_each_broken_file_breaks_its_rule(name: str):
+    data, message = BROKEN[name]
+    problems, _ = full(data.encode(), name)
+    assert any(message in p for p in problems), (name, problems)
+    assert fast_row(data.encode(), name) is None
+
+
+def test_the_fast_path_takes_the_shipped_cases_and_the_unusual_valid_ones():
+    taken = [n for n in CORPUS if fast_row(CORPUS[n], n) is not None]
+    shipped = [n for n in CORPUS if n.startswith(("shipped/", "dumped/"))
+               and b"CASEREF" not in CORPUS[n]]
+    assert set(shipped) | {f"valid/{k}" for k in VALID} <= set(taken)
+    assert not any(n.startswith("full/") for n in taken)
+
+
+def test_the_corpus_reaches_every_check_of_check_case():
+    """Each line of checks.py that reports a problem runs for some file of the corpus (but the
+    TRIGGER one: the schema refuses any other TRIGGER first, as bad-trigger.xml shows)."""
+    path = checks.__file__
+    lines = Path(path).read_text().splitlines()
+    sites = {n for n, text in enumerate(lines, 1)
+             if re.search(r"report\.add\(|problems\.append\(", text)}
+    trigger = {n for n in sites if "unknown TRIGGER" in lines[n - 1]}
+    reached: set[int] = set()
+
+    def trace(frame, event, arg):
+        if frame.f_code.co_filename != path:
+            return None
+
+        def line(frame, event, arg):
+            if event == "line":
+                reached.add(frame.f_lineno)
+            return line
+        return line
+
+    sys.settrace(trace)
+    try:
+        for name, data in CORPUS.items():
+            full(data, name)
+    finally:
+        sys.settrace(None)
+    assert len(sites) > 15 and sites - reached == trigger
+    assert "unknown TRIGGER" not in " ".join(full((BAD / "bad-trigger.xml").read_bytes(), "t")[0])
