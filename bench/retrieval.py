@@ -14,11 +14,15 @@ Two query mixes:
   commands, through the real parser (`parse` + `query_values`, synonyms folded as
   `CaseBase.retrieve` does), e.g. "Bring me a coke" -> {category, object}.
 Methods, in the same run, top-5 each:
-- ours: `FeatureIndex.rank` (all a query costs: its distance rows, the ranking, the explanation);
+- ours: `FeatureIndex.rank` (its distance rows, the ranking, the distances; each case's
+  per-feature explanation is worked out when it is read: `explained` times rank + reading the
+  5 explanations, as `btcbr run` does);
 - tuned: numpy brute force, block by block (32k cases: temporaries in L2), compact codes (uint8,
-  uint16 above 256 terms, one array per feature), float32 `w·d²` tables, float32 numeric
-  columns, only the stated features summed (in place, reused buffers), the first block's k-th
-  key as a bound for the others, `np.partition` for the k-th key, ties by a precomputed rank.
+  uint16 above 256 terms, one array per feature), float32 `w·d²` tables (each feature's
+  term-by-term table precomputed: a query's row is a view, as ours caches its rows), float32
+  numeric columns, only the stated features summed (in place, reused buffers, `take` without
+  bounds checks), the first block's k-th key as a bound for the others, `np.partition` for the
+  k-th key, ties by a precomputed rank.
   Its top-5 must be IDENTICAL to ours (ids; distances to 1e-5): asserted for every query;
 - cbrkit 0.14 (`cbrkit.retrieval`, `sim.attribute_value`, weighted Euclidean): uniform/full at
   1k and 10k only (pure Python, seconds beyond), checked to agree on the top-5 distances.
@@ -28,7 +32,10 @@ string code and numeric column) over this machine's main-memory bandwidth, measu
 STREAM-like copy (numpy `copyto`, 256 MiB buffers, read + write bytes, best of 5).
 `CaseBase.retrieve` (parse excluded; fetching the case documents included) is timed end to end on
 the shipped case base, beside the index alone. Peak RSS: a child process builds the 1M index
-(`bulk`) and queries it; (peak RSS - RSS before the data) / cases.
+(`bulk`) and queries it; (peak RSS - RSS before the data) / cases. Upkeep, at the largest size
+(clustered): the first query's build of the runs, then 300 changes after it (adds of prototype
+variants, usage counts up, removes), each timed with the query after it; then every query of
+both mixes must give the tuned brute force's top-5 (asserted), as a fresh build would.
 
 Last line, one JSON object; the keys the team and CI read:
 - tuned_numpy_ratio_min: tuned time / ours, the worst over sizes, data kinds and query mixes
@@ -36,9 +43,12 @@ Last line, one JSON object; the keys the team and CI read:
 - tuned_numpy_ratio_1m_clustered_parse: the same at 1M, clustered, parse mix;
 - dram_floor_ratio_1m: ours at 1M (cold, the worst data kind and mix) / the DRAM floor;
 - peak_rss_bytes_per_case_1m: as above;
-plus `rows` (every size × kind × mix: ours/tuned warm and cold, ratios), `dram_gbps`,
-`casebase_retrieve_ms`, `index_rank_ms` (shipped base), `cbrkit` rows. `--quick`: up to 100k, no
-child process. The machine is shared: run it several times and quote ranges.
+- upkeep: {n, build_ms (the first query, which builds the runs), add_us, set_usage_us,
+  remove_us (medians), query_after_change_ms (median, the parse mix), rebuilds (how many of
+  the changes' next queries rebuilt)};
+plus `rows` (every size × kind × mix: ours/tuned warm and cold, ratios, `explained_warm_ms`),
+`dram_gbps`, `casebase_retrieve_ms`, `index_rank_ms` (shipped base), `cbrkit` rows. `--quick`:
+up to 100k, no child process. The machine is shared: run it several times and quote ranges.
 """
 
 from __future__ import annotations
@@ -166,6 +176,10 @@ class Tuned:
         self.key, self.buf = np.empty(BLOCK, np.float32), np.empty(BLOCK, np.float32)
         self.cols = {f.name: c for f in index.numerics
                      for c in [[j for j, (g, _) in enumerate(index._cols) if g is f]]}
+        self.wd2 = []  # per feature, w·d² of every term (row) to every term (column)
+        for i, f in enumerate(index.strings):
+            d = np.stack([index.string_distances(i, w) for w in index.terms[i]])
+            self.wd2.append(np.float32(f.weight) * (d * d))
 
     def rank(self, query: dict, k: int) -> list[tuple[str, float]]:
         index = self.index
@@ -173,8 +187,13 @@ class Tuned:
         tables = []  # (codes, w·d² table) per stated string feature, schema order
         for i, f in enumerate(index.strings):
             if f.name in stated:
-                d = index.string_distances(i, str(query[f.name]))
-                tables.append((self.codes[i], np.float32(f.weight) * (d * d)))  # as ours rounds
+                word = str(query[f.name])
+                j = index._term_ix[i].get(word)
+                if j is None:  # a word no case uses: scored now
+                    d = index.string_distances(i, word)
+                    tables.append((self.codes[i], np.float32(f.weight) * (d * d)))  # as ours
+                else:
+                    tables.append((self.codes[i], self.wd2[i][j]))
         qrow = np.asarray(index._numeric_row(query), np.float32)
         columns = [(self.numbers[c], qrow[c]) for f in index.numerics if f.name in stated
                    for c in self.cols[f.name]]
@@ -188,10 +207,12 @@ class Tuned:
         for start in range(0, self.n, BLOCK):  # block by block: the temporaries stay in L2
             stop = min(self.n, start + BLOCK)
             key, buf = self.key[: stop - start], self.buf[: stop - start]
-            key[:] = 0
-            for codes, table in tables:
-                table.take(codes[start:stop], out=buf)
-                key += buf
+            if not tables:
+                key[:] = 0
+            for j, (codes, table) in enumerate(tables):
+                table.take(codes[start:stop], out=buf if j else key, mode="clip")
+                if j:
+                    key += buf
             for column, q in columns:
                 np.subtract(column[start:stop], q, out=buf)
                 buf *= buf
@@ -223,9 +244,48 @@ def ours(index: FeatureIndex, query: dict, k: int = K) -> list[tuple[str, float]
     return [(index.ids[s.row], s.distance) for s in index.rank(query, k)]
 
 
+def explained(index: FeatureIndex):
+    """rank, then every returned case's per-feature shares read (what `btcbr run` records)."""
+    return lambda query, k: [s.contributions for s in index.rank(query, k)]
+
+
 def identical(a: list, b: list, tol: float = 1e-5) -> bool:
     return [x[0] for x in a] == [y[0] for y in b] and all(
         abs(x[1] - y[1]) <= tol for x, y in zip(a, b, strict=True))
+
+
+def upkeep(index: FeatureIndex, mixes: dict[str, list[dict]], rng: np.random.Generator) -> dict:
+    """300 changes after the runs are built (adds, usage counts up, removes), each timed with
+    the query after it; then every query's top-5 must be the tuned brute force's over the
+    changed cases (a fresh build, in effect)."""
+    protos, probes = prototypes(), mixes["parse"]
+    times: dict[str, list[float]] = {"add": [], "set_usage": [], "remove": []}
+    after, rebuilds = [], 0
+    for i in range(300):
+        op = ("add", "set_usage", "remove")[i % 3]
+        t = time.perf_counter()
+        if op == "add":
+            index.add(f"retained-{i:04d}", protos[int(rng.integers(len(protos)))])
+        elif op == "set_usage":
+            case_id = index.ids[int(rng.integers(len(index)))]
+            index.set_usage(case_id, index.usage_of(case_id) + 1)
+        else:
+            index.remove(index.ids[int(rng.integers(len(index)))])
+        times[op].append(time.perf_counter() - t)
+        built = index._built
+        t = time.perf_counter()
+        index.rank(probes[i % len(probes)], K)
+        after.append(time.perf_counter() - t)
+        rebuilds += index._built is not built
+    tuned = Tuned(index)
+    for mix, queries in mixes.items():
+        for q in queries:
+            if not identical(ours(index, q), tuned.rank(q, K)):
+                raise SystemExit(f"top-{K} differ after the changes ({mix}) {q}")
+    return {"n": len(index), **{f"{op}_us": round(statistics.median(t) * 1e6, 1)
+                                for op, t in times.items()},
+            "query_after_change_ms": round(statistics.median(after) * 1e3, 4),
+            "rebuilds": rebuilds}
 
 
 # ---------------------------------------------------------------------- timing
@@ -389,6 +449,10 @@ def main(argv: list[str] | None = None) -> int:
             data = synthetic(n, kind, index, words, rng)
             mixes["full"] = full_queries(words, rng)
             tuned = Tuned(index)
+            if kind == "clustered" and n == max(sizes):  # the first query builds the runs
+                t = time.perf_counter()
+                index.rank(mixes["parse"][0], K)
+                build_ms = (time.perf_counter() - t) * 1e3
             codes, numbers = index.view()
             floor = (codes.nbytes + numbers.nbytes) / bandwidth
             for mix, queries in mixes.items():
@@ -401,9 +465,12 @@ def main(argv: list[str] | None = None) -> int:
                 for temp in ("warm", "cold"):
                     cold = temp == "cold"
                     repeats = 1 if cold or n >= 1_000_000 else 3
-                    mine, theirs = timed([index.rank, tuned.rank], queries, cold, repeats, K)
+                    fns = [index.rank, tuned.rank] + ([] if cold else [explained(index)])
+                    mine, theirs, *why = timed(fns, queries, cold, repeats, K)
                     row[f"ours_{temp}_ms"], row[f"tuned_{temp}_ms"] = mine * 1e3, theirs * 1e3
                     row[f"ratio_{temp}"] = row[f"tuned_{temp}_ms"] / row[f"ours_{temp}_ms"]
+                    if why:
+                        row["explained_warm_ms"] = why[0] * 1e3
                 row["dram_floor_ms"] = floor * 1e3
                 row["dram_floor_ratio_cold"] = row["ours_cold_ms"] / row["dram_floor_ms"]
                 rows.append(row)
@@ -418,6 +485,9 @@ def main(argv: list[str] | None = None) -> int:
                             and r["mix"] == "full")["ours_warm_ms"]
                 context.append({"n": n, "cbrkit_ms": ms, "cbrkit_ratio": ms / mine})
                 print(f"n={n:>9,} cbrkit {ms:9.1f} ms (x{ms / mine:.0f} ours)", flush=True)
+            if kind == "clustered" and n == max(sizes):
+                figures["upkeep"] = {**upkeep(index, mixes, rng), "build_ms": round(build_ms, 1)}
+                print(f"upkeep at n={n:,}: {figures['upkeep']}", flush=True)
             del index, data, tuned
             gc.collect()
     cb = casebase_figures(vocab)

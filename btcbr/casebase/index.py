@@ -18,9 +18,12 @@ A query selects its words' rows (or scores the unknown ones), giving `w · d²` 
   by feature in schema order, the same on every path. It orders the cases; equal keys are ties
   (more used first, then the smaller id).
 - up to `SMALL` cases (measured crossover): a scan, the key of every case block by block, a
-  limit from the first cases' k-th key. It is also the fallback when the runs below would key
-  more than `SCAN_SHARE` of the cases' worth (a query that states no grouping feature, on
-  cases that are all different).
+  limit from the first cases' k-th key, over an intp copy of the codes (numpy's take converts
+  narrower indices on every call). From `PRUNE` cases the scan keys the grouping features
+  first (one lookup of their pair code) and adds the other terms only to the cases that
+  partial key (a lower bound) keeps within the limit. The scan is also the fallback when the
+  runs below would key more than `SCAN_SHARE` of the cases' worth (a query that states no
+  grouping feature, on cases that are all different).
 - larger: the cases sorted by their string codes, then tie order. A run is the cases of one
   distinct code tuple (a cluster of copies of one prototype: how case bases grow by retain);
   a group is the runs of one (category, object) pair, the two heaviest features, what every
@@ -30,7 +33,11 @@ A query selects its words' rows (or scores the unknown ones), giving `w · d²` 
   that states only strings keys a group's runs, not its cases (its cases share their run's
   key), and takes from the runs tied at the k-th key the first cases in tie order; one that
   states a number keys the cases of the runs whose string key is within the bound.
-- explanation: only the k returned, in float64; the terms sum to the distance.
+- changes after the runs are built (retain, remove, usage) keep them, not rebuild them: a
+  changed or removed case leaves its run, new and changed cases form a tail that every query
+  keys apart and merges; the runs are rebuilt once the tail and freed slots pass a share.
+- distance: √(key / Σ w). Explanation: for the k returned only, in float64, worked out when
+  first read (`Scored.contributions`); the shares sum to the distance.
 """
 
 from __future__ import annotations
@@ -178,6 +185,7 @@ class FeatureIndex:
         self._tail_rank = np.zeros(0, np.intp)  # each tail row's place in the tail
         self._freed = 0  # slots freed in the runs since they were built
         self._pairs: np.ndarray | None = None  # the grouping features' codes as one (`_pair`)
+        self._scan_array: np.ndarray | None = None  # `_scan_codes`
         self._scratch = np.zeros(0, np.float32)  # a scan's key buffer, reused
 
     # ---------------------------------------------------------------- building
@@ -201,7 +209,7 @@ class FeatureIndex:
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
-        self._pairs = None
+        self._pairs = self._scan_array = None
         self._enter(n)
 
     def remove(self, case_id: str) -> None:
@@ -224,7 +232,7 @@ class FeatureIndex:
                     self._tail[self._tail.index(last)] = row
                     self._tail_array = None
         self.ids.pop()
-        self._pairs = None
+        self._pairs = self._scan_array = None
 
     def usage_of(self, case_id: str) -> int:
         return int(self.usage[self._row_of[case_id]])
@@ -254,7 +262,7 @@ class FeatureIndex:
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
-        self._built = self._pairs = None
+        self._built = self._pairs = self._scan_array = None
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
@@ -502,7 +510,7 @@ class FeatureIndex:
         keys: list[np.ndarray] = []
         if self._scratch.size < min(n, BLOCK):
             self._scratch = np.empty(min(n, BLOCK), np.float32)
-        codes, numbers = self.string_codes, self.numbers
+        codes, numbers = self._scan_codes(), self.numbers
         limit32 = np.float32(limit)
         for start in range(0, n, BLOCK):
             stop = min(n, start + BLOCK)
@@ -540,12 +548,23 @@ class FeatureIndex:
             return None
         if self._pairs is None:
             n = len(self.ids)
-            self._pairs = self.string_codes[0, :n].astype(np.uint16) << self.bits[1]
+            wide: type = np.intp if n <= SMALL else np.uint16
+            self._pairs = np.left_shift(self.string_codes[0, :n].astype(wide), self.bits[1])
             self._pairs |= self.string_codes[1, :n]
         t0, t1 = plan.key[0], plan.key[1]
         table = np.zeros((t0.size, 1 << self.bits[1]), np.float32)
         table[:, : t1.size] = t0[:, None] + t1
         return table.ravel(), self._pairs
+
+    def _scan_codes(self) -> np.ndarray:
+        """The codes a scan reads: up to SMALL cases an intp copy (numpy's take converts
+        narrower indices on every call, most of its cost; 8 B a code), above the stored ones."""
+        n = len(self.ids)
+        if n > SMALL:
+            return self.string_codes
+        if self._scan_array is None:
+            self._scan_array = self.string_codes[:, :n].astype(np.intp)
+        return self._scan_array
 
     # ---------------------------------------------------------------- the runs
     def _runs(self) -> _Runs:
