@@ -114,7 +114,7 @@ class _Stated:
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
     scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
     names: tuple[str, ...]  # the explanation's terms, schema order
-    steps: tuple[tuple[int, Any], ...]  # per term: how `_explain` computes it
+    steps: tuple[tuple[int, Any], ...]  # per term: how `_Why` computes it
 
 
 @dataclass
