@@ -20,14 +20,21 @@ Part 2, a million cases (SQLite file and PostgreSQL): a base of `--cases` (defau
 cases (written straight through the store, not timed), then `open_1m_s`: `CaseBase.open` in a
 fresh process (wall and CPU seconds; the packed features, no XML), with its peak memory
 (tracemalloc: the index's bytes per case, and the peak during the open); and
-`import_cases_per_s`: `cases import` of `--import-n` generated RTDL files through the full path
-(every file validated, one transaction, batched inserts) into a fresh base of each backend.
-The baseline measured in the same run is the old way of opening: every row read and added to the
-index one by one (on `--baseline-n` cases; its per-case cost times the size).
+`import_cases_per_s`: `cases import` of `--import-n` generated RTDL files (every file validated,
+one transaction, batched inserts) into a fresh base of each backend; a third of the files carry
+a recovery edge. The baselines measured in the same run: for the open, the old way of opening
+(every row read and added to the index one by one, on `--baseline-n` cases; its per-case cost
+times the size); for the import, the same files into another fresh base with every file taken
+through the full path (`load_with_source`, `check_case`: the model built, as before the fast
+path of `rtdl.fast`), so `import_speedup` is fast path over full path, wall and per CPU-second.
 
 It starts its own throwaway PostgreSQL server (`btcbr.casebase.pgcluster`, as the tests do), or
 uses `--db postgresql://...`. On a shared machine, wall time includes waiting for the CPU: CPU
-seconds are printed beside it. Last line: one JSON object.
+seconds are printed beside it. Last line: one JSON object: `lost_writes`, `duplicate_ids`
+(both backends), `propagation_p99_ms` (PostgreSQL), `open_1m_s` and `import_cases_per_s` (the
+slower backend's), `import_speedup` (fast path over full path, wall, the smaller of the two
+backends), then `fleet` and `large` (every figure above, per backend), `open_1m_s_by_backend`
+and `load_average`.
 """
 
 from __future__ import annotations
@@ -166,12 +173,15 @@ USERS = ("user", "elder", "child", "guest", "young-adult")
 
 
 def document(i: int, rng: random.Random) -> bytes:
-    """A valid, novel RTDL case: random features, 1-8 Wait sub-tasks (its own durations)."""
+    """A valid, novel RTDL case: random features, 1-8 Wait sub-tasks (its own durations), one
+    case in three with a retry edge on its last sub-task."""
     steps = rng.randrange(1, 9)
     time_of_day = rng.choice(("", f"{rng.randrange(24):02d}:{rng.randrange(0, 60, 15):02d}"))
     subtasks = "".join(
         f'<SUBTASK ID="{s}" NAME="Wait"><TARGET>dock</TARGET><SHOBJECT></SHOBJECT><NUMAT>1'
-        f'</NUMAT><ATOMICACTION ID="{s}.1" NAME="Wait" VALUE="{i % 997 + s}"/></SUBTASK>'
+        f'</NUMAT><ATOMICACTION ID="{s}.1" NAME="Wait" VALUE="{i % 997 + s}"/>'
+        + (f'<RECOVERY STEP="{s}.1" TRIGGER="FAILURE" RETRYFROM="{s}.1" MAXATTEMPTS="2"/>'
+           if s == steps and i % 3 == 0 else "") + '</SUBTASK>'
         for s in range(1, steps + 1))
     return (
         f'<?xml version="1.0" encoding="UTF-8"?>\n<CASE xmlns="urn:btcbr:rtdl:1" VERSION="1.0" '
@@ -272,26 +282,34 @@ def open_figures(db: str | Path) -> dict:
             "retrieve_ms": round(timed["retrieve_ms"], 2)}
 
 
-def import_figures(db: str | Path, n: int, work: Path) -> dict:
+def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False) -> dict:
+    """`cases import` of n generated files into `db` (a fresh base); `full_path`: every file
+    through the full path, as before the fast path (the baseline)."""
     folder = work / "import"
     if not folder.exists():
         folder.mkdir()
         rng = random.Random(7)
         for i in range(n):
             (folder / f"gen-{i:07d}.xml").write_bytes(document(i, rng))
-    from btcbr.casebase import CaseBase
+    from btcbr.casebase import CaseBase, importing
 
     def cpu() -> float:  # this process and its (finished) workers
         return sum(t for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
                    for t in resource.getrusage(who)[:2])
 
-    with CaseBase.open(db, seed_dir=None) as cb:
-        wall, used = time.perf_counter(), cpu()
-        report = cb.import_paths([folder])
-        wall, used = time.perf_counter() - wall, cpu() - used
+    fast = importing.fast_row
+    if full_path:  # the workers are forks: they see it too
+        importing.fast_row = lambda data, name: None
+    try:
+        with CaseBase.open(db, seed_dir=None) as cb:
+            wall, used = time.perf_counter(), cpu()
+            report = cb.import_paths([folder])
+            wall, used = time.perf_counter() - wall, cpu() - used
+    finally:
+        importing.fast_row = fast
     assert report.imported == n, report
     return {"imported": n, "cases_per_s": round(n / wall), "cases_per_cpu_s": round(n / used),
-            "load_average": os.getloadavg()[0]}
+            "load_average": round(os.getloadavg()[0], 2)}
 
 
 def baseline_open(n: int, work: Path) -> float:
@@ -368,11 +386,22 @@ def main() -> None:
                   f"x{o['speedup']}); index {o['index_bytes_per_case']} B/case, peak "
                   f"{o['peak_bytes_per_case']} B/case; retrieve {o['retrieve_ms']} ms "
                   f"(built in {built:.0f} s, not timed)", flush=True)
-        for backend, db in (("sqlite", str(work / "import.db")), ("postgresql", url("imp"))):
-            i = import_figures(db, args.import_n, work)
-            large[backend]["import"] = i
-            print(f"{backend:10s} import {i['imported']} files: {i['cases_per_s']} cases/s wall, "
-                  f"{i['cases_per_cpu_s']} cases/CPU-s", flush=True)
+        for backend, db, full in (("sqlite", str(work / "import.db"), False),
+                                  ("sqlite", str(work / "import-full.db"), True),
+                                  ("postgresql", url("imp"), False),
+                                  ("postgresql", url("impfull"), True)):
+            i = import_figures(db, args.import_n, work, full)
+            if full:
+                fast = large[backend]["import"]
+                fast["full_path"] = i
+                fast["speedup"] = round(fast["cases_per_s"] / i["cases_per_s"], 2)
+                fast["speedup_cpu"] = round(fast["cases_per_cpu_s"] / i["cases_per_cpu_s"], 2)
+            else:
+                large[backend]["import"] = i
+            print(f"{backend:10s} import {i['imported']} files"
+                  f"{' (full path, as before)' if full else ''}: {i['cases_per_s']} cases/s "
+                  f"wall, {i['cases_per_cpu_s']} cases/CPU-s (load {i['load_average']})",
+                  flush=True)
     finally:
         if cluster:
             cluster.close()
@@ -386,6 +415,7 @@ def main() -> None:
         "propagation_p99_ms": pg["propagation_p99_ms"],
         "open_1m_s": max(large[b]["open_s"] for b in large),
         "import_cases_per_s": min(large[b]["import"]["cases_per_s"] for b in large),
+        "import_speedup": min(large[b]["import"]["speedup"] for b in large),
         "fleet": results, "large": large,
         "open_1m_s_by_backend": {b: large[b]["open_s"] for b in large},
         "load_average": os.getloadavg()[0]}))

@@ -18,6 +18,7 @@ from urllib.parse import unquote, urlsplit
 
 import psycopg
 
+from btcbr.casebase.packed import Features
 from btcbr.casebase.store import INSERTED, SCHEMA_VERSION, Seed, SqlStore, Unavailable
 from btcbr.core.errors import CaseBaseError
 
@@ -89,6 +90,17 @@ class PostgresStore(SqlStore):
         # the packed features are read whole at every open: stored uncompressed, a read
         # is a copy (pglz would cost a decompression of tens of MB per open at 1M cases)
         self._execute("ALTER TABLE snapshot ALTER COLUMN data SET STORAGE EXTERNAL")
+
+    def snapshot(self) -> Features:
+        """As `SqlStore.snapshot`, the planner's statistics refreshed first (best effort: the
+        table's owner may be another role). A snapshot follows a bulk write, after which the
+        server has none yet: without them it plans the next open's few-row `rev > ?` queries
+        as scans of every row (a parallel scan of 1.5 GB, JIT-compiled, at 1M cases)."""
+        try:
+            self._live().execute("ANALYZE cases")
+        except psycopg.Error:
+            pass
+        return super().snapshot()
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
         """Rows from a server-side cursor, a batch at a time (a million rows never sit in

@@ -12,6 +12,7 @@ tests/test_rtdl_fast.py shows the two agree on every shipped case and on a broke
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import NamedTuple
 
 from lxml import etree
@@ -63,8 +64,7 @@ def vouch(data: bytes, name: str) -> Vouched | None:
 
 
 def _vouch(root: etree._Element) -> Vouched | None:
-    values: dict[str, str | int] = {f: "" for f in _TEXTS.values()}
-    found: set[str] = set()
+    values: dict[str, str | int] = dict.fromkeys(_TEXTS.values(), "")
     steps: list[tuple[str, str, str]] = []
     seen: dict[str, Key] = {}  # every step id of the case (check_case: each once)
     where = SourceMap()  # for recovery edges only (their ALTERNATIVEs' NUMAT counts)
@@ -72,21 +72,21 @@ def _vouch(root: etree._Element) -> Vouched | None:
     recoveries: list[Recovery] = []
     declared = source = created = None
     usage = 0
+    names, specs = taxonomy.subtasks(), taxonomy.actions()
     for child in root:
         tag = child.tag
         if tag == _SUBTASK:
-            if not _subtask(child, ("st", len(subtasks)), seen, steps, where):
+            if not _subtask(child, ("st", len(subtasks)), seen, steps, where, names, specs):
                 return None
             subtasks.append(child.get("ID"))
         elif tag == _RECOVERY:
             recoveries.append(io._recovery(child, ("r", len(recoveries)), where))
         elif tag == _NUMST:
             declared = int(child.text)
-        elif tag == _CONTEXT:
+        elif tag == _CONTEXT:  # (the schema allows each element once: no first one to pick)
             for item in child:
                 feature = _TEXTS.get(item.tag)
-                if feature is not None and feature not in found:
-                    found.add(feature)
+                if feature is not None:
                     values[feature] = (item.text or "").strip()
         elif tag == _METADATA:
             source = child.get("SOURCE", "hand-made")
@@ -94,8 +94,7 @@ def _vouch(root: etree._Element) -> Vouched | None:
             created = child.get("CREATED")
         else:
             feature = _TEXTS.get(tag)
-            if feature is not None and feature not in found:
-                found.add(feature)
+            if feature is not None:
                 values[feature] = (child.text or "").strip()
     if not created or declared != len(subtasks) or source is None:
         return None
@@ -105,15 +104,31 @@ def _vouch(root: etree._Element) -> Vouched | None:
     return Vouched(root.get("ID"), root.sourceline, values, steps, source, usage, created)
 
 
+_FITTING: dict[tuple[taxonomy.ParamType, str], bool] = {}  # the few values files repeat
+
+
+def _fits(param: taxonomy.ParamType, value: str) -> bool:
+    """`param.check(value)` finds nothing wrong (remembered: it costs more than the walk of
+    an element, and an import meets the same few values a million times)."""
+    key = (param, value)
+    fits = _FITTING.get(key)
+    if fits is None:
+        if len(_FITTING) >= 4096:
+            _FITTING.clear()
+        fits = _FITTING[key] = param.check(value) is None
+    return fits
+
+
 def _subtask(el: etree._Element, key: Key, seen: dict[str, Key],
-             steps: list[tuple[str, str, str]], where: SourceMap) -> bool:
-    """Whether one top-level SUBTASK passes `check_case`'s sub-task rules; its steps added."""
+             steps: list[tuple[str, str, str]], where: SourceMap,
+             names: Mapping[str, object], specs: Mapping[str, taxonomy.ActionSpec]) -> bool:
+    """Whether one top-level SUBTASK passes `check_case`'s sub-task rules (`names`: the
+    sub-task catalogue, `specs`: the actions); its steps added."""
     step_id, name = el.get("ID"), el.get("NAME")
-    if step_id in seen or el.get("CASEREF") is not None or name not in taxonomy.subtasks():
+    if step_id in seen or el.get("CASEREF") is not None or name not in names:
         return False
     seen[step_id] = key
     prefix = f"{step_id}."
-    specs = taxonomy.actions()
     actions: list[str] = []
     recoveries: list[Recovery] = []
     declared = None
@@ -123,9 +138,9 @@ def _subtask(el: etree._Element, key: Key, seen: dict[str, Key],
             action_id, action, value = child.get("ID"), child.get("NAME"), child.get("VALUE", "")
             spec = specs.get(action)
             if (action_id in seen or spec is None or action_id == prefix
-                    or not action_id.startswith(prefix) or spec.param.check(value)):
+                    or not action_id.startswith(prefix) or not _fits(spec.param, value)):
                 return False
-            seen[action_id] = (*key, "a", len(actions))
+            seen[action_id] = key  # (which key is never read: only that the id was seen)
             actions.append(action_id)
             steps.append((name, action, value))
         elif tag == _NUMAT:

@@ -53,7 +53,7 @@ def _parser() -> etree.XMLParser:
     costs as much as parsing a small case)."""
     return etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
                            huge_tree=False, dtd_validation=False, remove_comments=True,
-                           remove_pis=True)
+                           remove_pis=True, collect_ids=False)
 
 
 # ------------------------------------------------------------------ reading
