@@ -16,7 +16,7 @@ import datetime as dt
 import os
 import re
 import unicodedata
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Container, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
@@ -520,12 +520,12 @@ class CaseBase:
 
     def _fresh(self, case: Case) -> Case:
         """The case as stored: a free id, a creation time."""
-        case_id = _unused(case.id, set(self._index.ids))
+        case_id = _unused(case.id, self._index)
         created = case.metadata.created or _now()
         return replace(case, id=case_id, metadata=replace(case.metadata, created=created))
 
     def _check_refs(self, case: Case) -> None:
-        known = set(self._index.ids)
+        known = self._index  # membership by its id dict: no set of every id per retain
         for st in case.subtasks:
             if st.case_ref is not None and st.case_ref not in known and st.case_ref != case.id:
                 raise CaseBaseError(f"case {case.id}: sub-task {st.id} refers to case "
@@ -588,7 +588,7 @@ class CaseBase:
         self._refresh()
         folded = unicodedata.normalize("NFKD", base.replace("ß", "ss"))
         base = _slug(folded.encode("ascii", "ignore").decode())[:80].strip("-") or fallback
-        return _unused(base, set(self._index.ids))
+        return _unused(base, self._index)
 
     def remove(self, case_id: str) -> None:
         self.get(case_id)  # unknown ids: the error with a did-you-mean
@@ -741,7 +741,7 @@ def _referenced_first(records: list[Record]) -> list[Record]:
     return list(done.values())
 
 
-def _unused(base: str, existing: set[str]) -> str:
+def _unused(base: str, existing: Container[str]) -> str:
     """`base`, else the first of `base-2`, `base-3` … not in `existing`."""
     case_id, n = base, 2
     while case_id in existing:

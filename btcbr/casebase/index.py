@@ -192,7 +192,7 @@ class FeatureIndex:
     def __len__(self) -> int:
         return len(self.ids)
 
-    def __contains__(self, case_id: str) -> bool:
+    def __contains__(self, case_id: object) -> bool:
         return case_id in self._row_of
 
     def add(self, case_id: str, values: Mapping[str, str | int], usage: int = 0) -> None:
