@@ -336,6 +336,14 @@ def rss_now() -> int:
     return int(Path("/proc/self/statm").read_text().split()[1]) * resource.getpagesize()
 
 
+def rss_peak() -> int:
+    """This process's peak RSS (VmHWM: the peak of its own memory since exec; getrusage's
+    ru_maxrss would start from the parent's RSS at fork, the whole benchmark's)."""
+    line = next(x for x in Path("/proc/self/status").read_text().splitlines()
+                if x.startswith("VmHWM:"))
+    return int(line.split()[1]) * 1024
+
+
 def rss_child(n: int) -> dict:
     """Build an n-case clustered index and query it; peak RSS over RSS before the data."""
     schema, vocab = load_schema(), load_vocabulary()
@@ -348,7 +356,7 @@ def rss_child(n: int) -> dict:
     gc.collect()
     for q in queries:
         index.rank(q, K)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = rss_peak()
     arrays = index.string_codes.nbytes + index.numbers.nbytes + index.usage.nbytes
     return {"peak_rss_bytes_per_case": (peak - before) / n, "array_bytes_per_case": arrays / n}
 
