@@ -16,6 +16,7 @@ from rapidfuzz import fuzz
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import Facts
+from btcbr.cognition.rete import DepthStrategy, TypedReteMatcher
 from btcbr.rtdl.model import Case
 
 MODELS = ("task", "interaction", "needs", "user")
@@ -74,12 +75,20 @@ def grasp_action(shape: str) -> str:
 class RuleBase(KnowledgeEngine):
     """The state one run of the engine works on, and the record sink."""
 
+    __matcher__ = TypedReteMatcher
+    __strategy__ = DepthStrategy
+
     def __init__(self) -> None:
         super().__init__()
+        self._deffacts = super().get_deffacts()
         self.records: list[Adaptation] = []
         self.case: Case | None = None
         self.facts_in: Facts = Facts()
         self.stopped = False
+
+    def get_deffacts(self) -> list:
+        """experta's, listed once: it looks them up among every member on each reset."""
+        return self._deffacts
 
     def begin(self, case: Case | None, facts: Facts) -> None:
         self.records, self.case, self.facts_in = [], case, facts

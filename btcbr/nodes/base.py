@@ -51,7 +51,8 @@ class ActionNode(py_trees.behaviour.Behaviour):
         self.emit: Callable[[ActionResult], None] = _no_emit
         self.namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
         self._keys: dict[str, bool] = {}  # default key name -> write access
-        self.bb = self.attach_blackboard_client(name=self.name)
+        self._bb: py_trees.blackboard.Client | None = None  # attached on first use
+        self._unregistered: list[tuple[str, bool]] = []  # registrations it will make, in order
         self.use_key(keys.param_key(step.id))
         self.reason = ""
         self.detail = ""
@@ -64,17 +65,36 @@ class ActionNode(py_trees.behaviour.Behaviour):
         self.emit = kwargs.get("emit", self.emit)
         namespace = kwargs.get("namespace", self.namespace)
         if namespace != self.namespace:  # the run's own part of the blackboard
-            for key in self._keys:
-                self.bb.unregister_key(keys.scoped(key, self.namespace))
+            if self._bb is not None:
+                for key in self._keys:
+                    self._bb.unregister_key(keys.scoped(key, self.namespace))
             self.namespace = namespace
-            for key, write in self._keys.items():
+            if self._bb is not None:
+                for key, write in self._keys.items():
+                    self._register(key, write)
+            else:
+                self._unregistered = list(self._keys.items())
+
+    @property
+    def bb(self) -> py_trees.blackboard.Client:
+        """The leaf's blackboard client, attached (its keys registered in the run's namespace)
+        when the leaf first reads or writes: most leaves of a tree are recovery steps that
+        never run, and a client costs more than the rest of a leaf."""
+        if self._bb is None:
+            self._bb = self.attach_blackboard_client(name=self.name)
+            for key, write in self._unregistered:
                 self._register(key, write)
+            self._unregistered = []
+        return self._bb
 
     def use_key(self, key: str, write: bool = False) -> None:
         """Register a blackboard key (a name of `btcbr.nodes.blackboard`) this leaf reads (or
         writes)."""
         self._keys[key] = write or self._keys.get(key, False)
-        self._register(key, self._keys[key])
+        if self._bb is not None:
+            self._register(key, self._keys[key])
+        else:
+            self._unregistered.append((key, self._keys[key]))
 
     def _register(self, key: str, write: bool) -> None:
         self.bb.register_key(keys.scoped(key, self.namespace),

@@ -51,13 +51,16 @@ class Scope:
 
     def __init__(self, namespace: str = NAMESPACE) -> None:
         self.namespace = namespace
-        self._client = py_trees.blackboard.Client(name=namespace, namespace=namespace)
+        self._client: py_trees.blackboard.Client | None = None  # made on the first `set`
 
     def key(self, key: str) -> str:
         return scoped(key, self.namespace)
 
     def set(self, key: str, value: Any) -> None:
         name = self.key(key)
+        if self._client is None:  # most scopes (one per default recovery) never write
+            self._client = py_trees.blackboard.Client(name=self.namespace,
+                                                      namespace=self.namespace)
         if not self._client.is_registered(name, Access.WRITE):
             self._client.register_key(name, access=Access.WRITE)
         self._client.set(name, value, overwrite=True)
