@@ -36,6 +36,7 @@ from py_trees import behaviour
 from py_trees.common import Status
 
 from btcbr.compile.btcpp import live_xml
+from btcbr.compile.recovery import expand_defaults
 from btcbr.core.errors import CommandError
 from btcbr.nodes.blackboard import Scope
 
@@ -111,7 +112,7 @@ class Groot2Publisher:
         root = getattr(getattr(task, "tree", task), "root", task)
         if root is None:
             return
-        nodes = list(root.iterate())
+        nodes = list(expand_defaults(root).iterate())
         shape = tuple(id(n) for n in nodes) + tuple(hash(n.name) for n in nodes)
         snapshot = self._snapshot
         if shape != self._shape or snapshot.tree_name != root.name:

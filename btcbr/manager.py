@@ -27,6 +27,7 @@ from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.cognition.request import Request
 from btcbr.cognition.understand import cancels
 from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, TaskTree, compile_case
+from btcbr.compile.recovery import tree_size
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
 from btcbr.core.robot import Robot
@@ -276,7 +277,7 @@ class Run:
         task.setup(robot=self.robot, dialogue=self.dialogue, emit=self._on_result,
                    namespace=self.blackboard.namespace)
         self.trace.add(self.t, "compile", case=adapted.id,
-                       nodes=sum(1 for _ in task.tree.root.iterate()))
+                       nodes=tree_size(task.tree.root))
         self.state = RunState.RUNNING
         for record in records:  # what plan time decided that is not part of the case
             if isinstance(record.change, ops.SetLimit | ops.Say | ops.Ask):

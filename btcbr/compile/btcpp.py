@@ -70,7 +70,7 @@ from py_trees import behaviour, composites
 from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
-from btcbr.compile.recovery import Cause, DefaultRecovery, bindings
+from btcbr.compile.recovery import Cause, DefaultRecovery, bindings, expand_defaults
 from btcbr.compile.structure import (
     Fallback,
     Leaf,
@@ -112,8 +112,9 @@ def to_xml(case: Case, resolve: Resolve | None = None,
     cases = _referenced(case, resolve)
     model = _Model()
     repertoire = None if defaults else NONE  # None: the shipped one, as `btcbr run` uses
-    writers = [_Writer(c, Builder(registry, _drop, _never, repertoire).case(c).root, cases,
-                       model, main=c is case) for c in cases.values()]  # all leaves known
+    writers = [_Writer(c, expand_defaults(Builder(registry, _drop, _never, repertoire).case(c)
+                                          .root), cases, model, main=c is case)
+               for c in cases.values()]  # all leaves known
     doc = _document(case.id)
     for writer in writers:
         etree.SubElement(doc, "BehaviorTree", ID=writer.case.id).append(writer.tree())
@@ -126,6 +127,7 @@ def live_xml(root: behaviour.Behaviour, uid: Callable[[behaviour.Behaviour], int
     doc = _document(root.name)
     model = _Model()
     tree = etree.SubElement(doc, "BehaviorTree", ID=root.name, _fullpath="")
+    expand_defaults(root)
 
     def walk(node: behaviour.Behaviour) -> etree._Element:
         tag, attrib = _shape(node, root, model, _Ports.of_live(node))

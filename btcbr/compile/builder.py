@@ -155,6 +155,7 @@ class Builder:
         self.budget = Budget(self.repertoire.limits)  # one task's, shared by all its wrappers
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
+        self._sizes: dict[tuple[Policy, int], int] = {}  # (policy, depth) -> nodes of its handler
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
@@ -222,15 +223,18 @@ class Builder:
 
     def with_defaults(self, leaf: behaviour.Behaviour, depth: int = 0) -> behaviour.Behaviour:
         """`leaf` in a `DefaultRecovery` with a handler per policy for its action (unless no
-        policy fits); the case's edges above it still take its failures first."""
+        policy fits; built when first needed); the case's edges above it still take its
+        failures first."""
         step, st = getattr(leaf, "step", None), getattr(leaf, "subtask", None)
         if step is None or st is None or depth > self.repertoire.limits.nest:
             return leaf
         policies = self.repertoire.for_action(step.name)
         if not policies:
             return leaf
-        handlers = [self.handler(p, step, st, depth) for p in policies]
-        return DefaultRecovery(leaf, handlers, self.budget, self.notify)
+        pending = sum(self._handler_nodes(p, depth) for p in policies)
+        return DefaultRecovery(leaf, tuple(policies),
+                               lambda policy: self.handler(policy, step, st, depth), pending,
+                               self.budget, self.notify)
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,
                 depth: int) -> RecoveryHandler:
@@ -242,6 +246,20 @@ class Builder:
         own = SubTask(sid, "Recover", target=st.target, object=st.object, actions=actions)
         leaves = [self.with_defaults(self.registry.create(a, own), depth + 1) for a in actions]
         return RecoveryHandler(sid, policy, leaves, self.repertoire.limits.recovery_step_retries)
+
+    def _handler_nodes(self, policy: Policy, depth: int) -> int:
+        """How many nodes `handler(policy, …, depth)` builds, its own default recoveries
+        included (the same recursion, nothing built)."""
+        key = (policy, depth)
+        if key not in self._sizes:
+            nest = self.repertoire.limits.nest
+            inner = 0
+            for name, _ in policy.steps:
+                policies = self.repertoire.for_action(name) if depth + 1 <= nest else ()
+                inner += 1 + (1 + sum(self._handler_nodes(p, depth + 1) for p in policies)
+                              if policies else 0)
+            self._sizes[key] = 1 + inner
+        return self._sizes[key]
 
 
 def retry_name(r: Recovery) -> str:

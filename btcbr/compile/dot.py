@@ -32,6 +32,7 @@ from typing import Any
 import pydot
 from py_trees import behaviour, display
 
+from btcbr.compile.recovery import expand_defaults
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
 from btcbr.core.errors import CompileError
 
@@ -60,6 +61,7 @@ class Edge:
 
 def recovery_edges(root: behaviour.Behaviour) -> Iterator[Edge]:
     """Every recovery edge in the tree under `root`, in tree order."""
+    expand_defaults(root)
     steps = {n.step.id: n for n in root.iterate() if hasattr(n, "step")}
     steps.update({n.subtask.id: n for n in root.iterate() if isinstance(n, SubTaskSequence)})
     for node in root.iterate():
@@ -148,6 +150,7 @@ def _dashed(edge: Edge, tail: str, head: str, **attrs: Any) -> pydot.Edge:
 def dot_names(root: behaviour.Behaviour) -> dict[int, str]:
     """id(node) -> the node's name in `dot_tree`'s graph (it appends '*' to repeated names,
     visiting children depth-first in order, just like this)."""
+    expand_defaults(root)
     names = {id(root): root.name}
     taken = {root.name}
 
@@ -167,7 +170,7 @@ def dot_names(root: behaviour.Behaviour) -> dict[int, str]:
 def dot_graph(root: behaviour.Behaviour, defaults: bool = False) -> pydot.Dot:
     """The tree under `root` (a `TaskTree`'s `tree.root`) as a pydot graph; `defaults`: with
     the compiler's default recoveries."""
-    graph = display.dot_tree(root)
+    graph = display.dot_tree(expand_defaults(root))
     _style(graph, root, rankdir="LR", nodesep="0.15", ranksep="0.4")
     names = dot_names(root)
     by_name = {names[id(n)]: n for n in root.iterate()}
@@ -340,7 +343,7 @@ def _action_label(node: behaviour.Behaviour) -> str:
 
 def flow_graph(root: behaviour.Behaviour, defaults: bool = False) -> pydot.Dot:
     """The case under `root` as the paper's Fig. 2 flow chart."""
-    return _Flow(root, defaults).draw(root)
+    return _Flow(expand_defaults(root), defaults).draw(root)
 
 
 def graph_for(root: behaviour.Behaviour, view: str = "tree",

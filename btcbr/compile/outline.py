@@ -18,7 +18,7 @@ from __future__ import annotations
 from py_trees import behaviour
 from py_trees.common import Status
 
-from btcbr.compile.recovery import DefaultRecovery, RecoveryHandler
+from btcbr.compile.recovery import DefaultRecovery, RecoveryHandler, expand_defaults
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
 
 SYMBOLS = {Status.SUCCESS: "✔", Status.FAILURE: "✘", Status.RUNNING: "⋯", Status.INVALID: "○"}
@@ -63,6 +63,7 @@ def label(node: behaviour.Behaviour, values: bool = True) -> str:
 
 def outline(root: behaviour.Behaviour, values: bool = True) -> str:
     """The tree under `root` (a `TaskTree`'s `tree.root`) as indented unicode lines."""
+    expand_defaults(root)
     lines = [label(root, values)]
 
     def walk(node: behaviour.Behaviour, prefix: str) -> None:

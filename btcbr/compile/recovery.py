@@ -169,19 +169,28 @@ class RecoveryHandler(composites.Sequence):
 
 
 class DefaultRecovery(composites.Selector):
-    """A step with the default recoveries that can fire for it: (step, handler …)."""
+    """A step with the default recoveries that can fire for it: (step, handler …).
+
+    The handlers are built when first needed — the step's first failure, or a picture, export
+    or count of the tree (`expand`, `expand_defaults`): most steps never fail, and building
+    every handler of every step was most of what compiling a case cost. `policies` says from
+    the start which handlers there are; `pending` how many nodes they will add."""
 
     default = True
 
-    def __init__(self, step: behaviour.Behaviour, handlers: list[RecoveryHandler],
-                 budget: Budget, notify: Notify) -> None:
+    def __init__(self, step: behaviour.Behaviour, policies: tuple[Policy, ...],
+                 build: Callable[[Policy], RecoveryHandler], pending: int, budget: Budget,
+                 notify: Notify) -> None:
         super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True,
-                         children=[step, *handlers])
+                         children=[step])
         self.budget = budget
         self.notify = notify
         self.robot: Any = None
         self.board = Scope()
-        self.policies = tuple(h.policy for h in handlers)
+        self.policies = policies
+        self._build: Callable[[Policy], RecoveryHandler] | None = build
+        self.pending = pending
+        self._setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later
         self._reset()
 
     @property
@@ -190,9 +199,23 @@ class DefaultRecovery(composites.Selector):
 
     @property
     def handlers(self) -> list[RecoveryHandler]:
+        self.expand()
         return [h for h in self.children[1:] if isinstance(h, RecoveryHandler)]
 
+    def expand(self) -> None:
+        """Build the handlers (once), set up as the tree was."""
+        if self._build is None:
+            return
+        build, self._build, self.pending = self._build, None, 0
+        for policy in self.policies:
+            handler = build(policy)
+            self.add_child(handler)
+            if self._setup:
+                for node in handler.iterate():
+                    node.setup(**self._setup)
+
     def setup(self, **kwargs: Any) -> None:
+        self._setup.update(kwargs)
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
             self.board = Scope(kwargs["namespace"])
@@ -365,6 +388,21 @@ class DefaultRecovery(composites.Selector):
             if result.get("was_open") and self.cause.kind == "door":
                 self.refuted.add(self.cause)
 
+
+
+def expand_defaults(root: behaviour.Behaviour) -> behaviour.Behaviour:
+    """Every default recovery under `root` with its handlers built (theirs too), for whoever
+    shows, exports or walks the whole tree; returns `root`."""
+    if isinstance(root, DefaultRecovery):
+        root.expand()
+    for child in root.children:
+        expand_defaults(child)
+    return root
+
+
+def tree_size(root: behaviour.Behaviour) -> int:
+    """How many nodes the tree under `root` has, handlers not built yet included."""
+    return sum(1 + (n.pending if isinstance(n, DefaultRecovery) else 0) for n in root.iterate())
 
 
 def with_learned(case: Case, learned: list[Learned]) -> Case:

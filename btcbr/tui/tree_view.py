@@ -26,6 +26,7 @@ from textual.containers import Vertical
 from textual.widgets import Static, Tree
 from textual.widgets.tree import TreeNode
 
+from btcbr.compile.recovery import expand_defaults
 from btcbr.compile.structure import Fallback, RecoveryRetry, SubTaskSequence
 from btcbr.core.status import State
 from btcbr.nodes.base import ActionNode
@@ -246,7 +247,7 @@ class BehaviourTreeView(Tree[Any]):
         changed = feature_changes(original, current)
         self._set_subtitle(f"★ {changed}" if changed else "")
         self._bt_original = original
-        shape = tuple(id(n) for n in root.iterate())
+        shape = tuple(id(n) for n in expand_defaults(root).iterate())
         if shape != self._bt_shape:
             self._rebuild(root, original)
             self._bt_shape = shape
