@@ -227,3 +227,23 @@ def test_retry_around_an_alternative():
     run(task)
     assert task.status is Status.SUCCESS
     assert reg.order[1:-1] == ["2.1", "2.2", "2.3", "2.3a.1", "2.1", "2.2", "2.3"]
+
+
+def test_default_handlers_are_built_on_the_first_failure_and_counted_before():
+    """A step's default recoveries cost nothing until it fails; the tree's size (the trace's
+    node count) and every picture still include them."""
+    from btcbr.compile.recovery import DefaultRecovery, expand_defaults, tree_size
+
+    reg = ScriptedRegistry(failures={"3.2": ["path_blocked"]})
+    task = compile_with_defaults(load(COKE), reg)
+    wrappers = [n for n in task.tree.root.iterate() if isinstance(n, DefaultRecovery)]
+    assert wrappers and all(len(w.children) == 1 and w.pending > 0 for w in wrappers)
+    before = tree_size(task.tree.root)
+    run(task)
+    assert task.status is Status.SUCCESS and "3.2/replan.1" in reg.order
+    built = {w.step_node.name.split(" ")[0] for w in wrappers if len(w.children) > 1}
+    assert built == {"3.2"}  # only the step that failed
+    assert tree_size(task.tree.root) == before
+    expand_defaults(task.tree.root)
+    assert sum(1 for _ in task.tree.root.iterate()) == before
+    assert all(w.pending == 0 and len(w.children) == 1 + len(w.policies) for w in wrappers)
