@@ -4,9 +4,13 @@ A plan declares some thirty facts into a network of about 300 nodes; experta the
 of its time on bookkeeping, not on matching:
 
 - its bus node hands every fact to every alpha root — one per fact class, each a copied token
-  and a type test that all but one reject. `TypedReteMatcher` sends each fact to the root of
-  its own class only (every alpha branch starts with an exact-type test, so nothing else
-  could accept it), in the roots' order;
+  and a type test that all but one reject — and then down every branch of that root, a copied
+  token per test, although half of a case's facts (most of its steps) match no pattern at
+  all. `TypedReteMatcher` sends each fact to the root of its own class only (every alpha
+  branch starts with an exact-type test, so nothing else could accept it), in the roots'
+  order, and only when one of that root's branches lets the fact through (decided by the
+  branches' own tests, once per fact value): the others would have ended in the alpha
+  network, and stay in working memory as before;
 - `DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts
   hash alike but never compare equal (a new one has no key yet), so each look-up walks the
   cached twins of earlier runs, up to 128 deep comparisons per activation, and never hits.
@@ -21,16 +25,21 @@ from collections import defaultdict
 
 from experta.matchers import ReteMatcher
 from experta.matchers.rete.check import TypeCheck
-from experta.matchers.rete.nodes import BusNode
+from experta.fact import Fact
+from experta.matchers.rete.nodes import BusNode, FeatureTesterNode
 from experta.matchers.rete.token import Token
 from experta.strategies import DepthStrategy as _CachedDepthStrategy
 
+THROUGH_KEPT = 4096  # fact values whose alpha verdict is kept
+
 
 class TypedBusNode(BusNode):
-    """The bus node, with its children indexed by the fact class their type test accepts."""
+    """The bus node, with its children indexed by the fact class their type test accepts, and
+    a fact that no alpha branch lets through kept from the network altogether."""
 
     def index(self) -> None:
         roots: dict[type, list] = defaultdict(list)
+        self._through: dict[tuple, bool] = {}  # (class, items) -> reaches the beta network
         for child in self.children:
             check = getattr(child.node, "matcher", None)
             if not isinstance(check, TypeCheck):  # not experta's shape: every root sees all
@@ -39,18 +48,41 @@ class TypedBusNode(BusNode):
             roots[check.fact_type].append(child)
         self._roots: dict[type, list] | None = dict(roots)
 
-    def _children_for(self, fact: object) -> list:
-        return self.children if self._roots is None else self._roots.get(type(fact), [])
+    def _children_for(self, fact: Fact) -> list:
+        if self._roots is None:
+            return self.children
+        roots = self._roots.get(type(fact), [])
+        return roots if roots and self._passes(fact, roots) else []
 
-    def add(self, fact: object) -> None:
+    def _passes(self, fact: Fact, roots: list) -> bool:
+        """Whether some alpha branch under `roots` accepts `fact` (its tests are pure, so the
+        answer is kept per fact value). A branch's bindings are not compared here, so this
+        may say yes where the branch then rejects the fact, never no where it would not."""
+        key = (type(fact), frozenset((k, v) for k, v in fact.items() if not fact.is_special(k)))
+        known = self._through.get(key)
+        if known is None:
+            if len(self._through) > THROUGH_KEPT:
+                self._through.clear()
+            known = self._through[key] = any(_accepts(c.node, fact) for c in roots)
+        return known
+
+    def add(self, fact: Fact) -> None:
         token = Token.valid(fact)
         for child in self._children_for(fact):
             child.callback(token)
 
-    def remove(self, fact: object) -> None:
+    def remove(self, fact: Fact) -> None:
         token = Token.invalid(fact)
         for child in self._children_for(fact):
             child.callback(token)
+
+
+def _accepts(node: FeatureTesterNode, fact: Fact) -> bool:
+    """Whether `fact` passes `node`'s test and goes on to a node past the alpha network."""
+    if not node.matcher(fact):
+        return False
+    return any(not isinstance(c.node, FeatureTesterNode) or _accepts(c.node, fact)
+               for c in node.children)
 
 
 class TypedReteMatcher(ReteMatcher):
