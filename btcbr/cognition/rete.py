@@ -23,9 +23,10 @@ from __future__ import annotations
 
 from collections import defaultdict
 
+from experta.fact import Fact
 from experta.matchers import ReteMatcher
 from experta.matchers.rete.check import TypeCheck
-from experta.fact import Fact
+from experta.matchers.rete.mixins import NoMemory
 from experta.matchers.rete.nodes import BusNode, FeatureTesterNode
 from experta.matchers.rete.token import Token
 from experta.strategies import DepthStrategy as _CachedDepthStrategy
@@ -96,9 +97,34 @@ class TypedReteMatcher(ReteMatcher):
         self.build_network()
         self.root_node.index()
         self._conflict_set_nodes = ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
+        self._memories = _with_memory(self.root_node)
+
+    def reset(self) -> None:
+        """Wipe every node's memory once (experta's walk resets a shared node once per path
+        to it, logging each)."""
+        for node in self._memories:
+            node._reset()
 
     def _get_conflict_set_nodes(self):  # noqa: ANN202 - experta's signature
         return self._conflict_set_nodes
+
+
+def _with_memory(root: BusNode) -> list:
+    """Every node under `root` that keeps a memory (joins, negations, conflict sets), once."""
+    seen: set[int] = set()
+    out: list = []
+
+    def walk(node: object) -> None:
+        if id(node) in seen:
+            return
+        seen.add(id(node))
+        if not isinstance(node, NoMemory):
+            out.append(node)
+        for child in node.children:
+            walk(child.node)
+
+    walk(root)
+    return out
 
 
 class DepthStrategy(_CachedDepthStrategy):
