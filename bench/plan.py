@@ -7,6 +7,13 @@ reported two ways:
 - plan_complete: that plus the path plans the plan needs (every InvokePathPlanner sub-task's
   path plan, leg after leg from the robot's start: what the tree computes while it runs), i.e.
   a plan as complete as a classical planner's.
+Every timed plan is cold, nothing of it memoised for the command: it is parsed, retrieved,
+adapted, compiled and path-planned anew, the engine first forgets the alpha verdicts its Rete
+matchers keep per fact value (`CognitiveEngine.forget`), and the tree is set up in a run
+namespace of its own, as the manager does. What stays across plans depends on the house and
+the case base only: the engine's Rete networks (built once), the parsed cases and retrieval
+index, the occupancy grid and its roadmap (built at house load, below). A step's
+default-recovery handlers are built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
@@ -47,6 +54,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import itertools
 import json
 import os
 import re
@@ -65,6 +73,7 @@ from btcbr.casebase import CaseBase, parse  # noqa: E402
 from btcbr.cognition import CognitiveEngine, Facts, load_profiles  # noqa: E402
 from btcbr.compile import compile_case  # noqa: E402
 from btcbr.dialogue import Channel  # noqa: E402
+from btcbr.nodes.blackboard import Scope  # noqa: E402
 from btcbr.sim import PyBulletRobot  # noqa: E402
 from btcbr.sim.components.planner import INFLATION  # noqa: E402
 from btcbr.sim.grid import Grid, forget_grids  # noqa: E402
@@ -167,13 +176,18 @@ def house_load(robot: PyBulletRobot, copies: int = 1) -> tuple[float, int]:
 
 
 STAGES = ("parse", "retrieve", "adapt", "compile", "first_tick", "path_plans")
+RUNS = itertools.count(1)  # each plan's blackboard namespace
 
 
 def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
               profile: dict, knowledge: dict, copies: int
               ) -> tuple[list[float], float, float, list]:
     """From the command to the complete plan: CPU seconds of each stage in STAGES, the wall
-    seconds to the first tick and to the complete plan, and the legs planned."""
+    seconds to the first tick and to the complete plan, and the legs planned. Cold: the
+    engine forgets what earlier plans left in its matchers, and the tree is set up in a run
+    namespace of its own (as the manager does)."""
+    engine.forget()
+    board = Scope(f"/run/bench{next(RUNS)}")
     cpu, wall = [time.process_time()], [time.perf_counter()]
 
     def mark() -> None:
@@ -190,10 +204,12 @@ def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
     mark()
     task = compile_case(adapted, resolve=casebase.get)
     mark()
-    task.setup(robot=robot, dialogue=Channel(["yes"]), emit=lambda result: None)
+    task.setup(robot=robot, dialogue=Channel(["yes"]), emit=lambda result: None,
+               namespace=board.namespace)
     task.tick()
     mark()
     task.tree.interrupt()  # planning moved nothing: the path plans start where it started
+    board.clear()
     legs = path_plan_legs(robot, adapted)
     cpu_paths, wall_paths = time.process_time(), time.perf_counter()
     plan_paths(robot, legs, copies)

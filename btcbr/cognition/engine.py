@@ -74,6 +74,12 @@ class CognitiveEngine:
         self._engines = {phase: _phase_class(phase)() for phase in PHASES}
         self._engine = self._engines["plan"]  # helpers (shape look-ups) before a run
 
+    def forget(self) -> None:
+        """Forget what earlier runs left in the matchers (the alpha verdicts kept per fact
+        value): the next run starts as cold as the first (bench/plan.py times plans so)."""
+        for engine in self._engines.values():
+            engine.matcher.forget()
+
     def plan(self, case: Case, query: Query | None, facts: Facts) -> tuple[Case, list[Adaptation]]:
         """Adapt the retrieved case to the query, user, robot and world before it is compiled.
         Returns the adapted case (every case-changing operator applied in order) and the records;

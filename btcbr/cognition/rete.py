@@ -25,7 +25,7 @@ from collections import defaultdict
 
 from experta.fact import Fact
 from experta.matchers import ReteMatcher
-from experta.matchers.rete.check import TypeCheck
+from experta.matchers.rete.check import FeatureCheck, TypeCheck
 from experta.matchers.rete.mixins import NoMemory
 from experta.matchers.rete.nodes import BusNode, FeatureTesterNode
 from experta.matchers.rete.token import Token
@@ -80,10 +80,24 @@ class TypedBusNode(BusNode):
 
 def _accepts(node: FeatureTesterNode, fact: Fact) -> bool:
     """Whether `fact` passes `node`'s test and goes on to a node past the alpha network."""
-    if not node.matcher(fact):
+    if not _passes_test(node.matcher, fact):
         return False
     return any(not isinstance(c.node, FeatureTesterNode) or _accepts(c.node, fact)
                for c in node.children)
+
+
+def _passes_test(check: object, fact: Fact) -> object:
+    """`check(fact)`, for a test of one plain field as experta's `FeatureCheck` reads it
+    (`fact[what]`, False when missing) without its two log calls; any other test itself."""
+    what = getattr(check, "what", None)
+    if isinstance(check, FeatureCheck) and isinstance(what, str) and "__" not in what \
+            and not what.isnumeric():
+        try:
+            record = fact[what]
+        except (IndexError, KeyError, TypeError):
+            return False
+        return check.check(record, check.expected)
+    return check(fact)
 
 
 class TypedReteMatcher(ReteMatcher):
@@ -98,6 +112,10 @@ class TypedReteMatcher(ReteMatcher):
         self.root_node.index()
         self._conflict_set_nodes = ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
         self._memories = _with_memory(self.root_node)
+
+    def forget(self) -> None:
+        """Drop the kept alpha verdicts (the next facts are tested afresh)."""
+        self.root_node._through.clear()
 
     def reset(self) -> None:
         """Wipe every node's memory once (experta's walk resets a shared node once per path
