@@ -22,6 +22,8 @@ Rules, network, facts and firing order are experta's, unchanged.
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Callable
+from typing import Any
 
 from experta.fact import Fact
 from experta.matchers import ReteMatcher
@@ -41,13 +43,14 @@ class TypedBusNode(BusNode):
     def index(self) -> None:
         roots: dict[type, list] = defaultdict(list)
         self._through: dict[tuple, bool] = {}  # (class, items) -> reaches the beta network
+        self._roots: dict[type, list] | None = None
         for child in self.children:
             check = getattr(child.node, "matcher", None)
             if not isinstance(check, TypeCheck):  # not experta's shape: every root sees all
                 self._roots = None
                 return
             roots[check.fact_type].append(child)
-        self._roots: dict[type, list] | None = dict(roots)
+        self._roots = dict(roots)
 
     def _children_for(self, fact: Fact) -> list:
         if self._roots is None:
@@ -86,7 +89,7 @@ def _accepts(node: FeatureTesterNode, fact: Fact) -> bool:
                for c in node.children)
 
 
-def _passes_test(check: object, fact: Fact) -> object:
+def _passes_test(check: Callable[[Fact], object], fact: Fact) -> object:
     """`check(fact)`, for a test of one plain field as experta's `FeatureCheck` reads it
     (`fact[what]`, False when missing) without its two log calls; any other test itself."""
     what = getattr(check, "what", None)
@@ -132,7 +135,7 @@ def _with_memory(root: BusNode) -> list:
     seen: set[int] = set()
     out: list = []
 
-    def walk(node: object) -> None:
+    def walk(node: Any) -> None:
         if id(node) in seen:
             return
         seen.add(id(node))

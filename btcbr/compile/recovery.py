@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, TypeVar
 
 from py_trees import behaviour, composites
 from py_trees.common import Status
@@ -40,6 +40,7 @@ from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
 Notify = Callable[[Any], None]
+B = TypeVar("B", bound=behaviour.Behaviour)
 
 #: Failure reasons whose cause is the thing in the way (named by the planner's map or the
 #: clearance sensor), and reasons that are their own cause.
@@ -390,7 +391,7 @@ class DefaultRecovery(composites.Selector):
 
 
 
-def expand_defaults(root: behaviour.Behaviour) -> behaviour.Behaviour:
+def expand_defaults(root: B) -> B:
     """Every default recovery under `root` with its handlers built (theirs too), for whoever
     shows, exports or walks the whole tree; returns `root`."""
     if isinstance(root, DefaultRecovery):
