@@ -7,7 +7,7 @@ reported two ways:
 - plan_complete: that plus the path plans the plan needs (every InvokePathPlanner sub-task's
   path plan, leg after leg from the robot's start: what the tree computes while it runs), i.e.
   a plan as complete as a classical planner's.
-Every timed plan is cold, nothing of it memoised for the command: it is parsed, retrieved,
+Every timed plan starts afresh, nothing of it memoised for the command: it is parsed, retrieved,
 adapted, compiled and path-planned anew, the engine first forgets the alpha verdicts its Rete
 matchers keep per fact value (`CognitiveEngine.forget`), and the tree is set up in a run
 namespace of its own, as the manager does. What stays across plans depends on the house and
@@ -183,7 +183,7 @@ def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
               profile: dict, knowledge: dict, copies: int
               ) -> tuple[list[float], float, float, list]:
     """From the command to the complete plan: CPU seconds of each stage in STAGES, the wall
-    seconds to the first tick and to the complete plan, and the legs planned. Cold: the
+    seconds to the first tick and to the complete plan, and the legs planned. Afresh: the
     engine forgets what earlier plans left in its matchers, and the tree is set up in a run
     namespace of its own (as the manager does)."""
     engine.forget()
