@@ -1,4 +1,4 @@
-"""experta's own Rete matcher and depth strategy, without two costs that grow with every plan.
+"""experta's own Rete matcher and depth strategy, without costs that grow with every plan.
 
 A plan declares some thirty facts into a network of about 300 nodes; experta then spends most
 of its time on bookkeeping, not on matching:
@@ -6,15 +6,17 @@ of its time on bookkeeping, not on matching:
 - its bus node hands every fact to every alpha root — one per fact class, each a copied token
   and a type test that all but one reject — and then down every branch of that root, a copied
   token per test, although half of a case's facts (most of its steps) match no pattern at
-  all. `TypedReteMatcher` sends each fact to the root of its own class only (every alpha
-  branch starts with an exact-type test, so nothing else could accept it), in the roots'
-  order, and only when one of that root's branches lets the fact through (decided by the
-  branches' own tests, once per fact value): the others would have ended in the alpha
-  network, and stay in working memory as before;
+  all. `TypedReteMatcher` sends each fact straight to the branches past its own class's type
+  test (every alpha branch starts with an exact-type test, so no other root could accept
+  it) that let it through, in the network's order: which those are, the branches' own tests
+  decide, once per fact value. The others would have ended in the alpha network; the facts
+  stay in working memory as before;
 - `DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts
   hash alike but never compare equal (a new one has no key yet), so each look-up walks the
   cached twins of earlier runs, up to 128 deep comparisons per activation, and never hits.
-  `DepthStrategy` computes the same key (salience, then the newest facts first) without it.
+  `DepthStrategy` computes the same key (salience, then the newest facts first) without it;
+- a reset walks the network once per path to each node; `TypedReteMatcher.reset` wipes each
+  node with a memory once.
 
 Rules, network, facts and firing order are experta's, unchanged.
 """
@@ -33,41 +35,43 @@ from experta.matchers.rete.nodes import BusNode, FeatureTesterNode
 from experta.matchers.rete.token import Token
 from experta.strategies import DepthStrategy as _CachedDepthStrategy
 
-THROUGH_KEPT = 4096  # fact values whose alpha verdict is kept
+THROUGH_KEPT = 4096  # fact values whose alpha branches are kept
 
 
 class TypedBusNode(BusNode):
-    """The bus node, with its children indexed by the fact class their type test accepts, and
-    a fact that no alpha branch lets through kept from the network altogether."""
+    """The bus node, with its children indexed by the fact class their type test accepts; a
+    fact goes straight to the branches past its class's type test that let it through."""
 
     def index(self) -> None:
         roots: dict[type, list] = defaultdict(list)
-        self._through: dict[tuple, bool] = {}  # (class, items) -> reaches the beta network
+        self._through: dict[tuple, list] = {}  # (class, items) -> the branches it reaches
         self._roots: dict[type, list] | None = None
         for child in self.children:
             check = getattr(child.node, "matcher", None)
             if not isinstance(check, TypeCheck):  # not experta's shape: every root sees all
-                self._roots = None
                 return
             roots[check.fact_type].append(child)
         self._roots = dict(roots)
 
     def _children_for(self, fact: Fact) -> list:
+        """The nodes `fact` goes to: every root when the network is not experta's usual
+        shape, else the children of its class's type test (which `fact` passes: it is of
+        that class) whose branch lets it on into the beta network. Alpha tests are pure, so
+        the answer is kept per fact value. A branch's bindings are not compared here, so a
+        branch kept may still reject the fact itself; one left out never takes it."""
         if self._roots is None:
             return self.children
-        roots = self._roots.get(type(fact), [])
-        return roots if roots and self._passes(fact, roots) else []
-
-    def _passes(self, fact: Fact, roots: list) -> bool:
-        """Whether some alpha branch under `roots` accepts `fact` (its tests are pure, so the
-        answer is kept per fact value). A branch's bindings are not compared here, so this
-        may say yes where the branch then rejects the fact, never no where it would not."""
+        roots = self._roots.get(type(fact))
+        if not roots:
+            return []
         key = (type(fact), frozenset((k, v) for k, v in fact.items() if not fact.is_special(k)))
         known = self._through.get(key)
         if known is None:
             if len(self._through) > THROUGH_KEPT:
                 self._through.clear()
-            known = self._through[key] = any(_accepts(c.node, fact) for c in roots)
+            known = self._through[key] = [
+                c for root in roots for c in root.node.children
+                if not isinstance(c.node, FeatureTesterNode) or _accepts(c.node, fact)]
         return known
 
     def add(self, fact: Fact) -> None:
