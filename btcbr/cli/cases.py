@@ -252,12 +252,12 @@ def _progress_bar():
     """A rich progress bar on a terminal (stderr); nothing when piped."""
     if not sys.stderr.isatty():
         return None, lambda: None
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn
 
     bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                    transient=True, console=__import__("rich.console").console.Console(
                        stderr=True))
-    tasks: dict[str, int] = {}
+    tasks: dict[str, TaskID] = {}
     bar.start()
 
     def progress(stage: str, n: int, total: int) -> None:

@@ -237,6 +237,7 @@ class Fallback(composites.Selector):
             self.fell_back = False
             self.initialise()
         child = self.current_child
+        assert child is not None  # set above, or by the tick that left it RUNNING
         yield from child.tick()
         if child is self.children[0] and child.status is Status.FAILURE:
             step, reason, detail = describe(child.tip())
