@@ -60,6 +60,7 @@ class Policy:
     attempts: int
     learn: bool = False  # keep its steps in the executed case (a standing state of the house)
     object: str = ""  # SHOBJECT of its steps (a template, e.g. "{blocker}"); "" the step's own
+    best_effort: bool = False  # a step of it that cannot be done is skipped (a better view)
 
     def matches(self, action: str, reason: str, cause: str) -> bool:
         return (action in self.actions and reason in self.reasons
@@ -140,12 +141,14 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
             raise bad(f"{label}: name must be a new lower_case word", "give it its own name")
         seen.add(name)
         unknown = set(row) - {"name", "doc", "actions", "reasons", "causes", "steps", "attempts",
-                              "learn", "object"}
+                              "learn", "object", "best_effort"}
         if unknown:
             raise bad(f"{label}: unknown key '{sorted(unknown)[0]}'",
-                      "use name, doc, actions, reasons, causes, steps, attempts, learn, object")
-        if not isinstance(row.get("learn", False), bool):
-            raise bad(f"{label}: learn = {row['learn']!r}", "write learn = true or false")
+                      "use name, doc, actions, reasons, causes, steps, attempts, learn, object, "
+                      "best_effort")
+        for flag in ("learn", "best_effort"):
+            if not isinstance(row.get(flag, False), bool):
+                raise bad(f"{label}: {flag} = {row[flag]!r}", f"write {flag} = true or false")
         for key in ("actions", "reasons", "causes"):
             if not isinstance(row.get(key, []), list):
                 raise bad(f"{label}: {key} must be a list", f"write {key} = [\"...\"]")
@@ -184,7 +187,7 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
         policies.append(Policy(name, str(row.get("doc", "")), frozenset(row.get("actions", [])),
                                frozenset(row.get("reasons", [])),
                                frozenset(row.get("causes", [])), tuple(steps), attempts,
-                               row.get("learn", False), obj))
+                               row.get("learn", False), obj, row.get("best_effort", False)))
     return Repertoire(tuple(policies), limits)
 
 

@@ -136,8 +136,11 @@ def _world_name(name: str, leaf: behaviour.Behaviour,
 
 class RecoveryHandler(composites.Sequence):
     """The steps of one policy for one step (a memory Sequence); `policy` says which. A step of
-    it that fails is tried again in place, at most `retries` times in all (a recovery's own
-    steps meet the same transient faults), before the recovery counts as failed."""
+    it that fails for no cause in the world is tried again in place, at most `retries` times
+    (a recovery's own steps meet the same transient faults); one stopped by something the
+    robot perceived (a wall behind it, a shut door) is not: the same move meets the same wall.
+    Then the recovery counts as failed — unless the policy is `best_effort`, whose steps only
+    make a better view: the failed step is skipped and the rest run."""
 
     def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour],
                  retries: int = 0) -> None:
@@ -145,17 +148,33 @@ class RecoveryHandler(composites.Sequence):
         self.policy = policy
         self.default = True
         self.retries = retries
-        self.retried = 0
+        self.retried: dict[int, int] = {}  # child index -> in-place retries so far
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
         if self.status is not Status.RUNNING:
-            self.retried = 0
+            self.retried = {}
         yield from super().tick()
         failed = self.current_child
-        if self.status is Status.FAILURE and failed is not None and self.retried < self.retries:
-            self.retried += 1
+        if self.status is not Status.FAILURE or failed is None:
+            return
+        leaf = failed.tip() or failed
+        index = self.children.index(failed)
+        if self.retried.get(index, 0) < self.retries and not diagnose(leaf, {}).subject:
+            self.retried[index] = self.retried.get(index, 0) + 1
             failed.stop(Status.INVALID)
             self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
+        elif self.policy.best_effort:
+            self.status = self._skip(failed)
+
+    def _skip(self, failed: behaviour.Behaviour) -> Status:
+        """Go on after `failed` (a best-effort step): RUNNING at the next step, or SUCCESS."""
+        index = self.children.index(failed)
+        if index + 1 == len(self.children):
+            self.stop(Status.SUCCESS)
+            return Status.SUCCESS
+        failed.stop(Status.INVALID)  # keeps its trace record; the next tick starts the next one
+        self.current_child = self.children[index + 1]
+        return Status.RUNNING
 
     def leaves(self) -> list[Leaf]:
         """The handler's own action leaves, in order (not those of nested recoveries)."""

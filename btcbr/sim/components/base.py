@@ -67,8 +67,12 @@ class Base:
 
     def drive_to(self, x: float, y: float, speed: float, ignore: tuple[int, ...] = ()
                  ) -> Generator[None, None, str | None]:
-        """Straight to (x, y) keeping the heading; returns the name of what blocked, if any."""
+        """Straight to (x, y) keeping the heading; returns the name of what blocked, if any.
+
+        A step that leaves the base no nearer the thing it already touches is not blocked by
+        it: a base that turned against a table can still back away from it."""
         body = self.body
+        near = self.clearance(ignore)
         while True:
             cx, cy, yaw = body.pose
             d = math.hypot(x - cx, y - cy)
@@ -78,9 +82,10 @@ class Base:
             nx, ny = cx + (x - cx) / d * step, cy + (y - cy) / d * step
             body.set_base(nx, ny, yaw)
             hit = self.clearance(ignore)
-            if hit is not None:
+            if hit is not None and (near is None or hit[0] != near[0] or hit[1] < near[1]):
                 body.set_base(cx, cy, yaw)
                 return hit[0]
+            near = hit
             body.drain(0.001 * step)
             self.near_dynamic()
             yield
