@@ -231,9 +231,9 @@ def test_default_recovery_runs_in_btcpp_as_in_btcbr(btcpp):
     drive = next(a.id for st in case.subtasks for a in st.actions if a.name == "Navigation")
     xml = to_xml(case)
     runs = {"recovered": ({grasp: ["slipped"]}, "SUCCESS", 2),
-            "attempts spent": ({grasp: ["slipped"] * ALWAYS}, "FAILURE", 7),  # regrasp x6
+            "attempts spent": ({grasp: ["slipped"] * ALWAYS}, "FAILURE", 8),  # regrasp 4 + 3
             "no policy": ({grasp: ["blocked"] * ALWAYS}, "FAILURE", 1),
-            "cause filter": ({drive: ["path_blocked"] * ALWAYS}, "FAILURE", 6)}  # replan x5
+            "cause filter": ({drive: ["path_blocked"] * ALWAYS}, "FAILURE", 8)}  # replan x7
     for name, (failures, status, step_runs) in runs.items():
         started, got = btcpp.run(xml, failures)
         started = [(s.replace(":", "/"), v) for s, v in started]

@@ -121,9 +121,11 @@ def test_btcpp_default_recovery_is_a_retry_over_the_step_and_its_policies():
     assert step.tag == "FindLocationFromVision" and "recover_2_2 := 0" in step.get("_onFailure")
     assert [p.tag for p in policies] == ["ForceFailure"] * len(policies)
     assert [p[0].get("name") for p in policies] == [
-        "2.2:open_door_to_look", "2.2:back_off", "2.2:relook", "2.2:step_back"]
+        "2.2:open_door_to_look", "2.2:look_again", "2.2:back_off", "2.2:relook", "2.2:step_back"]
     assert "cause_2_2 == 'door'" in policies[0].get("_skipIf")
-    assert "used_2_2_back_off >= 1" in policies[1].get("_skipIf")
+    assert "used_2_2_back_off >= 1" in policies[2].get("_skipIf")
+    back_off = policies[2][0]  # best effort: a move that cannot be made is skipped
+    assert [c.tag for c in back_off] == ["ForceSuccess"] * 3
     plain = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"], defaults=False))
     assert not [r for r in plain.iter("RetryUntilSuccessful")
                 if r.get("num_attempts").startswith("{recover_")]

@@ -14,7 +14,8 @@ from btcbr.rtdl.model import AtomicAction, SubTask
 
 
 class ScriptedLeaf(ActionNode):
-    """Succeeds after `ticks` ticks, or fails with the next scripted reason for its step."""
+    """Succeeds after `ticks` ticks, or fails with the next scripted reason for its step
+    ("path_blocked:a wall": the failure names what stopped it, as a skill's result does)."""
 
     def __init__(self, step: AtomicAction, subtask: SubTask, registry: ScriptedRegistry) -> None:
         super().__init__(step, subtask)
@@ -33,7 +34,10 @@ class ScriptedLeaf(ActionNode):
         if self.left > 0:
             return Status.RUNNING
         if self.outcome:
-            return self.fail(self.outcome, f"scripted {self.outcome}")
+            reason, _, blocker = self.outcome.partition(":")
+            if blocker:
+                self.result = {"blocker": blocker}
+            return self.fail(reason, f"scripted {self.outcome}")
         return Status.SUCCESS
 
     def cancel(self) -> None:

@@ -60,9 +60,11 @@ def handed_to_user(robot, obj: str) -> bool:
 @pytest.mark.parametrize(("fault", "expected"), [
     ("path_blocked=1x", ("3.2", "replan", "unknown")),  # issue 11's first reproduction
     ("navigation=1x", ("3.1", "plan_again", "unknown")),
-    ("vision_far=2x", (("2.2", "back_off", "unseen"), ("2.2", "relook", "unseen"))),
+    ("vision_far=4x", (("2.2", "look_again", "unseen"), ("2.2", "look_again", "unseen"),
+                       ("2.2", "back_off", "unseen"), ("2.2", "relook", "unseen"))),
     ("arm_plan=1x", ("4.3", "reposition", "reach")),
     ("grasp=1x", ("4.5", "regrasp", "slip")),
+    ("grasp=5x", (*[("4.5", "regrasp", "slip")] * 4, ("4.5", "regrasp_closer", "slip"))),
     ("handover=1x", ("6.2", "find_person", "absent")),
     ("listen=1x", ("1.1", "ask_again", "unheard")),
 ], ids=lambda v: v if isinstance(v, str) else v[1])
@@ -150,3 +152,20 @@ def test_not_where_the_knowledge_base_says_the_robot_asks_and_looks_where_told(
     assert len(asked) == 1
     assert {"relook", "step_back"} <= {policy for _, policy, _ in fired(records)}  # searched
     assert handed_to_user(pybullet_robot, "cup")
+
+
+def test_a_base_against_a_table_backs_away_from_it_but_drives_no_further_in(pybullet_robot):
+    """A base that turned against the kitchen table (2 cm into it) is stopped by the table when
+    it drives on, not when it backs away: before, every move was blocked and each look's step
+    back failed."""
+    import math
+
+    robot = pybullet_robot
+    robot.reset(seed=0)
+    robot.set_base(2.4, 6.39, math.pi / 2)  # its front edge 2 cm past the table's near side
+    assert robot.base.clearance()[0] == "kitchen_table"
+    ahead = robot.run("drive", direction="forward", distance=0.1)
+    assert (ahead.reason, ahead.result) == ("path_blocked", {"blocker": "kitchen_table"})
+    back = robot.run("drive", direction="backward", distance=0.5)
+    assert back.state.name == "SUCCESS", back.detail
+    assert robot.pose[1] < 5.9 and robot.base.clearance() is None

@@ -92,6 +92,31 @@ def test_a_recovery_step_that_fails_is_tried_again_in_place():
     assert reg.order == ["1.1", "1.2", "1.2/replan.1", "1.2/replan.1", "1.2"]
 
 
+def test_a_recovery_step_stopped_by_the_world_is_not_tried_again_in_place():
+    """The same move meets the same box: the recovery has failed, the next one starts."""
+    reg = ScriptedRegistry(failures={"1.2": ["path_blocked"], "1.2/replan.1": ["no_path:box"]})
+    task = compile_case(move(), reg)
+    events = []
+    task.listeners.append(events.append)
+    run(task)
+    assert task.status is Status.SUCCESS
+    assert [(e.policy, e.attempt) for e in events] == [("replan", 1), ("replan", 2)]
+
+
+def test_a_best_effort_move_that_cannot_be_made_is_skipped_and_the_look_runs_again():
+    case = Case("t", "bring", "coke", subtasks=(
+        subtask("1", "Find_object", "FindLocationFromVision=far"),))
+    reg = ScriptedRegistry(failures={"1.1": ["not_visible"] * 3,
+                                     "1.1/back_off.3": ["path_blocked:a wall"] * 5})
+    task = compile_case(case, reg)
+    events = []
+    task.listeners.append(events.append)
+    run(task)
+    assert task.status is Status.SUCCESS
+    assert [e.policy for e in events] == ["look_again", "look_again", "back_off"]
+    assert reg.order[-5:] == ["1.1", "1.1/back_off.1", "1.1/back_off.2", "1.1/back_off.3", "1.1"]
+
+
 def test_attempts_run_out_with_a_clear_final_reason():
     reg = ScriptedRegistry(failures={"1.2": ["path_blocked"] * 50})
     task = compile_case(move(), reg)

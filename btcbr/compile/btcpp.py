@@ -39,8 +39,9 @@ compiler wraps in a `DefaultRecovery` becomes
                                counter is spent, or a policy before it already succeeded
           Sequence <policy>    _onSuccess: recover := armed (so the retry runs the step again)
 
-A policy that fails lets the next one try; when none is left the Fallback fails with the
-count at 0 and the retry gives up at once, with the step's own failed_step/failure_reason.
+A `best_effort` policy's steps are each under a ForceSuccess (a move that cannot be made is
+skipped). A policy that fails lets the next one try; when none is left the Fallback fails with
+the count at 0 and the retry gives up at once, with the step's own failed_step/failure_reason.
 Each leaf says what it blames in its output port `cause="{failure_cause}"` (door, person,
 obstacle, unknown, … as `btcbr.compile.recovery.diagnose` does in btcbr). A policy's VALUEs
 `{target}`, `{object}` and `{place}` are filled in from the step's sub-task; `{door}`,
@@ -70,7 +71,7 @@ from py_trees import behaviour, composites
 from btcbr import taxonomy
 from btcbr.compile import compile_case
 from btcbr.compile.builder import Builder, Registry, Resolve, default_registry
-from btcbr.compile.recovery import Cause, DefaultRecovery, bindings
+from btcbr.compile.recovery import Cause, DefaultRecovery, RecoveryHandler, bindings
 from btcbr.compile.structure import (
     Fallback,
     Leaf,
@@ -86,7 +87,7 @@ from btcbr.rtdl.model import Case, Recovery
 
 #: The BT.CPP v4 built-in node IDs this exporter may emit.
 BUILTINS = frozenset({"Sequence", "SequenceWithMemory", "Fallback", "RetryUntilSuccessful",
-                      "Script", "SubTree", "ForceFailure"})
+                      "Script", "SubTree", "ForceFailure", "ForceSuccess"})
 
 FAILED_STEP = "failed_step"  # which step failed, as seen from the level that looks at it
 REASON = "failure_reason"  # why the last leaf failed (its `reason` output port)
@@ -390,8 +391,11 @@ class _Writer:
             if isinstance(node, RecoveryRetry):
                 attrib["num_attempts"] = "{" + self.counter_of[id(node)] + "}"
             el = etree.Element(tag, name=_own(node.name), **attrib)
-            for child in node.children:
-                el.append(self.element(child))
+            best_effort = isinstance(node, RecoveryHandler) and node.policy.best_effort
+            for child in node.children:  # a best-effort policy's step that fails is skipped
+                parent = etree.SubElement(el, "ForceSuccess", name="best effort") \
+                    if best_effort else el
+                parent.append(self.element(child))
         for attribute, parts in self.scripts.get(id(node), {}).items():
             el.set(attribute, "; ".join(parts))
         return el
