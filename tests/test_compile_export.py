@@ -126,6 +126,7 @@ def test_btcpp_default_recovery_is_a_retry_over_the_step_and_its_policies():
     assert "used_2_2_back_off >= 1" in policies[2].get("_skipIf")
     back_off = policies[2][0]  # best effort: a move that cannot be made is skipped
     assert [c.tag for c in back_off] == ["ForceSuccess"] * 3
+    assert retry.find("Fallback").get("name") != retry.get("name")  # two nodes in Groot2
     plain = etree.fromstring(to_xml(LIBRARY["bring-glass-of-coke"], defaults=False))
     assert not [r for r in plain.iter("RetryUntilSuccessful")
                 if r.get("num_attempts").startswith("{recover_")]

@@ -94,7 +94,8 @@ def test_a_recovery_step_that_fails_is_tried_again_in_place():
 
 def test_a_recovery_step_stopped_by_the_world_is_not_tried_again_in_place():
     """The same move meets the same box: the recovery has failed, the next one starts."""
-    reg = ScriptedRegistry(failures={"1.2": ["path_blocked"], "1.2/replan.1": ["no_path:box"]})
+    reg = ScriptedRegistry(failures={"1.2": ["path_blocked"],
+                                     "1.2/replan.1": ["no_path:obstacle:box"]})
     task = compile_case(move(), reg)
     events = []
     task.listeners.append(events.append)
@@ -107,7 +108,7 @@ def test_a_best_effort_move_that_cannot_be_made_is_skipped_and_the_look_runs_aga
     case = Case("t", "bring", "coke", subtasks=(
         subtask("1", "Find_object", "FindLocationFromVision=far"),))
     reg = ScriptedRegistry(failures={"1.1": ["not_visible"] * 3,
-                                     "1.1/back_off.3": ["path_blocked:a wall"] * 5})
+                                     "1.1/back_off.3": ["path_blocked:obstacle:a wall"] * 5})
     task = compile_case(case, reg)
     events = []
     task.listeners.append(events.append)
