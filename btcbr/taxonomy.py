@@ -32,7 +32,7 @@ class ParamType(StrEnum):
     FIELD = "field"  # far | near
     GRASP = "grasp"  # cylinder | box | sphere | pinch; empty = the computed grasp type
     MANNER = "manner"  # normally | politely; empty = from the user profile
-    ARM_POSE = "arm_pose"  # stow | ready | carry | present
+    ARM_POSE = "arm_pose"  # stow | behind | ready | carry | present
     SOUND = "sound"  # doorbell | knock | call | any
     CAPABILITY = "capability"  # grippers | payload | sensors | battery | arm; empty = all
     SECONDS = "seconds"  # a number >= 0
@@ -73,7 +73,7 @@ _CHOICES: dict[ParamType, tuple[str, ...]] = {
     ParamType.FIELD: ("far", "near"),
     ParamType.GRASP: ("cylinder", "box", "sphere", "pinch"),
     ParamType.MANNER: ("normally", "politely"),
-    ParamType.ARM_POSE: ("stow", "ready", "carry", "present"),
+    ParamType.ARM_POSE: ("stow", "behind", "ready", "carry", "present"),
     ParamType.SOUND: ("doorbell", "knock", "call", "any"),
     ParamType.CAPABILITY: ("grippers", "payload", "sensors", "battery", "arm"),
 }

@@ -169,3 +169,4 @@ def test_a_base_against_a_table_backs_away_from_it_but_drives_no_further_in(pybu
     back = robot.run("drive", direction="backward", distance=0.5)
     assert back.state.name == "SUCCESS", back.detail
     assert robot.pose[1] < 5.9 and robot.base.clearance() is None
+

@@ -19,9 +19,12 @@ UPPER = (2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973)
 RANGES = tuple(u - lo for lo, u in zip(LOWER, UPPER, strict=True))
 REST = (0.0, -0.3, 0.0, -2.2, 0.0, 2.0, math.pi / 4)
 
-# Named poses. `stow` folds the arm low over the base so the head camera sees past it.
+# Named poses. `stow` folds the arm low over the base so the head camera sees past it to the
+# far field; `behind` is stow turned back over the base, so not even the floor at the robot's
+# feet (what the camera looks down at, past the arm's mount) is hidden by it.
 POSES: dict[str, tuple[float, ...]] = {
     "stow": (0.0, -1.76, 0.0, -3.0, 0.0, 1.55, math.pi / 4),
+    "behind": (2.8, -1.76, 0.0, -3.0, 0.0, 1.55, math.pi / 4),
     "ready": REST,
     "carry": (0.0, -0.9, 0.0, -2.6, 0.0, 1.75, math.pi / 4),
     "present": (0.0, 0.35, 0.0, -1.6, 0.0, 1.95, math.pi / 4),
