@@ -16,11 +16,14 @@ Layout (one row per array, one column per case, so each row is one contiguous sc
 A query selects its words' rows (or scores the unknown ones), giving `w · d²` per term. Then:
 - key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
   by feature in schema order, the same on every path. It orders the cases; equal keys are ties
-  (more used first, then the smaller id: `_ties`).
+  (more used first, then the smaller id).
 - up to `SMALL` cases (measured crossover): a scan, the key of every case block by block, a
-  limit from the first cases' k-th key. It is also the fallback when the runs below would key
-  more than `SCAN_SHARE` of the cases' worth (a query that states no grouping feature, on
-  cases that are all different).
+  limit from the first cases' k-th key, over an intp copy of the codes (numpy's take converts
+  narrower indices on every call). From `PRUNE` cases the scan keys the grouping features
+  first (one lookup of their pair code) and adds the other terms only to the cases that
+  partial key (a lower bound) keeps within the limit. The scan is also the fallback when the
+  runs below would key more than `SCAN_SHARE` of the cases' worth (a query that states no
+  grouping feature, on cases that are all different).
 - larger: the cases sorted by their string codes, then tie order. A run is the cases of one
   distinct code tuple (a cluster of copies of one prototype: how case bases grow by retain);
   a group is the runs of one (category, object) pair, the two heaviest features, what every
@@ -30,15 +33,20 @@ A query selects its words' rows (or scores the unknown ones), giving `w · d²` 
   that states only strings keys a group's runs, not its cases (its cases share their run's
   key), and takes from the runs tied at the k-th key the first cases in tie order; one that
   states a number keys the cases of the runs whose string key is within the bound.
-- explanation: only the k returned, in float64; the terms sum to the distance.
+- changes after the runs are built (retain, remove, usage) keep them, not rebuild them: a
+  changed or removed case leaves its run, new and changed cases form a tail that every query
+  keys apart and merges; the runs are rebuilt once the tail and freed slots pass a share.
+- distance: √(key / Σ w). Explanation: for the k returned only, in float64, worked out when
+  first read (`Scored.contributions`); the shares sum to the distance.
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple, cast
+from typing import Any, cast
 
 import numpy as np
 from rapidfuzz import fuzz, process
@@ -52,21 +60,45 @@ Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, 
 SMALL = 32768  # up to this many cases a scan is cheaper than the runs (bench/retrieval.py)
 SCAN_SHARE = 0.25  # runs (or cases) to key past this share of the cases: scan them all
 BLOCK = 1 << 15  # a scan's cases per block: its float32 temporaries stay in the L2 cache
+PRUNE = 16384  # from this many cases a scan prunes by the grouping features' partial key
+PAIR_BITS = 12  # the grouping features' pair table: at most this many bits (16 KiB)
 SAMPLE = 16  # a scan's limit: the k-th key of the first 1/SAMPLE of its cases
 TINY = 1e-9  # a feature term below this is float32 noise: reported as 0
 TABLE_TERMS = 1023  # up to this many terms (1024 slots with "") a feature keeps a 4 MiB table
 GROUPED = 2  # the first this many string features (schema order) group the cases
+TAIL = 64  # the runs are rebuilt once their tail and freed slots pass this many cases
+TAIL_SHARE = 16  # ... or this share of the cases, whichever is more
 _STRING, _NUMBER, _FIXED = range(3)  # the kinds of an explanation's terms
 _NONE = np.zeros(0)
 
 
-class Scored(NamedTuple):
-    """One ranked row: where it is, its distance and each feature's share of it (immutable;
-    a tuple because a query makes k of them and a frozen dataclass costs 3x to build)."""
+class Scored:
+    """One ranked row: where it is and its distance, √(key / Σ w) from the float32 key that
+    ranked it. Each feature's float64 term and share are worked out when first read, for all
+    the rows of one answer at once (`_Why`): ranking needs none of them."""
 
-    row: int
-    distance: float
-    contributions: dict[str, float]
+    __slots__ = ("row", "distance", "_why", "_at")
+
+    def __init__(self, row: int, distance: float, why: _Why | None = None, at: int = 0) -> None:
+        self.row, self.distance, self._why, self._at = row, distance, why, at
+
+    def __repr__(self) -> str:
+        return f"Scored(row={self.row}, distance={self.distance})"
+
+    @property
+    def terms(self) -> tuple[float, ...]:
+        """Each explained feature's w·d², float64, schema order (Σ = Σ w · distance²)."""
+        return self._why.terms()[self._at] if self._why else ()
+
+    @property
+    def contributions(self) -> dict[str, float]:
+        """Each feature's share of the distance (term / Σ terms · distance): they sum to it."""
+        if self._why is None:
+            return {}
+        terms = self.terms
+        total = sum(terms)
+        scale = total / self.distance if self.distance and total else 1.0
+        return {name: t / scale for name, t in zip(self._why.names, terms, strict=True)}
 
 
 @dataclass(frozen=True)
@@ -74,6 +106,7 @@ class _Stated:
     """What follows from which features a query states (a few per schema, so kept per index)."""
 
     strings: tuple[int, ...]  # the stated string features (schema order: the key's order)
+    string_names: tuple[tuple[int, str], ...]  # the same with their names
     grouped: tuple[int, ...]  # those among the grouping features: the group bound's terms
     cols: tuple[int, ...]  # the stated numeric columns
     fixed: dict[str, float]  # unstated features with a fixed `if_missing`: their w·d²
@@ -81,7 +114,7 @@ class _Stated:
     wsum: float  # the formula's Σ w_i (schema order, as the explanation sums it)
     scan_wsum: float  # the same Σ, strings first (the float32 ranking key's order)
     names: tuple[str, ...]  # the explanation's terms, schema order
-    steps: tuple[tuple[int, Any], ...]  # per term: how `_explain` computes it
+    steps: tuple[tuple[int, Any], ...]  # per term: how `_Why` computes it
 
 
 @dataclass
@@ -98,7 +131,12 @@ class _Plan:
 @dataclass(frozen=True)
 class _Runs:
     """The cases sorted by their string codes (schema order), then tie order: a run is the
-    cases of one distinct code tuple, a group the runs of one (category, object) pair."""
+    cases of one distinct code tuple, a group the runs of one (category, object) pair.
+
+    Kept up to date in place, not rebuilt, as cases change (`_retire`): a case that goes or
+    changes leaves its run (the run's later cases move up one place, the slot freed at the
+    run's end belongs to no run; `count` and `group_cases` count the cases left); new and
+    changed cases are the tail (`FeatureIndex._tail`), keyed apart and merged per query."""
 
     order: np.ndarray  # rows in run order
     start: np.ndarray  # each run's first position in `order`
@@ -140,9 +178,14 @@ class FeatureIndex:
         self.string_codes = np.zeros((len(self.strings), 0), dtype=np.uint8)
         self.numbers = np.zeros((len(self._cols), 0), dtype=np.float32)
         self.usage = np.zeros(0, dtype=np.int64)
-        self._id_rank: np.ndarray | None = None  # each row's place in id order
-        self._tie: np.ndarray | None = None  # each row's place in tie order (usage, id)
-        self._groups: _Runs | None = None
+        self._built: _Runs | None = None  # the runs (built by the first query)
+        self._where = np.zeros(0, np.intp)  # each row's position in the runs, -1: in the tail
+        self._tail: list[int] = []  # the rows added or changed since, in tie order
+        self._tail_array: np.ndarray | None = None  # the same as an array (`_tail_rows`)
+        self._tail_rank = np.zeros(0, np.intp)  # each tail row's place in the tail
+        self._freed = 0  # slots freed in the runs since they were built
+        self._pairs: np.ndarray | None = None  # the grouping features' codes as one (`_pair`)
+        self._scan_array: np.ndarray | None = None  # `_scan_codes`
         self._scratch = np.zeros(0, np.float32)  # a scan's key buffer, reused
 
     # ---------------------------------------------------------------- building
@@ -151,12 +194,6 @@ class FeatureIndex:
 
     def __contains__(self, case_id: str) -> bool:
         return case_id in self._row_of
-
-    def _changed(self, ids: bool = True) -> None:
-        """Drop what depends on the rows (ids: also on which ids there are)."""
-        self._tie = self._groups = None
-        if ids:
-            self._id_rank = None
 
     def add(self, case_id: str, values: Mapping[str, str | int], usage: int = 0) -> None:
         """Append one case (amortised O(1): the arrays grow by doubling)."""
@@ -172,11 +209,13 @@ class FeatureIndex:
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
-        self._changed()
+        self._pairs = self._scan_array = None
+        self._enter(n)
 
     def remove(self, case_id: str) -> None:
         """Drop one case (the last row moves into its place)."""
         row = self._row_of.pop(case_id)
+        self._retire(row)
         last = len(self.ids) - 1
         if row != last:
             moved = self.ids[last]
@@ -185,15 +224,24 @@ class FeatureIndex:
             self.usage[row] = self.usage[last]
             self.ids[row] = moved
             self._row_of[moved] = row
+            if self._built is not None:  # the moved case keeps its place, under its new row
+                at = self._where[row] = self._where[last]
+                if at >= 0:
+                    self._built.order[at] = row
+                else:
+                    self._tail[self._tail.index(last)] = row
+                    self._tail_array = None
         self.ids.pop()
-        self._changed()
+        self._pairs = self._scan_array = None
 
     def usage_of(self, case_id: str) -> int:
         return int(self.usage[self._row_of[case_id]])
 
     def set_usage(self, case_id: str, usage: int) -> None:
-        self.usage[self._row_of[case_id]] = usage
-        self._changed(ids=False)
+        row = self._row_of[case_id]
+        self._retire(row)  # its place in tie order changes
+        self.usage[row] = usage
+        self._enter(row)
 
     def bulk(self, ids: Sequence[str], terms: Sequence[Sequence[str]], codes: np.ndarray,
              numbers: np.ndarray, usage: np.ndarray) -> None:
@@ -214,16 +262,19 @@ class FeatureIndex:
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
-        self._changed()
+        self._built = self._pairs = self._scan_array = None
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
         codes = np.zeros((len(self.strings), cap), dtype=self.string_codes.dtype)
         numbers = np.zeros((len(self._cols), cap), dtype=np.float32)
         usage = np.zeros(cap, dtype=np.int64)
+        where = np.full(cap, -1, np.intp)
         codes[:, :n], numbers[:, :n], usage[:n] = (self.string_codes[:, :n], self.numbers[:, :n],
                                                    self.usage[:n])
+        where[: min(n, self._where.size)] = self._where[:n]
         self.string_codes, self.numbers, self.usage, self._cap = codes, numbers, usage, cap
+        self._where = where
 
     def _code(self, i: int, word: str) -> int:
         ix = self._term_ix[i]
@@ -299,7 +350,7 @@ class FeatureIndex:
         """Each string feature's code width (its table has 2**bits slots)."""
         self.bits = list(bits)
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
-        self._rows: dict[tuple[int, int], tuple[list[float], np.ndarray]] = {}
+        self._rows: dict[tuple[int, str], tuple[list[float], np.ndarray]] = {}
 
     def codes(self) -> np.ndarray:
         """Every string feature's codes (features × cases)."""
@@ -351,24 +402,25 @@ class FeatureIndex:
         explanation) and in float32 (what the key sums): from a vocabulary term's table row
         (kept until the vocabulary grows), or for a word no case uses (or of a feature too
         wide for a table) scored now."""
+        known = self._rows.get((i, word))
+        if known is not None:
+            return known
         j, table = self._term_ix[i].get(word), self._dist[i]
-        if j is not None and table is not None and (i, j) in self._rows:
-            return self._rows[i, j]
         d = self.fuzzy_distances(i, word) if j is None or table is None else table[j]
         weight = self.strings[i].weight
         rows = [weight * x * x for x in d.tolist()], np.float32(weight) * (d * d)
         if j is not None and table is not None:
-            self._rows[i, j] = rows
+            self._rows[i, word] = rows
         return rows
 
     def _plan(self, probe: Probe) -> _Plan:
         """Compile a query: its term distances and w·d² per stated feature, its columns."""
-        names = frozenset(f.name for f in self.schema.features
-                          if probe.get(f.name) not in (None, ""))
+        names = frozenset([name for name, value in probe.items()
+                           if value is not None and value != ""])
         stated = self._stated.get(names) or self._state(names)
         terms, key = {}, {}
-        for i in stated.strings:
-            terms[i], key[i] = self._term_rows(i, str(probe[self.strings[i].name]))
+        for i, name in stated.string_names:
+            terms[i], key[i] = self._term_rows(i, str(probe[name]))
         if not stated.cols:
             return _Plan(stated, terms, key, [], _NONE)
         row = self._numeric_row(probe)
@@ -402,34 +454,34 @@ class FeatureIndex:
             else:
                 steps.append((_NUMBER, tuple(cols.index(c) for c in self._col_of[f.name])))
         stated = _Stated(
-            strings, tuple(i for i in strings if i < GROUPED), cols, fixed, const, wsum, scan_wsum,
+            strings, tuple((i, self.strings[i].name) for i in strings),
+            tuple(i for i in strings if i < GROUPED), cols, fixed, const, wsum, scan_wsum,
             tuple(f.name for f in features), tuple(steps))
         self._stated[names] = stated
         return stated
 
     # ---------------------------------------------------------------- the key
     def _strings(self, plan: _Plan, codes: np.ndarray, at: Index, m: int,
-                 out: np.ndarray | None = None) -> np.ndarray:
-        """The string part of the float32 key of m cases (or runs), `codes[:, at]`: summed
-        feature by feature in schema order (0 when none is stated)."""
+                 features: Sequence[int], out: np.ndarray | None = None) -> np.ndarray:
+        """The float32 sum of `features`' w·d² over m cases (or runs) `codes[:, at]`, feature by
+        feature in schema order (0 when there are none)."""
         key = np.empty(m, np.float32) if out is None else out[:m]
-        first = True
-        for i in plan.stated.strings:
-            table = plan.key[i]
-            if first:
-                table.take(codes[i][at], out=key)
-                first = False
-            else:
-                key += table.take(codes[i][at])
-        if first:
+        if not features:
             key[:] = 0.0
+            return key
+        plan.key[features[0]].take(codes[features[0]][at], out=key, mode="clip")
+        for i in features[1:]:
+            key += plan.key[i].take(codes[i][at], mode="clip")
         return key
 
-    def _finish(self, plan: _Plan, key: np.ndarray, numbers: np.ndarray, at: Index
-                ) -> np.ndarray:
-        """Add the numeric terms of `numbers[:, at]` and the constant to `key`, in place:
-        after the string part, in one fixed order, so a row's key never depends on the path."""
+    def _finish(self, plan: _Plan, key: np.ndarray, numbers: np.ndarray, at: Index,
+                codes: np.ndarray | None = None, strings: Sequence[int] = ()) -> np.ndarray:
+        """Add `strings`' terms of `codes[:, at]`, then the numeric terms of `numbers[:, at]` and
+        the constant to `key`, in place: in one fixed order, so a row's key never depends on the
+        path (float32 addition is not associative)."""
         stated = plan.stated
+        for i in strings:
+            key += plan.key[i].take(cast(np.ndarray, codes)[i][at], mode="clip")
         for j, c in enumerate(stated.cols):
             diff = numbers[c][at] - plan.q32[j]
             diff *= diff
@@ -442,45 +494,89 @@ class FeatureIndex:
               ) -> tuple[np.ndarray, np.ndarray]:
         """Rows (and keys) of every case whose key is at most `limit`, block by block (the
         temporaries stay in the L2 cache). k > 0: the limit is the k-th key of the first
-        block's first sixteenth (any k cases bound the k-th best; a few times k pass it)."""
-        n = len(self.ids)
+        block's first sixteenth (any k cases bound the k-th best; a few times k pass it).
+
+        From PRUNE cases on, a block is keyed over the grouping features first (one lookup
+        in their pair table): that partial key is a lower bound (the other terms are >= 0),
+        so only the cases within the limit (a few percent) get the other terms, the same
+        additions in the same order."""
+        n, stated = len(self.ids), plan.stated
+        big = n >= PRUNE
+        head = stated.grouped if big else stated.strings
+        rest = stated.strings[len(head):]
+        prune = big and bool(head) and bool(rest or stated.cols)
+        pair = self._pair(plan) if big and len(head) == 2 else None
         rows: list[np.ndarray] = []
         keys: list[np.ndarray] = []
         if self._scratch.size < min(n, BLOCK):
             self._scratch = np.empty(min(n, BLOCK), np.float32)
+        codes, numbers = self._scan_codes(), self.numbers
         limit32 = np.float32(limit)
         for start in range(0, n, BLOCK):
             stop = min(n, start + BLOCK)
             block = slice(start, stop)
-            key = self._strings(plan, self.string_codes, block, stop - start, self._scratch)
-            self._finish(plan, key, self.numbers, block)
+            if pair is None:
+                key = self._strings(plan, codes, block, stop - start, head, self._scratch)
+            else:
+                key = pair[0].take(pair[1][block], out=self._scratch[: stop - start], mode="clip")
+            if not prune:
+                self._finish(plan, key, numbers, block, codes, rest)
             if k and not rows and key.size > k:
-                sample = key[: max(k, key.size // SAMPLE)]
+                m = max(k, key.size // SAMPLE)
+                sample = key[:m] if not prune else self._finish(
+                    plan, key[:m].copy(), numbers, slice(start, start + m), codes, rest)
                 limit32 = min(limit32, np.partition(sample, k - 1)[k - 1])
-            hit = np.flatnonzero(key <= limit32)
-            rows.append(hit + start if start else hit)
+            if prune:
+                near = np.flatnonzero(key <= limit32)
+                at = near + start if start else near
+                key = self._finish(plan, key[near], numbers, at, codes, rest)
+                hit = np.flatnonzero(key <= limit32)
+                rows.append(at[hit])
+            else:
+                hit = np.flatnonzero(key <= limit32)
+                rows.append(hit + start if start else hit)
             keys.append(key[hit])
         if len(rows) == 1:
             return rows[0], keys[0]
         return np.concatenate(rows), np.concatenate(keys)
 
-    def _ties(self) -> np.ndarray:
-        """Each row's place in tie order: higher usage first, then the smaller id."""
-        if self._tie is None:
+    def _pair(self, plan: _Plan) -> tuple[np.ndarray, np.ndarray] | None:
+        """The two grouping features as one: (w·d² table by pair code, each row's pair code
+        c0 · 2**bits[1] + c1), None when their codes are too wide. The table's entries are
+        the float32 sums the key would make (t0 + t1), so the key is the same."""
+        if self.bits[0] + self.bits[1] > PAIR_BITS:
+            return None
+        if self._pairs is None:
             n = len(self.ids)
-            if self._id_rank is None:
-                self._id_rank = np.empty(n, np.intp)
-                ids = np.asarray(self.ids, dtype=str)  # fixed-width: sorted in C, 3x objects
-                self._id_rank[np.argsort(ids, kind="stable")] = np.arange(n)
-            self._tie = np.empty(n, np.intp)
-            self._tie[np.lexsort((self._id_rank, -self.usage[:n]))] = np.arange(n)
-        return self._tie
+            wide: type = np.intp if n <= SMALL else np.uint16
+            self._pairs = np.left_shift(self.string_codes[0, :n].astype(wide), self.bits[1])
+            self._pairs |= self.string_codes[1, :n]
+        t0, t1 = plan.key[0], plan.key[1]
+        table = np.zeros((t0.size, 1 << self.bits[1]), np.float32)
+        table[:, : t1.size] = t0[:, None] + t1
+        return table.ravel(), self._pairs
+
+    def _scan_codes(self) -> np.ndarray:
+        """The codes a scan reads: up to SMALL cases an intp copy (numpy's take converts
+        narrower indices on every call, most of its cost; 8 B a code), above the stored ones."""
+        n = len(self.ids)
+        if n > SMALL:
+            return self.string_codes
+        if self._scan_array is None:
+            self._scan_array = self.string_codes[:, :n].astype(np.intp)
+        return self._scan_array
 
     # ---------------------------------------------------------------- the runs
     def _runs(self) -> _Runs:
-        """The runs and groups (built after a change, on the next query: one sort)."""
-        if self._groups is None:
-            n, tie = len(self.ids), self._ties()
+        """The runs and groups: built by the first query (one sort), rebuilt once the tail
+        and the freed slots pass max(TAIL, cases / TAIL_SHARE)."""
+        n = len(self.ids)
+        if self._built is None or len(self._tail) + self._freed > max(TAIL, n // TAIL_SHARE):
+            ids = np.asarray(self.ids, dtype=str)  # fixed-width: sorted in C, 3x objects
+            id_rank = np.empty(n, np.intp)
+            id_rank[np.argsort(ids, kind="stable")] = np.arange(n)
+            tie = np.empty(n, np.intp)  # each row's place in tie order: used more, smaller id
+            tie[np.lexsort((id_rank, -self.usage[:n]))] = np.arange(n)
             codes = self.string_codes[:, :n]
             order = np.lexsort((tie, *codes[::-1]))
             ordered = codes[:, order]
@@ -493,11 +589,85 @@ class FeatureIndex:
             np.any(run_codes[:width, 1:] != run_codes[:width, :-1], axis=0, out=fresh[1:])
             group = np.r_[np.flatnonzero(fresh), start.size]
             start = np.r_[start, n]
-            self._groups = _Runs(
+            self._built = _Runs(
                 order, start[:-1], np.diff(start), run_codes, group[:-1], np.diff(group),
                 np.diff(start[group]), np.ascontiguousarray(run_codes[:width, group[:-1]]),
                 tie[order], np.ascontiguousarray(self.numbers[:, :n][:, order]))
-        return self._groups
+            if self._where.size < self._cap:  # after `bulk`
+                self._where = np.full(self._cap, -1, np.intp)
+            self._where[order] = np.arange(n)
+            self._tail, self._tail_array, self._freed = [], None, 0
+        return self._built
+
+    def _retire(self, row: int) -> None:
+        """Take a row that changes or goes out of the runs (or the tail)."""
+        runs = self._built
+        if runs is None:
+            return
+        at = int(self._where[row])
+        if at < 0:
+            self._tail.remove(row)
+            self._tail_array = None
+            return
+        run = int(np.searchsorted(runs.start, at, side="right")) - 1
+        end = int(runs.start[run] + runs.count[run])
+        runs.order[at:end - 1] = runs.order[at + 1:end]
+        runs.tie[at:end - 1] = runs.tie[at + 1:end]
+        runs.numbers[:, at:end - 1] = runs.numbers[:, at + 1:end]
+        self._where[runs.order[at:end - 1]] = np.arange(at, end - 1)
+        runs.count[run] -= 1
+        runs.group_cases[int(np.searchsorted(runs.group_first, run, side="right")) - 1] -= 1
+        self._where[row] = -1
+        self._freed += 1
+
+    def _enter(self, row: int) -> None:
+        """Put a new or changed row in the tail, in tie order."""
+        if self._built is not None:
+            bisect.insort(self._tail, row, key=lambda r: (-int(self.usage[r]), self.ids[r]))
+            self._where[row] = -1
+            self._tail_array = None
+
+    def _tail_rows(self) -> np.ndarray:
+        """The tail's rows in tie order (`_tail_rank[row]`: a tail row's place in it)."""
+        if self._tail_array is None:
+            self._tail_array = np.asarray(self._tail, dtype=np.intp)
+            self._tail_rank = np.empty(len(self.ids), np.intp)
+            self._tail_rank[self._tail_array] = np.arange(self._tail_array.size)
+        return self._tail_array
+
+    def _tail_part(self, plan: _Plan, k: int | None, limit: float = math.inf
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """The tail's k best rows and keys (k None: all within `limit`), best first."""
+        rows = self._tail_rows()
+        key = self._finish(plan, self._strings(plan, self.string_codes, rows, rows.size,
+                                               plan.stated.strings), self.numbers, rows)
+        if limit < math.inf:
+            hit = key <= np.float32(limit)
+            rows, key = rows[hit], key[hit]
+        return _ordered(key, rows, self._tail_rank, k)
+
+    def _best(self, runs: _Runs, rows: np.ndarray, key: np.ndarray, k: int | None
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """The k best (None: all, in order) of scanned rows, the tail's apart and merged."""
+        where = self._where[rows]
+        if not self._tail:
+            pos, key = _ordered(key, where, runs.tie, k)
+            return runs.order[pos], key
+        main = where >= 0
+        pos, near = _ordered(key[main], where[main], runs.tie, k)
+        self._tail_rows()
+        tail = _ordered(key[~main], rows[~main], self._tail_rank, k)
+        return self._merge((runs.order[pos], near), tail, k)
+
+    def _merge(self, a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray],
+               k: int | None) -> tuple[np.ndarray, np.ndarray]:
+        """Two answers (rows, keys; each in order) as one: by key, then usage, then id."""
+        if not b[0].size:
+            return a
+        rows, keys = np.concatenate((a[0], b[0])), np.concatenate((a[1], b[1]))
+        r, v, usage, ids = rows.tolist(), keys.tolist(), self.usage, self.ids
+        by = sorted(range(len(r)), key=lambda j: (v[j], -int(usage[r[j]]), ids[r[j]]))[:k]
+        return rows[by], keys[by]
 
     def _bounds(self, plan: _Plan, runs: _Runs) -> np.ndarray:
         """Per group, its cases' key over the grouping features plus the constant: a lower
@@ -521,7 +691,7 @@ class FeatureIndex:
             groups = np.sort(groups)
             at = _expand(runs.group_first[groups], runs.group_runs[groups])
             m = at.size
-        key = self._strings(plan, runs.codes, at, m)
+        key = self._strings(plan, runs.codes, at, m, plan.stated.strings)
         if not plan.stated.cols:
             self._finish(plan, key, runs.numbers, at)  # the constant: the runs' exact keys
             return key, runs.start[at], runs.count[at]
@@ -539,21 +709,23 @@ class FeatureIndex:
         n = len(self.ids)
         if not n or k <= 0:
             return []
-        plan = self._plan(probe)
-        if n > SMALL and self.strings:
-            found = self._rank_runs(plan, k)
-            if found is not None:
-                return self._explain(plan, found)
-        rows, key = self._scan(plan, k)
-        return self._explain(plan, _top(key, rows, None, self._ties(), k))
+        plan, runs = self._plan(probe), self._runs()
+        found = self._rank_runs(plan, k, runs) if n > SMALL and self.strings else None
+        if found is None:
+            rows, key = self._scan(plan, k)
+            return self._answer(plan, *self._best(runs, rows, key, k))
+        if self._tail:
+            found = self._merge(found, self._tail_part(plan, k), k)
+        return self._answer(plan, *found)
 
-    def _rank_runs(self, plan: _Plan, k: int) -> np.ndarray | None:
+    def _rank_runs(self, plan: _Plan, k: int, runs: _Runs
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
         """The rows of the k best by groups and runs; None when they would key more than
         SCAN_SHARE of the cases' worth of runs (or cases), where a scan is cheaper.
 
         Groups are read best bound first: the k-th best key of the fewest best groups that
         hold k cases bounds which other groups can still hold a top-k case."""
-        runs, stated, n = self._runs(), plan.stated, len(self.ids)
+        stated, n = plan.stated, len(self.ids)
         work = runs.group_cases if stated.cols else runs.group_runs
         if not stated.grouped:  # every group's bound is the constant: all are read
             if int(work.sum()) > SCAN_SHARE * n:
@@ -573,7 +745,8 @@ class FeatureIndex:
                 key, pos = np.concatenate((key, more[0])), np.concatenate((pos, more[1]))
                 if count is not None:
                     count = np.concatenate((count, cast(np.ndarray, more[2])))
-        return runs.order[_top(key, pos, count, runs.tie, k)]
+        pos, key = _top(key, pos, count, runs.tie, k)
+        return runs.order[pos], key
 
     def within(self, probe: Probe, distance: float) -> list[Scored]:
         """Every case at most `distance` away, nearest first (retain's novelty check)."""
@@ -584,9 +757,8 @@ class FeatureIndex:
         if plan.stated.scan_wsum <= 0:
             return []
         limit = distance * distance * plan.stated.scan_wsum * (1 + 1e-5) + 1e-7
-        limit32 = np.float32(limit)
+        limit32, runs = np.float32(limit), self._runs()
         if n > SMALL and self.strings:
-            runs = self._runs()
             near = np.flatnonzero(self._bounds(plan, runs) <= limit32)
             work = runs.group_runs[near] if not plan.stated.cols else runs.group_cases[near]
             if int(work.sum()) <= SCAN_SHARE * n:
@@ -596,48 +768,67 @@ class FeatureIndex:
                     pos, key = _expand(pos[hit], count[hit]), np.repeat(key[hit], count[hit])
                 else:
                     pos, key = pos[hit], key[hit]
-                return self._explain(plan, runs.order[pos[np.lexsort((runs.tie[pos], key))]])
+                pos, key = _ordered(key, pos, runs.tie, None)
+                found = (runs.order[pos], key)
+                if self._tail:
+                    found = self._merge(found, self._tail_part(plan, None, limit), None)
+                return self._answer(plan, *found)
         rows, key = self._scan(plan, limit=limit)
-        return self._explain(plan, rows[np.lexsort((self._ties()[rows], key))])
+        return self._answer(plan, *self._best(runs, rows, key, None))
 
-    def _explain(self, plan: _Plan, rows: Sequence[int] | np.ndarray) -> list[Scored]:
-        """Distances and per-feature shares of a few rows, in float64; the shares sum to it.
-
-        A query explains k rows: each term's k values are gathered at once, the arithmetic
-        (the formula in features.toml: w·d² per string, Σ of squared scaled differences per
-        numeric feature, the fixed terms; float32 noise below TINY is 0) is plain Python.
-        """
+    def _answer(self, plan: _Plan, rows: np.ndarray, keys: np.ndarray) -> list[Scored]:
+        """The Scored rows of an answer: distances from their keys, the codes and numbers
+        their explanation will read taken now (the index may change before it is read)."""
         stated = plan.stated
-        rows = np.asarray(rows, dtype=np.intp)
         if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
-            return [Scored(r, 1.0, {}) for r in rows.tolist()]
-        codes = self.string_codes.take(rows, axis=1).tolist()
-        numbers = self.numbers.take(rows, axis=1).tolist() if stated.cols else []
-        columns = []  # per term, its value for each row
-        for kind, what in stated.steps:
-            if kind == _STRING:
-                wd2 = plan.terms[what]
-                columns.append([wd2[c] for c in codes[what]])
-            elif kind == _NUMBER:
-                term = [0.0] * rows.size
-                for j in what:
-                    q = plan.q[j]
-                    term = [t + (x - q) * (x - q) for t, x in zip(term, numbers[stated.cols[j]],
-                                                                  strict=True)]
-                columns.append([t if t > TINY else 0.0 for t in term])  # float32 noise
-            else:
-                columns.append([what] * rows.size)
-        out, wsum, names = [], stated.wsum, stated.names
-        for row, terms in zip(rows.tolist(), zip(*columns, strict=True), strict=True):
-            distance = math.sqrt(sum(terms) / wsum)
-            scale = wsum * distance or 1.0  # distance 0: every term is 0, and stays 0
-            out.append(Scored(row, distance, dict(zip(names, [t / scale for t in terms],
-                                                      strict=True))))
-        return out
+            return [Scored(r, 1.0) for r in rows.tolist()]
+        why = _Why(plan, self.string_codes.take(rows, axis=1),
+                   self.numbers.take(rows, axis=1) if stated.cols else _NONE)
+        wsum = stated.scan_wsum  # at most 1: float32 rounding can take a key past Σ w
+        return [Scored(r, min(1.0, math.sqrt(key / wsum)), why, at)
+                for at, (r, key) in enumerate(zip(rows.tolist(), keys.tolist(), strict=True))]
 
     def explain(self, probe: Probe, row: int) -> Scored:
-        """One case's distance and per-feature terms, in float64; the terms sum to the distance."""
-        return self._explain(self._plan(probe), [row])[0]
+        """One case's distance and per-feature terms, by the formula in float64 (not the key)."""
+        plan = self._plan(probe)
+        if plan.stated.wsum <= 0:
+            return Scored(row, 1.0)
+        why = _Why(plan, self.string_codes[:, [row]], self.numbers[:, [row]])
+        return Scored(row, math.sqrt(sum(why.terms()[0]) / plan.stated.wsum), why)
+
+
+class _Why:
+    """The float64 terms of one answer's rows (the formula in features.toml: w·d² per string,
+    Σ of squared scaled differences per numeric feature, the fixed terms; float32 noise below
+    TINY is 0), worked out on first use in plain Python: k rows, a few features."""
+
+    __slots__ = ("plan", "codes", "numbers", "names", "_terms")
+
+    def __init__(self, plan: _Plan, codes: np.ndarray, numbers: np.ndarray) -> None:
+        self.plan, self.codes, self.numbers, self.names = plan, codes, numbers, plan.stated.names
+        self._terms: list[tuple[float, ...]] | None = None
+
+    def terms(self) -> list[tuple[float, ...]]:
+        if self._terms is None:
+            plan, stated = self.plan, self.plan.stated
+            codes, numbers = self.codes.tolist(), self.numbers.tolist()
+            rows = self.codes.shape[1]
+            columns = []  # per term, its value for each row
+            for kind, what in stated.steps:
+                if kind == _STRING:
+                    wd2 = plan.terms[what]
+                    columns.append([wd2[c] for c in codes[what]])
+                elif kind == _NUMBER:
+                    term = [0.0] * rows
+                    for j in what:
+                        q = plan.q[j]
+                        term = [t + (x - q) * (x - q)
+                                for t, x in zip(term, numbers[stated.cols[j]], strict=True)]
+                    columns.append([t if t > TINY else 0.0 for t in term])  # float32 noise
+                else:
+                    columns.append([what] * rows)
+            self._terms = list(zip(*columns, strict=True))
+        return self._terms
 
 
 def _expand(first: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -659,19 +850,23 @@ def _kth(key: np.ndarray, count: np.ndarray | None, k: int) -> float:
 
 
 def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.ndarray,
-         k: int) -> np.ndarray:
-    """The positions of the k best cases, best first, ties in tie order (`tie[position]`).
+         k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The positions (and keys) of the k best cases, best first, ties in tie order
+    (`tie[position]`).
 
     Items are runs of positions first[j] .. first[j] + count[j] - 1 (count None: one) that
     share key[j], in tie order. O(items) however many tie: of the items at the k-th key
     only the `need` with the best first tie ranks can hold the `need` cases still wanted."""
     if count is None and key.size <= 64 * k:  # a few candidates: just sort them
-        return first[np.lexsort((tie[first], key))][:k]
+        by = np.lexsort((tie[first], key))[:k]
+        return first[by], key[by]
     kth = np.float32(_kth(key, count, k))
     picked = np.flatnonzero(key <= kth)
     tied = key[picked] == kth
     below, equal = picked[~tied], picked[tied]
     need = k - (below.size if count is None else int(count[below].sum()))
+    if count is not None:  # runs whose cases have all left hold none
+        equal = equal[count[equal] > 0]
     if equal.size > need:
         equal = equal[np.argpartition(tie[first[equal]], need - 1)[:need]]
     if count is None:
@@ -681,7 +876,17 @@ def _top(key: np.ndarray, first: np.ndarray, count: np.ndarray | None, tie: np.n
         take = np.concatenate((count[below], np.minimum(count[equal], need)))
         chosen = np.concatenate((below, equal))
         pos, keys = _expand(first[chosen], take), np.repeat(key[chosen], take)
-    return pos[np.lexsort((tie[pos], keys))][:k]
+    by = np.lexsort((tie[pos], keys))[:k]
+    return pos[by], keys[by]
+
+
+def _ordered(key: np.ndarray, first: np.ndarray, tie: np.ndarray, k: int | None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """The k best (None: all) of single cases at positions `first`, best first, with keys."""
+    if k is not None:
+        return _top(key, first, None, tie, k)
+    by = np.lexsort((tie[first], key))
+    return first[by], key[by]
 
 
 def _bits_for(terms: int) -> int:
