@@ -12,11 +12,12 @@ whether the can lies in the wastebasket: checked here, from the world) and btcbr
 The baseline, measured in the same run: the same episodes at 0.2 and 0.5 with the case's own
 recovery edges only (no default recovery), which is what btcbr did before the repertoire.
 
-    python bench/faults.py [--quick] [--seeds N]
+    python bench/faults.py [--quick] [--seeds N] [--rates 0.2,0.5] [--no-baseline]
 
 Prints, per rate: success rate, recoveries per episode (case edges and default), mean extra
 simulated time over the fault-free run of the same task and seed, crashes (an exception) and
-hangs (the run hit the manager's tick limit). Last line: one JSON object with success_at_0_2,
+hangs (the run hit the manager's tick limit); `--rates` always includes rate 0, that reference.
+Last line: one JSON object with success_at_0_2,
 success_at_0_5, crashes, hangs and the baseline's figures.
 """
 
@@ -159,6 +160,8 @@ def main() -> None:
     parser.add_argument("--no-baseline", action="store_true", help="skip the edges-only runs")
     args = parser.parse_args()
     rates = tuple(float(r) for r in args.rates.split(",")) if args.rates else RATES
+    if 0.0 not in rates:  # the fault-free runs are the reference of the extra time
+        rates = (0.0, *rates)
     seeds = args.seeds or (8 if args.quick else 40)
     print(f"fault campaign: {len(TASKS)} tasks x {seeds} seeds = {len(TASKS) * seeds} episodes "
           f"a rate, every fault ({', '.join(FAULTS)}) at the rate")
