@@ -233,7 +233,7 @@ def build_base(db: str | Path, n: int) -> None:
 _OPEN = """
 import json, os, resource, sys, time, tracemalloc
 from btcbr.casebase import CaseBase, parse
-import btcbr.casebase.casebase, btcbr.rtdl.io  # the modules, not the open: loaded first
+import btcbr.casebase.casebase, btcbr.casebase.pgstore, btcbr.rtdl.io  # modules, not the open
 def rss():  # resident set size now, bytes
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
