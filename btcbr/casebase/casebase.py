@@ -137,8 +137,13 @@ def signature(case: Case) -> str:
     for st in case.subtasks:
         if st.case_ref is not None:
             tokens.append(f"{st.name}->{st.case_ref}")
-        tokens.extend(f"{st.name}/{a.name}={a.value}" for a in st.actions)
+        tokens.extend(action_token(st.name, a.name, a.value) for a in st.actions)
     return "\n".join(tokens)
+
+
+def action_token(subtask: str, action: str, value: str) -> str:
+    """One step of a `signature`: 'SubTask/Action=VALUE'."""
+    return f"{subtask}/{action}={value}"
 
 
 class CaseBase:

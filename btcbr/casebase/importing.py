@@ -30,7 +30,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from btcbr.casebase.casebase import Progress, _now, signature
+from btcbr.casebase.casebase import Progress, _now, action_token, signature
 from btcbr.casebase.features import case_values
 from btcbr.casebase.packed import FEATURE_COLUMNS
 from btcbr.casebase.store import Row, content_key
@@ -102,7 +102,7 @@ def fast_row(data: bytes, name: str) -> tuple[str, int, Row] | None:
     good = vouch(data, name)
     if good is None:
         return None
-    sig = "\n".join(f"{st}/{action}={value}" for st, action, value in good.steps)  # signature()
+    sig = "\n".join(action_token(*step) for step in good.steps)  # no CASEREF: as `signature`
     return good.id, good.line, _row(good.id, data, good.values, sig, good.source, good.usage,
                                     good.created)
 

@@ -165,11 +165,11 @@ class RecoveryHandler(composites.Sequence):
             failed.stop(Status.INVALID)
             self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
         elif self.policy.best_effort:
-            self.status = self._skip(failed)
+            self.status = self._skip(failed, index)
 
-    def _skip(self, failed: behaviour.Behaviour) -> Status:
-        """Go on after `failed` (a best-effort step): RUNNING at the next step, or SUCCESS."""
-        index = self.children.index(failed)
+    def _skip(self, failed: behaviour.Behaviour, index: int) -> Status:
+        """Go on after `failed` (a best-effort step, child `index`): RUNNING at the next step,
+        or SUCCESS."""
         if index + 1 == len(self.children):
             self.stop(Status.SUCCESS)
             return Status.SUCCESS

@@ -13,6 +13,7 @@ tests/test_rtdl_fast.py shows the two agree on every shipped case and on a broke
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import lru_cache
 from typing import NamedTuple
 
 from lxml import etree
@@ -104,19 +105,11 @@ def _vouch(root: etree._Element) -> Vouched | None:
     return Vouched(root.get("ID"), root.sourceline, values, steps, source, usage, created)
 
 
-_FITTING: dict[tuple[taxonomy.ParamType, str], bool] = {}  # the few values files repeat
-
-
+@lru_cache(maxsize=4096)
 def _fits(param: taxonomy.ParamType, value: str) -> bool:
     """`param.check(value)` finds nothing wrong (remembered: it costs more than the walk of
     an element, and an import meets the same few values a million times)."""
-    key = (param, value)
-    fits = _FITTING.get(key)
-    if fits is None:
-        if len(_FITTING) >= 4096:
-            _FITTING.clear()
-        fits = _FITTING[key] = param.check(value) is None
-    return fits
+    return param.check(value) is None
 
 
 def _subtask(el: etree._Element, key: Key, seen: dict[str, Key],
