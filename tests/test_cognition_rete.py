@@ -9,7 +9,7 @@ from test_cognition_support import facts, result
 
 from btcbr.casebase import parse
 from btcbr.cognition import CognitiveEngine, load_profiles
-from btcbr.cognition.rete import TypedReteMatcher
+from btcbr.cognition.rete import LeanReteMatcher
 from btcbr.core.robot import Capabilities
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import load
@@ -39,8 +39,8 @@ TUNED, STOCK = CognitiveEngine(), stock_engine()
 
 
 def test_the_engines_differ_only_in_the_matcher():
-    assert isinstance(TUNED._engines["plan"].matcher, TypedReteMatcher)
-    assert not isinstance(STOCK._engines["plan"].matcher, TypedReteMatcher)
+    assert isinstance(TUNED._engines["plan"].matcher, LeanReteMatcher)
+    assert not isinstance(STOCK._engines["plan"].matcher, LeanReteMatcher)
 
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)

@@ -1,155 +1,455 @@
-"""experta's own Rete matcher and depth strategy, without costs that grow with every plan.
+"""experta's Rete network, run by lean nodes; experta's depth strategy without its cache.
 
-A plan declares some thirty facts into a network of about 300 nodes; experta then spends most
-of its time on bookkeeping, not on matching:
+A plan declares some thirty facts into a network of about 180 nodes. experta's nodes spend
+most of their time on bookkeeping, not on matching: every node copies the token it gets
+(asserting its types), every fact visits every alpha root, every test logs, and every join
+compares two whole contexts. `LeanReteMatcher` builds experta's own network (experta's
+`build_network`: the same alpha tests, joins, negations and conflict-set nodes, in the same
+order) and mirrors it node for node with lean twins that compute what experta's nodes compute:
+- tokens are `(valid, facts, context)` passed along, never copied: a node that adds bindings
+  makes a new context, none changes one it got;
+- a fact goes straight to the alpha branches of its own class (every branch starts with an
+  exact-type test), and a test of one field reads that field and compares, unlogged;
+- a join compares only the bindings both of its sides can hold, known from the patterns
+  (none, for a join on the phase: every pair matches).
+Activations (rule, facts, context) come out as experta's conflict-set nodes make them, node by
+node in experta's order, so the agenda and the firing order are experta's. Nothing is kept
+from one run to the next but the network.
 
-- its bus node hands every fact to every alpha root — one per fact class, each a copied token
-  and a type test that all but one reject — and then down every branch of that root, a copied
-  token per test, although half of a case's facts (most of its steps) match no pattern at
-  all. `TypedReteMatcher` sends each fact straight to the branches past its own class's type
-  test (every alpha branch starts with an exact-type test, so no other root could accept
-  it) that let it through, in the network's order: which those are, the branches' own tests
-  decide, once per fact value. The others would have ended in the alpha network; the facts
-  stay in working memory as before;
-- `DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts
-  hash alike but never compare equal (a new one has no key yet), so each look-up walks the
-  cached twins of earlier runs, up to 128 deep comparisons per activation, and never hits.
-  `DepthStrategy` computes the same key (salience, then the newest facts first) without it;
-- a reset walks the network once per path to each node; `TypedReteMatcher.reset` wipes each
-  node with a memory once.
-
-Rules, network, facts and firing order are experta's, unchanged.
+`DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts hash
+alike but never compare equal (a new one has no key yet), so each look-up walks the cached
+twins of earlier runs and never hits. `DepthStrategy` here computes the same key (salience,
+then the newest facts first) without it.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
-from experta.fact import Fact
+from experta.activation import Activation
+from experta.fieldconstraint import ANDFC, NOTFC, ORFC, FieldConstraint, L, P, W
 from experta.matchers import ReteMatcher
-from experta.matchers.rete.check import FeatureCheck, TypeCheck
-from experta.matchers.rete.mixins import NoMemory
-from experta.matchers.rete.nodes import BusNode, FeatureTesterNode
-from experta.matchers.rete.token import Token
+from experta.matchers.rete.check import (
+    FactCapture,
+    FeatureCheck,
+    SameContextCheck,
+    TypeCheck,
+    WhereCheck,
+)
+from experta.matchers.rete.nodes import (
+    BusNode,
+    ConflictSetNode,
+    FeatureTesterNode,
+    NotNode,
+    OrdinaryMatchNode,
+    WhereNode,
+)
 from experta.strategies import DepthStrategy as _CachedDepthStrategy
 
-THROUGH_KEPT = 4096  # fact values whose alpha branches are kept
+Emit = Callable[[bool, Any, dict], None]  # (valid, facts, context): a node's input port
 
 
-class TypedBusNode(BusNode):
-    """The bus node, with its children indexed by the fact class their type test accepts; a
-    fact goes straight to the branches past its class's type test that let it through."""
+# -- alpha tests --------------------------------------------------------------------------
+def _value_test(how: FieldConstraint) -> Callable[[Any], object] | None:
+    """What experta's check function for `how` returns for a field's value (False, True or
+    the bindings), without logging; None for a constraint it does not mirror (a negation)."""
+    if isinstance(how, L):
+        value, bind = how.value, how.__bind__
+        if bind is None:
+            return lambda actual: value == actual
+        return lambda actual: {bind: actual} if value == actual else False
+    if isinstance(how, W):
+        bind = how.__bind__
+        return (lambda actual: True) if bind is None else (lambda actual: {bind: actual})
+    if isinstance(how, P):
+        match, bind = how.match, how.__bind__
+        if bind is None:
+            return lambda actual: True if match(actual) else False
+        return lambda actual: {bind: actual} if match(actual) else False
+    parts = [_value_test(x) for x in how] if isinstance(how, (ANDFC, ORFC)) else [None]
+    if None in parts:
+        return None
+    if isinstance(how, ORFC):
+        def any_of(actual: Any) -> object:
+            for part in parts:
+                got = part(actual)
+                if got:
+                    return got
+            return False
+        return any_of
 
-    def index(self) -> None:
-        roots: dict[type, list] = defaultdict(list)
-        self._through: dict[tuple, list] = {}  # (class, items) -> the branches it reaches
-        self._roots: dict[type, list] | None = None
-        for child in self.children:
-            check = getattr(child.node, "matcher", None)
-            if not isinstance(check, TypeCheck):  # not experta's shape: every root sees all
-                return
-            roots[check.fact_type].append(child)
-        self._roots = dict(roots)
-
-    def _children_for(self, fact: Fact) -> list:
-        """The nodes `fact` goes to: every root when the network is not experta's usual
-        shape, else the children of its class's type test (which `fact` passes: it is of
-        that class) whose branch lets it on into the beta network. Alpha tests are pure, so
-        the answer is kept per fact value. A branch's bindings are not compared here, so a
-        branch kept may still reject the fact itself; one left out never takes it."""
-        if self._roots is None:
-            return self.children
-        roots = self._roots.get(type(fact))
-        if not roots:
-            return []
-        key = (type(fact), frozenset((k, v) for k, v in fact.items() if not fact.is_special(k)))
-        known = self._through.get(key)
-        if known is None:
-            if len(self._through) > THROUGH_KEPT:
-                self._through.clear()
-            known = self._through[key] = [
-                c for root in roots for c in root.node.children
-                if not isinstance(c.node, FeatureTesterNode) or _accepts(c.node, fact)]
-        return known
-
-    def add(self, fact: Fact) -> None:
-        token = Token.valid(fact)
-        for child in self._children_for(fact):
-            child.callback(token)
-
-    def remove(self, fact: Fact) -> None:
-        token = Token.invalid(fact)
-        for child in self._children_for(fact):
-            child.callback(token)
+    def all_of(actual: Any) -> object:
+        value: dict = {}
+        for part in parts:
+            got = part(actual)
+            if got is False:
+                return False
+            if got is not True:
+                value.update(got)
+        return value or True
+    return all_of
 
 
-def _accepts(node: FeatureTesterNode, fact: Fact) -> bool:
-    """Whether `fact` passes `node`'s test and goes on to a node past the alpha network."""
-    if not _passes_test(node.matcher, fact):
-        return False
-    return any(not isinstance(c.node, FeatureTesterNode) or _accepts(c.node, fact)
-               for c in node.children)
-
-
-def _passes_test(check: Callable[[Fact], object], fact: Fact) -> object:
-    """`check(fact)`, for a test of one plain field as experta's `FeatureCheck` reads it
-    (`fact[what]`, False when missing) without its two log calls; any other test itself."""
+def _fact_test(check: Callable) -> Callable[[Any], object]:
+    """`check(fact)` as experta computes it: a capture binds the fact, a test of one plain
+    field reads `fact[field]` (False when missing) and tests the value; any other check is
+    called itself."""
+    if isinstance(check, FactCapture):
+        bind = check.bind
+        return lambda fact: {bind: fact}
     what = getattr(check, "what", None)
-    if isinstance(check, FeatureCheck) and isinstance(what, str) and "__" not in what \
-            and not what.isnumeric():
+    if not isinstance(check, FeatureCheck) or not isinstance(what, str) or "__" in what:
+        return check
+    key: str | int = int(what) if what.isnumeric() else what
+    test = _value_test(check.how)
+    if test is None:
+        return check
+
+    def field_test(fact: Any) -> object:
         try:
-            record = fact[what]
+            actual = fact[key]
         except (IndexError, KeyError, TypeError):
             return False
-        return check.check(record, check.expected)
-    return check(fact)
+        return test(actual)
+    return field_test
 
 
-class TypedReteMatcher(ReteMatcher):
-    """experta's `ReteMatcher` over a `TypedBusNode`; its conflict-set nodes are listed once
-    per network (experta's one-entry cache is shared by the phases' engines, which take turns
-    evicting each other)."""
+def _binds(how: object) -> set:
+    """The context keys a field constraint may bind ((False, name) under a negation)."""
+    if isinstance(how, NOTFC):
+        return {(False, k) for k in _binds(how[0])}
+    if isinstance(how, (ANDFC, ORFC)):
+        return set().union(*(_binds(x) for x in how))
+    bind = getattr(how, "__bind__", None)
+    return {bind} if bind is not None else set()
+
+
+def _check_binds(check: object) -> set:
+    if isinstance(check, FactCapture):
+        return {check.bind}
+    if isinstance(check, FeatureCheck):
+        return _binds(check.how)
+    return set()
+
+
+def _same_context(left: dict, right: dict) -> bool:
+    """experta's `SameContextCheck`, the general case (contexts that may hold negations)."""
+    for key, value in left.items():
+        if key[0] is False:
+            raise RuntimeError(f'Negated value "{key[1]}" present before capture.')
+        if key in right and value != right[key]:
+            return False
+        if (False, key) in right and value == right[(False, key)]:
+            return False
+    return True
+
+
+def _joiner(left_keys: frozenset, right_keys: frozenset) -> Callable[[dict, dict], bool] | None:
+    """`SameContextCheck(left, right)` for contexts with these possible keys: None when no key
+    can be on both sides (every pair matches); the general check when a negation may be."""
+    if any(isinstance(k, tuple) for k in left_keys | right_keys):
+        return _same_context
+    shared = tuple(left_keys & right_keys)
+    if not shared:
+        return None
+    if len(shared) == 1:
+        key = shared[0]
+        return lambda left, right: key not in left or key not in right or \
+            not left[key] != right[key]
+    return lambda left, right: all(k not in left or k not in right or not left[k] != right[k]
+                                   for k in shared)
+
+
+def _merge(first: dict, second: dict) -> dict:
+    """A joined token's context as experta builds it: `first`'s string keys, then `second`'s
+    keys but its negations."""
+    out = {k: v for k, v in first.items() if isinstance(k, str)}
+    out.update((k, v) for k, v in second.items() if not isinstance(k, tuple))
+    return out
+
+
+# -- lean nodes ---------------------------------------------------------------------------
+class _Node:
+    """A lean twin of one experta node: its input ports take (valid, facts, context)."""
+
+    def __init__(self) -> None:
+        self.children: list[Emit] = []
+        self.keys: frozenset | None = None  # the context keys its output tokens may hold
+        self.reset()
+
+    def reset(self) -> None:
+        """Wipe the node's memory (the nodes without one have none to wipe)."""
+
+
+class _Alpha(_Node):
+    """`FeatureTesterNode`: its test of one fact; bindings must agree with those the fact's
+    earlier tests made. It gets the fact alone; its children are alpha nodes (the fact) or
+    beta ones (a one-fact set, as experta's tokens carry it), in experta's order."""
+
+    def __init__(self, check: Callable) -> None:
+        super().__init__()
+        self.test = _fact_test(check)
+        self.ports: list[tuple[bool, Emit]] = []  # (whether an alpha node, its port)
+
+    def activate(self, valid: bool, fact: Any, context: dict) -> None:
+        match = self.test(fact)
+        if not match:
+            return
+        if isinstance(match, Mapping):
+            for key, value in match.items():
+                if isinstance(key, tuple):  # a negated binding
+                    if key[1] in context and context[key[1]] == value:
+                        return
+                else:
+                    if context.get(key, value) != value:
+                        return
+                    if (False, key) in context and context[(False, key)] == value:
+                        return
+            context = {**context, **match}
+        facts = None
+        for alpha, port in self.ports:
+            if alpha:
+                port(valid, fact, context)
+            else:
+                if facts is None:
+                    facts = frozenset((fact,))
+                port(valid, facts, context)
+
+
+class _Where(_Node):
+    """`WhereNode`: a TEST over the bindings."""
+
+    def __init__(self, check: WhereCheck) -> None:
+        super().__init__()
+        self.test, self.parameters = check.test, tuple(check.parameters)
+
+    def activate(self, valid: bool, facts: frozenset, context: dict) -> None:
+        if self.test(**{k: context.get(k) for k in self.parameters}):
+            for child in self.children:
+                child(valid, facts, context)
+
+
+class _Join(_Node):
+    """`OrdinaryMatchNode`: every left token with every right token whose bindings agree."""
+
+    def reset(self) -> None:
+        self.left: list[tuple[frozenset, dict]] = []
+        self.right: list[tuple[frozenset, dict]] = []
+
+    def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
+        self.match = _joiner(left_keys, right_keys)
+        self.keys = frozenset(k for k in left_keys | right_keys if not isinstance(k, tuple))
+
+    def activate_left(self, valid: bool, facts: frozenset, context: dict) -> None:
+        _remember(self.left, valid, facts, context)
+        match = self.match
+        for other_facts, other in self.right:
+            if match is None or match(context, other):
+                joined, merged = facts | other_facts, _merge(context, other)
+                for child in self.children:
+                    child(valid, joined, merged)
+
+    def activate_right(self, valid: bool, facts: frozenset, context: dict) -> None:
+        _remember(self.right, valid, facts, context)
+        match = self.match
+        for other_facts, other in self.left:
+            if match is None or match(other, context):
+                joined, merged = facts | other_facts, _merge(context, other)
+                for child in self.children:
+                    child(valid, joined, merged)
+
+
+def _remember(memory: list, valid: bool, facts: frozenset, context: dict) -> None:
+    """A token into (valid) or out of (invalid: the first equal one, if any) a join memory."""
+    if valid:
+        memory.append((facts, context))
+    else:
+        try:
+            memory.remove((facts, context))
+        except ValueError:
+            pass
+
+
+class _Not(_Node):
+    """`NotNode`: a left token passes while no right token agrees with it; the count of those
+    that do is kept per left token, in the order they came."""
+
+    def reset(self) -> None:
+        self.counts: dict[tuple, int] = {}
+        self.tokens: dict[tuple, tuple[frozenset, dict]] = {}
+        self.right: list[tuple[frozenset, dict]] = []
+
+    def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
+        self.match = _joiner(left_keys, right_keys) or (lambda left, right: True)
+        self.keys = left_keys
+
+    def activate_left(self, valid: bool, facts: frozenset, context: dict) -> None:
+        key = (facts, frozenset(context.items()))
+        count = 0
+        for _, other in self.right:
+            if self.match(context, other):
+                count += 1
+                if not valid:
+                    break
+        if valid:
+            self.counts[key] = count
+            self.tokens.setdefault(key, (facts, context))
+        else:
+            del self.counts[key]
+            del self.tokens[key]
+        if count == 0:
+            for child in self.children:
+                child(valid, facts, context)
+
+    def activate_right(self, valid: bool, facts: frozenset, context: dict) -> None:
+        if valid:
+            self.right.append((facts, context))
+        else:
+            self.right.remove((facts, context))
+        step = 1 if valid else -1
+        for key, (left_facts, left) in self.tokens.items():
+            if self.match(left, context):
+                count = self.counts[key] = self.counts[key] + step
+                if count == (1 if valid else 0):  # it just became blocked / free
+                    for child in self.children:
+                        child(not valid, left_facts, left)
+
+
+class _Conflicts(_Node):
+    """`ConflictSetNode`: a rule's activations made and unmade since the last look."""
+
+    def __init__(self, rule: Any) -> None:
+        self.rule = rule
+        self.added: set = set()
+        self.removed: set = set()
+        super().__init__()
+
+    def reset(self) -> None:
+        self.memory: set = set()
+
+    def activate(self, valid: bool, facts: frozenset, context: dict) -> None:
+        info = (facts, frozenset(context.items()))
+        activation = Activation(self.rule, facts,
+                                {k: v for k, v in context.items() if isinstance(k, str)})
+        if valid:
+            if info not in self.memory:
+                self.memory.add(info)
+                if activation in self.removed:
+                    self.removed.remove(activation)
+                else:
+                    self.added.add(activation)
+        else:
+            self.memory.remove(info)
+            if activation in self.added:
+                self.added.remove(activation)
+            else:
+                self.removed.add(activation)
+
+
+# -- the matcher --------------------------------------------------------------------------
+class LeanReteMatcher(ReteMatcher):
+    """experta's `ReteMatcher` interface over lean twins of the network experta builds."""
 
     def __init__(self, *args: object, **kwargs: object) -> None:
         super(ReteMatcher, self).__init__(*args, **kwargs)  # experta's Matcher: the engine
-        self.root_node = TypedBusNode()
+        self.root_node = BusNode()
         self.build_network()
-        self.root_node.index()
-        self._conflict_set_nodes = ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
-        self._memories = _with_memory(self.root_node)
+        self._compile()
+
+    def _compile(self) -> None:
+        """The lean twin of every node under experta's bus node, wired in experta's order;
+        the roots by the fact class their type test accepts."""
+        twins: dict[int, _Node] = {}
+        inputs: dict[int, dict[str, Any]] = {}  # experta node id -> {port name: parent}
+        nodes: list[Any] = []
+
+        def visit(node: Any) -> None:
+            for child, callback in node.children:
+                inputs.setdefault(id(child), {})[callback.__name__] = node
+                if id(child) not in twins:
+                    twins[id(child)] = _twin_of(child)
+                    nodes.append(child)
+                    visit(child)
+
+        roots = []
+        for root in self.root_node.children:
+            if not isinstance(root.node.matcher, TypeCheck):
+                raise TypeError("experta's alpha network no longer starts with a type test")
+            twins[id(root.node)] = _Alpha(lambda fact: True)
+            roots.append(root.node)
+            visit(root.node)
+
+        def keys(node: Any) -> frozenset:
+            """The context keys a node's output tokens may hold."""
+            made = twins[id(node)]
+            if made.keys is None:
+                given = {p: keys(parent) for p, parent in inputs.get(id(node), {}).items()}
+                if isinstance(made, _Alpha):
+                    made.keys = given.get("activate", frozenset()) | _check_binds(node.matcher)
+                elif isinstance(made, (_Join, _Not)):
+                    made.wire(given["activate_left"], given["activate_right"])
+                else:
+                    made.keys = given["activate"]
+            return made.keys
+
+        for node in roots + nodes:
+            keys(node)
+            made = twins[id(node)]
+            for child, callback in node.children:
+                port = getattr(twins[id(child)], callback.__name__)
+                if isinstance(made, _Alpha):
+                    made.ports.append((isinstance(twins[id(child)], _Alpha), port))
+                else:
+                    made.children.append(port)
+        self._roots: dict[type, list[Emit]] = {}
+        for root in roots:
+            self._roots.setdefault(root.matcher.fact_type, []).append(twins[id(root)].activate)
+        made_all = list(twins.values())
+        self._memories = [n for n in made_all if isinstance(n, (_Join, _Not, _Conflicts))]
+        self._conflict_sets = [twins[id(n)] for n in
+                               ReteMatcher._get_conflict_set_nodes.__wrapped__(self)]
+
+    def changes(self, adding=None, deleting=None):  # noqa: ANN001, ANN201 - experta's
+        roots = self._roots
+        for fact in deleting or ():
+            for root in roots.get(type(fact), ()):
+                root(False, fact, {})
+        for fact in adding or ():
+            for root in roots.get(type(fact), ()):
+                root(True, fact, {})
+        added: list = []
+        removed: list = []
+        for node in self._conflict_sets:
+            if node.added:
+                added.extend(node.added)
+                node.added = set()
+            if node.removed:
+                removed.extend(node.removed)
+                node.removed = set()
+        return added, removed
 
     def forget(self) -> None:
-        """Drop the kept alpha verdicts (the next facts are tested afresh)."""
-        self.root_node._through.clear()
+        """Nothing of a run is kept (kept for callers that start every run cold)."""
 
     def reset(self) -> None:
-        """Wipe every node's memory once (experta's walk resets a shared node once per path
-        to it, logging each)."""
+        """Wipe the memories of the joins, negations and conflict sets."""
         for node in self._memories:
-            node._reset()
-
-    def _get_conflict_set_nodes(self):  # noqa: ANN202 - experta's signature
-        return self._conflict_set_nodes
+            node.reset()
 
 
-def _with_memory(root: BusNode) -> list:
-    """Every node under `root` that keeps a memory (joins, negations, conflict sets), once."""
-    seen: set[int] = set()
-    out: list = []
-
-    def walk(node: Any) -> None:
-        if id(node) in seen:
-            return
-        seen.add(id(node))
-        if not isinstance(node, NoMemory):
-            out.append(node)
-        for child in node.children:
-            walk(child.node)
-
-    walk(root)
-    return out
+def _twin_of(node: Any) -> _Node:
+    """A new lean twin of one experta node (its ports wired later)."""
+    if isinstance(node, FeatureTesterNode):
+        return _Alpha(node.matcher)
+    if isinstance(node, WhereNode):
+        return _Where(node.matcher)
+    if isinstance(node, (OrdinaryMatchNode, NotNode)) and isinstance(node.matcher,
+                                                                      SameContextCheck):
+        return _Join() if isinstance(node, OrdinaryMatchNode) else _Not()
+    if isinstance(node, ConflictSetNode):
+        return _Conflicts(node.rule)
+    raise TypeError(f"no lean twin for experta's {type(node).__name__}")
 
 
 class DepthStrategy(_CachedDepthStrategy):

@@ -16,7 +16,7 @@ from rapidfuzz import fuzz
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import Facts
-from btcbr.cognition.rete import DepthStrategy, TypedReteMatcher
+from btcbr.cognition.rete import DepthStrategy, LeanReteMatcher
 from btcbr.rtdl.model import Case
 
 MODELS = ("task", "interaction", "needs", "user")
@@ -75,7 +75,7 @@ def grasp_action(shape: str) -> str:
 class RuleBase(KnowledgeEngine):
     """The state one run of the engine works on, and the record sink."""
 
-    __matcher__ = TypedReteMatcher
+    __matcher__ = LeanReteMatcher
     __strategy__ = DepthStrategy
 
     def __init__(self) -> None:
