@@ -1,35 +1,55 @@
-"""The tuned experta matcher (`btcbr.cognition.rete`) decides exactly as experta's own does."""
+"""The lean matcher (`btcbr.cognition.rete`) decides exactly as experta's own does: the same
+records and adapted cases from the engine, and the same activations from the matcher after
+every change, on the shipped rules and on rules that use every construct experta offers."""
 
 from __future__ import annotations
 
+import functools
+import itertools
+import random
 from dataclasses import replace
 
 import pytest
-from test_cognition_support import facts, result
+
+import btcbr.cognition  # noqa: F401  (first: it makes experta importable on this Python)
+
+# isort: split
+from experta import AS, EXISTS, FORALL, MATCH, NOT, OR, TEST, Fact, KnowledgeEngine, L, P, Rule, W
+from experta.fact import InitialFact
+from experta.matchers import ReteMatcher
+from test_cognition_support import SEEN_CAN, facts, result
 
 from btcbr.casebase import parse
-from btcbr.cognition import CognitiveEngine, load_profiles
-from btcbr.cognition.rete import LeanReteMatcher
+from btcbr.cognition import CognitiveEngine, load_profiles, ops
+from btcbr.cognition.facts import Phase
+from btcbr.cognition.rete import DepthStrategy, LeanReteMatcher
 from btcbr.core.robot import Capabilities
+from btcbr.dialogue import Question
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import load
 
 CASES = sorted(CASES_DIR.glob("*.xml"))
 COMMANDS = ("Bring me a coke", "Bring me a cup of tea in the kitchen", "I am thirsty",
             "Open the kitchen door", "Throw the can away", "Vacuum the bedroom")
+# odd but fair commands (the hostile-command tests' fair text, unknown words, places the
+# house lacks, other objects and containers) and every shipped case's own phrasing
+VARIED = ("bring me a cöke", "gieß die Blumen ☕", "bring me\ta coke\n", "Bring me the book",
+          "bring me a glass of water from the garage", "fetch the cup in the living room",
+          "bring me a can of coke", "close the bedroom door", "wait for the doorbell",
+          "guide the guest to the kitchen", "bring me something", "coke", "",
+          *sorted({load(p).metadata.description for p in CASES}))
 
 
 def stock_engine() -> CognitiveEngine:
     """The same rule sets over experta's own matcher and strategy, as shipped (imported
     after btcbr.cognition, which makes experta importable on this Python)."""
-    from experta.matchers import ReteMatcher
-    from experta.strategies import DepthStrategy
+    from experta.strategies import DepthStrategy as StockDepthStrategy
 
     engine = CognitiveEngine()
     for phase, tuned in engine._engines.items():
         cls = type(tuned)
         stock = type(f"Stock{cls.__name__}", (cls,), {"__matcher__": ReteMatcher,
-                                                        "__strategy__": DepthStrategy})
+                                                        "__strategy__": StockDepthStrategy})
         engine._engines[phase] = stock()
     engine._engine = engine._engines["plan"]
     return engine
@@ -49,9 +69,11 @@ def test_every_case_is_adapted_alike_for_every_user_and_command(path):
     given = [replace(facts(user=user), query=parse(command))
              for user in sorted(load_profiles()) for command in COMMANDS[::2]]
     given += [replace(f, capabilities=Capabilities(grippers=1, battery=0.2)) for f in given[:3]]
+    given += [replace(facts(), query=parse(text)) for text in VARIED if text.strip()]
+    given += [replace(f, knowledge={}) for f in given[-4:]]
     for k, f in enumerate(given):
         if k % 2:
-            TUNED.forget()  # cold or warm, the same decisions
+            TUNED.forget()  # the call bench/plan.py makes before every plan changes nothing
         assert TUNED.plan(case, f.query, f) == STOCK.plan(case, f.query, f)
 
 
@@ -59,10 +81,243 @@ def test_every_case_is_adapted_alike_for_every_user_and_command(path):
 def test_every_result_and_request_is_understood_alike(path):
     case = load(path)
     f = facts()
-    outcomes = (("SUCCESS", ""), ("FAILURE", "not_visible"), ("FAILURE", "slipped"))
+    outcomes = (("SUCCESS", "", SEEN_CAN), ("FAILURE", "not_visible", {}),
+                ("FAILURE", "slipped", {}), ("SUCCESS", "", {"grasp": "box"}))
     for k, (_, step) in enumerate(case.steps()):
-        r = result(case, step.id, *outcomes[k % len(outcomes)])
+        status, reason, data = outcomes[k % len(outcomes)]
+        r = result(case, step.id, status, reason, **data)
         assert TUNED.on_result(case, r, f) == STOCK.on_result(case, r, f)
-    for command in COMMANDS:
+    for command in COMMANDS + VARIED:
         q = parse(command)
         assert TUNED.interpret(q, f) == STOCK.interpret(q, f)
+
+
+ASKS = (ops.Ask("Shall I bring a can of coke instead?", "yesno", (), "container", ("can",)),
+        ops.Ask("Which one?", "choice", ("a can of coke", "a cup of coke", "no, thanks"),
+                "container", ("can", "cup", "")),
+        ops.Ask("Where is it?", "choice", ("kitchen", "living room"), "where",
+                ("kitchen", "living_room")))
+ANSWERS = ("yes", "no", "the cup please", "in the living room", "I don't know", "never mind",
+           "ja", "")
+
+
+@pytest.mark.parametrize("path", CASES[::3], ids=lambda p: p.stem)
+def test_every_answer_is_understood_alike(path):
+    case = load(path)
+    for ask, text in itertools.product(ASKS, ANSWERS):
+        q = Question(1, ask.text, ask.kind, ask.choices)
+        f = facts().after_ask(ask, q)
+        assert TUNED.on_answer(case, q, text, f) == STOCK.on_answer(case, q, text, f)
+
+
+# -- the matcher alone: activations after every change ------------------------------------
+class A(Fact):
+    """x, z: small ints."""
+
+
+class B(Fact):
+    """x, y: small ints."""
+
+
+class C(Fact):
+    """positional (a, b), or v: a mapping."""
+
+
+class Every(KnowledgeEngine):
+    """A rule for each construct experta's network has: joins on shared bindings, negation
+    (leading and inner), OR, EXISTS, FORALL, TEST between patterns, literal, wildcard,
+    predicate, and/or/not field constraints, a binding used twice in one pattern, positional
+    fields, nested accessors and fact bindings. Firing logs the rule and its bindings, and
+    some rules change working memory as they fire."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.log: list = []
+
+    def note(self, name: str, **context: object) -> None:
+        self.log.append((name, sorted((k, repr(v)) for k, v in context.items())))
+
+    @Rule(A(x=MATCH.x), B(x=MATCH.x, y=MATCH.y))
+    def join(self, x, y):
+        self.note("join", x=x, y=y)
+
+    @Rule(A(x=MATCH.x), NOT(B(x=MATCH.x)), salience=2)
+    def unmatched(self, x):
+        self.note("unmatched", x=x)
+
+    @Rule(NOT(C()), salience=-1)
+    def no_c(self):
+        self.note("no_c")
+
+    @Rule(OR(A(x=1), B(y=2)))
+    def either(self):
+        self.note("either")
+
+    @Rule(EXISTS(B(y=MATCH.y)))
+    def some_b(self):
+        self.note("some_b")
+
+    @Rule(FORALL(A(x=MATCH.x), B(x=MATCH.x)))
+    def all_a_have_b(self):
+        self.note("all_a_have_b")
+
+    @Rule(AS.a << A(x=~L(1)), B(x=MATCH.x), salience=1)
+    def not_one(self, a, x):
+        self.note("not_one", a=a, x=x)
+        if x == 3:
+            self.retract(a)
+
+    @Rule(A(x=MATCH.x & P(lambda v: v > 1) | L(0)), B(y=~MATCH.x))
+    def and_or(self, x=None):  # x is bound on the first branch only
+        self.note("and_or", x=x)
+
+    @Rule(A(x=MATCH.x, z=MATCH.x))
+    def same_twice(self, x):
+        self.note("same_twice", x=x)
+
+    @Rule(A(x=MATCH.x), TEST(lambda x: x % 2 == 0), B(y=MATCH.x), salience=3)
+    def tested(self, x):
+        self.note("tested", x=x)
+
+    @Rule(AS.c << C(MATCH.a, W()), B(x=MATCH.a))
+    def positional(self, c, a):
+        self.note("positional", c=c, a=a)
+        self.modify(c, _1=a + 1)
+
+    @Rule(C(v__k=MATCH.k), A(z=MATCH.k))
+    def nested(self, k):
+        self.note("nested", k=k)
+
+    @Rule(A(x=P(lambda v: v == 3)), NOT(B()), NOT(C()))
+    def lonely_three(self):
+        self.note("lonely_three")
+        self.declare(B(x=3, y=0))
+
+
+def facts_of(rng: random.Random, kinds: dict[type, list[dict]], n: int) -> list[Fact]:
+    return [cls(**rng.choice(choices)) for cls, choices in
+            (rng.choice(list(kinds.items())) for _ in range(n))]
+
+
+SMALL = [dict(x=x, z=z) for x in range(-1, 4) for z in range(3)]
+EVERY_KINDS = {A: SMALL, B: [dict(x=x, y=y) for x in range(4) for y in range(3)],
+               C: [{"v": {"k": k}} for k in range(3)]}
+
+
+def activations(pairs: tuple[list, list]) -> list:
+    """What the agenda sees of one change: per conflict-set node in order, the rule and the
+    (facts, bindings) of its activations made and unmade (an unnamed pattern's binding is
+    named after the pattern object, which each network builds anew: its fact is in facts)."""
+    def canon(acts: list) -> list:
+        out = []
+        for rule, group in itertools.groupby(acts, key=lambda a: a.rule):
+            out.append((rule._wrapped.__name__, sorted(
+                (sorted(f["__factid__"] for f in a.facts),
+                 sorted((k, repr(v)) for k, v in a.context.items()
+                        if not k.startswith("__pattern_"))) for a in group)))
+        return out
+    added, removed = pairs
+    return [canon(list(added)), canon(list(removed))]
+
+
+def drive(engine: KnowledgeEngine, kinds: dict[type, list[dict]], seed: int,
+          *given: Fact) -> int:
+    """Random declares and retracts (after `given`, which stay), given to experta's matcher
+    and the lean one at once: after every change both hand the agenda the same activations.
+    Returns how many."""
+    rng = random.Random(seed)
+    stock, lean = ReteMatcher(engine), LeanReteMatcher(engine)
+    ids = itertools.count()
+    live: list[Fact] = []
+    first = [InitialFact(), *given]
+    for fact in first:
+        fact.__factid__ = next(ids)
+    assert activations(stock.changes(first, [])) == activations(lean.changes(first, []))
+    made = 0
+    for _ in range(60):
+        adding = facts_of(rng, kinds, rng.randint(0, 4))
+        for fact in adding:
+            fact.__factid__ = next(ids)
+        deleting = rng.sample(live, min(len(live), rng.randint(0, 2)))
+        live = [f for f in live if f not in deleting] + adding
+        expected = stock.changes(adding, deleting)
+        assert activations(expected) == activations(lean.changes(adding, deleting))
+        made += len(expected[0]) + len(expected[1])
+    stock.reset()
+    lean.reset()
+    again = facts_of(rng, kinds, 6)
+    for fact in again:
+        fact.__factid__ = next(ids)
+    assert activations(stock.changes(again, [])) == activations(lean.changes(again, []))
+    return made
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_every_construct_gets_the_same_activations(seed):
+    assert drive(Every(), EVERY_KINDS, seed) > 50
+
+
+def test_every_construct_fires_alike_in_the_engine():
+    class Stock(Every):
+        __matcher__ = ReteMatcher
+
+    class Lean(Every):
+        __matcher__ = LeanReteMatcher
+        __strategy__ = DepthStrategy
+
+    rng = random.Random(7)
+    fired = 0
+    for _ in range(30):
+        given = facts_of(rng, EVERY_KINDS, rng.randint(1, 7))
+        logs = []
+        for cls in (Stock, Lean):
+            engine = cls()
+            engine.reset()
+            engine.declare(*(type(f)(**f) for f in given))
+            engine.run(200)
+            logs.append(engine.log)
+        assert logs[0] == logs[1]
+        fired += len(logs[0])
+    assert fired > 100  # the rules do fire
+
+
+@functools.cache
+def _seen() -> dict[str, dict[type, list[dict]]]:
+    """Per phase, facts of the shipped kinds with the values real runs give them, fields mixed
+    between facts of a kind: random facts that do meet the shipped networks (and whose values
+    have the types the rules' tests expect)."""
+    seen: dict[str, dict[type, list[dict]]] = {phase: {} for phase in TUNED._engines}
+
+    def keep(_: object) -> None:
+        for phase, engine in TUNED._engines.items():
+            for fact in engine.facts.values():
+                if not isinstance(fact, InitialFact):
+                    seen[phase].setdefault(type(fact), []).append(fact.as_dict())
+
+    outcomes = (("SUCCESS", "", SEEN_CAN), ("FAILURE", "not_visible", {}),
+                ("SUCCESS", "", {"grasp": "box"}), ("FAILURE", "slipped", {}))
+    for path in CASES:
+        case = load(path)
+        for command in COMMANDS:
+            f = replace(facts(), query=parse(command))
+            keep(TUNED.interpret(f.query, f))
+            keep(TUNED.plan(case, f.query, f))
+            for k, (_, step) in enumerate(case.steps()):
+                keep(TUNED.on_result(case, result(case, step.id, *outcomes[k % 4][:2],
+                                                  **outcomes[k % 4][2]), f))
+            for ask, text in zip(ASKS, ANSWERS, strict=False):
+                q = Question(1, ask.text, ask.kind, ask.choices)
+                keep(TUNED.on_answer(case, q, text, f.after_ask(ask, q)))
+    rng = random.Random(0)
+    return {phase: {cls: [{k: (rng.choice(given).get(k, v) if rng.random() < 0.3 else v)
+                           for k, v in rng.choice(given).items()} for _ in range(80)]
+                    for cls, given in kinds.items() if cls is not Phase}
+            for phase, kinds in seen.items()}
+
+
+@pytest.mark.parametrize("phase", ["request", "plan", "result", "answer"])
+def test_the_shipped_networks_get_the_same_activations(phase):
+    kinds = _seen()[phase]
+    assert len(kinds) >= 3
+    made = [drive(TUNED._engines[phase], kinds, seed, Phase(name=phase)) for seed in range(6)]
+    assert sum(made) > 20
