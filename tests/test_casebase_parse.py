@@ -67,3 +67,42 @@ def test_words_too_short_or_ambiguous_are_not_guessed():
 def test_odd_text_never_raises():
     for text in ["", "   ", "!!!", "the the the", "12:99", "bring 7 am pm", "ünïcödé ☕"]:
         assert isinstance(parse(text), Query)
+
+
+def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
+    """`phrases_by_first` only narrows the search: every token list rewrites as it would when
+    each phrase, longest first, is tried at each position (dropped words inside included)."""
+    import itertools
+    import random
+
+    from btcbr.casebase.parse import _match_at, _rewrite_phrases
+    from btcbr.casebase.vocabulary import load_vocabulary
+
+    vocab = load_vocabulary().for_house({"laundry_room": {"kind": "room"},
+                                         "big_red_box": {"kind": "object", "type": "box"}})
+
+    def every_phrase(tokens):
+        out, i = [], 0
+        while i < len(tokens):
+            for key, value in vocab.phrases:
+                end = _match_at(tokens, i, key, vocab)
+                if end:
+                    out.extend(value)
+                    i = end
+                    break
+            else:
+                out.append(tokens[i])
+                i += 1
+        return out
+
+    words = sorted({w for key, _ in vocab.phrases for w in key} | set(list(vocab.drop)[:5]))
+    rng = random.Random(7)
+    lists = [rng.choices(words, k=rng.randint(1, 8)) for _ in range(3000)]
+    lists += [list(key) for key, _ in vocab.phrases]
+    lists += [list(p) for p in itertools.product(words[:6], repeat=3)]
+    rewritten = 0
+    for tokens in lists:
+        got = _rewrite_phrases(tokens, vocab)
+        assert got == every_phrase(tokens), tokens
+        rewritten += got != tokens
+    assert rewritten > 300  # the lists do meet phrases

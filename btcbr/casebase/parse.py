@@ -181,9 +181,10 @@ def _take_time(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
 def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
     """Replace the longest phrase at each position; dropped words may sit inside a phrase."""
     out: list[str] = []
+    by_first = vocab.phrases_by_first
     i = 0
     while i < len(tokens):
-        for key, value in vocab.phrases:
+        for key, value in by_first.get(tokens[i], ()):
             end = _match_at(tokens, i, key, vocab)
             if end:
                 out.extend(value)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +43,15 @@ class Vocabulary:
     choices: dict[str, str]  # every spelling a typo may stand for -> canonical ('' = filler)
     plain: frozenset[str] = frozenset()  # ordinary words that are never read as typos
     here: frozenset[str] = frozenset()  # names and types of this house ("" house: no check)
+
+    @cached_property
+    def phrases_by_first(self) -> dict[str, tuple[tuple[tuple[str, ...], tuple[str, ...]], ...]]:
+        """`phrases` grouped by their first word, each group longest first as in `phrases`: a
+        command's word is tried only against the phrases that start with it."""
+        groups: dict[str, list] = {}
+        for phrase in self.phrases:
+            groups.setdefault(phrase[0][0], []).append(phrase)
+        return {word: tuple(group) for word, group in groups.items()}
 
     def slot_of(self, word: str) -> list[str]:
         """The slots a canonical word belongs to (usually one; `dock` is a category and a place)."""
