@@ -17,7 +17,8 @@ import os
 import re
 import unicodedata
 from collections.abc import Callable, Container, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
@@ -47,7 +48,7 @@ from btcbr.rtdl.multierror import flatten
 if TYPE_CHECKING:
     import numpy as np
 
-    from btcbr.casebase.index import FeatureIndex
+    from btcbr.casebase.index import FeatureIndex, Scored
 
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")  # rtdl.xsd IdType
 DB_ENV = "BTCBR_DB"
@@ -70,11 +71,16 @@ class UnknownCase(CaseBaseError, KeyError):
 
 @dataclass(frozen=True)
 class Match:
-    """A retrieved case, its distance in [0, 1], and each feature's share (they sum to it)."""
+    """A retrieved case, its distance in [0, 1], and each feature's share (they sum to it),
+    worked out when first read: a plan reads only its best match's, and only when it is shown."""
 
     case: Case
     distance: float
-    contributions: dict[str, float]
+    scored: Scored = field(repr=False, compare=False)
+
+    @cached_property
+    def contributions(self) -> dict[str, float]:
+        return self.scored.contributions
 
 
 @dataclass(frozen=True)
@@ -364,7 +370,7 @@ class CaseBase:
         self._refresh()
         query = self._with_learned_words(query)
         probe = self._canonical(query_values(query))
-        return [Match(self._get(self._index.ids[s.row]), s.distance, s.contributions)
+        return [Match(self._get(self._index.ids[s.row]), s.distance, s)
                 for s in self._index.rank(probe, k)]
 
     def similar_enough(self, match: Match | None, query: Query | None = None) -> bool:
