@@ -24,7 +24,7 @@ then the newest facts first) without it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from typing import Any
 
 from experta.activation import Activation
@@ -51,7 +51,7 @@ Emit = Callable[[bool, Any, dict], None]  # (valid, facts, context): a node's in
 
 
 # -- alpha tests --------------------------------------------------------------------------
-def _value_test(how: FieldConstraint) -> Callable[[Any], object] | None:
+def _value_test(how: FieldConstraint) -> Callable[[Any], Any] | None:
     """What experta's check function for `how` returns for a field's value (False, True or
     the bindings), without logging; None for a constraint it does not mirror (a negation)."""
     if isinstance(how, L):
@@ -67,11 +67,12 @@ def _value_test(how: FieldConstraint) -> Callable[[Any], object] | None:
         if bind is None:
             return lambda actual: True if match(actual) else False
         return lambda actual: {bind: actual} if match(actual) else False
-    parts = [_value_test(x) for x in how] if isinstance(how, (ANDFC, ORFC)) else [None]
-    if None in parts:
+    made = [_value_test(x) for x in how] if isinstance(how, (ANDFC, ORFC)) else [None]
+    parts = [part for part in made if part is not None]
+    if len(parts) < len(made):
         return None
     if isinstance(how, ORFC):
-        def any_of(actual: Any) -> object:
+        def any_of(actual: Any) -> Any:
             for part in parts:
                 got = part(actual)
                 if got:
@@ -79,7 +80,7 @@ def _value_test(how: FieldConstraint) -> Callable[[Any], object] | None:
             return False
         return any_of
 
-    def all_of(actual: Any) -> object:
+    def all_of(actual: Any) -> Any:
         value: dict = {}
         for part in parts:
             got = part(actual)
@@ -91,7 +92,7 @@ def _value_test(how: FieldConstraint) -> Callable[[Any], object] | None:
     return all_of
 
 
-def _fact_test(check: Callable) -> Callable[[Any], object]:
+def _fact_test(check: Callable) -> Callable[[Any], Any]:
     """`check(fact)` as experta computes it: a capture binds the fact, a test of one plain
     field reads `fact[field]` (False when missing) and tests the value; any other check is
     called itself."""
@@ -106,13 +107,48 @@ def _fact_test(check: Callable) -> Callable[[Any], object]:
     if test is None:
         return check
 
-    def field_test(fact: Any) -> object:
+    def field_test(fact: Any) -> Any:
         try:
             actual = fact[key]
         except (IndexError, KeyError, TypeError):
             return False
         return test(actual)
     return field_test
+
+
+def _path_test(checks: list) -> Callable[[Any], dict | None]:
+    """One alpha path (experta's tests of one pattern, from its type test down) as one test:
+    the context the fact leaves it with, None when a test fails or two bindings disagree.
+    Tests that bind nothing run first (they are pure: the order does not change the answer);
+    the bindings then as experta's `FeatureTesterNode`s make them, in the path's order."""
+    tests = [(bool(_check_binds(c)), _fact_test(c)) for c in checks
+             if not isinstance(c, TypeCheck)]
+    guards = tuple(t for binds, t in tests if not binds)
+    binders = tuple(t for binds, t in tests if binds)
+
+    def path(fact: Any) -> dict | None:
+        for guard in guards:
+            if not guard(fact):
+                return None
+        context: dict = {}
+        for binder in binders:
+            match = binder(fact)
+            if not match:
+                return None
+            if match is True:
+                continue
+            for key, value in match.items():
+                if isinstance(key, tuple):  # a negated binding
+                    if key[1] in context and context[key[1]] == value:
+                        return None
+                else:
+                    if context.get(key, value) != value:
+                        return None
+                    if (False, key) in context and context[(False, key)] == value:
+                        return None
+            context.update(match)
+        return context
+    return path
 
 
 def _binds(how: object) -> set:
@@ -169,6 +205,11 @@ def _merge(first: dict, second: dict) -> dict:
     return out
 
 
+def _union(first: dict, second: dict) -> dict:
+    """`_merge` of contexts that hold no negations."""
+    return {**first, **second}
+
+
 # -- lean nodes ---------------------------------------------------------------------------
 class _Node:
     """A lean twin of one experta node: its input ports take (valid, facts, context)."""
@@ -180,41 +221,6 @@ class _Node:
 
     def reset(self) -> None:
         """Wipe the node's memory (the nodes without one have none to wipe)."""
-
-
-class _Alpha(_Node):
-    """`FeatureTesterNode`: its test of one fact; bindings must agree with those the fact's
-    earlier tests made. It gets the fact alone; its children are alpha nodes (the fact) or
-    beta ones (a one-fact set, as experta's tokens carry it), in experta's order."""
-
-    def __init__(self, check: Callable) -> None:
-        super().__init__()
-        self.test = _fact_test(check)
-        self.ports: list[tuple[bool, Emit]] = []  # (whether an alpha node, its port)
-
-    def activate(self, valid: bool, fact: Any, context: dict) -> None:
-        match = self.test(fact)
-        if not match:
-            return
-        if isinstance(match, Mapping):
-            for key, value in match.items():
-                if isinstance(key, tuple):  # a negated binding
-                    if key[1] in context and context[key[1]] == value:
-                        return
-                else:
-                    if context.get(key, value) != value:
-                        return
-                    if (False, key) in context and context[(False, key)] == value:
-                        return
-            context = {**context, **match}
-        facts = None
-        for alpha, port in self.ports:
-            if alpha:
-                port(valid, fact, context)
-            else:
-                if facts is None:
-                    facts = frozenset((fact,))
-                port(valid, facts, context)
 
 
 class _Where(_Node):
@@ -239,23 +245,25 @@ class _Join(_Node):
 
     def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
         self.match = _joiner(left_keys, right_keys)
+        negated = any(isinstance(k, tuple) for k in left_keys | right_keys)
+        self.merge = _merge if negated else _union
         self.keys = frozenset(k for k in left_keys | right_keys if not isinstance(k, tuple))
 
     def activate_left(self, valid: bool, facts: frozenset, context: dict) -> None:
         _remember(self.left, valid, facts, context)
-        match = self.match
+        match, merge = self.match, self.merge
         for other_facts, other in self.right:
             if match is None or match(context, other):
-                joined, merged = facts | other_facts, _merge(context, other)
+                joined, merged = facts | other_facts, merge(context, other)
                 for child in self.children:
                     child(valid, joined, merged)
 
     def activate_right(self, valid: bool, facts: frozenset, context: dict) -> None:
         _remember(self.right, valid, facts, context)
-        match = self.match
+        match, merge = self.match, self.merge
         for other_facts, other in self.left:
             if match is None or match(other, context):
-                joined, merged = facts | other_facts, _merge(context, other)
+                joined, merged = facts | other_facts, merge(context, other)
                 for child in self.children:
                     child(valid, joined, merged)
 
@@ -358,66 +366,78 @@ class LeanReteMatcher(ReteMatcher):
         self._compile()
 
     def _compile(self) -> None:
-        """The lean twin of every node under experta's bus node, wired in experta's order;
-        the roots by the fact class their type test accepts."""
+        """Each alpha path of experta's network as one test, in experta's order, per fact
+        class; the lean twin of every node past them, wired in experta's order."""
         twins: dict[int, _Node] = {}
-        inputs: dict[int, dict[str, Any]] = {}  # experta node id -> {port name: parent}
-        nodes: list[Any] = []
+        inputs: dict[int, dict[str, Any]] = {}  # twin id -> {port name: input keys or node}
+        beta: list[Any] = []  # experta's nodes past the alpha network, parents first
 
         def visit(node: Any) -> None:
             for child, callback in node.children:
                 inputs.setdefault(id(child), {})[callback.__name__] = node
                 if id(child) not in twins:
                     twins[id(child)] = _twin_of(child)
-                    nodes.append(child)
+                    beta.append(child)
                     visit(child)
 
-        roots = []
+        self._alpha: dict[type, list[tuple[Callable, list[tuple[Any, str]]]]] = {}
+
+        def alpha(node: Any, checks: list, paths: list) -> None:
+            """experta's alpha nodes under `node`, depth first: each step out of them as
+            (the test of its path, its port), in the order experta's nodes take them."""
+            checks = [*checks, node.matcher]
+            test, binds = None, frozenset().union(*(_check_binds(c) for c in checks))
+            for child, callback in node.children:
+                if isinstance(child, FeatureTesterNode):
+                    alpha(child, checks, paths)
+                    continue
+                if test is None:
+                    test = _path_test(checks)
+                    paths.append((test, []))
+                elif paths[-1][0] is not test:
+                    paths.append((test, []))
+                paths[-1][1].append((child, callback.__name__))
+                inputs.setdefault(id(child), {})[callback.__name__] = binds
+                if id(child) not in twins:
+                    twins[id(child)] = _twin_of(child)
+                    beta.append(child)
+                    visit(child)
+
         for root in self.root_node.children:
-            if not isinstance(root.node.matcher, TypeCheck):
+            check = root.node.matcher
+            if not isinstance(check, TypeCheck):
                 raise TypeError("experta's alpha network no longer starts with a type test")
-            twins[id(root.node)] = _Alpha(lambda fact: True)
-            roots.append(root.node)
-            visit(root.node)
+            alpha(root.node, [], self._alpha.setdefault(check.fact_type, []))
 
         def keys(node: Any) -> frozenset:
             """The context keys a node's output tokens may hold."""
             made = twins[id(node)]
             if made.keys is None:
-                given = {p: keys(parent) for p, parent in inputs.get(id(node), {}).items()}
-                if isinstance(made, _Alpha):
-                    made.keys = given.get("activate", frozenset()) | _check_binds(node.matcher)
-                elif isinstance(made, (_Join, _Not)):
+                given = {p: parent if isinstance(parent, frozenset) else keys(parent)
+                         for p, parent in inputs[id(node)].items()}
+                if isinstance(made, (_Join, _Not)):
                     made.wire(given["activate_left"], given["activate_right"])
                 else:
                     made.keys = given["activate"]
+            assert made.keys is not None
             return made.keys
 
-        for node in roots + nodes:
+        for node in beta:
             keys(node)
-            made = twins[id(node)]
-            for child, callback in node.children:
-                port = getattr(twins[id(child)], callback.__name__)
-                if isinstance(made, _Alpha):
-                    made.ports.append((isinstance(twins[id(child)], _Alpha), port))
-                else:
-                    made.children.append(port)
-        self._roots: dict[type, list[Emit]] = {}
-        for root in roots:
-            self._roots.setdefault(root.matcher.fact_type, []).append(twins[id(root)].activate)
-        made_all = list(twins.values())
-        self._memories = [n for n in made_all if isinstance(n, (_Join, _Not, _Conflicts))]
-        self._conflict_sets = [twins[id(n)] for n in
-                               ReteMatcher._get_conflict_set_nodes.__wrapped__(self)]
+            twins[id(node)].children = [getattr(twins[id(child)], callback.__name__)
+                                        for child, callback in node.children]
+        self._roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
+                             for test, ports in paths] for cls, paths in self._alpha.items()}
+        del self._alpha
+        self._memories = [n for n in twins.values() if isinstance(n, (_Join, _Not, _Conflicts))]
+        self._conflict_sets = [made for n in ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
+                               if isinstance(made := twins[id(n)], _Conflicts)]
 
     def changes(self, adding=None, deleting=None):  # noqa: ANN001, ANN201 - experta's
-        roots = self._roots
         for fact in deleting or ():
-            for root in roots.get(type(fact), ()):
-                root(False, fact, {})
+            self._send(False, fact)
         for fact in adding or ():
-            for root in roots.get(type(fact), ()):
-                root(True, fact, {})
+            self._send(True, fact)
         added: list = []
         removed: list = []
         for node in self._conflict_sets:
@@ -428,6 +448,17 @@ class LeanReteMatcher(ReteMatcher):
                 removed.extend(node.removed)
                 node.removed = set()
         return added, removed
+
+    def _send(self, valid: bool, fact: Any) -> None:
+        """A fact (a token of it) down the alpha paths of its class it passes."""
+        facts = None
+        for test, ports in self._roots.get(type(fact), ()):
+            context = test(fact)
+            if context is not None:
+                if facts is None:
+                    facts = frozenset((fact,))
+                for port in ports:
+                    port(valid, facts, context)
 
     def forget(self) -> None:
         """Nothing of a run is kept (kept for callers that start every run cold)."""
@@ -440,8 +471,6 @@ class LeanReteMatcher(ReteMatcher):
 
 def _twin_of(node: Any) -> _Node:
     """A new lean twin of one experta node (its ports wired later)."""
-    if isinstance(node, FeatureTesterNode):
-        return _Alpha(node.matcher)
     if isinstance(node, WhereNode):
         return _Where(node.matcher)
     if isinstance(node, (OrdinaryMatchNode, NotNode)) and isinstance(node.matcher,
