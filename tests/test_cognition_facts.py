@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
 from test_cognition_support import KNOWLEDGE, SEEN_CAN, facts, fig2_case, result
 
 from btcbr.cognition import Facts, ops
+from btcbr.cognition.facts import PlainFact, StepFact
 from btcbr.dialogue import Question
 
 
@@ -43,3 +45,32 @@ def test_world_look_ups():
     assert f.thing("pizza") is None and f.thing("") is None
     assert f.room_of("coke") == "kitchen" and f.room_of("kitchen") == "kitchen"
     assert f.room_of("user") == "living_room" and f.room_of("nowhere") == ""
+
+
+def test_a_plain_fact_is_what_experta_builds():
+    """Plain values are stored at once; the fact equals, hashes and behaves as experta's own
+    constructor makes it (values experta freezes, and positional ones, still go through it)."""
+    from experta import Fact, KnowledgeEngine  # after btcbr.cognition (see its __init__)
+
+    class Stock(Fact):
+        pass
+
+    class Plain(PlainFact):
+        pass
+
+    for args, fields in (((), dict(id="4.5", name="Grasp", value="", order=12, known=None,
+                                   speed=0.25, done=True, rooms=("kitchen", "hall"))),
+                         ((), dict(seen=["coke_can"], info={"k": [1]})), (("a", 1), dict(b=2)),
+                         ((), {})):
+        stock, plain = Stock(*args, **fields), Plain(*args, **fields)
+        assert dict(plain) == dict(stock) and hash(plain) == hash(stock)
+        assert [type(v) for v in plain.values()] == [type(v) for v in stock.values()]
+        assert type(plain.copy()) is Plain and dict(plain.copy()) == dict(plain)
+        assert plain == Plain(*args, **fields) and not plain == stock  # another class
+    engine = KnowledgeEngine()
+    engine.reset()
+    fact = engine.declare(StepFact(id="1.1", name="Navigation"))
+    with pytest.raises(RuntimeError):
+        fact["name"] = "Grasp"  # declared: frozen, as experta's facts are
+    with pytest.raises(KeyError):
+        fact["missing"]

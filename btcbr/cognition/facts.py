@@ -113,70 +113,85 @@ class Facts:
 
 
 # -- experta facts -------------------------------------------------------------------------
+KEPT = frozenset((str, int, float, bool, type(None), tuple))  # values experta's freeze keeps
 
 
-class Phase(Fact):
+class PlainFact(Fact):
+    """experta's `Fact`, built at a fraction of the cost when every value is one experta's
+    `freeze` keeps as it is (a plain scalar or a tuple): experta's constructor then stores the
+    values unchanged, one checked `__setitem__` each; this stores them at once. Anything
+    else (positional values, other types) goes through experta's constructor."""
+
+    def __init__(self, *args: Any, **fields: Any) -> None:
+        if args or any(type(v) not in KEPT for v in fields.values()):
+            super().__init__(*args, **fields)
+            return
+        dict.update(self, fields)
+        self._Fact__defaults: dict = {}  # what experta's constructor sets (field defaults)
+
+
+class Phase(PlainFact):
     """When the engine runs: name = plan | result | answer."""
 
 
-class CaseFeatures(Fact):
+class CaseFeatures(PlainFact):
     """The case's problem features: category, object, object_state, container, location, user,
     and `shape` (of the object, from world knowledge)."""
 
 
-class SubTaskFact(Fact):
+class SubTaskFact(PlainFact):
     """A sub-task: id, name, target, object, order."""
 
 
-class StepFact(Fact):
+class StepFact(PlainFact):
     """An atomic action: id, name, value, subtask, order (global execution order)."""
 
 
-class Constraint(Fact):
+class Constraint(PlainFact):
     """A context constraint of the case: name, value."""
 
 
-class Profile(Fact):
+class Profile(PlainFact):
     """The user: id, name, age, preferred_drink, preferred_container, handover, language,
     forbidden (tuple of rooms)."""
 
 
-class Robot(Fact):
+class Robot(PlainFact):
     """The robot's capabilities: grippers, arms, battery, payload_kg."""
 
 
-class Wanted(Fact):
+class Wanted(PlainFact):
     """The query's features: category, object, object_state, container, location (empty = not
     said), `known` (whether the world knows the object; None when there is no world knowledge)."""
 
 
-class Request(Fact):
+class Request(PlainFact):
     """What the command asks for, before a case is retrieved: category, object, object_state,
     container, location (empty = not said), unknown and absent (Query), words (the command's
     words)."""
 
 
-class Tie(Fact):
+class Tie(PlainFact):
     """Equally near cases differ in a feature the command left open: feature, values."""
 
 
-class Guessed(Fact):
+class Guessed(PlainFact):
     """A rule read the request as a task it did not name (need): to confirm with the user."""
 
 
-class Result(Fact):
+class Result(PlainFact):
     """A finished leaf: step, action, value, subtask, status, reason, plus flattened result
     keys (found, type, container, state, grasp, grippers)."""
 
 
-class Answer(Fact):
+class Answer(PlainFact):
     """The user's answer to a question: topic, text, attempts, kind, choices, values, fallback."""
 
 
-class Understood(Fact):
+class Understood(PlainFact):
     """What the interaction model made of an answer: topic, kind (yes|no|choice|unknown),
     value (the choice, or the meaning paired with it)."""
 
 
-class Changed(Fact):
+class Changed(PlainFact):
     """A case feature a rule changed during this run: name, old, new."""

@@ -17,9 +17,9 @@ from btcbr.cognition.facts import (
     CaseFeatures,
     Changed,
     Constraint,
-    Fact,
     Guessed,
     Phase,
+    PlainFact,
     Profile,
     Request,
     Result,
@@ -83,7 +83,7 @@ def need_of(words: tuple[str, ...]) -> tuple[Need, str] | None:
     return None
 
 
-class Forbidden(Fact):
+class Forbidden(PlainFact):
     """A room the plan enters that the user or the case forbids: room, why."""
 
 
