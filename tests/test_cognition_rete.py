@@ -14,7 +14,22 @@ import pytest
 import btcbr.cognition  # noqa: F401  (first: it makes experta importable on this Python)
 
 # isort: split
-from experta import AS, EXISTS, FORALL, MATCH, NOT, OR, TEST, Fact, KnowledgeEngine, L, P, Rule, W
+from experta import (
+    AS,
+    EXISTS,
+    FORALL,
+    MATCH,
+    NOT,
+    OR,
+    TEST,
+    Fact,
+    Field,
+    KnowledgeEngine,
+    L,
+    P,
+    Rule,
+    W,
+)
 from experta.fact import InitialFact
 from experta.matchers import ReteMatcher
 from test_cognition_support import SEEN_CAN, facts, result
@@ -123,6 +138,12 @@ class C(Fact):
     """positional (a, b), or v: a mapping."""
 
 
+class D(Fact):
+    """w, with a default."""
+
+    w = Field(int, default=1)
+
+
 class Every(KnowledgeEngine):
     """A rule for each construct experta's network has: joins on shared bindings, negation
     (leading and inner), OR, EXISTS, FORALL, TEST between patterns, literal, wildcard,
@@ -188,6 +209,10 @@ class Every(KnowledgeEngine):
     def nested(self, k):
         self.note("nested", k=k)
 
+    @Rule(D(w=MATCH.w), A(x=MATCH.w), salience=1)
+    def defaulted(self, w):
+        self.note("defaulted", w=w)
+
     @Rule(A(x=P(lambda v: v == 3)), NOT(B()), NOT(C()))
     def lonely_three(self):
         self.note("lonely_three")
@@ -200,8 +225,9 @@ def facts_of(rng: random.Random, kinds: dict[type, list[dict]], n: int) -> list[
 
 
 SMALL = [dict(x=x, z=z) for x in range(-1, 4) for z in range(3)]
-EVERY_KINDS = {A: SMALL, B: [dict(x=x, y=y) for x in range(4) for y in range(3)],
-               C: [{"v": {"k": k}} for k in range(3)]}
+EVERY_KINDS = {A: SMALL + [dict(x=1), dict(z=2)],  # some fields missing
+               B: [dict(x=x, y=y) for x in range(4) for y in range(3)] + [dict(y=2), {}],
+               C: [{"v": {"k": k}} for k in range(3)], D: [dict(w=2), {}]}
 
 
 def activations(pairs: tuple[list, list]) -> list:

@@ -116,13 +116,73 @@ def _fact_test(check: Callable) -> Callable[[Any], Any]:
     return field_test
 
 
-def _path_test(checks: list) -> Callable[[Any], dict | None]:
+_MISSING = object()
+
+
+def _plain_field(check: object) -> str | None:
+    """The field a `FeatureCheck` reads when it is a plain field name, else None."""
+    what = getattr(check, "what", None)
+    if isinstance(check, FeatureCheck) and isinstance(what, str) and "__" not in what \
+            and not what.isnumeric():
+        return what
+    return None
+
+
+def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
     """One alpha path (experta's tests of one pattern, from its type test down) as one test:
     the context the fact leaves it with, None when a test fails or two bindings disagree.
-    Tests that bind nothing run first (they are pure: the order does not change the answer);
-    the bindings then as experta's `FeatureTesterNode`s make them, in the path's order."""
-    tests = [(bool(_check_binds(c)), _fact_test(c)) for c in checks
-             if not isinstance(c, TypeCheck)]
+    Tests that bind nothing run first (they are pure: the order does not change the answer),
+    literal ones read inline; the bindings then as experta's `FeatureTesterNode`s make them,
+    in the path's order, or, when no name is bound twice and no field has a default, at
+    once."""
+    checks = [c for c in checks if not isinstance(c, TypeCheck)]
+    binds = [b for c in checks for b in _check_binds(c)]
+    if len(set(binds)) < len(binds) or any(isinstance(b, tuple) for b in binds) \
+            or getattr(fact_type, "__fields__", None):
+        return _ordered_path_test(checks)
+    literals, guards, wilds, binders, capture = [], [], [], [], None
+    for check in checks:
+        field = _plain_field(check)
+        how = getattr(check, "how", None)
+        if isinstance(check, FactCapture):
+            capture = check.bind
+        elif field is not None and isinstance(how, L) and how.__bind__ is None:
+            literals.append((field, how.value))
+        elif field is not None and isinstance(how, W) and how.__bind__ is not None:
+            wilds.append((how.__bind__, field))
+        elif _check_binds(check):
+            binders.append(_fact_test(check))
+        else:
+            guards.append(_fact_test(check))
+    get = dict.get
+
+    def path(fact: Any) -> dict | None:
+        for field, value in literals:
+            actual = get(fact, field, _MISSING)
+            if actual is _MISSING or not value == actual:
+                return None
+        for guard in guards:
+            if not guard(fact):
+                return None
+        context: dict = {} if capture is None else {capture: fact}
+        for bind, field in wilds:
+            actual = get(fact, field, _MISSING)
+            if actual is _MISSING:
+                return None
+            context[bind] = actual
+        for binder in binders:
+            match = binder(fact)
+            if not match:
+                return None
+            if match is not True:
+                context.update(match)
+        return context
+    return path
+
+
+def _ordered_path_test(checks: list) -> Callable[[Any], dict | None]:
+    """`_path_test` for any path: each binding checked against those made before it."""
+    tests = [(bool(_check_binds(c)), _fact_test(c)) for c in checks]
     guards = tuple(t for binds, t in tests if not binds)
     binders = tuple(t for binds, t in tests if binds)
 
@@ -382,17 +442,17 @@ class LeanReteMatcher(ReteMatcher):
 
         self._alpha: dict[type, list[tuple[Callable, list[tuple[Any, str]]]]] = {}
 
-        def alpha(node: Any, checks: list, paths: list) -> None:
+        def alpha(node: Any, checks: list, paths: list, fact_type: type) -> None:
             """experta's alpha nodes under `node`, depth first: each step out of them as
             (the test of its path, its port), in the order experta's nodes take them."""
             checks = [*checks, node.matcher]
             test, binds = None, frozenset().union(*(_check_binds(c) for c in checks))
             for child, callback in node.children:
                 if isinstance(child, FeatureTesterNode):
-                    alpha(child, checks, paths)
+                    alpha(child, checks, paths, fact_type)
                     continue
                 if test is None:
-                    test = _path_test(checks)
+                    test = _path_test(checks, fact_type)
                     paths.append((test, []))
                 elif paths[-1][0] is not test:
                     paths.append((test, []))
@@ -407,7 +467,7 @@ class LeanReteMatcher(ReteMatcher):
             check = root.node.matcher
             if not isinstance(check, TypeCheck):
                 raise TypeError("experta's alpha network no longer starts with a type test")
-            alpha(root.node, [], self._alpha.setdefault(check.fact_type, []))
+            alpha(root.node, [], self._alpha.setdefault(check.fact_type, []), check.fact_type)
 
         def keys(node: Any) -> frozenset:
             """The context keys a node's output tokens may hold."""
