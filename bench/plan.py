@@ -8,9 +8,9 @@ reported two ways:
   path plan, leg after leg from the robot's start: what the tree computes while it runs), i.e.
   a plan as complete as a classical planner's.
 Every timed plan starts afresh, nothing of it memoised for the command: it is parsed, retrieved,
-adapted, compiled and path-planned anew, the engine first forgets the alpha verdicts its Rete
-matchers keep per fact value (`CognitiveEngine.forget`), and the tree is set up in a run
-namespace of its own, as the manager does. What stays across plans depends on the house and
+adapted, compiled and path-planned anew, the engine's Rete networks start with empty memories
+(`CognitiveEngine.forget`; their matchers keep nothing per fact value), and the tree is set up
+in a run namespace of its own, as the manager does. What stays across plans depends on the house and
 the case base only: the engine's Rete networks (built once), the parsed cases and retrieval
 index, the occupancy grid and its roadmap (built at house load, below). A step's
 default-recovery handlers are built on its first failure; none fails while planning.

@@ -75,10 +75,10 @@ class CognitiveEngine:
         self._engine = self._engines["plan"]  # helpers (shape look-ups) before a run
 
     def forget(self) -> None:
-        """Forget what earlier runs left in the matchers (the alpha verdicts kept per fact
-        value): the next run starts as cold as the first (bench/plan.py times plans so)."""
+        """Empty every network's memories, as the next run's reset would: nothing of earlier
+        runs stays but the networks (their matchers keep nothing per fact value)."""
         for engine in self._engines.values():
-            engine.matcher.forget()
+            engine.matcher.reset()
 
     def plan(self, case: Case, query: Query | None, facts: Facts) -> tuple[Case, list[Adaptation]]:
         """Adapt the retrieved case to the query, user, robot and world before it is compiled.

@@ -5,16 +5,18 @@ most of their time on bookkeeping, not on matching: every node copies the token 
 (asserting its types), every fact visits every alpha root, every test logs, and every join
 compares two whole contexts. `LeanReteMatcher` builds experta's own network (experta's
 `build_network`: the same alpha tests, joins, negations and conflict-set nodes, in the same
-order) and mirrors it node for node with lean twins that compute what experta's nodes compute:
+order) and runs lean twins of it that compute what experta's nodes compute:
+- a fact goes only down the alpha paths of its own class (every path starts with an
+  exact-type test); each path (the tests of one pattern) is one test, literal tests first,
+  read inline, then the bindings;
 - tokens are `(valid, facts, context)` passed along, never copied: a node that adds bindings
   makes a new context, none changes one it got;
-- a fact goes straight to the alpha branches of its own class (every branch starts with an
-  exact-type test), and a test of one field reads that field and compares, unlogged;
 - a join compares only the bindings both of its sides can hold, known from the patterns
   (none, for a join on the phase: every pair matches).
 Activations (rule, facts, context) come out as experta's conflict-set nodes make them, node by
 node in experta's order, so the agenda and the firing order are experta's. Nothing is kept
-from one run to the next but the network.
+from one run to the next but the network. What it gives up: experta's match logging
+(`experta.watch`) shows no match steps, only facts, activations and firings.
 
 `DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts hash
 alike but never compare equal (a new one has no key yet), so each look-up walks the cached
@@ -519,9 +521,6 @@ class LeanReteMatcher(ReteMatcher):
                     facts = frozenset((fact,))
                 for port in ports:
                     port(valid, facts, context)
-
-    def forget(self) -> None:
-        """Nothing of a run is kept (kept for callers that start every run cold)."""
 
     def reset(self) -> None:
         """Wipe the memories of the joins, negations and conflict sets."""
