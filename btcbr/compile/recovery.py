@@ -36,6 +36,7 @@ from btcbr.compile.structure import (
     reason_matches,
 )
 from btcbr.nodes.blackboard import Scope, param_key
+from btcbr.nodes.light import Light
 from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
@@ -135,7 +136,7 @@ def _world_name(name: str, leaf: behaviour.Behaviour,
     return next((n for n, i in knowledge.items() if i.get("type") == name), name)
 
 
-class RecoveryHandler(composites.Sequence):
+class RecoveryHandler(composites.Sequence, Light):
     """The steps of one policy for one step (a memory Sequence); `policy` says which. A step of
     it that fails for no cause in the world is tried again in place, at most `retries` times
     (a recovery's own steps meet the same transient faults); one stopped by something the
@@ -188,7 +189,7 @@ class RecoveryHandler(composites.Sequence):
         return out
 
 
-class DefaultRecovery(composites.Selector):
+class DefaultRecovery(composites.Selector, Light):
     """A step with the default recoveries that can fire for it: (step, handler …).
 
     The handlers are built when first needed — the step's first failure, or a picture, export

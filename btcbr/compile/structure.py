@@ -27,6 +27,7 @@ from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
 
 from btcbr.compile.events import Alternative, Recover
+from btcbr.nodes.light import Light
 from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
@@ -103,7 +104,7 @@ def descends_from(node: behaviour.Behaviour | None, ancestor: behaviour.Behaviou
     return False
 
 
-class SubTaskSequence(composites.Sequence):
+class SubTaskSequence(composites.Sequence, Light):
     """One RTDL sub-task: a memory Sequence of its action slots that stays done once done."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour],
@@ -138,7 +139,7 @@ class SubTaskSequence(composites.Sequence):
             self.done = True
 
 
-class AlternativeSequence(composites.Sequence):
+class AlternativeSequence(composites.Sequence, Light):
     """A step-level alternative's actions in order; `subtask` names it in Fallback's events."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour]) -> None:
@@ -146,7 +147,7 @@ class AlternativeSequence(composites.Sequence):
         self.subtask = subtask
 
 
-class ProgressSequence(composites.Sequence):
+class ProgressSequence(composites.Sequence, Light):
     """A memory Sequence over sub-task slots driven by their done flags, not by position."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
@@ -182,7 +183,7 @@ class ProgressSequence(composites.Sequence):
         yield self
 
 
-class RecoveryRetry(decorators.Retry):
+class RecoveryRetry(decorators.Retry, Light):
     """A retry edge: re-run the span RETRYFROM..STEP when STEP fails, at most MAXATTEMPTS times."""
 
     def __init__(self, name: str, child: behaviour.Behaviour, recovery: Recovery,
@@ -221,7 +222,7 @@ class RecoveryRetry(decorators.Retry):
         return Status.FAILURE
 
 
-class Fallback(composites.Selector):
+class Fallback(composites.Selector, Light):
     """An alternative edge: run `alternative` when `primary` fails with a matching reason."""
 
     def __init__(self, name: str, primary: behaviour.Behaviour, alternative: behaviour.Behaviour,

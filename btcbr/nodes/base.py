@@ -28,6 +28,7 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
+from btcbr.nodes.light import Light
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 
@@ -35,7 +36,7 @@ def _no_emit(result: ActionResult) -> None:
     return None
 
 
-class ActionNode(py_trees.behaviour.Behaviour):
+class ActionNode(Light):
     """Common machinery; subclasses implement `start()` and `poll()` (both non-blocking)."""
 
     #: taxonomy name(s) this class implements; set by subclasses
