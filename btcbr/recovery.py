@@ -13,7 +13,7 @@ import string
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 from typing import Any
 
@@ -92,7 +92,18 @@ class Repertoire:
     limits: Limits
 
     def for_action(self, action: str) -> tuple[Policy, ...]:
-        return tuple(p for p in self.policies if action in p.actions)
+        """The policies that can fire for `action`, in priority order."""
+        return self._by_action.get(action, ())
+
+    @cached_property
+    def _by_action(self) -> dict[str, tuple[Policy, ...]]:
+        """Action -> its policies: built once per repertoire (its data never changes), as the
+        compiler asks for every step it builds."""
+        table: dict[str, list[Policy]] = {}
+        for p in self.policies:
+            for action in p.actions:
+                table.setdefault(action, []).append(p)
+        return {action: tuple(ps) for action, ps in table.items()}
 
 
 NONE = Repertoire((), Limits())  # no default recovery: a case runs with its own edges only

@@ -247,3 +247,22 @@ def test_default_handlers_are_built_on_the_first_failure_and_counted_before():
     expand_defaults(task.tree.root)
     assert sum(1 for _ in task.tree.root.iterate()) == before
     assert all(w.pending == 0 and len(w.children) == 1 + len(w.policies) for w in wrappers)
+
+
+@pytest.mark.parametrize("nest", [0, 1, 2])
+def test_the_counted_size_is_the_built_one_with_nested_recoveries(nest):
+    """`pending` (counted without building) equals what building every handler adds, also
+    when the steps of a recovery get default recoveries of their own."""
+    from dataclasses import replace
+
+    from btcbr.compile.recovery import expand_defaults, tree_size
+    from btcbr.recovery import Repertoire, default
+
+    shipped = default()
+    repertoire = Repertoire(shipped.policies, replace(shipped.limits, nest=nest))
+    task = compile_with_defaults(load(COKE), ScriptedRegistry(), recovery=repertoire)
+    counted = tree_size(task.tree.root)
+    expand_defaults(task.tree.root)
+    assert sum(1 for _ in task.tree.root.iterate()) == counted
+    assert counted > tree_size(compile_with_defaults(load(COKE), ScriptedRegistry()).tree.root) \
+        or nest == 0

@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from py_trees import behaviour, composites
+from py_trees import behaviour
 
 from btcbr import taxonomy
 from btcbr.compile.recovery import Budget, DefaultRecovery, RecoveryHandler
@@ -26,6 +26,7 @@ from btcbr.compile.structure import (
     Notify,
     ProgressSequence,
     RecoveryRetry,
+    StepSpan,
     SubTaskSequence,
 )
 from btcbr.core.errors import CompileError
@@ -155,7 +156,7 @@ class Builder:
         self.budget = Budget(self.repertoire.limits)  # one task's, shared by all its wrappers
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
-        self._sizes: dict[tuple[Policy, int], int] = {}  # (policy, depth) -> nodes of its handler
+        self._sizes: dict[tuple[str, int], int] = {}  # (action, depth) -> `_pending`
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
@@ -214,7 +215,7 @@ class Builder:
             elif case_level:
                 child = ProgressSequence(f"{ids[lo]}..{ids[hi]}", inner)
             else:
-                child = composites.Sequence(f"{ids[lo]}..{ids[hi]}", memory=True, children=inner)
+                child = StepSpan(f"{ids[lo]}..{ids[hi]}", inner)
             retry = RecoveryRetry(retry_name(r), child, r, triggers[hi], self.notify)
             self.retries.append(retry)
             entries[first:last + 1] = [(lo, hi, retry)]
@@ -231,10 +232,9 @@ class Builder:
         policies = self.repertoire.for_action(step.name)
         if not policies:
             return leaf
-        pending = sum(self._handler_nodes(p, depth) for p in policies)
-        return DefaultRecovery(leaf, tuple(policies),
-                               lambda policy: self.handler(policy, step, st, depth), pending,
-                               self.budget, self.notify)
+        return DefaultRecovery(leaf, policies,
+                               lambda policy: self.handler(policy, step, st, depth),
+                               self._pending(step.name, depth), self.budget, self.notify)
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,
                 depth: int) -> RecoveryHandler:
@@ -247,19 +247,22 @@ class Builder:
         leaves = [self.with_defaults(self.registry.create(a, own), depth + 1) for a in actions]
         return RecoveryHandler(sid, policy, leaves, self.repertoire.limits.recovery_step_retries)
 
-    def _handler_nodes(self, policy: Policy, depth: int) -> int:
-        """How many nodes `handler(policy, …, depth)` builds, its own default recoveries
-        included (the same recursion, nothing built)."""
-        key = (policy, depth)
+    def _pending(self, action: str, depth: int) -> int:
+        """How many nodes the handlers of a step of `action` at `depth` build, their own
+        default recoveries included (the recursion of `handler`, nothing built)."""
+        key = (action, depth)
         if key not in self._sizes:
-            nest = self.repertoire.limits.nest
-            inner = 0
-            for name, _ in policy.steps:
-                policies = self.repertoire.for_action(name) if depth + 1 <= nest else ()
-                inner += 1 + (1 + sum(self._handler_nodes(p, depth + 1) for p in policies)
-                              if policies else 0)
-            self._sizes[key] = 1 + inner
+            self._sizes[key] = sum(1 + sum(self._slot_nodes(name, depth + 1)
+                                           for name, _ in policy.steps)
+                                   for policy in self.repertoire.for_action(action))
         return self._sizes[key]
+
+    def _slot_nodes(self, action: str, depth: int) -> int:
+        """The nodes of one step of `action` at `depth`: its leaf, and its `DefaultRecovery`
+        and handlers if `with_defaults` gives it one."""
+        if depth > self.repertoire.limits.nest or not self.repertoire.for_action(action):
+            return 1
+        return 2 + self._pending(action, depth)
 
 
 def retry_name(r: Recovery) -> str:

@@ -76,6 +76,9 @@ class Cause:
     subject: str = ""  # the door, person or obstacle the world names
 
 
+_UNKNOWN = Cause("unknown")
+
+
 def diagnose(leaf: behaviour.Behaviour, knowledge: Mapping[str, Mapping[str, Any]]) -> Cause:
     """The cause of `leaf`'s failure from what the robot perceived: the thing its planner or
     clearance sensor named (a `door` or `blocker` in the skill's result), looked up in the
@@ -249,7 +252,7 @@ class DefaultRecovery(composites.Selector, Light):
         self.running: RecoveryHandler | None = None
         self.started_at = 0.0
         self.failure: tuple[str, str, str] | None = None
-        self.cause = Cause("unknown")
+        self.cause = _UNKNOWN
 
     def _now(self) -> float:
         return float(getattr(self.robot, "time", 0.0) or 0.0)

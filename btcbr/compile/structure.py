@@ -147,6 +147,13 @@ class AlternativeSequence(composites.Sequence, Light):
         self.subtask = subtask
 
 
+class StepSpan(composites.Sequence, Light):
+    """The steps RETRYFROM..STEP of a step-level retry edge: a memory Sequence."""
+
+    def __init__(self, name: str, children: list[behaviour.Behaviour]) -> None:
+        super().__init__(name=name, memory=True, children=children)
+
+
 class ProgressSequence(composites.Sequence, Light):
     """A memory Sequence over sub-task slots driven by their done flags, not by position."""
 

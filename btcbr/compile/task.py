@@ -51,7 +51,24 @@ from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 class _Tree(py_trees.trees.BehaviourTree):
     """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
-    (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving)."""
+    (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving). With no
+    visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits)."""
+
+    def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
+             post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None
+             ) -> None:
+        if self.visitors:
+            super().tick(pre_tick_handler, post_tick_handler)
+            return
+        for handler in [pre_tick_handler, *self.pre_tick_handlers]:
+            if handler is not None:
+                handler(self)
+        for _ in self.root.tick():
+            pass
+        for handler in [*self.post_tick_handlers, post_tick_handler]:
+            if handler is not None:
+                handler(self)
+        self.count += 1
 
     def interrupt(self) -> None:
         super().interrupt()

@@ -31,6 +31,8 @@ from btcbr.nodes import blackboard as keys
 from btcbr.nodes.light import Light
 from btcbr.rtdl.model import AtomicAction, SubTask
 
+_READ, _WRITE = 1, 2  # what a leaf declared for a key (`use_key`)
+
 
 def _no_emit(result: ActionResult) -> None:
     return None
@@ -51,9 +53,9 @@ class ActionNode(Light):
         self.dialogue: Dialogue | None = None
         self.emit: Callable[[ActionResult], None] = _no_emit
         self.namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
-        self._keys: dict[str, bool] = {}  # default key name -> write access
+        self._keys: dict[str, int] = {}  # default key name -> the _READ | _WRITE it declared
+        self._registered: set[str] = set()  # keys its client has, in `namespace`
         self._bb: py_trees.blackboard.Client | None = None  # attached on first use
-        self._unregistered: list[tuple[str, bool]] = []  # registrations it will make, in order
         self.use_key(keys.param_key(step.id))
         self.reason = ""
         self.detail = ""
@@ -67,48 +69,63 @@ class ActionNode(Light):
         namespace = kwargs.get("namespace", self.namespace)
         if namespace != self.namespace:  # the run's own part of the blackboard
             if self._bb is not None:
-                for key in self._keys:
+                for key in self._registered:
                     self._bb.unregister_key(keys.scoped(key, self.namespace))
+            self._registered = set()
             self.namespace = namespace
-            if self._bb is not None:
-                for key, write in self._keys.items():
-                    self._register(key, write)
-            else:
-                self._unregistered = list(self._keys.items())
 
     @property
     def bb(self) -> py_trees.blackboard.Client:
-        """The leaf's blackboard client, attached (its keys registered in the run's namespace)
-        when the leaf first reads or writes: most leaves of a tree are recovery steps that
-        never run, and a client costs more than the rest of a leaf."""
+        """The leaf's blackboard client with every key it declared registered (for whoever
+        inspects it, e.g. the BT.CPP ports)."""
+        for key in self._keys:
+            if key not in self._registered:
+                self._register(key)
+        return self._client()
+
+    def _client(self) -> py_trees.blackboard.Client:
+        """The client, attached when the leaf first reads or writes: most leaves of a tree are
+        recovery steps that never run, and a client costs more than the rest of a leaf."""
         if self._bb is None:
             self._bb = self.attach_blackboard_client(name=self.name)
-            for key, write in self._unregistered:
-                self._register(key, write)
-            self._unregistered = []
         return self._bb
 
     def use_key(self, key: str, write: bool = False) -> None:
-        """Register a blackboard key (a name of `btcbr.nodes.blackboard`) this leaf reads (or
-        writes)."""
-        self._keys[key] = write or self._keys.get(key, False)
-        if self._bb is not None:
-            self._register(key, self._keys[key])
-        else:
-            self._unregistered.append((key, self._keys[key]))
+        """Declare a blackboard key (a name of `btcbr.nodes.blackboard`) this leaf reads (or
+        writes); the client registers it when the leaf first uses it. A key declared for
+        reading and then for writing is registered for both."""
+        declared = self._keys.get(key, 0)
+        self._keys[key] = declared | (_WRITE if write else 0 if declared & _WRITE else _READ)
+        if key in self._registered:
+            self._register(key)
 
-    def _register(self, key: str, write: bool) -> None:
-        self.bb.register_key(keys.scoped(key, self.namespace),
-                             access=Access.WRITE if write else Access.READ)
+    def _key(self, key: str) -> str:
+        """`key` in the run's namespace, registered with the client on its first use (a key
+        no `use_key` declared stays unregistered: py_trees refuses it)."""
+        if key not in self._registered and key in self._keys:
+            self._register(key)
+        return keys.scoped(key, self.namespace)
+
+    def _register(self, key: str) -> None:
+        client, name, declared = self._client(), keys.scoped(key, self.namespace), self._keys[key]
+        if declared & _READ:
+            client.register_key(name, access=Access.READ)
+        if declared & _WRITE:
+            client.register_key(name, access=Access.WRITE)
+        self._registered.add(key)
 
     def read(self, key: str, default: Any = None) -> Any:
+        """The value of `key` in the run's namespace, else `default` (said without the client
+        when nothing is there: most reads look for a run-time override nobody set)."""
+        if keys.scoped(key, self.namespace) not in py_trees.blackboard.Blackboard.storage:
+            return default
         try:
-            return self.bb.get(keys.scoped(key, self.namespace))
+            return self._client().get(self._key(key))
         except KeyError:
             return default
 
     def write(self, key: str, value: Any) -> None:
-        self.bb.set(keys.scoped(key, self.namespace), value, overwrite=True)
+        self._client().set(self._key(key), value, overwrite=True)
 
     # -- parameters -----------------------------------------------------------------------
     @property
