@@ -242,7 +242,9 @@ class DefaultRecovery(composites.Selector, Light):
         self._setup.update(kwargs)
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
-            self.board = Scope(kwargs["namespace"])
+            board = kwargs.get("board")
+            self.board = board if board is not None and board.namespace == kwargs["namespace"] \
+                else Scope(kwargs["namespace"])
 
     def _reset(self) -> None:
         self.used: dict[str, int] = {}

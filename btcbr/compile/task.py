@@ -110,10 +110,11 @@ class TaskTree:
 
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
-        """Wire the leaves (`robot=`, `dialogue=`, `emit=`, `namespace=` of the run's blackboard);
-        nodes added later get the same."""
+        """Wire the leaves (`robot=`, `dialogue=`, `emit=`, `namespace=` of the run's blackboard,
+        whose `Scope` they share); nodes added later get the same."""
         if "namespace" in kwargs:
             self._board = Scope(kwargs["namespace"])
+            kwargs = {**kwargs, "board": self._board}  # one client for all the run's leaves
         if "emit" in kwargs:
             self._emit = kwargs["emit"]
             kwargs = {**kwargs, "emit": self._on_result}

@@ -31,7 +31,7 @@ from btcbr.nodes import blackboard as keys
 from btcbr.nodes.light import Light
 from btcbr.rtdl.model import AtomicAction, SubTask
 
-_READ, _WRITE = 1, 2  # what a leaf declared for a key (`use_key`)
+_READ, _WRITE = 1, 2  # what a leaf declared for a key
 
 
 def _no_emit(result: ActionResult) -> None:
@@ -43,6 +43,23 @@ class ActionNode(Light):
 
     #: taxonomy name(s) this class implements; set by subclasses
     actions: tuple[str, ...] = ()
+    #: blackboard keys (names of `btcbr.nodes.blackboard`) the class reads and writes, beside
+    #: its step's run-time VALUE (`param_key`); a subclass adds its own to its bases'
+    reads: tuple[str, ...] = ()
+    writes: tuple[str, ...] = ()
+    _declared: dict[str, int] = {}  # every key of the class -> _READ | _WRITE
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Collect the class's `reads` and `writes` with its bases' (once per class: the same
+        for all its leaves)."""
+        super().__init_subclass__(**kwargs)
+        declared: dict[str, int] = {}
+        for klass in reversed(cls.__mro__):
+            for key in vars(klass).get("reads", ()):
+                declared[key] = declared.get(key, 0) | _READ
+            for key in vars(klass).get("writes", ()):
+                declared[key] = declared.get(key, 0) | _WRITE
+        cls._declared = declared
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(name=f"{step.id} {step.name}")
@@ -53,79 +70,80 @@ class ActionNode(Light):
         self.dialogue: Dialogue | None = None
         self.emit: Callable[[ActionResult], None] = _no_emit
         self.namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
-        self._keys: dict[str, int] = {}  # default key name -> the _READ | _WRITE it declared
-        self._registered: set[str] = set()  # keys its client has, in `namespace`
-        self._bb: py_trees.blackboard.Client | None = None  # attached on first use
-        self.use_key(keys.param_key(step.id))
+        self._board: keys.Scope | None = None  # the run's part of the blackboard, made on use
+        # default key name -> the _READ | _WRITE it declared
+        self._keys = {keys.param_key(step.id): _READ, **self._declared}
+        self._bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
         self.reason = ""
         self.detail = ""
         self.result: Mapping[str, Any] = {}
 
     # -- wiring ---------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
+        """`robot`, `dialogue`, `emit`; `namespace` of the run's blackboard and the run's
+        `board` (a `Scope` of it that all the tree's leaves share, else one of its own)."""
         self.robot = kwargs.get("robot", self.robot)
         self.dialogue = kwargs.get("dialogue", self.dialogue)
         self.emit = kwargs.get("emit", self.emit)
         namespace = kwargs.get("namespace", self.namespace)
+        board = kwargs.get("board")
+        if board is not None and board.namespace == namespace:
+            self._board = board
+        elif namespace != self.namespace:
+            self._board = None
         if namespace != self.namespace:  # the run's own part of the blackboard
             if self._bb is not None:
-                for key in self._registered:
+                for key in self._keys:
                     self._bb.unregister_key(keys.scoped(key, self.namespace))
-            self._registered = set()
             self.namespace = namespace
+            if self._bb is not None:
+                self._register_all()
+
+    @property
+    def board(self) -> keys.Scope:
+        """Where the leaf reads and writes: the run's part of the blackboard."""
+        if self._board is None:
+            self._board = keys.Scope(self.namespace)
+        return self._board
 
     @property
     def bb(self) -> py_trees.blackboard.Client:
-        """The leaf's blackboard client with every key it declared registered (for whoever
-        inspects it, e.g. the BT.CPP ports)."""
-        for key in self._keys:
-            if key not in self._registered:
-                self._register(key)
-        return self._client()
-
-    def _client(self) -> py_trees.blackboard.Client:
-        """The client, attached when the leaf first reads or writes: most leaves of a tree are
-        recovery steps that never run, and a client costs more than the rest of a leaf."""
+        """A blackboard client of the leaf with every key it declared registered, for whoever
+        inspects what the leaf reads and writes (the BT.CPP ports). The leaf itself reads and
+        writes through the run's `board` and its one client: a client per leaf costs more than
+        the rest of the leaf, and most leaves of a tree are recovery steps that never run."""
         if self._bb is None:
             self._bb = self.attach_blackboard_client(name=self.name)
+            self._register_all()
         return self._bb
 
+    def _register_all(self) -> None:
+        assert self._bb is not None
+        for key, declared in self._keys.items():
+            name = keys.scoped(key, self.namespace)
+            if declared & _READ:
+                self._bb.register_key(name, access=Access.READ)
+            if declared & _WRITE:
+                self._bb.register_key(name, access=Access.WRITE)
+
     def use_key(self, key: str, write: bool = False) -> None:
-        """Declare a blackboard key (a name of `btcbr.nodes.blackboard`) this leaf reads (or
-        writes); the client registers it when the leaf first uses it. A key declared for
-        reading and then for writing is registered for both."""
+        """Declare one more blackboard key this leaf reads (or writes), beside its class's
+        `reads` and `writes`. A key declared for reading and then for writing is both."""
         declared = self._keys.get(key, 0)
         self._keys[key] = declared | (_WRITE if write else 0 if declared & _WRITE else _READ)
-        if key in self._registered:
-            self._register(key)
-
-    def _key(self, key: str) -> str:
-        """`key` in the run's namespace, registered with the client on its first use (a key
-        no `use_key` declared stays unregistered: py_trees refuses it)."""
-        if key not in self._registered and key in self._keys:
-            self._register(key)
-        return keys.scoped(key, self.namespace)
-
-    def _register(self, key: str) -> None:
-        client, name, declared = self._client(), keys.scoped(key, self.namespace), self._keys[key]
-        if declared & _READ:
-            client.register_key(name, access=Access.READ)
-        if declared & _WRITE:
-            client.register_key(name, access=Access.WRITE)
-        self._registered.add(key)
+        if self._bb is not None:
+            self._register_all()
 
     def read(self, key: str, default: Any = None) -> Any:
-        """The value of `key` in the run's namespace, else `default` (said without the client
-        when nothing is there: most reads look for a run-time override nobody set)."""
-        if keys.scoped(key, self.namespace) not in py_trees.blackboard.Blackboard.storage:
-            return default
-        try:
-            return self._client().get(self._key(key))
-        except KeyError:
-            return default
+        """The value of a declared `key` in the run's namespace, else `default`."""
+        if key not in self._keys:
+            raise AttributeError(f"{self.name} has not declared the blackboard key {key}")
+        return self.board.get(key, default)
 
     def write(self, key: str, value: Any) -> None:
-        self._client().set(self._key(key), value, overwrite=True)
+        if not self._keys.get(key, 0) & _WRITE:
+            raise AttributeError(f"{self.name} has not declared it writes {key}")
+        self.board.set(key, value)
 
     # -- parameters -----------------------------------------------------------------------
     @property

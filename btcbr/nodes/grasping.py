@@ -16,7 +16,6 @@ from py_trees.common import Status
 from btcbr import taxonomy
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.skill import NotReady, SkillNode, number, required
-from btcbr.rtdl.model import AtomicAction, SubTask
 
 GRASP_TYPES = ("cylinder", "box", "sphere", "pinch")
 SHAPE_GRASP = {"cylinder": "cylinder", "box": "box", "sphere": "sphere"}  # else pinch
@@ -27,10 +26,8 @@ DEFAULT_MANNER = "normally"
 class _GraspingNode(SkillNode):
     """Shared: the blackboard keys of grasping, and the grasp type for an object."""
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.GRASP_TYPE)
-        self.use_key(keys.HELD, write=True)
+    reads = (keys.GRASP_TYPE,)
+    writes = (keys.HELD,)
 
     def object_name(self) -> str:
         """The object this leaf handles: its VALUE if that is an object, else SHOBJECT."""
@@ -49,9 +46,7 @@ class _GraspingNode(SkillNode):
 class InvokeArmMotionPlanner(_GraspingNode):
     actions = ("InvokeArmMotionPlanner",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.ARM_PLAN, write=True)
+    writes = (keys.ARM_PLAN,)
 
     def params(self) -> dict[str, Any]:
         obj = self.object_name()
@@ -72,9 +67,7 @@ class MoveArm(_GraspingNode):
 class CalculateGraspType(_GraspingNode):
     actions = ("CalculateGraspType",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.GRASP_TYPE, write=True)
+    writes = (keys.GRASP_TYPE,)  # read too, as every grasping leaf
 
     def params(self) -> dict[str, Any]:
         return {"object": self.object_name()}
@@ -155,9 +148,7 @@ class HandOver(_LetGo):
 
     actions = ("HandOver",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.MANNER)
+    reads = (keys.MANNER,)
 
     def params(self) -> dict[str, Any]:
         person = required(self.subtask.target, "person to hand to (the sub-task's TARGET)")

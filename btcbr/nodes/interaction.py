@@ -91,9 +91,10 @@ class _Ask(_Talking):
 
     kind = "free"
 
+    writes = (keys.ANSWER,)
+
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
-        self.use_key(keys.ANSWER, write=True)
         self.question: Question | None = None
 
     def question_text(self) -> str:
@@ -154,9 +155,10 @@ class GetDemonstrationFromUser(_Ask):
 class _GetCommand(_Ask):
     """The command being served: COMMAND from the blackboard, else ask for one."""
 
+    writes = (keys.COMMAND,)
+
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
-        self.use_key(keys.COMMAND, write=True)
         self.command = ""
 
     def question_text(self) -> str:
@@ -222,11 +224,11 @@ class GreetPerson(_Talking):
 
     actions = ("GreetPerson",)
 
+    reads = (keys.USER_PROFILE, keys.GREETED)
+    writes = (keys.GREETED,)
+
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
-        self.use_key(keys.USER_PROFILE)
-        self.use_key(keys.GREETED)
-        self.use_key(keys.GREETED, write=True)
         self._again = False
 
     def called(self, person: str) -> str:
@@ -271,11 +273,8 @@ class ConsultUserProfile(Leaf):
 
     actions = ("ConsultUserProfile",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.USER_PROFILE)
-        self.use_key(keys.MANNER)  # a manner a model already decided is kept
-        self.use_key(keys.MANNER, write=True)
+    reads = (keys.USER_PROFILE, keys.MANNER)  # a manner a model already decided is kept
+    writes = (keys.MANNER,)
 
     def start(self) -> None:
         pass

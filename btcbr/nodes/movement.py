@@ -14,7 +14,6 @@ from py_trees.common import Status
 
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.skill import NotReady, SkillNode, number, required
-from btcbr.rtdl.model import AtomicAction, SubTask
 
 DEFAULT_SPEED = 0.5  # m/s: the base's cruising speed when no speed limit is set
 
@@ -31,10 +30,7 @@ class InvokePathPlanner(SkillNode):
 
     actions = ("InvokePathPlanner",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.PATH, write=True)
-        self.use_key(keys.PATH_TARGET, write=True)
+    writes = (keys.PATH, keys.PATH_TARGET)
 
     def params(self) -> dict[str, Any]:
         return {"target": self.resolve(required(self.value, "place to plan a path to"))}
@@ -53,12 +49,8 @@ class Navigation(SkillNode):
 
     actions = ("Navigation",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        for key in (keys.PATH, keys.PATH_TARGET):  # read, then used up
-            self.use_key(key)
-            self.use_key(key, write=True)
-        self.use_key(keys.SPEED_LIMIT)
+    reads = (keys.PATH, keys.PATH_TARGET, keys.SPEED_LIMIT)
+    writes = (keys.PATH, keys.PATH_TARGET)  # used up once followed
 
     def params(self) -> dict[str, Any]:
         target = self.resolve(self.value)

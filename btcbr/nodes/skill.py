@@ -51,10 +51,7 @@ class NotReady(Exception):
 class Leaf(ActionNode):
     """An `ActionNode` that records its failures on the blackboard and resolves world names."""
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.FAILURE, write=True)
-        self.use_key(keys.OBJECTS, write=True)
+    writes: tuple[str, ...] = (keys.FAILURE, keys.OBJECTS)
 
     def terminate(self, new_status: Status) -> None:
         if new_status is Status.FAILURE:

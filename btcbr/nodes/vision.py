@@ -17,7 +17,6 @@ from py_trees.common import Status
 from btcbr import goals
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.skill import Leaf, NotReady, SkillNode, required
-from btcbr.rtdl.model import AtomicAction, SubTask
 
 FIELDS = ("far", "near")
 MIN_BATTERY = 0.2  # below this the robot is not fit for a job
@@ -30,9 +29,7 @@ class _Look(SkillNode):
 
     how = "vision"
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.PERCEPTION, write=True)
+    writes = (keys.PERCEPTION,)
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         found = result.get("found")
@@ -143,9 +140,7 @@ class CheckFloorClean(_Inspect):
     actions = ("CheckFloorClean",)
     kind = "floor"
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.COVERAGE_GOAL)
+    reads = (keys.COVERAGE_GOAL,)
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         super().succeeded(result)
@@ -164,9 +159,7 @@ class DetectObstacle(_Inspect):
     actions = ("DetectObstacle",)
     kind = "obstacle"
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.PATH_TARGET)
+    reads = (keys.PATH_TARGET,)
 
     def params(self) -> dict[str, Any]:
         target = self.read(keys.PATH_TARGET) or self.resolve(self.subtask.target)
@@ -182,10 +175,8 @@ class IntrospectCapabilities(Leaf):
 
     actions = ("IntrospectCapabilities",)
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.use_key(keys.CAPABILITIES, write=True)
-        self.use_key(keys.GRASP_TYPE)
+    reads = (keys.GRASP_TYPE,)
+    writes = (keys.CAPABILITIES,)
 
     def start(self) -> None:
         pass
