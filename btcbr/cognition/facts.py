@@ -98,10 +98,9 @@ class Facts:
             return None
         if word in self.knowledge:
             return word, self.knowledge[word]
-        for name in sorted(self.knowledge):
-            if self.knowledge[name].get("type") == word:
-                return name, self.knowledge[name]
-        return None
+        name = min((n for n, info in self.knowledge.items() if info.get("type") == word),
+                   default=None)
+        return None if name is None else (name, self.knowledge[name])
 
     def room_of(self, word: str) -> str:
         """The room a world name or type is in ("" when not known); a room is its own room."""

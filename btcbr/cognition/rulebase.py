@@ -6,6 +6,7 @@ react to facts another declared. A rule's body calls `self.adapt(model, rule, ch
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -81,6 +82,8 @@ class RuleBase(KnowledgeEngine):
     def __init__(self) -> None:
         super().__init__()
         self._deffacts = super().get_deffacts()
+        for deffacts in self._deffacts:  # a reset inspects each one's signature: once is enough
+            deffacts.__signature__ = inspect.signature(deffacts)
         self.records: list[Adaptation] = []
         self.case: Case | None = None
         self.facts_in: Facts = Facts()
@@ -113,8 +116,8 @@ class RuleBase(KnowledgeEngine):
     def things_of(self, word: str) -> list[tuple[str, Mapping[str, Any]]]:
         """World things called `word` or of type `word`, by name."""
         knowledge = self.facts_in.knowledge
-        return [(n, knowledge[n]) for n in sorted(knowledge)
-                if n == word or knowledge[n].get("type") == word]
+        return sorted((n, info) for n, info in knowledge.items()
+                      if n == word or info.get("type") == word)
 
     def rooms(self) -> list[str]:
         knowledge = self.facts_in.knowledge
