@@ -34,7 +34,8 @@ class LitRetry(decorators.Retry, Light):
 
 def used(node: behaviour.Behaviour) -> dict[str, type]:
     """Attribute name -> type, after reading what `Light` makes on first use."""
-    assert node.logger is not None and node.iterator is not None
+    assert node.logger is not None and node.iterator is not None and node.id is not None
+    assert node.blackboards == []
     return {k: behaviour.Behaviour if isinstance(v, behaviour.Behaviour) else type(v)
             for k, v in vars(node).items()}
 
@@ -55,11 +56,24 @@ def test_a_light_node_has_what_behaviour_init_gives(light, plain) -> None:
         (ref.status, ref.feedback_message, ref.blackbox_level)
 
 
-def test_ids_are_unique_uuids() -> None:
-    ids = [Lit(f"n{i}").id for i in range(1000)]
-    assert all(isinstance(i, uuid.UUID) for i in ids)
-    assert len(set(ids)) == 1000
-    assert not set(ids) & {Plain("p").id for _ in range(10)}
+def test_ids_are_unique_uuids_made_once() -> None:
+    nodes = [Lit(f"n{i}") for i in range(1000)]
+    ids = [n.id for n in nodes]
+    assert all(isinstance(i, uuid.UUID) and i.version == 4 for i in ids)
+    assert len(set(ids)) == 1000 and [n.id for n in nodes] == ids
+
+
+def test_adopted_children_are_as_add_child_makes_them() -> None:
+    a, b = Lit("a"), Lit("b")
+    lit = LitSequence("s", memory=True)
+    lit.adopt([a, b])
+    ref = composites.Sequence("s", memory=True, children=[Plain("a"), Plain("b")])
+    assert [c.name for c in lit.children] == [c.name for c in ref.children]
+    assert a.parent is lit and b.parent is lit
+    with pytest.raises(RuntimeError, match="already has parent"):
+        LitSequence("t", memory=True).adopt([a])
+    lit.remove_child(a)  # py_trees' own surgery works on adopted children (it reads ids)
+    assert lit.children == [b] and a.parent is None
 
 
 def test_a_name_that_is_not_text_is_refused_like_py_trees_does() -> None:

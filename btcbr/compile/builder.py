@@ -156,7 +156,7 @@ class Builder:
         self.budget = Budget(self.repertoire.limits)  # one task's, shared by all its wrappers
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
-        self._sizes: dict[tuple[str, int], int] = {}  # (action, depth) -> `_pending`
+        self._sizes = _sizes_of(self.repertoire)  # (action, depth) -> `_pending`
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
@@ -263,6 +263,19 @@ class Builder:
         if depth > self.repertoire.limits.nest or not self.repertoire.for_action(action):
             return 1
         return 2 + self._pending(action, depth)
+
+
+#: id(repertoire) -> (the repertoire, its `Builder._pending` counts): counted once per
+#: repertoire and process, as its data never changes (the repertoire is kept, so that its id
+#: stays its own; hashing one would cost more than counting)
+_SIZES: dict[int, tuple[Repertoire, dict[tuple[str, int], int]]] = {}
+
+
+def _sizes_of(repertoire: Repertoire) -> dict[tuple[str, int], int]:
+    entry = _SIZES.get(id(repertoire))
+    if entry is None or entry[0] is not repertoire:
+        entry = _SIZES[id(repertoire)] = (repertoire, {})
+    return entry[1]
 
 
 def retry_name(r: Recovery) -> str:

@@ -149,7 +149,8 @@ class RecoveryHandler(composites.Sequence, Light):
 
     def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour],
                  retries: int = 0) -> None:
-        super().__init__(name=name, memory=True, children=children)
+        super().__init__(name=name, memory=True)
+        self.adopt(children)
         self.policy = policy
         self.default = True
         self.retries = retries
@@ -205,12 +206,12 @@ class DefaultRecovery(composites.Selector, Light):
     def __init__(self, step: behaviour.Behaviour, policies: tuple[Policy, ...],
                  build: Callable[[Policy], RecoveryHandler], pending: int, budget: Budget,
                  notify: Notify) -> None:
-        super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True,
-                         children=[step])
+        super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True)
+        self.adopt([step])
         self.budget = budget
         self.notify = notify
         self.robot: Any = None
-        self.board = Scope()
+        self._board: Scope | None = None  # the run's part of the blackboard, from setup
         self.policies = policies
         self._build: Callable[[Policy], RecoveryHandler] | None = build
         self.pending = pending
@@ -243,8 +244,16 @@ class DefaultRecovery(composites.Selector, Light):
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
             board = kwargs.get("board")
-            self.board = board if board is not None and board.namespace == kwargs["namespace"] \
+            self._board = board if board is not None and board.namespace == kwargs["namespace"] \
                 else Scope(kwargs["namespace"])
+
+    @property
+    def board(self) -> Scope:
+        """Where the handlers' VALUEs go: the run's part of the blackboard (the default
+        namespace until setup names one)."""
+        if self._board is None:
+            self._board = Scope()
+        return self._board
 
     def _reset(self) -> None:
         self.used: dict[str, int] = {}

@@ -109,7 +109,8 @@ class SubTaskSequence(composites.Sequence, Light):
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour],
                  gate: Gate = _never) -> None:
-        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True, children=children)
+        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True)
+        self.adopt(children)
         self.subtask = subtask
         self.done = False
         self.held = False
@@ -143,7 +144,8 @@ class AlternativeSequence(composites.Sequence, Light):
     """A step-level alternative's actions in order; `subtask` names it in Fallback's events."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour]) -> None:
-        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True, children=children)
+        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True)
+        self.adopt(children)
         self.subtask = subtask
 
 
@@ -151,14 +153,16 @@ class StepSpan(composites.Sequence, Light):
     """The steps RETRYFROM..STEP of a step-level retry edge: a memory Sequence."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour]) -> None:
-        super().__init__(name=name, memory=True, children=children)
+        super().__init__(name=name, memory=True)
+        self.adopt(children)
 
 
 class ProgressSequence(composites.Sequence, Light):
     """A memory Sequence over sub-task slots driven by their done flags, not by position."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
-        super().__init__(name=name, memory=True, children=children)
+        super().__init__(name=name, memory=True)
+        self.adopt(children or ())
 
     def _next(self, ticked: list[behaviour.Behaviour]) -> behaviour.Behaviour | None:
         current = self.current_child
@@ -234,7 +238,8 @@ class Fallback(composites.Selector, Light):
 
     def __init__(self, name: str, primary: behaviour.Behaviour, alternative: behaviour.Behaviour,
                  recovery: Recovery, notify: Notify = _drop) -> None:
-        super().__init__(name=name, memory=True, children=[primary, alternative])
+        super().__init__(name=name, memory=True)
+        self.adopt([primary, alternative])
         self.recovery = recovery
         self.notify = notify
         self.fell_back = False
