@@ -266,3 +266,29 @@ def test_the_counted_size_is_the_built_one_with_nested_recoveries(nest):
     assert sum(1 for _ in task.tree.root.iterate()) == counted
     assert counted > tree_size(compile_with_defaults(load(COKE), ScriptedRegistry()).tree.root) \
         or nest == 0
+
+
+def test_the_tree_walks_sets_up_and_ticks_every_node_as_py_trees_does():
+    """`nodes` lists what `iterate` yields; setup without a visitor reaches every node; with a
+    visitor the tree takes py_trees' own setup and tick, and the visitor sees every node."""
+    import py_trees
+
+    from btcbr.compile.recovery import expand_defaults
+    from btcbr.compile.structure import nodes
+
+    task = compile_with_defaults(load(COKE), ScriptedRegistry())
+    root = task.tree.root
+    assert nodes(root) == list(root.iterate())
+    assert nodes(expand_defaults(root)) == list(root.iterate())
+    seen: list[str] = []
+    probe = task.subtask_nodes[0].children[0]
+    probe.setup = lambda **kwargs: seen.append(kwargs.get("mark"))  # one node, wired
+    task.tree.setup(mark="plain")
+    assert seen == ["plain"]
+    visitor = py_trees.visitors.SnapshotVisitor()
+    task.tree.setup(visitor=visitor, mark="visited")
+    assert seen == ["plain", "visited"]
+    task.tree.add_visitor(visitor)
+    task.tick()
+    assert {n.id for n in root.iterate() if n.status is not Status.INVALID} <= set(visitor.visited)
+    assert task.tree.count == 1 and visitor.visited

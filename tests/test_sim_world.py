@@ -127,3 +127,15 @@ rect = [2.5, 0.9, 3.5, 2.0]
                 x, y = ax + (bx - ax) * k / 20, ay + (by - ay) * k / 20
                 assert not (2.5 - 0.3 < x < 3.5 + 0.3 and 0.9 - 0.3 < y < 2.0 + 0.3), (x, y)
         assert robot.run("follow_path", path=path).state is State.SUCCESS
+
+
+def test_knowledge_is_a_fresh_copy_of_the_house_each_call():
+    world = load_world(WORLDS_DIR / "home.toml")
+    first = world.knowledge()
+    assert first == load_world(WORLDS_DIR / "home.toml").knowledge()
+    assert first["coke_can"]["kind"] == "object" and first["kitchen"]["kind"] == "room"
+    first["coke_can"]["room"] = "garden"  # a caller's change stays the caller's
+    del first["kitchen"]
+    again = world.knowledge()
+    assert again["coke_can"]["room"] != "garden" and "kitchen" in again
+    assert again is not first and again["coke_can"] is not first["coke_can"]

@@ -59,6 +59,20 @@ def describe(leaf: behaviour.Behaviour | None) -> tuple[str, str, str]:
     return step, reason, detail
 
 
+def nodes(root: behaviour.Behaviour) -> list[behaviour.Behaviour]:
+    """`root.iterate()` as a list (each node after its children, in order), without a
+    generator per level."""
+    out: list[behaviour.Behaviour] = []
+
+    def visit(node: behaviour.Behaviour) -> None:
+        for child in node.children:
+            visit(child)
+        out.append(node)
+
+    visit(root)
+    return out
+
+
 def reason_matches(wanted: str | None, reason: str) -> bool:
     """An edge without REASON fires on any failure; with one, on those reasons ("a|b")."""
     return not wanted or reason in wanted.split("|")

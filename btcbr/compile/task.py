@@ -41,6 +41,7 @@ from btcbr.compile.structure import (
     SubTaskSequence,
     describe,
     is_done,
+    nodes,
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
@@ -53,6 +54,17 @@ class _Tree(py_trees.trees.BehaviourTree):
     """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
     (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving). With no
     visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits)."""
+
+    def setup(self, timeout: float | py_trees.common.Duration = py_trees.common.Duration.INFINITE,
+              visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
+        """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
+        generator walk (a generator per level of the tree)."""
+        if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
+                                                  py_trees.common.Duration.INFINITE.value):
+            super().setup(timeout, visitor, **kwargs)
+            return
+        for node in nodes(self.root):
+            node.setup(**kwargs)
 
     def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
              post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -194,7 +195,12 @@ class World:
     def knowledge(self) -> dict[str, dict[str, Any]]:
         """The house as a robot's knowledge base (`Robot.knowledge()`): name -> kind, type, room
         and what the cognitive models and the goal checks read. One definition, so every robot
-        built from a world file knows the same house."""
+        built from a world file knows the same house. A fresh copy each call (the caller may
+        change it) of the table built once per world (a World never changes)."""
+        return {name: info.copy() for name, info in self._knowledge.items()}
+
+    @cached_property
+    def _knowledge(self) -> dict[str, dict[str, Any]]:
         kb: dict[str, dict[str, Any]] = {}
         for r in self.rooms:
             kb[r.name] = {"kind": "room", "type": "room", "room": r.name, "rect": r.rect}
