@@ -5,10 +5,11 @@ import heapq
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from btcbr.sim.grid import SQRT2, Grid, free_areas, path_length
+from btcbr.sim.grid import SAMPLE_BLOCK, SQRT2, Grid, entry_cells, free_areas, path_length
 
 
 def reference_astar(grid, start, goals, heuristic_to, slack):
@@ -151,3 +152,135 @@ def test_free_areas_are_the_four_connected_components(obstacles):
                     seen.add(c)
                     todo.append(c)
         assert len(seen) == (labels == label).sum()
+
+
+segments = st.lists(st.tuples(points, points), min_size=1, max_size=12)
+
+
+@settings(max_examples=60, deadline=None)
+@given(obstacles=st.lists(rects, max_size=8), pairs=segments)
+def test_segment_checks_are_the_reference_line_check(obstacles, pairs):
+    """`segments_free` (probes, then whole blocks of samples) and `first_free` say what
+    sampling one point at a time says, for points anywhere (outside the grid too), and with
+    `inside` for segments between free cells."""
+    grid = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], obstacles, 0.1, res=0.1)
+    a = np.asarray([p for p, _ in pairs], dtype=float)
+    b = np.asarray([q for _, q in pairs], dtype=float)
+    want = [reference_line_free(grid, p, q) for p, q in pairs]
+    assert grid.segments_free(a, b).tolist() == want
+    assert grid.segments_free(a[:1], b).tolist() == [reference_line_free(grid, pairs[0][0], q)
+                                                     for _, q in pairs]
+    assert grid.first_free(a, b) == (want.index(True) if True in want else -1)
+    free = [k for k, (p, q) in enumerate(pairs) if grid.free(*p) and grid.free(*q)]
+    if free:
+        assert grid.segments_free(a[free], b[free], inside=True).tolist() == \
+            [want[k] for k in free]
+
+
+def test_long_segments_are_checked_in_blocks_like_short_ones():
+    """More samples than one block holds: blocks of similar lengths give the same answers."""
+    rng = np.random.default_rng(7)
+    grid = Grid.build((0, 0, 60, 3), [(0, 0, 60, 3)], [(20, 0, 21, 2.2), (40, 0.8, 41, 3)], 0.1)
+    a = rng.uniform((0, 0), (60, 3), (300, 2))
+    b = rng.uniform((0, 0), (60, 3), (300, 2))
+    counts = np.maximum(1, (np.hypot(*(b - a).T) / (grid.res * 0.5)).astype(np.intp))
+    assert counts.sum() > 3 * SAMPLE_BLOCK
+    assert grid._samples_free(a, b, counts).tolist() == \
+        [reference_line_free(grid, p, q) for p, q in zip(a, b, strict=True)]
+
+
+def reference_roadmap_length(grid, start, goals):
+    """The length of `Grid.route`'s way by the definition in `Roadmap.route`, plainly, with
+    one-sample-at-a-time line checks: the start or a node (reached start -> node in sight ->
+    shortest roadmap way) tries its 1st, 2nd, 3rd, 5th, 9th, ... nearest goal entry cells of
+    the start's free area; the shortest try in sight wins, then takes its nearest end in sight
+    between the rank it missed and the one it saw. None if no try is in sight."""
+    roadmap, labels = grid.roadmap(), grid.areas()
+    si, sj = grid.cell(*start)
+    edge = entry_cells(goals) & (labels == labels[si, sj])
+    ends = [grid.center(i, j) for i, j in zip(*np.nonzero(edge), strict=True)]
+    if not ends:
+        return None
+    nodes = [tuple(v) for v in roadmap.nodes.tolist()]
+    so_far = [0.0] + [min((math.dist(start, u) + roadmap.dist[k, v]
+                           for k, u in enumerate(nodes) if reference_line_free(grid, start, u)),
+                          default=math.inf) for v in range(len(nodes))]
+    m = len(ends)
+    ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
+    best = None
+    for p, reach in zip([start, *nodes], so_far, strict=True):
+        if reach == math.inf:
+            continue
+        near = sorted(range(m), key=lambda e: math.dist(p, ends[e]))
+        for r, e in enumerate(near[k] for k in ranks):
+            total = reach + math.dist(p, ends[e])
+            if (best is None or total < best[0]) and reference_line_free(grid, p, ends[e]):
+                best = (total, p, reach, near, r)
+    if best is None:
+        return None
+    _, p, reach, near, r = best
+    between = near[ranks[r - 1] + 1:ranks[r]] if r else []
+    end = next((e for e in between if reference_line_free(grid, p, ends[e])), near[ranks[r]])
+    return reach + math.dist(p, ends[end])
+
+
+@settings(max_examples=80, deadline=None)
+@given(obstacles=st.lists(rects, max_size=8), start=points, aim=points,
+       radius=st.floats(0.05, 1.5))
+def test_a_roadmap_route_is_as_long_as_its_definition_says(obstacles, start, aim, radius):
+    """The pruned search (`Roadmap.route` checks only what may beat its best so far) finds
+    the way the plain definition does, to the same length, and every leg of it is in sight."""
+    grid = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], obstacles, 0.1, res=0.1)
+    if not grid.free(*start):
+        return
+    xs, ys = grid.centres()
+    goals = ~grid.blocked & (np.hypot(xs - aim[0], ys - aim[1]) <= radius)
+    if not goals.any() or goals[grid.cell(*start)]:
+        return
+    want = reference_roadmap_length(grid, start, goals)
+    labels = grid.areas()
+    ends = np.asarray([grid.center(i, j) for i, j in zip(*np.nonzero(
+        entry_cells(goals) & (labels == labels[grid.cell(*start)])), strict=True)])
+    path = grid.roadmap().route(start, ends.reshape(-1, 2)) if len(ends) else None
+    assert (path is None) == (want is None)
+    if path is not None:
+        assert path_length(path) == pytest.approx(want, abs=1e-9)
+        assert path[0] == start and goals[grid.cell(*path[-1])]
+        assert all(reference_line_free(grid, a, b) for a, b in zip(path, path[1:], strict=False))
+
+
+def test_house_routes_are_as_long_as_their_definition_says(pybullet_robot):
+    """On the shipped house's grid, from random free starts to the standing regions of its
+    objects, furniture, people, doors and rooms (the planner's goal windows, as `plan`
+    routes them): the same lengths as the plain definition, every leg in sight."""
+    robot = pybullet_robot
+    robot.reset(seed=0)
+    planner, grid = robot.planner, robot.planner.grid()
+    rng = np.random.default_rng(3)
+    free = np.argwhere(~grid.blocked)
+    targets = [(kind, name) for kind, names in (
+        ("object", [o.name for o in robot.world.objects]),
+        ("furniture", [f.name for f in robot.world.furniture]),
+        ("person", [pe.name for pe in robot.world.people]),
+        ("door", [d.name for d in robot.world.doors]),
+        ("room", [r.name for r in robot.world.rooms])) for name in names]
+    routed = 0
+    for k in range(60):
+        i, j = free[rng.integers(len(free))]
+        start = tuple(float(c) for c in np.asarray(grid.center(i, j)) + rng.uniform(-0.02, 0.02, 2))
+        kind, name = targets[k % len(targets)]
+        xy = robot.true_xyz(name)[:2] if kind == "object" else robot.believed_xy(kind, name)
+        (at, region), aim, slack = planner.goal_window(grid, kind, name, xy)
+        goals = np.zeros_like(grid.blocked)
+        goals[at[0]:at[0] + region.shape[0], at[1]:at[1] + region.shape[1]] = region
+        if not grid.free(*start) or not goals.any() or goals[grid.cell(*start)]:
+            continue
+        path = grid.route(start, region, aim, slack, at)
+        want = reference_roadmap_length(grid, start, goals)
+        if want is None:
+            continue  # (then the A* fallback answers, as before)
+        routed += 1
+        assert path_length(path) == pytest.approx(want, abs=1e-9), (kind, name, start)
+        assert goals[grid.cell(*path[-1])]
+        assert all(reference_line_free(grid, a, b) for a, b in zip(path, path[1:], strict=False))
+    assert routed >= 30

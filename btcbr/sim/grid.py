@@ -23,6 +23,9 @@ import numpy as np
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
 PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
+PROBE_STEPS = np.arange(1, PROBES + 1)
+ROWS_AT_ONCE = 16  # nodes whose last legs a roadmap route tries together (Roadmap.route)
+SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
 
@@ -41,6 +44,7 @@ class Grid:
     _centres: tuple[np.ndarray, np.ndarray] | None = None
     _roadmap: Roadmap | None = None
     _areas: np.ndarray | None = None
+    _free: np.ndarray | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -135,39 +139,100 @@ class Grid:
         return self._samples_free(np.broadcast_to(np.asarray(a, dtype=float), ends_xy.shape),
                                   ends_xy, counts)
 
-    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """For every row k, whether the segment a[k]-b[k] is `line_free` (same sampling)."""
-        counts = np.maximum(1, (np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
-                                / (self.res * 0.5)).astype(np.int64))
-        # a few of each segment's samples first: most blocked segments fail there, cheaply
-        t = (counts[:, None] * np.arange(1, PROBES + 1) // (PROBES + 1)) / counts[:, None]
-        x = a[:, 0, None] + (b[:, 0, None] - a[:, 0, None]) * t
-        y = a[:, 1, None] + (b[:, 1, None] - a[:, 1, None]) * t
-        ok = np.asarray(self._points_free(x, y).all(axis=1))
+    def segments_free(self, a: np.ndarray, b: np.ndarray, inside: bool = False) -> np.ndarray:
+        """For every row k, whether the segment a[k]-b[k] is `line_free` (same sampling); `a`
+        may be one row for all. `inside`: every a and b is known to lie in a free cell (so every
+        sample lies in the grid, which is convex), which spares the bounds checks."""
+        counts, ok = self._probes_free(a, b, inside)
         if ok.any():
-            ok[ok] = self._samples_free(a[ok], b[ok], counts[ok])
+            ok[ok] = self._samples_free(a[ok] if len(a) > 1 else a, b[ok], counts[ok], inside)
         return ok
 
-    def _samples_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    def first_free(self, a: np.ndarray, b: np.ndarray, inside: bool = False) -> int:
+        """The first row k whose segment a[k]-b[k] is `line_free` (as `segments_free`), -1 if
+        none: the rows whose probes pass are looked at in full a few at a time, in order."""
+        counts, ok = self._probes_free(a, b, inside)
+        return self._first_full(a, b, counts, np.flatnonzero(ok), inside)
+
+    def _first_full(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray, rows: np.ndarray,
+                    inside: bool) -> int:
+        """The first of `rows` whose segment has all its samples free, -1 if none."""
+        at, size = 0, 2
+        while at < len(rows):
+            k = rows[at:at + size]
+            free = self._samples_free(a[k] if len(a) > 1 else a, b[k], counts[k], inside)
+            if free.any():
+                return int(k[free.argmax()])
+            at, size = at + size, size * 4
+        return -1
+
+    def _probes_free(self, a: np.ndarray, b: np.ndarray, inside: bool
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Each segment's sample count (`line_free`'s) and whether a few of its samples (spread
+        along it) are free: most blocked segments fail there, cheaply."""
+        d = b - a
+        counts = np.maximum(1, (np.hypot(d[:, 0], d[:, 1]) / (self.res * 0.5)).astype(np.intp))
+        t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
+        return counts, self._points_free(a[:, 0, None] + d[:, 0, None] * t,
+                                         a[:, 1, None] + d[:, 1, None] * t, inside).all(axis=1)
+
+    def _samples_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray,
+                      inside: bool = False) -> np.ndarray:
+        """Whether all counts[k] + 1 samples of each segment k are free: one block of samples,
+        or when they are many, blocks of segments of similar length, shortest first."""
+        if len(counts) * (int(counts.max(initial=0)) + 1) <= SAMPLE_BLOCK:
+            return self._block_free(a, b, counts, inside)
+        a = np.broadcast_to(a, b.shape)
+        order = np.argsort(counts, kind="stable")
+        sizes = counts[order] + 1
+        ok = np.empty(len(counts), dtype=bool)
+        at = 0
+        while at < len(order):  # the most segments whose block of samples fits
+            rows = np.arange(1, len(order) - at + 1) * sizes[at:]
+            end = at + max(1, int(np.searchsorted(rows, SAMPLE_BLOCK, side="right")))
+            block = order[at:end]
+            ok[block] = self._block_free(a[block], b[block], counts[block], inside)
+            at = end
+        return ok
+
+    def _block_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray,
+                    inside: bool) -> np.ndarray:
+        """`_samples_free` as one (segments x samples) array, shorter rows repeating their end
+        point: sample k of segment i is a[i] + (b[i] - a[i]) * (k / counts[i])."""
         if len(counts) == 0:
             return np.zeros(0, dtype=bool)
-        sizes = counts + 1
-        line = np.repeat(np.arange(len(counts)), sizes)
-        k = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-        t = k / counts.astype(np.int64)[line]
-        ax, ay = a[:, 0][line], a[:, 1][line]
-        ok = self._points_free(ax + (b[:, 0][line] - ax) * t, ay + (b[:, 1][line] - ay) * t)
-        return np.logical_and.reduceat(ok, np.cumsum(sizes) - sizes)
+        t = np.minimum(np.arange(int(counts.max()) + 1), counts[:, None]) / counts[:, None]
+        d = b - a
+        return self._points_free(a[:, 0, None] + d[:, 0, None] * t,
+                                 a[:, 1, None] + d[:, 1, None] * t, inside).all(axis=1)
 
-    def _points_free(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """`free(x, y)` of every point."""
-        i = np.floor((x - self.origin[0]) / self.res).astype(np.int64)
-        j = np.floor((y - self.origin[1]) / self.res).astype(np.int64)
+    def _points_free(self, x: np.ndarray, y: np.ndarray, inside: bool = False) -> np.ndarray:
+        """`free(x, y)` of every point; `inside`: every point is known to lie in the grid."""
         nx, ny = self.blocked.shape
-        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-        ok = inside.copy()
-        ok[inside] = ~self.blocked[i[inside], j[inside]]
-        return ok
+        if inside:  # non-negative: truncation is the floor
+            i = ((x - self.origin[0]) / self.res).astype(np.intp)
+            j = ((y - self.origin[1]) / self.res).astype(np.intp)
+        else:
+            i = np.floor((x - self.origin[0]) / self.res).astype(np.intp)
+            j = np.floor((y - self.origin[1]) / self.res).astype(np.intp)
+            np.minimum(i, nx, out=i)  # outside the grid: index -1 or n, the padding's cells
+            np.maximum(i, -1, out=i)
+            np.minimum(j, ny, out=j)
+            np.maximum(j, -1, out=j)
+        i *= ny + 1
+        i += j
+        return self._free_padded().take(i)
+
+    def _free_padded(self) -> np.ndarray:
+        """`~blocked` with a row and a column of blocked cells after the last, flattened: the
+        cell (i, j) for -1 <= i <= nx, -1 <= j <= ny is at i * (ny + 1) + j (negative from
+        the end), every one outside the grid being a padding cell."""
+        if self._free is None:
+            pad = np.zeros((self.blocked.shape[0] + 1, self.blocked.shape[1] + 1), dtype=bool)
+            pad[:-1, :-1] = ~self.blocked
+            self._free = pad.ravel()
+            self._free.flags.writeable = False
+        return self._free
 
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
@@ -273,27 +338,34 @@ class Grid:
         return self._roadmap
 
     def route(self, start: tuple[float, float], goals: np.ndarray,
-              heuristic_to: tuple[float, float], heuristic_slack: float
-              ) -> list[tuple[float, float]] | None:
-        """The shortest way from `start` to any cell where `goals` is True, as straight legs
-        between free cells (start first, a goal cell's centre last); None if none is reachable.
+              heuristic_to: tuple[float, float], heuristic_slack: float,
+              at: tuple[int, int] = (0, 0)) -> list[tuple[float, float]] | None:
+        """The shortest way from `start` to any goal cell, as straight legs between free cells
+        (start first, a goal cell's centre last); None if none is reachable. `goals` covers the
+        window of the grid whose first cell is `at` (by default the whole grid): a goal region
+        is a few cells near its target.
 
         The roadmap answers; where it has no way although the grid has one (or the start is
         not on a free cell) this is `smooth(astar(...))`, whose arguments the last two are."""
         si, sj = self.cell(*start)
         if self.inside(si, sj) and not self.blocked[si, sj]:
-            if goals[si, sj]:
+            (ai, aj), (h, w) = at, goals.shape
+            if 0 <= si - ai < h and 0 <= sj - aj < w and goals[si - ai, sj - aj]:
                 return [start, self.center(si, sj)]
-            roadmap, labels = self.roadmap(), self.areas()
-            gi, gj = np.divmod(np.flatnonzero(goals), goals.shape[1])
+            labels = self.areas()
+            gi, gj = np.nonzero(entry_cells(goals)
+                                & (labels[ai:ai + h, aj:aj + w] == labels[si, sj]))
             if not gi.size:
-                return None
-            edge = entry_cells(goals, gi, gj) & (labels[gi, gj] == labels[si, sj])
-            if not edge.any():
                 return None  # no goal cell in the start's free area
-            path = roadmap.route(start, gi[edge], gj[edge])
+            ends = np.column_stack((self.origin[0] + (gi + (ai + 0.5)) * self.res,
+                                    self.origin[1] + (gj + (aj + 0.5)) * self.res))
+            path = self.roadmap().route(start, ends)
             if path is not None:
                 return path
+        if at != (0, 0) or goals.shape != self.blocked.shape:
+            full = np.zeros_like(self.blocked)
+            full[at[0]:at[0] + goals.shape[0], at[1]:at[1] + goals.shape[1]] = goals
+            goals = full
         raw = self.astar(start, goals, heuristic_to, heuristic_slack)
         return None if raw is None else self.smooth(raw)
 
@@ -357,54 +429,79 @@ class Roadmap:
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
         return cls(grid, nodes, dist, hop)
 
-    def route(self, start: tuple[float, float], gi: np.ndarray, gj: np.ndarray
+    def route(self, start: tuple[float, float], ends: np.ndarray
               ) -> list[tuple[float, float]] | None:
-        """Start -> nodes -> goal cell: the shortest way through the roadmap to one of the goal
-        cells (gi, gj) in sight of its last point. Each point (the start, the nodes) tries its
-        1st, 2nd, 3rd, 5th, 9th, ... nearest goal cells, the most promising point first, then
-        every point that may still do better (a point that sees none of those is passed over:
-        this keeps a query to a few vectorised line checks); the winner then takes its nearest
-        goal cell in sight. None if no point sees any goal cell tried."""
-        g, nodes, n = self.grid, self.nodes, len(self.nodes)
-        ends = np.column_stack((g.origin[0] + (gi + 0.5) * g.res,
-                                g.origin[1] + (gj + 0.5) * g.res))
-        here = np.asarray(start, dtype=float)
-        leg = np.hypot(*(nodes - here).T)
-        leg[~g.segments_free(np.broadcast_to(here, nodes.shape), nodes)] = math.inf
-        through = leg[:, None] + self.dist  # start -> u -> ... -> v, for every (u, v)
-        first = through.argmin(axis=0) if n else np.zeros(0, dtype=np.int64)
-        # the points a last leg may start from: the start (0), then node v (v + 1)
-        so_far = np.concatenate(([0.0], through[first, np.arange(n)]))
-        via = np.flatnonzero(np.isfinite(so_far))
-        points, so_far = np.vstack((here, nodes))[via], so_far[via]
-        last = np.hypot(points[:, 0, None] - ends[None, :, 0],
-                        points[:, 1, None] - ends[None, :, 1])
-        m = len(ends)
+        """Start -> nodes -> end: the shortest way through the roadmap to one of the points
+        `ends` (centres of goal cells) in sight of its last point; None if there is none. The
+        start must lie in a free cell.
+
+        The last leg may start at the start or at a node; each such point tries its 1st, 2nd,
+        3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
+        the winner takes its nearest end in sight. Only what may still beat the best way so
+        far is checked for sight, a few vectorised line checks per query: the start's ranked
+        ends and its legs to the nodes (those whose leg plus their distance to the ends'
+        bounding box is shorter), then the ranked ends of the nodes whose way from the start
+        plus their nearest end is shorter, the most promising nodes first."""
+        g, nodes, m = self.grid, self.nodes, len(ends)
         ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
-        order = np.argsort(last, axis=1, kind="stable")
-        tried = order[:, ranks]
-        total = so_far[:, None] + np.take_along_axis(last, tried, axis=1)
-        best, best_at, best_end = math.inf, -1, -1
-        for rows in (np.argmin(total[:, 0], keepdims=True), None):
-            pw, pk = np.nonzero(total < best) if rows is None else (
-                np.repeat(rows, len(ranks)), np.arange(len(ranks)))
-            if not pw.size:
+        here = np.asarray([start], dtype=float)
+        near = np.argsort(np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]), kind="stable")
+        # the start's legs to its ranked ends and to every node: probed together; the ends'
+        # in full, in order (the first in sight is the nearest)
+        legs_to = np.concatenate((ends[near[ranks]], nodes))
+        counts, ok = g._probes_free(here, legs_to, True)
+        k = g._first_full(here, legs_to, counts, np.flatnonzero(ok[:len(ranks)]), True)
+        best, best_at, best_end = math.inf, -1, k
+        if k >= 0:
+            best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
+        legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
+        gap = np.maximum(np.maximum(ends.min(axis=0) - nodes, 0.0), nodes - ends.max(axis=0))
+        gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
+        # the first legs that may lead to better (none if the nearest end is in sight: every
+        # way to an end is at least as long as the straight line there), taken as in sight
+        # when their probes pass: the way found is checked in full (and found again without
+        # its first leg if that fails)
+        sees = np.flatnonzero(ok[len(ranks):] & (legs + gap < best)) if k != 0 else near[:0]
+        while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
+            through = legs[sees, None] + self.dist[sees]
+            first = through.argmin(axis=0)
+            so_far = through[first, np.arange(len(nodes))]
+            first = sees[first]
+            bound = so_far + gap
+            order = np.argsort(bound, kind="stable")
+            bound = bound[order]
+            found, at, size = best, 0, ROWS_AT_ONCE
+            while at < len(order) and bound[at] < found:  # the most promising nodes first
+                take = order[at:at + size][bound[at:at + size] < found]
+                at, size = at + size, size * 2
+                last = np.hypot(nodes[take, 0, None] - ends[:, 0],
+                                nodes[take, 1, None] - ends[:, 1])
+                near_k = np.argsort(last, axis=1, kind="stable")
+                tried = near_k[:, ranks]
+                total = (so_far[take, None] + np.take_along_axis(last, tried, axis=1)).ravel()
+                pairs = np.flatnonzero(total < found)
+                pairs = pairs[np.argsort(total[pairs], kind="stable")]  # shortest first
+                pw, pk = np.divmod(pairs, len(ranks))
+                w = g.first_free(nodes[take[pw]], ends[tried[pw, pk]], True)
+                if w >= 0:
+                    found, v, v_end, v_near = float(total[pairs[w]]), int(take[pw[w]]), \
+                        int(pk[w]), near_k[pw[w]]
+            if found == best:
                 break
-            seen = g.segments_free(points[pw], ends[tried[pw, pk]])
-            if seen.any():
-                k = int(np.flatnonzero(seen)[np.argmin(total[pw, pk][seen])])
-                best, best_at, best_end = float(total[pw[k], pk[k]]), int(pw[k]), int(pk[k])
-            total[pw, pk] = math.inf  # tried
+            u = int(first[v])
+            if g._samples_free(here, nodes[u:u + 1], counts[len(ranks) + u:][:1], True)[0]:
+                best_at, best_end, near = v + 1, v_end, v_near
+                break
+            sees = sees[sees != u]
         if best_at < 0:
             return None
-        end = int(tried[best_at, best_end])
-        if best_end > 0:  # goal cells between the last rank it missed and the one it saw
-            between = order[best_at, ranks[best_end - 1] + 1:ranks[best_end]]
-            seen = g.segments_free(np.broadcast_to(points[best_at], (len(between), 2)),
-                                   ends[between])
-            if seen.any():
-                end = int(between[int(seen.argmax())])
-        best_at = int(via[best_at])
+        end = int(near[ranks[best_end]])
+        between = near[ranks[best_end - 1] + 1:ranks[best_end]] if best_end else near[:0]
+        if between.size:  # the ends between the last rank it missed and the one it saw
+            k = g.first_free(here if best_at == 0 else nodes[best_at - 1:best_at],
+                             ends[between], True)
+            if k >= 0:
+                end = int(between[k])
         path = [start]
         if best_at > 0:
             v = best_at - 1
@@ -417,12 +514,12 @@ class Roadmap:
         return path
 
 
-def entry_cells(goals: np.ndarray, gi: np.ndarray, gj: np.ndarray) -> np.ndarray:
-    """Which goal cells (gi, gj) lie beside a non-goal cell (4-neighbours): a way from outside
-    reaches the goal set at one of them first."""
-    pad = np.pad(goals[max(0, gi.min() - 1):gi.max() + 2, max(0, gj.min() - 1):gj.max() + 2], 1)
-    i, j = gi - max(0, gi.min() - 1) + 1, gj - max(0, gj.min() - 1) + 1
-    return ~(pad[i - 1, j] & pad[i + 1, j] & pad[i, j - 1] & pad[i, j + 1])
+def entry_cells(goals: np.ndarray) -> np.ndarray:
+    """The goal cells beside a non-goal cell (4-neighbours; none beyond the array): a way
+    from outside reaches the goal set at one of them first."""
+    pad = np.zeros((goals.shape[0] + 2, goals.shape[1] + 2), dtype=bool)
+    pad[1:-1, 1:-1] = goals
+    return goals & ~(pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:])
 
 
 def free_areas(blocked: np.ndarray) -> np.ndarray:

@@ -70,9 +70,16 @@ class Planner:
         """Cells where the robot may stand to act on the target, the point to aim at, slack.
         Only the cells near the target are looked at (`Grid.window`): the rest are no goal."""
         goals = np.zeros_like(g.blocked)
-        (win, region), aim, slack = self._goal_window(g, kind, name, xy)
-        goals[win] = region
+        (at, region), aim, slack = self.goal_window(g, kind, name, xy)
+        goals[at[0]:at[0] + region.shape[0], at[1]:at[1] + region.shape[1]] = region
         return goals, aim, slack
+
+    def goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
+                    ) -> tuple[tuple[tuple[int, int], np.ndarray], tuple[float, float], float]:
+        """`goal_region` as ((first cell, goal cells) of a window of the grid, aim, slack): what
+        `Grid.route` takes, without a grid-sized array."""
+        (win, region), aim, slack = self._goal_window(g, kind, name, xy)
+        return ((win[0].start, win[1].start), region), aim, slack
 
     def _goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
                      ) -> tuple[tuple[tuple[slice, slice], np.ndarray], tuple[float, float], float]:
@@ -136,10 +143,10 @@ class Planner:
         start = (self.body.pose[0], self.body.pose[1])
         for open_doors in (False, True):
             g = self.grid(ignore, open_doors)
-            goals, aim, slack = self.goal_region(g, kind, name, xy)
+            (at, goals), aim, slack = self.goal_window(g, kind, name, xy)
             if not goals.any():
                 continue
-            path = g.route(start, goals, aim, slack)
+            path = g.route(start, goals, aim, slack, at)
             if path is not None:
                 if open_doors:
                     doors = self.house.doors_crossed(path)
