@@ -18,7 +18,9 @@ Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Road
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
 roadmap) on its own, outside plan_complete; `plan_complete_cold_ms` is the complete plan with no
-grid or roadmap kept, so its first path plan (in the first tick) builds them.
+grid or roadmap kept, so its first path plan (in the first tick) builds them. A path plan keeps
+nothing for the next: its goal region and every line of sight it needs (from the start to the
+nodes, from the nodes to the goal cells) are computed anew.
 Baselines, on the same task in PDDL at the granularity of the case's atomic actions
 (`bench/fetch_pddl.py`), over the real house and the house grown 2x and 4x (more rooms,
 furniture, objects and people; both sides get the same world knowledge):
@@ -143,8 +145,9 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
 def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = False) -> int:
     """The path plans, leg after leg from the robot's pose (each starts where the last ended):
     the robot's own (`robot.plan`) in the real house, the same legs over `tiled_grid` (the
-    same goal regions and `Grid.route`) in the grown ones. `astar`: the planner btcbr had
-    before the roadmap instead (A* over the grid's cells, then smoothing), as the baseline."""
+    same goal windows and `Grid.route`, as `Planner.plan` calls them) in the grown ones.
+    `astar`: the planner btcbr had before the roadmap instead (A* over the grid's cells, then
+    smoothing), as the baseline."""
     cells = 0
     start = (robot.pose[0], robot.pose[1])
     for kind, name, xy in legs:
@@ -152,12 +155,13 @@ def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = 
             path, _ = robot.plan(kind, name, xy)
         else:
             g = robot.planner.grid() if copies == 1 else tiled_grid(robot, copies)
-            goals, aim, slack = robot.planner.goal_region(g, kind, name, xy)
             if astar:
+                goals, aim, slack = robot.planner.goal_region(g, kind, name, xy)
                 raw = g.astar(start, goals, aim, slack)
                 path = None if raw is None else g.smooth(raw)
             else:
-                path = g.route(start, goals, aim, slack)
+                (at, goals), aim, slack = robot.planner.goal_window(g, kind, name, xy)
+                path = g.route(start, goals, aim, slack, at)
         if path is None:
             raise SystemExit(f"btcbr found no path to {name}")
         start = path[-1]

@@ -144,7 +144,7 @@ class Grid:
         may be one row for all. `inside`: every a and b is known to lie in a free cell (so every
         sample lies in the grid, which is convex), which spares the bounds checks."""
         counts, ok = self._probes_free(a, b, inside)
-        if ok.any():
+        if np.logical_or.reduce(ok):
             ok[ok] = self._samples_free(a[ok] if len(a) > 1 else a, b[ok], counts[ok], inside)
         return ok
 
@@ -152,7 +152,7 @@ class Grid:
         """The first row k whose segment a[k]-b[k] is `line_free` (as `segments_free`), -1 if
         none: the rows whose probes pass are looked at in full a few at a time, in order."""
         counts, ok = self._probes_free(a, b, inside)
-        return self._first_full(a, b, counts, np.flatnonzero(ok), inside)
+        return self._first_full(a, b, counts, ok.nonzero()[0], inside)
 
     def _first_full(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray, rows: np.ndarray,
                     inside: bool) -> int:
@@ -161,7 +161,7 @@ class Grid:
         while at < len(rows):
             k = rows[at:at + size]
             free = self._samples_free(a[k] if len(a) > 1 else a, b[k], counts[k], inside)
-            if free.any():
+            if np.logical_or.reduce(free):
                 return int(k[free.argmax()])
             at, size = at + size, size * 4
         return -1
@@ -173,14 +173,15 @@ class Grid:
         d = b - a
         counts = np.maximum(1, (np.hypot(d[:, 0], d[:, 1]) / (self.res * 0.5)).astype(np.intp))
         t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
-        return counts, self._points_free(a[:, 0, None] + d[:, 0, None] * t,
-                                         a[:, 1, None] + d[:, 1, None] * t, inside).all(axis=1)
+        ok = self._points_free(a[:, 0, None] + d[:, 0, None] * t,
+                               a[:, 1, None] + d[:, 1, None] * t, inside)
+        return counts, np.logical_and.reduce(ok, axis=1)
 
     def _samples_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray,
                       inside: bool = False) -> np.ndarray:
         """Whether all counts[k] + 1 samples of each segment k are free: one block of samples,
         or when they are many, blocks of segments of similar length, shortest first."""
-        if len(counts) * (int(counts.max(initial=0)) + 1) <= SAMPLE_BLOCK:
+        if len(counts) * (int(np.maximum.reduce(counts, initial=0)) + 1) <= SAMPLE_BLOCK:
             return self._block_free(a, b, counts, inside)
         a = np.broadcast_to(a, b.shape)
         order = np.argsort(counts, kind="stable")
@@ -201,10 +202,12 @@ class Grid:
         point: sample k of segment i is a[i] + (b[i] - a[i]) * (k / counts[i])."""
         if len(counts) == 0:
             return np.zeros(0, dtype=bool)
-        t = np.minimum(np.arange(int(counts.max()) + 1), counts[:, None]) / counts[:, None]
+        t = np.minimum(np.arange(int(np.maximum.reduce(counts)) + 1), counts[:, None]) \
+            / counts[:, None]
         d = b - a
-        return self._points_free(a[:, 0, None] + d[:, 0, None] * t,
-                                 a[:, 1, None] + d[:, 1, None] * t, inside).all(axis=1)
+        return np.logical_and.reduce(self._points_free(a[:, 0, None] + d[:, 0, None] * t,
+                                                       a[:, 1, None] + d[:, 1, None] * t,
+                                                       inside), axis=1)
 
     def _points_free(self, x: np.ndarray, y: np.ndarray, inside: bool = False) -> np.ndarray:
         """`free(x, y)` of every point; `inside`: every point is known to lie in the grid."""
@@ -439,36 +442,37 @@ class Roadmap:
         3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
         the winner takes its nearest end in sight. Only what may still beat the best way so
         far is checked for sight, a few vectorised line checks per query: the start's ranked
-        ends and its legs to the nodes (those whose leg plus their distance to the ends'
-        bounding box is shorter), then the ranked ends of the nodes whose way from the start
-        plus their nearest end is shorter, the most promising nodes first."""
+        ends and its legs to the nodes (a way through a node is at least its way there plus
+        its distance to the ends' bounding box), then the ranked ends of the nodes by that
+        bound, a few nodes at a time, their tries shortest first."""
         g, nodes, m = self.grid, self.nodes, len(ends)
         ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
         here = np.asarray([start], dtype=float)
-        near = np.argsort(np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]), kind="stable")
+        near = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).argsort(kind="stable")
         # the start's legs to its ranked ends and to every node: probed together; the ends'
         # in full, in order (the first in sight is the nearest)
         legs_to = np.concatenate((ends[near[ranks]], nodes))
         counts, ok = g._probes_free(here, legs_to, True)
-        k = g._first_full(here, legs_to, counts, np.flatnonzero(ok[:len(ranks)]), True)
+        k = g._first_full(here, legs_to, counts, ok[:len(ranks)].nonzero()[0], True)
         best, best_at, best_end = math.inf, -1, k
         if k >= 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
         legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
-        gap = np.maximum(np.maximum(ends.min(axis=0) - nodes, 0.0), nodes - ends.max(axis=0))
+        gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
+                         nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
         # the first legs that may lead to better (none if the nearest end is in sight: every
         # way to an end is at least as long as the straight line there), taken as in sight
         # when their probes pass: the way found is checked in full (and found again without
         # its first leg if that fails)
-        sees = np.flatnonzero(ok[len(ranks):] & (legs + gap < best)) if k != 0 else near[:0]
+        sees = (ok[len(ranks):] & (legs + gap < best)).nonzero()[0] if k != 0 else near[:0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
             first = through.argmin(axis=0)
             so_far = through[first, np.arange(len(nodes))]
             first = sees[first]
             bound = so_far + gap
-            order = np.argsort(bound, kind="stable")
+            order = bound.argsort(kind="stable")
             bound = bound[order]
             found, at, size = best, 0, ROWS_AT_ONCE
             while at < len(order) and bound[at] < found:  # the most promising nodes first
@@ -476,11 +480,14 @@ class Roadmap:
                 at, size = at + size, size * 2
                 last = np.hypot(nodes[take, 0, None] - ends[:, 0],
                                 nodes[take, 1, None] - ends[:, 1])
-                near_k = np.argsort(last, axis=1, kind="stable")
+                near_k = last.argsort(axis=1, kind="stable")
                 tried = near_k[:, ranks]
-                total = (so_far[take, None] + np.take_along_axis(last, tried, axis=1)).ravel()
-                pairs = np.flatnonzero(total < found)
-                pairs = pairs[np.argsort(total[pairs], kind="stable")]  # shortest first
+                total = (so_far[take, None]
+                         + last[np.arange(len(take))[:, None], tried]).ravel()
+                pairs = (total < found).nonzero()[0]
+                if not pairs.size:
+                    continue
+                pairs = pairs[total[pairs].argsort(kind="stable")]  # shortest first
                 pw, pk = np.divmod(pairs, len(ranks))
                 w = g.first_free(nodes[take[pw]], ends[tried[pw, pk]], True)
                 if w >= 0:
