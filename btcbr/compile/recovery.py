@@ -36,6 +36,7 @@ from btcbr.compile.structure import (
     reason_matches,
 )
 from btcbr.nodes.blackboard import Scope, param_key
+from btcbr.nodes.light import Light
 from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
@@ -73,6 +74,9 @@ class Budget:
 class Cause:
     kind: str  # see btcbr.recovery.CAUSES
     subject: str = ""  # the door, person or obstacle the world names
+
+
+_UNKNOWN = Cause("unknown")
 
 
 def diagnose(leaf: behaviour.Behaviour, knowledge: Mapping[str, Mapping[str, Any]]) -> Cause:
@@ -135,7 +139,7 @@ def _world_name(name: str, leaf: behaviour.Behaviour,
     return next((n for n, i in knowledge.items() if i.get("type") == name), name)
 
 
-class RecoveryHandler(composites.Sequence):
+class RecoveryHandler(composites.Sequence, Light):
     """The steps of one policy for one step (a memory Sequence); `policy` says which. A step of
     it that fails for no cause in the world is tried again in place, at most `retries` times
     (a recovery's own steps meet the same transient faults); one stopped by something the
@@ -188,7 +192,7 @@ class RecoveryHandler(composites.Sequence):
         return out
 
 
-class DefaultRecovery(composites.Selector):
+class DefaultRecovery(composites.Selector, Light):
     """A step with the default recoveries that can fire for it: (step, handler …).
 
     The handlers are built when first needed — the step's first failure, or a picture, export
@@ -238,7 +242,9 @@ class DefaultRecovery(composites.Selector):
         self._setup.update(kwargs)
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
-            self.board = Scope(kwargs["namespace"])
+            board = kwargs.get("board")
+            self.board = board if board is not None and board.namespace == kwargs["namespace"] \
+                else Scope(kwargs["namespace"])
 
     def _reset(self) -> None:
         self.used: dict[str, int] = {}
@@ -248,7 +254,7 @@ class DefaultRecovery(composites.Selector):
         self.running: RecoveryHandler | None = None
         self.started_at = 0.0
         self.failure: tuple[str, str, str] | None = None
-        self.cause = Cause("unknown")
+        self.cause = _UNKNOWN
 
     def _now(self) -> float:
         return float(getattr(self.robot, "time", 0.0) or 0.0)
