@@ -454,18 +454,19 @@ class Roadmap:
         legs_to = np.concatenate((ends[near[ranks]], nodes))
         counts, ok = g._probes_free(here, legs_to, True)
         k = g._first_full(here, legs_to, counts, ok[:len(ranks)].nonzero()[0], True)
+        if k == 0:  # the nearest end in sight: no way to an end is shorter than that line
+            return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
         best, best_at, best_end = math.inf, -1, k
-        if k >= 0:
+        if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
         legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
-        # the first legs that may lead to better (none if the nearest end is in sight: every
-        # way to an end is at least as long as the straight line there), taken as in sight
-        # when their probes pass: the way found is checked in full (and found again without
-        # its first leg if that fails)
-        sees = (ok[len(ranks):] & (legs + gap < best)).nonzero()[0] if k != 0 else near[:0]
+        # the first legs that may lead to better, taken as in sight when their probes pass:
+        # the way found is checked in full (and found again without its first leg if that
+        # fails)
+        sees = (ok[len(ranks):] & (legs + gap < best)).nonzero()[0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
             first = through.argmin(axis=0)
