@@ -405,13 +405,13 @@ class _Conflicts(_Node):
         if valid:
             if info not in self.memory:
                 self.memory.add(info)
-                if activation in self.removed:
+                if self.removed and activation in self.removed:  # (hashing one costs)
                     self.removed.remove(activation)
                 else:
                     self.added.add(activation)
         else:
             self.memory.remove(info)
-            if activation in self.added:
+            if self.added and activation in self.added:
                 self.added.remove(activation)
             else:
                 self.removed.add(activation)
