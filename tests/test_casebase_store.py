@@ -187,6 +187,25 @@ def test_import_is_all_or_nothing_on_a_bad_file(db, tmp_path):
         assert len(cb) == SHIPPED
 
 
+def test_import_skips_duplicates_and_keeps_the_first_file_of_a_content(db, tmp_path):
+    """Skipped: a stored case's own file, another id with a stored case's content, and a later
+    file with the content of an earlier one: the first in file order is stored (whatever its
+    id sorts as), and a fresh process sees the same."""
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        new = variant(glass, 7)
+        (tmp_path / "a.xml").write_bytes(dump(glass))
+        (tmp_path / "b.xml").write_bytes(dump(replace(glass, id="glass-again")))
+        (tmp_path / "c.xml").write_bytes(dump(replace(new, id="z-first")))
+        (tmp_path / "d.xml").write_bytes(dump(replace(new, id="a-second")))
+        report = cb.import_paths([tmp_path])
+        assert (report.imported, report.skipped) == (1, 3)
+        assert "z-first" in cb and "a-second" not in cb and "glass-again" not in cb
+        assert cb.import_paths([tmp_path]).skipped == 4  # all of it is stored now
+    with CaseBase.open(db, seed_dir=None) as cb:
+        assert len(cb) == SHIPPED + 1 and cb.get("z-first").subtasks == new.subtasks
+
+
 def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypatch):
     """Chunks of 5 files, checked by forked workers: an id used twice and a broken file in
     different chunks are both reported (nothing written); once fixed, every case is stored as

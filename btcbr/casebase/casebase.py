@@ -16,7 +16,7 @@ import datetime as dt
 import os
 import re
 import unicodedata
-from collections.abc import Callable, Container, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Container, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
@@ -26,14 +26,11 @@ from btcbr.casebase.outbox import Outbox, default_outbox
 from btcbr.casebase.packed import STRINGS, Features, code_type
 from btcbr.casebase.query import Query
 from btcbr.casebase.store import (
-    BATCH,
     Changes,
     Record,
-    Row,
     Store,
     Transaction,
     Unavailable,
-    entry_of,
     is_url,
     open_store,
     row_of,
@@ -611,64 +608,49 @@ class CaseBase:
 
     def import_paths(self, paths: Sequence[str | Path],
                      progress: Progress | None = None) -> ImportReport:
-        """Import RTDL files/folders: every file checked first (`importing`), then one
-        transaction (all or none).
+        """Import RTDL files/folders: every file checked (`importing`, its row staged), then
+        one transaction (all or none).
 
         A case already stored (same id, same features and actions, or another id with exactly
         the same features and actions) is skipped; the same id with other content is an error.
         """
-        from btcbr.casebase.importing import checked_rows
+        from btcbr.casebase.importing import check_into
 
-        with checked_rows(paths, _StoredCases(self), progress) as (batches, total):
-            return self._store_rows(batches, total, progress)
+        with self.store.staging() as staged:
+            total = check_into(staged, paths, _StoredCases(self), progress)
+            return self._merge(total, progress)
 
     def store_records(self, records: Sequence[Record],
                       progress: Progress | None = None) -> ImportReport:
         """Store validated records in one transaction (all or none), as `import_paths` does."""
-        rows = [row_of(r) for r in records]
-        return self._store_rows((rows[i:i + BATCH] for i in range(0, len(rows), BATCH)),
-                                len(rows), progress)
+        with self.store.staging() as staged:
+            staged.add([row_of(r) for r in records])
+            return self._merge(len(records), progress)
 
-    def _store_rows(self, batches: Iterable[Sequence[Row]], total: int,
-                    progress: Progress | None = None) -> ImportReport:
-        """Rows in one transaction, batch by batch; those already stored (same id and content,
-        or another id with the same content: earlier batches included) are skipped, the same
-        id with other content is an error. Many new rows: the features are re-packed and the
-        index reloaded from them (cheaper than adding each)."""
+    def _merge(self, total: int, progress: Progress | None = None) -> ImportReport:
+        """The `total` staged rows in one transaction; those already stored (same id and
+        content, or another id with the same content: earlier staged rows included) are
+        skipped, the same id with other content is an error. Many new rows: the features are
+        re-packed and the index reloaded from them (cheaper than adding each)."""
         self._refresh()
-        added: list[Row] | None = []
-        few = self._few()
-        seen = imported = 0
         with self.store.write() as tx:
             self._sync(tx)
-            for batch in batches:
-                stored = tx.contents(r[0] for r in batch)
-                holders = tx.holders(r[-1] for r in batch)
-                new = []
-                for r in batch:
-                    case_id, content = r[0], r[-1]
-                    if case_id in stored and stored[case_id] != content:
-                        raise CaseBaseError(f"case '{case_id}' is already stored with other "
-                                            "content", "remove it first (`btcbr cases remove`) "
-                                            "or give the file another ID", path=self.location)
-                    if case_id not in stored and content not in holders:
-                        new.append(r)
-                        holders[content] = stored[case_id] = case_id
-                tx.insert_rows(new)
-                seen, imported = seen + len(batch), imported + len(new)
-                if added is not None:
-                    added += new
-                    if len(added) > few:
-                        added = None
-                if progress:
-                    progress("store", seen, total)
+            clash = tx.clash()
+            if clash is not None:
+                raise CaseBaseError(f"case '{clash}' is already stored with other content",
+                                    "remove it first (`btcbr cases remove`) or give the file "
+                                    "another ID", path=self.location)
+            imported = tx.merge_staged()
+            added = tx.changes(tx.revision - 1).entries if imported <= self._few() else None
+            if progress:
+                progress("store", total, total)
         if added is None:  # pack the features now, so the next open is one read
             self._reload(self.store.snapshot())
         else:
-            for e in map(entry_of, added):
+            for e in added:
                 self._index.add(e.id, self._canonical(e.values), e.usage)
             self._revision = tx.revision
-        return ImportReport(imported, seen - imported)
+        return ImportReport(imported, total - imported)
 
     def export(self, directory: str | Path) -> int:
         """Write every case as `<id>.xml` into `directory` (created if missing); the count."""

@@ -1,4 +1,4 @@
-"""`cases import`: many RTDL files checked once each, then written in one transaction.
+"""`cases import`: many RTDL files checked once each, staged as they pass, merged at once.
 
 Every file is read, parsed and validated (libxml2, the schema compiled once per process) and
 checked exactly as `btcbr cases validate` checks it, in worker processes when there are many
@@ -9,13 +9,14 @@ which gives the message, or the case when the rule was only the fast path's limi
 tests/test_rtdl_fast.py shows both accept the same files and make the same rows.
 
 A file that passes becomes a row: its own bytes are the document (nothing is re-serialised; a
-file without a CREATED time is the exception), with its features and action signature. Rows go
-to spool files on disk, so a million files never sit in memory; what stays is what the checks
-across files need: each id's file (an id given twice is an error) and the cases that refer to
-other cases.
+file without a CREATED time is the exception), with its features and action signature. Each
+chunk's rows go to the store's staging table as the chunk comes back (`Store.staging`: no lock
+taken, so this overlaps the workers' checking and other robots keep writing), so a million files
+never sit in memory; what stays is what the checks across files need: each id's file (an id
+given twice is an error) and the cases that refer to other cases.
 
-Only when every file passed are the rows read back, a batch at a time, for the caller's one
-write transaction: a bad file means nothing is written.
+Only when every file passed does the caller's one write transaction merge the staged rows (one
+INSERT ... SELECT): a bad file means nothing is written.
 """
 
 from __future__ import annotations
@@ -23,17 +24,14 @@ from __future__ import annotations
 import gc
 import multiprocessing
 import os
-import pickle
-import tempfile
 from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from btcbr.casebase.casebase import Progress, _now, action_token, signature
 from btcbr.casebase.features import case_values
 from btcbr.casebase.packed import FEATURE_COLUMNS
-from btcbr.casebase.store import Row, content_key
+from btcbr.casebase.store import Row, Staging, content_key
 from btcbr.core.errors import RtdlError
 from btcbr.rtdl.checks import check_case, check_references
 from btcbr.rtdl.fast import vouch
@@ -50,20 +48,20 @@ Problem = tuple[int, str, str, str | None, int | None]  # file number, what, tod
 
 @dataclass
 class _Checked:
-    """What checking one chunk of files tells the importer (the rows are in `spool`)."""
+    """What checking one chunk of files tells the importer."""
 
     start: int  # the chunk's first file number
-    spool: str
     ids: list[tuple[str, int | None] | None] = field(default_factory=list)  # (id, line) a file
     problems: list[Problem] = field(default_factory=list)
     referring: list[tuple[int, Case, SourceMap]] = field(default_factory=list)  # with CASEREFs
-    rows: int = 0
+    rows: list[Row] = field(default_factory=list)  # of the files that passed, in file order
 
 
-def check_chunk(job: tuple[int, Sequence[str], str]) -> _Checked:
-    """Check the files of one chunk (in a worker process, or in this one) and spool their rows."""
-    start, paths, spool = job
-    done, rows = _Checked(start, spool), []
+def check_chunk(job: tuple[int, Sequence[str]]) -> _Checked:
+    """Check the files of one chunk (in a worker process, or in this one); their rows."""
+    start, paths = job
+    done = _Checked(start)
+    rows = done.rows
     for number, path in enumerate(paths, start):
         try:
             data, name = read_document(path)
@@ -90,9 +88,6 @@ def check_chunk(job: tuple[int, Sequence[str], str]) -> _Checked:
         if _refers(case):
             done.referring.append((number, case, where))
         rows.append(row(case, data))
-    with open(spool, "wb") as out:
-        pickle.dump(rows, out, protocol=pickle.HIGHEST_PROTOCOL)
-    done.rows = len(rows)
     return done
 
 
@@ -132,59 +127,49 @@ def _refers(case: Case) -> bool:
         for r in case.recoveries)
 
 
-@contextmanager
-def checked_rows(paths: Sequence[str | Path], stored: Mapping[str, Case],
-                 progress: Progress | None = None) -> Iterator[tuple[Iterator[list[Row]], int]]:
+def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[str, Case],
+               progress: Progress | None = None) -> int:
     """Check every file under `paths` (CASEREFs resolve among them and `stored`, the case base
-    imported into); `RtdlErrors` lists every problem. Yields (the rows, batch by batch; their
-    number); the spool is deleted on exit."""
+    imported into), staging the rows of the good ones as they come; how many. `RtdlErrors`
+    lists every problem (the staged rows are then the caller's to drop)."""
     from btcbr.rtdl.validate import rtdl_files
 
     files, errors = rtdl_files(paths)
-    with tempfile.TemporaryDirectory(prefix="btcbr-import-") as spool:
-        jobs = [(start, files[start:start + CHUNK],
-                 os.path.join(spool, f"{start}.rows")) for start in range(0, len(files), CHUNK)]
-        first: dict[str, int] = {}  # id -> the file that defines it
-        referring: dict[str, Case] = {}
-        sources: dict[str, SourceMap] = {}
-        spools: list[str] = []
-        total = 0
+    jobs = [(start, files[start:start + CHUNK]) for start in range(0, len(files), CHUNK)]
+    first: dict[str, int] = {}  # id -> the file that defines it
+    referring: dict[str, Case] = {}
+    sources: dict[str, SourceMap] = {}
+    total = 0
+    if progress:
+        progress("validate", 0, len(files))
+    for checked in _map(check_chunk, jobs, len(files)):
+        by_file: dict[int, list[RtdlError]] = {}
+        for number, what, todo, path, line in checked.problems:
+            by_file.setdefault(number, []).append(RtdlError(what, todo, path=path, line=line))
+        for number, found in enumerate(checked.ids, checked.start):
+            errors += by_file.get(number, [])
+            if found is None:
+                continue
+            case_id, line = found
+            if case_id in first:
+                errors.append(RtdlError(f"case id '{case_id}' is also used by "
+                                        f"{files[first[case_id]]}", "give every case its "
+                                        "own ID", path=str(files[number]), line=line))
+            else:
+                first[case_id] = number
+        for number, case, where in checked.referring:
+            if first.get(case.id) == number:  # not a second file with that id
+                referring[case.id], sources[case.id] = case, where
+        if not errors:  # (after a bad file nothing is written: the rest is only checked)
+            staging.add(checked.rows)
+            total += len(checked.rows)
         if progress:
-            progress("validate", 0, len(files))
-        for checked in _map(check_chunk, jobs, len(files)):
-            by_file: dict[int, list[RtdlError]] = {}
-            for number, what, todo, path, line in checked.problems:
-                by_file.setdefault(number, []).append(RtdlError(what, todo, path=path,
-                                                                line=line))
-            for number, found in enumerate(checked.ids, checked.start):
-                errors += by_file.get(number, [])
-                if found is None:
-                    continue
-                case_id, line = found
-                if case_id in first:
-                    errors.append(RtdlError(f"case id '{case_id}' is also used by "
-                                            f"{files[first[case_id]]}", "give every case its "
-                                            "own ID", path=str(files[number]), line=line))
-                else:
-                    first[case_id] = number
-            for number, case, where in checked.referring:
-                if first.get(case.id) == number:  # not a second file with that id
-                    referring[case.id], sources[case.id] = case, where
-            spools.append(checked.spool)
-            total += checked.rows
-            if progress:
-                progress("validate", checked.start + len(checked.ids), len(files))
-        known = _Known(referring, first, stored)
-        errors += check_references(known, sources, roots=list(referring))
-        if errors:
-            raise RtdlErrors(errors)
-        yield _read(spools), total
-
-
-def _read(spools: list[str]) -> Iterator[list[Row]]:
-    for spool in spools:
-        with open(spool, "rb") as f:
-            yield pickle.load(f)
+            progress("validate", checked.start + len(checked.ids), len(files))
+    known = _Known(referring, first, stored)
+    errors += check_references(known, sources, roots=list(referring))
+    if errors:
+        raise RtdlErrors(errors)
+    return total
 
 
 class _Known(Mapping[str, Case]):

@@ -19,7 +19,15 @@ from urllib.parse import unquote, urlsplit
 import psycopg
 
 from btcbr.casebase.packed import Features
-from btcbr.casebase.store import INSERTED, SCHEMA_VERSION, Seed, SqlStore, Unavailable
+from btcbr.casebase.store import (
+    INSERTED,
+    SCHEMA_VERSION,
+    STAGED,
+    Row,
+    Seed,
+    SqlStore,
+    Unavailable,
+)
 from btcbr.core.errors import CaseBaseError
 
 CONNECT_TIMEOUT_S = 5
@@ -38,6 +46,7 @@ class PostgresStore(SqlStore):
 
     placeholder = "%s"
     _blob = "BYTEA"
+    _serial = "SERIAL"
 
     def __init__(self, url: str) -> None:
         super().__init__(None, mask(url))
@@ -80,6 +89,20 @@ class PostgresStore(SqlStore):
                 f"COPY cases ({INSERTED}) FROM STDIN") as copy:
             for row in rows:
                 copy.write_row(row)
+
+    def _stage(self, rows: Sequence[Row]) -> None:
+        """COPY, as `_insert`."""
+        with self._live().cursor() as cursor, cursor.copy(
+                f"COPY btcbr_staged ({STAGED}) FROM STDIN") as copy:
+            for row in rows:
+                copy.write_row(row)
+
+    @contextmanager
+    def _staging_errors(self) -> Iterator[None]:
+        try:
+            yield
+        except psycopg.Error as error:
+            raise self._write_error(error) from None
 
     def _fetch_blob(self, sql: str) -> tuple | None:
         """In binary: as text a bytea travels as hex, twice its size, decoded on arrival."""

@@ -66,6 +66,18 @@ CREATE INDEX removed_rev ON removed (rev);
 CREATE TABLE snapshot (one INTEGER PRIMARY KEY CHECK (one = 1), revision BIGINT NOT NULL,
                        data {blob} NOT NULL)                       -- packed.Features
 """
+# Rows on their way in (an import's, a copy's): this connection's own table, outside any lock,
+# numbered in the order they came (`n`: the first of two with the same content is the one kept)
+STAGING = """
+CREATE TEMP TABLE btcbr_staged (
+    n {serial} PRIMARY KEY, id TEXT NOT NULL, document {blob} NOT NULL,
+    category TEXT NOT NULL, object TEXT NOT NULL, object_state TEXT NOT NULL,
+    container TEXT NOT NULL, location TEXT NOT NULL, "user" TEXT NOT NULL, time TEXT NOT NULL,
+    num_subtasks INTEGER NOT NULL, signature TEXT NOT NULL, source TEXT NOT NULL,
+    usage BIGINT NOT NULL, created TEXT NOT NULL, content TEXT NOT NULL)
+"""
+STAGED = f"{_RECORD}, content"  # the columns a staged row fills (`Row`)
+_FROM_STAGED = ", ".join(f"s.{c}" for c in _RECORD.split(", "))
 
 
 @dataclass(frozen=True)
@@ -93,12 +105,6 @@ Row = tuple  # a record as written: the `_RECORD` columns, then its content key
 def row_of(record: Record) -> Row:
     return (record.id, record.document, *(record.values.get(c, "") for c in FEATURE_COLUMNS),
             record.signature, record.source, record.usage, record.created, record.content)
-
-
-def entry_of(row: Row) -> Entry:
-    """What the index needs of a row."""
-    n = len(FEATURE_COLUMNS)
-    return Entry(row[0], dict(zip(FEATURE_COLUMNS, row[2:2 + n], strict=True)), row[4 + n])
 
 
 def content_key(values: dict[str, str | int], signature: str) -> str:
@@ -135,14 +141,13 @@ class Transaction(Protocol):
 
     def insert(self, record: Record) -> None: ...
     def insert_many(self, records: Sequence[Record]) -> None: ...
-    def insert_rows(self, rows: Sequence[Row]) -> None: ...
+    def clash(self) -> str | None: ...
+    def merge_staged(self) -> int: ...
     def add_usage(self, case_id: str, delta: int = 1) -> int: ...
     def delete(self, case_id: str) -> bool: ...
     def changes(self, since: int) -> Changes: ...
     def signatures(self, ids: Iterable[str]) -> dict[str, str]: ...
     def referrers(self, case_id: str) -> list[str]: ...
-    def contents(self, ids: Iterable[str]) -> dict[str, str]: ...
-    def holders(self, contents: Iterable[str]) -> dict[str, str]: ...
 
 
 class Store(Protocol):
@@ -157,8 +162,16 @@ class Store(Protocol):
     def records(self) -> Iterator[Record]: ...
     def record(self, case_id: str) -> Record | None: ...
     def write(self) -> AbstractContextManager[Transaction]: ...
+    def staging(self) -> AbstractContextManager[Staging]: ...
     def snapshot(self) -> Features: ...
     def close(self) -> None: ...
+
+
+class Staging(Protocol):
+    """Rows waiting to be written (`Store.staging()`), in the order they are added; a write
+    transaction then merges them (`Transaction.merge_staged`). Adding takes no lock."""
+
+    def add(self, rows: Sequence[Row]) -> None: ...
 
 
 Seed = Callable[[], Sequence[Record]]
@@ -197,6 +210,11 @@ class SqlStore:
         """Rows of (`_RECORD` columns, rev, content) into `cases`, in one batch."""
         self._executemany(self._sql(f"INSERT INTO cases ({INSERTED}) VALUES "
                                     f"({', '.join('?' * (len(FEATURE_COLUMNS) + 8))})"), rows)
+
+    def _stage(self, rows: Sequence[Row]) -> None:
+        """Rows (`STAGED` columns) into the staging table, in one batch."""
+        self._executemany(self._sql(f"INSERT INTO btcbr_staged ({STAGED}) VALUES "
+                                    f"({', '.join('?' * (len(FEATURE_COLUMNS) + 7))})"), rows)
 
     # ------------------------------------------------------------------ schema
     def _create(self, seeds: Sequence[Record]) -> None:
@@ -298,8 +316,29 @@ class SqlStore:
             row = self._execute(self._bump).fetchone()
             yield _SqlTransaction(self, int(row[0]))
 
+    @contextmanager
+    def staging(self) -> Iterator[_Staging]:
+        """A staging table for rows on their way in (dropped on exit, merged or not). It is
+        this connection's own (a temporary table) and filling it takes no lock, so an import
+        stages each file's row while it checks the others, and only the merge waits for the
+        other writers."""
+        with self._staging_errors():
+            self._execute("DROP TABLE IF EXISTS btcbr_staged")
+            self._execute(STAGING.format(blob=self._blob, serial=self._serial))
+        try:
+            yield _Staging(self)
+        finally:
+            try:
+                self._execute("DROP TABLE IF EXISTS btcbr_staged")
+            except Exception:  # noqa: BLE001 - the connection is gone: so is its table
+                pass
+
     # backend hooks -------------------------------------------------------------
     _blob = "BLOB"
+    _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
+
+    def _staging_errors(self) -> AbstractContextManager[None]:
+        raise NotImplementedError
 
     def _transaction(self) -> AbstractContextManager[None]:
         raise NotImplementedError
@@ -336,6 +375,24 @@ class _SqlTransaction:
             self._store._insert([(*r[:-1], self.revision, r[-1])
                                  for r in rows[start:start + BATCH]])
 
+    def clash(self) -> str | None:
+        """The first staged id that is stored with other content (an error for the caller)."""
+        row = self._execute("SELECT s.id FROM btcbr_staged s JOIN cases c ON c.id = s.id "
+                            "WHERE c.content <> s.content ORDER BY s.n LIMIT 1").fetchone()
+        return row[0] if row else None
+
+    def merge_staged(self) -> int:
+        """Write the staged rows that are new (neither their id nor their content stored, and
+        no earlier staged row with their content), in the order staged; how many. (The
+        index that finds an earlier one is built here: at once, cheaper than as rows come.)"""
+        self._execute("CREATE INDEX btcbr_staged_content ON btcbr_staged (content)")
+        return self._execute(
+            f"INSERT INTO cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
+            "FROM btcbr_staged s WHERE NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
+            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
+            "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content "
+            "AND t.n < s.n) ORDER BY s.n", (self.revision,)).rowcount
+
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
                             "RETURNING usage", (delta, self.revision, case_id)).fetchone()
@@ -354,13 +411,6 @@ class _SqlTransaction:
     def signatures(self, ids: Iterable[str]) -> dict[str, str]:
         return dict(self._where_in("SELECT id, signature FROM cases", "id", ids))
 
-    def contents(self, ids: Iterable[str]) -> dict[str, str]:
-        return dict(self._where_in("SELECT id, content FROM cases", "id", ids))
-
-    def holders(self, contents: Iterable[str]) -> dict[str, str]:
-        return {c: i for i, c in self._where_in("SELECT id, content FROM cases", "content",
-                                                 contents)}
-
     def referrers(self, case_id: str) -> list[str]:
         """The cases whose sub-tasks refer to `case_id` (a 'name->id' token in the signature)."""
         rows = self._execute("SELECT id, signature FROM cases WHERE id <> ? AND signature LIKE ? "
@@ -374,6 +424,16 @@ class _SqlTransaction:
             out += self._execute(f"{select} WHERE {column} IN ({', '.join('?' * len(chunk))})",
                                  chunk).fetchall()
         return out
+
+
+class _Staging:
+    def __init__(self, store: SqlStore) -> None:
+        self._store = store
+
+    def add(self, rows: Sequence[Row]) -> None:
+        with self._store._staging_errors():
+            for start in range(0, len(rows), BATCH):
+                self._store._stage(rows[start:start + BATCH])
 
 
 def _like(text: str) -> str:
@@ -546,6 +606,13 @@ class SqliteStore(SqlStore):
             yield
         finally:
             self._conn.execute("COMMIT")
+
+    @contextmanager
+    def _staging_errors(self) -> Iterator[None]:
+        try:
+            yield
+        except sqlite3.DatabaseError as error:
+            raise self._write_error(error) from None
 
     def integrity(self) -> str:
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]

@@ -12,7 +12,6 @@ tests/test_rtdl_fast.py shows the two agree on every shipped case and on a broke
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -22,7 +21,7 @@ from btcbr import taxonomy
 from btcbr.core.errors import RtdlError
 from btcbr.rtdl import io
 from btcbr.rtdl.checks import recoveries_pass
-from btcbr.rtdl.model import RTDL_NAMESPACE, Recovery
+from btcbr.rtdl.model import RTDL_NAMESPACE
 from btcbr.rtdl.source import Key, SourceMap
 
 _NS = f"{{{RTDL_NAMESPACE}}}"
@@ -35,6 +34,7 @@ _TEXTS = {f"{_NS}{t}": f for t, f in (
     ("CTASKCATEGORY", "category"), ("CHANDLINGOBJECT", "object"),
     ("OBJECTSTATE", "object_state"), ("CONTAINER", "container"),
     ("LOCATION", "location"), ("USER", "user"), ("TIME", "time"))}
+_NO_VALUES: dict[str, str | int] = dict.fromkeys(_TEXTS.values(), "")
 
 
 class Vouched(NamedTuple):
@@ -65,26 +65,50 @@ def vouch(data: bytes, name: str) -> Vouched | None:
 
 
 def _vouch(root: etree._Element) -> Vouched | None:
-    values: dict[str, str | int] = dict.fromkeys(_TEXTS.values(), "")
+    values = dict(_NO_VALUES)
     steps: list[tuple[str, str, str]] = []
     seen: dict[str, Key] = {}  # every step id of the case (check_case: each once)
-    where = SourceMap()  # for recovery edges only (their ALTERNATIVEs' NUMAT counts)
     subtasks: list[str] = []
-    recoveries: list[Recovery] = []
+    recoveries: list[etree._Element] = []
     declared = source = created = None
     usage = 0
     names, specs = taxonomy.subtasks(), taxonomy.actions()
     for child in root:
         tag = child.tag
         if tag == _SUBTASK:
-            if not _subtask(child, ("st", len(subtasks)), seen, steps, where, names, specs):
+            step_id, name = child.get("ID"), child.get("NAME")
+            if step_id in seen or name not in names or child.get("CASEREF") is not None:
                 return None
-            subtasks.append(child.get("ID"))
+            key = ("st", len(subtasks))
+            seen[step_id] = key
+            subtasks.append(step_id)
+            prefix = f"{step_id}."
+            actions: list[str] = []
+            edges: list[etree._Element] = []
+            count = None
+            for item in child:
+                tag = item.tag
+                if tag == _ACTION:
+                    action_id, action = item.get("ID"), item.get("NAME")
+                    value = item.get("VALUE", "")
+                    spec = specs.get(action)
+                    if (spec is None or action_id in seen or not action_id.startswith(prefix)
+                            or action_id == prefix or not _fits(spec.param, value)):
+                        return None
+                    seen[action_id] = key
+                    actions.append(action_id)
+                    steps.append((name, action, value))
+                elif tag == _NUMAT:
+                    count = int(item.text)
+                elif tag == _RECOVERY:
+                    edges.append(item)
+            if count != len(actions) or edges and not _edges_pass(edges, actions, key, seen):
+                return None
         elif tag == _RECOVERY:
-            recoveries.append(io._recovery(child, ("r", len(recoveries)), where))
+            recoveries.append(child)
         elif tag == _NUMST:
             declared = int(child.text)
-        elif tag == _CONTEXT:  # (the schema allows each element once: no first one to pick)
+        elif tag == _CONTEXT:
             for item in child:
                 feature = _TEXTS.get(item.tag)
                 if feature is not None:
@@ -99,10 +123,19 @@ def _vouch(root: etree._Element) -> Vouched | None:
                 values[feature] = (child.text or "").strip()
     if not created or declared != len(subtasks) or source is None:
         return None
-    if recoveries and not recoveries_pass(recoveries, subtasks, ("r",), seen, where):
+    if recoveries and not _edges_pass(recoveries, subtasks, (), seen):
         return None
     values["num_subtasks"] = len(subtasks)
     return Vouched(root.get("ID"), root.sourceline, values, steps, source, usage, created)
+
+
+def _edges_pass(edges: list[etree._Element], siblings: list[str], key: Key,
+                seen: dict[str, Key]) -> bool:
+    """Whether the RECOVERY elements `edges` (of the part at `key`, whose steps are `siblings`)
+    pass `check_case`'s rules: built as `io` builds them, checked by `checks.recoveries_pass`."""
+    where = SourceMap()  # their ALTERNATIVEs' NUMAT counts
+    recoveries = [io._recovery(el, (*key, "r", i), where) for i, el in enumerate(edges)]
+    return recoveries_pass(recoveries, siblings, (*key, "r"), seen, where)
 
 
 @lru_cache(maxsize=4096)
@@ -110,36 +143,3 @@ def _fits(param: taxonomy.ParamType, value: str) -> bool:
     """`param.check(value)` finds nothing wrong (remembered: it costs more than the walk of
     an element, and an import meets the same few values a million times)."""
     return param.check(value) is None
-
-
-def _subtask(el: etree._Element, key: Key, seen: dict[str, Key],
-             steps: list[tuple[str, str, str]], where: SourceMap,
-             names: Mapping[str, object], specs: Mapping[str, taxonomy.ActionSpec]) -> bool:
-    """Whether one top-level SUBTASK passes `check_case`'s sub-task rules (`names`: the
-    sub-task catalogue, `specs`: the actions); its steps added."""
-    step_id, name = el.get("ID"), el.get("NAME")
-    if step_id in seen or el.get("CASEREF") is not None or name not in names:
-        return False
-    seen[step_id] = key
-    prefix = f"{step_id}."
-    actions: list[str] = []
-    recoveries: list[Recovery] = []
-    declared = None
-    for child in el:
-        tag = child.tag
-        if tag == _ACTION:
-            action_id, action, value = child.get("ID"), child.get("NAME"), child.get("VALUE", "")
-            spec = specs.get(action)
-            if (action_id in seen or spec is None or action_id == prefix
-                    or not action_id.startswith(prefix) or not _fits(spec.param, value)):
-                return False
-            seen[action_id] = key  # (which key is never read: only that the id was seen)
-            actions.append(action_id)
-            steps.append((name, action, value))
-        elif tag == _NUMAT:
-            declared = int(child.text)
-        elif tag == _RECOVERY:
-            recoveries.append(io._recovery(child, (*key, "r", len(recoveries)), where))
-    if declared != len(actions):
-        return False
-    return not recoveries or recoveries_pass(recoveries, actions, (*key, "r"), seen, where)
