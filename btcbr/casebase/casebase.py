@@ -631,25 +631,32 @@ class CaseBase:
         """The `total` staged rows in one transaction; those already stored (same id and
         content, or another id with the same content: earlier staged rows included) are
         skipped, the same id with other content is an error. Many new rows: the features are
-        re-packed and the index reloaded from them (cheaper than adding each)."""
-        self._refresh()
+        re-packed (the next open is one read) and a loaded index reloaded from them (cheaper
+        than adding each); an index not loaded yet stays so (`cases import` needs none)."""
+        loaded = self._loaded is not None
+        if loaded:
+            self._refresh()
         with self.store.write() as tx:
-            self._sync(tx)
+            if loaded:
+                self._sync(tx)
             clash = tx.clash()
             if clash is not None:
                 raise CaseBaseError(f"case '{clash}' is already stored with other content",
                                     "remove it first (`btcbr cases remove`) or give the file "
                                     "another ID", path=self.location)
             imported = tx.merge_staged()
-            added = tx.changes(tx.revision - 1).entries if imported <= self._few() else None
+            few = loaded and imported <= self._few()
+            added = tx.changes(tx.revision - 1).entries if few else ()
             if progress:
                 progress("store", total, total)
-        if added is None:  # pack the features now, so the next open is one read
-            self._reload(self.store.snapshot())
-        else:
+        if few:
             for e in added:
                 self._index.add(e.id, self._canonical(e.values), e.usage)
             self._revision = tx.revision
+        elif imported > BULK or loaded:  # pack the features now, so the next open is one read
+            features = self.store.snapshot()
+            if loaded:
+                self._reload(features)
         return ImportReport(imported, total - imported)
 
     def export(self, directory: str | Path) -> int:
