@@ -72,7 +72,7 @@ def _vouch(root: etree._Element) -> Vouched | None:
     recoveries: list[etree._Element] = []
     declared = source = created = None
     usage = 0
-    names, specs = taxonomy.subtasks(), taxonomy.actions()
+    names = taxonomy.subtasks()
     for child in root:
         tag = child.tag
         if tag == _SUBTASK:
@@ -91,9 +91,8 @@ def _vouch(root: etree._Element) -> Vouched | None:
                 if tag == _ACTION:
                     action_id, action = item.get("ID"), item.get("NAME")
                     value = item.get("VALUE", "")
-                    spec = specs.get(action)
-                    if (spec is None or action_id in seen or not action_id.startswith(prefix)
-                            or action_id == prefix or not _fits(spec.param, value)):
+                    if (action_id in seen or not action_id.startswith(prefix)
+                            or action_id == prefix or not _fits(action, value)):
                         return None
                     seen[action_id] = key
                     actions.append(action_id)
@@ -139,7 +138,9 @@ def _edges_pass(edges: list[etree._Element], siblings: list[str], key: Key,
 
 
 @lru_cache(maxsize=4096)
-def _fits(param: taxonomy.ParamType, value: str) -> bool:
-    """`param.check(value)` finds nothing wrong (remembered: it costs more than the walk of
-    an element, and an import meets the same few values a million times)."""
-    return param.check(value) is None
+def _fits(action: str, value: str) -> bool:
+    """`action` is in the taxonomy and its parameter's `check(value)` finds nothing wrong
+    (remembered: it costs more than the walk of an element, and an import meets the same few
+    values a million times; keyed by the two strings, whose hashes are C's)."""
+    spec = taxonomy.actions().get(action)
+    return spec is not None and spec.param.check(value) is None

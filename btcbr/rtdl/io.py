@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 from functools import cache
 from pathlib import Path
 
@@ -93,11 +94,15 @@ def read_document(source: str | Path | bytes,
         # the file's own descriptor, a read of what it holds, then of what is left up to one
         # byte over the limit, 64 KiB at a time (buffered reads, or reading the limit at once,
         # cost several times as much: an import reads a million files)
+        # (a regular file that gave fewer bytes than asked is at its end: no read for that)
         fd = os.open(source, os.O_RDONLY | os.O_CLOEXEC)
         try:
-            data = os.read(fd, min(os.fstat(fd).st_size, MAX_BYTES) + 1)
-            while len(data) <= MAX_BYTES and (more := os.read(
-                    fd, min(MAX_BYTES + 1 - len(data), 1 << 16))):
+            status = os.fstat(fd)
+            asked = min(status.st_size, MAX_BYTES) + 1
+            data = os.read(fd, asked)
+            while (len(data) <= MAX_BYTES
+                   and not (len(data) < asked and stat.S_ISREG(status.st_mode))
+                   and (more := os.read(fd, min(MAX_BYTES + 1 - len(data), 1 << 16)))):
                 data += more
         finally:
             os.close(fd)
@@ -124,7 +129,8 @@ def parse(data: bytes, name: str) -> etree._Element:
     if not data.strip():
         raise RtdlError("file is empty", "write a <CASE> document (see cases/)", path=name, line=1)
     try:
-        data.decode("utf-8")
+        if not data.isascii():  # (ASCII is UTF-8: most files need no decoding)
+            data.decode("utf-8")
     except UnicodeDecodeError as error:
         raise RtdlError("file is not UTF-8 text", "save it as UTF-8", path=name,
                         line=_line_at(data, error.start)) from None
@@ -133,7 +139,7 @@ def parse(data: bytes, name: str) -> etree._Element:
         raise RtdlError("the XML declaration names an encoding other than UTF-8",
                         'declare encoding="UTF-8" and save the file as UTF-8',
                         path=name, line=_line_at(data, declared.start(1)))
-    doctype = _DOCTYPE.search(data)
+    doctype = b"<!" in data and _DOCTYPE.search(data)  # (a plain scan first: most have none)
     if doctype:
         raise RtdlError("a DOCTYPE or ENTITY declaration is not allowed in RTDL",
                         "remove the DOCTYPE (RTDL uses no DTDs or entities)",
