@@ -47,6 +47,7 @@ class PostgresStore(SqlStore):
     placeholder = "%s"
     _blob = "BYTEA"
     _serial = "SERIAL"
+    _error = psycopg.Error
 
     def __init__(self, url: str) -> None:
         super().__init__(None, mask(url))
@@ -96,13 +97,6 @@ class PostgresStore(SqlStore):
                 f"COPY btcbr_staged ({STAGED}) FROM STDIN") as copy:
             for row in rows:
                 copy.write_row(row)
-
-    @contextmanager
-    def _staging_errors(self) -> Iterator[None]:
-        try:
-            yield
-        except psycopg.Error as error:
-            raise self._write_error(error) from None
 
     def _fetch_blob(self, sql: str) -> tuple | None:
         """In binary: as text a bytea travels as hex, twice its size, decoded on arrival."""

@@ -337,7 +337,17 @@ class SqlStore:
     _blob = "BLOB"
     _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
 
-    def _staging_errors(self) -> AbstractContextManager[None]:
+    _error: type[Exception] = Exception  # what the backend's driver raises
+
+    @contextmanager
+    def _staging_errors(self) -> Iterator[None]:
+        """A refused write into the staging table: the backend's one-line write error."""
+        try:
+            yield
+        except self._error as error:
+            raise self._write_error(error) from None
+
+    def _write_error(self, error: Any) -> CaseBaseError:
         raise NotImplementedError
 
     def _transaction(self) -> AbstractContextManager[None]:
@@ -469,6 +479,8 @@ def _changes(store: SqlStore, since: int) -> Changes:
 # ---------------------------------------------------------------------- SQLite
 class SqliteStore(SqlStore):
     """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
+
+    _error = sqlite3.DatabaseError
 
     @classmethod
     def open(cls, path: str | Path, seed: Seed | None = None, *,
@@ -606,13 +618,6 @@ class SqliteStore(SqlStore):
             yield
         finally:
             self._conn.execute("COMMIT")
-
-    @contextmanager
-    def _staging_errors(self) -> Iterator[None]:
-        try:
-            yield
-        except sqlite3.DatabaseError as error:
-            raise self._write_error(error) from None
 
     def integrity(self) -> str:
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]
