@@ -54,7 +54,7 @@ def default_registry() -> Registry:
     except ModuleNotFoundError as missing:  # pragma: no cover - only before the leaves land
         raise CompileError("the atomic-action registry (btcbr.nodes.registry) is not installed",
                            "pass registry= to compile_case") from missing
-    return registry
+    return registry.default()
 
 
 @dataclass

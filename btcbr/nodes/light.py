@@ -13,10 +13,28 @@ place of `Behaviour.__init__` under Composite's, Decorator's and Selector's own 
 from __future__ import annotations
 
 import uuid
-from collections.abc import Iterable, Iterator
-from functools import cached_property
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any, Generic, TypeVar
 
 from py_trees import behaviour, blackboard, common, logging
+
+T = TypeVar("T")
+
+
+class _OnFirstUse(Generic[T]):
+    """`functools.cached_property` without its lock (Python 3.11 takes an `RLock` on every
+    first read; a tree is built and ticked in one thread): the value is made on the first
+    read and kept in the instance's `__dict__`, where later reads find it."""
+
+    def __init__(self, make: Callable[[Any], T]) -> None:
+        self.make = make
+        self.name = make.__name__
+
+    def __get__(self, instance: Any, owner: type | None = None) -> T:
+        if instance is None:
+            return self  # type: ignore[return-value]
+        value = instance.__dict__[self.name] = self.make(instance)
+        return value
 
 
 class Light(behaviour.Behaviour):
@@ -33,20 +51,20 @@ class Light(behaviour.Behaviour):
         self.feedback_message = ""
         self.blackbox_level = common.BlackBoxLevel.NOT_A_BLACKBOX
 
-    @cached_property
-    def id(self) -> uuid.UUID:  # type: ignore[override]
+    @_OnFirstUse
+    def id(self) -> uuid.UUID:
         return uuid.uuid4()
 
-    @cached_property
-    def logger(self) -> logging.Logger:  # type: ignore[override]
+    @_OnFirstUse
+    def logger(self) -> logging.Logger:
         return logging.Logger(self.name)
 
-    @cached_property
-    def iterator(self) -> Iterator[behaviour.Behaviour]:  # type: ignore[override]
+    @_OnFirstUse
+    def iterator(self) -> Iterator[behaviour.Behaviour]:
         return self.tick()
 
-    @cached_property
-    def blackboards(self) -> list[blackboard.Client]:  # type: ignore[override]
+    @_OnFirstUse
+    def blackboards(self) -> list[blackboard.Client]:
         return []
 
     def adopt(self, children: Iterable[behaviour.Behaviour]) -> None:

@@ -64,7 +64,8 @@ class Registry:
         return set(self._classes)
 
     def create(self, step: AtomicAction, subtask: SubTask) -> ActionNode:
-        return self.get(step.name)(step, subtask)
+        cls = self._classes.get(step.name)
+        return (cls or self.get(step.name))(step, subtask)  # get: the KeyError that says why
 
     def __contains__(self, name: object) -> bool:
         return name in self._classes
