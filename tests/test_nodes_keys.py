@@ -76,3 +76,4 @@ def test_a_run_s_leaves_share_its_scope_and_write_in_its_namespace():
     assert "coke_can" in storage["/run/42/objects"]
     assert keys.COMMAND not in storage and keys.OBJECTS not in storage
     assert not any(n.blackboards for n in leaves)  # no client of their own
+    assert not py_trees.blackboard.Blackboard.clients  # nor the run's Scope: it writes in place

@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import Any
 
 import py_trees
-from py_trees.common import Access
 
 NAMESPACE = "/btcbr"
 
@@ -46,24 +45,20 @@ def scoped(key: str, namespace: str) -> str:
 
 
 class Scope:
-    """A namespace of the py_trees blackboard, read and written through its own client; keys are
-    given and listed by their default names (`HELD`, `param_key("3.2")`)."""
+    """A namespace of the py_trees blackboard, read and written in place (its storage): the
+    namespace is the run's own, so no client's access control has anything to guard there (a
+    leaf's own keys are checked by the leaf), and a client with its registrations cost more
+    than a first tick's other writes. Keys are given and listed by their default names (`HELD`,
+    `param_key("3.2")`)."""
 
     def __init__(self, namespace: str = NAMESPACE) -> None:
         self.namespace = namespace
-        self._client: py_trees.blackboard.Client | None = None  # made on the first `set`
 
     def key(self, key: str) -> str:
         return scoped(key, self.namespace)
 
     def set(self, key: str, value: Any) -> None:
-        name = self.key(key)
-        if self._client is None:  # most scopes (one per default recovery) never write
-            self._client = py_trees.blackboard.Client(name=self.namespace,
-                                                      namespace=self.namespace)
-        if not self._client.is_registered(name, Access.WRITE):
-            self._client.register_key(name, access=Access.WRITE)
-        self._client.set(name, value, overwrite=True)
+        py_trees.blackboard.Blackboard.storage[self.key(key)] = value
 
     def get(self, key: str, default: Any = None) -> Any:
         return py_trees.blackboard.Blackboard.storage.get(self.key(key), default)

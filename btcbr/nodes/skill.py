@@ -81,12 +81,13 @@ class Leaf(ActionNode):
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         return self.robot.knowledge() if self.robot is not None else {}
 
-    def resolve(self, name: str) -> str:
+    def resolve(self, name: str, kb: Mapping[str, Mapping[str, Any]] | None = None) -> str:
         """A world name for `name`: itself if the world knows it, else the object found for that
-        type (OBJECTS, then a unique knowledge-base match), else unchanged (the robot decides)."""
+        type (OBJECTS, then a unique knowledge-base match), else unchanged (the robot decides).
+        `kb`: the robot's knowledge, when the caller has just asked for it."""
         if not name:
             return name
-        kb = self.knowledge()
+        kb = self.knowledge() if kb is None else kb
         if name in kb:
             return name
         objects = self.read(keys.OBJECTS) or {}

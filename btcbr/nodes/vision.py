@@ -62,7 +62,7 @@ class FindLocationFromVision(_Look):
         room = self.subtask.target
         if kb.get(room, {}).get("kind") != "room" or not self.subtask.object:
             return {}
-        name = self.resolve(target)
+        name = self.resolve(target, kb)
         info = kb.get(name) or next((i for i in kb.values() if i.get("type") == target), {})
         return {"where": room} if info.get("kind") == "object" and info.get("room") != room \
             else {}
