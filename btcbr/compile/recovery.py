@@ -202,6 +202,14 @@ class DefaultRecovery(composites.Selector, Light):
     the start which handlers there are; `pending` how many nodes they will add."""
 
     default = True
+    # an activation's state, set anew when one starts (`_reset`); before the first, these
+    attempts = 0
+    spent = 0.0
+    refuted: frozenset[Cause] = frozenset()  # causes a handler found were not the cause
+    running: RecoveryHandler | None = None
+    started_at = 0.0
+    failure: tuple[str, str, str] | None = None
+    cause = _UNKNOWN
 
     def __init__(self, step: behaviour.Behaviour, policies: tuple[Policy, ...],
                  build: Callable[[Policy], RecoveryHandler], pending: int, budget: Budget,
@@ -216,7 +224,7 @@ class DefaultRecovery(composites.Selector, Light):
         self._build: Callable[[Policy], RecoveryHandler] | None = build
         self.pending = pending
         self._setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later
-        self._reset()
+        self.used: dict[str, int] = {}  # policy name -> times run in this activation
 
     @property
     def step_node(self) -> behaviour.Behaviour:
@@ -256,13 +264,13 @@ class DefaultRecovery(composites.Selector, Light):
         return self._board
 
     def _reset(self) -> None:
-        self.used: dict[str, int] = {}
+        self.used = {}
         self.attempts = 0
         self.spent = 0.0
-        self.refuted: set[Cause] = set()
-        self.running: RecoveryHandler | None = None
+        self.refuted = frozenset()
+        self.running = None
         self.started_at = 0.0
-        self.failure: tuple[str, str, str] | None = None
+        self.failure = None
         self.cause = _UNKNOWN
 
     def _now(self) -> float:
@@ -421,7 +429,7 @@ class DefaultRecovery(composites.Selector, Light):
         for leaf in handler.leaves():
             result = getattr(leaf, "result", None) or {}
             if result.get("was_open") and self.cause.kind == "door":
-                self.refuted.add(self.cause)
+                self.refuted |= {self.cause}
 
 
 

@@ -48,6 +48,15 @@ class ActionNode(Light):
     reads: tuple[str, ...] = ()
     writes: tuple[str, ...] = ()
     _declared: dict[str, int] = {}  # every key of the class -> _READ | _WRITE
+    # until `setup` wires the leaf (and its first run says why it failed): these
+    robot: Robot | None = None
+    dialogue: Dialogue | None = None
+    emit: Callable[[ActionResult], None] = staticmethod(_no_emit)
+    namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
+    _board: keys.Scope | None = None  # the run's part of the blackboard, made on use
+    _bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
+    reason = ""
+    detail = ""
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Collect the class's `reads` and `writes` with its bases' (once per class: the same
@@ -66,16 +75,8 @@ class ActionNode(Light):
         self.step = step
         self.subtask = subtask
         self.spec = taxonomy.action(step.name)
-        self.robot: Robot | None = None
-        self.dialogue: Dialogue | None = None
-        self.emit: Callable[[ActionResult], None] = _no_emit
-        self.namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
-        self._board: keys.Scope | None = None  # the run's part of the blackboard, made on use
         # default key name -> the _READ | _WRITE it declared
         self._keys = {keys.param_key(step.id): _READ, **self._declared}
-        self._bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
-        self.reason = ""
-        self.detail = ""
         self.result: Mapping[str, Any] = {}
 
     # -- wiring ---------------------------------------------------------------------------
