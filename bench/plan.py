@@ -117,29 +117,47 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
     """The occupancy grid of the real house's footprints (walls, doors, furniture, people,
     floor objects as they are now) copied `copies` times side by side along x, each copy's
     hallway opening into the next one's (its end walls cut there), as `fetch_pddl.grow` chains
-    the copies' hallways: the house `copies` times the size, for the path plans."""
-    world = robot.world
-    x0, y0, x1, y1 = world.bounds
-    width = x1 - x0
-    hall = max(world.rooms, key=lambda r: r.rect[2] - r.rect[0])  # the one spanning the house
-    walls = [w.rect for w in world.walls]
-    others = [r for r in robot.planner.obstacles() if r not in walls]
-    joints = [x0 + k * width for k in range(1, copies)]
-    rects, areas = [], []
+    the copies' hallways: the house `copies` times the size, for the path plans. What moves is
+    asked for anew, once per copy (`Planner.obstacles`: the queries a house that size makes);
+    the rooms and walls, fixed, are laid out once (`tiled_layout`)."""
+    bounds, areas, walls = tiled_layout(robot.world, copies)
+    width = robot.world.bounds[2] - robot.world.bounds[0]
+    fixed = {w.rect for w in robot.world.walls}
+    rects = list(walls)
     for k in range(copies):
         dx = k * width
-        areas += [(r.rect[0] + dx, r.rect[1], r.rect[2] + dx, r.rect[3]) for r in world.rooms]
-        rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in others]
-        for r in walls:
-            r = (r[0] + dx, r[1], r[2] + dx, r[3])
-            if any(r[0] <= j <= r[2] for j in joints):  # keep what is beside the hallway
-                rects += [(r[0], r[1], r[2], min(r[3], hall.rect[1]))] if r[1] < hall.rect[1] \
-                    else []
-                rects += [(r[0], max(r[1], hall.rect[3]), r[2], r[3])] if r[3] > hall.rect[3] \
-                    else []
-            else:
-                rects.append(r)
-    return Grid.build((x0, y0, x0 + copies * width, y1), areas, rects, INFLATION)
+        rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in robot.planner.obstacles()
+                  if r not in fixed]
+    return Grid.build(bounds, areas, rects, INFLATION)
+
+
+_LAYOUTS: dict[tuple[int, int], tuple] = {}
+
+
+def tiled_layout(world, copies: int) -> tuple:
+    """`tiled_grid`'s fixed part: its bounds, the rooms' rects and the walls' (cut where the
+    hallways join), computed once per world and size."""
+    key = (id(world), copies)
+    if key not in _LAYOUTS:
+        x0, y0, x1, y1 = world.bounds
+        width = x1 - x0
+        hall = max(world.rooms, key=lambda r: r.rect[2] - r.rect[0])  # spanning the house
+        joints = [x0 + k * width for k in range(1, copies)]
+        rects, areas = [], []
+        for k in range(copies):
+            dx = k * width
+            areas += [(r.rect[0] + dx, r.rect[1], r.rect[2] + dx, r.rect[3]) for r in world.rooms]
+            for w in world.walls:
+                r = (w.rect[0] + dx, w.rect[1], w.rect[2] + dx, w.rect[3])
+                if any(r[0] <= j <= r[2] for j in joints):  # keep what is beside the hallway
+                    rects += [(r[0], r[1], r[2], min(r[3], hall.rect[1]))] \
+                        if r[1] < hall.rect[1] else []
+                    rects += [(r[0], max(r[1], hall.rect[3]), r[2], r[3])] \
+                        if r[3] > hall.rect[3] else []
+                else:
+                    rects.append(r)
+        _LAYOUTS[key] = ((x0, y0, x0 + copies * width, y1), areas, rects)
+    return _LAYOUTS[key]
 
 
 def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = False) -> int:

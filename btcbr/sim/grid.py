@@ -449,11 +449,7 @@ class Roadmap:
         ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
         here = np.asarray([start], dtype=float)
         near = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).argsort(kind="stable")
-        # the start's legs to its ranked ends and to every node: probed together; the ends'
-        # in full, in order (the first in sight is the nearest)
-        legs_to = np.concatenate((ends[near[ranks]], nodes))
-        counts, ok = g._probes_free(here, legs_to, True)
-        k = g._first_full(here, legs_to, counts, ok[:len(ranks)].nonzero()[0], True)
+        k = g.first_free(here, ends[near[ranks]], True)  # the first in sight is the nearest
         if k == 0:  # the nearest end in sight: no way to an end is shorter than that line
             return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
         best, best_at, best_end = math.inf, -1, k
@@ -466,7 +462,9 @@ class Roadmap:
         # the first legs that may lead to better, taken as in sight when their probes pass:
         # the way found is checked in full (and found again without its first leg if that
         # fails)
-        sees = (ok[len(ranks):] & (legs + gap < best)).nonzero()[0]
+        sees = (legs + gap < best).nonzero()[0]
+        _, ok = g._probes_free(here, nodes[sees], True)
+        sees = sees[ok]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
             first = through.argmin(axis=0)
@@ -481,6 +479,9 @@ class Roadmap:
                 at, size = at + size, size * 2
                 last = np.hypot(nodes[take, 0, None] - ends[:, 0],
                                 nodes[take, 1, None] - ends[:, 1])
+                keep = so_far[take] + np.minimum.reduce(last, axis=1) < found
+                if not keep.all():  # (their nearest end is no better)
+                    take, last = take[keep], last[keep]
                 near_k = last.argsort(axis=1, kind="stable")
                 tried = near_k[:, ranks]
                 total = (so_far[take, None]
@@ -497,7 +498,7 @@ class Roadmap:
             if found == best:
                 break
             u = int(first[v])
-            if g._samples_free(here, nodes[u:u + 1], counts[len(ranks) + u:][:1], True)[0]:
+            if g.segments_free(here, nodes[u:u + 1], True)[0]:
                 best_at, best_end, near = v + 1, v_end, v_near
                 break
             sees = sees[sees != u]
