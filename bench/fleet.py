@@ -33,8 +33,11 @@ uses `--db postgresql://...`. On a shared machine, wall time includes waiting fo
 seconds are printed beside it. Last line: one JSON object: `lost_writes`, `duplicate_ids`
 (both backends), `propagation_p99_ms` (PostgreSQL), `open_1m_s` and `import_cases_per_s` (the
 slower backend's), `import_speedup` (fast path over full path, wall, the smaller of the two
-backends), then `fleet` and `large` (every figure above, per backend), `open_1m_s_by_backend`
-and `load_average`.
+backends), then `fleet` and `large` (every figure above, per backend; an import's also gives
+the CPU per file of this process, `main_us_per_file`: staging, merging, re-packing, and of
+its workers, `workers_us_per_file`: reading, parsing, checking), `open_1m_s_by_backend` and
+`load_average`. `--import-only`: the import part alone (both backends, each with its full-path
+baseline); its JSON has `import_cases_per_s`, `import_speedup`, `large` and `load_average`.
 """
 
 from __future__ import annotations
@@ -293,22 +296,26 @@ def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False) 
             (folder / f"gen-{i:07d}.xml").write_bytes(document(i, rng))
     from btcbr.casebase import CaseBase, importing
 
-    def cpu() -> float:  # this process and its (finished) workers
-        return sum(t for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
-                   for t in resource.getrusage(who)[:2])
+    def cpu() -> tuple[float, float]:  # this process, its (finished) workers
+        return tuple(sum(resource.getrusage(who)[:2])
+                     for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
 
     fast = importing.fast_row
     if full_path:  # the workers are forks: they see it too
         importing.fast_row = lambda data, name: None
     try:
         with CaseBase.open(db, seed_dir=None) as cb:
-            wall, used = time.perf_counter(), cpu()
+            wall, (main, workers) = time.perf_counter(), cpu()
             report = cb.import_paths([folder])
-            wall, used = time.perf_counter() - wall, cpu() - used
+            wall = time.perf_counter() - wall
+            main, workers = cpu()[0] - main, cpu()[1] - workers
     finally:
         importing.fast_row = fast
     assert report.imported == n, report
-    return {"imported": n, "cases_per_s": round(n / wall), "cases_per_cpu_s": round(n / used),
+    return {"imported": n, "cases_per_s": round(n / wall),
+            "cases_per_cpu_s": round(n / (main + workers)),
+            "main_us_per_file": round(main / n * 1e6, 1),
+            "workers_us_per_file": round(workers / n * 1e6, 1),
             "load_average": round(os.getloadavg()[0], 2)}
 
 
@@ -342,6 +349,8 @@ def main() -> None:
                         "is timed on (its per-case cost times --cases is the baseline)")
     parser.add_argument("--quick", action="store_true",
                         help="a short fleet run (the million-case part runs in full)")
+    parser.add_argument("--import-only", action="store_true",
+                        help="only the import part (both backends, with its baseline)")
     parser.add_argument("--db", help="a postgresql:// URL to use instead of a throwaway server")
     for hidden in ("--robot", "--work", "--barrier"):
         parser.add_argument(hidden, help=argparse.SUPPRESS)
@@ -362,7 +371,9 @@ def main() -> None:
     url = (lambda name: cluster.create(name)) if cluster else (lambda name: args.db)
     try:
         results: dict = {}
-        for backend, db in (("postgresql", url("fleet")), ("sqlite", str(work / "fleet.db"))):
+        large: dict = {"sqlite": {}, "postgresql": {}}
+        for backend, db in () if args.import_only else (("postgresql", url("fleet")),
+                                                         ("sqlite", str(work / "fleet.db"))):
             f = fleet(db, args.robots, args, work)
             results[backend] = f
             print(f"{backend:10s} {f['robots']} robots: {f['stored']} cases learned, lost "
@@ -371,8 +382,8 @@ def main() -> None:
                   f"({f['propagated']} sightings); retrieve p50 {f['retrieve_p50_ms']} ms p99 "
                   f"{f['retrieve_p99_ms']} ms ({f['retrieves']}); sim runs "
                   f"{f['sim_success']}/{f['sim_runs']} succeeded", flush=True)
-        large = {}
-        for backend, db in (("sqlite", str(work / "large.db")), ("postgresql", url("large"))):
+        for backend, db in () if args.import_only else (("sqlite", str(work / "large.db")),
+                                                         ("postgresql", url("large"))):
             t = time.perf_counter()
             build_base(db, args.cases)
             built = time.perf_counter() - t
@@ -380,7 +391,7 @@ def main() -> None:
             per_case = baseline_open(args.baseline_n, work)
             o["baseline_open_s"] = round(per_case * args.cases, 1)
             o["speedup"] = round(o["baseline_open_s"] / o["open_s"], 1)
-            large[backend] = o
+            large[backend].update(o)
             print(f"{backend:10s} open {o['cases']} cases: {o['open_s']} s wall, "
                   f"{o['open_cpu_s']} s CPU (row by row as before: ~{o['baseline_open_s']} s, "
                   f"x{o['speedup']}); index {o['index_bytes_per_case']} B/case, peak "
@@ -400,22 +411,27 @@ def main() -> None:
                 large[backend]["import"] = i
             print(f"{backend:10s} import {i['imported']} files"
                   f"{' (full path, as before)' if full else ''}: {i['cases_per_s']} cases/s "
-                  f"wall, {i['cases_per_cpu_s']} cases/CPU-s (load {i['load_average']})",
-                  flush=True)
+                  f"wall, {i['cases_per_cpu_s']} cases/CPU-s (CPU per file: this process "
+                  f"{i['main_us_per_file']} µs, workers {i['workers_us_per_file']} µs; load "
+                  f"{i['load_average']})", flush=True)
     finally:
         if cluster:
             cluster.close()
         import shutil
 
         shutil.rmtree(work, ignore_errors=True)
+    imports = {
+        "import_cases_per_s": min(large[b]["import"]["cases_per_s"] for b in large),
+        "import_speedup": min(large[b]["import"]["speedup"] for b in large)}
+    if args.import_only:
+        print(json.dumps({**imports, "large": large, "load_average": os.getloadavg()[0]}))
+        return
     pg = results["postgresql"]
     print(json.dumps({
         "lost_writes": pg["lost_writes"] + results["sqlite"]["lost_writes"],
         "duplicate_ids": pg["duplicate_ids"] + results["sqlite"]["duplicate_ids"],
         "propagation_p99_ms": pg["propagation_p99_ms"],
-        "open_1m_s": max(large[b]["open_s"] for b in large),
-        "import_cases_per_s": min(large[b]["import"]["cases_per_s"] for b in large),
-        "import_speedup": min(large[b]["import"]["speedup"] for b in large),
+        "open_1m_s": max(large[b]["open_s"] for b in large), **imports,
         "fleet": results, "large": large,
         "open_1m_s_by_backend": {b: large[b]["open_s"] for b in large},
         "load_average": os.getloadavg()[0]}))
