@@ -40,8 +40,8 @@ from btcbr.rtdl.model import Case, Source
 from btcbr.rtdl.multierror import RtdlErrors, flatten
 from btcbr.rtdl.source import SourceMap
 
-CHUNK = 1000  # files checked (and spooled) together, by one worker
-PARALLEL = 2 * CHUNK  # from this many files, worker processes check them (one per CPU)
+CHUNK = 500  # files checked together, by one worker (the last chunks keep both CPUs busy)
+PARALLEL = 2000  # from this many files, worker processes check them (one per CPU)
 
 Problem = tuple[int, str, str, str | None, int | None]  # file number, what, todo, path, line
 
