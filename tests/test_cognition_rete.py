@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import itertools
 import random
+from collections.abc import Callable
 from dataclasses import replace
 
 import pytest
@@ -32,6 +33,7 @@ from experta import (
 )
 from experta.fact import InitialFact
 from experta.matchers import ReteMatcher
+from experta.matchers.rete.check import FeatureCheck, TypeCheck
 from test_cognition_support import SEEN_CAN, facts, result
 
 from btcbr.casebase import parse
@@ -123,6 +125,44 @@ def test_every_answer_is_understood_alike(path):
         q = Question(1, ask.text, ask.kind, ask.choices)
         f = facts().after_ask(ask, q)
         assert TUNED.on_answer(case, q, text, f) == STOCK.on_answer(case, q, text, f)
+
+
+def test_a_field_test_answers_as_experta_checks_it():
+    """Literal, wildcard and predicate constraints, alone and combined, on values of several
+    types (numpy's compare to arrays of booleans, not to bools)."""
+    import numpy as np
+
+    from btcbr.cognition.rete import _fact_test, _path_test
+
+    hows = [L(1), "x" << L(1), W(), MATCH.v, P(bool), "p" << P(bool), MATCH.v & P(bool),
+            L(1) | L(2), MATCH.v & L(np.int64(2)), L(1) & P(bool), (L(0) | L(1)) & MATCH.v]
+    values = [0, 1, 2, "", "a", None, (), (1,), np.int64(1), np.float64(2.0), True]
+    def outcome(test: Callable, fact: Fact) -> object:
+        try:
+            got = test(fact)
+        except ValueError as error:  # e.g. an array's truth value: raised alike
+            return type(error)
+        return type(got), got
+
+    def as_path(answer: object) -> object:
+        """What a path of that one check leaves: no context when the check fails, else its
+        bindings (none when it answers True)."""
+        if answer is ValueError:
+            return answer
+        _, got = answer
+        return None if not got else {} if got is True else got
+
+    for how in hows:
+        check = FeatureCheck("f", how)
+        path = _path_test([TypeCheck(A), check], A)
+        for value in values:
+            fact = A(f=value)
+            expected = outcome(check, fact)
+            assert outcome(_fact_test(check), fact) == expected, (how, value)
+            got = outcome(path, fact)
+            assert (got if got is ValueError else got[1]) == as_path(expected), (how, value)
+        assert _fact_test(check)(A()) is check(A()) is False  # no such field
+        assert path(A()) is None
 
 
 # -- the matcher alone: activations after every change ------------------------------------

@@ -30,7 +30,7 @@ from collections.abc import Callable
 from typing import Any
 
 from experta.activation import Activation
-from experta.fieldconstraint import ANDFC, NOTFC, ORFC, FieldConstraint, L, P, W
+from experta.fieldconstraint import ANDFC, NOTFC, ORFC, L, P, W
 from experta.matchers import ReteMatcher
 from experta.matchers.rete.check import (
     FactCapture,
@@ -53,23 +53,26 @@ Emit = Callable[[bool, Any, dict], None]  # (valid, facts, context): a node's in
 
 
 # -- alpha tests --------------------------------------------------------------------------
-def _value_test(how: FieldConstraint) -> Callable[[Any], Any] | None:
-    """What experta's check function for `how` returns for a field's value (False, True or
-    the bindings), without logging; None for a constraint it does not mirror (a negation)."""
+def _value_test(check: FeatureCheck) -> Callable[[Any], Any] | None:
+    """What experta's check function computes for a field's value (False, True or the
+    bindings), from the constraint it holds (experta shares one check among equal
+    constraints: the first one's), without logging; None for one it does not mirror (a
+    negation)."""
+    how, expected = check.how, check.expected
     if isinstance(how, L):
-        value, bind = how.value, how.__bind__
+        value, bind = expected.value, expected.__bind__
         if bind is None:
-            return lambda actual: value == actual
+            return lambda actual: True if value == actual else False
         return lambda actual: {bind: actual} if value == actual else False
     if isinstance(how, W):
-        bind = how.__bind__
+        bind = expected.__bind__
         return (lambda actual: True) if bind is None else (lambda actual: {bind: actual})
     if isinstance(how, P):
-        match, bind = how.match, how.__bind__
+        match, bind = expected.match, expected.__bind__
         if bind is None:
             return lambda actual: True if match(actual) else False
         return lambda actual: {bind: actual} if match(actual) else False
-    made = [_value_test(x) for x in how] if isinstance(how, (ANDFC, ORFC)) else [None]
+    made = [_value_test(x) for x in expected] if isinstance(how, (ANDFC, ORFC)) else [None]
     parts = [part for part in made if part is not None]
     if len(parts) < len(made):
         return None
@@ -105,7 +108,7 @@ def _fact_test(check: Callable) -> Callable[[Any], Any]:
     if not isinstance(check, FeatureCheck) or not isinstance(what, str) or "__" in what:
         return check
     key: str | int = int(what) if what.isnumeric() else what
-    test = _value_test(check.how)
+    test = _value_test(check)
     if test is None:
         return check
 
@@ -149,7 +152,7 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
         if isinstance(check, FactCapture):
             capture = check.bind
         elif field is not None and isinstance(how, L) and how.__bind__ is None:
-            literals.append((field, how.value))
+            literals.append((field, check.expected.value))
         elif field is not None and isinstance(how, W) and how.__bind__ is not None:
             wilds.append((how.__bind__, field))
         elif _check_binds(check):
