@@ -206,6 +206,27 @@ def test_import_skips_duplicates_and_keeps_the_first_file_of_a_content(db, tmp_p
         assert len(cb) == SHIPPED + 1 and cb.get("z-first").subtasks == new.subtasks
 
 
+def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
+    """The rows staged while the files are checked take no lock: another robot retains in
+    the middle of an import's checking (two chunks staged), and both land."""
+    from btcbr.casebase import importing
+
+    monkeypatch.setattr(importing, "CHUNK", 5)
+    with CaseBase.open(db) as cb, CaseBase.open(db) as other:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(20):
+            (tmp_path / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+        retained = []
+
+        def progress(stage: str, n: int, total: int) -> None:
+            if stage == "validate" and n == 10:
+                retained.append(other.retain(variant(glass, 99, "w")))
+
+        assert cb.import_paths([tmp_path], progress=progress).imported == 20
+        assert isinstance(retained[0], Stored) and retained[0].case_id == "w-99"
+    assert count(db) == SHIPPED + 21
+
+
 def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypatch):
     """Chunks of 5 files, checked by forked workers: an id used twice and a broken file in
     different chunks are both reported (nothing written); once fixed, every case is stored as
