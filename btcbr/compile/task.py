@@ -126,7 +126,7 @@ class TaskTree:
         whose `Scope` they share); nodes added later get the same."""
         if "namespace" in kwargs:
             self._board = Scope(kwargs["namespace"])
-            kwargs = {**kwargs, "board": self._board}  # one client for all the run's leaves
+            kwargs = {**kwargs, "board": self._board}  # one Scope for all the run's leaves
         if "emit" in kwargs:
             self._emit = kwargs["emit"]
             kwargs = {**kwargs, "emit": self._on_result}

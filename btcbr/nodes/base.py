@@ -111,8 +111,9 @@ class ActionNode(Light):
     def bb(self) -> py_trees.blackboard.Client:
         """A blackboard client of the leaf with every key it declared registered, for whoever
         inspects what the leaf reads and writes (the BT.CPP ports). The leaf itself reads and
-        writes through the run's `board` and its one client: a client per leaf costs more than
-        the rest of the leaf, and most leaves of a tree are recovery steps that never run."""
+        writes through the run's `board`, checking its declared keys: a client per leaf costs
+        more than the rest of the leaf, and most leaves of a tree are recovery steps that never
+        run."""
         if self._bb is None:
             self._bb = self.attach_blackboard_client(name=self.name)
             self._register_all()
