@@ -14,8 +14,8 @@ import re
 import stat
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import xmlschema
 from lxml import etree
 
 from btcbr.core.errors import RtdlError
@@ -33,6 +33,9 @@ from btcbr.rtdl.model import (
 from btcbr.rtdl.multierror import RtdlErrors
 from btcbr.rtdl.source import Key, SourceMap
 
+if TYPE_CHECKING:
+    import xmlschema
+
 SCHEMA_FILE = Path(__file__).with_name("rtdl.xsd")
 MAX_BYTES = 1 << 20  # 1 MiB: the largest hand-made case is ~5 KiB
 MAX_SCHEMA_ERRORS = 20  # per file; more would only repeat themselves
@@ -44,7 +47,10 @@ _DECLARED_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*["']([A-Za-z
 
 @cache
 def schema() -> xmlschema.XMLSchema:
-    """The RTDL schema, built once per process (building it takes ~0.1 s)."""
+    """The RTDL schema, built once per process (building it takes ~0.1 s). xmlschema itself
+    (0.3 s to import) loads here: only a file libxml2 rejects, or a full check, needs it."""
+    import xmlschema
+
     return xmlschema.XMLSchema(str(SCHEMA_FILE))
 
 
