@@ -12,7 +12,8 @@ adapted, compiled and path-planned anew, the engine's Rete networks start with e
 (`CognitiveEngine.forget`; their matchers keep nothing per fact value), and the tree is set up
 in a run namespace of its own, as the manager does. What stays across plans depends on the house and
 the case base only: the engine's Rete networks (built once), the parsed cases and retrieval
-index, the occupancy grid and its roadmap (built at house load, below). A step's
+index, the occupancy grid and its roadmap (built at house load, below); once loaded, they are
+frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run` does). A step's
 default-recovery handlers are built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
@@ -55,6 +56,7 @@ search alone) and the 1-minute load average at the start and end (`load_average`
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib.util
 import itertools
 import json
@@ -365,6 +367,8 @@ def main() -> None:
         domain = folder / "domain.pddl"
         domain.write_text(DOMAIN)
         shipped = CaseBase.open(folder / "shipped.db")
+        gc.collect()  # what was loaded lives as long as the process: frozen, as `btcbr run` does
+        gc.freeze()
         for copies in (1, 2, 4):
             tag = "" if copies == 1 else f"_x{copies}"
             grown = grow(knowledge, copies)

@@ -1,5 +1,6 @@
 """Shared pytest fixtures (each area adds its own, additively)."""
 
+import gc
 import shutil
 
 import py_trees
@@ -37,6 +38,15 @@ def _case_base_in_tmp(tmp_path_factory, monkeypatch):
     folder = tmp_path_factory.mktemp("db")
     monkeypatch.setenv("BTCBR_DB", str(folder / "cases.db"))
     monkeypatch.setenv("BTCBR_OUTBOX", str(folder / "outbox.db"))
+
+
+@pytest.fixture(autouse=True)
+def _unfrozen():
+    """A `btcbr run` in this process freezes what its session loaded (`gc.freeze`): thawed after
+    the test, so what one test left behind does not outlive it."""
+    yield
+    if gc.get_freeze_count():
+        gc.unfreeze()
 
 
 @pytest.fixture

@@ -88,3 +88,21 @@ def test_cases_teach_rejects_an_unknown_action_in_one_line(tmp_path, capsys):
     code = main(["cases", "teach", "dance", "Wait: Boogie", "--db", str(tmp_path / "c.db")])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "Boogie" in err
+
+
+def test_a_session_freezes_what_it_loaded(tmp_path):
+    """`btcbr run` freezes the house, case base and rule networks it loaded: the cycle
+    collector then skips them for the rest of the process (they live as long as it)."""
+    import gc
+
+    from btcbr.cli import build_parser
+    from btcbr.cli.run import open_session
+
+    gc.unfreeze()
+    args = build_parser().parse_args(["run", "Bring me a coke", "--db", str(tmp_path / "c.db")])
+    manager = open_session(args)
+    try:
+        assert gc.get_freeze_count() > 1000
+        assert not any(o is manager for g in (0, 1, 2) for o in gc.get_objects(generation=g))
+    finally:
+        manager.robot.close()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -65,7 +66,13 @@ def open_session(args: argparse.Namespace):
                            f"use one of {', '.join(sorted(profiles))} or give --users FILE")
     casebase = CaseBase.open(args.db)
     robot = PyBulletRobot(args.world, seed=args.seed, faults=args.faults)
-    return Manager(casebase, robot, profiles)
+    manager = Manager(casebase, robot, profiles)
+    # What a session loads (house, case base, rule networks) lives as long as the process:
+    # frozen, the cycle collector no longer walks it on every older-generation collection
+    # (~0.1-0.3 ms of a 3 ms plan, bench/plan.py does the same); today's garbage goes first
+    gc.collect()
+    gc.freeze()
+    return manager
 
 
 def _ask_on_terminal(question: Question) -> str | None:
