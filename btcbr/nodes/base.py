@@ -132,7 +132,7 @@ class ActionNode(Light):
         """Declare one more blackboard key this leaf reads (or writes), beside its class's
         `reads` and `writes`. A key declared for reading and then for writing is both."""
         declared = self._keys.get(key, 0)
-        self._keys[key] = declared | (_WRITE if write else 0 if declared & _WRITE else _READ)
+        self._keys[key] = (declared | _WRITE) if write else (declared or _READ)
         if self._bb is not None:
             self._register_all()
 
