@@ -1,6 +1,7 @@
-"""The lean matcher (`btcbr.cognition.rete`) decides exactly as experta's own does: the same
-records and adapted cases from the engine, and the same activations from the matcher after
-every change, on the shipped rules and on rules that use every construct experta offers."""
+"""The lean matcher (`btcbr.cognition.rete`) and engine cycle (`btcbr.cognition.cycle`) decide
+exactly as experta's own do: the same records and adapted cases from the engine, and the same
+activations from the matcher after every change, on the shipped rules and on rules that use
+every construct experta offers."""
 
 from __future__ import annotations
 
@@ -38,6 +39,7 @@ from test_cognition_support import SEEN_CAN, facts, result
 
 from btcbr.casebase import parse
 from btcbr.cognition import CognitiveEngine, load_profiles, ops
+from btcbr.cognition.cycle import LeanEngine, LeanFactList
 from btcbr.cognition.facts import Phase
 from btcbr.cognition.rete import DepthStrategy, LeanReteMatcher
 from btcbr.core.robot import Capabilities
@@ -57,16 +59,21 @@ VARIED = ("bring me a cöke", "gieß die Blumen ☕", "bring me\ta coke\n", "Bri
           *sorted({load(p).metadata.description for p in CASES}))
 
 
+EXPERTAS_CYCLE = {name: getattr(KnowledgeEngine, name)
+                  for name in ("reset", "declare", "run", "get_deffacts")}
+
+
 def stock_engine() -> CognitiveEngine:
-    """The same rule sets over experta's own matcher and strategy, as shipped (imported
-    after btcbr.cognition, which makes experta importable on this Python)."""
+    """The same rule sets over experta's own matcher, strategy and engine cycle, as shipped
+    (imported after btcbr.cognition, which makes experta importable on this Python)."""
     from experta.strategies import DepthStrategy as StockDepthStrategy
 
     engine = CognitiveEngine()
     for phase, tuned in engine._engines.items():
         cls = type(tuned)
-        stock = type(f"Stock{cls.__name__}", (cls,), {"__matcher__": ReteMatcher,
-                                                        "__strategy__": StockDepthStrategy})
+        stock = type(f"Stock{cls.__name__}", (cls,), {
+            **EXPERTAS_CYCLE, "__matcher__": ReteMatcher,
+            "__strategy__": StockDepthStrategy})
         engine._engines[phase] = stock()
     engine._engine = engine._engines["plan"]
     return engine
@@ -75,9 +82,14 @@ def stock_engine() -> CognitiveEngine:
 TUNED, STOCK = CognitiveEngine(), stock_engine()
 
 
-def test_the_engines_differ_only_in_the_matcher():
-    assert isinstance(TUNED._engines["plan"].matcher, LeanReteMatcher)
-    assert not isinstance(STOCK._engines["plan"].matcher, LeanReteMatcher)
+def test_the_engines_differ_only_in_the_matcher_and_cycle():
+    tuned, stock = TUNED._engines["plan"], STOCK._engines["plan"]
+    assert isinstance(tuned.matcher, LeanReteMatcher)
+    assert not isinstance(stock.matcher, LeanReteMatcher)
+    assert isinstance(tuned.facts, LeanFactList)
+    for name, method in EXPERTAS_CYCLE.items():
+        assert getattr(type(stock), name) is method
+        assert getattr(type(tuned), name) is not method
 
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
@@ -324,10 +336,13 @@ def test_every_construct_gets_the_same_activations(seed):
 
 
 def test_every_construct_fires_alike_in_the_engine():
+    """experta's engine and matcher against the lean ones: the same firings, fact list (ids
+    and contents) and agenda, duplicates refused alike, with rules that declare, modify and
+    retract as they fire."""
     class Stock(Every):
         __matcher__ = ReteMatcher
 
-    class Lean(Every):
+    class Lean(LeanEngine, Every):
         __matcher__ = LeanReteMatcher
         __strategy__ = DepthStrategy
 
@@ -335,16 +350,35 @@ def test_every_construct_fires_alike_in_the_engine():
     fired = 0
     for _ in range(30):
         given = facts_of(rng, EVERY_KINDS, rng.randint(1, 7))
-        logs = []
+        seen = []
         for cls in (Stock, Lean):
             engine = cls()
             engine.reset()
-            engine.declare(*(type(f)(**f) for f in given))
+            declared = [engine.declare(*(type(f)(**f) for f in given[:2]))]
+            declared += [engine.declare(type(f)(**f)) for f in given]  # some are duplicates
             engine.run(200)
-            logs.append(engine.log)
-        assert logs[0] == logs[1]
-        fired += len(logs[0])
+            engine.declare(*(type(f)(**f) for f in given[-2:]))
+            seen.append((engine.log, [None if f is None else f["__factid__"] for f in declared],
+                         [(i, repr(f)) for i, f in engine.facts.items()],
+                         [(a.rule._wrapped.__name__, a.key) for a in engine.agenda.activations]))
+        assert seen[0] == seen[1]
+        fired += len(seen[0][0])
     assert fired > 100  # the rules do fire
+
+
+@pytest.mark.parametrize("bad", [A(x=P(bool)), A(x__y=1), A(**{"_x__y_": 1}), "A(x=1)"])
+def test_an_undeclarable_fact_is_refused_as_experta_refuses_it(bad):
+    class Lean(LeanEngine, Every):
+        __matcher__ = LeanReteMatcher
+
+    refusals = []
+    for engine in (Every(), Lean()):
+        engine.reset()
+        with pytest.raises(Exception) as refused:
+            engine.declare(A(x=1), bad)
+        said = str(refused.value) if isinstance(bad, Fact) else ""  # (a str: no such method)
+        refusals.append((type(refused.value), said, len(engine.facts)))
+    assert refusals[0] == refusals[1]
 
 
 @functools.cache

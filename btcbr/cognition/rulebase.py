@@ -6,16 +6,15 @@ react to facts another declared. A rule's body calls `self.adapt(model, rule, ch
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from experta import KnowledgeEngine
 from rapidfuzz import fuzz
 
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
+from btcbr.cognition.cycle import LeanEngine
 from btcbr.cognition.facts import Facts
 from btcbr.cognition.rete import DepthStrategy, LeanReteMatcher
 from btcbr.rtdl.model import Case
@@ -73,7 +72,7 @@ def grasp_action(shape: str) -> str:
     return GRASP_FOR_SHAPE.get(shape, "Grasp")
 
 
-class RuleBase(KnowledgeEngine):
+class RuleBase(LeanEngine):
     """The state one run of the engine works on, and the record sink."""
 
     __matcher__ = LeanReteMatcher
@@ -81,17 +80,10 @@ class RuleBase(KnowledgeEngine):
 
     def __init__(self) -> None:
         super().__init__()
-        self._deffacts = super().get_deffacts()
-        for deffacts in self._deffacts:  # a reset inspects each one's signature: once is enough
-            deffacts.__signature__ = inspect.signature(deffacts)
         self.records: list[Adaptation] = []
         self.case: Case | None = None
         self.facts_in: Facts = Facts()
         self.stopped = False
-
-    def get_deffacts(self) -> list:
-        """experta's, listed once: it looks them up among every member on each reset."""
-        return self._deffacts
 
     def begin(self, case: Case | None, facts: Facts) -> None:
         self.records, self.case, self.facts_in = [], case, facts

@@ -1,0 +1,134 @@
+"""experta's engine cycle (fact list, declare, reset, run loop), without its overhead.
+
+With the matcher made lean (`rete.py`), most of a plan's adaptation went to experta's engine
+around it: every declared fact is checked key by key through method calls (`is_special`,
+`has_nested_accessor`), every firing formats its log line whether or not anyone logs, and a
+reset rebuilds its deffacts by signature. `LeanEngine` is `KnowledgeEngine` with lean twins of
+`reset`, `declare`, `retract` and `run` that do what experta's do in the same order: the same
+checks and errors, the same fact ids and duplicate rule, the same activations handed to the
+same strategy, the same firings; experta's watchers still log facts, activations and firings
+when watched. Rules stay written as experta `Rule`s on a `KnowledgeEngine`.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from experta import KnowledgeEngine, watchers
+from experta.agenda import Agenda
+from experta.conditionalelement import ConditionalElement
+from experta.fact import Fact
+from experta.factlist import FactList
+
+_INFO = logging.INFO
+
+
+def _special(key: object) -> bool:
+    """experta's `Fact.is_special`: a `__name__` key the engine sets (fact id, binding)."""
+    return isinstance(key, str) and key.startswith("__") and key.endswith("__")
+
+
+class LeanFactList(FactList):
+    """experta's `FactList`: the same ids, duplicate rule and change lists, computed inline."""
+
+    def declare(self, fact: Any) -> Any:
+        if not isinstance(fact, Fact):
+            raise ValueError("The fact must descend the Fact class.")
+        if fact.__fields__:
+            fact.validate()
+        fact_id = frozenset([fact.__class__, *((k, v) for k, v in fact.items()
+                                               if not _special(k))])
+        counter = self.reference_counter
+        if self.duplication or fact_id not in counter:
+            idx = self.last_index
+            dict.__setitem__(fact, "__factid__", idx)
+            self[idx] = fact
+            self.last_index = idx + 1
+            self.added.append(fact)
+            counter[fact_id] += 1
+            if watchers.FACTS.isEnabledFor(_INFO):
+                watchers.FACTS.info(" ==> %s: %r", fact, fact)
+            return fact
+        return None
+
+
+def _check_declarable(facts: tuple) -> None:
+    """experta's checks before a declaration, with its errors: no conditional elements among
+    the values, no nested accessor (a double underscore inside a key)."""
+    for fact in facts:
+        for value in fact.values():
+            if isinstance(value, ConditionalElement):
+                raise TypeError("Declared facts cannot contain conditional elements")
+    for fact in facts:
+        for key in fact:
+            if "__" in (key.strip("_") if isinstance(key, str) else str(key).strip("_")):
+                raise KeyError("Cannot declare facts containing double underscores as keys.")
+
+
+class LeanEngine(KnowledgeEngine):
+    """`KnowledgeEngine` with the lean cycle (see the module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.facts = LeanFactList()
+        self._deffacts = super().get_deffacts()  # experta looks them up among all members
+
+    def get_deffacts(self) -> list:
+        return self._deffacts
+
+    def reset(self, **kwargs: Any) -> None:
+        """experta's reset: empty agenda, fact list and matcher, then the deffacts declared
+        (given the keyword arguments they name, as experta does)."""
+        if kwargs:
+            super().reset(**kwargs)
+            return
+        self.agenda = Agenda()
+        self.facts = LeanFactList()
+        self.matcher.reset()
+        facts: list = []
+        for deffacts in self._deffacts:
+            facts.extend(deffacts())
+        self._declare(tuple(facts))
+        self.running = False
+
+    def declare(self, *facts: Any) -> Any:
+        if not self.facts:
+            watchers.ENGINE.warning("Declaring fact before reset()")
+        return self._declare(facts)
+
+    def _declare(self, facts: tuple) -> Any:
+        _check_declarable(facts)
+        last = None
+        declare = self.facts.declare
+        for fact in facts:
+            last = declare(fact)
+        if not self.running:
+            added, removed = self.get_activations()
+            self.strategy.update_agenda(self.agenda, added, removed)
+        return last
+
+    def run(self, steps: float = float("inf")) -> None:
+        """experta's run loop: fire the agenda's next activation until it is empty, the steps
+        are spent or a rule halts."""
+        self.running = True
+        execution = 0
+        agenda_watched = watchers.worth("AGENDA", "DEBUG")
+        while steps > 0 and self.running:
+            added, removed = self.get_activations()
+            self.strategy.update_agenda(self.agenda, added, removed)
+            if agenda_watched:  # pragma: no cover - experta's debug listing
+                for idx, act in enumerate(self.agenda.activations):
+                    watchers.AGENDA.debug("%d: %r %r", idx, act.rule.__name__,
+                                          ", ".join(str(f) for f in act.facts))
+            activation = self.agenda.get_next()
+            if activation is None:
+                break
+            steps -= 1
+            execution += 1
+            if watchers.RULES.isEnabledFor(_INFO):
+                watchers.RULES.info("FIRE %s %s: %s", execution, activation.rule.__name__,
+                                    ", ".join(str(f) for f in activation.facts))
+            activation.rule(self, **{k: v for k, v in activation.context.items()
+                                     if not k.startswith("__")})
+        self.running = False
