@@ -29,6 +29,31 @@ def _special(key: object) -> bool:
     return isinstance(key, str) and key.startswith("__") and key.endswith("__")
 
 
+_is_element = ConditionalElement.__instancecheck__
+
+
+def _plain(fact: object) -> bool:
+    """Whether experta's checks before a declaration pass on `fact` and it holds no special
+    key: a `Fact` keyed by strings without a double underscore, no value a conditional
+    element. (Its key check and fact id are then the plain ones.)"""
+    if not isinstance(fact, Fact):
+        return False
+    try:
+        keys = " ".join(fact)
+    except TypeError:  # a positional field
+        return False
+    return "__" not in keys and not any(map(_is_element, fact.values()))
+
+
+def _check_declarable(facts: tuple) -> None:
+    """experta's checks before a declaration, with its errors: no conditional elements among
+    the values, no nested accessor (a double underscore inside a key)."""
+    if any(f.has_field_constraints() for f in facts):
+        raise TypeError("Declared facts cannot contain conditional elements")
+    if any(f.has_nested_accessor() for f in facts):
+        raise KeyError("Cannot declare facts containing double underscores as keys.")
+
+
 class LeanFactList(FactList):
     """experta's `FactList`: the same ids, duplicate rule and change lists, computed inline."""
 
@@ -37,33 +62,28 @@ class LeanFactList(FactList):
             raise ValueError("The fact must descend the Fact class.")
         if fact.__fields__:
             fact.validate()
-        fact_id = frozenset([fact.__class__, *((k, v) for k, v in fact.items()
-                                               if not _special(k))])
+        return self._add(fact, frozenset([fact.__class__, *(
+            (k, v) for k, v in fact.items() if not _special(k))]))
+
+    def declare_plain(self, fact: Any) -> Any:
+        """`declare` of a fact `_plain` holds for: its id is its class and all its items."""
+        if fact.__fields__:
+            fact.validate()
+        return self._add(fact, frozenset((fact.__class__, *fact.items())))
+
+    def _add(self, fact: Any, fact_id: frozenset) -> Any:
         counter = self.reference_counter
-        if self.duplication or fact_id not in counter:
-            idx = self.last_index
-            dict.__setitem__(fact, "__factid__", idx)
-            self[idx] = fact
-            self.last_index = idx + 1
-            self.added.append(fact)
-            counter[fact_id] += 1
-            if watchers.FACTS.isEnabledFor(_INFO):
-                watchers.FACTS.info(" ==> %s: %r", fact, fact)
-            return fact
-        return None
-
-
-def _check_declarable(facts: tuple) -> None:
-    """experta's checks before a declaration, with its errors: no conditional elements among
-    the values, no nested accessor (a double underscore inside a key)."""
-    for fact in facts:
-        for value in fact.values():
-            if isinstance(value, ConditionalElement):
-                raise TypeError("Declared facts cannot contain conditional elements")
-    for fact in facts:
-        for key in fact:
-            if "__" in (key.strip("_") if isinstance(key, str) else str(key).strip("_")):
-                raise KeyError("Cannot declare facts containing double underscores as keys.")
+        if fact_id in counter and not self.duplication:
+            return None
+        idx = self.last_index
+        dict.__setitem__(fact, "__factid__", idx)
+        self[idx] = fact
+        self.last_index = idx + 1
+        self.added.append(fact)
+        counter[fact_id] = counter.get(fact_id, 0) + 1
+        if watchers.FACTS.isEnabledFor(_INFO):
+            watchers.FACTS.info(" ==> %s: %r", fact, fact)
+        return fact
 
 
 class LeanEngine(KnowledgeEngine):
@@ -98,9 +118,12 @@ class LeanEngine(KnowledgeEngine):
         return self._declare(facts)
 
     def _declare(self, facts: tuple) -> Any:
-        _check_declarable(facts)
         last = None
-        declare = self.facts.declare
+        if all(map(_plain, facts)):
+            declare = self.facts.declare_plain
+        else:
+            _check_declarable(facts)
+            declare = self.facts.declare
         for fact in facts:
             last = declare(fact)
         if not self.running:
