@@ -65,15 +65,23 @@ EXPERTAS_CYCLE = {name: getattr(KnowledgeEngine, name)
 
 def stock_engine() -> CognitiveEngine:
     """The same rule sets over experta's own matcher, strategy and engine cycle, as shipped
-    (imported after btcbr.cognition, which makes experta importable on this Python)."""
+    (imported after btcbr.cognition, which makes experta importable on this Python), but for
+    the tie-break of equal keys (experta's follows PYTHONHASHSEED)."""
     from experta.strategies import DepthStrategy as StockDepthStrategy
+
+    class TieBrokenDepthStrategy(StockDepthStrategy):
+        """experta's key, then the rule written first (`first`, as the engine sets it)."""
+
+        def get_key(self, activation):  # noqa: ANN001, ANN202 - experta's signature
+            salience, facts = super().get_key(activation)
+            return salience, facts, -self.first.get(activation.rule._wrapped, 0)
 
     engine = CognitiveEngine()
     for phase, tuned in engine._engines.items():
         cls = type(tuned)
         stock = type(f"Stock{cls.__name__}", (cls,), {
             **EXPERTAS_CYCLE, "__matcher__": ReteMatcher,
-            "__strategy__": StockDepthStrategy})
+            "__strategy__": TieBrokenDepthStrategy})
         engine._engines[phase] = stock()
     engine._engine = engine._engines["plan"]
     return engine
@@ -87,6 +95,7 @@ def test_the_engines_differ_only_in_the_matcher_and_cycle():
     assert isinstance(tuned.matcher, LeanReteMatcher)
     assert not isinstance(stock.matcher, LeanReteMatcher)
     assert isinstance(tuned.facts, LeanFactList)
+    assert tuned.strategy.first == stock.strategy.first and len(tuned.strategy.first) > 20
     for name, method in EXPERTAS_CYCLE.items():
         assert getattr(type(stock), name) is method
         assert getattr(type(tuned), name) is not method
@@ -360,7 +369,8 @@ def test_every_construct_fires_alike_in_the_engine():
             engine.declare(*(type(f)(**f) for f in given[-2:]))
             seen.append((engine.log, [None if f is None else f["__factid__"] for f in declared],
                          [(i, repr(f)) for i, f in engine.facts.items()],
-                         [(a.rule._wrapped.__name__, a.key) for a in engine.agenda.activations]))
+                         [(a.rule._wrapped.__name__, a.key[:2])  # (no tie-break given)
+                          for a in engine.agenda.activations]))
         assert seen[0] == seen[1]
         fired += len(seen[0][0])
     assert fired > 100  # the rules do fire
@@ -421,3 +431,59 @@ def test_the_shipped_networks_get_the_same_activations(phase):
     assert len(kinds) >= 3
     made = [drive(TUNED._engines[phase], kinds, seed, Phase(name=phase)) for seed in range(6)]
     assert sum(made) > 20
+
+
+# -- the firing order: the same whatever the hash seed ------------------------------------
+FIRINGS = """
+import logging, sys
+sys.path.insert(0, sys.argv[1])
+from dataclasses import replace
+import btcbr.cognition  # first: it makes experta importable on this Python
+from experta import watchers
+from test_cognition_support import facts, result
+from btcbr.casebase import parse
+from btcbr.cognition import CognitiveEngine
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl import load
+
+class Firings(logging.Handler):
+    def emit(self, record):  # FIRE <n> <rule>: <its facts, from a set>
+        n, rule, facts = record.args
+        print("FIRE", n, rule, sorted(facts.split(", ")))
+
+watchers.RULES.setLevel(logging.INFO)
+watchers.RULES.addHandler(Firings())
+watchers.RULES.propagate = False
+engine = CognitiveEngine()
+for path in sorted(CASES_DIR.glob("*.xml")):
+    case = load(path)
+    for command in sys.argv[2:]:
+        f = replace(facts(), query=parse(command))
+        print(engine.interpret(f.query, f))
+        print(engine.plan(case, f.query, f))
+    for _, step in list(case.steps())[:4]:
+        print(engine.on_result(case, result(case, step.id, "FAILURE", "slipped"), facts()))
+"""
+
+
+def test_the_rules_fire_in_the_same_order_whatever_the_hash_seed():
+    """Rules of equal salience on the same facts (fit_doors_to_house, fit_furniture_to_house)
+    fire in definition order; experta's own order changed with PYTHONHASHSEED (0 and 6 differ
+    on these commands). Each run in a process of its own: the firings (watched through experta's
+    RULES watcher) and records."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    commands = ("Bring me a coke", "Throw the can away", "Open the kitchen door",
+                "bring me a glass of water from the garage", "I am thirsty")
+    runs = {}
+    for seed in (0, 6, 9, 13):
+        run = subprocess.run([sys.executable, "-c", FIRINGS, str(Path(__file__).parent),
+                              *commands], env={**os.environ, "PYTHONHASHSEED": str(seed)},
+                             capture_output=True, text=True, check=True)
+        runs[seed] = run.stdout
+    assert runs[0].count("FIRE") > 300
+    assert "fit_doors_to_house" in runs[0] and "fit_furniture_to_house" in runs[0]
+    assert all(out == runs[0] for out in runs.values())

@@ -21,7 +21,7 @@ from one run to the next but the network. What it gives up: experta's match logg
 `DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts hash
 alike but never compare equal (a new one has no key yet), so each look-up walks the cached
 twins of earlier runs and never hits. `DepthStrategy` here computes the same key (salience,
-then the newest facts first) without it.
+then the newest facts first) without it, and breaks its ties by definition order.
 """
 
 from __future__ import annotations
@@ -544,8 +544,13 @@ def _twin_of(node: Any) -> _Node:
 
 
 class DepthStrategy(_CachedDepthStrategy):
-    """experta's depth strategy; the activation's key is computed, not looked up."""
+    """experta's depth strategy (salience, then the newest facts first), the key computed, not
+    looked up; ties (rules of equal salience on the same facts) go to the rule defined first
+    (`first`: each rule's function -> its place, set by the engine), where experta's order
+    follows its network's, which it builds from sets: from PYTHONHASHSEED."""
+
+    first: dict = {}  # noqa: RUF012 - never changed in place: an engine sets its own
 
     def get_key(self, activation):  # noqa: ANN001, ANN201 - experta's signature
         facts = sorted((f["__factid__"] for f in activation.facts), reverse=True)
-        return (activation.rule.salience, facts)
+        return (activation.rule.salience, facts, -self.first.get(activation.rule._wrapped, 0))

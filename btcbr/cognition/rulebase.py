@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from experta import Rule
 from rapidfuzz import fuzz
 
 from btcbr.casebase.vocabulary import load_vocabulary
@@ -72,6 +73,21 @@ def grasp_action(shape: str) -> str:
     return GRASP_FOR_SHAPE.get(shape, "Grasp")
 
 
+def definition_order(engine: type) -> dict:
+    """Each rule's function -> its place among the engine's rules as written: a class's own
+    rules in source order, before those of the classes after it in the MRO (so `_Models`' first
+    model's before the next one's). Ties of salience go to the rule written first."""
+    order: dict = {}
+    seen: set[str] = set()
+    for cls in engine.__mro__:
+        for name, member in vars(cls).items():
+            if name not in seen:
+                seen.add(name)
+                if isinstance(member, Rule):
+                    order[member._wrapped] = len(order)
+    return order
+
+
 class RuleBase(LeanEngine):
     """The state one run of the engine works on, and the record sink."""
 
@@ -80,6 +96,7 @@ class RuleBase(LeanEngine):
 
     def __init__(self) -> None:
         super().__init__()
+        self.strategy.first = definition_order(type(self))
         self.records: list[Adaptation] = []
         self.case: Case | None = None
         self.facts_in: Facts = Facts()
