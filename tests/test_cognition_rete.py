@@ -274,6 +274,14 @@ class Every(KnowledgeEngine):
     def defaulted(self, w):
         self.note("defaulted", w=w)
 
+    @Rule(B(y=0), A(x=2))
+    def literal_zero(self):
+        self.note("literal_zero")
+
+    @Rule(B(y=1, x=MATCH.x), NOT(A(x=MATCH.x)), salience=1)
+    def literal_one(self, x):
+        self.note("literal_one", x=x)
+
     @Rule(A(x=P(lambda v: v == 3)), NOT(B()), NOT(C()))
     def lonely_three(self):
         self.note("lonely_three")
@@ -287,7 +295,8 @@ def facts_of(rng: random.Random, kinds: dict[type, list[dict]], n: int) -> list[
 
 SMALL = [dict(x=x, z=z) for x in range(-1, 4) for z in range(3)]
 EVERY_KINDS = {A: SMALL + [dict(x=1), dict(z=2)],  # some fields missing
-               B: [dict(x=x, y=y) for x in range(4) for y in range(3)] + [dict(y=2), {}],
+               B: [dict(x=x, y=y) for x in range(4) for y in range(3)] + [dict(y=2), {}]
+               + [dict(x=1, y=y) for y in (1.0, True, (1,), "1", None)],  # 1, or not
                C: [{"v": {"k": k}} for k in range(3)], D: [dict(w=2), {}]}
 
 
@@ -337,6 +346,13 @@ def drive(engine: KnowledgeEngine, kinds: dict[type, list[dict]], seed: int,
         fact.__factid__ = next(ids)
     assert activations(stock.changes(again, [])) == activations(lean.changes(again, []))
     return made
+
+
+def test_the_alpha_index_leaves_a_fact_only_the_paths_of_its_value():
+    index = LeanReteMatcher(Every())._index
+    field, buckets, rest = index[B]
+    assert field == "y" and {0, 1, 2} <= set(buckets)
+    assert all(len(rest) < len(paths) for paths in buckets.values())
 
 
 @pytest.mark.parametrize("seed", range(12))

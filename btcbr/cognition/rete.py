@@ -446,6 +446,7 @@ class LeanReteMatcher(ReteMatcher):
                     visit(child)
 
         self._alpha: dict[type, list[tuple[Callable, list[tuple[Any, str]]]]] = {}
+        literals: dict[Callable, dict[str, Any]] = {}  # a path's test -> its literal tests
 
         def alpha(node: Any, checks: list, paths: list, fact_type: type) -> None:
             """experta's alpha nodes under `node`, depth first: each step out of them as
@@ -458,6 +459,7 @@ class LeanReteMatcher(ReteMatcher):
                     continue
                 if test is None:
                     test = _path_test(checks, fact_type)
+                    literals[test] = _literals(checks)
                     paths.append((test, []))
                 elif paths[-1][0] is not test:
                     paths.append((test, []))
@@ -494,6 +496,9 @@ class LeanReteMatcher(ReteMatcher):
         self._roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
                              for test, ports in paths] for cls, paths in self._alpha.items()}
         del self._alpha
+        self._index = {cls: index for cls, paths in self._roots.items()
+                       if not getattr(cls, "__fields__", None)
+                       and (index := _alpha_index(paths, literals)) is not None}
         self._memories = [n for n in twins.values() if isinstance(n, (_Join, _Not, _Conflicts))]
         self._conflict_sets = [made for n in ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
                                if isinstance(made := twins[id(n)], _Conflicts)]
@@ -515,9 +520,17 @@ class LeanReteMatcher(ReteMatcher):
         return added, removed
 
     def _send(self, valid: bool, fact: Any) -> None:
-        """A fact (a token of it) down the alpha paths of its class it passes."""
+        """A fact (a token of it) down the alpha paths of its class it passes (of those its
+        value of the class's indexed field leaves: the others test another value)."""
         facts = None
-        for test, ports in self._roots.get(type(fact), ()):
+        paths = self._roots.get(type(fact), ())
+        index = self._index.get(type(fact))
+        if index is not None:
+            field, buckets, rest = index
+            value = dict.get(fact, field, _MISSING)
+            if value is _MISSING or type(value) in _INDEXED:
+                paths = buckets.get(value, rest)
+        for test, ports in paths:
             context = test(fact)
             if context is not None:
                 if facts is None:
@@ -529,6 +542,37 @@ class LeanReteMatcher(ReteMatcher):
         """Wipe the memories of the joins, negations and conflict sets."""
         for node in self._memories:
             node.reset()
+
+
+_INDEXED = frozenset((str, int, bool, type(None)))  # values whose == agrees with their hash
+
+
+def _literals(checks: list) -> dict[str, Any]:
+    """The plain field -> value tests of a path that bind nothing (values of _INDEXED types)."""
+    out: dict[str, Any] = {}
+    for check in checks:
+        field, how = _plain_field(check), getattr(check, "how", None)
+        if field is not None and isinstance(how, L) and how.__bind__ is None \
+                and type(check.expected.value) in _INDEXED:
+            out.setdefault(field, check.expected.value)
+    return out
+
+
+def _alpha_index(paths: list, literals: dict) -> tuple[str, dict, list] | None:
+    """The field most of a class's paths test for a literal, with, per value tested, the paths
+    a fact of that value may pass (in order: those testing that value or not the field) and
+    the paths for any other value; None when no field is tested by two paths."""
+    counts: dict[str, int] = {}
+    for test, _ in paths:
+        for field in literals[test]:
+            counts[field] = counts.get(field, 0) + 1
+    if not counts or max(counts.values()) < 2:
+        return None
+    field = max(counts, key=counts.get)
+    tested = {literals[test][field]: None for test, _ in paths if field in literals[test]}
+    buckets = {value: [(t, p) for t, p in paths if field not in literals[t]
+                       or literals[t][field] == value] for value in tested}
+    return field, buckets, [(t, p) for t, p in paths if field not in literals[t]]
 
 
 def _twin_of(node: Any) -> _Node:
