@@ -65,11 +65,28 @@ class LeanFactList(FactList):
         return self._add(fact, frozenset([fact.__class__, *(
             (k, v) for k, v in fact.items() if not _special(k))]))
 
-    def declare_plain(self, fact: Any) -> Any:
-        """`declare` of a fact `_plain` holds for: its id is its class and all its items."""
-        if fact.__fields__:
-            fact.validate()
-        return self._add(fact, frozenset((fact.__class__, *fact.items())))
+    def declare_plain(self, facts: tuple) -> Any:
+        """`declare` of each of `facts`, all `_plain` (the id of each is its class and all its
+        items); the last one's answer."""
+        counter, added, duplication = self.reference_counter, self.added, self.duplication
+        logged = watchers.FACTS.isEnabledFor(_INFO)
+        last = None
+        for fact in facts:
+            if fact.__fields__:
+                fact.validate()
+            fact_id = frozenset((fact.__class__, *fact.items()))
+            if fact_id in counter and not duplication:
+                last = None
+                continue
+            idx = self.last_index
+            dict.__setitem__(fact, "__factid__", idx)
+            self[idx] = last = fact
+            self.last_index = idx + 1
+            added.append(fact)
+            counter[fact_id] = counter.get(fact_id, 0) + 1
+            if logged:
+                watchers.FACTS.info(" ==> %s: %r", fact, fact)
+        return last
 
     def _add(self, fact: Any, fact_id: frozenset) -> Any:
         counter = self.reference_counter
@@ -118,14 +135,13 @@ class LeanEngine(KnowledgeEngine):
         return self._declare(facts)
 
     def _declare(self, facts: tuple) -> Any:
-        last = None
         if all(map(_plain, facts)):
-            declare = self.facts.declare_plain
+            last = self.facts.declare_plain(facts)
         else:
             _check_declarable(facts)
-            declare = self.facts.declare
-        for fact in facts:
-            last = declare(fact)
+            last = None
+            for fact in facts:
+                last = self.facts.declare(fact)
         if not self.running:
             added, removed = self.get_activations()
             self.strategy.update_agenda(self.agenda, added, removed)

@@ -122,7 +122,7 @@ class PlainFact(Fact):
     else (positional values, other types) goes through experta's constructor."""
 
     def __init__(self, *args: Any, **fields: Any) -> None:
-        if args or any(type(v) not in KEPT for v in fields.values()):
+        if args or not KEPT.issuperset(map(type, fields.values())):
             super().__init__(*args, **fields)
             return
         dict.update(self, fields)
