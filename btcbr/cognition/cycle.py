@@ -13,12 +13,13 @@ when watched. Rules stay written as experta `Rule`s on a `KnowledgeEngine`.
 from __future__ import annotations
 
 import logging
+from itertools import chain, repeat
 from typing import Any
 
 from experta import KnowledgeEngine, watchers
 from experta.agenda import Agenda
 from experta.conditionalelement import ConditionalElement
-from experta.fact import Fact
+from experta.fact import Fact, InitialFact
 from experta.factlist import FactList
 
 _INFO = logging.INFO
@@ -32,17 +33,18 @@ def _special(key: object) -> bool:
 _is_element = ConditionalElement.__instancecheck__
 
 
-def _plain(fact: object) -> bool:
-    """Whether experta's checks before a declaration pass on `fact` and it holds no special
-    key: a `Fact` keyed by strings without a double underscore, no value a conditional
-    element. (Its key check and fact id are then the plain ones.)"""
-    if not isinstance(fact, Fact):
+def _all_plain(facts: tuple) -> bool:
+    """Whether experta's checks before a declaration pass on all `facts` and none holds a
+    special key: `Fact`s keyed by strings without a double underscore, no value a conditional
+    element. (Their key checks and fact ids are then the plain ones.)"""
+    if not all(map(isinstance, facts, repeat(Fact))):
         return False
     try:
-        keys = " ".join(fact)
+        keys = " ".join(chain.from_iterable(facts))
     except TypeError:  # a positional field
         return False
-    return "__" not in keys and not any(map(_is_element, fact.values()))
+    return "__" not in keys and not any(map(_is_element,
+                                            chain.from_iterable(map(dict.values, facts))))
 
 
 def _check_declarable(facts: tuple) -> None:
@@ -66,7 +68,7 @@ class LeanFactList(FactList):
             (k, v) for k, v in fact.items() if not _special(k))]))
 
     def declare_plain(self, facts: tuple) -> Any:
-        """`declare` of each of `facts`, all `_plain` (the id of each is its class and all its
+        """`declare` of each of `facts` (`_all_plain`: the id of each is its class and all its
         items); the last one's answer."""
         counter, added, duplication = self.reference_counter, self.added, self.duplication
         logged = watchers.FACTS.isEnabledFor(_INFO)
@@ -80,6 +82,8 @@ class LeanFactList(FactList):
                 continue
             idx = self.last_index
             dict.__setitem__(fact, "__factid__", idx)
+            if "_hash" not in vars(fact):  # experta's hash, cached on its first use
+                fact._hash = hash(frozenset(fact.items()))
             self[idx] = last = fact
             self.last_index = idx + 1
             added.append(fact)
@@ -103,6 +107,9 @@ class LeanFactList(FactList):
         return fact
 
 
+_INITIAL = KnowledgeEngine._declare_initial_fact._wrapped  # experta's one deffacts
+
+
 class LeanEngine(KnowledgeEngine):
     """`KnowledgeEngine` with the lean cycle (see the module docstring)."""
 
@@ -110,6 +117,7 @@ class LeanEngine(KnowledgeEngine):
         super().__init__()
         self.facts = LeanFactList()
         self._deffacts = super().get_deffacts()  # experta looks them up among all members
+        self._initial_only = [d._wrapped for d in self._deffacts] == [_INITIAL]
 
     def get_deffacts(self) -> list:
         return self._deffacts
@@ -123,10 +131,10 @@ class LeanEngine(KnowledgeEngine):
         self.agenda = Agenda()
         self.facts = LeanFactList()
         self.matcher.reset()
-        facts: list = []
-        for deffacts in self._deffacts:
-            facts.extend(deffacts())
-        self._declare(tuple(facts))
+        if self._initial_only:  # what it yields (a copy of InitialFact()), made at once
+            self._declare((InitialFact(),))
+        else:
+            self._declare(tuple(chain.from_iterable(d() for d in self._deffacts)))
         self.running = False
 
     def declare(self, *facts: Any) -> Any:
@@ -135,7 +143,7 @@ class LeanEngine(KnowledgeEngine):
         return self._declare(facts)
 
     def _declare(self, facts: tuple) -> Any:
-        if all(map(_plain, facts)):
+        if _all_plain(facts):
             last = self.facts.declare_plain(facts)
         else:
             _check_declarable(facts)

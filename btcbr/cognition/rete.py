@@ -396,12 +396,17 @@ class _Conflicts(_Node):
         self.rule = rule
         self.added: set = set()
         self.removed: set = set()
+        self.touched: list = []  # the matcher's: the nodes activated since its last look
+        self.pending = False  # whether in it
         super().__init__()
 
     def reset(self) -> None:
         self.memory: set = set()
 
     def activate(self, valid: bool, facts: frozenset, context: dict) -> None:
+        if not self.pending:
+            self.pending = True
+            self.touched.append(self)
         info = (facts, frozenset(context.items()))
         activation = Activation(self.rule, facts,
                                 {k: v for k, v in context.items() if isinstance(k, str)})
@@ -502,21 +507,35 @@ class LeanReteMatcher(ReteMatcher):
         self._memories = [n for n in twins.values() if isinstance(n, (_Join, _Not, _Conflicts))]
         self._conflict_sets = [made for n in ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
                                if isinstance(made := twins[id(n)], _Conflicts)]
+        self._touched: list[_Conflicts] = []
+        for place, node in enumerate(self._conflict_sets):
+            node.touched, node.place = self._touched, place
+        self._empty = True  # no fact sent since the last reset: the memories are empty
 
     def changes(self, adding=None, deleting=None):  # noqa: ANN001, ANN201 - experta's
+        """What experta's matcher answers: the facts through the network, then each conflict
+        set's activations made and unmade, in experta's order of those nodes (only the nodes
+        activated since the last look can have any)."""
         for fact in deleting or ():
+            self._empty = False
             self._send(False, fact)
         for fact in adding or ():
+            self._empty = False
             self._send(True, fact)
         added: list = []
         removed: list = []
-        for node in self._conflict_sets:
-            if node.added:
-                added.extend(node.added)
-                node.added = set()
-            if node.removed:
-                removed.extend(node.removed)
-                node.removed = set()
+        touched = self._touched
+        if touched:
+            touched.sort(key=_place)
+            for node in touched:
+                node.pending = False
+                if node.added:
+                    added.extend(node.added)
+                    node.added = set()
+                if node.removed:
+                    removed.extend(node.removed)
+                    node.removed = set()
+            touched.clear()
         return added, removed
 
     def _send(self, valid: bool, fact: Any) -> None:
@@ -539,9 +558,16 @@ class LeanReteMatcher(ReteMatcher):
                     port(valid, facts, context)
 
     def reset(self) -> None:
-        """Wipe the memories of the joins, negations and conflict sets."""
-        for node in self._memories:
-            node.reset()
+        """Wipe the memories of the joins, negations and conflict sets (none to wipe when no
+        fact came since the last wipe)."""
+        if not self._empty:
+            for node in self._memories:
+                node.reset()
+            self._empty = True
+
+
+def _place(node: _Conflicts) -> int:
+    return node.place
 
 
 _INDEXED = frozenset((str, int, bool, type(None)))  # values whose == agrees with their hash
