@@ -139,7 +139,8 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
     Tests that bind nothing run first (they are pure: the order does not change the answer),
     literal ones read inline; the bindings then as experta's `FeatureTesterNode`s make them,
     in the path's order, or, when no name is bound twice and no field has a default, at
-    once."""
+    once (the parts of an and of plain constraints, such as MATCH.x & P(f), then each go
+    with their kind: an and fails when one of its parts does, and binds what they bind)."""
     checks = [c for c in checks if not isinstance(c, TypeCheck)]
     binds = [b for c in checks for b in _check_binds(c)]
     if len(set(binds)) < len(binds) or any(isinstance(b, tuple) for b in binds) \
@@ -155,6 +156,16 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
             literals.append((field, check.expected.value))
         elif field is not None and isinstance(how, W) and how.__bind__ is not None:
             wilds.append((how.__bind__, field))
+        elif field is not None and isinstance(how, ANDFC) and all(
+                isinstance(sub.how, (L, P, W)) for sub in check.expected):
+            for sub in check.expected:  # (MATCH.x & P(f)): each part as a check of its own
+                bind = sub.expected.__bind__
+                if isinstance(sub.how, W) and bind is not None:
+                    wilds.append((bind, field))
+                elif isinstance(sub.how, L) and bind is None:
+                    literals.append((field, sub.expected.value))
+                else:
+                    (guards if bind is None else binders).append(_fact_test(sub))
         elif _check_binds(check):
             binders.append(_fact_test(check))
         else:
