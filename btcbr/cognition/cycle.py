@@ -69,7 +69,9 @@ class LeanFactList(FactList):
 
     def declare_plain(self, facts: tuple) -> Any:
         """`declare` of each of `facts` (`_all_plain`: the id of each is its class and all its
-        items); the last one's answer."""
+        items); the last one's answer. A declared fact's hash (which experta computes from
+        all its items on first use, and keeps) is made from its id and its index instead, at
+        no cost: equal facts (same class and items, the index included) hash alike still."""
         counter, added, duplication = self.reference_counter, self.added, self.duplication
         logged = watchers.FACTS.isEnabledFor(_INFO)
         last = None
@@ -82,8 +84,7 @@ class LeanFactList(FactList):
                 continue
             idx = self.last_index
             dict.__setitem__(fact, "__factid__", idx)
-            if "_hash" not in vars(fact):  # experta's hash, cached on its first use
-                fact._hash = hash(frozenset(fact.items()))
+            vars(fact).setdefault("_hash", hash((fact_id, idx)))  # see below
             self[idx] = last = fact
             self.last_index = idx + 1
             added.append(fact)
