@@ -74,3 +74,21 @@ def test_a_plain_fact_is_what_experta_builds():
         fact["name"] = "Grasp"  # declared: frozen, as experta's facts are
     with pytest.raises(KeyError):
         fact["missing"]
+
+
+def test_plain_facts_made_at_once_are_those_their_constructors_make():
+    from btcbr.cognition.facts import Constraint, Profile, plain_facts
+
+    plain = [(StepFact, dict(id="4.5", name="Grasp", value="", order=12)),
+             (Profile, dict(id="u", age=-1, forbidden=("garage",), known=None, speed=0.25)),
+             (Constraint, {})]
+    odd = [*plain, (Constraint, dict(name="carry", value=["upright"]))]  # experta freezes it
+    for made in (plain, odd):
+        got, expected = plain_facts(made), [cls(**fields) for cls, fields in made]
+        assert got == expected and [type(f) for f in got] == [type(f) for f in expected]
+        assert [[type(v) for v in f.values()] for f in got] == \
+            [[type(v) for v in f.values()] for f in expected]
+        assert [hash(f) for f in got] == [hash(f) for f in expected]
+        assert all(type(f.copy()) is type(f) and f.copy() == f for f in got)
+    with pytest.raises(KeyError):
+        plain_facts(plain)[0]["missing"]

@@ -31,6 +31,7 @@ from btcbr.cognition.facts import (
     SubTaskFact,
     Tie,
     Wanted,
+    plain_facts,
 )
 from btcbr.cognition.interaction_model import InteractionModel
 from btcbr.cognition.needs_model import NeedsModel
@@ -158,35 +159,39 @@ class CognitiveEngine:
             engine = self._engine
             engine.begin(case, facts)
             shape = engine.shape_of(case.object, case.container)
-        out = [CaseFeatures(id=case.id, category=case.category, object=case.object,
-                            object_state=case.object_state, container=case.container,
-                            location=case.context.location, user=case.context.user,
-                            shape=shape)]
+        made: list[tuple[type, dict]] = [(CaseFeatures, dict(
+            id=case.id, category=case.category, object=case.object,
+            object_state=case.object_state, container=case.container,
+            location=case.context.location, user=case.context.user, shape=shape))]
         order = 0
         for k, st in enumerate(case.subtasks):
-            out.append(SubTaskFact(id=st.id, name=st.name, target=st.target, object=st.object,
-                                   order=k))
+            made.append((SubTaskFact, dict(id=st.id, name=st.name, target=st.target,
+                                           object=st.object, order=k)))
             for a in st.actions:
-                out.append(StepFact(id=a.id, name=a.name, value=a.value, subtask=st.id,
-                                    order=order))
+                made.append((StepFact, dict(id=a.id, name=a.name, value=a.value, subtask=st.id,
+                                            order=order)))
                 order += 1
-        out += [Constraint(name=n, value=v) for n, v in case.context.constraints]
-        out.append(self._profile_fact(facts))
+        made += [(Constraint, dict(name=n, value=v)) for n, v in case.context.constraints]
+        made.append((Profile, self._profile_fields(facts)))
         c = facts.capabilities
-        out.append(Robot(grippers=c.grippers, arms=c.arms, battery=c.battery,
-                         payload_kg=c.payload_kg))
-        return out
+        made.append((Robot, dict(grippers=c.grippers, arms=c.arms, battery=c.battery,
+                                 payload_kg=c.payload_kg)))
+        return plain_facts(made)
 
     @staticmethod
     def _profile_fact(facts: Facts) -> Profile:
+        return Profile(**CognitiveEngine._profile_fields(facts))
+
+    @staticmethod
+    def _profile_fields(facts: Facts) -> dict:
         p = facts.profile
-        return Profile(id=str(p.get("id", "")), name=str(p.get("name", "")),
-                       age=p.get("age") if isinstance(p.get("age"), int) else -1,
-                       preferred_drink=str(p.get("preferred_drink", "")),
-                       preferred_container=str(p.get("preferred_container", "")),
-                       handover=str(p.get("handover", "")),
-                       language=str(p.get("language", "en")),
-                       forbidden=tuple(p.get("forbidden", ())))
+        return dict(id=str(p.get("id", "")), name=str(p.get("name", "")),
+                    age=p.get("age") if isinstance(p.get("age"), int) else -1,
+                    preferred_drink=str(p.get("preferred_drink", "")),
+                    preferred_container=str(p.get("preferred_container", "")),
+                    handover=str(p.get("handover", "")),
+                    language=str(p.get("language", "en")),
+                    forbidden=tuple(p.get("forbidden", ())))
 
     @staticmethod
     def _wanted(facts: Facts) -> list:

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from itertools import chain
+from types import MappingProxyType
 from typing import Any
 
 from experta import Fact
@@ -122,11 +124,32 @@ class PlainFact(Fact):
     else (positional values, other types) goes through experta's constructor."""
 
     def __init__(self, *args: Any, **fields: Any) -> None:
-        if args or not KEPT.issuperset(map(type, fields.values())):
+        if args or not all(map(_kept, map(type, fields.values()))):
             super().__init__(*args, **fields)
             return
         dict.update(self, fields)
         self._Fact__defaults: dict = {}  # what experta's constructor sets (field defaults)
+
+
+_kept = KEPT.__contains__
+
+
+def plain_facts(made: list[tuple[type, dict[str, Any]]]) -> list[PlainFact]:
+    """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
+    one experta's `freeze` keeps and no class has fields (defaults) of its own."""
+    values = chain.from_iterable(fields.values() for _, fields in made)
+    if not all(map(_kept, map(type, values))) or any(cls.__fields__ for cls, _ in made):
+        return [cls(**fields) for cls, fields in made]
+    out = []
+    for cls, fields in made:
+        fact = _new(cls)
+        _update(fact, fields)
+        fact._Fact__defaults = _NO_DEFAULTS  # read only for a class's own fields: none
+        out.append(fact)
+    return out
+
+
+_new, _update, _NO_DEFAULTS = dict.__new__, dict.update, MappingProxyType({})
 
 
 class Phase(PlainFact):
