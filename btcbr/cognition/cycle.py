@@ -59,6 +59,8 @@ def _check_declarable(facts: tuple) -> None:
 class LeanFactList(FactList):
     """experta's `FactList`: the same ids, duplicate rule and change lists, computed inline."""
 
+    last_index: int  # (experta's, set by its constructor)
+
     def declare(self, fact: Any) -> Any:
         if not isinstance(fact, Fact):
             raise ValueError("The fact must descend the Fact class.")

@@ -23,6 +23,7 @@ from btcbr.cognition.facts import (
     Constraint,
     Facts,
     Phase,
+    PlainFact,
     Profile,
     Request,
     Result,
@@ -159,7 +160,7 @@ class CognitiveEngine:
             engine = self._engine
             engine.begin(case, facts)
             shape = engine.shape_of(case.object, case.container)
-        made: list[tuple[type, dict]] = [(CaseFeatures, dict(
+        made: list[tuple[type[PlainFact], dict]] = [(CaseFeatures, dict(
             id=case.id, category=case.category, object=case.object,
             object_state=case.object_state, container=case.container,
             location=case.context.location, user=case.context.user, shape=shape))]

@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from itertools import chain
-from types import MappingProxyType
 from typing import Any
 
 from experta import Fact
@@ -134,22 +133,22 @@ class PlainFact(Fact):
 _kept = KEPT.__contains__
 
 
-def plain_facts(made: list[tuple[type, dict[str, Any]]]) -> list[PlainFact]:
+def plain_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[PlainFact]:
     """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
     one experta's `freeze` keeps and no class has fields (defaults) of its own."""
     values = chain.from_iterable(fields.values() for _, fields in made)
     if not all(map(_kept, map(type, values))) or any(cls.__fields__ for cls, _ in made):
         return [cls(**fields) for cls, fields in made]
-    out = []
+    out: list[PlainFact] = []
     for cls, fields in made:
-        fact = _new(cls)
+        fact: PlainFact = _new(cls)
         _update(fact, fields)
-        fact._Fact__defaults = _NO_DEFAULTS  # read only for a class's own fields: none
+        fact._Fact__defaults = {}  # what experta's constructor sets (field defaults)
         out.append(fact)
     return out
 
 
-_new, _update, _NO_DEFAULTS = dict.__new__, dict.update, MappingProxyType({})
+_new, _update = dict.__new__, dict.update
 
 
 class Phase(PlainFact):

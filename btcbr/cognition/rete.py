@@ -146,7 +146,11 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
     if len(set(binds)) < len(binds) or any(isinstance(b, tuple) for b in binds) \
             or getattr(fact_type, "__fields__", None):
         return _ordered_path_test(checks)
-    literals, guards, wilds, binders, capture = [], [], [], [], None
+    literals: list[tuple[str, Any]] = []
+    guards: list[Callable] = []
+    wilds: list[tuple[str, str]] = []
+    binders: list[Callable] = []
+    capture = None
     for check in checks:
         field = _plain_field(check)
         how = getattr(check, "how", None)
@@ -409,6 +413,7 @@ class _Conflicts(_Node):
         self.removed: set = set()
         self.touched: list = []  # the matcher's: the nodes activated since its last look
         self.pending = False  # whether in it
+        self.place = 0  # its place in experta's order of the conflict sets
         super().__init__()
 
     def reset(self) -> None:
@@ -605,7 +610,7 @@ def _alpha_index(paths: list, literals: dict) -> tuple[str, dict, list] | None:
             counts[field] = counts.get(field, 0) + 1
     if not counts or max(counts.values()) < 2:
         return None
-    field = max(counts, key=counts.get)
+    field = max(counts, key=lambda f: counts[f])
     tested = {literals[test][field]: None for test, _ in paths if field in literals[test]}
     buckets = {value: [(t, p) for t, p in paths if field not in literals[t]
                        or literals[t][field] == value] for value in tested}
