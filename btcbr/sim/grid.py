@@ -441,30 +441,32 @@ class Roadmap:
         The last leg may start at the start or at a node; each such point tries its 1st, 2nd,
         3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
         the winner takes its nearest end in sight. Only what may still beat the best way so
-        far is checked for sight, a few vectorised line checks per query: the start's ranked
-        ends and its legs to the nodes (a way through a node is at least its way there plus
-        its distance to the ends' bounding box), then the ranked ends of the nodes by that
-        bound, a few nodes at a time, their tries shortest first."""
+        far is checked for sight, in a few vectorised line checks per query: one look from the
+        start (probes of its tries and of its legs to every node, then its tries in full, in
+        order), then the ranked ends of the nodes by their bound (a way through a node is at
+        least its way there plus its distance to the ends' bounding box), a few nodes at a
+        time, their tries shortest first, each checked in full with its first leg."""
         g, nodes, m = self.grid, self.nodes, len(ends)
         ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
         here = np.asarray([start], dtype=float)
         near = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).argsort(kind="stable")
-        k = g.first_free(here, ends[near[ranks]], True)  # the first in sight is the nearest
+        tries = ends[near[ranks]]
+        counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
+        k = g._first_full(here, tries, counts, seen[:len(ranks)].nonzero()[0], True)
         if k == 0:  # the nearest end in sight: no way to an end is shorter than that line
             return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
+        leg_counts = counts[len(ranks):]
         legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
         # the first legs that may lead to better, taken as in sight when their probes pass:
-        # the way found is checked in full (and found again without its first leg if that
-        # fails)
-        sees = (legs + gap < best).nonzero()[0]
-        _, ok = g._probes_free(here, nodes[sees], True)
-        sees = sees[ok]
+        # the way found is checked in full with them (and found again without its first leg
+        # if that fails)
+        sees = ((legs + gap < best) & seen[len(ranks):]).nonzero()[0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
             first = through.argmin(axis=0)
@@ -491,17 +493,17 @@ class Roadmap:
                     continue
                 pairs = pairs[total[pairs].argsort(kind="stable")]  # shortest first
                 pw, pk = np.divmod(pairs, len(ranks))
-                w = g.first_free(nodes[take[pw]], ends[tried[pw, pk]], True)
+                w, first_seen = self._first_way(here, take[pw], ends[tried[pw, pk]], first,
+                                                leg_counts)
                 if w >= 0:
-                    found, v, v_end, v_near = float(total[pairs[w]]), int(take[pw[w]]), \
-                        int(pk[w]), near_k[pw[w]]
+                    found, v, v_end, v_near, v_seen = float(total[pairs[w]]), \
+                        int(take[pw[w]]), int(pk[w]), near_k[pw[w]], first_seen
             if found == best:
                 break
-            u = int(first[v])
-            if g.segments_free(here, nodes[u:u + 1], True)[0]:
+            if v_seen:
                 best_at, best_end, near = v + 1, v_end, v_near
                 break
-            sees = sees[sees != u]
+            sees = sees[sees != first[v]]
         if best_at < 0:
             return None
         end = int(near[ranks[best_end]])
@@ -521,6 +523,28 @@ class Roadmap:
                 path.append((float(nodes[u, 0]), float(nodes[u, 1])))
         path.append((float(ends[end, 0]), float(ends[end, 1])))
         return path
+
+    def _first_way(self, here: np.ndarray, via: np.ndarray, ends: np.ndarray,
+                   first: np.ndarray, leg_counts: np.ndarray) -> tuple[int, bool]:
+        """The first k whose last leg nodes[via[k]] -> ends[k] is in sight (-1 if none), and
+        whether the first leg of the way there (start -> nodes[first[via[k]]]) is: the rows
+        whose probes pass are checked in full a few at a time, in order, each with its first
+        leg in the same pass."""
+        g, nodes = self.grid, self.nodes
+        counts, ok = g._probes_free(nodes[via], ends, True)
+        rows = ok.nonzero()[0]
+        at, size = 0, 2
+        while at < len(rows):
+            k = rows[at:at + size]
+            us = first[via[k]]
+            a = np.concatenate((nodes[via[k]], np.broadcast_to(here, (len(k), 2))))
+            free = g._samples_free(a, np.concatenate((ends[k], nodes[us])),
+                                   np.concatenate((counts[k], leg_counts[us])), True)
+            if np.logical_or.reduce(free[:len(k)]):
+                w = int(free[:len(k)].argmax())
+                return int(k[w]), bool(free[len(k) + w])
+            at, size = at + size, size * 4
+        return -1, False
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
