@@ -3,6 +3,7 @@ checks, one sample at a time): on random floors, the same path cell for cell, th
 
 import heapq
 import math
+from functools import partial
 
 import numpy as np
 import pytest
@@ -189,16 +190,23 @@ def test_long_segments_are_checked_in_blocks_like_short_ones():
         [reference_line_free(grid, p, q) for p, q in zip(a, b, strict=True)]
 
 
+def cell_distance(cells, here, e):
+    """The squared distance in cells from cell `here` to cell `cells[e]`."""
+    return (cells[e][0] - here[0]) ** 2 + (cells[e][1] - here[1]) ** 2
+
+
 def reference_roadmap_length(grid, start, goals):
     """The length of `Grid.route`'s way by the definition in `Roadmap.route`, plainly, with
     one-sample-at-a-time line checks: the start or a node (reached start -> node in sight ->
     shortest roadmap way) tries its 1st, 2nd, 3rd, 5th, 9th, ... nearest goal entry cells of
-    the start's free area; the shortest try in sight wins, then takes its nearest end in sight
-    between the rank it missed and the one it saw. None if no try is in sight."""
+    the start's free area (ties by index; from a node, by the distance in cells, di * di + dj * dj);
+    the shortest try in sight wins, then takes its nearest end in sight between the rank it
+    missed and the one it saw. None if no try is in sight."""
     roadmap, labels = grid.roadmap(), grid.areas()
     si, sj = grid.cell(*start)
     edge = entry_cells(goals) & (labels == labels[si, sj])
-    ends = [grid.center(i, j) for i, j in zip(*np.nonzero(edge), strict=True)]
+    cells = list(zip(*np.nonzero(edge), strict=True))
+    ends = [grid.center(i, j) for i, j in cells]
     if not ends:
         return None
     nodes = [tuple(v) for v in roadmap.nodes.tolist()]
@@ -208,10 +216,13 @@ def reference_roadmap_length(grid, start, goals):
     m = len(ends)
     ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
     best = None
-    for p, reach in zip([start, *nodes], so_far, strict=True):
+    for k, (p, reach) in enumerate(zip([start, *nodes], so_far, strict=True)):
         if reach == math.inf:
             continue
-        near = sorted(range(m), key=lambda e: math.dist(p, ends[e]))
+        if k == 0:
+            near = sorted(range(m), key=lambda e: math.dist(start, ends[e]))
+        else:
+            near = sorted(range(m), key=partial(cell_distance, cells, grid.cell(*p)))
         for r, e in enumerate(near[k] for k in ranks):
             total = reach + math.dist(p, ends[e])
             if (best is None or total < best[0]) and reference_line_free(grid, p, ends[e]):

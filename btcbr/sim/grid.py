@@ -41,6 +41,7 @@ class Grid:
     origin: tuple[float, float]
     res: float
     blocked: np.ndarray
+    _axes: tuple[np.ndarray, np.ndarray] | None = None
     _centres: tuple[np.ndarray, np.ndarray] | None = None
     _roadmap: Roadmap | None = None
     _areas: np.ndarray | None = None
@@ -102,30 +103,37 @@ class Grid:
         i, j = self.cell(x, y)
         return self.inside(i, j) and not self.blocked[i, j]
 
+    def axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The cells' centre x along axis 0 and centre y along axis 1 (read-only, computed once
+        per grid): cell (i, j)'s centre is (axes()[0][i], axes()[1][j])."""
+        if self._axes is None:
+            nx, ny = self.blocked.shape
+            self._axes = (self.origin[0] + (np.arange(nx) + 0.5) * self.res,
+                          self.origin[1] + (np.arange(ny) + 0.5) * self.res)
+            for a in self._axes:
+                a.flags.writeable = False
+        return self._axes
+
     def centres(self) -> tuple[np.ndarray, np.ndarray]:
         """Every cell's centre (x and y arrays, read-only: computed once per grid)."""
         if self._centres is None:
-            nx, ny = self.blocked.shape
-            xs = self.origin[0] + (np.arange(nx) + 0.5) * self.res
-            ys = self.origin[1] + (np.arange(ny) + 0.5) * self.res
-            self._centres = np.meshgrid(xs, ys, indexing="ij")
+            self._centres = np.meshgrid(*self.axes(), indexing="ij")
             for a in self._centres:
                 a.flags.writeable = False
         return self._centres
 
     def window(self, r: Rect) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray]:
         """The cells whose centres may lie in rect `r`: their index window (into `blocked`) and
-        their centres (x, y arrays of the window's shape) - so a goal region near a target is
-        computed over a few cells, not the whole house."""
+        their centres (x as a column, y as a row: they broadcast to the window's shape) - so a
+        goal region near a target is computed over a few cells, not the whole house."""
         (ox, oy), res = self.origin, self.res
         nx, ny = self.blocked.shape
         i0 = min(nx, max(0, int(math.floor((r[0] - ox) / res))))
         j0 = min(ny, max(0, int(math.floor((r[1] - oy) / res))))
         i1 = max(i0, min(nx, int(math.ceil((r[2] - ox) / res)) + 1))
         j1 = max(j0, min(ny, int(math.ceil((r[3] - oy) / res)) + 1))
-        xs, ys = self.centres()
-        win = (slice(i0, i1), slice(j0, j1))
-        return win, xs[win], ys[win]
+        xs, ys = self.axes()
+        return (slice(i0, i1), slice(j0, j1)), xs[i0:i1, None], ys[None, j0:j1]
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Every point of the segment a-b (sampled at half a cell) is in a free cell."""
@@ -360,8 +368,8 @@ class Grid:
                                 & (labels[ai:ai + h, aj:aj + w] == labels[si, sj]))
             if not gi.size:
                 return None  # no goal cell in the start's free area
-            ends = np.column_stack((self.origin[0] + (gi + (ai + 0.5)) * self.res,
-                                    self.origin[1] + (gj + (aj + 0.5)) * self.res))
+            xs, ys = self.axes()
+            ends = np.column_stack((xs[gi + ai], ys[gj + aj]))
             path = self.roadmap().route(start, ends)
             if path is not None:
                 return path
@@ -404,6 +412,7 @@ class Roadmap:
     nodes: np.ndarray  # (n, 2) node cell centres
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
+    cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -430,7 +439,7 @@ class Roadmap:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
-        return cls(grid, nodes, dist, hop)
+        return cls(grid, nodes, dist, hop, (ci, cj))
 
     def route(self, start: tuple[float, float], ends: np.ndarray
               ) -> list[tuple[float, float]] | None:
@@ -440,8 +449,10 @@ class Roadmap:
 
         The last leg may start at the start or at a node; each such point tries its 1st, 2nd,
         3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
-        the winner takes its nearest end in sight. Only what may still beat the best way so
-        far is checked for sight, in a few vectorised line checks per query: one look from the
+        the winner takes its nearest end in sight. Nearest: by distance, ties by index; from a
+        node (a cell's centre, as every end) by the exact distance in cells, di * di + dj * dj.
+        Only what may still beat the best way so far is checked for sight, in a few vectorised
+        line checks per query: one look from the
         start (probes of its tries and of its legs to every node, then its tries in full, in
         order), then the ranked ends of the nodes by their bound (a way through a node is at
         least its way there plus its distance to the ends' bounding box), a few nodes at a
@@ -459,6 +470,8 @@ class Roadmap:
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
         leg_counts = counts[len(ranks):]
+        ei = ((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp)  # their cells (centres: exact)
+        ej = ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp)
         legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
@@ -479,15 +492,12 @@ class Roadmap:
             while at < len(order) and bound[at] < found:  # the most promising nodes first
                 take = order[at:at + size][bound[at:at + size] < found]
                 at, size = at + size, size * 2
-                last = np.hypot(nodes[take, 0, None] - ends[:, 0],
-                                nodes[take, 1, None] - ends[:, 1])
-                keep = so_far[take] + np.minimum.reduce(last, axis=1) < found
-                if not keep.all():  # (their nearest end is no better)
-                    take, last = take[keep], last[keep]
-                near_k = last.argsort(axis=1, kind="stable")
+                di, dj = self.cells[0][take, None] - ei, self.cells[1][take, None] - ej
+                near_k = (di * di + dj * dj).argsort(axis=1, kind="stable")
                 tried = near_k[:, ranks]
-                total = (so_far[take, None]
-                         + last[np.arange(len(take))[:, None], tried]).ravel()
+                total = (so_far[take, None] + np.hypot(nodes[take, 0, None] - ends[tried, 0],
+                                                       nodes[take, 1, None] - ends[tried, 1])
+                         ).ravel()
                 pairs = (total < found).nonzero()[0]
                 if not pairs.size:
                     continue
