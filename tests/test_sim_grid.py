@@ -210,8 +210,8 @@ def reference_roadmap_length(grid, start, goals):
     if not ends:
         return None
     nodes = [tuple(v) for v in roadmap.nodes.tolist()]
-    so_far = [0.0] + [min((math.dist(start, u) + roadmap.dist[k, v]
-                           for k, u in enumerate(nodes) if reference_line_free(grid, start, u)),
+    seen = [k for k, u in enumerate(nodes) if reference_line_free(grid, start, u)]
+    so_far = [0.0] + [min((math.dist(start, nodes[k]) + roadmap.dist[k, v] for k in seen),
                           default=math.inf) for v in range(len(nodes))]
     m = len(ends)
     ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
@@ -260,27 +260,40 @@ def test_a_roadmap_route_is_as_long_as_its_definition_says(obstacles, start, aim
         assert all(reference_line_free(grid, a, b) for a, b in zip(path, path[1:], strict=False))
 
 
-def test_house_routes_are_as_long_as_their_definition_says(pybullet_robot):
-    """On the shipped house's grid, from random free starts to the standing regions of its
-    objects, furniture, people, doors and rooms (the planner's goal windows, as `plan`
-    routes them): the same lengths as the plain definition, every leg in sight."""
-    robot = pybullet_robot
-    robot.reset(seed=0)
-    planner, grid = robot.planner, robot.planner.grid()
-    rng = np.random.default_rng(3)
-    free = np.argwhere(~grid.blocked)
-    targets = [(kind, name) for kind, names in (
+def house_targets(robot):
+    """(kind, name) of everything in the house a plan may go to."""
+    return [(kind, name) for kind, names in (
         ("object", [o.name for o in robot.world.objects]),
         ("furniture", [f.name for f in robot.world.furniture]),
         ("person", [pe.name for pe in robot.world.people]),
         ("door", [d.name for d in robot.world.doors]),
         ("room", [r.name for r in robot.world.rooms])) for name in names]
+
+
+def tiled(grid, copies):
+    """The grid copied `copies` times side by side along x: a house that many times the size
+    (a roadmap with that many times the nodes), each copy on its own."""
+    blocked = np.concatenate([grid.blocked] * copies, axis=0)
+    blocked.flags.writeable = False
+    return Grid(grid.origin, grid.res, blocked)
+
+
+def check_routes(robot, grid, starts, rng, copies=1):
+    """Routes from random free starts to the targets' standing regions (in a random copy of
+    the house when tiled) have the definition's length, end in a goal and are in sight."""
+    planner, targets = robot.planner, house_targets(robot)
+    if copies > 1:  # (the regions that follow their target's point into another copy)
+        targets = [(kind, name) for kind, name in targets if kind in ("object", "person")]
+    nx = grid.blocked.shape[0] // copies  # one copy's cells along x
+    free = np.argwhere(~grid.blocked[:nx])
     routed = 0
-    for k in range(60):
-        i, j = free[rng.integers(len(free))]
+    for k in range(starts):
+        copy = int(rng.integers(copies))
+        i, j = free[rng.integers(len(free))] + (copy * nx, 0)
         start = tuple(float(c) for c in np.asarray(grid.center(i, j)) + rng.uniform(-0.02, 0.02, 2))
         kind, name = targets[k % len(targets)]
         xy = robot.true_xyz(name)[:2] if kind == "object" else robot.believed_xy(kind, name)
+        xy = (xy[0] + copy * nx * grid.res, xy[1])
         (at, region), aim, slack = planner.goal_window(grid, kind, name, xy)
         goals = np.zeros_like(grid.blocked)
         goals[at[0]:at[0] + region.shape[0], at[1]:at[1] + region.shape[1]] = region
@@ -294,4 +307,58 @@ def test_house_routes_are_as_long_as_their_definition_says(pybullet_robot):
         assert path_length(path) == pytest.approx(want, abs=1e-9), (kind, name, start)
         assert goals[grid.cell(*path[-1])]
         assert all(reference_line_free(grid, a, b) for a, b in zip(path, path[1:], strict=False))
-    assert routed >= 30
+    return routed
+
+
+def test_house_routes_are_as_long_as_their_definition_says(pybullet_robot):
+    """On the shipped house's grid, from random free starts to the standing regions of its
+    objects, furniture, people, doors and rooms (the planner's goal windows, as `plan`
+    routes them): the same lengths as the plain definition, every leg in sight."""
+    pybullet_robot.reset(seed=0)
+    grid = pybullet_robot.planner.grid()
+    assert check_routes(pybullet_robot, grid, 60, np.random.default_rng(3)) >= 30
+
+
+def test_routes_in_a_house_four_times_the_size_are_as_long_as_their_definition_says(
+        pybullet_robot):
+    """The same over the house copied four times side by side: a roadmap four times the size,
+    routes in every copy."""
+    pybullet_robot.reset(seed=0)
+    grid = tiled(pybullet_robot.planner.grid(), 4)
+    assert len(grid.roadmap().nodes) >= 4 * len(pybullet_robot.planner.grid().roadmap().nodes)
+    assert check_routes(pybullet_robot, grid, 24, np.random.default_rng(5), copies=4) >= 12
+
+
+def test_a_moved_blocker_gives_a_new_grid_whose_routes_go_around_it(pybullet_robot):
+    """What the house's grid keeps (roadmap, areas, axes) belongs to one layout: a person who
+    steps into the way (its last leg, in a room) gives a new grid with its own roadmap, whose
+    route goes around them (in sight on the new grid, as long as its definition says); back
+    where they were, the first grid and the first route again."""
+    robot = pybullet_robot
+    robot.reset(seed=0)
+    planner = robot.planner
+    first = planner.grid()
+    target = ("person", "user", robot.believed_xy("person", "user"))
+    before, _ = robot.plan(*target)
+    person = next(pe for pe in robot.world.people if pe.name != "user")
+    was = robot.house.people_at[person.name]
+    middle = ((before[-2][0] + before[-1][0]) / 2, (before[-2][1] + before[-1][1]) / 2)
+    robot.house.move_person(person.name, middle[0], middle[1], facing=robot.body.xy)
+    try:
+        moved = planner.grid()
+        assert moved is not first and moved.roadmap() is not first.roadmap()
+        assert moved.blocked[moved.cell(*middle)] and not first.blocked[first.cell(*middle)]
+        after, _ = robot.plan(*target)
+        assert after is not None and not moved.blocked[moved.cell(*after[-1])]
+        assert all(reference_line_free(moved, a, b) for a, b in zip(after, after[1:],
+                                                                     strict=False))
+        assert not all(reference_line_free(moved, a, b) for a, b in zip(before, before[1:],
+                                                                        strict=False))
+        (at, region), _, _ = planner.goal_window(moved, *target)
+        goals = np.zeros_like(moved.blocked)
+        goals[at[0]:at[0] + region.shape[0], at[1]:at[1] + region.shape[1]] = region
+        assert path_length(after) == pytest.approx(
+            reference_roadmap_length(moved, after[0], goals), abs=1e-9)
+    finally:
+        robot.house.move_person(person.name, *was, facing=robot.body.xy)
+    assert planner.grid() is first and robot.plan(*target)[0] == before
