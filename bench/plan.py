@@ -12,16 +12,20 @@ adapted, compiled and path-planned anew, the engine's Rete networks start with e
 (`CognitiveEngine.forget`; their matchers keep nothing per fact value), and the tree is set up
 in a run namespace of its own, as the manager does. What stays across plans depends on the house and
 the case base only: the engine's Rete networks (built once), the parsed cases and retrieval
-index, the occupancy grid and its roadmap (built at house load, below); once loaded, they are
-frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run` does). A step's
+index, the planner's footprints of what never moves (walls, furniture, zones, rooms: read when
+the house loads), the occupancy grid and its roadmap (built at house load, below); once
+loaded, they are frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run`
+does). A step's
 default-recovery handlers are built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
 roadmap) on its own, outside plan_complete; `plan_complete_cold_ms` is the complete plan with no
 grid or roadmap kept, so its first path plan (in the first tick) builds them. A path plan keeps
-nothing for the next: its goal region and every line of sight it needs (from the start to the
-nodes, from the nodes to the goal cells) are computed anew.
+nothing for the next: the footprints of what moves (doors, people, floor objects) are asked
+for anew, and its goal region and every line of sight it needs (from the start to the nodes,
+from the nodes to the goal cells) are computed anew. Between two legs the robot is put at the
+last leg's end (the drive there, not timed).
 Baselines, on the same task in PDDL at the granularity of the case's atomic actions
 (`bench/fetch_pddl.py`), over the real house and the house grown 2x and 4x (more rooms,
 furniture, objects and people; both sides get the same world knowledge):
@@ -120,16 +124,13 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
     floor objects as they are now) copied `copies` times side by side along x, each copy's
     hallway opening into the next one's (its end walls cut there), as `fetch_pddl.grow` chains
     the copies' hallways: the house `copies` times the size, for the path plans. What moves is
-    asked for anew, once per copy (`Planner.obstacles`: the queries a house that size makes);
+    asked for anew, once per copy (`Planner.placed`: the queries a house that size makes);
     the rooms and walls, fixed, are laid out once (`tiled_layout`)."""
-    bounds, areas, walls = tiled_layout(robot.world, copies)
-    width = robot.world.bounds[2] - robot.world.bounds[0]
-    fixed = {w.rect for w in robot.world.walls}
+    bounds, areas, walls, width = tiled_layout(robot.world, copies)
     rects = list(walls)
     for k in range(copies):
         dx = k * width
-        rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in robot.planner.obstacles()
-                  if r not in fixed]
+        rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in robot.planner.placed()]
     return Grid.build(bounds, areas, rects, INFLATION)
 
 
@@ -137,8 +138,8 @@ _LAYOUTS: dict[tuple[int, int], tuple] = {}
 
 
 def tiled_layout(world, copies: int) -> tuple:
-    """`tiled_grid`'s fixed part: its bounds, the rooms' rects and the walls' (cut where the
-    hallways join), computed once per world and size."""
+    """`tiled_grid`'s fixed part: its bounds, the rooms' rects, the walls' (cut where the
+    hallways join) and one copy's width, computed once per world and size."""
     key = (id(world), copies)
     if key not in _LAYOUTS:
         x0, y0, x1, y1 = world.bounds
@@ -158,19 +159,22 @@ def tiled_layout(world, copies: int) -> tuple:
                         if r[3] > hall.rect[3] else []
                 else:
                     rects.append(r)
-        _LAYOUTS[key] = ((x0, y0, x0 + copies * width, y1), areas, rects)
+        _LAYOUTS[key] = ((x0, y0, x0 + copies * width, y1), areas, rects, width)
     return _LAYOUTS[key]
 
 
-def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = False) -> int:
+def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = False
+               ) -> tuple[float, float]:
     """The path plans, leg after leg from the robot's pose (each starts where the last ended):
     the robot's own (`robot.plan`) in the real house, the same legs over `tiled_grid` (the
     same goal windows and `Grid.route`, as `Planner.plan` calls them) in the grown ones.
     `astar`: the planner btcbr had before the roadmap instead (A* over the grid's cells, then
-    smoothing), as the baseline."""
-    cells = 0
+    smoothing), as the baseline. Returns the CPU and wall seconds of the plans alone: putting
+    the robot at a leg's end before the next plan (the drive there) is not timed."""
+    cpu = wall = 0.0
     start = (robot.pose[0], robot.pose[1])
     for kind, name, xy in legs:
+        cpu_at, wall_at = time.process_time(), time.perf_counter()
         if copies == 1 and not astar:
             path, _ = robot.plan(kind, name, xy)
         else:
@@ -182,12 +186,13 @@ def plan_paths(robot: PyBulletRobot, legs: list, copies: int = 1, astar: bool = 
             else:
                 (at, goals), aim, slack = robot.planner.goal_window(g, kind, name, xy)
                 path = g.route(start, goals, aim, slack, at)
+        cpu += time.process_time() - cpu_at
+        wall += time.perf_counter() - wall_at
         if path is None:
             raise SystemExit(f"btcbr found no path to {name}")
         start = path[-1]
         robot.set_base(start[0], start[1], robot.pose[2])
-        cells += len(path)
-    return cells
+    return cpu, wall
 
 
 def house_load(robot: PyBulletRobot, copies: int = 1) -> tuple[float, int]:
@@ -235,10 +240,9 @@ def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
     task.tree.interrupt()  # planning moved nothing: the path plans start where it started
     board.clear()
     legs = path_plan_legs(robot, adapted)
-    cpu_paths, wall_paths = time.process_time(), time.perf_counter()
-    plan_paths(robot, legs, copies)
-    cpu.append(cpu[-1] + time.process_time() - cpu_paths)
-    wall.append(wall[-1] + time.perf_counter() - wall_paths)
+    cpu_paths, wall_paths = plan_paths(robot, legs, copies)
+    cpu.append(cpu[-1] + cpu_paths)
+    wall.append(wall[-1] + wall_paths)
     return [b - a for a, b in zip(cpu, cpu[1:], strict=False)], wall[5] - wall[0], \
         wall[6] - wall[0], legs
 
@@ -268,9 +272,7 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
         runs["plan_complete_cold"].append(sum(plan_once(casebase, robot, engine, profile,
                                                         knowledge, copies)[0]))
         robot.reset()
-        t = time.process_time()
-        plan_paths(robot, legs, copies, astar=True)
-        runs["path_plans_astar"].append(time.process_time() - t)
+        runs["path_plans_astar"].append(plan_paths(robot, legs, copies, astar=True)[0])
     result = {f"{s}_ms": statistics.median(v) * 1e3 for s, v in stages.items()}
     result.update({f"{k}_ms": statistics.median(v) * 1e3 for k, v in runs.items()})
     return result

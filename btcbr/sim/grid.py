@@ -245,6 +245,11 @@ class Grid:
             self._free.flags.writeable = False
         return self._free
 
+    def free_cells(self) -> np.ndarray:
+        """`~blocked`, read-only, computed once per grid (a view of `_free_padded`'s cells)."""
+        nx, ny = self.blocked.shape
+        return self._free_padded().reshape(nx + 1, ny + 1)[:-1, :-1]
+
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
         reach = int(max_dist / self.res)

@@ -31,16 +31,24 @@ class Planner:
         self.world = house.world
         self.path: Path = []
         self.goal: tuple[float, float, float] | None = None  # x, y, yaw at the path's end
+        # what never moves (the world's walls, furniture, zones and rooms), read once
+        self.walls = [wall.rect for wall in self.world.walls]
+        self.furniture = [(f.name, f.rect) for f in self.world.furniture if not f.floor]
+        self.forbidden = [f.rect for f in self.world.forbidden]
+        self.bounds, self.rooms = self.world.bounds, [r.rect for r in self.world.rooms]
 
     def obstacles(self, ignore: tuple[str, ...] = ()) -> list[Rect]:
         """Footprints the base must avoid now: walls, doors, furniture, people, floor objects."""
+        return self.walls + self.placed(ignore)
+
+    def placed(self, ignore: tuple[str, ...] = ()) -> list[Rect]:
+        """`obstacles` but the walls: what is placed in the house (doors as they stand,
+        furniture, people, floor objects, forbidden zones)."""
         h = self.house
-        rects = [wall.rect for wall in self.world.walls]
+        rects = []
         for body in h.scene.doors.values():
             rects.append(h.aabb_rect(body))
-        for f in self.world.furniture:
-            if not f.floor and f.name not in ignore:
-                rects.append(f.rect)
+        rects += [rect for name, rect in self.furniture if name not in ignore]
         for pe in self.world.people:
             if pe.present and pe.name not in ignore:
                 x, y = h.people_at[pe.name]
@@ -51,8 +59,7 @@ class Planner:
             lo, hi = p.getAABB(body, physicsClientId=h.client)
             if lo[2] < 0.1:
                 rects.append((lo[0], lo[1], hi[0], hi[1]))
-        rects.extend(f.rect for f in self.world.forbidden)
-        return rects
+        return rects + self.forbidden
 
     def grid(self, ignore: tuple[str, ...] = (), open_doors: bool = False) -> Grid:
         """The grid of free centres now; with `open_doors`, as if every closed door were open."""
@@ -62,7 +69,7 @@ class Planner:
             closed = {h.scene.doors[n] for n, f in h.door_open.items() if f < 0.5}
             keep = [h.aabb_rect(body) for body in closed]
             obstacles = [r for r in obstacles if r not in keep]
-        return Grid.build(self.world.bounds, [r.rect for r in self.world.rooms], obstacles,
+        return Grid.build(self.bounds, self.rooms, obstacles,
                           INFLATION)
 
     def goal_region(self, g: Grid, kind: str, name: str,
@@ -87,7 +94,7 @@ class Planner:
                  ) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray, np.ndarray]:
             r = rect or (xy[0], xy[1], xy[0], xy[1])
             win, xs, ys = g.window((r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach))
-            return win, xs, ys, ~g.blocked[win]
+            return win, xs, ys, g.free_cells()[win]
 
         b = self.belief
         if kind == "object":
