@@ -498,7 +498,13 @@ class Roadmap:
                 take = order[at:at + size][bound[at:at + size] < found]
                 at, size = at + size, size * 2
                 di, dj = self.cells[0][take, None] - ei, self.cells[1][take, None] - ej
-                near_k = (di * di + dj * dj).argsort(axis=1, kind="stable")
+                cells_away = di * di + dj * dj
+                if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
+                    keep = so_far[take] + np.sqrt(np.minimum.reduce(cells_away, axis=1)) \
+                        * (g.res * (1 - 1e-9)) < found  # (below its float distance)
+                    if not keep.all():
+                        take, cells_away = take[keep], cells_away[keep]
+                near_k = cells_away.argsort(axis=1, kind="stable")
                 tried = near_k[:, ranks]
                 total = (so_far[take, None] + np.hypot(nodes[take, 0, None] - ends[tried, 0],
                                                        nodes[take, 1, None] - ends[tried, 1])
