@@ -503,6 +503,8 @@ class Roadmap:
                     keep = so_far[take] + np.sqrt(np.minimum.reduce(cells_away, axis=1)) \
                         * (g.res * (1 - 1e-9)) < found  # (below its float distance)
                     if not keep.all():
+                        if not keep.any():
+                            continue
                         take, cells_away = take[keep], cells_away[keep]
                 near_k = cells_away.argsort(axis=1, kind="stable")
                 tried = near_k[:, ranks]
