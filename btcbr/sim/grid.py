@@ -24,7 +24,7 @@ Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
 PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
-ROWS_AT_ONCE = 16  # nodes whose last legs a roadmap route tries together (Roadmap.route)
+ROWS_AT_ONCE = 24  # nodes whose last legs a roadmap route tries together (more than a room has)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
