@@ -250,10 +250,12 @@ def test_a_roadmap_route_is_as_long_as_its_definition_says(obstacles, start, aim
         return
     want = reference_roadmap_length(grid, start, goals)
     labels = grid.areas()
-    ends = np.asarray([grid.center(i, j) for i, j in zip(*np.nonzero(
-        entry_cells(goals) & (labels == labels[grid.cell(*start)])), strict=True)])
-    path = grid.roadmap().route(start, ends.reshape(-1, 2)) if len(ends) else None
+    cells = np.nonzero(entry_cells(goals) & (labels == labels[grid.cell(*start)]))
+    ends = np.asarray([grid.center(i, j) for i, j in zip(*cells, strict=True)]).reshape(-1, 2)
+    path = grid.roadmap().route(start, ends) if len(ends) else None
     assert (path is None) == (want is None)
+    if path is not None:  # the cells given or found from the centres: the same way
+        assert grid.roadmap().route(start, ends, cells) == path
     if path is not None:
         assert path_length(path) == pytest.approx(want, abs=1e-9)
         assert path[0] == start and goals[grid.cell(*path[-1])]

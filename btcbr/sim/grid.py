@@ -373,9 +373,10 @@ class Grid:
                                 & (labels[ai:ai + h, aj:aj + w] == labels[si, sj]))
             if not gi.size:
                 return None  # no goal cell in the start's free area
+            gi += ai
+            gj += aj
             xs, ys = self.axes()
-            ends = np.column_stack((xs[gi + ai], ys[gj + aj]))
-            path = self.roadmap().route(start, ends)
+            path = self.roadmap().route(start, np.column_stack((xs[gi], ys[gj])), (gi, gj))
             if path is not None:
                 return path
         if at != (0, 0) or goals.shape != self.blocked.shape:
@@ -446,11 +447,12 @@ class Roadmap:
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
         return cls(grid, nodes, dist, hop, (ci, cj))
 
-    def route(self, start: tuple[float, float], ends: np.ndarray
+    def route(self, start: tuple[float, float], ends: np.ndarray,
+              cells: tuple[np.ndarray, np.ndarray] | None = None
               ) -> list[tuple[float, float]] | None:
         """Start -> nodes -> end: the shortest way through the roadmap to one of the points
-        `ends` (centres of goal cells) in sight of its last point; None if there is none. The
-        start must lie in a free cell.
+        `ends` (centres of goal cells, whose i and j indices `cells` holds if given) in sight
+        of its last point; None if there is none. The start must lie in a free cell.
 
         The last leg may start at the start or at a node; each such point tries its 1st, 2nd,
         3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
@@ -475,8 +477,10 @@ class Roadmap:
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
         leg_counts = counts[len(ranks):]
-        ei = ((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp)  # their cells (centres: exact)
-        ej = ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp)
+        if cells is None:  # (centres: exact)
+            cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
+                     ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
+        ei, ej = cells
         legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
