@@ -459,20 +459,24 @@ class Roadmap:
         the winner takes its nearest end in sight. Nearest: by distance, ties by index; from a
         node (a cell's centre, as every end) by the exact distance in cells, di * di + dj * dj.
         Only what may still beat the best way so far is checked for sight, in a few vectorised
-        line checks per query: one look from the
-        start (probes of its tries and of its legs to every node, then its tries in full, in
-        order), then the ranked ends of the nodes by their bound (a way through a node is at
-        least its way there plus its distance to the ends' bounding box), a few nodes at a
-        time, their tries shortest first, each checked in full with its first leg."""
+        line checks per query: the nearest end in full; then one look from the start (probes
+        of its tries and of its legs to every node, then its tries in full, in order); then the
+        ranked ends of the nodes by their bound (a way through a node is at least its way there
+        plus its distance to the ends' bounding box), a few nodes at a time, their tries
+        shortest first, each checked in full with its first leg."""
         g, nodes, m = self.grid, self.nodes, len(ends)
         ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
         here = np.asarray([start], dtype=float)
-        near = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).argsort(kind="stable")
+        away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
+        near = away.argsort(kind="stable")
+        steps = np.maximum(1, (away[near[:1]] / (g.res * 0.5)).astype(np.intp))  # line_free's
+        if g._samples_free(here, ends[near[:1]], steps, True)[0]:
+            # the nearest end in sight: no way to an end is shorter than that line
+            return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
         tries = ends[near[ranks]]
         counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
+        seen[0] = False  # (the nearest, just seen not to be in sight)
         k = g._first_full(here, tries, counts, seen[:len(ranks)].nonzero()[0], True)
-        if k == 0:  # the nearest end in sight: no way to an end is shorter than that line
-            return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
