@@ -24,7 +24,7 @@ Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
 PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
-ROWS_AT_ONCE = 16  # nodes whose last legs a roadmap route tries together (Roadmap.route)
+ROWS_AT_ONCE = 24  # nodes whose last legs a roadmap route tries together (more than a room has)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
@@ -41,6 +41,7 @@ class Grid:
     origin: tuple[float, float]
     res: float
     blocked: np.ndarray
+    _axes: tuple[np.ndarray, np.ndarray] | None = None
     _centres: tuple[np.ndarray, np.ndarray] | None = None
     _roadmap: Roadmap | None = None
     _areas: np.ndarray | None = None
@@ -102,30 +103,37 @@ class Grid:
         i, j = self.cell(x, y)
         return self.inside(i, j) and not self.blocked[i, j]
 
+    def axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The cells' centre x along axis 0 and centre y along axis 1 (read-only, computed once
+        per grid): cell (i, j)'s centre is (axes()[0][i], axes()[1][j])."""
+        if self._axes is None:
+            nx, ny = self.blocked.shape
+            self._axes = (self.origin[0] + (np.arange(nx) + 0.5) * self.res,
+                          self.origin[1] + (np.arange(ny) + 0.5) * self.res)
+            for a in self._axes:
+                a.flags.writeable = False
+        return self._axes
+
     def centres(self) -> tuple[np.ndarray, np.ndarray]:
         """Every cell's centre (x and y arrays, read-only: computed once per grid)."""
         if self._centres is None:
-            nx, ny = self.blocked.shape
-            xs = self.origin[0] + (np.arange(nx) + 0.5) * self.res
-            ys = self.origin[1] + (np.arange(ny) + 0.5) * self.res
-            self._centres = np.meshgrid(xs, ys, indexing="ij")
+            self._centres = np.meshgrid(*self.axes(), indexing="ij")
             for a in self._centres:
                 a.flags.writeable = False
         return self._centres
 
     def window(self, r: Rect) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray]:
         """The cells whose centres may lie in rect `r`: their index window (into `blocked`) and
-        their centres (x, y arrays of the window's shape) - so a goal region near a target is
-        computed over a few cells, not the whole house."""
+        their centres (x as a column, y as a row: they broadcast to the window's shape) - so a
+        goal region near a target is computed over a few cells, not the whole house."""
         (ox, oy), res = self.origin, self.res
         nx, ny = self.blocked.shape
         i0 = min(nx, max(0, int(math.floor((r[0] - ox) / res))))
         j0 = min(ny, max(0, int(math.floor((r[1] - oy) / res))))
         i1 = max(i0, min(nx, int(math.ceil((r[2] - ox) / res)) + 1))
         j1 = max(j0, min(ny, int(math.ceil((r[3] - oy) / res)) + 1))
-        xs, ys = self.centres()
-        win = (slice(i0, i1), slice(j0, j1))
-        return win, xs[win], ys[win]
+        xs, ys = self.axes()
+        return (slice(i0, i1), slice(j0, j1)), xs[i0:i1, None], ys[None, j0:j1]
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Every point of the segment a-b (sampled at half a cell) is in a free cell."""
@@ -236,6 +244,11 @@ class Grid:
             self._free = pad.ravel()
             self._free.flags.writeable = False
         return self._free
+
+    def free_cells(self) -> np.ndarray:
+        """`~blocked`, read-only, computed once per grid (a view of `_free_padded`'s cells)."""
+        nx, ny = self.blocked.shape
+        return self._free_padded().reshape(nx + 1, ny + 1)[:-1, :-1]
 
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
@@ -360,9 +373,10 @@ class Grid:
                                 & (labels[ai:ai + h, aj:aj + w] == labels[si, sj]))
             if not gi.size:
                 return None  # no goal cell in the start's free area
-            ends = np.column_stack((self.origin[0] + (gi + (ai + 0.5)) * self.res,
-                                    self.origin[1] + (gj + (aj + 0.5)) * self.res))
-            path = self.roadmap().route(start, ends)
+            gi += ai
+            gj += aj
+            xs, ys = self.axes()
+            path = self.roadmap().route(start, np.column_stack((xs[gi], ys[gj])), (gi, gj))
             if path is not None:
                 return path
         if at != (0, 0) or goals.shape != self.blocked.shape:
@@ -404,6 +418,7 @@ class Roadmap:
     nodes: np.ndarray  # (n, 2) node cell centres
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
+    cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -430,41 +445,54 @@ class Roadmap:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
-        return cls(grid, nodes, dist, hop)
+        return cls(grid, nodes, dist, hop, (ci, cj))
 
-    def route(self, start: tuple[float, float], ends: np.ndarray
+    def route(self, start: tuple[float, float], ends: np.ndarray,
+              cells: tuple[np.ndarray, np.ndarray] | None = None
               ) -> list[tuple[float, float]] | None:
         """Start -> nodes -> end: the shortest way through the roadmap to one of the points
-        `ends` (centres of goal cells) in sight of its last point; None if there is none. The
-        start must lie in a free cell.
+        `ends` (centres of goal cells, whose i and j indices `cells` holds if given) in sight
+        of its last point; None if there is none. The start must lie in a free cell.
 
         The last leg may start at the start or at a node; each such point tries its 1st, 2nd,
         3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
-        the winner takes its nearest end in sight. Only what may still beat the best way so
-        far is checked for sight, a few vectorised line checks per query: the start's ranked
-        ends and its legs to the nodes (a way through a node is at least its way there plus
-        its distance to the ends' bounding box), then the ranked ends of the nodes by that
-        bound, a few nodes at a time, their tries shortest first."""
+        the winner takes its nearest end in sight. Nearest: by distance, ties by index; from a
+        node (a cell's centre, as every end) by the exact distance in cells, di * di + dj * dj.
+        Only what may still beat the best way so far is checked for sight, in a few vectorised
+        line checks per query: the nearest end in full; then one look from the start (probes
+        of its tries and of its legs to every node, then its tries in full, in order); then the
+        ranked ends of the nodes by their bound (a way through a node is at least its way there
+        plus its distance to the ends' bounding box), a few nodes at a time, their tries
+        shortest first, each checked in full with its first leg."""
         g, nodes, m = self.grid, self.nodes, len(ends)
         ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
         here = np.asarray([start], dtype=float)
-        near = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1]).argsort(kind="stable")
-        k = g.first_free(here, ends[near[ranks]], True)  # the first in sight is the nearest
-        if k == 0:  # the nearest end in sight: no way to an end is shorter than that line
+        away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
+        near = away.argsort(kind="stable")
+        steps = np.maximum(1, (away[near[:1]] / (g.res * 0.5)).astype(np.intp))  # line_free's
+        if g._samples_free(here, ends[near[:1]], steps, True)[0]:
+            # the nearest end in sight: no way to an end is shorter than that line
             return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
+        tries = ends[near[ranks]]
+        counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
+        seen[0] = False  # (the nearest, just seen not to be in sight)
+        k = g._first_full(here, tries, counts, seen[:len(ranks)].nonzero()[0], True)
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
+        leg_counts = counts[len(ranks):]
+        if cells is None:  # (centres: exact)
+            cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
+                     ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
+        ei, ej = cells
         legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
         # the first legs that may lead to better, taken as in sight when their probes pass:
-        # the way found is checked in full (and found again without its first leg if that
-        # fails)
-        sees = (legs + gap < best).nonzero()[0]
-        _, ok = g._probes_free(here, nodes[sees], True)
-        sees = sees[ok]
+        # the way found is checked in full with them (and found again without its first leg
+        # if that fails)
+        sees = ((legs + gap < best) & seen[len(ranks):]).nonzero()[0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
             first = through.argmin(axis=0)
@@ -477,31 +505,36 @@ class Roadmap:
             while at < len(order) and bound[at] < found:  # the most promising nodes first
                 take = order[at:at + size][bound[at:at + size] < found]
                 at, size = at + size, size * 2
-                last = np.hypot(nodes[take, 0, None] - ends[:, 0],
-                                nodes[take, 1, None] - ends[:, 1])
-                keep = so_far[take] + np.minimum.reduce(last, axis=1) < found
-                if not keep.all():  # (their nearest end is no better)
-                    take, last = take[keep], last[keep]
-                near_k = last.argsort(axis=1, kind="stable")
+                di, dj = self.cells[0][take, None] - ei, self.cells[1][take, None] - ej
+                cells_away = di * di + dj * dj
+                if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
+                    keep = so_far[take] + np.sqrt(np.minimum.reduce(cells_away, axis=1)) \
+                        * (g.res * (1 - 1e-9)) < found  # (below its float distance)
+                    if not keep.all():
+                        if not keep.any():
+                            continue
+                        take, cells_away = take[keep], cells_away[keep]
+                near_k = cells_away.argsort(axis=1, kind="stable")
                 tried = near_k[:, ranks]
-                total = (so_far[take, None]
-                         + last[np.arange(len(take))[:, None], tried]).ravel()
+                total = (so_far[take, None] + np.hypot(nodes[take, 0, None] - ends[tried, 0],
+                                                       nodes[take, 1, None] - ends[tried, 1])
+                         ).ravel()
                 pairs = (total < found).nonzero()[0]
                 if not pairs.size:
                     continue
                 pairs = pairs[total[pairs].argsort(kind="stable")]  # shortest first
                 pw, pk = np.divmod(pairs, len(ranks))
-                w = g.first_free(nodes[take[pw]], ends[tried[pw, pk]], True)
+                w, first_seen = self._first_way(here, take[pw], ends[tried[pw, pk]], first,
+                                                leg_counts)
                 if w >= 0:
-                    found, v, v_end, v_near = float(total[pairs[w]]), int(take[pw[w]]), \
-                        int(pk[w]), near_k[pw[w]]
+                    found, v, v_end, v_near, v_seen = float(total[pairs[w]]), \
+                        int(take[pw[w]]), int(pk[w]), near_k[pw[w]], first_seen
             if found == best:
                 break
-            u = int(first[v])
-            if g.segments_free(here, nodes[u:u + 1], True)[0]:
+            if v_seen:
                 best_at, best_end, near = v + 1, v_end, v_near
                 break
-            sees = sees[sees != u]
+            sees = sees[sees != first[v]]
         if best_at < 0:
             return None
         end = int(near[ranks[best_end]])
@@ -521,6 +554,28 @@ class Roadmap:
                 path.append((float(nodes[u, 0]), float(nodes[u, 1])))
         path.append((float(ends[end, 0]), float(ends[end, 1])))
         return path
+
+    def _first_way(self, here: np.ndarray, via: np.ndarray, ends: np.ndarray,
+                   first: np.ndarray, leg_counts: np.ndarray) -> tuple[int, bool]:
+        """The first k whose last leg nodes[via[k]] -> ends[k] is in sight (-1 if none), and
+        whether the first leg of the way there (start -> nodes[first[via[k]]]) is: the rows
+        whose probes pass are checked in full a few at a time, in order, each with its first
+        leg in the same pass."""
+        g, nodes = self.grid, self.nodes
+        counts, ok = g._probes_free(nodes[via], ends, True)
+        rows = ok.nonzero()[0]
+        at, size = 0, 2
+        while at < len(rows):
+            k = rows[at:at + size]
+            us = first[via[k]]
+            a = np.concatenate((nodes[via[k]], np.broadcast_to(here, (len(k), 2))))
+            free = g._samples_free(a, np.concatenate((ends[k], nodes[us])),
+                                   np.concatenate((counts[k], leg_counts[us])), True)
+            if np.logical_or.reduce(free[:len(k)]):
+                w = int(free[:len(k)].argmax())
+                return int(k[w]), bool(free[len(k) + w])
+            at, size = at + size, size * 4
+        return -1, False
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
