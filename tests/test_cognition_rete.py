@@ -101,6 +101,19 @@ def test_the_engines_differ_only_in_the_matcher_and_cycle():
         assert getattr(type(tuned), name) is not method
 
 
+def test_forgetting_leaves_nothing_of_the_last_run():
+    engine = CognitiveEngine()
+    f = facts()
+    engine.plan(load(CASES[0]), f.query, f)
+    assert len(engine._engines["plan"].facts) > 10
+    engine.forget()
+    for tuned in engine._engines.values():
+        assert not tuned.facts and not tuned.agenda.activations
+        assert tuned.matcher._empty and not any(
+            getattr(node, "left", None) or getattr(node, "right", None) or
+            getattr(node, "memory", None) for node in tuned.matcher._memories)
+
+
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
 def test_every_case_is_adapted_alike_for_every_user_and_command(path):
     case = load(path)
@@ -349,10 +362,10 @@ def drive(engine: KnowledgeEngine, kinds: dict[type, list[dict]], seed: int,
 
 
 def test_the_alpha_index_leaves_a_fact_only_the_paths_of_its_value():
-    index = LeanReteMatcher(Every())._index
-    field, buckets, rest = index[B]
+    paths, index = LeanReteMatcher(Every())._roots[B]
+    field, buckets, rest = index
     assert field == "y" and {0, 1, 2} <= set(buckets)
-    assert all(len(rest) < len(paths) for paths in buckets.values())
+    assert all(len(rest) < len(some) <= len(paths) for some in buckets.values())
 
 
 @pytest.mark.parametrize("seed", range(12))

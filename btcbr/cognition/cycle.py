@@ -13,7 +13,7 @@ when watched. Rules stay written as experta `Rule`s on a `KnowledgeEngine`.
 from __future__ import annotations
 
 import logging
-from itertools import chain, repeat
+from itertools import chain
 from typing import Any
 
 from experta import KnowledgeEngine, watchers
@@ -30,21 +30,21 @@ def _special(key: object) -> bool:
     return isinstance(key, str) and key.startswith("__") and key.endswith("__")
 
 
-_is_element = ConditionalElement.__instancecheck__
-
-
 def _all_plain(facts: tuple) -> bool:
     """Whether experta's checks before a declaration pass on all `facts` and none holds a
     special key: `Fact`s keyed by strings without a double underscore, no value a conditional
-    element. (Their key checks and fact ids are then the plain ones.)"""
-    if not all(map(isinstance, facts, repeat(Fact))):
+    element. (Their key checks and fact ids are then the plain ones.) Checked over the
+    classes of the facts and of their values, a few of each."""
+    if not all(issubclass(cls, Fact) for cls in set(map(type, facts))):
         return False
     try:
         keys = " ".join(chain.from_iterable(facts))
     except TypeError:  # a positional field
         return False
-    return "__" not in keys and not any(map(_is_element,
-                                            chain.from_iterable(map(dict.values, facts))))
+    if "__" in keys:
+        return False
+    kinds = set(map(type, chain.from_iterable(map(dict.values, facts))))
+    return not any(issubclass(kind, ConditionalElement) for kind in kinds)
 
 
 def _check_declarable(facts: tuple) -> None:
@@ -139,6 +139,13 @@ class LeanEngine(KnowledgeEngine):
         else:
             self._declare(tuple(chain.from_iterable(d() for d in self._deffacts)))
         self.running = False
+
+    def forget(self) -> None:
+        """What a reset empties (agenda, fact list, matcher), emptied now: the next reset
+        then has nothing left to free."""
+        self.agenda = Agenda()
+        self.facts = LeanFactList()
+        self.matcher.reset()
 
     def declare(self, *facts: Any) -> Any:
         if not self.facts:

@@ -77,16 +77,17 @@ class CognitiveEngine:
         self._engine = self._engines["plan"]  # helpers (shape look-ups) before a run
 
     def forget(self) -> None:
-        """Empty every network's memories, as the next run's reset would: nothing of earlier
-        runs stays but the networks (their matchers keep nothing per fact value)."""
+        """Empty every network's memories, fact list and agenda, as the next run's reset would:
+        nothing of earlier runs stays but the networks (their matchers keep nothing per fact
+        value)."""
         for engine in self._engines.values():
-            engine.matcher.reset()
+            engine.forget()
 
     def plan(self, case: Case, query: Query | None, facts: Facts) -> tuple[Case, list[Adaptation]]:
         """Adapt the retrieved case to the query, user, robot and world before it is compiled.
         Returns the adapted case (every case-changing operator applied in order) and the records;
         a `Stop` among them means the task should not start."""
-        if query is not None:
+        if query is not None and query is not facts.query:
             facts = replace(facts, query=query)
         records = self._run(case, facts, "plan", self._wanted(facts))
         adapted = case

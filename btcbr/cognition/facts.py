@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from itertools import chain
+from operator import itemgetter
 from typing import Any
 
 from experta import Fact
@@ -135,19 +136,21 @@ _kept = KEPT.__contains__
 
 def plain_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[PlainFact]:
     """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
-    one experta's `freeze` keeps and no class has fields (defaults) of its own."""
-    values = chain.from_iterable(fields.values() for _, fields in made)
-    if not all(map(_kept, map(type, values))) or any(cls.__fields__ for cls, _ in made):
+    one experta's `freeze` keeps and no class has fields (defaults) of its own (the only
+    ones experta's constructor notes anything for)."""
+    classes = set(map(_first, made))
+    values = chain.from_iterable(map(dict.values, map(_second, made)))
+    if any(cls.__fields__ for cls in classes) or not set(map(type, values)) <= KEPT:
         return [cls(**fields) for cls, fields in made]
     out: list[PlainFact] = []
     for cls, fields in made:
         fact: PlainFact = _new(cls)
         _update(fact, fields)
-        fact._Fact__defaults = {}  # what experta's constructor sets (field defaults)
         out.append(fact)
     return out
 
 
+_first, _second = itemgetter(0), itemgetter(1)
 _new, _update = dict.__new__, dict.update
 
 

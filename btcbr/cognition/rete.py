@@ -330,7 +330,10 @@ class _Join(_Node):
         self.keys = frozenset(k for k in left_keys | right_keys if not isinstance(k, tuple))
 
     def activate_left(self, valid: bool, facts: frozenset, context: dict) -> None:
-        _remember(self.left, valid, facts, context)
+        if valid:
+            self.left.append((facts, context))
+        else:
+            _forget(self.left, facts, context)
         match, merge = self.match, self.merge
         for other_facts, other in self.right:
             if match is None or match(context, other):
@@ -339,7 +342,10 @@ class _Join(_Node):
                     child(valid, joined, merged)
 
     def activate_right(self, valid: bool, facts: frozenset, context: dict) -> None:
-        _remember(self.right, valid, facts, context)
+        if valid:
+            self.right.append((facts, context))
+        else:
+            _forget(self.right, facts, context)
         match, merge = self.match, self.merge
         for other_facts, other in self.left:
             if match is None or match(other, context):
@@ -348,15 +354,12 @@ class _Join(_Node):
                     child(valid, joined, merged)
 
 
-def _remember(memory: list, valid: bool, facts: frozenset, context: dict) -> None:
-    """A token into (valid) or out of (invalid: the first equal one, if any) a join memory."""
-    if valid:
-        memory.append((facts, context))
-    else:
-        try:
-            memory.remove((facts, context))
-        except ValueError:
-            pass
+def _forget(memory: list, facts: frozenset, context: dict) -> None:
+    """An invalid token out of a join memory: the first equal one, if any."""
+    try:
+        memory.remove((facts, context))
+    except ValueError:
+        pass
 
 
 class _Not(_Node):
@@ -514,12 +517,12 @@ class LeanReteMatcher(ReteMatcher):
             keys(node)
             twins[id(node)].children = [getattr(twins[id(child)], callback.__name__)
                                         for child, callback in node.children]
-        self._roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
-                             for test, ports in paths] for cls, paths in self._alpha.items()}
+        roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
+                       for test, ports in paths] for cls, paths in self._alpha.items()}
         del self._alpha
-        self._index = {cls: index for cls, paths in self._roots.items()
-                       if not getattr(cls, "__fields__", None)
-                       and (index := _alpha_index(paths, literals)) is not None}
+        # per fact class: its paths, and their index (see _alpha_index)
+        self._roots = {cls: (paths, None if getattr(cls, "__fields__", None) else
+                             _alpha_index(paths, literals)) for cls, paths in roots.items()}
         self._memories = [n for n in twins.values() if isinstance(n, (_Join, _Not, _Conflicts))]
         self._conflict_sets = [made for n in ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
                                if isinstance(made := twins[id(n)], _Conflicts)]
@@ -558,8 +561,7 @@ class LeanReteMatcher(ReteMatcher):
         """A fact (a token of it) down the alpha paths of its class it passes (of those its
         value of the class's indexed field leaves: the others test another value)."""
         facts = None
-        paths = self._roots.get(type(fact), ())
-        index = self._index.get(type(fact))
+        paths, index = self._roots.get(type(fact), _NO_PATHS)
         if index is not None:
             field, buckets, rest = index
             value = dict.get(fact, field, _MISSING)
@@ -586,6 +588,7 @@ def _place(node: _Conflicts) -> int:
     return node.place
 
 
+_NO_PATHS: tuple = ((), None)  # (paths, index) of a class no pattern names
 _INDEXED = frozenset((str, int, bool, type(None)))  # values whose == agrees with their hash
 
 
