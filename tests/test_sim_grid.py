@@ -10,7 +10,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from btcbr.sim.grid import SAMPLE_BLOCK, SQRT2, Grid, entry_cells, free_areas, path_length
+from btcbr.sim.grid import (
+    SAMPLE_BLOCK,
+    SQRT2,
+    Grid,
+    entry_cells,
+    free_areas,
+    hypot_within,
+    path_length,
+)
 
 
 def reference_astar(grid, start, goals, heuristic_to, slack):
@@ -364,3 +372,85 @@ def test_a_moved_blocker_gives_a_new_grid_whose_routes_go_around_it(pybullet_rob
     finally:
         robot.house.move_person(person.name, *was, facing=robot.body.xy)
     assert planner.grid() is first and robot.plan(*target)[0] == before
+
+
+bounds = st.sampled_from([0.0, 0.08, 0.3, 0.42, 0.55, 0.6, 0.75, 1.0, 1.25])
+
+
+@settings(max_examples=80, deadline=None)
+@given(lo=bounds, hi=bounds, seed=st.integers(0, 2 ** 16))
+def test_hypot_within_says_what_hypot_says(lo, hi, seed):
+    """On random offsets and on offsets a few last bits either side of a bound (where the
+    squared distance and hypot may disagree): the same cells as np.hypot's comparison."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(0, 2 * np.pi, 40)
+    edge = np.asarray([b * (1 + k * np.finfo(float).eps) for b in (lo, hi)
+                       for k in (-3, -1, 0, 1, 3)])
+    r = np.concatenate([rng.uniform(0, 1.5, 40), np.resize(edge, 40)])
+    dx = np.concatenate([r * np.cos(np.tile(angle, 2)), [lo, 0.0, hi, 0.6, -0.6]])
+    dy = np.concatenate([r * np.sin(np.tile(angle, 2)), [0.0, hi, 0.0, 0.8, 0.8]])
+    d = np.hypot(dx, dy)
+    assert (hypot_within(dx, dy, lo, hi) == ((d >= lo) & (d <= hi))).all()
+    column, row = dx[:, None], dy[None, :20]  # broadcast as goal windows are
+    d = np.hypot(column, row)
+    assert (hypot_within(column, row, lo, hi) == ((d >= lo) & (d <= hi))).all()
+
+
+def reference_goal_window(planner, grid, kind, name, xy):
+    """`Planner.goal_window`'s cells as it defined them with np.hypot distances, plainly (the
+    kinds whose bounds `hypot_within` now checks)."""
+    b = planner.belief
+    reach = {"person": 1.25, "door": 1.0}.get(kind)
+    if kind == "object":
+        o = b.obj(name)
+        lo, hi = (0.42, 0.62) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
+        reach = hi
+    wide = kind == "furniture" and not b.furniture(name).floor  # (its rect, not a point)
+    rect = b.furniture(name).rect if wide else (*xy, *xy)
+    reach = reach if reach is not None else (0.55 if wide else 0.08)
+    win, xs, ys = grid.window((rect[0] - reach, rect[1] - reach, rect[2] + reach,
+                               rect[3] + reach))
+    xs, ys = np.broadcast_arrays(xs, ys)
+    free = ~grid.blocked[win]
+    d = np.hypot(xs - xy[0], ys - xy[1])
+    if kind == "object":
+        ring = free & (d >= lo) & (d <= hi)
+        if o.on and ring.any():
+            ring &= d <= d[ring].min() + 0.06
+        return win, ring
+    if kind == "person":
+        return win, free & (d >= 0.75) & (d <= 1.25)
+    if kind == "door":
+        return win, free & (d >= 0.6) & (d <= 1.0)  # (either side: the robot is in no room)
+    if b.furniture(name).floor:
+        return win, free & (d <= 0.08)
+    gap = np.hypot(np.maximum(np.maximum(rect[0] - xs, 0.0), xs - rect[2]),
+                   np.maximum(np.maximum(rect[1] - ys, 0.0), ys - rect[3]))
+    return win, free & (gap >= 0.3) & (gap <= 0.55)
+
+
+def test_goal_regions_are_what_their_distances_say(pybullet_robot):
+    """Every object, person, door and piece of furniture of the house, at its place and at
+    random points (a third of them on the grid's cell boundaries, where distances tie): the
+    planner's goal cells are those its np.hypot distances say."""
+    robot = pybullet_robot
+    robot.reset(seed=0)
+    planner, grid = robot.planner, robot.planner.grid()
+    robot.set_base(-5.0, -5.0, 0.0)  # in no room: a door's region is both its sides
+    rng = np.random.default_rng(11)
+    try:
+        for kind, name in house_targets(robot):
+            if kind == "room":
+                continue
+            xy = robot.true_xyz(name)[:2] if kind == "object" else robot.believed_xy(kind, name)
+            for k in range(6):
+                if k:
+                    xy = tuple(rng.uniform((1, 1), (9, 8)))
+                if k % 3 == 2:
+                    xy = grid.center(*grid.cell(*xy))
+                (at, region), _, _ = planner.goal_window(grid, kind, name, xy)
+                win, want = reference_goal_window(planner, grid, kind, name, xy)
+                assert at == (win[0].start, win[1].start) and (region == want).all(), \
+                    (kind, name, xy)
+    finally:
+        robot.reset(seed=0)

@@ -626,8 +626,24 @@ def path_length(path: list[tuple[float, float]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(path, path[1:], strict=False))
 
 
-def rect_distance(x: np.ndarray | float, y: np.ndarray | float, r: Rect) -> np.ndarray | float:
-    """Euclidean distance from points to an axis-aligned rect (0 inside)."""
-    dx = np.maximum(np.maximum(r[0] - x, 0.0), x - r[2])
-    dy = np.maximum(np.maximum(r[1] - y, 0.0), y - r[3])
-    return np.hypot(dx, dy)
+def rect_offsets(x: np.ndarray | float, y: np.ndarray | float, r: Rect
+                 ) -> tuple[np.ndarray | float, np.ndarray | float]:
+    """How far points lie beyond an axis-aligned rect along x and along y (0 inside): their
+    Euclidean distance to it is the hypot of the two."""
+    return (np.maximum(np.maximum(r[0] - x, 0.0), x - r[2]),
+            np.maximum(np.maximum(r[1] - y, 0.0), y - r[3]))
+
+
+def hypot_within(dx: np.ndarray, dy: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """`lo <= np.hypot(dx, dy) <= hi` (dx, dy broadcast together), the same answer without
+    hypot's cost where it cannot matter: the squared distance decides every point but those
+    within a hair (a billionth) of a bound, which hypot decides."""
+    d2 = dx * dx + dy * dy
+    lo2, hi2 = lo * lo, hi * hi
+    within = (d2 > lo2 * (1 + 1e-9)) & (d2 < hi2 * (1 - 1e-9))
+    hair = (d2 >= lo2 * (1 - 1e-9)) & (d2 <= hi2 * (1 + 1e-9)) & ~within
+    if np.logical_or.reduce(hair, axis=None):
+        bx, by = np.broadcast_arrays(dx, dy)
+        d = np.hypot(bx[hair], by[hair])
+        within[hair] = (d >= lo) & (d <= hi)
+    return within

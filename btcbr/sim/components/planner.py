@@ -13,7 +13,7 @@ import numpy as np
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body, wrap_angle
 from btcbr.sim.components.house import House, Rect
-from btcbr.sim.grid import Grid, rect_distance
+from btcbr.sim.grid import Grid, hypot_within, rect_offsets
 from btcbr.sim.pb import p
 
 INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
@@ -101,29 +101,28 @@ class Planner:
             o = b.obj(name)
             lo, hi = (0.42, 0.62) if o.on else (o.size[0] / 2 + 0.3, o.size[0] / 2 + 0.6)
             win, xs, ys, free = near(hi)
-            d = np.hypot(xs - xy[0], ys - xy[1])
+            if not o.on:
+                return (win, free & hypot_within(xs - xy[0], ys - xy[1], lo, hi)), xy, hi
+            d = np.hypot(xs - xy[0], ys - xy[1])  # (a small window: its distances are read)
             ring = free & (d >= lo) & (d <= hi)
-            if o.on and ring.any():  # as close as the furniture lets the base come
+            if ring.any():  # as close as the furniture lets the base come
                 ring &= d <= d[ring].min() + 0.06
             return (win, ring), xy, hi
         if kind == "person":
             win, xs, ys, free = near(1.25)
-            d = np.hypot(xs - xy[0], ys - xy[1])
-            return (win, free & (d >= 0.75) & (d <= 1.25)), xy, 1.25
+            return (win, free & hypot_within(xs - xy[0], ys - xy[1], 0.75, 1.25)), xy, 1.25
         if kind == "furniture":
             f = b.furniture(name)
             if f.floor:
                 win, xs, ys, free = near(0.08)
-                d = np.hypot(xs - xy[0], ys - xy[1])
-                return (win, free & (d <= 0.08)), xy, 0.08
+                return (win, free & hypot_within(xs - xy[0], ys - xy[1], 0.0, 0.08)), xy, 0.08
             win, xs, ys, free = near(0.55, f.rect)
-            gap = rect_distance(xs, ys, f.rect)
             reach = max(f.size[0], f.size[1]) / 2
-            return (win, free & (gap >= 0.3) & (gap <= 0.55)), xy, 0.55 + reach
+            return (win, free & hypot_within(*rect_offsets(xs, ys, f.rect), 0.3, 0.55)), xy, \
+                0.55 + reach
         if kind == "door":
             door = b.door(name)
             win, xs, ys, free = near(1.0)
-            d = np.hypot(xs - xy[0], ys - xy[1])
             here = self.world.room_at(self.body.pose[0], self.body.pose[1])
             side = np.ones_like(free)
             if here in door.rooms:
@@ -132,7 +131,7 @@ class Planner:
                 sign = 1 if (r.center[1] > xy[1] if door.axis == "x" else r.center[0] > xy[0]) \
                     else -1
                 side = np.asarray(normal * sign > 0)
-            return (win, free & side & (d >= 0.6) & (d <= 1.0)), xy, 1.0
+            return (win, free & side & hypot_within(xs - xy[0], ys - xy[1], 0.6, 1.0)), xy, 1.0
         r = b.room(name)
         x0, y0, x1, y1 = r.rect
         win, xs, ys, free = near(0.0, r.rect)
