@@ -568,7 +568,7 @@ class Roadmap:
         while at < len(rows):
             k = rows[at:at + size]
             us = first[via[k]]
-            a = np.concatenate((nodes[via[k]], np.broadcast_to(here, (len(k), 2))))
+            a = np.concatenate((nodes[via[k]], here.repeat(len(k), axis=0)))
             free = g._samples_free(a, np.concatenate((ends[k], nodes[us])),
                                    np.concatenate((counts[k], leg_counts[us])), True)
             if np.logical_or.reduce(free[:len(k)]):
