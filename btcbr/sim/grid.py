@@ -626,8 +626,7 @@ def path_length(path: list[tuple[float, float]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(path, path[1:], strict=False))
 
 
-def rect_offsets(x: np.ndarray | float, y: np.ndarray | float, r: Rect
-                 ) -> tuple[np.ndarray | float, np.ndarray | float]:
+def rect_offsets(x: np.ndarray, y: np.ndarray, r: Rect) -> tuple[np.ndarray, np.ndarray]:
     """How far points lie beyond an axis-aligned rect along x and along y (0 inside): their
     Euclidean distance to it is the hypot of the two."""
     return (np.maximum(np.maximum(r[0] - x, 0.0), x - r[2]),
