@@ -1,6 +1,7 @@
-"""The lean matcher (`btcbr.cognition.rete`) decides exactly as experta's own does: the same
-records and adapted cases from the engine, and the same activations from the matcher after
-every change, on the shipped rules and on rules that use every construct experta offers."""
+"""The lean matcher (`btcbr.cognition.rete`) and engine cycle (`btcbr.cognition.cycle`) decide
+exactly as experta's own do: the same records and adapted cases from the engine, and the same
+activations from the matcher after every change, on the shipped rules and on rules that use
+every construct experta offers."""
 
 from __future__ import annotations
 
@@ -38,6 +39,7 @@ from test_cognition_support import SEEN_CAN, facts, result
 
 from btcbr.casebase import parse
 from btcbr.cognition import CognitiveEngine, load_profiles, ops
+from btcbr.cognition.cycle import LeanEngine, LeanFactList
 from btcbr.cognition.facts import Phase
 from btcbr.cognition.rete import DepthStrategy, LeanReteMatcher
 from btcbr.core.robot import Capabilities
@@ -57,16 +59,29 @@ VARIED = ("bring me a cöke", "gieß die Blumen ☕", "bring me\ta coke\n", "Bri
           *sorted({load(p).metadata.description for p in CASES}))
 
 
+EXPERTAS_CYCLE = {name: getattr(KnowledgeEngine, name)
+                  for name in ("reset", "declare", "run", "get_deffacts")}
+
+
 def stock_engine() -> CognitiveEngine:
-    """The same rule sets over experta's own matcher and strategy, as shipped (imported
-    after btcbr.cognition, which makes experta importable on this Python)."""
+    """The same rule sets over experta's own matcher, strategy and engine cycle, as shipped
+    (imported after btcbr.cognition, which makes experta importable on this Python), but for
+    the tie-break of equal keys (experta's follows PYTHONHASHSEED)."""
     from experta.strategies import DepthStrategy as StockDepthStrategy
+
+    class TieBrokenDepthStrategy(StockDepthStrategy):
+        """experta's key, then the rule written first (`first`, as the engine sets it)."""
+
+        def get_key(self, activation):  # noqa: ANN001, ANN202 - experta's signature
+            salience, facts = super().get_key(activation)
+            return salience, facts, -self.first.get(activation.rule._wrapped, 0)
 
     engine = CognitiveEngine()
     for phase, tuned in engine._engines.items():
         cls = type(tuned)
-        stock = type(f"Stock{cls.__name__}", (cls,), {"__matcher__": ReteMatcher,
-                                                        "__strategy__": StockDepthStrategy})
+        stock = type(f"Stock{cls.__name__}", (cls,), {
+            **EXPERTAS_CYCLE, "__matcher__": ReteMatcher,
+            "__strategy__": TieBrokenDepthStrategy})
         engine._engines[phase] = stock()
     engine._engine = engine._engines["plan"]
     return engine
@@ -75,9 +90,15 @@ def stock_engine() -> CognitiveEngine:
 TUNED, STOCK = CognitiveEngine(), stock_engine()
 
 
-def test_the_engines_differ_only_in_the_matcher():
-    assert isinstance(TUNED._engines["plan"].matcher, LeanReteMatcher)
-    assert not isinstance(STOCK._engines["plan"].matcher, LeanReteMatcher)
+def test_the_engines_differ_only_in_the_matcher_and_cycle():
+    tuned, stock = TUNED._engines["plan"], STOCK._engines["plan"]
+    assert isinstance(tuned.matcher, LeanReteMatcher)
+    assert not isinstance(stock.matcher, LeanReteMatcher)
+    assert isinstance(tuned.facts, LeanFactList)
+    assert tuned.strategy.first == stock.strategy.first and len(tuned.strategy.first) > 20
+    for name, method in EXPERTAS_CYCLE.items():
+        assert getattr(type(stock), name) is method
+        assert getattr(type(tuned), name) is not method
 
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
@@ -253,6 +274,14 @@ class Every(KnowledgeEngine):
     def defaulted(self, w):
         self.note("defaulted", w=w)
 
+    @Rule(B(y=0), A(x=2))
+    def literal_zero(self):
+        self.note("literal_zero")
+
+    @Rule(B(y=1, x=MATCH.x), NOT(A(x=MATCH.x)), salience=1)
+    def literal_one(self, x):
+        self.note("literal_one", x=x)
+
     @Rule(A(x=P(lambda v: v == 3)), NOT(B()), NOT(C()))
     def lonely_three(self):
         self.note("lonely_three")
@@ -266,7 +295,8 @@ def facts_of(rng: random.Random, kinds: dict[type, list[dict]], n: int) -> list[
 
 SMALL = [dict(x=x, z=z) for x in range(-1, 4) for z in range(3)]
 EVERY_KINDS = {A: SMALL + [dict(x=1), dict(z=2)],  # some fields missing
-               B: [dict(x=x, y=y) for x in range(4) for y in range(3)] + [dict(y=2), {}],
+               B: [dict(x=x, y=y) for x in range(4) for y in range(3)] + [dict(y=2), {}]
+               + [dict(x=1, y=y) for y in (1.0, True, (1,), "1", None)],  # 1, or not
                C: [{"v": {"k": k}} for k in range(3)], D: [dict(w=2), {}]}
 
 
@@ -318,16 +348,26 @@ def drive(engine: KnowledgeEngine, kinds: dict[type, list[dict]], seed: int,
     return made
 
 
+def test_the_alpha_index_leaves_a_fact_only_the_paths_of_its_value():
+    index = LeanReteMatcher(Every())._index
+    field, buckets, rest = index[B]
+    assert field == "y" and {0, 1, 2} <= set(buckets)
+    assert all(len(rest) < len(paths) for paths in buckets.values())
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_every_construct_gets_the_same_activations(seed):
     assert drive(Every(), EVERY_KINDS, seed) > 50
 
 
 def test_every_construct_fires_alike_in_the_engine():
+    """experta's engine and matcher against the lean ones: the same firings, fact list (ids
+    and contents) and agenda, duplicates refused alike, with rules that declare, modify and
+    retract as they fire."""
     class Stock(Every):
         __matcher__ = ReteMatcher
 
-    class Lean(Every):
+    class Lean(LeanEngine, Every):
         __matcher__ = LeanReteMatcher
         __strategy__ = DepthStrategy
 
@@ -335,16 +375,36 @@ def test_every_construct_fires_alike_in_the_engine():
     fired = 0
     for _ in range(30):
         given = facts_of(rng, EVERY_KINDS, rng.randint(1, 7))
-        logs = []
+        seen = []
         for cls in (Stock, Lean):
             engine = cls()
             engine.reset()
-            engine.declare(*(type(f)(**f) for f in given))
+            declared = [engine.declare(*(type(f)(**f) for f in given[:2]))]
+            declared += [engine.declare(type(f)(**f)) for f in given]  # some are duplicates
             engine.run(200)
-            logs.append(engine.log)
-        assert logs[0] == logs[1]
-        fired += len(logs[0])
+            engine.declare(*(type(f)(**f) for f in given[-2:]))
+            seen.append((engine.log, [None if f is None else f["__factid__"] for f in declared],
+                         [(i, repr(f)) for i, f in engine.facts.items()],
+                         [(a.rule._wrapped.__name__, a.key[:2])  # (no tie-break given)
+                          for a in engine.agenda.activations]))
+        assert seen[0] == seen[1]
+        fired += len(seen[0][0])
     assert fired > 100  # the rules do fire
+
+
+@pytest.mark.parametrize("bad", [A(x=P(bool)), A(x__y=1), A(**{"_x__y_": 1}), "A(x=1)"])
+def test_an_undeclarable_fact_is_refused_as_experta_refuses_it(bad):
+    class Lean(LeanEngine, Every):
+        __matcher__ = LeanReteMatcher
+
+    refusals = []
+    for engine in (Every(), Lean()):
+        engine.reset()
+        with pytest.raises(Exception) as refused:
+            engine.declare(A(x=1), bad)
+        said = str(refused.value) if isinstance(bad, Fact) else ""  # (a str: no such method)
+        refusals.append((type(refused.value), said, len(engine.facts)))
+    assert refusals[0] == refusals[1]
 
 
 @functools.cache
@@ -387,3 +447,59 @@ def test_the_shipped_networks_get_the_same_activations(phase):
     assert len(kinds) >= 3
     made = [drive(TUNED._engines[phase], kinds, seed, Phase(name=phase)) for seed in range(6)]
     assert sum(made) > 20
+
+
+# -- the firing order: the same whatever the hash seed ------------------------------------
+FIRINGS = """
+import logging, sys
+sys.path.insert(0, sys.argv[1])
+from dataclasses import replace
+import btcbr.cognition  # first: it makes experta importable on this Python
+from experta import watchers
+from test_cognition_support import facts, result
+from btcbr.casebase import parse
+from btcbr.cognition import CognitiveEngine
+from btcbr.paths import CASES_DIR
+from btcbr.rtdl import load
+
+class Firings(logging.Handler):
+    def emit(self, record):  # FIRE <n> <rule>: <its facts, from a set>
+        n, rule, facts = record.args
+        print("FIRE", n, rule, sorted(facts.split(", ")))
+
+watchers.RULES.setLevel(logging.INFO)
+watchers.RULES.addHandler(Firings())
+watchers.RULES.propagate = False
+engine = CognitiveEngine()
+for path in sorted(CASES_DIR.glob("*.xml")):
+    case = load(path)
+    for command in sys.argv[2:]:
+        f = replace(facts(), query=parse(command))
+        print(engine.interpret(f.query, f))
+        print(engine.plan(case, f.query, f))
+    for _, step in list(case.steps())[:4]:
+        print(engine.on_result(case, result(case, step.id, "FAILURE", "slipped"), facts()))
+"""
+
+
+def test_the_rules_fire_in_the_same_order_whatever_the_hash_seed():
+    """Rules of equal salience on the same facts (fit_doors_to_house, fit_furniture_to_house)
+    fire in definition order; experta's own order changed with PYTHONHASHSEED (0 and 6 differ
+    on these commands). Each run in a process of its own: the firings (watched through experta's
+    RULES watcher) and records."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    commands = ("Bring me a coke", "Throw the can away", "Open the kitchen door",
+                "bring me a glass of water from the garage", "I am thirsty")
+    runs = {}
+    for seed in (0, 6, 9, 13):
+        run = subprocess.run([sys.executable, "-c", FIRINGS, str(Path(__file__).parent),
+                              *commands], env={**os.environ, "PYTHONHASHSEED": str(seed)},
+                             capture_output=True, text=True, check=True)
+        runs[seed] = run.stdout
+    assert runs[0].count("FIRE") > 300
+    assert "fit_doors_to_house" in runs[0] and "fit_furniture_to_house" in runs[0]
+    assert all(out == runs[0] for out in runs.values())

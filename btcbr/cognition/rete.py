@@ -21,7 +21,7 @@ from one run to the next but the network. What it gives up: experta's match logg
 `DepthStrategy.get_key` is an `lru_cache` shared by every run: activations of equal facts hash
 alike but never compare equal (a new one has no key yet), so each look-up walks the cached
 twins of earlier runs and never hits. `DepthStrategy` here computes the same key (salience,
-then the newest facts first) without it.
+then the newest facts first) without it, and breaks its ties by definition order.
 """
 
 from __future__ import annotations
@@ -139,13 +139,18 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
     Tests that bind nothing run first (they are pure: the order does not change the answer),
     literal ones read inline; the bindings then as experta's `FeatureTesterNode`s make them,
     in the path's order, or, when no name is bound twice and no field has a default, at
-    once."""
+    once (the parts of an and of plain constraints, such as MATCH.x & P(f), then each go
+    with their kind: an and fails when one of its parts does, and binds what they bind)."""
     checks = [c for c in checks if not isinstance(c, TypeCheck)]
     binds = [b for c in checks for b in _check_binds(c)]
     if len(set(binds)) < len(binds) or any(isinstance(b, tuple) for b in binds) \
             or getattr(fact_type, "__fields__", None):
         return _ordered_path_test(checks)
-    literals, guards, wilds, binders, capture = [], [], [], [], None
+    literals: list[tuple[str, Any]] = []
+    guards: list[Callable] = []
+    wilds: list[tuple[str, str]] = []
+    binders: list[Callable] = []
+    capture = None
     for check in checks:
         field = _plain_field(check)
         how = getattr(check, "how", None)
@@ -155,6 +160,16 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
             literals.append((field, check.expected.value))
         elif field is not None and isinstance(how, W) and how.__bind__ is not None:
             wilds.append((how.__bind__, field))
+        elif field is not None and isinstance(how, ANDFC) and all(
+                isinstance(sub.how, (L, P, W)) for sub in check.expected):
+            for sub in check.expected:  # (MATCH.x & P(f)): each part as a check of its own
+                bind = sub.expected.__bind__
+                if isinstance(sub.how, W) and bind is not None:
+                    wilds.append((bind, field))
+                elif isinstance(sub.how, L) and bind is None:
+                    literals.append((field, sub.expected.value))
+                else:
+                    (guards if bind is None else binders).append(_fact_test(sub))
         elif _check_binds(check):
             binders.append(_fact_test(check))
         else:
@@ -396,12 +411,18 @@ class _Conflicts(_Node):
         self.rule = rule
         self.added: set = set()
         self.removed: set = set()
+        self.touched: list = []  # the matcher's: the nodes activated since its last look
+        self.pending = False  # whether in it
+        self.place = 0  # its place in experta's order of the conflict sets
         super().__init__()
 
     def reset(self) -> None:
         self.memory: set = set()
 
     def activate(self, valid: bool, facts: frozenset, context: dict) -> None:
+        if not self.pending:
+            self.pending = True
+            self.touched.append(self)
         info = (facts, frozenset(context.items()))
         activation = Activation(self.rule, facts,
                                 {k: v for k, v in context.items() if isinstance(k, str)})
@@ -446,6 +467,7 @@ class LeanReteMatcher(ReteMatcher):
                     visit(child)
 
         self._alpha: dict[type, list[tuple[Callable, list[tuple[Any, str]]]]] = {}
+        literals: dict[Callable, dict[str, Any]] = {}  # a path's test -> its literal tests
 
         def alpha(node: Any, checks: list, paths: list, fact_type: type) -> None:
             """experta's alpha nodes under `node`, depth first: each step out of them as
@@ -458,6 +480,7 @@ class LeanReteMatcher(ReteMatcher):
                     continue
                 if test is None:
                     test = _path_test(checks, fact_type)
+                    literals[test] = _literals(checks)
                     paths.append((test, []))
                 elif paths[-1][0] is not test:
                     paths.append((test, []))
@@ -494,30 +517,55 @@ class LeanReteMatcher(ReteMatcher):
         self._roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
                              for test, ports in paths] for cls, paths in self._alpha.items()}
         del self._alpha
+        self._index = {cls: index for cls, paths in self._roots.items()
+                       if not getattr(cls, "__fields__", None)
+                       and (index := _alpha_index(paths, literals)) is not None}
         self._memories = [n for n in twins.values() if isinstance(n, (_Join, _Not, _Conflicts))]
         self._conflict_sets = [made for n in ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
                                if isinstance(made := twins[id(n)], _Conflicts)]
+        self._touched: list[_Conflicts] = []
+        for place, node in enumerate(self._conflict_sets):
+            node.touched, node.place = self._touched, place
+        self._empty = True  # no fact sent since the last reset: the memories are empty
 
     def changes(self, adding=None, deleting=None):  # noqa: ANN001, ANN201 - experta's
+        """What experta's matcher answers: the facts through the network, then each conflict
+        set's activations made and unmade, in experta's order of those nodes (only the nodes
+        activated since the last look can have any)."""
         for fact in deleting or ():
+            self._empty = False
             self._send(False, fact)
         for fact in adding or ():
+            self._empty = False
             self._send(True, fact)
         added: list = []
         removed: list = []
-        for node in self._conflict_sets:
-            if node.added:
-                added.extend(node.added)
-                node.added = set()
-            if node.removed:
-                removed.extend(node.removed)
-                node.removed = set()
+        touched = self._touched
+        if touched:
+            touched.sort(key=_place)
+            for node in touched:
+                node.pending = False
+                if node.added:
+                    added.extend(node.added)
+                    node.added = set()
+                if node.removed:
+                    removed.extend(node.removed)
+                    node.removed = set()
+            touched.clear()
         return added, removed
 
     def _send(self, valid: bool, fact: Any) -> None:
-        """A fact (a token of it) down the alpha paths of its class it passes."""
+        """A fact (a token of it) down the alpha paths of its class it passes (of those its
+        value of the class's indexed field leaves: the others test another value)."""
         facts = None
-        for test, ports in self._roots.get(type(fact), ()):
+        paths = self._roots.get(type(fact), ())
+        index = self._index.get(type(fact))
+        if index is not None:
+            field, buckets, rest = index
+            value = dict.get(fact, field, _MISSING)
+            if value is _MISSING or type(value) in _INDEXED:
+                paths = buckets.get(value, rest)
+        for test, ports in paths:
             context = test(fact)
             if context is not None:
                 if facts is None:
@@ -526,9 +574,47 @@ class LeanReteMatcher(ReteMatcher):
                     port(valid, facts, context)
 
     def reset(self) -> None:
-        """Wipe the memories of the joins, negations and conflict sets."""
-        for node in self._memories:
-            node.reset()
+        """Wipe the memories of the joins, negations and conflict sets (none to wipe when no
+        fact came since the last wipe)."""
+        if not self._empty:
+            for node in self._memories:
+                node.reset()
+            self._empty = True
+
+
+def _place(node: _Conflicts) -> int:
+    return node.place
+
+
+_INDEXED = frozenset((str, int, bool, type(None)))  # values whose == agrees with their hash
+
+
+def _literals(checks: list) -> dict[str, Any]:
+    """The plain field -> value tests of a path that bind nothing (values of _INDEXED types)."""
+    out: dict[str, Any] = {}
+    for check in checks:
+        field, how = _plain_field(check), getattr(check, "how", None)
+        if field is not None and isinstance(how, L) and how.__bind__ is None \
+                and type(check.expected.value) in _INDEXED:
+            out.setdefault(field, check.expected.value)
+    return out
+
+
+def _alpha_index(paths: list, literals: dict) -> tuple[str, dict, list] | None:
+    """The field most of a class's paths test for a literal, with, per value tested, the paths
+    a fact of that value may pass (in order: those testing that value or not the field) and
+    the paths for any other value; None when no field is tested by two paths."""
+    counts: dict[str, int] = {}
+    for test, _ in paths:
+        for field in literals[test]:
+            counts[field] = counts.get(field, 0) + 1
+    if not counts or max(counts.values()) < 2:
+        return None
+    field = max(counts, key=lambda f: counts[f])
+    tested = {literals[test][field]: None for test, _ in paths if field in literals[test]}
+    buckets = {value: [(t, p) for t, p in paths if field not in literals[t]
+                       or literals[t][field] == value] for value in tested}
+    return field, buckets, [(t, p) for t, p in paths if field not in literals[t]]
 
 
 def _twin_of(node: Any) -> _Node:
@@ -544,8 +630,13 @@ def _twin_of(node: Any) -> _Node:
 
 
 class DepthStrategy(_CachedDepthStrategy):
-    """experta's depth strategy; the activation's key is computed, not looked up."""
+    """experta's depth strategy (salience, then the newest facts first), the key computed, not
+    looked up; ties (rules of equal salience on the same facts) go to the rule defined first
+    (`first`: each rule's function -> its place, set by the engine), where experta's order
+    follows its network's, which it builds from sets: from PYTHONHASHSEED."""
+
+    first: dict = {}  # noqa: RUF012 - never changed in place: an engine sets its own
 
     def get_key(self, activation):  # noqa: ANN001, ANN201 - experta's signature
         facts = sorted((f["__factid__"] for f in activation.facts), reverse=True)
-        return (activation.rule.salience, facts)
+        return (activation.rule.salience, facts, -self.first.get(activation.rule._wrapped, 0))
