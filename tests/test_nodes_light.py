@@ -11,6 +11,7 @@ import pytest
 from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
 
+from btcbr.nodes import light
 from btcbr.nodes.light import Light
 
 
@@ -90,3 +91,94 @@ def test_light_nodes_tick_and_are_found_by_id() -> None:
     b = root.children[1]
     assert tree.prune_subtree(b.id)
     assert [c.name for c in root.children] == ["a"]
+
+
+# -- ticking: the light composites do what py_trees' own do ---------------------------------
+
+class Script:
+    """A leaf that answers each update with the next status of its script (then SUCCESS) and
+    notes each terminate in `log`."""
+
+    def __init__(self, name: str, script: list[Status], log: list) -> None:
+        super().__init__(name)
+        self.script, self.log = list(script), log
+
+    def update(self) -> Status:
+        return self.script.pop(0) if self.script else Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        self.log.append((self.name, new_status))
+
+
+class Scripted(Script, behaviour.Behaviour):
+    pass
+
+
+class LitScripted(Script, Light):
+    pass
+
+
+def run(root: behaviour.Behaviour, log: list, ticks: int, halt_at: int | None) -> list:
+    """What a few ticks show: each node yielded with its status, the terminates, and the
+    statuses after a halt (stop INVALID) at tick `halt_at`."""
+    seen = []
+    for k in range(ticks):
+        if k == halt_at:
+            root.stop(Status.INVALID)
+        seen.append([(n.name, n.status) for n in root.tick()])
+    seen.append([(n.name, n.status) for n in root.iterate()])
+    return [*seen, list(log)]
+
+
+S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
+SCRIPTS = [[[S], [R, S], [F]], [[S, R], [S], [R]], [[R, R], [R, F], []], [[F, S], [S], [R, R, S]],
+           [[R], [F], [R]]]
+
+
+@pytest.mark.parametrize("scripts", SCRIPTS)
+@pytest.mark.parametrize("memory", [True, False])
+@pytest.mark.parametrize("halt_at", [None, 1])
+def test_a_light_sequence_ticks_as_py_trees_sequence(scripts, memory, halt_at) -> None:
+    ref_log: list = []
+    lit_log: list = []
+    ref = composites.Sequence("s", memory=memory, children=[
+        Scripted(f"c{i}", s, ref_log) for i, s in enumerate(scripts)])
+    lit = light.Sequence("s", memory=memory)
+    lit.adopt([LitScripted(f"c{i}", s, lit_log) for i, s in enumerate(scripts)])
+    assert run(lit, lit_log, 4, halt_at) == run(ref, ref_log, 4, halt_at)
+
+
+@pytest.mark.parametrize("script", [[F, F, S], [R, F, R, F, F], [F, F, F, F], [S]])
+@pytest.mark.parametrize("halt_at", [None, 2])
+def test_a_light_retry_ticks_as_py_trees_retry(script, halt_at) -> None:
+    ref_log: list = []
+    lit_log: list = []
+    ref = decorators.Retry("r", Scripted("c", script, ref_log), 3)
+    lit = light.Retry("r", LitScripted("c", script, lit_log), 3)
+    assert run(lit, lit_log, 5, halt_at) == run(ref, ref_log, 5, halt_at)
+    assert lit.feedback_message == ref.feedback_message
+
+
+def test_a_light_selector_stops_as_py_trees_selector() -> None:
+    ref_log: list = []
+    lit_log: list = []
+    ref = composites.Selector("f", memory=True, children=[
+        Scripted("a", [F], ref_log), Scripted("b", [R, R], ref_log)])
+    lit = light.Selector("f", memory=True)
+    lit.adopt([LitScripted("a", [F], lit_log), LitScripted("b", [R, R], lit_log)])
+    assert run(lit, lit_log, 3, 1) == run(ref, ref_log, 3, 1)
+    assert lit.current_child.name == ref.current_child.name
+    lit.stop(Status.INVALID)
+    ref.stop(Status.INVALID)
+    assert lit.current_child is None and ref.current_child is None
+    assert lit_log == ref_log
+
+
+def test_a_leaf_returning_no_status_is_invalid_as_in_py_trees() -> None:
+    class Odd(Light):
+        def update(self):  # noqa: ANN202 - a wrong return on purpose
+            return "done"
+
+    odd = Odd("odd")
+    odd.tick_once()
+    assert odd.status is Status.INVALID

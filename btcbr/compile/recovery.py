@@ -22,7 +22,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar
 
-from py_trees import behaviour, composites
+from py_trees import behaviour
 from py_trees.common import Status
 
 from btcbr import taxonomy
@@ -35,8 +35,8 @@ from btcbr.compile.structure import (
     describe,
     reason_matches,
 )
+from btcbr.nodes import light
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.nodes.light import Light
 from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
@@ -139,7 +139,7 @@ def _world_name(name: str, leaf: behaviour.Behaviour,
     return next((n for n, i in knowledge.items() if i.get("type") == name), name)
 
 
-class RecoveryHandler(composites.Sequence, Light):
+class RecoveryHandler(light.Sequence):
     """The steps of one policy for one step (a memory Sequence); `policy` says which. A step of
     it that fails for no cause in the world is tried again in place, at most `retries` times
     (a recovery's own steps meet the same transient faults); one stopped by something the
@@ -193,7 +193,7 @@ class RecoveryHandler(composites.Sequence, Light):
         return out
 
 
-class DefaultRecovery(composites.Selector, Light):
+class DefaultRecovery(light.Selector):
     """A step with the default recoveries that can fire for it: (step, handler …).
 
     The handlers are built when first needed — the step's first failure, or a picture, export

@@ -27,7 +27,7 @@ from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
 
 from btcbr.compile.events import Alternative, Recover
-from btcbr.nodes.light import Light
+from btcbr.nodes import light
 from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
@@ -118,7 +118,7 @@ def descends_from(node: behaviour.Behaviour | None, ancestor: behaviour.Behaviou
     return False
 
 
-class SubTaskSequence(composites.Sequence, Light):
+class SubTaskSequence(light.Sequence):
     """One RTDL sub-task: a memory Sequence of its action slots that stays done once done."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour],
@@ -154,7 +154,7 @@ class SubTaskSequence(composites.Sequence, Light):
             self.done = True
 
 
-class AlternativeSequence(composites.Sequence, Light):
+class AlternativeSequence(light.Sequence):
     """A step-level alternative's actions in order; `subtask` names it in Fallback's events."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour]) -> None:
@@ -163,7 +163,7 @@ class AlternativeSequence(composites.Sequence, Light):
         self.subtask = subtask
 
 
-class StepSpan(composites.Sequence, Light):
+class StepSpan(light.Sequence):
     """The steps RETRYFROM..STEP of a step-level retry edge: a memory Sequence."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour]) -> None:
@@ -171,7 +171,7 @@ class StepSpan(composites.Sequence, Light):
         self.adopt(children)
 
 
-class ProgressSequence(composites.Sequence, Light):
+class ProgressSequence(light.Sequence):
     """A memory Sequence over sub-task slots driven by their done flags, not by position."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
@@ -208,7 +208,7 @@ class ProgressSequence(composites.Sequence, Light):
         yield self
 
 
-class RecoveryRetry(decorators.Retry, Light):
+class RecoveryRetry(light.Retry):
     """A retry edge: re-run the span RETRYFROM..STEP when STEP fails, at most MAXATTEMPTS times."""
 
     def __init__(self, name: str, child: behaviour.Behaviour, recovery: Recovery,
@@ -247,7 +247,7 @@ class RecoveryRetry(decorators.Retry, Light):
         return Status.FAILURE
 
 
-class Fallback(composites.Selector, Light):
+class Fallback(light.Selector):
     """An alternative edge: run `alternative` when `primary` fails with a matching reason."""
 
     def __init__(self, name: str, primary: behaviour.Behaviour, alternative: behaviour.Behaviour,

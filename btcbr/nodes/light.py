@@ -8,17 +8,26 @@ the garbage collector. `Light.__init__` sets what `Behaviour.__init__` sets, but
 a composite takes its children with `adopt` (py_trees' `add_child` reads each child's id).
 Mixed in *after* a py_trees class (`class Step(composites.Sequence, Light)`), it takes the
 place of `Behaviour.__init__` under Composite's, Decorator's and Selector's own `__init__`s.
+
+Ticking: py_trees' `tick` and `stop` format a debug line on every call (`f"{self.status}->
+{new_status}"` and the like), whether anything logs or not, and a leaf's tick lists `Status`
+to check what `update` returned. `Light` and the composites below (`Sequence`, `Selector`,
+`Retry`: py_trees' own, subclassed) do what py_trees 2.6 does there, in the same order, without
+those lines; py_trees' debug log (`py_trees.logging.level = DEBUG`) does not show these nodes.
 """
 
 from __future__ import annotations
 
+import itertools
 import uuid
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any, Generic, TypeVar
 
-from py_trees import behaviour, blackboard, common, logging
+from py_trees import behaviour, blackboard, common, composites, decorators, logging
+from py_trees.common import Status
 
 T = TypeVar("T")
+_STATUSES = tuple(Status)
 
 
 class _OnFirstUse(Generic[T]):
@@ -67,6 +76,26 @@ class Light(behaviour.Behaviour):
     def blackboards(self) -> list[blackboard.Client]:
         return []
 
+    def tick(self) -> Iterator[behaviour.Behaviour]:
+        """`Behaviour.tick`: initialise unless running, update, stop when done; yield self."""
+        if self.status is not Status.RUNNING:
+            self.initialise()
+        new_status = self.update()
+        if new_status not in _STATUSES:
+            self.logger.error(f"A behaviour returned an invalid status, setting to INVALID "
+                              f"[{new_status}][{self.name}]")
+            new_status = Status.INVALID
+        if new_status is not Status.RUNNING:
+            self.stop(new_status)
+        self.status = new_status
+        yield self
+
+    def stop(self, new_status: Status) -> None:
+        """`Behaviour.stop`: terminate, take the status; the next tick starts afresh."""
+        self.terminate(new_status)
+        self.status = new_status
+        self.__dict__.pop("iterator", None)  # a fresh generator on first use, as py_trees'
+
     def adopt(self, children: Iterable[behaviour.Behaviour]) -> None:
         """Make `children` this node's, in order, as py_trees' `add_child` does for each."""
         for child in children:
@@ -75,3 +104,94 @@ class Light(behaviour.Behaviour):
                                    f"'{child.parent.name}'")
             child.parent = self
             self.children.append(child)
+
+
+def _stop_composite(node: composites.Composite, new_status: Status) -> None:
+    """`Composite.stop`: INVALID stops the children that ran and forgets the current one."""
+    if new_status is Status.INVALID:
+        node.current_child = None
+        for child in node.children:
+            if child.status is not Status.INVALID:
+                child.stop(new_status)
+    node.terminate(new_status)
+    node.status = new_status
+    node.__dict__.pop("iterator", None)
+
+
+class Sequence(composites.Sequence, Light):
+    """py_trees' `Sequence` (memory or not), ticked and stopped as above."""
+
+    def tick(self) -> Iterator[behaviour.Behaviour]:
+        index = 0
+        children = self.children
+        if self.status is not Status.RUNNING:
+            self.current_child = children[0] if children else None
+            for child in children:
+                if child.status is not Status.INVALID:
+                    child.stop(Status.INVALID)
+            self.initialise()
+        elif self.memory and self.current_child is not None:
+            index = children.index(self.current_child)
+        else:
+            self.current_child = children[0] if children else None
+        if not children:
+            self.current_child = None
+            self.stop(Status.SUCCESS)
+            yield self
+            return
+        for child in itertools.islice(children, index, None):
+            for node in child.tick():
+                yield node
+                if node is child and node.status is not Status.SUCCESS:
+                    if not self.memory:  # the rest of the sequence stops
+                        for later in itertools.islice(children, index + 1, None):
+                            if later.status is not Status.INVALID:
+                                later.stop(Status.INVALID)
+                    if node.status is not Status.RUNNING:
+                        self.stop(node.status)
+                    else:
+                        self.status = node.status
+                    yield self
+                    return
+            if index + 1 < len(children):
+                index += 1
+                self.current_child = children[index]
+        self.stop(Status.SUCCESS)
+        yield self
+
+    def stop(self, new_status: Status = Status.INVALID) -> None:
+        _stop_composite(self, new_status)
+
+
+class Selector(composites.Selector, Light):
+    """py_trees' `Selector`, stopped as above (the compiled selectors tick their own way)."""
+
+    def stop(self, new_status: Status = Status.INVALID) -> None:
+        _stop_composite(self, new_status)
+
+
+class Retry(decorators.Retry, Light):
+    """py_trees' `Retry`, ticked and stopped as above."""
+
+    def tick(self) -> Iterator[behaviour.Behaviour]:
+        if self.status is not Status.RUNNING:
+            self.initialise()
+        yield from self.decorated.tick()
+        new_status = self.update()
+        if new_status not in _STATUSES:
+            self.logger.error(f"A behaviour returned an invalid status, setting to INVALID "
+                              f"[{new_status}][{self.name}]")
+            new_status = Status.INVALID
+        if new_status is not Status.RUNNING:
+            self.stop(new_status)
+        self.status = new_status
+        yield self
+
+    def stop(self, new_status: Status) -> None:
+        """`Decorator.stop`: a running child stops too."""
+        self.terminate(new_status)
+        if new_status is Status.INVALID:
+            self.decorated.stop(new_status)
+        if self.decorated.status is Status.RUNNING:
+            self.decorated.stop(Status.INVALID)
+        self.status = new_status
