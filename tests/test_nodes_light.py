@@ -41,11 +41,23 @@ def used(node: behaviour.Behaviour) -> dict[str, type]:
             for k, v in vars(node).items()}
 
 
+def plain_values(node: behaviour.Behaviour) -> dict[str, object]:
+    """The attributes that are plain values (not nodes, lists, ids, loggers, generators)."""
+    made = (behaviour.Behaviour, list, uuid.UUID, py_trees.logging.Logger)
+    return {k: v for k, v in vars(node).items()
+            if not isinstance(v, made) and k not in ("iterator", "qualified_name")}
+
+
 @pytest.mark.parametrize(("light", "plain"), [
     (lambda: Lit("3.2 Navigation"), lambda: Plain("3.2 Navigation")),
     (lambda: LitSequence("3 Move", memory=True, children=[Lit("a")]),
      lambda: composites.Sequence("3 Move", memory=True, children=[Plain("a")])),
     (lambda: LitRetry("Retry", Lit("a"), 3), lambda: decorators.Retry("Retry", Plain("a"), 3)),
+    (lambda: light.Sequence("3 Move", False, [Lit("a")]),
+     lambda: composites.Sequence("3 Move", memory=False, children=[Plain("a")])),
+    (lambda: light.Selector("Recover 3.1", True, [Lit("a")]),
+     lambda: composites.Selector("Recover 3.1", memory=True, children=[Plain("a")])),
+    (lambda: light.Retry("Retry", Lit("a"), 3), lambda: decorators.Retry("Retry", Plain("a"), 3)),
 ])
 def test_a_light_node_has_what_behaviour_init_gives(light, plain) -> None:
     lit, ref = light(), plain()
@@ -55,6 +67,7 @@ def test_a_light_node_has_what_behaviour_init_gives(light, plain) -> None:
     assert [c.parent for c in lit.children] == [lit] * len(lit.children)
     assert (lit.status, lit.feedback_message, lit.blackbox_level) == \
         (ref.status, ref.feedback_message, ref.blackbox_level)
+    assert plain_values(lit) == plain_values(ref)  # memory, failures, ... alike
 
 
 def test_ids_are_unique_uuids_made_once() -> None:
@@ -80,6 +93,8 @@ def test_adopted_children_are_as_add_child_makes_them() -> None:
 def test_a_name_that_is_not_text_is_refused_like_py_trees_does() -> None:
     with pytest.raises(TypeError, match="should be a string"):
         Lit(3)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="must be an instance"):
+        light.Retry("r", "a", 3)  # type: ignore[arg-type]
 
 
 def test_light_nodes_tick_and_are_found_by_id() -> None:

@@ -74,29 +74,32 @@ class Where:
 
 def validate(case: Case, registry: Registry, where: Where) -> None:
     """Every problem that would surface while running, raised now (first one wins)."""
-    names = set(registry.names())
+    names = registry.names()
+    if not isinstance(names, set | frozenset):
+        names = set(names)
     seen: set[str] = set()
 
-    def check_id(step_id: str, key: Key) -> None:
-        if step_id in seen:
-            raise where.error(f"step id {step_id} is used twice", "give each step its own id", key)
-        seen.add(step_id)
-
     def check_subtask(st: SubTask, key: Key) -> None:
-        check_id(st.id, key)
+        if st.id in seen:
+            raise where.error(f"step id {st.id} is used twice", "give each step its own id", key)
+        seen.add(st.id)
         for j, a in enumerate(st.actions):
-            akey = (*key, "a", j)
-            check_id(a.id, akey)
+            if a.id in seen:
+                raise where.error(f"step id {a.id} is used twice", "give each step its own id",
+                                  (*key, "a", j))
+            seen.add(a.id)
             if a.name not in names:
                 raise where.error(f"step {a.id}: unknown atomic action '{a.name}'",
-                                  "use a name from `btcbr actions`", akey)
+                                  "use a name from `btcbr actions`", (*key, "a", j))
             try:
                 problem = taxonomy.action(a.name).param.check(a.value)
             except KeyError:
                 problem = None  # registered outside the taxonomy: the leaf checks its value
             if problem:
-                raise where.error(f"step {a.id} ({a.name}): {problem}", "fix the VALUE", akey)
-        check_edges([a.id for a in st.actions], st.recoveries, (*key, "r"))
+                raise where.error(f"step {a.id} ({a.name}): {problem}", "fix the VALUE",
+                                  (*key, "a", j))
+        if st.recoveries:
+            check_edges([a.id for a in st.actions], st.recoveries, (*key, "r"))
 
     def check_edges(siblings: Sequence[str], edges: Sequence[Recovery], key: Key) -> None:
         for k, r in enumerate(edges):
@@ -128,7 +131,8 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
 
     for i, st in enumerate(case.subtasks):
         check_subtask(st, ("st", i))
-    check_edges([st.id for st in case.subtasks], case.recoveries, ("r",))
+    if case.recoveries:
+        check_edges([st.id for st in case.subtasks], case.recoveries, ("r",))
 
 
 def _spans(siblings: Sequence[str], edges: Sequence[Recovery]) -> list[tuple[int, int, int]]:
@@ -161,14 +165,14 @@ class Builder:
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
-            [self.subtask(st) for st in case.subtasks], [st.id for st in case.subtasks],
-            case.recoveries, case_level=True))
+            [self.subtask(st) for st in case.subtasks], case.subtasks, case.recoveries,
+            case_level=True))
         return Built(root, self.steps, self.retries)
 
     def subtask(self, st: SubTask) -> SubTaskSequence:
-        leaves = [self.leaf(a, st) for a in st.actions]
-        node = SubTaskSequence(st, self.slots(leaves, [a.id for a in st.actions], st.recoveries,
-                                              case_level=False), gate=self.gate)
+        node = SubTaskSequence(st, self.slots([self.leaf(a, st) for a in st.actions],
+                                              st.actions, st.recoveries, case_level=False),
+                               gate=self.gate)
         self.steps[st.id] = node
         return node
 
@@ -186,18 +190,20 @@ class Builder:
         if case_level:
             return self.subtask(alt)
         seq = AlternativeSequence(alt, self.slots(
-            [self.leaf(a, alt) for a in alt.actions], [a.id for a in alt.actions],
-            alt.recoveries, case_level=False))
+            [self.leaf(a, alt) for a in alt.actions], alt.actions, alt.recoveries,
+            case_level=False))
         self.steps[alt.id] = seq
         return seq
 
-    def slots(self, nodes: list[behaviour.Behaviour], ids: list[str], edges: Sequence[Recovery],
-              case_level: bool) -> list[behaviour.Behaviour]:
-        """Wrap sibling nodes with their recovery edges (alternatives first, then retries);
-        leaves with the default recoveries for the failures no edge handles."""
-        slot = list(nodes)
-        if not case_level:
-            slot = [self.with_defaults(n) for n in nodes]
+    def slots(self, nodes: list[behaviour.Behaviour], parts: Sequence[SubTask | AtomicAction],
+              edges: Sequence[Recovery], case_level: bool) -> list[behaviour.Behaviour]:
+        """Wrap sibling nodes (those of `parts`, in order) with their recovery edges
+        (alternatives first, then retries); leaves with the default recoveries for the
+        failures no edge handles."""
+        slot = nodes if case_level else [self.with_defaults(n) for n in nodes]
+        if not edges:
+            return slot
+        ids = [p.id for p in parts]
         for r in edges:
             if r.alternative is not None:
                 i = ids.index(r.step)

@@ -149,8 +149,7 @@ class RecoveryHandler(light.Sequence):
 
     def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour],
                  retries: int = 0) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt(children)
+        super().__init__(name, True, children)
         self.policy = policy
         self.default = True
         self.retries = retries
@@ -214,8 +213,7 @@ class DefaultRecovery(light.Selector):
     def __init__(self, step: behaviour.Behaviour, policies: tuple[Policy, ...],
                  build: Callable[[Policy], RecoveryHandler], pending: int, budget: Budget,
                  notify: Notify) -> None:
-        super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True)
-        self.adopt([step])
+        super().__init__(f"Recover {step.name.split(' ', 1)[0]}", True, (step,))
         self.budget = budget
         self.notify = notify
         self.robot: Any = None

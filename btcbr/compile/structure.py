@@ -123,8 +123,7 @@ class SubTaskSequence(light.Sequence):
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour],
                  gate: Gate = _never) -> None:
-        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True)
-        self.adopt(children)
+        super().__init__(f"{subtask.id} {subtask.name}", True, children)
         self.subtask = subtask
         self.done = False
         self.held = False
@@ -158,8 +157,7 @@ class AlternativeSequence(light.Sequence):
     """A step-level alternative's actions in order; `subtask` names it in Fallback's events."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour]) -> None:
-        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True)
-        self.adopt(children)
+        super().__init__(f"{subtask.id} {subtask.name}", True, children)
         self.subtask = subtask
 
 
@@ -167,16 +165,14 @@ class StepSpan(light.Sequence):
     """The steps RETRYFROM..STEP of a step-level retry edge: a memory Sequence."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour]) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt(children)
+        super().__init__(name, True, children)
 
 
 class ProgressSequence(light.Sequence):
     """A memory Sequence over sub-task slots driven by their done flags, not by position."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt(children or ())
+        super().__init__(name, True, children or ())
 
     def _next(self, ticked: list[behaviour.Behaviour]) -> behaviour.Behaviour | None:
         current = self.current_child
@@ -252,8 +248,7 @@ class Fallback(light.Selector):
 
     def __init__(self, name: str, primary: behaviour.Behaviour, alternative: behaviour.Behaviour,
                  recovery: Recovery, notify: Notify = _drop) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt([primary, alternative])
+        super().__init__(name, True, (primary, alternative))
         self.recovery = recovery
         self.notify = notify
         self.fell_back = False

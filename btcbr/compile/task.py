@@ -49,6 +49,8 @@ from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
+_NOTHING_TO_SET_UP = behaviour.Behaviour.setup
+
 
 class _Tree(py_trees.trees.BehaviourTree):
     """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
@@ -58,13 +60,15 @@ class _Tree(py_trees.trees.BehaviourTree):
     def setup(self, timeout: float | py_trees.common.Duration = py_trees.common.Duration.INFINITE,
               visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
         """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
-        generator walk (a generator per level of the tree)."""
+        generator walk (a generator per level of the tree), and skipping the nodes whose
+        `setup` is py_trees' own (it does nothing)."""
         if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
                                                   py_trees.common.Duration.INFINITE.value):
             super().setup(timeout, visitor, **kwargs)
             return
         for node in nodes(self.root):
-            node.setup(**kwargs)
+            if type(node).setup is not _NOTHING_TO_SET_UP:
+                node.setup(**kwargs)
 
     def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
              post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None

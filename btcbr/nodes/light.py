@@ -121,6 +121,14 @@ def _stop_composite(node: composites.Composite, new_status: Status) -> None:
 class Sequence(composites.Sequence, Light):
     """py_trees' `Sequence` (memory or not), ticked and stopped as above."""
 
+    def __init__(self, name: str, memory: bool = True,
+                 children: Iterable[behaviour.Behaviour] = ()) -> None:
+        """`Sequence.__init__`, its children adopted."""
+        Light.__init__(self, name)
+        self.current_child = None
+        self.memory = memory
+        self.adopt(children)
+
     def tick(self) -> Iterator[behaviour.Behaviour]:
         index = 0
         children = self.children
@@ -166,12 +174,32 @@ class Sequence(composites.Sequence, Light):
 class Selector(composites.Selector, Light):
     """py_trees' `Selector`, stopped as above (the compiled selectors tick their own way)."""
 
+    def __init__(self, name: str, memory: bool = True,
+                 children: Iterable[behaviour.Behaviour] = ()) -> None:
+        """`Selector.__init__`, its children adopted."""
+        Light.__init__(self, name)
+        self.current_child = None
+        self.memory = memory
+        self.adopt(children)
+
     def stop(self, new_status: Status = Status.INVALID) -> None:
         _stop_composite(self, new_status)
 
 
 class Retry(decorators.Retry, Light):
     """py_trees' `Retry`, ticked and stopped as above."""
+
+    def __init__(self, name: str, child: behaviour.Behaviour, num_failures: int) -> None:
+        """`Retry.__init__` (`Decorator.__init__`'s check of the child included)."""
+        if not isinstance(child, behaviour.Behaviour):
+            raise TypeError("A decorator's child must be an instance of "
+                            "py_trees.behaviours.Behaviour")
+        Light.__init__(self, name)
+        self.children.append(child)
+        self.decorated = child
+        child.parent = self
+        self.failures = 0
+        self.num_failures = num_failures
 
     def tick(self) -> Iterator[behaviour.Behaviour]:
         if self.status is not Status.RUNNING:
