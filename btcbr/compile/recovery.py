@@ -37,6 +37,7 @@ from btcbr.compile.structure import (
 )
 from btcbr.nodes import light
 from btcbr.nodes.blackboard import Scope, param_key
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
@@ -156,18 +157,18 @@ class RecoveryHandler(light.Sequence):
         self.retried: dict[int, int] = {}  # child index -> in-place retries so far
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.retried = {}
         yield from super().tick()
         failed = self.current_child
-        if self.status is not Status.FAILURE or failed is None:
+        if self.status is not FAILURE or failed is None:
             return
         leaf = failed.tip() or failed
         index = self.children.index(failed)
         if self.retried.get(index, 0) < self.retries and not diagnose(leaf, {}).subject:
             self.retried[index] = self.retried.get(index, 0) + 1
-            failed.stop(Status.INVALID)
-            self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
+            failed.stop(INVALID)
+            self.status = RUNNING  # resumes at the failed step (a memory Sequence)
         elif self.policy.best_effort:
             self.status = self._skip(failed, index)
 
@@ -175,11 +176,11 @@ class RecoveryHandler(light.Sequence):
         """Go on after `failed` (a best-effort step, child `index`): RUNNING at the next step,
         or SUCCESS."""
         if index + 1 == len(self.children):
-            self.stop(Status.SUCCESS)
-            return Status.SUCCESS
-        failed.stop(Status.INVALID)  # keeps its trace record; the next tick starts the next one
+            self.stop(SUCCESS)
+            return SUCCESS
+        failed.stop(INVALID)  # keeps its trace record; the next tick starts the next one
         self.current_child = self.children[index + 1]
-        return Status.RUNNING
+        return RUNNING
 
     def leaves(self) -> list[Leaf]:
         """The handler's own action leaves, in order (not those of nested recoveries)."""
@@ -275,7 +276,7 @@ class DefaultRecovery(light.Selector):
         return float(getattr(self.robot, "time", 0.0) or 0.0)
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self._reset()
             self.current_child = self.step_node
             self.initialise()
@@ -283,21 +284,21 @@ class DefaultRecovery(light.Selector):
             node = self.running or self.step_node
             self.current_child = node
             yield from node.tick()
-            if node.status is Status.RUNNING:
-                self.status = Status.RUNNING
+            if node.status is RUNNING:
+                self.status = RUNNING
                 yield self
                 return
             if node is self.running:  # a handler ended: the step again, or the next policy
                 self._spend()
                 self.running = None
-                if node.status is Status.SUCCESS:
+                if node.status is SUCCESS:
                     self._note_refuted(node)
                     self._learn(node)
-                    self.step_node.stop(Status.INVALID)
+                    self.step_node.stop(INVALID)
                     continue
                 started = self._recover("its recovery failed")
-            elif node.status is Status.SUCCESS:
-                self.stop(Status.SUCCESS)
+            elif node.status is SUCCESS:
+                self.stop(SUCCESS)
                 yield self
                 return
             else:
@@ -343,7 +344,7 @@ class DefaultRecovery(light.Selector):
                 step_leaf.subtask = replace(step_leaf.subtask, object=shobject)
         self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
                                    self.used[policy.name], policy.attempts, reason, detail))
-        handler.stop(Status.INVALID)
+        handler.stop(INVALID)
         self.running = handler
         self.started_at = self._now()
         return True
@@ -407,7 +408,7 @@ class DefaultRecovery(light.Selector):
         recovery was tried."""
         self.running = None
         self.current_child = self.step_node
-        self.stop(Status.FAILURE)
+        self.stop(FAILURE)
         self.current_child = self.step_node
         if why and self.failure is not None:
             self.feedback_message = why

@@ -28,6 +28,7 @@ from py_trees.common import Status
 
 from btcbr.compile.events import Alternative, Recover
 from btcbr.nodes import light
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
@@ -132,24 +133,24 @@ class SubTaskSequence(light.Sequence):
     @property
     def started(self) -> bool:
         """Done, running or failed: anything but not-yet-begun (a held sub-task has not)."""
-        return self.done or (self.status is not Status.INVALID and not self.held)
+        return self.done or (self.status is not INVALID and not self.held)
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
         if self.done:
-            self.status = Status.SUCCESS
+            self.status = SUCCESS
             yield self
             return
-        if self.status is not Status.RUNNING or self.held:
+        if self.status is not RUNNING or self.held:
             if self.gate():
                 self.held = True
-                self.status = Status.RUNNING
+                self.status = RUNNING
                 yield self
                 return
             if self.held:
                 self.held = False
-                self.status = Status.INVALID
+                self.status = INVALID
         yield from super().tick()
-        if self.status is Status.SUCCESS:
+        if self.status is SUCCESS:
             self.done = True
 
 
@@ -176,7 +177,7 @@ class ProgressSequence(light.Sequence):
 
     def _next(self, ticked: list[behaviour.Behaviour]) -> behaviour.Behaviour | None:
         current = self.current_child
-        if (current is not None and current.status is Status.RUNNING and current not in ticked
+        if (current is not None and current.status is RUNNING and current not in ticked
                 and not is_held(current) and any(c is current for c in self.children)):
             return current
         for child in self.children:
@@ -185,22 +186,22 @@ class ProgressSequence(light.Sequence):
         return None
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.initialise()
         ticked: list[behaviour.Behaviour] = []
         while (child := self._next(ticked)) is not None:
             ticked.append(child)
             self.current_child = child
             yield from child.tick()
-            if child.status is Status.SUCCESS:
+            if child.status is SUCCESS:
                 continue
-            if child.status is Status.RUNNING:
-                self.status = Status.RUNNING
+            if child.status is RUNNING:
+                self.status = RUNNING
             else:
                 self.stop(child.status)
             yield self
             return
-        self.stop(Status.SUCCESS)
+        self.stop(SUCCESS)
         yield self
 
 
@@ -221,7 +222,7 @@ class RecoveryRetry(light.Retry):
         return min(self.failures, self.recovery.max_attempts)
 
     def update(self) -> Status:
-        if self.decorated.status is not Status.FAILURE:
+        if self.decorated.status is not FAILURE:
             return super().update()
         leaf = self.decorated.tip()
         step, reason, detail = describe(leaf)
@@ -229,7 +230,7 @@ class RecoveryRetry(light.Retry):
         if not (descends_from(leaf, self.trigger)
                 and reason_matches(self.recovery.reason, reason)):
             self.feedback_message = f"{step} failed ({reason}): not this edge's step or reason"
-            return Status.FAILURE
+            return FAILURE
         self.failures += 1
         if self.failures < self.num_failures:
             reset_progress(self.decorated)
@@ -237,10 +238,10 @@ class RecoveryRetry(light.Retry):
                                      f", retry {self.failures} of {self.recovery.max_attempts}")
             self.notify(Recover(self.recovery.step, self.recovery.retry_from or step,
                                 self.failures, self.recovery.max_attempts, reason, detail))
-            return Status.RUNNING
+            return RUNNING
         self.feedback_message = (f"{step} failed ({reason}) after "
                                  f"{self.recovery.max_attempts} retries: giving up")
-        return Status.FAILURE
+        return FAILURE
 
 
 class Fallback(light.Selector):
@@ -254,14 +255,14 @@ class Fallback(light.Selector):
         self.fell_back = False
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.current_child = self.children[0]
             self.fell_back = False
             self.initialise()
         child = self.current_child
         assert child is not None  # set above, or by the tick that left it RUNNING
         yield from child.tick()
-        if child is self.children[0] and child.status is Status.FAILURE:
+        if child is self.children[0] and child.status is FAILURE:
             step, reason, detail = describe(child.tip())
             if reason_matches(self.recovery.reason, reason):
                 alternative = self.children[1]
@@ -269,8 +270,8 @@ class Fallback(light.Selector):
                 self.notify(Alternative(self.recovery.step, _alt_id(alternative), reason, detail))
                 child = alternative
                 yield from child.tick()
-        if child.status is Status.RUNNING:
-            self.status = Status.RUNNING
+        if child.status is RUNNING:
+            self.status = RUNNING
         else:
             self.stop(child.status)
             self.current_child = child

@@ -45,6 +45,7 @@ from btcbr.compile.structure import (
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
@@ -88,8 +89,8 @@ class _Tree(py_trees.trees.BehaviourTree):
 
     def interrupt(self) -> None:
         super().interrupt()
-        if self.root.status is Status.RUNNING:
-            self.root.stop(Status.INVALID)
+        if self.root.status is RUNNING:
+            self.root.stop(INVALID)
 
 
 class Failure(NamedTuple):
@@ -176,14 +177,14 @@ class TaskTree:
     @property
     def status(self) -> Status:
         status = self.root.status
-        if self._resume and status in (Status.SUCCESS, Status.FAILURE):
-            return Status.RUNNING
+        if self._resume and status in (SUCCESS, FAILURE):
+            return RUNNING
         return status
 
     @property
     def failure(self) -> Failure | None:
         """The last failure when the tree failed (after retries ran out: the last attempt's)."""
-        if self.root.status is not Status.FAILURE:
+        if self.root.status is not FAILURE:
             return None
         return Failure(*describe(self.root.tip()))
 
@@ -257,7 +258,7 @@ class TaskTree:
         """The running sub-task, else the last one that started, else None."""
         last = None
         for node in self.subtask_nodes:
-            if node.status is Status.RUNNING and not node.held:
+            if node.status is RUNNING and not node.held:
                 return node.subtask.id
             if node.started:
                 last = node.subtask.id
@@ -335,7 +336,7 @@ class TaskTree:
         old = self._steps[step_id]
         subtask = self._owner(step_id)
         owner = self._steps.get(subtask.id)
-        if (isinstance(owner, SubTaskSequence) and owner.done) or old.status is Status.SUCCESS \
+        if (isinstance(owner, SubTaskSequence) and owner.done) or old.status is SUCCESS \
                 or id(old) in self._finishing:
             raise CompileError(f"step {step_id} has already run", "change a step still to come",
                                path=f"case {self._case.id}")
@@ -375,7 +376,7 @@ class TaskTree:
         for apply in pending:
             apply()
         self._retries = [n for n in self.root.iterate() if isinstance(n, RecoveryRetry)]
-        if self.root.status in (Status.SUCCESS, Status.FAILURE) and not is_done(self.root):
+        if self.root.status in (SUCCESS, FAILURE) and not is_done(self.root):
             self._resume = True
 
     def _check(self, case: Case) -> None:
@@ -452,8 +453,8 @@ class TaskTree:
 
     def _swap(self, old: behaviour.Behaviour, new: behaviour.Behaviour) -> None:
         """Put `new` where `old` is; a running `old` is stopped (its leaf cancels)."""
-        if old.status is Status.RUNNING:
-            old.stop(Status.INVALID)
+        if old.status is RUNNING:
+            old.stop(INVALID)
         _put_in_place(old, new)
         for retry in self._retries:
             if retry.trigger is old:
@@ -506,8 +507,8 @@ class TaskTree:
         while container is not self.root and len(container.children) == 1:
             slot = self._slot(container)
             container = self._container(slot)
-        if slot.status is Status.RUNNING:
-            slot.stop(Status.INVALID)
+        if slot.status is RUNNING:
+            slot.stop(INVALID)
         container.remove_child(slot)
         self._unindex(slot)  # a Fallback's alternative goes with its step
         in_tree = {id(n) for n in self.root.iterate()}

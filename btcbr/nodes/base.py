@@ -28,7 +28,7 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.light import Light
+from btcbr.nodes.light import FAILURE, INVALID, Light
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
@@ -166,12 +166,12 @@ class ActionNode(Light):
 
     def update(self) -> Status:
         status = self.poll()
-        if status is Status.FAILURE and not self.reason:
+        if status is FAILURE and not self.reason:
             self.reason = "failed"
         return status
 
     def terminate(self, new_status: Status) -> None:
-        if new_status is Status.INVALID:
+        if new_status is INVALID:
             self.cancel()
             return
         self.feedback_message = self.detail or ""
@@ -193,4 +193,4 @@ class ActionNode(Light):
 
     def fail(self, reason: str, detail: str = "") -> Status:
         self.reason, self.detail = reason, detail
-        return Status.FAILURE
+        return FAILURE

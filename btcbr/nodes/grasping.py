@@ -15,6 +15,7 @@ from py_trees.common import Status
 
 from btcbr import taxonomy
 from btcbr.nodes import blackboard as keys
+from btcbr.nodes.light import SUCCESS
 from btcbr.nodes.skill import NotReady, SkillNode, number, required
 
 GRASP_TYPES = ("cylinder", "box", "sphere", "pinch")
@@ -54,7 +55,7 @@ class InvokeArmMotionPlanner(_GraspingNode):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.write(keys.ARM_PLAN, {**self.params_used, **result})
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class MoveArm(_GraspingNode):
@@ -77,7 +78,7 @@ class CalculateGraspType(_GraspingNode):
         if grasp not in GRASP_TYPES:
             return self.fail("bad_parameter", f"the robot proposed no usable grasp ({grasp})")
         self.write(keys.GRASP_TYPE, grasp)
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class PreshapeGripper(_GraspingNode):
@@ -101,7 +102,7 @@ class _Grasp(_GraspingNode):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.write(keys.HELD, result.get("held") or self.params_used["object"])
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class Grasp(_Grasp):
@@ -124,7 +125,7 @@ class VerifyGrasp(_GraspingNode):
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         held = result.get("held")
         self.write(keys.HELD, held)
-        return Status.SUCCESS if held else self.fail("not_holding")
+        return SUCCESS if held else self.fail("not_holding")
 
     def failed(self, reason: str, result: Mapping[str, Any]) -> None:
         self.write(keys.HELD, None)
@@ -135,7 +136,7 @@ class _LetGo(_GraspingNode):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.write(keys.HELD, None)
-        return Status.SUCCESS
+        return SUCCESS
 
     def failed(self, reason: str, result: Mapping[str, Any]) -> None:
         if reason in ("not_holding", "missed", "slipped"):
@@ -182,7 +183,7 @@ class OpenDoor(SkillNode):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.remember(self.params_used["door"], state="open")
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class CloseDoor(SkillNode):
@@ -193,7 +194,7 @@ class CloseDoor(SkillNode):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.remember(self.params_used["door"], state="closed")
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class _Move(SkillNode):

@@ -24,6 +24,7 @@ from py_trees.common import Status
 from btcbr.core.status import State
 from btcbr.dialogue import Question
 from btcbr.nodes import blackboard as keys
+from btcbr.nodes.light import RUNNING, SUCCESS
 from btcbr.nodes.skill import Leaf, SkillNode
 from btcbr.rtdl.model import AtomicAction, SubTask
 
@@ -75,7 +76,7 @@ class _Say(_Talking):
         if not self._said:
             return self.fail("bad_parameter", "nothing to say: give the text as VALUE")
         self.result = {"said": self.text(self.value.strip())}
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class PromptToUserVoice(_Say):
@@ -120,9 +121,9 @@ class _Ask(_Talking):
             if getattr(self.dialogue, "exhausted", False):
                 return self.fail("no_answer", f"nobody answered '{self.question.text}'")
             self.feedback_message = f"waiting for an answer to '{self.question.text}'"
-            return Status.RUNNING
+            return RUNNING
         self.answered(answer)
-        return Status.SUCCESS
+        return SUCCESS
 
     def answered(self, answer: str) -> None:
         q = self.question
@@ -172,7 +173,7 @@ class _GetCommand(_Ask):
     def poll(self) -> Status:
         if self.command:
             self.result = {"command": self.command, "how": "blackboard"}
-            return Status.SUCCESS
+            return SUCCESS
         return super().poll()
 
     def answered(self, answer: str) -> None:
@@ -199,7 +200,7 @@ class GetVoiceCommandFromUser(_GetCommand):
             status = self.robot.poll(self.handle)
             if status.state is State.RUNNING:
                 self.feedback_message = "listening"
-                return Status.RUNNING
+                return RUNNING
             self.handle = None
             if status.state is State.FAILURE:
                 return self.fail(status.reason, status.detail)
@@ -264,7 +265,7 @@ class GreetPerson(_Talking):
             return self.fail("unknown_target", f"{person} is not a person in this world")
         self.result = ({"person": person, "said": "", "greeted": "already in this run"}
                        if self._again else {"person": person, "said": self._greeting})
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class ConsultUserProfile(Leaf):
@@ -291,7 +292,7 @@ class ConsultUserProfile(Leaf):
             self.write(keys.MANNER, manner)
         if self.read(keys.MANNER):
             self.result = {**self.result, "manner": self.read(keys.MANNER)}
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class DetectSound(SkillNode):

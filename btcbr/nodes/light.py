@@ -28,6 +28,10 @@ from py_trees.common import Status
 
 T = TypeVar("T")
 _STATUSES = tuple(Status)
+#: The statuses as module constants: `Status.RUNNING` is a lookup through the Enum metaclass's
+#: attribute hook (some 0.1 µs on Python 3.11), and a tick compares statuses dozens of times.
+INVALID, RUNNING, SUCCESS, FAILURE = Status.INVALID, Status.RUNNING, Status.SUCCESS, Status.FAILURE
+_NOT_A_BLACKBOX = common.BlackBoxLevel.NOT_A_BLACKBOX
 
 
 class _OnFirstUse(Generic[T]):
@@ -54,11 +58,11 @@ class Light(behaviour.Behaviour):
             raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
         self.name = name
         self.qualified_name = f"{self.__class__.__qualname__}/{name}"
-        self.status = common.Status.INVALID
+        self.status = INVALID
         self.parent = None
         self.children = []
         self.feedback_message = ""
-        self.blackbox_level = common.BlackBoxLevel.NOT_A_BLACKBOX
+        self.blackbox_level = _NOT_A_BLACKBOX
 
     @_OnFirstUse
     def id(self) -> uuid.UUID:
@@ -78,14 +82,14 @@ class Light(behaviour.Behaviour):
 
     def tick(self) -> Iterator[behaviour.Behaviour]:
         """`Behaviour.tick`: initialise unless running, update, stop when done; yield self."""
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.initialise()
         new_status = self.update()
         if new_status not in _STATUSES:
             self.logger.error(f"A behaviour returned an invalid status, setting to INVALID "
                               f"[{new_status}][{self.name}]")
-            new_status = Status.INVALID
-        if new_status is not Status.RUNNING:
+            new_status = INVALID
+        if new_status is not RUNNING:
             self.stop(new_status)
         self.status = new_status
         yield self
@@ -108,10 +112,10 @@ class Light(behaviour.Behaviour):
 
 def _stop_composite(node: composites.Composite, new_status: Status) -> None:
     """`Composite.stop`: INVALID stops the children that ran and forgets the current one."""
-    if new_status is Status.INVALID:
+    if new_status is INVALID:
         node.current_child = None
         for child in node.children:
-            if child.status is not Status.INVALID:
+            if child.status is not INVALID:
                 child.stop(new_status)
     node.terminate(new_status)
     node.status = new_status
@@ -132,11 +136,11 @@ class Sequence(composites.Sequence, Light):
     def tick(self) -> Iterator[behaviour.Behaviour]:
         index = 0
         children = self.children
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.current_child = children[0] if children else None
             for child in children:
-                if child.status is not Status.INVALID:
-                    child.stop(Status.INVALID)
+                if child.status is not INVALID:
+                    child.stop(INVALID)
             self.initialise()
         elif self.memory and self.current_child is not None:
             index = children.index(self.current_child)
@@ -144,18 +148,18 @@ class Sequence(composites.Sequence, Light):
             self.current_child = children[0] if children else None
         if not children:
             self.current_child = None
-            self.stop(Status.SUCCESS)
+            self.stop(SUCCESS)
             yield self
             return
         for child in itertools.islice(children, index, None):
             for node in child.tick():
                 yield node
-                if node is child and node.status is not Status.SUCCESS:
+                if node is child and node.status is not SUCCESS:
                     if not self.memory:  # the rest of the sequence stops
                         for later in itertools.islice(children, index + 1, None):
-                            if later.status is not Status.INVALID:
-                                later.stop(Status.INVALID)
-                    if node.status is not Status.RUNNING:
+                            if later.status is not INVALID:
+                                later.stop(INVALID)
+                    if node.status is not RUNNING:
                         self.stop(node.status)
                     else:
                         self.status = node.status
@@ -164,10 +168,10 @@ class Sequence(composites.Sequence, Light):
             if index + 1 < len(children):
                 index += 1
                 self.current_child = children[index]
-        self.stop(Status.SUCCESS)
+        self.stop(SUCCESS)
         yield self
 
-    def stop(self, new_status: Status = Status.INVALID) -> None:
+    def stop(self, new_status: Status = INVALID) -> None:
         _stop_composite(self, new_status)
 
 
@@ -182,7 +186,7 @@ class Selector(composites.Selector, Light):
         self.memory = memory
         self.adopt(children)
 
-    def stop(self, new_status: Status = Status.INVALID) -> None:
+    def stop(self, new_status: Status = INVALID) -> None:
         _stop_composite(self, new_status)
 
 
@@ -202,15 +206,15 @@ class Retry(decorators.Retry, Light):
         self.num_failures = num_failures
 
     def tick(self) -> Iterator[behaviour.Behaviour]:
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.initialise()
         yield from self.decorated.tick()
         new_status = self.update()
         if new_status not in _STATUSES:
             self.logger.error(f"A behaviour returned an invalid status, setting to INVALID "
                               f"[{new_status}][{self.name}]")
-            new_status = Status.INVALID
-        if new_status is not Status.RUNNING:
+            new_status = INVALID
+        if new_status is not RUNNING:
             self.stop(new_status)
         self.status = new_status
         yield self
@@ -218,8 +222,8 @@ class Retry(decorators.Retry, Light):
     def stop(self, new_status: Status) -> None:
         """`Decorator.stop`: a running child stops too."""
         self.terminate(new_status)
-        if new_status is Status.INVALID:
+        if new_status is INVALID:
             self.decorated.stop(new_status)
-        if self.decorated.status is Status.RUNNING:
-            self.decorated.stop(Status.INVALID)
+        if self.decorated.status is RUNNING:
+            self.decorated.stop(INVALID)
         self.status = new_status

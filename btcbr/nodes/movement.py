@@ -13,6 +13,7 @@ from typing import Any
 from py_trees.common import Status
 
 from btcbr.nodes import blackboard as keys
+from btcbr.nodes.light import SUCCESS
 from btcbr.nodes.skill import NotReady, SkillNode, number, required
 
 DEFAULT_SPEED = 0.5  # m/s: the base's cruising speed when no speed limit is set
@@ -41,7 +42,7 @@ class InvokePathPlanner(SkillNode):
             return self.fail("no_path", f"the planner returned no path to {self.value}")
         self.write(keys.PATH, path)
         self.write(keys.PATH_TARGET, self.params_used["target"])
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class Navigation(SkillNode):
@@ -71,7 +72,7 @@ class Navigation(SkillNode):
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.write(keys.PATH, None)
         self.write(keys.PATH_TARGET, None)
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class GoBetween(SkillNode):

@@ -26,6 +26,7 @@ from py_trees.common import Status
 from btcbr.core.robot import REASONS, State
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.base import ActionNode
+from btcbr.nodes.light import FAILURE, RUNNING, SUCCESS
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 #: Reasons a leaf may fail with on top of the robot's skill reasons.
@@ -54,7 +55,7 @@ class Leaf(ActionNode):
     writes: tuple[str, ...] = (keys.FAILURE, keys.OBJECTS)
 
     def terminate(self, new_status: Status) -> None:
-        if new_status is Status.FAILURE:
+        if new_status is FAILURE:
             self.write(keys.FAILURE, {"step": self.step.id, "action": self.step.name,
                                       "reason": self.reason, "detail": self.detail})
         super().terminate(new_status)
@@ -126,7 +127,7 @@ class SkillNode(Leaf):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         """The skill succeeded with `result`: write to the blackboard. May still fail the leaf."""
-        return Status.SUCCESS
+        return SUCCESS
 
     def failed(self, reason: str, result: Mapping[str, Any]) -> None:
         """The skill failed: undo blackboard beliefs it disproved (e.g. HELD after a slip)."""
@@ -151,7 +152,7 @@ class SkillNode(Leaf):
         status = self.robot.poll(self.handle)
         if status.state is State.RUNNING:
             self.feedback_message = f"{self.skill_name} running"
-            return Status.RUNNING
+            return RUNNING
         self.handle = None
         self.result = {**self.params_used, **status.result}
         if status.state is State.SUCCESS:

@@ -16,6 +16,7 @@ from py_trees.common import Status
 
 from btcbr import goals
 from btcbr.nodes import blackboard as keys
+from btcbr.nodes.light import SUCCESS
 from btcbr.nodes.skill import Leaf, NotReady, SkillNode, required
 
 FIELDS = ("far", "near")
@@ -39,7 +40,7 @@ class _Look(SkillNode):
         self.remember(str(found), type=result.get("type"), container=result.get("container"),
                       state=result.get("state"), pose=result.get("pose"),
                       how=f"{self.how}_{self.params_used['field']}")
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class FindLocationFromVision(_Look):
@@ -97,7 +98,7 @@ class FindLocationFromKB(SkillNode):
         self.remember(str(found), type=info.get("type"), container=info.get("container"),
                       state=info.get("state"), pose=result.get("pose"), room=result.get("room"),
                       how="kb")
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class _Inspect(SkillNode):
@@ -110,7 +111,7 @@ class _Inspect(SkillNode):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.remember(self.params_used["target"], **{self.kind: result.get("value")})
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class CheckQuantityWater(_Inspect):
@@ -129,7 +130,7 @@ class CheckDoorState(_Inspect):
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
         self.remember(self.params_used["target"], state=result.get("value"))
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class CheckFloorClean(_Inspect):
@@ -150,7 +151,7 @@ class CheckFloorClean(_Inspect):
         if got < need:
             return self.fail("not_clean", f"{got:.0%} of {self.params_used['target']} vacuumed, "
                                           f"the goal is {need:.0%}")
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class DetectObstacle(_Inspect):
@@ -166,7 +167,7 @@ class DetectObstacle(_Inspect):
         return {"kind": self.kind, "target": target or ""}
 
     def succeeded(self, result: Mapping[str, Any]) -> Status:
-        return Status.SUCCESS
+        return SUCCESS
 
 
 class IntrospectCapabilities(Leaf):
@@ -193,7 +194,7 @@ class IntrospectCapabilities(Leaf):
             problem = self.problem(capability, caps)
             if problem:
                 return self.fail("incapable", problem)
-        return Status.SUCCESS
+        return SUCCESS
 
     def problem(self, capability: str, caps: Any) -> str:
         """Why the robot is not capable of this sub-task in `capability`, or ''."""
