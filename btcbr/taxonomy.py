@@ -41,41 +41,44 @@ class ParamType(StrEnum):
     TEXT = "text"  # any text
 
     def check(self, value: str) -> str | None:
+        # by the value's text: reading `ParamType.X` goes through the Enum metaclass's attribute
+        # hook and hashing a member is a Python call, and every compile checks every step
         v = value.strip()
-        choices = _CHOICES.get(self)
-        if self is ParamType.NONE:
+        kind = self._value_
+        if kind == "none":
             return None if not v else "takes no VALUE"
-        if self is ParamType.TEXT:
+        if kind == "text":
             return None
+        choices = _CHOICES.get(kind)
         if choices is not None:
             if not v or v in choices:
                 return None
             return f"VALUE '{v}' is not one of {', '.join(choices)}"
-        if self in (ParamType.PLACE, ParamType.OBJECT):
+        if kind in ("place", "object"):
             return None if not v or _NAME.match(v) else (
                 f"VALUE '{v}' is not a name (lower-case letters, digits, '_' or '-')")
-        if self is ParamType.PLACE_PAIR:
+        if kind == "place_pair":
             parts = v.split("|")
             if len(parts) == 2 and all(_NAME.match(p) for p in parts):
                 return None
             return f"VALUE '{v}' is not two names separated by '|'"
         if not _NUMBER.match(v):
-            return f"VALUE '{v}' is not a number ({self.value})"
+            return f"VALUE '{v}' is not a number ({kind})"
         number = float(v)
-        if self is ParamType.SECONDS and number < 0:
+        if kind == "seconds" and number < 0:
             return f"VALUE '{v}' is negative (seconds)"
-        if self is ParamType.METERS and number <= 0:
+        if kind == "meters" and number <= 0:
             return f"VALUE '{v}' is not a positive distance (meters)"
         return None
 
 
-_CHOICES: dict[ParamType, tuple[str, ...]] = {
-    ParamType.FIELD: ("far", "near"),
-    ParamType.GRASP: ("cylinder", "box", "sphere", "pinch"),
-    ParamType.MANNER: ("normally", "politely"),
-    ParamType.ARM_POSE: ("stow", "behind", "ready", "carry", "present"),
-    ParamType.SOUND: ("doorbell", "knock", "call", "any"),
-    ParamType.CAPABILITY: ("grippers", "payload", "sensors", "battery", "arm"),
+_CHOICES: dict[str, tuple[str, ...]] = {  # by the type's value (see `check`)
+    ParamType.FIELD.value: ("far", "near"),
+    ParamType.GRASP.value: ("cylinder", "box", "sphere", "pinch"),
+    ParamType.MANNER.value: ("normally", "politely"),
+    ParamType.ARM_POSE.value: ("stow", "behind", "ready", "carry", "present"),
+    ParamType.SOUND.value: ("doorbell", "knock", "call", "any"),
+    ParamType.CAPABILITY.value: ("grippers", "payload", "sensors", "battery", "arm"),
 }
 
 

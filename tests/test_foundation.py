@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from btcbr import taxonomy
 
 FIG7_ACTIONS = {
@@ -42,3 +44,19 @@ def test_param_types_check_values():
     assert P.METERS.check("0.5") is None and P.METERS.check("-1")
     assert P.SECONDS.check("abc")
     assert P.PLACE.check("kitchen_table") is None and P.PLACE.check("Kitchen Table")
+
+
+@pytest.mark.parametrize(("kind", "value", "problem"), [
+    ("NONE", "", None), ("NONE", " x ", "takes no VALUE"), ("TEXT", "anything at all", None),
+    ("FIELD", "", None), ("FIELD", " near ", None), ("GRASP", "claw", "is not one of"),
+    ("MANNER", "politely", None), ("ARM_POSE", "carry", None), ("SOUND", "bell", "not one of"),
+    ("CAPABILITY", "arm", None), ("PLACE", "", None), ("OBJECT", "coke_can", None),
+    ("OBJECT", "Coke Can", "is not a name"), ("PLACE_PAIR", "kitchen|hall", None),
+    ("PLACE_PAIR", "kitchen", "two names"), ("PLACE_PAIR", "", "two names"),
+    ("SECONDS", "0", None), ("SECONDS", "-1", "negative (seconds)"),
+    ("SECONDS", "", "is not a number (seconds)"), ("METERS", "0", "not a positive distance"),
+    ("METERS", ".5", None), ("DEGREES", "-90", None), ("DEGREES", "left", "not a number (degrees)"),
+])
+def test_every_param_type_checks_its_values(kind, value, problem):
+    found = taxonomy.ParamType[kind].check(value)
+    assert found is None if problem is None else problem in found

@@ -32,6 +32,7 @@ from btcbr.nodes.light import FAILURE, INVALID, Light
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
+_PLACE, _OBJECT = taxonomy.ParamType.PLACE, taxonomy.ParamType.OBJECT  # read once (an Enum hook)
 
 
 def _no_emit(result: ActionResult) -> None:
@@ -153,9 +154,9 @@ class ActionNode(Light):
         """The parameter now: run-time override, else RTDL VALUE, else the sub-task's default."""
         override = self.read(keys.param_key(self.step.id))
         value = str(override) if override is not None else self.step.value
-        if not value and self.spec.param is taxonomy.ParamType.PLACE:
+        if not value and self.spec.param is _PLACE:
             value = self.subtask.target
-        if not value and self.spec.param is taxonomy.ParamType.OBJECT:
+        if not value and self.spec.param is _OBJECT:
             value = self.subtask.object
         return value
 
