@@ -33,18 +33,19 @@ class LitRetry(decorators.Retry, Light):
     pass
 
 
-def used(node: behaviour.Behaviour) -> dict[str, type]:
-    """Attribute name -> type, after reading what `Light` makes on first use."""
+def used(node: behaviour.Behaviour, names: list[str]) -> dict[str, type]:
+    """Attribute name -> type of the `names` a node reads (what `Light` makes on first use or
+    keeps as a class default included)."""
     assert node.logger is not None and node.iterator is not None and node.id is not None
     assert node.blackboards == []
     return {k: behaviour.Behaviour if isinstance(v, behaviour.Behaviour) else type(v)
-            for k, v in vars(node).items()}
+            for k, v in ((k, getattr(node, k)) for k in names)}
 
 
-def plain_values(node: behaviour.Behaviour) -> dict[str, object]:
-    """The attributes that are plain values (not nodes, lists, ids, loggers, generators)."""
+def plain_values(node: behaviour.Behaviour, names: list[str]) -> dict[str, object]:
+    """Those of `names` that are plain values (not nodes, lists, ids, loggers, generators)."""
     made = (behaviour.Behaviour, list, uuid.UUID, py_trees.logging.Logger)
-    return {k: v for k, v in vars(node).items()
+    return {k: v for k, v in ((k, getattr(node, k)) for k in names)
             if not isinstance(v, made) and k not in ("iterator", "qualified_name")}
 
 
@@ -61,13 +62,14 @@ def plain_values(node: behaviour.Behaviour) -> dict[str, object]:
 ])
 def test_a_light_node_has_what_behaviour_init_gives(light, plain) -> None:
     lit, ref = light(), plain()
-    assert used(lit) == used(ref)  # a py_trees upgrade that adds an attribute fails here
+    names = sorted(vars(ref))  # what py_trees' own __init__ gives (a new attribute: fails here)
+    assert used(lit, names) == used(ref, names)
     assert lit.logger.prefix == ref.logger.prefix
     assert lit.qualified_name.split("/", 1)[1] == ref.qualified_name.split("/", 1)[1]
     assert [c.parent for c in lit.children] == [lit] * len(lit.children)
     assert (lit.status, lit.feedback_message, lit.blackbox_level) == \
         (ref.status, ref.feedback_message, ref.blackbox_level)
-    assert plain_values(lit) == plain_values(ref)  # memory, failures, ... alike
+    assert plain_values(lit, names) == plain_values(ref, names)  # memory, failures ... alike
 
 
 def test_ids_are_unique_uuids_made_once() -> None:

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from functools import partial
 from typing import Any, Protocol
 
 from py_trees import behaviour
@@ -239,7 +238,7 @@ class Builder:
         policies = self.repertoire.for_action(step.name)
         if not policies:
             return leaf
-        return DefaultRecovery(leaf, policies, partial(self.handler, step=step, st=st, depth=depth),
+        return DefaultRecovery(leaf, policies, self.handler, (step, st, depth),
                                self._pending(step.name, depth), self.budget, self.notify)
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,

@@ -199,10 +199,17 @@ class DefaultRecovery(light.Selector):
     The handlers are built when first needed — the step's first failure, or a picture, export
     or count of the tree (`expand`, `expand_defaults`): most steps never fail, and building
     every handler of every step was most of what compiling a case cost. `policies` says from
-    the start which handlers there are; `pending` how many nodes they will add."""
+    the start which handlers there are; `pending` how many nodes they will add; `build(policy,
+    *made_for)` builds one (the builder's `handler`, and the step, sub-task and depth it was
+    wrapped for)."""
 
     default = True
+    robot: Any = None
+    _board: Scope | None = None  # the run's part of the blackboard, from setup
+    _setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later (its own
+    # once set up)
     # an activation's state, set anew when one starts (`_reset`); before the first, these
+    used: dict[str, int] = {}  # policy name -> times run in this activation
     attempts = 0
     spent = 0.0
     refuted: frozenset[Cause] = frozenset()  # causes a handler found were not the cause
@@ -212,18 +219,15 @@ class DefaultRecovery(light.Selector):
     cause = _UNKNOWN
 
     def __init__(self, step: behaviour.Behaviour, policies: tuple[Policy, ...],
-                 build: Callable[[Policy], RecoveryHandler], pending: int, budget: Budget,
-                 notify: Notify) -> None:
+                 build: Callable[..., RecoveryHandler], made_for: tuple[Any, ...], pending: int,
+                 budget: Budget, notify: Notify) -> None:
         super().__init__(f"Recover {step.name.split(' ', 1)[0]}", True, (step,))
         self.budget = budget
         self.notify = notify
-        self.robot: Any = None
-        self._board: Scope | None = None  # the run's part of the blackboard, from setup
         self.policies = policies
-        self._build: Callable[[Policy], RecoveryHandler] | None = build
+        self._build: Callable[..., RecoveryHandler] | None = build
+        self._made_for = made_for
         self.pending = pending
-        self._setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later
-        self.used: dict[str, int] = {}  # policy name -> times run in this activation
 
     @property
     def step_node(self) -> behaviour.Behaviour:
@@ -240,14 +244,14 @@ class DefaultRecovery(light.Selector):
             return
         build, self._build, self.pending = self._build, None, 0
         for policy in self.policies:
-            handler = build(policy)
+            handler = build(policy, *self._made_for)
             self.add_child(handler)
             if self._setup:
                 for node in handler.iterate():
                     node.setup(**self._setup)
 
     def setup(self, **kwargs: Any) -> None:
-        self._setup.update(kwargs)
+        self._setup = {**self._setup, **kwargs}
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
             board = kwargs.get("board")

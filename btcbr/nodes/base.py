@@ -28,7 +28,7 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.light import FAILURE, INVALID, Light
+from btcbr.nodes.light import FAILURE, INVALID, Light, OnFirstUse
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
@@ -58,6 +58,7 @@ class ActionNode(Light):
     _bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
     reason = ""
     detail = ""
+    result: Mapping[str, Any] = {}  # what the last run found (a fresh one each start)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Collect the class's `reads` and `writes` with its bases' (once per class: the same
@@ -72,13 +73,16 @@ class ActionNode(Light):
         cls._declared = declared
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(name=f"{step.id} {step.name}")
+        super().__init__(f"{step.id} {step.name}")
         self.step = step
         self.subtask = subtask
         self.spec = taxonomy.action(step.name)
-        # default key name -> the _READ | _WRITE it declared
-        self._keys = {keys.param_key(step.id): _READ, **self._declared}
-        self.result: Mapping[str, Any] = {}
+
+    @OnFirstUse
+    def _keys(self) -> dict[str, int]:
+        """Default key name -> the _READ | _WRITE it declared (made when first asked: most
+        leaves of a tree never run)."""
+        return {keys.param_key(self.step.id): _READ, **self._declared}
 
     # -- wiring ---------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:

@@ -3,11 +3,13 @@
 A compiled case has some forty nodes and a first tick touches a handful: `Behaviour.__init__`'s
 `uuid.uuid4()` (a system call for 16 random bytes), its `Logger`, tick generator and list of
 blackboard clients were most of what building a node cost, and what a discarded tree left for
-the garbage collector. `Light.__init__` sets what `Behaviour.__init__` sets, but `id`,
-`logger`, `iterator` and `blackboards` are made when first used (a real `uuid4` then), and
-a composite takes its children with `adopt` (py_trees' `add_child` reads each child's id).
-Mixed in *after* a py_trees class (`class Step(composites.Sequence, Light)`), it takes the
-place of `Behaviour.__init__` under Composite's, Decorator's and Selector's own `__init__`s.
+the garbage collector. A `Light` node has what `Behaviour.__init__` gives, but `id`,
+`logger`, `iterator`, `blackboards` and `qualified_name` are made when first used (a real
+`uuid4` then), the attributes every new node has alike are class defaults, and a composite
+takes its children with `adopt` (py_trees' `add_child` reads each child's id). Mixed in
+*after* a py_trees class (`class Step(composites.Sequence, Light)`), it takes the place of
+`Behaviour.__init__` under Composite's, Decorator's and Selector's own `__init__`s; the
+composites below set their py_trees attributes themselves.
 
 Ticking: py_trees' `tick` and `stop` format a debug line on every call (`f"{self.status}->
 {new_status}"` and the like), whether anything logs or not, and a leaf's tick lists `Status`
@@ -34,7 +36,7 @@ INVALID, RUNNING, SUCCESS, FAILURE = Status.INVALID, Status.RUNNING, Status.SUCC
 _NOT_A_BLACKBOX = common.BlackBoxLevel.NOT_A_BLACKBOX
 
 
-class _OnFirstUse(Generic[T]):
+class OnFirstUse(Generic[T]):
     """`functools.cached_property` without its lock (Python 3.11 takes an `RLock` on every
     first read; a tree is built and ticked in one thread): the value is made on the first
     read and kept in the instance's `__dict__`, where later reads find it."""
@@ -51,32 +53,38 @@ class _OnFirstUse(Generic[T]):
 
 
 class Light(behaviour.Behaviour):
-    """`Behaviour` whose id, logger, tick generator and client list are made on first use."""
+    """`Behaviour` whose id, logger, tick generator and client list are made on first use, and
+    whose status, parent, feedback message and black-box level start as class defaults (what
+    `Behaviour.__init__` sets; a node keeps its own once they change)."""
+
+    status = INVALID
+    parent: behaviour.Behaviour | None = None
+    feedback_message = ""
+    blackbox_level = _NOT_A_BLACKBOX
 
     def __init__(self, name: str) -> None:
         if not isinstance(name, str):
             raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
         self.name = name
-        self.qualified_name = f"{self.__class__.__qualname__}/{name}"
-        self.status = INVALID
-        self.parent = None
         self.children = []
-        self.feedback_message = ""
-        self.blackbox_level = _NOT_A_BLACKBOX
 
-    @_OnFirstUse
+    @OnFirstUse
+    def qualified_name(self) -> str:
+        return f"{self.__class__.__qualname__}/{self.name}"
+
+    @OnFirstUse
     def id(self) -> uuid.UUID:
         return uuid.uuid4()
 
-    @_OnFirstUse
+    @OnFirstUse
     def logger(self) -> logging.Logger:
         return logging.Logger(self.name)
 
-    @_OnFirstUse
+    @OnFirstUse
     def iterator(self) -> Iterator[behaviour.Behaviour]:
         return self.tick()
 
-    @_OnFirstUse
+    @OnFirstUse
     def blackboards(self) -> list[blackboard.Client]:
         return []
 

@@ -112,13 +112,14 @@ class SkillNode(Leaf):
 
     #: the robot skill; empty = the taxonomy's `skill` for this action
     skill: str = ""
+    # until the first start: these
+    handle: int | None = None
+    params_used: dict[str, Any] = {}
+    _not_ready: NotReady | None = None
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         super().__init__(step, subtask)
         self.skill_name = self.skill or self.spec.skill
-        self.handle: int | None = None
-        self.params_used: dict[str, Any] = {}
-        self._not_ready: NotReady | None = None
 
     # -- for subclasses -----------------------------------------------------------------------
     def params(self) -> dict[str, Any]:
