@@ -33,6 +33,7 @@ from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
 _PLACE, _OBJECT = taxonomy.ParamType.PLACE, taxonomy.ParamType.OBJECT  # read once (an Enum hook)
+_STATE = {s: State(s.value) for s in Status}  # a leaf's status as a result's (Enum calls cost)
 
 
 def _no_emit(result: ActionResult) -> None:
@@ -182,7 +183,7 @@ class ActionNode(Light):
         self.feedback_message = self.detail or ""
         self.emit(ActionResult(
             self.step.id, self.step.name, self.value, self.subtask.id, self.subtask.name,
-            State(new_status.value), self.reason, self.detail, dict(self.result)))
+            _STATE[new_status], self.reason, self.detail, dict(self.result)))
 
     # -- for subclasses ---------------------------------------------------------------------
     def start(self) -> None:

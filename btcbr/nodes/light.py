@@ -92,6 +92,11 @@ class Light(behaviour.Behaviour):
         """`Behaviour.tick`: initialise unless running, update, stop when done; yield self."""
         if self.status is not RUNNING:
             self.initialise()
+        self._conclude()
+        yield self
+
+    def _conclude(self) -> None:
+        """The end of a tick: `update`'s status (INVALID if it is none), stopping when done."""
         new_status = self.update()
         if new_status not in _STATUSES:
             self.logger.error(f"A behaviour returned an invalid status, setting to INVALID "
@@ -100,7 +105,6 @@ class Light(behaviour.Behaviour):
         if new_status is not RUNNING:
             self.stop(new_status)
         self.status = new_status
-        yield self
 
     def stop(self, new_status: Status) -> None:
         """`Behaviour.stop`: terminate, take the status; the next tick starts afresh."""
@@ -217,14 +221,7 @@ class Retry(decorators.Retry, Light):
         if self.status is not RUNNING:
             self.initialise()
         yield from self.decorated.tick()
-        new_status = self.update()
-        if new_status not in _STATUSES:
-            self.logger.error(f"A behaviour returned an invalid status, setting to INVALID "
-                              f"[{new_status}][{self.name}]")
-            new_status = INVALID
-        if new_status is not RUNNING:
-            self.stop(new_status)
-        self.status = new_status
+        self._conclude()
         yield self
 
     def stop(self, new_status: Status) -> None:
