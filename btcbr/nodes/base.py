@@ -28,12 +28,13 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.light import FAILURE, INVALID, Light, OnFirstUse
+from btcbr.nodes.light import FAILURE, INVALID, SUCCESS, Light, OnFirstUse
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
 _PLACE, _OBJECT = taxonomy.ParamType.PLACE, taxonomy.ParamType.OBJECT  # read once (an Enum hook)
-_STATE = {s: State(s.value) for s in Status}  # a leaf's status as a result's (Enum calls cost)
+_STATE = {s: State(s.value) for s in (SUCCESS, FAILURE)}  # how a leaf ends, as a result's state
+# (a table: an Enum call costs)
 
 
 def _no_emit(result: ActionResult) -> None:

@@ -122,28 +122,33 @@ class Light(behaviour.Behaviour):
             self.children.append(child)
 
 
-def _stop_composite(node: composites.Composite, new_status: Status) -> None:
-    """`Composite.stop`: INVALID stops the children that ran and forgets the current one."""
-    if new_status is INVALID:
-        node.current_child = None
-        for child in node.children:
-            if child.status is not INVALID:
-                child.stop(new_status)
-    node.terminate(new_status)
-    node.status = new_status
-    node.__dict__.pop("iterator", None)
+class _Composite:
+    """What the light `Sequence` and `Selector` share (first in their bases): py_trees'
+    `__init__`, children adopted, and `Composite.stop` as above."""
 
+    current_child: behaviour.Behaviour | None
 
-class Sequence(composites.Sequence, Light):
-    """py_trees' `Sequence` (memory or not), ticked and stopped as above."""
-
-    def __init__(self, name: str, memory: bool = True,
+    def __init__(self: Any, name: str, memory: bool = True,
                  children: Iterable[behaviour.Behaviour] = ()) -> None:
-        """`Sequence.__init__`, its children adopted."""
         Light.__init__(self, name)
         self.current_child = None
         self.memory = memory
         self.adopt(children)
+
+    def stop(self: Any, new_status: Status = INVALID) -> None:
+        """`Composite.stop`: INVALID stops the children that ran and forgets the current one."""
+        if new_status is INVALID:
+            self.current_child = None
+            for child in self.children:
+                if child.status is not INVALID:
+                    child.stop(new_status)
+        self.terminate(new_status)
+        self.status = new_status
+        self.__dict__.pop("iterator", None)
+
+
+class Sequence(_Composite, composites.Sequence, Light):
+    """py_trees' `Sequence` (memory or not), ticked and stopped as above."""
 
     def tick(self) -> Iterator[behaviour.Behaviour]:
         index = 0
@@ -183,23 +188,9 @@ class Sequence(composites.Sequence, Light):
         self.stop(SUCCESS)
         yield self
 
-    def stop(self, new_status: Status = INVALID) -> None:
-        _stop_composite(self, new_status)
 
-
-class Selector(composites.Selector, Light):
+class Selector(_Composite, composites.Selector, Light):
     """py_trees' `Selector`, stopped as above (the compiled selectors tick their own way)."""
-
-    def __init__(self, name: str, memory: bool = True,
-                 children: Iterable[behaviour.Behaviour] = ()) -> None:
-        """`Selector.__init__`, its children adopted."""
-        Light.__init__(self, name)
-        self.current_child = None
-        self.memory = memory
-        self.adopt(children)
-
-    def stop(self, new_status: Status = INVALID) -> None:
-        _stop_composite(self, new_status)
 
 
 class Retry(decorators.Retry, Light):
