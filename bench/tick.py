@@ -3,7 +3,10 @@
 Both trees have the same leaves (one trivial class: RUNNING for `--leaf-ticks` ticks, then
 SUCCESS) in the same arrangement — a memory Sequence per sub-task under a memory Sequence, a
 `Retry` over each retry span — so the difference is what the compiler adds: done-guarded
-sub-tasks, the progress-driven root, recovery bookkeeping and `TaskTree.tick()`'s change queue.
+sub-tasks, the progress-driven root, recovery bookkeeping and `TaskTree.tick()`'s change queue,
+less what it saves: the compiled nodes are `btcbr.nodes.light`'s, which tick and stop as
+py_trees' own without formatting py_trees' debug lines (the hand-built tree's nodes format them
+on every tick and stop), so a ratio below 1 is largely that saving.
 Runs alternate between the two trees in one process; the figure is the median over runs of the
 mean time per tick. Last line: one JSON object with `tick_overhead_ratio` (goal ≤ 1.2).
 
