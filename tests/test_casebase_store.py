@@ -227,6 +227,36 @@ def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
     assert count(db) == SHIPPED + 21
 
 
+def test_the_merge_begins_while_the_last_files_are_checked(db, tmp_path, monkeypatch):
+    """Chunks of 5: the write transaction begins once a sixth of the staged files are left,
+    merging chunk after chunk. A file of the last chunk with the content of one merged
+    before is skipped; a bad file in the last chunk, after the merge began, still means
+    nothing is written."""
+    from btcbr.casebase import importing, store
+
+    monkeypatch.setattr(importing, "CHUNK", 5)
+    merges: list[int] = []
+    merge = store._SqlTransaction.merge_staged
+    monkeypatch.setattr(store._SqlTransaction, "merge_staged",
+                        lambda tx: merges.append(merge(tx)) or merges[-1])
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(35):
+            (tmp_path / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+        (tmp_path / "z-bad.xml").write_text("<CASE>not rtdl</CASE>")
+        with pytest.raises(RtdlError, match="z-bad.xml"):
+            cb.import_paths([tmp_path])
+        assert merges == [35] and len(cb) == SHIPPED  # merged, then rolled back
+        (tmp_path / "z-bad.xml").write_bytes(dump(replace(variant(glass, 3), id="z-again")))
+        (tmp_path / "z-new.xml").write_bytes(dump(variant(glass, 40, "z")))
+        merges.clear()
+        report = cb.import_paths([tmp_path])
+        assert (report.imported, report.skipped) == (36, 1)
+        assert [m for m in merges if m] == [35, 1]  # the last chunk merged on its own
+        assert "z-again" not in cb and "z-40" in cb and "v-34" in cb
+    assert count(db) == SHIPPED + 36
+
+
 def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypatch):
     """Chunks of 5 files, checked by forked workers: an id used twice and a broken file in
     different chunks are both reported (nothing written); once fixed, every case is stored as

@@ -17,6 +17,7 @@ import os
 import re
 import unicodedata
 from collections.abc import Callable, Container, Iterator, Mapping, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
@@ -614,56 +615,26 @@ class CaseBase:
 
     def import_paths(self, paths: Sequence[str | Path],
                      progress: Progress | None = None) -> ImportReport:
-        """Import RTDL files/folders: every file checked (`importing`, its row staged), then
-        one transaction (all or none).
+        """Import RTDL files/folders: every file checked (`importing`, its row staged), all
+        merged in one transaction (all or none), which begins while the last files are still
+        being checked (`_Merge`).
 
         A case already stored (same id, same features and actions, or another id with exactly
         the same features and actions) is skipped; the same id with other content is an error.
         """
         from btcbr.casebase.importing import check_into
 
-        with self.store.staging() as staged:
-            total = check_into(staged, paths, _StoredCases(self), progress)
-            return self._merge(total, progress)
+        with self.store.staging() as staged, ExitStack() as writing:
+            merge = _Merge(self, writing)
+            total = check_into(staged, paths, _StoredCases(self), progress, merge.staged)
+            return merge.finish(total, progress)
 
     def store_records(self, records: Sequence[Record],
                       progress: Progress | None = None) -> ImportReport:
         """Store validated records in one transaction (all or none), as `import_paths` does."""
-        with self.store.staging() as staged:
+        with self.store.staging() as staged, ExitStack() as writing:
             staged.add([row_of(r) for r in records])
-            return self._merge(len(records), progress)
-
-    def _merge(self, total: int, progress: Progress | None = None) -> ImportReport:
-        """The `total` staged rows in one transaction; those already stored (same id and
-        content, or another id with the same content: earlier staged rows included) are
-        skipped, the same id with other content is an error. Many new rows: the features are
-        re-packed (the next open is one read) and a loaded index reloaded from them (cheaper
-        than adding each); an index not loaded yet stays so (`cases import` needs none)."""
-        loaded = self._loaded is not None
-        if loaded:
-            self._refresh()
-        with self.store.write() as tx:
-            if loaded:
-                self._sync(tx)
-            clash = tx.clash()
-            if clash is not None:
-                raise CaseBaseError(f"case '{clash}' is already stored with other content",
-                                    "remove it first (`btcbr cases remove`) or give the file "
-                                    "another ID", path=self.location)
-            imported = tx.merge_staged()
-            few = loaded and imported <= self._few()
-            added = tx.changes(tx.revision - 1).entries if few else ()
-            if progress:
-                progress("store", total, total)
-        if few:
-            for e in added:
-                self._index.add(e.id, self._canonical(e.values), e.usage)
-            self._revision = tx.revision
-        elif imported > BULK or loaded:  # pack the features now, so the next open is one read
-            features = self.store.snapshot()
-            if loaded:
-                self._reload(features)
-        return ImportReport(imported, total - imported)
+            return _Merge(self, writing).finish(len(records), progress)
 
     def export(self, directory: str | Path) -> int:
         """Write every case as `<id>.xml` into `directory` (created if missing); the count."""
@@ -684,6 +655,67 @@ class CaseBase:
                 raise CaseBaseError(f"cannot write {target.name} ({error.strerror})",
                                     "give a folder you can write to", path=str(folder)) from None
         return len(ids)
+
+
+MERGE_AHEAD = 6  # an import's merge begins when a sixth of the files staged are left
+
+
+class _Merge:
+    """An import's one write transaction. It begins when few files are left to check
+    (`MERGE_AHEAD`: checking them takes about as long as merging what was staged, ~13 µs a row
+    against ~85 µs a file on two CPUs, so the lock is held about as long as the merge alone
+    would hold it), and then merges each chunk as it is staged, while the workers check the
+    next; `finish` commits. An error meanwhile (a bad file, a clash) rolls it back: nothing is
+    written. Many new rows: the features are re-packed (the next open is one read) and a
+    loaded index reloaded from them (cheaper than adding each); an index not loaded yet stays
+    so (`cases import` needs none)."""
+
+    def __init__(self, casebase: CaseBase, writing: ExitStack) -> None:
+        self._casebase, self._writing = casebase, writing
+        self._loaded = casebase._loaded is not None
+        self._tx: Transaction | None = None
+        self._imported = 0
+
+    def staged(self, rows: int, files_left: int) -> None:
+        """A chunk was staged (`rows` in all so far): merge once few files are left."""
+        if self._tx is not None or files_left * MERGE_AHEAD <= rows:
+            self._merge()
+
+    def _merge(self) -> None:
+        cb = self._casebase
+        if self._tx is None:
+            if self._loaded:
+                cb._refresh()
+            self._tx = self._writing.enter_context(cb.store.write())
+            if self._loaded:
+                cb._sync(self._tx)
+        clash = self._tx.clash()
+        if clash is not None:
+            raise CaseBaseError(f"case '{clash}' is already stored with other content",
+                                "remove it first (`btcbr cases remove`) or give the file "
+                                "another ID", path=cb.location)
+        self._imported += self._tx.merge_staged()
+
+    def finish(self, total: int, progress: Progress | None = None) -> ImportReport:
+        """Merge what is left of the `total` staged rows and commit."""
+        cb = self._casebase
+        self._merge()
+        tx, imported = self._tx, self._imported
+        assert tx is not None
+        few = self._loaded and imported <= cb._few()
+        added = tx.changes(tx.revision - 1).entries if few else ()
+        if progress:
+            progress("store", total, total)
+        self._writing.close()  # commit
+        if few:
+            for e in added:
+                cb._index.add(e.id, cb._canonical(e.values), e.usage)
+            cb._revision = tx.revision
+        elif imported > BULK or self._loaded:  # pack the features now: the next open is one read
+            features = cb.store.snapshot()
+            if self._loaded:
+                cb._reload(features)
+        return ImportReport(imported, total - imported)
 
 
 class _StoredCases(Mapping[str, Case]):

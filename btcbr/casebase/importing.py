@@ -15,8 +15,9 @@ taken, so this overlaps the workers' checking and other robots keep writing), so
 never sit in memory; what stays is what the checks across files need: each id's file (an id
 given twice is an error) and the cases that refer to other cases.
 
-Only when every file passed does the caller's one write transaction merge the staged rows (one
-INSERT ... SELECT): a bad file means nothing is written.
+The caller's one write transaction merges the staged rows (INSERT ... SELECT), beginning while
+the last chunks are checked (`casebase._Merge`); it commits only when every file passed: a bad
+file means nothing is written.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from __future__ import annotations
 import gc
 import multiprocessing
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -128,10 +129,12 @@ def _refers(case: Case) -> bool:
 
 
 def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[str, Case],
-               progress: Progress | None = None) -> int:
+               progress: Progress | None = None,
+               staged: Callable[[int, int], None] | None = None) -> int:
     """Check every file under `paths` (CASEREFs resolve among them and `stored`, the case base
-    imported into), staging the rows of the good ones as they come; how many. `RtdlErrors`
-    lists every problem (the staged rows are then the caller's to drop)."""
+    imported into), staging the rows of the good ones as they come; how many. After each
+    chunk staged, `staged(rows staged so far, files left to check)` (the caller may merge).
+    `RtdlErrors` lists every problem (the staged rows are then the caller's to drop)."""
     from btcbr.rtdl.validate import rtdl_files
 
     files, errors = rtdl_files(paths)
@@ -160,11 +163,14 @@ def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[st
         for number, case, where in checked.referring:
             if first.get(case.id) == number:  # not a second file with that id
                 referring[case.id], sources[case.id] = case, where
+        done = checked.start + len(checked.ids)
         if not errors:  # (after a bad file nothing is written: the rest is only checked)
             staging.add(checked.rows)
             total += len(checked.rows)
+            if staged:
+                staged(total, len(files) - done)
         if progress:
-            progress("validate", checked.start + len(checked.ids), len(files))
+            progress("validate", done, len(files))
     known = _Known(referring, first, stored)
     errors += check_references(known, sources, roots=list(referring))
     if errors:

@@ -169,7 +169,8 @@ class Store(Protocol):
 
 class Staging(Protocol):
     """Rows waiting to be written (`Store.staging()`), in the order they are added; a write
-    transaction then merges them (`Transaction.merge_staged`). Adding takes no lock."""
+    transaction then merges them (`Transaction.merge_staged`), and may go on adding and merging
+    more before it commits. Adding takes no lock."""
 
     def add(self, rows: Sequence[Row]) -> None: ...
 
@@ -373,6 +374,7 @@ class _SqlTransaction:
     def __init__(self, store: SqlStore, revision: int) -> None:
         self._store, self.revision = store, revision
         self._execute = store._execute
+        self._merged = 0  # the staged rows numbered up to this one are merged
 
     def insert(self, record: Record) -> None:
         self.insert_many([record])
@@ -386,22 +388,31 @@ class _SqlTransaction:
                                  for r in rows[start:start + BATCH]])
 
     def clash(self) -> str | None:
-        """The first staged id that is stored with other content (an error for the caller)."""
+        """The first staged id not merged yet that is stored with other content (an error for
+        the caller)."""
         row = self._execute("SELECT s.id FROM btcbr_staged s JOIN cases c ON c.id = s.id "
-                            "WHERE c.content <> s.content ORDER BY s.n LIMIT 1").fetchone()
+                            "WHERE s.n > ? AND c.content <> s.content ORDER BY s.n LIMIT 1",
+                            (self._merged,)).fetchone()
         return row[0] if row else None
 
     def merge_staged(self) -> int:
-        """Write the staged rows that are new (neither their id nor their content stored, and
-        no earlier staged row with their content), in the order staged; how many. (The
-        index that finds an earlier one is built here: at once, cheaper than as rows come.)"""
-        self._execute("CREATE INDEX btcbr_staged_content ON btcbr_staged (content)")
-        return self._execute(
+        """Write the rows staged since the last merge of this transaction that are new (neither
+        their id nor their content stored, and no earlier staged row with their content), in
+        the order staged; how many. (The index that finds an earlier one is built by the first
+        merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)"""
+        upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
+        if upto == self._merged:
+            return 0
+        self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
+        written = self._execute(
             f"INSERT INTO cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
-            "FROM btcbr_staged s WHERE NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
+            "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ? "
+            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
             "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
             "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content "
-            "AND t.n < s.n) ORDER BY s.n", (self.revision,)).rowcount
+            "AND t.n < s.n) ORDER BY s.n", (self.revision, self._merged, upto)).rowcount
+        self._merged = upto
+        return written
 
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
