@@ -27,6 +27,7 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from operator import itemgetter
 from pathlib import Path
 
 from btcbr.casebase.casebase import Progress, _now, action_token, signature
@@ -115,8 +116,11 @@ def row(case: Case, document: bytes | None = None) -> Row:
 
 def _row(case_id: str, document: bytes, values: dict[str, str | int], sig: str, source: str,
          usage: int, created: str) -> Row:
-    return (case_id, document, *(values[c] for c in FEATURE_COLUMNS), sig, source, usage,
-            created, content_key(values, sig))
+    return (case_id, document, *_features(values), sig, source, usage, created,
+            content_key(values, sig))
+
+
+_features = itemgetter(*FEATURE_COLUMNS)  # a row's feature columns of `case_values`
 
 
 def _refers(case: Case) -> bool:

@@ -99,6 +99,8 @@ class Record:
 
 
 _JSON = json.JSONEncoder(ensure_ascii=False).encode  # as json.dumps(…, ensure_ascii=False)
+_QUOTE = json.encoder.encode_basestring  # a string as `_JSON` writes it (C)
+_SCALAR = {str: _QUOTE, int: int.__repr__}  # a value as `_JSON` writes it, for these types
 Row = tuple  # a record as written: the `_RECORD` columns, then its content key
 
 
@@ -108,7 +110,12 @@ def row_of(record: Record) -> Row:
 
 
 def content_key(values: dict[str, str | int], signature: str) -> str:
-    text = _JSON([sorted(values.items()), signature])
+    """The SHA-1 of `[sorted(values.items()), signature]` as JSON (ensure_ascii off). The text
+    is written here as `_JSON` would write it, strings and ints directly (a million rows:
+    the encoder's own set-up costs more than the writing); any other value by `_JSON`."""
+    pairs = ", ".join([f"[{_QUOTE(k)}, {_SCALAR.get(type(v), _JSON)(v)}]"
+                       for k, v in sorted(values.items())])
+    text = f"[[{pairs}], {_QUOTE(signature)}]"
     return hashlib.sha1(text.encode()).hexdigest()
 
 

@@ -145,7 +145,8 @@ def parse(data: bytes, name: str) -> etree._Element:
         raise RtdlError("the XML declaration names an encoding other than UTF-8",
                         'declare encoding="UTF-8" and save the file as UTF-8',
                         path=name, line=_line_at(data, declared.start(1)))
-    doctype = b"<!" in data and _DOCTYPE.search(data)  # (a plain scan first: most have none)
+    marked = b"<!" in data  # (a plain scan first: most have none, so no DOCTYPE either)
+    doctype = marked and _DOCTYPE.search(data)
     if doctype:
         raise RtdlError("a DOCTYPE or ENTITY declaration is not allowed in RTDL",
                         "remove the DOCTYPE (RTDL uses no DTDs or entities)",
@@ -156,7 +157,7 @@ def parse(data: bytes, name: str) -> etree._Element:
         line = error.position[0] if error.position else error.lineno
         raise RtdlError(f"not well-formed XML ({_short(error.msg)})",
                         "fix the XML syntax", path=name, line=line or None) from None
-    if root.getroottree().docinfo.doctype:  # belt and braces: the byte scan should catch it
+    if marked and root.getroottree().docinfo.doctype:  # belt and braces: the scan should say
         raise RtdlError("a DOCTYPE is not allowed in RTDL", "remove the DOCTYPE",
                         path=name, line=1)
     if root.tag != f"{_NS}CASE":
