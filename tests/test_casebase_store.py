@@ -466,3 +466,27 @@ def test_two_processes_retaining_at_once_lose_no_case(db, tmp_path):
     with CaseBase.open(db) as cb:
         assert set(outs) <= set(cb.ids())
         assert len(cb) == SHIPPED + 50
+
+
+def test_content_keys_are_the_sha1_of_the_json_text():
+    """`content_key` writes the JSON text itself (strings and ints; other values by the
+    encoder): on random values, quotes, escapes and non-ASCII included, the same key as the
+    JSON encoder's text gives (stored keys must not change)."""
+    import hashlib
+    import json
+    import random
+
+    from btcbr.casebase.store import content_key
+
+    encode = json.JSONEncoder(ensure_ascii=False).encode
+    rng = random.Random(5)
+    alphabet = ["a", "é", '"', "\\", "\n", "\x01", "\u2028", "😀", " ", "/", "\t", "\x7f"]
+    for _ in range(3000):
+        values = {k: "".join(rng.choice(alphabet) for _ in range(rng.randrange(5)))
+                  for k in rng.sample(["category", "object", "time", "user", '"q'],
+                                      rng.randrange(6))}
+        if rng.random() < 0.5:
+            values["num_subtasks"] = rng.choice([0, 7, -3, 10**20, True, 2.5, None])
+        sig = "".join(rng.choice(alphabet) for _ in range(rng.randrange(8)))
+        text = encode([sorted(values.items()), sig])
+        assert content_key(values, sig) == hashlib.sha1(text.encode()).hexdigest()
