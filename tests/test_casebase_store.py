@@ -208,7 +208,7 @@ def test_import_skips_duplicates_and_keeps_the_first_file_of_a_content(db, tmp_p
 
 def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
     """The rows staged while the files are checked take no lock: another robot retains in
-    the middle of an import's checking (two chunks staged), and both land."""
+    the middle of an import's checking (half the files staged), and both land."""
     from btcbr.casebase import importing
 
     monkeypatch.setattr(importing, "CHUNK", 5)
@@ -219,7 +219,7 @@ def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
         retained = []
 
         def progress(stage: str, n: int, total: int) -> None:
-            if stage == "validate" and n == 10:
+            if stage == "validate" and n >= 10 and not retained:  # half checked
                 retained.append(other.retain(variant(glass, 99, "w")))
 
         assert cb.import_paths([tmp_path], progress=progress).imported == 20
@@ -228,8 +228,8 @@ def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
 
 
 def test_the_merge_begins_while_the_last_files_are_checked(db, tmp_path, monkeypatch):
-    """Chunks of 5: the write transaction begins once a sixth of the staged files are left,
-    merging chunk after chunk. A file of the last chunk with the content of one merged
+    """Chunks of 5 (fewer near the end): the write transaction begins once a sixth of the
+    staged files are left, merging chunk after chunk. A file of the last chunk with the content of one merged
     before is skipped; a bad file in the last chunk, after the merge began, still means
     nothing is written."""
     from btcbr.casebase import importing, store
@@ -246,13 +246,14 @@ def test_the_merge_begins_while_the_last_files_are_checked(db, tmp_path, monkeyp
         (tmp_path / "z-bad.xml").write_text("<CASE>not rtdl</CASE>")
         with pytest.raises(RtdlError, match="z-bad.xml"):
             cb.import_paths([tmp_path])
-        assert merges == [35] and len(cb) == SHIPPED  # merged, then rolled back
+        assert sum(merges) >= 30 and len(cb) == SHIPPED  # merged, then rolled back
         (tmp_path / "z-bad.xml").write_bytes(dump(replace(variant(glass, 3), id="z-again")))
         (tmp_path / "z-new.xml").write_bytes(dump(variant(glass, 40, "z")))
         merges.clear()
         report = cb.import_paths([tmp_path])
         assert (report.imported, report.skipped) == (36, 1)
-        assert [m for m in merges if m] == [35, 1]  # the last chunk merged on its own
+        merged = [m for m in merges if m]
+        assert len(merged) > 1 and sum(merged) == 36  # chunk after chunk, as they were staged
         assert "z-again" not in cb and "z-40" in cb and "v-34" in cb
     assert count(db) == SHIPPED + 36
 

@@ -42,7 +42,7 @@ from btcbr.rtdl.model import Case, Source
 from btcbr.rtdl.multierror import RtdlErrors, flatten
 from btcbr.rtdl.source import SourceMap
 
-CHUNK = 500  # files checked together, by one worker (the last chunks keep both CPUs busy)
+CHUNK = 500  # files checked together, by one worker (the last ones fewer: see `_chunks`)
 PARALLEL = 2000  # from this many files, worker processes check them (one per CPU)
 
 Problem = tuple[int, str, str, str | None, int | None]  # file number, what, todo, path, line
@@ -142,7 +142,7 @@ def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[st
     from btcbr.rtdl.validate import rtdl_files
 
     files, errors = rtdl_files(paths)
-    jobs = [(start, files[start:start + CHUNK]) for start in range(0, len(files), CHUNK)]
+    jobs = [(start, files[start:end]) for start, end in _chunks(len(files))]
     first: dict[str, int] = {}  # id -> the file that defines it
     referring: dict[str, Case] = {}
     sources: dict[str, SourceMap] = {}
@@ -180,6 +180,17 @@ def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[st
     if errors:
         raise RtdlErrors(errors)
     return total
+
+
+def _chunks(files: int) -> Iterator[tuple[int, int]]:
+    """(start, end) of each chunk: `CHUNK` files, then, near the end, a quarter of the files
+    left (at least an eighth of `CHUNK`), so the workers run out of work at about the same
+    time rather than one idling through the other's last full chunk."""
+    start = 0
+    while start < files:
+        size = max(CHUNK // 8, 1, min(CHUNK, (files - start) // 4))
+        yield start, min(files, start + size)
+        start += size
 
 
 class _Known(Mapping[str, Case]):

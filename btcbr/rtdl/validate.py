@@ -61,13 +61,19 @@ def _xml_files(folder: Path) -> list[tuple[str, str]]:
     """The folder's `*.xml` files (as `glob` names them: not hidden), sorted, each with its
     real path: the folder is resolved once, a symbolic link on its own (a million files
     cost one `scandir`, not a million `resolve`s)."""
-    real, shown = str(folder.resolve()), str(folder)
+    shown = str(folder)
+    named = "" if shown == "." else os.path.join(shown, "")  # as os.path.join(shown, name)
+    real = os.path.join(str(folder.resolve()), "")
+    names, links = [], set()
     with os.scandir(folder) as entries:
-        found = sorted((e.name, e.is_symlink()) for e in entries
-                       if e.name.endswith(".xml") and not e.name.startswith("."))
-    named = [name if shown == "." else os.path.join(shown, name) for name, _ in found]
-    return [(path, str(Path(path).resolve()) if link else os.path.join(real, name))
-            for path, (name, link) in zip(named, found, strict=True)]
+        for e in entries:
+            if e.name.endswith(".xml") and not e.name.startswith("."):
+                names.append(e.name)
+                if e.is_symlink():
+                    links.add(e.name)
+    names.sort()
+    return [(named + name, str(Path(named + name).resolve()) if name in links else real + name)
+            for name in names]
 
 
 def validate_paths(paths: Iterable[str | Path],
