@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -229,9 +230,9 @@ def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
 
 def test_the_merge_begins_while_the_last_files_are_checked(db, tmp_path, monkeypatch):
     """Chunks of 5 (fewer near the end): the write transaction begins once a sixth of the
-    staged files are left, merging chunk after chunk. A file of the last chunk with the content of one merged
-    before is skipped; a bad file in the last chunk, after the merge began, still means
-    nothing is written."""
+    staged files are left, merging chunk after chunk. A file of the last chunk with the
+    content of one merged before is skipped; a bad file in the last chunk, after the merge
+    began, still means nothing is written."""
     from btcbr.casebase import importing, store
 
     monkeypatch.setattr(importing, "CHUNK", 5)
@@ -491,3 +492,20 @@ def test_content_keys_are_the_sha1_of_the_json_text():
         sig = "".join(rng.choice(alphabet) for _ in range(rng.randrange(8)))
         text = encode([sorted(values.items()), sig])
         assert content_key(values, sig) == hashlib.sha1(text.encode()).hexdigest()
+
+
+def test_an_import_leaves_the_sqlite_wal_checkpointed(case_db, tmp_path):
+    """An import's commits are copied from the WAL into the file by a thread of their own (the
+    import does not wait on the disk for it, but returns only once it is done), and the
+    connection checkpoints as before afterwards."""
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(30):
+            (tmp_path / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+        (before,) = cb.store._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
+        assert cb.import_paths([tmp_path]).imported == 30
+        assert cb.store._conn.execute("PRAGMA wal_autocheckpoint").fetchone() == (before,)
+        # the database file itself (read as it is, without its WAL) holds the import
+        file = sqlite3.connect(f"{Path(case_db).resolve().as_uri()}?immutable=1", uri=True)
+        assert file.execute("SELECT count(*) FROM cases").fetchone() == (SHIPPED + 30,)
+        file.close()

@@ -18,9 +18,10 @@ from __future__ import annotations
 import hashlib
 import json
 import sqlite3
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -334,7 +335,8 @@ class SqlStore:
             self._execute("DROP TABLE IF EXISTS btcbr_staged")
             self._execute(STAGING.format(blob=self._blob, serial=self._serial))
         try:
-            yield _Staging(self)
+            with self._bulk():
+                yield _Staging(self)
         finally:
             try:
                 self._execute("DROP TABLE IF EXISTS btcbr_staged")
@@ -346,6 +348,10 @@ class SqlStore:
     _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
 
     _error: type[Exception] = Exception  # what the backend's driver raises
+
+    def _bulk(self) -> AbstractContextManager[None]:
+        """While rows are staged (and merged): how the backend writes many rows at once."""
+        return nullcontext()
 
     @contextmanager
     def _staging_errors(self) -> Iterator[None]:
@@ -462,6 +468,19 @@ class _Staging:
         with self._store._staging_errors():
             for start in range(0, len(rows), BATCH):
                 self._store._stage(rows[start:start + BATCH])
+
+
+def _checkpoint(path: str) -> None:
+    """Copy the WAL's pages into the database file, from a connection of its own (best
+    effort: a later commit's checkpoint does what this one could not)."""
+    try:
+        conn = sqlite3.connect(path, timeout=BUSY_TIMEOUT_MS / 1000)
+        try:
+            conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+        finally:
+            conn.close()
+    except sqlite3.Error:
+        pass
 
 
 def _like(text: str) -> str:
@@ -641,6 +660,35 @@ class SqliteStore(SqlStore):
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]
 
     @contextmanager
+    def _bulk(self) -> Iterator[None]:
+        """An import's merge commits tens of megabytes to the WAL; copying them into the file
+        (the checkpoint a commit does past 1000 pages) would make the import wait on the
+        disk. While staging, this connection does not checkpoint; after each commit a thread
+        of its own connection does (`PASSIVE`: readers and writers go on), while the import
+        packs its features; the import waits for it at the end."""
+        (pages,) = self._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
+        self._conn.execute("PRAGMA wal_autocheckpoint = 0")
+        self._checkpoints: list[threading.Thread] | None = []
+        try:
+            yield
+        finally:
+            for thread in self._checkpoints:
+                thread.join()
+            self._checkpoints = None
+            try:
+                self._conn.execute(f"PRAGMA wal_autocheckpoint = {int(pages)}")
+            except sqlite3.Error:
+                pass
+
+    def _committed(self) -> None:
+        if self._checkpoints is not None:
+            thread = threading.Thread(target=_checkpoint, args=(self.location,), daemon=True)
+            thread.start()
+            self._checkpoints.append(thread)
+
+    _checkpoints: list[threading.Thread] | None = None  # while staging (`_bulk`)
+
+    @contextmanager
     def _transaction(self) -> Iterator[None]:
         for attempt in range(5):  # busy_timeout waits; retry if SQLite still says busy
             try:
@@ -653,6 +701,7 @@ class SqliteStore(SqlStore):
         try:
             yield
             self._conn.execute("COMMIT")
+            self._committed()
         except sqlite3.DatabaseError as error:
             self._rollback()
             raise self._write_error(error) from None
