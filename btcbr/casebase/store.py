@@ -101,7 +101,7 @@ class Record:
 
 _JSON = json.JSONEncoder(ensure_ascii=False).encode  # as json.dumps(…, ensure_ascii=False)
 _QUOTE = json.encoder.encode_basestring  # a string as `_JSON` writes it (C)
-_SCALAR = {str: _QUOTE, int: int.__repr__}  # a value as `_JSON` writes it, for these types
+_SCALAR: dict[type, Callable[[Any], str]] = {str: _QUOTE, int: int.__repr__}  # as `_JSON` writes
 Row = tuple  # a record as written: the `_RECORD` columns, then its content key
 
 
