@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from itertools import chain
 from typing import Any
 
 from experta import Fact
@@ -122,11 +123,32 @@ class PlainFact(Fact):
     else (positional values, other types) goes through experta's constructor."""
 
     def __init__(self, *args: Any, **fields: Any) -> None:
-        if args or any(type(v) not in KEPT for v in fields.values()):
+        if args or not all(map(_kept, map(type, fields.values()))):
             super().__init__(*args, **fields)
             return
         dict.update(self, fields)
         self._Fact__defaults: dict = {}  # what experta's constructor sets (field defaults)
+
+
+_kept = KEPT.__contains__
+
+
+def plain_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[PlainFact]:
+    """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
+    one experta's `freeze` keeps and no class has fields (defaults) of its own."""
+    values = chain.from_iterable(fields.values() for _, fields in made)
+    if not all(map(_kept, map(type, values))) or any(cls.__fields__ for cls, _ in made):
+        return [cls(**fields) for cls, fields in made]
+    out: list[PlainFact] = []
+    for cls, fields in made:
+        fact: PlainFact = _new(cls)
+        _update(fact, fields)
+        fact._Fact__defaults = {}  # what experta's constructor sets (field defaults)
+        out.append(fact)
+    return out
+
+
+_new, _update = dict.__new__, dict.update
 
 
 class Phase(PlainFact):
