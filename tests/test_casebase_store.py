@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -208,7 +209,7 @@ def test_import_skips_duplicates_and_keeps_the_first_file_of_a_content(db, tmp_p
 
 def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
     """The rows staged while the files are checked take no lock: another robot retains in
-    the middle of an import's checking (two chunks staged), and both land."""
+    the middle of an import's checking (half the files staged), and both land."""
     from btcbr.casebase import importing
 
     monkeypatch.setattr(importing, "CHUNK", 5)
@@ -219,12 +220,43 @@ def test_an_import_blocks_no_writer_while_it_checks(db, tmp_path, monkeypatch):
         retained = []
 
         def progress(stage: str, n: int, total: int) -> None:
-            if stage == "validate" and n == 10:
+            if stage == "validate" and n >= 10 and not retained:  # half checked
                 retained.append(other.retain(variant(glass, 99, "w")))
 
         assert cb.import_paths([tmp_path], progress=progress).imported == 20
         assert isinstance(retained[0], Stored) and retained[0].case_id == "w-99"
     assert count(db) == SHIPPED + 21
+
+
+def test_the_merge_begins_while_the_last_files_are_checked(db, tmp_path, monkeypatch):
+    """Chunks of 5 (fewer near the end): the write transaction begins once a sixth of the
+    staged files are left, merging chunk after chunk. A file of the last chunk with the
+    content of one merged before is skipped; a bad file in the last chunk, after the merge
+    began, still means nothing is written."""
+    from btcbr.casebase import importing, store
+
+    monkeypatch.setattr(importing, "CHUNK", 5)
+    merges: list[int] = []
+    merge = store._SqlTransaction.merge_staged
+    monkeypatch.setattr(store._SqlTransaction, "merge_staged",
+                        lambda tx: merges.append(merge(tx)) or merges[-1])
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(35):
+            (tmp_path / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+        (tmp_path / "z-bad.xml").write_text("<CASE>not rtdl</CASE>")
+        with pytest.raises(RtdlError, match="z-bad.xml"):
+            cb.import_paths([tmp_path])
+        assert sum(merges) >= 30 and len(cb) == SHIPPED  # merged, then rolled back
+        (tmp_path / "z-bad.xml").write_bytes(dump(replace(variant(glass, 3), id="z-again")))
+        (tmp_path / "z-new.xml").write_bytes(dump(variant(glass, 40, "z")))
+        merges.clear()
+        report = cb.import_paths([tmp_path])
+        assert (report.imported, report.skipped) == (36, 1)
+        merged = [m for m in merges if m]
+        assert len(merged) > 1 and sum(merged) == 36  # chunk after chunk, as they were staged
+        assert "z-again" not in cb and "z-40" in cb and "v-34" in cb
+    assert count(db) == SHIPPED + 36
 
 
 def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypatch):
@@ -436,3 +468,44 @@ def test_two_processes_retaining_at_once_lose_no_case(db, tmp_path):
     with CaseBase.open(db) as cb:
         assert set(outs) <= set(cb.ids())
         assert len(cb) == SHIPPED + 50
+
+
+def test_content_keys_are_the_sha1_of_the_json_text():
+    """`content_key` writes the JSON text itself (strings and ints; other values by the
+    encoder): on random values, quotes, escapes and non-ASCII included, the same key as the
+    JSON encoder's text gives (stored keys must not change)."""
+    import hashlib
+    import json
+    import random
+
+    from btcbr.casebase.store import content_key
+
+    encode = json.JSONEncoder(ensure_ascii=False).encode
+    rng = random.Random(5)
+    alphabet = ["a", "é", '"', "\\", "\n", "\x01", "\u2028", "😀", " ", "/", "\t", "\x7f"]
+    for _ in range(3000):
+        values = {k: "".join(rng.choice(alphabet) for _ in range(rng.randrange(5)))
+                  for k in rng.sample(["category", "object", "time", "user", '"q'],
+                                      rng.randrange(6))}
+        if rng.random() < 0.5:
+            values["num_subtasks"] = rng.choice([0, 7, -3, 10**20, True, 2.5, None])
+        sig = "".join(rng.choice(alphabet) for _ in range(rng.randrange(8)))
+        text = encode([sorted(values.items()), sig])
+        assert content_key(values, sig) == hashlib.sha1(text.encode()).hexdigest()
+
+
+def test_an_import_leaves_the_sqlite_wal_checkpointed(case_db, tmp_path):
+    """An import's commits are copied from the WAL into the file by a thread of their own (the
+    import does not wait on the disk for it, but returns only once it is done), and the
+    connection checkpoints as before afterwards."""
+    with CaseBase.open(case_db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(30):
+            (tmp_path / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+        (before,) = cb.store._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
+        assert cb.import_paths([tmp_path]).imported == 30
+        assert cb.store._conn.execute("PRAGMA wal_autocheckpoint").fetchone() == (before,)
+        # the database file itself (read as it is, without its WAL) holds the import
+        file = sqlite3.connect(f"{Path(case_db).resolve().as_uri()}?immutable=1", uri=True)
+        assert file.execute("SELECT count(*) FROM cases").fetchone() == (SHIPPED + 30,)
+        file.close()
