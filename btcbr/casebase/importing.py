@@ -15,8 +15,9 @@ taken, so this overlaps the workers' checking and other robots keep writing), so
 never sit in memory; what stays is what the checks across files need: each id's file (an id
 given twice is an error) and the cases that refer to other cases.
 
-Only when every file passed does the caller's one write transaction merge the staged rows (one
-INSERT ... SELECT): a bad file means nothing is written.
+The caller's one write transaction merges the staged rows (INSERT ... SELECT), beginning while
+the last chunks are checked (`casebase._Merge`); it commits only when every file passed: a bad
+file means nothing is written.
 """
 
 from __future__ import annotations
@@ -24,8 +25,9 @@ from __future__ import annotations
 import gc
 import multiprocessing
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from operator import itemgetter
 from pathlib import Path
 
 from btcbr.casebase.casebase import Progress, _now, action_token, signature
@@ -40,7 +42,7 @@ from btcbr.rtdl.model import Case, Source
 from btcbr.rtdl.multierror import RtdlErrors, flatten
 from btcbr.rtdl.source import SourceMap
 
-CHUNK = 500  # files checked together, by one worker (the last chunks keep both CPUs busy)
+CHUNK = 500  # files checked together, by one worker (the last ones fewer: see `_chunks`)
 PARALLEL = 2000  # from this many files, worker processes check them (one per CPU)
 
 Problem = tuple[int, str, str, str | None, int | None]  # file number, what, todo, path, line
@@ -114,8 +116,11 @@ def row(case: Case, document: bytes | None = None) -> Row:
 
 def _row(case_id: str, document: bytes, values: dict[str, str | int], sig: str, source: str,
          usage: int, created: str) -> Row:
-    return (case_id, document, *(values[c] for c in FEATURE_COLUMNS), sig, source, usage,
-            created, content_key(values, sig))
+    return (case_id, document, *_features(values), sig, source, usage, created,
+            content_key(values, sig))
+
+
+_features = itemgetter(*FEATURE_COLUMNS)  # a row's feature columns of `case_values`
 
 
 def _refers(case: Case) -> bool:
@@ -128,14 +133,16 @@ def _refers(case: Case) -> bool:
 
 
 def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[str, Case],
-               progress: Progress | None = None) -> int:
+               progress: Progress | None = None,
+               staged: Callable[[int, int], None] | None = None) -> int:
     """Check every file under `paths` (CASEREFs resolve among them and `stored`, the case base
-    imported into), staging the rows of the good ones as they come; how many. `RtdlErrors`
-    lists every problem (the staged rows are then the caller's to drop)."""
+    imported into), staging the rows of the good ones as they come; how many. After each
+    chunk staged, `staged(rows staged so far, files left to check)` (the caller may merge).
+    `RtdlErrors` lists every problem (the staged rows are then the caller's to drop)."""
     from btcbr.rtdl.validate import rtdl_files
 
     files, errors = rtdl_files(paths)
-    jobs = [(start, files[start:start + CHUNK]) for start in range(0, len(files), CHUNK)]
+    jobs = [(start, files[start:end]) for start, end in _chunks(len(files))]
     first: dict[str, int] = {}  # id -> the file that defines it
     referring: dict[str, Case] = {}
     sources: dict[str, SourceMap] = {}
@@ -160,16 +167,30 @@ def check_into(staging: Staging, paths: Sequence[str | Path], stored: Mapping[st
         for number, case, where in checked.referring:
             if first.get(case.id) == number:  # not a second file with that id
                 referring[case.id], sources[case.id] = case, where
+        done = checked.start + len(checked.ids)
         if not errors:  # (after a bad file nothing is written: the rest is only checked)
             staging.add(checked.rows)
             total += len(checked.rows)
+            if staged:
+                staged(total, len(files) - done)
         if progress:
-            progress("validate", checked.start + len(checked.ids), len(files))
+            progress("validate", done, len(files))
     known = _Known(referring, first, stored)
     errors += check_references(known, sources, roots=list(referring))
     if errors:
         raise RtdlErrors(errors)
     return total
+
+
+def _chunks(files: int) -> Iterator[tuple[int, int]]:
+    """(start, end) of each chunk: `CHUNK` files, then, near the end, a quarter of the files
+    left (at least an eighth of `CHUNK`), so the workers run out of work at about the same
+    time rather than one idling through the other's last full chunk."""
+    start = 0
+    while start < files:
+        size = max(CHUNK // 8, 1, min(CHUNK, (files - start) // 4))
+        yield start, min(files, start + size)
+        start += size
 
 
 class _Known(Mapping[str, Case]):

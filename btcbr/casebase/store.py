@@ -18,9 +18,10 @@ from __future__ import annotations
 import hashlib
 import json
 import sqlite3
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -99,6 +100,8 @@ class Record:
 
 
 _JSON = json.JSONEncoder(ensure_ascii=False).encode  # as json.dumps(…, ensure_ascii=False)
+_QUOTE = json.encoder.encode_basestring  # a string as `_JSON` writes it (C)
+_SCALAR: dict[type, Callable[[Any], str]] = {str: _QUOTE, int: int.__repr__}  # as `_JSON` writes
 Row = tuple  # a record as written: the `_RECORD` columns, then its content key
 
 
@@ -108,7 +111,12 @@ def row_of(record: Record) -> Row:
 
 
 def content_key(values: dict[str, str | int], signature: str) -> str:
-    text = _JSON([sorted(values.items()), signature])
+    """The SHA-1 of `[sorted(values.items()), signature]` as JSON (ensure_ascii off). The text
+    is written here as `_JSON` would write it, strings and ints directly (a million rows:
+    the encoder's own set-up costs more than the writing); any other value by `_JSON`."""
+    pairs = ", ".join([f"[{_QUOTE(k)}, {_SCALAR.get(type(v), _JSON)(v)}]"
+                       for k, v in sorted(values.items())])
+    text = f"[[{pairs}], {_QUOTE(signature)}]"
     return hashlib.sha1(text.encode()).hexdigest()
 
 
@@ -169,7 +177,8 @@ class Store(Protocol):
 
 class Staging(Protocol):
     """Rows waiting to be written (`Store.staging()`), in the order they are added; a write
-    transaction then merges them (`Transaction.merge_staged`). Adding takes no lock."""
+    transaction then merges them (`Transaction.merge_staged`), and may go on adding and merging
+    more before it commits. Adding takes no lock."""
 
     def add(self, rows: Sequence[Row]) -> None: ...
 
@@ -326,7 +335,8 @@ class SqlStore:
             self._execute("DROP TABLE IF EXISTS btcbr_staged")
             self._execute(STAGING.format(blob=self._blob, serial=self._serial))
         try:
-            yield _Staging(self)
+            with self._bulk():
+                yield _Staging(self)
         finally:
             try:
                 self._execute("DROP TABLE IF EXISTS btcbr_staged")
@@ -338,6 +348,10 @@ class SqlStore:
     _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
 
     _error: type[Exception] = Exception  # what the backend's driver raises
+
+    def _bulk(self) -> AbstractContextManager[None]:
+        """While rows are staged (and merged): how the backend writes many rows at once."""
+        return nullcontext()
 
     @contextmanager
     def _staging_errors(self) -> Iterator[None]:
@@ -373,6 +387,7 @@ class _SqlTransaction:
     def __init__(self, store: SqlStore, revision: int) -> None:
         self._store, self.revision = store, revision
         self._execute = store._execute
+        self._merged = 0  # the staged rows numbered up to this one are merged
 
     def insert(self, record: Record) -> None:
         self.insert_many([record])
@@ -386,22 +401,31 @@ class _SqlTransaction:
                                  for r in rows[start:start + BATCH]])
 
     def clash(self) -> str | None:
-        """The first staged id that is stored with other content (an error for the caller)."""
+        """The first staged id not merged yet that is stored with other content (an error for
+        the caller)."""
         row = self._execute("SELECT s.id FROM btcbr_staged s JOIN cases c ON c.id = s.id "
-                            "WHERE c.content <> s.content ORDER BY s.n LIMIT 1").fetchone()
+                            "WHERE s.n > ? AND c.content <> s.content ORDER BY s.n LIMIT 1",
+                            (self._merged,)).fetchone()
         return row[0] if row else None
 
     def merge_staged(self) -> int:
-        """Write the staged rows that are new (neither their id nor their content stored, and
-        no earlier staged row with their content), in the order staged; how many. (The
-        index that finds an earlier one is built here: at once, cheaper than as rows come.)"""
-        self._execute("CREATE INDEX btcbr_staged_content ON btcbr_staged (content)")
-        return self._execute(
+        """Write the rows staged since the last merge of this transaction that are new (neither
+        their id nor their content stored, and no earlier staged row with their content), in
+        the order staged; how many. (The index that finds an earlier one is built by the first
+        merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)"""
+        upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
+        if upto == self._merged:
+            return 0
+        self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
+        written = self._execute(
             f"INSERT INTO cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
-            "FROM btcbr_staged s WHERE NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
+            "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ? "
+            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
             "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
             "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content "
-            "AND t.n < s.n) ORDER BY s.n", (self.revision,)).rowcount
+            "AND t.n < s.n) ORDER BY s.n", (self.revision, self._merged, upto)).rowcount
+        self._merged = upto
+        return written
 
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
@@ -444,6 +468,19 @@ class _Staging:
         with self._store._staging_errors():
             for start in range(0, len(rows), BATCH):
                 self._store._stage(rows[start:start + BATCH])
+
+
+def _checkpoint(path: str) -> None:
+    """Copy the WAL's pages into the database file, from a connection of its own (best
+    effort: a later commit's checkpoint does what this one could not)."""
+    try:
+        conn = sqlite3.connect(path, timeout=BUSY_TIMEOUT_MS / 1000)
+        try:
+            conn.execute("PRAGMA wal_checkpoint(PASSIVE)")
+        finally:
+            conn.close()
+    except sqlite3.Error:
+        pass
 
 
 def _like(text: str) -> str:
@@ -623,6 +660,35 @@ class SqliteStore(SqlStore):
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]
 
     @contextmanager
+    def _bulk(self) -> Iterator[None]:
+        """An import's merge commits tens of megabytes to the WAL; copying them into the file
+        (the checkpoint a commit does past 1000 pages) would make the import wait on the
+        disk. While staging, this connection does not checkpoint; after each commit a thread
+        of its own connection does (`PASSIVE`: readers and writers go on), while the import
+        packs its features; the import waits for it at the end."""
+        (pages,) = self._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
+        self._conn.execute("PRAGMA wal_autocheckpoint = 0")
+        self._checkpoints: list[threading.Thread] | None = []
+        try:
+            yield
+        finally:
+            for thread in self._checkpoints:
+                thread.join()
+            self._checkpoints = None
+            try:
+                self._conn.execute(f"PRAGMA wal_autocheckpoint = {int(pages)}")
+            except sqlite3.Error:
+                pass
+
+    def _committed(self) -> None:
+        if self._checkpoints is not None:
+            thread = threading.Thread(target=_checkpoint, args=(self.location,), daemon=True)
+            thread.start()
+            self._checkpoints.append(thread)
+
+    _checkpoints: list[threading.Thread] | None = None  # while staging (`_bulk`)
+
+    @contextmanager
     def _transaction(self) -> Iterator[None]:
         for attempt in range(5):  # busy_timeout waits; retry if SQLite still says busy
             try:
@@ -635,6 +701,7 @@ class SqliteStore(SqlStore):
         try:
             yield
             self._conn.execute("COMMIT")
+            self._committed()
         except sqlite3.DatabaseError as error:
             self._rollback()
             raise self._write_error(error) from None
