@@ -22,7 +22,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, TypeVar
 
-from py_trees import behaviour, composites
+from py_trees import behaviour
 from py_trees.common import Status
 
 from btcbr import taxonomy
@@ -35,8 +35,9 @@ from btcbr.compile.structure import (
     describe,
     reason_matches,
 )
+from btcbr.nodes import light
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.nodes.light import Light
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.recovery import Limits, Policy, fill
 from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
@@ -139,7 +140,7 @@ def _world_name(name: str, leaf: behaviour.Behaviour,
     return next((n for n, i in knowledge.items() if i.get("type") == name), name)
 
 
-class RecoveryHandler(composites.Sequence, Light):
+class RecoveryHandler(light.Sequence):
     """The steps of one policy for one step (a memory Sequence); `policy` says which. A step of
     it that fails for no cause in the world is tried again in place, at most `retries` times
     (a recovery's own steps meet the same transient faults); one stopped by something the
@@ -149,26 +150,25 @@ class RecoveryHandler(composites.Sequence, Light):
 
     def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour],
                  retries: int = 0) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt(children)
+        super().__init__(name, True, children)
         self.policy = policy
         self.default = True
         self.retries = retries
         self.retried: dict[int, int] = {}  # child index -> in-place retries so far
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.retried = {}
         yield from super().tick()
         failed = self.current_child
-        if self.status is not Status.FAILURE or failed is None:
+        if self.status is not FAILURE or failed is None:
             return
         leaf = failed.tip() or failed
         index = self.children.index(failed)
         if self.retried.get(index, 0) < self.retries and not diagnose(leaf, {}).subject:
             self.retried[index] = self.retried.get(index, 0) + 1
-            failed.stop(Status.INVALID)
-            self.status = Status.RUNNING  # resumes at the failed step (a memory Sequence)
+            failed.stop(INVALID)
+            self.status = RUNNING  # resumes at the failed step (a memory Sequence)
         elif self.policy.best_effort:
             self.status = self._skip(failed, index)
 
@@ -176,11 +176,11 @@ class RecoveryHandler(composites.Sequence, Light):
         """Go on after `failed` (a best-effort step, child `index`): RUNNING at the next step,
         or SUCCESS."""
         if index + 1 == len(self.children):
-            self.stop(Status.SUCCESS)
-            return Status.SUCCESS
-        failed.stop(Status.INVALID)  # keeps its trace record; the next tick starts the next one
+            self.stop(SUCCESS)
+            return SUCCESS
+        failed.stop(INVALID)  # keeps its trace record; the next tick starts the next one
         self.current_child = self.children[index + 1]
-        return Status.RUNNING
+        return RUNNING
 
     def leaves(self) -> list[Leaf]:
         """The handler's own action leaves, in order (not those of nested recoveries)."""
@@ -193,16 +193,23 @@ class RecoveryHandler(composites.Sequence, Light):
         return out
 
 
-class DefaultRecovery(composites.Selector, Light):
+class DefaultRecovery(light.Selector):
     """A step with the default recoveries that can fire for it: (step, handler …).
 
     The handlers are built when first needed — the step's first failure, or a picture, export
     or count of the tree (`expand`, `expand_defaults`): most steps never fail, and building
     every handler of every step was most of what compiling a case cost. `policies` says from
-    the start which handlers there are; `pending` how many nodes they will add."""
+    the start which handlers there are; `pending` how many nodes they will add; `build(policy,
+    *made_for)` builds one (the builder's `handler`, and the step, sub-task and depth it was
+    wrapped for)."""
 
     default = True
+    robot: Any = None
+    _board: Scope | None = None  # the run's part of the blackboard, from setup
+    _setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later (its own
+    # once set up)
     # an activation's state, set anew when one starts (`_reset`); before the first, these
+    used: dict[str, int] = {}  # policy name -> times run in this activation
     attempts = 0
     spent = 0.0
     refuted: frozenset[Cause] = frozenset()  # causes a handler found were not the cause
@@ -212,19 +219,15 @@ class DefaultRecovery(composites.Selector, Light):
     cause = _UNKNOWN
 
     def __init__(self, step: behaviour.Behaviour, policies: tuple[Policy, ...],
-                 build: Callable[[Policy], RecoveryHandler], pending: int, budget: Budget,
-                 notify: Notify) -> None:
-        super().__init__(name=f"Recover {step.name.split(' ', 1)[0]}", memory=True)
-        self.adopt([step])
+                 build: Callable[..., RecoveryHandler], made_for: tuple[Any, ...], pending: int,
+                 budget: Budget, notify: Notify) -> None:
+        super().__init__(f"Recover {step.name.split(' ', 1)[0]}", True, (step,))
         self.budget = budget
         self.notify = notify
-        self.robot: Any = None
-        self._board: Scope | None = None  # the run's part of the blackboard, from setup
         self.policies = policies
-        self._build: Callable[[Policy], RecoveryHandler] | None = build
+        self._build: Callable[..., RecoveryHandler] | None = build
+        self._made_for = made_for
         self.pending = pending
-        self._setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later
-        self.used: dict[str, int] = {}  # policy name -> times run in this activation
 
     @property
     def step_node(self) -> behaviour.Behaviour:
@@ -241,14 +244,14 @@ class DefaultRecovery(composites.Selector, Light):
             return
         build, self._build, self.pending = self._build, None, 0
         for policy in self.policies:
-            handler = build(policy)
+            handler = build(policy, *self._made_for)
             self.add_child(handler)
             if self._setup:
                 for node in handler.iterate():
                     node.setup(**self._setup)
 
     def setup(self, **kwargs: Any) -> None:
-        self._setup.update(kwargs)
+        self._setup = {**self._setup, **kwargs}
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
             board = kwargs.get("board")
@@ -277,7 +280,7 @@ class DefaultRecovery(composites.Selector, Light):
         return float(getattr(self.robot, "time", 0.0) or 0.0)
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self._reset()
             self.current_child = self.step_node
             self.initialise()
@@ -285,21 +288,21 @@ class DefaultRecovery(composites.Selector, Light):
             node = self.running or self.step_node
             self.current_child = node
             yield from node.tick()
-            if node.status is Status.RUNNING:
-                self.status = Status.RUNNING
+            if node.status is RUNNING:
+                self.status = RUNNING
                 yield self
                 return
             if node is self.running:  # a handler ended: the step again, or the next policy
                 self._spend()
                 self.running = None
-                if node.status is Status.SUCCESS:
+                if node.status is SUCCESS:
                     self._note_refuted(node)
                     self._learn(node)
-                    self.step_node.stop(Status.INVALID)
+                    self.step_node.stop(INVALID)
                     continue
                 started = self._recover("its recovery failed")
-            elif node.status is Status.SUCCESS:
-                self.stop(Status.SUCCESS)
+            elif node.status is SUCCESS:
+                self.stop(SUCCESS)
                 yield self
                 return
             else:
@@ -345,7 +348,7 @@ class DefaultRecovery(composites.Selector, Light):
                 step_leaf.subtask = replace(step_leaf.subtask, object=shobject)
         self.notify(DefaultRecover(step_id, policy.name, self.cause.kind, self.cause.subject,
                                    self.used[policy.name], policy.attempts, reason, detail))
-        handler.stop(Status.INVALID)
+        handler.stop(INVALID)
         self.running = handler
         self.started_at = self._now()
         return True
@@ -409,7 +412,7 @@ class DefaultRecovery(composites.Selector, Light):
         recovery was tried."""
         self.running = None
         self.current_child = self.step_node
-        self.stop(Status.FAILURE)
+        self.stop(FAILURE)
         self.current_child = self.step_node
         if why and self.failure is not None:
             self.feedback_message = why
