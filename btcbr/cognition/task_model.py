@@ -99,6 +99,8 @@ class TaskModel(RuleBase):
         query = self.facts_in.query
         named = sorted({n for st in self.case.subtasks for n in (st.target, st.object)
                         if n.endswith("_door") or knowledge.get(n, {}).get("kind") == "door"})
+        if not named:
+            return
         room = self.facts_in.room_of(loc) or loc
         into = self.doors_into(room) if room else []
         for door in named:
@@ -136,12 +138,14 @@ class TaskModel(RuleBase):
         knowledge = self.facts_in.knowledge
         if not knowledge or self.case is None:
             return
+        vocabulary = load_vocabulary()
+        missing = [name for name in sorted({st.target for st in self.case.subtasks if st.target})
+                   if name not in knowledge and "furniture" in vocabulary.slot_of(name)]
+        if not missing:
+            return
         furniture = sorted(n for n, i in knowledge.items() if i.get("kind") == "furniture")
         bins = [n for n in furniture if knowledge[n].get("container") == "bin"]
-        vocabulary = load_vocabulary()
-        for name in sorted({st.target for st in self.case.subtasks if st.target}):
-            if name in knowledge or "furniture" not in vocabulary.slot_of(name):
-                continue
+        for name in missing:
             thrown = any(st.target == name and st.name == "Throw_object"
                          for st in self.case.subtasks)
             new = self.like(name, furniture) or (bins[0] if thrown and len(bins) == 1 else "")
