@@ -259,6 +259,29 @@ def test_the_merge_begins_while_the_last_files_are_checked(db, tmp_path, monkeyp
     assert count(db) == SHIPPED + 36
 
 
+def test_a_clash_found_by_an_early_merge_waits_for_the_files_errors(db, tmp_path, monkeypatch):
+    """A stored id with other content, met by the merge that began early, is reported after
+    the checking: a bad file later in the folder is what the import says first (as when
+    nothing is merged early); once it is fixed, the clash; nothing is written either time."""
+    from btcbr.casebase import importing
+
+    monkeypatch.setattr(importing, "CHUNK", 5)
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(35):
+            (tmp_path / f"v-{i:02d}.xml").write_bytes(dump(variant(glass, i)))
+        other = replace(glass, context=replace(glass.context, location="hallway"))
+        (tmp_path / "v-01.xml").write_bytes(dump(other))  # its id is stored, its content not
+        (tmp_path / "z-bad.xml").write_text("<CASE>not rtdl</CASE>")
+        with pytest.raises(RtdlError, match="z-bad.xml"):
+            cb.import_paths([tmp_path])
+        (tmp_path / "z-bad.xml").unlink()
+        with pytest.raises(CaseBaseError, match="'bring-glass-of-coke' is already stored"):
+            cb.import_paths([tmp_path])
+        assert len(cb) == SHIPPED
+    assert count(db) == SHIPPED
+
+
 def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypatch):
     """Chunks of 5 files, checked by forked workers: an id used twice and a broken file in
     different chunks are both reported (nothing written); once fixed, every case is stored as

@@ -675,6 +675,7 @@ class _Merge:
         self._loaded = casebase._loaded is not None
         self._tx: Transaction | None = None
         self._imported = 0
+        self._clash: str | None = None  # the first staged id stored with other content
 
     def staged(self, rows: int, files_left: int) -> None:
         """A chunk was staged (`rows` in all so far): merge once few files are left."""
@@ -689,17 +690,21 @@ class _Merge:
             self._tx = self._writing.enter_context(cb.store.write())
             if self._loaded:
                 cb._sync(self._tx)
-        clash = self._tx.clash()
-        if clash is not None:
-            raise CaseBaseError(f"case '{clash}' is already stored with other content",
-                                "remove it first (`btcbr cases remove`) or give the file "
-                                "another ID", path=cb.location)
-        self._imported += self._tx.merge_staged()
+        if self._clash is None:  # (after one, nothing more is merged: it is rolled back)
+            self._clash = self._tx.clash()
+        if self._clash is None:
+            self._imported += self._tx.merge_staged()
 
     def finish(self, total: int, progress: Progress | None = None) -> ImportReport:
-        """Merge what is left of the `total` staged rows and commit."""
+        """Merge what is left of the `total` staged rows and commit. (A clash is raised here,
+        after every file was checked: a bad file's errors, raised by the checking, come
+        first, as when nothing was merged early.)"""
         cb = self._casebase
         self._merge()
+        if self._clash is not None:
+            raise CaseBaseError(f"case '{self._clash}' is already stored with other content",
+                                "remove it first (`btcbr cases remove`) or give the file "
+                                "another ID", path=cb.location)
         tx, imported = self._tx, self._imported
         assert tx is not None
         few = self._loaded and imported <= cb._few()
