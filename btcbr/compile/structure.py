@@ -27,7 +27,8 @@ from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
 
 from btcbr.compile.events import Alternative, Recover
-from btcbr.nodes.light import Light
+from btcbr.nodes import light
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
@@ -118,13 +119,12 @@ def descends_from(node: behaviour.Behaviour | None, ancestor: behaviour.Behaviou
     return False
 
 
-class SubTaskSequence(composites.Sequence, Light):
+class SubTaskSequence(light.Sequence):
     """One RTDL sub-task: a memory Sequence of its action slots that stays done once done."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour],
                  gate: Gate = _never) -> None:
-        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True)
-        self.adopt(children)
+        super().__init__(f"{subtask.id} {subtask.name}", True, children)
         self.subtask = subtask
         self.done = False
         self.held = False
@@ -133,54 +133,51 @@ class SubTaskSequence(composites.Sequence, Light):
     @property
     def started(self) -> bool:
         """Done, running or failed: anything but not-yet-begun (a held sub-task has not)."""
-        return self.done or (self.status is not Status.INVALID and not self.held)
+        return self.done or (self.status is not INVALID and not self.held)
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
         if self.done:
-            self.status = Status.SUCCESS
+            self.status = SUCCESS
             yield self
             return
-        if self.status is not Status.RUNNING or self.held:
+        if self.status is not RUNNING or self.held:
             if self.gate():
                 self.held = True
-                self.status = Status.RUNNING
+                self.status = RUNNING
                 yield self
                 return
             if self.held:
                 self.held = False
-                self.status = Status.INVALID
+                self.status = INVALID
         yield from super().tick()
-        if self.status is Status.SUCCESS:
+        if self.status is SUCCESS:
             self.done = True
 
 
-class AlternativeSequence(composites.Sequence, Light):
+class AlternativeSequence(light.Sequence):
     """A step-level alternative's actions in order; `subtask` names it in Fallback's events."""
 
     def __init__(self, subtask: SubTask, children: list[behaviour.Behaviour]) -> None:
-        super().__init__(name=f"{subtask.id} {subtask.name}", memory=True)
-        self.adopt(children)
+        super().__init__(f"{subtask.id} {subtask.name}", True, children)
         self.subtask = subtask
 
 
-class StepSpan(composites.Sequence, Light):
+class StepSpan(light.Sequence):
     """The steps RETRYFROM..STEP of a step-level retry edge: a memory Sequence."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour]) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt(children)
+        super().__init__(name, True, children)
 
 
-class ProgressSequence(composites.Sequence, Light):
+class ProgressSequence(light.Sequence):
     """A memory Sequence over sub-task slots driven by their done flags, not by position."""
 
     def __init__(self, name: str, children: list[behaviour.Behaviour] | None = None) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt(children or ())
+        super().__init__(name, True, children or ())
 
     def _next(self, ticked: list[behaviour.Behaviour]) -> behaviour.Behaviour | None:
         current = self.current_child
-        if (current is not None and current.status is Status.RUNNING and current not in ticked
+        if (current is not None and current.status is RUNNING and current not in ticked
                 and not is_held(current) and any(c is current for c in self.children)):
             return current
         for child in self.children:
@@ -189,26 +186,26 @@ class ProgressSequence(composites.Sequence, Light):
         return None
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.initialise()
         ticked: list[behaviour.Behaviour] = []
         while (child := self._next(ticked)) is not None:
             ticked.append(child)
             self.current_child = child
             yield from child.tick()
-            if child.status is Status.SUCCESS:
+            if child.status is SUCCESS:
                 continue
-            if child.status is Status.RUNNING:
-                self.status = Status.RUNNING
+            if child.status is RUNNING:
+                self.status = RUNNING
             else:
                 self.stop(child.status)
             yield self
             return
-        self.stop(Status.SUCCESS)
+        self.stop(SUCCESS)
         yield self
 
 
-class RecoveryRetry(decorators.Retry, Light):
+class RecoveryRetry(light.Retry):
     """A retry edge: re-run the span RETRYFROM..STEP when STEP fails, at most MAXATTEMPTS times."""
 
     def __init__(self, name: str, child: behaviour.Behaviour, recovery: Recovery,
@@ -225,7 +222,7 @@ class RecoveryRetry(decorators.Retry, Light):
         return min(self.failures, self.recovery.max_attempts)
 
     def update(self) -> Status:
-        if self.decorated.status is not Status.FAILURE:
+        if self.decorated.status is not FAILURE:
             return super().update()
         leaf = self.decorated.tip()
         step, reason, detail = describe(leaf)
@@ -233,7 +230,7 @@ class RecoveryRetry(decorators.Retry, Light):
         if not (descends_from(leaf, self.trigger)
                 and reason_matches(self.recovery.reason, reason)):
             self.feedback_message = f"{step} failed ({reason}): not this edge's step or reason"
-            return Status.FAILURE
+            return FAILURE
         self.failures += 1
         if self.failures < self.num_failures:
             reset_progress(self.decorated)
@@ -241,32 +238,31 @@ class RecoveryRetry(decorators.Retry, Light):
                                      f", retry {self.failures} of {self.recovery.max_attempts}")
             self.notify(Recover(self.recovery.step, self.recovery.retry_from or step,
                                 self.failures, self.recovery.max_attempts, reason, detail))
-            return Status.RUNNING
+            return RUNNING
         self.feedback_message = (f"{step} failed ({reason}) after "
                                  f"{self.recovery.max_attempts} retries: giving up")
-        return Status.FAILURE
+        return FAILURE
 
 
-class Fallback(composites.Selector, Light):
+class Fallback(light.Selector):
     """An alternative edge: run `alternative` when `primary` fails with a matching reason."""
 
     def __init__(self, name: str, primary: behaviour.Behaviour, alternative: behaviour.Behaviour,
                  recovery: Recovery, notify: Notify = _drop) -> None:
-        super().__init__(name=name, memory=True)
-        self.adopt([primary, alternative])
+        super().__init__(name, True, (primary, alternative))
         self.recovery = recovery
         self.notify = notify
         self.fell_back = False
 
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
-        if self.status is not Status.RUNNING:
+        if self.status is not RUNNING:
             self.current_child = self.children[0]
             self.fell_back = False
             self.initialise()
         child = self.current_child
         assert child is not None  # set above, or by the tick that left it RUNNING
         yield from child.tick()
-        if child is self.children[0] and child.status is Status.FAILURE:
+        if child is self.children[0] and child.status is FAILURE:
             step, reason, detail = describe(child.tip())
             if reason_matches(self.recovery.reason, reason):
                 alternative = self.children[1]
@@ -274,8 +270,8 @@ class Fallback(composites.Selector, Light):
                 self.notify(Alternative(self.recovery.step, _alt_id(alternative), reason, detail))
                 child = alternative
                 yield from child.tick()
-        if child.status is Status.RUNNING:
-            self.status = Status.RUNNING
+        if child.status is RUNNING:
+            self.status = RUNNING
         else:
             self.stop(child.status)
             self.current_child = child

@@ -28,10 +28,13 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.light import Light
+from btcbr.nodes.light import FAILURE, INVALID, SUCCESS, Light, OnFirstUse
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
+_PLACE, _OBJECT = taxonomy.ParamType.PLACE, taxonomy.ParamType.OBJECT  # read once (an Enum hook)
+_STATE = {s: State(s.value) for s in (SUCCESS, FAILURE)}  # how a leaf ends, as a result's state
+# (a table: an Enum call costs)
 
 
 def _no_emit(result: ActionResult) -> None:
@@ -57,6 +60,7 @@ class ActionNode(Light):
     _bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
     reason = ""
     detail = ""
+    result: Mapping[str, Any] = {}  # what the last run found (a fresh one each start)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         """Collect the class's `reads` and `writes` with its bases' (once per class: the same
@@ -71,13 +75,16 @@ class ActionNode(Light):
         cls._declared = declared
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(name=f"{step.id} {step.name}")
+        super().__init__(f"{step.id} {step.name}")
         self.step = step
         self.subtask = subtask
         self.spec = taxonomy.action(step.name)
-        # default key name -> the _READ | _WRITE it declared
-        self._keys = {keys.param_key(step.id): _READ, **self._declared}
-        self.result: Mapping[str, Any] = {}
+
+    @OnFirstUse
+    def _keys(self) -> dict[str, int]:
+        """Default key name -> the _READ | _WRITE it declared (made when first asked: most
+        leaves of a tree never run)."""
+        return {keys.param_key(self.step.id): _READ, **self._declared}
 
     # -- wiring ---------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
@@ -153,9 +160,9 @@ class ActionNode(Light):
         """The parameter now: run-time override, else RTDL VALUE, else the sub-task's default."""
         override = self.read(keys.param_key(self.step.id))
         value = str(override) if override is not None else self.step.value
-        if not value and self.spec.param is taxonomy.ParamType.PLACE:
+        if not value and self.spec.param is _PLACE:
             value = self.subtask.target
-        if not value and self.spec.param is taxonomy.ParamType.OBJECT:
+        if not value and self.spec.param is _OBJECT:
             value = self.subtask.object
         return value
 
@@ -166,18 +173,18 @@ class ActionNode(Light):
 
     def update(self) -> Status:
         status = self.poll()
-        if status is Status.FAILURE and not self.reason:
+        if status is FAILURE and not self.reason:
             self.reason = "failed"
         return status
 
     def terminate(self, new_status: Status) -> None:
-        if new_status is Status.INVALID:
+        if new_status is INVALID:
             self.cancel()
             return
         self.feedback_message = self.detail or ""
         self.emit(ActionResult(
             self.step.id, self.step.name, self.value, self.subtask.id, self.subtask.name,
-            State(new_status.value), self.reason, self.detail, dict(self.result)))
+            _STATE[new_status], self.reason, self.detail, dict(self.result)))
 
     # -- for subclasses ---------------------------------------------------------------------
     def start(self) -> None:
@@ -193,4 +200,4 @@ class ActionNode(Light):
 
     def fail(self, reason: str, detail: str = "") -> Status:
         self.reason, self.detail = reason, detail
-        return Status.FAILURE
+        return FAILURE
