@@ -69,9 +69,9 @@ from pathlib import Path
 import numpy as np
 
 from btcbr.casebase import CaseBase
+from btcbr.casebase.command import parse
 from btcbr.casebase.features import case_values, load_schema, query_values
 from btcbr.casebase.index import FeatureIndex, scale_numbers
-from btcbr.casebase.parse import parse
 from btcbr.casebase.vocabulary import canonical_value, load_vocabulary
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl.validate import validate_paths

@@ -21,7 +21,7 @@ from py_trees.common import Status
 
 from btcbr import goals
 from btcbr.casebase import CaseBase, Duplicate, Match, Queued, parse
-from btcbr.casebase.parse import check_command
+from btcbr.casebase.command import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
 from btcbr.cognition.request import Request

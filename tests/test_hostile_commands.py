@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from btcbr.casebase import CaseBase, parse
-from btcbr.casebase.parse import MAX_COMMAND, check_command
+from btcbr.casebase.command import MAX_COMMAND, check_command
 from btcbr.casebase.teach import parse_steps
 from btcbr.cli import main
 from btcbr.core.errors import BtcbrError, CommandError, printable

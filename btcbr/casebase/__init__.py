@@ -9,7 +9,7 @@
 
 from typing import TYPE_CHECKING
 
-from btcbr.casebase.parse import parse
+from btcbr.casebase.command import parse
 from btcbr.casebase.query import Query
 from btcbr.core import lazy
 from btcbr.core.errors import CaseBaseError

@@ -423,7 +423,7 @@ class CaseBase:
             return query
         learned = {"categories": self._terms("category", "categories"),
                    "objects": self._terms("object", "objects")}
-        from btcbr.casebase.parse import parse
+        from btcbr.casebase.command import parse
 
         again = parse(query.text, self.vocabulary.extended(learned), self.schema)
         if len(again.unknown) >= len(query.unknown) and again.category == query.category:
@@ -546,7 +546,7 @@ class CaseBase:
 
         Returns the case as stored, or the stored case it duplicates.
         """
-        from btcbr.casebase.parse import check_command, parse
+        from btcbr.casebase.command import check_command, parse
         from btcbr.casebase.teach import parse_steps
 
         check_command(command_text)

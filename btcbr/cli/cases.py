@@ -339,7 +339,7 @@ def cases_search(args: argparse.Namespace) -> int:
     import json
 
     from btcbr.casebase import parse
-    from btcbr.casebase.parse import check_command
+    from btcbr.casebase.command import check_command
 
     check_command(args.text)
     if args.k < 1:

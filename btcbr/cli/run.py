@@ -109,7 +109,7 @@ def groot2_observers(args: argparse.Namespace, stack: contextlib.ExitStack) -> t
 
 
 def run(args: argparse.Namespace) -> int:
-    from btcbr.casebase.parse import check_command
+    from btcbr.casebase.command import check_command
 
     check_command(args.command)  # before the house is built: bad text fails at once
     with contextlib.ExitStack() as stack:

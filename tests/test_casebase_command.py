@@ -75,7 +75,7 @@ def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
     import itertools
     import random
 
-    from btcbr.casebase.parse import _match_at, _rewrite_phrases
+    from btcbr.casebase.command import _match_at, _rewrite_phrases
     from btcbr.casebase.vocabulary import load_vocabulary
 
     vocab = load_vocabulary().for_house({"laundry_room": {"kind": "room"},
