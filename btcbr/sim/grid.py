@@ -46,6 +46,7 @@ class Grid:
     _roadmap: Roadmap | None = None
     _areas: np.ndarray | None = None
     _free: np.ndarray | None = None
+    _probe_t: np.ndarray | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -151,7 +152,7 @@ class Grid:
         """For every row k, whether the segment a[k]-b[k] is `line_free` (same sampling); `a`
         may be one row for all. `inside`: every a and b is known to lie in a free cell (so every
         sample lies in the grid, which is convex), which spares the bounds checks."""
-        counts, ok = self._probes_free(a, b, inside)
+        _, counts, ok = self._probes_free(a, b, inside)
         if np.logical_or.reduce(ok):
             ok[ok] = self._samples_free(a[ok] if len(a) > 1 else a, b[ok], counts[ok], inside)
         return ok
@@ -159,7 +160,7 @@ class Grid:
     def first_free(self, a: np.ndarray, b: np.ndarray, inside: bool = False) -> int:
         """The first row k whose segment a[k]-b[k] is `line_free` (as `segments_free`), -1 if
         none: the rows whose probes pass are looked at in full a few at a time, in order."""
-        counts, ok = self._probes_free(a, b, inside)
+        _, counts, ok = self._probes_free(a, b, inside)
         return self._first_full(a, b, counts, ok.nonzero()[0], inside)
 
     def _first_full(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray, rows: np.ndarray,
@@ -175,15 +176,29 @@ class Grid:
         return -1
 
     def _probes_free(self, a: np.ndarray, b: np.ndarray, inside: bool
-                     ) -> tuple[np.ndarray, np.ndarray]:
-        """Each segment's sample count (`line_free`'s) and whether a few of its samples (spread
-        along it) are free: most blocked segments fail there, cheaply."""
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each segment's length, its sample count (`line_free`'s) and whether a few of its
+        samples (spread along it) are free: most blocked segments fail there, cheaply."""
         d = b - a
-        counts = np.maximum(1, (np.hypot(d[:, 0], d[:, 1]) / (self.res * 0.5)).astype(np.intp))
-        t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
+        span = np.hypot(d[:, 0], d[:, 1])
+        counts = (span / (self.res * 0.5)).astype(np.intp)
+        np.maximum(counts, 1, out=counts)
+        if inside:  # (no segment inside the grid is longer than its diagonal)
+            t = self._probe_fractions().take(counts, axis=0)
+        else:
+            t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
         ok = self._points_free(a[:, 0, None] + d[:, 0, None] * t,
                                a[:, 1, None] + d[:, 1, None] * t, inside)
-        return counts, np.logical_and.reduce(ok, axis=1)
+        return span, counts, np.logical_and.reduce(ok, axis=1)
+
+    def _probe_fractions(self) -> np.ndarray:
+        """Row n: where a segment of n + 1 samples is probed (`_probes_free`'s fractions), for
+        every n up to the most a segment inside the grid has (computed once per grid)."""
+        if self._probe_t is None:
+            n = np.arange(int(2 * math.hypot(*self.blocked.shape)) + 2)[:, None]
+            self._probe_t = (n * PROBE_STEPS // (PROBES + 1)) / np.maximum(n, 1)
+            self._probe_t.flags.writeable = False
+        return self._probe_t
 
     def _samples_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray,
                       inside: bool = False) -> np.ndarray:
@@ -419,6 +434,8 @@ class Roadmap:
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
     cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
+    cell_rows: np.ndarray  # (n, 2) the same, a row per node
+    cell_norms: np.ndarray  # (n,) i * i + j * j of each node's cell
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -445,7 +462,7 @@ class Roadmap:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
-        return cls(grid, nodes, dist, hop, (ci, cj))
+        return cls(grid, nodes, dist, hop, (ci, cj), np.column_stack((ci, cj)), ci * ci + cj * cj)
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
               cells: tuple[np.ndarray, np.ndarray] | None = None
@@ -465,70 +482,74 @@ class Roadmap:
         plus its distance to the ends' bounding box), a few nodes at a time, their tries
         shortest first, each checked in full with its first leg."""
         g, nodes, m = self.grid, self.nodes, len(ends)
-        ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
+        ranks = rank_positions(m)
+        r = len(ranks)
         here = np.asarray([start], dtype=float)
         away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
         near = away.argsort(kind="stable")
-        steps = np.maximum(1, (away[near[:1]] / (g.res * 0.5)).astype(np.intp))  # line_free's
-        if g._samples_free(here, ends[near[:1]], steps, True)[0]:
+        n0 = int(near[0])
+        steps = np.asarray([max(1, int(away[n0] / (g.res * 0.5)))])  # line_free's
+        if g._samples_free(here, ends[n0:n0 + 1], steps, True)[0]:
             # the nearest end in sight: no way to an end is shorter than that line
-            return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
+            return [start, (float(ends[n0, 0]), float(ends[n0, 1]))]
         tries = ends[near[ranks]]
-        counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
+        legs, counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
         seen[0] = False  # (the nearest, just seen not to be in sight)
-        k = g._first_full(here, tries, counts, seen[:len(ranks)].nonzero()[0], True)
+        k = g._first_full(here, tries, counts, seen[:r].nonzero()[0], True)
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
-        leg_counts = counts[len(ranks):]
+        legs, leg_counts = legs[r:], counts[r:]  # start -> every node
         if cells is None:  # (centres: exact)
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
         ei, ej = cells
-        legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
+        across = np.stack((ei, ej)) * (-2 * m)  # (a node's keys: its cell row @ across + ...)
+        keyed = (ei * ei + ej * ej) * m + np.arange(m)
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
         # the first legs that may lead to better, taken as in sight when their probes pass:
         # the way found is checked in full with them (and found again without its first leg
         # if that fails)
-        sees = ((legs + gap < best) & seen[len(ranks):]).nonzero()[0]
+        sees = ((legs + gap < best) & seen[r:]).nonzero()[0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
-            first = through.argmin(axis=0)
-            so_far = through[first, np.arange(len(nodes))]
-            first = sees[first]
+            first = sees[through.argmin(axis=0)]
+            so_far = through.min(axis=0)
             bound = so_far + gap
             order = bound.argsort(kind="stable")
             bound = bound[order]
             found, at, size = best, 0, ROWS_AT_ONCE
             while at < len(order) and bound[at] < found:  # the most promising nodes first
                 take = order[at:at + size][bound[at:at + size] < found]
-                at, size = at + size, size * 2
-                di, dj = self.cells[0][take, None] - ei, self.cells[1][take, None] - ej
-                cells_away = di * di + dj * dj
+                at, size = at + size, size * 4
+                # each node's ends by distance in cells (di * di + dj * dj), ties by index:
+                # keyed by distance * m + index, in integers (exact)
+                keys = self.cell_rows[take] @ across
+                keys += keyed
+                keys += (self.cell_norms[take] * m)[:, None]
                 if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
-                    keep = so_far[take] + np.sqrt(np.minimum.reduce(cells_away, axis=1)) \
+                    keep = so_far[take] + np.sqrt(np.minimum.reduce(keys, axis=1) // m) \
                         * (g.res * (1 - 1e-9)) < found  # (below its float distance)
                     if not keep.all():
                         if not keep.any():
                             continue
-                        take, cells_away = take[keep], cells_away[keep]
-                near_k = cells_away.argsort(axis=1, kind="stable")
-                tried = near_k[:, ranks]
-                total = (so_far[take, None] + np.hypot(nodes[take, 0, None] - ends[tried, 0],
-                                                       nodes[take, 1, None] - ends[tried, 1])
-                         ).ravel()
+                        take, keys = take[keep], keys[keep]
+                ranked = np.sort(keys, axis=1)
+                tried = ranked[:, ranks] % m
+                off = nodes[take, None] - ends[tried]
+                total = (so_far[take, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
                 pairs = (total < found).nonzero()[0]
                 if not pairs.size:
                     continue
                 pairs = pairs[total[pairs].argsort(kind="stable")]  # shortest first
-                pw, pk = np.divmod(pairs, len(ranks))
+                pw, pk = np.divmod(pairs, r)
                 w, first_seen = self._first_way(here, take[pw], ends[tried[pw, pk]], first,
                                                 leg_counts)
                 if w >= 0:
                     found, v, v_end, v_near, v_seen = float(total[pairs[w]]), \
-                        int(take[pw[w]]), int(pk[w]), near_k[pw[w]], first_seen
+                        int(take[pw[w]]), int(pk[w]), ranked[pw[w]] % m, first_seen
             if found == best:
                 break
             if v_seen:
@@ -562,7 +583,7 @@ class Roadmap:
         whose probes pass are checked in full a few at a time, in order, each with its first
         leg in the same pass."""
         g, nodes = self.grid, self.nodes
-        counts, ok = g._probes_free(nodes[via], ends, True)
+        _, counts, ok = g._probes_free(nodes[via], ends, True)
         rows = ok.nonzero()[0]
         at, size = 0, 2
         while at < len(rows):
@@ -576,6 +597,18 @@ class Roadmap:
                 return int(k[w]), bool(free[len(k) + w])
             at, size = at + size, size * 4
         return -1, False
+
+
+def rank_positions(m: int) -> list[int]:
+    """The positions a point's ends are tried at, nearest first: 0, 1, 2, 4, 8, ... and the
+    last (m - 1)."""
+    ranks, k = [0], 1
+    while k < m:
+        ranks.append(k)
+        k *= 2
+    if ranks[-1] != m - 1:
+        ranks.append(m - 1)
+    return ranks
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
