@@ -47,6 +47,7 @@ class Grid:
     _areas: np.ndarray | None = None
     _free: np.ndarray | None = None
     _probe_t: np.ndarray | None = None
+    _free_b: bytes | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -190,6 +191,25 @@ class Grid:
         ok = self._points_free(a[:, 0, None] + d[:, 0, None] * t,
                                a[:, 1, None] + d[:, 1, None] * t, inside)
         return span, counts, np.logical_and.reduce(ok, axis=1)
+
+    def _probe_free(self, a: tuple[float, float], b: np.ndarray, count: int) -> bool:
+        """`_probes_free` of one segment inside the grid whose sample count is known, in plain
+        Python (the same points and cells): cheaper than numpy's calls for one."""
+        (ox, oy), res, free = self.origin, self.res, self._free_bytes()
+        ax, ay = a
+        dx, dy = float(b[0]) - ax, float(b[1]) - ay
+        width = self.blocked.shape[1] + 1
+        for step in range(1, PROBES + 1):
+            t = (count * step // (PROBES + 1)) / count
+            if not free[int((ax + dx * t - ox) / res) * width + int((ay + dy * t - oy) / res)]:
+                return False
+        return True
+
+    def _free_bytes(self) -> bytes:
+        """`_free_padded` as bytes (computed once per grid): plain Python reads them fastest."""
+        if self._free_b is None:
+            self._free_b = self._free_padded().tobytes()
+        return self._free_b
 
     def _probe_fractions(self) -> np.ndarray:
         """Row n: where a segment of n + 1 samples is probed (`_probes_free`'s fractions), for
@@ -384,14 +404,16 @@ class Grid:
             if 0 <= si - ai < h and 0 <= sj - aj < w and goals[si - ai, sj - aj]:
                 return [start, self.center(si, sj)]
             labels = self.areas()
-            gi, gj = np.nonzero(entry_cells(goals)
-                                & (labels[ai:ai + h, aj:aj + w] == labels[si, sj]))
+            ends = entry_cells(goals)
+            ends &= labels[ai:ai + h, aj:aj + w] == labels[si, sj]
+            gi, gj = np.nonzero(ends)
             if not gi.size:
                 return None  # no goal cell in the start's free area
             gi += ai
             gj += aj
             xs, ys = self.axes()
-            path = self.roadmap().route(start, np.column_stack((xs[gi], ys[gj])), (gi, gj))
+            path = self.roadmap().route(start, np.concatenate((xs[gi, None], ys[gj, None]), 1),
+                                        (gi, gj))
             if path is not None:
                 return path
         if at != (0, 0) or goals.shape != self.blocked.shape:
@@ -488,8 +510,9 @@ class Roadmap:
         away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
         near = away.argsort(kind="stable")
         n0 = int(near[0])
-        steps = np.asarray([max(1, int(away[n0] / (g.res * 0.5)))])  # line_free's
-        if g._samples_free(here, ends[n0:n0 + 1], steps, True)[0]:
+        steps = max(1, int(away[n0] / (g.res * 0.5)))  # line_free's
+        if g._probe_free(start, ends[n0], steps) and \
+                g._block_free(here, ends[n0:n0 + 1], np.asarray([steps]), True)[0]:
             # the nearest end in sight: no way to an end is shorter than that line
             return [start, (float(ends[n0, 0]), float(ends[n0, 1]))]
         tries = ends[near[ranks]]
@@ -504,7 +527,7 @@ class Roadmap:
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
         ei, ej = cells
-        across = np.stack((ei, ej)) * (-2 * m)  # (a node's keys: its cell row @ across + ...)
+        across = np.array((ei, ej)) * (-2 * m)  # (a node's keys: its cell row @ across + ...)
         keyed = (ei * ei + ej * ej) * m + np.arange(m)
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
@@ -614,9 +637,13 @@ def rank_positions(m: int) -> list[int]:
 def entry_cells(goals: np.ndarray) -> np.ndarray:
     """The goal cells beside a non-goal cell (4-neighbours; none beyond the array): a way
     from outside reaches the goal set at one of them first."""
-    pad = np.zeros((goals.shape[0] + 2, goals.shape[1] + 2), dtype=bool)
-    pad[1:-1, 1:-1] = goals
-    return goals & ~(pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:])
+    inner = goals[1:-1, 1:-1] & goals[:-2, 1:-1]  # goal cells whose 4 neighbours are goals
+    inner &= goals[2:, 1:-1]
+    inner &= goals[1:-1, :-2]
+    inner &= goals[1:-1, 2:]
+    entry = goals.copy()
+    entry[1:-1, 1:-1] ^= inner
+    return entry
 
 
 def free_areas(blocked: np.ndarray) -> np.ndarray:
