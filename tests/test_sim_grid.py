@@ -184,6 +184,25 @@ def test_segment_checks_are_the_reference_line_check(obstacles, pairs):
     if free:
         assert grid.segments_free(a[free], b[free], inside=True).tolist() == \
             [want[k] for k in free]
+        _, counts, probed = grid._probes_free(a[free], b[free], True)
+        # one segment's probes in plain Python: the same points
+        assert [grid._probe_free(pairs[k][0], b[k], int(n))
+                for k, n in zip(free, counts, strict=True)] == probed.tolist()
+
+
+@settings(max_examples=60, deadline=None)
+@given(cells=st.lists(st.booleans(), min_size=1, max_size=48), width=st.integers(1, 8))
+def test_entry_cells_are_the_goal_cells_beside_a_non_goal_cell(cells, width):
+    goals = np.resize(np.asarray(cells), (max(1, len(cells) // width), width))
+    h, w = goals.shape
+
+    def goal(i, j):
+        return 0 <= i < h and 0 <= j < w and bool(goals[i, j])
+
+    assert entry_cells(goals).tolist() == [
+        [goal(i, j) and not all(goal(i + di, j + dj)
+                                for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)))
+         for j in range(w)] for i in range(h)]
 
 
 def test_long_segments_are_checked_in_blocks_like_short_ones():

@@ -456,8 +456,6 @@ class Roadmap:
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
     cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
-    cell_rows: np.ndarray  # (n, 2) the same, a row per node
-    cell_norms: np.ndarray  # (n,) i * i + j * j of each node's cell
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -484,7 +482,7 @@ class Roadmap:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
-        return cls(grid, nodes, dist, hop, (ci, cj), np.column_stack((ci, cj)), ci * ci + cj * cj)
+        return cls(grid, nodes, dist, hop, (ci, cj))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
               cells: tuple[np.ndarray, np.ndarray] | None = None
@@ -526,9 +524,11 @@ class Roadmap:
         if cells is None:  # (centres: exact)
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
-        ei, ej = cells
-        across = np.array((ei, ej)) * (-2 * m)  # (a node's keys: its cell row @ across + ...)
-        keyed = (ei * ei + ej * ej) * m + np.arange(m)
+        nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
+        small = np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp
+        ei, ej = cells[0].astype(small), cells[1].astype(small)
+        ni, nj = self.cells[0].astype(small), self.cells[1].astype(small)
+        index = np.arange(m, dtype=small)
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
@@ -548,10 +548,14 @@ class Roadmap:
                 take = order[at:at + size][bound[at:at + size] < found]
                 at, size = at + size, size * 4
                 # each node's ends by distance in cells (di * di + dj * dj), ties by index:
-                # keyed by distance * m + index, in integers (exact)
-                keys = self.cell_rows[take] @ across
-                keys += keyed
-                keys += (self.cell_norms[take] * m)[:, None]
+                # keyed by distance * m + index
+                keys = ni[take, None] - ei
+                keys *= keys
+                dj = nj[take, None] - ej
+                dj *= dj
+                keys += dj
+                keys *= m
+                keys += index
                 if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
                     keep = so_far[take] + np.sqrt(np.minimum.reduce(keys, axis=1) // m) \
                         * (g.res * (1 - 1e-9)) < found  # (below its float distance)
