@@ -188,9 +188,7 @@ class Grid:
             t = self._probe_fractions().take(counts, axis=0)
         else:
             t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
-        ok = self._points_free(a[:, 0, None] + d[:, 0, None] * t,
-                               a[:, 1, None] + d[:, 1, None] * t, inside)
-        return span, counts, np.logical_and.reduce(ok, axis=1)
+        return span, counts, np.logical_and.reduce(self._points_free(a, d, t, inside), axis=1)
 
     def _probe_free(self, a: tuple[float, float], b: np.ndarray, count: int) -> bool:
         """`_probes_free` of one segment inside the grid whose sample count is known, in plain
@@ -247,25 +245,26 @@ class Grid:
             return np.zeros(0, dtype=bool)
         t = np.minimum(np.arange(int(np.maximum.reduce(counts)) + 1), counts[:, None]) \
             / counts[:, None]
-        d = b - a
-        return np.logical_and.reduce(self._points_free(a[:, 0, None] + d[:, 0, None] * t,
-                                                       a[:, 1, None] + d[:, 1, None] * t,
-                                                       inside), axis=1)
+        return np.logical_and.reduce(self._points_free(a, b - a, t, inside), axis=1)
 
-    def _points_free(self, x: np.ndarray, y: np.ndarray, inside: bool = False) -> np.ndarray:
-        """`free(x, y)` of every point; `inside`: every point is known to lie in the grid."""
-        nx, ny = self.blocked.shape
-        if inside:  # non-negative: truncation is the floor
-            i = ((x - self.origin[0]) / self.res).astype(np.intp)
-            j = ((y - self.origin[1]) / self.res).astype(np.intp)
-        else:
-            i = np.floor((x - self.origin[0]) / self.res).astype(np.intp)
-            j = np.floor((y - self.origin[1]) / self.res).astype(np.intp)
-            np.minimum(i, nx, out=i)  # outside the grid: index -1 or n, the padding's cells
-            np.maximum(i, -1, out=i)
-            np.minimum(j, ny, out=j)
-            np.maximum(j, -1, out=j)
-        i *= ny + 1
+    def _points_free(self, a: np.ndarray, d: np.ndarray, t: np.ndarray,
+                     inside: bool = False) -> np.ndarray:
+        """`free` of the points a[k] + d[k] * t[k, s] (a: a row per segment or one for all);
+        `inside`: every point is known to lie in the grid."""
+        cells = []
+        for axis, n in enumerate(self.blocked.shape):
+            u = d[:, axis, None] * t  # (in place from here: the same arithmetic, no copies)
+            u += a[:, axis, None]
+            u -= self.origin[axis]
+            u /= self.res
+            if inside:  # non-negative: truncation is the floor
+                cells.append(u.astype(np.intp))
+            else:  # outside the grid: index -1 or n, the padding's cells
+                c = np.floor(u, out=u).astype(np.intp)
+                np.minimum(c, n, out=c)
+                cells.append(np.maximum(c, -1, out=c))
+        i, j = cells
+        i *= self.blocked.shape[1] + 1
         i += j
         return self._free_padded().take(i)
 
