@@ -13,7 +13,8 @@ when watched. Rules stay written as experta `Rule`s on a `KnowledgeEngine`.
 from __future__ import annotations
 
 import logging
-from itertools import chain
+from collections import deque
+from itertools import chain, repeat
 from typing import Any
 
 from experta import KnowledgeEngine, watchers
@@ -30,23 +31,6 @@ def _special(key: object) -> bool:
     return isinstance(key, str) and key.startswith("__") and key.endswith("__")
 
 
-def _all_plain(facts: tuple) -> bool:
-    """Whether experta's checks before a declaration pass on all `facts` and none holds a
-    special key: `Fact`s keyed by strings without a double underscore, no value a conditional
-    element. (Their key checks and fact ids are then the plain ones.) Checked over the
-    classes of the facts and of their values, a few of each."""
-    if not all(issubclass(cls, Fact) for cls in set(map(type, facts))):
-        return False
-    try:
-        keys = " ".join(chain.from_iterable(facts))
-    except TypeError:  # a positional field
-        return False
-    if "__" in keys:
-        return False
-    kinds = set(map(type, chain.from_iterable(map(dict.values, facts))))
-    return not any(issubclass(kind, ConditionalElement) for kind in kinds)
-
-
 def _check_declarable(facts: tuple) -> None:
     """experta's checks before a declaration, with its errors: no conditional elements among
     the values, no nested accessor (a double underscore inside a key)."""
@@ -56,37 +40,106 @@ def _check_declarable(facts: tuple) -> None:
         raise KeyError("Cannot declare facts containing double underscores as keys.")
 
 
+NOT_PLAIN = object()  # `declare_plain`'s answer when a fact is not plain (nothing declared)
+_ORDERS: dict[type, tuple] = {}  # a fact class -> the keys its identities list values by
+_KEPT_KINDS = frozenset((str, int, float, bool, type(None), tuple))  # no conditional elements
+
+
+def _identity(cls: type, keys: tuple, values: tuple) -> tuple:
+    """A fact's identity for the duplicate rule from its class and its (non-special) keys and
+    values: equal for two facts exactly when experta's ids (the frozenset of the class and
+    the items) are. A tuple of its values in the order of its class's keys (`_ORDERS`: the
+    keys of the first fact of the class identified) when it has the same keys, else the set
+    of its items (never equal to a tuple)."""
+    order = _ORDERS.setdefault(cls, keys)
+    if keys == order:
+        return cls, values
+    if len(keys) == len(order) and set(keys) == set(order):
+        by_key = dict(zip(keys, values, strict=True))
+        return cls, tuple([by_key[k] for k in order])
+    return cls, frozenset(zip(keys, values, strict=True))
+
+
 class LeanFactList(FactList):
-    """experta's `FactList`: the same ids, duplicate rule and change lists, computed inline."""
+    """experta's `FactList`: the same ids, duplicate rule and change lists, computed inline.
+
+    experta identifies a fact, for its duplicate rule, by the frozenset of its class and its
+    items (but the special ones): building that set costs more than declaring the fact. Here
+    its identity is its class and its values, in its class's key order (`_identity`)."""
 
     last_index: int  # (experta's, set by its constructor)
+
+    def _get_fact_id(self, fact: Any) -> tuple:  # experta's retract asks for it
+        items = [(k, v) for k, v in fact.items() if not _special(k)]
+        return _identity(type(fact), tuple([k for k, _ in items]), tuple([v for _, v in items]))
 
     def declare(self, fact: Any) -> Any:
         if not isinstance(fact, Fact):
             raise ValueError("The fact must descend the Fact class.")
         if fact.__fields__:
             fact.validate()
-        return self._add(fact, frozenset([fact.__class__, *(
-            (k, v) for k, v in fact.items() if not _special(k))]))
+        return self._add(fact, self._get_fact_id(fact))
 
     def declare_plain(self, facts: tuple) -> Any:
-        """`declare` of each of `facts` (`_all_plain`: the id of each is its class and all its
-        items); the last one's answer. A declared fact's hash (which experta computes from
-        all its items on first use, and keeps) is made from its id and its index instead, at
-        no cost: equal facts (same class and items, the index included) hash alike still."""
+        """`declare` of each of `facts`, the last one's answer, when experta's checks before a
+        declaration pass on all of them and none holds a special key: `Fact`s keyed by
+        strings without a double underscore (or as an identified fact of their class is), no
+        value a conditional element; else NOT_PLAIN, nothing declared. Checked, identified and
+        declared over all of them at once (builtins looping), one by one only when a class
+        validates its fields, the watcher logs or one is a duplicate. A declared fact's hash
+        (which experta computes from all its items on first use, and keeps) is its index
+        instead, at no cost: equal facts (same class and items, the index included) hash
+        alike still."""
+        classes = list(map(type, facts))
+        orders = list(map(_ORDERS.get, classes))
+        if None in orders and not all(isinstance(fact, Fact) for fact in facts):
+            return NOT_PLAIN
+        keys = list(map(tuple, facts))
+        canonical = orders == keys  # each keyed as its class is
+        if not canonical and not all(type(k) is str and "__" not in k
+                                     for shape in keys for k in shape):
+            return NOT_PLAIN
+        values = list(map(tuple, map(dict.values, facts)))
+        kinds = set(map(type, chain.from_iterable(values)))
+        if not kinds <= _KEPT_KINDS and any(issubclass(kind, ConditionalElement)
+                                            for kind in kinds):
+            return NOT_PLAIN
+        identities = list(zip(classes, values, strict=True)) if canonical else \
+            list(map(_identity, classes, keys, values))
+        if any(cls.__fields__ for cls in set(classes)) or watchers.FACTS.isEnabledFor(_INFO):
+            return self._declare_each(facts, identities)
+        counter = self.reference_counter
+        known = len(counter)
+        counter.update(identities)
+        if not self.duplication and len(counter) - known < len(identities):  # a duplicate
+            counter.subtract(identities)
+            for fact_id in identities:
+                if fact_id in counter and counter[fact_id] <= 0:
+                    del counter[fact_id]
+            return self._declare_each(facts, identities)
+        start = self.last_index
+        ids = range(start, start + len(facts))
+        deque(map(dict.__setitem__, facts, repeat("__factid__"), ids), 0)
+        deque(map(dict.setdefault, map(vars, facts), repeat("_hash"), ids), 0)  # see above
+        self.update(zip(ids, facts, strict=True))
+        self.last_index = start + len(facts)
+        self.added.extend(facts)
+        return facts[-1] if facts else None
+
+    def _declare_each(self, facts: tuple, identities: list) -> Any:
+        """`declare_plain` one fact after the other, as experta declares them."""
         counter, added, duplication = self.reference_counter, self.added, self.duplication
         logged = watchers.FACTS.isEnabledFor(_INFO)
         last = None
-        for fact in facts:
+        for fact, fact_id in zip(facts, identities, strict=True):
             if fact.__fields__:
                 fact.validate()
-            fact_id = frozenset((fact.__class__, *fact.items()))
             if fact_id in counter and not duplication:
                 last = None
                 continue
             idx = self.last_index
             dict.__setitem__(fact, "__factid__", idx)
-            vars(fact).setdefault("_hash", hash((fact_id, idx)))  # see below
+            vars(fact).setdefault("_hash", idx)  # see declare_plain
             self[idx] = last = fact
             self.last_index = idx + 1
             added.append(fact)
@@ -95,7 +148,7 @@ class LeanFactList(FactList):
                 watchers.FACTS.info(" ==> %s: %r", fact, fact)
         return last
 
-    def _add(self, fact: Any, fact_id: frozenset) -> Any:
+    def _add(self, fact: Any, fact_id: tuple) -> Any:
         counter = self.reference_counter
         if fact_id in counter and not self.duplication:
             return None
@@ -153,9 +206,8 @@ class LeanEngine(KnowledgeEngine):
         return self._declare(facts)
 
     def _declare(self, facts: tuple) -> Any:
-        if _all_plain(facts):
-            last = self.facts.declare_plain(facts)
-        else:
+        last = self.facts.declare_plain(facts)
+        if last is NOT_PLAIN:
             _check_declarable(facts)
             last = None
             for fact in facts:

@@ -161,17 +161,18 @@ class CognitiveEngine:
             engine = self._engine
             engine.begin(case, facts)
             shape = engine.shape_of(case.object, case.container)
-        made: list[tuple[type[PlainFact], dict]] = [(CaseFeatures, dict(
-            id=case.id, category=case.category, object=case.object,
-            object_state=case.object_state, container=case.container,
-            location=case.context.location, user=case.context.user, shape=shape))]
+        made: list[tuple[type[PlainFact], dict]] = [(CaseFeatures, {
+            "id": case.id, "category": case.category, "object": case.object,
+            "object_state": case.object_state, "container": case.container,
+            "location": case.context.location, "user": case.context.user, "shape": shape})]
         order = 0
         for k, st in enumerate(case.subtasks):
-            made.append((SubTaskFact, dict(id=st.id, name=st.name, target=st.target,
-                                           object=st.object, order=k)))
+            subtask = st.id
+            made.append((SubTaskFact, {"id": subtask, "name": st.name, "target": st.target,
+                                       "object": st.object, "order": k}))
             for a in st.actions:
-                made.append((StepFact, dict(id=a.id, name=a.name, value=a.value, subtask=st.id,
-                                            order=order)))
+                made.append((StepFact, {"id": a.id, "name": a.name, "value": a.value,
+                                        "subtask": subtask, "order": order}))
                 order += 1
         made += [(Constraint, dict(name=n, value=v)) for n, v in case.context.constraints]
         made.append((Profile, self._profile_fields(facts)))

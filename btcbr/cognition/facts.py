@@ -9,8 +9,10 @@ Fact values are plain scalars or tuples: experta freezes values and compares fac
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from itertools import chain
 from operator import itemgetter
 from typing import Any
@@ -100,9 +102,23 @@ class Facts:
             return None
         if word in self.knowledge:
             return word, self.knowledge[word]
-        name = min((n for n, info in self.knowledge.items() if info.get("type") == word),
-                   default=None)
-        return None if name is None else (name, self.knowledge[name])
+        names = self.of_type(word)
+        return (names[0], self.knowledge[names[0]]) if names else None
+
+    def of_type(self, word: str) -> list[str]:
+        """The names of the world's things of type `word`, in name order."""
+        return sorted(self._by_type.get(word, ()))
+
+    @cached_property
+    def _by_type(self) -> dict[str, list[str]]:
+        """The world's names by type (a string): the rules look things up by type several
+        times a call, this looks at each thing once (per `Facts`: per call)."""
+        by_type: dict[str, list[str]] = {}
+        for name, info in self.knowledge.items():
+            kind = info.get("type")
+            if isinstance(kind, str):
+                by_type.setdefault(kind, []).append(name)
+        return by_type
 
     def room_of(self, word: str) -> str:
         """The room a world name or type is in ("" when not known); a room is its own room."""
@@ -138,15 +154,13 @@ def plain_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[Plai
     """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
     one experta's `freeze` keeps and no class has fields (defaults) of its own (the only
     ones experta's constructor notes anything for)."""
-    classes = set(map(_first, made))
-    values = chain.from_iterable(map(dict.values, map(_second, made)))
-    if any(cls.__fields__ for cls in classes) or not set(map(type, values)) <= KEPT:
-        return [cls(**fields) for cls, fields in made]
-    out: list[PlainFact] = []
-    for cls, fields in made:
-        fact: PlainFact = _new(cls)
-        _update(fact, fields)
-        out.append(fact)
+    classes = list(map(_first, made))
+    fields = list(map(_second, made))
+    if any(cls.__fields__ for cls in set(classes)) or \
+            not set(map(type, chain.from_iterable(map(dict.values, fields)))) <= KEPT:
+        return [cls(**values) for cls, values in made]
+    out: list[PlainFact] = list(map(_new, classes))
+    deque(map(_update, out, fields), 0)
     return out
 
 

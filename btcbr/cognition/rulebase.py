@@ -125,8 +125,10 @@ class RuleBase(LeanEngine):
     def things_of(self, word: str) -> list[tuple[str, Mapping[str, Any]]]:
         """World things called `word` or of type `word`, by name."""
         knowledge = self.facts_in.knowledge
-        return sorted((n, info) for n, info in knowledge.items()
-                      if n == word or info.get("type") == word)
+        names = self.facts_in.of_type(word)
+        if word in knowledge and word not in names:
+            names = sorted((*names, word))
+        return [(n, knowledge[n]) for n in names]
 
     def rooms(self) -> list[str]:
         knowledge = self.facts_in.knowledge
