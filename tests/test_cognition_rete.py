@@ -222,8 +222,9 @@ class Every(KnowledgeEngine):
     """A rule for each construct experta's network has: joins on shared bindings, negation
     (leading and inner), OR, EXISTS, FORALL, TEST between patterns, literal, wildcard,
     predicate, and/or/not field constraints, a binding used twice in one pattern, positional
-    fields, nested accessors and fact bindings. Firing logs the rule and its bindings, and
-    some rules change working memory as they fire."""
+    fields, nested accessors and fact bindings, and two patterns one fact may match both.
+    Firing logs the rule and its bindings, and some rules change working memory as they
+    fire."""
 
     def __init__(self) -> None:
         super().__init__()
@@ -294,6 +295,14 @@ class Every(KnowledgeEngine):
     @Rule(B(y=1, x=MATCH.x), NOT(A(x=MATCH.x)), salience=1)
     def literal_one(self, x):
         self.note("literal_one", x=x)
+
+    @Rule(A(x=2), A(z=2), salience=-2)  # one fact may match both: a token of it twice
+    def two_twos(self):
+        self.note("two_twos")
+
+    @Rule(A(x=MATCH.x), A(z=MATCH.x), NOT(B(x=MATCH.x)), salience=-3)
+    def crossed(self, x):
+        self.note("crossed", x=x)
 
     @Rule(A(x=P(lambda v: v == 3)), NOT(B()), NOT(C()))
     def lonely_three(self):

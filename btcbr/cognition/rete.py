@@ -10,7 +10,8 @@ order) and runs lean twins of it that compute what experta's nodes compute:
   exact-type test); each path (the tests of one pattern) is one test, literal tests first,
   read inline, then the bindings;
 - tokens are `(valid, facts, context)` passed along, never copied: a node that adds bindings
-  makes a new context, none changes one it got;
+  makes a new context, none changes one it got; a token's facts are a tuple (its left side's
+  first), not a set;
 - a join compares only the bindings both of its sides can hold, known from the patterns
   (none, for a join on the phase: every pair matches).
 Activations (rule, facts, context) come out as experta's conflict-set nodes make them, node by
@@ -147,6 +148,7 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
             or getattr(fact_type, "__fields__", None):
         return _ordered_path_test(checks)
     literals: list[tuple[str, Any]] = []
+    predicates: list[tuple[str, Callable]] = []  # P(f) on a plain field: f of its value
     guards: list[Callable] = []
     wilds: list[tuple[str, str]] = []
     binders: list[Callable] = []
@@ -158,6 +160,8 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
             capture = check.bind
         elif field is not None and isinstance(how, L) and how.__bind__ is None:
             literals.append((field, check.expected.value))
+        elif field is not None and isinstance(how, P) and how.__bind__ is None:
+            predicates.append((field, check.expected.match))
         elif field is not None and isinstance(how, W) and how.__bind__ is not None:
             wilds.append((how.__bind__, field))
         elif field is not None and isinstance(how, ANDFC) and all(
@@ -168,6 +172,8 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
                     wilds.append((bind, field))
                 elif isinstance(sub.how, L) and bind is None:
                     literals.append((field, sub.expected.value))
+                elif isinstance(sub.how, P) and bind is None:
+                    predicates.append((field, sub.expected.match))
                 else:
                     (guards if bind is None else binders).append(_fact_test(sub))
         elif _check_binds(check):
@@ -180,6 +186,10 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
         for field, value in literals:
             actual = get(fact, field, _MISSING)
             if actual is _MISSING or not value == actual:
+                return None
+        for field, match in predicates:
+            actual = get(fact, field, _MISSING)
+            if actual is _MISSING or not match(actual):
                 return None
         for guard in guards:
             if not guard(fact):
@@ -285,11 +295,6 @@ def _merge(first: dict, second: dict) -> dict:
     return out
 
 
-def _union(first: dict, second: dict) -> dict:
-    """`_merge` of contexts that hold no negations."""
-    return {**first, **second}
-
-
 # -- lean nodes ---------------------------------------------------------------------------
 class _Node:
     """A lean twin of one experta node: its input ports take (valid, facts, context)."""
@@ -310,7 +315,7 @@ class _Where(_Node):
         super().__init__()
         self.test, self.parameters = check.test, tuple(check.parameters)
 
-    def activate(self, valid: bool, facts: frozenset, context: dict) -> None:
+    def activate(self, valid: bool, facts: tuple, context: dict) -> None:
         if self.test(**{k: context.get(k) for k in self.parameters}):
             for child in self.children:
                 child(valid, facts, context)
@@ -320,16 +325,16 @@ class _Join(_Node):
     """`OrdinaryMatchNode`: every left token with every right token whose bindings agree."""
 
     def reset(self) -> None:
-        self.left: list[tuple[frozenset, dict]] = []
-        self.right: list[tuple[frozenset, dict]] = []
+        self.left: list[tuple[tuple, dict]] = []
+        self.right: list[tuple[tuple, dict]] = []
 
     def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
         self.match = _joiner(left_keys, right_keys)
         negated = any(isinstance(k, tuple) for k in left_keys | right_keys)
-        self.merge = _merge if negated else _union
+        self.merge = _merge if negated else None  # None: the union, made inline
         self.keys = frozenset(k for k in left_keys | right_keys if not isinstance(k, tuple))
 
-    def activate_left(self, valid: bool, facts: frozenset, context: dict) -> None:
+    def activate_left(self, valid: bool, facts: tuple, context: dict) -> None:
         if valid:
             self.left.append((facts, context))
         else:
@@ -337,11 +342,15 @@ class _Join(_Node):
         match, merge = self.match, self.merge
         for other_facts, other in self.right:
             if match is None or match(context, other):
-                joined, merged = facts | other_facts, merge(context, other)
+                if merge is not None:
+                    merged = merge(context, other)
+                else:  # (contexts are never changed: an empty side's other one serves)
+                    merged = {**context, **other} if context and other else context or other
+                joined = facts + other_facts
                 for child in self.children:
                     child(valid, joined, merged)
 
-    def activate_right(self, valid: bool, facts: frozenset, context: dict) -> None:
+    def activate_right(self, valid: bool, facts: tuple, context: dict) -> None:
         if valid:
             self.right.append((facts, context))
         else:
@@ -349,12 +358,16 @@ class _Join(_Node):
         match, merge = self.match, self.merge
         for other_facts, other in self.left:
             if match is None or match(other, context):
-                joined, merged = facts | other_facts, merge(context, other)
+                if merge is not None:
+                    merged = merge(context, other)
+                else:
+                    merged = {**context, **other} if context and other else context or other
+                joined = other_facts + facts
                 for child in self.children:
                     child(valid, joined, merged)
 
 
-def _forget(memory: list, facts: frozenset, context: dict) -> None:
+def _forget(memory: list, facts: tuple, context: dict) -> None:
     """An invalid token out of a join memory: the first equal one, if any."""
     try:
         memory.remove((facts, context))
@@ -368,15 +381,15 @@ class _Not(_Node):
 
     def reset(self) -> None:
         self.counts: dict[tuple, int] = {}
-        self.tokens: dict[tuple, tuple[frozenset, dict]] = {}
-        self.right: list[tuple[frozenset, dict]] = []
+        self.tokens: dict[tuple, tuple[tuple, dict]] = {}
+        self.right: list[tuple[tuple, dict]] = []
 
     def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
         self.match = _joiner(left_keys, right_keys) or (lambda left, right: True)
         self.keys = left_keys
 
-    def activate_left(self, valid: bool, facts: frozenset, context: dict) -> None:
-        key = (facts, frozenset(context.items()))
+    def activate_left(self, valid: bool, facts: tuple, context: dict) -> None:
+        key = (frozenset(facts), frozenset(context.items()))  # experta's token info
         count = 0
         for _, other in self.right:
             if self.match(context, other):
@@ -393,7 +406,7 @@ class _Not(_Node):
             for child in self.children:
                 child(valid, facts, context)
 
-    def activate_right(self, valid: bool, facts: frozenset, context: dict) -> None:
+    def activate_right(self, valid: bool, facts: tuple, context: dict) -> None:
         if valid:
             self.right.append((facts, context))
         else:
@@ -408,40 +421,49 @@ class _Not(_Node):
 
 
 class _Conflicts(_Node):
-    """`ConflictSetNode`: a rule's activations made and unmade since the last look."""
+    """`ConflictSetNode`: a rule's activations made and unmade since the last look. experta
+    keeps them in sets of `Activation`s, which hash their rule, facts and bindings anew on
+    every look-up; here they are keyed by the set of their facts and of their bindings
+    (hashed once: within one node, equal exactly when the activations are), in the order
+    they came."""
 
     def __init__(self, rule: Any) -> None:
         self.rule = rule
-        self.added: set = set()
-        self.removed: set = set()
+        self.added: dict = {}
+        self.removed: dict = {}
         self.touched: list = []  # the matcher's: the nodes activated since its last look
         self.pending = False  # whether in it
         self.place = 0  # its place in experta's order of the conflict sets
+        self.negated = True  # whether its tokens may bind negations (set when wired)
         super().__init__()
 
     def reset(self) -> None:
         self.memory: set = set()
 
-    def activate(self, valid: bool, facts: frozenset, context: dict) -> None:
+    def activate(self, valid: bool, facts: tuple, context: dict) -> None:
         if not self.pending:
             self.pending = True
             self.touched.append(self)
-        info = (facts, frozenset(context.items()))
-        activation = Activation(self.rule, facts,
-                                {k: v for k, v in context.items() if isinstance(k, str)})
+        members = frozenset(facts)
+        info = (members, frozenset(context.items()))  # experta's token info
+        if self.negated:
+            context = {k: v for k, v in context.items() if isinstance(k, str)}
+            key = (members, frozenset(context.items()))
+        else:
+            key = info
         if valid:
             if info not in self.memory:
                 self.memory.add(info)
-                if self.removed and activation in self.removed:  # (hashing one costs)
-                    self.removed.remove(activation)
+                if key in self.removed:
+                    del self.removed[key]
                 else:
-                    self.added.add(activation)
+                    self.added[key] = Activation(self.rule, members, dict(context))
         else:
             self.memory.remove(info)
-            if self.added and activation in self.added:
-                self.added.remove(activation)
+            if key in self.added:
+                del self.added[key]
             else:
-                self.removed.add(activation)
+                self.removed[key] = Activation(self.rule, members, dict(context))
 
 
 # -- the matcher --------------------------------------------------------------------------
@@ -529,6 +551,7 @@ class LeanReteMatcher(ReteMatcher):
         self._touched: list[_Conflicts] = []
         for place, node in enumerate(self._conflict_sets):
             node.touched, node.place = self._touched, place
+            node.negated = node.keys is None or any(isinstance(k, tuple) for k in node.keys)
         self._empty = True  # no fact sent since the last reset: the memories are empty
 
     def changes(self, adding=None, deleting=None):  # noqa: ANN001, ANN201 - experta's
@@ -549,11 +572,11 @@ class LeanReteMatcher(ReteMatcher):
             for node in touched:
                 node.pending = False
                 if node.added:
-                    added.extend(node.added)
-                    node.added = set()
+                    added.extend(node.added.values())
+                    node.added = {}
                 if node.removed:
-                    removed.extend(node.removed)
-                    node.removed = set()
+                    removed.extend(node.removed.values())
+                    node.removed = {}
             touched.clear()
         return added, removed
 
@@ -571,7 +594,7 @@ class LeanReteMatcher(ReteMatcher):
             context = test(fact)
             if context is not None:
                 if facts is None:
-                    facts = frozenset((fact,))
+                    facts = (fact,)
                 for port in ports:
                     port(valid, facts, context)
 
