@@ -184,9 +184,8 @@ class LeanEngine(KnowledgeEngine):
         if kwargs:
             super().reset(**kwargs)
             return
-        self.agenda = Agenda()
-        self.facts = LeanFactList()
-        self.matcher.reset()
+        if not self._pristine():
+            self.forget()
         if self._initial_only:  # what it yields (a copy of InitialFact()), made at once
             self._declare((InitialFact(),))
         else:
@@ -199,6 +198,15 @@ class LeanEngine(KnowledgeEngine):
         self.agenda = Agenda()
         self.facts = LeanFactList()
         self.matcher.reset()
+
+    def _pristine(self) -> bool:
+        """Whether agenda, fact list and matcher are as `forget` leaves them (none used since:
+        a reset has nothing to empty)."""
+        facts = self.facts
+        return not (facts or facts.last_index or facts.added or facts.removed
+                    or facts.reference_counter or facts.duplication or self.agenda.activations) \
+            and type(facts) is LeanFactList and type(self.agenda) is Agenda \
+            and getattr(self.matcher, "_empty", False)
 
     def declare(self, *facts: Any) -> Any:
         if not self.facts:
@@ -224,8 +232,9 @@ class LeanEngine(KnowledgeEngine):
         execution = 0
         agenda_watched = watchers.worth("AGENDA", "DEBUG")
         while steps > 0 and self.running:
-            added, removed = self.get_activations()
-            self.strategy.update_agenda(self.agenda, added, removed)
+            if self.facts.added or self.facts.removed:  # (else the matcher has nothing new)
+                added, removed = self.get_activations()
+                self.strategy.update_agenda(self.agenda, added, removed)
             if agenda_watched:  # pragma: no cover - experta's debug listing
                 for idx, act in enumerate(self.agenda.activations):
                     watchers.AGENDA.debug("%d: %r %r", idx, act.rule.__name__,
