@@ -217,3 +217,4 @@ def test_packed_features_round_trip_and_refuse_damage():
     assert back.terms[1][back.codes[1][299]] == "thing299"
     assert unpack(blob[:len(blob) // 2]) is None
     assert unpack(b"btcbrF1\n" + blob[8:]) is None
+

@@ -340,6 +340,82 @@ def test_a_robot_follows_a_large_import_by_reloading(db, monkeypatch):
         assert b.retrieve(parse("bring me a glass of coke"), k=1)[0].case.category == "bring"
 
 
+def test_a_re_pack_reads_only_the_rows_changed_since_the_kept_one(db, tmp_path, monkeypatch):
+    """After retains, a removal, a removed case imported again and an import of new cases,
+    the features are re-packed from the kept pack and the changed rows alone (no read of every
+    row), and hold what a pack of every row holds."""
+    from btcbr.casebase import casebase
+    from btcbr.casebase.packed import build
+    from btcbr.casebase.store import _ENTRY
+
+    monkeypatch.setattr(casebase, "BULK", 4)
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        out = tmp_path / "out"
+        cb.export(out)
+        for i in range(3):
+            cb.retain(variant(glass, i))
+        cb.remove("push-box")
+        folder = tmp_path / "new"
+        folder.mkdir()
+        for i in range(3, 12):
+            (folder / f"v-{i}.xml").write_bytes(dump(variant(glass, i)))
+        reads = []
+        stream = cb.store._stream
+        monkeypatch.setattr(cb.store, "_stream", lambda sql, *a: (reads.append(sql),
+                                                                 stream(sql, *a))[1])
+        assert cb.import_paths([folder, out / "push-box.xml"]).imported == 10
+        assert reads and all("WHERE rev >" in sql for sql in reads)  # re-packed: changes only
+        packed = cb.store.features()
+        every = build(packed.revision, cb.store._execute(f"SELECT {_ENTRY} FROM cases").fetchall())
+        assert _decoded(packed) == _decoded(every) and len(packed) == SHIPPED + 12
+        assert cb.retrieve(parse("bring me a glass of coke"), k=1)[0].case.category == "bring"
+
+
+def _decoded(features) -> dict:
+    """Each id's feature row as its values: two packs compared whatever their row order."""
+    return {case_id: (*(terms[int(codes[k])] for terms, codes in
+                        zip(features.terms, features.codes, strict=True)),
+                      int(features.minutes[k]), int(features.num_subtasks[k]),
+                      int(features.usage[k]))
+            for k, case_id in enumerate(features.ids)}
+
+
+def test_updated_features_are_those_a_full_pack_of_the_rows_gives():
+    """`packed.updated` (the kept pack plus the rows changed since) holds exactly what `build`
+    gives from every row: removed ids gone, rewritten rows (new usage) in place of the old,
+    a removed id written again back, new rows in, and an object's codes widened past 256
+    words."""
+    import random
+
+    from btcbr.casebase.packed import build, pack, unpack, updated
+
+    rng = random.Random(3)
+
+    def row(i: int, usage: int = 0) -> tuple:
+        return (f"c-{i}", rng.choice(("bring", "throw", "")), f"thing{i % 200}", "", "",
+                "kitchen", "user", rng.choice(("", "07:15", "late")), i % 5, usage)
+
+    rows = {f"c-{i}": row(i) for i in range(300)}
+    kept = unpack(pack(build(4, iter(rows.values()))))
+    assert kept.codes[1].dtype.itemsize == 1
+    removed = [f"c-{i}" for i in range(0, 300, 7)]
+    for case_id in removed:
+        del rows[case_id]
+    used = [row(i, usage=9) for i in range(1, 300, 11) if f"c-{i}" in rows]
+    back = [row(14)]  # removed, then written again
+    new = [row(1000 + i) for i in range(20)]
+    new_words = [(f"n-{i}", "bring", f"word{i}", "", "", "hall", "user", "", 1, 0)
+                 for i in range(100)]
+    changed = used + back + new + new_words
+    rows.update({r[0]: r for r in changed})
+    fresh = updated(kept, 6, removed, changed)
+    assert fresh.revision == 6 and len(fresh) == len(rows)
+    assert fresh.codes[1].dtype.itemsize == 2
+    assert _decoded(fresh) == _decoded(build(6, iter(rows.values())))
+    assert _decoded(unpack(pack(fresh))) == _decoded(fresh)
+
+
 def test_bad_database_files_give_one_line_errors(tmp_path):
     with pytest.raises(CaseBaseError, match="folder does not exist"):
         CaseBase.open(tmp_path / "nowhere" / "cases.db")

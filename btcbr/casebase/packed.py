@@ -18,7 +18,7 @@ import json
 import struct
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from itertools import islice
+from itertools import compress, islice
 from typing import TYPE_CHECKING
 
 from btcbr.casebase.features import minutes
@@ -60,32 +60,75 @@ def code_type(words: int) -> type:
 def build(revision: int, rows: Iterable[Sequence]) -> Features:
     """Features from rows of (id, *FEATURE_COLUMNS, usage), as a store's columns give them
     (taken a chunk at a time, column by column: a few list operations per value)."""
+    packer = _Packer([[""] for _ in STRINGS])
+    packer.add(rows)
+    return packer.features(revision)
+
+
+def updated(features: Features, revision: int, removed: Iterable[str],
+            rows: Sequence[Sequence]) -> Features:
+    """`features` at `revision`: without the `removed` ids, with `rows` (as `build` takes
+    them: every row written since, new or rewritten) in place of their ids' old ones. Only
+    the changes are read: after an import of a thousand cases into a million, re-packing
+    costs a pass over the arrays, not a read of every row. (Words no row uses any more stay
+    in `terms` until a full `build`; no code points at them.)"""
     import numpy as np
 
-    ids: list[str] = []
-    lookup: list[dict[str, int]] = [{"": 0} for _ in STRINGS]
-    codes: list[list[int]] = [[] for _ in STRINGS]
-    mins: list[int] = []
-    counts: list[int] = []
-    usage: list[int] = []
-    times: dict[str, int] = {}
-    rows = iter(rows)
-    while chunk := list(islice(rows, _CHUNK)):
-        columns = list(zip(*chunk, strict=True))
-        ids += columns[0]
-        for f, words in enumerate(lookup):
-            codes[f] += [words.setdefault(w or "", len(words)) for w in columns[1 + f]]
-        for text in set(columns[7]) - times.keys():
-            m = minutes(text) if text else None
-            times[text] = -1 if m is None else m
-        mins += map(times.__getitem__, columns[7])
-        counts += columns[8]
-        usage += columns[9]
-    return Features(revision, ids, [list(words) for words in lookup],
-                    [np.array(c, dtype=code_type(len(words))) for c, words in zip(codes, lookup,
-                                                                                 strict=True)],
-                    np.array(mins, dtype=np.int16), np.array(counts, dtype=np.int32),
-                    np.array(usage, dtype=np.int64))
+    gone = set(removed).union(r[0] for r in rows)
+    if not gone.isdisjoint(features.ids):  # (an import's new ids: one pass in C)
+        keep = np.fromiter((i not in gone for i in features.ids), dtype=bool,
+                           count=len(features))
+        ids = list(compress(features.ids, keep.tolist()))
+    else:
+        keep, ids = slice(None), list(features.ids)
+    packer = _Packer([list(words) for words in features.terms])
+    packer.add(rows)
+    new = packer.features(revision)
+    return Features(revision, ids + new.ids, new.terms,
+                    [np.concatenate((np.asarray(old[keep], dtype=c.dtype), c))
+                     for old, c in zip(features.codes, new.codes, strict=True)],
+                    *(np.concatenate((old[keep], c)) for old, c in (
+                        (features.minutes, new.minutes),
+                        (features.num_subtasks, new.num_subtasks),
+                        (features.usage, new.usage))))
+
+
+class _Packer:
+    """Rows taken into lists column by column, each string feature's words numbered from
+    `terms` (its first word "") on."""
+
+    def __init__(self, terms: list[list[str]]) -> None:
+        self.ids: list[str] = []
+        self.lookup = [{w: c for c, w in enumerate(words)} for words in terms]
+        self.codes: list[list[int]] = [[] for _ in STRINGS]
+        self.mins: list[int] = []
+        self.counts: list[int] = []
+        self.usage: list[int] = []
+        self.times: dict[str, int] = {}
+
+    def add(self, rows: Iterable[Sequence]) -> None:
+        rows = iter(rows)
+        while chunk := list(islice(rows, _CHUNK)):
+            columns = list(zip(*chunk, strict=True))
+            self.ids += columns[0]
+            for f, words in enumerate(self.lookup):
+                self.codes[f] += [words.setdefault(w or "", len(words)) for w in columns[1 + f]]
+            for text in set(columns[7]) - self.times.keys():
+                m = minutes(text) if text else None
+                self.times[text] = -1 if m is None else m
+            self.mins += map(self.times.__getitem__, columns[7])
+            self.counts += columns[8]
+            self.usage += columns[9]
+
+    def features(self, revision: int) -> Features:
+        import numpy as np
+
+        return Features(revision, self.ids, [list(words) for words in self.lookup],
+                        [np.array(c, dtype=code_type(len(words)))
+                         for c, words in zip(self.codes, self.lookup, strict=True)],
+                        np.array(self.mins, dtype=np.int16),
+                        np.array(self.counts, dtype=np.int32),
+                        np.array(self.usage, dtype=np.int64))
 
 
 def _arrays(features: Features) -> list[np.ndarray]:

@@ -27,7 +27,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any, Protocol
 
-from btcbr.casebase.packed import FEATURE_COLUMNS, Features, build, pack, unpack
+from btcbr.casebase.packed import FEATURE_COLUMNS, Features, build, pack, unpack, updated
 from btcbr.core.errors import CaseBaseError
 
 SCHEMA_VERSION = 2
@@ -297,12 +297,23 @@ class SqlStore:
         return self.snapshot()
 
     def snapshot(self) -> Features:
-        """Read every feature row at one revision, pack it and keep it (best effort: a
-        read-only base still opens, from its rows)."""
+        """Pack every feature row at one revision and keep it (best effort: a read-only base
+        still opens, from its rows). From the snapshot kept, when fewer rows changed since
+        than it holds, only the changed rows are read (`packed.updated`): an import of a few
+        thousand cases into a million does not re-read the million."""
         with self._reading(), self._consistent():
             revision = _revision(self)
+            row = self._fetch_blob("SELECT data FROM snapshot")
+            kept = unpack(row[0]) if row else None
             try:
-                features = build(revision, self._stream(f"SELECT {_ENTRY} FROM cases"))
+                if kept is not None and _behind(self, kept.revision) <= len(kept):
+                    since = (kept.revision,)
+                    removed = [r[0] for r in self._execute(
+                        "SELECT id FROM removed WHERE rev > ?", since).fetchall()]
+                    features = updated(kept, revision, removed, list(self._stream(
+                        f"SELECT {_ENTRY} FROM cases WHERE rev > ?", since)))
+                else:
+                    features = build(revision, self._stream(f"SELECT {_ENTRY} FROM cases"))
             except (TypeError, ValueError, OverflowError) as error:  # a row edited by hand
                 raise CaseBaseError(f"the case base is damaged (a feature row: {error})",
                                     "restore it from a backup, or give another --db",
