@@ -25,8 +25,7 @@ from btcbr.rtdl.model import RTDL_NAMESPACE
 from btcbr.rtdl.source import Key, SourceMap
 
 _NS = f"{{{RTDL_NAMESPACE}}}"
-_SUBTASK, _ACTION, _NUMAT, _RECOVERY = (f"{_NS}{t}" for t in (
-    "SUBTASK", "ATOMICACTION", "NUMAT", "RECOVERY"))
+_NUMAT, _RECOVERY = f"{_NS}NUMAT", f"{_NS}RECOVERY"
 _NUMST, _METADATA, _CONTEXT = (f"{_NS}{t}" for t in ("NUMST", "METADATA",
                                                      "CONTEXTINFORMATION"))
 # the case's and its context's text features, by tag (as `io._case` reads them: first one)
@@ -74,9 +73,9 @@ def _vouch(root: etree._Element) -> Vouched | None:
     usage = 0
     names = taxonomy.subtasks()
     for child in root:
-        tag = child.tag
-        if tag == _SUBTASK:
-            step_id, name = child.get("ID"), child.get("NAME")
+        step_id = child.get("ID")
+        if step_id is not None:  # a SUBTASK: of a CASE's children, only they have an ID
+            name = child.get("NAME")
             if step_id in seen or name not in names or child.get("CASEREF") is not None:
                 return None
             key = ("st", len(subtasks))
@@ -85,25 +84,25 @@ def _vouch(root: etree._Element) -> Vouched | None:
             prefix = f"{step_id}."
             actions: list[str] = []
             edges: list[etree._Element] = []
-            count = None
-            for item in child:
-                tag = item.tag
-                if tag == _ACTION:
-                    action_id, action = item.get("ID"), item.get("NAME")
-                    value = item.get("VALUE", "")
-                    if (action_id in seen or not action_id.startswith(prefix)
-                            or action_id == prefix or not _fits(action, value)):
-                        return None
-                    seen[action_id] = key
-                    actions.append(action_id)
-                    steps.append((name, action, value))
-                elif tag == _NUMAT:
-                    count = int(item.text)
-                elif tag == _RECOVERY:
+            at = _numat_at(child)
+            count = int(child[at].text)
+            for item in child[at + 1:]:  # its ATOMICACTIONs, then its RECOVERYs (schema order)
+                action_id = item.get("ID")
+                if action_id is None:  # (of the two, only an ATOMICACTION has an ID)
                     edges.append(item)
+                    continue
+                action, value = item.get("NAME"), item.get("VALUE", "")
+                if (action_id in seen or not action_id.startswith(prefix)
+                        or action_id == prefix or not _fits(action, value)):
+                    return None
+                seen[action_id] = key
+                actions.append(action_id)
+                steps.append((name, action, value))
             if count != len(actions) or edges and not _edges_pass(edges, actions, key, seen):
                 return None
-        elif tag == _RECOVERY:
+            continue
+        tag = child.tag
+        if tag == _RECOVERY:
             recoveries.append(child)
         elif tag == _NUMST:
             declared = int(child.text)
@@ -126,6 +125,16 @@ def _vouch(root: etree._Element) -> Vouched | None:
         return None
     values["num_subtasks"] = len(subtasks)
     return Vouched(root.get("ID"), root.sourceline, values, steps, source, usage, created)
+
+
+def _numat_at(subtask: etree._Element) -> int:
+    """Where a schema-valid SUBTASK's NUMAT is: after its TARGET and SHOBJECT, each optional
+    (looked at from the likeliest place: the walk reads three tags a sub-task, not one a
+    child)."""
+    for at in (2, 1):
+        if len(subtask) > at and subtask[at].tag == _NUMAT:
+            return at
+    return 0
 
 
 def _edges_pass(edges: list[etree._Element], siblings: list[str], key: Key,
