@@ -340,9 +340,9 @@ async def test_f1_goes_back_to_the_command_box_after_a_run(manager):
         await paste_into(pilot, "#answer", ANSWER)
         await wait_until(pilot, lambda: not app.session.active)
         await pilot.click("#log")
-        assert app.focused is app.event_log
+        await wait_until(pilot, lambda: app.focused is app.event_log)
         await pilot.press("f1")
-        assert app.focused is app.command_box
+        await wait_until(pilot, lambda: app.focused is app.command_box)
         await pilot.press(*"hi")
         assert app.command_box.value == "hi"
 
@@ -382,6 +382,7 @@ async def test_f9_saves_the_camera_frames(manager, tmp_path):
         await pilot.pause()
         assert footer_keys(app)["f9"] == "Camera"
         await pilot.press("f9")
+        await wait_until(pilot, lambda: len(list((tmp_path / "export").glob("*/*.png"))) == 6)
         folders = list((tmp_path / "export").iterdir())
         assert [f.name for f in folders] == ["camera-00000.0s"]
         names = sorted(p.name for p in folders[0].iterdir())
