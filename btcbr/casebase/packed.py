@@ -75,12 +75,11 @@ def updated(features: Features, revision: int, removed: Iterable[str],
     import numpy as np
 
     gone = set(removed).union(r[0] for r in rows)
-    if not gone.isdisjoint(features.ids):  # (an import's new ids: one pass in C)
-        keep = np.fromiter((i not in gone for i in features.ids), dtype=bool,
-                           count=len(features))
-        ids = list(compress(features.ids, keep.tolist()))
-    else:
-        keep, ids = slice(None), list(features.ids)
+    keep: np.ndarray | slice = slice(None)  # (an import's new ids: all kept, found in C)
+    ids = list(features.ids)
+    if not gone.isdisjoint(ids):
+        keep = np.fromiter((i not in gone for i in ids), dtype=bool, count=len(ids))
+        ids = list(compress(ids, keep.tolist()))
     packer = _Packer([list(words) for words in features.terms])
     packer.add(rows)
     new = packer.features(revision)
