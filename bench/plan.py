@@ -40,6 +40,9 @@ stages, `first_tick_ms`, `plan_complete_ms` and `house_load_ms` are CPU time of 
 well (`time.process_time`, the same clock): on a shared, loaded machine wall time mostly
 measures the wait for a core. btcbr's wall times are beside (`first_tick_wall_ms`,
 `plan_complete_wall_ms`); `fd_end_to_end_ms` is wall time (it includes process starts).
+At each house size btcbr and Fast Downward are measured in turn, `ROUNDS` times, and each
+figure is the median of the samples pooled over the rounds: a machine whose speed drifts
+during the run (other tenants, frequency) slows both sides alike, so their ratio holds.
 At 2x and 4x btcbr adapts over the grown world knowledge and plans the same legs over the real
 house's footprints copied side by side (`tiled_grid`: the copies' hallways joined, as in the
 PDDL); the first tick still runs in the real PyBullet house.
@@ -71,6 +74,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -205,6 +209,7 @@ def house_load(robot: PyBulletRobot, copies: int = 1) -> tuple[float, int]:
 
 
 STAGES = ("parse", "retrieve", "adapt", "compile", "first_tick", "path_plans")
+ROUNDS = 3  # btcbr and Fast Downward measured in turn, this many times per house size
 RUNS = itertools.count(1)  # each plan's blackboard namespace
 
 
@@ -248,8 +253,9 @@ def plan_once(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
 
 
 def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
-              profile: dict, knowledge: dict, copies: int, repeats: int) -> dict[str, float]:
-    """Medians (CPU ms unless `_wall`): each stage, to the first tick, to the complete plan
+              profile: dict, knowledge: dict, copies: int, repeats: int
+              ) -> dict[str, list[float]]:
+    """Samples (CPU seconds unless `_wall`): each stage, to the first tick, to the complete plan
     with the house's roadmap built at load (`plan_complete`) and with none kept
     (`plan_complete_cold`: the first path plan builds it), and the house load itself."""
     stages: dict[str, list[float]] = {s: [] for s in STAGES}
@@ -273,13 +279,12 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
                                                         knowledge, copies)[0]))
         robot.reset()
         runs["path_plans_astar"].append(plan_paths(robot, legs, copies, astar=True)[0])
-    result = {f"{s}_ms": statistics.median(v) * 1e3 for s, v in stages.items()}
-    result.update({f"{k}_ms": statistics.median(v) * 1e3 for k, v in runs.items()})
-    return result
+    return {f"{k}_ms": v for k, v in (*stages.items(), *runs.items())}
 
 
 # ---------------------------------------------------------------------- Fast Downward
-def time_fd(domain: Path, prob: Path, config: str, repeats: int) -> dict[str, float]:
+def time_fd(domain: Path, prob: Path, config: str, repeats: int) -> dict[str, list]:
+    """Samples (seconds) of FD's translator, its search process and its own search time."""
     translator, search = fd_paths()
     env = {**os.environ, "PYTHONPATH": str(translator)}
     sas = prob.with_suffix(f".{config}.sas")
@@ -301,12 +306,26 @@ def time_fd(domain: Path, prob: Path, config: str, repeats: int) -> dict[str, fl
             raise SystemExit(f"Fast Downward ({config}) found no plan for {prob}:\n{run.stdout}")
         fd_search_s.append(float(found.group(1)))
         length = int(steps.group(1))
-    ms = {k: statistics.median(v) * 1e3 for k, v in (("translate_ms", translate_s),
-                                                      ("search_process_ms", search_s),
-                                                      ("search_ms", fd_search_s))}
-    ms["end_to_end_ms"] = ms["translate_ms"] + ms["search_process_ms"]
-    ms["length"] = length
-    return ms
+    return {"translate_ms": translate_s, "search_process_ms": search_s,
+            "search_ms": fd_search_s, "length": [length]}
+
+
+def medians(samples: dict[str, list[float]]) -> dict[str, float]:
+    """Each key's median, seconds as ms (`length`: as it is)."""
+    return {k: v[-1] if k == "length" else statistics.median(v) * 1e3
+            for k, v in samples.items()}
+
+
+def interleaved(rounds: int, measures: dict) -> dict[str, dict[str, list]]:
+    """Each measure (a name: a function giving samples) run in turn, `rounds` times, their
+    samples pooled: a machine whose speed drifts during a run slows each side alike, so the
+    ratio between them holds."""
+    pooled: dict[str, dict[str, list]] = {name: {} for name in measures}
+    for _ in range(rounds):
+        for name, measure in measures.items():
+            for key, values in measure().items():
+                pooled[name].setdefault(key, []).extend(values)
+    return pooled
 
 
 # ---------------------------------------------------------------------- pyperplan
@@ -378,9 +397,16 @@ def main() -> None:
             doors |= {f"{d}_{k}" for d in open_doors for k in range(2, copies + 1)}
             prob = folder / f"problem{tag or '_x1'}.pddl"
             prob.write_text(problem(grown, "dock", "coke_can", "user", doors))
-            ours = time_ours(shipped, robot, engine, profile, grown, copies, repeats)
+            pooled = interleaved(ROUNDS, {
+                "btcbr": partial(time_ours, shipped, robot, engine, profile, grown, copies,
+                                 -(-repeats // ROUNDS)),
+                **{c: partial(time_fd, domain, prob, c, -(-max(3, repeats // 3) // ROUNDS))
+                   for c in FD_CONFIGS}})
+            ours = medians(pooled.pop("btcbr"))
+            fd = {c: medians(v) for c, v in pooled.items()}
+            for f in fd.values():
+                f["end_to_end_ms"] = f["translate_ms"] + f["search_process_ms"]
             nodes = house_load(robot, copies)[1]
-            fd = {c: time_fd(domain, prob, c, max(3, repeats // 3)) for c in FD_CONFIGS}
             pyper = {s: time_pyperplan(domain, prob, s, args.limit) for s in seeds}
             lama, opt = fd["lama-first"], fd["opt-lmcut"]
             seeds_text = ", ".join(f"{s}: " + ("timeout" if r is None else f"{r['total_ms']:.0f}")
