@@ -92,3 +92,32 @@ def test_plain_facts_made_at_once_are_those_their_constructors_make():
         assert all(type(f.copy()) is type(f) and f.copy() == f for f in got)
     with pytest.raises(KeyError):
         plain_facts(plain)[0]["missing"]
+
+
+def test_things_by_type_are_those_a_scan_of_the_house_finds():
+    """`of_type`, `thing` and the rules' `things_of` (one look at each thing per Facts) answer
+    as a scan over the knowledge does, types compared with ==: odd types, missing ones, a
+    name that is also a type."""
+    from btcbr.cognition.engine import CognitiveEngine
+
+    house = {**KNOWLEDGE, "cup_2": {"type": "cup"}, "cup": {"type": "mug"}, "odd": {"type": 3},
+             "bare": {}, "listed": {"type": ["cup"]}, "three": {"type": 3.0}}
+    f = Facts(knowledge=house)
+    engine = CognitiveEngine()._engine
+    engine.begin(None, f)
+    for word in ["cup", "mug", "coke", 3, "missing", "", "kitchen", *house]:
+        scan = sorted(n for n, info in house.items() if info.get("type") == word)
+        assert list(f.of_type(word)) == scan, word
+        assert engine.things_of(word) == sorted(
+            (n, info) for n, info in house.items() if n == word or info.get("type") == word)
+        if word:
+            named = (word, house[word]) if word in house else \
+                (scan[0], house[scan[0]]) if scan else None
+            assert f.thing(word) == named
+
+
+def test_facts_are_made_at_once_only_of_values_experta_keeps():
+    from btcbr.cognition.facts import Constraint, kept_facts
+
+    assert kept_facts([(Constraint, dict(name="carry", value="upright"))]) is not None
+    assert kept_facts([(Constraint, dict(name="carry", value=["upright"]))]) is None

@@ -63,6 +63,11 @@ EXPERTAS_CYCLE = {name: getattr(KnowledgeEngine, name)
                   for name in ("reset", "declare", "run", "get_deffacts")}
 
 
+def experta_declare_checked(engine: KnowledgeEngine, checked: int, *facts: Fact) -> object:
+    """What `LeanEngine.declare_checked` stands for: experta's declare, every fact checked."""
+    return KnowledgeEngine.declare(engine, *facts)
+
+
 def stock_engine() -> CognitiveEngine:
     """The same rule sets over experta's own matcher, strategy and engine cycle, as shipped
     (imported after btcbr.cognition, which makes experta importable on this Python), but for
@@ -80,8 +85,8 @@ def stock_engine() -> CognitiveEngine:
     for phase, tuned in engine._engines.items():
         cls = type(tuned)
         stock = type(f"Stock{cls.__name__}", (cls,), {
-            **EXPERTAS_CYCLE, "__matcher__": ReteMatcher,
-            "__strategy__": TieBrokenDepthStrategy})
+            **EXPERTAS_CYCLE, "declare_checked": experta_declare_checked,
+            "__matcher__": ReteMatcher, "__strategy__": TieBrokenDepthStrategy})
         engine._engines[phase] = stock()
     engine._engine = engine._engines["plan"]
     return engine
@@ -99,6 +104,7 @@ def test_the_engines_differ_only_in_the_matcher_and_cycle():
     for name, method in EXPERTAS_CYCLE.items():
         assert getattr(type(stock), name) is method
         assert getattr(type(tuned), name) is not method
+    assert type(stock).declare_checked is experta_declare_checked
 
 
 def test_forgetting_leaves_nothing_of_the_last_run():
@@ -275,6 +281,10 @@ class Every(KnowledgeEngine):
     def tested(self, x):
         self.note("tested", x=x)
 
+    @Rule(B(x=MATCH.x, y=MATCH.y), TEST(lambda *, x, y: x == y), salience=-1)
+    def keyword_test(self, x, y):  # (its parameters can only be given by name)
+        self.note("keyword_test", x=x, y=y)
+
     @Rule(AS.c << C(MATCH.a, W()), B(x=MATCH.a))
     def positional(self, c, a):
         self.note("positional", c=c, a=a)
@@ -412,6 +422,39 @@ def test_every_construct_fires_alike_in_the_engine():
         assert seen[0] == seen[1]
         fired += len(seen[0][0])
     assert fired > 100  # the rules do fire
+
+
+class E(Fact):
+    """Any fields: no rule names it."""
+
+
+def test_duplicates_are_refused_whatever_the_order_of_their_keys():
+    """experta's duplicate rule (same class, same items) against the lean fact list's
+    identities (values in the class's key order): facts given with their keys in other
+    orders, with fewer or more keys, positional ones, declared alone and in batches, the
+    same fact list and answers; retracted ones may come again."""
+    class Lean(LeanEngine, Every):
+        __matcher__ = LeanReteMatcher
+        __strategy__ = DepthStrategy
+
+    rng = random.Random(3)
+    kinds = [dict(x=1, z=2), dict(z=2, x=1), dict(x=1), dict(z=2), dict(x=1, z=2, w=3),
+             dict(w=3, z=2, x=1), dict(x=(1, 2), z="2"), dict(z="2", x=(1, 2)), {}]
+    for _ in range(20):
+        batches = [[rng.choice(kinds) for _ in range(rng.randint(1, 4))] for _ in range(6)]
+        seen = []
+        for cls in (Every, Lean):
+            engine = cls()
+            engine.reset()
+            answers = []
+            for k, batch in enumerate(batches):
+                given = [E(**fields) for fields in batch] + [C(k % 2, 0)]
+                answers.append(engine.declare(*given))
+                if k % 3 == 2 and len(engine.facts) > 2:  # one of them goes: it may come again
+                    engine.retract(list(engine.facts.values())[1])
+            seen.append(([None if a is None else a["__factid__"] for a in answers],
+                         [(i, repr(f)) for i, f in engine.facts.items()]))
+        assert seen[0] == seen[1]
 
 
 @pytest.mark.parametrize("bad", [A(x=P(bool)), A(x__y=1), A(**{"_x__y_": 1}), "A(x=1)"])

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections import deque
+from collections.abc import Callable
 from itertools import chain, repeat
 from typing import Any
 
@@ -42,6 +43,7 @@ def _check_declarable(facts: tuple) -> None:
 
 NOT_PLAIN = object()  # `declare_plain`'s answer when a fact is not plain (nothing declared)
 _ORDERS: dict[type, tuple] = {}  # a fact class -> the keys its identities list values by
+_SETDEFAULT: Callable[..., Any] = dict.setdefault  # (vars: a mapping proxy, to mypy)
 _KEPT_KINDS = frozenset((str, int, float, bool, type(None), tuple))  # no conditional elements
 
 
@@ -80,7 +82,7 @@ class LeanFactList(FactList):
             fact.validate()
         return self._add(fact, self._get_fact_id(fact))
 
-    def declare_plain(self, facts: tuple) -> Any:
+    def declare_plain(self, facts: tuple, checked: int = 0) -> Any:
         """`declare` of each of `facts`, the last one's answer, when experta's checks before a
         declaration pass on all of them and none holds a special key: `Fact`s keyed by
         strings without a double underscore (or as an identified fact of their class is), no
@@ -89,8 +91,9 @@ class LeanFactList(FactList):
         validates its fields, the watcher logs or one is a duplicate. A declared fact's hash
         (which experta computes from all its items on first use, and keeps) is its index
         instead, at no cost: equal facts (same class and items, the index included) hash
-        alike still."""
-        classes = list(map(type, facts))
+        alike still. The values of the first `checked` facts are not looked at: their maker
+        checked they are of types experta's `freeze` keeps (none a conditional element)."""
+        classes: list[Any] = list(map(type, facts))
         orders = list(map(_ORDERS.get, classes))
         if None in orders and not all(isinstance(fact, Fact) for fact in facts):
             return NOT_PLAIN
@@ -100,7 +103,7 @@ class LeanFactList(FactList):
                                      for shape in keys for k in shape):
             return NOT_PLAIN
         values = list(map(tuple, map(dict.values, facts)))
-        kinds = set(map(type, chain.from_iterable(values)))
+        kinds = set(map(type, chain.from_iterable(values[checked:])))
         if not kinds <= _KEPT_KINDS and any(issubclass(kind, ConditionalElement)
                                             for kind in kinds):
             return NOT_PLAIN
@@ -120,7 +123,7 @@ class LeanFactList(FactList):
         start = self.last_index
         ids = range(start, start + len(facts))
         deque(map(dict.__setitem__, facts, repeat("__factid__"), ids), 0)
-        deque(map(dict.setdefault, map(vars, facts), repeat("_hash"), ids), 0)  # see above
+        deque(map(_SETDEFAULT, map(vars, facts), repeat("_hash"), ids), 0)  # see above
         self.update(zip(ids, facts, strict=True))
         self.last_index = start + len(facts)
         self.added.extend(facts)
@@ -213,8 +216,16 @@ class LeanEngine(KnowledgeEngine):
             watchers.ENGINE.warning("Declaring fact before reset()")
         return self._declare(facts)
 
-    def _declare(self, facts: tuple) -> Any:
-        last = self.facts.declare_plain(facts)
+    def declare_checked(self, checked: int, *facts: Any) -> Any:
+        """`declare(*facts)`, the first `checked` of which hold values of the types experta's
+        `freeze` keeps as they are only (str, int, float, bool, None, tuple: their maker
+        checked), none a conditional element: those values are not looked at again."""
+        if not self.facts:
+            watchers.ENGINE.warning("Declaring fact before reset()")
+        return self._declare(facts, checked)
+
+    def _declare(self, facts: tuple, checked: int = 0) -> Any:
+        last = self.facts.declare_plain(facts, checked)
         if last is NOT_PLAIN:
             _check_declarable(facts)
             last = None

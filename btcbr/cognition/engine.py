@@ -32,6 +32,7 @@ from btcbr.cognition.facts import (
     SubTaskFact,
     Tie,
     Wanted,
+    kept_facts,
     plain_facts,
 )
 from btcbr.cognition.interaction_model import InteractionModel
@@ -146,8 +147,10 @@ class CognitiveEngine:
         engine = self._engines[phase]
         engine.reset()
         engine.begin(case, facts)
-        case_facts = self._case_facts(case, facts) if case is not None else []
-        engine.declare(Phase(name=phase), *case_facts, *extra)
+        case_facts, checked = self._case_facts(case, facts) if case is not None else ([], True)
+        # the phase's and the case's facts hold plain values only (checked as they were made)
+        engine.declare_checked(1 + len(case_facts) if checked else 0,
+                               Phase(name=phase), *case_facts, *extra)
         engine.run(MAX_FIRINGS)
         # still firing (and not stopped on purpose): a rule re-activates itself, which is a bug
         if engine.agenda.activations and not engine.stopped:
@@ -155,7 +158,9 @@ class CognitiveEngine:
                                f"{engine.agenda.activations[0].rule.__name__}")
         return list(engine.records)
 
-    def _case_facts(self, case: Case, facts: Facts) -> list:
+    def _case_facts(self, case: Case, facts: Facts) -> tuple[list, bool]:
+        """The facts of the case, the user and the robot, and whether they were made at once
+        (`kept_facts`: every value's type checked)."""
         shape = ""
         if case.object:
             engine = self._engine
@@ -179,7 +184,8 @@ class CognitiveEngine:
         c = facts.capabilities
         made.append((Robot, dict(grippers=c.grippers, arms=c.arms, battery=c.battery,
                                  payload_kg=c.payload_kg)))
-        return plain_facts(made)
+        kept = kept_facts(made)
+        return (plain_facts(made), False) if kept is None else (kept, True)
 
     @staticmethod
     def _profile_fact(facts: Facts) -> Profile:

@@ -13,8 +13,8 @@ from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from itertools import chain
-from operator import itemgetter
+from itertools import chain, compress, repeat
+from operator import eq, itemgetter, methodcaller
 from typing import Any
 
 from experta import Fact
@@ -105,20 +105,24 @@ class Facts:
         names = self.of_type(word)
         return (names[0], self.knowledge[names[0]]) if names else None
 
-    def of_type(self, word: str) -> list[str]:
-        """The names of the world's things of type `word`, in name order."""
-        return sorted(self._by_type.get(word, ()))
+    def of_type(self, word: str) -> tuple[str, ...]:
+        """The names of the world's things of type `word`, in name order. Looked for once per
+        word (per `Facts`: per call of the engine), over the names and types listed once."""
+        found = self._of_type.get(word)
+        if found is None:
+            names, types = self._types
+            found = self._of_type[word] = tuple(sorted(compress(names, map(eq, types,
+                                                                           repeat(word)))))
+        return found
 
     @cached_property
-    def _by_type(self) -> dict[str, list[str]]:
-        """The world's names by type (a string): the rules look things up by type several
-        times a call, this looks at each thing once (per `Facts`: per call)."""
-        by_type: dict[str, list[str]] = {}
-        for name, info in self.knowledge.items():
-            kind = info.get("type")
-            if isinstance(kind, str):
-                by_type.setdefault(kind, []).append(name)
-        return by_type
+    def _types(self) -> tuple[list[str], list[Any]]:
+        """The world's names and their types, in the same order."""
+        return list(self.knowledge), list(map(_TYPE, self.knowledge.values()))
+
+    @cached_property
+    def _of_type(self) -> dict[str, tuple[str, ...]]:
+        return {}
 
     def room_of(self, word: str) -> str:
         """The room a world name or type is in ("" when not known); a room is its own room."""
@@ -154,17 +158,25 @@ def plain_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[Plai
     """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
     one experta's `freeze` keeps and no class has fields (defaults) of its own (the only
     ones experta's constructor notes anything for)."""
+    facts = kept_facts(made)
+    return [cls(**values) for cls, values in made] if facts is None else facts
+
+
+def kept_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[PlainFact] | None:
+    """`plain_facts`' facts, made at once, when every value is of a type in KEPT and no class
+    has fields of its own; else None."""
     classes = list(map(_first, made))
     fields = list(map(_second, made))
     if any(cls.__fields__ for cls in set(classes)) or \
             not set(map(type, chain.from_iterable(map(dict.values, fields)))) <= KEPT:
-        return [cls(**values) for cls, values in made]
+        return None
     out: list[PlainFact] = list(map(_new, classes))
     deque(map(_update, out, fields), 0)
     return out
 
 
 _first, _second = itemgetter(0), itemgetter(1)
+_TYPE = methodcaller("get", "type")
 _new, _update = dict.__new__, dict.update
 
 

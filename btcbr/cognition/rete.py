@@ -27,7 +27,10 @@ then the newest facts first) without it, and breaks its ties by definition order
 
 from __future__ import annotations
 
+import bisect
+import inspect
 from collections.abc import Callable
+from operator import attrgetter, itemgetter
 from typing import Any
 
 from experta.activation import Activation
@@ -309,14 +312,22 @@ class _Node:
 
 
 class _Where(_Node):
-    """`WhereNode`: a TEST over the bindings."""
+    """`WhereNode`: a TEST over the bindings (each of its parameters given the binding of its
+    name, None when unbound), given in the order of its parameters when all of them may be
+    (no keyword-only one): as experta gives them by name."""
 
     def __init__(self, check: WhereCheck) -> None:
         super().__init__()
         self.test, self.parameters = check.test, tuple(check.parameters)
+        kinds = {p.kind for p in inspect.signature(self.test).parameters.values()}
+        self.in_order = kinds <= {inspect.Parameter.POSITIONAL_OR_KEYWORD}
 
     def activate(self, valid: bool, facts: tuple, context: dict) -> None:
-        if self.test(**{k: context.get(k) for k in self.parameters}):
+        if self.in_order:
+            passed = self.test(*map(context.get, self.parameters))
+        else:
+            passed = self.test(**{k: context.get(k) for k in self.parameters})
+        if passed:
             for child in self.children:
                 child(valid, facts, context)
 
@@ -558,12 +569,10 @@ class LeanReteMatcher(ReteMatcher):
         """What experta's matcher answers: the facts through the network, then each conflict
         set's activations made and unmade, in experta's order of those nodes (only the nodes
         activated since the last look can have any)."""
-        for fact in deleting or ():
-            self._empty = False
-            self._send(False, fact)
-        for fact in adding or ():
-            self._empty = False
-            self._send(True, fact)
+        if deleting:
+            self._send(False, deleting)
+        if adding:
+            self._send(True, adding)
         added: list = []
         removed: list = []
         touched = self._touched
@@ -580,23 +589,26 @@ class LeanReteMatcher(ReteMatcher):
             touched.clear()
         return added, removed
 
-    def _send(self, valid: bool, fact: Any) -> None:
-        """A fact (a token of it) down the alpha paths of its class it passes (of those its
+    def _send(self, valid: bool, facts: list) -> None:
+        """Each fact (a token of it) down the alpha paths of its class it passes (of those its
         value of the class's indexed field leaves: the others test another value)."""
-        facts = None
-        paths, index = self._roots.get(type(fact), _NO_PATHS)
-        if index is not None:
-            field, buckets, rest = index
-            value = dict.get(fact, field, _MISSING)
-            if value is _MISSING or type(value) in _INDEXED:
-                paths = buckets.get(value, rest)
-        for test, ports in paths:
-            context = test(fact)
-            if context is not None:
-                if facts is None:
-                    facts = (fact,)
-                for port in ports:
-                    port(valid, facts, context)
+        self._empty = False
+        roots = self._roots
+        for fact in facts:
+            paths, index = roots.get(type(fact), _NO_PATHS)
+            if index is not None:
+                field, buckets, rest = index
+                value = dict.get(fact, field, _MISSING)
+                if value is _MISSING or type(value) in _INDEXED:
+                    paths = buckets.get(value, rest)
+            token = None
+            for test, ports in paths:
+                context = test(fact)
+                if context is not None:
+                    if token is None:
+                        token = (fact,)
+                    for port in ports:
+                        port(valid, token, context)
 
     def reset(self) -> None:
         """Wipe the memories of the joins, negations and conflict sets (none to wipe when no
@@ -664,5 +676,19 @@ class DepthStrategy(_CachedDepthStrategy):
     first: dict = {}  # noqa: RUF012 - never changed in place: an engine sets its own
 
     def get_key(self, activation):  # noqa: ANN001, ANN201 - experta's signature
-        facts = sorted((f["__factid__"] for f in activation.facts), reverse=True)
+        facts = sorted(map(_FACT_ID, activation.facts), reverse=True)
         return (activation.rule.salience, facts, -self.first.get(activation.rule._wrapped, 0))
+
+    def _update_agenda(self, agenda, added, removed):  # noqa: ANN001, ANN202 - experta's
+        """experta's: the removed out, then each added one put after those of a key not above
+        its own (`bisect.insort`), the keys compared as such, not through `Activation`'s
+        ordering (the same comparisons)."""
+        if removed:
+            super()._update_agenda(agenda, (), removed)
+        activations = agenda.activations
+        for act in added:
+            act.key = key = self.get_key(act)
+            activations.insert(bisect.bisect_right(activations, key, key=_KEY), act)
+
+
+_FACT_ID, _KEY = itemgetter("__factid__"), attrgetter("key")

@@ -127,7 +127,7 @@ class RuleBase(LeanEngine):
         knowledge = self.facts_in.knowledge
         names = self.facts_in.of_type(word)
         if word in knowledge and word not in names:
-            names = sorted((*names, word))
+            names = tuple(sorted((*names, word)))
         return [(n, knowledge[n]) for n in names]
 
     def rooms(self) -> list[str]:

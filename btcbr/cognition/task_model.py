@@ -26,6 +26,7 @@ from btcbr.cognition.rulebase import (
 M = "task"
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
 SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
+_NOTHING: dict = {}  # what the house knows of a name it lacks (never changed)
 
 
 def _is_grasp(name: str) -> bool:
@@ -97,8 +98,9 @@ class TaskModel(RuleBase):
         if not knowledge or self.case is None:
             return
         query = self.facts_in.query
-        named = sorted({n for st in self.case.subtasks for n in (st.target, st.object)
-                        if n.endswith("_door") or knowledge.get(n, {}).get("kind") == "door"})
+        names = {n for st in self.case.subtasks for n in (st.target, st.object)}
+        named = sorted(n for n in names
+                       if n.endswith("_door") or knowledge.get(n, _NOTHING).get("kind") == "door")
         if not named:
             return
         room = self.facts_in.room_of(loc) or loc
