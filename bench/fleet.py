@@ -33,8 +33,10 @@ uses `--db postgresql://...`. On a shared machine, wall time includes waiting fo
 seconds are printed beside it. Last line: one JSON object: `lost_writes`, `duplicate_ids`
 (both backends), `propagation_p99_ms` (PostgreSQL), `open_1m_s` and `import_cases_per_s` (the
 slower backend's), `import_speedup` (fast path over full path, wall, the smaller of the two
-backends), then `fleet` and `large` (every figure above, per backend; an import's also gives
-the CPU per file of this process, `main_us_per_file`: staging, merging, re-packing, and of
+backends), `import_into_1m_cases_per_s` (a quarter of `--import-n` files imported into the
+large base, the slower backend: what a robot's sync into a fleet's base costs), then `fleet`
+and `large` (every figure above, per backend; an import's also gives the CPU per file of this
+process, `main_us_per_file`: staging, merging, re-packing, and of
 its workers, `workers_us_per_file`: reading, parsing, checking), `open_1m_s_by_backend` and
 `load_average`. `--import-only`: the import part alone (both backends, each with its full-path
 baseline); its JSON has `import_cases_per_s`, `import_speedup`, `large` and `load_average`.
@@ -285,14 +287,16 @@ def open_figures(db: str | Path) -> dict:
             "retrieve_ms": round(timed["retrieve_ms"], 2)}
 
 
-def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False) -> dict:
-    """`cases import` of n generated files into `db` (a fresh base); `full_path`: every file
-    through the full path, as before the fast path (the baseline)."""
-    folder = work / "import"
+def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False,
+                   first: int = 0) -> dict:
+    """`cases import` of n generated files into `db` (a fresh base, or one of `first` cases:
+    the files' ids follow its); `full_path`: every file through the full path, as before the
+    fast path (the baseline)."""
+    folder = work / f"import-{first}-{n}"
     if not folder.exists():
         folder.mkdir()
         rng = random.Random(7)
-        for i in range(n):
+        for i in range(first, first + n):
             (folder / f"gen-{i:07d}.xml").write_bytes(document(i, rng))
     from btcbr.casebase import CaseBase, importing
 
@@ -317,6 +321,23 @@ def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False) 
             "main_us_per_file": round(main / n * 1e6, 1),
             "workers_us_per_file": round(workers / n * 1e6, 1),
             "load_average": round(os.getloadavg()[0], 2)}
+
+
+def repack_every_row_s(db: str | Path) -> float:
+    """Seconds to pack the features from every row (read and packed, not written), as every
+    re-pack did before one started from the kept pack: the baseline of an import into a large
+    base."""
+    from btcbr.casebase.packed import build
+    from btcbr.casebase.store import _ENTRY, open_store
+
+    store = open_store(db, None)
+    try:
+        with store._reading(), store._consistent():
+            t = time.perf_counter()
+            build(0, store._stream(f"SELECT {_ENTRY} FROM cases"))
+            return round(time.perf_counter() - t, 2)
+    finally:
+        store.close()
 
 
 def baseline_open(n: int, work: Path) -> float:
@@ -397,6 +418,13 @@ def main() -> None:
                   f"x{o['speedup']}); index {o['index_bytes_per_case']} B/case, peak "
                   f"{o['peak_bytes_per_case']} B/case; retrieve {o['retrieve_ms']} ms "
                   f"(built in {built:.0f} s, not timed)", flush=True)
+            i = import_figures(db, args.import_n // 4, work, first=args.cases)
+            i["repack_every_row_s"] = repack_every_row_s(db)
+            large[backend]["import_into_large"] = i
+            print(f"{backend:10s} import {i['imported']} files into the {args.cases} cases: "
+                  f"{i['cases_per_s']} cases/s wall, its re-pack reading only the new rows; "
+                  f"a re-pack reading every row, as before, takes {i['repack_every_row_s']} s "
+                  "alone", flush=True)
         for backend, db, full in (("sqlite", str(work / "import.db"), False),
                                   ("sqlite", str(work / "import-full.db"), True),
                                   ("postgresql", url("imp"), False),
@@ -432,6 +460,8 @@ def main() -> None:
         "duplicate_ids": pg["duplicate_ids"] + results["sqlite"]["duplicate_ids"],
         "propagation_p99_ms": pg["propagation_p99_ms"],
         "open_1m_s": max(large[b]["open_s"] for b in large), **imports,
+        "import_into_1m_cases_per_s": min(large[b]["import_into_large"]["cases_per_s"]
+                                          for b in large),
         "fleet": results, "large": large,
         "open_1m_s_by_backend": {b: large[b]["open_s"] for b in large},
         "load_average": os.getloadavg()[0]}))
