@@ -24,7 +24,7 @@ Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
 PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
-ROWS_AT_ONCE = 24  # nodes whose last legs a roadmap route tries together (more than a room has)
+ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
@@ -524,7 +524,7 @@ class Roadmap:
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
         nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
-        small = np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp
+        small = np.dtype(np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp)
         ei, ej = cells[0].astype(small), cells[1].astype(small)
         ni, nj = self.cells[0].astype(small), self.cells[1].astype(small)
         index = np.arange(m, dtype=small)
