@@ -1,6 +1,7 @@
-"""The runs and groups against the scan (hypothesis): for any case base (uniform or made from a
-few prototypes, with ties), any query (full or only some features stated) and any k, `rank` and
-`within` return exactly what keying every case returns, and the distances are the formula's."""
+"""The runs and groups, and the plain-Python key of small bases, against the scan (hypothesis):
+for any case base (uniform or made from a few prototypes, with ties), any query (full or only
+some features stated) and any k, `rank` and `within` return exactly what keying every case
+returns, and the distances are the formula's."""
 
 import math
 import random
@@ -58,8 +59,12 @@ def test_runs_rank_is_brute_force_rank(n, seed, prototypes, stated, k, distance,
     full = _case(rng, None)
     query = {name: full[name] or None for name in stated}
     with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(index_module, "PLAIN", 0)
         mp.setattr(index_module, "SMALL", 10**9)  # brute force: the scan
         want = _answers(index, query, k, distance)
+        mp.setattr(index_module, "PLAIN", 10**9)  # the plain-Python key, whatever the size
+        assert _answers(index, query, k, distance) == want
+        mp.setattr(index_module, "PLAIN", 0)
         mp.setattr(index_module, "SMALL", 0)  # groups and runs, whatever the size
         mp.setattr(index_module, "SCAN_SHARE", share)  # 0: always fall back
         assert _answers(index, query, k, distance) == want
@@ -89,17 +94,19 @@ def test_bulk_loads_the_same_index_add_builds():
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(n=st.integers(1, 300), seed=st.integers(0, 10**6), prototypes=st.sampled_from([0, 3]),
        changes=st.integers(1, 60), small=st.sampled_from([0, 10**9]),
+       plain=st.sampled_from([0, 10**9]),
        stated=st.sets(st.sampled_from([*WORDS, "time", "num_subtasks"]), max_size=8),
        k=st.sampled_from([1, 5, 40]))
 def test_changes_after_the_runs_are_built_answer_as_a_fresh_build(n, seed, prototypes, changes,
-                                                                   small, stated, k):
+                                                                   small, plain, stated, k):
     """Cases added, removed and used after the first query (kept in place: runs left, a tail)
-    give exactly what an index built afresh from the same cases gives, on both paths."""
+    give exactly what an index built afresh from the same cases gives, on every path."""
     index, rng = _build(n, seed, prototypes, keep=1.0)
     full = _case(rng, None)
     query = {name: full[name] or None for name in stated}
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(index_module, "SMALL", small)
+        mp.setattr(index_module, "PLAIN", plain)  # 10**9: the plain key (its lists made anew)
         mp.setattr(index_module, "TAIL", 10**9)  # never rebuilt: the tail and freed slots
         _answers(index, query, k, 0.2)  # builds the runs
         for i in range(changes):

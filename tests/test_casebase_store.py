@@ -321,6 +321,44 @@ def test_import_in_worker_processes_checks_across_chunks(db, tmp_path, monkeypat
     assert count(db) == SHIPPED + 25
 
 
+def test_sqlite_sees_every_commit_at_once(case_db):
+    """The revision is read again only after a commit (SQLite's `data_version`: another
+    process's or connection's; `total_changes`: this connection's own): what another process
+    stores or uses, or this robot retains, the very next read sees."""
+    other = textwrap.dedent(f"""
+        import sys
+        from btcbr.casebase import CaseBase
+        with CaseBase.open({str(case_db)!r}) as cb:
+            if sys.argv[1] == "teach":
+                print(cb.teach("water the plants", "Move_to_location living_room: "
+                               "InvokePathPlanner, Navigation; Wait: Wait=5").id)
+            else:
+                cb.retain(cb.get(sys.argv[1]))
+        """)
+
+    def another_process(arg: str) -> str:
+        return subprocess.run([sys.executable, "-c", other, arg], check=True, text=True,
+                              capture_output=True).stdout.strip()
+
+    with CaseBase.open(case_db) as cb:
+        assert not cb.similar_enough(cb.retrieve(parse("water the plants"), k=1)[0])
+        taught = another_process("teach")
+        best = cb.retrieve(parse("water the plants"), k=1)[0]
+        assert best.case.id == taught and cb.similar_enough(best)
+        cb.retain(cb.get(taught))  # this robot's own write
+        assert cb.get(taught).metadata.usage == 1
+        with sqlite3.connect(case_db) as conn:
+            stored = conn.execute("SELECT value FROM meta WHERE key = 'revision'").fetchone()
+        assert cb.store.revision() == int(stored[0])
+        another_process(taught)
+        assert cb.retrieve(parse("water the plants"), k=1)[0].case.metadata.usage == 2
+        with sqlite3.connect(case_db) as conn:  # another connection, by hand: a write's rows
+            conn.execute("UPDATE meta SET value = value + 1 WHERE key = 'revision'")
+            conn.execute("UPDATE cases SET usage = 7, rev = (SELECT value FROM meta WHERE "
+                         "key = 'revision') WHERE id = ?", (taught,))
+        assert cb.get(taught).metadata.usage == 7
+
+
 def test_a_robot_follows_a_large_import_by_reloading(db, monkeypatch):
     """Many rows written by another robot: the packed features it wrote are reloaded (one
     read) instead of each row added; small changes are applied row by row."""

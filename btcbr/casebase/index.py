@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from array import array
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, cast
@@ -57,6 +58,10 @@ from btcbr.casebase.vocabulary import Vocabulary
 Probe = Mapping[str, "str | int | None"]  # feature name -> stated value, None = not stated
 Index = slice | np.ndarray  # positions: a slice when consecutive (numpy views, no copies)
 
+PLAIN = 90  # a query keys the cases in plain Python while cases × passes over them is at most
+# this (a pass per stated string feature and for the constant, six per numeric column): numpy's
+# cost per call, not the cases, is most of such a scan (callgrind, the shipped 15 cases and
+# "bring a coke": 107k instructions a query against the scan's 151k; 48 cases: 218k against 162k)
 SMALL = 32768  # up to this many cases a scan is cheaper than the runs (bench/retrieval.py)
 SCAN_SHARE = 0.25  # runs (or cases) to key past this share of the cases: scan them all
 BLOCK = 1 << 15  # a scan's cases per block: its float32 temporaries stay in the L2 cache
@@ -124,8 +129,20 @@ class _Plan:
     stated: _Stated
     terms: dict[int, list[float]]  # stated string feature -> w·d² by code, float64
     key: dict[int, np.ndarray]  # the same -> float32 w·d² by code: the key's string terms
+    key_list: dict[int, list[float]]  # the same float32 values as a list (the plain key)
     q: list[float]  # the stated query columns (scaled), for the explanation
     q32: np.ndarray  # the same in float32, for the key
+
+
+@dataclass(frozen=True)
+class _Lists:
+    """The index as Python lists, for `PLAIN` cases or fewer (made by the first query after
+    a change): each string feature's codes, each numeric column's float32 values, and each
+    case's place in tie order (used more first, then the smaller id)."""
+
+    codes: list[list[int]]
+    numbers: list[list[float]]
+    tie: list[int]
 
 
 @dataclass(frozen=True)
@@ -186,6 +203,7 @@ class FeatureIndex:
         self._freed = 0  # slots freed in the runs since they were built
         self._pairs: np.ndarray | None = None  # the grouping features' codes as one (`_pair`)
         self._scan_array: np.ndarray | None = None  # `_scan_codes`
+        self._lists: _Lists | None = None  # `_plain`
         self._scratch = np.zeros(0, np.float32)  # a scan's key buffer, reused
 
     # ---------------------------------------------------------------- building
@@ -209,7 +227,7 @@ class FeatureIndex:
         self.usage[n] = usage
         self.ids.append(case_id)
         self._row_of[case_id] = n
-        self._pairs = self._scan_array = None
+        self._pairs = self._scan_array = self._lists = None
         self._enter(n)
 
     def remove(self, case_id: str) -> None:
@@ -232,7 +250,7 @@ class FeatureIndex:
                     self._tail[self._tail.index(last)] = row
                     self._tail_array = None
         self.ids.pop()
-        self._pairs = self._scan_array = None
+        self._pairs = self._scan_array = self._lists = None
 
     def usage_of(self, case_id: str) -> int:
         return int(self.usage[self._row_of[case_id]])
@@ -241,6 +259,7 @@ class FeatureIndex:
         row = self._row_of[case_id]
         self._retire(row)  # its place in tie order changes
         self.usage[row] = usage
+        self._lists = None
         self._enter(row)
 
     def bulk(self, ids: Sequence[str], terms: Sequence[Sequence[str]], codes: np.ndarray,
@@ -262,7 +281,7 @@ class FeatureIndex:
         self.numbers = np.ascontiguousarray(numbers, dtype=np.float32)
         self.usage = np.asarray(usage, dtype=np.int64).copy()
         self._cap = len(self.ids)
-        self._built = self._pairs = self._scan_array = None
+        self._built = self._pairs = self._scan_array = self._lists = None
 
     def _grow(self, cap: int) -> None:
         n = len(self.ids)
@@ -350,7 +369,7 @@ class FeatureIndex:
         """Each string feature's code width (its table has 2**bits slots)."""
         self.bits = list(bits)
         self._stated: dict[frozenset[str], _Stated] = {}  # by the stated features' names
-        self._rows: dict[tuple[int, str], tuple[list[float], np.ndarray]] = {}
+        self._rows: dict[tuple[int, str], tuple[list[float], np.ndarray, list[float]]] = {}
 
     def codes(self) -> np.ndarray:
         """Every string feature's codes (features × cases)."""
@@ -397,9 +416,10 @@ class FeatureIndex:
             d[j] = 0.0
         return d
 
-    def _term_rows(self, i: int, word: str) -> tuple[list[float], np.ndarray]:
+    def _term_rows(self, i: int, word: str) -> tuple[list[float], np.ndarray, list[float]]:
         """`word`'s w·d² to each of string feature i's terms, in float64 (a list, for the
-        explanation) and in float32 (what the key sums): from a vocabulary term's table row
+        explanation) and in float32 (what the key sums; as an array and as a list of the same
+        values, for the numpy and the plain key): from a vocabulary term's table row
         (kept until the vocabulary grows), or for a word no case uses (or of a feature too
         wide for a table) scored now."""
         known = self._rows.get((i, word))
@@ -408,7 +428,8 @@ class FeatureIndex:
         j, table = self._term_ix[i].get(word), self._dist[i]
         d = self.fuzzy_distances(i, word) if j is None or table is None else table[j]
         weight = self.strings[i].weight
-        rows = [weight * x * x for x in d.tolist()], np.float32(weight) * (d * d)
+        wd2 = np.float32(weight) * (d * d)
+        rows = [weight * x * x for x in d.tolist()], wd2, wd2.tolist()
         if j is not None and table is not None:
             self._rows[i, word] = rows
         return rows
@@ -418,14 +439,14 @@ class FeatureIndex:
         names = frozenset([name for name, value in probe.items()
                            if value is not None and value != ""])
         stated = self._stated.get(names) or self._state(names)
-        terms, key = {}, {}
+        terms, key, key_list = {}, {}, {}
         for i, name in stated.string_names:
-            terms[i], key[i] = self._term_rows(i, str(probe[name]))
+            terms[i], key[i], key_list[i] = self._term_rows(i, str(probe[name]))
         if not stated.cols:
-            return _Plan(stated, terms, key, [], _NONE)
+            return _Plan(stated, terms, key, key_list, [], _NONE)
         row = self._numeric_row(probe)
         q = [row[c] for c in stated.cols]
-        return _Plan(stated, terms, key, q, np.asarray(q, np.float32))
+        return _Plan(stated, terms, key, key_list, q, np.asarray(q, np.float32))
 
     def _state(self, names: frozenset[str]) -> _Stated:
         """The `_Stated` of a set of stated features (memoised in `_stated`)."""
@@ -709,7 +730,11 @@ class FeatureIndex:
         n = len(self.ids)
         if not n or k <= 0:
             return []
-        plan, runs = self._plan(probe), self._runs()
+        plan = self._plan(probe)
+        stated = plan.stated
+        if n * (len(stated.strings) + 6 * len(stated.cols) + (stated.const > 0)) <= PLAIN:
+            return self._rank_plain(plan, k)
+        runs = self._runs()
         found = self._rank_runs(plan, k, runs) if n > SMALL and self.strings else None
         if found is None:
             rows, key = self._scan(plan, k)
@@ -776,6 +801,48 @@ class FeatureIndex:
         rows, key = self._scan(plan, limit=limit)
         return self._answer(plan, *self._best(runs, rows, key, None))
 
+    def _rank_plain(self, plan: _Plan, k: int) -> list[Scored]:
+        """`rank` in plain Python: the scan's float32 key, each addition rounded to float32 as
+        numpy rounds it (an operation of two float32 values in float64, then rounded to
+        float32, is the float32 operation's result: 53 ≥ 2·24 + 2 bits), so the keys, the
+        order and the distances are the scan's."""
+        lists, stated = self._plain(), plan.stated
+        key: list[float] | None = None
+        for i in stated.strings:
+            wd2, codes = plan.key_list[i], lists.codes[i]
+            key = [wd2[c] for c in codes] if key is None else _f32(
+                [a + wd2[c] for a, c in zip(key, codes, strict=True)])
+        if key is None:
+            key = [0.0] * len(self.ids)
+        for j, c in enumerate(stated.cols):
+            q = float(plan.q32[j])
+            diff = _f32([x - q for x in lists.numbers[c]])
+            key = _f32([a + d for a, d in zip(key, _f32([d * d for d in diff]), strict=True)])
+        if stated.const:
+            const = float(np.float32(stated.const))
+            key = _f32([a + const for a in key])
+        best = sorted(zip(key, lists.tie, range(len(key)), strict=True))[:k]
+        rows = [r for _, _, r in best]
+        if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
+            return [Scored(r, 1.0) for r in rows]
+        why = _Why(plan, {i: [lists.codes[i][r] for r in rows] for i in stated.strings},
+                   {c: [lists.numbers[c][r] for r in rows] for c in stated.cols}, len(rows))
+        wsum = stated.scan_wsum
+        return [Scored(r, min(1.0, math.sqrt(b[0] / wsum)), why, at)
+                for at, (r, b) in enumerate(zip(rows, best, strict=True))]
+
+    def _plain(self) -> _Lists:
+        """The `_Lists` of the index as it is now (made anew after a change)."""
+        if self._lists is None:
+            n = len(self.ids)
+            usage, ids = self.usage[:n].tolist(), self.ids
+            tie = [0] * n
+            for place, row in enumerate(sorted(range(n), key=lambda r: (-usage[r], ids[r]))):
+                tie[row] = place
+            self._lists = _Lists(self.string_codes[:, :n].tolist(),
+                                 self.numbers[:, :n].tolist(), tie)
+        return self._lists
+
     def _answer(self, plan: _Plan, rows: np.ndarray, keys: np.ndarray) -> list[Scored]:
         """The Scored rows of an answer: distances from their keys, the codes and numbers
         their explanation will read taken now (the index may change before it is read)."""
@@ -783,7 +850,7 @@ class FeatureIndex:
         if stated.wsum <= 0:  # nothing stated and nothing fixed: nothing to be near
             return [Scored(r, 1.0) for r in rows.tolist()]
         why = _Why(plan, self.string_codes.take(rows, axis=1),
-                   self.numbers.take(rows, axis=1) if stated.cols else _NONE)
+                   self.numbers.take(rows, axis=1) if stated.cols else _NONE, rows.size)
         wsum = stated.scan_wsum  # at most 1: float32 rounding can take a key past Σ w
         return [Scored(r, min(1.0, math.sqrt(key / wsum)), why, at)
                 for at, (r, key) in enumerate(zip(rows.tolist(), keys.tolist(), strict=True))]
@@ -793,7 +860,7 @@ class FeatureIndex:
         plan = self._plan(probe)
         if plan.stated.wsum <= 0:
             return Scored(row, 1.0)
-        why = _Why(plan, self.string_codes[:, [row]], self.numbers[:, [row]])
+        why = _Why(plan, self.string_codes[:, [row]], self.numbers[:, [row]], 1)
         return Scored(row, math.sqrt(sum(why.terms()[0]) / plan.stated.wsum), why)
 
 
@@ -802,17 +869,22 @@ class _Why:
     Σ of squared scaled differences per numeric feature, the fixed terms; float32 noise below
     TINY is 0), worked out on first use in plain Python: k rows, a few features."""
 
-    __slots__ = ("plan", "codes", "numbers", "names", "_terms")
+    __slots__ = ("plan", "codes", "numbers", "rows", "names", "_terms")
 
-    def __init__(self, plan: _Plan, codes: np.ndarray, numbers: np.ndarray) -> None:
+    def __init__(self, plan: _Plan, codes: np.ndarray | dict[int, list[int]],
+                 numbers: np.ndarray | dict[int, list[float]], rows: int) -> None:
+        """`codes` and `numbers`: the rows' string codes and numeric columns (features × rows:
+        every feature's, or a dict of the stated features' only)."""
         self.plan, self.codes, self.numbers, self.names = plan, codes, numbers, plan.stated.names
+        self.rows = rows
         self._terms: list[tuple[float, ...]] | None = None
 
     def terms(self) -> list[tuple[float, ...]]:
         if self._terms is None:
             plan, stated = self.plan, self.plan.stated
-            codes, numbers = self.codes.tolist(), self.numbers.tolist()
-            rows = self.codes.shape[1]
+            codes, numbers, rows = self.codes, self.numbers, self.rows
+            if isinstance(codes, np.ndarray):
+                codes, numbers = codes.tolist(), cast(np.ndarray, numbers).tolist()
             columns = []  # per term, its value for each row
             for kind, what in stated.steps:
                 if kind == _STRING:
@@ -829,6 +901,11 @@ class _Why:
                     columns.append([what] * rows)
             self._terms = list(zip(*columns, strict=True))
         return self._terms
+
+
+def _f32(values: list[float]) -> list[float]:
+    """Each value rounded to the nearest float32 (as numpy's float32 arithmetic rounds)."""
+    return array("f", values).tolist()
 
 
 def _expand(first: np.ndarray, count: np.ndarray) -> np.ndarray:

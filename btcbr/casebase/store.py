@@ -638,6 +638,20 @@ class SqliteStore(SqlStore):
         got = self._conn.execute("SELECT max(version) FROM btcbr_schema").fetchone()[0]
         return int(got) if got is not None else 0
 
+    _seen: tuple[int, int] | None = None  # (data_version, total_changes) of `_seen_revision`
+    _seen_revision = 0
+
+    def revision(self) -> int:
+        """The revision, read again only after a commit: SQLite's `data_version` changes with
+        every other connection's commit (another process's too), `total_changes` with this
+        connection's writes. One PRAGMA, not a query of `meta`: every retrieve asks."""
+        with self._reading():
+            seen = (self._conn.execute("PRAGMA data_version").fetchone()[0],
+                    self._conn.total_changes)
+            if seen != self._seen:
+                self._seen_revision, self._seen = _revision(self), seen
+            return self._seen_revision
+
     @contextmanager
     def _reading(self) -> Iterator[None]:
         """A read SQLite refuses (a damaged file) becomes one line, not a traceback."""
