@@ -129,6 +129,14 @@ rect = [2.5, 0.9, 3.5, 2.0]
         assert robot.run("follow_path", path=path).state is State.SUCCESS
 
 
+def test_names_is_one_read_only_table_per_world():
+    world = load_world(WORLDS_DIR / "home.toml")
+    names = world.names()
+    assert names is world.names() and names["coke_can"] == "object"
+    with pytest.raises(TypeError):
+        names["coke_can"] = "person"  # type: ignore[index]
+
+
 def test_knowledge_is_a_fresh_copy_of_the_house_each_call():
     world = load_world(WORLDS_DIR / "home.toml")
     first = world.knowledge()

@@ -333,6 +333,10 @@ class CaseBase:
             hint = did_you_mean(case_id, self._index.ids)
             raise UnknownCase(f"no case '{case_id}' in the case base",
                               hint or "see `btcbr cases list`", path=self.location)
+        return self._indexed(case_id)
+
+    def _indexed(self, case_id: str) -> Case:
+        """`_get` of a case the index holds."""
         case = self._cases.get(case_id)
         if case is None:
             from btcbr.rtdl.io import load
@@ -368,8 +372,9 @@ class CaseBase:
         self._refresh()
         query = self._with_learned_words(query)
         probe = self._canonical(query_values(query))
-        return [Match(self._get(self._index.ids[s.row]), s.distance, s)
-                for s in self._index.rank(probe, k)]
+        index = self._index
+        return [Match(self._indexed(index.ids[s.row]), s.distance, s)
+                for s in index.rank(probe, k)]
 
     def similar_enough(self, match: Match | None, query: Query | None = None) -> bool:
         """Is this match close enough to reuse? The task verb dominates: while the query names a

@@ -76,6 +76,7 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
     names = registry.names()
     if not isinstance(names, set | frozenset):
         names = set(names)
+    specs = taxonomy.actions()
     seen: set[str] = set()
 
     def check_subtask(st: SubTask, key: Key) -> None:
@@ -90,10 +91,8 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
             if a.name not in names:
                 raise where.error(f"step {a.id}: unknown atomic action '{a.name}'",
                                   "use a name from `btcbr actions`", (*key, "a", j))
-            try:
-                problem = taxonomy.action(a.name).param.check(a.value)
-            except KeyError:
-                problem = None  # registered outside the taxonomy: the leaf checks its value
+            spec = specs.get(a.name)  # None: registered outside the taxonomy (the leaf checks)
+            problem = spec.param.check(a.value) if spec is not None else None
             if problem:
                 raise where.error(f"step {a.id} ({a.name}): {problem}", "fix the VALUE",
                                   (*key, "a", j))
@@ -161,6 +160,8 @@ class Builder:
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
         self._sizes = _sizes_of(self.repertoire)  # (action, depth) -> `_pending`
+        self._nest = self.repertoire.limits.nest
+        self._for_action = self.repertoire.for_action
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
@@ -233,13 +234,15 @@ class Builder:
         policy fits; built when first needed); the case's edges above it still take its
         failures first."""
         step, st = getattr(leaf, "step", None), getattr(leaf, "subtask", None)
-        if step is None or st is None or depth > self.repertoire.limits.nest:
+        if step is None or st is None or depth > self._nest:
             return leaf
-        policies = self.repertoire.for_action(step.name)
+        policies = self._for_action(step.name)
         if not policies:
             return leaf
+        pending = self._sizes.get((step.name, depth))
         return DefaultRecovery(leaf, policies, self.handler, (step, st, depth),
-                               self._pending(step.name, depth), self.budget, self.notify)
+                               self._pending(step.name, depth) if pending is None else pending,
+                               self.budget, self.notify)
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,
                 depth: int) -> RecoveryHandler:

@@ -62,15 +62,15 @@ def describe(leaf: behaviour.Behaviour | None) -> tuple[str, str, str]:
 
 def nodes(root: behaviour.Behaviour) -> list[behaviour.Behaviour]:
     """`root.iterate()` as a list (each node after its children, in order), without a
-    generator per level."""
+    generator per level: the nodes in pre-order with the children taken last to first, then
+    reversed."""
     out: list[behaviour.Behaviour] = []
-
-    def visit(node: behaviour.Behaviour) -> None:
-        for child in node.children:
-            visit(child)
+    stack = [root]
+    while stack:
+        node = stack.pop()
         out.append(node)
-
-    visit(root)
+        stack += node.children
+    out.reverse()
     return out
 
 

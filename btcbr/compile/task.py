@@ -51,6 +51,7 @@ from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 _NOTHING_TO_SET_UP = behaviour.Behaviour.setup
+_ENDS_WITH_ITS_CHILD = (composites.Selector, decorators.Decorator)
 
 
 class _Tree(py_trees.trees.BehaviourTree):
@@ -148,7 +149,7 @@ class TaskTree:
             while node is not None:
                 self._finishing.add(id(node))
                 parent = node.parent
-                if isinstance(parent, composites.Selector | decorators.Decorator) or (
+                if isinstance(parent, _ENDS_WITH_ITS_CHILD) or (
                         isinstance(parent, composites.Sequence)
                         and not isinstance(parent, ProgressSequence)
                         and parent.children and parent.children[-1] is node):

@@ -75,7 +75,8 @@ class ActionNode(Light):
         cls._declared = declared
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(f"{step.id} {step.name}")
+        self.name = f"{step.id} {step.name}"  # `Light.__init__`'s (a str: no check needed)
+        self.children = []
         self.step = step
         self.subtask = subtask
         self.spec = taxonomy.action(step.name)

@@ -130,7 +130,10 @@ class _Composite:
 
     def __init__(self: Any, name: str, memory: bool = True,
                  children: Iterable[behaviour.Behaviour] = ()) -> None:
-        Light.__init__(self, name)
+        if not isinstance(name, str):
+            raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
+        self.name = name
+        self.children = []
         self.current_child = None
         self.memory = memory
         self.adopt(children)

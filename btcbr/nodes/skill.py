@@ -26,8 +26,7 @@ from py_trees.common import Status
 from btcbr.core.robot import REASONS, State
 from btcbr.nodes import blackboard as keys
 from btcbr.nodes.base import ActionNode
-from btcbr.nodes.light import FAILURE, RUNNING, SUCCESS
-from btcbr.rtdl.model import AtomicAction, SubTask
+from btcbr.nodes.light import FAILURE, RUNNING, SUCCESS, OnFirstUse
 
 #: Reasons a leaf may fail with on top of the robot's skill reasons.
 LEAF_REASONS: dict[str, str] = {
@@ -117,9 +116,10 @@ class SkillNode(Leaf):
     params_used: dict[str, Any] = {}
     _not_ready: NotReady | None = None
 
-    def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(step, subtask)
-        self.skill_name = self.skill or self.spec.skill
+    @OnFirstUse
+    def skill_name(self) -> str:
+        """The skill it runs (made when first asked: most leaves of a tree never run)."""
+        return self.skill or self.spec.skill
 
     # -- for subclasses -----------------------------------------------------------------------
     def params(self) -> dict[str, Any]:

@@ -27,9 +27,11 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from btcbr.core.errors import WorldError
@@ -218,15 +220,20 @@ class World:
             kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
         return kb
 
-    def names(self) -> dict[str, str]:
-        """Every world name -> its kind (room, door, furniture, object, person)."""
+    def names(self) -> Mapping[str, str]:
+        """Every world name -> its kind (room, door, furniture, object, person): the table
+        built once per world (read-only; skills ask for it on every start)."""
+        return self._names
+
+    @cached_property
+    def _names(self) -> Mapping[str, str]:
         out: dict[str, str] = {}
         for kind, items in (("room", self.rooms), ("door", self.doors),
                             ("furniture", self.furniture), ("object", self.objects),
                             ("person", self.people)):
             for item in items:
                 out[item.name] = kind
-        return out
+        return MappingProxyType(out)
 
 
 # -- loading ------------------------------------------------------------------------------------
