@@ -137,13 +137,16 @@ def test_names_is_one_read_only_table_per_world():
         names["coke_can"] = "person"  # type: ignore[index]
 
 
-def test_knowledge_is_a_fresh_copy_of_the_house_each_call():
+def test_knowledge_is_one_read_only_table_of_the_house():
     world = load_world(WORLDS_DIR / "home.toml")
     first = world.knowledge()
     assert first == load_world(WORLDS_DIR / "home.toml").knowledge()
     assert first["coke_can"]["kind"] == "object" and first["kitchen"]["kind"] == "room"
-    first["coke_can"]["room"] = "garden"  # a caller's change stays the caller's
-    del first["kitchen"]
-    again = world.knowledge()
-    assert again["coke_can"]["room"] != "garden" and "kitchen" in again
-    assert again is not first and again["coke_can"] is not first["coke_can"]
+    with pytest.raises(TypeError):
+        first["coke_can"]["room"] = "garden"  # type: ignore[index]  # nobody changes the house
+    with pytest.raises(TypeError):
+        del first["kitchen"]  # type: ignore[attr-defined]
+    assert world.knowledge() is first
+    copy = {name: dict(info) for name, info in first.items()}  # a caller's own, to change
+    copy["coke_can"]["room"] = "garden"
+    assert world.knowledge()["coke_can"]["room"] == "kitchen"

@@ -194,15 +194,16 @@ class World:
             return ""
         return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
 
-    def knowledge(self) -> dict[str, dict[str, Any]]:
+    def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         """The house as a robot's knowledge base (`Robot.knowledge()`): name -> kind, type, room
         and what the cognitive models and the goal checks read. One definition, so every robot
-        built from a world file knows the same house. A fresh copy each call (the caller may
-        change it) of the table built once per world (a World never changes)."""
-        return {name: info.copy() for name, info in self._knowledge.items()}
+        built from a world file knows the same house. The table built once per world (a World
+        never changes), read-only: leaves ask for it on every start, so it is not copied (a
+        caller that changes it copies it: `{name: dict(info) for name, info in kb.items()}`)."""
+        return self._knowledge
 
     @cached_property
-    def _knowledge(self) -> dict[str, dict[str, Any]]:
+    def _knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         kb: dict[str, dict[str, Any]] = {}
         for r in self.rooms:
             kb[r.name] = {"kind": "room", "type": "room", "room": r.name, "rect": r.rect}
@@ -218,7 +219,7 @@ class World:
                           "mass": o.mass}
         for pe in self.people:
             kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
-        return kb
+        return MappingProxyType({name: MappingProxyType(info) for name, info in kb.items()})
 
     def names(self) -> Mapping[str, str]:
         """Every world name -> its kind (room, door, furniture, object, person): the table
