@@ -193,7 +193,7 @@ class RecoveryHandler(light.Sequence):
         return out
 
 
-class DefaultRecovery(light.Selector):
+class DefaultRecovery(light.Wired, light.Selector):
     """A step with the default recoveries that can fire for it: (step, handler …).
 
     The handlers are built when first needed — the step's first failure, or a picture, export
@@ -206,7 +206,7 @@ class DefaultRecovery(light.Selector):
     default = True
     robot: Any = None
     _board: Scope | None = None  # the run's part of the blackboard, from setup
-    _setup: dict[str, Any] = {}  # what the tree's setup gave, for handlers built later (its own
+    _setup: Mapping[str, Any] = {}  # what the tree's setup gave, for handlers built later (its own
     # once set up)
     # an activation's state, set anew when one starts (`_reset`); before the first, these
     used: dict[str, int] = {}  # policy name -> times run in this activation
@@ -250,8 +250,10 @@ class DefaultRecovery(light.Selector):
                 for node in handler.iterate():
                     node.setup(**self._setup)
 
-    def setup(self, **kwargs: Any) -> None:
-        self._setup = {**self._setup, **kwargs}
+    def wire(self, kwargs: Mapping[str, Any]) -> None:
+        """`setup(**kwargs)`: the robot and the run's blackboard, kept for handlers built
+        later."""
+        self._setup = {**self._setup, **kwargs} if self._setup else kwargs  # never changed
         self.robot = kwargs.get("robot", self.robot)
         if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
             board = kwargs.get("board")

@@ -45,12 +45,13 @@ from btcbr.compile.structure import (
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS, Wired
 from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
 _NOTHING_TO_SET_UP = behaviour.Behaviour.setup
+_WIRED = Wired.setup
 _ENDS_WITH_ITS_CHILD = (composites.Selector, decorators.Decorator)
 
 
@@ -62,14 +63,17 @@ class _Tree(py_trees.trees.BehaviourTree):
     def setup(self, timeout: float | py_trees.common.Duration = py_trees.common.Duration.INFINITE,
               visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
         """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
-        generator walk (a generator per level of the tree), and skipping the nodes whose
-        `setup` is py_trees' own (it does nothing)."""
+        generator walk (a generator per level of the tree), skipping the nodes whose `setup` is
+        py_trees' own (it does nothing), and handing a `Wired` node the one dict of arguments."""
         if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
                                                   py_trees.common.Duration.INFINITE.value):
             super().setup(timeout, visitor, **kwargs)
             return
         for node in nodes(self.root):
-            if type(node).setup is not _NOTHING_TO_SET_UP:
+            setup = type(node).setup
+            if setup is _WIRED and "setup" not in node.__dict__:  # (not one changed in place)
+                node.wire(kwargs)  # type: ignore[attr-defined]
+            elif setup is not _NOTHING_TO_SET_UP:
                 node.setup(**kwargs)
 
     def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,

@@ -28,7 +28,7 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.light import FAILURE, INVALID, SUCCESS, Light, OnFirstUse
+from btcbr.nodes.light import FAILURE, INVALID, SUCCESS, Light, OnFirstUse, Wired
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
@@ -41,7 +41,7 @@ def _no_emit(result: ActionResult) -> None:
     return None
 
 
-class ActionNode(Light):
+class ActionNode(Wired, Light):
     """Common machinery; subclasses implement `start()` and `poll()` (both non-blocking)."""
 
     #: taxonomy name(s) this class implements; set by subclasses
@@ -88,9 +88,10 @@ class ActionNode(Light):
         return {keys.param_key(self.step.id): _READ, **self._declared}
 
     # -- wiring ---------------------------------------------------------------------------
-    def setup(self, **kwargs: Any) -> None:
-        """`robot`, `dialogue`, `emit`; `namespace` of the run's blackboard and the run's
-        `board` (a `Scope` of it that all the tree's leaves share, else one of its own)."""
+    def wire(self, kwargs: Mapping[str, Any]) -> None:
+        """`setup(**kwargs)`: `robot`, `dialogue`, `emit`; `namespace` of the run's blackboard
+        and the run's `board` (a `Scope` of it that all the tree's leaves share, else one of
+        its own)."""
         self.robot = kwargs.get("robot", self.robot)
         self.dialogue = kwargs.get("dialogue", self.dialogue)
         self.emit = kwargs.get("emit", self.emit)

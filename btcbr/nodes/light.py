@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 import uuid
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import Any, Generic, TypeVar
 
 from py_trees import behaviour, blackboard, common, composites, decorators, logging
@@ -122,6 +122,18 @@ class Light(behaviour.Behaviour):
             self.children.append(child)
 
 
+class Wired:
+    """A node whose setup takes its arguments as one mapping (`wire`), mixed in first: a
+    tree's setup hands every such node its one dict of arguments (`setup(**kwargs)` makes a
+    dict per call)."""
+
+    def setup(self, **kwargs: Any) -> None:
+        self.wire(kwargs)
+
+    def wire(self, kwargs: Mapping[str, Any]) -> None:
+        raise NotImplementedError
+
+
 class _Composite:
     """What the light `Sequence` and `Selector` share (first in their bases): py_trees'
     `__init__`, children adopted, and `Composite.stop` as above."""
@@ -133,7 +145,7 @@ class _Composite:
         if not isinstance(name, str):
             raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
         self.name = name
-        self.children = []
+        self.children: list[behaviour.Behaviour] = []
         self.current_child = None
         self.memory = memory
         self.adopt(children)
