@@ -17,6 +17,9 @@ A query selects its words' rows (or scores the unknown ones), giving `w · d²` 
 - key: `Σ_f (w d²)[code_f] + Σ_c (numbers[c] - q_c)² + fixed terms` in float32, summed feature
   by feature in schema order, the same on every path. It orders the cases; equal keys are ties
   (more used first, then the smaller id).
+- a base so small that numpy's cost per call would be most of the scan (`PLAIN`: cases ×
+  the key's passes): the same key in plain Python lists, each float32 operation rounded to
+  float32 as numpy rounds it, so keys, order and distances are the scan's.
 - up to `SMALL` cases (measured crossover): a scan, the key of every case block by block, a
   limit from the first cases' k-th key, over an intp copy of the codes (numpy's take converts
   narrower indices on every call). From `PRUNE` cases the scan keys the grouping features

@@ -92,19 +92,21 @@ class ActionNode(Wired, Light):
         """`setup(**kwargs)`: `robot`, `dialogue`, `emit`; `namespace` of the run's blackboard
         and the run's `board` (a `Scope` of it that all the tree's leaves share, else one of
         its own)."""
-        self.robot = kwargs.get("robot", self.robot)
-        self.dialogue = kwargs.get("dialogue", self.dialogue)
-        self.emit = kwargs.get("emit", self.emit)
-        namespace = kwargs.get("namespace", self.namespace)
-        board = kwargs.get("board")
+        get = kwargs.get
+        self.robot = get("robot", self.robot)
+        self.dialogue = get("dialogue", self.dialogue)
+        self.emit = get("emit", self.emit)
+        was = self.namespace
+        namespace = get("namespace", was)
+        board = get("board")
         if board is not None and board.namespace == namespace:
             self._board = board
-        elif namespace != self.namespace:
+        elif namespace != was:
             self._board = None
-        if namespace != self.namespace:  # the run's own part of the blackboard
+        if namespace != was:  # the run's own part of the blackboard
             if self._bb is not None:
                 for key in self._keys:
-                    self._bb.unregister_key(keys.scoped(key, self.namespace))
+                    self._bb.unregister_key(keys.scoped(key, was))
             self.namespace = namespace
             if self._bb is not None:
                 self._register_all()
