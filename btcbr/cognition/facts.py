@@ -9,10 +9,12 @@ Fact values are plain scalars or tuples: experta freezes values and compares fac
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from itertools import chain
-from operator import itemgetter
+from functools import cached_property
+from itertools import chain, compress, repeat
+from operator import eq, itemgetter, methodcaller
 from typing import Any
 
 from experta import Fact
@@ -100,9 +102,27 @@ class Facts:
             return None
         if word in self.knowledge:
             return word, self.knowledge[word]
-        name = min((n for n, info in self.knowledge.items() if info.get("type") == word),
-                   default=None)
-        return None if name is None else (name, self.knowledge[name])
+        names = self.of_type(word)
+        return (names[0], self.knowledge[names[0]]) if names else None
+
+    def of_type(self, word: str) -> tuple[str, ...]:
+        """The names of the world's things of type `word`, in name order. Looked for once per
+        word (per `Facts`: per call of the engine), over the names and types listed once."""
+        found = self._of_type.get(word)
+        if found is None:
+            names, types = self._types
+            found = self._of_type[word] = tuple(sorted(compress(names, map(eq, types,
+                                                                           repeat(word)))))
+        return found
+
+    @cached_property
+    def _types(self) -> tuple[list[str], list[Any]]:
+        """The world's names and their types, in the same order."""
+        return list(self.knowledge), list(map(_TYPE, self.knowledge.values()))
+
+    @cached_property
+    def _of_type(self) -> dict[str, tuple[str, ...]]:
+        return {}
 
     def room_of(self, word: str) -> str:
         """The room a world name or type is in ("" when not known); a room is its own room."""
@@ -138,19 +158,25 @@ def plain_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[Plai
     """`cls(**fields)` of each (cls, fields): the same facts, made at once when every value is
     one experta's `freeze` keeps and no class has fields (defaults) of its own (the only
     ones experta's constructor notes anything for)."""
-    classes = set(map(_first, made))
-    values = chain.from_iterable(map(dict.values, map(_second, made)))
-    if any(cls.__fields__ for cls in classes) or not set(map(type, values)) <= KEPT:
-        return [cls(**fields) for cls, fields in made]
-    out: list[PlainFact] = []
-    for cls, fields in made:
-        fact: PlainFact = _new(cls)
-        _update(fact, fields)
-        out.append(fact)
+    facts = kept_facts(made)
+    return [cls(**values) for cls, values in made] if facts is None else facts
+
+
+def kept_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[PlainFact] | None:
+    """`plain_facts`' facts, made at once, when every value is of a type in KEPT and no class
+    has fields of its own; else None."""
+    classes = list(map(_first, made))
+    fields = list(map(_second, made))
+    if any(cls.__fields__ for cls in set(classes)) or \
+            not set(map(type, chain.from_iterable(map(dict.values, fields)))) <= KEPT:
+        return None
+    out: list[PlainFact] = list(map(_new, classes))
+    deque(map(_update, out, fields), 0)
     return out
 
 
 _first, _second = itemgetter(0), itemgetter(1)
+_TYPE = methodcaller("get", "type")
 _new, _update = dict.__new__, dict.update
 
 
