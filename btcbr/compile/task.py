@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import py_trees
 from py_trees import behaviour, composites, decorators
@@ -72,7 +72,7 @@ class _Tree(py_trees.trees.BehaviourTree):
         for node in nodes(self.root):
             setup = type(node).setup
             if setup is _WIRED and "setup" not in node.__dict__:  # (not one changed in place)
-                node.wire(kwargs)  # type: ignore[attr-defined]
+                cast(Wired, node).wire(kwargs)
             elif setup is not _NOTHING_TO_SET_UP:
                 node.setup(**kwargs)
 
