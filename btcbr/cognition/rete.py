@@ -185,30 +185,35 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
             guards.append(_fact_test(check))
     get = dict.get
 
-    def path(fact: Any) -> dict | None:
-        for field, value in literals:
-            actual = get(fact, field, _MISSING)
-            if actual is _MISSING or not value == actual:
-                return None
-        for field, match in predicates:
-            actual = get(fact, field, _MISSING)
-            if actual is _MISSING or not match(actual):
-                return None
-        for guard in guards:
-            if not guard(fact):
-                return None
+    def path(fact: Any) -> dict | None:  # (each loop only when it has work: none is cheaper)
+        if literals:
+            for field, value in literals:
+                actual = get(fact, field, _MISSING)
+                if actual is _MISSING or not value == actual:
+                    return None
+        if predicates:
+            for field, match in predicates:
+                actual = get(fact, field, _MISSING)
+                if actual is _MISSING or not match(actual):
+                    return None
+        if guards:
+            for guard in guards:
+                if not guard(fact):
+                    return None
         context: dict = {} if capture is None else {capture: fact}
-        for bind, field in wilds:
-            actual = get(fact, field, _MISSING)
-            if actual is _MISSING:
-                return None
-            context[bind] = actual
-        for binder in binders:
-            match = binder(fact)
-            if not match:
-                return None
-            if match is not True:
-                context.update(match)
+        if wilds:
+            for bind, field in wilds:
+                actual = get(fact, field, _MISSING)
+                if actual is _MISSING:
+                    return None
+                context[bind] = actual
+        if binders:
+            for binder in binders:
+                match = binder(fact)
+                if not match:
+                    return None
+                if match is not True:
+                    context.update(match)
         return context
     return path
 
@@ -350,6 +355,8 @@ class _Join(_Node):
             self.left.append((facts, context))
         else:
             _forget(self.left, facts, context)
+        if not self.right:
+            return
         match, merge = self.match, self.merge
         for other_facts, other in self.right:
             if match is None or match(context, other):
@@ -366,6 +373,8 @@ class _Join(_Node):
             self.right.append((facts, context))
         else:
             _forget(self.right, facts, context)
+        if not self.left:
+            return
         match, merge = self.match, self.merge
         for other_facts, other in self.left:
             if match is None or match(other, context):
