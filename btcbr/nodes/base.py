@@ -28,7 +28,7 @@ from btcbr.core.robot import Robot
 from btcbr.core.status import State
 from btcbr.dialogue import Dialogue
 from btcbr.nodes import blackboard as keys
-from btcbr.nodes.light import FAILURE, INVALID, SUCCESS, Light, OnFirstUse
+from btcbr.nodes.light import FAILURE, INVALID, SUCCESS, Light, OnFirstUse, Wired
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 _READ, _WRITE = 1, 2  # what a leaf declared for a key
@@ -41,7 +41,7 @@ def _no_emit(result: ActionResult) -> None:
     return None
 
 
-class ActionNode(Light):
+class ActionNode(Wired, Light):
     """Common machinery; subclasses implement `start()` and `poll()` (both non-blocking)."""
 
     #: taxonomy name(s) this class implements; set by subclasses
@@ -75,7 +75,8 @@ class ActionNode(Light):
         cls._declared = declared
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
-        super().__init__(f"{step.id} {step.name}")
+        self.name = f"{step.id} {step.name}"  # `Light.__init__`'s (a str: no check needed)
+        self.children = []
         self.step = step
         self.subtask = subtask
         self.spec = taxonomy.action(step.name)
@@ -87,22 +88,25 @@ class ActionNode(Light):
         return {keys.param_key(self.step.id): _READ, **self._declared}
 
     # -- wiring ---------------------------------------------------------------------------
-    def setup(self, **kwargs: Any) -> None:
-        """`robot`, `dialogue`, `emit`; `namespace` of the run's blackboard and the run's
-        `board` (a `Scope` of it that all the tree's leaves share, else one of its own)."""
-        self.robot = kwargs.get("robot", self.robot)
-        self.dialogue = kwargs.get("dialogue", self.dialogue)
-        self.emit = kwargs.get("emit", self.emit)
-        namespace = kwargs.get("namespace", self.namespace)
-        board = kwargs.get("board")
+    def wire(self, kwargs: Mapping[str, Any]) -> None:
+        """`setup(**kwargs)`: `robot`, `dialogue`, `emit`; `namespace` of the run's blackboard
+        and the run's `board` (a `Scope` of it that all the tree's leaves share, else one of
+        its own)."""
+        get = kwargs.get
+        self.robot = get("robot", self.robot)
+        self.dialogue = get("dialogue", self.dialogue)
+        self.emit = get("emit", self.emit)
+        was = self.namespace
+        namespace = get("namespace", was)
+        board = get("board")
         if board is not None and board.namespace == namespace:
             self._board = board
-        elif namespace != self.namespace:
+        elif namespace != was:
             self._board = None
-        if namespace != self.namespace:  # the run's own part of the blackboard
+        if namespace != was:  # the run's own part of the blackboard
             if self._bb is not None:
                 for key in self._keys:
-                    self._bb.unregister_key(keys.scoped(key, self.namespace))
+                    self._bb.unregister_key(keys.scoped(key, was))
             self.namespace = namespace
             if self._bb is not None:
                 self._register_all()
