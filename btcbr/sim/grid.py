@@ -481,6 +481,8 @@ class Roadmap:
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
+        grid._probe_fractions()  # (likewise what its routes' line checks read)
+        grid._free_bytes()
         return cls(grid, nodes, dist, hop, (ci, cj))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
