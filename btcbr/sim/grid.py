@@ -24,7 +24,7 @@ Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
 PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
-ROWS_AT_ONCE = 24  # nodes whose last legs a roadmap route tries together (more than a room has)
+ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
@@ -46,6 +46,8 @@ class Grid:
     _roadmap: Roadmap | None = None
     _areas: np.ndarray | None = None
     _free: np.ndarray | None = None
+    _probe_t: np.ndarray | None = None
+    _free_b: bytes | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -151,7 +153,7 @@ class Grid:
         """For every row k, whether the segment a[k]-b[k] is `line_free` (same sampling); `a`
         may be one row for all. `inside`: every a and b is known to lie in a free cell (so every
         sample lies in the grid, which is convex), which spares the bounds checks."""
-        counts, ok = self._probes_free(a, b, inside)
+        _, counts, ok = self._probes_free(a, b, inside)
         if np.logical_or.reduce(ok):
             ok[ok] = self._samples_free(a[ok] if len(a) > 1 else a, b[ok], counts[ok], inside)
         return ok
@@ -159,7 +161,7 @@ class Grid:
     def first_free(self, a: np.ndarray, b: np.ndarray, inside: bool = False) -> int:
         """The first row k whose segment a[k]-b[k] is `line_free` (as `segments_free`), -1 if
         none: the rows whose probes pass are looked at in full a few at a time, in order."""
-        counts, ok = self._probes_free(a, b, inside)
+        _, counts, ok = self._probes_free(a, b, inside)
         return self._first_full(a, b, counts, ok.nonzero()[0], inside)
 
     def _first_full(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray, rows: np.ndarray,
@@ -175,15 +177,46 @@ class Grid:
         return -1
 
     def _probes_free(self, a: np.ndarray, b: np.ndarray, inside: bool
-                     ) -> tuple[np.ndarray, np.ndarray]:
-        """Each segment's sample count (`line_free`'s) and whether a few of its samples (spread
-        along it) are free: most blocked segments fail there, cheaply."""
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each segment's length, its sample count (`line_free`'s) and whether a few of its
+        samples (spread along it) are free: most blocked segments fail there, cheaply."""
         d = b - a
-        counts = np.maximum(1, (np.hypot(d[:, 0], d[:, 1]) / (self.res * 0.5)).astype(np.intp))
-        t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
-        ok = self._points_free(a[:, 0, None] + d[:, 0, None] * t,
-                               a[:, 1, None] + d[:, 1, None] * t, inside)
-        return counts, np.logical_and.reduce(ok, axis=1)
+        span = np.hypot(d[:, 0], d[:, 1])
+        counts = (span / (self.res * 0.5)).astype(np.intp)
+        np.maximum(counts, 1, out=counts)
+        if inside:  # (no segment inside the grid is longer than its diagonal)
+            t = self._probe_fractions().take(counts, axis=0)
+        else:
+            t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
+        return span, counts, np.logical_and.reduce(self._points_free(a, d, t, inside), axis=1)
+
+    def _probe_free(self, a: tuple[float, float], b: np.ndarray, count: int) -> bool:
+        """`_probes_free` of one segment inside the grid whose sample count is known, in plain
+        Python (the same points and cells): cheaper than numpy's calls for one."""
+        (ox, oy), res, free = self.origin, self.res, self._free_bytes()
+        ax, ay = a
+        dx, dy = float(b[0]) - ax, float(b[1]) - ay
+        width = self.blocked.shape[1] + 1
+        for step in range(1, PROBES + 1):
+            t = (count * step // (PROBES + 1)) / count
+            if not free[int((ax + dx * t - ox) / res) * width + int((ay + dy * t - oy) / res)]:
+                return False
+        return True
+
+    def _free_bytes(self) -> bytes:
+        """`_free_padded` as bytes (computed once per grid): plain Python reads them fastest."""
+        if self._free_b is None:
+            self._free_b = self._free_padded().tobytes()
+        return self._free_b
+
+    def _probe_fractions(self) -> np.ndarray:
+        """Row n: where a segment of n + 1 samples is probed (`_probes_free`'s fractions), for
+        every n up to the most a segment inside the grid has (computed once per grid)."""
+        if self._probe_t is None:
+            n = np.arange(int(2 * math.hypot(*self.blocked.shape)) + 2)[:, None]
+            self._probe_t = (n * PROBE_STEPS // (PROBES + 1)) / np.maximum(n, 1)
+            self._probe_t.flags.writeable = False
+        return self._probe_t
 
     def _samples_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray,
                       inside: bool = False) -> np.ndarray:
@@ -212,25 +245,26 @@ class Grid:
             return np.zeros(0, dtype=bool)
         t = np.minimum(np.arange(int(np.maximum.reduce(counts)) + 1), counts[:, None]) \
             / counts[:, None]
-        d = b - a
-        return np.logical_and.reduce(self._points_free(a[:, 0, None] + d[:, 0, None] * t,
-                                                       a[:, 1, None] + d[:, 1, None] * t,
-                                                       inside), axis=1)
+        return np.logical_and.reduce(self._points_free(a, b - a, t, inside), axis=1)
 
-    def _points_free(self, x: np.ndarray, y: np.ndarray, inside: bool = False) -> np.ndarray:
-        """`free(x, y)` of every point; `inside`: every point is known to lie in the grid."""
-        nx, ny = self.blocked.shape
-        if inside:  # non-negative: truncation is the floor
-            i = ((x - self.origin[0]) / self.res).astype(np.intp)
-            j = ((y - self.origin[1]) / self.res).astype(np.intp)
-        else:
-            i = np.floor((x - self.origin[0]) / self.res).astype(np.intp)
-            j = np.floor((y - self.origin[1]) / self.res).astype(np.intp)
-            np.minimum(i, nx, out=i)  # outside the grid: index -1 or n, the padding's cells
-            np.maximum(i, -1, out=i)
-            np.minimum(j, ny, out=j)
-            np.maximum(j, -1, out=j)
-        i *= ny + 1
+    def _points_free(self, a: np.ndarray, d: np.ndarray, t: np.ndarray,
+                     inside: bool = False) -> np.ndarray:
+        """`free` of the points a[k] + d[k] * t[k, s] (a: a row per segment or one for all);
+        `inside`: every point is known to lie in the grid."""
+        cells = []
+        for axis, n in enumerate(self.blocked.shape):
+            u = d[:, axis, None] * t  # (in place from here: the same arithmetic, no copies)
+            u += a[:, axis, None]
+            u -= self.origin[axis]
+            u /= self.res
+            if inside:  # non-negative: truncation is the floor
+                cells.append(u.astype(np.intp))
+            else:  # outside the grid: index -1 or n, the padding's cells
+                c = np.floor(u, out=u).astype(np.intp)
+                np.minimum(c, n, out=c)
+                cells.append(np.maximum(c, -1, out=c))
+        i, j = cells
+        i *= self.blocked.shape[1] + 1
         i += j
         return self._free_padded().take(i)
 
@@ -369,14 +403,16 @@ class Grid:
             if 0 <= si - ai < h and 0 <= sj - aj < w and goals[si - ai, sj - aj]:
                 return [start, self.center(si, sj)]
             labels = self.areas()
-            gi, gj = np.nonzero(entry_cells(goals)
-                                & (labels[ai:ai + h, aj:aj + w] == labels[si, sj]))
+            ends = entry_cells(goals)
+            ends &= labels[ai:ai + h, aj:aj + w] == labels[si, sj]
+            gi, gj = np.nonzero(ends)
             if not gi.size:
                 return None  # no goal cell in the start's free area
             gi += ai
             gj += aj
             xs, ys = self.axes()
-            path = self.roadmap().route(start, np.column_stack((xs[gi], ys[gj])), (gi, gj))
+            path = self.roadmap().route(start, np.concatenate((xs[gi, None], ys[gj, None]), 1),
+                                        (gi, gj))
             if path is not None:
                 return path
         if at != (0, 0) or goals.shape != self.blocked.shape:
@@ -465,70 +501,81 @@ class Roadmap:
         plus its distance to the ends' bounding box), a few nodes at a time, their tries
         shortest first, each checked in full with its first leg."""
         g, nodes, m = self.grid, self.nodes, len(ends)
-        ranks = sorted({0, 1, *(2 ** k for k in range(1, m.bit_length())), m - 1} - {m})
+        ranks = rank_positions(m)
+        r = len(ranks)
         here = np.asarray([start], dtype=float)
         away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
         near = away.argsort(kind="stable")
-        steps = np.maximum(1, (away[near[:1]] / (g.res * 0.5)).astype(np.intp))  # line_free's
-        if g._samples_free(here, ends[near[:1]], steps, True)[0]:
+        n0 = int(near[0])
+        steps = max(1, int(away[n0] / (g.res * 0.5)))  # line_free's
+        if g._probe_free(start, ends[n0], steps) and \
+                g._block_free(here, ends[n0:n0 + 1], np.asarray([steps]), True)[0]:
             # the nearest end in sight: no way to an end is shorter than that line
-            return [start, (float(ends[near[0], 0]), float(ends[near[0], 1]))]
+            return [start, (float(ends[n0, 0]), float(ends[n0, 1]))]
         tries = ends[near[ranks]]
-        counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
+        legs, counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
         seen[0] = False  # (the nearest, just seen not to be in sight)
-        k = g._first_full(here, tries, counts, seen[:len(ranks)].nonzero()[0], True)
+        k = g._first_full(here, tries, counts, seen[:r].nonzero()[0], True)
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
-        leg_counts = counts[len(ranks):]
+        legs, leg_counts = legs[r:], counts[r:]  # start -> every node
         if cells is None:  # (centres: exact)
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
-        ei, ej = cells
-        legs = np.hypot(nodes[:, 0] - start[0], nodes[:, 1] - start[1])
+        nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
+        small = np.dtype(np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp)
+        ei, ej = cells[0].astype(small), cells[1].astype(small)
+        ni, nj = self.cells[0].astype(small), self.cells[1].astype(small)
+        index = np.arange(m, dtype=small)
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
         gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
         # the first legs that may lead to better, taken as in sight when their probes pass:
         # the way found is checked in full with them (and found again without its first leg
         # if that fails)
-        sees = ((legs + gap < best) & seen[len(ranks):]).nonzero()[0]
+        sees = ((legs + gap < best) & seen[r:]).nonzero()[0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
             through = legs[sees, None] + self.dist[sees]
-            first = through.argmin(axis=0)
-            so_far = through[first, np.arange(len(nodes))]
-            first = sees[first]
+            first = sees[through.argmin(axis=0)]
+            so_far = through.min(axis=0)
             bound = so_far + gap
             order = bound.argsort(kind="stable")
             bound = bound[order]
             found, at, size = best, 0, ROWS_AT_ONCE
             while at < len(order) and bound[at] < found:  # the most promising nodes first
                 take = order[at:at + size][bound[at:at + size] < found]
-                at, size = at + size, size * 2
-                di, dj = self.cells[0][take, None] - ei, self.cells[1][take, None] - ej
-                cells_away = di * di + dj * dj
+                at, size = at + size, size * 4
+                # each node's ends by distance in cells (di * di + dj * dj), ties by index:
+                # keyed by distance * m + index
+                keys = ni[take, None] - ei
+                keys *= keys
+                dj = nj[take, None] - ej
+                dj *= dj
+                keys += dj
+                keys *= m
+                keys += index
                 if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
-                    keep = so_far[take] + np.sqrt(np.minimum.reduce(cells_away, axis=1)) \
+                    keep = so_far[take] + np.sqrt(np.minimum.reduce(keys, axis=1) // m) \
                         * (g.res * (1 - 1e-9)) < found  # (below its float distance)
                     if not keep.all():
                         if not keep.any():
                             continue
-                        take, cells_away = take[keep], cells_away[keep]
-                near_k = cells_away.argsort(axis=1, kind="stable")
-                tried = near_k[:, ranks]
-                total = (so_far[take, None] + np.hypot(nodes[take, 0, None] - ends[tried, 0],
-                                                       nodes[take, 1, None] - ends[tried, 1])
-                         ).ravel()
+                        take, keys = take[keep], keys[keep]
+                ranked = np.sort(keys, axis=1)
+                tried = ranked[:, ranks] % m
+                off = nodes[take, None] - ends[tried]
+                total = (so_far[take, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
                 pairs = (total < found).nonzero()[0]
                 if not pairs.size:
                     continue
                 pairs = pairs[total[pairs].argsort(kind="stable")]  # shortest first
-                pw, pk = np.divmod(pairs, len(ranks))
+                pw, pk = np.divmod(pairs, r)
                 w, first_seen = self._first_way(here, take[pw], ends[tried[pw, pk]], first,
                                                 leg_counts)
                 if w >= 0:
                     found, v, v_end, v_near, v_seen = float(total[pairs[w]]), \
-                        int(take[pw[w]]), int(pk[w]), near_k[pw[w]], first_seen
+                        int(take[pw[w]]), int(pk[w]), ranked[pw[w]] % m, first_seen
             if found == best:
                 break
             if v_seen:
@@ -562,7 +609,7 @@ class Roadmap:
         whose probes pass are checked in full a few at a time, in order, each with its first
         leg in the same pass."""
         g, nodes = self.grid, self.nodes
-        counts, ok = g._probes_free(nodes[via], ends, True)
+        _, counts, ok = g._probes_free(nodes[via], ends, True)
         rows = ok.nonzero()[0]
         at, size = 0, 2
         while at < len(rows):
@@ -578,12 +625,28 @@ class Roadmap:
         return -1, False
 
 
+def rank_positions(m: int) -> list[int]:
+    """The positions a point's ends are tried at, nearest first: 0, 1, 2, 4, 8, ... and the
+    last (m - 1)."""
+    ranks, k = [0], 1
+    while k < m:
+        ranks.append(k)
+        k *= 2
+    if ranks[-1] != m - 1:
+        ranks.append(m - 1)
+    return ranks
+
+
 def entry_cells(goals: np.ndarray) -> np.ndarray:
     """The goal cells beside a non-goal cell (4-neighbours; none beyond the array): a way
     from outside reaches the goal set at one of them first."""
-    pad = np.zeros((goals.shape[0] + 2, goals.shape[1] + 2), dtype=bool)
-    pad[1:-1, 1:-1] = goals
-    return goals & ~(pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:])
+    inner = goals[1:-1, 1:-1] & goals[:-2, 1:-1]  # goal cells whose 4 neighbours are goals
+    inner &= goals[2:, 1:-1]
+    inner &= goals[1:-1, :-2]
+    inner &= goals[1:-1, 2:]
+    entry = goals.copy()
+    entry[1:-1, 1:-1] ^= inner
+    return entry
 
 
 def free_areas(blocked: np.ndarray) -> np.ndarray:
