@@ -11,9 +11,10 @@ each its own. Printed:
 - lost writes: cases a robot was told were stored that the base does not hold at the end;
 - duplicate ids: ids two stores were given;
 - propagation: from a robot's commit to another robot's first retrieve whose index has the
-  case (p50/p99 over every learned case and every other robot), i.e. how fresh a robot's view
-  is. A robot checks the base's revision at every retrieve, so this is one retrieve interval
-  plus the catch-up read;
+  case (p50/p99 over every case learned in the command stream and every other robot), i.e. how
+  fresh a robot's view is. A robot checks the base's revision at every retrieve, so this is one
+  retrieve interval plus the catch-up read. (A case retained by a sim run is left out: the
+  others may still be simulating, retrieving nothing, and its lag would time their runs);
 - retrieve latency p50/p99 while the others write.
 
 Part 2, a million cases (SQLite file and PostgreSQL): a base of `--cases` (default 1M) synthetic
@@ -93,8 +94,8 @@ def robot(args: argparse.Namespace) -> None:
                 outcome = manager.run(command, user="young-adult", dialogue=Channel(()))
                 say(kind="sim", house=house, command=command, status=outcome.status,
                     retained=outcome.retained)
-                if outcome.retained:
-                    say(kind="stored", id=outcome.retained, t=time.time())
+                if outcome.retained:  # (the others may be simulating: no freshness told)
+                    say(kind="stored", id=outcome.retained, t=time.time(), sim=True)
     base = cb.get("wait-for-command")
     Path(f"{args.barrier}.ready{args.robot}").touch()
     while not os.path.exists(args.barrier):
@@ -149,7 +150,7 @@ def fleet(db: str, n: int, args: argparse.Namespace, work: Path) -> dict:
     ids = [x["id"] for x in stored]
     with CaseBase.open(db) as cb:
         present = set(cb.ids())
-    committed = {x["id"]: (x["robot"], x["t"]) for x in stored}
+    committed = {x["id"]: (x["robot"], x["t"]) for x in stored if not x.get("sim")}
     lags = [(x["t"] - committed[x["id"]][1]) * 1e3 for x in records
             if x["kind"] == "seen" and x["id"] in committed and committed[x["id"]][0] != x["robot"]]
     retrieves = [x["ms"] for x in records if x["kind"] == "retrieve"]
