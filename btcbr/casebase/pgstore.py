@@ -108,7 +108,7 @@ class PostgresStore(SqlStore):
         # is a copy (pglz would cost a decompression of tens of MB per open at 1M cases)
         self._execute("ALTER TABLE snapshot ALTER COLUMN data SET STORAGE EXTERNAL")
 
-    def snapshot(self) -> Features:
+    def snapshot(self, kept: Features | None = None) -> Features:
         """As `SqlStore.snapshot`, the planner's statistics refreshed first (best effort: the
         table's owner may be another role). A snapshot follows a bulk write, after which the
         server has none yet: without them it plans the next open's few-row `rev > ?` queries
@@ -117,7 +117,7 @@ class PostgresStore(SqlStore):
             self._live().execute("ANALYZE cases")
         except psycopg.Error:
             pass
-        return super().snapshot()
+        return super().snapshot(kept)
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
         """Rows from a server-side cursor, a batch at a time (a million rows never sit in

@@ -171,7 +171,7 @@ class Store(Protocol):
     def record(self, case_id: str) -> Record | None: ...
     def write(self) -> AbstractContextManager[Transaction]: ...
     def staging(self) -> AbstractContextManager[Staging]: ...
-    def snapshot(self) -> Features: ...
+    def snapshot(self, kept: Features | None = None) -> Features: ...
     def close(self) -> None: ...
 
 
@@ -294,17 +294,19 @@ class SqlStore:
             if packed is not None and _behind(self, packed.revision) <= max(
                     1000, STALE * len(packed)):
                 return packed
-        return self.snapshot()
+        return self.snapshot(packed)
 
-    def snapshot(self) -> Features:
+    def snapshot(self, kept: Features | None = None) -> Features:
         """Pack every feature row at one revision and keep it (best effort: a read-only base
-        still opens, from its rows). From the snapshot kept, when fewer rows changed since
-        than it holds, only the changed rows are read (`packed.updated`): an import of a few
-        thousand cases into a million does not re-read the million."""
+        still opens, from its rows). From the snapshot kept (`kept`: one just read, not read
+        again), when fewer rows changed since than it holds, only the changed rows are read
+        (`packed.updated`): an import of a few thousand cases into a million does not re-read
+        the million."""
         with self._reading(), self._consistent():
             revision = _revision(self)
-            row = self._fetch_blob("SELECT data FROM snapshot")
-            kept = unpack(row[0]) if row else None
+            if kept is None:
+                row = self._fetch_blob("SELECT data FROM snapshot")
+                kept = unpack(row[0]) if row else None
             try:
                 if kept is not None and _behind(self, kept.revision) <= len(kept):
                     since = (kept.revision,)
