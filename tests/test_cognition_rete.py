@@ -68,6 +68,12 @@ def experta_declare_checked(engine: KnowledgeEngine, checked: int, *facts: Fact)
     return KnowledgeEngine.declare(engine, *facts)
 
 
+def experta_reset_declare(engine: KnowledgeEngine, checked: int, *facts: Fact) -> object:
+    """What `LeanEngine.reset_declare` stands for: experta's reset, then its declare."""
+    KnowledgeEngine.reset(engine)
+    return KnowledgeEngine.declare(engine, *facts)
+
+
 def stock_engine() -> CognitiveEngine:
     """The same rule sets over experta's own matcher, strategy and engine cycle, as shipped
     (imported after btcbr.cognition, which makes experta importable on this Python), but for
@@ -86,6 +92,7 @@ def stock_engine() -> CognitiveEngine:
         cls = type(tuned)
         stock = type(f"Stock{cls.__name__}", (cls,), {
             **EXPERTAS_CYCLE, "declare_checked": experta_declare_checked,
+            "reset_declare": experta_reset_declare,
             "__matcher__": ReteMatcher, "__strategy__": TieBrokenDepthStrategy})
         engine._engines[phase] = stock()
     engine._engine = engine._engines["plan"]
@@ -105,6 +112,7 @@ def test_the_engines_differ_only_in_the_matcher_and_cycle():
         assert getattr(type(stock), name) is method
         assert getattr(type(tuned), name) is not method
     assert type(stock).declare_checked is experta_declare_checked
+    assert type(stock).reset_declare is experta_reset_declare
 
 
 def test_forgetting_leaves_nothing_of_the_last_run():
@@ -422,6 +430,58 @@ def test_every_construct_fires_alike_in_the_engine():
         assert seen[0] == seen[1]
         fired += len(seen[0][0])
     assert fired > 100  # the rules do fire
+
+
+class Joins(KnowledgeEngine):
+    """Joins, a test and a negation inside: no pattern takes the initial fact."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.log: list = []
+
+    @Rule(A(x=MATCH.x), B(x=MATCH.x, y=MATCH.y), salience=2)
+    def joined(self, x, y):
+        self.log.append(("joined", x, y))
+
+    @Rule(B(y=MATCH.y), NOT(A(z=MATCH.y)), TEST(lambda y: y != 1))
+    def unblocked(self, y):
+        self.log.append(("unblocked", y))
+        self.declare(A(x=9, z=y))
+
+
+@pytest.mark.parametrize("rules", [Joins, Every],
+                         ids=["initial-fact-untaken", "initial-fact-taken"])
+def test_a_reset_and_a_declaration_in_one_pass_are_a_reset_then_the_declaration(rules):
+    """`reset_declare` (one declaration with the initial fact when no pattern takes it)
+    against experta's reset and declare, after runs that left facts, and with duplicates:
+    the same answers, fact list, agenda and firings."""
+    class Lean(LeanEngine, rules):
+        __matcher__ = LeanReteMatcher
+        __strategy__ = DepthStrategy
+
+    assert Lean().matcher.takes(InitialFact) is (rules is Every)
+    rng = random.Random(11)
+    for _ in range(20):
+        runs = [facts_of(rng, EVERY_KINDS, rng.randint(0, 6)) for _ in range(3)]
+        seen = []
+        for one_pass in (False, True):
+            engine = Lean()
+            log = []
+            for given in runs:
+                copies = [type(f)(**f) for f in given + given[:1]]  # the last a duplicate
+                if one_pass:
+                    answer = engine.reset_declare(0, *copies)
+                else:
+                    engine.reset()
+                    answer = engine.declare_checked(0, *copies)
+                log.append((None if answer is None else answer["__factid__"],
+                            [(i, repr(f)) for i, f in engine.facts.items()],
+                            [(a.rule._wrapped.__name__, a.key) for a in engine.agenda.activations]))
+                engine.run(200)
+                log.append(list(engine.log))
+            seen.append(log)
+        assert seen[0] == seen[1]
+        assert any(entry[1] for entry in seen[0][::2])  # facts were declared
 
 
 class E(Fact):

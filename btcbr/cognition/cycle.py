@@ -169,6 +169,11 @@ class LeanFactList(FactList):
 _INITIAL = KnowledgeEngine._declare_initial_fact._wrapped  # experta's one deffacts
 
 
+def _takes_any(cls: type) -> bool:
+    """What a matcher that cannot say which classes its patterns take is taken to say."""
+    return True
+
+
 class LeanEngine(KnowledgeEngine):
     """`KnowledgeEngine` with the lean cycle (see the module docstring)."""
 
@@ -194,6 +199,20 @@ class LeanEngine(KnowledgeEngine):
         else:
             self._declare(tuple(chain.from_iterable(d() for d in self._deffacts)))
         self.running = False
+
+    def reset_declare(self, checked: int, *facts: Any) -> Any:
+        """`reset()`, then `declare_checked(checked, *facts)`: in one declaration when the
+        deffacts are experta's initial fact alone and no pattern takes it (the matcher makes
+        nothing of it alone): the same fact ids, activations and agenda, one pass through the
+        fact list and the matcher instead of two."""
+        if not facts or not self._initial_only or \
+                getattr(self.matcher, "takes", _takes_any)(InitialFact):
+            self.reset()
+            return self.declare_checked(checked, *facts)
+        if not self._pristine():
+            self.forget()
+        self.running = False
+        return self._declare((InitialFact(), *facts), checked + 1)
 
     def forget(self) -> None:
         """What a reset empties (agenda, fact list, matcher), emptied now: the next reset

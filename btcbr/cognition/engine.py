@@ -145,12 +145,11 @@ class CognitiveEngine:
     def _run(self, case: Case | None, facts: Facts, phase: str, extra: list
              ) -> list[Adaptation]:
         engine = self._engines[phase]
-        engine.reset()
         engine.begin(case, facts)
         case_facts, checked = self._case_facts(case, facts) if case is not None else ([], True)
         # the phase's and the case's facts hold plain values only (checked as they were made)
-        engine.declare_checked(1 + len(case_facts) if checked else 0,
-                               Phase(name=phase), *case_facts, *extra)
+        engine.reset_declare(1 + len(case_facts) if checked else 0,
+                             Phase(name=phase), *case_facts, *extra)
         engine.run(MAX_FIRINGS)
         # still firing (and not stopped on purpose): a rule re-activates itself, which is a bug
         if engine.agenda.activations and not engine.stopped:

@@ -619,6 +619,10 @@ class LeanReteMatcher(ReteMatcher):
                     for port in ports:
                         port(valid, token, context)
 
+    def takes(self, cls: type) -> bool:
+        """Whether any pattern may take a fact of class `cls` (one none takes changes nothing)."""
+        return bool(self._roots.get(cls, _NO_PATHS)[0])
+
     def reset(self) -> None:
         """Wipe the memories of the joins, negations and conflict sets (none to wipe when no
         fact came since the last wipe)."""
