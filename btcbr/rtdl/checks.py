@@ -77,13 +77,16 @@ def check_case(case: Case, where: SourceMap | None = None) -> list[RtdlError]:
     return report.errors
 
 
+_NO_CASE = Case("", "")  # `recoveries_pass`'s reporter names no case (made once: a Case costs µs)
+
+
 def recoveries_pass(recoveries: list[Recovery], siblings: list[str], key: Key,
                     seen: dict[str, Key], where: SourceMap) -> bool:
     """Whether recovery edges pass every rule `check_case` applies to them (`siblings`: the
     step ids they may name; `seen`: the case's step ids so far, theirs added; `where`: what
     `io` recorded of them under `key`). The import's fast path (`rtdl.fast`) asks this; the
     full path explains a no."""
-    report = _Reporter(Case("", ""), where)
+    report = _Reporter(_NO_CASE, where)
     _check_recoveries(report, tuple(recoveries), siblings, key, "", "", seen)
     return not report.errors
 

@@ -65,48 +65,15 @@ def vouch(data: bytes, name: str) -> Vouched | None:
 
 def _vouch(root: etree._Element) -> Vouched | None:
     values = dict(_NO_VALUES)
-    steps: list[tuple[str, str, str]] = []
-    seen: dict[str, Key] = {}  # every step id of the case (check_case: each once)
-    subtasks: list[str] = []
-    recoveries: list[etree._Element] = []
-    declared = source = created = None
+    children = iter(root)
+    source = created = None
     usage = 0
-    names = taxonomy.subtasks()
-    for child in root:
-        step_id = child.get("ID")
-        if step_id is not None:  # a SUBTASK: of a CASE's children, only they have an ID
-            name = child.get("NAME")
-            if step_id in seen or name not in names or child.get("CASEREF") is not None:
-                return None
-            key = ("st", len(subtasks))
-            seen[step_id] = key
-            subtasks.append(step_id)
-            prefix = f"{step_id}."
-            actions: list[str] = []
-            edges: list[etree._Element] = []
-            at = _numat_at(child)
-            count = int(child[at].text)
-            for item in child[at + 1:]:  # its ATOMICACTIONs, then its RECOVERYs (schema order)
-                action_id = item.get("ID")
-                if action_id is None:  # (of the two, only an ATOMICACTION has an ID)
-                    edges.append(item)
-                    continue
-                action, value = item.get("NAME"), item.get("VALUE", "")
-                if (action_id in seen or not action_id.startswith(prefix)
-                        or action_id == prefix or not _fits(action, value)):
-                    return None
-                seen[action_id] = key
-                actions.append(action_id)
-                steps.append((name, action, value))
-            if count != len(actions) or edges and not _edges_pass(edges, actions, key, seen):
-                return None
-            continue
+    for child in children:  # the problem part, in schema order up to the required NUMST
         tag = child.tag
-        if tag == _RECOVERY:
-            recoveries.append(child)
-        elif tag == _NUMST:
+        if tag == _NUMST:
             declared = int(child.text)
-        elif tag == _CONTEXT:
+            break
+        if tag == _CONTEXT:
             for item in child:
                 feature = _TEXTS.get(item.tag)
                 if feature is not None:
@@ -119,22 +86,54 @@ def _vouch(root: etree._Element) -> Vouched | None:
             feature = _TEXTS.get(tag)
             if feature is not None:
                 values[feature] = (child.text or "").strip()
-    if not created or declared != len(subtasks) or source is None:
+    else:
+        return None
+    if not created:
+        return None
+    steps: list[tuple[str, str, str]] = []
+    seen: dict[str, Key] = {}  # every step id of the case (check_case: each once)
+    subtasks: list[str] = []
+    recoveries: list[etree._Element] = []
+    names = taxonomy.subtasks()
+    for child in children:  # SUBTASKs, then RECOVERYs: of the two, only a SUBTASK has an ID
+        step_id = child.get("ID")
+        if step_id is None:
+            recoveries.append(child)
+            continue
+        name = child.get("NAME")
+        if step_id in seen or name not in names or child.get("CASEREF") is not None:
+            return None
+        key = ("st", len(subtasks))
+        seen[step_id] = key
+        subtasks.append(step_id)
+        prefix = f"{step_id}."
+        actions: list[str] = []
+        edges: list[etree._Element] = []
+        # its NUMAT: after its TARGET and SHOBJECT, each optional (the likeliest place first)
+        size = len(child)
+        at = (2 if size > 2 and child[2].tag == _NUMAT
+              else 1 if size > 1 and child[1].tag == _NUMAT else 0)
+        count = int(child[at].text)
+        for item in child[at + 1:]:  # its ATOMICACTIONs, then its RECOVERYs (schema order)
+            action_id = item.get("ID")
+            if action_id is None:  # (of the two, only an ATOMICACTION has an ID)
+                edges.append(item)
+                continue
+            action, value = item.get("NAME"), item.get("VALUE", "")
+            if (action_id in seen or not action_id.startswith(prefix)
+                    or action_id == prefix or not _fits(action, value)):
+                return None
+            seen[action_id] = key
+            actions.append(action_id)
+            steps.append((name, action, value))
+        if count != len(actions) or edges and not _edges_pass(edges, actions, key, seen):
+            return None
+    if declared != len(subtasks) or source is None:
         return None
     if recoveries and not _edges_pass(recoveries, subtasks, (), seen):
         return None
     values["num_subtasks"] = len(subtasks)
     return Vouched(root.get("ID"), root.sourceline, values, steps, source, usage, created)
-
-
-def _numat_at(subtask: etree._Element) -> int:
-    """Where a schema-valid SUBTASK's NUMAT is: after its TARGET and SHOBJECT, each optional
-    (looked at from the likeliest place: the walk reads three tags a sub-task, not one a
-    child)."""
-    for at in (2, 1):
-        if len(subtask) > at and subtask[at].tag == _NUMAT:
-            return at
-    return 0
 
 
 def _edges_pass(edges: list[etree._Element], siblings: list[str], key: Key,

@@ -316,7 +316,7 @@ def _subtask(el: etree._Element, key: Key, where: SourceMap) -> SubTask:
 
 def _recovery(el: etree._Element, key: Key, where: SourceMap) -> Recovery:
     where.lines[key] = el.sourceline
-    alt = next((child for child in el if child.tag == _ALTERNATIVE), None)
+    alt = next((child for child in el if child.tag == _ALTERNATIVE), None) if len(el) else None
     max_attempts = el.get("MAXATTEMPTS")
     return Recovery(step=el.get("STEP"), trigger=el.get("TRIGGER"), reason=el.get("REASON"),
                     retry_from=el.get("RETRYFROM"),
