@@ -43,6 +43,8 @@ class Said(Protocol):
     @property
     def location(self) -> str: ...
     @property
+    def destination(self) -> str: ...
+    @property
     def user(self) -> str: ...
 
 
@@ -57,6 +59,7 @@ class Condition:
     threshold: float = 0.0
     distance: float = 0.0
     sound: str = ""
+    to_place: Condition | None = None  # the check when the command says where it goes
 
     @property
     def sense(self) -> str:
@@ -72,6 +75,7 @@ class Request:
     object: str = ""
     container: str = ""
     place: str = ""
+    destination: str = ""  # where the thing goes ("to the kitchen"); "" = to a person
     person: str = ""  # whose hand (bring), a world name; "" = anyone's
     targets: tuple[str, ...] = ()  # the executed case's sub-task targets, in order (a hint)
     constraints: tuple[tuple[str, str], ...] = ()
@@ -98,15 +102,17 @@ def conditions() -> dict[str, Condition]:
     """The goal condition of every listed category (goals.toml, checked once)."""
     with GOALS_FILE.open("rb") as f:
         raw = tomllib.load(f)
+    return {category: _condition(category, row) for category, row in raw.items()}
+
+
+def _condition(category: str, row: dict[str, Any]) -> Condition:
     known = set(Condition.__dataclass_fields__) - {"category"}
-    out = {}
-    for category, row in raw.items():
-        assert set(row) <= known, f"goals.toml [{category}]: unknown keys {set(row) - known}"
-        cond = Condition(category, **row)
-        assert cond.check in CHECKS, f"goals.toml [{category}]: no check '{cond.check}'"
-        assert not cond.verified_by or cond.verified_by in taxonomy.actions(), cond.verified_by
-        out[category] = cond
-    return out
+    assert set(row) <= known, f"goals.toml [{category}]: unknown keys {set(row) - known}"
+    to_place = row.get("to_place")
+    cond = Condition(category, **{**row, "to_place": to_place and _condition(category, to_place)})
+    assert cond.check in CHECKS, f"goals.toml [{category}]: no check '{cond.check}'"
+    assert not cond.verified_by or cond.verified_by in taxonomy.actions(), cond.verified_by
+    return cond
 
 
 def coverage_threshold(constraints: tuple[tuple[str, str], ...] = ()) -> float:
@@ -140,7 +146,9 @@ def request(query: Said, retrieved: Case, final: Case, knowledge: Knowledge) -> 
         object=feature("object", lambda c: c.object),
         container=feature("container", lambda c: c.container),
         place=feature("location", lambda c: c.context.location),
-        person=person, targets=targets, constraints=final.context.constraints)
+        destination=query.destination, person="" if query.destination else person,
+        targets=targets,
+        constraints=final.context.constraints)
 
 
 def verify(req: Request, knowledge: Knowledge, before: WorldState,
@@ -150,6 +158,8 @@ def verify(req: Request, knowledge: Knowledge, before: WorldState,
     if cond is None:
         return Verdict(None, "ran every step", f"a {req.category or 'task'} "
                        "(no goal condition is known for it: only its steps were checked)")
+    if req.destination and cond.to_place is not None:
+        cond = cond.to_place
     holds, done, asked = CHECKS[cond.check](_Facts(req, cond, knowledge, before, after))
     return Verdict(holds, done, asked, cond.check, cond.sense)
 
@@ -213,6 +223,23 @@ def _in_hand(f: _Facts) -> tuple[bool, str, str]:
     else:
         done = "handed nothing over"
     return bool(hits), done, f"{f.wanted()} for {f.req.person or 'someone'}"
+
+
+def _placed(f: _Facts) -> tuple[bool, str, str]:
+    """The requested object was put down at the destination: at rest in its room (on the named
+    furniture's room), out of every hand."""
+    where = f.req.destination
+    info = f.kb.get(where, {})
+    room = where if info.get("kind") == "room" else str(info.get("room", ""))
+    asked = f"{f.wanted()} put down {'on the' if room != where else 'in the'} {where}"
+    candidates = sorted((o for o in f.after.positions if f.matches(o)),
+                        key=lambda o: (-f.moved(o), o))
+    if not candidates:
+        return False, f"found no {f.wanted()}", asked
+    hits = [o for o in candidates if o not in f.after.in_hand and o != f.after.held
+            and room and f.after.rooms.get(o) == room]
+    best = hits[0] if hits else candidates[0]
+    return bool(hits), f"{best} is {f.whereabouts(best)}", asked
 
 
 def _inside(f: _Facts) -> tuple[bool, str, str]:
@@ -296,6 +323,7 @@ def _heard(f: _Facts) -> tuple[bool, str, str]:
 
 CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
     "in_hand": _in_hand,
+    "placed": _placed,
     "inside": _inside,
     "door": _door,
     "coverage": _coverage,

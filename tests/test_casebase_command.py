@@ -106,3 +106,23 @@ def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
         assert got == every_phrase(tokens), tokens
         rewritten += got != tokens
     assert rewritten > 300  # the lists do meet phrases
+
+
+@pytest.mark.parametrize("text, location, destination", [
+    ("bring the coke to the kitchen", "", "kitchen"),
+    ("take the cup into the living room", "", "living_room"),
+    ("carry the book over to the bedroom, please", "", "bedroom"),
+    ("put the book on the desk", "", "desk"),  # "on" after a verb of putting
+    ("put the cup in the kitchen", "", "kitchen"),
+    ("bring the coke from the kitchen to the bedroom", "kitchen", "bedroom"),
+    ("bring the coke from the kitchen", "kitchen", ""),  # where it is, not where it goes
+    ("bring the coke on the counter", "counter", ""),  # no verb of putting: where it is
+    ("bring me a coke to the living room", "living_room", ""),  # "me": into the user's hand
+    ("bring the book to the guest", "", ""),  # a person receives it (Query.user)
+    ("take the guest to the kitchen", "kitchen", ""),  # guiding: the room is the task's place
+    ("vacuum the kitchen", "kitchen", ""),
+])
+def test_a_place_a_carried_thing_is_brought_to_is_its_destination(text, location, destination):
+    q = parse(text)
+    assert (q.location, q.destination) == (location, destination)
+    assert q.unknown == ()

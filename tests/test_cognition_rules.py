@@ -346,3 +346,46 @@ def test_preferred_drink_and_container_fill_gaps_only():
     assert case.container == "glass"
     _, records = plan(user="young-adult")
     assert "PreferredContainer" not in rules(records)  # Fig. 7's question must still come
+
+
+# -- where the thing goes -------------------------------------------------------------------
+
+
+def deliveries(case: Case) -> list[tuple[str, str, tuple[tuple[str, str], ...]]]:
+    """The case's last two sub-tasks: (name, target, (action, VALUE) …)."""
+    return [(st.name, st.target, tuple((a.name, a.value) for a in st.actions))
+            for st in case.subtasks[-2:]]
+
+
+@pytest.mark.parametrize("destination, surface", [
+    ("kitchen", "kitchen_table"),  # a room: its table
+    ("bedroom", "desk"),  # the bedroom's table is the desk (the bed is no surface)
+    ("counter", "counter"),  # furniture named by name
+    ("shelf", "shelf")])
+def test_a_place_to_bring_it_to_puts_it_down_there_instead_of_handing_it_over(destination,
+                                                                              surface):
+    query = replace(bring("coke"), destination=destination)
+    case, records = plan(query)
+    assert deliveries(case) == [
+        ("Move_to_location", surface, (("InvokePathPlanner", ""), ("Navigation", ""))),
+        ("Place_object", surface, (("FaceToward", ""), ("PlaceObject", surface)))]
+    assert rules(records).count("FitDeliveryToRequest") == 2
+    assert not any(a.name == "HandOver" for _, a in case.steps())
+
+
+def test_a_place_the_house_has_no_surface_for_leaves_the_hand_over():
+    case, records = plan(replace(bring("coke"), destination="hallway"))  # only the dock there
+    assert "FitDeliveryToRequest" not in rules(records)
+    assert case.subtasks[-1].name == "Handover_object"
+
+
+def test_a_case_that_put_the_thing_down_hands_it_over_when_nobody_says_where():
+    placed, _ = plan(replace(bring("coke"), destination="kitchen"))
+    case, records = plan(bring("coke"), case=placed)
+    assert deliveries(case) == [
+        ("Move_to_location", "user", (("InvokePathPlanner", ""), ("Navigation", ""))),
+        ("Handover_object", "user", (("ConsultUserProfile", "user"), ("HandOver", "")))]
+    assert "FitDeliveryToRequest" in rules(records)
+    # ... and one that puts it where asked already is left as it is
+    _, again = plan(replace(bring("coke"), destination="kitchen"), case=placed)
+    assert "FitDeliveryToRequest" not in rules(again)

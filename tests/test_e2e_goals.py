@@ -18,6 +18,7 @@ from btcbr.cognition import load_profiles
 from btcbr.dialogue import Channel
 from btcbr.manager import Manager
 from btcbr.paths import CASES_DIR
+from btcbr.rtdl.io import dump
 from btcbr.trace import Trace
 
 
@@ -180,3 +181,23 @@ def test_a_door_that_really_was_closed_stays_in_the_retained_case(serve):
     assert world.rooms["guest"] == "bedroom" and world.doors["bedroom_door"] == "open"
     learnt = casebase.get(outcome.retained)
     assert any(a.name == "OpenDoor" for _, a in learnt.steps())
+
+
+def test_a_thing_brought_to_a_room_is_put_down_there_and_the_case_learnt_still_hands_over(
+        serve, tmp_path):
+    """'Take the book to the kitchen' once handed the book to the user and called it done. It
+    goes on the kitchen's table now; the case learnt from it, retrieved for 'bring me the book',
+    hands the book over again."""
+    outcome, records, world, casebase = serve("take the book to the kitchen")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert world.rooms["book"] == "kitchen" and "book" not in world.in_hand
+    assert world.held is None
+    verify = kinds(records, "verify")[-1]
+    assert (verify["holds"], verify["check"]) == (True, "placed")
+    learnt = casebase.get(outcome.retained)
+    assert [st.name for st in learnt.subtasks][-1] == "Place_object"
+    only = seeded_with(tmp_path, learnt=dump(learnt).decode())  # retrieval's one pick
+    outcome, records, world, _ = serve("bring me the book", db=only)
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert kinds(records, "retrieve")[0]["case"] == learnt.id
+    assert world.in_hand == {"book": "user"} and world.rooms["book"] != "kitchen"

@@ -136,3 +136,29 @@ def test_the_request_is_the_command_as_the_adaptations_amended_it():
     # the verb decides the category, whatever case was retrieved
     assert goals.request(parse("throw the coke can in the trash"), bring_book, bring_book,
                          KB).category == "throw"
+
+
+def test_bring_to_a_place_needs_the_object_put_down_there_out_of_every_hand():
+    there = replace(START, rooms={**START.rooms, "coke_can": "kitchen"})
+    placed = check("bring", there, object="coke", container="can", destination="kitchen")
+    assert placed.holds and (placed.check, placed.sense) == ("placed", "vision")
+    handed = check("bring", replace(START, in_hand={"coke_can": "user"},
+                                    rooms={**START.rooms, "coke_can": "living_room"}),
+                   object="coke", container="can", destination="kitchen")
+    assert handed.holds is False
+    assert handed.reason == ("coke_can is in user's hand, but the command asked for coke in a "
+                             "can put down in the kitchen")
+    held = check("bring", replace(there, held="coke_can"), object="coke", destination="kitchen")
+    assert held.holds is False and held.done == "coke_can is in the robot's gripper"
+    on_desk = check("bring", replace(START, rooms={**START.rooms, "book": "bedroom"}),
+                    object="book", destination="desk")
+    assert on_desk.holds and on_desk.asked == "book put down on the desk"
+    assert check("bring", there, object="book", destination="kitchen").holds is False
+
+
+def test_the_request_says_where_the_thing_goes_and_then_nobody_receives_it():
+    bring_coke = load(CASES_DIR / "bring-glass-of-coke.xml")
+    req = goals.request(parse("bring the coke to the kitchen"), bring_coke, bring_coke, KB)
+    assert (req.destination, req.person) == ("kitchen", "")
+    req = goals.request(parse("bring me the coke"), bring_coke, bring_coke, KB)
+    assert (req.destination, req.person) == ("", "user")

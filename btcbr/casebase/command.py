@@ -47,11 +47,13 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     schema = schema or load_schema()
     tokens, time = _take_time(words_of(text), vocab)
     tokens = _rewrite_phrases([_spelled(t, vocab, schema) for t in tokens], vocab)
-    placed: list[tuple[str, str]] = []  # (canonical, as written)
+    placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
     absent: list[str] = []
+    preposition = ""  # the last one since the last word placed ("to" in "to the kitchen")
     for i, token in enumerate(tokens):
         if token in vocab.drop:
+            preposition = token if token in _PREPOSITIONS else preposition
             continue
         word = _canonical(token, vocab)
         after = tokens[i + 1] if i + 1 < len(tokens) else ""
@@ -63,13 +65,23 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
                                    f"{before}_{token}" in absent):
             unknown.append(token)
         elif word is not None and word != _DROPPED:
-            placed.append((word, token))
-    query = _assign(text, placed, unknown, time, vocab)
-    absent.extend(w for w, _ in placed if vocab.absent(w) and w not in absent)
+            placed.append((word, token, preposition))
+            preposition = ""
+    query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)))
+    absent.extend(w for w, _, _ in placed if vocab.absent(w) and w not in absent)
     return replace(query, absent=tuple(absent)) if absent else query
 
 
 _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a place
+# A room or piece of furniture after one of these is where a carried thing goes ("bring the
+# coke to the kitchen", "put the cup on the desk"), not where the task happens ("the coke in
+# the kitchen", "from the kitchen"): "on" and "in" say so only after a verb of putting.
+_TO = frozenset({"to", "into", "onto", "toward", "towards"})
+_PUT_ON = frozenset({"on", "in", "inside"})
+_PUTTING = frozenset({"put", "place", "set", "leave"})
+_PREPOSITIONS = _TO | _PUT_ON | {"from", "at"}
+_RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
+DELIVERED = ("bring", "fetch")  # the categories that carry a thing to someone or somewhere
 
 
 def _spelled(token: str, vocab: Vocabulary, schema: Schema) -> str:
@@ -232,13 +244,17 @@ def _canonical(token: str, vocab: Vocabulary) -> str | None:
     return None
 
 
-def _assign(text: str, placed: list[tuple[str, str]], unknown: list[str], time: str,
-            vocab: Vocabulary) -> Query:
-    """Put canonical words into the Query's features, by slot, first come first served."""
+def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], time: str,
+            vocab: Vocabulary, recipient: bool = False) -> Query:
+    """Put canonical words into the Query's features, by slot, first come first served. A
+    place after "to" (after "on"/"in" with a verb of putting) is where a carried thing goes
+    when nobody is named to receive it."""
     slot = {"category": "", "object": "", "object_state": "", "location": "", "user": ""}
     containers: list[str] = []
     room, furniture = "", ""
-    for word, written in placed:
+    goes: list[str] = []  # places a carried thing is brought to
+    putting = any(w in _PUTTING for _, w, _ in placed) or any(w in _PUTTING for w in unknown)
+    for word, written, before in placed:
         slots = vocab.slot_of(word)
         if "categories" in slots and not slot["category"]:
             slot["category"] = word
@@ -251,6 +267,8 @@ def _assign(text: str, placed: list[tuple[str, str]], unknown: list[str], time: 
             containers.append(word)
         elif kind == "states" and not slot["object_state"]:
             slot["object_state"] = word
+        elif kind in ("rooms", "furniture") and (before in _TO or putting and before in _PUT_ON):
+            goes.append(word)
         elif kind == "rooms" and not room:
             room = word
         elif kind == "furniture" and not furniture:
@@ -265,7 +283,17 @@ def _assign(text: str, placed: list[tuple[str, str]], unknown: list[str], time: 
         slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
+    destination = ""
+    delivered = slot["category"] in DELIVERED or putting and not slot["category"]
+    if goes and delivered and not slot["user"] and not recipient:
+        destination = goes.pop(0)
+        if not slot["category"]:  # "put the book on the desk": bring it there
+            slot["category"] = "bring"
+            unknown = [w for w in unknown if w not in _PUTTING]
+    elif goes and not (room or furniture):  # "guide the guest to the bedroom": the place
+        room = goes.pop(0)
+    unknown.extend(goes)
     return Query(text=text, category=slot["category"], object=slot["object"],
                  object_state=slot["object_state"], container=container,
-                 location=room or furniture, user=slot["user"], time=time,
-                 unknown=tuple(unknown))
+                 location=room or furniture, destination=destination, user=slot["user"],
+                 time=time, unknown=tuple(unknown))

@@ -32,6 +32,8 @@ SLOW_SPEED = 0.25  # m/s: carrying an open container of liquid
 POLITE_AGE = 65  # from this age the handover is polite
 CHILD_AGE = 12  # under this age no hot drink is handed over
 LOW_BATTERY = 0.3  # below this, dock after the task
+_NOT_SURFACES = frozenset({"bed", "seat", "dock", "appliance"})  # furniture nothing is put on
+NOTHING: Mapping[str, Any] = {}  # what the house knows of a name it lacks (never changed)
 CRITICAL_BATTERY = 0.1  # below this, do not start
 HANDLING = frozenset({"bring", "fetch", "throw", "push", "pull", "place", "give", "carry"})
 MAX_ASKS = 3  # a question is put at most three times (asked, then re-asked twice)
@@ -139,6 +141,28 @@ class RuleBase(LeanEngine):
         knowledge = self.facts_in.knowledge
         return sorted(n for n, i in knowledge.items() if i.get("kind") == "door" and (
             not room or room in i.get("rooms", ()) or i.get("room") == room))
+
+    def surface_for(self, place: str, obj: str = "") -> str:
+        """The furniture a carried thing is put down on when it is brought to `place`: that
+        furniture (of several of that type, the one in the room of `obj`, else the first), or,
+        for a room, its table, else a surface something already rests on, else another piece
+        of its furniture that is no bin, bed, seat, dock or appliance; '' when there is none."""
+        knowledge = self.facts_in.knowledge
+        furniture = {n: i for n, i in knowledge.items() if i.get("kind") == "furniture"}
+        if place in furniture:
+            return place
+        typed = sorted(n for n, i in furniture.items() if i.get("type") == place)
+        if typed:
+            here = {str(i.get("room", "")) for _, i in self.things_of(obj)}
+            return next((n for n in typed if furniture[n].get("room") in here), typed[0])
+        if knowledge.get(place, NOTHING).get("kind") != "room":
+            return ""
+        rests = {i.get("on") for i in knowledge.values() if i.get("kind") == "object"}
+        usable = [n for n, i in furniture.items() if i.get("room") == place
+                  and not i.get("container") and i.get("type") not in _NOT_SURFACES]
+        ranked = sorted(usable, key=lambda n: (furniture[n].get("type") != "table",
+                                               n not in rests, n))
+        return ranked[0] if ranked else ""
 
     def like(self, word: str, names: list[str]) -> str:
         """The house name the user may have meant: one that serves alike (synonyms.toml

@@ -8,6 +8,8 @@ resolved; a refusal: stop).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
 from btcbr.casebase.vocabulary import load_vocabulary
@@ -17,16 +19,18 @@ from btcbr.cognition.rulebase import (
     DOOR_TASKS,
     GRASP_ACTIONS,
     HANDLING,
+    NOTHING,
     RuleBase,
     article,
     grasp_action,
     served,
 )
+from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "task"
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
 SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
-_NOTHING: dict = {}  # what the house knows of a name it lacks (never changed)
+_DELIVERIES = ("Handover_object", "Place_object")  # how a carried thing reaches its end
 
 
 def _is_grasp(name: str) -> bool:
@@ -100,7 +104,7 @@ class TaskModel(RuleBase):
         query = self.facts_in.query
         names = {n for st in self.case.subtasks for n in (st.target, st.object)}
         named = sorted(n for n in names
-                       if n.endswith("_door") or knowledge.get(n, _NOTHING).get("kind") == "door")
+                       if n.endswith("_door") or knowledge.get(n, NOTHING).get("kind") == "door")
         if not named:
             return
         room = self.facts_in.room_of(loc) or loc
@@ -170,6 +174,54 @@ class TaskModel(RuleBase):
             self.adapt(M, "RelocateToObjectRoom", ops.RetargetObject(loc, room), reason)
         self.adapt(M, "RelocateToObjectRoom", ops.SetFeature("location", room), reason)
         self.modify(case, location=room)
+
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=P(lambda c: c in SERVED_IN),
+                                                      object=MATCH.obj), salience=19)
+    def fit_delivery_to_request(self, case, obj):
+        """Where the thing goes is the command's. 'Bring the coke to the kitchen', 'put the book
+        on the desk': to a place, not into a hand. The case's last delivery (its last
+        Handover_object or Place_object) becomes putting it down on the place's furniture (a
+        room: its table, else another surface of it), and the last walk before it goes there.
+        'Bring me the book' with a case that put it down: the delivery becomes a hand-over to
+        the user, and the walk goes to them."""
+        query = self.facts_in.query
+        if not query or self.case is None:
+            return
+        subtasks = self.case.subtasks
+        ends = [i for i, st in enumerate(subtasks) if st.name in _DELIVERIES]
+        if not ends:
+            return
+        given = subtasks[ends[-1]]
+        walks = [st for st in subtasks[:ends[-1]] if st.name == "Move_to_location"]
+        thing = obj.replace("_", " ")
+        if query.destination:
+            to = self.surface_for(query.destination, obj)
+            if not to or given.name == "Place_object" and given.target == to:
+                return
+            place = query.destination.replace("_", " ")
+            reason = (f"the user wants the {thing} brought to the {place}, not handed over: it "
+                      f"is put down on the {to.replace('_', ' ')}")
+            delivery = SubTask(id=given.id, name="Place_object", target=to, object=obj, actions=(
+                AtomicAction(f"{given.id}.1", "FaceToward"),
+                AtomicAction(f"{given.id}.2", "PlaceObject", to)))
+        elif given.name == "Place_object":
+            knowledge = self.facts_in.knowledge
+            to = (query.user if knowledge.get(query.user, NOTHING).get("kind") == "person"
+                  else self.case.context.user or "user")
+            reason = (f"the user wants the {thing} handed over, and the case put it down on the "
+                      f"{given.target.replace('_', ' ')}: it is handed to {to}")
+            delivery = SubTask(id=given.id, name="Handover_object", target=to, object=obj,
+                               actions=(AtomicAction(f"{given.id}.1", "ConsultUserProfile", to),
+                                        AtomicAction(f"{given.id}.2", "HandOver")))
+        else:
+            return
+        if walks:
+            walk = walks[-1]
+            self.adapt(M, "FitDeliveryToRequest", ops.SubstituteSubTask(walk.id, replace(
+                walk, target=to, object=obj, actions=tuple(
+                    replace(a, value=to) if a.value and a.value == walk.target else a
+                    for a in walk.actions))), reason)
+        self.adapt(M, "FitDeliveryToRequest", ops.SubstituteSubTask(given.id, delivery), reason)
 
     @Rule(Phase(name="plan"), Wanted(object=MATCH.obj, known=False,
                                      category=P(lambda c: c in HANDLING)), salience=40)
