@@ -373,10 +373,12 @@ def test_a_place_to_bring_it_to_puts_it_down_there_instead_of_handing_it_over(de
     assert not any(a.name == "HandOver" for _, a in case.steps())
 
 
-def test_a_place_the_house_has_no_surface_for_leaves_the_hand_over():
+def test_a_place_with_nothing_to_put_the_thing_on_stops_the_task_before_it_starts():
     case, records = plan(replace(bring("coke"), destination="hallway"))  # only the dock there
-    assert "FitDeliveryToRequest" not in rules(records)
-    assert case.subtasks[-1].name == "Handover_object"
+    said = [r for r in records if r.rule == "FitDeliveryToRequest"]
+    assert [type(r.change) for r in said] == [ops.Say, ops.Stop]
+    assert said[1].reason == "there is nothing in the hallway to put the coke down on"
+    assert case.subtasks[-1].name == "Handover_object"  # unchanged: the task does not run
 
 
 def test_a_case_that_put_the_thing_down_hands_it_over_when_nobody_says_where():

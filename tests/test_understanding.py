@@ -84,8 +84,8 @@ def test_rooms_nobody_shipped_are_words_of_the_house(kb):
     assert (q.category, q.object, q.location) == ("guide", "guest", "boot_room")
     q = parse("open the conservatory door", vocab)
     assert (q.object, q.absent) == ("conservatory_door", ())
-    q = parse("put the mug on the worktop", vocab)
-    assert q.location == "worktop" and "worktop" not in q.unknown
+    q = parse("put the mug on the worktop", vocab)  # where the mug goes
+    assert (q.category, q.destination) == ("bring", "worktop") and "worktop" not in q.unknown
     assert parse("vacuum the snug").unknown == ("snug",)  # the shipped words alone do not know it
 
 

@@ -79,6 +79,7 @@ _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a p
 _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave"})
+_TAKING = _PUTTING | {"take"}  # a verb that brings a thing only where it says where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at"}
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch")  # the categories that carry a thing to someone or somewhere
@@ -254,6 +255,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     room, furniture = "", ""
     goes: list[str] = []  # places a carried thing is brought to
     putting = any(w in _PUTTING for _, w, _ in placed) or any(w in _PUTTING for w in unknown)
+    taking = putting or "take" in unknown or any(w == "take" for _, w, _ in placed)
     for word, written, before in placed:
         slots = vocab.slot_of(word)
         if "categories" in slots and not slot["category"]:
@@ -284,12 +286,12 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
     destination = ""
-    delivered = slot["category"] in DELIVERED or putting and not slot["category"]
+    delivered = slot["category"] in DELIVERED or taking and not slot["category"]
     if goes and delivered and not slot["user"] and not recipient:
         destination = goes.pop(0)
-        if not slot["category"]:  # "put the book on the desk": bring it there
+        if not slot["category"]:  # "put the book on the desk", "take it to the kitchen"
             slot["category"] = "bring"
-            unknown = [w for w in unknown if w not in _PUTTING]
+            unknown = [w for w in unknown if w not in _TAKING]
     elif goes and not (room or furniture):  # "guide the guest to the bedroom": the place
         room = goes.pop(0)
     unknown.extend(goes)

@@ -196,9 +196,15 @@ class TaskModel(RuleBase):
         thing = obj.replace("_", " ")
         if query.destination:
             to = self.surface_for(query.destination, obj)
-            if not to or given.name == "Place_object" and given.target == to:
-                return
             place = query.destination.replace("_", " ")
+            if not to:  # nowhere to put it: say so now, rather than carry it there for nothing
+                reason = f"there is nothing in the {place} to put the {thing} down on"
+                self.adapt(M, "FitDeliveryToRequest", ops.Say(
+                    f"Sorry, there is nothing in the {place} I can put the {thing} on."), reason)
+                self.adapt(M, "FitDeliveryToRequest", ops.Stop(reason), reason)
+                return
+            if given.name == "Place_object" and given.target == to:
+                return
             reason = (f"the user wants the {thing} brought to the {place}, not handed over: it "
                       f"is put down on the {to.replace('_', ' ')}")
             delivery = SubTask(id=given.id, name="Place_object", target=to, object=obj, actions=(
