@@ -566,12 +566,15 @@ def _same_solution(a: Case, b: Case) -> bool:
 
 def _new_id(case: Case, casebase: CaseBase) -> str:
     """A readable, deterministic id for an adapted case: bring-can-of-coke,
-    guide-guest-to-bedroom, vacuum-floor-kitchen, then -2, -3 … (ASCII, as an RTDL id must be)."""
+    bring-book-to-desk (put down there), guide-guest-to-bedroom, vacuum-floor-kitchen, then -2,
+    -3 … (ASCII, as an RTDL id must be)."""
     parts = [case.category]
     if case.container and case.object and case.category in ("bring", "fetch"):
         parts += [case.container, "of", case.object]
     elif case.object:
         parts.append(case.object)
+    if case.subtasks and case.subtasks[-1].name == "Place_object":
+        parts += ["to", case.subtasks[-1].target]
     if case.context.location and case.category not in ("bring", "fetch"):
         parts += (["to"] if case.category == "guide" else []) + [case.context.location]
     return casebase.free_id("-".join(p for p in parts if p), fallback="adapted")

@@ -194,6 +194,7 @@ def test_a_thing_brought_to_a_room_is_put_down_there_and_the_case_learnt_still_h
     assert world.held is None
     verify = kinds(records, "verify")[-1]
     assert (verify["holds"], verify["check"]) == (True, "placed")
+    assert outcome.retained == "bring-book-to-kitchen-table"
     learnt = casebase.get(outcome.retained)
     assert [st.name for st in learnt.subtasks][-1] == "Place_object"
     only = seeded_with(tmp_path, learnt=dump(learnt).decode())  # retrieval's one pick
