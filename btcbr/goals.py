@@ -226,12 +226,12 @@ def _in_hand(f: _Facts) -> tuple[bool, str, str]:
 
 
 def _placed(f: _Facts) -> tuple[bool, str, str]:
-    """The requested object was put down at the destination: at rest in its room (on the named
+    """The requested object is where the command took it: in the named room (the named
     furniture's room), out of every hand."""
     where = f.req.destination
     info = f.kb.get(where, {})
     room = where if info.get("kind") == "room" else str(info.get("room", ""))
-    asked = f"{f.wanted()} put down {'on the' if room != where else 'in the'} {where}"
+    asked = f"{f.wanted()} {'on' if room != where else 'in'} the {where}"
     candidates = sorted((o for o in f.after.positions if f.matches(o)),
                         key=lambda o: (-f.moved(o), o))
     if not candidates:

@@ -121,8 +121,16 @@ def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
     ("bring the book to the guest", "", ""),  # a person receives it (Query.user)
     ("take the guest to the kitchen", "kitchen", ""),  # guiding: the room is the task's place
     ("vacuum the kitchen", "kitchen", ""),
+    ("push the box to the bedroom", "", "bedroom"),
+    ("take the book on the shelf to the bedroom", "shelf", "bedroom"),
 ])
 def test_a_place_a_carried_thing_is_brought_to_is_its_destination(text, location, destination):
     q = parse(text)
     assert (q.location, q.destination) == (location, destination)
     assert q.unknown == ()
+
+
+def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
+    assert parse("take the cup to the kitchen").category == "bring"
+    assert parse("put the cup on the desk").category == "bring"
+    assert parse("take a pill").category == ""

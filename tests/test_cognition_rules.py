@@ -391,3 +391,25 @@ def test_a_case_that_put_the_thing_down_hands_it_over_when_nobody_says_where():
     # ... and one that puts it where asked already is left as it is
     _, again = plan(replace(bring("coke"), destination="kitchen"), case=placed)
     assert "FitDeliveryToRequest" not in rules(again)
+
+
+def test_a_person_the_command_names_receives_the_thing():
+    query = Query("bring the coke to the guest", category="bring", object="coke", user="guest")
+    case, records = plan(query)
+    assert deliveries(case) == [
+        ("Move_to_location", "guest", (("InvokePathPlanner", ""), ("Navigation", ""))),
+        ("Handover_object", "guest", (("ConsultUserProfile", "guest"), ("HandOver", "")))]
+    assert "FitDeliveryToRequest" in rules(records)
+    _, mine = plan(bring("coke"))  # nobody named: the case's user, unchanged
+    assert "FitDeliveryToRequest" not in rules(mine)
+
+
+def test_pushing_a_thing_to_another_place_is_refused_before_it_starts():
+    push = Query("push the box to the kitchen", category="push", object="box",
+                 destination="kitchen")
+    push_case = replace(fig2_case(), category="push", object="box")
+    _, records = plan(push, case=push_case)
+    said = [r for r in records if r.rule == "TooFarToPush"]
+    assert [type(r.change) for r in said] == [ops.Say, ops.Stop]
+    _, short = plan(replace(push, destination=""), case=push_case)
+    assert "TooFarToPush" not in rules(short)

@@ -147,12 +147,12 @@ def test_bring_to_a_place_needs_the_object_put_down_there_out_of_every_hand():
                    object="coke", container="can", destination="kitchen")
     assert handed.holds is False
     assert handed.reason == ("coke_can is in user's hand, but the command asked for coke in a "
-                             "can put down in the kitchen")
+                             "can in the kitchen")
     held = check("bring", replace(there, held="coke_can"), object="coke", destination="kitchen")
     assert held.holds is False and held.done == "coke_can is in the robot's gripper"
     on_desk = check("bring", replace(START, rooms={**START.rooms, "book": "bedroom"}),
                     object="book", destination="desk")
-    assert on_desk.holds and on_desk.asked == "book put down on the desk"
+    assert on_desk.holds and on_desk.asked == "book on the desk"
     assert check("bring", there, object="book", destination="kitchen").holds is False
 
 
@@ -162,3 +162,12 @@ def test_the_request_says_where_the_thing_goes_and_then_nobody_receives_it():
     assert (req.destination, req.person) == ("kitchen", "")
     req = goals.request(parse("bring me the coke"), bring_coke, bring_coke, KB)
     assert (req.destination, req.person) == ("", "user")
+
+
+def test_push_to_a_place_needs_the_thing_in_that_room_not_moved_a_little():
+    nudged = replace(START, positions={**START.positions, "box": (3.0, -1.0, 0.0)})
+    assert check("push", nudged, object="box").holds  # moved 0.5 m: a push's goal
+    verdict = check("push", nudged, object="box", destination="kitchen")
+    assert verdict.holds is False and verdict.check == "placed"
+    assert verdict.reason == ("box is in the living_room, but the command asked for box in the "
+                              "kitchen")

@@ -82,7 +82,7 @@ _PUTTING = frozenset({"put", "place", "set", "leave"})
 _TAKING = _PUTTING | {"take"}  # a verb that brings a thing only where it says where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at"}
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
-DELIVERED = ("bring", "fetch")  # the categories that carry a thing to someone or somewhere
+DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
 
 
 def _spelled(token: str, vocab: Vocabulary, schema: Schema) -> str:

@@ -31,6 +31,7 @@ M = "task"
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
 SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
 _DELIVERIES = ("Handover_object", "Place_object")  # how a carried thing reaches its end
+_NUDGED = ("push", "pull")  # categories that move a thing by a distance, not to a place
 
 
 def _is_grasp(name: str) -> bool:
@@ -175,6 +176,20 @@ class TaskModel(RuleBase):
         self.adapt(M, "RelocateToObjectRoom", ops.SetFeature("location", room), reason)
         self.modify(case, location=room)
 
+    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in _NUDGED), object=MATCH.obj),
+          salience=19)
+    def too_far_to_push(self, obj):
+        """'Push the box to the kitchen': a push or pull moves a thing a short way, by a
+        distance; taking it to another place is not what the case can do. Say so now."""
+        query = self.facts_in.query
+        if not query or not query.destination:
+            return
+        thing, place = obj.replace("_", " "), query.destination.replace("_", " ")
+        reason = f"a push or pull moves the {thing} a short way, not to the {place}"
+        self.adapt(M, "TooFarToPush", ops.Say(
+            f"Sorry, I can only move the {thing} a short way, not to the {place}."), reason)
+        self.adapt(M, "TooFarToPush", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=P(lambda c: c in SERVED_IN),
                                                       object=MATCH.obj), salience=19)
     def fit_delivery_to_request(self, case, obj):
@@ -210,17 +225,20 @@ class TaskModel(RuleBase):
             delivery = SubTask(id=given.id, name="Place_object", target=to, object=obj, actions=(
                 AtomicAction(f"{given.id}.1", "FaceToward"),
                 AtomicAction(f"{given.id}.2", "PlaceObject", to)))
-        elif given.name == "Place_object":
-            knowledge = self.facts_in.knowledge
-            to = (query.user if knowledge.get(query.user, NOTHING).get("kind") == "person"
-                  else self.case.context.user or "user")
-            reason = (f"the user wants the {thing} handed over, and the case put it down on the "
-                      f"{given.target.replace('_', ' ')}: it is handed to {to}")
+        else:
+            named = self.facts_in.knowledge.get(query.user, NOTHING).get("kind") == "person"
+            to = query.user if named else self.case.context.user or "user"
+            if given.name == "Place_object":
+                reason = (f"the user wants the {thing} handed over, and the case put it down on "
+                          f"the {given.target.replace('_', ' ')}: it is handed to {to}")
+            elif named and to != given.target:  # "bring the coke to the guest"
+                reason = (f"the command names {to} to receive the {thing}, the case "
+                          f"{given.target}: it is handed to {to}")
+            else:
+                return
             delivery = SubTask(id=given.id, name="Handover_object", target=to, object=obj,
                                actions=(AtomicAction(f"{given.id}.1", "ConsultUserProfile", to),
                                         AtomicAction(f"{given.id}.2", "HandOver")))
-        else:
-            return
         if walks:
             walk = walks[-1]
             self.adapt(M, "FitDeliveryToRequest", ops.SubstituteSubTask(walk.id, replace(
