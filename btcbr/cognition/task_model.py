@@ -8,6 +8,8 @@ resolved; a refusal: stop).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
 from btcbr.casebase.vocabulary import load_vocabulary
@@ -17,16 +19,19 @@ from btcbr.cognition.rulebase import (
     DOOR_TASKS,
     GRASP_ACTIONS,
     HANDLING,
+    NOTHING,
     RuleBase,
     article,
     grasp_action,
     served,
 )
+from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "task"
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
 SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
-_NOTHING: dict = {}  # what the house knows of a name it lacks (never changed)
+_DELIVERIES = ("Handover_object", "Place_object")  # how a carried thing reaches its end
+_NUDGED = ("push", "pull")  # categories that move a thing by a distance, not to a place
 
 
 def _is_grasp(name: str) -> bool:
@@ -100,7 +105,7 @@ class TaskModel(RuleBase):
         query = self.facts_in.query
         names = {n for st in self.case.subtasks for n in (st.target, st.object)}
         named = sorted(n for n in names
-                       if n.endswith("_door") or knowledge.get(n, _NOTHING).get("kind") == "door")
+                       if n.endswith("_door") or knowledge.get(n, NOTHING).get("kind") == "door")
         if not named:
             return
         room = self.facts_in.room_of(loc) or loc
@@ -170,6 +175,77 @@ class TaskModel(RuleBase):
             self.adapt(M, "RelocateToObjectRoom", ops.RetargetObject(loc, room), reason)
         self.adapt(M, "RelocateToObjectRoom", ops.SetFeature("location", room), reason)
         self.modify(case, location=room)
+
+    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in _NUDGED), object=MATCH.obj),
+          salience=19)
+    def too_far_to_push(self, obj):
+        """'Push the box to the kitchen': a push or pull moves a thing a short way, by a
+        distance; taking it to another place is not what the case can do. Say so now."""
+        query = self.facts_in.query
+        if not query or not query.destination:
+            return
+        thing, place = obj.replace("_", " "), query.destination.replace("_", " ")
+        reason = f"a push or pull moves the {thing} a short way, not to the {place}"
+        self.adapt(M, "TooFarToPush", ops.Say(
+            f"Sorry, I can only move the {thing} a short way, not to the {place}."), reason)
+        self.adapt(M, "TooFarToPush", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=P(lambda c: c in SERVED_IN),
+                                                      object=MATCH.obj), salience=19)
+    def fit_delivery_to_request(self, case, obj):
+        """Where the thing goes is the command's. 'Bring the coke to the kitchen', 'put the book
+        on the desk': to a place, not into a hand. The case's last delivery (its last
+        Handover_object or Place_object) becomes putting it down on the place's furniture (a
+        room: its table, else another surface of it), and the last walk before it goes there.
+        'Bring me the book' with a case that put it down: the delivery becomes a hand-over to
+        the user, and the walk goes to them."""
+        query = self.facts_in.query
+        if not query or self.case is None:
+            return
+        subtasks = self.case.subtasks
+        ends = [i for i, st in enumerate(subtasks) if st.name in _DELIVERIES]
+        if not ends:
+            return
+        given = subtasks[ends[-1]]
+        walks = [st for st in subtasks[:ends[-1]] if st.name == "Move_to_location"]
+        thing = obj.replace("_", " ")
+        if query.destination:
+            to = self.surface_for(query.destination, obj)
+            place = query.destination.replace("_", " ")
+            if not to:  # nowhere to put it: say so now, rather than carry it there for nothing
+                reason = f"there is nothing in the {place} to put the {thing} down on"
+                self.adapt(M, "FitDeliveryToRequest", ops.Say(
+                    f"Sorry, there is nothing in the {place} I can put the {thing} on."), reason)
+                self.adapt(M, "FitDeliveryToRequest", ops.Stop(reason), reason)
+                return
+            if given.name == "Place_object" and given.target == to:
+                return
+            reason = (f"the user wants the {thing} brought to the {place}, not handed over: it "
+                      f"is put down on the {to.replace('_', ' ')}")
+            delivery = SubTask(id=given.id, name="Place_object", target=to, object=obj, actions=(
+                AtomicAction(f"{given.id}.1", "FaceToward"),
+                AtomicAction(f"{given.id}.2", "PlaceObject", to)))
+        else:
+            named = self.facts_in.knowledge.get(query.user, NOTHING).get("kind") == "person"
+            to = query.user if named else self.case.context.user or "user"
+            if given.name == "Place_object":
+                reason = (f"the user wants the {thing} handed over, and the case put it down on "
+                          f"the {given.target.replace('_', ' ')}: it is handed to {to}")
+            elif named and to != given.target:  # "bring the coke to the guest"
+                reason = (f"the command names {to} to receive the {thing}, the case "
+                          f"{given.target}: it is handed to {to}")
+            else:
+                return
+            delivery = SubTask(id=given.id, name="Handover_object", target=to, object=obj,
+                               actions=(AtomicAction(f"{given.id}.1", "ConsultUserProfile", to),
+                                        AtomicAction(f"{given.id}.2", "HandOver")))
+        if walks:
+            walk = walks[-1]
+            self.adapt(M, "FitDeliveryToRequest", ops.SubstituteSubTask(walk.id, replace(
+                walk, target=to, object=obj, actions=tuple(
+                    replace(a, value=to) if a.value and a.value == walk.target else a
+                    for a in walk.actions))), reason)
+        self.adapt(M, "FitDeliveryToRequest", ops.SubstituteSubTask(given.id, delivery), reason)
 
     @Rule(Phase(name="plan"), Wanted(object=MATCH.obj, known=False,
                                      category=P(lambda c: c in HANDLING)), salience=40)
