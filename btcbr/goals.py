@@ -147,8 +147,7 @@ def request(query: Said, retrieved: Case, final: Case, knowledge: Knowledge) -> 
         container=feature("container", lambda c: c.container),
         place=feature("location", lambda c: c.context.location),
         destination=query.destination, person="" if query.destination else person,
-        targets=targets,
-        constraints=final.context.constraints)
+        targets=targets, constraints=final.context.constraints)
 
 
 def verify(req: Request, knowledge: Knowledge, before: WorldState,

@@ -232,8 +232,8 @@ class TaskModel(RuleBase):
                 reason = (f"the user wants the {thing} handed over, and the case put it down on "
                           f"the {given.target.replace('_', ' ')}: it is handed to {to}")
             elif named and to != given.target:  # "bring the coke to the guest"
-                reason = (f"the command names {to} to receive the {thing}, the case "
-                          f"{given.target}: it is handed to {to}")
+                reason = (f"the command names {to} to receive the {thing}, the case hands it "
+                          f"to {given.target}: it is handed to {to}")
             else:
                 return
             delivery = SubTask(id=given.id, name="Handover_object", target=to, object=obj,
