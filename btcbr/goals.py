@@ -209,6 +209,8 @@ class _Facts:
             return "in the robot's gripper"
         if name in after.inside:
             return f"in the {after.inside[name]}"
+        if name in after.on:
+            return f"on the {after.on[name]}"
         return f"in the {after.rooms.get(name) or 'house'}"
 
 
@@ -225,8 +227,8 @@ def _in_hand(f: _Facts) -> tuple[bool, str, str]:
 
 
 def _placed(f: _Facts) -> tuple[bool, str, str]:
-    """The requested object is where the command took it: in the named room (the named
-    furniture's room), out of every hand."""
+    """The requested object is where the command took it, out of every hand: in the named
+    room, or on the named furniture."""
     where = f.req.destination
     info = f.kb.get(where, {})
     room = where if info.get("kind") == "room" else str(info.get("room", ""))
@@ -236,7 +238,8 @@ def _placed(f: _Facts) -> tuple[bool, str, str]:
     if not candidates:
         return False, f"found no {f.wanted()}", asked
     hits = [o for o in candidates if o not in f.after.in_hand and o != f.after.held
-            and room and f.after.rooms.get(o) == room]
+            and room and f.after.rooms.get(o) == room
+            and (room == where or f.after.on.get(o) == where)]
     best = hits[0] if hits else candidates[0]
     return bool(hits), f"{best} is {f.whereabouts(best)}", asked
 

@@ -191,7 +191,7 @@ def test_a_thing_brought_to_a_room_is_put_down_there_and_the_case_learnt_still_h
     outcome, records, world, casebase = serve("take the book to the kitchen")
     assert outcome.status == "SUCCESS", outcome.reason
     assert world.rooms["book"] == "kitchen" and "book" not in world.in_hand
-    assert world.held is None
+    assert world.held is None and world.on["book"] == "kitchen_table"
     verify = kinds(records, "verify")[-1]
     assert (verify["holds"], verify["check"]) == (True, "placed")
     assert outcome.retained == "bring-book-to-kitchen-table"
@@ -202,3 +202,11 @@ def test_a_thing_brought_to_a_room_is_put_down_there_and_the_case_learnt_still_h
     assert outcome.status == "SUCCESS", outcome.reason
     assert kinds(records, "retrieve")[0]["case"] == learnt.id
     assert world.in_hand == {"book": "user"} and world.rooms["book"] != "kitchen"
+
+
+def test_a_thing_put_on_a_high_counter_rests_on_its_top(serve):
+    """The arm cannot rise 10 cm over the counter with the book: it comes down from lower."""
+    outcome, _, world, _ = serve("put the book on the counter")
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert world.on["book"] == "counter" and world.rooms["book"] == "kitchen"
+    assert world.positions["book"][2] > 0.9  # its centre above the counter's top (0.9 m)

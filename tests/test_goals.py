@@ -150,9 +150,14 @@ def test_bring_to_a_place_needs_the_object_put_down_there_out_of_every_hand():
                              "can in the kitchen")
     held = check("bring", replace(there, held="coke_can"), object="coke", destination="kitchen")
     assert held.holds is False and held.done == "coke_can is in the robot's gripper"
-    on_desk = check("bring", replace(START, rooms={**START.rooms, "book": "bedroom"}),
-                    object="book", destination="desk")
+    in_bedroom = replace(START, rooms={**START.rooms, "book": "bedroom"})
+    on_desk = check("bring", replace(in_bedroom, on={"book": "desk"}), object="book",
+                    destination="desk")
     assert on_desk.holds and on_desk.asked == "book on the desk"
+    assert on_desk.done == "book is on the desk"
+    on_bed = check("bring", replace(in_bedroom, on={"book": "bed"}), object="book",
+                   destination="desk")  # the desk's room, not the desk
+    assert on_bed.holds is False and on_bed.done == "book is on the bed"
     assert check("bring", there, object="book", destination="kitchen").holds is False
 
 

@@ -66,6 +66,8 @@ class WorldState:
     #   (force: the hand-over lets go only when the person pulls)
     inside: Mapping[str, str] = field(default_factory=dict)  # object -> open-top container it
     #   lies in (vision)
+    on: Mapping[str, str] = field(default_factory=dict)  # object -> furniture it rests on, on its
+    #   top (vision)
     doors: Mapping[str, str] = field(default_factory=dict)  # door -> "open" | "closed" (vision)
     coverage: Mapping[str, float] = field(default_factory=dict)  # room -> vacuumed fraction of
     #   the floor the base can reach in it, 0..1 (vision: what CheckFloorClean reports)

@@ -226,6 +226,8 @@ class FakeRobot:
             in_hand={n: i["on"] for n, i in things.items() if kinds.get(i.get("on")) == "person"},
             inside={n: i["on"] for n, i in things.items()
                     if self.world.get(i.get("on", ""), {}).get("receptacle")},
+            on={n: i["on"] for n, i in things.items() if kinds.get(i.get("on")) == "furniture"
+                and not self.world[i["on"]].get("receptacle")},
             doors={n: i["state"] for n, i in self.world.items() if i["kind"] == "door"},
             coverage={room: 1.0 for room in sorted(self.vacuumed)},
             rooms={n: self.room_of(tuple(i["pos"])) for n, i in things.items()},

@@ -19,6 +19,8 @@ from btcbr.sim.components.house import House
 from btcbr.sim.pb import p
 
 FrameListener = Callable[[camera.Frame], None]
+ON_TOP = 0.03  # m: an object over a furniture's top, its centre no higher above it than half
+#   its longest side and this, rests on it
 
 
 class Perception:
@@ -106,16 +108,22 @@ class Perception:
         for pe in w.people:
             x, y = h.people_at[pe.name]
             positions[pe.name] = (round(x, 4), round(y, 4), round(pe.height / 2, 4))
-        bins = [f for f in w.furniture if f.open_top]
-        inside = {}
-        for name, (x, y, z) in positions.items():
-            for f in bins:
+        inside, on = {}, {}
+        for o in w.objects:
+            x, y, z = positions[o.name]
+            if o.name in h.given or o.name == self.body.held:
+                continue
+            for f in w.furniture:
                 x0, y0, x1, y1 = f.rect
-                if x0 < x < x1 and y0 < y < y1 and z < f.top and name not in h.given:
-                    inside[name] = f.name
+                if not (x0 < x < x1 and y0 < y < y1):
+                    continue
+                if f.open_top and z < f.top:
+                    inside[o.name] = f.name
+                elif not f.open_top and f.top < z < f.top + max(o.size) / 2 + ON_TOP:
+                    on[o.name] = f.name  # (standing, or tipped over: centre above the top)
         return WorldState(
-            held=self.body.held, in_hand=dict(h.given),
-            inside=inside, doors={d.name: self.door_state(d.name) for d in w.doors},
+            held=self.body.held, in_hand=dict(h.given), inside=inside, on=on,
+            doors={d.name: self.door_state(d.name) for d in w.doors},
             coverage=dict(h.coverage),
             rooms={n: w.room_at(x, y) for n, (x, y, _) in positions.items()},
             positions=positions, heard=tuple(self.heard))

@@ -24,6 +24,11 @@ MANNERS = {  # handover: approach distance (m, centre to person), base speed, ar
                  "you are ready."),
 }
 
+# place: how far above its spot the object is brought before it is lowered (m), highest first:
+# over a high counter the arm cannot rise 10 cm more, and a shorter way down still clears it
+PLACE_LIFTS = (0.1, 0.05, 0.025)
+PLACE_WAYPOINT_ERROR = 0.025  # m: the pose above is a waypoint (the spot itself: 1.5 cm)
+
 
 class ManipulationSkills(SkillSet):
     """Skills of the arm and hand: plan, preshape, grasp, hand over, place, throw; doors, boxes."""
@@ -267,8 +272,12 @@ class ManipulationSkills(SkillSet):
         offset = p.multiplyTransforms((0, 0, 0), orn, rp, (0, 0, 0, 1))[0]
         hand = (center[0] - offset[0], center[1] - offset[1], center[2] - offset[2])
         q, err = panda.ik(self.house.client, self.arm.arm, hand, orn)
-        qa, erra = panda.ik(self.house.client, self.arm.arm, (hand[0], hand[1], hand[2] + 0.1), orn)
-        if err > 0.015 or erra > 0.02:
+        for lift in PLACE_LIFTS:  # come down onto the spot from as high as the arm reaches
+            qa, erra = panda.ik(self.house.client, self.arm.arm,
+                                (hand[0], hand[1], hand[2] + lift), orn)
+            if erra <= PLACE_WAYPOINT_ERROR:
+                break
+        if err > 0.015 or erra > PLACE_WAYPOINT_ERROR:
             return SkillStatus.failure("out_of_reach", f"no arm solution over {f.name}")
         yield
         yield from self.arm.move_joints(qa, 0.8)
