@@ -34,6 +34,7 @@ from btcbr.compile.structure import (
     descends_from,
     describe,
     reason_matches,
+    wire,
 )
 from btcbr.nodes import light
 from btcbr.nodes.blackboard import Scope, param_key
@@ -204,10 +205,6 @@ class DefaultRecovery(light.Wired, light.Selector):
     wrapped for)."""
 
     default = True
-    robot: Any = None
-    _board: Scope | None = None  # the run's part of the blackboard, from setup
-    _setup: Mapping[str, Any] = {}  # what the tree's setup gave, for handlers built later (its own
-    # once set up)
     # an activation's state, set anew when one starts (`_reset`); before the first, these
     used: dict[str, int] = {}  # policy name -> times run in this activation
     attempts = 0
@@ -239,34 +236,26 @@ class DefaultRecovery(light.Wired, light.Selector):
         return [h for h in self.children[1:] if isinstance(h, RecoveryHandler)]
 
     def expand(self) -> None:
-        """Build the handlers (once), set up as the tree was."""
+        """Build the handlers (once), wired as this node is (`wiring`, which the handlers'
+        `Wired` nodes share; any other node with a setup of its own is set up with what this
+        node's setup gave)."""
         if self._build is None:
             return
         build, self._build, self.pending = self._build, None, 0
         for policy in self.policies:
             handler = build(policy, *self._made_for)
             self.add_child(handler)
-            if self._setup:
-                for node in handler.iterate():
-                    node.setup(**self._setup)
+            wire(handler, self.wiring)
 
-    def wire(self, kwargs: Mapping[str, Any]) -> None:
-        """`setup(**kwargs)`: the robot and the run's blackboard, kept for handlers built
-        later."""
-        self._setup = {**self._setup, **kwargs} if self._setup else kwargs  # never changed
-        self.robot = kwargs.get("robot", self.robot)
-        if "namespace" in kwargs:  # the run's part of the blackboard, where its leaves read
-            board = kwargs.get("board")
-            self._board = board if board is not None and board.namespace == kwargs["namespace"] \
-                else Scope(kwargs["namespace"])
+    @property
+    def robot(self) -> Any:
+        return self.wiring.robot
 
     @property
     def board(self) -> Scope:
         """Where the handlers' VALUEs go: the run's part of the blackboard (the default
         namespace until setup names one)."""
-        if self._board is None:
-            self._board = Scope()
-        return self._board
+        return self.wiring.board
 
     def _reset(self) -> None:
         self.used = {}

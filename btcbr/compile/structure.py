@@ -20,7 +20,7 @@ Why subclasses and not plain py_trees nodes:
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, Protocol, runtime_checkable
 
 from py_trees import behaviour, composites, decorators
@@ -72,6 +72,39 @@ def nodes(root: behaviour.Behaviour) -> list[behaviour.Behaviour]:
         stack += node.children
     out.reverse()
     return out
+
+
+_NOTHING_TO_SET_UP = behaviour.Behaviour.setup
+_WIRED = light.Wired.setup
+
+
+def wire(root: behaviour.Behaviour, wiring: light.Wiring,
+         kwargs: Mapping[str, Any] | None = None) -> None:
+    """Set up the nodes under `root` as py_trees' setup does (each node's `setup(**kwargs)`,
+    children first), the cheap way: a `Wired` node not yet wired shares `wiring` (which has
+    taken the arguments), one wired on its own takes them too, and a node whose setup is
+    py_trees' own (it does nothing) is skipped. `kwargs`: what the setup gives (None: what
+    `wiring` was given, and nodes of other kinds are set up only if it was given anything)."""
+    given = wiring.given if kwargs is None else kwargs
+    others = []  # in the order of `nodes`: pre-order, children last to first, then reversed
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        stack += node.children
+        setup = type(node).setup
+        if setup is _WIRED and "setup" not in node.__dict__:  # (not one changed in place)
+            had = node.wiring  # type: ignore[attr-defined]
+            if had is light.UNWIRED:
+                node.wiring = wiring  # type: ignore[attr-defined]
+            elif had is not wiring:
+                others.append(node)
+        elif setup is not _NOTHING_TO_SET_UP:
+            others.append(node)
+    for node in reversed(others):
+        if isinstance(node, light.Wired) and "setup" not in node.__dict__:
+            node.wire(given)
+        elif given or kwargs is not None:
+            node.setup(**given)
 
 
 def reason_matches(wanted: str | None, reason: str) -> bool:

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, NamedTuple, cast
+from typing import Any, NamedTuple
 
 import py_trees
 from py_trees import behaviour, composites, decorators
@@ -41,40 +41,38 @@ from btcbr.compile.structure import (
     SubTaskSequence,
     describe,
     is_done,
-    nodes,
+    wire,
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS, Wired
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS, Wiring
 from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
-_NOTHING_TO_SET_UP = behaviour.Behaviour.setup
-_WIRED = Wired.setup
 _ENDS_WITH_ITS_CHILD = (composites.Selector, decorators.Decorator)
 
 
 class _Tree(py_trees.trees.BehaviourTree):
     """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
     (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving). With no
-    visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits)."""
+    visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits), and
+    `setup()` fills the one `wiring` that the tree's `Wired` nodes share."""
+
+    def __init__(self, root: behaviour.Behaviour) -> None:
+        super().__init__(root)
+        self.wiring = Wiring()
 
     def setup(self, timeout: float | py_trees.common.Duration = py_trees.common.Duration.INFINITE,
               visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
         """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
-        generator walk (a generator per level of the tree), skipping the nodes whose `setup` is
-        py_trees' own (it does nothing), and handing a `Wired` node the one dict of arguments."""
+        generator walk (a generator per level of the tree), as `wire` does."""
         if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
                                                   py_trees.common.Duration.INFINITE.value):
             super().setup(timeout, visitor, **kwargs)
             return
-        for node in nodes(self.root):
-            setup = type(node).setup
-            if setup is _WIRED and "setup" not in node.__dict__:  # (not one changed in place)
-                cast(Wired, node).wire(kwargs)
-            elif setup is not _NOTHING_TO_SET_UP:
-                node.setup(**kwargs)
+        self.wiring.take(kwargs)
+        wire(self.root, self.wiring, kwargs)
 
     def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
              post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None
@@ -128,7 +126,7 @@ class TaskTree:
         self._steps = built.steps
         self._retries = built.retries
         self._builder.steps = {}
-        self.tree: py_trees.trees.BehaviourTree = _Tree(built.root)
+        self.tree = _Tree(built.root)
 
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
@@ -420,8 +418,7 @@ class TaskTree:
             del self._steps[key]
 
     def _wire(self, node: behaviour.Behaviour) -> None:
-        for n in node.iterate():
-            n.setup(**self._setup)
+        wire(node, self.tree.wiring, self._setup)
 
     def _forget_parameters(self, subtask: SubTask | None = None, step_id: str = "") -> None:
         """A step that is replaced or removed takes its run-time VALUE with it (a new step of

@@ -37,10 +37,6 @@ _STATE = {s: State(s.value) for s in (SUCCESS, FAILURE)}  # how a leaf ends, as 
 # (a table: an Enum call costs)
 
 
-def _no_emit(result: ActionResult) -> None:
-    return None
-
-
 class ActionNode(Wired, Light):
     """Common machinery; subclasses implement `start()` and `poll()` (both non-blocking)."""
 
@@ -51,13 +47,8 @@ class ActionNode(Wired, Light):
     reads: tuple[str, ...] = ()
     writes: tuple[str, ...] = ()
     _declared: dict[str, int] = {}  # every key of the class -> _READ | _WRITE
-    # until `setup` wires the leaf (and its first run says why it failed): these
-    robot: Robot | None = None
-    dialogue: Dialogue | None = None
-    emit: Callable[[ActionResult], None] = staticmethod(_no_emit)
-    namespace = keys.NAMESPACE  # the run's, once `setup(namespace=...)` gives it
-    _board: keys.Scope | None = None  # the run's part of the blackboard, made on use
     _bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
+    _bb_namespace = keys.NAMESPACE  # where its keys are registered
     reason = ""
     detail = ""
     result: Mapping[str, Any] = {}  # what the last run found (a fresh one each start)
@@ -87,51 +78,50 @@ class ActionNode(Wired, Light):
         leaves of a tree never run)."""
         return {keys.param_key(self.step.id): _READ, **self._declared}
 
-    # -- wiring ---------------------------------------------------------------------------
-    def wire(self, kwargs: Mapping[str, Any]) -> None:
-        """`setup(**kwargs)`: `robot`, `dialogue`, `emit`; `namespace` of the run's blackboard
-        and the run's `board` (a `Scope` of it that all the tree's leaves share, else one of
-        its own)."""
-        get = kwargs.get
-        self.robot = get("robot", self.robot)
-        self.dialogue = get("dialogue", self.dialogue)
-        self.emit = get("emit", self.emit)
-        was = self.namespace
-        namespace = get("namespace", was)
-        board = get("board")
-        if board is not None and board.namespace == namespace:
-            self._board = board
-        elif namespace != was:
-            self._board = None
-        if namespace != was:  # the run's own part of the blackboard
-            if self._bb is not None:
-                for key in self._keys:
-                    self._bb.unregister_key(keys.scoped(key, was))
-            self.namespace = namespace
-            if self._bb is not None:
-                self._register_all()
+    # -- wiring: what the setup gave (`Wired`: robot, dialogue, emit, the run's namespace) ---
+    # (until a setup wires the leaf, none: its first run says why it fails)
+    @property
+    def robot(self) -> Robot | None:
+        return self.wiring.robot
+
+    @property
+    def dialogue(self) -> Dialogue | None:
+        return self.wiring.dialogue
+
+    @property
+    def emit(self) -> Callable[[ActionResult], None]:
+        return self.wiring.emit
+
+    @property
+    def namespace(self) -> str:
+        """The run's namespace of the blackboard, once `setup(namespace=...)` gives it."""
+        return self.wiring.namespace
 
     @property
     def board(self) -> keys.Scope:
-        """Where the leaf reads and writes: the run's part of the blackboard."""
-        if self._board is None:
-            self._board = keys.Scope(self.namespace)
-        return self._board
+        """Where the leaf reads and writes: the run's part of the blackboard (the tree's
+        `board`, one `Scope` that all its leaves share)."""
+        return self.wiring.board
 
     @property
     def bb(self) -> py_trees.blackboard.Client:
-        """A blackboard client of the leaf with every key it declared registered, for whoever
-        inspects what the leaf reads and writes (the BT.CPP ports). The leaf itself reads and
-        writes through the run's `board`, checking its declared keys: a client per leaf costs
-        more than the rest of the leaf, and most leaves of a tree are recovery steps that never
-        run."""
+        """A blackboard client of the leaf with every key it declared registered in the run's
+        namespace, for whoever inspects what the leaf reads and writes (the BT.CPP ports). The
+        leaf itself reads and writes through the run's `board`, checking its declared keys: a
+        client per leaf costs more than the rest of the leaf, and most leaves of a tree are
+        recovery steps that never run."""
         if self._bb is None:
             self._bb = self.attach_blackboard_client(name=self.name)
+            self._register_all()
+        elif self._bb_namespace != self.namespace:  # set up in another namespace since
+            for key in self._keys:
+                self._bb.unregister_key(keys.scoped(key, self._bb_namespace))
             self._register_all()
         return self._bb
 
     def _register_all(self) -> None:
         assert self._bb is not None
+        self._bb_namespace = self.namespace
         for key, declared in self._keys.items():
             name = keys.scoped(key, self.namespace)
             if declared & _READ:
@@ -142,6 +132,8 @@ class ActionNode(Wired, Light):
     def use_key(self, key: str, write: bool = False) -> None:
         """Declare one more blackboard key this leaf reads (or writes), beside its class's
         `reads` and `writes`. A key declared for reading and then for writing is both."""
+        if self._bb is not None:
+            self.bb  # noqa: B018 - its keys registered where the run is now, before this one
         declared = self._keys.get(key, 0)
         self._keys[key] = (declared | _WRITE) if write else (declared or _READ)
         if self._bb is not None:

@@ -20,6 +20,7 @@ those lines; py_trees' debug log (`py_trees.logging.level = DEBUG`) does not sho
 
 from __future__ import annotations
 
+import copy
 import itertools
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Mapping
@@ -27,6 +28,8 @@ from typing import Any, Generic, TypeVar
 
 from py_trees import behaviour, blackboard, common, composites, decorators, logging
 from py_trees.common import Status
+
+from btcbr.nodes import blackboard as keys
 
 T = TypeVar("T")
 _STATUSES = tuple(Status)
@@ -122,16 +125,70 @@ class Light(behaviour.Behaviour):
             self.children.append(child)
 
 
+def _ignore(result: Any) -> None:
+    return None
+
+
+class Wiring:
+    """What a setup gave the nodes of a compiled case: `robot=`, `dialogue=`, `emit=` and
+    `namespace=` of the run's blackboard with its `board` (a `Scope` of it, made on use when
+    none is given), and all it gave (`given`). The `Wired` nodes of one tree share one: the
+    tree's setup takes its arguments once (`take`) instead of wiring some forty nodes one by
+    one, and a node built into the tree later shares it as well."""
+
+    def __init__(self) -> None:
+        self.given: Mapping[str, Any] = {}
+        self.robot: Any = None
+        self.dialogue: Any = None
+        self.emit: Callable[[Any], None] = _ignore
+        self.namespace = keys.NAMESPACE
+        self._board: keys.Scope | None = None
+
+    def take(self, kwargs: Mapping[str, Any]) -> None:
+        """Take a setup's arguments (what they do not name stays as it was); a `board` of
+        another namespace than the one named is not taken."""
+        self.given = {**self.given, **kwargs} if self.given else kwargs  # (never changed)
+        get = kwargs.get
+        self.robot = get("robot", self.robot)
+        self.dialogue = get("dialogue", self.dialogue)
+        self.emit = get("emit", self.emit)
+        namespace = get("namespace", self.namespace)
+        board = get("board")
+        if board is not None and board.namespace == namespace:
+            self._board = board
+        elif namespace != self.namespace:
+            self._board = None
+        self.namespace = namespace
+
+    def joined(self, kwargs: Mapping[str, Any]) -> Wiring:
+        """A copy of this wiring that has taken `kwargs` as well (this one stays as it is)."""
+        other = copy.copy(self)
+        other.take(kwargs)
+        return other
+
+    @property
+    def board(self) -> keys.Scope:
+        """The run's part of the blackboard (the default namespace until a setup names one)."""
+        if self._board is None:
+            self._board = keys.Scope(self.namespace)
+        return self._board
+
+
+UNWIRED = Wiring()  # what a node has before any setup (never changed: `Wired.wire` copies)
+
+
 class Wired:
-    """A node whose setup takes its arguments as one mapping (`wire`), mixed in first: a
-    tree's setup hands every such node its one dict of arguments (`setup(**kwargs)` makes a
-    dict per call)."""
+    """A node whose setup arguments are a `Wiring`, mixed in first. The compiler gives the
+    nodes of a tree their tree's (`wiring`), which the tree's setup fills once; a node set up
+    on its own (`setup`, `wire`) takes a copy of its own with the arguments added."""
+
+    wiring: Wiring = UNWIRED
 
     def setup(self, **kwargs: Any) -> None:
         self.wire(kwargs)
 
     def wire(self, kwargs: Mapping[str, Any]) -> None:
-        raise NotImplementedError
+        self.wiring = self.wiring.joined(kwargs)
 
 
 class _Composite:
