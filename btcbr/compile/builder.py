@@ -77,6 +77,8 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
     if not isinstance(names, set | frozenset):
         names = set(names)
     specs = taxonomy.actions()
+    if _plainly_valid(case, names, specs):
+        return
     seen: set[str] = set()
 
     def check_subtask(st: SubTask, key: Key) -> None:
@@ -131,6 +133,53 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
         check_subtask(st, ("st", i))
     if case.recoveries:
         check_edges([st.id for st in case.subtasks], case.recoveries, ("r",))
+
+
+def _plainly_valid(case: Case, names: set[str] | frozenset[str],
+                   specs: dict[str, taxonomy.ActionSpec]) -> bool:
+    """Whether `case` passes `validate` for reasons seen at a glance: step ids all its own,
+    every action registered, every VALUE fitting (an empty one where the action's type takes
+    none is), retry edges of sound attributes back to earlier siblings, at most one a parent,
+    no alternative. False is no verdict: `validate` then looks step by step, the first
+    problem it meets being the one raised."""
+    subtasks = case.subtasks
+    actions = [a for st in subtasks for a in st.actions]
+    ids = [st.id for st in subtasks]
+    ids += [a.id for a in actions]
+    if len(set(ids)) != len(ids) or not {a.name for a in actions} <= names:
+        return False
+    empty_fits = _empty_fits(specs)
+    for a in actions:
+        if a.value or a.name not in empty_fits:
+            spec = specs.get(a.name)
+            if spec is not None and spec.param.check(a.value):
+                return False
+    for parent, edges in ((None, case.recoveries), *((st, st.recoveries) for st in subtasks)):
+        if not edges:
+            continue
+        if len(edges) > 1:
+            return False
+        r = edges[0]
+        siblings = [p.id for p in (parent.actions if parent is not None else subtasks)]
+        if (r.trigger != "FAILURE" or r.max_attempts < 1 or r.alternative is not None
+                or r.retry_from is None or r.step not in siblings
+                or r.retry_from not in siblings
+                or siblings.index(r.retry_from) > siblings.index(r.step)):
+            return False
+    return True
+
+
+_EMPTY_FITS: dict[int, tuple[dict[str, taxonomy.ActionSpec], frozenset[str]]] = {}
+
+
+def _empty_fits(specs: dict[str, taxonomy.ActionSpec]) -> frozenset[str]:
+    """The actions of `specs` whose type takes an empty VALUE (found once per taxonomy: its
+    data never changes; the table kept beside, so that its id stays its own)."""
+    entry = _EMPTY_FITS.get(id(specs))
+    if entry is None or entry[0] is not specs:
+        fits = frozenset(n for n, spec in specs.items() if spec.param.check("") is None)
+        entry = _EMPTY_FITS[id(specs)] = (specs, fits)
+    return entry[1]
 
 
 def _spans(siblings: Sequence[str], edges: Sequence[Recovery]) -> list[tuple[int, int, int]]:

@@ -92,7 +92,9 @@ def wire(root: behaviour.Behaviour, wiring: light.Wiring,
         node = stack.pop()
         stack += node.children
         setup = type(node).setup
-        if setup is _WIRED and "setup" not in node.__dict__:  # (not one changed in place)
+        # a Wired node's own setup, not one changed in place (asked of the node, as its
+        # `__dict__` would make it one)
+        if setup is _WIRED and getattr(node.setup, "__func__", None) is _WIRED:
             had = node.wiring  # type: ignore[attr-defined]
             if had is light.UNWIRED:
                 node.wiring = wiring  # type: ignore[attr-defined]
@@ -101,8 +103,8 @@ def wire(root: behaviour.Behaviour, wiring: light.Wiring,
         elif setup is not _NOTHING_TO_SET_UP:
             others.append(node)
     for node in reversed(others):
-        if isinstance(node, light.Wired) and "setup" not in node.__dict__:
-            node.wire(given)
+        if getattr(node.setup, "__func__", None) is _WIRED:
+            node.wire(given)  # type: ignore[attr-defined]
         elif given or kwargs is not None:
             node.setup(**given)
 

@@ -70,7 +70,7 @@ class ActionNode(Wired, Light):
         self.children = []
         self.step = step
         self.subtask = subtask
-        self.spec = taxonomy.action(step.name)
+        self.spec = taxonomy.actions()[step.name]  # (`taxonomy.action`, a call less)
 
     @OnFirstUse
     def _keys(self) -> dict[str, int]:

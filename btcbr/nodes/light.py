@@ -51,7 +51,8 @@ class OnFirstUse(Generic[T]):
     def __get__(self, instance: Any, owner: type | None = None) -> T:
         if instance is None:
             return self  # type: ignore[return-value]
-        value = instance.__dict__[self.name] = self.make(instance)
+        value = self.make(instance)
+        setattr(instance, self.name, value)  # (not through `__dict__`: that would make one)
         return value
 
 
@@ -61,6 +62,7 @@ class Light(behaviour.Behaviour):
     `Behaviour.__init__` sets; a node keeps its own once they change)."""
 
     status = INVALID
+    _ticks: Iterator[behaviour.Behaviour] | None = None  # `iterator`'s
     parent: behaviour.Behaviour | None = None
     feedback_message = ""
     blackbox_level = _NOT_A_BLACKBOX
@@ -83,9 +85,16 @@ class Light(behaviour.Behaviour):
     def logger(self) -> logging.Logger:
         return logging.Logger(self.name)
 
-    @OnFirstUse
+    @property
     def iterator(self) -> Iterator[behaviour.Behaviour]:
-        return self.tick()
+        """The generator py_trees' `tick_once` runs: made on first use, anew after a stop."""
+        if self._ticks is None:
+            self._ticks = self.tick()
+        return self._ticks
+
+    @iterator.setter
+    def iterator(self, ticks: Iterator[behaviour.Behaviour]) -> None:
+        self._ticks = ticks
 
     @OnFirstUse
     def blackboards(self) -> list[blackboard.Client]:
@@ -113,7 +122,7 @@ class Light(behaviour.Behaviour):
         """`Behaviour.stop`: terminate, take the status; the next tick starts afresh."""
         self.terminate(new_status)
         self.status = new_status
-        self.__dict__.pop("iterator", None)  # a fresh generator on first use, as py_trees'
+        self._ticks = None  # a fresh generator on first use, as py_trees'
 
     def adopt(self, children: Iterable[behaviour.Behaviour]) -> None:
         """Make `children` this node's, in order, as py_trees' `add_child` does for each."""
@@ -216,7 +225,7 @@ class _Composite:
                     child.stop(new_status)
         self.terminate(new_status)
         self.status = new_status
-        self.__dict__.pop("iterator", None)
+        self._ticks = None
 
 
 class Sequence(_Composite, composites.Sequence, Light):

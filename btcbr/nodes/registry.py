@@ -33,6 +33,7 @@ class Registry:
 
     def __init__(self) -> None:
         self._classes: dict[str, type[ActionNode]] = {}
+        self._names: frozenset[str] | None = None  # made on use, until the next `register`
 
     def register(self, cls: type[ActionNode]) -> type[ActionNode]:
         """Add `cls` under each name in `cls.actions` (usable as a class decorator)."""
@@ -44,6 +45,7 @@ class Registry:
                 raise ValueError(f"action {name} is implemented by both {other.__name__} "
                                  f"and {cls.__name__}")
             self._classes[name] = cls
+        self._names = None
         return cls
 
     def scan(self, module_name: str) -> None:
@@ -60,8 +62,12 @@ class Registry:
         except KeyError:
             raise KeyError(f"no leaf implements the action '{name}'") from None
 
-    def names(self) -> set[str]:
-        return set(self._classes)
+    def names(self) -> frozenset[str]:
+        """Every registered action name (one set until the next `register`: every compile
+        asks)."""
+        if self._names is None:
+            self._names = frozenset(self._classes)
+        return self._names
 
     def create(self, step: AtomicAction, subtask: SubTask) -> ActionNode:
         cls = self._classes.get(step.name)
@@ -89,7 +95,7 @@ def get(name: str) -> type[ActionNode]:
     return default().get(name)
 
 
-def names() -> set[str]:
+def names() -> frozenset[str]:
     return default().names()
 
 
