@@ -157,10 +157,11 @@ def _take_time(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
     while i < len(tokens):
         tok = tokens[i]
         nxt = tokens[i + 1] if i + 1 < len(tokens) else ""
-        if not found and (m := _CLOCK.match(tok)):
+        digits = not found and tok[:1].isdigit()  # how a clock time and an hour start
+        if digits and (m := _CLOCK.match(tok)):
             found = f"{int(m.group(1)):02d}:{m.group(2)}"
-        elif not found and (m := _HOUR.match(tok)) and (m.group(2) or nxt in ("am", "pm")
-                                                         or nxt == "o"):
+        elif digits and (m := _HOUR.match(tok)) and (m.group(2) or nxt in ("am", "pm")
+                                                     or nxt == "o"):
             hour = int(m.group(1)) % 12
             suffix = m.group(2) or (nxt if nxt in ("am", "pm") else "")
             if suffix == "pm":

@@ -53,9 +53,21 @@ class Vocabulary:
             groups.setdefault(phrase[0][0], []).append(phrase)
         return {word: tuple(group) for word, group in groups.items()}
 
+    @cached_property
+    def slots_by_word(self) -> dict[str, tuple[str, ...]]:
+        """Canonical word -> its slots in `slots` order (made once per vocabulary: a command's
+        every word asks, and the slots hold hundreds of words)."""
+        table: dict[str, list[str]] = {}
+        for slot, words in self.slots.items():
+            for word in words:
+                of = table.setdefault(word, [])
+                if slot not in of:
+                    of.append(slot)
+        return {word: tuple(of) for word, of in table.items()}
+
     def slot_of(self, word: str) -> list[str]:
         """The slots a canonical word belongs to (usually one; `dock` is a category and a place)."""
-        return [slot for slot, words in self.slots.items() if word in words]
+        return list(self.slots_by_word.get(word, ()))
 
     def is_related(self, a: str, b: str) -> bool:
         return any(a in group and b in group for group in self.related)
