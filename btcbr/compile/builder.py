@@ -28,6 +28,7 @@ from btcbr.compile.structure import (
     RecoveryRetry,
     StepSpan,
     SubTaskSequence,
+    TreeWiring,
 )
 from btcbr.core.errors import CompileError
 from btcbr.recovery import Policy, Repertoire
@@ -208,6 +209,7 @@ class Builder:
         self.budget = Budget(self.repertoire.limits)  # one task's, shared by all its wrappers
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
+        self.wiring = TreeWiring()  # the tree's: every node built joins it
         self._sizes = _sizes_of(self.repertoire)  # (action, depth) -> `_pending`
         self._nest = self.repertoire.limits.nest
         self._for_action = self.repertoire.for_action
@@ -233,7 +235,7 @@ class Builder:
                                "use a name from `btcbr actions`",
                                path=f"sub-task {st.id}") from None
         self.steps[action.id] = node
-        return node
+        return self.wiring.join(node)
 
     def alternative(self, alt: SubTask, case_level: bool) -> behaviour.Behaviour:
         if case_level:
@@ -289,9 +291,12 @@ class Builder:
         if not policies:
             return leaf
         pending = self._sizes.get((step.name, depth))
-        return DefaultRecovery(leaf, policies, self.handler, (step, st, depth),
+        node = DefaultRecovery(leaf, policies, self.handler, (step, st, depth),
                                self._pending(step.name, depth) if pending is None else pending,
                                self.budget, self.notify)
+        node.wiring = self.wiring  # (a `Wired` node: `TreeWiring.join` without asking)
+        self.wiring.members.append(node)
+        return node
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,
                 depth: int) -> RecoveryHandler:
@@ -301,7 +306,8 @@ class Builder:
         actions = tuple(AtomicAction(f"{sid}.{k}", name, value)  # templates filled when it fires
                         for k, (name, value) in enumerate(policy.steps, 1))
         own = SubTask(sid, "Recover", target=st.target, object=st.object, actions=actions)
-        leaves = [self.with_defaults(self.registry.create(a, own), depth + 1) for a in actions]
+        leaves = [self.with_defaults(self.wiring.join(self.registry.create(a, own)), depth + 1)
+                  for a in actions]
         return RecoveryHandler(sid, policy, leaves, self.repertoire.limits.recovery_step_retries)
 
     def _pending(self, action: str, depth: int) -> int:

@@ -21,7 +21,7 @@ Why subclasses and not plain py_trees nodes:
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
@@ -33,6 +33,7 @@ from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
 Gate = Callable[[], bool]
+B = TypeVar("B", bound=behaviour.Behaviour)
 
 
 @runtime_checkable
@@ -107,6 +108,38 @@ def wire(root: behaviour.Behaviour, wiring: light.Wiring,
             node.wire(given)  # type: ignore[attr-defined]
         elif given or kwargs is not None:
             node.setup(**given)
+
+
+class TreeWiring(light.Wiring):
+    """A compiled tree's `Wiring`, and the nodes the compiler built into the tree that have a
+    setup (`members`, in the order built: children before their parents), so that the tree's
+    setup reaches them without a walk over the tree: a `Wired` one shares this wiring from the
+    start (`join`)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.members: list[behaviour.Behaviour] = []
+
+    def join(self, node: B) -> B:
+        """`node`, built into the tree, a member if it has a setup (sharing this wiring if it
+        is `Wired`)."""
+        setup = type(node).setup
+        if setup is _WIRED:
+            node.wiring = self  # type: ignore[attr-defined]
+            self.members.append(node)
+        elif setup is not _NOTHING_TO_SET_UP:
+            self.members.append(node)
+        return node
+
+    def set_up(self, kwargs: Mapping[str, Any]) -> None:
+        """py_trees' setup of every member (its `setup(**kwargs)`), the cheap way: one that
+        shares this wiring has what it needs once this has taken `kwargs`."""
+        self.take(kwargs)
+        for node in self.members:
+            if getattr(node.setup, "__func__", None) is not _WIRED:  # or changed in place
+                node.setup(**kwargs)
+            elif node.wiring is not self:  # type: ignore[attr-defined] # wired on its own since
+                node.wire(kwargs)  # type: ignore[attr-defined]
 
 
 def reason_matches(wanted: str | None, reason: str) -> bool:

@@ -39,13 +39,14 @@ from btcbr.compile.structure import (
     ProgressSequence,
     RecoveryRetry,
     SubTaskSequence,
+    TreeWiring,
     describe,
     is_done,
     wire,
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS, Wiring
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
@@ -59,20 +60,19 @@ class _Tree(py_trees.trees.BehaviourTree):
     visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits), and
     `setup()` fills the one `wiring` that the tree's `Wired` nodes share."""
 
-    def __init__(self, root: behaviour.Behaviour) -> None:
+    def __init__(self, root: behaviour.Behaviour, wiring: TreeWiring) -> None:
         super().__init__(root)
-        self.wiring = Wiring()
+        self.wiring = wiring
 
     def setup(self, timeout: float | py_trees.common.Duration = py_trees.common.Duration.INFINITE,
               visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
         """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
-        generator walk (a generator per level of the tree), as `wire` does."""
+        generator walk (a generator per level of the tree): `TreeWiring.set_up`."""
         if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
                                                   py_trees.common.Duration.INFINITE.value):
             super().setup(timeout, visitor, **kwargs)
             return
-        self.wiring.take(kwargs)
-        wire(self.root, self.wiring, kwargs)
+        self.wiring.set_up(kwargs)
 
     def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
              post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None
@@ -126,7 +126,7 @@ class TaskTree:
         self._steps = built.steps
         self._retries = built.retries
         self._builder.steps = {}
-        self.tree = _Tree(built.root)
+        self.tree = _Tree(built.root, self._builder.wiring)
 
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:

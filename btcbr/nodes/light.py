@@ -205,6 +205,7 @@ class _Composite:
     `__init__`, children adopted, and `Composite.stop` as above."""
 
     current_child: behaviour.Behaviour | None
+    _ticks: Iterator[behaviour.Behaviour] | None
 
     def __init__(self: Any, name: str, memory: bool = True,
                  children: Iterable[behaviour.Behaviour] = ()) -> None:
