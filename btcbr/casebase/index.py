@@ -831,8 +831,8 @@ class FeatureIndex:
         why = _Why(plan, {i: [lists.codes[i][r] for r in rows] for i in stated.strings},
                    {c: [lists.numbers[c][r] for r in rows] for c in stated.cols}, len(rows))
         wsum = stated.scan_wsum
-        return [Scored(r, min(1.0, math.sqrt(b[0] / wsum)), why, at)
-                for at, (r, b) in enumerate(zip(rows, best, strict=True))]
+        return [Scored(r, d if (d := math.sqrt(b[0] / wsum)) < 1.0 else 1.0, why, at)
+                for at, (r, b) in enumerate(zip(rows, best, strict=True))]  # (min(1.0, d))
 
     def _plain(self) -> _Lists:
         """The `_Lists` of the index as it is now (made anew after a change)."""
@@ -855,7 +855,7 @@ class FeatureIndex:
         why = _Why(plan, self.string_codes.take(rows, axis=1),
                    self.numbers.take(rows, axis=1) if stated.cols else _NONE, rows.size)
         wsum = stated.scan_wsum  # at most 1: float32 rounding can take a key past Σ w
-        return [Scored(r, min(1.0, math.sqrt(key / wsum)), why, at)
+        return [Scored(r, d if (d := math.sqrt(key / wsum)) < 1.0 else 1.0, why, at)  # min(1, d)
                 for at, (r, key) in enumerate(zip(rows.tolist(), keys.tolist(), strict=True))]
 
     def explain(self, probe: Probe, row: int) -> Scored:

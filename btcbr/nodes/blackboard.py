@@ -58,10 +58,10 @@ class Scope:
         return scoped(key, self.namespace)
 
     def set(self, key: str, value: Any) -> None:
-        py_trees.blackboard.Blackboard.storage[self.key(key)] = value
+        py_trees.blackboard.Blackboard.storage[scoped(key, self.namespace)] = value
 
     def get(self, key: str, default: Any = None) -> Any:
-        return py_trees.blackboard.Blackboard.storage.get(self.key(key), default)
+        return py_trees.blackboard.Blackboard.storage.get(scoped(key, self.namespace), default)
 
     def unset(self, key: str) -> None:
         py_trees.blackboard.Blackboard.storage.pop(self.key(key), None)

@@ -23,7 +23,8 @@ from __future__ import annotations
 import copy
 import itertools
 import uuid
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections import abc
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any, Generic, TypeVar
 
 from py_trees import behaviour, blackboard, common, composites, decorators, logging
@@ -124,14 +125,14 @@ class Light(behaviour.Behaviour):
         self.status = new_status
         self._ticks = None  # a fresh generator on first use, as py_trees'
 
-    def adopt(self, children: Iterable[behaviour.Behaviour]) -> None:
+    def adopt(self, children: abc.Sequence[behaviour.Behaviour]) -> None:
         """Make `children` this node's, in order, as py_trees' `add_child` does for each."""
         for child in children:
             if child.parent is not None:
                 raise RuntimeError(f"behaviour '{child.name}' already has parent "
                                    f"'{child.parent.name}'")
             child.parent = self
-            self.children.append(child)
+        self.children += children
 
 
 def _ignore(result: Any) -> None:
@@ -208,7 +209,7 @@ class _Composite:
     _ticks: Iterator[behaviour.Behaviour] | None
 
     def __init__(self: Any, name: str, memory: bool = True,
-                 children: Iterable[behaviour.Behaviour] = ()) -> None:
+                 children: abc.Sequence[behaviour.Behaviour] = ()) -> None:
         if not isinstance(name, str):
             raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
         self.name = name
