@@ -93,10 +93,10 @@ class Repertoire:
 
     def for_action(self, action: str) -> tuple[Policy, ...]:
         """The policies that can fire for `action`, in priority order."""
-        return self._by_action.get(action, ())
+        return self.by_action.get(action, ())
 
     @cached_property
-    def _by_action(self) -> dict[str, tuple[Policy, ...]]:
+    def by_action(self) -> dict[str, tuple[Policy, ...]]:
         """Action -> its policies: built once per repertoire (its data never changes), as the
         compiler asks for every step it builds."""
         table: dict[str, list[Policy]] = {}

@@ -212,7 +212,7 @@ class Builder:
         self.wiring = TreeWiring()  # the tree's: every node built joins it
         self._sizes = _sizes_of(self.repertoire)  # (action, depth) -> `_pending`
         self._nest = self.repertoire.limits.nest
-        self._for_action = self.repertoire.for_action
+        self._by_action = self.repertoire.by_action  # (`for_action`, a call less a step)
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
@@ -287,7 +287,7 @@ class Builder:
         step, st = getattr(leaf, "step", None), getattr(leaf, "subtask", None)
         if step is None or st is None or depth > self._nest:
             return leaf
-        policies = self._for_action(step.name)
+        policies = self._by_action.get(step.name, ())
         if not policies:
             return leaf
         pending = self._sizes.get((step.name, depth))

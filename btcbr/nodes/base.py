@@ -47,6 +47,7 @@ class ActionNode(Wired, Light):
     reads: tuple[str, ...] = ()
     writes: tuple[str, ...] = ()
     _declared: dict[str, int] = {}  # every key of the class -> _READ | _WRITE
+    children = ()  # type: ignore[assignment]  # a leaf's (none: no list of its own to make)
     _bb: py_trees.blackboard.Client | None = None  # made when someone inspects it
     _bb_namespace = keys.NAMESPACE  # where its keys are registered
     reason = ""
@@ -67,7 +68,6 @@ class ActionNode(Wired, Light):
 
     def __init__(self, step: AtomicAction, subtask: SubTask) -> None:
         self.name = f"{step.id} {step.name}"  # `Light.__init__`'s (a str: no check needed)
-        self.children = []
         self.step = step
         self.subtask = subtask
         self.spec = taxonomy.actions()[step.name]  # (`taxonomy.action`, a call less)

@@ -205,7 +205,8 @@ class _Composite:
     """What the light `Sequence` and `Selector` share (first in their bases): py_trees'
     `__init__`, children adopted, and `Composite.stop` as above."""
 
-    current_child: behaviour.Behaviour | None
+    current_child: behaviour.Behaviour | None = None
+    memory = True
     _ticks: Iterator[behaviour.Behaviour] | None
 
     def __init__(self: Any, name: str, memory: bool = True,
@@ -214,8 +215,8 @@ class _Composite:
             raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
         self.name = name
         self.children: list[behaviour.Behaviour] = []
-        self.current_child = None
-        self.memory = memory
+        if not memory:  # (the class's current_child and memory otherwise: None and True)
+            self.memory = memory
         self.adopt(children)
 
     def stop(self: Any, new_status: Status = INVALID) -> None:
