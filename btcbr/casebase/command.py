@@ -214,6 +214,8 @@ def _match_at(tokens: list[str], i: int, key: tuple[str, ...], vocab: Vocabulary
 def _canonical(token: str, vocab: Vocabulary) -> str | None:
     """Exact word, alias, or a plural of one; None when the vocabulary does not know it."""
     known = vocab.known
+    if token in known:
+        return token  # (the first candidate's answer, without making the others)
     candidates = [token]
     if token in vocab.plurals:
         candidates.append(vocab.plurals[token])

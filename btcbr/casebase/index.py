@@ -140,12 +140,13 @@ class _Plan:
 @dataclass(frozen=True)
 class _Lists:
     """The index as Python lists, for `PLAIN` cases or fewer (made by the first query after
-    a change): each string feature's codes, each numeric column's float32 values, and each
-    case's place in tie order (used more first, then the smaller id)."""
+    a change): each string feature's codes, each numeric column's float32 values, each
+    case's place in tie order (used more first, then the smaller id) and its usage."""
 
     codes: list[list[int]]
     numbers: list[list[float]]
     tie: list[int]
+    usage: list[int]
 
 
 @dataclass(frozen=True)
@@ -256,7 +257,10 @@ class FeatureIndex:
         self._pairs = self._scan_array = self._lists = None
 
     def usage_of(self, case_id: str) -> int:
-        return int(self.usage[self._row_of[case_id]])
+        """The case's usage count (from the lists, when `_plain` has made them: an element of
+        a list costs less than one of an array)."""
+        row, lists = self._row_of[case_id], self._lists
+        return lists.usage[row] if lists is not None else int(self.usage[row])
 
     def set_usage(self, case_id: str, usage: int) -> None:
         row = self._row_of[case_id]
@@ -843,7 +847,7 @@ class FeatureIndex:
             for place, row in enumerate(sorted(range(n), key=lambda r: (-usage[r], ids[r]))):
                 tie[row] = place
             self._lists = _Lists(self.string_codes[:, :n].tolist(),
-                                 self.numbers[:, :n].tolist(), tie)
+                                 self.numbers[:, :n].tolist(), tie, usage)
         return self._lists
 
     def _answer(self, plan: _Plan, rows: np.ndarray, keys: np.ndarray) -> list[Scored]:

@@ -51,7 +51,22 @@ from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
-_ENDS_WITH_ITS_CHILD = (composites.Selector, decorators.Decorator)
+_ALWAYS, _LAST, _NEVER = "always", "last", "never"
+#: node class -> whether a node of it completes with its child: a selector's or decorator's
+#: always, a sequence's (not a ProgressSequence) when the child is its last (found once per
+#: class, as `isinstance` of py_trees' abstract classes is a call each time)
+_ENDS: dict[type, str] = {}
+
+
+def _ends(kind: type) -> str:
+    if issubclass(kind, composites.Selector | decorators.Decorator):
+        ends = _ALWAYS
+    elif issubclass(kind, composites.Sequence) and not issubclass(kind, ProgressSequence):
+        ends = _LAST
+    else:
+        ends = _NEVER
+    _ENDS[kind] = ends
+    return ends
 
 
 class _Tree(py_trees.trees.BehaviourTree):
@@ -151,10 +166,11 @@ class TaskTree:
             while node is not None:
                 self._finishing.add(id(node))
                 parent = node.parent
-                if isinstance(parent, _ENDS_WITH_ITS_CHILD) or (
-                        isinstance(parent, composites.Sequence)
-                        and not isinstance(parent, ProgressSequence)
-                        and parent.children and parent.children[-1] is node):
+                ends = _ENDS.get(type(parent))
+                if ends is None:
+                    ends = _ends(type(parent))
+                if ends is _ALWAYS or (ends is _LAST and parent.children  # type: ignore[union-attr]
+                                       and parent.children[-1] is node):  # type: ignore[union-attr]
                     node = parent
                 else:
                     break
