@@ -150,3 +150,21 @@ def test_knowledge_is_one_read_only_table_of_the_house():
     copy = {name: dict(info) for name, info in first.items()}  # a caller's own, to change
     copy["coke_can"]["room"] = "garden"
     assert world.knowledge()["coke_can"]["room"] == "kitchen"
+
+
+def test_room_at_is_the_smallest_room_holding_the_point():
+    """On a grid over the house and along every room's edges: the smallest room whose rect
+    holds the point (`Room.contains`), the first of equal ones, "" outside."""
+    w = load_world()
+    x0, y0, x1, y1 = w.bounds
+    points = [(x0 - 1 + i * (x1 - x0 + 2) / 40, y0 - 1 + j * (y1 - y0 + 2) / 40)
+              for i in range(41) for j in range(41)]
+    points += [(r.rect[a], r.rect[b]) for r in w.rooms for a in (0, 2) for b in (1, 3)]
+    on_an_edge = 0
+    for x, y in points:
+        inside = [r for r in w.rooms if r.contains(x, y)]
+        on_an_edge += len(inside) > 1
+        area = [(r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1]) for r in inside]
+        expected = inside[area.index(min(area))].name if inside else ""
+        assert w.room_at(x, y) == expected
+    assert on_an_edge and any(w.room_at(x, y) == "" for x, y in points)

@@ -155,19 +155,23 @@ def _plainly_valid(case: Case, names: set[str] | frozenset[str],
             spec = specs.get(a.name)
             if spec is not None and spec.param.check(a.value):
                 return False
-    for parent, edges in ((None, case.recoveries), *((st, st.recoveries) for st in subtasks)):
-        if not edges:
-            continue
-        if len(edges) > 1:
-            return False
-        r = edges[0]
-        siblings = [p.id for p in (parent.actions if parent is not None else subtasks)]
-        if (r.trigger != "FAILURE" or r.max_attempts < 1 or r.alternative is not None
+    return all(not st.recoveries or _one_sound_retry(st.recoveries, st.actions)
+               for st in subtasks) and (not case.recoveries
+                                        or _one_sound_retry(case.recoveries, subtasks))
+
+
+def _one_sound_retry(edges: Sequence[Recovery], parts: Sequence[SubTask | AtomicAction]
+                     ) -> bool:
+    """Whether `edges` is one retry edge of sound attributes back to an earlier one of
+    `parts` (or to the same)."""
+    if len(edges) > 1:
+        return False
+    r = edges[0]
+    siblings = [p.id for p in parts]
+    return not (r.trigger != "FAILURE" or r.max_attempts < 1 or r.alternative is not None
                 or r.retry_from is None or r.step not in siblings
                 or r.retry_from not in siblings
-                or siblings.index(r.retry_from) > siblings.index(r.step)):
-            return False
-    return True
+                or siblings.index(r.retry_from) > siblings.index(r.step))
 
 
 _EMPTY_FITS: dict[int, tuple[dict[str, taxonomy.ActionSpec], frozenset[str]]] = {}

@@ -188,11 +188,20 @@ class World:
         return (min(xs), min(ys), max(xs), max(ys))
 
     def room_at(self, x: float, y: float) -> str:
-        """The room containing (x, y); the smallest one if on a shared edge; "" if outside."""
-        inside = [r for r in self.rooms if r.contains(x, y)]
+        """The room containing (x, y) (`Room.contains`); the smallest one if on a shared edge;
+        "" if outside."""
+        inside = [(area, name) for x0, y0, x1, y1, area, name in self._room_areas
+                  if x0 <= x <= x1 and y0 <= y <= y1]
         if not inside:
             return ""
-        return min(inside, key=lambda r: (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1])).name
+        return inside[0][1] if len(inside) == 1 else min(inside, key=_first)[1]
+
+    @cached_property
+    def _room_areas(self) -> tuple[tuple[float, float, float, float, float, str], ...]:
+        """Each room's rect, area and name, in room order (made once per world: a look asks
+        where it is)."""
+        return tuple((*r.rect, (r.rect[2] - r.rect[0]) * (r.rect[3] - r.rect[1]), r.name)
+                     for r in self.rooms)
 
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         """The house as a robot's knowledge base (`Robot.knowledge()`): name -> kind, type, room
@@ -383,6 +392,10 @@ class _Ctx:
         for i, t in enumerate(value):
             self.table(t, key, i, f"{key} #{i + 1}")
         return value
+
+
+def _first(item: tuple[float, str]) -> float:
+    return item[0]
 
 
 def _wall_axis(rooms: tuple[Room, ...], at: tuple[float, ...], width: float, ctx: _Ctx,
