@@ -122,7 +122,7 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
                                       "after it", "go back to an earlier step", rkey)
             elif r.alternative is not None:
                 check_subtask(r.alternative, (*rkey, "alt"))
-        spans = sorted(_spans(siblings, edges), key=lambda s: (s[1] - s[0], s[2]))
+        spans = sorted(_spans(siblings, edges), key=_narrowest_first)
         for a, b in ((x, y) for x in spans for y in spans if x[2] < y[2]):
             crossing = a[0] < b[0] <= a[1] < b[1] or b[0] < a[0] <= b[1] < a[1]
             if crossing:
@@ -185,6 +185,11 @@ def _empty_fits(specs: dict[str, taxonomy.ActionSpec]) -> frozenset[str]:
         fits = frozenset(n for n, spec in specs.items() if spec.param.check("") is None)
         entry = _EMPTY_FITS[id(specs)] = (specs, fits)
     return entry[1]
+
+
+def _narrowest_first(span: tuple[int, int, int]) -> tuple[int, int]:
+    """Spans innermost first (then in edge order), so that nested spans nest."""
+    return span[1] - span[0], span[2]
 
 
 def _spans(siblings: Sequence[str], edges: Sequence[Recovery]) -> list[tuple[int, int, int]]:
@@ -265,13 +270,14 @@ class Builder:
                 slot[i] = Fallback(f"Fallback {r.step} | {r.alternative.id}", slot[i],
                                    self.alternative(r.alternative, case_level), r, self.notify)
         triggers = list(slot)
-        entries: list[tuple[int, int, behaviour.Behaviour]] = [(i, i, n)
-                                                               for i, n in enumerate(slot)]
-        for lo, hi, k in sorted(_spans(ids, edges), key=lambda s: (s[1] - s[0], s[2])):
+        los, his = list(range(len(slot))), list(range(len(slot)))  # each slot's span of parts
+        spans = _spans(ids, edges)
+        if len(spans) > 1:
+            spans.sort(key=_narrowest_first)
+        for lo, hi, k in spans:
             r = edges[k]
-            first = next(i for i, e in enumerate(entries) if e[0] == lo)
-            last = next(i for i, e in enumerate(entries) if e[1] == hi)
-            inner = [e[2] for e in entries[first:last + 1]]
+            first, last = los.index(lo), his.index(hi)
+            inner = slot[first:last + 1]
             if len(inner) == 1:
                 child = inner[0]
             elif case_level:
@@ -280,8 +286,8 @@ class Builder:
                 child = StepSpan(f"{ids[lo]}..{ids[hi]}", inner)
             retry = RecoveryRetry(retry_name(r), child, r, triggers[hi], self.notify)
             self.retries.append(retry)
-            entries[first:last + 1] = [(lo, hi, retry)]
-        return [e[2] for e in entries]
+            slot[first:last + 1], los[first:last + 1], his[first:last + 1] = [retry], [lo], [hi]
+        return slot
 
 
     def with_defaults(self, leaf: behaviour.Behaviour, depth: int = 0) -> behaviour.Behaviour:
