@@ -305,7 +305,7 @@ class Builder:
                                self._pending(step.name, depth) if pending is None else pending,
                                self.budget, self.notify)
         node.wiring = self.wiring  # (a `Wired` node: `TreeWiring.join` without asking)
-        self.wiring.members.append(node)
+        self.wiring.wired.append(node)
         return node
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,

@@ -87,7 +87,8 @@ def wire(root: behaviour.Behaviour, wiring: light.Wiring,
     py_trees' own (it does nothing) is skipped. `kwargs`: what the setup gives (None: what
     `wiring` was given, and nodes of other kinds are set up only if it was given anything)."""
     given = wiring.given if kwargs is None else kwargs
-    others = []  # in the order of `nodes`: pre-order, children last to first, then reversed
+    others: list[behaviour.Behaviour] = []  # in `nodes` order: pre-order, children last
+    # to first, then reversed
     stack = [root]
     while stack:
         node = stack.pop()
@@ -95,51 +96,56 @@ def wire(root: behaviour.Behaviour, wiring: light.Wiring,
         setup = type(node).setup
         # a Wired node's own setup, not one changed in place (asked of the node, as its
         # `__dict__` would make it one)
-        if setup is _WIRED and getattr(node.setup, "__func__", None) is _WIRED:
-            had = node.wiring  # type: ignore[attr-defined]
+        if (setup is _WIRED and isinstance(node, light.Wired)
+                and getattr(node.setup, "__func__", None) is _WIRED):
+            had = node.wiring
             if had is light.UNWIRED:
-                node.wiring = wiring  # type: ignore[attr-defined]
+                node.wiring = wiring
             elif had is not wiring:
                 others.append(node)
         elif setup is not _NOTHING_TO_SET_UP:
             others.append(node)
     for node in reversed(others):
-        if getattr(node.setup, "__func__", None) is _WIRED:
-            node.wire(given)  # type: ignore[attr-defined]
+        if isinstance(node, light.Wired) and getattr(node.setup, "__func__", None) is _WIRED:
+            node.wire(given)
         elif given or kwargs is not None:
             node.setup(**given)
 
 
 class TreeWiring(light.Wiring):
     """A compiled tree's `Wiring`, and the nodes the compiler built into the tree that have a
-    setup (`members`, in the order built: children before their parents), so that the tree's
-    setup reaches them without a walk over the tree: a `Wired` one shares this wiring from the
-    start (`join`)."""
+    setup, in the order built (children before their parents), so that the tree's setup
+    reaches them without a walk over the tree: the `Wired` ones (`wired`), which share this
+    wiring from the start, and those of other kinds (`others`)."""
 
     def __init__(self) -> None:
         super().__init__()
-        self.members: list[behaviour.Behaviour] = []
+        self.wired: list[light.Wired] = []
+        self.others: list[behaviour.Behaviour] = []
 
     def join(self, node: B) -> B:
-        """`node`, built into the tree, a member if it has a setup (sharing this wiring if it
-        is `Wired`)."""
+        """`node`, built into the tree, one of `wired` (sharing this wiring) or `others` if it
+        has a setup."""
         setup = type(node).setup
-        if setup is _WIRED:
-            node.wiring = self  # type: ignore[attr-defined]
-            self.members.append(node)
+        if setup is _WIRED and isinstance(node, light.Wired):
+            node.wiring = self
+            self.wired.append(node)
         elif setup is not _NOTHING_TO_SET_UP:
-            self.members.append(node)
+            self.others.append(node)
         return node
 
     def set_up(self, kwargs: Mapping[str, Any]) -> None:
-        """py_trees' setup of every member (its `setup(**kwargs)`), the cheap way: one that
-        shares this wiring has what it needs once this has taken `kwargs`."""
+        """py_trees' setup of every node that has one (its `setup(**kwargs)`), the cheap way:
+        a `Wired` one that shares this wiring has what it needs once this has taken `kwargs`
+        (the `Wired` ones first, then the others)."""
         self.take(kwargs)
-        for node in self.members:
-            if getattr(node.setup, "__func__", None) is not _WIRED:  # or changed in place
+        for node in self.wired:
+            if getattr(node.setup, "__func__", None) is not _WIRED:  # changed in place
                 node.setup(**kwargs)
-            elif node.wiring is not self:  # type: ignore[attr-defined] # wired on its own since
-                node.wire(kwargs)  # type: ignore[attr-defined]
+            elif node.wiring is not self:  # wired on its own since
+                node.wire(kwargs)
+        for other in self.others:
+            other.setup(**kwargs)
 
 
 def reason_matches(wanted: str | None, reason: str) -> bool:

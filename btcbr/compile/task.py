@@ -166,11 +166,13 @@ class TaskTree:
             while node is not None:
                 self._finishing.add(id(node))
                 parent = node.parent
+                if parent is None:
+                    break
                 ends = _ENDS.get(type(parent))
                 if ends is None:
                     ends = _ends(type(parent))
-                if ends is _ALWAYS or (ends is _LAST and parent.children  # type: ignore[union-attr]
-                                       and parent.children[-1] is node):  # type: ignore[union-attr]
+                if ends is _ALWAYS or (ends is _LAST and parent.children
+                                       and parent.children[-1] is node):
                     node = parent
                 else:
                     break

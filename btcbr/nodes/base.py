@@ -154,7 +154,7 @@ class ActionNode(Wired, Light):
     @property
     def value(self) -> str:
         """The parameter now: run-time override, else RTDL VALUE, else the sub-task's default."""
-        override = self.read(keys.param_key(self.step.id))
+        override = self.board.get(keys.param_key(self.step.id))  # (a key of its own: declared)
         value = str(override) if override is not None else self.step.value
         if not value and self.spec.param is _PLACE:
             value = self.subtask.target

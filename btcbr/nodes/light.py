@@ -141,8 +141,8 @@ def _ignore(result: Any) -> None:
 
 class Wiring:
     """What a setup gave the nodes of a compiled case: `robot=`, `dialogue=`, `emit=` and
-    `namespace=` of the run's blackboard with its `board` (a `Scope` of it, made on use when
-    none is given), and all it gave (`given`). The `Wired` nodes of one tree share one: the
+    `namespace=` of the run's blackboard with its `board` (a `Scope` of it, made when none is
+    given), and all it gave (`given`). The `Wired` nodes of one tree share one: the
     tree's setup takes its arguments once (`take`) instead of wiring some forty nodes one by
     one, and a node built into the tree later shares it as well."""
 
@@ -152,7 +152,7 @@ class Wiring:
         self.dialogue: Any = None
         self.emit: Callable[[Any], None] = _ignore
         self.namespace = keys.NAMESPACE
-        self._board: keys.Scope | None = None
+        self.board = keys.Scope()
 
     def take(self, kwargs: Mapping[str, Any]) -> None:
         """Take a setup's arguments (what they do not name stays as it was); a `board` of
@@ -165,9 +165,9 @@ class Wiring:
         namespace = get("namespace", self.namespace)
         board = get("board")
         if board is not None and board.namespace == namespace:
-            self._board = board
+            self.board = board
         elif namespace != self.namespace:
-            self._board = None
+            self.board = keys.Scope(namespace)
         self.namespace = namespace
 
     def joined(self, kwargs: Mapping[str, Any]) -> Wiring:
@@ -175,13 +175,6 @@ class Wiring:
         other = copy.copy(self)
         other.take(kwargs)
         return other
-
-    @property
-    def board(self) -> keys.Scope:
-        """The run's part of the blackboard (the default namespace until a setup names one)."""
-        if self._board is None:
-            self._board = keys.Scope(self.namespace)
-        return self._board
 
 
 UNWIRED = Wiring()  # what a node has before any setup (never changed: `Wired.wire` copies)
