@@ -75,7 +75,7 @@ class Where:
 def validate(case: Case, registry: Registry, where: Where) -> None:
     """Every problem that would surface while running, raised now (first one wins)."""
     names = registry.names()
-    if not isinstance(names, set | frozenset):
+    if not isinstance(names, (set, frozenset)):  # (a tuple: `set | frozenset` is made anew)
         names = set(names)
     specs = taxonomy.actions()
     if _plainly_valid(case, names, specs):

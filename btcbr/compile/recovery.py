@@ -273,10 +273,10 @@ class DefaultRecovery(light.Wired, light.Selector):
     def tick(self):  # noqa: ANN201 - py_trees generator protocol
         if self.status is not RUNNING:
             self._reset()
-            self.current_child = self.step_node
+            self.current_child = self.children[0]  # (`step_node`, a call less a tick)
             self.initialise()
         while True:  # bounded: every pass either returns or spends one attempt
-            node = self.running or self.step_node
+            node = self.running or self.children[0]
             self.current_child = node
             yield from node.tick()
             if node.status is RUNNING:

@@ -95,14 +95,16 @@ class _Tree(py_trees.trees.BehaviourTree):
         if self.visitors:
             super().tick(pre_tick_handler, post_tick_handler)
             return
-        for handler in [pre_tick_handler, *self.pre_tick_handlers]:
-            if handler is not None:
-                handler(self)
+        if pre_tick_handler is not None:
+            pre_tick_handler(self)
+        for handler in self.pre_tick_handlers:
+            handler(self)
         for _ in self.root.tick():
             pass
-        for handler in [*self.post_tick_handlers, post_tick_handler]:
-            if handler is not None:
-                handler(self)
+        for handler in self.post_tick_handlers:
+            handler(self)
+        if post_tick_handler is not None:
+            post_tick_handler(self)
         self.count += 1
 
     def interrupt(self) -> None:
