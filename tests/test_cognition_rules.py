@@ -346,3 +346,70 @@ def test_preferred_drink_and_container_fill_gaps_only():
     assert case.container == "glass"
     _, records = plan(user="young-adult")
     assert "PreferredContainer" not in rules(records)  # Fig. 7's question must still come
+
+
+# -- where the thing goes -------------------------------------------------------------------
+
+
+def deliveries(case: Case) -> list[tuple[str, str, tuple[tuple[str, str], ...]]]:
+    """The case's last two sub-tasks: (name, target, (action, VALUE) …)."""
+    return [(st.name, st.target, tuple((a.name, a.value) for a in st.actions))
+            for st in case.subtasks[-2:]]
+
+
+@pytest.mark.parametrize("destination, surface", [
+    ("kitchen", "kitchen_table"),  # a room: its table
+    ("bedroom", "desk"),  # the bedroom's table is the desk (the bed is no surface)
+    ("counter", "counter"),  # furniture named by name
+    ("shelf", "shelf")])
+def test_a_place_to_bring_it_to_puts_it_down_there_instead_of_handing_it_over(destination,
+                                                                              surface):
+    query = replace(bring("coke"), destination=destination)
+    case, records = plan(query)
+    assert deliveries(case) == [
+        ("Move_to_location", surface, (("InvokePathPlanner", ""), ("Navigation", ""))),
+        ("Place_object", surface, (("FaceToward", ""), ("PlaceObject", surface)))]
+    assert rules(records).count("FitDeliveryToRequest") == 2
+    assert not any(a.name == "HandOver" for _, a in case.steps())
+
+
+def test_a_place_with_nothing_to_put_the_thing_on_stops_the_task_before_it_starts():
+    case, records = plan(replace(bring("coke"), destination="hallway"))  # only the dock there
+    said = [r for r in records if r.rule == "FitDeliveryToRequest"]
+    assert [type(r.change) for r in said] == [ops.Say, ops.Stop]
+    assert said[1].reason == "there is nothing in the hallway to put the coke down on"
+    assert case.subtasks[-1].name == "Handover_object"  # unchanged: the task does not run
+
+
+def test_a_case_that_put_the_thing_down_hands_it_over_when_nobody_says_where():
+    placed, _ = plan(replace(bring("coke"), destination="kitchen"))
+    case, records = plan(bring("coke"), case=placed)
+    assert deliveries(case) == [
+        ("Move_to_location", "user", (("InvokePathPlanner", ""), ("Navigation", ""))),
+        ("Handover_object", "user", (("ConsultUserProfile", "user"), ("HandOver", "")))]
+    assert "FitDeliveryToRequest" in rules(records)
+    # ... and one that puts it where asked already is left as it is
+    _, again = plan(replace(bring("coke"), destination="kitchen"), case=placed)
+    assert "FitDeliveryToRequest" not in rules(again)
+
+
+def test_a_person_the_command_names_receives_the_thing():
+    query = Query("bring the coke to the guest", category="bring", object="coke", user="guest")
+    case, records = plan(query)
+    assert deliveries(case) == [
+        ("Move_to_location", "guest", (("InvokePathPlanner", ""), ("Navigation", ""))),
+        ("Handover_object", "guest", (("ConsultUserProfile", "guest"), ("HandOver", "")))]
+    assert "FitDeliveryToRequest" in rules(records)
+    _, mine = plan(bring("coke"))  # nobody named: the case's user, unchanged
+    assert "FitDeliveryToRequest" not in rules(mine)
+
+
+def test_pushing_a_thing_to_another_place_is_refused_before_it_starts():
+    push = Query("push the box to the kitchen", category="push", object="box",
+                 destination="kitchen")
+    push_case = replace(fig2_case(), category="push", object="box")
+    _, records = plan(push, case=push_case)
+    said = [r for r in records if r.rule == "TooFarToPush"]
+    assert [type(r.change) for r in said] == [ops.Say, ops.Stop]
+    _, short = plan(replace(push, destination=""), case=push_case)
+    assert "TooFarToPush" not in rules(short)
