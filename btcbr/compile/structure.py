@@ -20,8 +20,8 @@ Why subclasses and not plain py_trees nodes:
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any, Protocol, runtime_checkable
+from collections.abc import Callable, Mapping
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 from py_trees import behaviour, composites, decorators
 from py_trees.common import Status
@@ -33,6 +33,7 @@ from btcbr.rtdl.model import AtomicAction, Recovery, SubTask
 
 Notify = Callable[[Any], None]
 Gate = Callable[[], bool]
+B = TypeVar("B", bound=behaviour.Behaviour)
 
 
 @runtime_checkable
@@ -72,6 +73,79 @@ def nodes(root: behaviour.Behaviour) -> list[behaviour.Behaviour]:
         stack += node.children
     out.reverse()
     return out
+
+
+_NOTHING_TO_SET_UP = behaviour.Behaviour.setup
+_WIRED = light.Wired.setup
+
+
+def wire(root: behaviour.Behaviour, wiring: light.Wiring,
+         kwargs: Mapping[str, Any] | None = None) -> None:
+    """Set up the nodes under `root` as py_trees' setup does (each node's `setup(**kwargs)`,
+    children first), the cheap way: a `Wired` node not yet wired shares `wiring` (which has
+    taken the arguments), one wired on its own takes them too, and a node whose setup is
+    py_trees' own (it does nothing) is skipped. `kwargs`: what the setup gives (None: what
+    `wiring` was given, and nodes of other kinds are set up only if it was given anything)."""
+    given = wiring.given if kwargs is None else kwargs
+    others: list[behaviour.Behaviour] = []  # in `nodes` order: pre-order, children last
+    # to first, then reversed
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        stack += node.children
+        setup = type(node).setup
+        # a Wired node's own setup, not one changed in place (asked of the node, as its
+        # `__dict__` would make it one)
+        if (setup is _WIRED and isinstance(node, light.Wired)
+                and getattr(node.setup, "__func__", None) is _WIRED):
+            had = node.wiring
+            if had is light.UNWIRED:
+                node.wiring = wiring
+            elif had is not wiring:
+                others.append(node)
+        elif setup is not _NOTHING_TO_SET_UP:
+            others.append(node)
+    for node in reversed(others):
+        if isinstance(node, light.Wired) and getattr(node.setup, "__func__", None) is _WIRED:
+            node.wire(given)
+        elif given or kwargs is not None:
+            node.setup(**given)
+
+
+class TreeWiring(light.Wiring):
+    """A compiled tree's `Wiring`, and the nodes the compiler built into the tree that have a
+    setup, in the order built (children before their parents), so that the tree's setup
+    reaches them without a walk over the tree: the `Wired` ones (`wired`), which share this
+    wiring from the start, and those of other kinds (`others`)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.wired: list[light.Wired] = []
+        self.others: list[behaviour.Behaviour] = []
+
+    def join(self, node: B) -> B:
+        """`node`, built into the tree, one of `wired` (sharing this wiring) or `others` if it
+        has a setup."""
+        setup = type(node).setup
+        if setup is _WIRED and isinstance(node, light.Wired):
+            node.wiring = self
+            self.wired.append(node)
+        elif setup is not _NOTHING_TO_SET_UP:
+            self.others.append(node)
+        return node
+
+    def set_up(self, kwargs: Mapping[str, Any]) -> None:
+        """py_trees' setup of every node that has one (its `setup(**kwargs)`), the cheap way:
+        a `Wired` one that shares this wiring has what it needs once this has taken `kwargs`
+        (the `Wired` ones first, then the others)."""
+        self.take(kwargs)
+        for node in self.wired:
+            if getattr(node.setup, "__func__", None) is not _WIRED:  # changed in place
+                node.setup(**kwargs)
+            elif node.wiring is not self:  # wired on its own since
+                node.wire(kwargs)
+        for other in self.others:
+            other.setup(**kwargs)
 
 
 def reason_matches(wanted: str | None, reason: str) -> bool:

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any, NamedTuple, cast
+from typing import Any, NamedTuple
 
 import py_trees
 from py_trees import behaviour, composites, decorators
@@ -39,42 +39,55 @@ from btcbr.compile.structure import (
     ProgressSequence,
     RecoveryRetry,
     SubTaskSequence,
+    TreeWiring,
     describe,
     is_done,
-    nodes,
+    wire,
 )
 from btcbr.core.errors import CompileError
 from btcbr.nodes.blackboard import Scope, param_key
-from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS, Wired
+from btcbr.nodes.light import FAILURE, INVALID, RUNNING, SUCCESS
 from btcbr.recovery import Repertoire
 from btcbr.rtdl import edit
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, Source, SubTask
 
-_NOTHING_TO_SET_UP = behaviour.Behaviour.setup
-_WIRED = Wired.setup
-_ENDS_WITH_ITS_CHILD = (composites.Selector, decorators.Decorator)
+_ALWAYS, _LAST, _NEVER = "always", "last", "never"
+#: node class -> whether a node of it completes with its child: a selector's or decorator's
+#: always, a sequence's (not a ProgressSequence) when the child is its last (found once per
+#: class, as `isinstance` of py_trees' abstract classes is a call each time)
+_ENDS: dict[type, str] = {}
+
+
+def _ends(kind: type) -> str:
+    if issubclass(kind, composites.Selector | decorators.Decorator):
+        ends = _ALWAYS
+    elif issubclass(kind, composites.Sequence) and not issubclass(kind, ProgressSequence):
+        ends = _LAST
+    else:
+        ends = _NEVER
+    _ENDS[kind] = ends
+    return ends
 
 
 class _Tree(py_trees.trees.BehaviourTree):
     """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
     (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving). With no
-    visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits)."""
+    visitor, `tick()` skips py_trees' second walk over the whole tree (it only visits), and
+    `setup()` fills the one `wiring` that the tree's `Wired` nodes share."""
+
+    def __init__(self, root: behaviour.Behaviour, wiring: TreeWiring) -> None:
+        super().__init__(root)
+        self.wiring = wiring
 
     def setup(self, timeout: float | py_trees.common.Duration = py_trees.common.Duration.INFINITE,
               visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
         """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
-        generator walk (a generator per level of the tree), skipping the nodes whose `setup` is
-        py_trees' own (it does nothing), and handing a `Wired` node the one dict of arguments."""
+        generator walk (a generator per level of the tree): `TreeWiring.set_up`."""
         if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
                                                   py_trees.common.Duration.INFINITE.value):
             super().setup(timeout, visitor, **kwargs)
             return
-        for node in nodes(self.root):
-            setup = type(node).setup
-            if setup is _WIRED and "setup" not in node.__dict__:  # (not one changed in place)
-                cast(Wired, node).wire(kwargs)
-            elif setup is not _NOTHING_TO_SET_UP:
-                node.setup(**kwargs)
+        self.wiring.set_up(kwargs)
 
     def tick(self, pre_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
              post_tick_handler: Callable[[py_trees.trees.BehaviourTree], None] | None = None
@@ -82,14 +95,16 @@ class _Tree(py_trees.trees.BehaviourTree):
         if self.visitors:
             super().tick(pre_tick_handler, post_tick_handler)
             return
-        for handler in [pre_tick_handler, *self.pre_tick_handlers]:
-            if handler is not None:
-                handler(self)
+        if pre_tick_handler is not None:
+            pre_tick_handler(self)
+        for handler in self.pre_tick_handlers:
+            handler(self)
         for _ in self.root.tick():
             pass
-        for handler in [*self.post_tick_handlers, post_tick_handler]:
-            if handler is not None:
-                handler(self)
+        for handler in self.post_tick_handlers:
+            handler(self)
+        if post_tick_handler is not None:
+            post_tick_handler(self)
         self.count += 1
 
     def interrupt(self) -> None:
@@ -128,7 +143,7 @@ class TaskTree:
         self._steps = built.steps
         self._retries = built.retries
         self._builder.steps = {}
-        self.tree: py_trees.trees.BehaviourTree = _Tree(built.root)
+        self.tree = _Tree(built.root, self._builder.wiring)
 
     # -- running ----------------------------------------------------------------------------
     def setup(self, **kwargs: Any) -> None:
@@ -153,10 +168,13 @@ class TaskTree:
             while node is not None:
                 self._finishing.add(id(node))
                 parent = node.parent
-                if isinstance(parent, _ENDS_WITH_ITS_CHILD) or (
-                        isinstance(parent, composites.Sequence)
-                        and not isinstance(parent, ProgressSequence)
-                        and parent.children and parent.children[-1] is node):
+                if parent is None:
+                    break
+                ends = _ENDS.get(type(parent))
+                if ends is None:
+                    ends = _ends(type(parent))
+                if ends is _ALWAYS or (ends is _LAST and parent.children
+                                       and parent.children[-1] is node):
                     node = parent
                 else:
                     break
@@ -420,8 +438,7 @@ class TaskTree:
             del self._steps[key]
 
     def _wire(self, node: behaviour.Behaviour) -> None:
-        for n in node.iterate():
-            n.setup(**self._setup)
+        wire(node, self.tree.wiring, self._setup)
 
     def _forget_parameters(self, subtask: SubTask | None = None, step_id: str = "") -> None:
         """A step that is replaced or removed takes its run-time VALUE with it (a new step of

@@ -20,13 +20,17 @@ those lines; py_trees' debug log (`py_trees.logging.level = DEBUG`) does not sho
 
 from __future__ import annotations
 
+import copy
 import itertools
 import uuid
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections import abc
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any, Generic, TypeVar
 
 from py_trees import behaviour, blackboard, common, composites, decorators, logging
 from py_trees.common import Status
+
+from btcbr.nodes import blackboard as keys
 
 T = TypeVar("T")
 _STATUSES = tuple(Status)
@@ -48,7 +52,8 @@ class OnFirstUse(Generic[T]):
     def __get__(self, instance: Any, owner: type | None = None) -> T:
         if instance is None:
             return self  # type: ignore[return-value]
-        value = instance.__dict__[self.name] = self.make(instance)
+        value = self.make(instance)
+        setattr(instance, self.name, value)  # (not through `__dict__`: that would make one)
         return value
 
 
@@ -58,6 +63,7 @@ class Light(behaviour.Behaviour):
     `Behaviour.__init__` sets; a node keeps its own once they change)."""
 
     status = INVALID
+    _ticks: Iterator[behaviour.Behaviour] | None = None  # `iterator`'s
     parent: behaviour.Behaviour | None = None
     feedback_message = ""
     blackbox_level = _NOT_A_BLACKBOX
@@ -80,9 +86,16 @@ class Light(behaviour.Behaviour):
     def logger(self) -> logging.Logger:
         return logging.Logger(self.name)
 
-    @OnFirstUse
+    @property
     def iterator(self) -> Iterator[behaviour.Behaviour]:
-        return self.tick()
+        """The generator py_trees' `tick_once` runs: made on first use, anew after a stop."""
+        if self._ticks is None:
+            self._ticks = self.tick()
+        return self._ticks
+
+    @iterator.setter
+    def iterator(self, ticks: Iterator[behaviour.Behaviour]) -> None:
+        self._ticks = ticks
 
     @OnFirstUse
     def blackboards(self) -> list[blackboard.Client]:
@@ -110,44 +123,93 @@ class Light(behaviour.Behaviour):
         """`Behaviour.stop`: terminate, take the status; the next tick starts afresh."""
         self.terminate(new_status)
         self.status = new_status
-        self.__dict__.pop("iterator", None)  # a fresh generator on first use, as py_trees'
+        self._ticks = None  # a fresh generator on first use, as py_trees'
 
-    def adopt(self, children: Iterable[behaviour.Behaviour]) -> None:
+    def adopt(self, children: abc.Sequence[behaviour.Behaviour]) -> None:
         """Make `children` this node's, in order, as py_trees' `add_child` does for each."""
         for child in children:
             if child.parent is not None:
                 raise RuntimeError(f"behaviour '{child.name}' already has parent "
                                    f"'{child.parent.name}'")
             child.parent = self
-            self.children.append(child)
+        self.children += children
+
+
+def _ignore(result: Any) -> None:
+    return None
+
+
+class Wiring:
+    """What a setup gave the nodes of a compiled case: `robot=`, `dialogue=`, `emit=` and
+    `namespace=` of the run's blackboard with its `board` (a `Scope` of it, made when none is
+    given), and all it gave (`given`). The `Wired` nodes of one tree share one: the
+    tree's setup takes its arguments once (`take`) instead of wiring some forty nodes one by
+    one, and a node built into the tree later shares it as well."""
+
+    def __init__(self) -> None:
+        self.given: Mapping[str, Any] = {}
+        self.robot: Any = None
+        self.dialogue: Any = None
+        self.emit: Callable[[Any], None] = _ignore
+        self.namespace = keys.NAMESPACE
+        self.board = keys.Scope()
+
+    def take(self, kwargs: Mapping[str, Any]) -> None:
+        """Take a setup's arguments (what they do not name stays as it was); a `board` of
+        another namespace than the one named is not taken."""
+        self.given = {**self.given, **kwargs} if self.given else kwargs  # (never changed)
+        get = kwargs.get
+        self.robot = get("robot", self.robot)
+        self.dialogue = get("dialogue", self.dialogue)
+        self.emit = get("emit", self.emit)
+        namespace = get("namespace", self.namespace)
+        board = get("board")
+        if board is not None and board.namespace == namespace:
+            self.board = board
+        elif namespace != self.namespace:
+            self.board = keys.Scope(namespace)
+        self.namespace = namespace
+
+    def joined(self, kwargs: Mapping[str, Any]) -> Wiring:
+        """A copy of this wiring that has taken `kwargs` as well (this one stays as it is)."""
+        other = copy.copy(self)
+        other.take(kwargs)
+        return other
+
+
+UNWIRED = Wiring()  # what a node has before any setup (never changed: `Wired.wire` copies)
 
 
 class Wired:
-    """A node whose setup takes its arguments as one mapping (`wire`), mixed in first: a
-    tree's setup hands every such node its one dict of arguments (`setup(**kwargs)` makes a
-    dict per call)."""
+    """A node whose setup arguments are a `Wiring`, mixed in first. The compiler gives the
+    nodes of a tree their tree's (`wiring`), which the tree's setup fills once; a node set up
+    on its own (`setup`, `wire`) takes a copy of its own with the arguments added."""
+
+    wiring: Wiring = UNWIRED
 
     def setup(self, **kwargs: Any) -> None:
         self.wire(kwargs)
 
     def wire(self, kwargs: Mapping[str, Any]) -> None:
-        raise NotImplementedError
+        self.wiring = self.wiring.joined(kwargs)
 
 
 class _Composite:
     """What the light `Sequence` and `Selector` share (first in their bases): py_trees'
     `__init__`, children adopted, and `Composite.stop` as above."""
 
-    current_child: behaviour.Behaviour | None
+    current_child: behaviour.Behaviour | None = None
+    memory = True
+    _ticks: Iterator[behaviour.Behaviour] | None
 
     def __init__(self: Any, name: str, memory: bool = True,
-                 children: Iterable[behaviour.Behaviour] = ()) -> None:
+                 children: abc.Sequence[behaviour.Behaviour] = ()) -> None:
         if not isinstance(name, str):
             raise TypeError(f"a behaviour name should be a string, but you passed in {type(name)}")
         self.name = name
         self.children: list[behaviour.Behaviour] = []
-        self.current_child = None
-        self.memory = memory
+        if not memory:  # (the class's current_child and memory otherwise: None and True)
+            self.memory = memory
         self.adopt(children)
 
     def stop(self: Any, new_status: Status = INVALID) -> None:
@@ -159,7 +221,7 @@ class _Composite:
                     child.stop(new_status)
         self.terminate(new_status)
         self.status = new_status
-        self.__dict__.pop("iterator", None)
+        self._ticks = None
 
 
 class Sequence(_Composite, composites.Sequence, Light):
