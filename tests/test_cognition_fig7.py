@@ -3,6 +3,8 @@ re-ask and the safe course, and an engine reused across many calls."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from test_cognition_support import SEEN_CAN, facts, fig2_case, result
 
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
@@ -31,9 +33,11 @@ def apply(case: Case, records: list[Adaptation]) -> Case:
     return ops.apply_all(case, [r.change for r in records])
 
 
-def run_fig7(user: str, answer: str = "A can of coke is also OK"):
+def run_fig7(user: str, answer: str = "A can of coke is also OK", destination: str = ""):
     """Steps 2–19 of Fig. 7 as the manager would drive the engine; every record, by step."""
     f = facts(user)
+    if destination:  # "bring the coke to the kitchen"
+        f = replace(f, query=replace(f.query, destination=destination))
     log: dict[str, list[Adaptation]] = {}
     case, log["plan"] = ENGINE.plan(fig2_case(), f.query, f)
     r = result(case, "2.2", **SEEN_CAN)
@@ -181,3 +185,10 @@ def test_records_do_not_depend_on_the_hash_seed():
                            env={**os.environ, "PYTHONHASHSEED": seed}).stdout
             for seed in ("1", "2", "77")}
     assert len(outs) == 1 and "HandOver 6.2 manner = politely" in outs.pop()
+
+
+def test_the_confirmation_says_where_the_coke_goes_when_the_command_does():
+    case, log = run_fig7("young-adult", destination="bedroom")
+    assert ("interaction", "ConfirmChoice",
+            'say "Fine, I will bring a can of coke to the bedroom."') in brief(log["answer"])
+    assert [st.name for st in case.subtasks][-1] == "Place_object"

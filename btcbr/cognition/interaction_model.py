@@ -370,8 +370,10 @@ class InteractionModel(RuleBase):
                      value=MATCH.new),
           CaseFeatures(object=MATCH.obj), TEST(lambda new: bool(new)), salience=-10)
     def confirm_accepted(self, new, obj):
-        self.adapt(M, "ConfirmChoice", ops.Say(f"Fine, I will bring you {served(obj, new)}."),
-                   "the user hears what the robot will do")
+        where = self.facts_in.query.destination if self.facts_in.query else ""
+        said = (f"Fine, I will bring {served(obj, new)} to the {spoken(where)}." if where
+                else f"Fine, I will bring you {served(obj, new)}.")
+        self.adapt(M, "ConfirmChoice", ops.Say(said), "the user hears what the robot will do")
 
     @Rule(Phase(name="answer"), Understood(topic="container", kind="no"),
           CaseFeatures(object=MATCH.obj), salience=30)
