@@ -218,3 +218,13 @@ def test_unknown_things_are_refused_and_doors_resolved(engine, kb):
     assert interpret(engine, kb, "home", "shut the bedroom")[0]["object"] == "bedroom_door"
     _, asks, _, _ = interpret(engine, kb, "home", "take the guest to the sunroom")
     assert asks[0].text.startswith("I do not know the sunroom. Which room")
+
+
+def test_a_house_thing_before_of_holds_what_follows(kb):
+    """The cottage's mug is one of its objects: 'a mug of coke' still asks for coke, in a mug
+    (it once brought the empty mug and called the goal met)."""
+    q = parse("bring me a mug of coke", in_house(kb, "cottage"))
+    assert (q.object, q.container, q.unknown) == ("coke", "mug", ())
+    assert parse("bring me a mug", in_house(kb, "cottage")).object == "mug"
+    assert (parse("bring me a mug of coke").object, parse("bring me a mug of coke").container) \
+        == ("coke", "cup")  # no house: the shipped alias, a cup

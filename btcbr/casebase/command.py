@@ -80,7 +80,7 @@ _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave"})
 _TAKING = _PUTTING | {"take"}  # a verb that brings a thing only where it says where to
-_PREPOSITIONS = _TO | _PUT_ON | {"from", "at"}
+_PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
 
@@ -264,6 +264,9 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         kinds = [s for s in slots if s != "categories"]
         kind = kinds[0] if kinds else ""
         if kind == "objects" and not slot["object"]:
+            slot["object"] = word
+        elif kind == "objects" and before == "of" and not containers:
+            containers.append(slot["object"])  # "a mug of coke": the mug holds the coke
             slot["object"] = word
         elif kind == "containers":
             containers.append(word)
