@@ -170,10 +170,11 @@ def _take_time(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
     while i < len(tokens):
         tok = tokens[i]
         nxt = tokens[i + 1] if i + 1 < len(tokens) else ""
-        if not found and (m := _CLOCK.match(tok)):
+        digits = not found and tok[:1].isdigit()  # how a clock time and an hour start
+        if digits and (m := _CLOCK.match(tok)):
             found = f"{int(m.group(1)):02d}:{m.group(2)}"
-        elif not found and (m := _HOUR.match(tok)) and (m.group(2) or nxt in ("am", "pm")
-                                                         or nxt == "o"):
+        elif digits and (m := _HOUR.match(tok)) and (m.group(2) or nxt in ("am", "pm")
+                                                     or nxt == "o"):
             hour = int(m.group(1)) % 12
             suffix = m.group(2) or (nxt if nxt in ("am", "pm") else "")
             if suffix == "pm":
@@ -226,6 +227,8 @@ def _match_at(tokens: list[str], i: int, key: tuple[str, ...], vocab: Vocabulary
 def _canonical(token: str, vocab: Vocabulary) -> str | None:
     """Exact word, alias, or a plural of one; None when the vocabulary does not know it."""
     known = vocab.known
+    if token in known:
+        return token  # (the first candidate's answer, without making the others)
     candidates = [token]
     if token in vocab.plurals:
         candidates.append(vocab.plurals[token])

@@ -140,12 +140,13 @@ class _Plan:
 @dataclass(frozen=True)
 class _Lists:
     """The index as Python lists, for `PLAIN` cases or fewer (made by the first query after
-    a change): each string feature's codes, each numeric column's float32 values, and each
-    case's place in tie order (used more first, then the smaller id)."""
+    a change): each string feature's codes, each numeric column's float32 values, each
+    case's place in tie order (used more first, then the smaller id) and its usage."""
 
     codes: list[list[int]]
     numbers: list[list[float]]
     tie: list[int]
+    usage: list[int]
 
 
 @dataclass(frozen=True)
@@ -256,7 +257,10 @@ class FeatureIndex:
         self._pairs = self._scan_array = self._lists = None
 
     def usage_of(self, case_id: str) -> int:
-        return int(self.usage[self._row_of[case_id]])
+        """The case's usage count (from the lists, when `_plain` has made them: an element of
+        a list costs less than one of an array)."""
+        row, lists = self._row_of[case_id], self._lists
+        return lists.usage[row] if lists is not None else int(self.usage[row])
 
     def set_usage(self, case_id: str, usage: int) -> None:
         row = self._row_of[case_id]
@@ -831,8 +835,8 @@ class FeatureIndex:
         why = _Why(plan, {i: [lists.codes[i][r] for r in rows] for i in stated.strings},
                    {c: [lists.numbers[c][r] for r in rows] for c in stated.cols}, len(rows))
         wsum = stated.scan_wsum
-        return [Scored(r, min(1.0, math.sqrt(b[0] / wsum)), why, at)
-                for at, (r, b) in enumerate(zip(rows, best, strict=True))]
+        return [Scored(r, d if (d := math.sqrt(b[0] / wsum)) < 1.0 else 1.0, why, at)
+                for at, (r, b) in enumerate(zip(rows, best, strict=True))]  # (min(1.0, d))
 
     def _plain(self) -> _Lists:
         """The `_Lists` of the index as it is now (made anew after a change)."""
@@ -843,7 +847,7 @@ class FeatureIndex:
             for place, row in enumerate(sorted(range(n), key=lambda r: (-usage[r], ids[r]))):
                 tie[row] = place
             self._lists = _Lists(self.string_codes[:, :n].tolist(),
-                                 self.numbers[:, :n].tolist(), tie)
+                                 self.numbers[:, :n].tolist(), tie, usage)
         return self._lists
 
     def _answer(self, plan: _Plan, rows: np.ndarray, keys: np.ndarray) -> list[Scored]:
@@ -855,7 +859,7 @@ class FeatureIndex:
         why = _Why(plan, self.string_codes.take(rows, axis=1),
                    self.numbers.take(rows, axis=1) if stated.cols else _NONE, rows.size)
         wsum = stated.scan_wsum  # at most 1: float32 rounding can take a key past Σ w
-        return [Scored(r, min(1.0, math.sqrt(key / wsum)), why, at)
+        return [Scored(r, d if (d := math.sqrt(key / wsum)) < 1.0 else 1.0, why, at)  # min(1, d)
                 for at, (r, key) in enumerate(zip(rows.tolist(), keys.tolist(), strict=True))]
 
     def explain(self, probe: Probe, row: int) -> Scored:

@@ -28,6 +28,7 @@ from btcbr.compile.structure import (
     RecoveryRetry,
     StepSpan,
     SubTaskSequence,
+    TreeWiring,
 )
 from btcbr.core.errors import CompileError
 from btcbr.recovery import Policy, Repertoire
@@ -74,9 +75,11 @@ class Where:
 def validate(case: Case, registry: Registry, where: Where) -> None:
     """Every problem that would surface while running, raised now (first one wins)."""
     names = registry.names()
-    if not isinstance(names, set | frozenset):
+    if not isinstance(names, (set, frozenset)):  # (a tuple: `set | frozenset` is made anew)
         names = set(names)
     specs = taxonomy.actions()
+    if _plainly_valid(case, names, specs):
+        return
     seen: set[str] = set()
 
     def check_subtask(st: SubTask, key: Key) -> None:
@@ -119,7 +122,7 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
                                       "after it", "go back to an earlier step", rkey)
             elif r.alternative is not None:
                 check_subtask(r.alternative, (*rkey, "alt"))
-        spans = sorted(_spans(siblings, edges), key=lambda s: (s[1] - s[0], s[2]))
+        spans = sorted(_spans(siblings, edges), key=_narrowest_first)
         for a, b in ((x, y) for x in spans for y in spans if x[2] < y[2]):
             crossing = a[0] < b[0] <= a[1] < b[1] or b[0] < a[0] <= b[1] < a[1]
             if crossing:
@@ -131,6 +134,62 @@ def validate(case: Case, registry: Registry, where: Where) -> None:
         check_subtask(st, ("st", i))
     if case.recoveries:
         check_edges([st.id for st in case.subtasks], case.recoveries, ("r",))
+
+
+def _plainly_valid(case: Case, names: set[str] | frozenset[str],
+                   specs: dict[str, taxonomy.ActionSpec]) -> bool:
+    """Whether `case` passes `validate` for reasons seen at a glance: step ids all its own,
+    every action registered, every VALUE fitting (an empty one where the action's type takes
+    none is), retry edges of sound attributes back to earlier siblings, at most one a parent,
+    no alternative. False is no verdict: `validate` then looks step by step, the first
+    problem it meets being the one raised."""
+    subtasks = case.subtasks
+    actions = [a for st in subtasks for a in st.actions]
+    ids = [st.id for st in subtasks]
+    ids += [a.id for a in actions]
+    if len(set(ids)) != len(ids) or not {a.name for a in actions} <= names:
+        return False
+    empty_fits = _empty_fits(specs)
+    for a in actions:
+        if a.value or a.name not in empty_fits:
+            spec = specs.get(a.name)
+            if spec is not None and spec.param.check(a.value):
+                return False
+    return all(not st.recoveries or _one_sound_retry(st.recoveries, st.actions)
+               for st in subtasks) and (not case.recoveries
+                                        or _one_sound_retry(case.recoveries, subtasks))
+
+
+def _one_sound_retry(edges: Sequence[Recovery], parts: Sequence[SubTask | AtomicAction]
+                     ) -> bool:
+    """Whether `edges` is one retry edge of sound attributes back to an earlier one of
+    `parts` (or to the same)."""
+    if len(edges) > 1:
+        return False
+    r = edges[0]
+    siblings = [p.id for p in parts]
+    return not (r.trigger != "FAILURE" or r.max_attempts < 1 or r.alternative is not None
+                or r.retry_from is None or r.step not in siblings
+                or r.retry_from not in siblings
+                or siblings.index(r.retry_from) > siblings.index(r.step))
+
+
+_EMPTY_FITS: dict[int, tuple[dict[str, taxonomy.ActionSpec], frozenset[str]]] = {}
+
+
+def _empty_fits(specs: dict[str, taxonomy.ActionSpec]) -> frozenset[str]:
+    """The actions of `specs` whose type takes an empty VALUE (found once per taxonomy: its
+    data never changes; the table kept beside, so that its id stays its own)."""
+    entry = _EMPTY_FITS.get(id(specs))
+    if entry is None or entry[0] is not specs:
+        fits = frozenset(n for n, spec in specs.items() if spec.param.check("") is None)
+        entry = _EMPTY_FITS[id(specs)] = (specs, fits)
+    return entry[1]
+
+
+def _narrowest_first(span: tuple[int, int, int]) -> tuple[int, int]:
+    """Spans innermost first (then in edge order), so that nested spans nest."""
+    return span[1] - span[0], span[2]
 
 
 def _spans(siblings: Sequence[str], edges: Sequence[Recovery]) -> list[tuple[int, int, int]]:
@@ -159,9 +218,10 @@ class Builder:
         self.budget = Budget(self.repertoire.limits)  # one task's, shared by all its wrappers
         self.steps: dict[str, behaviour.Behaviour] = {}
         self.retries: list[RecoveryRetry] = []
+        self.wiring = TreeWiring()  # the tree's: every node built joins it
         self._sizes = _sizes_of(self.repertoire)  # (action, depth) -> `_pending`
         self._nest = self.repertoire.limits.nest
-        self._for_action = self.repertoire.for_action
+        self._by_action = self.repertoire.by_action  # (`for_action`, a call less a step)
 
     def case(self, case: Case) -> Built:
         root = ProgressSequence(case.id, self.slots(
@@ -184,7 +244,7 @@ class Builder:
                                "use a name from `btcbr actions`",
                                path=f"sub-task {st.id}") from None
         self.steps[action.id] = node
-        return node
+        return self.wiring.join(node)
 
     def alternative(self, alt: SubTask, case_level: bool) -> behaviour.Behaviour:
         if case_level:
@@ -210,13 +270,14 @@ class Builder:
                 slot[i] = Fallback(f"Fallback {r.step} | {r.alternative.id}", slot[i],
                                    self.alternative(r.alternative, case_level), r, self.notify)
         triggers = list(slot)
-        entries: list[tuple[int, int, behaviour.Behaviour]] = [(i, i, n)
-                                                               for i, n in enumerate(slot)]
-        for lo, hi, k in sorted(_spans(ids, edges), key=lambda s: (s[1] - s[0], s[2])):
+        los, his = list(range(len(slot))), list(range(len(slot)))  # each slot's span of parts
+        spans = _spans(ids, edges)
+        if len(spans) > 1:
+            spans.sort(key=_narrowest_first)
+        for lo, hi, k in spans:
             r = edges[k]
-            first = next(i for i, e in enumerate(entries) if e[0] == lo)
-            last = next(i for i, e in enumerate(entries) if e[1] == hi)
-            inner = [e[2] for e in entries[first:last + 1]]
+            first, last = los.index(lo), his.index(hi)
+            inner = slot[first:last + 1]
             if len(inner) == 1:
                 child = inner[0]
             elif case_level:
@@ -225,8 +286,8 @@ class Builder:
                 child = StepSpan(f"{ids[lo]}..{ids[hi]}", inner)
             retry = RecoveryRetry(retry_name(r), child, r, triggers[hi], self.notify)
             self.retries.append(retry)
-            entries[first:last + 1] = [(lo, hi, retry)]
-        return [e[2] for e in entries]
+            slot[first:last + 1], los[first:last + 1], his[first:last + 1] = [retry], [lo], [hi]
+        return slot
 
 
     def with_defaults(self, leaf: behaviour.Behaviour, depth: int = 0) -> behaviour.Behaviour:
@@ -236,13 +297,16 @@ class Builder:
         step, st = getattr(leaf, "step", None), getattr(leaf, "subtask", None)
         if step is None or st is None or depth > self._nest:
             return leaf
-        policies = self._for_action(step.name)
+        policies = self._by_action.get(step.name, ())
         if not policies:
             return leaf
         pending = self._sizes.get((step.name, depth))
-        return DefaultRecovery(leaf, policies, self.handler, (step, st, depth),
+        node = DefaultRecovery(leaf, policies, self.handler, (step, st, depth),
                                self._pending(step.name, depth) if pending is None else pending,
                                self.budget, self.notify)
+        node.wiring = self.wiring  # (a `Wired` node: `TreeWiring.join` without asking)
+        self.wiring.wired.append(node)
+        return node
 
     def handler(self, policy: Policy, step: AtomicAction, st: SubTask,
                 depth: int) -> RecoveryHandler:
@@ -252,7 +316,8 @@ class Builder:
         actions = tuple(AtomicAction(f"{sid}.{k}", name, value)  # templates filled when it fires
                         for k, (name, value) in enumerate(policy.steps, 1))
         own = SubTask(sid, "Recover", target=st.target, object=st.object, actions=actions)
-        leaves = [self.with_defaults(self.registry.create(a, own), depth + 1) for a in actions]
+        leaves = [self.with_defaults(self.wiring.join(self.registry.create(a, own)), depth + 1)
+                  for a in actions]
         return RecoveryHandler(sid, policy, leaves, self.repertoire.limits.recovery_step_retries)
 
     def _pending(self, action: str, depth: int) -> int:
