@@ -295,8 +295,7 @@ async def test_the_layout_adapts_from_120x40_to_80x24_and_says_what_it_needs_bel
         assert app.layout_mode == "full" and not shown(app.tabs)
         assert all(shown(w) for w in (*panels, app.command_box, app.status_bar))
         await pilot.resize_terminal(80, 24)
-        await pilot.pause()
-        assert app.layout_mode == "compact"
+        await wait_until(pilot, lambda: app.layout_mode == "compact" and "f1" in footer_keys(app))
         assert all(shown(w) for w in (app.command_box, app.tabs, app.status_bar))
         assert footer_keys(app)["f1"] == "Command" and "f10" in footer_keys(app)
         # every key the footer offers fits on an 80-column screen, F9 and F10 included
@@ -333,7 +332,7 @@ async def test_the_layout_adapts_from_120x40_to_80x24_and_says_what_it_needs_bel
 async def test_f1_goes_back_to_the_command_box_after_a_run(manager):
     app = make_app(manager)
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
+        await wait_until(pilot, lambda: "f1" in footer_keys(app))  # the footer is composed
         assert footer_keys(app)["f1"] == "Command"
         await paste_into(pilot, "#command", COMMAND)
         await wait_until(pilot, lambda: app.session.pending is not None)
@@ -379,7 +378,7 @@ async def test_the_status_bar_shows_one_state(manager):
 async def test_f9_saves_the_camera_frames(manager, tmp_path):
     app = make_app(manager, export_dir=tmp_path / "export")
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
+        await wait_until(pilot, lambda: "f9" in footer_keys(app))
         assert footer_keys(app)["f9"] == "Camera"
         await pilot.press("f9")
         await wait_until(pilot, lambda: len(list((tmp_path / "export").glob("*/*.png"))) == 6)
