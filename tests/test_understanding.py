@@ -228,3 +228,23 @@ def test_a_house_thing_before_of_holds_what_follows(kb):
     assert parse("bring me a mug", in_house(kb, "cottage")).object == "mug"
     assert (parse("bring me a mug of coke").object, parse("bring me a mug of coke").container) \
         == ("coke", "cup")  # no house: the shipped alias, a cup
+
+
+@pytest.mark.parametrize("text, said", [
+    ("vacuum the bedroom and the kitchen",
+     "I can do one task at a time: I will vacuum the bedroom now. Ask me again for the kitchen."),
+    ("bring me a coke and a book",
+     "I can do one task at a time: I will bring you a coke now. Ask me again for the book."),
+])
+def test_a_second_place_or_thing_is_said_to_wait_not_dropped_in_silence(engine, kb, text, said):
+    """The second room of 'vacuum the bedroom and the kitchen' was left out without a word,
+    and the run said done."""
+    _, asks, stops, records = interpret(engine, kb, "home", text)
+    says = [r.change.text for r in records if r.rule == "OneAtATime"]
+    assert says == [said] and not stops and not asks
+
+
+def test_one_place_or_an_unknown_word_is_no_second_task(engine, kb):
+    for text in ("vacuum the bedroom", "bring me a coke please now", "bring me the stapler"):
+        _, _, _, records = interpret(engine, kb, "home", text)
+        assert "OneAtATime" not in [r.rule for r in records]

@@ -26,6 +26,7 @@ from btcbr.cognition.rulebase import (
     DOOR_TASKS,
     HANDLING,
     MAX_ASKS,
+    NOTHING,
     RuleBase,
     served,
 )
@@ -132,6 +133,25 @@ class InteractionModel(RuleBase):
             self.adapt(M, "UnknownThing", ops.Say(
                 f"Sorry, I do not know any {word} in this house."), reason)
             self.adapt(M, "UnknownThing", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="request"), AS.r << Request(unknown=MATCH.unknown & P(bool), absent=()),
+          salience=40)
+    def one_at_a_time(self, r, unknown):
+        """'Vacuum the bedroom and the kitchen', 'bring me a coke and a book': a second place or
+        thing like the one the command names. The robot does one task at a time; it says which
+        it does now, so that nobody takes the other one for done."""
+        knowledge = self.facts_in.knowledge
+        for feature, kinds in (("location", ("room", "furniture")), ("object", ("object",))):
+            first = r[feature]
+            more = [w for w in unknown if knowledge.get(w, NOTHING).get("kind") in kinds
+                    or feature == "object" and self.facts_in.of_type(w)]
+            if first and more:
+                reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
+                          f"one task at a time, the {spoken(first)} now")
+                self.adapt(M, "OneAtATime", ops.Say(
+                    f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again "
+                    f"for the {spoken(more[0])}."), reason)
+                return
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in ("vacuum", "guide")), location="",
