@@ -197,6 +197,12 @@ class _Facts:
         info = self.kb.get(self.req.place, {})
         return self.req.place if info.get("kind") == "room" else str(info.get("room", ""))
 
+    def candidates(self) -> list[str]:
+        """The world's things the request means, the one moved furthest first (then by name):
+        what a check that failed names."""
+        return sorted((o for o in self.after.positions if self.matches(o)),
+                      key=lambda o: (-self.moved(o), o))
+
     def moved(self, name: str) -> float:
         a, b = self.before.positions.get(name), self.after.positions.get(name)
         return math.dist(a[:2], b[:2]) if a and b else 0.0
@@ -233,8 +239,7 @@ def _placed(f: _Facts) -> tuple[bool, str, str]:
     info = f.kb.get(where, {})
     room = where if info.get("kind") == "room" else str(info.get("room", ""))
     asked = f"{f.wanted()} {'on' if room != where else 'in'} the {where}"
-    candidates = sorted((o for o in f.after.positions if f.matches(o)),
-                        key=lambda o: (-f.moved(o), o))
+    candidates = f.candidates()
     if not candidates:
         return False, f"found no {f.wanted()}", asked
     hits = [o for o in candidates if o not in f.after.in_hand and o != f.after.held
@@ -249,8 +254,7 @@ def _inside(f: _Facts) -> tuple[bool, str, str]:
     asked = f"{f.wanted()} inside a container"
     if hits:
         return True, f"put {hits[0]} in the {f.after.inside[hits[0]]}", asked
-    candidates = sorted((o for o in f.after.positions if f.matches(o)),
-                        key=lambda o: (-f.moved(o), o))
+    candidates = f.candidates()
     if not candidates:
         return False, f"found no {f.wanted()}", asked
     return False, f"{candidates[0]} is {f.whereabouts(candidates[0])}", asked
@@ -308,8 +312,7 @@ def _in_room(f: _Facts) -> tuple[bool, str, str]:
 def _moved(f: _Facts) -> tuple[bool, str, str]:
     need = f.cond.distance
     asked = f"{f.wanted()} moved at least {need:g} m"
-    candidates = sorted((o for o in f.after.positions if f.matches(o)),
-                        key=lambda o: (-f.moved(o), o))
+    candidates = f.candidates()
     if not candidates:
         return False, f"found no {f.wanted()}", asked
     best = candidates[0]

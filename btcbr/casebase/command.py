@@ -257,8 +257,9 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     containers: list[str] = []
     room, furniture = "", ""
     goes: list[str] = []  # places a carried thing is brought to
-    putting = any(w in _PUTTING for _, w, _ in placed) or any(w in _PUTTING for w in unknown)
-    taking = putting or "take" in unknown or any(w == "take" for _, w, _ in placed)
+    said = {w for _, w, _ in placed} | set(unknown)  # the words as written
+    putting = not _PUTTING.isdisjoint(said)
+    taking = putting or "take" in said
     for word, written, before in placed:
         slots = vocab.slot_of(word)
         if "categories" in slots and not slot["category"]:

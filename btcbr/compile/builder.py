@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
+from functools import cache
 from typing import Any, Protocol
 
 from py_trees import behaviour
@@ -149,7 +150,7 @@ def _plainly_valid(case: Case, names: set[str] | frozenset[str],
     ids += [a.id for a in actions]
     if len(set(ids)) != len(ids) or not {a.name for a in actions} <= names:
         return False
-    empty_fits = _empty_fits(specs)
+    empty_fits = _empty_fits()  # (`specs` is the taxonomy's: `validate` reads it)
     for a in actions:
         if a.value or a.name not in empty_fits:
             spec = specs.get(a.name)
@@ -174,17 +175,10 @@ def _one_sound_retry(edges: Sequence[Recovery], parts: Sequence[SubTask | Atomic
                 or siblings.index(r.retry_from) > siblings.index(r.step))
 
 
-_EMPTY_FITS: dict[int, tuple[dict[str, taxonomy.ActionSpec], frozenset[str]]] = {}
-
-
-def _empty_fits(specs: dict[str, taxonomy.ActionSpec]) -> frozenset[str]:
-    """The actions of `specs` whose type takes an empty VALUE (found once per taxonomy: its
-    data never changes; the table kept beside, so that its id stays its own)."""
-    entry = _EMPTY_FITS.get(id(specs))
-    if entry is None or entry[0] is not specs:
-        fits = frozenset(n for n, spec in specs.items() if spec.param.check("") is None)
-        entry = _EMPTY_FITS[id(specs)] = (specs, fits)
-    return entry[1]
+@cache
+def _empty_fits() -> frozenset[str]:
+    """The taxonomy's actions whose type takes an empty VALUE (its data never changes)."""
+    return frozenset(n for n, spec in taxonomy.actions().items() if spec.param.check("") is None)
 
 
 def _narrowest_first(span: tuple[int, int, int]) -> tuple[int, int]:
