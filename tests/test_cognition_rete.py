@@ -202,7 +202,7 @@ def test_a_field_test_answers_as_experta_checks_it():
 
     for how in hows:
         check = FeatureCheck("f", how)
-        path = _path_test([TypeCheck(A), check], A)
+        path = _path_test([TypeCheck(A), check], A).test()
         for value in values:
             fact = A(f=value)
             expected = outcome(check, fact)
@@ -389,10 +389,13 @@ def drive(engine: KnowledgeEngine, kinds: dict[type, list[dict]], seed: int,
 
 
 def test_the_alpha_index_leaves_a_fact_only_the_paths_of_its_value():
-    paths, index = LeanReteMatcher(Every())._roots[B]
+    every, index = LeanReteMatcher(Every())._roots[B]
     field, buckets, rest = index
     assert field == "y" and {0, 1, 2} <= set(buckets)
-    assert all(len(rest) < len(some) <= len(paths) for some in buckets.values())
+
+    def paths(send: Callable) -> int:
+        return send.source.count("ctx = ")
+    assert all(paths(rest) < paths(some) <= paths(every) for some in buckets.values())
 
 
 @pytest.mark.parametrize("seed", range(12))

@@ -7,8 +7,11 @@ compares two whole contexts. `LeanReteMatcher` builds experta's own network (exp
 `build_network`: the same alpha tests, joins, negations and conflict-set nodes, in the same
 order) and runs lean twins of it that compute what experta's nodes compute:
 - a fact goes only down the alpha paths of its own class (every path starts with an
-  exact-type test); each path (the tests of one pattern) is one test, literal tests first,
-  read inline, then the bindings;
+  exact-type test), of those its value of the class's most tested field can pass; those
+  paths run as one function of Python code made for them when the network is built
+  (`_compile_paths`): each field read once, each path's tests (the tests of one pattern,
+  those that bind nothing first) one condition, its context one dict display, its ports
+  called by name;
 - tokens are `(valid, facts, context)` passed along, never copied: a node that adds bindings
   makes a new context, none changes one it got; a token's facts are a tuple (its left side's
   first), not a set;
@@ -137,30 +140,55 @@ def _plain_field(check: object) -> str | None:
     return None
 
 
-def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
-    """One alpha path (experta's tests of one pattern, from its type test down) as one test:
-    the context the fact leaves it with, None when a test fails or two bindings disagree.
-    Tests that bind nothing run first (they are pure: the order does not change the answer),
-    literal ones read inline; the bindings then as experta's `FeatureTesterNode`s make them,
-    in the path's order, or, when no name is bound twice and no field has a default, at
-    once (the parts of an and of plain constraints, such as MATCH.x & P(f), then each go
-    with their kind: an and fails when one of its parts does, and binds what they bind)."""
+class _Path:
+    """One alpha path (experta's tests of one pattern, from its type test down), read for the
+    code that runs it (`_compile_paths`): its tests by kind, or, for a path the kinds do not
+    cover, one test of it all (`ordered`)."""
+
+    def __init__(self) -> None:
+        self.literals: list[tuple[str, Any]] = []  # L(value) on a plain field, binding nothing
+        self.predicates: list[tuple[str, Callable]] = []  # P(f) on a plain field: f of its value
+        self.guards: list[Callable] = []  # other tests that bind nothing: of the fact
+        self.wilds: list[tuple[str, str]] = []  # (name, field): the field's value bound
+        self.binders: list[Callable] = []  # other tests that bind: of the fact
+        self.capture: str | None = None  # the name the fact itself is bound to
+        self.ordered: Callable[[Any], dict | None] | None = None  # (see _ordered_path_test)
+
+    def test(self) -> Callable[[Any], dict | None]:
+        """The path as a function of its own: the context a fact leaves it with, None when a
+        test fails (what the code `_compile_paths` makes runs inline)."""
+        answer: list = []
+        run = _compile_paths([(self, [lambda valid, facts, context: answer.append(context)])])
+
+        def path(fact: Any) -> dict | None:
+            answer.clear()
+            run(True, fact)
+            return answer[0] if answer else None
+        return path
+
+
+def _path_test(checks: list, fact_type: type) -> _Path:
+    """One alpha path's tests (see `_Path`), as experta's nodes compute them: the context the
+    fact leaves it with, None when a test fails or two bindings disagree. Tests that bind
+    nothing run first (they are pure: the order does not change the answer), literal ones
+    read inline; the bindings then as experta's `FeatureTesterNode`s make them, in the path's
+    order (`ordered`), or, when no name is bound twice and no field has a default, at once
+    (the parts of an and of plain constraints, such as MATCH.x & P(f), then each go with their
+    kind: an and fails when one of its parts does, and binds what they bind)."""
     checks = [c for c in checks if not isinstance(c, TypeCheck)]
     binds = [b for c in checks for b in _check_binds(c)]
+    path = _Path()
     if len(set(binds)) < len(binds) or any(isinstance(b, tuple) for b in binds) \
             or getattr(fact_type, "__fields__", None):
-        return _ordered_path_test(checks)
-    literals: list[tuple[str, Any]] = []
-    predicates: list[tuple[str, Callable]] = []  # P(f) on a plain field: f of its value
-    guards: list[Callable] = []
-    wilds: list[tuple[str, str]] = []
-    binders: list[Callable] = []
-    capture = None
+        path.ordered = _ordered_path_test(checks)
+        return path
+    literals, predicates, guards = path.literals, path.predicates, path.guards
+    wilds, binders = path.wilds, path.binders
     for check in checks:
         field = _plain_field(check)
         how = getattr(check, "how", None)
         if isinstance(check, FactCapture):
-            capture = check.bind
+            path.capture = check.bind
         elif field is not None and isinstance(how, L) and how.__bind__ is None:
             literals.append((field, check.expected.value))
         elif field is not None and isinstance(how, P) and how.__bind__ is None:
@@ -183,39 +211,87 @@ def _path_test(checks: list, fact_type: type) -> Callable[[Any], dict | None]:
             binders.append(_fact_test(check))
         else:
             guards.append(_fact_test(check))
-    get = dict.get
-
-    def path(fact: Any) -> dict | None:  # (each loop only when it has work: none is cheaper)
-        if literals:
-            for field, value in literals:
-                actual = get(fact, field, _MISSING)
-                if actual is _MISSING or not value == actual:
-                    return None
-        if predicates:
-            for field, match in predicates:
-                actual = get(fact, field, _MISSING)
-                if actual is _MISSING or not match(actual):
-                    return None
-        if guards:
-            for guard in guards:
-                if not guard(fact):
-                    return None
-        context: dict = {} if capture is None else {capture: fact}
-        if wilds:
-            for bind, field in wilds:
-                actual = get(fact, field, _MISSING)
-                if actual is _MISSING:
-                    return None
-                context[bind] = actual
-        if binders:
-            for binder in binders:
-                match = binder(fact)
-                if not match:
-                    return None
-                if match is not True:
-                    context.update(match)
-        return context
     return path
+
+
+def _compile_paths(paths: list[tuple[_Path, list[Emit]]]) -> Callable[[bool, Any], None]:
+    """`send(valid, fact)`: the fact down each of `paths` in turn, into its ports (a token of
+    the fact and the path's context) when it passes, as Python made for them: the fields the
+    paths read read once (`dict.get`: pure; a fact lacking one fails the tests of it), each
+    path's tests inline, in their order, no loop and no call but the tests' own and the
+    ports'. experta's nodes, and the lean twins before, walked lists of tests per fact (a
+    call and a loop each): most of a plan's matching went to that walk."""
+    space: dict[str, Any] = {"get": dict.get, "M": _MISSING}
+    fields: dict[str, str] = {}  # field -> the local its value is read into
+
+    def name(value: Any) -> str:
+        """A name the code knows `value` by."""
+        key = f"c{len(space)}"
+        space[key] = value
+        return key
+
+    def read(field: str) -> str:
+        """The local the value of `field` is read into."""
+        return fields.setdefault(field, f"f{len(fields)}")
+
+    body = [line for path, ports in paths for line in _path_lines(path, ports, name, read)]
+    lines = ["def send(valid, fact):",
+             *(f"    {local} = get(fact, {field!r}, M)" for field, local in fields.items()),
+             "    token = (fact,)", *body]
+    code = "\n".join(lines) + "\n"
+    exec(compile(code, "<btcbr.cognition.rete paths>", "exec"), space)  # noqa: S102
+    send = space["send"]
+    send.source = code
+    return send
+
+
+def _path_lines(path: _Path, ports: list[Emit], name: Callable[[Any], str],
+                read: Callable[[str], str]) -> list[str]:
+    """`_compile_paths`' code of one path: its tests in one condition (each field's presence
+    before its first use), then its context, its binders' tests, and its ports."""
+    lines: list[str] = []
+    depth = 1
+
+    def line(text: str) -> None:
+        lines.append("    " * depth + text)
+
+    if path.ordered is not None:
+        line(f"ctx = {name(path.ordered)}(fact)")
+        line("if ctx is not None:")
+        depth += 1
+    else:
+        tests: list[str] = []
+        present: set[str] = set()
+
+        def given(field: str) -> str:
+            if field not in present:
+                present.add(field)
+                tests.append(f"{read(field)} is not M")
+            return read(field)
+        for field, value in path.literals:
+            tests.append(f"{name(value)} == {given(field)}")
+        for field, match in path.predicates:
+            tests.append(f"{name(match)}({given(field)})")
+        tests += [f"{name(guard)}(fact)" for guard in path.guards]
+        for _, field in path.wilds:
+            given(field)
+        if tests:
+            line(f"if {' and '.join(tests)}:")
+            depth += 1
+        items = [] if path.capture is None else [f"{path.capture!r}: fact"]
+        items += [f"{bind!r}: {read(field)}" for bind, field in path.wilds]
+        line(f"ctx = {{{', '.join(items)}}}")
+        for binder in path.binders:
+            line(f"b = {name(binder)}(fact)")
+            line("if b:")
+            depth += 1
+            line("if b is not True:")
+            line("    ctx.update(b)")
+    for port in ports:
+        line(f"{name(port)}(valid, token, ctx)")
+    if not ports:
+        line("pass")
+    return lines
 
 
 def _ordered_path_test(checks: list) -> Callable[[Any], dict | None]:
@@ -511,8 +587,8 @@ class LeanReteMatcher(ReteMatcher):
                     beta.append(child)
                     visit(child)
 
-        self._alpha: dict[type, list[tuple[Callable, list[tuple[Any, str]]]]] = {}
-        literals: dict[Callable, dict[str, Any]] = {}  # a path's test -> its literal tests
+        self._alpha: dict[type, list[tuple[_Path, list[tuple[Any, str]]]]] = {}
+        literals: dict[_Path, dict[str, Any]] = {}  # a path -> its literal tests
 
         def alpha(node: Any, checks: list, paths: list, fact_type: type) -> None:
             """experta's alpha nodes under `node`, depth first: each step out of them as
@@ -560,11 +636,12 @@ class LeanReteMatcher(ReteMatcher):
             twins[id(node)].children = [getattr(twins[id(child)], callback.__name__)
                                         for child, callback in node.children]
         roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
-                       for test, ports in paths] for cls, paths in self._alpha.items()}
+                       for test, ports in paths] for cls, paths in self._alpha.items() if paths}
         del self._alpha
-        # per fact class: its paths, and their index (see _alpha_index)
-        self._roots = {cls: (paths, None if getattr(cls, "__fields__", None) else
-                             _alpha_index(paths, literals)) for cls, paths in roots.items()}
+        # per fact class: the code of all its paths, and of those of each value of its index
+        self._roots = {cls: (_compile_paths(paths), _compiled_index(
+            None if getattr(cls, "__fields__", None) else _alpha_index(paths, literals)))
+            for cls, paths in roots.items()}
         self._memories = [n for n in twins.values() if isinstance(n, (_Join, _Not, _Conflicts))]
         self._conflict_sets = [made for n in ReteMatcher._get_conflict_set_nodes.__wrapped__(self)
                                if isinstance(made := twins[id(n)], _Conflicts)]
@@ -599,29 +676,24 @@ class LeanReteMatcher(ReteMatcher):
         return added, removed
 
     def _send(self, valid: bool, facts: list) -> None:
-        """Each fact (a token of it) down the alpha paths of its class it passes (of those its
-        value of the class's indexed field leaves: the others test another value)."""
+        """Each fact down the alpha paths of its class (of those its value of the class's
+        indexed field leaves: the others test another value), by the code made for them."""
         self._empty = False
         roots = self._roots
         for fact in facts:
-            paths, index = roots.get(type(fact), _NO_PATHS)
-            if index is not None:
-                field, buckets, rest = index
-                value = dict.get(fact, field, _MISSING)
-                if value is _MISSING or type(value) in _INDEXED:
-                    paths = buckets.get(value, rest)
-            token = None
-            for test, ports in paths:
-                context = test(fact)
-                if context is not None:
-                    if token is None:
-                        token = (fact,)
-                    for port in ports:
-                        port(valid, token, context)
+            entry = roots.get(type(fact))
+            if entry is not None:
+                send, index = entry
+                if index is not None:
+                    field, buckets, rest = index
+                    value = dict.get(fact, field, _MISSING)
+                    if value is _MISSING or type(value) in _INDEXED:
+                        send = buckets.get(value, rest)
+                send(valid, fact)
 
     def takes(self, cls: type) -> bool:
         """Whether any pattern may take a fact of class `cls` (one none takes changes nothing)."""
-        return bool(self._roots.get(cls, _NO_PATHS)[0])
+        return cls in self._roots
 
     def reset(self) -> None:
         """Wipe the memories of the joins, negations and conflict sets (none to wipe when no
@@ -636,7 +708,6 @@ def _place(node: _Conflicts) -> int:
     return node.place
 
 
-_NO_PATHS: tuple = ((), None)  # (paths, index) of a class no pattern names
 _INDEXED = frozenset((str, int, bool, type(None)))  # values whose == agrees with their hash
 
 
@@ -666,6 +737,15 @@ def _alpha_index(paths: list, literals: dict) -> tuple[str, dict, list] | None:
     buckets = {value: [(t, p) for t, p in paths if field not in literals[t]
                        or literals[t][field] == value] for value in tested}
     return field, buckets, [(t, p) for t, p in paths if field not in literals[t]]
+
+
+def _compiled_index(index: tuple[str, dict, list] | None) -> tuple[str, dict, Callable] | None:
+    """`_alpha_index`'s paths as code (`_compile_paths`): per value, and for any other."""
+    if index is None:
+        return None
+    field, buckets, rest = index
+    return field, {value: _compile_paths(paths) for value, paths in buckets.items()}, \
+        _compile_paths(rest)
 
 
 def _twin_of(node: Any) -> _Node:
