@@ -15,8 +15,10 @@ the case base only: the engine's Rete networks (built once), the parsed cases an
 index, the planner's footprints of what never moves (walls, furniture, zones, rooms: read when
 the house loads), the occupancy grid and its roadmap (built at house load, below); once
 loaded, they are frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run`
-does). A step's
-default-recovery handlers are built on its first failure; none fails while planning.
+does). Each timed plan follows the house load directly (as when a command reaches a robot
+that has loaded its house); the cold plans and the baseline path planner run after the timed
+ones, so their memory churn is not in their samples. A step's default-recovery handlers are
+built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
@@ -41,8 +43,10 @@ well (`time.process_time`, the same clock): on a shared, loaded machine wall tim
 measures the wait for a core. btcbr's wall times are beside (`first_tick_wall_ms`,
 `plan_complete_wall_ms`); `fd_end_to_end_ms` is wall time (it includes process starts).
 At each house size btcbr and Fast Downward are measured in turn, `ROUNDS` times, and each
-figure is the median of the samples pooled over the rounds: a machine whose speed drifts
-during the run (other tenants, frequency) slows both sides alike, so their ratio holds.
+figure is the median of the samples pooled over the rounds (FD's lama-first search run as
+many times as btcbr plans, on one translation a round; its translator a few times): a machine
+whose speed drifts during the run (other tenants, frequency) slows both sides alike, so their
+ratio holds.
 At 2x and 4x btcbr adapts over the grown world knowledge and plans the same legs over the real
 house's footprints copied side by side (`tiled_grid`: the copies' hallways joined, as in the
 PDDL); the first tick still runs in the real PyBullet house.
@@ -262,7 +266,9 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
     runs: dict[str, list[float]] = {k: [] for k in (
         "first_tick_total", "plan_complete", "plan_complete_cold", "house_load",
         "first_tick_wall", "plan_complete_wall", "path_plans_astar")}
-    for _ in range(repeats):
+    for _ in range(repeats):  # each timed plan right after the house is loaded (as it is
+        # when a command reaches a robot that has loaded its house), none after a baseline
+        # or a cold plan: their memory churn would land in the samples
         robot.reset()
         runs["house_load"].append(house_load(robot, copies)[0] / 1e3)
         times, first_wall, complete_wall, legs = plan_once(casebase, robot, engine, profile,
@@ -273,6 +279,7 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
         runs["plan_complete"].append(sum(times))
         runs["first_tick_wall"].append(first_wall)
         runs["plan_complete_wall"].append(complete_wall)
+    for _ in range(repeats):  # then the cold plans and the baseline path planner, apart
         robot.reset()
         forget_grids()
         runs["plan_complete_cold"].append(sum(plan_once(casebase, robot, engine, profile,
@@ -283,8 +290,11 @@ def time_ours(casebase: CaseBase, robot: PyBulletRobot, engine: CognitiveEngine,
 
 
 # ---------------------------------------------------------------------- Fast Downward
-def time_fd(domain: Path, prob: Path, config: str, repeats: int) -> dict[str, list]:
-    """Samples (seconds) of FD's translator, its search process and its own search time."""
+def time_fd(domain: Path, prob: Path, config: str, repeats: int, searches: int
+            ) -> dict[str, list]:
+    """Samples (seconds) of FD's translator (`repeats` runs) and of its search process and its
+    own search time (`searches` runs on the last translation: the search alone is the headline
+    figure, and a process-based figure needs many samples for a steady median)."""
     translator, search = fd_paths()
     env = {**os.environ, "PYTHONPATH": str(translator)}
     sas = prob.with_suffix(f".{config}.sas")
@@ -295,6 +305,7 @@ def time_fd(domain: Path, prob: Path, config: str, repeats: int) -> dict[str, li
                         "--sas-file", str(sas)], check=True, capture_output=True, env=env,
                        cwd=prob.parent)
         translate_s.append(time.perf_counter() - t)
+    for _ in range(searches):
         t = time.perf_counter()
         with sas.open("rb") as stdin:
             run = subprocess.run([str(search), *FD_CONFIGS[config]], stdin=stdin,
@@ -397,10 +408,13 @@ def main() -> None:
             doors |= {f"{d}_{k}" for d in open_doors for k in range(2, copies + 1)}
             prob = folder / f"problem{tag or '_x1'}.pddl"
             prob.write_text(problem(grown, "dock", "coke_can", "user", doors))
+            per_round = -(-repeats // ROUNDS)  # as many of FD's searches as btcbr's plans
+            translations = -(-max(3, repeats // 3) // ROUNDS)
             pooled = interleaved(ROUNDS, {
                 "btcbr": partial(time_ours, shipped, robot, engine, profile, grown, copies,
-                                 -(-repeats // ROUNDS)),
-                **{c: partial(time_fd, domain, prob, c, -(-max(3, repeats // 3) // ROUNDS))
+                                 per_round),
+                **{c: partial(time_fd, domain, prob, c, translations,
+                              per_round if c == "lama-first" else translations)
                    for c in FD_CONFIGS}})
             ours = medians(pooled.pop("btcbr"))
             fd = {c: medians(v) for c, v in pooled.items()}
