@@ -16,7 +16,9 @@ order) and runs lean twins of it that compute what experta's nodes compute:
   makes a new context, none changes one it got; a token's facts are a tuple (its left side's
   first), not a set;
 - a join compares only the bindings both of its sides can hold, known from the patterns
-  (none, for a join on the phase: every pair matches).
+  (none, for a join on the phase: every pair matches);
+- a join's ports and a TEST's run code made for them too (`_Join.build`, `_Where.build`):
+  their memories, tests and children are constants of it, not looked up per activation.
 Activations (rule, facts, context) come out as experta's conflict-set nodes make them, node by
 node in experta's order, so the agenda and the firing order are experta's. Nothing is kept
 from one run to the next but the network. What it gives up: experta's match logging
@@ -221,28 +223,39 @@ def _compile_paths(paths: list[tuple[_Path, list[Emit]]]) -> Callable[[bool, Any
     path's tests inline, in their order, no loop and no call but the tests' own and the
     ports'. experta's nodes, and the lean twins before, walked lists of tests per fact (a
     call and a loop each): most of a plan's matching went to that walk."""
-    space: dict[str, Any] = {"get": dict.get, "M": _MISSING}
+    name = _Names(get=dict.get, M=_MISSING)
     fields: dict[str, str] = {}  # field -> the local its value is read into
-
-    def name(value: Any) -> str:
-        """A name the code knows `value` by."""
-        key = f"c{len(space)}"
-        space[key] = value
-        return key
 
     def read(field: str) -> str:
         """The local the value of `field` is read into."""
         return fields.setdefault(field, f"f{len(fields)}")
 
     body = [line for path, ports in paths for line in _path_lines(path, ports, name, read)]
-    lines = ["def send(valid, fact):",
-             *(f"    {local} = get(fact, {field!r}, M)" for field, local in fields.items()),
-             "    token = (fact,)", *body]
+    return _made(["def send(valid, fact):",
+                  *(f"    {local} = get(fact, {field!r}, M)" for field, local in fields.items()),
+                  "    token = (fact,)", *body], name.space)
+
+
+def _made(lines: list[str], space: dict[str, Any]) -> Callable:
+    """The function `lines` define (its names those of `space`), its code kept as `source`."""
     code = "\n".join(lines) + "\n"
-    exec(compile(code, "<btcbr.cognition.rete paths>", "exec"), space)  # noqa: S102
-    send = space["send"]
-    send.source = code
-    return send
+    exec(compile(code, "<btcbr.cognition.rete>", "exec"), space)  # noqa: S102
+    made = space[lines[0].split()[1].split("(")[0]]
+    made.source = code
+    return made
+
+
+class _Names:
+    """The names code made for a node knows its constants by: `name(value)` gives one,
+    `space` (a plain dict: Python looks globals of an exact dict up fastest) holds them."""
+
+    def __init__(self, **given: Any) -> None:
+        self.space: dict[str, Any] = dict(given)
+
+    def __call__(self, value: Any) -> str:
+        key = f"c{len(self.space)}"
+        self.space[key] = value
+        return key
 
 
 def _path_lines(path: _Path, ports: list[Emit], name: Callable[[Any], str],
@@ -355,20 +368,18 @@ def _same_context(left: dict, right: dict) -> bool:
     return True
 
 
-def _joiner(left_keys: frozenset, right_keys: frozenset) -> Callable[[dict, dict], bool] | None:
-    """`SameContextCheck(left, right)` for contexts with these possible keys: None when no key
-    can be on both sides (every pair matches); the general check when a negation may be."""
+def _join_test(left_keys: frozenset, right_keys: frozenset, left: str = "left",
+               right: str = "right") -> str | None:
+    """`SameContextCheck(left, right)` for contexts with these possible keys, as code over the
+    names `left` and `right` (`same`: `_same_context`): None when no key can be on both sides
+    (every pair matches); the general check when a negation may be."""
     if any(isinstance(k, tuple) for k in left_keys | right_keys):
-        return _same_context
+        return f"same({left}, {right})"
     shared = tuple(left_keys & right_keys)
     if not shared:
         return None
-    if len(shared) == 1:
-        key = shared[0]
-        return lambda left, right: key not in left or key not in right or \
-            not left[key] != right[key]
-    return lambda left, right: all(k not in left or k not in right or not left[k] != right[k]
-                                   for k in shared)
+    return " and ".join(f"({k!r} not in {left} or {k!r} not in {right} or "
+                        f"not {left}[{k!r}] != {right}[{k!r}])" for k in shared)
 
 
 def _merge(first: dict, second: dict) -> dict:
@@ -391,6 +402,9 @@ class _Node:
     def reset(self) -> None:
         """Wipe the node's memory (the nodes without one have none to wipe)."""
 
+    def build(self) -> None:
+        """Make the node's ports, once its children's are (see `_Join`)."""
+
 
 class _Where(_Node):
     """`WhereNode`: a TEST over the bindings (each of its parameters given the binding of its
@@ -403,64 +417,77 @@ class _Where(_Node):
         kinds = {p.kind for p in inspect.signature(self.test).parameters.values()}
         self.in_order = kinds <= {inspect.Parameter.POSITIONAL_OR_KEYWORD}
 
-    def activate(self, valid: bool, facts: tuple, context: dict) -> None:
-        if self.in_order:
-            passed = self.test(*map(context.get, self.parameters))
-        else:
-            passed = self.test(**{k: context.get(k) for k in self.parameters})
-        if passed:
-            for child in self.children:
-                child(valid, facts, context)
+    def build(self) -> None:
+        """`activate(valid, facts, context)` as code: the test called, its children in turn."""
+        name = _Names()
+        given = [f"context.get({k!r})" for k in self.parameters]
+        call = ", ".join(given) if self.in_order else \
+            "**{" + ", ".join(f"{k!r}: {g}" for k, g in zip(self.parameters, given,
+                                                              strict=True)) + "}"
+        self.activate = _made(["def activate(valid, facts, context):",
+                               f"    if {name(self.test)}({call}):",
+                               *_calls(self.children, "facts", "context", name, 2)],
+                              name.space)
 
 
 class _Join(_Node):
-    """`OrdinaryMatchNode`: every left token with every right token whose bindings agree."""
+    """`OrdinaryMatchNode`: every left token with every right token whose bindings agree. Its
+    ports run code made for it (`build`): its memories, its test of the bindings both sides
+    hold and its children by name, not looked up on every activation."""
+
+    def __init__(self) -> None:
+        self.left: list[tuple[tuple, dict]] = []  # (the code holds these lists: never new)
+        self.right: list[tuple[tuple, dict]] = []
+        super().__init__()
 
     def reset(self) -> None:
-        self.left: list[tuple[tuple, dict]] = []
-        self.right: list[tuple[tuple, dict]] = []
+        self.left.clear()
+        self.right.clear()
 
     def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
-        self.match = _joiner(left_keys, right_keys)
-        negated = any(isinstance(k, tuple) for k in left_keys | right_keys)
-        self.merge = _merge if negated else None  # None: the union, made inline
+        self.sides = left_keys, right_keys
+        self.negated = any(isinstance(k, tuple) for k in left_keys | right_keys)
         self.keys = frozenset(k for k in left_keys | right_keys if not isinstance(k, tuple))
 
-    def activate_left(self, valid: bool, facts: tuple, context: dict) -> None:
-        if valid:
-            self.left.append((facts, context))
-        else:
-            _forget(self.left, facts, context)
-        if not self.right:
-            return
-        match, merge = self.match, self.merge
-        for other_facts, other in self.right:
-            if match is None or match(context, other):
-                if merge is not None:
-                    merged = merge(context, other)
-                else:  # (contexts are never changed: an empty side's other one serves)
-                    merged = {**context, **other} if context and other else context or other
-                joined = facts + other_facts
-                for child in self.children:
-                    child(valid, joined, merged)
+    def build(self) -> None:
+        """`activate_left` and `activate_right`: the token kept in its side's memory (or the
+        first equal one dropped, when invalid), then joined with each of the other side's
+        whose bindings agree: its facts the left's then the right's, its context the
+        activated side's bindings and the other's (`_merge`'s when a negation may be among
+        them; else their union: contexts are never changed, so an empty side's other serves)."""
+        for side, other in (("left", "right"), ("right", "left")):
+            name = _Names(same=_same_context, merge=_merge, forget=_forget, mine=getattr(
+                self, side), others=getattr(self, other))
+            test = _join_test(*self.sides, *(("context", "other") if side == "left" else
+                                             ("other", "context")))
+            lines = ["def activate(valid, facts, context):",
+                     "    if valid:",
+                     "        mine.append((facts, context))",
+                     "    else:",
+                     "        forget(mine, facts, context)",
+                     "    if not others:",
+                     "        return",
+                     "    for other_facts, other in others:"]
+            depth = 2
+            if test is not None:
+                lines.append(f"        if {test}:")
+                depth = 3
+            pad = "    " * depth
+            lines.append(pad + ("merged = merge(context, other)" if self.negated else
+                                "merged = {**context, **other} if context and other "
+                                "else context or other"))
+            lines.append(pad + ("joined = facts + other_facts" if side == "left" else
+                                "joined = other_facts + facts"))
+            lines += _calls(self.children, "joined", "merged", name, depth)
+            setattr(self, f"activate_{side}", _made(lines, name.space))
 
-    def activate_right(self, valid: bool, facts: tuple, context: dict) -> None:
-        if valid:
-            self.right.append((facts, context))
-        else:
-            _forget(self.right, facts, context)
-        if not self.left:
-            return
-        match, merge = self.match, self.merge
-        for other_facts, other in self.left:
-            if match is None or match(other, context):
-                if merge is not None:
-                    merged = merge(context, other)
-                else:
-                    merged = {**context, **other} if context and other else context or other
-                joined = other_facts + facts
-                for child in self.children:
-                    child(valid, joined, merged)
+
+def _calls(children: list[Emit], facts: str, context: str, name: _Names, depth: int
+           ) -> list[str]:
+    """The code that hands a token (`facts`, `context`: names) to each child in turn."""
+    pad = "    " * depth
+    return [f"{pad}{name(child)}(valid, {facts}, {context})" for child in children] or \
+        [f"{pad}pass"]
 
 
 def _forget(memory: list, facts: tuple, context: dict) -> None:
@@ -481,7 +508,9 @@ class _Not(_Node):
         self.right: list[tuple[tuple, dict]] = []
 
     def wire(self, left_keys: frozenset, right_keys: frozenset) -> None:
-        self.match = _joiner(left_keys, right_keys) or (lambda left, right: True)
+        self.match = _made(["def match(left, right):",
+                            f"    return {_join_test(left_keys, right_keys) or True}"],
+                           {"same": _same_context})
         self.keys = left_keys
 
     def activate_left(self, valid: bool, facts: tuple, context: dict) -> None:
@@ -631,10 +660,23 @@ class LeanReteMatcher(ReteMatcher):
             assert made.keys is not None
             return made.keys
 
+        built: set[int] = set()
+
+        def build(node: Any) -> None:
+            """The twin of `node` given its children's ports, made first, then built."""
+            if id(node) not in built:
+                built.add(id(node))
+                for child, _ in node.children:
+                    build(child)
+                made = twins[id(node)]
+                made.children = [getattr(twins[id(child)], callback.__name__)
+                                 for child, callback in node.children]
+                made.build()
+
         for node in beta:
             keys(node)
-            twins[id(node)].children = [getattr(twins[id(child)], callback.__name__)
-                                        for child, callback in node.children]
+        for node in beta:
+            build(node)
         roots = {cls: [(test, [getattr(twins[id(n)], port) for n, port in ports])
                        for test, ports in paths] for cls, paths in self._alpha.items() if paths}
         del self._alpha
