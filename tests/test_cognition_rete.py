@@ -233,10 +233,11 @@ class D(Fact):
 
 
 class Every(KnowledgeEngine):
-    """A rule for each construct experta's network has: joins on shared bindings, negation
-    (leading and inner), OR, EXISTS, FORALL, TEST between patterns, literal, wildcard,
-    predicate, and/or/not field constraints, a binding used twice in one pattern, positional
-    fields, nested accessors and fact bindings, and two patterns one fact may match both.
+    """A rule for each construct experta's network has: joins on one and on two shared
+    bindings, negation (leading and inner), OR, EXISTS, FORALL, TEST between patterns,
+    literal, wildcard, predicate, and/or/not field constraints, a binding used twice in one
+    pattern, positional fields, nested accessors and fact bindings, and two patterns one fact
+    may match both.
     Firing logs the rule and its bindings, and some rules change working memory as they
     fire."""
 
@@ -250,6 +251,10 @@ class Every(KnowledgeEngine):
     @Rule(A(x=MATCH.x), B(x=MATCH.x, y=MATCH.y))
     def join(self, x, y):
         self.note("join", x=x, y=y)
+
+    @Rule(A(x=MATCH.x, z=MATCH.z), B(x=MATCH.z, y=MATCH.x))
+    def join_twice(self, x, z):  # (a join on two bindings)
+        self.note("join_twice", x=x, z=z)
 
     @Rule(A(x=MATCH.x), NOT(B(x=MATCH.x)), salience=2)
     def unmatched(self, x):
