@@ -12,7 +12,6 @@ tests/test_rtdl_fast.py shows the two agree on every shipped case and on a broke
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import NamedTuple
 
 from lxml import etree
@@ -119,9 +118,12 @@ def _vouch(root: etree._Element) -> Vouched | None:
             if action_id is None:  # (of the two, only an ATOMICACTION has an ID)
                 edges.append(item)
                 continue
-            action, value = item.get("NAME"), item.get("VALUE", "")
+            action, value = item.get("NAME"), item.get("VALUE") or ""
+            fits = _FITS.get((action, value))
+            if fits is None:
+                fits = _fits(action, value)
             if (action_id in seen or not action_id.startswith(prefix)
-                    or action_id == prefix or not _fits(action, value)):
+                    or action_id == prefix or not fits):
                 return None
             seen[action_id] = key
             actions.append(action_id)
@@ -139,16 +141,42 @@ def _vouch(root: etree._Element) -> Vouched | None:
 def _edges_pass(edges: list[etree._Element], siblings: list[str], key: Key,
                 seen: dict[str, Key]) -> bool:
     """Whether the RECOVERY elements `edges` (of the part at `key`, whose steps are `siblings`)
-    pass `check_case`'s rules: built as `io` builds them, checked by `checks.recoveries_pass`."""
+    pass `check_case`'s rules: built as `io` builds them, checked by `checks.recoveries_pass`.
+    Edges without an ALTERNATIVE (a RECOVERY's only child) are judged by their attributes
+    and `siblings` alone, so that answer is remembered (`_EDGES`): an import meets the same
+    few retry edges a million times, and building them costs more than the rest of the walk."""
+    if any(len(el) for el in edges):
+        return _edges_built_pass(edges, siblings, key, seen)
+    memo = (*siblings, None, *[(el.get("STEP"), el.get("TRIGGER"), el.get("REASON"),
+                                el.get("RETRYFROM"), el.get("MAXATTEMPTS")) for el in edges])
+    passes = _EDGES.get(memo)
+    if passes is None:
+        passes = _remember(_EDGES, memo, _edges_built_pass(edges, siblings, key, seen))
+    return passes
+
+
+def _edges_built_pass(edges: list[etree._Element], siblings: list[str], key: Key,
+                      seen: dict[str, Key]) -> bool:
     where = SourceMap()  # their ALTERNATIVEs' NUMAT counts
     recoveries = [io._recovery(el, (*key, "r", i), where) for i, el in enumerate(edges)]
     return recoveries_pass(recoveries, siblings, (*key, "r"), seen, where)
 
 
-@lru_cache(maxsize=4096)
+_MEMO = 4096  # answers remembered per table (then forgotten at once: a cheap bound)
+_EDGES: dict[tuple, bool] = {}  # (*siblings, None, *attributes of each edge) -> passes
+_FITS: dict[tuple[str, str], bool] = {}  # (action, value) -> `_fits` (looked up in the walk)
+
+
+def _remember(memo: dict, key: tuple, answer: bool) -> bool:
+    if len(memo) >= _MEMO:
+        memo.clear()
+    memo[key] = answer
+    return answer
+
+
 def _fits(action: str, value: str) -> bool:
     """`action` is in the taxonomy and its parameter's `check(value)` finds nothing wrong
-    (remembered: it costs more than the walk of an element, and an import meets the same few
-    values a million times; keyed by the two strings, whose hashes are C's)."""
+    (remembered in `_FITS`, which the walk reads itself: the check costs more than the walk of
+    an element, and an import meets the same few values a million times)."""
     spec = taxonomy.actions().get(action)
-    return spec is not None and spec.param.check(value) is None
+    return _remember(_FITS, (action, value), spec is not None and spec.param.check(value) is None)
