@@ -173,6 +173,29 @@ def test_import_export_remove(db, tmp_path):
         assert cb.get("push-box") == cb.get("push-box")
 
 
+def test_an_imported_file_is_stored_byte_for_byte_with_its_row(db, tmp_path):
+    """The file's own bytes are the document (non-ASCII, CRLF, a comment kept), and the row's
+    columns read back with their types (PostgreSQL: written by a binary COPY)."""
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        case = replace(variant(glass, 3), category="bring", context=replace(
+            glass.context, location="küche", user="grand-mère", time="07:45"),
+            metadata=replace(glass.metadata, usage=5, created="2026-12-01T08:00:00Z"))
+        data = dump(case).replace(b"\n", b"\r\n").replace(
+            b"<NUMST>", "<!-- é -->\r\n<NUMST>".encode())
+        (tmp_path / "odd.xml").write_bytes(data)
+        assert cb.import_paths([tmp_path]).imported == 1
+        record = cb.store.record(case.id)
+        assert record.document == data
+        assert record.values["location"] == "küche" and record.values["user"] == "grand-mère"
+        assert record.values["time"] == "07:45"
+        assert record.values["num_subtasks"] == case.num_subtasks == glass.num_subtasks + 1
+        assert (record.usage, record.created) == (5, "2026-12-01T08:00:00Z")
+        assert record.signature.endswith("Wait/Wait=4")
+    with CaseBase.open(db, seed_dir=None) as cb:
+        assert cb.get(case.id) == case
+
+
 def test_import_is_all_or_nothing_on_a_bad_file(db, tmp_path):
     with CaseBase.open(db) as cb:
         glass = cb.get("bring-glass-of-coke")

@@ -262,3 +262,30 @@ def test_the_corpus_reaches_every_check_of_check_case():
         sys.settrace(None)
     assert len(sites) > 15 and sites - reached == trigger
     assert "unknown TRIGGER" not in " ".join(full((BAD / "bad-trigger.xml").read_bytes(), "t")[0])
+
+
+def test_remembered_answers_change_no_verdict(monkeypatch):
+    """The walk remembers the taxonomy's answer for a VALUE and the verdict on a sub-task's
+    retry edges (`fast._FITS`, `fast._EDGES`): every file of the corpus gets the same row or
+    None whether the tables start empty, were filled by the whole corpus in the other order,
+    or are forgotten after every answer."""
+    from btcbr.rtdl import fast
+
+    def verdicts(names):
+        return {n: fast_row(CORPUS[n], n) for n in names}
+
+    fast._FITS.clear()
+    fast._EDGES.clear()
+    cold = {}
+    for n in sorted(CORPUS):  # each file alone, the tables empty
+        fast._FITS.clear()
+        fast._EDGES.clear()
+        cold |= verdicts([n])
+    warm = verdicts(sorted(CORPUS, reverse=True))
+    assert fast._EDGES and fast._FITS  # remembered: the second pass answers from them
+    assert verdicts(sorted(CORPUS)) == warm == cold
+    monkeypatch.setattr(fast, "_MEMO", 1)  # bounded: each new answer forgets the others
+    fast._FITS.clear()
+    fast._EDGES.clear()
+    assert verdicts(sorted(CORPUS)) == cold
+    assert len(fast._EDGES) <= 1 and len(fast._FITS) <= 1

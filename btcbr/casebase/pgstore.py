@@ -34,6 +34,8 @@ CONNECT_TIMEOUT_S = 5
 _LOCK = 0x62744342  # the advisory lock taken while creating or migrating the schema
 _USERINFO = re.compile(r"(://[^/@:]*:)[^/@]*@")
 _PASSWORD_PARAM = re.compile(r"(password=)[^&\s]*", re.IGNORECASE)
+_TYPES = {"document": "bytea", "num_subtasks": "integer", "usage": "bigint", "rev": "bigint"}
+# (the columns a COPY writes that are not text, as `store.SCHEMA_V1` and `SCHEMA_V2` make them)
 
 
 def mask(url: str) -> str:
@@ -85,16 +87,19 @@ class PostgresStore(SqlStore):
             cursor.executemany(sql, rows)
 
     def _insert(self, rows: Sequence[Sequence]) -> None:
-        """COPY: several times faster than INSERTs for an import's batches."""
-        with self._live().cursor() as cursor, cursor.copy(
-                f"COPY cases ({INSERTED}) FROM STDIN") as copy:
-            for row in rows:
-                copy.write_row(row)
+        self._copy("cases", INSERTED, rows)
 
     def _stage(self, rows: Sequence[Row]) -> None:
-        """COPY, as `_insert`."""
+        self._copy("btcbr_staged", STAGED, rows)
+
+    def _copy(self, table: str, columns: str, rows: Sequence[Sequence]) -> None:
+        """COPY, binary: several times faster than INSERTs for an import's batches, and a
+        third of text COPY's cost on both sides (as text a document travels as hex, escaped
+        by this process and decoded by the server)."""
         with self._live().cursor() as cursor, cursor.copy(
-                f"COPY btcbr_staged ({STAGED}) FROM STDIN") as copy:
+                f"COPY {table} ({columns}) FROM STDIN (FORMAT BINARY)") as copy:
+            copy.set_types([_TYPES.get(c.strip().strip('"'), "text")
+                            for c in columns.split(",")])
             for row in rows:
                 copy.write_row(row)
 
