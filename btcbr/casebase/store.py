@@ -178,7 +178,8 @@ class Store(Protocol):
 class Staging(Protocol):
     """Rows waiting to be written (`Store.staging()`), in the order they are added; a write
     transaction then merges them (`Transaction.merge_staged`), and may go on adding and merging
-    more before it commits. Adding takes no lock."""
+    more before it commits. Adding takes no lock. No id comes twice (the callers' rule: an
+    import refuses an id given twice, a copy reads a store's rows)."""
 
     def add(self, rows: Sequence[Row]) -> None: ...
 
@@ -357,6 +358,7 @@ class SqlStore:
                 pass
 
     # backend hooks -------------------------------------------------------------
+    _insert_new = "INSERT INTO"  # how the merge inserts rows that conflict with none
     _blob = "BLOB"
     _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
 
@@ -431,7 +433,7 @@ class _SqlTransaction:
             return 0
         self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
         written = self._execute(
-            f"INSERT INTO cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
+            f"{self._store._insert_new} cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
             "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ? "
             "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
             "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
@@ -531,6 +533,10 @@ class SqliteStore(SqlStore):
     """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
 
     _error = sqlite3.DatabaseError
+    # The merge's NOT EXISTS leave no row that conflicts; saying OR IGNORE tells SQLite the
+    # statement cannot fail half-way, so it keeps no statement journal of the pages it changes
+    # (a temporary file that took a write of every page the merge touched)
+    _insert_new = "INSERT OR IGNORE INTO"
 
     @classmethod
     def open(cls, path: str | Path, seed: Seed | None = None, *,
@@ -695,6 +701,9 @@ class SqliteStore(SqlStore):
         packs its features; the import waits for it at the end."""
         (pages,) = self._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
         self._conn.execute("PRAGMA wal_autocheckpoint = 0")
+        # the staging table's rollback journal in memory, not in a temporary file written at
+        # every batch staged (it holds only the few pages a batch changes that existed before)
+        self._conn.execute("PRAGMA temp.journal_mode = MEMORY")
         self._checkpoints: list[threading.Thread] | None = []
         try:
             yield
