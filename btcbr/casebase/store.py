@@ -79,6 +79,9 @@ CREATE TEMP TABLE btcbr_staged (
 """
 STAGED = f"{_RECORD}, content"  # the columns a staged row fills (`Row`)
 _FROM_STAGED = ", ".join(f"s.{c}" for c in _RECORD.split(", "))
+_NEW = ("NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "  # a staged row s is new
+        "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
+        "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content AND t.n < s.n)")
 
 
 @dataclass(frozen=True)
@@ -427,18 +430,24 @@ class _SqlTransaction:
         """Write the rows staged since the last merge of this transaction that are new (neither
         their id nor their content stored, and no earlier staged row with their content), in
         the order staged; how many. (The index that finds an earlier one is built by the first
-        merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)"""
+        merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)
+
+        The new ones are counted first: when all are new (an import of cases not stored yet),
+        the range is copied as it is. A SELECT that reads `cases` while inserting into it is
+        written to a temporary table first (SQLite), which moved every document twice."""
         upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
         if upto == self._merged:
             return 0
         self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
+        span = (self._merged, upto)
+        staged, new = self._execute(f"SELECT count(*), coalesce(sum(CASE WHEN {_NEW} THEN 1 "
+                                    "ELSE 0 END), 0) FROM btcbr_staged s "
+                                    "WHERE s.n > ? AND s.n <= ?", span).fetchone()
         written = self._execute(
             f"{self._store._insert_new} cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
             "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ? "
-            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
-            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
-            "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content "
-            "AND t.n < s.n) ORDER BY s.n", (self.revision, self._merged, upto)).rowcount
+            f"{'' if new == staged else f'AND {_NEW} '}ORDER BY s.n",
+            (self.revision, *span)).rowcount
         self._merged = upto
         return written
 
