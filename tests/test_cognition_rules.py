@@ -413,3 +413,21 @@ def test_pushing_a_thing_to_another_place_is_refused_before_it_starts():
     assert [type(r.change) for r in said] == [ops.Say, ops.Stop]
     _, short = plan(replace(push, destination=""), case=push_case)
     assert "TooFarToPush" not in rules(short)
+
+
+def test_retargeting_a_case_retargets_the_values_that_name_the_thing():
+    """A guide case for the guest retargeted to the user greets the user ('Hello, guest!' to
+    the user before; in a house without a guest GreetPerson failed)."""
+    from btcbr.rtdl import edit
+    case = Case(id="guide", category="guide", object="guest", subtasks=(
+        SubTask("1", "Move_to_person", "guest", "guest", actions=(
+            AtomicAction("1.1", "InvokePathPlanner", "guest"),)),
+        SubTask("2", "Guide_to_location", "kitchen", "guest", actions=(
+            AtomicAction("2.1", "GreetPerson", "guest"),
+            AtomicAction("2.2", "PromptToUserVoice", "guest"),  # text: kept as written
+            AtomicAction("2.3", "GuidePerson", "kitchen")))))
+    got = edit.retarget(case, "guest", "user")
+    assert [(a.name, a.value) for _, a in got.steps()] == [
+        ("InvokePathPlanner", "user"), ("GreetPerson", "user"), ("PromptToUserVoice", "guest"),
+        ("GuidePerson", "kitchen")]
+    assert [st.object for st in got.subtasks] == ["user", "user"]

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from btcbr.sim.components.planner import STRETCH
 from btcbr.sim.grid import (
     SAMPLE_BLOCK,
     SQRT2,
@@ -434,6 +435,13 @@ def reference_goal_window(planner, grid, kind, name, xy):
     d = np.hypot(xs - xy[0], ys - xy[1])
     if kind == "object":
         ring = free & (d >= lo) & (d <= hi)
+        if o.on and not ring.any():  # nowhere as near as usual: the arm at full stretch
+            win, xs, ys = grid.window((xy[0] - STRETCH, xy[1] - STRETCH, xy[0] + STRETCH,
+                                       xy[1] + STRETCH))
+            xs, ys = np.broadcast_arrays(xs, ys)
+            free = ~grid.blocked[win]
+            d = np.hypot(xs - xy[0], ys - xy[1])
+            ring = free & (d >= lo) & (d <= STRETCH)
         if o.on and ring.any():
             ring &= d <= d[ring].min() + 0.06
         return win, ring

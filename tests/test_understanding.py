@@ -154,11 +154,11 @@ def engine():
     return CognitiveEngine()
 
 
-def interpret(engine, kb, house, text, user="young-adult", **decided):
+def interpret(engine, kb, house, text, user="young-adult", ties=(), **decided):
     profile = load_profiles()[user]
     query = parse(text, in_house(kb, house))
     facts = Facts(profile={"id": user, **profile}, knowledge=kb[house], query=query,
-                  decided=decided)
+                  decided=decided, ties=ties)
     records = engine.interpret(query, facts)
     settled = {r.change.name: r.change.value for r in records
                if isinstance(r.change, ops.SetQuery)}
@@ -248,3 +248,31 @@ def test_one_place_or_an_unknown_word_is_no_second_task(engine, kb):
     for text in ("vacuum the bedroom", "bring me a coke please now", "bring me the stapler"):
         _, _, _, records = interpret(engine, kb, "home", text)
         assert "OneAtATime" not in [r.rule for r in records]
+
+
+def test_a_tie_between_containers_the_house_lacks_is_broken_by_the_house(engine, kb):
+    """Equally near cases bring coke in a cup and in a glass; this house has coke in a can only:
+    the robot asks no 'cup or glass?' that no answer could make true, it takes the can."""
+    tie = (("container", ("cup", "glass")),)
+    got, asks, stops, records = interpret(engine, kb, "home", "bring me a coke", ties=tie)
+    assert got == {"container": "can"} and not asks and not stops
+    assert "only a can of coke is in this house" in records[0].reason
+    got, asks, _, _ = interpret(engine, kb, "home", "bring me a coke",
+                                ties=(("container", ("can", "glass")),))
+    assert got == {"container": "can"} and not asks  # one of the tied is here: as before
+
+
+def test_cleaning_up_a_thing_throws_it_away_and_only_rubbish_without_asking(engine, kb):
+    got, asks, _, records = interpret(engine, kb, "home", "clean up the can")
+    assert got == {"category": "throw"} and not asks  # a can of this house is rubbish
+    assert "ClearAwayAThing" in [r.rule for r in records]
+    assert interpret(engine, kb, "home", "clean the kitchen")[0] == {}  # a room: vacuumed
+    _, asks, _, _ = interpret(engine, kb, "home", "tidy up the book")
+    assert asks and asks[0].text == "The book is not rubbish. Shall I throw it away?"
+    _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book", **{"throw:book": ""})
+    assert stops and not asks and "does not want the book thrown away" in stops[0].reason
+    _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book",
+                                  **{"throw:book": "yes"})
+    assert not asks and not stops
+    _, asks, stops, _ = interpret(engine, kb, "home", "throw away the can")
+    assert not asks and not stops

@@ -235,7 +235,8 @@ class InteractionModel(RuleBase):
         """Equally near cases differ in what the command left open: the user says which."""
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
-        options = [v for v in values if self.here(f, v, r["object"])] or list(values)
+        options = ([v for v in values if self.here(f, v, r["object"])]
+                   or self.in_house(f, r["object"]) or list(values))
         if len(options) == 1:
             one = (served(r["object"], options[0]) if f == "container"
                    else f"the {spoken(options[0])}")
@@ -250,6 +251,15 @@ class InteractionModel(RuleBase):
                     f"({', '.join(values)}): not broken by their names, the user says which",
                     f, f"the user named no {noun}")
 
+    def in_house(self, feature: str, obj: str) -> list[str]:
+        """What the house's things called `obj` have for a container or location feature (its
+        containers, its rooms): the options when none of the tied cases' values is here (no
+        'cup or glass?' where the water is in a bottle)."""
+        key = {"container": "container", "location": "room"}.get(feature)
+        if key is None or not obj:
+            return []
+        return sorted({i[key] for _, i in self.things_of(obj) if i.get(key)})
+
     def here(self, feature: str, value: str, obj: str) -> bool:
         """Whether the house has what a tied case's feature value names (no house: True)."""
         knowledge = self.facts_in.knowledge
@@ -261,6 +271,33 @@ class InteractionModel(RuleBase):
             return any(i.get("container") == value for _, i in self.things_of(obj)) if obj \
                 else any(i.get("container") == value for i in knowledge.values())
         return bool(self.things_of(value))
+
+    @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
+          salience=60)
+    def clear_away_a_thing(self, r, obj):
+        """'clean up the can': a thing on the floor or a table is cleared away, not vacuumed (a
+        room or its floor is vacuumed)."""
+        if not any(i.get("kind") == "object" for _, i in self.things_of(obj)):
+            return
+        self.adapt(M, "ClearAwayAThing", ops.SetQuery("category", "throw"),
+                   f"the command cleans up the {spoken(obj)}, a thing: it is thrown away, "
+                   f"not vacuumed")
+        self.modify(r, category="throw")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
+          salience=-10)
+    def confirm_throwing_away(self, r, obj):
+        """'tidy up the book', 'throw away the remote': what the house does not know as rubbish
+        is thrown away only when the user confirms it (thrown away, it is gone)."""
+        things = [i for _, i in self.things_of(obj) if i.get("kind") == "object"]
+        if not things or any(i.get("trash") for i in things):
+            return
+        what = spoken(obj)
+        ask = ops.Ask(f"The {what} is not rubbish. Shall I throw it away?", "yesno",
+                      ("yes", "no"), "throw:" + obj, ("yes", ""))
+        self.settle(r, "ConfirmThrowingAway", ask, f"the {what} is not rubbish: thrown away, "
+                    f"it is gone, so the user confirms it", "",
+                    f"the user does not want the {what} thrown away")
 
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):

@@ -14,7 +14,8 @@ so a change means the same in both places. Each takes a valid case and ids that 
   its sub-task naming the step name `new.id`;
 - `set_value(case, step_id, value)`: the step's VALUE (its type is the caller's to check);
   steps of alternatives are steps too, for both;
-- `retarget(case, old, new)`: every sub-task target or object `old` (alternatives too) is `new`.
+- `retarget(case, old, new)`: every sub-task target or object `old` (alternatives too) is `new`,
+  and so is every VALUE `old` that names a place or a thing (GreetPerson's person).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
+from btcbr import taxonomy
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
 
 
@@ -124,7 +126,18 @@ def _walk_edges(edges: tuple[Recovery, ...], walk: Callable[[SubTask], SubTask]
 def _retarget(st: SubTask, old: str, new: str) -> SubTask:
     return replace(st, target=new if st.target == old else st.target,
                    object=new if st.object == old else st.object,
+                   actions=tuple(_retarget_value(a, old, new) for a in st.actions),
                    recoveries=tuple(_retarget_edge(r, old, new) for r in st.recoveries))
+
+
+def _retarget_value(a: AtomicAction, old: str, new: str) -> AtomicAction:
+    """`a`, its VALUE `new` where it is `old` and names a place or a thing: a case about the
+    guest retargeted to the user greets the user."""
+    if a.value != old or not new:
+        return a
+    spec = taxonomy.actions().get(a.name)
+    return replace(a, value=new) if spec is not None and spec.param in ("place", "object") \
+        else a
 
 
 def _retarget_edge(r: Recovery, old: str, new: str) -> Recovery:

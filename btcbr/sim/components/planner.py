@@ -10,13 +10,18 @@ import math
 
 import numpy as np
 
+from btcbr.sim.components.arm import REACH
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body, wrap_angle
 from btcbr.sim.components.house import House, Rect
 from btcbr.sim.grid import Grid, hypot_within, rect_offsets
 from btcbr.sim.pb import p
+from btcbr.sim.scene import ARM_MOUNT
 
 INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
+# how far from a thing on furniture the base may stand when nearer is blocked: the arm's
+# reach from its mount, ahead of the base's centre, less a margin for the grasp's approach
+STRETCH = REACH + ARM_MOUNT[0] - 0.03
 
 Path = list[tuple[float, float]]
 
@@ -105,6 +110,11 @@ class Planner:
                 return (win, free & hypot_within(xs - xy[0], ys - xy[1], lo, hi)), xy, hi
             d = np.hypot(xs - xy[0], ys - xy[1])  # (a small window: its distances are read)
             ring = free & (d >= lo) & (d <= hi)
+            if not ring.any():  # a thing far in on its furniture: the arm at full stretch
+                hi = STRETCH
+                win, xs, ys, free = near(hi)
+                d = np.hypot(xs - xy[0], ys - xy[1])
+                ring = free & (d >= lo) & (d <= hi)
             if ring.any():  # as close as the furniture lets the base come
                 ring &= d <= d[ring].min() + 0.06
             return (win, ring), xy, hi
@@ -159,6 +169,11 @@ class Planner:
                     return None, doors[0] if doors else "a closed door"
                 return path, ""
         return None, ""
+
+    def standing_room(self, kind: str, name: str, xy: tuple[float, float]) -> bool:
+        """Whether any free floor lies where the base may stand to act on the target (doors as
+        if open): without it no way can end there, however often it is planned."""
+        return bool(self.goal_window(self.grid(open_doors=True), kind, name, xy)[0][1].any())
 
     def open_heading(self, at: tuple[float, float], prefer: float) -> float:
         """The heading with the most free floor ahead (up to 2.5 m), nearest `prefer` on ties."""

@@ -43,6 +43,9 @@ class MovementSkills(SkillSet):
                 return SkillStatus(State.FAILURE, "no_path",
                                    f"the only way to {name} is blocked by {blocker}",
                                    {"blocker": blocker})
+            if not self.planner.standing_room(kind, name, xy):
+                return SkillStatus.failure("no_path", f"no free floor within reach of {name}: "
+                                           "the base cannot stand near enough")
             return SkillStatus.failure("no_path", f"no collision-free path to {name}")
         end = path[-1]
         travel = math.atan2(end[1] - path[-2][1], end[0] - path[-2][0]) if len(path) > 1 \
