@@ -25,7 +25,7 @@ def knowledge_of(world) -> dict[str, dict]:
                       "container": "bin" if f.open_top else ""}
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
-                      "state": o.state, "container": o.container}
+                      "state": o.state, "container": o.container, "trash": o.trash}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
