@@ -27,7 +27,8 @@ from btcbr.trace import Trace
 WORLDS = Path(__file__).resolve().parent.parent / "btcbr" / "sim" / "worlds"
 HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "cottage": Path(__file__).parent / "data" / "cottage.toml",
-          "bungalow": Path(__file__).parent / "data" / "bungalow.toml"}
+          "bungalow": Path(__file__).parent / "data" / "bungalow.toml",
+          "loft": Path(__file__).parent / "data" / "loft.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -198,6 +199,14 @@ ROWS = [
     ("cottage", "I'm parched", ("yes", "yes"), "young-adult", handed("coke")),
     ("cottage", "the boot room floor is muddy", ("no",), "young-adult", nothing_done),
     ("cottage", "vacuum the laundry room", ("none of them",), "young-adult", nothing_done),
+    # loft: water in a bottle its only drink, things far in on their furniture, no guest
+    ("loft", "bring me the water", (), "young-adult", handed("water", "bottle")),
+    ("loft", "bring me something to drink", (), "young-adult", handed("water", "bottle")),
+    ("loft", "fetch the remote", (), "young-adult", handed("remote")),
+    ("loft", "take me to the washroom", (), "young-adult", guided("user", "washroom")),
+    ("loft", "clean up the can", (), "young-adult", thrown("old_can", "wastebasket")),
+    ("home", "tidy up the book", (), "young-adult", nothing_done),  # asked; nobody answered
+    ("loft", "push the couch", (), "young-adult", nothing_done),  # furniture does not slide
 ]
 
 
@@ -271,3 +280,23 @@ def test_issue_needs_and_swapped_letters_are_understood(serve, command, answers,
     if answers[0] == "yes" and command[0] in "It":  # a need read as a task: a recorded guess
         assert kinds(records, "ask")[0]["question"].startswith("Shall I ")
         assert any(r["rule"] == "NeedToTask" and r["reason"] for r in kinds(records, "adapt"))
+
+
+def test_a_drink_for_someone_the_robot_cannot_stand_near_is_handed_over_when_they_step_closer(
+        serve):
+    """Grandpa stands between the bed and the nightstand: the base cannot come near enough, so
+    the robot asks him to step closer, then hands the water over (politely: the profile the
+    robot knows is the user's, not his)."""
+    robot, records, _ = serve("loft", "bring grandpa a drink")
+    held = {o: who for o, who in robot.given.items()}
+    assert held == {"water_bottle": "grandpa"}
+    handover = next(r for r in kinds(records, "action") if r["name"] == "HandOver")
+    assert handover["status"] == "SUCCESS" and handover["value"] == "politely"
+    assert "Could you come a little closer" in robot.said[-2]
+    assert math.dist(robot.people_at["grandpa"], (8.5, 2.6)) > 0.1  # he stepped over
+
+
+def test_being_taken_somewhere_greets_the_user_not_the_guest(serve):
+    robot, records, _ = serve("home", "take me to the kitchen")
+    guided("user", "kitchen")(robot, records)
+    assert not any("guest" in s.lower() for s in robot.said), robot.said

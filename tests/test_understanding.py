@@ -25,7 +25,8 @@ def knowledge_of(world) -> dict[str, dict]:
                       "container": "bin" if f.open_top else ""}
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
-                      "state": o.state, "container": o.container, "trash": o.trash}
+                      "state": o.state, "container": o.container, "trash": o.trash,
+                      "pushable": o.pushable}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -276,3 +277,13 @@ def test_cleaning_up_a_thing_throws_it_away_and_only_rubbish_without_asking(engi
     assert not asks and not stops
     _, asks, stops, _ = interpret(engine, kb, "home", "throw away the can")
     assert not asks and not stops
+
+
+def test_only_what_moves_is_pushed_or_pulled(engine, kb):
+    for text, what in (("push the sofa", "the sofa"), ("pull the bed", "the bed"),
+                       ("push the guest", "guest"), ("push the book", "the book")):
+        _, asks, stops, records = interpret(engine, kb, "home", text)
+        assert stops and not asks, text
+        assert records[0].change.text.startswith(f"Sorry, I cannot {text.split()[0]} {what}.")
+    for text in ("push the box", "pull the box"):
+        assert not interpret(engine, kb, "home", text)[2], text

@@ -169,6 +169,28 @@ class InteractionModel(RuleBase):
                     f"there is no {word} in this house")
 
     @Rule(Phase(name="request"),
+          AS.r << Request(category=P(lambda c: c in ("push", "pull")), object=MATCH.obj,
+                          location=MATCH.where, absent=()), salience=50)
+    def only_movable_things(self, r, obj, where):
+        """'push the couch': the robot pushes and pulls what the house says moves (a box), not
+        furniture (read as where, when no thing is named), people or things it knows do not
+        slide."""
+        knowledge = self.facts_in.knowledge
+        if not obj and knowledge.get(where, {}).get("kind") == "furniture":
+            obj = where
+        if not obj:  # 'push grandpa'
+            obj = next((w for w in r["words"] if knowledge.get(w, {}).get("kind") == "person"),
+                       "")
+        things = [i for _, i in self.things_of(obj)] if obj else []
+        if not things or any(i.get("pushable", i.get("kind") == "object") for i in things):
+            return
+        what = spoken(obj) if things[0].get("kind") == "person" else f"the {spoken(obj)}"
+        reason = f"{what} is not a thing the robot can {r['category']}"
+        self.adapt(M, "OnlyMovableThings", ops.Say(
+            f"Sorry, I cannot {r['category']} {what}."), reason)
+        self.adapt(M, "OnlyMovableThings", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
                           location=MATCH.where, absent=()), salience=50)
     def only_doors_open(self, r, obj, where):

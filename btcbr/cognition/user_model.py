@@ -28,6 +28,15 @@ M = "user"
 OPEN_DRINK_WORDS = ("", "drink", "something", "beverage")
 
 
+def receiver_manner(receiver: str, profile: dict) -> tuple[str, str]:
+    """(manner, reason) of a handover to `receiver`: by the user's profile when it is the user
+    (or nobody named), else polite: the profile is the user's, not theirs."""
+    if receiver in ("", "user"):
+        return manner_for(profile)
+    return "politely", f"{receiver.replace('_', ' ')} is not the user, whose profile I know: " \
+        "a polite handover"
+
+
 def manner_for(profile: dict) -> tuple[str, str]:
     """(manner, reason) for a profile: the stated preference, else by age."""
     age = profile.get("age")
@@ -58,6 +67,22 @@ class UserModel(RuleBase):
                    f"the command names no drink: the user's favourite is {drink}")
         self.modify(r, object=drink)
 
+    @Rule(Phase(name="request"), AS.r << Request(category="bring", object="drink"), salience=45)
+    def only_drink_here(self, r):
+        """'bring me a drink' where the favourite (if the profile names one) is not in the house
+        and one drink is: that one. Several: the interaction model asks which."""
+        knowledge = self.facts_in.knowledge
+        drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
+                         and i.get("state") in SPILLABLE})
+        if len(drinks) != 1:
+            return
+        favourite = self.facts_in.profile.get("preferred_drink")
+        why = (f"the user's favourite, {favourite}, is not in this house" if favourite
+               else "the user's profile names no favourite")
+        self.adapt(M, "OnlyDrinkHere", ops.SetQuery("object", drinks[0]),
+                   f"the command names no drink and {why}: {drinks[0]} is the only drink here")
+        self.modify(r, object=drinks[0])
+
     @Rule(Phase(name="request"), Tie(feature="object", values=MATCH.values),
           Profile(preferred_drink=MATCH.drink), TEST(lambda drink, values: drink in values),
           salience=40)
@@ -79,18 +104,20 @@ class UserModel(RuleBase):
           AS.p << Profile())
     def handover_manner(self, at, p):
         assert self.case is not None
-        steps = [(i, a) for i, (_, a) in enumerate(self.case.steps())
+        steps = [(i, st, a) for i, (st, a) in enumerate(self.case.steps())
                  if a.name == "HandOver" and i > at and a.id not in self.facts_in.done]
         if not steps:
             return
-        manner, reason = manner_for(dict(p))
-        change = ops.SetParameter(steps[0][1].id, manner, "HandOver")
-        self.adapt(M, "HandoverManner", change, reason)
+        _, st, step = steps[0]
+        manner, reason = receiver_manner(st.target, dict(p))
+        self.adapt(M, "HandoverManner", ops.SetParameter(step.id, manner, "HandOver"), reason)
 
     @Rule(Phase(name="plan"), StepFact(name="HandOver", value="", id=MATCH.step),
           NOT(StepFact(name="ConsultUserProfile")), AS.p << Profile())
     def handover_manner_unconsulted(self, step, p):
-        manner, reason = manner_for(dict(p))
+        assert self.case is not None
+        target = next((st.target for st, a in self.case.steps() if a.id == step), "user")
+        manner, reason = receiver_manner(target, dict(p))
         self.adapt(M, "HandoverManner", ops.SetParameter(step, manner, "HandOver"), reason)
 
     @Rule(Phase(name="plan"), AS.w << Wanted(category="bring",

@@ -12,6 +12,7 @@ from btcbr.sim import arm as panda
 from btcbr.sim import camera
 from btcbr.sim.components.arm import REACH
 from btcbr.sim.components.base import DT, ROBOT_RADIUS, TURN_RATE
+from btcbr.sim.grid import Grid
 from btcbr.sim.pb import p
 from btcbr.sim.scene import FINGERS
 from btcbr.sim.skills.common import BadParam, Gen, SkillSet, number
@@ -205,8 +206,20 @@ class ManipulationSkills(SkillSet):
         ax, ay, _ = self.body.arm_base
         apart = math.dist((px, py), (ax, ay))
         reach = apart - pe.radius - 0.12
-        if reach > REACH:
-            return SkillStatus.failure("out_of_reach", f"{who} is {apart:.2f} m from the hand")
+        asked = ""
+        if reach > REACH:  # furniture keeps the base away: the person is asked to step closer
+            closer = self._step_closer(who, pe.radius, (px, py), (ax, ay))
+            if closer is None:
+                return SkillStatus.failure("out_of_reach", f"{who} is {apart:.2f} m from the "
+                                           f"hand and cannot come closer")
+            asked = "Could you come a little closer, please? "
+            self.body.said.append(asked.strip())
+            for _ in range(10):  # they step over
+                yield
+            self.house.move_person(who, *closer, self.body.xy)
+            px, py = closer
+            apart = math.dist((px, py), (ax, ay))
+            reach = apart - pe.radius - 0.12
         target = (ax + (px - ax) / apart * reach, ay + (py - ay) / apart * reach, 1.05)
         _, grip = panda.ee_pose(self.house.client, self.arm.arm)
         q, err = panda.ik(self.house.client, self.arm.arm, target, grip)
@@ -225,9 +238,26 @@ class ManipulationSkills(SkillSet):
         yield from self.arm.move_fingers(panda.FINGER_OPEN)
         yield from self.arm.move_joints(panda.POSES["stow"], arm_speed)
         self.body.arm_pose = "stow"
-        return SkillStatus.success(given=name, person=who, manner=manner, announcement=said,
+        return SkillStatus.success(given=name, person=who, manner=manner,
+                                   announcement=asked + said,
                                    approach_distance=stand, speed=speed,
                                    pose=self.body.pose_result())
+
+    def _step_closer(self, who: str, radius: float, at: tuple[float, float],
+                     hand: tuple[float, float]) -> tuple[float, float] | None:
+        """Where `who` stands when they step toward the arm until the hand can reach them, if
+        the floor there and on the way is clear for a person (walls, furniture, things; the
+        robot stays where it is): None if it is not."""
+        apart = math.dist(at, hand)
+        want = REACH - 0.05 + radius + 0.12  # the hand's reach, a little inside
+        k = (apart - want) / apart
+        spot = (at[0] + (hand[0] - at[0]) * k, at[1] + (hand[1] - at[1]) * k)
+        g = Grid.build(self.planner.bounds, self.planner.rooms,
+                       self.planner.obstacles(ignore=(who,)), radius)
+        step = min(1.0, 0.1 / math.dist(at, spot))  # (from a stride on: they may stand close
+        # to the furniture that keeps the robot away)
+        first = (at[0] + (spot[0] - at[0]) * step, at[1] + (spot[1] - at[1]) * step)
+        return spot if g.line_free(first, spot) else None
 
     def _surface_spot(self, f: Furniture, size: tuple[float, float, float]
                       ) -> tuple[float, float] | None:
