@@ -3,6 +3,8 @@ the verb dominating retrieval, and the request rules that settle what a command 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from btcbr.casebase import CaseBase, parse
@@ -287,3 +289,17 @@ def test_only_what_moves_is_pushed_or_pulled(engine, kb):
         assert records[0].change.text.startswith(f"Sorry, I cannot {text.split()[0]} {what}.")
     for text in ("push the box", "pull the box"):
         assert not interpret(engine, kb, "home", text)[2], text
+
+
+def test_a_drink_the_profile_does_not_settle_is_asked_for_by_the_houses_drinks(engine, kb):
+    """A favourite this house lacks, or none: the user says which of the house's drinks (the
+    cases' 'cup or glass?' would ask about what nobody cares about)."""
+    for profile in ({"id": "teen", "age": 15, "preferred_drink": "juice"}, {"id": "x"}):
+        query = parse("bring me a drink", in_house(kb, "home"))
+        facts = Facts(profile=profile, knowledge=kb["home"], query=query,
+                      ties=(("container", ("cup", "glass")),))
+        asks = [r.change for r in engine.interpret(query, facts) if isinstance(r.change, ops.Ask)]
+        assert asks[0].text == "Which drink would you like: the coke or the tea?", profile
+        records = engine.interpret(query, replace(facts, decided={"drink": "tea"}))
+        assert ("object", "tea") in [(r.change.name, r.change.value) for r in records
+                                     if isinstance(r.change, ops.SetQuery)]

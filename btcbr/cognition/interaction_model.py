@@ -27,6 +27,7 @@ from btcbr.cognition.rulebase import (
     HANDLING,
     MAX_ASKS,
     NOTHING,
+    SPILLABLE,
     RuleBase,
     served,
 )
@@ -293,6 +294,30 @@ class InteractionModel(RuleBase):
             return any(i.get("container") == value for _, i in self.things_of(obj)) if obj \
                 else any(i.get("container") == value for i in knowledge.values())
         return bool(self.things_of(value))
+
+    @Rule(Phase(name="request"), AS.r << Request(category="bring", object="drink"), salience=45)
+    def which_drink(self, r):
+        """'bring me a drink' where the favourite (if the profile names one) is not in the
+        house: its only drink, or the user says which of its drinks (not 'the cup or the
+        glass?', which the cases differ in)."""
+        knowledge = self.facts_in.knowledge
+        drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
+                         and i.get("state") in SPILLABLE})
+        if not drinks:
+            return
+        favourite = self.facts_in.profile.get("preferred_drink")
+        why = (f"the user's favourite, {favourite}, is not in this house" if favourite
+               else "the user's profile names no favourite")
+        if len(drinks) == 1:
+            self.adapt(M, "OnlyDrinkHere", ops.SetQuery("object", drinks[0]),
+                       f"the command names no drink and {why}: {drinks[0]} is the only drink "
+                       f"here")
+            self.modify(r, object=drinks[0])
+            return
+        ask = ops.Ask(f"Which drink would you like: {listed(drinks)}?", "choice",
+                      tuple(spoken(d) for d in drinks), "drink", tuple(drinks))
+        self.settle(r, "WhichDrink", ask, f"the command names no drink and {why}: the user "
+                    f"says which of its drinks", "object", "the user named no drink")
 
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
           salience=60)

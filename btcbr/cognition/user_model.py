@@ -62,26 +62,10 @@ class UserModel(RuleBase):
           Profile(preferred_drink=MATCH.drink), TEST(lambda drink: bool(drink)), salience=50)
     def preferred_drink_request(self, r, drink):
         if self.facts_in.knowledge and not self.things_of(drink):
-            return  # not in this house: the interaction model asks which drink
+            return  # not in this house: the interaction model asks which drink (`which_drink`)
         self.adapt(M, "PreferredDrink", ops.SetQuery("object", drink),
                    f"the command names no drink: the user's favourite is {drink}")
         self.modify(r, object=drink)
-
-    @Rule(Phase(name="request"), AS.r << Request(category="bring", object="drink"), salience=45)
-    def only_drink_here(self, r):
-        """'bring me a drink' where the favourite (if the profile names one) is not in the house
-        and one drink is: that one. Several: the interaction model asks which."""
-        knowledge = self.facts_in.knowledge
-        drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
-                         and i.get("state") in SPILLABLE})
-        if len(drinks) != 1:
-            return
-        favourite = self.facts_in.profile.get("preferred_drink")
-        why = (f"the user's favourite, {favourite}, is not in this house" if favourite
-               else "the user's profile names no favourite")
-        self.adapt(M, "OnlyDrinkHere", ops.SetQuery("object", drinks[0]),
-                   f"the command names no drink and {why}: {drinks[0]} is the only drink here")
-        self.modify(r, object=drinks[0])
 
     @Rule(Phase(name="request"), Tie(feature="object", values=MATCH.values),
           Profile(preferred_drink=MATCH.drink), TEST(lambda drink, values: drink in values),
