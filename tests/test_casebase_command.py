@@ -123,6 +123,10 @@ def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
     ("vacuum the kitchen", "kitchen", ""),
     ("push the box to the bedroom", "", "bedroom"),
     ("take the book on the shelf to the bedroom", "shelf", "bedroom"),
+    ("put the cup onto the desk", "", "desk"),
+    ("move the book to the kitchen", "", "kitchen"),
+    ("push the box towards the bedroom", "", "bedroom"),
+    ("put the book inside the shelf", "", "shelf"),
 ])
 def test_a_place_a_carried_thing_is_brought_to_is_its_destination(text, location, destination):
     q = parse(text)
@@ -134,3 +138,6 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert parse("take the cup to the kitchen").category == "bring"
     assert parse("put the cup on the desk").category == "bring"
     assert parse("take a pill").category == ""
+    assert parse("move the book onto the desk").category == "bring"
+    assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
+    assert parse("take to the kitchen").destination == ""

@@ -79,7 +79,7 @@ _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a p
 _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave"})
-_TAKING = _PUTTING | {"take"}  # a verb that brings a thing only where it says where to
+_TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
@@ -259,7 +259,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     goes: list[str] = []  # places a carried thing is brought to
     said = {w for _, w, _ in placed} | set(unknown)  # the words as written
     putting = not _PUTTING.isdisjoint(said)
-    taking = putting or "take" in said
+    taking = putting or not _TAKING.isdisjoint(said)
     for word, written, before in placed:
         slots = vocab.slot_of(word)
         if "categories" in slots and not slot["category"]:
@@ -293,7 +293,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
     destination = ""
-    delivered = slot["category"] in DELIVERED or taking and not slot["category"]
+    delivered = (slot["category"] in DELIVERED
+                 or taking and not slot["category"] and bool(slot["object"]))
     if goes and delivered and not slot["user"] and not recipient:
         destination = goes.pop(0)
         if not slot["category"]:  # "put the book on the desk", "take it to the kitchen"
