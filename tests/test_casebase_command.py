@@ -139,5 +139,9 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert parse("put the cup on the desk").category == "bring"
     assert parse("take a pill").category == ""
     assert parse("move the book onto the desk").category == "bring"
+    for text in ("put the book in the bin", "place the can into the wastebasket",
+                 "put the cup inside the trash"):
+        assert parse(text).category == "throw", text  # into a bin: thrown away
+    assert parse("put the book on the table by the bin").category == "bring"
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
     assert parse("take to the kitchen").destination == ""

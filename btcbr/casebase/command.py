@@ -46,7 +46,8 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     vocab = vocabulary or load_vocabulary()
     schema = schema or load_schema()
     tokens, time = _take_time(words_of(text), vocab)
-    tokens = _rewrite_phrases([_spelled(t, vocab, schema) for t in tokens], vocab)
+    tokens = _rewrite_phrases(_thrown_by_putting([_spelled(t, vocab, schema) for t in tokens],
+                                                 vocab), vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
     absent: list[str] = []
@@ -81,6 +82,8 @@ _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave"})
 _TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
+_INTO = frozenset({"in", "into", "inside"})
+_BINS = frozenset({"wastebasket", "bin", "trash", "garbage", "rubbish", "dustbin"})
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
 
@@ -190,6 +193,20 @@ def _take_time(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
             rest.append(tok)
         i += 1
     return rest, found
+
+
+def _thrown_by_putting(tokens: list[str], vocab: Vocabulary) -> list[str]:
+    """'put the book in the bin' is 'throw the book in the bin': a verb of putting becomes
+    "throw" when what follows "in"/"into" is a bin (the bin phrases are dropped later, as
+    throwing implies the bin)."""
+    if _PUTTING.isdisjoint(tokens):
+        return tokens
+    binned = False
+    for i, token in enumerate(tokens):
+        if token in _INTO:
+            after = next((t for t in tokens[i + 1:] if t not in vocab.drop), "")
+            binned = binned or after in _BINS
+    return ["throw" if t in _PUTTING else t for t in tokens] if binned else tokens
 
 
 def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
