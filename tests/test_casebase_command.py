@@ -143,5 +143,9 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
                  "put the cup inside the trash"):
         assert parse(text).category == "throw", text  # into a bin: thrown away
     assert parse("put the book on the table by the bin").category == "bring"
+    guests = parse("take the guest to the den")  # (a person the house knows, as the guest)
+    assert (guests.category, guests.object, guests.user) == ("guide", "guest", "")
+    book = parse("take the book to the guest")
+    assert (book.category, book.object, book.user, book.unknown) == ("bring", "book", "guest", ())
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
     assert parse("take to the kitchen").destination == ""

@@ -28,7 +28,8 @@ WORLDS = Path(__file__).resolve().parent.parent / "btcbr" / "sim" / "worlds"
 HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "cottage": Path(__file__).parent / "data" / "cottage.toml",
           "bungalow": Path(__file__).parent / "data" / "bungalow.toml",
-          "loft": Path(__file__).parent / "data" / "loft.toml"}
+          "loft": Path(__file__).parent / "data" / "loft.toml",
+          "annex": Path(__file__).parent / "data" / "annex.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -207,6 +208,9 @@ ROWS = [
     ("loft", "clean up the can", (), "young-adult", thrown("old_can", "wastebasket")),
     ("home", "tidy up the book", (), "young-adult", nothing_done),  # asked; nobody answered
     ("loft", "push the couch", (), "young-adult", nothing_done),  # furniture does not slide
+    # annex: a nurse nobody's word list names, a pantry door shut, drinks in cartons
+    ("annex", "take the nurse to the den", (), "young-adult", guided("nurse", "den")),
+    ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),
 ]
 
 

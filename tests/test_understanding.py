@@ -277,8 +277,10 @@ def test_cleaning_up_a_thing_throws_it_away_and_only_rubbish_without_asking(engi
     _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book",
                                   **{"throw:book": "yes"})
     assert not asks and not stops
-    _, asks, stops, _ = interpret(engine, kb, "home", "throw away the can")
-    assert not asks and not stops
+    for said in ("throw away the can", "throw the book away", "throw the coke can in the trash",
+                 "put the book in the bin"):
+        _, asks, stops, _ = interpret(engine, kb, "home", said)
+        assert not asks and not stops, said  # rubbish, or said to be thrown away: as said
 
 
 def test_only_what_moves_is_pushed_or_pulled(engine, kb):

@@ -305,6 +305,13 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             slot["user"] = word
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
+    if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
+        # person the house knows is guided), "take the book to the nurse" (brought to them)
+        if slot["object"]:
+            slot["category"] = "bring"
+        else:
+            slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
+        unknown = [w for w in unknown if w not in _TAKING]
     if containers and not slot["object"]:
         slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""

@@ -37,6 +37,9 @@ from btcbr.dialogue import Question
 M = "interaction"
 REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
+# the words of a command that reads as throwing away without saying so, and those that say so
+CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
+THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
 
 
@@ -334,11 +337,14 @@ class InteractionModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
     def confirm_throwing_away(self, r, obj):
-        """'tidy up the book', 'throw away the remote': what the house does not know as rubbish
-        is thrown away only when the user confirms it (thrown away, it is gone)."""
+        """'tidy up the book', 'put the book in the bin': what the house does not know as rubbish
+        is thrown away only when the user confirms it (thrown away, it is gone) - unless they
+        said to throw it ('throw the coke can in the trash')."""
         things = [i for _, i in self.things_of(obj) if i.get("kind") == "object"]
-        if not things or any(i.get("trash") for i in things):
-            return
+        words = set(r["words"])
+        if (not things or any(i.get("trash") for i in things)
+                or words.isdisjoint(CLEARING_WORDS) or not words.isdisjoint(THROWING_WORDS)):
+            return  # rubbish, or the user said to throw it: done as said
         what = spoken(obj)
         ask = ops.Ask(f"The {what} is not rubbish. Shall I throw it away?", "yesno",
                       ("yes", "no"), "throw:" + obj, ("yes", ""))
