@@ -79,6 +79,9 @@ CREATE TEMP TABLE btcbr_staged (
 """
 STAGED = f"{_RECORD}, content"  # the columns a staged row fills (`Row`)
 _FROM_STAGED = ", ".join(f"s.{c}" for c in _RECORD.split(", "))
+_NEW = ("NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "  # a staged row s is new
+        "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
+        "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content AND t.n < s.n)")
 
 
 @dataclass(frozen=True)
@@ -178,7 +181,8 @@ class Store(Protocol):
 class Staging(Protocol):
     """Rows waiting to be written (`Store.staging()`), in the order they are added; a write
     transaction then merges them (`Transaction.merge_staged`), and may go on adding and merging
-    more before it commits. Adding takes no lock."""
+    more before it commits. Adding takes no lock. No id comes twice (the callers' rule: an
+    import refuses an id given twice, a copy reads a store's rows)."""
 
     def add(self, rows: Sequence[Row]) -> None: ...
 
@@ -357,6 +361,7 @@ class SqlStore:
                 pass
 
     # backend hooks -------------------------------------------------------------
+    _insert_new = "INSERT INTO"  # how the merge inserts rows that conflict with none
     _blob = "BLOB"
     _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
 
@@ -425,18 +430,24 @@ class _SqlTransaction:
         """Write the rows staged since the last merge of this transaction that are new (neither
         their id nor their content stored, and no earlier staged row with their content), in
         the order staged; how many. (The index that finds an earlier one is built by the first
-        merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)"""
+        merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)
+
+        The new ones are counted first: when all are new (an import of cases not stored yet),
+        the range is copied as it is. A SELECT that reads `cases` while inserting into it is
+        written to a temporary table first (SQLite), which moved every document twice."""
         upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
         if upto == self._merged:
             return 0
         self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
+        span = (self._merged, upto)
+        staged, new = self._execute(f"SELECT count(*), coalesce(sum(CASE WHEN {_NEW} THEN 1 "
+                                    "ELSE 0 END), 0) FROM btcbr_staged s "
+                                    "WHERE s.n > ? AND s.n <= ?", span).fetchone()
         written = self._execute(
-            f"INSERT INTO cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
+            f"{self._store._insert_new} cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
             "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ? "
-            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.id = s.id) "
-            "AND NOT EXISTS (SELECT 1 FROM cases c WHERE c.content = s.content) "
-            "AND NOT EXISTS (SELECT 1 FROM btcbr_staged t WHERE t.content = s.content "
-            "AND t.n < s.n) ORDER BY s.n", (self.revision, self._merged, upto)).rowcount
+            f"{'' if new == staged else f'AND {_NEW} '}ORDER BY s.n",
+            (self.revision, *span)).rowcount
         self._merged = upto
         return written
 
@@ -531,6 +542,10 @@ class SqliteStore(SqlStore):
     """A single SQLite file in WAL mode; each write is one `BEGIN IMMEDIATE` transaction."""
 
     _error = sqlite3.DatabaseError
+    # The merge's NOT EXISTS leave no row that conflicts; saying OR IGNORE tells SQLite the
+    # statement cannot fail half-way, so it keeps no statement journal of the pages it changes
+    # (a temporary file that took a write of every page the merge touched)
+    _insert_new = "INSERT OR IGNORE INTO"
 
     @classmethod
     def open(cls, path: str | Path, seed: Seed | None = None, *,
@@ -695,6 +710,9 @@ class SqliteStore(SqlStore):
         packs its features; the import waits for it at the end."""
         (pages,) = self._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
         self._conn.execute("PRAGMA wal_autocheckpoint = 0")
+        # the staging table's rollback journal in memory, not in a temporary file written at
+        # every batch staged (it holds only the few pages a batch changes that existed before)
+        self._conn.execute("PRAGMA temp.journal_mode = MEMORY")
         self._checkpoints: list[threading.Thread] | None = []
         try:
             yield
