@@ -435,7 +435,9 @@ def reference_goal_window(planner, grid, kind, name, xy):
     d = np.hypot(xs - xy[0], ys - xy[1])
     if kind == "object":
         ring = free & (d >= lo) & (d <= hi)
-        if o.on and not ring.any():  # nowhere as near as usual: the arm at full stretch
+        fixed = planner.grid(ignore=tuple(planner.house.scene.objects))  # what does not move
+        if o.on and not ring.any() and not (~fixed.blocked[win] & (d >= lo) & (d <= hi)).any():
+            # nowhere as near as usual, and no thing on the floor to move: full stretch
             win, xs, ys = grid.window((xy[0] - STRETCH, xy[1] - STRETCH, xy[0] + STRETCH,
                                        xy[1] + STRETCH))
             xs, ys = np.broadcast_arrays(xs, ys)

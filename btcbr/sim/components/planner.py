@@ -109,9 +109,10 @@ class Planner:
             if not o.on:
                 return (win, free & hypot_within(xs - xy[0], ys - xy[1], lo, hi)), xy, hi
             d = np.hypot(xs - xy[0], ys - xy[1])  # (a small window: its distances are read)
-            ring = free & (d >= lo) & (d <= hi)
-            if not ring.any():  # a thing far in on its furniture: the arm at full stretch
-                hi = STRETCH
+            within = (d >= lo) & (d <= hi)
+            ring = free & within
+            if not ring.any() and not self._movable_keeps_away(g, win, within):
+                hi = STRETCH  # a thing far in on its furniture: the arm at full stretch
                 win, xs, ys, free = near(hi)
                 d = np.hypot(xs - xy[0], ys - xy[1])
                 ring = free & (d >= lo) & (d <= hi)
@@ -169,6 +170,15 @@ class Planner:
                     return None, doors[0] if doors else "a closed door"
                 return path, ""
         return None, ""
+
+    def _movable_keeps_away(self, g: Grid, win: tuple[slice, slice], near: np.ndarray) -> bool:
+        """Whether the cells `near` (of `g`'s window `win`) are free but for the things on the
+        floor:
+        then what blocks them can be moved (the default recovery pulls a box aside), and the
+        arm is not sent to full stretch past it."""
+        fixed = self.grid(ignore=tuple(self.house.scene.objects))
+        return fixed.blocked.shape == g.blocked.shape and \
+            bool((fixed.free_cells()[win] & near).any())
 
     def standing_room(self, kind: str, name: str, xy: tuple[float, float]) -> bool:
         """Whether any free floor lies where the base may stand to act on the target (doors as
