@@ -46,7 +46,8 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     vocab = vocabulary or load_vocabulary()
     schema = schema or load_schema()
     tokens, time = _take_time(words_of(text), vocab)
-    tokens = _rewrite_phrases([_spelled(t, vocab, schema) for t in tokens], vocab)
+    tokens = _rewrite_phrases(_thrown_by_putting([_spelled(t, vocab, schema) for t in tokens],
+                                                 vocab), vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
     absent: list[str] = []
@@ -79,8 +80,10 @@ _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a p
 _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave"})
-_TAKING = _PUTTING | {"take"}  # a verb that brings a thing only where it says where to
+_TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
+_INTO = frozenset({"in", "into", "inside"})
+_BINS = frozenset({"wastebasket", "bin", "trash", "garbage", "rubbish", "dustbin"})
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
 
@@ -192,6 +195,20 @@ def _take_time(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
     return rest, found
 
 
+def _thrown_by_putting(tokens: list[str], vocab: Vocabulary) -> list[str]:
+    """'put the book in the bin' is 'throw the book in the bin': a verb of putting becomes
+    "throw" when what follows "in"/"into" is a bin (the bin phrases are dropped later, as
+    throwing implies the bin)."""
+    if _PUTTING.isdisjoint(tokens):
+        return tokens
+    binned = False
+    for i, token in enumerate(tokens):
+        if token in _INTO:
+            after = next((t for t in tokens[i + 1:] if t not in vocab.drop), "")
+            binned = binned or after in _BINS
+    return ["throw" if t in _PUTTING else t for t in tokens] if binned else tokens
+
+
 def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
     """Replace the longest phrase at each position; dropped words may sit inside a phrase."""
     out: list[str] = []
@@ -259,7 +276,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     goes: list[str] = []  # places a carried thing is brought to
     said = {w for _, w, _ in placed} | set(unknown)  # the words as written
     putting = not _PUTTING.isdisjoint(said)
-    taking = putting or "take" in said
+    taking = putting or not _TAKING.isdisjoint(said)
     for word, written, before in placed:
         slots = vocab.slot_of(word)
         if "categories" in slots and not slot["category"]:
@@ -288,12 +305,20 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             slot["user"] = word
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
+    if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
+        # person the house knows is guided), "take the book to the nurse" (brought to them)
+        if slot["object"]:
+            slot["category"] = "bring"
+        else:
+            slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
+        unknown = [w for w in unknown if w not in _TAKING]
     if containers and not slot["object"]:
         slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
     destination = ""
-    delivered = slot["category"] in DELIVERED or taking and not slot["category"]
+    delivered = (slot["category"] in DELIVERED
+                 or taking and not slot["category"] and bool(slot["object"]))
     if goes and delivered and not slot["user"] and not recipient:
         destination = goes.pop(0)
         if not slot["category"]:  # "put the book on the desk", "take it to the kitchen"
