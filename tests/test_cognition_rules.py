@@ -431,3 +431,12 @@ def test_retargeting_a_case_retargets_the_values_that_name_the_thing():
         ("InvokePathPlanner", "user"), ("GreetPerson", "user"), ("PromptToUserVoice", "guest"),
         ("GuidePerson", "kitchen")]
     assert [st.object for st in got.subtasks] == ["user", "user"]
+
+
+def test_a_thing_thrown_away_is_fetched_from_the_room_the_house_has_it_in():
+    """As for bringing: the case's room is where the house has the thing (a throw case learnt
+    in one house named a living room that the next house did not have)."""
+    throw = replace(fig2_case(), category="throw")
+    case, records = plan(Query("throw the book away", category="throw", object="book"), throw)
+    assert "RelocateToObjectRoom" in rules(records)
+    assert case.context.location == "living_room"  # where home.toml has the book

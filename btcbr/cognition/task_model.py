@@ -28,6 +28,7 @@ from btcbr.cognition.rulebase import (
 from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "task"
+FETCHED = ("bring", "throw")  # the categories that go and get a thing where it is
 SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object comes in
 SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
 _DELIVERIES = ("Handover_object", "Place_object")  # how a carried thing reaches its end
@@ -161,10 +162,12 @@ class TaskModel(RuleBase):
                            f"this house has no {name.replace('_', ' ')}: the "
                            f"{new.replace('_', ' ')} serves alike")
 
-    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category="bring", object=MATCH.obj,
-                                                      location=MATCH.loc),
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=P(lambda c: c in FETCHED),
+                                                      object=MATCH.obj, location=MATCH.loc),
           Wanted(location=""), salience=20)
     def relocate_to_object_room(self, case, obj, loc):
+        """The case fetches its thing in another room than the house has it: it goes there
+        (and is learnt there: 'throw-wrapper-living-room' in a house with no living room)."""
         things = [t for t in self.things_of(obj) if t[1].get("kind", "object") == "object"]
         room = str(things[0][1].get("room", "")) if things else ""
         if not room or room == loc:
