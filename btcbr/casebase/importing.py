@@ -27,6 +27,7 @@ import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from itertools import starmap
 from operator import itemgetter
 from pathlib import Path
 
@@ -99,7 +100,7 @@ def fast_row(data: bytes, name: str) -> tuple[str, int, Row] | None:
     good = vouch(data, name)
     if good is None:
         return None
-    sig = "\n".join(action_token(*step) for step in good.steps)  # no CASEREF: as `signature`
+    sig = "\n".join(starmap(action_token, good.steps))  # no CASEREF: as `signature`
     return good.id, good.line, _row(good.id, data, good.values, sig, good.source, good.usage,
                                     good.created)
 
