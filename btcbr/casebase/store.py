@@ -353,12 +353,18 @@ class SqlStore:
             self._execute(STAGING.format(blob=self._blob, serial=self._serial))
         try:
             with self._bulk():
-                yield _Staging(self)
+                try:
+                    yield _Staging(self)
+                finally:  # (dropped while the backend's bulk work ends: SQLite's checkpoint)
+                    self._unstage()
         finally:
-            try:
-                self._execute("DROP TABLE IF EXISTS btcbr_staged")
-            except Exception:  # noqa: BLE001 - the connection is gone: so is its table
-                pass
+            self._unstage()  # (`_bulk` itself failed)
+
+    def _unstage(self) -> None:
+        try:
+            self._execute("DROP TABLE IF EXISTS btcbr_staged")
+        except Exception:  # noqa: BLE001 - the connection is gone: so is its table
+            pass
 
     # backend hooks -------------------------------------------------------------
     _insert_new = "INSERT INTO"  # how the merge inserts rows that conflict with none
