@@ -3,6 +3,8 @@ the verb dominating retrieval, and the request rules that settle what a command 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from btcbr.casebase import CaseBase, parse
@@ -25,7 +27,8 @@ def knowledge_of(world) -> dict[str, dict]:
                       "container": "bin" if f.open_top else ""}
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
-                      "state": o.state, "container": o.container}
+                      "state": o.state, "container": o.container, "trash": o.trash,
+                      "pushable": o.pushable}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -154,11 +157,11 @@ def engine():
     return CognitiveEngine()
 
 
-def interpret(engine, kb, house, text, user="young-adult", **decided):
+def interpret(engine, kb, house, text, user="young-adult", ties=(), **decided):
     profile = load_profiles()[user]
     query = parse(text, in_house(kb, house))
     facts = Facts(profile={"id": user, **profile}, knowledge=kb[house], query=query,
-                  decided=decided)
+                  decided=decided, ties=ties)
     records = engine.interpret(query, facts)
     settled = {r.change.name: r.change.value for r in records
                if isinstance(r.change, ops.SetQuery)}
@@ -248,3 +251,57 @@ def test_one_place_or_an_unknown_word_is_no_second_task(engine, kb):
     for text in ("vacuum the bedroom", "bring me a coke please now", "bring me the stapler"):
         _, _, _, records = interpret(engine, kb, "home", text)
         assert "OneAtATime" not in [r.rule for r in records]
+
+
+def test_a_tie_between_containers_the_house_lacks_is_broken_by_the_house(engine, kb):
+    """Equally near cases bring coke in a cup and in a glass; this house has coke in a can only:
+    the robot asks no 'cup or glass?' that no answer could make true, it takes the can."""
+    tie = (("container", ("cup", "glass")),)
+    got, asks, stops, records = interpret(engine, kb, "home", "bring me a coke", ties=tie)
+    assert got == {"container": "can"} and not asks and not stops
+    assert "only a can of coke is in this house" in records[0].reason
+    got, asks, _, _ = interpret(engine, kb, "home", "bring me a coke",
+                                ties=(("container", ("can", "glass")),))
+    assert got == {"container": "can"} and not asks  # one of the tied is here: as before
+
+
+def test_cleaning_up_a_thing_throws_it_away_and_only_rubbish_without_asking(engine, kb):
+    got, asks, _, records = interpret(engine, kb, "home", "clean up the can")
+    assert got == {"category": "throw"} and not asks  # a can of this house is rubbish
+    assert "ClearAwayAThing" in [r.rule for r in records]
+    assert interpret(engine, kb, "home", "clean the kitchen")[0] == {}  # a room: vacuumed
+    _, asks, _, _ = interpret(engine, kb, "home", "tidy up the book")
+    assert asks and asks[0].text == "The book is not rubbish. Shall I throw it away?"
+    _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book", **{"throw:book": ""})
+    assert stops and not asks and "does not want the book thrown away" in stops[0].reason
+    _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book",
+                                  **{"throw:book": "yes"})
+    assert not asks and not stops
+    for said in ("throw away the can", "throw the book away", "throw the coke can in the trash",
+                 "put the book in the bin"):
+        _, asks, stops, _ = interpret(engine, kb, "home", said)
+        assert not asks and not stops, said  # rubbish, or said to be thrown away: as said
+
+
+def test_only_what_moves_is_pushed_or_pulled(engine, kb):
+    for text, what in (("push the sofa", "the sofa"), ("pull the bed", "the bed"),
+                       ("push the guest", "guest"), ("push the book", "the book")):
+        _, asks, stops, records = interpret(engine, kb, "home", text)
+        assert stops and not asks, text
+        assert records[0].change.text.startswith(f"Sorry, I cannot {text.split()[0]} {what}.")
+    for text in ("push the box", "pull the box"):
+        assert not interpret(engine, kb, "home", text)[2], text
+
+
+def test_a_drink_the_profile_does_not_settle_is_asked_for_by_the_houses_drinks(engine, kb):
+    """A favourite this house lacks, or none: the user says which of the house's drinks (the
+    cases' 'cup or glass?' would ask about what nobody cares about)."""
+    for profile in ({"id": "teen", "age": 15, "preferred_drink": "juice"}, {"id": "x"}):
+        query = parse("bring me a drink", in_house(kb, "home"))
+        facts = Facts(profile=profile, knowledge=kb["home"], query=query,
+                      ties=(("container", ("cup", "glass")),))
+        asks = [r.change for r in engine.interpret(query, facts) if isinstance(r.change, ops.Ask)]
+        assert asks[0].text == "Which drink would you like: the coke or the tea?", profile
+        records = engine.interpret(query, replace(facts, decided={"drink": "tea"}))
+        assert ("object", "tea") in [(r.change.name, r.change.value) for r in records
+                                     if isinstance(r.change, ops.SetQuery)]

@@ -27,6 +27,7 @@ from btcbr.cognition.rulebase import (
     HANDLING,
     MAX_ASKS,
     NOTHING,
+    SPILLABLE,
     RuleBase,
     served,
 )
@@ -36,6 +37,9 @@ from btcbr.dialogue import Question
 M = "interaction"
 REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
+# the words of a command that reads as throwing away without saying so, and those that say so
+CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
+THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
 
 
@@ -169,6 +173,28 @@ class InteractionModel(RuleBase):
                     f"there is no {word} in this house")
 
     @Rule(Phase(name="request"),
+          AS.r << Request(category=P(lambda c: c in ("push", "pull")), object=MATCH.obj,
+                          location=MATCH.where, absent=()), salience=50)
+    def only_movable_things(self, r, obj, where):
+        """'push the couch': the robot pushes and pulls what the house says moves (a box), not
+        furniture (read as where, when no thing is named), people or things it knows do not
+        slide."""
+        knowledge = self.facts_in.knowledge
+        if not obj and knowledge.get(where, {}).get("kind") == "furniture":
+            obj = where
+        if not obj:  # 'push grandpa'
+            obj = next((w for w in r["words"] if knowledge.get(w, {}).get("kind") == "person"),
+                       "")
+        things = [i for _, i in self.things_of(obj)] if obj else []
+        if not things or any(i.get("pushable", i.get("kind") == "object") for i in things):
+            return
+        what = spoken(obj) if things[0].get("kind") == "person" else f"the {spoken(obj)}"
+        reason = f"{what} is not a thing the robot can {r['category']}"
+        self.adapt(M, "OnlyMovableThings", ops.Say(
+            f"Sorry, I cannot {r['category']} {what}."), reason)
+        self.adapt(M, "OnlyMovableThings", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
                           location=MATCH.where, absent=()), salience=50)
     def only_doors_open(self, r, obj, where):
@@ -235,7 +261,8 @@ class InteractionModel(RuleBase):
         """Equally near cases differ in what the command left open: the user says which."""
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
-        options = [v for v in values if self.here(f, v, r["object"])] or list(values)
+        options = ([v for v in values if self.here(f, v, r["object"])]
+                   or self.in_house(f, r["object"]) or list(values))
         if len(options) == 1:
             one = (served(r["object"], options[0]) if f == "container"
                    else f"the {spoken(options[0])}")
@@ -250,6 +277,15 @@ class InteractionModel(RuleBase):
                     f"({', '.join(values)}): not broken by their names, the user says which",
                     f, f"the user named no {noun}")
 
+    def in_house(self, feature: str, obj: str) -> list[str]:
+        """What the house's things called `obj` have for a container or location feature (its
+        containers, its rooms): the options when none of the tied cases' values is here (no
+        'cup or glass?' where the water is in a bottle)."""
+        key = {"container": "container", "location": "room"}.get(feature)
+        if key is None or not obj:
+            return []
+        return sorted({i[key] for _, i in self.things_of(obj) if i.get(key)})
+
     def here(self, feature: str, value: str, obj: str) -> bool:
         """Whether the house has what a tied case's feature value names (no house: True)."""
         knowledge = self.facts_in.knowledge
@@ -261,6 +297,60 @@ class InteractionModel(RuleBase):
             return any(i.get("container") == value for _, i in self.things_of(obj)) if obj \
                 else any(i.get("container") == value for i in knowledge.values())
         return bool(self.things_of(value))
+
+    @Rule(Phase(name="request"), AS.r << Request(category="bring", object="drink"), salience=45)
+    def which_drink(self, r):
+        """'bring me a drink' where the favourite (if the profile names one) is not in the
+        house: its only drink, or the user says which of its drinks (not 'the cup or the
+        glass?', which the cases differ in)."""
+        knowledge = self.facts_in.knowledge
+        drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
+                         and i.get("state") in SPILLABLE})
+        if not drinks:
+            return
+        favourite = self.facts_in.profile.get("preferred_drink")
+        why = (f"the user's favourite, {favourite}, is not in this house" if favourite
+               else "the user's profile names no favourite")
+        if len(drinks) == 1:
+            self.adapt(M, "OnlyDrinkHere", ops.SetQuery("object", drinks[0]),
+                       f"the command names no drink and {why}: {drinks[0]} is the only drink "
+                       f"here")
+            self.modify(r, object=drinks[0])
+            return
+        ask = ops.Ask(f"Which drink would you like: {listed(drinks)}?", "choice",
+                      tuple(spoken(d) for d in drinks), "drink", tuple(drinks))
+        self.settle(r, "WhichDrink", ask, f"the command names no drink and {why}: the user "
+                    f"says which of its drinks", "object", "the user named no drink")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
+          salience=60)
+    def clear_away_a_thing(self, r, obj):
+        """'clean up the can': a thing on the floor or a table is cleared away, not vacuumed (a
+        room or its floor is vacuumed)."""
+        if not any(i.get("kind") == "object" for _, i in self.things_of(obj)):
+            return
+        self.adapt(M, "ClearAwayAThing", ops.SetQuery("category", "throw"),
+                   f"the command cleans up the {spoken(obj)}, a thing: it is thrown away, "
+                   f"not vacuumed")
+        self.modify(r, category="throw")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
+          salience=-10)
+    def confirm_throwing_away(self, r, obj):
+        """'tidy up the book', 'put the book in the bin': what the house does not know as rubbish
+        is thrown away only when the user confirms it (thrown away, it is gone) - unless they
+        said to throw it ('throw the coke can in the trash')."""
+        things = [i for _, i in self.things_of(obj) if i.get("kind") == "object"]
+        words = set(r["words"])
+        if (not things or any(i.get("trash") for i in things)
+                or words.isdisjoint(CLEARING_WORDS) or not words.isdisjoint(THROWING_WORDS)):
+            return  # rubbish, or the user said to throw it: done as said
+        what = spoken(obj)
+        ask = ops.Ask(f"The {what} is not rubbish. Shall I throw it away?", "yesno",
+                      ("yes", "no"), "throw:" + obj, ("yes", ""))
+        self.settle(r, "ConfirmThrowingAway", ask, f"the {what} is not rubbish: thrown away, "
+                    f"it is gone, so the user confirms it", "",
+                    f"the user does not want the {what} thrown away")
 
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
