@@ -35,7 +35,9 @@ from __future__ import annotations
 import bisect
 import inspect
 from collections.abc import Callable
+from functools import cache
 from operator import attrgetter, itemgetter
+from types import CodeType
 from typing import Any
 
 from experta.activation import Activation
@@ -237,12 +239,27 @@ def _compile_paths(paths: list[tuple[_Path, list[Emit]]]) -> Callable[[bool, Any
 
 
 def _made(lines: list[str], space: dict[str, Any]) -> Callable:
-    """The function `lines` define (its names those of `space`), its code kept as `source`."""
+    """The function `lines` define (its names those of `space`), its code kept as `source`.
+    Code that reads alike is compiled once (`_compiled`: the names of the patterns' own
+    captures, made anew with every engine, are constants, not text, so that the code of every
+    engine of the same rules reads alike); each function gets its own copy of the code object,
+    as Python specialises a code object's instructions to the globals it last ran with (one
+    code object shared by many joins cost ~2 % of a plan)."""
     code = "\n".join(lines) + "\n"
-    exec(compile(code, "<btcbr.cognition.rete>", "exec"), space)  # noqa: S102
+    exec(_compiled(code), space)  # noqa: S102
     made = space[lines[0].split()[1].split("(")[0]]
+    made.__code__ = made.__code__.replace()
     made.source = code
     return made
+
+
+@cache
+def _compiled(code: str) -> CodeType:
+    """`code` compiled, once per text: the code of most joins and TESTs reads alike (their
+    constants differ, not their names), and compiling was most of what building an engine
+    cost (~120 ms an engine compiling each function; ~50 ms, as before any code was made,
+    for each engine after the first)."""
+    return compile(code, "<btcbr.cognition.rete>", "exec")
 
 
 class _Names:
@@ -291,7 +308,7 @@ def _path_lines(path: _Path, ports: list[Emit], name: Callable[[Any], str],
         if tests:
             line(f"if {' and '.join(tests)}:")
             depth += 1
-        items = [] if path.capture is None else [f"{path.capture!r}: fact"]
+        items = [] if path.capture is None else [f"{name(path.capture)}: fact"]  # (see _made)
         items += [f"{bind!r}: {read(field)}" for bind, field in path.wilds]
         line(f"ctx = {{{', '.join(items)}}}")
         for binder in path.binders:
