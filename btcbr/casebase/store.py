@@ -368,6 +368,7 @@ class SqlStore:
 
     # backend hooks -------------------------------------------------------------
     _insert_new = "INSERT INTO"  # how the merge inserts rows that conflict with none
+    _count_first = False  # whether the merge counts the new rows first (`merge_staged`)
     _blob = "BLOB"
     _serial = "INTEGER"  # SQLite: INTEGER PRIMARY KEY numbers the rows as they come
 
@@ -438,22 +439,25 @@ class _SqlTransaction:
         the order staged; how many. (The index that finds an earlier one is built by the first
         merge: at once, cheaper than as rows come; rows staged after it are indexed as added.)
 
-        The new ones are counted first: when all are new (an import of cases not stored yet),
-        the range is copied as it is. A SELECT that reads `cases` while inserting into it is
-        written to a temporary table first (SQLite), which moved every document twice."""
+        SQLite (`_count_first`) counts the new ones first: when all are new (an import of cases
+        not stored yet), the range is copied as it is, because its INSERT ... SELECT that reads
+        `cases` writes the selected rows to a temporary table first, every document moved
+        twice. (PostgreSQL reads its snapshot: counting first would cost a pass more.)"""
         upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
         if upto == self._merged:
             return 0
         self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
         span = (self._merged, upto)
-        staged, new = self._execute(f"SELECT count(*), coalesce(sum(CASE WHEN {_NEW} THEN 1 "
-                                    "ELSE 0 END), 0) FROM btcbr_staged s "
-                                    "WHERE s.n > ? AND s.n <= ?", span).fetchone()
+        all_new = False
+        if self._store._count_first:
+            staged, new = self._execute(
+                f"SELECT count(*), coalesce(sum(CASE WHEN {_NEW} THEN 1 ELSE 0 END), 0) "
+                "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ?", span).fetchone()
+            all_new = new == staged
         written = self._execute(
             f"{self._store._insert_new} cases ({INSERTED}) SELECT {_FROM_STAGED}, ?, s.content "
             "FROM btcbr_staged s WHERE s.n > ? AND s.n <= ? "
-            f"{'' if new == staged else f'AND {_NEW} '}ORDER BY s.n",
-            (self.revision, *span)).rowcount
+            f"{'' if all_new else f'AND {_NEW} '}ORDER BY s.n", (self.revision, *span)).rowcount
         self._merged = upto
         return written
 
@@ -552,6 +556,7 @@ class SqliteStore(SqlStore):
     # statement cannot fail half-way, so it keeps no statement journal of the pages it changes
     # (a temporary file that took a write of every page the merge touched)
     _insert_new = "INSERT OR IGNORE INTO"
+    _count_first = True
 
     @classmethod
     def open(cls, path: str | Path, seed: Seed | None = None, *,
