@@ -326,6 +326,11 @@ def _heard(f: _Facts) -> tuple[bool, str, str]:
     return sound in new, done, f"the {sound} heard"
 
 
+def _docked(f: _Facts) -> tuple[bool, str, str]:
+    return f.after.docked, "on the dock" if f.after.docked else "not on the dock", \
+        "the robot on its dock"
+
+
 CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
     "in_hand": _in_hand,
     "placed": _placed,
@@ -335,4 +340,5 @@ CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
     "in_room": _in_room,
     "moved": _moved,
     "heard": _heard,
+    "docked": _docked,
 }

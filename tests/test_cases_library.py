@@ -23,7 +23,7 @@ REQUIRED = {
     "bring-glass-of-coke", "bring-cup-of-tea", "bring-book", "fetch-book", "bring-cup",
     "throw-can", "vacuum-living-room", "vacuum-bedroom", "guide-guest-to-kitchen",
     "guide-guest-to-living-room", "open-bedroom-door", "close-bedroom-door", "push-box",
-    "pull-box", "wait-for-command",
+    "pull-box", "wait-for-command", "go-to-dock",
 }
 
 

@@ -304,3 +304,25 @@ def test_being_taken_somewhere_greets_the_user_not_the_guest(serve):
     robot, records, _ = serve("home", "take me to the kitchen")
     guided("user", "kitchen")(robot, records)
     assert not any("guest" in s.lower() for s in robot.said), robot.said
+
+
+@pytest.mark.parametrize("house, command", [("loft", "go to the charger"),
+                                            ("annex", "go back to your base"),
+                                            ("home", "go charge")])
+def test_sent_back_to_its_dock_by_the_name_the_house_gives_it(houses, profiles, seeded,
+                                                              tmp_path, house, command):
+    """From the middle of the house (not its start on the dock) back onto it: the dock task, by
+    whatever the house calls the dock."""
+    shutil.copy(seeded, tmp_path / "cases.db")
+    robot = houses(house)
+    robot.reset(seed=1)
+    dock = next(f for f in robot.world.furniture if f.kind == "dock")
+    away = next(r for r in robot.world.rooms if robot.world.room_at(*dock.center) != r.name)
+    x0, y0, x1, y1 = away.rect
+    grid = robot.planner.grid()
+    robot.set_base(*grid.center(*grid.nearest_free((x0 + x1) / 2, (y0 + y1) / 2, 2.0)), 0.0)
+    assert not robot.docked()
+    with CaseBase.open(tmp_path / "cases.db") as casebase:
+        outcome = Manager(casebase, robot, profiles).run(command, user="young-adult",
+                                                         dialogue=Channel([]), trace=Trace())
+    assert robot.docked(), outcome.reason

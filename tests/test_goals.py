@@ -118,6 +118,13 @@ def test_wait_needs_the_sound_heard_during_the_run():
     assert check("wait", heard_before, before=heard_before).holds is False
 
 
+def test_dock_needs_the_robot_on_its_dock():
+    assert goals.conditions()["dock"].sense == "force_tactile"
+    assert check("dock", replace(START, docked=True)).holds
+    verdict = check("dock", START)
+    assert verdict.holds is False and verdict.done == "not on the dock"
+
+
 def test_a_category_without_a_condition_is_not_checked_and_says_so():
     verdict = check("patrol", START)
     assert verdict.holds is None and "no goal condition" in verdict.asked

@@ -77,6 +77,7 @@ CASES = {
     "push-box": ("push the box", (), lambda r: _moved(r, "box")),
     "pull-box": ("pull the box", (), lambda r: _moved(r, "box")),
     "wait-for-command": ("wait for my command", (), lambda r: _facing(r, "user")),
+    "go-to-dock": ("go to your dock", (), lambda r: r.docked()),
 }
 
 #: (case, edge STEP) -> why no injected fault reaches it

@@ -41,7 +41,8 @@ def kb():
     here = Path(__file__).parent
     return {"home": knowledge_of(load_world(None)),
             "flat": knowledge_of(load_world(here.parent / "btcbr/sim/worlds/flat.toml")),
-            "cottage": knowledge_of(load_world(here / "data" / "cottage.toml"))}
+            "cottage": knowledge_of(load_world(here / "data" / "cottage.toml")),
+            "loft": knowledge_of(load_world(here / "data" / "loft.toml"))}
 
 
 def in_house(kb, house):
@@ -305,3 +306,11 @@ def test_a_drink_the_profile_does_not_settle_is_asked_for_by_the_houses_drinks(e
         records = engine.interpret(query, replace(facts, decided={"drink": "tea"}))
         assert ("object", "tea") in [(r.change.name, r.change.value) for r in records
                                      if isinstance(r.change, ops.SetQuery)]
+
+
+def test_the_house_name_of_its_dock_is_the_dock_task(engine, kb):
+    got, asks, stops, records = interpret(engine, kb, "loft", "go to the charger")
+    assert got == {"category": "dock", "location": ""} and not asks and not stops
+    assert records[0].rule == "GoToTheDock"
+    assert interpret(engine, kb, "loft", "go to the nook")[0] == {}  # a room: no dock task
+    assert interpret(engine, kb, "loft", "go to the couch")[0] == {}  # other furniture: none

@@ -322,6 +322,18 @@ class InteractionModel(RuleBase):
         self.settle(r, "WhichDrink", ask, f"the command names no drink and {why}: the user "
                     f"says which of its drinks", "object", "the user named no drink")
 
+    @Rule(Phase(name="request"),
+          AS.r << Request(category="", object="", location=MATCH.where & P(bool)), salience=60)
+    def go_to_the_dock(self, r, where):
+        """'go to the charger', 'back to your base': the house's dock, by its own name, is
+        where the robot docks (no word list knows what a house calls it)."""
+        if self.facts_in.knowledge.get(where, {}).get("type") != "dock":
+            return
+        reason = f"the {spoken(where)} is the robot's dock: going there is docking"
+        self.adapt(M, "GoToTheDock", ops.SetQuery("category", "dock"), reason)
+        self.adapt(M, "GoToTheDock", ops.SetQuery("location", ""), reason)
+        self.modify(r, category="dock", location="")
+
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
           salience=60)
     def clear_away_a_thing(self, r, obj):

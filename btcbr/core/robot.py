@@ -75,6 +75,7 @@ class WorldState:
     positions: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
     #   object or person -> where it is now, x, y, z in m (vision)
     heard: tuple[str, ...] = ()  # the sounds heard so far, oldest first (sound)
+    docked: bool = False  # on its dock, charging (the dock's charging contacts)
 
 
 @dataclass(frozen=True)

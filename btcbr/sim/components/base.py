@@ -132,8 +132,7 @@ class Base:
 
     # -- the dock -----------------------------------------------------------------------------
     def docked(self) -> bool:
-        return any(f.kind == "dock" and math.dist(f.center, self.body.pose[:2]) < 0.15
-                   for f in self.house.world.furniture)
+        return self.house.on_dock(self.body.pose[:2])
 
     def charge(self) -> None:
         """End of every tick: the dock charges the battery (10 % per second)."""

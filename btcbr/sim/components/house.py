@@ -89,6 +89,11 @@ class House:
                     break
         return out
 
+    def on_dock(self, xy: tuple[float, ...]) -> bool:
+        """Whether a base centred at `xy` sits on a dock (its charging contacts touch)."""
+        return any(f.kind == "dock" and math.dist(f.center, xy[:2]) < 0.15
+                   for f in self.world.furniture)
+
     def move_person(self, name: str, x: float, y: float, facing: tuple[float, float]) -> None:
         """A person walks to (x, y); what they hold stays in their hand, toward `facing`."""
         person = next(pe for pe in self.world.people if pe.name == name)

@@ -126,4 +126,4 @@ class Perception:
             doors={d.name: self.door_state(d.name) for d in w.doors},
             coverage=dict(h.coverage),
             rooms={n: w.room_at(x, y) for n, (x, y, _) in positions.items()},
-            positions=positions, heard=tuple(self.heard))
+            positions=positions, heard=tuple(self.heard), docked=h.on_dock(self.body.pose))
