@@ -8,6 +8,7 @@ how many more ticks physics must run because something was disturbed.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from btcbr.sim.pb import p
 from btcbr.sim.scene import Scene, door_pose
@@ -89,7 +90,7 @@ class House:
                     break
         return out
 
-    def on_dock(self, xy: tuple[float, ...]) -> bool:
+    def on_dock(self, xy: Sequence[float]) -> bool:
         """Whether a base centred at `xy` sits on a dock (its charging contacts touch)."""
         return any(f.kind == "dock" and math.dist(f.center, xy[:2]) < 0.15
                    for f in self.world.furniture)
