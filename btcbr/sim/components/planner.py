@@ -173,9 +173,8 @@ class Planner:
 
     def _movable_keeps_away(self, g: Grid, win: tuple[slice, slice], near: np.ndarray) -> bool:
         """Whether the cells `near` (of `g`'s window `win`) are free but for the things on the
-        floor:
-        then what blocks them can be moved (the default recovery pulls a box aside), and the
-        arm is not sent to full stretch past it."""
+        floor: then what blocks them can be moved (the default recovery pulls a box aside),
+        and the arm is not sent to full stretch past it."""
         fixed = self.grid(ignore=tuple(self.house.scene.objects))
         return fixed.blocked.shape == g.blocked.shape and \
             bool((fixed.free_cells()[win] & near).any())
