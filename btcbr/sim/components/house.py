@@ -8,6 +8,7 @@ how many more ticks physics must run because something was disturbed.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from btcbr.sim.pb import p
 from btcbr.sim.scene import Scene, door_pose
@@ -88,6 +89,11 @@ class House:
                     out.append(name)
                     break
         return out
+
+    def on_dock(self, xy: Sequence[float]) -> bool:
+        """Whether a base centred at `xy` sits on a dock (its charging contacts touch)."""
+        return any(f.kind == "dock" and math.dist(f.center, xy[:2]) < 0.15
+                   for f in self.world.furniture)
 
     def move_person(self, name: str, x: float, y: float, facing: tuple[float, float]) -> None:
         """A person walks to (x, y); what they hold stays in their hand, toward `facing`."""
