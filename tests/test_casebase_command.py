@@ -145,6 +145,10 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert parse("put the book on the table by the bin").category == "bring"
     guests = parse("take the guest to the den")  # (a person the house knows, as the guest)
     assert (guests.category, guests.object, guests.user) == ("guide", "guest", "")
+    for text in ("bring the guest a coke", "take the guest a coke"):  # ("bring guest" is a
+        coke = parse(text)  # phrase for guiding them)
+        assert (coke.category, coke.object, coke.user, coke.unknown) == (
+            "bring", "coke", "guest", ()), text
     book = parse("take the book to the guest")
     assert (book.category, book.object, book.user, book.unknown) == ("bring", "book", "guest", ())
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery

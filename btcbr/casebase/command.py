@@ -274,6 +274,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     containers: list[str] = []
     room, furniture = "", ""
     goes: list[str] = []  # places a carried thing is brought to
+    carried = ""  # a thing named in a command read as guiding someone
     said = {w for _, w, _ in placed} | set(unknown)  # the words as written
     putting = not _PUTTING.isdisjoint(said)
     taking = putting or not _TAKING.isdisjoint(said)
@@ -284,7 +285,9 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             continue
         kinds = [s for s in slots if s != "categories"]
         kind = kinds[0] if kinds else ""
-        if kind == "objects" and not slot["object"]:
+        if kind == "objects" and slot["category"] == "guide" and not carried:
+            carried = word  # "bring the guest a coke": a thing for the person, not guiding
+        elif kind == "objects" and not slot["object"]:
             slot["object"] = word
         elif kind == "objects" and before == "of" and not containers:
             containers.append(slot["object"])  # "a mug of coke": the mug holds the coke
@@ -305,6 +308,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             slot["user"] = word
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
+    if carried:
+        slot["category"], slot["user"], slot["object"] = "bring", slot["object"], carried
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)
         if slot["object"]:
