@@ -314,3 +314,12 @@ def test_the_house_name_of_its_dock_is_the_dock_task(engine, kb):
     assert records[0].rule == "GoToTheDock"
     assert interpret(engine, kb, "loft", "go to the nook")[0] == {}  # a room: no dock task
     assert interpret(engine, kb, "loft", "go to the couch")[0] == {}  # other furniture: none
+
+
+def test_a_drink_in_a_house_with_none_is_refused_not_asked_about(engine, kb):
+    kb = {**kb, "dry": {n: i for n, i in kb["home"].items()
+                        if i.get("state") not in ("liquid", "hot")}}
+    _, asks, stops, records = interpret(engine, kb, "dry", "bring me a drink",
+                                        ties=(("container", ("cup", "glass")),))
+    assert stops and "nothing to drink" in stops[0].reason
+    assert records[0].change.text == "Sorry, I know of nothing to drink in this house."

@@ -302,11 +302,16 @@ class InteractionModel(RuleBase):
     def which_drink(self, r):
         """'bring me a drink' where the favourite (if the profile names one) is not in the
         house: its only drink, or the user says which of its drinks (not 'the cup or the
-        glass?', which the cases differ in)."""
+        glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
         drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
                          and i.get("state") in SPILLABLE})
         if not drinks:
+            if knowledge:  # (no house known: the cases decide)
+                reason = "the house has nothing to drink that I know of"
+                self.adapt(M, "WhichDrink", ops.Say(
+                    "Sorry, I know of nothing to drink in this house."), reason)
+                self.adapt(M, "WhichDrink", ops.Stop(reason), reason)
             return
         favourite = self.facts_in.profile.get("preferred_drink")
         why = (f"the user's favourite, {favourite}, is not in this house" if favourite
