@@ -323,3 +323,14 @@ def test_a_drink_in_a_house_with_none_is_refused_not_asked_about(engine, kb):
                                         ties=(("container", ("cup", "glass")),))
     assert stops and "nothing to drink" in stops[0].reason
     assert records[0].change.text == "Sorry, I know of nothing to drink in this house."
+
+
+def test_a_receiver_nobody_here_is_called_is_refused_not_replaced_by_the_user(engine, kb):
+    """'bring Bob a coke' handed the coke to the user, and the goal (the user's hand) held."""
+    for text in ("bring bob a coke", "bring a coke to bob", "give grandma the cup"):
+        _, asks, stops, records = interpret(engine, kb, "home", text)
+        assert stops and not asks, text
+        assert records[0].change.text.startswith("Sorry, I do not know who or where"), text
+    for text in ("bring alex a coke",  # the user's own name (young-adult is Alex)
+                 "bring along the book", "bring me a coke", "bring the guest a coke"):
+        assert not interpret(engine, kb, "home", text)[2], text

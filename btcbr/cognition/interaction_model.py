@@ -40,6 +40,12 @@ DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
+# 'bring Bob a coke': a word between a verb of giving and a determiner names who receives it
+GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "grab", "carry",
+                    "serve", "deliver"})
+DETERMINERS = frozenset({"a", "an", "the", "some", "my", "his", "her", "their", "our", "your",
+                         "this", "that"})
+PARTICLES = frozenset({"along", "around", "round", "forward", "together", "inside", "outside"})
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
 
 
@@ -137,6 +143,26 @@ class InteractionModel(RuleBase):
             self.adapt(M, "UnknownThing", ops.Say(
                 f"Sorry, I do not know any {word} in this house."), reason)
             self.adapt(M, "UnknownThing", ops.Stop(reason), reason)
+
+    @Rule(Phase(name="request"),
+          AS.r << Request(category=P(lambda c: c in ("bring", "fetch")),
+                          unknown=MATCH.unknown & P(bool), absent=()), salience=66)
+    def unknown_receiver(self, r, unknown):
+        """'bring Bob a coke', 'bring a coke to Bob' where nobody is called Bob: the robot says
+        so (the coke went to the user, and the goal - the user's hand - held)."""
+        words = r["words"]
+        me = str(self.facts_in.profile.get("name", "")).lower()
+        for i, word in enumerate(words):
+            before = words[i - 1] if i else ""
+            after = words[i + 1] if i + 1 < len(words) else ""
+            if (word in unknown and word != me and word.isalpha() and word not in PARTICLES
+                    and (before in GIVING and after in DETERMINERS
+                         or before == "to" and not after)):
+                reason = f"the command gives the thing to '{word}', whom I do not know here"
+                self.adapt(M, "UnknownReceiver", ops.Say(
+                    f"Sorry, I do not know who or where '{word}' is in this house."), reason)
+                self.adapt(M, "UnknownReceiver", ops.Stop(reason), reason)
+                return
 
     @Rule(Phase(name="request"), AS.r << Request(unknown=MATCH.unknown & P(bool), absent=()),
           salience=40)
