@@ -277,7 +277,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     carried = ""  # a thing named in a command read as guiding someone
     said = {w for _, w, _ in placed} | set(unknown)  # the words as written
     putting = not _PUTTING.isdisjoint(said)
-    taking = putting or not _TAKING.isdisjoint(said)
+    taking = not _TAKING.isdisjoint(said)
+    by_taking = False  # a verb of taking gave the category: it is no unknown word then
     for word, written, before in placed:
         slots = vocab.slot_of(word)
         if "categories" in slots and not slot["category"]:
@@ -316,7 +317,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             slot["category"] = "bring"
         else:
             slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
-        unknown = [w for w in unknown if w not in _TAKING]
+        by_taking = True
     if containers and not slot["object"]:
         slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""
@@ -327,10 +328,11 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     if goes and delivered and not slot["user"] and not recipient:
         destination = goes.pop(0)
         if not slot["category"]:  # "put the book on the desk", "take it to the kitchen"
-            slot["category"] = "bring"
-            unknown = [w for w in unknown if w not in _TAKING]
+            slot["category"], by_taking = "bring", True
     elif goes and not (room or furniture):  # "guide the guest to the bedroom": the place
         room = goes.pop(0)
+    if by_taking:
+        unknown = [w for w in unknown if w not in _TAKING]
     unknown.extend(goes)
     return Query(text=text, category=slot["category"], object=slot["object"],
                  object_state=slot["object_state"], container=container,

@@ -206,11 +206,11 @@ class InteractionModel(RuleBase):
         furniture (read as where, when no thing is named), people or things it knows do not
         slide."""
         knowledge = self.facts_in.knowledge
-        if not obj and knowledge.get(where, {}).get("kind") == "furniture":
+        if not obj and knowledge.get(where, NOTHING).get("kind") == "furniture":
             obj = where
         if not obj:  # 'push grandpa'
-            obj = next((w for w in r["words"] if knowledge.get(w, {}).get("kind") == "person"),
-                       "")
+            obj = next((w for w in r["words"]
+                        if knowledge.get(w, NOTHING).get("kind") == "person"), "")
         things = [i for _, i in self.things_of(obj)] if obj else []
         if not things or any(i.get("pushable", i.get("kind") == "object") for i in things):
             return
@@ -358,7 +358,7 @@ class InteractionModel(RuleBase):
     def go_to_the_dock(self, r, where):
         """'go to the charger', 'back to your base': the house's dock, by its own name, is
         where the robot docks (no word list knows what a house calls it)."""
-        if self.facts_in.knowledge.get(where, {}).get("type") != "dock":
+        if self.facts_in.knowledge.get(where, NOTHING).get("type") != "dock":
             return
         reason = f"the {spoken(where)} is the robot's dock: going there is docking"
         self.adapt(M, "GoToTheDock", ops.SetQuery("category", "dock"), reason)

@@ -28,6 +28,7 @@ MANNERS = {  # handover: approach distance (m, centre to person), base speed, ar
 # place: how far above its spot the object is brought before it is lowered (m), highest first:
 # over a high counter the arm cannot rise 10 cm more, and a shorter way down still clears it
 PLACE_LIFTS = (0.1, 0.05, 0.025)
+HAND_GAP = 0.12  # m: a hand-over presents the thing this far short of the person's body
 PLACE_WAYPOINT_ERROR = 0.025  # m: the pose above is a waypoint (the spot itself: 1.5 cm)
 
 
@@ -205,7 +206,7 @@ class ManipulationSkills(SkillSet):
         # present: the hand a little in front of the person, at chest height
         ax, ay, _ = self.body.arm_base
         apart = math.dist((px, py), (ax, ay))
-        reach = apart - pe.radius - 0.12
+        reach = apart - pe.radius - HAND_GAP
         asked = ""
         if reach > REACH:  # furniture keeps the base away: the person is asked to step closer
             closer = self._step_closer(who, pe.radius, (px, py), (ax, ay))
@@ -219,7 +220,7 @@ class ManipulationSkills(SkillSet):
             self.house.move_person(who, *closer, self.body.xy)
             px, py = closer
             apart = math.dist((px, py), (ax, ay))
-            reach = apart - pe.radius - 0.12
+            reach = apart - pe.radius - HAND_GAP
         target = (ax + (px - ax) / apart * reach, ay + (py - ay) / apart * reach, 1.05)
         _, grip = panda.ee_pose(self.house.client, self.arm.arm)
         q, err = panda.ik(self.house.client, self.arm.arm, target, grip)
@@ -249,7 +250,7 @@ class ManipulationSkills(SkillSet):
         the floor there and on the way is clear for a person (walls, furniture, things; the
         robot stays where it is): None if it is not."""
         apart = math.dist(at, hand)
-        want = REACH - 0.05 + radius + 0.12  # the hand's reach, a little inside
+        want = REACH - 0.05 + radius + HAND_GAP  # the hand's reach, a little inside
         k = (apart - want) / apart
         spot = (at[0] + (hand[0] - at[0]) * k, at[1] + (hand[1] - at[1]) * k)
         g = Grid.build(self.planner.bounds, self.planner.rooms,
