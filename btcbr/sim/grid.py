@@ -405,14 +405,18 @@ class Grid:
             labels = self.areas()
             ends = entry_cells(goals)
             ends &= labels[ai:ai + h, aj:aj + w] == labels[si, sj]
-            gi, gj = np.nonzero(ends)
-            if not gi.size:
+            flat = np.flatnonzero(ends)  # (cheaper than a 2-d nonzero)
+            if not flat.size:
                 return None  # no goal cell in the start's free area
+            gi = flat // w
+            gj = flat - gi * w
             gi += ai
             gj += aj
             xs, ys = self.axes()
-            path = self.roadmap().route(start, np.concatenate((xs[gi, None], ys[gj, None]), 1),
-                                        (gi, gj))
+            centres = np.empty((len(flat), 2))
+            centres[:, 0] = xs.take(gi)
+            centres[:, 1] = ys.take(gj)
+            path = self.roadmap().route(start, centres, (gi, gj))
             if path is not None:
                 return path
         if at != (0, 0) or goals.shape != self.blocked.shape:
@@ -641,14 +645,22 @@ def rank_positions(m: int) -> list[int]:
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
     """The goal cells beside a non-goal cell (4-neighbours; none beyond the array): a way
-    from outside reaches the goal set at one of them first."""
-    inner = goals[1:-1, 1:-1] & goals[:-2, 1:-1]  # goal cells whose 4 neighbours are goals
-    inner &= goals[2:, 1:-1]
-    inner &= goals[1:-1, :-2]
-    inner &= goals[1:-1, 2:]
-    entry = goals.copy()
-    entry[1:-1, 1:-1] ^= inner
-    return entry
+    from outside reaches the goal set at one of them first. Worked on the flattened array
+    (its neighbours are the cells +-1 and +-width away), whose steps numpy runs fastest."""
+    h, w = goals.shape
+    f = np.ascontiguousarray(goals).ravel()
+    entry = f.copy()
+    if h < 3 or w < 3:
+        return entry.reshape(h, w)  # (no cell has all four neighbours inside)
+    inner = f[w:-w] & f[:-2 * w]  # rows 1 .. h - 2: goal cells whose 4 neighbours are goals
+    inner &= f[2 * w:]
+    inner[1:] &= f[w:-w - 1]
+    inner[:-1] &= f[w + 1:-w]
+    edge = inner.reshape(h - 2, w)  # (the first and last columns' side neighbours lie
+    edge[:, 0] = False  # beyond the array: those cells are entries whenever they are goals)
+    edge[:, -1] = False
+    entry[w:-w] ^= inner
+    return entry.reshape(h, w)
 
 
 def free_areas(blocked: np.ndarray) -> np.ndarray:
