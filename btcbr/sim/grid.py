@@ -22,8 +22,10 @@ import numpy as np
 
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
-PROBES = 7  # samples of a segment looked at before all of them (see Grid.segments_free)
+PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free):
+# eight, so that a segment's probes are 8 bytes, read as one 64-bit word (all free: ALL_FREE)
 PROBE_STEPS = np.arange(1, PROBES + 1)
+ALL_FREE = int.from_bytes(b"\x01" * PROBES, "little")
 ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
@@ -170,7 +172,8 @@ class Grid:
         at, size = 0, 2
         while at < len(rows):
             k = rows[at:at + size]
-            free = self._samples_free(a[k] if len(a) > 1 else a, b[k], counts[k], inside)
+            free = self._samples_free(a.take(k, axis=0) if len(a) > 1 else a, b.take(k, axis=0),
+                                      counts.take(k), inside)
             if np.logical_or.reduce(free):
                 return int(k[free.argmax()])
             at, size = at + size, size * 4
@@ -188,7 +191,8 @@ class Grid:
             t = self._probe_fractions().take(counts, axis=0)
         else:
             t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
-        return span, counts, np.logical_and.reduce(self._points_free(a, d, t, inside), axis=1)
+        probes = self._points_free(a, d, t, inside)  # (one row of 8 bools per segment)
+        return span, counts, probes.view(np.uint64)[:, 0] == ALL_FREE
 
     def _probe_free(self, a: tuple[float, float], b: np.ndarray, count: int) -> bool:
         """`_probes_free` of one segment inside the grid whose sample count is known, in plain
@@ -459,6 +463,7 @@ class Roadmap:
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
     cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
+    cells32: tuple[np.ndarray, np.ndarray]  # the same in 32 bits (a route's keys: see there)
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -487,7 +492,7 @@ class Roadmap:
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
         grid._probe_fractions()  # (likewise what its routes' line checks read)
         grid._free_bytes()
-        return cls(grid, nodes, dist, hop, (ci, cj))
+        return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
               cells: tuple[np.ndarray, np.ndarray] | None = None
@@ -518,10 +523,10 @@ class Roadmap:
                 g._block_free(here, ends[n0:n0 + 1], np.asarray([steps]), True)[0]:
             # the nearest end in sight: no way to an end is shorter than that line
             return [start, (float(ends[n0, 0]), float(ends[n0, 1]))]
-        tries = ends[near[ranks]]
+        tries = ends.take(near.take(ranks), axis=0)  # (takes: cheaper than fancy indexing)
         legs, counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
         seen[0] = False  # (the nearest, just seen not to be in sight)
-        k = g._first_full(here, tries, counts, seen[:r].nonzero()[0], True)
+        k = g._first_full(here, tries, counts, np.flatnonzero(seen[:r]), True)
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
@@ -532,7 +537,7 @@ class Roadmap:
         nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
         small = np.dtype(np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp)
         ei, ej = cells[0].astype(small), cells[1].astype(small)
-        ni, nj = self.cells[0].astype(small), self.cells[1].astype(small)
+        ni, nj = self.cells32 if small == np.int32 else self.cells
         index = np.arange(m, dtype=small)
         gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
                          nodes - np.maximum.reduce(ends))
@@ -542,42 +547,43 @@ class Roadmap:
         # if that fails)
         sees = ((legs + gap < best) & seen[r:]).nonzero()[0]
         while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
-            through = legs[sees, None] + self.dist[sees]
-            first = sees[through.argmin(axis=0)]
+            through = legs.take(sees)[:, None] + self.dist.take(sees, axis=0)
+            first = sees.take(through.argmin(axis=0))
             so_far = through.min(axis=0)
             bound = so_far + gap
             order = bound.argsort(kind="stable")
-            bound = bound[order]
+            bound = bound.take(order)
             found, at, size = best, 0, ROWS_AT_ONCE
             while at < len(order) and bound[at] < found:  # the most promising nodes first
                 take = order[at:at + size][bound[at:at + size] < found]
                 at, size = at + size, size * 4
                 # each node's ends by distance in cells (di * di + dj * dj), ties by index:
                 # keyed by distance * m + index
-                keys = ni[take, None] - ei
+                keys = ni.take(take)[:, None] - ei
                 keys *= keys
-                dj = nj[take, None] - ej
+                dj = nj.take(take)[:, None] - ej
                 dj *= dj
                 keys += dj
                 keys *= m
                 keys += index
                 if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
-                    keep = so_far[take] + np.sqrt(np.minimum.reduce(keys, axis=1) // m) \
+                    keep = so_far.take(take) + np.sqrt(np.minimum.reduce(keys, axis=1) // m) \
                         * (g.res * (1 - 1e-9)) < found  # (below its float distance)
                     if not keep.all():
                         if not keep.any():
                             continue
                         take, keys = take[keep], keys[keep]
                 ranked = np.sort(keys, axis=1)
-                tried = ranked[:, ranks] % m
-                off = nodes[take, None] - ends[tried]
-                total = (so_far[take, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
-                pairs = (total < found).nonzero()[0]
+                tried = ranked.take(ranks, axis=1) % m
+                off = nodes.take(take, axis=0)[:, None] - ends.take(tried, axis=0)
+                total = (so_far.take(take)[:, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
+                pairs = np.flatnonzero(total < found)
                 if not pairs.size:
                     continue
-                pairs = pairs[total[pairs].argsort(kind="stable")]  # shortest first
+                pairs = pairs.take(total.take(pairs).argsort(kind="stable"))  # shortest first
                 pw, pk = np.divmod(pairs, r)
-                w, first_seen = self._first_way(here, take[pw], ends[tried[pw, pk]], first,
+                w, first_seen = self._first_way(here, take.take(pw),
+                                                ends.take(tried.take(pairs), axis=0), first,
                                                 leg_counts)
                 if w >= 0:
                     found, v, v_end, v_near, v_seen = float(total[pairs[w]]), \
@@ -615,15 +621,17 @@ class Roadmap:
         whose probes pass are checked in full a few at a time, in order, each with its first
         leg in the same pass."""
         g, nodes = self.grid, self.nodes
-        _, counts, ok = g._probes_free(nodes[via], ends, True)
-        rows = ok.nonzero()[0]
+        _, counts, ok = g._probes_free(nodes.take(via, axis=0), ends, True)
+        rows = np.flatnonzero(ok)
         at, size = 0, 2
         while at < len(rows):
             k = rows[at:at + size]
-            us = first[via[k]]
-            a = np.concatenate((nodes[via[k]], here.repeat(len(k), axis=0)))
-            free = g._samples_free(a, np.concatenate((ends[k], nodes[us])),
-                                   np.concatenate((counts[k], leg_counts[us])), True)
+            vk = via.take(k)
+            us = first.take(vk)
+            a = np.concatenate((nodes.take(vk, axis=0), here.repeat(len(k), axis=0)))
+            b = np.concatenate((ends.take(k, axis=0), nodes.take(us, axis=0)))
+            free = g._samples_free(a, b, np.concatenate((counts.take(k), leg_counts.take(us))),
+                                   True)
             if np.logical_or.reduce(free[:len(k)]):
                 w = int(free[:len(k)].argmax())
                 return int(k[w]), bool(free[len(k) + w])
@@ -631,7 +639,7 @@ class Roadmap:
         return -1, False
 
 
-def rank_positions(m: int) -> list[int]:
+def rank_positions(m: int) -> np.ndarray:
     """The positions a point's ends are tried at, nearest first: 0, 1, 2, 4, 8, ... and the
     last (m - 1)."""
     ranks, k = [0], 1
@@ -640,7 +648,7 @@ def rank_positions(m: int) -> list[int]:
         k *= 2
     if ranks[-1] != m - 1:
         ranks.append(m - 1)
-    return ranks
+    return np.asarray(ranks)
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
