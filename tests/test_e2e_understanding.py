@@ -29,7 +29,8 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "cottage": Path(__file__).parent / "data" / "cottage.toml",
           "bungalow": Path(__file__).parent / "data" / "bungalow.toml",
           "loft": Path(__file__).parent / "data" / "loft.toml",
-          "annex": Path(__file__).parent / "data" / "annex.toml"}
+          "annex": Path(__file__).parent / "data" / "annex.toml",
+          "cabin": Path(__file__).parent / "data" / "cabin.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -211,6 +212,11 @@ ROWS = [
     # annex: a nurse nobody's word list names, a pantry door shut, drinks in cartons
     ("annex", "take the nurse to the den", (), "young-adult", guided("nurse", "den")),
     ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),
+    ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
+    # cabin: a bin no word list names beside a counter, a room called lounge, tea in a mug
+    ("cabin", "throw away the wrapper", (), "young-adult", thrown("wrapper", "recycling_bin")),
+    ("cabin", "bring me the mug", (), "young-adult", handed("tea", "mug")),
+    ("cabin", "vacuum the lounge", (), "young-adult", vacuumed("lounge")),
 ]
 
 

@@ -42,7 +42,9 @@ def kb():
     return {"home": knowledge_of(load_world(None)),
             "flat": knowledge_of(load_world(here.parent / "btcbr/sim/worlds/flat.toml")),
             "cottage": knowledge_of(load_world(here / "data" / "cottage.toml")),
-            "loft": knowledge_of(load_world(here / "data" / "loft.toml"))}
+            "loft": knowledge_of(load_world(here / "data" / "loft.toml")),
+            "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
+            "cabin": knowledge_of(load_world(here / "data" / "cabin.toml"))}
 
 
 def in_house(kb, house):
@@ -109,6 +111,22 @@ def test_a_house_name_beats_a_shipped_alias():
     vocab = load_vocabulary().for_house({"hall": {"kind": "room"}, "bin": {"kind": "furniture"}})
     assert parse("vacuum the hall", vocab).location == "hall"  # not the hallway
     assert parse("vacuum the hall").location == "hallway"
+
+
+def test_a_house_name_beats_a_shipped_phrase_and_its_container_a_shipped_alias(kb):
+    cabin = in_house(kb, "cabin")  # a room called lounge, tea in a mug
+    assert parse("vacuum the lounge", cabin).location == "lounge"  # not the living room
+    assert parse("vacuum the lounge").location == "living_room"
+    assert parse("bring me the mug", cabin).object == "mug"  # not a cup: the house has mugs
+    assert parse("bring me the mug").object == "cup"
+    assert parse("bring me a mug of tea", cabin).container == "mug"
+
+
+def test_only_what_serves_alike_stands_in_for_what_a_house_lacks():
+    vocab = load_vocabulary()
+    assert vocab.serves_alike("wastebasket", "bin")
+    assert not vocab.serves_alike("wastebasket", "counter")  # near each other, no stand-in
+    assert vocab.is_related("wastebasket", "counter")  # (still close for retrieval)
 
 
 def test_a_typo_of_a_house_word_is_understood(kb):
@@ -334,3 +352,31 @@ def test_a_receiver_nobody_here_is_called_is_refused_not_replaced_by_the_user(en
     for text in ("bring alex a coke",  # the user's own name (young-adult is Alex)
                  "bring along the book", "bring me a coke", "bring the guest a coke"):
         assert not interpret(engine, kb, "home", text)[2], text
+
+
+# -- a thing named by what holds it ---------------------------------------------------------
+@pytest.mark.parametrize("house, text, settled", [
+    ("cabin", "bring me the mug", {"container": "mug", "object": "tea"}),
+    ("loft", "bring me the bottle", {"container": "bottle", "object": "water"}),
+    ("loft", "fetch the bottle for me", {"container": "bottle", "object": "water"}),
+])
+def test_a_thing_named_by_its_container_is_what_it_holds(engine, kb, house, text, settled):
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got == settled and not asks and not stops
+
+
+def test_a_container_holding_several_kinds_asks_which(engine, kb):
+    got, asks, stops, _ = interpret(engine, kb, "annex", "bring me the carton")
+    assert got == {"container": "carton"} and not stops
+    assert asks[0].text == "Which carton do you mean: the juice or the milk?"
+    assert asks[0].values == ("juice", "milk")
+    got, asks, _, _ = interpret(engine, kb, "annex", "bring me the carton",
+                                **{asks[0].topic: "milk"})
+    assert got == {"container": "carton", "object": "milk"} and not asks
+
+
+def test_a_thing_the_house_has_is_not_read_as_a_container(engine, kb):
+    got, _, _, records = interpret(engine, kb, "home", "bring me the can")  # an empty can
+    assert "ThingByItsContainer" not in {r.rule for r in records}
+    got, _, _, records = interpret(engine, kb, "cabin", "bring me a mug of tea")
+    assert "ThingByItsContainer" not in {r.rule for r in records}

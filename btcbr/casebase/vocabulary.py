@@ -37,12 +37,13 @@ class Vocabulary:
     plurals: dict[str, str]
     aliases: dict[str, str]
     slots: dict[str, tuple[str, ...]]  # slot -> canonical words
-    related: tuple[frozenset[str], ...]
+    related: tuple[frozenset[str], ...]  # close for retrieval: [related] and [near] groups
     times: dict[str, str]  # named time of day -> "HH:MM"
     known: frozenset[str]  # every canonical word
     choices: dict[str, str]  # every spelling a typo may stand for -> canonical ('' = filler)
     plain: frozenset[str] = frozenset()  # ordinary words that are never read as typos
     here: frozenset[str] = frozenset()  # names and types of this house ("" house: no check)
+    alike: tuple[frozenset[str], ...] = ()  # [related] alone: words that serve alike
 
     @cached_property
     def phrases_by_first(self) -> dict[str, tuple[tuple[tuple[str, ...], tuple[str, ...]], ...]]:
@@ -71,6 +72,11 @@ class Vocabulary:
 
     def is_related(self, a: str, b: str) -> bool:
         return any(a in group and b in group for group in self.related)
+
+    def serves_alike(self, a: str, b: str) -> bool:
+        """Whether one may stand in for the other (a bin for a wastebasket); a room and its
+        furniture are related, being near each other, but never stand-ins."""
+        return any(a in group and b in group for group in self.alike)
 
     def extended(self, learned: dict[str, list[str]]) -> Vocabulary:
         """This vocabulary plus words learned from the case base (slot -> words)."""
@@ -101,9 +107,14 @@ class Vocabulary:
             kind_type = str(info.get("type", "") or "")
             here.add(name)
             if kind == "object":
-                here.update(w for w in (kind_type, str(info.get("container", "") or "")) if w)
+                holder = str(info.get("container", "") or "")
+                here.update(w for w in (kind_type, holder) if w)
                 if kind_type and kind_type not in self.known:
                     slots["objects"].append(kind_type)
+                if holder and holder not in self.known:  # this house's mug is a mug, not a cup
+                    aliases.pop(holder, None)
+                    if holder not in slots["containers"]:
+                        slots["containers"].append(holder)
             elif kind == "door":
                 here.add("door")
             elif kind_type in self.known:  # a table, a shelf, a bed: the generic word fits
@@ -118,7 +129,9 @@ class Vocabulary:
             if kind == "room" and len(parts) == 2 and parts[1] == "room" and \
                     parts[0] not in self.known and parts[0] not in self.aliases:
                 aliases[parts[0]] = name  # "the laundry" is the laundry room
-        phrases = house_phrases + list(self.phrases)
+        names = {parts for parts, _ in house_phrases} | {(w,) for w in here}
+        # a shipped phrase spelling a house name ("lounge" -> living_room) gives way to it
+        phrases = house_phrases + [ph for ph in self.phrases if ph[0] not in names]
         phrases.sort(key=lambda ph: -len(ph[0]))  # stable: the house's phrases first
         frozen = {slot: tuple(words) for slot, words in slots.items()}
         known = frozenset(w for ws in frozen.values() for w in ws)
@@ -153,7 +166,8 @@ def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
     phrases.sort(key=lambda p: -len(p[0]))
     words = raw.get("words", {})
     slots = {slot: tuple(words.get(slot, ())) for slot in SLOTS}
-    related = tuple(frozenset(group) for group in raw.get("related", {}).values())
+    alike = tuple(frozenset(group) for group in raw.get("related", {}).values())
+    related = alike + tuple(frozenset(group) for group in raw.get("near", {}).values())
     aliases = dict(raw.get("aliases", {}))
     known = frozenset(w for ws in slots.values() for w in ws)
     choices = {word: "" for word in drop if len(word) >= 4}
@@ -162,12 +176,13 @@ def load_vocabulary(path: Path = SYNONYMS_FILE) -> Vocabulary:
     choices.update({word: word for word in known})
     return Vocabulary(drop, tuple(phrases), dict(raw.get("plurals", {})), aliases, slots,
                       related, dict(raw.get("times", {})), known, choices,
-                      frozenset(raw.get("plain", ())))
+                      frozenset(raw.get("plain", ())), alike=alike)
 
 
 # Each key of synonyms.toml: a list of words, or a table of word -> word / word -> list of words.
 _SHAPES = {"drop": "list", "plain": "list", "phrases": "text", "plurals": "text", "aliases": "text",
-           "times": "text", "words": "lists", "related": "lists"}
+           "times": "text", "words": "lists", "related": "lists",
+           "near": "lists"}
 
 
 def _check_shape(raw: dict, where: str) -> None:

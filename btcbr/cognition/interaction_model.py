@@ -93,6 +93,31 @@ class InteractionModel(RuleBase):
             if r[feature] != value:
                 self.modify(r, **{feature: value})
 
+    @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
+          salience=75)
+    def thing_by_its_container(self, r, obj):
+        """'bring me the bottle', 'the mug', 'the carton': a thing named by what holds it (the
+        house's water is in a bottle, its tea in a mug). What it holds is the object and the
+        word its container; where things of several kinds are in one, the user says which."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or self.things_of(obj):
+            return
+        held = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
+                       and i.get("container") == obj and i.get("type")})
+        if not held:
+            return
+        reason = f"the house has no {spoken(obj)} but {listed(held)} in one"
+        self.adapt(M, "ThingByItsContainer", ops.SetQuery("container", obj), reason)
+        if len(held) == 1:
+            self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", held[0]), reason)
+            self.modify(r, object=held[0], container=obj)
+            return
+        r = self.modify(r, container=obj)
+        ask = ops.Ask(f"Which {spoken(obj)} do you mean: {listed(held)}?", "choice",
+                      tuple(spoken(h) for h in held), "held_in_" + obj, tuple(held))
+        self.settle(r, "ThingByItsContainer", ask, f"{reason}: only the user can say which",
+                    "object", f"the user named no {spoken(obj)}")
+
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
         """'vacuum the pantry' in a house without one: did you mean the kitchen?"""

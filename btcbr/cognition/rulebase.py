@@ -168,7 +168,7 @@ class RuleBase(LeanEngine):
         """The house name the user may have meant: one that serves alike (synonyms.toml
         [related]), else one spelled alike; '' when none is."""
         vocabulary = load_vocabulary()
-        related = [n for n in names if vocabulary.is_related(word, n)]
+        related = [n for n in names if vocabulary.serves_alike(word, n)]
         if related:
             return related[0]
         scored = sorted((-fuzz.ratio(word, n), n) for n in names)

@@ -141,8 +141,8 @@ class TaskModel(RuleBase):
     @Rule(Phase(name="plan"), CaseFeatures(category=MATCH.cat), salience=24)
     def fit_furniture_to_house(self, cat):
         """A case names furniture this house lacks (throw-can's wastebasket in a house with a
-        'bin'): the house's furniture that serves alike, else, for the place a thing is thrown
-        into, the house's one open-top container."""
+        'bin'): for the place a thing is thrown into, the house's bin (the one that serves
+        alike when it has several); else the furniture that serves alike."""
         knowledge = self.facts_in.knowledge
         if not knowledge or self.case is None:
             return
@@ -156,7 +156,8 @@ class TaskModel(RuleBase):
         for name in missing:
             thrown = any(st.target == name and st.name == "Throw_object"
                          for st in self.case.subtasks)
-            new = self.like(name, furniture) or (bins[0] if thrown and len(bins) == 1 else "")
+            new = (self.like(name, bins) or bins[0] if thrown and bins
+                   else self.like(name, furniture))
             if new:
                 self.adapt(M, "FitFurnitureToHouse", ops.RetargetObject(name, new),
                            f"this house has no {name.replace('_', ' ')}: the "
