@@ -166,6 +166,8 @@ class Run:
                 self._enact(record.change)
         if step.stop is not None:
             self._finish("FAILURE", step.stop.reason)
+        elif step.done is not None:
+            self._finish("SUCCESS", step.done.reason)
         elif step.ask is not None:
             self.state = RunState.ASKING
             self._note_question(step.ask)

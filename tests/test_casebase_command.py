@@ -153,3 +153,18 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert (book.category, book.object, book.user, book.unknown) == ("bring", "book", "guest", ())
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
     assert parse("take to the kitchen").destination == ""
+
+
+@pytest.mark.parametrize("text, then, location", [
+    ("bring me a coke and then vacuum the bedroom", "vacuum the bedroom", ""),
+    ("vacuum the kitchen, then bring me a coke", "bring me a coke", "kitchen"),
+    ("open the kitchen door and close the bedroom door", "close the bedroom door", "kitchen"),
+    ("bring me a coke and after that throw the can away", "throw the can away", ""),
+    ("bring me a coke and a book", "", ""),  # one task, a second thing
+    ("vacuum the bedroom and the kitchen", "", "bedroom"),  # one task, a second place
+    ("take the book and put it on the desk", "", ""),  # one thing, where it goes
+])
+def test_a_second_task_is_apart_from_the_first(text, then, location):
+    q = parse(text)
+    assert q.then == then
+    assert q.location == location  # the second task's place is not the first one's

@@ -213,6 +213,10 @@ ROWS = [
     ("annex", "take the nurse to the den", (), "young-adult", guided("nurse", "den")),
     ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),
     ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
+    ("home", "don't vacuum the bedroom", (), "young-adult", nothing_done),
+    ("cabin", "is the bathroom door open?", ("no",), "young-adult", nothing_done),
+    ("cabin", "is the porch door closed?", ("yes",), "young-adult",  # offered, accepted
+     door("porch_door", False)),
     # cabin: a bin no word list names beside a counter, a room called lounge, tea in a mug
     ("cabin", "throw away the wrapper", (), "young-adult", thrown("wrapper", "recycling_bin")),
     ("cabin", "bring me the mug", (), "young-adult", handed("tea", "mug")),

@@ -380,3 +380,53 @@ def test_a_thing_the_house_has_is_not_read_as_a_container(engine, kb):
     assert "ThingByItsContainer" not in {r.rule for r in records}
     got, _, _, records = interpret(engine, kb, "cabin", "bring me a mug of tea")
     assert "ThingByItsContainer" not in {r.rule for r in records}
+
+
+# -- commands that ask for nothing, questions, two tasks at once -----------------------------
+@pytest.mark.parametrize("text, said", [
+    ("don't vacuum the bedroom", "All right, I will not do that."),
+    ("please do not bring me a coke", "All right, I will not do that."),
+    ("you don't need to close the kitchen door", "All right, I will not do that."),
+    ("never throw the can away", "All right, I will not do that."),
+    ("I'm not thirsty", "All right."),
+    ("never mind", "All right."), ("cancel that", "All right."),
+    ("thank you", "You're welcome!"), ("thanks a lot, robot", "You're welcome!"),
+    ("hello", "Hello! What can I do for you?"), ("good morning", "Hello! What can I do for you?"),
+])
+def test_a_command_that_asks_for_nothing_is_done_by_doing_nothing(engine, kb, text, said):
+    got, asks, stops, records = interpret(engine, kb, "home", text)
+    done = [r.change for r in records if isinstance(r.change, ops.NothingToDo)]
+    says = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert done and says == [said] and not asks and not stops and got == {}
+
+
+@pytest.mark.parametrize("text", ["don't forget to bring me a coke", "bring me a coke",
+                                  "why don't you bring me a coke", "the floor is not clean"])
+def test_a_command_that_asks_for_something_is_not_nothing(engine, kb, text):
+    records = interpret(engine, kb, "home", text)[3]
+    assert not [r for r in records if isinstance(r.change, ops.NothingToDo)]
+
+
+@pytest.mark.parametrize("text, offer", [
+    ("is the kitchen door open?", "Shall I open the kitchen door?"),
+    ("is the bedroom door closed", "Shall I close the bedroom door?"),
+    ("has the bedroom been vacuumed?", "Shall I vacuum the bedroom?"),
+])
+def test_a_question_naming_a_task_is_an_offer_not_an_order(engine, kb, text, offer):
+    got, asks, _, _ = interpret(engine, kb, "home", text)
+    assert [a.text for a in asks] == [offer]
+    assert interpret(engine, kb, "home", text, confirm="")[2]  # "no": stopped, nothing done
+    assert not interpret(engine, kb, "home", "will you open the kitchen door")[1]
+
+
+def test_the_second_task_of_a_command_is_left_for_another_and_said_so(engine, kb):
+    got, asks, stops, records = interpret(engine, kb, "home",
+                                          "bring me a coke and then vacuum the bedroom")
+    says = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert says == ["I can do one task at a time: I will bring you a coke now. Ask me again to "
+                    "vacuum the bedroom."]
+    assert not stops and not asks
+    says = [r.change.text for r in interpret(engine, kb, "home", "vacuum the bedroom and then "
+                                             "bring me my book")[3]
+            if isinstance(r.change, ops.Say)]
+    assert says[0].endswith("Ask me again to bring you your book.")

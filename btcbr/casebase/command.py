@@ -48,6 +48,7 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     tokens, time = _take_time(words_of(text), vocab)
     tokens = _rewrite_phrases(_thrown_by_putting([_spelled(t, vocab, schema) for t in tokens],
                                                  vocab), vocab)
+    tokens, then = _first_task(tokens, vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
     absent: list[str] = []
@@ -70,7 +71,33 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
             preposition = ""
     query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)))
     absent.extend(w for w, _, _ in placed if vocab.absent(w) and w not in absent)
+    if then:
+        query = replace(query, then=then)
     return replace(query, absent=tuple(absent)) if absent else query
+
+
+_THEN = frozenset({"and", "then", "afterwards", "after", "next"})  # may start a second task
+
+
+def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
+    """The words of the command's first task, and those of a second one it asks for after a
+    verb of its own ("bring me a coke and then vacuum the lounge"): the lounge is not where
+    the coke is. "A coke and a book" is one task (no second verb)."""
+    verbs = [i for i, token in enumerate(tokens) if _is_verb(token, vocab)]
+    for i in verbs[1:]:
+        if tokens[i] in _PUTTING and tokens[i + 1:i + 2] in (["it"], ["them"]):
+            continue  # "take the book and put it on the desk": one thing, where it goes
+        j = i
+        while j > 0 and (tokens[j - 1] in _THEN or tokens[j - 1] in ("that", "please")):
+            j -= 1
+        if j < i and tokens[j] in _THEN and verbs[0] < j:
+            return tokens[:j], " ".join(tokens[i:])
+    return tokens, ""
+
+
+def _is_verb(token: str, vocab: Vocabulary) -> bool:
+    word = _canonical(token, vocab)
+    return token in _TAKING or word is not None and "categories" in vocab.slot_of(word)
 
 
 _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a place

@@ -25,3 +25,4 @@ that the robot's house does not have (a question or a refusal, never a silent su
     time: str = ""  # "HH:MM"
     unknown: tuple[str, ...] = ()
     absent: tuple[str, ...] = ()  # places/doors the command names that this house lacks
+    then: str = ""  # a second task the command asks for ("... and then vacuum the lounge")

@@ -152,6 +152,9 @@ def _serve(args: argparse.Namespace, observers: tuple) -> int:
         trace.close()
         manager.robot.close()
         manager.casebase.close()
+    if outcome.status == "SUCCESS" and outcome.case_id is None:
+        print(f"btcbr: done — nothing to do: {outcome.reason}")
+        return 0
     if outcome.status == "SUCCESS":
         print(f"btcbr: done — {args.command!r} succeeded with case {outcome.case_id}")
         return 0

@@ -136,7 +136,7 @@ class CognitiveEngine:
         fact = Request(category=query.category, object=query.object,
                        object_state=query.object_state, container=query.container,
                        location=query.location, unknown=tuple(query.unknown),
-                       absent=tuple(query.absent), words=words)
+                       absent=tuple(query.absent), then=query.then, words=words)
         tie = [Tie(feature=feature, values=tuple(values)) for feature, values in facts.ties]
         return self._run(None, replace(facts, query=query), "request",
                          [self._profile_fact(facts), fact, *tie])

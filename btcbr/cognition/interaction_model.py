@@ -31,7 +31,7 @@ from btcbr.cognition.rulebase import (
     RuleBase,
     served,
 )
-from btcbr.cognition.understand import understand
+from btcbr.cognition.understand import asks_nothing, understand
 from btcbr.dialogue import Question
 
 M = "interaction"
@@ -93,6 +93,30 @@ class InteractionModel(RuleBase):
             if r[feature] != value:
                 self.modify(r, **{feature: value})
 
+    @Rule(Phase(name="request"), Request(words=MATCH.words, category=MATCH.c), salience=90)
+    def nothing_asked(self, words, c):
+        """'don't vacuum the bedroom', 'never mind', 'thank you': the command asks for nothing
+        to be done, and doing the task it names would be wrong."""
+        kind = asks_nothing(words)
+        if not kind:
+            return
+        said, reason = {
+            "not": ("All right, I will not do that." if c else "All right.",
+                    "the command says not to do it"),
+            "off": ("All right.", "the command calls the task off"),
+            "thanks": ("You're welcome!", "the user thanks the robot"),
+            "greeting": ("Hello! What can I do for you?", "the user greets the robot"),
+        }[kind]
+        self.adapt(M, "NothingAsked", ops.Say(said), reason)
+        self.adapt(M, "NothingAsked", ops.NothingToDo(reason), reason)
+
+    @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
+    def asked_not_told(self, said, task):
+        """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that
+        names a task is no command to do it: the robot offers to, and does it only on a yes."""
+        if task and said[0] in ASKING and said[1:2] != ("you",):  # ("will you": a request)
+            self.declare(Guessed(need="question", word=said[0]))
+
     @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
           salience=75)
     def thing_by_its_container(self, r, obj):
@@ -112,11 +136,17 @@ class InteractionModel(RuleBase):
             self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", held[0]), reason)
             self.modify(r, object=held[0], container=obj)
             return
-        r = self.modify(r, container=obj)
+        topic = "held_in_" + obj
+        chosen = self.facts_in.decided.get(topic)
+        if chosen:  # (one change of the request: a fact made in a firing is not retracted in it)
+            self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", chosen),
+                       f"the user chose the {spoken(chosen)}")
+            self.modify(r, object=chosen, container=obj)
+            return
         ask = ops.Ask(f"Which {spoken(obj)} do you mean: {listed(held)}?", "choice",
-                      tuple(spoken(h) for h in held), "held_in_" + obj, tuple(held))
-        self.settle(r, "ThingByItsContainer", ask, f"{reason}: only the user can say which",
-                    "object", f"the user named no {spoken(obj)}")
+                      tuple(spoken(h) for h in held), topic, tuple(held))
+        self.settle(r, "ThingByItsContainer", ask, f"{reason}: only the user can say which", "",
+                    f"the user named no {spoken(obj)}")
 
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
@@ -207,6 +237,17 @@ class InteractionModel(RuleBase):
                     f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again "
                     f"for the {spoken(more[0])}."), reason)
                 return
+
+    @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
+    def first_task_first(self, r, then):
+        """'bring me a coke and then vacuum the lounge': the robot does one task at a time and
+        says so, so that nobody takes the second for done."""
+        if not r["category"]:
+            return
+        self.adapt(M, "OneAtATime", ops.Say(
+            f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again to "
+            f"{_as_said_to_me(then)}."), f"the command asks for a second task ({then}): "
+                                         f"one task at a time, the first now")
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in ("vacuum", "guide")), location="",
@@ -559,3 +600,13 @@ class InteractionModel(RuleBase):
         self.adapt(M, "ConfirmRefusal", ops.Say(
             f"All right, I will not bring the {obj.replace('_', ' ')}."),
             "the user hears why the robot stops")
+
+
+# a command starting so asks about the house, not for a task ("is the door open?")
+ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
+_TO_ME = {"me": "you", "my": "your", "i": "you", "myself": "yourself", "us": "you"}
+
+
+def _as_said_to_me(words: str) -> str:
+    """The user's words as the robot repeats them: 'bring me a coke' -> 'bring you a coke'."""
+    return " ".join(_TO_ME.get(w, w) for w in words.replace("_", " ").split())

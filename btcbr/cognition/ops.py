@@ -184,6 +184,17 @@ class Stop:
 
 
 @dataclass(frozen=True)
+class NothingToDo:
+    """The command asks for nothing to be done ("don't vacuum the bedroom", "thank you"): the
+    run ends there, its goal met, and nothing is learnt."""
+
+    reason: str
+
+    def __str__(self) -> str:
+        return f"nothing to do: {self.reason}"
+
+
+@dataclass(frozen=True)
 class Note:
     """A decision that changes nothing (e.g. "two grippers available: two-finger grasp")."""
 
@@ -194,7 +205,7 @@ class Note:
 
 
 Op = (SetQuery | SetParameter | SetFeature | RetargetObject | SubstituteAction | SubstituteSubTask
-      | InsertSubTask | RemoveSubTask | SetLimit | Ask | Say | Stop | Note)
+      | InsertSubTask | RemoveSubTask | SetLimit | Ask | Say | Stop | NothingToDo | Note)
 
 #: the operators that change a case (the others are for the manager and the dialogue)
 CASE_OPS = (SetParameter, SetFeature, RetargetObject, SubstituteAction, SubstituteSubTask,

@@ -28,12 +28,13 @@ Choose = Callable[[Query], tuple[list[Any], Any, tuple[str, tuple[str, ...]] | N
 
 @dataclass
 class Step:
-    """What the manager does next: trace `records`; then ask `ask`, stop for `stop`, or (both
-    None) go on with `Request.query` and its chosen case."""
+    """What the manager does next: trace `records`; then ask `ask`, stop for `stop`, end with
+    nothing to do (`done`), or (all None) go on with `Request.query` and its chosen case."""
 
     records: list[Adaptation] = field(default_factory=list)
     ask: ops.Ask | None = None
     stop: ops.Stop | None = None
+    done: ops.NothingToDo | None = None
 
 
 class Request:
@@ -67,6 +68,10 @@ class Request:
             stop = next((r.change for r in records if isinstance(r.change, ops.Stop)), None)
             if stop is not None:
                 return Step(out, stop=stop)
+            done = next((r.change for r in records if isinstance(r.change, ops.NothingToDo)),
+                        None)
+            if done is not None:
+                return Step(out, done=done)
             ask = next((r.change for r in records if isinstance(r.change, ops.Ask)
                         and r.change.topic not in self._decided), None)
             if ask is not None:

@@ -111,9 +111,9 @@ class RuleBase(LeanEngine):
     def adapt(self, model: str, rule: str, change: ops.Op, reason: str) -> None:
         assert model in MODELS, model
         self.records.append(Adaptation(model, rule, change, reason))
-        if isinstance(change, ops.Stop):
+        if isinstance(change, ops.Stop | ops.NothingToDo):
             self.stopped = True
-            self.halt()  # the safe course ends the reasoning: nothing to adapt for a stopped task
+            self.halt()  # the reasoning ends: nothing to adapt for a task that does not run
 
     # -- helpers the rules use ----------------------------------------------------------------
     def shape_of(self, obj: str, container: str = "") -> str:

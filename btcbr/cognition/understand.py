@@ -53,6 +53,42 @@ _CANCEL_CORES = {" ".join(w for w in _WORD.findall(p) if w not in _COURTESY) or 
 _SPELLED = tuple(c for c in _CANCEL_CORES if len(c) >= 6)  # long enough to forgive a typo
 
 
+# A command that asks for nothing: it says not to ("don't vacuum", "you do not need to close
+# the door": what may come before the negation, and the negations), or is courtesy alone.
+_BEFORE_NOT = {"please", "you", "i", "am", "m", "robot", "just", "oh", "but", "so", "and",
+               "now"}  # ("I'm not thirsty": the user's own need, negated)
+_NOT = (("don", "t"), ("do", "not"), ("dont",), ("never",), ("no", "need", "to"),
+        ("not", "need", "to"), ("need", "not"), ("needn", "t"), ("not",))
+_STILL_DO = {"forget", "fail", "hesitate", "wait"}  # "don't forget to bring": do it
+THANKS = {"thanks", "thank", "you", "cheers", "much", "very", "so", "a", "lot", "ta", "great",
+          "perfect", "lovely", "good", "job", "well", "done", "nice", "robot"}
+GREETINGS = {"hello", "hi", "hey", "morning", "good", "evening", "afternoon", "night", "there",
+             "robot", "bye", "goodbye", "see", "you", "later", "goodnight"}
+
+
+def asks_nothing(words: tuple[str, ...]) -> str:
+    """Whether the command's words (`words_of`: "don't" is "don", "t") ask for nothing to be
+    done: 'not' when they say not to do a task, 'off' when they call it off ("never mind"),
+    'thanks' or 'greeting' when they are courtesy alone; '' when they ask for something."""
+    if not words:
+        return ""
+    if cancels(" ".join(words).replace("don t ", "don't ")):
+        return "off"
+    if set(words) <= THANKS and ("thank" in words or "thanks" in words or "cheers" in words
+                                 or "ta" in words):
+        return "thanks"
+    if set(words) <= GREETINGS:
+        return "greeting"
+    at = 0
+    while at < len(words) and words[at] in _BEFORE_NOT:
+        at += 1
+    for negation in _NOT:
+        end = at + len(negation)
+        if words[at:end] == negation and end < len(words) and words[end] not in _STILL_DO:
+            return "not"
+    return ""
+
+
 def cancels(answer_text: str) -> bool:
     """Does the answer call the whole task off? Only when it says nothing but that (and
     courtesy): "never mind the glass, a can is fine" answers the question instead."""
