@@ -295,6 +295,14 @@ def test_forbidden_zone_from_the_profile_or_the_case():
     assert "ForbiddenZone" not in rules(records)
 
 
+def test_a_plan_retargeted_into_a_forbidden_zone_stops():
+    profile = {**facts().profile, "forbidden": ("bedroom",)}
+    case, records = plan(bring("coke", location="bedroom"), profile=profile)
+    assert "RetargetToQueryLocation" in rules(records)
+    assert rules(records)[-2:] == ["ForbiddenZone", "ForbiddenZone"]  # as adapted, not as found
+    assert "bedroom" in records[-1].reason
+
+
 def test_told_to_look_in_a_forbidden_zone_stops():
     profile = {**facts().profile, "forbidden": ("bedroom",)}
     case = fig2_case()

@@ -221,6 +221,8 @@ ROWS = [
     ("cabin", "throw away the wrapper", (), "young-adult", thrown("wrapper", "recycling_bin")),
     ("cabin", "bring me the mug", (), "young-adult", handed("tea", "mug")),
     ("cabin", "vacuum the lounge", (), "young-adult", vacuumed("lounge")),
+    ("cabin", "put the wrapper in the recycling bin", (), "young-adult",
+     thrown("wrapper", "recycling_bin")),
 ]
 
 

@@ -135,7 +135,8 @@ class CognitiveEngine:
         words = tuple(words_of(query.text))
         fact = Request(category=query.category, object=query.object,
                        object_state=query.object_state, container=query.container,
-                       location=query.location, unknown=tuple(query.unknown),
+                       location=query.location, destination=query.destination,
+                       unknown=tuple(query.unknown),
                        absent=tuple(query.absent), then=query.then, words=words)
         tie = [Tie(feature=feature, values=tuple(values)) for feature, values in facts.ties]
         return self._run(None, replace(facts, query=query), "request",

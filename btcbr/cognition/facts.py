@@ -217,8 +217,8 @@ class Wanted(PlainFact):
 
 class Request(PlainFact):
     """What the command asks for, before a case is retrieved: category, object, object_state,
-    container, location (empty = not said), unknown and absent (Query), then (a second task
-    it asks for), words (the command's words)."""
+    container, location, destination (empty = not said), unknown and absent (Query), then (a
+    second task it asks for), words (the command's words)."""
 
 
 class Tie(PlainFact):

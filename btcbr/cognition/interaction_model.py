@@ -117,6 +117,18 @@ class InteractionModel(RuleBase):
         if task and said[0] in ASKING and said[1:2] != ("you",):  # ("will you": a request)
             self.declare(Guessed(need="question", word=said[0]))
 
+    @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
+          salience=76)
+    def put_in_the_bin(self, r, where):
+        """'put the wrapper in the recycling bin', 'drop it into the compost': a thing put into
+        a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
+        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+            return
+        reason = f"the {spoken(where)} is a bin: what goes into it is thrown away"
+        self.adapt(M, "PutInTheBin", ops.SetQuery("category", "throw"), reason)
+        self.adapt(M, "PutInTheBin", ops.SetQuery("destination", ""), reason)
+        self.modify(r, category="throw", destination="")
+
     @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
           salience=75)
     def thing_by_its_container(self, r, obj):

@@ -222,12 +222,18 @@ class NeedsModel(RuleBase):
                    f"the battery is at {b:.0%}: the robot docks to charge after the task")
 
     # -- forbidden zones --------------------------------------------------------------------
-    @Rule(Phase(name="plan"), Profile(forbidden=MATCH.zones & P(bool)),
-          SubTaskFact(target=MATCH.t), salience=-5)
-    def enters_zone_forbidden_by_user(self, t, zones):
-        room = self.facts_in.room_of(t) or t
-        if room in zones:
-            self.declare(Forbidden(room=room, why="the user's profile forbids it"))
+    @Rule(Phase(name="plan"), Profile(forbidden=MATCH.zones & P(bool)), salience=-50)
+    def enters_zone_forbidden_by_user(self, zones):
+        """The plan as adapted so far (after every other rule: 'take me to the bathroom'
+        retargets a guide case's living room) goes where the user's profile forbids."""
+        assert self.case is not None
+        adapted = ops.apply_all(self.case, [r.change for r in self.records
+                                            if isinstance(r.change, ops.CASE_OPS)])
+        for st in adapted.subtasks:
+            room = self.facts_in.room_of(st.target) or st.target
+            if room in zones:
+                self.declare(Forbidden(room=room, why="the user's profile forbids it"))
+                return
 
     @Rule(Phase(name="plan"),
           Constraint(name=P(lambda n: n in FORBIDDEN_CONSTRAINTS), value=MATCH.v),
