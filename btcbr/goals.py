@@ -331,6 +331,21 @@ def _docked(f: _Facts) -> tuple[bool, str, str]:
         "the robot on its dock"
 
 
+def _arrived(f: _Facts) -> tuple[bool, str, str]:
+    """The robot is in the named room (a named piece of furniture: its room), or, with no
+    place named, near the person the command names ('come here')."""
+    room, here = f.room(), f.after.base_room or "house"
+    if room:
+        return f.after.base_room == room, f"the robot is in the {here}", f"the robot in the {room}"
+    person = f.req.person
+    at, base = f.after.positions.get(person), f.after.base
+    if not person or at is None or base is None:
+        return False, f"the robot is in the {here}", f"the robot near {person or 'someone'}"
+    gap = math.dist(at[:2], base)
+    return gap <= f.cond.distance, f"the robot is {gap:.1f} m from {person}", (
+        f"the robot within {f.cond.distance:g} m of {person}")
+
+
 CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
     "in_hand": _in_hand,
     "placed": _placed,
@@ -341,4 +356,5 @@ CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
     "moved": _moved,
     "heard": _heard,
     "docked": _docked,
+    "arrived": _arrived,
 }

@@ -168,3 +168,17 @@ def test_a_second_task_is_apart_from_the_first(text, then, location):
     q = parse(text)
     assert q.then == then
     assert q.location == location  # the second task's place is not the first one's
+
+
+@pytest.mark.parametrize("text, category, location, user", [
+    ("go to the kitchen", "go", "kitchen", ""), ("go back to the bedroom", "go", "bedroom", ""),
+    ("come to the kitchen", "go", "kitchen", ""), ("come here", "go", "", "user"),
+    ("come to me", "go", "", "user"),
+    ("go to the dock", "dock", "", ""), ("go to sleep", "dock", "", ""),  # docking
+    ("go and get me a coke", "bring", "", ""), ("go get the book", "bring", "", ""),
+    ("take me to the kitchen", "guide", "kitchen", ""),  # guiding the user, not going
+])
+def test_going_is_the_robots_own_move_unless_another_verb_says_why(text, category, location,
+                                                                   user):
+    q = parse(text)
+    assert (q.category, q.location, q.user, q.then) == (category, location, user, "")

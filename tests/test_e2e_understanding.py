@@ -113,6 +113,17 @@ def guided(person: str, room: str):
     return check
 
 
+def arrived(room: str = "", near: str = ""):
+    def check(robot, records):
+        state = robot.world_state()
+        if room:
+            assert state.base_room == room, f"the robot is in the {state.base_room}"
+        if near:
+            gap = math.dist(state.base, state.positions[near][:2])
+            assert gap <= 1.5, f"the robot is {gap:.2f} m from {near}"
+    return check
+
+
 def moved(obj: str):
     def check(robot, records):
         (x, y, _), _ = robot.body_pose(robot.scene.objects[obj])
@@ -223,6 +234,10 @@ ROWS = [
     ("cabin", "vacuum the lounge", (), "young-adult", vacuumed("lounge")),
     ("cabin", "put the wrapper in the recycling bin", (), "young-adult",
      thrown("wrapper", "recycling_bin")),
+    ("cabin", "come here", (), "young-adult", arrived(near="user")),
+    ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
+    ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
+    ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),
 ]
 
 
@@ -236,7 +251,7 @@ def test_the_goal_holds_in_the_world(serve, house, command, answers, user, goal)
 def test_the_table_covers_every_goal_kind_in_three_houses():
     goals = {r[4].__qualname__.split(".")[0] for r in ROWS}
     assert {"handed", "thrown", "door", "vacuumed", "guided", "moved", "heard",
-            "nothing_done"} <= goals
+            "nothing_done", "arrived"} <= goals
     assert {r[0] for r in ROWS} == set(HOUSES) and len(ROWS) >= 40
 
 

@@ -183,3 +183,15 @@ def test_push_to_a_place_needs_the_thing_in_that_room_not_moved_a_little():
     assert verdict.holds is False and verdict.check == "placed"
     assert verdict.reason == ("box is in the living_room, but the command asked for box in the "
                               "kitchen")
+
+
+def test_going_holds_in_the_named_room_or_near_the_named_person():
+    here = replace(START, base=(3.0, 2.0), base_room="kitchen",
+                   positions={**START.positions, "user": (3.5, 2.5, 0.85)})
+    assert check("go", here, place="kitchen").holds
+    verdict = check("go", here, place="bedroom")
+    assert verdict.holds is False and verdict.done == "the robot is in the kitchen"
+    assert check("go", here, person="user").holds  # "come here": 0.7 m away
+    far = replace(here, base=(0.0, -2.0))
+    assert check("go", far, person="user").holds is False
+    assert check("go", far).holds is False  # nowhere named: nothing to have reached

@@ -196,7 +196,7 @@ def test_read_only_folder_lists_shows_and_searches(seeded, tmp_path, capsys):
 def test_remove_and_show_of_odd_ids(fresh, capsys, case_id):
     for sub in ("remove", "show"):
         one_line_error(run_main(capsys, "cases", sub, case_id, "--db", str(fresh)), "no case")
-    assert len(CaseBase.open(fresh)) == len(CaseBase.open(fresh).ids()) == 16
+    assert len(CaseBase.open(fresh)) == len(CaseBase.open(fresh).ids()) == 17
 
 
 def test_empty_id_is_unknown_not_the_first_case(seeded):
@@ -229,7 +229,7 @@ def test_import_folder_with_bad_files_imports_none_and_lists_every_error(fresh, 
         assert any(name in line for line in lines), done.stderr
     assert lines[-1] == "btcbr: nothing imported"
     with CaseBase.open(fresh) as cb:
-        assert "push-box-2" not in cb and len(cb) == 16
+        assert "push-box-2" not in cb and len(cb) == 17
 
 
 def test_import_resolves_caserefs_in_the_case_base(fresh, capsys):

@@ -43,7 +43,7 @@ def test_bad_command_text_is_refused_everywhere(fresh, capsys, text, says):
     for args in (("cases", "search", text), ("cases", "teach", text, GOOD_STEPS)):
         one_line(main([*args, "--db", str(fresh)]), capsys.readouterr().err, says)
     with CaseBase.open(fresh) as cb:
-        assert len(cb) == 16  # nothing taught
+        assert len(cb) == 17  # nothing taught
 
 
 def test_bad_command_text_fails_run_before_the_house_is_built(fresh):
@@ -120,7 +120,7 @@ def test_bad_demonstration_on_the_command_line_stores_nothing(fresh, capsys, tmp
     one_line(main(["cases", "teach", "patrol the kitchen", f"@{steps}", "--db", str(fresh)]),
              capsys.readouterr().err, "not UTF-8 text")
     with CaseBase.open(fresh) as cb:
-        assert len(cb) == 16
+        assert len(cb) == 17
 
 
 def test_a_too_long_target_is_a_demonstration_error_not_a_line_of_xml(fresh):
@@ -172,7 +172,7 @@ def test_teach_with_an_id_already_taken(fresh, capsys):
     one_line(main(["cases", "teach", "water the plants", GOOD_STEPS, "--id", "bring-book",
                    "--db", str(fresh)]), capsys.readouterr().err, "already in the case base")
     with CaseBase.open(fresh) as cb:
-        assert len(cb) == 16 and cb.get("bring-book").metadata.source == "hand-made"
+        assert len(cb) == 17 and cb.get("bring-book").metadata.source == "hand-made"
 
 
 def test_an_empty_path_is_not_printed_as_a_place():

@@ -430,3 +430,13 @@ def test_the_second_task_of_a_command_is_left_for_another_and_said_so(engine, kb
                                              "bring me my book")[3]
             if isinstance(r.change, ops.Say)]
     assert says[0].endswith("Ask me again to bring you your book.")
+
+
+def test_going_nowhere_asks_where_and_coming_goes_to_the_user(engine, kb):
+    got, asks, _, _ = interpret(engine, kb, "cabin", "go away")
+    assert asks[0].text == "Where shall I go: the bathroom, the bedroom, the lounge or the porch?"
+    assert interpret(engine, kb, "cabin", "go away", where_to_go="porch")[0] == {
+        "location": "porch"}
+    assert interpret(engine, kb, "cabin", "come here")[1] == []
+    assert interpret(engine, kb, "cabin", "go to the charging pad")[0] == {
+        "category": "dock", "location": ""}  # the house's dock: docking

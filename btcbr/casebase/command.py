@@ -84,6 +84,9 @@ def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
     verb of its own ("bring me a coke and then vacuum the lounge"): the lounge is not where
     the coke is. "A coke and a book" is one task (no second verb)."""
     verbs = [i for i, token in enumerate(tokens) if _is_verb(token, vocab)]
+    if len(verbs) > 1 and _canonical(tokens[verbs[0]], vocab) == WEAK_VERB and \
+            all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):
+        verbs = verbs[1:]  # "go and get me a coke": one task, the getting
     for i in verbs[1:]:
         if tokens[i] in _PUTTING and tokens[i + 1:i + 2] in (["it"], ["them"]):
             continue  # "take the book and put it on the desk": one thing, where it goes
@@ -113,6 +116,7 @@ _INTO = frozenset({"in", "into", "inside"})
 _BINS = frozenset({"wastebasket", "bin", "trash", "garbage", "rubbish", "dustbin"})
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
+WEAK_VERB = "go"  # the robot moves: a task of its own only when no other verb says why
 
 
 def _spelled(token: str, vocab: Vocabulary, schema: Schema) -> str:
@@ -308,8 +312,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     by_taking = False  # a verb of taking gave the category: it is no unknown word then
     for word, written, before in placed:
         slots = vocab.slot_of(word)
-        if "categories" in slots and not slot["category"]:
-            slot["category"] = word
+        if "categories" in slots and slot["category"] in ("", WEAK_VERB):
+            slot["category"] = word  # ("go and get me a coke", "go to the dock": not going)
             continue
         kinds = [s for s in slots if s != "categories"]
         kind = kinds[0] if kinds else ""

@@ -262,7 +262,7 @@ class InteractionModel(RuleBase):
                                          f"one task at a time, the first now")
 
     @Rule(Phase(name="request"),
-          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide")), location="",
+          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide", "go")), location="",
                           unknown=MATCH.unknown & P(bool), absent=()), salience=64)
     def unknown_place(self, r, unknown):
         """'vacuum the sunroom' in a house without one: which room is meant?"""
@@ -432,7 +432,8 @@ class InteractionModel(RuleBase):
                     f"says which of its drinks", "object", "the user named no drink")
 
     @Rule(Phase(name="request"),
-          AS.r << Request(category="", object="", location=MATCH.where & P(bool)), salience=60)
+          AS.r << Request(category=P(lambda c: c in ("", "go")), object="",
+                          location=MATCH.where & P(bool)), salience=60)
     def go_to_the_dock(self, r, where):
         """'go to the charger', 'back to your base': the house's dock, by its own name, is
         where the robot docks (no word list knows what a house calls it)."""
@@ -442,6 +443,20 @@ class InteractionModel(RuleBase):
         self.adapt(M, "GoToTheDock", ops.SetQuery("category", "dock"), reason)
         self.adapt(M, "GoToTheDock", ops.SetQuery("location", ""), reason)
         self.modify(r, category="dock", location="")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="go", location="", unknown=(),
+                                                 absent=()), salience=59)
+    def where_to_go(self, r):
+        """'go', 'go away': neither a place nor a person to go to: the user says where."""
+        query = self.facts_in.query
+        rooms = self.rooms()
+        if not rooms or query is not None and self.facts_in.knowledge.get(
+                query.user, NOTHING).get("kind") == "person":
+            return  # ("come here": to the user)
+        ask = ops.Ask(f"Where shall I go: {listed(rooms)}?", "choice",
+                      (*[spoken(o) for o in rooms], NONE_OF_THEM), "where_to_go", (*rooms, ""))
+        self.settle(r, "WhereToGo", ask, "the command names no place to go to", "location",
+                    "the user named no place to go to")
 
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
           salience=60)

@@ -94,6 +94,20 @@ class TaskModel(RuleBase):
         self.adapt(M, "RetargetToQueryLocation", ops.SetFeature("location", new), reason)
         self.modify(case, location=new)
 
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category="go", location=MATCH.loc),
+          Wanted(location=""), salience=25)
+    def go_to_the_person(self, case, loc):
+        """'come here': the robot goes to the person the command names, not to a room."""
+        query = self.facts_in.query
+        person = query.user if query else ""
+        if self.facts_in.knowledge.get(person, NOTHING).get("kind") != "person":
+            return
+        reason = f"the command names {person}, not a place: the robot goes to them"
+        if loc:
+            self.adapt(M, "GoToThePerson", ops.RetargetObject(loc, person), reason)
+            self.adapt(M, "GoToThePerson", ops.SetFeature("location", ""), reason)
+            self.modify(case, location="")
+
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=MATCH.cat, location=MATCH.loc),
           salience=24)
     def fit_doors_to_house(self, case, cat, loc):

@@ -76,6 +76,8 @@ class WorldState:
     #   object or person -> where it is now, x, y, z in m (vision)
     heard: tuple[str, ...] = ()  # the sounds heard so far, oldest first (sound)
     docked: bool = False  # on its dock, charging (the dock's charging contacts)
+    base: tuple[float, float] | None = None  # where the robot's base is, x, y in m (odometry)
+    base_room: str = ""  # the room the base is in (odometry on the house's map)
 
 
 @dataclass(frozen=True)

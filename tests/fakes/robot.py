@@ -232,7 +232,7 @@ class FakeRobot:
             coverage={room: 1.0 for room in sorted(self.vacuumed)},
             rooms={n: self.room_of(tuple(i["pos"])) for n, i in things.items()},
             positions={n: (*i["pos"], 0.0) for n, i in things.items()},
-            heard=tuple(self.heard))
+            heard=tuple(self.heard), base=self.position, base_room=self.room_of(self.position))
 
     def advance(self) -> None:
         self._time = round(self._time + TICK_SECONDS, 9)

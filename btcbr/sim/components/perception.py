@@ -126,4 +126,6 @@ class Perception:
             doors={d.name: self.door_state(d.name) for d in w.doors},
             coverage=dict(h.coverage),
             rooms={n: w.room_at(x, y) for n, (x, y, _) in positions.items()},
-            positions=positions, heard=tuple(self.heard), docked=h.on_dock(self.body.pose))
+            positions=positions, heard=tuple(self.heard), docked=h.on_dock(self.body.pose),
+            base=(round(self.body.pose[0], 4), round(self.body.pose[1], 4)),
+            base_room=w.room_at(self.body.pose[0], self.body.pose[1]))
