@@ -30,7 +30,8 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "bungalow": Path(__file__).parent / "data" / "bungalow.toml",
           "loft": Path(__file__).parent / "data" / "loft.toml",
           "annex": Path(__file__).parent / "data" / "annex.toml",
-          "cabin": Path(__file__).parent / "data" / "cabin.toml"}
+          "cabin": Path(__file__).parent / "data" / "cabin.toml",
+          "flatshare": Path(__file__).parent / "data" / "flatshare.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -83,6 +84,13 @@ def handed(kind: str, container: str = ""):
         assert kind in held, f"the user holds {sorted(held) or 'nothing'}, not {kind}"
         if container:
             assert thing(robot, held[kind]).container == container
+    return check
+
+
+def handed_to(kind: str, person: str):
+    def check(robot, records):
+        held = {thing(robot, o).type for o, who in robot.given.items() if who == person}
+        assert kind in held, f"{person} holds {sorted(held) or 'nothing'}, not {kind}"
     return check
 
 
@@ -238,6 +246,10 @@ ROWS = [
     ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
     ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
     ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),
+    # flatshare: a tall bottle on a 0.9 m worktop, the user behind a coffee table
+    ("flatshare", "bring me a lemonade", (), "young-adult", handed("lemonade", "bottle")),
+    ("flatshare", "bring me the remote", (), "young-adult", handed("remote")),
+    ("flatshare", "take the coffee to dad", ("yes",), "young-adult", handed_to("coffee", "dad")),
 ]
 
 

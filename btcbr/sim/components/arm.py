@@ -19,6 +19,7 @@ from btcbr.sim.components.house import House
 DT = TICK_SECONDS
 REACH = 0.65  # from the arm's base, horizontally
 PREGRASP_RISE = 0.1  # the pre-grasp pose is this far above the grasp pose
+PREGRASP_RISES = (PREGRASP_RISE, 0.05, 0.03)  # ... or less where the arm cannot rise that far
 GRASP_DEPTH = {"cylinder": 0.03, "box": 0.04, "sphere": 0.02, "pinch": 0.015}
 
 Plan = dict[str, Any]  # object, grasp, joints, pregrasp, base, belief, grasp_pose, yaw, error
@@ -100,8 +101,11 @@ class Arm:
             return None, f"{name} is {self.reach_to(pos):.2f} m from the arm (reach {REACH} m)"
         orn = panda.top_down(yaw)
         q, err = panda.ik(self.client, self.arm, pos, orn)
-        pre = (pos[0], pos[1], pos[2] + PREGRASP_RISE)
-        qp, errp = panda.ik(self.client, self.arm, pre, orn)
+        for rise in PREGRASP_RISES:  # high up (a bottle on a worktop), the arm comes in lower
+            pre = (pos[0], pos[1], pos[2] + rise)
+            qp, errp = panda.ik(self.client, self.arm, pre, orn)
+            if err > 0.01 or errp <= 0.02:
+                break
         if err > 0.01 or errp > 0.02:
             return None, f"no arm solution for {name} (IK error {max(err, errp) * 100:.1f} cm)"
         return {"object": name, "grasp": grasp, "joints": q, "pregrasp": qp,

@@ -14,7 +14,7 @@ from btcbr.sim.components.arm import REACH
 from btcbr.sim.components.base import DT, ROBOT_RADIUS, TURN_RATE
 from btcbr.sim.grid import Grid
 from btcbr.sim.pb import p
-from btcbr.sim.scene import FINGERS
+from btcbr.sim.scene import ARM_MOUNT, FINGERS
 from btcbr.sim.skills.common import BadParam, Gen, SkillSet, number
 from btcbr.sim.world import Furniture
 
@@ -193,9 +193,14 @@ class ManipulationSkills(SkillSet):
             g = self.planner.grid(ignore=(who,))
             xs, ys = g.centres()
             d = np.hypot(xs - px, ys - py)
+            here = (self.body.pose[0], self.body.pose[1])
             ring = ~g.blocked & (d >= stand - 0.05) & (d <= stand + 0.08)
-            raw = g.astar((self.body.pose[0], self.body.pose[1]), ring, (px, py), stand + 0.08) \
-                if ring.any() else None
+            raw = g.astar(here, ring, (px, py), stand + 0.08) if ring.any() else None
+            if raw is None:  # furniture keeps the base from the manner's distance: anywhere
+                # the hand still reaches them from (beside the table, not across it)
+                reach = REACH + ARM_MOUNT[0] + pe.radius + HAND_GAP - 0.05
+                near = ~g.blocked & (d >= stand - 0.05) & (d <= reach)
+                raw = g.astar(here, near, (px, py), reach) if near.any() else None
             if raw is not None:
                 yield from self.base.follow(g.smooth(raw), speed)
             else:
