@@ -42,7 +42,9 @@ def kb():
     return {"home": knowledge_of(load_world(None)),
             "flat": knowledge_of(load_world(here.parent / "btcbr/sim/worlds/flat.toml")),
             "cottage": knowledge_of(load_world(here / "data" / "cottage.toml")),
-            "loft": knowledge_of(load_world(here / "data" / "loft.toml"))}
+            "loft": knowledge_of(load_world(here / "data" / "loft.toml")),
+            "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
+            "cabin": knowledge_of(load_world(here / "data" / "cabin.toml"))}
 
 
 def in_house(kb, house):
@@ -109,6 +111,22 @@ def test_a_house_name_beats_a_shipped_alias():
     vocab = load_vocabulary().for_house({"hall": {"kind": "room"}, "bin": {"kind": "furniture"}})
     assert parse("vacuum the hall", vocab).location == "hall"  # not the hallway
     assert parse("vacuum the hall").location == "hallway"
+
+
+def test_a_house_name_beats_a_shipped_phrase_and_its_container_a_shipped_alias(kb):
+    cabin = in_house(kb, "cabin")  # a room called lounge, tea in a mug
+    assert parse("vacuum the lounge", cabin).location == "lounge"  # not the living room
+    assert parse("vacuum the lounge").location == "living_room"
+    assert parse("bring me the mug", cabin).object == "mug"  # not a cup: the house has mugs
+    assert parse("bring me the mug").object == "cup"
+    assert parse("bring me a mug of tea", cabin).container == "mug"
+
+
+def test_only_what_serves_alike_stands_in_for_what_a_house_lacks():
+    vocab = load_vocabulary()
+    assert vocab.serves_alike("wastebasket", "bin")
+    assert not vocab.serves_alike("wastebasket", "counter")  # near each other, no stand-in
+    assert vocab.is_related("wastebasket", "counter")  # (still close for retrieval)
 
 
 def test_a_typo_of_a_house_word_is_understood(kb):
@@ -334,3 +352,91 @@ def test_a_receiver_nobody_here_is_called_is_refused_not_replaced_by_the_user(en
     for text in ("bring alex a coke",  # the user's own name (young-adult is Alex)
                  "bring along the book", "bring me a coke", "bring the guest a coke"):
         assert not interpret(engine, kb, "home", text)[2], text
+
+
+# -- a thing named by what holds it ---------------------------------------------------------
+@pytest.mark.parametrize("house, text, settled", [
+    ("cabin", "bring me the mug", {"container": "mug", "object": "tea"}),
+    ("loft", "bring me the bottle", {"container": "bottle", "object": "water"}),
+    ("loft", "fetch the bottle for me", {"container": "bottle", "object": "water"}),
+])
+def test_a_thing_named_by_its_container_is_what_it_holds(engine, kb, house, text, settled):
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got == settled and not asks and not stops
+
+
+def test_a_container_holding_several_kinds_asks_which(engine, kb):
+    got, asks, stops, _ = interpret(engine, kb, "annex", "bring me the carton")
+    assert got == {"container": "carton"} and not stops
+    assert asks[0].text == "Which carton do you mean: the juice or the milk?"
+    assert asks[0].values == ("juice", "milk")
+    got, asks, _, _ = interpret(engine, kb, "annex", "bring me the carton",
+                                **{asks[0].topic: "milk"})
+    assert got == {"container": "carton", "object": "milk"} and not asks
+
+
+def test_a_thing_the_house_has_is_not_read_as_a_container(engine, kb):
+    got, _, _, records = interpret(engine, kb, "home", "bring me the can")  # an empty can
+    assert "ThingByItsContainer" not in {r.rule for r in records}
+    got, _, _, records = interpret(engine, kb, "cabin", "bring me a mug of tea")
+    assert "ThingByItsContainer" not in {r.rule for r in records}
+
+
+# -- commands that ask for nothing, questions, two tasks at once -----------------------------
+@pytest.mark.parametrize("text, said", [
+    ("don't vacuum the bedroom", "All right, I will not do that."),
+    ("please do not bring me a coke", "All right, I will not do that."),
+    ("you don't need to close the kitchen door", "All right, I will not do that."),
+    ("never throw the can away", "All right, I will not do that."),
+    ("I'm not thirsty", "All right."),
+    ("never mind", "All right."), ("cancel that", "All right."),
+    ("thank you", "You're welcome!"), ("thanks a lot, robot", "You're welcome!"),
+    ("hello", "Hello! What can I do for you?"), ("good morning", "Hello! What can I do for you?"),
+])
+def test_a_command_that_asks_for_nothing_is_done_by_doing_nothing(engine, kb, text, said):
+    got, asks, stops, records = interpret(engine, kb, "home", text)
+    done = [r.change for r in records if isinstance(r.change, ops.NothingToDo)]
+    says = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert done and says == [said] and not asks and not stops and got == {}
+
+
+@pytest.mark.parametrize("text", ["don't forget to bring me a coke", "bring me a coke",
+                                  "why don't you bring me a coke", "the floor is not clean"])
+def test_a_command_that_asks_for_something_is_not_nothing(engine, kb, text):
+    records = interpret(engine, kb, "home", text)[3]
+    assert not [r for r in records if isinstance(r.change, ops.NothingToDo)]
+
+
+@pytest.mark.parametrize("text, offer", [
+    ("is the kitchen door open?", "Shall I open the kitchen door?"),
+    ("is the bedroom door closed", "Shall I close the bedroom door?"),
+    ("has the bedroom been vacuumed?", "Shall I vacuum the bedroom?"),
+])
+def test_a_question_naming_a_task_is_an_offer_not_an_order(engine, kb, text, offer):
+    got, asks, _, _ = interpret(engine, kb, "home", text)
+    assert [a.text for a in asks] == [offer]
+    assert interpret(engine, kb, "home", text, confirm="")[2]  # "no": stopped, nothing done
+    assert not interpret(engine, kb, "home", "will you open the kitchen door")[1]
+
+
+def test_the_second_task_of_a_command_is_left_for_another_and_said_so(engine, kb):
+    got, asks, stops, records = interpret(engine, kb, "home",
+                                          "bring me a coke and then vacuum the bedroom")
+    says = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert says == ["I can do one task at a time: I will bring you a coke now. Ask me again to "
+                    "vacuum the bedroom."]
+    assert not stops and not asks
+    says = [r.change.text for r in interpret(engine, kb, "home", "vacuum the bedroom and then "
+                                             "bring me my book")[3]
+            if isinstance(r.change, ops.Say)]
+    assert says[0].endswith("Ask me again to bring you your book.")
+
+
+def test_going_nowhere_asks_where_and_coming_goes_to_the_user(engine, kb):
+    got, asks, _, _ = interpret(engine, kb, "cabin", "go away")
+    assert asks[0].text == "Where shall I go: the bathroom, the bedroom, the lounge or the porch?"
+    assert interpret(engine, kb, "cabin", "go away", where_to_go="porch")[0] == {
+        "location": "porch"}
+    assert interpret(engine, kb, "cabin", "come here")[1] == []
+    assert interpret(engine, kb, "cabin", "go to the charging pad")[0] == {
+        "category": "dock", "location": ""}  # the house's dock: docking

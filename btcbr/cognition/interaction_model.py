@@ -31,7 +31,7 @@ from btcbr.cognition.rulebase import (
     RuleBase,
     served,
 )
-from btcbr.cognition.understand import understand
+from btcbr.cognition.understand import asks_nothing, understand
 from btcbr.dialogue import Question
 
 M = "interaction"
@@ -92,6 +92,73 @@ class InteractionModel(RuleBase):
                        f"the user chose the {spoken(value)}")
             if r[feature] != value:
                 self.modify(r, **{feature: value})
+
+    @Rule(Phase(name="request"), Request(words=MATCH.words, category=MATCH.c), salience=90)
+    def nothing_asked(self, words, c):
+        """'don't vacuum the bedroom', 'never mind', 'thank you': the command asks for nothing
+        to be done, and doing the task it names would be wrong."""
+        kind = asks_nothing(words)
+        if not kind:
+            return
+        said, reason = {
+            "not": ("All right, I will not do that." if c else "All right.",
+                    "the command says not to do it"),
+            "off": ("All right.", "the command calls the task off"),
+            "thanks": ("You're welcome!", "the user thanks the robot"),
+            "greeting": ("Hello! What can I do for you?", "the user greets the robot"),
+        }[kind]
+        self.adapt(M, "NothingAsked", ops.Say(said), reason)
+        self.adapt(M, "NothingAsked", ops.NothingToDo(reason), reason)
+
+    @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
+    def asked_not_told(self, said, task):
+        """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that
+        names a task is no command to do it: the robot offers to, and does it only on a yes."""
+        if task and said[0] in ASKING and said[1:2] != ("you",):  # ("will you": a request)
+            self.declare(Guessed(need="question", word=said[0]))
+
+    @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
+          salience=76)
+    def put_in_the_bin(self, r, where):
+        """'put the wrapper in the recycling bin', 'drop it into the compost': a thing put into
+        a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
+        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+            return
+        reason = f"the {spoken(where)} is a bin: what goes into it is thrown away"
+        self.adapt(M, "PutInTheBin", ops.SetQuery("category", "throw"), reason)
+        self.adapt(M, "PutInTheBin", ops.SetQuery("destination", ""), reason)
+        self.modify(r, category="throw", destination="")
+
+    @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
+          salience=75)
+    def thing_by_its_container(self, r, obj):
+        """'bring me the bottle', 'the mug', 'the carton': a thing named by what holds it (the
+        house's water is in a bottle, its tea in a mug). What it holds is the object and the
+        word its container; where things of several kinds are in one, the user says which."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or self.things_of(obj):
+            return
+        held = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
+                       and i.get("container") == obj and i.get("type")})
+        if not held:
+            return
+        reason = f"the house has no {spoken(obj)} but {listed(held)} in one"
+        self.adapt(M, "ThingByItsContainer", ops.SetQuery("container", obj), reason)
+        if len(held) == 1:
+            self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", held[0]), reason)
+            self.modify(r, object=held[0], container=obj)
+            return
+        topic = "held_in_" + obj
+        chosen = self.facts_in.decided.get(topic)
+        if chosen:  # (one change of the request: a fact made in a firing is not retracted in it)
+            self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", chosen),
+                       f"the user chose the {spoken(chosen)}")
+            self.modify(r, object=chosen, container=obj)
+            return
+        ask = ops.Ask(f"Which {spoken(obj)} do you mean: {listed(held)}?", "choice",
+                      tuple(spoken(h) for h in held), topic, tuple(held))
+        self.settle(r, "ThingByItsContainer", ask, f"{reason}: only the user can say which", "",
+                    f"the user named no {spoken(obj)}")
 
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
@@ -183,8 +250,19 @@ class InteractionModel(RuleBase):
                     f"for the {spoken(more[0])}."), reason)
                 return
 
+    @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
+    def first_task_first(self, r, then):
+        """'bring me a coke and then vacuum the lounge': the robot does one task at a time and
+        says so, so that nobody takes the second for done."""
+        if not r["category"]:
+            return
+        self.adapt(M, "OneAtATime", ops.Say(
+            f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again to "
+            f"{_as_said_to_me(then)}."), f"the command asks for a second task ({then}): "
+                                         f"one task at a time, the first now")
+
     @Rule(Phase(name="request"),
-          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide")), location="",
+          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide", "go")), location="",
                           unknown=MATCH.unknown & P(bool), absent=()), salience=64)
     def unknown_place(self, r, unknown):
         """'vacuum the sunroom' in a house without one: which room is meant?"""
@@ -354,7 +432,8 @@ class InteractionModel(RuleBase):
                     f"says which of its drinks", "object", "the user named no drink")
 
     @Rule(Phase(name="request"),
-          AS.r << Request(category="", object="", location=MATCH.where & P(bool)), salience=60)
+          AS.r << Request(category=P(lambda c: c in ("", "go")), object="",
+                          location=MATCH.where & P(bool)), salience=60)
     def go_to_the_dock(self, r, where):
         """'go to the charger', 'back to your base': the house's dock, by its own name, is
         where the robot docks (no word list knows what a house calls it)."""
@@ -364,6 +443,20 @@ class InteractionModel(RuleBase):
         self.adapt(M, "GoToTheDock", ops.SetQuery("category", "dock"), reason)
         self.adapt(M, "GoToTheDock", ops.SetQuery("location", ""), reason)
         self.modify(r, category="dock", location="")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="go", location="", unknown=(),
+                                                 absent=()), salience=59)
+    def where_to_go(self, r):
+        """'go', 'go away': neither a place nor a person to go to: the user says where."""
+        query = self.facts_in.query
+        rooms = self.rooms()
+        if not rooms or query is not None and self.facts_in.knowledge.get(
+                query.user, NOTHING).get("kind") == "person":
+            return  # ("come here": to the user)
+        ask = ops.Ask(f"Where shall I go: {listed(rooms)}?", "choice",
+                      (*[spoken(o) for o in rooms], NONE_OF_THEM), "where_to_go", (*rooms, ""))
+        self.settle(r, "WhereToGo", ask, "the command names no place to go to", "location",
+                    "the user named no place to go to")
 
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
           salience=60)
@@ -534,3 +627,13 @@ class InteractionModel(RuleBase):
         self.adapt(M, "ConfirmRefusal", ops.Say(
             f"All right, I will not bring the {obj.replace('_', ' ')}."),
             "the user hears why the robot stops")
+
+
+# a command starting so asks about the house, not for a task ("is the door open?")
+ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
+_TO_ME = {"me": "you", "my": "your", "i": "you", "myself": "yourself", "us": "you"}
+
+
+def _as_said_to_me(words: str) -> str:
+    """The user's words as the robot repeats them: 'bring me a coke' -> 'bring you a coke'."""
+    return " ".join(_TO_ME.get(w, w) for w in words.replace("_", " ").split())

@@ -111,9 +111,9 @@ class RuleBase(LeanEngine):
     def adapt(self, model: str, rule: str, change: ops.Op, reason: str) -> None:
         assert model in MODELS, model
         self.records.append(Adaptation(model, rule, change, reason))
-        if isinstance(change, ops.Stop):
+        if isinstance(change, ops.Stop | ops.NothingToDo):
             self.stopped = True
-            self.halt()  # the safe course ends the reasoning: nothing to adapt for a stopped task
+            self.halt()  # the reasoning ends: nothing to adapt for a task that does not run
 
     # -- helpers the rules use ----------------------------------------------------------------
     def shape_of(self, obj: str, container: str = "") -> str:
@@ -168,7 +168,7 @@ class RuleBase(LeanEngine):
         """The house name the user may have meant: one that serves alike (synonyms.toml
         [related]), else one spelled alike; '' when none is."""
         vocabulary = load_vocabulary()
-        related = [n for n in names if vocabulary.is_related(word, n)]
+        related = [n for n in names if vocabulary.serves_alike(word, n)]
         if related:
             return related[0]
         scored = sorted((-fuzz.ratio(word, n), n) for n in names)
