@@ -94,6 +94,14 @@ def handed_to(kind: str, person: str):
     return check
 
 
+def put_on(obj: str, furniture: str):
+    def check(robot, records):
+        state = robot.world_state()
+        assert state.on.get(obj) == furniture, f"{obj} is on {state.on.get(obj) or 'nothing'}"
+        assert obj not in state.in_hand and state.held != obj
+    return check
+
+
 def thrown(obj: str, into: str):
     def check(robot, records):
         (x, y, z), _ = robot.body_pose(robot.scene.objects[obj])
@@ -216,6 +224,7 @@ ROWS = [
      guided("guest", "conservatory")),
     ("cottage", "toss the empty can in the bin", (), "young-adult", thrown("empty_can", "bin")),
     ("cottage", "bring me the book", (), "young-adult", handed("book")),
+    ("cottage", "put the book on the worktop", (), "young-adult", put_on("book", "worktop")),
     ("cottage", "pull the box", (), "young-adult", moved("box")),
     ("cottage", "I'm parched", ("yes", "yes"), "young-adult", handed("coke")),
     ("cottage", "the boot room floor is muddy", ("no",), "young-adult", nothing_done),

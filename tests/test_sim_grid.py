@@ -453,9 +453,12 @@ def reference_goal_window(planner, grid, kind, name, xy):
         return win, free & (d >= 0.6) & (d <= 1.0)  # (either side: the robot is in no room)
     if b.furniture(name).floor:
         return win, free & (d <= 0.08)
-    gap = np.hypot(np.maximum(np.maximum(rect[0] - xs, 0.0), xs - rect[2]),
-                   np.maximum(np.maximum(rect[1] - ys, 0.0), ys - rect[3]))
-    return win, free & (gap >= 0.3) & (gap <= 0.55)
+    dx = np.maximum(np.maximum(rect[0] - xs, 0.0), xs - rect[2])
+    dy = np.maximum(np.maximum(rect[1] - ys, 0.0), ys - rect[3])
+    gap = np.hypot(dx, dy)
+    ring = free & (gap >= 0.3) & (gap <= 0.55)
+    facing = ring & ((dx == 0) | (dy == 0))  # in front of a side, as near as it lets the base
+    return win, facing & (gap <= gap[facing].min() + 0.06) if facing.any() else ring
 
 
 def test_goal_regions_are_what_their_distances_say(pybullet_robot):

@@ -129,8 +129,15 @@ class Planner:
                 return (win, free & hypot_within(xs - xy[0], ys - xy[1], 0.0, 0.08)), xy, 0.08
             win, xs, ys, free = near(0.55, f.rect)
             reach = max(f.size[0], f.size[1]) / 2
-            return (win, free & hypot_within(*rect_offsets(xs, ys, f.rect), 0.3, 0.55)), xy, \
-                0.55 + reach
+            dx, dy = rect_offsets(xs, ys, f.rect)
+            ring = free & hypot_within(dx, dy, 0.3, 0.55)
+            facing = ring & ((dx == 0) | (dy == 0))  # in front of a side, not at a corner
+            if facing.any():  # and as close as it lets the base come: the arm reaches over
+                # the edge onto a worktop's near spots (diagonal from a corner, or 0.55 m off,
+                # they are out of reach at its height)
+                gap = dx + dy  # (one of them is 0)
+                ring = facing & (gap <= gap[facing].min() + 0.06)
+            return (win, ring), xy, 0.55 + reach
         if kind == "door":
             door = b.door(name)
             win, xs, ys, free = near(1.0)
