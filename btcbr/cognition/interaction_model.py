@@ -70,6 +70,8 @@ def task_phrase(r) -> str:
         return f"take the {spoken(obj or 'guest')} to the {spoken(where or 'room')}"
     if category in DOOR_TASKS and obj == "door" and where:
         return f"{category} the {spoken(where)} door"
+    if category == "go":
+        return f"go to the {spoken(where)}" if where else "come to you"
     return f"{category} the {spoken(obj)}" if obj else category
 
 

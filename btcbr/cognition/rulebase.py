@@ -62,6 +62,9 @@ class Adaptation:
 
 
 def article(word: str) -> str:
+    """'a book', 'an apple', 'the glasses' (a plural takes no 'a')."""
+    if word.endswith("s") and not word.endswith(("ss", "us", "is")):
+        return f"the {word}"
     return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
 
 
