@@ -163,6 +163,7 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     ("bring me a coke and a book", "", ""),  # one task, a second thing
     ("vacuum the bedroom and the kitchen", "", "bedroom"),  # one task, a second place
     ("take the book and put it on the desk", "", ""),  # one thing, where it goes
+    ("pick up the book and bring it to me", "", ""),  # one thing, what is done with it
 ])
 def test_a_second_task_is_apart_from_the_first(text, then, location):
     q = parse(text)
@@ -182,3 +183,8 @@ def test_going_is_the_robots_own_move_unless_another_verb_says_why(text, categor
                                                                    user):
     q = parse(text)
     assert (q.category, q.location, q.user, q.then) == (category, location, user, "")
+
+
+def test_place_puts_a_thing_where_it_says_as_put_does():
+    q = parse("place the book on the desk")
+    assert (q.category, q.object, q.destination) == ("bring", "book", "desk")

@@ -408,6 +408,7 @@ def test_a_command_that_asks_for_something_is_not_nothing(engine, kb, text):
 
 
 @pytest.mark.parametrize("text, offer", [
+    ("find my book", "Shall I bring you a book?"),  # (a guess: the user looks for it)
     ("is the kitchen door open?", "Shall I open the kitchen door?"),
     ("is the bedroom door closed", "Shall I close the bedroom door?"),
     ("has the bedroom been vacuumed?", "Shall I vacuum the bedroom?"),

@@ -88,8 +88,9 @@ def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
             all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):
         verbs = verbs[1:]  # "go and get me a coke": one task, the getting
     for i in verbs[1:]:
-        if tokens[i] in _PUTTING and tokens[i + 1:i + 2] in (["it"], ["them"]):
-            continue  # "take the book and put it on the desk": one thing, where it goes
+        if tokens[i + 1:i + 2] in (["it"], ["them"]):
+            continue  # "take the book and put it on the desk", "pick up the book and bring it
+            # to me": one thing, what is done with it
         j = i
         while j > 0 and (tokens[j - 1] in _THEN or tokens[j - 1] in ("that", "please")):
             j -= 1
@@ -349,6 +350,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         else:
             slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
         by_taking = True
+    if slot["category"] == "place" and putting and goes:
+        slot["category"] = ""  # "place the book on the desk": put there, as "put" says
     if containers and not slot["object"]:
         slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""

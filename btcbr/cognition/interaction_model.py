@@ -119,6 +119,15 @@ class InteractionModel(RuleBase):
         if task and said[0] in ASKING and said[1:2] != ("you",):  # ("will you": a request)
             self.declare(Guessed(need="question", word=said[0]))
 
+    @Rule(Phase(name="request"), AS.r << Request(category="find", object=MATCH.obj & P(bool)),
+          salience=77)
+    def find_for_the_user(self, r, obj):
+        """'find my glasses': the user wants the thing; the robot offers to bring it."""
+        self.adapt(M, "FindForTheUser", ops.SetQuery("category", "bring"),
+                   f"the user looks for the {spoken(obj)}: bringing it is a guess to confirm")
+        self.modify(r, category="bring")
+        self.declare(Guessed(need="find", word="find"))
+
     @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
           salience=76)
     def put_in_the_bin(self, r, where):
