@@ -70,6 +70,8 @@ def task_phrase(r) -> str:
         return f"take the {spoken(obj or 'guest')} to the {spoken(where or 'room')}"
     if category in DOOR_TASKS and obj == "door" and where:
         return f"{category} the {spoken(where)} door"
+    if category == "go":
+        return f"go to the {spoken(where)}" if where else "come to you"
     return f"{category} the {spoken(obj)}" if obj else category
 
 
@@ -116,6 +118,15 @@ class InteractionModel(RuleBase):
         names a task is no command to do it: the robot offers to, and does it only on a yes."""
         if task and said[0] in ASKING and said[1:2] != ("you",):  # ("will you": a request)
             self.declare(Guessed(need="question", word=said[0]))
+
+    @Rule(Phase(name="request"), AS.r << Request(category="find", object=MATCH.obj & P(bool)),
+          salience=77)
+    def find_for_the_user(self, r, obj):
+        """'find my glasses': the user wants the thing; the robot offers to bring it."""
+        self.adapt(M, "FindForTheUser", ops.SetQuery("category", "bring"),
+                   f"the user looks for the {spoken(obj)}: bringing it is a guess to confirm")
+        self.modify(r, category="bring")
+        self.declare(Guessed(need="find", word="find"))
 
     @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
           salience=76)
