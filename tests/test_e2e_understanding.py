@@ -237,6 +237,7 @@ ROWS = [
     ("loft", "clean up the can", (), "young-adult", thrown("old_can", "wastebasket")),
     ("home", "tidy up the book", (), "young-adult", nothing_done),  # asked; nobody answered
     ("loft", "push the couch", (), "young-adult", nothing_done),  # furniture does not slide
+    ("loft", "I'm hungry", ("yes",), "young-adult", handed("apple")),  # the house's food
     # annex: a nurse nobody's word list names, a pantry door shut, drinks in cartons
     ("annex", "take the nurse to the den", (), "young-adult", guided("nurse", "den")),
     ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),

@@ -441,3 +441,18 @@ def test_going_nowhere_asks_where_and_coming_goes_to_the_user(engine, kb):
     assert interpret(engine, kb, "cabin", "come here")[1] == []
     assert interpret(engine, kb, "cabin", "go to the charging pad")[0] == {
         "category": "dock", "location": ""}  # the house's dock: docking
+
+
+@pytest.mark.parametrize("house, text, settled, said", [
+    ("home", "get me something to read", {"object": "book"}, []),
+    ("loft", "get me something to eat", {"object": "apple"}, []),  # the house's food
+    ("home", "I am hungry", {}, ["Sorry, I know of no food in this house."]),
+    ("home", "my room is dirty", {"category": "vacuum", "object": "floor",
+                                  "location": "living_room"}, []),  # ('room': no second place)
+])
+def test_a_need_says_what_is_wanted_and_what_the_house_lacks_is_said(engine, kb, house, text,
+                                                                    settled, said):
+    got, asks, stops, records = interpret(engine, kb, house, text)
+    assert got == settled
+    assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == said
+    assert bool(stops) == bool(said)

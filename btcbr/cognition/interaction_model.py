@@ -40,6 +40,7 @@ DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
+SOMETHING = frozenset({"something", "anything", "nothing", "stuff", "thing", "things"})
 # 'bring Bob a coke': a word between a verb of giving and a determiner names who receives it
 GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "grab", "carry",
                     "serve", "deliver"})
@@ -235,7 +236,8 @@ class InteractionModel(RuleBase):
             after = words[i + 1] if i + 1 < len(words) else ""
             if (word in unknown and word != me and word.isalpha() and word not in PARTICLES
                     and (before in GIVING and after in DETERMINERS
-                         or before == "to" and not after)):
+                         or before == "to" and not after
+                         and (i < 2 or words[i - 2] not in SOMETHING))):  # ("... to read")
                 reason = f"the command gives the thing to '{word}', whom I do not know here"
                 self.adapt(M, "UnknownReceiver", ops.Say(
                     f"Sorry, I do not know who or where '{word}' is in this house."), reason)
@@ -252,7 +254,9 @@ class InteractionModel(RuleBase):
         for feature, kinds in (("location", ("room", "furniture")), ("object", ("object",))):
             first = r[feature]
             more = [w for w in unknown if knowledge.get(w, NOTHING).get("kind") in kinds
-                    or feature == "object" and self.facts_in.of_type(w)]
+                    or feature == "object" and any(knowledge[n].get("kind") == "object"
+                                                   for n in self.facts_in.of_type(w))]
+            # ("my room is dirty": 'room' is the type of every room, no second thing)
             if first and more:
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")

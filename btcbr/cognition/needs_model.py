@@ -60,6 +60,7 @@ class Need:
     object: str
     place: str
     reason: str
+    kinds: tuple[str, ...] = ()  # the things that meet it, in order ("food": an apple, ...)
 
 
 @cache
@@ -67,7 +68,8 @@ def load_needs(path: Path = NEEDS_FILE) -> tuple[Need, ...]:
     raw, _ = read_toml(path, BtcbrError, "needs file", "restore btcbr/data/needs.toml")
     try:
         return tuple(Need(str(n["name"]), frozenset(n["words"]), str(n["task"]),
-                          str(n.get("object", "")), str(n.get("place", "")), str(n["reason"]))
+                          str(n.get("object", "")), str(n.get("place", "")), str(n["reason"]),
+                          tuple(str(k) for k in n.get("kinds", ())))
                      for n in raw.get("need", ()))
     except (KeyError, TypeError) as error:
         raise BtcbrError(f"a [[need]] lacks a key or has the wrong type ({error})",
@@ -103,9 +105,11 @@ class NeedsModel(RuleBase):
         if found is None:
             return
         need, word = found
+        if self._not_here(need):
+            return
         changes = {"category": need.task}
         if need.object and r["object"] in ("", "drink"):
-            changes["object"] = need.object
+            changes["object"] = self._meeting(need)
         if need.place == "named":
             room = self.facts_in.room_of(r["location"]) or self.facts_in.room_of("user")
             if room:
@@ -115,6 +119,40 @@ class NeedsModel(RuleBase):
                        f"'{word}' states a need, not a task: {need.reason}")
         self.declare(Guessed(need=need.name, word=word))
         self.modify(r, **changes)
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), object=""),
+          salience=68)
+    def need_names_the_thing(self, r, c):
+        """'get me something to read': the task is said, the need says what it handles."""
+        found = need_of(tuple(r["words"]))
+        if found is None or found[0].task != c or not found[0].object or \
+                self._not_here(found[0]):
+            return
+        need, word = found
+        thing = self._meeting(need)
+        self.adapt(M, "NeedNamesTheThing", ops.SetQuery("object", thing),
+                   f"'{word}' says what is wanted: {need.reason}")
+        self.modify(r, object=thing)
+
+    def _meeting(self, need: Need) -> str:
+        """What meets the need here: the house's first of its kinds, else its object."""
+        return next((k for k in need.kinds if self._here(k)), need.object)
+
+    def _here(self, word: str) -> bool:
+        return any(i.get("kind") == "object" for _, i in self.things_of(word))
+
+    def _not_here(self, need: Need) -> bool:
+        """Nothing in this house meets the need (no food): the robot says so and stops, rather
+        than offer it. A drink is the user model's to choose, so never this."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or need.task != "bring" or not need.object or need.object == "drink" \
+                or self._here(self._meeting(need)):
+            return False  # (a floor to vacuum, a door to close: the house's, not a thing)
+        what = need.object.replace("_", " ")
+        reason = f"{need.reason}, but the house has no {what} that I know of"
+        self.adapt(M, "NeedNotMet", ops.Say(f"Sorry, I know of no {what} in this house."), reason)
+        self.adapt(M, "NeedNotMet", ops.Stop(reason), reason)
+        return True
 
     @Rule(Phase(name="request"), AS.r << Request(category="", object=MATCH.obj & P(bool)),
           salience=55)
