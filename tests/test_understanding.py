@@ -456,3 +456,10 @@ def test_a_need_says_what_is_wanted_and_what_the_house_lacks_is_said(engine, kb,
     assert got == settled
     assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == said
     assert bool(stops) == bool(said)
+
+
+@pytest.mark.parametrize("text", ["vacuum everywhere", "vacuum the whole house",
+                                  "clean the entire flat"])
+def test_the_whole_house_is_done_a_room_at_a_time(engine, kb, text):
+    asks = interpret(engine, kb, "home", text)[1]
+    assert asks[0].text.startswith("I can do one room at a time. Which room first: ")

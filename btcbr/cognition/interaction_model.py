@@ -40,6 +40,8 @@ DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
+WHOLE_HOUSE = frozenset({"everywhere", "whole", "entire", "house", "everything", "rooms",
+                         "flat", "apartment", "home"})
 SOMETHING = frozenset({"something", "anything", "nothing", "stuff", "thing", "things"})
 # 'bring Bob a coke': a word between a verb of giving and a determiner names who receives it
 GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "grab", "carry",
@@ -285,8 +287,10 @@ class InteractionModel(RuleBase):
         if not rooms or (r["category"] == "guide" and not r["object"]):
             return
         word = unknown[0]
-        ask = ops.Ask(f"I do not know the {word}. Which room do you mean: {listed(rooms)}?",
-                      "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
+        text = (f"I can do one room at a time. Which room first: {listed(rooms)}?"
+                if word in WHOLE_HOUSE else  # "vacuum the whole house", "everywhere"
+                f"I do not know the {word}. Which room do you mean: {listed(rooms)}?")
+        ask = ops.Ask(text, "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
                       (*rooms, ""))
         self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house", "location",
                     f"there is no {word} in this house")
