@@ -463,3 +463,14 @@ def test_a_need_says_what_is_wanted_and_what_the_house_lacks_is_said(engine, kb,
 def test_the_whole_house_is_done_a_room_at_a_time(engine, kb, text):
     asks = interpret(engine, kb, "home", text)[1]
     assert asks[0].text.startswith("I can do one room at a time. Which room first: ")
+
+
+@pytest.mark.parametrize("text, offer", [
+    ("vacuum the bedroom tomorrow", "vacuum the bedroom"),
+    ("bring me a coke in ten minutes", "bring you a coke"),
+])
+def test_a_task_for_later_is_done_now_only_when_the_user_wants_it(engine, kb, text, offer):
+    asks = interpret(engine, kb, "home", text)[1]
+    assert [a.text for a in asks] == [f"I cannot keep a task for later. Shall I {offer} now?"]
+    assert interpret(engine, kb, "home", text, now="")[2]  # "no": nothing is done
+    assert not interpret(engine, kb, "home", "bring me a coke at 5 pm")[1]  # (a time of day)

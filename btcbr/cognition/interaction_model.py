@@ -40,6 +40,8 @@ DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
+LATER = frozenset({"later", "tomorrow", "tonight", "minutes", "minute", "hours", "hour",
+                   "afterwards", "soon", "weekend", "week"})  # a task for later, not now
 WHOLE_HOUSE = frozenset({"everywhere", "whole", "entire", "house", "everything", "rooms",
                          "flat", "apartment", "home"})
 SOMETHING = frozenset({"something", "anything", "nothing", "stuff", "thing", "things"})
@@ -506,6 +508,19 @@ class InteractionModel(RuleBase):
         self.settle(r, "ConfirmThrowingAway", ask, f"the {what} is not rubbish: thrown away, "
                     f"it is gone, so the user confirms it", "",
                     f"the user does not want the {what} thrown away")
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), words=MATCH.said),
+          salience=-15)
+    def not_later(self, r, c, said):
+        """'vacuum the bedroom tomorrow', 'bring me a coke in ten minutes': the robot cannot
+        keep a task for later; it does it now only if the user wants it now."""
+        if LATER.isdisjoint(said):
+            return
+        phrase = task_phrase(r)
+        ask = ops.Ask(f"I cannot keep a task for later. Shall I {phrase} now?", "yesno",
+                      ("yes", "no"), "now", ("yes", ""))
+        self.settle(r, "NotLater", ask, "the command asks for the task later, and the robot "
+                    "does what it is asked at once", "", "the user does not want it done now")
 
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
