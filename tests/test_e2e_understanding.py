@@ -87,10 +87,11 @@ def handed(kind: str, container: str = ""):
     return check
 
 
-def handed_to(kind: str, person: str):
+def handed_to(kind: str, person: str, name: str = ""):
     def check(robot, records):
-        held = {thing(robot, o).type for o, who in robot.given.items() if who == person}
-        assert kind in held, f"{person} holds {sorted(held) or 'nothing'}, not {kind}"
+        held = {o: thing(robot, o).type for o, who in robot.given.items() if who == person}
+        assert kind in held.values(), f"{person} holds {sorted(held) or 'nothing'}, not {kind}"
+        assert not name or name in held, f"{person} holds {sorted(held)}, not {name}"
     return check
 
 
@@ -253,6 +254,8 @@ ROWS = [
     ("cabin", "put the wrapper in the recycling bin", (), "young-adult",
      thrown("wrapper", "recycling_bin")),
     ("cabin", "come here", (), "young-adult", arrived(near="user")),
+    ("cabin", "bring me the newspaper from the bedroom", (), "young-adult",
+     handed_to("newspaper", "user", name="old_newspaper")),  # (of two, the one named there)
     ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
     ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
     ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),

@@ -30,6 +30,7 @@ from btcbr.cognition.rulebase import (
     SPILLABLE,
     RuleBase,
     served,
+    spoken,
 )
 from btcbr.cognition.understand import asks_nothing, understand
 from btcbr.dialogue import Question
@@ -52,10 +53,6 @@ DETERMINERS = frozenset({"a", "an", "the", "some", "my", "his", "her", "their", 
                          "this", "that"})
 PARTICLES = frozenset({"along", "around", "round", "forward", "together", "inside", "outside"})
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
-
-
-def spoken(word: str) -> str:
-    return word.replace("_", " ")
 
 
 def listed(words: list[str], last: str = "or") -> str:

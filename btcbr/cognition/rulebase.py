@@ -68,6 +68,11 @@ def article(word: str) -> str:
     return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
 
 
+def spoken(word: str) -> str:
+    """A name as said: 'living_room' -> 'living room'."""
+    return word.replace("_", " ")
+
+
 def served(obj: str, container: str) -> str:
     """ "a can of coke", "a book" """
     obj = obj.replace("_", " ")

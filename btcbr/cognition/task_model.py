@@ -24,6 +24,7 @@ from btcbr.cognition.rulebase import (
     article,
     grasp_action,
     served,
+    spoken,
 )
 from btcbr.rtdl.model import AtomicAction, SubTask
 
@@ -93,6 +94,25 @@ class TaskModel(RuleBase):
             self.adapt(M, "RetargetToQueryLocation", ops.RetargetObject(old, new), reason)
         self.adapt(M, "RetargetToQueryLocation", ops.SetFeature("location", new), reason)
         self.modify(case, location=new)
+
+    @Rule(Phase(name="plan"),
+          CaseFeatures(category=P(lambda c: c in FETCHED), object=MATCH.obj & P(bool)),
+          Wanted(location=MATCH.place & P(bool)), salience=22)
+    def the_one_in_the_named_place(self, obj, place):
+        """'bring me the newspaper from the bedroom' where the house has two: the one there,
+        by its name (the other was brought, and the goal - a newspaper in hand - held)."""
+        things = [n for n, i in self.things_of(obj) if i.get("kind") == "object"]
+        if len(things) < 2 or any(r.rule == "TheOneInTheNamedPlace" for r in self.records):
+            return  # (once: the case's feature stays the kind, which the other rules read)
+        there = [n for n in things if self.facts_in.room_of(n) == self.facts_in.room_of(place)
+                 or self.facts_in.knowledge[n].get("on") == place]
+        if not there or obj in there:
+            return
+        name = there[0]
+        reason = (f"the house has {len(things)} {spoken(obj)}s and the user named the "
+                  f"{spoken(place)}: the {spoken(name)} is there")
+        self.adapt(M, "TheOneInTheNamedPlace", ops.RetargetObject(obj, name), reason)
+        self.adapt(M, "TheOneInTheNamedPlace", ops.SetFeature("object", name), reason)
 
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(category="go", location=MATCH.loc),
           Wanted(location=""), salience=25)
