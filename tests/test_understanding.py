@@ -441,3 +441,36 @@ def test_going_nowhere_asks_where_and_coming_goes_to_the_user(engine, kb):
     assert interpret(engine, kb, "cabin", "come here")[1] == []
     assert interpret(engine, kb, "cabin", "go to the charging pad")[0] == {
         "category": "dock", "location": ""}  # the house's dock: docking
+
+
+@pytest.mark.parametrize("house, text, settled, said", [
+    ("home", "get me something to read", {"object": "book"}, []),
+    ("loft", "get me something to eat", {"object": "apple"}, []),  # the house's food
+    ("home", "I am hungry", {}, ["Sorry, I know of no food in this house."]),
+    ("home", "my room is dirty", {"category": "vacuum", "object": "floor",
+                                  "location": "living_room"}, []),  # ('room': no second place)
+])
+def test_a_need_says_what_is_wanted_and_what_the_house_lacks_is_said(engine, kb, house, text,
+                                                                    settled, said):
+    got, asks, stops, records = interpret(engine, kb, house, text)
+    assert got == settled
+    assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == said
+    assert bool(stops) == bool(said)
+
+
+@pytest.mark.parametrize("text", ["vacuum everywhere", "vacuum the whole house",
+                                  "clean the entire flat"])
+def test_the_whole_house_is_done_a_room_at_a_time(engine, kb, text):
+    asks = interpret(engine, kb, "home", text)[1]
+    assert asks[0].text.startswith("I can do one room at a time. Which room first: ")
+
+
+@pytest.mark.parametrize("text, offer", [
+    ("vacuum the bedroom tomorrow", "vacuum the bedroom"),
+    ("bring me a coke in ten minutes", "bring you a coke"),
+])
+def test_a_task_for_later_is_done_now_only_when_the_user_wants_it(engine, kb, text, offer):
+    asks = interpret(engine, kb, "home", text)[1]
+    assert [a.text for a in asks] == [f"I cannot keep a task for later. Shall I {offer} now?"]
+    assert interpret(engine, kb, "home", text, now="")[2]  # "no": nothing is done
+    assert not interpret(engine, kb, "home", "bring me a coke at 5 pm")[1]  # (a time of day)

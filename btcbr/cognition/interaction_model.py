@@ -30,6 +30,7 @@ from btcbr.cognition.rulebase import (
     SPILLABLE,
     RuleBase,
     served,
+    spoken,
 )
 from btcbr.cognition.understand import asks_nothing, understand
 from btcbr.dialogue import Question
@@ -40,6 +41,11 @@ DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
+LATER = frozenset({"later", "tomorrow", "tonight", "minutes", "minute", "hours", "hour",
+                   "afterwards", "soon", "weekend", "week"})  # a task for later, not now
+WHOLE_HOUSE = frozenset({"everywhere", "whole", "entire", "house", "everything", "rooms",
+                         "flat", "apartment", "home"})
+SOMETHING = frozenset({"something", "anything", "nothing", "stuff", "thing", "things"})
 # 'bring Bob a coke': a word between a verb of giving and a determiner names who receives it
 GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "grab", "carry",
                     "serve", "deliver"})
@@ -47,10 +53,6 @@ DETERMINERS = frozenset({"a", "an", "the", "some", "my", "his", "her", "their", 
                          "this", "that"})
 PARTICLES = frozenset({"along", "around", "round", "forward", "together", "inside", "outside"})
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
-
-
-def spoken(word: str) -> str:
-    return word.replace("_", " ")
 
 
 def listed(words: list[str], last: str = "or") -> str:
@@ -235,7 +237,8 @@ class InteractionModel(RuleBase):
             after = words[i + 1] if i + 1 < len(words) else ""
             if (word in unknown and word != me and word.isalpha() and word not in PARTICLES
                     and (before in GIVING and after in DETERMINERS
-                         or before == "to" and not after)):
+                         or before == "to" and not after
+                         and (i < 2 or words[i - 2] not in SOMETHING))):  # ("... to read")
                 reason = f"the command gives the thing to '{word}', whom I do not know here"
                 self.adapt(M, "UnknownReceiver", ops.Say(
                     f"Sorry, I do not know who or where '{word}' is in this house."), reason)
@@ -252,7 +255,9 @@ class InteractionModel(RuleBase):
         for feature, kinds in (("location", ("room", "furniture")), ("object", ("object",))):
             first = r[feature]
             more = [w for w in unknown if knowledge.get(w, NOTHING).get("kind") in kinds
-                    or feature == "object" and self.facts_in.of_type(w)]
+                    or feature == "object" and any(knowledge[n].get("kind") == "object"
+                                                   for n in self.facts_in.of_type(w))]
+            # ("my room is dirty": 'room' is the type of every room, no second thing)
             if first and more:
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")
@@ -281,8 +286,10 @@ class InteractionModel(RuleBase):
         if not rooms or (r["category"] == "guide" and not r["object"]):
             return
         word = unknown[0]
-        ask = ops.Ask(f"I do not know the {word}. Which room do you mean: {listed(rooms)}?",
-                      "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
+        text = (f"I can do one room at a time. Which room first: {listed(rooms)}?"
+                if word in WHOLE_HOUSE else  # "vacuum the whole house", "everywhere"
+                f"I do not know the {word}. Which room do you mean: {listed(rooms)}?")
+        ask = ops.Ask(text, "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
                       (*rooms, ""))
         self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house", "location",
                     f"there is no {word} in this house")
@@ -498,6 +505,19 @@ class InteractionModel(RuleBase):
         self.settle(r, "ConfirmThrowingAway", ask, f"the {what} is not rubbish: thrown away, "
                     f"it is gone, so the user confirms it", "",
                     f"the user does not want the {what} thrown away")
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), words=MATCH.said),
+          salience=-15)
+    def not_later(self, r, c, said):
+        """'vacuum the bedroom tomorrow', 'bring me a coke in ten minutes': the robot cannot
+        keep a task for later; it does it now only if the user wants it now."""
+        if LATER.isdisjoint(said):
+            return
+        phrase = task_phrase(r)
+        ask = ops.Ask(f"I cannot keep a task for later. Shall I {phrase} now?", "yesno",
+                      ("yes", "no"), "now", ("yes", ""))
+        self.settle(r, "NotLater", ask, "the command asks for the task later, and the robot "
+                    "does what it is asked at once", "", "the user does not want it done now")
 
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
