@@ -555,7 +555,9 @@ class Roadmap:
             bound = bound.take(order)
             found, at, size = best, 0, ROWS_AT_ONCE
             while at < len(order) and bound[at] < found:  # the most promising nodes first
-                take = order[at:at + size][bound[at:at + size] < found]
+                take = order[at:at + size]
+                if found < math.inf:
+                    take = take[bound[at:at + size] < found]
                 at, size = at + size, size * 4
                 # each node's ends by distance in cells (di * di + dj * dj), ties by index:
                 # keyed by distance * m + index
@@ -623,7 +625,7 @@ class Roadmap:
         g, nodes = self.grid, self.nodes
         _, counts, ok = g._probes_free(nodes.take(via, axis=0), ends, True)
         rows = np.flatnonzero(ok)
-        at, size = 0, 2
+        at, size = 0, 1
         while at < len(rows):
             k = rows[at:at + size]
             vk = via.take(k)

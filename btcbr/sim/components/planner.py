@@ -61,7 +61,7 @@ class Planner:
         for name, body in h.scene.objects.items():
             if name == self.body.held or name in h.given or name in ignore:
                 continue
-            lo, hi = p.getAABB(body, physicsClientId=h.client)
+            lo, hi = p.getAABB(body, -1, h.client)  # (positional: parsed faster)
             if lo[2] < 0.1:
                 rects.append((lo[0], lo[1], hi[0], hi[1]))
         return rects + self.forbidden
