@@ -140,10 +140,14 @@ def request(query: Said, retrieved: Case, final: Case, knowledge: Knowledge) -> 
 
     person = next((p for p in (query.user, final.context.user)
                    if knowledge.get(p, {}).get("kind") == "person"), "")
+    def named(word: str) -> str:  # "user": the house's name for them
+        return str(knowledge.get(word, {}).get("alias_of", word))
+
+    person = named(person)
     targets = tuple(n for st in final.subtasks for n in (st.target, st.object) if n)
     return Request(
         category=query.category or final.category,
-        object=feature("object", lambda c: c.object),
+        object=named(feature("object", lambda c: c.object)),
         container=feature("container", lambda c: c.container),
         place=feature("location", lambda c: c.context.location),
         destination=query.destination, person="" if query.destination else person,

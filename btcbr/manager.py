@@ -24,6 +24,7 @@ from btcbr.casebase import CaseBase, Duplicate, Match, Queued, parse
 from btcbr.casebase.command import check_command
 from btcbr.casebase.teach import FORMAT_HELP
 from btcbr.cognition import Adaptation, CognitiveEngine, Facts, ops
+from btcbr.cognition.profiles import as_known
 from btcbr.cognition.request import Request
 from btcbr.cognition.understand import cancels
 from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, TaskTree, compile_case
@@ -147,7 +148,7 @@ class Run:
     # -- planning ---------------------------------------------------------------------------
     def _begin(self) -> None:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
-        knowledge = self.robot.knowledge()
+        knowledge = as_known(self.profile, self.robot.knowledge())  # ("user": who commands)
         self.query = parse(self.command, self.manager.casebase.vocabulary.for_house(knowledge))
         self.facts = Facts(profile={"id": self.user, **self.profile},
                            capabilities=self.robot.capabilities(),
@@ -325,8 +326,9 @@ class Run:
     def _verify(self) -> None:
         """The tree succeeded: does the goal hold in the world? Only then is the run a success."""
         assert self.retrieved is not None  # a run that compiled a case retrieved one
-        req = goals.request(self.query, self.retrieved, self.compiled.case, self.robot.knowledge())
-        verdict = goals.verify(req, self.robot.knowledge(), self._before,
+        knowledge = self.facts.knowledge
+        req = goals.request(self.query, self.retrieved, self.compiled.case, knowledge)
+        verdict = goals.verify(req, knowledge, self._before,
                                self.robot.world_state())
         self.trace.add(self.t, "verify", category=req.category, holds=verdict.holds,
                        check=verdict.check, sense=verdict.sense, done=verdict.done,

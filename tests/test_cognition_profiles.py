@@ -66,3 +66,16 @@ def test_another_file_via_path(tmp_path):
     gran = load_profiles(path).user("gran")
     assert gran == {"id": "gran", "name": "gran", "age": 90, "language": "en",
                     "forbidden": ("bedroom",)}
+
+
+def test_the_user_is_the_house_person_the_profile_names_or_its_only_one():
+    from btcbr.cognition.profiles import as_known
+
+    alex = {"id": "young-adult", "name": "Alex"}
+    person = {"kind": "person", "type": "person", "room": "hall"}
+    named = {"alex": person, "dad": {**person, "room": "box_room"}}
+    assert as_known(alex, named)["user"] == {**person, "alias_of": "alex"}
+    assert as_known({"id": "gran", "name": "Gran"}, {"nina": person})["user"]["alias_of"] == "nina"
+    assert "user" not in as_known({"id": "gran", "name": "Gran"}, named)  # two, neither
+    house = {"user": person, "alex": person}
+    assert as_known(alex, house) is house  # the house says who the user is

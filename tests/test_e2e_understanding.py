@@ -259,9 +259,11 @@ ROWS = [
     ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
     ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
     ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),
-    # flatshare: a tall bottle on a 0.9 m worktop, the user behind a coffee table
-    ("flatshare", "bring me a lemonade", (), "young-adult", handed("lemonade", "bottle")),
-    ("flatshare", "bring me the remote", (), "young-adult", handed("remote")),
+    # flatshare: a tall bottle on a 0.9 m worktop, the user (called alex) behind a coffee table
+    ("flatshare", "bring me a lemonade", (), "young-adult", handed_to("lemonade", "alex")),
+    ("flatshare", "bring me the remote", (), "young-adult", handed_to("remote", "alex")),
+    ("flatshare", "come here", (), "young-adult", arrived(near="alex")),  # (the user is alex)
+    ("flatshare", "take me to the wc", (), "young-adult", guided("alex", "wc")),
     ("flatshare", "take the coffee to dad", ("yes",), "young-adult", handed_to("coffee", "dad")),
 ]
 

@@ -106,3 +106,19 @@ def _check(uid: str, row: Any, file: Path, line: int | None = None) -> dict[str,
                   "use name, age, language, preferred_drink, preferred_container, handover, "
                   "forbidden")
     return profile
+
+
+def as_known(profile: Mapping[str, Any], knowledge: Mapping[str, Mapping[str, Any]]
+             ) -> Mapping[str, Mapping[str, Any]]:
+    """The house's knowledge with the commanding user under the name the cases use, "user":
+    a house that calls its people by name ("alex", "dad") has no "user". The user is the
+    person named as the profile names them (or by its id), else the house's only person; the
+    entry says whose it is (`alias_of`). Unchanged when the house has a "user" or none fits."""
+    if "user" in knowledge:
+        return knowledge
+    people = [n for n, i in knowledge.items() if i.get("kind") == "person"]
+    names = {str(profile.get(k, "")).strip().lower().replace(" ", "_") for k in ("name", "id")}
+    me = next((n for n in people if n.lower() in names), people[0] if len(people) == 1 else "")
+    if not me:
+        return knowledge
+    return {**knowledge, "user": {**knowledge[me], "alias_of": me}}

@@ -96,6 +96,27 @@ class UserModel(RuleBase):
         manner, reason = receiver_manner(st.target, dict(p))
         self.adapt(M, "HandoverManner", ops.SetParameter(step.id, manner, "HandOver"), reason)
 
+    @Rule(Phase(name="plan"), salience=-100)
+    def the_user_by_name(self):
+        """The case's "user" is the house's name for the one who commands ('alex'): the robot
+        goes to and hands over to that person. Last, after every rule that names the user."""
+        assert self.case is not None
+        named = {n for st in self.case.subtasks for n in (st.target, st.object)}
+        if "user" not in named | {self.case.context.user}:
+            return
+        me = self.facts_in.knowledge.get("user", {}).get("alias_of")
+        if me:
+            reason = f"the user is {me} in this house"
+            self.adapt(M, "TheUserByName", ops.RetargetObject("user", me), reason)
+            if self.case.context.user == "user":
+                self.adapt(M, "TheUserByName", ops.SetFeature("user", me), reason)
+        elif self.facts_in.knowledge and "user" not in self.facts_in.knowledge and \
+                "user" in named:
+            reason = "the task goes to the user, and none of the people here is known as them"
+            self.adapt(M, "TheUserByName", ops.Say(
+                "Sorry, I do not know which of the people in this house you are."), reason)
+            self.adapt(M, "TheUserByName", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), StepFact(name="HandOver", value="", id=MATCH.step),
           NOT(StepFact(name="ConsultUserProfile")), AS.p << Profile())
     def handover_manner_unconsulted(self, step, p):
