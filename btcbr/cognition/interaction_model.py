@@ -97,6 +97,13 @@ class InteractionModel(RuleBase):
             if r[feature] != value:
                 self.modify(r, **{feature: value})
 
+    def requery(self, r, rule: str, reason: str, **changes: str) -> None:
+        """Change the request: a record per feature, and the fact at once (one change per
+        firing: a fact made in a firing cannot be retracted in it)."""
+        for name, value in changes.items():
+            self.adapt(M, rule, ops.SetQuery(name, value), reason)
+        self.modify(r, **changes)
+
     @Rule(Phase(name="request"), Request(words=MATCH.words, category=MATCH.c), salience=90)
     def nothing_asked(self, words, c):
         """'don't vacuum the bedroom', 'never mind', 'thank you': the command asks for nothing
@@ -137,10 +144,8 @@ class InteractionModel(RuleBase):
         a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
         if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
             return
-        reason = f"the {spoken(where)} is a bin: what goes into it is thrown away"
-        self.adapt(M, "PutInTheBin", ops.SetQuery("category", "throw"), reason)
-        self.adapt(M, "PutInTheBin", ops.SetQuery("destination", ""), reason)
-        self.modify(r, category="throw", destination="")
+        self.requery(r, "PutInTheBin", f"the {spoken(where)} is a bin: what goes into it is "
+                     f"thrown away", category="throw", destination="")
 
     @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
           salience=75)
@@ -156,11 +161,10 @@ class InteractionModel(RuleBase):
         if not held:
             return
         reason = f"the house has no {spoken(obj)} but {listed(held)} in one"
-        self.adapt(M, "ThingByItsContainer", ops.SetQuery("container", obj), reason)
         if len(held) == 1:
-            self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", held[0]), reason)
-            self.modify(r, object=held[0], container=obj)
+            self.requery(r, "ThingByItsContainer", reason, container=obj, object=held[0])
             return
+        self.adapt(M, "ThingByItsContainer", ops.SetQuery("container", obj), reason)
         topic = "held_in_" + obj
         chosen = self.facts_in.decided.get(topic)
         if chosen:  # (one change of the request: a fact made in a firing is not retracted in it)
@@ -457,10 +461,8 @@ class InteractionModel(RuleBase):
         where the robot docks (no word list knows what a house calls it)."""
         if self.facts_in.knowledge.get(where, NOTHING).get("type") != "dock":
             return
-        reason = f"the {spoken(where)} is the robot's dock: going there is docking"
-        self.adapt(M, "GoToTheDock", ops.SetQuery("category", "dock"), reason)
-        self.adapt(M, "GoToTheDock", ops.SetQuery("location", ""), reason)
-        self.modify(r, category="dock", location="")
+        self.requery(r, "GoToTheDock", f"the {spoken(where)} is the robot's dock: going there "
+                     f"is docking", category="dock", location="")
 
     @Rule(Phase(name="request"), AS.r << Request(category="go", location="", unknown=(),
                                                  absent=()), salience=59)
@@ -483,10 +485,8 @@ class InteractionModel(RuleBase):
         room or its floor is vacuumed)."""
         if not any(i.get("kind") == "object" for _, i in self.things_of(obj)):
             return
-        self.adapt(M, "ClearAwayAThing", ops.SetQuery("category", "throw"),
-                   f"the command cleans up the {spoken(obj)}, a thing: it is thrown away, "
-                   f"not vacuumed")
-        self.modify(r, category="throw")
+        self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
+                     f"it is thrown away, not vacuumed", category="throw")
 
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
