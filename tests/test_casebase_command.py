@@ -188,3 +188,12 @@ def test_going_is_the_robots_own_move_unless_another_verb_says_why(text, categor
 def test_place_puts_a_thing_where_it_says_as_put_does():
     q = parse("place the book on the desk")
     assert (q.category, q.object, q.destination) == ("bring", "book", "desk")
+
+
+@pytest.mark.parametrize("text, container", [
+    ("can I have a coke", ""), ("can you bring me a coke", ""),
+    ("bring me a can of coke", "can"), ("throw the can away", ""),  # (the can is the object)
+])
+def test_can_asking_is_no_can(text, container):
+    q = parse(text)
+    assert q.container == container and q.object in ("coke", "can")

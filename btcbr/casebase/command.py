@@ -54,9 +54,9 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     absent: list[str] = []
     preposition = ""  # the last one since the last word placed ("to" in "to the kitchen")
     for i, token in enumerate(tokens):
-        if token in vocab.drop:
+        if token in vocab.drop or token in _MODALS and tokens[i + 1:i + 2] in _ASKER:
             preposition = token if token in _PREPOSITIONS else preposition
-            continue
+            continue  # ("can I have a coke": no can)
         word = _canonical(token, vocab)
         after = tokens[i + 1] if i + 1 < len(tokens) else ""
         before = tokens[i - 1] if i else ""
@@ -105,6 +105,8 @@ def _is_verb(token: str, vocab: Vocabulary) -> bool:
 
 
 _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a place
+_MODALS = frozenset({"can"})  # a word that is a thing but for a question ("can you ...")
+_ASKER = (["i"], ["you"], ["we"], ["u"], ["someone"], ["somebody"])
 # A room or piece of furniture after one of these is where a carried thing goes ("bring the
 # coke to the kitchen", "put the cup on the desk"), not where the task happens ("the coke in
 # the kitchen", "from the kitchen"): "on" and "in" say so only after a verb of putting.
