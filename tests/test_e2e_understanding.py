@@ -141,6 +141,14 @@ def arrived(room: str = "", near: str = ""):
     return check
 
 
+def both(*checks):
+    def check(robot, records):
+        for each in checks:
+            each(robot, records)
+    check.__qualname__ = checks[0].__qualname__
+    return check
+
+
 def moved(obj: str):
     def check(robot, records):
         (x, y, _), _ = robot.body_pose(robot.scene.objects[obj])
@@ -264,7 +272,8 @@ ROWS = [
     ("flatshare", "bring me the remote", (), "young-adult", handed_to("remote", "alex")),
     ("flatshare", "come here", (), "young-adult", arrived(near="alex")),  # (the user is alex)
     ("flatshare", "take me to the wc", (), "young-adult", guided("alex", "wc")),
-    ("flatshare", "take the coffee to dad", ("yes",), "young-adult", handed_to("coffee", "dad")),
+    ("flatshare", "take the coffee to dad", ("yes",), "young-adult",  # in his room, the door
+     both(handed_to("coffee", "dad"), arrived(room="box_room"))),  # opened: not through a wall
 ]
 
 

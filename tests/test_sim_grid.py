@@ -416,6 +416,29 @@ def test_hypot_within_says_what_hypot_says(lo, hi, seed):
     assert (hypot_within(column, row, lo, hi) == ((d >= lo) & (d <= hi))).all()
 
 
+def reference_in_sight(planner, xs, ys, target):
+    """Point by point, the line to `target` crosses no wall or door (Liang-Barsky clipping
+    against each footprint; a line that only touches one does not cross it)."""
+    house = planner.house
+    barriers = planner.walls + [house.aabb_rect(b) for b in house.scene.doors.values()]
+    seen = np.ones(xs.shape, dtype=bool)
+    for k in np.ndindex(xs.shape):
+        px, py = float(xs[k]), float(ys[k])
+        for x0, y0, x1, y1 in barriers:
+            lo, hi, crossed = 0.0, 1.0, True
+            for p, d, a, b in ((px, target[0] - px, x0, x1), (py, target[1] - py, y0, y1)):
+                if d == 0:
+                    if not a < p < b:
+                        crossed = False
+                    continue
+                t0, t1 = sorted(((a - p) / d, (b - p) / d))
+                lo, hi = max(lo, t0), min(hi, t1)
+            if crossed and lo < hi:
+                seen[k] = False
+                break
+    return seen
+
+
 def reference_goal_window(planner, grid, kind, name, xy):
     """`Planner.goal_window`'s cells as it defined them with np.hypot distances, plainly (the
     kinds whose bounds `hypot_within` now checks)."""
@@ -432,6 +455,9 @@ def reference_goal_window(planner, grid, kind, name, xy):
                                rect[3] + reach))
     xs, ys = np.broadcast_arrays(xs, ys)
     free = ~grid.blocked[win]
+    if kind in ("object", "person") or wide:  # what is behind a wall or a shut door: no goal
+        free &= reference_in_sight(planner, xs, ys, ((rect[0] + rect[2]) / 2,
+                                                     (rect[1] + rect[3]) / 2))
     d = np.hypot(xs - xy[0], ys - xy[1])
     if kind == "object":
         ring = free & (d >= lo) & (d <= hi)

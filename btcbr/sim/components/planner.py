@@ -95,11 +95,14 @@ class Planner:
 
     def _goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
                      ) -> tuple[tuple[tuple[slice, slice], np.ndarray], tuple[float, float], float]:
-        def near(reach: float, rect: Rect | None = None
+        def near(reach: float, rect: Rect | None = None, sight: bool = True
                  ) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray, np.ndarray]:
             r = rect or (xy[0], xy[1], xy[0], xy[1])
             win, xs, ys = g.window((r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach))
-            return win, xs, ys, g.free_cells()[win]
+            free = g.free_cells()[win]
+            if sight:  # not behind a wall or a shut door: a hand-over or a grasp through it
+                free = free & self.in_sight(xs, ys, ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2))
+            return win, xs, ys, free
 
         b = self.belief
         if kind == "object":
@@ -125,7 +128,7 @@ class Planner:
         if kind == "furniture":
             f = b.furniture(name)
             if f.floor:
-                win, xs, ys, free = near(0.08)
+                win, xs, ys, free = near(0.08, sight=False)
                 return (win, free & hypot_within(xs - xy[0], ys - xy[1], 0.0, 0.08)), xy, 0.08
             win, xs, ys, free = near(0.55, f.rect)
             reach = max(f.size[0], f.size[1]) / 2
@@ -140,7 +143,7 @@ class Planner:
             return (win, ring), xy, 0.55 + reach
         if kind == "door":
             door = b.door(name)
-            win, xs, ys, free = near(1.0)
+            win, xs, ys, free = near(1.0, sight=False)
             here = self.world.room_at(self.body.pose[0], self.body.pose[1])
             side = np.ones_like(free)
             if here in door.rooms:
@@ -152,13 +155,42 @@ class Planner:
             return (win, free & side & hypot_within(xs - xy[0], ys - xy[1], 0.6, 1.0)), xy, 1.0
         r = b.room(name)
         x0, y0, x1, y1 = r.rect
-        win, xs, ys, free = near(0.0, r.rect)
+        win, xs, ys, free = near(0.0, r.rect, sight=False)
         inside = free & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
         if not inside.any():
             return (win, inside), xy, 0.0
         d = np.hypot(xs - xy[0], ys - xy[1])
         best = d[inside].min()
         return (win, inside & (d <= best + 0.3)), xy, best + 0.3
+
+    def in_sight(self, xs: np.ndarray, ys: np.ndarray, target: tuple[float, float]
+                 ) -> np.ndarray:
+        """Which of the points (xs, ys, broadcast) see `target` past the walls and the doors
+        as they stand: the straight line between crosses none of their footprints (touching a
+        corner is no crossing). Only the walls near the points are looked at."""
+        xs, ys = np.broadcast_arrays(xs, ys)
+        seen = np.ones(xs.shape, dtype=bool)
+        lo_x, hi_x = min(xs.min(), target[0]), max(xs.max(), target[0])
+        lo_y, hi_y = min(ys.min(), target[1]), max(ys.max(), target[1])
+        h = self.house
+        barriers = self.walls + [h.aabb_rect(body) for body in h.scene.doors.values()]
+        dx, dy = target[0] - xs, target[1] - ys
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for x0, y0, x1, y1 in barriers:
+                if x0 > hi_x or x1 < lo_x or y0 > hi_y or y1 < lo_y:
+                    continue
+                enter = np.zeros(xs.shape)
+                leave = np.ones(xs.shape)
+                for at, d, a, b in ((xs, dx, x0, x1), (ys, dy, y0, y1)):
+                    t0, t1 = (a - at) / d, (b - at) / d
+                    along = d == 0  # parallel to the slab: inside it or never
+                    inside = (at > a) & (at < b)
+                    enter = np.maximum(enter, np.where(along, np.where(inside, 0, 2),
+                                                       np.minimum(t0, t1)))
+                    leave = np.minimum(leave, np.where(along, np.where(inside, 1, -1),
+                                                       np.maximum(t0, t1)))
+                seen &= ~(enter < leave)
+        return seen
 
     def plan(self, kind: str, name: str, xy: tuple[float, float],
              ignore: tuple[str, ...] = ()) -> tuple[Path | None, str]:

@@ -194,12 +194,13 @@ class ManipulationSkills(SkillSet):
             xs, ys = g.centres()
             d = np.hypot(xs - px, ys - py)
             here = (self.body.pose[0], self.body.pose[1])
-            ring = ~g.blocked & (d >= stand - 0.05) & (d <= stand + 0.08)
+            free = ~g.blocked & self.planner.in_sight(xs, ys, (px, py))  # (not through a wall)
+            ring = free & (d >= stand - 0.05) & (d <= stand + 0.08)
             raw = g.astar(here, ring, (px, py), stand + 0.08) if ring.any() else None
             if raw is None:  # furniture keeps the base from the manner's distance: anywhere
                 # the hand still reaches them from (beside the table, not across it)
                 reach = REACH + ARM_MOUNT[0] + pe.radius + HAND_GAP - 0.05
-                near = ~g.blocked & (d >= stand - 0.05) & (d <= reach)
+                near = free & (d >= stand - 0.05) & (d <= reach)
                 raw = g.astar(here, near, (px, py), reach) if near.any() else None
             if raw is not None:
                 yield from self.base.follow(g.smooth(raw), speed)
