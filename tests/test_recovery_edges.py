@@ -78,6 +78,7 @@ CASES = {
     "pull-box": ("pull the box", (), lambda r: _moved(r, "box")),
     "wait-for-command": ("wait for my command", (), lambda r: _facing(r, "user")),
     "go-to-dock": ("go to your dock", (), lambda r: r.docked()),
+    "go-to-room": ("go to the kitchen", (), lambda r: r.world_state().base_room == "kitchen"),
 }
 
 #: (case, edge STEP) -> why no injected fault reaches it
