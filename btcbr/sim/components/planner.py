@@ -19,6 +19,7 @@ from btcbr.sim.pb import p
 from btcbr.sim.scene import ARM_MOUNT
 
 INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
+EDGE = 0.2  # a wall within this of the house's bounds is an outer wall
 # how far from a thing on furniture the base may stand when nearer is blocked: the arm's
 # reach from its mount, ahead of the base's centre, less a margin for the grasp's approach
 STRETCH = REACH + ARM_MOUNT[0] - 0.03
@@ -38,6 +39,12 @@ class Planner:
         self.goal: tuple[float, float, float] | None = None  # x, y, yaw at the path's end
         # what never moves (the world's walls, furniture, zones and rooms), read once
         self.walls = [wall.rect for wall in self.world.walls]
+        x0, y0, x1, y1 = self.world.bounds  # the walls that part rooms (one along the house's
+        # edge parts no two points inside it)
+        self.inner_walls = [r for r in self.walls
+                            if not (r[2] <= x0 + EDGE or r[0] >= x1 - EDGE
+                                    or r[3] <= y0 + EDGE or r[1] >= y1 - EDGE)]
+        self._doors: tuple[tuple, list[Rect]] = ((), [])
         self.furniture = [(f.name, f.rect) for f in self.world.furniture if not f.floor]
         self.forbidden = [f.rect for f in self.world.forbidden]
         self.bounds, self.rooms = self.world.bounds, [r.rect for r in self.world.rooms]
@@ -98,10 +105,12 @@ class Planner:
         def near(reach: float, rect: Rect | None = None, sight: bool = True
                  ) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray, np.ndarray]:
             r = rect or (xy[0], xy[1], xy[0], xy[1])
-            win, xs, ys = g.window((r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach))
+            around = (r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach)
+            win, xs, ys = g.window(around)
             free = g.free_cells()[win]
             if sight:  # not behind a wall or a shut door: a hand-over or a grasp through it
-                free = free & self.in_sight(xs, ys, ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2))
+                free = free & self.in_sight(xs, ys, ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2),
+                                            around)
             return win, xs, ys, free
 
         b = self.belief
@@ -163,34 +172,41 @@ class Planner:
         best = d[inside].min()
         return (win, inside & (d <= best + 0.3)), xy, best + 0.3
 
-    def in_sight(self, xs: np.ndarray, ys: np.ndarray, target: tuple[float, float]
-                 ) -> np.ndarray:
+    def in_sight(self, xs: np.ndarray, ys: np.ndarray, target: tuple[float, float],
+                 around: Rect | None = None) -> np.ndarray | bool:
         """Which of the points (xs, ys, broadcast) see `target` past the walls and the doors
         as they stand: the straight line between crosses none of their footprints (touching a
-        corner is no crossing). Only the walls near the points are looked at."""
-        xs, ys = np.broadcast_arrays(xs, ys)
-        seen = np.ones(xs.shape, dtype=bool)
-        lo_x, hi_x = min(xs.min(), target[0]), max(xs.max(), target[0])
-        lo_y, hi_y = min(ys.min(), target[1]), max(ys.max(), target[1])
-        h = self.house
-        barriers = self.walls + [h.aabb_rect(body) for body in h.scene.doors.values()]
-        dx, dy = target[0] - xs, target[1] - ys
+        corner is no crossing; Liang-Barsky clipping, all footprints at once). Only those in
+        `around` (a rect holding the points and the target; by default their bounds) are
+        looked at: True when there are none (a room's middle)."""
+        lo_x, lo_y, hi_x, hi_y = around or (
+            min(float(xs.min()), target[0]), min(float(ys.min()), target[1]),
+            max(float(xs.max()), target[0]), max(float(ys.max()), target[1]))
+        rects = [r for r in (*self.inner_walls, *self.door_rects())
+                 if r[0] < hi_x and r[2] > lo_x and r[1] < hi_y and r[3] > lo_y]
+        if not rects:
+            return True
+        box = np.asarray(rects)[:, :, None, None]  # (barrier, x0 y0 x1 y1, points...)
+        enter, leave = 0.0, 1.0
         with np.errstate(divide="ignore", invalid="ignore"):
-            for x0, y0, x1, y1 in barriers:
-                if x0 > hi_x or x1 < lo_x or y0 > hi_y or y1 < lo_y:
-                    continue
-                enter = np.zeros(xs.shape)
-                leave = np.ones(xs.shape)
-                for at, d, a, b in ((xs, dx, x0, x1), (ys, dy, y0, y1)):
-                    t0, t1 = (a - at) / d, (b - at) / d
-                    along = d == 0  # parallel to the slab: inside it or never
-                    inside = (at > a) & (at < b)
-                    enter = np.maximum(enter, np.where(along, np.where(inside, 0, 2),
-                                                       np.minimum(t0, t1)))
-                    leave = np.minimum(leave, np.where(along, np.where(inside, 1, -1),
-                                                       np.maximum(t0, t1)))
-                seen &= ~(enter < leave)
-        return seen
+            for at, to, a, b in ((xs, target[0], box[:, 0], box[:, 2]),
+                                 (ys, target[1], box[:, 1], box[:, 3])):
+                d = to - at
+                t0, t1 = (a - at) / d, (b - at) / d
+                inside = (at > a) & (at < b)  # (parallel to the slab: inside it, or never)
+                enter = np.maximum(enter, np.where(d == 0, np.where(inside, 0.0, 2.0),
+                                                   np.minimum(t0, t1)))
+                leave = np.minimum(leave, np.where(d == 0, np.where(inside, 1.0, -1.0),
+                                                   np.maximum(t0, t1)))
+        return ~np.logical_or.reduce(enter < leave, axis=0)
+
+    def door_rects(self) -> list[Rect]:
+        """The doors' footprints as they stand now (asked anew when a door has moved)."""
+        state = tuple(self.house.door_open.values())
+        if self._doors[0] != state:
+            h = self.house
+            self._doors = (state, [h.aabb_rect(body) for body in h.scene.doors.values()])
+        return self._doors[1]
 
     def plan(self, kind: str, name: str, xy: tuple[float, float],
              ignore: tuple[str, ...] = ()) -> tuple[Path | None, str]:
