@@ -401,6 +401,7 @@ def test_a_command_that_asks_for_nothing_is_done_by_doing_nothing(engine, kb, te
 
 
 @pytest.mark.parametrize("text", ["don't forget to bring me a coke", "bring me a coke",
+                                  "never mind the tea, bring me a coke", "no, bring me a coke",
                                   "why don't you bring me a coke", "the floor is not clean"])
 def test_a_command_that_asks_for_something_is_not_nothing(engine, kb, text):
     records = interpret(engine, kb, "home", text)[3]

@@ -59,7 +59,8 @@ _BEFORE_NOT = {"please", "you", "i", "am", "m", "robot", "just", "oh", "but", "s
                "now"}  # ("I'm not thirsty": the user's own need, negated)
 _NOT = (("don", "t"), ("do", "not"), ("dont",), ("never",), ("no", "need", "to"),
         ("not", "need", "to"), ("need", "not"), ("needn", "t"), ("not",))
-_STILL_DO = {"forget", "fail", "hesitate", "wait"}  # "don't forget to bring": do it
+_STILL_DO = {"forget", "fail", "hesitate", "wait", "mind"}  # "don't forget to bring": do it
+# ("never mind the tea, bring me a coke": "never mind" alone is calling it off)
 THANKS = {"thanks", "thank", "you", "cheers", "much", "very", "so", "a", "lot", "ta", "great",
           "perfect", "lovely", "good", "job", "well", "done", "nice", "robot"}
 GREETINGS = {"hello", "hi", "hey", "morning", "good", "evening", "afternoon", "night", "there",
