@@ -178,6 +178,10 @@ def test_a_second_task_is_apart_from_the_first(text, then, location):
     ("go to the dock", "dock", "", ""), ("go to sleep", "dock", "", ""),  # docking
     ("go and get me a coke", "bring", "", ""), ("go get the book", "bring", "", ""),
     ("take me to the kitchen", "guide", "kitchen", ""),  # guiding the user, not going
+    ("go with the guest to the kitchen", "guide", "kitchen", ""),  # they go along: guiding
+    ("walk the guest to the bedroom", "guide", "bedroom", ""),
+    ("walk to the kitchen", "go", "kitchen", ""), ("go to the guest", "go", "", "guest"),
+    ("come with me to the kitchen", "go", "kitchen", ""),
 ])
 def test_going_is_the_robots_own_move_unless_another_verb_says_why(text, category, location,
                                                                    user):

@@ -309,6 +309,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     room, furniture = "", ""
     goes: list[str] = []  # places a carried thing is brought to
     carried = ""  # a thing named in a command read as guiding someone
+    led = False  # the person named goes along (not whom the robot goes to)
     said = {w for _, w, _ in placed} | set(unknown)  # the words as written
     putting = not _PUTTING.isdisjoint(said)
     taking = not _TAKING.isdisjoint(said)
@@ -341,10 +342,14 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             slot["object"] = word
         elif kind == "people" and not slot["user"]:
             slot["user"] = word
+            led = before not in _TO  # "go with the guest", "walk the guest": not "go to" them
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
     if carried:
         slot["category"], slot["user"], slot["object"] = "bring", slot["object"], carried
+    if slot["category"] == WEAK_VERB and led and (room or furniture or goes):
+        # "go with the guest to the kitchen", "walk the nurse to the den": guiding them
+        slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)
         if slot["object"]:
