@@ -110,8 +110,9 @@ class UserModel(RuleBase):
             self.adapt(M, "TheUserByName", ops.RetargetObject("user", me), reason)
             if self.case.context.user == "user":
                 self.adapt(M, "TheUserByName", ops.SetFeature("user", me), reason)
-        elif self.facts_in.knowledge and "user" not in self.facts_in.knowledge and \
-                "user" in named:
+        elif self.facts_in.knowledge and "user" not in self.facts_in.knowledge and any(
+                "user" in (st.target, st.object) for st in self.case.subtasks
+                if st.name != "Get_command"):  # (hearing the command needs no place)
             reason = "the task goes to the user, and none of the people here is known as them"
             self.adapt(M, "TheUserByName", ops.Say(
                 "Sorry, I do not know which of the people in this house you are."), reason)
