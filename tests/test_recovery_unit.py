@@ -118,6 +118,20 @@ def test_a_best_effort_move_that_cannot_be_made_is_skipped_and_the_look_runs_aga
     assert reg.order[-5:] == ["1.1", "1.1/back_off.1", "1.1/back_off.2", "1.1/back_off.3", "1.1"]
 
 
+def test_a_best_effort_way_that_cannot_be_planned_is_not_driven():
+    """relook: the way to where the object should be is blocked; its Navigation is skipped
+    with it (it would fail for want of a path, in place, again and again), the look runs."""
+    case = Case("t", "bring", "coke", subtasks=(
+        subtask("1", "Find_object", "FindLocationFromVision=far"),))
+    reg = ScriptedRegistry(failures={"1.1": ["not_visible"] * 4,
+                                     "1.1/back_off.3": ["path_blocked:obstacle:a wall"] * 5,
+                                     "1.1/relook.2": ["no_path:obstacle:box"] * 5})
+    task = compile_case(case, reg)
+    run(task)
+    assert task.status is Status.SUCCESS
+    assert reg.order[-4:] == ["1.1", "1.1/relook.1", "1.1/relook.2", "1.1"]
+
+
 def test_attempts_run_out_with_a_clear_final_reason():
     reg = ScriptedRegistry(failures={"1.2": ["path_blocked"] * 50})
     task = compile_case(move(), reg)

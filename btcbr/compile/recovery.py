@@ -175,7 +175,11 @@ class RecoveryHandler(light.Sequence):
 
     def _skip(self, failed: behaviour.Behaviour, index: int) -> Status:
         """Go on after `failed` (a best-effort step, child `index`): RUNNING at the next step,
-        or SUCCESS."""
+        or SUCCESS. A way that could not be planned is not driven: the Navigation after an
+        InvokePathPlanner goes with it."""
+        if _action_of(failed) == "InvokePathPlanner" and index + 1 < len(self.children) and \
+                _action_of(self.children[index + 1]) == "Navigation":
+            index += 1
         if index + 1 == len(self.children):
             self.stop(SUCCESS)
             return SUCCESS
@@ -192,6 +196,13 @@ class RecoveryHandler(light.Sequence):
             assert isinstance(child, Leaf), child.name  # a policy's steps are atomic actions
             out.append(child)
         return out
+
+
+def _action_of(node: behaviour.Behaviour) -> str:
+    """The atomic action a policy step runs (under the default recoveries it may carry)."""
+    while isinstance(node, DefaultRecovery):
+        node = node.children[0]
+    return getattr(getattr(node, "step", None), "name", "")
 
 
 class DefaultRecovery(light.Wired, light.Selector):
