@@ -475,3 +475,11 @@ def test_a_task_for_later_is_done_now_only_when_the_user_wants_it(engine, kb, te
     assert [a.text for a in asks] == [f"I cannot keep a task for later. Shall I {offer} now?"]
     assert interpret(engine, kb, "home", text, now="")[2]  # "no": nothing is done
     assert not interpret(engine, kb, "home", "bring me a coke at 5 pm")[1]  # (a time of day)
+
+
+def test_two_places_the_house_lacks_settle_the_first_and_never_break(engine, kb):
+    """Both answered: the first is the task's place (a rule that changed the request twice in
+    one firing broke the matcher)."""
+    got, asks, stops, _ = interpret(engine, kb, "loft", "pull the kitchen door in the bedroom",
+                                    **{"absent:kitchen": "studio", "absent:bedroom": "nook"})
+    assert got == {"location": "studio"} and not stops

@@ -79,9 +79,12 @@ def task_phrase(r) -> str:
 
 class InteractionModel(RuleBase):
     # -- before retrieval: settle what the command leaves open ------------------------------
-    def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str) -> None:
+    def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str,
+               change: bool = True) -> None:
         """Ask `ask` unless its topic is decided; then set `feature` to the chosen value (none
-        for a confirmation), or stop politely when the user said no."""
+        for a confirmation), or stop politely when the user said no. `change` False: the
+        record only (the rule changes the fact itself, once: a fact made in a firing cannot
+        be retracted in it)."""
         decided = self.facts_in.decided
         if ask.topic not in decided:
             self.adapt(M, rule, ask, reason)
@@ -94,7 +97,7 @@ class InteractionModel(RuleBase):
         if feature:
             self.adapt(M, rule, ops.SetQuery(feature, value),
                        f"the user chose the {spoken(value)}")
-            if r[feature] != value:
+            if change and r[feature] != value:
                 self.modify(r, **{feature: value})
 
     def requery(self, r, rule: str, reason: str, **changes: str) -> None:
@@ -180,6 +183,7 @@ class InteractionModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
         """'vacuum the pantry' in a house without one: did you mean the kitchen?"""
+        chosen: dict[str, str] = {}
         for word in absent:
             topic = ABSENT + word
             door = word.endswith("_door")
@@ -209,11 +213,16 @@ class InteractionModel(RuleBase):
                 self.adapt(M, "NoSuchPlace", ops.Say(f"Sorry, there is no {what} here."), refusal)
                 self.adapt(M, "NoSuchPlace", ops.Stop(refusal), refusal)
                 return
-            self.settle(r, "NoSuchPlace", ask, f"the command names the {what}, which this "
-                        f"house does not have: only the user can say what was meant", feature,
-                        refusal)
-            if topic not in self.facts_in.decided or not self.facts_in.decided[topic]:
-                return  # one question at a time
+            if feature in chosen:
+                continue  # a second place of one kind: the first is the task's
+            self.settle(r, "NoSuchPlace", ask, f"the command names the {what}, which this house "
+                        f"does not have: only the user can say what was meant", feature, refusal,
+                        change=False)
+            if not self.facts_in.decided.get(topic):
+                return  # one question at a time (or the user said none)
+            chosen[feature] = self.facts_in.decided[topic]
+        if any(r[f] != v for f, v in chosen.items()):
+            self.modify(r, **chosen)
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=MATCH.c, object="", unknown=MATCH.unknown & P(bool),
