@@ -201,3 +201,13 @@ def test_place_puts_a_thing_where_it_says_as_put_does():
 def test_can_asking_is_no_can(text, container):
     q = parse(text)
     assert q.container == container and q.object in ("coke", "can")
+
+
+@pytest.mark.parametrize("text, category", [
+    ("toss the newspaper to me", "bring"), ("throw me the book", "bring"),  # handed to me
+    ("throw the ball to the guest", "bring"), ("take the book to me", "bring"),
+    ("throw the can away", "throw"), ("throw away the can for me", "throw"),
+    ("throw the coke can in the trash", "throw"),
+])
+def test_a_thing_thrown_to_someone_is_handed_to_them(text, category):
+    assert parse(text).category == category

@@ -252,6 +252,7 @@ ROWS = [
     ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),
     ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
     ("home", "don't vacuum the bedroom", (), "young-adult", nothing_done),
+    ("home", "throw away the box", (), "young-adult", nothing_done),  # 2 kg: too heavy, said
     ("cabin", "is the bathroom door open?", ("no",), "young-adult", nothing_done),
     ("cabin", "is the porch door closed?", ("yes",), "young-adult",  # offered, accepted
      door("porch_door", False)),

@@ -69,7 +69,9 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
         elif word is not None and word != _DROPPED:
             placed.append((word, token, preposition))
             preposition = ""
-    query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)))
+    query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)),
+                    to_me=any(a in ("to", *vocab.slots["categories"]) and b in _RECIPIENTS
+                              for a, b in zip(tokens, tokens[1:], strict=False)))
     absent.extend(w for w, _, _ in placed if vocab.absent(w) and w not in absent)
     if then:
         query = replace(query, then=then)
@@ -300,7 +302,7 @@ def _canonical(token: str, vocab: Vocabulary) -> str | None:
 
 
 def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], time: str,
-            vocab: Vocabulary, recipient: bool = False) -> Query:
+            vocab: Vocabulary, recipient: bool = False, to_me: bool = False) -> Query:
     """Put canonical words into the Query's features, by slot, first come first served. A
     place after "to" (after "on"/"in" with a verb of putting) is where a carried thing goes
     when nobody is named to receive it."""
@@ -350,6 +352,11 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     if slot["category"] == WEAK_VERB and led and (room or furniture or goes):
         # "go with the guest to the kitchen", "walk the nurse to the den": guiding them
         slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
+    if slot["category"] == "throw" and (to_me or slot["user"]):
+        slot["category"] = "bring"  # "toss the newspaper to me", "throw dad the keys": handed
+    if taking and not slot["category"] and recipient and slot["object"]:
+        slot["category"] = "bring"  # "take the book to me"
+        by_taking = True
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)
         if slot["object"]:

@@ -235,6 +235,25 @@ class NeedsModel(RuleBase):
             "Sorry, I am not able to do this task, so I will stop here."), reason)
         self.adapt(M, "Incapable", ops.Stop(reason), reason)
 
+    @Rule(Phase(name="plan"), CaseFeatures(object=MATCH.obj & P(bool)),
+          Robot(payload_kg=MATCH.cap), salience=38)
+    def too_heavy_to_carry(self, obj, cap):
+        """'throw away the box' (2 kg, the arm carries 1 kg): said at once, rather than found
+        out at the grasp after five tries to reach it."""
+        assert self.case is not None
+        if not any(a.name in GRASP_ACTIONS for _, a in self.case.steps()):
+            return
+        masses = [float(i["mass"]) for _, i in self.things_of(obj)
+                  if i.get("kind") == "object" and isinstance(i.get("mass"), int | float)]
+        if not masses or min(masses) <= cap:
+            return
+        what = obj.replace("_", " ")
+        reason = f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg"
+        self.adapt(M, "TooHeavyToCarry", ops.Say(
+            f"Sorry, the {what} is too heavy for me to carry ({min(masses):g} kg; I can carry "
+            f"{cap:g} kg)."), reason)
+        self.adapt(M, "TooHeavyToCarry", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), Robot(grippers=MATCH.g & P(lambda g: g < 2)),
           StepFact(name=MATCH.name & P(lambda n: n in GRASP_ACTIONS)), salience=-5)
     def cannot_grasp_at_all(self, g, name):
