@@ -178,6 +178,10 @@ def test_a_second_task_is_apart_from_the_first(text, then, location):
     ("go to the dock", "dock", "", ""), ("go to sleep", "dock", "", ""),  # docking
     ("go and get me a coke", "bring", "", ""), ("go get the book", "bring", "", ""),
     ("take me to the kitchen", "guide", "kitchen", ""),  # guiding the user, not going
+    ("go with the guest to the kitchen", "guide", "kitchen", ""),  # they go along: guiding
+    ("walk the guest to the bedroom", "guide", "bedroom", ""),
+    ("walk to the kitchen", "go", "kitchen", ""), ("go to the guest", "go", "", "guest"),
+    ("come with me to the kitchen", "go", "kitchen", ""),
 ])
 def test_going_is_the_robots_own_move_unless_another_verb_says_why(text, category, location,
                                                                    user):
@@ -197,3 +201,13 @@ def test_place_puts_a_thing_where_it_says_as_put_does():
 def test_can_asking_is_no_can(text, container):
     q = parse(text)
     assert q.container == container and q.object in ("coke", "can")
+
+
+@pytest.mark.parametrize("text, category", [
+    ("toss the newspaper to me", "bring"), ("throw me the book", "bring"),  # handed to me
+    ("throw the ball to the guest", "bring"), ("take the book to me", "bring"),
+    ("throw the can away", "throw"), ("throw away the can for me", "throw"),
+    ("throw the coke can in the trash", "throw"),
+])
+def test_a_thing_thrown_to_someone_is_handed_to_them(text, category):
+    assert parse(text).category == category
