@@ -47,6 +47,7 @@ from btcbr.rtdl.model import AtomicAction, SubTask
 
 M = "needs"
 FORBIDDEN_CONSTRAINTS = ("forbidden", "forbidden_zone", "forbidden_zones", "avoid")
+CARRIED = ("bring", "fetch", "throw", "place")  # the tasks that lift their thing (not a push)
 NEEDS_FILE = Path(__file__).resolve().parent.parent / "data" / "needs.toml"
 
 
@@ -235,7 +236,8 @@ class NeedsModel(RuleBase):
             "Sorry, I am not able to do this task, so I will stop here."), reason)
         self.adapt(M, "Incapable", ops.Stop(reason), reason)
 
-    @Rule(Phase(name="plan"), CaseFeatures(object=MATCH.obj & P(bool)),
+    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in CARRIED),
+                                           object=MATCH.obj & P(bool)),
           Robot(payload_kg=MATCH.cap), salience=38)
     def too_heavy_to_carry(self, obj, cap):
         """'throw away the box' (2 kg, the arm carries 1 kg): said at once, rather than found

@@ -187,7 +187,8 @@ class Planner:
         if not rects:
             return True
         box = np.asarray(rects)[:, :, None, None]  # (barrier, x0 y0 x1 y1, points...)
-        enter, leave = 0.0, 1.0
+        enter: np.ndarray | float = 0.0
+        leave: np.ndarray | float = 1.0
         with np.errstate(divide="ignore", invalid="ignore"):
             for at, to, a, b in ((xs, target[0], box[:, 0], box[:, 2]),
                                  (ys, target[1], box[:, 1], box[:, 3])):
