@@ -298,10 +298,16 @@ async def test_the_layout_adapts_from_120x40_to_80x24_and_says_what_it_needs_bel
         await wait_until(pilot, lambda: app.layout_mode == "compact" and "f1" in footer_keys(app))
         assert all(shown(w) for w in (app.command_box, app.tabs, app.status_bar))
         assert footer_keys(app)["f1"] == "Command" and "f10" in footer_keys(app)
-        # every key the footer offers fits on an 80-column screen, F9 and F10 included
-        offscreen = [key.key for key in app.query("FooterKey")
-                     if not shown(key) or key.region.right > 80]
-        assert not offscreen, f"footer keys past the right edge at 80 columns: {offscreen}"
+        # every key the footer offers fits on an 80-column screen, F9 and F10 included (once
+        # the footer is laid out anew: on a loaded machine that takes a few refreshes)
+        def offscreen() -> list[str]:
+            return [key.key for key in app.query("FooterKey")
+                    if not shown(key) or key.region.right > 80]
+        try:
+            await wait_until(pilot, lambda: not offscreen(), polls=100)
+        except AssertionError:
+            pass
+        assert not offscreen(), f"footer keys past the right edge at 80 columns: {offscreen()}"
         await paste_into(pilot, "#command", COMMAND)
         await wait_until(pilot, lambda: app.session.pending is not None)
         await pilot.pause()
