@@ -234,6 +234,7 @@ ROWS = [
     ("cottage", "toss the empty can in the bin", (), "young-adult", thrown("empty_can", "bin")),
     ("cottage", "bring me the book", (), "young-adult", handed("book")),
     ("cottage", "put the book on the worktop", (), "young-adult", put_on("book", "worktop")),
+    ("cottage", "take the cup to the guest", (), "young-adult", handed_to("cup", "guest")),
     ("cottage", "pull the box", (), "young-adult", moved("box")),
     ("cottage", "I'm parched", ("yes", "yes"), "young-adult", handed("coke")),
     ("cottage", "the boot room floor is muddy", ("no",), "young-adult", nothing_done),

@@ -122,6 +122,13 @@ def test_a_house_name_beats_a_shipped_phrase_and_its_container_a_shipped_alias(k
     assert parse("bring me a mug of tea", cabin).container == "mug"
 
 
+@pytest.mark.parametrize("text", ["take the cup to the guest", "bring the guest a cup",
+                                  "take the cup to guest"])
+def test_a_thing_taken_to_someone_is_brought_when_its_word_names_a_container(kb, text):
+    q = parse(text, in_house(kb, "cottage"))  # (its cup is a mug: 'cup' only a container word)
+    assert (q.category, q.object, q.user) == ("bring", "cup", "guest")
+
+
 def test_only_what_serves_alike_stands_in_for_what_a_house_lacks():
     vocab = load_vocabulary()
     assert vocab.serves_alike("wastebasket", "bin")

@@ -347,6 +347,10 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             led = before not in _TO  # "go with the guest", "walk the guest": not "go to" them
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
+    if containers and slot["category"] == "guide" and not carried:
+        carried = containers.pop(0)  # "bring the guest a cup" (a cup of nothing said)
+    if containers and not slot["object"]:
+        slot["object"] = containers.pop(0)  # "throw this can", "take the cup to the guest"
     if carried:
         slot["category"], slot["user"], slot["object"] = "bring", slot["object"], carried
     if slot["category"] == WEAK_VERB and led and (room or furniture or goes):
@@ -366,8 +370,6 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         by_taking = True
     if slot["category"] == "place" and putting and goes:
         slot["category"] = ""  # "place the book on the desk": put there, as "put" says
-    if containers and not slot["object"]:
-        slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
     destination = ""
