@@ -68,8 +68,10 @@ def experta_declare_checked(engine: KnowledgeEngine, checked: int, *facts: Fact)
     return KnowledgeEngine.declare(engine, *facts)
 
 
-def experta_reset_declare(engine: KnowledgeEngine, checked: int, *facts: Fact) -> object:
-    """What `LeanEngine.reset_declare` stands for: experta's reset, then its declare."""
+def experta_reset_declare(engine: KnowledgeEngine, checked: int, *facts: Fact,
+                          distinct: bool = False) -> object:
+    """What `LeanEngine.reset_declare` stands for: experta's reset, then its declare (which
+    finds out for itself that no two facts are equal)."""
     KnowledgeEngine.reset(engine)
     return KnowledgeEngine.declare(engine, *facts)
 
@@ -522,6 +524,45 @@ def test_duplicates_are_refused_whatever_the_order_of_their_keys():
                     engine.retract(list(engine.facts.values())[1])
             seen.append(([None if a is None else a["__factid__"] for a in answers],
                          [(i, repr(f)) for i, f in engine.facts.items()]))
+        assert seen[0] == seen[1]
+
+
+@pytest.mark.parametrize("rules", [Joins, Every],
+                         ids=["initial-fact-untaken", "initial-fact-taken"])
+def test_distinct_facts_counted_later_are_refused_and_retracted_as_experta_does(rules):
+    """`reset_declare(..., distinct=True)`, whose facts' identities are counted only when a
+    later declaration or retraction asks (`LeanFactList.reference_counter`), against experta's
+    reset and declare: then duplicates of them declared (refused), some retracted and given
+    again, while the rules fire (some declare): the same answers, fact list, agenda and log."""
+    class Lean(LeanEngine, rules):
+        __matcher__ = LeanReteMatcher
+        __strategy__ = DepthStrategy
+
+    rng = random.Random(5)
+    for _ in range(20):
+        given = list({frozenset(f.items()) | {type(f)}: f for f in facts_of(
+            rng, EVERY_KINDS, rng.randint(1, 6))}.values())  # no two equal
+        later = facts_of(rng, EVERY_KINDS, 3) + given[:2]  # the last ones duplicates
+        seen = []
+        for lean in (False, True):
+            engine = Lean() if lean else rules()
+            copies = [type(f)(**f) for f in given]
+            if lean:
+                answer = engine.reset_declare(0, *copies, distinct=True)
+            else:
+                engine.reset()
+                answer = engine.declare(*copies)
+            log = [None if answer is None else answer["__factid__"]]
+            engine.run(200)
+            for k, fact in enumerate(later):
+                if k == 2 and len(engine.facts) > 2:  # one goes: it may come again
+                    engine.retract(list(engine.facts.values())[1])
+                answer = engine.declare(type(fact)(**fact))
+                log.append(None if answer is None else answer["__factid__"])
+                engine.run(200)
+            seen.append((log, [(i, repr(f)) for i, f in engine.facts.items()],
+                         [(a.rule._wrapped.__name__, sorted(map(repr, a.facts)))
+                          for a in engine.agenda.activations], list(engine.log)))
         assert seen[0] == seen[1]
 
 

@@ -13,7 +13,7 @@ when watched. Rules stay written as experta `Rule`s on a `KnowledgeEngine`.
 from __future__ import annotations
 
 import logging
-from collections import deque
+from collections import Counter, deque
 from collections.abc import Callable
 from itertools import chain, repeat
 from typing import Any
@@ -62,14 +62,45 @@ def _identity(cls: type, keys: tuple, values: tuple) -> tuple:
     return cls, frozenset(zip(keys, values, strict=True))
 
 
+def _identities(classes: list, keys: list, values: list) -> list[tuple]:
+    """The identities (`_identity`) of facts of these classes, keys and values: at once when
+    each is keyed as its class is."""
+    if list(map(_ORDERS.get, classes)) == keys:
+        return list(zip(classes, values, strict=True))
+    return list(map(_identity, classes, keys, values))
+
+
 class LeanFactList(FactList):
     """experta's `FactList`: the same ids, duplicate rule and change lists, computed inline.
 
     experta identifies a fact, for its duplicate rule, by the frozenset of its class and its
     items (but the special ones): building that set costs more than declaring the fact. Here
-    its identity is its class and its values, in its class's key order (`_identity`)."""
+    its identity is its class and its values, in its class's key order (`_identity`). The
+    identities of a batch of distinct facts declared into an empty list (`declare_plain`'s
+    `distinct`: how every run of the engine begins) are counted when first asked for (by a
+    later declaration or a retraction): most runs declare nothing after it."""
 
     last_index: int  # (experta's, set by its constructor)
+
+    def __init__(self) -> None:
+        self._uncounted: list = []  # declared facts whose identities are not counted yet
+        super().__init__()
+
+    @property
+    def reference_counter(self) -> Counter:
+        """experta's count of the declared facts by identity, the uncounted ones counted now
+        (each holds its `__factid__` by now, set last: not part of its identity)."""
+        if self._uncounted:
+            facts, self._uncounted = self._uncounted, []
+            self._counter.update(_identities(list(map(type, facts)),
+                                             [k[:-1] for k in map(tuple, facts)],
+                                             [v[:-1] for v in map(tuple, map(dict.values,
+                                                                             facts))]))
+        return self._counter
+
+    @reference_counter.setter
+    def reference_counter(self, counter: Counter) -> None:
+        self._counter = counter
 
     def _get_fact_id(self, fact: Any) -> tuple:  # experta's retract asks for it
         items = [(k, v) for k, v in fact.items() if not _special(k)]
@@ -82,7 +113,7 @@ class LeanFactList(FactList):
             fact.validate()
         return self._add(fact, self._get_fact_id(fact))
 
-    def declare_plain(self, facts: tuple, checked: int = 0) -> Any:
+    def declare_plain(self, facts: tuple, checked: int = 0, distinct: bool = False) -> Any:
         """`declare` of each of `facts`, the last one's answer, when experta's checks before a
         declaration pass on all of them and none holds a special key: `Fact`s keyed by
         strings without a double underscore (or as an identified fact of their class is), no
@@ -92,7 +123,22 @@ class LeanFactList(FactList):
         (which experta computes from all its items on first use, and keeps) is its index
         instead, at no cost: equal facts (same class and items, the index included) hash
         alike still. The values of the first `checked` facts are not looked at: their maker
-        checked they are of types experta's `freeze` keeps (none a conditional element)."""
+        checked they are of types experta's `freeze` keeps (none a conditional element).
+        `distinct`: their maker knows them to be `Fact`s keyed by strings without a double
+        underscore, no two equal; declared into an empty list, none is then a duplicate, and
+        their identities are counted when first needed (`reference_counter`)."""
+        if distinct and not (self or self._uncounted or self._counter or self.duplication):
+            tail = list(map(tuple, map(dict.values, facts[checked:])))
+            kinds = set(map(type, chain.from_iterable(tail)))
+            if not kinds <= _KEPT_KINDS and any(issubclass(kind, ConditionalElement)
+                                                for kind in kinds):
+                return NOT_PLAIN
+            if not self._declared_at_once(facts):
+                return self._declare_each(facts, _identities(
+                    list(map(type, facts)), list(map(tuple, facts)),
+                    list(map(tuple, map(dict.values, facts)))))
+            self._uncounted = list(facts)
+            return facts[-1] if facts else None
         classes: list[Any] = list(map(type, facts))
         orders = list(map(_ORDERS.get, classes))
         if None in orders and not all(isinstance(fact, Fact) for fact in facts):
@@ -109,7 +155,7 @@ class LeanFactList(FactList):
             return NOT_PLAIN
         identities = list(zip(classes, values, strict=True)) if canonical else \
             list(map(_identity, classes, keys, values))
-        if any(cls.__fields__ for cls in set(classes)) or watchers.FACTS.isEnabledFor(_INFO):
+        if not self._at_once(classes):
             return self._declare_each(facts, identities)
         counter = self.reference_counter
         known = len(counter)
@@ -120,6 +166,27 @@ class LeanFactList(FactList):
                 if fact_id in counter and counter[fact_id] <= 0:
                     del counter[fact_id]
             return self._declare_each(facts, identities)
+        self._number(facts)
+        return facts[-1] if facts else None
+
+    @staticmethod
+    def _at_once(classes: Any) -> bool:
+        """Whether facts of these classes may be declared at once: none validates its fields
+        and the watcher does not log."""
+        return not (any(cls.__fields__ for cls in set(classes))
+                    or watchers.FACTS.isEnabledFor(_INFO))
+
+    def _declared_at_once(self, facts: tuple) -> bool:
+        """`facts` (no duplicates among them or the declared ones) declared at once, if they
+        may be (`_at_once`)."""
+        if not self._at_once(map(type, facts)):
+            return False
+        self._number(facts)
+        return True
+
+    def _number(self, facts: tuple) -> None:
+        """`facts` declared at once: each its index (and hash, see `declare_plain`), in the
+        list and among the added."""
         start = self.last_index
         ids = range(start, start + len(facts))
         deque(map(dict.__setitem__, facts, repeat("__factid__"), ids), 0)
@@ -127,7 +194,6 @@ class LeanFactList(FactList):
         self.update(zip(ids, facts, strict=True))
         self.last_index = start + len(facts)
         self.added.extend(facts)
-        return facts[-1] if facts else None
 
     def _declare_each(self, facts: tuple, identities: list) -> Any:
         """`declare_plain` one fact after the other, as experta declares them."""
@@ -200,11 +266,13 @@ class LeanEngine(KnowledgeEngine):
             self._declare(tuple(chain.from_iterable(d() for d in self._deffacts)))
         self.running = False
 
-    def reset_declare(self, checked: int, *facts: Any) -> Any:
+    def reset_declare(self, checked: int, *facts: Any, distinct: bool = False) -> Any:
         """`reset()`, then `declare_checked(checked, *facts)`: in one declaration when the
         deffacts are experta's initial fact alone and no pattern takes it (the matcher makes
         nothing of it alone): the same fact ids, activations and agenda, one pass through the
-        fact list and the matcher instead of two."""
+        fact list and the matcher instead of two. `distinct`: the caller knows `facts` to be
+        `Fact`s keyed by strings without a double underscore, no two equal, none an initial
+        fact (`LeanFactList.declare_plain`)."""
         if not facts or not self._initial_only or \
                 getattr(self.matcher, "takes", _takes_any)(InitialFact):
             self.reset()
@@ -212,7 +280,7 @@ class LeanEngine(KnowledgeEngine):
         if not self._pristine():
             self.forget()
         self.running = False
-        return self._declare((InitialFact(), *facts), checked + 1)
+        return self._declare((InitialFact(), *facts), checked + 1, distinct)
 
     def forget(self) -> None:
         """What a reset empties (agenda, fact list, matcher), emptied now: the next reset
@@ -225,10 +293,10 @@ class LeanEngine(KnowledgeEngine):
         """Whether agenda, fact list and matcher are as `forget` leaves them (none used since:
         a reset has nothing to empty)."""
         facts = self.facts
-        return not (facts or facts.last_index or facts.added or facts.removed
-                    or facts.reference_counter or facts.duplication or self.agenda.activations) \
-            and type(facts) is LeanFactList and type(self.agenda) is Agenda \
-            and getattr(self.matcher, "_empty", False)
+        return type(facts) is LeanFactList and not (
+            facts or facts.last_index or facts.added or facts.removed or facts._uncounted
+            or facts._counter or facts.duplication or self.agenda.activations) \
+            and type(self.agenda) is Agenda and getattr(self.matcher, "_empty", False)
 
     def declare(self, *facts: Any) -> Any:
         if not self.facts:
@@ -243,8 +311,8 @@ class LeanEngine(KnowledgeEngine):
             watchers.ENGINE.warning("Declaring fact before reset()")
         return self._declare(facts, checked)
 
-    def _declare(self, facts: tuple, checked: int = 0) -> Any:
-        last = self.facts.declare_plain(facts, checked)
+    def _declare(self, facts: tuple, checked: int = 0, distinct: bool = False) -> Any:
+        last = self.facts.declare_plain(facts, checked, distinct)
         if last is NOT_PLAIN:
             _check_declarable(facts)
             last = None

@@ -139,17 +139,23 @@ class CognitiveEngine:
                        absent=tuple(query.absent), words=words)
         tie = [Tie(feature=feature, values=tuple(values)) for feature, values in facts.ties]
         return self._run(None, replace(facts, query=query), "request",
-                         [self._profile_fact(facts), fact, *tie])
+                         [self._profile_fact(facts), fact, *tie], _distinct(facts.ties))
 
     # -- internals ------------------------------------------------------------------------------
-    def _run(self, case: Case | None, facts: Facts, phase: str, extra: list
-             ) -> list[Adaptation]:
+    def _run(self, case: Case | None, facts: Facts, phase: str, extra: list,
+             distinct: bool = True) -> list[Adaptation]:
+        """Reset the phase's network, declare the facts of the moment (`extra` after the
+        case's: `distinct` when no two of them are equal) and run its rules."""
         engine = self._engines[phase]
         engine.begin(case, facts)
         case_facts, checked = self._case_facts(case, facts) if case is not None else ([], True)
-        # the phase's and the case's facts hold plain values only (checked as they were made)
+        # the phase's and the case's facts hold plain values only (checked as they were made);
+        # no two facts are equal: one of each class but the sub-tasks and steps (each of its
+        # own order), the constraints (unless one is given twice) and `extra`'s
         engine.reset_declare(1 + len(case_facts) if checked else 0,
-                             Phase(name=phase), *case_facts, *extra)
+                             Phase(name=phase), *case_facts, *extra,
+                             distinct=distinct and (case is None or _distinct(
+                                 case.context.constraints)))
         engine.run(MAX_FIRINGS)
         # still firing (and not stopped on purpose): a rule re-activates itself, which is a bug
         if engine.agenda.activations and not engine.stopped:
@@ -211,3 +217,13 @@ class CognitiveEngine:
             known = facts.thing(q.object) is not None
         return [Wanted(category=q.category, object=q.object, object_state=q.object_state,
                        container=q.container, location=q.location, known=known)]
+
+
+def _distinct(items: tuple) -> bool:
+    """Whether no two of `items` are equal (False when one cannot be hashed: not known)."""
+    if len(items) < 2:
+        return True
+    try:
+        return len(set(items)) == len(items)
+    except TypeError:
+        return False
