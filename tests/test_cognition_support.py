@@ -6,6 +6,8 @@ checks the XML exemplar says the same once the RTDL loader is there.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from fakes.robot import FakeRobot
 
 from btcbr.casebase.query import Query
@@ -52,7 +54,7 @@ def facts(user: str = "young-adult", command: str = "Bring me a coke", **changes
     profile = load_profiles().user(user)
     query = Query(command, category="bring", object="coke")
     base = Facts(profile=profile, capabilities=Capabilities(), knowledge=KNOWLEDGE, query=query)
-    return Facts(**{**base.__dict__, **changes})
+    return replace(base, **changes)
 
 
 def result(case: Case, step_id: str, status: str = "SUCCESS", reason: str = "",

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from itertools import chain, repeat
 from typing import Any
 
-from experta import KnowledgeEngine, watchers
+from experta import KnowledgeEngine, Rule, watchers
 from experta.agenda import Agenda
 from experta.conditionalelement import ConditionalElement
 from experta.fact import Fact, InitialFact
@@ -345,6 +345,25 @@ class LeanEngine(KnowledgeEngine):
             if watchers.RULES.isEnabledFor(_INFO):
                 watchers.RULES.info("FIRE %s %s: %s", execution, activation.rule.__name__,
                                     ", ".join(str(f) for f in activation.facts))
-            activation.rule(self, **{k: v for k, v in activation.context.items()
-                                     if not k.startswith("__")})
+            _fire(activation.rule, self, activation.context)
         self.running = False
+
+
+_RULE_CALL = Rule.__call__
+
+
+def _fire(rule: Rule, engine: KnowledgeEngine, context: dict) -> None:
+    """`rule(engine, **bindings)`, the bindings but the engine's own (`__name__` keys), as
+    experta's run loop fires it: a `Rule` calls its function with the bindings it names (all
+    of them when it takes `**kwargs`), here called at once, in one filtering of the context."""
+    wrapped = rule._wrapped
+    if type(rule).__call__ is not _RULE_CALL or wrapped is None:
+        rule(engine, **{k: v for k, v in context.items() if not k.startswith("__")})
+        return
+    named = rule._wrapped_args
+    kwargs = {k: v for k, v in context.items() if k in named and not k.startswith("__")} \
+        if named else {k: v for k, v in context.items() if not k.startswith("__")}
+    if rule._wrapped_self is None:
+        wrapped(engine, **kwargs)
+    else:
+        wrapped(rule._wrapped_self, engine, **kwargs)

@@ -12,9 +12,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from functools import cached_property
 from itertools import chain, compress, repeat
-from operator import eq, itemgetter, methodcaller
+from operator import eq, itemgetter
 from typing import Any
 
 from experta import Fact
@@ -56,6 +55,12 @@ class Facts:
     results: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # step id → result
     decided: Mapping[str, str] = field(default_factory=dict)  # before retrieval: topic → value
     ties: tuple[tuple[str, tuple[str, ...]], ...] = ()  # equally near cases: (feature, values)
+    # what `of_type` found (per word) and listed (the world's names, and their types), filled
+    # on first use: a `cached_property` takes a lock on every first read
+    _of_type: dict[str, tuple[str, ...]] = field(default_factory=dict, init=False,
+                                                 repr=False, compare=False)
+    _listed: list[list[Any]] = field(default_factory=list, init=False, repr=False,
+                                     compare=False)
 
     # -- updates (the manager calls these) --------------------------------------------------
     def after_result(self, result: ActionResult) -> Facts:
@@ -110,19 +115,13 @@ class Facts:
         word (per `Facts`: per call of the engine), over the names and types listed once."""
         found = self._of_type.get(word)
         if found is None:
-            names, types = self._types
+            listed = self._listed
+            if not listed:
+                listed += (list(self.knowledge), [i.get("type") for i in self.knowledge.values()])
+            names, types = listed
             found = self._of_type[word] = tuple(sorted(compress(names, map(eq, types,
                                                                            repeat(word)))))
         return found
-
-    @cached_property
-    def _types(self) -> tuple[list[str], list[Any]]:
-        """The world's names and their types, in the same order."""
-        return list(self.knowledge), list(map(_TYPE, self.knowledge.values()))
-
-    @cached_property
-    def _of_type(self) -> dict[str, tuple[str, ...]]:
-        return {}
 
     def room_of(self, word: str) -> str:
         """The room a world name or type is in ("" when not known); a room is its own room."""
@@ -148,7 +147,8 @@ class PlainFact(Fact):
             super().__init__(*args, **fields)
             return
         dict.update(self, fields)
-        self._Fact__defaults: dict = {}  # what experta's constructor sets (field defaults)
+        if self.__fields__:  # what experta's constructor sets (the defaults given out)
+            self._Fact__defaults: dict = {}
 
 
 _kept = KEPT.__contains__
@@ -176,7 +176,6 @@ def kept_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[Plain
 
 
 _first, _second = itemgetter(0), itemgetter(1)
-_TYPE = methodcaller("get", "type")
 _new, _update = dict.__new__, dict.update
 
 
