@@ -29,7 +29,9 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "cottage": Path(__file__).parent / "data" / "cottage.toml",
           "bungalow": Path(__file__).parent / "data" / "bungalow.toml",
           "loft": Path(__file__).parent / "data" / "loft.toml",
-          "annex": Path(__file__).parent / "data" / "annex.toml"}
+          "annex": Path(__file__).parent / "data" / "annex.toml",
+          "cabin": Path(__file__).parent / "data" / "cabin.toml",
+          "flatshare": Path(__file__).parent / "data" / "flatshare.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -85,6 +87,22 @@ def handed(kind: str, container: str = ""):
     return check
 
 
+def handed_to(kind: str, person: str, name: str = ""):
+    def check(robot, records):
+        held = {o: thing(robot, o).type for o, who in robot.given.items() if who == person}
+        assert kind in held.values(), f"{person} holds {sorted(held) or 'nothing'}, not {kind}"
+        assert not name or name in held, f"{person} holds {sorted(held)}, not {name}"
+    return check
+
+
+def put_on(obj: str, furniture: str):
+    def check(robot, records):
+        state = robot.world_state()
+        assert state.on.get(obj) == furniture, f"{obj} is on {state.on.get(obj) or 'nothing'}"
+        assert obj not in state.in_hand and state.held != obj
+    return check
+
+
 def thrown(obj: str, into: str):
     def check(robot, records):
         (x, y, z), _ = robot.body_pose(robot.scene.objects[obj])
@@ -109,6 +127,17 @@ def vacuumed(room: str):
 def guided(person: str, room: str):
     def check(robot, records):
         assert robot.world.room_at(*robot.people_at[person]) == room
+    return check
+
+
+def arrived(room: str = "", near: str = ""):
+    def check(robot, records):
+        state = robot.world_state()
+        if room:
+            assert state.base_room == room, f"the robot is in the {state.base_room}"
+        if near:
+            gap = math.dist(state.base, state.positions[near][:2])
+            assert gap <= 1.5, f"the robot is {gap:.2f} m from {near}"
     return check
 
 
@@ -196,6 +225,7 @@ ROWS = [
      guided("guest", "conservatory")),
     ("cottage", "toss the empty can in the bin", (), "young-adult", thrown("empty_can", "bin")),
     ("cottage", "bring me the book", (), "young-adult", handed("book")),
+    ("cottage", "put the book on the worktop", (), "young-adult", put_on("book", "worktop")),
     ("cottage", "pull the box", (), "young-adult", moved("box")),
     ("cottage", "I'm parched", ("yes", "yes"), "young-adult", handed("coke")),
     ("cottage", "the boot room floor is muddy", ("no",), "young-adult", nothing_done),
@@ -208,9 +238,31 @@ ROWS = [
     ("loft", "clean up the can", (), "young-adult", thrown("old_can", "wastebasket")),
     ("home", "tidy up the book", (), "young-adult", nothing_done),  # asked; nobody answered
     ("loft", "push the couch", (), "young-adult", nothing_done),  # furniture does not slide
+    ("loft", "I'm hungry", ("yes",), "young-adult", handed("apple")),  # the house's food
     # annex: a nurse nobody's word list names, a pantry door shut, drinks in cartons
     ("annex", "take the nurse to the den", (), "young-adult", guided("nurse", "den")),
     ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),
+    ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
+    ("home", "don't vacuum the bedroom", (), "young-adult", nothing_done),
+    ("cabin", "is the bathroom door open?", ("no",), "young-adult", nothing_done),
+    ("cabin", "is the porch door closed?", ("yes",), "young-adult",  # offered, accepted
+     door("porch_door", False)),
+    # cabin: a bin no word list names beside a counter, a room called lounge, tea in a mug
+    ("cabin", "throw away the wrapper", (), "young-adult", thrown("wrapper", "recycling_bin")),
+    ("cabin", "bring me the mug", (), "young-adult", handed("tea", "mug")),
+    ("cabin", "vacuum the lounge", (), "young-adult", vacuumed("lounge")),
+    ("cabin", "put the wrapper in the recycling bin", (), "young-adult",
+     thrown("wrapper", "recycling_bin")),
+    ("cabin", "come here", (), "young-adult", arrived(near="user")),
+    ("cabin", "bring me the newspaper from the bedroom", (), "young-adult",
+     handed_to("newspaper", "user", name="old_newspaper")),  # (of two, the one named there)
+    ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
+    ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
+    ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),
+    # flatshare: a tall bottle on a 0.9 m worktop, the user behind a coffee table
+    ("flatshare", "bring me a lemonade", (), "young-adult", handed("lemonade", "bottle")),
+    ("flatshare", "bring me the remote", (), "young-adult", handed("remote")),
+    ("flatshare", "take the coffee to dad", ("yes",), "young-adult", handed_to("coffee", "dad")),
 ]
 
 
@@ -224,7 +276,7 @@ def test_the_goal_holds_in_the_world(serve, house, command, answers, user, goal)
 def test_the_table_covers_every_goal_kind_in_three_houses():
     goals = {r[4].__qualname__.split(".")[0] for r in ROWS}
     assert {"handed", "thrown", "door", "vacuumed", "guided", "moved", "heard",
-            "nothing_done"} <= goals
+            "nothing_done", "arrived"} <= goals
     assert {r[0] for r in ROWS} == set(HOUSES) and len(ROWS) >= 40
 
 

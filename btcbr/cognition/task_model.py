@@ -24,6 +24,7 @@ from btcbr.cognition.rulebase import (
     article,
     grasp_action,
     served,
+    spoken,
 )
 from btcbr.rtdl.model import AtomicAction, SubTask
 
@@ -94,6 +95,39 @@ class TaskModel(RuleBase):
         self.adapt(M, "RetargetToQueryLocation", ops.SetFeature("location", new), reason)
         self.modify(case, location=new)
 
+    @Rule(Phase(name="plan"),
+          CaseFeatures(category=P(lambda c: c in FETCHED), object=MATCH.obj & P(bool)),
+          Wanted(location=MATCH.place & P(bool)), salience=22)
+    def the_one_in_the_named_place(self, obj, place):
+        """'bring me the newspaper from the bedroom' where the house has two: the one there,
+        by its name (the other was brought, and the goal - a newspaper in hand - held)."""
+        things = [n for n, i in self.things_of(obj) if i.get("kind") == "object"]
+        if len(things) < 2 or any(r.rule == "TheOneInTheNamedPlace" for r in self.records):
+            return  # (once: the case's feature stays the kind, which the other rules read)
+        there = [n for n in things if self.facts_in.room_of(n) == self.facts_in.room_of(place)
+                 or self.facts_in.knowledge[n].get("on") == place]
+        if not there or obj in there:
+            return
+        name = there[0]
+        reason = (f"the house has {len(things)} {spoken(obj)}s and the user named the "
+                  f"{spoken(place)}: the {spoken(name)} is there")
+        self.adapt(M, "TheOneInTheNamedPlace", ops.RetargetObject(obj, name), reason)
+        self.adapt(M, "TheOneInTheNamedPlace", ops.SetFeature("object", name), reason)
+
+    @Rule(Phase(name="plan"), AS.case << CaseFeatures(category="go", location=MATCH.loc),
+          Wanted(location=""), salience=25)
+    def go_to_the_person(self, case, loc):
+        """'come here': the robot goes to the person the command names, not to a room."""
+        query = self.facts_in.query
+        person = query.user if query else ""
+        if self.facts_in.knowledge.get(person, NOTHING).get("kind") != "person":
+            return
+        reason = f"the command names {person}, not a place: the robot goes to them"
+        if loc:
+            self.adapt(M, "GoToThePerson", ops.RetargetObject(loc, person), reason)
+            self.adapt(M, "GoToThePerson", ops.SetFeature("location", ""), reason)
+            self.modify(case, location="")
+
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=MATCH.cat, location=MATCH.loc),
           salience=24)
     def fit_doors_to_house(self, case, cat, loc):
@@ -141,8 +175,8 @@ class TaskModel(RuleBase):
     @Rule(Phase(name="plan"), CaseFeatures(category=MATCH.cat), salience=24)
     def fit_furniture_to_house(self, cat):
         """A case names furniture this house lacks (throw-can's wastebasket in a house with a
-        'bin'): the house's furniture that serves alike, else, for the place a thing is thrown
-        into, the house's one open-top container."""
+        'bin'): for the place a thing is thrown into, the house's bin (the one that serves
+        alike when it has several); else the furniture that serves alike."""
         knowledge = self.facts_in.knowledge
         if not knowledge or self.case is None:
             return
@@ -156,7 +190,8 @@ class TaskModel(RuleBase):
         for name in missing:
             thrown = any(st.target == name and st.name == "Throw_object"
                          for st in self.case.subtasks)
-            new = self.like(name, furniture) or (bins[0] if thrown and len(bins) == 1 else "")
+            new = (self.like(name, bins) or bins[0] if thrown and bins
+                   else self.like(name, furniture))
             if new:
                 self.adapt(M, "FitFurnitureToHouse", ops.RetargetObject(name, new),
                            f"this house has no {name.replace('_', ' ')}: the "
