@@ -82,7 +82,10 @@ _THEN = frozenset({"and", "then", "afterwards", "after", "next"})  # may start a
 def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
     """The words of the command's first task, and those of a second one it asks for after a
     verb of its own ("bring me a coke and then vacuum the lounge"): the lounge is not where
-    the coke is. "A coke and a book" is one task (no second verb)."""
+    the coke is. "A coke and a book" is one task (no second verb). Only a word of `_THEN`
+    starts a second task: a command without one is one task."""
+    if _THEN.isdisjoint(tokens):
+        return tokens, ""
     verbs = [i for i, token in enumerate(tokens) if _is_verb(token, vocab)]
     if len(verbs) > 1 and _canonical(tokens[verbs[0]], vocab) == WEAK_VERB and \
             all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):

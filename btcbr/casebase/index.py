@@ -826,7 +826,7 @@ class FeatureIndex:
             diff = _f32([x - q for x in lists.numbers[c]])
             key = _f32([a + d for a, d in zip(key, _f32([d * d for d in diff]), strict=True)])
         if stated.const:
-            const = float(np.float32(stated.const))
+            const = _f32([stated.const])[0]  # (numpy's float32 of it, without a numpy scalar)
             key = _f32([a + const for a in key])
         best = sorted(zip(key, lists.tie, range(len(key)), strict=True))[:k]
         rows = [r for _, _, r in best]

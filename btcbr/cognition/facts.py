@@ -12,8 +12,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from itertools import chain, compress, repeat
-from operator import eq, itemgetter
+from itertools import chain
+from operator import itemgetter
 from typing import Any
 
 from experta import Fact
@@ -55,12 +55,9 @@ class Facts:
     results: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # step id → result
     decided: Mapping[str, str] = field(default_factory=dict)  # before retrieval: topic → value
     ties: tuple[tuple[str, tuple[str, ...]], ...] = ()  # equally near cases: (feature, values)
-    # what `of_type` found (per word) and listed (the world's names, and their types), filled
-    # on first use: a `cached_property` takes a lock on every first read
+    # what `of_type` found, per word, filled on first use (a `cached_property` takes a lock)
     _of_type: dict[str, tuple[str, ...]] = field(default_factory=dict, init=False,
                                                  repr=False, compare=False)
-    _listed: list[list[Any]] = field(default_factory=list, init=False, repr=False,
-                                     compare=False)
 
     # -- updates (the manager calls these) --------------------------------------------------
     def after_result(self, result: ActionResult) -> Facts:
@@ -112,15 +109,11 @@ class Facts:
 
     def of_type(self, word: str) -> tuple[str, ...]:
         """The names of the world's things of type `word`, in name order. Looked for once per
-        word (per `Facts`: per call of the engine), over the names and types listed once."""
+        word (per `Facts`: per call of the engine; a plan asks for one or two words)."""
         found = self._of_type.get(word)
         if found is None:
-            listed = self._listed
-            if not listed:
-                listed += (list(self.knowledge), [i.get("type") for i in self.knowledge.values()])
-            names, types = listed
-            found = self._of_type[word] = tuple(sorted(compress(names, map(eq, types,
-                                                                           repeat(word)))))
+            found = self._of_type[word] = tuple(sorted([
+                name for name, info in self.knowledge.items() if info.get("type") == word]))
         return found
 
     def room_of(self, word: str) -> str:

@@ -588,11 +588,12 @@ class _Conflicts(_Node):
             self.touched.append(self)
         members = frozenset(facts)
         info = (members, frozenset(context.items()))  # experta's token info
+        key = info
         if self.negated:
-            context = {k: v for k, v in context.items() if isinstance(k, str)}
-            key = (members, frozenset(context.items()))
-        else:
-            key = info
+            bound = {k: v for k, v in context.items() if isinstance(k, str)}
+            if len(bound) < len(context):  # (else the key is the info: no set made twice)
+                key = (members, frozenset(bound.items()))
+            context = bound
         if valid:
             if info not in self.memory:
                 self.memory.add(info)
