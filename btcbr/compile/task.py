@@ -69,6 +69,10 @@ def _ends(kind: type) -> str:
     return ends
 
 
+#: the timeouts that mean none (read once: an Enum member is a lookup through its metaclass)
+_NO_TIMEOUT = (py_trees.common.Duration.INFINITE, py_trees.common.Duration.INFINITE.value)
+
+
 class _Tree(py_trees.trees.BehaviourTree):
     """`interrupt()` also halts the tree: running leaves are stopped and cancel their skills
     (py_trees' own interrupt only ends a `tick_tock` loop, leaving the robot moving). With no
@@ -83,8 +87,7 @@ class _Tree(py_trees.trees.BehaviourTree):
               visitor: py_trees.visitors.VisitorBase | None = None, **kwargs: Any) -> None:
         """Set up every node; with no visitor or timeout, without py_trees' watchdog and its
         generator walk (a generator per level of the tree): `TreeWiring.set_up`."""
-        if visitor is not None or timeout not in (py_trees.common.Duration.INFINITE,
-                                                  py_trees.common.Duration.INFINITE.value):
+        if visitor is not None or timeout not in _NO_TIMEOUT:
             super().setup(timeout, visitor, **kwargs)
             return
         self.wiring.set_up(kwargs)

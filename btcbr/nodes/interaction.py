@@ -36,7 +36,7 @@ NO = frozenset({"no", "n", "nope", "don't"})
 
 def parse_question(value: str) -> tuple[str, tuple[str, ...]]:
     """'Which one? [a|b]' -> ('Which one?', ('a', 'b')); no brackets -> (value, ())."""
-    match = _CHOICES.match(value.strip())
+    match = _CHOICES.match(value.strip()) if "[" in value else None  # (most have none)
     if not match:
         return value.strip(), ()
     choices = tuple(c.strip() for c in match["choices"].split("|") if c.strip())
