@@ -234,6 +234,7 @@ ROWS = [
     ("cottage", "toss the empty can in the bin", (), "young-adult", thrown("empty_can", "bin")),
     ("cottage", "bring me the book", (), "young-adult", handed("book")),
     ("cottage", "put the book on the worktop", (), "young-adult", put_on("book", "worktop")),
+    ("cottage", "take the cup to the guest", (), "young-adult", handed_to("cup", "guest")),
     ("cottage", "pull the box", (), "young-adult", moved("box")),
     ("cottage", "I'm parched", ("yes", "yes"), "young-adult", handed("coke")),
     ("cottage", "the boot room floor is muddy", ("no",), "young-adult", nothing_done),
@@ -252,6 +253,7 @@ ROWS = [
     ("annex", "bring me a drink", ("the juice",), "young-adult", handed("juice", "carton")),
     ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
     ("home", "don't vacuum the bedroom", (), "young-adult", nothing_done),
+    ("home", "throw away the box", (), "young-adult", nothing_done),  # 2 kg: too heavy, said
     ("cabin", "is the bathroom door open?", ("no",), "young-adult", nothing_done),
     ("cabin", "is the porch door closed?", ("yes",), "young-adult",  # offered, accepted
      door("porch_door", False)),
