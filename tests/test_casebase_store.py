@@ -632,22 +632,26 @@ def test_two_processes_retaining_at_once_lose_no_case(db, tmp_path):
 
 def test_content_keys_are_the_sha1_of_the_json_text():
     """`content_key` writes the JSON text itself (strings and ints; other values by the
-    encoder): on random values, quotes, escapes and non-ASCII included, the same key as the
-    JSON encoder's text gives (stored keys must not change)."""
+    encoder; the usual feature columns by its template): on random values, quotes, escapes
+    and non-ASCII included, the same key as the JSON encoder's text gives (stored keys must
+    not change)."""
     import hashlib
     import json
     import random
 
+    from btcbr.casebase.packed import FEATURE_COLUMNS
     from btcbr.casebase.store import content_key
 
     encode = json.JSONEncoder(ensure_ascii=False).encode
     rng = random.Random(5)
     alphabet = ["a", "é", '"', "\\", "\n", "\x01", "\u2028", "😀", " ", "/", "\t", "\x7f"]
+    texts = [c for c in FEATURE_COLUMNS if c != "num_subtasks"]
     for _ in range(3000):
+        keys = (texts if rng.random() < 0.5 else
+                rng.sample([*texts[:3], '"q'], rng.randrange(5)))
         values = {k: "".join(rng.choice(alphabet) for _ in range(rng.randrange(5)))
-                  for k in rng.sample(["category", "object", "time", "user", '"q'],
-                                      rng.randrange(6))}
-        if rng.random() < 0.5:
+                  for k in keys}
+        if rng.random() < 0.75:
             values["num_subtasks"] = rng.choice([0, 7, -3, 10**20, True, 2.5, None])
         sig = "".join(rng.choice(alphabet) for _ in range(rng.randrange(8)))
         text = encode([sorted(values.items()), sig])

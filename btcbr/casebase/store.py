@@ -24,6 +24,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 from functools import cached_property
+from operator import itemgetter
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -116,11 +117,25 @@ def row_of(record: Record) -> Row:
 def content_key(values: dict[str, str | int], signature: str) -> str:
     """The SHA-1 of `[sorted(values.items()), signature]` as JSON (ensure_ascii off). The text
     is written here as `_JSON` would write it, strings and ints directly (a million rows:
-    the encoder's own set-up costs more than the writing); any other value by `_JSON`."""
-    pairs = ", ".join([f"[{_QUOTE(k)}, {_SCALAR.get(type(v), _JSON)(v)}]"
-                       for k, v in sorted(values.items())])
-    text = f"[[{pairs}], {_QUOTE(signature)}]"
+    the encoder's own set-up costs more than the writing); any other value by `_JSON`. The
+    usual values (the feature columns, num_subtasks an int) fill one template (`_USUAL`):
+    a third of the cost of writing each pair."""
+    if values.keys() == _USUAL_KEYS and type(count := values["num_subtasks"]) is int:
+        quoted = [*map(_QUOTE, _USUAL_TEXTS(values))]
+        quoted.insert(_USUAL_COUNT, count)
+        text = _USUAL % (*quoted, _QUOTE(signature))
+    else:
+        pairs = ", ".join([f"[{_QUOTE(k)}, {_SCALAR.get(type(v), _JSON)(v)}]"
+                           for k, v in sorted(values.items())])
+        text = f"[[{pairs}], {_QUOTE(signature)}]"
     return hashlib.sha1(text.encode()).hexdigest()
+
+
+_USUAL_ORDER = sorted(FEATURE_COLUMNS)  # (the pairs in `content_key`'s sorted order)
+_USUAL_KEYS = frozenset(FEATURE_COLUMNS)
+_USUAL_COUNT = _USUAL_ORDER.index("num_subtasks")
+_USUAL_TEXTS = itemgetter(*(k for k in _USUAL_ORDER if k != "num_subtasks"))
+_USUAL = "[[" + ", ".join(f"[{_QUOTE(k)}, %s]" for k in _USUAL_ORDER) + "], %s]"
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,11 @@ class Vouched(NamedTuple):
 
 def vouch(data: bytes, name: str) -> Vouched | None:
     """The row's parts of the document `data` when the full path (`io.load_with_source`, then
-    `check_case`) would accept it; None when it would not, or when it needs the full path."""
+    `check_case`) would accept it; None when it would not, or when it needs the full path.
+    (A CASEREF anywhere in the bytes: the full path, unparsed here; without one, no element
+    has that attribute, so the walk does not ask each sub-task for it.)"""
+    if b"CASEREF" in data:
+        return None
     try:
         root = io.parse(data, name)
     except RtdlError:
@@ -100,7 +104,7 @@ def _vouch(root: etree._Element) -> Vouched | None:
             recoveries.append(child)
             continue
         name = child.get("NAME")
-        if step_id in seen or name not in names or child.get("CASEREF") is not None:
+        if step_id in seen or name not in names:
             return None
         key = ("st", len(subtasks))
         seen[step_id] = key
