@@ -153,3 +153,61 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert (book.category, book.object, book.user, book.unknown) == ("bring", "book", "guest", ())
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
     assert parse("take to the kitchen").destination == ""
+
+
+@pytest.mark.parametrize("text, then, location", [
+    ("bring me a coke and then vacuum the bedroom", "vacuum the bedroom", ""),
+    ("vacuum the kitchen, then bring me a coke", "bring me a coke", "kitchen"),
+    ("open the kitchen door and close the bedroom door", "close the bedroom door", "kitchen"),
+    ("bring me a coke and after that throw the can away", "throw the can away", ""),
+    ("bring me a coke and a book", "", ""),  # one task, a second thing
+    ("vacuum the bedroom and the kitchen", "", "bedroom"),  # one task, a second place
+    ("take the book and put it on the desk", "", ""),  # one thing, where it goes
+    ("pick up the book and bring it to me", "", ""),  # one thing, what is done with it
+])
+def test_a_second_task_is_apart_from_the_first(text, then, location):
+    q = parse(text)
+    assert q.then == then
+    assert q.location == location  # the second task's place is not the first one's
+
+
+@pytest.mark.parametrize("text, category, location, user", [
+    ("go to the kitchen", "go", "kitchen", ""), ("go back to the bedroom", "go", "bedroom", ""),
+    ("come to the kitchen", "go", "kitchen", ""), ("come here", "go", "", "user"),
+    ("come to me", "go", "", "user"),
+    ("go to the dock", "dock", "", ""), ("go to sleep", "dock", "", ""),  # docking
+    ("go and get me a coke", "bring", "", ""), ("go get the book", "bring", "", ""),
+    ("take me to the kitchen", "guide", "kitchen", ""),  # guiding the user, not going
+    ("go with the guest to the kitchen", "guide", "kitchen", ""),  # they go along: guiding
+    ("walk the guest to the bedroom", "guide", "bedroom", ""),
+    ("walk to the kitchen", "go", "kitchen", ""), ("go to the guest", "go", "", "guest"),
+    ("come with me to the kitchen", "go", "kitchen", ""),
+])
+def test_going_is_the_robots_own_move_unless_another_verb_says_why(text, category, location,
+                                                                   user):
+    q = parse(text)
+    assert (q.category, q.location, q.user, q.then) == (category, location, user, "")
+
+
+def test_place_puts_a_thing_where_it_says_as_put_does():
+    q = parse("place the book on the desk")
+    assert (q.category, q.object, q.destination) == ("bring", "book", "desk")
+
+
+@pytest.mark.parametrize("text, container", [
+    ("can I have a coke", ""), ("can you bring me a coke", ""),
+    ("bring me a can of coke", "can"), ("throw the can away", ""),  # (the can is the object)
+])
+def test_can_asking_is_no_can(text, container):
+    q = parse(text)
+    assert q.container == container and q.object in ("coke", "can")
+
+
+@pytest.mark.parametrize("text, category", [
+    ("toss the newspaper to me", "bring"), ("throw me the book", "bring"),  # handed to me
+    ("throw the ball to the guest", "bring"), ("take the book to me", "bring"),
+    ("throw the can away", "throw"), ("throw away the can for me", "throw"),
+    ("throw the coke can in the trash", "throw"),
+])
+def test_a_thing_thrown_to_someone_is_handed_to_them(text, category):
+    assert parse(text).category == category

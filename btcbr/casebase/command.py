@@ -48,14 +48,15 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     tokens, time = _take_time(words_of(text), vocab)
     tokens = _rewrite_phrases(_thrown_by_putting([_spelled(t, vocab, schema) for t in tokens],
                                                  vocab), vocab)
+    tokens, then = _first_task(tokens, vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
     absent: list[str] = []
     preposition = ""  # the last one since the last word placed ("to" in "to the kitchen")
     for i, token in enumerate(tokens):
-        if token in vocab.drop:
+        if token in vocab.drop or token in _MODALS and tokens[i + 1:i + 2] in _ASKER:
             preposition = token if token in _PREPOSITIONS else preposition
-            continue
+            continue  # ("can I have a coke": no can)
         word = _canonical(token, vocab)
         after = tokens[i + 1] if i + 1 < len(tokens) else ""
         before = tokens[i - 1] if i else ""
@@ -68,12 +69,46 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
         elif word is not None and word != _DROPPED:
             placed.append((word, token, preposition))
             preposition = ""
-    query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)))
+    query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)),
+                    to_me=any(a in ("to", *vocab.slots["categories"]) and b in _RECIPIENTS
+                              for a, b in zip(tokens, tokens[1:], strict=False)))
     absent.extend(w for w, _, _ in placed if vocab.absent(w) and w not in absent)
+    if then:
+        query = replace(query, then=then)
     return replace(query, absent=tuple(absent)) if absent else query
 
 
+_THEN = frozenset({"and", "then", "afterwards", "after", "next"})  # may start a second task
+
+
+def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
+    """The words of the command's first task, and those of a second one it asks for after a
+    verb of its own ("bring me a coke and then vacuum the lounge"): the lounge is not where
+    the coke is. "A coke and a book" is one task (no second verb)."""
+    verbs = [i for i, token in enumerate(tokens) if _is_verb(token, vocab)]
+    if len(verbs) > 1 and _canonical(tokens[verbs[0]], vocab) == WEAK_VERB and \
+            all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):
+        verbs = verbs[1:]  # "go and get me a coke": one task, the getting
+    for i in verbs[1:]:
+        if tokens[i + 1:i + 2] in (["it"], ["them"]):
+            continue  # "take the book and put it on the desk", "pick up the book and bring it
+            # to me": one thing, what is done with it
+        j = i
+        while j > 0 and (tokens[j - 1] in _THEN or tokens[j - 1] in ("that", "please")):
+            j -= 1
+        if j < i and tokens[j] in _THEN and verbs[0] < j:
+            return tokens[:j], " ".join(tokens[i:])
+    return tokens, ""
+
+
+def _is_verb(token: str, vocab: Vocabulary) -> bool:
+    word = _canonical(token, vocab)
+    return token in _TAKING or word is not None and "categories" in vocab.slot_of(word)
+
+
 _PLACE_NOUNS = ("room", "door")  # an unknown word before one of these names a place
+_MODALS = frozenset({"can"})  # a word that is a thing but for a question ("can you ...")
+_ASKER = (["i"], ["you"], ["we"], ["u"], ["someone"], ["somebody"])
 # A room or piece of furniture after one of these is where a carried thing goes ("bring the
 # coke to the kitchen", "put the cup on the desk"), not where the task happens ("the coke in
 # the kitchen", "from the kitchen"): "on" and "in" say so only after a verb of putting.
@@ -86,6 +121,7 @@ _INTO = frozenset({"in", "into", "inside"})
 _BINS = frozenset({"wastebasket", "bin", "trash", "garbage", "rubbish", "dustbin"})
 _RECIPIENTS = frozenset({"me", "us"})  # "bring me a coke in the kitchen": the user's hand
 DELIVERED = ("bring", "fetch", "push", "pull")  # the categories that take a thing somewhere
+WEAK_VERB = "go"  # the robot moves: a task of its own only when no other verb says why
 
 
 def _spelled(token: str, vocab: Vocabulary, schema: Schema) -> str:
@@ -266,7 +302,7 @@ def _canonical(token: str, vocab: Vocabulary) -> str | None:
 
 
 def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], time: str,
-            vocab: Vocabulary, recipient: bool = False) -> Query:
+            vocab: Vocabulary, recipient: bool = False, to_me: bool = False) -> Query:
     """Put canonical words into the Query's features, by slot, first come first served. A
     place after "to" (after "on"/"in" with a verb of putting) is where a carried thing goes
     when nobody is named to receive it."""
@@ -275,14 +311,15 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     room, furniture = "", ""
     goes: list[str] = []  # places a carried thing is brought to
     carried = ""  # a thing named in a command read as guiding someone
+    led = False  # the person named goes along (not whom the robot goes to)
     said = {w for _, w, _ in placed} | set(unknown)  # the words as written
     putting = not _PUTTING.isdisjoint(said)
     taking = not _TAKING.isdisjoint(said)
     by_taking = False  # a verb of taking gave the category: it is no unknown word then
     for word, written, before in placed:
         slots = vocab.slot_of(word)
-        if "categories" in slots and not slot["category"]:
-            slot["category"] = word
+        if "categories" in slots and slot["category"] in ("", WEAK_VERB):
+            slot["category"] = word  # ("go and get me a coke", "go to the dock": not going)
             continue
         kinds = [s for s in slots if s != "categories"]
         kind = kinds[0] if kinds else ""
@@ -307,10 +344,19 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             slot["object"] = word
         elif kind == "people" and not slot["user"]:
             slot["user"] = word
+            led = before not in _TO  # "go with the guest", "walk the guest": not "go to" them
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
     if carried:
         slot["category"], slot["user"], slot["object"] = "bring", slot["object"], carried
+    if slot["category"] == WEAK_VERB and led and (room or furniture or goes):
+        # "go with the guest to the kitchen", "walk the nurse to the den": guiding them
+        slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
+    if slot["category"] == "throw" and (to_me or slot["user"]):
+        slot["category"] = "bring"  # "toss the newspaper to me", "throw dad the keys": handed
+    if taking and not slot["category"] and recipient and slot["object"]:
+        slot["category"] = "bring"  # "take the book to me"
+        by_taking = True
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)
         if slot["object"]:
@@ -318,6 +364,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         else:
             slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
         by_taking = True
+    if slot["category"] == "place" and putting and goes:
+        slot["category"] = ""  # "place the book on the desk": put there, as "put" says
     if containers and not slot["object"]:
         slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""

@@ -30,8 +30,9 @@ from btcbr.cognition.rulebase import (
     SPILLABLE,
     RuleBase,
     served,
+    spoken,
 )
-from btcbr.cognition.understand import understand
+from btcbr.cognition.understand import asks_nothing, understand
 from btcbr.dialogue import Question
 
 M = "interaction"
@@ -40,6 +41,11 @@ DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
+LATER = frozenset({"later", "tomorrow", "tonight", "minutes", "minute", "hours", "hour",
+                   "afterwards", "soon", "weekend", "week"})  # a task for later, not now
+WHOLE_HOUSE = frozenset({"everywhere", "whole", "entire", "house", "everything", "rooms",
+                         "flat", "apartment", "home"})
+SOMETHING = frozenset({"something", "anything", "nothing", "stuff", "thing", "things"})
 # 'bring Bob a coke': a word between a verb of giving and a determiner names who receives it
 GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "grab", "carry",
                     "serve", "deliver"})
@@ -47,10 +53,6 @@ DETERMINERS = frozenset({"a", "an", "the", "some", "my", "his", "her", "their", 
                          "this", "that"})
 PARTICLES = frozenset({"along", "around", "round", "forward", "together", "inside", "outside"})
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
-
-
-def spoken(word: str) -> str:
-    return word.replace("_", " ")
 
 
 def listed(words: list[str], last: str = "or") -> str:
@@ -70,14 +72,19 @@ def task_phrase(r) -> str:
         return f"take the {spoken(obj or 'guest')} to the {spoken(where or 'room')}"
     if category in DOOR_TASKS and obj == "door" and where:
         return f"{category} the {spoken(where)} door"
+    if category == "go":
+        return f"go to the {spoken(where)}" if where else "come to you"
     return f"{category} the {spoken(obj)}" if obj else category
 
 
 class InteractionModel(RuleBase):
     # -- before retrieval: settle what the command leaves open ------------------------------
-    def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str) -> None:
+    def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str,
+               change: bool = True) -> None:
         """Ask `ask` unless its topic is decided; then set `feature` to the chosen value (none
-        for a confirmation), or stop politely when the user said no."""
+        for a confirmation), or stop politely when the user said no. `change` False: the
+        record only (the rule changes the fact itself, once: a fact made in a firing cannot
+        be retracted in it)."""
         decided = self.facts_in.decided
         if ask.topic not in decided:
             self.adapt(M, rule, ask, reason)
@@ -90,12 +97,93 @@ class InteractionModel(RuleBase):
         if feature:
             self.adapt(M, rule, ops.SetQuery(feature, value),
                        f"the user chose the {spoken(value)}")
-            if r[feature] != value:
+            if change and r[feature] != value:
                 self.modify(r, **{feature: value})
+
+    def requery(self, r, rule: str, reason: str, **changes: str) -> None:
+        """Change the request: a record per feature, and the fact at once (one change per
+        firing: a fact made in a firing cannot be retracted in it)."""
+        for name, value in changes.items():
+            self.adapt(M, rule, ops.SetQuery(name, value), reason)
+        self.modify(r, **changes)
+
+    @Rule(Phase(name="request"), Request(words=MATCH.words, category=MATCH.c), salience=90)
+    def nothing_asked(self, words, c):
+        """'don't vacuum the bedroom', 'never mind', 'thank you': the command asks for nothing
+        to be done, and doing the task it names would be wrong."""
+        kind = asks_nothing(words)
+        if not kind:
+            return
+        said, reason = {
+            "not": ("All right, I will not do that." if c else "All right.",
+                    "the command says not to do it"),
+            "off": ("All right.", "the command calls the task off"),
+            "thanks": ("You're welcome!", "the user thanks the robot"),
+            "greeting": ("Hello! What can I do for you?", "the user greets the robot"),
+        }[kind]
+        self.adapt(M, "NothingAsked", ops.Say(said), reason)
+        self.adapt(M, "NothingAsked", ops.NothingToDo(reason), reason)
+
+    @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
+    def asked_not_told(self, said, task):
+        """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that
+        names a task is no command to do it: the robot offers to, and does it only on a yes."""
+        if task and said[0] in ASKING and said[1:2] != ("you",):  # ("will you": a request)
+            self.declare(Guessed(need="question", word=said[0]))
+
+    @Rule(Phase(name="request"), AS.r << Request(category="find", object=MATCH.obj & P(bool)),
+          salience=77)
+    def find_for_the_user(self, r, obj):
+        """'find my glasses': the user wants the thing; the robot offers to bring it."""
+        self.adapt(M, "FindForTheUser", ops.SetQuery("category", "bring"),
+                   f"the user looks for the {spoken(obj)}: bringing it is a guess to confirm")
+        self.modify(r, category="bring")
+        self.declare(Guessed(need="find", word="find"))
+
+    @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
+          salience=76)
+    def put_in_the_bin(self, r, where):
+        """'put the wrapper in the recycling bin', 'drop it into the compost': a thing put into
+        a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
+        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+            return
+        self.requery(r, "PutInTheBin", f"the {spoken(where)} is a bin: what goes into it is "
+                     f"thrown away", category="throw", destination="")
+
+    @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
+          salience=75)
+    def thing_by_its_container(self, r, obj):
+        """'bring me the bottle', 'the mug', 'the carton': a thing named by what holds it (the
+        house's water is in a bottle, its tea in a mug). What it holds is the object and the
+        word its container; where things of several kinds are in one, the user says which."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or self.things_of(obj):
+            return
+        held = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
+                       and i.get("container") == obj and i.get("type")})
+        if not held:
+            return
+        reason = f"the house has no {spoken(obj)} but {listed(held)} in one"
+        if len(held) == 1:
+            self.requery(r, "ThingByItsContainer", reason, container=obj, object=held[0])
+            return
+        self.adapt(M, "ThingByItsContainer", ops.SetQuery("container", obj), reason)
+        topic = "held_in_" + obj
+        chosen = self.facts_in.decided.get(topic)
+        if chosen:  # (one change of the request: a fact made in a firing is not retracted in it)
+            self.adapt(M, "ThingByItsContainer", ops.SetQuery("object", chosen),
+                       f"the user chose the {spoken(chosen)}")
+            self.modify(r, object=chosen, container=obj)
+            return
+        ask = ops.Ask(f"Which {spoken(obj)} do you mean: {listed(held)}?", "choice",
+                      tuple(spoken(h) for h in held), topic, tuple(held))
+        self.settle(r, "ThingByItsContainer", ask, f"{reason}: only the user can say which", "",
+                    f"the user named no {spoken(obj)}")
 
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
         """'vacuum the pantry' in a house without one: did you mean the kitchen?"""
+        chosen: dict[str, str] = {}
         for word in absent:
             topic = ABSENT + word
             door = word.endswith("_door")
@@ -125,11 +213,16 @@ class InteractionModel(RuleBase):
                 self.adapt(M, "NoSuchPlace", ops.Say(f"Sorry, there is no {what} here."), refusal)
                 self.adapt(M, "NoSuchPlace", ops.Stop(refusal), refusal)
                 return
-            self.settle(r, "NoSuchPlace", ask, f"the command names the {what}, which this "
-                        f"house does not have: only the user can say what was meant", feature,
-                        refusal)
-            if topic not in self.facts_in.decided or not self.facts_in.decided[topic]:
-                return  # one question at a time
+            if feature in chosen:
+                continue  # a second place of one kind: the first is the task's
+            self.settle(r, "NoSuchPlace", ask, f"the command names the {what}, which this house "
+                        f"does not have: only the user can say what was meant", feature, refusal,
+                        change=False)
+            if not self.facts_in.decided.get(topic):
+                return  # one question at a time (or the user said none)
+            chosen[feature] = self.facts_in.decided[topic]
+        if any(r[f] != v for f, v in chosen.items()):
+            self.modify(r, **chosen)
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=MATCH.c, object="", unknown=MATCH.unknown & P(bool),
@@ -157,7 +250,8 @@ class InteractionModel(RuleBase):
             after = words[i + 1] if i + 1 < len(words) else ""
             if (word in unknown and word != me and word.isalpha() and word not in PARTICLES
                     and (before in GIVING and after in DETERMINERS
-                         or before == "to" and not after)):
+                         or before == "to" and not after
+                         and (i < 2 or words[i - 2] not in SOMETHING))):  # ("... to read")
                 reason = f"the command gives the thing to '{word}', whom I do not know here"
                 self.adapt(M, "UnknownReceiver", ops.Say(
                     f"Sorry, I do not know who or where '{word}' is in this house."), reason)
@@ -174,7 +268,9 @@ class InteractionModel(RuleBase):
         for feature, kinds in (("location", ("room", "furniture")), ("object", ("object",))):
             first = r[feature]
             more = [w for w in unknown if knowledge.get(w, NOTHING).get("kind") in kinds
-                    or feature == "object" and self.facts_in.of_type(w)]
+                    or feature == "object" and any(knowledge[n].get("kind") == "object"
+                                                   for n in self.facts_in.of_type(w))]
+            # ("my room is dirty": 'room' is the type of every room, no second thing)
             if first and more:
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")
@@ -183,8 +279,19 @@ class InteractionModel(RuleBase):
                     f"for the {spoken(more[0])}."), reason)
                 return
 
+    @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
+    def first_task_first(self, r, then):
+        """'bring me a coke and then vacuum the lounge': the robot does one task at a time and
+        says so, so that nobody takes the second for done."""
+        if not r["category"]:
+            return
+        self.adapt(M, "OneAtATime", ops.Say(
+            f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again to "
+            f"{_as_said_to_me(then)}."), f"the command asks for a second task ({then}): "
+                                         f"one task at a time, the first now")
+
     @Rule(Phase(name="request"),
-          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide")), location="",
+          AS.r << Request(category=P(lambda c: c in ("vacuum", "guide", "go")), location="",
                           unknown=MATCH.unknown & P(bool), absent=()), salience=64)
     def unknown_place(self, r, unknown):
         """'vacuum the sunroom' in a house without one: which room is meant?"""
@@ -192,8 +299,10 @@ class InteractionModel(RuleBase):
         if not rooms or (r["category"] == "guide" and not r["object"]):
             return
         word = unknown[0]
-        ask = ops.Ask(f"I do not know the {word}. Which room do you mean: {listed(rooms)}?",
-                      "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
+        text = (f"I can do one room at a time. Which room first: {listed(rooms)}?"
+                if word in WHOLE_HOUSE else  # "vacuum the whole house", "everywhere"
+                f"I do not know the {word}. Which room do you mean: {listed(rooms)}?")
+        ask = ops.Ask(text, "choice", (*[spoken(o) for o in rooms], NONE_OF_THEM), ABSENT + word,
                       (*rooms, ""))
         self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house", "location",
                     f"there is no {word} in this house")
@@ -354,16 +463,29 @@ class InteractionModel(RuleBase):
                     f"says which of its drinks", "object", "the user named no drink")
 
     @Rule(Phase(name="request"),
-          AS.r << Request(category="", object="", location=MATCH.where & P(bool)), salience=60)
+          AS.r << Request(category=P(lambda c: c in ("", "go")), object="",
+                          location=MATCH.where & P(bool)), salience=60)
     def go_to_the_dock(self, r, where):
         """'go to the charger', 'back to your base': the house's dock, by its own name, is
         where the robot docks (no word list knows what a house calls it)."""
         if self.facts_in.knowledge.get(where, NOTHING).get("type") != "dock":
             return
-        reason = f"the {spoken(where)} is the robot's dock: going there is docking"
-        self.adapt(M, "GoToTheDock", ops.SetQuery("category", "dock"), reason)
-        self.adapt(M, "GoToTheDock", ops.SetQuery("location", ""), reason)
-        self.modify(r, category="dock", location="")
+        self.requery(r, "GoToTheDock", f"the {spoken(where)} is the robot's dock: going there "
+                     f"is docking", category="dock", location="")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="go", location="", unknown=(),
+                                                 absent=()), salience=59)
+    def where_to_go(self, r):
+        """'go', 'go away': neither a place nor a person to go to: the user says where."""
+        query = self.facts_in.query
+        rooms = self.rooms()
+        if not rooms or query is not None and self.facts_in.knowledge.get(
+                query.user, NOTHING).get("kind") == "person":
+            return  # ("come here": to the user)
+        ask = ops.Ask(f"Where shall I go: {listed(rooms)}?", "choice",
+                      (*[spoken(o) for o in rooms], NONE_OF_THEM), "where_to_go", (*rooms, ""))
+        self.settle(r, "WhereToGo", ask, "the command names no place to go to", "location",
+                    "the user named no place to go to")
 
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", object=MATCH.obj & P(bool)),
           salience=60)
@@ -372,10 +494,8 @@ class InteractionModel(RuleBase):
         room or its floor is vacuumed)."""
         if not any(i.get("kind") == "object" for _, i in self.things_of(obj)):
             return
-        self.adapt(M, "ClearAwayAThing", ops.SetQuery("category", "throw"),
-                   f"the command cleans up the {spoken(obj)}, a thing: it is thrown away, "
-                   f"not vacuumed")
-        self.modify(r, category="throw")
+        self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
+                     f"it is thrown away, not vacuumed", category="throw")
 
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
@@ -394,6 +514,19 @@ class InteractionModel(RuleBase):
         self.settle(r, "ConfirmThrowingAway", ask, f"the {what} is not rubbish: thrown away, "
                     f"it is gone, so the user confirms it", "",
                     f"the user does not want the {what} thrown away")
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), words=MATCH.said),
+          salience=-15)
+    def not_later(self, r, c, said):
+        """'vacuum the bedroom tomorrow', 'bring me a coke in ten minutes': the robot cannot
+        keep a task for later; it does it now only if the user wants it now."""
+        if LATER.isdisjoint(said):
+            return
+        phrase = task_phrase(r)
+        ask = ops.Ask(f"I cannot keep a task for later. Shall I {phrase} now?", "yesno",
+                      ("yes", "no"), "now", ("yes", ""))
+        self.settle(r, "NotLater", ask, "the command asks for the task later, and the robot "
+                    "does what it is asked at once", "", "the user does not want it done now")
 
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
@@ -534,3 +667,13 @@ class InteractionModel(RuleBase):
         self.adapt(M, "ConfirmRefusal", ops.Say(
             f"All right, I will not bring the {obj.replace('_', ' ')}."),
             "the user hears why the robot stops")
+
+
+# a command starting so asks about the house, not for a task ("is the door open?")
+ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
+_TO_ME = {"me": "you", "my": "your", "i": "you", "myself": "yourself", "us": "you"}
+
+
+def _as_said_to_me(words: str) -> str:
+    """The user's words as the robot repeats them: 'bring me a coke' -> 'bring you a coke'."""
+    return " ".join(_TO_ME.get(w, w) for w in words.replace("_", " ").split())

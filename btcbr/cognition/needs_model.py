@@ -60,6 +60,7 @@ class Need:
     object: str
     place: str
     reason: str
+    kinds: tuple[str, ...] = ()  # the things that meet it, in order ("food": an apple, ...)
 
 
 @cache
@@ -67,7 +68,8 @@ def load_needs(path: Path = NEEDS_FILE) -> tuple[Need, ...]:
     raw, _ = read_toml(path, BtcbrError, "needs file", "restore btcbr/data/needs.toml")
     try:
         return tuple(Need(str(n["name"]), frozenset(n["words"]), str(n["task"]),
-                          str(n.get("object", "")), str(n.get("place", "")), str(n["reason"]))
+                          str(n.get("object", "")), str(n.get("place", "")), str(n["reason"]),
+                          tuple(str(k) for k in n.get("kinds", ())))
                      for n in raw.get("need", ()))
     except (KeyError, TypeError) as error:
         raise BtcbrError(f"a [[need]] lacks a key or has the wrong type ({error})",
@@ -103,9 +105,11 @@ class NeedsModel(RuleBase):
         if found is None:
             return
         need, word = found
+        if self._not_here(need):
+            return
         changes = {"category": need.task}
         if need.object and r["object"] in ("", "drink"):
-            changes["object"] = need.object
+            changes["object"] = self._meeting(need)
         if need.place == "named":
             room = self.facts_in.room_of(r["location"]) or self.facts_in.room_of("user")
             if room:
@@ -115,6 +119,40 @@ class NeedsModel(RuleBase):
                        f"'{word}' states a need, not a task: {need.reason}")
         self.declare(Guessed(need=need.name, word=word))
         self.modify(r, **changes)
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), object=""),
+          salience=68)
+    def need_names_the_thing(self, r, c):
+        """'get me something to read': the task is said, the need says what it handles."""
+        found = need_of(tuple(r["words"]))
+        if found is None or found[0].task != c or not found[0].object or \
+                self._not_here(found[0]):
+            return
+        need, word = found
+        thing = self._meeting(need)
+        self.adapt(M, "NeedNamesTheThing", ops.SetQuery("object", thing),
+                   f"'{word}' says what is wanted: {need.reason}")
+        self.modify(r, object=thing)
+
+    def _meeting(self, need: Need) -> str:
+        """What meets the need here: the house's first of its kinds, else its object."""
+        return next((k for k in need.kinds if self._here(k)), need.object)
+
+    def _here(self, word: str) -> bool:
+        return any(i.get("kind") == "object" for _, i in self.things_of(word))
+
+    def _not_here(self, need: Need) -> bool:
+        """Nothing in this house meets the need (no food): the robot says so and stops, rather
+        than offer it. A drink is the user model's to choose, so never this."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or need.task != "bring" or not need.object or need.object == "drink" \
+                or self._here(self._meeting(need)):
+            return False  # (a floor to vacuum, a door to close: the house's, not a thing)
+        what = need.object.replace("_", " ")
+        reason = f"{need.reason}, but the house has no {what} that I know of"
+        self.adapt(M, "NeedNotMet", ops.Say(f"Sorry, I know of no {what} in this house."), reason)
+        self.adapt(M, "NeedNotMet", ops.Stop(reason), reason)
+        return True
 
     @Rule(Phase(name="request"), AS.r << Request(category="", object=MATCH.obj & P(bool)),
           salience=55)
@@ -197,6 +235,25 @@ class NeedsModel(RuleBase):
             "Sorry, I am not able to do this task, so I will stop here."), reason)
         self.adapt(M, "Incapable", ops.Stop(reason), reason)
 
+    @Rule(Phase(name="plan"), CaseFeatures(object=MATCH.obj & P(bool)),
+          Robot(payload_kg=MATCH.cap), salience=38)
+    def too_heavy_to_carry(self, obj, cap):
+        """'throw away the box' (2 kg, the arm carries 1 kg): said at once, rather than found
+        out at the grasp after five tries to reach it."""
+        assert self.case is not None
+        if not any(a.name in GRASP_ACTIONS for _, a in self.case.steps()):
+            return
+        masses = [float(i["mass"]) for _, i in self.things_of(obj)
+                  if i.get("kind") == "object" and isinstance(i.get("mass"), int | float)]
+        if not masses or min(masses) <= cap:
+            return
+        what = obj.replace("_", " ")
+        reason = f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg"
+        self.adapt(M, "TooHeavyToCarry", ops.Say(
+            f"Sorry, the {what} is too heavy for me to carry ({min(masses):g} kg; I can carry "
+            f"{cap:g} kg)."), reason)
+        self.adapt(M, "TooHeavyToCarry", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), Robot(grippers=MATCH.g & P(lambda g: g < 2)),
           StepFact(name=MATCH.name & P(lambda n: n in GRASP_ACTIONS)), salience=-5)
     def cannot_grasp_at_all(self, g, name):
@@ -222,12 +279,18 @@ class NeedsModel(RuleBase):
                    f"the battery is at {b:.0%}: the robot docks to charge after the task")
 
     # -- forbidden zones --------------------------------------------------------------------
-    @Rule(Phase(name="plan"), Profile(forbidden=MATCH.zones & P(bool)),
-          SubTaskFact(target=MATCH.t), salience=-5)
-    def enters_zone_forbidden_by_user(self, t, zones):
-        room = self.facts_in.room_of(t) or t
-        if room in zones:
-            self.declare(Forbidden(room=room, why="the user's profile forbids it"))
+    @Rule(Phase(name="plan"), Profile(forbidden=MATCH.zones & P(bool)), salience=-50)
+    def enters_zone_forbidden_by_user(self, zones):
+        """The plan as adapted so far (after every other rule: 'take me to the bathroom'
+        retargets a guide case's living room) goes where the user's profile forbids."""
+        assert self.case is not None
+        adapted = ops.apply_all(self.case, [r.change for r in self.records
+                                            if isinstance(r.change, ops.CASE_OPS)])
+        for st in adapted.subtasks:
+            room = self.facts_in.room_of(st.target) or st.target
+            if room in zones:
+                self.declare(Forbidden(room=room, why="the user's profile forbids it"))
+                return
 
     @Rule(Phase(name="plan"),
           Constraint(name=P(lambda n: n in FORBIDDEN_CONSTRAINTS), value=MATCH.v),

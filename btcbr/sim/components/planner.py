@@ -19,6 +19,7 @@ from btcbr.sim.pb import p
 from btcbr.sim.scene import ARM_MOUNT
 
 INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
+EDGE = 0.2  # a wall within this of the house's bounds is an outer wall
 # how far from a thing on furniture the base may stand when nearer is blocked: the arm's
 # reach from its mount, ahead of the base's centre, less a margin for the grasp's approach
 STRETCH = REACH + ARM_MOUNT[0] - 0.03
@@ -38,6 +39,12 @@ class Planner:
         self.goal: tuple[float, float, float] | None = None  # x, y, yaw at the path's end
         # what never moves (the world's walls, furniture, zones and rooms), read once
         self.walls = [wall.rect for wall in self.world.walls]
+        x0, y0, x1, y1 = self.world.bounds  # the walls that part rooms (one along the house's
+        # edge parts no two points inside it)
+        self.inner_walls = [r for r in self.walls
+                            if not (r[2] <= x0 + EDGE or r[0] >= x1 - EDGE
+                                    or r[3] <= y0 + EDGE or r[1] >= y1 - EDGE)]
+        self._doors: tuple[tuple, list[Rect]] = ((), [])
         self.furniture = [(f.name, f.rect) for f in self.world.furniture if not f.floor]
         self.forbidden = [f.rect for f in self.world.forbidden]
         self.bounds, self.rooms = self.world.bounds, [r.rect for r in self.world.rooms]
@@ -95,11 +102,16 @@ class Planner:
 
     def _goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
                      ) -> tuple[tuple[tuple[slice, slice], np.ndarray], tuple[float, float], float]:
-        def near(reach: float, rect: Rect | None = None
+        def near(reach: float, rect: Rect | None = None, sight: bool = True
                  ) -> tuple[tuple[slice, slice], np.ndarray, np.ndarray, np.ndarray]:
             r = rect or (xy[0], xy[1], xy[0], xy[1])
-            win, xs, ys = g.window((r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach))
-            return win, xs, ys, g.free_cells()[win]
+            around = (r[0] - reach, r[1] - reach, r[2] + reach, r[3] + reach)
+            win, xs, ys = g.window(around)
+            free = g.free_cells()[win]
+            if sight:  # not behind a wall or a shut door: a hand-over or a grasp through it
+                free = free & self.in_sight(xs, ys, ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2),
+                                            around)
+            return win, xs, ys, free
 
         b = self.belief
         if kind == "object":
@@ -125,15 +137,22 @@ class Planner:
         if kind == "furniture":
             f = b.furniture(name)
             if f.floor:
-                win, xs, ys, free = near(0.08)
+                win, xs, ys, free = near(0.08, sight=False)
                 return (win, free & hypot_within(xs - xy[0], ys - xy[1], 0.0, 0.08)), xy, 0.08
             win, xs, ys, free = near(0.55, f.rect)
             reach = max(f.size[0], f.size[1]) / 2
-            return (win, free & hypot_within(*rect_offsets(xs, ys, f.rect), 0.3, 0.55)), xy, \
-                0.55 + reach
+            dx, dy = rect_offsets(xs, ys, f.rect)
+            ring = free & hypot_within(dx, dy, 0.3, 0.55)
+            facing = ring & ((dx == 0) | (dy == 0))  # in front of a side, not at a corner
+            if facing.any():  # and as close as it lets the base come: the arm reaches over
+                # the edge onto a worktop's near spots (diagonal from a corner, or 0.55 m off,
+                # they are out of reach at its height)
+                gap = dx + dy  # (one of them is 0)
+                ring = facing & (gap <= gap[facing].min() + 0.06)
+            return (win, ring), xy, 0.55 + reach
         if kind == "door":
             door = b.door(name)
-            win, xs, ys, free = near(1.0)
+            win, xs, ys, free = near(1.0, sight=False)
             here = self.world.room_at(self.body.pose[0], self.body.pose[1])
             side = np.ones_like(free)
             if here in door.rooms:
@@ -145,13 +164,49 @@ class Planner:
             return (win, free & side & hypot_within(xs - xy[0], ys - xy[1], 0.6, 1.0)), xy, 1.0
         r = b.room(name)
         x0, y0, x1, y1 = r.rect
-        win, xs, ys, free = near(0.0, r.rect)
+        win, xs, ys, free = near(0.0, r.rect, sight=False)
         inside = free & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1)
         if not inside.any():
             return (win, inside), xy, 0.0
         d = np.hypot(xs - xy[0], ys - xy[1])
         best = d[inside].min()
         return (win, inside & (d <= best + 0.3)), xy, best + 0.3
+
+    def in_sight(self, xs: np.ndarray, ys: np.ndarray, target: tuple[float, float],
+                 around: Rect | None = None) -> np.ndarray | bool:
+        """Which of the points (xs, ys, broadcast) see `target` past the walls and the doors
+        as they stand: the straight line between crosses none of their footprints (touching a
+        corner is no crossing; Liang-Barsky clipping, all footprints at once). Only those in
+        `around` (a rect holding the points and the target; by default their bounds) are
+        looked at: True when there are none (a room's middle)."""
+        lo_x, lo_y, hi_x, hi_y = around or (
+            min(float(xs.min()), target[0]), min(float(ys.min()), target[1]),
+            max(float(xs.max()), target[0]), max(float(ys.max()), target[1]))
+        rects = [r for r in (*self.inner_walls, *self.door_rects())
+                 if r[0] < hi_x and r[2] > lo_x and r[1] < hi_y and r[3] > lo_y]
+        if not rects:
+            return True
+        box = np.asarray(rects)[:, :, None, None]  # (barrier, x0 y0 x1 y1, points...)
+        enter, leave = 0.0, 1.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for at, to, a, b in ((xs, target[0], box[:, 0], box[:, 2]),
+                                 (ys, target[1], box[:, 1], box[:, 3])):
+                d = to - at
+                t0, t1 = (a - at) / d, (b - at) / d
+                inside = (at > a) & (at < b)  # (parallel to the slab: inside it, or never)
+                enter = np.maximum(enter, np.where(d == 0, np.where(inside, 0.0, 2.0),
+                                                   np.minimum(t0, t1)))
+                leave = np.minimum(leave, np.where(d == 0, np.where(inside, 1.0, -1.0),
+                                                   np.maximum(t0, t1)))
+        return ~np.logical_or.reduce(enter < leave, axis=0)
+
+    def door_rects(self) -> list[Rect]:
+        """The doors' footprints as they stand now (asked anew when a door has moved)."""
+        state = tuple(self.house.door_open.values())
+        if self._doors[0] != state:
+            h = self.house
+            self._doors = (state, [h.aabb_rect(body) for body in h.scene.doors.values()])
+        return self._doors[1]
 
     def plan(self, kind: str, name: str, xy: tuple[float, float],
              ignore: tuple[str, ...] = ()) -> tuple[Path | None, str]:
