@@ -117,9 +117,12 @@ class PostgresStore(SqlStore):
         """As `SqlStore.snapshot`, the planner's statistics refreshed first (best effort: the
         table's owner may be another role). A snapshot follows a bulk write, after which the
         server has none yet: without them it plans the next open's few-row `rev > ?` queries
-        as scans of every row (a parallel scan of 1.5 GB, JIT-compiled, at 1M cases)."""
+        as scans of every row (a parallel scan of 1.5 GB, JIT-compiled, at 1M cases). Only
+        the columns queries pick rows by (`rev`; `id` and `content`, which the merge's
+        anti-joins match): the documents' and signatures' statistics, which no plan reads,
+        were 60 % of its time, at the end of an import."""
         try:
-            self._live().execute("ANALYZE cases")
+            self._live().execute("ANALYZE cases (id, rev, content)")
         except psycopg.Error:
             pass
         return super().snapshot(kept)
