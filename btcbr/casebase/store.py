@@ -121,7 +121,7 @@ def content_key(values: dict[str, str | int], signature: str) -> str:
     usual values (the feature columns, num_subtasks an int) fill one template (`_USUAL`):
     a third of the cost of writing each pair."""
     if values.keys() == _USUAL_KEYS and type(count := values["num_subtasks"]) is int:
-        quoted = [*map(_QUOTE, _USUAL_TEXTS(values))]
+        quoted: list[str | int] = [*map(_QUOTE, _USUAL_TEXTS(values))]
         quoted.insert(_USUAL_COUNT, count)
         text = _USUAL % (*quoted, _QUOTE(signature))
     else:
