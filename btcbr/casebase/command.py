@@ -84,7 +84,10 @@ _THEN = frozenset({"and", "then", "afterwards", "after", "next"})  # may start a
 def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
     """The words of the command's first task, and those of a second one it asks for after a
     verb of its own ("bring me a coke and then vacuum the lounge"): the lounge is not where
-    the coke is. "A coke and a book" is one task (no second verb)."""
+    the coke is. "A coke and a book" is one task (no second verb). Only a word of `_THEN`
+    starts a second task: a command without one is one task."""
+    if _THEN.isdisjoint(tokens):
+        return tokens, ""
     verbs = [i for i, token in enumerate(tokens) if _is_verb(token, vocab)]
     if len(verbs) > 1 and _canonical(tokens[verbs[0]], vocab) == WEAK_VERB and \
             all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):
@@ -347,6 +350,10 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
             led = before not in _TO  # "go with the guest", "walk the guest": not "go to" them
         else:
             unknown.append(written)  # a second object, a second verb …: not placed
+    if containers and slot["category"] == "guide" and not carried:
+        carried = containers.pop(0)  # "bring the guest a cup" (a cup of nothing said)
+    if containers and not slot["object"]:
+        slot["object"] = containers.pop(0)  # "throw this can", "take the cup to the guest"
     if carried:
         slot["category"], slot["user"], slot["object"] = "bring", slot["object"], carried
     if slot["category"] == WEAK_VERB and led and (room or furniture or goes):
@@ -366,8 +373,6 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         by_taking = True
     if slot["category"] == "place" and putting and goes:
         slot["category"] = ""  # "place the book on the desk": put there, as "put" says
-    if containers and not slot["object"]:
-        slot["object"] = containers.pop(0)  # "throw this can": the can is the object
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
     destination = ""

@@ -12,9 +12,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from functools import cached_property
-from itertools import chain, compress, repeat
-from operator import eq, itemgetter, methodcaller
+from itertools import chain
+from operator import itemgetter
 from typing import Any
 
 from experta import Fact
@@ -56,6 +55,9 @@ class Facts:
     results: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # step id → result
     decided: Mapping[str, str] = field(default_factory=dict)  # before retrieval: topic → value
     ties: tuple[tuple[str, tuple[str, ...]], ...] = ()  # equally near cases: (feature, values)
+    # what `of_type` found, per word, filled on first use (a `cached_property` takes a lock)
+    _of_type: dict[str, tuple[str, ...]] = field(default_factory=dict, init=False,
+                                                 repr=False, compare=False)
 
     # -- updates (the manager calls these) --------------------------------------------------
     def after_result(self, result: ActionResult) -> Facts:
@@ -107,22 +109,12 @@ class Facts:
 
     def of_type(self, word: str) -> tuple[str, ...]:
         """The names of the world's things of type `word`, in name order. Looked for once per
-        word (per `Facts`: per call of the engine), over the names and types listed once."""
+        word (per `Facts`: per call of the engine; a plan asks for one or two words)."""
         found = self._of_type.get(word)
         if found is None:
-            names, types = self._types
-            found = self._of_type[word] = tuple(sorted(compress(names, map(eq, types,
-                                                                           repeat(word)))))
+            found = self._of_type[word] = tuple(sorted([
+                name for name, info in self.knowledge.items() if info.get("type") == word]))
         return found
-
-    @cached_property
-    def _types(self) -> tuple[list[str], list[Any]]:
-        """The world's names and their types, in the same order."""
-        return list(self.knowledge), list(map(_TYPE, self.knowledge.values()))
-
-    @cached_property
-    def _of_type(self) -> dict[str, tuple[str, ...]]:
-        return {}
 
     def room_of(self, word: str) -> str:
         """The room a world name or type is in ("" when not known); a room is its own room."""
@@ -148,7 +140,8 @@ class PlainFact(Fact):
             super().__init__(*args, **fields)
             return
         dict.update(self, fields)
-        self._Fact__defaults: dict = {}  # what experta's constructor sets (field defaults)
+        if self.__fields__:  # what experta's constructor sets (the defaults given out)
+            self._Fact__defaults: dict = {}
 
 
 _kept = KEPT.__contains__
@@ -176,7 +169,6 @@ def kept_facts(made: list[tuple[type[PlainFact], dict[str, Any]]]) -> list[Plain
 
 
 _first, _second = itemgetter(0), itemgetter(1)
-_TYPE = methodcaller("get", "type")
 _new, _update = dict.__new__, dict.update
 
 
