@@ -63,10 +63,13 @@ def _phase_of(rule: Rule) -> str:
 
 def _phase_class(phase: str) -> type[_Models]:
     """`_Models` with only the rules of one phase: every fact then meets only the patterns that
-    can matter now, which makes a run several times cheaper than one network of all rules."""
-    others = {name: None for name, member in inspect.getmembers(_Models)
-              if isinstance(member, Rule) and _phase_of(member) != phase}
-    return type(f"_{phase.capitalize()}Models", (_Models,), others)
+    can matter now, which makes a run several times cheaper than one network of all rules.
+    Their Phase pattern is dropped: in a network of one phase it always holds, and as every
+    rule's first pattern it put a join under every token."""
+    rules = {name: (member.new_conditions(*list(member)[1:]) if _phase_of(member) == phase
+                    else None)
+             for name, member in inspect.getmembers(_Models) if isinstance(member, Rule)}
+    return type(f"_{phase.capitalize()}Models", (_Models,), rules)
 
 
 class CognitiveEngine:

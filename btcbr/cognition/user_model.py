@@ -96,11 +96,13 @@ class UserModel(RuleBase):
         manner, reason = receiver_manner(st.target, dict(p))
         self.adapt(M, "HandoverManner", ops.SetParameter(step.id, manner, "HandOver"), reason)
 
-    @Rule(Phase(name="plan"), salience=-100)
+    @Rule(Phase(name="plan"), CaseFeatures(), salience=-100)
     def the_user_by_name(self):
         """The case's "user" is the house's name for the one who commands ('alex'): the robot
         goes to and hands over to that person. Last, after every rule that names the user."""
         assert self.case is not None
+        if any(r.rule == "TheUserByName" for r in self.records):
+            return  # (once: after every other rule, whichever case fact it last met)
         named = {n for st in self.case.subtasks for n in (st.target, st.object)}
         if "user" not in named | {self.case.context.user}:
             return
