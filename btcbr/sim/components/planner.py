@@ -57,9 +57,7 @@ class Planner:
         """`obstacles` but the walls: what is placed in the house (doors as they stand,
         furniture, people, floor objects, forbidden zones)."""
         h = self.house
-        rects = []
-        for body in h.scene.doors.values():
-            rects.append(h.aabb_rect(body))
+        rects = list(self.door_rects())
         rects += [rect for name, rect in self.furniture if name not in ignore]
         for pe in self.world.people:
             if pe.present and pe.name not in ignore:
