@@ -7,7 +7,7 @@ from functools import partial
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from btcbr.sim.components.planner import STRETCH
@@ -123,6 +123,8 @@ def test_the_same_footprints_give_the_same_read_only_grid():
 @settings(max_examples=60, deadline=None)
 @given(obstacles=st.lists(rects, max_size=8), start=points, aim=points,
        radius=st.floats(0.05, 1.5))
+@example(obstacles=[(0, 0, 1, 1), (1.625, 1.3125, 2.625, 1.4375), (0.875, 0.5, 1.375, 1.125)],
+         start=(2, 0), aim=(0, 1), radius=1)  # (smoothed A* slips through a corner there)
 def test_a_roadmap_route_is_free_ends_in_a_goal_and_is_no_longer_than_smoothed_astar(
         obstacles, start, aim, radius):
     grid = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], obstacles, 0.1, res=0.1)
@@ -136,7 +138,18 @@ def test_a_roadmap_route_is_free_ends_in_a_goal_and_is_no_longer_than_smoothed_a
     assert path[0] == start and goals[grid.cell(*path[-1])]
     if grid.free(*start):  # (else A* from the nearest free cell, smoothed, is the answer)
         assert all(grid.line_free(a, b) for a, b in zip(path, path[1:], strict=False))
-    assert path_length(path) <= path_length(grid.smooth(raw)) + 2 * grid.res
+    smoothed = grid.smooth(raw)
+    if all(densely_free(grid, a, b) for a, b in zip(smoothed, smoothed[1:], strict=False)):
+        # (a shortcut of the smoothing may slip through two blocked cells that touch at a
+        # corner between line_free's samples: then it is no way, and no bound)
+        assert path_length(path) <= path_length(smoothed) + 2 * grid.res
+
+
+def densely_free(grid, a, b, step=0.005):
+    """Every point of the segment a-b, 5 mm apart, on a free cell."""
+    n = max(2, int(math.dist(a, b) / step))
+    return all(grid.free(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+               for k in range(n + 1))
 
 
 @settings(max_examples=40, deadline=None)
