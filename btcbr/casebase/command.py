@@ -69,9 +69,11 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
         elif word is not None and word != _DROPPED:
             placed.append((word, token, preposition))
             preposition = ""
-    query = _assign(text, placed, unknown, time, vocab, recipient=bool(_RECIPIENTS & set(tokens)),
-                    to_me=any(a in ("to", *vocab.slots["categories"]) and b in _RECIPIENTS
-                              for a, b in zip(tokens, tokens[1:], strict=False)))
+    recipient = not _RECIPIENTS.isdisjoint(tokens)  # "me"/"us" after "to" or a verb: the
+    # thing is handed to them ("toss the newspaper to me", "throw me the book")
+    to_me = recipient and any(b in _RECIPIENTS and (a == "to" or a in vocab.slots["categories"])
+                              for a, b in zip(tokens, tokens[1:], strict=False))
+    query = _assign(text, placed, unknown, time, vocab, recipient=recipient, to_me=to_me)
     absent.extend(w for w, _, _ in placed if vocab.absent(w) and w not in absent)
     if then:
         query = replace(query, then=then)
