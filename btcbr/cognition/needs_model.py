@@ -40,6 +40,7 @@ from btcbr.cognition.rulebase import (
     SPILLABLE,
     RuleBase,
     served,
+    spoken,
 )
 from btcbr.core.errors import BtcbrError
 from btcbr.core.tomlfile import read_toml
@@ -149,7 +150,7 @@ class NeedsModel(RuleBase):
         if not knowledge or need.task != "bring" or not need.object or need.object == "drink" \
                 or self._here(self._meeting(need)):
             return False  # (a floor to vacuum, a door to close: the house's, not a thing)
-        what = need.object.replace("_", " ")
+        what = spoken(need.object)
         reason = f"{need.reason}, but the house has no {what} that I know of"
         self.adapt(M, "NeedNotMet", ops.Say(f"Sorry, I know of no {what} in this house."), reason)
         self.adapt(M, "NeedNotMet", ops.Stop(reason), reason)
@@ -249,7 +250,7 @@ class NeedsModel(RuleBase):
                   if i.get("kind") == "object" and isinstance(i.get("mass"), int | float)]
         if not masses or min(masses) <= cap:
             return
-        what = obj.replace("_", " ")
+        what = spoken(obj)
         reason = f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg"
         self.adapt(M, "TooHeavyToCarry", ops.Say(
             f"Sorry, the {what} is too heavy for me to carry ({min(masses):g} kg; I can carry "
@@ -285,10 +286,7 @@ class NeedsModel(RuleBase):
     def enters_zone_forbidden_by_user(self, zones):
         """The plan as adapted so far (after every other rule: 'take me to the bathroom'
         retargets a guide case's living room) goes where the user's profile forbids."""
-        assert self.case is not None
-        adapted = ops.apply_all(self.case, [r.change for r in self.records
-                                            if isinstance(r.change, ops.CASE_OPS)])
-        for st in adapted.subtasks:
+        for st in self.adapted().subtasks:
             room = self.facts_in.room_of(st.target) or st.target
             if room in zones:
                 self.declare(Forbidden(room=room, why="the user's profile forbids it"))

@@ -124,6 +124,13 @@ class RuleBase(LeanEngine):
             self.halt()  # the reasoning ends: nothing to adapt for a task that does not run
 
     # -- helpers the rules use ----------------------------------------------------------------
+    def adapted(self) -> Case:
+        """The case as this run's records have changed it so far (a rule that must see the
+        plan as it will run, after the others: its places, who it goes to)."""
+        assert self.case is not None
+        return ops.apply_all(self.case, [r.change for r in self.records
+                                         if isinstance(r.change, ops.CASE_OPS)])
+
     def shape_of(self, obj: str, container: str = "") -> str:
         """The shape of the world thing `obj` names (preferring one in `container`)."""
         for _, info in self.things_of(obj):

@@ -100,20 +100,20 @@ class UserModel(RuleBase):
     def the_user_by_name(self):
         """The case's "user" is the house's name for the one who commands ('alex'): the robot
         goes to and hands over to that person. Last, after every rule that names the user."""
-        assert self.case is not None
         if any(r.rule == "TheUserByName" for r in self.records):
             return  # (once: after every other rule, whichever case fact it last met)
-        named = {n for st in self.case.subtasks for n in (st.target, st.object)}
-        if "user" not in named | {self.case.context.user}:
+        plan = self.adapted()  # (a rule may have added a hand-over to the user)
+        named = {n for st in plan.subtasks for n in (st.target, st.object)}
+        if "user" not in named | {plan.context.user}:
             return
         me = self.facts_in.knowledge.get("user", {}).get("alias_of")
         if me:
             reason = f"the user is {me} in this house"
             self.adapt(M, "TheUserByName", ops.RetargetObject("user", me), reason)
-            if self.case.context.user == "user":
+            if plan.context.user == "user":
                 self.adapt(M, "TheUserByName", ops.SetFeature("user", me), reason)
         elif self.facts_in.knowledge and "user" not in self.facts_in.knowledge and any(
-                "user" in (st.target, st.object) for st in self.case.subtasks
+                "user" in (st.target, st.object) for st in plan.subtasks
                 if st.name != "Get_command"):  # (hearing the command needs no place)
             reason = "the task goes to the user, and none of the people here is known as them"
             self.adapt(M, "TheUserByName", ops.Say(
