@@ -148,7 +148,8 @@ class Run:
     # -- planning ---------------------------------------------------------------------------
     def _begin(self) -> None:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
-        knowledge = as_known(self.profile, self.robot.knowledge())  # ("user": who commands)
+        knowledge = as_known({"id": self.user, **self.profile},  # ("user": who commands)
+                             self.robot.knowledge())
         self.query = parse(self.command, self.manager.casebase.vocabulary.for_house(knowledge))
         self.facts = Facts(profile={"id": self.user, **self.profile},
                            capabilities=self.robot.capabilities(),
