@@ -492,7 +492,7 @@ class InteractionModel(RuleBase):
     def clear_away_a_thing(self, r, obj):
         """'clean up the can': a thing on the floor or a table is cleared away, not vacuumed (a
         room or its floor is vacuumed)."""
-        if not any(i.get("kind") == "object" for _, i in self.things_of(obj)):
+        if not self.objects_of(obj):
             return
         self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
                      f"it is thrown away, not vacuumed", category="throw")
@@ -503,7 +503,7 @@ class InteractionModel(RuleBase):
         """'tidy up the book', 'put the book in the bin': what the house does not know as rubbish
         is thrown away only when the user confirms it (thrown away, it is gone) - unless they
         said to throw it ('throw the coke can in the trash')."""
-        things = [i for _, i in self.things_of(obj) if i.get("kind") == "object"]
+        things = [i for _, i in self.objects_of(obj)]
         words = set(r["words"])
         if (not things or any(i.get("trash") for i in things)
                 or words.isdisjoint(CLEARING_WORDS) or not words.isdisjoint(THROWING_WORDS)):

@@ -141,7 +141,7 @@ class NeedsModel(RuleBase):
         return next((k for k in need.kinds if self._here(k)), need.object)
 
     def _here(self, word: str) -> bool:
-        return any(i.get("kind") == "object" for _, i in self.things_of(word))
+        return bool(self.objects_of(word))
 
     def _not_here(self, need: Need) -> bool:
         """Nothing in this house meets the need (no food): the robot says so and stops, rather
@@ -160,7 +160,7 @@ class NeedsModel(RuleBase):
           salience=55)
     def wants_a_thing(self, r, obj):
         """'I'd like a cup of tea', 'the book, please': a thing the house has, and no task."""
-        things = [t for t in self.things_of(obj) if t[1].get("kind") == "object"]
+        things = self.objects_of(obj)
         if not things:
             return
         self.adapt(M, "WantsAThing", ops.SetQuery("category", "bring"),
@@ -246,8 +246,8 @@ class NeedsModel(RuleBase):
         assert self.case is not None
         if not any(a.name in GRASP_ACTIONS for _, a in self.case.steps()):
             return
-        masses = [float(i["mass"]) for _, i in self.things_of(obj)
-                  if i.get("kind") == "object" and isinstance(i.get("mass"), int | float)]
+        masses = [float(i["mass"]) for _, i in self.objects_of(obj)
+                  if isinstance(i.get("mass"), int | float)]
         if not masses or min(masses) <= cap:
             return
         what = spoken(obj)

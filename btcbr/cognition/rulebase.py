@@ -147,6 +147,10 @@ class RuleBase(LeanEngine):
             names = tuple(sorted((*names, word)))
         return [(n, knowledge[n]) for n in names]
 
+    def objects_of(self, word: str) -> list[tuple[str, Mapping[str, Any]]]:
+        """`things_of` but only the movable things (no room, furniture or person)."""
+        return [(n, i) for n, i in self.things_of(word) if i.get("kind") == "object"]
+
     def rooms(self) -> list[str]:
         knowledge = self.facts_in.knowledge
         return sorted(n for n, i in knowledge.items() if i.get("kind") == "room")

@@ -101,7 +101,7 @@ class TaskModel(RuleBase):
     def the_one_in_the_named_place(self, obj, place):
         """'bring me the newspaper from the bedroom' where the house has two: the one there,
         by its name (the other was brought, and the goal - a newspaper in hand - held)."""
-        things = [n for n, i in self.things_of(obj) if i.get("kind") == "object"]
+        things = [n for n, _ in self.objects_of(obj)]
         if len(things) < 2 or any(r.rule == "TheOneInTheNamedPlace" for r in self.records):
             return  # (once: the case's feature stays the kind, which the other rules read)
         there = [n for n in things if self.facts_in.room_of(n) == self.facts_in.room_of(place)
