@@ -433,6 +433,50 @@ def test_a_re_pack_reads_only_the_rows_changed_since_the_kept_one(db, tmp_path, 
         assert cb.retrieve(parse("bring me a glass of coke"), k=1)[0].case.category == "bring"
 
 
+def test_an_import_keeps_the_features_it_packed_as_it_staged(db, tmp_path, monkeypatch):
+    """An import of new cases into a base whose snapshot is current keeps the features it
+    packed from the staged rows in its own transaction: nothing is read back after it, and
+    they are exactly what a pack of every row gives (rows, words and codes in the same
+    order). When the snapshot misses another write, the import re-packs after its commit from
+    the rows changed since, as before."""
+    import numpy as np
+
+    from btcbr.casebase import casebase
+    from btcbr.casebase.packed import build
+    from btcbr.casebase.store import _ENTRY
+
+    monkeypatch.setattr(casebase, "BULK", 4)
+    with CaseBase.open(db) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        reads = []
+        stream = cb.store._stream
+        monkeypatch.setattr(cb.store, "_stream", lambda sql, *a: (reads.append(sql),
+                                                                 stream(sql, *a))[1])
+        for n, (first, last) in enumerate(((0, 12), (12, 20))):
+            folder = tmp_path / f"new{n}"
+            folder.mkdir()
+            for i in range(first, last):
+                (folder / f"v-{i}.xml").write_bytes(dump(variant(glass, i, prefix=f"w{n}")))
+            if n == 1:
+                cb.retain(variant(glass, 99))  # after the snapshot: it misses this write
+            assert cb.import_paths([folder]).imported == last - first
+            kept = cb.store._kept()
+            every = build(cb.store.revision(),
+                          cb.store._execute(f"SELECT {_ENTRY} FROM cases").fetchall())
+            if n == 0:
+                assert reads == []
+                assert kept.revision == every.revision and kept.ids == every.ids
+                assert kept.terms == every.terms
+                for a, b in zip([*kept.codes, kept.minutes, kept.num_subtasks, kept.usage],
+                                [*every.codes, every.minutes, every.num_subtasks,
+                                 every.usage], strict=True):
+                    assert a.dtype == b.dtype and np.array_equal(a, b)
+            else:
+                assert reads and all("WHERE rev >" in sql for sql in reads)
+            assert _decoded(kept) == _decoded(every) and len(kept) == SHIPPED + (12, 21)[n]
+        assert cb.retrieve(parse("bring me a glass of coke"), k=1)[0].case.category == "bring"
+
+
 def _decoded(features) -> dict:
     """Each id's feature row as its values: two packs compared whatever their row order."""
     return {case_id: (*(terms[int(codes[k])] for terms, codes in
@@ -660,8 +704,8 @@ def test_content_keys_are_the_sha1_of_the_json_text():
 
 def test_an_import_leaves_the_sqlite_wal_checkpointed(case_db, tmp_path):
     """An import's commits are copied from the WAL into the file by a thread of their own (the
-    import does not wait on the disk for it, but returns only once it is done), and the
-    connection checkpoints as before afterwards."""
+    import does not wait on the disk for it; `settle`, and so `close`, does), and the
+    connection checkpoints as before afterwards; the staging database is gone."""
     with CaseBase.open(case_db) as cb:
         glass = cb.get("bring-glass-of-coke")
         for i in range(30):
@@ -669,6 +713,8 @@ def test_an_import_leaves_the_sqlite_wal_checkpointed(case_db, tmp_path):
         (before,) = cb.store._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
         assert cb.import_paths([tmp_path]).imported == 30
         assert cb.store._conn.execute("PRAGMA wal_autocheckpoint").fetchone() == (before,)
+        assert [d[1] for d in cb.store._conn.execute("PRAGMA database_list")] == ["main"]
+        cb.store.settle()
         # the database file itself (read as it is, without its WAL) holds the import
         file = sqlite3.connect(f"{Path(case_db).resolve().as_uri()}?immutable=1", uri=True)
         assert file.execute("SELECT count(*) FROM cases").fetchone() == (SHIPPED + 30,)

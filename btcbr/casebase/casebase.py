@@ -25,16 +25,19 @@ from typing import TYPE_CHECKING, TypeVar
 
 from btcbr.casebase.features import Schema, case_values, load_schema, query_values
 from btcbr.casebase.outbox import Outbox, default_outbox
-from btcbr.casebase.packed import STRINGS, Features, code_type
+from btcbr.casebase.packed import STRINGS, Features, Packer, code_type
 from btcbr.casebase.query import Query
 from btcbr.casebase.store import (
     Changes,
     Record,
+    Row,
+    Staging,
     Store,
     Transaction,
     Unavailable,
     is_url,
     open_store,
+    row_entry,
     row_of,
 )
 from btcbr.casebase.vocabulary import Vocabulary, canonical_value, load_vocabulary
@@ -630,16 +633,17 @@ class CaseBase:
         from btcbr.casebase.importing import check_into
 
         with self.store.staging() as staged, ExitStack() as writing:
-            merge = _Merge(self, writing)
-            total = check_into(staged, paths, _StoredCases(self), progress, merge.staged)
+            merge = _Merge(self, writing, staged)
+            total = check_into(merge, paths, _StoredCases(self), progress, merge.staged)
             return merge.finish(total, progress)
 
     def store_records(self, records: Sequence[Record],
                       progress: Progress | None = None) -> ImportReport:
         """Store validated records in one transaction (all or none), as `import_paths` does."""
         with self.store.staging() as staged, ExitStack() as writing:
-            staged.add([row_of(r) for r in records])
-            return _Merge(self, writing).finish(len(records), progress)
+            merge = _Merge(self, writing, staged)
+            merge.add([row_of(r) for r in records])
+            return merge.finish(len(records), progress)
 
     def export(self, directory: str | Path) -> int:
         """Write every case as `<id>.xml` into `directory` (created if missing); the count."""
@@ -673,14 +677,21 @@ class _Merge:
     next; `finish` commits. An error meanwhile (a bad file, a clash) rolls it back: nothing is
     written. Many new rows: the features are re-packed (the next open is one read) and a
     loaded index reloaded from them (cheaper than adding each); an index not loaded yet stays
-    so (`cases import` needs none)."""
+    so (`cases import` needs none). The rows' features are packed as they are staged (it is
+    the `Staging` the import adds to), so when every row is new and the stored snapshot was
+    current, the new one is kept in the same transaction, nothing read back after it."""
 
-    def __init__(self, casebase: CaseBase, writing: ExitStack) -> None:
-        self._casebase, self._writing = casebase, writing
+    def __init__(self, casebase: CaseBase, writing: ExitStack, staging: Staging) -> None:
+        self._casebase, self._writing, self._staging = casebase, writing, staging
+        self._packer = Packer()
         self._loaded = casebase._loaded is not None
         self._tx: Transaction | None = None
         self._imported = 0
         self._clash: str | None = None  # the first staged id stored with other content
+
+    def add(self, rows: Sequence[Row]) -> None:
+        self._staging.add(rows)
+        self._packer.add(map(row_entry, rows))
 
     def staged(self, rows: int, files_left: int) -> None:
         """A chunk was staged (`rows` in all so far): merge once few files are left."""
@@ -714,6 +725,9 @@ class _Merge:
         assert tx is not None
         few = self._loaded and imported <= cb._few()
         added = tx.changes(tx.revision - 1).entries if few else ()
+        features = None  # pack the features now (many rows): the next open is one read
+        if not few and (imported > BULK or self._loaded) and imported == len(self._packer):
+            features = tx.keep_features(self._packer.features(tx.revision))
         if progress:
             progress("store", total, total)
         self._writing.close()  # commit
@@ -721,8 +735,8 @@ class _Merge:
             for e in added:
                 cb._index.add(e.id, cb._canonical(e.values), e.usage)
             cb._revision = tx.revision
-        elif imported > BULK or self._loaded:  # pack the features now: the next open is one read
-            features = cb.store.snapshot()
+        elif imported > BULK or self._loaded:
+            features = features or cb.store.snapshot()
             if self._loaded:
                 cb._reload(features)
         return ImportReport(imported, total - imported)

@@ -60,7 +60,7 @@ def code_type(words: int) -> type:
 def build(revision: int, rows: Iterable[Sequence]) -> Features:
     """Features from rows of (id, *FEATURE_COLUMNS, usage), as a store's columns give them
     (taken a chunk at a time, column by column: a few list operations per value)."""
-    packer = _Packer([[""] for _ in STRINGS])
+    packer = Packer()
     packer.add(rows)
     return packer.features(revision)
 
@@ -70,35 +70,53 @@ def updated(features: Features, revision: int, removed: Iterable[str],
     """`features` at `revision`: without the `removed` ids, with `rows` (as `build` takes
     them: every row written since, new or rewritten) in place of their ids' old ones. Only
     the changes are read: after an import of a thousand cases into a million, re-packing
-    costs a pass over the arrays, not a read of every row. (Words no row uses any more stay
-    in `terms` until a full `build`; no code points at them.)"""
+    costs a pass over the arrays, not a read of every row."""
     import numpy as np
 
     gone = set(removed).union(r[0] for r in rows)
-    keep: np.ndarray | slice = slice(None)  # (an import's new ids: all kept, found in C)
-    ids = list(features.ids)
-    if not gone.isdisjoint(ids):
-        keep = np.fromiter((i not in gone for i in ids), dtype=bool, count=len(ids))
-        ids = list(compress(ids, keep.tolist()))
-    packer = _Packer([list(words) for words in features.terms])
-    packer.add(rows)
-    new = packer.features(revision)
-    return Features(revision, ids + new.ids, new.terms,
-                    [np.concatenate((np.asarray(old[keep], dtype=c.dtype), c))
-                     for old, c in zip(features.codes, new.codes, strict=True)],
-                    *(np.concatenate((old[keep], c)) for old, c in (
-                        (features.minutes, new.minutes),
-                        (features.num_subtasks, new.num_subtasks),
-                        (features.usage, new.usage))))
+    if not gone.isdisjoint(features.ids):  # (an import's new ids: all kept, found in C)
+        keep = np.fromiter((i not in gone for i in features.ids), dtype=bool,
+                           count=len(features.ids))
+        features = Features(features.revision, list(compress(features.ids, keep.tolist())),
+                            features.terms, [c[keep] for c in features.codes],
+                            features.minutes[keep], features.num_subtasks[keep],
+                            features.usage[keep])
+    return joined(features, build(revision, rows), revision)
 
 
-class _Packer:
-    """Rows taken into lists column by column, each string feature's words numbered from
-    `terms` (its first word "") on."""
+def joined(old: Features, new: Features, revision: int) -> Features:
+    """The rows of `old`, then those of `new` (no id in both), at `revision`. Each string
+    feature's words are `old`'s, then those only `new` has, in its order: what packing `new`'s
+    rows after `old`'s would give. (Words no row uses any more stay in `terms` until a full
+    `build`; no code points at them.)"""
+    import numpy as np
 
-    def __init__(self, terms: list[list[str]]) -> None:
+    terms, codes = [], []
+    for words, added, old_codes, new_codes in zip(old.terms, new.terms, old.codes, new.codes,
+                                                  strict=True):
+        lookup = {w: c for c, w in enumerate(words)}
+        words = list(words)
+        for w in added:
+            if lookup.setdefault(w, len(words)) == len(words):
+                words.append(w)
+        dtype = code_type(len(words))
+        renumber = np.array([lookup[w] for w in added], dtype=dtype)
+        terms.append(words)
+        codes.append(np.concatenate((np.asarray(old_codes, dtype=dtype),
+                                     renumber[np.asarray(new_codes, dtype=np.intp)])))
+    return Features(revision, old.ids + new.ids, terms, codes,
+                    *(np.concatenate((a, b)) for a, b in (
+                        (old.minutes, new.minutes), (old.num_subtasks, new.num_subtasks),
+                        (old.usage, new.usage))))
+
+
+class Packer:
+    """Rows taken into lists column by column as they come (an import packs its rows as it
+    stages them), each string feature's words numbered from "" (word 0) on."""
+
+    def __init__(self) -> None:
         self.ids: list[str] = []
-        self.lookup = [{w: c for c, w in enumerate(words)} for words in terms]
+        self.lookup: list[dict[str, int]] = [{"": 0} for _ in STRINGS]
         self.codes: list[list[int]] = [[] for _ in STRINGS]
         self.mins: list[int] = []
         self.counts: list[int] = []
@@ -118,6 +136,9 @@ class _Packer:
             self.mins += map(self.times.__getitem__, columns[7])
             self.counts += columns[8]
             self.usage += columns[9]
+
+    def __len__(self) -> int:
+        return len(self.ids)
 
     def features(self, revision: int) -> Features:
         import numpy as np

@@ -18,7 +18,6 @@ from urllib.parse import unquote, urlsplit
 
 import psycopg
 
-from btcbr.casebase.packed import Features
 from btcbr.casebase.store import (
     INSERTED,
     SCHEMA_VERSION,
@@ -113,19 +112,20 @@ class PostgresStore(SqlStore):
         # is a copy (pglz would cost a decompression of tens of MB per open at 1M cases)
         self._execute("ALTER TABLE snapshot ALTER COLUMN data SET STORAGE EXTERNAL")
 
-    def snapshot(self, kept: Features | None = None) -> Features:
-        """As `SqlStore.snapshot`, the planner's statistics refreshed first (best effort: the
-        table's owner may be another role). A snapshot follows a bulk write, after which the
-        server has none yet: without them it plans the next open's few-row `rev > ?` queries
-        as scans of every row (a parallel scan of 1.5 GB, JIT-compiled, at 1M cases). Only
-        the columns queries pick rows by (`rev`; `id` and `content`, which the merge's
-        anti-joins match): the documents' and signatures' statistics, which no plan reads,
-        were 60 % of its time, at the end of an import."""
+    def _analyze(self) -> None:
+        """The planner's statistics refreshed (best effort: the table's owner may be another
+        role). A snapshot follows a bulk write, after which the server has none yet: without
+        them it plans the next open's few-row `rev > ?` queries as scans of every row (a
+        parallel scan of 1.5 GB, JIT-compiled, at 1M cases). Only the columns queries pick
+        rows by (`rev`; `id` and `content`, which the merge's anti-joins match): the
+        documents' and signatures' statistics, which no plan reads, were 60 % of its time,
+        at the end of an import. Inside a write (`keep_features`: it counts the rows the
+        transaction wrote) in a savepoint: a refusal does not end the transaction."""
         try:
-            self._live().execute("ANALYZE cases (id, rev, content)")
+            with self._live().transaction():  # (a savepoint when inside one)
+                self._live().execute("ANALYZE cases (id, rev, content)")
         except psycopg.Error:
             pass
-        return super().snapshot(kept)
 
     def _stream(self, sql: str, params: Sequence = ()) -> Iterator[tuple]:
         """Rows from a server-side cursor, a batch at a time (a million rows never sit in

@@ -28,7 +28,15 @@ from operator import itemgetter
 from pathlib import Path
 from typing import Any, Protocol
 
-from btcbr.casebase.packed import FEATURE_COLUMNS, Features, build, pack, unpack, updated
+from btcbr.casebase.packed import (
+    FEATURE_COLUMNS,
+    Features,
+    build,
+    joined,
+    pack,
+    unpack,
+    updated,
+)
 from btcbr.core.errors import CaseBaseError
 
 SCHEMA_VERSION = 2
@@ -71,7 +79,7 @@ CREATE TABLE snapshot (one INTEGER PRIMARY KEY CHECK (one = 1), revision BIGINT 
 # Rows on their way in (an import's, a copy's): this connection's own table, outside any lock,
 # numbered in the order they came (`n`: the first of two with the same content is the one kept)
 STAGING = """
-CREATE TEMP TABLE btcbr_staged (
+CREATE {temp}TABLE {schema}btcbr_staged (
     n {serial} PRIMARY KEY, id TEXT NOT NULL, document {blob} NOT NULL,
     category TEXT NOT NULL, object TEXT NOT NULL, object_state TEXT NOT NULL,
     container TEXT NOT NULL, location TEXT NOT NULL, "user" TEXT NOT NULL, time TEXT NOT NULL,
@@ -107,6 +115,8 @@ _JSON = json.JSONEncoder(ensure_ascii=False).encode  # as json.dumps(…, ensure
 _QUOTE = json.encoder.encode_basestring  # a string as `_JSON` writes it (C)
 _SCALAR: dict[type, Callable[[Any], str]] = {str: _QUOTE, int: int.__repr__}  # as `_JSON` writes
 Row = tuple  # a record as written: the `_RECORD` columns, then its content key
+# a row's (id, *FEATURE_COLUMNS, usage): as `packed.build` takes it
+row_entry = itemgetter(0, *range(2, 2 + len(FEATURE_COLUMNS)), 4 + len(FEATURE_COLUMNS))
 
 
 def row_of(record: Record) -> Row:
@@ -169,6 +179,7 @@ class Transaction(Protocol):
     def insert_many(self, records: Sequence[Record]) -> None: ...
     def clash(self) -> str | None: ...
     def merge_staged(self) -> int: ...
+    def keep_features(self, added: Features) -> Features | None: ...
     def add_usage(self, case_id: str, delta: int = 1) -> int: ...
     def delete(self, case_id: str) -> bool: ...
     def changes(self, since: int) -> Changes: ...
@@ -308,8 +319,7 @@ class SqlStore:
 
         A missing snapshot, or one older than `STALE` of the rows, is rebuilt and kept."""
         with self._reading():
-            row = self._fetch_blob("SELECT data FROM snapshot")
-            packed = unpack(row[0]) if row else None
+            packed = self._kept()
             if packed is not None and _behind(self, packed.revision) <= max(
                     1000, STALE * len(packed)):
                 return packed
@@ -321,11 +331,11 @@ class SqlStore:
         again), when fewer rows changed since than it holds, only the changed rows are read
         (`packed.updated`): an import of a few thousand cases into a million does not re-read
         the million."""
+        self._analyze()
         with self._reading(), self._consistent():
             revision = _revision(self)
             if kept is None:
-                row = self._fetch_blob("SELECT data FROM snapshot")
-                kept = unpack(row[0]) if row else None
+                kept = self._kept()
             try:
                 if kept is not None and _behind(self, kept.revision) <= len(kept):
                     since = (kept.revision,)
@@ -341,13 +351,21 @@ class SqlStore:
                                     path=self.location) from None
         try:
             with self._transaction():
-                self._execute("INSERT INTO snapshot (one, revision, data) VALUES (1, ?, ?) "
-                              "ON CONFLICT (one) DO UPDATE SET revision = excluded.revision, "
-                              "data = excluded.data WHERE excluded.revision >= "
-                              "snapshot.revision", (revision, pack(features)))
+                self._keep(features)
         except CaseBaseError:
             pass
         return features
+
+    def _keep(self, features: Features) -> None:
+        """Store `features` as the snapshot (unless a newer one is kept already)."""
+        self._execute("INSERT INTO snapshot (one, revision, data) VALUES (1, ?, ?) "
+                      "ON CONFLICT (one) DO UPDATE SET revision = excluded.revision, "
+                      "data = excluded.data WHERE excluded.revision >= snapshot.revision",
+                      (features.revision, pack(features)))
+
+    def _kept(self) -> Features | None:
+        row = self._fetch_blob("SELECT data FROM snapshot")
+        return unpack(row[0]) if row else None
 
     # ------------------------------------------------------------------ writing
     @contextmanager
@@ -364,8 +382,8 @@ class SqlStore:
         stages each file's row while it checks the others, and only the merge waits for the
         other writers."""
         with self._staging_errors():
-            self._execute("DROP TABLE IF EXISTS btcbr_staged")
-            self._execute(STAGING.format(blob=self._blob, serial=self._serial))
+            self._unstage()
+            self._stage_table()
         try:
             with self._bulk():
                 try:
@@ -375,13 +393,20 @@ class SqlStore:
         finally:
             self._unstage()  # (`_bulk` itself failed)
 
+    # backend hooks -------------------------------------------------------------
+    def _stage_table(self) -> None:
+        """Create the staging table (a temporary one: this connection's own)."""
+        self._execute(STAGING.format(temp="TEMP ", schema="", blob=self._blob,
+                                     serial=self._serial))
+
     def _unstage(self) -> None:
+        """Drop the staging table, if there is one."""
         try:
             self._execute("DROP TABLE IF EXISTS btcbr_staged")
         except Exception:  # noqa: BLE001 - the connection is gone: so is its table
             pass
 
-    # backend hooks -------------------------------------------------------------
+    _staged_index = "btcbr_staged_content"  # the staging table's index, as CREATE INDEX names it
     _insert_new = "INSERT INTO"  # how the merge inserts rows that conflict with none
     _count_first = False  # whether the merge counts the new rows first (`merge_staged`)
     _blob = "BLOB"
@@ -392,6 +417,9 @@ class SqlStore:
     def _bulk(self) -> AbstractContextManager[None]:
         """While rows are staged (and merged): how the backend writes many rows at once."""
         return nullcontext()
+
+    def _analyze(self) -> None:
+        """After many rows were written (before a snapshot): the planner's statistics."""
 
     @contextmanager
     def _staging_errors(self) -> Iterator[None]:
@@ -461,7 +489,8 @@ class _SqlTransaction:
         upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
         if upto == self._merged:
             return 0
-        self._execute("CREATE INDEX IF NOT EXISTS btcbr_staged_content ON btcbr_staged (content)")
+        self._execute(f"CREATE INDEX IF NOT EXISTS {self._store._staged_index} "
+                      "ON btcbr_staged (content)")
         span = (self._merged, upto)
         all_new = False
         if self._store._count_first:
@@ -475,6 +504,21 @@ class _SqlTransaction:
             f"{'' if all_new else f'AND {_NEW} '}ORDER BY s.n", (self.revision, *span)).rowcount
         self._merged = upto
         return written
+
+    def keep_features(self, added: Features) -> Features | None:
+        """The features at this transaction's revision, kept as the snapshot in it: the
+        snapshot stored plus `added`, those of the rows this transaction inserted (in the
+        order inserted, and nothing else written): what `Store.snapshot` would pack after
+        the commit, without reading the rows back. None when the stored snapshot misses
+        other writes too (then `Store.snapshot` after the commit reads what changed)."""
+        store = self._store
+        kept = store._kept()
+        if kept is None or _behind(store, kept.revision) != len(added):
+            return None
+        store._analyze()
+        features = joined(kept, added, self.revision)
+        store._keep(features)
+        return features
 
     def add_usage(self, case_id: str, delta: int = 1) -> int:
         row = self._execute("UPDATE cases SET usage = usage + ?, rev = ? WHERE id = ? "
@@ -727,37 +771,64 @@ class SqliteStore(SqlStore):
     def integrity(self) -> str:
         return self._conn.execute("PRAGMA integrity_check").fetchone()[0]
 
+    # The staging table lives in a private temporary database of its own (SQLite deletes its
+    # file when it is detached), not among the connection's TEMP tables: detaching it costs
+    # milliseconds where dropping a temporary table of 20,000 rows walked and freed each of
+    # its pages (~60 ms at the end of an import). Its rollback journal is kept in memory, not
+    # in a file written at every batch staged.
+    _staged_index = "btcbr_staging.btcbr_staged_content"
+
+    def _stage_table(self) -> None:
+        self._conn.execute("ATTACH '' AS btcbr_staging")
+        self._conn.execute("PRAGMA btcbr_staging.journal_mode = MEMORY")
+        self._execute(STAGING.format(temp="", schema="btcbr_staging.", blob=self._blob,
+                                     serial=self._serial))
+
+    def _unstage(self) -> None:
+        try:
+            self._conn.execute("DETACH btcbr_staging")
+        except sqlite3.Error:  # none attached (or the connection is gone)
+            pass
+
     @contextmanager
     def _bulk(self) -> Iterator[None]:
         """An import's merge commits tens of megabytes to the WAL; copying them into the file
         (the checkpoint a commit does past 1000 pages) would make the import wait on the
-        disk. While staging, this connection does not checkpoint; after each commit a thread
-        of its own connection does (`PASSIVE`: readers and writers go on), while the import
-        packs its features; the import waits for it at the end."""
+        disk (fsyncs: ~200 ms for 20,000 cases here). While staging, this connection does not
+        checkpoint; after each commit a thread of its own connection does (`PASSIVE`: readers
+        and writers go on), which `close` waits for: the import returns once its commit is in
+        the WAL, as durable as any commit (`synchronous = NORMAL`), and a robot goes on
+        working while the file catches up."""
         (pages,) = self._conn.execute("PRAGMA wal_autocheckpoint").fetchone()
         self._conn.execute("PRAGMA wal_autocheckpoint = 0")
-        # the staging table's rollback journal in memory, not in a temporary file written at
-        # every batch staged (it holds only the few pages a batch changes that existed before)
-        self._conn.execute("PRAGMA temp.journal_mode = MEMORY")
-        self._checkpoints: list[threading.Thread] | None = []
+        self._bulk_writes = True
         try:
             yield
         finally:
-            for thread in self._checkpoints:
-                thread.join()
-            self._checkpoints = None
+            self._bulk_writes = False
             try:
                 self._conn.execute(f"PRAGMA wal_autocheckpoint = {int(pages)}")
             except sqlite3.Error:
                 pass
 
     def _committed(self) -> None:
-        if self._checkpoints is not None:
+        if self._bulk_writes:
             thread = threading.Thread(target=_checkpoint, args=(self.location,), daemon=True)
             thread.start()
-            self._checkpoints.append(thread)
+            self._checkpoints = [*(t for t in self._checkpoints if t.is_alive()), thread]
 
-    _checkpoints: list[threading.Thread] | None = None  # while staging (`_bulk`)
+    _bulk_writes = False  # while staging (`_bulk`): each commit checkpoints in a thread
+    _checkpoints: list[threading.Thread] = []  # those threads (`close` waits for them)
+
+    def settle(self) -> None:
+        """Wait for the checkpoints the bulk writes started (their file copies are done)."""
+        for thread in self._checkpoints:
+            thread.join()
+        self._checkpoints = []
+
+    def close(self) -> None:
+        self.settle()
+        self._conn.close()
 
     @contextmanager
     def _transaction(self) -> Iterator[None]:
