@@ -100,7 +100,7 @@ def joined(old: Features, new: Features, revision: int) -> Features:
             if lookup.setdefault(w, len(words)) == len(words):
                 words.append(w)
         dtype = code_type(len(words))
-        renumber = np.array([lookup[w] for w in added], dtype=dtype)
+        renumber: np.ndarray = np.array([lookup[w] for w in added], dtype=dtype)
         terms.append(words)
         codes.append(np.concatenate((np.asarray(old_codes, dtype=dtype),
                                      renumber[np.asarray(new_codes, dtype=np.intp)])))
