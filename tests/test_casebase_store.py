@@ -477,6 +477,27 @@ def test_an_import_keeps_the_features_it_packed_as_it_staged(db, tmp_path, monke
         assert cb.retrieve(parse("bring me a glass of coke"), k=1)[0].case.category == "bring"
 
 
+def test_a_postgresql_import_leaves_the_planner_statistics_of_its_rows(pg_url, tmp_path,
+                                                                      monkeypatch):
+    """The import analyses the rows it wrote inside its own write (the next open's `rev > ?`
+    reads are planned from them, not from an empty table's guess): the server's row count and
+    the columns queries pick rows by have statistics once it commits."""
+    from btcbr.casebase import casebase
+
+    monkeypatch.setattr(casebase, "BULK", 4)
+    with CaseBase.open(pg_url) as cb:
+        glass = cb.get("bring-glass-of-coke")
+        for i in range(30):
+            (tmp_path / f"v-{i}.xml").write_bytes(dump(variant(glass, i)))
+        assert cb.import_paths([tmp_path]).imported == 30
+        conn = cb.store._live()
+        assert conn.execute("SELECT reltuples FROM pg_class WHERE relname = 'cases'"
+                            ).fetchone() == (SHIPPED + 30,)
+        assert sorted(r[0] for r in conn.execute(
+            "SELECT attname FROM pg_stats WHERE tablename = 'cases'")) == ["content", "id",
+                                                                           "rev"]
+
+
 def _decoded(features) -> dict:
     """Each id's feature row as its values: two packs compared whatever their row order."""
     return {case_id: (*(terms[int(codes[k])] for terms, codes in

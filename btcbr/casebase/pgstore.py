@@ -119,10 +119,15 @@ class PostgresStore(SqlStore):
         parallel scan of 1.5 GB, JIT-compiled, at 1M cases). Only the columns queries pick
         rows by (`rev`; `id` and `content`, which the merge's anti-joins match): the
         documents' and signatures' statistics, which no plan reads, were 60 % of its time,
-        at the end of an import. Inside a write (`keep_features`: it counts the rows the
-        transaction wrote) in a savepoint: a refusal does not end the transaction."""
+        at the end of an import. A sample of 3,000 rows (statistics target 10, not 100):
+        these plans need the row count, the revisions' range and that ids and content keys
+        are unique, not a fine histogram; sorting 30,000 keys was most of what was left
+        (20,000 rows: ~75 -> ~20 ms, inside the import's lock). Inside a write
+        (`keep_features`: it counts the rows the transaction wrote) in a savepoint: a refusal
+        does not end the transaction."""
         try:
             with self._live().transaction():  # (a savepoint when inside one)
+                self._live().execute("SET LOCAL default_statistics_target = 10")
                 self._live().execute("ANALYZE cases (id, rev, content)")
         except psycopg.Error:
             pass
