@@ -254,10 +254,15 @@ def _placed(f: _Facts) -> tuple[bool, str, str]:
 
 
 def _inside(f: _Facts) -> tuple[bool, str, str]:
-    hits = [o for o, c in f.after.inside.items() if f.matches(o) and f.before.inside.get(o) != c]
-    asked = f"{f.wanted()} inside a container"
-    if hits:
-        return True, f"put {hits[0]} in the {f.after.inside[hits[0]]}", asked
+    """The requested object came to rest inside a container: the one the command named
+    ("in the laundry basket"), else any."""
+    into = f.req.destination
+    put = [o for o, c in f.after.inside.items() if f.matches(o) and f.before.inside.get(o) != c]
+    hits = [o for o in put if not into or f.after.inside[o] == into]
+    asked = f"{f.wanted()} inside {f'the {into}' if into else 'a container'}"
+    if hits or put:
+        return bool(hits), f"put {(hits or put)[0]} in the {f.after.inside[(hits or put)[0]]}", \
+            asked
     candidates = f.candidates()
     if not candidates:
         return False, f"found no {f.wanted()}", asked

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from test_cognition_support import KNOWLEDGE, SEEN_CAN, facts, fig2_case, result
@@ -12,7 +13,9 @@ from btcbr.cognition import CognitiveEngine, ops
 from btcbr.cognition.facts import AskedQuestion
 from btcbr.core.robot import Capabilities
 from btcbr.dialogue import Question
+from btcbr.rtdl.io import load
 from btcbr.rtdl.model import AtomicAction, Case, Recovery, SubTask
+from btcbr.sim.world import load_world
 
 ENGINE = CognitiveEngine()
 
@@ -448,3 +451,55 @@ def test_a_thing_thrown_away_is_fetched_from_the_room_the_house_has_it_in():
     case, records = plan(Query("throw the book away", category="throw", object="book"), throw)
     assert "RelocateToObjectRoom" in rules(records)
     assert case.context.location == "living_room"  # where home.toml has the book
+
+
+# -- task model: where a thing is looked for, and what it goes into -------------------------
+TOWNHOUSE = Path(__file__).parent / "data" / "townhouse.toml"
+
+
+def townhouse_plan(text: str, category: str, obj: str, case_file: str, destination: str = ""):
+    kb = load_world(TOWNHOUSE).knowledge()
+    case = load(Path(__file__).parent.parent / "btcbr" / "cases" / case_file)
+    query = Query(text, category=category, object=obj, destination=destination)
+    return ENGINE.plan(case, query, facts(knowledge=kb, query=query))
+
+
+def looks(case: Case) -> list[SubTask]:
+    """The case's Find_object parts: its sub-tasks and the alternatives of its edges."""
+    alternatives = [r.alternative for r in (*case.recoveries,
+                                            *(r for st in case.subtasks for r in st.recoveries))]
+    return [st for st in (*case.subtasks, *alternatives)
+            if st is not None and st.name == "Find_object"]
+
+
+def test_a_thing_is_looked_for_on_the_furniture_the_house_has_it_on():
+    """bring-cup's alternative drives to the counter (where its cup stood); the townhouse's
+    pills are on the bedroom's nightstand, and the townhouse has a counter too: the search
+    goes to the nightstand, its path plan and its drive with it."""
+    case, records = townhouse_plan("bring grandma her pills", "bring", "pills", "bring-cup.xml")
+    assert "LookWhereItStands" in rules(records)
+    alternative = next(st for st in looks(case) if st.id == "2a")
+    assert alternative.target == "nightstand"
+    assert [a.value for a in alternative.actions[:2]] == ["nightstand", "nightstand"]
+    assert "counter" not in {st.target for st in looks(case)}
+
+
+def test_a_thing_the_house_has_where_the_case_looked_moves_no_search():
+    case, records = townhouse_plan("bring me the soda", "bring", "soda", "bring-cup.xml")
+    assert "LookWhereItStands" not in rules(records)  # the soda is on the counter
+    assert next(st for st in looks(case) if st.id == "2a").target == "counter"
+
+
+def test_a_thing_put_into_a_named_container_is_thrown_into_that_one():
+    case, records = townhouse_plan("put the toy car in the laundry basket", "throw", "toy_car",
+                                   "throw-can.xml", destination="laundry_basket")
+    assert "ThrowIntoTheNamed" in rules(records)
+    assert "FitFurnitureToHouse" not in rules(records)  # (not the house's trash can)
+    assert {st.target for st in case.subtasks if st.name in ("Throw_object",
+                                                            "Move_to_location")} >= \
+        {"laundry_basket"}
+    assert "wastebasket" not in {st.target for st in case.subtasks}
+    case, records = townhouse_plan("throw away the banana peel", "throw", "banana_peel",
+                                   "throw-can.xml")
+    assert "ThrowIntoTheNamed" not in rules(records)
+    assert [st.target for st in case.subtasks if st.name == "Throw_object"] == ["trash_can"]

@@ -31,7 +31,8 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "loft": Path(__file__).parent / "data" / "loft.toml",
           "annex": Path(__file__).parent / "data" / "annex.toml",
           "cabin": Path(__file__).parent / "data" / "cabin.toml",
-          "flatshare": Path(__file__).parent / "data" / "flatshare.toml"}
+          "flatshare": Path(__file__).parent / "data" / "flatshare.toml",
+          "townhouse": Path(__file__).parent / "data" / "townhouse.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -276,6 +277,13 @@ ROWS = [
     ("flatshare", "take me to the wc", (), "young-adult", guided("alex", "wc")),
     ("flatshare", "take the coffee to dad", ("yes",), "young-adult",  # in his room, the door
      both(handed_to("coffee", "dad"), arrived(room="box_room"))),  # opened: not through a wall
+    # townhouse: pills on a nightstand behind a shut door (the case looks at its counter), a
+    # laundry basket open at the top beside a trash can
+    ("townhouse", "bring grandma her pills", (), "young-adult", handed_to("medicine", "grandma")),
+    ("townhouse", "put the toy car in the laundry basket", (), "young-adult",
+     thrown("toy_car", "laundry_basket")),
+    ("townhouse", "throw the banana peel in the trash can", (), "young-adult",
+     thrown("banana_peel", "trash_can")),
 ]
 
 

@@ -66,6 +66,16 @@ def test_throw_needs_the_object_inside_a_container():
                              "can inside a container")
 
 
+def test_what_goes_into_a_named_container_must_be_in_that_one():
+    """'put the can in the laundry basket': in the wastebasket, it was not done as asked."""
+    binned = replace(START, inside={"empty_can": "wastebasket"})
+    assert check("throw", binned, object="can", destination="wastebasket").holds
+    wrong = check("throw", binned, object="can", destination="laundry_basket")
+    assert wrong.holds is False
+    assert wrong.reason == ("put empty_can in the wastebasket, but the command asked for can "
+                            "inside the laundry_basket")
+
+
 @pytest.mark.parametrize("category, state, holds", [
     ("open", "open", True), ("open", "closed", False),
     ("close", "closed", True), ("close", "open", False)])

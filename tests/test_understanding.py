@@ -44,7 +44,8 @@ def kb():
             "cottage": knowledge_of(load_world(here / "data" / "cottage.toml")),
             "loft": knowledge_of(load_world(here / "data" / "loft.toml")),
             "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
-            "cabin": knowledge_of(load_world(here / "data" / "cabin.toml"))}
+            "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
+            "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml"))}
 
 
 def in_house(kb, house):
@@ -490,3 +491,30 @@ def test_two_places_the_house_lacks_settle_the_first_and_never_break(engine, kb)
     got, asks, stops, _ = interpret(engine, kb, "loft", "pull the kitchen door in the bedroom",
                                     **{"absent:kitchen": "studio", "absent:bedroom": "nook"})
     assert got == {"location": "studio"} and not stops
+
+
+def test_a_house_name_is_not_split_by_a_phrase_that_says_nothing(kb):
+    """'in the trash' says nothing (throwing implies the bin), but 'in the trash can' names the
+    townhouse's trash_can: not 'trash' dropped and 'can' read as a container."""
+    vocab = in_house(kb, "townhouse")
+    for text in ("throw the banana peel in the trash can", "put the peel in the trash can"):
+        q = parse(text, vocab)
+        assert (q.category, q.location, q.container) == ("throw", "trash_can", ""), text
+    assert parse("throw the can in the trash", in_house(kb, "home")).location == ""
+
+
+def test_what_is_put_into_a_named_container_goes_into_that_one_unasked(engine, kb):
+    """'put the toy car in the laundry basket': dropped into the basket (open at the top, as a
+    bin is), not thrown into the house's bin, and no 'not rubbish' question: the user said
+    where it goes. Without a place the question stays ('tidy up the toy car')."""
+    for text in ("put the toy car in the laundry basket", "throw the toy car in the laundry basket",
+                 "put the keys into the laundry basket"):
+        got, asks, stops, _ = interpret(engine, kb, "townhouse", text)
+        q = parse(text, in_house(kb, "townhouse"))
+        final = {"category": q.category, "location": q.location, "destination": q.destination,
+                 **got}
+        assert final == {"category": "throw", "location": "", "destination": "laundry_basket"}, \
+            (text, final)
+        assert not asks and not stops, text
+    _, asks, _, _ = interpret(engine, kb, "townhouse", "tidy up the toy car")
+    assert asks and asks[0].text == "The toy car is not rubbish. Shall I throw it away?"

@@ -251,13 +251,19 @@ def _thrown_by_putting(tokens: list[str], vocab: Vocabulary) -> list[str]:
 
 
 def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
-    """Replace the longest phrase at each position; dropped words may sit inside a phrase."""
+    """Replace the longest phrase at each position; dropped words may sit inside a phrase. A
+    phrase that says nothing ("in the trash": throwing implies the bin) does not take the
+    first word of a longer one ("in the trash can", the house's trash_can)."""
     out: list[str] = []
     by_first = vocab.phrases_by_first
     i = 0
     while i < len(tokens):
         for key, value in by_first.get(tokens[i], ()):
             end = _match_at(tokens, i, key, vocab)
+            if end and not value and any(
+                    _match_at(tokens, end - 1, longer, vocab) > end
+                    for longer, _ in by_first.get(tokens[end - 1], ())):
+                continue
             if end:
                 out.extend(value)
                 i = end

@@ -140,15 +140,26 @@ class InteractionModel(RuleBase):
         self.modify(r, category="bring")
         self.declare(Guessed(need="find", word="find"))
 
-    @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
+    @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
+                                                 destination=MATCH.where & P(bool)),
           salience=76)
     def put_in_the_bin(self, r, where):
         """'put the wrapper in the recycling bin', 'drop it into the compost': a thing put into
         a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
         if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
             return
-        self.requery(r, "PutInTheBin", f"the {spoken(where)} is a bin: what goes into it is "
-                     f"thrown away", category="throw", destination="")
+        self.requery(r, "PutInTheBin", f"the {spoken(where)} is open at the top: what is put "
+                     f"into it is dropped in", category="throw")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="throw", location=MATCH.where & P(bool),
+                                                 destination=""), salience=76)
+    def thrown_into_the_named(self, r, where):
+        """'throw the toy car in the laundry basket', 'toss the peel into the trash can': the
+        named container is where the thing goes, not where it is."""
+        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+            return
+        self.requery(r, "ThrownIntoTheNamed", f"the {spoken(where)} is what the thing goes "
+                     f"into", destination=where, location="")
 
     @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
           salience=75)
@@ -500,14 +511,15 @@ class InteractionModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
     def confirm_throwing_away(self, r, obj):
-        """'tidy up the book', 'put the book in the bin': what the house does not know as rubbish
-        is thrown away only when the user confirms it (thrown away, it is gone) - unless they
-        said to throw it ('throw the coke can in the trash')."""
+        """'tidy up the book', 'clear the book away': what the house does not know as rubbish is
+        thrown away only when the user confirms it (thrown away, it is gone) - unless they said
+        to throw it ('throw the coke can in the trash') or what it goes into ('put the toy car
+        in the laundry basket')."""
         things = [i for _, i in self.objects_of(obj)]
         words = set(r["words"])
-        if (not things or any(i.get("trash") for i in things)
+        if (not things or any(i.get("trash") for i in things) or r["destination"]
                 or words.isdisjoint(CLEARING_WORDS) or not words.isdisjoint(THROWING_WORDS)):
-            return  # rubbish, or the user said to throw it: done as said
+            return  # rubbish, or the user said to throw it or where it goes: done as said
         what = spoken(obj)
         ask = ops.Ask(f"The {what} is not rubbish. Shall I throw it away?", "yesno",
                       ("yes", "no"), "throw:" + obj, ("yes", ""))

@@ -61,10 +61,16 @@ class Adaptation:
                 "reason": self.reason}
 
 
+_MASS = frozenset({"water", "tea", "coffee", "milk", "juice", "lemonade", "wine", "soup",
+                   "food", "bread", "medicine", "cereal"})  # no 'a': "some water"
+
+
 def article(word: str) -> str:
-    """'a book', 'an apple', 'the glasses' (a plural takes no 'a')."""
+    """'a book', 'an apple', 'the glasses' (a plural takes no 'a'), 'some water'."""
     if word.endswith("s") and not word.endswith(("ss", "us", "is")):
         return f"the {word}"
+    if word in _MASS:
+        return f"some {word}"
     return f"an {word}" if word[:1] in "aeiou" else f"a {word}"
 
 

@@ -172,6 +172,22 @@ class TaskModel(RuleBase):
         self.adapt(M, "ListenForNamedSound", ops.SetParameter(step, sound, "DetectSound"),
                    f"the user waits for the {sound}, not for {value or 'any sound'}")
 
+    @Rule(Phase(name="plan"), CaseFeatures(category="throw"), salience=25)
+    def throw_into_the_named(self):
+        """'put the toy car in the laundry basket': the case throws into its own bin (the
+        wastebasket); the thing goes into the container the command names, and the walk
+        before goes there."""
+        query = self.facts_in.query
+        if not query or not query.destination or self.case is None:
+            return
+        bins = sorted({st.target for st in self.adapted().subtasks
+                       if st.name == "Throw_object" and st.target
+                       and st.target != query.destination})
+        for old in bins:
+            self.adapt(M, "ThrowIntoTheNamed", ops.RetargetObject(old, query.destination),
+                       f"the command puts it into the {query.destination.replace('_', ' ')}, "
+                       f"not the {old.replace('_', ' ')}")
+
     @Rule(Phase(name="plan"), CaseFeatures(category=MATCH.cat), salience=24)
     def fit_furniture_to_house(self, cat):
         """A case names furniture this house lacks (throw-can's wastebasket in a house with a
@@ -181,7 +197,8 @@ class TaskModel(RuleBase):
         if not knowledge or self.case is None:
             return
         vocabulary = load_vocabulary()
-        missing = [name for name in sorted({st.target for st in self.case.subtasks if st.target})
+        missing = [name for name in sorted({st.target for st in self.adapted().subtasks
+                                            if st.target})
                    if name not in knowledge and "furniture" in vocabulary.slot_of(name)]
         if not missing:
             return
@@ -213,6 +230,36 @@ class TaskModel(RuleBase):
             self.adapt(M, "RelocateToObjectRoom", ops.RetargetObject(loc, room), reason)
         self.adapt(M, "RelocateToObjectRoom", ops.SetFeature("location", room), reason)
         self.modify(case, location=room)
+
+    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in FETCHED), object=MATCH.obj),
+          salience=18)
+    def look_where_it_stands(self, obj):
+        """A case looks for its thing at the furniture it stood on when the case was made
+        (bring-cup's alternative drives to the counter); here the thing stands elsewhere (the
+        pills on the bedroom's nightstand): the search goes there, or to the thing itself when
+        it lies on the floor. Only the furniture a Find_object (a step or an alternative) looks
+        at for the case's own thing is moved, and only when the house has one such thing or
+        all of them stand on the same furniture."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge or self.case is None:
+            return
+        spots = {str(info.get("on") or name) for name, info in self.objects_of(obj)}
+        if len(spots) != 1:
+            return
+        (spot,) = spots
+        case = self.adapted()
+        looks = [st for st in (*case.subtasks, *(r.alternative for st in case.subtasks
+                                                 for r in st.recoveries),
+                               *(r.alternative for r in case.recoveries))
+                 if st is not None and st.name == "Find_object" and st.object == obj]
+        at = {st.target for st in looks if st.target and st.target != spot
+              and (knowledge.get(st.target, {}).get("kind") == "furniture"
+                   or "furniture" in load_vocabulary().slot_of(st.target))}
+        for old in sorted(at):
+            self.adapt(M, "LookWhereItStands", ops.RetargetObject(old, spot),
+                       f"the world has the {obj.replace('_', ' ')} "
+                       + (f"on the {spot.replace('_', ' ')}" if spot != obj else "on the floor")
+                       + f", not on the {old.replace('_', ' ')}")
 
     @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in _NUDGED), object=MATCH.obj),
           salience=19)
