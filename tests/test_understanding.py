@@ -508,7 +508,8 @@ def test_what_is_put_into_a_named_container_goes_into_that_one_unasked(engine, k
     bin is), not thrown into the house's bin, and no 'not rubbish' question: the user said
     where it goes. Without a place the question stays ('tidy up the toy car')."""
     for text in ("put the toy car in the laundry basket", "throw the toy car in the laundry basket",
-                 "put the keys into the laundry basket"):
+                 "put the keys into the laundry basket",
+                 "drop the toy car into the laundry basket"):
         got, asks, stops, _ = interpret(engine, kb, "townhouse", text)
         q = parse(text, in_house(kb, "townhouse"))
         final = {"category": q.category, "location": q.location, "destination": q.destination,

@@ -119,7 +119,7 @@ _ASKER = (["i"], ["you"], ["we"], ["u"], ["someone"], ["somebody"])
 # the kitchen", "from the kitchen"): "on" and "in" say so only after a verb of putting.
 _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
-_PUTTING = frozenset({"put", "place", "set", "leave"})
+_PUTTING = frozenset({"put", "place", "set", "leave", "drop"})
 _TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
 _INTO = frozenset({"in", "into", "inside"})

@@ -343,9 +343,65 @@ class MovementSkills(SkillSet):
         failed = yield from self.base.follow(path, 0.35, ignore=(body,), on_step=follow_me)
         if failed is not None:
             return blocked(failed)
+        if rt[0] == "room" and self.world.room_at(*self.house.people_at[who]) != rt[1]:
+            # the robot stopped just inside (a small room): it makes way, the person walks in
+            inside = self._step_in(who, pe.radius, rt[1], self.body.xy)
+            way = None
+            if inside is None:
+                way, inside = self._make_way(who, pe.radius, rt[1])
+            if inside is None:
+                return SkillStatus.failure("path_blocked", f"{who} cannot follow into the "
+                                           f"{rt[1].replace('_', ' ')}: no room past the robot")
+            if way:
+                failed = yield from self.base.follow(way, 0.35, ignore=(body,))
+                if failed is not None:
+                    return blocked(failed)
+            self.body.said.append("Please come in.")
+            for _ in range(10):  # they walk in
+                yield
+            self.house.move_person(who, *inside, self.body.xy)
         return SkillStatus.success(pose=self.body.pose_result(),
                                    person=(round(self.house.people_at[who][0], 3),
                                            round(self.house.people_at[who][1], 3)))
+
+    def _make_way(self, who: str, radius: float, room: str
+                  ) -> tuple[list[tuple[float, float]] | None, tuple[float, float] | None]:
+        """Where the robot drives in `room` so that `who` can walk in past it (its way there,
+        and the person's spot): the free floor farthest from the person first."""
+        g = self.planner.grid(ignore=(who,))
+        xs, ys = g.centres()
+        x0, y0, x1, y1 = self.belief.room(room).rect
+        here = g.cell(*self.body.xy)
+        free = g.free_cells() & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1) \
+            & (g.areas() == g.areas()[here])  # (where the robot can drive)
+        px, py = self.house.people_at[who]
+        far = np.hypot(xs - px, ys - py)[free]
+        for k in np.argsort(-far, kind="stable")[:12:3]:
+            at = (float(xs[free][k]), float(ys[free][k]))
+            spot = self._step_in(who, radius, room, at)
+            raw = g.astar(self.body.xy, (xs == at[0]) & (ys == at[1]), at, 0.0) \
+                if spot is not None else None
+            if raw is not None:
+                return g.smooth(raw), spot
+        return None, None
+
+    def _step_in(self, who: str, radius: float, room: str, robot_at: tuple[float, float]
+                 ) -> tuple[float, float] | None:
+        """The spot in `room` nearest to `who` by the way they walk there, around walls,
+        furniture, things and the robot at `robot_at` (they pass beside it), if any."""
+        rx, ry = robot_at
+        half = math.hypot(*BASE_SIZE[:2]) / 2  # (the robot as a person walking by sees it)
+        robot = (rx - half, ry - half, rx + half, ry + half)
+        g = Grid.build(self.planner.bounds, self.planner.rooms,
+                       [*self.planner.obstacles(ignore=(who,)), robot], radius)
+        xs, ys = g.centres()
+        x0, y0, x1, y1 = self.belief.room(room).rect
+        inside = ~g.blocked & (xs > x0 + radius) & (xs < x1 - radius) & (ys > y0 + radius) \
+            & (ys < y1 - radius)
+        if not inside.any():
+            return None
+        way = g.astar(self.house.people_at[who], inside, (rx, ry), math.dist((x0, y0), (x1, y1)))
+        return way[-1] if way else None
 
     def skill_vacuum(self, room: str = "") -> Gen:
         """Sweep a room in lanes (boustrophedon) over the floor the base can reach.
