@@ -503,3 +503,15 @@ def test_a_thing_put_into_a_named_container_is_thrown_into_that_one():
                                    "throw-can.xml")
     assert "ThrowIntoTheNamed" not in rules(records)
     assert [st.target for st in case.subtasks if st.name == "Throw_object"] == ["trash_can"]
+
+
+def test_rubbish_goes_into_the_bin_not_into_another_open_container():
+    """Of a laundry basket and a recycling bin (both open at the top, neither a word of the
+    shipped lists), what is thrown away goes into the bin."""
+    kb = {name: info for name, info in load_world(TOWNHOUSE).knowledge().items()
+          if name != "trash_can"}
+    kb["recycling_bin"] = load_world(TOWNHOUSE).knowledge()["trash_can"]
+    case = load(Path(__file__).parent.parent / "btcbr" / "cases" / "throw-can.xml")
+    query = Query("throw away the banana peel", category="throw", object="banana_peel")
+    case, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query))
+    assert [st.target for st in case.subtasks if st.name == "Throw_object"] == ["recycling_bin"]

@@ -264,6 +264,8 @@ ROWS = [
     ("cabin", "vacuum the lounge", (), "young-adult", vacuumed("lounge")),
     ("cabin", "put the wrapper in the recycling bin", (), "young-adult",
      thrown("wrapper", "recycling_bin")),
+    ("cabin", "take the wrapper to the trash", (), "young-adult",  # the house's bin, unasked
+     thrown("wrapper", "recycling_bin")),
     ("cabin", "come here", (), "young-adult", arrived(near="user")),
     ("cabin", "bring me the newspaper from the bedroom", (), "young-adult",
      handed_to("newspaper", "user", name="old_newspaper")),  # (of two, the one named there)

@@ -519,3 +519,16 @@ def test_what_is_put_into_a_named_container_goes_into_that_one_unasked(engine, k
         assert not asks and not stops, text
     _, asks, _, _ = interpret(engine, kb, "townhouse", "tidy up the toy car")
     assert asks and asks[0].text == "The toy car is not rubbish. Shall I throw it away?"
+
+
+@pytest.mark.parametrize("house, text, bin_", [
+    ("townhouse", "could you please take the banana peel to the trash", "trash_can"),
+    ("cabin", "take the wrapper to the trash", "recycling_bin"),
+    ("cabin", "put the wrapper in the garbage", "recycling_bin"),
+])
+def test_the_trash_is_the_houses_bin_whatever_it_is_called(engine, kb, house, text, bin_):
+    """A bin word the house has no furniture for stands for the house's bin, unasked (the
+    cabin's bin is a recycling_bin, no shipped word): not 'Sorry, there is no wastebasket'."""
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got.get("destination") == bin_ and got.get("category", "throw") == "throw", got
+    assert not asks and not stops

@@ -7,6 +7,8 @@ leniently, asks again (rephrased) at most twice, and then takes the safe course 
 
 from __future__ import annotations
 
+from typing import Any
+
 from experta import AS, MATCH, TEST, P, Rule
 
 from btcbr.casebase.vocabulary import load_vocabulary
@@ -193,8 +195,10 @@ class InteractionModel(RuleBase):
 
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
-        """'vacuum the pantry' in a house without one: did you mean the kitchen?"""
-        chosen: dict[str, str] = {}
+        """'vacuum the pantry' in a house without one: did you mean the kitchen? ('take it to
+        the trash' where the bin is a trash_can: that one, unasked.)"""
+        chosen: dict[str, Any] = {}
+        standing_in: list[str] = []
         for word in absent:
             topic = ABSENT + word
             door = word.endswith("_door")
@@ -208,7 +212,18 @@ class InteractionModel(RuleBase):
             elif "furniture" in load_vocabulary().slot_of(word):
                 names = sorted(n for n, i in self.facts_in.knowledge.items()
                                if i.get("kind") == "furniture")
-                guess, options, feature = self.like(word, names), [], "location"
+                guess, options = self.like(word, names), []
+                feature = "destination" if r["destination"] == word else "location"
+                bin_ = self.house_bin(word) if load_vocabulary().serves_alike(
+                    word, "wastebasket") else ""
+                if bin_ or guess and load_vocabulary().serves_alike(word, guess):
+                    # "to the trash" where the bin is a trash_can: a stand-in, not a guess
+                    guess = bin_ or guess
+                    self.adapt(M, "NoSuchPlace", ops.SetQuery(feature, guess),
+                               f"this house has no {what}: the {spoken(guess)} serves alike")
+                    chosen.setdefault(feature, guess)
+                    standing_in.append(word)
+                    continue
             else:
                 guess, options, feature = self.like(word, self.rooms()), self.rooms(), "location"
             refusal = f"there is no {what} in this house"
@@ -232,6 +247,8 @@ class InteractionModel(RuleBase):
             if not self.facts_in.decided.get(topic):
                 return  # one question at a time (or the user said none)
             chosen[feature] = self.facts_in.decided[topic]
+        if standing_in:  # (settled: not absent any more)
+            chosen["absent"] = tuple(w for w in absent if w not in standing_in)
         if any(r[f] != v for f, v in chosen.items()):
             self.modify(r, **chosen)
 

@@ -61,6 +61,8 @@ class Adaptation:
                 "reason": self.reason}
 
 
+_BIN_WORDS = frozenset({"bin", "trash", "rubbish", "waste", "garbage", "recycling", "compost",
+                       "wastebasket", "dustbin", "trashcan"})  # a name that says it is a bin
 _MASS = frozenset({"water", "tea", "coffee", "milk", "juice", "lemonade", "wine", "soup",
                    "food", "bread", "medicine", "cereal"})  # no 'a': "some water"
 
@@ -198,6 +200,18 @@ class RuleBase(LeanEngine):
             return related[0]
         scored = sorted((-fuzz.ratio(word, n), n) for n in names)
         return scored[0][1] if scored and -scored[0][0] >= SPELLED_ALIKE else ""
+
+    def house_bin(self, word: str = "wastebasket") -> str:
+        """The house's bin for `word` (a wastebasket, the trash): of its open containers, one
+        that serves alike or is called a bin ('recycling_bin', 'compost_bin'), else the only
+        one; '' when none is (a laundry basket is open at the top too, but no bin)."""
+        knowledge = self.facts_in.knowledge
+        open_top = sorted(n for n, i in knowledge.items()
+                          if i.get("kind") == "furniture" and i.get("container") == "bin")
+        vocabulary = load_vocabulary()
+        called = [n for n in open_top if vocabulary.serves_alike(word, n)
+                  or not _BIN_WORDS.isdisjoint(n.split("_"))]
+        return called[0] if called else open_top[0] if len(open_top) == 1 else ""
 
     def step_name(self, step_id: str) -> str:
         assert self.case is not None

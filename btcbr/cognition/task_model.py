@@ -207,7 +207,7 @@ class TaskModel(RuleBase):
         for name in missing:
             thrown = any(st.target == name and st.name == "Throw_object"
                          for st in self.case.subtasks)
-            new = (self.like(name, bins) or bins[0] if thrown and bins
+            new = (self.house_bin(name) or self.like(name, bins) if thrown and bins
                    else self.like(name, furniture))
             if new:
                 self.adapt(M, "FitFurnitureToHouse", ops.RetargetObject(name, new),
