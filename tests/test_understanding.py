@@ -10,6 +10,7 @@ import pytest
 from btcbr.casebase import CaseBase, parse
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import CognitiveEngine, Facts, load_profiles, ops
+from btcbr.cognition.interaction_model import CAN_DO
 from btcbr.sim.world import load_world
 
 WORLDS = ("home", "flat")
@@ -28,7 +29,7 @@ def knowledge_of(world) -> dict[str, dict]:
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
                       "state": o.state, "container": o.container, "trash": o.trash,
-                      "pushable": o.pushable}
+                      "pushable": o.pushable, "on": o.on}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -532,3 +533,21 @@ def test_the_trash_is_the_houses_bin_whatever_it_is_called(engine, kb, house, te
     got, asks, stops, _ = interpret(engine, kb, house, text)
     assert got.get("destination") == bin_ and got.get("category", "throw") == "throw", got
     assert not asks and not stops
+
+
+@pytest.mark.parametrize("text, said", [
+    ("where is grandma?", "Grandma is in the living room."),
+    ("where are my keys?", "The keys are on the hall shelf in the entrance."),
+    ("where's the soda", "The soda is on the counter in the kitchenette."),
+    ("where is the bathroom", "The bathroom is off the kitchenette."),
+    ("where am I", "You are in the living room."),
+    ("where is the pizza", "Sorry, I do not know any pizza in this house."),
+    ("what can you do?", CAN_DO),
+    ("help", CAN_DO),
+])
+def test_a_question_the_robot_can_answer_is_answered_and_nothing_done(engine, kb, text, said):
+    """Not 'I do not know how to "where is grandma?". Please show me ...'."""
+    _, asks, stops, records = interpret(engine, kb, "townhouse", text)
+    says = [str(r.change) for r in records if isinstance(r.change, ops.Say)]
+    assert says == [f'say "{said}"'] and not asks and not stops
+    assert any(isinstance(r.change, ops.NothingToDo) for r in records)

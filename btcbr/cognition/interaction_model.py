@@ -126,6 +126,51 @@ class InteractionModel(RuleBase):
         self.adapt(M, "NothingAsked", ops.Say(said), reason)
         self.adapt(M, "NothingAsked", ops.NothingToDo(reason), reason)
 
+    @Rule(Phase(name="request"), AS.r << Request(words=MATCH.words, category=""), salience=91)
+    def answers_a_question(self, r, words):
+        """'where are my keys?', 'where is grandma?', 'what can you do?': a question the robot
+        answers from what it knows; nothing is done (it is no task to teach it)."""
+        if words[:1] == ("where",):
+            said, reason = self._where(r), "the user asks where it is: the robot says"
+        elif words in HELP_QUESTIONS:
+            said, reason = CAN_DO, "the user asks what the robot can do"
+        else:
+            return
+        self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
+        self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
+
+    def _where(self, r) -> str:
+        """Where the house has the thing, person or room the request names, in words."""
+        knowledge = self.facts_in.knowledge
+        things = self.objects_of(r["object"]) if r["object"] else []
+        if things:
+            return " ".join(
+                f"The {spoken(n)} {'are' if n.endswith('s') else 'is'} "
+                + (f"on the {spoken(str(i['on']))} in the {spoken(str(i.get('room', '')))}."
+                   if i.get("on") else f"in the {spoken(str(i.get('room', '')))}.")
+                for n, i in things)
+        named = self.facts_in.query.user if self.facts_in.query else ""
+        if r["words"][1:] in (("am", "i"), ("are", "we")):
+            named = "user"
+        person = named if named in knowledge else ""
+        if person == "user":
+            room = str(knowledge[person].get("room", ""))
+            return f"You are in the {spoken(room)}." if room else "I do not know where you are."
+        if person:
+            room = str(knowledge[person].get("room", ""))
+            return f"{spoken(person).capitalize()} is in the {spoken(room)}." if room else \
+                f"I do not know where {spoken(person)} is."
+        room = r["location"] if knowledge.get(r["location"], NOTHING).get("kind") == "room" \
+            else ""
+        if room:
+            beside = sorted({str(o) for i in knowledge.values() if i.get("kind") == "door"
+                             and room in i.get("rooms", ()) for o in i["rooms"] if o != room})
+            return (f"The {spoken(room)} is off {listed(beside, 'and')}." if beside
+                    else f"The {spoken(room)} is in this house.")
+        unknown = [w for w in r["unknown"] if w != "where"]
+        return (f"Sorry, I do not know any {spoken(unknown[-1])} in this house." if unknown
+                else "Sorry, I do not know where that is.")
+
     @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
     def asked_not_told(self, said, task):
         """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that
@@ -700,6 +745,12 @@ class InteractionModel(RuleBase):
 
 # a command starting so asks about the house, not for a task ("is the door open?")
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
+HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
+                  ("what", "are", "you", "able", "to", "do"), ("what", "can", "i", "ask"),
+                  ("what", "can", "i", "ask", "you"), ("what", "can", "you", "do", "for", "me")}
+CAN_DO = ("I can bring you things or take them to someone or somewhere, put things down or "
+          "away, throw things away, open and close doors, vacuum a room, show someone the way, "
+          "go to a room, push or pull a box and wait for the doorbell.")
 _TO_ME = {"me": "you", "my": "your", "i": "you", "myself": "yourself", "us": "you"}
 
 
