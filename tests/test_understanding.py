@@ -551,3 +551,17 @@ def test_a_question_the_robot_can_answer_is_answered_and_nothing_done(engine, kb
     says = [str(r.change) for r in records if isinstance(r.change, ops.Say)]
     assert says == [f'say "{said}"'] and not asks and not stops
     assert any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
+def test_furniture_is_not_vacuumed_its_rooms_floor_is_offered(engine, kb):
+    """'clean the dining table' drove the vacuum case into the table."""
+    _, asks, _, _ = interpret(engine, kb, "townhouse", "clean the dining table")
+    assert [a.text for a in asks] == ["I can only vacuum the floor, not the dining table. Shall "
+                                      "I vacuum the living room?"]
+    got, asks, stops, _ = interpret(engine, kb, "townhouse", "clean the dining table",
+                                    **{"vacuum:dining_table": "living_room"})
+    assert got == {"location": "living_room"} and not asks and not stops
+    _, asks, stops, _ = interpret(engine, kb, "townhouse", "clean the dining table",
+                                  **{"vacuum:dining_table": ""})
+    assert stops and not asks
+    assert interpret(engine, kb, "townhouse", "vacuum the study")[1] == []

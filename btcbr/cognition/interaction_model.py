@@ -171,6 +171,27 @@ class InteractionModel(RuleBase):
         return (f"Sorry, I do not know any {spoken(unknown[-1])} in this house." if unknown
                 else "Sorry, I do not know where that is.")
 
+    @Rule(Phase(name="request"), AS.r << Request(category="vacuum", location=MATCH.where & P(bool)),
+          salience=74)
+    def vacuum_floors_only(self, r, where):
+        """'clean the dining table': the robot vacuums floors, not furniture (it drove into the
+        table); it offers the floor of the furniture's room."""
+        info = self.facts_in.knowledge.get(where, NOTHING)
+        if info.get("kind") != "furniture" or info.get("floor"):
+            return
+        room = str(info.get("room", ""))
+        what = spoken(where)
+        refusal = f"the {what} is furniture, and the robot vacuums floors"
+        if not room:
+            self.adapt(M, "VacuumFloorsOnly", ops.Say(f"Sorry, I can only vacuum floors, not "
+                                                      f"the {what}."), refusal)
+            self.adapt(M, "VacuumFloorsOnly", ops.Stop(refusal), refusal)
+            return
+        ask = ops.Ask(f"I can only vacuum the floor, not the {what}. Shall I vacuum the "
+                      f"{spoken(room)}?", "yesno", (f"yes, the {spoken(room)}", "no"),
+                      "vacuum:" + where, (room, ""))
+        self.settle(r, "VacuumFloorsOnly", ask, refusal, "location", refusal)
+
     @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
     def asked_not_told(self, said, task):
         """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that
