@@ -565,3 +565,15 @@ def test_furniture_is_not_vacuumed_its_rooms_floor_is_offered(engine, kb):
                                   **{"vacuum:dining_table": ""})
     assert stops and not asks
     assert interpret(engine, kb, "townhouse", "vacuum the study")[1] == []
+
+
+def test_a_second_task_on_the_same_place_is_left_for_the_next_command(engine, kb):
+    """'and then vacuum it': "it" is the study, and vacuuming is a task of its own (only a
+    carried thing's "it" keeps one task: 'take the keys and put them on the desk')."""
+    _, _, _, records = interpret(engine, kb, "townhouse", "take me to the study and then "
+                                 "vacuum it")
+    assert [str(r.change) for r in records if isinstance(r.change, ops.Say)] == [
+        'say "I can do one task at a time: I will take you to the study now. Ask me again to '
+        'vacuum it."']
+    q = parse("take the keys and put them on the desk", in_house(kb, "townhouse"))
+    assert (q.category, q.object, q.destination, q.then) == ("bring", "keys", "desk", "")

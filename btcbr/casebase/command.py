@@ -95,15 +95,19 @@ def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
             all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):
         verbs = verbs[1:]  # "go and get me a coke": one task, the getting
     for i in verbs[1:]:
-        if tokens[i + 1:i + 2] in (["it"], ["them"]):
+        if tokens[i + 1:i + 2] in (["it"], ["them"]) and (
+                tokens[i] in _TAKING or _canonical(tokens[i], vocab) in _CARRIED):
             continue  # "take the book and put it on the desk", "pick up the book and bring it
-            # to me": one thing, what is done with it
+            # to me": one thing, what is done with it ("and then vacuum it": another task)
         j = i
         while j > 0 and (tokens[j - 1] in _THEN or tokens[j - 1] in ("that", "please")):
             j -= 1
         if j < i and tokens[j] in _THEN and verbs[0] < j:
             return tokens[:j], " ".join(tokens[i:])
     return tokens, ""
+
+
+_CARRIED = frozenset({"bring", "throw", "place"})  # verbs whose "it" is a thing carried
 
 
 def _is_verb(token: str, vocab: Vocabulary) -> bool:

@@ -71,7 +71,9 @@ def task_phrase(r) -> str:
     if category == "vacuum":
         return f"vacuum the {spoken(where)}" if where else "vacuum"
     if category == "guide":
-        return f"take the {spoken(obj or 'guest')} to the {spoken(where or 'room')}"
+        who = spoken(obj or "guest")
+        return (f"take {'you' if who == 'user' else who if who in NAMED else 'the ' + who} to "
+                f"the {spoken(where or 'room')}")
     if category in DOOR_TASKS and obj == "door" and where:
         return f"{category} the {spoken(where)} door"
     if category == "go":
@@ -765,6 +767,9 @@ class InteractionModel(RuleBase):
 
 
 # a command starting so asks about the house, not for a task ("is the door open?")
+NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
+                   "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
+                   "auntie", "uncle"})  # what people are called by, with no 'the'
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
 HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
                   ("what", "are", "you", "able", "to", "do"), ("what", "can", "i", "ask"),
