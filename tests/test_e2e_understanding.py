@@ -286,6 +286,8 @@ ROWS = [
      thrown("toy_car", "laundry_basket")),
     ("townhouse", "throw the banana peel in the trash can", (), "young-adult",
      thrown("banana_peel", "trash_can")),
+    ("townhouse", "bring me some water", (), "young-adult",  # mid-table: the base closes
+     handed("water", "glass")),  # in on the table's side before the arm reaches
     ("townhouse", "guide grandma to the bathroom", (), "young-adult",  # a small room: the
      guided("grandma", "bathroom")),  # robot makes way past its door, she walks in
 ]

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from btcbr.sim.components.planner import STRETCH
+from btcbr.sim.components.planner import CLOSE_IN, STRETCH
 from btcbr.sim.grid import (
     SAMPLE_BLOCK,
     SQRT2,
@@ -483,6 +483,15 @@ def reference_goal_window(planner, grid, kind, name, xy):
             free = ~grid.blocked[win]
             d = np.hypot(xs - xy[0], ys - xy[1])
             ring = free & (d >= lo) & (d <= STRETCH)
+            if not ring.any():  # farther in: in front of a side, where the base closes in
+                hi = STRETCH + CLOSE_IN + grid.res
+                win, xs, ys = grid.window((xy[0] - hi, xy[1] - hi, xy[0] + hi, xy[1] + hi))
+                xs, ys = np.broadcast_arrays(xs, ys)
+                free = ~grid.blocked[win] & reference_in_sight(planner, xs, ys, xy)
+                d = np.hypot(xs - xy[0], ys - xy[1])
+                x0, y0, x1, y1 = b.furniture(o.on).rect
+                facing = ((xs >= x0) & (xs <= x1)) | ((ys >= y0) & (ys <= y1))
+                ring = free & (d >= lo) & (d <= hi) & facing
         if o.on and ring.any():
             ring &= d <= d[ring].min() + 0.06
         return win, ring

@@ -20,6 +20,7 @@ CLEARANCE = 0.02  # the base must keep this far from anything static
 TURN_RATE = 1.5  # rad/s
 DEFAULT_SPEED = 0.5  # m/s
 ROBOT_RADIUS = math.hypot(BASE_SIZE[0], BASE_SIZE[1]) / 2
+CLOSE_IN_MAX = 0.2  # the farthest `close_in` drives: from a free cell beside the furniture
 
 Failed = tuple[str, str, str]  # (reason, detail, the door or thing in the way)
 
@@ -106,6 +107,7 @@ class Base:
                ) -> Generator[None, None, Failed | None]:
         """Drive a path (turn, then straight, per leg); returns (reason, detail, the door or
         thing in the way) on failure."""
+        yield from self.back_out()
         for k, (wx, wy) in enumerate(path):
             x, y, _ = self.body.pose
             if math.hypot(wx - x, wy - y) < 0.02:
@@ -129,6 +131,33 @@ class Base:
                 return ("path_blocked", f"{blocker} is in the way at ({self.body.pose[0]:.2f}, "
                                         f"{self.body.pose[1]:.2f})", blocker)
         return None
+
+    def close_in(self, rect: tuple[float, float, float, float], speed: float = 0.2
+                 ) -> Generator[None, None, bool]:
+        """From in front of a side of the furniture `rect`, face it squarely and drive
+        straight up to it (to CLEARANCE: nearer than a free cell of the planning grid, whose
+        margin lets the base turn anywhere); whether it moved. `back_out` undoes it."""
+        x0, y0, x1, y1 = rect
+        x, y, _ = self.body.pose
+        if x0 <= x <= x1 and (y < y0 or y > y1):
+            (dx, dy), gap = ((0.0, 1.0), y0 - y) if y < y0 else ((0.0, -1.0), y - y1)
+        elif y0 <= y <= y1 and (x < x0 or x > x1):
+            (dx, dy), gap = ((1.0, 0.0), x0 - x) if x < x0 else ((-1.0, 0.0), x - x1)
+        else:
+            return False  # at a corner: no side faces the base
+        gap -= BASE_SIZE[0] / 2 + CLEARANCE
+        if not 0.01 <= gap <= CLOSE_IN_MAX:
+            return False  # already there, or not standing at the furniture at all
+        yield from self.turn_to(math.atan2(dy, dx))
+        yield from self.drive_to(x + dx * gap, y + dy * gap, speed)
+        self.body.closed_in_from = (x, y)
+        return True
+
+    def back_out(self) -> Generator[None, None, None]:
+        """Back to where `close_in` started, heading kept (before the base turns)."""
+        start, self.body.closed_in_from = self.body.closed_in_from, None
+        if start is not None:
+            yield from self.drive_to(*start, 0.2)
 
     # -- the dock -----------------------------------------------------------------------------
     def docked(self) -> bool:

@@ -30,6 +30,9 @@ class Body:
         self.held: str | None = None
         self.arm_pose = "stow"
         self.said: list[str] = []  # what the robot said, oldest first
+        # where the base stood before it closed in on furniture to reach a thing far in on it
+        # (nearer than its turning circle allows: it backs out there before it moves on)
+        self.closed_in_from: tuple[float, float] | None = None
         self._held_rel: tuple[tuple[float, ...], tuple[float, ...]] | None = None
         self._held_cid: int | None = None
 

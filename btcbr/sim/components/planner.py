@@ -11,18 +11,21 @@ import math
 import numpy as np
 
 from btcbr.sim.components.arm import REACH
+from btcbr.sim.components.base import CLEARANCE
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body, wrap_angle
 from btcbr.sim.components.house import House, Rect
 from btcbr.sim.grid import Grid, hypot_within, rect_offsets
 from btcbr.sim.pb import p
-from btcbr.sim.scene import ARM_MOUNT
+from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE
 
 INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
 EDGE = 0.2  # a wall within this of the house's bounds is an outer wall
 # how far from a thing on furniture the base may stand when nearer is blocked: the arm's
 # reach from its mount, ahead of the base's centre, less a margin for the grasp's approach
 STRETCH = REACH + ARM_MOUNT[0] - 0.03
+CLOSE_IN = INFLATION - BASE_SIZE[0] / 2 - CLEARANCE  # how much nearer a base that faces a
+# side squarely may come than a free cell's centre (`Base.close_in`)
 
 Path = list[tuple[float, float]]
 
@@ -126,6 +129,13 @@ class Planner:
                 win, xs, ys, free = near(hi)
                 d = np.hypot(xs - xy[0], ys - xy[1])
                 ring = free & (d >= lo) & (d <= hi)
+                if not ring.any():  # farther in still: from in front of a side, where the
+                    # base closes in on it before the arm reaches (`Base.close_in`)
+                    hi = STRETCH + CLOSE_IN + g.res
+                    win, xs, ys, free = near(hi)
+                    d = np.hypot(xs - xy[0], ys - xy[1])
+                    dx, dy = rect_offsets(xs, ys, b.furniture(o.on).rect)
+                    ring = free & (d >= lo) & (d <= hi) & ((dx == 0) | (dy == 0))
             if ring.any():  # as close as the furniture lets the base come
                 ring &= d <= d[ring].min() + 0.06
             return (win, ring), xy, hi

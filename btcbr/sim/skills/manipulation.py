@@ -60,6 +60,12 @@ class ManipulationSkills(SkillSet):
         if self.faults.fires("arm_plan"):
             return SkillStatus.failure("out_of_reach", self.faults.detail("arm_plan"))
         plan, why = self.arm.new_plan(name, grasp)
+        on = self.belief.obj(name).on
+        if plan is None and on and self.body.closed_in_from is None:
+            # far in on its furniture: the base closes in on the side it stands before
+            moved = yield from self.base.close_in(self.belief.furniture(on).rect)
+            if moved:
+                plan, why = self.arm.new_plan(name, grasp)
         if plan is None:
             return SkillStatus.failure("out_of_reach", why)
         self.arm.plans[name] = plan
@@ -152,6 +158,7 @@ class ManipulationSkills(SkillSet):
             return SkillStatus.failure("slipped", self.faults.detail("grasp"))
         yield from self.arm.move_joints(panda.POSES["carry"], speed=0.8)
         self.body.arm_pose = "carry"
+        yield from self.base.back_out()
         return SkillStatus.success(held=name, grasp=grasp, width=round(2 * w, 4))
 
     def skill_verify_grasp(self) -> Gen:
