@@ -10,6 +10,7 @@ import pytest
 from btcbr.casebase import CaseBase, parse
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import CognitiveEngine, Facts, load_profiles, ops
+from btcbr.cognition.interaction_model import CAN_DO
 from btcbr.sim.world import load_world
 
 WORLDS = ("home", "flat")
@@ -28,7 +29,7 @@ def knowledge_of(world) -> dict[str, dict]:
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
                       "state": o.state, "container": o.container, "trash": o.trash,
-                      "pushable": o.pushable}
+                      "pushable": o.pushable, "on": o.on}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -532,3 +533,47 @@ def test_the_trash_is_the_houses_bin_whatever_it_is_called(engine, kb, house, te
     got, asks, stops, _ = interpret(engine, kb, house, text)
     assert got.get("destination") == bin_ and got.get("category", "throw") == "throw", got
     assert not asks and not stops
+
+
+@pytest.mark.parametrize("text, said", [
+    ("where is grandma?", "Grandma is in the living room."),
+    ("where are my keys?", "The keys are on the hall shelf in the entrance."),
+    ("where's the soda", "The soda is on the counter in the kitchenette."),
+    ("where is the bathroom", "The bathroom is off the kitchenette."),
+    ("where am I", "You are in the living room."),
+    ("where is the pizza", "Sorry, I do not know any pizza in this house."),
+    ("what can you do?", CAN_DO),
+    ("help", CAN_DO),
+])
+def test_a_question_the_robot_can_answer_is_answered_and_nothing_done(engine, kb, text, said):
+    """Not 'I do not know how to "where is grandma?". Please show me ...'."""
+    _, asks, stops, records = interpret(engine, kb, "townhouse", text)
+    says = [str(r.change) for r in records if isinstance(r.change, ops.Say)]
+    assert says == [f'say "{said}"'] and not asks and not stops
+    assert any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
+def test_furniture_is_not_vacuumed_its_rooms_floor_is_offered(engine, kb):
+    """'clean the dining table' drove the vacuum case into the table."""
+    _, asks, _, _ = interpret(engine, kb, "townhouse", "clean the dining table")
+    assert [a.text for a in asks] == ["I can only vacuum the floor, not the dining table. Shall "
+                                      "I vacuum the living room?"]
+    got, asks, stops, _ = interpret(engine, kb, "townhouse", "clean the dining table",
+                                    **{"vacuum:dining_table": "living_room"})
+    assert got == {"location": "living_room"} and not asks and not stops
+    _, asks, stops, _ = interpret(engine, kb, "townhouse", "clean the dining table",
+                                  **{"vacuum:dining_table": ""})
+    assert stops and not asks
+    assert interpret(engine, kb, "townhouse", "vacuum the study")[1] == []
+
+
+def test_a_second_task_on_the_same_place_is_left_for_the_next_command(engine, kb):
+    """'and then vacuum it': "it" is the study, and vacuuming is a task of its own (only a
+    carried thing's "it" keeps one task: 'take the keys and put them on the desk')."""
+    _, _, _, records = interpret(engine, kb, "townhouse", "take me to the study and then "
+                                 "vacuum it")
+    assert [str(r.change) for r in records if isinstance(r.change, ops.Say)] == [
+        'say "I can do one task at a time: I will take you to the study now. Ask me again to '
+        'vacuum it."']
+    q = parse("take the keys and put them on the desk", in_house(kb, "townhouse"))
+    assert (q.category, q.object, q.destination, q.then) == ("bring", "keys", "desk", "")
