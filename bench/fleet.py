@@ -38,9 +38,12 @@ backends), `import_into_1m_cases_per_s` (a quarter of `--import-n` files importe
 large base, the slower backend: what a robot's sync into a fleet's base costs), then `fleet`
 and `large` (every figure above, per backend; an import's also gives the CPU per file of this
 process, `main_us_per_file`: staging, merging, re-packing, and of
-its workers, `workers_us_per_file`: reading, parsing, checking), `open_1m_s_by_backend` and
-`load_average`. `--import-only`: the import part alone (both backends, each with its full-path
-baseline); its JSON has `import_cases_per_s`, `import_speedup`, `large` and `load_average`.
+its workers, `workers_us_per_file`: reading, parsing, checking; and `close_ms`, the close after
+it, not in `cases_per_s`: SQLite's waits for the checkpoint thread copying the import's WAL into
+the file, which a robot's import does not wait for but a `btcbr cases import` process does),
+`open_1m_s_by_backend` and `load_average`. `--import-only`: the import part alone (both
+backends, each with its full-path baseline); its JSON has `import_cases_per_s`,
+`import_speedup`, `large` and `load_average`.
 """
 
 from __future__ import annotations
@@ -314,10 +317,13 @@ def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False,
             report = cb.import_paths([folder])
             wall = time.perf_counter() - wall
             main, workers = cpu()[0] - main, cpu()[1] - workers
+            closing = time.perf_counter()
+        closing = time.perf_counter() - closing
     finally:
         importing.fast_row = fast
     assert report.imported == n, report
     return {"imported": n, "cases_per_s": round(n / wall),
+            "close_ms": round(closing * 1000),
             "cases_per_cpu_s": round(n / (main + workers)),
             "main_us_per_file": round(main / n * 1e6, 1),
             "workers_us_per_file": round(workers / n * 1e6, 1),
@@ -441,8 +447,8 @@ def main() -> None:
             print(f"{backend:10s} import {i['imported']} files"
                   f"{' (full path, as before)' if full else ''}: {i['cases_per_s']} cases/s "
                   f"wall, {i['cases_per_cpu_s']} cases/CPU-s (CPU per file: this process "
-                  f"{i['main_us_per_file']} µs, workers {i['workers_us_per_file']} µs; load "
-                  f"{i['load_average']})", flush=True)
+                  f"{i['main_us_per_file']} µs, workers {i['workers_us_per_file']} µs; then the "
+                  f"close {i['close_ms']} ms; load {i['load_average']})", flush=True)
     finally:
         if cluster:
             cluster.close()
