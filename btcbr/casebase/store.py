@@ -378,7 +378,8 @@ class SqlStore:
     @contextmanager
     def staging(self) -> Iterator[_Staging]:
         """A staging table for rows on their way in (dropped on exit, merged or not). It is
-        this connection's own (a temporary table) and filling it takes no lock, so an import
+        this connection's own (a temporary table; SQLite: in a private temporary database) and
+        filling it takes no lock, so an import
         stages each file's row while it checks the others, and only the merge waits for the
         other writers."""
         with self._staging_errors():
