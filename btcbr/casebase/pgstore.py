@@ -112,9 +112,13 @@ class PostgresStore(SqlStore):
         # is a copy (pglz would cost a decompression of tens of MB per open at 1M cases)
         self._execute("ALTER TABLE snapshot ALTER COLUMN data SET STORAGE EXTERNAL")
 
-    def _analyze(self) -> None:
+    def _analyze(self, table: str = "cases") -> None:
         """The planner's statistics refreshed (best effort: the table's owner may be another
-        role). A snapshot follows a bulk write, after which the server has none yet: without
+        role). The staging table is a temporary one, which autovacuum never analyses: without
+        statistics the planner took each staged row's check for an earlier row with its content
+        (`t.n < s.n` beside the content) as a scan of the whole staged key range, ~0.6 ms a
+        row at 16,000 rows: a chunk of 500 merged in ~300 ms, ~17 ms once analysed.
+        A snapshot follows a bulk write, after which the server has none yet: without
         them it plans the next open's few-row `rev > ?` queries as scans of every row (a
         parallel scan of 1.5 GB, JIT-compiled, at 1M cases). Only the columns queries pick
         rows by (`rev`; `id` and `content`, which the merge's anti-joins match): the
@@ -128,7 +132,8 @@ class PostgresStore(SqlStore):
         try:
             with self._live().transaction():  # (a savepoint when inside one)
                 self._live().execute("SET LOCAL default_statistics_target = 10")
-                self._live().execute("ANALYZE cases (id, rev, content)")
+                self._live().execute("ANALYZE cases (id, rev, content)" if table == "cases"
+                                     else f"ANALYZE {table} (n, content)")
         except psycopg.Error:
             pass
 

@@ -419,8 +419,9 @@ class SqlStore:
         """While rows are staged (and merged): how the backend writes many rows at once."""
         return nullcontext()
 
-    def _analyze(self) -> None:
-        """After many rows were written (before a snapshot): the planner's statistics."""
+    def _analyze(self, table: str = "cases") -> None:
+        """After many rows were written into `table` (before a snapshot; the staging table
+        before its first merge): the planner's statistics."""
 
     @contextmanager
     def _staging_errors(self) -> Iterator[None]:
@@ -490,8 +491,10 @@ class _SqlTransaction:
         upto = self._execute("SELECT coalesce(max(n), 0) FROM btcbr_staged").fetchone()[0]
         if upto == self._merged:
             return 0
-        self._execute(f"CREATE INDEX IF NOT EXISTS {self._store._staged_index} "
-                      "ON btcbr_staged (content)")
+        if self._merged == 0:  # (the first merge of this transaction)
+            self._execute(f"CREATE INDEX IF NOT EXISTS {self._store._staged_index} "
+                          "ON btcbr_staged (content)")
+            self._store._analyze("btcbr_staged")
         span = (self._merged, upto)
         all_new = False
         if self._store._count_first:
