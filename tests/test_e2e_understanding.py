@@ -32,7 +32,8 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "annex": Path(__file__).parent / "data" / "annex.toml",
           "cabin": Path(__file__).parent / "data" / "cabin.toml",
           "flatshare": Path(__file__).parent / "data" / "flatshare.toml",
-          "townhouse": Path(__file__).parent / "data" / "townhouse.toml"}
+          "townhouse": Path(__file__).parent / "data" / "townhouse.toml",
+          "villa": Path(__file__).parent / "data" / "villa.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -288,6 +289,11 @@ ROWS = [
      thrown("banana_peel", "trash_can")),
     ("townhouse", "bring me some water", (), "young-adult",  # mid-table: the base closes
      handed("water", "glass")),  # in on the table's side before the arm reaches
+    # villa: every door swings where the house file does not say (not into the corridor)
+    ("villa", "bring me the atlas", (), "young-adult", handed("book")),
+    ("villa", "take the guest to the lounge", (), "young-adult", guided("guest", "lounge")),
+    ("villa", "throw away the crisp packet", (), "young-adult",
+     thrown("crisp_packet", "waste_bin")),
     ("townhouse", "guide grandma to the bathroom", (), "young-adult",  # a small room: the
      guided("grandma", "bathroom")),  # robot makes way past its door, she walks in
 ]

@@ -168,3 +168,36 @@ def test_room_at_is_the_smallest_room_holding_the_point():
         expected = inside[area.index(min(area))].name if inside else ""
         assert w.room_at(x, y) == expected
     assert on_an_edge and any(w.room_at(x, y) == "" for x, y in points)
+
+
+def test_a_door_not_told_where_to_swing_swings_into_the_room_not_the_corridor(tmp_path):
+    """A kitchen below a 1.6 m corridor: its door, open, stood a metre into the corridor
+    (the +y side) and cut the house in two. Told, it swings where it is told."""
+    rooms = """
+[robot]
+start = [1.0, 0.8, 0.0]
+[[room]]
+name = "corridor"
+rect = [0.0, 0.0, 8.0, 1.6]
+[[room]]
+name = "kitchen"
+rect = [0.0, -4.0, 5.0, 0.0]
+[[room]]
+name = "den"
+rect = [0.0, 1.6, 5.0, 5.6]
+"""
+    doors = """
+[[door]]
+name = "kitchen_door"
+at = [2.5, 0.0]
+[[door]]
+name = "den_door"
+at = [2.5, 1.6]
+"""
+    world = tmp_path / "wing.toml"
+    world.write_text('name = "wing"\n' + rooms + doors, encoding="utf-8")
+    swing = {d.name: d.swing_sign for d in load_world(world).doors}
+    assert swing == {"kitchen_door": -1, "den_door": 1}  # into the kitchen, into the den
+    world.write_text('name = "wing"\n' + rooms + doors.replace(
+        'at = [2.5, 0.0]', 'at = [2.5, 0.0]\nswing_into = "corridor"'), encoding="utf-8")
+    assert {d.name: d.swing_sign for d in load_world(world).doors}["kitchen_door"] == 1

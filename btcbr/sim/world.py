@@ -9,7 +9,8 @@ Units are metres, degrees and seconds; every box is axis-aligned. Keys:
 - `[[room]]`: `name`, `rect = [x0, y0, x1, y1]`. Walls are the rooms' outlines (shared edges
   merged), cut where a door or an opening is.
 - `[[door]]`: `name`, `at = [x, y]` on a room edge, `width`, `open` (bool), `swing_into` (the room
-  the panel swings into when open; default: the room on the +x/+y side).
+  the panel swings into when open; default: the deeper of the two rooms across that wall, so
+  not a corridor; the +x/+y one when they are as deep).
 - `[[opening]]`: `at`, `width` - a doorway without a door.
 - `[[furniture]]`: `name`, `kind`, `center = [x, y]`, `size = [sx, sy, sz]`, `open_top` (a
   container such as a wastebasket: walls and a bottom only), `floor` (flat, drivable, e.g. a
@@ -475,6 +476,13 @@ def _walls(rooms: tuple[Room, ...], gaps: list[tuple[str, float, float, float]],
     return tuple(walls)
 
 
+def _depth(room: Room, axis: str) -> float:
+    """How far `room` reaches away from a wall along `axis` (a door's panel, open, stands
+    across that far: the deeper room takes it, not the corridor beside it; +x/+y on a tie)."""
+    x0, y0, x1, y1 = room.rect
+    return (y1 - y0 if axis == "x" else x1 - x0) + 1e-6 * (y0 + x0)
+
+
 def load_world(path: str | Path | None = None) -> World:
     """Read and check a world file (None: the default house). Raises WorldError with what to fix."""
     p = Path(path) if path is not None else DEFAULT_WORLD
@@ -500,14 +508,14 @@ def load_world(path: str | Path | None = None) -> World:
         width = ctx.num(t, "width", where, 0.9, lo=0.3)
         axis, touching = _wall_axis(rooms, at, width, ctx, where, t)
         swing = ctx.text(t, "swing_into", where, "")
-        sign = 1
-        if swing:
-            if swing not in touching:
-                raise ctx.fail(f"{where}: swing_into '{swing}' is not a room beside the door",
-                               f"use one of {', '.join(touching)}", t, "swing_into")
-            room = next(r for r in rooms if r.name == swing)
-            cx, cy = room.center
-            sign = 1 if ((cy > at[1]) if axis == "x" else (cx > at[0])) else -1
+        if swing and swing not in touching:
+            raise ctx.fail(f"{where}: swing_into '{swing}' is not a room beside the door",
+                           f"use one of {', '.join(touching)}", t, "swing_into")
+        beside = [r for r in rooms if r.name in touching]
+        room = (next(r for r in beside if r.name == swing) if swing
+                else max(beside, key=lambda r: _depth(r, axis)))  # not into a corridor
+        cx, cy = room.center
+        sign = 1 if ((cy > at[1]) if axis == "x" else (cx > at[0])) else -1
         doors.append(Door(name, (at[0], at[1]), width, ctx.flag(t, "open", where, True), axis,
                           sign, touching))
         gaps.append((axis, at[1] if axis == "x" else at[0], at[0] if axis == "x" else at[1],
