@@ -133,11 +133,12 @@ class InteractionModel(RuleBase):
         """'where are my keys?', 'where is grandma?', 'what can you do?': a question the robot
         answers from what it knows; nothing is done (it is no task to teach it)."""
         if words[:1] == ("where",):
-            said, reason = self._where(r), "the user asks where it is: the robot says"
+            said = self._where(r)
         elif words in HELP_QUESTIONS:
-            said, reason = CAN_DO, "the user asks what the robot can do"
+            said = CAN_DO
         else:
             return
+        reason = f"a question, answered: {said}"
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
         self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
 
