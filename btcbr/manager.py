@@ -149,7 +149,7 @@ class Run:
     def _begin(self) -> None:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
         knowledge = as_known({"id": self.user, **self.profile},  # ("user": who commands)
-                             self.robot.knowledge())
+                             _with_doors(self.robot.knowledge(), self._before.doors))
         self.query = parse(self.command, self.manager.casebase.vocabulary.for_house(knowledge))
         self.facts = Facts(profile={"id": self.user, **self.profile},
                            capabilities=self.robot.capabilities(),
@@ -545,6 +545,15 @@ class Run:
             return result.case_id
         self.trace.add(self.t, "retain", result="stored", case=result.case_id)
         return result.case_id
+
+
+def _with_doors(knowledge: Mapping[str, Mapping[str, Any]], doors: Mapping[str, str]
+                ) -> Mapping[str, Mapping[str, Any]]:
+    """The knowledge base with each door as it stands now ("open": "close the door" of four,
+    three of them shut, is the open one)."""
+    return {name: {**info, "open": doors[name] == "open"}
+            if info.get("kind") == "door" and name in doors else info
+            for name, info in knowledge.items()}
 
 
 def _doors_opened(st: SubTask) -> set[str]:

@@ -292,6 +292,7 @@ ROWS = [
     # villa: every door swings where the house file does not say (not into the corridor)
     ("villa", "bring me the atlas", (), "young-adult", handed("book")),
     ("villa", "take the guest to the lounge", (), "young-adult", guided("guest", "lounge")),
+    ("villa", "open the door", (), "young-adult", door("guest_room_door", True)),  # the shut one
     ("villa", "throw away the crisp packet", (), "young-adult",
      thrown("crisp_packet", "waste_bin")),
     ("townhouse", "guide grandma to the bathroom", (), "young-adult",  # a small room: the

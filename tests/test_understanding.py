@@ -46,7 +46,8 @@ def kb():
             "loft": knowledge_of(load_world(here / "data" / "loft.toml")),
             "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
             "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
-            "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml"))}
+            "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
+            "villa": knowledge_of(load_world(here / "data" / "villa.toml"))}
 
 
 def in_house(kb, house):
@@ -577,3 +578,21 @@ def test_a_second_task_on_the_same_place_is_left_for_the_next_command(engine, kb
         'vacuum it."']
     q = parse("take the keys and put them on the desk", in_house(kb, "townhouse"))
     assert (q.category, q.object, q.destination, q.then) == ("bring", "keys", "desk", "")
+
+
+def test_the_door_to_open_is_the_one_that_is_shut(engine, kb):
+    """'open the door' in the villa (four doors, the guest room's alone shut): that one; 'close
+    the door' asks among the open ones; all already so: said, nothing done. (The manager gives
+    the models each door as it stands: `open`.)"""
+    doors = {n: i for n, i in kb["villa"].items() if i.get("kind") == "door"}
+    kb = {**kb, "villa": {**kb["villa"], **{n: {**i, "open": n != "guest_room_door"}
+                                            for n, i in doors.items()}}}
+    got, asks, _, _ = interpret(engine, kb, "villa", "open the door")
+    assert got["object"] == "guest_room_door" and not asks
+    _, asks, _, _ = interpret(engine, kb, "villa", "close the door")
+    assert asks and asks[0].choices == ("kitchen door", "library door", "lounge door")
+    everything_open = {**kb["villa"], "guest_room_door": {**kb["villa"]["guest_room_door"],
+                                                          "open": True}}
+    _, asks, _, records = interpret(engine, {**kb, "villa": everything_open}, "villa",
+                                    "open the door")
+    assert not asks and any(isinstance(r.change, ops.NothingToDo) for r in records)

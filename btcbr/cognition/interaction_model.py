@@ -466,6 +466,17 @@ class InteractionModel(RuleBase):
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
         place = f"to the {spoken(room)}" if room else "in this house"
+        want = r["category"] == "open"  # of several, the ones it would change (as they stand)
+        to_do = [d for d in doors if knowledge[d].get("open", not want) != want]
+        if len(doors) > 1 and not to_do:
+            said = f"All the doors {place} are {'open' if want else 'closed'} already."
+            reason = f"every door {place} is {'open' if want else 'closed'}"
+            self.adapt(M, "WhichDoor", ops.Say(said), reason)
+            self.adapt(M, "WhichDoor", ops.NothingToDo(reason), reason)
+            return
+        if len(doors) > 1:
+            doors, place = to_do, f"{place} that {'is' if len(to_do) == 1 else 'are'} " \
+                                  f"{'closed' if want else 'open'}"
         if not doors:
             reason = f"there is no door {place}"
             self.adapt(M, "WhichDoor", ops.Say(f"Sorry, there is no door {place}."), reason)
