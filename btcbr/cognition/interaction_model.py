@@ -454,6 +454,7 @@ class InteractionModel(RuleBase):
         knowledge = self.facts_in.knowledge
         if not knowledge:
             return
+        want = r["category"] == "open"
         if knowledge.get(obj, {}).get("kind") == "door":
             if not where:
                 room = self.door_room(obj)
@@ -466,7 +467,7 @@ class InteractionModel(RuleBase):
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
         place = f"to the {spoken(room)}" if room else "in this house"
-        want = r["category"] == "open"  # of several, the ones it would change (as they stand)
+        # of several, the ones it would change (as they stand)
         to_do = [d for d in doors if knowledge[d].get("open", not want) != want]
         if len(doors) > 1 and not to_do:
             said = f"All the doors {place} are {'open' if want else 'closed'} already."
