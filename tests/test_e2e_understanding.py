@@ -287,6 +287,9 @@ ROWS = [
      thrown("toy_car", "laundry_basket")),
     ("townhouse", "throw the banana peel in the trash can", (), "young-adult",
      thrown("banana_peel", "trash_can")),
+    ("townhouse", "put the slipper in the laundry basket", (), "young-adult",  # low on the
+     thrown("slipper", "laundry_basket")),  # floor: the base comes nearer, the hand lower
+    ("townhouse", "throw away the sock", (), "young-adult", nothing_done),  # too low: said
     ("townhouse", "bring me some water", (), "young-adult",  # mid-table: the base closes
      handed("water", "glass")),  # in on the table's side before the arm reaches
     # villa: every door swings where the house file does not say (not into the corridor)

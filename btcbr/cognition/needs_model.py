@@ -257,6 +257,28 @@ class NeedsModel(RuleBase):
             f"{cap:g} kg)."), reason)
         self.adapt(M, "TooHeavyToCarry", ops.Stop(reason), reason)
 
+    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in CARRIED),
+                                           object=MATCH.obj & P(bool)), salience=38)
+    def too_low_to_pick_up(self, obj):
+        """'throw away the sock' lying flat on the floor, lower than the hand reaches from
+        above: said at once, rather than found out after five tries to reach it."""
+        assert self.case is not None
+        lowest = self.facts_in.capabilities.lowest_top_m
+        things = self.objects_of(obj)
+        if not lowest or not things or not any(a.name in GRASP_ACTIONS
+                                               for _, a in self.case.steps()):
+            return
+        tops = [float(i["size"][2]) if isinstance(i.get("size"), tuple | list) else lowest
+                for _, i in things if not i.get("on")]
+        if len(tops) < len(things) or max(tops) >= lowest:
+            return  # one of them stands on furniture, or stands tall enough
+        what = spoken(obj)
+        reason = (f"the {what} lies on the floor {max(tops) * 100:.0f} cm high, and the hand "
+                  f"grasps from {lowest * 100:.0f} cm up")
+        self.adapt(M, "TooLowToPickUp", ops.Say(
+            f"Sorry, the {what} lies too low on the floor for my hand to pick up."), reason)
+        self.adapt(M, "TooLowToPickUp", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), Robot(grippers=MATCH.g & P(lambda g: g < 2)),
           StepFact(name=MATCH.name & P(lambda n: n in GRASP_ACTIONS)), salience=-5)
     def cannot_grasp_at_all(self, g, name):

@@ -51,6 +51,7 @@ class Capabilities:
     arms: int = 1
     payload_kg: float = 1.0
     reach_m: float = 0.85
+    lowest_top_m: float = 0.0  # a thing on the floor whose top is lower: below the hand's reach
     sensors: tuple[str, ...] = ("head_camera", "depth", "microphone", "finger_contact", "lidar")
     base: str = "wheeled"
     battery: float = 1.0  # 0..1

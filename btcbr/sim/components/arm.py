@@ -21,6 +21,12 @@ REACH = 0.65  # from the arm's base, horizontally
 PREGRASP_RISE = 0.1  # the pre-grasp pose is this far above the grasp pose
 PREGRASP_RISES = (PREGRASP_RISE, 0.05, 0.03)  # ... or less where the arm cannot rise that far
 GRASP_DEPTH = {"cylinder": 0.03, "box": 0.04, "sphere": 0.02, "pinch": 0.015}
+# the lowest the hand's grasp point comes from above, at the arm's working distances (0.3-0.5 m
+# from its mount, 0.5 m up): lower, the IK misses by centimetres; a thing on the floor whose
+# top is not a centimetre above this cannot be picked up (`Capabilities.lowest_top_m`)
+LOWEST_GRASP = 0.06
+LOW_REACH = 0.45  # from its mount: near enough to grasp that low, far enough for the head
+# camera to still see the thing on the floor (nearer, the base hides it)
 
 Plan = dict[str, Any]  # object, grasp, joints, pregrasp, base, belief, grasp_pose, yaw, error
 
@@ -86,7 +92,8 @@ class Arm:
         b = self.belief.objects[name]
         x, y, zc = b["pose"]
         top = zc + o.size[2] / 2
-        depth = min(GRASP_DEPTH.get(grasp, 0.03), o.size[2] / 2)
+        # (no lower than the hand reaches: a low thing is gripped nearer its top)
+        depth = max(0.01, min(GRASP_DEPTH.get(grasp, 0.03), o.size[2] / 2, top - LOWEST_GRASP))
         yaw = self.body.pose[2]
         if o.shape == "box":
             # close across the thin side: fingers travel along the hand's y axis

@@ -153,8 +153,26 @@ class Base:
         self.body.closed_in_from = (x, y)
         return True
 
+    def approach(self, xy: tuple[float, float], distance: float, speed: float = 0.2
+                 ) -> Generator[None, None, bool]:
+        """Face the point `xy` and drive straight toward it until `distance` from it (or
+        CLEARANCE from what is in the way), at most CLOSE_IN_MAX; whether it moved. A loose
+        thing on the floor is come nearer to as furniture is (`close_in`); `back_out` undoes
+        it."""
+        x, y, _ = self.body.pose
+        far = math.dist((x, y), xy)
+        step = min(far - distance, CLOSE_IN_MAX)
+        if step < 0.01:
+            return False
+        yield from self.turn_to(math.atan2(xy[1] - y, xy[0] - x))
+        yield from self.drive_to(x + (xy[0] - x) / far * step, y + (xy[1] - y) / far * step,
+                                 speed)
+        self.body.closed_in_from = (x, y)
+        return True
+
     def back_out(self) -> Generator[None, None, None]:
-        """Back to where `close_in` started, heading kept (before the base turns)."""
+        """Back to where `close_in` or `approach` started, heading kept (before the base
+        turns)."""
         start, self.body.closed_in_from = self.body.closed_in_from, None
         if start is not None:
             yield from self.drive_to(*start, 0.2)

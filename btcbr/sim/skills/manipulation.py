@@ -10,7 +10,7 @@ import numpy as np
 from btcbr.core.robot import SkillStatus
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
-from btcbr.sim.components.arm import REACH
+from btcbr.sim.components.arm import LOW_REACH, REACH
 from btcbr.sim.components.base import DT, ROBOT_RADIUS, TURN_RATE
 from btcbr.sim.grid import Grid
 from btcbr.sim.pb import p
@@ -60,10 +60,15 @@ class ManipulationSkills(SkillSet):
         if self.faults.fires("arm_plan"):
             return SkillStatus.failure("out_of_reach", self.faults.detail("arm_plan"))
         plan, why = self.arm.new_plan(name, grasp)
-        on = self.belief.obj(name).on
-        if plan is None and on and self.body.closed_in_from is None:
-            # far in on its furniture: the base closes in on the side it stands before
-            moved = yield from self.base.close_in(self.belief.furniture(on).rect)
+        if plan is None and self.body.closed_in_from is None:
+            # far in on its furniture, or low on the floor: the base closes in on the side of
+            # the furniture (or the thing) it stands before
+            on = self.belief.obj(name).on
+            if on:
+                moved = yield from self.base.close_in(self.belief.furniture(on).rect)
+            else:  # (the arm reaches lowest at its middle distances: `LOWEST_GRASP`)
+                x, y, _ = self.belief.objects[name]["pose"]
+                moved = yield from self.base.approach((x, y), ARM_MOUNT[0] + LOW_REACH)
             if moved:
                 plan, why = self.arm.new_plan(name, grasp)
         if plan is None:
