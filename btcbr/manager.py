@@ -610,7 +610,8 @@ def _plain(value: Any) -> Any:
 def _summary(result: Mapping[str, Any]) -> str:
     """A few words for the readable log."""
     parts = []
-    for key in ("found", "container", "grasp", "held", "manner", "length", "coverage", "answer"):
+    for key in ("found", "container", "grasp", "held", "manner", "length", "coverage", "answer",
+                "asked"):
         if key in result and result[key] not in (None, ""):
             value = result[key]
             if isinstance(value, float):

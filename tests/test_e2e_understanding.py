@@ -415,3 +415,21 @@ def test_sent_back_to_its_dock_by_the_name_the_house_gives_it(houses, profiles, 
         outcome = Manager(casebase, robot, profiles).run(command, user="young-adult",
                                                          dialogue=Channel([]), trace=Trace())
     assert robot.docked(), outcome.reason
+
+
+def test_someone_in_the_only_doorway_is_asked_to_let_the_robot_pass(houses, profiles, seeded,
+                                                                     tmp_path):
+    """Grandma stands in the kitchenette's doorway: the way to the soda is hers. The robot
+    asks her to let it by, she steps aside, and the soda is brought (it gave up, asking where
+    the soda was, when it only planned again)."""
+    shutil.copy(seeded, tmp_path / "cases.db")
+    robot = houses("townhouse")
+    robot.reset(seed=1)
+    robot.house.move_person("grandma", 1.5, 2.15, robot.body.xy)  # in front of the door
+    with CaseBase.open(tmp_path / "cases.db") as casebase:
+        trace = Trace()
+        Manager(casebase, robot, profiles).run("bring me the soda", user="young-adult",
+                                               dialogue=Channel(()), trace=trace)
+    handed("soda")(robot, trace.records)
+    assert "Excuse me, grandma, may I pass?" in robot.said
+    assert math.dist(robot.people_at["grandma"], (1.5, 2.15)) > 0.3

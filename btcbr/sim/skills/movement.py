@@ -33,6 +33,17 @@ class MovementSkills(SkillSet):
         path, door = self.planner.plan(kind, name, xy)
         self.house.stats.setdefault("plan_seconds", 0.0)
         self.house.stats["plan_seconds"] += time.perf_counter() - t
+        asked = ""
+        if path is None and not door:
+            # someone stands in the only way (a doorway): they are asked to let the robot by
+            who, spot = self._person_in_the_way(kind, name, xy)
+            if spot is not None:
+                asked = f"Excuse me, {who.replace('_', ' ')}, may I pass?"
+                self.body.said.append(asked)
+                for _ in range(10):  # they step aside
+                    yield
+                self.house.move_person(who, *spot, self.body.xy)
+                path, door = self.planner.plan(kind, name, xy)
         if path is None:
             if door:
                 return SkillStatus(State.FAILURE, "no_path",
@@ -60,8 +71,37 @@ class MovementSkills(SkillSet):
         self.planner.goal = (path[-1][0], path[-1][1], yaw)
         return SkillStatus.success(path=path, length=round(path_length(path), 3),
                                    goal=(path[-1][0], path[-1][1], round(math.degrees(yaw), 2)),
-                                   target=name)
+                                   target=name, **({"asked": asked} if asked else {}))
         yield  # a generator, though it never moves
+
+    def _person_in_the_way(self, kind: str, name: str, xy: tuple[float, float]
+                           ) -> tuple[str, tuple[float, float] | None]:
+        """The person standing nearest the way that exists without the people (not the one
+        the way leads to), and where they step to let it by (clear of it, the nearest spot
+        they walk to), if anyone blocks it and has room to step aside."""
+        people = [pe for pe in self.world.people if pe.present and pe.name != name]
+        if not people:
+            return "", None
+        path, _ = self.planner.plan(kind, name, xy, ignore=tuple(pe.name for pe in people))
+        if path is None:
+            return "", None
+        points = np.asarray([(a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20)
+                             for a, b in zip(path, path[1:], strict=False) for k in range(21)]
+                            or path)
+        at = {pe.name: self.house.people_at[pe.name] for pe in people}
+        who = min(at, key=lambda n: float(np.hypot(*(points - at[n]).T).min()))
+        pe = next(q for q in people if q.name == who)
+        g = Grid.build(self.planner.bounds, self.planner.rooms,
+                       self.planner.obstacles(ignore=(who,)), pe.radius)
+        xs, ys = g.centres()
+        clear = np.full(xs.shape, np.inf)
+        for px, py in points[::4]:  # (every fifth sample: 0.05 m apart at most on a leg)
+            np.minimum(clear, np.hypot(xs - px, ys - py), out=clear)
+        aside = ~g.blocked & (clear >= math.hypot(*BASE_SIZE[:2]) / 2 + pe.radius + 0.1)
+        if not aside.any():
+            return who, None
+        way = g.astar(at[who], aside, at[who], 0.0)
+        return who, (way[-1] if way and math.dist(way[-1], at[who]) <= 2.0 else None)
 
     def _movable_in_the_way(self, kind: str, name: str, xy: tuple[float, float]) -> str:
         """The pushable floor object nearest the path that exists without those objects (what
