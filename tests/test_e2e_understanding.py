@@ -271,6 +271,8 @@ ROWS = [
     ("cabin", "bring me the newspaper from the bedroom", (), "young-adult",
      handed_to("newspaper", "user", name="old_newspaper")),  # (of two, the one named there)
     ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
+    ("cabin", "bring me the old newspaper", (), "young-adult",  # compared by its type (near a
+     handed_to("newspaper", "user", name="old_newspaper")),  # book), not by its name: no tie
     ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
     ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),
     # flatshare: a tall bottle on a 0.9 m worktop, the user (called alex) behind a coffee table
@@ -278,6 +280,7 @@ ROWS = [
     ("flatshare", "bring me the remote", (), "young-adult", handed_to("remote", "alex")),
     ("flatshare", "come here", (), "young-adult", arrived(near="alex")),  # (the user is alex)
     ("flatshare", "take me to the wc", (), "young-adult", guided("alex", "wc")),
+    ("flatshare", "take dad to the hall", ("yes",), "young-adult", guided("dad", "hall")),
     ("flatshare", "take the coffee to dad", ("yes",), "young-adult",  # in his room, the door
      both(handed_to("coffee", "dad"), arrived(room="box_room"))),  # opened: not through a wall
     # townhouse: pills on a nightstand behind a shut door (the case looks at its counter), a

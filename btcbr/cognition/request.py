@@ -78,10 +78,21 @@ class Request:
                 self._pending, self._attempts, self._first = ask, 1, ask
                 return Step(out, ask=ask)
             self.query = self._settled(records)
-            self.matches, self.best, tie = self.choose(self.query)
+            self.matches, self.best, tie = self.choose(self._as_retrieved(self.query))
             if tie is None or any(t[0] == tie[0] for t in self._ties):
                 return Step(out)
             self._ties.append(tie)
+
+    def _as_retrieved(self, query: Query) -> Query:
+        """The query cases are compared with: a thing the command names by its house name
+        ('the old newspaper') by its type (a newspaper: near a book; the name is near
+        nothing). The adaptation still fetches that very thing."""
+        info = self.facts.knowledge.get(query.object, {})
+        kind = info.get("type")
+        if info.get("kind") == "object" and isinstance(kind, str) and kind and \
+                kind != query.object:
+            return replace(query, object=kind)
+        return query
 
     def _settled(self, records: list[Adaptation]) -> Query:
         changes: dict[str, Any] = {r.change.name: r.change.value for r in records
