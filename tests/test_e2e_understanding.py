@@ -32,7 +32,8 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "annex": Path(__file__).parent / "data" / "annex.toml",
           "cabin": Path(__file__).parent / "data" / "cabin.toml",
           "flatshare": Path(__file__).parent / "data" / "flatshare.toml",
-          "townhouse": Path(__file__).parent / "data" / "townhouse.toml"}
+          "townhouse": Path(__file__).parent / "data" / "townhouse.toml",
+          "villa": Path(__file__).parent / "data" / "villa.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -270,6 +271,8 @@ ROWS = [
     ("cabin", "bring me the newspaper from the bedroom", (), "young-adult",
      handed_to("newspaper", "user", name="old_newspaper")),  # (of two, the one named there)
     ("cabin", "go to the porch", (), "young-adult", arrived(room="porch")),
+    ("cabin", "bring me the old newspaper", (), "young-adult",  # compared by its type (near a
+     handed_to("newspaper", "user", name="old_newspaper")),  # book), not by its name: no tie
     ("home", "go to the kitchen", (), "young-adult", arrived(room="kitchen")),
     ("loft", "go back to the nook", (), "young-adult", arrived(room="nook")),
     # flatshare: a tall bottle on a 0.9 m worktop, the user (called alex) behind a coffee table
@@ -277,6 +280,7 @@ ROWS = [
     ("flatshare", "bring me the remote", (), "young-adult", handed_to("remote", "alex")),
     ("flatshare", "come here", (), "young-adult", arrived(near="alex")),  # (the user is alex)
     ("flatshare", "take me to the wc", (), "young-adult", guided("alex", "wc")),
+    ("flatshare", "take dad to the hall", ("yes",), "young-adult", guided("dad", "hall")),
     ("flatshare", "take the coffee to dad", ("yes",), "young-adult",  # in his room, the door
      both(handed_to("coffee", "dad"), arrived(room="box_room"))),  # opened: not through a wall
     # townhouse: pills on a nightstand behind a shut door (the case looks at its counter), a
@@ -286,8 +290,17 @@ ROWS = [
      thrown("toy_car", "laundry_basket")),
     ("townhouse", "throw the banana peel in the trash can", (), "young-adult",
      thrown("banana_peel", "trash_can")),
+    ("townhouse", "put the slipper in the laundry basket", (), "young-adult",  # low on the
+     thrown("slipper", "laundry_basket")),  # floor: the base comes nearer, the hand lower
+    ("townhouse", "throw away the sock", (), "young-adult", nothing_done),  # too low: said
     ("townhouse", "bring me some water", (), "young-adult",  # mid-table: the base closes
      handed("water", "glass")),  # in on the table's side before the arm reaches
+    # villa: every door swings where the house file does not say (not into the corridor)
+    ("villa", "bring me the atlas", (), "young-adult", handed("book")),
+    ("villa", "take the guest to the lounge", (), "young-adult", guided("guest", "lounge")),
+    ("villa", "open the door", (), "young-adult", door("guest_room_door", True)),  # the shut one
+    ("villa", "throw away the crisp packet", (), "young-adult",
+     thrown("crisp_packet", "waste_bin")),
     ("townhouse", "guide grandma to the bathroom", (), "young-adult",  # a small room: the
      guided("grandma", "bathroom")),  # robot makes way past its door, she walks in
 ]
@@ -405,3 +418,21 @@ def test_sent_back_to_its_dock_by_the_name_the_house_gives_it(houses, profiles, 
         outcome = Manager(casebase, robot, profiles).run(command, user="young-adult",
                                                          dialogue=Channel([]), trace=Trace())
     assert robot.docked(), outcome.reason
+
+
+def test_someone_in_the_only_doorway_is_asked_to_let_the_robot_pass(houses, profiles, seeded,
+                                                                     tmp_path):
+    """Grandma stands in the kitchenette's doorway: the way to the soda is hers. The robot
+    asks her to let it by, she steps aside, and the soda is brought (it gave up, asking where
+    the soda was, when it only planned again)."""
+    shutil.copy(seeded, tmp_path / "cases.db")
+    robot = houses("townhouse")
+    robot.reset(seed=1)
+    robot.house.move_person("grandma", 1.5, 2.15, robot.body.xy)  # in front of the door
+    with CaseBase.open(tmp_path / "cases.db") as casebase:
+        trace = Trace()
+        Manager(casebase, robot, profiles).run("bring me the soda", user="young-adult",
+                                               dialogue=Channel(()), trace=trace)
+    handed("soda")(robot, trace.records)
+    assert "Excuse me, grandma, may I pass?" in robot.said
+    assert math.dist(robot.people_at["grandma"], (1.5, 2.15)) > 0.3

@@ -133,11 +133,12 @@ class InteractionModel(RuleBase):
         """'where are my keys?', 'where is grandma?', 'what can you do?': a question the robot
         answers from what it knows; nothing is done (it is no task to teach it)."""
         if words[:1] == ("where",):
-            said, reason = self._where(r), "the user asks where it is: the robot says"
+            said = self._where(r)
         elif words in HELP_QUESTIONS:
-            said, reason = CAN_DO, "the user asks what the robot can do"
+            said = CAN_DO
         else:
             return
+        reason = f"a question, answered: {said}"
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
         self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
 
@@ -453,6 +454,7 @@ class InteractionModel(RuleBase):
         knowledge = self.facts_in.knowledge
         if not knowledge:
             return
+        want = r["category"] == "open"
         if knowledge.get(obj, {}).get("kind") == "door":
             if not where:
                 room = self.door_room(obj)
@@ -465,6 +467,17 @@ class InteractionModel(RuleBase):
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
         place = f"to the {spoken(room)}" if room else "in this house"
+        # of several, the ones it would change (as they stand)
+        to_do = [d for d in doors if knowledge[d].get("open", not want) != want]
+        if len(doors) > 1 and not to_do:
+            said = f"All the doors {place} are {'open' if want else 'closed'} already."
+            reason = f"every door {place} is {'open' if want else 'closed'}"
+            self.adapt(M, "WhichDoor", ops.Say(said), reason)
+            self.adapt(M, "WhichDoor", ops.NothingToDo(reason), reason)
+            return
+        if len(doors) > 1:
+            doors, place = to_do, f"{place} that {'is' if len(to_do) == 1 else 'are'} " \
+                                  f"{'closed' if want else 'open'}"
         if not doors:
             reason = f"there is no door {place}"
             self.adapt(M, "WhichDoor", ops.Say(f"Sorry, there is no door {place}."), reason)
