@@ -515,3 +515,24 @@ def test_rubbish_goes_into_the_bin_not_into_another_open_container():
     query = Query("throw away the banana peel", category="throw", object="banana_peel")
     case, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query))
     assert [st.target for st in case.subtasks if st.name == "Throw_object"] == ["recycling_bin"]
+
+
+def test_what_the_hand_does_not_reach_up_to_is_refused_at_once():
+    """A soda onto a 1.8 m fridge, a book from a 1.5 m shelf: said, not tried five times."""
+    kb = dict(load_world(TOWNHOUSE).knowledge())
+    kb["fridge"] = {"kind": "furniture", "type": "fridge", "room": "kitchenette",
+                    "size": (0.6, 0.6, 1.8), "container": ""}
+    case = load(Path(__file__).parent.parent / "btcbr" / "cases" / "bring-glass-of-coke.xml")
+    caps = Capabilities(highest_m=1.1)
+    for where, refused in (("fridge", True), ("counter", False)):
+        query = Query(f"put the soda on the {where}", category="bring", object="soda",
+                      destination=where)
+        _, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query,
+                                                    capabilities=caps))
+        assert ("TooHighToReach" in rules(records)) is refused, where
+    kb["keys"] = {**kb["keys"], "on": "fridge"}  # on top of it
+    query = Query("bring me the keys", category="bring", object="keys")
+    _, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query, capabilities=caps))
+    assert "TooHighToReach" in rules(records)
+    _, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query))  # (no limit given)
+    assert "TooHighToReach" not in rules(records)

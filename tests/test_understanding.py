@@ -596,3 +596,15 @@ def test_the_door_to_open_is_the_one_that_is_shut(engine, kb):
     _, asks, _, records = interpret(engine, {**kb, "villa": everything_open}, "villa",
                                     "open the door")
     assert not asks and any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
+def test_someone_who_is_out_is_said_to_be_out_not_looked_for(engine, kb):
+    """A person the house file has away (present = false): 'Sorry, grandpa is not here.'"""
+    away = {**kb["townhouse"], "grandpa": {"kind": "person", "type": "person",
+                                           "room": "study", "present": False}}
+    for text in ("bring the keys to grandpa", "take grandpa to the study"):
+        _, asks, stops, records = interpret(engine, {**kb, "townhouse": away}, "townhouse",
+                                            text)
+        assert stops and stops[0].reason == "grandpa is not in the house", text
+        assert 'say "Sorry, grandpa is not here."' in [str(r.change) for r in records]
+    assert not interpret(engine, kb, "townhouse", "take grandma to the study")[2]

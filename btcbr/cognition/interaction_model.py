@@ -195,6 +195,23 @@ class InteractionModel(RuleBase):
                       "vacuum:" + where, (room, ""))
         self.settle(r, "VacuumFloorsOnly", ask, refusal, "location", refusal)
 
+    @Rule(Phase(name="request"), Request(category=MATCH.c & P(bool), object=MATCH.obj),
+          salience=88)
+    def nobody_there(self, c, obj):
+        """'bring the keys to grandpa', 'take grandpa to the study' while grandpa is out (the
+        house file: present = false): said at once, not found out by looking for him."""
+        knowledge = self.facts_in.knowledge
+        named = self.facts_in.query.user if self.facts_in.query else ""
+        for who in (named, obj if c == "guide" else ""):
+            info = knowledge.get(who, NOTHING)
+            if info.get("kind") == "person" and info.get("present") is False:
+                reason = f"{spoken(who)} is not in the house"
+                self.adapt(M, "NobodyThere", ops.Say(
+                    f"Sorry, {who if who in NAMED else 'the ' + spoken(who)} is not here."),
+                    reason)
+                self.adapt(M, "NobodyThere", ops.Stop(reason), reason)
+                return
+
     @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
     def asked_not_told(self, said, task):
         """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that

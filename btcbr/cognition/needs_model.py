@@ -279,6 +279,45 @@ class NeedsModel(RuleBase):
             f"Sorry, the {what} lies too low on the floor for my hand to pick up."), reason)
         self.adapt(M, "TooLowToPickUp", ops.Stop(reason), reason)
 
+    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in CARRIED),
+                                           object=MATCH.obj & P(bool)), salience=15)
+    def too_high_to_reach(self, obj):
+        """'bring me the vase' from a 1.5 m shelf, 'put the soda on the fridge' (1.8 m): the
+        hand does not reach up there; said at once, not after five repositions (after the
+        delivery is fitted to the command: the plan as adapted puts it down)."""
+        assert self.case is not None
+        highest = self.facts_in.capabilities.highest_m
+        things = self.objects_of(obj)
+        if not highest or not things:
+            return
+        knowledge = self.facts_in.knowledge
+        tall = max((float(i["size"][2]) for _, i in things
+                    if isinstance(i.get("size"), tuple | list)), default=0.0)
+
+        def top(name: str) -> float:
+            size = knowledge.get(name, {}).get("size")
+            return float(size[2]) if isinstance(size, tuple | list) else 0.0
+
+        names = {a.name for _, a in self.adapted().steps()}
+        stands = [top(str(i["on"])) + tall / 2 for _, i in things if i.get("on")]
+        query = self.facts_in.query
+        onto = query.destination if query and query.destination in knowledge and knowledge[
+            query.destination].get("kind") == "furniture" else ""
+        what = spoken(obj)
+        if names & set(GRASP_ACTIONS) and len(stands) == len(things) and \
+                min(stands) > highest:
+            on = spoken(str(things[0][1]["on"]))
+            said = f"Sorry, the {what} is too high up on the {on} for my hand to reach."
+            reason = f"the {what} stands {min(stands):.2f} m up, the hand reaches {highest} m"
+        elif onto and "PlaceObject" in names and not knowledge[onto].get("container") and \
+                top(onto) + tall / 2 > highest:
+            said = f"Sorry, the {spoken(onto)} is too high for me to put the {what} there."
+            reason = f"the {spoken(onto)} is {top(onto):.2f} m high, the hand reaches {highest} m"
+        else:
+            return
+        self.adapt(M, "TooHighToReach", ops.Say(said), reason)
+        self.adapt(M, "TooHighToReach", ops.Stop(reason), reason)
+
     @Rule(Phase(name="plan"), Robot(grippers=MATCH.g & P(lambda g: g < 2)),
           StepFact(name=MATCH.name & P(lambda n: n in GRASP_ACTIONS)), salience=-5)
     def cannot_grasp_at_all(self, g, name):

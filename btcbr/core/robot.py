@@ -52,6 +52,7 @@ class Capabilities:
     payload_kg: float = 1.0
     reach_m: float = 0.85
     lowest_top_m: float = 0.0  # a thing on the floor whose top is lower: below the hand's reach
+    highest_m: float = 0.0  # the highest the hand takes or sets down a thing's middle (0: any)
     sensors: tuple[str, ...] = ("head_camera", "depth", "microphone", "finger_contact", "lidar")
     base: str = "wheeled"
     battery: float = 1.0  # 0..1

@@ -24,7 +24,7 @@ from btcbr.core.jobs import Jobs, Skill
 from btcbr.core.robot import SKILLS, TICK_SECONDS, Capabilities, SkillStatus, State, WorldState
 from btcbr.sim import arm as panda
 from btcbr.sim import camera
-from btcbr.sim.components.arm import LOWEST_GRASP, Arm
+from btcbr.sim.components.arm import HIGHEST_GRASP, LOWEST_GRASP, Arm
 from btcbr.sim.components.base import Base
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body
@@ -151,7 +151,8 @@ class PyBulletRobot:
         return self.house.time
 
     def capabilities(self) -> Capabilities:
-        return Capabilities(battery=round(self.body.battery, 3), lowest_top_m=LOWEST_GRASP + 0.01)
+        return Capabilities(battery=round(self.body.battery, 3), lowest_top_m=LOWEST_GRASP + 0.01,
+                            highest_m=HIGHEST_GRASP)
 
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
         return self.beliefs.knowledge()

@@ -228,7 +228,8 @@ class World:
                           "size": o.size, "trash": o.trash, "pushable": o.pushable,
                           "mass": o.mass}
         for pe in self.people:
-            kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
+            kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room,
+                           "present": pe.present}
         return MappingProxyType({name: MappingProxyType(info) for name, info in kb.items()})
 
     def names(self) -> Mapping[str, str]:

@@ -25,6 +25,7 @@ GRASP_DEPTH = {"cylinder": 0.03, "box": 0.04, "sphere": 0.02, "pinch": 0.015}
 # from its mount, 0.5 m up): lower, the IK misses by centimetres; a thing on the floor whose
 # top is not a centimetre above this cannot be picked up (`Capabilities.lowest_top_m`)
 LOWEST_GRASP = 0.06
+HIGHEST_GRASP = 1.1  # the highest the grasp point comes, at the same distances (IK misses above)
 LOW_REACH = 0.45  # from its mount: near enough to grasp that low, far enough for the head
 # camera to still see the thing on the floor (nearer, the base hides it)
 
