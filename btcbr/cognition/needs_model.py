@@ -50,6 +50,7 @@ M = "needs"
 FORBIDDEN_CONSTRAINTS = ("forbidden", "forbidden_zone", "forbidden_zones", "avoid")
 CARRIED = ("bring", "fetch", "throw", "place")  # the tasks that lift their thing (not a push)
 NEEDS_FILE = Path(__file__).resolve().parent.parent / "data" / "needs.toml"
+Found = tuple[str, str, str, bool] | None  # beyond the arm: (rule, said, reason, put down?)
 
 
 @dataclass(frozen=True)
@@ -238,85 +239,78 @@ class NeedsModel(RuleBase):
         self.adapt(M, "Incapable", ops.Stop(reason), reason)
 
     @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in CARRIED),
-                                           object=MATCH.obj & P(bool)),
-          Robot(payload_kg=MATCH.cap), salience=38)
-    def too_heavy_to_carry(self, obj, cap):
-        """'throw away the box' (2 kg, the arm carries 1 kg): said at once, rather than found
-        out at the grasp after five tries to reach it."""
-        assert self.case is not None
-        if not any(a.name in GRASP_ACTIONS for _, a in self.case.steps()):
-            return
-        masses = [float(i["mass"]) for _, i in self.objects_of(obj)
-                  if isinstance(i.get("mass"), int | float)]
-        if not masses or min(masses) <= cap:
-            return
-        what = spoken(obj)
-        reason = f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg"
-        self.adapt(M, "TooHeavyToCarry", ops.Say(
-            f"Sorry, the {what} is too heavy for me to carry ({min(masses):g} kg; I can carry "
-            f"{cap:g} kg)."), reason)
-        self.adapt(M, "TooHeavyToCarry", ops.Stop(reason), reason)
-
-    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in CARRIED),
-                                           object=MATCH.obj & P(bool)), salience=38)
-    def too_low_to_pick_up(self, obj):
-        """'throw away the sock' lying flat on the floor, lower than the hand reaches from
-        above: said at once, rather than found out after five tries to reach it."""
-        assert self.case is not None
-        lowest = self.facts_in.capabilities.lowest_top_m
-        things = self.objects_of(obj)
-        if not lowest or not things or not any(a.name in GRASP_ACTIONS
-                                               for _, a in self.case.steps()):
-            return
-        tops = [float(i["size"][2]) if isinstance(i.get("size"), tuple | list) else lowest
-                for _, i in things if not i.get("on")]
-        if len(tops) < len(things) or max(tops) >= lowest:
-            return  # one of them stands on furniture, or stands tall enough
-        what = spoken(obj)
-        reason = (f"the {what} lies on the floor {max(tops) * 100:.0f} cm high, and the hand "
-                  f"grasps from {lowest * 100:.0f} cm up")
-        self.adapt(M, "TooLowToPickUp", ops.Say(
-            f"Sorry, the {what} lies too low on the floor for my hand to pick up."), reason)
-        self.adapt(M, "TooLowToPickUp", ops.Stop(reason), reason)
-
-    @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in CARRIED),
                                            object=MATCH.obj & P(bool)), salience=15)
-    def too_high_to_reach(self, obj):
-        """'bring me the vase' from a 1.5 m shelf, 'put the soda on the fridge' (1.8 m): the
-        hand does not reach up there; said at once, not after five repositions (after the
-        delivery is fitted to the command: the plan as adapted puts it down)."""
+    def beyond_the_arm(self, obj):
+        """What the arm cannot take is said at once, rather than found out at the grasp after
+        five tries to reach it: too heavy ('throw away the box', 2 kg, the arm carries 1 kg),
+        too low on the floor ('throw away the sock', 2 cm high), too high up ('bring me the
+        vase' from a 1.5 m shelf, 'put the soda on the fridge', 1.8 m; after the delivery is
+        fitted to the command: the plan as adapted puts it down). One rule, one firing a plan."""
         assert self.case is not None
-        highest = self.facts_in.capabilities.highest_m
         things = self.objects_of(obj)
-        if not highest or not things:
+        if not things:
             return
+        caps = self.facts_in.capabilities
+        found = (self._too_heavy(obj, things, caps.payload_kg)
+                 or self._too_low(obj, things, caps.lowest_top_m)
+                 or self._too_high(obj, things, caps.highest_m))
+        if found and (found[0] == "TooHighToReach" and found[3] or any(
+                a.name in GRASP_ACTIONS for _, a in self.case.steps())):
+            rule, said, reason, _ = found
+            self.adapt(M, rule, ops.Say(said), reason)
+            self.adapt(M, rule, ops.Stop(reason), reason)
+
+    @staticmethod
+    def _too_heavy(obj: str, things: list, cap: float) -> Found:
+        masses = [float(i["mass"]) for _, i in things if isinstance(i.get("mass"), int | float)]
+        if not masses or min(masses) <= cap:
+            return None
+        what = spoken(obj)
+        return ("TooHeavyToCarry", f"Sorry, the {what} is too heavy for me to carry "
+                f"({min(masses):g} kg; I can carry {cap:g} kg).",
+                f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg", False)
+
+    @staticmethod
+    def _too_low(obj: str, things: list, lowest: float) -> Found:
+        if not lowest or any(i.get("on") for _, i in things):
+            return None  # (one of them stands on furniture)
+        tops = [float(i["size"][2]) if isinstance(i.get("size"), tuple | list) else lowest
+                for _, i in things]
+        if max(tops) >= lowest:
+            return None
+        what = spoken(obj)
+        return ("TooLowToPickUp", f"Sorry, the {what} lies too low on the floor for my hand to "
+                f"pick up.", f"the {what} lies on the floor {max(tops) * 100:.0f} cm high, and "
+                f"the hand grasps from {lowest * 100:.0f} cm up", False)
+
+    def _too_high(self, obj: str, things: list, highest: float) -> Found:
+        if not highest:
+            return None
         knowledge = self.facts_in.knowledge
-        tall = max((float(i["size"][2]) for _, i in things
-                    if isinstance(i.get("size"), tuple | list)), default=0.0)
 
         def top(name: str) -> float:
             size = knowledge.get(name, {}).get("size")
             return float(size[2]) if isinstance(size, tuple | list) else 0.0
 
-        names = {a.name for _, a in self.adapted().steps()}
+        tall = max((float(i["size"][2]) for _, i in things
+                    if isinstance(i.get("size"), tuple | list)), default=0.0)
         stands = [top(str(i["on"])) + tall / 2 for _, i in things if i.get("on")]
-        query = self.facts_in.query
-        onto = query.destination if query and query.destination in knowledge and knowledge[
-            query.destination].get("kind") == "furniture" else ""
         what = spoken(obj)
-        if names & set(GRASP_ACTIONS) and len(stands) == len(things) and \
-                min(stands) > highest:
+        if len(stands) == len(things) and min(stands) > highest:
             on = spoken(str(things[0][1]["on"]))
-            said = f"Sorry, the {what} is too high up on the {on} for my hand to reach."
-            reason = f"the {what} stands {min(stands):.2f} m up, the hand reaches {highest} m"
-        elif onto and "PlaceObject" in names and not knowledge[onto].get("container") and \
-                top(onto) + tall / 2 > highest:
-            said = f"Sorry, the {spoken(onto)} is too high for me to put the {what} there."
-            reason = f"the {spoken(onto)} is {top(onto):.2f} m high, the hand reaches {highest} m"
-        else:
-            return
-        self.adapt(M, "TooHighToReach", ops.Say(said), reason)
-        self.adapt(M, "TooHighToReach", ops.Stop(reason), reason)
+            return ("TooHighToReach", f"Sorry, the {what} is too high up on the {on} for my "
+                    f"hand to reach.", f"the {what} stands {min(stands):.2f} m up, the hand "
+                    f"reaches {highest} m", False)
+        query = self.facts_in.query
+        onto = query.destination if query else ""
+        info = knowledge.get(onto, {})
+        if info.get("kind") != "furniture" or info.get("container") or \
+                top(onto) + tall / 2 <= highest or "PlaceObject" not in {
+                    a.name for _, a in self.adapted().steps()}:
+            return None
+        return ("TooHighToReach", f"Sorry, the {spoken(onto)} is too high for me to put the "
+                f"{what} there.", f"the {spoken(onto)} is {top(onto):.2f} m high, the hand "
+                f"reaches {highest} m", True)
 
     @Rule(Phase(name="plan"), Robot(grippers=MATCH.g & P(lambda g: g < 2)),
           StepFact(name=MATCH.name & P(lambda n: n in GRASP_ACTIONS)), salience=-5)

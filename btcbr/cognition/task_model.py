@@ -26,7 +26,7 @@ from btcbr.cognition.rulebase import (
     served,
     spoken,
 )
-from btcbr.rtdl.model import AtomicAction, SubTask
+from btcbr.rtdl.model import AtomicAction, Case, SubTask
 
 M = "task"
 FETCHED = ("bring", "throw")  # the categories that go and get a thing where it is
@@ -34,6 +34,12 @@ SERVED_IN = ("bring", "fetch")  # categories whose CONTAINER is what the object 
 SOUNDS = ("doorbell", "knock", "call")  # what DetectSound can listen for
 _DELIVERIES = ("Handover_object", "Place_object")  # how a carried thing reaches its end
 _NUDGED = ("push", "pull")  # categories that move a thing by a distance, not to a place
+
+
+def _parts(case: Case) -> list[SubTask]:
+    """A case's sub-tasks and the alternatives of its recovery edges."""
+    edges = (*case.recoveries, *(r for st in case.subtasks for r in st.recoveries))
+    return [*case.subtasks, *(r.alternative for r in edges if r.alternative is not None)]
 
 
 def _is_grasp(name: str) -> bool:
@@ -197,9 +203,10 @@ class TaskModel(RuleBase):
         if not knowledge or self.case is None:
             return
         vocabulary = load_vocabulary()
-        missing = [name for name in sorted({st.target for st in self.adapted().subtasks
-                                            if st.target})
-                   if name not in knowledge and "furniture" in vocabulary.slot_of(name)]
+        moved = {r.change.old for r in self.records if isinstance(r.change, ops.RetargetObject)}
+        missing = [name for name in sorted({st.target for st in self.case.subtasks if st.target})
+                   if name not in knowledge and name not in moved
+                   and "furniture" in vocabulary.slot_of(name)]
         if not missing:
             return
         furniture = sorted(n for n, i in knowledge.items() if i.get("kind") == "furniture")
@@ -244,14 +251,14 @@ class TaskModel(RuleBase):
         if not knowledge or self.case is None:
             return
         spots = {str(info.get("on") or name) for name, info in self.objects_of(obj)}
-        if len(spots) != 1:
-            return
+        if len(spots) != 1 or not any(
+                knowledge.get(st.target, {}).get("kind") == "furniture"
+                or "furniture" in load_vocabulary().slot_of(st.target)
+                for st in _parts(self.case) if st.name == "Find_object" and st.target):
+            return  # (the usual case: its search is in a room)
         (spot,) = spots
         case = self.adapted()
-        looks = [st for st in (*case.subtasks, *(r.alternative for st in case.subtasks
-                                                 for r in st.recoveries),
-                               *(r.alternative for r in case.recoveries))
-                 if st is not None and st.name == "Find_object" and st.object == obj]
+        looks = [st for st in _parts(case) if st.name == "Find_object" and st.object == obj]
         at = {st.target for st in looks if st.target and st.target != spot
               and (knowledge.get(st.target, {}).get("kind") == "furniture"
                    or "furniture" in load_vocabulary().slot_of(st.target))}
