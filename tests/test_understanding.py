@@ -608,3 +608,21 @@ def test_someone_who_is_out_is_said_to_be_out_not_looked_for(engine, kb):
         assert stops and stops[0].reason == "grandpa is not in the house", text
         assert 'say "Sorry, grandpa is not here."' in [str(r.change) for r in records]
     assert not interpret(engine, kb, "townhouse", "take grandma to the study")[2]
+
+
+@pytest.mark.parametrize("text, thing", [
+    ("bring me the door", "door"), ("take the table to the kitchen", "table"),
+    ("throw away the sofa", "sofa"), ("put the bed in the kitchen", "bed")])
+def test_furniture_and_doors_are_not_carried(engine, kb, text, thing):
+    """Not a case run until 'door is not in the knowledge base', nor 'I will  now'."""
+    _, asks, stops, records = interpret(engine, kb, "home", text)
+    assert stops and not asks, text
+    assert [str(r.change) for r in records if isinstance(r.change, ops.Say)] == [
+        f'say "Sorry, I cannot carry the {thing}."']
+
+
+@pytest.mark.parametrize("text", ["open the kitchen door", "go to the sofa",
+                                  "bring me a coke from the kitchen table",
+                                  "bring the book to the sofa"])
+def test_what_only_names_furniture_or_a_door_is_carried_out_as_said(engine, kb, text):
+    assert not interpret(engine, kb, "home", text)[2], text

@@ -179,10 +179,11 @@ class InteractionModel(RuleBase):
     def vacuum_floors_only(self, r, where):
         """'clean the dining table': the robot vacuums floors, not furniture (it drove into the
         table); it offers the floor of the furniture's room."""
-        info = self.facts_in.knowledge.get(where, NOTHING)
-        if info.get("kind") != "furniture" or info.get("floor"):
-            return
-        room = str(info.get("room", ""))
+        pieces = [i for _, i in self.things_of(where) if i.get("kind") == "furniture"]
+        if not pieces or any(i.get("floor") for i in pieces):
+            return  # (a room, or a dock: its floor)
+        rooms = sorted({str(i.get("room", "")) for i in pieces})
+        room = rooms[0] if len(rooms) == 1 else ""
         what = spoken(where)
         refusal = f"the {what} is furniture, and the robot vacuums floors"
         if not room:
@@ -385,7 +386,7 @@ class InteractionModel(RuleBase):
                     or feature == "object" and any(knowledge[n].get("kind") == "object"
                                                    for n in self.facts_in.of_type(w))]
             # ("my room is dirty": 'room' is the type of every room, no second thing)
-            if first and more:
+            if first and more and r["category"]:
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")
                 self.adapt(M, "OneAtATime", ops.Say(
@@ -420,6 +421,31 @@ class InteractionModel(RuleBase):
                       (*rooms, ""))
         self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house", "location",
                     f"there is no {word} in this house")
+
+    @Rule(Phase(name="request"), Request(category=MATCH.c & P(lambda c: c in ("", "bring",
+                                                                           "throw")),
+                                         words=MATCH.words, object=MATCH.obj,
+                                         location=MATCH.where, absent=()), salience=51)
+    def cannot_carry(self, c, words, obj, where):
+        """'take the table to the kitchen', 'throw away the sofa', 'bring me the door': the
+        robot carries things, not furniture or doors (a piece of furniture read as where, when
+        no thing is named and a verb of carrying comes right before it)."""
+        knowledge = self.facts_in.knowledge
+        if not c and CARRYING.isdisjoint(words):
+            return
+        heavy = obj if obj == "door" or knowledge.get(obj, NOTHING).get("kind") == "door" else ""
+        if not obj and any(i.get("kind") == "furniture" and not i.get("floor")
+                           for _, i in self.things_of(where)):
+            at = next((i for i, w in enumerate(words) if where.startswith(w)), -1)
+            before = [w for w in words[:at] if w not in ("the", "a", "an", "my", "away", "up")]
+            if before and before[-1] in CARRYING:
+                heavy = where
+        if not heavy:
+            return
+        reason = f"the robot carries things, and the {spoken(heavy)} is no thing to carry"
+        self.adapt(M, "CannotCarry", ops.Say(f"Sorry, I cannot carry the {spoken(heavy)}."),
+                   reason)
+        self.adapt(M, "CannotCarry", ops.Stop(reason), reason)
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in ("push", "pull")), object=MATCH.obj,
@@ -797,6 +823,9 @@ class InteractionModel(RuleBase):
 
 
 # a command starting so asks about the house, not for a task ("is the door open?")
+CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw", "toss",
+                      "chuck", "bin", "put", "place", "move", "give", "hand", "lift",
+                      "pick"})  # verbs whose next word is a thing carried
 NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
                    "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
                    "auntie", "uncle"})  # what people are called by, with no 'the'
