@@ -22,10 +22,8 @@ import numpy as np
 
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
-PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free):
-# eight, so that a segment's probes are 8 bytes, read as one 64-bit word (all free: ALL_FREE)
+PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
-ALL_FREE = int.from_bytes(b"\x01" * PROBES, "little")
 ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
@@ -188,11 +186,13 @@ class Grid:
         counts = (span / (self.res * 0.5)).astype(np.intp)
         np.maximum(counts, 1, out=counts)
         if inside:  # (no segment inside the grid is longer than its diagonal)
-            t = self._probe_fractions().take(counts, axis=0)
+            t = self._probe_fractions().take(counts, axis=1)
         else:
-            t = (counts[:, None] * PROBE_STEPS // (PROBES + 1)) / counts[:, None]
-        probes = self._points_free(a, d, t, inside)  # (one row of 8 bools per segment)
-        return span, counts, probes.view(np.uint64)[:, 0] == ALL_FREE
+            t = (PROBE_STEPS[:, None] * counts // (PROBES + 1)) / counts
+        # one row of probes per step along the segments, a column per segment: numpy's loops
+        # run along the segments, not along a segment's 8 probes
+        probes = self._points_free(a, d, t, inside, across=True)
+        return span, counts, np.logical_and.reduce(probes, axis=0)
 
     def _probe_free(self, a: tuple[float, float], b: np.ndarray, count: int) -> bool:
         """`_probes_free` of one segment inside the grid whose sample count is known, in plain
@@ -214,11 +214,11 @@ class Grid:
         return self._free_b
 
     def _probe_fractions(self) -> np.ndarray:
-        """Row n: where a segment of n + 1 samples is probed (`_probes_free`'s fractions), for
-        every n up to the most a segment inside the grid has (computed once per grid)."""
+        """Column n: where a segment of n + 1 samples is probed (`_probes_free`'s fractions),
+        for every n up to the most a segment inside the grid has (computed once per grid)."""
         if self._probe_t is None:
-            n = np.arange(int(2 * math.hypot(*self.blocked.shape)) + 2)[:, None]
-            self._probe_t = (n * PROBE_STEPS // (PROBES + 1)) / np.maximum(n, 1)
+            n = np.arange(int(2 * math.hypot(*self.blocked.shape)) + 2)
+            self._probe_t = (PROBE_STEPS[:, None] * n // (PROBES + 1)) / np.maximum(n, 1)
             self._probe_t.flags.writeable = False
         return self._probe_t
 
@@ -226,8 +226,9 @@ class Grid:
                       inside: bool = False) -> np.ndarray:
         """Whether all counts[k] + 1 samples of each segment k are free: one block of samples,
         or when they are many, blocks of segments of similar length, shortest first."""
-        if len(counts) * (int(np.maximum.reduce(counts, initial=0)) + 1) <= SAMPLE_BLOCK:
-            return self._block_free(a, b, counts, inside)
+        most = int(np.maximum.reduce(counts, initial=0))
+        if len(counts) * (most + 1) <= SAMPLE_BLOCK:
+            return self._block_free(a, b, counts, inside, most)
         a = np.broadcast_to(a, b.shape)
         order = np.argsort(counts, kind="stable")
         sizes = counts[order] + 1
@@ -242,23 +243,32 @@ class Grid:
         return ok
 
     def _block_free(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray,
-                    inside: bool) -> np.ndarray:
+                    inside: bool, most: int | None = None) -> np.ndarray:
         """`_samples_free` as one (segments x samples) array, shorter rows repeating their end
-        point: sample k of segment i is a[i] + (b[i] - a[i]) * (k / counts[i])."""
+        point: sample k of segment i is a[i] + (b[i] - a[i]) * (k / counts[i]). `most`: the
+        largest count, if known."""
         if len(counts) == 0:
             return np.zeros(0, dtype=bool)
-        t = np.minimum(np.arange(int(np.maximum.reduce(counts)) + 1), counts[:, None]) \
-            / counts[:, None]
+        if most is None:
+            most = int(np.maximum.reduce(counts))
+        per_row = counts[:, None]
+        t = np.minimum(np.arange(most + 1), per_row)
+        t = t / per_row
         return np.logical_and.reduce(self._points_free(a, b - a, t, inside), axis=1)
 
     def _points_free(self, a: np.ndarray, d: np.ndarray, t: np.ndarray,
-                     inside: bool = False) -> np.ndarray:
+                     inside: bool = False, across: bool = False) -> np.ndarray:
         """`free` of the points a[k] + d[k] * t[k, s] (a: a row per segment or one for all);
-        `inside`: every point is known to lie in the grid."""
+        `inside`: every point is known to lie in the grid. `across`: t is t[s, k] instead,
+        and so is the answer."""
         cells = []
         for axis, n in enumerate(self.blocked.shape):
-            u = d[:, axis, None] * t  # (in place from here: the same arithmetic, no copies)
-            u += a[:, axis, None]
+            if across:
+                u = d[:, axis] * t  # (in place from here: the same arithmetic, no copies)
+                u += a[:, axis]
+            else:
+                u = d[:, axis, None] * t
+                u += a[:, axis, None]
             u -= self.origin[axis]
             u /= self.res
             if inside:  # non-negative: truncation is the floor
@@ -539,9 +549,8 @@ class Roadmap:
         ei, ej = cells[0].astype(small), cells[1].astype(small)
         ni, nj = self.cells32 if small == np.int32 else self.cells
         index = np.arange(m, dtype=small)
-        gap = np.maximum(np.maximum(np.minimum.reduce(ends) - nodes, 0.0),
-                         nodes - np.maximum.reduce(ends))
-        gap = np.hypot(gap[:, 0], gap[:, 1])  # from each node to the ends' bounding box
+        gap = np.hypot(*(box_gap(nodes[:, axis], ends[:, axis]) for axis in (0, 1)))
+        # (from each node to the ends' bounding box)
         # the first legs that may lead to better, taken as in sight when their probes pass:
         # the way found is checked in full with them (and found again without its first leg
         # if that fails)
@@ -711,6 +720,14 @@ def free_areas(blocked: np.ndarray) -> np.ndarray:
 
 def path_length(path: list[tuple[float, float]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(path, path[1:], strict=False))
+
+
+def box_gap(at: np.ndarray, span: np.ndarray) -> np.ndarray:
+    """How far each of the values `at` lies outside the range of `span` (0 within): one axis
+    of a distance to a bounding box (1-d reductions: numpy's are slow across rows)."""
+    gap = at - float(np.maximum.reduce(span))
+    np.maximum(gap, float(np.minimum.reduce(span)) - at, out=gap)
+    return np.maximum(gap, 0.0, out=gap)
 
 
 def rect_offsets(x: np.ndarray, y: np.ndarray, r: Rect) -> tuple[np.ndarray, np.ndarray]:
