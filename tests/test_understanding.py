@@ -10,6 +10,7 @@ import pytest
 from btcbr.casebase import CaseBase, parse
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import CognitiveEngine, Facts, load_profiles, ops
+from btcbr.cognition.interaction_model import CAN_DO
 from btcbr.sim.world import load_world
 
 WORLDS = ("home", "flat")
@@ -28,7 +29,7 @@ def knowledge_of(world) -> dict[str, dict]:
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
                       "state": o.state, "container": o.container, "trash": o.trash,
-                      "pushable": o.pushable}
+                      "pushable": o.pushable, "on": o.on}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -44,7 +45,9 @@ def kb():
             "cottage": knowledge_of(load_world(here / "data" / "cottage.toml")),
             "loft": knowledge_of(load_world(here / "data" / "loft.toml")),
             "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
-            "cabin": knowledge_of(load_world(here / "data" / "cabin.toml"))}
+            "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
+            "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
+            "villa": knowledge_of(load_world(here / "data" / "villa.toml"))}
 
 
 def in_house(kb, house):
@@ -490,3 +493,106 @@ def test_two_places_the_house_lacks_settle_the_first_and_never_break(engine, kb)
     got, asks, stops, _ = interpret(engine, kb, "loft", "pull the kitchen door in the bedroom",
                                     **{"absent:kitchen": "studio", "absent:bedroom": "nook"})
     assert got == {"location": "studio"} and not stops
+
+
+def test_a_house_name_is_not_split_by_a_phrase_that_says_nothing(kb):
+    """'in the trash' says nothing (throwing implies the bin), but 'in the trash can' names the
+    townhouse's trash_can: not 'trash' dropped and 'can' read as a container."""
+    vocab = in_house(kb, "townhouse")
+    for text in ("throw the banana peel in the trash can", "put the peel in the trash can"):
+        q = parse(text, vocab)
+        assert (q.category, q.location, q.container) == ("throw", "trash_can", ""), text
+    assert parse("throw the can in the trash", in_house(kb, "home")).location == ""
+
+
+def test_what_is_put_into_a_named_container_goes_into_that_one_unasked(engine, kb):
+    """'put the toy car in the laundry basket': dropped into the basket (open at the top, as a
+    bin is), not thrown into the house's bin, and no 'not rubbish' question: the user said
+    where it goes. Without a place the question stays ('tidy up the toy car')."""
+    for text in ("put the toy car in the laundry basket", "throw the toy car in the laundry basket",
+                 "put the keys into the laundry basket",
+                 "drop the toy car into the laundry basket"):
+        got, asks, stops, _ = interpret(engine, kb, "townhouse", text)
+        q = parse(text, in_house(kb, "townhouse"))
+        final = {"category": q.category, "location": q.location, "destination": q.destination,
+                 **got}
+        assert final == {"category": "throw", "location": "", "destination": "laundry_basket"}, \
+            (text, final)
+        assert not asks and not stops, text
+    _, asks, _, _ = interpret(engine, kb, "townhouse", "tidy up the toy car")
+    assert asks and asks[0].text == "The toy car is not rubbish. Shall I throw it away?"
+
+
+@pytest.mark.parametrize("house, text, bin_", [
+    ("townhouse", "could you please take the banana peel to the trash", "trash_can"),
+    ("cabin", "take the wrapper to the trash", "recycling_bin"),
+    ("cabin", "put the wrapper in the garbage", "recycling_bin"),
+])
+def test_the_trash_is_the_houses_bin_whatever_it_is_called(engine, kb, house, text, bin_):
+    """A bin word the house has no furniture for stands for the house's bin, unasked (the
+    cabin's bin is a recycling_bin, no shipped word): not 'Sorry, there is no wastebasket'."""
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got.get("destination") == bin_ and got.get("category", "throw") == "throw", got
+    assert not asks and not stops
+
+
+@pytest.mark.parametrize("text, said", [
+    ("where is grandma?", "Grandma is in the living room."),
+    ("where are my keys?", "The keys are on the hall shelf in the entrance."),
+    ("where's the soda", "The soda is on the counter in the kitchenette."),
+    ("where is the bathroom", "The bathroom is off the kitchenette."),
+    ("where am I", "You are in the living room."),
+    ("where is the pizza", "Sorry, I do not know any pizza in this house."),
+    ("what can you do?", CAN_DO),
+    ("help", CAN_DO),
+])
+def test_a_question_the_robot_can_answer_is_answered_and_nothing_done(engine, kb, text, said):
+    """Not 'I do not know how to "where is grandma?". Please show me ...'."""
+    _, asks, stops, records = interpret(engine, kb, "townhouse", text)
+    says = [str(r.change) for r in records if isinstance(r.change, ops.Say)]
+    assert says == [f'say "{said}"'] and not asks and not stops
+    assert any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
+def test_furniture_is_not_vacuumed_its_rooms_floor_is_offered(engine, kb):
+    """'clean the dining table' drove the vacuum case into the table."""
+    _, asks, _, _ = interpret(engine, kb, "townhouse", "clean the dining table")
+    assert [a.text for a in asks] == ["I can only vacuum the floor, not the dining table. Shall "
+                                      "I vacuum the living room?"]
+    got, asks, stops, _ = interpret(engine, kb, "townhouse", "clean the dining table",
+                                    **{"vacuum:dining_table": "living_room"})
+    assert got == {"location": "living_room"} and not asks and not stops
+    _, asks, stops, _ = interpret(engine, kb, "townhouse", "clean the dining table",
+                                  **{"vacuum:dining_table": ""})
+    assert stops and not asks
+    assert interpret(engine, kb, "townhouse", "vacuum the study")[1] == []
+
+
+def test_a_second_task_on_the_same_place_is_left_for_the_next_command(engine, kb):
+    """'and then vacuum it': "it" is the study, and vacuuming is a task of its own (only a
+    carried thing's "it" keeps one task: 'take the keys and put them on the desk')."""
+    _, _, _, records = interpret(engine, kb, "townhouse", "take me to the study and then "
+                                 "vacuum it")
+    assert [str(r.change) for r in records if isinstance(r.change, ops.Say)] == [
+        'say "I can do one task at a time: I will take you to the study now. Ask me again to '
+        'vacuum it."']
+    q = parse("take the keys and put them on the desk", in_house(kb, "townhouse"))
+    assert (q.category, q.object, q.destination, q.then) == ("bring", "keys", "desk", "")
+
+
+def test_the_door_to_open_is_the_one_that_is_shut(engine, kb):
+    """'open the door' in the villa (four doors, the guest room's alone shut): that one; 'close
+    the door' asks among the open ones; all already so: said, nothing done. (The manager gives
+    the models each door as it stands: `open`.)"""
+    doors = {n: i for n, i in kb["villa"].items() if i.get("kind") == "door"}
+    kb = {**kb, "villa": {**kb["villa"], **{n: {**i, "open": n != "guest_room_door"}
+                                            for n, i in doors.items()}}}
+    got, asks, _, _ = interpret(engine, kb, "villa", "open the door")
+    assert got["object"] == "guest_room_door" and not asks
+    _, asks, _, _ = interpret(engine, kb, "villa", "close the door")
+    assert asks and asks[0].choices == ("kitchen door", "library door", "lounge door")
+    everything_open = {**kb["villa"], "guest_room_door": {**kb["villa"]["guest_room_door"],
+                                                          "open": True}}
+    _, asks, _, records = interpret(engine, {**kb, "villa": everything_open}, "villa",
+                                    "open the door")
+    assert not asks and any(isinstance(r.change, ops.NothingToDo) for r in records)

@@ -95,15 +95,19 @@ def _first_task(tokens: list[str], vocab: Vocabulary) -> tuple[list[str], str]:
             all(t in _THEN for t in tokens[verbs[0] + 1:verbs[1]]):
         verbs = verbs[1:]  # "go and get me a coke": one task, the getting
     for i in verbs[1:]:
-        if tokens[i + 1:i + 2] in (["it"], ["them"]):
+        if tokens[i + 1:i + 2] in (["it"], ["them"]) and (
+                tokens[i] in _TAKING or _canonical(tokens[i], vocab) in _CARRIED):
             continue  # "take the book and put it on the desk", "pick up the book and bring it
-            # to me": one thing, what is done with it
+            # to me": one thing, what is done with it ("and then vacuum it": another task)
         j = i
         while j > 0 and (tokens[j - 1] in _THEN or tokens[j - 1] in ("that", "please")):
             j -= 1
         if j < i and tokens[j] in _THEN and verbs[0] < j:
             return tokens[:j], " ".join(tokens[i:])
     return tokens, ""
+
+
+_CARRIED = frozenset({"bring", "throw", "place"})  # verbs whose "it" is a thing carried
 
 
 def _is_verb(token: str, vocab: Vocabulary) -> bool:
@@ -119,7 +123,7 @@ _ASKER = (["i"], ["you"], ["we"], ["u"], ["someone"], ["somebody"])
 # the kitchen", "from the kitchen"): "on" and "in" say so only after a verb of putting.
 _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
-_PUTTING = frozenset({"put", "place", "set", "leave"})
+_PUTTING = frozenset({"put", "place", "set", "leave", "drop"})
 _TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
 _INTO = frozenset({"in", "into", "inside"})
@@ -251,13 +255,19 @@ def _thrown_by_putting(tokens: list[str], vocab: Vocabulary) -> list[str]:
 
 
 def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
-    """Replace the longest phrase at each position; dropped words may sit inside a phrase."""
+    """Replace the longest phrase at each position; dropped words may sit inside a phrase. A
+    phrase that says nothing ("in the trash": throwing implies the bin) does not take the
+    first word of a longer one ("in the trash can", the house's trash_can)."""
     out: list[str] = []
     by_first = vocab.phrases_by_first
     i = 0
     while i < len(tokens):
         for key, value in by_first.get(tokens[i], ()):
             end = _match_at(tokens, i, key, vocab)
+            if end and not value and any(
+                    _match_at(tokens, end - 1, longer, vocab) > end
+                    for longer, _ in by_first.get(tokens[end - 1], ())):
+                continue
             if end:
                 out.extend(value)
                 i = end

@@ -7,6 +7,8 @@ leniently, asks again (rephrased) at most twice, and then takes the safe course 
 
 from __future__ import annotations
 
+from typing import Any
+
 from experta import AS, MATCH, TEST, P, Rule
 
 from btcbr.casebase.vocabulary import load_vocabulary
@@ -69,7 +71,9 @@ def task_phrase(r) -> str:
     if category == "vacuum":
         return f"vacuum the {spoken(where)}" if where else "vacuum"
     if category == "guide":
-        return f"take the {spoken(obj or 'guest')} to the {spoken(where or 'room')}"
+        who = spoken(obj or "guest")
+        return (f"take {'you' if who == 'user' else who if who in NAMED else 'the ' + who} to "
+                f"the {spoken(where or 'room')}")
     if category in DOOR_TASKS and obj == "door" and where:
         return f"{category} the {spoken(where)} door"
     if category == "go":
@@ -124,6 +128,73 @@ class InteractionModel(RuleBase):
         self.adapt(M, "NothingAsked", ops.Say(said), reason)
         self.adapt(M, "NothingAsked", ops.NothingToDo(reason), reason)
 
+    @Rule(Phase(name="request"), AS.r << Request(words=MATCH.words, category=""), salience=91)
+    def answers_a_question(self, r, words):
+        """'where are my keys?', 'where is grandma?', 'what can you do?': a question the robot
+        answers from what it knows; nothing is done (it is no task to teach it)."""
+        if words[:1] == ("where",):
+            said = self._where(r)
+        elif words in HELP_QUESTIONS:
+            said = CAN_DO
+        else:
+            return
+        reason = f"a question, answered: {said}"
+        self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
+        self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
+
+    def _where(self, r) -> str:
+        """Where the house has the thing, person or room the request names, in words."""
+        knowledge = self.facts_in.knowledge
+        things = self.objects_of(r["object"]) if r["object"] else []
+        if things:
+            return " ".join(
+                f"The {spoken(n)} {'are' if n.endswith('s') else 'is'} "
+                + (f"on the {spoken(str(i['on']))} in the {spoken(str(i.get('room', '')))}."
+                   if i.get("on") else f"in the {spoken(str(i.get('room', '')))}.")
+                for n, i in things)
+        named = self.facts_in.query.user if self.facts_in.query else ""
+        if r["words"][1:] in (("am", "i"), ("are", "we")):
+            named = "user"
+        person = named if named in knowledge else ""
+        if person == "user":
+            room = str(knowledge[person].get("room", ""))
+            return f"You are in the {spoken(room)}." if room else "I do not know where you are."
+        if person:
+            room = str(knowledge[person].get("room", ""))
+            return f"{spoken(person).capitalize()} is in the {spoken(room)}." if room else \
+                f"I do not know where {spoken(person)} is."
+        room = r["location"] if knowledge.get(r["location"], NOTHING).get("kind") == "room" \
+            else ""
+        if room:
+            beside = sorted({str(o) for i in knowledge.values() if i.get("kind") == "door"
+                             and room in i.get("rooms", ()) for o in i["rooms"] if o != room})
+            return (f"The {spoken(room)} is off {listed(beside, 'and')}." if beside
+                    else f"The {spoken(room)} is in this house.")
+        unknown = [w for w in r["unknown"] if w != "where"]
+        return (f"Sorry, I do not know any {spoken(unknown[-1])} in this house." if unknown
+                else "Sorry, I do not know where that is.")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="vacuum", location=MATCH.where & P(bool)),
+          salience=74)
+    def vacuum_floors_only(self, r, where):
+        """'clean the dining table': the robot vacuums floors, not furniture (it drove into the
+        table); it offers the floor of the furniture's room."""
+        info = self.facts_in.knowledge.get(where, NOTHING)
+        if info.get("kind") != "furniture" or info.get("floor"):
+            return
+        room = str(info.get("room", ""))
+        what = spoken(where)
+        refusal = f"the {what} is furniture, and the robot vacuums floors"
+        if not room:
+            self.adapt(M, "VacuumFloorsOnly", ops.Say(f"Sorry, I can only vacuum floors, not "
+                                                      f"the {what}."), refusal)
+            self.adapt(M, "VacuumFloorsOnly", ops.Stop(refusal), refusal)
+            return
+        ask = ops.Ask(f"I can only vacuum the floor, not the {what}. Shall I vacuum the "
+                      f"{spoken(room)}?", "yesno", (f"yes, the {spoken(room)}", "no"),
+                      "vacuum:" + where, (room, ""))
+        self.settle(r, "VacuumFloorsOnly", ask, refusal, "location", refusal)
+
     @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
     def asked_not_told(self, said, task):
         """'is the bathroom door open?', 'has the bedroom been vacuumed?': a question that
@@ -140,15 +211,26 @@ class InteractionModel(RuleBase):
         self.modify(r, category="bring")
         self.declare(Guessed(need="find", word="find"))
 
-    @Rule(Phase(name="request"), AS.r << Request(destination=MATCH.where & P(bool)),
+    @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
+                                                 destination=MATCH.where & P(bool)),
           salience=76)
     def put_in_the_bin(self, r, where):
         """'put the wrapper in the recycling bin', 'drop it into the compost': a thing put into
         a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
         if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
             return
-        self.requery(r, "PutInTheBin", f"the {spoken(where)} is a bin: what goes into it is "
-                     f"thrown away", category="throw", destination="")
+        self.requery(r, "PutInTheBin", f"the {spoken(where)} is open at the top: what is put "
+                     f"into it is dropped in", category="throw")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="throw", location=MATCH.where & P(bool),
+                                                 destination=""), salience=76)
+    def thrown_into_the_named(self, r, where):
+        """'throw the toy car in the laundry basket', 'toss the peel into the trash can': the
+        named container is where the thing goes, not where it is."""
+        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+            return
+        self.requery(r, "ThrownIntoTheNamed", f"the {spoken(where)} is what the thing goes "
+                     f"into", destination=where, location="")
 
     @Rule(Phase(name="request"), AS.r << Request(object=MATCH.obj & P(bool), container=""),
           salience=75)
@@ -182,8 +264,10 @@ class InteractionModel(RuleBase):
 
     @Rule(Phase(name="request"), AS.r << Request(absent=MATCH.absent & P(bool)), salience=70)
     def absent_place(self, r, absent):
-        """'vacuum the pantry' in a house without one: did you mean the kitchen?"""
-        chosen: dict[str, str] = {}
+        """'vacuum the pantry' in a house without one: did you mean the kitchen? ('take it to
+        the trash' where the bin is a trash_can: that one, unasked.)"""
+        chosen: dict[str, Any] = {}
+        standing_in: list[str] = []
         for word in absent:
             topic = ABSENT + word
             door = word.endswith("_door")
@@ -197,7 +281,18 @@ class InteractionModel(RuleBase):
             elif "furniture" in load_vocabulary().slot_of(word):
                 names = sorted(n for n, i in self.facts_in.knowledge.items()
                                if i.get("kind") == "furniture")
-                guess, options, feature = self.like(word, names), [], "location"
+                guess, options = self.like(word, names), []
+                feature = "destination" if r["destination"] == word else "location"
+                bin_ = self.house_bin(word) if load_vocabulary().serves_alike(
+                    word, "wastebasket") else ""
+                if bin_ or guess and load_vocabulary().serves_alike(word, guess):
+                    # "to the trash" where the bin is a trash_can: a stand-in, not a guess
+                    guess = bin_ or guess
+                    self.adapt(M, "NoSuchPlace", ops.SetQuery(feature, guess),
+                               f"this house has no {what}: the {spoken(guess)} serves alike")
+                    chosen.setdefault(feature, guess)
+                    standing_in.append(word)
+                    continue
             else:
                 guess, options, feature = self.like(word, self.rooms()), self.rooms(), "location"
             refusal = f"there is no {what} in this house"
@@ -221,6 +316,8 @@ class InteractionModel(RuleBase):
             if not self.facts_in.decided.get(topic):
                 return  # one question at a time (or the user said none)
             chosen[feature] = self.facts_in.decided[topic]
+        if standing_in:  # (settled: not absent any more)
+            chosen["absent"] = tuple(w for w in absent if w not in standing_in)
         if any(r[f] != v for f, v in chosen.items()):
             self.modify(r, **chosen)
 
@@ -357,6 +454,7 @@ class InteractionModel(RuleBase):
         knowledge = self.facts_in.knowledge
         if not knowledge:
             return
+        want = r["category"] == "open"
         if knowledge.get(obj, {}).get("kind") == "door":
             if not where:
                 room = self.door_room(obj)
@@ -369,6 +467,17 @@ class InteractionModel(RuleBase):
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
         place = f"to the {spoken(room)}" if room else "in this house"
+        # of several, the ones it would change (as they stand)
+        to_do = [d for d in doors if knowledge[d].get("open", not want) != want]
+        if len(doors) > 1 and not to_do:
+            said = f"All the doors {place} are {'open' if want else 'closed'} already."
+            reason = f"every door {place} is {'open' if want else 'closed'}"
+            self.adapt(M, "WhichDoor", ops.Say(said), reason)
+            self.adapt(M, "WhichDoor", ops.NothingToDo(reason), reason)
+            return
+        if len(doors) > 1:
+            doors, place = to_do, f"{place} that {'is' if len(to_do) == 1 else 'are'} " \
+                                  f"{'closed' if want else 'open'}"
         if not doors:
             reason = f"there is no door {place}"
             self.adapt(M, "WhichDoor", ops.Say(f"Sorry, there is no door {place}."), reason)
@@ -500,14 +609,15 @@ class InteractionModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
     def confirm_throwing_away(self, r, obj):
-        """'tidy up the book', 'put the book in the bin': what the house does not know as rubbish
-        is thrown away only when the user confirms it (thrown away, it is gone) - unless they
-        said to throw it ('throw the coke can in the trash')."""
+        """'tidy up the book', 'clear the book away': what the house does not know as rubbish is
+        thrown away only when the user confirms it (thrown away, it is gone) - unless they said
+        to throw it ('throw the coke can in the trash') or what it goes into ('put the toy car
+        in the laundry basket')."""
         things = [i for _, i in self.objects_of(obj)]
         words = set(r["words"])
-        if (not things or any(i.get("trash") for i in things)
+        if (not things or any(i.get("trash") for i in things) or r["destination"]
                 or words.isdisjoint(CLEARING_WORDS) or not words.isdisjoint(THROWING_WORDS)):
-            return  # rubbish, or the user said to throw it: done as said
+            return  # rubbish, or the user said to throw it or where it goes: done as said
         what = spoken(obj)
         ask = ops.Ask(f"The {what} is not rubbish. Shall I throw it away?", "yesno",
                       ("yes", "no"), "throw:" + obj, ("yes", ""))
@@ -670,7 +780,16 @@ class InteractionModel(RuleBase):
 
 
 # a command starting so asks about the house, not for a task ("is the door open?")
+NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
+                   "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
+                   "auntie", "uncle"})  # what people are called by, with no 'the'
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
+HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
+                  ("what", "are", "you", "able", "to", "do"), ("what", "can", "i", "ask"),
+                  ("what", "can", "i", "ask", "you"), ("what", "can", "you", "do", "for", "me")}
+CAN_DO = ("I can bring you things or take them to someone or somewhere, put things down or "
+          "away, throw things away, open and close doors, vacuum a room, show someone the way, "
+          "go to a room, push or pull a box and wait for the doorbell.")
 _TO_ME = {"me": "you", "my": "your", "i": "you", "myself": "yourself", "us": "you"}
 
 

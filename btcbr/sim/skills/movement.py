@@ -33,6 +33,17 @@ class MovementSkills(SkillSet):
         path, door = self.planner.plan(kind, name, xy)
         self.house.stats.setdefault("plan_seconds", 0.0)
         self.house.stats["plan_seconds"] += time.perf_counter() - t
+        asked = ""
+        if path is None and not door:
+            # someone stands in the only way (a doorway): they are asked to let the robot by
+            who, spot = self._person_in_the_way(kind, name, xy)
+            if spot is not None:
+                asked = f"Excuse me, {who.replace('_', ' ')}, may I pass?"
+                self.body.said.append(asked)
+                for _ in range(10):  # they step aside
+                    yield
+                self.house.move_person(who, *spot, self.body.xy)
+                path, door = self.planner.plan(kind, name, xy)
         if path is None:
             if door:
                 return SkillStatus(State.FAILURE, "no_path",
@@ -60,8 +71,37 @@ class MovementSkills(SkillSet):
         self.planner.goal = (path[-1][0], path[-1][1], yaw)
         return SkillStatus.success(path=path, length=round(path_length(path), 3),
                                    goal=(path[-1][0], path[-1][1], round(math.degrees(yaw), 2)),
-                                   target=name)
+                                   target=name, **({"asked": asked} if asked else {}))
         yield  # a generator, though it never moves
+
+    def _person_in_the_way(self, kind: str, name: str, xy: tuple[float, float]
+                           ) -> tuple[str, tuple[float, float] | None]:
+        """The person standing nearest the way that exists without the people (not the one
+        the way leads to), and where they step to let it by (clear of it, the nearest spot
+        they walk to), if anyone blocks it and has room to step aside."""
+        people = [pe for pe in self.world.people if pe.present and pe.name != name]
+        if not people:
+            return "", None
+        path, _ = self.planner.plan(kind, name, xy, ignore=tuple(pe.name for pe in people))
+        if path is None:
+            return "", None
+        points = np.asarray([(a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20)
+                             for a, b in zip(path, path[1:], strict=False) for k in range(21)]
+                            or path)
+        at = {pe.name: self.house.people_at[pe.name] for pe in people}
+        who = min(at, key=lambda n: float(np.hypot(*(points - at[n]).T).min()))
+        pe = next(q for q in people if q.name == who)
+        g = Grid.build(self.planner.bounds, self.planner.rooms,
+                       self.planner.obstacles(ignore=(who,)), pe.radius)
+        xs, ys = g.centres()
+        clear = np.full(xs.shape, np.inf)
+        for px, py in points[::4]:  # (every fifth sample: 0.05 m apart at most on a leg)
+            np.minimum(clear, np.hypot(xs - px, ys - py), out=clear)
+        aside = ~g.blocked & (clear >= math.hypot(*BASE_SIZE[:2]) / 2 + pe.radius + 0.1)
+        if not aside.any():
+            return who, None
+        way = g.astar(at[who], aside, at[who], 0.0)
+        return who, (way[-1] if way and math.dist(way[-1], at[who]) <= 2.0 else None)
 
     def _movable_in_the_way(self, kind: str, name: str, xy: tuple[float, float]) -> str:
         """The pushable floor object nearest the path that exists without those objects (what
@@ -343,9 +383,65 @@ class MovementSkills(SkillSet):
         failed = yield from self.base.follow(path, 0.35, ignore=(body,), on_step=follow_me)
         if failed is not None:
             return blocked(failed)
+        if rt[0] == "room" and self.world.room_at(*self.house.people_at[who]) != rt[1]:
+            # the robot stopped just inside (a small room): it makes way, the person walks in
+            inside = self._step_in(who, pe.radius, rt[1], self.body.xy)
+            way = None
+            if inside is None:
+                way, inside = self._make_way(who, pe.radius, rt[1])
+            if inside is None:
+                return SkillStatus.failure("path_blocked", f"{who} cannot follow into the "
+                                           f"{rt[1].replace('_', ' ')}: no room past the robot")
+            if way:
+                failed = yield from self.base.follow(way, 0.35, ignore=(body,))
+                if failed is not None:
+                    return blocked(failed)
+            self.body.said.append("Please come in.")
+            for _ in range(10):  # they walk in
+                yield
+            self.house.move_person(who, *inside, self.body.xy)
         return SkillStatus.success(pose=self.body.pose_result(),
                                    person=(round(self.house.people_at[who][0], 3),
                                            round(self.house.people_at[who][1], 3)))
+
+    def _make_way(self, who: str, radius: float, room: str
+                  ) -> tuple[list[tuple[float, float]] | None, tuple[float, float] | None]:
+        """Where the robot drives in `room` so that `who` can walk in past it (its way there,
+        and the person's spot): the free floor farthest from the person first."""
+        g = self.planner.grid(ignore=(who,))
+        xs, ys = g.centres()
+        x0, y0, x1, y1 = self.belief.room(room).rect
+        here = g.cell(*self.body.xy)
+        free = g.free_cells() & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1) \
+            & (g.areas() == g.areas()[here])  # (where the robot can drive)
+        px, py = self.house.people_at[who]
+        far = np.hypot(xs - px, ys - py)[free]
+        for k in np.argsort(-far, kind="stable")[:12:3]:
+            at = (float(xs[free][k]), float(ys[free][k]))
+            spot = self._step_in(who, radius, room, at)
+            raw = g.astar(self.body.xy, (xs == at[0]) & (ys == at[1]), at, 0.0) \
+                if spot is not None else None
+            if raw is not None:
+                return g.smooth(raw), spot
+        return None, None
+
+    def _step_in(self, who: str, radius: float, room: str, robot_at: tuple[float, float]
+                 ) -> tuple[float, float] | None:
+        """The spot in `room` nearest to `who` by the way they walk there, around walls,
+        furniture, things and the robot at `robot_at` (they pass beside it), if any."""
+        rx, ry = robot_at
+        half = math.hypot(*BASE_SIZE[:2]) / 2  # (the robot as a person walking by sees it)
+        robot = (rx - half, ry - half, rx + half, ry + half)
+        g = Grid.build(self.planner.bounds, self.planner.rooms,
+                       [*self.planner.obstacles(ignore=(who,)), robot], radius)
+        xs, ys = g.centres()
+        x0, y0, x1, y1 = self.belief.room(room).rect
+        inside = ~g.blocked & (xs > x0 + radius) & (xs < x1 - radius) & (ys > y0 + radius) \
+            & (ys < y1 - radius)
+        if not inside.any():
+            return None
+        way = g.astar(self.house.people_at[who], inside, (rx, ry), math.dist((x0, y0), (x1, y1)))
+        return way[-1] if way else None
 
     def skill_vacuum(self, room: str = "") -> Gen:
         """Sweep a room in lanes (boustrophedon) over the floor the base can reach.
