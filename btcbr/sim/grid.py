@@ -588,10 +588,13 @@ class Roadmap:
                 tried = ranked.take(ranks, axis=1) % m
                 off = nodes.take(take, axis=0)[:, None] - ends.take(tried, axis=0)
                 total = (so_far.take(take)[:, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
-                pairs = np.flatnonzero(total < found)
-                if not pairs.size:
-                    continue
-                pairs = pairs.take(total.take(pairs).argsort(kind="stable"))  # shortest first
+                if found < math.inf or not bound[min(at, len(order)) - 1] < math.inf:
+                    pairs = np.flatnonzero(total < found)
+                    if not pairs.size:
+                        continue
+                    pairs = pairs.take(total.take(pairs).argsort(kind="stable"))  # shortest first
+                else:  # nothing found yet and every node of these reached: all are tried
+                    pairs = total.argsort(kind="stable")
                 pw, pk = np.divmod(pairs, r)
                 w, first_seen = self._first_way(here, take.take(pw),
                                                 ends.take(tried.take(pairs), axis=0), first,
@@ -634,7 +637,16 @@ class Roadmap:
         g, nodes = self.grid, self.nodes
         _, counts, ok = g._probes_free(nodes.take(via, axis=0), ends, True)
         rows = np.flatnonzero(ok)
-        at, size = 0, 1
+        if rows.size:  # the first row on its own, its points read as scalars (numpy's gathers
+            # cost more than they save for one)
+            k, v = int(rows[0]), int(via[rows[0]])
+            u = int(first[v])
+            a = np.array((nodes[v].tolist(), here[0].tolist()))
+            b = np.array((ends[k].tolist(), nodes[u].tolist()))
+            free = g._samples_free(a, b, np.array((counts[k], leg_counts[u])), True)
+            if free[0]:
+                return k, bool(free[1])
+        at, size = 1, 4
         while at < len(rows):
             k = rows[at:at + size]
             vk = via.take(k)
