@@ -639,13 +639,13 @@ class Roadmap:
         rows = np.flatnonzero(ok)
         if rows.size:  # the first row on its own, its points read as scalars (numpy's gathers
             # cost more than they save for one)
-            k, v = int(rows[0]), int(via[rows[0]])
+            row, v = int(rows[0]), int(via[rows[0]])
             u = int(first[v])
             a = np.array((nodes[v].tolist(), here[0].tolist()))
-            b = np.array((ends[k].tolist(), nodes[u].tolist()))
-            free = g._samples_free(a, b, np.array((counts[k], leg_counts[u])), True)
+            b = np.array((ends[row].tolist(), nodes[u].tolist()))
+            free = g._samples_free(a, b, np.array((counts[row], leg_counts[u])), True)
             if free[0]:
-                return k, bool(free[1])
+                return row, bool(free[1])
         at, size = 1, 4
         while at < len(rows):
             k = rows[at:at + size]
