@@ -626,3 +626,15 @@ def test_furniture_and_doors_are_not_carried(engine, kb, text, thing):
                                   "bring the book to the sofa"])
 def test_what_only_names_furniture_or_a_door_is_carried_out_as_said(engine, kb, text):
     assert not interpret(engine, kb, "home", text)[2], text
+
+
+@pytest.mark.parametrize("text, said", [
+    ("bring me two cokes", "bring you a coke"), ("bring me all the books", "bring you a book"),
+    ("throw away both cans", "throw the can")])
+def test_the_hand_carries_one_thing_and_the_robot_says_so(engine, kb, text, said):
+    _, asks, stops, records = interpret(engine, kb, "home", text)
+    assert [str(r.change) for r in records if isinstance(r.change, ops.Say)] == [
+        f'say "I can carry one thing at a time: I will {said} now. Ask me again for the next '
+        f'one."'] and not stops
+    assert not [r for r in interpret(engine, kb, "home", "bring me the coke, all right?")[3]
+                if isinstance(r.change, ops.Say)]

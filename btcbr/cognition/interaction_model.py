@@ -394,6 +394,23 @@ class InteractionModel(RuleBase):
                     f"for the {spoken(more[0])}."), reason)
                 return
 
+    @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c in ("bring", "throw")),
+                                                 object=MATCH.obj & P(bool),
+                                                 words=MATCH.words), salience=40)
+    def one_thing_at_a_time(self, r, obj, words):
+        """'bring me two cokes', 'throw away all the cans': the hand carries one thing; the
+        robot says it takes one now, so nobody waits for the rest."""
+        after = dict(zip(words, (*words[1:], ""), strict=True))
+        many = next((w for w in words if w in MANY and (w != "all" or after[w]
+                                                         in ("the", "my", "of", "these",
+                                                             "those", "your"))), "")
+        if not many:
+            return  # ('bring me the coke, all right?': one)
+        reason = f"the command asks for {many} of them, and the hand carries one at a time"
+        self.adapt(M, "OneThingAtATime", ops.Say(
+            f"I can carry one thing at a time: I will {task_phrase(r)} now. Ask me again for "
+            f"the next one."), reason)
+
     @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
     def first_task_first(self, r, then):
         """'bring me a coke and then vacuum the lounge': the robot does one task at a time and
@@ -823,6 +840,8 @@ class InteractionModel(RuleBase):
 
 
 # a command starting so asks about the house, not for a task ("is the door open?")
+MANY = frozenset({"two", "three", "four", "five", "six", "several", "both", "all", "every",
+                  "2", "3", "4", "5", "6"})  # words that ask for more than one thing
 CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw", "toss",
                       "chuck", "bin", "put", "place", "move", "give", "hand", "lift",
                       "pick"})  # verbs whose next word is a thing carried
