@@ -839,7 +839,6 @@ class InteractionModel(RuleBase):
             "the user hears why the robot stops")
 
 
-# a command starting so asks about the house, not for a task ("is the door open?")
 MANY = frozenset({"two", "three", "four", "five", "six", "several", "both", "all", "every",
                   "2", "3", "4", "5", "6"})  # words that ask for more than one thing
 CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw", "toss",
@@ -848,6 +847,7 @@ CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw",
 NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
                    "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
                    "auntie", "uncle"})  # what people are called by, with no 'the'
+# a command starting so asks about the house, not for a task ("is the door open?")
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
 HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
                   ("what", "are", "you", "able", "to", "do"), ("what", "can", "i", "ask"),
