@@ -179,10 +179,11 @@ class InteractionModel(RuleBase):
     def vacuum_floors_only(self, r, where):
         """'clean the dining table': the robot vacuums floors, not furniture (it drove into the
         table); it offers the floor of the furniture's room."""
-        info = self.facts_in.knowledge.get(where, NOTHING)
-        if info.get("kind") != "furniture" or info.get("floor"):
-            return
-        room = str(info.get("room", ""))
+        pieces = [i for _, i in self.things_of(where) if i.get("kind") == "furniture"]
+        if not pieces or any(i.get("floor") for i in pieces):
+            return  # (a room, or a dock: its floor)
+        rooms = sorted({str(i.get("room", "")) for i in pieces})
+        room = rooms[0] if len(rooms) == 1 else ""
         what = spoken(where)
         refusal = f"the {what} is furniture, and the robot vacuums floors"
         if not room:
@@ -194,6 +195,23 @@ class InteractionModel(RuleBase):
                       f"{spoken(room)}?", "yesno", (f"yes, the {spoken(room)}", "no"),
                       "vacuum:" + where, (room, ""))
         self.settle(r, "VacuumFloorsOnly", ask, refusal, "location", refusal)
+
+    @Rule(Phase(name="request"), Request(category=MATCH.c & P(bool), object=MATCH.obj),
+          salience=88)
+    def nobody_there(self, c, obj):
+        """'bring the keys to grandpa', 'take grandpa to the study' while grandpa is out (the
+        house file: present = false): said at once, not found out by looking for him."""
+        knowledge = self.facts_in.knowledge
+        named = self.facts_in.query.user if self.facts_in.query else ""
+        for who in (named, obj if c == "guide" else ""):
+            info = knowledge.get(who, NOTHING)
+            if info.get("kind") == "person" and info.get("present") is False:
+                reason = f"{spoken(who)} is not in the house"
+                self.adapt(M, "NobodyThere", ops.Say(
+                    f"Sorry, {who if who in NAMED else 'the ' + spoken(who)} is not here."),
+                    reason)
+                self.adapt(M, "NobodyThere", ops.Stop(reason), reason)
+                return
 
     @Rule(Phase(name="request"), Request(words=MATCH.said, category=MATCH.task), salience=89)
     def asked_not_told(self, said, task):
@@ -368,13 +386,30 @@ class InteractionModel(RuleBase):
                     or feature == "object" and any(knowledge[n].get("kind") == "object"
                                                    for n in self.facts_in.of_type(w))]
             # ("my room is dirty": 'room' is the type of every room, no second thing)
-            if first and more:
+            if first and more and r["category"]:
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")
                 self.adapt(M, "OneAtATime", ops.Say(
                     f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again "
                     f"for the {spoken(more[0])}."), reason)
                 return
+
+    @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c in ("bring", "throw")),
+                                                 object=MATCH.obj & P(bool),
+                                                 words=MATCH.words), salience=40)
+    def one_thing_at_a_time(self, r, obj, words):
+        """'bring me two cokes', 'throw away all the cans': the hand carries one thing; the
+        robot says it takes one now, so nobody waits for the rest."""
+        after = dict(zip(words, (*words[1:], ""), strict=True))
+        many = next((w for w in words if w in MANY and (w != "all" or after[w]
+                                                         in ("the", "my", "of", "these",
+                                                             "those", "your"))), "")
+        if not many:
+            return  # ('bring me the coke, all right?': one)
+        reason = f"the command asks for {many} of them, and the hand carries one at a time"
+        self.adapt(M, "OneThingAtATime", ops.Say(
+            f"I can carry one thing at a time: I will {task_phrase(r)} now. Ask me again for "
+            f"the next one."), reason)
 
     @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
     def first_task_first(self, r, then):
@@ -403,6 +438,31 @@ class InteractionModel(RuleBase):
                       (*rooms, ""))
         self.settle(r, "NoSuchPlace", ask, f"'{word}' names no room of this house", "location",
                     f"there is no {word} in this house")
+
+    @Rule(Phase(name="request"), Request(category=MATCH.c & P(lambda c: c in ("", "bring",
+                                                                           "throw")),
+                                         words=MATCH.words, object=MATCH.obj,
+                                         location=MATCH.where, absent=()), salience=51)
+    def cannot_carry(self, c, words, obj, where):
+        """'take the table to the kitchen', 'throw away the sofa', 'bring me the door': the
+        robot carries things, not furniture or doors (a piece of furniture read as where, when
+        no thing is named and a verb of carrying comes right before it)."""
+        knowledge = self.facts_in.knowledge
+        if not c and CARRYING.isdisjoint(words):
+            return
+        heavy = obj if obj == "door" or knowledge.get(obj, NOTHING).get("kind") == "door" else ""
+        if not obj and any(i.get("kind") == "furniture" and not i.get("floor")
+                           for _, i in self.things_of(where)):
+            at = next((i for i, w in enumerate(words) if where.startswith(w)), -1)
+            before = [w for w in words[:at] if w not in ("the", "a", "an", "my", "away", "up")]
+            if before and before[-1] in CARRYING:
+                heavy = where
+        if not heavy:
+            return
+        reason = f"the robot carries things, and the {spoken(heavy)} is no thing to carry"
+        self.adapt(M, "CannotCarry", ops.Say(f"Sorry, I cannot carry the {spoken(heavy)}."),
+                   reason)
+        self.adapt(M, "CannotCarry", ops.Stop(reason), reason)
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in ("push", "pull")), object=MATCH.obj,
@@ -779,10 +839,15 @@ class InteractionModel(RuleBase):
             "the user hears why the robot stops")
 
 
-# a command starting so asks about the house, not for a task ("is the door open?")
+MANY = frozenset({"two", "three", "four", "five", "six", "several", "both", "all", "every",
+                  "2", "3", "4", "5", "6"})  # words that ask for more than one thing
+CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw", "toss",
+                      "chuck", "bin", "put", "place", "move", "give", "hand", "lift",
+                      "pick"})  # verbs whose next word is a thing carried
 NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
                    "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
                    "auntie", "uncle"})  # what people are called by, with no 'the'
+# a command starting so asks about the house, not for a task ("is the door open?")
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
 HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
                   ("what", "are", "you", "able", "to", "do"), ("what", "can", "i", "ask"),
