@@ -129,10 +129,9 @@ DRIVEN = sorted({(c, s, f) for c, s, f in EDGES
 
 #: edges that are driven and found not to work in this house yet (strict: when one starts to
 #: work, the test says so and it moves out of this list)
-BROKEN = {
-    ("throw-can", "6"): "a missed throw leaves the can on the floor at the robot's feet, where "
-                        "the KB still places it on the coffee table and the head camera cannot "
-                        "see it past the base: the retry cannot find it",
+BROKEN: dict[tuple[str, str], str] = {
+    # (none now: throw-can's step 6, a missed throw that leaves the can on the floor at the
+    # robot's feet, works since the base comes nearer to a low thing and the hand lower)
 }
 
 #: shipped cases not driven here, and why
