@@ -86,6 +86,9 @@ def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
         while i < len(tokens):
             for key, value in vocab.phrases:
                 end = _match_at(tokens, i, key, vocab)
+                if end and not value and any(_match_at(tokens, end - 1, longer, vocab) > end
+                                             for longer, _ in vocab.phrases):
+                    continue  # (a phrase that says nothing gives way to a longer one)
                 if end:
                     out.extend(value)
                     i = end
@@ -95,7 +98,7 @@ def test_phrase_rewrite_by_first_word_equals_trying_every_phrase():
                 i += 1
         return out
 
-    words = sorted({w for key, _ in vocab.phrases for w in key} | set(list(vocab.drop)[:5]))
+    words = sorted({w for key, _ in vocab.phrases for w in key} | set(sorted(vocab.drop)[:5]))
     rng = random.Random(7)
     lists = [rng.choices(words, k=rng.randint(1, 8)) for _ in range(3000)]
     lists += [list(key) for key, _ in vocab.phrases]
