@@ -260,9 +260,9 @@ def _inside(f: _Facts) -> tuple[bool, str, str]:
     put = [o for o, c in f.after.inside.items() if f.matches(o) and f.before.inside.get(o) != c]
     hits = [o for o in put if not into or f.after.inside[o] == into]
     asked = f"{f.wanted()} inside {f'the {into}' if into else 'a container'}"
-    if hits or put:
-        return bool(hits), f"put {(hits or put)[0]} in the {f.after.inside[(hits or put)[0]]}", \
-            asked
+    if put:
+        shown = (hits or put)[0]
+        return bool(hits), f"put {shown} in the {f.after.inside[shown]}", asked
     candidates = f.candidates()
     if not candidates:
         return False, f"found no {f.wanted()}", asked

@@ -148,10 +148,11 @@ class Run:
     # -- planning ---------------------------------------------------------------------------
     def _begin(self) -> None:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
-        knowledge = as_known({"id": self.user, **self.profile},  # ("user": who commands)
+        profile = {"id": self.user, **self.profile}
+        knowledge = as_known(profile,  # ("user": who commands)
                              _with_doors(self.robot.knowledge(), self._before.doors))
         self.query = parse(self.command, self.manager.casebase.vocabulary.for_house(knowledge))
-        self.facts = Facts(profile={"id": self.user, **self.profile},
+        self.facts = Facts(profile=profile,
                            capabilities=self.robot.capabilities(),
                            knowledge=knowledge, query=self.query)
         self.request = Request(self.manager.engine, self.query, self.facts,

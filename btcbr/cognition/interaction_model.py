@@ -63,6 +63,12 @@ def listed(words: list[str], last: str = "or") -> str:
     return names[0] if len(names) == 1 else f"{', '.join(names[:-1])} {last} {names[-1]}"
 
 
+def called(person: str) -> str:
+    """A person as the robot says them: 'you' (the user), 'grandma', 'the guest'."""
+    who = spoken(person)
+    return "you" if person == "user" else who if who in NAMED else f"the {who}"
+
+
 def task_phrase(r) -> str:
     """What the robot would do for a request fact, in words: 'bring you a can of coke'."""
     category, obj, where = r["category"], r["object"], r["location"]
@@ -71,9 +77,7 @@ def task_phrase(r) -> str:
     if category == "vacuum":
         return f"vacuum the {spoken(where)}" if where else "vacuum"
     if category == "guide":
-        who = spoken(obj or "guest")
-        return (f"take {'you' if who == 'user' else who if who in NAMED else 'the ' + who} to "
-                f"the {spoken(where or 'room')}")
+        return f"take {called(obj or 'guest')} to the {spoken(where or 'room')}"
     if category in DOOR_TASKS and obj == "door" and where:
         return f"{category} the {spoken(where)} door"
     if category == "go":
@@ -155,14 +159,11 @@ class InteractionModel(RuleBase):
         named = self.facts_in.query.user if self.facts_in.query else ""
         if r["words"][1:] in (("am", "i"), ("are", "we")):
             named = "user"
-        person = named if named in knowledge else ""
-        if person == "user":
-            room = str(knowledge[person].get("room", ""))
-            return f"You are in the {spoken(room)}." if room else "I do not know where you are."
-        if person:
-            room = str(knowledge[person].get("room", ""))
-            return f"{spoken(person).capitalize()} is in the {spoken(room)}." if room else \
-                f"I do not know where {spoken(person)} is."
+        if named in knowledge:
+            room = str(knowledge[named].get("room", ""))
+            who, be = ("you", "are") if named == "user" else (called(named), "is")
+            return f"{who.capitalize()} {be} in the {spoken(room)}." if room else \
+                f"I do not know where {who} {be}."
         room = r["location"] if knowledge.get(r["location"], NOTHING).get("kind") == "room" \
             else ""
         if room:
@@ -207,9 +208,8 @@ class InteractionModel(RuleBase):
             info = knowledge.get(who, NOTHING)
             if info.get("kind") == "person" and info.get("present") is False:
                 reason = f"{spoken(who)} is not in the house"
-                self.adapt(M, "NobodyThere", ops.Say(
-                    f"Sorry, {who if who in NAMED else 'the ' + spoken(who)} is not here."),
-                    reason)
+                self.adapt(M, "NobodyThere", ops.Say(f"Sorry, {called(who)} is not here."),
+                           reason)
                 self.adapt(M, "NobodyThere", ops.Stop(reason), reason)
                 return
 

@@ -191,8 +191,8 @@ class TaskModel(RuleBase):
                        and st.target != query.destination})
         for old in bins:
             self.adapt(M, "ThrowIntoTheNamed", ops.RetargetObject(old, query.destination),
-                       f"the command puts it into the {query.destination.replace('_', ' ')}, "
-                       f"not the {old.replace('_', ' ')}")
+                       f"the command puts it into the {spoken(query.destination)}, not the "
+                       f"{spoken(old)}")
 
     @Rule(Phase(name="plan"), CaseFeatures(category=MATCH.cat), salience=24)
     def fit_furniture_to_house(self, cat):
@@ -250,23 +250,22 @@ class TaskModel(RuleBase):
         knowledge = self.facts_in.knowledge
         if not knowledge or self.case is None:
             return
+        def furniture(name: str) -> bool:  # (of this house, or a word for some)
+            return bool(name) and (knowledge.get(name, {}).get("kind") == "furniture"
+                                   or "furniture" in load_vocabulary().slot_of(name))
+
         spots = {str(info.get("on") or name) for name, info in self.objects_of(obj)}
-        if len(spots) != 1 or not any(
-                knowledge.get(st.target, {}).get("kind") == "furniture"
-                or "furniture" in load_vocabulary().slot_of(st.target)
-                for st in _parts(self.case) if st.name == "Find_object" and st.target):
+        if len(spots) != 1 or not any(furniture(st.target) for st in _parts(self.case)
+                                      if st.name == "Find_object"):
             return  # (the usual case: its search is in a room)
         (spot,) = spots
-        case = self.adapted()
-        looks = [st for st in _parts(case) if st.name == "Find_object" and st.object == obj]
-        at = {st.target for st in looks if st.target and st.target != spot
-              and (knowledge.get(st.target, {}).get("kind") == "furniture"
-                   or "furniture" in load_vocabulary().slot_of(st.target))}
+        at = {st.target for st in _parts(self.adapted()) if st.name == "Find_object"
+              and st.object == obj and st.target != spot and furniture(st.target)}
         for old in sorted(at):
             self.adapt(M, "LookWhereItStands", ops.RetargetObject(old, spot),
-                       f"the world has the {obj.replace('_', ' ')} "
-                       + (f"on the {spot.replace('_', ' ')}" if spot != obj else "on the floor")
-                       + f", not on the {old.replace('_', ' ')}")
+                       f"the world has the {spoken(obj)} "
+                       + (f"on the {spoken(spot)}" if spot != obj else "on the floor")
+                       + f", not on the {spoken(old)}")
 
     @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in _NUDGED), object=MATCH.obj),
           salience=19)

@@ -148,10 +148,7 @@ class Base:
         gap -= BASE_SIZE[0] / 2 + CLEARANCE
         if not 0.01 <= gap <= CLOSE_IN_MAX:
             return False  # already there, or not standing at the furniture at all
-        yield from self.turn_to(math.atan2(dy, dx))
-        yield from self.drive_to(x + dx * gap, y + dy * gap, speed)
-        self.body.closed_in_from = (x, y)
-        return True
+        return (yield from self._drive_in(dx, dy, gap, speed))
 
     def approach(self, xy: tuple[float, float], distance: float, speed: float = 0.2
                  ) -> Generator[None, None, bool]:
@@ -164,9 +161,14 @@ class Base:
         step = min(far - distance, CLOSE_IN_MAX)
         if step < 0.01:
             return False
-        yield from self.turn_to(math.atan2(xy[1] - y, xy[0] - x))
-        yield from self.drive_to(x + (xy[0] - x) / far * step, y + (xy[1] - y) / far * step,
-                                 speed)
+        return (yield from self._drive_in((xy[0] - x) / far, (xy[1] - y) / far, step, speed))
+
+    def _drive_in(self, dx: float, dy: float, step: float, speed: float
+                  ) -> Generator[None, None, bool]:
+        """Face (dx, dy), drive `step` along it, and remember where from (`back_out`)."""
+        x, y, _ = self.body.pose
+        yield from self.turn_to(math.atan2(dy, dx))
+        yield from self.drive_to(x + dx * step, y + dy * step, speed)
         self.body.closed_in_from = (x, y)
         return True
 

@@ -125,17 +125,17 @@ class Planner:
             within = (d >= lo) & (d <= hi)
             ring = free & within
             if not ring.any() and not self._movable_keeps_away(g, win, within):
-                hi = STRETCH  # a thing far in on its furniture: the arm at full stretch
-                win, xs, ys, free = near(hi)
-                d = np.hypot(xs - xy[0], ys - xy[1])
-                ring = free & (d >= lo) & (d <= hi)
-                if not ring.any():  # farther in still: from in front of a side, where the
-                    # base closes in on it before the arm reaches (`Base.close_in`)
-                    hi = STRETCH + CLOSE_IN + g.res
+                # a thing far in on its furniture: the arm at full stretch; farther in still,
+                # from in front of a side, where the base closes in first (`Base.close_in`)
+                for hi, facing in ((STRETCH, False), (STRETCH + CLOSE_IN + g.res, True)):
                     win, xs, ys, free = near(hi)
                     d = np.hypot(xs - xy[0], ys - xy[1])
-                    dx, dy = rect_offsets(xs, ys, b.furniture(o.on).rect)
-                    ring = free & (d >= lo) & (d <= hi) & ((dx == 0) | (dy == 0))
+                    ring = free & (d >= lo) & (d <= hi)
+                    if facing:
+                        dx, dy = rect_offsets(xs, ys, b.furniture(o.on).rect)
+                        ring &= (dx == 0) | (dy == 0)
+                    if ring.any():
+                        break
             if ring.any():  # as close as the furniture lets the base come
                 ring &= d <= d[ring].min() + 0.06
             return (win, ring), xy, hi

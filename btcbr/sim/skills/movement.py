@@ -85,14 +85,11 @@ class MovementSkills(SkillSet):
         path, _ = self.planner.plan(kind, name, xy, ignore=tuple(pe.name for pe in people))
         if path is None:
             return "", None
-        points = np.asarray([(a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20)
-                             for a, b in zip(path, path[1:], strict=False) for k in range(21)]
-                            or path)
+        points = np.asarray(_along(path))
         at = {pe.name: self.house.people_at[pe.name] for pe in people}
         who = min(at, key=lambda n: float(np.hypot(*(points - at[n]).T).min()))
         pe = next(q for q in people if q.name == who)
-        g = Grid.build(self.planner.bounds, self.planner.rooms,
-                       self.planner.obstacles(ignore=(who,)), pe.radius)
+        g = self._walking_grid(who, pe.radius)
         xs, ys = g.centres()
         clear = np.full(xs.shape, np.inf)
         for px, py in points[::4]:  # (every fifth sample: 0.05 m apart at most on a leg)
@@ -114,8 +111,7 @@ class MovementSkills(SkillSet):
             None, "")
         if path is None:
             return ""
-        points = [(a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20)
-                  for a, b in zip(path, path[1:], strict=False) for k in range(21)] or path
+        points = _along(path)
         blocker = min(movable, key=lambda n: min(math.dist(movable[n][:2], q) for q in points))
         self.belief.remember(blocker, movable[blocker], "map")  # the planner's map shows it
         return blocker
@@ -404,6 +400,12 @@ class MovementSkills(SkillSet):
                                    person=(round(self.house.people_at[who][0], 3),
                                            round(self.house.people_at[who][1], 3)))
 
+    def _walking_grid(self, who: str, radius: float, *more: tuple[float, float, float, float]
+                      ) -> Grid:
+        """Where `who` (of `radius`) can stand: the house's footprints but theirs, and `more`."""
+        return Grid.build(self.planner.bounds, self.planner.rooms,
+                          [*self.planner.obstacles(ignore=(who,)), *more], radius)
+
     def _make_way(self, who: str, radius: float, room: str
                   ) -> tuple[list[tuple[float, float]] | None, tuple[float, float] | None]:
         """Where the robot drives in `room` so that `who` can walk in past it (its way there,
@@ -414,10 +416,10 @@ class MovementSkills(SkillSet):
         here = g.cell(*self.body.xy)
         free = g.free_cells() & (xs > x0) & (xs < x1) & (ys > y0) & (ys < y1) \
             & (g.areas() == g.areas()[here])  # (where the robot can drive)
+        fx, fy = xs[free], ys[free]
         px, py = self.house.people_at[who]
-        far = np.hypot(xs - px, ys - py)[free]
-        for k in np.argsort(-far, kind="stable")[:12:3]:
-            at = (float(xs[free][k]), float(ys[free][k]))
+        for k in np.argsort(-np.hypot(fx - px, fy - py), kind="stable")[:12:3]:
+            at = (float(fx[k]), float(fy[k]))
             spot = self._step_in(who, radius, room, at)
             raw = g.astar(self.body.xy, (xs == at[0]) & (ys == at[1]), at, 0.0) \
                 if spot is not None else None
@@ -431,9 +433,7 @@ class MovementSkills(SkillSet):
         furniture, things and the robot at `robot_at` (they pass beside it), if any."""
         rx, ry = robot_at
         half = math.hypot(*BASE_SIZE[:2]) / 2  # (the robot as a person walking by sees it)
-        robot = (rx - half, ry - half, rx + half, ry + half)
-        g = Grid.build(self.planner.bounds, self.planner.rooms,
-                       [*self.planner.obstacles(ignore=(who,)), robot], radius)
+        g = self._walking_grid(who, radius, (rx - half, ry - half, rx + half, ry + half))
         xs, ys = g.centres()
         x0, y0, x1, y1 = self.belief.room(room).rect
         inside = ~g.blocked & (xs > x0 + radius) & (xs < x1 - radius) & (ys > y0 + radius) \
@@ -574,3 +574,9 @@ def coverage_lanes(g: Grid, reach: np.ndarray, spacing: float) -> list[list[tupl
         lanes.extend(band_lanes)
         flip = not flip
     return lanes
+
+
+def _along(path: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Points along a path's legs, 21 a leg (the path itself when it has one point)."""
+    return [(a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20)
+            for a, b in zip(path, path[1:], strict=False) for k in range(21)] or list(path)
