@@ -308,9 +308,9 @@ def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False,
         return tuple(sum(resource.getrusage(who)[:2])
                      for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN))
 
-    fast = importing.fast_row
+    fast = importing.fast_rows
     if full_path:  # the workers are forks: they see it too
-        importing.fast_row = lambda data, name: None
+        importing.fast_rows = lambda documents: [None] * len(documents)
     try:
         with CaseBase.open(db, seed_dir=None) as cb:
             wall, (main, workers) = time.perf_counter(), cpu()
@@ -320,7 +320,7 @@ def import_figures(db: str | Path, n: int, work: Path, full_path: bool = False,
             closing = time.perf_counter()
         closing = time.perf_counter() - closing
     finally:
-        importing.fast_row = fast
+        importing.fast_rows = fast
     assert report.imported == n, report
     return {"imported": n, "cases_per_s": round(n / wall),
             "close_ms": round(closing * 1000),

@@ -1,5 +1,7 @@
 """The import's fast path (`rtdl.fast`, `importing.fast_row`) accepts exactly what the full path
-(`load_with_source` + `check_case` + `row`) accepts, and makes the same row of it.
+(`load_with_source` + `check_case` + `row`) accepts, and makes the same row of it; parsing many
+files together (`importing.fast_rows`, `fast.vouch_all`) gives each file its answer alone, and
+files that would make a well-formed batch only together are each refused as alone.
 
 The corpus: every shipped case, every file of tests/data/bad_rtdl, the shipped cases as `dump`
 writes them, and files made here from one valid case: one per rule of `btcbr.rtdl.checks`
@@ -17,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from btcbr.casebase.importing import fast_row, row
+from btcbr.casebase.importing import check_chunk, fast_row, fast_rows, row
 from btcbr.core.errors import RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import checks
@@ -172,6 +174,10 @@ VALID = {
     "no-context": BASE.replace(BASE[BASE.index("  <CONTEXTINFORMATION>"):
                                     BASE.index("  <METADATA")], ""),
     "defaults": _edit('SOURCE="adapted" USAGE="3" ', ""),
+    "blank-lines-first": BASE.replace("?>\n", "?>\n\n\n\n"),  # CASE on line 5
+    "no-declaration": BASE[BASE.index("<CASE"):],
+    "bom": "\ufeff" + BASE,
+    "bom-no-declaration": "\ufeff" + BASE[BASE.index("<CASE"):],
     "non-ascii": _edit("<DESCRIPTION>the base", "<DESCRIPTION>la base — für Öl").replace(
         "<CONTAINER>", "<CONTAINER>").replace("<CHANDLINGOBJECT>cup", "<CHANDLINGOBJECT>tasse"),
 }
@@ -289,3 +295,123 @@ def test_remembered_answers_change_no_verdict(monkeypatch):
     fast._EDGES.clear()
     assert verdicts(sorted(CORPUS)) == cold
     assert len(fast._EDGES) <= 1 and len(fast._FITS) <= 1
+
+
+def test_a_batch_gives_every_file_the_answer_it_gets_alone(monkeypatch):
+    """Over the whole corpus at once, in file order and reversed (other neighbours, other
+    lines before each file in its batch), each file gets the (id, line, row) or None it gets
+    alone; the usual files were parsed in batches (`fast._batch` answered), the others alone."""
+    from btcbr.rtdl import fast
+
+    batched = []
+    real = fast._batch
+
+    def batch(bodies):
+        found = real(bodies)
+        batched.append(found is not None and len(bodies))
+        return found
+
+    monkeypatch.setattr(fast, "_batch", batch)
+    names = sorted(CORPUS)
+    alone = {n: fast_row(CORPUS[n], n) for n in names}
+    assert alone["valid/blank-lines-first"][1] == 5
+    for order in (names, names[::-1]):
+        assert fast_rows([(CORPUS[n], n) for n in order]) == [alone[n] for n in order]
+    batched.clear()  # (the corpus's bad files made their batches fall back to one by one)
+    good = [n for n in names if n.startswith(("shipped/", "valid/")) and alone[n]
+            and b"<!" not in CORPUS[n] and b"<?xml version='1.0'" not in CORPUS[n]]
+    assert fast_rows([(CORPUS[n], n) for n in good]) == [alone[n] for n in good]
+    assert batched and all(batched)
+
+
+def _without_declaration(text: str) -> str:
+    return text[text.index("<CASE"):]
+
+
+def _base(case_id: str) -> str:
+    return BASE.replace('ID="base"', f'ID="{case_id}"')
+
+
+_SPLIT = BASE.index('<SUBTASK ID="3"')
+_QUOTE = BASE.index('ID="2"') + len('ID="')
+# Files that are not well-formed alone (or are, but must not be batched), some of which make
+# a well-formed document together when one follows the other with an end mark between
+ADVERSARIAL = {
+    "open": BASE[:_SPLIT] + '<SUBTASK ID="3" NAME="Wait">',  # and "close" ends them
+    "close": BASE[_SPLIT + len('<SUBTASK ID="3" NAME="Wait">'):],
+    "opens-a-comment": _base("c1") + "<!--",
+    "closes-the-comment": "-->" + _without_declaration(_base("c2")),
+    "opens-a-pi": _base("p1") + "<?x",
+    "closes-the-pi": "?>" + _without_declaration(_base("p2")),
+    "opens-a-value": _base("v1")[:_QUOTE],
+    "closes-the-value": _base("v1")[_QUOTE:],
+    "text-after-case": _base("t1") + "left over\n",
+    "no-break-space-after-case": _base("t2") + "\u00a0",
+    "two-cases": _base("two1") + _without_declaration(_base("two2")),
+    "an-end-mark": _base("m1") + "<btcbr-import-end/>" + _without_declaration(_base("m2")),
+    "opens-an-end-mark": _base("m4") + "<btcbr-import-end>",
+    "closes-the-end-mark": "</btcbr-import-end>" + _without_declaration(_base("m5")),
+    "ends-the-batch": _base("m3") + "</btcbr-import-batch><btcbr-import-batch>",
+    "empty": "",
+    "white": "\n  \n",
+    "undeclared-prefix": _edit("<NUMST>4", "<x:NOTE/><NUMST>4"),
+    "bom-before-text": "\ufeffx" + _without_declaration(_base("bom")),
+}
+
+
+@pytest.mark.parametrize("guards", ["all", "no batch schema", "no batch marks"])
+def test_files_that_are_well_formed_only_together_are_each_refused_as_alone(
+        tmp_path, monkeypatch, guards):
+    """Between valid files, each adversarial file gets the problems it gets checked alone (and
+    no row); the valid ones their rows; in every order. Each guard of `fast._batch` is enough
+    without the others: the batch's children checked (each CASE validated alone instead of
+    the batch by its schema), or the files holding the marks' names not kept out."""
+    from btcbr.rtdl import fast, io
+
+    if guards == "no batch schema":
+        class EachCase:
+            def validate(self, root):
+                return all(io.schema_accepts(case) for case in root[::2])
+
+        monkeypatch.setattr(fast, "_batch_schema", EachCase)
+    elif guards == "no batch marks":
+        monkeypatch.setattr(fast, "_MARKS", b"\0no such bytes\0")
+    good = [tmp_path / f"good-{i}.xml" for i in range(len(ADVERSARIAL))]
+    for i, path in enumerate(good):
+        path.write_text(_base(f"good-{i}"))
+    bad = {}
+    for name, text in ADVERSARIAL.items():
+        bad[name] = tmp_path / f"{name}.xml"
+        bad[name].write_bytes(text.encode())
+    adjacent = [*good[:3], *bad.values(), *good[3:]]
+    between = [p for pair in zip(good, bad.values(), strict=True) for p in pair]
+    for paths in (adjacent, adjacent[::-1], between):
+        paths = [str(p) for p in paths]
+        together = check_chunk((0, paths))
+        assert len(together.rows) == len(good)
+        for number, path in enumerate(paths):
+            alone = check_chunk((number, [path]))
+            assert [p for p in together.problems if p[0] == number] == alone.problems
+            assert together.ids[number] == alone.ids[0]
+            if "good-" not in path:
+                assert alone.problems or alone.ids[0] is None, path
+            else:
+                assert alone.rows[0] in together.rows
+
+
+def test_an_import_with_files_well_formed_only_together_writes_nothing(case_db, tmp_path):
+    from btcbr.casebase import CaseBase
+    from btcbr.rtdl.multierror import RtdlErrors
+
+    for i in range(40):
+        (tmp_path / f"good-{i:02d}.xml").write_text(_base(f"good-{i}"))
+    (tmp_path / "good-10.xml").write_text(ADVERSARIAL["open"])
+    (tmp_path / "good-11.xml").write_text(ADVERSARIAL["close"])
+    (tmp_path / "good-20.xml").write_text(ADVERSARIAL["text-after-case"])
+    with CaseBase.open(case_db) as cb:
+        before = len(cb)
+        with pytest.raises(RtdlErrors) as error:
+            cb.import_paths([tmp_path])
+        assert len(cb) == before
+    found = {Path(e.path).name for e in error.value.errors}
+    assert found == {"good-10.xml", "good-11.xml", "good-20.xml"}

@@ -3,7 +3,9 @@
 Every file is read, parsed and validated (libxml2, the schema compiled once per process) and
 checked exactly as `btcbr cases validate` checks it, in worker processes when there are many
 files and more than one CPU. A file first takes the fast path (`rtdl.fast`: one walk over the
-tree applies `check_case`'s rules and reads the row, no model built); one it does not vouch for
+tree applies `check_case`'s rules and reads the row, no model built; a chunk's files are read
+first, then most of them parsed and validated together, `fast.vouch_all`: each file alone
+costs ~30 % more CPU, though hardly more instructions); one it does not vouch for
 (a broken rule, a CASEREF, no CREATED time) takes the full path (`rtdl.io`, `rtdl.checks`),
 which gives the message, or the case when the rule was only the fast path's limit.
 tests/test_rtdl_fast.py shows both accept the same files and make the same rows.
@@ -37,7 +39,7 @@ from btcbr.casebase.packed import FEATURE_COLUMNS
 from btcbr.casebase.store import Row, Staging, content_key
 from btcbr.core.errors import RtdlError
 from btcbr.rtdl.checks import check_case, check_references
-from btcbr.rtdl.fast import vouch
+from btcbr.rtdl.fast import Vouched, vouch, vouch_all
 from btcbr.rtdl.io import dump, load_with_source, read_document
 from btcbr.rtdl.model import Case, Source
 from btcbr.rtdl.multierror import RtdlErrors, flatten
@@ -45,6 +47,7 @@ from btcbr.rtdl.source import SourceMap
 
 CHUNK = 500  # files checked together, by one worker (the last ones fewer: see `_chunks`)
 PARALLEL = 2000  # from this many files, worker processes check them (one per CPU)
+READ_AHEAD = 8 << 20  # bytes of a chunk's files read before they are checked
 
 Problem = tuple[int, str, str, str | None, int | None]  # file number, what, todo, path, line
 
@@ -64,42 +67,77 @@ def check_chunk(job: tuple[int, Sequence[str]]) -> _Checked:
     """Check the files of one chunk (in a worker process, or in this one); their rows."""
     start, paths = job
     done = _Checked(start)
-    rows = done.rows
-    for number, path in enumerate(paths, start):
-        try:
-            data, name = read_document(path)
-        except RtdlError as error:
-            done.ids.append(None)
-            done.problems += [(number, e.what, e.todo, e.path, e.line) for e in flatten(error)]
-            continue
-        fast = fast_row(data, name)
-        if fast is not None:
-            done.ids.append(fast[:2])
-            rows.append(fast[2])
-            continue
-        try:
-            case, where = load_with_source(data, source_name=name)
-        except RtdlError as error:
-            done.ids.append(None)
-            done.problems += [(number, e.what, e.todo, e.path, e.line) for e in flatten(error)]
-            continue
-        done.ids.append((case.id, where.line(())))
-        problems = check_case(case, where)
-        if problems:
-            done.problems += [(number, e.what, e.todo, e.path, e.line) for e in problems]
-            continue
-        if _refers(case):
-            done.referring.append((number, case, where))
-        rows.append(row(case, data))
+    for group in _read(paths, start):
+        fast = fast_rows([read for _, read in group if not isinstance(read, RtdlError)])
+        taken = iter(fast)
+        for number, read in group:
+            if isinstance(read, RtdlError):
+                done.ids.append(None)
+                done.problems += [(number, e.what, e.todo, e.path, e.line)
+                                  for e in flatten(read)]
+            elif (good := next(taken)) is not None:
+                done.ids.append(good[:2])
+                done.rows.append(good[2])
+            else:
+                _check_full(number, *read, done)
     return done
 
 
+def _read(paths: Sequence[str], start: int) -> Iterator[list[tuple[int, tuple[bytes, str]
+                                                                    | RtdlError]]]:
+    """The files numbered from `start`, read: (number, (bytes, name) or why not), in groups of
+    at most `READ_AHEAD` bytes (a chunk of large files is not held at once)."""
+    group: list[tuple[int, tuple[bytes, str] | RtdlError]] = []
+    size = 0
+    for number, path in enumerate(paths, start):
+        try:
+            read: tuple[bytes, str] | RtdlError = read_document(path)
+        except RtdlError as error:
+            read = error
+        else:
+            size += len(read[0])
+        group.append((number, read))
+        if size >= READ_AHEAD:
+            yield group
+            group, size = [], 0
+    if group:
+        yield group
+
+
+def _check_full(number: int, data: bytes, name: str, done: _Checked) -> None:
+    """The full path for one file (the model built and checked): its row, or its problems."""
+    try:
+        case, where = load_with_source(data, source_name=name)
+    except RtdlError as error:
+        done.ids.append(None)
+        done.problems += [(number, e.what, e.todo, e.path, e.line) for e in flatten(error)]
+        return
+    done.ids.append((case.id, where.line(())))
+    problems = check_case(case, where)
+    if problems:
+        done.problems += [(number, e.what, e.todo, e.path, e.line) for e in problems]
+        return
+    if _refers(case):
+        done.referring.append((number, case, where))
+    done.rows.append(row(case, data))
+
+
+def fast_rows(documents: Sequence[tuple[bytes, str]]) -> list[tuple[str, int, Row] | None]:
+    """(id, line, row) of each document (bytes, name) the full path would accept, without
+    building its model (`rtdl.fast`, most documents parsed together); None: take the full path
+    (`load_with_source`, `check_case`, `row`)."""
+    return [None if good is None else _vouched_row(good, data)
+            for good, (data, _) in zip(vouch_all([d for d, _ in documents]), documents,
+                                       strict=True)]
+
+
 def fast_row(data: bytes, name: str) -> tuple[str, int, Row] | None:
-    """(id, line, row) of a document the full path would accept, without building its model
-    (`rtdl.fast`); None: take the full path (`load_with_source`, `check_case`, `row`)."""
+    """`fast_rows` of one document (parsed alone)."""
     good = vouch(data, name)
-    if good is None:
-        return None
+    return None if good is None else _vouched_row(good, data)
+
+
+def _vouched_row(good: Vouched, data: bytes) -> tuple[str, int, Row]:
     sig = "\n".join(starmap(action_token, good.steps))  # no CASEREF: as `signature`
     return good.id, good.line, _row(good.id, data, good.values, sig, good.source, good.usage,
                                     good.created)

@@ -8,10 +8,15 @@ what a case base row needs. It never explains a problem: on a broken rule, a CAS
 references between files need the model) or a missing CREATED time, it returns None and the
 file takes the full path (`io.load_with_source` + `check_case`), whose message the user reads.
 tests/test_rtdl_fast.py shows the two agree on every shipped case and on a broken file per rule.
+
+`vouch_all` gives the same answers for many documents, parsing and validating most of them
+together in one document (`_batch`): one parse of many costs less than a parse each.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from functools import cache
 from typing import NamedTuple
 
 from lxml import etree
@@ -24,6 +29,7 @@ from btcbr.rtdl.model import RTDL_NAMESPACE
 from btcbr.rtdl.source import Key, SourceMap
 
 _NS = f"{{{RTDL_NAMESPACE}}}"
+_CASE = f"{_NS}CASE"
 _NUMAT, _RECOVERY = f"{_NS}NUMAT", f"{_NS}RECOVERY"
 _NUMST, _METADATA, _CONTEXT = (f"{_NS}{t}" for t in ("NUMST", "METADATA",
                                                      "CONTEXTINFORMATION"))
@@ -64,6 +70,117 @@ def vouch(data: bytes, name: str) -> Vouched | None:
         return _vouch(root)
     except (ValueError, TypeError):  # a count int() refuses: the full path says what
         return None
+
+
+def vouch_all(documents: Sequence[bytes]) -> list[Vouched | None]:
+    """`vouch` of each document (the same answers). The usual ones (`_body`) are parsed and
+    validated in batches, each one document (`_batch`); a batch that does not parse, does not
+    split into its files' CASEs or is not valid is taken a document at a time."""
+    answers: list[Vouched | None] = [None] * len(documents)
+    batch: list[int] = []  # numbers of the documents in the batch being filled
+    bodies: list[bytes] = []
+    size = 0
+
+    def take() -> None:
+        found = _batch(bodies) or [vouch(documents[i], "") for i in batch]
+        for i, good in zip(batch, found, strict=True):
+            answers[i] = good
+        batch.clear()
+        bodies.clear()
+
+    for i, data in enumerate(documents):
+        body = _body(data)
+        if body is None:
+            answers[i] = vouch(data, "")
+            continue
+        if size + len(body) > _BATCH_BYTES:
+            take()
+            size = 0
+        batch.append(i)
+        bodies.append(body)
+        size += len(body)
+    if batch:
+        take()
+    return answers
+
+
+# A batch is one document: <btcbr-import-batch>, then each file without its XML declaration
+# followed by an end mark <btcbr-import-end/>, then </btcbr-import-batch>. No file in it holds
+# the marks' names (no element of a file has them), a '<!' (comment, CDATA, DOCTYPE) or a '<?'
+# (a PI, another declaration). When the batch parses and its children are exactly a CASE and
+# an empty end mark per file with nothing but XML white space between them, each end mark is an
+# element at depth 1 where it was put, so each file's bytes are balanced content on their own:
+# white space, one CASE element, white space - the file is well-formed by itself, as `io.parse`
+# requires. Its lines: the batch's minus the line its file begins on (libxml2 counts lines
+# right up to 65,535: a batch has fewer bytes).
+_MARKS = b"btcbr-import-"
+_START, _END, _STOP = b"<btcbr-import-batch>", b"<btcbr-import-end/>", b"</btcbr-import-batch>"
+_END_TAG = "btcbr-import-end"
+_BATCH_BYTES = 60_000  # (so fewer lines; larger files are parsed alone)
+_WHITE = " \t\r\n"  # XML's white space (not str.isspace's)
+
+
+def _body(data: bytes) -> bytes | None:
+    """What of the document `data` goes into a batch (its bytes after the usual declaration),
+    or None: it is parsed alone."""
+    body = data[len(io.USUAL_DECLARATION):] if data.startswith(io.USUAL_DECLARATION) else data
+    if (len(body) > _BATCH_BYTES or b"?" in body and b"<?" in body  # (one byte: memchr)
+            or b"!" in body and b"<!" in body or _MARKS in body or b"CASEREF" in body):
+        return None
+    if not body.isascii():
+        try:
+            text = body.decode("utf-8")  # (as `io.parse`: libxml2 may differ on a broken one)
+        except UnicodeDecodeError:
+            return None
+        if text.startswith("\ufeff"):  # a byte order mark: at the start of a file only
+            return None
+    return body
+
+
+def _batch(bodies: list[bytes]) -> list[Vouched | None] | None:
+    """`_vouch` of each file of a batch (each `_body`); None when the batch is not exactly
+    their CASEs, well-formed and valid."""
+    try:
+        root = etree.fromstring(_START + _END.join(bodies) + _END + _STOP, io._parser())
+    except etree.XMLSyntaxError:
+        return None
+    children = list(root)
+    if len(children) != 2 * len(bodies) or (root.text or "").strip(_WHITE):
+        return None
+    cases, ends = children[::2], children[1::2]
+    for case, end in zip(cases, ends, strict=True):
+        if (case.tag != _CASE or end.tag != _END_TAG or len(end) or end.text is not None
+                or (case.tail or "").strip(_WHITE) or (end.tail or "").strip(_WHITE)):
+            return None
+    if not _batch_schema().validate(root):
+        return None
+    found: list[Vouched | None] = []
+    first = 1  # the line a file begins on: the line of the end mark before it
+    for case, end in zip(cases, ends, strict=True):
+        try:
+            good = _vouch(case)
+        except (ValueError, TypeError):
+            good = None
+        found.append(good and good._replace(line=good.line - first + 1))
+        first = end.sourceline
+    return found
+
+
+@cache
+def _batch_schema() -> etree.XMLSchema:
+    """A batch's schema: a CASE of `rtdl.xsd` (that schema's own declaration) and an end mark,
+    any number of times."""
+    text = f"""<xs:schema xmlns:xs="http://www.w3.org/2001/XMLSchema" xmlns:r="{RTDL_NAMESPACE}">
+  <xs:import namespace="{RTDL_NAMESPACE}" schemaLocation="{io.SCHEMA_FILE.name}"/>
+  <xs:element name="btcbr-import-batch"><xs:complexType>
+    <xs:sequence minOccurs="0" maxOccurs="unbounded">
+      <xs:element ref="r:CASE"/>
+      <xs:element name="{_END_TAG}"><xs:complexType/></xs:element>
+    </xs:sequence>
+  </xs:complexType></xs:element>
+</xs:schema>"""
+    beside = io.SCHEMA_FILE.with_name("import-batch.xsd").as_uri()  # (no such file: its name)
+    return etree.XMLSchema(etree.fromstring(text, io._parser(), base_url=beside))
 
 
 def _vouch(root: etree._Element) -> Vouched | None:

@@ -43,7 +43,7 @@ MAX_SCHEMA_ERRORS = 20  # per file; more would only repeat themselves
 _NS = f"{{{RTDL_NAMESPACE}}}"
 _DOCTYPE = re.compile(rb"<!DOCTYPE|<!ENTITY", re.IGNORECASE)
 _DECLARED_ENCODING = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*["']([A-Za-z0-9._-]+)["']""")
-_USUAL_DECLARATION = b'<?xml version="1.0" encoding="UTF-8"?>'  # what `dump` writes: no regex
+USUAL_DECLARATION = b'<?xml version="1.0" encoding="UTF-8"?>'  # what `dump` writes: no regex
 
 
 @cache
@@ -141,7 +141,7 @@ def parse(data: bytes, name: str) -> etree._Element:
     except UnicodeDecodeError as error:
         raise RtdlError("file is not UTF-8 text", "save it as UTF-8", path=name,
                         line=_line_at(data, error.start)) from None
-    declared = not data.startswith(_USUAL_DECLARATION) and _DECLARED_ENCODING.match(data)
+    declared = not data.startswith(USUAL_DECLARATION) and _DECLARED_ENCODING.match(data)
     if declared and declared.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8"):
         raise RtdlError("the XML declaration names an encoding other than UTF-8",
                         'declare encoding="UTF-8" and save the file as UTF-8',
