@@ -4,8 +4,9 @@ Every file is read, parsed and validated (libxml2, the schema compiled once per 
 checked exactly as `btcbr cases validate` checks it, in worker processes when there are many
 files and more than one CPU. A file first takes the fast path (`rtdl.fast`: one walk over the
 tree applies `check_case`'s rules and reads the row, no model built; a chunk's files are read
-first, then most of them parsed and validated together, `fast.vouch_all`: each file alone
-costs ~30 % more CPU, though hardly more instructions); one it does not vouch for
+first, then most of them parsed and validated together, `fast.vouch_all`: a third less CPU
+than reading and parsing one file after the other, for about as many instructions - the
+CPU's caches stay warm); one it does not vouch for
 (a broken rule, a CASEREF, no CREATED time) takes the full path (`rtdl.io`, `rtdl.checks`),
 which gives the message, or the case when the rule was only the fast path's limit.
 tests/test_rtdl_fast.py shows both accept the same files and make the same rows.
