@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 from btcbr import taxonomy
+from btcbr.core.names import person_called
 
 if TYPE_CHECKING:
     from btcbr.core.robot import WorldState
@@ -145,26 +146,49 @@ def request(query: Said, retrieved: Case, final: Case, knowledge: Knowledge) -> 
 
     person = named(person)
     targets = tuple(n for st in final.subtasks for n in (st.target, st.object) if n)
+    destination = query.destination
+    if destination and destination not in knowledge:  # a kind ("on the table"): the piece of
+        # furniture the models chose for it, the last of that kind the case works at
+        destination = next((t for t in reversed(targets)
+                            if knowledge.get(t, {}).get("type") == destination), destination)
     return Request(
         category=query.category or final.category,
         object=named(feature("object", lambda c: c.object)),
         container=feature("container", lambda c: c.container),
         place=feature("location", lambda c: c.context.location),
-        destination=query.destination, person="" if query.destination else person,
+        destination=destination, person="" if destination else person,
         targets=targets, constraints=final.context.constraints)
 
 
 def verify(req: Request, knowledge: Knowledge, before: WorldState,
            after: WorldState) -> Verdict:
     """Does the request hold in `after` (the world at the end; `before` at the start)?"""
-    cond = conditions().get(req.category)
+    cond = _condition_of(req)
     if cond is None:
         return Verdict(None, "ran every step", f"a {req.category or 'task'} "
                        "(no goal condition is known for it: only its steps were checked)")
-    if req.destination and cond.to_place is not None:
-        cond = cond.to_place
     holds, done, asked = CHECKS[cond.check](_Facts(req, cond, knowledge, before, after))
     return Verdict(holds, done, asked, cond.check, cond.sense)
+
+
+def already(req: Request, knowledge: Knowledge, now: WorldState) -> str | None:
+    """What the robot says when the request holds before it acts ("The towel is already in the
+    bathroom."): its goal is a state - where a thing is, a door, a person's room, the robot's
+    own place - that the world is in now. None when it is not, and when the goal is a change
+    (a hand-over, a throw, a push, a floor vacuumed, a sound heard): only the task makes it."""
+    cond = _condition_of(req)
+    say = ALREADY.get(cond.check) if cond is not None else None
+    if cond is None or say is None:
+        return None
+    f = _Facts(req, cond, knowledge, now, now)
+    return say(f) if CHECKS[cond.check](f)[0] else None
+
+
+def _condition_of(req: Request) -> Condition | None:
+    cond = conditions().get(req.category)
+    if cond is not None and req.destination and cond.to_place is not None:
+        return cond.to_place
+    return cond
 
 
 # -- the checks ------------------------------------------------------------------------------
@@ -188,6 +212,10 @@ class _Facts:
         if obj and obj not in (name, info.get("type")) and (typed or info.get("container") != obj):
             return False
         return not container or obj == container or info.get("container") == container
+
+    def is_user(self, person: str) -> bool:
+        """Whether `person` is the one who gave the command (the house may call them by name)."""
+        return person == "user" or self.kb.get("user", {}).get("alias_of") == person
 
     def wanted(self) -> str:
         """The requested object in words: 'coke in a can', 'book', 'anything'."""
@@ -239,18 +267,27 @@ def _in_hand(f: _Facts) -> tuple[bool, str, str]:
 def _placed(f: _Facts) -> tuple[bool, str, str]:
     """The requested object is where the command took it, out of every hand: in the named
     room, or on the named furniture."""
-    where = f.req.destination
-    info = f.kb.get(where, {})
-    room = where if info.get("kind") == "room" else str(info.get("room", ""))
-    asked = f"{f.wanted()} {'on' if room != where else 'in'} the {where}"
-    candidates = f.candidates()
+    candidates, hits = _put_there(f)
+    asked = f"{f.wanted()} {_on_or_in(f)} the {f.req.destination}"
     if not candidates:
         return False, f"found no {f.wanted()}", asked
-    hits = [o for o in candidates if o not in f.after.in_hand and o != f.after.held
-            and room and f.after.rooms.get(o) == room
-            and (room == where or f.after.on.get(o) == where)]
     best = hits[0] if hits else candidates[0]
     return bool(hits), f"{best} is {f.whereabouts(best)}", asked
+
+
+def _put_there(f: _Facts) -> tuple[list[str], list[str]]:
+    """(the things the request means, those of them in the room or on the furniture the
+    command takes them to, out of every hand)."""
+    where = f.req.destination
+    room = where if _on_or_in(f) == "in" else str(f.kb.get(where, {}).get("room", ""))
+    candidates = f.candidates()
+    return candidates, [o for o in candidates if o not in f.after.in_hand and o != f.after.held
+                        and room and f.after.rooms.get(o) == room
+                        and (room == where or f.after.on.get(o) == where)]
+
+
+def _on_or_in(f: _Facts) -> str:
+    return "in" if f.kb.get(f.req.destination, {}).get("kind") == "room" else "on"
 
 
 def _inside(f: _Facts) -> tuple[bool, str, str]:
@@ -354,6 +391,46 @@ def _arrived(f: _Facts) -> tuple[bool, str, str]:
     return gap <= f.cond.distance, f"the robot is {gap:.1f} m from {person}", (
         f"the robot within {f.cond.distance:g} m of {person}")
 
+
+def _said(name: str) -> str:
+    return name.replace("_", " ")
+
+
+def _capital(text: str) -> str:
+    return text[:1].upper() + text[1:]
+
+
+def _already_placed(f: _Facts) -> str | None:
+    """Each thing the request means is there already (when another is elsewhere, that one is
+    meant)."""
+    candidates, hits = _put_there(f)
+    if len(hits) < len(candidates):
+        return None
+    return f"The {_said(f.wanted())} is already {_on_or_in(f)} the {_said(f.req.destination)}."
+
+
+def _already_in_room(f: _Facts) -> str:
+    person = next(n for n in (f.req.object, f.req.person)
+                  if f.kb.get(n, {}).get("kind") == "person")
+    who = "You are" if f.is_user(person) else f"{_capital(person_called(person))} is"
+    return f"{who} already in the {_said(f.room())}."
+
+
+def _already_arrived(f: _Facts) -> str:
+    room = f.room()
+    if room:
+        return f"I am already in the {_said(room)}."
+    return "I am already here." if f.is_user(f.req.person) else \
+        f"I am already with {_said(f.req.person)}."
+
+
+ALREADY: dict[str, Callable[[_Facts], str | None]] = {  # what holds already, in words
+    "placed": _already_placed,
+    "door": lambda f: f"The {_said(_named_door(f))} is already {f.cond.state}.",
+    "in_room": _already_in_room,
+    "arrived": _already_arrived,
+    "docked": lambda f: "I am already on my dock.",
+}
 
 CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {
     "in_hand": _in_hand,

@@ -274,6 +274,16 @@ class Run:
             self._enact(stop)
             self._finish("FAILURE", stop.reason)
             return
+        knowledge = self.facts.knowledge
+        holds = goals.already(goals.request(self.query, case, adapted, knowledge), knowledge,
+                              self.robot.world_state())
+        if holds is not None:  # "take the towel to the bathroom" where it hangs: nothing to do
+            for record in records:
+                if isinstance(record.change, ops.Say):
+                    self._enact(record.change)
+            self.dialogue.say(holds)
+            self._finish("SUCCESS", holds)
+            return
         self.case = adapted
         self.task = task = compile_case(adapted, resolve=self.manager.casebase.get,
                                         recovery=self.manager.recovery)

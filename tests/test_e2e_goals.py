@@ -210,3 +210,42 @@ def test_a_thing_put_on_a_high_counter_rests_on_its_top(serve):
     assert outcome.status == "SUCCESS", outcome.reason
     assert world.on["book"] == "counter" and world.rooms["book"] == "kitchen"
     assert world.positions["book"][2] > 0.9  # its centre above the counter's top (0.9 m)
+
+
+def test_a_thing_put_on_a_kind_of_furniture_is_done_on_the_one_chosen(serve):
+    """'put the book on the table' in a house of three tables: the models choose one and the
+    book on it is the goal (it was put there and the run failed: 'book on the table')."""
+    outcome, records, world, _ = serve("put the book on the table")
+    assert outcome.status == "SUCCESS", outcome.reason
+    table = world.on["book"]
+    assert table in {"kitchen_table", "coffee_table", "desk"} and "book" not in world.in_hand
+    assert kinds(records, "verify")[-1]["holds"] is True
+
+
+@pytest.mark.parametrize("command, said", [
+    ("put the book on the shelf", "The book is already on the shelf."),
+    ("close the bedroom door", "The bedroom door is already closed."),
+    ("take the guest to the hallway", "The guest is already in the hallway."),
+    ("go to the dock", "I am already on my dock."),
+])
+def test_what_already_holds_is_said_and_nothing_is_done_or_learnt(serve, command, said):
+    """A goal that is a state the world is in before the robot acts: it says so, moves
+    nothing, and learns no case from it."""
+    outcome, records, world, casebase = serve(command)
+    assert (outcome.status, outcome.reason, outcome.retained) == ("SUCCESS", said, None)
+    assert not kinds(records, "action") and said in [r["text"] for r in kinds(records, "say")]
+    assert world.on.get("book") == "shelf" and world.doors["bedroom_door"] == "closed"
+    assert world.rooms["guest"] == "hallway" and world.docked
+
+
+def test_closing_a_door_that_stands_open_closes_it(pybullet_robot, profiles, fresh):
+    pybullet_robot.reset(seed=1)
+    pybullet_robot.house.pose_door("bedroom_door", 1.0)
+    assert pybullet_robot.world_state().doors["bedroom_door"] == "open"
+    with CaseBase.open(fresh) as casebase:
+        trace = Trace()
+        outcome = Manager(casebase, pybullet_robot, profiles).run(
+            "close the bedroom door", user="young-adult", dialogue=Channel([]), trace=trace)
+    assert outcome.status == "SUCCESS", outcome.reason
+    assert kinds(trace.records, "retrieve")[0]["case"] == "close-bedroom-door"
+    assert pybullet_robot.world_state().doors["bedroom_door"] == "closed"

@@ -118,7 +118,7 @@ def test_near_field_vision_failure_recovers_back_to_step_7(serve):
     ("bring me a cup of tea", "bring-cup-of-tea"),
     ("push the box", "push-box"),
     ("pull the box", "pull-box"),
-    ("close the bedroom door", "close-bedroom-door"),
+    # ("close the bedroom door": shut at the start, nothing to do; test_e2e_goals opens it)
     ("vacuum the bedroom", "vacuum-bedroom"),
     ("take the guest to the living room", "guide-guest-to-living-room"),
     ("wait for a command", "wait-for-command"),

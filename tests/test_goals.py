@@ -205,3 +205,80 @@ def test_going_holds_in_the_named_room_or_near_the_named_person():
     far = replace(here, base=(0.0, -2.0))
     assert check("go", far, person="user").holds is False
     assert check("go", far).holds is False  # nowhere named: nothing to have reached
+
+
+def test_a_kind_it_goes_on_is_the_piece_of_furniture_the_case_puts_it_on():
+    """'put the book on the table' in a house of tables: the models chose the coffee table;
+    the book on it is the goal (it failed as 'book on the table' before)."""
+    from btcbr.rtdl.model import AtomicAction, Case, SubTask
+
+    placing = Case("c", "bring", subtasks=(
+        SubTask("1", "Move_to_location", "coffee_table", "book",
+                actions=(AtomicAction("1.1", "Navigation"),)),
+        SubTask("2", "Place_object", "coffee_table", "book",
+                actions=(AtomicAction("2.1", "PlaceObject"),))))
+    req = goals.request(parse("put the book on the table"), placing, placing, KB)
+    assert (req.destination, req.person) == ("coffee_table", "")
+    on_it = replace(START, rooms={**START.rooms, "book": KB["coffee_table"]["room"]},
+                    on={"book": "coffee_table"})
+    assert goals.verify(req, KB, START, on_it).holds
+    # a word the house has as a name stays that name
+    assert goals.request(parse("put the book on the desk"), placing, placing,
+                         KB).destination == "desk"
+
+
+def already(category, now=START, **asked):
+    return goals.already(goals.Request(category, **asked), KB, now)
+
+
+def test_a_goal_that_is_a_state_may_hold_before_the_robot_acts_and_is_said():
+    desk_room = KB["desk"]["room"]
+    on_desk = replace(START, rooms={**START.rooms, "book": desk_room}, on={"book": "desk"})
+    assert already("bring", on_desk, object="book", destination="desk") == \
+        "The book is already on the desk."
+    assert already("bring", on_desk, object="book", destination=desk_room) == \
+        f"The book is already in the {desk_room.replace('_', ' ')}."
+    assert already("bring", START, object="book", destination="desk") is None
+    assert already("close", object="door", place="bedroom") == \
+        "The bedroom door is already closed."
+    assert already("open", object="door", place="bedroom") is None
+    assert already("guide", object="guest", place="hallway") == \
+        "The guest is already in the hallway."
+    assert already("guide", object="user", place="living_room") == \
+        "You are already in the living room."
+    assert already("guide", object="guest", place="kitchen") is None
+    here = replace(START, base=(3.0, 2.0), base_room="kitchen")
+    assert already("go", here, place="kitchen") == "I am already in the kitchen."
+    assert already("dock", replace(START, docked=True)) == "I am already on my dock."
+    assert already("dock") is None
+
+
+def test_a_user_the_house_calls_by_name_is_you():
+    kb = {**KB, "dad": {**KB["user"]}, "user": {**KB["user"], "alias_of": "dad"}}
+    now = replace(START, rooms={**START.rooms, "dad": "living_room"})
+    assert goals.already(goals.Request("guide", object="dad", place="living_room"), kb,
+                         now) == "You are already in the living room."
+
+
+def test_a_goal_that_is_a_change_never_holds_before_the_robot_acts():
+    """A hand-over, a throw, a push, a vacuumed floor, a sound: only the task makes them,
+    whatever holds now (the coke already in the user's hand was not brought by this run)."""
+    held = replace(START, in_hand={"coke_can": "user"}, inside={"empty_can": "wastebasket"},
+                   coverage={"kitchen": 1.0}, heard=("call",))
+    assert already("bring", held, object="coke", person="user") is None
+    assert already("throw", held, object="can") is None
+    assert already("vacuum", held, place="kitchen") is None
+    assert already("wait", held) is None
+    assert already("push", held, object="box") is None
+    assert already("patrol", held) is None
+
+
+def test_of_several_things_one_elsewhere_is_the_one_meant():
+    """'put the book on the desk' with one book on it and one on the shelf: the other one."""
+    kb = {**KB, "novel": {**KB["book"]}}
+    desk_room = KB["desk"]["room"]
+    now = replace(START, rooms={**START.rooms, "book": desk_room, "novel": "living_room"},
+                  on={"book": "desk", "novel": "shelf"},
+                  positions={**START.positions, "novel": (1.0, 1.0, 0.5)})
+    assert goals.already(goals.Request("bring", object="book", destination="desk"), kb,
+                         now) is None

@@ -35,6 +35,7 @@ from btcbr.cognition.rulebase import (
     spoken,
 )
 from btcbr.cognition.understand import asks_nothing, understand
+from btcbr.core.names import person_called
 from btcbr.dialogue import Question
 
 M = "interaction"
@@ -65,8 +66,7 @@ def listed(words: list[str], last: str = "or") -> str:
 
 def called(person: str) -> str:
     """A person as the robot says them: 'you' (the user), 'grandma', 'the guest'."""
-    who = spoken(person)
-    return "you" if person == "user" else who if who in NAMED else f"the {who}"
+    return "you" if person == "user" else person_called(person)
 
 
 def task_phrase(r) -> str:
@@ -844,9 +844,6 @@ MANY = frozenset({"two", "three", "four", "five", "six", "several", "both", "all
 CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw", "toss",
                       "chuck", "bin", "put", "place", "move", "give", "hand", "lift",
                       "pick"})  # verbs whose next word is a thing carried
-NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
-                   "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
-                   "auntie", "uncle"})  # what people are called by, with no 'the'
 # a command starting so asks about the house, not for a task ("is the door open?")
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
 HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
