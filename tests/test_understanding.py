@@ -47,7 +47,8 @@ def kb():
             "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
             "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
-            "villa": knowledge_of(load_world(here / "data" / "villa.toml"))}
+            "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
+            "apartment": knowledge_of(load_world(here / "data" / "apartment.toml"))}
 
 
 def in_house(kb, house):
@@ -137,6 +138,26 @@ def test_only_what_serves_alike_stands_in_for_what_a_house_lacks():
     assert vocab.serves_alike("wastebasket", "bin")
     assert not vocab.serves_alike("wastebasket", "counter")  # near each other, no stand-in
     assert vocab.is_related("wastebasket", "counter")  # (still close for retrieval)
+
+
+@pytest.mark.parametrize("text, feature, name", [
+    ("put the newspaper on the desk", "destination", "office_desk"),
+    ("bring me the book from the bedroom", "location", "master_bedroom"),
+    ("vacuum the bedroom", "location", "master_bedroom"),
+    ("put the apple on the island", "destination", "kitchen_island"),
+    ("put the towel in the hamper", "destination", "laundry_hamper"),
+    ("put the remote on the stand", "destination", "tv_stand"),
+    ("take mia to the bedroom", "location", "master_bedroom"),
+    ("put the book on the table", "destination", "table"),  # two tables: a kind, chosen later
+    ("vacuum the room", "location", ""),  # great_room, kids_room: 'the room' is no name
+])
+def test_the_last_word_of_one_compound_house_name_is_that_name(kb, text, feature, name):
+    """'the desk' is the office_desk of a house with no other desk; 'the bedroom' its
+    master_bedroom. A shipped word the house does not have gave 'Sorry, there is no desk
+    here.' or a question listing every room."""
+    query = parse(text, in_house(kb, "apartment"))
+    assert getattr(query, feature) == name, query
+    assert parse("put the book on the desk", in_house(kb, "home")).destination == "desk"
 
 
 def test_a_typo_of_a_house_word_is_understood(kb):

@@ -8,7 +8,7 @@ different canonical words are) read it, so the two always agree on what a word m
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from functools import cache, cached_property
 from pathlib import Path
@@ -129,6 +129,8 @@ class Vocabulary:
             if kind == "room" and len(parts) == 2 and parts[1] == "room" and \
                     parts[0] not in self.known and parts[0] not in self.aliases:
                 aliases[parts[0]] = name  # "the laundry" is the laundry room
+        house_phrases += [((head,), (name,)) for head, name in
+                          _heads(knowledge, here, self.slot_of).items()]
         names = {parts for parts, _ in house_phrases} | {(w,) for w in here}
         # a shipped phrase spelling a house name ("lounge" -> living_room) gives way to it
         phrases = house_phrases + [ph for ph in self.phrases if ph[0] not in names]
@@ -154,6 +156,25 @@ class Vocabulary:
 
 _HOUSE_SLOTS = {"room": "rooms", "door": "objects", "furniture": "furniture",
                 "object": "objects", "person": "people"}
+_VAGUE_HEADS = frozenset({"room", "area", "space", "corner", "side"})  # 'the room': which?
+
+
+def _heads(knowledge: Mapping[str, Mapping[str, Any]], here: set[str],
+           slot_of: Callable[[str], list[str]]) -> dict[str, str]:
+    """'the desk' for the office_desk, 'the bedroom' for the master_bedroom, 'the hamper' for
+    the laundry_hamper: the last word of a room's or a piece of furniture's compound name, read
+    as that name (a phrase: before a shipped word), when it is the only name ending so, the
+    house has nothing else by that word (several tables: 'the table' stays a kind) and the word
+    names no other kind of thing ('box' is a container)."""
+    ends: dict[str, list[tuple[str, str]]] = {}
+    for raw, info in knowledge.items():
+        slot = {"room": "rooms", "furniture": "furniture"}.get(str(info.get("kind", "")))
+        parts = raw.lower().split("_")
+        if slot and len(parts) > 1:
+            ends.setdefault(parts[-1], []).append((raw.lower(), slot))
+    return {head: named[0][0] for head, named in ends.items()
+            if len(named) == 1 and len(head) >= 3 and head not in here
+            and head not in _VAGUE_HEADS and set(slot_of(head)) <= {named[0][1]}}
 
 
 @cache
