@@ -242,6 +242,24 @@ def test_an_indirect_request_is_a_task_to_confirm(engine, kb, text, user, settle
     assert not asks and not stops
 
 
+@pytest.mark.parametrize("house, text, guess", [
+    ("apartment", "take me to the kitchen", "the great room"),  # a kitchen_island, a counter
+    ("apartment", "vacuum the living room", "the great room"),  # the sofa, the coffee table
+    ("cabin", "vacuum the living room", "the lounge"),
+    ("annex", "vacuum the living room", ""),  # one shelf makes no living room: which?
+    ("apartment", "vacuum the dining room", ""),
+])
+def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house, text, guess):
+    """An open-plan great room is the kitchen and the living room: the robot asks whether it
+    is meant (it listed every room), and lists them when the furniture says nothing."""
+    got, asks, _, _ = interpret(engine, kb, house, text)
+    assert "location" not in got and len(asks) == 1
+    if guess:
+        assert asks[0].text.endswith(f"did you mean {guess}?"), asks[0].text
+    else:
+        assert "Which do you mean" in asks[0].text, asks[0].text
+
+
 def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):
     got, asks, _, _ = interpret(engine, kb, "home", "vacuum the pantry")
     assert asks[0].text == "There is no pantry here: did you mean the kitchen?"

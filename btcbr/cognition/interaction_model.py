@@ -312,7 +312,8 @@ class InteractionModel(RuleBase):
                     standing_in.append(word)
                     continue
             else:
-                guess, options, feature = self.like(word, self.rooms()), self.rooms(), "location"
+                guess = self.like(word, self.rooms()) or self.room_furnished_as(word)
+                options, feature = self.rooms(), "location"
             refusal = f"there is no {what} in this house"
             if guess:
                 ask = ops.Ask(f"There is no {what} here: did you mean the {spoken(guess)}?",

@@ -6,6 +6,7 @@ react to facts another declared. A rule's body calls `self.adapt(model, rule, ch
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -200,6 +201,19 @@ class RuleBase(LeanEngine):
             return related[0]
         scored = sorted((-fuzz.ratio(word, n), n) for n in names)
         return scored[0][1] if scored and -scored[0][0] >= SPELLED_ALIKE else ""
+
+    def room_furnished_as(self, word: str) -> str:
+        """The room furnished as a `word` is: 'the kitchen' of an open-plan great room with a
+        kitchen_island and a fridge, 'the living room' of one with the sofa (its furniture
+        named for the word, or by a name found near it: synonyms.toml [near]): the room with
+        the most such furniture, two at least (one shelf makes no living room); '' when none
+        has, or two have as many."""
+        knowledge, vocabulary = self.facts_in.knowledge, load_vocabulary()
+        rooms = Counter(str(i.get("room", "")) for n, i in knowledge.items()
+                        if i.get("kind") == "furniture" and (
+                            word in n.split("_") or vocabulary.is_related(word, n)))
+        ranked = [*rooms.most_common(2), ("", 0)]
+        return ranked[0][0] if ranked[0][1] >= 2 and ranked[0][1] > ranked[1][1] else ""
 
     def house_bin(self, word: str = "wastebasket") -> str:
         """The house's bin for `word` (a wastebasket, the trash): of its open containers, one
