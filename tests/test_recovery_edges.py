@@ -62,6 +62,23 @@ def _moved(r, obj):
     return abs(x - home[0]) + abs(y - home[1]) > 0.15
 
 
+def _door_open(r) -> None:
+    r.house.pose_door("bedroom_door", 1.0)
+
+
+def _off_the_dock(r) -> None:
+    """The middle of a room the dock is not in: the robot starts on its dock."""
+    dock = next(f for f in r.world.furniture if f.kind == "dock")
+    away = next(room for room in r.world.rooms if r.world.room_at(*dock.center) != room.name)
+    x0, y0, x1, y1 = away.rect
+    grid = r.planner.grid()
+    r.set_base(*grid.center(*grid.nearest_free((x0 + x1) / 2, (y0 + y1) / 2, 2.0)), 0.0)
+
+
+#: case -> what the world must be first, where the house starts with its goal holding (a goal
+#: that holds before the robot acts is nothing to do)
+SETUP = {"close-bedroom-door": _door_open, "go-to-dock": _off_the_dock}
+
 #: case -> (command, answers, goal in the world)
 CASES = {
     "bring-glass-of-coke": ("Bring me a coke", ("A can of coke is also OK",),
@@ -154,6 +171,7 @@ def test_every_shipped_edge_is_driven_or_says_why_not():
 def test_the_edge_fires_and_the_goal_holds(pybullet_robot, fresh, case_id, step, fault):
     command, answers, goal = CASES[case_id]
     pybullet_robot.reset(seed=1, faults=fault)
+    SETUP.get(case_id, lambda r: None)(pybullet_robot)
     trace = Trace()
     with CaseBase.open(fresh) as casebase:
         outcome = Manager(casebase, pybullet_robot, load_profiles()).run(
