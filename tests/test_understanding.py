@@ -260,6 +260,18 @@ def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house
         assert "Which do you mean" in asks[0].text, asks[0].text
 
 
+@pytest.mark.parametrize("house, text, category", [
+    ("apartment", "find mia", "go"), ("apartment", "look for mia", "go"),
+    ("home", "search for the guest", "go"),
+    ("apartment", "look for the remote", "bring"),  # a thing: offered to be brought
+])
+def test_someone_looked_for_is_gone_to(engine, kb, house, text, category):
+    """'find mia' asked to be taught: a person is found where they are."""
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got.get("category") == category and not stops
+    assert bool(asks) == (category == "bring")  # (bringing it is a guess to confirm)
+
+
 def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):
     got, asks, _, _ = interpret(engine, kb, "home", "vacuum the pantry")
     assert asks[0].text == "There is no pantry here: did you mean the kitchen?"

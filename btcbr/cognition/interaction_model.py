@@ -229,6 +229,20 @@ class InteractionModel(RuleBase):
         self.modify(r, category="bring")
         self.declare(Guessed(need="find", word="find"))
 
+    @Rule(Phase(name="request"), AS.r << Request(category="find", object="", location=""),
+          salience=77)
+    def find_someone(self, r):
+        """'find mia', 'look for grandma': the robot goes to them (a person is found where
+        they are; it asked to be taught)."""
+        query = self.facts_in.query
+        person = query.user if query else ""
+        if self.facts_in.knowledge.get(person, NOTHING).get("kind") != "person" \
+                or person == "user":
+            return
+        self.adapt(M, "FindSomeone", ops.SetQuery("category", "go"),
+                   f"the user looks for {called(person)}: the robot goes to them")
+        self.modify(r, category="go")
+
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
                                                  destination=MATCH.where & P(bool)),
           salience=76)
