@@ -60,7 +60,8 @@ class Policy:
     attempts: int
     learn: bool = False  # keep its steps in the executed case (a standing state of the house)
     object: str = ""  # SHOBJECT of its steps (a template, e.g. "{blocker}"); "" the step's own
-    best_effort: bool = False  # a step of it that cannot be done is skipped (a better view)
+    best_effort: frozenset[str] = frozenset()  # the actions of its steps that are skipped
+    #   when they cannot be done (a move for a better view, backing off after a pull)
 
     def matches(self, action: str, reason: str, cause: str) -> bool:
         return (action in self.actions and reason in self.reasons
@@ -157,9 +158,8 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
             raise bad(f"{label}: unknown key '{sorted(unknown)[0]}'",
                       "use name, doc, actions, reasons, causes, steps, attempts, learn, object, "
                       "best_effort")
-        for flag in ("learn", "best_effort"):
-            if not isinstance(row.get(flag, False), bool):
-                raise bad(f"{label}: {flag} = {row[flag]!r}", f"write {flag} = true or false")
+        if not isinstance(row.get("learn", False), bool):
+            raise bad(f"{label}: learn = {row['learn']!r}", "write learn = true or false")
         for key in ("actions", "reasons", "causes"):
             if not isinstance(row.get(key, []), list):
                 raise bad(f"{label}: {key} must be a list", f"write {key} = [\"...\"]")
@@ -192,13 +192,21 @@ def parse(raw: Mapping[str, Any], where: str = "recovery data") -> Repertoire:
                 if wrong:
                     raise bad(f"{label}: {action}: {wrong}", "fix the VALUE")
             steps.append((action, value))
+        best_effort = row.get("best_effort", False)
+        if best_effort is True:
+            best_effort = [a for a, _ in steps]
+        if best_effort is False:
+            best_effort = []
+        if not isinstance(best_effort, list) or not set(best_effort) <= {a for a, _ in steps}:
+            raise bad(f"{label}: best_effort = {row['best_effort']!r}",
+                      "write best_effort = true (every step) or a list of its steps' actions")
         attempts = row.get("attempts", 1)
         if not isinstance(attempts, int) or isinstance(attempts, bool) or attempts < 1:
             raise bad(f"{label}: attempts = {attempts!r}", "give a whole number >= 1")
         policies.append(Policy(name, str(row.get("doc", "")), frozenset(row.get("actions", [])),
                                frozenset(row.get("reasons", [])),
                                frozenset(row.get("causes", [])), tuple(steps), attempts,
-                               row.get("learn", False), obj, row.get("best_effort", False)))
+                               row.get("learn", False), obj, frozenset(best_effort)))
     return Repertoire(tuple(policies), limits)
 
 

@@ -46,6 +46,8 @@ def test_the_shipped_repertoire_loads_and_names_only_taxonomy_actions():
     ({"policy": [{"name": "x", "steps": [["Wait", "soon"]]}]}, "is not a number"),
     ({"limits": {"step_attempts": -1}}, "is not a number >= 0"),
     ({"policy": [{"name": "x"}, {"name": "x"}]}, "own name"),
+    ({"policy": [{"name": "x", "steps": [["Wait", "1"]], "best_effort": ["GoBackward"]}]},
+     "best_effort = ['GoBackward']"),
 ])
 def test_a_bad_recovery_file_is_refused_in_one_line(raw, says):
     with pytest.raises(RecoveryDataError) as error:
@@ -116,6 +118,34 @@ def test_a_best_effort_move_that_cannot_be_made_is_skipped_and_the_look_runs_aga
     assert task.status is Status.SUCCESS
     assert [e.policy for e in events] == ["look_again", "look_again", "back_off"]
     assert reg.order[-5:] == ["1.1", "1.1/back_off.1", "1.1/back_off.2", "1.1/back_off.3", "1.1"]
+
+
+def test_only_the_best_effort_steps_of_a_policy_are_skipped():
+    """move_blocker: backing off after the pull may meet the sofa (the box is moved: plan from
+    here); a pull that cannot be made is the policy failing, and the next one tries."""
+    policy = next(p for p in default().policies if p.name == "move_blocker")
+    assert policy.best_effort == {"GoBackward"}
+    everything = parse({"policy": [{"name": "x", "steps": [["Wait", "1"], ["GoLeft", "0.2"]],
+                                    "best_effort": True}]}).policies[0]
+    assert everything.best_effort == {"Wait", "GoLeft"}
+    assert parse({"policy": [{"name": "x", "steps": [["Wait", "1"]]}]}).policies[0] \
+        .best_effort == frozenset()
+    reg = ScriptedRegistry(failures={"1.1": ["no_path:obstacle:box"],
+                                     "1.1/move_blocker.6": ["path_blocked:obstacle:sofa"] * 3})
+    task = compile_case(move(), reg)
+    events = []
+    task.listeners.append(events.append)
+    run(task)
+    assert task.status is Status.SUCCESS
+    assert [e.policy for e in events] == ["move_blocker"]
+    assert reg.order[-3:] == ["1.1/move_blocker.6", "1.1", "1.2"]
+    reg = ScriptedRegistry(failures={"1.1": ["no_path:obstacle:box"] * 2,
+                                     "1.1/move_blocker.5": ["path_blocked:obstacle:sofa"]})
+    task = compile_case(move(), reg)
+    events = []
+    task.listeners.append(events.append)
+    run(task)
+    assert [getattr(e, "policy", "") for e in events][:2] == ["move_blocker", "move_blocker_left"]
 
 
 def test_a_best_effort_way_that_cannot_be_planned_is_not_driven():

@@ -39,7 +39,7 @@ compiler wraps in a `DefaultRecovery` becomes
                                counter is spent, or a policy before it already succeeded
           Sequence <policy>    _onSuccess: recover := armed (so the retry runs the step again)
 
-A `best_effort` policy's steps are each under a ForceSuccess (a move that cannot be made is
+A policy's `best_effort` steps are each under a ForceSuccess (a move that cannot be made is
 skipped). A policy that fails lets the next one try; when none is left the Fallback fails with
 the count at 0 and the retry gives up at once, with the step's own failed_step/failure_reason.
 Each leaf says what it blames in its output port `cause="{failure_cause}"` (door, person,
@@ -413,10 +413,9 @@ class _Writer:
             if isinstance(node, RecoveryRetry):
                 attrib["num_attempts"] = "{" + self.counter_of[id(node)] + "}"
             el = etree.Element(tag, name=_own(node.name), **attrib)
-            best_effort = isinstance(node, RecoveryHandler) and node.policy.best_effort
-            for child in node.children:  # a best-effort policy's step that fails is skipped
+            for child in node.children:  # a best-effort step of a policy that fails is skipped
                 parent = etree.SubElement(el, "ForceSuccess", name="best effort") \
-                    if best_effort else el
+                    if isinstance(node, RecoveryHandler) and node.skips(child) else el
                 parent.append(self.element(child))
         for attribute, parts in self.scripts.get(id(node), {}).items():
             el.set(attribute, "; ".join(parts))

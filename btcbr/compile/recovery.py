@@ -146,8 +146,8 @@ class RecoveryHandler(light.Sequence):
     it that fails for no cause in the world is tried again in place, at most `retries` times
     (a recovery's own steps meet the same transient faults); one stopped by something the
     robot perceived (a wall behind it, a shut door) is not: the same move meets the same wall.
-    Then the recovery counts as failed — unless the policy is `best_effort`, whose steps only
-    make a better view: the failed step is skipped and the rest run."""
+    Then the recovery counts as failed — unless the step is one of the policy's `best_effort`
+    ones (a move for a better view, backing off after a pull): it is skipped, the rest run."""
 
     def __init__(self, name: str, policy: Policy, children: list[behaviour.Behaviour],
                  retries: int = 0) -> None:
@@ -170,8 +170,12 @@ class RecoveryHandler(light.Sequence):
             self.retried[index] = self.retried.get(index, 0) + 1
             failed.stop(INVALID)
             self.status = RUNNING  # resumes at the failed step (a memory Sequence)
-        elif self.policy.best_effort:
+        elif self.skips(failed):
             self.status = self._skip(failed, index)
+
+    def skips(self, child: behaviour.Behaviour) -> bool:
+        """Whether this step of the policy is skipped when it cannot be done (best effort)."""
+        return _action_of(child) in self.policy.best_effort
 
     def _skip(self, failed: behaviour.Behaviour, index: int) -> Status:
         """Go on after `failed` (a best-effort step, child `index`): RUNNING at the next step,
