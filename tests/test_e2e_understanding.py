@@ -33,7 +33,9 @@ HOUSES = {"home": WORLDS / "home.toml", "flat": WORLDS / "flat.toml",
           "cabin": Path(__file__).parent / "data" / "cabin.toml",
           "flatshare": Path(__file__).parent / "data" / "flatshare.toml",
           "townhouse": Path(__file__).parent / "data" / "townhouse.toml",
-          "villa": Path(__file__).parent / "data" / "villa.toml"}
+          "villa": Path(__file__).parent / "data" / "villa.toml",
+          "apartment": Path(__file__).parent / "data" / "apartment.toml",
+          "studio": Path(__file__).parent / "data" / "studio.toml"}
 COVERED = 0.5  # coverage from which a room counts as vacuumed (the bed fills half the bedroom)
 
 
@@ -303,6 +305,18 @@ ROWS = [
      thrown("crisp_packet", "waste_bin")),
     ("townhouse", "guide grandma to the bathroom", (), "young-adult",  # a small room: the
      guided("grandma", "bathroom")),  # robot makes way past its door, she walks in
+    # apartment: its names are compounds ('the desk' is the office_desk)
+    ("apartment", "put the newspaper on the desk", (), "young-adult",
+     put_on("newspaper", "office_desk")),
+    ("apartment", "put the towel in the hamper", (), "young-adult",
+     thrown("towel", "laundry_hamper")),
+    ("apartment", "take mia to the bedroom", (), "young-adult", guided("mia", "master_bedroom")),
+    ("apartment", "take the teddy to the kids room", (), "young-adult",  # it lies there
+     nothing_done),
+    # studio: one room for everything, and no dock to go back to after vacuuming
+    ("studio", "vacuum the studio", (), "young-adult", vacuumed("studio")),
+    ("studio", "throw away the wrapper", (), "young-adult", thrown("wrapper", "bin")),
+    ("studio", "take the book to alex", (), "young-adult", handed_to("book", "alex")),
 ]
 
 

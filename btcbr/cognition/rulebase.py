@@ -211,7 +211,8 @@ class RuleBase(LeanEngine):
         knowledge, vocabulary = self.facts_in.knowledge, load_vocabulary()
         rooms = Counter(str(i.get("room", "")) for n, i in knowledge.items()
                         if i.get("kind") == "furniture" and (
-                            word in n.split("_") or vocabulary.is_related(word, n)))
+                            any(part.startswith(word) for part in n.split("_"))  # kitchenette
+                            or vocabulary.is_related(word, n)))
         ranked = [*rooms.most_common(2), ("", 0)]
         return ranked[0][0] if ranked[0][1] >= 2 and ranked[0][1] > ranked[1][1] else ""
 

@@ -220,6 +220,14 @@ class TaskModel(RuleBase):
                 self.adapt(M, "FitFurnitureToHouse", ops.RetargetObject(name, new),
                            f"this house has no {name.replace('_', ' ')}: the "
                            f"{new.replace('_', ' ')} serves alike")
+                continue
+            docking = [st for st in self.case.subtasks if st.target == name]
+            if cat != "dock" and all(st.name == "Dock" for st in docking) and not any(
+                    i.get("type") == name for i in knowledge.values()):
+                for st in docking:  # (vacuum-bedroom's way back: it failed after the floor)
+                    self.adapt(M, "FitFurnitureToHouse", ops.RemoveSubTask(st.id),
+                               f"this house has no {spoken(name)}: the robot stays where the "
+                               f"task ends")
 
     @Rule(Phase(name="plan"), AS.case << CaseFeatures(category=P(lambda c: c in FETCHED),
                                                       object=MATCH.obj, location=MATCH.loc),
