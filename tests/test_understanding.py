@@ -160,6 +160,27 @@ def test_the_last_word_of_one_compound_house_name_is_that_name(kb, text, feature
     assert parse("put the book on the desk", in_house(kb, "home")).destination == "desk"
 
 
+def test_whose_thing_it_is_names_no_receiver(kb):
+    """'put mia's teddy in the toy box': mia owns the teddy; the toy box is where it goes (it
+    was read as where the teddy lay, and the teddy brought to the user)."""
+    query = parse("put mia's teddy in the toy box", in_house(kb, "apartment"))
+    assert (query.object, query.destination, query.location) == ("teddy", "toy_box", "")
+    query = parse("bring the guest's book to the kitchen", in_house(kb, "home"))
+    assert (query.object, query.destination) == ("book", "kitchen")
+    assert parse("it's late, bring me the book", in_house(kb, "home")).object == "book"
+
+
+@pytest.mark.parametrize("house, drinks", [
+    ("apartment", "the juice or the tea"),  # the juice is cold, in its bottle
+    ("townhouse", "the soda or the water"),
+])
+def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
+    """'bring me a drink' offered only what is liquid or hot: the house's juice and soda were
+    not drinks ('tea is the only drink here')."""
+    _, asks, _, _ = interpret(engine, kb, house, "bring me a drink")
+    assert asks and asks[0].text == f"Which drink would you like: {drinks}?"
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

@@ -46,8 +46,8 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     vocab = vocabulary or load_vocabulary()
     schema = schema or load_schema()
     tokens, time = _take_time(words_of(text), vocab)
-    tokens = _rewrite_phrases(_thrown_by_putting([_spelled(t, vocab, schema) for t in tokens],
-                                                 vocab), vocab)
+    tokens = _rewrite_phrases(_thrown_by_putting(_owners_dropped(
+        [_spelled(t, vocab, schema) for t in tokens], vocab), vocab), vocab)
     tokens, then = _first_task(tokens, vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
@@ -78,6 +78,19 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     if then:
         query = replace(query, then=then)
     return replace(query, absent=tuple(absent)) if absent else query
+
+
+def _owners_dropped(tokens: list[str], vocab: Vocabulary) -> list[str]:
+    """The tokens without a person whose thing follows ("put mia's teddy in the toy box":
+    mia named no receiver, and the toy box became where the teddy was)."""
+    out: list[str] = []
+    for i, token in enumerate(tokens):
+        if token == "s" and out and out[-1] == tokens[i - 1] and \
+                "people" in vocab.slot_of(_canonical(out[-1], vocab) or ""):
+            out.pop()
+            continue
+        out.append(token)
+    return out
 
 
 _THEN = frozenset({"and", "then", "afterwards", "after", "next"})  # may start a second task

@@ -29,8 +29,8 @@ from btcbr.cognition.rulebase import (
     HANDLING,
     MAX_ASKS,
     NOTHING,
-    SPILLABLE,
     RuleBase,
+    is_drink,
     served,
     spoken,
 )
@@ -623,8 +623,7 @@ class InteractionModel(RuleBase):
         house: its only drink, or the user says which of its drinks (not 'the cup or the
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
-        drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
-                         and i.get("state") in SPILLABLE})
+        drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
         if not drinks:
             if knowledge:  # (no house known: the cases decide)
                 reason = "the house has nothing to drink that I know of"

@@ -26,6 +26,14 @@ MODELS = ("task", "interaction", "needs", "user")
 # Commonsense vocabulary the rules share.
 OPEN_CONTAINERS = frozenset({"glass", "cup", "mug", "bowl", "plate", "jug"})
 SPILLABLE = frozenset({"liquid", "hot"})
+
+
+def is_drink(info: Mapping[str, Any]) -> bool:
+    """Whether a thing of the house is something to drink: liquid or hot, or of a drink's kind
+    (synonyms.toml [related] drinks: the cold juice in its bottle)."""
+    return info.get("kind") == "object" and (
+        info.get("state") in SPILLABLE
+        or load_vocabulary().serves_alike(str(info.get("type", "")), "drink"))
 GRASP_ACTIONS = ("GraspCylinder", "GraspBox", "Grasp")
 GRASP_FOR_SHAPE = {"cylinder": "GraspCylinder", "box": "GraspBox"}  # else the generic Grasp
 GRIPPERS_NEEDED = {"cylinder": 2, "box": 2, "pinch": 2, "sphere": 2}
