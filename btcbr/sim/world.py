@@ -582,7 +582,8 @@ def load_world(path: str | Path | None = None) -> World:
             f = by_furniture[on]
             x0, y0, x1, y1 = f.rect
             if not (x0 <= at[0] <= x1 and y0 <= at[1] <= y1):
-                raise ctx.fail(f"{where}: at = {list(at)} is not over '{on}' {list(f.rect)}",
+                raise ctx.fail(f"{where}: at = {list(at)} is not over '{on}' "
+                               f"[{', '.join(f'{v:g}' for v in f.rect)}]",
                                "put the object inside the furniture's footprint", t, "at")
             base = 0.03 if f.open_top else f.top
         fill = ctx.num(t, "fill", where, 0.0, lo=0.0, hi=1.0)
@@ -664,6 +665,11 @@ def load_world(path: str | Path | None = None) -> World:
             raise ctx.fail(f"[robot] start: [{start[0]:g}, {start[1]:g}] is inside '{f.name}'",
                            "start the robot on free floor (or on a floor = true dock)", robot,
                            "start")
+    for w in walls:  # (on a room's edge, but for a doorway)
+        x0, y0, x1, y1 = w.rect
+        if x0 < start[0] < x1 and y0 < start[1] < y1:
+            raise ctx.fail(f"[robot] start: [{start[0]:g}, {start[1]:g}] is inside a wall",
+                           "start the robot on free floor inside a room", robot, "start")
     battery = ctx.num(robot, "battery", "[robot]", 1.0, lo=0.0, hi=1.0)
 
     return World(
