@@ -89,7 +89,8 @@ def test_second_house_fetch(tmp_path):
      "[robot]\nstart = [4, 1, 0]", "is inside a wall"),  # on the line between two rooms
     ("[[room]]\nname = 'a'\nrect = [0, 0, 4, 4]\n[robot]\nstart = [1, 1, 0]\n[[furniture]]\n"
      "name = 't'\nkind = 'table'\ncenter = [3, 3]\nsize = [0.6, 0.6, 0.7]\n[[object]]\n"
-     "name = 'o'\nsize = [0.1, 0.1, 0.1]\nat = [1, 1]\non = 't'", "not over 't' [2.7, 2.7, 3.3, 3.3]"),
+     "name = 'o'\nsize = [0.1, 0.1, 0.1]\nat = [1, 1]\non = 't'",
+     "not over 't' [2.7, 2.7, 3.3, 3.3]"),
 ])
 def test_bad_world_files_say_what_to_fix(tmp_path, text, says):
     path = tmp_path / "bad.toml"
