@@ -156,6 +156,9 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert (book.category, book.object, book.user, book.unknown) == ("bring", "book", "guest", ())
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
     assert parse("take to the kitchen").destination == ""
+    for text in ("take this to the guest", "take it to the guest"):  # a thing at hand, for
+        this = parse(text)  # them (it guided the guest)
+        assert (this.category, this.object, this.user) == ("bring", "", "guest"), text
 
 
 @pytest.mark.parametrize("text, then, location", [

@@ -80,6 +80,15 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     return replace(query, absent=tuple(absent)) if absent else query
 
 
+_THIS = frozenset({"this", "that", "it", "these", "those"})  # a thing at hand, unnamed
+
+
+def _takes_a_thing(text: str) -> bool:
+    """'take this to mia', 'take it to the guest': a verb of taking before a word for a thing."""
+    words = words_of(text)
+    return any(a in _TAKING and b in _THIS for a, b in zip(words, words[1:], strict=False))
+
+
 def _owners_dropped(tokens: list[str], vocab: Vocabulary) -> list[str]:
     """The tokens without a person whose thing follows ("put mia's teddy in the toy box":
     mia named no receiver, and the toy box became where the teddy was)."""
@@ -391,7 +400,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         by_taking = True
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)
-        if slot["object"]:
+        if slot["object"] or _takes_a_thing(text):  # ("take this to mia": not guiding her)
             slot["category"] = "bring"
         else:
             slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
