@@ -3,6 +3,7 @@
 import pytest
 
 from btcbr.casebase import Query, parse
+from btcbr.casebase.vocabulary import load_vocabulary
 
 
 def features(q: Query) -> tuple:
@@ -156,9 +157,12 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert (book.category, book.object, book.user, book.unknown) == ("bring", "book", "guest", ())
     assert parse("move to the kitchen").category == ""  # no thing to take: not a delivery
     assert parse("take to the kitchen").destination == ""
-    for text in ("take this to the guest", "take it to the guest"):  # a thing at hand, for
-        this = parse(text)  # them (it guided the guest)
-        assert (this.category, this.object, this.user) == ("bring", "", "guest"), text
+    house = load_vocabulary().for_house({"mia": {"kind": "person", "type": "person"},
+                                         "den": {"kind": "room", "type": "room"}})
+    for text in ("take this to mia", "take it to mia"):  # a thing at hand, for her (it
+        this = parse(text, house)  # guided her)
+        assert (this.category, this.object, this.user) == ("bring", "", "mia"), text
+    assert parse("take mia to the den", house).category == "guide"
 
 
 @pytest.mark.parametrize("text, then, location", [
