@@ -284,6 +284,19 @@ def test_battery_low_with_a_dock_already_planned_inserts_nothing():
     assert "DockWhenLow" not in rules(records)
 
 
+def test_battery_low_in_a_house_without_a_dock_says_so_and_docks_nowhere():
+    """A Dock inserted where there is none failed the task after it was done."""
+    can = fig2_case().with_changes(container="can")
+    knowledge = {"kitchen": {"kind": "room", "type": "room", "room": "kitchen"},
+                 "user": {"kind": "person", "type": "person", "room": "kitchen"},
+                 "coke_can": {"kind": "object", "type": "coke", "container": "can",
+                              "state": "liquid", "room": "kitchen"}}
+    case, records = plan(case=can, capabilities=Capabilities(battery=0.25), knowledge=knowledge)
+    assert "Dock" not in [st.name for st in case.subtasks]
+    said = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert "My battery is at 25%, and there is no dock here to charge on." in said
+
+
 def test_forbidden_zone_from_the_profile_or_the_case():
     profile = {**facts().profile, "forbidden": ("living_room",)}
     _, records = plan(profile=profile)

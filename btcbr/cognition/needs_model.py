@@ -331,6 +331,12 @@ class NeedsModel(RuleBase):
           NOT(SubTaskFact(name="Dock")), salience=-5)
     def battery_low_dock_after(self, b):
         assert self.case is not None
+        knowledge = self.facts_in.knowledge
+        if knowledge and not any(i.get("type") == "dock" for i in knowledge.values()):
+            reason = f"the battery is at {b:.0%} and this house has no dock to charge on"
+            self.adapt(M, "DockWhenLow", ops.Say(
+                f"My battery is at {b:.0%}, and there is no dock here to charge on."), reason)
+            return  # (the Dock it inserted failed the task once it was done)
         dock = SubTask("0", "Dock", target="dock", actions=(AtomicAction("0.1", "Dock", ""),))
         after = self.case.subtasks[-1].id if self.case.subtasks else None
         self.adapt(M, "DockWhenLow", ops.InsertSubTask(dock, after=after),
