@@ -47,7 +47,8 @@ def kb():
             "annex": knowledge_of(load_world(here / "data" / "annex.toml")),
             "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
-            "villa": knowledge_of(load_world(here / "data" / "villa.toml"))}
+            "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
+            "apartment": knowledge_of(load_world(here / "data" / "apartment.toml"))}
 
 
 def in_house(kb, house):
@@ -139,6 +140,47 @@ def test_only_what_serves_alike_stands_in_for_what_a_house_lacks():
     assert vocab.is_related("wastebasket", "counter")  # (still close for retrieval)
 
 
+@pytest.mark.parametrize("text, feature, name", [
+    ("put the newspaper on the desk", "destination", "office_desk"),
+    ("bring me the book from the bedroom", "location", "master_bedroom"),
+    ("vacuum the bedroom", "location", "master_bedroom"),
+    ("put the apple on the island", "destination", "kitchen_island"),
+    ("put the towel in the hamper", "destination", "laundry_hamper"),
+    ("put the remote on the stand", "destination", "tv_stand"),
+    ("take mia to the bedroom", "location", "master_bedroom"),
+    ("put the book on the table", "destination", "table"),  # two tables: a kind, chosen later
+    ("vacuum the room", "location", ""),  # great_room, kids_room: 'the room' is no name
+])
+def test_the_last_word_of_one_compound_house_name_is_that_name(kb, text, feature, name):
+    """'the desk' is the office_desk of a house with no other desk; 'the bedroom' its
+    master_bedroom. A shipped word the house does not have gave 'Sorry, there is no desk
+    here.' or a question listing every room."""
+    query = parse(text, in_house(kb, "apartment"))
+    assert getattr(query, feature) == name, query
+    assert parse("put the book on the desk", in_house(kb, "home")).destination == "desk"
+
+
+def test_whose_thing_it_is_names_no_receiver(kb):
+    """'put mia's teddy in the toy box': mia owns the teddy; the toy box is where it goes (it
+    was read as where the teddy lay, and the teddy brought to the user)."""
+    query = parse("put mia's teddy in the toy box", in_house(kb, "apartment"))
+    assert (query.object, query.destination, query.location) == ("teddy", "toy_box", "")
+    query = parse("bring the guest's book to the kitchen", in_house(kb, "home"))
+    assert (query.object, query.destination) == ("book", "kitchen")
+    assert parse("it's late, bring me the book", in_house(kb, "home")).object == "book"
+
+
+@pytest.mark.parametrize("house, drinks", [
+    ("apartment", "the juice or the tea"),  # the juice is cold, in its bottle
+    ("townhouse", "the soda or the water"),
+])
+def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
+    """'bring me a drink' offered only what is liquid or hot: the house's juice and soda were
+    not drinks ('tea is the only drink here')."""
+    _, asks, _, _ = interpret(engine, kb, house, "bring me a drink")
+    assert asks and asks[0].text == f"Which drink would you like: {drinks}?"
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"
@@ -219,6 +261,36 @@ def test_an_indirect_request_is_a_task_to_confirm(engine, kb, text, user, settle
     assert stops and not asks  # "no": the robot does nothing
     _, asks, stops, _ = interpret(engine, kb, "home", text, user, confirm="yes")
     assert not asks and not stops
+
+
+@pytest.mark.parametrize("house, text, guess", [
+    ("apartment", "take me to the kitchen", "the great room"),  # a kitchen_island, a counter
+    ("apartment", "vacuum the living room", "the great room"),  # the sofa, the coffee table
+    ("cabin", "vacuum the living room", "the lounge"),
+    ("annex", "vacuum the living room", ""),  # one shelf makes no living room: which?
+    ("apartment", "vacuum the dining room", ""),
+])
+def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house, text, guess):
+    """An open-plan great room is the kitchen and the living room: the robot asks whether it
+    is meant (it listed every room), and lists them when the furniture says nothing."""
+    got, asks, _, _ = interpret(engine, kb, house, text)
+    assert "location" not in got and len(asks) == 1
+    if guess:
+        assert asks[0].text.endswith(f"did you mean {guess}?"), asks[0].text
+    else:
+        assert "Which do you mean" in asks[0].text, asks[0].text
+
+
+@pytest.mark.parametrize("house, text, category", [
+    ("apartment", "find mia", "go"), ("apartment", "look for mia", "go"),
+    ("home", "search for the guest", "go"),
+    ("apartment", "look for the remote", "bring"),  # a thing: offered to be brought
+])
+def test_someone_looked_for_is_gone_to(engine, kb, house, text, category):
+    """'find mia' asked to be taught: a person is found where they are."""
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got.get("category") == category and not stops
+    assert bool(asks) == (category == "bring")  # (bringing it is a guess to confirm)
 
 
 def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):
