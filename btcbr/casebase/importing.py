@@ -84,19 +84,21 @@ def check_chunk(job: tuple[int, Sequence[str]]) -> _Checked:
     return done
 
 
-def _read(paths: Sequence[str], start: int) -> Iterator[list[tuple[int, tuple[bytes, str]
-                                                                    | RtdlError]]]:
+_Read = tuple[bytes, str] | RtdlError  # a file's bytes and name, or why it was not read
+
+
+def _read(paths: Sequence[str], start: int) -> Iterator[list[tuple[int, _Read]]]:
     """The files numbered from `start`, read: (number, (bytes, name) or why not), in groups of
     at most `READ_AHEAD` bytes (a chunk of large files is not held at once)."""
-    group: list[tuple[int, tuple[bytes, str] | RtdlError]] = []
+    group: list[tuple[int, _Read]] = []
     size = 0
     for number, path in enumerate(paths, start):
+        read: _Read
         try:
-            read: tuple[bytes, str] | RtdlError = read_document(path)
+            read = read_document(path)
+            size += len(read[0])
         except RtdlError as error:
             read = error
-        else:
-            size += len(read[0])
         group.append((number, read))
         if size >= READ_AHEAD:
             yield group
