@@ -173,15 +173,13 @@ def verify(req: Request, knowledge: Knowledge, before: WorldState,
 
 def already(req: Request, knowledge: Knowledge, now: WorldState) -> str | None:
     """What the robot says when the request holds before it acts ("The towel is already in the
-    bathroom."): its goal is a state - where a thing is, a door, a person's room, the robot's
-    own place - that the world is in now. None when it is not, and when the goal is a change
-    (a hand-over, a throw, a push, a floor vacuumed, a sound heard): only the task makes it."""
+    bathroom.", "You already have the remote."): its goal is a state - where a thing is, in
+    whose hand, a door, a person's room, the robot's own place - that the world is in now.
+    None when it is not, and when the goal is a change (a throw, a push, a floor vacuumed, a
+    sound heard): only the task makes it."""
     cond = _condition_of(req)
     say = ALREADY.get(cond.check) if cond is not None else None
-    if cond is None or say is None:
-        return None
-    f = _Facts(req, cond, knowledge, now, now)
-    return say(f) if CHECKS[cond.check](f)[0] else None
+    return None if cond is None or say is None else say(_Facts(req, cond, knowledge, now, now))
 
 
 def _condition_of(req: Request) -> Condition | None:
@@ -404,20 +402,34 @@ def _already_placed(f: _Facts) -> str | None:
     """Each thing the request means is there already (when another is elsewhere, that one is
     meant)."""
     candidates, hits = _put_there(f)
-    if len(hits) < len(candidates):
+    if not hits or len(hits) < len(candidates):
         return None
     return f"The {_said(f.wanted())} is already {_on_or_in(f)} the {_said(f.req.destination)}."
 
 
-def _already_in_room(f: _Facts) -> str:
+def _already_in_hand(f: _Facts) -> str | None:
+    """The person it is for holds one already ('bring me the remote' twice)."""
+    person = f.req.person
+    if not person or not any(p == person and f.matches(o) for o, p in f.after.in_hand.items()):
+        return None
+    who = "You already have" if f.is_user(person) else \
+        f"{_capital(person_called(person))} already has"
+    return f"{who} the {_said(f.wanted())}."
+
+
+def _already_in_room(f: _Facts) -> str | None:
+    if not _in_room(f)[0]:
+        return None
     person = next(n for n in (f.req.object, f.req.person)
                   if f.kb.get(n, {}).get("kind") == "person")
     who = "You are" if f.is_user(person) else f"{_capital(person_called(person))} is"
     return f"{who} already in the {_said(f.room())}."
 
 
-def _already_arrived(f: _Facts) -> str:
+def _already_arrived(f: _Facts) -> str | None:
     room = f.room()
+    if not _arrived(f)[0]:
+        return None
     if room:
         return f"I am already in the {_said(room)}."
     return "I am already here." if f.is_user(f.req.person) else \
@@ -426,10 +438,12 @@ def _already_arrived(f: _Facts) -> str:
 
 ALREADY: dict[str, Callable[[_Facts], str | None]] = {  # what holds already, in words
     "placed": _already_placed,
-    "door": lambda f: f"The {_said(_named_door(f))} is already {f.cond.state}.",
+    "in_hand": _already_in_hand,
+    "door": lambda f: f"The {_said(_named_door(f))} is already {f.cond.state}."
+    if _door(f)[0] else None,
     "in_room": _already_in_room,
     "arrived": _already_arrived,
-    "docked": lambda f: "I am already on my dock.",
+    "docked": lambda f: "I am already on my dock." if f.after.docked else None,
 }
 
 CHECKS: dict[str, Callable[[_Facts], tuple[bool, str, str]]] = {

@@ -249,3 +249,26 @@ def test_closing_a_door_that_stands_open_closes_it(pybullet_robot, profiles, fre
     assert outcome.status == "SUCCESS", outcome.reason
     assert kinds(trace.records, "retrieve")[0]["case"] == "close-bedroom-door"
     assert pybullet_robot.world_state().doors["bedroom_door"] == "closed"
+
+
+def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, fresh):
+    """The house as the last command left it: the book in the user's hand is theirs already
+    ('bring me the book' again took it from them and handed it back: a failure), and is taken
+    from their hand to be put on the desk (it stayed 'in their hand' on the desk)."""
+    pybullet_robot.reset(seed=1)
+    with CaseBase.open(fresh) as casebase:
+        manager = Manager(casebase, pybullet_robot, profiles)
+
+        def serve_next(command):
+            trace = Trace()
+            outcome = manager.run(command, user="young-adult", dialogue=Channel([]), trace=trace)
+            return outcome, trace.records, pybullet_robot.world_state()
+
+        outcome, _, world = serve_next("bring me the book")
+        assert outcome.status == "SUCCESS" and world.in_hand == {"book": "user"}
+        outcome, records, world = serve_next("bring me the book")
+        assert (outcome.status, outcome.reason) == ("SUCCESS", "You already have the book.")
+        assert not kinds(records, "action") and world.in_hand == {"book": "user"}
+        outcome, _, world = serve_next("put the book on the desk")
+        assert outcome.status == "SUCCESS", outcome.reason
+        assert world.on.get("book") == "desk" and world.in_hand == {} and world.held is None

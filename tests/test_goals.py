@@ -260,12 +260,25 @@ def test_a_user_the_house_calls_by_name_is_you():
                          now) == "You are already in the living room."
 
 
+def test_a_thing_already_in_the_hand_it_is_for_is_said():
+    """'bring me the remote' twice: the robot took it from the user's hand and handed it back,
+    and the run failed ('handed nothing over')."""
+    held = replace(START, in_hand={"coke_can": "user"})
+    assert already("bring", held, object="coke", person="user") == \
+        "You already have the coke."
+    assert already("bring", held, object="coke", person="guest") is None
+    assert already("bring", held, object="book", person="user") is None
+    assert already("bring", START, object="coke", person="user") is None
+    guest = replace(START, in_hand={"book": "guest"})
+    assert already("bring", guest, object="book", person="guest") == \
+        "The guest already has the book."
+
+
 def test_a_goal_that_is_a_change_never_holds_before_the_robot_acts():
-    """A hand-over, a throw, a push, a vacuumed floor, a sound: only the task makes them,
-    whatever holds now (the coke already in the user's hand was not brought by this run)."""
+    """A throw, a push, a vacuumed floor, a sound: only the task makes them, whatever holds
+    now (the can in the wastebasket was not thrown by this run)."""
     held = replace(START, in_hand={"coke_can": "user"}, inside={"empty_can": "wastebasket"},
                    coverage={"kitchen": 1.0}, heard=("call",))
-    assert already("bring", held, object="coke", person="user") is None
     assert already("throw", held, object="can") is None
     assert already("vacuum", held, place="kitchen") is None
     assert already("wait", held) is None

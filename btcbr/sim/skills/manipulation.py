@@ -152,6 +152,7 @@ class ManipulationSkills(SkillSet):
                                        f"the fingers closed on nothing where {name} was believed"
                                        f" to be {self.belief.objects[name]['pose']}")
         self.body.attach(name)
+        self.house.given.pop(name, None)  # taken from someone's hand: they let go of it
         self.belief.forget(name)
         yield from self.arm.move_joints(plan["pregrasp"], speed=0.8)
         if self.faults.fires("grasp"):
