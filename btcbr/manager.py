@@ -362,11 +362,17 @@ class Run:
         if last is None:
             return f"{step} failed: {reason}"
         detail = str(last.get("detail") or "")
-        detail = f" ({detail[:117]}…)" if len(detail) > 120 else f" ({detail})" if detail else ""
         gave_up = next((r["why"] for r in reversed(self.trace.of_kind("recover"))
                         if r.get("step") == step and "why" in r), "")
         gave_up = f"; {gave_up}" if gave_up else ""
-        return f"{step} {last.get('name', '')} failed: {reason}{detail}{gave_up}"
+        stopped = [r for r in self.trace.of_kind("action")  # what stopped its recovery: the
+                   if str(r.get("step", "")).startswith(f"{step}/")  # way there, else the last
+                   and r.get("status") != "SUCCESS"]
+        stopped.sort(key=lambda r: r.get("name") == "InvokePathPlanner")
+        inner = str(stopped[-1].get("detail") or "") if stopped else ""
+        inner = f"; in its recovery: {_short(inner)}" if inner and inner not in detail else ""
+        return f"{step} {last.get('name', '')} failed: {reason}{_short(detail, ' (')}{gave_up}" \
+            f"{inner}"
 
     def _on_recovery(self, event: Recover | Alternative | DefaultRecover | GaveUp) -> None:
         """A recovery fired: a retry edge (back to an earlier step), an alternative, a default
@@ -556,6 +562,14 @@ class Run:
             return result.case_id
         self.trace.add(self.t, "retain", result="stored", case=result.case_id)
         return result.case_id
+
+
+def _short(text: str, before: str = "", limit: int = 120) -> str:
+    """`text` cut to `limit` characters (…), in `before` … ")" when `before` is "(" -ish."""
+    if not text:
+        return ""
+    cut = f"{text[:limit - 3]}…" if len(text) > limit else text
+    return f"{before}{cut})" if before else cut
 
 
 def _with_doors(knowledge: Mapping[str, Mapping[str, Any]], doors: Mapping[str, str]

@@ -272,3 +272,30 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         outcome, _, world = serve_next("put the book on the desk")
         assert outcome.status == "SUCCESS", outcome.reason
         assert world.on.get("book") == "desk" and world.in_hand == {} and world.held is None
+
+
+def test_a_room_shut_in_by_furniture_is_said_in_the_failure(profiles, fresh, tmp_path):
+    """A house whose desk stands in front of the bathroom door: the failure says so (it said
+    'no way to bathroom', and the planner's 'no collision-free path' was all the trace had)."""
+    from btcbr.sim import PyBulletRobot
+
+    text = (Path(__file__).parent / "data" / "apartment.toml").read_text(encoding="utf-8")
+    desk = 'name = "office_desk"\nkind = "table"\ncenter = [2.6, 5.0]\nsize = [0.6, 1.4, 0.75]'
+    phone = 'on = "office_desk"\nat = [2.6, 5.2]'
+    assert desk in text and phone in text
+    house = tmp_path / "blocked.toml"
+    house.write_text(text.replace(desk, desk.replace("[2.6, 5.0]", "[1.5, 6.6]").replace(
+        "[0.6, 1.4, 0.75]", "[1.4, 0.6, 0.75]")).replace(phone, phone.replace(
+            "[2.6, 5.2]", "[1.8, 6.6]")), encoding="utf-8")
+    robot = PyBulletRobot(house, seed=1)
+    try:
+        with CaseBase.open(fresh) as casebase:
+            outcome = Manager(casebase, robot, profiles).run(
+                "take mia to the bathroom", user="young-adult", dialogue=Channel([]),
+                trace=Trace())
+        assert outcome.status == "FAILURE"
+        assert "no way into the bathroom: the office_desk in front of the bathroom_door" in \
+            outcome.reason, outcome.reason
+        assert robot.world.room_at(*robot.people_at["mia"]) != "bathroom"
+    finally:
+        robot.close()

@@ -10,6 +10,7 @@ import numpy as np
 
 from btcbr.core.robot import SkillStatus, State
 from btcbr.sim.components.base import DEFAULT_SPEED, DT, TURN_RATE
+from btcbr.sim.components.planner import INFLATION
 from btcbr.sim.grid import Grid, path_length
 from btcbr.sim.scene import BASE_SIZE
 from btcbr.sim.skills.common import BadParam, Gen, SkillSet, blocked, number
@@ -57,7 +58,8 @@ class MovementSkills(SkillSet):
             if not self.planner.standing_room(kind, name, xy):
                 return SkillStatus.failure("no_path", f"no free floor within reach of {name}: "
                                            "the base cannot stand near enough")
-            return SkillStatus.failure("no_path", f"no collision-free path to {name}")
+            return SkillStatus.failure("no_path", self._shut_in(xy) or
+                                       f"no collision-free path to {name}")
         end = path[-1]
         travel = math.atan2(end[1] - path[-2][1], end[0] - path[-2][0]) if len(path) > 1 \
             else self.body.pose[2]
@@ -73,6 +75,35 @@ class MovementSkills(SkillSet):
                                    goal=(path[-1][0], path[-1][1], round(math.degrees(yaw), 2)),
                                    target=name, **({"asked": asked} if asked else {}))
         yield  # a generator, though it never moves
+
+    def _shut_in(self, xy: tuple[float, float]) -> str:
+        """Why no way leads into the room of `xy` from another, when furniture stands in each
+        of its doorways (the house file's fault: 'the office_desk stands in front of the
+        bathroom_door'); '' when it is something else."""
+        w = self.world
+        room = w.room_at(*xy)
+        if not room or room == w.room_at(*self.body.xy):
+            return ""
+        r = next(q for q in w.rooms if q.name == room).rect
+        ways = [(d.name, d.at, d.width, d.axis) for d in w.doors if room in d.rooms]
+        ways += [(f"opening at ({o.at[0]:g}, {o.at[1]:g})", o.at, o.width, o.axis)
+                 for o in w.openings
+                 if r[0] <= o.at[0] <= r[2] and r[1] <= o.at[1] <= r[3]]
+        reach = INFLATION + 0.05  # a centre this near the gap is the base in the doorway
+        blocked = []
+        for way, (x, y), width, axis in ways:
+            half = width / 2 - INFLATION  # the part of the gap a base centre can pass
+            gap = (x - half, y - reach, x + half, y + reach) if axis == "x" else \
+                (x - reach, y - half, x + reach, y + half)
+            inside = [f.name for f in w.furniture if not f.floor and all(
+                lo <= hi for lo, hi in ((max(gap[0], f.rect[0] - INFLATION),
+                                         min(gap[2], f.rect[2] + INFLATION)),
+                                        (max(gap[1], f.rect[1] - INFLATION),
+                                         min(gap[3], f.rect[3] + INFLATION))))]
+            if not inside:
+                return ""
+            blocked.append(f"the {' and the '.join(inside)} in front of the {way}")
+        return f"no way into the {room}: {'; '.join(blocked)}" if blocked else ""
 
     def _person_in_the_way(self, kind: str, name: str, xy: tuple[float, float]
                            ) -> tuple[str, tuple[float, float] | None]:
