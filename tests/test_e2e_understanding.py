@@ -313,6 +313,8 @@ ROWS = [
     ("apartment", "take mia to the bedroom", (), "young-adult", guided("mia", "master_bedroom")),
     ("apartment", "take the teddy to the kids room", (), "young-adult",  # it lies there
      nothing_done),
+    ("apartment", "take the ball to mia", (), "young-adult", nothing_done),  # in the toy box:
+    # refused at once (the hand does not reach into it; it looked, asked and gave up)
     # studio: one room for everything, and no dock to go back to after vacuuming
     ("studio", "vacuum the studio", (), "young-adult", vacuumed("studio")),
     ("studio", "throw away the wrapper", (), "young-adult", thrown("wrapper", "bin")),

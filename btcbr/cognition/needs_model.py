@@ -34,6 +34,7 @@ from btcbr.cognition.rulebase import (
     GRASP_ACTIONS,
     GRIPPERS_NEEDED,
     LOW_BATTERY,
+    NOTHING,
     NUMBERS,
     OPEN_CONTAINERS,
     SLOW_SPEED,
@@ -252,6 +253,7 @@ class NeedsModel(RuleBase):
             return
         caps = self.facts_in.capabilities
         found = (self._too_heavy(obj, things, caps.payload_kg)
+                 or self._inside(obj, things)
                  or self._too_low(obj, things, caps.lowest_top_m)
                  or self._too_high(obj, things, caps.highest_m))
         if found and (found[0] == "TooHighToReach" and found[3] or any(
@@ -269,6 +271,19 @@ class NeedsModel(RuleBase):
         return ("TooHeavyToCarry", f"Sorry, the {what} is too heavy for me to carry "
                 f"({min(masses):g} kg; I can carry {cap:g} kg).",
                 f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg", False)
+
+    def _inside(self, obj: str, things: list) -> Found:
+        """Each of them lies in an open container (a ball in the toy box): the hand does not
+        reach down into one, nor the camera see in (it looked and asked, and gave up)."""
+        knowledge = self.facts_in.knowledge
+        holders = {str(i.get("on") or "") for _, i in things}
+        if "" in holders or any(knowledge.get(h, NOTHING).get("container") != "bin"
+                                for h in holders):
+            return None
+        what, where = spoken(obj), spoken(sorted(holders)[0])
+        return ("InsideAContainer", f"Sorry, the {what} is inside the {where}: I cannot take "
+                f"things out of it.", f"the {what} lies in the {where}, open at the top: the hand "
+                f"does not reach into it", False)
 
     @staticmethod
     def _too_low(obj: str, things: list, lowest: float) -> Found:
