@@ -53,6 +53,11 @@ WHERE = Question(5, "Where is it?", "choice", ("bedroom", "hallway", "living roo
     ("yes", WHICH, "unknown", ""),  # yes to which one?
     ("coke", WHICH, "unknown", ""),  # both are coke
     ("none of them", WHICH, "no", ""),
+    ("whatever", WHICH, "choice", "a can of coke"),  # left to the robot: the first offered
+    ("you choose", WHICH, "choice", "a can of coke"),
+    ("I don't mind", WHICH, "choice", "a can of coke"),
+    ("doesn't matter", WHICH, "choice", "a can of coke"),
+    ("any cup of coke", WHICH, "choice", "a cup of coke"),  # it names one: that one
     ("no thanks", WHICH, "no", ""),
     ("yes", ONE, "choice", "a can of coke"),
     ("fine", ONE, "choice", "a can of coke"),

@@ -31,6 +31,14 @@ YES_WORDS = {"yes", "yeah", "yep", "yup", "ya", "yea", "sure", "ok", "okay", "k"
 NO_WORDS = {"no", "nope", "nah", "not", "never", "negative", "refuse", "cancel", "stop",
             "wrong", "none", "neither", "nothing", "dont", "don't", "nay", "can't", "cannot",
             "won't", "wouldn't", "isn't", "doesn't", "didn't", "shouldn't", "mustn't"}
+# "Which drink would you like?" - "whatever": the choice is left to the robot, which takes the
+# first one offered (it asked again, and stopped on the second "whatever")
+ANY_PHRASES = ("whatever", "anything", "any", "either", "any of them", "either one",
+               "either of them", "you choose", "you decide", "you pick", "up to you",
+               "your choice", "surprise me", "doesn't matter", "does not matter",
+               "dont care", "don't care", "do not care", "i don't mind", "i do not mind",
+               "don't mind", "no preference", "whichever", "either is fine",
+               "any is fine", "whatever you like", "as you like")
 NEGATORS = {"not", "never", "dont", "don't", "can't", "cannot", "won't", "wouldn't", "isn't",
             "doesn't", "didn't", "shouldn't", "mustn't"}
 _FILLER = {"a", "an", "the", "of", "is", "it", "that", "this", "one", "some", "me", "i", "to",
@@ -163,6 +171,10 @@ def understand(answer_text: str, question: Question) -> Understood:
         return Understood("unknown")
     yes, no = _polarity(text)
     options = [c for c in question.choices if c.lower() not in ("yes", "no")]
+    accepting = [c for c in options if not _is_refusal(c)]
+    if question.kind == "choice" and accepting and _longest(text, ANY_PHRASES) and not any(
+            _choice_score(text, c) >= 0.5 for c in options):
+        return Understood("choice", accepting[0])
     scores = [(_choice_score(text, c), i) for i, c in enumerate(options)]
     best = max(scores, default=(0.0, -1))
     named = [i for s, i in scores if s > 0 and s == best[0]]
@@ -177,7 +189,6 @@ def understand(answer_text: str, question: Question) -> Understood:
         return Understood("choice", choice) if question.kind == "choice" else Understood("yes")
     if yes and not no:
         if question.kind == "choice":
-            accepting = [c for c in options if not _is_refusal(c)]
             if len(accepting) == 1:  # "yes" to "Is a can of coke OK?" picks the can
                 return Understood("choice", accepting[0])
             return Understood("unknown") if accepting else Understood("yes")
