@@ -281,6 +281,23 @@ def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house
         assert "Which do you mean" in asks[0].text, asks[0].text
 
 
+def test_a_door_asked_about_that_is_as_asked_is_answered_not_offered(engine, kb):
+    """'is the kids room door closed?' where it is: yes (it offered to close it); asked about
+    the other state, the offer stands."""
+    from btcbr.manager import _with_doors
+
+    doors = {"kids_room_door": "closed", "bathroom_door": "open"}
+    house = {**kb, "apartment": dict(_with_doors(kb["apartment"], doors))}
+    for text, said in (("is the kids room door closed?", "Yes, the kids room door is closed."),
+                       ("is the bathroom door open", "Yes, the bathroom door is open.")):
+        _, asks, _, records = interpret(engine, house, "apartment", text)
+        assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
+        assert any(isinstance(r.change, ops.NothingToDo) for r in records)
+    _, asks, _, records = interpret(engine, house, "apartment", "is the kids room door open?")
+    assert asks and asks[-1].text == "Shall I open the kids room door?"
+    assert not any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
 @pytest.mark.parametrize("house, text, category", [
     ("apartment", "find mia", "go"), ("apartment", "look for mia", "go"),
     ("home", "search for the guest", "go"),

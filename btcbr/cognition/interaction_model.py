@@ -712,6 +712,20 @@ class InteractionModel(RuleBase):
         self.settle(r, "NotLater", ask, "the command asks for the task later, and the robot "
                     "does what it is asked at once", "", "the user does not want it done now")
 
+    @Rule(Phase(name="request"), Request(category=MATCH.c & P(lambda c: c in DOOR_TASKS),
+                                         object=MATCH.obj), Guessed(need="question"),
+          salience=-10)
+    def door_as_asked(self, c, obj):
+        """'is the kids room door closed?' where it is: yes, and nothing to do (it offered to
+        close it); where it is not, the offer stands."""
+        info = self.facts_in.knowledge.get(obj, NOTHING)
+        if info.get("kind") != "door" or "open" not in info or bool(info["open"]) != (c == "open"):
+            return
+        said = f"Yes, the {spoken(obj)} is {'open' if c == 'open' else 'closed'}."
+        self.adapt(M, "DoorAsAsked", ops.Say(said), f"a question, answered: {said}")
+        self.adapt(M, "DoorAsAsked", ops.NothingToDo(f"a question, answered: {said}"),
+                   f"a question, answered: {said}")
+
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
         """An indirect request was read as a task: a guess, so the user confirms it."""
