@@ -249,3 +249,53 @@ def test_closing_a_door_that_stands_open_closes_it(pybullet_robot, profiles, fre
     assert outcome.status == "SUCCESS", outcome.reason
     assert kinds(trace.records, "retrieve")[0]["case"] == "close-bedroom-door"
     assert pybullet_robot.world_state().doors["bedroom_door"] == "closed"
+
+
+def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, fresh):
+    """The house as the last command left it: the book in the user's hand is theirs already
+    ('bring me the book' again took it from them and handed it back: a failure), and is taken
+    from their hand to be put on the desk (it stayed 'in their hand' on the desk)."""
+    pybullet_robot.reset(seed=1)
+    with CaseBase.open(fresh) as casebase:
+        manager = Manager(casebase, pybullet_robot, profiles)
+
+        def serve_next(command):
+            trace = Trace()
+            outcome = manager.run(command, user="young-adult", dialogue=Channel([]), trace=trace)
+            return outcome, trace.records, pybullet_robot.world_state()
+
+        outcome, _, world = serve_next("bring me the book")
+        assert outcome.status == "SUCCESS" and world.in_hand == {"book": "user"}
+        outcome, records, world = serve_next("bring me the book")
+        assert (outcome.status, outcome.reason) == ("SUCCESS", "You already have the book.")
+        assert not kinds(records, "action") and world.in_hand == {"book": "user"}
+        outcome, _, world = serve_next("put the book on the desk")
+        assert outcome.status == "SUCCESS", outcome.reason
+        assert world.on.get("book") == "desk" and world.in_hand == {} and world.held is None
+
+
+def test_a_room_shut_in_by_furniture_is_said_in_the_failure(profiles, fresh, tmp_path):
+    """A house whose desk stands in front of the bathroom door: the failure says so (it said
+    'no way to bathroom', and the planner's 'no collision-free path' was all the trace had)."""
+    from btcbr.sim import PyBulletRobot
+
+    text = (Path(__file__).parent / "data" / "apartment.toml").read_text(encoding="utf-8")
+    desk = 'name = "office_desk"\nkind = "table"\ncenter = [2.6, 5.0]\nsize = [0.6, 1.4, 0.75]'
+    phone = 'on = "office_desk"\nat = [2.6, 5.2]'
+    assert desk in text and phone in text
+    house = tmp_path / "blocked.toml"
+    house.write_text(text.replace(desk, desk.replace("[2.6, 5.0]", "[1.5, 6.6]").replace(
+        "[0.6, 1.4, 0.75]", "[1.4, 0.6, 0.75]")).replace(phone, phone.replace(
+            "[2.6, 5.2]", "[1.8, 6.6]")), encoding="utf-8")
+    robot = PyBulletRobot(house, seed=1)
+    try:
+        with CaseBase.open(fresh) as casebase:
+            outcome = Manager(casebase, robot, profiles).run(
+                "take mia to the bathroom", user="young-adult", dialogue=Channel([]),
+                trace=Trace())
+        assert outcome.status == "FAILURE"
+        assert "no way into the bathroom: the office_desk in front of the bathroom_door" in \
+            outcome.reason, outcome.reason
+        assert robot.world.room_at(*robot.people_at["mia"]) != "bathroom"
+    finally:
+        robot.close()
