@@ -19,12 +19,12 @@ from pathlib import Path
 
 import pytest
 
-from btcbr.casebase.importing import check_chunk, fast_row, fast_rows, row
+from btcbr.casebase.importing import _check_full, _Checked, check_chunk, fast_row, fast_rows, row
 from btcbr.core.errors import RtdlError
 from btcbr.paths import CASES_DIR
 from btcbr.rtdl import checks
 from btcbr.rtdl.checks import check_case
-from btcbr.rtdl.io import dump, load_with_source
+from btcbr.rtdl.io import dump, load_with_source, read_document
 from btcbr.rtdl.multierror import flatten
 
 BAD = Path(__file__).parent / "data" / "bad_rtdl"
@@ -356,6 +356,9 @@ ADVERSARIAL = {
     "white": "\n  \n",
     "undeclared-prefix": _edit("<NUMST>4", "<x:NOTE/><NUMST>4"),
     "bom-before-text": "\ufeffx" + _without_declaration(_base("bom")),
+    "space-referred-to-before": "&#32;" + _without_declaration(_base("r1")),
+    "line-referred-to-after": _base("r2") + "&#10;",
+    "space-referred-to-after-a-declaration": _base("r3").replace("?>\n", "?>&#x20;"),
 }
 
 
@@ -390,11 +393,12 @@ def test_files_that_are_well_formed_only_together_are_each_refused_as_alone(
         together = check_chunk((0, paths))
         assert len(together.rows) == len(good)
         for number, path in enumerate(paths):
-            alone = check_chunk((number, [path]))
+            alone = _Checked(number)  # the full path, file by file: the user's messages
+            _check_full(number, *read_document(path), alone)
             assert [p for p in together.problems if p[0] == number] == alone.problems
-            assert together.ids[number] == alone.ids[0]
+            assert together.ids[number] == (alone.ids[0] if alone.ids else None)
             if "good-" not in path:
-                assert alone.problems or alone.ids[0] is None, path
+                assert alone.problems or not alone.ids, path
             else:
                 assert alone.rows[0] in together.rows
 

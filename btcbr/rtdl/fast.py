@@ -111,13 +111,16 @@ def vouch_all(documents: Sequence[bytes]) -> list[Vouched | None]:
 # an empty end mark per file with nothing but XML white space between them, each end mark is an
 # element at depth 1 where it was put, so each file's bytes are balanced content on their own:
 # white space, one CASE element, white space - the file is well-formed by itself, as `io.parse`
-# requires. Its lines: the batch's minus the line its file begins on (libxml2 counts lines
-# right up to 65,535: a batch has fewer bytes).
+# requires. (That white space must be written as such: a reference, '&#32;', is white space in
+# the batch but not allowed outside a document's root; so a file of the batch begins with '<'
+# and ends with '>' but for white space.) Its lines: the batch's minus the line its file begins
+# on (libxml2 counts lines right up to 65,535: a batch has fewer bytes).
 _MARKS = b"btcbr-import-"
 _START, _END, _STOP = b"<btcbr-import-batch>", b"<btcbr-import-end/>", b"</btcbr-import-batch>"
 _END_TAG = "btcbr-import-end"
 _BATCH_BYTES = 60_000  # (so fewer lines; larger files are parsed alone)
 _WHITE = " \t\r\n"  # XML's white space (not str.isspace's)
+_WHITE_BYTES = _WHITE.encode()
 
 
 def _body(data: bytes) -> bytes | None:
@@ -125,7 +128,9 @@ def _body(data: bytes) -> bytes | None:
     or None: it is parsed alone."""
     body = data[len(io.USUAL_DECLARATION):] if data.startswith(io.USUAL_DECLARATION) else data
     if (len(body) > _BATCH_BYTES or b"?" in body and b"<?" in body  # (one byte: memchr)
-            or b"!" in body and b"<!" in body or _MARKS in body or b"CASEREF" in body):
+            or b"!" in body and b"<!" in body or _MARKS in body or b"CASEREF" in body
+            or not body.lstrip(_WHITE_BYTES).startswith(b"<")  # (white space, not '&#32;')
+            or not body.rstrip(_WHITE_BYTES).endswith(b">")):
         return None
     if not body.isascii():
         try:
