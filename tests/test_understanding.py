@@ -310,6 +310,16 @@ def test_someone_looked_for_is_gone_to(engine, kb, house, text, category):
     assert bool(asks) == (category == "bring")  # (bringing it is a guess to confirm)
 
 
+@pytest.mark.parametrize("house, text, thing", [
+    ("apartment", "I want to watch tv", "remote"), ("apartment", "turn on the telly", "remote"),
+    ("cabin", "I'm bored", "newspaper"),  # no book there: its newspaper
+])
+def test_a_need_is_met_by_what_the_house_has_of_its_kinds(engine, kb, house, text, thing):
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got == {"category": "bring", "object": thing} and not stops
+    assert asks and asks[0].topic == "confirm"
+
+
 def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):
     got, asks, _, _ = interpret(engine, kb, "home", "vacuum the pantry")
     assert asks[0].text == "There is no pantry here: did you mean the kitchen?"
