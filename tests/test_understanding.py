@@ -48,7 +48,8 @@ def kb():
             "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
             "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
-            "apartment": knowledge_of(load_world(here / "data" / "apartment.toml"))}
+            "apartment": knowledge_of(load_world(here / "data" / "apartment.toml")),
+            "studio": knowledge_of(load_world(here / "data" / "studio.toml"))}
 
 
 def in_house(kb, house):
@@ -318,6 +319,14 @@ def test_a_need_is_met_by_what_the_house_has_of_its_kinds(engine, kb, house, tex
     got, asks, stops, _ = interpret(engine, kb, house, text)
     assert got == {"category": "bring", "object": thing} and not stops
     assert asks and asks[0].topic == "confirm"
+
+
+def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):
+    """'move the box' offered to bring the 2 kg box (then refused it: too heavy)."""
+    got, asks, stops, _ = interpret(engine, kb, "studio", "move the box")
+    assert got == {"category": "push"} and not asks and not stops
+    got, asks, _, _ = interpret(engine, kb, "studio", "move the book")  # it does not slide
+    assert got == {"category": "bring"} and asks
 
 
 def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):

@@ -161,9 +161,16 @@ class NeedsModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(category="", object=MATCH.obj & P(bool)),
           salience=55)
     def wants_a_thing(self, r, obj):
-        """'I'd like a cup of tea', 'the book, please': a thing the house has, and no task."""
+        """'I'd like a cup of tea', 'the book, please': a thing the house has, and no task.
+        'move the box' (one that slides, named nowhere to go): pushing it, unasked."""
         things = self.objects_of(obj)
         if not things:
+            return
+        if "move" in r["words"] and all(i.get("pushable") for _, i in things):
+            self.adapt(M, "MoveWhatSlides", ops.SetQuery("category", "push"),
+                       f"the {spoken(obj)} slides on the floor and goes nowhere named: moving "
+                       f"it is pushing it")
+            self.modify(r, category="push")
             return
         self.adapt(M, "WantsAThing", ops.SetQuery("category", "bring"),
                    f"the command names {obj.replace('_', ' ')} and no task: wanting a thing "
