@@ -31,7 +31,7 @@ from btcbr.compile import Alternative, DefaultRecover, GaveUp, Recover, TaskTree
 from btcbr.compile.recovery import tree_size
 from btcbr.core.errors import BtcbrError, CaseBaseError
 from btcbr.core.results import ActionResult
-from btcbr.core.robot import Robot
+from btcbr.core.robot import Robot, WorldState
 from btcbr.core.status import RunState
 from btcbr.dialogue import Channel, Question, Utterance
 from btcbr.nodes import blackboard as keys
@@ -150,7 +150,7 @@ class Run:
         self.trace.add(self.t, "command", text=self.command, user=self.user)
         profile = {"id": self.user, **self.profile}
         knowledge = as_known(profile,  # ("user": who commands)
-                             _with_doors(self.robot.knowledge(), self._before.doors))
+                             as_it_stands(self.robot.knowledge(), self._before))
         self.query = parse(self.command, self.manager.casebase.vocabulary.for_house(knowledge))
         self.facts = Facts(profile=profile,
                            capabilities=self.robot.capabilities(),
@@ -572,13 +572,26 @@ def _short(text: str, before: str = "", limit: int = 120) -> str:
     return f"{before}{cut})" if before else cut
 
 
-def _with_doors(knowledge: Mapping[str, Mapping[str, Any]], doors: Mapping[str, str]
-                ) -> Mapping[str, Mapping[str, Any]]:
-    """The knowledge base with each door as it stands now ("open": "close the door" of four,
-    three of them shut, is the open one)."""
-    return {name: {**info, "open": doors[name] == "open"}
-            if info.get("kind") == "door" and name in doors else info
-            for name, info in knowledge.items()}
+def as_it_stands(knowledge: Mapping[str, Mapping[str, Any]], now: WorldState
+                 ) -> Mapping[str, Mapping[str, Any]]:
+    """The knowledge base with the house as it stands now, as the last commands left it: each
+    door open or shut ("close the door" of four, three of them shut, is the open one), each
+    thing in its room and on (or in) what it rests on, or in whose hand (`held_by`), each
+    person in their room. (The house file's places made a book put on the desk be looked
+    for on the shelf, a can thrown away be fetched from the table.)"""
+    out: dict[str, Mapping[str, Any]] = {}
+    for name, info in knowledge.items():
+        kind = info.get("kind")
+        if kind == "door" and name in now.doors:
+            info = {**info, "open": now.doors[name] == "open"}
+        elif kind == "object" and now.rooms.get(name):
+            info = {**info, "room": now.rooms[name],
+                    "on": now.on.get(name) or now.inside.get(name) or "",
+                    "held_by": now.in_hand.get(name, "")}
+        elif kind == "person" and now.rooms.get(name):
+            info = {**info, "room": now.rooms[name]}
+        out[name] = info
+    return out
 
 
 def _doors_opened(st: SubTask) -> set[str]:

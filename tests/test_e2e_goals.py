@@ -254,7 +254,8 @@ def test_closing_a_door_that_stands_open_closes_it(pybullet_robot, profiles, fre
 def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, fresh):
     """The house as the last command left it: the book in the user's hand is theirs already
     ('bring me the book' again took it from them and handed it back: a failure), and is taken
-    from their hand to be put on the desk (it stayed 'in their hand' on the desk)."""
+    from their hand to be put on the desk (it stayed 'in their hand' on the desk); the models
+    know where it is now, not where the house file put it."""
     pybullet_robot.reset(seed=1)
     with CaseBase.open(fresh) as casebase:
         manager = Manager(casebase, pybullet_robot, profiles)
@@ -269,9 +270,18 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         outcome, records, world = serve_next("bring me the book")
         assert (outcome.status, outcome.reason) == ("SUCCESS", "You already have the book.")
         assert not kinds(records, "action") and world.in_hand == {"book": "user"}
+        outcome, _, _ = serve_next("where is the book?")  # (the house file said: the shelf)
+        assert outcome.reason == "a question, answered: You have the book."
         outcome, _, world = serve_next("put the book on the desk")
         assert outcome.status == "SUCCESS", outcome.reason
         assert world.on.get("book") == "desk" and world.in_hand == {} and world.held is None
+        outcome, _, _ = serve_next("where is the book?")
+        assert outcome.reason == "a question, answered: The book is on the desk in the bedroom."
+        outcome, _, world = serve_next("throw the book in the wastebasket")
+        assert outcome.status == "SUCCESS" and world.inside.get("book") == "wastebasket"
+        outcome, records, _ = serve_next("bring me the book")  # (it looked on the desk, asked)
+        assert outcome.status == "FAILURE" and "lies in the wastebasket" in outcome.reason
+        assert not kinds(records, "action")
 
 
 def test_a_room_shut_in_by_furniture_is_said_in_the_failure(profiles, fresh, tmp_path):

@@ -285,10 +285,11 @@ def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house
 def test_a_door_asked_about_that_is_as_asked_is_answered_not_offered(engine, kb):
     """'is the kids room door closed?' where it is: yes (it offered to close it); asked about
     the other state, the offer stands."""
-    from btcbr.manager import _with_doors
+    from btcbr.core.robot import WorldState
+    from btcbr.manager import as_it_stands
 
     doors = {"kids_room_door": "closed", "bathroom_door": "open"}
-    house = {**kb, "apartment": dict(_with_doors(kb["apartment"], doors))}
+    house = {**kb, "apartment": dict(as_it_stands(kb["apartment"], WorldState(doors=doors)))}
     for text, said in (("is the kids room door closed?", "Yes, the kids room door is closed."),
                        ("is the bathroom door open", "Yes, the bathroom door is open.")):
         _, asks, _, records = interpret(engine, house, "apartment", text)

@@ -146,16 +146,25 @@ class InteractionModel(RuleBase):
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
         self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
 
+    @staticmethod
+    def _whereabouts(name: str, info) -> str:
+        """'The keys are on the hall shelf in the entrance.', 'Dad has the remote.'"""
+        holder = str(info.get("held_by") or "")
+        if holder:
+            who, has = ("You", "have") if holder == "user" else \
+                (person_called(holder).capitalize(), "has")
+            return f"{who} {has} the {spoken(name)}."
+        room = spoken(str(info.get("room", "")))
+        where = f"on the {spoken(str(info['on']))} in the {room}" if info.get("on") else \
+            f"in the {room}"
+        return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
+
     def _where(self, r) -> str:
         """Where the house has the thing, person or room the request names, in words."""
         knowledge = self.facts_in.knowledge
         things = self.objects_of(r["object"]) if r["object"] else []
         if things:
-            return " ".join(
-                f"The {spoken(n)} {'are' if n.endswith('s') else 'is'} "
-                + (f"on the {spoken(str(i['on']))} in the {spoken(str(i.get('room', '')))}."
-                   if i.get("on") else f"in the {spoken(str(i.get('room', '')))}.")
-                for n, i in things)
+            return " ".join(self._whereabouts(n, i) for n, i in things)
         named = self.facts_in.query.user if self.facts_in.query else ""
         if r["words"][1:] in (("am", "i"), ("are", "we")):
             named = "user"

@@ -294,8 +294,8 @@ class NeedsModel(RuleBase):
 
     @staticmethod
     def _too_low(obj: str, things: list, lowest: float) -> Found:
-        if not lowest or any(i.get("on") for _, i in things):
-            return None  # (one of them stands on furniture)
+        if not lowest or any(i.get("on") or i.get("held_by") for _, i in things):
+            return None  # (one of them stands on furniture, or is in someone's hand)
         tops = [float(i["size"][2]) if isinstance(i.get("size"), tuple | list) else lowest
                 for _, i in things]
         if max(tops) >= lowest:
