@@ -322,6 +322,16 @@ def test_a_need_is_met_by_what_the_house_has_of_its_kinds(engine, kb, house, tex
     assert asks and asks[0].topic == "confirm"
 
 
+def test_a_tie_between_rooms_the_house_lacks_asks_among_its_rooms(engine, kb):
+    """'vacuum' in the studio asked 'the bedroom or the living room?' (the cases' rooms)."""
+    _, asks, _, _ = interpret(engine, kb, "studio", "vacuum",
+                              ties=(("location", ("bedroom", "living_room")),))
+    assert asks[0].text == "Which room do you mean: the bathroom, the entry or the studio?"
+    _, asks, _, _ = interpret(engine, kb, "home", "vacuum",
+                              ties=(("location", ("bedroom", "living_room")),))
+    assert asks[0].text == "Which room do you mean: the bedroom or the living room?"
+
+
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):
     """'move the box' offered to bring the 2 kg box (then refused it: too heavy)."""
     got, asks, stops, _ = interpret(engine, kb, "studio", "move the box")

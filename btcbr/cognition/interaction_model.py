@@ -590,7 +590,9 @@ class InteractionModel(RuleBase):
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
         options = ([v for v in values if self.here(f, v, r["object"])]
-                   or self.in_house(f, r["object"]) or list(values))
+                   or self.in_house(f, r["object"])
+                   or (self.rooms() if f == "location" else [])  # ('vacuum' in a studio: its
+                   or list(values))  # rooms, not the cases' bedroom and living room)
         if len(options) == 1:
             one = (served(r["object"], options[0]) if f == "container"
                    else f"the {spoken(options[0])}")
