@@ -182,6 +182,20 @@ def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
     assert asks and asks[0].text == f"Which drink would you like: {drinks}?"
 
 
+@pytest.mark.parametrize("text, drink", [
+    ("get me something cold to drink", "juice"), ("bring me a hot drink", "tea")])
+def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
+    got, asks, _, _ = interpret(engine, kb, "apartment", text)
+    assert got == {"object": drink} and not asks
+
+
+def test_something_is_no_unknown_thing(engine, kb):
+    """'bring me something' said 'Sorry, I do not know any something in this house.'"""
+    for text in ("bring me something", "bring me anything"):
+        _, _, stops, records = interpret(engine, kb, "apartment", text)
+        assert not stops and not records
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

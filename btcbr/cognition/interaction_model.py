@@ -369,8 +369,11 @@ class InteractionModel(RuleBase):
     def unknown_thing(self, r, c, unknown):
         """'bring me the stapler', 'open the window', 'take grandma to the kitchen': a thing or
         person no list and no house knows."""
+        words = [w for w in unknown if w not in SOMETHING]  # ('bring me something': which,
+        if not words:  # the cases' tie asks; it said "Sorry, I do not know any something")
+            return
         if c in HANDLING or c in DOOR_TASKS or c == "guide":
-            word = unknown[0]
+            word = words[0]
             reason = f"the command names '{word}', which is nothing I know in this house"
             self.adapt(M, "UnknownThing", ops.Say(
                 f"Sorry, I do not know any {word} in this house."), reason)
@@ -635,6 +638,10 @@ class InteractionModel(RuleBase):
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
         drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
+        state = r["object_state"]  # 'something cold to drink': not the hot tea
+        if state in ("hot", "cold"):
+            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
+                             and (i.get("state") == "hot") == (state == "hot")}) or drinks
         if not drinks:
             if knowledge:  # (no house known: the cases decide)
                 reason = "the house has nothing to drink that I know of"
@@ -647,8 +654,8 @@ class InteractionModel(RuleBase):
                else "the user's profile names no favourite")
         if len(drinks) == 1:
             self.adapt(M, "OnlyDrinkHere", ops.SetQuery("object", drinks[0]),
-                       f"the command names no drink and {why}: {drinks[0]} is the only drink "
-                       f"here")
+                       f"the command names no drink and {why}: {drinks[0]} is the only "
+                       f"{state + ' ' if state in ('hot', 'cold') else ''}drink here")
             self.modify(r, object=drinks[0])
             return
         ask = ops.Ask(f"Which drink would you like: {listed(drinks)}?", "choice",
