@@ -182,6 +182,20 @@ def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
     assert asks and asks[0].text == f"Which drink would you like: {drinks}?"
 
 
+@pytest.mark.parametrize("text, drink", [
+    ("get me something cold to drink", "juice"), ("bring me a hot drink", "tea")])
+def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
+    got, asks, _, _ = interpret(engine, kb, "apartment", text)
+    assert got == {"object": drink} and not asks
+
+
+def test_something_is_no_unknown_thing(engine, kb):
+    """'bring me something' said 'Sorry, I do not know any something in this house.'"""
+    for text in ("bring me something", "bring me anything"):
+        _, _, stops, records = interpret(engine, kb, "apartment", text)
+        assert not stops and not records
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"
@@ -285,10 +299,11 @@ def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house
 def test_a_door_asked_about_that_is_as_asked_is_answered_not_offered(engine, kb):
     """'is the kids room door closed?' where it is: yes (it offered to close it); asked about
     the other state, the offer stands."""
-    from btcbr.manager import _with_doors
+    from btcbr.core.robot import WorldState
+    from btcbr.manager import as_it_stands
 
     doors = {"kids_room_door": "closed", "bathroom_door": "open"}
-    house = {**kb, "apartment": dict(_with_doors(kb["apartment"], doors))}
+    house = {**kb, "apartment": dict(as_it_stands(kb["apartment"], WorldState(doors=doors)))}
     for text, said in (("is the kids room door closed?", "Yes, the kids room door is closed."),
                        ("is the bathroom door open", "Yes, the bathroom door is open.")):
         _, asks, _, records = interpret(engine, house, "apartment", text)
@@ -319,6 +334,16 @@ def test_a_need_is_met_by_what_the_house_has_of_its_kinds(engine, kb, house, tex
     got, asks, stops, _ = interpret(engine, kb, house, text)
     assert got == {"category": "bring", "object": thing} and not stops
     assert asks and asks[0].topic == "confirm"
+
+
+def test_a_tie_between_rooms_the_house_lacks_asks_among_its_rooms(engine, kb):
+    """'vacuum' in the studio asked 'the bedroom or the living room?' (the cases' rooms)."""
+    _, asks, _, _ = interpret(engine, kb, "studio", "vacuum",
+                              ties=(("location", ("bedroom", "living_room")),))
+    assert asks[0].text == "Which room do you mean: the bathroom, the entry or the studio?"
+    _, asks, _, _ = interpret(engine, kb, "home", "vacuum",
+                              ties=(("location", ("bedroom", "living_room")),))
+    assert asks[0].text == "Which room do you mean: the bedroom or the living room?"
 
 
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):

@@ -146,16 +146,25 @@ class InteractionModel(RuleBase):
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
         self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
 
+    @staticmethod
+    def _whereabouts(name: str, info) -> str:
+        """'The keys are on the hall shelf in the entrance.', 'Dad has the remote.'"""
+        holder = str(info.get("held_by") or "")
+        if holder:
+            who, has = ("You", "have") if holder == "user" else \
+                (person_called(holder).capitalize(), "has")
+            return f"{who} {has} the {spoken(name)}."
+        room = spoken(str(info.get("room", "")))
+        where = f"on the {spoken(str(info['on']))} in the {room}" if info.get("on") else \
+            f"in the {room}"
+        return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
+
     def _where(self, r) -> str:
         """Where the house has the thing, person or room the request names, in words."""
         knowledge = self.facts_in.knowledge
         things = self.objects_of(r["object"]) if r["object"] else []
         if things:
-            return " ".join(
-                f"The {spoken(n)} {'are' if n.endswith('s') else 'is'} "
-                + (f"on the {spoken(str(i['on']))} in the {spoken(str(i.get('room', '')))}."
-                   if i.get("on") else f"in the {spoken(str(i.get('room', '')))}.")
-                for n, i in things)
+            return " ".join(self._whereabouts(n, i) for n, i in things)
         named = self.facts_in.query.user if self.facts_in.query else ""
         if r["words"][1:] in (("am", "i"), ("are", "we")):
             named = "user"
@@ -360,8 +369,11 @@ class InteractionModel(RuleBase):
     def unknown_thing(self, r, c, unknown):
         """'bring me the stapler', 'open the window', 'take grandma to the kitchen': a thing or
         person no list and no house knows."""
+        words = [w for w in unknown if w not in SOMETHING]  # ('bring me something': which,
+        if not words:  # the cases' tie asks; it said "Sorry, I do not know any something")
+            return
         if c in HANDLING or c in DOOR_TASKS or c == "guide":
-            word = unknown[0]
+            word = words[0]
             reason = f"the command names '{word}', which is nothing I know in this house"
             self.adapt(M, "UnknownThing", ops.Say(
                 f"Sorry, I do not know any {word} in this house."), reason)
@@ -581,7 +593,9 @@ class InteractionModel(RuleBase):
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
         options = ([v for v in values if self.here(f, v, r["object"])]
-                   or self.in_house(f, r["object"]) or list(values))
+                   or self.in_house(f, r["object"])
+                   or (self.rooms() if f == "location" else [])  # ('vacuum' in a studio: its
+                   or list(values))  # rooms, not the cases' bedroom and living room)
         if len(options) == 1:
             one = (served(r["object"], options[0]) if f == "container"
                    else f"the {spoken(options[0])}")
@@ -624,6 +638,10 @@ class InteractionModel(RuleBase):
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
         drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
+        state = r["object_state"]  # 'something cold to drink': not the hot tea
+        if state in ("hot", "cold"):
+            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
+                             and (i.get("state") == "hot") == (state == "hot")}) or drinks
         if not drinks:
             if knowledge:  # (no house known: the cases decide)
                 reason = "the house has nothing to drink that I know of"
@@ -636,8 +654,8 @@ class InteractionModel(RuleBase):
                else "the user's profile names no favourite")
         if len(drinks) == 1:
             self.adapt(M, "OnlyDrinkHere", ops.SetQuery("object", drinks[0]),
-                       f"the command names no drink and {why}: {drinks[0]} is the only drink "
-                       f"here")
+                       f"the command names no drink and {why}: {drinks[0]} is the only "
+                       f"{state + ' ' if state in ('hot', 'cold') else ''}drink here")
             self.modify(r, object=drinks[0])
             return
         ask = ops.Ask(f"Which drink would you like: {listed(drinks)}?", "choice",
