@@ -189,6 +189,14 @@ def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
     assert got == {"object": drink} and not asks
 
 
+def test_what_the_robot_will_do_names_whom_it_is_for(engine, kb):
+    """'take the teddy and the ball to mia' said 'I will bring you a teddy now'."""
+    _, _, _, records = interpret(engine, kb, "apartment", "take the teddy and the ball to mia")
+    said = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert said == ["I can do one task at a time: I will bring mia a teddy now. Ask me again "
+                    "for the ball."]
+
+
 def test_something_is_no_unknown_thing(engine, kb):
     """'bring me something' said 'Sorry, I do not know any something in this house.'"""
     for text in ("bring me something", "bring me anything"):

@@ -69,11 +69,12 @@ def called(person: str) -> str:
     return "you" if person == "user" else person_called(person)
 
 
-def task_phrase(r) -> str:
-    """What the robot would do for a request fact, in words: 'bring you a can of coke'."""
+def task_phrase(r, to: str = "") -> str:
+    """What the robot would do for a request fact, in words: 'bring you a can of coke' (`to`:
+    the person it is for, when not the user: 'bring mia a teddy')."""
     category, obj, where = r["category"], r["object"], r["location"]
     if category == "bring":
-        return f"bring you {served(obj or 'something', r['container'])}"
+        return f"bring {called(to or 'user')} {served(obj or 'something', r['container'])}"
     if category == "vacuum":
         return f"vacuum the {spoken(where)}" if where else "vacuum"
     if category == "guide":
@@ -86,6 +87,13 @@ def task_phrase(r) -> str:
 
 
 class InteractionModel(RuleBase):
+    def receiver(self) -> str:
+        """The person of the house the command brings a thing to ('' for the user)."""
+        query = self.facts_in.query
+        person = query.user if query else ""
+        known = self.facts_in.knowledge.get(person, NOTHING).get("kind") == "person"
+        return person if known and person != "user" else ""
+
     # -- before retrieval: settle what the command leaves open ------------------------------
     def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str,
                change: bool = True) -> None:
@@ -417,8 +425,8 @@ class InteractionModel(RuleBase):
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")
                 self.adapt(M, "OneAtATime", ops.Say(
-                    f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again "
-                    f"for the {spoken(more[0])}."), reason)
+                    f"I can do one task at a time: I will {task_phrase(r, self.receiver())} "
+                    f"now. Ask me again for the {spoken(more[0])}."), reason)
                 return
 
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c in ("bring", "throw")),
@@ -435,8 +443,8 @@ class InteractionModel(RuleBase):
             return  # ('bring me the coke, all right?': one)
         reason = f"the command asks for {many} of them, and the hand carries one at a time"
         self.adapt(M, "OneThingAtATime", ops.Say(
-            f"I can carry one thing at a time: I will {task_phrase(r)} now. Ask me again for "
-            f"the next one."), reason)
+            f"I can carry one thing at a time: I will {task_phrase(r, self.receiver())} now. "
+            f"Ask me again for the next one."), reason)
 
     @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
     def first_task_first(self, r, then):
@@ -445,9 +453,9 @@ class InteractionModel(RuleBase):
         if not r["category"]:
             return
         self.adapt(M, "OneAtATime", ops.Say(
-            f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again to "
-            f"{_as_said_to_me(then)}."), f"the command asks for a second task ({then}): "
-                                         f"one task at a time, the first now")
+            f"I can do one task at a time: I will {task_phrase(r, self.receiver())} now. Ask "
+            f"me again to {_as_said_to_me(then)}."),
+            f"the command asks for a second task ({then}): one task at a time, the first now")
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in ("vacuum", "guide", "go")), location="",
@@ -724,7 +732,7 @@ class InteractionModel(RuleBase):
         keep a task for later; it does it now only if the user wants it now."""
         if LATER.isdisjoint(said):
             return
-        phrase = task_phrase(r)
+        phrase = task_phrase(r, self.receiver())
         ask = ops.Ask(f"I cannot keep a task for later. Shall I {phrase} now?", "yesno",
                       ("yes", "no"), "now", ("yes", ""))
         self.settle(r, "NotLater", ask, "the command asks for the task later, and the robot "
@@ -747,7 +755,7 @@ class InteractionModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
         """An indirect request was read as a task: a guess, so the user confirms it."""
-        phrase = task_phrase(r)
+        phrase = task_phrase(r, self.receiver())
         ask = ops.Ask(f"Shall I {phrase}?", "yesno", ("yes", "no"), "confirm", ("yes", ""))
         self.settle(r, "ConfirmGuess", ask, f"'{word}' was read as a request to {phrase}: a "
                     f"guess, so the user confirms it", "", f"the user does not want me to "
