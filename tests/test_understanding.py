@@ -354,6 +354,19 @@ def test_a_tie_between_rooms_the_house_lacks_asks_among_its_rooms(engine, kb):
     assert asks[0].text == "Which room do you mean: the bedroom or the living room?"
 
 
+@pytest.mark.parametrize("user", ["young-adult", "elder"])  # (the elder prefers a glass)
+def test_a_tie_in_containers_for_a_thing_in_none_asks_nothing(engine, kb, user):
+    """'bring grandma the keys' with a learnt can case beside the glass one: 'Which one do you
+    mean: the can or the glass?', or, from a profile's glass, the keys 'in a glass', handed
+    over and failed."""
+    got, asks, stops, _ = interpret(engine, kb, "townhouse", "bring grandma the keys", user,
+                                    ties=(("container", ("can", "glass")),))
+    assert "container" not in got and not asks and not stops
+    got, asks, _, _ = interpret(engine, kb, "townhouse", "bring me the soda", "young-adult",
+                                ties=(("container", ("can", "glass")),))
+    assert got == {"container": "can"} and not asks  # (the house's soda is in a can)
+
+
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):
     """'move the box' offered to bring the 2 kg box (then refused it: too heavy)."""
     got, asks, stops, _ = interpret(engine, kb, "studio", "move the box")

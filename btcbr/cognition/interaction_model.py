@@ -600,6 +600,9 @@ class InteractionModel(RuleBase):
         """Equally near cases differ in what the command left open: the user says which."""
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
+        if f == "container" and r["object"] and self.objects_of(r["object"]) and \
+                not self.in_house(f, r["object"]):
+            return  # the keys come in no can or glass: either case serves them as they are
         options = ([v for v in values if self.here(f, v, r["object"])]
                    or self.in_house(f, r["object"])
                    or (self.rooms() if f == "location" else [])  # ('vacuum' in a studio: its

@@ -77,8 +77,12 @@ class UserModel(RuleBase):
 
     @Rule(Phase(name="request"), Tie(feature="container", values=MATCH.values),
           Profile(preferred_container=MATCH.pref), TEST(lambda pref, values: pref in values),
-          salience=40)
-    def preferred_container_breaks_tie(self, values, pref):
+          Request(object=MATCH.obj), salience=40)
+    def preferred_container_breaks_tie(self, values, pref, obj):
+        things = self.objects_of(obj) if obj and self.facts_in.knowledge else []
+        if things and all(i.get("container") != pref for _, i in things):
+            return  # the keys come in no glass: the house's own decides (they were asked for
+            # "in a glass", and handed over, the goal did not hold)
         self.adapt(M, "PreferredContainer", ops.SetQuery("container", pref),
                    f"equally near cases serve it in {' or '.join(values)}: the user prefers "
                    f"{article(pref)}")
