@@ -404,17 +404,19 @@ def _already_placed(f: _Facts) -> str | None:
     candidates, hits = _put_there(f)
     if not hits or len(hits) < len(candidates):
         return None
-    return f"The {_said(f.wanted())} is already {_on_or_in(f)} the {_said(f.req.destination)}."
+    return f"The {_said(hits[0] if len(hits) == 1 else f.wanted())} is already " \
+        f"{_on_or_in(f)} the {_said(f.req.destination)}."
 
 
 def _already_in_hand(f: _Facts) -> str | None:
     """The person it is for holds one already ('bring me the remote' twice)."""
     person = f.req.person
-    if not person or not any(p == person and f.matches(o) for o, p in f.after.in_hand.items()):
+    held = sorted(o for o, p in f.after.in_hand.items() if p == person and f.matches(o))
+    if not person or not held:
         return None
     who = "You already have" if f.is_user(person) else \
         f"{_capital(person_called(person))} already has"
-    return f"{who} the {_said(f.wanted())}."
+    return f"{who} the {_said(held[0])}."
 
 
 def _already_in_room(f: _Facts) -> str | None:

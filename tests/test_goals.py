@@ -265,7 +265,7 @@ def test_a_thing_already_in_the_hand_it_is_for_is_said():
     and the run failed ('handed nothing over')."""
     held = replace(START, in_hand={"coke_can": "user"})
     assert already("bring", held, object="coke", person="user") == \
-        "You already have the coke."
+        "You already have the coke can."
     assert already("bring", held, object="coke", person="guest") is None
     assert already("bring", held, object="book", person="user") is None
     assert already("bring", START, object="coke", person="user") is None
