@@ -49,7 +49,8 @@ def kb():
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
             "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
             "apartment": knowledge_of(load_world(here / "data" / "apartment.toml")),
-            "studio": knowledge_of(load_world(here / "data" / "studio.toml"))}
+            "studio": knowledge_of(load_world(here / "data" / "studio.toml")),
+            "flatshare": knowledge_of(load_world(here / "data" / "flatshare.toml"))}
 
 
 def in_house(kb, house):
@@ -365,6 +366,20 @@ def test_a_tie_in_containers_for_a_thing_in_none_asks_nothing(engine, kb, user):
     got, asks, _, _ = interpret(engine, kb, "townhouse", "bring me the soda", "young-adult",
                                 ties=(("container", ("can", "glass")),))
     assert got == {"container": "can"} and not asks  # (the house's soda is in a can)
+
+
+def test_where_a_thing_is_says_who_has_it(engine, kb):
+    """A thing handed over is in that person's hand (the house file put it on the table)."""
+    from btcbr.cognition.profiles import as_known
+    from btcbr.core.robot import WorldState
+    from btcbr.manager import as_it_stands
+
+    for holder, said in (("alex", "You have the tv remote."), ("dad", "Dad has the tv remote.")):
+        now = WorldState(rooms={"tv_remote": "sitting_room"}, in_hand={"tv_remote": holder})
+        house = {"flatshare": as_known({"id": "alex", "name": "Alex"},
+                                       as_it_stands(kb["flatshare"], now))}
+        _, _, _, records = interpret(engine, house, "flatshare", "where is the tv remote?")
+        assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
 
 
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):

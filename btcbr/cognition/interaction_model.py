@@ -154,12 +154,12 @@ class InteractionModel(RuleBase):
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
         self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
 
-    @staticmethod
-    def _whereabouts(name: str, info) -> str:
+    def _whereabouts(self, name: str, info) -> str:
         """'The keys are on the hall shelf in the entrance.', 'Dad has the remote.'"""
         holder = str(info.get("held_by") or "")
+        me = self.facts_in.knowledge.get("user", NOTHING).get("alias_of", "user")
         if holder:
-            who, has = ("You", "have") if holder == "user" else \
+            who, has = ("You", "have") if holder in ("user", me) else \
                 (person_called(holder).capitalize(), "has")
             return f"{who} {has} the {spoken(name)}."
         room = spoken(str(info.get("room", "")))
