@@ -309,3 +309,24 @@ def test_a_room_shut_in_by_furniture_is_said_in_the_failure(profiles, fresh, tmp
         assert robot.world.room_at(*robot.people_at["mia"]) != "bathroom"
     finally:
         robot.close()
+
+
+def test_a_thing_put_down_is_picked_up_again_from_where_it_was_put(fresh, tmp_path):
+    """The remote put on the tv stand was out of the wrist's reach from there one way round
+    (3.3 cm), and the base had nowhere better to stand: 'bring me the remote' failed."""
+    from btcbr.cognition.profiles import load_profiles as profiles_in
+    from btcbr.sim import PyBulletRobot
+
+    users = tmp_path / "users.toml"
+    users.write_text('[users.dad]\nname = "Dad"\nage = 45\nlanguage = "en"\n', encoding="utf-8")
+    robot = PyBulletRobot(Path(__file__).parent / "data" / "apartment.toml", seed=1)
+    try:
+        with CaseBase.open(fresh) as casebase:
+            manager = Manager(casebase, robot, profiles_in(users))
+            for command in ("bring me the remote", "put the remote on the tv stand",
+                            "bring me the remote"):
+                outcome = manager.run(command, user="dad", dialogue=Channel([]), trace=Trace())
+                assert outcome.status == "SUCCESS", (command, outcome.reason)
+        assert robot.world_state().in_hand == {"remote": "dad"}
+    finally:
+        robot.close()

@@ -103,23 +103,30 @@ class Arm:
         return (x, y, top - depth), yaw
 
     def new_plan(self, name: str, grasp: str) -> tuple[Plan | None, str]:
-        """IK to the grasp and pre-grasp poses of `name` from here; None and why if none."""
+        """IK to the grasp and pre-grasp poses of `name` from here; None and why if none. The
+        hand closes across the same sides turned half round as well (a remote put down from
+        here was out of reach of the wrist one way, 3.3 cm off, and the base had nowhere
+        better to stand)."""
         pos, yaw = self.grasp_pose(name, grasp)
         if self.reach_to(pos) > REACH:
             return None, f"{name} is {self.reach_to(pos):.2f} m from the arm (reach {REACH} m)"
-        orn = panda.top_down(yaw)
-        q, err = panda.ik(self.client, self.arm, pos, orn)
-        for rise in PREGRASP_RISES:  # high up (a bottle on a worktop), the arm comes in lower
-            pre = (pos[0], pos[1], pos[2] + rise)
-            qp, errp = panda.ik(self.client, self.arm, pre, orn)
-            if err > 0.01 or errp <= 0.02:
-                break
-        if err > 0.01 or errp > 0.02:
-            return None, f"no arm solution for {name} (IK error {max(err, errp) * 100:.1f} cm)"
-        return {"object": name, "grasp": grasp, "joints": q, "pregrasp": qp,
-                "base": tuple(self.body.pose), "belief": self.belief.objects[name]["pose"],
-                "grasp_pose": tuple(round(v, 4) for v in pos), "yaw": yaw,
-                "error": err}, ""
+        worst = 0.0
+        for turned in (yaw, yaw + math.pi):
+            orn = panda.top_down(turned)
+            q, err = panda.ik(self.client, self.arm, pos, orn)
+            for rise in PREGRASP_RISES:  # high up (a bottle on a worktop): the arm comes lower
+                pre = (pos[0], pos[1], pos[2] + rise)
+                qp, errp = panda.ik(self.client, self.arm, pre, orn)
+                if err > 0.01 or errp <= 0.02:
+                    break
+            if err <= 0.01 and errp <= 0.02:
+                return {"object": name, "grasp": grasp, "joints": q, "pregrasp": qp,
+                        "base": tuple(self.body.pose),
+                        "belief": self.belief.objects[name]["pose"],
+                        "grasp_pose": tuple(round(v, 4) for v in pos), "yaw": turned,
+                        "error": err}, ""
+            worst = worst or max(err, errp)
+        return None, f"no arm solution for {name} (IK error {worst * 100:.1f} cm)"
 
     def plan_for(self, name: str, grasp: str) -> tuple[Plan | None, str]:
         """The arm plan to reach `name`: the one made before if still valid, else a new one
