@@ -382,6 +382,17 @@ def test_where_a_thing_is_says_who_has_it(engine, kb):
         assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
 
 
+def test_a_tie_in_where_a_thing_is_fetched_is_broken_by_where_it_is(engine, kb):
+    """Learnt cases fetching the cup in the kitchen and in the living room tied: 'Which room do
+    you mean?' for 'put the cup on the desk' (the cup is where it is: no question)."""
+    got, asks, _, _ = interpret(engine, kb, "home", "put the cup on the desk",
+                                ties=(("location", ("kitchen", "living_room")),))
+    assert got.get("location") == "kitchen" and not asks  # (the house file: on the counter)
+    got, asks, _, _ = interpret(engine, kb, "home", "put the cup on the desk",
+                                ties=(("location", ("bedroom", "living_room")),))
+    assert "location" not in got and not asks
+
+
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):
     """'move the box' offered to bring the 2 kg box (then refused it: too heavy)."""
     got, asks, stops, _ = interpret(engine, kb, "studio", "move the box")

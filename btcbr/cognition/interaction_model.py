@@ -600,10 +600,14 @@ class InteractionModel(RuleBase):
         """Equally near cases differ in what the command left open: the user says which."""
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
-        if f == "container" and r["object"] and self.objects_of(r["object"]) and \
-                not self.in_house(f, r["object"]):
+        things = self.objects_of(r["object"]) if r["object"] else []
+        if f == "container" and things and not self.in_house(f, r["object"]):
             return  # the keys come in no can or glass: either case serves them as they are
-        options = ([v for v in values if self.here(f, v, r["object"])]
+        where = [v for v in values if v in self.in_house(f, r["object"])] if things else []
+        if f == "location" and things and not where:
+            return  # where the thing is now decides, not the user: the case goes there
+            # ('put the cup on the desk' asked 'the kitchen or the living room?')
+        options = where or ([v for v in values if self.here(f, v, r["object"])]
                    or self.in_house(f, r["object"])
                    or (self.rooms() if f == "location" else [])  # ('vacuum' in a studio: its
                    or list(values))  # rooms, not the cases' bedroom and living room)
