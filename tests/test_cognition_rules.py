@@ -372,6 +372,21 @@ def test_preferred_drink_and_container_fill_gaps_only():
     assert "PreferredContainer" not in rules(records)  # Fig. 7's question must still come
 
 
+def test_a_preferred_container_the_house_has_not_for_that_drink_is_kept_out():
+    """The elder prefers a glass; the house's tea is in a cup: 'I found a cup of tea, not a
+    glass of tea. Is a cup of tea OK?' asked for nothing, and the tea then in their hand was
+    not 'already' theirs (the goal asked for it in a glass)."""
+    knowledge = {"tea": {"kind": "object", "type": "tea", "container": "cup", "state": "hot",
+                         "room": "kitchen"},
+                 "user": {"kind": "person", "type": "person", "room": "kitchen"}}
+    tea = fig2_case().with_changes(object="tea", container="cup")
+    case, records = plan(bring("", text="bring me a drink"), case=tea, user="elder",
+                         knowledge=knowledge)
+    assert case.container == "cup"
+    assert any(r.rule == "PreferredContainer" and "has a cup of tea only" in r.reason
+               for r in records)
+
+
 # -- where the thing goes -------------------------------------------------------------------
 
 

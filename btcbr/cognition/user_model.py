@@ -22,7 +22,7 @@ from btcbr.cognition.facts import (
     Tie,
     Wanted,
 )
-from btcbr.cognition.rulebase import POLITE_AGE, SPILLABLE, RuleBase, article, served
+from btcbr.cognition.rulebase import POLITE_AGE, SPILLABLE, RuleBase, article, served, spoken
 
 M = "user"
 OPEN_DRINK_WORDS = ("", "drink", "something", "beverage")
@@ -150,6 +150,13 @@ class UserModel(RuleBase):
         if pref == c:
             self.adapt(M, "PreferredContainer", ops.Note(f"{c} kept"),
                        f"the user prefers {served(obj, pref)}, as the case does")
+            return
+        held = sorted({str(i.get("container") or "") for _, i in self.objects_of(obj)})
+        if held and pref not in held:  # the house's tea is in a cup: wanting it in a glass
+            # asked a needless question, and the tea in the user's hand was not "already" theirs
+            self.adapt(M, "PreferredContainer", ops.Note(f"{c} kept"),
+                       f"the user prefers {served(obj, pref)}, but this house has "
+                       f"{' or '.join(served(obj, h) if h else spoken(obj) for h in held)} only")
             return
         self.adapt(M, "PreferredContainer", ops.SetFeature("container", pref),
                    f"the command names no container: the user prefers {served(obj, pref)}")
