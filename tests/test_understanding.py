@@ -190,6 +190,12 @@ def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
     assert got == {"object": drink} and not asks
 
 
+def test_a_child_is_offered_no_hot_drink(engine, kb):
+    """'Which drink would you like: the juice or the tea?' to a child, who may not have tea."""
+    got, asks, _, _ = interpret(engine, kb, "apartment", "bring me a drink", "child")
+    assert got == {"object": "juice"} and not asks
+
+
 def test_what_the_robot_will_do_names_whom_it_is_for(engine, kb):
     """'take the teddy and the ball to mia' said 'I will bring you a teddy now'."""
     _, _, _, records = interpret(engine, kb, "apartment", "take the teddy and the ball to mia")

@@ -25,6 +25,7 @@ from btcbr.cognition.facts import (
 )
 from btcbr.cognition.rulebase import (
     ABSENT,
+    CHILD_AGE,
     DOOR_TASKS,
     HANDLING,
     MAX_ASKS,
@@ -653,6 +654,10 @@ class InteractionModel(RuleBase):
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
         drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
+        age = self.facts_in.profile.get("age")
+        if isinstance(age, int) and age < CHILD_AGE:  # no hot drink for a child: not offered
+            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
+                             and i.get("state") != "hot"}) or drinks
         state = r["object_state"]  # 'something cold to drink': not the hot tea
         if state in ("hot", "cold"):
             drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
