@@ -574,20 +574,14 @@ def _short(text: str, before: str = "", limit: int = 120) -> str:
 
 def as_it_stands(knowledge: Mapping[str, Mapping[str, Any]], now: WorldState
                  ) -> Mapping[str, Mapping[str, Any]]:
-    """The knowledge base with the house as it stands now, as the last commands left it: each
-    door open or shut ("close the door" of four, three of them shut, is the open one), each
-    thing in its room and on (or in) what it rests on, or in whose hand (`held_by`), each
-    person in their room. (The house file's places made a book put on the desk be looked
-    for on the shelf, a can thrown away be fetched from the table.)"""
+    """The robot's knowledge base (where it left its things: `Robot.knowledge()`) with what it
+    sees now: each door open or shut ("close the door" of four, three of them shut, is the
+    open one) and each person in their room (a guest it guided is in the kitchen now)."""
     out: dict[str, Mapping[str, Any]] = {}
     for name, info in knowledge.items():
         kind = info.get("kind")
         if kind == "door" and name in now.doors:
             info = {**info, "open": now.doors[name] == "open"}
-        elif kind == "object" and now.rooms.get(name):
-            info = {**info, "room": now.rooms[name],
-                    "on": now.on.get(name) or now.inside.get(name) or "",
-                    "held_by": now.in_hand.get(name, "")}
         elif kind == "person" and now.rooms.get(name):
             info = {**info, "room": now.rooms[name]}
         out[name] = info

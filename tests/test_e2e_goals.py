@@ -255,7 +255,7 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
     """The house as the last command left it: the book in the user's hand is theirs already
     ('bring me the book' again took it from them and handed it back: a failure), and is taken
     from their hand to be put on the desk (it stayed 'in their hand' on the desk); the models
-    know where it is now, not where the house file put it."""
+    know where the robot left it, not where the house file put it."""
     pybullet_robot.reset(seed=1)
     with CaseBase.open(fresh) as casebase:
         manager = Manager(casebase, pybullet_robot, profiles)
@@ -279,6 +279,9 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         assert outcome.reason == "a question, answered: The book is on the desk in the bedroom."
         outcome, _, world = serve_next("throw the book in the wastebasket")
         assert outcome.status == "SUCCESS" and world.inside.get("book") == "wastebasket"
+        outcome, _, _ = serve_next("where is the book?")
+        assert outcome.reason == "a question, answered: The book is in the wastebasket in the " \
+            "kitchen."
         outcome, records, _ = serve_next("bring me the book")  # (it looked on the desk, asked)
         assert outcome.status == "FAILURE" and "lies in the wastebasket" in outcome.reason
         assert not kinds(records, "action")

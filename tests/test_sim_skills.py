@@ -455,3 +455,21 @@ def test_junk_parameters_never_raise(robot, junk):
     for name, spec in SKILLS.items():
         status = run(robot, name, max_ticks=400, **{k: junk for k in spec.params})
         assert status.state in (State.SUCCESS, State.FAILURE), name
+
+
+def test_the_knowledge_base_holds_where_the_robot_left_its_things(pybullet_robot):
+    """The world file's places until the robot sees or moves a thing; then where it left it
+    (on the desk, in the wastebasket, in the user's hand). What it never saw stays put."""
+    robot = pybullet_robot
+    robot.reset(seed=1)
+    assert robot.knowledge() is robot.world.knowledge()  # (nothing seen yet: the file's own)
+    desk = next(f for f in robot.world.furniture if f.name == "desk")
+    book = next(o for o in robot.world.objects if o.name == "book")
+    robot.beliefs.remember("book", (*desk.center, desk.top + book.size[2] / 2), "placed")
+    known = robot.knowledge()
+    assert (known["book"]["on"], known["book"]["room"]) == ("desk", desk.room)
+    assert known["cup"] == robot.world.knowledge()["cup"]
+    robot.house.given["cup"] = "user"
+    assert robot.knowledge()["cup"]["held_by"] == "user"
+    robot.reset(seed=1)
+    assert robot.knowledge() is robot.world.knowledge()

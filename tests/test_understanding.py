@@ -377,13 +377,11 @@ def test_a_tie_in_containers_for_a_thing_in_none_asks_nothing(engine, kb, user):
 def test_where_a_thing_is_says_who_has_it(engine, kb):
     """A thing handed over is in that person's hand (the house file put it on the table)."""
     from btcbr.cognition.profiles import as_known
-    from btcbr.core.robot import WorldState
-    from btcbr.manager import as_it_stands
 
     for holder, said in (("alex", "You have the tv remote."), ("dad", "Dad has the tv remote.")):
-        now = WorldState(rooms={"tv_remote": "sitting_room"}, in_hand={"tv_remote": holder})
+        handed = {**kb["flatshare"]["tv_remote"], "on": "", "held_by": holder}
         house = {"flatshare": as_known({"id": "alex", "name": "Alex"},
-                                       as_it_stands(kb["flatshare"], now))}
+                                       {**kb["flatshare"], "tv_remote": handed})}
         _, _, _, records = interpret(engine, house, "flatshare", "where is the tv remote?")
         assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
 

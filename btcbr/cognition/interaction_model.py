@@ -163,8 +163,9 @@ class InteractionModel(RuleBase):
             who, has = ("You", "have") if holder in ("user", me) else \
                 (person_called(holder).capitalize(), "has")
             return f"{who} {has} the {spoken(name)}."
-        room = spoken(str(info.get("room", "")))
-        where = f"on the {spoken(str(info['on']))} in the {room}" if info.get("on") else \
+        room, on = spoken(str(info.get("room", ""))), str(info.get("on") or "")
+        into = self.facts_in.knowledge.get(on, NOTHING).get("container") == "bin"
+        where = f"{'in' if into else 'on'} the {spoken(on)} in the {room}" if on else \
             f"in the {room}"
         return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
 

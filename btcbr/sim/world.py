@@ -53,6 +53,9 @@ Rect = tuple[float, float, float, float]
 MAX_MAGNITUDE = 1e7
 
 
+ON_TOP = 0.03  # m: an object over a furniture's top, its centre no higher above it than half
+#   its longest side and this, rests on it
+
 @dataclass(frozen=True)
 class Room:
     name: str
@@ -187,6 +190,20 @@ class World:
         xs = [r.rect[0] for r in self.rooms] + [r.rect[2] for r in self.rooms]
         ys = [r.rect[1] for r in self.rooms] + [r.rect[3] for r in self.rooms]
         return (min(xs), min(ys), max(xs), max(ys))
+
+    def support(self, o: Obj, at: tuple[float, float, float]) -> tuple[str, str]:
+        """What the thing `o` with its centre at `at` rests on: ("on", furniture) on its top,
+        ("inside", container) in an open-top one, ("", "") on the floor or in no one's way."""
+        x, y, z = at
+        for f in self.furniture:
+            x0, y0, x1, y1 = f.rect
+            if not (x0 < x < x1 and y0 < y < y1):
+                continue
+            if f.open_top and z < f.top:
+                return "inside", f.name
+            if not f.open_top and f.top < z < f.top + max(o.size) / 2 + ON_TOP:
+                return "on", f.name  # (standing, or tipped over: centre above the top)
+        return "", ""
 
     def room_at(self, x: float, y: float) -> str:
         """The room containing (x, y) (`Room.contains`); the smallest one if on a shared edge;

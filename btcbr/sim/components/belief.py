@@ -23,6 +23,7 @@ class Belief:
         self.body = body
         self.world = house.world
         self.objects: dict[str, dict[str, Any]] = {}
+        self._known: tuple[tuple, Mapping[str, Mapping[str, Any]]] | None = None
 
     # -- names --------------------------------------------------------------------------------
     def resolve(self, name: Any, kinds: tuple[str, ...] | None = None) -> tuple[str, str] | None:
@@ -107,6 +108,28 @@ class Belief:
         return (x, y)
 
     def knowledge(self) -> Mapping[str, Mapping[str, Any]]:
-        """The Robot protocol's knowledge base: every name -> kind, type, room and more (the
-        world file's, `World.knowledge()`: what any robot in this house knows)."""
-        return self.world.knowledge()
+        """The Robot protocol's knowledge base: every name -> kind, type, room and more: the
+        world file's (`World.knowledge()`: what any robot in this house knows), with what this
+        robot has since seen or done to its things: one it saw, put down or threw is in the
+        room and on (or in) what it rests on where it was left, one it handed over in that
+        person's hand (`held_by`). (A book put on the desk was looked for on the shelf by the
+        next command, a can thrown away fetched from the table.) A thing moved by someone
+        else is where the robot last knew it: it has to look."""
+        given = self.house.given
+        if not self.objects and not given:
+            return self.world.knowledge()
+        key = (tuple((n, b["pose"]) for n, b in self.objects.items()), tuple(given.items()))
+        if self._known is None or self._known[0] != key:
+            self._known = (key, self._knowing(given))
+        return self._known[1]
+
+    def _knowing(self, given: Mapping[str, str]) -> Mapping[str, Mapping[str, Any]]:
+        known = dict(self.world.knowledge())
+        for name, b in self.objects.items():
+            how, where = self.world.support(self.obj(name), b["pose"])
+            known[name] = {**known[name], "room": self.world.room_at(*b["pose"][:2]),
+                           "on": where if how else "", "held_by": ""}
+        for name, person in given.items():
+            known[name] = {**known[name], "room": known[person].get("room", ""), "on": "",
+                           "held_by": person}
+        return known

@@ -19,8 +19,6 @@ from btcbr.sim.components.house import House
 from btcbr.sim.pb import p
 
 FrameListener = Callable[[camera.Frame], None]
-ON_TOP = 0.03  # m: an object over a furniture's top, its centre no higher above it than half
-#   its longest side and this, rests on it
 
 
 class Perception:
@@ -110,17 +108,11 @@ class Perception:
             positions[pe.name] = (round(x, 4), round(y, 4), round(pe.height / 2, 4))
         inside, on = {}, {}
         for o in w.objects:
-            x, y, z = positions[o.name]
             if o.name in h.given or o.name == self.body.held:
                 continue
-            for f in w.furniture:
-                x0, y0, x1, y1 = f.rect
-                if not (x0 < x < x1 and y0 < y < y1):
-                    continue
-                if f.open_top and z < f.top:
-                    inside[o.name] = f.name
-                elif not f.open_top and f.top < z < f.top + max(o.size) / 2 + ON_TOP:
-                    on[o.name] = f.name  # (standing, or tipped over: centre above the top)
+            how, where = w.support(o, positions[o.name])
+            if how:
+                (inside if how == "inside" else on)[o.name] = where
         return WorldState(
             held=self.body.held, in_hand=dict(h.given), inside=inside, on=on,
             doors={d.name: self.door_state(d.name) for d in w.doors},
