@@ -238,14 +238,16 @@ class PerceptionSkills(SkillSet):
             return SkillStatus.failure("unknown_target", f"'{target}' is not in the knowledge "
                                        "base")
         kind, name = r
-        pose = self.belief.kb_pose(kind, name)
-        room = self.world.room_at(pose[0], pose[1])
+        known = self.belief.objects.get(name) if kind == "object" else None
+        pose = known["pose"] if known else self.belief.kb_pose(kind, name)  # (where the robot
+        room = self.world.room_at(pose[0], pose[1])  # left it, else where the house file has it)
         result: dict[str, Any] = {"found": name, "kind": kind, "pose": pose, "room": room}
         if kind == "object":
             o = self.belief.obj(name)
-            if name not in self.belief.objects or self.belief.objects[name]["how"] == "kb":
+            if known is None:
                 self.belief.remember(name, pose, "kb")
-            result.update(on=o.on, type=o.type, container=o.container, state=o.state)
+            result.update(on=self.belief.knowledge()[name].get("on", ""), type=o.type,
+                          container=o.container, state=o.state)
         return SkillStatus.success(**result)
         yield
 
