@@ -481,6 +481,23 @@ def test_a_thing_thrown_away_is_fetched_from_the_room_the_house_has_it_in():
     assert case.context.location == "living_room"  # where home.toml has the book
 
 
+def test_a_door_of_this_house_into_another_room_is_no_step_of_the_task():
+    """A case that opens the office door, reused for the apartment's hallway (two doors lead
+    off it, neither the office's): the office door steps go (they were kept, being a door of
+    this house)."""
+    kb = load_world(Path(__file__).parent / "data" / "apartment.toml").knowledge()
+    case = Case("vacuum-office", "vacuum", "floor", subtasks=(
+        SubTask("1", "Open_door", "office_door", actions=(
+            AtomicAction("1.1", "InvokePathPlanner"), AtomicAction("1.2", "OpenDoor"))),
+        SubTask("2", "Vacuum_area", "office", actions=(AtomicAction("2.1", "Vacuum"),))))
+    case = replace(case, context=replace(case.context, location="office"))
+    query = Query("vacuum the hallway", category="vacuum", location="hallway")
+    adapted, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query))
+    assert [st.name for st in adapted.subtasks] == ["Vacuum_area"]
+    assert any(r.rule == "FitDoorsToHouse" and isinstance(r.change, ops.RemoveSubTask)
+               for r in records)
+
+
 # -- task model: where a thing is looked for, and what it goes into -------------------------
 TOWNHOUSE = Path(__file__).parent / "data" / "townhouse.toml"
 

@@ -139,7 +139,8 @@ class TaskModel(RuleBase):
     def fit_doors_to_house(self, case, cat, loc):
         """The case's doors are the doors of the house it ran in: 'open the kitchen door' with
         open-bedroom-door opens the kitchen door; vacuuming the laundry room goes through the
-        laundry room's door, or, when no door leads into it, skips the door steps."""
+        laundry room's door, or, when no door leads into it (or the door the case opens leads
+        into another room), skips the door steps."""
         knowledge = self.facts_in.knowledge
         if not knowledge or self.case is None:
             return
@@ -163,7 +164,8 @@ class TaskModel(RuleBase):
                 self.adapt(M, "FitDoorsToHouse", ops.RetargetObject(door, wanted),
                            f"the door to the {room.replace('_', ' ')} here is the "
                            f"{wanted.replace('_', ' ')}, not the {door.replace('_', ' ')}")
-            elif not wanted and door not in knowledge and cat not in DOOR_TASKS:
+            elif not wanted and cat not in DOOR_TASKS:  # (a door of this house into another
+                # room: a learnt case of the juice in the pantry, the juice now in the den)
                 for st in self.case.subtasks:
                     if door in (st.target, st.object):
                         self.adapt(M, "FitDoorsToHouse", ops.RemoveSubTask(st.id),
