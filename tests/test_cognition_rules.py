@@ -441,6 +441,11 @@ def test_a_person_the_command_names_receives_the_thing():
     assert "FitDeliveryToRequest" in rules(records)
     _, mine = plan(bring("coke"))  # nobody named: the case's user, unchanged
     assert "FitDeliveryToRequest" not in rules(mine)
+    # a case learnt handing it to the guest, for "bring me the coke": to the user (it went to
+    # the guest again, and the goal - the user's hand - failed)
+    mine, records = plan(bring("coke"), case=case)
+    assert deliveries(mine)[-1][:2] == ("Handover_object", "user")
+    assert "FitDeliveryToRequest" in rules(records)
 
 
 def test_pushing_a_thing_to_another_place_is_refused_before_it_starts():

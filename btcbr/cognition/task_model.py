@@ -335,6 +335,11 @@ class TaskModel(RuleBase):
             elif named and to != given.target:  # "bring the coke to the guest"
                 reason = (f"the command names {to} to receive the {thing}, the case hands it "
                           f"to {given.target}: it is handed to {to}")
+            elif to != given.target and self.facts_in.knowledge.get(
+                    given.target, NOTHING).get("kind") == "person":  # "bring me the coffee"
+                # with a case learnt taking it to alex: it went to alex again
+                reason = (f"the {thing} is for the user, the case hands it to {given.target}: "
+                          f"it is handed to {to}")
             else:
                 return
             delivery = SubTask(id=given.id, name="Handover_object", target=to, object=obj,
