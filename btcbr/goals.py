@@ -175,8 +175,8 @@ def already(req: Request, knowledge: Knowledge, now: WorldState) -> str | None:
     """What the robot says when the request holds before it acts ("The towel is already in the
     bathroom.", "You already have the remote."): its goal is a state - where a thing is, in
     whose hand, a door, a person's room, the robot's own place - that the world is in now.
-    None when it is not, and when the goal is a change (a throw, a push, a floor vacuumed, a
-    sound heard): only the task makes it."""
+    None when it is not, and when the goal is a change (a push, a floor vacuumed, a sound
+    heard): only the task makes it."""
     cond = _condition_of(req)
     say = ALREADY.get(cond.check) if cond is not None else None
     return None if cond is None or say is None else say(_Facts(req, cond, knowledge, now, now))
@@ -408,6 +408,18 @@ def _already_placed(f: _Facts) -> str | None:
         f"{_on_or_in(f)} the {_said(f.req.destination)}."
 
 
+def _already_inside(f: _Facts) -> str | None:
+    """Each thing the request means lies in a container already (the one named, if any):
+    'throw away the empty can' once it is in the wastebasket."""
+    into = f.req.destination
+    candidates = f.candidates()
+    inside = [o for o in candidates if f.after.inside.get(o) and
+              (not into or f.after.inside[o] == into)]
+    if not inside or len(inside) < len(candidates):
+        return None
+    return f"The {_said(inside[0])} is already in the {_said(f.after.inside[inside[0]])}."
+
+
 def _already_in_hand(f: _Facts) -> str | None:
     """The person it is for holds one already ('bring me the remote' twice)."""
     person = f.req.person
@@ -441,6 +453,7 @@ def _already_arrived(f: _Facts) -> str | None:
 ALREADY: dict[str, Callable[[_Facts], str | None]] = {  # what holds already, in words
     "placed": _already_placed,
     "in_hand": _already_in_hand,
+    "inside": _already_inside,
     "door": lambda f: f"The {_said(_named_door(f))} is already {f.cond.state}."
     if _door(f)[0] else None,
     "in_room": _already_in_room,

@@ -267,22 +267,24 @@ class Run:
         stop = next((r.change for r in records if isinstance(r.change, ops.Stop)), None)
         self.trace.add(self.t, "plan", case=adapted.id, subtasks=adapted.num_subtasks,
                        actions=len(adapted.steps()), taught=taught)
+        knowledge = self.facts.knowledge
+        holds = goals.already(goals.request(self.query, case, adapted, knowledge), knowledge,
+                              self.robot.world_state())
+        if holds is not None:  # "take the towel to the bathroom" where it hangs: nothing to do
+            # (before a refusal: "throw away the can" once in the bin is not "cannot reach")
+            refusing = {r.rule for r in records if isinstance(r.change, ops.Stop)}
+            for record in records:
+                if isinstance(record.change, ops.Say) and record.rule not in refusing:
+                    self._enact(record.change)
+            self.dialogue.say(holds)
+            self._finish("SUCCESS", holds)
+            return
         if stop is not None:
             for record in records:
                 if isinstance(record.change, ops.Say):
                     self._enact(record.change)
             self._enact(stop)
             self._finish("FAILURE", stop.reason)
-            return
-        knowledge = self.facts.knowledge
-        holds = goals.already(goals.request(self.query, case, adapted, knowledge), knowledge,
-                              self.robot.world_state())
-        if holds is not None:  # "take the towel to the bathroom" where it hangs: nothing to do
-            for record in records:
-                if isinstance(record.change, ops.Say):
-                    self._enact(record.change)
-            self.dialogue.say(holds)
-            self._finish("SUCCESS", holds)
             return
         self.case = adapted
         self.task = task = compile_case(adapted, resolve=self.manager.casebase.get,

@@ -285,6 +285,9 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         outcome, records, _ = serve_next("bring me the book")  # (it looked on the desk, asked)
         assert outcome.status == "FAILURE" and "lies in the wastebasket" in outcome.reason
         assert not kinds(records, "action")
+        outcome, records, _ = serve_next("throw the book away")  # (not "cannot reach into")
+        assert outcome.reason == "The book is already in the wastebasket."
+        assert not kinds(records, "action")
 
 
 def test_a_room_shut_in_by_furniture_is_said_in_the_failure(profiles, fresh, tmp_path):

@@ -274,12 +274,21 @@ def test_a_thing_already_in_the_hand_it_is_for_is_said():
         "The guest already has the book."
 
 
+def test_a_thing_already_in_a_bin_is_said():
+    """'throw away the empty can' twice: 'the can lies in the wastebasket: the hand does not
+    reach into it' (a refusal, where nothing was left to do)."""
+    binned = replace(START, inside={"empty_can": "wastebasket"},
+                     positions={**START.positions, "empty_can": (3.5, 1.0, 0.1)})
+    assert already("throw", binned, object="empty_can") == \
+        "The empty can is already in the wastebasket."
+    assert already("throw", binned, object="empty_can", destination="laundry_basket") is None
+    assert already("throw", START, object="empty_can") is None
+
+
 def test_a_goal_that_is_a_change_never_holds_before_the_robot_acts():
-    """A throw, a push, a vacuumed floor, a sound: only the task makes them, whatever holds
-    now (the can in the wastebasket was not thrown by this run)."""
+    """A push, a vacuumed floor, a sound: only the task makes them, whatever holds now."""
     held = replace(START, in_hand={"coke_can": "user"}, inside={"empty_can": "wastebasket"},
                    coverage={"kitchen": 1.0}, heard=("call",))
-    assert already("throw", held, object="can") is None
     assert already("vacuum", held, place="kitchen") is None
     assert already("wait", held) is None
     assert already("push", held, object="box") is None
