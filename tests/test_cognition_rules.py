@@ -540,6 +540,19 @@ def test_a_thing_the_house_has_where_the_case_looked_moves_no_search():
     assert next(st for st in looks(case) if st.id == "2a").target == "counter"
 
 
+def test_a_thing_in_someones_hand_is_looked_for_at_them():
+    """The mug handed to the user ('put the mug on the coffee table' next): it was looked for
+    'on the floor' where the user stood."""
+    kb = load_world(TOWNHOUSE).knowledge()
+    kb = {**kb, "soda": {**kb["soda"], "on": "", "held_by": "grandma", "room": "living_room"}}
+    case = load(Path(__file__).parent.parent / "btcbr" / "cases" / "bring-cup.xml")
+    query = Query("put the soda on the desk", category="bring", object="soda",
+                  destination="desk")
+    case, records = ENGINE.plan(case, query, facts(knowledge=kb, query=query))
+    assert next(st for st in looks(case) if st.id == "2a").target == "grandma"
+    assert any("in grandma's hand" in r.reason for r in records if r.rule == "LookWhereItStands")
+
+
 def test_a_thing_put_into_a_named_container_is_thrown_into_that_one():
     case, records = townhouse_plan("put the toy car in the laundry basket", "throw", "toy_car",
                                    "throw-can.xml", destination="laundry_basket")

@@ -264,7 +264,8 @@ class TaskModel(RuleBase):
             return bool(name) and (knowledge.get(name, {}).get("kind") == "furniture"
                                    or "furniture" in load_vocabulary().slot_of(name))
 
-        spots = {str(info.get("on") or name) for name, info in self.objects_of(obj)}
+        spots = {str(info.get("on") or info.get("held_by") or name)  # (in someone's hand: at
+                 for name, info in self.objects_of(obj)}  # them, not on the floor)
         if len(spots) != 1 or not any(furniture(st.target) for st in _parts(self.case)
                                       if st.name == "Find_object"):
             return  # (the usual case: its search is in a room)
@@ -272,9 +273,11 @@ class TaskModel(RuleBase):
         at = {st.target for st in _parts(self.adapted()) if st.name == "Find_object"
               and st.object == obj and st.target != spot and furniture(st.target)}
         for old in sorted(at):
+            held = knowledge.get(spot, {}).get("kind") == "person"
             self.adapt(M, "LookWhereItStands", ops.RetargetObject(old, spot),
                        f"the world has the {spoken(obj)} "
-                       + (f"on the {spoken(spot)}" if spot != obj else "on the floor")
+                       + (f"in {spoken(spot)}'s hand" if held else f"on the {spoken(spot)}"
+                          if spot != obj else "on the floor")
                        + f", not on the {spoken(old)}")
 
     @Rule(Phase(name="plan"), CaseFeatures(category=P(lambda c: c in _NUDGED), object=MATCH.obj),
