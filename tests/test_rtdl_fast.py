@@ -419,3 +419,79 @@ def test_an_import_with_files_well_formed_only_together_writes_nothing(case_db, 
         assert len(cb) == before
     found = {Path(e.path).name for e in error.value.errors}
     assert found == {"good-10.xml", "good-11.xml", "good-20.xml"}
+
+
+_TOKENS = ("&#32;", "&#10;", "&#x9;", "<", ">", "</CASE>", "<x/>", "</x>", "<x>", '"', "'", "]]>",
+           "&amp;", "&lt;", "&#60;", "/>", "=", " ", "\n", "\r", "\r\n", "\u00a0", "\ufeff", "<!--",
+           "-->", "<?x", "?>", "<![CDATA[", '<?xml version="1.0" encoding="UTF-8"?>', "</SUBTASK>",
+           '<SUBTASK ID="9" NAME="Wait">', '<CASE xmlns="urn:btcbr:rtdl:1" VERSION="1.0" ID="z">')
+
+
+def test_batches_of_mangled_and_split_files_answer_as_each_file_alone(monkeypatch):
+    """Seeded: batches of valid files, files with tokens put in or bytes cut out, and valid
+    files cut in two (both halves in the batch, one after the other): `vouch_all` gives each
+    file what `vouch` gives it alone (some batches pass whole, the others fall back)."""
+    import random
+
+    from btcbr.rtdl import fast
+
+    rng = random.Random(13)
+    passed = []
+    real = fast._batch
+
+    def batch(bodies):
+        found = real(bodies)
+        passed.append(found is not None)
+        return found
+
+    def valid(i: int) -> str:
+        text = _base(f"f{i}")
+        return text if rng.random() < 0.7 else _without_declaration(text)
+
+    def mangled(text: str) -> str:
+        for _ in range(rng.choice((1, 1, 2, 3))):
+            at = rng.randrange(len(text) + 1)
+            if rng.random() < 0.6:
+                text = text[:at] + rng.choice(_TOKENS) + text[at:]
+            else:
+                text = text[:at] + text[at + rng.randrange(1, 20):]
+        return text
+
+    monkeypatch.setattr(fast, "_batch", batch)
+    for _ in range(300):
+        texts: list[str] = []
+        for _ in range(rng.randrange(2, 12)):
+            kind = rng.random()
+            if kind < 0.4:
+                texts.append(valid(len(texts)))
+            elif kind < 0.7:
+                texts.append(mangled(valid(len(texts))))
+            else:
+                whole = valid(len(texts))
+                cut = rng.randrange(len(whole))
+                texts += [whole[:cut], whole[cut:]]
+        documents = [t.encode() for t in texts]
+        assert fast.vouch_all(documents) == [fast.vouch(d, "") for d in documents], texts
+    assert 30 < sum(passed) < len(passed)
+
+
+def test_no_batches_if_the_schema_ever_has_ids(monkeypatch, tmp_path):
+    """An IDREF in the whole batch would resolve to another file's ID: a schema with ID
+    types makes no batch schema, and every file is parsed alone."""
+    from btcbr.rtdl import fast, io
+
+    schema = tmp_path / "rtdl.xsd"
+    schema.write_bytes(io.SCHEMA_FILE.read_bytes().replace(
+        b'name="CASEREF" type="r:IdType"', b'name="CASEREF" type="xs:IDREF"'))
+    assert schema.read_bytes() != io.SCHEMA_FILE.read_bytes()
+    monkeypatch.setattr(io, "SCHEMA_FILE", schema)
+    fast._batch_schema.cache_clear()
+    try:
+        assert fast._batch_schema() is None
+        documents = [_base(f"i{i}").encode() for i in range(3)]
+        answers = fast.vouch_all(documents)
+        assert answers == [fast.vouch(d, "") for d in documents] and all(answers)
+    finally:
+        monkeypatch.undo()
+        fast._batch_schema.cache_clear()
+    assert fast._batch_schema() is not None

@@ -15,6 +15,7 @@ together in one document (`_batch`): one parse of many costs less than a parse e
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from functools import cache
 from typing import NamedTuple
@@ -157,7 +158,8 @@ def _batch(bodies: list[bytes]) -> list[Vouched | None] | None:
         if (case.tag != _CASE or end.tag != _END_TAG or len(end) or end.text is not None
                 or (case.tail or "").strip(_WHITE) or (end.tail or "").strip(_WHITE)):
             return None
-    if not _batch_schema().validate(root):
+    schema = _batch_schema()
+    if schema is None or not schema.validate(root):
         return None
     found: list[Vouched | None] = []
     first = 1  # the line a file begins on: the line of the end mark before it
@@ -171,10 +173,17 @@ def _batch(bodies: list[bytes]) -> list[Vouched | None] | None:
     return found
 
 
+_ID_TYPES = re.compile(rb"""\b(?:type|base|itemType|memberTypes)\s*=\s*["'][^"']*\bID""")
+
+
 @cache
-def _batch_schema() -> etree.XMLSchema:
+def _batch_schema() -> etree.XMLSchema | None:
     """A batch's schema: a CASE of `rtdl.xsd` (that schema's own declaration) and an end mark,
-    any number of times."""
+    any number of times. Each CASE in it is valid as it is alone because `rtdl.xsd` has no
+    IDREF (nor ID): a reference resolved in the whole batch would find another file's ID. If
+    it ever has one: None, no batches."""
+    if _ID_TYPES.search(io.SCHEMA_FILE.read_bytes()):
+        return None
     text = f"""<xs:schema xmlns:xs="http://www.w3.org/2001/XMLSchema" xmlns:r="{RTDL_NAMESPACE}">
   <xs:import namespace="{RTDL_NAMESPACE}" schemaLocation="{io.SCHEMA_FILE.name}"/>
   <xs:element name="btcbr-import-batch"><xs:complexType>
