@@ -666,20 +666,22 @@ class CaseBase:
         return len(ids)
 
 
-MERGE_AHEAD = 6  # an import's merge begins when a sixth of the files staged are left
+MERGE_AHEAD = 3  # an import's merge begins when the files left are a third of the rows staged
 
 
 class _Merge:
     """An import's one write transaction. It begins when few files are left to check
-    (`MERGE_AHEAD`: checking them takes about as long as merging what was staged, ~13 µs a row
-    against ~85 µs a file on two CPUs, so the lock is held about as long as the merge alone
-    would hold it), and then merges each chunk as it is staged, while the workers check the
-    next; `finish` commits. An error meanwhile (a bad file, a clash) rolls it back: nothing is
-    written. Many new rows: the features are re-packed (the next open is one read) and a
-    loaded index reloaded from them (cheaper than adding each); an index not loaded yet stays
-    so (`cases import` needs none). The rows' features are packed as they are staged (it is
-    the `Staging` the import adds to), so when every row is new and the stored snapshot was
-    current, the new one is kept in the same transaction, nothing read back after it."""
+    (`MERGE_AHEAD`: checking them takes about as long as merging what was staged, ~14 µs of
+    CPU a row for SQLite against ~45 µs a file on two CPUs since a chunk's files are parsed
+    together, so the lock is held about as long as the merge alone would hold it, and the
+    merge does not go on alone after the last file), and then merges each chunk as it is
+    staged, while the workers check the next; `finish` commits. An error meanwhile (a bad
+    file, a clash) rolls it back: nothing is written. Many new rows: the features are
+    re-packed (the next open is one read) and a loaded index reloaded from them (cheaper than
+    adding each); an index not loaded yet stays so (`cases import` needs none). The rows'
+    features are packed as they are staged (it is the `Staging` the import adds to), so when
+    every row is new and the stored snapshot was current, the new one is kept in the same
+    transaction, nothing read back after it."""
 
     def __init__(self, casebase: CaseBase, writing: ExitStack, staging: Staging) -> None:
         self._casebase, self._writing, self._staging = casebase, writing, staging
