@@ -49,7 +49,8 @@ def kb():
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
             "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
             "apartment": knowledge_of(load_world(here / "data" / "apartment.toml")),
-            "studio": knowledge_of(load_world(here / "data" / "studio.toml"))}
+            "studio": knowledge_of(load_world(here / "data" / "studio.toml")),
+            "flatshare": knowledge_of(load_world(here / "data" / "flatshare.toml"))}
 
 
 def in_house(kb, house):
@@ -187,6 +188,14 @@ def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
 def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
     got, asks, _, _ = interpret(engine, kb, "apartment", text)
     assert got == {"object": drink} and not asks
+
+
+def test_what_the_robot_will_do_names_whom_it_is_for(engine, kb):
+    """'take the teddy and the ball to mia' said 'I will bring you a teddy now'."""
+    _, _, _, records = interpret(engine, kb, "apartment", "take the teddy and the ball to mia")
+    said = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert said == ["I can do one task at a time: I will bring mia a teddy now. Ask me again "
+                    "for the ball."]
 
 
 def test_something_is_no_unknown_thing(engine, kb):
@@ -344,6 +353,33 @@ def test_a_tie_between_rooms_the_house_lacks_asks_among_its_rooms(engine, kb):
     _, asks, _, _ = interpret(engine, kb, "home", "vacuum",
                               ties=(("location", ("bedroom", "living_room")),))
     assert asks[0].text == "Which room do you mean: the bedroom or the living room?"
+
+
+@pytest.mark.parametrize("user", ["young-adult", "elder"])  # (the elder prefers a glass)
+def test_a_tie_in_containers_for_a_thing_in_none_asks_nothing(engine, kb, user):
+    """'bring grandma the keys' with a learnt can case beside the glass one: 'Which one do you
+    mean: the can or the glass?', or, from a profile's glass, the keys 'in a glass', handed
+    over and failed."""
+    got, asks, stops, _ = interpret(engine, kb, "townhouse", "bring grandma the keys", user,
+                                    ties=(("container", ("can", "glass")),))
+    assert "container" not in got and not asks and not stops
+    got, asks, _, _ = interpret(engine, kb, "townhouse", "bring me the soda", "young-adult",
+                                ties=(("container", ("can", "glass")),))
+    assert got == {"container": "can"} and not asks  # (the house's soda is in a can)
+
+
+def test_where_a_thing_is_says_who_has_it(engine, kb):
+    """A thing handed over is in that person's hand (the house file put it on the table)."""
+    from btcbr.cognition.profiles import as_known
+    from btcbr.core.robot import WorldState
+    from btcbr.manager import as_it_stands
+
+    for holder, said in (("alex", "You have the tv remote."), ("dad", "Dad has the tv remote.")):
+        now = WorldState(rooms={"tv_remote": "sitting_room"}, in_hand={"tv_remote": holder})
+        house = {"flatshare": as_known({"id": "alex", "name": "Alex"},
+                                       as_it_stands(kb["flatshare"], now))}
+        _, _, _, records = interpret(engine, house, "flatshare", "where is the tv remote?")
+        assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
 
 
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):
