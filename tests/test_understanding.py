@@ -190,6 +190,12 @@ def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
     assert got == {"object": drink} and not asks
 
 
+def test_a_child_is_offered_no_hot_drink(engine, kb):
+    """'Which drink would you like: the juice or the tea?' to a child, who may not have tea."""
+    got, asks, _, _ = interpret(engine, kb, "apartment", "bring me a drink", "child")
+    assert got == {"object": "juice"} and not asks
+
+
 def test_what_the_robot_will_do_names_whom_it_is_for(engine, kb):
     """'take the teddy and the ball to mia' said 'I will bring you a teddy now'."""
     _, _, _, records = interpret(engine, kb, "apartment", "take the teddy and the ball to mia")
@@ -371,15 +377,24 @@ def test_a_tie_in_containers_for_a_thing_in_none_asks_nothing(engine, kb, user):
 def test_where_a_thing_is_says_who_has_it(engine, kb):
     """A thing handed over is in that person's hand (the house file put it on the table)."""
     from btcbr.cognition.profiles import as_known
-    from btcbr.core.robot import WorldState
-    from btcbr.manager import as_it_stands
 
     for holder, said in (("alex", "You have the tv remote."), ("dad", "Dad has the tv remote.")):
-        now = WorldState(rooms={"tv_remote": "sitting_room"}, in_hand={"tv_remote": holder})
+        handed = {**kb["flatshare"]["tv_remote"], "on": "", "held_by": holder}
         house = {"flatshare": as_known({"id": "alex", "name": "Alex"},
-                                       as_it_stands(kb["flatshare"], now))}
+                                       {**kb["flatshare"], "tv_remote": handed})}
         _, _, _, records = interpret(engine, house, "flatshare", "where is the tv remote?")
         assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
+
+
+def test_a_tie_in_where_a_thing_is_fetched_is_broken_by_where_it_is(engine, kb):
+    """Learnt cases fetching the cup in the kitchen and in the living room tied: 'Which room do
+    you mean?' for 'put the cup on the desk' (the cup is where it is: no question)."""
+    got, asks, _, _ = interpret(engine, kb, "home", "put the cup on the desk",
+                                ties=(("location", ("kitchen", "living_room")),))
+    assert got.get("location") == "kitchen" and not asks  # (the house file: on the counter)
+    got, asks, _, _ = interpret(engine, kb, "home", "put the cup on the desk",
+                                ties=(("location", ("bedroom", "living_room")),))
+    assert "location" not in got and not asks
 
 
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):

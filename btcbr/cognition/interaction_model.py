@@ -25,6 +25,7 @@ from btcbr.cognition.facts import (
 )
 from btcbr.cognition.rulebase import (
     ABSENT,
+    CHILD_AGE,
     DOOR_TASKS,
     HANDLING,
     MAX_ASKS,
@@ -162,8 +163,9 @@ class InteractionModel(RuleBase):
             who, has = ("You", "have") if holder in ("user", me) else \
                 (person_called(holder).capitalize(), "has")
             return f"{who} {has} the {spoken(name)}."
-        room = spoken(str(info.get("room", "")))
-        where = f"on the {spoken(str(info['on']))} in the {room}" if info.get("on") else \
+        room, on = spoken(str(info.get("room", ""))), str(info.get("on") or "")
+        into = self.facts_in.knowledge.get(on, NOTHING).get("container") == "bin"
+        where = f"{'in' if into else 'on'} the {spoken(on)} in the {room}" if on else \
             f"in the {room}"
         return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
 
@@ -600,10 +602,14 @@ class InteractionModel(RuleBase):
         """Equally near cases differ in what the command left open: the user says which."""
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
-        if f == "container" and r["object"] and self.objects_of(r["object"]) and \
-                not self.in_house(f, r["object"]):
+        things = self.objects_of(r["object"]) if r["object"] else []
+        if f == "container" and things and not self.in_house(f, r["object"]):
             return  # the keys come in no can or glass: either case serves them as they are
-        options = ([v for v in values if self.here(f, v, r["object"])]
+        where = [v for v in values if v in self.in_house(f, r["object"])] if things else []
+        if f == "location" and things and not where:
+            return  # where the thing is now decides, not the user: the case goes there
+            # ('put the cup on the desk' asked 'the kitchen or the living room?')
+        options = where or ([v for v in values if self.here(f, v, r["object"])]
                    or self.in_house(f, r["object"])
                    or (self.rooms() if f == "location" else [])  # ('vacuum' in a studio: its
                    or list(values))  # rooms, not the cases' bedroom and living room)
@@ -649,6 +655,10 @@ class InteractionModel(RuleBase):
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
         drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
+        age = self.facts_in.profile.get("age")
+        if isinstance(age, int) and age < CHILD_AGE:  # no hot drink for a child: not offered
+            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
+                             and i.get("state") != "hot"}) or drinks
         state = r["object_state"]  # 'something cold to drink': not the hot tea
         if state in ("hot", "cold"):
             drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
