@@ -7,6 +7,7 @@ in the wastebasket), not only the outcome. One house for the session (conftest),
 
 from __future__ import annotations
 
+import math
 import shutil
 from pathlib import Path
 
@@ -336,3 +337,18 @@ def test_a_thing_put_down_is_picked_up_again_from_where_it_was_put(fresh, tmp_pa
         assert robot.world_state().in_hand == {"remote": "dad"}
     finally:
         robot.close()
+
+
+def test_a_spot_the_arm_could_not_reach_from_is_no_goal_of_the_next_way(pybullet_robot):
+    """The reposition policy planned the spot the arm had just failed from, five times."""
+    robot = pybullet_robot
+    robot.reset(seed=1)
+    kind, name = robot.resolve("book")
+    xy = robot.true_xyz(name)[:2]
+    robot.beliefs.remember(name, robot.true_xyz(name), "seen")
+    first, _ = robot.plan(kind, name, xy)
+    robot.planner.unreachable_from(name, first[-1])
+    second, _ = robot.plan(kind, name, xy)
+    assert second is not None and math.dist(first[-1], second[-1]) > 0.12
+    robot.reset(seed=1)
+    assert robot.planner.no_reach == {}

@@ -20,6 +20,7 @@ from btcbr.sim.pb import p
 from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE
 
 INFLATION = 0.33  # base half-diagonal + a little: a free cell is a safe centre
+NO_REACH_RADIUS = 0.12  # m: standing spots this near one the arm failed from are passed over
 EDGE = 0.2  # a wall within this of the house's bounds is an outer wall
 # how far from a thing on furniture the base may stand when nearer is blocked: the arm's
 # reach from its mount, ahead of the base's centre, less a margin for the grasp's approach
@@ -40,6 +41,8 @@ class Planner:
         self.world = house.world
         self.path: Path = []
         self.goal: tuple[float, float, float] | None = None  # x, y, yaw at the path's end
+        self.no_reach: dict[str, list[tuple[float, float]]] = {}  # target -> spots the arm
+        #   could not reach it from (`unreachable_from`)
         # what never moves (the world's walls, furniture, zones and rooms), read once
         self.walls = [wall.rect for wall in self.world.walls]
         x0, y0, x1, y1 = self.world.bounds  # the walls that part rooms (one along the house's
@@ -99,7 +102,21 @@ class Planner:
         """`goal_region` as ((first cell, goal cells) of a window of the grid, aim, slack): what
         `Grid.route` takes, without a grid-sized array."""
         (win, region), aim, slack = self._goal_window(g, kind, name, xy)
+        spots = self.no_reach.get(name)
+        if spots and region.any():  # not where the arm could not reach it from, if elsewhere
+            i = g.origin[0] + (np.arange(win[0].start, win[0].stop) + 0.5) * g.res
+            j = g.origin[1] + (np.arange(win[1].start, win[1].stop) + 0.5) * g.res
+            away = np.ones_like(region)
+            for x, y in spots:
+                away &= (i[:, None] - x) ** 2 + (j[None, :] - y) ** 2 > NO_REACH_RADIUS ** 2
+            if (region & away).any():
+                region = region & away
         return ((win[0].start, win[1].start), region), aim, slack
+
+    def unreachable_from(self, target: str, at: tuple[float, float]) -> None:
+        """The arm could not reach `target` with the base at `at`: the way planned to it next
+        ends at another standing spot when there is one (until the robot is reset)."""
+        self.no_reach.setdefault(target, []).append((float(at[0]), float(at[1])))
 
     def _goal_window(self, g: Grid, kind: str, name: str, xy: tuple[float, float]
                      ) -> tuple[tuple[tuple[slice, slice], np.ndarray], tuple[float, float], float]:

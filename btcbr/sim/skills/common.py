@@ -61,6 +61,14 @@ class SkillSet:
         self.rng = parts.rng
 
 
+def unreachable(skills: SkillSet, target: str, why: str) -> SkillStatus:
+    """An arm that cannot reach `target` from where the base stands: the planner keeps the
+    spot (`Planner.unreachable_from`), so the next way planned to it ends elsewhere (the
+    reposition policy planned the same spot five times, and the arm failed there five times)."""
+    skills.planner.unreachable_from(target, skills.body.xy)
+    return SkillStatus.failure("out_of_reach", why)
+
+
 def number(value: Any, name: str, default: float | None = None) -> float:
     if value is None or value == "":
         if default is None:

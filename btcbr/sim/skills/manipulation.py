@@ -15,7 +15,7 @@ from btcbr.sim.components.base import DT, ROBOT_RADIUS, TURN_RATE
 from btcbr.sim.grid import Grid
 from btcbr.sim.pb import p
 from btcbr.sim.scene import ARM_MOUNT, FINGERS
-from btcbr.sim.skills.common import BadParam, Gen, SkillSet, number
+from btcbr.sim.skills.common import BadParam, Gen, SkillSet, number, unreachable
 from btcbr.sim.world import Furniture
 
 MANNERS = {  # handover: approach distance (m, centre to person), base speed, arm speed, words
@@ -72,7 +72,7 @@ class ManipulationSkills(SkillSet):
             if moved:
                 plan, why = self.arm.new_plan(name, grasp)
         if plan is None:
-            return SkillStatus.failure("out_of_reach", why)
+            return unreachable(self, name, why)
         self.arm.plans[name] = plan
         return SkillStatus.success(joints=[round(v, 5) for v in plan["joints"]],
                                    grasp_pose=plan["grasp_pose"], grasp=grasp,
@@ -99,7 +99,7 @@ class ManipulationSkills(SkillSet):
         grasp = grasp or self.arm.default_grasp(name)
         plan, why = self.arm.plan_for(name, grasp)
         if plan is None:
-            return SkillStatus.failure("out_of_reach", why)
+            return unreachable(self, name, why)
         if self.faults.fires("preshape"):
             return SkillStatus.failure("not_visible", self.faults.detail("preshape"))
         # watch the object while the hand comes in: it must be in the head camera's view
@@ -125,7 +125,7 @@ class ManipulationSkills(SkillSet):
         grasp = grasp or self.arm.default_grasp(name)
         plan, why = self.arm.plan_for(name, grasp)
         if plan is None:
-            return SkillStatus.failure("out_of_reach", why)
+            return unreachable(self, name, why)
         body = self.scene.objects[name]
         c, a = self.house.client, self.arm.arm
         yield
@@ -310,7 +310,7 @@ class ManipulationSkills(SkillSet):
         o = self.belief.obj(self.body.held)
         spot = self._surface_spot(f, o.size)
         if spot is None:
-            return SkillStatus.failure("out_of_reach", f"no free spot on {f.name}")
+            return unreachable(self, f.name, f"no free spot on {f.name}")
         base_z = 0.03 if f.open_top else f.top
         center = (spot[0], spot[1], base_z + o.size[2] / 2 + 0.005)
         if self.arm.reach_to(center) > REACH:
@@ -328,7 +328,7 @@ class ManipulationSkills(SkillSet):
             if erra <= PLACE_WAYPOINT_ERROR:
                 break
         if err > 0.015 or erra > PLACE_WAYPOINT_ERROR:
-            return SkillStatus.failure("out_of_reach", f"no arm solution over {f.name}")
+            return unreachable(self, f.name, f"no arm solution over {f.name}")
         yield
         yield from self.arm.move_joints(qa, 0.8)
         yield from self.arm.move_joints(q, 0.5)
@@ -379,7 +379,7 @@ class ManipulationSkills(SkillSet):
             _, grip = panda.ee_pose(self.house.client, self.arm.arm)
             q, err = panda.ik(self.house.client, self.arm.arm, over, grip)
             if err > 0.03:
-                return SkillStatus.failure("out_of_reach", f"cannot reach over {f.name}")
+                return unreachable(self, f.name, f"cannot reach over {f.name}")
             yield from self.arm.move_joints(q)
             self.body.detach()
         else:
