@@ -582,10 +582,13 @@ def as_it_stands(knowledge: Mapping[str, Mapping[str, Any]], now: WorldState
     out: dict[str, Mapping[str, Any]] = {}
     for name, info in knowledge.items():
         kind = info.get("kind")
+        holder = str(info.get("held_by") or "")
         if kind == "door" and name in now.doors:
             info = {**info, "open": now.doors[name] == "open"}
         elif kind == "person" and now.rooms.get(name):
             info = {**info, "room": now.rooms[name]}
+        elif kind == "object" and now.rooms.get(holder):  # in the hand of someone who moved
+            info = {**info, "room": now.rooms[holder]}
         out[name] = info
     return out
 

@@ -473,3 +473,24 @@ def test_the_knowledge_base_holds_where_the_robot_left_its_things(pybullet_robot
     assert robot.knowledge()["cup"]["held_by"] == "user"
     robot.reset(seed=1)
     assert robot.knowledge() is robot.world.knowledge()
+
+
+def test_closed_doors_are_named_in_the_order_a_path_meets_them():
+    """From the bungalow's study, both doors shut: the study's is opened first (the pantry's
+    was, and the way to it was shut by the study's)."""
+    from pathlib import Path
+
+    from btcbr.sim import PyBulletRobot
+
+    robot = PyBulletRobot(Path(__file__).parent / "data" / "bungalow.toml", seed=1)
+    try:
+        grid = robot.planner.grid()
+        robot.set_base(*grid.center(*grid.nearest_free(2.5, 2.0, 2.0)), 0.0)  # in the study
+        robot.house.pose_door("study_door", 0.0)
+        path = [(2.5, 2.0), (2.5, 2.5), (2.5, 3.5), (1.5, 4.0), (1.5, 5.0), (1.5, 6.0)]
+        assert robot.house.doors_crossed(path) == ["study_door", "pantry_door"]
+        assert robot.house.doors_crossed(path[::-1]) == ["pantry_door", "study_door"]
+        st = robot.run("plan_path", target="pantry")
+        assert st.reason == "no_path" and st.result["door"] == "study_door"
+    finally:
+        robot.close()

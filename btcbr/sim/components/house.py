@@ -75,20 +75,26 @@ class House:
                                           physicsClientId=self.client)
 
     def doors_crossed(self, path: list[tuple[float, float]]) -> list[str]:
-        """Closed doors whose panels a path crosses (the panel grown by the robot's radius)."""
-        out = []
+        """Closed doors whose panels a path crosses (the panel grown by the robot's radius),
+        in the order the path meets them: the first is the one to open first (behind a shut
+        study door, the pantry's was opened first, and its way was shut)."""
+        met = []
         for name, frac in self.door_open.items():
             if frac >= 0.5:
                 continue
             lo, hi = p.getAABB(self.scene.doors[name], physicsClientId=self.client)
             r = (lo[0] - 0.2, lo[1] - 0.2, hi[0] + 0.2, hi[1] + 0.2)
+            along = 0.0
             for a, b in zip(path, path[1:], strict=False):
                 n = max(2, int(math.dist(a, b) / 0.05))
-                if any(r[0] <= a[0] + (b[0] - a[0]) * k / n <= r[2]
-                       and r[1] <= a[1] + (b[1] - a[1]) * k / n <= r[3] for k in range(n + 1)):
-                    out.append(name)
+                k = next((k for k in range(n + 1)
+                          if r[0] <= a[0] + (b[0] - a[0]) * k / n <= r[2]
+                          and r[1] <= a[1] + (b[1] - a[1]) * k / n <= r[3]), None)
+                if k is not None:
+                    met.append((along + math.dist(a, b) * k / n, name))
                     break
-        return out
+                along += math.dist(a, b)
+        return [name for _, name in sorted(met)]
 
     def on_dock(self, xy: Sequence[float]) -> bool:
         """Whether a base centred at `xy` sits on a dock (its charging contacts touch)."""
