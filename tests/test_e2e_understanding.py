@@ -315,6 +315,8 @@ ROWS = [
      nothing_done),
     ("apartment", "take the ball to mia", (), "young-adult", nothing_done),  # in the toy box:
     # refused at once (the hand does not reach into it; it looked, asked and gave up)
+    ("flat", "put the book on the counter", (), "young-adult",  # a book on its end, put
+     put_on("book", "counter")),  # by the front edge, tipped off it (and PlaceObject said done)
     # studio: one room for everything, and no dock to go back to after vacuuming
     ("studio", "vacuum the studio", (), "young-adult", vacuumed("studio")),
     ("studio", "throw away the wrapper", (), "young-adult", thrown("wrapper", "bin")),

@@ -281,24 +281,29 @@ class ManipulationSkills(SkillSet):
 
     def _surface_spot(self, f: Furniture, size: tuple[float, float, float]
                       ) -> tuple[float, float] | None:
-        """A free spot on a surface nearest the arm, clear of the objects already there."""
+        """A free spot on a surface nearest the arm, clear of the objects already there, and
+        as far in from its edges as the thing is tall (a book stood on its end tipped over the
+        counter's front edge and fell to the floor)."""
         ax, ay, _ = self.body.arm_base
         x0, y0, x1, y1 = f.rect
-        m = max(size[0], size[1]) / 2 + 0.04
-        if x1 - x0 < 2 * m or y1 - y0 < 2 * m:
-            return None
-        best = None
         others = [self.house.body_pose(b)[0] for n, b in self.scene.objects.items()
                   if n != self.body.held]
-        for sx in np.linspace(x0 + m, x1 - m, 9):
-            for sy in np.linspace(y0 + m, y1 - m, 9):
-                if any(math.hypot(sx - o[0], sy - o[1]) < 0.1 and abs(o[2] - f.top) < 0.3
-                       for o in others):
-                    continue
-                d = math.hypot(sx - ax, sy - ay)
-                if best is None or d < best[0]:
-                    best = (d, (float(sx), float(sy)))
-        return None if best is None else best[1]
+        footprint = max(size[0], size[1]) / 2 + 0.04
+        for m in (max(size[2], footprint), footprint):  # (a small table: as far in as it can)
+            if x1 - x0 < 2 * m or y1 - y0 < 2 * m:
+                continue
+            best = None
+            for sx in np.linspace(x0 + m, x1 - m, 9):
+                for sy in np.linspace(y0 + m, y1 - m, 9):
+                    if any(math.hypot(sx - o[0], sy - o[1]) < 0.1 and abs(o[2] - f.top) < 0.3
+                           for o in others):
+                        continue
+                    d = math.hypot(sx - ax, sy - ay)
+                    if best is None or d < best[0]:
+                        best = (d, (float(sx), float(sy)))
+            if best is not None:
+                return best[1]
+        return None
 
     def skill_place(self, target: str = "") -> Gen:
         if self.body.held is None:
@@ -340,6 +345,8 @@ class ManipulationSkills(SkillSet):
         self.body.arm_pose = "stow"
         pos = self.belief.true_xyz(name)
         self.belief.remember(name, pos, "placed")
+        if self.world.support(o, pos)[1] != f.name:  # (it said "on the counter": on the floor)
+            return SkillStatus.failure("missed", f"the {name} fell off the {f.name}")
         return SkillStatus.success(pose=tuple(round(v, 4) for v in pos), object=name,
                                    on=f.name)
 
