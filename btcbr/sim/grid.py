@@ -48,6 +48,7 @@ class Grid:
     _free: np.ndarray | None = None
     _probe_t: np.ndarray | None = None
     _free_b: bytes | None = None
+    _lattice_at: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -260,27 +261,34 @@ class Grid:
                      inside: bool = False, across: bool = False) -> np.ndarray:
         """`free` of the points a[k] + d[k] * t[k, s] (a: a row per segment or one for all);
         `inside`: every point is known to lie in the grid. `across`: t is t[s, k] instead,
-        and so is the answer."""
-        cells = []
-        for axis, n in enumerate(self.blocked.shape):
-            if across:
-                u = d[:, axis] * t  # (in place from here: the same arithmetic, no copies)
-                u += a[:, axis]
-            else:
-                u = d[:, axis, None] * t
-                u += a[:, axis, None]
-            u -= self.origin[axis]
-            u /= self.res
-            if inside:  # non-negative: truncation is the floor
-                cells.append(u.astype(np.intp))
-            else:  # outside the grid: index -1 or n, the padding's cells
-                c = np.floor(u, out=u).astype(np.intp)
-                np.minimum(c, n, out=c)
-                cells.append(np.maximum(c, -1, out=c))
-        i, j = cells
+        and so is the answer. Both axes at once (one (2, ...) array: half the numpy calls of
+        one pass per axis, the same arithmetic: ((d * t + a) - origin) / res)."""
+        if across:
+            u = np.multiply(d.T[:, None], t, order="C")  # (C order: the big axes innermost)
+            u += a.T[:, None]
+        else:
+            u = np.multiply(d.T[:, :, None], t, order="C")
+            u += a.T[:, :, None]
+        u -= self._lattice()[0]
+        u /= self.res
+        if inside:  # non-negative: truncation is the floor
+            cells = u.astype(np.intp)
+        else:  # outside the grid: index -1 or n, the padding's cells
+            cells = np.floor(u, out=u).astype(np.intp)
+            np.minimum(cells, self._lattice()[1], out=cells)
+            np.maximum(cells, -1, out=cells)
+        i = cells[0]
         i *= self.blocked.shape[1] + 1
-        i += j
+        i += cells[1]
         return self._free_padded().take(i)
+
+    def _lattice(self) -> tuple[np.ndarray, np.ndarray]:
+        """The origin and the cell counts as (2, 1, 1) arrays, to broadcast over both axes'
+        points in `_points_free` (computed once per grid)."""
+        if self._lattice_at is None:
+            self._lattice_at = (np.asarray(self.origin, dtype=float).reshape(2, 1, 1),
+                                np.asarray(self.blocked.shape, dtype=np.intp).reshape(2, 1, 1))
+        return self._lattice_at
 
     def _free_padded(self) -> np.ndarray:
         """`~blocked` with a row and a column of blocked cells after the last, flattened: the
@@ -502,6 +510,7 @@ class Roadmap:
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
         grid._probe_fractions()  # (likewise what its routes' line checks read)
         grid._free_bytes()
+        grid._lattice()
         return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
