@@ -49,6 +49,7 @@ class Grid:
     _probe_t: np.ndarray | None = None
     _free_b: bytes | None = None
     _lattice_at: tuple[np.ndarray, np.ndarray] | None = None
+    _columns: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -131,12 +132,19 @@ class Grid:
         goal region near a target is computed over a few cells, not the whole house."""
         (ox, oy), res = self.origin, self.res
         nx, ny = self.blocked.shape
-        i0 = min(nx, max(0, int(math.floor((r[0] - ox) / res))))
-        j0 = min(ny, max(0, int(math.floor((r[1] - oy) / res))))
-        i1 = max(i0, min(nx, int(math.ceil((r[2] - ox) / res)) + 1))
-        j1 = max(j0, min(ny, int(math.ceil((r[3] - oy) / res)) + 1))
-        xs, ys = self.axes()
-        return (slice(i0, i1), slice(j0, j1)), xs[i0:i1, None], ys[None, j0:j1]
+        i0 = min(nx, max(0, math.floor((r[0] - ox) / res)))
+        j0 = min(ny, max(0, math.floor((r[1] - oy) / res)))
+        i1 = max(i0, min(nx, math.ceil((r[2] - ox) / res) + 1))
+        j1 = max(j0, min(ny, math.ceil((r[3] - oy) / res) + 1))
+        column, row = self._column_row()
+        return (slice(i0, i1), slice(j0, j1)), column[i0:i1], row[:, j0:j1]
+
+    def _column_row(self) -> tuple[np.ndarray, np.ndarray]:
+        """`axes()` as a column (x) and a row (y): `window`'s centres are slices of them."""
+        if self._columns is None:
+            xs, ys = self.axes()
+            self._columns = (xs[:, None], ys[None, :])
+        return self._columns
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Every point of the segment a-b (sampled at half a cell) is in a free cell."""
@@ -511,6 +519,7 @@ class Roadmap:
         grid._probe_fractions()  # (likewise what its routes' line checks read)
         grid._free_bytes()
         grid._lattice()
+        grid._column_row()
         return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
@@ -765,9 +774,13 @@ def hypot_within(dx: np.ndarray, dy: np.ndarray, lo: float, hi: float) -> np.nda
     d2 = dx * dx + dy * dy
     lo2, hi2 = lo * lo, hi * hi
     within = (d2 > lo2 * (1 + 1e-9)) & (d2 < hi2 * (1 - 1e-9))
-    hair = (d2 >= lo2 * (1 - 1e-9)) & (d2 <= hi2 * (1 + 1e-9)) & ~within
-    if np.logical_or.reduce(hair, axis=None):
-        bx, by = np.broadcast_arrays(dx, dy)
-        d = np.hypot(bx[hair], by[hair])
-        within[hair] = (d >= lo) & (d <= hi)
+    loose = (d2 >= lo2 * (1 - 1e-9)) & (d2 <= hi2 * (1 + 1e-9))  # (within it, no hair:
+    if np.count_nonzero(loose) != np.count_nonzero(within):  # as many cells in each)
+        # the hair's offsets, read where they lie (an axis dx or dy does not span is read at
+        # 0: cheaper than broadcast_arrays)
+        at = (loose ^ within).nonzero()
+        d = np.hypot(*(a[tuple(k if n > 1 else 0 for k, n in
+                               zip(at[len(at) - a.ndim:], a.shape, strict=True))]
+                       for a in (dx, dy)))
+        within[at] = (d >= lo) & (d <= hi)
     return within
