@@ -92,7 +92,7 @@ from btcbr.dialogue import Channel  # noqa: E402
 from btcbr.nodes.blackboard import Scope  # noqa: E402
 from btcbr.sim import PyBulletRobot  # noqa: E402
 from btcbr.sim.components.planner import INFLATION  # noqa: E402
-from btcbr.sim.grid import Grid, forget_grids  # noqa: E402
+from btcbr.sim.grid import Grid, Layout, forget_grids  # noqa: E402
 
 COMMAND = "Bring me a coke"
 PYPERPLAN_LIMIT_S = 60.0
@@ -133,21 +133,23 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
     hallway opening into the next one's (its end walls cut there), as `fetch_pddl.grow` chains
     the copies' hallways: the house `copies` times the size, for the path plans. What moves is
     asked for anew, once per copy (`Planner.placed`: the queries a house that size makes);
-    the rooms and walls, fixed, are laid out once (`tiled_layout`)."""
-    bounds, areas, walls, width = tiled_layout(robot.world, copies)
-    rects = list(walls)
+    the rooms and walls, fixed, are laid out once (`tiled_layout`: a `Layout`, as the
+    planner's of the real house)."""
+    layout, width = tiled_layout(robot.world, copies)
+    rects = []
     for k in range(copies):
         dx = k * width
         rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in robot.planner.placed()]
-    return Grid.build(bounds, areas, rects, INFLATION)
+    return Grid.of(layout, rects, INFLATION)
 
 
-_LAYOUTS: dict[tuple[int, int], tuple] = {}
+_LAYOUTS: dict[tuple[int, int], tuple[Layout, float]] = {}
 
 
-def tiled_layout(world, copies: int) -> tuple:
-    """`tiled_grid`'s fixed part: its bounds, the rooms' rects, the walls' (cut where the
-    hallways join) and one copy's width, computed once per world and size."""
+def tiled_layout(world, copies: int) -> tuple[Layout, float]:
+    """`tiled_grid`'s fixed part: the `Layout` of its bounds, the rooms' rects and the walls'
+    (cut where the hallways join), and one copy's width, made once per world and size (as a
+    house that size would make its planner's when it loads)."""
     key = (id(world), copies)
     if key not in _LAYOUTS:
         x0, y0, x1, y1 = world.bounds
@@ -167,7 +169,8 @@ def tiled_layout(world, copies: int) -> tuple:
                         if r[3] > hall.rect[3] else []
                 else:
                     rects.append(r)
-        _LAYOUTS[key] = ((x0, y0, x0 + copies * width, y1), areas, rects, width)
+        _LAYOUTS[key] = (Layout((x0, y0, x0 + copies * width, y1), tuple(areas),
+                                tuple(rects)), width)
     return _LAYOUTS[key]
 
 

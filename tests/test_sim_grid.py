@@ -15,6 +15,7 @@ from btcbr.sim.grid import (
     SAMPLE_BLOCK,
     SQRT2,
     Grid,
+    Layout,
     entry_cells,
     free_areas,
     hypot_within,
@@ -118,6 +119,22 @@ def test_the_same_footprints_give_the_same_read_only_grid():
     c = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], [(1, 1, 2, 2.5)], 0.1)
     assert a is b and c is not a and c.blocked.sum() > a.blocked.sum()
     assert not a.blocked.flags.writeable
+
+
+def test_a_layouts_grids_are_those_of_its_footprints_kept_by_what_is_placed():
+    """`Grid.of` (the planner's): the grid of the layout's walls and what is placed, as
+    `build` makes it; the same layout and placed footprints give the same grid back, other
+    placed footprints or another layout object (even an equal one) their own."""
+    layout = Layout((0, 0, 4, 3), ((0, 0, 4, 3),), ((0, 1.4, 2.5, 1.6),))
+    placed = [(3, 0.2, 3.4, 0.6), (1, 2, 1.3, 2.4)]
+    a = Grid.of(layout, placed, 0.1)
+    assert Grid.of(layout, list(placed), 0.1) is a and not a.blocked.flags.writeable
+    assert (a.blocked == Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], [(0, 1.4, 2.5, 1.6), *placed],
+                                    0.1).blocked).all()
+    moved = Grid.of(layout, [placed[0], (1, 2.2, 1.3, 2.6)], 0.1)
+    assert moved is not a and (moved.blocked != a.blocked).any()
+    twin = Grid.of(Layout(layout.bounds, layout.free_areas, layout.walls), placed, 0.1)
+    assert twin is not a and (twin.blocked == a.blocked).all()
 
 
 @settings(max_examples=60, deadline=None)

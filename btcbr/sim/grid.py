@@ -34,6 +34,17 @@ def forget_grids() -> None:
     _BUILT.clear()
 
 
+@dataclass(frozen=True, eq=False)
+class Layout:
+    """What of a house's footprints never moves: its bounds, the free areas (rooms) and the
+    walls. Made once per house; `Grid.of` keys its grids by the object itself (its identity:
+    eq=False), so asking for a grid hashes only what is placed in the house."""
+
+    bounds: Rect
+    free_areas: tuple[Rect, ...]
+    walls: tuple[Rect, ...]
+
+
 @dataclass
 class Grid:
     """`blocked[i, j]` is True where the base centre may not be; i = x index, j = y index."""
@@ -59,12 +70,28 @@ class Grid:
         key = (tuple(bounds), tuple(map(tuple, free_areas)), tuple(map(tuple, obstacles)),
                inflation, res)
         grid = _BUILT.get(key)
+        return grid if grid is not None else cls._keep(key, cls._build(*key))
+
+    @classmethod
+    def of(cls, layout: Layout, placed: Iterable[Rect], inflation: float,
+           res: float = 0.05) -> Grid:
+        """`build` of the layout's bounds, free areas and walls and the footprints `placed`
+        (what may move), kept by the layout itself (one object, hashed by identity) and what
+        is placed: a grid asked for again costs the hash of what moves, not of the house."""
+        key = (layout, tuple(placed), inflation, res)
+        grid = _BUILT.get(key)
         if grid is None:
-            grid = cls._build(*key)
-            grid.blocked.flags.writeable = False
-            if len(_BUILT) >= 32:  # a few states of doors and people at a time
-                _BUILT.pop(next(iter(_BUILT)))
-            _BUILT[key] = grid
+            grid = cls._keep(key, cls._build(layout.bounds, layout.free_areas,
+                                             (*layout.walls, *key[1]), inflation, res))
+        return grid
+
+    @staticmethod
+    def _keep(key: tuple, grid: Grid) -> Grid:
+        """`grid`, read-only, kept under `key` among the last few grids built."""
+        grid.blocked.flags.writeable = False
+        if len(_BUILT) >= 32:  # a few states of doors and people at a time
+            _BUILT.pop(next(iter(_BUILT)))
+        _BUILT[key] = grid
         return grid
 
     @classmethod

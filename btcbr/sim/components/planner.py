@@ -15,7 +15,7 @@ from btcbr.sim.components.base import CLEARANCE
 from btcbr.sim.components.belief import Belief
 from btcbr.sim.components.body import Body, wrap_angle
 from btcbr.sim.components.house import House, Rect
-from btcbr.sim.grid import Grid, hypot_within, rect_offsets
+from btcbr.sim.grid import Grid, Layout, hypot_within, rect_offsets
 from btcbr.sim.pb import p
 from btcbr.sim.scene import ARM_MOUNT, BASE_SIZE
 
@@ -51,6 +51,8 @@ class Planner:
         self.furniture = [(f.name, f.rect) for f in self.world.furniture if not f.floor]
         self.forbidden = [f.rect for f in self.world.forbidden]
         self.bounds, self.rooms = self.world.bounds, [r.rect for r in self.world.rooms]
+        self.layout = Layout(tuple(self.bounds), tuple(map(tuple, self.rooms)),
+                             tuple(map(tuple, self.walls)))  # (its grids' key: `Grid.of`)
 
     def obstacles(self, ignore: tuple[str, ...] = ()) -> list[Rect]:
         """Footprints the base must avoid now: walls, doors, furniture, people, floor objects."""
@@ -76,14 +78,13 @@ class Planner:
 
     def grid(self, ignore: tuple[str, ...] = (), open_doors: bool = False) -> Grid:
         """The grid of free centres now; with `open_doors`, as if every closed door were open."""
-        obstacles = self.obstacles(ignore)
-        if open_doors:
+        placed = self.placed(ignore)
+        if open_doors:  # (the doors are placed, never walls)
             h = self.house
             closed = {h.scene.doors[n] for n, f in h.door_open.items() if f < 0.5}
             keep = [h.aabb_rect(body) for body in closed]
-            obstacles = [r for r in obstacles if r not in keep]
-        return Grid.build(self.bounds, self.rooms, obstacles,
-                          INFLATION)
+            placed = [r for r in placed if r not in keep]
+        return Grid.of(self.layout, placed, INFLATION)
 
     def goal_region(self, g: Grid, kind: str, name: str,
                     xy: tuple[float, float]) -> tuple[np.ndarray, tuple[float, float], float]:
