@@ -46,8 +46,8 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     vocab = vocabulary or load_vocabulary()
     schema = schema or load_schema()
     tokens, time = _take_time(words_of(text), vocab)
-    tokens = _rewrite_phrases(_thrown_by_putting([_spelled(t, vocab, schema) for t in tokens],
-                                                 vocab), vocab)
+    tokens = _rewrite_phrases(_thrown_by_putting(_owners_dropped(
+        [_spelled(t, vocab, schema) for t in tokens], vocab), vocab), vocab)
     tokens, then = _first_task(tokens, vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
@@ -78,6 +78,28 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     if then:
         query = replace(query, then=then)
     return replace(query, absent=tuple(absent)) if absent else query
+
+
+_THIS = frozenset({"this", "that", "it", "these", "those"})  # a thing at hand, unnamed
+
+
+def _takes_a_thing(text: str) -> bool:
+    """'take this to mia', 'take it to the guest': a verb of taking before a word for a thing."""
+    words = words_of(text)
+    return any(a in _TAKING and b in _THIS for a, b in zip(words, words[1:], strict=False))
+
+
+def _owners_dropped(tokens: list[str], vocab: Vocabulary) -> list[str]:
+    """The tokens without a person whose thing follows ("put mia's teddy in the toy box":
+    mia named no receiver, and the toy box became where the teddy was)."""
+    out: list[str] = []
+    for i, token in enumerate(tokens):
+        if token == "s" and out and out[-1] == tokens[i - 1] and \
+                "people" in vocab.slot_of(_canonical(out[-1], vocab) or ""):
+            out.pop()
+            continue
+        out.append(token)
+    return out
 
 
 _THEN = frozenset({"and", "then", "afterwards", "after", "next"})  # may start a second task
@@ -378,7 +400,7 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         by_taking = True
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)
-        if slot["object"]:
+        if slot["object"] or _takes_a_thing(text):  # ("take this to mia": not guiding her)
             slot["category"] = "bring"
         else:
             slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""

@@ -29,12 +29,13 @@ from btcbr.cognition.rulebase import (
     HANDLING,
     MAX_ASKS,
     NOTHING,
-    SPILLABLE,
     RuleBase,
+    is_drink,
     served,
     spoken,
 )
 from btcbr.cognition.understand import asks_nothing, understand
+from btcbr.core.names import person_called
 from btcbr.dialogue import Question
 
 M = "interaction"
@@ -65,8 +66,7 @@ def listed(words: list[str], last: str = "or") -> str:
 
 def called(person: str) -> str:
     """A person as the robot says them: 'you' (the user), 'grandma', 'the guest'."""
-    who = spoken(person)
-    return "you" if person == "user" else who if who in NAMED else f"the {who}"
+    return "you" if person == "user" else person_called(person)
 
 
 def task_phrase(r) -> str:
@@ -229,6 +229,20 @@ class InteractionModel(RuleBase):
         self.modify(r, category="bring")
         self.declare(Guessed(need="find", word="find"))
 
+    @Rule(Phase(name="request"), AS.r << Request(category="find", object="", location=""),
+          salience=77)
+    def find_someone(self, r):
+        """'find mia', 'look for grandma': the robot goes to them (a person is found where
+        they are; it asked to be taught)."""
+        query = self.facts_in.query
+        person = query.user if query else ""
+        if self.facts_in.knowledge.get(person, NOTHING).get("kind") != "person" \
+                or person == "user":
+            return
+        self.adapt(M, "FindSomeone", ops.SetQuery("category", "go"),
+                   f"the user looks for {called(person)}: the robot goes to them")
+        self.modify(r, category="go")
+
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
                                                  destination=MATCH.where & P(bool)),
           salience=76)
@@ -312,7 +326,8 @@ class InteractionModel(RuleBase):
                     standing_in.append(word)
                     continue
             else:
-                guess, options, feature = self.like(word, self.rooms()), self.rooms(), "location"
+                guess = self.like(word, self.rooms()) or self.room_furnished_as(word)
+                options, feature = self.rooms(), "location"
             refusal = f"there is no {what} in this house"
             if guess:
                 ask = ops.Ask(f"There is no {what} here: did you mean the {spoken(guess)}?",
@@ -608,8 +623,7 @@ class InteractionModel(RuleBase):
         house: its only drink, or the user says which of its drinks (not 'the cup or the
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
-        drinks = sorted({i["type"] for i in knowledge.values() if i.get("kind") == "object"
-                         and i.get("state") in SPILLABLE})
+        drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
         if not drinks:
             if knowledge:  # (no house known: the cases decide)
                 reason = "the house has nothing to drink that I know of"
@@ -844,9 +858,6 @@ MANY = frozenset({"two", "three", "four", "five", "six", "several", "both", "all
 CARRYING = frozenset({"bring", "take", "carry", "fetch", "get", "grab", "throw", "toss",
                       "chuck", "bin", "put", "place", "move", "give", "hand", "lift",
                       "pick"})  # verbs whose next word is a thing carried
-NAMED = frozenset({"grandma", "grandpa", "granny", "grandad", "grandmother", "grandfather",
-                   "mum", "mom", "mummy", "mommy", "dad", "daddy", "papa", "mama", "nana",
-                   "auntie", "uncle"})  # what people are called by, with no 'the'
 # a command starting so asks about the house, not for a task ("is the door open?")
 ASKING = {"is", "are", "was", "were", "has", "have", "had", "does", "did", "isn", "aren"}
 HELP_QUESTIONS = {("help",), ("what", "can", "you", "do"), ("what", "do", "you", "do"),
