@@ -25,6 +25,7 @@ SQRT2 = math.sqrt(2.0)
 PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
 ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
+INT32, INTP = np.dtype(np.int32), np.dtype(np.intp)  # (made once: np.dtype() costs)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
@@ -462,11 +463,10 @@ class Grid:
             labels = self.areas()
             ends = entry_cells(goals)
             ends &= labels[ai:ai + h, aj:aj + w] == labels[si, sj]
-            flat = np.flatnonzero(ends)  # (cheaper than a 2-d nonzero)
+            flat = ends.ravel().nonzero()[0]  # (cheaper than a 2-d nonzero)
             if not flat.size:
                 return None  # no goal cell in the start's free area
-            gi = flat // w
-            gj = flat - gi * w
+            gi, gj = np.divmod(flat, w)
             gi += ai
             gj += aj
             xs, ys = self.axes()
@@ -581,7 +581,7 @@ class Roadmap:
         tries = ends.take(near.take(ranks), axis=0)  # (takes: cheaper than fancy indexing)
         legs, counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
         seen[0] = False  # (the nearest, just seen not to be in sight)
-        k = g._first_full(here, tries, counts, np.flatnonzero(seen[:r]), True)
+        k = g._first_full(here, tries, counts, seen[:r].nonzero()[0], True)
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
@@ -590,9 +590,9 @@ class Roadmap:
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
         nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
-        small = np.dtype(np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp)
+        small = INT32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else INTP
         ei, ej = cells[0].astype(small), cells[1].astype(small)
-        ni, nj = self.cells32 if small == np.int32 else self.cells
+        ni, nj = self.cells32 if small is INT32 else self.cells
         index = np.arange(m, dtype=small)
         gap = np.hypot(*(box_gap(nodes[:, axis], ends[:, axis]) for axis in (0, 1)))
         # (from each node to the ends' bounding box)
@@ -629,12 +629,13 @@ class Roadmap:
                         if not keep.any():
                             continue
                         take, keys = take[keep], keys[keep]
-                ranked = np.sort(keys, axis=1)
+                keys.sort(axis=1)  # (in place: np.sort copies first)
+                ranked = keys
                 tried = ranked.take(ranks, axis=1) % m
                 off = nodes.take(take, axis=0)[:, None] - ends.take(tried, axis=0)
                 total = (so_far.take(take)[:, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
                 if found < math.inf or not bound[min(at, len(order)) - 1] < math.inf:
-                    pairs = np.flatnonzero(total < found)
+                    pairs = (total < found).nonzero()[0]
                     if not pairs.size:
                         continue
                     pairs = pairs.take(total.take(pairs).argsort(kind="stable"))  # shortest first
@@ -681,7 +682,7 @@ class Roadmap:
         leg in the same pass."""
         g, nodes = self.grid, self.nodes
         _, counts, ok = g._probes_free(nodes.take(via, axis=0), ends, True)
-        rows = np.flatnonzero(ok)
+        rows = ok.nonzero()[0]
         if rows.size:  # the first row on its own, its points read as scalars (numpy's gathers
             # cost more than they save for one)
             row, v = int(rows[0]), int(via[rows[0]])
