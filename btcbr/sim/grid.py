@@ -62,6 +62,7 @@ class Grid:
     _free_b: bytes | None = None
     _lattice_at: tuple[np.ndarray, np.ndarray] | None = None
     _columns: tuple[np.ndarray, np.ndarray] | None = None
+    _free_view: np.ndarray | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -339,8 +340,10 @@ class Grid:
 
     def free_cells(self) -> np.ndarray:
         """`~blocked`, read-only, computed once per grid (a view of `_free_padded`'s cells)."""
-        nx, ny = self.blocked.shape
-        return self._free_padded().reshape(nx + 1, ny + 1)[:-1, :-1]
+        if self._free_view is None:
+            nx, ny = self.blocked.shape
+            self._free_view = self._free_padded().reshape(nx + 1, ny + 1)[:-1, :-1]
+        return self._free_view
 
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
@@ -517,6 +520,7 @@ class Roadmap:
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
     cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
     cells32: tuple[np.ndarray, np.ndarray]  # the same in 32 bits (a route's keys: see there)
+    columns: np.ndarray  # (2, n) the nodes' x and y as rows
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -547,7 +551,9 @@ class Roadmap:
         grid._free_bytes()
         grid._lattice()
         grid._column_row()
-        return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)))
+        grid.free_cells()
+        return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)),
+                   np.ascontiguousarray(nodes.T))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
               cells: tuple[np.ndarray, np.ndarray] | None = None
@@ -570,7 +576,8 @@ class Roadmap:
         ranks = rank_positions(m)
         r = len(ranks)
         here = np.asarray([start], dtype=float)
-        away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
+        ex, ey = ends[:, 0], ends[:, 1]
+        away = np.hypot(ex - start[0], ey - start[1])
         near = away.argsort(kind="stable")
         n0 = int(near[0])
         steps = max(1, int(away[n0] / (g.res * 0.5)))  # line_free's
@@ -594,8 +601,14 @@ class Roadmap:
         ei, ej = cells[0].astype(small), cells[1].astype(small)
         ni, nj = self.cells32 if small is INT32 else self.cells
         index = np.arange(m, dtype=small)
-        gap = np.hypot(*(box_gap(nodes[:, axis], ends[:, axis]) for axis in (0, 1)))
-        # (from each node to the ends' bounding box)
+        # from each node to the ends' bounding box (both axes at once: the nodes' x and y as
+        # rows; 1-d reductions: numpy's are slow across rows)
+        reduce_lo, reduce_hi = np.minimum.reduce, np.maximum.reduce
+        gap = self.columns - np.array(((float(reduce_hi(ex)),), (float(reduce_hi(ey)),)))
+        np.maximum(gap, np.array(((float(reduce_lo(ex)),), (float(reduce_lo(ey)),)))
+                   - self.columns, out=gap)
+        np.maximum(gap, 0.0, out=gap)
+        gap = np.hypot(gap[0], gap[1])
         # the first legs that may lead to better, taken as in sight when their probes pass:
         # the way found is checked in full with them (and found again without its first leg
         # if that fails)
@@ -778,14 +791,6 @@ def free_areas(blocked: np.ndarray) -> np.ndarray:
 
 def path_length(path: list[tuple[float, float]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(path, path[1:], strict=False))
-
-
-def box_gap(at: np.ndarray, span: np.ndarray) -> np.ndarray:
-    """How far each of the values `at` lies outside the range of `span` (0 within): one axis
-    of a distance to a bounding box (1-d reductions: numpy's are slow across rows)."""
-    gap = at - float(np.maximum.reduce(span))
-    np.maximum(gap, float(np.minimum.reduce(span)) - at, out=gap)
-    return np.maximum(gap, 0.0, out=gap)
 
 
 def rect_offsets(x: np.ndarray, y: np.ndarray, r: Rect) -> tuple[np.ndarray, np.ndarray]:
