@@ -25,6 +25,8 @@ SQRT2 = math.sqrt(2.0)
 PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
 ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
+POWERS = np.asarray([0] + [1 << k for k in range(62)])  # (`rank_positions`' slices)
+POWERS.flags.writeable = False
 INT32, INTP = np.dtype(np.int32), np.dtype(np.intp)  # (made once: np.dtype() costs)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
@@ -724,13 +726,12 @@ class Roadmap:
 def rank_positions(m: int) -> np.ndarray:
     """The positions a point's ends are tried at, nearest first: 0, 1, 2, 4, 8, ... and the
     last (m - 1)."""
-    ranks, k = [0], 1
-    while k < m:
-        ranks.append(k)
-        k *= 2
-    if ranks[-1] != m - 1:
-        ranks.append(m - 1)
-    return np.asarray(ranks)
+    n = max(m - 1, 0).bit_length() + 1  # 0 and the powers of 2 below m
+    if POWERS[n - 1] == m - 1:
+        return POWERS[:n]
+    ranks = POWERS[:n + 1].copy()
+    ranks[n] = m - 1
+    return ranks
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
