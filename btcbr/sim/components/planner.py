@@ -51,8 +51,7 @@ class Planner:
         self.furniture = [(f.name, f.rect) for f in self.world.furniture if not f.floor]
         self.forbidden = [f.rect for f in self.world.forbidden]
         self.bounds, self.rooms = self.world.bounds, [r.rect for r in self.world.rooms]
-        self.layout = Layout(tuple(self.bounds), tuple(map(tuple, self.rooms)),
-                             tuple(map(tuple, self.walls)))  # (its grids' key: `Grid.of`)
+        self.layout = Layout(self.bounds, tuple(self.rooms), tuple(self.walls))  # (`Grid.of`)
 
     def obstacles(self, ignore: tuple[str, ...] = ()) -> list[Rect]:
         """Footprints the base must avoid now: walls, doors, furniture, people, floor objects."""
