@@ -13,7 +13,9 @@ adapted, compiled and path-planned anew, the engine's Rete networks start with e
 in a run namespace of its own, as the manager does. What stays across plans depends on the house and
 the case base only: the engine's Rete networks (built once), the parsed cases and retrieval
 index, the planner's footprints of what never moves (walls, furniture, zones, rooms: read when
-the house loads), the occupancy grid and its roadmap (built at house load, below); once
+the house loads; its grids are kept by the `Layout` of the bounds, rooms and walls, so a grid
+asked for hashes only what is placed), the occupancy grid and its roadmap (built at house
+load, below); once
 loaded, they are frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run`
 does). Each timed plan follows the house load directly (as when a command reaches a robot
 that has loaded its house); the cold plans and the baseline path planner run after the timed

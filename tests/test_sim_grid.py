@@ -10,7 +10,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from btcbr.sim.components.planner import CLOSE_IN, STRETCH
+from btcbr.sim.components.planner import CLOSE_IN, INFLATION, STRETCH
 from btcbr.sim.grid import (
     SAMPLE_BLOCK,
     SQRT2,
@@ -368,6 +368,31 @@ def check_routes(robot, grid, starts, rng, copies=1):
         assert goals[grid.cell(*path[-1])]
         assert all(reference_line_free(grid, a, b) for a, b in zip(path, path[1:], strict=False))
     return routed
+
+
+def test_the_planners_grids_are_those_of_the_houses_footprints(pybullet_robot):
+    """The planner asks for its grids by its Layout (`Grid.of`): the grid of the walls, rooms
+    and what is placed, as `Grid.build` makes it from all its obstacles - doors as they stand
+    and as if open; asked again while nothing moved, the same grid."""
+    robot = pybullet_robot
+    robot.reset(seed=0)
+    planner = robot.planner
+    shut = next(d.name for d in robot.world.doors if d.open)
+    robot.house.pose_door(shut, 0.0)  # (one more door shut: the two grids differ there)
+    try:
+        for open_doors in (False, True):
+            grid = planner.grid(open_doors=open_doors)
+            obstacles = planner.obstacles()
+            if open_doors:
+                h = robot.house
+                keep = [h.aabb_rect(h.scene.doors[n]) for n, f in h.door_open.items() if f < 0.5]
+                obstacles = [r for r in obstacles if r not in keep]
+            want = Grid.build(planner.bounds, planner.rooms, obstacles, INFLATION)
+            assert want is not grid and (want.blocked == grid.blocked).all()
+            assert planner.grid(open_doors=open_doors) is grid
+        assert (planner.grid().blocked != planner.grid(open_doors=True).blocked).any()
+    finally:
+        robot.reset(seed=0)
 
 
 def test_house_routes_are_as_long_as_their_definition_says(pybullet_robot):
