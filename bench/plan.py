@@ -15,12 +15,11 @@ the case base only: the engine's Rete networks (built once), the parsed cases an
 index, the planner's footprints of what never moves (walls, furniture, zones, rooms: read when
 the house loads; its grids are kept by the `Layout` of the bounds, rooms and walls, so a grid
 asked for hashes only what is placed), the occupancy grid and its roadmap (built at house
-load, below); once
-loaded, they are frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run`
-does). Each timed plan follows the house load directly (as when a command reaches a robot
-that has loaded its house); the cold plans and the baseline path planner run after the timed
-ones, so their memory churn is not in their samples. A step's default-recovery handlers are
-built on its first failure; none fails while planning.
+load, below); once loaded, they are frozen out of the cycle collector's reach (`gc.freeze`,
+as `btcbr run` does). Each timed plan follows the house load directly (as when a command
+reaches a robot that has loaded its house); the cold plans and the baseline path planner run
+after the timed ones, so their memory churn is not in their samples. A step's default-recovery
+handlers are built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
