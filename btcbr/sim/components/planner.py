@@ -49,6 +49,7 @@ class Planner:
                                     or r[3] <= y0 + EDGE or r[1] >= y1 - EDGE)]
         self._doors: tuple[tuple, list[Rect]] = ((), [])
         self.furniture = [(f.name, f.rect) for f in self.world.furniture if not f.floor]
+        self._furniture_rects = [rect for _, rect in self.furniture]  # (`placed`, no ignore)
         self.forbidden = [f.rect for f in self.world.forbidden]
         self.bounds, self.rooms = self.world.bounds, [r.rect for r in self.world.rooms]
         self.layout = Layout(self.bounds, tuple(self.rooms), tuple(self.walls))  # (`Grid.of`)
@@ -62,7 +63,8 @@ class Planner:
         furniture, people, floor objects, forbidden zones)."""
         h = self.house
         rects = list(self.door_rects())
-        rects += [rect for name, rect in self.furniture if name not in ignore]
+        rects += [rect for name, rect in self.furniture if name not in ignore] if ignore \
+            else self._furniture_rects
         for pe in self.world.people:
             if pe.present and pe.name not in ignore:
                 x, y = h.people_at[pe.name]
