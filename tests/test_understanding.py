@@ -48,7 +48,8 @@ def kb():
             "cabin": knowledge_of(load_world(here / "data" / "cabin.toml")),
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
             "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
-            "apartment": knowledge_of(load_world(here / "data" / "apartment.toml"))}
+            "apartment": knowledge_of(load_world(here / "data" / "apartment.toml")),
+            "studio": knowledge_of(load_world(here / "data" / "studio.toml"))}
 
 
 def in_house(kb, house):
@@ -181,6 +182,20 @@ def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
     assert asks and asks[0].text == f"Which drink would you like: {drinks}?"
 
 
+@pytest.mark.parametrize("text, drink", [
+    ("get me something cold to drink", "juice"), ("bring me a hot drink", "tea")])
+def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
+    got, asks, _, _ = interpret(engine, kb, "apartment", text)
+    assert got == {"object": drink} and not asks
+
+
+def test_something_is_no_unknown_thing(engine, kb):
+    """'bring me something' said 'Sorry, I do not know any something in this house.'"""
+    for text in ("bring me something", "bring me anything"):
+        _, _, stops, records = interpret(engine, kb, "apartment", text)
+        assert not stops and not records
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"
@@ -281,6 +296,24 @@ def test_a_room_the_house_lacks_may_be_the_one_furnished_as_it(engine, kb, house
         assert "Which do you mean" in asks[0].text, asks[0].text
 
 
+def test_a_door_asked_about_that_is_as_asked_is_answered_not_offered(engine, kb):
+    """'is the kids room door closed?' where it is: yes (it offered to close it); asked about
+    the other state, the offer stands."""
+    from btcbr.core.robot import WorldState
+    from btcbr.manager import as_it_stands
+
+    doors = {"kids_room_door": "closed", "bathroom_door": "open"}
+    house = {**kb, "apartment": dict(as_it_stands(kb["apartment"], WorldState(doors=doors)))}
+    for text, said in (("is the kids room door closed?", "Yes, the kids room door is closed."),
+                       ("is the bathroom door open", "Yes, the bathroom door is open.")):
+        _, asks, _, records = interpret(engine, house, "apartment", text)
+        assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
+        assert any(isinstance(r.change, ops.NothingToDo) for r in records)
+    _, asks, _, records = interpret(engine, house, "apartment", "is the kids room door open?")
+    assert asks and asks[-1].text == "Shall I open the kids room door?"
+    assert not any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
 @pytest.mark.parametrize("house, text, category", [
     ("apartment", "find mia", "go"), ("apartment", "look for mia", "go"),
     ("home", "search for the guest", "go"),
@@ -291,6 +324,34 @@ def test_someone_looked_for_is_gone_to(engine, kb, house, text, category):
     got, asks, stops, _ = interpret(engine, kb, house, text)
     assert got.get("category") == category and not stops
     assert bool(asks) == (category == "bring")  # (bringing it is a guess to confirm)
+
+
+@pytest.mark.parametrize("house, text, thing", [
+    ("apartment", "I want to watch tv", "remote"), ("apartment", "turn on the telly", "remote"),
+    ("cabin", "I'm bored", "newspaper"),  # no book there: its newspaper
+])
+def test_a_need_is_met_by_what_the_house_has_of_its_kinds(engine, kb, house, text, thing):
+    got, asks, stops, _ = interpret(engine, kb, house, text)
+    assert got == {"category": "bring", "object": thing} and not stops
+    assert asks and asks[0].topic == "confirm"
+
+
+def test_a_tie_between_rooms_the_house_lacks_asks_among_its_rooms(engine, kb):
+    """'vacuum' in the studio asked 'the bedroom or the living room?' (the cases' rooms)."""
+    _, asks, _, _ = interpret(engine, kb, "studio", "vacuum",
+                              ties=(("location", ("bedroom", "living_room")),))
+    assert asks[0].text == "Which room do you mean: the bathroom, the entry or the studio?"
+    _, asks, _, _ = interpret(engine, kb, "home", "vacuum",
+                              ties=(("location", ("bedroom", "living_room")),))
+    assert asks[0].text == "Which room do you mean: the bedroom or the living room?"
+
+
+def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):
+    """'move the box' offered to bring the 2 kg box (then refused it: too heavy)."""
+    got, asks, stops, _ = interpret(engine, kb, "studio", "move the box")
+    assert got == {"category": "push"} and not asks and not stops
+    got, asks, _, _ = interpret(engine, kb, "studio", "move the book")  # it does not slide
+    assert got == {"category": "bring"} and asks
 
 
 def test_a_place_the_house_lacks_gets_a_question_never_a_substitute(engine, kb):

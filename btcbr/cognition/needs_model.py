@@ -34,6 +34,7 @@ from btcbr.cognition.rulebase import (
     GRASP_ACTIONS,
     GRIPPERS_NEEDED,
     LOW_BATTERY,
+    NOTHING,
     NUMBERS,
     OPEN_CONTAINERS,
     SLOW_SPEED,
@@ -160,9 +161,16 @@ class NeedsModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(category="", object=MATCH.obj & P(bool)),
           salience=55)
     def wants_a_thing(self, r, obj):
-        """'I'd like a cup of tea', 'the book, please': a thing the house has, and no task."""
+        """'I'd like a cup of tea', 'the book, please': a thing the house has, and no task.
+        'move the box' (one that slides, named nowhere to go): pushing it, unasked."""
         things = self.objects_of(obj)
         if not things:
+            return
+        if "move" in r["words"] and all(i.get("pushable") for _, i in things):
+            self.adapt(M, "MoveWhatSlides", ops.SetQuery("category", "push"),
+                       f"the {spoken(obj)} slides on the floor and goes nowhere named: moving "
+                       f"it is pushing it")
+            self.modify(r, category="push")
             return
         self.adapt(M, "WantsAThing", ops.SetQuery("category", "bring"),
                    f"the command names {obj.replace('_', ' ')} and no task: wanting a thing "
@@ -252,6 +260,7 @@ class NeedsModel(RuleBase):
             return
         caps = self.facts_in.capabilities
         found = (self._too_heavy(obj, things, caps.payload_kg)
+                 or self._inside(obj, things)
                  or self._too_low(obj, things, caps.lowest_top_m)
                  or self._too_high(obj, things, caps.highest_m))
         if found and (found[0] == "TooHighToReach" and found[3] or any(
@@ -270,10 +279,23 @@ class NeedsModel(RuleBase):
                 f"({min(masses):g} kg; I can carry {cap:g} kg).",
                 f"the {what} weighs {min(masses):g} kg and the arm carries {cap:g} kg", False)
 
+    def _inside(self, obj: str, things: list) -> Found:
+        """Each of them lies in an open container (a ball in the toy box): the hand does not
+        reach down into one, nor the camera see in (it looked and asked, and gave up)."""
+        knowledge = self.facts_in.knowledge
+        holders = {str(i.get("on") or "") for _, i in things}
+        if "" in holders or any(knowledge.get(h, NOTHING).get("container") != "bin"
+                                for h in holders):
+            return None
+        what, where = spoken(obj), spoken(sorted(holders)[0])
+        return ("InsideAContainer", f"Sorry, the {what} is inside the {where}: I cannot take "
+                f"things out of it.", f"the {what} lies in the {where}, open at the top: the hand "
+                f"does not reach into it", False)
+
     @staticmethod
     def _too_low(obj: str, things: list, lowest: float) -> Found:
-        if not lowest or any(i.get("on") for _, i in things):
-            return None  # (one of them stands on furniture)
+        if not lowest or any(i.get("on") or i.get("held_by") for _, i in things):
+            return None  # (one of them stands on furniture, or is in someone's hand)
         tops = [float(i["size"][2]) if isinstance(i.get("size"), tuple | list) else lowest
                 for _, i in things]
         if max(tops) >= lowest:
