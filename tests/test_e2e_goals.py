@@ -255,7 +255,7 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
     """The house as the last command left it: the book in the user's hand is theirs already
     ('bring me the book' again took it from them and handed it back: a failure), and is taken
     from their hand to be put on the desk (it stayed 'in their hand' on the desk); the models
-    know where it is now, not where the house file put it."""
+    know where the robot left it, not where the house file put it."""
     pybullet_robot.reset(seed=1)
     with CaseBase.open(fresh) as casebase:
         manager = Manager(casebase, pybullet_robot, profiles)
@@ -279,6 +279,9 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         assert outcome.reason == "a question, answered: The book is on the desk in the bedroom."
         outcome, _, world = serve_next("throw the book in the wastebasket")
         assert outcome.status == "SUCCESS" and world.inside.get("book") == "wastebasket"
+        outcome, _, _ = serve_next("where is the book?")
+        assert outcome.reason == "a question, answered: The book is in the wastebasket in the " \
+            "kitchen."
         outcome, records, _ = serve_next("bring me the book")  # (it looked on the desk, asked)
         assert outcome.status == "FAILURE" and "lies in the wastebasket" in outcome.reason
         assert not kinds(records, "action")
@@ -307,5 +310,26 @@ def test_a_room_shut_in_by_furniture_is_said_in_the_failure(profiles, fresh, tmp
         assert "no way into the bathroom: the office_desk in front of the bathroom_door" in \
             outcome.reason, outcome.reason
         assert robot.world.room_at(*robot.people_at["mia"]) != "bathroom"
+    finally:
+        robot.close()
+
+
+def test_a_thing_put_down_is_picked_up_again_from_where_it_was_put(fresh, tmp_path):
+    """The remote put on the tv stand was out of the wrist's reach from there one way round
+    (3.3 cm), and the base had nowhere better to stand: 'bring me the remote' failed."""
+    from btcbr.cognition.profiles import load_profiles as profiles_in
+    from btcbr.sim import PyBulletRobot
+
+    users = tmp_path / "users.toml"
+    users.write_text('[users.dad]\nname = "Dad"\nage = 45\nlanguage = "en"\n', encoding="utf-8")
+    robot = PyBulletRobot(Path(__file__).parent / "data" / "apartment.toml", seed=1)
+    try:
+        with CaseBase.open(fresh) as casebase:
+            manager = Manager(casebase, robot, profiles_in(users))
+            for command in ("bring me the remote", "put the remote on the tv stand",
+                            "bring me the remote"):
+                outcome = manager.run(command, user="dad", dialogue=Channel([]), trace=Trace())
+                assert outcome.status == "SUCCESS", (command, outcome.reason)
+        assert robot.world_state().in_hand == {"remote": "dad"}
     finally:
         robot.close()

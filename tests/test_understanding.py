@@ -49,7 +49,8 @@ def kb():
             "townhouse": knowledge_of(load_world(here / "data" / "townhouse.toml")),
             "villa": knowledge_of(load_world(here / "data" / "villa.toml")),
             "apartment": knowledge_of(load_world(here / "data" / "apartment.toml")),
-            "studio": knowledge_of(load_world(here / "data" / "studio.toml"))}
+            "studio": knowledge_of(load_world(here / "data" / "studio.toml")),
+            "flatshare": knowledge_of(load_world(here / "data" / "flatshare.toml"))}
 
 
 def in_house(kb, house):
@@ -187,6 +188,20 @@ def test_a_cold_drink_is_a_drink(engine, kb, house, drinks):
 def test_a_hot_or_cold_drink_is_one_of_that_kind(engine, kb, text, drink):
     got, asks, _, _ = interpret(engine, kb, "apartment", text)
     assert got == {"object": drink} and not asks
+
+
+def test_a_child_is_offered_no_hot_drink(engine, kb):
+    """'Which drink would you like: the juice or the tea?' to a child, who may not have tea."""
+    got, asks, _, _ = interpret(engine, kb, "apartment", "bring me a drink", "child")
+    assert got == {"object": "juice"} and not asks
+
+
+def test_what_the_robot_will_do_names_whom_it_is_for(engine, kb):
+    """'take the teddy and the ball to mia' said 'I will bring you a teddy now'."""
+    _, _, _, records = interpret(engine, kb, "apartment", "take the teddy and the ball to mia")
+    said = [r.change.text for r in records if isinstance(r.change, ops.Say)]
+    assert said == ["I can do one task at a time: I will bring mia a teddy now. Ask me again "
+                    "for the ball."]
 
 
 def test_something_is_no_unknown_thing(engine, kb):
@@ -344,6 +359,42 @@ def test_a_tie_between_rooms_the_house_lacks_asks_among_its_rooms(engine, kb):
     _, asks, _, _ = interpret(engine, kb, "home", "vacuum",
                               ties=(("location", ("bedroom", "living_room")),))
     assert asks[0].text == "Which room do you mean: the bedroom or the living room?"
+
+
+@pytest.mark.parametrize("user", ["young-adult", "elder"])  # (the elder prefers a glass)
+def test_a_tie_in_containers_for_a_thing_in_none_asks_nothing(engine, kb, user):
+    """'bring grandma the keys' with a learnt can case beside the glass one: 'Which one do you
+    mean: the can or the glass?', or, from a profile's glass, the keys 'in a glass', handed
+    over and failed."""
+    got, asks, stops, _ = interpret(engine, kb, "townhouse", "bring grandma the keys", user,
+                                    ties=(("container", ("can", "glass")),))
+    assert "container" not in got and not asks and not stops
+    got, asks, _, _ = interpret(engine, kb, "townhouse", "bring me the soda", "young-adult",
+                                ties=(("container", ("can", "glass")),))
+    assert got == {"container": "can"} and not asks  # (the house's soda is in a can)
+
+
+def test_where_a_thing_is_says_who_has_it(engine, kb):
+    """A thing handed over is in that person's hand (the house file put it on the table)."""
+    from btcbr.cognition.profiles import as_known
+
+    for holder, said in (("alex", "You have the tv remote."), ("dad", "Dad has the tv remote.")):
+        handed = {**kb["flatshare"]["tv_remote"], "on": "", "held_by": holder}
+        house = {"flatshare": as_known({"id": "alex", "name": "Alex"},
+                                       {**kb["flatshare"], "tv_remote": handed})}
+        _, _, _, records = interpret(engine, house, "flatshare", "where is the tv remote?")
+        assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
+
+
+def test_a_tie_in_where_a_thing_is_fetched_is_broken_by_where_it_is(engine, kb):
+    """Learnt cases fetching the cup in the kitchen and in the living room tied: 'Which room do
+    you mean?' for 'put the cup on the desk' (the cup is where it is: no question)."""
+    got, asks, _, _ = interpret(engine, kb, "home", "put the cup on the desk",
+                                ties=(("location", ("kitchen", "living_room")),))
+    assert got.get("location") == "kitchen" and not asks  # (the house file: on the counter)
+    got, asks, _, _ = interpret(engine, kb, "home", "put the cup on the desk",
+                                ties=(("location", ("bedroom", "living_room")),))
+    assert "location" not in got and not asks
 
 
 def test_moving_a_thing_that_slides_is_pushing_it(engine, kb):

@@ -25,6 +25,7 @@ from btcbr.cognition.facts import (
 )
 from btcbr.cognition.rulebase import (
     ABSENT,
+    CHILD_AGE,
     DOOR_TASKS,
     HANDLING,
     MAX_ASKS,
@@ -69,11 +70,12 @@ def called(person: str) -> str:
     return "you" if person == "user" else person_called(person)
 
 
-def task_phrase(r) -> str:
-    """What the robot would do for a request fact, in words: 'bring you a can of coke'."""
+def task_phrase(r, to: str = "") -> str:
+    """What the robot would do for a request fact, in words: 'bring you a can of coke' (`to`:
+    the person it is for, when not the user: 'bring mia a teddy')."""
     category, obj, where = r["category"], r["object"], r["location"]
     if category == "bring":
-        return f"bring you {served(obj or 'something', r['container'])}"
+        return f"bring {called(to or 'user')} {served(obj or 'something', r['container'])}"
     if category == "vacuum":
         return f"vacuum the {spoken(where)}" if where else "vacuum"
     if category == "guide":
@@ -86,6 +88,13 @@ def task_phrase(r) -> str:
 
 
 class InteractionModel(RuleBase):
+    def receiver(self) -> str:
+        """The person of the house the command brings a thing to ('' for the user)."""
+        query = self.facts_in.query
+        person = query.user if query else ""
+        known = self.facts_in.knowledge.get(person, NOTHING).get("kind") == "person"
+        return person if known and person != "user" else ""
+
     # -- before retrieval: settle what the command leaves open ------------------------------
     def settle(self, r, rule: str, ask: ops.Ask, reason: str, feature: str, refusal: str,
                change: bool = True) -> None:
@@ -146,16 +155,17 @@ class InteractionModel(RuleBase):
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
         self.adapt(M, "AnswersAQuestion", ops.NothingToDo(reason), reason)
 
-    @staticmethod
-    def _whereabouts(name: str, info) -> str:
+    def _whereabouts(self, name: str, info) -> str:
         """'The keys are on the hall shelf in the entrance.', 'Dad has the remote.'"""
         holder = str(info.get("held_by") or "")
+        me = self.facts_in.knowledge.get("user", NOTHING).get("alias_of", "user")
         if holder:
-            who, has = ("You", "have") if holder == "user" else \
+            who, has = ("You", "have") if holder in ("user", me) else \
                 (person_called(holder).capitalize(), "has")
             return f"{who} {has} the {spoken(name)}."
-        room = spoken(str(info.get("room", "")))
-        where = f"on the {spoken(str(info['on']))} in the {room}" if info.get("on") else \
+        room, on = spoken(str(info.get("room", ""))), str(info.get("on") or "")
+        into = self.facts_in.knowledge.get(on, NOTHING).get("container") == "bin"
+        where = f"{'in' if into else 'on'} the {spoken(on)} in the {room}" if on else \
             f"in the {room}"
         return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
 
@@ -417,8 +427,8 @@ class InteractionModel(RuleBase):
                 reason = (f"the command names the {spoken(first)} and the {spoken(more[0])}: "
                           f"one task at a time, the {spoken(first)} now")
                 self.adapt(M, "OneAtATime", ops.Say(
-                    f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again "
-                    f"for the {spoken(more[0])}."), reason)
+                    f"I can do one task at a time: I will {task_phrase(r, self.receiver())} "
+                    f"now. Ask me again for the {spoken(more[0])}."), reason)
                 return
 
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c in ("bring", "throw")),
@@ -435,8 +445,8 @@ class InteractionModel(RuleBase):
             return  # ('bring me the coke, all right?': one)
         reason = f"the command asks for {many} of them, and the hand carries one at a time"
         self.adapt(M, "OneThingAtATime", ops.Say(
-            f"I can carry one thing at a time: I will {task_phrase(r)} now. Ask me again for "
-            f"the next one."), reason)
+            f"I can carry one thing at a time: I will {task_phrase(r, self.receiver())} now. "
+            f"Ask me again for the next one."), reason)
 
     @Rule(Phase(name="request"), AS.r << Request(then=MATCH.then & P(bool)), salience=40)
     def first_task_first(self, r, then):
@@ -445,9 +455,9 @@ class InteractionModel(RuleBase):
         if not r["category"]:
             return
         self.adapt(M, "OneAtATime", ops.Say(
-            f"I can do one task at a time: I will {task_phrase(r)} now. Ask me again to "
-            f"{_as_said_to_me(then)}."), f"the command asks for a second task ({then}): "
-                                         f"one task at a time, the first now")
+            f"I can do one task at a time: I will {task_phrase(r, self.receiver())} now. Ask "
+            f"me again to {_as_said_to_me(then)}."),
+            f"the command asks for a second task ({then}): one task at a time, the first now")
 
     @Rule(Phase(name="request"),
           AS.r << Request(category=P(lambda c: c in ("vacuum", "guide", "go")), location="",
@@ -592,7 +602,14 @@ class InteractionModel(RuleBase):
         """Equally near cases differ in what the command left open: the user says which."""
         if any(isinstance(x.change, ops.SetQuery) and x.change.name == f for x in self.records):
             return  # the profile settled it
-        options = ([v for v in values if self.here(f, v, r["object"])]
+        things = self.objects_of(r["object"]) if r["object"] else []
+        if f == "container" and things and not self.in_house(f, r["object"]):
+            return  # the keys come in no can or glass: either case serves them as they are
+        where = [v for v in values if v in self.in_house(f, r["object"])] if things else []
+        if f == "location" and things and not where:
+            return  # where the thing is now decides, not the user: the case goes there
+            # ('put the cup on the desk' asked 'the kitchen or the living room?')
+        options = where or ([v for v in values if self.here(f, v, r["object"])]
                    or self.in_house(f, r["object"])
                    or (self.rooms() if f == "location" else [])  # ('vacuum' in a studio: its
                    or list(values))  # rooms, not the cases' bedroom and living room)
@@ -638,6 +655,10 @@ class InteractionModel(RuleBase):
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
         drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
+        age = self.facts_in.profile.get("age")
+        if isinstance(age, int) and age < CHILD_AGE:  # no hot drink for a child: not offered
+            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
+                             and i.get("state") != "hot"}) or drinks
         state = r["object_state"]  # 'something cold to drink': not the hot tea
         if state in ("hot", "cold"):
             drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
@@ -724,7 +745,7 @@ class InteractionModel(RuleBase):
         keep a task for later; it does it now only if the user wants it now."""
         if LATER.isdisjoint(said):
             return
-        phrase = task_phrase(r)
+        phrase = task_phrase(r, self.receiver())
         ask = ops.Ask(f"I cannot keep a task for later. Shall I {phrase} now?", "yesno",
                       ("yes", "no"), "now", ("yes", ""))
         self.settle(r, "NotLater", ask, "the command asks for the task later, and the robot "
@@ -747,7 +768,7 @@ class InteractionModel(RuleBase):
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):
         """An indirect request was read as a task: a guess, so the user confirms it."""
-        phrase = task_phrase(r)
+        phrase = task_phrase(r, self.receiver())
         ask = ops.Ask(f"Shall I {phrase}?", "yesno", ("yes", "no"), "confirm", ("yes", ""))
         self.settle(r, "ConfirmGuess", ask, f"'{word}' was read as a request to {phrase}: a "
                     f"guess, so the user confirms it", "", f"the user does not want me to "
