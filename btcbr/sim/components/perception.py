@@ -106,7 +106,8 @@ class Perception:
         for pe in w.people:
             x, y = h.people_at[pe.name]
             positions[pe.name] = (round(x, 4), round(y, 4), round(pe.height / 2, 4))
-        inside, on = {}, {}
+        inside: dict[str, str] = {}
+        on: dict[str, str] = {}
         for o in w.objects:
             if o.name in h.given or o.name == self.body.held:
                 continue
