@@ -13,12 +13,13 @@ adapted, compiled and path-planned anew, the engine's Rete networks start with e
 in a run namespace of its own, as the manager does. What stays across plans depends on the house and
 the case base only: the engine's Rete networks (built once), the parsed cases and retrieval
 index, the planner's footprints of what never moves (walls, furniture, zones, rooms: read when
-the house loads), the occupancy grid and its roadmap (built at house load, below); once
-loaded, they are frozen out of the cycle collector's reach (`gc.freeze`, as `btcbr run`
-does). Each timed plan follows the house load directly (as when a command reaches a robot
-that has loaded its house); the cold plans and the baseline path planner run after the timed
-ones, so their memory churn is not in their samples. A step's default-recovery handlers are
-built on its first failure; none fails while planning.
+the house loads; its grids are kept by the `Layout` of the bounds, rooms and walls, so a grid
+asked for hashes only what is placed), the occupancy grid and its roadmap (built at house
+load, below); once loaded, they are frozen out of the cycle collector's reach (`gc.freeze`,
+as `btcbr run` does). Each timed plan follows the house load directly (as when a command
+reaches a robot that has loaded its house); the cold plans and the baseline path planner run
+after the timed ones, so their memory churn is not in their samples. A step's default-recovery
+handlers are built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
 visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
 `PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
@@ -92,7 +93,7 @@ from btcbr.dialogue import Channel  # noqa: E402
 from btcbr.nodes.blackboard import Scope  # noqa: E402
 from btcbr.sim import PyBulletRobot  # noqa: E402
 from btcbr.sim.components.planner import INFLATION  # noqa: E402
-from btcbr.sim.grid import Grid, forget_grids  # noqa: E402
+from btcbr.sim.grid import Grid, Layout, forget_grids  # noqa: E402
 
 COMMAND = "Bring me a coke"
 PYPERPLAN_LIMIT_S = 60.0
@@ -133,21 +134,23 @@ def tiled_grid(robot: PyBulletRobot, copies: int) -> Grid:
     hallway opening into the next one's (its end walls cut there), as `fetch_pddl.grow` chains
     the copies' hallways: the house `copies` times the size, for the path plans. What moves is
     asked for anew, once per copy (`Planner.placed`: the queries a house that size makes);
-    the rooms and walls, fixed, are laid out once (`tiled_layout`)."""
-    bounds, areas, walls, width = tiled_layout(robot.world, copies)
-    rects = list(walls)
+    the rooms and walls, fixed, are laid out once (`tiled_layout`: a `Layout`, as the
+    planner's of the real house)."""
+    layout, width = tiled_layout(robot.world, copies)
+    rects = []
     for k in range(copies):
         dx = k * width
         rects += [(r[0] + dx, r[1], r[2] + dx, r[3]) for r in robot.planner.placed()]
-    return Grid.build(bounds, areas, rects, INFLATION)
+    return Grid.of(layout, rects, INFLATION)
 
 
-_LAYOUTS: dict[tuple[int, int], tuple] = {}
+_LAYOUTS: dict[tuple[int, int], tuple[Layout, float]] = {}
 
 
-def tiled_layout(world, copies: int) -> tuple:
-    """`tiled_grid`'s fixed part: its bounds, the rooms' rects, the walls' (cut where the
-    hallways join) and one copy's width, computed once per world and size."""
+def tiled_layout(world, copies: int) -> tuple[Layout, float]:
+    """`tiled_grid`'s fixed part: the `Layout` of its bounds, the rooms' rects and the walls'
+    (cut where the hallways join), and one copy's width, made once per world and size (as a
+    house that size would make its planner's when it loads)."""
     key = (id(world), copies)
     if key not in _LAYOUTS:
         x0, y0, x1, y1 = world.bounds
@@ -167,7 +170,8 @@ def tiled_layout(world, copies: int) -> tuple:
                         if r[3] > hall.rect[3] else []
                 else:
                     rects.append(r)
-        _LAYOUTS[key] = ((x0, y0, x0 + copies * width, y1), areas, rects, width)
+        _LAYOUTS[key] = (Layout((x0, y0, x0 + copies * width, y1), tuple(areas),
+                                tuple(rects)), width)
     return _LAYOUTS[key]
 
 

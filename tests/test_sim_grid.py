@@ -10,11 +10,12 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from btcbr.sim.components.planner import CLOSE_IN, STRETCH
+from btcbr.sim.components.planner import CLOSE_IN, INFLATION, STRETCH
 from btcbr.sim.grid import (
     SAMPLE_BLOCK,
     SQRT2,
     Grid,
+    Layout,
     entry_cells,
     free_areas,
     hypot_within,
@@ -118,6 +119,22 @@ def test_the_same_footprints_give_the_same_read_only_grid():
     c = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], [(1, 1, 2, 2.5)], 0.1)
     assert a is b and c is not a and c.blocked.sum() > a.blocked.sum()
     assert not a.blocked.flags.writeable
+
+
+def test_a_layouts_grids_are_those_of_its_footprints_kept_by_what_is_placed():
+    """`Grid.of` (the planner's): the grid of the layout's walls and what is placed, as
+    `build` makes it; the same layout and placed footprints give the same grid back, other
+    placed footprints or another layout object (even an equal one) their own."""
+    layout = Layout((0, 0, 4, 3), ((0, 0, 4, 3),), ((0, 1.4, 2.5, 1.6),))
+    placed = [(3, 0.2, 3.4, 0.6), (1, 2, 1.3, 2.4)]
+    a = Grid.of(layout, placed, 0.1)
+    assert Grid.of(layout, list(placed), 0.1) is a and not a.blocked.flags.writeable
+    assert (a.blocked == Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], [(0, 1.4, 2.5, 1.6), *placed],
+                                    0.1).blocked).all()
+    moved = Grid.of(layout, [placed[0], (1, 2.2, 1.3, 2.6)], 0.1)
+    assert moved is not a and (moved.blocked != a.blocked).any()
+    twin = Grid.of(Layout(layout.bounds, layout.free_areas, layout.walls), placed, 0.1)
+    assert twin is not a and (twin.blocked == a.blocked).all()
 
 
 @settings(max_examples=60, deadline=None)
@@ -351,6 +368,31 @@ def check_routes(robot, grid, starts, rng, copies=1):
         assert goals[grid.cell(*path[-1])]
         assert all(reference_line_free(grid, a, b) for a, b in zip(path, path[1:], strict=False))
     return routed
+
+
+def test_the_planners_grids_are_those_of_the_houses_footprints(pybullet_robot):
+    """The planner asks for its grids by its Layout (`Grid.of`): the grid of the walls, rooms
+    and what is placed, as `Grid.build` makes it from all its obstacles - doors as they stand
+    and as if open; asked again while nothing moved, the same grid."""
+    robot = pybullet_robot
+    robot.reset(seed=0)
+    planner = robot.planner
+    shut = next(d.name for d in robot.world.doors if d.open)
+    robot.house.pose_door(shut, 0.0)  # (one more door shut: the two grids differ there)
+    try:
+        for open_doors in (False, True):
+            grid = planner.grid(open_doors=open_doors)
+            obstacles = planner.obstacles()
+            if open_doors:
+                h = robot.house
+                keep = [h.aabb_rect(h.scene.doors[n]) for n, f in h.door_open.items() if f < 0.5]
+                obstacles = [r for r in obstacles if r not in keep]
+            want = Grid.build(planner.bounds, planner.rooms, obstacles, INFLATION)
+            assert want is not grid and (want.blocked == grid.blocked).all()
+            assert planner.grid(open_doors=open_doors) is grid
+        assert (planner.grid().blocked != planner.grid(open_doors=True).blocked).any()
+    finally:
+        robot.reset(seed=0)
 
 
 def test_house_routes_are_as_long_as_their_definition_says(pybullet_robot):

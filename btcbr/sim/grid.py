@@ -25,6 +25,9 @@ SQRT2 = math.sqrt(2.0)
 PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
 ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
+POWERS = np.asarray([0] + [1 << k for k in range(62)])  # (`rank_positions`' slices)
+POWERS.flags.writeable = False
+INT32, INTP = np.dtype(np.int32), np.dtype(np.intp)  # (made once: np.dtype() costs)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
@@ -32,6 +35,17 @@ _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 def forget_grids() -> None:
     """Drop the kept grids (and their roadmaps): the next plan builds its own anew."""
     _BUILT.clear()
+
+
+@dataclass(frozen=True, eq=False)
+class Layout:
+    """What of a house's footprints never moves: its bounds, the free areas (rooms) and the
+    walls. Made once per house; `Grid.of` keys its grids by the object itself (its identity:
+    eq=False), so asking for a grid hashes only what is placed in the house."""
+
+    bounds: Rect
+    free_areas: tuple[Rect, ...]
+    walls: tuple[Rect, ...]
 
 
 @dataclass
@@ -48,6 +62,9 @@ class Grid:
     _free: np.ndarray | None = None
     _probe_t: np.ndarray | None = None
     _free_b: bytes | None = None
+    _lattice_at: tuple[np.ndarray, np.ndarray] | None = None
+    _columns: tuple[np.ndarray, np.ndarray] | None = None
+    _free_view: np.ndarray | None = None
 
     @classmethod
     def build(cls, bounds: Rect, free_areas: Iterable[Rect], obstacles: Iterable[Rect],
@@ -57,12 +74,28 @@ class Grid:
         key = (tuple(bounds), tuple(map(tuple, free_areas)), tuple(map(tuple, obstacles)),
                inflation, res)
         grid = _BUILT.get(key)
+        return grid if grid is not None else cls._keep(key, cls._build(*key))
+
+    @classmethod
+    def of(cls, layout: Layout, placed: Iterable[Rect], inflation: float,
+           res: float = 0.05) -> Grid:
+        """`build` of the layout's bounds, free areas and walls and the footprints `placed`
+        (what may move), kept by the layout itself (one object, hashed by identity) and what
+        is placed: a grid asked for again costs the hash of what moves, not of the house."""
+        key = (layout, tuple(placed), inflation, res)
+        grid = _BUILT.get(key)
         if grid is None:
-            grid = cls._build(*key)
-            grid.blocked.flags.writeable = False
-            if len(_BUILT) >= 32:  # a few states of doors and people at a time
-                _BUILT.pop(next(iter(_BUILT)))
-            _BUILT[key] = grid
+            grid = cls._keep(key, cls._build(layout.bounds, layout.free_areas,
+                                             (*layout.walls, *key[1]), inflation, res))
+        return grid
+
+    @staticmethod
+    def _keep(key: tuple, grid: Grid) -> Grid:
+        """`grid`, read-only, kept under `key` among the last few grids built."""
+        grid.blocked.flags.writeable = False
+        if len(_BUILT) >= 32:  # a few states of doors and people at a time
+            _BUILT.pop(next(iter(_BUILT)))
+        _BUILT[key] = grid
         return grid
 
     @classmethod
@@ -130,12 +163,19 @@ class Grid:
         goal region near a target is computed over a few cells, not the whole house."""
         (ox, oy), res = self.origin, self.res
         nx, ny = self.blocked.shape
-        i0 = min(nx, max(0, int(math.floor((r[0] - ox) / res))))
-        j0 = min(ny, max(0, int(math.floor((r[1] - oy) / res))))
-        i1 = max(i0, min(nx, int(math.ceil((r[2] - ox) / res)) + 1))
-        j1 = max(j0, min(ny, int(math.ceil((r[3] - oy) / res)) + 1))
-        xs, ys = self.axes()
-        return (slice(i0, i1), slice(j0, j1)), xs[i0:i1, None], ys[None, j0:j1]
+        i0 = min(nx, max(0, math.floor((r[0] - ox) / res)))
+        j0 = min(ny, max(0, math.floor((r[1] - oy) / res)))
+        i1 = max(i0, min(nx, math.ceil((r[2] - ox) / res) + 1))
+        j1 = max(j0, min(ny, math.ceil((r[3] - oy) / res) + 1))
+        column, row = self._column_row()
+        return (slice(i0, i1), slice(j0, j1)), column[i0:i1], row[:, j0:j1]
+
+    def _column_row(self) -> tuple[np.ndarray, np.ndarray]:
+        """`axes()` as a column (x) and a row (y): `window`'s centres are slices of them."""
+        if self._columns is None:
+            xs, ys = self.axes()
+            self._columns = (xs[:, None], ys[None, :])
+        return self._columns
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Every point of the segment a-b (sampled at half a cell) is in a free cell."""
@@ -260,27 +300,34 @@ class Grid:
                      inside: bool = False, across: bool = False) -> np.ndarray:
         """`free` of the points a[k] + d[k] * t[k, s] (a: a row per segment or one for all);
         `inside`: every point is known to lie in the grid. `across`: t is t[s, k] instead,
-        and so is the answer."""
-        cells = []
-        for axis, n in enumerate(self.blocked.shape):
-            if across:
-                u = d[:, axis] * t  # (in place from here: the same arithmetic, no copies)
-                u += a[:, axis]
-            else:
-                u = d[:, axis, None] * t
-                u += a[:, axis, None]
-            u -= self.origin[axis]
-            u /= self.res
-            if inside:  # non-negative: truncation is the floor
-                cells.append(u.astype(np.intp))
-            else:  # outside the grid: index -1 or n, the padding's cells
-                c = np.floor(u, out=u).astype(np.intp)
-                np.minimum(c, n, out=c)
-                cells.append(np.maximum(c, -1, out=c))
-        i, j = cells
+        and so is the answer. Both axes at once (one (2, ...) array: half the numpy calls of
+        one pass per axis, the same arithmetic: ((d * t + a) - origin) / res)."""
+        if across:
+            u = np.multiply(d.T[:, None], t, order="C")  # (C order: the big axes innermost)
+            u += a.T[:, None]
+        else:
+            u = np.multiply(d.T[:, :, None], t, order="C")
+            u += a.T[:, :, None]
+        u -= self._lattice()[0]
+        u /= self.res
+        if inside:  # non-negative: truncation is the floor
+            cells = u.astype(np.intp)
+        else:  # outside the grid: index -1 or n, the padding's cells
+            cells = np.floor(u, out=u).astype(np.intp)
+            np.minimum(cells, self._lattice()[1], out=cells)
+            np.maximum(cells, -1, out=cells)
+        i = cells[0]
         i *= self.blocked.shape[1] + 1
-        i += j
+        i += cells[1]
         return self._free_padded().take(i)
+
+    def _lattice(self) -> tuple[np.ndarray, np.ndarray]:
+        """The origin and the cell counts as (2, 1, 1) arrays, to broadcast over both axes'
+        points in `_points_free` (computed once per grid)."""
+        if self._lattice_at is None:
+            self._lattice_at = (np.asarray(self.origin, dtype=float).reshape(2, 1, 1),
+                                np.asarray(self.blocked.shape, dtype=np.intp).reshape(2, 1, 1))
+        return self._lattice_at
 
     def _free_padded(self) -> np.ndarray:
         """`~blocked` with a row and a column of blocked cells after the last, flattened: the
@@ -295,8 +342,10 @@ class Grid:
 
     def free_cells(self) -> np.ndarray:
         """`~blocked`, read-only, computed once per grid (a view of `_free_padded`'s cells)."""
-        nx, ny = self.blocked.shape
-        return self._free_padded().reshape(nx + 1, ny + 1)[:-1, :-1]
+        if self._free_view is None:
+            nx, ny = self.blocked.shape
+            self._free_view = self._free_padded().reshape(nx + 1, ny + 1)[:-1, :-1]
+        return self._free_view
 
     def nearest_free(self, x: float, y: float, max_dist: float = 0.5) -> tuple[int, int] | None:
         i, j = self.cell(x, y)
@@ -419,11 +468,10 @@ class Grid:
             labels = self.areas()
             ends = entry_cells(goals)
             ends &= labels[ai:ai + h, aj:aj + w] == labels[si, sj]
-            flat = np.flatnonzero(ends)  # (cheaper than a 2-d nonzero)
+            flat = ends.ravel().nonzero()[0]  # (cheaper than a 2-d nonzero)
             if not flat.size:
                 return None  # no goal cell in the start's free area
-            gi = flat // w
-            gj = flat - gi * w
+            gi, gj = np.divmod(flat, w)
             gi += ai
             gj += aj
             xs, ys = self.axes()
@@ -474,6 +522,7 @@ class Roadmap:
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
     cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
     cells32: tuple[np.ndarray, np.ndarray]  # the same in 32 bits (a route's keys: see there)
+    columns: np.ndarray  # (2, n) the nodes' x and y as rows
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -502,7 +551,11 @@ class Roadmap:
         grid.areas()  # numbered with the rest of the house-load work, not in the first plan
         grid._probe_fractions()  # (likewise what its routes' line checks read)
         grid._free_bytes()
-        return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)))
+        grid._lattice()
+        grid._column_row()
+        grid.free_cells()
+        return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)),
+                   np.ascontiguousarray(nodes.T))
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
               cells: tuple[np.ndarray, np.ndarray] | None = None
@@ -525,7 +578,8 @@ class Roadmap:
         ranks = rank_positions(m)
         r = len(ranks)
         here = np.asarray([start], dtype=float)
-        away = np.hypot(ends[:, 0] - start[0], ends[:, 1] - start[1])
+        ex, ey = ends[:, 0], ends[:, 1]
+        away = np.hypot(ex - start[0], ey - start[1])
         near = away.argsort(kind="stable")
         n0 = int(near[0])
         steps = max(1, int(away[n0] / (g.res * 0.5)))  # line_free's
@@ -536,7 +590,7 @@ class Roadmap:
         tries = ends.take(near.take(ranks), axis=0)  # (takes: cheaper than fancy indexing)
         legs, counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
         seen[0] = False  # (the nearest, just seen not to be in sight)
-        k = g._first_full(here, tries, counts, np.flatnonzero(seen[:r]), True)
+        k = g._first_full(here, tries, counts, seen[:r].nonzero()[0], True)
         best, best_at, best_end = math.inf, -1, k
         if k > 0:
             best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
@@ -545,12 +599,18 @@ class Roadmap:
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
         nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
-        small = np.dtype(np.int32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else np.intp)
+        small = INT32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else INTP
         ei, ej = cells[0].astype(small), cells[1].astype(small)
-        ni, nj = self.cells32 if small == np.int32 else self.cells
+        ni, nj = self.cells32 if small is INT32 else self.cells
         index = np.arange(m, dtype=small)
-        gap = np.hypot(*(box_gap(nodes[:, axis], ends[:, axis]) for axis in (0, 1)))
-        # (from each node to the ends' bounding box)
+        # from each node to the ends' bounding box (both axes at once: the nodes' x and y as
+        # rows; 1-d reductions: numpy's are slow across rows)
+        reduce_lo, reduce_hi = np.minimum.reduce, np.maximum.reduce
+        gap = self.columns - np.array(((float(reduce_hi(ex)),), (float(reduce_hi(ey)),)))
+        np.maximum(gap, np.array(((float(reduce_lo(ex)),), (float(reduce_lo(ey)),)))
+                   - self.columns, out=gap)
+        np.maximum(gap, 0.0, out=gap)
+        gap = np.hypot(gap[0], gap[1])
         # the first legs that may lead to better, taken as in sight when their probes pass:
         # the way found is checked in full with them (and found again without its first leg
         # if that fails)
@@ -584,12 +644,13 @@ class Roadmap:
                         if not keep.any():
                             continue
                         take, keys = take[keep], keys[keep]
-                ranked = np.sort(keys, axis=1)
+                keys.sort(axis=1)  # (in place: np.sort copies first)
+                ranked = keys
                 tried = ranked.take(ranks, axis=1) % m
                 off = nodes.take(take, axis=0)[:, None] - ends.take(tried, axis=0)
                 total = (so_far.take(take)[:, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
                 if found < math.inf or not bound[min(at, len(order)) - 1] < math.inf:
-                    pairs = np.flatnonzero(total < found)
+                    pairs = (total < found).nonzero()[0]
                     if not pairs.size:
                         continue
                     pairs = pairs.take(total.take(pairs).argsort(kind="stable"))  # shortest first
@@ -636,7 +697,7 @@ class Roadmap:
         leg in the same pass."""
         g, nodes = self.grid, self.nodes
         _, counts, ok = g._probes_free(nodes.take(via, axis=0), ends, True)
-        rows = np.flatnonzero(ok)
+        rows = ok.nonzero()[0]
         if rows.size:  # the first row on its own, its points read as scalars (numpy's gathers
             # cost more than they save for one)
             row, v = int(rows[0]), int(via[rows[0]])
@@ -665,13 +726,12 @@ class Roadmap:
 def rank_positions(m: int) -> np.ndarray:
     """The positions a point's ends are tried at, nearest first: 0, 1, 2, 4, 8, ... and the
     last (m - 1)."""
-    ranks, k = [0], 1
-    while k < m:
-        ranks.append(k)
-        k *= 2
-    if ranks[-1] != m - 1:
-        ranks.append(m - 1)
-    return np.asarray(ranks)
+    n = max(m - 1, 0).bit_length() + 1  # 0 and the powers of 2 below m
+    if POWERS[n - 1] == m - 1:
+        return POWERS[:n]
+    ranks = POWERS[:n + 1].copy()
+    ranks[n] = m - 1
+    return ranks
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
@@ -734,14 +794,6 @@ def path_length(path: list[tuple[float, float]]) -> float:
     return sum(math.dist(a, b) for a, b in zip(path, path[1:], strict=False))
 
 
-def box_gap(at: np.ndarray, span: np.ndarray) -> np.ndarray:
-    """How far each of the values `at` lies outside the range of `span` (0 within): one axis
-    of a distance to a bounding box (1-d reductions: numpy's are slow across rows)."""
-    gap = at - float(np.maximum.reduce(span))
-    np.maximum(gap, float(np.minimum.reduce(span)) - at, out=gap)
-    return np.maximum(gap, 0.0, out=gap)
-
-
 def rect_offsets(x: np.ndarray, y: np.ndarray, r: Rect) -> tuple[np.ndarray, np.ndarray]:
     """How far points lie beyond an axis-aligned rect along x and along y (0 inside): their
     Euclidean distance to it is the hypot of the two."""
@@ -756,9 +808,13 @@ def hypot_within(dx: np.ndarray, dy: np.ndarray, lo: float, hi: float) -> np.nda
     d2 = dx * dx + dy * dy
     lo2, hi2 = lo * lo, hi * hi
     within = (d2 > lo2 * (1 + 1e-9)) & (d2 < hi2 * (1 - 1e-9))
-    hair = (d2 >= lo2 * (1 - 1e-9)) & (d2 <= hi2 * (1 + 1e-9)) & ~within
-    if np.logical_or.reduce(hair, axis=None):
-        bx, by = np.broadcast_arrays(dx, dy)
-        d = np.hypot(bx[hair], by[hair])
-        within[hair] = (d >= lo) & (d <= hi)
+    loose = (d2 >= lo2 * (1 - 1e-9)) & (d2 <= hi2 * (1 + 1e-9))  # (within it, no hair:
+    if np.count_nonzero(loose) != np.count_nonzero(within):  # as many cells in each)
+        # the hair's offsets, read where they lie (an axis dx or dy does not span is read at
+        # 0: cheaper than broadcast_arrays)
+        at = (loose ^ within).nonzero()
+        d = np.hypot(*(a[tuple(k if n > 1 else 0 for k, n in
+                               zip(at[len(at) - a.ndim:], a.shape, strict=True))]
+                       for a in (dx, dy)))
+        within[at] = (d >= lo) & (d <= hi)
     return within
