@@ -373,8 +373,8 @@ class Run:
         stopped.sort(key=lambda r: r.get("name") == "InvokePathPlanner")
         inner = str(stopped[-1].get("detail") or "") if stopped else ""
         inner = f"; in its recovery: {_short(inner)}" if inner and inner not in detail else ""
-        return f"{step} {last.get('name', '')} failed: {reason}{_short(detail, ' (')}{gave_up}" \
-            f"{inner}"
+        detail = f" ({_short(detail)})" if detail else ""
+        return f"{step} {last.get('name', '')} failed: {reason}{detail}{gave_up}{inner}"
 
     def _on_recovery(self, event: Recover | Alternative | DefaultRecover | GaveUp) -> None:
         """A recovery fired: a retry edge (back to an earlier step), an alternative, a default
@@ -566,12 +566,9 @@ class Run:
         return result.case_id
 
 
-def _short(text: str, before: str = "", limit: int = 120) -> str:
-    """`text` cut to `limit` characters (…), in `before` … ")" when `before` is "(" -ish."""
-    if not text:
-        return ""
-    cut = f"{text[:limit - 3]}…" if len(text) > limit else text
-    return f"{before}{cut})" if before else cut
+def _short(text: str, limit: int = 120) -> str:
+    """`text` cut to `limit` characters, an ellipsis ending what was cut."""
+    return f"{text[:limit - 3]}…" if len(text) > limit else text
 
 
 def as_it_stands(knowledge: Mapping[str, Mapping[str, Any]], now: WorldState

@@ -193,7 +193,7 @@ class World:
 
     def support(self, o: Obj, at: tuple[float, float, float]) -> tuple[str, str]:
         """What the thing `o` with its centre at `at` rests on: ("on", furniture) on its top,
-        ("inside", container) in an open-top one, ("", "") on the floor or in no one's way."""
+        ("inside", container) in an open-top one, ("", "") on the floor."""
         x, y, z = at
         for f in self.furniture:
             x0, y0, x1, y1 = f.rect
