@@ -394,8 +394,12 @@ def _said(name: str) -> str:
     return name.replace("_", " ")
 
 
-def _capital(text: str) -> str:
-    return text[:1].upper() + text[1:]
+def _subject(f: _Facts, person: str, you: str, they: str) -> str:
+    """'You are' to the user, 'Mia is', 'The guest is' of another person."""
+    if f.is_user(person):
+        return f"You {you}"
+    called = person_called(person)
+    return f"{called[:1].upper()}{called[1:]} {they}"
 
 
 def _already_placed(f: _Facts) -> str | None:
@@ -426,9 +430,7 @@ def _already_in_hand(f: _Facts) -> str | None:
     held = sorted(o for o, p in f.after.in_hand.items() if p == person and f.matches(o))
     if not person or not held:
         return None
-    who = "You already have" if f.is_user(person) else \
-        f"{_capital(person_called(person))} already has"
-    return f"{who} the {_said(held[0])}."
+    return f"{_subject(f, person, 'already have', 'already has')} the {_said(held[0])}."
 
 
 def _already_in_room(f: _Facts) -> str | None:
@@ -436,8 +438,7 @@ def _already_in_room(f: _Facts) -> str | None:
         return None
     person = next(n for n in (f.req.object, f.req.person)
                   if f.kb.get(n, {}).get("kind") == "person")
-    who = "You are" if f.is_user(person) else f"{_capital(person_called(person))} is"
-    return f"{who} already in the {_said(f.room())}."
+    return f"{_subject(f, person, 'are', 'is')} already in the {_said(f.room())}."
 
 
 def _already_arrived(f: _Facts) -> str | None:

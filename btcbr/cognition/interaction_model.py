@@ -89,7 +89,8 @@ def task_phrase(r, to: str = "") -> str:
 
 class InteractionModel(RuleBase):
     def receiver(self) -> str:
-        """The person of the house the command brings a thing to ('' for the user)."""
+        """The person of the house the command names (brings a thing to, looks for); '' for
+        the user or nobody the house knows."""
         query = self.facts_in.query
         person = query.user if query else ""
         known = self.facts_in.knowledge.get(person, NOTHING).get("kind") == "person"
@@ -253,10 +254,8 @@ class InteractionModel(RuleBase):
     def find_someone(self, r):
         """'find mia', 'look for grandma': the robot goes to them (a person is found where
         they are; it asked to be taught)."""
-        query = self.facts_in.query
-        person = query.user if query else ""
-        if self.facts_in.knowledge.get(person, NOTHING).get("kind") != "person" \
-                or person == "user":
+        person = self.receiver()
+        if not person:
             return
         self.adapt(M, "FindSomeone", ops.SetQuery("category", "go"),
                    f"the user looks for {called(person)}: the robot goes to them")
@@ -654,15 +653,19 @@ class InteractionModel(RuleBase):
         house: its only drink, or the user says which of its drinks (not 'the cup or the
         glass?', which the cases differ in); none: the robot says so."""
         knowledge = self.facts_in.knowledge
-        drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)})
+        kinds = [(str(i["type"]), i.get("state") == "hot") for i in knowledge.values()
+                 if is_drink(i)]
+
+        def served_hot(hot: bool | None = None) -> list[str]:  # the drinks, hot, cold or any
+            return sorted({t for t, is_hot in kinds if hot is None or is_hot == hot})
+
+        drinks = served_hot()
         age = self.facts_in.profile.get("age")
         if isinstance(age, int) and age < CHILD_AGE:  # no hot drink for a child: not offered
-            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
-                             and i.get("state") != "hot"}) or drinks
+            drinks = served_hot(False) or drinks
         state = r["object_state"]  # 'something cold to drink': not the hot tea
         if state in ("hot", "cold"):
-            drinks = sorted({i["type"] for i in knowledge.values() if is_drink(i)
-                             and (i.get("state") == "hot") == (state == "hot")}) or drinks
+            drinks = served_hot(state == "hot") or drinks
         if not drinks:
             if knowledge:  # (no house known: the cases decide)
                 reason = "the house has nothing to drink that I know of"
@@ -761,9 +764,9 @@ class InteractionModel(RuleBase):
         if info.get("kind") != "door" or "open" not in info or bool(info["open"]) != (c == "open"):
             return
         said = f"Yes, the {spoken(obj)} is {'open' if c == 'open' else 'closed'}."
-        self.adapt(M, "DoorAsAsked", ops.Say(said), f"a question, answered: {said}")
-        self.adapt(M, "DoorAsAsked", ops.NothingToDo(f"a question, answered: {said}"),
-                   f"a question, answered: {said}")
+        reason = f"a question, answered: {said}"
+        self.adapt(M, "DoorAsAsked", ops.Say(said), reason)
+        self.adapt(M, "DoorAsAsked", ops.NothingToDo(reason), reason)
 
     @Rule(Phase(name="request"), AS.r << Request(), Guessed(word=MATCH.word), salience=-20)
     def confirm_guess(self, r, word):

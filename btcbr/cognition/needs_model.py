@@ -353,8 +353,7 @@ class NeedsModel(RuleBase):
           NOT(SubTaskFact(name="Dock")), salience=-5)
     def battery_low_dock_after(self, b):
         assert self.case is not None
-        knowledge = self.facts_in.knowledge
-        if knowledge and not any(i.get("type") == "dock" for i in knowledge.values()):
+        if self.facts_in.knowledge and not self.has_a("dock"):
             reason = f"the battery is at {b:.0%} and this house has no dock to charge on"
             self.adapt(M, "DockWhenLow", ops.Say(
                 f"My battery is at {b:.0%}, and there is no dock here to charge on."), reason)

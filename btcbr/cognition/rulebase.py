@@ -164,6 +164,14 @@ class RuleBase(LeanEngine):
             names = tuple(sorted((*names, word)))
         return [(n, knowledge[n]) for n in names]
 
+    def has_a(self, kind: str) -> bool:
+        """Whether the house has something of that kind (a dock, by whatever name)."""
+        return any(i.get("type") == kind for i in self.facts_in.knowledge.values())
+
+    def containers_of(self, word: str) -> set[str]:
+        """What the house's things called `word` come in ("" for one in none)."""
+        return {str(i.get("container") or "") for _, i in self.objects_of(word)}
+
     def objects_of(self, word: str) -> list[tuple[str, Mapping[str, Any]]]:
         """`things_of` but only the movable things (no room, furniture or person)."""
         return [(n, i) for n, i in self.things_of(word) if i.get("kind") == "object"]

@@ -224,8 +224,8 @@ class TaskModel(RuleBase):
                            f"{new.replace('_', ' ')} serves alike")
                 continue
             docking = [st for st in self.case.subtasks if st.target == name]
-            if cat != "dock" and all(st.name == "Dock" for st in docking) and not any(
-                    i.get("type") == name for i in knowledge.values()):
+            if cat != "dock" and all(st.name == "Dock" for st in docking) and \
+                    not self.has_a(name):
                 for st in docking:  # (vacuum-bedroom's way back: it failed after the floor)
                     self.adapt(M, "FitFurnitureToHouse", ops.RemoveSubTask(st.id),
                                f"this house has no {spoken(name)}: the robot stays where the "

@@ -79,8 +79,8 @@ class UserModel(RuleBase):
           Profile(preferred_container=MATCH.pref), TEST(lambda pref, values: pref in values),
           Request(object=MATCH.obj), salience=40)
     def preferred_container_breaks_tie(self, values, pref, obj):
-        things = self.objects_of(obj) if obj and self.facts_in.knowledge else []
-        if things and all(i.get("container") != pref for _, i in things):
+        held = self.containers_of(obj) if obj and self.facts_in.knowledge else set()
+        if held and pref not in held:
             return  # the keys come in no glass: the house's own decides (they were asked for
             # "in a glass", and handed over, the goal did not hold)
         self.adapt(M, "PreferredContainer", ops.SetQuery("container", pref),
@@ -151,12 +151,13 @@ class UserModel(RuleBase):
             self.adapt(M, "PreferredContainer", ops.Note(f"{c} kept"),
                        f"the user prefers {served(obj, pref)}, as the case does")
             return
-        held = sorted({str(i.get("container") or "") for _, i in self.objects_of(obj)})
+        held = self.containers_of(obj)
         if held and pref not in held:  # the house's tea is in a cup: wanting it in a glass
             # asked a needless question, and the tea in the user's hand was not "already" theirs
             self.adapt(M, "PreferredContainer", ops.Note(f"{c} kept"),
                        f"the user prefers {served(obj, pref)}, but this house has "
-                       f"{' or '.join(served(obj, h) if h else spoken(obj) for h in held)} only")
+                       f"{' or '.join(served(obj, h) if h else spoken(obj) for h in sorted(held))}"
+                       f" only")
             return
         self.adapt(M, "PreferredContainer", ops.SetFeature("container", pref),
                    f"the command names no container: the user prefers {served(obj, pref)}")

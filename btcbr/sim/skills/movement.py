@@ -84,7 +84,7 @@ class MovementSkills(SkillSet):
         room = w.room_at(*xy)
         if not room or room == w.room_at(*self.body.xy):
             return ""
-        r = next(q for q in w.rooms if q.name == room).rect
+        r = self.belief.room(room).rect
         ways = [(d.name, d.at, d.width, d.axis) for d in w.doors if room in d.rooms]
         ways += [(f"opening at ({o.at[0]:g}, {o.at[1]:g})", o.at, o.width, o.axis)
                  for o in w.openings
@@ -95,11 +95,9 @@ class MovementSkills(SkillSet):
             half = width / 2 - INFLATION  # the part of the gap a base centre can pass
             gap = (x - half, y - reach, x + half, y + reach) if axis == "x" else \
                 (x - reach, y - half, x + reach, y + half)
-            inside = [f.name for f in w.furniture if not f.floor and all(
-                lo <= hi for lo, hi in ((max(gap[0], f.rect[0] - INFLATION),
-                                         min(gap[2], f.rect[2] + INFLATION)),
-                                        (max(gap[1], f.rect[1] - INFLATION),
-                                         min(gap[3], f.rect[3] + INFLATION))))]
+            inside = [f.name for f in w.furniture if not f.floor
+                      and gap[0] <= f.rect[2] + INFLATION and f.rect[0] - INFLATION <= gap[2]
+                      and gap[1] <= f.rect[3] + INFLATION and f.rect[1] - INFLATION <= gap[3]]
             if not inside:
                 return ""
             blocked.append(f"the {' and the '.join(inside)} in front of the {way}")
