@@ -10,6 +10,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from btcbr.sim import _sight
 from btcbr.sim.components.planner import CLOSE_IN, INFLATION, STRETCH
 from btcbr.sim.grid import (
     SAMPLE_BLOCK,
@@ -200,9 +201,9 @@ segments = st.lists(st.tuples(points, points), min_size=1, max_size=12)
 @settings(max_examples=60, deadline=None)
 @given(obstacles=st.lists(rects, max_size=8), pairs=segments)
 def test_segment_checks_are_the_reference_line_check(obstacles, pairs):
-    """`segments_free` (probes, then whole blocks of samples) and `first_free` say what
-    sampling one point at a time says, for points anywhere (outside the grid too), and with
-    `inside` for segments between free cells."""
+    """`segments_free` (probes, then whole blocks of samples) and the roadmap search's line
+    check say what sampling one point at a time says, for points anywhere (outside the grid
+    too), and with `inside` for segments between free cells."""
     grid = Grid.build((0, 0, 4, 3), [(0, 0, 4, 3)], obstacles, 0.1, res=0.1)
     a = np.asarray([p for p, _ in pairs], dtype=float)
     b = np.asarray([q for _, q in pairs], dtype=float)
@@ -210,15 +211,13 @@ def test_segment_checks_are_the_reference_line_check(obstacles, pairs):
     assert grid.segments_free(a, b).tolist() == want
     assert grid.segments_free(a[:1], b).tolist() == [reference_line_free(grid, pairs[0][0], q)
                                                      for _, q in pairs]
-    assert grid.first_free(a, b) == (want.index(True) if True in want else -1)
     free = [k for k, (p, q) in enumerate(pairs) if grid.free(*p) and grid.free(*q)]
     if free:
         assert grid.segments_free(a[free], b[free], inside=True).tolist() == \
             [want[k] for k in free]
-        _, counts, probed = grid._probes_free(a[free], b[free], True)
-        # one segment's probes in plain Python: the same points
-        assert [grid._probe_free(pairs[k][0], b[k], int(n))
-                for k, n in zip(free, counts, strict=True)] == probed.tolist()
+    # the roadmap search's own line check (C): the same points and cells
+    assert [_sight.segment_free(grid._free_bytes(), *grid.blocked.shape, *grid.origin,
+                                grid.res, p, q) for p, q in pairs] == want
 
 
 @settings(max_examples=60, deadline=None)

@@ -15,19 +15,18 @@ from __future__ import annotations
 
 import heapq
 import math
+import struct
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
+from btcbr.sim import _sight
+
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
 PROBES = 8  # samples of a segment looked at before all of them (see Grid.segments_free)
 PROBE_STEPS = np.arange(1, PROBES + 1)
-ROWS_AT_ONCE = 20  # nodes whose last legs a roadmap route tries together (about a room's)
-POWERS = np.asarray([0] + [1 << k for k in range(62)])  # (`rank_positions`' slices)
-POWERS.flags.writeable = False
-INT32, INTP = np.dtype(np.int32), np.dtype(np.intp)  # (made once: np.dtype() costs)
 SAMPLE_BLOCK = 1 << 16  # the most samples looked at in one array (see Grid._samples_free)
 _BUILT: dict[tuple, Grid] = {}  # Grid.build's recent grids, by their footprints
 
@@ -198,25 +197,6 @@ class Grid:
             ok[ok] = self._samples_free(a[ok] if len(a) > 1 else a, b[ok], counts[ok], inside)
         return ok
 
-    def first_free(self, a: np.ndarray, b: np.ndarray, inside: bool = False) -> int:
-        """The first row k whose segment a[k]-b[k] is `line_free` (as `segments_free`), -1 if
-        none: the rows whose probes pass are looked at in full a few at a time, in order."""
-        _, counts, ok = self._probes_free(a, b, inside)
-        return self._first_full(a, b, counts, ok.nonzero()[0], inside)
-
-    def _first_full(self, a: np.ndarray, b: np.ndarray, counts: np.ndarray, rows: np.ndarray,
-                    inside: bool) -> int:
-        """The first of `rows` whose segment has all its samples free, -1 if none."""
-        at, size = 0, 2
-        while at < len(rows):
-            k = rows[at:at + size]
-            free = self._samples_free(a.take(k, axis=0) if len(a) > 1 else a, b.take(k, axis=0),
-                                      counts.take(k), inside)
-            if np.logical_or.reduce(free):
-                return int(k[free.argmax()])
-            at, size = at + size, size * 4
-        return -1
-
     def _probes_free(self, a: np.ndarray, b: np.ndarray, inside: bool
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each segment's length, its sample count (`line_free`'s) and whether a few of its
@@ -234,21 +214,8 @@ class Grid:
         probes = self._points_free(a, d, t, inside, across=True)
         return span, counts, np.logical_and.reduce(probes, axis=0)
 
-    def _probe_free(self, a: tuple[float, float], b: np.ndarray, count: int) -> bool:
-        """`_probes_free` of one segment inside the grid whose sample count is known, in plain
-        Python (the same points and cells): cheaper than numpy's calls for one."""
-        (ox, oy), res, free = self.origin, self.res, self._free_bytes()
-        ax, ay = a
-        dx, dy = float(b[0]) - ax, float(b[1]) - ay
-        width = self.blocked.shape[1] + 1
-        for step in range(1, PROBES + 1):
-            t = (count * step // (PROBES + 1)) / count
-            if not free[int((ax + dx * t - ox) / res) * width + int((ay + dy * t - oy) / res)]:
-                return False
-        return True
-
     def _free_bytes(self) -> bytes:
-        """`_free_padded` as bytes (computed once per grid): plain Python reads them fastest."""
+        """`_free_padded` as bytes (computed once per grid), as the roadmap search reads them."""
         if self._free_b is None:
             self._free_b = self._free_padded().tobytes()
         return self._free_b
@@ -466,19 +433,12 @@ class Grid:
             if 0 <= si - ai < h and 0 <= sj - aj < w and goals[si - ai, sj - aj]:
                 return [start, self.center(si, sj)]
             labels = self.areas()
-            ends = entry_cells(goals)
-            ends &= labels[ai:ai + h, aj:aj + w] == labels[si, sj]
-            flat = ends.ravel().nonzero()[0]  # (cheaper than a 2-d nonzero)
-            if not flat.size:
+            ends, ei, ej = _sight.ends_of(np.ascontiguousarray(goals), h, w, ai, aj, labels,
+                                          labels.shape[1], int(labels[si, sj]), *self.origin,
+                                          self.res)
+            if not ei:
                 return None  # no goal cell in the start's free area
-            gi, gj = np.divmod(flat, w)
-            gi += ai
-            gj += aj
-            xs, ys = self.axes()
-            centres = np.empty((len(flat), 2))
-            centres[:, 0] = xs.take(gi)
-            centres[:, 1] = ys.take(gj)
-            path = self.roadmap().route(start, centres, (gi, gj))
+            path = self.roadmap().search(start, ends, ei, ej)
             if path is not None:
                 return path
         if at != (0, 0) or goals.shape != self.blocked.shape:
@@ -520,9 +480,9 @@ class Roadmap:
     nodes: np.ndarray  # (n, 2) node cell centres
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
     hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
-    cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices
-    cells32: tuple[np.ndarray, np.ndarray]  # the same in 32 bits (a route's keys: see there)
-    columns: np.ndarray  # (2, n) the nodes' x and y as rows
+    cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices (64 bits)
+    points: list[tuple[float, float]]  # the nodes' centres as Python floats (a route's path)
+    hops: list[list[int]]  # `hop` as lists (read a step at a time)
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -554,8 +514,9 @@ class Roadmap:
         grid._lattice()
         grid._column_row()
         grid.free_cells()
-        return cls(grid, nodes, dist, hop, (ci, cj), (ci.astype(np.int32), cj.astype(np.int32)),
-                   np.ascontiguousarray(nodes.T))
+        return cls(grid, np.ascontiguousarray(nodes), np.ascontiguousarray(dist), hop,
+                   (ci.astype(np.int64), cj.astype(np.int64)),
+                   [(float(x), float(y)) for x, y in nodes.tolist()], hop.tolist())
 
     def route(self, start: tuple[float, float], ends: np.ndarray,
               cells: tuple[np.ndarray, np.ndarray] | None = None
@@ -564,174 +525,47 @@ class Roadmap:
         `ends` (centres of goal cells, whose i and j indices `cells` holds if given) in sight
         of its last point; None if there is none. The start must lie in a free cell.
 
-        The last leg may start at the start or at a node; each such point tries its 1st, 2nd,
-        3rd, 5th, 9th, ... nearest ends (a point that sees none of those is passed over), then
-        the winner takes its nearest end in sight. Nearest: by distance, ties by index; from a
-        node (a cell's centre, as every end) by the exact distance in cells, di * di + dj * dj.
-        Only what may still beat the best way so far is checked for sight, in a few vectorised
-        line checks per query: the nearest end in full; then one look from the start (probes
-        of its tries and of its legs to every node, then its tries in full, in order); then the
-        ranked ends of the nodes by their bound (a way through a node is at least its way there
-        plus its distance to the ends' bounding box), a few nodes at a time, their tries
-        shortest first, each checked in full with its first leg."""
-        g, nodes, m = self.grid, self.nodes, len(ends)
-        ranks = rank_positions(m)
-        r = len(ranks)
-        here = np.asarray([start], dtype=float)
-        ex, ey = ends[:, 0], ends[:, 1]
-        away = np.hypot(ex - start[0], ey - start[1])
-        near = away.argsort(kind="stable")
-        n0 = int(near[0])
-        steps = max(1, int(away[n0] / (g.res * 0.5)))  # line_free's
-        if g._probe_free(start, ends[n0], steps) and \
-                g._block_free(here, ends[n0:n0 + 1], np.asarray([steps]), True)[0]:
-            # the nearest end in sight: no way to an end is shorter than that line
-            return [start, (float(ends[n0, 0]), float(ends[n0, 1]))]
-        tries = ends.take(near.take(ranks), axis=0)  # (takes: cheaper than fancy indexing)
-        legs, counts, seen = g._probes_free(here, np.concatenate((tries, nodes)), True)
-        seen[0] = False  # (the nearest, just seen not to be in sight)
-        k = g._first_full(here, tries, counts, seen[:r].nonzero()[0], True)
-        best, best_at, best_end = math.inf, -1, k
-        if k > 0:
-            best, best_at = math.dist(start, ends[near[ranks[k]]]), 0
-        legs, leg_counts = legs[r:], counts[r:]  # start -> every node
+        The last leg may start at the start or at a node reached start -> node in sight ->
+        the node's shortest roadmap way; each such point tries its 1st, 2nd, 3rd, 5th, 9th,
+        ... nearest ends (a point that sees none of those is passed over), the shortest try in
+        sight wins (ties: the start, then the nodes in order, then the nearer try), then the
+        winner takes its nearest end in sight between the rank it missed and the one it saw.
+        Nearest: by distance, ties by index; from a node (a cell's centre, as every end) by
+        the exact distance in cells, di * di + dj * dj. The search is `_sight.route` (C: a
+        query's few thousand line samples and comparisons, which numpy's calls cost many
+        times over); it looks at a node only while its way may still beat the best so far."""
+        ends = np.ascontiguousarray(ends, dtype=float)
         if cells is None:  # (centres: exact)
+            g = self.grid
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
-        nx, ny = g.blocked.shape  # (keys below: in 32 bits when they fit, sorted faster)
-        small = INT32 if (nx * nx + ny * ny + 1) * m < 2 ** 31 else INTP
-        ei, ej = cells[0].astype(small), cells[1].astype(small)
-        ni, nj = self.cells32 if small is INT32 else self.cells
-        index = np.arange(m, dtype=small)
-        # from each node to the ends' bounding box (both axes at once: the nodes' x and y as
-        # rows; 1-d reductions: numpy's are slow across rows)
-        reduce_lo, reduce_hi = np.minimum.reduce, np.maximum.reduce
-        gap = self.columns - np.array(((float(reduce_hi(ex)),), (float(reduce_hi(ey)),)))
-        np.maximum(gap, np.array(((float(reduce_lo(ex)),), (float(reduce_lo(ey)),)))
-                   - self.columns, out=gap)
-        np.maximum(gap, 0.0, out=gap)
-        gap = np.hypot(gap[0], gap[1])
-        # the first legs that may lead to better, taken as in sight when their probes pass:
-        # the way found is checked in full with them (and found again without its first leg
-        # if that fails)
-        sees = ((legs + gap < best) & seen[r:]).nonzero()[0]
-        while sees.size:  # start -> sees[u] -> ... -> v, the shortest for every v
-            through = legs.take(sees)[:, None] + self.dist.take(sees, axis=0)
-            first = sees.take(through.argmin(axis=0))
-            so_far = through.min(axis=0)
-            bound = so_far + gap
-            order = bound.argsort(kind="stable")
-            bound = bound.take(order)
-            found, at, size = best, 0, ROWS_AT_ONCE
-            while at < len(order) and bound[at] < found:  # the most promising nodes first
-                take = order[at:at + size]
-                if found < math.inf:
-                    take = take[bound[at:at + size] < found]
-                at, size = at + size, size * 4
-                # each node's ends by distance in cells (di * di + dj * dj), ties by index:
-                # keyed by distance * m + index
-                keys = ni.take(take)[:, None] - ei
-                keys *= keys
-                dj = nj.take(take)[:, None] - ej
-                dj *= dj
-                keys += dj
-                keys *= m
-                keys += index
-                if found < math.inf:  # nodes whose nearest end cannot beat it: passed over
-                    keep = so_far.take(take) + np.sqrt(np.minimum.reduce(keys, axis=1) // m) \
-                        * (g.res * (1 - 1e-9)) < found  # (below its float distance)
-                    if not keep.all():
-                        if not keep.any():
-                            continue
-                        take, keys = take[keep], keys[keep]
-                keys.sort(axis=1)  # (in place: np.sort copies first)
-                ranked = keys
-                tried = ranked.take(ranks, axis=1) % m
-                off = nodes.take(take, axis=0)[:, None] - ends.take(tried, axis=0)
-                total = (so_far.take(take)[:, None] + np.hypot(off[..., 0], off[..., 1])).ravel()
-                if found < math.inf or not bound[min(at, len(order)) - 1] < math.inf:
-                    pairs = (total < found).nonzero()[0]
-                    if not pairs.size:
-                        continue
-                    pairs = pairs.take(total.take(pairs).argsort(kind="stable"))  # shortest first
-                else:  # nothing found yet and every node of these reached: all are tried
-                    pairs = total.argsort(kind="stable")
-                pw, pk = np.divmod(pairs, r)
-                w, first_seen = self._first_way(here, take.take(pw),
-                                                ends.take(tried.take(pairs), axis=0), first,
-                                                leg_counts)
-                if w >= 0:
-                    found, v, v_end, v_near, v_seen = float(total[pairs[w]]), \
-                        int(take[pw[w]]), int(pk[w]), ranked[pw[w]] % m, first_seen
-            if found == best:
-                break
-            if v_seen:
-                best_at, best_end, near = v + 1, v_end, v_near
-                break
-            sees = sees[sees != first[v]]
-        if best_at < 0:
+        return self.search(start, ends, np.ascontiguousarray(cells[0], dtype=np.int64),
+                           np.ascontiguousarray(cells[1], dtype=np.int64))
+
+    def search(self, start: tuple[float, float], ends: bytes | np.ndarray,
+               ei: bytes | np.ndarray, ej: bytes | np.ndarray
+               ) -> list[tuple[float, float]] | None:
+        """`route` of ends given as C buffers: their centres (x, y float64 pairs) and their
+        cells' i and j (int64), as `_sight.ends_of` makes them."""
+        g = self.grid
+        nx, ny = g.blocked.shape
+        found = _sight.route(g._free_bytes(), nx, ny, g.origin[0], g.origin[1], g.res,
+                             (float(start[0]), float(start[1])), ends, ei, ej,
+                             self.nodes, self.cells[0], self.cells[1], self.dist)
+        if found is None:
             return None
-        end = int(near[ranks[best_end]])
-        between = near[ranks[best_end - 1] + 1:ranks[best_end]] if best_end else near[:0]
-        if between.size:  # the ends between the last rank it missed and the one it saw
-            k = g.first_free(here if best_at == 0 else nodes[best_at - 1:best_at],
-                             ends[between], True)
-            if k >= 0:
-                end = int(between[k])
+        point, end, u = found
         path = [start]
-        if best_at > 0:
-            v = best_at - 1
-            u = int(first[v])
-            path.append((float(nodes[u, 0]), float(nodes[u, 1])))
+        if point > 0:
+            v = point - 1
+            path.append(self.points[u])
             while u != v:
-                u = int(self.hop[u, v])
-                path.append((float(nodes[u, 0]), float(nodes[u, 1])))
-        path.append((float(ends[end, 0]), float(ends[end, 1])))
+                u = self.hops[u][v]
+                path.append(self.points[u])
+        last = struct.unpack_from("2d", ends, 16 * end)
+        if path[-1] != last:  # (a node in a goal cell is its end: no leg of no length)
+            path.append(last)
         return path
-
-    def _first_way(self, here: np.ndarray, via: np.ndarray, ends: np.ndarray,
-                   first: np.ndarray, leg_counts: np.ndarray) -> tuple[int, bool]:
-        """The first k whose last leg nodes[via[k]] -> ends[k] is in sight (-1 if none), and
-        whether the first leg of the way there (start -> nodes[first[via[k]]]) is: the rows
-        whose probes pass are checked in full a few at a time, in order, each with its first
-        leg in the same pass."""
-        g, nodes = self.grid, self.nodes
-        _, counts, ok = g._probes_free(nodes.take(via, axis=0), ends, True)
-        rows = ok.nonzero()[0]
-        if rows.size:  # the first row on its own, its points read as scalars (numpy's gathers
-            # cost more than they save for one)
-            row, v = int(rows[0]), int(via[rows[0]])
-            u = int(first[v])
-            a = np.array((nodes[v].tolist(), here[0].tolist()))
-            b = np.array((ends[row].tolist(), nodes[u].tolist()))
-            free = g._samples_free(a, b, np.array((counts[row], leg_counts[u])), True)
-            if free[0]:
-                return row, bool(free[1])
-        at, size = 1, 4
-        while at < len(rows):
-            k = rows[at:at + size]
-            vk = via.take(k)
-            us = first.take(vk)
-            a = np.concatenate((nodes.take(vk, axis=0), here.repeat(len(k), axis=0)))
-            b = np.concatenate((ends.take(k, axis=0), nodes.take(us, axis=0)))
-            free = g._samples_free(a, b, np.concatenate((counts.take(k), leg_counts.take(us))),
-                                   True)
-            if np.logical_or.reduce(free[:len(k)]):
-                w = int(free[:len(k)].argmax())
-                return int(k[w]), bool(free[len(k) + w])
-            at, size = at + size, size * 4
-        return -1, False
-
-
-def rank_positions(m: int) -> np.ndarray:
-    """The positions a point's ends are tried at, nearest first: 0, 1, 2, 4, 8, ... and the
-    last (m - 1)."""
-    n = max(m - 1, 0).bit_length() + 1  # 0 and the powers of 2 below m
-    if POWERS[n - 1] == m - 1:
-        return POWERS[:n]
-    ranks = POWERS[:n + 1].copy()
-    ranks[n] = m - 1
-    return ranks
 
 
 def entry_cells(goals: np.ndarray) -> np.ndarray:
