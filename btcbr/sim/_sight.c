@@ -65,17 +65,17 @@ static int by_distance(const void *a, const void *b) {
 }
 
 typedef struct {
-    double total;      /* a try's length; a node's: a lower bound of its tries' */
+    double total;      /* a try's length; a node's step: a lower bound of the tries it makes */
     Py_ssize_t point;  /* 0: the start, v + 1: node v */
-    Py_ssize_t rank;   /* a try: its rank among the point's tries */
+    Py_ssize_t rank;   /* a try: its rank among the point's tries; NEXT: the rank to make */
     Py_ssize_t end;    /* a try: the end it tries */
-    int kind;          /* TRY, or TRIES: a node whose tries are to make */
+    int kind;          /* TRY, or a node's step: NODE (its first try), NEXT (its next) */
 } Try;
 
-enum { TRY = 0, TRIES = 1 };
+enum { TRY = 0, NODE = 1, NEXT = 2 };
 
-/* Shorter first; at equal lengths a node to expand before any try (its tries may tie), and
-   among tries the earlier point, then the nearer rank: the definition's ties. */
+/* Shorter first; at equal lengths a node's step before any try (the tries it makes may tie),
+   and among tries the earlier point, then the nearer rank: the definition's ties. */
 static int before(const Try *a, const Try *b) {
     if (a->total != b->total) return a->total < b->total;
     if (a->kind != b->kind) return a->kind > b->kind;
@@ -118,9 +118,18 @@ static void cell_keys(const int64_t *ei, const int64_t *ej, Py_ssize_t m, int64_
 
 /* Rearrange keys[lo..hi) so that every position in want[0..w) (ascending) holds the key a
    sort would put there, each part between two such positions holding the keys of that part
-   (in some order): a quickselect that goes only where a wanted position lies. */
+   (in some order): a quickselect that goes only where a wanted position lies; the smallest
+   alone (a node's nearest end) by one scan. */
 static void select_at(int64_t *keys, Py_ssize_t lo, Py_ssize_t hi, const Py_ssize_t *want,
                       Py_ssize_t w) {
+    if (w == 1 && want[0] == lo && hi > lo) {
+        Py_ssize_t at = lo;
+        for (Py_ssize_t k = lo + 1; k < hi; k++) at = keys[k] < keys[at] ? k : at;
+        int64_t t = keys[lo];
+        keys[lo] = keys[at];
+        keys[at] = t;
+        return;
+    }
     while (w > 0 && hi - lo > 1) {
         int64_t a = keys[lo], b = keys[lo + (hi - lo) / 2], c = keys[hi - 1];
         int64_t pivot = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
@@ -158,6 +167,14 @@ static void sort_keys(int64_t *keys, Py_ssize_t n) { /* insertion: the few betwe
     }
 }
 
+/* How far cell (i, j) lies from the box [i0, i1] x [j0, j1], squared, in cells: no more than
+   its distance to any cell inside. */
+static int64_t box_d2(int64_t i, int64_t j, int64_t i0, int64_t i1, int64_t j0, int64_t j1) {
+    int64_t di = i < i0 ? i0 - i : (i > i1 ? i - i1 : 0);
+    int64_t dj = j < j0 ? j0 - j : (j > j1 ? j - j1 : 0);
+    return di * di + dj * dj;
+}
+
 static PyObject *route(PyObject *self, PyObject *args) {
     Py_buffer free_b, ends_b, ei_b, ej_b, nodes_b, ni_b, nj_b, dist_b;
     Grid g;
@@ -168,9 +185,9 @@ static PyObject *route(PyObject *self, PyObject *args) {
         return NULL;
     PyObject *out = NULL;
     Near *near = NULL;
-    int64_t *keys = NULL;
+    int64_t *pool = NULL;
     double *reach = NULL;
-    Py_ssize_t *first = NULL;
+    Py_ssize_t *first = NULL, *seen = NULL, *slot = NULL;
     Try *heap = NULL;
     Py_ssize_t m = ends_b.len / (Py_ssize_t)(2 * sizeof(double));
     Py_ssize_t n = nodes_b.len / (Py_ssize_t)(2 * sizeof(double));
@@ -195,42 +212,57 @@ static PyObject *route(PyObject *self, PyObject *args) {
     ranks[r++] = 0;
     for (Py_ssize_t p = 1; p < m - 1; p *= 2) ranks[r++] = p;
     if (m > 1) ranks[r++] = m - 1;
-    Py_ssize_t slots = n ? n : 1;
+    Py_ssize_t slots = n ? n : 1, made = 0, room = 0;
     near = PyMem_Malloc((size_t)m * sizeof(Near));
-    keys = PyMem_Malloc((size_t)m * sizeof(int64_t));
     reach = PyMem_Malloc((size_t)slots * 2 * sizeof(double));
-    first = PyMem_Malloc((size_t)slots * sizeof(Py_ssize_t));
-    heap = PyMem_Malloc((size_t)(n + 1) * (size_t)r * sizeof(Try)); /* (at most so many) */
-    if (!near || !keys || !reach || !first || !heap) {
+    first = PyMem_Malloc((size_t)slots * 3 * sizeof(Py_ssize_t));
+    /* (at most: the start's tries, each node's first step, a try and a step per rank) */
+    heap = PyMem_Malloc((size_t)(n + 1) * (size_t)(2 * r + 1) * sizeof(Try));
+    if (!near || !reach || !first || !heap) {
         PyErr_NoMemory();
         goto done;
     }
     double *leg = reach + n; /* per node: its way there, the start's line to it */
+    seen = first + n;        /* the nodes in sight of the start */
+    slot = seen + n;         /* per node whose tries are made: its keys' place in `pool` */
     Py_ssize_t size = 0;
     Try best = {INFINITY, -1, -1, -1, TRY};
 
-    /* the start: its tries by distance, the nearest in sight the shortest way of all */
+    /* the start: its tries by distance, the nearest in sight the shortest way of all (so
+       the rest are sorted only when it is not) */
+    Py_ssize_t nearest = 0;
     for (Py_ssize_t e = 0; e < m; e++) {
         near[e].d = hypot(ends[2 * e] - sx, ends[2 * e + 1] - sy);
         near[e].e = e;
+        if (by_distance(&near[e], &near[nearest]) < 0) nearest = e;
     }
-    qsort(near, (size_t)m, sizeof(Near), by_distance);
-    if (line_free(&g, sx, sy, ends[2 * near[0].e], ends[2 * near[0].e + 1])) {
-        best = (Try){near[0].d, 0, 0, near[0].e, TRY};
+    if (line_free(&g, sx, sy, ends[2 * nearest], ends[2 * nearest + 1])) {
+        best = (Try){near[nearest].d, 0, 0, nearest, TRY};
     } else {
+        qsort(near, (size_t)m, sizeof(Near), by_distance);
         for (Py_ssize_t k = 1; k < r; k++)
             push(heap, &size, (Try){near[ranks[k]].d, 0, k, near[ranks[k]].e, TRY});
         /* each node, at a lower bound of its tries: its way there (start -> the first
            node in sight that leads there shortest -> roadmap; ties: the first) plus its
-           distance to its nearest end (from the distance in cells: a hair below the float
-           distance) */
+           distance to the ends' bounding box (in cells: a hair below the float distance) */
+        Py_ssize_t s = 0;
         for (Py_ssize_t u = 0; u < n; u++)
-            leg[u] = line_free(&g, sx, sy, nodes[2 * u], nodes[2 * u + 1])
-                         ? hypot(nodes[2 * u] - sx, nodes[2 * u + 1] - sy) : INFINITY;
+            if (line_free(&g, sx, sy, nodes[2 * u], nodes[2 * u + 1])) {
+                leg[u] = hypot(nodes[2 * u] - sx, nodes[2 * u + 1] - sy);
+                seen[s++] = u;
+            }
+        int64_t i0 = ei[0], i1 = ei[0], j0 = ej[0], j1 = ej[0];
+        for (Py_ssize_t e = 1; e < m; e++) {
+            i0 = ei[e] < i0 ? ei[e] : i0;
+            i1 = ei[e] > i1 ? ei[e] : i1;
+            j0 = ej[e] < j0 ? ej[e] : j0;
+            j1 = ej[e] > j1 ? ej[e] : j1;
+        }
         for (Py_ssize_t v = 0; v < n; v++) {
             reach[v] = INFINITY;
             first[v] = -1;
-            for (Py_ssize_t u = 0; u < n; u++) {
+            for (Py_ssize_t k = 0; k < s; k++) {
+                Py_ssize_t u = seen[k];
                 double through = leg[u] + dist[u * n + v];
                 if (through < reach[v]) {
                     reach[v] = through;
@@ -238,62 +270,76 @@ static PyObject *route(PyObject *self, PyObject *args) {
                 }
             }
             if (reach[v] == INFINITY) continue;
-            int64_t d2 = INT64_MAX;
-            for (Py_ssize_t e = 0; e < m; e++) {
-                int64_t di = ni[v] - ei[e], dj = nj[v] - ej[e];
-                int64_t k = di * di + dj * dj;
-                d2 = k < d2 ? k : d2;
-            }
-            push(heap, &size,
-                 (Try){reach[v] + sqrt((double)d2) * g.res * (1 - 1e-9), v + 1, 0, 0, TRIES});
+            double d = sqrt((double)box_d2(ni[v], nj[v], i0, i1, j0, j1));
+            push(heap, &size, (Try){reach[v] + d * g.res * (1 - 1e-9), v + 1, 0, 0, NODE});
         }
-        /* best first: the shortest try in sight, each node's tries made before any longer
-           try is looked at */
+        /* best first: the shortest try in sight; a node's nearest try is made when its bound
+           is reached, the others when that try's distance in cells is (no more than theirs):
+           each before any longer try is looked at, most nodes' farther ranks never */
         while (size > 0) {
             Try t = pop(heap, &size);
             Py_ssize_t v = t.point - 1;
-            if (t.kind == TRIES) {
-                double x = nodes[2 * v], y = nodes[2 * v + 1];
-                cell_keys(ei, ej, m, ni[v], nj[v], keys);
-                select_at(keys, 0, m, ranks, r);
-                for (Py_ssize_t q = 0; q < r; q++) {
-                    Py_ssize_t e = (Py_ssize_t)(keys[ranks[q]] % (int64_t)m);
-                    push(heap, &size,
-                         (Try){reach[v] + hypot(x - ends[2 * e], y - ends[2 * e + 1]), t.point,
-                               q, e, TRY});
-                }
-            } else {
+            if (t.kind == TRY) {
                 double px = t.point ? nodes[2 * v] : sx, py = t.point ? nodes[2 * v + 1] : sy;
                 if (line_free(&g, px, py, ends[2 * t.end], ends[2 * t.end + 1])) {
                     best = t;
                     break;
                 }
+                continue;
             }
+            if (t.kind == NODE) {
+                if (made == room) {
+                    room = room ? 2 * room : 8;
+                    int64_t *grown = PyMem_Realloc(pool, (size_t)room * (size_t)m *
+                                                             sizeof(int64_t));
+                    if (!grown) {
+                        PyErr_NoMemory();
+                        goto done;
+                    }
+                    pool = grown;
+                }
+                slot[v] = made++;
+                cell_keys(ei, ej, m, ni[v], nj[v], pool + slot[v] * m);
+            }
+            /* NODE: its nearest end's try, and a step at that distance for the rest; NEXT:
+               the rest, all ranks in one select */
+            int64_t *keys = pool + slot[v] * m;
+            Py_ssize_t q = t.rank, to = t.kind == NODE ? 1 : r;
+            select_at(keys, q, m, ranks + q, to - q);
+            for (; q < to; q++) {
+                Py_ssize_t e = (Py_ssize_t)(keys[ranks[q]] % (int64_t)m);
+                push(heap, &size,
+                     (Try){reach[v] + hypot(nodes[2 * v] - ends[2 * e],
+                                            nodes[2 * v + 1] - ends[2 * e + 1]),
+                           t.point, q, e, TRY});
+            }
+            if (t.kind == NODE && r > 1)
+                push(heap, &size,
+                     (Try){reach[v] + sqrt((double)(keys[0] / (int64_t)m)) * g.res * (1 - 1e-9),
+                           t.point, 1, 0, NEXT});
         }
     }
     if (best.point < 0) {
         out = Py_NewRef(Py_None);
         goto done;
     }
-    /* the winner's end: its nearest in sight between the rank it missed and the one it saw */
+    /* the winner's end: its nearest in sight between the rank it missed and the one it saw
+       (a node's keys hold them between those two ranks' places, which are made) */
     double px = sx, py = sy;
     Py_ssize_t end = best.end, via = -1;
     if (best.rank > 0) {
         Py_ssize_t from = ranks[best.rank - 1] + 1, to = ranks[best.rank];
-        if (best.point == 0) {
-            for (Py_ssize_t k = from; k < to; k++) keys[k] = (int64_t)near[k].e;
-        } else {
-            Py_ssize_t v = best.point - 1;
-            px = nodes[2 * v];
-            py = nodes[2 * v + 1];
-            cell_keys(ei, ej, m, ni[v], nj[v], keys);
-            Py_ssize_t want[2] = {from - 1, to};
-            select_at(keys, 0, m, want, 2);
-            sort_keys(keys + from, to - from);
-            for (Py_ssize_t k = from; k < to; k++) keys[k] %= (int64_t)m;
-        }
         for (Py_ssize_t k = from; k < to; k++) {
-            Py_ssize_t e = (Py_ssize_t)keys[k];
+            Py_ssize_t e;
+            if (best.point == 0) {
+                e = near[k].e;
+            } else {
+                int64_t *keys = pool + slot[best.point - 1] * m;
+                if (k == from) sort_keys(keys + from, to - from);
+                e = (Py_ssize_t)(keys[k] % (int64_t)m);
+                px = nodes[2 * (best.point - 1)];
+                py = nodes[2 * (best.point - 1) + 1];
+            }
             if (line_free(&g, px, py, ends[2 * e], ends[2 * e + 1])) {
                 end = e;
                 break;
@@ -304,7 +350,7 @@ static PyObject *route(PyObject *self, PyObject *args) {
     out = Py_BuildValue("nnn", best.point, end, via);
 done:
     PyMem_Free(near);
-    PyMem_Free(keys);
+    PyMem_Free(pool);
     PyMem_Free(reach);
     PyMem_Free(first);
     PyMem_Free(heap);
