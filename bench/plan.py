@@ -21,8 +21,9 @@ reaches a robot that has loaded its house); the cold plans and the baseline path
 after the timed ones, so their memory churn is not in their samples. A step's default-recovery
 handlers are built on its first failure; none fails while planning.
 Path plans query the roadmap of the house's occupancy grid (`btcbr.sim.grid.Roadmap`: the
-visibility graph of the grid's convex obstacle corners with all-pairs shortest ways), which
-`PyBulletRobot` builds when the house is loaded: `house_load_ms` times that build (grid +
+visibility graph of the grid's convex obstacle corners with all-pairs shortest ways; a query's
+search and line checks in C, `btcbr/sim/_sight.c`), which `PyBulletRobot` builds when the
+house is loaded: `house_load_ms` times that build (grid +
 roadmap) on its own, outside plan_complete; `plan_complete_cold_ms` is the complete plan with no
 grid or roadmap kept, so its first path plan (in the first tick) builds them. A path plan keeps
 nothing for the next: the footprints of what moves (doors, people, floor objects) are asked

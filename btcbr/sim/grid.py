@@ -21,7 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from btcbr.sim import _sight
+try:
+    from btcbr.sim import _sight
+except ImportError as missing:  # a source tree never installed, or installed without a compiler
+    raise ImportError("btcbr.sim._sight (the roadmap search, in C) is not built: install btcbr "
+                      "with `pip install -e .` (it needs a C compiler and Python's headers)"
+                      ) from missing
 
 Rect = tuple[float, float, float, float]
 SQRT2 = math.sqrt(2.0)
@@ -539,14 +544,13 @@ class Roadmap:
             g = self.grid
             cells = (((ends[:, 0] - g.origin[0]) / g.res).astype(np.intp),
                      ((ends[:, 1] - g.origin[1]) / g.res).astype(np.intp))
-        return self.search(start, ends, np.ascontiguousarray(cells[0], dtype=np.int64),
-                           np.ascontiguousarray(cells[1], dtype=np.int64))
+        return self.search(start, ends.tobytes(), np.asarray(cells[0], dtype=np.int64).tobytes(),
+                           np.asarray(cells[1], dtype=np.int64).tobytes())
 
-    def search(self, start: tuple[float, float], ends: bytes | np.ndarray,
-               ei: bytes | np.ndarray, ej: bytes | np.ndarray
+    def search(self, start: tuple[float, float], ends: bytes, ei: bytes, ej: bytes
                ) -> list[tuple[float, float]] | None:
-        """`route` of ends given as C buffers: their centres (x, y float64 pairs) and their
-        cells' i and j (int64), as `_sight.ends_of` makes them."""
+        """`route` of ends given as bytes: their centres (x, y float64 pairs) and their cells'
+        i and j (int64), as `_sight.ends_of` makes them."""
         g = self.grid
         nx, ny = g.blocked.shape
         found = _sight.route(g._free_bytes(), nx, ny, g.origin[0], g.origin[1], g.res,
