@@ -163,6 +163,16 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
         this = parse(text, house)  # guided her)
         assert (this.category, this.object, this.user) == ("bring", "", "mia"), text
     assert parse("take mia to the den", house).category == "guide"
+    # a phrase that leads someone ("take guest", "take user") reaches past no "to" and no
+    # thing at hand: the person is who receives it (it guided the guest, or the user)
+    for text in ("take this to the guest", "bring it to the guest", "take that to the guest"):
+        given = parse(text)
+        assert (given.category, given.object, given.user) == ("bring", "", "guest"), text
+    for text in ("take it to me", "take this to me"):
+        assert (parse(text).category, parse(text).object) == ("bring", ""), text
+    assert (parse("take me to the kitchen").category, parse("take me").object) == (
+        "guide", "user")
+    assert parse("show the guest to the bathroom").category == "guide"
 
 
 @pytest.mark.parametrize("text, then, location", [

@@ -211,6 +211,18 @@ def test_something_is_no_unknown_thing(engine, kb):
         assert not stops and not records
 
 
+def test_a_thing_at_hand_is_asked_for_not_taken_to_be_the_favourite_drink(engine, kb):
+    """'take this to the guest' took the user's coke to the guest: 'this' is a thing the robot
+    cannot see, so the tie between the cases' things is asked; 'bring me something' still gets
+    the favourite."""
+    tie = (("object", ("book", "coke", "cup", "tea")),)
+    for text in ("take this to mia", "bring it to mia", "give that to mia"):
+        settled, _, stops, _ = interpret(engine, kb, "apartment", text, ties=tie)
+        assert "object" not in settled and not stops, text
+    settled, _, _, _ = interpret(engine, kb, "apartment", "bring me something", ties=tie)
+    assert settled == {"object": "coke"}
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

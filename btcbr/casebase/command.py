@@ -8,6 +8,7 @@ a command the robot half understood says so instead of silently losing words.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import replace
 
 from btcbr.casebase.features import Schema, load_schema
@@ -80,13 +81,24 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     return replace(query, absent=tuple(absent)) if absent else query
 
 
-_THIS = frozenset({"this", "that", "it", "these", "those"})  # a thing at hand, unnamed
+AT_HAND = frozenset({"this", "that", "it", "these", "those"})  # a thing at hand, unnamed
+_AT_HAND_OR_TO = AT_HAND | {"to"}
+_LED = "guide"  # the category of the phrases that lead a person ("take guest" = "guide guest")
 
 
 def _takes_a_thing(text: str) -> bool:
-    """'take this to mia', 'take it to the guest': a verb of taking before a word for a thing."""
-    words = words_of(text)
-    return any(a in _TAKING and b in _THIS for a, b in zip(words, words[1:], strict=False))
+    """'take this to mia', 'take it to the guest': a verb of taking before a thing at hand."""
+    return _verb_before(words_of(text), _TAKING)
+
+
+def names_a_thing_at_hand(words: Sequence[str]) -> bool:
+    """'bring this to the guest', 'take it to mia': a verb of carrying before a thing at hand,
+    which the robot cannot see (not the user's favourite drink: which thing is asked)."""
+    return _verb_before(words, _CARRYING)
+
+
+def _verb_before(words: Sequence[str], verbs: frozenset[str]) -> bool:
+    return any(a in verbs and b in AT_HAND for a, b in zip(words, words[1:], strict=False))
 
 
 def _owners_dropped(tokens: list[str], vocab: Vocabulary) -> list[str]:
@@ -147,6 +159,7 @@ _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave", "drop"})
 _TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
+_CARRYING = _TAKING | {"bring", "carry", "give", "hand", "get", "fetch"}
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
 _INTO = frozenset({"in", "into", "inside"})
 _BINS = frozenset({"wastebasket", "bin", "trash", "garbage", "rubbish", "dustbin"})
@@ -279,7 +292,9 @@ def _thrown_by_putting(tokens: list[str], vocab: Vocabulary) -> list[str]:
 def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
     """Replace the longest phrase at each position; dropped words may sit inside a phrase. A
     phrase that says nothing ("in the trash": throwing implies the bin) does not take the
-    first word of a longer one ("in the trash can", the house's trash_can)."""
+    first word of a longer one ("in the trash can", the house's trash_can). A phrase that
+    leads someone ("take guest": guide the guest) does not reach past "to" or a thing at hand:
+    "take this to the guest", "bring it to the guest" hand something to them."""
     out: list[str] = []
     by_first = vocab.phrases_by_first
     i = 0
@@ -289,6 +304,8 @@ def _rewrite_phrases(tokens: list[str], vocab: Vocabulary) -> list[str]:
             if end and not value and any(
                     _match_at(tokens, end - 1, longer, vocab) > end
                     for longer, _ in by_first.get(tokens[end - 1], ())):
+                continue
+            if end and value[:1] == (_LED,) and not _AT_HAND_OR_TO.isdisjoint(tokens[i:end]):
                 continue
             if end:
                 out.extend(value)
@@ -395,8 +412,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
         slot["category"], slot["object"], slot["user"] = "guide", slot["user"], ""
     if slot["category"] == "throw" and (to_me or slot["user"]):
         slot["category"] = "bring"  # "toss the newspaper to me", "throw dad the keys": handed
-    if taking and not slot["category"] and recipient and slot["object"]:
-        slot["category"] = "bring"  # "take the book to me"
+    if taking and not slot["category"] and recipient and (slot["object"] or _takes_a_thing(text)):
+        slot["category"] = "bring"  # "take the book to me", "take it to me"
         by_taking = True
     if taking and not slot["category"] and slot["user"]:  # "take the nurse to the den" (a
         # person the house knows is guided), "take the book to the nurse" (brought to them)

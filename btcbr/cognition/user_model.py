@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from experta import AS, MATCH, NOT, TEST, P, Rule
 
+from btcbr.casebase.command import names_a_thing_at_hand
 from btcbr.cognition import ops
 from btcbr.cognition.facts import (
     CaseFeatures,
@@ -68,9 +69,10 @@ class UserModel(RuleBase):
         self.modify(r, object=drink)
 
     @Rule(Phase(name="request"), Tie(feature="object", values=MATCH.values),
-          Profile(preferred_drink=MATCH.drink), TEST(lambda drink, values: drink in values),
+          Profile(preferred_drink=MATCH.drink), Request(words=MATCH.words),
+          TEST(lambda drink, values, words: drink in values and not names_a_thing_at_hand(words)),
           salience=40)
-    def preferred_drink_breaks_tie(self, values, drink):
+    def preferred_drink_breaks_tie(self, values, drink, words):
         self.adapt(M, "PreferredDrink", ops.SetQuery("object", drink),
                    f"equally near cases serve {', '.join(values)}: the user's favourite is "
                    f"{drink}")
