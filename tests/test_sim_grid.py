@@ -463,10 +463,8 @@ def test_hypot_within_says_what_hypot_says(lo, hi, seed):
     r = np.concatenate([rng.uniform(0, 1.5, 40), np.resize(edge, 40)])
     dx = np.concatenate([r * np.cos(np.tile(angle, 2)), [lo, 0.0, hi, 0.6, -0.6]])
     dy = np.concatenate([r * np.sin(np.tile(angle, 2)), [0.0, hi, 0.0, 0.8, 0.8]])
-    d = np.hypot(dx, dy)
-    assert (hypot_within(dx, dy, lo, hi) == ((d >= lo) & (d <= hi))).all()
-    column, row = dx[:, None], dy[None, :20]  # broadcast as goal windows are
-    d = np.hypot(column, row)
+    column, row = dx[:, None], dy[None, :]  # as goal windows' offsets are (the pairs given
+    d = np.hypot(column, row)  # above on the diagonal)
     assert (hypot_within(column, row, lo, hi) == ((d >= lo) & (d <= hi))).all()
 
 

@@ -425,6 +425,43 @@ done:
     return out;
 }
 
+/* `lo <= hypot(dx[i], dy[j]) <= hi` for every i, j into out (h x w, row i): the squared
+   distance decides every cell but those within a hair (a billionth) of a bound, which hypot
+   decides (numpy's np.hypot is this libm hypot). */
+static PyObject *within(PyObject *self, PyObject *args) {
+    Py_buffer dx_b, dy_b, out_b;
+    double lo, hi;
+    if (!PyArg_ParseTuple(args, "y*y*ddw*", &dx_b, &dy_b, &lo, &hi, &out_b)) return NULL;
+    Py_ssize_t h = dx_b.len / (Py_ssize_t)sizeof(double), w = dy_b.len / (Py_ssize_t)sizeof(double);
+    PyObject *out = NULL;
+    if (dx_b.len != h * (Py_ssize_t)sizeof(double) || dy_b.len != w * (Py_ssize_t)sizeof(double) ||
+        out_b.len != h * w) {
+        PyErr_SetString(PyExc_ValueError, "within: buffers of mismatched sizes");
+        goto done;
+    }
+    const double *dx = dx_b.buf, *dy = dy_b.buf;
+    unsigned char *cell = out_b.buf;
+    double lo2 = lo * lo, hi2 = hi * hi;
+    double in_lo = lo2 * (1 + 1e-9), in_hi = hi2 * (1 - 1e-9);
+    double out_lo = lo2 * (1 - 1e-9), out_hi = hi2 * (1 + 1e-9);
+    for (Py_ssize_t i = 0; i < h; i++)
+        for (Py_ssize_t j = 0; j < w; j++) {
+            double d2 = dx[i] * dx[i] + dy[j] * dy[j];
+            unsigned char yes = d2 > in_lo && d2 < in_hi;
+            if (!yes && d2 >= out_lo && d2 <= out_hi) {
+                double d = hypot(dx[i], dy[j]);
+                yes = d >= lo && d <= hi;
+            }
+            cell[i * w + j] = yes;
+        }
+    out = Py_NewRef(Py_None);
+done:
+    PyBuffer_Release(&dx_b);
+    PyBuffer_Release(&dy_b);
+    PyBuffer_Release(&out_b);
+    return out;
+}
+
 static PyObject *segment_free(PyObject *self, PyObject *args) {
     Py_buffer free_b;
     Grid g;
@@ -452,6 +489,9 @@ static PyMethodDef methods[] = {
     {"segment_free", segment_free, METH_VARARGS,
      "segment_free(free, nx, ny, ox, oy, res, a, b) -> bool: every sample of a-b (at half a "
      "cell) in a free cell, as route sees it."},
+    {"within", within, METH_VARARGS,
+     "within(dx, dy, lo, hi, out): out[i, j] = lo <= hypot(dx[i], dy[j]) <= hi (float64 dx, "
+     "dy; out h x w bools, written)."},
     {"ends_of", ends_of, METH_VARARGS,
      "ends_of(goals, h, w, ai, aj, labels, ny, label, ox, oy, res) -> (ends, ei, ej): the "
      "entry cells of a goal window in one free area, as buffers for route."},

@@ -640,19 +640,10 @@ def rect_offsets(x: np.ndarray, y: np.ndarray, r: Rect) -> tuple[np.ndarray, np.
 
 
 def hypot_within(dx: np.ndarray, dy: np.ndarray, lo: float, hi: float) -> np.ndarray:
-    """`lo <= np.hypot(dx, dy) <= hi` (dx, dy broadcast together), the same answer without
-    hypot's cost where it cannot matter: the squared distance decides every point but those
-    within a hair (a billionth) of a bound, which hypot decides."""
-    d2 = dx * dx + dy * dy
-    lo2, hi2 = lo * lo, hi * hi
-    within = (d2 > lo2 * (1 + 1e-9)) & (d2 < hi2 * (1 - 1e-9))
-    loose = (d2 >= lo2 * (1 - 1e-9)) & (d2 <= hi2 * (1 + 1e-9))  # (within it, no hair:
-    if np.count_nonzero(loose) != np.count_nonzero(within):  # as many cells in each)
-        # the hair's offsets, read where they lie (an axis dx or dy does not span is read at
-        # 0: cheaper than broadcast_arrays)
-        at = (loose ^ within).nonzero()
-        d = np.hypot(*(a[tuple(k if n > 1 else 0 for k, n in
-                               zip(at[len(at) - a.ndim:], a.shape, strict=True))]
-                       for a in (dx, dy)))
-        within[at] = (d >= lo) & (d <= hi)
+    """`lo <= np.hypot(dx, dy) <= hi` for dx a column (h, 1) and dy a row (1, w), as a goal
+    window's offsets are: one C pass (`_sight.within`: the squared distance decides every
+    cell but those within a hair of a bound, which hypot decides), not a dozen array calls."""
+    within = np.empty((dx.shape[0], dy.shape[1]), dtype=bool)
+    _sight.within(np.ascontiguousarray(dx, dtype=float), np.ascontiguousarray(dy, dtype=float),
+                  lo, hi, within)
     return within

@@ -129,8 +129,9 @@ class Planner:
             win, xs, ys = g.window(around)
             free = g.free_cells()[win]
             if sight:  # not behind a wall or a shut door: a hand-over or a grasp through it
-                free = free & self.in_sight(xs, ys, ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2),
-                                            around)
+                seen = self.in_sight(xs, ys, ((r[0] + r[2]) / 2, (r[1] + r[3]) / 2), around)
+                if seen is not True:  # (True: no wall or door near, every cell sees it)
+                    free = free & seen
             return win, xs, ys, free
 
         b = self.belief
