@@ -173,6 +173,16 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
     assert (parse("take me to the kitchen").category, parse("take me").object) == (
         "guide", "user")
     assert parse("show the guest to the bathroom").category == "guide"
+    # a thing at hand taken somewhere is brought there (it asked to be taught "take")
+    for text in ("take it to the kitchen", "take these to the kitchen"):
+        there = parse(text)
+        assert (there.category, there.object, there.destination) == ("bring", "", "kitchen")
+    assert (parse("pass me the book").category, parse("pass this to the guest").user) == (
+        "bring", "guest")  # ("pass" was no word)
+    for text in ("walk me to the kitchen", "lead me to the kitchen", "escort me to the kitchen"):
+        led = parse(text)  # (the robot went to the kitchen alone)
+        assert (led.category, led.object, led.location) == ("guide", "user", "kitchen"), text
+    assert parse("walk to the kitchen").category == "go"
 
 
 @pytest.mark.parametrize("text, then, location", [

@@ -427,8 +427,8 @@ def _assign(text: str, placed: list[tuple[str, str, str]], unknown: list[str], t
     container = containers.pop(0) if containers else ""
     unknown.extend(containers)
     destination = ""
-    delivered = (slot["category"] in DELIVERED
-                 or taking and not slot["category"] and bool(slot["object"]))
+    delivered = (slot["category"] in DELIVERED or taking and not slot["category"]
+                 and (bool(slot["object"]) or _takes_a_thing(text)))
     if goes and delivered and not slot["user"] and not recipient:
         destination = goes.pop(0)
         if not slot["category"]:  # "put the book on the desk", "take it to the kitchen"
