@@ -183,6 +183,9 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
         led = parse(text)  # (the robot went to the kitchen alone)
         assert (led.category, led.object, led.location) == ("guide", "user", "kitchen"), text
     assert parse("walk to the kitchen").category == "go"
+    for text in ("bring the guest his book", "bring the guest their book"):  # ("his" was
+        his = parse(text)  # an unknown thing: "Sorry, I do not know any his")
+        assert (his.object, his.user, his.unknown) == ("book", "guest", ()), text
 
 
 @pytest.mark.parametrize("text, then, location", [

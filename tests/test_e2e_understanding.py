@@ -258,6 +258,10 @@ ROWS = [
     ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
     ("home", "don't vacuum the bedroom", (), "young-adult", nothing_done),
     ("home", "throw away the box", (), "young-adult", nothing_done),  # 2 kg: too heavy, said
+    ("home", "throw this away", ("yes",), "young-adult",  # the rubbish it knows of, asked
+     thrown("empty_can", "wastebasket")),
+    ("home", "take this to the guest", ("the cup",), "young-adult",  # which thing, asked
+     handed_to("cup", "guest")),
     ("cabin", "is the bathroom door open?", ("no",), "young-adult", nothing_done),
     ("cabin", "is the porch door closed?", ("yes",), "young-adult",  # offered, accepted
      door("porch_door", False)),

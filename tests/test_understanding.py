@@ -223,6 +223,26 @@ def test_a_thing_at_hand_is_asked_for_not_taken_to_be_the_favourite_drink(engine
     assert settled == {"object": "coke"}
 
 
+def test_a_thing_at_hand_to_throw_away_is_one_of_the_rubbish_the_robot_knows(engine, kb):
+    """'throw this away' threw the case's can away unasked: the robot cannot see what the user
+    has in mind, so it names the rubbish it knows of and asks; knowing of none, it says so."""
+    for house in ("home", "apartment", "townhouse", "studio"):
+        rubbish = sorted(n for n, i in kb[house].items() if i.get("trash"))
+        for text in ("throw this away", "toss it"):
+            _, asks, stops, _ = interpret(engine, kb, house, text)
+            assert len(asks) == 1 and not stops, (house, text)
+            assert set(asks[0].values) - {""} <= set(rubbish) and asks[0].values[0], house
+        settled, asks, _, _ = interpret(engine, kb, house, "throw this away",
+                                        at_hand=rubbish[0])
+        assert settled == {"object": rubbish[0]} and not asks
+    clean = {**kb, "clean": {n: {k: v for k, v in i.items() if k != "trash"}
+                             for n, i in kb["apartment"].items()}}
+    _, asks, stops, records = interpret(engine, clean, "clean", "throw this away")
+    assert not asks and stops
+    assert "tell me what to throw away" in [r.change for r in records
+                                            if isinstance(r.change, ops.Say)][0].text
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

@@ -92,9 +92,9 @@ def _takes_a_thing(text: str) -> bool:
 
 
 def names_a_thing_at_hand(words: Sequence[str]) -> bool:
-    """'bring this to the guest', 'take it to mia': a verb of carrying before a thing at hand,
-    which the robot cannot see (not the user's favourite drink: which thing is asked)."""
-    return _verb_before(words, _CARRYING)
+    """'bring this to the guest', 'take it to mia', 'throw this away': a verb of carrying or
+    throwing before a thing at hand, which the robot cannot see (which thing is asked)."""
+    return _verb_before(words, _HANDLING)
 
 
 def _verb_before(words: Sequence[str], verbs: frozenset[str]) -> bool:
@@ -159,7 +159,8 @@ _TO = frozenset({"to", "into", "onto", "toward", "towards"})
 _PUT_ON = frozenset({"on", "in", "inside"})
 _PUTTING = frozenset({"put", "place", "set", "leave", "drop"})
 _TAKING = _PUTTING | {"take", "move"}  # verbs that bring a thing only where they say where to
-_CARRYING = _TAKING | {"bring", "carry", "give", "hand", "get", "fetch"}
+_HANDLING = _TAKING | {"bring", "carry", "give", "hand", "pass", "get", "fetch", "throw", "toss",
+                       "chuck", "discard", "dump", "bin"}  # verbs that carry or throw a thing
 _PREPOSITIONS = _TO | _PUT_ON | {"from", "at", "of"}
 _INTO = frozenset({"in", "into", "inside"})
 _BINS = frozenset({"wastebasket", "bin", "trash", "garbage", "rubbish", "dustbin"})

@@ -11,6 +11,7 @@ from typing import Any
 
 from experta import AS, MATCH, TEST, P, Rule
 
+from btcbr.casebase.command import names_a_thing_at_hand
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import (
@@ -721,6 +722,35 @@ class InteractionModel(RuleBase):
             return
         self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
                      f"it is thrown away, not vacuumed", category="throw")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="throw", object="", words=MATCH.words),
+          TEST(lambda words: names_a_thing_at_hand(words)), salience=55)
+    def thing_at_hand_thrown(self, r, words):
+        """'throw this away', 'toss it': the robot cannot see what the user has at hand, so it
+        names the rubbish it knows of, not yet in a bin, and asks (it threw the case's can
+        away unasked); knowing of none, it says what to tell it."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge:
+            return
+        rubbish = sorted(name for name, info in knowledge.items() if info.get("trash") and
+                         knowledge.get(str(info.get("on") or ""), NOTHING).get("container")
+                         != "bin")
+        reason = "the command names a thing at hand, which the robot cannot see"
+        if not rubbish:
+            self.adapt(M, "ThingAtHand", ops.Say("Sorry, I cannot see what you mean: tell me "
+                                                 "what to throw away."), reason)
+            self.adapt(M, "ThingAtHand", ops.Stop(f"{reason}, and knows of no rubbish"), reason)
+            return
+        if len(rubbish) == 1:
+            ask = ops.Ask(f"I cannot see what you have in mind. Shall I throw away the "
+                          f"{spoken(rubbish[0])}?", "yesno", ("yes", "no"), "at_hand",
+                          (rubbish[0], ""))
+        else:
+            ask = ops.Ask(f"I cannot see what you have in mind. Which shall I throw away: "
+                          f"{listed(rubbish)}?", "choice", tuple(spoken(t) for t in rubbish),
+                          "at_hand", tuple(rubbish))
+        self.settle(r, "ThingAtHand", ask, f"{reason}: the user says which", "object",
+                    "the user named nothing to throw away")
 
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
