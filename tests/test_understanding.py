@@ -243,6 +243,15 @@ def test_a_thing_at_hand_to_throw_away_is_one_of_the_rubbish_the_robot_knows(eng
                                             if isinstance(r.change, ops.Say)][0].text
 
 
+def test_here_is_the_room_the_user_is_in(engine, kb):
+    """'vacuum here' asked which of the cases' rooms; 'vacuum this room' did not know 'room'."""
+    for house in ("home", "cottage", "townhouse"):
+        room = kb[house]["user"]["room"]
+        for text in ("vacuum here", "vacuum this room", "clean this room"):
+            settled, asks, stops, _ = interpret(engine, kb, house, text)
+            assert settled == {"location": room} and not asks and not stops, (house, text)
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

@@ -11,7 +11,7 @@ from typing import Any
 
 from experta import AS, MATCH, TEST, P, Rule
 
-from btcbr.casebase.command import names_a_thing_at_hand
+from btcbr.casebase.command import AT_HAND, names_a_thing_at_hand
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import (
@@ -160,7 +160,7 @@ class InteractionModel(RuleBase):
     def _whereabouts(self, name: str, info) -> str:
         """'The keys are on the hall shelf in the entrance.', 'Dad has the remote.'"""
         holder = str(info.get("held_by") or "")
-        me = self.facts_in.knowledge.get("user", NOTHING).get("alias_of", "user")
+        me = self.the_user()
         if holder:
             who, has = ("You", "have") if holder in ("user", me) else \
                 (person_called(holder).capitalize(), "has")
@@ -261,6 +261,23 @@ class InteractionModel(RuleBase):
         self.adapt(M, "FindSomeone", ops.SetQuery("category", "go"),
                    f"the user looks for {called(person)}: the robot goes to them")
         self.modify(r, category="go")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="vacuum", location="",
+                                                 words=MATCH.words), salience=72)
+    def vacuum_here(self, r, words):
+        """'vacuum here', 'vacuum this room': the room the user is in (it asked which of the
+        cases' rooms, or did not know a room called 'room')."""
+        said = tuple(words)
+        if "here" not in said and not any(a in AT_HAND and b == "room"
+                                          for a, b in zip(said, said[1:], strict=False)):
+            return
+        room = self.facts_in.room_of(self.the_user())
+        if not room:
+            return
+        self.adapt(M, "WhereTheUserIs", ops.SetQuery("location", room),
+                   f"'here' is the room the user is in: the {spoken(room)}")
+        self.modify(r, location=room, absent=tuple(w for w in r["absent"] if w != "room"),
+                    unknown=tuple(w for w in r["unknown"] if w != "room"))
 
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
                                                  destination=MATCH.where & P(bool)),

@@ -176,6 +176,10 @@ class RuleBase(LeanEngine):
         """`things_of` but only the movable things (no room, furniture or person)."""
         return [(n, i) for n, i in self.things_of(word) if i.get("kind") == "object"]
 
+    def the_user(self) -> str:
+        """The house's name for the one who commands ('dad'), else "user"."""
+        return str(self.facts_in.knowledge.get("user", NOTHING).get("alias_of", "user"))
+
     def rooms(self) -> list[str]:
         knowledge = self.facts_in.knowledge
         return sorted(n for n, i in knowledge.items() if i.get("kind") == "room")
