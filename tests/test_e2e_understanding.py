@@ -258,6 +258,7 @@ ROWS = [
     ("annex", "bring me the carton", ("juice",), "young-adult", handed("juice", "carton")),
     ("home", "don't vacuum the bedroom", (), "young-adult", nothing_done),
     ("home", "throw away the box", (), "young-adult", nothing_done),  # 2 kg: too heavy, said
+    ("home", "is the guest in the kitchen?", (), "young-adult", nothing_done),  # answered
     ("home", "throw this away", ("yes",), "young-adult",  # the rubbish it knows of, asked
      thrown("empty_can", "wastebasket")),
     ("home", "take this to the guest", ("the cup",), "young-adult",  # which thing, asked

@@ -252,6 +252,21 @@ def test_here_is_the_room_the_user_is_in(engine, kb):
             assert settled == {"location": room} and not asks and not stops, (house, text)
 
 
+@pytest.mark.parametrize("text, said", [
+    ("is the guest in the kitchen?", "No, the guest is in the hallway."),
+    ("is the guest in the hallway?", "Yes, the guest is in the hallway."),
+    ("is the book on the shelf?", "Yes, the book is on the shelf in the living room."),
+    ("is the book in the kitchen?", "No. The book is on the shelf in the living room."),
+    ("what is on the shelf?", "On the shelf: the book."),
+    ("what's in the kitchen?", "In the kitchen: the coke can, the cup and the tea."),
+])
+def test_a_question_about_where_things_are_is_answered(engine, kb, text, said):
+    """They asked to be taught ('I do not know how to "is the guest in the kitchen?"')."""
+    _, asks, _, records = interpret(engine, kb, "home", text)
+    assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
+    assert not asks and any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

@@ -151,7 +151,13 @@ class InteractionModel(RuleBase):
             said = self._where(r)
         elif words in HELP_QUESTIONS:
             said = CAN_DO
+        elif words[:1] in (("is",), ("are",)) and r["location"]:
+            said = self._is_there(r)
+        elif words[:1] == ("what",) and r["location"] and not {"in", "on"}.isdisjoint(words):
+            said = self._what_is_there(r["location"])
         else:
+            return
+        if not said:
             return
         reason = f"a question, answered: {said}"
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
@@ -170,6 +176,41 @@ class InteractionModel(RuleBase):
         where = f"{'in' if into else 'on'} the {spoken(on)} in the {room}" if on else \
             f"in the {room}"
         return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
+
+    def _is_there(self, r) -> str:
+        """'is the guest in the kitchen?', 'is the book on the shelf?': yes, or where it is
+        ("" when the question names nobody and nothing the house has)."""
+        knowledge, place = self.facts_in.knowledge, r["location"]
+        things = self.objects_of(r["object"]) if r["object"] else []
+        named = self.facts_in.query.user if self.facts_in.query else ""
+        if things:
+            there = [n for n, i in things if place in (i.get("room"), i.get("on"))]
+            if there:
+                said = self._whereabouts(there[0], knowledge[there[0]])
+                return f"Yes, {said[0].lower()}{said[1:]}"
+            return f"No. {' '.join(self._whereabouts(n, i) for n, i in things)}"
+        if named in knowledge and knowledge[named].get("kind") == "person":
+            room = str(knowledge[named].get("room", ""))
+            who, be = ("you", "are") if named == "user" else (called(named), "is")
+            if room == place:
+                return f"Yes, {who} {be} in the {spoken(room)}."
+            return f"No, {who} {be} in the {spoken(room)}." if room else \
+                f"I do not know where {who} {be}."
+        return ""
+
+    def _what_is_there(self, place: str) -> str:
+        """'what is in the kitchen?', 'what is on the shelf?': the things and people the
+        robot knows of there."""
+        knowledge = self.facts_in.knowledge
+        kind = knowledge.get(place, NOTHING).get("kind")
+        if kind not in ("room", "furniture"):
+            return ""
+        key = "room" if kind == "room" else "on"
+        there = sorted(n for n, i in knowledge.items()
+                       if i.get(key) == place and i.get("kind") in ("object", "person"))
+        into = "in" if kind == "room" or knowledge[place].get("container") == "bin" else "on"
+        return f"{into.capitalize()} the {spoken(place)}: {listed(there, 'and')}." if there \
+            else f"I know of nothing {into} the {spoken(place)}."
 
     def _where(self, r) -> str:
         """Where the house has the thing, person or room the request names, in words."""
