@@ -267,6 +267,18 @@ def test_a_question_about_where_things_are_is_answered(engine, kb, text, said):
     assert not asks and any(isinstance(r.change, ops.NothingToDo) for r in records)
 
 
+def test_a_door_task_naming_nothing_is_about_a_door(engine, kb):
+    """'open it', 'close that' took the case's bedroom door ('already closed' with others
+    open): as 'open the door', the doors as they stand decide, or the user says which."""
+    for house in ("home", "villa", "cabin"):
+        for vague, plain in (("open it", "open the door"), ("close that", "close the door"),
+                             ("close", "close the door")):
+            got = interpret(engine, kb, house, vague)
+            want = interpret(engine, kb, house, plain)
+            assert (got[0], got[1], got[2]) == (want[0], want[1], want[2]), (house, vague)
+            assert got[0] or got[1] or got[2], (house, vague)  # (settled, asked or refused)
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

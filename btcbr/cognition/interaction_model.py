@@ -605,7 +605,8 @@ class InteractionModel(RuleBase):
           AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
                           location=MATCH.where, absent=()), salience=45)
     def which_door(self, r, obj, where):
-        """'close the door' with three doors: which one? A door named: the room it leads to."""
+        """'close the door' with three doors: which one? A door named: the room it leads to.
+        Nothing named ('open it', 'close that'): a door as well (it took the case's)."""
         knowledge = self.facts_in.knowledge
         if not knowledge:
             return
@@ -617,7 +618,7 @@ class InteractionModel(RuleBase):
                            f"the {spoken(obj)} leads into the {spoken(room)}")
                 self.modify(r, location=room)
             return
-        if obj != "door":
+        if obj not in ("door", ""):
             return
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
