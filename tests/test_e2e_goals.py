@@ -256,7 +256,8 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
     """The house as the last command left it: the book in the user's hand is theirs already
     ('bring me the book' again took it from them and handed it back: a failure), and is taken
     from their hand to be put on the desk (it stayed 'in their hand' on the desk); the models
-    know where the robot left it, not where the house file put it."""
+    know where the robot left it, not where the house file put it; 'it' is the thing the user
+    holds (it asked which of the cases' things)."""
     pybullet_robot.reset(seed=1)
     with CaseBase.open(fresh) as casebase:
         manager = Manager(casebase, pybullet_robot, profiles)
@@ -273,7 +274,7 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         assert not kinds(records, "action") and world.in_hand == {"book": "user"}
         outcome, _, _ = serve_next("where is the book?")  # (the house file said: the shelf)
         assert outcome.reason == "a question, answered: You have the book."
-        outcome, _, world = serve_next("put the book on the desk")
+        outcome, _, world = serve_next("put it on the desk")  # (it: what the user holds)
         assert outcome.status == "SUCCESS", outcome.reason
         assert world.on.get("book") == "desk" and world.in_hand == {} and world.held is None
         outcome, _, _ = serve_next("where is the book?")

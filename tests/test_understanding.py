@@ -279,6 +279,28 @@ def test_a_door_task_naming_nothing_is_about_a_door(engine, kb):
             assert got[0] or got[1] or got[2], (house, vague)  # (settled, asked or refused)
 
 
+def test_a_thing_at_hand_is_the_one_the_user_holds(engine, kb):
+    """'bring me the remote', then 'put it on the tv stand': it is the remote (it asked which
+    of the cases' things, or took the user's drink)."""
+    holding = {**kb, "held": {**kb["home"], "book": {**kb["home"]["book"], "held_by": "user"}}}
+    for text in ("put it on the kitchen table", "take this to the guest", "throw this away"):
+        settled, asks, _, _ = interpret(engine, holding, "held", text)
+        assert settled.get("object") == "book" and not asks, text
+    both = {**holding, "held": {**holding["held"],
+                                "cup": {**kb["home"]["cup"], "held_by": "user"}}}
+    settled, _, _, _ = interpret(engine, both, "held", "put it on the kitchen table")
+    assert "object" not in settled  # two in hand: which is asked
+
+
+def test_a_compound_house_name_states_no_need(engine, kb):
+    """'take this to the tv stand' brought the remote ('tv': the user wants to watch it)."""
+    for text in ("take this to the tv stand", "put it on the tv stand"):
+        settled, _, _, _ = interpret(engine, kb, "apartment", text)
+        assert "object" not in settled, text
+    settled, _, _, _ = interpret(engine, kb, "apartment", "I want to watch tv")
+    assert settled.get("object") == "remote"
+
+
 def test_a_typo_of_a_house_word_is_understood(kb):
     q = parse("vacuum the sculery", in_house(kb, "cottage"))
     assert q.location == "scullery"

@@ -782,6 +782,19 @@ class InteractionModel(RuleBase):
         self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
                      f"it is thrown away, not vacuumed", category="throw")
 
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), object="",
+                                                 words=MATCH.words),
+          TEST(lambda words: names_a_thing_at_hand(words)), salience=58)
+    def the_thing_in_hand(self, r, c, words):
+        """'bring me the remote', then 'put it on the tv stand': a thing at hand is the one
+        thing the user holds that the robot knows of (it asked which of the cases' things)."""
+        me = self.the_user()
+        held = sorted(n for n, i in self.facts_in.knowledge.items()
+                      if i.get("kind") == "object" and i.get("held_by") in ("user", me))
+        if len(held) == 1:
+            self.requery(r, "TheThingInHand", f"the command names a thing at hand, and the "
+                         f"user holds the {spoken(held[0])}", object=held[0])
+
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object="", words=MATCH.words),
           TEST(lambda words: names_a_thing_at_hand(words)), salience=55)
     def thing_at_hand_thrown(self, r, words):

@@ -89,6 +89,14 @@ def need_of(words: tuple[str, ...]) -> tuple[Need, str] | None:
     return None
 
 
+def _need_words(r) -> tuple[str, ...]:
+    """The command's words but those of a compound house name it names: 'take this to the tv
+    stand' states no wish to watch tv (the remote was brought)."""
+    named = {w for f in ("object", "container", "location", "destination")
+             if "_" in str(r[f]) for w in str(r[f]).split("_")}
+    return tuple(w for w in r["words"] if w not in named)
+
+
 class Forbidden(PlainFact):
     """A room the plan enters that the user or the case forbids: room, why."""
 
@@ -105,7 +113,7 @@ class NeedsModel(RuleBase):
     # -- an indirect request: a need or a state of the house --------------------------------
     @Rule(Phase(name="request"), AS.r << Request(category=""), salience=60)
     def need_to_task(self, r):
-        found = need_of(tuple(r["words"]))
+        found = need_of(_need_words(r))
         if found is None:
             return
         need, word = found
@@ -128,7 +136,7 @@ class NeedsModel(RuleBase):
           salience=68)
     def need_names_the_thing(self, r, c):
         """'get me something to read': the task is said, the need says what it handles."""
-        found = need_of(tuple(r["words"]))
+        found = need_of(_need_words(r))
         if found is None or found[0].task != c or not found[0].object or \
                 self._not_here(found[0]):
             return
