@@ -259,6 +259,8 @@ def test_here_is_the_room_the_user_is_in(engine, kb):
     ("is the book in the kitchen?", "No. The book is on the shelf in the living room."),
     ("what is on the shelf?", "On the shelf: the book."),
     ("what's in the kitchen?", "In the kitchen: the coke can, the cup and the tea."),
+    ("is the stapler in the kitchen?", "Sorry, I do not know any stapler in this house."),
+    ("where is the stapler?", "Sorry, I do not know any stapler in this house."),
 ])
 def test_a_question_about_where_things_are_is_answered(engine, kb, text, said):
     """They asked to be taught ('I do not know how to "is the guest in the kitchen?"')."""

@@ -57,6 +57,7 @@ GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "gr
 DETERMINERS = frozenset({"a", "an", "the", "some", "my", "his", "her", "their", "our", "your",
                          "this", "that"})
 PARTICLES = frozenset({"along", "around", "round", "forward", "together", "inside", "outside"})
+QUESTION_WORDS = frozenset({"where", "what", "is", "are"})  # (no things a question names)
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
 
 
@@ -196,7 +197,7 @@ class InteractionModel(RuleBase):
                 return f"Yes, {who} {be} in the {spoken(room)}."
             return f"No, {who} {be} in the {spoken(room)}." if room else \
                 f"I do not know where {who} {be}."
-        return ""
+        return self._not_known(r)
 
     def _what_is_there(self, place: str) -> str:
         """'what is in the kitchen?', 'what is on the shelf?': the things and people the
@@ -233,9 +234,15 @@ class InteractionModel(RuleBase):
                              and room in i.get("rooms", ()) for o in i["rooms"] if o != room})
             return (f"The {spoken(room)} is off {listed(beside, 'and')}." if beside
                     else f"The {spoken(room)} is in this house.")
-        unknown = [w for w in r["unknown"] if w != "where"]
-        return (f"Sorry, I do not know any {spoken(unknown[-1])} in this house." if unknown
-                else "Sorry, I do not know where that is.")
+        return self._not_known(r) or "Sorry, I do not know where that is."
+
+    def _not_known(self, r) -> str:
+        """'Sorry, I do not know any mug in this house.': what a question names that the house
+        does not have ("" when it names nothing)."""
+        unknown = [w for w in r["unknown"] if w not in QUESTION_WORDS]
+        word = r["object"] if r["object"] and not self.objects_of(r["object"]) else \
+            (unknown[-1] if unknown else "")
+        return f"Sorry, I do not know any {spoken(word)} in this house." if word else ""
 
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", location=MATCH.where & P(bool)),
           salience=74)
