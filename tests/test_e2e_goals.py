@@ -279,6 +279,8 @@ def test_one_robot_serves_commands_one_after_another(pybullet_robot, profiles, f
         assert world.on.get("book") == "desk" and world.in_hand == {} and world.held is None
         outcome, _, _ = serve_next("where is the book?")
         assert outcome.reason == "a question, answered: The book is on the desk in the bedroom."
+        outcome, _, world = serve_next("put the book back")  # (where the house keeps it)
+        assert outcome.status == "SUCCESS" and world.on.get("book") == "shelf", outcome.reason
         outcome, _, world = serve_next("throw the book in the wastebasket")
         assert outcome.status == "SUCCESS" and world.inside.get("book") == "wastebasket"
         outcome, _, _ = serve_next("where is the book?")

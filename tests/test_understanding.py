@@ -29,7 +29,7 @@ def knowledge_of(world) -> dict[str, dict]:
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
                       "state": o.state, "container": o.container, "trash": o.trash,
-                      "pushable": o.pushable, "on": o.on}
+                      "pushable": o.pushable, "on": o.on, "home": o.on}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -301,6 +301,24 @@ def test_a_compound_house_name_states_no_need(engine, kb):
         assert "object" not in settled, text
     settled, _, _, _ = interpret(engine, kb, "apartment", "I want to watch tv")
     assert settled.get("object") == "remote"
+
+
+def test_a_thing_put_away_goes_back_where_the_house_keeps_it(engine, kb):
+    """'put the remote away' offered to bring it to the user, 'tidy up the remote' to throw it
+    away: it goes back on the furniture the house file keeps it on. Rubbish is thrown away."""
+    for text, home in (("put the remote away", "coffee_table"), ("put the teddy back", "bunk_bed"),
+                       ("tidy up the remote", "coffee_table"), ("put away the newspaper",
+                                                                 "armchair")):
+        settled, asks, _, _ = interpret(engine, kb, "apartment", text)
+        assert settled == {"category": "bring", "destination": home} and not asks, text
+    for text in ("tidy up the empty bottle", "throw the remote away",
+                 "put the remote back on the tv stand"):
+        settled, _, _, _ = interpret(engine, kb, "apartment", text)
+        assert settled.get("destination") in (None, "tv_stand"), text
+    holding = {**kb, "held": {**kb["apartment"],
+                              "remote": {**kb["apartment"]["remote"], "held_by": "user"}}}
+    settled, _, _, _ = interpret(engine, holding, "held", "put it away")
+    assert settled == {"object": "remote", "category": "bring", "destination": "coffee_table"}
 
 
 def test_a_typo_of_a_house_word_is_understood(kb):

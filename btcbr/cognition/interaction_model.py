@@ -45,6 +45,7 @@ REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
+PUTTING = frozenset({"put", "place", "set"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
 LATER = frozenset({"later", "tomorrow", "tonight", "minutes", "minute", "hours", "hour",
                    "afterwards", "soon", "weekend", "week"})  # a task for later, not now
@@ -326,6 +327,26 @@ class InteractionModel(RuleBase):
                    f"'here' is the room the user is in: the {spoken(room)}")
         self.modify(r, location=room, absent=tuple(w for w in r["absent"] if w != "room"),
                     unknown=tuple(w for w in r["unknown"] if w != "room"))
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c, object=MATCH.obj & P(bool),
+                                                 destination="", words=MATCH.words),
+          salience=78)
+    def put_away(self, r, c, obj, words):
+        """'put the remote away', 'put the teddy back', 'tidy up the book': where the house
+        keeps it (the house file's place for it; it offered to bring it to the user, or to
+        throw the book away). Rubbish is still thrown away."""
+        said = set(words)
+        tidying = "tidy" in said or not said.isdisjoint(PUTTING) and \
+            not said.isdisjoint({"away", "back"})
+        things = self.objects_of(obj)
+        if not tidying or c not in ("", "bring", "throw") or not things or \
+                any(i.get("trash") for _, i in things) or not THROWING_WORDS.isdisjoint(said):
+            return
+        homes = sorted({str(i.get("home") or "") for _, i in things} - {""})
+        if len(homes) == 1:
+            self.requery(r, "PutAway", f"the {spoken(obj)} is kept on the {spoken(homes[0])}: "
+                         f"put away, it goes back there", category="bring",
+                         destination=homes[0])
 
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
                                                  destination=MATCH.where & P(bool)),
@@ -789,10 +810,9 @@ class InteractionModel(RuleBase):
         self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
                      f"it is thrown away, not vacuumed", category="throw")
 
-    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c & P(bool), object="",
-                                                 words=MATCH.words),
-          TEST(lambda words: names_a_thing_at_hand(words)), salience=58)
-    def the_thing_in_hand(self, r, c, words):
+    @Rule(Phase(name="request"), AS.r << Request(object="", words=MATCH.words),
+          TEST(lambda words: names_a_thing_at_hand(words)), salience=80)
+    def the_thing_in_hand(self, r, words):
         """'bring me the remote', then 'put it on the tv stand': a thing at hand is the one
         thing the user holds that the robot knows of (it asked which of the cases' things)."""
         me = self.the_user()

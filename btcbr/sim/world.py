@@ -242,8 +242,8 @@ class World:
         for o in self.objects:
             kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
                           "state": o.state, "container": o.container, "on": o.on,
-                          "size": o.size, "trash": o.trash, "pushable": o.pushable,
-                          "mass": o.mass}
+                          "home": o.on, "size": o.size, "trash": o.trash,
+                          "pushable": o.pushable, "mass": o.mass}  # (home: where it is kept)
         for pe in self.people:
             kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room,
                            "present": pe.present}
