@@ -29,7 +29,7 @@ def knowledge_of(world) -> dict[str, dict]:
     for o in world.objects:
         kb[o.name] = {"kind": "object", "type": o.type, "room": o.room, "shape": o.shape,
                       "state": o.state, "container": o.container, "trash": o.trash,
-                      "pushable": o.pushable, "on": o.on}
+                      "pushable": o.pushable, "on": o.on, "home": o.on}
     for pe in world.people:
         kb[pe.name] = {"kind": "person", "type": "person", "room": pe.room}
     return kb
@@ -221,6 +221,104 @@ def test_a_thing_at_hand_is_asked_for_not_taken_to_be_the_favourite_drink(engine
         assert "object" not in settled and not stops, text
     settled, _, _, _ = interpret(engine, kb, "apartment", "bring me something", ties=tie)
     assert settled == {"object": "coke"}
+
+
+def test_a_thing_at_hand_to_throw_away_is_one_of_the_rubbish_the_robot_knows(engine, kb):
+    """'throw this away' threw the case's can away unasked: the robot cannot see what the user
+    has in mind, so it names the rubbish it knows of and asks; knowing of none, it says so."""
+    for house in ("home", "apartment", "townhouse", "studio"):
+        rubbish = sorted(n for n, i in kb[house].items() if i.get("trash"))
+        for text in ("throw this away", "toss it"):
+            _, asks, stops, _ = interpret(engine, kb, house, text)
+            assert len(asks) == 1 and not stops, (house, text)
+            assert set(asks[0].values) - {""} <= set(rubbish) and asks[0].values[0], house
+        settled, asks, _, _ = interpret(engine, kb, house, "throw this away",
+                                        at_hand=rubbish[0])
+        assert settled == {"object": rubbish[0]} and not asks
+    clean = {**kb, "clean": {n: {k: v for k, v in i.items() if k != "trash"}
+                             for n, i in kb["apartment"].items()}}
+    _, asks, stops, records = interpret(engine, clean, "clean", "throw this away")
+    assert not asks and stops
+    assert "tell me what to throw away" in [r.change for r in records
+                                            if isinstance(r.change, ops.Say)][0].text
+
+
+def test_here_is_the_room_the_user_is_in(engine, kb):
+    """'vacuum here' asked which of the cases' rooms; 'vacuum this room' did not know 'room'."""
+    for house in ("home", "cottage", "townhouse"):
+        room = kb[house]["user"]["room"]
+        for text in ("vacuum here", "vacuum this room", "clean this room"):
+            settled, asks, stops, _ = interpret(engine, kb, house, text)
+            assert settled == {"location": room} and not asks and not stops, (house, text)
+
+
+@pytest.mark.parametrize("text, said", [
+    ("is the guest in the kitchen?", "No, the guest is in the hallway."),
+    ("is the guest in the hallway?", "Yes, the guest is in the hallway."),
+    ("is the book on the shelf?", "Yes, the book is on the shelf in the living room."),
+    ("is the book in the kitchen?", "No. The book is on the shelf in the living room."),
+    ("what is on the shelf?", "On the shelf: the book."),
+    ("what's in the kitchen?", "In the kitchen: the coke can, the cup and the tea."),
+    ("is the stapler in the kitchen?", "Sorry, I do not know any stapler in this house."),
+    ("where is the stapler?", "Sorry, I do not know any stapler in this house."),
+])
+def test_a_question_about_where_things_are_is_answered(engine, kb, text, said):
+    """They asked to be taught ('I do not know how to "is the guest in the kitchen?"')."""
+    _, asks, _, records = interpret(engine, kb, "home", text)
+    assert [r.change.text for r in records if isinstance(r.change, ops.Say)] == [said]
+    assert not asks and any(isinstance(r.change, ops.NothingToDo) for r in records)
+
+
+def test_a_door_task_naming_nothing_is_about_a_door(engine, kb):
+    """'open it', 'close that' took the case's bedroom door ('already closed' with others
+    open): as 'open the door', the doors as they stand decide, or the user says which."""
+    for house in ("home", "villa", "cabin"):
+        for vague, plain in (("open it", "open the door"), ("close that", "close the door"),
+                             ("close", "close the door")):
+            got = interpret(engine, kb, house, vague)
+            want = interpret(engine, kb, house, plain)
+            assert (got[0], got[1], got[2]) == (want[0], want[1], want[2]), (house, vague)
+            assert got[0] or got[1] or got[2], (house, vague)  # (settled, asked or refused)
+
+
+def test_a_thing_at_hand_is_the_one_the_user_holds(engine, kb):
+    """'bring me the remote', then 'put it on the tv stand': it is the remote (it asked which
+    of the cases' things, or took the user's drink)."""
+    holding = {**kb, "held": {**kb["home"], "book": {**kb["home"]["book"], "held_by": "user"}}}
+    for text in ("put it on the kitchen table", "take this to the guest", "throw this away"):
+        settled, asks, _, _ = interpret(engine, holding, "held", text)
+        assert settled.get("object") == "book" and not asks, text
+    both = {**holding, "held": {**holding["held"],
+                                "cup": {**kb["home"]["cup"], "held_by": "user"}}}
+    settled, _, _, _ = interpret(engine, both, "held", "put it on the kitchen table")
+    assert "object" not in settled  # two in hand: which is asked
+
+
+def test_a_compound_house_name_states_no_need(engine, kb):
+    """'take this to the tv stand' brought the remote ('tv': the user wants to watch it)."""
+    for text in ("take this to the tv stand", "put it on the tv stand"):
+        settled, _, _, _ = interpret(engine, kb, "apartment", text)
+        assert "object" not in settled, text
+    settled, _, _, _ = interpret(engine, kb, "apartment", "I want to watch tv")
+    assert settled.get("object") == "remote"
+
+
+def test_a_thing_put_away_goes_back_where_the_house_keeps_it(engine, kb):
+    """'put the remote away' offered to bring it to the user, 'tidy up the remote' to throw it
+    away: it goes back on the furniture the house file keeps it on. Rubbish is thrown away."""
+    for text, home in (("put the remote away", "coffee_table"), ("put the teddy back", "bunk_bed"),
+                       ("tidy up the remote", "coffee_table"), ("put away the newspaper",
+                                                                 "armchair")):
+        settled, asks, _, _ = interpret(engine, kb, "apartment", text)
+        assert settled == {"category": "bring", "destination": home} and not asks, text
+    for text in ("tidy up the empty bottle", "throw the remote away",
+                 "put the remote back on the tv stand"):
+        settled, _, _, _ = interpret(engine, kb, "apartment", text)
+        assert settled.get("destination") in (None, "tv_stand"), text
+    holding = {**kb, "held": {**kb["apartment"],
+                              "remote": {**kb["apartment"]["remote"], "held_by": "user"}}}
+    settled, _, _, _ = interpret(engine, holding, "held", "put it away")
+    assert settled == {"object": "remote", "category": "bring", "destination": "coffee_table"}
 
 
 def test_a_typo_of_a_house_word_is_understood(kb):

@@ -11,6 +11,7 @@ from typing import Any
 
 from experta import AS, MATCH, TEST, P, Rule
 
+from btcbr.casebase.command import AT_HAND, names_a_thing_at_hand
 from btcbr.casebase.vocabulary import load_vocabulary
 from btcbr.cognition import ops
 from btcbr.cognition.facts import (
@@ -44,6 +45,7 @@ REFUSE = "no, thanks"
 DONT_KNOW = "I don't know"
 # the words of a command that reads as throwing away without saying so, and those that say so
 CLEARING_WORDS = frozenset({"tidy", "clean", "clear", "put", "place", "set", "leave"})
+PUTTING = frozenset({"put", "place", "set"})
 THROWING_WORDS = frozenset({"throw", "toss", "chuck", "discard", "dump", "rid", "bin", "trash"})
 LATER = frozenset({"later", "tomorrow", "tonight", "minutes", "minute", "hours", "hour",
                    "afterwards", "soon", "weekend", "week"})  # a task for later, not now
@@ -56,6 +58,7 @@ GIVING = frozenset({"bring", "give", "hand", "fetch", "get", "pass", "take", "gr
 DETERMINERS = frozenset({"a", "an", "the", "some", "my", "his", "her", "their", "our", "your",
                          "this", "that"})
 PARTICLES = frozenset({"along", "around", "round", "forward", "together", "inside", "outside"})
+QUESTION_WORDS = frozenset({"where", "what", "is", "are"})  # (no things a question names)
 NONE_OF_THEM = "none"  # (a choice with key words of its own, "them", would tie with "the ...")
 
 
@@ -150,7 +153,13 @@ class InteractionModel(RuleBase):
             said = self._where(r)
         elif words in HELP_QUESTIONS:
             said = CAN_DO
+        elif words[:1] in (("is",), ("are",)) and r["location"]:
+            said = self._is_there(r)
+        elif words[:1] == ("what",) and r["location"] and not {"in", "on"}.isdisjoint(words):
+            said = self._what_is_there(r["location"])
         else:
+            return
+        if not said:
             return
         reason = f"a question, answered: {said}"
         self.adapt(M, "AnswersAQuestion", ops.Say(said), reason)
@@ -159,7 +168,7 @@ class InteractionModel(RuleBase):
     def _whereabouts(self, name: str, info) -> str:
         """'The keys are on the hall shelf in the entrance.', 'Dad has the remote.'"""
         holder = str(info.get("held_by") or "")
-        me = self.facts_in.knowledge.get("user", NOTHING).get("alias_of", "user")
+        me = self.the_user()
         if holder:
             who, has = ("You", "have") if holder in ("user", me) else \
                 (person_called(holder).capitalize(), "has")
@@ -169,6 +178,41 @@ class InteractionModel(RuleBase):
         where = f"{'in' if into else 'on'} the {spoken(on)} in the {room}" if on else \
             f"in the {room}"
         return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
+
+    def _is_there(self, r) -> str:
+        """'is the guest in the kitchen?', 'is the book on the shelf?': yes, or where it is
+        ("" when the question names nobody and nothing the house has)."""
+        knowledge, place = self.facts_in.knowledge, r["location"]
+        things = self.objects_of(r["object"]) if r["object"] else []
+        named = self.facts_in.query.user if self.facts_in.query else ""
+        if things:
+            there = [n for n, i in things if place in (i.get("room"), i.get("on"))]
+            if there:
+                said = self._whereabouts(there[0], knowledge[there[0]])
+                return f"Yes, {said[0].lower()}{said[1:]}"
+            return f"No. {' '.join(self._whereabouts(n, i) for n, i in things)}"
+        if named in knowledge and knowledge[named].get("kind") == "person":
+            room = str(knowledge[named].get("room", ""))
+            who, be = ("you", "are") if named == "user" else (called(named), "is")
+            if room == place:
+                return f"Yes, {who} {be} in the {spoken(room)}."
+            return f"No, {who} {be} in the {spoken(room)}." if room else \
+                f"I do not know where {who} {be}."
+        return self._not_known(r)
+
+    def _what_is_there(self, place: str) -> str:
+        """'what is in the kitchen?', 'what is on the shelf?': the things and people the
+        robot knows of there."""
+        knowledge = self.facts_in.knowledge
+        kind = knowledge.get(place, NOTHING).get("kind")
+        if kind not in ("room", "furniture"):
+            return ""
+        key = "room" if kind == "room" else "on"
+        there = sorted(n for n, i in knowledge.items()
+                       if i.get(key) == place and i.get("kind") in ("object", "person"))
+        into = "in" if kind == "room" or knowledge[place].get("container") == "bin" else "on"
+        return f"{into.capitalize()} the {spoken(place)}: {listed(there, 'and')}." if there \
+            else f"I know of nothing {into} the {spoken(place)}."
 
     def _where(self, r) -> str:
         """Where the house has the thing, person or room the request names, in words."""
@@ -191,9 +235,15 @@ class InteractionModel(RuleBase):
                              and room in i.get("rooms", ()) for o in i["rooms"] if o != room})
             return (f"The {spoken(room)} is off {listed(beside, 'and')}." if beside
                     else f"The {spoken(room)} is in this house.")
-        unknown = [w for w in r["unknown"] if w != "where"]
-        return (f"Sorry, I do not know any {spoken(unknown[-1])} in this house." if unknown
-                else "Sorry, I do not know where that is.")
+        return self._not_known(r) or "Sorry, I do not know where that is."
+
+    def _not_known(self, r) -> str:
+        """'Sorry, I do not know any mug in this house.': what a question names that the house
+        does not have ("" when it names nothing)."""
+        unknown = [w for w in r["unknown"] if w not in QUESTION_WORDS]
+        word = r["object"] if r["object"] and not self.objects_of(r["object"]) else \
+            (unknown[-1] if unknown else "")
+        return f"Sorry, I do not know any {spoken(word)} in this house." if word else ""
 
     @Rule(Phase(name="request"), AS.r << Request(category="vacuum", location=MATCH.where & P(bool)),
           salience=74)
@@ -260,6 +310,43 @@ class InteractionModel(RuleBase):
         self.adapt(M, "FindSomeone", ops.SetQuery("category", "go"),
                    f"the user looks for {called(person)}: the robot goes to them")
         self.modify(r, category="go")
+
+    @Rule(Phase(name="request"), AS.r << Request(category="vacuum", location="",
+                                                 words=MATCH.words), salience=72)
+    def vacuum_here(self, r, words):
+        """'vacuum here', 'vacuum this room': the room the user is in (it asked which of the
+        cases' rooms, or did not know a room called 'room')."""
+        said = tuple(words)
+        if "here" not in said and not any(a in AT_HAND and b == "room"
+                                          for a, b in zip(said, said[1:], strict=False)):
+            return
+        room = self.facts_in.room_of(self.the_user())
+        if not room:
+            return
+        self.adapt(M, "WhereTheUserIs", ops.SetQuery("location", room),
+                   f"'here' is the room the user is in: the {spoken(room)}")
+        self.modify(r, location=room, absent=tuple(w for w in r["absent"] if w != "room"),
+                    unknown=tuple(w for w in r["unknown"] if w != "room"))
+
+    @Rule(Phase(name="request"), AS.r << Request(category=MATCH.c, object=MATCH.obj & P(bool),
+                                                 destination="", words=MATCH.words),
+          salience=78)
+    def put_away(self, r, c, obj, words):
+        """'put the remote away', 'put the teddy back', 'tidy up the book': where the house
+        keeps it (the house file's place for it; it offered to bring it to the user, or to
+        throw the book away). Rubbish is still thrown away."""
+        said = set(words)
+        tidying = "tidy" in said or not said.isdisjoint(PUTTING) and \
+            not said.isdisjoint({"away", "back"})
+        things = self.objects_of(obj)
+        if not tidying or c not in ("", "bring", "throw") or not things or \
+                any(i.get("trash") for _, i in things) or not THROWING_WORDS.isdisjoint(said):
+            return
+        homes = sorted({str(i.get("home") or "") for _, i in things} - {""})
+        if len(homes) == 1:
+            self.requery(r, "PutAway", f"the {spoken(obj)} is kept on the {spoken(homes[0])}: "
+                         f"put away, it goes back there", category="bring",
+                         destination=homes[0])
 
     @Rule(Phase(name="request"), AS.r << Request(category=P(lambda c: c != "throw"),
                                                  destination=MATCH.where & P(bool)),
@@ -546,7 +633,8 @@ class InteractionModel(RuleBase):
           AS.r << Request(category=P(lambda c: c in DOOR_TASKS), object=MATCH.obj,
                           location=MATCH.where, absent=()), salience=45)
     def which_door(self, r, obj, where):
-        """'close the door' with three doors: which one? A door named: the room it leads to."""
+        """'close the door' with three doors: which one? A door named: the room it leads to.
+        Nothing named ('open it', 'close that'): a door as well (it took the case's)."""
         knowledge = self.facts_in.knowledge
         if not knowledge:
             return
@@ -558,7 +646,7 @@ class InteractionModel(RuleBase):
                            f"the {spoken(obj)} leads into the {spoken(room)}")
                 self.modify(r, location=room)
             return
-        if obj != "door":
+        if obj not in ("door", ""):
             return
         room = self.facts_in.room_of(where) if where else ""
         doors = self.doors_into(room)
@@ -721,6 +809,47 @@ class InteractionModel(RuleBase):
             return
         self.requery(r, "ClearAwayAThing", f"the command cleans up the {spoken(obj)}, a thing: "
                      f"it is thrown away, not vacuumed", category="throw")
+
+    @Rule(Phase(name="request"), AS.r << Request(object="", words=MATCH.words),
+          TEST(lambda words: names_a_thing_at_hand(words)), salience=80)
+    def the_thing_in_hand(self, r, words):
+        """'bring me the remote', then 'put it on the tv stand': a thing at hand is the one
+        thing the user holds that the robot knows of (it asked which of the cases' things)."""
+        me = self.the_user()
+        held = sorted(n for n, i in self.facts_in.knowledge.items()
+                      if i.get("kind") == "object" and i.get("held_by") in ("user", me))
+        if len(held) == 1:
+            self.requery(r, "TheThingInHand", f"the command names a thing at hand, and the "
+                         f"user holds the {spoken(held[0])}", object=held[0])
+
+    @Rule(Phase(name="request"), AS.r << Request(category="throw", object="", words=MATCH.words),
+          TEST(lambda words: names_a_thing_at_hand(words)), salience=55)
+    def thing_at_hand_thrown(self, r, words):
+        """'throw this away', 'toss it': the robot cannot see what the user has at hand, so it
+        names the rubbish it knows of, not yet in a bin, and asks (it threw the case's can
+        away unasked); knowing of none, it says what to tell it."""
+        knowledge = self.facts_in.knowledge
+        if not knowledge:
+            return
+        rubbish = sorted(name for name, info in knowledge.items() if info.get("trash") and
+                         knowledge.get(str(info.get("on") or ""), NOTHING).get("container")
+                         != "bin")
+        reason = "the command names a thing at hand, which the robot cannot see"
+        if not rubbish:
+            self.adapt(M, "ThingAtHand", ops.Say("Sorry, I cannot see what you mean: tell me "
+                                                 "what to throw away."), reason)
+            self.adapt(M, "ThingAtHand", ops.Stop(f"{reason}, and knows of no rubbish"), reason)
+            return
+        if len(rubbish) == 1:
+            ask = ops.Ask(f"I cannot see what you have in mind. Shall I throw away the "
+                          f"{spoken(rubbish[0])}?", "yesno", ("yes", "no"), "at_hand",
+                          (rubbish[0], ""))
+        else:
+            ask = ops.Ask(f"I cannot see what you have in mind. Which shall I throw away: "
+                          f"{listed(rubbish)}?", "choice", tuple(spoken(t) for t in rubbish),
+                          "at_hand", tuple(rubbish))
+        self.settle(r, "ThingAtHand", ask, f"{reason}: the user says which", "object",
+                    "the user named nothing to throw away")
 
     @Rule(Phase(name="request"), AS.r << Request(category="throw", object=MATCH.obj & P(bool)),
           salience=-10)
