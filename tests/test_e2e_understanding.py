@@ -249,7 +249,7 @@ ROWS = [
     ("loft", "fetch the remote", (), "young-adult", handed("remote")),
     ("loft", "take me to the washroom", (), "young-adult", guided("user", "washroom")),
     ("loft", "clean up the can", (), "young-adult", thrown("old_can", "wastebasket")),
-    ("home", "tidy up the book", (), "young-adult", nothing_done),  # asked; nobody answered
+    ("home", "clean up the book", (), "young-adult", nothing_done),  # asked; nobody answered
     ("loft", "push the couch", (), "young-adult", nothing_done),  # furniture does not slide
     ("loft", "I'm hungry", ("yes",), "young-adult", handed("apple")),  # the house's food
     # annex: a nurse nobody's word list names, a pantry door shut, drinks in cartons

@@ -593,11 +593,11 @@ def test_cleaning_up_a_thing_throws_it_away_and_only_rubbish_without_asking(engi
     assert got == {"category": "throw"} and not asks  # a can of this house is rubbish
     assert "ClearAwayAThing" in [r.rule for r in records]
     assert interpret(engine, kb, "home", "clean the kitchen")[0] == {}  # a room: vacuumed
-    _, asks, _, _ = interpret(engine, kb, "home", "tidy up the book")
+    _, asks, _, _ = interpret(engine, kb, "home", "clean up the book")
     assert asks and asks[0].text == "The book is not rubbish. Shall I throw it away?"
-    _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book", **{"throw:book": ""})
+    _, asks, stops, _ = interpret(engine, kb, "home", "clean up the book", **{"throw:book": ""})
     assert stops and not asks and "does not want the book thrown away" in stops[0].reason
-    _, asks, stops, _ = interpret(engine, kb, "home", "tidy up the book",
+    _, asks, stops, _ = interpret(engine, kb, "home", "clean up the book",
                                   **{"throw:book": "yes"})
     assert not asks and not stops
     for said in ("throw away the can", "throw the book away", "throw the coke can in the trash",
@@ -802,7 +802,7 @@ def test_a_house_name_is_not_split_by_a_phrase_that_says_nothing(kb):
 def test_what_is_put_into_a_named_container_goes_into_that_one_unasked(engine, kb):
     """'put the toy car in the laundry basket': dropped into the basket (open at the top, as a
     bin is), not thrown into the house's bin, and no 'not rubbish' question: the user said
-    where it goes. Without a place the question stays ('tidy up the toy car')."""
+    where it goes. Without a place the question stays ('clean up the toy car')."""
     for text in ("put the toy car in the laundry basket", "throw the toy car in the laundry basket",
                  "put the keys into the laundry basket",
                  "drop the toy car into the laundry basket"):
@@ -813,7 +813,7 @@ def test_what_is_put_into_a_named_container_goes_into_that_one_unasked(engine, k
         assert final == {"category": "throw", "location": "", "destination": "laundry_basket"}, \
             (text, final)
         assert not asks and not stops, text
-    _, asks, _, _ = interpret(engine, kb, "townhouse", "tidy up the toy car")
+    _, asks, _, _ = interpret(engine, kb, "townhouse", "clean up the toy car")
     assert asks and asks[0].text == "The toy car is not rubbish. Shall I throw it away?"
 
 
