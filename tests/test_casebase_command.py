@@ -188,6 +188,23 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
         assert (his.object, his.user, his.unknown) == ("book", "guest", ()), text
 
 
+@pytest.mark.parametrize("text, obj, container, location", [
+    ("bring me the book but not the cup", "book", "", ""),  # (a book in a cup)
+    ("bring me the book, not the cup", "book", "", ""),
+    ("bring me a coke without the glass", "coke", "", ""),
+    ("vacuum the bedroom, not the kitchen", "", "", "bedroom"),
+    ("bring me a cup of tea, not the coke", "tea", "cup", ""),
+])
+def test_what_the_command_excepts_is_no_part_of_it(text, obj, container, location):
+    q = parse(text)
+    assert (q.object, q.container, q.location, q.unknown) == (obj, container, location, ())
+
+
+def test_a_command_not_to_do_something_keeps_its_not():
+    for text in ("do not bring the book", "please do not bring the book"):
+        assert "not" in parse(text).unknown  # (the request rules say: nothing asked)
+
+
 @pytest.mark.parametrize("text, then, location", [
     ("bring me a coke and then vacuum the bedroom", "vacuum the bedroom", ""),
     ("vacuum the kitchen, then bring me a coke", "bring me a coke", "kitchen"),

@@ -49,7 +49,7 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
     tokens, time = _take_time(words_of(text), vocab)
     tokens = _rewrite_phrases(_thrown_by_putting(_owners_dropped(
         [_spelled(t, vocab, schema) for t in tokens], vocab), vocab), vocab)
-    tokens, then = _first_task(tokens, vocab)
+    tokens, then = _first_task(_excepted_dropped(tokens, vocab), vocab)
     placed: list[tuple[str, str, str]] = []  # (canonical, as written, preposition before)
     unknown: list[str] = []
     absent: list[str] = []
@@ -84,6 +84,21 @@ def parse(text: str, vocabulary: Vocabulary | None = None, schema: Schema | None
 AT_HAND = frozenset({"this", "that", "it", "these", "those"})  # a thing at hand, unnamed
 _AT_HAND_OR_TO = AT_HAND | {"to"}
 _LED = "guide"  # the category of the phrases that lead a person ("take guest" = "guide guest")
+
+
+_EXCEPT = frozenset({"except", "without"})
+
+
+def _excepted_dropped(tokens: list[str], vocab: Vocabulary) -> list[str]:
+    """The tokens before what the command excepts ('bring me the book but not the cup', 'the
+    book, not the cup': the cup was read as what the book comes in), once a word came before
+    it: 'please do not bring the book' says no task, which is not dropped here."""
+    for i in range(2, len(tokens)):
+        if tokens[i] in _EXCEPT or tokens[i - 1:i + 1] == ["but", "not"]:
+            return tokens[:i - 1] if tokens[i - 1] == "but" else tokens[:i]
+        if tokens[i] == "not" and tokens[i - 1] not in vocab.drop:
+            return tokens[:i]
+    return tokens
 
 
 def _takes_a_thing(text: str) -> bool:
