@@ -588,6 +588,23 @@ def test_cli_search_explain_shows_the_ranked_terms(db, capsys):
     assert sum(first["contributions"].values()) == pytest.approx(first["distance"], abs=1e-5)
 
 
+def test_cli_search_ranks_with_a_houses_names(db, capsys):
+    """`--world`: the house's names are words of the command, a thing named by its house name
+    compared by its type, as `btcbr run --world` does (without it 'old' is an unknown word)."""
+    cabin = Path(__file__).parent / "data" / "cabin.toml"
+    command = ["cases", "search", "bring me the old newspaper", "--json", "--db", str(db)]
+    assert main([*command, "--world", str(cabin)]) == 0
+    import json
+
+    data = json.loads(capsys.readouterr().out)
+    assert data["query"] == {"category": "bring", "object": "newspaper"}
+    assert data["matches"][0]["case"] in ("bring-book", "fetch-book") and data["similar"]
+    assert main(command) == 0
+    assert json.loads(capsys.readouterr().out)["query"]["unknown"] == ["old"]
+    assert main([*command, "--world", str(cabin.with_name("nowhere.toml"))]) == 2
+    assert "no such world file" in capsys.readouterr().err
+
+
 def test_cli_import_list_show_remove(db, tmp_path, capsys):
     on = ["--db", str(db)]
     assert main(["cases", "export", str(tmp_path / "out"), *on]) == 0

@@ -203,6 +203,9 @@ def _register_casebase(cases: argparse._SubParsersAction,
     search.add_argument("--k", type=int, default=5, help="how many cases (default 5)")
     search.add_argument("--explain", action="store_true", help="show per-feature terms")
     search.add_argument("--json", action="store_true", help="print JSON")
+    search.add_argument("--world", type=Path,
+                        help="a house file (TOML): its names are words of the command, as in "
+                             "`btcbr run --world`")
     db_option(search)
     search.set_defaults(func=cases_search)
 
@@ -346,6 +349,13 @@ def cases_search(args: argparse.Namespace) -> int:
         raise CommandError(f"--k {args.k} is not a positive number", "give --k 1 or more")
     with _open(args, readonly=True) as cb:
         query = parse(args.text)
+        if args.world is not None:  # (a thing named by its house name: compared by its type)
+            from btcbr.cognition.request import as_retrieved
+            from btcbr.sim.world import load_world
+
+            knowledge = load_world(args.world).knowledge()
+            query = as_retrieved(parse(args.text, cb.vocabulary.for_house(knowledge)),
+                                 knowledge)
         matches = cb.retrieve(query, k=args.k)
         threshold = cb.schema.max_distance
         names = cb.schema.names

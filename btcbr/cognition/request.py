@@ -11,7 +11,7 @@ command, profile and answers always give the same records.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -78,21 +78,11 @@ class Request:
                 self._pending, self._attempts, self._first = ask, 1, ask
                 return Step(out, ask=ask)
             self.query = self._settled(records)
-            self.matches, self.best, tie = self.choose(self._as_retrieved(self.query))
+            self.matches, self.best, tie = self.choose(as_retrieved(self.query,
+                                                                    self.facts.knowledge))
             if tie is None or any(t[0] == tie[0] for t in self._ties):
                 return Step(out)
             self._ties.append(tie)
-
-    def _as_retrieved(self, query: Query) -> Query:
-        """The query cases are compared with: a thing the command names by its house name
-        ('the old newspaper') by its type (a newspaper: near a book; the name is near
-        nothing). The adaptation still fetches that very thing."""
-        info = self.facts.knowledge.get(query.object, {})
-        kind = info.get("type")
-        if info.get("kind") == "object" and isinstance(kind, str) and kind and \
-                kind != query.object:
-            return replace(query, object=kind)
-        return query
 
     def _settled(self, records: list[Adaptation]) -> Query:
         changes: dict[str, Any] = {r.change.name: r.change.value for r in records
@@ -129,3 +119,14 @@ class Request:
                                     f"({self._attempts} of {MAX_ASKS})")], ask=again)
         self._pending = None
         return None
+
+
+def as_retrieved(query: Query, knowledge: Mapping[str, Mapping[str, Any]]) -> Query:
+    """The query cases are compared with: a thing the command names by its house name ('the
+    old newspaper') by its type (a newspaper: near a book; the name is near nothing). The
+    adaptation still fetches that very thing."""
+    info = knowledge.get(query.object, {})
+    kind = info.get("type")
+    if info.get("kind") == "object" and isinstance(kind, str) and kind and kind != query.object:
+        return replace(query, object=kind)
+    return query
