@@ -258,6 +258,7 @@ def test_here_is_the_room_the_user_is_in(engine, kb):
     ("is the book on the shelf?", "Yes, the book is on the shelf in the living room."),
     ("is the book in the kitchen?", "No. The book is on the shelf in the living room."),
     ("what is on the shelf?", "On the shelf: the book."),
+    ("what is in the living room?", "In the living room: the book, the box and the empty can."),
     ("what's in the kitchen?", "In the kitchen: the coke can, the cup and the tea."),
     ("is the stapler in the kitchen?", "Sorry, I do not know any stapler in this house."),
     ("where is the stapler?", "Sorry, I do not know any stapler in this house."),

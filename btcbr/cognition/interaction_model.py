@@ -208,8 +208,9 @@ class InteractionModel(RuleBase):
         if kind not in ("room", "furniture"):
             return ""
         key = "room" if kind == "room" else "on"
-        there = sorted(n for n, i in knowledge.items()
-                       if i.get(key) == place and i.get("kind") in ("object", "person"))
+        me = {"user", self.the_user()}  # (the user knows where they are)
+        there = sorted(n for n, i in knowledge.items() if i.get(key) == place and n not in me
+                       and i.get("kind") in ("object", "person"))
         into = "in" if kind == "room" or knowledge[place].get("container") == "bin" else "on"
         return f"{into.capitalize()} the {spoken(place)}: {listed(there, 'and')}." if there \
             else f"I know of nothing {into} the {spoken(place)}."
