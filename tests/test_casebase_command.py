@@ -191,6 +191,7 @@ def test_take_and_put_bring_a_thing_only_where_they_say_where_to():
 @pytest.mark.parametrize("text, obj, container, location", [
     ("bring me the book but not the cup", "book", "", ""),  # (a book in a cup)
     ("bring me the book, not the cup", "book", "", ""),
+    ("bring me the book and not the cup", "book", "", ""),
     ("bring me a coke without the glass", "coke", "", ""),
     ("vacuum the bedroom, not the kitchen", "", "", "bedroom"),
     ("bring me a cup of tea, not the coke", "tea", "cup", ""),

@@ -17,7 +17,6 @@ from btcbr.sim.grid import (
     SQRT2,
     Grid,
     Layout,
-    entry_cells,
     free_areas,
     hypot_within,
     path_length,
@@ -220,19 +219,38 @@ def test_segment_checks_are_the_reference_line_check(obstacles, pairs):
                                 grid.res, p, q) for p, q in pairs] == want
 
 
-@settings(max_examples=60, deadline=None)
-@given(cells=st.lists(st.booleans(), min_size=1, max_size=48), width=st.integers(1, 8))
-def test_entry_cells_are_the_goal_cells_beside_a_non_goal_cell(cells, width):
-    goals = np.resize(np.asarray(cells), (max(1, len(cells) // width), width))
+def entry_cells(goals):
+    """The goal cells beside a non-goal cell (4-neighbours; none beyond the array), plainly."""
     h, w = goals.shape
 
     def goal(i, j):
         return 0 <= i < h and 0 <= j < w and bool(goals[i, j])
 
-    assert entry_cells(goals).tolist() == [
-        [goal(i, j) and not all(goal(i + di, j + dj)
-                                for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)))
-         for j in range(w)] for i in range(h)]
+    return np.asarray([[goal(i, j) and not all(goal(i + di, j + dj) for di, dj in
+                                                ((1, 0), (-1, 0), (0, 1), (0, -1)))
+                        for j in range(w)] for i in range(h)], dtype=bool).reshape(h, w)
+
+
+@settings(max_examples=60, deadline=None)
+@given(cells=st.lists(st.booleans(), min_size=1, max_size=48), width=st.integers(1, 8),
+       at=st.tuples(st.integers(0, 3), st.integers(0, 3)), area=st.integers(0, 2))
+def test_the_searchs_ends_are_the_entry_cells_of_the_starts_area(cells, width, at, area):
+    """`_sight.ends_of`: a goal window's entry cells whose free area is the start's, in order
+    (i, then j), their centres and their cells in the grid."""
+    goals = np.resize(np.asarray(cells), (max(1, len(cells) // width), width))
+    h, w = goals.shape
+    labels = np.arange((at[0] + h + 1) * (at[1] + w + 2), dtype=np.int64) % 3
+    labels = labels.reshape(at[0] + h + 1, at[1] + w + 2)
+    res, origin = 0.1, (-0.35, 1.25)
+    ends, ei, ej = _sight.ends_of(np.ascontiguousarray(goals), h, w, *at, labels,
+                                  labels.shape[1], area, *origin, res)
+    want = [(at[0] + i, at[1] + j) for i, j in zip(*np.nonzero(entry_cells(goals)), strict=True)
+            if labels[at[0] + i, at[1] + j] == area]
+    assert list(zip(np.frombuffer(ei, np.int64).tolist(), np.frombuffer(ej, np.int64).tolist(),
+                    strict=True)) == want
+    grid = Grid(origin, res, np.zeros(labels.shape, dtype=bool))
+    assert np.frombuffer(ends).reshape(-1, 2).tolist() == [list(grid.center(i, j))
+                                                            for i, j in want]
 
 
 def test_long_segments_are_checked_in_blocks_like_short_ones():

@@ -94,9 +94,11 @@ def _excepted_dropped(tokens: list[str], vocab: Vocabulary) -> list[str]:
     book, not the cup': the cup was read as what the book comes in), once a word came before
     it: 'please do not bring the book' says no task, which is not dropped here."""
     for i in range(2, len(tokens)):
-        if tokens[i] in _EXCEPT or tokens[i - 1:i + 1] == ["but", "not"]:
-            return tokens[:i - 1] if tokens[i - 1] == "but" else tokens[:i]
-        if tokens[i] == "not" and tokens[i - 1] not in vocab.drop:
+        if tokens[i] in _EXCEPT:
+            return tokens[:i]
+        if tokens[i] == "not" and tokens[i - 1] in ("but", "and"):  # 'the book but not the cup'
+            return tokens[:i - 1]
+        if tokens[i] == "not" and tokens[i - 1] not in vocab.drop:  # 'the book, not the cup'
             return tokens[:i]
     return tokens
 

@@ -11,6 +11,9 @@ as `Grid.line_free`. In numpy this was a few hundred small array operations a qu
 costing more than the arithmetic it does; here it is the arithmetic. Nodes are taken in the
 order of a lower bound of their ways (their way there plus their distance to the ends'
 bounding box), and a node is looked at only while it may still beat the best way so far.
+Beside it, what a query needs before the search, in one pass each: a goal window's ring test
+(`within`, as `hypot_within`) and its entry cells in the start's free area (`ends_of`); and
+one line check (`segment_free`) for the tests to hold against the plain reference.
 */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>

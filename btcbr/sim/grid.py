@@ -476,7 +476,7 @@ class Roadmap:
 
     Its nodes are the free cells diagonal to a blocked cell at a convex corner (both cells
     beside that diagonal free); two nodes are joined where the straight line between their
-    centres is `line_free`. `dist`/`hop` hold every pair's shortest way (Floyd-Warshall), so a
+    centres is `line_free`. `dist`/`hops` hold every pair's shortest way (Floyd-Warshall), so a
     query only adds its start's and its goal's straight legs. The grid's `areas` (4-neighbours:
     A* never cuts a corner, so its diagonal steps join nothing more) answer "no way" without a
     search; the roadmap numbers them when it is built."""
@@ -484,10 +484,9 @@ class Roadmap:
     grid: Grid
     nodes: np.ndarray  # (n, 2) node cell centres
     dist: np.ndarray  # (n, n) shortest distance between nodes along edges, inf if none
-    hop: np.ndarray  # (n, n) the node after i on the shortest way from i to j
     cells: tuple[np.ndarray, np.ndarray]  # the nodes' cells: i and j indices (64 bits)
     points: list[tuple[float, float]]  # the nodes' centres as Python floats (a route's path)
-    hops: list[list[int]]  # `hop` as lists (read a step at a time)
+    hops: list[list[int]]  # hops[i][j]: the node after i on the shortest way from i to j
 
     @classmethod
     def build(cls, grid: Grid) -> Roadmap:
@@ -513,13 +512,13 @@ class Roadmap:
             better = through < dist
             dist = np.where(better, through, dist)
             hop = np.where(better, hop[:, k:k + 1], hop)
-        grid.areas()  # numbered with the rest of the house-load work, not in the first plan
-        grid._probe_fractions()  # (likewise what its routes' line checks read)
+        # made with the rest of the house-load work, not in the first plan: what a route reads
+        # (the areas, the free cells' bytes) and what its goal windows read
+        grid.areas()
         grid._free_bytes()
-        grid._lattice()
         grid._column_row()
         grid.free_cells()
-        return cls(grid, np.ascontiguousarray(nodes), np.ascontiguousarray(dist), hop,
+        return cls(grid, np.ascontiguousarray(nodes), np.ascontiguousarray(dist),
                    (ci.astype(np.int64), cj.astype(np.int64)),
                    [(float(x), float(y)) for x, y in nodes.tolist()], hop.tolist())
 
@@ -570,26 +569,6 @@ class Roadmap:
         if path[-1] != last:  # (a node in a goal cell is its end: no leg of no length)
             path.append(last)
         return path
-
-
-def entry_cells(goals: np.ndarray) -> np.ndarray:
-    """The goal cells beside a non-goal cell (4-neighbours; none beyond the array): a way
-    from outside reaches the goal set at one of them first. Worked on the flattened array
-    (its neighbours are the cells +-1 and +-width away), whose steps numpy runs fastest."""
-    h, w = goals.shape
-    f = np.ascontiguousarray(goals).ravel()
-    entry = f.copy()
-    if h < 3 or w < 3:
-        return entry.reshape(h, w)  # (no cell has all four neighbours inside)
-    inner = f[w:-w] & f[:-2 * w]  # rows 1 .. h - 2: goal cells whose 4 neighbours are goals
-    inner &= f[2 * w:]
-    inner[1:] &= f[w:-w - 1]
-    inner[:-1] &= f[w + 1:-w]
-    edge = inner.reshape(h - 2, w)  # (the first and last columns' side neighbours lie
-    edge[:, 0] = False  # beyond the array: those cells are entries whenever they are goals)
-    edge[:, -1] = False
-    entry[w:-w] ^= inner
-    return entry.reshape(h, w)
 
 
 def free_areas(blocked: np.ndarray) -> np.ndarray:
