@@ -174,7 +174,7 @@ class InteractionModel(RuleBase):
                 (person_called(holder).capitalize(), "has")
             return f"{who} {has} the {spoken(name)}."
         room, on = spoken(str(info.get("room", ""))), str(info.get("on") or "")
-        into = self.facts_in.knowledge.get(on, NOTHING).get("container") == "bin"
+        into = self.open_top(on)
         where = f"{'in' if into else 'on'} the {spoken(on)} in the {room}" if on else \
             f"in the {room}"
         return f"The {spoken(name)} {'are' if name.endswith('s') else 'is'} {where}."
@@ -211,7 +211,7 @@ class InteractionModel(RuleBase):
         me = {"user", self.the_user()}  # (the user knows where they are)
         there = sorted(n for n, i in knowledge.items() if i.get(key) == place and n not in me
                        and i.get("kind") in ("object", "person"))
-        into = "in" if kind == "room" or knowledge[place].get("container") == "bin" else "on"
+        into = "in" if kind == "room" or self.open_top(place) else "on"
         return f"{into.capitalize()} the {spoken(place)}: {listed(there, 'and')}." if there \
             else f"I know of nothing {into} the {spoken(place)}."
 
@@ -355,7 +355,7 @@ class InteractionModel(RuleBase):
     def put_in_the_bin(self, r, where):
         """'put the wrapper in the recycling bin', 'drop it into the compost': a thing put into
         a bin of the house (whatever the house calls it) is thrown away, not set down on it."""
-        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+        if not self.open_top(where):
             return
         self.requery(r, "PutInTheBin", f"the {spoken(where)} is open at the top: what is put "
                      f"into it is dropped in", category="throw")
@@ -365,7 +365,7 @@ class InteractionModel(RuleBase):
     def thrown_into_the_named(self, r, where):
         """'throw the toy car in the laundry basket', 'toss the peel into the trash can': the
         named container is where the thing goes, not where it is."""
-        if self.facts_in.knowledge.get(where, NOTHING).get("container") != "bin":
+        if not self.open_top(where):
             return
         self.requery(r, "ThrownIntoTheNamed", f"the {spoken(where)} is what the thing goes "
                      f"into", destination=where, location="")
@@ -832,9 +832,8 @@ class InteractionModel(RuleBase):
         knowledge = self.facts_in.knowledge
         if not knowledge:
             return
-        rubbish = sorted(name for name, info in knowledge.items() if info.get("trash") and
-                         knowledge.get(str(info.get("on") or ""), NOTHING).get("container")
-                         != "bin")
+        rubbish = sorted(name for name, info in knowledge.items()
+                         if info.get("trash") and not self.open_top(str(info.get("on") or "")))
         reason = "the command names a thing at hand, which the robot cannot see"
         if not rubbish:
             self.adapt(M, "ThingAtHand", ops.Say("Sorry, I cannot see what you mean: tell me "

@@ -34,7 +34,6 @@ from btcbr.cognition.rulebase import (
     GRASP_ACTIONS,
     GRIPPERS_NEEDED,
     LOW_BATTERY,
-    NOTHING,
     NUMBERS,
     OPEN_CONTAINERS,
     SLOW_SPEED,
@@ -290,10 +289,8 @@ class NeedsModel(RuleBase):
     def _inside(self, obj: str, things: list) -> Found:
         """Each of them lies in an open container (a ball in the toy box): the hand does not
         reach down into one, nor the camera see in (it looked and asked, and gave up)."""
-        knowledge = self.facts_in.knowledge
         holders = {str(i.get("on") or "") for _, i in things}
-        if "" in holders or any(knowledge.get(h, NOTHING).get("container") != "bin"
-                                for h in holders):
+        if "" in holders or not all(map(self.open_top, holders)):
             return None
         what, where = spoken(obj), spoken(sorted(holders)[0])
         return ("InsideAContainer", f"Sorry, the {what} is inside the {where}: I cannot take "

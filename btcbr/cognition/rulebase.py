@@ -176,6 +176,11 @@ class RuleBase(LeanEngine):
         """`things_of` but only the movable things (no room, furniture or person)."""
         return [(n, i) for n, i in self.things_of(word) if i.get("kind") == "object"]
 
+    def open_top(self, name: str) -> bool:
+        """Whether the house's `name` is open at the top (a bin, a toy box): what goes there goes
+        in, and the hand does not reach down into it."""
+        return self.facts_in.knowledge.get(name, NOTHING).get("container") == "bin"
+
     def the_user(self) -> str:
         """The house's name for the one who commands ('dad'), else "user"."""
         return str(self.facts_in.knowledge.get("user", NOTHING).get("alias_of", "user"))
